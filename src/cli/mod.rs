@@ -1,0 +1,297 @@
+//! The command line: arguments in, a validated groom and one library call per subcommand, an exit code out.
+
+use crate::export::{atomic, usd};
+use crate::groom::{self, load, schema, GroomError, Input, Scene};
+use crate::reference::{color, interpolate};
+use anyhow::Context;
+use clap::{Args, Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// comb: groom files to baked guides, USD curves and (soon) rendered hair.
+#[derive(Parser, Debug)]
+#[command(name = "comb", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The groom-reading arguments every subcommand shares.
+#[derive(Args, Debug, Clone, Default)]
+pub struct GroomArgs {
+    /// A groom (.ron) or baked guide file (.guides); the embedded default groom (grooms/hairball.ron) when omitted.
+    pub input: Option<PathBuf>,
+    /// Override a field, with the paths `comb schema` lists: --set strands.radius=0.002 --set light.position=(0,5,5). Repeatable; validated like the file.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub overrides: Vec<String>,
+}
+
+/// Subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// List every groom field: path, type, default, range, unit and description.
+    Schema {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Validate a groom or baked file and print its counts and estimated GPU memory.
+    Check {
+        /// The groom to read and its overrides.
+        #[command(flatten)]
+        groom: GroomArgs,
+    },
+    /// Place and grow guides from a groom's mesh and hair map, and write them as a baked guide file.
+    Bake {
+        /// The groom to read and its overrides.
+        #[command(flatten)]
+        groom: GroomArgs,
+        /// The baked guide file to write (atomically).
+        #[arg(short, long, value_name = "OUT.guides")]
+        output: PathBuf,
+        /// Also write every interpolated strand (CPU twin) to this file (a baked file of the strands as guides).
+        #[arg(long, value_name = "OUT.guides")]
+        strands: Option<PathBuf>,
+    },
+    /// Write guides (or, with --strands, interpolated strands) as USD BasisCurves (.usda).
+    ExportUsd {
+        /// The groom to read and its overrides.
+        #[command(flatten)]
+        groom: GroomArgs,
+        /// The .usda file to write (atomically).
+        #[arg(short, long, value_name = "OUT.usda")]
+        output: PathBuf,
+        /// Export every interpolated strand instead of the guides.
+        #[arg(long)]
+        strands: bool,
+    },
+}
+
+/// Parse arguments, run, map errors to exit codes (2: bad input, 1: other failure).
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::from(exit_code(&e))
+        }
+    }
+}
+
+/// 2 when the error is the user's input, 1 otherwise.
+pub fn exit_code(e: &anyhow::Error) -> u8 {
+    if e.chain().any(|c| c.downcast_ref::<GroomError>().is_some()) { 2 } else { 1 }
+}
+
+/// Run a parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Schema { json } => {
+            print!("{}", if json { schema_json() } else { schema_table() });
+            Ok(())
+        }
+        Command::Check { groom } => {
+            let input = open(&groom)?;
+            let loaded = input.groom();
+            groom::load_mesh(loaded)?;
+            if let Input::Groom(_) = input {
+                groom::load_hair_map(loaded)?;
+            }
+            print!("{}", check_report(&input));
+            Ok(())
+        }
+        Command::Bake { groom, output, strands } => {
+            let scene = scene(&groom)?;
+            let strand_bytes = match &strands {
+                Some(_) => Some(groom::baked::encode(&strands_as_baked(&scene))),
+                None => None,
+            };
+            write(&output, &groom::baked::encode(&groom::to_baked(&scene)))?;
+            if let (Some(path), Some(bytes)) = (&strands, strand_bytes) {
+                write(path, &bytes)?;
+            }
+            eprintln!(
+                "baked {} guides x {} control points -> {}",
+                scene.guides.count(),
+                scene.guides.control_points,
+                output.display()
+            );
+            Ok(())
+        }
+        Command::ExportUsd { groom, output, strands } => {
+            let scene = scene(&groom)?;
+            let curves = if strands { strand_curves(&scene) } else { guide_curves(&scene) };
+            let info = usd::StageInfo {
+                prim_name: if strands { "strands".into() } else { "guides".into() },
+                meters_per_unit: 1.0,
+                doc: format!("comb {} export of {}", env!("CARGO_PKG_VERSION"), scene.loaded.origin.display_name()),
+            };
+            write(&output, usd::to_usda(&curves, &info).as_bytes())?;
+            eprintln!("wrote {} curves -> {}", curves.vertex_counts.len(), output.display());
+            Ok(())
+        }
+    }
+}
+
+fn open(args: &GroomArgs) -> anyhow::Result<Input> {
+    Ok(groom::open(args.input.as_deref(), &args.overrides)?)
+}
+
+fn scene(args: &GroomArgs) -> anyhow::Result<Scene> {
+    let input = open(args)?;
+    let spinner = indicatif::ProgressBar::new_spinner();
+    spinner.set_message("baking guides");
+    if input.groom().groom.guides.count > 50_000 {
+        spinner.enable_steady_tick(std::time::Duration::from_millis(100));
+    }
+    let scene = groom::scene(input);
+    spinner.finish_and_clear();
+    Ok(scene?)
+}
+
+fn write(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    atomic::write_atomic(path, bytes).with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// The interpolated strands of a scene (CPU twin), as a baked file whose guides are the strands.
+pub fn strands_as_baked(scene: &Scene) -> groom::baked::Baked {
+    let g = &scene.loaded.groom;
+    let params = interpolate::InterpolateParams::from_groom(g);
+    let strands = interpolate::interpolate(&scene.guides, &params);
+    let per = params.strands_per_guide as usize;
+    let roots: Vec<glam::Vec3> = (0..strands.count()).map(|s| strands.strand(s)[0]).collect();
+    let guides = groom::GuideSet {
+        control_points: strands.vertices,
+        normals: (0..strands.count()).map(|s| scene.guides.normals[s / per.max(1)]).collect(),
+        uvs: strands.root_uv.clone(),
+        lengths: (0..strands.count()).map(|s| scene.guides.lengths[s / per.max(1)]).collect(),
+        roots,
+        points: strands.positions,
+    };
+    let mut baked = groom::to_baked(scene);
+    baked.guides = guides;
+    baked
+}
+
+fn taper(radius: f32, n: usize) -> impl Iterator<Item = f32> {
+    (0..n).map(move |k| 2.0 * radius * (1.0 - k as f32 / (n - 1).max(1) as f32))
+}
+
+/// The guides of a scene as USD curves.
+pub fn guide_curves(scene: &Scene) -> usd::Curves {
+    let g = &scene.loaded.groom;
+    let n = scene.guides.control_points as usize;
+    let base = color::strand_color(g.strands.color, 0.0, 0.0);
+    usd::Curves {
+        vertex_counts: vec![n as u32; scene.guides.count()],
+        points: scene.guides.points.clone(),
+        widths: (0..scene.guides.count()).flat_map(|_| taper(g.strands.radius, n)).collect(),
+        colors: vec![base; scene.guides.count()],
+        root_uvs: scene.guides.uvs.clone(),
+    }
+}
+
+/// The interpolated strands of a scene as USD curves.
+pub fn strand_curves(scene: &Scene) -> usd::Curves {
+    let g = &scene.loaded.groom;
+    let strands = interpolate::interpolate(&scene.guides, &interpolate::InterpolateParams::from_groom(g));
+    let v = strands.vertices as usize;
+    usd::Curves {
+        vertex_counts: vec![v as u32; strands.count()],
+        widths: strands.radius.iter().flat_map(|&r| taper(r, v)).collect(),
+        colors: strands.variation.iter().map(|&f| color::strand_color(g.strands.color, g.strands.color_variation, f)).collect(),
+        root_uvs: strands.root_uv.clone(),
+        points: strands.positions,
+    }
+}
+
+/// `comb schema` as a table.
+pub fn schema_table() -> String {
+    let mut out = format!("{:<32} {:<18} {:<22} {:<26} {}\n", "field", "type", "default", "range", "description");
+    for f in schema::fields() {
+        let range = match f.range {
+            Some((lo, hi)) => format!("{lo} ..= {hi}{}", if f.unit.is_empty() { String::new() } else { format!(" {}", f.unit) }),
+            None if !f.choices.is_empty() => f.choices.join(" | "),
+            None => String::new(),
+        };
+        out += &format!("{:<32} {:<18} {:<22} {:<26} {}\n", f.path, f.ty, f.default, range, f.doc);
+    }
+    out
+}
+
+/// `comb schema --json`: an array of {path, type, default, min, max, unit, choices, description}.
+pub fn schema_json() -> String {
+    let rows: Vec<serde_json::Value> = schema::fields()
+        .iter()
+        .map(|f| {
+            serde_json::json!({
+                "path": f.path,
+                "type": f.ty,
+                "default": f.default,
+                "min": f.range.map(|r| r.0),
+                "max": f.range.map(|r| r.1),
+                "unit": f.unit,
+                "integer": f.integer,
+                "choices": f.choices,
+                "description": f.doc,
+            })
+        })
+        .collect();
+    serde_json::to_string_pretty(&rows).expect("schema is serialisable") + "\n"
+}
+
+/// Estimated GPU memory of rendering a groom, in bytes, by buffer.
+pub fn gpu_memory_estimate(g: &schema::Groom, guides: usize) -> Vec<(&'static str, u64)> {
+    let strands = guides as u64 * g.strands.per_guide as u64;
+    let vertices = strands * g.strands.vertices as u64;
+    let pixels = g.outputs.width as u64 * g.outputs.height as u64;
+    let layers = match g.transparency.method {
+        schema::TransparencyMethod::DepthPeel => g.transparency.layers as u64,
+        schema::TransparencyMethod::Reference => g.transparency.reference_budget as u64,
+        _ => 1,
+    };
+    let shadow = if g.shadows.enabled { (g.shadows.map_size as u64).pow(2) * (4 + 16) } else { 0 };
+    vec![
+        ("guides", guides as u64 * (48 + 16 * g.guides.control_points as u64)),
+        ("strand vertices (position + tangent)", vertices * 32),
+        ("strand attributes", strands * 16),
+        ("framebuffers (colour + depth per layer)", pixels * (16 + 4) * (layers + 1)),
+        ("shadow maps", shadow),
+    ]
+}
+
+/// `comb check`: counts and estimated memory.
+pub fn check_report(input: &Input) -> String {
+    let loaded = input.groom();
+    let g = &loaded.groom;
+    let (kind, guides) = match input {
+        Input::Groom(_) => ("groom", g.guides.count as usize),
+        Input::Baked(_, set) => ("baked guides", set.count()),
+    };
+    let strands = guides as u64 * g.strands.per_guide as u64;
+    let mut out = format!("ok: {} ({kind})\n", loaded.origin.display_name());
+    out += &format!("guides:    {guides} x {} control points\n", g.guides.control_points);
+    out += &format!("strands:   {strands} ({} per guide)\n", g.strands.per_guide);
+    out += &format!("vertices:  {} ({} per strand)\n", strands * g.strands.vertices as u64, g.strands.vertices);
+    let memory = gpu_memory_estimate(g, guides);
+    let total: u64 = memory.iter().map(|(_, b)| b).sum();
+    out += &format!("estimated GPU memory: {:.1} MiB\n", total as f64 / (1 << 20) as f64);
+    for (name, bytes) in memory {
+        out += &format!("  {name:<40} {:>10.1} MiB\n", bytes as f64 / (1 << 20) as f64);
+    }
+    out
+}
+
+/// Re-export for tests: load and validate without a process.
+pub use load::load_text;

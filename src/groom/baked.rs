@@ -1,0 +1,196 @@
+//! Baked guide files (`.guides`): a `GuideSet` + the groom it came from in, a small versioned little-endian file out, and back.
+//!
+//! Layout (docs/guides-format.md is the normative description):
+//!
+//! ```text
+//! offset size  field
+//!      0    8  magic  b"COMBGDS\0"
+//!      8    4  format version (1)
+//!     12    4  guide count G
+//!     16    4  control points per guide C
+//!     20    4  groom RON length R (bytes, UTF-8)
+//!     24    4  groom origin length O (bytes, UTF-8: the groom's absolute path, or "" when embedded)
+//!     28    4  reserved (0)
+//!     32    8  FNV-1a 64 of everything after the header
+//!     40   24  reserved (0)
+//!     64    R  groom RON, then O origin bytes, then zero padding to a multiple of 4
+//!      .  12G  root positions   [f32; 3]
+//!      .  12G  root normals     [f32; 3]
+//!      .   8G  root UVs         [f32; 2]
+//!      .   4G  guide lengths    f32
+//!      . 12GC  control points   [f32; 3], guide-major, root first
+//! ```
+//!
+//! The reader checks magic, version and every count against the file length before
+//! allocating, then verifies the checksum: truncated, corrupt or hostile files are
+//! errors, never panics or huge allocations.
+
+use super::error::{GroomError, Result};
+use super::guides::GuideSet;
+use glam::{Vec2, Vec3};
+use std::path::Path;
+
+/// File magic of baked guides.
+pub const MAGIC: [u8; 8] = *b"COMBGDS\0";
+/// Current format version.
+pub const FORMAT_VERSION: u32 = 1;
+/// Header size in bytes.
+pub const HEADER_SIZE: usize = 64;
+/// Largest groom text accepted (a groom is a few KiB).
+pub const MAX_GROOM_TEXT: usize = 16 << 20;
+
+/// A baked file's contents.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Baked {
+    /// The guides.
+    pub guides: GuideSet,
+    /// The validated groom they were baked from, as RON.
+    pub groom_ron: String,
+    /// The groom file's absolute path at bake time ("" for the embedded groom).
+    pub origin: String,
+}
+
+/// True when `bytes` start with the baked-guide magic.
+pub fn is_baked(bytes: &[u8]) -> bool {
+    bytes.len() >= 8 && bytes[..8] == MAGIC
+}
+
+/// FNV-1a 64-bit over `bytes`, eight bytes at a time where possible.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut hash = 0xcbf2_9ce4_8422_2325u64;
+    for b in bytes {
+        hash ^= *b as u64;
+        hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    hash
+}
+
+fn padded(n: usize) -> usize {
+    n.div_ceil(4) * 4
+}
+
+/// Serialise a baked file.
+pub fn encode(baked: &Baked) -> Vec<u8> {
+    let g = &baked.guides;
+    let text_len = baked.groom_ron.len() + baked.origin.len();
+    let mut body = Vec::with_capacity(padded(text_len) + g.count() * 36 + g.points.len() * 12);
+    body.extend_from_slice(baked.groom_ron.as_bytes());
+    body.extend_from_slice(baked.origin.as_bytes());
+    body.resize(padded(text_len), 0);
+    body.extend_from_slice(bytemuck::cast_slice(&g.roots));
+    body.extend_from_slice(bytemuck::cast_slice(&g.normals));
+    body.extend_from_slice(bytemuck::cast_slice(&g.uvs));
+    body.extend_from_slice(bytemuck::cast_slice(&g.lengths));
+    body.extend_from_slice(bytemuck::cast_slice(&g.points));
+    let mut out = Vec::with_capacity(HEADER_SIZE + body.len());
+    out.extend_from_slice(&MAGIC);
+    for v in [FORMAT_VERSION, g.count() as u32, g.control_points, baked.groom_ron.len() as u32, baked.origin.len() as u32, 0] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    out.extend_from_slice(&fnv1a64(&body).to_le_bytes());
+    out.resize(HEADER_SIZE, 0);
+    out.extend_from_slice(&body);
+    out
+}
+
+struct Header {
+    guides: usize,
+    control_points: usize,
+    groom_len: usize,
+    origin_len: usize,
+    checksum: u64,
+}
+
+fn u32_at(bytes: &[u8], at: usize) -> u32 {
+    u32::from_le_bytes(bytes[at..at + 4].try_into().expect("4 bytes"))
+}
+
+/// Check a header against the total file length; returns the expected body layout.
+fn check_header(head: &[u8], file_len: u64, name: &str) -> Result<Header> {
+    let err = |message: String| GroomError::Baked { path: name.to_string(), message };
+    if head.len() < HEADER_SIZE || file_len < HEADER_SIZE as u64 {
+        return Err(err(format!("file is {file_len} bytes, shorter than the {HEADER_SIZE}-byte header")));
+    }
+    if head[..8] != MAGIC {
+        return Err(err("wrong magic (expected COMBGDS)".into()));
+    }
+    let version = u32_at(head, 8);
+    if version != FORMAT_VERSION {
+        return Err(err(format!("format version {version} is not supported (this comb reads {FORMAT_VERSION})")));
+    }
+    let header = Header {
+        guides: u32_at(head, 12) as usize,
+        control_points: u32_at(head, 16) as usize,
+        groom_len: u32_at(head, 20) as usize,
+        origin_len: u32_at(head, 24) as usize,
+        checksum: u64::from_le_bytes(head[32..40].try_into().expect("8 bytes")),
+    };
+    if header.control_points < 2 || header.control_points > 64 {
+        return Err(err(format!("{} control points per guide is outside 2 ..= 64", header.control_points)));
+    }
+    if header.groom_len + header.origin_len > MAX_GROOM_TEXT {
+        return Err(err("groom text length is implausibly large".into()));
+    }
+    let expected = (|| {
+        let per_guide = 36u64.checked_add(12u64.checked_mul(header.control_points as u64)?)?;
+        let arrays = per_guide.checked_mul(header.guides as u64)?;
+        (HEADER_SIZE as u64).checked_add(padded(header.groom_len + header.origin_len) as u64)?.checked_add(arrays)
+    })()
+    .ok_or_else(|| err("counts overflow".into()))?;
+    if expected != file_len {
+        return Err(err(format!(
+            "{} guides x {} control points need {expected} bytes, but the file has {file_len} (truncated or corrupt)",
+            header.guides, header.control_points
+        )));
+    }
+    Ok(header)
+}
+
+/// Parse a baked file held in memory. `name` names it in errors.
+pub fn decode(bytes: &[u8], name: &str) -> Result<Baked> {
+    let err = |message: String| GroomError::Baked { path: name.to_string(), message };
+    let header = check_header(bytes, bytes.len() as u64, name)?;
+    let body = &bytes[HEADER_SIZE..];
+    if fnv1a64(body) != header.checksum {
+        return Err(err("checksum mismatch: the file is corrupt".into()));
+    }
+    let text_end = header.groom_len + header.origin_len;
+    let groom_ron = std::str::from_utf8(&body[..header.groom_len]).map_err(|_| err("groom text is not UTF-8".into()))?;
+    let origin = std::str::from_utf8(&body[header.groom_len..text_end]).map_err(|_| err("origin is not UTF-8".into()))?;
+    let mut at = padded(text_end);
+    let mut take = |len: usize| {
+        let slice = &body[at..at + len];
+        at += len;
+        slice
+    };
+    let g = header.guides;
+    let c = header.control_points;
+    let roots: Vec<Vec3> = bytemuck::pod_collect_to_vec(take(12 * g));
+    let normals: Vec<Vec3> = bytemuck::pod_collect_to_vec(take(12 * g));
+    let uvs: Vec<Vec2> = bytemuck::pod_collect_to_vec(take(8 * g));
+    let lengths: Vec<f32> = bytemuck::pod_collect_to_vec(take(4 * g));
+    let points: Vec<Vec3> = bytemuck::pod_collect_to_vec(take(12 * g * c));
+    let guides = GuideSet { control_points: c as u32, roots, normals, uvs, lengths, points };
+    if guides.points.iter().chain(&guides.roots).chain(&guides.normals).any(|v| !v.is_finite())
+        || guides.lengths.iter().any(|l| !l.is_finite() || *l < 0.0)
+    {
+        return Err(err("contains NaN, infinite or negative values".into()));
+    }
+    Ok(Baked { guides, groom_ron: groom_ron.to_string(), origin: origin.to_string() })
+}
+
+/// Read a baked file from disk: the header is checked against the file size before the body is read.
+pub fn read(path: &Path) -> Result<Baked> {
+    use std::io::Read;
+    let name = path.display().to_string();
+    let read_err = |source| GroomError::Read { path: path.to_path_buf(), source };
+    let mut file = std::fs::File::open(path).map_err(read_err)?;
+    let len = file.metadata().map_err(read_err)?.len();
+    let mut head = vec![0u8; HEADER_SIZE.min(len as usize)];
+    file.read_exact(&mut head).map_err(read_err)?;
+    check_header(&head, len, &name)?;
+    let mut bytes = head;
+    bytes.reserve_exact((len as usize).saturating_sub(HEADER_SIZE));
+    file.read_to_end(&mut bytes).map_err(read_err)?;
+    decode(&bytes, &name)
+}

@@ -1,0 +1,66 @@
+//! Guide curves: placed roots + groom in, a `GuideSet` of polylines (root to tip) out.
+//!
+//! Guides grow straight along the root normal, as in the thesis. `shape_guide` is the
+//! one place that decides a guide's shape, so curl or gravity can be added there.
+
+use super::placement::Roots;
+use glam::{Vec2, Vec3};
+
+/// All guides of a groom, structure-of-arrays, ready to upload or write.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GuideSet {
+    /// Control points per guide (every guide has the same count).
+    pub control_points: u32,
+    /// Root positions.
+    pub roots: Vec<Vec3>,
+    /// Unit root normals.
+    pub normals: Vec<Vec3>,
+    /// Root UVs.
+    pub uvs: Vec<Vec2>,
+    /// Guide lengths.
+    pub lengths: Vec<f32>,
+    /// `count x control_points` points, guide-major, root first.
+    pub points: Vec<Vec3>,
+}
+
+impl GuideSet {
+    /// Number of guides.
+    pub fn count(&self) -> usize {
+        self.roots.len()
+    }
+
+    /// Control points of guide `i`.
+    pub fn guide(&self, i: usize) -> &[Vec3] {
+        let n = self.control_points as usize;
+        &self.points[i * n..(i + 1) * n]
+    }
+
+    /// Axis-aligned bounds of roots and control points.
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let mut it = self.points.iter().chain(&self.roots);
+        let Some(first) = it.next() else { return (Vec3::ZERO, Vec3::ZERO) };
+        it.fold((*first, *first), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
+    }
+}
+
+/// The control points of one guide: `n` points from `root` along `normal`, evenly spaced over `length`.
+pub fn shape_guide(root: Vec3, normal: Vec3, length: f32, n: u32, out: &mut Vec<Vec3>) {
+    let last = (n.max(2) - 1) as f32;
+    out.extend((0..n).map(|k| root + normal * (length * k as f32 / last)));
+}
+
+/// Grow guides from placed roots.
+pub fn build(roots: Roots, control_points: u32) -> GuideSet {
+    let mut points = Vec::with_capacity(roots.positions.len() * control_points as usize);
+    for i in 0..roots.positions.len() {
+        shape_guide(roots.positions[i], roots.normals[i], roots.lengths[i], control_points, &mut points);
+    }
+    GuideSet {
+        control_points,
+        roots: roots.positions,
+        normals: roots.normals,
+        uvs: roots.uvs,
+        lengths: roots.lengths,
+        points,
+    }
+}

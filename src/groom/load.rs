@@ -1,0 +1,374 @@
+//! Groom loading: RON text (file or embedded) + `--set` overrides in, a validated `Groom` with its asset resolver out.
+
+use super::error::{nearest, GroomError, Result};
+use super::schema::{self, Groom, GROOM_VERSION};
+use std::path::{Path, PathBuf};
+
+/// The seed's default scene, embedded so `comb` works with no file at all.
+pub const DEFAULT_GROOM: &str = include_str!("../../grooms/hairball.ron");
+
+/// Assets bundled in the binary, by their path relative to the repository root.
+const EMBEDDED_ASSETS: &[(&str, &[u8])] = &[
+    ("assets/sphere.glb", include_bytes!("../../assets/sphere.glb")),
+    ("assets/hairmap.png", include_bytes!("../../assets/hairmap.png")),
+];
+
+/// Where a groom came from, and so where its relative asset paths point.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Origin {
+    /// A file on disk: assets resolve relative to its directory.
+    File(PathBuf),
+    /// The embedded default groom: assets resolve to the bundled copies (as if it lived in grooms/).
+    Embedded,
+}
+
+impl Origin {
+    /// How errors name this groom.
+    pub fn display_name(&self) -> String {
+        match self {
+            Origin::File(p) => p.display().to_string(),
+            Origin::Embedded => "<embedded grooms/hairball.ron>".to_string(),
+        }
+    }
+
+    /// Read an asset referenced by the groom (`path` as written in it).
+    pub fn read_asset(&self, path: &str) -> std::io::Result<Vec<u8>> {
+        match self {
+            Origin::File(file) => std::fs::read(self.resolve(path).unwrap_or_else(|| file.clone())),
+            Origin::Embedded => {
+                let key = normalize_relative(Path::new("grooms").join(path).as_path());
+                EMBEDDED_ASSETS
+                    .iter()
+                    .find(|(name, _)| *name == key)
+                    .map(|(_, bytes)| bytes.to_vec())
+                    .ok_or_else(|| {
+                        std::io::Error::new(
+                            std::io::ErrorKind::NotFound,
+                            format!("not a bundled asset (bundled: {})", bundled_names()),
+                        )
+                    })
+            }
+        }
+    }
+
+    /// The on-disk path an asset reference points to (None for embedded grooms).
+    pub fn resolve(&self, path: &str) -> Option<PathBuf> {
+        match self {
+            Origin::File(file) => {
+                let p = Path::new(path);
+                Some(if p.is_absolute() {
+                    p.to_path_buf()
+                } else {
+                    file.parent().unwrap_or(Path::new(".")).join(p)
+                })
+            }
+            Origin::Embedded => None,
+        }
+    }
+
+    /// How errors name an asset of this groom.
+    pub fn asset_name(&self, path: &str) -> String {
+        match self.resolve(path) {
+            Some(p) => p.display().to_string(),
+            None => format!("<bundled {path}>"),
+        }
+    }
+}
+
+fn bundled_names() -> String {
+    EMBEDDED_ASSETS.iter().map(|(n, _)| format!("../{n}")).collect::<Vec<_>>().join(", ")
+}
+
+/// Lexically normalise `a/b/../c` to `a/c` (no filesystem access).
+fn normalize_relative(path: &Path) -> String {
+    let mut parts: Vec<&str> = Vec::new();
+    for c in path.components() {
+        match c {
+            std::path::Component::ParentDir => {
+                parts.pop();
+            }
+            std::path::Component::Normal(s) => parts.push(s.to_str().unwrap_or("")),
+            _ => {}
+        }
+    }
+    parts.join("/")
+}
+
+/// A groom with its origin, validated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoadedGroom {
+    /// The settings.
+    pub groom: Groom,
+    /// Where it came from.
+    pub origin: Origin,
+}
+
+fn ron_options() -> ron::Options {
+    ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+}
+
+/// Parse groom text. `file` names it in errors. Applies `hair_type` presets to the
+/// strand fields the text does not set itself. Does not validate ranges.
+pub fn parse(text: &str, file: &str) -> Result<Groom> {
+    let mut groom: Groom = ron_options().from_str(text).map_err(|e| syntax_error(e, file))?;
+    if let Some(hair_type) = groom.hair_type {
+        let (length, noise) = hair_type.length_and_noise();
+        let written: ron::Value = ron_options().from_str(text).map_err(|e| syntax_error(e, file))?;
+        if !sets_field(&written, "strands", "max_length") {
+            groom.strands.max_length = length;
+        }
+        if !sets_field(&written, "strands", "noise_amplitude") {
+            groom.strands.noise_amplitude = noise;
+        }
+    }
+    Ok(groom)
+}
+
+fn sets_field(root: &ron::Value, section: &str, field: &str) -> bool {
+    let get = |v: &ron::Value, key: &str| -> Option<ron::Value> {
+        match v {
+            ron::Value::Map(map) => map
+                .iter()
+                .find(|(k, _)| matches!(k, ron::Value::String(s) if s == key))
+                .map(|(_, v)| v.clone()),
+            _ => None,
+        }
+    };
+    get(root, section).and_then(|s| get(&s, field)).is_some()
+}
+
+fn syntax_error(e: ron::error::SpannedError, file: &str) -> GroomError {
+    let message = match &e.code {
+        ron::Error::NoSuchStructField { expected, found, outer } => {
+            let within = outer.as_deref().map(|o| format!(" in {}", section_name(o))).unwrap_or_default();
+            let hint = match nearest(found, expected.iter().copied()) {
+                Some(n) => format!("; did you mean `{n}`?"),
+                None => String::new(),
+            };
+            format!("unknown field `{found}`{within}{hint} (valid: {})", expected.join(", "))
+        }
+        ron::Error::NoSuchEnumVariant { expected, found, .. } => {
+            let hint = match nearest(found, expected.iter().copied()) {
+                Some(n) => format!("; did you mean `{n}`?"),
+                None => String::new(),
+            };
+            format!("unknown value `{found}`{hint} (allowed: {})", expected.join(", "))
+        }
+        other => other.to_string(),
+    };
+    GroomError::Syntax { file: file.to_string(), line: e.position.line, col: e.position.col, message }
+}
+
+/// Serde struct names to the section names users write.
+fn section_name(struct_name: &str) -> String {
+    let lower = struct_name.to_ascii_lowercase();
+    if schema::SECTIONS.contains(&lower.as_str()) {
+        format!("section `{lower}`")
+    } else if lower == "groom" {
+        "the groom".to_string()
+    } else {
+        format!("`{struct_name}`")
+    }
+}
+
+/// Find `section: ... field:` in the text, for locating semantic errors (best effort).
+pub fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
+    let (section, field) = path.split_once('.').unwrap_or(("", path));
+    let find_key = |from: usize, key: &str| -> Option<usize> {
+        let mut start = from;
+        while let Some(i) = text[start..].find(key) {
+            let at = start + i;
+            let before_ok = at == 0 || !text.as_bytes()[at - 1].is_ascii_alphanumeric() && text.as_bytes()[at - 1] != b'_';
+            let rest = text[at + key.len()..].trim_start();
+            if before_ok && rest.starts_with(':') {
+                return Some(at);
+            }
+            start = at + key.len();
+        }
+        None
+    };
+    let from = if section.is_empty() { 0 } else { find_key(0, section)? };
+    let at = find_key(from, field)?;
+    let line = text[..at].matches('\n').count() + 1;
+    let col = at - text[..at].rfind('\n').map(|i| i + 1).unwrap_or(0) + 1;
+    Some((line, col))
+}
+
+/// Check every numeric field against its range and finiteness, plus cross-field rules.
+/// `where_is(path)` names the origin of a field's value in errors (file:line:col or `--set`).
+pub fn validate(groom: &Groom, where_is: &dyn Fn(&str) -> String) -> Result<()> {
+    if groom.version != GROOM_VERSION {
+        return Err(GroomError::Invalid {
+            file: where_is("version"),
+            path: "version".into(),
+            message: format!("version {} is not supported: this comb reads version {GROOM_VERSION}", groom.version),
+        });
+    }
+    for spec in schema::fields() {
+        let (Some(get), Some((min, max))) = (spec.get, spec.range) else { continue };
+        let values = get(groom);
+        let shown = if values.len() == 1 {
+            format_value(values[0])
+        } else {
+            format!("({})", values.iter().map(|v| format_value(*v)).collect::<Vec<_>>().join(", "))
+        };
+        if values.iter().any(|v| !v.is_finite()) {
+            return Err(GroomError::NotFinite { file: where_is(spec.path), path: spec.path.into(), value: shown });
+        }
+        if values.iter().any(|&v| v < min || v > max) {
+            return Err(GroomError::OutOfRange {
+                file: where_is(spec.path),
+                path: spec.path.into(),
+                value: shown,
+                min,
+                max,
+                unit: if spec.unit.is_empty() { String::new() } else { format!(" ({})", spec.unit) },
+            });
+        }
+    }
+    let cam = &groom.camera;
+    if cam.near >= cam.far {
+        return Err(GroomError::Invalid {
+            file: where_is("camera.near"),
+            path: "camera.near".into(),
+            message: format!("near ({}) must be less than far ({})", cam.near, cam.far),
+        });
+    }
+    if groom.scalp.mesh.trim().is_empty() {
+        return Err(GroomError::Invalid {
+            file: where_is("scalp.mesh"),
+            path: "scalp.mesh".into(),
+            message: "a scalp mesh path is required".into(),
+        });
+    }
+    if groom.outputs.layers.is_empty() {
+        return Err(GroomError::Invalid {
+            file: where_is("outputs.layers"),
+            path: "outputs.layers".into(),
+            message: "at least one output layer is required (e.g. [\"beauty\"])".into(),
+        });
+    }
+    Ok(())
+}
+
+fn format_value(v: f64) -> String {
+    if v.is_nan() {
+        "NaN".into()
+    } else if v.is_infinite() {
+        if v > 0.0 { "inf".into() } else { "-inf".into() }
+    } else {
+        format!("{v}")
+    }
+}
+
+/// Apply one `PATH=VALUE` override, with the same paths as `comb schema`.
+/// Numeric values accept `1.5` or `(1, 2, 3)`; enums their RON names; paths plain text
+/// (`none` clears an optional one); lists are comma separated.
+pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
+    let err = |message: String| GroomError::Override { arg: arg.to_string(), message };
+    let (path, value) = arg
+        .split_once('=')
+        .ok_or_else(|| err("expected PATH=VALUE, e.g. strands.radius=0.002".into()))?;
+    let (path, value) = (path.trim(), value.trim());
+    let Some(spec) = schema::field(path) else {
+        let hint = nearest(path, schema::fields().iter().map(|f| f.path))
+            .map(|n| format!("; did you mean `{n}`?"))
+            .unwrap_or_default();
+        return Err(err(format!("unknown field `{path}`{hint} (see `comb schema`)")));
+    };
+    if let Some(set) = spec.set {
+        let body = value.trim_start_matches('(').trim_end_matches(')');
+        let parts: Vec<f64> = body
+            .split(',')
+            .map(|s| parse_number(s.trim()))
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(|| err(format!("`{value}` is not a number (type {})", spec.ty)))?;
+        let want = spec.get.map(|g| g(groom).len()).unwrap_or(1);
+        if parts.len() != want {
+            return Err(err(format!("{path} takes {want} number(s), got {}", parts.len())));
+        }
+        if spec.integer && parts.iter().any(|v| v.fract() != 0.0 || *v < 0.0) {
+            return Err(err(format!("{path} takes a non-negative integer, got `{value}`")));
+        }
+        if parts.iter().any(|v| !v.is_finite()) {
+            return Err(GroomError::NotFinite { file: "--set".into(), path: path.into(), value: value.into() });
+        }
+        set(groom, &parts);
+        return Ok(path.to_string());
+    }
+    let json_value = match spec.ty.as_str() {
+        "bool" => match value {
+            "true" => serde_json::Value::Bool(true),
+            "false" => serde_json::Value::Bool(false),
+            _ => return Err(err(format!("{path} takes true or false, got `{value}`"))),
+        },
+        "Option<String>" if value.is_empty() || value == "none" => serde_json::Value::Null,
+        "Vec<String>" => serde_json::Value::Array(
+            value.split(',').map(|s| serde_json::Value::String(s.trim().to_string())).filter(|v| v != "").collect(),
+        ),
+        _ if !spec.choices.is_empty() && !spec.choices.contains(&value) => {
+            let hint = nearest(value, spec.choices.iter().copied()).map(|n| format!("; did you mean `{n}`?")).unwrap_or_default();
+            return Err(err(format!("`{value}` is not allowed for {path}{hint} (allowed: {})", spec.choices.join(", "))));
+        }
+        _ => serde_json::Value::String(value.to_string()),
+    };
+    let mut tree = serde_json::to_value(&*groom).map_err(|e| err(e.to_string()))?;
+    let mut slot = &mut tree;
+    for key in path.split('.') {
+        let map = slot.as_object_mut().ok_or_else(|| err(format!("`{path}` is not a field")))?;
+        slot = map.entry(key.to_string()).or_insert(serde_json::Value::Null);
+    }
+    *slot = json_value;
+    *groom = serde_json::from_value(tree).map_err(|e| err(e.to_string()))?;
+    Ok(path.to_string())
+}
+
+fn parse_number(s: &str) -> Option<f64> {
+    match s.to_ascii_lowercase().as_str() {
+        "nan" => Some(f64::NAN),
+        "inf" | "+inf" | "infinity" => Some(f64::INFINITY),
+        "-inf" | "-infinity" => Some(f64::NEG_INFINITY),
+        _ => s.parse().ok(),
+    }
+}
+
+/// Parse, apply overrides and validate groom text from `origin`.
+pub fn load_text(text: &str, origin: Origin, overrides: &[String]) -> Result<LoadedGroom> {
+    let name = origin.display_name();
+    let mut groom = parse(text, &name)?;
+    let mut overridden = Vec::new();
+    for arg in overrides {
+        overridden.push((apply_override(&mut groom, arg)?, arg.clone()));
+    }
+    let where_is = |path: &str| -> String {
+        if let Some((_, arg)) = overridden.iter().rev().find(|(p, _)| p == path) {
+            return format!("--set {arg}");
+        }
+        match locate(text, path) {
+            Some((line, col)) => format!("{name}:{line}:{col}"),
+            None => name.clone(),
+        }
+    };
+    validate(&groom, &where_is)?;
+    Ok(LoadedGroom { groom, origin })
+}
+
+/// Load a groom file from disk.
+pub fn load_file(path: &Path, overrides: &[String]) -> Result<LoadedGroom> {
+    let text = std::fs::read_to_string(path).map_err(|source| GroomError::Read { path: path.to_path_buf(), source })?;
+    load_text(&text, Origin::File(path.to_path_buf()), overrides)
+}
+
+/// Load the embedded default groom.
+pub fn load_default(overrides: &[String]) -> Result<LoadedGroom> {
+    load_text(DEFAULT_GROOM, Origin::Embedded, overrides)
+}
+
+/// The groom as pretty RON with stable field order (for saving and for baked files).
+pub fn to_ron(groom: &Groom) -> String {
+    let config = ron::ser::PrettyConfig::new().depth_limit(3).struct_names(false).separate_tuple_members(false);
+    ron::Options::default()
+        .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+        .to_string_pretty(groom, config)
+        .expect("a Groom always serialises")
+}

@@ -1,0 +1,131 @@
+//! The asset side of comb, with no GPU, window or command line: groom file in, validated settings, scalp mesh, hair map and baked guides out.
+
+pub mod baked;
+pub mod error;
+pub mod guides;
+pub mod hairmap;
+pub mod load;
+pub mod mesh;
+pub mod placement;
+pub mod rng;
+pub mod schema;
+
+pub use error::{GroomError, Result};
+pub use guides::GuideSet;
+pub use load::{LoadedGroom, Origin};
+pub use schema::Groom;
+
+use std::path::{Path, PathBuf};
+
+/// Everything baking produces from a groom: the settings, the scalp and the guides.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The validated groom and where it came from.
+    pub loaded: LoadedGroom,
+    /// The scalp mesh in world space.
+    pub mesh: mesh::Mesh,
+    /// The baked guides.
+    pub guides: GuideSet,
+}
+
+/// Load the scalp mesh a groom names.
+pub fn load_mesh(loaded: &LoadedGroom) -> Result<mesh::Mesh> {
+    let path = &loaded.groom.scalp.mesh;
+    let name = loaded.origin.asset_name(path);
+    let bytes = loaded
+        .origin
+        .read_asset(path)
+        .map_err(|e| GroomError::Mesh { path: name.clone(), message: format!("cannot read scalp.mesh: {e}") })?;
+    let base = loaded.origin.resolve(path).and_then(|p| p.parent().map(Path::to_path_buf));
+    mesh::load_gltf(&bytes, &name, base.as_deref())
+}
+
+/// Load the hair map a groom names, if any.
+pub fn load_hair_map(loaded: &LoadedGroom) -> Result<Option<hairmap::HairMap>> {
+    let Some(path) = &loaded.groom.scalp.hair_map else { return Ok(None) };
+    let name = loaded.origin.asset_name(path);
+    let bytes = loaded
+        .origin
+        .read_asset(path)
+        .map_err(|e| GroomError::HairMap { path: name.clone(), message: format!("cannot read scalp.hair_map: {e}") })?;
+    hairmap::HairMap::decode(&bytes, &name).map(Some)
+}
+
+/// Place and grow the guides of a groom on its mesh and hair map.
+pub fn bake_guides(groom: &Groom, mesh: &mesh::Mesh, hair_map: Option<&hairmap::HairMap>) -> Result<GuideSet> {
+    let roots = placement::place(mesh, hair_map, groom.guides.count as usize, groom.strands.max_length, groom.guides.seed)?;
+    Ok(guides::build(roots, groom.guides.control_points))
+}
+
+/// Load assets and bake guides for a loaded groom.
+pub fn bake(loaded: LoadedGroom) -> Result<Scene> {
+    let mesh = load_mesh(&loaded)?;
+    let hair_map = load_hair_map(&loaded)?;
+    let guides = bake_guides(&loaded.groom, &mesh, hair_map.as_ref())?;
+    Ok(Scene { loaded, mesh, guides })
+}
+
+/// The baked-file form of a scene.
+pub fn to_baked(scene: &Scene) -> baked::Baked {
+    let origin = match &scene.loaded.origin {
+        Origin::File(p) => std::fs::canonicalize(p).unwrap_or_else(|_| p.clone()).display().to_string(),
+        Origin::Embedded => String::new(),
+    };
+    baked::Baked { guides: scene.guides.clone(), groom_ron: load::to_ron(&scene.loaded.groom), origin }
+}
+
+/// What a path given on the command line turned out to be.
+#[derive(Clone, Debug)]
+pub enum Input {
+    /// A groom, loaded and validated, not yet baked.
+    Groom(LoadedGroom),
+    /// A baked file: its groom (validated, with overrides) and its guides.
+    Baked(LoadedGroom, GuideSet),
+}
+
+impl Input {
+    /// The groom either way.
+    pub fn groom(&self) -> &LoadedGroom {
+        match self {
+            Input::Groom(g) | Input::Baked(g, _) => g,
+        }
+    }
+}
+
+/// Open a groom file or a baked file (told apart by the magic), or the embedded default groom when `path` is None.
+pub fn open(path: Option<&Path>, overrides: &[String]) -> Result<Input> {
+    let Some(path) = path else { return load::load_default(overrides).map(Input::Groom) };
+    let bytes = std::fs::read(path).map_err(|source| GroomError::Read { path: path.to_path_buf(), source })?;
+    if baked::is_baked(&bytes) {
+        let baked = baked::read(path)?;
+        let origin = if baked.origin.is_empty() { Origin::Embedded } else { Origin::File(PathBuf::from(&baked.origin)) };
+        let groom = load::load_text(&baked.groom_ron, origin, overrides).map_err(|e| match e {
+            GroomError::Syntax { line, col, message, .. } => GroomError::Syntax {
+                file: format!("{} (embedded groom)", path.display()),
+                line,
+                col,
+                message,
+            },
+            other => other,
+        })?;
+        return Ok(Input::Baked(groom, baked.guides));
+    }
+    let text = String::from_utf8(bytes).map_err(|_| GroomError::Syntax {
+        file: path.display().to_string(),
+        line: 1,
+        col: 1,
+        message: "neither a groom (RON text, UTF-8) nor a baked guide file (COMBGDS magic)".into(),
+    })?;
+    load::load_text(&text, Origin::File(path.to_path_buf()), overrides).map(Input::Groom)
+}
+
+/// Turn any input into a scene: bake a groom, or reuse a baked file's guides.
+pub fn scene(input: Input) -> Result<Scene> {
+    match input {
+        Input::Groom(g) => bake(g),
+        Input::Baked(g, guides) => {
+            let mesh = load_mesh(&g)?;
+            Ok(Scene { loaded: g, mesh, guides })
+        }
+    }
+}

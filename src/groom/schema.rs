@@ -1,0 +1,525 @@
+//! The groom schema: RON sections in, typed `Groom` and the field table (path, type, default, range, unit, doc) out.
+//!
+//! Every field is declared exactly once, in a `section!` block below. The macro
+//! generates the serde struct, its `Default` (the seed's values, thesis Table 5.1),
+//! and the rows of [`fields`], which validation, `comb schema`, the docs and the
+//! viewer's sliders all read. Adding a field is adding one line here.
+
+use serde::{Deserialize, Serialize};
+use std::sync::OnceLock;
+
+/// The groom file format version this build reads and writes.
+pub const GROOM_VERSION: u32 = 1;
+
+/// A value with numeric components that the schema can range-check.
+pub trait Numeric {
+    /// Type name shown by `comb schema`.
+    const TYPE: &'static str;
+    /// The components as f64 (one for scalars, three for vectors).
+    fn components(&self) -> Vec<f64>;
+    /// Set from components (already validated to have the right count).
+    fn set_components(&mut self, c: &[f64]);
+    /// Number of components.
+    const LEN: usize;
+}
+
+impl Numeric for f32 {
+    const TYPE: &'static str = "f32";
+    const LEN: usize = 1;
+    fn components(&self) -> Vec<f64> {
+        vec![*self as f64]
+    }
+    fn set_components(&mut self, c: &[f64]) {
+        *self = c[0] as f32;
+    }
+}
+
+impl Numeric for u32 {
+    const TYPE: &'static str = "u32";
+    const LEN: usize = 1;
+    fn components(&self) -> Vec<f64> {
+        vec![*self as f64]
+    }
+    fn set_components(&mut self, c: &[f64]) {
+        *self = c[0].round().clamp(0.0, u32::MAX as f64) as u32;
+    }
+}
+
+impl Numeric for [f32; 3] {
+    const TYPE: &'static str = "(f32, f32, f32)";
+    const LEN: usize = 3;
+    fn components(&self) -> Vec<f64> {
+        self.iter().map(|&x| x as f64).collect()
+    }
+    fn set_components(&mut self, c: &[f64]) {
+        for (dst, src) in self.iter_mut().zip(c) {
+            *dst = *src as f32;
+        }
+    }
+}
+
+/// One row of the field table.
+#[derive(Clone, Debug)]
+pub struct FieldSpec {
+    /// Dotted path, as used by `--set` and shown in errors: `strands.max_length`.
+    pub path: &'static str,
+    /// Type as shown to users.
+    pub ty: String,
+    /// The default, as RON text.
+    pub default: String,
+    /// Inclusive range for numeric fields (every component), `None` otherwise.
+    pub range: Option<(f64, f64)>,
+    /// Unit of numeric fields ("" for non-numeric).
+    pub unit: &'static str,
+    /// One-line description.
+    pub doc: String,
+    /// Allowed values for choice fields (enums).
+    pub choices: &'static [&'static str],
+    /// Reads the numeric components of this field (numeric fields only).
+    pub get: Option<fn(&Groom) -> Vec<f64>>,
+    /// Writes the numeric components of this field (numeric fields only).
+    pub set: Option<fn(&mut Groom, &[f64])>,
+    /// True for integer fields (sliders step by one).
+    pub integer: bool,
+}
+
+/// Choice types (enums) list their RON spellings for the schema.
+pub trait Choices {
+    /// The RON spellings of every variant.
+    const CHOICES: &'static [&'static str];
+}
+
+impl Choices for bool {
+    const CHOICES: &'static [&'static str] = &["true", "false"];
+}
+impl Choices for String {
+    const CHOICES: &'static [&'static str] = &[];
+}
+impl Choices for Option<String> {
+    const CHOICES: &'static [&'static str] = &[];
+}
+impl Choices for Vec<String> {
+    const CHOICES: &'static [&'static str] = &[];
+}
+
+macro_rules! field_spec {
+    ($sec:ident, $field:ident, $ty:ty, $default:expr, $doc:expr, num($min:expr, $max:expr, $unit:literal)) => {
+        FieldSpec {
+            path: concat!(stringify!($sec), ".", stringify!($field)),
+            ty: <$ty as Numeric>::TYPE.to_string(),
+            default: ron::to_string(&$default).unwrap_or_default(),
+            range: Some(($min as f64, $max as f64)),
+            unit: $unit,
+            doc: $doc.trim().to_string(),
+            choices: &[],
+            get: Some(|g: &Groom| Numeric::components(&g.$sec.$field)),
+            set: Some(|g: &mut Groom, c: &[f64]| Numeric::set_components(&mut g.$sec.$field, c)),
+            integer: <$ty as Numeric>::TYPE == "u32",
+        }
+    };
+    ($sec:ident, $field:ident, $ty:ty, $default:expr, $doc:expr, other) => {
+        FieldSpec {
+            path: concat!(stringify!($sec), ".", stringify!($field)),
+            ty: stringify!($ty).replace(' ', ""),
+            default: ron::to_string(&$default).unwrap_or_default(),
+            range: None,
+            unit: "",
+            doc: $doc.trim().to_string(),
+            choices: <$ty as Choices>::CHOICES,
+            get: None,
+            set: None,
+            integer: false,
+        }
+    };
+}
+
+macro_rules! section {
+    (
+        $(#[doc = $sdoc:literal])*
+        pub struct $name:ident in $sec:ident {
+            $(
+                $(#[doc = $doc:literal])*
+                $field:ident : $ty:ty = $default:expr => $kind:ident $( ( $($arg:tt)* ) )? ;
+            )*
+        }
+    ) => {
+        $(#[doc = $sdoc])*
+        #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields, default)]
+        pub struct $name {
+            $(
+                $(#[doc = $doc])*
+                pub $field: $ty,
+            )*
+        }
+
+        impl Default for $name {
+            fn default() -> Self {
+                Self { $( $field: $default, )* }
+            }
+        }
+
+        impl $name {
+            fn field_specs() -> Vec<FieldSpec> {
+                vec![ $( field_spec!($sec, $field, $ty, { let d: $ty = $default; d }, concat!($($doc),*), $kind $( ( $($arg)* ) )?) ),* ]
+            }
+        }
+    };
+}
+
+macro_rules! choice {
+    (
+        $(#[doc = $sdoc:literal])*
+        pub enum $name:ident { $( $(#[doc = $doc:literal])* $variant:ident = $ron:literal ),* $(,)? }
+    ) => {
+        $(#[doc = $sdoc])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+        #[serde(rename_all = "snake_case")]
+        pub enum $name { $( $(#[doc = $doc])* $variant ),* }
+
+        impl Choices for $name {
+            const CHOICES: &'static [&'static str] = &[ $( $ron ),* ];
+        }
+    };
+}
+
+choice! {
+    /// Which shading model lights the strands.
+    pub enum ShadingModel {
+        /// Kajiya and Kay 1989 (thesis eq. 2.3-2.4).
+        KajiyaKay = "kajiya_kay",
+        /// The seed's simplified Marschner (thesis eq. 3.3-3.9), NaN-safe.
+        SeedMarschner = "seed_marschner",
+        /// d'Eon 2011 longitudinal + Chiang 2016 azimuthal scattering (pbrt-v4 HairBxDF).
+        Physical = "physical",
+    }
+}
+
+choice! {
+    /// Where the physical model's absorption comes from.
+    pub enum Absorption {
+        /// From `strands.color` (Chiang et al. 2016 polynomial).
+        Color = "color",
+        /// From `shading.eumelanin` and `shading.pheomelanin`.
+        Melanin = "melanin",
+    }
+}
+
+choice! {
+    /// How overlapping transparent strands are composited.
+    pub enum TransparencyMethod {
+        /// No blending: the nearest fragment wins.
+        Opaque = "opaque",
+        /// Unsorted alpha blending (the seed's baseline, wrong occlusion).
+        AlphaBlend = "alpha_blend",
+        /// Front-to-back depth peeling with `transparency.layers` layers.
+        DepthPeel = "depth_peel",
+        /// Weighted blended order-independent transparency (McGuire and Bavoil 2013).
+        WeightedBlended = "weighted_blended",
+        /// Exact: every fragment of every pixel sorted and composited.
+        Reference = "reference",
+    }
+}
+
+choice! {
+    /// Hair-type presets (thesis 5.2): each sets `strands.max_length` and `strands.noise_amplitude`.
+    pub enum HairType {
+        /// Length 0.5, noise 0.1.
+        Normal = "normal",
+        /// Length 0.5, noise 0.5.
+        Curly = "curly",
+        /// Length 1.0, noise 0.1.
+        Long = "long",
+        /// Length 1.0, noise 0.5.
+        LongCurly = "long_curly",
+    }
+}
+
+impl HairType {
+    /// (max_length, noise_amplitude) of this hair type (thesis 5.2).
+    pub fn length_and_noise(self) -> (f32, f32) {
+        match self {
+            HairType::Normal => (0.5, 0.1),
+            HairType::Curly => (0.5, 0.5),
+            HairType::Long => (1.0, 0.1),
+            HairType::LongCurly => (1.0, 0.5),
+        }
+    }
+
+    /// Apply this preset to a groom.
+    pub fn apply(self, groom: &mut Groom) {
+        let (length, noise) = self.length_and_noise();
+        groom.strands.max_length = length;
+        groom.strands.noise_amplitude = noise;
+    }
+
+    /// Parse a preset name as written in RON ("long_curly").
+    pub fn from_name(name: &str) -> Option<HairType> {
+        [HairType::Normal, HairType::Curly, HairType::Long, HairType::LongCurly]
+            .into_iter()
+            .zip(Self::CHOICES)
+            .find(|(_, n)| **n == name)
+            .map(|(t, _)| t)
+    }
+}
+
+section! {
+    /// The surface hair grows from, and the map that says where and how long.
+    pub struct Scalp in scalp {
+        /// glTF 2.0 mesh (.gltf or .glb), relative to the groom file.
+        mesh: String = "../assets/sphere.glb".to_string() => other;
+        /// PNG/JPEG hair map in UV0 space: alpha < 0.05 grows no hair, otherwise length = max_length x alpha. None: full length everywhere.
+        hair_map: Option<String> = Some("../assets/hairmap.png".to_string()) => other;
+        /// Draw the scalp mesh (it always occludes hair behind it when drawn).
+        visible: bool = true => other;
+    }
+}
+
+section! {
+    /// Guide hairs: the baked, simulated-or-authored curves strands follow.
+    pub struct Guides in guides {
+        /// Number of guide hairs placed on the scalp.
+        count: u32 = 400 => num(1, 1_000_000, "count");
+        /// Control points per guide, root to tip.
+        control_points: u32 = 8 => num(2, 64, "count");
+        /// Seed of the placement PRNG: the same seed gives byte-identical guides.
+        seed: u32 = 1 => num(0, u32::MAX, "");
+    }
+}
+
+section! {
+    /// Strands interpolated around each guide on the GPU (and by the CPU twin).
+    pub struct Strands in strands {
+        /// Strands interpolated from each guide (strand 0 follows its guide exactly).
+        per_guide: u32 = 64 => num(0, 64, "count");
+        /// Vertices per strand, root to tip (Catmull-Rom resampled).
+        vertices: u32 = 20 => num(2, 64, "count");
+        /// Radius of the disc around the guide root that its strands spread over.
+        spread: f32 = 0.3 => num(0, 1, "scene units");
+        /// Noise displacement at the tip, as a fraction of the strand length (curl).
+        noise_amplitude: f32 = 0.2 => num(0, 1, "fraction of length");
+        /// Noise cycles along a strand, root to tip.
+        noise_frequency: f32 = 0.5 => num(0, 32, "cycles per strand");
+        /// Longest strand; the hair map's alpha scales it.
+        max_length: f32 = 0.5 => num(0.01, 2, "scene units");
+        /// Strand radius at the root; it tapers to zero at the tip.
+        radius: f32 = 0.001 => num(0, 0.1, "scene units");
+        /// Hair colour, sRGB-encoded (thesis default 97, 87, 77).
+        color: [f32; 3] = [97.0 / 255.0, 87.0 / 255.0, 77.0 / 255.0] => num(0, 1, "sRGB");
+        /// Per-strand random brightness variation.
+        color_variation: f32 = 0.5 => num(0, 5, "");
+        /// Opacity of one strand at full coverage.
+        opacity: f32 = 0.7 => num(0, 1, "");
+    }
+}
+
+section! {
+    /// How strands are lit.
+    pub struct Shading in shading {
+        /// Shading model.
+        model: ShadingModel = ShadingModel::SeedMarschner => other;
+        /// Ambient weight.
+        ka: f32 = 0.5 => num(0, 5, "");
+        /// Diffuse weight.
+        kd: f32 = 0.5 => num(0, 5, "");
+        /// Specular weight.
+        ks: f32 = 0.2 => num(0, 5, "");
+        /// Kajiya-Kay specular exponent p.
+        kajiya_kay_p: f32 = 7.0 => num(1, 1024, "");
+        /// Seed Marschner longitudinal shift of the R lobe.
+        alpha_r: f32 = 5.0 => num(5, 10, "degrees");
+        /// Seed Marschner longitudinal width (cosine exponent) of the R lobe.
+        beta_r: f32 = 8.0 => num(0, 30, "");
+        /// Physical model longitudinal roughness.
+        beta_m: f32 = 0.3 => num(0.01, 1, "");
+        /// Physical model azimuthal roughness.
+        beta_n: f32 = 0.3 => num(0.01, 1, "");
+        /// Physical model cuticle scale tilt.
+        alpha: f32 = 2.0 => num(0, 10, "degrees");
+        /// Physical model index of refraction.
+        eta: f32 = 1.55 => num(1, 3, "");
+        /// Physical model absorption source.
+        absorption: Absorption = Absorption::Color => other;
+        /// Eumelanin concentration (absorption = melanin).
+        eumelanin: f32 = 1.3 => num(0, 10, "");
+        /// Pheomelanin concentration (absorption = melanin).
+        pheomelanin: f32 = 0.0 => num(0, 10, "");
+    }
+}
+
+section! {
+    /// The single point light (thesis Table 5.1).
+    pub struct Light in light {
+        /// Light position.
+        position: [f32; 3] = [-1.831, 7.465, 9.726] => num(-1e4, 1e4, "scene units");
+        /// Light colour, linear.
+        color: [f32; 3] = [1.0, 1.0, 1.0] => num(0, 1, "linear RGB");
+        /// Light intensity multiplier.
+        intensity: f32 = 1.5 => num(0, 100, "");
+    }
+}
+
+section! {
+    /// The orbit camera.
+    pub struct Camera in camera {
+        /// Orbit angle around +Y, 0 looks down -Z.
+        yaw: f32 = 0.0 => num(-360, 360, "degrees");
+        /// Orbit elevation, positive looks down on the target.
+        pitch: f32 = 10.0 => num(-89.9, 89.9, "degrees");
+        /// Distance from the target.
+        distance: f32 = 4.2 => num(1e-4, 1e6, "scene units");
+        /// Point the camera orbits and looks at.
+        target: [f32; 3] = [0.0, 0.0, 0.0] => num(-1e6, 1e6, "scene units");
+        /// Vertical field of view.
+        fov: f32 = 45.0 => num(1, 170, "degrees");
+        /// Near clip plane distance.
+        near: f32 = 0.01 => num(1e-6, 1e6, "scene units");
+        /// Far clip plane distance.
+        far: f32 = 100.0 => num(1e-5, 1e7, "scene units");
+        /// Viewer zoom sensitivity multiplier.
+        zoom_sensitivity: f32 = 1.0 => num(0.1, 2, "");
+    }
+}
+
+section! {
+    /// Order-independent transparency.
+    pub struct Transparency in transparency {
+        /// Compositing method.
+        method: TransparencyMethod = TransparencyMethod::DepthPeel => other;
+        /// Depth-peeling layers (peeling stops early at the first empty layer).
+        layers: u32 = 3 => num(1, 16, "count");
+        /// Reference method: fragments stored per pixel before falling back to exact peeling.
+        reference_budget: u32 = 64 => num(1, 1024, "fragments per pixel");
+    }
+}
+
+section! {
+    /// Self-shadowing with deep opacity maps (Yuksel and Keyser 2008).
+    pub struct Shadows in shadows {
+        /// Render shadows.
+        enabled: bool = true => other;
+        /// Shadow intensity k: transmittance = exp(-k x opacity).
+        intensity: f32 = 10.0 => num(0, 50, "");
+        /// Deep opacity map layers.
+        layers: u32 = 4 => num(1, 8, "count");
+        /// Depth of the first layer as a fraction of the hair's depth extent from the light; layer i ends at (2^(i+1) - 1) x this (the seed's {1, 3, 7} x 0.0005).
+        layer_size: f32 = 0.02 => num(1e-5, 1, "fraction of depth extent");
+        /// Shadow map width and height.
+        map_size: u32 = 1024 => num(16, 8192, "pixels");
+    }
+}
+
+section! {
+    /// What `comb render` produces.
+    pub struct Outputs in outputs {
+        /// Image width.
+        width: u32 = 1920 => num(1, 16384, "pixels");
+        /// Image height.
+        height: u32 = 1080 => num(1, 16384, "pixels");
+        /// EXR parts to write: beauty, alpha, depth, peel.N, opacity.N, shadow, reference.
+        layers: Vec<String> = vec!["beauty".to_string(), "depth".to_string()] => other;
+    }
+}
+
+/// A whole groom: everything from scalp to outputs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Groom {
+    /// File format version; must be [`GROOM_VERSION`].
+    pub version: u32,
+    /// Optional hair-type preset applied before the file's own strand values are read.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hair_type: Option<HairType>,
+    /// Scalp mesh and hair map.
+    #[serde(default)]
+    pub scalp: Scalp,
+    /// Guide placement.
+    #[serde(default)]
+    pub guides: Guides,
+    /// Strand interpolation.
+    #[serde(default)]
+    pub strands: Strands,
+    /// Shading.
+    #[serde(default)]
+    pub shading: Shading,
+    /// Light.
+    #[serde(default)]
+    pub light: Light,
+    /// Camera.
+    #[serde(default)]
+    pub camera: Camera,
+    /// Transparency.
+    #[serde(default)]
+    pub transparency: Transparency,
+    /// Shadows.
+    #[serde(default)]
+    pub shadows: Shadows,
+    /// Outputs.
+    #[serde(default)]
+    pub outputs: Outputs,
+}
+
+impl Default for Groom {
+    fn default() -> Self {
+        Groom {
+            version: GROOM_VERSION,
+            hair_type: None,
+            scalp: Scalp::default(),
+            guides: Guides::default(),
+            strands: Strands::default(),
+            shading: Shading::default(),
+            light: Light::default(),
+            camera: Camera::default(),
+            transparency: Transparency::default(),
+            shadows: Shadows::default(),
+            outputs: Outputs::default(),
+        }
+    }
+}
+
+/// Every field of the schema, in file order.
+pub fn fields() -> &'static [FieldSpec] {
+    static FIELDS: OnceLock<Vec<FieldSpec>> = OnceLock::new();
+    FIELDS.get_or_init(|| {
+        let mut all = vec![FieldSpec {
+            path: "hair_type",
+            ty: "Option<HairType>".into(),
+            default: "None".into(),
+            range: None,
+            unit: "",
+            doc: "Hair-type preset (thesis 5.2); sets strands.max_length and strands.noise_amplitude unless the file sets them.".into(),
+            choices: HairType::CHOICES,
+            get: None,
+            set: None,
+            integer: false,
+        }];
+        all.extend(Scalp::field_specs());
+        all.extend(Guides::field_specs());
+        all.extend(Strands::field_specs());
+        all.extend(Shading::field_specs());
+        all.extend(Light::field_specs());
+        all.extend(Camera::field_specs());
+        all.extend(Transparency::field_specs());
+        all.extend(Shadows::field_specs());
+        all.extend(Outputs::field_specs());
+        all
+    })
+}
+
+/// The field with this dotted path.
+pub fn field(path: &str) -> Option<&'static FieldSpec> {
+    fields().iter().find(|f| f.path == path)
+}
+
+/// Section names, as written in RON.
+pub const SECTIONS: &[&str] = &[
+    "scalp",
+    "guides",
+    "strands",
+    "shading",
+    "light",
+    "camera",
+    "transparency",
+    "shadows",
+    "outputs",
+];

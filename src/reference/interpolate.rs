@@ -1,0 +1,211 @@
+//! CPU twin of strand interpolation: guides + strand parameters in, every strand's vertex positions, tangents and per-strand attributes out.
+//!
+//! The GPU compute shader `shaders/interpolate.wgsl` reproduces this function for
+//! function; keep the two in sync. Strand `j` of guide `i` is a pure function of
+//! (guide `i`, `j`, parameters):
+//!
+//! 1. **Root frame.** `n` is the guide's root normal; `(t, b)` complete it to an
+//!    orthonormal basis with the branchless construction of Duff et al. 2017.
+//! 2. **Offset.** Strand 0 is the guide itself. Strand `j > 0` is offset by a point
+//!    uniform in the disc of radius `spread` in the `(t, b)` plane:
+//!    `r = spread * sqrt(u1)`, `phi = 2 pi u2`, `offset = r (cos phi t + sin phi b)`,
+//!    with `u1, u2` from `strand_hash(seed, i, j, salt)`.
+//! 3. **Catmull-Rom resampling** (thesis eq. 3.1-3.2) of the guide's `C` control
+//!    points to `V` vertices: vertex `k` sits at spline parameter
+//!    `x = k / (V - 1) * (C - 1)`, segment `s = min(floor(x), C - 2)`, `f = x - s`,
+//!    `f(f) = (2f^3 - 3f^2 + 1) P_s + (f^3 - 2f^2 + f) T_s + (-2f^3 + 3f^2) P_{s+1} + (f^3 - f^2) T_{s+1}`
+//!    with tangents `T_i = a (P_{i+1} - P_{i-1})`, tension `a = 0.5`, and the end
+//!    points clamped (`P_{-1} = P_0`, `P_C = P_{C-1}`).
+//! 4. **Noise** (curl), growing linearly from root to tip: at `u = k / (V - 1)`,
+//!    `d(u) = amplitude * length * u * (noise_t(u * frequency) t + noise_b(u * frequency) b)`,
+//!    where `noise_*` is 1D value noise: hashed lattice values in [-1, 1) at the
+//!    integers, blended with smoothstep. Every strand (strand 0 too) gets its own noise.
+//! 5. **Tangents** are the normalised central differences of the final positions
+//!    (one-sided at the ends); a zero-length strand uses the root normal.
+//! 6. **Per-strand attributes**: radius (`strands.radius`, the shader tapers it to the
+//!    tip) and a colour variation factor uniform in [-1, 1).
+
+use crate::groom::guides::GuideSet;
+use crate::groom::rng::{strand_hash, unit_f32};
+use crate::groom::Groom;
+use glam::Vec3;
+
+/// Hash salts, one per random quantity. Mirrored in shaders/interpolate.wgsl.
+pub mod salt {
+    /// Disc radius sample.
+    pub const OFFSET_R: u32 = 1;
+    /// Disc angle sample.
+    pub const OFFSET_PHI: u32 = 2;
+    /// Noise lattice along t (lattice index added).
+    pub const NOISE_T: u32 = 0x100;
+    /// Noise lattice along b (lattice index added).
+    pub const NOISE_B: u32 = 0x10000;
+    /// Colour variation.
+    pub const VARIATION: u32 = 3;
+}
+
+/// The parameters of interpolation (from the groom's `strands` and `guides` sections).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InterpolateParams {
+    /// Strands per guide.
+    pub strands_per_guide: u32,
+    /// Vertices per strand.
+    pub vertices: u32,
+    /// Disc radius of the strand offsets.
+    pub spread: f32,
+    /// Tip noise as a fraction of strand length.
+    pub noise_amplitude: f32,
+    /// Noise cycles per strand.
+    pub noise_frequency: f32,
+    /// Strand root radius.
+    pub radius: f32,
+    /// Seed of the per-strand hashes.
+    pub seed: u32,
+}
+
+impl InterpolateParams {
+    /// The parameters a groom asks for.
+    pub fn from_groom(groom: &Groom) -> Self {
+        InterpolateParams {
+            strands_per_guide: groom.strands.per_guide,
+            vertices: groom.strands.vertices,
+            spread: groom.strands.spread,
+            noise_amplitude: groom.strands.noise_amplitude,
+            noise_frequency: groom.strands.noise_frequency,
+            radius: groom.strands.radius,
+            seed: groom.guides.seed,
+        }
+    }
+}
+
+/// Interpolated strands, strand-major (`strand * vertices + k`), strand `i * per_guide + j`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Strands {
+    /// Vertices per strand.
+    pub vertices: u32,
+    /// Vertex positions.
+    pub positions: Vec<Vec3>,
+    /// Unit vertex tangents, root to tip.
+    pub tangents: Vec<Vec3>,
+    /// Per-strand root radius.
+    pub radius: Vec<f32>,
+    /// Per-strand colour variation factor in [-1, 1).
+    pub variation: Vec<f32>,
+    /// Per-strand root UV (from the guide).
+    pub root_uv: Vec<glam::Vec2>,
+}
+
+impl Strands {
+    /// Number of strands.
+    pub fn count(&self) -> usize {
+        self.radius.len()
+    }
+
+    /// Positions of strand `s`.
+    pub fn strand(&self, s: usize) -> &[Vec3] {
+        let v = self.vertices as usize;
+        &self.positions[s * v..(s + 1) * v]
+    }
+}
+
+/// Orthonormal basis `(t, b)` completing unit `n` (Duff et al. 2017, branchless).
+pub fn root_frame(n: Vec3) -> (Vec3, Vec3) {
+    let sign = if n.z >= 0.0 { 1.0 } else { -1.0 };
+    let a = -1.0 / (sign + n.z);
+    let b = n.x * n.y * a;
+    (Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x), Vec3::new(b, sign + n.y * n.y * a, -n.y))
+}
+
+/// Evaluate the clamped Catmull-Rom spline through `points` at parameter `x` in [0, len - 1].
+pub fn catmull_rom(points: &[Vec3], x: f32) -> Vec3 {
+    let last = points.len() - 1;
+    let seg = (x.floor().max(0.0) as usize).min(last - 1);
+    let f = x - seg as f32;
+    let at = |i: isize| points[i.clamp(0, last as isize) as usize];
+    let i = seg as isize;
+    let (p0, p1) = (at(i), at(i + 1));
+    let t0 = 0.5 * (at(i + 1) - at(i - 1));
+    let t1 = 0.5 * (at(i + 2) - at(i));
+    let (f2, f3) = (f * f, f * f * f);
+    p0 * (2.0 * f3 - 3.0 * f2 + 1.0) + t0 * (f3 - 2.0 * f2 + f) + p1 * (-2.0 * f3 + 3.0 * f2) + t1 * (f3 - f2)
+}
+
+/// 1D value noise in [-1, 1): hashed lattice values blended with smoothstep.
+pub fn value_noise(x: f32, seed: u32, guide: u32, strand: u32, salt: u32) -> f32 {
+    let cell = x.floor();
+    let f = x - cell;
+    let c = cell as i32 as u32;
+    let lattice = |k: u32| 2.0 * unit_f32(strand_hash(seed, guide, strand, salt.wrapping_add(k))) - 1.0;
+    let (a, b) = (lattice(c), lattice(c.wrapping_add(1)));
+    let w = f * f * (3.0 - 2.0 * f);
+    a + (b - a) * w
+}
+
+/// Interpolate strand `strand` of guide `guide` into `positions` and `tangents` (each `vertices` long).
+/// Returns the strand's colour variation factor.
+pub fn interpolate_strand(
+    guides: &GuideSet,
+    guide: u32,
+    strand: u32,
+    p: &InterpolateParams,
+    positions: &mut [Vec3],
+    tangents: &mut [Vec3],
+) -> f32 {
+    let gi = guide as usize;
+    let control = guides.guide(gi);
+    let n = guides.normals[gi];
+    let (t, b) = root_frame(n);
+    let offset = if strand == 0 {
+        Vec3::ZERO
+    } else {
+        let r = p.spread * unit_f32(strand_hash(p.seed, guide, strand, salt::OFFSET_R)).sqrt();
+        let phi = std::f32::consts::TAU * unit_f32(strand_hash(p.seed, guide, strand, salt::OFFSET_PHI));
+        t * (r * phi.cos()) + b * (r * phi.sin())
+    };
+    let v = p.vertices as usize;
+    let span = (control.len() - 1) as f32;
+    let amplitude = p.noise_amplitude * guides.lengths[gi];
+    for k in 0..v {
+        let u = k as f32 / (v - 1) as f32;
+        let x = u * p.noise_frequency;
+        let nt = value_noise(x, p.seed, guide, strand, salt::NOISE_T);
+        let nb = value_noise(x, p.seed, guide, strand, salt::NOISE_B);
+        positions[k] = catmull_rom(control, u * span) + offset + (t * nt + b * nb) * (amplitude * u);
+    }
+    for k in 0..v {
+        let (lo, hi) = (k.saturating_sub(1), (k + 1).min(v - 1));
+        let d = positions[hi] - positions[lo];
+        tangents[k] = if d.length_squared() > 0.0 { d.normalize() } else { n };
+    }
+    2.0 * unit_f32(strand_hash(p.seed, guide, strand, salt::VARIATION)) - 1.0
+}
+
+/// Interpolate every strand of every guide.
+pub fn interpolate(guides: &GuideSet, p: &InterpolateParams) -> Strands {
+    let v = p.vertices as usize;
+    let count = guides.count() * p.strands_per_guide as usize;
+    let mut out = Strands {
+        vertices: p.vertices,
+        positions: vec![Vec3::ZERO; count * v],
+        tangents: vec![Vec3::ZERO; count * v],
+        radius: vec![p.radius; count],
+        variation: vec![0.0; count],
+        root_uv: Vec::with_capacity(count),
+    };
+    for g in 0..guides.count() {
+        for j in 0..p.strands_per_guide {
+            let s = g * p.strands_per_guide as usize + j as usize;
+            let range = s * v..(s + 1) * v;
+            out.variation[s] = interpolate_strand(
+                guides,
+                g as u32,
+                j,
+                p,
+                &mut out.positions[range.clone()],
+                &mut out.tangents[range],
+            );
+            out.root_uv.push(guides.uvs[g]);
+        }
+    }
+    out
+}
