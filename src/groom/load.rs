@@ -320,6 +320,9 @@ pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
     }
     *slot = json_value;
     *groom = serde_json::from_value(tree).map_err(|e| err(e.to_string()))?;
+    if let (Some(hair_type), "hair_type") = (groom.hair_type, path) {
+        hair_type.apply(groom);
+    }
     Ok(path.to_string())
 }
 

@@ -14,8 +14,12 @@
 //!    points to `V` vertices: vertex `k` sits at spline parameter
 //!    `x = k / (V - 1) * (C - 1)`, segment `s = min(floor(x), C - 2)`, `f = x - s`,
 //!    `f(f) = (2f^3 - 3f^2 + 1) P_s + (f^3 - 2f^2 + f) T_s + (-2f^3 + 3f^2) P_{s+1} + (f^3 - f^2) T_{s+1}`
-//!    with tangents `T_i = a (P_{i+1} - P_{i-1})`, tension `a = 0.5`, and the end
-//!    points clamped (`P_{-1} = P_0`, `P_C = P_{C-1}`).
+//!    with tangents `T_i = a (P_{i+1} - P_{i-1})`, tension `a = 0.5`. The curve is
+//!    clamped to its end points by phantom points extended linearly,
+//!    `P_{-1} = 2 P_0 - P_1` and `P_C = 2 P_{C-1} - P_{C-2}`: the thesis clamps the
+//!    index instead (`P_{-1} = P_0`), which halves the end tangents and bunches
+//!    vertices at root and tip; with phantom points a straight, evenly spaced guide
+//!    resamples to evenly spaced vertices.
 //! 4. **Noise** (curl), growing linearly from root to tip: at `u = k / (V - 1)`,
 //!    `d(u) = amplitude * length * u * (noise_t(u * frequency) t + noise_b(u * frequency) b)`,
 //!    where `noise_*` is 1D value noise: hashed lattice values in [-1, 1) at the
@@ -121,7 +125,15 @@ pub fn catmull_rom(points: &[Vec3], x: f32) -> Vec3 {
     let last = points.len() - 1;
     let seg = (x.floor().max(0.0) as usize).min(last - 1);
     let f = x - seg as f32;
-    let at = |i: isize| points[i.clamp(0, last as isize) as usize];
+    let at = |i: isize| {
+        if i < 0 {
+            2.0 * points[0] - points[1]
+        } else if i > last as isize {
+            2.0 * points[last] - points[last - 1]
+        } else {
+            points[i as usize]
+        }
+    };
     let i = seg as isize;
     let (p0, p1) = (at(i), at(i + 1));
     let t0 = 0.5 * (at(i + 1) - at(i - 1));

@@ -1,0 +1,118 @@
+//! The schema: defaults, round trips, the field table, presets and the shipped grooms.
+
+use comb::groom::load::{self, Origin};
+use comb::groom::schema::{self, Groom, HairType};
+
+#[test]
+fn defaults_are_within_their_ranges() {
+    let g = Groom::default();
+    load::validate(&g, &|p| p.to_string()).expect("the defaults validate");
+    for f in schema::fields() {
+        if let (Some(get), Some((lo, hi))) = (f.get, f.range) {
+            for v in get(&g) {
+                assert!(v >= lo && v <= hi, "{} default {v} outside {lo}..={hi}", f.path);
+            }
+        }
+    }
+}
+
+#[test]
+fn pretty_ron_round_trips() {
+    let mut g = Groom::default();
+    g.strands.radius = 0.0025;
+    g.shading.model = schema::ShadingModel::Physical;
+    g.scalp.hair_map = None;
+    let text = load::to_ron(&g);
+    assert_eq!(load::parse(&text, "roundtrip").unwrap(), g, "text was:\n{text}");
+}
+
+#[test]
+fn hairball_is_the_seed_default_and_the_embedded_groom() {
+    let file = load::load_file(&super::groom_path("hairball.ron"), &[]).unwrap();
+    let embedded = load::load_default(&[]).unwrap();
+    assert_eq!(embedded.origin, Origin::Embedded);
+    assert_eq!(file.groom, embedded.groom);
+    let d = Groom::default();
+    // The file writes colours to 4 decimals; everything else is exactly the schema default.
+    let mut g = file.groom.clone();
+    for (a, b) in g.strands.color.iter().zip(d.strands.color) {
+        assert!((a - b).abs() < 1e-4);
+    }
+    g.strands.color = d.strands.color;
+    assert_eq!(g, d);
+}
+
+#[test]
+fn hair_type_files_apply_their_presets() {
+    for (name, t) in [("normal", HairType::Normal), ("curly", HairType::Curly), ("long", HairType::Long), ("long_curly", HairType::LongCurly)] {
+        let g = load::load_file(&super::groom_path(&format!("{name}.ron")), &[]).unwrap().groom;
+        let (length, noise) = t.length_and_noise();
+        assert_eq!((g.strands.max_length, g.strands.noise_amplitude), (length, noise), "{name}");
+        let mut expected = Groom::default();
+        t.apply(&mut expected);
+        expected.hair_type = Some(t);
+        assert_eq!(g, expected, "{name}");
+    }
+}
+
+#[test]
+fn file_values_win_over_the_preset() {
+    let g = load::parse("(version: 1, hair_type: long, strands: (max_length: 0.7))", "t").unwrap();
+    assert_eq!(g.strands.max_length, 0.7);
+    assert_eq!(g.strands.noise_amplitude, 0.1);
+}
+
+#[test]
+fn the_table_covers_every_serialised_field() {
+    let tree = serde_json::to_value(Groom::default()).unwrap();
+    let mut leaves = Vec::new();
+    for (section, body) in tree.as_object().unwrap() {
+        match body.as_object() {
+            Some(fields) => leaves.extend(fields.keys().map(|k| format!("{section}.{k}"))),
+            None => leaves.push(section.clone()),
+        }
+    }
+    for leaf in leaves.iter().filter(|l| *l != "version") {
+        assert!(schema::field(leaf).is_some(), "{leaf} is serialised but not in the field table");
+    }
+    for f in schema::fields().iter().filter(|f| f.path != "hair_type") {
+        assert!(leaves.iter().any(|l| l == f.path), "{} is in the table but not serialised", f.path);
+    }
+}
+
+#[test]
+fn schema_json_lists_ranges_units_and_docs() {
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&comb::cli::schema_json()).unwrap();
+    assert_eq!(rows.len(), schema::fields().len());
+    let radius = rows.iter().find(|r| r["path"] == "strands.radius").unwrap();
+    assert_eq!(radius["min"], 0.0);
+    assert_eq!(radius["max"], 0.1);
+    assert_eq!(radius["unit"], "scene units");
+    assert_eq!(radius["default"], "0.001");
+    for r in &rows {
+        assert!(!r["description"].as_str().unwrap().is_empty(), "{} has no description", r["path"]);
+        assert!(r["type"].is_string());
+    }
+    let seed_table = [("strands.per_guide", 0.0, 64.0), ("strands.vertices", 2.0, 64.0), ("strands.max_length", 0.01, 2.0), ("shading.beta_r", 0.0, 30.0), ("shading.alpha_r", 5.0, 10.0), ("shadows.intensity", 0.0, 50.0)];
+    for (path, lo, hi) in seed_table {
+        let r = rows.iter().find(|r| r["path"] == path).unwrap();
+        assert_eq!((r["min"].as_f64().unwrap(), r["max"].as_f64().unwrap()), (lo, hi), "{path}");
+    }
+}
+
+#[test]
+fn overrides_use_schema_paths() {
+    let mut g = Groom::default();
+    load::apply_override(&mut g, "strands.radius=0.002").unwrap();
+    load::apply_override(&mut g, "light.position=(1, 2, 3)").unwrap();
+    load::apply_override(&mut g, "shading.model=kajiya_kay").unwrap();
+    load::apply_override(&mut g, "shadows.enabled=false").unwrap();
+    load::apply_override(&mut g, "scalp.hair_map=none").unwrap();
+    load::apply_override(&mut g, "outputs.layers=beauty,alpha").unwrap();
+    assert_eq!(g.strands.radius, 0.002);
+    assert_eq!(g.light.position, [1.0, 2.0, 3.0]);
+    assert_eq!(g.shading.model, schema::ShadingModel::KajiyaKay);
+    assert!(!g.shadows.enabled);
+    assert_eq!(g.scalp.hair_map, None);
+    assert_eq!(g.outputs.layers, vec!["beauty", "alpha"]);
+}

@@ -1,0 +1,50 @@
+//! USD export read back by Pixar's usd-core (tools/check_usd.py in the tools/ venv): validators, counts and points.
+
+use super::{comb, stderr};
+use std::path::PathBuf;
+
+fn python() -> PathBuf {
+    let p = super::repo().join(".venv/bin/python");
+    assert!(p.exists(), "{} is missing: run tools/setup.sh (README's test command does)", p.display());
+    p
+}
+
+fn check(usda: &std::path::Path, curves: usize, points_json: &std::path::Path) -> serde_json::Value {
+    let o = std::process::Command::new(python())
+        .arg(super::repo().join("tools/check_usd.py"))
+        .arg(usda)
+        .args(["--expect-curves", &curves.to_string(), "--expect-points-json"])
+        .arg(points_json)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "usd-core rejected {}: {}{}", usda.display(), String::from_utf8_lossy(&o.stdout), stderr(&o));
+    serde_json::from_slice(o.stdout.split(|b| *b == b'\n').find(|l| l.starts_with(b"{")).unwrap()).unwrap()
+}
+
+#[test]
+fn guides_and_strands_read_back_through_usd_core() {
+    let dir = tempfile::tempdir().unwrap();
+    let overrides = ["--set", "guides.count=50", "--set", "strands.per_guide=4", "--set", "strands.vertices=6"];
+    let scene = comb::groom::bake(
+        comb::groom::load::load_default(&overrides.iter().skip(1).step_by(2).map(|s| s.to_string()).collect::<Vec<_>>()).unwrap(),
+    )
+    .unwrap();
+    for (flag, name, curves, points) in [
+        (None, "guides.usda", 50, comb::cli::guide_curves(&scene).points),
+        (Some("--strands"), "strands.usda", 200, comb::cli::strand_curves(&scene).points),
+    ] {
+        let out = dir.path().join(name);
+        let mut args = vec!["export-usd", "-o", out.to_str().unwrap()];
+        args.extend(overrides);
+        args.extend(flag);
+        let o = comb(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let json = dir.path().join(format!("{name}.json"));
+        let pts: Vec<[f32; 3]> = points.iter().map(|p| p.to_array()).collect();
+        std::fs::write(&json, serde_json::to_string(&pts).unwrap()).unwrap();
+        let report = check(&out, curves, &json);
+        assert_eq!(report["ok"], true);
+        assert_eq!(report["validation_errors"], 0);
+        assert_eq!(report["points"].as_u64().unwrap() as usize, points.len());
+    }
+}

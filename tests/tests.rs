@@ -1,0 +1,3 @@
+//! comb's integration tests, one binary (ripgrep style): modules under tests/suite/.
+
+mod suite;

@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# Installs the system and Python tooling the comb pipeline's tests need:
+#   - lavapipe (software Vulkan) + vulkan-tools, Xvfb/xauth for xvfb-run
+#   - a Python venv at <repo>/.venv with usd-core (pxr) and OpenImageIO
+# Idempotent: when everything is already there it only runs a few checks.
+# Runs as root on Debian 12 (uses sudo for apt-get when not root).
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+VENV="$ROOT/.venv"
+
+# Pinned PyPI versions (both ship manylinux x86_64 wheels for CPython 3.11).
+USD_CORE_SPEC="${USD_CORE_SPEC:-usd-core==26.11}"
+OIIO_SPEC="${OIIO_SPEC:-OpenImageIO==3.2.2.0}"
+
+APT_PACKAGES=(
+    mesa-vulkan-drivers # lavapipe software Vulkan ICD
+    libvulkan1          # Vulkan loader
+    vulkan-tools        # vulkaninfo
+    xvfb                # Xvfb + xvfb-run
+    xauth               # needed by xvfb-run
+    python3-venv        # ensurepip for Debian's python3 -m venv
+)
+
+log() { printf '[setup] %s\n' "$*" >&2; }
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then
+    SUDO="sudo"
+fi
+
+# ---- Debian packages -------------------------------------------------------
+missing=()
+for pkg in "${APT_PACKAGES[@]}"; do
+    if ! dpkg -s "$pkg" 2>/dev/null | grep -q '^Status: install ok installed'; then
+        missing+=("$pkg")
+    fi
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+    log "installing Debian packages: ${missing[*]}"
+    export DEBIAN_FRONTEND=noninteractive
+    $SUDO apt-get update -qq
+    $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+        --no-install-recommends "${missing[@]}" >/dev/null
+else
+    log "Debian packages already installed"
+fi
+
+# ---- Python venv -------------------------------------------------------------
+PY="$VENV/bin/python"
+if [ ! -x "$PY" ] || ! "$PY" -c 'import sys' >/dev/null 2>&1; then
+    log "creating venv at $VENV"
+    rm -rf "$VENV"
+    python3 -m venv "$VENV"
+fi
+
+pip_pkgs=()
+"$PY" -c 'import pxr.Usd' >/dev/null 2>&1 || pip_pkgs+=("$USD_CORE_SPEC")
+"$PY" -c 'import OpenImageIO' >/dev/null 2>&1 || pip_pkgs+=("$OIIO_SPEC")
+if [ "${#pip_pkgs[@]}" -gt 0 ]; then
+    log "pip installing: ${pip_pkgs[*]}"
+    "$PY" -m pip install --quiet --disable-pip-version-check "${pip_pkgs[@]}"
+else
+    log "Python packages already installed"
+fi
+
+# ---- Verify and report -------------------------------------------------------
+"$PY" - <<'EOF'
+import sys
+from pxr import Usd
+import OpenImageIO as oiio
+try:
+    from importlib.metadata import version
+    usd_pkg = version("usd-core")
+except Exception:
+    usd_pkg = "?"
+print(f"usd-core {usd_pkg} (pxr Usd {'.'.join(map(str, Usd.GetVersion()))})")
+print(f"OpenImageIO {oiio.__version__}")
+print(f"python {sys.version.split()[0]} at {sys.executable}")
+EOF
+vk="$(dpkg-query -W -f='${Version}' mesa-vulkan-drivers)"
+if command -v vulkaninfo >/dev/null 2>&1 && command -v xvfb-run >/dev/null 2>&1; then
+    echo "setup ok: mesa-vulkan-drivers $vk, vulkaninfo, xvfb-run, venv $VENV"
+else
+    echo "setup FAILED: vulkaninfo or xvfb-run not on PATH" >&2
+    exit 1
+fi
