@@ -28,6 +28,12 @@ import math
 import os
 import sys
 
+try:
+    import numpy as np
+except ImportError:  # installed with OpenImageIO by tools/setup.sh
+    sys.exit("check_usd: FAIL: numpy is required (run tools/setup.sh and "
+             "use .venv/bin/python)")
+
 POINT_TOL = 1e-6
 
 
@@ -41,6 +47,11 @@ def fail(reasons):
     for r in reasons:
         eprint(f"check_usd: FAIL: {r}")
     sys.exit(1)
+
+
+def fmt(v):
+    """(x, y, z) with up to 9 significant digits."""
+    return "(" + ", ".join(f"{float(c):.9g}" for c in v) + ")"
 
 
 def import_pxr():
@@ -103,32 +114,39 @@ def primvar_values(primvar, Usd):
     return value
 
 
-def check_points_json(points, path):
+def check_points_json(pts, path):
+    """pts: (N, 3) float64 array of the stage's point3f values.
+
+    The expected values are rounded to float32 first, as the exporter's
+    points are stored as point3f: without that, coordinates above ~8 could
+    never match within 1e-6 (a float32 ulp at 128 is 7.6e-6)."""
     try:
         with open(path, "r", encoding="utf-8") as fh:
             expected = json.load(fh)
     except (OSError, ValueError) as exc:
         return [f"cannot read --expect-points-json {path}: {exc}"]
-    if not isinstance(expected, list) or not all(
-            isinstance(p, list) and len(p) == 3 and
-            all(isinstance(c, (int, float)) for c in p) for p in expected):
+    try:
+        exp = np.asarray(expected, dtype=np.float64)
+    except (TypeError, ValueError):
+        exp = None
+    if exp is None or not (exp.ndim == 2 and exp.shape[1] == 3 or
+                           exp.size == 0 and isinstance(expected, list)):
         return [f"{path}: expected a JSON array of [x, y, z] numbers"]
-    if len(expected) != len(points):
-        return [f"points count {len(points)} != {len(expected)} in {path}"]
-    worst, worst_i = 0.0, -1
-    for i, (p, q) in enumerate(zip(points, expected)):
-        d = max(abs(float(p[0]) - q[0]), abs(float(p[1]) - q[1]),
-                abs(float(p[2]) - q[2]))
-        if math.isnan(d):
-            worst, worst_i = d, i
-            break
-        if d > worst:
-            worst, worst_i = d, i
-    if worst_i >= 0 and not worst <= POINT_TOL:
-        p = points[worst_i]
-        return [f"points differ from {path}: worst at index {worst_i}: "
-                f"got ({p[0]}, {p[1]}, {p[2]}), expected "
-                f"{expected[worst_i]}, |diff| = {worst} > {POINT_TOL}"]
+    exp = exp.reshape(-1, 3)
+    if len(exp) != len(pts):
+        return [f"points count {len(pts)} != {len(exp)} in {path}"]
+    if len(pts) == 0:
+        return []
+    exp32 = exp.astype(np.float32).astype(np.float64)
+    diff = np.abs(pts - exp32).max(axis=1)
+    diff = np.where(np.isnan(diff), np.inf, diff)
+    i = int(np.argmax(diff))
+    if diff[i] > POINT_TOL:
+        n_bad = int(np.count_nonzero(diff > POINT_TOL))
+        return [f"{n_bad} point(s) differ from {path} by more than "
+                f"{POINT_TOL}: worst at index {i}: got {fmt(pts[i])}, "
+                f"expected {fmt(exp[i])} (as float32: {fmt(exp32[i])}), "
+                f"|diff| = {diff[i]}"]
     return []
 
 
@@ -223,10 +241,11 @@ def main(argv=None):
     if sum(counts) != n_points:
         reasons.append(f"sum(curveVertexCounts) = {sum(counts)} != "
                        f"len(points) = {n_points}")
-    bad = next((i for i, p in enumerate(points)
-                if not all(math.isfinite(c) for c in p)), None)
-    if bad is not None:
-        reasons.append(f"points[{bad}] is not finite: {tuple(points[bad])}")
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    finite = bool(np.isfinite(pts).all())
+    if not finite:
+        bad = int(np.argmin(np.isfinite(pts).all(axis=1)))
+        reasons.append(f"points[{bad}] is not finite: {fmt(pts[bad])}")
 
     # widths: one per vertex
     widths_attr = bc.GetWidthsAttr()
@@ -241,11 +260,38 @@ def main(argv=None):
         if len(widths) != n_points:
             reasons.append(f"len(widths) = {len(widths)} != len(points) = "
                            f"{n_points} (vertex interpolation)")
-        neg = next((i for i, w in enumerate(widths)
-                    if not (math.isfinite(w) and w >= 0)), None)
-        if neg is not None:
-            reasons.append(f"widths[{neg}] = {widths[neg]} is not a "
+        w = np.asarray(widths, dtype=np.float64)
+        ok_w = np.isfinite(w) & (w >= 0)
+        if not ok_w.all():
+            neg = int(np.argmin(ok_w))
+            reasons.append(f"widths[{neg}] = {w[neg]} is not a "
                            "finite value >= 0")
+
+    # extent: must contain the points; USD's own ComputeExtent also pads by
+    # half the widest width, a difference from it is only reported.
+    extent = get_value(bc.GetExtentAttr(), Usd)
+    if extent is not None and n_points and finite:
+        if len(extent) != 2:
+            reasons.append(f"{path}.extent has {len(extent)} values, "
+                           "expected 2")
+        else:
+            lo = [float(v) for v in pts.min(axis=0)]
+            hi = [float(v) for v in pts.max(axis=0)]
+            if any(extent[0][k] > lo[k] + POINT_TOL or
+                   extent[1][k] < hi[k] - POINT_TOL for k in range(3)):
+                reasons.append(f"{path}.extent {fmt(extent[0])}.."
+                               f"{fmt(extent[1])} does not contain the "
+                               f"points' bounds {fmt(lo)}..{fmt(hi)}")
+            elif widths is not None and len(widths) == n_points:
+                usd_ext = UsdGeom.BasisCurves.ComputeExtent(points, widths)
+                if usd_ext is not None and len(usd_ext) == 2 and any(
+                        abs(extent[j][k] - usd_ext[j][k]) > POINT_TOL
+                        for j in range(2) for k in range(3)):
+                    eprint(f"check_usd: note: {path}.extent "
+                           f"{fmt(extent[0])}..{fmt(extent[1])} differs "
+                           "from UsdGeom.BasisCurves.ComputeExtent "
+                           f"{fmt(usd_ext[0])}..{fmt(usd_ext[1])} "
+                           "(points padded by half the max width)")
 
     # per-curve primvars
     pv_api = UsdGeom.PrimvarsAPI(prim)
@@ -270,7 +316,7 @@ def main(argv=None):
         reasons.append(f"curve count {n_curves} != expected "
                        f"{args.expect_curves}")
     if args.expect_points_json:
-        reasons.extend(check_points_json(points, args.expect_points_json))
+        reasons.extend(check_points_json(pts, args.expect_points_json))
 
     if reasons:
         fail(reasons)

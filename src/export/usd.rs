@@ -59,7 +59,10 @@ pub fn to_usda(curves: &Curves, info: &StageInfo) -> String {
     let join = |items: Vec<String>| items.join(", ");
     let _ = writeln!(s, "        int[] curveVertexCounts = [{}]", join(curves.vertex_counts.iter().map(|c| c.to_string()).collect()));
     let _ = writeln!(s, "        point3f[] points = [{}]", join(curves.points.iter().map(|p| format!("({}, {}, {})", f(p.x), f(p.y), f(p.z))).collect()));
+    // Extent as UsdGeom.BasisCurves.ComputeExtent has it: points padded by half the widest width.
+    let pad = curves.widths.iter().fold(0.0f32, |m, w| m.max(*w)) * 0.5;
     let (lo, hi) = bounds(&curves.points);
+    let (lo, hi) = (lo - pad, hi + pad);
     let _ = writeln!(s, "        float3[] extent = [({}, {}, {}), ({}, {}, {})]", f(lo.x), f(lo.y), f(lo.z), f(hi.x), f(hi.y), f(hi.z));
     let _ = writeln!(s, "        float[] widths = [{}] (\n            interpolation = \"vertex\"\n        )", join(curves.widths.iter().map(|w| f(*w)).collect()));
     let _ = writeln!(

@@ -1,0 +1,46 @@
+//! Bake benchmark: groom in, median/min/max wall time of placing and growing guides out (run with `cargo bench --bench bake`).
+
+use comb::groom::{self, load};
+use std::time::Instant;
+
+fn median_ms(mut samples: Vec<f64>) -> (f64, f64, f64) {
+    samples.sort_by(|a, b| a.total_cmp(b));
+    (samples[samples.len() / 2], samples[0], samples[samples.len() - 1])
+}
+
+fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, f64, f64) {
+    std::hint::black_box(f()); // warm-up
+    median_ms(
+        (0..runs)
+            .map(|_| {
+                let t = Instant::now();
+                std::hint::black_box(f());
+                t.elapsed().as_secs_f64() * 1e3
+            })
+            .collect(),
+    )
+}
+
+fn main() {
+    let runs = 11;
+    println!("comb bake benchmark, {runs} runs after one warm-up; milliseconds (median, min, max)");
+    let embedded = load::load_default(&[]).unwrap();
+    let mesh = groom::load_mesh(&embedded).unwrap();
+    let map = groom::load_hair_map(&embedded).unwrap();
+    for count in [400u32, 10_000, 100_000] {
+        let loaded = load::load_default(&[format!("guides.count={count}")]).unwrap();
+        let (med, lo, hi) = time(runs, || groom::bake_guides(&loaded.groom, &mesh, map.as_ref()).unwrap());
+        println!("place + grow {count:>7} guides (sphere + hair map):  {med:8.2}  ({lo:.2} .. {hi:.2})");
+        let (med, lo, hi) = time(runs, || groom::bake(loaded.clone()).unwrap());
+        println!("full bake    {count:>7} guides (load mesh + map too):  {med:8.2}  ({lo:.2} .. {hi:.2})");
+        let scene = groom::bake(loaded.clone()).unwrap();
+        let (med, lo, hi) = time(runs, || groom::baked::encode(&groom::to_baked(&scene)));
+        println!("encode       {count:>7} guides:                        {med:8.2}  ({lo:.2} .. {hi:.2})");
+    }
+    let (med, lo, hi) = time(runs, || {
+        let input = groom::open(None, &[]).unwrap();
+        groom::load_mesh(input.groom()).unwrap();
+        groom::load_hair_map(input.groom()).unwrap();
+    });
+    println!("check default groom (parse, validate, load mesh + map): {med:8.2}  ({lo:.2} .. {hi:.2})");
+}
