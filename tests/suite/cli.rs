@@ -54,9 +54,27 @@ fn usage_errors_exit_2_and_output_failures_exit_1() {
     assert_eq!(comb(&["bake"]).status.code(), Some(2), "missing -o");
     assert_eq!(comb(&["frobnicate"]).status.code(), Some(2));
     assert_eq!(comb(&["check", "/no/such/file.ron"]).status.code(), Some(2));
-    let o = comb(&["bake", "-o", "/no/such/dir/out.guides"]);
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(dir.path(), "a-file", "x");
+    let target = file.join("out.guides");
+    let o = comb(&["bake", "-o", target.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(stderr(&o).contains("/no/such/dir/out.guides"));
+    assert!(stderr(&o).contains("a-file"), "{}", stderr(&o));
+    // Missing output directories are created.
+    let nested = dir.path().join("new/dir/out.guides");
+    assert!(comb(&["bake", "-o", nested.to_str().unwrap()]).status.success());
+    assert!(nested.exists());
+}
+
+#[test]
+fn docs_schema_md_is_current() {
+    let generated = comb::cli::schema_markdown();
+    let path = super::repo().join("docs/schema.md");
+    if std::env::var_os("COMB_REFRESH_DOCS").is_some() {
+        std::fs::write(&path, &generated).unwrap();
+    }
+    let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(on_disk == generated, "docs/schema.md is stale: run COMB_REFRESH_DOCS=1 cargo test docs_schema");
 }
 
 #[test]
