@@ -108,7 +108,14 @@ pub fn open(path: Option<&Path>, overrides: &[String]) -> Result<Input> {
             },
             other => other,
         })?;
-        return Ok(Input::Baked(groom, baked.guides));
+        // Overrides that change what the guides are made of invalidate them: re-bake.
+        let baked_groom = load::parse(&baked.groom_ron, &name_of(path))?;
+        let g = &groom.groom;
+        let same_guides = g.guides == baked_groom.guides
+            && g.scalp.mesh == baked_groom.scalp.mesh
+            && g.scalp.hair_map == baked_groom.scalp.hair_map
+            && g.strands.max_length == baked_groom.strands.max_length;
+        return Ok(if same_guides { Input::Baked(groom, baked.guides) } else { Input::Groom(groom) });
     }
     let text = String::from_utf8(bytes).map_err(|_| GroomError::Syntax {
         file: path.display().to_string(),
@@ -117,6 +124,10 @@ pub fn open(path: Option<&Path>, overrides: &[String]) -> Result<Input> {
         message: "neither a groom (RON text, UTF-8) nor a baked guide file (COMBGDS magic)".into(),
     })?;
     load::load_text(&text, Origin::File(path.to_path_buf()), overrides).map(Input::Groom)
+}
+
+fn name_of(path: &Path) -> String {
+    format!("{} (embedded groom)", path.display())
 }
 
 /// Turn any input into a scene: bake a groom, or reuse a baked file's guides.

@@ -31,6 +31,9 @@ fn round_trip_through_a_file() {
         }
         other => panic!("opened as {other:?}"),
     }
+    // Overrides that change the guides re-bake; others keep the baked guides.
+    assert!(matches!(groom::open(Some(&path), &["guides.count=10".into()]).unwrap(), groom::Input::Groom(_)));
+    assert!(matches!(groom::open(Some(&path), &["strands.radius=0.01".into()]).unwrap(), groom::Input::Baked(..)));
 }
 
 #[test]
