@@ -1,7 +1,9 @@
-//! comb: a data-driven groom asset pipeline and strand-based hair renderer. Groom files in; baked guides, USD curves (and, with the renderer, EXR images) out.
+//! comb: a data-driven groom asset pipeline and strand-based hair renderer. Groom files in; baked guides, USD curves and rendered EXR layers out.
 #![warn(missing_docs)]
 
 pub mod cli;
 pub mod export;
+pub mod gpu;
 pub mod groom;
 pub mod reference;
+pub mod render;

@@ -57,6 +57,36 @@ pub enum Command {
         #[arg(long, value_name = "OUT.guides")]
         strands: Option<PathBuf>,
     },
+    /// Render one frame on the GPU to a multi-part EXR (and optionally an sRGB PNG preview).
+    Render {
+        /// The groom to read and its overrides.
+        #[command(flatten)]
+        groom: GroomArgs,
+        /// The EXR to write (atomically): one named part per layer.
+        #[arg(short, long, value_name = "OUT.exr")]
+        output: PathBuf,
+        /// Also write an sRGB PNG preview of the beauty layer.
+        #[arg(long, value_name = "OUT.png")]
+        png: Option<PathBuf>,
+        /// Image width (overrides outputs.width).
+        #[arg(long)]
+        width: Option<u32>,
+        /// Image height (overrides outputs.height).
+        #[arg(long)]
+        height: Option<u32>,
+        /// EXR parts, comma separated: beauty, alpha, depth, peel.N (overrides outputs.layers).
+        #[arg(long, value_delimiter = ',', value_name = "LIST")]
+        layers: Option<Vec<String>>,
+        /// Print wall time per pass, and every pass as a multiple of a bare flat-colour strip pass of the same strands (the raster floor).
+        #[arg(long)]
+        timings: bool,
+        /// List the passes that ran, why each ran, and its time.
+        #[arg(long)]
+        explain: bool,
+        /// Use the first adapter whose name contains this (also env COMB_ADAPTER).
+        #[arg(long)]
+        adapter: Option<String>,
+    },
     /// Write guides (or, with --strands, interpolated strands) as USD BasisCurves (.usda).
     ExportUsd {
         /// The groom to read and its overrides.
@@ -132,6 +162,50 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             );
             Ok(())
         }
+        Command::Render { mut groom, output, png, width, height, layers, timings, explain, adapter } => {
+            if let Some(w) = width {
+                groom.overrides.push(format!("outputs.width={w}"));
+            }
+            if let Some(h) = height {
+                groom.overrides.push(format!("outputs.height={h}"));
+            }
+            if let Some(l) = layers {
+                groom.overrides.push(format!("outputs.layers={}", l.join(",")));
+            }
+            let scene = scene(&groom)?;
+            let request = render_request(&scene.loaded.groom, timings)?;
+            let gpu = crate::render::Gpu::new(adapter.as_deref())?;
+            eprintln!("adapter: {}", gpu.describe());
+            let renderer = crate::render::Renderer::new(gpu)?;
+            let (prepared, interpolate_pass) = renderer.prepare(&scene)?;
+            let mut frame = renderer.render(&scene.loaded.groom, &prepared, &request)?;
+            frame.passes.insert(0, interpolate_pass);
+            let parts = exr_parts(&frame);
+            let (bytes, warnings) = crate::export::exr::encode(frame.width, frame.height, &parts)?;
+            for w in warnings {
+                eprintln!("warning: {w}");
+            }
+            let preview = match &png {
+                Some(_) => {
+                    let beauty = frame.layer(&crate::render::Layer::Beauty).map(|b| b.to_vec());
+                    let beauty = match beauty {
+                        Some(b) => b,
+                        None => renderer.render(&scene.loaded.groom, &prepared, &crate::render::Request { layers: vec![crate::render::Layer::Beauty], floor: false, ..request.clone() })?.layers.remove(0).1,
+                    };
+                    Some(crate::export::exr::png_preview(frame.width, frame.height, &beauty).map_err(|e| anyhow::anyhow!(e))?)
+                }
+                None => None,
+            };
+            write(&output, &bytes)?;
+            if let (Some(path), Some(bytes)) = (&png, preview) {
+                write(path, &bytes)?;
+            }
+            if timings || explain {
+                eprint!("{}", pass_report(&frame, explain));
+            }
+            eprintln!("rendered {}x{} ({} layers) -> {}", frame.width, frame.height, parts.len(), output.display());
+            Ok(())
+        }
         Command::ExportUsd { groom, output, strands } => {
             let scene = scene(&groom)?;
             let curves = if strands { strand_curves(&scene) } else { guide_curves(&scene) };
@@ -145,6 +219,68 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
     }
+}
+
+/// The render request a groom asks for; layer names are checked against what its transparency method can produce.
+pub fn render_request(g: &schema::Groom, floor: bool) -> anyhow::Result<crate::render::Request> {
+    use crate::render::Layer;
+    let bad = |message: String| GroomError::Invalid { file: "outputs.layers / --layers".into(), path: "outputs.layers".into(), message };
+    let mut layers = Vec::new();
+    for name in &g.outputs.layers {
+        let layer = Layer::parse(name.trim()).map_err(bad)?;
+        if let Layer::Peel(i) = layer {
+            match g.transparency.method {
+                schema::TransparencyMethod::DepthPeel if i >= g.transparency.layers => {
+                    return Err(bad(format!("`{name}` needs transparency.layers >= {} (it is {})", i + 1, g.transparency.layers)).into())
+                }
+                schema::TransparencyMethod::DepthPeel | schema::TransparencyMethod::Reference => {}
+                other => return Err(bad(format!("`{name}`: transparency.method {other:?} produces no peel layers (use depth_peel or reference)")).into()),
+            }
+        }
+        if !layers.contains(&layer) {
+            layers.push(layer);
+        }
+    }
+    Ok(crate::render::Request { width: g.outputs.width, height: g.outputs.height, layers, floor })
+}
+
+/// EXR parts for a rendered frame.
+pub fn exr_parts(frame: &crate::render::Frame) -> Vec<crate::export::exr::Part> {
+    use crate::export::exr::Part;
+    use crate::render::Layer;
+    frame
+        .layers
+        .iter()
+        .map(|(layer, pixels)| match layer {
+            Layer::Beauty | Layer::Peel(_) => Part::rgba(&layer.name(), pixels, true),
+            Layer::Alpha => Part::single("alpha", "A", pixels.clone(), true),
+            Layer::Depth => Part::single("depth", "Z", pixels.clone(), false),
+        })
+        .collect()
+}
+
+/// The `--timings` / `--explain` table.
+pub fn pass_report(frame: &crate::render::Frame, explain: bool) -> String {
+    let mut out = String::from("pass              ms       x floor");
+    if explain {
+        out += "  why";
+    }
+    out += "\n";
+    let floor = frame.floor_ms;
+    let ratio = |ms: f64| floor.map(|f| format!("{:>7.2}", ms / f.max(1e-9))).unwrap_or_else(|| "      -".into());
+    for p in &frame.passes {
+        out += &format!("{:<14} {:>9.2}  {}", p.name, p.ms, ratio(p.ms));
+        if explain {
+            out += &format!("  {}", p.why);
+        }
+        out += "\n";
+    }
+    let total: f64 = frame.passes.iter().filter(|p| p.name != "readback").map(|p| p.ms).sum();
+    out += &format!("{:<14} {:>9.2}  {}  (all passes but readback)\n", "frame", total, ratio(total));
+    if let Some(f) = floor {
+        out += &format!("{:<14} {:>9.2}     1.00  (bare flat-colour strips, same strands; not part of the frame)\n", "floor", f);
+    }
+    out
 }
 
 fn open(args: &GroomArgs) -> anyhow::Result<Input> {
@@ -277,7 +413,7 @@ pub fn gpu_memory_estimate(g: &schema::Groom, guides: usize) -> Vec<(&'static st
     let pixels = g.outputs.width as u64 * g.outputs.height as u64;
     let layers = match g.transparency.method {
         schema::TransparencyMethod::DepthPeel => g.transparency.layers as u64,
-        schema::TransparencyMethod::Reference => g.transparency.reference_budget as u64,
+        schema::TransparencyMethod::Reference => 16,
         _ => 1,
     };
     let shadow = if g.shadows.enabled { (g.shadows.map_size as u64).pow(2) * (4 + 16) } else { 0 };

@@ -1,4 +1,5 @@
-//! Exports from CPU data: atomic file writes and USD curves (EXR arrives with the renderer).
+//! Exports from CPU data: atomic file writes, multi-part EXR (+ PNG preview) and USD curves.
 
 pub mod atomic;
+pub mod exr;
 pub mod usd;

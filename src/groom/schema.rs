@@ -214,9 +214,7 @@ choice! {
         AlphaBlend = "alpha_blend",
         /// Front-to-back depth peeling with `transparency.layers` layers.
         DepthPeel = "depth_peel",
-        /// Weighted blended order-independent transparency (McGuire and Bavoil 2013).
-        WeightedBlended = "weighted_blended",
-        /// Exact: every fragment of every pixel sorted and composited.
+        /// Exact: depth peeling until a layer is empty, so every fragment of every pixel is composited in order.
         Reference = "reference",
     }
 }
@@ -388,8 +386,6 @@ section! {
         method: TransparencyMethod = TransparencyMethod::DepthPeel => other;
         /// Depth-peeling layers (peeling stops early at the first empty layer).
         layers: u32 = 3 => num(1, 16, "count");
-        /// Reference method: fragments stored per pixel before falling back to exact peeling.
-        reference_budget: u32 = 64 => num(1, 1024, "fragments per pixel");
     }
 }
 

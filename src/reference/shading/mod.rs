@@ -33,9 +33,9 @@ pub use seed_marschner::SeedMarschnerParams;
 /// `pi` as an `f32` (WGSL: `SHADING_PI`).
 pub const PI: f32 = std::f32::consts::PI;
 /// `2 pi` as an `f32` (WGSL: `SHADING_TWO_PI`).
-pub const TWO_PI: f32 = 6.283_185_307_179_586;
+pub const TWO_PI: f32 = std::f32::consts::TAU;
 /// Degrees to radians, `pi / 180` rounded once to `f32` (WGSL: `SHADING_DEG_TO_RAD`).
-pub const DEG_TO_RAD: f32 = 0.017_453_292_519_943_295;
+pub const DEG_TO_RAD: f32 = 0.017_453_292;
 
 /// What one shading evaluation sees of the scene at a strand sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -368,6 +368,30 @@ fn main() {
             ("ka", offset_of!(PhysicalParams, ka)),
         ];
         assert_eq!(fields, rust.map(|(n, o)| (n.to_string(), o as u32)).to_vec());
+    }
+
+    /// `const NAME: f32 = literal;` of a WGSL source, parsed as Rust parses `f32`s.
+    fn wgsl_f32_const(source: &str, name: &str) -> f32 {
+        let prefix = format!("const {name}: f32 = ");
+        let line = source
+            .lines()
+            .find(|l| l.starts_with(&prefix))
+            .unwrap_or_else(|| panic!("no {name} in WGSL"));
+        line[prefix.len()..].trim_end_matches(';').parse().unwrap()
+    }
+
+    /// The WGSL constants round to the same `f32`s as the Rust ones.
+    #[test]
+    fn wgsl_constants_equal_rust_constants() {
+        assert_eq!(wgsl_f32_const(COMMON, "SHADING_PI"), PI);
+        assert_eq!(wgsl_f32_const(COMMON, "SHADING_TWO_PI"), TWO_PI);
+        assert_eq!(wgsl_f32_const(COMMON, "SHADING_DEG_TO_RAD"), DEG_TO_RAD);
+        assert_eq!(DEG_TO_RAD, (std::f64::consts::PI / 180.0) as f32);
+        assert_eq!(wgsl_f32_const(PHYSICAL, "PHYSICAL_BETA_MIN"), physical::BETA_MIN);
+        assert_eq!(wgsl_f32_const(PHYSICAL, "PHYSICAL_MIN_COS"), physical::MIN_COS);
+        assert_eq!(wgsl_f32_const(PHYSICAL, "PHYSICAL_COLOR_MIN"), physical::COLOR_MIN);
+        assert_eq!(wgsl_f32_const(PHYSICAL, "PHYSICAL_MIN_POSITIVE"), f32::MIN_POSITIVE);
+        physical::check_private_constants(|name| wgsl_f32_const(PHYSICAL, name));
     }
 
     #[test]

@@ -1,0 +1,99 @@
+// Ribbon stage: interpolated strand vertices (vertex pulling) + frame uniforms in, camera-facing ribbons out (shaded premultiplied RGBA, or flat for the raster floor).
+// One instanced triangle-strip draw per chunk: instance = strand, vertex = 2 x strand vertex + side.
+// Strands narrower than min_width_px are widened to it and their alpha scaled by true coverage (TressFX, vkhr).
+
+@group(0) @binding(0) var<uniform> frame: FrameUniforms;
+@group(1) @binding(0) var<storage, read> strand_vertices: array<StrandVertex>;
+@group(1) @binding(1) var<storage, read> strand_attrs: array<StrandAttr>;
+@group(2) @binding(0) var peel_depth: texture_depth_2d;
+
+struct RibbonOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) tangent: vec3<f32>,
+    @location(2) side: f32,
+    @location(3) coverage: f32,
+    @location(4) @interpolate(flat) strand: u32,
+}
+
+@vertex
+fn vs_ribbon(@builtin(vertex_index) vi: u32, @builtin(instance_index) strand: u32) -> RibbonOut {
+    let v = frame.vertices;
+    let k = vi / 2u;
+    let side = select(-1.0, 1.0, (vi & 1u) == 1u);
+    let sv = strand_vertices[strand * v + k];
+    let attr = strand_attrs[strand];
+    let u = f32(k) / f32(v - 1u);
+    let radius = attr.radius * (1.0 - u);
+    let to_camera = frame.camera_position - sv.position;
+    let view_dir = to_camera * inverseSqrt(max(dot(to_camera, to_camera), 1e-30));
+    var across = cross(sv.tangent, view_dir);
+    let across_len2 = dot(across, across);
+    across = select(shading_perpendicular(view_dir), across * inverseSqrt(max(across_len2, 1e-30)), across_len2 > 1e-12);
+    let depth = max(-(frame.view * vec4<f32>(sv.position, 1.0)).z, 1e-7);
+    let width_px = 2.0 * radius * frame.focal_px / depth;
+    let drawn_px = max(width_px, frame.min_width_px);
+    var out: RibbonOut;
+    let world = sv.position + across * (side * 0.5 * drawn_px * depth / frame.focal_px);
+    out.clip = frame.view_proj * vec4<f32>(world, 1.0);
+    out.world = world;
+    out.tangent = sv.tangent;
+    out.side = side;
+    out.coverage = clamp(width_px / max(drawn_px, 1e-30), 0.0, 1.0);
+    out.strand = strand;
+    return out;
+}
+
+fn safe_normalize(x: vec3<f32>, fallback: vec3<f32>) -> vec3<f32> {
+    let len2 = dot(x, x);
+    return select(fallback, x * inverseSqrt(max(len2, 1e-30)), len2 > 1e-30);
+}
+
+// Linear radiance of a hair fragment (before opacity).
+fn shade_hair(in: RibbonOut) -> vec3<f32> {
+    let v = safe_normalize(frame.camera_position - in.world, vec3<f32>(0.0, 0.0, 1.0));
+    let l = safe_normalize(frame.light_position - in.world, v);
+    let t = safe_normalize(in.tangent, vec3<f32>(0.0, 1.0, 0.0));
+    let variation = strand_attrs[in.strand].variation;
+    let color = frame.base_color * max(1.0 + 0.1 * frame.color_variation * variation, 0.0);
+    let light = frame.light_color * frame.light_intensity;
+    if (frame.shading_model == 0u) {
+        return kajiya_kay_shade(t, l, v, color, light, KajiyaKayParams(frame.ka, frame.kd, frame.ks, frame.kajiya_kay_p));
+    }
+    if (frame.shading_model == 1u) {
+        return seed_marschner_shade(t, l, v, color, light, SeedMarschnerParams(frame.ka, frame.kd, frame.ks, frame.alpha_r_deg, frame.beta_r));
+    }
+    let h = clamp(in.side, -1.0, 1.0);
+    return physical_shade(t, l, v, h, color, light, PhysicalParams(frame.beta_m, frame.beta_n, frame.alpha_deg, frame.eta, frame.sigma_a, frame.ka));
+}
+
+// Premultiplied shaded hair (alpha = opacity x coverage).
+@fragment
+fn fs_shaded(in: RibbonOut) -> @location(0) vec4<f32> {
+    let alpha = frame.opacity * in.coverage;
+    return vec4<f32>(shade_hair(in) * alpha, alpha);
+}
+
+// Opaque hair: nearest fragment wins, no blending.
+@fragment
+fn fs_opaque(in: RibbonOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(shade_hair(in), 1.0);
+}
+
+// Depth peeling: fragments at or in front of the previous layer's depth are discarded
+// (discard keeps early depth rejection for the rest; the ancestor wrote depth 1.0 instead).
+@fragment
+fn fs_peel(in: RibbonOut) -> @location(0) vec4<f32> {
+    let previous = textureLoad(peel_depth, vec2<i32>(in.clip.xy), 0);
+    if (in.clip.z <= previous) {
+        discard;
+    }
+    let alpha = frame.opacity * in.coverage;
+    return vec4<f32>(shade_hair(in) * alpha, alpha);
+}
+
+// The raster floor: the same strips in one flat colour, no blending, no shading.
+@fragment
+fn fs_flat(in: RibbonOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(1.0, 1.0, 1.0, 1.0);
+}

@@ -1,0 +1,66 @@
+// GPU structs shared by the stages. Mirror of src/gpu/types.rs; a test checks sizes and offsets with naga.
+
+struct InterpolateUniforms {
+    guide_count: u32,
+    strands_per_guide: u32,
+    vertices: u32,
+    control_points: u32,
+    seed: u32,
+    first_strand: u32,
+    strand_count: u32,
+    _pad0: u32,
+    spread: f32,
+    noise_amplitude: f32,
+    noise_frequency: f32,
+    radius: f32,
+}
+
+struct Guide {
+    root: vec3<f32>,
+    length: f32,
+    normal: vec3<f32>,
+    _pad0: f32,
+}
+
+struct StrandVertex {
+    position: vec3<f32>,
+    _pad0: f32,
+    tangent: vec3<f32>,
+    _pad1: f32,
+}
+
+struct StrandAttr {
+    radius: f32,
+    variation: f32,
+    root_uv: vec2<f32>,
+}
+
+struct FrameUniforms {
+    view_proj: mat4x4<f32>,
+    view: mat4x4<f32>,
+    camera_position: vec3<f32>,
+    focal_px: f32,
+    light_position: vec3<f32>,
+    light_intensity: f32,
+    light_color: vec3<f32>,
+    opacity: f32,
+    base_color: vec3<f32>,
+    color_variation: f32,
+    viewport: vec2<f32>,
+    vertices: u32,
+    shading_model: u32,
+    ka: f32,
+    kd: f32,
+    ks: f32,
+    kajiya_kay_p: f32,
+    alpha_r_deg: f32,
+    beta_r: f32,
+    beta_m: f32,
+    beta_n: f32,
+    sigma_a: vec3<f32>,
+    alpha_deg: f32,
+    eta: f32,
+    min_width_px: f32,
+    _pad0: f32,
+    _pad1: f32,
+}

@@ -1,0 +1,214 @@
+//! GPU structs shared with shaders/shared/types.wgsl: Rust values in, bytes with the WGSL layout out. A test checks every size and offset with naga.
+
+use bytemuck::{Pod, Zeroable};
+
+/// Parameters of one interpolation dispatch (one chunk of strands). Keep in sync with `InterpolateUniforms` in types.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct InterpolateUniforms {
+    /// Number of guides.
+    pub guide_count: u32,
+    /// Strands per guide.
+    pub strands_per_guide: u32,
+    /// Vertices per strand.
+    pub vertices: u32,
+    /// Control points per guide.
+    pub control_points: u32,
+    /// Hash seed.
+    pub seed: u32,
+    /// Global index of this chunk's first strand.
+    pub first_strand: u32,
+    /// Strands in this chunk.
+    pub strand_count: u32,
+    /// Padding.
+    pub _pad0: u32,
+    /// Offset disc radius.
+    pub spread: f32,
+    /// Noise amplitude (fraction of length).
+    pub noise_amplitude: f32,
+    /// Noise cycles per strand.
+    pub noise_frequency: f32,
+    /// Strand root radius.
+    pub radius: f32,
+}
+
+/// One guide's root frame. Keep in sync with `Guide` in types.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct Guide {
+    /// Root position.
+    pub root: [f32; 3],
+    /// Guide length.
+    pub length: f32,
+    /// Unit root normal.
+    pub normal: [f32; 3],
+    /// Padding.
+    pub _pad0: f32,
+}
+
+/// One interpolated vertex. Keep in sync with `StrandVertex` in types.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct StrandVertex {
+    /// Position.
+    pub position: [f32; 3],
+    /// Padding.
+    pub _pad0: f32,
+    /// Unit tangent, root to tip.
+    pub tangent: [f32; 3],
+    /// Padding.
+    pub _pad1: f32,
+}
+
+/// Per-strand attributes. Keep in sync with `StrandAttr` in types.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct StrandAttr {
+    /// Root radius.
+    pub radius: f32,
+    /// Colour variation factor in [-1, 1).
+    pub variation: f32,
+    /// Root UV.
+    pub root_uv: [f32; 2],
+}
+
+/// Per-frame camera, light and shading values. Keep in sync with `FrameUniforms` in types.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct FrameUniforms {
+    /// Projection x view.
+    pub view_proj: [[f32; 4]; 4],
+    /// World to view.
+    pub view: [[f32; 4]; 4],
+    /// Camera position (world).
+    pub camera_position: [f32; 3],
+    /// Focal length in pixels (height / (2 tan(fov / 2))).
+    pub focal_px: f32,
+    /// Light position (world).
+    pub light_position: [f32; 3],
+    /// Light intensity.
+    pub light_intensity: f32,
+    /// Light colour (linear).
+    pub light_color: [f32; 3],
+    /// Strand opacity.
+    pub opacity: f32,
+    /// Hair colour (linear).
+    pub base_color: [f32; 3],
+    /// Colour variation amount.
+    pub color_variation: f32,
+    /// Viewport size in pixels.
+    pub viewport: [f32; 2],
+    /// Vertices per strand.
+    pub vertices: u32,
+    /// 0 Kajiya-Kay, 1 seed Marschner, 2 physical.
+    pub shading_model: u32,
+    /// Ambient weight.
+    pub ka: f32,
+    /// Diffuse weight.
+    pub kd: f32,
+    /// Specular weight.
+    pub ks: f32,
+    /// Kajiya-Kay exponent.
+    pub kajiya_kay_p: f32,
+    /// Seed Marschner alpha_R (degrees).
+    pub alpha_r_deg: f32,
+    /// Seed Marschner beta_R.
+    pub beta_r: f32,
+    /// Physical longitudinal roughness.
+    pub beta_m: f32,
+    /// Physical azimuthal roughness.
+    pub beta_n: f32,
+    /// Physical absorption coefficient.
+    pub sigma_a: [f32; 3],
+    /// Physical scale tilt (degrees).
+    pub alpha_deg: f32,
+    /// Physical index of refraction.
+    pub eta: f32,
+    /// Strands narrower than this many pixels are widened to it, alpha scaled by coverage.
+    pub min_width_px: f32,
+    /// Padding.
+    pub _pad0: f32,
+    /// Padding.
+    pub _pad1: f32,
+}
+
+/// (WGSL struct name, Rust size, [(field, Rust offset)]) for the layout test.
+pub fn layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
+    use std::mem::{offset_of, size_of};
+    macro_rules! layout {
+        ($t:ident { $($f:ident),* }) => {
+            (stringify!($t), size_of::<$t>(), vec![$((stringify!($f), offset_of!($t, $f))),*])
+        };
+    }
+    vec![
+        layout!(InterpolateUniforms { guide_count, strands_per_guide, vertices, control_points, seed, first_strand, strand_count, _pad0, spread, noise_amplitude, noise_frequency, radius }),
+        layout!(Guide { root, length, normal, _pad0 }),
+        layout!(StrandVertex { position, _pad0, tangent, _pad1 }),
+        layout!(StrandAttr { radius, variation, root_uv }),
+        layout!(FrameUniforms { view_proj, view, camera_position, focal_px, light_position, light_intensity, light_color, opacity, base_color, color_variation, viewport, vertices, shading_model, ka, kd, ks, kajiya_kay_p, alpha_r_deg, beta_r, beta_m, beta_n, sigma_a, alpha_deg, eta, min_width_px, _pad0, _pad1 }),
+    ]
+}
+
+/// One shading evaluation for the WGSL-vs-CPU test. Keep in sync with `ShadingEvalInput` in shaders/shading/eval.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct ShadingEvalInput {
+    /// Unit tangent.
+    pub t: [f32; 3],
+    /// Offset across the fibre in [-1, 1].
+    pub h: f32,
+    /// Unit direction to the light.
+    pub l: [f32; 3],
+    /// 0 Kajiya-Kay, 1 seed Marschner, 2 physical.
+    pub model: u32,
+    /// Unit direction to the viewer.
+    pub v: [f32; 3],
+    /// Ambient weight.
+    pub ka: f32,
+    /// Base colour (linear).
+    pub color: [f32; 3],
+    /// Diffuse weight.
+    pub kd: f32,
+    /// Light colour x intensity.
+    pub light: [f32; 3],
+    /// Specular weight.
+    pub ks: f32,
+    /// Physical absorption.
+    pub sigma_a: [f32; 3],
+    /// Kajiya-Kay exponent.
+    pub kajiya_kay_p: f32,
+    /// Seed Marschner alpha_R (degrees).
+    pub alpha_r_deg: f32,
+    /// Seed Marschner beta_R.
+    pub beta_r: f32,
+    /// Physical longitudinal roughness.
+    pub beta_m: f32,
+    /// Physical azimuthal roughness.
+    pub beta_n: f32,
+    /// Physical scale tilt (degrees).
+    pub alpha_deg: f32,
+    /// Physical index of refraction.
+    pub eta: f32,
+    /// Padding.
+    pub _pad0: f32,
+    /// Padding.
+    pub _pad1: f32,
+}
+
+/// Layout of the test-only shading evaluation struct.
+pub fn eval_layout() -> (&'static str, usize, Vec<(&'static str, usize)>) {
+    use std::mem::{offset_of, size_of};
+    type S = ShadingEvalInput;
+    (
+        "ShadingEvalInput",
+        size_of::<S>(),
+        vec![
+            ("t", offset_of!(S, t)), ("h", offset_of!(S, h)), ("l", offset_of!(S, l)), ("model", offset_of!(S, model)),
+            ("v", offset_of!(S, v)), ("ka", offset_of!(S, ka)), ("color", offset_of!(S, color)), ("kd", offset_of!(S, kd)),
+            ("light", offset_of!(S, light)), ("ks", offset_of!(S, ks)), ("sigma_a", offset_of!(S, sigma_a)),
+            ("kajiya_kay_p", offset_of!(S, kajiya_kay_p)), ("alpha_r_deg", offset_of!(S, alpha_r_deg)), ("beta_r", offset_of!(S, beta_r)),
+            ("beta_m", offset_of!(S, beta_m)), ("beta_n", offset_of!(S, beta_n)), ("alpha_deg", offset_of!(S, alpha_deg)),
+            ("eta", offset_of!(S, eta)), ("_pad0", offset_of!(S, _pad0)), ("_pad1", offset_of!(S, _pad1)),
+        ],
+    )
+}

@@ -1,0 +1,165 @@
+//! The headless GPU context: environment (WGPU_BACKEND, --adapter / COMB_ADAPTER) in, a wgpu device and queue with the adapter's own limits out.
+//!
+//! Gotcha measured on GPU-less Linux: with no Vulkan driver wgpu silently falls back
+//! to GL llvmpipe, which lacks float32 blending and filtering and cannot `textureLoad`
+//! a depth texture. Install Mesa lavapipe (`tools/setup.sh`, apt `mesa-vulkan-drivers`)
+//! and set `WGPU_BACKEND=vulkan`; tests assert the backend.
+
+/// Errors creating or using the GPU.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    /// No adapter matched.
+    #[error("no usable GPU adapter{wanted}: {hint}")]
+    NoAdapter {
+        /// " matching `name`" or "".
+        wanted: String,
+        /// What to do about it.
+        hint: String,
+    },
+    /// The device could not be created.
+    #[error("cannot create a device on {adapter}: {message}")]
+    Device {
+        /// The adapter.
+        adapter: String,
+        /// wgpu's message.
+        message: String,
+    },
+    /// A validation or out-of-memory error raised while building or running a pass.
+    #[error("GPU error in {stage}: {message}")]
+    Stage {
+        /// The pass.
+        stage: &'static str,
+        /// wgpu's message.
+        message: String,
+    },
+    /// A buffer could not be read back.
+    #[error("GPU readback failed: {0}")]
+    Readback(String),
+}
+
+/// Install hint shown when no adapter is found.
+pub const NO_ADAPTER_HINT: &str = "on a machine without a GPU install Mesa lavapipe (software Vulkan): run `bash tools/setup.sh` or `apt-get install mesa-vulkan-drivers`, then set WGPU_BACKEND=vulkan";
+
+/// A device, its queue and what it is.
+pub struct Gpu {
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// Adapter name, backend, driver.
+    pub info: wgpu::AdapterInfo,
+    /// The limits granted (the adapter's own).
+    pub limits: wgpu::Limits,
+    /// Whether render-pass timestamp queries are available.
+    pub timestamps: bool,
+}
+
+impl Gpu {
+    /// Open a device. `adapter` (or env `COMB_ADAPTER`) picks the first adapter whose name contains it (case-insensitive).
+    pub fn new(adapter: Option<&str>) -> Result<Gpu, GpuError> {
+        pollster::block_on(Self::new_async(adapter))
+    }
+
+    async fn new_async(adapter: Option<&str>) -> Result<Gpu, GpuError> {
+        let wanted = adapter.map(str::to_string).or_else(|| std::env::var("COMB_ADAPTER").ok()).filter(|s| !s.is_empty());
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        if std::env::var_os("WGPU_BACKEND").is_none() {
+            desc.backends = wgpu::Backends::PRIMARY;
+        }
+        let instance = wgpu::Instance::new(desc);
+        let adapters = instance.enumerate_adapters(wgpu::Backends::all()).await;
+        let chosen = match &wanted {
+            Some(name) => {
+                let needle = name.to_lowercase();
+                adapters.into_iter().find(|a| a.get_info().name.to_lowercase().contains(&needle))
+            }
+            None => instance
+                .request_adapter(&wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::HighPerformance,
+                    force_fallback_adapter: false,
+                    compatible_surface: None,
+                    apply_limit_buckets: false,
+                })
+                .await
+                .ok(),
+        };
+        let Some(adapter) = chosen else {
+            return Err(GpuError::NoAdapter {
+                wanted: wanted.map(|n| format!(" matching `{n}`")).unwrap_or_default(),
+                hint: NO_ADAPTER_HINT.into(),
+            });
+        };
+        let info = adapter.get_info();
+        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        let limits = adapter.limits();
+        let features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("comb.device"),
+                required_features: features,
+                required_limits: limits.clone(),
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| GpuError::Device { adapter: info.name.clone(), message: e.to_string() })?;
+        Ok(Gpu { device, queue, info, limits, timestamps })
+    }
+
+    /// One line describing the adapter: name, backend, driver.
+    pub fn describe(&self) -> String {
+        format!("{} ({:?}, {} {})", self.info.name, self.info.backend, self.info.driver, self.info.driver_info)
+    }
+
+    /// Largest storage binding usable for one buffer.
+    pub fn max_binding_bytes(&self) -> u64 {
+        (self.limits.max_storage_buffer_binding_size as u64).min(self.limits.max_buffer_size)
+    }
+
+    /// Wait for all submitted work.
+    pub fn wait(&self) {
+        let _ = self.device.poll(wgpu::PollType::wait_indefinitely());
+    }
+
+    /// Run `f` inside validation and out-of-memory error scopes; any error becomes a `GpuError::Stage`.
+    pub fn scoped<T>(&self, stage: &'static str, f: impl FnOnce() -> T) -> Result<T, GpuError> {
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let value = f();
+        let v = pollster::block_on(validation.pop());
+        let o = pollster::block_on(oom.pop());
+        match v.or(o) {
+            Some(e) => Err(GpuError::Stage { stage, message: e.to_string() }),
+            None => Ok(value),
+        }
+    }
+
+    /// Copy a buffer to the CPU (blocking).
+    pub fn read_buffer(&self, buffer: &wgpu::Buffer, size: u64) -> Result<Vec<u8>, GpuError> {
+        if size == 0 {
+            return Ok(Vec::new());
+        }
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("comb.readback.staging"),
+            size,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("comb.readback") });
+        encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+        self.queue.submit([encoder.finish()]);
+        self.map_read(&staging, size)
+    }
+
+    /// Map a MAP_READ buffer and copy its bytes out.
+    pub fn map_read(&self, staging: &wgpu::Buffer, size: u64) -> Result<Vec<u8>, GpuError> {
+        let (tx, rx) = std::sync::mpsc::channel();
+        staging.map_async(wgpu::MapMode::Read, 0..size, move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait();
+        rx.recv().map_err(|e| GpuError::Readback(e.to_string()))?.map_err(|e| GpuError::Readback(e.to_string()))?;
+        let bytes = staging.get_mapped_range(0..size).map_err(|e| GpuError::Readback(e.to_string()))?.to_vec();
+        staging.unmap();
+        Ok(bytes)
+    }
+}

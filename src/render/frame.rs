@@ -1,0 +1,461 @@
+//! The frame: a baked scene + render request in, the requested image layers (beauty, alpha, depth, peel.N) and the list of passes that ran, why, and their wall times out.
+//!
+//! Read `render` top to bottom: it is the whole frame, pass by pass, in data-flow order.
+//! Only the passes the groom and the requested layers need are run.
+
+use super::camera::Camera;
+use super::context::{Gpu, GpuError};
+use super::interpolate::{GuideBuffers, Interpolate, StrandBuffers};
+use super::ribbon::{Ribbon, RibbonKind};
+use super::scalp::{Scalp, ScalpMesh};
+use super::targets::{self, Target, COLOR_FORMAT, DEPTH_FORMAT};
+use crate::gpu::types::FrameUniforms;
+use crate::groom::schema::{Absorption, Groom, ShadingModel, TransparencyMethod};
+use crate::groom::Scene;
+use crate::reference::{color, interpolate::InterpolateParams, shading::physical};
+use std::time::Instant;
+use wgpu::util::DeviceExt;
+
+/// Most layers the exact reference peels before giving up (it stops at the first empty layer).
+pub const MAX_REFERENCE_LAYERS: u32 = 1024;
+
+/// An image layer a frame can produce.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Layer {
+    /// Composited premultiplied RGBA.
+    Beauty,
+    /// Coverage of the beauty (its A channel).
+    Alpha,
+    /// Linear view depth of the nearest surface (camera.far where empty).
+    Depth,
+    /// One depth-peeling layer's premultiplied RGBA.
+    Peel(u32),
+}
+
+impl Layer {
+    /// Parse a layer name as written in `--layers` and `outputs.layers`.
+    pub fn parse(name: &str) -> Result<Layer, String> {
+        match name {
+            "beauty" => Ok(Layer::Beauty),
+            "alpha" => Ok(Layer::Alpha),
+            "depth" => Ok(Layer::Depth),
+            _ => match name.strip_prefix("peel.").map(str::parse::<u32>) {
+                Some(Ok(i)) => Ok(Layer::Peel(i)),
+                _ => Err(format!("unknown layer `{name}` (known: beauty, alpha, depth, peel.N)")),
+            },
+        }
+    }
+
+    /// The EXR part name.
+    pub fn name(&self) -> String {
+        match self {
+            Layer::Beauty => "beauty".into(),
+            Layer::Alpha => "alpha".into(),
+            Layer::Depth => "depth".into(),
+            Layer::Peel(i) => format!("peel.{i}"),
+        }
+    }
+}
+
+/// What to render.
+#[derive(Clone, Debug)]
+pub struct Request {
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Layers to produce.
+    pub layers: Vec<Layer>,
+    /// Also time the raster floor: the same strands as flat strips, no blending, no shading.
+    pub floor: bool,
+}
+
+/// One pass that ran.
+#[derive(Clone, Debug)]
+pub struct Pass {
+    /// Pass name (`interpolate`, `scalp`, `hair.blend`, `peel.0`, ...).
+    pub name: String,
+    /// Why it ran.
+    pub why: String,
+    /// Wall time: encode + submit + wait, in milliseconds.
+    pub ms: f64,
+}
+
+/// A rendered frame.
+#[derive(Clone, Debug, Default)]
+pub struct Frame {
+    /// Width.
+    pub width: u32,
+    /// Height.
+    pub height: u32,
+    /// Requested layers with their pixels: 4 channels (RGBA) or 1 (alpha, depth), row-major from the top.
+    pub layers: Vec<(Layer, Vec<f32>)>,
+    /// The passes that ran, in order.
+    pub passes: Vec<Pass>,
+    /// Wall time of the raster floor pass, when requested (not part of the frame).
+    pub floor_ms: Option<f64>,
+    /// Peel layers that held fragments.
+    pub peel_layers: u32,
+}
+
+impl Frame {
+    /// Pixels of a layer.
+    pub fn layer(&self, layer: &Layer) -> Option<&[f32]> {
+        self.layers.iter().find(|(l, _)| l == layer).map(|(_, d)| &d[..])
+    }
+
+    /// Sum of pass times.
+    pub fn total_ms(&self) -> f64 {
+        self.passes.iter().map(|p| p.ms).sum()
+    }
+}
+
+/// The GPU-side scene: guides, interpolated strands and the scalp mesh.
+pub struct SceneGpu {
+    /// Guides.
+    pub guides: GuideBuffers,
+    /// Interpolated strands.
+    pub strands: StrandBuffers,
+    binds: Vec<wgpu::BindGroup>,
+    scalp: ScalpMesh,
+}
+
+/// Pipelines and the device.
+pub struct Renderer {
+    /// The device.
+    pub gpu: Gpu,
+    frame_layout: wgpu::BindGroupLayout,
+    interpolate: Interpolate,
+    ribbon: Ribbon,
+    scalp: Scalp,
+    /// Strand-chunk cap (None: the adapter's binding limit decides).
+    pub max_chunk_strands: Option<u32>,
+}
+
+impl Renderer {
+    /// Build every pipeline on `gpu`.
+    pub fn new(gpu: Gpu) -> Result<Renderer, GpuError> {
+        let (frame_layout, interpolate, ribbon, scalp) = gpu.scoped("pipelines", || {
+            let frame_layout = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("comb.frame.uniforms"),
+                entries: &[wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+                    count: None,
+                }],
+            });
+            let interpolate = Interpolate::new(&gpu);
+            let ribbon = Ribbon::new(&gpu, &frame_layout);
+            let scalp = Scalp::new(&gpu, &frame_layout);
+            (frame_layout, interpolate, ribbon, scalp)
+        })?;
+        Ok(Renderer { gpu, frame_layout, interpolate, ribbon, scalp, max_chunk_strands: None })
+    }
+
+    /// Upload a scene and interpolate its strands (the `interpolate` pass).
+    pub fn prepare(&self, scene: &Scene) -> Result<(SceneGpu, Pass), GpuError> {
+        let t = Instant::now();
+        let guides = Interpolate::upload(&self.gpu, &scene.guides);
+        let strands = self.interpolate.run(&self.gpu, &guides, &InterpolateParams::from_groom(&scene.loaded.groom), self.max_chunk_strands)?;
+        self.gpu.wait();
+        let pass = Pass {
+            name: "interpolate".into(),
+            why: format!("{} strands x {} vertices from {} guides, {} dispatch(es)", strands.strands, strands.vertices_per_strand, guides.count, strands.chunks.len()),
+            ms: t.elapsed().as_secs_f64() * 1e3,
+        };
+        let binds = self.ribbon.bind_strands(&self.gpu, &strands);
+        let scalp = Scalp::upload(&self.gpu, &scene.mesh);
+        Ok((SceneGpu { guides, strands, binds, scalp }, pass))
+    }
+
+    /// Read back every interpolated strand (tests compare it with the CPU twin).
+    pub fn read_strands(&self, scene: &SceneGpu) -> Result<(Vec<crate::gpu::types::StrandVertex>, Vec<crate::gpu::types::StrandAttr>), GpuError> {
+        Interpolate::read_back(&self.gpu, &scene.strands)
+    }
+
+    /// Render one frame of a prepared scene.
+    pub fn render(&self, groom: &Groom, scene: &SceneGpu, request: &Request) -> Result<Frame, GpuError> {
+        self.gpu.scoped("frame", || self.render_unscoped(groom, scene, request))?
+    }
+
+    fn render_unscoped(&self, groom: &Groom, scene: &SceneGpu, req: &Request) -> Result<Frame, GpuError> {
+        let (w, h) = (req.width, req.height);
+        let camera = Camera::orbit(&groom.camera, w, h);
+        let uniforms = frame_uniforms(groom, &camera, w, h);
+        let uniform_buffer = self.gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("comb.frame.uniforms"),
+            contents: bytemuck::bytes_of(&uniforms),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let frame_bind = self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("comb.frame.uniforms"),
+            layout: &self.frame_layout,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: uniform_buffer.as_entire_binding() }],
+        });
+        let mut frame = Frame { width: w, height: h, ..Default::default() };
+
+        // 1. Scalp: colour and depth that bound every hair layer.
+        let scalp_color = targets::target(&self.gpu, "comb.scalp.color", COLOR_FORMAT, w, h);
+        let scalp_depth = targets::target(&self.gpu, "comb.scalp.depth", DEPTH_FORMAT, w, h);
+        let why = if groom.scalp.visible { "scalp.visible: the mesh hides hair behind it" } else { "scalp hidden: clears colour and depth only" };
+        frame.passes.push(self.timed("scalp", why, |enc| {
+            let mut pass = begin(enc, "comb.scalp", &scalp_color, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), &scalp_depth, wgpu::LoadOp::Clear(1.0), None);
+            if groom.scalp.visible {
+                self.scalp.draw(&mut pass, &frame_bind, &scene.scalp);
+            }
+        }));
+
+        // 2. Hair, by transparency method.
+        let method = groom.transparency.method;
+        let (beauty_target, depth_target, peels) = match method {
+            TransparencyMethod::Opaque | TransparencyMethod::AlphaBlend => {
+                let (kind, name, why) = if method == TransparencyMethod::Opaque {
+                    (RibbonKind::Opaque, "hair.opaque", "transparency.method = opaque")
+                } else {
+                    (RibbonKind::Blend, "hair.blend", "transparency.method = alpha_blend (unsorted, depth-tested and written)")
+                };
+                frame.passes.push(self.timed(name, why, |enc| {
+                    let mut pass = begin(enc, name, &scalp_color, wgpu::LoadOp::Load, &scalp_depth, wgpu::LoadOp::Load, None);
+                    self.ribbon.draw(&mut pass, kind, &frame_bind, &scene.strands, &scene.binds, None);
+                }));
+                (scalp_color, scalp_depth, Vec::new())
+            }
+            TransparencyMethod::DepthPeel | TransparencyMethod::Reference => {
+                let max_layers = if method == TransparencyMethod::Reference { MAX_REFERENCE_LAYERS } else { groom.transparency.layers };
+                let peels = self.peel(&mut frame, method, max_layers, &frame_bind, scene, &scalp_depth, w, h)?;
+                let first_depth = match peels.first() {
+                    Some((_, d)) => d,
+                    None => &scalp_depth,
+                };
+                let depth = targets::target(&self.gpu, "comb.peel.depth_out", DEPTH_FORMAT, w, h);
+                let mut enc = self.gpu.device.create_command_encoder(&Default::default());
+                copy_whole(&mut enc, first_depth, &depth);
+                self.gpu.queue.submit([enc.finish()]);
+                (scalp_color, depth, peels)
+            }
+        };
+
+        // 3. The raster floor, outside the frame: flat strips, no blending, no shading.
+        if req.floor {
+            let color = targets::target(&self.gpu, "comb.floor.color", COLOR_FORMAT, w, h);
+            let depth = targets::target(&self.gpu, "comb.floor.depth", DEPTH_FORMAT, w, h);
+            let pass = self.timed("floor", "requested: the bare flat-colour strip pass all times are divided by", |enc| {
+                let mut pass = begin(enc, "comb.floor", &color, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), &depth, wgpu::LoadOp::Clear(1.0), None);
+                self.ribbon.draw(&mut pass, RibbonKind::Flat, &frame_bind, &scene.strands, &scene.binds, None);
+            });
+            frame.floor_ms = Some(pass.ms);
+        }
+
+        // 4. Read back and composite what was asked for.
+        let t = Instant::now();
+        let needs_beauty = req.layers.iter().any(|l| matches!(l, Layer::Beauty | Layer::Alpha));
+        let mut peel_pixels = Vec::new();
+        if !peels.is_empty() && (needs_beauty || req.layers.iter().any(|l| matches!(l, Layer::Peel(_)))) {
+            for (c, _) in &peels {
+                peel_pixels.push(targets::read(&self.gpu, c)?);
+            }
+        }
+        let beauty = if needs_beauty {
+            let mut base = targets::read(&self.gpu, &beauty_target)?;
+            if !peels.is_empty() {
+                composite_under(&peel_pixels, &mut base);
+            }
+            Some(base)
+        } else {
+            None
+        };
+        for layer in &req.layers {
+            let pixels = match layer {
+                Layer::Beauty => beauty.clone().unwrap_or_default(),
+                Layer::Alpha => beauty.as_ref().map(|b| b.chunks_exact(4).map(|p| p[3]).collect()).unwrap_or_default(),
+                Layer::Depth => targets::read(&self.gpu, &depth_target)?.into_iter().map(|d| camera.linear_depth(d)).collect(),
+                Layer::Peel(i) => match peel_pixels.get(*i as usize) {
+                    Some(p) => p.clone(),
+                    None => vec![0.0; (w * h * 4) as usize], // peeling stopped early: this layer is empty
+                },
+            };
+            frame.layers.push((layer.clone(), pixels));
+        }
+        frame.passes.push(Pass { name: "readback".into(), why: format!("layers: {}", req.layers.iter().map(Layer::name).collect::<Vec<_>>().join(", ")), ms: t.elapsed().as_secs_f64() * 1e3 });
+        Ok(frame)
+    }
+
+    /// Depth peeling, front to back, until `max_layers` or the first empty layer.
+    #[allow(clippy::too_many_arguments)]
+    fn peel(
+        &self,
+        frame: &mut Frame,
+        method: TransparencyMethod,
+        max_layers: u32,
+        frame_bind: &wgpu::BindGroup,
+        scene: &SceneGpu,
+        scalp_depth: &Target,
+        w: u32,
+        h: u32,
+    ) -> Result<Vec<(Target, Target)>, GpuError> {
+        let query = self.gpu.device.create_query_set(&wgpu::QuerySetDescriptor { label: Some("comb.peel.samples"), ty: wgpu::QueryType::Occlusion, count: 1 });
+        let resolve = self.gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("comb.peel.samples"),
+            size: 8,
+            usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        // Layer 0 peels against depth 0: nothing is in front of it.
+        let nothing = targets::target(&self.gpu, "comb.peel.nothing", DEPTH_FORMAT, w, h);
+        {
+            let mut enc = self.gpu.device.create_command_encoder(&Default::default());
+            let scratch = targets::target(&self.gpu, "comb.peel.scratch", COLOR_FORMAT, 1, 1);
+            drop(scratch);
+            enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("comb.peel.clear"),
+                color_attachments: &[],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &nothing.view,
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Store }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            self.gpu.queue.submit([enc.finish()]);
+        }
+        let mut layers: Vec<(Target, Target)> = Vec::new();
+        for i in 0..max_layers {
+            let color = targets::target(&self.gpu, "comb.peel.color", COLOR_FORMAT, w, h);
+            let depth = targets::target(&self.gpu, "comb.peel.depth", DEPTH_FORMAT, w, h);
+            let previous = layers.last().map(|(_, d)| &d.view).unwrap_or(&nothing.view);
+            let peel_bind = self.ribbon.bind_peel_depth(&self.gpu, previous);
+            let why = match method {
+                TransparencyMethod::Reference => "reference: peel until a layer is empty".to_string(),
+                _ => format!("depth_peel: layer {} of at most {max_layers}", i + 1),
+            };
+            let mut pass = self.timed(&format!("peel.{i}"), &why, |enc| {
+                copy_whole(enc, scalp_depth, &depth);
+                {
+                    let mut pass = begin(enc, "comb.peel", &color, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), &depth, wgpu::LoadOp::Load, Some(&query));
+                    pass.begin_occlusion_query(0);
+                    self.ribbon.draw(&mut pass, RibbonKind::Peel, frame_bind, &scene.strands, &scene.binds, Some(&peel_bind));
+                    pass.end_occlusion_query();
+                }
+                enc.resolve_query_set(&query, 0..1, &resolve, 0);
+            });
+            let samples = u64::from_le_bytes(self.gpu.read_buffer(&resolve, 8)?[..8].try_into().expect("8 bytes"));
+            if samples == 0 {
+                pass.why += " — empty: peeling stops";
+                frame.passes.push(pass);
+                break;
+            }
+            frame.passes.push(pass);
+            layers.push((color, depth));
+            if method == TransparencyMethod::Reference && i + 1 == max_layers {
+                return Err(GpuError::Stage { stage: "reference", message: format!("more than {MAX_REFERENCE_LAYERS} layers of fragments; the exact reference did not finish") });
+            }
+        }
+        frame.peel_layers = layers.len() as u32;
+        Ok(layers)
+    }
+
+    fn timed(&self, name: &str, why: &str, encode: impl FnOnce(&mut wgpu::CommandEncoder)) -> Pass {
+        let t = Instant::now();
+        let mut enc = self.gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(name) });
+        encode(&mut enc);
+        self.gpu.queue.submit([enc.finish()]);
+        self.gpu.wait();
+        Pass { name: name.to_string(), why: why.to_string(), ms: t.elapsed().as_secs_f64() * 1e3 }
+    }
+}
+
+fn begin<'a>(
+    enc: &'a mut wgpu::CommandEncoder,
+    label: &str,
+    color: &'a Target,
+    color_load: wgpu::LoadOp<wgpu::Color>,
+    depth: &'a Target,
+    depth_load: wgpu::LoadOp<f32>,
+    query: Option<&'a wgpu::QuerySet>,
+) -> wgpu::RenderPass<'a> {
+    enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: &color.view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations { load: color_load, store: wgpu::StoreOp::Store },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &depth.view,
+            depth_ops: Some(wgpu::Operations { load: depth_load, store: wgpu::StoreOp::Store }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: query,
+        multiview_mask: None,
+    })
+}
+
+fn copy_whole(enc: &mut wgpu::CommandEncoder, from: &Target, to: &Target) {
+    enc.copy_texture_to_texture(from.texture.as_image_copy(), to.texture.as_image_copy(), from.texture.size());
+}
+
+/// Composite peeled layers front to back with under-blending, then over `base` (the scalp):
+/// `C += (1 - A) c_i`, `A += (1 - A) a_i`, finally `C += (1 - A) C_base`.
+pub fn composite_under(layers: &[Vec<f32>], base: &mut [f32]) {
+    for (px, out) in base.chunks_exact_mut(4).enumerate() {
+        let mut acc = [0.0f32; 4];
+        for layer in layers {
+            let src = &layer[px * 4..px * 4 + 4];
+            let t = 1.0 - acc[3];
+            for c in 0..4 {
+                acc[c] += t * src[c];
+            }
+        }
+        let t = 1.0 - acc[3];
+        for c in 0..4 {
+            out[c] = acc[c] + t * out[c];
+        }
+    }
+}
+
+/// The uniforms of a frame.
+pub fn frame_uniforms(g: &Groom, camera: &Camera, w: u32, h: u32) -> FrameUniforms {
+    let base = color::strand_color(g.strands.color, 0.0, 0.0);
+    let sigma_a = match g.shading.absorption {
+        Absorption::Color => physical::sigma_a_from_color(base, g.shading.beta_n),
+        Absorption::Melanin => physical::sigma_a_from_melanin(g.shading.eumelanin, g.shading.pheomelanin),
+    };
+    FrameUniforms {
+        view_proj: (camera.proj * camera.view).to_cols_array_2d(),
+        view: camera.view.to_cols_array_2d(),
+        camera_position: camera.eye.to_array(),
+        focal_px: camera.focal_px,
+        light_position: g.light.position,
+        light_intensity: g.light.intensity,
+        light_color: g.light.color,
+        opacity: g.strands.opacity,
+        base_color: base.to_array(),
+        color_variation: g.strands.color_variation,
+        viewport: [w as f32, h as f32],
+        vertices: g.strands.vertices,
+        shading_model: match g.shading.model {
+            ShadingModel::KajiyaKay => 0,
+            ShadingModel::SeedMarschner => 1,
+            ShadingModel::Physical => 2,
+        },
+        ka: g.shading.ka,
+        kd: g.shading.kd,
+        ks: g.shading.ks,
+        kajiya_kay_p: g.shading.kajiya_kay_p,
+        alpha_r_deg: g.shading.alpha_r,
+        beta_r: g.shading.beta_r,
+        beta_m: g.shading.beta_m,
+        beta_n: g.shading.beta_n,
+        sigma_a: sigma_a.to_array(),
+        alpha_deg: g.shading.alpha,
+        eta: g.shading.eta,
+        min_width_px: 1.0,
+        _pad0: 0.0,
+        _pad1: 0.0,
+    }
+}

@@ -1,0 +1,209 @@
+//! The interpolation pass: baked guides + strand parameters in, GPU buffers of every strand's vertices (position, tangent) and attributes out.
+//!
+//! One compute dispatch covers every strand of every guide; strands are split into
+//! chunks only when one chunk's vertex buffer would exceed the adapter's storage
+//! binding limit (128 MiB on lavapipe). CPU twin: src/reference/interpolate.rs.
+
+use super::context::{Gpu, GpuError};
+use super::shaders;
+use crate::gpu::types::{Guide, InterpolateUniforms, StrandAttr, StrandVertex};
+use crate::groom::GuideSet;
+use crate::reference::interpolate::InterpolateParams;
+use wgpu::util::DeviceExt;
+
+/// Guides on the GPU.
+pub struct GuideBuffers {
+    guides: wgpu::Buffer,
+    points: wgpu::Buffer,
+    uvs: wgpu::Buffer,
+    /// Number of guides.
+    pub count: u32,
+    /// Control points per guide.
+    pub control_points: u32,
+}
+
+/// One chunk of interpolated strands.
+pub struct StrandChunk {
+    /// Global index of the first strand.
+    pub first_strand: u32,
+    /// Strands in the chunk.
+    pub count: u32,
+    /// `count x vertices` `StrandVertex` values.
+    pub vertices: wgpu::Buffer,
+    /// `count` `StrandAttr` values.
+    pub attrs: wgpu::Buffer,
+}
+
+/// Every interpolated strand.
+pub struct StrandBuffers {
+    /// The chunks, in strand order.
+    pub chunks: Vec<StrandChunk>,
+    /// Vertices per strand.
+    pub vertices_per_strand: u32,
+    /// Total strands.
+    pub strands: u32,
+}
+
+/// The compute pipeline.
+pub struct Interpolate {
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+}
+
+fn storage(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only }, has_dynamic_offset: false, min_binding_size: None },
+        count: None,
+    }
+}
+
+impl Interpolate {
+    /// Build the pipeline.
+    pub fn new(gpu: &Gpu) -> Interpolate {
+        let device = &gpu.device;
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("comb.interpolate.layout"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+                    count: None,
+                },
+                storage(1, true),
+                storage(2, true),
+                storage(3, false),
+                storage(4, false),
+                storage(5, true),
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("comb.interpolate.pipeline_layout"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let module = shaders::module(device, "interpolate");
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("comb.interpolate"),
+            layout: Some(&pipeline_layout),
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        Interpolate { pipeline, layout }
+    }
+
+    /// Upload guides.
+    pub fn upload(gpu: &Gpu, set: &GuideSet) -> GuideBuffers {
+        let guides: Vec<Guide> = (0..set.count())
+            .map(|i| Guide { root: set.roots[i].to_array(), length: set.lengths[i], normal: set.normals[i].to_array(), _pad0: 0.0 })
+            .collect();
+        let points: Vec<[f32; 4]> = set.points.iter().map(|p| [p.x, p.y, p.z, 0.0]).collect();
+        let uvs: Vec<[f32; 2]> = set.uvs.iter().map(|uv| uv.to_array()).collect();
+        let make = |label: &str, bytes: &[u8]| {
+            // Storage bindings must not be empty.
+            let bytes = if bytes.is_empty() { &[0u8; 16][..] } else { bytes };
+            gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: bytes, usage: wgpu::BufferUsages::STORAGE })
+        };
+        GuideBuffers {
+            guides: make("comb.interpolate.guides", bytemuck::cast_slice(&guides)),
+            points: make("comb.interpolate.points", bytemuck::cast_slice(&points)),
+            uvs: make("comb.interpolate.uvs", bytemuck::cast_slice(&uvs)),
+            count: set.count() as u32,
+            control_points: set.control_points,
+        }
+    }
+
+    /// Strands per chunk for this adapter (or `max_chunk` if smaller).
+    pub fn chunk_strands(gpu: &Gpu, vertices: u32, max_chunk: Option<u32>) -> u32 {
+        let per_strand = vertices as u64 * std::mem::size_of::<StrandVertex>() as u64;
+        let by_limit = (gpu.max_binding_bytes() / per_strand).max(1);
+        let by_dispatch = gpu.limits.max_compute_workgroups_per_dimension as u64 * 64;
+        (by_limit.min(by_dispatch).min(u32::MAX as u64) as u32).min(max_chunk.unwrap_or(u32::MAX)).max(1)
+    }
+
+    /// Interpolate every strand: one dispatch per chunk, all in one submission.
+    pub fn run(&self, gpu: &Gpu, guides: &GuideBuffers, p: &InterpolateParams, max_chunk: Option<u32>) -> Result<StrandBuffers, GpuError> {
+        gpu.scoped("interpolate", || self.encode_all(gpu, guides, p, max_chunk))
+    }
+
+    fn encode_all(&self, gpu: &Gpu, guides: &GuideBuffers, p: &InterpolateParams, max_chunk: Option<u32>) -> StrandBuffers {
+        let total = guides.count * p.strands_per_guide;
+        let per_chunk = Self::chunk_strands(gpu, p.vertices, max_chunk);
+        let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("comb.interpolate") });
+        let mut chunks = Vec::new();
+        let mut first = 0u32;
+        while first < total {
+            let count = per_chunk.min(total - first);
+            let uniforms = InterpolateUniforms {
+                guide_count: guides.count,
+                strands_per_guide: p.strands_per_guide,
+                vertices: p.vertices,
+                control_points: guides.control_points,
+                seed: p.seed,
+                first_strand: first,
+                strand_count: count,
+                _pad0: 0,
+                spread: p.spread,
+                noise_amplitude: p.noise_amplitude,
+                noise_frequency: p.noise_frequency,
+                radius: p.radius,
+            };
+            let uniform = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("comb.interpolate.uniforms"),
+                contents: bytemuck::bytes_of(&uniforms),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC;
+            let vertices = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("comb.interpolate.vertices"),
+                size: count as u64 * p.vertices as u64 * std::mem::size_of::<StrandVertex>() as u64,
+                usage,
+                mapped_at_creation: false,
+            });
+            let attrs = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("comb.interpolate.attrs"),
+                size: count as u64 * std::mem::size_of::<StrandAttr>() as u64,
+                usage,
+                mapped_at_creation: false,
+            });
+            let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("comb.interpolate.bind"),
+                layout: &self.layout,
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: guides.guides.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 2, resource: guides.points.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 3, resource: vertices.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 4, resource: attrs.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 5, resource: guides.uvs.as_entire_binding() },
+                ],
+            });
+            {
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.interpolate"), timestamp_writes: None });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &bind, &[]);
+                pass.dispatch_workgroups(count.div_ceil(64), 1, 1);
+            }
+            chunks.push(StrandChunk { first_strand: first, count, vertices, attrs });
+            first += count;
+        }
+        gpu.queue.submit([encoder.finish()]);
+        StrandBuffers { chunks, vertices_per_strand: p.vertices, strands: total }
+    }
+
+    /// Read every strand back (for tests and exports): positions and tangents, strand-major, then attributes.
+    pub fn read_back(gpu: &Gpu, strands: &StrandBuffers) -> Result<(Vec<StrandVertex>, Vec<StrandAttr>), GpuError> {
+        let (mut verts, mut attrs) = (Vec::new(), Vec::new());
+        for c in &strands.chunks {
+            let vb = gpu.read_buffer(&c.vertices, c.vertices.size())?;
+            verts.extend(bytemuck::pod_collect_to_vec::<u8, StrandVertex>(&vb));
+            let ab = gpu.read_buffer(&c.attrs, c.attrs.size())?;
+            attrs.extend(bytemuck::pod_collect_to_vec::<u8, StrandAttr>(&ab));
+        }
+        Ok((verts, attrs))
+    }
+}

@@ -1,0 +1,13 @@
+//! The GPU renderer (no window, no command line): a baked scene in, interpolated strands, shaded ribbons, composited image layers and pass timings out.
+
+pub mod camera;
+pub mod context;
+pub mod frame;
+pub mod interpolate;
+pub mod ribbon;
+pub mod scalp;
+pub mod shaders;
+pub mod targets;
+
+pub use context::{Gpu, GpuError};
+pub use frame::{Frame, Layer, Renderer, Request};

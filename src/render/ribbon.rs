@@ -1,0 +1,164 @@
+//! The ribbon passes: interpolated strand buffers + frame uniforms in, camera-facing hair ribbons drawn into the current targets out.
+//!
+//! Every strand is one instance of a triangle strip of `2 x vertices` vertices, pulled
+//! from the storage buffers (no vertex buffers); one draw per strand chunk, never per guide.
+
+use super::context::Gpu;
+use super::interpolate::StrandBuffers;
+use super::shaders;
+use super::targets::{COLOR_FORMAT, DEPTH_FORMAT};
+
+/// Which fragment stage a ribbon draw uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RibbonKind {
+    /// Shaded, premultiplied, blended "over" (unsorted alpha blending).
+    Blend,
+    /// Shaded, no blending, nearest fragment wins.
+    Opaque,
+    /// Shaded, discards fragments at or in front of the previous peel layer.
+    Peel,
+    /// One flat colour, no blending, no shading: the raster floor.
+    Flat,
+}
+
+/// The ribbon pipelines and layouts.
+pub struct Ribbon {
+    blend: wgpu::RenderPipeline,
+    opaque: wgpu::RenderPipeline,
+    peel: wgpu::RenderPipeline,
+    flat: wgpu::RenderPipeline,
+    /// Layout of the per-chunk strand bind group (group 1).
+    pub strand_layout: wgpu::BindGroupLayout,
+    /// Layout of the previous-layer depth bind group (group 2, peeling only).
+    pub peel_layout: wgpu::BindGroupLayout,
+}
+
+fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: true }, has_dynamic_offset: false, min_binding_size: None },
+        count: None,
+    }
+}
+
+impl Ribbon {
+    /// Build every variant.
+    pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout) -> Ribbon {
+        let device = &gpu.device;
+        let module = shaders::module(device, "ribbon");
+        let strand_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("comb.ribbon.strands"),
+            entries: &[storage_entry(0), storage_entry(1)],
+        });
+        let peel_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("comb.ribbon.peel_depth"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false },
+                count: None,
+            }],
+        });
+        let base = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("comb.ribbon.layout"),
+            bind_group_layouts: &[Some(frame_layout), Some(&strand_layout)],
+            immediate_size: 0,
+        });
+        let with_peel = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("comb.ribbon.peel_layout"),
+            bind_group_layouts: &[Some(frame_layout), Some(&strand_layout), Some(&peel_layout)],
+            immediate_size: 0,
+        });
+        let premultiplied_over = wgpu::BlendState {
+            color: wgpu::BlendComponent { src_factor: wgpu::BlendFactor::One, dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha, operation: wgpu::BlendOperation::Add },
+            alpha: wgpu::BlendComponent { src_factor: wgpu::BlendFactor::One, dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha, operation: wgpu::BlendOperation::Add },
+        };
+        let make = |label: &str, layout: &wgpu::PipelineLayout, entry: &str, blend: Option<wgpu::BlendState>| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(layout),
+                vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_ribbon"), compilation_options: Default::default(), buffers: &[] },
+                primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleStrip, cull_mode: None, ..Default::default() },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend, write_mask: wgpu::ColorWrites::ALL })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        Ribbon {
+            blend: make("comb.ribbon.blend", &base, "fs_shaded", Some(premultiplied_over)),
+            opaque: make("comb.ribbon.opaque", &base, "fs_opaque", None),
+            peel: make("comb.ribbon.peel", &with_peel, "fs_peel", None),
+            flat: make("comb.ribbon.flat", &base, "fs_flat", None),
+            strand_layout,
+            peel_layout,
+        }
+    }
+
+    /// One bind group per strand chunk.
+    pub fn bind_strands(&self, gpu: &Gpu, strands: &StrandBuffers) -> Vec<wgpu::BindGroup> {
+        strands
+            .chunks
+            .iter()
+            .map(|c| {
+                gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("comb.ribbon.strands"),
+                    layout: &self.strand_layout,
+                    entries: &[
+                        wgpu::BindGroupEntry { binding: 0, resource: c.vertices.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 1, resource: c.attrs.as_entire_binding() },
+                    ],
+                })
+            })
+            .collect()
+    }
+
+    /// Bind a depth texture as the previous peel layer.
+    pub fn bind_peel_depth(&self, gpu: &Gpu, view: &wgpu::TextureView) -> wgpu::BindGroup {
+        gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("comb.ribbon.peel_depth"),
+            layout: &self.peel_layout,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(view) }],
+        })
+    }
+
+    /// Draw every strand: one instanced strip draw per chunk.
+    pub fn draw(
+        &self,
+        pass: &mut wgpu::RenderPass,
+        kind: RibbonKind,
+        frame: &wgpu::BindGroup,
+        strands: &StrandBuffers,
+        binds: &[wgpu::BindGroup],
+        peel: Option<&wgpu::BindGroup>,
+    ) {
+        let pipeline = match kind {
+            RibbonKind::Blend => &self.blend,
+            RibbonKind::Opaque => &self.opaque,
+            RibbonKind::Peel => &self.peel,
+            RibbonKind::Flat => &self.flat,
+        };
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, frame, &[]);
+        if let Some(peel) = peel {
+            pass.set_bind_group(2, peel, &[]);
+        }
+        for (chunk, bind) in strands.chunks.iter().zip(binds) {
+            pass.set_bind_group(1, bind, &[]);
+            pass.draw(0..2 * strands.vertices_per_strand, 0..chunk.count);
+        }
+    }
+}

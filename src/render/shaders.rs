@@ -1,0 +1,53 @@
+//! Shader sources: the WGSL files under shaders/ (embedded at build time) in, one composed module source per stage out.
+//!
+//! WGSL has no includes: each stage is the shared files followed by the stage's own
+//! file, concatenated here. Tests validate every composed stage with naga.
+
+/// shaders/shared/types.wgsl
+pub const TYPES: &str = include_str!("../../shaders/shared/types.wgsl");
+/// shaders/shared/hash.wgsl
+pub const HASH: &str = include_str!("../../shaders/shared/hash.wgsl");
+/// shaders/interpolate.wgsl
+pub const INTERPOLATE: &str = include_str!("../../shaders/interpolate.wgsl");
+/// shaders/ribbon.wgsl
+pub const RIBBON: &str = include_str!("../../shaders/ribbon.wgsl");
+/// shaders/scalp.wgsl
+pub const SCALP: &str = include_str!("../../shaders/scalp.wgsl");
+/// shaders/shading/common.wgsl
+pub const SHADING_COMMON: &str = include_str!("../../shaders/shading/common.wgsl");
+/// shaders/shading/kajiya_kay.wgsl
+pub const KAJIYA_KAY: &str = include_str!("../../shaders/shading/kajiya_kay.wgsl");
+/// shaders/shading/seed_marschner.wgsl
+pub const SEED_MARSCHNER: &str = include_str!("../../shaders/shading/seed_marschner.wgsl");
+/// shaders/shading/physical.wgsl
+pub const PHYSICAL: &str = include_str!("../../shaders/shading/physical.wgsl");
+/// shaders/shading/eval.wgsl (compute shader evaluating the models on a grid, for the CPU-twin test)
+pub const SHADING_EVAL: &str = include_str!("../../shaders/shading/eval.wgsl");
+
+/// The shading library: common helpers then the three models.
+pub fn shading_library() -> String {
+    [SHADING_COMMON, KAJIYA_KAY, SEED_MARSCHNER, PHYSICAL].join("\n")
+}
+
+/// Every stage by name, composed.
+pub fn stages() -> Vec<(&'static str, String)> {
+    vec![
+        ("interpolate", [TYPES, HASH, INTERPOLATE].join("\n")),
+        ("ribbon", [TYPES, &shading_library(), RIBBON].join("\n")),
+        ("scalp", [TYPES, SCALP].join("\n")),
+        ("shading_eval", [&shading_library(), SHADING_EVAL].join("\n")),
+    ]
+}
+
+/// The composed source of one stage.
+pub fn stage(name: &str) -> String {
+    stages().into_iter().find(|(n, _)| *n == name).map(|(_, s)| s).unwrap_or_else(|| panic!("no shader stage {name}"))
+}
+
+/// Create a shader module for a stage.
+pub fn module(device: &wgpu::Device, name: &'static str) -> wgpu::ShaderModule {
+    device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(name),
+        source: wgpu::ShaderSource::Wgsl(stage(name).into()),
+    })
+}
