@@ -8,6 +8,7 @@
 const PHYSICAL_P_MAX: i32 = 3;
 const PHYSICAL_BETA_MIN: f32 = 0.01;
 const PHYSICAL_MIN_COS: f32 = 1e-6;
+const PHYSICAL_AXIS_EPS2: f32 = 1e-12;
 const PHYSICAL_COLOR_MIN: f32 = 1e-6;
 const PHYSICAL_SQRT_PI_OVER_8: f32 = 0.626657069;
 const PHYSICAL_LN_TWO_PI: f32 = 1.8378770664093453;
@@ -213,10 +214,13 @@ fn physical_tilt(p: i32, sin_theta_o: f32, cos_theta_o: f32, lobes: PhysicalLobe
     return vec2<f32>(sin_theta_o, cos_theta_o);
 }
 
-// Azimuth atan2(w.z, w.y) in the hair frame, 0 along the fibre axis.
+// Azimuth atan2(w.z, w.y) in the hair frame; 0 within 1e-6 rad of the fibre axis.
 fn physical_azimuth(w: vec3<f32>) -> f32 {
-    let along_axis = w.y == 0.0 && w.z == 0.0;
-    return atan2(w.z, select(w.y, 1.0, along_axis));
+    let along_axis = w.y * w.y + w.z * w.z < PHYSICAL_AXIS_EPS2;
+    if (along_axis) {
+        return 0.0;
+    }
+    return atan2(w.z, w.y);
 }
 
 // vec3(sin gamma_t, cos gamma_t, gamma_t) of the refracted ray.

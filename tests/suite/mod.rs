@@ -2,6 +2,7 @@
 
 pub mod baked;
 pub mod cli;
+pub mod gpu;
 pub mod interpolate;
 pub mod placement;
 pub mod schema;

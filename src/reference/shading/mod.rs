@@ -135,7 +135,10 @@ pub(crate) mod test_support {
     impl Pcg32 {
         /// A generator on stream `seq` starting from `seed`.
         pub fn new(seed: u64, seq: u64) -> Self {
-            let mut rng = Pcg32 { state: 0, inc: (seq << 1) | 1 };
+            let mut rng = Pcg32 {
+                state: 0,
+                inc: (seq << 1) | 1,
+            };
             rng.next_u32();
             rng.state = rng.state.wrapping_add(seed);
             rng.next_u32();
@@ -145,7 +148,9 @@ pub(crate) mod test_support {
         /// The next 32 random bits.
         pub fn next_u32(&mut self) -> u32 {
             let old = self.state;
-            self.state = old.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(self.inc);
+            self.state = old
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(self.inc);
             let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
             let rot = (old >> 59) as u32;
             xorshifted.rotate_right(rot)
@@ -304,7 +309,9 @@ fn main() {
 
     #[test]
     fn all_wgsl_models_validate_together_and_are_callable() {
-        validate(&format!("{COMMON}\n{KAJIYA_KAY}\n{SEED_MARSCHNER}\n{PHYSICAL}\n{CALL_ALL}"));
+        validate(&format!(
+            "{COMMON}\n{KAJIYA_KAY}\n{SEED_MARSCHNER}\n{PHYSICAL}\n{CALL_ALL}"
+        ));
     }
 
     #[test]
@@ -318,8 +325,9 @@ fn main() {
     /// `#[repr(C)]` Rust values can be uploaded as they are.
     #[test]
     fn wgsl_param_structs_match_rust_layout() {
-        let module =
-            validate(&format!("{COMMON}\n{KAJIYA_KAY}\n{SEED_MARSCHNER}\n{PHYSICAL}\n{CALL_ALL}"));
+        let module = validate(&format!(
+            "{COMMON}\n{KAJIYA_KAY}\n{SEED_MARSCHNER}\n{PHYSICAL}\n{CALL_ALL}"
+        ));
         let layout = |name: &str| -> (u32, Vec<(String, u32)>) {
             let ty = module
                 .types
@@ -330,7 +338,10 @@ fn main() {
             match &ty.inner {
                 naga::TypeInner::Struct { members, span } => (
                     *span,
-                    members.iter().map(|m| (m.name.clone().unwrap(), m.offset)).collect(),
+                    members
+                        .iter()
+                        .map(|m| (m.name.clone().unwrap(), m.offset))
+                        .collect(),
                 ),
                 other => panic!("{name} is not a struct: {other:?}"),
             }
@@ -344,7 +355,10 @@ fn main() {
             ("ks", offset_of!(KajiyaKayParams, ks)),
             ("p", offset_of!(KajiyaKayParams, p)),
         ];
-        assert_eq!(fields, rust.map(|(n, o)| (n.to_string(), o as u32)).to_vec());
+        assert_eq!(
+            fields,
+            rust.map(|(n, o)| (n.to_string(), o as u32)).to_vec()
+        );
 
         let (span, fields) = layout("SeedMarschnerParams");
         assert_eq!(span as usize, size_of::<SeedMarschnerParams>());
@@ -355,7 +369,10 @@ fn main() {
             ("alpha_r_deg", offset_of!(SeedMarschnerParams, alpha_r_deg)),
             ("beta_r_deg", offset_of!(SeedMarschnerParams, beta_r_deg)),
         ];
-        assert_eq!(fields, rust.map(|(n, o)| (n.to_string(), o as u32)).to_vec());
+        assert_eq!(
+            fields,
+            rust.map(|(n, o)| (n.to_string(), o as u32)).to_vec()
+        );
 
         let (span, fields) = layout("PhysicalParams");
         assert_eq!(span as usize, size_of::<PhysicalParams>());
@@ -367,7 +384,10 @@ fn main() {
             ("sigma_a", offset_of!(PhysicalParams, sigma_a)),
             ("ka", offset_of!(PhysicalParams, ka)),
         ];
-        assert_eq!(fields, rust.map(|(n, o)| (n.to_string(), o as u32)).to_vec());
+        assert_eq!(
+            fields,
+            rust.map(|(n, o)| (n.to_string(), o as u32)).to_vec()
+        );
     }
 
     /// `const NAME: f32 = literal;` of a WGSL source, parsed as Rust parses `f32`s.
@@ -387,10 +407,26 @@ fn main() {
         assert_eq!(wgsl_f32_const(COMMON, "SHADING_TWO_PI"), TWO_PI);
         assert_eq!(wgsl_f32_const(COMMON, "SHADING_DEG_TO_RAD"), DEG_TO_RAD);
         assert_eq!(DEG_TO_RAD, (std::f64::consts::PI / 180.0) as f32);
-        assert_eq!(wgsl_f32_const(PHYSICAL, "PHYSICAL_BETA_MIN"), physical::BETA_MIN);
-        assert_eq!(wgsl_f32_const(PHYSICAL, "PHYSICAL_MIN_COS"), physical::MIN_COS);
-        assert_eq!(wgsl_f32_const(PHYSICAL, "PHYSICAL_COLOR_MIN"), physical::COLOR_MIN);
-        assert_eq!(wgsl_f32_const(PHYSICAL, "PHYSICAL_MIN_POSITIVE"), f32::MIN_POSITIVE);
+        assert_eq!(
+            wgsl_f32_const(PHYSICAL, "PHYSICAL_BETA_MIN"),
+            physical::BETA_MIN
+        );
+        assert_eq!(
+            wgsl_f32_const(PHYSICAL, "PHYSICAL_MIN_COS"),
+            physical::MIN_COS
+        );
+        assert_eq!(
+            wgsl_f32_const(PHYSICAL, "PHYSICAL_COLOR_MIN"),
+            physical::COLOR_MIN
+        );
+        assert_eq!(
+            wgsl_f32_const(PHYSICAL, "PHYSICAL_AXIS_EPS2"),
+            physical::AXIS_EPS2
+        );
+        assert_eq!(
+            wgsl_f32_const(PHYSICAL, "PHYSICAL_MIN_POSITIVE"),
+            f32::MIN_POSITIVE
+        );
         physical::check_private_constants(|name| wgsl_f32_const(PHYSICAL, name));
     }
 
@@ -408,7 +444,10 @@ fn main() {
         for n in test_support::special_units() {
             let n = n.normalize();
             let p = perpendicular(n);
-            assert!(p.is_finite() && (p.length() - 1.0).abs() < 1e-5, "{n:?} -> {p:?}");
+            assert!(
+                p.is_finite() && (p.length() - 1.0).abs() < 1e-5,
+                "{n:?} -> {p:?}"
+            );
             assert!(p.dot(n).abs() < 1e-5, "{n:?} -> {p:?}");
         }
     }
@@ -436,7 +475,15 @@ fn main() {
         );
         assert_eq!(
             ShadingModel::Physical(ph).shade(&i),
-            physical::shade(i.tangent, i.to_light, i.to_viewer, i.h, i.color, i.light, &ph)
+            physical::shade(
+                i.tangent,
+                i.to_light,
+                i.to_viewer,
+                i.h,
+                i.color,
+                i.light,
+                &ph
+            )
         );
     }
 }

@@ -17,21 +17,28 @@
 //! - `ka` adds an ambient `ka * C * light` term (0 by default) so that the model can
 //!   stand in the same slot as the other two; there is no `kd`: the fibre's diffuse
 //!   look comes from the `TT`/`TRT`/`p >= 3` lobes and `sigma_a`.
-//! - NaN-safety guards, each a no-op wherever pbrt's formula is finite: `beta_m` and
-//!   `beta_n` clamped to `[0.01, 1]` (pbrt divides by `v` and `s`, which are 0 at
-//!   `beta = 0`); `eta` clamped to `>= 1` and `sigma_a` to `>= 0`; `h` clamped to
-//!   `[-1, 1]`; the divisions by `cos theta_o` (for `eta'`) and `cos theta_t` (for the
-//!   path length) use `max(cos, 1e-6)` and `eta' >= 1` (true for any `eta >= 1`), so
-//!   a direction along the fibre with `eta = 1` or `sigma_a = 0` gives no `0/0`;
-//!   `A_3`'s `1 / (1 - T f)` is 0 per channel where `T f = 1` (pbrt skips it only
-//!   when all channels are); `atan2(0, 0)` is taken as 0 (undefined in SPIR-V); the
-//!   logistic CDF is evaluated as `1/(1+e)` or `e/(1+e)` with `e = exp(-|x|/s)` so it
-//!   never overflows; `dphi` is wrapped to `[-pi, pi)` in closed form rather than by
-//!   pbrt's `while` loops (same result, no loop to hang on a non-finite input).
+//! - NaN-safety guards, each a no-op wherever pbrt's formula is finite:
+//!   - `beta_m`, `beta_n` clamped to `[0.01, 1]` (pbrt divides by `v` and `s`, which
+//!     are 0 at `beta = 0`); `eta` clamped to `>= 1`, `sigma_a` to `>= 0`, `h` to
+//!     `[-1, 1]`;
+//!   - the divisions by `cos theta_o` (for `eta'`) and `cos theta_t` (for the path
+//!     length) use `max(cos, 1e-6)`, and `eta' >= 1` (true for any `eta >= 1`), so a
+//!     direction along the fibre with `eta = 1` or `sigma_a = 0` gives no `0/0`;
+//!   - `A_3 = A_2 f T / (1 - T f)` is 0 per channel where `T f = 1` (h = +-1 without
+//!     absorption: pbrt skips the division only when all channels are 1);
+//!   - the azimuth of a direction within 1e-6 rad of the fibre axis is 0
+//!     (`atan2(0, 0)` is undefined in SPIR-V, and near it the angle is rounding noise);
+//!   - the logistic CDF is `1/(1+e)` or `e/(1+e)` with `e = exp(-|x|/s)`, which never
+//!     overflows; `dphi` is wrapped to `[-pi, pi)` in closed form rather than by
+//!     pbrt's `while` loops (same result, no loop to hang on a non-finite input);
+//!   - [`sample_f`] clamps the sampled `sin theta_i` to `[-1, 1]` and returns `None`
+//!     where every `A_p` is 0 (pbrt would divide by 0).
 //! - `I0` sums the same 10 series terms as pbrt, by the ratio of successive terms
 //!   (`x^2/4 / i^2`) instead of integer factorials, so that WGSL (no `i64`) computes
 //!   it identically. pbrt's small-`v` care is kept: `M_p` uses the log form
-//!   `exp(log I0(a) - b - 1/v + ln 2 + ln(1/(2v)))` when `v <= 0.1`.
+//!   `exp(log I0(a) - b - 1/v + 0.6931 + ln(1/(2v)))` when `v <= 0.1`. (pbrt's 10-term
+//!   `I0` is up to 2 % low for `a` just below 12, which `M_p` reaches when
+//!   `0.083 < v <= 0.1`, e.g. `beta_m = 0.3`; kept, as in pbrt.)
 
 use glam::Vec3;
 
@@ -44,6 +51,9 @@ pub const P_MAX: usize = 3;
 pub const BETA_MIN: f32 = 0.01;
 /// Floor of the divisors `cos theta_o` and `cos theta_t` (WGSL: `PHYSICAL_MIN_COS`).
 pub const MIN_COS: f32 = 1e-6;
+/// Squared distance from the fibre axis below which a direction's azimuth is 0
+/// (WGSL: `PHYSICAL_AXIS_EPS2`).
+pub const AXIS_EPS2: f32 = 1e-12;
 /// Floor of the colour in [`sigma_a_from_color`], so black stays finite.
 pub const COLOR_MIN: f32 = 1e-6;
 /// `sqrt(pi / 8)` (pbrt's `SqrtPiOver8`).
@@ -294,29 +304,43 @@ pub fn tilt(p: usize, sin_theta_o: f32, cos_theta_o: f32, lobes: &HairLobes) -> 
     let s = &lobes.sin2k_alpha;
     let c = &lobes.cos2k_alpha;
     if p == 0 {
-        return (sin_theta_o * c[1] - cos_theta_o * s[1], cos_theta_o * c[1] + sin_theta_o * s[1]);
+        return (
+            sin_theta_o * c[1] - cos_theta_o * s[1],
+            cos_theta_o * c[1] + sin_theta_o * s[1],
+        );
     }
     if p == 1 {
-        return (sin_theta_o * c[0] + cos_theta_o * s[0], cos_theta_o * c[0] - sin_theta_o * s[0]);
+        return (
+            sin_theta_o * c[0] + cos_theta_o * s[0],
+            cos_theta_o * c[0] - sin_theta_o * s[0],
+        );
     }
     if p == 2 {
-        return (sin_theta_o * c[2] + cos_theta_o * s[2], cos_theta_o * c[2] - sin_theta_o * s[2]);
+        return (
+            sin_theta_o * c[2] + cos_theta_o * s[2],
+            cos_theta_o * c[2] - sin_theta_o * s[2],
+        );
     }
     (sin_theta_o, cos_theta_o)
 }
 
-/// Azimuth `phi = atan2(w.z, w.y)` in the hair frame, 0 along the fibre axis
-/// (WGSL: `physical_azimuth`).
+/// Azimuth `phi = atan2(w.z, w.y)` in the hair frame; 0 within `1e-6` rad of the
+/// fibre axis, where `atan2` of two rounding-noise components (undefined in SPIR-V at
+/// `(0, 0)`) would differ between CPU and GPU (WGSL: `physical_azimuth`).
 pub fn azimuth(w: Vec3) -> f32 {
-    let along_axis = w.y == 0.0 && w.z == 0.0;
-    w.z.atan2(if along_axis { 1.0 } else { w.y })
+    let along_axis = w.y * w.y + w.z * w.z < AXIS_EPS2;
+    if along_axis {
+        return 0.0;
+    }
+    w.z.atan2(w.y)
 }
 
 /// The refracted ray's `(sin gamma_t, cos gamma_t, gamma_t)` for an outgoing
 /// `sin theta_o` (Bravais: `eta' = sqrt(eta^2 - sin^2 theta_o) / cos theta_o`)
 /// (WGSL: `physical_gamma_t`, returning a `vec3`).
 pub fn gamma_t(sin_theta_o: f32, cos_theta_o: f32, eta: f32, h: f32) -> (f32, f32, f32) {
-    let etap = (safe_sqrt(eta * eta - sin_theta_o * sin_theta_o) / cos_theta_o.max(MIN_COS)).max(1.0);
+    let etap =
+        (safe_sqrt(eta * eta - sin_theta_o * sin_theta_o) / cos_theta_o.max(MIN_COS)).max(1.0);
     let sin_gamma_t = h / etap;
     let cos_gamma_t = safe_sqrt(1.0 - sin_gamma_t * sin_gamma_t);
     (sin_gamma_t, cos_gamma_t, safe_asin(sin_gamma_t))
@@ -353,12 +377,24 @@ pub fn eval_lobes(lobes: &HairLobes, wo: Vec3, wi: Vec3, h: f32) -> Vec3 {
     let mut fsum = Vec3::ZERO;
     for p in 0..P_MAX {
         let (sin_thetap_o, cos_thetap_o) = tilt(p, sin_theta_o, cos_theta_o, lobes);
-        fsum += mp(cos_theta_i, cos_thetap_o.abs(), sin_theta_i, sin_thetap_o, lobes.v[p])
-            * ap[p]
+        fsum += mp(
+            cos_theta_i,
+            cos_thetap_o.abs(),
+            sin_theta_i,
+            sin_thetap_o,
+            lobes.v[p],
+        ) * ap[p]
             * np(phi_rel, p, lobes.s, gamma_o, gamma_t);
     }
     // Orders beyond P_MAX: untilted, azimuthally uniform.
-    fsum += mp(cos_theta_i, cos_theta_o, sin_theta_i, sin_theta_o, lobes.v[P_MAX]) * ap[P_MAX] / TWO_PI;
+    fsum += mp(
+        cos_theta_i,
+        cos_theta_o,
+        sin_theta_i,
+        sin_theta_o,
+        lobes.v[P_MAX],
+    ) * ap[P_MAX]
+        / TWO_PI;
     fsum
 }
 
@@ -385,10 +421,18 @@ pub fn eval_bsdf(params: &PhysicalParams, wo: Vec3, wi: Vec3, h: f32) -> Vec3 {
 /// (WGSL: `physical_frame`, returning a `mat3x3` with columns x, y, z).
 pub fn frame(t: Vec3, v: Vec3) -> (Vec3, Vec3, Vec3) {
     let t_len2 = t.dot(t);
-    let x = if t_len2 > 1e-12 { t / t_len2.sqrt() } else { Vec3::X };
+    let x = if t_len2 > 1e-12 {
+        t / t_len2.sqrt()
+    } else {
+        Vec3::X
+    };
     let v_perp = v - v.dot(x) * x;
     let v_len2 = v_perp.dot(v_perp);
-    let z = if v_len2 > 1e-12 { v_perp / v_len2.sqrt() } else { perpendicular(x) };
+    let z = if v_len2 > 1e-12 {
+        v_perp / v_len2.sqrt()
+    } else {
+        perpendicular(x)
+    };
     let y = z.cross(x);
     (x, y, z)
 }
@@ -396,7 +440,15 @@ pub fn frame(t: Vec3, v: Vec3) -> (Vec3, Vec3, Vec3) {
 /// Physical hair radiance towards the viewer (WGSL: `physical_shade`):
 /// `ka * C * light + f(wo, wi) |cos theta_i| * light`, where `light` is the light's
 /// colour times intensity (irradiance-normalised, as for a point light `I / r^2`).
-pub fn shade(t: Vec3, l: Vec3, v: Vec3, h: f32, color: Vec3, light: Vec3, params: &PhysicalParams) -> Vec3 {
+pub fn shade(
+    t: Vec3,
+    l: Vec3,
+    v: Vec3,
+    h: f32,
+    color: Vec3,
+    light: Vec3,
+    params: &PhysicalParams,
+) -> Vec3 {
     let (x, y, z) = frame(t, v);
     let wo = Vec3::new(v.dot(x), v.dot(y), v.dot(z));
     let wi = Vec3::new(l.dot(x), l.dot(y), l.dot(z));
@@ -455,7 +507,11 @@ fn sample_discrete(weights: &[f32; 4], u: f32) -> (usize, f32) {
         offset += 1;
     }
     let w = weights[offset];
-    let u_remapped = if w > 0.0 { ((up - acc) / w).clamp(0.0, ONE_MINUS_EPSILON) } else { 0.0 };
+    let u_remapped = if w > 0.0 {
+        ((up - acc) / w).clamp(0.0, ONE_MINUS_EPSILON)
+    } else {
+        0.0
+    };
     (offset, u_remapped)
 }
 
@@ -485,17 +541,35 @@ fn lobes_pdf(
     let mut pdf = 0.0;
     for p in 0..P_MAX {
         let (sin_thetap_o, cos_thetap_o) = tilt(p, sin_theta_o, cos_theta_o, lobes);
-        pdf += mp(cos_theta_i, cos_thetap_o.abs(), sin_theta_i, sin_thetap_o, lobes.v[p])
-            * ap_pdf[p]
+        pdf += mp(
+            cos_theta_i,
+            cos_thetap_o.abs(),
+            sin_theta_i,
+            sin_thetap_o,
+            lobes.v[p],
+        ) * ap_pdf[p]
             * np(dphi, p, lobes.s, gamma_o, gamma_t);
     }
-    pdf += mp(cos_theta_i, cos_theta_o, sin_theta_i, sin_theta_o, lobes.v[P_MAX]) * ap_pdf[P_MAX] / TWO_PI;
+    pdf += mp(
+        cos_theta_i,
+        cos_theta_o,
+        sin_theta_i,
+        sin_theta_o,
+        lobes.v[P_MAX],
+    ) * ap_pdf[P_MAX]
+        / TWO_PI;
     pdf
 }
 
 /// pbrt's `HairBxDF::Sample_f`: importance-sample `wi` for `wo` (hair frame) from
 /// uniform `uc` and `u` in `[0, 1)`; `None` where the BSDF is 0 for every order.
-pub fn sample_f(params: &PhysicalParams, wo: Vec3, h: f32, uc: f32, u: [f32; 2]) -> Option<HairSample> {
+pub fn sample_f(
+    params: &PhysicalParams,
+    wo: Vec3,
+    h: f32,
+    uc: f32,
+    u: [f32; 2],
+) -> Option<HairSample> {
     let lobes = lobes(params);
     let h = h.clamp(-1.0, 1.0);
     let gamma_o = safe_asin(h);
@@ -511,7 +585,8 @@ pub fn sample_f(params: &PhysicalParams, wo: Vec3, h: f32, uc: f32, u: [f32; 2])
     let cos_theta = 1.0 + v * (u[0].max(1e-5) + (1.0 - u[0]) * (-2.0 / v).exp()).ln();
     let sin_theta = safe_sqrt(1.0 - cos_theta * cos_theta);
     let cos_phi = (TWO_PI * u[1]).cos();
-    let sin_theta_i = (-cos_theta * sin_thetap_o + sin_theta * cos_phi * cos_thetap_o).clamp(-1.0, 1.0);
+    let sin_theta_i =
+        (-cos_theta * sin_thetap_o + sin_theta * cos_phi * cos_thetap_o).clamp(-1.0, 1.0);
     let cos_theta_i = safe_sqrt(1.0 - sin_theta_i * sin_theta_i);
     // Sample N_p for the azimuth offset.
     let (_, _, gamma_t) = gamma_t(sin_theta_o, cos_theta_o, lobes.eta, h);
@@ -521,7 +596,11 @@ pub fn sample_f(params: &PhysicalParams, wo: Vec3, h: f32, uc: f32, u: [f32; 2])
         TWO_PI * uc
     };
     let phi_i = phi_o + dphi;
-    let wi = Vec3::new(sin_theta_i, cos_theta_i * phi_i.cos(), cos_theta_i * phi_i.sin());
+    let wi = Vec3::new(
+        sin_theta_i,
+        cos_theta_i * phi_i.cos(),
+        cos_theta_i * phi_i.sin(),
+    );
     let pdf = lobes_pdf(
         &lobes,
         &ap_pdf,
@@ -569,7 +648,14 @@ mod tests {
     use proptest::prelude::*;
 
     fn hair(beta_m: f32, beta_n: f32, sigma_a: Vec3, alpha_deg: f32, eta: f32) -> PhysicalParams {
-        PhysicalParams { beta_m, beta_n, alpha_deg, eta, sigma_a, ka: 0.0 }
+        PhysicalParams {
+            beta_m,
+            beta_n,
+            alpha_deg,
+            eta,
+            sigma_a,
+            ka: 0.0,
+        }
     }
 
     /// pbrt's roughness grid: 0.1, 0.3, 0.5, 0.7, 0.9.
@@ -584,13 +670,20 @@ mod tests {
             let h = -1.0 + 2.0 * radical_inverse(2, i);
             let wi = uniform_sphere(radical_inverse(3, i), radical_inverse(5, i));
             let f = eval_bsdf(params, wo, wi, h) * wi.z.abs();
-            assert!(f.is_finite() && f.min_element() >= 0.0, "{f:?} at h {h} wi {wi:?}");
+            assert!(
+                f.is_finite() && f.min_element() >= 0.0,
+                "{f:?} at h {h} wi {wi:?}"
+            );
             for c in 0..3 {
                 sum[c] += f[c] as f64;
             }
         }
         let scale = 4.0 * std::f64::consts::PI / count as f64;
-        Vec3::new((sum[0] * scale) as f32, (sum[1] * scale) as f32, (sum[2] * scale) as f32)
+        Vec3::new(
+            (sum[0] * scale) as f32,
+            (sum[1] * scale) as f32,
+            (sum[2] * scale) as f32,
+        )
     }
 
     /// pbrt's `WhiteFurnaceSampled` estimator: `f |cos| / pdf` with `sample_f`.
@@ -646,7 +739,10 @@ mod tests {
                 );
             }
         }
-        eprintln!("white furnace (uniform), wo {wo:.4?}:\n  {}", report.join("\n  "));
+        eprintln!(
+            "white furnace (uniform), wo {wo:.4?}:\n  {}",
+            report.join("\n  ")
+        );
     }
 
     /// The furnace also holds with cuticle tilt, at both ends of the eta range and for
@@ -665,11 +761,20 @@ mod tests {
             for (beta_m, beta_n) in [(0.3, 0.3), (0.5, 0.9), (0.9, 0.3)] {
                 let params = hair(beta_m, beta_n, Vec3::ZERO, alpha, eta);
                 let est = furnace_uniform(&params, wo, furnace_count(beta_m, beta_n));
-                report.push(format!("alpha {alpha} eta {eta} wo.x {:.3} beta_m {beta_m} beta_n {beta_n}: {:.4}", wo.x, est.x));
-                assert!(est.min_element() >= 0.95 && est.max_element() <= 1.05, "{est:?} {alpha} {eta} {wo:?}");
+                report.push(format!(
+                    "alpha {alpha} eta {eta} wo.x {:.3} beta_m {beta_m} beta_n {beta_n}: {:.4}",
+                    wo.x, est.x
+                ));
+                assert!(
+                    est.min_element() >= 0.95 && est.max_element() <= 1.05,
+                    "{est:?} {alpha} {eta} {wo:?}"
+                );
             }
         }
-        eprintln!("white furnace (tilt / ior / view):\n  {}", report.join("\n  "));
+        eprintln!(
+            "white furnace (tilt / ior / view):\n  {}",
+            report.join("\n  ")
+        );
     }
 
     /// pbrt's `WhiteFurnaceSampled`: the same with importance sampling, within 1 %.
@@ -680,12 +785,23 @@ mod tests {
         let mut report = Vec::new();
         for &beta_m in &BETAS {
             for &beta_n in &BETAS {
-                let est = furnace_sampled(&hair(beta_m, beta_n, Vec3::ZERO, 0.0, 1.55), wo, 20_000, &mut rng);
+                let est = furnace_sampled(
+                    &hair(beta_m, beta_n, Vec3::ZERO, 0.0, 1.55),
+                    wo,
+                    20_000,
+                    &mut rng,
+                );
                 report.push(format!("beta_m {beta_m} beta_n {beta_n}: {:.4}", est.x));
-                assert!(est.min_element() >= 0.99 && est.max_element() <= 1.01, "{est:?}");
+                assert!(
+                    est.min_element() >= 0.99 && est.max_element() <= 1.01,
+                    "{est:?}"
+                );
             }
         }
-        eprintln!("white furnace (sampled), wo {wo:.4?}:\n  {}", report.join("\n  "));
+        eprintln!(
+            "white furnace (sampled), wo {wo:.4?}:\n  {}",
+            report.join("\n  ")
+        );
     }
 
     /// pbrt's `SamplingWeights`: with sigma_a = 0 every sample's weight f |cos| / pdf
@@ -703,7 +819,10 @@ mod tests {
                     if let Some(s) = sample_f(&params, wo, h, uc, u) {
                         if s.pdf > 0.0 {
                             let w = s.f * s.wi.z.abs() / s.pdf;
-                            assert!(w.min_element() > 0.99 && w.max_element() < 1.01, "{w:?} {s:?}");
+                            assert!(
+                                w.min_element() > 0.99 && w.max_element() < 1.01,
+                                "{w:?} {s:?}"
+                            );
                         }
                     }
                 }
@@ -735,7 +854,10 @@ mod tests {
                     uniform += f as f64 * 4.0 * std::f64::consts::PI; // / count for both
                 }
                 let err = (importance - uniform).abs() / uniform;
-                assert!(err < 0.05, "{importance} vs {uniform} beta_m {beta_m} beta_n {beta_n}");
+                assert!(
+                    err < 0.05,
+                    "{importance} vs {uniform} beta_m {beta_m} beta_n {beta_n}"
+                );
             }
         }
     }
@@ -745,9 +867,21 @@ mod tests {
     fn pdf_matches_sample_f() {
         let mut rng = Pcg32::new(8, 8);
         for _ in 0..2_000 {
-            let params = hair(rng.range(0.1, 1.0), rng.range(0.1, 1.0), Vec3::splat(0.5), 2.0, 1.55);
+            let params = hair(
+                rng.range(0.1, 1.0),
+                rng.range(0.1, 1.0),
+                Vec3::splat(0.5),
+                2.0,
+                1.55,
+            );
             let (wo, h) = (rng.unit(), rng.range(-1.0, 1.0));
-            if let Some(s) = sample_f(&params, wo, h, rng.uniform(), [rng.uniform(), rng.uniform()]) {
+            if let Some(s) = sample_f(
+                &params,
+                wo,
+                h,
+                rng.uniform(),
+                [rng.uniform(), rng.uniform()],
+            ) {
                 let p = pdf(&params, wo, s.wi, h);
                 assert!((p - s.pdf).abs() <= 1e-3 * s.pdf.max(1.0), "{p} vs {s:?}");
             }
@@ -770,8 +904,13 @@ mod tests {
             for (beta_m, beta_n) in [(0.1, 0.5), (0.3, 0.3), (0.9, 0.5)] {
                 let params = hair(beta_m, beta_n, sigma_a, 2.0, 1.55);
                 let est = furnace_uniform(&params, wo, furnace_count(beta_m, beta_n) / 2);
-                report.push(format!("sigma_a {sigma_a:.3?} beta_m {beta_m} beta_n {beta_n}: {est:.4?}"));
-                assert!(est.max_element() <= 1.05 && est.min_element() >= 0.0, "{est:?} {sigma_a:?}");
+                report.push(format!(
+                    "sigma_a {sigma_a:.3?} beta_m {beta_m} beta_n {beta_n}: {est:.4?}"
+                ));
+                assert!(
+                    est.max_element() <= 1.05 && est.min_element() >= 0.0,
+                    "{est:?} {sigma_a:?}"
+                );
             }
         }
         eprintln!("absorbing furnace, wo {wo:.4?}:\n  {}", report.join("\n  "));
@@ -797,19 +936,30 @@ mod tests {
     fn mp_is_normalised() {
         let lo = lobes(&hair(BETA_MIN, 0.3, Vec3::ZERO, 0.0, 1.55));
         let hi = lobes(&hair(1.0, 0.3, Vec3::ZERO, 0.0, 1.55));
-        for v in [lo.v[1], lo.v[0], 0.001, 0.02, 0.05, 0.1, 0.100_01, 0.3, 2.0, hi.v[2]] {
+        for v in [
+            lo.v[1], lo.v[0], 0.001, 0.02, 0.05, 0.1, 0.100_01, 0.3, 2.0, hi.v[2],
+        ] {
             for theta_o in [0.0f32, 0.4, -1.1, 1.5] {
                 let n = 400_000;
                 let mut sum = 0f64;
                 for k in 0..n {
                     let theta_i = -PI / 2.0 + PI * (k as f32 + 0.5) / n as f32;
-                    let m = mp(theta_i.cos(), theta_o.cos(), theta_i.sin(), theta_o.sin(), v);
+                    let m = mp(
+                        theta_i.cos(),
+                        theta_o.cos(),
+                        theta_i.sin(),
+                        theta_o.sin(),
+                        v,
+                    );
                     assert!(m.is_finite() && m >= 0.0, "{m} v {v}");
                     sum += (m * theta_i.cos()) as f64;
                 }
                 let integral = sum * std::f64::consts::PI / n as f64;
                 // pbrt's 10-term I0 is 2 % low near a = 12 (0.083 < v <= 0.1).
-                assert!((integral - 1.0).abs() < 0.03, "int M_p = {integral} for v {v} theta_o {theta_o}");
+                assert!(
+                    (integral - 1.0).abs() < 0.03,
+                    "int M_p = {integral} for v {v} theta_o {theta_o}"
+                );
             }
         }
     }
@@ -827,7 +977,10 @@ mod tests {
                     sum += np(phi_rel, p, s, 0.3, 0.2) as f64;
                 }
                 let integral = sum * std::f64::consts::TAU / n as f64;
-                assert!((integral - 1.0).abs() < 2e-3, "int N_p = {integral} beta_n {beta_n} p {p}");
+                assert!(
+                    (integral - 1.0).abs() < 2e-3,
+                    "int N_p = {integral} beta_n {beta_n} p {p}"
+                );
             }
         }
     }
@@ -841,7 +994,10 @@ mod tests {
                 for cos_theta_o in [0.0, 0.3, 1.0] {
                     let a = ap(cos_theta_o, eta, h, Vec3::ONE);
                     let sum = a[0] + a[1] + a[2] + a[3];
-                    assert!((sum - Vec3::ONE).abs().max_element() < 1e-5, "{a:?} eta {eta} h {h}");
+                    assert!(
+                        (sum - Vec3::ONE).abs().max_element() < 1e-5,
+                        "{a:?} eta {eta} h {h}"
+                    );
                 }
             }
         }
@@ -875,7 +1031,10 @@ mod tests {
             }
         }
         // pbrt's melanin absorption, linear in the concentrations.
-        assert_eq!(sigma_a_from_melanin(1.0, 0.0), Vec3::new(0.419, 0.697, 1.37));
+        assert_eq!(
+            sigma_a_from_melanin(1.0, 0.0),
+            Vec3::new(0.419, 0.697, 1.37)
+        );
         assert_eq!(sigma_a_from_melanin(0.0, 1.0), Vec3::new(0.187, 0.4, 1.05));
         assert_eq!(sigma_a_from_melanin(-1.0, -1.0), Vec3::ZERO);
         let s = sigma_a_from_melanin(8.0, 0.0);
@@ -896,7 +1055,10 @@ mod tests {
                 assert!((a.length() - 1.0).abs() < 1e-5, "{t:?} {v:?}");
             }
             assert!((x.cross(y) - z).length() < 1e-5);
-            assert!(v.dot(z) >= -1e-6 && v.dot(y).abs() < 1e-5, "{t:?} {v:?} -> {z:?}");
+            assert!(
+                v.dot(z) >= -1e-6 && v.dot(y).abs() < 1e-5,
+                "{t:?} {v:?} -> {z:?}"
+            );
         }
         let (x, _, z) = frame(Vec3::ZERO, Vec3::Z);
         assert_eq!((x, z), (Vec3::X, Vec3::Z));
@@ -917,7 +1079,10 @@ mod tests {
         let wi = Vec3::new(l.dot(x), l.dot(y), l.dot(z));
         let f = eval_bsdf(&p, wo, wi, 0.2) * wi.z.abs();
         let got = shade(t, l, v, 0.2, color, light, &p);
-        assert!((got - f * light).abs().max_element() < 1e-5 * got.max_element().max(1.0), "{got:?}");
+        assert!(
+            (got - f * light).abs().max_element() < 1e-5 * got.max_element().max(1.0),
+            "{got:?}"
+        );
         p.ka = 0.5;
         let got2 = shade(t, l, v, 0.2, color, light, &p);
         assert!((got2 - got - 0.5 * color * light).abs().max_element() < 1e-5);
@@ -957,13 +1122,20 @@ mod tests {
                         let p = hair(beta_m, beta_n, Vec3::splat(sigma), 10.0, eta);
                         for wo in special_units() {
                             for h in [-1.0, 0.0, 1.0] {
-                                for (uc, u0, u1) in [(0.0, 0.0, 0.0), (ONE_MINUS_EPSILON, ONE_MINUS_EPSILON, 0.5)]
-                                    .into_iter()
-                                    .chain((0..4).map(|_| (rng.uniform(), rng.uniform(), rng.uniform())))
+                                for (uc, u0, u1) in
+                                    [(0.0, 0.0, 0.0), (ONE_MINUS_EPSILON, ONE_MINUS_EPSILON, 0.5)]
+                                        .into_iter()
+                                        .chain(
+                                            (0..4).map(|_| {
+                                                (rng.uniform(), rng.uniform(), rng.uniform())
+                                            }),
+                                        )
                                 {
                                     if let Some(s) = sample_f(&p, wo, h, uc, [u0, u1]) {
                                         assert!(
-                                            s.wi.is_finite() && s.f.is_finite() && s.pdf.is_finite(),
+                                            s.wi.is_finite()
+                                                && s.f.is_finite()
+                                                && s.pdf.is_finite(),
                                             "{s:?} {p:?} {wo:?} {h}"
                                         );
                                         assert!(s.f.min_element() >= 0.0 && s.pdf >= 0.0);
@@ -986,15 +1158,24 @@ mod tests {
     }
 
     fn params() -> impl Strategy<Value = PhysicalParams> {
-        (0.01f32..=1.0, 0.01f32..=1.0, 0f32..=10.0, 1f32..=3.0, (0f32..=20.0, 0f32..=20.0, 0f32..=20.0), 0f32..=5.0)
-            .prop_map(|(beta_m, beta_n, alpha_deg, eta, (r, g, b), ka)| PhysicalParams {
-                beta_m,
-                beta_n,
-                alpha_deg,
-                eta,
-                sigma_a: Vec3::new(r, g, b),
-                ka,
-            })
+        (
+            0.01f32..=1.0,
+            0.01f32..=1.0,
+            0f32..=10.0,
+            1f32..=3.0,
+            (0f32..=20.0, 0f32..=20.0, 0f32..=20.0),
+            0f32..=5.0,
+        )
+            .prop_map(
+                |(beta_m, beta_n, alpha_deg, eta, (r, g, b), ka)| PhysicalParams {
+                    beta_m,
+                    beta_n,
+                    alpha_deg,
+                    eta,
+                    sigma_a: Vec3::new(r, g, b),
+                    ka,
+                },
+            )
     }
 
     proptest! {

@@ -1,0 +1,344 @@
+//! GPU tests on the real adapter (lavapipe in CI): backend, interpolation vs its CPU twin, WGSL shading vs CPU, naga validation and struct layouts, EXR read back by OpenImageIO, golden images.
+
+use comb::gpu::types::{self, ShadingEvalInput};
+use comb::groom::{self, load};
+use comb::reference::interpolate::{self as cpu, InterpolateParams};
+use comb::reference::shading::{kajiya_kay, physical, seed_marschner};
+use comb::render::{shaders, Gpu, Layer, Renderer, Request};
+use glam::Vec3;
+use std::sync::{Mutex, OnceLock};
+use wgpu::util::DeviceExt;
+
+/// One renderer for the whole test binary (lavapipe devices are slow to create); tests take turns.
+pub fn renderer() -> std::sync::MutexGuard<'static, Renderer> {
+    static R: OnceLock<Mutex<Renderer>> = OnceLock::new();
+    R.get_or_init(|| {
+        let gpu = Gpu::new(None).expect("a GPU adapter (lavapipe: run tools/setup.sh)");
+        Mutex::new(Renderer::new(gpu).expect("pipelines build"))
+    })
+    .lock()
+    .unwrap_or_else(|e| e.into_inner())
+}
+
+fn scene(overrides: &[&str]) -> groom::Scene {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    groom::bake(load::load_default(&o).unwrap()).unwrap()
+}
+
+#[test]
+fn the_backend_is_the_one_asked_for() {
+    let r = renderer();
+    eprintln!("adapter: {}", r.gpu.describe());
+    if std::env::var("WGPU_BACKEND").map(|b| b.to_lowercase() == "vulkan").unwrap_or(false) {
+        assert_eq!(r.gpu.info.backend, wgpu::Backend::Vulkan, "WGPU_BACKEND=vulkan but got {}", r.gpu.describe());
+    }
+}
+
+#[test]
+fn every_shader_stage_validates_with_naga() {
+    for (name, source) in shaders::stages() {
+        let module = naga::front::wgsl::parse_str(&source).unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&source)));
+        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
+            .validate(&module)
+            .unwrap_or_else(|e| panic!("{name}: {e:?}"));
+    }
+}
+
+#[test]
+fn rust_structs_match_their_wgsl_layouts() {
+    let mut layouts = types::layouts();
+    layouts.push(types::eval_layout());
+    for (struct_name, size, fields) in layouts {
+        let (module, _) = shaders::stages()
+            .into_iter()
+            .map(|(_, s)| naga::front::wgsl::parse_str(&s).unwrap())
+            .map(|m| {
+                let found = m.types.iter().any(|(_, t)| t.name.as_deref() == Some(struct_name));
+                (m, found)
+            })
+            .find(|(_, found)| *found)
+            .unwrap_or_else(|| panic!("{struct_name} is in no WGSL stage"));
+        let (_, ty) = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(struct_name)).unwrap();
+        let naga::TypeInner::Struct { members, span } = &ty.inner else { panic!("{struct_name} is not a struct") };
+        assert_eq!(*span as usize, size, "{struct_name} size");
+        assert_eq!(members.len(), fields.len(), "{struct_name} field count");
+        for (m, (name, offset)) in members.iter().zip(&fields) {
+            assert_eq!(m.name.as_deref(), Some(*name), "{struct_name} field order");
+            assert_eq!(m.offset as usize, *offset, "{struct_name}.{name} offset");
+        }
+    }
+}
+
+fn compare_interpolation(overrides: &[&str], max_chunk: Option<u32>) {
+    let s = scene(overrides);
+    let mut r = renderer();
+    r.max_chunk_strands = max_chunk;
+    let prepared = r.prepare(&s).map(|(p, _)| p);
+    r.max_chunk_strands = None;
+    let prepared = prepared.unwrap();
+    let (verts, attrs) = r.read_strands(&prepared).unwrap();
+    drop(r);
+    let expect = cpu::interpolate(&s.guides, &InterpolateParams::from_groom(&s.loaded.groom));
+    assert_eq!(verts.len(), expect.positions.len());
+    let (lo, hi) = s.guides.bounds();
+    let tolerance = 1e-4 * (hi - lo).length();
+    let mut worst = 0.0f32;
+    for (i, v) in verts.iter().enumerate() {
+        let d = (Vec3::from(v.position) - expect.positions[i]).length();
+        worst = worst.max(d);
+        assert!(d <= tolerance, "{overrides:?}: vertex {i} differs by {d} (tolerance {tolerance})");
+        let dt = Vec3::from(v.tangent).dot(expect.tangents[i]);
+        assert!(dt > 0.999, "{overrides:?}: tangent {i} differs (dot {dt})");
+    }
+    for (i, a) in attrs.iter().enumerate() {
+        assert_eq!(a.variation, expect.variation[i]);
+        assert_eq!(a.radius, expect.radius[i]);
+    }
+    eprintln!("{overrides:?}: worst vertex difference {worst:e} (tolerance {tolerance:e})");
+}
+
+#[test]
+fn gpu_interpolation_matches_the_cpu_twin() {
+    let small = ["guides.count=60", "strands.per_guide=16"];
+    compare_interpolation(&[small[0], small[1], "strands.noise_amplitude=0"], None);
+    compare_interpolation(&[small[0], small[1], "hair_type=curly", "strands.noise_frequency=6"], None);
+    compare_interpolation(&[small[0], small[1], "hair_type=long", "strands.vertices=64", "guides.control_points=12"], None);
+}
+
+#[test]
+fn chunked_interpolation_is_the_same() {
+    compare_interpolation(&["guides.count=20", "strands.per_guide=7", "hair_type=curly"], Some(9));
+}
+
+fn eval_gpu(inputs: &[ShadingEvalInput]) -> Vec<[f32; 4]> {
+    let r = renderer();
+    let gpu = &r.gpu;
+    let module = shaders::module(&gpu.device, "shading_eval");
+    let pipeline = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("comb.test.shading_eval"),
+        layout: None,
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    let input = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: None, contents: bytemuck::cast_slice(inputs), usage: wgpu::BufferUsages::STORAGE });
+    let size = (inputs.len() * 16) as u64;
+    let output = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: None, size, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
+    let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &[wgpu::BindGroupEntry { binding: 0, resource: input.as_entire_binding() }, wgpu::BindGroupEntry { binding: 1, resource: output.as_entire_binding() }],
+    });
+    let mut enc = gpu.device.create_command_encoder(&Default::default());
+    {
+        let mut pass = enc.begin_compute_pass(&Default::default());
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.dispatch_workgroups((inputs.len() as u32).div_ceil(64), 1, 1);
+    }
+    gpu.queue.submit([enc.finish()]);
+    bytemuck::pod_collect_to_vec(&gpu.read_buffer(&output, size).unwrap())
+}
+
+fn cpu_eval(e: &ShadingEvalInput) -> Vec3 {
+    let (t, l, v, c, light) = (Vec3::from(e.t), Vec3::from(e.l), Vec3::from(e.v), Vec3::from(e.color), Vec3::from(e.light));
+    match e.model {
+        0 => kajiya_kay::shade(t, l, v, c, light, &kajiya_kay::KajiyaKayParams { ka: e.ka, kd: e.kd, ks: e.ks, p: e.kajiya_kay_p }),
+        1 => seed_marschner::shade(t, l, v, c, light, &seed_marschner::SeedMarschnerParams { ka: e.ka, kd: e.kd, ks: e.ks, alpha_r_deg: e.alpha_r_deg, beta_r_deg: e.beta_r }),
+        _ => physical::shade(t, l, v, e.h, c, light, &physical::PhysicalParams { beta_m: e.beta_m, beta_n: e.beta_n, alpha_deg: e.alpha_deg, eta: e.eta, sigma_a: Vec3::from(e.sigma_a), ka: e.ka }),
+    }
+}
+
+#[test]
+fn wgsl_shading_matches_the_cpu_twins() {
+    let mut state = 7u32;
+    let mut rnd = || {
+        state = comb::groom::rng::pcg_hash(state);
+        comb::groom::rng::unit_f32(state)
+    };
+    let mut dir = |rnd: &mut dyn FnMut() -> f32| {
+        let z = 2.0 * rnd() - 1.0;
+        let phi = std::f32::consts::TAU * rnd();
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        [r * phi.cos(), r * phi.sin(), z]
+    };
+    let mut inputs = Vec::new();
+    for i in 0..3000u32 {
+        let model = i % 3;
+        let t = dir(&mut rnd);
+        let mut l = dir(&mut rnd);
+        let mut v = dir(&mut rnd);
+        match i % 17 {
+            0 => l = t,
+            1 => v = t,
+            2 => v = l,
+            3 => v = [-l[0], -l[1], -l[2]],
+            _ => {}
+        }
+        let h = match i % 11 {
+            0 => 1.0,
+            1 => -1.0,
+            _ => 2.0 * rnd() - 1.0,
+        };
+        let beta_m = 0.01 + 0.99 * rnd();
+        let beta_n = 0.01 + 0.99 * rnd();
+        let color = [rnd(), rnd(), rnd()];
+        inputs.push(ShadingEvalInput {
+            t,
+            h,
+            l,
+            model,
+            v,
+            ka: 5.0 * rnd(),
+            color,
+            kd: 5.0 * rnd(),
+            light: [1.5, 1.5, 1.5],
+            ks: 5.0 * rnd(),
+            sigma_a: physical::sigma_a_from_color(Vec3::from(color), beta_n).to_array(),
+            kajiya_kay_p: 1.0 + 1023.0 * rnd() * rnd(),
+            alpha_r_deg: 5.0 + 5.0 * rnd(),
+            beta_r: 30.0 * rnd(),
+            beta_m,
+            beta_n,
+            alpha_deg: 10.0 * rnd(),
+            eta: 1.0 + 2.0 * rnd(),
+            ..Default::default()
+        });
+    }
+    let gpu = eval_gpu(&inputs);
+    let mut worst = [0.0f32; 3];
+    let mut failures = Vec::new();
+    for (i, (e, g)) in inputs.iter().zip(&gpu).enumerate() {
+        let c = cpu_eval(e);
+        for k in 0..3 {
+            assert!(g[k].is_finite() && g[k] >= 0.0, "input {i} model {}: GPU gave {}", e.model, g[k]);
+            // 1e-3 relative, with an absolute floor of 1e-3 of the input's scale for values near zero.
+            let scale = c[k].abs().max(1e-3 * (e.ka + e.kd + e.ks + 1.0));
+            let rel = (g[k] - c[k]).abs() / scale;
+            worst[e.model as usize] = worst[e.model as usize].max(rel);
+            assert!(rel <= 5e-3, "input {i} model {}: GPU {} vs CPU {} (rel {rel})\n{e:?}", e.model, g[k], c[k]);
+            if rel > 1e-3 {
+                failures.push(format!("input {i} (case {}) model {}: GPU {} vs CPU {} (rel {rel})", i % 17, e.model, g[k], c[k]));
+            }
+        }
+    }
+    // lavapipe's pow/exp/log are a few ULP off, and cos^beta with beta up to 30 (or
+    // exponentials in the physical model) amplifies that: every value must be within
+    // 5e-3 relative and 99 % of them within 1e-3.
+    let share = failures.len() as f64 / (inputs.len() * 3) as f64;
+    eprintln!("{} of {} values ({:.2} %) differ by more than 1e-3 relative", failures.len(), inputs.len() * 3, 100.0 * share);
+    assert!(share <= 0.01, "{} of {} values differ by more than 1e-3 relative:\n{}", failures.len(), inputs.len() * 3, failures.join("\n"));
+    eprintln!("worst relative difference: kajiya_kay {:e}, seed_marschner {:e}, physical {:e}", worst[0], worst[1], worst[2]);
+}
+
+fn render(overrides: &[&str], layers: Vec<Layer>) -> (comb::render::Frame, groom::Scene) {
+    let s = scene(overrides);
+    let r = renderer();
+    let (prepared, _) = r.prepare(&s).unwrap();
+    let req = Request { width: s.loaded.groom.outputs.width, height: s.loaded.groom.outputs.height, layers, floor: false };
+    let f = r.render(&s.loaded.groom, &prepared, &req).unwrap();
+    (f, s)
+}
+
+/// Small, fast test scene.
+const SMALL: [&str; 4] = ["outputs.width=160", "outputs.height=120", "guides.count=200", "strands.per_guide=8"];
+
+#[test]
+fn golden_images_per_shading_model() {
+    for model in ["kajiya_kay", "seed_marschner", "physical"] {
+        let mut o = SMALL.to_vec();
+        let m = format!("shading.model={model}");
+        o.push(&m);
+        o.push("strands.radius=0.004");
+        let (f, _) = render(&o, vec![Layer::Beauty]);
+        let beauty = f.layer(&Layer::Beauty).unwrap();
+        assert!(beauty.iter().all(|v| v.is_finite()));
+        let png = comb::export::exr::png_preview(f.width, f.height, beauty).unwrap();
+        let path = super::repo().join(format!("tests/golden/{model}.png"));
+        if std::env::var_os("COMB_REFRESH_GOLDEN").is_some() {
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            std::fs::write(&path, &png).unwrap();
+        }
+        let golden = image::open(&path).unwrap_or_else(|e| panic!("{}: {e} (refresh with COMB_REFRESH_GOLDEN=1)", path.display())).to_rgb8();
+        let now = image::load_from_memory(&png).unwrap().to_rgb8();
+        assert_eq!(golden.dimensions(), now.dimensions());
+        let mae: f64 = golden.as_raw().iter().zip(now.as_raw()).map(|(a, b)| (*a as f64 - *b as f64).abs()).sum::<f64>() / golden.as_raw().len() as f64;
+        eprintln!("{model}: mean absolute error vs golden {mae:.3} / 255");
+        assert!(mae < 1.5, "{model}: mean absolute error {mae} / 255 against {} (refresh with COMB_REFRESH_GOLDEN=1 if intended)", path.display());
+        // The hair is there: the ring around the scalp differs from the background.
+        let bg = (comb::reference::color::linear_to_srgb(comb::export::exr::PREVIEW_BACKGROUND) * 255.0).round() as i32;
+        let differs = now.pixels().filter(|p| (p[0] as i32 - bg).abs() > 3).count();
+        assert!(differs > 2000, "{model}: only {differs} pixels are not background");
+    }
+}
+
+#[test]
+fn depth_peeling_stops_at_the_first_empty_layer() {
+    let mut o = SMALL.to_vec();
+    o.extend(["guides.count=1", "strands.per_guide=1", "transparency.method=depth_peel", "transparency.layers=16", "scalp.visible=false"]);
+    let (f, _) = render(&o, vec![Layer::Beauty]);
+    let peel_passes = f.passes.iter().filter(|p| p.name.starts_with("peel.")).count();
+    // One strand overlaps itself at most where its ribbon folds: a couple of layers, then one empty pass.
+    assert!(f.peel_layers >= 1 && f.peel_layers <= 3, "{} layers", f.peel_layers);
+    assert_eq!(peel_passes as u32, f.peel_layers + 1, "{:?}", f.passes);
+    assert!(f.passes.last().unwrap().name == "readback");
+}
+
+#[test]
+fn exr_parts_read_back_through_openimageio() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("frame.exr");
+    let png = dir.path().join("frame.png");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
+        .args(["render", "-o", out.to_str().unwrap(), "--png", png.to_str().unwrap(), "--width", "96", "--height", "64", "--layers", "beauty,alpha,depth,peel.0,peel.1"])
+        .args(["--set", "guides.count=100", "--set", "strands.per_guide=4", "--timings", "--explain"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("x floor") && err.contains("interpolate") && err.contains("peel.0"), "{err}");
+    let py = super::repo().join(".venv/bin/python");
+    let o = std::process::Command::new(&py).arg(super::repo().join("tools/check_exr.py")).arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let parts = report["parts"].as_array().unwrap();
+    let names: Vec<&str> = parts.iter().map(|p| p["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["beauty", "alpha", "depth", "peel.0", "peel.1"]);
+    for p in parts {
+        assert!(p["finite"].as_bool().unwrap(), "{p}");
+        assert_eq!((p["width"].as_u64(), p["height"].as_u64()), (Some(96), Some(64)));
+        let channels: Vec<&str> = p["channels"].as_array().unwrap().iter().map(|c| c.as_str().unwrap()).collect();
+        let formats: Vec<&str> = p["format"].as_array().unwrap().iter().map(|c| c.as_str().unwrap()).collect();
+        match p["name"].as_str().unwrap() {
+            "depth" => {
+                assert_eq!(channels, ["Z"]);
+                assert_eq!(formats, ["float"]);
+                assert!(p["min"].as_f64().unwrap() > 0.0);
+            }
+            "alpha" => {
+                assert_eq!(channels, ["A"]);
+                assert_eq!(formats, ["half"]);
+            }
+            _ => {
+                assert_eq!(channels, ["R", "G", "B", "A"]);
+                assert!(formats.iter().all(|f| *f == "half"));
+            }
+        }
+    }
+    assert!(image::open(&png).is_ok());
+}
+
+#[test]
+fn impossible_layers_exit_2_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.exr");
+    for (layers, method) in [("beauty,peel.5", "depth_peel"), ("peel.0", "alpha_blend"), ("bogus", "depth_peel")] {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
+            .args(["render", "-o", out.to_str().unwrap(), "--layers", layers, "--set", &format!("transparency.method={method}"), "--set", "transparency.layers=3"])
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{layers}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(!out.exists());
+    }
+}
