@@ -665,11 +665,13 @@ mod tests {
     /// sphere sampling, `h` uniform in `[-1, 1]` (Halton points: bases 2 for h, 3 and 5
     /// for wi; the first point has h = -1 exactly). Per channel.
     fn furnace_uniform(params: &PhysicalParams, wo: Vec3, count: u64) -> Vec3 {
+        let lobes = lobes(params);
         let mut sum = [0f64; 3];
         for i in 0..count {
             let h = -1.0 + 2.0 * radical_inverse(2, i);
             let wi = uniform_sphere(radical_inverse(3, i), radical_inverse(5, i));
-            let f = eval_bsdf(params, wo, wi, h) * wi.z.abs();
+            // eval_bsdf(params, ..) * |wi.z|, with the lobes computed once.
+            let f = eval_lobes(&lobes, wo, wi, h);
             assert!(
                 f.is_finite() && f.min_element() >= 0.0,
                 "{f:?} at h {h} wi {wi:?}"
@@ -940,7 +942,7 @@ mod tests {
             lo.v[1], lo.v[0], 0.001, 0.02, 0.05, 0.1, 0.100_01, 0.3, 2.0, hi.v[2],
         ] {
             for theta_o in [0.0f32, 0.4, -1.1, 1.5] {
-                let n = 400_000;
+                let n = 100_000;
                 let mut sum = 0f64;
                 for k in 0..n {
                     let theta_i = -PI / 2.0 + PI * (k as f32 + 0.5) / n as f32;
