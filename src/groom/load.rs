@@ -207,6 +207,9 @@ pub fn validate(groom: &Groom, where_is: &dyn Fn(&str) -> String) -> Result<()> 
     for spec in schema::fields() {
         let (Some(get), Some((min, max))) = (spec.get, spec.range) else { continue };
         let values = get(groom);
+        // f32 fields are compared at f32 precision, so `1e-4` written in a file is inside `1e-4 ..=`.
+        let (min, max) = if spec.integer { (min, max) } else { (min as f32 as f64, max as f32 as f64) };
+        let format_value = |v: f64| if spec.integer || !v.is_finite() { format_value(v) } else { format!("{}", v as f32) };
         let shown = if values.len() == 1 {
             format_value(values[0])
         } else {
@@ -216,6 +219,7 @@ pub fn validate(groom: &Groom, where_is: &dyn Fn(&str) -> String) -> Result<()> 
             return Err(GroomError::NotFinite { file: where_is(spec.path), path: spec.path.into(), value: shown });
         }
         if values.iter().any(|&v| v < min || v > max) {
+            let (min, max) = spec.range.unwrap_or((min, max));
             return Err(GroomError::OutOfRange {
                 file: where_is(spec.path),
                 path: spec.path.into(),

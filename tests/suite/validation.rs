@@ -221,3 +221,13 @@ fn hostile_text_never_panics() {
         assert!(load::parse(s, "x").is_err() || load::load_text(s, load::Origin::Embedded, &[]).is_err(), "{s:?} was accepted");
     }
 }
+
+#[test]
+fn range_ends_written_as_decimals_are_inside_the_range() {
+    // 1e-4 and 0.1 are not exact in f32: the ends of every range must still be accepted.
+    for arg in ["camera.distance=0.0001", "strands.radius=0.1", "strands.max_length=0.01", "camera.pitch=-89.9", "camera.near=0.000001"] {
+        load::load_default(&[arg.to_string()]).unwrap_or_else(|e| panic!("{arg}: {e}"));
+    }
+    let m = load::load_default(&["strands.radius=0.10001".to_string()]).unwrap_err().to_string();
+    assert!(m.contains("strands.radius = 0.10001 is out of range"), "{m}");
+}
