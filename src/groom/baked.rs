@@ -146,8 +146,30 @@ fn check_header(head: &[u8], file_len: u64, name: &str) -> Result<Header> {
     Ok(header)
 }
 
-/// Parse a baked file held in memory. `name` names it in errors.
-pub fn decode(bytes: &[u8], name: &str) -> Result<Baked> {
+/// A baked file's arrays borrowed in place from its bytes (no copy).
+#[derive(Clone, Copy, Debug)]
+pub struct GuidesView<'a> {
+    /// Control points per guide.
+    pub control_points: u32,
+    /// Root positions.
+    pub roots: &'a [Vec3],
+    /// Root normals.
+    pub normals: &'a [Vec3],
+    /// Root UVs.
+    pub uvs: &'a [Vec2],
+    /// Guide lengths.
+    pub lengths: &'a [f32],
+    /// Control points, guide-major.
+    pub points: &'a [Vec3],
+    /// The groom RON text.
+    pub groom_ron: &'a str,
+    /// The groom origin.
+    pub origin: &'a str,
+}
+
+/// Borrow a baked file's arrays in place. The bytes must be 4-byte aligned (any `Vec<u8>`
+/// from the allocator is); the header, counts and checksum are checked first.
+pub fn view<'a>(bytes: &'a [u8], name: &str) -> Result<GuidesView<'a>> {
     let err = |message: String| GroomError::Baked { path: name.to_string(), message };
     let header = check_header(bytes, bytes.len() as u64, name)?;
     let body = &bytes[HEADER_SIZE..];
@@ -163,21 +185,40 @@ pub fn decode(bytes: &[u8], name: &str) -> Result<Baked> {
         at += len;
         slice
     };
-    let g = header.guides;
-    let c = header.control_points;
-    let roots: Vec<Vec3> = bytemuck::pod_collect_to_vec(take(12 * g));
-    let normals: Vec<Vec3> = bytemuck::pod_collect_to_vec(take(12 * g));
-    let uvs: Vec<Vec2> = bytemuck::pod_collect_to_vec(take(8 * g));
-    let lengths: Vec<f32> = bytemuck::pod_collect_to_vec(take(4 * g));
-    let points: Vec<Vec3> = bytemuck::pod_collect_to_vec(take(12 * g * c));
-    let guides = GuideSet { control_points: c as u32, roots, normals, uvs, lengths, points };
-    if guides.points.iter().chain(&guides.roots).chain(&guides.normals).any(|v| !v.is_finite())
-        || guides.lengths.iter().any(|l| !l.is_finite() || *l < 0.0)
-    {
+    let cast = |b: &'a [u8]| -> Result<&'a [f32]> { bytemuck::try_cast_slice(b).map_err(|e| err(format!("arrays are not 4-byte aligned in memory: {e:?}"))) };
+    let vec3s = |f: &'a [f32]| -> &'a [Vec3] { bytemuck::cast_slice(f) };
+    let (g, c) = (header.guides, header.control_points);
+    let roots = vec3s(cast(take(12 * g))?);
+    let normals = vec3s(cast(take(12 * g))?);
+    let uvs: &[Vec2] = bytemuck::cast_slice(cast(take(8 * g))?);
+    let lengths = cast(take(4 * g))?;
+    let points = vec3s(cast(take(12 * g * c))?);
+    if points.iter().chain(roots).chain(normals).any(|v| !v.is_finite()) || lengths.iter().any(|l| !l.is_finite() || *l < 0.0) {
         return Err(err("contains NaN, infinite or negative values".into()));
     }
-    Ok(Baked { guides, groom_ron: groom_ron.to_string(), origin: origin.to_string() })
+    Ok(GuidesView { control_points: c as u32, roots, normals, uvs, lengths, points, groom_ron, origin })
 }
+
+/// Parse a baked file held in memory into owned arrays. `name` names it in errors.
+pub fn decode(bytes: &[u8], name: &str) -> Result<Baked> {
+    if bytes.as_ptr() as usize % 4 != 0 {
+        // Rare: a sub-slice at an odd address. Copy into aligned storage first.
+        let mut aligned: Vec<u32> = vec![0; bytes.len().div_ceil(4)];
+        bytemuck::cast_slice_mut::<u32, u8>(&mut aligned)[..bytes.len()].copy_from_slice(bytes);
+        return decode(&bytemuck::cast_slice::<u32, u8>(&aligned)[..bytes.len()], name);
+    }
+    let v = view(bytes, name)?;
+    let guides = GuideSet {
+        control_points: v.control_points,
+        roots: v.roots.to_vec(),
+        normals: v.normals.to_vec(),
+        uvs: v.uvs.to_vec(),
+        lengths: v.lengths.to_vec(),
+        points: v.points.to_vec(),
+    };
+    Ok(Baked { guides, groom_ron: v.groom_ron.to_string(), origin: v.origin.to_string() })
+}
+
 
 /// Read a baked file from disk: the header is checked against the file size before the body is read.
 pub fn read(path: &Path) -> Result<Baked> {

@@ -95,3 +95,18 @@ fn random_garbage_never_panics() {
         }
     }
 }
+
+#[test]
+fn a_view_borrows_the_arrays_in_place() {
+    let scene = default_scene();
+    let bytes = baked::encode(&groom::to_baked(&scene));
+    let view = baked::view(&bytes, "v").unwrap();
+    assert_eq!(view.points, &scene.guides.points[..]);
+    let start = bytes.as_ptr() as usize;
+    let end = start + bytes.len();
+    assert!((start..end).contains(&(view.points.as_ptr() as usize)), "points are borrowed from the file bytes, not copied");
+    // A misaligned copy of the bytes still decodes (through an aligned copy).
+    let mut shifted = vec![0u8; bytes.len() + 1];
+    shifted[1..].copy_from_slice(&bytes);
+    assert_eq!(baked::decode(&shifted[1..], "s").unwrap().guides, scene.guides);
+}
