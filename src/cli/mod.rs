@@ -87,6 +87,16 @@ pub enum Command {
         #[arg(long)]
         adapter: Option<String>,
     },
+    /// Compare two EXR files part by part: RMSE, PSNR (peak 1.0) and max absolute error per channel.
+    Compare {
+        /// The image to score.
+        a: PathBuf,
+        /// The reference.
+        b: PathBuf,
+        /// Only this part (e.g. beauty).
+        #[arg(long)]
+        layer: Option<String>,
+    },
     /// Write guides (or, with --strands, interpolated strands) as USD BasisCurves (.usda).
     ExportUsd {
         /// The groom to read and its overrides.
@@ -204,6 +214,20 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 eprint!("{}", pass_report(&frame, explain));
             }
             eprintln!("rendered {}x{} ({} layers) -> {}", frame.width, frame.height, parts.len(), output.display());
+            Ok(())
+        }
+        Command::Compare { a, b, layer } => {
+            let read = |p: &Path| crate::export::exr::read_parts(p).map_err(|e| GroomError::Invalid { file: p.display().to_string(), path: "exr".into(), message: e.to_string() });
+            let ((wa, ha, pa), (wb, hb, pb)) = (read(&a)?, read(&b)?);
+            if (wa, ha) != (wb, hb) {
+                return Err(GroomError::Invalid { file: b.display().to_string(), path: "exr".into(), message: format!("size {wb}x{hb} differs from {wa}x{ha}") }.into());
+            }
+            let rows = crate::export::exr::compare(&pa, &pb, layer.as_deref())
+                .map_err(|message| GroomError::Invalid { file: format!("{} vs {}", a.display(), b.display()), path: "--layer".into(), message })?;
+            println!("{:<12} {:<8} {:>12} {:>10} {:>12}", "part", "channel", "rmse", "psnr dB", "max abs");
+            for r in rows {
+                println!("{:<12} {:<8} {:>12.6e} {:>10.2} {:>12.6e}", r.part, r.channel, r.rmse, r.psnr_db, r.max_abs);
+            }
             Ok(())
         }
         Command::ExportUsd { groom, output, strands } => {

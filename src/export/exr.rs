@@ -113,3 +113,80 @@ pub fn png_preview(width: u32, height: u32, rgba: &[f32]) -> std::result::Result
         .map_err(|e| e.to_string())?;
     Ok(out.into_inner())
 }
+
+/// Read every part of an EXR file (any channels, flat samples) as f32 parts.
+pub fn read_parts(path: &std::path::Path) -> std::result::Result<(u32, u32, Vec<Part>), ExrError> {
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .all_layers()
+        .all_attributes()
+        .from_file(path)
+        .map_err(|e| ExrError::Encode(format!("{}: {e}", path.display())))?;
+    let mut size = (0u32, 0u32);
+    let parts = image
+        .layer_data
+        .iter()
+        .enumerate()
+        .map(|(i, layer)| {
+            size = (layer.size.width() as u32, layer.size.height() as u32);
+            Part {
+                name: layer.attributes.layer_name.as_ref().map(|n| n.to_string()).unwrap_or_else(|| format!("part{i}")),
+                channels: layer.channel_data.list.iter().map(|c| (c.name.to_string(), c.sample_data.values_as_f32().collect())).collect(),
+                half: layer.channel_data.list.iter().all(|c| matches!(c.sample_data, FlatSamples::F16(_))),
+            }
+        })
+        .collect();
+    Ok((size.0, size.1, parts))
+}
+
+/// Error metrics of one channel against a reference.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChannelError {
+    /// Part name.
+    pub part: String,
+    /// Channel name.
+    pub channel: String,
+    /// Root mean square error.
+    pub rmse: f64,
+    /// Peak signal-to-noise ratio in dB for a peak of 1.0 (infinite when identical).
+    pub psnr_db: f64,
+    /// Largest absolute difference.
+    pub max_abs: f64,
+}
+
+/// Compare every channel of every part present in both (optionally only `only` part).
+pub fn compare(a: &[Part], b: &[Part], only: Option<&str>) -> std::result::Result<Vec<ChannelError>, String> {
+    let mut out = Vec::new();
+    for pa in a.iter().filter(|p| only.is_none_or(|o| o == p.name)) {
+        let Some(pb) = b.iter().find(|p| p.name == pa.name) else { continue };
+        for (name, va) in &pa.channels {
+            let Some((_, vb)) = pb.channels.iter().find(|(n, _)| n == name) else { continue };
+            if va.len() != vb.len() {
+                return Err(format!("{}.{name}: {} vs {} pixels (sizes differ)", pa.name, va.len(), vb.len()));
+            }
+            let (mut sq, mut max) = (0.0f64, 0.0f64);
+            for (x, y) in va.iter().zip(vb) {
+                let d = (*x as f64 - *y as f64).abs();
+                sq += d * d;
+                max = max.max(d);
+            }
+            let mse = sq / va.len().max(1) as f64;
+            out.push(ChannelError {
+                part: pa.name.clone(),
+                channel: name.clone(),
+                rmse: mse.sqrt(),
+                psnr_db: if mse > 0.0 { -10.0 * mse.log10() } else { f64::INFINITY },
+                max_abs: max,
+            });
+        }
+    }
+    if out.is_empty() {
+        return Err(match only {
+            Some(o) => format!("no part named `{o}` in both files"),
+            None => "the files share no part and channel names".into(),
+        });
+    }
+    Ok(out)
+}

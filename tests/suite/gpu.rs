@@ -342,3 +342,32 @@ fn impossible_layers_exit_2_and_write_nothing() {
         assert!(!out.exists());
     }
 }
+
+#[test]
+fn compare_scores_exr_parts() {
+    let dir = tempfile::tempdir().unwrap();
+    let render = |name: &str, method: &str| {
+        let out = dir.path().join(name);
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
+            .args(["render", "-o", out.to_str().unwrap(), "--width", "64", "--height", "48", "--layers", "beauty,depth"])
+            .args(["--set", "guides.count=80", "--set", "strands.per_guide=4", "--set", "strands.radius=0.01", "--set", &format!("transparency.method={method}")])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        out
+    };
+    let (blend, reference) = (render("blend.exr", "alpha_blend"), render("ref.exr", "reference"));
+    let compare = |a: &std::path::Path, b: &std::path::Path, extra: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb")).arg("compare").arg(a).arg(b).args(extra).output().unwrap();
+        (o.status.code(), String::from_utf8_lossy(&o.stdout).into_owned())
+    };
+    let (code, same) = compare(&reference, &reference, &[]);
+    assert_eq!(code, Some(0));
+    assert!(same.lines().skip(1).all(|l| l.contains("inf")), "identical files: {same}");
+    let (code, diff) = compare(&blend, &reference, &["--layer", "beauty"]);
+    assert_eq!(code, Some(0));
+    assert_eq!(diff.lines().count(), 5, "{diff}");
+    assert!(diff.lines().skip(1).any(|l| !l.contains("inf")), "unsorted blending differs from the reference: {diff}");
+    let (code, _) = compare(&blend, &reference, &["--layer", "nope"]);
+    assert_eq!(code, Some(2));
+}
