@@ -8,7 +8,8 @@
 @group(2) @binding(0) var peel_depth: texture_depth_2d;
 
 struct RibbonOut {
-    @builtin(position) clip: vec4<f32>,
+    // Invariant: the peel depth pass and the shade-at-equal-depth pass must compute bit-identical depths.
+    @builtin(position) @invariant clip: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) tangent: vec3<f32>,
     @location(2) side: f32,
@@ -80,16 +81,16 @@ fn fs_opaque(in: RibbonOut) -> @location(0) vec4<f32> {
     return vec4<f32>(shade_hair(in), 1.0);
 }
 
-// Depth peeling: fragments at or in front of the previous layer's depth are discarded
-// (discard keeps early depth rejection for the rest; the ancestor wrote depth 1.0 instead).
+// Depth peeling, step 1 of a layer: the nearest depth behind the previous layer.
+// Fragments at or in front of the previous layer are discarded (the ancestor wrote depth
+// 1.0 instead, which defeats early depth rejection); nothing is shaded here.
 @fragment
-fn fs_peel(in: RibbonOut) -> @location(0) vec4<f32> {
+fn fs_peel_depth(in: RibbonOut) -> @location(0) vec4<f32> {
     let previous = textureLoad(peel_depth, vec2<i32>(in.clip.xy), 0);
     if (in.clip.z <= previous) {
         discard;
     }
-    let alpha = frame.opacity * in.coverage;
-    return vec4<f32>(shade_hair(in) * alpha, alpha);
+    return vec4<f32>(0.0);
 }
 
 // The raster floor: the same strips in one flat colour, no blending, no shading.

@@ -334,12 +334,14 @@ impl Renderer {
             let mut pass = self.timed(&format!("peel.{i}"), &why, |enc| {
                 copy_whole(enc, scalp_depth, &depth);
                 {
-                    let mut pass = begin(enc, "comb.peel", &color, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), &depth, wgpu::LoadOp::Load, Some(&query));
+                    let mut pass = begin(enc, "comb.peel.depth", &color, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), &depth, wgpu::LoadOp::Load, Some(&query));
                     pass.begin_occlusion_query(0);
-                    self.ribbon.draw(&mut pass, RibbonKind::Peel, frame_bind, &scene.strands, &scene.binds, Some(&peel_bind));
+                    self.ribbon.draw(&mut pass, RibbonKind::PeelDepth, frame_bind, &scene.strands, &scene.binds, Some(&peel_bind));
                     pass.end_occlusion_query();
                 }
                 enc.resolve_query_set(&query, 0..1, &resolve, 0);
+                let mut pass = begin(enc, "comb.peel.shade", &color, wgpu::LoadOp::Load, &depth, wgpu::LoadOp::Load, None);
+                self.ribbon.draw(&mut pass, RibbonKind::PeelShade, frame_bind, &scene.strands, &scene.binds, None);
             });
             let samples = u64::from_le_bytes(self.gpu.read_buffer(&resolve, 8)?[..8].try_into().expect("8 bytes"));
             if samples == 0 {

@@ -15,8 +15,10 @@ pub enum RibbonKind {
     Blend,
     /// Shaded, no blending, nearest fragment wins.
     Opaque,
-    /// Shaded, discards fragments at or in front of the previous peel layer.
-    Peel,
+    /// Depth only: the nearest fragment behind the previous peel layer (others discarded).
+    PeelDepth,
+    /// Shaded at exactly the depth `PeelDepth` found (depth test Equal, early-z intact).
+    PeelShade,
     /// One flat colour, no blending, no shading: the raster floor.
     Flat,
 }
@@ -25,7 +27,8 @@ pub enum RibbonKind {
 pub struct Ribbon {
     blend: wgpu::RenderPipeline,
     opaque: wgpu::RenderPipeline,
-    peel: wgpu::RenderPipeline,
+    peel_depth: wgpu::RenderPipeline,
+    peel_shade: wgpu::RenderPipeline,
     flat: wgpu::RenderPipeline,
     /// Layout of the per-chunk strand bind group (group 1).
     pub strand_layout: wgpu::BindGroupLayout,
@@ -74,7 +77,9 @@ impl Ribbon {
             color: wgpu::BlendComponent { src_factor: wgpu::BlendFactor::One, dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha, operation: wgpu::BlendOperation::Add },
             alpha: wgpu::BlendComponent { src_factor: wgpu::BlendFactor::One, dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha, operation: wgpu::BlendOperation::Add },
         };
-        let make = |label: &str, layout: &wgpu::PipelineLayout, entry: &str, blend: Option<wgpu::BlendState>| {
+        use wgpu::CompareFunction::Less;
+        const ALL: wgpu::ColorWrites = wgpu::ColorWrites::ALL;
+        let make = |label: &str, layout: &wgpu::PipelineLayout, entry: &str, blend: Option<wgpu::BlendState>, depth: (bool, wgpu::CompareFunction), write_mask: wgpu::ColorWrites| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(layout),
@@ -82,8 +87,8 @@ impl Ribbon {
                 primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleStrip, cull_mode: None, ..Default::default() },
                 depth_stencil: Some(wgpu::DepthStencilState {
                     format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    depth_write_enabled: Some(depth.0),
+                    depth_compare: Some(depth.1),
                     stencil: Default::default(),
                     bias: Default::default(),
                 }),
@@ -92,17 +97,18 @@ impl Ribbon {
                     module: &module,
                     entry_point: Some(entry),
                     compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend, write_mask: wgpu::ColorWrites::ALL })],
+                    targets: &[Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend, write_mask })],
                 }),
                 multiview_mask: None,
                 cache: None,
             })
         };
         Ribbon {
-            blend: make("comb.ribbon.blend", &base, "fs_shaded", Some(premultiplied_over)),
-            opaque: make("comb.ribbon.opaque", &base, "fs_opaque", None),
-            peel: make("comb.ribbon.peel", &with_peel, "fs_peel", None),
-            flat: make("comb.ribbon.flat", &base, "fs_flat", None),
+            blend: make("comb.ribbon.blend", &base, "fs_shaded", Some(premultiplied_over), (true, Less), ALL),
+            opaque: make("comb.ribbon.opaque", &base, "fs_opaque", None, (true, Less), ALL),
+            peel_depth: make("comb.ribbon.peel_depth", &with_peel, "fs_peel_depth", None, (true, Less), wgpu::ColorWrites::empty()),
+            peel_shade: make("comb.ribbon.peel_shade", &base, "fs_shaded", None, (false, wgpu::CompareFunction::Equal), ALL),
+            flat: make("comb.ribbon.flat", &base, "fs_flat", None, (true, Less), ALL),
             strand_layout,
             peel_layout,
         }
@@ -148,7 +154,8 @@ impl Ribbon {
         let pipeline = match kind {
             RibbonKind::Blend => &self.blend,
             RibbonKind::Opaque => &self.opaque,
-            RibbonKind::Peel => &self.peel,
+            RibbonKind::PeelDepth => &self.peel_depth,
+            RibbonKind::PeelShade => &self.peel_shade,
             RibbonKind::Flat => &self.flat,
         };
         pass.set_pipeline(pipeline);
