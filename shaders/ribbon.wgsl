@@ -15,6 +15,7 @@ struct RibbonOut {
     @location(2) side: f32,
     @location(3) coverage: f32,
     @location(4) @interpolate(flat) strand: u32,
+    @location(5) view_depth: f32,
 }
 
 @vertex
@@ -42,6 +43,7 @@ fn vs_ribbon(@builtin(vertex_index) vi: u32, @builtin(instance_index) strand: u3
     out.side = side;
     out.coverage = clamp(width_px / max(drawn_px, 1e-30), 0.0, 1.0);
     out.strand = strand;
+    out.view_depth = -(frame.view * vec4<f32>(world, 1.0)).z;
     return out;
 }
 
@@ -57,7 +59,8 @@ fn shade_hair(in: RibbonOut) -> vec3<f32> {
     let t = safe_normalize(in.tangent, vec3<f32>(0.0, 1.0, 0.0));
     let variation = strand_attrs[in.strand].variation;
     let color = frame.base_color * max(1.0 + 0.1 * frame.color_variation * variation, 0.0);
-    let light = frame.light_color * frame.light_intensity;
+    // Every model is linear in the light, so the transmittance scales the light.
+    let light = frame.light_color * frame.light_intensity * shadow_transmittance(in.world);
     if (frame.shading_model == 0u) {
         return kajiya_kay_shade(t, l, v, color, light, KajiyaKayParams(frame.ka, frame.kd, frame.ks, frame.kajiya_kay_p));
     }
@@ -91,6 +94,42 @@ fn fs_peel_depth(in: RibbonOut) -> @location(0) vec4<f32> {
         discard;
     }
     return vec4<f32>(0.0);
+}
+
+// Deep opacity maps, opacity pass (drawn from the light, additive): each fragment adds its
+// opacity to every layer whose end lies behind it, so layer k holds the opacity in front of
+// its boundary (the last layer holds everything). `peel_depth` is bound to the hair's Z0.
+struct OpacityOut {
+    @location(0) layers_0123: vec4<f32>,
+    @location(1) layers_4567: vec4<f32>,
+}
+
+@fragment
+fn fs_opacity(in: RibbonOut) -> OpacityOut {
+    let z0 = light_linear_depth(textureLoad(peel_depth, vec2<i32>(in.clip.xy), 0));
+    let rel = in.view_depth - z0;
+    let alpha = frame.opacity * in.coverage;
+    var add = array<f32, 8>(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for (var j = 0u; j < 8u; j++) {
+        let k = frame.shadow_layer_base + j;
+        if (k >= frame.shadow_layers) {
+            break;
+        }
+        if (rel < shadow_boundary(k) || k + 1u == frame.shadow_layers) {
+            add[j] = alpha;
+        }
+    }
+    var out: OpacityOut;
+    out.layers_0123 = vec4<f32>(add[0], add[1], add[2], add[3]);
+    out.layers_4567 = vec4<f32>(add[4], add[5], add[6], add[7]);
+    return out;
+}
+
+// The `shadow` layer: transmittance from the light at the nearest hair fragment.
+@fragment
+fn fs_shadow_out(in: RibbonOut) -> @location(0) vec4<f32> {
+    let t = shadow_lookup(in.world);
+    return vec4<f32>(t, t, t, 1.0);
 }
 
 // The raster floor: the same strips in one flat colour, no blending, no shading.

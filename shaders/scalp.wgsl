@@ -23,7 +23,14 @@ fn fs_scalp(in: ScalpOut) -> @location(0) vec4<f32> {
     let n = select(vec3<f32>(0.0, 1.0, 0.0), in.normal * inverseSqrt(max(n_len2, 1e-30)), n_len2 > 1e-30);
     let to_light = frame.light_position - in.world;
     let l = to_light * inverseSqrt(max(dot(to_light, to_light), 1e-30));
-    let light = frame.light_color * frame.light_intensity;
+    let light = frame.light_color * frame.light_intensity * shadow_transmittance(in.world);
     let color = frame.base_color * (frame.ka + frame.kd * max(dot(n, l), 0.0)) * light;
     return vec4<f32>(color, 1.0);
+}
+
+// The `shadow` layer on the scalp: transmittance of hair (and the scalp itself) from the light.
+@fragment
+fn fs_scalp_shadow(in: ScalpOut) -> @location(0) vec4<f32> {
+    let t = shadow_lookup(in.world);
+    return vec4<f32>(t, t, t, 1.0);
 }

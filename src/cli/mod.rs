@@ -74,7 +74,7 @@ pub enum Command {
         /// Image height (overrides outputs.height).
         #[arg(long)]
         height: Option<u32>,
-        /// EXR parts, comma separated: beauty, alpha, depth, peel.N (overrides outputs.layers).
+        /// EXR parts, comma separated: beauty, alpha, depth, peel.N, opacity.N, shadow, reference (overrides outputs.layers).
         #[arg(long, value_delimiter = ',', value_name = "LIST")]
         layers: Option<Vec<String>>,
         /// Print wall time per pass, and every pass as a multiple of a bare flat-colour strip pass of the same strands (the raster floor).
@@ -191,7 +191,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             let mut frame = renderer.render(&scene.loaded.groom, &prepared, &request)?;
             frame.passes.insert(0, interpolate_pass);
             let parts = exr_parts(&frame);
-            let (bytes, warnings) = crate::export::exr::encode(frame.width, frame.height, &parts)?;
+            let (bytes, warnings) = crate::export::exr::encode(&parts)?;
             for w in warnings {
                 eprintln!("warning: {w}");
             }
@@ -261,6 +261,15 @@ pub fn render_request(g: &schema::Groom, floor: bool) -> anyhow::Result<crate::r
                 other => return Err(bad(format!("`{name}`: transparency.method {other:?} produces no peel layers (use depth_peel or reference)")).into()),
             }
         }
+        if let Layer::Opacity(i) = layer {
+            let available = match g.shadows.method {
+                schema::ShadowMethod::DeepOpacity => g.shadows.layers,
+                schema::ShadowMethod::Reference => crate::render::shadow::REFERENCE_LAYERS,
+            };
+            if i >= available {
+                return Err(bad(format!("`{name}` needs {} deep opacity layers (shadows.layers is {available})", i + 1)).into());
+            }
+        }
         if !layers.contains(&layer) {
             layers.push(layer);
         }
@@ -275,10 +284,15 @@ pub fn exr_parts(frame: &crate::render::Frame) -> Vec<crate::export::exr::Part> 
     frame
         .layers
         .iter()
-        .map(|(layer, pixels)| match layer {
-            Layer::Beauty | Layer::Peel(_) => Part::rgba(&layer.name(), pixels, true),
-            Layer::Alpha => Part::single("alpha", "A", pixels.clone(), true),
-            Layer::Depth => Part::single("depth", "Z", pixels.clone(), false),
+        .map(|(layer, pixels)| {
+            let (w, h) = frame.size_of(layer);
+            match layer {
+                Layer::Beauty | Layer::Peel(_) | Layer::Reference => Part::rgba(&layer.name(), w, h, pixels, true),
+                Layer::Alpha => Part::single("alpha", w, h, "A", pixels.clone(), true),
+                Layer::Depth => Part::single("depth", w, h, "Z", pixels.clone(), false),
+                Layer::Shadow => Part::single("shadow", w, h, "Y", pixels.clone(), true),
+                Layer::Opacity(_) => Part::single(&layer.name(), w, h, "A", pixels.clone(), false),
+            }
         })
         .collect()
 }

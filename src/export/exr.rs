@@ -12,6 +12,10 @@ use exr::prelude::*;
 pub struct Part {
     /// Part (layer) name.
     pub name: String,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
     /// Channel names and their row-major pixels (top row first).
     pub channels: Vec<(String, Vec<f32>)>,
     /// Store as half (true) or float (false).
@@ -20,18 +24,20 @@ pub struct Part {
 
 impl Part {
     /// An RGBA part from interleaved RGBA pixels.
-    pub fn rgba(name: &str, rgba: &[f32], half: bool) -> Part {
+    pub fn rgba(name: &str, width: u32, height: u32, rgba: &[f32], half: bool) -> Part {
         let channel = |c: usize| rgba.chunks_exact(4).map(|p| p[c]).collect::<Vec<f32>>();
         Part {
             name: name.to_string(),
+            width,
+            height,
             channels: vec![("R".into(), channel(0)), ("G".into(), channel(1)), ("B".into(), channel(2)), ("A".into(), channel(3))],
             half,
         }
     }
 
     /// A single-channel part.
-    pub fn single(name: &str, channel: &str, values: Vec<f32>, half: bool) -> Part {
-        Part { name: name.to_string(), channels: vec![(channel.to_string(), values)], half }
+    pub fn single(name: &str, width: u32, height: u32, channel: &str, values: Vec<f32>, half: bool) -> Part {
+        Part { name: name.to_string(), width, height, channels: vec![(channel.to_string(), values)], half }
     }
 }
 
@@ -56,13 +62,15 @@ pub enum ExrError {
     Encode(String),
 }
 
-/// Encode parts as a multi-part EXR. Returns the bytes and warnings (clamped half overflow).
-pub fn encode(width: u32, height: u32, parts: &[Part]) -> std::result::Result<(Vec<u8>, Vec<String>), ExrError> {
-    let size = Vec2(width as usize, height as usize);
-    let n = width as usize * height as usize;
+/// Encode parts as a multi-part EXR (each part its own size; the display window is the
+/// first part's). Returns the bytes and warnings (clamped half overflow).
+pub fn encode(parts: &[Part]) -> std::result::Result<(Vec<u8>, Vec<String>), ExrError> {
+    let display = parts.first().map(|p| Vec2(p.width as usize, p.height as usize)).unwrap_or(Vec2(1, 1));
     let mut warnings = Vec::new();
     let mut layers = Vec::new();
     for part in parts {
+        let size = Vec2(part.width as usize, part.height as usize);
+        let n = size.area();
         let mut channels = SmallVec::<[AnyChannel<FlatSamples>; 4]>::new();
         for (name, values) in &part.channels {
             if values.len() != n {
@@ -86,7 +94,7 @@ pub fn encode(width: u32, height: u32, parts: &[Part]) -> std::result::Result<(V
         }
         layers.push(Layer::new(size, LayerAttributes::named(part.name.as_str()), Encoding::SMALL_LOSSLESS, AnyChannels::sort(channels)));
     }
-    let image = Image::from_layers(ImageAttributes::new(IntegerBounds::from_dimensions(size)), layers);
+    let image = Image::from_layers(ImageAttributes::new(IntegerBounds::from_dimensions(display)), layers);
     let mut bytes = std::io::Cursor::new(Vec::new());
     image.write().to_buffered(&mut bytes).map_err(|e| ExrError::Encode(e.to_string()))?;
     Ok((bytes.into_inner(), warnings))
@@ -130,9 +138,13 @@ pub fn read_parts(path: &std::path::Path) -> std::result::Result<(u32, u32, Vec<
         .iter()
         .enumerate()
         .map(|(i, layer)| {
-            size = (layer.size.width() as u32, layer.size.height() as u32);
+            if i == 0 {
+                size = (layer.size.width() as u32, layer.size.height() as u32);
+            }
             Part {
                 name: layer.attributes.layer_name.as_ref().map(|n| n.to_string()).unwrap_or_else(|| format!("part{i}")),
+                width: layer.size.width() as u32,
+                height: layer.size.height() as u32,
                 channels: layer.channel_data.list.iter().map(|c| (c.name.to_string(), c.sample_data.values_as_f32().collect())).collect(),
                 half: layer.channel_data.list.iter().all(|c| matches!(c.sample_data, FlatSamples::F16(_))),
             }

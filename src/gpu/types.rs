@@ -126,10 +126,36 @@ pub struct FrameUniforms {
     pub eta: f32,
     /// Strands narrower than this many pixels are widened to it, alpha scaled by coverage.
     pub min_width_px: f32,
+    /// 1 when hair and scalp look up the deep opacity maps.
+    pub shadow_enabled: u32,
+    /// Deep opacity map layers.
+    pub shadow_layers: u32,
+    /// The light's projection x view (the shadow maps' camera).
+    pub light_view_proj: [[f32; 4]; 4],
+    /// Light camera near plane.
+    pub shadow_near: f32,
+    /// Light camera far plane.
+    pub shadow_far: f32,
+    /// Shadow intensity k: transmittance = exp(-k x opacity).
+    pub shadow_k: f32,
+    /// Layer size in light-space distance (first layer for geometric spacing, every layer for uniform).
+    pub shadow_step: f32,
+    /// 0: geometric layers ending at (2^(k+1) - 1) x step (the seed's {1, 3, 7}); 1: uniform, (k + 1) x step.
+    pub shadow_spacing: u32,
+    /// First layer written by this opacity pass (8 per pass).
+    pub shadow_layer_base: u32,
+    /// Shadow map width and height.
+    pub shadow_map_size: f32,
+    /// PCF kernel radius in texels.
+    pub pcf_radius: u32,
+    /// Depth bias of the scalp's shadow-map test, light-space distance.
+    pub scalp_bias: f32,
     /// Padding.
     pub _pad0: f32,
     /// Padding.
     pub _pad1: f32,
+    /// Padding.
+    pub _pad2: f32,
 }
 
 /// (WGSL struct name, Rust size, [(field, Rust offset)]) for the layout test.
@@ -145,7 +171,7 @@ pub fn layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         layout!(Guide { root, length, normal, _pad0 }),
         layout!(StrandVertex { position, _pad0, tangent, _pad1 }),
         layout!(StrandAttr { radius, variation, root_uv }),
-        layout!(FrameUniforms { view_proj, view, camera_position, focal_px, light_position, light_intensity, light_color, opacity, base_color, color_variation, viewport, vertices, shading_model, ka, kd, ks, kajiya_kay_p, alpha_r_deg, beta_r, beta_m, beta_n, sigma_a, alpha_deg, eta, min_width_px, _pad0, _pad1 }),
+        layout!(FrameUniforms { view_proj, view, camera_position, focal_px, light_position, light_intensity, light_color, opacity, base_color, color_variation, viewport, vertices, shading_model, ka, kd, ks, kajiya_kay_p, alpha_r_deg, beta_r, beta_m, beta_n, sigma_a, alpha_deg, eta, min_width_px, shadow_enabled, shadow_layers, light_view_proj, shadow_near, shadow_far, shadow_k, shadow_step, shadow_spacing, shadow_layer_base, shadow_map_size, pcf_radius, scalp_bias, _pad0, _pad1, _pad2 }),
     ]
 }
 

@@ -220,6 +220,16 @@ choice! {
 }
 
 choice! {
+    /// How hair self-shadowing is computed.
+    pub enum ShadowMethod {
+        /// Deep opacity maps with `shadows.layers` layers (Yuksel and Keyser 2008).
+        DeepOpacity = "deep_opacity",
+        /// The reference: a 64-layer opacity map with uniform layers over the hair's whole depth extent.
+        Reference = "reference",
+    }
+}
+
+choice! {
     /// Hair-type presets (thesis 5.2): each sets `strands.max_length` and `strands.noise_amplitude`.
     pub enum HairType {
         /// Length 0.5, noise 0.1.
@@ -394,6 +404,8 @@ section! {
     pub struct Shadows in shadows {
         /// Render shadows.
         enabled: bool = true => other;
+        /// Deep opacity maps, or the many-layer reference they are scored against.
+        method: ShadowMethod = ShadowMethod::DeepOpacity => other;
         /// Shadow intensity k: transmittance = exp(-k x opacity).
         intensity: f32 = 10.0 => num(0, 50, "");
         /// Deep opacity map layers.
@@ -402,6 +414,8 @@ section! {
         layer_size: f32 = 0.02 => num(1e-5, 1, "fraction of depth extent");
         /// Shadow map width and height.
         map_size: u32 = 1024 => num(16, 8192, "pixels");
+        /// Percentage-closer filtering radius: (2r + 1)^2 texels are averaged.
+        pcf_radius: u32 = 1 => num(0, 3, "texels");
     }
 }
 

@@ -7,7 +7,8 @@ use super::camera::Camera;
 use super::context::{Gpu, GpuError};
 use super::interpolate::{GuideBuffers, Interpolate, StrandBuffers};
 use super::ribbon::{Ribbon, RibbonKind};
-use super::scalp::{Scalp, ScalpMesh};
+use super::scalp::{Scalp, ScalpKind, ScalpMesh};
+use super::shadow::{self, LightSetup, ShadowMaps};
 use super::targets::{self, Target, COLOR_FORMAT, DEPTH_FORMAT};
 use crate::gpu::types::FrameUniforms;
 use crate::groom::schema::{Absorption, Groom, ShadingModel, TransparencyMethod};
@@ -30,6 +31,12 @@ pub enum Layer {
     Depth,
     /// One depth-peeling layer's premultiplied RGBA.
     Peel(u32),
+    /// One deep opacity map layer (cumulative opacity, light space, shadows.map_size square).
+    Opacity(u32),
+    /// Transmittance from the light at the nearest surface, seen from the camera (1 where empty).
+    Shadow,
+    /// The exact transparency composite (peeling until empty), whatever the groom's method.
+    Reference,
 }
 
 impl Layer {
@@ -39,10 +46,18 @@ impl Layer {
             "beauty" => Ok(Layer::Beauty),
             "alpha" => Ok(Layer::Alpha),
             "depth" => Ok(Layer::Depth),
-            _ => match name.strip_prefix("peel.").map(str::parse::<u32>) {
-                Some(Ok(i)) => Ok(Layer::Peel(i)),
-                _ => Err(format!("unknown layer `{name}` (known: beauty, alpha, depth, peel.N)")),
-            },
+            "shadow" => Ok(Layer::Shadow),
+            "reference" => Ok(Layer::Reference),
+            _ => {
+                let indexed = |prefix: &str| name.strip_prefix(prefix).and_then(|n| n.parse::<u32>().ok());
+                if let Some(i) = indexed("peel.") {
+                    Ok(Layer::Peel(i))
+                } else if let Some(i) = indexed("opacity.") {
+                    Ok(Layer::Opacity(i))
+                } else {
+                    Err(format!("unknown layer `{name}` (known: beauty, alpha, depth, peel.N, opacity.N, shadow, reference)"))
+                }
+            }
         }
     }
 
@@ -53,6 +68,17 @@ impl Layer {
             Layer::Alpha => "alpha".into(),
             Layer::Depth => "depth".into(),
             Layer::Peel(i) => format!("peel.{i}"),
+            Layer::Opacity(i) => format!("opacity.{i}"),
+            Layer::Shadow => "shadow".into(),
+            Layer::Reference => "reference".into(),
+        }
+    }
+
+    /// Channels per pixel of this layer's image (4: RGBA, 1: single channel).
+    pub fn channels(&self) -> usize {
+        match self {
+            Layer::Beauty | Layer::Peel(_) | Layer::Reference => 4,
+            Layer::Alpha | Layer::Depth | Layer::Opacity(_) | Layer::Shadow => 1,
         }
     }
 }
@@ -88,8 +114,10 @@ pub struct Frame {
     pub width: u32,
     /// Height.
     pub height: u32,
-    /// Requested layers with their pixels: 4 channels (RGBA) or 1 (alpha, depth), row-major from the top.
+    /// Requested layers with their pixels (`Layer::channels` per pixel, row-major from the top).
     pub layers: Vec<(Layer, Vec<f32>)>,
+    /// Shadow map size (the size of `opacity.N` layers), 0 when no maps were made.
+    pub shadow_map_size: u32,
     /// The passes that ran, in order.
     pub passes: Vec<Pass>,
     /// Wall time of the raster floor pass, when requested (not part of the frame).
@@ -102,6 +130,14 @@ impl Frame {
     /// Pixels of a layer.
     pub fn layer(&self, layer: &Layer) -> Option<&[f32]> {
         self.layers.iter().find(|(l, _)| l == layer).map(|(_, d)| &d[..])
+    }
+
+    /// Width and height of a layer's image.
+    pub fn size_of(&self, layer: &Layer) -> (u32, u32) {
+        match layer {
+            Layer::Opacity(_) => (self.shadow_map_size, self.shadow_map_size),
+            _ => (self.width, self.height),
+        }
     }
 
     /// Sum of pass times.
@@ -118,6 +154,10 @@ pub struct SceneGpu {
     pub strands: StrandBuffers,
     binds: Vec<wgpu::BindGroup>,
     scalp: ScalpMesh,
+    /// Bounds of every strand (guides grown by spread, noise and radius).
+    pub hair_bounds: (glam::Vec3, glam::Vec3),
+    /// Bounds of hair and scalp.
+    pub scene_bounds: (glam::Vec3, glam::Vec3),
 }
 
 /// Pipelines and the device.
@@ -128,6 +168,8 @@ pub struct Renderer {
     interpolate: Interpolate,
     ribbon: Ribbon,
     scalp: Scalp,
+    shadow_layout: wgpu::BindGroupLayout,
+    no_shadows: shadow::ShadowMaps,
     /// Strand-chunk cap (None: the adapter's binding limit decides).
     pub max_chunk_strands: Option<u32>,
 }
@@ -135,7 +177,7 @@ pub struct Renderer {
 impl Renderer {
     /// Build every pipeline on `gpu`.
     pub fn new(gpu: Gpu) -> Result<Renderer, GpuError> {
-        let (frame_layout, interpolate, ribbon, scalp) = gpu.scoped("pipelines", || {
+        let (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows) = gpu.scoped("pipelines", || {
             let frame_layout = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("comb.frame.uniforms"),
                 entries: &[wgpu::BindGroupLayoutEntry {
@@ -145,12 +187,14 @@ impl Renderer {
                     count: None,
                 }],
             });
+            let shadow_layout = shadow::layout(&gpu);
             let interpolate = Interpolate::new(&gpu);
-            let ribbon = Ribbon::new(&gpu, &frame_layout);
-            let scalp = Scalp::new(&gpu, &frame_layout);
-            (frame_layout, interpolate, ribbon, scalp)
+            let ribbon = Ribbon::new(&gpu, &frame_layout, &shadow_layout);
+            let scalp = Scalp::new(&gpu, &frame_layout, &shadow_layout);
+            let no_shadows = shadow::allocate(&gpu, &shadow_layout, 1, 1);
+            (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows)
         })?;
-        Ok(Renderer { gpu, frame_layout, interpolate, ribbon, scalp, max_chunk_strands: None })
+        Ok(Renderer { gpu, frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, max_chunk_strands: None })
     }
 
     /// Upload a scene and interpolate its strands (the `interpolate` pass).
@@ -166,7 +210,12 @@ impl Renderer {
         };
         let binds = self.ribbon.bind_strands(&self.gpu, &strands);
         let scalp = Scalp::upload(&self.gpu, &scene.mesh);
-        Ok((SceneGpu { guides, strands, binds, scalp }, pass))
+        let s = &scene.loaded.groom.strands;
+        let grow = s.spread + s.noise_amplitude * s.max_length * 1.5 + s.radius;
+        let (lo, hi) = scene.guides.bounds();
+        let hair_bounds = (lo - grow, hi + grow);
+        let scene_bounds = shadow::bounds([hair_bounds.0, hair_bounds.1].into_iter().chain(scene.mesh.positions.iter().copied()));
+        Ok((SceneGpu { guides, strands, binds, scalp, hair_bounds, scene_bounds }, pass))
     }
 
     /// Read back every interpolated strand (tests compare it with the CPU twin).
@@ -182,29 +231,23 @@ impl Renderer {
     fn render_unscoped(&self, groom: &Groom, scene: &SceneGpu, req: &Request) -> Result<Frame, GpuError> {
         let (w, h) = (req.width, req.height);
         let camera = Camera::orbit(&groom.camera, w, h);
-        let uniforms = frame_uniforms(groom, &camera, w, h);
-        let uniform_buffer = self.gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("comb.frame.uniforms"),
-            contents: bytemuck::bytes_of(&uniforms),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let frame_bind = self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("comb.frame.uniforms"),
-            layout: &self.frame_layout,
-            entries: &[wgpu::BindGroupEntry { binding: 0, resource: uniform_buffer.as_entire_binding() }],
-        });
         let mut frame = Frame { width: w, height: h, ..Default::default() };
+        let light = shadow::light_setup(groom, scene.hair_bounds, scene.scene_bounds);
+
+        // 0. Shadows: only when shading uses them or a shadow layer is asked for.
+        let wants_maps = req.layers.iter().any(|l| matches!(l, Layer::Shadow | Layer::Opacity(_)));
+        let maps = if groom.shadows.enabled || wants_maps {
+            Some(self.shadow_maps(&mut frame, groom, scene, &light, wants_maps)?)
+        } else {
+            None
+        };
+        let shadow_bind = &maps.as_ref().unwrap_or(&self.no_shadows).bind;
+        let mut uniforms = frame_uniforms(groom, &camera, w, h);
+        apply_shadow(&mut uniforms, groom, &light, groom.shadows.enabled, 0);
+        let frame_bind = self.frame_bind(&uniforms);
 
         // 1. Scalp: colour and depth that bound every hair layer.
-        let scalp_color = targets::target(&self.gpu, "comb.scalp.color", COLOR_FORMAT, w, h);
-        let scalp_depth = targets::target(&self.gpu, "comb.scalp.depth", DEPTH_FORMAT, w, h);
-        let why = if groom.scalp.visible { "scalp.visible: the mesh hides hair behind it" } else { "scalp hidden: clears colour and depth only" };
-        frame.passes.push(self.timed("scalp", why, |enc| {
-            let mut pass = begin(enc, "comb.scalp", &scalp_color, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), &scalp_depth, wgpu::LoadOp::Clear(1.0), None);
-            if groom.scalp.visible {
-                self.scalp.draw(&mut pass, &frame_bind, &scene.scalp);
-            }
-        }));
+        let (scalp_color, scalp_depth) = self.scalp_only(&mut frame, groom, &frame_bind, shadow_bind, scene, w, h);
 
         // 2. Hair, by transparency method.
         let method = groom.transparency.method;
@@ -217,13 +260,13 @@ impl Renderer {
                 };
                 frame.passes.push(self.timed(name, why, |enc| {
                     let mut pass = begin(enc, name, &scalp_color, wgpu::LoadOp::Load, &scalp_depth, wgpu::LoadOp::Load, None);
-                    self.ribbon.draw(&mut pass, kind, &frame_bind, &scene.strands, &scene.binds, None);
+                    self.ribbon.draw(&mut pass, kind, &frame_bind, &scene.strands, &scene.binds, &[(3, shadow_bind)]);
                 }));
                 (scalp_color, scalp_depth, Vec::new())
             }
             TransparencyMethod::DepthPeel | TransparencyMethod::Reference => {
                 let max_layers = if method == TransparencyMethod::Reference { MAX_REFERENCE_LAYERS } else { groom.transparency.layers };
-                let peels = self.peel(&mut frame, method, max_layers, &frame_bind, scene, &scalp_depth, w, h)?;
+                let peels = self.peel(&mut frame, method, max_layers, &frame_bind, shadow_bind, scene, &scalp_depth, w, h)?;
                 let first_depth = match peels.first() {
                     Some((_, d)) => d,
                     None => &scalp_depth,
@@ -242,13 +285,14 @@ impl Renderer {
             let depth = targets::target(&self.gpu, "comb.floor.depth", DEPTH_FORMAT, w, h);
             let pass = self.timed("floor", "requested: the bare flat-colour strip pass all times are divided by", |enc| {
                 let mut pass = begin(enc, "comb.floor", &color, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), &depth, wgpu::LoadOp::Clear(1.0), None);
-                self.ribbon.draw(&mut pass, RibbonKind::Flat, &frame_bind, &scene.strands, &scene.binds, None);
+                self.ribbon.draw(&mut pass, RibbonKind::Flat, &frame_bind, &scene.strands, &scene.binds, &[]);
             });
             frame.floor_ms = Some(pass.ms);
         }
 
-        // 4. Read back and composite what was asked for.
+        // 4. Read back and composite what was asked for (passes run here are timed on their own).
         let t = Instant::now();
+        let passes_before = frame.passes.len();
         let needs_beauty = req.layers.iter().any(|l| matches!(l, Layer::Beauty | Layer::Alpha));
         let mut peel_pixels = Vec::new();
         if !peels.is_empty() && (needs_beauty || req.layers.iter().any(|l| matches!(l, Layer::Peel(_)))) {
@@ -265,6 +309,21 @@ impl Renderer {
         } else {
             None
         };
+        let reference = if req.layers.contains(&Layer::Reference) {
+            if method == TransparencyMethod::Reference {
+                beauty.clone()
+            } else {
+                let (color, depth) = self.scalp_only(&mut frame, groom, &frame_bind, shadow_bind, scene, w, h);
+                let layers = self.peel(&mut frame, TransparencyMethod::Reference, MAX_REFERENCE_LAYERS, &frame_bind, shadow_bind, scene, &depth, w, h)?;
+                let mut base = targets::read(&self.gpu, &color)?;
+                let pixels: Vec<Vec<f32>> = layers.iter().map(|(c, _)| targets::read(&self.gpu, c)).collect::<Result<_, _>>()?;
+                composite_under(&pixels, &mut base);
+                Some(base)
+            }
+        } else {
+            None
+        };
+        let shadow_view = if req.layers.contains(&Layer::Shadow) { Some(self.shadow_view(&mut frame, groom, &frame_bind, maps.as_ref().expect("maps exist when a shadow layer is requested"), scene, w, h)?) } else { None };
         for layer in &req.layers {
             let pixels = match layer {
                 Layer::Beauty => beauty.clone().unwrap_or_default(),
@@ -274,10 +333,22 @@ impl Renderer {
                     Some(p) => p.clone(),
                     None => vec![0.0; (w * h * 4) as usize], // peeling stopped early: this layer is empty
                 },
+                Layer::Reference => reference.clone().unwrap_or_default(),
+                Layer::Shadow => shadow_view.clone().unwrap_or_default(),
+                Layer::Opacity(i) => {
+                    let maps = maps.as_ref().expect("maps exist when an opacity layer is requested");
+                    let rgba = targets::read_layer(&self.gpu, &maps.opacity, i / 4)?;
+                    rgba.chunks_exact(4).map(|p| p[(i % 4) as usize]).collect()
+                }
             };
             frame.layers.push((layer.clone(), pixels));
         }
-        frame.passes.push(Pass { name: "readback".into(), why: format!("layers: {}", req.layers.iter().map(Layer::name).collect::<Vec<_>>().join(", ")), ms: t.elapsed().as_secs_f64() * 1e3 });
+        let nested: f64 = frame.passes[passes_before..].iter().map(|p| p.ms).sum();
+        frame.passes.push(Pass {
+            name: "readback".into(),
+            why: format!("layers: {}", req.layers.iter().map(Layer::name).collect::<Vec<_>>().join(", ")),
+            ms: t.elapsed().as_secs_f64() * 1e3 - nested,
+        });
         Ok(frame)
     }
 
@@ -289,6 +360,7 @@ impl Renderer {
         method: TransparencyMethod,
         max_layers: u32,
         frame_bind: &wgpu::BindGroup,
+        shadow_bind: &wgpu::BindGroup,
         scene: &SceneGpu,
         scalp_depth: &Target,
         w: u32,
@@ -331,24 +403,30 @@ impl Renderer {
                 TransparencyMethod::Reference => "reference: peel until a layer is empty".to_string(),
                 _ => format!("depth_peel: layer {} of at most {max_layers}", i + 1),
             };
-            let mut pass = self.timed(&format!("peel.{i}"), &why, |enc| {
+            let name = if method == TransparencyMethod::Reference { format!("reference.{i}") } else { format!("peel.{i}") };
+            let mut pass = self.timed(&name, &why, |enc| {
                 copy_whole(enc, scalp_depth, &depth);
                 {
                     let mut pass = begin(enc, "comb.peel.depth", &color, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), &depth, wgpu::LoadOp::Load, Some(&query));
                     pass.begin_occlusion_query(0);
-                    self.ribbon.draw(&mut pass, RibbonKind::PeelDepth, frame_bind, &scene.strands, &scene.binds, Some(&peel_bind));
+                    self.ribbon.draw(&mut pass, RibbonKind::PeelDepth, frame_bind, &scene.strands, &scene.binds, &[(2, &peel_bind)]);
                     pass.end_occlusion_query();
                 }
                 enc.resolve_query_set(&query, 0..1, &resolve, 0);
-                let mut pass = begin(enc, "comb.peel.shade", &color, wgpu::LoadOp::Load, &depth, wgpu::LoadOp::Load, None);
-                self.ribbon.draw(&mut pass, RibbonKind::PeelShade, frame_bind, &scene.strands, &scene.binds, None);
             });
             let samples = u64::from_le_bytes(self.gpu.read_buffer(&resolve, 8)?[..8].try_into().expect("8 bytes"));
             if samples == 0 {
-                pass.why += " — empty: peeling stops";
+                // Only the depth step ran: an empty layer costs one unshaded pass and ends peeling.
+                pass.name = format!("{}.end", name.split('.').next().unwrap_or("peel"));
+                pass.why = format!("layer {} is empty: peeling stops (depth-only check)", i + 1);
                 frame.passes.push(pass);
                 break;
             }
+            let shade = self.timed(&name, "", |enc| {
+                let mut pass = begin(enc, "comb.peel.shade", &color, wgpu::LoadOp::Load, &depth, wgpu::LoadOp::Load, None);
+                self.ribbon.draw(&mut pass, RibbonKind::PeelShade, frame_bind, &scene.strands, &scene.binds, &[(3, shadow_bind)]);
+            });
+            pass.ms += shade.ms;
             frame.passes.push(pass);
             layers.push((color, depth));
             if method == TransparencyMethod::Reference && i + 1 == max_layers {
@@ -357,6 +435,99 @@ impl Renderer {
         }
         frame.peel_layers = layers.len() as u32;
         Ok(layers)
+    }
+
+    fn frame_bind(&self, uniforms: &FrameUniforms) -> wgpu::BindGroup {
+        let buffer = self.gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("comb.frame.uniforms"),
+            contents: bytemuck::bytes_of(uniforms),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("comb.frame.uniforms"),
+            layout: &self.frame_layout,
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: buffer.as_entire_binding() }],
+        })
+    }
+
+    /// The scalp pass: lit scalp colour and its depth (cleared only, when hidden).
+    #[allow(clippy::too_many_arguments)]
+    fn scalp_only(&self, frame: &mut Frame, groom: &Groom, frame_bind: &wgpu::BindGroup, shadow_bind: &wgpu::BindGroup, scene: &SceneGpu, w: u32, h: u32) -> (Target, Target) {
+        let color = targets::target(&self.gpu, "comb.scalp.color", COLOR_FORMAT, w, h);
+        let depth = targets::target(&self.gpu, "comb.scalp.depth", DEPTH_FORMAT, w, h);
+        let why = if groom.scalp.visible { "scalp.visible: the mesh hides hair behind it" } else { "scalp hidden: clears colour and depth only" };
+        frame.passes.push(self.timed("scalp", why, |enc| {
+            let mut pass = begin(enc, "comb.scalp", &color, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), &depth, wgpu::LoadOp::Clear(1.0), None);
+            if groom.scalp.visible {
+                self.scalp.draw(&mut pass, ScalpKind::Shaded, frame_bind, Some(shadow_bind), &scene.scalp);
+            }
+        }));
+        (color, depth)
+    }
+
+    /// Deep opacity maps from the light: scalp depth, hair Z0, then cumulative opacity, 8 layers per pass.
+    fn shadow_maps(&self, frame: &mut Frame, groom: &Groom, scene: &SceneGpu, light: &LightSetup, asked: bool) -> Result<ShadowMaps, GpuError> {
+        let size = light.map_size;
+        let maps = shadow::allocate(&self.gpu, &self.shadow_layout, size, light.layers);
+        frame.shadow_map_size = size;
+        let why_prefix = if groom.shadows.enabled { "shadows.enabled" } else if asked { "a shadow or opacity layer is requested" } else { "" };
+        let mut base = frame_uniforms(groom, &light.camera, size, size);
+        apply_shadow(&mut base, groom, light, false, 0);
+        let light_bind = self.frame_bind(&base);
+        frame.passes.push(self.timed("shadow.scalp", &format!("{why_prefix}: the scalp's depth from the light (it occludes hair behind it)"), |enc| {
+            let mut pass = begin_depth(enc, "comb.shadow.scalp", &maps.scalp);
+            if groom.scalp.visible {
+                self.scalp.draw(&mut pass, ScalpKind::DepthOnly, &light_bind, None, &scene.scalp);
+            }
+        }));
+        frame.passes.push(self.timed("shadow.z0", &format!("{why_prefix}: the nearest hair depth from the light (Z0)"), |enc| {
+            let mut pass = begin_depth(enc, "comb.shadow.z0", &maps.z0);
+            self.ribbon.draw(&mut pass, RibbonKind::DepthOnly, &light_bind, &scene.strands, &scene.binds, &[]);
+        }));
+        let z0_bind = self.ribbon.bind_peel_depth(&self.gpu, &maps.z0.view);
+        let passes = light.layers.div_ceil(shadow::LAYERS_PER_PASS);
+        for p in 0..passes {
+            let mut u = base;
+            u.shadow_layer_base = p * shadow::LAYERS_PER_PASS;
+            let bind = self.frame_bind(&u);
+            let views = [shadow::opacity_layer_view(&maps, 2 * p), shadow::opacity_layer_view(&maps, 2 * p + 1)];
+            let why = format!("{why_prefix}: opacity layers {}..{} of {}", u.shadow_layer_base, (u.shadow_layer_base + shadow::LAYERS_PER_PASS).min(light.layers), light.layers);
+            frame.passes.push(self.timed(&format!("shadow.opacity.{p}"), &why, |enc| {
+                let attachment = |view| {
+                    Some(wgpu::RenderPassColorAttachment {
+                        view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
+                    })
+                };
+                let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("comb.shadow.opacity"),
+                    color_attachments: &[attachment(&views[0]), attachment(&views[1])],
+                    depth_stencil_attachment: None,
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                self.ribbon.draw(&mut pass, RibbonKind::Opacity, &bind, &scene.strands, &scene.binds, &[(2, &z0_bind)]);
+            }));
+        }
+        Ok(maps)
+    }
+
+    /// The `shadow` layer: transmittance at the nearest surface (hair or scalp), 1 where nothing is.
+    #[allow(clippy::too_many_arguments)]
+    fn shadow_view(&self, frame: &mut Frame, groom: &Groom, frame_bind: &wgpu::BindGroup, maps: &ShadowMaps, scene: &SceneGpu, w: u32, h: u32) -> Result<Vec<f32>, GpuError> {
+        let color = targets::target(&self.gpu, "comb.shadow.view", COLOR_FORMAT, w, h);
+        let depth = targets::target(&self.gpu, "comb.shadow.view_depth", DEPTH_FORMAT, w, h);
+        frame.passes.push(self.timed("shadow.view", "the shadow layer is requested: transmittance at the nearest surface", |enc| {
+            let mut pass = begin(enc, "comb.shadow.view", &color, wgpu::LoadOp::Clear(wgpu::Color::WHITE), &depth, wgpu::LoadOp::Clear(1.0), None);
+            if groom.scalp.visible {
+                self.scalp.draw(&mut pass, ScalpKind::ShadowOut, frame_bind, Some(&maps.bind), &scene.scalp);
+            }
+            self.ribbon.draw(&mut pass, RibbonKind::ShadowOut, frame_bind, &scene.strands, &scene.binds, &[(3, &maps.bind)]);
+        }));
+        Ok(targets::read(&self.gpu, &color)?.chunks_exact(4).map(|p| p[0]).collect())
     }
 
     fn timed(&self, name: &str, why: &str, encode: impl FnOnce(&mut wgpu::CommandEncoder)) -> Pass {
@@ -395,6 +566,37 @@ fn begin<'a>(
         occlusion_query_set: query,
         multiview_mask: None,
     })
+}
+
+fn begin_depth<'a>(enc: &'a mut wgpu::CommandEncoder, label: &str, depth: &'a Target) -> wgpu::RenderPass<'a> {
+    enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &depth.view,
+            depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
+}
+
+/// Fill the shadow fields of frame uniforms.
+pub fn apply_shadow(u: &mut FrameUniforms, g: &Groom, light: &LightSetup, enabled: bool, layer_base: u32) {
+    u.shadow_enabled = enabled as u32;
+    u.shadow_layers = light.layers;
+    u.light_view_proj = (light.camera.proj * light.camera.view).to_cols_array_2d();
+    u.shadow_near = light.camera.near;
+    u.shadow_far = light.camera.far;
+    u.shadow_k = g.shadows.intensity;
+    u.shadow_step = light.step;
+    u.shadow_spacing = light.spacing;
+    u.shadow_layer_base = layer_base;
+    u.shadow_map_size = light.map_size as f32;
+    u.pcf_radius = g.shadows.pcf_radius;
+    u.scalp_bias = 1e-3 * light.extent.max(light.camera.far - light.camera.near);
 }
 
 fn copy_whole(enc: &mut wgpu::CommandEncoder, from: &Target, to: &Target) {
@@ -457,7 +659,6 @@ pub fn frame_uniforms(g: &Groom, camera: &Camera, w: u32, h: u32) -> FrameUnifor
         alpha_deg: g.shading.alpha,
         eta: g.shading.eta,
         min_width_px: 1.0,
-        _pad0: 0.0,
-        _pad1: 0.0,
+        ..Default::default()
     }
 }

@@ -7,6 +7,7 @@ pub mod interpolate;
 pub mod ribbon;
 pub mod scalp;
 pub mod shaders;
+pub mod shadow;
 pub mod targets;
 
 pub use context::{Gpu, GpuError};

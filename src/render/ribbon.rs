@@ -21,6 +21,12 @@ pub enum RibbonKind {
     PeelShade,
     /// One flat colour, no blending, no shading: the raster floor.
     Flat,
+    /// Depth only, no fragment stage (the light's Z0 map).
+    DepthOnly,
+    /// Deep opacity maps: additive opacity into 8 layers (2 RGBA targets), no depth test.
+    Opacity,
+    /// Transmittance at the nearest fragment (the `shadow` layer).
+    ShadowOut,
 }
 
 /// The ribbon pipelines and layouts.
@@ -30,6 +36,9 @@ pub struct Ribbon {
     peel_depth: wgpu::RenderPipeline,
     peel_shade: wgpu::RenderPipeline,
     flat: wgpu::RenderPipeline,
+    depth_only: wgpu::RenderPipeline,
+    opacity: wgpu::RenderPipeline,
+    shadow_out: wgpu::RenderPipeline,
     /// Layout of the per-chunk strand bind group (group 1).
     pub strand_layout: wgpu::BindGroupLayout,
     /// Layout of the previous-layer depth bind group (group 2, peeling only).
@@ -47,7 +56,7 @@ fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
 
 impl Ribbon {
     /// Build every variant.
-    pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout) -> Ribbon {
+    pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout, shadow_layout: &wgpu::BindGroupLayout) -> Ribbon {
         let device = &gpu.device;
         let module = shaders::module(device, "ribbon");
         let strand_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -71,6 +80,11 @@ impl Ribbon {
         let with_peel = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("comb.ribbon.peel_layout"),
             bind_group_layouts: &[Some(frame_layout), Some(&strand_layout), Some(&peel_layout)],
+            immediate_size: 0,
+        });
+        let shaded = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("comb.ribbon.shaded_layout"),
+            bind_group_layouts: &[Some(frame_layout), Some(&strand_layout), None, Some(shadow_layout)],
             immediate_size: 0,
         });
         let premultiplied_over = wgpu::BlendState {
@@ -104,11 +118,52 @@ impl Ribbon {
             })
         };
         Ribbon {
-            blend: make("comb.ribbon.blend", &base, "fs_shaded", Some(premultiplied_over), (true, Less), ALL),
-            opaque: make("comb.ribbon.opaque", &base, "fs_opaque", None, (true, Less), ALL),
+            blend: make("comb.ribbon.blend", &shaded, "fs_shaded", Some(premultiplied_over), (true, Less), ALL),
+            opaque: make("comb.ribbon.opaque", &shaded, "fs_opaque", None, (true, Less), ALL),
             peel_depth: make("comb.ribbon.peel_depth", &with_peel, "fs_peel_depth", None, (true, Less), wgpu::ColorWrites::empty()),
-            peel_shade: make("comb.ribbon.peel_shade", &base, "fs_shaded", None, (false, wgpu::CompareFunction::Equal), ALL),
+            peel_shade: make("comb.ribbon.peel_shade", &shaded, "fs_shaded", None, (false, wgpu::CompareFunction::Equal), ALL),
             flat: make("comb.ribbon.flat", &base, "fs_flat", None, (true, Less), ALL),
+            shadow_out: make("comb.ribbon.shadow_out", &shaded, "fs_shadow_out", None, (true, Less), ALL),
+            depth_only: device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("comb.ribbon.depth_only"),
+                layout: Some(&base),
+                vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_ribbon"), compilation_options: Default::default(), buffers: &[] },
+                primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleStrip, cull_mode: None, ..Default::default() },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: None,
+                multiview_mask: None,
+                cache: None,
+            }),
+            opacity: {
+                let additive = wgpu::BlendState {
+                    color: wgpu::BlendComponent { src_factor: wgpu::BlendFactor::One, dst_factor: wgpu::BlendFactor::One, operation: wgpu::BlendOperation::Add },
+                    alpha: wgpu::BlendComponent { src_factor: wgpu::BlendFactor::One, dst_factor: wgpu::BlendFactor::One, operation: wgpu::BlendOperation::Add },
+                };
+                let target = Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend: Some(additive), write_mask: ALL });
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some("comb.ribbon.opacity"),
+                    layout: Some(&with_peel),
+                    vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_ribbon"), compilation_options: Default::default(), buffers: &[] },
+                    primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleStrip, cull_mode: None, ..Default::default() },
+                    depth_stencil: None,
+                    multisample: Default::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &module,
+                        entry_point: Some("fs_opacity"),
+                        compilation_options: Default::default(),
+                        targets: &[target.clone(), target],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+            },
             strand_layout,
             peel_layout,
         }
@@ -149,7 +204,7 @@ impl Ribbon {
         frame: &wgpu::BindGroup,
         strands: &StrandBuffers,
         binds: &[wgpu::BindGroup],
-        peel: Option<&wgpu::BindGroup>,
+        extra: &[(u32, &wgpu::BindGroup)],
     ) {
         let pipeline = match kind {
             RibbonKind::Blend => &self.blend,
@@ -157,11 +212,14 @@ impl Ribbon {
             RibbonKind::PeelDepth => &self.peel_depth,
             RibbonKind::PeelShade => &self.peel_shade,
             RibbonKind::Flat => &self.flat,
+            RibbonKind::DepthOnly => &self.depth_only,
+            RibbonKind::Opacity => &self.opacity,
+            RibbonKind::ShadowOut => &self.shadow_out,
         };
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, frame, &[]);
-        if let Some(peel) = peel {
-            pass.set_bind_group(2, peel, &[]);
+        for (index, group) in extra {
+            pass.set_bind_group(*index, *group, &[]);
         }
         for (chunk, bind) in strands.chunks.iter().zip(binds) {
             pass.set_bind_group(1, bind, &[]);

@@ -13,24 +13,43 @@ pub struct ScalpMesh {
     index_count: u32,
 }
 
-/// The scalp pipeline.
+/// Which scalp draw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ScalpKind {
+    /// Lit, shadowed by hair.
+    Shaded,
+    /// Depth only (the light's scalp map).
+    DepthOnly,
+    /// Transmittance from the light (the `shadow` layer).
+    ShadowOut,
+}
+
+/// The scalp pipelines.
 pub struct Scalp {
-    pipeline: wgpu::RenderPipeline,
+    shaded: wgpu::RenderPipeline,
+    depth_only: wgpu::RenderPipeline,
+    shadow_out: wgpu::RenderPipeline,
 }
 
 impl Scalp {
     /// Build the pipeline; `frame_layout` is the frame-uniform bind group layout.
-    pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout) -> Scalp {
+    pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout, shadow_layout: &wgpu::BindGroupLayout) -> Scalp {
         let device = &gpu.device;
         let module = shaders::module(device, "scalp");
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("comb.scalp.layout"),
+            bind_group_layouts: &[Some(frame_layout), None, None, Some(shadow_layout)],
+            immediate_size: 0,
+        });
+        let depth_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("comb.scalp.depth_layout"),
             bind_group_layouts: &[Some(frame_layout)],
             immediate_size: 0,
         });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("comb.scalp"),
-            layout: Some(&layout),
+        let color_targets = [Some(wgpu::ColorTargetState::from(COLOR_FORMAT))];
+        let make = |label: &str, layout: &wgpu::PipelineLayout, entry: Option<&str>| device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(label),
+            layout: Some(layout),
             vertex: wgpu::VertexState {
                 module: &module,
                 entry_point: Some("vs_scalp"),
@@ -50,16 +69,20 @@ impl Scalp {
                 bias: Default::default(),
             }),
             multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
+            fragment: entry.map(|entry| wgpu::FragmentState {
                 module: &module,
-                entry_point: Some("fs_scalp"),
+                entry_point: Some(entry),
                 compilation_options: Default::default(),
-                targets: &[Some(COLOR_FORMAT.into())],
+                targets: &color_targets,
             }),
             multiview_mask: None,
             cache: None,
         });
-        Scalp { pipeline }
+        Scalp {
+            shaded: make("comb.scalp", &layout, Some("fs_scalp")),
+            depth_only: make("comb.scalp.depth_only", &depth_layout, None),
+            shadow_out: make("comb.scalp.shadow_out", &layout, Some("fs_scalp_shadow")),
+        }
     }
 
     /// Upload a mesh.
@@ -84,9 +107,16 @@ impl Scalp {
     }
 
     /// Draw the scalp into an open pass.
-    pub fn draw(&self, pass: &mut wgpu::RenderPass, frame: &wgpu::BindGroup, mesh: &ScalpMesh) {
-        pass.set_pipeline(&self.pipeline);
+    pub fn draw(&self, pass: &mut wgpu::RenderPass, kind: ScalpKind, frame: &wgpu::BindGroup, shadow: Option<&wgpu::BindGroup>, mesh: &ScalpMesh) {
+        pass.set_pipeline(match kind {
+            ScalpKind::Shaded => &self.shaded,
+            ScalpKind::DepthOnly => &self.depth_only,
+            ScalpKind::ShadowOut => &self.shadow_out,
+        });
         pass.set_bind_group(0, frame, &[]);
+        if let (Some(shadow), false) = (shadow, kind == ScalpKind::DepthOnly) {
+            pass.set_bind_group(3, shadow, &[]);
+        }
         pass.set_vertex_buffer(0, mesh.vertices.slice(..));
         pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
         pass.draw_indexed(0..mesh.index_count, 0, 0..1);

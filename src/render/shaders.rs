@@ -11,6 +11,8 @@ pub const HASH: &str = include_str!("../../shaders/shared/hash.wgsl");
 pub const INTERPOLATE: &str = include_str!("../../shaders/interpolate.wgsl");
 /// shaders/ribbon.wgsl
 pub const RIBBON: &str = include_str!("../../shaders/ribbon.wgsl");
+/// shaders/shadow_lookup.wgsl
+pub const SHADOW_LOOKUP: &str = include_str!("../../shaders/shadow_lookup.wgsl");
 /// shaders/scalp.wgsl
 pub const SCALP: &str = include_str!("../../shaders/scalp.wgsl");
 /// shaders/shading/common.wgsl
@@ -33,8 +35,8 @@ pub fn shading_library() -> String {
 pub fn stages() -> Vec<(&'static str, String)> {
     vec![
         ("interpolate", [TYPES, HASH, INTERPOLATE].join("\n")),
-        ("ribbon", [TYPES, &shading_library(), RIBBON].join("\n")),
-        ("scalp", [TYPES, SCALP].join("\n")),
+        ("ribbon", [TYPES, &shading_library(), SHADOW_LOOKUP, RIBBON].join("\n")),
+        ("scalp", [TYPES, SHADOW_LOOKUP, SCALP].join("\n")),
         ("shading_eval", [&shading_library(), SHADING_EVAL].join("\n")),
     ]
 }

@@ -33,9 +33,14 @@ pub fn target(gpu: &Gpu, label: &str, format: wgpu::TextureFormat, width: u32, h
 
 /// Read a colour (RGBA16F -> 4 x f32 per pixel) or depth (D32F -> 1 x f32) target.
 pub fn read(gpu: &Gpu, t: &Target) -> Result<Vec<f32>, GpuError> {
-    let size = t.texture.size();
+    read_layer(gpu, &t.texture, 0)
+}
+
+/// Read one array layer of a colour or depth texture.
+pub fn read_layer(gpu: &Gpu, texture: &wgpu::Texture, array_layer: u32) -> Result<Vec<f32>, GpuError> {
+    let size = wgpu::Extent3d { depth_or_array_layers: 1, ..texture.size() };
     let (w, h) = (size.width, size.height);
-    let format = t.texture.format();
+    let format = texture.format();
     let texel = format.block_copy_size(Some(wgpu::TextureAspect::All).filter(|_| format != DEPTH_FORMAT).or(Some(wgpu::TextureAspect::DepthOnly))).unwrap_or(4);
     let unpadded = w * texel;
     let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
@@ -49,9 +54,9 @@ pub fn read(gpu: &Gpu, t: &Target) -> Result<Vec<f32>, GpuError> {
     let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("comb.targets.readback") });
     encoder.copy_texture_to_buffer(
         wgpu::TexelCopyTextureInfo {
-            texture: &t.texture,
+            texture,
             mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
+            origin: wgpu::Origin3d { x: 0, y: 0, z: array_layer },
             aspect: if format == DEPTH_FORMAT { wgpu::TextureAspect::DepthOnly } else { wgpu::TextureAspect::All },
         },
         wgpu::TexelCopyBufferInfo { buffer: &staging, layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(padded), rows_per_image: Some(h) } },

@@ -232,7 +232,7 @@ fn wgsl_shading_matches_the_cpu_twins() {
     eprintln!("worst relative difference: kajiya_kay {:e}, seed_marschner {:e}, physical {:e}", worst[0], worst[1], worst[2]);
 }
 
-fn render(overrides: &[&str], layers: Vec<Layer>) -> (comb::render::Frame, groom::Scene) {
+pub fn render(overrides: &[&str], layers: Vec<Layer>) -> (comb::render::Frame, groom::Scene) {
     let s = scene(overrides);
     let r = renderer();
     let (prepared, _) = r.prepare(&s).unwrap();
@@ -278,10 +278,11 @@ fn depth_peeling_stops_at_the_first_empty_layer() {
     let mut o = SMALL.to_vec();
     o.extend(["guides.count=1", "strands.per_guide=1", "transparency.method=depth_peel", "transparency.layers=16", "scalp.visible=false"]);
     let (f, _) = render(&o, vec![Layer::Beauty]);
-    let peel_passes = f.passes.iter().filter(|p| p.name.starts_with("peel.")).count();
-    // One strand overlaps itself at most where its ribbon folds: a couple of layers, then one empty pass.
+    let peel_passes = f.passes.iter().filter(|p| p.name.starts_with("peel.") && p.name != "peel.end").count();
+    // One strand overlaps itself at most where its ribbon folds: a couple of layers, then one depth-only emptiness check.
     assert!(f.peel_layers >= 1 && f.peel_layers <= 3, "{} layers", f.peel_layers);
-    assert_eq!(peel_passes as u32, f.peel_layers + 1, "{:?}", f.passes);
+    assert_eq!(peel_passes as u32, f.peel_layers, "{:?}", f.passes);
+    assert_eq!(f.passes.iter().filter(|p| p.name == "peel.end").count(), 1);
     assert!(f.passes.last().unwrap().name == "readback");
 }
 

@@ -6,6 +6,8 @@ pub mod gpu;
 pub mod interpolate;
 pub mod placement;
 pub mod schema;
+pub mod shadows;
+pub mod transparency;
 pub mod usd;
 pub mod validation;
 

@@ -1,0 +1,69 @@
+//! Deep opacity maps: error against the many-layer reference falls as layers go from 1 to 8, and a groom scaled by 100 shadows the same way.
+
+use super::gpu::renderer;
+use comb::groom::{self, load};
+use comb::render::{Layer, Request};
+
+const SCENE: [&str; 6] = ["outputs.width=96", "outputs.height=64", "guides.count=150", "strands.per_guide=8", "shadows.map_size=256", "strands.radius=0.003"];
+
+fn shadow_image(scene: &groom::Scene) -> Vec<f32> {
+    let r = renderer();
+    let (prepared, _) = r.prepare(scene).unwrap();
+    let g = &scene.loaded.groom;
+    let f = r.render(g, &prepared, &Request { width: g.outputs.width, height: g.outputs.height, layers: vec![Layer::Shadow], floor: false }).unwrap();
+    let img = f.layer(&Layer::Shadow).unwrap().to_vec();
+    assert!(img.iter().all(|t| t.is_finite() && (0.0..=1.0).contains(t)));
+    img
+}
+
+fn scene(extra: &[&str]) -> groom::Scene {
+    let o: Vec<String> = SCENE.iter().chain(extra).map(|s| s.to_string()).collect();
+    groom::bake(load::load_default(&o).unwrap()).unwrap()
+}
+
+fn rmse(a: &[f32], b: &[f32]) -> f64 {
+    (a.iter().zip(b).map(|(x, y)| ((x - y) as f64).powi(2)).sum::<f64>() / a.len() as f64).sqrt()
+}
+
+#[test]
+fn dom_error_falls_as_layers_grow() {
+    let reference = shadow_image(&scene(&["shadows.method=reference"]));
+    assert!(reference.iter().any(|t| *t < 0.5), "the reference shows some shadow");
+    let mut errors = Vec::new();
+    for layers in [1, 2, 4, 8] {
+        // Layers spread geometrically; 0.004 x (2^8 - 1) covers the whole depth extent at 8 layers.
+        let img = shadow_image(&scene(&[&format!("shadows.layers={layers}"), "shadows.layer_size=0.004"]));
+        errors.push((layers, rmse(&img, &reference)));
+    }
+    eprintln!("DOM transmittance RMSE vs the 64-layer reference: {errors:?}");
+    for w in errors.windows(2) {
+        assert!(w[1].1 <= w[0].1 + 1e-3, "error grew from {} to {} layers: {errors:?}", w[0].0, w[1].0);
+    }
+    assert!(errors[3].1 < 0.6 * errors[0].1, "8 layers should be clearly better than 1: {errors:?}");
+}
+
+#[test]
+fn a_groom_scaled_by_100_shadows_the_same() {
+    let base = scene(&[]);
+    let mut big = base.clone();
+    let s = 100.0;
+    for p in big.mesh.positions.iter_mut().chain(big.guides.roots.iter_mut()).chain(big.guides.points.iter_mut()) {
+        *p *= s;
+    }
+    for l in &mut big.guides.lengths {
+        *l *= s;
+    }
+    let g = &mut big.loaded.groom;
+    g.strands.spread *= s;
+    g.strands.max_length *= s;
+    g.strands.radius *= s;
+    g.camera.distance *= s;
+    g.camera.near *= s;
+    g.camera.far *= s;
+    g.light.position = g.light.position.map(|x| x * s);
+    let (a, b) = (shadow_image(&base), shadow_image(&big));
+    let err = rmse(&a, &b);
+    let differing = a.iter().zip(&b).filter(|(x, y)| (*x - *y).abs() > 0.05).count() as f64 / a.len() as f64;
+    eprintln!("scaled x100: transmittance RMSE {err:.5}, {:.3} % of pixels differ by more than 0.05", 100.0 * differing);
+    assert!(err < 0.02, "scaled groom shadows differently: RMSE {err}");
+}

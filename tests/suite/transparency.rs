@@ -1,0 +1,114 @@
+//! Transparency exactness on a synthetic scene of K overlapping ribbons with known opacity, and the pass lists `--explain` reports.
+
+use super::gpu::{render, renderer};
+use comb::groom::{self, load, GuideSet};
+use comb::render::{Frame, Layer, Request};
+use glam::{Vec2, Vec3};
+
+/// K vertical strands one behind the other on the camera axis (nearest first, so
+/// unsorted blending draws them in the wrong order for "over"), 0.4 wide, opacity `a`,
+/// with very different brightness per strand, no scalp, no shadows.
+fn planes(k: usize, method: &str, layers: u32) -> Frame {
+    let overrides: Vec<String> = [
+        "guides.count=1",
+        "strands.per_guide=1",
+        "strands.spread=0",
+        "strands.noise_amplitude=0",
+        "strands.radius=0.1",
+        "strands.opacity=0.5",
+        "strands.color_variation=5",
+        "strands.vertices=8",
+        "shadows.enabled=false",
+        "scalp.visible=false",
+        "camera.pitch=0",
+        "camera.distance=5",
+        "outputs.width=64",
+        "outputs.height=64",
+        "shading.model=kajiya_kay",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([format!("transparency.method={method}"), format!("transparency.layers={layers}")])
+    .collect();
+    let loaded = load::load_default(&overrides).unwrap();
+    let mut scene = groom::bake(loaded).unwrap();
+    let mut guides = GuideSet { control_points: 2, ..Default::default() };
+    for i in 0..k {
+        let root = Vec3::new(0.0, -0.6, 1.0 - 0.3 * i as f32);
+        guides.roots.push(root);
+        guides.normals.push(Vec3::Y);
+        guides.uvs.push(Vec2::ZERO);
+        guides.lengths.push(1.2);
+        guides.points.extend([root, root + Vec3::Y * 1.2]);
+    }
+    // Distinct guides give distinct per-strand colour variation factors (the hash of the guide index).
+    scene.guides = guides;
+    let r = renderer();
+    let (prepared, _) = r.prepare(&scene).unwrap();
+    r.render(&scene.loaded.groom, &prepared, &Request { width: 64, height: 64, layers: vec![Layer::Beauty], floor: false }).unwrap()
+}
+
+/// The pixel where every ribbon overlaps (image centre, a bit below: the ribbons taper upwards).
+fn centre(f: &Frame) -> [f32; 4] {
+    let b = f.layer(&Layer::Beauty).unwrap();
+    let i = (36 * 64 + 32) * 4;
+    [b[i], b[i + 1], b[i + 2], b[i + 3]]
+}
+
+#[test]
+fn depth_peeling_with_k_layers_is_exact() {
+    for k in [2usize, 3, 5, 8] {
+        let reference = planes(k, "reference", 1);
+        let peeled = planes(k, "depth_peel", k as u32);
+        let fewer = planes(k, "depth_peel", k as u32 - 1);
+        let blended = planes(k, "alpha_blend", 1);
+        let (r, p, f, b) = (centre(&reference), centre(&peeled), centre(&fewer), centre(&blended));
+        // Coverage of K layers of opacity 0.5 is exactly 1 - 0.5^K.
+        let expect_alpha = 1.0 - 0.5f32.powi(k as i32);
+        assert!((r[3] - expect_alpha).abs() < 2e-3, "K={k}: reference alpha {} vs {expect_alpha}", r[3]);
+        let worst = reference.layer(&Layer::Beauty).unwrap().iter().zip(peeled.layer(&Layer::Beauty).unwrap()).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+        assert!(worst <= 1e-3, "K={k}: depth_peel(K) differs from the reference by {worst}");
+        // K-1 layers miss exactly the last layer's weight 0.5^(K-1) x 0.5 in alpha.
+        let missing = 0.5f32.powi(k as i32 - 1) * 0.5;
+        assert!(((r[3] - f[3]) - missing).abs() < 2e-3, "K={k}: depth_peel(K-1) misses {} of alpha, expected {missing}", r[3] - f[3]);
+        // Unsorted blending (nearest drawn first, depth written) is wrong: the seed's sorting problem.
+        let err = (0..4).map(|c| (b[c] - r[c]).abs()).fold(0.0f32, f32::max);
+        assert!(err > 0.05, "K={k}: alpha_blend should differ from the reference, differs by {err}");
+        assert_eq!(peeled.peel_layers as usize, k, "K={k}");
+    }
+}
+
+#[test]
+fn depth_peel_16_on_a_three_layer_scene_runs_three_peel_passes() {
+    let f = planes(3, "depth_peel", 16);
+    let shaded: Vec<&str> = f.passes.iter().map(|p| p.name.as_str()).filter(|n| n.starts_with("peel.") && *n != "peel.end").collect();
+    assert_eq!(shaded, ["peel.0", "peel.1", "peel.2"], "{:?}", f.passes);
+    assert_eq!(f.passes.iter().filter(|p| p.name == "peel.end").count(), 1, "one depth-only emptiness check");
+}
+
+fn pass_names(overrides: &[&str], layers: Vec<Layer>) -> Vec<String> {
+    let mut o = vec!["outputs.width=48", "outputs.height=32", "guides.count=20", "strands.per_guide=2", "shadows.map_size=64"];
+    o.extend_from_slice(overrides);
+    let (f, _) = render(&o, layers);
+    f.passes.iter().map(|p| p.name.clone()).filter(|n| n != "readback").collect()
+}
+
+#[test]
+fn the_frame_runs_only_the_passes_it_needs() {
+    // Shadows off, opaque, beauty only: no shadow passes, no peeling.
+    let names = pass_names(&["shadows.enabled=false", "transparency.method=opaque"], vec![Layer::Beauty]);
+    assert_eq!(names, ["scalp", "hair.opaque"]);
+    // Shadows off but a shadow layer asked for: the maps are made, shading still unshadowed.
+    let names = pass_names(&["shadows.enabled=false", "transparency.method=alpha_blend"], vec![Layer::Beauty, Layer::Shadow]);
+    assert_eq!(names, ["shadow.scalp", "shadow.z0", "shadow.opacity.0", "scalp", "hair.blend", "shadow.view"]);
+    // Eight layers fit one opacity pass; the reference map (64 layers) takes eight.
+    let names = pass_names(&["shadows.layers=8", "transparency.method=opaque"], vec![Layer::Beauty]);
+    assert_eq!(names.iter().filter(|n| n.starts_with("shadow.opacity")).count(), 1);
+    let names = pass_names(&["shadows.method=reference", "transparency.method=opaque"], vec![Layer::Beauty]);
+    assert_eq!(names.iter().filter(|n| n.starts_with("shadow.opacity")).count(), 8);
+    // No reference passes unless the reference layer is asked for.
+    let names = pass_names(&["shadows.enabled=false"], vec![Layer::Beauty]);
+    assert!(!names.iter().any(|n| n.starts_with("reference")), "{names:?}");
+    let names = pass_names(&["shadows.enabled=false"], vec![Layer::Beauty, Layer::Reference]);
+    assert!(names.iter().any(|n| n == "reference.end"), "{names:?}");
+}
