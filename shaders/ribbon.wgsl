@@ -132,6 +132,25 @@ fn fs_shadow_out(in: RibbonOut) -> @location(0) vec4<f32> {
     return vec4<f32>(t, t, t, 1.0);
 }
 
+// Weighted blended OIT (McGuire and Bavoil 2013, eq. 10 with depth relative to the orbit
+// distance so the weight does not depend on the scene's scale): accumulate w x premultiplied
+// colour and w x alpha additively; revealage multiplies by (1 - alpha).
+struct WeightedOut {
+    @location(0) accum: vec4<f32>,
+    @location(1) revealage: vec4<f32>,
+}
+
+@fragment
+fn fs_weighted(in: RibbonOut) -> WeightedOut {
+    let alpha = frame.opacity * in.coverage;
+    let z = in.view_depth / max(frame.wboit_depth_scale, 1e-30);
+    let w = alpha * clamp(0.03 / (1e-5 + pow(z, 4.0)), 1e-2, 3e3);
+    var out: WeightedOut;
+    out.accum = vec4<f32>(shade_hair(in) * alpha, alpha) * w;
+    out.revealage = vec4<f32>(alpha);
+    return out;
+}
+
 // The raster floor: the same strips in one flat colour, no blending, no shading.
 @fragment
 fn fs_flat(in: RibbonOut) -> @location(0) vec4<f32> {

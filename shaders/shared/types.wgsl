@@ -73,7 +73,7 @@ struct FrameUniforms {
     shadow_map_size: f32,
     pcf_radius: u32,
     scalp_bias: f32,
-    _pad0: f32,
+    wboit_depth_scale: f32,
     _pad1: f32,
     _pad2: f32,
 }

@@ -214,6 +214,8 @@ choice! {
         AlphaBlend = "alpha_blend",
         /// Front-to-back depth peeling with `transparency.layers` layers.
         DepthPeel = "depth_peel",
+        /// Weighted blended order-independent transparency (McGuire and Bavoil 2013): one pass, approximate.
+        WeightedBlended = "weighted_blended",
         /// Exact: depth peeling until a layer is empty, so every fragment of every pixel is composited in order.
         Reference = "reference",
     }

@@ -243,6 +243,7 @@ impl Renderer {
         };
         let shadow_bind = &maps.as_ref().unwrap_or(&self.no_shadows).bind;
         let mut uniforms = frame_uniforms(groom, &camera, w, h);
+        uniforms.wboit_depth_scale = groom.camera.distance;
         apply_shadow(&mut uniforms, groom, &light, groom.shadows.enabled, 0);
         let frame_bind = self.frame_bind(&uniforms);
 
@@ -251,6 +252,7 @@ impl Renderer {
 
         // 2. Hair, by transparency method.
         let method = groom.transparency.method;
+        let mut weighted: Option<(Target, Target)> = None;
         let (beauty_target, depth_target, peels) = match method {
             TransparencyMethod::Opaque | TransparencyMethod::AlphaBlend => {
                 let (kind, name, why) = if method == TransparencyMethod::Opaque {
@@ -263,6 +265,38 @@ impl Renderer {
                     self.ribbon.draw(&mut pass, kind, &frame_bind, &scene.strands, &scene.binds, &[(3, shadow_bind)]);
                 }));
                 (scalp_color, scalp_depth, Vec::new())
+            }
+            TransparencyMethod::WeightedBlended => {
+                let accum = targets::target(&self.gpu, "comb.weighted.accum", COLOR_FORMAT, w, h);
+                let revealage = targets::target(&self.gpu, "comb.weighted.revealage", COLOR_FORMAT, w, h);
+                frame.passes.push(self.timed("hair.weighted", "transparency.method = weighted_blended (one accumulation pass)", |enc| {
+                    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                        label: Some("comb.weighted"),
+                        color_attachments: &[cleared(&accum.view, wgpu::Color::TRANSPARENT), cleared(&revealage.view, wgpu::Color::WHITE)],
+                        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                            view: &scalp_depth.view,
+                            depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store }),
+                            stencil_ops: None,
+                        }),
+                        timestamp_writes: None,
+                        occlusion_query_set: None,
+                        multiview_mask: None,
+                    });
+                    self.ribbon.draw(&mut pass, RibbonKind::Weighted, &frame_bind, &scene.strands, &scene.binds, &[(3, shadow_bind)]);
+                }));
+                weighted = Some((accum, revealage));
+                let depth = if req.layers.contains(&Layer::Depth) {
+                    let depth = targets::target(&self.gpu, "comb.weighted.depth", DEPTH_FORMAT, w, h);
+                    frame.passes.push(self.timed("hair.depth", "the depth layer is requested and weighted blending writes no depth", |enc| {
+                        copy_whole(enc, &scalp_depth, &depth);
+                        let mut pass = begin_depth_load(enc, "comb.hair.depth", &depth);
+                        self.ribbon.draw(&mut pass, RibbonKind::DepthOnly, &frame_bind, &scene.strands, &scene.binds, &[]);
+                    }));
+                    depth
+                } else {
+                    scalp_depth
+                };
+                (scalp_color, depth, Vec::new())
             }
             TransparencyMethod::DepthPeel | TransparencyMethod::Reference => {
                 let max_layers = if method == TransparencyMethod::Reference { MAX_REFERENCE_LAYERS } else { groom.transparency.layers };
@@ -304,6 +338,9 @@ impl Renderer {
             let mut base = targets::read(&self.gpu, &beauty_target)?;
             if !peels.is_empty() {
                 composite_under(&peel_pixels, &mut base);
+            }
+            if let Some((accum, revealage)) = &weighted {
+                composite_weighted(&targets::read(&self.gpu, accum)?, &targets::read(&self.gpu, revealage)?, &mut base);
             }
             Some(base)
         } else {
@@ -493,17 +530,9 @@ impl Renderer {
             let views = [shadow::opacity_layer_view(&maps, 2 * p), shadow::opacity_layer_view(&maps, 2 * p + 1)];
             let why = format!("{why_prefix}: opacity layers {}..{} of {}", u.shadow_layer_base, (u.shadow_layer_base + shadow::LAYERS_PER_PASS).min(light.layers), light.layers);
             frame.passes.push(self.timed(&format!("shadow.opacity.{p}"), &why, |enc| {
-                let attachment = |view| {
-                    Some(wgpu::RenderPassColorAttachment {
-                        view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
-                    })
-                };
                 let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("comb.shadow.opacity"),
-                    color_attachments: &[attachment(&views[0]), attachment(&views[1])],
+                    color_attachments: &[cleared(&views[0], wgpu::Color::TRANSPARENT), cleared(&views[1], wgpu::Color::TRANSPARENT)],
                     depth_stencil_attachment: None,
                     timestamp_writes: None,
                     occlusion_query_set: None,
@@ -581,6 +610,43 @@ fn begin_depth<'a>(enc: &'a mut wgpu::CommandEncoder, label: &str, depth: &'a Ta
         occlusion_query_set: None,
         multiview_mask: None,
     })
+}
+
+fn cleared(view: &wgpu::TextureView, clear: wgpu::Color) -> Option<wgpu::RenderPassColorAttachment<'_>> {
+    Some(wgpu::RenderPassColorAttachment {
+        view,
+        depth_slice: None,
+        resolve_target: None,
+        ops: wgpu::Operations { load: wgpu::LoadOp::Clear(clear), store: wgpu::StoreOp::Store },
+    })
+}
+
+fn begin_depth_load<'a>(enc: &'a mut wgpu::CommandEncoder, label: &str, depth: &'a Target) -> wgpu::RenderPass<'a> {
+    enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &depth.view,
+            depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
+}
+
+/// Resolve weighted blended OIT over `base`: colour = accum.rgb / accum.a, coverage = 1 - revealage.
+pub fn composite_weighted(accum: &[f32], revealage: &[f32], base: &mut [f32]) {
+    for (px, out) in base.chunks_exact_mut(4).enumerate() {
+        let a = &accum[px * 4..px * 4 + 4];
+        let coverage = (1.0 - revealage[px * 4]).clamp(0.0, 1.0);
+        let norm = a[3].max(1e-5);
+        for c in 0..3 {
+            out[c] = a[c] / norm * coverage + (1.0 - coverage) * out[c];
+        }
+        out[3] = coverage + (1.0 - coverage) * out[3];
+    }
 }
 
 /// Fill the shadow fields of frame uniforms.

@@ -27,6 +27,8 @@ pub enum RibbonKind {
     Opacity,
     /// Transmittance at the nearest fragment (the `shadow` layer).
     ShadowOut,
+    /// Weighted blended OIT accumulation (2 targets: accumulation, revealage), depth tested, not written.
+    Weighted,
 }
 
 /// The ribbon pipelines and layouts.
@@ -39,6 +41,7 @@ pub struct Ribbon {
     depth_only: wgpu::RenderPipeline,
     opacity: wgpu::RenderPipeline,
     shadow_out: wgpu::RenderPipeline,
+    weighted: wgpu::RenderPipeline,
     /// Layout of the per-chunk strand bind group (group 1).
     pub strand_layout: wgpu::BindGroupLayout,
     /// Layout of the previous-layer depth bind group (group 2, peeling only).
@@ -141,6 +144,35 @@ impl Ribbon {
                 multiview_mask: None,
                 cache: None,
             }),
+            weighted: {
+                let add = wgpu::BlendComponent { src_factor: wgpu::BlendFactor::One, dst_factor: wgpu::BlendFactor::One, operation: wgpu::BlendOperation::Add };
+                let reveal = wgpu::BlendComponent { src_factor: wgpu::BlendFactor::Zero, dst_factor: wgpu::BlendFactor::OneMinusSrc, operation: wgpu::BlendOperation::Add };
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some("comb.ribbon.weighted"),
+                    layout: Some(&shaded),
+                    vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_ribbon"), compilation_options: Default::default(), buffers: &[] },
+                    primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleStrip, cull_mode: None, ..Default::default() },
+                    depth_stencil: Some(wgpu::DepthStencilState {
+                        format: DEPTH_FORMAT,
+                        depth_write_enabled: Some(false),
+                        depth_compare: Some(Less),
+                        stencil: Default::default(),
+                        bias: Default::default(),
+                    }),
+                    multisample: Default::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &module,
+                        entry_point: Some("fs_weighted"),
+                        compilation_options: Default::default(),
+                        targets: &[
+                            Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend: Some(wgpu::BlendState { color: add, alpha: add }), write_mask: ALL }),
+                            Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend: Some(wgpu::BlendState { color: reveal, alpha: reveal }), write_mask: ALL }),
+                        ],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+            },
             opacity: {
                 let additive = wgpu::BlendState {
                     color: wgpu::BlendComponent { src_factor: wgpu::BlendFactor::One, dst_factor: wgpu::BlendFactor::One, operation: wgpu::BlendOperation::Add },
@@ -215,6 +247,7 @@ impl Ribbon {
             RibbonKind::DepthOnly => &self.depth_only,
             RibbonKind::Opacity => &self.opacity,
             RibbonKind::ShadowOut => &self.shadow_out,
+            RibbonKind::Weighted => &self.weighted,
         };
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, frame, &[]);

@@ -292,8 +292,8 @@ fn exr_parts_read_back_through_openimageio() {
     let out = dir.path().join("frame.exr");
     let png = dir.path().join("frame.png");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
-        .args(["render", "-o", out.to_str().unwrap(), "--png", png.to_str().unwrap(), "--width", "96", "--height", "64", "--layers", "beauty,alpha,depth,peel.0,peel.1"])
-        .args(["--set", "guides.count=100", "--set", "strands.per_guide=4", "--timings", "--explain"])
+        .args(["render", "-o", out.to_str().unwrap(), "--png", png.to_str().unwrap(), "--width", "96", "--height", "64", "--layers", "beauty,alpha,depth,peel.0,peel.1,opacity.0,opacity.3,shadow,reference"])
+        .args(["--set", "guides.count=100", "--set", "strands.per_guide=4", "--set", "shadows.map_size=128", "--timings", "--explain"])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -305,10 +305,12 @@ fn exr_parts_read_back_through_openimageio() {
     let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let parts = report["parts"].as_array().unwrap();
     let names: Vec<&str> = parts.iter().map(|p| p["name"].as_str().unwrap()).collect();
-    assert_eq!(names, ["beauty", "alpha", "depth", "peel.0", "peel.1"]);
+    assert_eq!(names, ["beauty", "alpha", "depth", "peel.0", "peel.1", "opacity.0", "opacity.3", "shadow", "reference"]);
     for p in parts {
         assert!(p["finite"].as_bool().unwrap(), "{p}");
-        assert_eq!((p["width"].as_u64(), p["height"].as_u64()), (Some(96), Some(64)));
+        let name = p["name"].as_str().unwrap();
+        let expect_size = if name.starts_with("opacity.") { (Some(128), Some(128)) } else { (Some(96), Some(64)) };
+        assert_eq!((p["width"].as_u64(), p["height"].as_u64()), expect_size, "{name}");
         let channels: Vec<&str> = p["channels"].as_array().unwrap().iter().map(|c| c.as_str().unwrap()).collect();
         let formats: Vec<&str> = p["format"].as_array().unwrap().iter().map(|c| c.as_str().unwrap()).collect();
         match p["name"].as_str().unwrap() {
@@ -320,6 +322,15 @@ fn exr_parts_read_back_through_openimageio() {
             "alpha" => {
                 assert_eq!(channels, ["A"]);
                 assert_eq!(formats, ["half"]);
+            }
+            "shadow" => {
+                assert_eq!(channels, ["Y"]);
+                assert!(p["min"].as_f64().unwrap() >= 0.0 && p["max"].as_f64().unwrap() <= 1.0);
+            }
+            n if n.starts_with("opacity.") => {
+                assert_eq!(channels, ["A"]);
+                assert_eq!(formats, ["float"]);
+                assert!(p["min"].as_f64().unwrap() >= 0.0);
             }
             _ => {
                 assert_eq!(channels, ["R", "G", "B", "A"]);
@@ -334,7 +345,7 @@ fn exr_parts_read_back_through_openimageio() {
 fn impossible_layers_exit_2_and_write_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.exr");
-    for (layers, method) in [("beauty,peel.5", "depth_peel"), ("peel.0", "alpha_blend"), ("bogus", "depth_peel")] {
+    for (layers, method) in [("beauty,peel.5", "depth_peel"), ("peel.0", "alpha_blend"), ("bogus", "depth_peel"), ("opacity.4", "depth_peel"), ("peel.0", "weighted_blended")] {
         let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
             .args(["render", "-o", out.to_str().unwrap(), "--layers", layers, "--set", &format!("transparency.method={method}"), "--set", "transparency.layers=3"])
             .output()

@@ -75,6 +75,11 @@ fn depth_peeling_with_k_layers_is_exact() {
         let err = (0..4).map(|c| (b[c] - r[c]).abs()).fold(0.0f32, f32::max);
         assert!(err > 0.05, "K={k}: alpha_blend should differ from the reference, differs by {err}");
         assert_eq!(peeled.peel_layers as usize, k, "K={k}");
+        // Weighted blended OIT gets coverage exactly (revealage is a product) and colour approximately.
+        let wb = centre(&planes(k, "weighted_blended", 1));
+        assert!((wb[3] - r[3]).abs() < 2e-3, "K={k}: weighted alpha {} vs {}", wb[3], r[3]);
+        let color_err = (0..3).map(|c| (wb[c] - r[c]).abs()).fold(0.0f32, f32::max);
+        assert!(color_err < 0.25 * r[0].max(r[1]).max(r[2]), "K={k}: weighted colour is off by {color_err}: {wb:?} vs {r:?}");
     }
 }
 
