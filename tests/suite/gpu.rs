@@ -157,7 +157,7 @@ fn wgsl_shading_matches_the_cpu_twins() {
         state = comb::groom::rng::pcg_hash(state);
         comb::groom::rng::unit_f32(state)
     };
-    let mut dir = |rnd: &mut dyn FnMut() -> f32| {
+    let dir = |rnd: &mut dyn FnMut() -> f32| {
         let z = 2.0 * rnd() - 1.0;
         let phi = std::f32::consts::TAU * rnd();
         let r = (1.0 - z * z).max(0.0).sqrt();

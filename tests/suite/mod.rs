@@ -2,6 +2,7 @@
 
 pub mod baked;
 pub mod cli;
+pub mod extremes;
 pub mod gpu;
 pub mod interpolate;
 pub mod placement;

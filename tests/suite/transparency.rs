@@ -62,7 +62,7 @@ fn depth_peeling_with_k_layers_is_exact() {
         let peeled = planes(k, "depth_peel", k as u32);
         let fewer = planes(k, "depth_peel", k as u32 - 1);
         let blended = planes(k, "alpha_blend", 1);
-        let (r, p, f, b) = (centre(&reference), centre(&peeled), centre(&fewer), centre(&blended));
+        let (r, f, b) = (centre(&reference), centre(&fewer), centre(&blended));
         // Coverage of K layers of opacity 0.5 is exactly 1 - 0.5^K.
         let expect_alpha = 1.0 - 0.5f32.powi(k as i32);
         assert!((r[3] - expect_alpha).abs() < 2e-3, "K={k}: reference alpha {} vs {expect_alpha}", r[3]);
