@@ -5,6 +5,7 @@
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
 @group(1) @binding(0) var<storage, read> strand_vertices: array<StrandVertex>;
 @group(1) @binding(1) var<storage, read> strand_attrs: array<StrandAttr>;
+@group(1) @binding(2) var<storage, read> strand_transmittance: array<f32>;
 @group(2) @binding(0) var peel_depth: texture_depth_2d;
 
 struct RibbonOut {
@@ -16,6 +17,7 @@ struct RibbonOut {
     @location(3) coverage: f32,
     @location(4) @interpolate(flat) strand: u32,
     @location(5) view_depth: f32,
+    @location(6) transmittance: f32,
 }
 
 @vertex
@@ -44,6 +46,7 @@ fn vs_ribbon(@builtin(vertex_index) vi: u32, @builtin(instance_index) strand: u3
     out.coverage = clamp(width_px / max(drawn_px, 1e-30), 0.0, 1.0);
     out.strand = strand;
     out.view_depth = -(frame.view * vec4<f32>(world, 1.0)).z;
+    out.transmittance = select(1.0, strand_transmittance[strand * v + k], frame.shadow_enabled != 0u);
     return out;
 }
 
@@ -59,8 +62,9 @@ fn shade_hair(in: RibbonOut) -> vec3<f32> {
     let t = safe_normalize(in.tangent, vec3<f32>(0.0, 1.0, 0.0));
     let variation = strand_attrs[in.strand].variation;
     let color = frame.base_color * max(1.0 + 0.1 * frame.color_variation * variation, 0.0);
-    // Every model is linear in the light, so the transmittance scales the light.
-    let light = frame.light_color * frame.light_intensity * shadow_transmittance(in.world);
+    // Every model is linear in the light, so the transmittance (per strand vertex, from the
+    // shadow_strands stage, interpolated along the strand) scales the light.
+    let light = frame.light_color * frame.light_intensity * in.transmittance;
     if (frame.shading_model == 0u) {
         return kajiya_kay_shade(t, l, v, color, light, KajiyaKayParams(frame.ka, frame.kd, frame.ks, frame.kajiya_kay_p));
     }

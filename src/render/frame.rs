@@ -170,6 +170,7 @@ pub struct Renderer {
     scalp: Scalp,
     shadow_layout: wgpu::BindGroupLayout,
     no_shadows: shadow::ShadowMaps,
+    strand_shadow: shadow::StrandShadow,
     /// Strand-chunk cap (None: the adapter's binding limit decides).
     pub max_chunk_strands: Option<u32>,
 }
@@ -177,12 +178,12 @@ pub struct Renderer {
 impl Renderer {
     /// Build every pipeline on `gpu`.
     pub fn new(gpu: Gpu) -> Result<Renderer, GpuError> {
-        let (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows) = gpu.scoped("pipelines", || {
+        let (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow) = gpu.scoped("pipelines", || {
             let frame_layout = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("comb.frame.uniforms"),
                 entries: &[wgpu::BindGroupLayoutEntry {
                     binding: 0,
-                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE,
                     ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
                     count: None,
                 }],
@@ -192,9 +193,10 @@ impl Renderer {
             let ribbon = Ribbon::new(&gpu, &frame_layout, &shadow_layout);
             let scalp = Scalp::new(&gpu, &frame_layout, &shadow_layout);
             let no_shadows = shadow::allocate(&gpu, &shadow_layout, 1, 1);
-            (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows)
+            let strand_shadow = shadow::StrandShadow::new(&gpu, &frame_layout, &shadow_layout);
+            (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow)
         })?;
-        Ok(Renderer { gpu, frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, max_chunk_strands: None })
+        Ok(Renderer { gpu, frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, max_chunk_strands: None })
     }
 
     /// Upload a scene and interpolate its strands (the `interpolate` pass).
@@ -246,6 +248,11 @@ impl Renderer {
         uniforms.wboit_depth_scale = groom.camera.distance;
         apply_shadow(&mut uniforms, groom, &light, groom.shadows.enabled, 0);
         let frame_bind = self.frame_bind(&uniforms);
+        if let (Some(maps), true) = (&maps, groom.shadows.enabled) {
+            frame.passes.push(self.timed("shadow.strands", "shadows.enabled: transmittance per strand vertex, once for every hair pass", |enc| {
+                self.strand_shadow.encode(&self.gpu, enc, &frame_bind, maps, &scene.strands);
+            }));
+        }
 
         // 1. Scalp: colour and depth that bound every hair layer.
         let (scalp_color, scalp_depth) = self.scalp_only(&mut frame, groom, &frame_bind, shadow_bind, scene, w, h);

@@ -32,6 +32,8 @@ pub struct StrandChunk {
     pub vertices: wgpu::Buffer,
     /// `count` `StrandAttr` values.
     pub attrs: wgpu::Buffer,
+    /// `count x vertices` light transmittances (1 until the shadow_strands stage writes them).
+    pub transmittance: wgpu::Buffer,
 }
 
 /// Every interpolated strand.
@@ -188,7 +190,12 @@ impl Interpolate {
                 pass.set_bind_group(0, &bind, &[]);
                 pass.dispatch_workgroups(count.div_ceil(64), 1, 1);
             }
-            chunks.push(StrandChunk { first_strand: first, count, vertices, attrs });
+            let transmittance = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("comb.shadow_strands.transmittance"),
+                contents: bytemuck::cast_slice(&vec![1.0f32; (count * p.vertices) as usize]),
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            });
+            chunks.push(StrandChunk { first_strand: first, count, vertices, attrs, transmittance });
             first += count;
         }
         gpu.queue.submit([encoder.finish()]);

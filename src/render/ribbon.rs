@@ -64,7 +64,7 @@ impl Ribbon {
         let module = shaders::module(device, "ribbon");
         let strand_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("comb.ribbon.strands"),
-            entries: &[storage_entry(0), storage_entry(1)],
+            entries: &[storage_entry(0), storage_entry(1), storage_entry(2)],
         });
         let peel_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("comb.ribbon.peel_depth"),
@@ -213,6 +213,7 @@ impl Ribbon {
                     entries: &[
                         wgpu::BindGroupEntry { binding: 0, resource: c.vertices.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 1, resource: c.attrs.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 2, resource: c.transmittance.as_entire_binding() },
                     ],
                 })
             })
