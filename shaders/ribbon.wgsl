@@ -8,6 +8,16 @@
 @group(1) @binding(2) var<storage, read> strand_transmittance: array<f32>;
 @group(2) @binding(0) var peel_depth: texture_depth_2d;
 
+// Exact reference, pass 1: every hair fragment in front of the scalp appended to its pixel's list.
+struct FragmentNode {
+    color: vec2<u32>,
+    depth: f32,
+    next: u32,
+}
+@group(2) @binding(1) var<storage, read_write> fragment_heads: array<atomic<u32>>;
+@group(2) @binding(2) var<storage, read_write> fragment_nodes: array<FragmentNode>;
+@group(2) @binding(3) var<storage, read_write> fragment_count: atomic<u32>;
+
 struct RibbonOut {
     // Invariant: the peel depth pass and the shade-at-equal-depth pass must compute bit-identical depths.
     @builtin(position) @invariant clip: vec4<f32>,
@@ -153,6 +163,31 @@ fn fs_weighted(in: RibbonOut) -> WeightedOut {
     out.accum = vec4<f32>(shade_hair(in) * alpha, alpha) * w;
     out.revealage = vec4<f32>(alpha);
     return out;
+}
+
+// Exact reference, pass 1 (no colour target): append the shaded premultiplied fragment to
+// its pixel's list. The scalp test is done here (peel_depth holds the scalp depth), since a
+// late depth test would not undo the append. Node 0 is the list end; overflow is counted.
+@fragment
+fn fs_fragment_list(in: RibbonOut) {
+    let pixel = vec2<i32>(in.clip.xy);
+    if (in.clip.z >= textureLoad(peel_depth, pixel, 0)) {
+        return;
+    }
+    let alpha = frame.opacity * in.coverage;
+    if (alpha <= 0.0) {
+        return;
+    }
+    let index = atomicAdd(&fragment_count, 1u) + 1u;
+    if (index >= arrayLength(&fragment_nodes)) {
+        return;
+    }
+    let c = vec4<f32>(shade_hair(in) * alpha, alpha);
+    let width = u32(frame.viewport.x);
+    let head = u32(pixel.y) * width + u32(pixel.x);
+    fragment_nodes[index].color = vec2<u32>(pack2x16float(c.xy), pack2x16float(c.zw));
+    fragment_nodes[index].depth = in.clip.z;
+    fragment_nodes[index].next = atomicExchange(&fragment_heads[head], index);
 }
 
 // The raster floor: the same strips in one flat colour, no blending, no shading.

@@ -216,7 +216,7 @@ choice! {
         DepthPeel = "depth_peel",
         /// Weighted blended order-independent transparency (McGuire and Bavoil 2013): one pass, approximate.
         WeightedBlended = "weighted_blended",
-        /// Exact: depth peeling until a layer is empty, so every fragment of every pixel is composited in order.
+        /// Exact: every fragment of every pixel sorted and composited (per-pixel lists; peeling until empty if they overflow).
         Reference = "reference",
     }
 }
@@ -398,6 +398,8 @@ section! {
         method: TransparencyMethod = TransparencyMethod::DepthPeel => other;
         /// Depth-peeling layers (peeling stops early at the first empty layer).
         layers: u32 = 3 => num(1, 16, "count");
+        /// Exact reference: fragment-list storage, in fragments per pixel on average (capped by the adapter's buffer limit); when it overflows the reference falls back to peeling until empty.
+        reference_budget: u32 = 16 => num(1, 256, "fragments per pixel");
     }
 }
 

@@ -171,6 +171,7 @@ pub struct Renderer {
     shadow_layout: wgpu::BindGroupLayout,
     no_shadows: shadow::ShadowMaps,
     strand_shadow: shadow::StrandShadow,
+    reference: super::reference::Reference,
     /// Strand-chunk cap (None: the adapter's binding limit decides).
     pub max_chunk_strands: Option<u32>,
 }
@@ -178,7 +179,7 @@ pub struct Renderer {
 impl Renderer {
     /// Build every pipeline on `gpu`.
     pub fn new(gpu: Gpu) -> Result<Renderer, GpuError> {
-        let (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow) = gpu.scoped("pipelines", || {
+        let (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, reference) = gpu.scoped("pipelines", || {
             let frame_layout = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("comb.frame.uniforms"),
                 entries: &[wgpu::BindGroupLayoutEntry {
@@ -194,9 +195,10 @@ impl Renderer {
             let scalp = Scalp::new(&gpu, &frame_layout, &shadow_layout);
             let no_shadows = shadow::allocate(&gpu, &shadow_layout, 1, 1);
             let strand_shadow = shadow::StrandShadow::new(&gpu, &frame_layout, &shadow_layout);
-            (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow)
+            let reference = super::reference::Reference::new(&gpu);
+            (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, reference)
         })?;
-        Ok(Renderer { gpu, frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, max_chunk_strands: None })
+        Ok(Renderer { gpu, frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, reference, max_chunk_strands: None })
     }
 
     /// Upload a scene and interpolate its strands (the `interpolate` pass).
@@ -260,6 +262,8 @@ impl Renderer {
         // 2. Hair, by transparency method.
         let method = groom.transparency.method;
         let mut weighted: Option<(Target, Target)> = None;
+        // The exact reference: per-pixel fragment lists first, peeling until empty if they overflow.
+        let exact = if method == TransparencyMethod::Reference { self.exact(&mut frame, groom, &frame_bind, scene, &scalp_color, &scalp_depth, w, h)? } else { None };
         let (beauty_target, depth_target, peels) = match method {
             TransparencyMethod::Opaque | TransparencyMethod::AlphaBlend => {
                 let (kind, name, why) = if method == TransparencyMethod::Opaque {
@@ -305,6 +309,9 @@ impl Renderer {
                 };
                 (scalp_color, depth, Vec::new())
             }
+            TransparencyMethod::Reference if exact.is_some() => {
+                (scalp_color, scalp_depth, Vec::new())
+            }
             TransparencyMethod::DepthPeel | TransparencyMethod::Reference => {
                 let max_layers = if method == TransparencyMethod::Reference { MAX_REFERENCE_LAYERS } else { groom.transparency.layers };
                 let peels = self.peel(&mut frame, method, max_layers, &frame_bind, shadow_bind, scene, &scalp_depth, w, h)?;
@@ -346,6 +353,9 @@ impl Renderer {
             if !peels.is_empty() {
                 composite_under(&peel_pixels, &mut base);
             }
+            if let Some(pixels) = &exact {
+                base.copy_from_slice(pixels);
+            }
             if let Some((accum, revealage)) = &weighted {
                 composite_weighted(&targets::read(&self.gpu, accum)?, &targets::read(&self.gpu, revealage)?, &mut base);
             }
@@ -358,11 +368,16 @@ impl Renderer {
                 beauty.clone()
             } else {
                 let (color, depth) = self.scalp_only(&mut frame, groom, &frame_bind, shadow_bind, scene, w, h);
-                let layers = self.peel(&mut frame, TransparencyMethod::Reference, MAX_REFERENCE_LAYERS, &frame_bind, shadow_bind, scene, &depth, w, h)?;
-                let mut base = targets::read(&self.gpu, &color)?;
-                let pixels: Vec<Vec<f32>> = layers.iter().map(|(c, _)| targets::read(&self.gpu, c)).collect::<Result<_, _>>()?;
-                composite_under(&pixels, &mut base);
-                Some(base)
+                match self.exact(&mut frame, groom, &frame_bind, scene, &color, &depth, w, h)? {
+                    Some(pixels) => Some(pixels),
+                    None => {
+                        let layers = self.peel(&mut frame, TransparencyMethod::Reference, MAX_REFERENCE_LAYERS, &frame_bind, shadow_bind, scene, &depth, w, h)?;
+                        let mut base = targets::read(&self.gpu, &color)?;
+                        let pixels: Vec<Vec<f32>> = layers.iter().map(|(c, _)| targets::read(&self.gpu, c)).collect::<Result<_, _>>()?;
+                        composite_under(&pixels, &mut base);
+                        Some(base)
+                    }
+                }
             }
         } else {
             None
@@ -479,6 +494,27 @@ impl Renderer {
         }
         frame.peel_layers = layers.len() as u32;
         Ok(layers)
+    }
+
+    /// The exact reference by per-pixel fragment lists; `None` (with the reason in the pass list) when they overflow.
+    #[allow(clippy::too_many_arguments)]
+    fn exact(&self, frame: &mut Frame, groom: &Groom, frame_bind: &wgpu::BindGroup, scene: &SceneGpu, scalp_color: &Target, scalp_depth: &Target, w: u32, h: u32) -> Result<Option<Vec<f32>>, GpuError> {
+        let lists = super::reference::Reference::lists(&self.gpu, w, h, groom.transparency.reference_budget);
+        let bind = super::reference::Reference::bind_lists(&self.gpu, &self.ribbon.list_layout, scalp_depth, &lists);
+        let scratch = targets::target(&self.gpu, "comb.reference.scratch_depth", DEPTH_FORMAT, w, h);
+        let why = format!("reference: every fragment into per-pixel lists ({} nodes, {} per pixel)", lists.capacity, groom.transparency.reference_budget);
+        frame.passes.push(self.timed("reference.lists", &why, |enc| {
+            let mut pass = begin_depth(enc, "comb.reference.lists", &scratch);
+            self.ribbon.draw(&mut pass, RibbonKind::FragmentList, frame_bind, &scene.strands, &scene.binds, &[(2, &bind)]);
+        }));
+        let t = Instant::now();
+        let resolved = self.reference.resolve(&self.gpu, &lists, scalp_color, w, h)?;
+        let why = match &resolved {
+            Some(_) => "reference: sort every pixel's fragments and composite front to back".to_string(),
+            None => "reference: the fragment lists overflowed (raise transparency.reference_budget); falling back to exact peeling until empty".to_string(),
+        };
+        frame.passes.push(Pass { name: "reference.resolve".into(), why, ms: t.elapsed().as_secs_f64() * 1e3 });
+        Ok(resolved)
     }
 
     fn frame_bind(&self, uniforms: &FrameUniforms) -> wgpu::BindGroup {

@@ -29,6 +29,8 @@ pub enum RibbonKind {
     ShadowOut,
     /// Weighted blended OIT accumulation (2 targets: accumulation, revealage), depth tested, not written.
     Weighted,
+    /// Exact reference: append every fragment to per-pixel lists (group 2: scalp depth + lists).
+    FragmentList,
 }
 
 /// The ribbon pipelines and layouts.
@@ -42,6 +44,9 @@ pub struct Ribbon {
     opacity: wgpu::RenderPipeline,
     shadow_out: wgpu::RenderPipeline,
     weighted: wgpu::RenderPipeline,
+    fragment_list: wgpu::RenderPipeline,
+    /// Layout of the fragment-list bind group (group 2 of the reference's list pass).
+    pub list_layout: wgpu::BindGroupLayout,
     /// Layout of the per-chunk strand bind group (group 1).
     pub strand_layout: wgpu::BindGroupLayout,
     /// Layout of the previous-layer depth bind group (group 2, peeling only).
@@ -74,6 +79,31 @@ impl Ribbon {
                 ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false },
                 count: None,
             }],
+        });
+        let list_storage = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: false }, has_dynamic_offset: false, min_binding_size: None },
+            count: None,
+        };
+        let list_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("comb.ribbon.fragment_lists"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false },
+                    count: None,
+                },
+                list_storage(1),
+                list_storage(2),
+                list_storage(3),
+            ],
+        });
+        let with_lists = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("comb.ribbon.list_layout"),
+            bind_group_layouts: &[Some(frame_layout), Some(&strand_layout), Some(&list_layout)],
+            immediate_size: 0,
         });
         let base = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("comb.ribbon.layout"),
@@ -173,6 +203,24 @@ impl Ribbon {
                     cache: None,
                 })
             },
+            fragment_list: device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("comb.ribbon.fragment_list"),
+                layout: Some(&with_lists),
+                vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_ribbon"), compilation_options: Default::default(), buffers: &[] },
+                primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleStrip, cull_mode: None, ..Default::default() },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(false),
+                    depth_compare: Some(wgpu::CompareFunction::Always),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState { module: &module, entry_point: Some("fs_fragment_list"), compilation_options: Default::default(), targets: &[] }),
+                multiview_mask: None,
+                cache: None,
+            }),
+            list_layout,
             opacity: {
                 let additive = wgpu::BlendState {
                     color: wgpu::BlendComponent { src_factor: wgpu::BlendFactor::One, dst_factor: wgpu::BlendFactor::One, operation: wgpu::BlendOperation::Add },
@@ -249,6 +297,7 @@ impl Ribbon {
             RibbonKind::Opacity => &self.opacity,
             RibbonKind::ShadowOut => &self.shadow_out,
             RibbonKind::Weighted => &self.weighted,
+            RibbonKind::FragmentList => &self.fragment_list,
         };
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, frame, &[]);

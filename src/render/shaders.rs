@@ -15,6 +15,8 @@ pub const RIBBON: &str = include_str!("../../shaders/ribbon.wgsl");
 pub const SHADOW_LOOKUP: &str = include_str!("../../shaders/shadow_lookup.wgsl");
 /// shaders/shadow_strands.wgsl
 pub const SHADOW_STRANDS: &str = include_str!("../../shaders/shadow_strands.wgsl");
+/// shaders/reference_resolve.wgsl
+pub const REFERENCE_RESOLVE: &str = include_str!("../../shaders/reference_resolve.wgsl");
 /// shaders/scalp.wgsl
 pub const SCALP: &str = include_str!("../../shaders/scalp.wgsl");
 /// shaders/shading/common.wgsl
@@ -39,6 +41,7 @@ pub fn stages() -> Vec<(&'static str, String)> {
         ("interpolate", [TYPES, HASH, INTERPOLATE].join("\n")),
         ("ribbon", [TYPES, &shading_library(), SHADOW_LOOKUP, RIBBON].join("\n")),
         ("scalp", [TYPES, SHADOW_LOOKUP, SCALP].join("\n")),
+        ("reference_resolve", REFERENCE_RESOLVE.to_string()),
         ("shadow_strands", [TYPES, SHADOW_LOOKUP, SHADOW_STRANDS].join("\n")),
         ("shading_eval", [&shading_library(), SHADING_EVAL].join("\n")),
     ]

@@ -115,5 +115,24 @@ fn the_frame_runs_only_the_passes_it_needs() {
     let names = pass_names(&["shadows.enabled=false"], vec![Layer::Beauty]);
     assert!(!names.iter().any(|n| n.starts_with("reference")), "{names:?}");
     let names = pass_names(&["shadows.enabled=false"], vec![Layer::Beauty, Layer::Reference]);
-    assert!(names.iter().any(|n| n == "reference.end"), "{names:?}");
+    assert!(names.iter().any(|n| n == "reference.lists") && names.iter().any(|n| n == "reference.resolve"), "{names:?}");
+}
+
+#[test]
+fn fragment_lists_and_peeling_until_empty_agree_and_overflow_falls_back() {
+    // The same exact answer two ways: fragment lists (ample budget) and, forced by a budget of
+    // one fragment per pixel, the overflow fallback that peels until empty.
+    let o = ["outputs.width=64", "outputs.height=48", "guides.count=150", "strands.per_guide=6", "strands.radius=0.006", "shadows.enabled=false", "transparency.method=reference"];
+    let (lists, _) = render(&[&o[..], &["transparency.reference_budget=64"]].concat(), vec![Layer::Beauty]);
+    let (peeled, _) = render(&[&o[..], &["transparency.reference_budget=1"]].concat(), vec![Layer::Beauty]);
+    let names = |f: &Frame| f.passes.iter().map(|p| p.name.clone()).collect::<Vec<_>>();
+    assert!(!names(&lists).iter().any(|n| n.starts_with("reference.0")), "lists sufficed: {:?}", names(&lists));
+    assert!(peeled.passes.iter().any(|p| p.why.contains("overflowed")), "{:?}", names(&peeled));
+    assert!(names(&peeled).iter().any(|n| n == "reference.end"));
+    let (a, b) = (lists.layer(&Layer::Beauty).unwrap(), peeled.layer(&Layer::Beauty).unwrap());
+    let mean = a.iter().zip(b).map(|(x, y)| (x - y).abs() as f64).sum::<f64>() / a.len() as f64;
+    let worst = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+    eprintln!("lists vs peeling until empty: mean {mean:e}, max {worst:e}");
+    // Half-float node colour and coincident-depth ties are the only differences.
+    assert!(mean < 1e-3 && worst < 0.05, "mean {mean}, max {worst}");
 }

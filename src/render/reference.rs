@@ -1,0 +1,134 @@
+//! The exact transparency reference: strand buffers + scalp colour and depth in, every fragment of every pixel sorted by depth and composited out (or `None` when the fragment budget overflows, so the caller peels until empty instead).
+//!
+//! Pass 1 (`reference.lists`, ribbon.wgsl `fs_fragment_list`) appends each shaded hair
+//! fragment in front of the scalp to its pixel's linked list with fragment atomics.
+//! Pass 2 (`reference.resolve`, reference_resolve.wgsl) sorts each list and composites it
+//! front to back over the scalp. Node storage is `transparency.reference_budget` fragments per
+//! pixel, capped by the adapter's binding limit; any overflow is detected, never truncated.
+
+use super::context::{Gpu, GpuError};
+use super::targets::Target;
+use bytemuck::{Pod, Zeroable};
+use wgpu::util::DeviceExt;
+
+/// Bytes of one list node (packed RGBA half, depth, next).
+pub const NODE_BYTES: u64 = 16;
+
+/// Keep in sync with `ResolveParams` in shaders/reference_resolve.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct ResolveParams {
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Node capacity (nodes 1..capacity are valid).
+    pub capacity: u32,
+    /// Padding.
+    pub _pad0: u32,
+}
+
+/// The per-pixel lists of one frame.
+pub struct FragmentLists {
+    /// Head node per pixel (0 = empty).
+    pub heads: wgpu::Buffer,
+    /// The nodes.
+    pub nodes: wgpu::Buffer,
+    /// Nodes appended (may exceed capacity: that is the overflow signal).
+    pub count: wgpu::Buffer,
+    /// Node capacity.
+    pub capacity: u32,
+}
+
+/// The resolve pipeline.
+pub struct Reference {
+    pipeline: wgpu::ComputePipeline,
+}
+
+impl Reference {
+    /// Build the resolve pipeline.
+    pub fn new(gpu: &Gpu) -> Reference {
+        let module = super::shaders::module(&gpu.device, "reference_resolve");
+        let pipeline = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("comb.reference.resolve"),
+            layout: None,
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        Reference { pipeline }
+    }
+
+    /// Allocate zeroed lists for a `w x h` image with `budget` fragments per pixel.
+    pub fn lists(gpu: &Gpu, w: u32, h: u32, budget: u32) -> FragmentLists {
+        let pixels = w as u64 * h as u64;
+        let capacity = (pixels * budget as u64).min(gpu.max_binding_bytes() / NODE_BYTES - 1).min(u32::MAX as u64 - 1) as u32;
+        let zeroed = |label, size: u64| {
+            gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false, // wgpu zero-initialises buffers
+            })
+        };
+        FragmentLists {
+            heads: zeroed("comb.reference.heads", pixels * 4),
+            nodes: zeroed("comb.reference.nodes", (capacity as u64 + 1) * NODE_BYTES),
+            count: zeroed("comb.reference.count", 4),
+            capacity,
+        }
+    }
+
+    /// Bind group of the list pass (group 2): the scalp depth and the lists.
+    pub fn bind_lists(gpu: &Gpu, layout: &wgpu::BindGroupLayout, scalp_depth: &Target, lists: &FragmentLists) -> wgpu::BindGroup {
+        gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("comb.reference.lists"),
+            layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&scalp_depth.view) },
+                wgpu::BindGroupEntry { binding: 1, resource: lists.heads.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: lists.nodes.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 3, resource: lists.count.as_entire_binding() },
+            ],
+        })
+    }
+
+    /// Sort and composite every list over the scalp. Returns the RGBA pixels, or `None` on overflow.
+    pub fn resolve(&self, gpu: &Gpu, lists: &FragmentLists, scalp_color: &Target, w: u32, h: u32) -> Result<Option<Vec<f32>>, GpuError> {
+        let appended = u32::from_le_bytes(gpu.read_buffer(&lists.count, 4)?[..4].try_into().expect("4 bytes"));
+        if appended >= lists.capacity {
+            return Ok(None);
+        }
+        let params = ResolveParams { width: w, height: h, capacity: lists.capacity, _pad0: 0 };
+        let uniform = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("comb.reference.params"), contents: bytemuck::bytes_of(&params), usage: wgpu::BufferUsages::UNIFORM });
+        let size = w as u64 * h as u64 * 16;
+        let out = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("comb.reference.resolved"), size, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
+        let overflow = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("comb.reference.overflow"), size: 4, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
+        let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("comb.reference.resolve"),
+            layout: &self.pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: lists.heads.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: lists.nodes.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&scalp_color.view) },
+                wgpu::BindGroupEntry { binding: 4, resource: out.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 5, resource: overflow.as_entire_binding() },
+            ],
+        });
+        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("comb.reference.resolve") });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.reference.resolve"), timestamp_writes: None });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);
+        }
+        gpu.queue.submit([enc.finish()]);
+        let overflowed = u32::from_le_bytes(gpu.read_buffer(&overflow, 4)?[..4].try_into().expect("4 bytes"));
+        if overflowed > 0 {
+            return Ok(None);
+        }
+        Ok(Some(bytemuck::pod_collect_to_vec(&gpu.read_buffer(&out, size)?)))
+    }
+}
