@@ -14,7 +14,7 @@ struct ResolveParams {
     _pad0: u32,
 }
 
-const MAX_PER_PIXEL: u32 = 96u;
+const MAX_PER_PIXEL: u32 = 32u;
 
 @group(0) @binding(0) var<uniform> resolve: ResolveParams;
 @group(0) @binding(1) var<storage, read> heads: array<u32>;
@@ -29,6 +29,12 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let pixel = id.y * resolve.width + id.x;
+    let base = textureLoad(scalp_color, vec2<i32>(i32(id.x), i32(id.y)), 0);
+    if (heads[pixel] == 0u) {
+        // Most pixels hold no hair: skip the (zero-initialised) sort arrays entirely.
+        resolved[pixel] = base;
+        return;
+    }
     var depth: array<f32, MAX_PER_PIXEL>;
     var color: array<vec4<f32>, MAX_PER_PIXEL>;
     var n = 0u;
@@ -61,6 +67,5 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     for (var i = 0u; i < n; i++) {
         acc += (1.0 - acc.a) * color[i];
     }
-    let base = textureLoad(scalp_color, vec2<i32>(i32(id.x), i32(id.y)), 0);
     resolved[pixel] = acc + (1.0 - acc.a) * base;
 }
