@@ -45,7 +45,7 @@ fn main() {
     let with = |extra: &[&str]| size.iter().cloned().chain(extra.iter().map(|s| s.to_string())).collect::<Vec<_>>();
     let hair = |n: &str| n.starts_with("peel") || n.starts_with("reference") || n.starts_with("hair") || n == "scalp";
 
-    println!("\n## Transparency (shadows off), error of beauty (RGBA) against reference = peeling until empty\n");
+    println!("\n## Transparency (shadows off), error of beauty (RGBA) against the exact reference (per-pixel fragment lists)\n");
     println!("| method | hair ms | x floor | RMSE | PSNR dB | peel layers |\n|---|---|---|---|---|---|");
     let (ref_ms, ref_floor, reference) = run(&r, &with(&["shadows.enabled=false", "transparency.method=reference"]), vec![Layer::Beauty], 1, &hair);
     let ref_img = reference.layer(&Layer::Beauty).unwrap().to_vec();
@@ -83,4 +83,7 @@ fn main() {
     let per_pass: Vec<String> = f.passes.iter().filter(|p| p.name != "readback").map(|p| format!("{} {:.0} ({:.2}x)", p.name, p.ms, p.ms / floor)).collect();
     println!("frame {ms:.0} ms = {:.2} x floor ({floor:.0} ms); ancestor measured here 5,276 ms (19x its bare pass): speed-up {:.2}x by ms", ms / floor, 5276.0 / ms);
     println!("passes (last frame): {}", per_pass.join(", "));
+    let o = with(&["strands.radius=0.003", "strands.opacity=0.25", "shadows.map_size=1024", "transparency.method=depth_peel", "transparency.layers=2"]);
+    let (ms, floor, _) = run(&r, &o, vec![Layer::Beauty], runs, &|n| n != "readback");
+    println!("same scene with comb's default 1024^2 shadow maps: frame {ms:.0} ms = {:.2} x floor; speed-up {:.2}x", ms / floor, 5276.0 / ms);
 }
