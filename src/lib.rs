@@ -6,4 +6,5 @@ pub mod export;
 pub mod gpu;
 pub mod groom;
 pub mod reference;
+pub mod reload;
 pub mod render;

@@ -87,6 +87,24 @@ pub enum Command {
         #[arg(long)]
         adapter: Option<String>,
     },
+    /// Re-render a groom to an EXR (and PNG) every time it, its mesh or its hair map is saved; invalid saves are logged and the old files kept.
+    Watch {
+        /// The groom to watch (a file) and its overrides.
+        #[command(flatten)]
+        groom: GroomArgs,
+        /// The EXR to rewrite (atomically) on every valid save.
+        #[arg(short, long, value_name = "OUT.exr")]
+        output: PathBuf,
+        /// Also rewrite an sRGB PNG preview.
+        #[arg(long, value_name = "OUT.png")]
+        png: Option<PathBuf>,
+        /// EXR parts, comma separated (overrides outputs.layers).
+        #[arg(long, value_delimiter = ',', value_name = "LIST")]
+        layers: Option<Vec<String>>,
+        /// Use the first adapter whose name contains this.
+        #[arg(long)]
+        adapter: Option<String>,
+    },
     /// Compare two EXR files part by part: RMSE, PSNR (peak 1.0) and max absolute error per channel.
     Compare {
         /// The image to score.
@@ -187,34 +205,52 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             let gpu = crate::render::Gpu::new(adapter.as_deref())?;
             eprintln!("adapter: {}", gpu.describe());
             let renderer = crate::render::Renderer::new(gpu)?;
-            let (prepared, interpolate_pass) = renderer.prepare(&scene)?;
-            let mut frame = renderer.render(&scene.loaded.groom, &prepared, &request)?;
-            frame.passes.insert(0, interpolate_pass);
-            let parts = exr_parts(&frame);
-            let (bytes, warnings) = crate::export::exr::encode(&parts)?;
-            for w in warnings {
-                eprintln!("warning: {w}");
-            }
-            let preview = match &png {
-                Some(_) => {
-                    let beauty = frame.layer(&crate::render::Layer::Beauty).map(|b| b.to_vec());
-                    let beauty = match beauty {
-                        Some(b) => b,
-                        None => renderer.render(&scene.loaded.groom, &prepared, &crate::render::Request { layers: vec![crate::render::Layer::Beauty], floor: false, ..request.clone() })?.layers.remove(0).1,
-                    };
-                    Some(crate::export::exr::png_preview(frame.width, frame.height, &beauty).map_err(|e| anyhow::anyhow!(e))?)
-                }
-                None => None,
-            };
-            write(&output, &bytes)?;
-            if let (Some(path), Some(bytes)) = (&png, preview) {
-                write(path, &bytes)?;
-            }
+            let frame = render_to_files(&renderer, &scene, &request, &output, png.as_deref())?;
             if timings || explain {
                 eprint!("{}", pass_report(&frame, explain));
             }
-            eprintln!("rendered {}x{} ({} layers) -> {}", frame.width, frame.height, parts.len(), output.display());
+            eprintln!("rendered {}x{} ({} layers) -> {}", frame.width, frame.height, frame.layers.len(), output.display());
             Ok(())
+        }
+        Command::Watch { groom, output, png, layers, adapter } => {
+            let Some(path) = groom.input.clone() else {
+                return Err(GroomError::Invalid { file: "comb watch".into(), path: "GROOM".into(), message: "watch needs a groom file to watch".into() }.into());
+            };
+            let mut overrides = groom.overrides.clone();
+            if let Some(l) = layers {
+                overrides.push(format!("outputs.layers={}", l.join(",")));
+            }
+            let gpu = crate::render::Gpu::new(adapter.as_deref())?;
+            eprintln!("adapter: {}", gpu.describe());
+            let renderer = crate::render::Renderer::new(gpu)?;
+            let mut reloader = crate::reload::Reloader::open(&path, &overrides);
+            let mut watcher = crate::reload::Watcher::new(&reloader.watched(), crate::reload::DEBOUNCE).map_err(|e| anyhow::anyhow!(e))?;
+            let render_current = |reloader: &crate::reload::Reloader, saved: std::time::Instant| {
+                if let Some(e) = &reloader.error {
+                    eprintln!("error: {e}\n  keeping {} as it was", output.display());
+                    return;
+                }
+                let Some(scene) = &reloader.scene else { return };
+                let result = render_request(&scene.loaded.groom, false).and_then(|req| render_to_files(&renderer, scene, &req, &output, png.as_deref()));
+                match result {
+                    Ok(_) => eprintln!("rendered generation {} -> {} ({:.0} ms after the change settled)", reloader.generation, output.display(), saved.elapsed().as_secs_f64() * 1e3),
+                    Err(e) => eprintln!("error: {e}\n  keeping {} as it was", output.display()),
+                }
+            };
+            render_current(&reloader, std::time::Instant::now());
+            eprintln!("watching {} (Ctrl-C stops)", reloader.watched().iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
+            loop {
+                if !watcher.wait(std::time::Duration::from_secs(3600)) {
+                    continue;
+                }
+                let settled = std::time::Instant::now();
+                let before = reloader.watched();
+                reloader.reload();
+                render_current(&reloader, settled);
+                if reloader.watched() != before {
+                    watcher = crate::reload::Watcher::new(&reloader.watched(), crate::reload::DEBOUNCE).map_err(|e| anyhow::anyhow!(e))?;
+                }
+            }
         }
         Command::Compare { a, b, layer } => {
             let read = |p: &Path| crate::export::exr::read_parts(p).map_err(|e| GroomError::Invalid { file: p.display().to_string(), path: "exr".into(), message: e.to_string() });
@@ -275,6 +311,32 @@ pub fn render_request(g: &schema::Groom, floor: bool) -> anyhow::Result<crate::r
         }
     }
     Ok(crate::render::Request { width: g.outputs.width, height: g.outputs.height, layers, floor })
+}
+
+/// Render one frame of a scene and write the EXR (and PNG) atomically; nothing is written on failure.
+pub fn render_to_files(renderer: &crate::render::Renderer, scene: &Scene, request: &crate::render::Request, output: &Path, png: Option<&Path>) -> anyhow::Result<crate::render::Frame> {
+    let (prepared, interpolate_pass) = renderer.prepare(scene)?;
+    let mut frame = renderer.render(&scene.loaded.groom, &prepared, request)?;
+    frame.passes.insert(0, interpolate_pass);
+    let (bytes, warnings) = crate::export::exr::encode(&exr_parts(&frame))?;
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+    let preview = match png {
+        Some(_) => {
+            let beauty = match frame.layer(&crate::render::Layer::Beauty) {
+                Some(b) => b.to_vec(),
+                None => renderer.render(&scene.loaded.groom, &prepared, &crate::render::Request { layers: vec![crate::render::Layer::Beauty], floor: false, ..request.clone() })?.layers.remove(0).1,
+            };
+            Some(crate::export::exr::png_preview(frame.width, frame.height, &beauty).map_err(|e| anyhow::anyhow!(e))?)
+        }
+        None => None,
+    };
+    write(output, &bytes)?;
+    if let (Some(path), Some(bytes)) = (png, preview) {
+        write(path, &bytes)?;
+    }
+    Ok(frame)
 }
 
 /// EXR parts for a rendered frame.

@@ -6,6 +6,7 @@ pub mod extremes;
 pub mod gpu;
 pub mod interpolate;
 pub mod placement;
+pub mod reload;
 pub mod schema;
 pub mod shadows;
 pub mod transparency;
