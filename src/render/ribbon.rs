@@ -120,130 +120,48 @@ impl Ribbon {
             bind_group_layouts: &[Some(frame_layout), Some(&strand_layout), None, Some(shadow_layout)],
             immediate_size: 0,
         });
-        let premultiplied_over = wgpu::BlendState {
-            color: wgpu::BlendComponent { src_factor: wgpu::BlendFactor::One, dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha, operation: wgpu::BlendOperation::Add },
-            alpha: wgpu::BlendComponent { src_factor: wgpu::BlendFactor::One, dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha, operation: wgpu::BlendOperation::Add },
-        };
-        use wgpu::CompareFunction::Less;
-        const ALL: wgpu::ColorWrites = wgpu::ColorWrites::ALL;
-        let make = |label: &str, layout: &wgpu::PipelineLayout, entry: &str, blend: Option<wgpu::BlendState>, depth: (bool, wgpu::CompareFunction), write_mask: wgpu::ColorWrites| {
+        let blend = |color: wgpu::BlendComponent| Some(wgpu::BlendState { color, alpha: color });
+        let component = |src_factor, dst_factor| wgpu::BlendComponent { src_factor, dst_factor, operation: wgpu::BlendOperation::Add };
+        use wgpu::BlendFactor::{One, OneMinusSrc, OneMinusSrcAlpha, Zero};
+        use wgpu::CompareFunction::{Always, Equal, Less};
+        let premultiplied_over = blend(component(One, OneMinusSrcAlpha));
+        let additive = blend(component(One, One));
+        let reveal = blend(component(Zero, OneMinusSrc));
+        let target = |blend: Option<wgpu::BlendState>, write_mask| Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend, write_mask });
+        let all = wgpu::ColorWrites::ALL;
+        // Every ribbon pipeline: the same vertex stage (strips, vertex pulling); they differ in
+        // layout, fragment stage and targets, and depth (None: no depth attachment; else write, compare).
+        let pipeline = |label: &str, layout: &wgpu::PipelineLayout, fragment: Option<(&str, &[Option<wgpu::ColorTargetState>])>, depth: Option<(bool, wgpu::CompareFunction)>| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(layout),
                 vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_ribbon"), compilation_options: Default::default(), buffers: &[] },
                 primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleStrip, cull_mode: None, ..Default::default() },
-                depth_stencil: Some(wgpu::DepthStencilState {
+                depth_stencil: depth.map(|(write, compare)| wgpu::DepthStencilState {
                     format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(depth.0),
-                    depth_compare: Some(depth.1),
+                    depth_write_enabled: Some(write),
+                    depth_compare: Some(compare),
                     stencil: Default::default(),
                     bias: Default::default(),
                 }),
                 multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend, write_mask })],
-                }),
+                fragment: fragment.map(|(entry, targets)| wgpu::FragmentState { module: &module, entry_point: Some(entry), compilation_options: Default::default(), targets }),
                 multiview_mask: None,
                 cache: None,
             })
         };
         Ribbon {
-            blend: make("comb.ribbon.blend", &shaded, "fs_shaded", Some(premultiplied_over), (true, Less), ALL),
-            opaque: make("comb.ribbon.opaque", &shaded, "fs_opaque", None, (true, Less), ALL),
-            peel_depth: make("comb.ribbon.peel_depth", &with_peel, "fs_peel_depth", None, (true, Less), wgpu::ColorWrites::empty()),
-            peel_shade: make("comb.ribbon.peel_shade", &shaded, "fs_shaded", None, (false, wgpu::CompareFunction::Equal), ALL),
-            flat: make("comb.ribbon.flat", &base, "fs_flat", None, (true, Less), ALL),
-            shadow_out: make("comb.ribbon.shadow_out", &shaded, "fs_shadow_out", None, (true, Less), ALL),
-            depth_only: device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("comb.ribbon.depth_only"),
-                layout: Some(&base),
-                vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_ribbon"), compilation_options: Default::default(), buffers: &[] },
-                primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleStrip, cull_mode: None, ..Default::default() },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(Less),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: Default::default(),
-                fragment: None,
-                multiview_mask: None,
-                cache: None,
-            }),
-            weighted: {
-                let add = wgpu::BlendComponent { src_factor: wgpu::BlendFactor::One, dst_factor: wgpu::BlendFactor::One, operation: wgpu::BlendOperation::Add };
-                let reveal = wgpu::BlendComponent { src_factor: wgpu::BlendFactor::Zero, dst_factor: wgpu::BlendFactor::OneMinusSrc, operation: wgpu::BlendOperation::Add };
-                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some("comb.ribbon.weighted"),
-                    layout: Some(&shaded),
-                    vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_ribbon"), compilation_options: Default::default(), buffers: &[] },
-                    primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleStrip, cull_mode: None, ..Default::default() },
-                    depth_stencil: Some(wgpu::DepthStencilState {
-                        format: DEPTH_FORMAT,
-                        depth_write_enabled: Some(false),
-                        depth_compare: Some(Less),
-                        stencil: Default::default(),
-                        bias: Default::default(),
-                    }),
-                    multisample: Default::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &module,
-                        entry_point: Some("fs_weighted"),
-                        compilation_options: Default::default(),
-                        targets: &[
-                            Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend: Some(wgpu::BlendState { color: add, alpha: add }), write_mask: ALL }),
-                            Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend: Some(wgpu::BlendState { color: reveal, alpha: reveal }), write_mask: ALL }),
-                        ],
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                })
-            },
-            fragment_list: device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("comb.ribbon.fragment_list"),
-                layout: Some(&with_lists),
-                vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_ribbon"), compilation_options: Default::default(), buffers: &[] },
-                primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleStrip, cull_mode: None, ..Default::default() },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(false),
-                    depth_compare: Some(wgpu::CompareFunction::Always),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState { module: &module, entry_point: Some("fs_fragment_list"), compilation_options: Default::default(), targets: &[] }),
-                multiview_mask: None,
-                cache: None,
-            }),
+            blend: pipeline("comb.ribbon.blend", &shaded, Some(("fs_shaded", &[target(premultiplied_over, all)])), Some((true, Less))),
+            opaque: pipeline("comb.ribbon.opaque", &shaded, Some(("fs_opaque", &[target(None, all)])), Some((true, Less))),
+            peel_depth: pipeline("comb.ribbon.peel_depth", &with_peel, Some(("fs_peel_depth", &[target(None, wgpu::ColorWrites::empty())])), Some((true, Less))),
+            peel_shade: pipeline("comb.ribbon.peel_shade", &shaded, Some(("fs_shaded", &[target(None, all)])), Some((false, Equal))),
+            flat: pipeline("comb.ribbon.flat", &base, Some(("fs_flat", &[target(None, all)])), Some((true, Less))),
+            shadow_out: pipeline("comb.ribbon.shadow_out", &shaded, Some(("fs_shadow_out", &[target(None, all)])), Some((true, Less))),
+            depth_only: pipeline("comb.ribbon.depth_only", &base, None, Some((true, Less))),
+            weighted: pipeline("comb.ribbon.weighted", &shaded, Some(("fs_weighted", &[target(additive, all), target(reveal, all)])), Some((false, Less))),
+            fragment_list: pipeline("comb.ribbon.fragment_list", &with_lists, Some(("fs_fragment_list", &[])), Some((false, Always))),
+            opacity: pipeline("comb.ribbon.opacity", &with_peel, Some(("fs_opacity", &[target(additive, all), target(additive, all)])), None),
             list_layout,
-            opacity: {
-                let additive = wgpu::BlendState {
-                    color: wgpu::BlendComponent { src_factor: wgpu::BlendFactor::One, dst_factor: wgpu::BlendFactor::One, operation: wgpu::BlendOperation::Add },
-                    alpha: wgpu::BlendComponent { src_factor: wgpu::BlendFactor::One, dst_factor: wgpu::BlendFactor::One, operation: wgpu::BlendOperation::Add },
-                };
-                let target = Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend: Some(additive), write_mask: ALL });
-                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some("comb.ribbon.opacity"),
-                    layout: Some(&with_peel),
-                    vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_ribbon"), compilation_options: Default::default(), buffers: &[] },
-                    primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleStrip, cull_mode: None, ..Default::default() },
-                    depth_stencil: None,
-                    multisample: Default::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &module,
-                        entry_point: Some("fs_opacity"),
-                        compilation_options: Default::default(),
-                        targets: &[target.clone(), target],
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                })
-            },
             strand_layout,
             peel_layout,
         }
