@@ -196,6 +196,16 @@ choice! {
 }
 
 choice! {
+    /// Where the shading model is evaluated.
+    pub enum ShadingRate {
+        /// Once per covered pixel (exact for the model; costs a full evaluation per fragment and per peel layer).
+        Fragment = "fragment",
+        /// Once per strand vertex in a compute pass, interpolated along the ribbon (the physical model averages the fibre's width); hair passes only blend a colour.
+        Vertex = "vertex",
+    }
+}
+
+choice! {
     /// Where the physical model's absorption comes from.
     pub enum Absorption {
         /// From `strands.color` (Chiang et al. 2016 polynomial).
@@ -328,6 +338,8 @@ section! {
     pub struct Shading in shading {
         /// Shading model.
         model: ShadingModel = ShadingModel::SeedMarschner => other;
+        /// Where the model is evaluated: per fragment, or per strand vertex (faster, smooths highlights narrower than a segment).
+        rate: ShadingRate = ShadingRate::Fragment => other;
         /// Ambient weight.
         ka: f32 = 0.5 => num(0, 5, "");
         /// Diffuse weight.
