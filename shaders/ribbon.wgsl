@@ -6,6 +6,7 @@
 @group(1) @binding(0) var<storage, read> strand_vertices: array<StrandVertex>;
 @group(1) @binding(1) var<storage, read> strand_attrs: array<StrandAttr>;
 @group(1) @binding(2) var<storage, read> strand_transmittance: array<f32>;
+@group(1) @binding(3) var<storage, read> strand_colors: array<vec4<f32>>;
 @group(2) @binding(0) var peel_depth: texture_depth_2d;
 
 // Exact reference, pass 1: every hair fragment in front of the scalp appended to its pixel's list.
@@ -28,6 +29,8 @@ struct RibbonOut {
     @location(4) @interpolate(flat) strand: u32,
     @location(5) view_depth: f32,
     @location(6) transmittance: f32,
+    // shading.rate = vertex: the shade_strands stage's radiance, interpolated along the strand.
+    @location(7) color: vec3<f32>,
 }
 
 @vertex
@@ -57,32 +60,18 @@ fn vs_ribbon(@builtin(vertex_index) vi: u32, @builtin(instance_index) strand: u3
     out.strand = strand;
     out.view_depth = -(frame.view * vec4<f32>(world, 1.0)).z;
     out.transmittance = select(1.0, strand_transmittance[strand * v + k], frame.shadow_enabled != 0u);
+    if (SHADING_RATE == 1u) {
+        out.color = strand_colors[strand * v + k].xyz;
+    }
     return out;
 }
 
-fn safe_normalize(x: vec3<f32>, fallback: vec3<f32>) -> vec3<f32> {
-    let len2 = dot(x, x);
-    return select(fallback, x * inverseSqrt(max(len2, 1e-30)), len2 > 1e-30);
-}
-
-// Linear radiance of a hair fragment (before opacity).
+// Linear radiance of a hair fragment (before opacity): the vertex stage's colour, or the model evaluated here.
 fn shade_hair(in: RibbonOut) -> vec3<f32> {
-    let v = safe_normalize(frame.camera_position - in.world, vec3<f32>(0.0, 0.0, 1.0));
-    let l = safe_normalize(frame.light_position - in.world, v);
-    let t = safe_normalize(in.tangent, vec3<f32>(0.0, 1.0, 0.0));
-    let variation = strand_attrs[in.strand].variation;
-    let color = frame.base_color * max(1.0 + 0.1 * frame.color_variation * variation, 0.0);
-    // Every model is linear in the light, so the transmittance (per strand vertex, from the
-    // shadow_strands stage, interpolated along the strand) scales the light.
-    let light = frame.light_color * frame.light_intensity * in.transmittance;
-    if (frame.shading_model == 0u) {
-        return kajiya_kay_shade(t, l, v, color, light, KajiyaKayParams(frame.ka, frame.kd, frame.ks, frame.kajiya_kay_p));
+    if (SHADING_RATE == 1u) {
+        return in.color;
     }
-    if (frame.shading_model == 1u) {
-        return seed_marschner_shade(t, l, v, color, light, SeedMarschnerParams(frame.ka, frame.kd, frame.ks, frame.alpha_r_deg, frame.beta_r));
-    }
-    let h = clamp(in.side, -1.0, 1.0);
-    return physical_shade(t, l, v, h, color, light, PhysicalParams(frame.beta_m, frame.beta_n, frame.alpha_deg, frame.eta, frame.sigma_a, frame.ka));
+    return shade_point(in.world, in.tangent, in.side, strand_attrs[in.strand].variation, in.transmittance);
 }
 
 // Premultiplied shaded hair (alpha = opacity x coverage).
@@ -98,16 +87,18 @@ fn fs_opaque(in: RibbonOut) -> @location(0) vec4<f32> {
     return vec4<f32>(shade_hair(in), 1.0);
 }
 
-// Depth peeling, step 1 of a layer: the nearest depth behind the previous layer.
-// Fragments at or in front of the previous layer are discarded (the ancestor wrote depth
-// 1.0 instead, which defeats early depth rejection); nothing is shaded here.
+// Depth peeling, one pass per layer: the nearest fragment behind the previous layer, shaded.
+// Fragments at or in front of the previous layer are discarded (the ancestor wrote depth 1.0
+// instead, which defeats early depth rejection). Depth test Less with writes and no blending
+// leave each pixel holding its nearest surviving fragment's colour.
 @fragment
-fn fs_peel_depth(in: RibbonOut) -> @location(0) vec4<f32> {
+fn fs_peel(in: RibbonOut) -> @location(0) vec4<f32> {
     let previous = textureLoad(peel_depth, vec2<i32>(in.clip.xy), 0);
     if (in.clip.z <= previous) {
         discard;
     }
-    return vec4<f32>(0.0);
+    let alpha = frame.opacity * in.coverage;
+    return vec4<f32>(shade_hair(in) * alpha, alpha);
 }
 
 // Deep opacity maps, opacity pass (drawn from the light, additive): each fragment adds its
@@ -118,25 +109,35 @@ struct OpacityOut {
     @location(1) layers_4567: vec4<f32>,
 }
 
+// This fragment's opacity added to layer `frame.shadow_layer_base + j` (0 past the last layer).
+fn opacity_add(rel: f32, alpha: f32, j: u32) -> f32 {
+    let k = frame.shadow_layer_base + j;
+    if (k >= frame.shadow_layers) {
+        return 0.0;
+    }
+    return select(0.0, alpha, rel < shadow_boundary(k) || k + 1u == frame.shadow_layers);
+}
+
+fn opacity_fragment(in: RibbonOut) -> vec2<f32> {
+    let z0 = light_linear_depth(textureLoad(peel_depth, vec2<i32>(in.clip.xy), 0));
+    return vec2<f32>(in.view_depth - z0, frame.opacity * in.coverage);
+}
+
+// Up to 8 layers in one pass (2 targets).
 @fragment
 fn fs_opacity(in: RibbonOut) -> OpacityOut {
-    let z0 = light_linear_depth(textureLoad(peel_depth, vec2<i32>(in.clip.xy), 0));
-    let rel = in.view_depth - z0;
-    let alpha = frame.opacity * in.coverage;
-    var add = array<f32, 8>(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    for (var j = 0u; j < 8u; j++) {
-        let k = frame.shadow_layer_base + j;
-        if (k >= frame.shadow_layers) {
-            break;
-        }
-        if (rel < shadow_boundary(k) || k + 1u == frame.shadow_layers) {
-            add[j] = alpha;
-        }
-    }
+    let f = opacity_fragment(in);
     var out: OpacityOut;
-    out.layers_0123 = vec4<f32>(add[0], add[1], add[2], add[3]);
-    out.layers_4567 = vec4<f32>(add[4], add[5], add[6], add[7]);
+    out.layers_0123 = vec4<f32>(opacity_add(f.x, f.y, 0u), opacity_add(f.x, f.y, 1u), opacity_add(f.x, f.y, 2u), opacity_add(f.x, f.y, 3u));
+    out.layers_4567 = vec4<f32>(opacity_add(f.x, f.y, 4u), opacity_add(f.x, f.y, 5u), opacity_add(f.x, f.y, 6u), opacity_add(f.x, f.y, 7u));
     return out;
+}
+
+// Up to 4 layers (one target): half the blending of fs_opacity.
+@fragment
+fn fs_opacity4(in: RibbonOut) -> @location(0) vec4<f32> {
+    let f = opacity_fragment(in);
+    return vec4<f32>(opacity_add(f.x, f.y, 0u), opacity_add(f.x, f.y, 1u), opacity_add(f.x, f.y, 2u), opacity_add(f.x, f.y, 3u));
 }
 
 // The `shadow` layer: transmittance from the light at the nearest hair fragment.

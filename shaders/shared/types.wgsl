@@ -48,7 +48,7 @@ struct FrameUniforms {
     color_variation: f32,
     viewport: vec2<f32>,
     vertices: u32,
-    shading_model: u32,
+    _pad_model: u32,
     ka: f32,
     kd: f32,
     ks: f32,

@@ -100,8 +100,8 @@ pub struct FrameUniforms {
     pub viewport: [f32; 2],
     /// Vertices per strand.
     pub vertices: u32,
-    /// 0 Kajiya-Kay, 1 seed Marschner, 2 physical.
-    pub shading_model: u32,
+    /// Padding (the shading model is a pipeline constant: see shaders/shading/hair.wgsl).
+    pub _pad_model: u32,
     /// Ambient weight.
     pub ka: f32,
     /// Diffuse weight.
@@ -171,7 +171,7 @@ pub fn layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         layout!(Guide { root, length, normal, _pad0 }),
         layout!(StrandVertex { position, _pad0, tangent, _pad1 }),
         layout!(StrandAttr { radius, variation, root_uv }),
-        layout!(FrameUniforms { view_proj, view, camera_position, focal_px, light_position, light_intensity, light_color, opacity, base_color, color_variation, viewport, vertices, shading_model, ka, kd, ks, kajiya_kay_p, alpha_r_deg, beta_r, beta_m, beta_n, sigma_a, alpha_deg, eta, min_width_px, shadow_enabled, shadow_layers, light_view_proj, shadow_near, shadow_far, shadow_k, shadow_step, shadow_spacing, shadow_layer_base, shadow_map_size, pcf_radius, scalp_bias, wboit_depth_scale, _pad1, _pad2 }),
+        layout!(FrameUniforms { view_proj, view, camera_position, focal_px, light_position, light_intensity, light_color, opacity, base_color, color_variation, viewport, vertices, _pad_model, ka, kd, ks, kajiya_kay_p, alpha_r_deg, beta_r, beta_m, beta_n, sigma_a, alpha_deg, eta, min_width_px, shadow_enabled, shadow_layers, light_view_proj, shadow_near, shadow_far, shadow_k, shadow_step, shadow_spacing, shadow_layer_base, shadow_map_size, pcf_radius, scalp_bias, wboit_depth_scale, _pad1, _pad2 }),
     ]
 }
 

@@ -1,5 +1,6 @@
 //! CPU twins of the GPU stages and shading models: pure math, no wgpu, used by tests to check the GPU and by exports.
 
 pub mod color;
+pub mod hair;
 pub mod interpolate;
 pub mod shading;

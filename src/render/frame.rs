@@ -11,7 +11,9 @@ use super::scalp::{Scalp, ScalpKind, ScalpMesh};
 use super::shadow::{self, LightSetup, ShadowMaps};
 use super::targets::{self, Target, COLOR_FORMAT, DEPTH_FORMAT};
 use crate::gpu::types::FrameUniforms;
-use crate::groom::schema::{Absorption, Groom, ShadingModel, TransparencyMethod};
+use crate::groom::schema::{Absorption, Groom, ShadingRate, TransparencyMethod};
+use super::vertex_stage::VertexStage;
+use super::ribbon::{CompileLog, FrameBind, Shading};
 use crate::groom::Scene;
 use crate::reference::{color, interpolate::InterpolateParams, shading::physical};
 use std::time::Instant;
@@ -170,7 +172,9 @@ pub struct Renderer {
     scalp: Scalp,
     shadow_layout: wgpu::BindGroupLayout,
     no_shadows: shadow::ShadowMaps,
-    strand_shadow: shadow::StrandShadow,
+    strand_shadow: VertexStage,
+    strand_shade: VertexStage,
+    compiles: CompileLog,
     reference: super::reference::Reference,
     /// Strand-chunk cap (None: the adapter's binding limit decides).
     pub max_chunk_strands: Option<u32>,
@@ -179,7 +183,8 @@ pub struct Renderer {
 impl Renderer {
     /// Build every pipeline on `gpu`.
     pub fn new(gpu: Gpu) -> Result<Renderer, GpuError> {
-        let (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, reference) = gpu.scoped("pipelines", || {
+        let compiles = CompileLog::default();
+        let (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, reference) = gpu.scoped("pipelines", || {
             let frame_layout = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("comb.frame.uniforms"),
                 entries: &[wgpu::BindGroupLayoutEntry {
@@ -191,14 +196,16 @@ impl Renderer {
             });
             let shadow_layout = shadow::layout(&gpu);
             let interpolate = Interpolate::new(&gpu);
-            let ribbon = Ribbon::new(&gpu, &frame_layout, &shadow_layout);
+            let ribbon = Ribbon::new(&gpu, &frame_layout, &shadow_layout, compiles.clone());
             let scalp = Scalp::new(&gpu, &frame_layout, &shadow_layout);
             let no_shadows = shadow::allocate(&gpu, &shadow_layout, 1, 1);
-            let strand_shadow = shadow::StrandShadow::new(&gpu, &frame_layout, &shadow_layout);
+            use super::vertex_stage::Buffer::{Attrs, Colors, Transmittance, Vertices};
+            let strand_shadow = VertexStage::new(&gpu, "shadow_strands", false, &[Vertices, Transmittance], &frame_layout, &shadow_layout, compiles.clone());
+            let strand_shade = VertexStage::new(&gpu, "shade_strands", true, &[Vertices, Attrs, Transmittance, Colors], &frame_layout, &shadow_layout, compiles.clone());
             let reference = super::reference::Reference::new(&gpu);
-            (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, reference)
+            (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, reference)
         })?;
-        Ok(Renderer { gpu, frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, reference, max_chunk_strands: None })
+        Ok(Renderer { gpu, frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, compiles, reference, max_chunk_strands: None })
     }
 
     /// Upload a scene and interpolate its strands (the `interpolate` pass).
@@ -222,6 +229,15 @@ impl Renderer {
         Ok((SceneGpu { guides, strands, binds, scalp, hair_bounds, scene_bounds }, pass))
     }
 
+    /// Read back the vertex shading stage's radiance per strand vertex (written by the last frame rendered with shading.rate = vertex).
+    pub fn read_strand_colors(&self, scene: &SceneGpu) -> Result<Vec<[f32; 4]>, GpuError> {
+        let mut colors = Vec::new();
+        for c in &scene.strands.chunks {
+            colors.extend(bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&self.gpu.read_buffer(&c.colors, c.colors.size())?));
+        }
+        Ok(colors)
+    }
+
     /// Read back every interpolated strand (tests compare it with the CPU twin).
     pub fn read_strands(&self, scene: &SceneGpu) -> Result<(Vec<crate::gpu::types::StrandVertex>, Vec<crate::gpu::types::StrandAttr>), GpuError> {
         Interpolate::read_back(&self.gpu, &scene.strands)
@@ -236,6 +252,7 @@ impl Renderer {
         let (w, h) = (req.width, req.height);
         let camera = Camera::orbit(&groom.camera, w, h);
         let mut frame = Frame { width: w, height: h, ..Default::default() };
+        let compiled_at_start = self.compiles.snapshot();
         let light = shadow::light_setup(groom, scene.hair_bounds, scene.scene_bounds);
 
         // 0. Shadows: only when shading uses them or a shadow layer is asked for.
@@ -249,10 +266,15 @@ impl Renderer {
         let mut uniforms = frame_uniforms(groom, &camera, w, h);
         uniforms.wboit_depth_scale = groom.camera.distance;
         apply_shadow(&mut uniforms, groom, &light, groom.shadows.enabled, 0);
-        let frame_bind = self.frame_bind(&uniforms);
+        let frame_bind = self.frame_bind(&uniforms, Shading::of(groom));
         if let (Some(maps), true) = (&maps, groom.shadows.enabled) {
             frame.passes.push(self.timed("shadow.strands", "shadows.enabled: transmittance per strand vertex, once for every hair pass", |enc| {
-                self.strand_shadow.encode(&self.gpu, enc, &frame_bind, maps, &scene.strands);
+                self.strand_shadow.encode(&self.gpu, enc, &frame_bind, &maps.bind, &scene.strands);
+            }));
+        }
+        if groom.shading.rate == ShadingRate::Vertex {
+            frame.passes.push(self.timed("shade.strands", "shading.rate = vertex: the shading model once per strand vertex, for every hair pass", |enc| {
+                self.strand_shade.encode(&self.gpu, enc, &frame_bind, shadow_bind, &scene.strands);
             }));
         }
 
@@ -340,6 +362,7 @@ impl Renderer {
 
         // 4. Read back and composite what was asked for (passes run here are timed on their own).
         let t = Instant::now();
+        let compiled_at_readback = self.compiles.snapshot().1;
         let passes_before = frame.passes.len();
         let needs_beauty = req.layers.iter().any(|l| matches!(l, Layer::Beauty | Layer::Alpha));
         let mut peel_pixels = Vec::new();
@@ -403,11 +426,19 @@ impl Renderer {
             frame.layers.push((layer.clone(), pixels));
         }
         let nested: f64 = frame.passes[passes_before..].iter().map(|p| p.ms).sum();
+        let (built, compiled_ms) = self.compiles.snapshot();
         frame.passes.push(Pass {
             name: "readback".into(),
             why: format!("layers: {}", req.layers.iter().map(Layer::name).collect::<Vec<_>>().join(", ")),
-            ms: t.elapsed().as_secs_f64() * 1e3 - nested,
+            ms: t.elapsed().as_secs_f64() * 1e3 - nested - (compiled_ms - compiled_at_readback),
         });
+        if built > compiled_at_start.0 {
+            frame.passes.push(Pass {
+                name: "compile".into(),
+                why: format!("{} pipeline variant(s) built on first use (once per renderer, for this frame's shading model and rate)", built - compiled_at_start.0),
+                ms: compiled_ms - compiled_at_start.1,
+            });
+        }
         Ok(frame)
     }
 
@@ -418,7 +449,7 @@ impl Renderer {
         frame: &mut Frame,
         method: TransparencyMethod,
         max_layers: u32,
-        frame_bind: &wgpu::BindGroup,
+        frame_bind: &FrameBind,
         shadow_bind: &wgpu::BindGroup,
         scene: &SceneGpu,
         scalp_depth: &Target,
@@ -466,26 +497,21 @@ impl Renderer {
             let mut pass = self.timed(&name, &why, |enc| {
                 copy_whole(enc, scalp_depth, &depth);
                 {
-                    let mut pass = begin(enc, "comb.peel.depth", &color, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), &depth, wgpu::LoadOp::Load, Some(&query));
+                    let mut pass = begin(enc, "comb.peel", &color, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), &depth, wgpu::LoadOp::Load, Some(&query));
                     pass.begin_occlusion_query(0);
-                    self.ribbon.draw(&mut pass, RibbonKind::PeelDepth, frame_bind, &scene.strands, &scene.binds, &[(2, &peel_bind)]);
+                    self.ribbon.draw(&mut pass, RibbonKind::Peel, frame_bind, &scene.strands, &scene.binds, &[(2, &peel_bind), (3, shadow_bind)]);
                     pass.end_occlusion_query();
                 }
                 enc.resolve_query_set(&query, 0..1, &resolve, 0);
             });
             let samples = u64::from_le_bytes(self.gpu.read_buffer(&resolve, 8)?[..8].try_into().expect("8 bytes"));
             if samples == 0 {
-                // Only the depth step ran: an empty layer costs one unshaded pass and ends peeling.
+                // The pass found no fragment behind the previous layer: peeling stops.
                 pass.name = format!("{}.end", name.split('.').next().unwrap_or("peel"));
-                pass.why = format!("layer {} is empty: peeling stops (depth-only check)", i + 1);
+                pass.why = format!("layer {} is empty: peeling stops", i + 1);
                 frame.passes.push(pass);
                 break;
             }
-            let shade = self.timed(&name, "", |enc| {
-                let mut pass = begin(enc, "comb.peel.shade", &color, wgpu::LoadOp::Load, &depth, wgpu::LoadOp::Load, None);
-                self.ribbon.draw(&mut pass, RibbonKind::PeelShade, frame_bind, &scene.strands, &scene.binds, &[(3, shadow_bind)]);
-            });
-            pass.ms += shade.ms;
             frame.passes.push(pass);
             layers.push((color, depth));
             if method == TransparencyMethod::Reference && i + 1 == max_layers {
@@ -498,7 +524,7 @@ impl Renderer {
 
     /// The exact reference by per-pixel fragment lists; `None` (with the reason in the pass list) when they overflow.
     #[allow(clippy::too_many_arguments)]
-    fn exact(&self, frame: &mut Frame, groom: &Groom, frame_bind: &wgpu::BindGroup, scene: &SceneGpu, scalp_color: &Target, scalp_depth: &Target, w: u32, h: u32) -> Result<Option<Vec<f32>>, GpuError> {
+    fn exact(&self, frame: &mut Frame, groom: &Groom, frame_bind: &FrameBind, scene: &SceneGpu, scalp_color: &Target, scalp_depth: &Target, w: u32, h: u32) -> Result<Option<Vec<f32>>, GpuError> {
         let lists = super::reference::Reference::lists(&self.gpu, w, h, groom.transparency.reference_budget);
         let bind = super::reference::Reference::bind_lists(&self.gpu, &self.ribbon.list_layout, scalp_depth, &lists);
         let scratch = targets::target(&self.gpu, "comb.reference.scratch_depth", DEPTH_FORMAT, w, h);
@@ -517,29 +543,30 @@ impl Renderer {
         Ok(resolved)
     }
 
-    fn frame_bind(&self, uniforms: &FrameUniforms) -> wgpu::BindGroup {
+    fn frame_bind(&self, uniforms: &FrameUniforms, shading: Shading) -> FrameBind {
         let buffer = self.gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("comb.frame.uniforms"),
             contents: bytemuck::bytes_of(uniforms),
             usage: wgpu::BufferUsages::UNIFORM,
         });
-        self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        let bind = self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("comb.frame.uniforms"),
             layout: &self.frame_layout,
             entries: &[wgpu::BindGroupEntry { binding: 0, resource: buffer.as_entire_binding() }],
-        })
+        });
+        FrameBind { bind, shading }
     }
 
     /// The scalp pass: lit scalp colour and its depth (cleared only, when hidden).
     #[allow(clippy::too_many_arguments)]
-    fn scalp_only(&self, frame: &mut Frame, groom: &Groom, frame_bind: &wgpu::BindGroup, shadow_bind: &wgpu::BindGroup, scene: &SceneGpu, w: u32, h: u32) -> (Target, Target) {
+    fn scalp_only(&self, frame: &mut Frame, groom: &Groom, frame_bind: &FrameBind, shadow_bind: &wgpu::BindGroup, scene: &SceneGpu, w: u32, h: u32) -> (Target, Target) {
         let color = targets::target(&self.gpu, "comb.scalp.color", COLOR_FORMAT, w, h);
         let depth = targets::target(&self.gpu, "comb.scalp.depth", DEPTH_FORMAT, w, h);
         let why = if groom.scalp.visible { "scalp.visible: the mesh hides hair behind it" } else { "scalp hidden: clears colour and depth only" };
         frame.passes.push(self.timed("scalp", why, |enc| {
             let mut pass = begin(enc, "comb.scalp", &color, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), &depth, wgpu::LoadOp::Clear(1.0), None);
             if groom.scalp.visible {
-                self.scalp.draw(&mut pass, ScalpKind::Shaded, frame_bind, Some(shadow_bind), &scene.scalp);
+                self.scalp.draw(&mut pass, ScalpKind::Shaded, &frame_bind.bind, Some(shadow_bind), &scene.scalp);
             }
         }));
         (color, depth)
@@ -553,11 +580,11 @@ impl Renderer {
         let why_prefix = if groom.shadows.enabled { "shadows.enabled" } else if asked { "a shadow or opacity layer is requested" } else { "" };
         let mut base = frame_uniforms(groom, &light.camera, size, size);
         apply_shadow(&mut base, groom, light, false, 0);
-        let light_bind = self.frame_bind(&base);
+        let light_bind = self.frame_bind(&base, Shading::default());
         frame.passes.push(self.timed("shadow.scalp", &format!("{why_prefix}: the scalp's depth from the light (it occludes hair behind it)"), |enc| {
             let mut pass = begin_depth(enc, "comb.shadow.scalp", &maps.scalp);
             if groom.scalp.visible {
-                self.scalp.draw(&mut pass, ScalpKind::DepthOnly, &light_bind, None, &scene.scalp);
+                self.scalp.draw(&mut pass, ScalpKind::DepthOnly, &light_bind.bind, None, &scene.scalp);
             }
         }));
         frame.passes.push(self.timed("shadow.z0", &format!("{why_prefix}: the nearest hair depth from the light (Z0)"), |enc| {
@@ -569,19 +596,22 @@ impl Renderer {
         for p in 0..passes {
             let mut u = base;
             u.shadow_layer_base = p * shadow::LAYERS_PER_PASS;
-            let bind = self.frame_bind(&u);
+            let bind = self.frame_bind(&u, Shading::default());
             let views = [shadow::opacity_layer_view(&maps, 2 * p), shadow::opacity_layer_view(&maps, 2 * p + 1)];
             let why = format!("{why_prefix}: opacity layers {}..{} of {}", u.shadow_layer_base, (u.shadow_layer_base + shadow::LAYERS_PER_PASS).min(light.layers), light.layers);
+            // A pass with at most 4 layers left draws into one target.
+            let (kind, targets) = if light.layers - u.shadow_layer_base <= 4 { (RibbonKind::Opacity4, 1) } else { (RibbonKind::Opacity, 2) };
+            let attachments = [cleared(&views[0], wgpu::Color::TRANSPARENT), cleared(&views[1], wgpu::Color::TRANSPARENT)];
             frame.passes.push(self.timed(&format!("shadow.opacity.{p}"), &why, |enc| {
                 let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("comb.shadow.opacity"),
-                    color_attachments: &[cleared(&views[0], wgpu::Color::TRANSPARENT), cleared(&views[1], wgpu::Color::TRANSPARENT)],
+                    color_attachments: &attachments[..targets],
                     depth_stencil_attachment: None,
                     timestamp_writes: None,
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
-                self.ribbon.draw(&mut pass, RibbonKind::Opacity, &bind, &scene.strands, &scene.binds, &[(2, &z0_bind)]);
+                self.ribbon.draw(&mut pass, kind, &bind, &scene.strands, &scene.binds, &[(2, &z0_bind)]);
             }));
         }
         Ok(maps)
@@ -589,13 +619,13 @@ impl Renderer {
 
     /// The `shadow` layer: transmittance at the nearest surface (hair or scalp), 1 where nothing is.
     #[allow(clippy::too_many_arguments)]
-    fn shadow_view(&self, frame: &mut Frame, groom: &Groom, frame_bind: &wgpu::BindGroup, maps: &ShadowMaps, scene: &SceneGpu, w: u32, h: u32) -> Result<Vec<f32>, GpuError> {
+    fn shadow_view(&self, frame: &mut Frame, groom: &Groom, frame_bind: &FrameBind, maps: &ShadowMaps, scene: &SceneGpu, w: u32, h: u32) -> Result<Vec<f32>, GpuError> {
         let color = targets::target(&self.gpu, "comb.shadow.view", COLOR_FORMAT, w, h);
         let depth = targets::target(&self.gpu, "comb.shadow.view_depth", DEPTH_FORMAT, w, h);
         frame.passes.push(self.timed("shadow.view", "the shadow layer is requested: transmittance at the nearest surface", |enc| {
             let mut pass = begin(enc, "comb.shadow.view", &color, wgpu::LoadOp::Clear(wgpu::Color::WHITE), &depth, wgpu::LoadOp::Clear(1.0), None);
             if groom.scalp.visible {
-                self.scalp.draw(&mut pass, ScalpKind::ShadowOut, frame_bind, Some(&maps.bind), &scene.scalp);
+                self.scalp.draw(&mut pass, ScalpKind::ShadowOut, &frame_bind.bind, Some(&maps.bind), &scene.scalp);
             }
             self.ribbon.draw(&mut pass, RibbonKind::ShadowOut, frame_bind, &scene.strands, &scene.binds, &[(3, &maps.bind)]);
         }));
@@ -604,11 +634,14 @@ impl Renderer {
 
     fn timed(&self, name: &str, why: &str, encode: impl FnOnce(&mut wgpu::CommandEncoder)) -> Pass {
         let t = Instant::now();
+        let (_, compiled_before) = self.compiles.snapshot();
         let mut enc = self.gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(name) });
         encode(&mut enc);
         self.gpu.queue.submit([enc.finish()]);
         self.gpu.wait();
-        Pass { name: name.to_string(), why: why.to_string(), ms: t.elapsed().as_secs_f64() * 1e3 }
+        let (_, compiled_after) = self.compiles.snapshot();
+        // Pipelines built on first use are reported as the frame's `compile` pass, not as this pass.
+        Pass { name: name.to_string(), why: why.to_string(), ms: t.elapsed().as_secs_f64() * 1e3 - (compiled_after - compiled_before) }
     }
 }
 
@@ -751,11 +784,6 @@ pub fn frame_uniforms(g: &Groom, camera: &Camera, w: u32, h: u32) -> FrameUnifor
         color_variation: g.strands.color_variation,
         viewport: [w as f32, h as f32],
         vertices: g.strands.vertices,
-        shading_model: match g.shading.model {
-            ShadingModel::KajiyaKay => 0,
-            ShadingModel::SeedMarschner => 1,
-            ShadingModel::Physical => 2,
-        },
         ka: g.shading.ka,
         kd: g.shading.kd,
         ks: g.shading.ks,

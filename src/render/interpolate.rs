@@ -34,6 +34,8 @@ pub struct StrandChunk {
     pub attrs: wgpu::Buffer,
     /// `count x vertices` light transmittances (1 until the shadow_strands stage writes them).
     pub transmittance: wgpu::Buffer,
+    /// `count x vertices` linear radiances (vec4; written by the shade_strands stage when shading.rate = vertex).
+    pub colors: wgpu::Buffer,
 }
 
 /// Every interpolated strand.
@@ -195,7 +197,13 @@ impl Interpolate {
                 contents: bytemuck::cast_slice(&vec![1.0f32; (count * p.vertices) as usize]),
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             });
-            chunks.push(StrandChunk { first_strand: first, count, vertices, attrs, transmittance });
+            let colors = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("comb.shade_strands.colors"),
+                size: count as u64 * p.vertices as u64 * 16,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            chunks.push(StrandChunk { first_strand: first, count, vertices, attrs, transmittance, colors });
             first += count;
         }
         gpu.queue.submit([encoder.finish()]);

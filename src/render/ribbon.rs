@@ -7,24 +7,27 @@ use super::context::Gpu;
 use super::interpolate::StrandBuffers;
 use super::shaders;
 use super::targets::{COLOR_FORMAT, DEPTH_FORMAT};
+use crate::groom::schema::{Groom, ShadingModel, ShadingRate};
+use std::collections::HashMap;
+use std::sync::Mutex;
 
 /// Which fragment stage a ribbon draw uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum RibbonKind {
     /// Shaded, premultiplied, blended "over" (unsorted alpha blending).
     Blend,
     /// Shaded, no blending, nearest fragment wins.
     Opaque,
-    /// Depth only: the nearest fragment behind the previous peel layer (others discarded).
-    PeelDepth,
-    /// Shaded at exactly the depth `PeelDepth` found (depth test Equal, early-z intact).
-    PeelShade,
+    /// One depth-peeling layer: the nearest fragment behind the previous layer (group 2), shaded, premultiplied, not blended.
+    Peel,
     /// One flat colour, no blending, no shading: the raster floor.
     Flat,
     /// Depth only, no fragment stage (the light's Z0 map).
     DepthOnly,
     /// Deep opacity maps: additive opacity into 8 layers (2 RGBA targets), no depth test.
     Opacity,
+    /// Deep opacity maps with at most 4 layers: one RGBA target.
+    Opacity4,
     /// Transmittance at the nearest fragment (the `shadow` layer).
     ShadowOut,
     /// Weighted blended OIT accumulation (2 targets: accumulation, revealage), depth tested, not written.
@@ -33,24 +36,86 @@ pub enum RibbonKind {
     FragmentList,
 }
 
-/// The ribbon pipelines and layouts.
+/// The pipeline constants a hair pipeline is compiled with (shaders/shading/hair.wgsl).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Shading {
+    /// 0 Kajiya-Kay, 1 seed Marschner, 2 physical.
+    pub model: u32,
+    /// The colour comes from the shade_strands stage (shading.rate = vertex).
+    pub vertex_rate: bool,
+}
+
+impl Shading {
+    /// The groom's model and rate.
+    pub fn of(groom: &Groom) -> Shading {
+        let model = match groom.shading.model {
+            ShadingModel::KajiyaKay => 0,
+            ShadingModel::SeedMarschner => 1,
+            ShadingModel::Physical => 2,
+        };
+        Shading { model, vertex_rate: groom.shading.rate == ShadingRate::Vertex }
+    }
+
+    /// As WGSL pipeline-overridable constants.
+    pub fn constants(&self) -> [(&'static str, f64); 2] {
+        [("SHADING_MODEL", self.model as f64), ("SHADING_RATE", self.vertex_rate as u32 as f64)]
+    }
+}
+
+/// Pipelines built on first use and the wall time that took, shared by the stages that build lazily
+/// (the frame reports it as its own `compile` pass and takes it out of the pass that triggered it).
+#[derive(Clone, Default)]
+pub struct CompileLog(std::sync::Arc<Mutex<(u32, f64)>>);
+
+impl CompileLog {
+    /// Build a pipeline, logging its wall time.
+    pub fn build<T>(&self, build: impl FnOnce() -> T) -> T {
+        let t = std::time::Instant::now();
+        let built = build();
+        let mut log = self.0.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        log.0 += 1;
+        log.1 += t.elapsed().as_secs_f64() * 1e3;
+        built
+    }
+
+    /// (pipelines built, milliseconds) so far.
+    pub fn snapshot(&self) -> (u32, f64) {
+        *self.0.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+}
+
+/// The frame uniforms' bind group (group 0) and the shading variant the frame's hair pipelines use.
+pub struct FrameBind {
+    /// Group 0.
+    pub bind: wgpu::BindGroup,
+    /// Pipeline constants of every shaded hair pass.
+    pub shading: Shading,
+}
+
+/// The ribbon pipelines (built on first use, per kind and shading variant) and layouts.
 pub struct Ribbon {
-    blend: wgpu::RenderPipeline,
-    opaque: wgpu::RenderPipeline,
-    peel_depth: wgpu::RenderPipeline,
-    peel_shade: wgpu::RenderPipeline,
-    flat: wgpu::RenderPipeline,
-    depth_only: wgpu::RenderPipeline,
-    opacity: wgpu::RenderPipeline,
-    shadow_out: wgpu::RenderPipeline,
-    weighted: wgpu::RenderPipeline,
-    fragment_list: wgpu::RenderPipeline,
+    device: wgpu::Device,
+    module: wgpu::ShaderModule,
+    base: wgpu::PipelineLayout,
+    shaded: wgpu::PipelineLayout,
+    with_peel: wgpu::PipelineLayout,
+    with_peel_shaded: wgpu::PipelineLayout,
+    with_lists: wgpu::PipelineLayout,
+    pipelines: Mutex<HashMap<(RibbonKind, Shading), wgpu::RenderPipeline>>,
+    compiles: CompileLog,
     /// Layout of the fragment-list bind group (group 2 of the reference's list pass).
     pub list_layout: wgpu::BindGroupLayout,
     /// Layout of the per-chunk strand bind group (group 1).
     pub strand_layout: wgpu::BindGroupLayout,
     /// Layout of the previous-layer depth bind group (group 2, peeling only).
     pub peel_layout: wgpu::BindGroupLayout,
+}
+
+impl RibbonKind {
+    /// Whether the fragment stage shades hair (its pipeline depends on the shading variant).
+    fn shades(self) -> bool {
+        matches!(self, RibbonKind::Blend | RibbonKind::Opaque | RibbonKind::Peel | RibbonKind::Weighted | RibbonKind::FragmentList)
+    }
 }
 
 fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
@@ -64,12 +129,12 @@ fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
 
 impl Ribbon {
     /// Build every variant.
-    pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout, shadow_layout: &wgpu::BindGroupLayout) -> Ribbon {
+    pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout, shadow_layout: &wgpu::BindGroupLayout, compiles: CompileLog) -> Ribbon {
         let device = &gpu.device;
         let module = shaders::module(device, "ribbon");
         let strand_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("comb.ribbon.strands"),
-            entries: &[storage_entry(0), storage_entry(1), storage_entry(2)],
+            entries: &[storage_entry(0), storage_entry(1), storage_entry(2), storage_entry(3)],
         });
         let peel_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("comb.ribbon.peel_depth"),
@@ -120,51 +185,77 @@ impl Ribbon {
             bind_group_layouts: &[Some(frame_layout), Some(&strand_layout), None, Some(shadow_layout)],
             immediate_size: 0,
         });
-        let blend = |color: wgpu::BlendComponent| Some(wgpu::BlendState { color, alpha: color });
-        let component = |src_factor, dst_factor| wgpu::BlendComponent { src_factor, dst_factor, operation: wgpu::BlendOperation::Add };
-        use wgpu::BlendFactor::{One, OneMinusSrc, OneMinusSrcAlpha, Zero};
-        use wgpu::CompareFunction::{Always, Equal, Less};
-        let premultiplied_over = blend(component(One, OneMinusSrcAlpha));
-        let additive = blend(component(One, One));
-        let reveal = blend(component(Zero, OneMinusSrc));
-        let target = |blend: Option<wgpu::BlendState>, write_mask| Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend, write_mask });
-        let all = wgpu::ColorWrites::ALL;
-        // Every ribbon pipeline: the same vertex stage (strips, vertex pulling); they differ in
-        // layout, fragment stage and targets, and depth (None: no depth attachment; else write, compare).
-        let pipeline = |label: &str, layout: &wgpu::PipelineLayout, fragment: Option<(&str, &[Option<wgpu::ColorTargetState>])>, depth: Option<(bool, wgpu::CompareFunction)>| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(layout),
-                vertex: wgpu::VertexState { module: &module, entry_point: Some("vs_ribbon"), compilation_options: Default::default(), buffers: &[] },
-                primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleStrip, cull_mode: None, ..Default::default() },
-                depth_stencil: depth.map(|(write, compare)| wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(write),
-                    depth_compare: Some(compare),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: Default::default(),
-                fragment: fragment.map(|(entry, targets)| wgpu::FragmentState { module: &module, entry_point: Some(entry), compilation_options: Default::default(), targets }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
+        let with_peel_shaded = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("comb.ribbon.peel_shaded_layout"),
+            bind_group_layouts: &[Some(frame_layout), Some(&strand_layout), Some(&peel_layout), Some(shadow_layout)],
+            immediate_size: 0,
+        });
         Ribbon {
-            blend: pipeline("comb.ribbon.blend", &shaded, Some(("fs_shaded", &[target(premultiplied_over, all)])), Some((true, Less))),
-            opaque: pipeline("comb.ribbon.opaque", &shaded, Some(("fs_opaque", &[target(None, all)])), Some((true, Less))),
-            peel_depth: pipeline("comb.ribbon.peel_depth", &with_peel, Some(("fs_peel_depth", &[target(None, wgpu::ColorWrites::empty())])), Some((true, Less))),
-            peel_shade: pipeline("comb.ribbon.peel_shade", &shaded, Some(("fs_shaded", &[target(None, all)])), Some((false, Equal))),
-            flat: pipeline("comb.ribbon.flat", &base, Some(("fs_flat", &[target(None, all)])), Some((true, Less))),
-            shadow_out: pipeline("comb.ribbon.shadow_out", &shaded, Some(("fs_shadow_out", &[target(None, all)])), Some((true, Less))),
-            depth_only: pipeline("comb.ribbon.depth_only", &base, None, Some((true, Less))),
-            weighted: pipeline("comb.ribbon.weighted", &shaded, Some(("fs_weighted", &[target(additive, all), target(reveal, all)])), Some((false, Less))),
-            fragment_list: pipeline("comb.ribbon.fragment_list", &with_lists, Some(("fs_fragment_list", &[])), Some((false, Always))),
-            opacity: pipeline("comb.ribbon.opacity", &with_peel, Some(("fs_opacity", &[target(additive, all), target(additive, all)])), None),
+            device: device.clone(),
+            module,
+            base,
+            shaded,
+            with_peel,
+            with_peel_shaded,
+            with_lists,
+            pipelines: Mutex::new(HashMap::new()),
+            compiles,
             list_layout,
             strand_layout,
             peel_layout,
         }
+    }
+
+    /// The pipeline of one kind and shading variant, built on first use.
+    fn pipeline(&self, kind: RibbonKind, shading: Shading) -> wgpu::RenderPipeline {
+        let shading = if kind.shades() { shading } else { Shading::default() };
+        let mut cache = self.pipelines.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        cache.entry((kind, shading)).or_insert_with(|| self.compiles.build(|| self.build(kind, shading))).clone()
+    }
+
+    fn build(&self, kind: RibbonKind, shading: Shading) -> wgpu::RenderPipeline {
+        let blend = |color: wgpu::BlendComponent| Some(wgpu::BlendState { color, alpha: color });
+        let component = |src_factor, dst_factor| wgpu::BlendComponent { src_factor, dst_factor, operation: wgpu::BlendOperation::Add };
+        use wgpu::BlendFactor::{One, OneMinusSrc, OneMinusSrcAlpha, Zero};
+        use wgpu::CompareFunction::{Always, Less};
+        let target = |blend: Option<wgpu::BlendState>| Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend, write_mask: wgpu::ColorWrites::ALL });
+        let premultiplied_over = target(blend(component(One, OneMinusSrcAlpha)));
+        let additive = target(blend(component(One, One)));
+        let reveal = target(blend(component(Zero, OneMinusSrc)));
+        let replace = target(None);
+        // Every ribbon pipeline has the same vertex stage (strips, vertex pulling); they differ in
+        // layout, fragment stage and targets, and depth (None: no depth attachment; else write, compare).
+        let (label, layout, fragment, targets, depth): (&str, &wgpu::PipelineLayout, Option<&str>, Vec<Option<wgpu::ColorTargetState>>, Option<(bool, wgpu::CompareFunction)>) = match kind {
+            RibbonKind::Blend => ("comb.ribbon.blend", &self.shaded, Some("fs_shaded"), vec![premultiplied_over], Some((true, Less))),
+            RibbonKind::Opaque => ("comb.ribbon.opaque", &self.shaded, Some("fs_opaque"), vec![replace], Some((true, Less))),
+            RibbonKind::Peel => ("comb.ribbon.peel", &self.with_peel_shaded, Some("fs_peel"), vec![replace], Some((true, Less))),
+            RibbonKind::Flat => ("comb.ribbon.flat", &self.base, Some("fs_flat"), vec![replace], Some((true, Less))),
+            RibbonKind::ShadowOut => ("comb.ribbon.shadow_out", &self.shaded, Some("fs_shadow_out"), vec![replace], Some((true, Less))),
+            RibbonKind::DepthOnly => ("comb.ribbon.depth_only", &self.base, None, vec![], Some((true, Less))),
+            RibbonKind::Weighted => ("comb.ribbon.weighted", &self.shaded, Some("fs_weighted"), vec![additive.clone(), reveal], Some((false, Less))),
+            RibbonKind::FragmentList => ("comb.ribbon.fragment_list", &self.with_lists, Some("fs_fragment_list"), vec![], Some((false, Always))),
+            RibbonKind::Opacity => ("comb.ribbon.opacity", &self.with_peel, Some("fs_opacity"), vec![additive.clone(), additive], None),
+            RibbonKind::Opacity4 => ("comb.ribbon.opacity4", &self.with_peel, Some("fs_opacity4"), vec![additive], None),
+        };
+        let constants = shading.constants();
+        let options = wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() };
+        self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(label),
+            layout: Some(layout),
+            vertex: wgpu::VertexState { module: &self.module, entry_point: Some("vs_ribbon"), compilation_options: options.clone(), buffers: &[] },
+            primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleStrip, cull_mode: None, ..Default::default() },
+            depth_stencil: depth.map(|(write, compare)| wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(write),
+                depth_compare: Some(compare),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: fragment.map(|entry| wgpu::FragmentState { module: &self.module, entry_point: Some(entry), compilation_options: options, targets: &targets }),
+            multiview_mask: None,
+            cache: None,
+        })
     }
 
     /// One bind group per strand chunk.
@@ -180,6 +271,7 @@ impl Ribbon {
                         wgpu::BindGroupEntry { binding: 0, resource: c.vertices.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 1, resource: c.attrs.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 2, resource: c.transmittance.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 3, resource: c.colors.as_entire_binding() },
                     ],
                 })
             })
@@ -200,25 +292,14 @@ impl Ribbon {
         &self,
         pass: &mut wgpu::RenderPass,
         kind: RibbonKind,
-        frame: &wgpu::BindGroup,
+        frame: &FrameBind,
         strands: &StrandBuffers,
         binds: &[wgpu::BindGroup],
         extra: &[(u32, &wgpu::BindGroup)],
     ) {
-        let pipeline = match kind {
-            RibbonKind::Blend => &self.blend,
-            RibbonKind::Opaque => &self.opaque,
-            RibbonKind::PeelDepth => &self.peel_depth,
-            RibbonKind::PeelShade => &self.peel_shade,
-            RibbonKind::Flat => &self.flat,
-            RibbonKind::DepthOnly => &self.depth_only,
-            RibbonKind::Opacity => &self.opacity,
-            RibbonKind::ShadowOut => &self.shadow_out,
-            RibbonKind::Weighted => &self.weighted,
-            RibbonKind::FragmentList => &self.fragment_list,
-        };
-        pass.set_pipeline(pipeline);
-        pass.set_bind_group(0, frame, &[]);
+        let pipeline = self.pipeline(kind, frame.shading);
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &frame.bind, &[]);
         for (index, group) in extra {
             pass.set_bind_group(*index, *group, &[]);
         }

@@ -27,6 +27,10 @@ pub const KAJIYA_KAY: &str = include_str!("../../shaders/shading/kajiya_kay.wgsl
 pub const SEED_MARSCHNER: &str = include_str!("../../shaders/shading/seed_marschner.wgsl");
 /// shaders/shading/physical.wgsl
 pub const PHYSICAL: &str = include_str!("../../shaders/shading/physical.wgsl");
+/// shaders/shading/hair.wgsl (one hair point's radiance from the frame uniforms)
+pub const SHADING_HAIR: &str = include_str!("../../shaders/shading/hair.wgsl");
+/// shaders/shade_strands.wgsl
+pub const SHADE_STRANDS: &str = include_str!("../../shaders/shade_strands.wgsl");
 /// shaders/shading/eval.wgsl (compute shader evaluating the models on a grid, for the CPU-twin test)
 pub const SHADING_EVAL: &str = include_str!("../../shaders/shading/eval.wgsl");
 
@@ -39,7 +43,8 @@ pub fn shading_library() -> String {
 pub fn stages() -> Vec<(&'static str, String)> {
     vec![
         ("interpolate", [TYPES, HASH, INTERPOLATE].join("\n")),
-        ("ribbon", [TYPES, &shading_library(), SHADOW_LOOKUP, RIBBON].join("\n")),
+        ("ribbon", [TYPES, &shading_library(), SHADING_HAIR, SHADOW_LOOKUP, RIBBON].join("\n")),
+        ("shade_strands", [TYPES, &shading_library(), SHADING_HAIR, SHADE_STRANDS].join("\n")),
         ("scalp", [TYPES, SHADOW_LOOKUP, SCALP].join("\n")),
         ("reference_resolve", REFERENCE_RESOLVE.to_string()),
         ("shadow_strands", [TYPES, SHADOW_LOOKUP, SHADOW_STRANDS].join("\n")),

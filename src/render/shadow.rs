@@ -146,63 +146,6 @@ pub fn allocate(gpu: &Gpu, layout: &wgpu::BindGroupLayout, size: u32, layers: u3
     ShadowMaps { z0, scalp, opacity, layers, bind }
 }
 
-/// The shadow_strands stage: one transmittance per strand vertex, computed once per frame.
-pub struct StrandShadow {
-    pipeline: wgpu::ComputePipeline,
-    layout: wgpu::BindGroupLayout,
-}
-
-impl StrandShadow {
-    /// Build the compute pipeline (group 0 frame, group 1 strand vertices + output, group 3 maps).
-    pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout, shadow_layout: &wgpu::BindGroupLayout) -> StrandShadow {
-        let entry = |binding, read_only| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only }, has_dynamic_offset: false, min_binding_size: None },
-            count: None,
-        };
-        let layout = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("comb.shadow_strands.buffers"),
-            entries: &[entry(0, true), entry(1, false)],
-        });
-        let pipeline_layout = gpu.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("comb.shadow_strands.layout"),
-            bind_group_layouts: &[Some(frame_layout), Some(&layout), None, Some(shadow_layout)],
-            immediate_size: 0,
-        });
-        let module = super::shaders::module(&gpu.device, "shadow_strands");
-        let pipeline = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("comb.shadow_strands"),
-            layout: Some(&pipeline_layout),
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        StrandShadow { pipeline, layout }
-    }
-
-    /// Encode one dispatch per strand chunk.
-    pub fn encode(&self, gpu: &Gpu, enc: &mut wgpu::CommandEncoder, frame: &wgpu::BindGroup, maps: &ShadowMaps, strands: &super::interpolate::StrandBuffers) {
-        for chunk in &strands.chunks {
-            let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("comb.shadow_strands.buffers"),
-                layout: &self.layout,
-                entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: chunk.vertices.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: chunk.transmittance.as_entire_binding() },
-                ],
-            });
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.shadow_strands"), timestamp_writes: None });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, frame, &[]);
-            pass.set_bind_group(1, &bind, &[]);
-            pass.set_bind_group(3, &maps.bind, &[]);
-            pass.dispatch_workgroups((chunk.count * strands.vertices_per_strand).div_ceil(64), 1, 1);
-        }
-    }
-}
-
 /// A view of one array layer of the opacity texture (a render target of an opacity pass).
 pub fn opacity_layer_view(maps: &ShadowMaps, array_layer: u32) -> wgpu::TextureView {
     maps.opacity.create_view(&wgpu::TextureViewDescriptor {

@@ -241,6 +241,38 @@ pub fn render(overrides: &[&str], layers: Vec<Layer>) -> (comb::render::Frame, g
     (f, s)
 }
 
+#[test]
+fn vertex_shading_matches_the_cpu_twin() {
+    // shading.rate = vertex: the shade_strands stage against reference::hair::shade_vertex at the
+    // GPU's own interpolated vertices. Tolerance as for the models themselves (lavapipe's
+    // transcendentals): every value within 5e-3 relative, 99 % within 1e-3.
+    for (model, name) in ["kajiya_kay", "seed_marschner", "physical"].iter().enumerate() {
+        let m = format!("shading.model={name}");
+        let s = scene(&["guides.count=30", "strands.per_guide=4", "outputs.width=64", "outputs.height=48", "shadows.enabled=false", "shading.rate=vertex", "strands.color_variation=1", &m]);
+        let g = &s.loaded.groom;
+        let r = renderer();
+        let (prepared, _) = r.prepare(&s).unwrap();
+        r.render(g, &prepared, &Request { width: 64, height: 48, layers: vec![Layer::Beauty], floor: false }).unwrap();
+        let colors = r.read_strand_colors(&prepared).unwrap();
+        let (verts, attrs) = r.read_strands(&prepared).unwrap();
+        drop(r);
+        let u = comb::render::frame::frame_uniforms(g, &comb::render::camera::Camera::orbit(&g.camera, 64, 48), 64, 48);
+        let per = g.strands.vertices as usize;
+        let (mut worst, mut loose) = (0.0f32, 0usize);
+        for (i, v) in verts.iter().enumerate() {
+            let cpu = comb::reference::hair::shade_vertex(&u, model as u32, Vec3::from(v.position), Vec3::from(v.tangent), attrs[i / per].variation, 1.0);
+            for c in 0..3 {
+                let rel = (colors[i][c] - cpu[c]).abs() / cpu[c].abs().max(1e-2);
+                worst = worst.max(rel);
+                loose += (rel > 1e-3) as usize;
+                assert!(colors[i][c].is_finite() && rel <= 5e-3, "{name}: vertex {i} channel {c}: GPU {} vs CPU {}", colors[i][c], cpu[c]);
+            }
+        }
+        eprintln!("{name}: worst relative difference {worst:e}, {loose} of {} values above 1e-3", verts.len() * 3);
+        assert!(loose * 100 <= verts.len() * 3, "{name}: {loose} values above 1e-3 relative");
+    }
+}
+
 /// Small, fast test scene.
 const SMALL: [&str; 4] = ["outputs.width=160", "outputs.height=120", "guides.count=200", "strands.per_guide=8"];
 

@@ -95,7 +95,8 @@ fn pass_names(overrides: &[&str], layers: Vec<Layer>) -> Vec<String> {
     let mut o = vec!["outputs.width=48", "outputs.height=32", "guides.count=20", "strands.per_guide=2", "shadows.map_size=64"];
     o.extend_from_slice(overrides);
     let (f, _) = render(&o, layers);
-    f.passes.iter().map(|p| p.name.clone()).filter(|n| n != "readback").collect()
+    // `compile` (pipelines built on first use) depends on what the renderer drew before, not on the groom.
+    f.passes.iter().map(|p| p.name.clone()).filter(|n| n != "readback" && n != "compile").collect()
 }
 
 #[test]
@@ -103,6 +104,9 @@ fn the_frame_runs_only_the_passes_it_needs() {
     // Shadows off, opaque, beauty only: no shadow passes, no peeling.
     let names = pass_names(&["shadows.enabled=false", "transparency.method=opaque"], vec![Layer::Beauty]);
     assert_eq!(names, ["scalp", "hair.opaque"]);
+    // Vertex-rate shading adds its one stage; fragment rate (above) has none.
+    let names = pass_names(&["shadows.enabled=false", "transparency.method=opaque", "shading.rate=vertex"], vec![Layer::Beauty]);
+    assert_eq!(names, ["shade.strands", "scalp", "hair.opaque"]);
     // Shadows off but a shadow layer asked for: the maps are made, shading still unshadowed.
     let names = pass_names(&["shadows.enabled=false", "transparency.method=alpha_blend"], vec![Layer::Beauty, Layer::Shadow]);
     assert_eq!(names, ["shadow.scalp", "shadow.z0", "shadow.opacity.0", "scalp", "hair.blend", "shadow.view"]);

@@ -1,0 +1,29 @@
+// Vertex shading stage (shading.rate = vertex): interpolated strand vertices, attributes and per-vertex transmittance in, one linear radiance per strand vertex out.
+// Runs once per frame, so every hair pass (each peel layer) interpolates a colour instead of evaluating the model per fragment.
+// The physical model depends on the offset h across the fibre; a strand vertex stands for the whole width, so it averages h over [-1, 1]
+// with 2-point Gauss-Legendre (exact for cubics in h). The other models do not depend on h.
+
+@group(0) @binding(0) var<uniform> frame: FrameUniforms;
+@group(1) @binding(0) var<storage, read> shade_vertices: array<StrandVertex>;
+@group(1) @binding(1) var<storage, read> shade_attrs: array<StrandAttr>;
+@group(1) @binding(2) var<storage, read> shade_transmittance: array<f32>;
+@group(1) @binding(3) var<storage, read_write> shade_out: array<vec4<f32>>;
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    if (i >= arrayLength(&shade_out)) {
+        return;
+    }
+    let sv = shade_vertices[i];
+    let variation = shade_attrs[i / frame.vertices].variation;
+    let transmittance = select(1.0, shade_transmittance[i], frame.shadow_enabled != 0u);
+    var c: vec3<f32>;
+    if (SHADING_MODEL == 2u) {
+        let node = 0.5773502692;
+        c = 0.5 * (shade_point(sv.position, sv.tangent, -node, variation, transmittance) + shade_point(sv.position, sv.tangent, node, variation, transmittance));
+    } else {
+        c = shade_point(sv.position, sv.tangent, 0.0, variation, transmittance);
+    }
+    shade_out[i] = vec4<f32>(c, 1.0);
+}

@@ -1,0 +1,30 @@
+// Hair radiance at one point: position, tangent, fibre offset h, the strand's colour variation and the light's transmittance in; linear radiance (before opacity) out.
+// Shared by the per-fragment path (ribbon.wgsl) and the per-vertex path (shade_strands.wgsl); reads the stage's `frame` uniforms.
+// The model and the rate are pipeline constants, not uniforms: the driver then drops the models a pipeline does not use
+// (on lavapipe a fragment stage carrying all three, even behind a uniform branch, costs about 2.5x one that carries one).
+
+// 0 Kajiya-Kay, 1 seed Marschner, 2 physical.
+override SHADING_MODEL: u32 = 1u;
+// 0: per fragment; 1: per strand vertex (shade_strands), interpolated.
+override SHADING_RATE: u32 = 0u;
+
+fn safe_normalize(x: vec3<f32>, fallback: vec3<f32>) -> vec3<f32> {
+    let len2 = dot(x, x);
+    return select(fallback, x * inverseSqrt(max(len2, 1e-30)), len2 > 1e-30);
+}
+
+fn shade_point(position: vec3<f32>, tangent: vec3<f32>, h: f32, variation: f32, transmittance: f32) -> vec3<f32> {
+    let v = safe_normalize(frame.camera_position - position, vec3<f32>(0.0, 0.0, 1.0));
+    let l = safe_normalize(frame.light_position - position, v);
+    let t = safe_normalize(tangent, vec3<f32>(0.0, 1.0, 0.0));
+    let color = frame.base_color * max(1.0 + 0.1 * frame.color_variation * variation, 0.0);
+    // Every model is linear in the light, so the transmittance scales the light.
+    let light = frame.light_color * frame.light_intensity * transmittance;
+    if (SHADING_MODEL == 0u) {
+        return kajiya_kay_shade(t, l, v, color, light, KajiyaKayParams(frame.ka, frame.kd, frame.ks, frame.kajiya_kay_p));
+    }
+    if (SHADING_MODEL == 1u) {
+        return seed_marschner_shade(t, l, v, color, light, SeedMarschnerParams(frame.ka, frame.kd, frame.ks, frame.alpha_r_deg, frame.beta_r));
+    }
+    return physical_shade(t, l, v, clamp(h, -1.0, 1.0), color, light, PhysicalParams(frame.beta_m, frame.beta_n, frame.alpha_deg, frame.eta, frame.sigma_a, frame.ka));
+}

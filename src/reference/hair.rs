@@ -1,0 +1,43 @@
+//! CPU twin of the hair shading point and the vertex shading stage (shaders/shading/hair.wgsl, shaders/shade_strands.wgsl): frame uniforms, the shading model, a strand vertex (position, tangent), its strand's colour variation and the light's transmittance in; linear radiance before opacity out.
+
+use super::shading::{kajiya_kay, physical, seed_marschner};
+use crate::gpu::types::FrameUniforms;
+use glam::Vec3;
+
+/// The 2-point Gauss-Legendre node on [-1, 1] (the vertex stage averages the physical model over the fibre offset h).
+pub const GAUSS_LEGENDRE_2: f32 = 0.577_350_27;
+
+fn safe_normalize(x: Vec3, fallback: Vec3) -> Vec3 {
+    let len2 = x.dot(x);
+    if len2 > 1e-30 {
+        x * (1.0 / len2.max(1e-30).sqrt())
+    } else {
+        fallback
+    }
+}
+
+/// `shade_point`: one point of a strand at fibre offset `h`; `model` is 0 Kajiya-Kay, 1 seed Marschner, 2 physical.
+pub fn shade_point(u: &FrameUniforms, model: u32, position: Vec3, tangent: Vec3, h: f32, variation: f32, transmittance: f32) -> Vec3 {
+    let v = safe_normalize(Vec3::from(u.camera_position) - position, Vec3::Z);
+    let l = safe_normalize(Vec3::from(u.light_position) - position, v);
+    let t = safe_normalize(tangent, Vec3::Y);
+    let color = Vec3::from(u.base_color) * (1.0 + 0.1 * u.color_variation * variation).max(0.0);
+    let light = Vec3::from(u.light_color) * u.light_intensity * transmittance;
+    match model {
+        0 => kajiya_kay::shade(t, l, v, color, light, &kajiya_kay::KajiyaKayParams { ka: u.ka, kd: u.kd, ks: u.ks, p: u.kajiya_kay_p }),
+        1 => seed_marschner::shade(t, l, v, color, light, &seed_marschner::SeedMarschnerParams { ka: u.ka, kd: u.kd, ks: u.ks, alpha_r_deg: u.alpha_r_deg, beta_r_deg: u.beta_r }),
+        _ => {
+            let p = physical::PhysicalParams { beta_m: u.beta_m, beta_n: u.beta_n, alpha_deg: u.alpha_deg, eta: u.eta, sigma_a: Vec3::from(u.sigma_a), ka: u.ka };
+            physical::shade(t, l, v, h.clamp(-1.0, 1.0), color, light, &p)
+        }
+    }
+}
+
+/// `shade_strands`: a strand vertex standing for the whole fibre width (the physical model averaged over h; the others do not depend on h).
+pub fn shade_vertex(u: &FrameUniforms, model: u32, position: Vec3, tangent: Vec3, variation: f32, transmittance: f32) -> Vec3 {
+    if model == 2 {
+        0.5 * (shade_point(u, model, position, tangent, -GAUSS_LEGENDRE_2, variation, transmittance) + shade_point(u, model, position, tangent, GAUSS_LEGENDRE_2, variation, transmittance))
+    } else {
+        shade_point(u, model, position, tangent, 0.0, variation, transmittance)
+    }
+}
