@@ -338,8 +338,8 @@ section! {
     pub struct Shading in shading {
         /// Shading model.
         model: ShadingModel = ShadingModel::SeedMarschner => other;
-        /// Where the model is evaluated: per fragment, or per strand vertex (faster, smooths highlights narrower than a segment).
-        rate: ShadingRate = ShadingRate::Fragment => other;
+        /// Where the model is evaluated: per strand vertex (default: on the hairball its beauty differs from per-fragment by RMSE 1e-5 to 5e-4, and hair passes cost about a third), or per fragment (close-ups, few vertices per strand, the physical model's variation across the fibre).
+        rate: ShadingRate = ShadingRate::Vertex => other;
         /// Ambient weight.
         ka: f32 = 0.5 => num(0, 5, "");
         /// Diffuse weight.
