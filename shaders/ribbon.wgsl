@@ -101,6 +101,14 @@ fn fs_peel(in: RibbonOut) -> @location(0) vec4<f32> {
     return vec4<f32>(shade_hair(in) * alpha, alpha);
 }
 
+// Depth peeling, the first layer: nothing is in front of it, so no test against a previous
+// layer and no discard, which keeps early depth rejection (the nearest fragment wins).
+@fragment
+fn fs_peel_first(in: RibbonOut) -> @location(0) vec4<f32> {
+    let alpha = frame.opacity * in.coverage;
+    return vec4<f32>(shade_hair(in) * alpha, alpha);
+}
+
 // Deep opacity maps, opacity pass (drawn from the light, additive): each fragment adds its
 // opacity to every layer whose end lies behind it, so layer k holds the opacity in front of
 // its boundary (the last layer holds everything). `peel_depth` is bound to the hair's Z0.

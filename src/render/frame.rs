@@ -463,32 +463,12 @@ impl Renderer {
             usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
-        // Layer 0 peels against depth 0: nothing is in front of it.
-        let nothing = targets::target(&self.gpu, "comb.peel.nothing", DEPTH_FORMAT, w, h);
-        {
-            let mut enc = self.gpu.device.create_command_encoder(&Default::default());
-            let scratch = targets::target(&self.gpu, "comb.peel.scratch", COLOR_FORMAT, 1, 1);
-            drop(scratch);
-            enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("comb.peel.clear"),
-                color_attachments: &[],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &nothing.view,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0.0), store: wgpu::StoreOp::Store }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            self.gpu.queue.submit([enc.finish()]);
-        }
         let mut layers: Vec<(Target, Target)> = Vec::new();
         for i in 0..max_layers {
             let color = targets::target(&self.gpu, "comb.peel.color", COLOR_FORMAT, w, h);
             let depth = targets::target(&self.gpu, "comb.peel.depth", DEPTH_FORMAT, w, h);
-            let previous = layers.last().map(|(_, d)| &d.view).unwrap_or(&nothing.view);
-            let peel_bind = self.ribbon.bind_peel_depth(&self.gpu, previous);
+            // Layer 0 has nothing in front of it (RibbonKind::PeelFirst); later layers peel behind the previous one.
+            let peel_bind = layers.last().map(|(_, d)| self.ribbon.bind_peel_depth(&self.gpu, &d.view));
             let why = match method {
                 TransparencyMethod::Reference => "reference: peel until a layer is empty".to_string(),
                 _ => format!("depth_peel: layer {} of at most {max_layers}", i + 1),
@@ -499,7 +479,10 @@ impl Renderer {
                 {
                     let mut pass = begin(enc, "comb.peel", &color, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), &depth, wgpu::LoadOp::Load, Some(&query));
                     pass.begin_occlusion_query(0);
-                    self.ribbon.draw(&mut pass, RibbonKind::Peel, frame_bind, &scene.strands, &scene.binds, &[(2, &peel_bind), (3, shadow_bind)]);
+                    match &peel_bind {
+                        None => self.ribbon.draw(&mut pass, RibbonKind::PeelFirst, frame_bind, &scene.strands, &scene.binds, &[(3, shadow_bind)]),
+                        Some(previous) => self.ribbon.draw(&mut pass, RibbonKind::Peel, frame_bind, &scene.strands, &scene.binds, &[(2, previous), (3, shadow_bind)]),
+                    }
                     pass.end_occlusion_query();
                 }
                 enc.resolve_query_set(&query, 0..1, &resolve, 0);

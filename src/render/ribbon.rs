@@ -20,6 +20,8 @@ pub enum RibbonKind {
     Opaque,
     /// One depth-peeling layer: the nearest fragment behind the previous layer (group 2), shaded, premultiplied, not blended.
     Peel,
+    /// The first depth-peeling layer: the nearest fragment (no previous layer, no discard: early depth rejection stays on).
+    PeelFirst,
     /// One flat colour, no blending, no shading: the raster floor.
     Flat,
     /// Depth only, no fragment stage (the light's Z0 map).
@@ -114,7 +116,7 @@ pub struct Ribbon {
 impl RibbonKind {
     /// Whether the fragment stage shades hair (its pipeline depends on the shading variant).
     fn shades(self) -> bool {
-        matches!(self, RibbonKind::Blend | RibbonKind::Opaque | RibbonKind::Peel | RibbonKind::Weighted | RibbonKind::FragmentList)
+        matches!(self, RibbonKind::Blend | RibbonKind::Opaque | RibbonKind::Peel | RibbonKind::PeelFirst | RibbonKind::Weighted | RibbonKind::FragmentList)
     }
 }
 
@@ -228,7 +230,8 @@ impl Ribbon {
         let (label, layout, fragment, targets, depth): (&str, &wgpu::PipelineLayout, Option<&str>, Vec<Option<wgpu::ColorTargetState>>, Option<(bool, wgpu::CompareFunction)>) = match kind {
             RibbonKind::Blend => ("comb.ribbon.blend", &self.shaded, Some("fs_shaded"), vec![premultiplied_over], Some((true, Less))),
             RibbonKind::Opaque => ("comb.ribbon.opaque", &self.shaded, Some("fs_opaque"), vec![replace], Some((true, Less))),
-            RibbonKind::Peel => ("comb.ribbon.peel", &self.with_peel_shaded, Some("fs_peel"), vec![replace], Some((true, Less))),
+            RibbonKind::Peel => ("comb.ribbon.peel", &self.with_peel_shaded, Some("fs_peel"), vec![replace.clone()], Some((true, Less))),
+            RibbonKind::PeelFirst => ("comb.ribbon.peel_first", &self.shaded, Some("fs_peel_first"), vec![replace.clone()], Some((true, Less))),
             RibbonKind::Flat => ("comb.ribbon.flat", &self.base, Some("fs_flat"), vec![replace], Some((true, Less))),
             RibbonKind::ShadowOut => ("comb.ribbon.shadow_out", &self.shaded, Some("fs_shadow_out"), vec![replace], Some((true, Less))),
             RibbonKind::DepthOnly => ("comb.ribbon.depth_only", &self.base, None, vec![], Some((true, Less))),
