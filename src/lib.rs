@@ -1,6 +1,7 @@
 //! comb: a data-driven groom asset pipeline and strand-based hair renderer. Groom files in; baked guides, USD curves and rendered EXR layers out.
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod cli;
 pub mod export;
 pub mod gpu;

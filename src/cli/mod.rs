@@ -115,6 +115,24 @@ pub enum Command {
         #[arg(long)]
         layer: Option<String>,
     },
+    /// Measure the speed/accuracy trade on this adapter: the seed's experiments, the accuracy ladder of every knob, scaling; CSV, Markdown and PNG plots out.
+    Bench {
+        /// The groom every case starts from and its overrides.
+        #[command(flatten)]
+        groom: GroomArgs,
+        /// Tiny sizes (for CI): checks every number is finite and every file is written; timings are meaningless.
+        #[arg(long)]
+        quick: bool,
+        /// Directory for timings.csv, errors.csv, bench.md and the PNG plots.
+        #[arg(long, value_name = "DIR", default_value = "bench")]
+        out: PathBuf,
+        /// Also write the speed/accuracy guide (docs/TRADEOFFS.md), linking the plots in --out.
+        #[arg(long, value_name = "FILE.md")]
+        tradeoffs: Option<PathBuf>,
+        /// Use the first adapter whose name contains this (also env COMB_ADAPTER).
+        #[arg(long)]
+        adapter: Option<String>,
+    },
     /// Write guides (or, with --strands, interpolated strands) as USD BasisCurves (.usda).
     ExportUsd {
         /// The groom to read and its overrides.
@@ -264,6 +282,30 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             for r in rows {
                 println!("{:<12} {:<8} {:>12.6e} {:>10.2} {:>12.6e}", r.part, r.channel, r.rmse, r.psnr_db, r.max_abs);
             }
+            Ok(())
+        }
+        Command::Bench { groom, quick, out, tradeoffs, adapter } => {
+            open(&groom)?;
+            let gpu = crate::render::Gpu::new(adapter.as_deref())?;
+            eprintln!("adapter: {}", gpu.describe());
+            let renderer = crate::render::Renderer::new(gpu)?;
+            let config = crate::bench::Config { quick, input: groom.input, overrides: groom.overrides };
+            let bar = indicatif::ProgressBar::new(crate::bench::frame_count(&config));
+            bar.set_style(indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} frames  {wide_msg}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
+            let report = crate::bench::run(&renderer, &config, &mut |msg: &str| {
+                bar.inc(1);
+                bar.set_message(msg.to_string());
+                if bar.is_hidden() {
+                    eprintln!("[{}/{}] {msg}", bar.position(), bar.length().unwrap_or(0));
+                }
+            });
+            bar.finish_and_clear();
+            let report = report?;
+            let mut written = crate::bench::report::write_all(&report, &out)?;
+            if let Some(path) = tradeoffs {
+                written.push(crate::bench::write_tradeoffs(&report, &out, &path)?);
+            }
+            eprintln!("bench: {:.0} s on {}; wrote {}", report.header.seconds, report.header.adapter, written.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
             Ok(())
         }
         Command::ExportUsd { groom, output, strands } => {

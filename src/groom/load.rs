@@ -108,12 +108,15 @@ fn ron_options() -> ron::Options {
 }
 
 /// Parse groom text. `file` names it in errors. Applies `hair_type` presets to the
-/// strand fields the text does not set itself. Does not validate ranges.
+/// strand fields, and `preset` presets to the fields, the text does not set itself. Does not validate ranges.
 pub fn parse(text: &str, file: &str) -> Result<Groom> {
     let mut groom: Groom = ron_options().from_str(text).map_err(|e| syntax_error(e, file))?;
+    if groom.hair_type.is_none() && groom.preset.is_none() {
+        return Ok(groom);
+    }
+    let written: ron::Value = ron_options().from_str(text).map_err(|e| syntax_error(e, file))?;
     if let Some(hair_type) = groom.hair_type {
         let (length, noise) = hair_type.length_and_noise();
-        let written: ron::Value = ron_options().from_str(text).map_err(|e| syntax_error(e, file))?;
         if !sets_field(&written, "strands", "max_length") {
             groom.strands.max_length = length;
         }
@@ -121,7 +124,23 @@ pub fn parse(text: &str, file: &str) -> Result<Groom> {
             groom.strands.noise_amplitude = noise;
         }
     }
+    if let Some(preset) = groom.preset {
+        for (path, value) in preset.settings() {
+            let (section, field) = path.split_once('.').unwrap_or(("", path));
+            if !sets_field(&written, section, field) {
+                apply_override(&mut groom, &format!("{path}={value}"))?;
+            }
+        }
+    }
     Ok(groom)
+}
+
+/// Apply every setting of a preset (a `--set preset=...` override: it wins over the file, later `--set`s win over it).
+fn apply_preset(groom: &mut Groom, preset: schema::Preset) -> Result<()> {
+    for (path, value) in preset.settings() {
+        apply_override(groom, &format!("{path}={value}"))?;
+    }
+    Ok(())
 }
 
 fn sets_field(root: &ron::Value, section: &str, field: &str) -> bool {
@@ -326,6 +345,9 @@ pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
     *groom = serde_json::from_value(tree).map_err(|e| err(e.to_string()))?;
     if let (Some(hair_type), "hair_type") = (groom.hair_type, path) {
         hair_type.apply(groom);
+    }
+    if let (Some(preset), "preset") = (groom.preset, path) {
+        apply_preset(groom, preset)?;
     }
     Ok(path.to_string())
 }

@@ -283,6 +283,58 @@ impl HairType {
     }
 }
 
+choice! {
+    /// Quality presets chosen from the Pareto front `comb bench` measures (docs/TRADEOFFS.md): each sets the speed/accuracy knobs in [`Preset::settings`].
+    pub enum Preset {
+        /// Fastest useful image: unsorted blending, one coarse shadow layer, per-vertex shading, few vertices.
+        Preview = "preview",
+        /// Interactive look development: two peel layers, 4-layer 1024^2 shadows.
+        Lookdev = "lookdev",
+        /// Final frames: the exact transparency reference and the many-layer shadow reference.
+        Final = "final",
+    }
+}
+
+impl Preset {
+    /// Every preset, in order of cost.
+    pub const ALL: [Preset; 3] = [Preset::Preview, Preset::Lookdev, Preset::Final];
+
+    /// The fields this preset sets, as `PATH=VALUE` pairs (the same paths as `--set`).
+    pub fn settings(self) -> &'static [(&'static str, &'static str)] {
+        match self {
+            Preset::Preview => &[
+                ("transparency.method", "alpha_blend"),
+                ("shadows.method", "deep_opacity"),
+                ("shadows.layers", "1"),
+                ("shadows.map_size", "512"),
+                ("shading.rate", "vertex"),
+                ("strands.vertices", "8"),
+            ],
+            Preset::Lookdev => &[
+                ("transparency.method", "depth_peel"),
+                ("transparency.layers", "2"),
+                ("shadows.method", "deep_opacity"),
+                ("shadows.layers", "4"),
+                ("shadows.map_size", "1024"),
+                ("shading.rate", "vertex"),
+                ("strands.vertices", "16"),
+            ],
+            Preset::Final => &[
+                ("transparency.method", "reference"),
+                ("shadows.method", "reference"),
+                ("shadows.map_size", "2048"),
+                ("shading.rate", "fragment"),
+                ("strands.vertices", "32"),
+            ],
+        }
+    }
+
+    /// The RON name ("lookdev").
+    pub fn name(self) -> &'static str {
+        Self::CHOICES[Self::ALL.iter().position(|p| *p == self).unwrap_or(0)]
+    }
+}
+
 section! {
     /// The surface hair grows from, and the map that says where and how long.
     pub struct Scalp in scalp {
@@ -456,6 +508,9 @@ pub struct Groom {
     /// Optional hair-type preset applied before the file's own strand values are read.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hair_type: Option<HairType>,
+    /// Optional quality preset (preview, lookdev, final) applied before the file's own values are read.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<Preset>,
     /// Scalp mesh and hair map.
     #[serde(default)]
     pub scalp: Scalp,
@@ -490,6 +545,7 @@ impl Default for Groom {
         Groom {
             version: GROOM_VERSION,
             hair_type: None,
+            preset: None,
             scalp: Scalp::default(),
             guides: Guides::default(),
             strands: Strands::default(),
@@ -515,6 +571,17 @@ pub fn fields() -> &'static [FieldSpec] {
             unit: "",
             doc: "Hair-type preset (thesis 5.2); sets strands.max_length and strands.noise_amplitude unless the file sets them.".into(),
             choices: HairType::CHOICES,
+            get: None,
+            set: None,
+            integer: false,
+        }, FieldSpec {
+            path: "preset",
+            ty: "Option<Preset>".into(),
+            default: "None".into(),
+            range: None,
+            unit: "",
+            doc: "Quality preset chosen from the measured Pareto front (docs/TRADEOFFS.md); sets transparency, shadow, shading-rate and vertex fields unless the file sets them.".into(),
+            choices: Preset::CHOICES,
             get: None,
             set: None,
             integer: false,

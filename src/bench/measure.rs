@@ -1,0 +1,161 @@
+//! Timing: benchmark cases (a baked scene, a resolution) in; per-pass and per-frame samples taken round robin after a warm-up, and the warm-up frame's error against a reference, out.
+
+use super::stats::{self, LayerError, Summary};
+use super::BenchError;
+use crate::export::exr::Part;
+use crate::groom::{self, Scene};
+use crate::render::{Frame, Layer, Renderer, Request};
+use std::path::Path;
+use std::time::Instant;
+
+/// The layers whose error a ladder case reports (the warm-up frame renders them; timed frames render beauty only).
+pub const ERROR_LAYERS: [Layer; 4] = [Layer::Beauty, Layer::Alpha, Layer::Depth, Layer::Shadow];
+
+/// One configuration to time.
+pub struct Case {
+    /// Which knob or experiment this point belongs to (`transparency`, `guides`, `strands`, ...).
+    pub group: String,
+    /// What the point is, as shown in tables and on plots.
+    pub label: String,
+    /// The `--set` overrides that make it, on top of the bench's groom.
+    pub overrides: Vec<String>,
+    /// The baked scene.
+    pub scene: Scene,
+    /// Image size.
+    pub width: u32,
+    /// Image size.
+    pub height: u32,
+    /// Wall time of each timed frame: interpolation plus every pass but readback (ms).
+    pub frames: Vec<f64>,
+    /// The raster floor of each timed frame (bare flat-colour strips of the same strands, ms).
+    pub floors: Vec<f64>,
+    /// Per pass name, its time in each timed frame (ms; passes that share a name are summed).
+    pub passes: Vec<(String, Vec<f64>)>,
+    /// Peel layers that held fragments (last frame).
+    pub peel_layers: u32,
+    /// Error of the warm-up frame against the reference (ladder cases).
+    pub errors: Vec<LayerError>,
+}
+
+impl Case {
+    /// Load the bench's groom with `overrides` and bake it.
+    pub fn new(group: &str, label: &str, input: Option<&Path>, base: &[String], overrides: &[String], size: (u32, u32)) -> Result<Case, BenchError> {
+        let all: Vec<String> = base.iter().chain(overrides).cloned().collect();
+        let scene = groom::scene(groom::open(input, &all)?)?;
+        Ok(Case {
+            group: group.into(),
+            label: label.into(),
+            overrides: overrides.to_vec(),
+            scene,
+            width: size.0,
+            height: size.1,
+            frames: vec![],
+            floors: vec![],
+            passes: vec![],
+            peel_layers: 0,
+            errors: vec![],
+        })
+    }
+
+    /// Strands the scene draws.
+    pub fn strands(&self) -> u64 {
+        self.scene.guides.count() as u64 * self.scene.loaded.groom.strands.per_guide as u64
+    }
+
+    /// Median, min and max frame time.
+    pub fn frame(&self) -> Summary {
+        stats::summarize(&self.frames).unwrap_or(Summary { median: f64::NAN, min: f64::NAN, max: f64::NAN, runs: 0 })
+    }
+
+    /// Median floor.
+    pub fn floor(&self) -> f64 {
+        stats::summarize(&self.floors).map(|s| s.median).unwrap_or(f64::NAN)
+    }
+
+    /// Median, min and max of every pass, in frame order.
+    pub fn pass_summaries(&self) -> Vec<(String, Summary)> {
+        self.passes.iter().filter_map(|(n, v)| stats::summarize(v).map(|s| (n.clone(), s))).collect()
+    }
+
+    /// The error of one layer (`beauty`, ...), if measured.
+    pub fn error(&self, layer: &str) -> Option<&LayerError> {
+        self.errors.iter().find(|e| e.layer == layer)
+    }
+
+    /// Render one frame (interpolation included, as in every frame); record it when `keep`.
+    fn sample(&mut self, r: &Renderer, layers: Vec<Layer>, keep: bool) -> Result<Frame, BenchError> {
+        let (prepared, interpolate) = r.prepare(&self.scene)?;
+        let req = Request { width: self.width, height: self.height, layers, floor: true };
+        let frame = r.render(&self.scene.loaded.groom, &prepared, &req)?;
+        self.peel_layers = frame.peel_layers;
+        if keep {
+            let counted: Vec<_> = frame.passes.iter().filter(|p| p.name != "readback").collect();
+            self.frames.push(interpolate.ms + counted.iter().map(|p| p.ms).sum::<f64>());
+            self.floors.push(frame.floor_ms.unwrap_or(f64::NAN));
+            let mut add = |name: &str, ms: f64| match self.passes.iter_mut().find(|(n, _)| n == name) {
+                Some((_, v)) if v.len() == self.frames.len() => *v.last_mut().expect("non-empty") += ms,
+                Some((_, v)) => v.push(ms),
+                None => self.passes.push((name.to_string(), vec![ms])),
+            };
+            add("interpolate", interpolate.ms);
+            for p in counted {
+                add(&p.name, p.ms);
+            }
+        }
+        Ok(frame)
+    }
+}
+
+/// EXR parts of a frame's layers (what `comb render` would write).
+pub fn parts(frame: &Frame) -> Vec<Part> {
+    crate::cli::exr_parts(frame)
+}
+
+/// What `run` reports after each frame: the case and whether it was the warm-up.
+pub type Tick<'a> = &'a mut dyn FnMut(&str);
+
+/// Time every case: one warm-up round, then `runs` rounds round robin (so a shared machine's drift hits every case alike).
+/// With `reference = Some(i)`, the warm-up renders the error layers, case `i` first, and every case's error against it is kept.
+pub fn run(r: &Renderer, cases: &mut [Case], runs: usize, reference: Option<usize>, tick: Tick) -> Result<(), BenchError> {
+    let mut order: Vec<usize> = (0..cases.len()).collect();
+    if let Some(i) = reference {
+        order.retain(|&j| j != i);
+        order.insert(0, i);
+    }
+    let mut reference_parts: Option<Vec<Part>> = None;
+    for &i in &order {
+        let t = Instant::now();
+        let layers = if reference.is_some() { ERROR_LAYERS.to_vec() } else { vec![Layer::Beauty] };
+        let frame = cases[i].sample(r, layers, false)?;
+        check_finite(&cases[i].label, &frame)?;
+        if reference.is_some() {
+            let mine = parts(&frame);
+            match &reference_parts {
+                None => {
+                    cases[i].errors = stats::layer_errors(&mine, &mine).map_err(BenchError::Compare)?;
+                    reference_parts = Some(mine);
+                }
+                Some(reference) => cases[i].errors = stats::layer_errors(&mine, reference).map_err(BenchError::Compare)?,
+            }
+        }
+        tick(&format!("{} (warm-up, {:.0} ms)", cases[i].label, t.elapsed().as_secs_f64() * 1e3));
+    }
+    for _ in 0..runs {
+        for &i in &order {
+            cases[i].sample(r, vec![Layer::Beauty], true)?;
+            tick(&cases[i].label);
+        }
+    }
+    Ok(())
+}
+
+/// Refuse frames with NaN or infinite pixels: a bench number from a broken frame is no number.
+fn check_finite(label: &str, frame: &Frame) -> Result<(), BenchError> {
+    for (layer, pixels) in &frame.layers {
+        let bad = pixels.iter().filter(|v| !v.is_finite()).count();
+        if bad > 0 {
+            return Err(BenchError::NotFinite(format!("{label}: layer {} has {bad} non-finite values", layer.name())));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,193 @@
+//! The bench's suites: sizes (full or quick) in; the cases of the seed's experiments (with the thesis's numbers), the accuracy ladder of every knob and the scaling sweeps out.
+
+use crate::groom::schema::Preset;
+
+/// How big a run is.
+#[derive(Clone, Debug)]
+pub struct Sizes {
+    /// Image size of the seed experiments and the ladder (the thesis: 1920x1080).
+    pub width: u32,
+    /// Image size.
+    pub height: u32,
+    /// Guide counts are the thesis's divided by this (1 for the full run).
+    pub guide_divisor: u32,
+    /// Timed frames per case after the warm-up.
+    pub runs: usize,
+    /// Guides (64 strands each) of the strand-count sweep.
+    pub scaling_guides: Vec<u32>,
+    /// Image sizes of the resolution sweep.
+    pub resolutions: Vec<(u32, u32)>,
+    /// Shadow map sizes are the full run's divided by this (at least 16).
+    pub map_divisor: u32,
+}
+
+impl Sizes {
+    /// A full-run shadow map size at these sizes.
+    pub fn map(&self, full: u32) -> u32 {
+        (full / self.map_divisor).max(16)
+    }
+}
+
+impl Sizes {
+    /// The full run: the thesis's sizes at 1920x1080 (about 15-25 minutes on lavapipe, 2 cores).
+    pub fn full() -> Sizes {
+        Sizes {
+            width: 1920,
+            height: 1080,
+            guide_divisor: 1,
+            runs: 3,
+            // 2,560 .. 1,000,000 strands (64 per guide).
+            scaling_guides: vec![40, 160, 400, 1600, 4000, 15625],
+            resolutions: vec![(480, 270), (960, 540), (1440, 810), (1920, 1080), (2560, 1440)],
+            map_divisor: 1,
+        }
+    }
+
+    /// `--quick`: every suite at tiny sizes, for CI (timings meaningless, every number and file checked).
+    pub fn quick() -> Sizes {
+        Sizes { width: 64, height: 36, guide_divisor: 100, runs: 2, scaling_guides: vec![1, 2, 4, 8], resolutions: vec![(32, 18), (64, 36), (96, 54)], map_divisor: 16 }
+    }
+}
+
+/// A thesis measurement: the seed system's frame time for one experiment row.
+#[derive(Clone, Copy, Debug)]
+pub struct ThesisRow {
+    /// Guides.
+    pub guides: u32,
+    /// Strands per guide.
+    pub per_guide: u32,
+    /// Hair type preset, for the hair-type experiment.
+    pub hair_type: Option<&'static str>,
+    /// Frame time the thesis reports (ms).
+    pub ms: f64,
+    /// Where it is in the thesis.
+    pub table: &'static str,
+}
+
+/// Hardware and settings of the thesis's numbers.
+pub const THESIS_HARDWARE: &str = "GTX 1650, 1920x1080, shadows on, C++/OpenGL (thesis Tables 5.7, 5.8, 5.12, 5.17; 60 s averages)";
+
+/// The seed's experiments (SPEC.md): 25,600 strands from 400..25,600 guides; hair types at 400 x 64; 400..800 guides x 64.
+pub const THESIS: [(&str, ThesisRow); 13] = [
+    ("guides", ThesisRow { guides: 400, per_guide: 64, hair_type: None, ms: 17.85, table: "5.7" }),
+    ("guides", ThesisRow { guides: 800, per_guide: 32, hair_type: None, ms: 33.00, table: "5.7" }),
+    ("guides", ThesisRow { guides: 1600, per_guide: 16, hair_type: None, ms: 63.69, table: "5.7" }),
+    ("guides", ThesisRow { guides: 3200, per_guide: 8, hair_type: None, ms: 123.46, table: "5.7" }),
+    ("guides", ThesisRow { guides: 25600, per_guide: 1, hair_type: None, ms: 1244.93, table: "5.8" }),
+    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("normal"), ms: 17.85, table: "5.12" }),
+    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("curly"), ms: 20.35, table: "5.12" }),
+    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("long"), ms: 18.63, table: "5.12" }),
+    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("long_curly"), ms: 22.43, table: "5.12" }),
+    ("strands", ThesisRow { guides: 500, per_guide: 64, hair_type: None, ms: 21.20, table: "5.17" }),
+    ("strands", ThesisRow { guides: 600, per_guide: 64, hair_type: None, ms: 25.32, table: "5.17" }),
+    ("strands", ThesisRow { guides: 700, per_guide: 64, hair_type: None, ms: 28.87, table: "5.17" }),
+    ("strands", ThesisRow { guides: 800, per_guide: 64, hair_type: None, ms: 31.53, table: "5.17" }),
+];
+
+/// One seed-experiment case: (group, label, overrides, thesis row).
+pub fn seed_cases(sizes: &Sizes) -> Vec<(String, String, Vec<String>, ThesisRow)> {
+    THESIS
+        .iter()
+        .map(|(group, row)| {
+            let guides = (row.guides / sizes.guide_divisor).max(1);
+            let mut o = vec![format!("guides.count={guides}"), format!("strands.per_guide={}", row.per_guide)];
+            if sizes.map_divisor > 1 {
+                o.push(format!("shadows.map_size={}", sizes.map(1024)));
+            }
+            let label = match row.hair_type {
+                Some(t) => {
+                    o.push(format!("hair_type={t}"));
+                    format!("{t} ({guides} x {})", row.per_guide)
+                }
+                None => format!("{guides} guides x {} = {} strands", row.per_guide, guides * row.per_guide),
+            };
+            (group.to_string(), label, o, *row)
+        })
+        .collect()
+}
+
+/// The reference configuration every ladder point is scored against: exact transparency, the 64-layer shadow reference at 2048^2 (full run), the physical fibre model per fragment, 64 vertices, 64 strands per guide.
+pub fn reference(sizes: &Sizes) -> Vec<String> {
+    let mut o: Vec<String> = ["transparency.method=reference", "shadows.enabled=true", "shadows.method=reference", "shading.model=physical", "shading.rate=fragment", "strands.vertices=64", "strands.per_guide=64"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    o.insert(3, format!("shadows.map_size={}", sizes.map(2048)));
+    if sizes.guide_divisor > 1 {
+        o.push(format!("guides.count={}", (400 / sizes.guide_divisor).max(1)));
+    }
+    o
+}
+
+/// The accuracy ladder: (knob, label, overrides on top of [`reference`]); `radius` is the groom's strand radius (for equal hair volume).
+pub fn ladder_cases(sizes: &Sizes, radius: f32) -> Vec<(String, String, Vec<String>)> {
+    let mut out: Vec<(String, String, Vec<String>)> = Vec::new();
+    let mut add = |knob: &str, label: String, o: Vec<String>| out.push((knob.to_string(), label, o));
+    add("reference", "reference".into(), vec![]);
+    for m in ["opaque", "alpha_blend", "weighted_blended"] {
+        add("transparency", m.into(), vec![format!("transparency.method={m}")]);
+    }
+    for k in [1, 2, 3, 4, 8] {
+        add("transparency", format!("depth_peel {k}"), vec!["transparency.method=depth_peel".into(), format!("transparency.layers={k}")]);
+    }
+    add("shadows", "shadows off".into(), vec!["shadows.enabled=false".into()]);
+    for k in [1, 2, 4, 8] {
+        add("shadow layers", format!("DOM {k} layers"), vec!["shadows.method=deep_opacity".into(), format!("shadows.layers={k}")]);
+    }
+    for s in [256, 512, 1024] {
+        add("shadow map size", format!("shadow map {}", sizes.map(s)), vec![format!("shadows.map_size={}", sizes.map(s))]);
+    }
+    for m in ["kajiya_kay", "seed_marschner"] {
+        add("shading model", m.into(), vec![format!("shading.model={m}")]);
+    }
+    add("shading rate", "rate vertex".into(), vec!["shading.rate=vertex".into()]);
+    for v in [4, 8, 12, 20, 32] {
+        add("vertices", format!("{v} vertices"), vec![format!("strands.vertices={v}")]);
+    }
+    // Equal hair volume: strands x radius^2 stays that of 64 strands per guide.
+    for n in [32u32, 16, 8] {
+        let r = radius * (64.0 / n as f32).sqrt();
+        add("strands per guide", format!("{n} per guide, r x{:.2}", (64.0 / n as f32).sqrt()), vec![format!("strands.per_guide={n}"), format!("strands.radius={r}")]);
+    }
+    for p in Preset::ALL {
+        let mut o = vec![format!("preset={}", p.name())];
+        // Presets set full-size shadow maps; quick runs shrink them like every other map.
+        if let Some((_, size)) = p.settings().iter().find(|(k, _)| *k == "shadows.map_size") {
+            o.push(format!("shadows.map_size={}", sizes.map(size.parse().unwrap_or(1024))));
+        }
+        add("preset", format!("preset {}", p.name()), o);
+    }
+    out
+}
+
+/// The strand-count sweep: (label, overrides) at 64 strands per guide.
+pub fn strand_cases(sizes: &Sizes) -> Vec<(String, Vec<String>)> {
+    sizes.scaling_guides.iter().map(|&g| (format!("{} strands", g as u64 * 64), vec![format!("guides.count={g}"), "strands.per_guide=64".into()])).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::groom::load;
+
+    #[test]
+    fn every_case_is_a_valid_groom() {
+        let sizes = Sizes::full();
+        let mut all: Vec<Vec<String>> = seed_cases(&sizes).into_iter().map(|c| c.2).collect();
+        all.extend(ladder_cases(&sizes, 0.001).into_iter().map(|(_, _, o)| reference(&sizes).into_iter().chain(o).collect()));
+        all.extend(strand_cases(&sizes).into_iter().map(|c| c.1));
+        for o in all {
+            load::load_default(&o).unwrap_or_else(|e| panic!("{o:?}: {e}"));
+        }
+    }
+
+    #[test]
+    fn seed_experiments_keep_the_thesis_strand_counts() {
+        let cases = seed_cases(&Sizes::full());
+        let strands = |i: usize| THESIS[i].1.guides * THESIS[i].1.per_guide;
+        assert!((0..5).all(|i| strands(i) == 25_600), "the guide experiment holds 25,600 strands");
+        assert_eq!(cases.iter().filter(|c| c.0 == "hair_type").count(), 4);
+        assert_eq!(strands(12), 51_200);
+        assert_eq!(Sizes::full().scaling_guides.last().map(|g| g * 64), Some(1_000_000));
+    }
+}
