@@ -107,8 +107,8 @@ pub fn png(chart: &Chart) -> Result<Vec<u8>, String> {
                 let visible = chart.points.iter().filter(|p| p.x.is_finite() && p.y.is_finite() && (!chart.log_x || p.x > 0.0) && (!chart.log_y || p.y > 0.0));
                 for p in visible {
                     let color = if p.highlight { COLORS[0] } else { RGBColor(60, 60, 60) };
-                    c.draw_series(std::iter::once(Circle::new((p.x, p.y), if p.highlight { 6 } else { 4 }, color.filled()))).map_err(|e| e.to_string())?;
-                    c.draw_series(std::iter::once(Text::new(p.label.clone(), (p.x, p.y), (FAMILY, 13).into_font().color(&color)))).map_err(|e| e.to_string())?;
+                    let marker = EmptyElement::at((p.x, p.y)) + Circle::new((0, 0), if p.highlight { 6 } else { 4 }, color.filled()) + Text::new(p.label.clone(), (8, -7), (FAMILY, 13).into_font().color(&color));
+                    c.draw_series(std::iter::once(marker)).map_err(|e| e.to_string())?;
                 }
                 if !chart.lines.is_empty() {
                     c.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).label_font((FAMILY, 15)).position(SeriesLabelPosition::UpperLeft).draw().map_err(|e| e.to_string())?;

@@ -1,6 +1,7 @@
 //! Test modules and shared helpers: groom text, temp dirs, the comb binary.
 
 pub mod baked;
+pub mod bench;
 pub mod cli;
 pub mod extremes;
 pub mod gpu;
