@@ -55,6 +55,14 @@ pub struct Config {
     pub input: Option<PathBuf>,
     /// `--set` overrides applied to it before each case's own.
     pub overrides: Vec<String>,
+    /// Run only these suites (`seed`, `ladder`, `scaling`); all when empty. A partial run leaves the others' tables empty.
+    pub only: Vec<String>,
+}
+
+impl Config {
+    fn wants(&self, suite: &str) -> bool {
+        self.only.is_empty() || self.only.iter().any(|s| s == suite)
+    }
 }
 
 /// Where and when a run happened.
@@ -95,8 +103,10 @@ pub struct Report {
 /// How many frames a run renders (for a progress bar): warm-ups plus timed runs.
 pub fn frame_count(config: &Config) -> u64 {
     let sizes = if config.quick { Sizes::quick() } else { Sizes::full() };
-    let cases = suites::THESIS.len() + suites::ladder_cases(&sizes, 0.001).len() + sizes.scaling_guides.len() + sizes.resolutions.len();
-    (cases * (1 + sizes.runs)) as u64
+    let on = |suite: &str| config.wants(suite) as usize;
+    let ladder = suites::ladder_cases(&sizes, 0.001).len() * (1 + sizes.ladder_runs) * on("ladder");
+    let scaling = (sizes.scaling_guides.len() + sizes.resolutions.len()) * (1 + sizes.scaling_runs) * on("scaling");
+    (suites::THESIS.len() * (1 + sizes.runs) * on("seed") + ladder + scaling) as u64
 }
 
 /// Run every suite. `tick` is called after every frame with what it was.
@@ -115,30 +125,34 @@ pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<
         seed_cases.push(Case::new(&group, &label, input, base, &o, size)?);
         rows.push(row);
     }
+    if !config.wants("seed") {
+        seed_cases.clear();
+        rows.clear();
+    }
     measure::run(renderer, &mut seed_cases, sizes.runs, None, tick)?;
 
     // (b) The accuracy ladder, every point scored against the reference configuration.
     let reference: Vec<String> = base.iter().cloned().chain(suites::reference(&sizes)).collect();
     let radius = crate::groom::open(input, &reference)?.groom().groom.strands.radius;
     let mut ladder = Vec::new();
-    for (knob, label, o) in suites::ladder_cases(&sizes, radius) {
-        ladder.push(Case::new(&knob, &label, input, &reference, &o, size)?);
+    for (knob, label, o) in suites::ladder_cases(&sizes, radius).into_iter().filter(|_| config.wants("ladder")) {
+        ladder.push(Case::new(&knob, &label, input, &reference, &o, sizes.ladder_size)?);
     }
-    measure::run(renderer, &mut ladder, sizes.runs, Some(0), tick)?;
+    measure::run(renderer, &mut ladder, sizes.ladder_runs, Some(0), tick)?;
 
-    // (c) Scaling: strand count at the bench size, resolution at the groom's strand count.
+    // (c) Scaling: strand count at the bench size, resolution at the groom's strand count (400 x 64 in the full run).
+    let scaling: Vec<String> = base.iter().cloned().chain(suites::scaling_base(&sizes)).collect();
     let mut strands = Vec::new();
-    for (label, mut o) in suites::strand_cases(&sizes) {
-        o.push(format!("shadows.map_size={}", sizes.map(1024)));
-        strands.push(Case::new("strands", &label, input, base, &o, size)?);
+    for (label, o) in suites::strand_cases(&sizes).into_iter().filter(|_| config.wants("scaling")) {
+        strands.push(Case::new("strands", &label, input, &scaling, &o, size)?);
     }
-    measure::run(renderer, &mut strands, sizes.runs, None, tick)?;
+    measure::run(renderer, &mut strands, sizes.scaling_runs, None, tick)?;
     let mut resolutions = Vec::new();
-    let seed_guides = [format!("guides.count={}", (400 / sizes.guide_divisor).max(1)), format!("shadows.map_size={}", sizes.map(1024))];
-    for &(w, h) in &sizes.resolutions {
-        resolutions.push(Case::new("resolution", &format!("{w}x{h}"), input, base, &seed_guides, (w, h))?);
+    let seed_guides = [format!("guides.count={}", (400 / sizes.guide_divisor).max(1))];
+    for &(w, h) in sizes.resolutions.iter().filter(|_| config.wants("scaling")) {
+        resolutions.push(Case::new("resolution", &format!("{w}x{h}"), input, &scaling, &seed_guides, (w, h))?);
     }
-    measure::run(renderer, &mut resolutions, sizes.runs, None, tick)?;
+    measure::run(renderer, &mut resolutions, sizes.scaling_runs, None, tick)?;
 
     let header = Header {
         adapter: renderer.gpu.describe(),

@@ -78,15 +78,18 @@ pub fn guide_ratio(r: &Report) -> (f64, f64) {
 pub fn markdown(r: &Report, plots: &str) -> String {
     let h = &r.header;
     let mut md = String::new();
-    let _ = writeln!(md, "Adapter: **{}**; commit `{}`; started {} UTC; {:.0} s; {} CPU thread(s) visible; groom {}; {} run, median of {} timed frames after one warm-up per case, round robin within each suite. Times are wall clock (encode + submit + wait) per pass; a frame is interpolation plus every pass but readback; \"x floor\" divides by the bare flat-colour strip pass of the same strands in the same run.\n",
-        h.adapter, h.commit, h.started, h.seconds, h.cpus, h.groom, if h.quick { "quick (CI sizes: timings meaningless)" } else { "full" }, h.sizes.runs);
+    let _ = writeln!(md, "Adapter: **{}**; commit `{}`; started {} UTC; {:.0} s; {} CPU thread(s) visible; groom {}; {} run; every case is rendered once to warm up, then timed {} times (seed experiments), {} times (ladder) and {} time(s) (scaling), round robin within each suite; tables give the median (min..max). Times are wall clock (encode + submit + wait) per pass; a frame is interpolation plus every pass but readback; \"x floor\" divides by the bare flat-colour strip pass of the same strands in the same run.\n",
+        h.adapter, h.commit, h.started, h.seconds, h.cpus, h.groom, if h.quick { "quick (CI sizes: timings meaningless)" } else { "full" }, h.sizes.runs, h.sizes.ladder_runs, h.sizes.scaling_runs);
 
     let _ = writeln!(md, "## The seed's experiments\n\ncomb: {} at {}x{}, the groom's settings (depth peeling, deep opacity shadows). Thesis: {}. Different hardware and a different machine class: compare the shape (ratios to the 400 x 64 row), not the milliseconds.\n", h.adapter, h.sizes.width, h.sizes.height, super::suites::THESIS_HARDWARE);
-    let _ = writeln!(md, "| experiment | configuration | thesis ms | thesis / first row | comb ms median (min..max) | comb x floor | comb / first row |\n|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "| experiment | source of the seed's number | configuration | seed ms | seed / first row | comb ms median (min..max) | comb x floor | comb / first row |\n|---|---|---|---|---|---|---|---|");
     let first = |group: &str| r.seed.iter().find(|(c, _)| c.group == group || (group == "strands" && c.group == "guides")).map(|(c, row)| (c.frame().median, row.ms));
     for (c, row) in &r.seed {
         let (c0, t0) = first(&c.group).unwrap_or((f64::NAN, f64::NAN));
-        let _ = writeln!(md, "| {} (Table {}) | {} | {} | {:.2} | {} | {:.2} | {:.2} |", c.group, row.table, c.label, ms(row.ms), row.ms / t0, span(c), c.frame().median / c.floor(), c.frame().median / c0);
+        let _ = writeln!(md, "| {} | {} | {} | {} | {:.2} | {} | {:.2} | {:.2} |", c.group, row.table, c.label, ms(row.ms), row.ms / t0, span(c), c.frame().median / c.floor(), c.frame().median / c0);
+    }
+    if let Some((c, row)) = r.seed.iter().find(|(c, _)| c.group == "ancestor") {
+        let _ = writeln!(md, "\nThe ancestor's scene: comb {} ms = {:.2} x floor; the ancestor measured {} ms (about 19 x its bare pass) on this machine: **{:.2}x** by ms (SPEC.md's target: at least 5x).", ms(c.frame().median), c.frame().median / c.floor(), ms(row.ms), row.ms / c.frame().median);
     }
     let (ratio_ms, ratio_floor) = guide_ratio(r);
     let _ = writeln!(md, "\nGuide-count ratio (slowest / fastest of 400 x 64 .. 3,200 x 8, 25,600 strands): comb **{ratio_ms:.2}** in ms, {ratio_floor:.2} in multiples of each case's floor; thesis {:.2}.\n", 123.46 / 17.85);
@@ -96,7 +99,7 @@ pub fn markdown(r: &Report, plots: &str) -> String {
     let ref_ms = reference.map(|c| c.frame().median).unwrap_or(f64::NAN);
     let pts = ladder_points(r);
     let front = stats::pareto_front(&pts);
-    let _ = writeln!(md, "## The accuracy ladder\n\nEvery point changes one knob of the reference configuration (`{}`), at {}x{}; presets change several. Error of the warm-up frame against the reference's: RMSE and PSNR (peak 1) of beauty (premultiplied RGBA), RMSE of alpha, depth (linear view depth of the nearest surface, camera.far where empty, scene units; its reference is an opaque frame of the reference scene, since the exact-transparency path writes no hair depth) and shadow (transmittance). **bold** = on the Pareto front of (frame time, beauty RMSE). The shading-model rows measure a different look, not an approximation: the physical model is the reference because it is the energy-conserving one.\n", super::suites::reference(&h.sizes).join(" "), h.sizes.width, h.sizes.height);
+    let _ = writeln!(md, "## The accuracy ladder\n\nEvery point changes one knob of the reference configuration (`{}`), at {}x{} (half the seed experiments' size each way: the reference frame is the costliest of the run); presets change several. Error of the warm-up frame against the reference's: RMSE and PSNR (peak 1) of beauty (premultiplied RGBA), RMSE of alpha, depth (linear view depth of the nearest surface, camera.far where empty, scene units; its reference is an opaque frame of the reference scene, since the exact-transparency path writes no hair depth) and shadow (transmittance). **bold** = on the Pareto front of (frame time, beauty RMSE). The shading-model rows measure a different look, not an approximation: the physical model is the reference because it is the energy-conserving one.\n", super::suites::reference(&h.sizes).join(" "), h.sizes.ladder_size.0, h.sizes.ladder_size.1);
     let _ = writeln!(md, "| knob | configuration | frame ms median (min..max) | x reference | beauty RMSE | beauty PSNR dB | alpha RMSE | depth RMSE | shadow RMSE | peel layers |\n|---|---|---|---|---|---|---|---|---|---|");
     for (i, c) in r.ladder.iter().enumerate() {
         let e = |l: &str| c.error(l).map(|e| sci(e.rmse)).unwrap_or_else(|| "-".into());
@@ -112,7 +115,7 @@ pub fn markdown(r: &Report, plots: &str) -> String {
     let _ = writeln!(md, "\n![time against error]({plots}ladder_pareto.png)\n");
 
     let (fs, fp) = fits(r);
-    let _ = writeln!(md, "## Scaling\n\nFrame time against strand count (64 per guide, {}x{}) and against resolution ({} guides x 64), the groom's settings; least-squares lines.\n", h.sizes.width, h.sizes.height, (400 / h.sizes.guide_divisor).max(1));
+    let _ = writeln!(md, "## Scaling\n\nFrame time against strand count (64 per guide, {}x{}) and against resolution ({} guides x 64), both with `{}` on the groom's other settings; least-squares lines.\n", h.sizes.width, h.sizes.height, (400 / h.sizes.guide_divisor).max(1), super::suites::scaling_base(&h.sizes).join(" "));
     let _ = writeln!(md, "| strands | frame ms median (min..max) | x floor | ms per 1,000 strands |\n|---|---|---|---|");
     for c in &r.strands {
         let _ = writeln!(md, "| {} | {} | {:.2} | {:.3} |", c.strands(), span(c), c.frame().median / c.floor(), c.frame().median / c.strands().max(1) as f64 * 1e3);
@@ -178,7 +181,7 @@ pub fn charts(r: &Report) -> Vec<(&'static str, Chart)> {
     let floor = pts.iter().map(|p| p.1).filter(|e| *e > 0.0 && e.is_finite()).fold(f64::MAX, f64::min).min(1.0) / 3.0;
     let shown = |e: f64| if e > 0.0 { e } else { floor };
     let ladder = Chart {
-        title: format!("Time against error, {}x{} ({})", r.header.sizes.width, r.header.sizes.height, r.header.adapter),
+        title: format!("Time against error, {}x{} ({})", r.header.sizes.ladder_size.0, r.header.sizes.ladder_size.1, r.header.adapter),
         x_label: "frame time, ms (median)".into(),
         y_label: "beauty RMSE against the reference".into(),
         log_x: true,
@@ -274,7 +277,7 @@ pub fn tradeoffs(r: &Report, plots: &str) -> String {
     let ref_ms = r.ladder.first().map(|c| c.frame().median).unwrap_or(f64::NAN);
     let pts = ladder_points(r);
     let front = stats::pareto_front(&pts);
-    let _ = writeln!(md, "## Which preset\n\n`preset: preview | lookdev | final` in a groom (or `--set preset=...`) sets the fields below; any of them the file writes itself wins, and later `--set`s win over a `--set preset`. Measured in this run at {}x{} against the reference configuration:\n", h.sizes.width, h.sizes.height);
+    let _ = writeln!(md, "## Which preset\n\n`preset: preview | lookdev | final` in a groom (or `--set preset=...`) sets the fields below; any of them the file writes itself wins, and later `--set`s win over a `--set preset`. Measured in this run at {}x{} against the reference configuration:\n", h.sizes.ladder_size.0, h.sizes.ladder_size.1);
     let _ = writeln!(md, "| preset | sets | frame ms median (min..max) | x reference time | beauty RMSE | beauty PSNR dB | shadow RMSE | on the Pareto front |\n|---|---|---|---|---|---|---|---|");
     for p in Preset::ALL {
         let Some((i, c)) = r.ladder.iter().enumerate().find(|(_, c)| c.label == format!("preset {}", p.name())) else { continue };
@@ -282,7 +285,7 @@ pub fn tradeoffs(r: &Report, plots: &str) -> String {
         let e = c.error("beauty");
         let _ = writeln!(md, "| **{}** | {} | {} | {:.2} | {} | {} | {} | {} |", p.name(), sets.join(" "), span(c), c.frame().median / ref_ms, e.map(|e| sci(e.rmse)).unwrap_or_default(), e.map(|e| db(e.psnr_db)).unwrap_or_default(), c.error("shadow").map(|e| sci(e.rmse)).unwrap_or_default(), if front.contains(&i) { "yes" } else { "no" });
     }
-    let _ = writeln!(md, "\n- **preview**: for blocking out a groom: unsorted blending (wrong order, no extra layers), one coarse shadow layer, shading once per vertex, 8 vertices per strand. Each of these is the cheap end of its knob's ladder below.\n- **lookdev**: for judging colour, highlights and shadowing interactively: two peel layers carry most of the visible hair, four deep-opacity layers at 1024² are close to the shadow reference, 16 vertices keep curls smooth.\n- **final**: for frames that are delivered: exact transparency (every fragment sorted), the 64-layer shadow reference at 2048², shading per fragment, 32 vertices. It is the reference configuration up to the vertex count.\n\nThe per-knob rows below show where each preset's choices sit on their own knob's ladder: a setting that is not on the Pareto front is slower and no more accurate than one that is.\n");
+    let _ = writeln!(md, "\n- **preview**: for blocking out a groom: unsorted blending (one pass, wrong order where strands cross), one deep-opacity layer, shading once per vertex, 8 vertices per strand: the cheap end of each knob's ladder below.\n- **lookdev**: for judging colour, highlights and shadowing interactively: weighted blended transparency (one pass, approximates every layer instead of dropping those past the k-th), four deep-opacity layers, 16 vertices.\n- **final**: for delivered frames: exact transparency (every fragment sorted), the 64-layer shadow reference, shading per fragment, 32 vertices: the ladder's reference configuration (the shadow map size stays the groom's).\n\nNo preset sets the shadow map size, the shading model or the strand counts: those are the groom's. `shading.rate=vertex` only pays off in a renderer that implements it; until then it measures the same as `fragment`. The per-knob rows below show where each preset's choices sit on their own knob's ladder: a setting off the Pareto front is slower and no more accurate than one on it.\n");
     let _ = writeln!(md, "{}", markdown(r, plots));
     md
 }

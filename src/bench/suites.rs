@@ -11,8 +11,14 @@ pub struct Sizes {
     pub height: u32,
     /// Guide counts are the thesis's divided by this (1 for the full run).
     pub guide_divisor: u32,
-    /// Timed frames per case after the warm-up.
+    /// Timed frames per case after the warm-up (seed experiments).
     pub runs: usize,
+    /// Image size of the accuracy ladder (its reference frame is the costliest of the run).
+    pub ladder_size: (u32, u32),
+    /// Timed frames per ladder case after the warm-up.
+    pub ladder_runs: usize,
+    /// Timed frames per scaling case after the warm-up (a million strands take about a minute a frame on lavapipe).
+    pub scaling_runs: usize,
     /// Guides (64 strands each) of the strand-count sweep.
     pub scaling_guides: Vec<u32>,
     /// Image sizes of the resolution sweep.
@@ -36,6 +42,10 @@ impl Sizes {
             height: 1080,
             guide_divisor: 1,
             runs: 3,
+            // Full size: at 960x540 the exact reference's fragment lists (8.4M nodes on lavapipe) overflow into 40-odd peel passes.
+            ladder_size: (1920, 1080),
+            ladder_runs: 2,
+            scaling_runs: 1,
             // 2,560 .. 1,000,000 strands (64 per guide).
             scaling_guides: vec![40, 160, 400, 1600, 4000, 15625],
             resolutions: vec![(480, 270), (960, 540), (1440, 810), (1920, 1080), (2560, 1440)],
@@ -45,7 +55,7 @@ impl Sizes {
 
     /// `--quick`: every suite at tiny sizes, for CI (timings meaningless, every number and file checked).
     pub fn quick() -> Sizes {
-        Sizes { width: 64, height: 36, guide_divisor: 100, runs: 2, scaling_guides: vec![1, 2, 4, 8], resolutions: vec![(32, 18), (64, 36), (96, 54)], map_divisor: 16 }
+        Sizes { width: 64, height: 36, guide_divisor: 100, runs: 2, ladder_size: (64, 36), ladder_runs: 2, scaling_runs: 2, scaling_guides: vec![1, 2, 4, 8], resolutions: vec![(32, 18), (64, 36), (96, 54)], map_divisor: 16 }
     }
 }
 
@@ -60,28 +70,34 @@ pub struct ThesisRow {
     pub hair_type: Option<&'static str>,
     /// Frame time the thesis reports (ms).
     pub ms: f64,
-    /// Where it is in the thesis.
+    /// Where the number comes from.
     pub table: &'static str,
+    /// Further overrides that make the experiment's scene.
+    pub extra: &'static [&'static str],
 }
 
 /// Hardware and settings of the thesis's numbers.
-pub const THESIS_HARDWARE: &str = "GTX 1650, 1920x1080, shadows on, C++/OpenGL (thesis Tables 5.7, 5.8, 5.12, 5.17; 60 s averages)";
+pub const THESIS_HARDWARE: &str = "GTX 1650, 1920x1080, shadows on, C++/OpenGL (thesis Tables 5.7, 5.8, 5.12, 5.17; 60 s averages); the ancestor's row: its median on this 2-core machine under Xvfb, llvmpipe GL (SPEC.md)";
 
-/// The seed's experiments (SPEC.md): 25,600 strands from 400..25,600 guides; hair types at 400 x 64; 400..800 guides x 64.
-pub const THESIS: [(&str, ThesisRow); 13] = [
-    ("guides", ThesisRow { guides: 400, per_guide: 64, hair_type: None, ms: 17.85, table: "5.7" }),
-    ("guides", ThesisRow { guides: 800, per_guide: 32, hair_type: None, ms: 33.00, table: "5.7" }),
-    ("guides", ThesisRow { guides: 1600, per_guide: 16, hair_type: None, ms: 63.69, table: "5.7" }),
-    ("guides", ThesisRow { guides: 3200, per_guide: 8, hair_type: None, ms: 123.46, table: "5.7" }),
-    ("guides", ThesisRow { guides: 25600, per_guide: 1, hair_type: None, ms: 1244.93, table: "5.8" }),
-    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("normal"), ms: 17.85, table: "5.12" }),
-    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("curly"), ms: 20.35, table: "5.12" }),
-    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("long"), ms: 18.63, table: "5.12" }),
-    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("long_curly"), ms: 22.43, table: "5.12" }),
-    ("strands", ThesisRow { guides: 500, per_guide: 64, hair_type: None, ms: 21.20, table: "5.17" }),
-    ("strands", ThesisRow { guides: 600, per_guide: 64, hair_type: None, ms: 25.32, table: "5.17" }),
-    ("strands", ThesisRow { guides: 700, per_guide: 64, hair_type: None, ms: 28.87, table: "5.17" }),
-    ("strands", ThesisRow { guides: 800, per_guide: 64, hair_type: None, ms: 31.53, table: "5.17" }),
+/// The ancestor's scene (SPEC.md "Numbers to beat"): 20 vertices, radius 0.003, opacity 0.25, 4096^2 deep opacity maps, 2-layer depth peeling.
+pub const ANCESTOR: &[&str] = &["strands.vertices=20", "strands.radius=0.003", "strands.opacity=0.25", "shadows.map_size=4096", "transparency.method=depth_peel", "transparency.layers=2"];
+
+/// The seed's experiments (SPEC.md): 25,600 strands from 400..25,600 guides; hair types at 400 x 64; 400..800 guides x 64; and the ancestor's scene with its time measured on this machine.
+pub const THESIS: [(&str, ThesisRow); 14] = [
+    ("guides", ThesisRow { guides: 400, per_guide: 64, hair_type: None, ms: 17.85, table: "thesis Table 5.7", extra: &[] }),
+    ("guides", ThesisRow { guides: 800, per_guide: 32, hair_type: None, ms: 33.00, table: "thesis Table 5.7", extra: &[] }),
+    ("guides", ThesisRow { guides: 1600, per_guide: 16, hair_type: None, ms: 63.69, table: "thesis Table 5.7", extra: &[] }),
+    ("guides", ThesisRow { guides: 3200, per_guide: 8, hair_type: None, ms: 123.46, table: "thesis Table 5.7", extra: &[] }),
+    ("guides", ThesisRow { guides: 25600, per_guide: 1, hair_type: None, ms: 1244.93, table: "thesis Table 5.8", extra: &[] }),
+    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("normal"), ms: 17.85, table: "thesis Table 5.12", extra: &[] }),
+    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("curly"), ms: 20.35, table: "thesis Table 5.12", extra: &[] }),
+    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("long"), ms: 18.63, table: "thesis Table 5.12", extra: &[] }),
+    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("long_curly"), ms: 22.43, table: "thesis Table 5.12", extra: &[] }),
+    ("strands", ThesisRow { guides: 500, per_guide: 64, hair_type: None, ms: 21.20, table: "thesis Table 5.17", extra: &[] }),
+    ("strands", ThesisRow { guides: 600, per_guide: 64, hair_type: None, ms: 25.32, table: "thesis Table 5.17", extra: &[] }),
+    ("strands", ThesisRow { guides: 700, per_guide: 64, hair_type: None, ms: 28.87, table: "thesis Table 5.17", extra: &[] }),
+    ("strands", ThesisRow { guides: 800, per_guide: 64, hair_type: None, ms: 31.53, table: "thesis Table 5.17", extra: &[] }),
+    ("ancestor", ThesisRow { guides: 400, per_guide: 64, hair_type: None, ms: 5276.0, table: "SPEC.md: the ancestor (OpenGL) on this machine, llvmpipe", extra: ANCESTOR }),
 ];
 
 /// One seed-experiment case: (group, label, overrides, thesis row).
@@ -94,11 +110,18 @@ pub fn seed_cases(sizes: &Sizes) -> Vec<(String, String, Vec<String>, ThesisRow)
             if sizes.map_divisor > 1 {
                 o.push(format!("shadows.map_size={}", sizes.map(1024)));
             }
+            for e in row.extra {
+                match e.strip_prefix("shadows.map_size=") {
+                    Some(size) => o.push(format!("shadows.map_size={}", sizes.map(size.parse().unwrap_or(1024)))),
+                    None => o.push(e.to_string()),
+                }
+            }
             let label = match row.hair_type {
                 Some(t) => {
                     o.push(format!("hair_type={t}"));
                     format!("{t} ({guides} x {})", row.per_guide)
                 }
+                None if !row.extra.is_empty() => format!("ancestor's scene ({guides} x {}, depth_peel 2, DOM {}^2)", row.per_guide, sizes.map(4096)),
                 None => format!("{guides} guides x {} = {} strands", row.per_guide, guides * row.per_guide),
             };
             (group.to_string(), label, o, *row)
@@ -106,13 +129,13 @@ pub fn seed_cases(sizes: &Sizes) -> Vec<(String, String, Vec<String>, ThesisRow)
         .collect()
 }
 
-/// The reference configuration every ladder point is scored against: exact transparency, the 64-layer shadow reference at 2048^2 (full run), the physical fibre model per fragment, 64 vertices, 64 strands per guide.
+/// The reference configuration every ladder point is scored against: exact transparency, the 64-layer shadow reference at 512^2 (full run; larger maps cost the run minutes), the physical fibre model per fragment, 32 vertices, 64 strands per guide.
 pub fn reference(sizes: &Sizes) -> Vec<String> {
-    let mut o: Vec<String> = ["transparency.method=reference", "shadows.enabled=true", "shadows.method=reference", "shading.model=physical", "shading.rate=fragment", "strands.vertices=64", "strands.per_guide=64"]
+    let mut o: Vec<String> = ["transparency.method=reference", "shadows.enabled=true", "shadows.method=reference", "shading.model=physical", "shading.rate=fragment", "strands.vertices=32", "strands.per_guide=64"]
         .iter()
         .map(|s| s.to_string())
         .collect();
-    o.insert(3, format!("shadows.map_size={}", sizes.map(2048)));
+    o.insert(3, format!("shadows.map_size={}", sizes.map(512)));
     if sizes.guide_divisor > 1 {
         o.push(format!("guides.count={}", (400 / sizes.guide_divisor).max(1)));
     }
@@ -134,14 +157,14 @@ pub fn ladder_cases(sizes: &Sizes, radius: f32) -> Vec<(String, String, Vec<Stri
     for k in [1, 2, 4, 8] {
         add("shadow layers", format!("DOM {k} layers"), vec!["shadows.method=deep_opacity".into(), format!("shadows.layers={k}")]);
     }
-    for s in [256, 512, 1024] {
+    for s in [128, 256] {
         add("shadow map size", format!("shadow map {}", sizes.map(s)), vec![format!("shadows.map_size={}", sizes.map(s))]);
     }
     for m in ["kajiya_kay", "seed_marschner"] {
         add("shading model", m.into(), vec![format!("shading.model={m}")]);
     }
     add("shading rate", "rate vertex".into(), vec!["shading.rate=vertex".into()]);
-    for v in [4, 8, 12, 20, 32] {
+    for v in [4, 8, 12, 20] {
         add("vertices", format!("{v} vertices"), vec![format!("strands.vertices={v}")]);
     }
     // Equal hair volume: strands x radius^2 stays that of 64 strands per guide.
@@ -151,13 +174,18 @@ pub fn ladder_cases(sizes: &Sizes, radius: f32) -> Vec<(String, String, Vec<Stri
     }
     for p in Preset::ALL {
         let mut o = vec![format!("preset={}", p.name())];
-        // Presets set full-size shadow maps; quick runs shrink them like every other map.
+        // Presets that set a shadow map size get it shrunk in quick runs like every other map.
         if let Some((_, size)) = p.settings().iter().find(|(k, _)| *k == "shadows.map_size") {
             o.push(format!("shadows.map_size={}", sizes.map(size.parse().unwrap_or(1024))));
         }
         add("preset", format!("preset {}", p.name()), o);
     }
     out
+}
+
+/// What both scaling sweeps render: unsorted blending with deep opacity shadows, so a million strands fit the run.
+pub fn scaling_base(sizes: &Sizes) -> Vec<String> {
+    vec!["transparency.method=alpha_blend".into(), "shadows.enabled=true".into(), "shadows.method=deep_opacity".into(), format!("shadows.map_size={}", sizes.map(1024))]
 }
 
 /// The strand-count sweep: (label, overrides) at 64 strands per guide.

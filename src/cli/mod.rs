@@ -129,6 +129,9 @@ pub enum Command {
         /// Also write the speed/accuracy guide (docs/TRADEOFFS.md), linking the plots in --out.
         #[arg(long, value_name = "FILE.md")]
         tradeoffs: Option<PathBuf>,
+        /// Run only these suites (comma separated); the others' tables stay empty.
+        #[arg(long, value_delimiter = ',', value_parser = ["seed", "ladder", "scaling"])]
+        only: Vec<String>,
         /// Use the first adapter whose name contains this (also env COMB_ADAPTER).
         #[arg(long)]
         adapter: Option<String>,
@@ -284,12 +287,12 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             }
             Ok(())
         }
-        Command::Bench { groom, quick, out, tradeoffs, adapter } => {
+        Command::Bench { groom, quick, out, tradeoffs, only, adapter } => {
             open(&groom)?;
             let gpu = crate::render::Gpu::new(adapter.as_deref())?;
             eprintln!("adapter: {}", gpu.describe());
             let renderer = crate::render::Renderer::new(gpu)?;
-            let config = crate::bench::Config { quick, input: groom.input, overrides: groom.overrides };
+            let config = crate::bench::Config { quick, input: groom.input, overrides: groom.overrides, only };
             let bar = indicatif::ProgressBar::new(crate::bench::frame_count(&config));
             bar.set_style(indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} frames  {wide_msg}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
             let report = crate::bench::run(&renderer, &config, &mut |msg: &str| {

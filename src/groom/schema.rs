@@ -286,11 +286,11 @@ impl HairType {
 choice! {
     /// Quality presets chosen from the Pareto front `comb bench` measures (docs/TRADEOFFS.md): each sets the speed/accuracy knobs in [`Preset::settings`].
     pub enum Preset {
-        /// Fastest useful image: unsorted blending, one coarse shadow layer, per-vertex shading, few vertices.
+        /// Fastest useful image: unsorted blending, one shadow layer, per-vertex shading, 8 vertices.
         Preview = "preview",
-        /// Interactive look development: two peel layers, 4-layer 1024^2 shadows.
+        /// Interactive look development: weighted blended transparency, 4 shadow layers, 16 vertices.
         Lookdev = "lookdev",
-        /// Final frames: the exact transparency reference and the many-layer shadow reference.
+        /// Final frames: exact transparency, the 64-layer shadow reference, per-fragment shading, 32 vertices.
         Final = "final",
     }
 }
@@ -306,23 +306,19 @@ impl Preset {
                 ("transparency.method", "alpha_blend"),
                 ("shadows.method", "deep_opacity"),
                 ("shadows.layers", "1"),
-                ("shadows.map_size", "512"),
                 ("shading.rate", "vertex"),
                 ("strands.vertices", "8"),
             ],
             Preset::Lookdev => &[
-                ("transparency.method", "depth_peel"),
-                ("transparency.layers", "2"),
+                ("transparency.method", "weighted_blended"),
                 ("shadows.method", "deep_opacity"),
                 ("shadows.layers", "4"),
-                ("shadows.map_size", "1024"),
                 ("shading.rate", "vertex"),
                 ("strands.vertices", "16"),
             ],
             Preset::Final => &[
                 ("transparency.method", "reference"),
                 ("shadows.method", "reference"),
-                ("shadows.map_size", "2048"),
                 ("shading.rate", "fragment"),
                 ("strands.vertices", "32"),
             ],
