@@ -112,7 +112,7 @@ pub fn frame_count(config: &Config) -> u64 {
 /// Run every suite. `tick` is called after every frame with what it was.
 pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<Report, BenchError> {
     let t = std::time::Instant::now();
-    let started = utc_now();
+    let (started, commit) = (utc_now(), commit());
     let sizes = if config.quick { Sizes::quick() } else { Sizes::full() };
     let input = config.input.as_deref();
     let size = (sizes.width, sizes.height);
@@ -156,7 +156,7 @@ pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<
 
     let header = Header {
         adapter: renderer.gpu.describe(),
-        commit: commit(),
+        commit,
         started,
         seconds: t.elapsed().as_secs_f64(),
         cpus: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),

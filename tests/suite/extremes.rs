@@ -172,7 +172,7 @@ fn every_numeric_field_just_beyond_its_range_exits_2() {
 }
 
 /// Scale a baked scene's geometry, camera and light by `s` (after validation: the point is the numbers).
-fn scaled(mut scene: groom::Scene, s: f32) -> groom::Scene {
+pub fn scaled(mut scene: groom::Scene, s: f32) -> groom::Scene {
     for p in scene.guides.points.iter_mut().chain(scene.guides.roots.iter_mut()).chain(scene.mesh.positions.iter_mut()) {
         *p *= s;
     }

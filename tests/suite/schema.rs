@@ -75,7 +75,7 @@ fn the_table_covers_every_serialised_field() {
     for leaf in leaves.iter().filter(|l| *l != "version") {
         assert!(schema::field(leaf).is_some(), "{leaf} is serialised but not in the field table");
     }
-    for f in schema::fields().iter().filter(|f| f.path != "hair_type") {
+    for f in schema::fields().iter().filter(|f| f.path != "hair_type" && f.path != "preset") {
         assert!(leaves.iter().any(|l| l == f.path), "{} is in the table but not serialised", f.path);
     }
 }

@@ -45,22 +45,7 @@ fn dom_error_falls_as_layers_grow() {
 #[test]
 fn a_groom_scaled_by_100_shadows_the_same() {
     let base = scene(&[]);
-    let mut big = base.clone();
-    let s = 100.0;
-    for p in big.mesh.positions.iter_mut().chain(big.guides.roots.iter_mut()).chain(big.guides.points.iter_mut()) {
-        *p *= s;
-    }
-    for l in &mut big.guides.lengths {
-        *l *= s;
-    }
-    let g = &mut big.loaded.groom;
-    g.strands.spread *= s;
-    g.strands.max_length *= s;
-    g.strands.radius *= s;
-    g.camera.distance *= s;
-    g.camera.near *= s;
-    g.camera.far *= s;
-    g.light.position = g.light.position.map(|x| x * s);
+    let big = super::extremes::scaled(base.clone(), 100.0);
     let (a, b) = (shadow_image(&base), shadow_image(&big));
     let err = rmse(&a, &b);
     let differing = a.iter().zip(&b).filter(|(x, y)| (*x - *y).abs() > 0.05).count() as f64 / a.len() as f64;
