@@ -118,17 +118,18 @@ pub type Tick<'a> = &'a mut dyn FnMut(&str);
 /// With `reference = Some(i)`, the warm-up renders the error layers, case `i` first, and every case's error against it is kept.
 pub fn run(r: &Renderer, cases: &mut [Case], runs: usize, reference: Option<usize>, tick: Tick) -> Result<(), BenchError> {
     let mut order: Vec<usize> = (0..cases.len()).collect();
-    if let Some(i) = reference {
+    if let Some(i) = reference.filter(|&i| i < cases.len()) {
         order.retain(|&j| j != i);
         order.insert(0, i);
     }
     let mut reference_parts: Option<Vec<Part>> = None;
     for &i in &order {
         let t = Instant::now();
-        let layers = if reference.is_some() { ERROR_LAYERS.to_vec() } else { vec![Layer::Beauty] };
+        let scored = reference.is_some_and(|i| i < cases.len());
+        let layers = if scored { ERROR_LAYERS.to_vec() } else { vec![Layer::Beauty] };
         let frame = cases[i].sample(r, layers, false)?;
         check_finite(&cases[i].label, &frame)?;
-        if reference.is_some() {
+        if scored {
             let mine = parts(&frame);
             match &reference_parts {
                 None => {

@@ -148,3 +148,15 @@ fn an_unknown_preset_is_rejected_with_exit_2_and_a_suggestion() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("lookdev"), "{}", stderr(&o));
 }
+
+#[test]
+fn a_partial_run_still_writes_every_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = comb(&["bench", "--quick", "--only", "scaling", "--out", dir.path().to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for name in TABLES.iter().chain(&PLOTS) {
+        assert!(dir.path().join(name).exists(), "{name}");
+    }
+    let errors = std::fs::read_to_string(dir.path().join("errors.csv")).unwrap();
+    assert_eq!(errors.lines().count(), 1, "no ladder, no error rows: {errors}");
+}
