@@ -10,8 +10,9 @@
 @group(1) @binding(3) var<storage, read_write> shade_out: array<vec4<f32>>;
 
 @compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let i = id.x;
+fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    // Dispatched as rows of at most 65,535 workgroups (the per-dimension limit): vertex i = x + y x row.
+    let i = id.x + id.y * groups.x * 64u;
     if (i >= arrayLength(&shade_out)) {
         return;
     }

@@ -6,8 +6,9 @@
 @group(1) @binding(1) var<storage, read_write> shadow_out: array<f32>;
 
 @compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let i = id.x;
+fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    // Dispatched as rows of at most 65,535 workgroups (the per-dimension limit): vertex i = x + y x row.
+    let i = id.x + id.y * groups.x * 64u;
     if (i >= arrayLength(&shadow_out)) {
         return;
     }

@@ -107,7 +107,30 @@ impl VertexStage {
             pass.set_bind_group(0, &frame.bind, &[]);
             pass.set_bind_group(1, &bind, &[]);
             pass.set_bind_group(3, shadow, &[]);
-            pass.dispatch_workgroups((chunk.count * strands.vertices_per_strand).div_ceil(64), 1, 1);
+            let (x, y) = workgroup_grid(chunk.count * strands.vertices_per_strand);
+            pass.dispatch_workgroups(x, y, 1);
+        }
+    }
+}
+
+/// Workgroups (of 64) covering `n` invocations as a 2D grid whose rows stay within the per-dimension limit (65,535).
+pub fn workgroup_grid(n: u32) -> (u32, u32) {
+    let total = n.div_ceil(64).max(1);
+    let x = total.min(65_535);
+    (x, total.div_ceil(x))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::workgroup_grid;
+
+    #[test]
+    fn the_grid_covers_every_vertex_within_the_limit() {
+        for n in [1, 63, 64, 65, 64 * 65_535, 64 * 65_535 + 1, 20_000_000, u32::MAX / 2] {
+            let (x, y) = workgroup_grid(n);
+            assert!(x <= 65_535 && y <= 65_535, "{n}: {x} x {y}");
+            assert!(x as u64 * y as u64 * 64 >= n as u64, "{n}: {x} x {y} covers too little");
+            assert!((x as u64 * (y as u64 - 1)) * 64 < n as u64, "{n}: a whole row is idle");
         }
     }
 }
