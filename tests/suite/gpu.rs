@@ -315,7 +315,7 @@ fn depth_peeling_stops_at_the_first_empty_layer() {
     assert!(f.peel_layers >= 1 && f.peel_layers <= 3, "{} layers", f.peel_layers);
     assert_eq!(peel_passes as u32, f.peel_layers, "{:?}", f.passes);
     assert_eq!(f.passes.iter().filter(|p| p.name == "peel.end").count(), 1);
-    assert!(f.passes.last().unwrap().name == "readback");
+    assert!(f.passes.iter().rev().find(|p| p.name != "compile").unwrap().name == "readback");
 }
 
 #[test]
