@@ -8,3 +8,5 @@ pub mod groom;
 pub mod reference;
 pub mod reload;
 pub mod render;
+#[cfg(feature = "view")]
+pub mod view;

@@ -20,6 +20,8 @@ APT_PACKAGES=(
     xvfb                # Xvfb + xvfb-run
     xauth               # needed by xvfb-run
     python3-venv        # ensurepip for Debian's python3 -m venv
+    # `comb view` (winit on X11 opens these with dlopen at run time; xvfb-run in the tests)
+    libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon0 libxkbcommon-x11-0
 )
 
 log() { printf '[setup] %s\n' "$*" >&2; }

@@ -105,6 +105,27 @@ pub enum Command {
         #[arg(long)]
         adapter: Option<String>,
     },
+    /// Open the live viewer: the hair in a window with the seed's control panel; reloads the groom, its mesh and hair map on save; panel edits save back to the file.
+    View {
+        /// The groom to view (a file, to reload and save; the embedded default when omitted) and its overrides (they start as unsaved edits).
+        #[command(flatten)]
+        groom: GroomArgs,
+        /// Save what the window shows (panel included) as a PNG after the last frame, then exit.
+        #[arg(long, value_name = "OUT.png")]
+        screenshot: Option<PathBuf>,
+        /// Exit after this many frames (default with --screenshot: 3); prints frame-time and reload medians.
+        #[arg(long, value_name = "N")]
+        frames: Option<u64>,
+        /// Viewport width in pixels (the panel is added beside it).
+        #[arg(long, default_value_t = 960)]
+        width: u32,
+        /// Viewport height in pixels.
+        #[arg(long, default_value_t = 540)]
+        height: u32,
+        /// Use the first adapter whose name contains this (also env COMB_ADAPTER).
+        #[arg(long)]
+        adapter: Option<String>,
+    },
     /// Compare two EXR files part by part: RMSE, PSNR (peak 1.0) and max absolute error per channel.
     Compare {
         /// The image to score.
@@ -252,6 +273,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 }
             }
         }
+        Command::View { groom, screenshot, frames, width, height, adapter } => view(groom, screenshot, frames, (width, height), adapter),
         Command::Compare { a, b, layer } => {
             let read = |p: &Path| crate::export::exr::read_parts(p).map_err(|e| GroomError::Invalid { file: p.display().to_string(), path: "exr".into(), message: e.to_string() });
             let ((wa, ha, pa), (wb, hb, pb)) = (read(&a)?, read(&b)?);
@@ -279,6 +301,22 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
     }
+}
+
+/// `comb view`: the window (feature `view`).
+#[cfg(feature = "view")]
+fn view(groom: GroomArgs, screenshot: Option<PathBuf>, frames: Option<u64>, (width, height): (u32, u32), adapter: Option<String>) -> anyhow::Result<()> {
+    let frames = frames.or(screenshot.as_ref().map(|_| 3));
+    let opts = crate::view::Options { path: groom.input, overrides: groom.overrides, screenshot, frames, width, height, adapter };
+    let summary = crate::view::run(opts)?;
+    eprint!("{}", summary.report());
+    Ok(())
+}
+
+/// `comb view` in a build without the viewer.
+#[cfg(not(feature = "view"))]
+fn view(_: GroomArgs, _: Option<PathBuf>, _: Option<u64>, _: (u32, u32), _: Option<String>) -> anyhow::Result<()> {
+    anyhow::bail!("this comb was built without the viewer (cargo feature `view`, on by default; it was built with --no-default-features): rebuild with `cargo build --release` or `--features view`, or use `comb watch` / `comb render` headless")
 }
 
 /// The render request a groom asks for; layer names are checked against what its transparency method can produce.

@@ -74,6 +74,13 @@ pub fn to_baked(scene: &Scene) -> baked::Baked {
     baked::Baked { guides: scene.guides.clone(), groom_ron: load::to_ron(&scene.loaded.groom), origin }
 }
 
+/// True when two grooms bake to the same guides: the guide section, the scalp mesh and
+/// hair map paths and the maximum length agree (a baked file's guides stay valid; the
+/// viewer re-bakes only when this is false).
+pub fn same_guides(a: &Groom, b: &Groom) -> bool {
+    a.guides == b.guides && a.scalp.mesh == b.scalp.mesh && a.scalp.hair_map == b.scalp.hair_map && a.strands.max_length == b.strands.max_length
+}
+
 /// What a path given on the command line turned out to be.
 #[derive(Clone, Debug)]
 pub enum Input {
@@ -110,12 +117,7 @@ pub fn open(path: Option<&Path>, overrides: &[String]) -> Result<Input> {
         })?;
         // Overrides that change what the guides are made of invalidate them: re-bake.
         let baked_groom = load::parse(&baked.groom_ron, &name_of(path))?;
-        let g = &groom.groom;
-        let same_guides = g.guides == baked_groom.guides
-            && g.scalp.mesh == baked_groom.scalp.mesh
-            && g.scalp.hair_map == baked_groom.scalp.hair_map
-            && g.strands.max_length == baked_groom.strands.max_length;
-        return Ok(if same_guides { Input::Baked(groom, baked.guides) } else { Input::Groom(groom) });
+        return Ok(if same_guides(&groom.groom, &baked_groom) { Input::Baked(groom, baked.guides) } else { Input::Groom(groom) });
     }
     let text = String::from_utf8(bytes).map_err(|_| GroomError::Syntax {
         file: path.display().to_string(),

@@ -12,6 +12,8 @@ pub mod shadows;
 pub mod transparency;
 pub mod usd;
 pub mod validation;
+#[cfg(feature = "view")]
+pub mod view;
 
 use std::path::{Path, PathBuf};
 

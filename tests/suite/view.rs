@@ -1,0 +1,425 @@
+//! The viewer: which stages rerun for which change, panel edits, reload with unsaved edits, save-back (no reload loop, nothing lost), 100 rapid saves with 30 invalid, camera controls, the panel built from the schema, and `comb view --screenshot` in a real window under Xvfb.
+
+use comb::groom::{load, schema};
+use comb::view::live::{stage_for, Edit, Live, Reloaded, Stage};
+use comb::view::{image, orbit, panel};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// A small groom in `dir` (assets by absolute path, hair map copied beside it) with `body` in its strands section.
+fn groom(dir: &Path, strands: &str) -> String {
+    let assets = super::repo().join("assets");
+    let _ = std::fs::copy(assets.join("hairmap.png"), dir.join("map.png"));
+    format!(
+        "(version: 1, scalp: (mesh: \"{}\", hair_map: \"map.png\"), guides: (count: 20), strands: (per_guide: 2{strands}), shadows: (map_size: 64))",
+        assets.join("sphere.glb").display()
+    )
+}
+
+fn open(dir: &Path, strands: &str) -> (PathBuf, Live) {
+    let path = dir.join("g.ron");
+    std::fs::write(&path, groom(dir, strands)).unwrap();
+    let live = Live::open(Some(&path), &[]).unwrap();
+    (path, live)
+}
+
+#[test]
+fn only_the_stages_that_depend_on_a_change_rerun() {
+    let base = schema::Groom::default();
+    let with = |f: &dyn Fn(&mut schema::Groom)| {
+        let mut g = base.clone();
+        f(&mut g);
+        stage_for(&base, &g)
+    };
+    assert_eq!(with(&|_| {}), Stage::None);
+    assert_eq!(with(&|g| g.strands.color = [0.9, 0.1, 0.1]), Stage::Render, "colour re-shades");
+    assert_eq!(with(&|g| g.shading.ks = 1.0), Stage::Render);
+    assert_eq!(with(&|g| g.light.position = [1.0, 2.0, 3.0]), Stage::Render);
+    assert_eq!(with(&|g| g.transparency.layers = 2), Stage::Render);
+    assert_eq!(with(&|g| g.scalp.visible = false), Stage::Render);
+    assert_eq!(with(&|g| g.camera.yaw = 30.0), Stage::Render);
+    assert_eq!(with(&|g| g.strands.per_guide = 8), Stage::Prepare, "strands per guide re-interpolates");
+    assert_eq!(with(&|g| g.strands.vertices = 8), Stage::Prepare);
+    assert_eq!(with(&|g| g.strands.spread = 0.5), Stage::Prepare);
+    assert_eq!(with(&|g| g.strands.noise_amplitude = 0.5), Stage::Prepare);
+    assert_eq!(with(&|g| g.strands.radius = 0.002), Stage::Prepare);
+    assert_eq!(with(&|g| g.guides.count = 100), Stage::Bake, "guide count re-bakes");
+    assert_eq!(with(&|g| g.strands.max_length = 1.0), Stage::Bake);
+    assert_eq!(with(&|g| g.scalp.hair_map = None), Stage::Bake);
+    // Every numeric field moved inside its range lands on some stage, never on None.
+    for spec in schema::fields() {
+        let (Some(get), Some(set), Some((lo, hi))) = (spec.get, spec.set, spec.range) else { continue };
+        let mut g = base.clone();
+        let now = get(&g);
+        let target: Vec<f64> = now.iter().map(|&v| if (v - hi).abs() > 1e-6 { hi } else { lo }).collect();
+        set(&mut g, &target);
+        if g != base {
+            assert_ne!(stage_for(&base, &g), Stage::None, "{}", spec.path);
+        }
+    }
+}
+
+#[test]
+fn panel_edits_are_validated_and_bake_only_when_the_guides_change() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, mut live) = open(dir.path(), "");
+    assert_eq!(live.scene.guides.count(), 20);
+    assert_eq!(live.apply(&Edit::Numeric("strands.color", vec![1.0, 0.0, 0.0])), Ok(Stage::Render));
+    assert_eq!(live.groom.strands.color, [1.0, 0.0, 0.0]);
+    assert_eq!(live.apply(&Edit::Numeric("strands.per_guide", vec![4.0])), Ok(Stage::Prepare));
+    assert_eq!(live.pending, Stage::Prepare);
+    assert_eq!(live.apply(&Edit::Numeric("guides.count", vec![30.0])), Ok(Stage::Bake));
+    assert_eq!(live.scene.guides.count(), 30, "baked at once");
+    assert_eq!(live.apply(&Edit::Choice("transparency.method", "weighted_blended".into())), Ok(Stage::Render));
+    assert_eq!(live.apply(&Edit::Choice("shadows.enabled", "false".into())), Ok(Stage::Render));
+    assert!(!live.groom.shadows.enabled);
+    // Out of range, wrong arity, unknown choice: rejected, nothing changes.
+    let before = live.groom.clone();
+    let e = live.apply(&Edit::Numeric("strands.radius", vec![5.0])).unwrap_err();
+    assert!(e.contains("strands.radius") && e.contains("0 ..= 0.1"), "{e}");
+    assert!(live.edit_error.is_some());
+    assert!(live.apply(&Edit::Numeric("light.position", vec![1.0])).is_err());
+    assert!(live.apply(&Edit::Choice("shading.model", "phong".into())).is_err());
+    assert!(live.apply(&Edit::Numeric("camera.near", vec![1000.0])).is_err(), "near must stay below far");
+    assert_eq!(live.groom, before);
+    let dirty: Vec<_> = live.dirty.iter().copied().collect();
+    assert_eq!(dirty, ["guides.count", "shadows.enabled", "strands.color", "strands.per_guide", "transparency.method"]);
+    assert_eq!(live.counts(), (30, 120, 120 * 20));
+    // Revert goes back to the file (and re-bakes its guides).
+    assert_eq!(live.revert(), Ok(Stage::Bake));
+    assert_eq!(live.groom, live.file_groom);
+    assert_eq!(live.scene.guides.count(), 20);
+}
+
+#[test]
+fn set_overrides_start_as_unsaved_edits() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("g.ron");
+    std::fs::write(&path, groom(dir.path(), "")).unwrap();
+    let live = Live::open(Some(&path), &["guides.count=12".into(), "strands.radius=0.004".into()]).unwrap();
+    assert_eq!(live.scene.guides.count(), 12);
+    assert_eq!(live.groom.strands.radius, 0.004);
+    assert_eq!(live.file_groom.strands.radius, 0.001);
+    assert!(live.dirty.contains("guides.count") && live.dirty.contains("strands.radius"));
+    let e = Live::open(Some(&path), &["strands.radius=7".into()]).err().unwrap().to_string();
+    assert!(e.contains("--set") && e.contains("strands.radius"), "{e}");
+    let e = Live::open(Some(&dir.path().join("missing.ron")), &[]).err().unwrap().to_string();
+    assert!(e.contains("missing.ron"), "{e}");
+}
+
+#[test]
+fn a_reload_keeps_unsaved_edits_and_our_own_save_changes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let (path, mut live) = open(dir.path(), "");
+    live.apply(&Edit::Numeric("shading.ks", vec![2.5])).unwrap();
+    // An editor saves another field: the file's value comes in, the panel's edit stays.
+    std::fs::write(&path, groom(dir.path(), ", radius: 0.003")).unwrap();
+    assert_eq!(live.reload(), Reloaded::Swapped(Stage::Prepare));
+    assert_eq!(live.groom.strands.radius, 0.003);
+    assert_eq!(live.groom.shading.ks, 2.5);
+    assert_eq!(live.generation, 2);
+    // An invalid save: the error is located, the groom on screen stays.
+    std::fs::write(&path, groom(dir.path(), ", radius: 0.003, opacity: 3")).unwrap();
+    assert_eq!(live.reload(), Reloaded::Kept);
+    let e = live.file_error.clone().unwrap();
+    assert!(e.contains("g.ron:1:") && e.contains("strands.opacity = 3"), "{e}");
+    assert_eq!(live.groom.shading.ks, 2.5);
+    // Our own save: pretty RON; the watcher's reload of it is a no-op (no loop), edits made since survive.
+    let saved = live.save().unwrap();
+    assert_eq!(saved, path);
+    assert!(live.dirty.is_empty());
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(text, live.save_text());
+    assert!(text.lines().count() > 40, "pretty, one field a line:\n{text}");
+    live.apply(&Edit::Numeric("shading.kd", vec![1.5])).unwrap();
+    assert_eq!(live.reload(), Reloaded::Unchanged, "reloading our own save reruns nothing");
+    assert!(live.file_error.is_none(), "the good save clears the error");
+    assert_eq!(live.groom.shading.kd, 1.5, "an edit made after the save is not lost");
+    assert_eq!(live.groom.shading.ks, 2.5);
+    assert_eq!(live.reload(), Reloaded::Unchanged);
+}
+
+#[test]
+fn saving_is_atomic_stable_and_reads_back_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let (path, mut live) = open(dir.path(), ", radius: 0.0123, color: (0.1, 0.2, 0.3)");
+    live.apply(&Edit::Numeric("light.position", vec![1.25, -3.5, 7.0])).unwrap();
+    live.apply(&Edit::Choice("shading.model", "kajiya_kay".into())).unwrap();
+    live.apply(&Edit::Choice("hair_type", "curly".into())).unwrap();
+    live.save().unwrap();
+    let first = std::fs::read_to_string(&path).unwrap();
+    let back = load::load_file(&path, &[]).unwrap();
+    assert_eq!(back.groom, live.groom, "the file loads back to what is on screen");
+    live.save().unwrap();
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), first, "saving again writes the same bytes");
+    // Sections in schema order; no temp file left behind.
+    let at: Vec<usize> = schema::SECTIONS.iter().map(|s| first.find(&format!("{s}: (")).unwrap_or_else(|| panic!("{s} in\n{first}"))).collect();
+    assert!(at.windows(2).all(|w| w[0] < w[1]), "{at:?}");
+    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
+    // Nothing to save into: the embedded default and baked files.
+    let mut embedded = Live::open(None, &[]).unwrap();
+    assert!(embedded.save().is_err());
+    assert_eq!(embedded.reload(), Reloaded::NoFile);
+}
+
+#[test]
+fn a_hundred_rapid_saves_with_thirty_invalid_end_on_the_last_valid_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let (path, mut live) = open(dir.path(), "");
+    let mut watcher = comb::reload::Watcher::new(&live.watched(), comb::reload::DEBOUNCE).unwrap();
+    std::thread::sleep(Duration::from_millis(100));
+    live.apply(&Edit::Numeric("shading.ks", vec![3.0])).unwrap();
+    let mut rng = 0x2545_f491_u32;
+    let mut next = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 17;
+        rng ^= rng << 5;
+        rng
+    };
+    let mut invalid_left = 30;
+    let mut last_valid = None;
+    let (mut reloads, mut kept, mut swapped) = (0, 0, 0);
+    let poll = |live: &mut Live, watcher: &mut comb::reload::Watcher, wait: Duration, reloads: &mut u32, kept: &mut u32, swapped: &mut u32| {
+        if watcher.wait(wait) {
+            *reloads += 1;
+            match live.reload() {
+                Reloaded::Kept => *kept += 1,
+                Reloaded::Swapped(_) => *swapped += 1,
+                _ => {}
+            }
+        }
+    };
+    for i in 0..100u32 {
+        let left = 100 - i;
+        // The last save is valid; 30 of the 99 before it are not (syntax errors, out of range, truncated, deleted).
+        let invalid = i < 99 && (next() % left) < invalid_left;
+        if invalid {
+            invalid_left -= 1;
+            match next() % 4 {
+                0 => std::fs::write(&path, groom(dir.path(), ", radus: 0.002")).unwrap(),
+                1 => std::fs::write(&path, groom(dir.path(), ", radius: 9")).unwrap(),
+                2 => std::fs::write(&path, &groom(dir.path(), "")[..40]).unwrap(),
+                _ => {
+                    let _ = std::fs::remove_file(&path);
+                }
+            }
+        } else {
+            let radius = 0.001 + i as f32 * 1e-5;
+            let tmp = dir.path().join(".g.ron.swp");
+            std::fs::write(&tmp, groom(dir.path(), &format!(", radius: {radius}"))).unwrap();
+            std::fs::rename(&tmp, &path).unwrap(); // as editors save
+            last_valid = Some(radius);
+        }
+        // Mostly faster than the debounce window; now and then a pause long enough for a reload mid-burst.
+        let pause = if i % 10 == 9 { 300 } else { (next() % 40) as u64 };
+        poll(&mut live, &mut watcher, Duration::from_millis(pause), &mut reloads, &mut kept, &mut swapped);
+    }
+    assert_eq!(invalid_left, 0, "30 invalid saves were written");
+    let t = Instant::now();
+    while t.elapsed() < Duration::from_secs(3) {
+        poll(&mut live, &mut watcher, Duration::from_millis(400), &mut reloads, &mut kept, &mut swapped);
+    }
+    assert!(reloads >= 5 && swapped >= 1, "reloads {reloads}, swapped {swapped}, kept {kept}");
+    assert_eq!(live.groom.strands.radius, last_valid.unwrap(), "the final state is the last valid save");
+    assert!(live.file_error.is_none(), "{:?}", live.file_error);
+    assert_eq!(live.groom.shading.ks, 3.0, "the unsaved panel edit survived every reload");
+    assert_eq!(live.groom, {
+        let mut g = load::load_file(&path, &[]).unwrap().groom;
+        g.shading.ks = 3.0;
+        g
+    });
+}
+
+#[test]
+fn the_last_good_scene_renders_after_invalid_saves() {
+    let dir = tempfile::tempdir().unwrap();
+    let (path, mut live) = open(dir.path(), "");
+    let r = super::gpu::renderer();
+    let first = live.render(&r, 48, 32).unwrap();
+    std::fs::write(&path, "(version: 1, strands: (").unwrap();
+    assert_eq!(live.reload(), Reloaded::Kept);
+    let kept = live.render(&r, 48, 32).unwrap();
+    assert_eq!(kept.layer(&comb::render::Layer::Beauty), first.layer(&comb::render::Layer::Beauty), "the same picture");
+    live.apply(&Edit::Numeric("strands.per_guide", vec![6.0])).unwrap();
+    let denser = live.render(&r, 48, 32).unwrap();
+    assert_eq!(denser.passes[0].name, "interpolate", "re-interpolated");
+    live.apply(&Edit::Numeric("strands.color", vec![0.9, 0.2, 0.1])).unwrap();
+    let recoloured = live.render(&r, 48, 32).unwrap();
+    assert!(recoloured.passes.iter().all(|p| p.name != "interpolate"), "a colour change only re-renders: {:?}", recoloured.passes.iter().map(|p| &p.name).collect::<Vec<_>>());
+    assert_ne!(recoloured.layer(&comb::render::Layer::Beauty), denser.layer(&comb::render::Layer::Beauty));
+}
+
+#[test]
+fn camera_controls_follow_the_mouse_and_stay_in_range() {
+    let c = schema::Camera::default();
+    let o = orbit::orbit(&c, 100.0, 50.0);
+    assert!((o.yaw - (c.yaw - 40.0)).abs() < 1e-4 && (o.pitch - (c.pitch + 20.0)).abs() < 1e-4);
+    assert_eq!(orbit::orbit(&c, 0.0, 1e6).pitch, 89.9, "pitch clamped to the schema range");
+    let far = orbit::orbit(&c, 1e5, 0.0);
+    assert!((-180.0..=180.0).contains(&far.yaw));
+    let closer = orbit::zoom(&c, 100.0);
+    assert!(closer.distance < c.distance);
+    let sensitive = orbit::zoom(&schema::Camera { zoom_sensitivity: 2.0, ..c.clone() }, 100.0);
+    let ratio = (c.distance / sensitive.distance).ln() / (c.distance / closer.distance).ln();
+    assert!((ratio - 2.0).abs() < 1e-3, "zoom scales with the sensitivity: {ratio}");
+    assert!(orbit::zoom(&c, -1e9).distance <= 1e6);
+    // Panning moves the target in the view plane by the pointer's distance at the target.
+    let p = orbit::pan(&c, 10.0, 0.0, 100.0);
+    let moved = glam::Vec3::from(p.target) - glam::Vec3::from(c.target);
+    let expect = 2.0 * c.distance * (c.fov.to_radians() * 0.5).tan() / 100.0 * 10.0;
+    assert!((moved.length() - expect).abs() < 1e-4 && moved.y.abs() < 1e-5, "{moved:?}");
+}
+
+#[test]
+fn the_viewport_image_composites_premultiplied_beauty_over_the_background() {
+    let bg = image::BACKGROUND;
+    let px = image::beauty_to_srgb8(&[0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.0, 0.0, 0.5, f32::NAN, 0.0, 0.0, f32::NAN], bg);
+    assert_eq!(&px[0..4], &[image::encode_srgb(bg[0]), image::encode_srgb(bg[1]), image::encode_srgb(bg[2]), 255]);
+    assert_eq!(&px[4..8], &[255, 255, 255, 255]);
+    assert_eq!(px[8], image::encode_srgb(0.5 + 0.5 * bg[0]));
+    assert_eq!(px[12], 0, "NaN is black, not a panic");
+    assert_eq!(image::encode_srgb(0.214), 128);
+}
+
+#[test]
+fn the_panel_is_generated_from_the_schema_table() {
+    // Every control the issue (and the seed's Table 4.6) asks for is a schema field.
+    for path in panel::SETTINGS.iter().chain(panel::LIGHT).chain(panel::HAIR) {
+        assert!(schema::field(path).is_some(), "{path}");
+    }
+    for path in ["strands.per_guide", "strands.vertices", "strands.max_length", "strands.radius", "strands.spread", "strands.color", "strands.noise_amplitude", "shadows.intensity", "shading.ka", "strands.opacity", "strands.color_variation", "shading.alpha_r", "shading.beta_r", "camera.zoom_sensitivity", "light.position", "light.color"] {
+        assert!(panel::HAIR.contains(&path) || panel::LIGHT.contains(&path) || panel::SETTINGS.contains(&path), "{path}");
+    }
+    // Every other field is reachable under "More fields" (the viewer ignores outputs.*).
+    let shown = panel::SETTINGS.len() + panel::LIGHT.len() + panel::HAIR.len() + panel::other_fields().len();
+    assert_eq!(shown, schema::fields().iter().filter(|f| !f.path.starts_with("outputs.")).count());
+    // The panel lays out headless (no window) and asks for nothing by itself.
+    let live = Live::open(None, &[]).unwrap();
+    let ctx = egui::Context::default();
+    let mut fonts = egui::FontDefinitions::empty();
+    fonts.font_data.insert("f".into(), std::sync::Arc::new(egui::FontData::from_static(comb::view::FONT)));
+    fonts.families.insert(egui::FontFamily::Proportional, vec!["f".into()]);
+    fonts.families.insert(egui::FontFamily::Monospace, vec!["f".into()]);
+    ctx.set_fonts(fonts);
+    let mut settings = panel::Settings { continuous: true };
+    for _ in 0..2 {
+        let mut actions = Vec::new();
+        let _ = ctx.run_ui(egui::RawInput::default(), |ui| actions = panel::show(ui, &live, &panel::Stats::default(), &mut settings));
+        assert!(actions.is_empty(), "{actions:?}");
+    }
+}
+
+#[test]
+fn comb_view_reports_a_bad_groom_before_opening_a_window() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = super::write(dir.path(), "bad.ron", "(\n    version: 1,\n    strands: (radius: 5),\n)\n");
+    let o = super::comb(&["view", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = super::stderr(&o);
+    assert!(e.contains("bad.ron:3:") && e.contains("strands.radius = 5"), "{e}");
+}
+
+/// Run `comb view` in a real window on a virtual X server; the viewer's process id is written to `pid`
+/// (so a test can stop it and xvfb-run then stops its X server).
+fn xvfb_view(args: &[&str], log: &Path, pid: &Path) -> std::process::Child {
+    assert!(
+        std::process::Command::new("sh").args(["-c", "command -v xvfb-run"]).output().map(|o| o.status.success()).unwrap_or(false),
+        "xvfb-run is needed for the window tests: run `bash tools/setup.sh` (apt xvfb xauth)"
+    );
+    std::process::Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1280x720x24", "sh", "-c", "echo $$ > \"$0\"; exec \"$@\""])
+        .arg(pid)
+        .args([env!("CARGO_BIN_EXE_comb"), "view"])
+        .args(args)
+        .stderr(std::fs::File::create(log).unwrap())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .expect("xvfb-run starts")
+}
+
+/// Stop a viewer started by `xvfb_view` (SIGTERM to the viewer itself), and reap xvfb-run.
+fn stop(mut child: std::process::Child, pid: &Path) {
+    if let Ok(id) = std::fs::read_to_string(pid) {
+        let _ = std::process::Command::new("kill").args(["-TERM", id.trim()]).status();
+    }
+    let t = Instant::now();
+    while t.elapsed() < Duration::from_secs(10) {
+        if let Ok(Some(_)) = child.try_wait() {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+}
+
+#[test]
+fn comb_view_screenshot_shows_hair_and_the_panel_under_xvfb() {
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("shot.png");
+    let log = dir.path().join("log.txt");
+    let groom = super::groom_path("hairball.ron");
+    let pid = dir.path().join("pid");
+    let mut child = xvfb_view(
+        &[groom.to_str().unwrap(), "--set", "guides.count=100", "--set", "strands.per_guide=8", "--set", "shadows.map_size=256", "--width", "256", "--height", "256", "--screenshot", shot.to_str().unwrap(), "--frames", "3"],
+        &log,
+        &pid,
+    );
+    let status = child.wait().unwrap();
+    let text = std::fs::read_to_string(&log).unwrap_or_default();
+    assert!(status.success(), "comb view failed: {text}");
+    assert!(text.contains("screenshot") && text.contains("hair frame: median"), "{text}");
+    let img = ::image::open(&shot).unwrap_or_else(|e| panic!("{e}: {text}")).to_rgb8();
+    let panel_px = comb::view::app::PANEL_WIDTH as u32;
+    assert_eq!((img.width(), img.height()), (256 + panel_px, 256), "the whole window: viewport + panel");
+    // The hair: most of the viewport's centre differs from the background, and looks like hair (warm, not grey).
+    let bg = image::BACKGROUND.map(image::encode_srgb);
+    let differs = |p: &::image::Rgb<u8>| p.0.iter().zip(bg).any(|(a, b)| (*a as i32 - b as i32).abs() > 12);
+    let centre: Vec<_> = (96..160).flat_map(|y| (96..160).map(move |x| (x, y))).map(|(x, y)| *img.get_pixel(x, y)).collect();
+    let hair = centre.iter().filter(|p| differs(p)).count();
+    assert!(hair > centre.len() / 2, "{hair} of {} centre pixels are not background", centre.len());
+    // The corners of the viewport are background (the hairball is in the middle).
+    assert!(!differs(img.get_pixel(2, 2)), "{:?}", img.get_pixel(2, 2));
+    // The panel: egui's dark panel with text (many distinct light pixels), not the viewport.
+    let panel: Vec<_> = (0..256).flat_map(|y| (256 + 8..256 + panel_px - 8).map(move |x| (x, y))).map(|(x, y)| *img.get_pixel(x, y)).collect();
+    let text_px = panel.iter().filter(|p| p.0.iter().all(|&c| c > 150)).count();
+    let fill = panel.iter().filter(|p| p.0.iter().all(|&c| (20..=60).contains(&c))).count();
+    assert!(text_px > 300, "panel text pixels: {text_px}");
+    assert!(fill > panel.len() / 2, "panel background pixels: {fill} of {}", panel.len());
+}
+
+#[test]
+fn comb_view_reloads_a_saved_groom_in_the_window_and_keeps_the_picture_on_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("g.ron");
+    std::fs::write(&path, groom(dir.path(), "")).unwrap();
+    let log = dir.path().join("log.txt");
+    let pid = dir.path().join("pid");
+    let child = xvfb_view(&[path.to_str().unwrap(), "--width", "96", "--height", "64"], &log, &pid);
+    let log_has = |s: &str| std::fs::read_to_string(&log).unwrap_or_default().contains(s);
+    let wait_for = |s: &str| {
+        let t = Instant::now();
+        while t.elapsed() < Duration::from_secs(60) {
+            if log_has(s) {
+                return true;
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        false
+    };
+    let started = wait_for("watching");
+    std::fs::write(&path, groom(dir.path(), ", radius: 0.01")).unwrap();
+    let reloaded = wait_for("reload: generation 2 on screen");
+    std::fs::write(&path, groom(dir.path(), ", radius: 99")).unwrap();
+    let error_shown = wait_for("reload: error");
+    std::fs::write(&path, groom(dir.path(), ", radius: 0.02")).unwrap();
+    let recovered = wait_for("reload: generation 3 on screen");
+    stop(child, &pid);
+    let text = std::fs::read_to_string(&log).unwrap_or_default();
+    assert!(started, "{text}");
+    assert!(reloaded, "a valid save is shown: {text}");
+    assert!(error_shown && text.contains("strands.radius = 99"), "the error is reported with its location: {text}");
+    assert!(recovered, "the next valid save is shown: {text}");
+    assert!(!text.contains("panicked"), "{text}");
+}
