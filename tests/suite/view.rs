@@ -191,9 +191,8 @@ fn a_hundred_rapid_saves_with_thirty_invalid_end_on_the_last_valid_one() {
         }
     };
     for i in 0..100u32 {
-        let left = 100 - i;
         // The last save is valid; 30 of the 99 before it are not (syntax errors, out of range, truncated, deleted).
-        let invalid = i < 99 && (next() % left) < invalid_left;
+        let invalid = i < 99 && (next() % (99 - i)) < invalid_left;
         if invalid {
             invalid_left -= 1;
             match next() % 4 {
@@ -305,7 +304,9 @@ fn the_panel_is_generated_from_the_schema_table() {
     let mut settings = panel::Settings { continuous: true };
     for _ in 0..2 {
         let mut actions = Vec::new();
-        let _ = ctx.run_ui(egui::RawInput::default(), |ui| actions = panel::show(ui, &live, &panel::Stats::default(), &mut settings));
+        let mut output = ctx.run_ui(egui::RawInput::default(), |ui| actions = panel::show(ui, &live, &panel::Stats::default(), &mut settings));
+        assert!(!output.shapes.is_empty(), "the panel draws something");
+        output.textures_delta.clear();
         assert!(actions.is_empty(), "{actions:?}");
     }
 }
