@@ -487,9 +487,14 @@ impl ApplicationHandler<UserEvent> for App {
     fn user_event(&mut self, _event_loop: &ActiveEventLoop, event: UserEvent) {
         match event {
             UserEvent::FilesChanged => {
+                let before = self.live.groom.clone();
                 let outcome = self.live.reload();
                 match &outcome {
-                    Reloaded::Swapped(stage) => eprintln!("reload: generation {} ({stage:?})", self.live.generation),
+                    Reloaded::Swapped(stage) => {
+                        let what = super::live::changes(&before, &self.live.groom);
+                        let what = if what.is_empty() { "the mesh or hair map".to_string() } else { what.join(", ") };
+                        eprintln!("reload: generation {} ({stage:?}): {what}", self.live.generation)
+                    }
                     Reloaded::Kept => eprintln!("reload: error: {}", self.live.file_error.clone().unwrap_or_default()),
                     Reloaded::Unchanged | Reloaded::NoFile => {}
                 }

@@ -138,6 +138,24 @@ pub fn choice_value(g: &Groom, path: &str) -> String {
     }
 }
 
+/// The fields that differ between two grooms, as `path: old -> new` (schema order).
+pub fn changes(old: &Groom, new: &Groom) -> Vec<String> {
+    let show = |g: &Groom, spec: &schema::FieldSpec| match spec.get {
+        Some(get) => {
+            let v: Vec<String> = get(g).iter().map(|x| format!("{}", *x as f32)).collect();
+            if v.len() == 1 { v[0].clone() } else { format!("({})", v.join(", ")) }
+        }
+        None => choice_value(g, spec.path),
+    };
+    schema::fields()
+        .iter()
+        .filter_map(|spec| {
+            let (a, b) = (show(old, spec), show(new, spec));
+            (a != b).then(|| format!("{}: {a} -> {b}", spec.path))
+        })
+        .collect()
+}
+
 fn validate(g: &Groom) -> Result<(), GroomError> {
     load::validate(g, &|path| format!("panel ({path})"))
 }

@@ -35,7 +35,7 @@ async fn open_async(window: Arc<Window>, display: winit::event_loop::OwnedDispla
     let size = window.inner_size();
     let surface = instance
         .create_surface(window)
-        .map_err(|e| GpuError::NoAdapter { wanted: String::new(), hint: format!("cannot create a surface for the window: {e}") })?;
+        .map_err(|e| GpuError::Device { adapter: "the window".into(), message: format!("cannot create a surface: {e}") })?;
     let adapters = instance.enumerate_adapters(wgpu::Backends::all()).await;
     let compatible = |a: &wgpu::Adapter| a.is_surface_supported(&surface);
     let chosen = match &wanted {

@@ -114,8 +114,10 @@ fn a_reload_keeps_unsaved_edits_and_our_own_save_changes_nothing() {
     live.apply(&Edit::Numeric("shading.ks", vec![2.5])).unwrap();
     // An editor saves another field: the file's value comes in, the panel's edit stays.
     std::fs::write(&path, groom(dir.path(), ", radius: 0.003")).unwrap();
+    let before = live.groom.clone();
     assert_eq!(live.reload(), Reloaded::Swapped(Stage::Prepare));
     assert_eq!(live.groom.strands.radius, 0.003);
+    assert_eq!(comb::view::live::changes(&before, &live.groom), ["strands.radius: 0.001 -> 0.003"]);
     assert_eq!(live.groom.shading.ks, 2.5);
     assert_eq!(live.generation, 2);
     // An invalid save: the error is located, the groom on screen stays.
@@ -219,7 +221,8 @@ fn a_hundred_rapid_saves_with_thirty_invalid_end_on_the_last_valid_one() {
     while t.elapsed() < Duration::from_secs(3) {
         poll(&mut live, &mut watcher, Duration::from_millis(400), &mut reloads, &mut kept, &mut swapped);
     }
-    assert!(reloads >= 5 && swapped >= 1, "reloads {reloads}, swapped {swapped}, kept {kept}");
+    eprintln!("100 saves: {reloads} reloads, {swapped} swapped, {kept} kept the last good groom");
+    assert!(reloads >= 5 && swapped >= 1 && kept >= 1, "reloads {reloads}, swapped {swapped}, kept {kept}");
     assert_eq!(live.groom.strands.radius, last_valid.unwrap(), "the final state is the last valid save");
     assert!(live.file_error.is_none(), "{:?}", live.file_error);
     assert_eq!(live.groom.shading.ks, 3.0, "the unsaved panel edit survived every reload");
