@@ -281,6 +281,7 @@ pub fn show(ui: &mut egui::Ui, live: &Live, stats: &Stats, settings: &mut Settin
                 };
                 row("Frame rate", format!("{:.2} fps", stats.fps));
                 row("CPU frame time", format!("{:.1} ms", stats.cpu_ms));
+                row("Hair passes", format!("{:.1} ms", stats.passes.iter().filter(|(name, _)| name != "readback").map(|(_, ms)| ms).sum::<f64>()));
                 row("Guide hairs", guides.to_string());
                 row("Total strands", strands.to_string());
                 row("Vertices", vertices.to_string());

@@ -72,6 +72,8 @@ async fn open_async(window: Arc<Window>, display: winit::event_loop::OwnedDispla
         })
         .await
         .map_err(|e| GpuError::Device { adapter: info.name.clone(), message: e.to_string() })?;
+    // The hair passes run inside error scopes; anything else (egui, the swapchain) is logged, not a crash.
+    device.on_uncaptured_error(Arc::new(|e| eprintln!("GPU error (viewer): {e}")));
     let caps = surface.get_capabilities(&adapter);
     // egui blends in gamma space: it wants a non-sRGB swapchain format.
     let format = egui_wgpu::preferred_framebuffer_format(&caps.formats)
