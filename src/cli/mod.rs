@@ -125,6 +125,9 @@ pub enum Command {
         /// Use the first adapter whose name contains this (also env COMB_ADAPTER).
         #[arg(long)]
         adapter: Option<String>,
+        /// Render the hair every frame (the frame rate is then the renderer's); by default only after a change.
+        #[arg(long)]
+        continuous: bool,
     },
     /// Compare two EXR files part by part: RMSE, PSNR (peak 1.0) and max absolute error per channel.
     Compare {
@@ -273,7 +276,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 }
             }
         }
-        Command::View { groom, screenshot, frames, width, height, adapter } => view(groom, screenshot, frames, (width, height), adapter),
+        Command::View { groom, screenshot, frames, width, height, adapter, continuous } => view(groom, screenshot, frames, (width, height), adapter, continuous),
         Command::Compare { a, b, layer } => {
             let read = |p: &Path| crate::export::exr::read_parts(p).map_err(|e| GroomError::Invalid { file: p.display().to_string(), path: "exr".into(), message: e.to_string() });
             let ((wa, ha, pa), (wb, hb, pb)) = (read(&a)?, read(&b)?);
@@ -305,9 +308,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 
 /// `comb view`: the window (feature `view`).
 #[cfg(feature = "view")]
-fn view(groom: GroomArgs, screenshot: Option<PathBuf>, frames: Option<u64>, (width, height): (u32, u32), adapter: Option<String>) -> anyhow::Result<()> {
+fn view(groom: GroomArgs, screenshot: Option<PathBuf>, frames: Option<u64>, (width, height): (u32, u32), adapter: Option<String>, continuous: bool) -> anyhow::Result<()> {
     let frames = frames.or(screenshot.as_ref().map(|_| 3));
-    let opts = crate::view::Options { path: groom.input, overrides: groom.overrides, screenshot, frames, width, height, adapter };
+    let opts = crate::view::Options { path: groom.input, overrides: groom.overrides, screenshot, frames, width, height, adapter, continuous };
     let summary = crate::view::run(opts)?;
     eprint!("{}", summary.report());
     Ok(())
@@ -315,7 +318,7 @@ fn view(groom: GroomArgs, screenshot: Option<PathBuf>, frames: Option<u64>, (wid
 
 /// `comb view` in a build without the viewer.
 #[cfg(not(feature = "view"))]
-fn view(_: GroomArgs, _: Option<PathBuf>, _: Option<u64>, _: (u32, u32), _: Option<String>) -> anyhow::Result<()> {
+fn view(_: GroomArgs, _: Option<PathBuf>, _: Option<u64>, _: (u32, u32), _: Option<String>, _: bool) -> anyhow::Result<()> {
     anyhow::bail!("this comb was built without the viewer (cargo feature `view`, on by default; it was built with --no-default-features): rebuild with `cargo build --release` or `--features view`, or use `comb watch` / `comb render` headless")
 }
 

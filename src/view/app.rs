@@ -166,7 +166,7 @@ impl App {
             egui_state,
             painter,
             image: None,
-            settings: Settings { continuous: true },
+            settings: Settings { continuous: self.opts.continuous },
             stats,
             viewport_px: (self.opts.width.max(1), self.opts.height.max(1)),
             needs_frame: true,
@@ -441,8 +441,9 @@ impl App {
             while r.presents.len() > 10 {
                 r.presents.pop_front();
             }
-            r.stats.fps = match (r.presents.front(), r.presents.len()) {
-                (Some(first), n) if n >= 2 => (n - 1) as f64 / now.duration_since(*first).as_secs_f64().max(1e-9),
+            // Rendering every frame: presents per second; on demand (idle between frames): the last frame's rate.
+            r.stats.fps = match (r.presents.front(), r.presents.len(), r.settings.continuous) {
+                (Some(first), n, true) if n >= 2 => (n - 1) as f64 / now.duration_since(*first).as_secs_f64().max(1e-9),
                 _ => 1e3 / cpu_ms.max(1e-9),
             };
         }

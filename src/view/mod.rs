@@ -35,6 +35,8 @@ pub struct Options {
     pub height: u32,
     /// Adapter name filter.
     pub adapter: Option<String>,
+    /// Render the hair every frame; otherwise only after a change (a reload then never waits for a frame in flight).
+    pub continuous: bool,
 }
 
 /// What a run measured (printed by the command line when it ends).
