@@ -451,7 +451,7 @@ impl App {
             let ms = SystemTime::now().duration_since(saved).unwrap_or_default().as_secs_f64() * 1e3;
             r.stats.reload_ms = Some(ms);
             self.reload_ms.push(ms);
-            eprintln!("reload: generation {} on screen {ms:.0} ms after the save", live.generation);
+            eprintln!("reload: generation {} on screen {ms:.0} ms after the save ({:.0} ms before this {cpu_ms:.0} ms frame)", live.generation, ms - cpu_ms);
         }
         if let (Some(path), Some((w, h, rgba))) = (&self.opts.screenshot, shot) {
             let img = ::image::RgbaImage::from_raw(w, h, rgba).ok_or_else(|| anyhow::anyhow!("screenshot buffer has the wrong size"))?;
@@ -489,12 +489,14 @@ impl ApplicationHandler<UserEvent> for App {
         match event {
             UserEvent::FilesChanged => {
                 let before = self.live.groom.clone();
+                let t = Instant::now();
                 let outcome = self.live.reload();
+                let reload_ms = t.elapsed().as_secs_f64() * 1e3;
                 match &outcome {
                     Reloaded::Swapped(stage) => {
                         let what = super::live::changes(&before, &self.live.groom);
                         let what = if what.is_empty() { "the mesh or hair map".to_string() } else { what.join(", ") };
-                        eprintln!("reload: generation {} ({stage:?}): {what}", self.live.generation)
+                        eprintln!("reload: generation {} ({stage:?}, read and baked in {reload_ms:.0} ms): {what}", self.live.generation)
                     }
                     Reloaded::Kept => eprintln!("reload: error: {}", self.live.file_error.clone().unwrap_or_default()),
                     Reloaded::Unchanged | Reloaded::NoFile => {}
