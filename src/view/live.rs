@@ -205,7 +205,9 @@ impl Live {
         let mut edited = live.groom.clone();
         for arg in overrides {
             let p = load::apply_override(&mut edited, arg)?;
-            live.dirty.extend(static_path(&p));
+            if let Some(path) = static_path(&p) {
+                live.mark_dirty(path);
+            }
         }
         load::validate(&edited, &|path| format!("--set {path}"))?;
         if !groom::same_guides(&live.groom, &edited) {
@@ -270,13 +272,17 @@ impl Live {
             self.rebake(&next)?;
         }
         self.groom = next;
-        self.dirty.insert(spec.path);
-        if spec.path == "hair_type" {
+        self.mark_dirty(spec.path);
+        self.pending = self.pending.max(stage.min(Stage::Prepare));
+        Ok(stage)
+    }
+
+    fn mark_dirty(&mut self, path: &'static str) {
+        self.dirty.insert(path);
+        if path == "hair_type" {
             // The preset writes these two as well.
             self.dirty.extend(["strands.max_length", "strands.noise_amplitude"]);
         }
-        self.pending = self.pending.max(stage.min(Stage::Prepare));
-        Ok(stage)
     }
 
     fn rebake(&mut self, g: &Groom) -> Result<(), String> {
@@ -288,23 +294,25 @@ impl Live {
 
     /// Camera edits (orbit, zoom, pan): no validation error is possible past clamping, only the frame reruns.
     pub fn set_camera(&mut self, camera: schema::Camera) {
-        let before = self.groom.camera.clone();
+        let mut next = self.groom.clone();
+        next.camera = camera;
+        if validate(&next).is_err() || next == self.groom {
+            return;
+        }
+        let (before, after) = (&self.groom.camera, &next.camera);
         for (path, changed) in [
-            ("camera.yaw", before.yaw != camera.yaw),
-            ("camera.pitch", before.pitch != camera.pitch),
-            ("camera.distance", before.distance != camera.distance),
-            ("camera.target", before.target != camera.target),
+            ("camera.yaw", before.yaw != after.yaw),
+            ("camera.pitch", before.pitch != after.pitch),
+            ("camera.distance", before.distance != after.distance),
+            ("camera.target", before.target != after.target),
+            ("camera.zoom_sensitivity", before.zoom_sensitivity != after.zoom_sensitivity),
         ] {
             if changed {
                 self.dirty.insert(path);
             }
         }
-        let mut next = self.groom.clone();
-        next.camera = camera;
-        if validate(&next).is_ok() && next != self.groom {
-            self.groom = next;
-            self.pending = self.pending.max(Stage::Render);
-        }
+        self.groom = next;
+        self.pending = self.pending.max(Stage::Render);
     }
 
     /// Put the camera back where the file has it.

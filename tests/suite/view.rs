@@ -274,6 +274,30 @@ fn camera_controls_follow_the_mouse_and_stay_in_range() {
 }
 
 #[test]
+fn the_camera_is_an_unsaved_edit_until_reset() {
+    let dir = tempfile::tempdir().unwrap();
+    let (path, mut live) = open(dir.path(), "");
+    let file_camera = live.groom.camera.clone();
+    live.set_camera(orbit::zoom(&orbit::orbit(&live.groom.camera, 50.0, 10.0), 120.0));
+    assert!(live.pending >= Stage::Render, "the frame reruns");
+    assert!(live.dirty.contains("camera.yaw") && live.dirty.contains("camera.pitch") && live.dirty.contains("camera.distance"));
+    let moved = live.groom.camera.clone();
+    // A save in the editor does not throw the view away.
+    std::fs::write(&path, groom(dir.path(), ", opacity: 0.5")).unwrap();
+    assert!(matches!(live.reload(), Reloaded::Swapped(_)));
+    assert_eq!(live.groom.camera, moved);
+    // The reset key: back to the file's camera, nothing dirty.
+    live.reset_camera();
+    assert_eq!(live.groom.camera, file_camera);
+    assert!(live.dirty.is_empty(), "{:?}", live.dirty);
+    // An out-of-range camera (near beyond far) is refused.
+    let mut bad = live.groom.camera.clone();
+    bad.near = bad.far * 2.0;
+    live.set_camera(bad);
+    assert_eq!(live.groom.camera, file_camera);
+}
+
+#[test]
 fn the_viewport_image_composites_premultiplied_beauty_over_the_background() {
     let bg = image::BACKGROUND;
     let px = image::beauty_to_srgb8(&[0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.0, 0.0, 0.5, f32::NAN, 0.0, 0.0, f32::NAN], bg);
