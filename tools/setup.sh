@@ -22,6 +22,7 @@ APT_PACKAGES=(
     python3-venv        # ensurepip for Debian's python3 -m venv
     # `comb view` (winit on X11 opens these with dlopen at run time; xvfb-run in the tests)
     libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon0 libxkbcommon-x11-0
+    xdotool             # drives the viewer's mouse and keyboard in a test
 )
 
 log() { printf '[setup] %s\n' "$*" >&2; }
@@ -81,9 +82,9 @@ print(f"OpenImageIO {oiio.__version__}")
 print(f"python {sys.version.split()[0]} at {sys.executable}")
 EOF
 vk="$(dpkg-query -W -f='${Version}' mesa-vulkan-drivers)"
-if command -v vulkaninfo >/dev/null 2>&1 && command -v xvfb-run >/dev/null 2>&1; then
-    echo "setup ok: mesa-vulkan-drivers $vk, vulkaninfo, xvfb-run, venv $VENV"
+if command -v vulkaninfo >/dev/null 2>&1 && command -v xvfb-run >/dev/null 2>&1 && command -v xdotool >/dev/null 2>&1; then
+    echo "setup ok: mesa-vulkan-drivers $vk, vulkaninfo, xvfb-run, xdotool, venv $VENV"
 else
-    echo "setup FAILED: vulkaninfo or xvfb-run not on PATH" >&2
+    echo "setup FAILED: vulkaninfo, xvfb-run or xdotool not on PATH" >&2
     exit 1
 fi

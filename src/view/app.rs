@@ -304,13 +304,14 @@ impl App {
                     camera = Some(cam);
                 }
             });
-            let keys = ui.ctx().egui_wants_keyboard_input();
-            ui.input(|i| {
-                if !keys && i.key_pressed(egui::Key::R) && !i.modifiers.any() {
-                    actions.push(Action::ResetCamera);
-                }
-                if i.modifiers.command && i.key_pressed(egui::Key::S) {
+            // Keys with the modifiers held when they were pressed (a whole Ctrl+S can arrive within one slow frame).
+            let typing = ui.ctx().egui_wants_keyboard_input();
+            ui.ctx().input_mut(|i| {
+                if i.consume_key(egui::Modifiers::COMMAND, egui::Key::S) {
                     actions.push(Action::Save);
+                }
+                if !typing && i.consume_key(egui::Modifiers::NONE, egui::Key::R) {
+                    actions.push(Action::ResetCamera);
                 }
             });
         });

@@ -1,4 +1,4 @@
-//! The viewer: which stages rerun for which change, panel edits, reload with unsaved edits, save-back (no reload loop, nothing lost), 100 rapid saves with 30 invalid, camera controls, the panel built from the schema, and `comb view --screenshot` in a real window under Xvfb.
+//! The viewer: which stages rerun for which change, panel edits, reload with unsaved edits, save-back (no reload loop, nothing lost), 100 rapid saves with 30 invalid, camera controls, the panel built from the schema, and in a real window under Xvfb: `comb view --screenshot`, reload on save, and mouse/keyboard driven by xdotool.
 
 use comb::groom::{load, schema};
 use comb::view::live::{stage_for, Edit, Live, Reloaded, Stage};
@@ -449,5 +449,47 @@ fn comb_view_reloads_a_saved_groom_in_the_window_and_keeps_the_picture_on_errors
     assert!(reloaded, "a valid save is shown: {text}");
     assert!(error_shown && text.contains("strands.radius = 99"), "the error is reported with its location: {text}");
     assert!(recovered, "the next valid save is shown: {text}");
+    assert!(!text.contains("panicked"), "{text}");
+}
+
+#[test]
+fn comb_view_orbits_zooms_and_saves_from_mouse_and_keyboard_under_xvfb() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("g.ron");
+    std::fs::write(&path, groom(dir.path(), "")).unwrap();
+    let log = dir.path().join("log.txt");
+    assert!(
+        std::process::Command::new("sh").args(["-c", "command -v xvfb-run && command -v xdotool"]).output().map(|o| o.status.success()).unwrap_or(false),
+        "xvfb-run and xdotool are needed: run `bash tools/setup.sh` (apt xvfb xauth xdotool)"
+    );
+    // Drag right across the viewport (orbit), two wheel steps up (zoom in), Ctrl+S (save).
+    let script = format!(
+        r#"
+"{bin}" view "{groom}" --width 320 --height 240 2>"{log}" &
+P=$!
+for i in $(seq 600); do grep -q watching "{log}" && break; sleep 0.1; done
+sleep 2
+WID=$(xdotool search --name "comb view" | head -1)
+xdotool mousemove --window $WID 160 120 mousedown 1
+for x in 170 180 190 200 220 240; do xdotool mousemove --window $WID $x 120; sleep 0.2; done
+xdotool mouseup 1; sleep 1
+xdotool mousemove --window $WID 160 120 click 4; sleep 0.5; xdotool click 4; sleep 1
+xdotool windowfocus --sync $WID; sleep 0.3; xdotool key ctrl+s
+for i in $(seq 100); do grep -q "^saved" "{log}" && break; sleep 0.1; done
+sleep 1.5
+kill -TERM $P; wait $P
+"#,
+        bin = env!("CARGO_BIN_EXE_comb"),
+        groom = path.display(),
+        log = log.display()
+    );
+    let o = std::process::Command::new("xvfb-run").args(["-a", "-s", "-screen 0 1280x720x24", "bash", "-c", &script]).output().expect("xvfb-run runs");
+    let text = std::fs::read_to_string(&log).unwrap_or_default();
+    assert!(text.contains("saved "), "Ctrl+S saved: {text}\n{}", String::from_utf8_lossy(&o.stderr));
+    let saved = load::load_file(&path, &[]).unwrap().groom;
+    assert!(saved.camera.yaw < -10.0, "the drag orbited: yaw {}", saved.camera.yaw);
+    assert!(saved.camera.distance < 4.0, "the wheel zoomed in: distance {}", saved.camera.distance);
+    assert_eq!(saved.strands.per_guide, 2, "the rest of the groom is as it was");
+    assert!(!text.contains("reload: generation 2 ("), "our own save reloaded as a change: {text}");
     assert!(!text.contains("panicked"), "{text}");
 }
