@@ -191,7 +191,7 @@ pub fn field(ui: &mut egui::Ui, spec: &FieldSpec, g: &Groom, dirty: bool) -> Opt
         for (v, n) in values.iter_mut().zip(names) {
             changed |= number(ui, spec, v, n);
         }
-        return (changed && values != before).then(|| Edit::Numeric(spec.path, values));
+        return (changed && values != before).then_some(Edit::Numeric(spec.path, values));
     }
     if spec.choices.is_empty() {
         // Paths and lists (scalp.mesh, outputs.layers): shown, edited in the file.
@@ -214,7 +214,7 @@ pub fn field(ui: &mut egui::Ui, spec: &FieldSpec, g: &Groom, dirty: bool) -> Opt
         });
         ui.label(&title).on_hover_text(hover(spec));
     });
-    (chosen != current).then(|| Edit::Choice(spec.path, chosen))
+    (chosen != current).then_some(Edit::Choice(spec.path, chosen))
 }
 
 fn section(ui: &mut egui::Ui, paths: &[&str], live: &Live, actions: &mut Vec<Action>) {
