@@ -40,6 +40,40 @@ pub enum GpuError {
 /// Install hint shown when no adapter is found.
 pub const NO_ADAPTER_HINT: &str = "on a machine without a GPU install Mesa lavapipe (software Vulkan): run `bash tools/setup.sh` or `apt-get install mesa-vulkan-drivers`, then set WGPU_BACKEND=vulkan";
 
+/// `desc` with the primary backends unless WGPU_BACKEND names one (no silent fallback to GL).
+pub fn instance_descriptor(mut desc: wgpu::InstanceDescriptor) -> wgpu::InstanceDescriptor {
+    if std::env::var_os("WGPU_BACKEND").is_none() {
+        desc.backends = wgpu::Backends::PRIMARY;
+    }
+    desc
+}
+
+/// The adapter `wanted` (or env COMB_ADAPTER) names (first whose name contains it, case-insensitive), else the
+/// high-performance default; with a `surface`, only adapters that can present to it.
+pub async fn choose_adapter(instance: &wgpu::Instance, wanted: Option<&str>, surface: Option<&wgpu::Surface<'_>>) -> Result<wgpu::Adapter, GpuError> {
+    let wanted = wanted.map(str::to_string).or_else(|| std::env::var("COMB_ADAPTER").ok()).filter(|s| !s.is_empty());
+    let compatible = |a: &wgpu::Adapter| surface.is_none_or(|s| a.is_surface_supported(s));
+    let chosen = match &wanted {
+        Some(name) => {
+            let needle = name.to_lowercase();
+            instance.enumerate_adapters(wgpu::Backends::all()).await.into_iter().find(|a| a.get_info().name.to_lowercase().contains(&needle) && compatible(a))
+        }
+        None => instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                force_fallback_adapter: false,
+                compatible_surface: surface,
+                apply_limit_buckets: false,
+            })
+            .await
+            .ok(),
+    };
+    chosen.ok_or_else(|| GpuError::NoAdapter {
+        wanted: format!("{}{}", wanted.map(|n| format!(" matching `{n}`")).unwrap_or_default(), if surface.is_some() { " that can present to this window" } else { "" }),
+        hint: NO_ADAPTER_HINT.into(),
+    })
+}
+
 /// A device, its queue and what it is.
 pub struct Gpu {
     /// The device.
@@ -61,41 +95,20 @@ impl Gpu {
     }
 
     async fn new_async(adapter: Option<&str>) -> Result<Gpu, GpuError> {
-        let wanted = adapter.map(str::to_string).or_else(|| std::env::var("COMB_ADAPTER").ok()).filter(|s| !s.is_empty());
-        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
-        if std::env::var_os("WGPU_BACKEND").is_none() {
-            desc.backends = wgpu::Backends::PRIMARY;
-        }
-        let instance = wgpu::Instance::new(desc);
-        let adapters = instance.enumerate_adapters(wgpu::Backends::all()).await;
-        let chosen = match &wanted {
-            Some(name) => {
-                let needle = name.to_lowercase();
-                adapters.into_iter().find(|a| a.get_info().name.to_lowercase().contains(&needle))
-            }
-            None => instance
-                .request_adapter(&wgpu::RequestAdapterOptions {
-                    power_preference: wgpu::PowerPreference::HighPerformance,
-                    force_fallback_adapter: false,
-                    compatible_surface: None,
-                    apply_limit_buckets: false,
-                })
-                .await
-                .ok(),
-        };
-        let Some(adapter) = chosen else {
-            return Err(GpuError::NoAdapter {
-                wanted: wanted.map(|n| format!(" matching `{n}`")).unwrap_or_default(),
-                hint: NO_ADAPTER_HINT.into(),
-            });
-        };
+        let instance = wgpu::Instance::new(instance_descriptor(wgpu::InstanceDescriptor::new_without_display_handle_from_env()));
+        let adapter = choose_adapter(&instance, adapter, None).await?;
+        Self::open(&adapter, "comb.device").await
+    }
+
+    /// Open a device on `adapter` with the adapter's own limits (and timestamp queries when it has them).
+    pub async fn open(adapter: &wgpu::Adapter, label: &str) -> Result<Gpu, GpuError> {
         let info = adapter.get_info();
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let limits = adapter.limits();
         let features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
-                label: Some("comb.device"),
+                label: Some(label),
                 required_features: features,
                 required_limits: limits.clone(),
                 ..Default::default()
