@@ -183,9 +183,10 @@ pub fn ladder_cases(sizes: &Sizes, radius: f32) -> Vec<(String, String, Vec<Stri
     out
 }
 
-/// What both scaling sweeps render: unsorted blending with deep opacity shadows, so a million strands fit the run.
+/// What both scaling sweeps render: unsorted blending without shadows, so a million strands fit the run
+/// (and because the renderer's per-vertex shadow pass dispatches more than 65,535 workgroups above about 200,000 strands).
 pub fn scaling_base(sizes: &Sizes) -> Vec<String> {
-    vec!["transparency.method=alpha_blend".into(), "shadows.enabled=true".into(), "shadows.method=deep_opacity".into(), format!("shadows.map_size={}", sizes.map(1024))]
+    vec!["transparency.method=alpha_blend".into(), "shadows.enabled=false".into(), format!("shadows.map_size={}", sizes.map(1024))]
 }
 
 /// The strand-count sweep: (label, overrides) at 64 strands per guide.
