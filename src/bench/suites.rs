@@ -55,7 +55,7 @@ impl Sizes {
 
     /// `--quick`: every suite at tiny sizes, for CI (timings meaningless, every number and file checked).
     pub fn quick() -> Sizes {
-        Sizes { width: 64, height: 36, guide_divisor: 100, runs: 2, ladder_size: (64, 36), ladder_runs: 2, scaling_runs: 2, scaling_guides: vec![1, 2, 4, 8], resolutions: vec![(32, 18), (64, 36), (96, 54)], map_divisor: 16 }
+        Sizes { width: 64, height: 36, guide_divisor: 100, runs: 2, ladder_size: (64, 36), ladder_runs: 2, scaling_runs: 2, scaling_guides: vec![1, 2, 4, 8], resolutions: vec![(32, 18), (64, 36), (96, 54)], map_divisor: 8 }
     }
 }
 
@@ -207,6 +207,10 @@ mod tests {
         all.extend(strand_cases(&sizes).into_iter().map(|c| c.1));
         for o in all {
             load::load_default(&o).unwrap_or_else(|e| panic!("{o:?}: {e}"));
+        }
+        for sizes in [Sizes::full(), Sizes::quick()] {
+            let labels: std::collections::HashSet<String> = ladder_cases(&sizes, 0.001).into_iter().map(|c| c.1).collect();
+            assert_eq!(labels.len(), ladder_cases(&sizes, 0.001).len(), "ladder labels are distinct");
         }
     }
 
