@@ -130,24 +130,25 @@ pub fn run(r: &Renderer, cases: &mut [Case], runs: usize, reference: Option<usiz
         let frame = cases[i].sample(r, layers, false)?;
         check_finite(&cases[i].label, &frame)?;
         if scored {
-            let mine = parts(&frame);
+            let mut mine = parts(&frame);
+            // The exact-transparency path composites fragment lists and writes no hair depth: a case
+            // that uses it gets the nearest surface's depth from an opaque frame of the same scene.
+            if cases[i].scene.loaded.groom.transparency.method == crate::groom::schema::TransparencyMethod::Reference {
+                let mut nearest = cases[i].scene.loaded.groom.clone();
+                nearest.transparency.method = crate::groom::schema::TransparencyMethod::Opaque;
+                let (prepared, _) = r.prepare(&cases[i].scene)?;
+                let req = Request { width: cases[i].width, height: cases[i].height, layers: vec![Layer::Depth], floor: false };
+                let depth = parts(&r.render(&nearest, &prepared, &req)?);
+                for part in mine.iter_mut().filter(|p| p.name == "depth") {
+                    if let Some(d) = depth.iter().find(|d| d.name == "depth") {
+                        *part = d.clone();
+                    }
+                }
+            }
             match &reference_parts {
                 None => {
-                    let mut exact = mine;
-                    // The exact-transparency path composites fragment lists and writes no hair depth:
-                    // the depth reference is the nearest surface, from an opaque frame of the same scene.
-                    let mut nearest = cases[i].scene.loaded.groom.clone();
-                    nearest.transparency.method = crate::groom::schema::TransparencyMethod::Opaque;
-                    let (prepared, _) = r.prepare(&cases[i].scene)?;
-                    let req = Request { width: cases[i].width, height: cases[i].height, layers: vec![Layer::Depth], floor: false };
-                    let depth = parts(&r.render(&nearest, &prepared, &req)?);
-                    for part in exact.iter_mut().filter(|p| p.name == "depth") {
-                        if let Some(d) = depth.iter().find(|d| d.name == "depth") {
-                            *part = d.clone();
-                        }
-                    }
-                    cases[i].errors = stats::layer_errors(&exact, &exact).map_err(BenchError::Compare)?;
-                    reference_parts = Some(exact);
+                    cases[i].errors = stats::layer_errors(&mine, &mine).map_err(BenchError::Compare)?;
+                    reference_parts = Some(mine);
                 }
                 Some(reference) => cases[i].errors = stats::layer_errors(&mine, reference).map_err(BenchError::Compare)?,
             }
