@@ -55,7 +55,7 @@ impl Sizes {
 
     /// `--quick`: every suite at tiny sizes, for CI (timings meaningless, every number and file checked).
     pub fn quick() -> Sizes {
-        Sizes { width: 64, height: 36, guide_divisor: 100, runs: 2, ladder_size: (64, 36), ladder_runs: 2, scaling_runs: 2, scaling_guides: vec![1, 2, 4, 8], resolutions: vec![(32, 18), (64, 36), (96, 54)], map_divisor: 16 }
+        Sizes { width: 64, height: 36, guide_divisor: 100, runs: 2, ladder_size: (64, 36), ladder_runs: 2, scaling_runs: 2, scaling_guides: vec![1, 2, 4, 8], resolutions: vec![(32, 18), (64, 36), (96, 54)], map_divisor: 8 }
     }
 }
 
@@ -183,9 +183,10 @@ pub fn ladder_cases(sizes: &Sizes, radius: f32) -> Vec<(String, String, Vec<Stri
     out
 }
 
-/// What both scaling sweeps render: unsorted blending with deep opacity shadows, so a million strands fit the run.
+/// What both scaling sweeps render: unsorted blending without shadows, so a million strands fit the run
+/// (and because the renderer's per-vertex shadow pass dispatches more than 65,535 workgroups above about 200,000 strands).
 pub fn scaling_base(sizes: &Sizes) -> Vec<String> {
-    vec!["transparency.method=alpha_blend".into(), "shadows.enabled=true".into(), "shadows.method=deep_opacity".into(), format!("shadows.map_size={}", sizes.map(1024))]
+    vec!["transparency.method=alpha_blend".into(), "shadows.enabled=false".into(), format!("shadows.map_size={}", sizes.map(1024))]
 }
 
 /// The strand-count sweep: (label, overrides) at 64 strands per guide.
@@ -206,6 +207,10 @@ mod tests {
         all.extend(strand_cases(&sizes).into_iter().map(|c| c.1));
         for o in all {
             load::load_default(&o).unwrap_or_else(|e| panic!("{o:?}: {e}"));
+        }
+        for sizes in [Sizes::full(), Sizes::quick()] {
+            let labels: std::collections::HashSet<String> = ladder_cases(&sizes, 0.001).into_iter().map(|c| c.1).collect();
+            assert_eq!(labels.len(), ladder_cases(&sizes, 0.001).len(), "ladder labels are distinct");
         }
     }
 
