@@ -318,21 +318,12 @@ impl Renderer {
                     self.ribbon.draw(&mut pass, RibbonKind::Weighted, &frame_bind, &scene.strands, &scene.binds, &[(3, shadow_bind)]);
                 }));
                 weighted = Some((accum, revealage));
-                let depth = if req.layers.contains(&Layer::Depth) {
-                    let depth = targets::target(&self.gpu, "comb.weighted.depth", DEPTH_FORMAT, w, h);
-                    frame.passes.push(self.timed("hair.depth", "the depth layer is requested and weighted blending writes no depth", |enc| {
-                        copy_whole(enc, &scalp_depth, &depth);
-                        let mut pass = begin_depth_load(enc, "comb.hair.depth", &depth);
-                        self.ribbon.draw(&mut pass, RibbonKind::DepthOnly, &frame_bind, &scene.strands, &scene.binds, &[]);
-                    }));
-                    depth
-                } else {
-                    scalp_depth
-                };
+                let depth = self.hair_depth(&mut frame, req, "weighted blending writes no depth", &frame_bind, scene, scalp_depth, w, h);
                 (scalp_color, depth, Vec::new())
             }
             TransparencyMethod::Reference if exact.is_some() => {
-                (scalp_color, scalp_depth, Vec::new())
+                let depth = self.hair_depth(&mut frame, req, "the fragment lists write no depth", &frame_bind, scene, scalp_depth, w, h);
+                (scalp_color, depth, Vec::new())
             }
             TransparencyMethod::DepthPeel | TransparencyMethod::Reference => {
                 let max_layers = if method == TransparencyMethod::Reference { MAX_REFERENCE_LAYERS } else { groom.transparency.layers };
@@ -538,6 +529,21 @@ impl Renderer {
             entries: &[wgpu::BindGroupEntry { binding: 0, resource: buffer.as_entire_binding() }],
         });
         FrameBind { bind, shading }
+    }
+
+    /// The nearest hair (or scalp) depth, by a depth-only hair pass, when the depth layer is requested and the method wrote none; else the scalp's depth.
+    #[allow(clippy::too_many_arguments)]
+    fn hair_depth(&self, frame: &mut Frame, req: &Request, why: &str, frame_bind: &FrameBind, scene: &SceneGpu, scalp_depth: Target, w: u32, h: u32) -> Target {
+        if !req.layers.contains(&Layer::Depth) {
+            return scalp_depth;
+        }
+        let depth = targets::target(&self.gpu, "comb.hair.depth", DEPTH_FORMAT, w, h);
+        frame.passes.push(self.timed("hair.depth", &format!("the depth layer is requested and {why}"), |enc| {
+            copy_whole(enc, &scalp_depth, &depth);
+            let mut pass = begin_depth_load(enc, "comb.hair.depth", &depth);
+            self.ribbon.draw(&mut pass, RibbonKind::DepthOnly, frame_bind, &scene.strands, &scene.binds, &[]);
+        }));
+        depth
     }
 
     /// The scalp pass: lit scalp colour and its depth (cleared only, when hidden).

@@ -140,3 +140,21 @@ fn fragment_lists_and_peeling_until_empty_agree_and_overflow_falls_back() {
     // Half-float node colour and coincident-depth ties are the only differences.
     assert!(mean < 1e-3 && worst < 0.05, "mean {mean}, max {worst}");
 }
+
+#[test]
+fn every_method_writes_the_nearest_hair_depth() {
+    // The depth layer is the nearest hair (or scalp) whatever the method: the fragment lists and
+    // weighted blending write none themselves, so a depth-only hair pass supplies it.
+    let o = ["outputs.width=64", "outputs.height=48", "guides.count=100", "strands.per_guide=4", "strands.radius=0.004", "shadows.enabled=false"];
+    let depth = |method: &str| {
+        let m = format!("transparency.method={method}");
+        let (f, _) = render(&[&o[..], &[m.as_str()]].concat(), vec![Layer::Beauty, Layer::Depth]);
+        f.layer(&Layer::Depth).unwrap().to_vec()
+    };
+    let opaque = depth("opaque");
+    for method in ["reference", "weighted_blended", "depth_peel", "alpha_blend"] {
+        let d = depth(method);
+        let differ = d.iter().zip(&opaque).filter(|(a, b)| (*a - *b).abs() > 1e-4 * b.abs().max(1.0)).count();
+        assert!(differ * 1000 <= d.len(), "{method}: {differ} of {} depth pixels differ from the opaque frame's", d.len());
+    }
+}
