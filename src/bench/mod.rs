@@ -78,6 +78,8 @@ pub struct Header {
     pub seconds: f64,
     /// CPU threads this process could use.
     pub cpus: usize,
+    /// The 1-minute load average (/proc/loadavg) at the start and at the end of the run, where the system reports it.
+    pub load: Option<(f32, f32)>,
     /// The groom cases start from.
     pub groom: String,
     /// The sizes used.
@@ -112,6 +114,7 @@ pub fn frame_count(config: &Config) -> u64 {
 /// Run every suite. `tick` is called after every frame with what it was.
 pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<Report, BenchError> {
     let t = std::time::Instant::now();
+    let load_start = load_average();
     let (started, commit) = (utc_now(), commit());
     let sizes = if config.quick { Sizes::quick() } else { Sizes::full() };
     let input = config.input.as_deref();
@@ -160,6 +163,7 @@ pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<
         started,
         seconds: t.elapsed().as_secs_f64(),
         cpus: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+        load: load_start.zip(load_average()),
         groom: match input {
             Some(p) => p.display().to_string(),
             None => "<embedded grooms/hairball.ron>".into(),
@@ -170,6 +174,11 @@ pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<
     let report = Report { header, seed: seed_cases.into_iter().zip(rows).collect(), ladder, strands, resolutions };
     report::check_finite(&report)?;
     Ok(report)
+}
+
+/// The 1-minute load average, on systems with /proc/loadavg.
+fn load_average() -> Option<f32> {
+    std::fs::read_to_string("/proc/loadavg").ok()?.split_whitespace().next()?.parse().ok()
 }
 
 /// Write the speed/accuracy guide to `path`, linking the plots `report::write_all` put in `plots_dir`; returns `path`.
