@@ -29,9 +29,14 @@ fn shadow_opacity_at(texel: vec2<i32>, depth: f32) -> f32 {
     }
     var prev_b = 0.0;
     var prev_o = 0.0;
+    // Four layers per texel of the array: one load per four layers.
+    var group = textureLoad(shadow_opacity, texel, 0, 0);
     for (var k = 0u; k < frame.shadow_layers; k++) {
         let b = shadow_boundary(k);
-        let o = textureLoad(shadow_opacity, texel, i32(k / 4u), 0)[k % 4u];
+        if (k > 0u && k % 4u == 0u) {
+            group = textureLoad(shadow_opacity, texel, i32(k / 4u), 0);
+        }
+        let o = group[k % 4u];
         if (rel < b) {
             return mix(prev_o, o, (rel - prev_b) / max(b - prev_b, 1e-30));
         }

@@ -3,4 +3,5 @@
 pub mod color;
 pub mod hair;
 pub mod interpolate;
+pub mod ribbon;
 pub mod shading;

@@ -273,6 +273,72 @@ fn vertex_shading_matches_the_cpu_twin() {
     }
 }
 
+#[test]
+fn ribbon_expansion_matches_the_cpu_twin() {
+    // The expand_strands stage against reference::ribbon::expand at the GPU's own strand vertices
+    // and radiance. Clip positions within 1e-5 of |w| (f32 rounding of the same arithmetic);
+    // radiance and coverage are stored as half floats: within 1e-3 relative (f16 keeps 11 bits).
+    let s = scene(&["guides.count=30", "strands.per_guide=4", "outputs.width=64", "outputs.height=48", "shadows.enabled=true", "shading.rate=vertex", "strands.radius=0.0005"]);
+    let g = &s.loaded.groom;
+    let r = renderer();
+    let (prepared, _) = r.prepare(&s).unwrap();
+    let f = r.render(g, &prepared, &Request { width: 64, height: 48, layers: vec![Layer::Beauty], floor: false }).unwrap();
+    assert!(f.passes.iter().any(|p| p.name == "expand.light") && f.passes.iter().any(|p| p.name == "expand.camera"), "{:?}", f.passes.iter().map(|p| &p.name).collect::<Vec<_>>());
+    let (clip, payload) = r.read_ribbon_corners(&prepared).unwrap();
+    let colors = r.read_strand_colors(&prepared).unwrap();
+    let (verts, attrs) = r.read_strands(&prepared).unwrap();
+    drop(r);
+    let u = comb::render::frame::frame_uniforms(g, &comb::render::camera::Camera::orbit(&g.camera, 64, 48), 64, 48);
+    let (cpu_clip, cpu_payload) = comb::reference::ribbon::expand(&u, &verts, &attrs, &colors);
+    assert_eq!(clip.len(), cpu_clip.len());
+    let mut widened = 0;
+    for (i, (gpu, cpu)) in clip.iter().zip(&cpu_clip).enumerate() {
+        for c in 0..4 {
+            assert!((gpu[c] - cpu[c]).abs() <= 1e-5 * cpu.w.abs().max(1.0), "corner {i} clip[{c}]: GPU {} vs CPU {}", gpu[c], cpu[c]);
+        }
+        for c in 0..4 {
+            let (a, b) = (payload[i][c], cpu_payload[i][c]);
+            assert!(a.is_finite() && (a - b).abs() <= 1e-3 * b.abs().max(1e-2), "corner {i} payload[{c}]: GPU {a} vs CPU {b}");
+        }
+        widened += (cpu_payload[i][3] < 1.0) as usize;
+    }
+    // The thin strands exercise the widening to min_width_px (coverage < 1).
+    assert!(widened > clip.len() / 2, "only {widened} of {} corners widened", clip.len());
+}
+
+#[test]
+fn expanded_ribbons_draw_the_same_image() {
+    // The passes that pull expanded corners (vs_expanded) against the same passes building their
+    // ribbons in the vertex stage (vs_ribbon): the radiance is carried as half floats, so beauty
+    // (and every peel layer) within 2e-3, and the same pass list but for the expansion stages.
+    for method in ["depth_peel", "alpha_blend", "weighted_blended"] {
+        let m = format!("transparency.method={method}");
+        let s = scene(&["guides.count=60", "strands.per_guide=8", "outputs.width=96", "outputs.height=72", "transparency.layers=3", "shading.rate=vertex", &m]);
+        let g = &s.loaded.groom;
+        let mut r = renderer();
+        let (prepared, _) = r.prepare(&s).unwrap();
+        let layers = vec![Layer::Beauty, Layer::Peel(0), Layer::Peel(1), Layer::Opacity(0)];
+        let layers: Vec<Layer> = if method == "depth_peel" { layers } else { vec![Layer::Beauty, Layer::Opacity(0)] };
+        let req = Request { width: 96, height: 72, layers: layers.clone(), floor: false };
+        let expanded = r.render(g, &prepared, &req).unwrap();
+        r.expand_ribbons = false;
+        let built = r.render(g, &prepared, &req);
+        r.expand_ribbons = true;
+        let built = built.unwrap();
+        let names = |f: &comb::render::Frame| f.passes.iter().map(|p| p.name.clone()).filter(|n| !n.starts_with("expand.") && n != "compile").collect::<Vec<_>>();
+        assert_eq!(names(&expanded), names(&built), "{method}");
+        assert!(expanded.passes.iter().any(|p| p.name == "expand.camera"), "{method}");
+        for layer in &layers {
+            let (a, b) = (expanded.layer(layer).unwrap(), built.layer(layer).unwrap());
+            let worst = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+            let hair = b.iter().filter(|v| **v > 0.0).count();
+            eprintln!("{method} {}: worst difference {worst:e} over {} values ({hair} non-zero)", layer.name(), a.len());
+            assert!(hair > 100, "{method} {}: the layer is empty", layer.name());
+            assert!(worst <= 2e-3, "{method} {}: expanded and built ribbons differ by {worst}", layer.name());
+        }
+    }
+}
+
 /// Small, fast test scene.
 const SMALL: [&str; 4] = ["outputs.width=160", "outputs.height=120", "guides.count=200", "strands.per_guide=8"];
 
