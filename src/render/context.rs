@@ -86,6 +86,8 @@ pub struct Gpu {
     pub limits: wgpu::Limits,
     /// Whether render-pass timestamp queries are available.
     pub timestamps: bool,
+    /// How many times the CPU has waited for the GPU (a frame's timeline restarts a pass's clock after a wait).
+    pub waits: std::sync::atomic::AtomicU64,
 }
 
 impl Gpu {
@@ -115,7 +117,7 @@ impl Gpu {
             })
             .await
             .map_err(|e| GpuError::Device { adapter: info.name.clone(), message: e.to_string() })?;
-        Ok(Gpu { device, queue, info, limits, timestamps })
+        Ok(Gpu { device, queue, info, limits, timestamps, waits: Default::default() })
     }
 
     /// One line describing the adapter: name, backend, driver.
@@ -130,6 +132,7 @@ impl Gpu {
 
     /// Wait for all submitted work.
     pub fn wait(&self) {
+        self.waits.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let _ = self.device.poll(wgpu::PollType::wait_indefinitely());
     }
 

@@ -12,6 +12,7 @@ use super::shadow::{self, LightSetup, ShadowMaps};
 use super::targets::{self, Target, COLOR_FORMAT, DEPTH_FORMAT};
 use crate::gpu::types::FrameUniforms;
 use crate::groom::schema::{Absorption, Groom, ShadingRate, TransparencyMethod};
+use super::timeline::{PassClock, Timeline};
 use super::vertex_stage::VertexStage;
 use super::ribbon::{CompileLog, FrameBind, Shading};
 use crate::groom::Scene;
@@ -105,8 +106,18 @@ pub struct Pass {
     pub name: String,
     /// Why it ran.
     pub why: String,
-    /// Wall time: encode + submit + wait, in milliseconds.
+    /// Milliseconds: GPU time from the previous pass's end to this pass's end (see render/timeline.rs),
+    /// or wall time (encode + submit + wait) where the device has no timestamp queries.
     pub ms: f64,
+    /// Where `ms` comes from until the frame's timestamps are read.
+    clock: Option<usize>,
+}
+
+impl Pass {
+    /// A pass timed by the wall clock.
+    pub fn wall(name: impl Into<String>, why: impl Into<String>, ms: f64) -> Pass {
+        Pass { name: name.into(), why: why.into(), ms, clock: None }
+    }
 }
 
 /// A rendered frame.
@@ -179,6 +190,7 @@ pub struct Renderer {
     reference: super::reference::Reference,
     /// Strand-chunk cap (None: the adapter's binding limit decides).
     pub max_chunk_strands: Option<u32>,
+    timeline: std::sync::Mutex<Timeline>,
     /// Run the expand_strands stage so raster passes pull ready-made ribbon corners (default); off,
     /// every pass builds its ribbons in the vertex stage (tests compare the two).
     pub expand_ribbons: bool,
@@ -210,7 +222,8 @@ impl Renderer {
             let reference = super::reference::Reference::new(&gpu);
             (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, strand_expand, reference)
         })?;
-        Ok(Renderer { gpu, frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, strand_expand, compiles, reference, max_chunk_strands: None, expand_ribbons: true })
+        let timeline = std::sync::Mutex::new(Timeline::new(&gpu));
+        Ok(Renderer { gpu, frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, strand_expand, compiles, reference, timeline, max_chunk_strands: None, expand_ribbons: true })
     }
 
     /// Upload a scene and interpolate its strands (the `interpolate` pass).
@@ -219,11 +232,8 @@ impl Renderer {
         let guides = Interpolate::upload(&self.gpu, &scene.guides);
         let strands = self.interpolate.run(&self.gpu, &guides, &InterpolateParams::from_groom(&scene.loaded.groom), self.max_chunk_strands)?;
         self.gpu.wait();
-        let pass = Pass {
-            name: "interpolate".into(),
-            why: format!("{} strands x {} vertices from {} guides, {} dispatch(es)", strands.strands, strands.vertices_per_strand, guides.count, strands.chunks.len()),
-            ms: t.elapsed().as_secs_f64() * 1e3,
-        };
+        let why = format!("{} strands x {} vertices from {} guides, {} dispatch(es)", strands.strands, strands.vertices_per_strand, guides.count, strands.chunks.len());
+        let pass = Pass::wall("interpolate", why, t.elapsed().as_secs_f64() * 1e3);
         let binds = self.ribbon.bind_strands(&self.gpu, &strands);
         let scalp = Scalp::upload(&self.gpu, &scene.mesh);
         let s = &scene.loaded.groom.strands;
@@ -270,6 +280,7 @@ impl Renderer {
         let camera = Camera::orbit(&groom.camera, w, h);
         let mut frame = Frame { width: w, height: h, ..Default::default() };
         let compiled_at_start = self.compiles.snapshot();
+        self.timeline.lock().unwrap_or_else(|poisoned| poisoned.into_inner()).begin_frame(&self.gpu);
         let light = shadow::light_setup(groom, scene.hair_bounds, scene.scene_bounds);
 
         // 0. Shadows: only when shading uses them or a shadow layer is asked for.
@@ -367,14 +378,22 @@ impl Renderer {
         if req.floor {
             let color = targets::target(&self.gpu, "comb.floor.color", COLOR_FORMAT, w, h);
             let depth = targets::target(&self.gpu, "comb.floor.depth", DEPTH_FORMAT, w, h);
-            let pass = self.timed("floor", "requested: the bare flat-colour strip pass all times are divided by", |enc| {
-                let mut pass = begin(enc, "comb.floor", &color, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), &depth, wgpu::LoadOp::Clear(1.0), None);
+            // Timed alone: the frame's work is finished first, then the floor is submitted and waited for.
+            self.gpu.wait();
+            let t = Instant::now();
+            let compiled_before = self.compiles.snapshot().1;
+            let mut enc = self.gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("comb.floor") });
+            {
+                let mut pass = begin(&mut enc, "comb.floor", &color, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), &depth, wgpu::LoadOp::Clear(1.0), None);
                 self.ribbon.draw(&mut pass, RibbonKind::Flat, &frame_bind, &scene.strands, &scene.binds, &[]);
-            });
-            frame.floor_ms = Some(pass.ms);
+            }
+            self.gpu.queue.submit([enc.finish()]);
+            self.gpu.wait();
+            frame.floor_ms = Some(t.elapsed().as_secs_f64() * 1e3 - (self.compiles.snapshot().1 - compiled_before));
         }
 
         // 4. Read back and composite what was asked for (passes run here are timed on their own).
+        self.gpu.wait();
         let t = Instant::now();
         let compiled_at_readback = self.compiles.snapshot().1;
         let passes_before = frame.passes.len();
@@ -439,19 +458,19 @@ impl Renderer {
             };
             frame.layers.push((layer.clone(), pixels));
         }
+        let times = self.timeline.lock().unwrap_or_else(|poisoned| poisoned.into_inner()).finish(&self.gpu)?;
+        for p in &mut frame.passes {
+            if let Some(i) = p.clock.take() {
+                p.ms = times.get(i).copied().unwrap_or(f64::NAN);
+            }
+        }
         let nested: f64 = frame.passes[passes_before..].iter().map(|p| p.ms).sum();
         let (built, compiled_ms) = self.compiles.snapshot();
-        frame.passes.push(Pass {
-            name: "readback".into(),
-            why: format!("layers: {}", req.layers.iter().map(Layer::name).collect::<Vec<_>>().join(", ")),
-            ms: t.elapsed().as_secs_f64() * 1e3 - nested - (compiled_ms - compiled_at_readback),
-        });
+        let why = format!("layers: {}", req.layers.iter().map(Layer::name).collect::<Vec<_>>().join(", "));
+        frame.passes.push(Pass::wall("readback", why, (t.elapsed().as_secs_f64() * 1e3 - nested - (compiled_ms - compiled_at_readback)).max(0.0)));
         if built > compiled_at_start.0 {
-            frame.passes.push(Pass {
-                name: "compile".into(),
-                why: format!("{} pipeline variant(s) built on first use (once per renderer, for this frame's shading model and rate)", built - compiled_at_start.0),
-                ms: compiled_ms - compiled_at_start.1,
-            });
+            let why = format!("{} pipeline variant(s) built on first use (once per renderer, for this frame's shading model and rate)", built - compiled_at_start.0);
+            frame.passes.push(Pass::wall("compile", why, compiled_ms - compiled_at_start.1));
         }
         Ok(frame)
     }
@@ -470,13 +489,21 @@ impl Renderer {
         w: u32,
         h: u32,
     ) -> Result<Vec<(Target, Target)>, GpuError> {
-        let query = self.gpu.device.create_query_set(&wgpu::QuerySetDescriptor { label: Some("comb.peel.samples"), ty: wgpu::QueryType::Occlusion, count: 1 });
+        // One occlusion query per layer, each resolved to its own aligned slot; the CPU reads each layer's count before drawing the next,
+        // so peeling stops at the first empty layer.
+        const SLOT: u64 = wgpu::QUERY_RESOLVE_BUFFER_ALIGNMENT;
+        let query = self.gpu.device.create_query_set(&wgpu::QuerySetDescriptor { label: Some("comb.peel.samples"), ty: wgpu::QueryType::Occlusion, count: max_layers.max(1) });
         let resolve = self.gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("comb.peel.samples"),
-            size: 8,
+            size: SLOT * max_layers.max(1) as u64,
             usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
+        let samples = |i: u32| -> Result<u64, GpuError> {
+            let bytes = self.gpu.read_buffer(&resolve, SLOT * (i as u64 + 1))?;
+            let at = (SLOT * i as u64) as usize;
+            Ok(u64::from_le_bytes(bytes[at..at + 8].try_into().expect("8 bytes")))
+        };
         let mut layers: Vec<(Target, Target)> = Vec::new();
         for i in 0..max_layers {
             let color = targets::target(&self.gpu, "comb.peel.color", COLOR_FORMAT, w, h);
@@ -492,17 +519,16 @@ impl Renderer {
                 copy_whole(enc, scalp_depth, &depth);
                 {
                     let mut pass = begin(enc, "comb.peel", &color, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), &depth, wgpu::LoadOp::Load, Some(&query));
-                    pass.begin_occlusion_query(0);
+                    pass.begin_occlusion_query(i);
                     match &peel_bind {
                         None => self.ribbon.draw(&mut pass, RibbonKind::PeelFirst, frame_bind, &scene.strands, &scene.binds, &[(3, shadow_bind)]),
                         Some(previous) => self.ribbon.draw(&mut pass, RibbonKind::Peel, frame_bind, &scene.strands, &scene.binds, &[(2, previous), (3, shadow_bind)]),
                     }
                     pass.end_occlusion_query();
                 }
-                enc.resolve_query_set(&query, 0..1, &resolve, 0);
+                enc.resolve_query_set(&query, i..i + 1, &resolve, SLOT * i as u64);
             });
-            let samples = u64::from_le_bytes(self.gpu.read_buffer(&resolve, 8)?[..8].try_into().expect("8 bytes"));
-            if samples == 0 {
+            if samples(i)? == 0 {
                 // The pass found no fragment behind the previous layer: peeling stops.
                 pass.name = format!("{}.end", name.split('.').next().unwrap_or("peel"));
                 pass.why = format!("layer {} is empty: peeling stops", i + 1);
@@ -536,7 +562,7 @@ impl Renderer {
             Some(_) => "reference: sort every pixel's fragments and composite front to back".to_string(),
             None => "reference: the fragment lists overflowed (raise transparency.reference_budget); falling back to exact peeling until empty".to_string(),
         };
-        frame.passes.push(Pass { name: "reference.resolve".into(), why, ms: t.elapsed().as_secs_f64() * 1e3 });
+        frame.passes.push(Pass::wall("reference.resolve", why, t.elapsed().as_secs_f64() * 1e3));
         Ok(resolved)
     }
 
@@ -649,16 +675,13 @@ impl Renderer {
         Ok(targets::read(&self.gpu, &color)?.chunks_exact(4).map(|p| p[0]).collect())
     }
 
+    /// Encode and submit one pass on the frame's timeline (its time is filled in when the frame is read back).
     fn timed(&self, name: &str, why: &str, encode: impl FnOnce(&mut wgpu::CommandEncoder)) -> Pass {
-        let t = Instant::now();
-        let (_, compiled_before) = self.compiles.snapshot();
-        let mut enc = self.gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(name) });
-        encode(&mut enc);
-        self.gpu.queue.submit([enc.finish()]);
-        self.gpu.wait();
-        let (_, compiled_after) = self.compiles.snapshot();
-        // Pipelines built on first use are reported as the frame's `compile` pass, not as this pass.
-        Pass { name: name.to_string(), why: why.to_string(), ms: t.elapsed().as_secs_f64() * 1e3 - (compiled_after - compiled_before) }
+        let clock = self.timeline.lock().unwrap_or_else(|poisoned| poisoned.into_inner()).run(&self.gpu, &self.compiles, name, encode);
+        match clock {
+            PassClock::Wall(ms) => Pass::wall(name, why, ms),
+            PassClock::Mark(i) => Pass { name: name.to_string(), why: why.to_string(), ms: f64::NAN, clock: Some(i) },
+        }
     }
 }
 

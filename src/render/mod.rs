@@ -10,6 +10,7 @@ pub mod scalp;
 pub mod shaders;
 pub mod shadow;
 pub mod targets;
+pub mod timeline;
 pub mod vertex_stage;
 
 pub use context::{Gpu, GpuError};
