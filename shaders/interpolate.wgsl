@@ -1,5 +1,8 @@
 // Interpolation stage: guides (control points + root frames) in, every strand's vertices (position, tangent) and attributes out.
-// One invocation per strand, one dispatch for all strands of a chunk. Mirror of src/reference/interpolate.rs; keep in sync.
+// One invocation per strand (a 2D grid of workgroups, rows of at most 65,535), one dispatch per chunk. The vertex loop is the same
+// in every invocation, so each noise cell's lattice is hashed once and each spline segment's control points are loaded once
+// (not per vertex), and positions stay in registers until the next vertex gives the central-difference tangent: each vertex is
+// written once, never read back. Mirror of src/reference/interpolate.rs (same formulas, same results up to float rounding).
 
 @group(0) @binding(0) var<uniform> params: InterpolateUniforms;
 @group(0) @binding(1) var<storage, read> guides: array<Guide>;
@@ -28,53 +31,61 @@ fn root_frame_b(n: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(n.x * n.y * a, sign + n.y * n.y * a, -n.y);
 }
 
-// Control point i of guide g, with phantom points extended linearly past both ends.
-fn control_point(g: u32, i: i32) -> vec3<f32> {
-    let c = i32(params.control_points);
-    let base = g * params.control_points;
-    if (i < 0) {
-        return 2.0 * points[base].xyz - points[base + 1u].xyz;
-    }
-    if (i > c - 1) {
-        return 2.0 * points[base + u32(c - 1)].xyz - points[base + u32(c - 2)].xyz;
-    }
-    return points[base + u32(i)].xyz;
+// Catmull-Rom (thesis eq. 3.1-3.2, tension 0.5) through a guide's C control points at parameter x in [0, C - 1]: segment
+// seg = min(floor(x), C - 2), then the cubic Hermite of its end points P_seg, P_seg+1 and tangents m_i = 0.5 (P_i+1 - P_i-1) at
+// f = x - seg. The curve is clamped by phantom points extended linearly past both ends: P_-1 = 2 P_0 - P_1, P_C = 2 P_C-1 - P_C-2.
+fn segment(x: f32) -> u32 {
+    return min(u32(max(floor(x), 0.0)), params.control_points - 2u);
 }
 
-// Catmull-Rom (thesis eq. 3.1-3.2, tension 0.5) through guide g at parameter x in [0, C - 1].
-fn catmull_rom(g: u32, x: f32) -> vec3<f32> {
-    let last = i32(params.control_points) - 1;
-    let seg = min(i32(max(floor(x), 0.0)), last - 1);
-    let f = x - f32(seg);
-    let p0 = control_point(g, seg);
-    let p1 = control_point(g, seg + 1);
-    let t0 = 0.5 * (control_point(g, seg + 1) - control_point(g, seg - 1));
-    let t1 = 0.5 * (control_point(g, seg + 2) - control_point(g, seg));
+fn hermite(p0: vec3<f32>, m0: vec3<f32>, p1: vec3<f32>, m1: vec3<f32>, f: f32) -> vec3<f32> {
     let f2 = f * f;
     let f3 = f * f * f;
-    return p0 * (2.0 * f3 - 3.0 * f2 + 1.0) + t0 * (f3 - 2.0 * f2 + f) + p1 * (-2.0 * f3 + 3.0 * f2) + t1 * (f3 - f2);
+    return p0 * (2.0 * f3 - 3.0 * f2 + 1.0) + m0 * (f3 - 2.0 * f2 + f) + p1 * (-2.0 * f3 + 3.0 * f2) + m1 * (f3 - f2);
 }
 
-// 1D value noise in [-1, 1).
-fn value_noise(x: f32, guide: u32, strand: u32, salt: u32) -> f32 {
-    let cell = floor(x);
-    let f = x - cell;
-    let c = u32(i32(cell));
-    let a = 2.0 * unit_f32(strand_hash(params.seed, guide, strand, salt + c)) - 1.0;
-    let b = 2.0 * unit_f32(strand_hash(params.seed, guide, strand, salt + c + 1u)) - 1.0;
+// Lattice value of 1D value noise (in [-1, 1)) at integer c.
+fn lattice(guide: u32, strand: u32, salt: u32, c: u32) -> f32 {
+    return 2.0 * unit_f32(strand_hash(params.seed, guide, strand, salt + c)) - 1.0;
+}
+
+// Smoothstep blend of two lattice values at fraction f.
+fn blend(a: f32, b: f32, f: f32) -> f32 {
     let w = f * f * (3.0 - 2.0 * f);
     return a + (b - a) * w;
 }
 
+// Parameter u = k / (V - 1) in [0, 1] of vertex k, and its noise cell floor(u * frequency).
+fn vertex_u(k: u32) -> f32 {
+    return f32(k) / f32(params.vertices - 1u);
+}
+
+fn noise_cell(k: u32) -> u32 {
+    return u32(i32(floor(vertex_u(k) * params.noise_frequency)));
+}
+
+// Store one vertex; the padding is left as the buffer's zero initialisation (fewer scalar stores on lavapipe).
+fn write_vertex(i: u32, position: vec3<f32>, tangent: vec3<f32>) {
+    strand_vertices[i].position = position;
+    strand_vertices[i].tangent = tangent;
+}
+
+// Unit central difference d (one-sided at the ends), the root normal n for a zero difference.
+fn tangent(d: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    let len2 = dot(d, d);
+    return select(n, d * inverseSqrt(max(len2, 1e-30)), len2 > 0.0);
+}
+
 @compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let local = id.x;
+fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    // Strand of the chunk = x + y x row.
+    let local = id.x + id.y * groups.x * 64u;
     if (local >= params.strand_count) {
         return;
     }
     let s = params.first_strand + local;
     let guide = s / params.strands_per_guide;
-    let strand = s % params.strands_per_guide;
+    let strand = s - guide * params.strands_per_guide;
     let g = guides[guide];
     let n = g.normal;
     let t = root_frame_t(n);
@@ -88,21 +99,65 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let v = params.vertices;
     let span = f32(params.control_points - 1u);
     let amplitude = params.noise_amplitude * g.length;
+    let cp = guide * params.control_points;
     let base = local * v;
-    for (var k = 0u; k < v; k++) {
-        let u = f32(k) / f32(v - 1u);
-        let x = u * params.noise_frequency;
-        let nt = value_noise(x, guide, strand, SALT_NOISE_T);
-        let nb = value_noise(x, guide, strand, SALT_NOISE_B);
-        strand_vertices[base + k].position = catmull_rom(guide, u * span) + offset + (t * nt + b * nb) * (amplitude * u);
+    // Positions of vertices k - 2 and k - 1.
+    var before = vec3<f32>(0.0);
+    var last = vec3<f32>(0.0);
+    // k is the same in every invocation, so the three nested loops are uniform: the outer one runs once per noise cell (and
+    // hashes its lattice values), the middle one once per spline segment within the cell (and loads its control points), the
+    // inner one once per vertex. Each loop takes at least its first vertex, so they terminate whatever the rounding.
+    var k = 0u;
+    loop {
+        if (k >= v) {
+            break;
+        }
+        let c = noise_cell(k);
+        let t0 = lattice(guide, strand, SALT_NOISE_T, c);
+        let t1 = lattice(guide, strand, SALT_NOISE_T, c + 1u);
+        let b0 = lattice(guide, strand, SALT_NOISE_B, c);
+        let b1 = lattice(guide, strand, SALT_NOISE_B, c + 1u);
+        let cell_start = k;
+        loop {
+            if (k >= v || (k != cell_start && noise_cell(k) != c)) {
+                break;
+            }
+            let seg = segment(vertex_u(k) * span);
+            let p0 = points[cp + seg].xyz;
+            let p1 = points[cp + seg + 1u].xyz;
+            // Clamped loads, replaced by the phantom points at the ends.
+            let pm = select(points[cp + max(seg, 1u) - 1u].xyz, 2.0 * p0 - p1, seg == 0u);
+            let p2 = select(points[cp + min(seg + 2u, params.control_points - 1u)].xyz, 2.0 * p1 - p0, seg + 2u == params.control_points);
+            let m0 = 0.5 * (p1 - pm);
+            let m1 = 0.5 * (p2 - p0);
+            let seg_start = k;
+            loop {
+                if (k >= v) {
+                    break;
+                }
+                let u = vertex_u(k);
+                let x = u * params.noise_frequency;
+                let floor_x = floor(x);
+                let sx = u * span;
+                if (k != seg_start && (u32(i32(floor_x)) != c || segment(sx) != seg)) {
+                    break;
+                }
+                let nt = blend(t0, t1, x - floor_x);
+                let nb = blend(b0, b1, x - floor_x);
+                let p = hermite(p0, m0, p1, m1, sx - f32(seg)) + offset + (t * nt + b * nb) * (amplitude * u);
+                if (k > 0u) {
+                    // Vertex k - 1 is complete: its tangent is p(k) - p(k - 2), one-sided at the root.
+                    let lo = select(before, last, k == 1u);
+                    write_vertex(base + k - 1u, last, tangent(p - lo, n));
+                }
+                before = last;
+                last = p;
+                k++;
+            }
+        }
     }
-    for (var k = 0u; k < v; k++) {
-        let lo = select(k - 1u, 0u, k == 0u);
-        let hi = min(k + 1u, v - 1u);
-        let d = strand_vertices[base + hi].position - strand_vertices[base + lo].position;
-        let len2 = dot(d, d);
-        strand_vertices[base + k].tangent = select(n, d * inverseSqrt(max(len2, 1e-30)), len2 > 0.0);
-    }
+    // The tip: one-sided.
+    write_vertex(base + v - 1u, last, tangent(last - before, n));
     let variation = 2.0 * unit_f32(strand_hash(params.seed, guide, strand, SALT_VARIATION)) - 1.0;
     strand_attrs[local] = StrandAttr(params.radius, variation, guide_uvs[guide]);
 }

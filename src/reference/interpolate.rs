@@ -1,8 +1,9 @@
 //! CPU twin of strand interpolation: guides + strand parameters in, every strand's vertex positions, tangents and per-strand attributes out.
 //!
-//! The GPU compute shader `shaders/interpolate.wgsl` reproduces this function for
-//! function; keep the two in sync. Strand `j` of guide `i` is a pure function of
-//! (guide `i`, `j`, parameters):
+//! The GPU compute shader `shaders/interpolate.wgsl` evaluates the same formulas
+//! (its loops are arranged to hash each noise cell and load each spline segment once
+//! per strand, with the same results up to float rounding); keep the two in sync.
+//! Strand `j` of guide `i` is a pure function of (guide `i`, `j`, parameters):
 //!
 //! 1. **Root frame.** `n` is the guide's root normal; `(t, b)` complete it to an
 //!    orthonormal basis with the branchless construction of Duff et al. 2017.

@@ -6,6 +6,7 @@
 
 use super::context::{Gpu, GpuError};
 use super::shaders;
+use super::vertex_stage::workgroup_grid;
 use crate::gpu::types::{Guide, InterpolateUniforms, StrandAttr, StrandVertex};
 use crate::groom::GuideSet;
 use crate::reference::interpolate::InterpolateParams;
@@ -125,7 +126,9 @@ impl Interpolate {
     pub fn chunk_strands(gpu: &Gpu, vertices: u32, max_chunk: Option<u32>) -> u32 {
         let per_strand = vertices as u64 * std::mem::size_of::<StrandVertex>() as u64;
         let by_limit = (gpu.max_binding_bytes() / per_strand).max(1);
-        let by_dispatch = gpu.limits.max_compute_workgroups_per_dimension as u64 * 64;
+        // One invocation per strand on a 2D grid of workgroups (of 64); the shader's strand index is a u32.
+        let per_dim = gpu.limits.max_compute_workgroups_per_dimension as u64;
+        let by_dispatch = (per_dim * per_dim * 64).min(u32::MAX as u64);
         (by_limit.min(by_dispatch).min(u32::MAX as u64) as u32).min(max_chunk.unwrap_or(u32::MAX)).max(1)
     }
 
@@ -190,7 +193,8 @@ impl Interpolate {
                 let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.interpolate"), timestamp_writes: None });
                 pass.set_pipeline(&self.pipeline);
                 pass.set_bind_group(0, &bind, &[]);
-                pass.dispatch_workgroups(count.div_ceil(64), 1, 1);
+                let (x, y) = workgroup_grid(count);
+                pass.dispatch_workgroups(x, y, 1);
             }
             let transmittance = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("comb.shadow_strands.transmittance"),
