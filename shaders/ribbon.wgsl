@@ -1,14 +1,12 @@
 // Ribbon stage: interpolated strand vertices (vertex pulling) + frame uniforms in, camera-facing ribbons out (shaded premultiplied RGBA, or flat for the raster floor).
 // One instanced triangle-strip draw per chunk: instance = strand, vertex = 2 x strand vertex + side.
-// Two vertex stages build the same strip: vs_ribbon from the strand vertices, vs_expanded from the expansion stage's corners.
+// Strands narrower than min_width_px are widened to it and their alpha scaled by true coverage (TressFX, vkhr).
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
 @group(1) @binding(0) var<storage, read> strand_vertices: array<StrandVertex>;
 @group(1) @binding(1) var<storage, read> strand_attrs: array<StrandAttr>;
 @group(1) @binding(2) var<storage, read> strand_transmittance: array<f32>;
 @group(1) @binding(3) var<storage, read> strand_colors: array<vec4<f32>>;
-@group(1) @binding(4) var<storage, read> ribbon_clip: array<vec4<f32>>;
-@group(1) @binding(5) var<storage, read> ribbon_payload: array<vec2<u32>>;
 @group(2) @binding(0) var peel_depth: texture_depth_2d;
 
 // Exact reference, pass 1: every hair fragment in front of the scalp appended to its pixel's list.
@@ -41,41 +39,30 @@ fn vs_ribbon(@builtin(vertex_index) vi: u32, @builtin(instance_index) strand: u3
     let k = vi / 2u;
     let side = select(-1.0, 1.0, (vi & 1u) == 1u);
     let sv = strand_vertices[strand * v + k];
-    let c = ribbon_corner(sv, strand_attrs[strand].radius, f32(k) / f32(v - 1u), side);
+    let attr = strand_attrs[strand];
+    let u = f32(k) / f32(v - 1u);
+    let radius = attr.radius * (1.0 - u);
+    let to_camera = frame.camera_position - sv.position;
+    let view_dir = to_camera * inverseSqrt(max(dot(to_camera, to_camera), 1e-30));
+    var across = cross(sv.tangent, view_dir);
+    let across_len2 = dot(across, across);
+    across = select(shading_perpendicular(view_dir), across * inverseSqrt(max(across_len2, 1e-30)), across_len2 > 1e-12);
+    let depth = max(-(frame.view * vec4<f32>(sv.position, 1.0)).z, 1e-7);
+    let width_px = 2.0 * radius * frame.focal_px / depth;
+    let drawn_px = max(width_px, frame.min_width_px);
     var out: RibbonOut;
-    out.clip = c.clip;
-    out.world = c.world;
+    let world = sv.position + across * (side * 0.5 * drawn_px * depth / frame.focal_px);
+    out.clip = frame.view_proj * vec4<f32>(world, 1.0);
+    out.world = world;
     out.tangent = sv.tangent;
     out.side = side;
-    out.coverage = c.coverage;
+    out.coverage = clamp(width_px / max(drawn_px, 1e-30), 0.0, 1.0);
     out.strand = strand;
-    out.view_depth = -(frame.view * vec4<f32>(c.world, 1.0)).z;
+    out.view_depth = -(frame.view * vec4<f32>(world, 1.0)).z;
     out.transmittance = select(1.0, strand_transmittance[strand * v + k], frame.shadow_enabled != 0u);
     if (SHADING_RATE == 1u) {
         out.color = strand_colors[strand * v + k].xyz;
     }
-    return out;
-}
-
-// The same strip from the expansion stage's corners (shaders/expand_strands.wgsl): two loads per vertex.
-// Serves every pass whose fragment stage reads no more than the clip position, coverage, view depth and
-// the vertex-rate colour (all but the floor, the shadow layer and per-fragment shading). For the
-// perspective cameras comb uses, the view depth is clip.w.
-@vertex
-fn vs_expanded(@builtin(vertex_index) vi: u32, @builtin(instance_index) strand: u32) -> RibbonOut {
-    let j = strand * 2u * frame.vertices + vi;
-    let packed = ribbon_payload[j];
-    let color_coverage = vec4<f32>(unpack2x16float(packed.x), unpack2x16float(packed.y));
-    var out: RibbonOut;
-    out.clip = ribbon_clip[j];
-    out.world = vec3<f32>(0.0);
-    out.tangent = vec3<f32>(0.0);
-    out.side = 0.0;
-    out.coverage = color_coverage.w;
-    out.strand = strand;
-    out.view_depth = out.clip.w;
-    out.transmittance = 1.0;
-    out.color = color_coverage.xyz;
     return out;
 }
 

@@ -3,5 +3,4 @@
 pub mod color;
 pub mod hair;
 pub mod interpolate;
-pub mod ribbon;
 pub mod shading;

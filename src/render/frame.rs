@@ -185,22 +185,18 @@ pub struct Renderer {
     no_shadows: shadow::ShadowMaps,
     strand_shadow: VertexStage,
     strand_shade: VertexStage,
-    strand_expand: VertexStage,
     compiles: CompileLog,
     reference: super::reference::Reference,
     /// Strand-chunk cap (None: the adapter's binding limit decides).
     pub max_chunk_strands: Option<u32>,
     timeline: std::sync::Mutex<Timeline>,
-    /// Run the expand_strands stage so raster passes pull ready-made ribbon corners (default); off,
-    /// every pass builds its ribbons in the vertex stage (tests compare the two).
-    pub expand_ribbons: bool,
 }
 
 impl Renderer {
     /// Build every pipeline on `gpu`.
     pub fn new(gpu: Gpu) -> Result<Renderer, GpuError> {
         let compiles = CompileLog::default();
-        let (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, strand_expand, reference) = gpu.scoped("pipelines", || {
+        let (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, reference) = gpu.scoped("pipelines", || {
             let frame_layout = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("comb.frame.uniforms"),
                 entries: &[wgpu::BindGroupLayoutEntry {
@@ -215,15 +211,14 @@ impl Renderer {
             let ribbon = Ribbon::new(&gpu, &frame_layout, &shadow_layout, compiles.clone());
             let scalp = Scalp::new(&gpu, &frame_layout, &shadow_layout);
             let no_shadows = shadow::allocate(&gpu, &shadow_layout, 1, 1);
-            use super::vertex_stage::Buffer::{Attrs, Colors, RibbonClip, RibbonPayload, Transmittance, Vertices};
-            let strand_shadow = VertexStage::new(&gpu, "shadow_strands", false, &[Vertices, Transmittance], 1, &frame_layout, &shadow_layout, compiles.clone());
-            let strand_shade = VertexStage::new(&gpu, "shade_strands", true, &[Vertices, Attrs, Transmittance, Colors], 1, &frame_layout, &shadow_layout, compiles.clone());
-            let strand_expand = VertexStage::new(&gpu, "expand_strands", false, &[Vertices, Attrs, Colors, RibbonClip, RibbonPayload], 2, &frame_layout, &shadow_layout, compiles.clone());
+            use super::vertex_stage::Buffer::{Attrs, Colors, Transmittance, Vertices};
+            let strand_shadow = VertexStage::new(&gpu, "shadow_strands", false, &[Vertices, Transmittance], &frame_layout, &shadow_layout, compiles.clone());
+            let strand_shade = VertexStage::new(&gpu, "shade_strands", true, &[Vertices, Attrs, Transmittance, Colors], &frame_layout, &shadow_layout, compiles.clone());
             let reference = super::reference::Reference::new(&gpu);
-            (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, strand_expand, reference)
+            (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, reference)
         })?;
         let timeline = std::sync::Mutex::new(Timeline::new(&gpu));
-        Ok(Renderer { gpu, frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, strand_expand, compiles, reference, timeline, max_chunk_strands: None, expand_ribbons: true })
+        Ok(Renderer { gpu, frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, compiles, reference, timeline, max_chunk_strands: None })
     }
 
     /// Upload a scene and interpolate its strands (the `interpolate` pass).
@@ -251,18 +246,6 @@ impl Renderer {
             colors.extend(bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&self.gpu.read_buffer(&c.colors, c.colors.size())?));
         }
         Ok(colors)
-    }
-
-    /// Read back the expansion stage's ribbon corners for the last camera it ran for (clip positions; radiance and coverage unpacked from half floats).
-    pub fn read_ribbon_corners(&self, scene: &SceneGpu) -> Result<(Vec<[f32; 4]>, Vec<[f32; 4]>), GpuError> {
-        let (mut clip, mut payload) = (Vec::new(), Vec::new());
-        for c in &scene.strands.chunks {
-            clip.extend(bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&self.gpu.read_buffer(&c.ribbon_clip, c.ribbon_clip.size())?));
-            let packed = bytemuck::pod_collect_to_vec::<u8, [u32; 2]>(&self.gpu.read_buffer(&c.ribbon_payload, c.ribbon_payload.size())?);
-            let half = |bits: u32| half::f16::from_bits(bits as u16).to_f32();
-            payload.extend(packed.iter().map(|p| [half(p[0]), half(p[0] >> 16), half(p[1]), half(p[1] >> 16)]));
-        }
-        Ok((clip, payload))
     }
 
     /// Read back every interpolated strand (tests compare it with the CPU twin).
@@ -294,21 +277,15 @@ impl Renderer {
         let mut uniforms = frame_uniforms(groom, &camera, w, h);
         uniforms.wboit_depth_scale = groom.camera.distance;
         apply_shadow(&mut uniforms, groom, &light, groom.shadows.enabled, 0);
-        let vertex_rate = groom.shading.rate == ShadingRate::Vertex;
-        let frame_bind = self.frame_bind(&uniforms, Shading::of(groom), vertex_rate && self.expand_ribbons);
+        let frame_bind = self.frame_bind(&uniforms, Shading::of(groom));
         if let (Some(maps), true) = (&maps, groom.shadows.enabled) {
             frame.passes.push(self.timed("shadow.strands", "shadows.enabled: transmittance per strand vertex, once for every hair pass", |enc| {
                 self.strand_shadow.encode(&self.gpu, enc, &frame_bind, &maps.bind, &scene.strands);
             }));
         }
-        if vertex_rate {
+        if groom.shading.rate == ShadingRate::Vertex {
             frame.passes.push(self.timed("shade.strands", "shading.rate = vertex: the shading model once per strand vertex, for every hair pass", |enc| {
                 self.strand_shade.encode(&self.gpu, enc, &frame_bind, shadow_bind, &scene.strands);
-            }));
-        }
-        if frame_bind.expanded {
-            frame.passes.push(self.timed("expand.camera", "shading.rate = vertex: both ribbon corners of every strand vertex and their radiance, for every hair pass", |enc| {
-                self.strand_expand.encode(&self.gpu, enc, &frame_bind, &self.no_shadows.bind, &scene.strands);
             }));
         }
 
@@ -566,7 +543,7 @@ impl Renderer {
         Ok(resolved)
     }
 
-    fn frame_bind(&self, uniforms: &FrameUniforms, shading: Shading, expanded: bool) -> FrameBind {
+    fn frame_bind(&self, uniforms: &FrameUniforms, shading: Shading) -> FrameBind {
         let buffer = self.gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("comb.frame.uniforms"),
             contents: bytemuck::bytes_of(uniforms),
@@ -577,7 +554,7 @@ impl Renderer {
             layout: &self.frame_layout,
             entries: &[wgpu::BindGroupEntry { binding: 0, resource: buffer.as_entire_binding() }],
         });
-        FrameBind { bind, shading, expanded }
+        FrameBind { bind, shading }
     }
 
     /// The nearest hair (or scalp) depth, by a depth-only hair pass, when the depth layer is requested and the method wrote none; else the scalp's depth.
@@ -618,18 +595,13 @@ impl Renderer {
         let why_prefix = if groom.shadows.enabled { "shadows.enabled" } else if asked { "a shadow or opacity layer is requested" } else { "" };
         let mut base = frame_uniforms(groom, &light.camera, size, size);
         apply_shadow(&mut base, groom, light, false, 0);
-        let light_bind = self.frame_bind(&base, Shading::default(), self.expand_ribbons);
+        let light_bind = self.frame_bind(&base, Shading::default());
         frame.passes.push(self.timed("shadow.scalp", &format!("{why_prefix}: the scalp's depth from the light (it occludes hair behind it)"), |enc| {
             let mut pass = begin_depth(enc, "comb.shadow.scalp", &maps.scalp);
             if groom.scalp.visible {
                 self.scalp.draw(&mut pass, ScalpKind::DepthOnly, &light_bind.bind, None, &scene.scalp);
             }
         }));
-        if light_bind.expanded {
-            frame.passes.push(self.timed("expand.light", &format!("{why_prefix}: both ribbon corners of every strand vertex, facing the light, for the Z0 and opacity passes"), |enc| {
-                self.strand_expand.encode(&self.gpu, enc, &light_bind, &self.no_shadows.bind, &scene.strands);
-            }));
-        }
         frame.passes.push(self.timed("shadow.z0", &format!("{why_prefix}: the nearest hair depth from the light (Z0)"), |enc| {
             let mut pass = begin_depth(enc, "comb.shadow.z0", &maps.z0);
             self.ribbon.draw(&mut pass, RibbonKind::DepthOnly, &light_bind, &scene.strands, &scene.binds, &[]);
@@ -639,7 +611,7 @@ impl Renderer {
         for p in 0..passes {
             let mut u = base;
             u.shadow_layer_base = p * shadow::LAYERS_PER_PASS;
-            let bind = self.frame_bind(&u, Shading::default(), light_bind.expanded);
+            let bind = self.frame_bind(&u, Shading::default());
             let views = [shadow::opacity_layer_view(&maps, 2 * p), shadow::opacity_layer_view(&maps, 2 * p + 1)];
             let why = format!("{why_prefix}: opacity layers {}..{} of {}", u.shadow_layer_base, (u.shadow_layer_base + shadow::LAYERS_PER_PASS).min(light.layers), light.layers);
             // A pass with at most 4 layers left draws into one target.

@@ -37,10 +37,6 @@ pub struct StrandChunk {
     pub transmittance: wgpu::Buffer,
     /// `count x vertices` linear radiances (vec4; written by the shade_strands stage when shading.rate = vertex).
     pub colors: wgpu::Buffer,
-    /// `count x vertices x 2` ribbon corners' clip positions (vec4), written by the expand_strands stage for the camera of the passes that follow.
-    pub ribbon_clip: wgpu::Buffer,
-    /// `count x vertices x 2` ribbon corners' radiance and coverage (4 half floats), written with `ribbon_clip`.
-    pub ribbon_payload: wgpu::Buffer,
 }
 
 /// Every interpolated strand.
@@ -211,12 +207,7 @@ impl Interpolate {
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
                 mapped_at_creation: false,
             });
-            let corners = count as u64 * p.vertices as u64 * 2;
-            let ribbon = |label, bytes_per_corner: u64| {
-                gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size: corners * bytes_per_corner, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false })
-            };
-            let (ribbon_clip, ribbon_payload) = (ribbon("comb.expand_strands.clip", 16), ribbon("comb.expand_strands.payload", 8));
-            chunks.push(StrandChunk { first_strand: first, count, vertices, attrs, transmittance, colors, ribbon_clip, ribbon_payload });
+            chunks.push(StrandChunk { first_strand: first, count, vertices, attrs, transmittance, colors });
             first += count;
         }
         gpu.queue.submit([encoder.finish()]);

@@ -2,8 +2,6 @@
 //!
 //! Every strand is one instance of a triangle strip of `2 x vertices` vertices, pulled
 //! from the storage buffers (no vertex buffers); one draw per strand chunk, never per guide.
-//! The strip's corners are either built in the vertex stage (`vs_ribbon`) or pulled ready-made
-//! from the expansion stage (`vs_expanded`, when the frame's camera was expanded: see [`FrameBind`]).
 
 use super::context::Gpu;
 use super::interpolate::StrandBuffers;
@@ -94,9 +92,6 @@ pub struct FrameBind {
     pub bind: wgpu::BindGroup,
     /// Pipeline constants of every shaded hair pass.
     pub shading: Shading,
-    /// The expand_strands stage has written this camera's ribbon corners (and, for shading.rate = vertex,
-    /// their radiance): the passes that can pull them use `vs_expanded`.
-    pub expanded: bool,
 }
 
 /// The ribbon pipelines (built on first use, per kind and shading variant) and layouts.
@@ -108,7 +103,7 @@ pub struct Ribbon {
     with_peel: wgpu::PipelineLayout,
     with_peel_shaded: wgpu::PipelineLayout,
     with_lists: wgpu::PipelineLayout,
-    pipelines: Mutex<HashMap<(RibbonKind, Shading, bool), wgpu::RenderPipeline>>,
+    pipelines: Mutex<HashMap<(RibbonKind, Shading), wgpu::RenderPipeline>>,
     compiles: CompileLog,
     /// Layout of the fragment-list bind group (group 2 of the reference's list pass).
     pub list_layout: wgpu::BindGroupLayout,
@@ -122,13 +117,6 @@ impl RibbonKind {
     /// Whether the fragment stage shades hair (its pipeline depends on the shading variant).
     fn shades(self) -> bool {
         matches!(self, RibbonKind::Blend | RibbonKind::Opaque | RibbonKind::Peel | RibbonKind::PeelFirst | RibbonKind::Weighted | RibbonKind::FragmentList)
-    }
-
-    /// Whether the fragment stage can run on expanded corners (`vs_expanded`): everything but the
-    /// raster floor (kept as the renderer issue defined it), the shadow layer (it needs the world
-    /// position) and per-fragment shading (it needs the tangent and the offset across the fibre).
-    fn pulls_expanded(self, shading: Shading) -> bool {
-        !matches!(self, RibbonKind::Flat | RibbonKind::ShadowOut) && (!self.shades() || shading.vertex_rate)
     }
 }
 
@@ -148,7 +136,7 @@ impl Ribbon {
         let module = shaders::module(device, "ribbon");
         let strand_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("comb.ribbon.strands"),
-            entries: &[storage_entry(0), storage_entry(1), storage_entry(2), storage_entry(3), storage_entry(4), storage_entry(5)],
+            entries: &[storage_entry(0), storage_entry(1), storage_entry(2), storage_entry(3)],
         });
         let peel_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("comb.ribbon.peel_depth"),
@@ -220,14 +208,14 @@ impl Ribbon {
         }
     }
 
-    /// The pipeline of one kind, shading variant and vertex stage, built on first use.
-    fn pipeline(&self, kind: RibbonKind, shading: Shading, expanded: bool) -> wgpu::RenderPipeline {
+    /// The pipeline of one kind and shading variant, built on first use.
+    fn pipeline(&self, kind: RibbonKind, shading: Shading) -> wgpu::RenderPipeline {
         let shading = if kind.shades() { shading } else { Shading::default() };
         let mut cache = self.pipelines.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-        cache.entry((kind, shading, expanded)).or_insert_with(|| self.compiles.build(|| self.build(kind, shading, expanded))).clone()
+        cache.entry((kind, shading)).or_insert_with(|| self.compiles.build(|| self.build(kind, shading))).clone()
     }
 
-    fn build(&self, kind: RibbonKind, shading: Shading, expanded: bool) -> wgpu::RenderPipeline {
+    fn build(&self, kind: RibbonKind, shading: Shading) -> wgpu::RenderPipeline {
         let blend = |color: wgpu::BlendComponent| Some(wgpu::BlendState { color, alpha: color });
         let component = |src_factor, dst_factor| wgpu::BlendComponent { src_factor, dst_factor, operation: wgpu::BlendOperation::Add };
         use wgpu::BlendFactor::{One, OneMinusSrc, OneMinusSrcAlpha, Zero};
@@ -237,9 +225,8 @@ impl Ribbon {
         let additive = target(blend(component(One, One)));
         let reveal = target(blend(component(Zero, OneMinusSrc)));
         let replace = target(None);
-        // Every ribbon pipeline draws the same strips (vertex pulling, from the strand vertices or the
-        // expanded corners); they differ in layout, fragment stage and targets, and depth (None: no
-        // depth attachment; else write, compare).
+        // Every ribbon pipeline has the same vertex stage (strips, vertex pulling); they differ in
+        // layout, fragment stage and targets, and depth (None: no depth attachment; else write, compare).
         let (label, layout, fragment, targets, depth): (&str, &wgpu::PipelineLayout, Option<&str>, Vec<Option<wgpu::ColorTargetState>>, Option<(bool, wgpu::CompareFunction)>) = match kind {
             RibbonKind::Blend => ("comb.ribbon.blend", &self.shaded, Some("fs_shaded"), vec![premultiplied_over], Some((true, Less))),
             RibbonKind::Opaque => ("comb.ribbon.opaque", &self.shaded, Some("fs_opaque"), vec![replace], Some((true, Less))),
@@ -258,7 +245,7 @@ impl Ribbon {
         self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(label),
             layout: Some(layout),
-            vertex: wgpu::VertexState { module: &self.module, entry_point: Some(if expanded { "vs_expanded" } else { "vs_ribbon" }), compilation_options: options.clone(), buffers: &[] },
+            vertex: wgpu::VertexState { module: &self.module, entry_point: Some("vs_ribbon"), compilation_options: options.clone(), buffers: &[] },
             primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleStrip, cull_mode: None, ..Default::default() },
             depth_stencil: depth.map(|(write, compare)| wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
@@ -288,8 +275,6 @@ impl Ribbon {
                         wgpu::BindGroupEntry { binding: 1, resource: c.attrs.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 2, resource: c.transmittance.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 3, resource: c.colors.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 4, resource: c.ribbon_clip.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 5, resource: c.ribbon_payload.as_entire_binding() },
                     ],
                 })
             })
@@ -315,7 +300,7 @@ impl Ribbon {
         binds: &[wgpu::BindGroup],
         extra: &[(u32, &wgpu::BindGroup)],
     ) {
-        let pipeline = self.pipeline(kind, frame.shading, frame.expanded && kind.pulls_expanded(frame.shading));
+        let pipeline = self.pipeline(kind, frame.shading);
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &frame.bind, &[]);
         for (index, group) in extra {

@@ -9,10 +9,6 @@ pub const TYPES: &str = include_str!("../../shaders/shared/types.wgsl");
 pub const HASH: &str = include_str!("../../shaders/shared/hash.wgsl");
 /// shaders/interpolate.wgsl
 pub const INTERPOLATE: &str = include_str!("../../shaders/interpolate.wgsl");
-/// shaders/shared/ribbon_geometry.wgsl (a ribbon corner from a strand vertex)
-pub const RIBBON_GEOMETRY: &str = include_str!("../../shaders/shared/ribbon_geometry.wgsl");
-/// shaders/expand_strands.wgsl
-pub const EXPAND_STRANDS: &str = include_str!("../../shaders/expand_strands.wgsl");
 /// shaders/ribbon.wgsl
 pub const RIBBON: &str = include_str!("../../shaders/ribbon.wgsl");
 /// shaders/shadow_lookup.wgsl
@@ -47,8 +43,7 @@ pub fn shading_library() -> String {
 pub fn stages() -> Vec<(&'static str, String)> {
     vec![
         ("interpolate", [TYPES, HASH, INTERPOLATE].join("\n")),
-        ("ribbon", [TYPES, &shading_library(), SHADING_HAIR, SHADOW_LOOKUP, RIBBON_GEOMETRY, RIBBON].join("\n")),
-        ("expand_strands", [TYPES, SHADING_COMMON, RIBBON_GEOMETRY, EXPAND_STRANDS].join("\n")),
+        ("ribbon", [TYPES, &shading_library(), SHADING_HAIR, SHADOW_LOOKUP, RIBBON].join("\n")),
         ("shade_strands", [TYPES, &shading_library(), SHADING_HAIR, SHADE_STRANDS].join("\n")),
         ("scalp", [TYPES, SHADOW_LOOKUP, SCALP].join("\n")),
         ("reference_resolve", REFERENCE_RESOLVE.to_string()),

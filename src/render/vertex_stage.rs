@@ -1,9 +1,8 @@
 //! Per-strand-vertex compute stages: frame uniforms, a chunk's strand buffers (and the shadow maps) in, one value per strand vertex written to a chunk buffer out.
 //!
-//! Three stages use it, each once per frame (per camera) so every hair pass (each peel layer) reads a value
-//! instead of recomputing it per fragment or per drawn vertex: `shadow_strands` (transmittance from the deep
-//! opacity maps), `shade_strands` (the shading model, for `shading.rate = vertex`) and
-//! `expand_strands` (both ribbon corners of every vertex, for one camera; it writes two buffers).
+//! Two stages use it, each once per frame so every hair pass (each peel layer) reads a value
+//! instead of recomputing it per fragment: `shadow_strands` (transmittance from the deep
+//! opacity maps) and `shade_strands` (the shading model, for `shading.rate = vertex`).
 
 use super::context::Gpu;
 use super::interpolate::{StrandBuffers, StrandChunk};
@@ -22,10 +21,6 @@ pub enum Buffer {
     Transmittance,
     /// Per-vertex radiance (shading.rate = vertex).
     Colors,
-    /// Ribbon corners' clip positions (two per vertex).
-    RibbonClip,
-    /// Ribbon corners' radiance and coverage (two per vertex).
-    RibbonPayload,
 }
 
 impl Buffer {
@@ -35,13 +30,11 @@ impl Buffer {
             Buffer::Attrs => &chunk.attrs,
             Buffer::Transmittance => &chunk.transmittance,
             Buffer::Colors => &chunk.colors,
-            Buffer::RibbonClip => &chunk.ribbon_clip,
-            Buffer::RibbonPayload => &chunk.ribbon_payload,
         }
     }
 }
 
-/// A compute pipeline over every strand vertex: group 0 frame, group 1 the chosen chunk buffers (the last `outputs` written), group 3 shadow maps.
+/// A compute pipeline over every strand vertex: group 0 frame, group 1 the chosen chunk buffers (the last one written), group 3 shadow maps.
 /// Pipelines are built on first use per shading variant (the shading pipeline constants).
 pub struct VertexStage {
     device: wgpu::Device,
@@ -56,16 +49,15 @@ pub struct VertexStage {
 }
 
 impl VertexStage {
-    /// Build the stage `name` (a shader stage of shaders.rs) binding `buffers` in order; the last `outputs` are written.
+    /// Build the stage `name` (a shader stage of shaders.rs) binding `buffers` in order; the last is the output.
     /// `shades`: the stage declares the shading pipeline constants (shaders/shading/hair.wgsl).
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(gpu: &Gpu, name: &'static str, shades: bool, buffers: &[Buffer], outputs: usize, frame_layout: &wgpu::BindGroupLayout, shadow_layout: &wgpu::BindGroupLayout, compiles: CompileLog) -> VertexStage {
+    pub fn new(gpu: &Gpu, name: &'static str, shades: bool, buffers: &[Buffer], frame_layout: &wgpu::BindGroupLayout, shadow_layout: &wgpu::BindGroupLayout, compiles: CompileLog) -> VertexStage {
         let entries: Vec<_> = (0..buffers.len() as u32)
             .map(|binding| wgpu::BindGroupLayoutEntry {
                 binding,
                 visibility: wgpu::ShaderStages::COMPUTE,
                 ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Storage { read_only: (binding as usize) + outputs < buffers.len() },
+                    ty: wgpu::BufferBindingType::Storage { read_only: binding + 1 < buffers.len() as u32 },
                     has_dynamic_offset: false,
                     min_binding_size: None,
                 },

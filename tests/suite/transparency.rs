@@ -104,12 +104,12 @@ fn the_frame_runs_only_the_passes_it_needs() {
     // Shadows off, opaque, beauty only: no shadow passes, no peeling.
     let names = pass_names(&["shadows.enabled=false", "transparency.method=opaque", "shading.rate=fragment"], vec![Layer::Beauty]);
     assert_eq!(names, ["scalp", "hair.opaque"]);
-    // Vertex-rate shading (the default) adds its stage and the camera's ribbon expansion; fragment rate (above) has neither.
+    // Vertex-rate shading (the default) adds its one stage; fragment rate (above) has none.
     let names = pass_names(&["shadows.enabled=false", "transparency.method=opaque"], vec![Layer::Beauty]);
-    assert_eq!(names, ["shade.strands", "expand.camera", "scalp", "hair.opaque"]);
-    // Shadows off but a shadow layer asked for: the maps are made (from the light's expanded ribbons), shading still unshadowed.
+    assert_eq!(names, ["shade.strands", "scalp", "hair.opaque"]);
+    // Shadows off but a shadow layer asked for: the maps are made, shading still unshadowed.
     let names = pass_names(&["shadows.enabled=false", "transparency.method=alpha_blend"], vec![Layer::Beauty, Layer::Shadow]);
-    assert_eq!(names, ["shadow.scalp", "expand.light", "shadow.z0", "shadow.opacity.0", "shade.strands", "expand.camera", "scalp", "hair.blend", "shadow.view"]);
+    assert_eq!(names, ["shadow.scalp", "shadow.z0", "shadow.opacity.0", "shade.strands", "scalp", "hair.blend", "shadow.view"]);
     // Eight layers fit one opacity pass; the reference map (64 layers) takes eight.
     let names = pass_names(&["shadows.layers=8", "transparency.method=opaque"], vec![Layer::Beauty]);
     assert_eq!(names.iter().filter(|n| n.starts_with("shadow.opacity")).count(), 1);
