@@ -1,5 +1,5 @@
 // Ribbon stage: interpolated strand vertices (vertex pulling) + frame uniforms in, camera-facing ribbons out (shaded premultiplied RGBA, or flat for the raster floor).
-// One instanced triangle-strip draw per chunk: instance = strand, vertex = 2 x strand vertex + side.
+// One instanced triangle-strip draw per chunk: instance = strand, vertex = 2 x drawn strand vertex + side.
 // Strands narrower than min_width_px are widened to it and their alpha scaled by true coverage (TressFX, vkhr).
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
@@ -36,7 +36,8 @@ struct RibbonOut {
 @vertex
 fn vs_ribbon(@builtin(vertex_index) vi: u32, @builtin(instance_index) strand: u32) -> RibbonOut {
     let v = frame.vertices;
-    let k = vi / 2u;
+    // Every vertex_step-th strand vertex from the root, and the tip (render/ribbon.rs drawn_vertices).
+    let k = min((vi / 2u) * max(frame.vertex_step, 1u), v - 1u);
     let side = select(-1.0, 1.0, (vi & 1u) == 1u);
     let sv = strand_vertices[strand * v + k];
     let attr = strand_attrs[strand];

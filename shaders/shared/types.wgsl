@@ -74,6 +74,6 @@ struct FrameUniforms {
     pcf_radius: u32,
     scalp_bias: f32,
     wboit_depth_scale: f32,
-    _pad1: f32,
+    vertex_step: u32,
     _pad2: f32,
 }

@@ -157,6 +157,9 @@ pub fn ladder_cases(sizes: &Sizes, radius: f32) -> Vec<(String, String, Vec<Stri
     for k in [1, 2, 4, 8] {
         add("shadow layers", format!("DOM {k} layers"), vec!["shadows.method=deep_opacity".into(), format!("shadows.layers={k}")]);
     }
+    for step in [1, 4] {
+        add("shadow vertex step", format!("DOM 4 layers, vertex step {step}"), vec!["shadows.method=deep_opacity".into(), format!("shadows.vertex_step={step}")]);
+    }
     for s in [128, 256] {
         add("shadow map size", format!("shadow map {}", sizes.map(s)), vec![format!("shadows.map_size={}", sizes.map(s))]);
     }

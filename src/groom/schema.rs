@@ -306,6 +306,7 @@ impl Preset {
                 ("transparency.method", "alpha_blend"),
                 ("shadows.method", "deep_opacity"),
                 ("shadows.layers", "1"),
+                ("shadows.vertex_step", "4"),
                 ("shading.rate", "vertex"),
                 ("strands.vertices", "8"),
             ],
@@ -480,6 +481,8 @@ section! {
         map_size: u32 = 1024 => num(16, 8192, "pixels");
         /// Percentage-closer filtering radius: (2r + 1)^2 texels are averaged.
         pcf_radius: u32 = 1 => num(0, 3, "texels");
+        /// The light's passes (Z0, opacity) draw every n-th strand vertex (and always the tip): 1/n of their triangles, a coarser polyline in maps that PCF blurs anyway. 1 draws every vertex (the reference method always does); 2 (the default) measured shadow RMSE 0.0179 against 0.0169 for 1, for 30 % less light-pass time (docs/TRADEOFFS.md).
+        vertex_step: u32 = 2 => num(1, 8, "vertices");
     }
 }
 

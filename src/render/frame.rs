@@ -11,7 +11,7 @@ use super::scalp::{Scalp, ScalpKind, ScalpMesh};
 use super::shadow::{self, LightSetup, ShadowMaps};
 use super::targets::{self, Target, COLOR_FORMAT, DEPTH_FORMAT};
 use crate::gpu::types::FrameUniforms;
-use crate::groom::schema::{Absorption, Groom, ShadingRate, TransparencyMethod};
+use crate::groom::schema::{Absorption, Groom, ShadingRate, ShadowMethod, TransparencyMethod};
 use super::timeline::{PassClock, Timeline};
 use super::vertex_stage::VertexStage;
 use super::ribbon::{CompileLog, FrameBind, Shading};
@@ -554,7 +554,7 @@ impl Renderer {
             layout: &self.frame_layout,
             entries: &[wgpu::BindGroupEntry { binding: 0, resource: buffer.as_entire_binding() }],
         });
-        FrameBind { bind, shading }
+        FrameBind { bind, shading, vertex_step: uniforms.vertex_step.max(1) }
     }
 
     /// The nearest hair (or scalp) depth, by a depth-only hair pass, when the depth layer is requested and the method wrote none; else the scalp's depth.
@@ -595,6 +595,8 @@ impl Renderer {
         let why_prefix = if groom.shadows.enabled { "shadows.enabled" } else if asked { "a shadow or opacity layer is requested" } else { "" };
         let mut base = frame_uniforms(groom, &light.camera, size, size);
         apply_shadow(&mut base, groom, light, false, 0);
+        // The many-layer reference is what the approximations are scored against: every vertex.
+        base.vertex_step = if groom.shadows.method == ShadowMethod::Reference { 1 } else { groom.shadows.vertex_step };
         let light_bind = self.frame_bind(&base, Shading::default());
         frame.passes.push(self.timed("shadow.scalp", &format!("{why_prefix}: the scalp's depth from the light (it occludes hair behind it)"), |enc| {
             let mut pass = begin_depth(enc, "comb.shadow.scalp", &maps.scalp);
@@ -808,6 +810,7 @@ pub fn frame_uniforms(g: &Groom, camera: &Camera, w: u32, h: u32) -> FrameUnifor
         alpha_deg: g.shading.alpha,
         eta: g.shading.eta,
         min_width_px: 1.0,
+        vertex_step: 1,
         ..Default::default()
     }
 }

@@ -38,6 +38,11 @@ pub enum RibbonKind {
     FragmentList,
 }
 
+/// Ribbon vertices drawn per strand side at `step`: every step-th vertex from the root, and the tip (vs_ribbon).
+pub fn drawn_vertices(vertices: u32, step: u32) -> u32 {
+    if vertices <= 1 { vertices } else { (vertices - 1).div_ceil(step.max(1)) + 1 }
+}
+
 /// The pipeline constants a hair pipeline is compiled with (shaders/shading/hair.wgsl).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct Shading {
@@ -92,6 +97,8 @@ pub struct FrameBind {
     pub bind: wgpu::BindGroup,
     /// Pipeline constants of every shaded hair pass.
     pub shading: Shading,
+    /// Strand vertices between two drawn ribbon vertices (the uniforms' `vertex_step`).
+    pub vertex_step: u32,
 }
 
 /// The ribbon pipelines (built on first use, per kind and shading variant) and layouts.
@@ -308,7 +315,27 @@ impl Ribbon {
         }
         for (chunk, bind) in strands.chunks.iter().zip(binds) {
             pass.set_bind_group(1, bind, &[]);
-            pass.draw(0..2 * strands.vertices_per_strand, 0..chunk.count);
+            pass.draw(0..2 * drawn_vertices(strands.vertices_per_strand, frame.vertex_step), 0..chunk.count);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::drawn_vertices;
+
+    #[test]
+    fn every_step_draws_the_root_and_the_tip() {
+        for vertices in [1u32, 2, 3, 8, 20, 32] {
+            for step in 1..=8 {
+                let n = drawn_vertices(vertices, step);
+                let drawn: Vec<u32> = (0..n).map(|i| (i * step).min(vertices - 1)).collect();
+                assert_eq!(drawn.first(), Some(&0));
+                assert_eq!(drawn.last(), Some(&(vertices - 1)), "{vertices} vertices, step {step}: {drawn:?}");
+                assert!(drawn.windows(2).all(|w| w[0] < w[1]), "{vertices} vertices, step {step}: repeats {drawn:?}");
+            }
+        }
+        assert_eq!(drawn_vertices(20, 1), 20);
+        assert_eq!(drawn_vertices(20, 2), 11);
     }
 }

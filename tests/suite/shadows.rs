@@ -52,3 +52,20 @@ fn a_groom_scaled_by_100_shadows_the_same() {
     eprintln!("scaled x100: transmittance RMSE {err:.5}, {:.3} % of pixels differ by more than 0.05", 100.0 * differing);
     assert!(err < 0.02, "scaled groom shadows differently: RMSE {err}");
 }
+
+#[test]
+fn a_coarser_light_polyline_costs_little_shadow_accuracy() {
+    // shadows.vertex_step draws every n-th strand vertex into the light's maps. The error it adds
+    // against the reference stays a fraction of the DOM's own, grows with n, and the reference
+    // itself ignores the knob (it always draws every vertex).
+    let reference = shadow_image(&scene(&["shadows.method=reference", "strands.vertices=24"]));
+    assert_eq!(reference, shadow_image(&scene(&["shadows.method=reference", "strands.vertices=24", "shadows.vertex_step=4"])), "the reference drew a coarser polyline");
+    let errors: Vec<(u32, f64)> = [1u32, 2, 4, 8]
+        .iter()
+        .map(|&step| (step, rmse(&shadow_image(&scene(&["strands.vertices=24", &format!("shadows.vertex_step={step}")])), &reference)))
+        .collect();
+    eprintln!("DOM transmittance RMSE vs the reference by vertex step: {errors:?}");
+    let every = errors[0].1;
+    assert!(errors[1].1 < 1.25 * every, "step 2 adds more than a quarter of the DOM's own error: {errors:?}");
+    assert!(errors[3].1 > errors[0].1, "dropping 7 of 8 vertices should cost something: {errors:?}");
+}
