@@ -77,7 +77,7 @@ pub enum Command {
         /// EXR parts, comma separated: beauty, alpha, depth, peel.N, opacity.N, shadow, reference (overrides outputs.layers).
         #[arg(long, value_delimiter = ',', value_name = "LIST")]
         layers: Option<Vec<String>>,
-        /// Print wall time per pass, and every pass as a multiple of a bare flat-colour strip pass of the same strands (the raster floor).
+        /// Print the time of every pass (GPU timestamps; wall clock where the adapter has none), also as a multiple of a bare flat-colour strip pass of the same strands timed alone (the raster floor).
         #[arg(long)]
         timings: bool,
         /// List the passes that ran, why each ran, and its time.
