@@ -60,7 +60,12 @@ fn vs_ribbon(@builtin(vertex_index) vi: u32, @builtin(instance_index) strand: u3
     out.coverage = clamp(width_px / max(drawn_px, 1e-30), 0.0, 1.0);
     out.strand = strand;
     out.view_depth = -(frame.view * vec4<f32>(world, 1.0)).z;
-    out.transmittance = select(1.0, strand_transmittance[strand * v + k], frame.shadow_enabled != 0u);
+    if (frame.shadow_enabled != 0u) {
+        let span = transmittance_span(k, v);
+        out.transmittance = mix(strand_transmittance[strand * v + span.lo], strand_transmittance[strand * v + span.hi], span.t);
+    } else {
+        out.transmittance = 1.0;
+    }
     if (SHADING_RATE == 1u) {
         out.color = strand_colors[strand * v + k].xyz;
     }

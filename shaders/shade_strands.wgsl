@@ -1,4 +1,4 @@
-// Vertex shading stage (shading.rate = vertex): interpolated strand vertices, attributes and per-vertex transmittance in, one linear radiance per strand vertex out.
+// Vertex shading stage (shading.rate = vertex): interpolated strand vertices, attributes and the light's transmittance (at every shadows.vertex_step-th vertex, interpolated between) in, one linear radiance per strand vertex out.
 // Runs once per frame, so every hair pass (each peel layer) interpolates a colour instead of evaluating the model per fragment.
 // The physical model depends on the offset h across the fibre; a strand vertex stands for the whole width, so it averages h over [-1, 1]
 // with 2-point Gauss-Legendre (exact for cubics in h). The other models do not depend on h.
@@ -18,7 +18,13 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     }
     let sv = shade_vertices[i];
     let variation = shade_attrs[i / frame.vertices].variation;
-    let transmittance = select(1.0, shade_transmittance[i], frame.shadow_enabled != 0u);
+    var transmittance = 1.0;
+    if (frame.shadow_enabled != 0u) {
+        let v = frame.vertices;
+        let span = transmittance_span(i % v, v);
+        let base = i - i % v;
+        transmittance = mix(shade_transmittance[base + span.lo], shade_transmittance[base + span.hi], span.t);
+    }
     var c: vec3<f32>;
     if (SHADING_MODEL == 2u) {
         let node = 0.5773502692;

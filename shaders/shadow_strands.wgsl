@@ -1,4 +1,4 @@
-// Strand shadow stage: interpolated strand vertices + deep opacity maps in, one transmittance per strand vertex out.
+// Strand shadow stage: interpolated strand vertices + deep opacity maps in, one transmittance per strand vertex the light drew (shadows.vertex_step) out.
 // Runs once per frame after the maps, so every hair pass (each peel layer) reads a value instead of doing (2r + 1)^2 PCF lookups per fragment.
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
@@ -7,9 +7,15 @@
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    // Dispatched as rows of at most 65,535 workgroups (the per-dimension limit): vertex i = x + y x row.
-    let i = id.x + id.y * groups.x * 64u;
-    if (i >= arrayLength(&shadow_out)) {
+    // Dispatched as rows of at most 65,535 workgroups (the per-dimension limit): invocation j = x + y x row,
+    // one per vertex the light's passes drew: every shadows.vertex_step-th of each strand and the tip
+    // (render/ribbon.rs drawn_vertices); the hair stages interpolate between them (transmittance_span).
+    let j = id.x + id.y * groups.x * 64u;
+    let v = frame.vertices;
+    let step = max(frame.shadow_vertex_step, 1u);
+    let drawn = (v - 1u + step - 1u) / step + 1u;
+    let i = (j / drawn) * v + min((j % drawn) * step, v - 1u);
+    if (j / drawn >= arrayLength(&shadow_out) / v) {
         return;
     }
     shadow_out[i] = shadow_lookup(shadow_vertices[i].position);

@@ -8,6 +8,21 @@ override SHADING_MODEL: u32 = 1u;
 // 0: per fragment; 1: per strand vertex (shade_strands), interpolated.
 override SHADING_RATE: u32 = 0u;
 
+// The light's transmittance is looked up at every shadows.vertex_step-th strand vertex and the tip
+// (shadow_strands.wgsl); vertex k of a strand of v takes it from grid vertices lo and hi, weight t on hi.
+struct TransmittanceSpan {
+    lo: u32,
+    hi: u32,
+    t: f32,
+}
+
+fn transmittance_span(k: u32, v: u32) -> TransmittanceSpan {
+    let step = max(frame.shadow_vertex_step, 1u);
+    let lo = (k / step) * step;
+    let hi = min(lo + step, v - 1u);
+    return TransmittanceSpan(lo, hi, select(0.0, f32(k - lo) / f32(max(hi - lo, 1u)), hi > lo));
+}
+
 fn safe_normalize(x: vec3<f32>, fallback: vec3<f32>) -> vec3<f32> {
     let len2 = dot(x, x);
     return select(fallback, x * inverseSqrt(max(len2, 1e-30)), len2 > 1e-30);

@@ -75,5 +75,5 @@ struct FrameUniforms {
     scalp_bias: f32,
     wboit_depth_scale: f32,
     vertex_step: u32,
-    _pad2: f32,
+    shadow_vertex_step: u32,
 }

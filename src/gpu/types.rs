@@ -154,8 +154,8 @@ pub struct FrameUniforms {
     pub wboit_depth_scale: f32,
     /// Strand vertices between two drawn ribbon vertices (1: every vertex; the light's passes use shadows.vertex_step).
     pub vertex_step: u32,
-    /// Padding.
-    pub _pad2: f32,
+    /// The light's vertex step: transmittance is looked up at every n-th strand vertex and the tip, and interpolated between (1 for the reference).
+    pub shadow_vertex_step: u32,
 }
 
 /// (WGSL struct name, Rust size, [(field, Rust offset)]) for the layout test.
@@ -171,7 +171,7 @@ pub fn layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         layout!(Guide { root, length, normal, _pad0 }),
         layout!(StrandVertex { position, _pad0, tangent, _pad1 }),
         layout!(StrandAttr { radius, variation, root_uv }),
-        layout!(FrameUniforms { view_proj, view, camera_position, focal_px, light_position, light_intensity, light_color, opacity, base_color, color_variation, viewport, vertices, _pad_model, ka, kd, ks, kajiya_kay_p, alpha_r_deg, beta_r, beta_m, beta_n, sigma_a, alpha_deg, eta, min_width_px, shadow_enabled, shadow_layers, light_view_proj, shadow_near, shadow_far, shadow_k, shadow_step, shadow_spacing, shadow_layer_base, shadow_map_size, pcf_radius, scalp_bias, wboit_depth_scale, vertex_step, _pad2 }),
+        layout!(FrameUniforms { view_proj, view, camera_position, focal_px, light_position, light_intensity, light_color, opacity, base_color, color_variation, viewport, vertices, _pad_model, ka, kd, ks, kajiya_kay_p, alpha_r_deg, beta_r, beta_m, beta_n, sigma_a, alpha_deg, eta, min_width_px, shadow_enabled, shadow_layers, light_view_proj, shadow_near, shadow_far, shadow_k, shadow_step, shadow_spacing, shadow_layer_base, shadow_map_size, pcf_radius, scalp_bias, wboit_depth_scale, vertex_step, shadow_vertex_step }),
     ]
 }
 

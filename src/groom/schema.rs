@@ -481,7 +481,7 @@ section! {
         map_size: u32 = 1024 => num(16, 8192, "pixels");
         /// Percentage-closer filtering radius: (2r + 1)^2 texels are averaged.
         pcf_radius: u32 = 1 => num(0, 3, "texels");
-        /// The light's passes (Z0, opacity) draw every n-th strand vertex (and always the tip): 1/n of their triangles, a coarser polyline in maps that PCF blurs anyway. 1 draws every vertex (the reference method always does); 2 (the default) measured shadow RMSE 0.0179 against 0.0169 for 1, for 30 % less light-pass time (docs/TRADEOFFS.md).
+        /// The light's passes (Z0, opacity) draw every n-th strand vertex (and always the tip), and hair looks up its transmittance at those vertices, interpolating between: 1/n of the light's triangles and lookups, a coarser polyline in maps that PCF blurs anyway. 1 is every vertex (the reference method always is); 2, the default, measured shadow RMSE 0.0179 against 0.0169 and beauty RMSE 7e-4 against 1, for 30 % less light-pass time and 40 % less lookup time (docs/TRADEOFFS.md).
         vertex_step: u32 = 2 => num(1, 8, "vertices");
     }
 }

@@ -41,3 +41,13 @@ pub fn shade_vertex(u: &FrameUniforms, model: u32, position: Vec3, tangent: Vec3
         shade_point(u, model, position, tangent, 0.0, variation, transmittance)
     }
 }
+
+/// `transmittance_span` (shaders/shading/hair.wgsl): strand vertex `k` of `v` takes the light's transmittance
+/// from the drawn vertices `lo` and `hi` (every `step`-th and the tip), weight `t` on `hi`.
+pub fn transmittance_span(k: u32, v: u32, step: u32) -> (u32, u32, f32) {
+    let step = step.max(1);
+    let lo = (k / step) * step;
+    let hi = (lo + step).min(v.saturating_sub(1));
+    let t = if hi > lo { (k - lo) as f32 / (hi - lo) as f32 } else { 0.0 };
+    (lo, hi, t)
+}

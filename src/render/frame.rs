@@ -248,6 +248,15 @@ impl Renderer {
         Ok(colors)
     }
 
+    /// Read back the shadow_strands stage's transmittance per strand vertex (only the vertices the light drew are written; the rest keep their last value, 1 at first).
+    pub fn read_strand_transmittance(&self, scene: &SceneGpu) -> Result<Vec<f32>, GpuError> {
+        let mut t = Vec::new();
+        for c in &scene.strands.chunks {
+            t.extend(bytemuck::pod_collect_to_vec::<u8, f32>(&self.gpu.read_buffer(&c.transmittance, c.transmittance.size())?));
+        }
+        Ok(t)
+    }
+
     /// Read back every interpolated strand (tests compare it with the CPU twin).
     pub fn read_strands(&self, scene: &SceneGpu) -> Result<(Vec<crate::gpu::types::StrandVertex>, Vec<crate::gpu::types::StrandAttr>), GpuError> {
         Interpolate::read_back(&self.gpu, &scene.strands)
@@ -280,12 +289,14 @@ impl Renderer {
         let frame_bind = self.frame_bind(&uniforms, Shading::of(groom));
         if let (Some(maps), true) = (&maps, groom.shadows.enabled) {
             frame.passes.push(self.timed("shadow.strands", "shadows.enabled: transmittance per strand vertex, once for every hair pass", |enc| {
-                self.strand_shadow.encode(&self.gpu, enc, &frame_bind, &maps.bind, &scene.strands);
+                // Only the vertices the light's passes drew (shadows.vertex_step); hair stages interpolate between them.
+                let drawn = super::ribbon::drawn_vertices(scene.strands.vertices_per_strand, uniforms.shadow_vertex_step);
+                self.strand_shadow.encode(&self.gpu, enc, &frame_bind, &maps.bind, &scene.strands, drawn);
             }));
         }
         if groom.shading.rate == ShadingRate::Vertex {
             frame.passes.push(self.timed("shade.strands", "shading.rate = vertex: the shading model once per strand vertex, for every hair pass", |enc| {
-                self.strand_shade.encode(&self.gpu, enc, &frame_bind, shadow_bind, &scene.strands);
+                self.strand_shade.encode(&self.gpu, enc, &frame_bind, shadow_bind, &scene.strands, scene.strands.vertices_per_strand);
             }));
         }
 
@@ -595,8 +606,7 @@ impl Renderer {
         let why_prefix = if groom.shadows.enabled { "shadows.enabled" } else if asked { "a shadow or opacity layer is requested" } else { "" };
         let mut base = frame_uniforms(groom, &light.camera, size, size);
         apply_shadow(&mut base, groom, light, false, 0);
-        // The many-layer reference is what the approximations are scored against: every vertex.
-        base.vertex_step = if groom.shadows.method == ShadowMethod::Reference { 1 } else { groom.shadows.vertex_step };
+        base.vertex_step = base.shadow_vertex_step;
         let light_bind = self.frame_bind(&base, Shading::default());
         frame.passes.push(self.timed("shadow.scalp", &format!("{why_prefix}: the scalp's depth from the light (it occludes hair behind it)"), |enc| {
             let mut pass = begin_depth(enc, "comb.shadow.scalp", &maps.scalp);
@@ -753,6 +763,8 @@ pub fn apply_shadow(u: &mut FrameUniforms, g: &Groom, light: &LightSetup, enable
     u.shadow_map_size = light.map_size as f32;
     u.pcf_radius = g.shadows.pcf_radius;
     u.scalp_bias = 1e-3 * light.extent.max(light.camera.far - light.camera.near);
+    // The many-layer reference is what the approximations are scored against: every vertex.
+    u.shadow_vertex_step = if g.shadows.method == ShadowMethod::Reference { 1 } else { g.shadows.vertex_step.max(1) };
 }
 
 fn copy_whole(enc: &mut wgpu::CommandEncoder, from: &Target, to: &Target) {

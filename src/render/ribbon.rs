@@ -338,4 +338,21 @@ mod tests {
         assert_eq!(drawn_vertices(20, 1), 20);
         assert_eq!(drawn_vertices(20, 2), 11);
     }
+
+    #[test]
+    fn every_vertex_interpolates_between_two_drawn_ones() {
+        use crate::reference::hair::transmittance_span;
+        for vertices in [2u32, 3, 8, 20, 32] {
+            for step in 1..=8 {
+                let drawn: Vec<u32> = (0..drawn_vertices(vertices, step)).map(|i| (i * step).min(vertices - 1)).collect();
+                for k in 0..vertices {
+                    let (lo, hi, t) = transmittance_span(k, vertices, step);
+                    assert!(drawn.contains(&lo) && drawn.contains(&hi), "{vertices}/{step}: vertex {k} uses {lo}, {hi} not in {drawn:?}");
+                    assert!(lo <= k && k <= hi && (0.0..=1.0).contains(&t), "{vertices}/{step}: vertex {k}: {lo} {hi} {t}");
+                    let exact = lo as f32 + t * (hi - lo) as f32;
+                    assert!((exact - k as f32).abs() < 1e-5, "{vertices}/{step}: vertex {k} sits at {exact}");
+                }
+            }
+        }
+    }
 }

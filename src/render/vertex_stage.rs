@@ -96,8 +96,9 @@ impl VertexStage {
             .clone()
     }
 
-    /// Encode one dispatch per strand chunk.
-    pub fn encode(&self, gpu: &Gpu, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, shadow: &wgpu::BindGroup, strands: &StrandBuffers) {
+    /// Encode one dispatch per strand chunk, `per_strand` invocations per strand (the strand's vertices, or the ones a stage visits).
+    #[allow(clippy::too_many_arguments)]
+    pub fn encode(&self, gpu: &Gpu, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, shadow: &wgpu::BindGroup, strands: &StrandBuffers, per_strand: u32) {
         let pipeline = self.pipeline(frame.shading);
         for chunk in &strands.chunks {
             let entries: Vec<_> = self.buffers.iter().enumerate().map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.of(chunk).as_entire_binding() }).collect();
@@ -107,7 +108,7 @@ impl VertexStage {
             pass.set_bind_group(0, &frame.bind, &[]);
             pass.set_bind_group(1, &bind, &[]);
             pass.set_bind_group(3, shadow, &[]);
-            let (x, y) = workgroup_grid(chunk.count * strands.vertices_per_strand);
+            let (x, y) = workgroup_grid(chunk.count * per_strand);
             pass.dispatch_workgroups(x, y, 1);
         }
     }

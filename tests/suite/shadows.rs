@@ -69,3 +69,25 @@ fn a_coarser_light_polyline_costs_little_shadow_accuracy() {
     assert!(errors[1].1 < 1.25 * every, "step 2 adds more than a quarter of the DOM's own error: {errors:?}");
     assert!(errors[3].1 > errors[0].1, "dropping 7 of 8 vertices should cost something: {errors:?}");
 }
+
+#[test]
+fn the_strand_shadow_stage_writes_only_the_vertices_the_light_drew() {
+    // shadows.vertex_step = 3 with 20 vertices: vertices 0, 3, ..., 18 and the tip 19 get a lookup,
+    // the others keep the buffer's initial 1 (the hair stages interpolate them, transmittance_span).
+    let s = scene(&["strands.vertices=20", "shadows.vertex_step=3", "guides.count=40"]);
+    let r = renderer();
+    let (prepared, _) = r.prepare(&s).unwrap();
+    let g = &s.loaded.groom;
+    r.render(g, &prepared, &Request { width: 32, height: 24, layers: vec![Layer::Beauty], floor: false }).unwrap();
+    let t = r.read_strand_transmittance(&prepared).unwrap();
+    drop(r);
+    let drawn = |k: usize| k % 3 == 0 || k == 19;
+    let shadowed_drawn = t.iter().enumerate().filter(|(i, v)| drawn(i % 20) && **v < 0.999).count();
+    assert!(shadowed_drawn > t.len() / 20, "too few drawn vertices are in shadow: {shadowed_drawn} of {}", t.len());
+    for (i, v) in t.iter().enumerate() {
+        assert!(v.is_finite() && (0.0..=1.0).contains(v), "vertex {i}: {v}");
+        if !drawn(i % 20) {
+            assert_eq!(*v, 1.0, "vertex {i} (strand vertex {}) was looked up", i % 20);
+        }
+    }
+}
