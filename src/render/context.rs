@@ -151,6 +151,11 @@ impl Gpu {
 
     /// Copy a buffer to the CPU (blocking).
     pub fn read_buffer(&self, buffer: &wgpu::Buffer, size: u64) -> Result<Vec<u8>, GpuError> {
+        self.read_buffer_at(buffer, 0, size)
+    }
+
+    /// Copy `size` bytes from `offset` of a COPY_SRC buffer back to the CPU (waits for the GPU).
+    pub fn read_buffer_at(&self, buffer: &wgpu::Buffer, offset: u64, size: u64) -> Result<Vec<u8>, GpuError> {
         if size == 0 {
             return Ok(Vec::new());
         }
@@ -161,7 +166,7 @@ impl Gpu {
             mapped_at_creation: false,
         });
         let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("comb.readback") });
-        encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+        encoder.copy_buffer_to_buffer(buffer, offset, &staging, 0, size);
         self.queue.submit([encoder.finish()]);
         self.map_read(&staging, size)
     }

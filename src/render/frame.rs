@@ -488,9 +488,8 @@ impl Renderer {
             mapped_at_creation: false,
         });
         let samples = |i: u32| -> Result<u64, GpuError> {
-            let bytes = self.gpu.read_buffer(&resolve, SLOT * (i as u64 + 1))?;
-            let at = (SLOT * i as u64) as usize;
-            Ok(u64::from_le_bytes(bytes[at..at + 8].try_into().expect("8 bytes")))
+            let bytes = self.gpu.read_buffer_at(&resolve, SLOT * i as u64, 8)?;
+            Ok(u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes")))
         };
         let mut layers: Vec<(Target, Target)> = Vec::new();
         for i in 0..max_layers {
