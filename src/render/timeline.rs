@@ -1,9 +1,9 @@
 //! The frame's pass clock: each pass's encoding in, the pass submitted and its time out.
 //!
 //! With timestamp queries the passes are submitted back to back, never waited for one by one,
-//! so the driver can overlap one pass's vertex work and setup with the previous pass's
-//! rasterization (on lavapipe: the queue thread bins pass N + 1 while the raster threads shade
-//! pass N). Each pass writes a timestamp at its start and its end; its time runs from the end
+//! so a driver may overlap one pass's vertex work and setup with the previous pass's
+//! rasterization and the GPU does not idle for a CPU round trip after each pass (on lavapipe,
+//! where dependent passes serialize anyway, the frame measured the same either way). Each pass writes a timestamp at its start and its end; its time runs from the end
 //! of the previous pass, or from its own start when the CPU waited for the GPU in between (a
 //! readback, an occlusion query), to its own end, so the times add up to the frame's GPU time.
 //! Without timestamp queries each pass is waited for and timed by the wall clock.
