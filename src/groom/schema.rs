@@ -232,6 +232,18 @@ choice! {
 }
 
 choice! {
+    /// How depth peeling finds each pixel's k nearest fragments (the layers are the same either way).
+    pub enum PeelBy {
+        /// `nearest` where the device has 64-bit atomics and `transparency.layers` is at most 8, else `passes`.
+        Auto = "auto",
+        /// One raster pass per layer, each behind the previous one; stops at the first empty layer.
+        Passes = "passes",
+        /// Two compute passes: one rasterizes every ribbon and keeps each pixel's k nearest fragments (64-bit atomics), one shades them. Costs 8 bytes per layer and pixel.
+        Nearest = "nearest",
+    }
+}
+
+choice! {
     /// How hair self-shadowing is computed.
     pub enum ShadowMethod {
         /// Deep opacity maps with `shadows.layers` layers (Yuksel and Keyser 2008).
@@ -459,6 +471,8 @@ section! {
         method: TransparencyMethod = TransparencyMethod::DepthPeel => other;
         /// Depth-peeling layers (peeling stops early at the first empty layer).
         layers: u32 = 3 => num(1, 16, "count");
+        /// How peeling finds the layers: raster passes, or compute selection of each pixel's nearest fragments (docs/TRADEOFFS.md measures both).
+        peel_by: PeelBy = PeelBy::Auto => other;
         /// Exact reference: fragment-list storage, in fragments per pixel on average (capped by the adapter's buffer limit); when it overflows the reference falls back to peeling until empty.
         reference_budget: u32 = 16 => num(1, 256, "fragments per pixel");
     }

@@ -86,6 +86,8 @@ pub struct Gpu {
     pub limits: wgpu::Limits,
     /// Whether render-pass timestamp queries are available.
     pub timestamps: bool,
+    /// Whether shaders may use 64-bit integers and every 64-bit buffer atomic (the compute peel, render/peel_nearest.rs).
+    pub int64_atomics: bool,
     /// How many times the CPU has waited for the GPU (a frame's timeline restarts a pass's clock after a wait).
     pub waits: std::sync::atomic::AtomicU64,
 }
@@ -102,12 +104,21 @@ impl Gpu {
         Self::open(&adapter, "comb.device").await
     }
 
-    /// Open a device on `adapter` with the adapter's own limits (and timestamp queries when it has them).
+    /// Open a device on `adapter` with the adapter's own limits (and timestamp queries and 64-bit atomics when it has them).
     pub async fn open(adapter: &wgpu::Adapter, label: &str) -> Result<Gpu, GpuError> {
         let info = adapter.get_info();
-        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        let has = adapter.features();
+        let timestamps = has.contains(wgpu::Features::TIMESTAMP_QUERY);
+        let int64 = wgpu::Features::SHADER_INT64 | wgpu::Features::SHADER_INT64_ATOMIC_ALL_OPS;
+        let int64_atomics = has.contains(int64);
         let limits = adapter.limits();
-        let features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
+        let mut features = wgpu::Features::empty();
+        if timestamps {
+            features |= wgpu::Features::TIMESTAMP_QUERY;
+        }
+        if int64_atomics {
+            features |= int64;
+        }
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some(label),
@@ -117,7 +128,7 @@ impl Gpu {
             })
             .await
             .map_err(|e| GpuError::Device { adapter: info.name.clone(), message: e.to_string() })?;
-        Ok(Gpu { device, queue, info, limits, timestamps, waits: Default::default() })
+        Ok(Gpu { device, queue, info, limits, timestamps, int64_atomics, waits: Default::default() })
     }
 
     /// One line describing the adapter: name, backend, driver.

@@ -11,7 +11,8 @@ use super::scalp::{Scalp, ScalpKind, ScalpMesh};
 use super::shadow::{self, LightSetup, ShadowMaps};
 use super::targets::{self, Target, COLOR_FORMAT, DEPTH_FORMAT};
 use crate::gpu::types::FrameUniforms;
-use crate::groom::schema::{Absorption, Groom, ShadingRate, ShadowMethod, TransparencyMethod};
+use crate::groom::schema::{Absorption, Groom, PeelBy, ShadingRate, ShadowMethod, TransparencyMethod};
+use super::peel_nearest::{NearestLayers, PeelNearest};
 use super::timeline::{PassClock, Timeline};
 use super::vertex_stage::VertexStage;
 use super::ribbon::{CompileLog, FrameBind, Shading};
@@ -187,6 +188,8 @@ pub struct Renderer {
     strand_shade: VertexStage,
     compiles: CompileLog,
     reference: super::reference::Reference,
+    /// The compute peel (None: the device has no 64-bit atomics).
+    peel_nearest: Option<PeelNearest>,
     /// Strand-chunk cap (None: the adapter's binding limit decides).
     pub max_chunk_strands: Option<u32>,
     timeline: std::sync::Mutex<Timeline>,
@@ -215,10 +218,12 @@ impl Renderer {
             let strand_shadow = VertexStage::new(&gpu, "shadow_strands", false, &[Vertices, Transmittance], &frame_layout, &shadow_layout, compiles.clone());
             let strand_shade = VertexStage::new(&gpu, "shade_strands", true, &[Vertices, Attrs, Transmittance, Colors], &frame_layout, &shadow_layout, compiles.clone());
             let reference = super::reference::Reference::new(&gpu);
-            (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, reference)
+            let peel_nearest = PeelNearest::new(&gpu, &frame_layout, &ribbon.strand_layout, compiles.clone());
+            (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, (reference, peel_nearest))
         })?;
+        let (reference, peel_nearest) = reference;
         let timeline = std::sync::Mutex::new(Timeline::new(&gpu));
-        Ok(Renderer { gpu, frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, compiles, reference, timeline, max_chunk_strands: None })
+        Ok(Renderer { gpu, frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, compiles, reference, peel_nearest, timeline, max_chunk_strands: None })
     }
 
     /// Upload a scene and interpolate its strands (the `interpolate` pass).
@@ -306,6 +311,7 @@ impl Renderer {
         // 2. Hair, by transparency method.
         let method = groom.transparency.method;
         let mut weighted: Option<(Target, Target)> = None;
+        let mut nearest: Option<NearestLayers> = None;
         // The exact reference: per-pixel fragment lists first, peeling until empty if they overflow.
         let exact = if method == TransparencyMethod::Reference { self.exact(&mut frame, groom, &frame_bind, scene, &scalp_color, &scalp_depth, w, h)? } else { None };
         let (beauty_target, depth_target, peels) = match method {
@@ -347,9 +353,25 @@ impl Renderer {
                 let depth = self.hair_depth(&mut frame, req, "the fragment lists write no depth", &frame_bind, scene, scalp_depth, w, h);
                 (scalp_color, depth, Vec::new())
             }
+            TransparencyMethod::DepthPeel if self.nearest_stage(groom, scene, &frame_bind, w, h).is_ok() => {
+                let Ok(stage) = self.nearest_stage(groom, scene, &frame_bind, w, h) else { unreachable!("checked by the guard") };
+                let k = groom.transparency.layers;
+                let prepared = stage.prepare(&self.gpu, &scene.strands, &frame_bind, &scalp_depth, k, w, h);
+                let why = format!("depth_peel by nearest: every ribbon rasterized in compute, each pixel's {k} nearest fragments in front of the scalp kept (64-bit atomics)");
+                frame.passes.push(self.timed("peel.select", &why, |enc| stage.encode_select(enc, &frame_bind, &scene.binds, &prepared)));
+                frame.passes.push(self.timed("peel.resolve", &format!("depth_peel by nearest: the kept fragments shaded into {k} layers"), |enc| stage.encode_resolve(enc, &frame_bind, &scene.binds, &prepared)));
+                nearest = Some(prepared.out);
+                (scalp_color, prepared.depth, Vec::new())
+            }
             TransparencyMethod::DepthPeel | TransparencyMethod::Reference => {
                 let max_layers = if method == TransparencyMethod::Reference { MAX_REFERENCE_LAYERS } else { groom.transparency.layers };
                 let peels = self.peel(&mut frame, method, max_layers, &frame_bind, shadow_bind, scene, &scalp_depth, w, h)?;
+                if method == TransparencyMethod::DepthPeel {
+                    // --explain says why peeling took raster passes.
+                    if let (Err(reason), Some(first)) = (self.nearest_stage(groom, scene, &frame_bind, w, h), frame.passes.iter_mut().find(|p| p.name == "peel.0")) {
+                        first.why = format!("{} (transparency.peel_by: {reason})", first.why);
+                    }
+                }
                 let first_depth = match peels.first() {
                     Some((_, d)) => d,
                     None => &scalp_depth,
@@ -387,14 +409,23 @@ impl Renderer {
         let passes_before = frame.passes.len();
         let needs_beauty = req.layers.iter().any(|l| matches!(l, Layer::Beauty | Layer::Alpha));
         let mut peel_pixels = Vec::new();
-        if !peels.is_empty() && (needs_beauty || req.layers.iter().any(|l| matches!(l, Layer::Peel(_)))) {
+        let wants_peels = needs_beauty || req.layers.iter().any(|l| matches!(l, Layer::Peel(_)));
+        if !peels.is_empty() && wants_peels {
             for (c, _) in &peels {
                 peel_pixels.push(targets::read(&self.gpu, c)?);
             }
         }
+        if let Some(n) = &nearest {
+            frame.peel_layers = n.filled(&self.gpu)?;
+            if wants_peels {
+                for i in 0..frame.peel_layers {
+                    peel_pixels.push(targets::read_layer(&self.gpu, &n.colors, i)?);
+                }
+            }
+        }
         let beauty = if needs_beauty {
             let mut base = targets::read(&self.gpu, &beauty_target)?;
-            if !peels.is_empty() {
+            if !peel_pixels.is_empty() {
                 composite_under(&peel_pixels, &mut base);
             }
             if let Some(pixels) = &exact {
@@ -551,6 +582,23 @@ impl Renderer {
         };
         frame.passes.push(Pass::wall("reference.resolve", why, t.elapsed().as_secs_f64() * 1e3));
         Ok(resolved)
+    }
+
+    /// The compute peel when this frame's depth peeling uses it (transparency.peel_by), else why not.
+    fn nearest_stage(&self, groom: &Groom, scene: &SceneGpu, frame_bind: &FrameBind, w: u32, h: u32) -> Result<&PeelNearest, &'static str> {
+        let k = groom.transparency.layers;
+        match groom.transparency.peel_by {
+            PeelBy::Passes => Err("raster passes asked for"),
+            PeelBy::Auto if k > super::peel_nearest::AUTO_MAX_LAYERS => Err("more than 8 layers peel by passes"),
+            _ => {
+                let stage = self.peel_nearest.as_ref().ok_or("this device has no 64-bit atomics, so raster passes")?;
+                if PeelNearest::fits(&self.gpu, &scene.strands, frame_bind.vertex_step, k, w, h) {
+                    Ok(stage)
+                } else {
+                    Err("the layers' slots exceed the device's buffer limit, so raster passes")
+                }
+            }
+        }
     }
 
     fn frame_bind(&self, uniforms: &FrameUniforms, shading: Shading) -> FrameBind {

@@ -11,6 +11,10 @@ pub const HASH: &str = include_str!("../../shaders/shared/hash.wgsl");
 pub const INTERPOLATE: &str = include_str!("../../shaders/interpolate.wgsl");
 /// shaders/ribbon.wgsl
 pub const RIBBON: &str = include_str!("../../shaders/ribbon.wgsl");
+/// shaders/ribbon_geometry.wgsl (the ribbon corners and their shading inputs, shared by the raster and compute hair passes)
+pub const RIBBON_GEOMETRY: &str = include_str!("../../shaders/ribbon_geometry.wgsl");
+/// shaders/peel_nearest.wgsl
+pub const PEEL_NEAREST: &str = include_str!("../../shaders/peel_nearest.wgsl");
 /// shaders/shadow_lookup.wgsl
 pub const SHADOW_LOOKUP: &str = include_str!("../../shaders/shadow_lookup.wgsl");
 /// shaders/shadow_strands.wgsl
@@ -43,7 +47,8 @@ pub fn shading_library() -> String {
 pub fn stages() -> Vec<(&'static str, String)> {
     vec![
         ("interpolate", [TYPES, HASH, INTERPOLATE].join("\n")),
-        ("ribbon", [TYPES, &shading_library(), SHADING_HAIR, SHADOW_LOOKUP, RIBBON].join("\n")),
+        ("ribbon", [TYPES, &shading_library(), SHADING_HAIR, SHADOW_LOOKUP, RIBBON_GEOMETRY, RIBBON].join("\n")),
+        ("peel_nearest", [TYPES, &shading_library(), SHADING_HAIR, RIBBON_GEOMETRY, PEEL_NEAREST].join("\n")),
         ("shade_strands", [TYPES, &shading_library(), SHADING_HAIR, SHADE_STRANDS].join("\n")),
         ("scalp", [TYPES, SHADOW_LOOKUP, SCALP].join("\n")),
         ("reference_resolve", REFERENCE_RESOLVE.to_string()),

@@ -1,4 +1,4 @@
-//! Render targets: image size in, colour (RGBA16F) and depth (D32F) textures out, and their read-back to f32 pixels.
+//! Render targets: image size in, colour (RGBA16F) and depth (D32F) textures out, and their read-back (also of R32F) to f32 pixels.
 
 use super::context::{Gpu, GpuError};
 
@@ -41,6 +41,8 @@ pub fn read_layer(gpu: &Gpu, texture: &wgpu::Texture, array_layer: u32) -> Resul
     let size = wgpu::Extent3d { depth_or_array_layers: 1, ..texture.size() };
     let (w, h) = (size.width, size.height);
     let format = texture.format();
+    // Depth and R32Float (the compute peel's depth) are one f32 per pixel; colour is RGBA16F.
+    let single = format == DEPTH_FORMAT || format == wgpu::TextureFormat::R32Float;
     let texel = format.block_copy_size(Some(wgpu::TextureAspect::All).filter(|_| format != DEPTH_FORMAT).or(Some(wgpu::TextureAspect::DepthOnly))).unwrap_or(4);
     let unpadded = w * texel;
     let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
@@ -64,10 +66,10 @@ pub fn read_layer(gpu: &Gpu, texture: &wgpu::Texture, array_layer: u32) -> Resul
     );
     gpu.queue.submit([encoder.finish()]);
     let raw = gpu.map_read(&staging, bytes)?;
-    let mut out = Vec::with_capacity((w * h * if format == DEPTH_FORMAT { 1 } else { 4 }) as usize);
+    let mut out = Vec::with_capacity((w * h * if single { 1 } else { 4 }) as usize);
     for row in raw.chunks_exact(padded as usize) {
         let row = &row[..unpadded as usize];
-        if format == DEPTH_FORMAT {
+        if single {
             out.extend(row.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])));
         } else {
             out.extend(row.chunks_exact(2).map(|b| half::f16::from_le_bytes([b[0], b[1]]).to_f32()));

@@ -1,0 +1,69 @@
+// Ribbon geometry: interpolated strand vertices (vertex pulling) + frame uniforms in, one camera-facing ribbon corner with its attributes out.
+// Shared by the raster ribbon passes (ribbon.wgsl) and the compute peel (peel_nearest.wgsl), so both see the same ribbons.
+// Strands narrower than min_width_px are widened to it and their alpha scaled by true coverage (TressFX, vkhr).
+
+@group(0) @binding(0) var<uniform> frame: FrameUniforms;
+@group(1) @binding(0) var<storage, read> strand_vertices: array<StrandVertex>;
+@group(1) @binding(1) var<storage, read> strand_attrs: array<StrandAttr>;
+@group(1) @binding(2) var<storage, read> strand_transmittance: array<f32>;
+@group(1) @binding(3) var<storage, read> strand_colors: array<vec4<f32>>;
+
+struct RibbonOut {
+    // Invariant: the peel depth pass and the shade-at-equal-depth pass must compute bit-identical depths.
+    @builtin(position) @invariant clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) tangent: vec3<f32>,
+    @location(2) side: f32,
+    @location(3) coverage: f32,
+    @location(4) @interpolate(flat) strand: u32,
+    @location(5) view_depth: f32,
+    @location(6) transmittance: f32,
+    // shading.rate = vertex: the shade_strands stage's radiance, interpolated along the strand.
+    @location(7) color: vec3<f32>,
+}
+
+// Ribbon corner `side` (-1 or 1) at vertex k of a strand: the vertex stage of every ribbon pass,
+// and the corners the compute peel (peel_nearest.wgsl) rasterizes itself.
+fn ribbon_vertex(strand: u32, k: u32, side: f32) -> RibbonOut {
+    let v = frame.vertices;
+    let sv = strand_vertices[strand * v + k];
+    let attr = strand_attrs[strand];
+    let u = f32(k) / f32(v - 1u);
+    let radius = attr.radius * (1.0 - u);
+    let to_camera = frame.camera_position - sv.position;
+    let view_dir = to_camera * inverseSqrt(max(dot(to_camera, to_camera), 1e-30));
+    var across = cross(sv.tangent, view_dir);
+    let across_len2 = dot(across, across);
+    across = select(shading_perpendicular(view_dir), across * inverseSqrt(max(across_len2, 1e-30)), across_len2 > 1e-12);
+    let depth = max(-(frame.view * vec4<f32>(sv.position, 1.0)).z, 1e-7);
+    let width_px = 2.0 * radius * frame.focal_px / depth;
+    let drawn_px = max(width_px, frame.min_width_px);
+    var out: RibbonOut;
+    let world = sv.position + across * (side * 0.5 * drawn_px * depth / frame.focal_px);
+    out.clip = frame.view_proj * vec4<f32>(world, 1.0);
+    out.world = world;
+    out.tangent = sv.tangent;
+    out.side = side;
+    out.coverage = clamp(width_px / max(drawn_px, 1e-30), 0.0, 1.0);
+    out.strand = strand;
+    out.view_depth = -(frame.view * vec4<f32>(world, 1.0)).z;
+    if (frame.shadow_enabled != 0u) {
+        let span = transmittance_span(k, v);
+        out.transmittance = mix(strand_transmittance[strand * v + span.lo], strand_transmittance[strand * v + span.hi], span.t);
+    } else {
+        out.transmittance = 1.0;
+    }
+    if (SHADING_RATE == 1u) {
+        out.color = strand_colors[strand * v + k].xyz;
+    }
+    return out;
+}
+
+// Linear radiance of a hair fragment (before opacity): the vertex stage's colour, or the model evaluated here.
+fn shade_hair(in: RibbonOut) -> vec3<f32> {
+    if (SHADING_RATE == 1u) {
+        return in.color;
+    }
+    return shade_point(in.world, in.tangent, in.side, strand_attrs[in.strand].variation, in.transmittance);
+}
+

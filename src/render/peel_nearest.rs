@@ -1,0 +1,244 @@
+//! Depth peeling in compute (`transparency.peel_by = nearest`): frame uniforms, strand chunks and the scalp depth in; k peeled layers (premultiplied RGBA, one texture array), the nearest depth and the count of layers that hold fragments out.
+//!
+//! Two compute passes replace k raster passes (shaders/peel_nearest.wgsl): `peel.select` rasterizes
+//! every ribbon segment itself and keeps each pixel's k nearest fragments with 64-bit atomics;
+//! `peel.resolve` shades exactly those fragments into their layers. On lavapipe a raster pass pays
+//! about 0.27 µs of single-threaded triangle setup per triangle, so k passes over a million
+//! triangles cost k x 300 ms; the compute passes run on every core. Needs 64-bit integers and
+//! buffer atomics (`Gpu::int64_atomics`); without them `auto` peels by raster passes.
+
+use super::context::Gpu;
+use super::interpolate::StrandBuffers;
+use super::ribbon::{drawn_vertices, CompileLog, FrameBind, Shading};
+use super::targets::{self, Target};
+use std::collections::HashMap;
+use std::sync::Mutex;
+use wgpu::util::DeviceExt;
+
+/// Layer colours of the compute peel (an array texture, one layer per peel layer; STORAGE_BINDING).
+pub const LAYER_FORMAT: wgpu::TextureFormat = targets::COLOR_FORMAT;
+/// The nearest depth (NDC z, like the raster passes' depth targets).
+pub const DEPTH_OUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
+
+/// Most layers `auto` peels in compute: the slots take 8 bytes per layer and pixel (8 layers at 1920x1080: 133 MB).
+pub const AUTO_MAX_LAYERS: u32 = 8;
+
+/// The uniforms of one chunk's dispatches (shaders/peel_nearest.wgsl `PeelParams`).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct PeelParams {
+    layers: u32,
+    first_segment: u32,
+    segments: u32,
+    strands: u32,
+}
+
+/// What the compute peel wrote.
+pub struct NearestLayers {
+    /// k premultiplied RGBA layers, nearest first (array layers of one texture).
+    pub colors: wgpu::Texture,
+    /// Per layer: nonzero when some pixel has a fragment there.
+    occupied: wgpu::Buffer,
+    /// Layers asked for.
+    pub layers: u32,
+}
+
+impl NearestLayers {
+    /// Layers that hold at least one fragment (they come first: a pixel fills its slots in order).
+    pub fn filled(&self, gpu: &Gpu) -> Result<u32, super::context::GpuError> {
+        let bytes = gpu.read_buffer(&self.occupied, 4 * self.layers as u64)?;
+        Ok(bytemuck::pod_collect_to_vec::<u8, u32>(&bytes).iter().take_while(|&&o| o != 0).count() as u32)
+    }
+}
+
+/// The two pipelines (resolve per shading variant) and their layouts.
+pub struct PeelNearest {
+    device: wgpu::Device,
+    module: wgpu::ShaderModule,
+    layout: wgpu::BindGroupLayout,
+    pipeline_layout: wgpu::PipelineLayout,
+    pipelines: Mutex<HashMap<(bool, Shading), wgpu::ComputePipeline>>,
+    compiles: CompileLog,
+}
+
+impl PeelNearest {
+    /// Build the stage; `None` when the device has no 64-bit atomics (the module would not compile).
+    pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout, strand_layout: &wgpu::BindGroupLayout, compiles: CompileLog) -> Option<PeelNearest> {
+        if !gpu.int64_atomics {
+            return None;
+        }
+        let storage = |binding, read_only| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only }, has_dynamic_offset: false, min_binding_size: None },
+            count: None,
+        };
+        let storage_texture = |binding, format, view_dimension| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::StorageTexture { access: wgpu::StorageTextureAccess::WriteOnly, format, view_dimension },
+            count: None,
+        };
+        let layout = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("comb.peel_nearest"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false },
+                    count: None,
+                },
+                storage(1, false),
+                storage_texture(2, LAYER_FORMAT, wgpu::TextureViewDimension::D2Array),
+                storage_texture(3, DEPTH_OUT_FORMAT, wgpu::TextureViewDimension::D2),
+                storage(4, false),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 5,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+                    count: None,
+                },
+            ],
+        });
+        let pipeline_layout = gpu.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("comb.peel_nearest"),
+            bind_group_layouts: &[Some(frame_layout), Some(strand_layout), Some(&layout)],
+            immediate_size: 0,
+        });
+        let module = super::shaders::module(&gpu.device, "peel_nearest");
+        Some(PeelNearest { device: gpu.device.clone(), module, layout, pipeline_layout, pipelines: Mutex::new(HashMap::new()), compiles })
+    }
+
+    /// `select` (true) or `resolve` for a shading variant (select does not shade), built on first use.
+    fn pipeline(&self, select: bool, shading: Shading) -> wgpu::ComputePipeline {
+        let shading = if select { Shading::default() } else { shading };
+        let mut cache = self.pipelines.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        cache
+            .entry((select, shading))
+            .or_insert_with(|| {
+                self.compiles.build(|| {
+                    let constants = shading.constants();
+                    self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                        label: Some(if select { "comb.peel_nearest.select" } else { "comb.peel_nearest.resolve" }),
+                        layout: Some(&self.pipeline_layout),
+                        module: &self.module,
+                        entry_point: Some(if select { "select_nearest" } else { "resolve_nearest" }),
+                        compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+                        cache: None,
+                    })
+                })
+            })
+            .clone()
+    }
+
+    /// Whether `layers` layers at w x h fit the device (slots are one buffer of 8 bytes per layer and pixel; segment ids are 32-bit).
+    pub fn fits(gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, layers: u32, w: u32, h: u32) -> bool {
+        let segments = drawn_vertices(strands.vertices_per_strand, vertex_step).saturating_sub(1) as u64 * strands.strands as u64;
+        let bytes = 8 * layers as u64 * w as u64 * h as u64;
+        !strands.chunks.is_empty() && segments < u32::MAX as u64 && bytes <= gpu.max_binding_bytes() && layers <= gpu.limits.max_texture_array_layers
+    }
+
+    /// Allocate the outputs and the per-chunk bind groups for one frame.
+    pub fn prepare(&self, gpu: &Gpu, strands: &StrandBuffers, frame: &FrameBind, scalp_depth: &Target, layers: u32, w: u32, h: u32) -> Prepared {
+        let slots = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("comb.peel_nearest.slots"),
+            size: 8 * layers as u64 * w as u64 * h as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let colors = gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("comb.peel_nearest.layers"),
+            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: layers },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: LAYER_FORMAT,
+            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let colors_view = colors.create_view(&wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() });
+        let depth_texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("comb.peel_nearest.depth"),
+            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH_OUT_FORMAT,
+            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let depth = Target { view: depth_texture.create_view(&Default::default()), texture: depth_texture };
+        let occupied = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("comb.peel_nearest.occupied"),
+            size: 4 * layers as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let segments = drawn_vertices(strands.vertices_per_strand, frame.vertex_step).saturating_sub(1);
+        let mut first_segment = 0u32;
+        let chunks = strands
+            .chunks
+            .iter()
+            .map(|chunk| {
+                let params = PeelParams { layers, first_segment, segments, strands: chunk.count };
+                first_segment += chunk.count * segments;
+                let uniforms = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("comb.peel_nearest.params"), contents: bytemuck::bytes_of(&params), usage: wgpu::BufferUsages::UNIFORM });
+                let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("comb.peel_nearest"),
+                    layout: &self.layout,
+                    entries: &[
+                        wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&scalp_depth.view) },
+                        wgpu::BindGroupEntry { binding: 1, resource: slots.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&colors_view) },
+                        wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&depth.view) },
+                        wgpu::BindGroupEntry { binding: 4, resource: occupied.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 5, resource: uniforms.as_entire_binding() },
+                    ],
+                });
+                (bind, chunk.count * segments)
+            })
+            .collect();
+        Prepared { slots, chunks, out: NearestLayers { colors, occupied, layers }, depth, size: (w, h) }
+    }
+
+    /// `peel.select`: clear the slots, then every chunk's segments offered to their pixels.
+    pub fn encode_select(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared) {
+        // Slots hold inverted keys, so zero (what clear_buffer writes) is empty.
+        enc.clear_buffer(&p.slots, 0, None);
+        enc.clear_buffer(&p.out.occupied, 0, None);
+        let pipeline = self.pipeline(true, frame.shading);
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.peel_nearest.select"), timestamp_writes: None });
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &frame.bind, &[]);
+        for (strands, (bind, segments)) in strand_binds.iter().zip(&p.chunks) {
+            pass.set_bind_group(1, strands, &[]);
+            pass.set_bind_group(2, bind, &[]);
+            let (x, y) = super::vertex_stage::workgroup_grid(*segments);
+            pass.dispatch_workgroups(x, y, 1);
+        }
+    }
+
+    /// `peel.resolve`: each pixel's kept fragments shaded into their layers, chunk by chunk.
+    pub fn encode_resolve(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared) {
+        let pipeline = self.pipeline(false, frame.shading);
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.peel_nearest.resolve"), timestamp_writes: None });
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &frame.bind, &[]);
+        for (strands, (bind, _)) in strand_binds.iter().zip(&p.chunks) {
+            pass.set_bind_group(1, strands, &[]);
+            pass.set_bind_group(2, bind, &[]);
+            pass.dispatch_workgroups(p.size.0.div_ceil(8), p.size.1.div_ceil(8), 1);
+        }
+    }
+}
+
+/// One frame's buffers and bind groups.
+pub struct Prepared {
+    slots: wgpu::Buffer,
+    chunks: Vec<(wgpu::BindGroup, u32)>,
+    /// The layers.
+    pub out: NearestLayers,
+    /// NDC depth of each pixel's nearest fragment (the scalp's where no hair is), R32Float.
+    pub depth: Target,
+    size: (u32, u32),
+}
