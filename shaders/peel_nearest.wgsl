@@ -60,41 +60,44 @@ fn owns_boundary(a: vec2<i32>, b: vec2<i32>) -> bool {
     return (d.y == 0 && d.x > 0) || d.y < 0;
 }
 
-// Barycentric weights of pixel centre `p` in triangle (a, b, c), or negative x when p is not covered.
+fn inside(w: i64, a: vec2<i32>, b: vec2<i32>) -> bool {
+    return w > 0li || (w == 0li && owns_boundary(a, b));
+}
+
+// Barycentric weights of pixel centre `p` in triangle (a, b, c), or x < 0 when p is not covered (the raster passes' rule).
 fn cover(a: vec2<i32>, b: vec2<i32>, c: vec2<i32>, p: vec2<i32>) -> vec3<f32> {
-    var area = edge(a, b, c);
+    let area = edge(a, b, c);
     if (area == 0li) {
         return vec3<f32>(-1.0);
     }
-    var b2 = b;
-    var c2 = c;
-    var flip = false;
-    if (area < 0li) {
-        b2 = c;
-        c2 = b;
-        area = -area;
-        flip = true;
+    var w0: i64;
+    var w1: i64;
+    var w2: i64;
+    var covered: bool;
+    if (area > 0li) {
+        w0 = edge(b, c, p);
+        w1 = edge(c, a, p);
+        w2 = edge(a, b, p);
+        covered = inside(w0, b, c) && inside(w1, c, a) && inside(w2, a, b);
+    } else {
+        // Reversed winding: the same test on (a, c, b), weights negated back.
+        w0 = edge(c, b, p);
+        w1 = edge(a, c, p);
+        w2 = edge(b, a, p);
+        covered = inside(w0, c, b) && inside(w1, a, c) && inside(w2, b, a);
     }
-    let w0 = edge(b2, c2, p);
-    let w1 = edge(c2, a, p);
-    let w2 = edge(a, b2, p);
-    let in0 = w0 > 0li || (w0 == 0li && owns_boundary(b2, c2));
-    let in1 = w1 > 0li || (w1 == 0li && owns_boundary(c2, a));
-    let in2 = w2 > 0li || (w2 == 0li && owns_boundary(a, b2));
-    if (!(in0 && in1 && in2)) {
+    if (!covered) {
         return vec3<f32>(-1.0);
     }
-    let inv = 1.0 / f32(area);
-    let l = vec3<f32>(f32(w0) * inv, f32(w1) * inv, f32(w2) * inv);
-    // Weights in the caller's (a, b, c) order.
-    return select(l, l.xzy, flip);
+    let inv = 1.0 / f32(select(-area, area, area > 0li));
+    return vec3<f32>(f32(w0) * inv, f32(w1) * inv, f32(w2) * inv);
 }
 
-fn pixel_centre(x: u32, y: u32) -> vec2<i32> {
-    return vec2<i32>(i32(x) * 256 + 128, i32(y) * 256 + 128);
+fn pixel_centre(x: i32, y: i32) -> vec2<i32> {
+    return vec2<i32>(x * 256 + 128, y * 256 + 128);
 }
 
-// Strand and first drawn vertex of a chunk-local segment; the segment runs to the next drawn vertex.
+// Strand and drawn vertices of a chunk-local segment.
 struct Segment {
     strand: u32,
     k0: u32,
@@ -107,45 +110,13 @@ fn segment_of(local: u32) -> Segment {
     return Segment(local / peel.segments, min(j * step, frame.vertices - 1u), min((j + 1u) * step, frame.vertices - 1u));
 }
 
-// The ribbon quad of a segment as the raster passes draw it: a strip (k0 -, k0 +, k1 -, k1 +), triangles (0, 1, 2) and (1, 2, 3).
-struct Quad {
-    v: array<RibbonOut, 4>,
-    c: array<Corner, 4>,
-}
-
-fn quad_of(s: Segment) -> Quad {
-    var q: Quad;
-    q.v[0] = ribbon_vertex(s.strand, s.k0, -1.0);
-    q.v[1] = ribbon_vertex(s.strand, s.k0, 1.0);
-    q.v[2] = ribbon_vertex(s.strand, s.k1, -1.0);
-    q.v[3] = ribbon_vertex(s.strand, s.k1, 1.0);
-    for (var i = 0u; i < 4u; i++) {
-        q.c[i] = window_corner(q.v[i].clip);
+// Where the row of fixed-point height y crosses edge a -> b (x in fixed point), folded into [lo, hi].
+fn cross_row(a: vec2<i32>, b: vec2<i32>, y: i32, span: vec2<f32>) -> vec2<f32> {
+    if ((y < min(a.y, b.y)) || (y > max(a.y, b.y)) || a.y == b.y) {
+        return span;
     }
-    return q;
-}
-
-// Which triangle of the quad covers p (0 or 1, -1: neither) and its weights on corners (first, first+1, first+2).
-struct Hit {
-    first: i32,
-    l: vec3<f32>,
-}
-
-fn hit(q: Quad, p: vec2<i32>) -> Hit {
-    let l0 = cover(q.c[0].p, q.c[1].p, q.c[2].p, p);
-    if (l0.x >= 0.0) {
-        return Hit(0, l0);
-    }
-    let l1 = cover(q.c[1].p, q.c[2].p, q.c[3].p, p);
-    if (l1.x >= 0.0) {
-        return Hit(1, l1);
-    }
-    return Hit(-1, vec3<f32>(0.0));
-}
-
-fn hit_depth(q: Quad, h: Hit) -> f32 {
-    let i = u32(h.first);
-    return h.l.x * q.c[i].z + h.l.y * q.c[i + 1u].z + h.l.z * q.c[i + 2u].z;
+    let x = f32(a.x) + f32(b.x - a.x) * (f32(y - a.y) / f32(b.y - a.y));
+    return vec2<f32>(min(span.x, x), max(span.y, x));
 }
 
 // Keep key among a pixel's k smallest: the inverted key atomicMax'd down the slots, carrying whatever each slot gives up.
@@ -164,52 +135,174 @@ fn insert(base: u32, key: u64) {
     }
 }
 
-// Pass 1: one invocation per ribbon segment; every pixel centre its quad covers, in front of the scalp, offered to the pixel's slots.
+// A triangle set up for the select pass's inner loop: exact edge functions in i32 over fixed-point coordinates relative to
+// `origin`, pre-biased by the top-left rule (covered iff all three are >= 0), and its depth plane. Valid (`ok`) only for
+// triangles under 64 px on each side, where every product fits 32 bits; larger ones take the 64-bit test (`cover`).
+struct Tri {
+    ok: bool,
+    a: vec3<i32>,
+    b: vec3<i32>,
+    c: vec3<i32>,
+    z0: f32,
+    dz: vec2<f32>,
+    p0: vec2<i32>,
+}
+
+const SMALL: i32 = 16384;
+
+fn setup(p0: vec2<i32>, p1_in: vec2<i32>, p2_in: vec2<i32>, z0: f32, z1_in: f32, z2_in: f32, origin: vec2<i32>) -> Tri {
+    var t: Tri;
+    t.ok = false;
+    let lo = min(p0, min(p1_in, p2_in));
+    let hi = max(p0, max(p1_in, p2_in));
+    if (any(hi - lo >= vec2<i32>(SMALL))) {
+        return t;
+    }
+    var p1 = p1_in - origin;
+    var p2 = p2_in - origin;
+    var z1 = z1_in;
+    var z2 = z2_in;
+    let q0 = p0 - origin;
+    var area = (p1.x - q0.x) * (p2.y - q0.y) - (p1.y - q0.y) * (p2.x - q0.x);
+    if (area == 0) {
+        // Degenerate: covers nothing, which is what `ok` with impossible edges says.
+        t.ok = true;
+        t.a = vec3<i32>(0);
+        t.b = vec3<i32>(0);
+        t.c = vec3<i32>(-1);
+        return t;
+    }
+    if (area < 0) {
+        let swap = p1;
+        p1 = p2;
+        p2 = swap;
+        z1 = z2_in;
+        z2 = z1_in;
+        area = -area;
+    }
+    // Edge a -> b: E(p) = (b.x - a.x)(p.y - a.y) - (b.y - a.y)(p.x - a.x) = A p.x + B p.y + C.
+    let e_from = array<vec2<i32>, 3>(p1, p2, q0);
+    let e_to = array<vec2<i32>, 3>(p2, q0, p1);
+    var ea: vec3<i32>;
+    var eb: vec3<i32>;
+    var ec: vec3<i32>;
+    for (var i = 0; i < 3; i++) {
+        let f = e_from[i];
+        let d = e_to[i] - f;
+        ea[i] = -d.y;
+        eb[i] = d.x;
+        ec[i] = d.y * f.x - d.x * f.y - select(1, 0, owns_boundary(f, e_to[i]));
+    }
+    t.ok = true;
+    t.a = ea;
+    t.b = eb;
+    t.c = ec;
+    let inv = 1.0 / f32(area);
+    let d1 = vec2<f32>(p1 - q0);
+    let d2 = vec2<f32>(p2 - q0);
+    t.z0 = z0;
+    t.dz = vec2<f32>((z1 - z0) * d2.y - (z2 - z0) * d1.y, (z2 - z0) * d1.x - (z1 - z0) * d2.x) * inv;
+    t.p0 = q0;
+    return t;
+}
+
+// Depth of a covered pixel centre p (relative to the origin) in a set-up triangle, or -1 when not covered.
+fn tri_depth(t: Tri, p: vec2<i32>) -> f32 {
+    let e = t.a * p.x + t.b * p.y + t.c;
+    if ((e.x | e.y | e.z) < 0) {
+        return -1.0;
+    }
+    let d = vec2<f32>(p - t.p0);
+    return t.z0 + dot(t.dz, d);
+}
+
+// Depth at p of whichever triangle of the quad covers it, or -1, by the 64-bit test (quads with a side over 64 px).
+fn quad_depth_wide(c0: Corner, c1: Corner, c2: Corner, c3: Corner, p: vec2<i32>) -> f32 {
+    let l = cover(c0.p, c1.p, c2.p, p);
+    if (l.x >= 0.0) {
+        return l.x * c0.z + l.y * c1.z + l.z * c2.z;
+    }
+    let m = cover(c1.p, c2.p, c3.p, p);
+    return select(-1.0, m.x * c1.z + m.y * c2.z + m.z * c3.z, m.x >= 0.0);
+}
+
+// A covered pixel's fragment offered to its slots unless it is clipped or behind the scalp (the scalp's depth test is Less).
+fn offer(x: i32, y: i32, z: f32, key_id: u64) {
+    if (z < 0.0 || z > 1.0 || z >= textureLoad(scalp_depth, vec2<i32>(x, y), 0)) {
+        return;
+    }
+    let pixel = u32(y) * u32(frame.viewport.x) + u32(x);
+    insert(pixel * peel.layers, (u64(bitcast<u32>(z)) << 32u) | key_id);
+}
+
+// Pass 1: one invocation per ribbon segment, whose quad is the strip (k0 -, k0 +, k1 -, k1 +) the raster passes draw as
+// triangles (0, 1, 2) and (1, 2, 3). Row by row, the pixel centres between the quad's edge crossings are tested exactly;
+// each covered one in front of the scalp is offered to its pixel's slots.
 @compute @workgroup_size(64)
 fn select_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let local = id.x + id.y * groups.x * 64u;
     if (local >= peel.strands * peel.segments) {
         return;
     }
-    let q = quad_of(segment_of(local));
-    for (var i = 0u; i < 4u; i++) {
-        // Behind the eye: the raster passes would clip; such a segment is dropped (hair this close to the camera is not framed).
-        if (q.v[i].clip.w <= 1e-6) {
-            return;
-        }
+    let s = segment_of(local);
+    let v0 = ribbon_vertex(s.strand, s.k0, -1.0).clip;
+    let v1 = ribbon_vertex(s.strand, s.k0, 1.0).clip;
+    let v2 = ribbon_vertex(s.strand, s.k1, -1.0).clip;
+    let v3 = ribbon_vertex(s.strand, s.k1, 1.0).clip;
+    // Behind the eye: the raster passes would clip; such a segment is dropped (hair this close to the camera is not framed).
+    if (min(min(v0.w, v1.w), min(v2.w, v3.w)) <= 1e-6) {
+        return;
     }
-    let lo = min(min(q.c[0].p, q.c[1].p), min(q.c[2].p, q.c[3].p));
-    let hi = max(max(q.c[0].p, q.c[1].p), max(q.c[2].p, q.c[3].p));
+    let c0 = window_corner(v0);
+    let c1 = window_corner(v1);
+    let c2 = window_corner(v2);
+    let c3 = window_corner(v3);
     let size = vec2<i32>(frame.viewport);
-    // Pixels whose centres (256 i + 128) lie in the bounds.
-    let first = max((lo - vec2<i32>(128) + vec2<i32>(255)) >> vec2<u32>(8u), vec2<i32>(0));
-    let last = min((hi - vec2<i32>(128)) >> vec2<u32>(8u), size - vec2<i32>(1));
+    let lo = min(min(c0.p, c1.p), min(c2.p, c3.p));
+    let hi = max(max(c0.p, c1.p), max(c2.p, c3.p));
+    let origin = lo - vec2<i32>(512);
+    let t0 = setup(c0.p, c1.p, c2.p, c0.z, c1.z, c2.z, origin);
+    let t1 = setup(c1.p, c2.p, c3.p, c1.z, c2.z, c3.z, origin);
+    // Rows whose centres (256 y + 128) lie in the quad's height.
+    let first_row = max((lo.y - 128 + 255) >> 8u, 0);
+    let last_row = min((hi.y - 128) >> 8u, size.y - 1);
     let key_id = u64(peel.first_segment + local);
-    for (var y = first.y; y <= last.y; y++) {
-        for (var x = first.x; x <= last.x; x++) {
-            let h = hit(q, pixel_centre(u32(x), u32(y)));
-            if (h.first < 0) {
-                continue;
+    for (var y = first_row; y <= last_row; y++) {
+        let cy = y * 256 + 128;
+        // The row's extent over both triangles: crossings of the outline and the shared diagonal, one pixel of margin.
+        var span = vec2<f32>(3.4e38, -3.4e38);
+        span = cross_row(c0.p, c1.p, cy, span);
+        span = cross_row(c1.p, c3.p, cy, span);
+        span = cross_row(c3.p, c2.p, cy, span);
+        span = cross_row(c2.p, c0.p, cy, span);
+        span = cross_row(c1.p, c2.p, cy, span);
+        if (span.x > span.y) {
+            continue;
+        }
+        let x0 = max(i32(floor((span.x - 128.0) / 256.0)), 0);
+        let x1 = min(i32(ceil((span.y - 128.0) / 256.0)), size.x - 1);
+        // The 32-bit test in the common case; the 64-bit one only for a quad too wide for it (kept out of the common loop).
+        if (t0.ok && t1.ok) {
+            for (var x = x0; x <= x1; x++) {
+                let p = pixel_centre(x, y) - origin;
+                var z = tri_depth(t0, p);
+                if (z < 0.0) {
+                    z = tri_depth(t1, p);
+                }
+                offer(x, y, z, key_id);
             }
-            let z = hit_depth(q, h);
-            // Depth clipping, and the scalp bounds every layer (its depth test is Less).
-            if (z < 0.0 || z > 1.0 || z >= textureLoad(scalp_depth, vec2<i32>(x, y), 0)) {
-                continue;
+        } else {
+            for (var x = x0; x <= x1; x++) {
+                offer(x, y, quad_depth_wide(c0, c1, c2, c3, pixel_centre(x, y)), key_id);
             }
-            let pixel = u32(y) * u32(size.x) + u32(x);
-            insert(pixel * peel.layers, (u64(bitcast<u32>(z)) << 32u) | key_id);
         }
     }
 }
 
-// Perspective-correct interpolation of a hit's corner attributes (what the raster passes hand their fragment stage).
-fn fragment_of(q: Quad, h: Hit) -> RibbonOut {
-    let i = u32(h.first);
-    let w = h.l * vec3<f32>(q.c[i].inv_w, q.c[i + 1u].inv_w, q.c[i + 2u].inv_w);
+// Perspective-correct interpolation of three corners' attributes at window weights l (what a raster pass hands its fragment stage).
+fn interpolate3(a: RibbonOut, b: RibbonOut, c: RibbonOut, ca: Corner, cb: Corner, cc: Corner, l: vec3<f32>) -> RibbonOut {
+    let w = l * vec3<f32>(ca.inv_w, cb.inv_w, cc.inv_w);
     let p = w / max(w.x + w.y + w.z, 1e-30);
-    let a = q.v[i];
-    let b = q.v[i + 1u];
-    let c = q.v[i + 2u];
     var out = a;
     out.world = p.x * a.world + p.y * b.world + p.z * c.world;
     out.tangent = p.x * a.tangent + p.y * b.tangent + p.z * c.tangent;
@@ -219,6 +312,33 @@ fn fragment_of(q: Quad, h: Hit) -> RibbonOut {
     out.transmittance = p.x * a.transmittance + p.y * b.transmittance + p.z * c.transmittance;
     out.color = p.x * a.color + p.y * b.color + p.z * c.color;
     return out;
+}
+
+// Premultiplied colour of a kept fragment: its segment's quad rebuilt, the covering triangle found by the same exact test.
+fn shade_kept(segment: u32, p: vec2<i32>) -> vec4<f32> {
+    let s = segment_of(segment);
+    let v0 = ribbon_vertex(s.strand, s.k0, -1.0);
+    let v1 = ribbon_vertex(s.strand, s.k0, 1.0);
+    let v2 = ribbon_vertex(s.strand, s.k1, -1.0);
+    let v3 = ribbon_vertex(s.strand, s.k1, 1.0);
+    let c0 = window_corner(v0.clip);
+    let c1 = window_corner(v1.clip);
+    let c2 = window_corner(v2.clip);
+    let c3 = window_corner(v3.clip);
+    var f: RibbonOut;
+    let l0 = cover(c0.p, c1.p, c2.p, p);
+    if (l0.x >= 0.0) {
+        f = interpolate3(v0, v1, v2, c0, c1, c2, l0);
+    } else {
+        let l1 = cover(c1.p, c2.p, c3.p, p);
+        if (l1.x < 0.0) {
+            // Cannot happen (select kept it by the same exact test); transparent rather than a guess.
+            return vec4<f32>(0.0);
+        }
+        f = interpolate3(v1, v2, v3, c1, c2, c3, l1);
+    }
+    let alpha = frame.opacity * f.coverage;
+    return vec4<f32>(shade_hair(f) * alpha, alpha);
 }
 
 // Pass 2: one invocation per pixel (per chunk): each kept fragment of this chunk shaded into its layer; the first chunk also
@@ -232,6 +352,7 @@ fn resolve_nearest(@builtin(global_invocation_id) id: vec3<u32>) {
     let base = (id.y * size.x + id.x) * peel.layers;
     let first_chunk = peel.first_segment == 0u;
     let chunk_end = peel.first_segment + peel.strands * peel.segments;
+    let p = pixel_centre(i32(id.x), i32(id.y));
     for (var i = 0u; i < peel.layers; i++) {
         let stored = atomicLoad(&slots[base + i]);
         let key = ~stored;
@@ -248,16 +369,7 @@ fn resolve_nearest(@builtin(global_invocation_id) id: vec3<u32>) {
         if (segment < peel.first_segment || segment >= chunk_end) {
             continue;
         }
-        let q = quad_of(segment_of(segment - peel.first_segment));
-        let h = hit(q, pixel_centre(id.x, id.y));
-        if (h.first < 0) {
-            // Cannot happen (the same exact test as select); leave the layer transparent rather than guess.
-            textureStore(layers_out, id.xy, i, vec4<f32>(0.0));
-            continue;
-        }
-        let f = fragment_of(q, h);
-        let alpha = frame.opacity * f.coverage;
-        textureStore(layers_out, id.xy, i, vec4<f32>(shade_hair(f) * alpha, alpha));
+        textureStore(layers_out, id.xy, i, shade_kept(segment - peel.first_segment, p));
         if (i == 0u) {
             textureStore(depth_out, id.xy, vec4<f32>(bitcast<f32>(u32(key >> 32u)), 0.0, 0.0, 0.0));
         }
