@@ -22,7 +22,8 @@ struct PeelParams {
 
 @group(2) @binding(0) var scalp_depth: texture_depth_2d;
 @group(2) @binding(1) var<storage, read_write> slots: array<atomic<u64>>;
-@group(2) @binding(2) var layers_out: texture_storage_2d_array<rgba16float, write>;
+// Layer i of pixel (x, y) at i x width x height + y x width + x: premultiplied RGBA as four halves (pack2x16float).
+@group(2) @binding(2) var<storage, read_write> layers_out: array<vec2<u32>>;
 @group(2) @binding(3) var depth_out: texture_storage_2d<r32float, write>;
 @group(2) @binding(4) var<storage, read_write> occupied: array<atomic<u32>>;
 @group(2) @binding(5) var<uniform> peel: PeelParams;
@@ -342,14 +343,15 @@ fn shade_kept(segment: u32, p: vec2<i32>) -> vec4<f32> {
 }
 
 // Pass 2: one invocation per pixel (per chunk): each kept fragment of this chunk shaded into its layer; the first chunk also
-// clears the empty slots' layers and writes the nearest depth where no hair is (the scalp's).
+// writes the nearest depth where no hair is (the scalp's).
 @compute @workgroup_size(8, 8)
 fn resolve_nearest(@builtin(global_invocation_id) id: vec3<u32>) {
     let size = vec2<u32>(frame.viewport);
     if (id.x >= size.x || id.y >= size.y) {
         return;
     }
-    let base = (id.y * size.x + id.x) * peel.layers;
+    let pixel = id.y * size.x + id.x;
+    let base = pixel * peel.layers;
     let first_chunk = peel.first_segment == 0u;
     let chunk_end = peel.first_segment + peel.strands * peel.segments;
     let p = pixel_centre(i32(id.x), i32(id.y));
@@ -357,8 +359,8 @@ fn resolve_nearest(@builtin(global_invocation_id) id: vec3<u32>) {
         let stored = atomicLoad(&slots[base + i]);
         let key = ~stored;
         if (stored == EMPTY) {
+            // Layers start cleared (transparent); where no hair is the depth is the scalp's.
             if (first_chunk) {
-                textureStore(layers_out, id.xy, i, vec4<f32>(0.0));
                 if (i == 0u) {
                     textureStore(depth_out, id.xy, vec4<f32>(textureLoad(scalp_depth, id.xy, 0), 0.0, 0.0, 0.0));
                 }
@@ -369,7 +371,8 @@ fn resolve_nearest(@builtin(global_invocation_id) id: vec3<u32>) {
         if (segment < peel.first_segment || segment >= chunk_end) {
             continue;
         }
-        textureStore(layers_out, id.xy, i, shade_kept(segment - peel.first_segment, p));
+        let c = shade_kept(segment - peel.first_segment, p);
+        layers_out[i * size.x * size.y + pixel] = vec2<u32>(pack2x16float(c.xy), pack2x16float(c.zw));
         if (i == 0u) {
             textureStore(depth_out, id.xy, vec4<f32>(bitcast<f32>(u32(key >> 32u)), 0.0, 0.0, 0.0));
         }

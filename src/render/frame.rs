@@ -419,7 +419,7 @@ impl Renderer {
             frame.peel_layers = n.filled(&self.gpu)?;
             if wants_peels {
                 for i in 0..frame.peel_layers {
-                    peel_pixels.push(targets::read_layer(&self.gpu, &n.colors, i)?);
+                    peel_pixels.push(n.read(&self.gpu, i)?);
                 }
             }
         }

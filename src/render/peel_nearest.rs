@@ -1,4 +1,4 @@
-//! Depth peeling in compute (`transparency.peel_by = nearest`): frame uniforms, strand chunks and the scalp depth in; k peeled layers (premultiplied RGBA, one texture array), the nearest depth and the count of layers that hold fragments out.
+//! Depth peeling in compute (`transparency.peel_by = nearest`): frame uniforms, strand chunks and the scalp depth in; k peeled layers (premultiplied RGBA16F, one buffer), the nearest depth and the count of layers that hold fragments out.
 //!
 //! Two compute passes replace k raster passes (shaders/peel_nearest.wgsl): `peel.select` rasterizes
 //! every ribbon segment itself and keeps each pixel's k nearest fragments with 64-bit atomics;
@@ -15,8 +15,6 @@ use std::collections::HashMap;
 use std::sync::Mutex;
 use wgpu::util::DeviceExt;
 
-/// Layer colours of the compute peel (an array texture, one layer per peel layer; STORAGE_BINDING).
-pub const LAYER_FORMAT: wgpu::TextureFormat = targets::COLOR_FORMAT;
 /// The nearest depth (NDC z, like the raster passes' depth targets).
 pub const DEPTH_OUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 
@@ -35,8 +33,10 @@ struct PeelParams {
 
 /// What the compute peel wrote.
 pub struct NearestLayers {
-    /// k premultiplied RGBA layers, nearest first (array layers of one texture).
-    pub colors: wgpu::Texture,
+    /// k premultiplied RGBA16F layers, nearest first, one after the other (a buffer: on lavapipe storage-texture stores cost more than the shading).
+    colors: wgpu::Buffer,
+    /// Pixels per layer.
+    pixels: u64,
     /// Per layer: nonzero when some pixel has a fragment there.
     occupied: wgpu::Buffer,
     /// Layers asked for.
@@ -48,6 +48,12 @@ impl NearestLayers {
     pub fn filled(&self, gpu: &Gpu) -> Result<u32, super::context::GpuError> {
         let bytes = gpu.read_buffer(&self.occupied, 4 * self.layers as u64)?;
         Ok(bytemuck::pod_collect_to_vec::<u8, u32>(&bytes).iter().take_while(|&&o| o != 0).count() as u32)
+    }
+
+    /// Layer i's premultiplied RGBA, 4 x f32 per pixel, row-major from the top.
+    pub fn read(&self, gpu: &Gpu, i: u32) -> Result<Vec<f32>, super::context::GpuError> {
+        let bytes = gpu.read_buffer_at(&self.colors, 8 * self.pixels * i as u64, 8 * self.pixels)?;
+        Ok(bytes.chunks_exact(2).map(|b| half::f16::from_le_bytes([b[0], b[1]]).to_f32()).collect())
     }
 }
 
@@ -89,7 +95,7 @@ impl PeelNearest {
                     count: None,
                 },
                 storage(1, false),
-                storage_texture(2, LAYER_FORMAT, wgpu::TextureViewDimension::D2Array),
+                storage(2, false),
                 storage_texture(3, DEPTH_OUT_FORMAT, wgpu::TextureViewDimension::D2),
                 storage(4, false),
                 wgpu::BindGroupLayoutEntry {
@@ -146,17 +152,13 @@ impl PeelNearest {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let colors = gpu.device.create_texture(&wgpu::TextureDescriptor {
+        let pixels = w as u64 * h as u64;
+        let colors = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("comb.peel_nearest.layers"),
-            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: layers },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: LAYER_FORMAT,
-            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
+            size: 8 * layers as u64 * pixels,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
         });
-        let colors_view = colors.create_view(&wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() });
         let depth_texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("comb.peel_nearest.depth"),
             size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
@@ -189,7 +191,7 @@ impl PeelNearest {
                     entries: &[
                         wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&scalp_depth.view) },
                         wgpu::BindGroupEntry { binding: 1, resource: slots.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&colors_view) },
+                        wgpu::BindGroupEntry { binding: 2, resource: colors.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&depth.view) },
                         wgpu::BindGroupEntry { binding: 4, resource: occupied.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 5, resource: uniforms.as_entire_binding() },
@@ -198,7 +200,7 @@ impl PeelNearest {
                 (bind, chunk.count * segments)
             })
             .collect();
-        Prepared { slots, chunks, out: NearestLayers { colors, occupied, layers }, depth, size: (w, h) }
+        Prepared { slots, chunks, out: NearestLayers { colors, pixels, occupied, layers }, depth, size: (w, h) }
     }
 
     /// `peel.select`: clear the slots, then every chunk's segments offered to their pixels.
@@ -206,6 +208,7 @@ impl PeelNearest {
         // Slots hold inverted keys, so zero (what clear_buffer writes) is empty.
         enc.clear_buffer(&p.slots, 0, None);
         enc.clear_buffer(&p.out.occupied, 0, None);
+        enc.clear_buffer(&p.out.colors, 0, None);
         let pipeline = self.pipeline(true, frame.shading);
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.peel_nearest.select"), timestamp_writes: None });
         pass.set_pipeline(&pipeline);
