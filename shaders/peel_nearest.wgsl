@@ -1,6 +1,7 @@
 // Depth peeling by nearest-k selection in compute (transparency.peel_by = nearest): the ribbons of one strand chunk, the scalp depth and
-// frame uniforms in; every pixel's k nearest hair fragments in front of the scalp (select), then those fragments shaded into k
-// premultiplied layers and the nearest depth (resolve) out. The same layers depth peeling gives, in two passes instead of k.
+// frame uniforms in; both ribbon corners of every drawn vertex in window space (expand), every pixel's k nearest hair fragments
+// in front of the scalp (select), then those fragments shaded into k premultiplied layers and the nearest depth (resolve) out.
+// The same layers depth peeling gives, in three compute passes instead of k raster passes.
 //
 // The ribbons are ribbon_geometry.wgsl's, rasterized here the way the raster passes do: corners snapped to 1/256 pixel, pixel
 // centres tested with exact 64-bit edge functions and the top-left rule, depth interpolated linearly in screen space,
@@ -27,6 +28,22 @@ struct PeelParams {
 @group(2) @binding(3) var depth_out: texture_storage_2d<r32float, write>;
 @group(2) @binding(4) var<storage, read_write> occupied: array<atomic<u32>>;
 @group(2) @binding(5) var<uniform> peel: PeelParams;
+// Both window corners of every drawn vertex of the chunk (expand writes them once; select and resolve read them).
+@group(2) @binding(6) var<storage, read_write> window_vertices: array<WindowVertex>;
+
+struct WindowVertex {
+    // Fixed-point window positions of the - and + corners.
+    minus: vec2<i32>,
+    plus: vec2<i32>,
+    // NDC depth and 1/w of the - and + corners.
+    z: vec2<f32>,
+    inv_w: vec2<f32>,
+    // The ribbon's coverage at this vertex (ribbon_vertex: true width over drawn width).
+    coverage: f32,
+    // 1 when a corner is behind the eye (w <= 1e-6).
+    clipped: u32,
+    _pad: vec2<u32>,
+}
 
 // A slot nothing has reached (slots are cleared to zero and hold inverted keys).
 const EMPTY: u64 = 0lu;
@@ -103,12 +120,47 @@ struct Segment {
     strand: u32,
     k0: u32,
     k1: u32,
+    // Index of its first drawn vertex in window_vertices.
+    first: u32,
 }
 
 fn segment_of(local: u32) -> Segment {
     let step = max(frame.vertex_step, 1u);
     let j = local % peel.segments;
-    return Segment(local / peel.segments, min(j * step, frame.vertices - 1u), min((j + 1u) * step, frame.vertices - 1u));
+    let strand = local / peel.segments;
+    return Segment(strand, min(j * step, frame.vertices - 1u), min((j + 1u) * step, frame.vertices - 1u), strand * (peel.segments + 1u) + j);
+}
+
+fn corner_minus(w: WindowVertex) -> Corner {
+    return Corner(w.minus, w.z.x, w.inv_w.x);
+}
+
+fn corner_plus(w: WindowVertex) -> Corner {
+    return Corner(w.plus, w.z.y, w.inv_w.y);
+}
+
+// Pass 0: one invocation per drawn strand vertex: its two ribbon corners in window space, once for select and resolve.
+@compute @workgroup_size(64)
+fn expand_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let i = id.x + id.y * groups.x * 64u;
+    let drawn = peel.segments + 1u;
+    if (i >= peel.strands * drawn) {
+        return;
+    }
+    let strand = i / drawn;
+    let k = min((i % drawn) * max(frame.vertex_step, 1u), frame.vertices - 1u);
+    let m = ribbon_vertex(strand, k, -1.0);
+    let p = ribbon_vertex(strand, k, 1.0);
+    let cm = window_corner(m.clip);
+    let cp = window_corner(p.clip);
+    var w: WindowVertex;
+    w.minus = cm.p;
+    w.plus = cp.p;
+    w.z = vec2<f32>(cm.z, cp.z);
+    w.inv_w = vec2<f32>(cm.inv_w, cp.inv_w);
+    w.coverage = m.coverage;
+    w.clipped = select(0u, 1u, min(m.clip.w, p.clip.w) <= 1e-6);
+    window_vertices[i] = w;
 }
 
 // Where the row of fixed-point height y crosses edge a -> b (x in fixed point), folded into [lo, hi].
@@ -246,18 +298,16 @@ fn select_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wor
         return;
     }
     let s = segment_of(local);
-    let v0 = ribbon_vertex(s.strand, s.k0, -1.0).clip;
-    let v1 = ribbon_vertex(s.strand, s.k0, 1.0).clip;
-    let v2 = ribbon_vertex(s.strand, s.k1, -1.0).clip;
-    let v3 = ribbon_vertex(s.strand, s.k1, 1.0).clip;
+    let a = window_vertices[s.first];
+    let b = window_vertices[s.first + 1u];
     // Behind the eye: the raster passes would clip; such a segment is dropped (hair this close to the camera is not framed).
-    if (min(min(v0.w, v1.w), min(v2.w, v3.w)) <= 1e-6) {
+    if ((a.clipped | b.clipped) != 0u) {
         return;
     }
-    let c0 = window_corner(v0);
-    let c1 = window_corner(v1);
-    let c2 = window_corner(v2);
-    let c3 = window_corner(v3);
+    let c0 = corner_minus(a);
+    let c1 = corner_plus(a);
+    let c2 = corner_minus(b);
+    let c3 = corner_plus(b);
     let size = vec2<i32>(frame.viewport);
     let lo = min(min(c0.p, c1.p), min(c2.p, c3.p));
     let hi = max(max(c0.p, c1.p), max(c2.p, c3.p));
@@ -315,28 +365,45 @@ fn interpolate3(a: RibbonOut, b: RibbonOut, c: RibbonOut, ca: Corner, cb: Corner
     return out;
 }
 
-// Premultiplied colour of a kept fragment: its segment's quad rebuilt, the covering triangle found by the same exact test.
+// Premultiplied colour of a kept fragment: its segment's corners reread, the covering triangle found by the same exact test.
 fn shade_kept(segment: u32, p: vec2<i32>) -> vec4<f32> {
     let s = segment_of(segment);
+    let a = window_vertices[s.first];
+    let b = window_vertices[s.first + 1u];
+    let c0 = corner_minus(a);
+    let c1 = corner_plus(a);
+    let c2 = corner_minus(b);
+    let c3 = corner_plus(b);
+    // The covering triangle, its window weights and its corners (0, 1: vertex k0; 2, 3: vertex k1).
+    var l = cover(c0.p, c1.p, c2.p, p);
+    var second = false;
+    if (l.x < 0.0) {
+        l = cover(c1.p, c2.p, c3.p, p);
+        second = true;
+        if (l.x < 0.0) {
+            // Cannot happen (select kept it by the same exact test); transparent rather than a guess.
+            return vec4<f32>(0.0);
+        }
+    }
+    if (SHADING_RATE == 1u) {
+        // Colour and coverage are per strand vertex: only the perspective-correct weight on k1 is needed.
+        let w = l * select(vec3<f32>(c0.inv_w, c1.inv_w, c2.inv_w), vec3<f32>(c1.inv_w, c2.inv_w, c3.inv_w), second);
+        let q = w / max(w.x + w.y + w.z, 1e-30);
+        let t = select(q.z, q.y + q.z, second);
+        let base = s.strand * frame.vertices;
+        let color = mix(strand_colors[base + s.k0].xyz, strand_colors[base + s.k1].xyz, t);
+        let alpha = frame.opacity * mix(a.coverage, b.coverage, t);
+        return vec4<f32>(color * alpha, alpha);
+    }
     let v0 = ribbon_vertex(s.strand, s.k0, -1.0);
     let v1 = ribbon_vertex(s.strand, s.k0, 1.0);
     let v2 = ribbon_vertex(s.strand, s.k1, -1.0);
     let v3 = ribbon_vertex(s.strand, s.k1, 1.0);
-    let c0 = window_corner(v0.clip);
-    let c1 = window_corner(v1.clip);
-    let c2 = window_corner(v2.clip);
-    let c3 = window_corner(v3.clip);
     var f: RibbonOut;
-    let l0 = cover(c0.p, c1.p, c2.p, p);
-    if (l0.x >= 0.0) {
-        f = interpolate3(v0, v1, v2, c0, c1, c2, l0);
+    if (second) {
+        f = interpolate3(v1, v2, v3, c1, c2, c3, l);
     } else {
-        let l1 = cover(c1.p, c2.p, c3.p, p);
-        if (l1.x < 0.0) {
-            // Cannot happen (select kept it by the same exact test); transparent rather than a guess.
-            return vec4<f32>(0.0);
-        }
-        f = interpolate3(v1, v2, v3, c1, c2, c3, l1);
+        f = interpolate3(v0, v1, v2, c0, c1, c2, l);
     }
     let alpha = frame.opacity * f.coverage;
     return vec4<f32>(shade_hair(f) * alpha, alpha);

@@ -358,6 +358,7 @@ impl Renderer {
                 let k = groom.transparency.layers;
                 let prepared = stage.prepare(&self.gpu, &scene.strands, &frame_bind, &scalp_depth, k, w, h);
                 let why = format!("depth_peel by nearest: every ribbon rasterized in compute, each pixel's {k} nearest fragments in front of the scalp kept (64-bit atomics)");
+                frame.passes.push(self.timed("peel.expand", "depth_peel by nearest: both ribbon corners of every strand vertex in window space, once", |enc| stage.encode_expand(enc, &frame_bind, &scene.binds, &prepared)));
                 frame.passes.push(self.timed("peel.select", &why, |enc| stage.encode_select(enc, &frame_bind, &scene.binds, &prepared)));
                 frame.passes.push(self.timed("peel.resolve", &format!("depth_peel by nearest: the kept fragments shaded into {k} layers"), |enc| stage.encode_resolve(enc, &frame_bind, &scene.binds, &prepared)));
                 nearest = Some(prepared.out);

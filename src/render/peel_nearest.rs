@@ -1,6 +1,6 @@
 //! Depth peeling in compute (`transparency.peel_by = nearest`): frame uniforms, strand chunks and the scalp depth in; k peeled layers (premultiplied RGBA16F, one buffer), the nearest depth and the count of layers that hold fragments out.
 //!
-//! Two compute passes replace k raster passes (shaders/peel_nearest.wgsl): `peel.select` rasterizes
+//! Three compute passes replace k raster passes (shaders/peel_nearest.wgsl): `peel.expand` puts every ribbon corner in window space once; `peel.select` rasterizes
 //! every ribbon segment itself and keeps each pixel's k nearest fragments with 64-bit atomics;
 //! `peel.resolve` shades exactly those fragments into their layers. On lavapipe a raster pass pays
 //! about 0.27 µs of single-threaded triangle setup per triangle, so k passes over a million
@@ -57,13 +57,24 @@ impl NearestLayers {
     }
 }
 
-/// The two pipelines (resolve per shading variant) and their layouts.
+/// The three entry points of shaders/peel_nearest.wgsl.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum Stage {
+    Expand,
+    Select,
+    Resolve,
+}
+
+/// Bytes of one drawn vertex's window corners (`WindowVertex`).
+const WINDOW_VERTEX_BYTES: u64 = 48;
+
+/// The three pipelines (resolve per shading variant) and their layouts.
 pub struct PeelNearest {
     device: wgpu::Device,
     module: wgpu::ShaderModule,
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
-    pipelines: Mutex<HashMap<(bool, Shading), wgpu::ComputePipeline>>,
+    pipelines: Mutex<HashMap<(Stage, Shading), wgpu::ComputePipeline>>,
     compiles: CompileLog,
 }
 
@@ -104,6 +115,7 @@ impl PeelNearest {
                     ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
                     count: None,
                 },
+                storage(6, false),
             ],
         });
         let pipeline_layout = gpu.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -115,20 +127,25 @@ impl PeelNearest {
         Some(PeelNearest { device: gpu.device.clone(), module, layout, pipeline_layout, pipelines: Mutex::new(HashMap::new()), compiles })
     }
 
-    /// `select` (true) or `resolve` for a shading variant (select does not shade), built on first use.
-    fn pipeline(&self, select: bool, shading: Shading) -> wgpu::ComputePipeline {
-        let shading = if select { Shading::default() } else { shading };
+    /// A stage's pipeline for a shading variant (only resolve shades), built on first use.
+    fn pipeline(&self, stage: Stage, shading: Shading) -> wgpu::ComputePipeline {
+        let shading = if stage == Stage::Resolve { shading } else { Shading::default() };
+        let (label, entry) = match stage {
+            Stage::Expand => ("comb.peel_nearest.expand", "expand_nearest"),
+            Stage::Select => ("comb.peel_nearest.select", "select_nearest"),
+            Stage::Resolve => ("comb.peel_nearest.resolve", "resolve_nearest"),
+        };
         let mut cache = self.pipelines.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         cache
-            .entry((select, shading))
+            .entry((stage, shading))
             .or_insert_with(|| {
                 self.compiles.build(|| {
                     let constants = shading.constants();
                     self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                        label: Some(if select { "comb.peel_nearest.select" } else { "comb.peel_nearest.resolve" }),
+                        label: Some(label),
                         layout: Some(&self.pipeline_layout),
                         module: &self.module,
-                        entry_point: Some(if select { "select_nearest" } else { "resolve_nearest" }),
+                        entry_point: Some(entry),
                         compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
                         cache: None,
                     })
@@ -137,11 +154,14 @@ impl PeelNearest {
             .clone()
     }
 
-    /// Whether `layers` layers at w x h fit the device (slots are one buffer of 8 bytes per layer and pixel; segment ids are 32-bit).
+    /// Whether `layers` layers at w x h fit the device: the slots and the layers are one buffer each of 8 bytes per layer and pixel,
+    /// a chunk's window corners another (48 bytes per drawn vertex), and segment ids are 32-bit.
     pub fn fits(gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, layers: u32, w: u32, h: u32) -> bool {
-        let segments = drawn_vertices(strands.vertices_per_strand, vertex_step).saturating_sub(1) as u64 * strands.strands as u64;
+        let drawn = drawn_vertices(strands.vertices_per_strand, vertex_step) as u64;
+        let segments = drawn.saturating_sub(1) * strands.strands as u64;
         let bytes = 8 * layers as u64 * w as u64 * h as u64;
-        !strands.chunks.is_empty() && segments < u32::MAX as u64 && bytes <= gpu.max_binding_bytes() && layers <= gpu.limits.max_texture_array_layers
+        let corners = strands.chunks.iter().map(|c| c.count as u64 * drawn * WINDOW_VERTEX_BYTES).max().unwrap_or(0);
+        !strands.chunks.is_empty() && segments < u32::MAX as u64 && bytes.max(corners) <= gpu.max_binding_bytes()
     }
 
     /// Allocate the outputs and the per-chunk bind groups for one frame.
@@ -184,6 +204,12 @@ impl PeelNearest {
             .map(|chunk| {
                 let params = PeelParams { layers, first_segment, segments, strands: chunk.count };
                 first_segment += chunk.count * segments;
+                let corners = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("comb.peel_nearest.window_vertices"),
+                    size: (chunk.count as u64 * (segments as u64 + 1) * WINDOW_VERTEX_BYTES).max(WINDOW_VERTEX_BYTES),
+                    usage: wgpu::BufferUsages::STORAGE,
+                    mapped_at_creation: false,
+                });
                 let uniforms = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("comb.peel_nearest.params"), contents: bytemuck::bytes_of(&params), usage: wgpu::BufferUsages::UNIFORM });
                 let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("comb.peel_nearest"),
@@ -195,42 +221,46 @@ impl PeelNearest {
                         wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&depth.view) },
                         wgpu::BindGroupEntry { binding: 4, resource: occupied.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 5, resource: uniforms.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 6, resource: corners.as_entire_binding() },
                     ],
                 });
-                (bind, chunk.count * segments)
+                (bind, chunk.count * segments, chunk.count * (segments + 1))
             })
             .collect();
         Prepared { slots, chunks, out: NearestLayers { colors, pixels, occupied, layers }, depth, size: (w, h) }
     }
 
+    /// `peel.expand`: both window corners of every drawn vertex, chunk by chunk.
+    pub fn encode_expand(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared) {
+        self.dispatch(enc, Stage::Expand, frame, strand_binds, p, |&(_, _, drawn)| super::vertex_stage::workgroup_grid(drawn));
+    }
+
     /// `peel.select`: clear the slots, then every chunk's segments offered to their pixels.
     pub fn encode_select(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared) {
-        // Slots hold inverted keys, so zero (what clear_buffer writes) is empty.
+        // Slots hold inverted keys, so zero (what clear_buffer writes) is empty; layers start transparent.
         enc.clear_buffer(&p.slots, 0, None);
         enc.clear_buffer(&p.out.occupied, 0, None);
         enc.clear_buffer(&p.out.colors, 0, None);
-        let pipeline = self.pipeline(true, frame.shading);
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.peel_nearest.select"), timestamp_writes: None });
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &frame.bind, &[]);
-        for (strands, (bind, segments)) in strand_binds.iter().zip(&p.chunks) {
-            pass.set_bind_group(1, strands, &[]);
-            pass.set_bind_group(2, bind, &[]);
-            let (x, y) = super::vertex_stage::workgroup_grid(*segments);
-            pass.dispatch_workgroups(x, y, 1);
-        }
+        self.dispatch(enc, Stage::Select, frame, strand_binds, p, |&(_, segments, _)| super::vertex_stage::workgroup_grid(segments));
     }
 
     /// `peel.resolve`: each pixel's kept fragments shaded into their layers, chunk by chunk.
     pub fn encode_resolve(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared) {
-        let pipeline = self.pipeline(false, frame.shading);
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.peel_nearest.resolve"), timestamp_writes: None });
+        let (w, h) = p.size;
+        self.dispatch(enc, Stage::Resolve, frame, strand_binds, p, |_| (w.div_ceil(8), h.div_ceil(8)));
+    }
+
+    /// One compute pass of `stage`: a dispatch per chunk of the size `grid` gives.
+    fn dispatch(&self, enc: &mut wgpu::CommandEncoder, stage: Stage, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared, grid: impl Fn(&(wgpu::BindGroup, u32, u32)) -> (u32, u32)) {
+        let pipeline = self.pipeline(stage, frame.shading);
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.peel_nearest"), timestamp_writes: None });
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &frame.bind, &[]);
-        for (strands, (bind, _)) in strand_binds.iter().zip(&p.chunks) {
+        for (strands, chunk) in strand_binds.iter().zip(&p.chunks) {
             pass.set_bind_group(1, strands, &[]);
-            pass.set_bind_group(2, bind, &[]);
-            pass.dispatch_workgroups(p.size.0.div_ceil(8), p.size.1.div_ceil(8), 1);
+            pass.set_bind_group(2, &chunk.0, &[]);
+            let (x, y) = grid(chunk);
+            pass.dispatch_workgroups(x, y, 1);
         }
     }
 }
@@ -238,7 +268,8 @@ impl PeelNearest {
 /// One frame's buffers and bind groups.
 pub struct Prepared {
     slots: wgpu::Buffer,
-    chunks: Vec<(wgpu::BindGroup, u32)>,
+    /// Per chunk: its bind group, segments and drawn vertices.
+    chunks: Vec<(wgpu::BindGroup, u32, u32)>,
     /// The layers.
     pub out: NearestLayers,
     /// NDC depth of each pixel's nearest fragment (the scalp's where no hair is), R32Float.
