@@ -82,8 +82,37 @@ fn inside(w: i64, a: vec2<i32>, b: vec2<i32>) -> bool {
     return w > 0li || (w == 0li && owns_boundary(a, b));
 }
 
+// Twice the signed area of (a, b, p) in 32 bits: exact when every coordinate difference is under SMALL.
+fn edge32(a: vec2<i32>, b: vec2<i32>, p: vec2<i32>) -> i32 {
+    return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+}
+
+fn inside32(w: i32, a: vec2<i32>, b: vec2<i32>) -> bool {
+    return w > 0 || (w == 0 && owns_boundary(a, b));
+}
+
 // Barycentric weights of pixel centre `p` in triangle (a, b, c), or x < 0 when p is not covered (the raster passes' rule).
+// Exact either way: 32-bit edge functions when the triangle and p span under 64 px, else 64-bit ones.
 fn cover(a: vec2<i32>, b: vec2<i32>, c: vec2<i32>, p: vec2<i32>) -> vec3<f32> {
+    let lo = min(min(a, b), min(c, p));
+    let hi = max(max(a, b), max(c, p));
+    if (all(hi - lo < vec2<i32>(SMALL))) {
+        let area = edge32(a, b, c);
+        if (area == 0) {
+            return vec3<f32>(-1.0);
+        }
+        // Reversed winding: the same test on (a, c, b), weights in the caller's order.
+        let w = select(vec3<i32>(edge32(c, b, p), edge32(a, c, p), edge32(b, a, p)), vec3<i32>(edge32(b, c, p), edge32(c, a, p), edge32(a, b, p)), area > 0);
+        let covered = select(inside32(w.x, c, b) && inside32(w.y, a, c) && inside32(w.z, b, a), inside32(w.x, b, c) && inside32(w.y, c, a) && inside32(w.z, a, b), area > 0);
+        if (!covered) {
+            return vec3<f32>(-1.0);
+        }
+        return vec3<f32>(w) / f32(abs(area));
+    }
+    return cover64(a, b, c, p);
+}
+
+fn cover64(a: vec2<i32>, b: vec2<i32>, c: vec2<i32>, p: vec2<i32>) -> vec3<f32> {
     let area = edge(a, b, c);
     if (area == 0li) {
         return vec3<f32>(-1.0);
@@ -98,7 +127,6 @@ fn cover(a: vec2<i32>, b: vec2<i32>, c: vec2<i32>, p: vec2<i32>) -> vec3<f32> {
         w2 = edge(a, b, p);
         covered = inside(w0, b, c) && inside(w1, c, a) && inside(w2, a, b);
     } else {
-        // Reversed winding: the same test on (a, c, b), weights negated back.
         w0 = edge(c, b, p);
         w1 = edge(a, c, p);
         w2 = edge(b, a, p);
@@ -271,11 +299,11 @@ fn tri_depth(t: Tri, p: vec2<i32>) -> f32 {
 
 // Depth at p of whichever triangle of the quad covers it, or -1, by the 64-bit test (quads with a side over 64 px).
 fn quad_depth_wide(c0: Corner, c1: Corner, c2: Corner, c3: Corner, p: vec2<i32>) -> f32 {
-    let l = cover(c0.p, c1.p, c2.p, p);
+    let l = cover64(c0.p, c1.p, c2.p, p);
     if (l.x >= 0.0) {
         return l.x * c0.z + l.y * c1.z + l.z * c2.z;
     }
-    let m = cover(c1.p, c2.p, c3.p, p);
+    let m = cover64(c1.p, c2.p, c3.p, p);
     return select(-1.0, m.x * c1.z + m.y * c2.z + m.z * c3.z, m.x >= 0.0);
 }
 
