@@ -67,76 +67,96 @@ fn window_corner(clip: vec4<f32>) -> Corner {
     return Corner(vec2<i32>(round(clamp(vec2<f32>(x, y) * SUBPIXEL, vec2<f32>(-limit), vec2<f32>(limit)))), ndc.z, inv_w);
 }
 
-// Twice the signed area of (a, b, p), exact.
-fn edge(a: vec2<i32>, b: vec2<i32>, p: vec2<i32>) -> i64 {
-    return i64(b.x - a.x) * i64(p.y - a.y) - i64(b.y - a.y) * i64(p.x - a.x);
-}
-
-// Top-left rule for edge a -> b of a triangle with positive edge() area (y down): a top edge runs right, a left edge runs up.
+// Top-left rule for edge a -> b of a triangle with positive area (y down): a top edge runs right, a left edge runs up.
 fn owns_boundary(a: vec2<i32>, b: vec2<i32>) -> bool {
     let d = b - a;
     return (d.y == 0 && d.x > 0) || d.y < 0;
 }
 
-fn inside(w: i64, a: vec2<i32>, b: vec2<i32>) -> bool {
-    return w > 0li || (w == 0li && owns_boundary(a, b));
+// A triangle set up for exact coverage tests: edge functions over its corners' fixed-point coordinates relative to the first
+// one, shifted right by `shift` bits so that every product fits 32 bits. The shift is 0 (exact to the raster passes' 1/256 px)
+// for triangles under about 60 px a side; only larger ones give up sub-pixel bits.
+//
+// Select and resolve run the same setup and test, so they agree on every pixel. There is no 64-bit path on purpose: lavapipe
+// runs 8 invocations in SIMD lanes under a mask and executes both sides of every branch, so a rare path costs every lane.
+struct Tri {
+    origin: vec2<i32>,
+    shift: u32,
+    // E_i(q) = a_i q.x + b_i q.y + c_i for the edges opposite corners 0, 1, 2 (after the winding is made positive).
+    a: vec3<i32>,
+    b: vec3<i32>,
+    c: vec3<i32>,
+    // 0 where the top-left rule gives the triangle the edge, -1 where it does not (covered iff every E + bias >= 0).
+    bias: vec3<i32>,
+    // Twice the area (0: degenerate, covers nothing).
+    area: i32,
+    // Corners 1 and 2 were swapped to make the winding positive.
+    flipped: bool,
+    // Depth plane over shifted coordinates.
+    z0: f32,
+    dz: vec2<f32>,
 }
 
-// Twice the signed area of (a, b, p) in 32 bits: exact when every coordinate difference is under SMALL.
-fn edge32(a: vec2<i32>, b: vec2<i32>, p: vec2<i32>) -> i32 {
-    return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+fn setup(p0: vec2<i32>, p1: vec2<i32>, p2: vec2<i32>, z0: f32, z1: f32, z2: f32) -> Tri {
+    var t: Tri;
+    let ext = max(max(max(p0, p1), p2) - min(min(p0, p1), p2), vec2<i32>(0));
+    // Shifted coordinates of pixel centres near the triangle (a pixel of margin around its span) stay under 2^14.
+    t.shift = u32(max(i32(32u - countLeadingZeros(u32(max(ext.x, ext.y) + 1024))) - 14, 0));
+    t.origin = p0;
+    let s = vec2<u32>(t.shift);
+    var q1 = (p1 - p0) >> s;
+    var q2 = (p2 - p0) >> s;
+    var y1 = z1;
+    var y2 = z2;
+    let area = q1.x * q2.y - q1.y * q2.x;
+    t.flipped = area < 0;
+    if (t.flipped) {
+        let q = q1;
+        q1 = q2;
+        q2 = q;
+        y1 = z2;
+        y2 = z1;
+    }
+    t.area = abs(area);
+    // Edge f -> g: E(q) = (g.x - f.x)(q.y - f.y) - (g.y - f.y)(q.x - f.x).
+    let q0 = vec2<i32>(0);
+    let d0 = q2 - q1;
+    let d1 = q0 - q2;
+    let d2 = q1 - q0;
+    t.a = -vec3<i32>(d0.y, d1.y, d2.y);
+    t.b = vec3<i32>(d0.x, d1.x, d2.x);
+    t.c = vec3<i32>(d0.y * q1.x - d0.x * q1.y, d1.y * q2.x - d1.x * q2.y, 0);
+    t.bias = vec3<i32>(select(-1, 0, owns_boundary(q1, q2)), select(-1, 0, owns_boundary(q2, q0)), select(-1, 0, owns_boundary(q0, q1)));
+    let inv = 1.0 / f32(max(t.area, 1));
+    let f1 = vec2<f32>(q1);
+    let f2 = vec2<f32>(q2);
+    t.z0 = z0;
+    t.dz = vec2<f32>((y1 - z0) * f2.y - (y2 - z0) * f1.y, (y2 - z0) * f1.x - (y1 - z0) * f2.x) * inv;
+    return t;
 }
 
-fn inside32(w: i32, a: vec2<i32>, b: vec2<i32>) -> bool {
-    return w > 0 || (w == 0 && owns_boundary(a, b));
+// Pixel centre p (fixed point) in a triangle's shifted coordinates.
+fn tri_q(t: Tri, p: vec2<i32>) -> vec2<i32> {
+    return (p - t.origin) >> vec2<u32>(t.shift);
 }
 
-// Barycentric weights of pixel centre `p` in triangle (a, b, c), or x < 0 when p is not covered (the raster passes' rule).
-// Exact either way: 32-bit edge functions when the triangle and p span under 64 px, else 64-bit ones.
-fn cover(a: vec2<i32>, b: vec2<i32>, c: vec2<i32>, p: vec2<i32>) -> vec3<f32> {
-    let lo = min(min(a, b), min(c, p));
-    let hi = max(max(a, b), max(c, p));
-    if (all(hi - lo < vec2<i32>(SMALL))) {
-        let area = edge32(a, b, c);
-        if (area == 0) {
-            return vec3<f32>(-1.0);
-        }
-        // Reversed winding: the same test on (a, c, b), weights in the caller's order.
-        let w = select(vec3<i32>(edge32(c, b, p), edge32(a, c, p), edge32(b, a, p)), vec3<i32>(edge32(b, c, p), edge32(c, a, p), edge32(a, b, p)), area > 0);
-        let covered = select(inside32(w.x, c, b) && inside32(w.y, a, c) && inside32(w.z, b, a), inside32(w.x, b, c) && inside32(w.y, c, a) && inside32(w.z, a, b), area > 0);
-        if (!covered) {
-            return vec3<f32>(-1.0);
-        }
-        return vec3<f32>(w) / f32(abs(area));
-    }
-    return cover64(a, b, c, p);
+fn tri_edges(t: Tri, q: vec2<i32>) -> vec3<i32> {
+    return t.a * q.x + t.b * q.y + t.c;
 }
 
-fn cover64(a: vec2<i32>, b: vec2<i32>, c: vec2<i32>, p: vec2<i32>) -> vec3<f32> {
-    let area = edge(a, b, c);
-    if (area == 0li) {
-        return vec3<f32>(-1.0);
-    }
-    var w0: i64;
-    var w1: i64;
-    var w2: i64;
-    var covered: bool;
-    if (area > 0li) {
-        w0 = edge(b, c, p);
-        w1 = edge(c, a, p);
-        w2 = edge(a, b, p);
-        covered = inside(w0, b, c) && inside(w1, c, a) && inside(w2, a, b);
-    } else {
-        w0 = edge(c, b, p);
-        w1 = edge(a, c, p);
-        w2 = edge(b, a, p);
-        covered = inside(w0, c, b) && inside(w1, a, c) && inside(w2, b, a);
-    }
-    if (!covered) {
-        return vec3<f32>(-1.0);
-    }
-    let inv = 1.0 / f32(select(-area, area, area > 0li));
-    return vec3<f32>(f32(w0) * inv, f32(w1) * inv, f32(w2) * inv);
+fn tri_covers(t: Tri, e: vec3<i32>) -> bool {
+    let b = e + t.bias;
+    return t.area > 0 && (b.x | b.y | b.z) >= 0;
+}
+
+fn tri_depth(t: Tri, q: vec2<i32>) -> f32 {
+    return t.z0 + dot(t.dz, vec2<f32>(q));
+}
+
+// Window-space barycentric weights of a covered point, in the order the corners were given to setup.
+fn tri_weights(t: Tri, e: vec3<i32>) -> vec3<f32> {
+    let l = vec3<f32>(e) / f32(max(t.area, 1));
+    return select(l, l.xzy, t.flipped);
 }
 
 fn pixel_centre(x: i32, y: i32) -> vec2<i32> {
@@ -216,97 +236,6 @@ fn insert(base: u32, key: u64) {
     }
 }
 
-// A triangle set up for the select pass's inner loop: exact edge functions in i32 over fixed-point coordinates relative to
-// `origin`, pre-biased by the top-left rule (covered iff all three are >= 0), and its depth plane. Valid (`ok`) only for
-// triangles under 64 px on each side, where every product fits 32 bits; larger ones take the 64-bit test (`cover`).
-struct Tri {
-    ok: bool,
-    a: vec3<i32>,
-    b: vec3<i32>,
-    c: vec3<i32>,
-    z0: f32,
-    dz: vec2<f32>,
-    p0: vec2<i32>,
-}
-
-const SMALL: i32 = 16384;
-
-fn setup(p0: vec2<i32>, p1_in: vec2<i32>, p2_in: vec2<i32>, z0: f32, z1_in: f32, z2_in: f32, origin: vec2<i32>) -> Tri {
-    var t: Tri;
-    t.ok = false;
-    let lo = min(p0, min(p1_in, p2_in));
-    let hi = max(p0, max(p1_in, p2_in));
-    if (any(hi - lo >= vec2<i32>(SMALL))) {
-        return t;
-    }
-    var p1 = p1_in - origin;
-    var p2 = p2_in - origin;
-    var z1 = z1_in;
-    var z2 = z2_in;
-    let q0 = p0 - origin;
-    var area = (p1.x - q0.x) * (p2.y - q0.y) - (p1.y - q0.y) * (p2.x - q0.x);
-    if (area == 0) {
-        // Degenerate: covers nothing, which is what `ok` with impossible edges says.
-        t.ok = true;
-        t.a = vec3<i32>(0);
-        t.b = vec3<i32>(0);
-        t.c = vec3<i32>(-1);
-        return t;
-    }
-    if (area < 0) {
-        let swap = p1;
-        p1 = p2;
-        p2 = swap;
-        z1 = z2_in;
-        z2 = z1_in;
-        area = -area;
-    }
-    // Edge a -> b: E(p) = (b.x - a.x)(p.y - a.y) - (b.y - a.y)(p.x - a.x) = A p.x + B p.y + C.
-    let e_from = array<vec2<i32>, 3>(p1, p2, q0);
-    let e_to = array<vec2<i32>, 3>(p2, q0, p1);
-    var ea: vec3<i32>;
-    var eb: vec3<i32>;
-    var ec: vec3<i32>;
-    for (var i = 0; i < 3; i++) {
-        let f = e_from[i];
-        let d = e_to[i] - f;
-        ea[i] = -d.y;
-        eb[i] = d.x;
-        ec[i] = d.y * f.x - d.x * f.y - select(1, 0, owns_boundary(f, e_to[i]));
-    }
-    t.ok = true;
-    t.a = ea;
-    t.b = eb;
-    t.c = ec;
-    let inv = 1.0 / f32(area);
-    let d1 = vec2<f32>(p1 - q0);
-    let d2 = vec2<f32>(p2 - q0);
-    t.z0 = z0;
-    t.dz = vec2<f32>((z1 - z0) * d2.y - (z2 - z0) * d1.y, (z2 - z0) * d1.x - (z1 - z0) * d2.x) * inv;
-    t.p0 = q0;
-    return t;
-}
-
-// Depth of a covered pixel centre p (relative to the origin) in a set-up triangle, or -1 when not covered.
-fn tri_depth(t: Tri, p: vec2<i32>) -> f32 {
-    let e = t.a * p.x + t.b * p.y + t.c;
-    if ((e.x | e.y | e.z) < 0) {
-        return -1.0;
-    }
-    let d = vec2<f32>(p - t.p0);
-    return t.z0 + dot(t.dz, d);
-}
-
-// Depth at p of whichever triangle of the quad covers it, or -1, by the 64-bit test (quads with a side over 64 px).
-fn quad_depth_wide(c0: Corner, c1: Corner, c2: Corner, c3: Corner, p: vec2<i32>) -> f32 {
-    let l = cover64(c0.p, c1.p, c2.p, p);
-    if (l.x >= 0.0) {
-        return l.x * c0.z + l.y * c1.z + l.z * c2.z;
-    }
-    let m = cover64(c1.p, c2.p, c3.p, p);
-    return select(-1.0, m.x * c1.z + m.y * c2.z + m.z * c3.z, m.x >= 0.0);
-}
-
 // A covered pixel's fragment offered to its slots unless it is clipped or behind the scalp (the scalp's depth test is Less).
 fn offer(x: i32, y: i32, z: f32, key_id: u64) {
     if (z < 0.0 || z > 1.0 || z >= textureLoad(scalp_depth, vec2<i32>(x, y), 0)) {
@@ -339,9 +268,8 @@ fn select_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wor
     let size = vec2<i32>(frame.viewport);
     let lo = min(min(c0.p, c1.p), min(c2.p, c3.p));
     let hi = max(max(c0.p, c1.p), max(c2.p, c3.p));
-    let origin = lo - vec2<i32>(512);
-    let t0 = setup(c0.p, c1.p, c2.p, c0.z, c1.z, c2.z, origin);
-    let t1 = setup(c1.p, c2.p, c3.p, c1.z, c2.z, c3.z, origin);
+    let t0 = setup(c0.p, c1.p, c2.p, c0.z, c1.z, c2.z);
+    let t1 = setup(c1.p, c2.p, c3.p, c1.z, c2.z, c3.z);
     // Rows whose centres (256 y + 128) lie in the quad's height.
     let first_row = max((lo.y - 128 + 255) >> 8u, 0);
     let last_row = min((hi.y - 128) >> 8u, size.y - 1);
@@ -360,20 +288,12 @@ fn select_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wor
         }
         let x0 = max(i32(floor((span.x - 128.0) / 256.0)), 0);
         let x1 = min(i32(ceil((span.y - 128.0) / 256.0)), size.x - 1);
-        // The 32-bit test in the common case; the 64-bit one only for a quad too wide for it (kept out of the common loop).
-        if (t0.ok && t1.ok) {
-            for (var x = x0; x <= x1; x++) {
-                let p = pixel_centre(x, y) - origin;
-                var z = tri_depth(t0, p);
-                if (z < 0.0) {
-                    z = tri_depth(t1, p);
-                }
-                offer(x, y, z, key_id);
-            }
-        } else {
-            for (var x = x0; x <= x1; x++) {
-                offer(x, y, quad_depth_wide(c0, c1, c2, c3, pixel_centre(x, y)), key_id);
-            }
+        for (var x = x0; x <= x1; x++) {
+            let p = pixel_centre(x, y);
+            let q0 = tri_q(t0, p);
+            let q1 = tri_q(t1, p);
+            let z = select(select(-1.0, tri_depth(t1, q1), tri_covers(t1, tri_edges(t1, q1))), tri_depth(t0, q0), tri_covers(t0, tri_edges(t0, q0)));
+            offer(x, y, z, key_id);
         }
     }
 }
@@ -402,17 +322,13 @@ fn shade_kept(segment: u32, p: vec2<i32>) -> vec4<f32> {
     let c1 = corner_plus(a);
     let c2 = corner_minus(b);
     let c3 = corner_plus(b);
-    // The covering triangle, its window weights and its corners (0, 1: vertex k0; 2, 3: vertex k1).
-    var l = cover(c0.p, c1.p, c2.p, p);
-    var second = false;
-    if (l.x < 0.0) {
-        l = cover(c1.p, c2.p, c3.p, p);
-        second = true;
-        if (l.x < 0.0) {
-            // Cannot happen (select kept it by the same exact test); transparent rather than a guess.
-            return vec4<f32>(0.0);
-        }
-    }
+    // The covering triangle (select's test, so one of them does) and its window weights; corners 0, 1 are vertex k0, 2, 3 k1.
+    let t0 = setup(c0.p, c1.p, c2.p, c0.z, c1.z, c2.z);
+    let t1 = setup(c1.p, c2.p, c3.p, c1.z, c2.z, c3.z);
+    let e0 = tri_edges(t0, tri_q(t0, p));
+    let e1 = tri_edges(t1, tri_q(t1, p));
+    let second = !tri_covers(t0, e0);
+    let l = select(tri_weights(t0, e0), tri_weights(t1, e1), second);
     if (SHADING_RATE == 1u) {
         // Colour and coverage are per strand vertex: only the perspective-correct weight on k1 is needed.
         let w = l * select(vec3<f32>(c0.inv_w, c1.inv_w, c2.inv_w), vec3<f32>(c1.inv_w, c2.inv_w, c3.inv_w), second);
