@@ -1,5 +1,5 @@
 // Ribbon geometry: interpolated strand vertices (vertex pulling) + frame uniforms in, one camera-facing ribbon corner with its attributes out.
-// Shared by the raster ribbon passes (ribbon.wgsl) and the compute peel (peel_nearest.wgsl), so both see the same ribbons.
+// Shared by the raster ribbon passes (ribbon.wgsl) and the compute peel (compute_raster.wgsl), so both see the same ribbons.
 // Strands narrower than min_width_px are widened to it and their alpha scaled by true coverage (TressFX, vkhr).
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
@@ -23,7 +23,7 @@ struct RibbonOut {
 }
 
 // Ribbon corner `side` (-1 or 1) at vertex k of a strand: the vertex stage of every ribbon pass,
-// and the corners the compute peel (peel_nearest.wgsl) rasterizes itself.
+// and the corners the compute peel (compute_raster.wgsl) rasterizes itself.
 fn ribbon_vertex(strand: u32, k: u32, side: f32) -> RibbonOut {
     let v = frame.vertices;
     let sv = strand_vertices[strand * v + k];

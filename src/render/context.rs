@@ -86,7 +86,7 @@ pub struct Gpu {
     pub limits: wgpu::Limits,
     /// Whether render-pass timestamp queries are available.
     pub timestamps: bool,
-    /// Whether shaders may use 64-bit integers and every 64-bit buffer atomic (the compute peel, render/peel_nearest.rs).
+    /// Whether shaders may use 64-bit integers and every 64-bit buffer atomic (the compute peel, render/compute_raster.rs).
     pub int64_atomics: bool,
     /// How many times the CPU has waited for the GPU (a frame's timeline restarts a pass's clock after a wait).
     pub waits: std::sync::atomic::AtomicU64,

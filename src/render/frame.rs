@@ -12,7 +12,7 @@ use super::shadow::{self, LightSetup, ShadowMaps};
 use super::targets::{self, Target, COLOR_FORMAT, DEPTH_FORMAT};
 use crate::gpu::types::FrameUniforms;
 use crate::groom::schema::{Absorption, Groom, PeelBy, ShadingRate, ShadowMethod, TransparencyMethod};
-use super::peel_nearest::{NearestLayers, PeelNearest};
+use super::compute_raster::{NearestLayers, ComputeRaster};
 use super::timeline::{PassClock, Timeline};
 use super::vertex_stage::VertexStage;
 use super::ribbon::{CompileLog, FrameBind, Shading};
@@ -189,7 +189,7 @@ pub struct Renderer {
     compiles: CompileLog,
     reference: super::reference::Reference,
     /// The compute peel (None: the device has no 64-bit atomics).
-    peel_nearest: Option<PeelNearest>,
+    compute_raster: Option<ComputeRaster>,
     /// Strand-chunk cap (None: the adapter's binding limit decides).
     pub max_chunk_strands: Option<u32>,
     timeline: std::sync::Mutex<Timeline>,
@@ -218,12 +218,12 @@ impl Renderer {
             let strand_shadow = VertexStage::new(&gpu, "shadow_strands", false, &[Vertices, Transmittance], &frame_layout, &shadow_layout, compiles.clone());
             let strand_shade = VertexStage::new(&gpu, "shade_strands", true, &[Vertices, Attrs, Transmittance, Colors], &frame_layout, &shadow_layout, compiles.clone());
             let reference = super::reference::Reference::new(&gpu);
-            let peel_nearest = PeelNearest::new(&gpu, &frame_layout, &ribbon.strand_layout, compiles.clone());
-            (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, (reference, peel_nearest))
+            let compute_raster = ComputeRaster::new(&gpu, &frame_layout, &ribbon.strand_layout, compiles.clone());
+            (frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, (reference, compute_raster))
         })?;
-        let (reference, peel_nearest) = reference;
+        let (reference, compute_raster) = reference;
         let timeline = std::sync::Mutex::new(Timeline::new(&gpu));
-        Ok(Renderer { gpu, frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, compiles, reference, peel_nearest, timeline, max_chunk_strands: None })
+        Ok(Renderer { gpu, frame_layout, interpolate, ribbon, scalp, shadow_layout, no_shadows, strand_shadow, strand_shade, compiles, reference, compute_raster, timeline, max_chunk_strands: None })
     }
 
     /// Upload a scene and interpolate its strands (the `interpolate` pass).
@@ -586,14 +586,14 @@ impl Renderer {
     }
 
     /// The compute peel when this frame's depth peeling uses it (transparency.peel_by), else why not.
-    fn nearest_stage(&self, groom: &Groom, scene: &SceneGpu, frame_bind: &FrameBind, w: u32, h: u32) -> Result<&PeelNearest, &'static str> {
+    fn nearest_stage(&self, groom: &Groom, scene: &SceneGpu, frame_bind: &FrameBind, w: u32, h: u32) -> Result<&ComputeRaster, &'static str> {
         let k = groom.transparency.layers;
         match groom.transparency.peel_by {
             PeelBy::Passes => Err("raster passes asked for"),
-            PeelBy::Auto if k > super::peel_nearest::AUTO_MAX_LAYERS => Err("more than 8 layers peel by passes"),
+            PeelBy::Auto if k > super::compute_raster::AUTO_MAX_LAYERS => Err("more than 8 layers peel by passes"),
             _ => {
-                let stage = self.peel_nearest.as_ref().ok_or("this device has no 64-bit atomics, so raster passes")?;
-                if PeelNearest::fits(&self.gpu, &scene.strands, frame_bind.vertex_step, k, w, h) {
+                let stage = self.compute_raster.as_ref().ok_or("this device has no 64-bit atomics, so raster passes")?;
+                if ComputeRaster::fits(&self.gpu, &scene.strands, frame_bind.vertex_step, k, w, h) {
                     Ok(stage)
                 } else {
                     Err("the layers' slots exceed the device's buffer limit, so raster passes")

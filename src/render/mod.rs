@@ -4,7 +4,7 @@ pub mod camera;
 pub mod context;
 pub mod frame;
 pub mod interpolate;
-pub mod peel_nearest;
+pub mod compute_raster;
 pub mod reference;
 pub mod ribbon;
 pub mod scalp;

@@ -130,7 +130,7 @@ impl RibbonKind {
 fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
-        // Compute too: the compute peel (peel_nearest.rs) pulls the same ribbons.
+        // Compute too: the compute peel (compute_raster.rs) pulls the same ribbons.
         visibility: wgpu::ShaderStages::VERTEX_FRAGMENT.union(wgpu::ShaderStages::COMPUTE),
         ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: true }, has_dynamic_offset: false, min_binding_size: None },
         count: None,

@@ -13,8 +13,8 @@ pub const INTERPOLATE: &str = include_str!("../../shaders/interpolate.wgsl");
 pub const RIBBON: &str = include_str!("../../shaders/ribbon.wgsl");
 /// shaders/ribbon_geometry.wgsl (the ribbon corners and their shading inputs, shared by the raster and compute hair passes)
 pub const RIBBON_GEOMETRY: &str = include_str!("../../shaders/ribbon_geometry.wgsl");
-/// shaders/peel_nearest.wgsl
-pub const PEEL_NEAREST: &str = include_str!("../../shaders/peel_nearest.wgsl");
+/// shaders/compute_raster.wgsl
+pub const COMPUTE_RASTER: &str = include_str!("../../shaders/compute_raster.wgsl");
 /// shaders/shadow_lookup.wgsl
 pub const SHADOW_LOOKUP: &str = include_str!("../../shaders/shadow_lookup.wgsl");
 /// shaders/shadow_strands.wgsl
@@ -48,7 +48,7 @@ pub fn stages() -> Vec<(&'static str, String)> {
     vec![
         ("interpolate", [TYPES, HASH, INTERPOLATE].join("\n")),
         ("ribbon", [TYPES, &shading_library(), SHADING_HAIR, SHADOW_LOOKUP, RIBBON_GEOMETRY, RIBBON].join("\n")),
-        ("peel_nearest", [TYPES, &shading_library(), SHADING_HAIR, RIBBON_GEOMETRY, PEEL_NEAREST].join("\n")),
+        ("compute_raster", [TYPES, &shading_library(), SHADING_HAIR, RIBBON_GEOMETRY, COMPUTE_RASTER].join("\n")),
         ("shade_strands", [TYPES, &shading_library(), SHADING_HAIR, SHADE_STRANDS].join("\n")),
         ("scalp", [TYPES, SHADOW_LOOKUP, SCALP].join("\n")),
         ("reference_resolve", REFERENCE_RESOLVE.to_string()),

@@ -1,6 +1,6 @@
 //! Depth peeling in compute (`transparency.peel_by = nearest`): frame uniforms, strand chunks and the scalp depth in; k peeled layers (premultiplied RGBA16F, one buffer), the nearest depth and the count of layers that hold fragments out.
 //!
-//! Three compute passes replace k raster passes (shaders/peel_nearest.wgsl): `peel.expand` puts every ribbon corner in window space once; `peel.select` rasterizes
+//! Three compute passes replace k raster passes (shaders/compute_raster.wgsl): `peel.expand` puts every ribbon corner in window space once; `peel.select` rasterizes
 //! every ribbon segment itself and keeps each pixel's k nearest fragments with 64-bit atomics;
 //! `peel.resolve` shades exactly those fragments into their layers. On lavapipe a raster pass pays
 //! about 0.27 µs of single-threaded triangle setup per triangle, so k passes over a million
@@ -21,7 +21,7 @@ pub const DEPTH_OUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 /// Most layers `auto` peels in compute: the slots take 8 bytes per layer and pixel (8 layers at 1920x1080: 133 MB).
 pub const AUTO_MAX_LAYERS: u32 = 8;
 
-/// The uniforms of one chunk's dispatches (shaders/peel_nearest.wgsl `PeelParams`).
+/// The uniforms of one chunk's dispatches (shaders/compute_raster.wgsl `PeelParams`).
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct PeelParams {
@@ -57,7 +57,7 @@ impl NearestLayers {
     }
 }
 
-/// The three entry points of shaders/peel_nearest.wgsl.
+/// The three entry points of shaders/compute_raster.wgsl.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 enum Stage {
     Expand,
@@ -69,7 +69,7 @@ enum Stage {
 const WINDOW_VERTEX_BYTES: u64 = 48;
 
 /// The three pipelines (resolve per shading variant) and their layouts.
-pub struct PeelNearest {
+pub struct ComputeRaster {
     device: wgpu::Device,
     module: wgpu::ShaderModule,
     layout: wgpu::BindGroupLayout,
@@ -78,9 +78,9 @@ pub struct PeelNearest {
     compiles: CompileLog,
 }
 
-impl PeelNearest {
+impl ComputeRaster {
     /// Build the stage; `None` when the device has no 64-bit atomics (the module would not compile).
-    pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout, strand_layout: &wgpu::BindGroupLayout, compiles: CompileLog) -> Option<PeelNearest> {
+    pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout, strand_layout: &wgpu::BindGroupLayout, compiles: CompileLog) -> Option<ComputeRaster> {
         if !gpu.int64_atomics {
             return None;
         }
@@ -97,7 +97,7 @@ impl PeelNearest {
             count: None,
         };
         let layout = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("comb.peel_nearest"),
+            label: Some("comb.compute_raster"),
             entries: &[
                 wgpu::BindGroupLayoutEntry {
                     binding: 0,
@@ -119,21 +119,21 @@ impl PeelNearest {
             ],
         });
         let pipeline_layout = gpu.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("comb.peel_nearest"),
+            label: Some("comb.compute_raster"),
             bind_group_layouts: &[Some(frame_layout), Some(strand_layout), Some(&layout)],
             immediate_size: 0,
         });
-        let module = super::shaders::module(&gpu.device, "peel_nearest");
-        Some(PeelNearest { device: gpu.device.clone(), module, layout, pipeline_layout, pipelines: Mutex::new(HashMap::new()), compiles })
+        let module = super::shaders::module(&gpu.device, "compute_raster");
+        Some(ComputeRaster { device: gpu.device.clone(), module, layout, pipeline_layout, pipelines: Mutex::new(HashMap::new()), compiles })
     }
 
     /// A stage's pipeline for a shading variant (only resolve shades), built on first use.
     fn pipeline(&self, stage: Stage, shading: Shading) -> wgpu::ComputePipeline {
         let shading = if stage == Stage::Resolve { shading } else { Shading::default() };
         let (label, entry) = match stage {
-            Stage::Expand => ("comb.peel_nearest.expand", "expand_nearest"),
-            Stage::Select => ("comb.peel_nearest.select", "select_nearest"),
-            Stage::Resolve => ("comb.peel_nearest.resolve", "resolve_nearest"),
+            Stage::Expand => ("comb.compute_raster.expand", "expand_nearest"),
+            Stage::Select => ("comb.compute_raster.select", "select_nearest"),
+            Stage::Resolve => ("comb.compute_raster.resolve", "resolve_nearest"),
         };
         let mut cache = self.pipelines.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         cache
@@ -167,20 +167,20 @@ impl PeelNearest {
     /// Allocate the outputs and the per-chunk bind groups for one frame.
     pub fn prepare(&self, gpu: &Gpu, strands: &StrandBuffers, frame: &FrameBind, scalp_depth: &Target, layers: u32, w: u32, h: u32) -> Prepared {
         let slots = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("comb.peel_nearest.slots"),
+            label: Some("comb.compute_raster.slots"),
             size: 8 * layers as u64 * w as u64 * h as u64,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let pixels = w as u64 * h as u64;
         let colors = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("comb.peel_nearest.layers"),
+            label: Some("comb.compute_raster.layers"),
             size: 8 * layers as u64 * pixels,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let depth_texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("comb.peel_nearest.depth"),
+            label: Some("comb.compute_raster.depth"),
             size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
             mip_level_count: 1,
             sample_count: 1,
@@ -191,7 +191,7 @@ impl PeelNearest {
         });
         let depth = Target { view: depth_texture.create_view(&Default::default()), texture: depth_texture };
         let occupied = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("comb.peel_nearest.occupied"),
+            label: Some("comb.compute_raster.occupied"),
             size: 4 * layers as u64,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
@@ -205,14 +205,14 @@ impl PeelNearest {
                 let params = PeelParams { layers, first_segment, segments, strands: chunk.count };
                 first_segment += chunk.count * segments;
                 let corners = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("comb.peel_nearest.window_vertices"),
+                    label: Some("comb.compute_raster.window_vertices"),
                     size: (chunk.count as u64 * (segments as u64 + 1) * WINDOW_VERTEX_BYTES).max(WINDOW_VERTEX_BYTES),
                     usage: wgpu::BufferUsages::STORAGE,
                     mapped_at_creation: false,
                 });
-                let uniforms = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("comb.peel_nearest.params"), contents: bytemuck::bytes_of(&params), usage: wgpu::BufferUsages::UNIFORM });
+                let uniforms = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("comb.compute_raster.params"), contents: bytemuck::bytes_of(&params), usage: wgpu::BufferUsages::UNIFORM });
                 let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("comb.peel_nearest"),
+                    label: Some("comb.compute_raster"),
                     layout: &self.layout,
                     entries: &[
                         wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&scalp_depth.view) },
@@ -253,7 +253,7 @@ impl PeelNearest {
     /// One compute pass of `stage`: a dispatch per chunk of the size `grid` gives.
     fn dispatch(&self, enc: &mut wgpu::CommandEncoder, stage: Stage, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared, grid: impl Fn(&(wgpu::BindGroup, u32, u32)) -> (u32, u32)) {
         let pipeline = self.pipeline(stage, frame.shading);
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.peel_nearest"), timestamp_writes: None });
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.compute_raster"), timestamp_writes: None });
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &frame.bind, &[]);
         for (strands, chunk) in strand_binds.iter().zip(&p.chunks) {
