@@ -1,17 +1,26 @@
-// Depth peeling by nearest-k selection in compute (transparency.peel_by = nearest): the ribbons of one strand chunk, the scalp depth and
-// frame uniforms in; both ribbon corners of every drawn vertex in window space (expand), every pixel's k nearest hair fragments
-// in front of the scalp (select), then those fragments shaded into k premultiplied layers and the nearest depth (resolve) out.
-// The same layers depth peeling gives, in three compute passes instead of k raster passes.
+// Compute rasterization of hair ribbons: the ribbons of one strand chunk (ribbon_geometry.wgsl), frame uniforms (the camera's or
+// the light's) and, for peeling, the scalp depth in. Out, by entry point:
+//   expand_nearest   both ribbon corners of every drawn vertex in window space, once per pass that follows;
+//   raster_segments  every pixel centre each ribbon segment covers, offered to RASTER_TARGET:
+//                      0 peeling (transparency.raster = compute): each pixel's k nearest fragments in front of the scalp,
+//                      1 the light's Z0: each texel's nearest depth,
+//                      2 deep opacity: each fragment's opacity added to every layer whose end lies behind it;
+//   resolve_nearest  the kept fragments shaded into k premultiplied layers and the nearest depth;
+//   fs_z0 / fs_opacity4 / fs_opacity8  full-screen copies of the light's buffers into the map textures the lookups read.
+// The same layers and maps the raster passes give: on lavapipe a raster pass pays about 0.27 us of single-threaded triangle
+// setup per triangle, and these passes run on every core.
 //
-// The ribbons are ribbon_geometry.wgsl's, rasterized here the way the raster passes do: corners snapped to 1/256 pixel, pixel
-// centres tested with exact 64-bit edge functions and the top-left rule, depth interpolated linearly in screen space,
-// attributes perspective-correctly. A fragment is the key (depth bits << 32 | segment id); each pixel keeps its k smallest
-// keys with a cascade of 64-bit atomics (a slot only ever improves; what it displaces moves on to the next slot), so the
-// result is exact whatever order the invocations run in. Slots hold the keys inverted (!key, atomicMax), so a cleared
-// (zero) slot is empty.
+// Ribbons are rasterized the way the raster passes do: corners snapped to 1/256 pixel, pixel centres tested with exact
+// integer edge functions and the top-left rule, depth interpolated linearly in window space, attributes perspective-correctly.
+// A peeled fragment is the key (depth bits << 32 | segment id); each pixel keeps its k smallest keys with a cascade of
+// 64-bit atomics (a slot only ever improves; what it displaces moves on to the next slot), so the result is exact whatever
+// order the invocations run in. Slots hold the keys inverted (!key, atomicMax), so a cleared (zero) slot is empty.
+
+// 0 peel, 1 light Z0, 2 deep opacity (see above).
+override RASTER_TARGET: u32 = 0u;
 
 struct PeelParams {
-    // Layers kept per pixel (k).
+    // Layers kept per pixel (k), or deep opacity layers.
     layers: u32,
     // Global segment id of this chunk's first segment (chunks' ids follow on).
     first_segment: u32,
@@ -30,6 +39,12 @@ struct PeelParams {
 @group(2) @binding(5) var<uniform> peel: PeelParams;
 // Both window corners of every drawn vertex of the chunk (expand writes them once; select and resolve read them).
 @group(2) @binding(6) var<storage, read_write> window_vertices: array<WindowVertex>;
+// The light's maps while they are drawn: Z0 as inverted depth bits (0: nothing), and layer k of texel t's opacity at
+// k x texels + t in units of 1 / OPACITY_UNIT.
+@group(2) @binding(7) var<storage, read_write> light_z0: array<atomic<u32>>;
+@group(2) @binding(8) var<storage, read_write> light_opacity: array<atomic<u32>>;
+
+const OPACITY_UNIT: f32 = 65536.0;
 
 struct WindowVertex {
     // Fixed-point window positions of the - and + corners.
@@ -187,7 +202,7 @@ fn corner_plus(w: WindowVertex) -> Corner {
     return Corner(w.plus, w.z.y, w.inv_w.y);
 }
 
-// Pass 0: one invocation per drawn strand vertex: its two ribbon corners in window space, once for select and resolve.
+// One invocation per drawn strand vertex: its two ribbon corners in window space, once for select and resolve.
 @compute @workgroup_size(64)
 fn expand_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let i = id.x + id.y * groups.x * 64u;
@@ -245,11 +260,56 @@ fn offer(x: i32, y: i32, z: f32, key_id: u64) {
     insert(pixel * peel.layers, (u64(bitcast<u32>(z)) << 32u) | key_id);
 }
 
-// Pass 1: one invocation per ribbon segment, whose quad is the strip (k0 -, k0 +, k1 -, k1 +) the raster passes draw as
-// triangles (0, 1, 2) and (1, 2, 3). Row by row, the pixel centres between the quad's edge crossings are tested exactly;
-// each covered one in front of the scalp is offered to its pixel's slots.
+// The light's Z0: the nearest depth of each texel (the raster pass's depth test Less, cleared to 1).
+fn offer_z0(x: i32, y: i32, z: f32) {
+    if (z < 0.0 || z > 1.0) {
+        return;
+    }
+    atomicMax(&light_z0[u32(y) * u32(frame.viewport.x) + u32(x)], ~bitcast<u32>(z));
+}
+
+// Light depth of a Z0 buffer entry (1 where nothing was drawn, like the cleared depth target).
+fn z0_depth(stored: u32) -> f32 {
+    return select(bitcast<f32>(~stored), 1.0, stored == 0u);
+}
+
+// End of deep opacity layer k beyond Z0 and the light-space distance of a light depth (shaders/shadow_lookup.wgsl's twins,
+// which this module does not include: it binds no shadow maps).
+fn layer_end(k: u32) -> f32 {
+    if (frame.shadow_spacing == 0u) {
+        return frame.shadow_step * (exp2(f32(k + 1u)) - 1.0);
+    }
+    return frame.shadow_step * f32(k + 1u);
+}
+
+fn light_distance(d: f32) -> f32 {
+    let n = frame.shadow_near;
+    let f = frame.shadow_far;
+    return n * f / (f - clamp(d, 0.0, 1.0) * (f - n));
+}
+
+// Deep opacity: the fragment's opacity added to every layer whose end lies behind it (the last holds everything), as the raster
+// opacity pass's additive blending does; `depth` is its light-space distance.
+fn offer_opacity(x: i32, y: i32, z: f32, depth: f32, alpha: f32) {
+    if (z < 0.0 || z > 1.0) {
+        return;
+    }
+    let texel = u32(y) * u32(frame.viewport.x) + u32(x);
+    let texels = u32(frame.viewport.x) * u32(frame.viewport.y);
+    let rel = depth - light_distance(z0_depth(atomicLoad(&light_z0[texel])));
+    let units = u32(round(alpha * OPACITY_UNIT));
+    for (var k = 0u; k < peel.layers; k++) {
+        if (rel < layer_end(k) || k + 1u == peel.layers) {
+            atomicAdd(&light_opacity[k * texels + texel], units);
+        }
+    }
+}
+
+// One invocation per ribbon segment, whose quad is the strip (k0 -, k0 +, k1 -, k1 +) the raster passes draw as triangles
+// (0, 1, 2) and (1, 2, 3). Row by row, the pixel centres between the quad's edge crossings are tested exactly; each covered
+// one is offered to RASTER_TARGET.
 @compute @workgroup_size(64)
-fn select_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+fn raster_segments(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let local = id.x + id.y * groups.x * 64u;
     if (local >= peel.strands * peel.segments) {
         return;
@@ -292,8 +352,22 @@ fn select_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wor
             let p = pixel_centre(x, y);
             let q0 = tri_q(t0, p);
             let q1 = tri_q(t1, p);
-            let z = select(select(-1.0, tri_depth(t1, q1), tri_covers(t1, tri_edges(t1, q1))), tri_depth(t0, q0), tri_covers(t0, tri_edges(t0, q0)));
-            offer(x, y, z, key_id);
+            let e0 = tri_edges(t0, q0);
+            let e1 = tri_edges(t1, q1);
+            let first = tri_covers(t0, e0);
+            let z = select(select(-1.0, tri_depth(t1, q1), tri_covers(t1, e1)), tri_depth(t0, q0), first);
+            if (RASTER_TARGET == 0u) {
+                offer(x, y, z, key_id);
+            } else if (RASTER_TARGET == 1u) {
+                offer_z0(x, y, z);
+            } else {
+                // Perspective-correct light distance (w) and coverage, as the raster pass interpolates them.
+                let l = select(tri_weights(t1, e1), tri_weights(t0, e0), first);
+                let w = l * select(vec3<f32>(c1.inv_w, c2.inv_w, c3.inv_w), vec3<f32>(c0.inv_w, c1.inv_w, c2.inv_w), first);
+                let sum = max(w.x + w.y + w.z, 1e-30);
+                let on_k1 = select(w.y + w.z, w.z, first) / sum;
+                offer_opacity(x, y, z, 1.0 / sum, frame.opacity * mix(a.coverage, b.coverage, on_k1));
+            }
         }
     }
 }
@@ -353,7 +427,7 @@ fn shade_kept(segment: u32, p: vec2<i32>) -> vec4<f32> {
     return vec4<f32>(shade_hair(f) * alpha, alpha);
 }
 
-// Pass 2: one invocation per pixel (per chunk): each kept fragment of this chunk shaded into its layer; the first chunk also
+// One invocation per pixel (per chunk): each kept fragment of this chunk shaded into its layer; the first chunk also
 // writes the nearest depth where no hair is (the scalp's).
 @compute @workgroup_size(8, 8)
 fn resolve_nearest(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -392,4 +466,44 @@ fn resolve_nearest(@builtin(global_invocation_id) id: vec3<u32>) {
             atomicMax(&occupied[i], 1u);
         }
     }
+}
+
+// Full-screen copies of the light's buffers into the map textures (a triangle covering the target).
+@vertex
+fn vs_fullscreen(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+    let uv = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
+    return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
+}
+
+@fragment
+fn fs_z0(@builtin(position) at: vec4<f32>) -> @builtin(frag_depth) f32 {
+    let texel = u32(at.y) * u32(frame.viewport.x) + u32(at.x);
+    return z0_depth(atomicLoad(&light_z0[texel]));
+}
+
+fn opacity_out(at: vec4<f32>, k: u32) -> f32 {
+    if (k >= peel.layers) {
+        return 0.0;
+    }
+    let texels = u32(frame.viewport.x) * u32(frame.viewport.y);
+    let texel = u32(at.y) * u32(frame.viewport.x) + u32(at.x);
+    return f32(atomicLoad(&light_opacity[k * texels + texel])) / OPACITY_UNIT;
+}
+
+@fragment
+fn fs_opacity4(@builtin(position) at: vec4<f32>) -> @location(0) vec4<f32> {
+    return vec4<f32>(opacity_out(at, 0u), opacity_out(at, 1u), opacity_out(at, 2u), opacity_out(at, 3u));
+}
+
+struct Opacity8 {
+    @location(0) layers_0123: vec4<f32>,
+    @location(1) layers_4567: vec4<f32>,
+}
+
+@fragment
+fn fs_opacity8(@builtin(position) at: vec4<f32>) -> Opacity8 {
+    var out: Opacity8;
+    out.layers_0123 = vec4<f32>(opacity_out(at, 0u), opacity_out(at, 1u), opacity_out(at, 2u), opacity_out(at, 3u));
+    out.layers_4567 = vec4<f32>(opacity_out(at, 4u), opacity_out(at, 5u), opacity_out(at, 6u), opacity_out(at, 7u));
+    return out;
 }

@@ -232,14 +232,14 @@ choice! {
 }
 
 choice! {
-    /// How depth peeling finds each pixel's k nearest fragments (the layers are the same either way).
-    pub enum PeelBy {
-        /// `nearest` where the device has 64-bit atomics and `transparency.layers` is at most 8, else `passes`.
+    /// Who rasterizes hair ribbons for depth peeling or the deep opacity maps (the same pixels either way: compute follows the raster rules).
+    pub enum Raster {
+        /// `compute` where the device has 64-bit atomics and the pass supports it (peeling: at most 8 layers; shadows: deep opacity), else `hardware`.
         Auto = "auto",
-        /// One raster pass per layer, each behind the previous one; stops at the first empty layer.
-        Passes = "passes",
-        /// Two compute passes: one rasterizes every ribbon and keeps each pixel's k nearest fragments (64-bit atomics), one shades them. Costs 8 bytes per layer and pixel.
-        Nearest = "nearest",
+        /// The raster pipeline: one pass per peel layer (stopping at the first empty one); the light's Z0 and opacity passes.
+        Hardware = "hardware",
+        /// Compute passes that rasterize every ribbon segment themselves: peeling keeps each pixel's k nearest fragments with 64-bit atomics (8 bytes per layer and pixel) and shades only those; the light's maps by atomic min and add. Falls back to `hardware` where unsupported, saying why in --explain.
+        Compute = "compute",
     }
 }
 
@@ -471,8 +471,8 @@ section! {
         method: TransparencyMethod = TransparencyMethod::DepthPeel => other;
         /// Depth-peeling layers (peeling stops early at the first empty layer).
         layers: u32 = 3 => num(1, 16, "count");
-        /// How peeling finds the layers: raster passes, or compute selection of each pixel's nearest fragments (docs/TRADEOFFS.md measures both).
-        peel_by: PeelBy = PeelBy::Auto => other;
+        /// Who rasterizes the peel layers: one hardware pass per layer, or compute passes that keep each pixel's nearest fragments (docs/TRADEOFFS.md measures both).
+        raster: Raster = Raster::Auto => other;
         /// Exact reference: fragment-list storage, in fragments per pixel on average (capped by the adapter's buffer limit); when it overflows the reference falls back to peeling until empty.
         reference_budget: u32 = 16 => num(1, 256, "fragments per pixel");
     }
@@ -497,6 +497,8 @@ section! {
         pcf_radius: u32 = 1 => num(0, 3, "texels");
         /// The light's passes (Z0, opacity) draw every n-th strand vertex (and always the tip), and hair looks up its transmittance at those vertices, interpolating between: 1/n of the light's triangles and lookups, a coarser polyline in maps that PCF blurs anyway. 1 is every vertex (the reference method always is); 2, the default, measured shadow RMSE 0.0179 against 0.0169 and beauty RMSE 7e-4 against 1, for 30 % less light-pass time and 40 % less lookup time (docs/TRADEOFFS.md).
         vertex_step: u32 = 2 => num(1, 8, "vertices");
+        /// Who rasterizes the light's Z0 and opacity maps: the hardware passes or compute passes (deep_opacity only; the reference always takes the hardware passes).
+        raster: Raster = Raster::Auto => other;
     }
 }
 

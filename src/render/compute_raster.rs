@@ -1,16 +1,20 @@
-//! Depth peeling in compute (`transparency.peel_by = nearest`): frame uniforms, strand chunks and the scalp depth in; k peeled layers (premultiplied RGBA16F, one buffer), the nearest depth and the count of layers that hold fragments out.
+//! Compute rasterization of hair ribbons (shaders/compute_raster.wgsl): frame uniforms (the camera's or the light's), strand chunks and, for peeling, the scalp depth in; out, either k peeled layers (premultiplied RGBA16F, one buffer), the nearest depth and the count of layers that hold fragments (`transparency.raster = compute`), or the light's Z0 and deep opacity maps in the textures the raster passes fill (`shadows.raster = compute`).
 //!
-//! Three compute passes replace k raster passes (shaders/compute_raster.wgsl): `peel.expand` puts every ribbon corner in window space once; `peel.select` rasterizes
-//! every ribbon segment itself and keeps each pixel's k nearest fragments with 64-bit atomics;
-//! `peel.resolve` shades exactly those fragments into their layers. On lavapipe a raster pass pays
-//! about 0.27 µs of single-threaded triangle setup per triangle, so k passes over a million
-//! triangles cost k x 300 ms; the compute passes run on every core. Needs 64-bit integers and
-//! buffer atomics (`Gpu::int64_atomics`); without them `auto` peels by raster passes.
+//! Peeling takes three compute passes instead of k raster passes: `peel.expand` puts both ribbon
+//! corners of every strand vertex in window space once; `peel.select` rasterizes every segment
+//! and keeps each pixel's k nearest fragments with 64-bit atomics; `peel.resolve` shades exactly
+//! those. The light's maps take `shadow.expand`, then one compute pass each (Z0 by atomic min,
+//! opacity by fixed-point atomic adds) and a full-screen copy into the map textures.
+//!
+//! Why: on lavapipe a raster pass pays about 0.27 µs of single-threaded triangle setup per
+//! triangle, so every pass over a million triangles costs about 300 ms, however few pixels it
+//! shades; these passes run on every core. Needs 64-bit integers and buffer atomics
+//! (`Gpu::int64_atomics`); without them `auto` takes the raster passes.
 
 use super::context::Gpu;
 use super::interpolate::StrandBuffers;
 use super::ribbon::{drawn_vertices, CompileLog, FrameBind, Shading};
-use super::targets::{self, Target};
+use super::targets::{Target, COLOR_FORMAT, DEPTH_FORMAT};
 use std::collections::HashMap;
 use std::sync::Mutex;
 use wgpu::util::DeviceExt;
@@ -20,6 +24,9 @@ pub const DEPTH_OUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 
 /// Most layers `auto` peels in compute: the slots take 8 bytes per layer and pixel (8 layers at 1920x1080: 133 MB).
 pub const AUTO_MAX_LAYERS: u32 = 8;
+
+/// Most deep opacity layers the compute light pass draws (one pass; the 64-layer reference takes the raster passes).
+pub const MAX_LIGHT_LAYERS: u32 = 8;
 
 /// The uniforms of one chunk's dispatches (shaders/compute_raster.wgsl `PeelParams`).
 #[repr(C)]
@@ -57,24 +64,47 @@ impl NearestLayers {
     }
 }
 
-/// The three entry points of shaders/compute_raster.wgsl.
+/// The compute entry points, by what they draw for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 enum Stage {
-    Expand,
-    Select,
-    Resolve,
+    PeelExpand,
+    PeelSelect,
+    PeelResolve,
+    LightExpand,
+    LightZ0,
+    LightOpacity,
+}
+
+impl Stage {
+    /// (entry point, RASTER_TARGET).
+    fn entry(self) -> (&'static str, u32) {
+        match self {
+            Stage::PeelExpand => ("expand_nearest", 0),
+            Stage::PeelSelect => ("raster_segments", 0),
+            Stage::PeelResolve => ("resolve_nearest", 0),
+            Stage::LightExpand => ("expand_nearest", 1),
+            Stage::LightZ0 => ("raster_segments", 1),
+            Stage::LightOpacity => ("raster_segments", 2),
+        }
+    }
 }
 
 /// Bytes of one drawn vertex's window corners (`WindowVertex`).
 const WINDOW_VERTEX_BYTES: u64 = 48;
 
-/// The three pipelines (resolve per shading variant) and their layouts.
+/// Per chunk: its bind group, segments and drawn vertices.
+type Chunk = (wgpu::BindGroup, u32, u32);
+
+/// The pipelines (resolve per shading variant) and their layouts.
 pub struct ComputeRaster {
     device: wgpu::Device,
     module: wgpu::ShaderModule,
     layout: wgpu::BindGroupLayout,
-    pipeline_layout: wgpu::PipelineLayout,
+    compute_layout: wgpu::PipelineLayout,
+    copy_layout: wgpu::PipelineLayout,
+    spares: Spares,
     pipelines: Mutex<HashMap<(Stage, Shading), wgpu::ComputePipeline>>,
+    copies: Mutex<HashMap<&'static str, wgpu::RenderPipeline>>,
     compiles: CompileLog,
 }
 
@@ -84,66 +114,57 @@ impl ComputeRaster {
         if !gpu.int64_atomics {
             return None;
         }
-        let storage = |binding, read_only| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only }, has_dynamic_offset: false, min_binding_size: None },
-            count: None,
-        };
-        let storage_texture = |binding, format, view_dimension| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::StorageTexture { access: wgpu::StorageTextureAccess::WriteOnly, format, view_dimension },
-            count: None,
-        };
+        // One layout for every entry point: wgpu checks every binding an entry point's code names, before the RASTER_TARGET
+        // constant removes the other targets' code, so each pass binds stand-ins (`Spares`) for what it does not use.
+        let entry = |binding, ty| wgpu::BindGroupLayoutEntry { binding, visibility: wgpu::ShaderStages::COMPUTE | wgpu::ShaderStages::FRAGMENT, ty, count: None };
+        let storage = wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: false }, has_dynamic_offset: false, min_binding_size: None };
+        let uniform = wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None };
         let layout = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("comb.compute_raster"),
             entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false },
-                    count: None,
-                },
-                storage(1, false),
-                storage(2, false),
-                storage_texture(3, DEPTH_OUT_FORMAT, wgpu::TextureViewDimension::D2),
-                storage(4, false),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 5,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
-                    count: None,
-                },
-                storage(6, false),
+                entry(0, wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false }),
+                entry(1, storage),
+                entry(2, storage),
+                entry(3, wgpu::BindingType::StorageTexture { access: wgpu::StorageTextureAccess::WriteOnly, format: DEPTH_OUT_FORMAT, view_dimension: wgpu::TextureViewDimension::D2 }),
+                entry(4, storage),
+                entry(5, uniform),
+                entry(6, storage),
+                entry(7, storage),
+                entry(8, storage),
             ],
         });
-        let pipeline_layout = gpu.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("comb.compute_raster"),
-            bind_group_layouts: &[Some(frame_layout), Some(strand_layout), Some(&layout)],
-            immediate_size: 0,
-        });
+        let pipeline_layout = |label, groups: &[Option<&wgpu::BindGroupLayout>]| gpu.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some(label), bind_group_layouts: groups, immediate_size: 0 });
+        let compute_layout = pipeline_layout("comb.compute_raster", &[Some(frame_layout), Some(strand_layout), Some(&layout)]);
+        let copy_layout = pipeline_layout("comb.compute_raster.copy", &[Some(frame_layout), None, Some(&layout)]);
+        let spares = Spares::new(gpu);
         let module = super::shaders::module(&gpu.device, "compute_raster");
-        Some(ComputeRaster { device: gpu.device.clone(), module, layout, pipeline_layout, pipelines: Mutex::new(HashMap::new()), compiles })
+        Some(ComputeRaster {
+            device: gpu.device.clone(),
+            module,
+            layout,
+            compute_layout,
+            copy_layout,
+            spares,
+            pipelines: Mutex::new(HashMap::new()),
+            copies: Mutex::new(HashMap::new()),
+            compiles,
+        })
     }
 
     /// A stage's pipeline for a shading variant (only resolve shades), built on first use.
     fn pipeline(&self, stage: Stage, shading: Shading) -> wgpu::ComputePipeline {
-        let shading = if stage == Stage::Resolve { shading } else { Shading::default() };
-        let (label, entry) = match stage {
-            Stage::Expand => ("comb.compute_raster.expand", "expand_nearest"),
-            Stage::Select => ("comb.compute_raster.select", "select_nearest"),
-            Stage::Resolve => ("comb.compute_raster.resolve", "resolve_nearest"),
-        };
+        let shading = if stage == Stage::PeelResolve { shading } else { Shading::default() };
+        let (entry, target) = stage.entry();
         let mut cache = self.pipelines.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         cache
             .entry((stage, shading))
             .or_insert_with(|| {
                 self.compiles.build(|| {
-                    let constants = shading.constants();
+                    let mut constants = shading.constants().to_vec();
+                    constants.push(("RASTER_TARGET", target as f64));
                     self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                        label: Some(label),
-                        layout: Some(&self.pipeline_layout),
+                        label: Some(entry),
+                        layout: Some(&self.compute_layout),
                         module: &self.module,
                         entry_point: Some(entry),
                         compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
@@ -154,51 +175,65 @@ impl ComputeRaster {
             .clone()
     }
 
-    /// Whether `layers` layers at w x h fit the device: the slots and the layers are one buffer each of 8 bytes per layer and pixel,
-    /// a chunk's window corners another (48 bytes per drawn vertex), and segment ids are 32-bit.
-    pub fn fits(gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, layers: u32, w: u32, h: u32) -> bool {
-        let drawn = drawn_vertices(strands.vertices_per_strand, vertex_step) as u64;
-        let segments = drawn.saturating_sub(1) * strands.strands as u64;
-        let bytes = 8 * layers as u64 * w as u64 * h as u64;
-        let corners = strands.chunks.iter().map(|c| c.count as u64 * drawn * WINDOW_VERTEX_BYTES).max().unwrap_or(0);
-        !strands.chunks.is_empty() && segments < u32::MAX as u64 && bytes.max(corners) <= gpu.max_binding_bytes()
+    /// A full-screen copy of the light's buffers (`fs_z0` into a depth target, `fs_opacity4` / `fs_opacity8` into 1 or 2 colour targets), built on first use.
+    fn copy(&self, entry: &'static str) -> wgpu::RenderPipeline {
+        let mut cache = self.copies.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        cache
+            .entry(entry)
+            .or_insert_with(|| {
+                self.compiles.build(|| {
+                    let colour = Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL });
+                    let targets = match entry {
+                        "fs_opacity4" => vec![colour],
+                        "fs_opacity8" => vec![colour.clone(), colour],
+                        _ => vec![],
+                    };
+                    let depth = (entry == "fs_z0").then_some(wgpu::DepthStencilState {
+                        format: DEPTH_FORMAT,
+                        depth_write_enabled: Some(true),
+                        depth_compare: Some(wgpu::CompareFunction::Always),
+                        stencil: Default::default(),
+                        bias: Default::default(),
+                    });
+                    self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                        label: Some(entry),
+                        layout: Some(&self.copy_layout),
+                        vertex: wgpu::VertexState { module: &self.module, entry_point: Some("vs_fullscreen"), compilation_options: Default::default(), buffers: &[] },
+                        primitive: Default::default(),
+                        depth_stencil: depth,
+                        multisample: Default::default(),
+                        fragment: Some(wgpu::FragmentState { module: &self.module, entry_point: Some(entry), compilation_options: Default::default(), targets: &targets }),
+                        multiview_mask: None,
+                        cache: None,
+                    })
+                })
+            })
+            .clone()
     }
 
-    /// Allocate the outputs and the per-chunk bind groups for one frame.
-    pub fn prepare(&self, gpu: &Gpu, strands: &StrandBuffers, frame: &FrameBind, scalp_depth: &Target, layers: u32, w: u32, h: u32) -> Prepared {
-        let slots = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("comb.compute_raster.slots"),
-            size: 8 * layers as u64 * w as u64 * h as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let pixels = w as u64 * h as u64;
-        let colors = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("comb.compute_raster.layers"),
-            size: 8 * layers as u64 * pixels,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let depth_texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("comb.compute_raster.depth"),
-            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: DEPTH_OUT_FORMAT,
-            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
-        let depth = Target { view: depth_texture.create_view(&Default::default()), texture: depth_texture };
-        let occupied = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("comb.compute_raster.occupied"),
-            size: 4 * layers as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let segments = drawn_vertices(strands.vertices_per_strand, frame.vertex_step).saturating_sub(1);
+    /// Whether `layers` peel layers at w x h fit the device: the slots and the layers are one buffer each of 8 bytes per layer and pixel,
+    /// a chunk's window corners another (48 bytes per drawn vertex), and segment ids are 32-bit.
+    pub fn fits(gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, layers: u32, w: u32, h: u32) -> bool {
+        Self::corners_fit(gpu, strands, vertex_step) && 8 * layers as u64 * w as u64 * h as u64 <= gpu.max_binding_bytes()
+    }
+
+    /// Whether the light's `layers` opacity layers of size² fit one buffer (4 bytes per layer and texel).
+    pub fn light_fits(gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, layers: u32, size: u32) -> bool {
+        Self::corners_fit(gpu, strands, vertex_step) && layers <= MAX_LIGHT_LAYERS && 4 * layers as u64 * size as u64 * size as u64 <= gpu.max_binding_bytes()
+    }
+
+    fn corners_fit(gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32) -> bool {
+        let drawn = drawn_vertices(strands.vertices_per_strand, vertex_step) as u64;
+        let segments = drawn.saturating_sub(1) * strands.strands as u64;
+        let corners = strands.chunks.iter().map(|c| c.count as u64 * drawn * WINDOW_VERTEX_BYTES).max().unwrap_or(0);
+        !strands.chunks.is_empty() && segments < u32::MAX as u64 && corners <= gpu.max_binding_bytes()
+    }
+
+    /// One bind group per chunk on `layout`: its params and window corners (bindings 5, 6) after the frame's `shared` entries.
+    fn chunks(&self, gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, layers: u32, shared: &[wgpu::BindGroupEntry]) -> Vec<Chunk> {
+        let segments = drawn_vertices(strands.vertices_per_strand, vertex_step).saturating_sub(1);
         let mut first_segment = 0u32;
-        let chunks = strands
+        strands
             .chunks
             .iter()
             .map(|chunk| {
@@ -211,28 +246,51 @@ impl ComputeRaster {
                     mapped_at_creation: false,
                 });
                 let uniforms = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("comb.compute_raster.params"), contents: bytemuck::bytes_of(&params), usage: wgpu::BufferUsages::UNIFORM });
-                let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("comb.compute_raster"),
-                    layout: &self.layout,
-                    entries: &[
-                        wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&scalp_depth.view) },
-                        wgpu::BindGroupEntry { binding: 1, resource: slots.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 2, resource: colors.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&depth.view) },
-                        wgpu::BindGroupEntry { binding: 4, resource: occupied.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 5, resource: uniforms.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 6, resource: corners.as_entire_binding() },
-                    ],
-                });
+                let mut entries = shared.to_vec();
+                entries.push(wgpu::BindGroupEntry { binding: 5, resource: uniforms.as_entire_binding() });
+                entries.push(wgpu::BindGroupEntry { binding: 6, resource: corners.as_entire_binding() });
+                let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("comb.compute_raster"), layout: &self.layout, entries: &entries });
                 (bind, chunk.count * segments, chunk.count * (segments + 1))
             })
-            .collect();
+            .collect()
+    }
+
+    /// Allocate the peel's outputs and the per-chunk bind groups for one frame.
+    pub fn prepare(&self, gpu: &Gpu, strands: &StrandBuffers, frame: &FrameBind, scalp_depth: &Target, layers: u32, w: u32, h: u32) -> Prepared {
+        let pixels = w as u64 * h as u64;
+        let buffer = |label, size| {
+            gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false })
+        };
+        let slots = buffer("comb.compute_raster.slots", 8 * layers as u64 * pixels);
+        let colors = buffer("comb.compute_raster.layers", 8 * layers as u64 * pixels);
+        let occupied = buffer("comb.compute_raster.occupied", 4 * layers as u64);
+        let depth_texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("comb.compute_raster.depth"),
+            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH_OUT_FORMAT,
+            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let depth = Target { view: depth_texture.create_view(&Default::default()), texture: depth_texture };
+        let shared = [
+            wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&scalp_depth.view) },
+            wgpu::BindGroupEntry { binding: 1, resource: slots.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 2, resource: colors.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&depth.view) },
+            wgpu::BindGroupEntry { binding: 4, resource: occupied.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 7, resource: self.spares.buffer.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 8, resource: self.spares.buffer.as_entire_binding() },
+        ];
+        let chunks = self.chunks(gpu, strands, frame.vertex_step, layers, &shared);
         Prepared { slots, chunks, out: NearestLayers { colors, pixels, occupied, layers }, depth, size: (w, h) }
     }
 
     /// `peel.expand`: both window corners of every drawn vertex, chunk by chunk.
     pub fn encode_expand(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared) {
-        self.dispatch(enc, Stage::Expand, frame, strand_binds, p, |&(_, _, drawn)| super::vertex_stage::workgroup_grid(drawn));
+        self.dispatch(enc, Stage::PeelExpand, frame, strand_binds, &p.chunks, |&(_, _, drawn)| super::vertex_stage::workgroup_grid(drawn));
     }
 
     /// `peel.select`: clear the slots, then every chunk's segments offered to their pixels.
@@ -241,22 +299,89 @@ impl ComputeRaster {
         enc.clear_buffer(&p.slots, 0, None);
         enc.clear_buffer(&p.out.occupied, 0, None);
         enc.clear_buffer(&p.out.colors, 0, None);
-        self.dispatch(enc, Stage::Select, frame, strand_binds, p, |&(_, segments, _)| super::vertex_stage::workgroup_grid(segments));
+        self.dispatch(enc, Stage::PeelSelect, frame, strand_binds, &p.chunks, |&(_, segments, _)| super::vertex_stage::workgroup_grid(segments));
     }
 
     /// `peel.resolve`: each pixel's kept fragments shaded into their layers, chunk by chunk.
     pub fn encode_resolve(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared) {
         let (w, h) = p.size;
-        self.dispatch(enc, Stage::Resolve, frame, strand_binds, p, |_| (w.div_ceil(8), h.div_ceil(8)));
+        self.dispatch(enc, Stage::PeelResolve, frame, strand_binds, &p.chunks, |_| (w.div_ceil(8), h.div_ceil(8)));
+    }
+
+    /// Allocate the light's buffers (Z0 and `layers` opacity layers of size²) and bind groups for one frame.
+    pub fn prepare_light(&self, gpu: &Gpu, strands: &StrandBuffers, light: &FrameBind, layers: u32, size: u32) -> LightPrepared {
+        let texels = size as u64 * size as u64;
+        let buffer = |label, size| gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+        let z0 = buffer("comb.compute_raster.light_z0", 4 * texels);
+        let opacity = buffer("comb.compute_raster.light_opacity", 4 * layers as u64 * texels);
+        let sp = &self.spares;
+        let shared = [
+            wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&sp.depth.view) },
+            wgpu::BindGroupEntry { binding: 1, resource: sp.buffer.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 2, resource: sp.buffer.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&sp.storage.view) },
+            wgpu::BindGroupEntry { binding: 4, resource: sp.buffer.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 7, resource: z0.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 8, resource: opacity.as_entire_binding() },
+        ];
+        let chunks = self.chunks(gpu, strands, light.vertex_step, layers, &shared);
+        LightPrepared { chunks, z0, opacity, layers }
+    }
+
+    /// `shadow.expand`: both window corners of every vertex the light draws, in the map's window.
+    pub fn encode_light_expand(&self, enc: &mut wgpu::CommandEncoder, light: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &LightPrepared) {
+        enc.clear_buffer(&p.z0, 0, None);
+        enc.clear_buffer(&p.opacity, 0, None);
+        self.dispatch(enc, Stage::LightExpand, light, strand_binds, &p.chunks, |&(_, _, drawn)| super::vertex_stage::workgroup_grid(drawn));
+    }
+
+    /// `shadow.z0`: each texel's nearest hair depth, copied into the Z0 depth target.
+    pub fn encode_light_z0(&self, enc: &mut wgpu::CommandEncoder, light: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &LightPrepared, z0: &Target) {
+        self.dispatch(enc, Stage::LightZ0, light, strand_binds, &p.chunks, |&(_, segments, _)| super::vertex_stage::workgroup_grid(segments));
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("comb.compute_raster.z0_copy"),
+            color_attachments: &[],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &z0.view,
+                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        self.draw_copy(&mut pass, "fs_z0", light, p);
+    }
+
+    /// `shadow.opacity.0`: every layer's opacity, copied into the opacity map's layer views (layers 0-3, 4-7).
+    pub fn encode_light_opacity(&self, enc: &mut wgpu::CommandEncoder, light: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &LightPrepared, views: [&wgpu::TextureView; 2]) {
+        self.dispatch(enc, Stage::LightOpacity, light, strand_binds, &p.chunks, |&(_, segments, _)| super::vertex_stage::workgroup_grid(segments));
+        let targets = if p.layers <= 4 { 1 } else { 2 };
+        let attachments: Vec<_> = views[..targets]
+            .iter()
+            .map(|view| {
+                Some(wgpu::RenderPassColorAttachment { view, depth_slice: None, resolve_target: None, ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store } })
+            })
+            .collect();
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor { label: Some("comb.compute_raster.opacity_copy"), color_attachments: &attachments, depth_stencil_attachment: None, timestamp_writes: None, occlusion_query_set: None, multiview_mask: None });
+        self.draw_copy(&mut pass, if targets == 1 { "fs_opacity4" } else { "fs_opacity8" }, light, p);
+    }
+
+    fn draw_copy(&self, pass: &mut wgpu::RenderPass, entry: &'static str, light: &FrameBind, p: &LightPrepared) {
+        let Some((bind, _, _)) = p.chunks.first() else { return };
+        pass.set_pipeline(&self.copy(entry));
+        pass.set_bind_group(0, &light.bind, &[]);
+        pass.set_bind_group(2, bind, &[]);
+        pass.draw(0..3, 0..1);
     }
 
     /// One compute pass of `stage`: a dispatch per chunk of the size `grid` gives.
-    fn dispatch(&self, enc: &mut wgpu::CommandEncoder, stage: Stage, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared, grid: impl Fn(&(wgpu::BindGroup, u32, u32)) -> (u32, u32)) {
+    fn dispatch(&self, enc: &mut wgpu::CommandEncoder, stage: Stage, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], chunks: &[Chunk], grid: impl Fn(&Chunk) -> (u32, u32)) {
         let pipeline = self.pipeline(stage, frame.shading);
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.compute_raster"), timestamp_writes: None });
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &frame.bind, &[]);
-        for (strands, chunk) in strand_binds.iter().zip(&p.chunks) {
+        for (strands, chunk) in strand_binds.iter().zip(chunks) {
             pass.set_bind_group(1, strands, &[]);
             pass.set_bind_group(2, &chunk.0, &[]);
             let (x, y) = grid(chunk);
@@ -265,14 +390,48 @@ impl ComputeRaster {
     }
 }
 
-/// One frame's buffers and bind groups.
+/// Stand-ins for the bindings a pass does not use (see `ComputeRaster::new`).
+struct Spares {
+    buffer: wgpu::Buffer,
+    depth: Target,
+    storage: Target,
+}
+
+impl Spares {
+    fn new(gpu: &Gpu) -> Spares {
+        let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("comb.compute_raster.spare"), size: 256, usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
+        let texture = |format, usage| {
+            let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("comb.compute_raster.spare"),
+                size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            });
+            Target { view: texture.create_view(&Default::default()), texture }
+        };
+        Spares { buffer, depth: texture(DEPTH_FORMAT, wgpu::TextureUsages::TEXTURE_BINDING), storage: texture(DEPTH_OUT_FORMAT, wgpu::TextureUsages::STORAGE_BINDING) }
+    }
+}
+
+/// One frame's peel buffers and bind groups.
 pub struct Prepared {
     slots: wgpu::Buffer,
-    /// Per chunk: its bind group, segments and drawn vertices.
-    chunks: Vec<(wgpu::BindGroup, u32, u32)>,
+    chunks: Vec<Chunk>,
     /// The layers.
     pub out: NearestLayers,
     /// NDC depth of each pixel's nearest fragment (the scalp's where no hair is), R32Float.
     pub depth: Target,
     size: (u32, u32),
+}
+
+/// One frame's light buffers and bind groups.
+pub struct LightPrepared {
+    chunks: Vec<Chunk>,
+    z0: wgpu::Buffer,
+    opacity: wgpu::Buffer,
+    layers: u32,
 }

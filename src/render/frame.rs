@@ -11,7 +11,7 @@ use super::scalp::{Scalp, ScalpKind, ScalpMesh};
 use super::shadow::{self, LightSetup, ShadowMaps};
 use super::targets::{self, Target, COLOR_FORMAT, DEPTH_FORMAT};
 use crate::gpu::types::FrameUniforms;
-use crate::groom::schema::{Absorption, Groom, PeelBy, ShadingRate, ShadowMethod, TransparencyMethod};
+use crate::groom::schema::{Absorption, Groom, Raster, ShadingRate, ShadowMethod, TransparencyMethod};
 use super::compute_raster::{NearestLayers, ComputeRaster};
 use super::timeline::{PassClock, Timeline};
 use super::vertex_stage::VertexStage;
@@ -314,8 +314,9 @@ impl Renderer {
         let mut nearest: Option<NearestLayers> = None;
         // The exact reference: per-pixel fragment lists first, peeling until empty if they overflow.
         let exact = if method == TransparencyMethod::Reference { self.exact(&mut frame, groom, &frame_bind, scene, &scalp_color, &scalp_depth, w, h)? } else { None };
-        let (beauty_target, depth_target, peels) = match method {
-            TransparencyMethod::Opaque | TransparencyMethod::AlphaBlend => {
+        let compute_peel = self.nearest_stage(groom, scene, &frame_bind, w, h);
+        let (beauty_target, depth_target, peels) = match (method, compute_peel) {
+            (TransparencyMethod::Opaque | TransparencyMethod::AlphaBlend, _) => {
                 let (kind, name, why) = if method == TransparencyMethod::Opaque {
                     (RibbonKind::Opaque, "hair.opaque", "transparency.method = opaque")
                 } else {
@@ -327,7 +328,7 @@ impl Renderer {
                 }));
                 (scalp_color, scalp_depth, Vec::new())
             }
-            TransparencyMethod::WeightedBlended => {
+            (TransparencyMethod::WeightedBlended, _) => {
                 let accum = targets::target(&self.gpu, "comb.weighted.accum", COLOR_FORMAT, w, h);
                 let revealage = targets::target(&self.gpu, "comb.weighted.revealage", COLOR_FORMAT, w, h);
                 frame.passes.push(self.timed("hair.weighted", "transparency.method = weighted_blended (one accumulation pass)", |enc| {
@@ -349,28 +350,27 @@ impl Renderer {
                 let depth = self.hair_depth(&mut frame, req, "weighted blending writes no depth", &frame_bind, scene, scalp_depth, w, h);
                 (scalp_color, depth, Vec::new())
             }
-            TransparencyMethod::Reference if exact.is_some() => {
+            (TransparencyMethod::Reference, _) if exact.is_some() => {
                 let depth = self.hair_depth(&mut frame, req, "the fragment lists write no depth", &frame_bind, scene, scalp_depth, w, h);
                 (scalp_color, depth, Vec::new())
             }
-            TransparencyMethod::DepthPeel if self.nearest_stage(groom, scene, &frame_bind, w, h).is_ok() => {
-                let Ok(stage) = self.nearest_stage(groom, scene, &frame_bind, w, h) else { unreachable!("checked by the guard") };
+            (TransparencyMethod::DepthPeel, Ok(stage)) => {
                 let k = groom.transparency.layers;
                 let prepared = stage.prepare(&self.gpu, &scene.strands, &frame_bind, &scalp_depth, k, w, h);
-                let why = format!("depth_peel by nearest: every ribbon rasterized in compute, each pixel's {k} nearest fragments in front of the scalp kept (64-bit atomics)");
-                frame.passes.push(self.timed("peel.expand", "depth_peel by nearest: both ribbon corners of every strand vertex in window space, once", |enc| stage.encode_expand(enc, &frame_bind, &scene.binds, &prepared)));
+                let why = format!("depth_peel, compute raster: every ribbon rasterized in compute, each pixel's {k} nearest fragments in front of the scalp kept (64-bit atomics)");
+                frame.passes.push(self.timed("peel.expand", "depth_peel, compute raster: both ribbon corners of every strand vertex in window space, once", |enc| stage.encode_expand(enc, &frame_bind, &scene.binds, &prepared)));
                 frame.passes.push(self.timed("peel.select", &why, |enc| stage.encode_select(enc, &frame_bind, &scene.binds, &prepared)));
-                frame.passes.push(self.timed("peel.resolve", &format!("depth_peel by nearest: the kept fragments shaded into {k} layers"), |enc| stage.encode_resolve(enc, &frame_bind, &scene.binds, &prepared)));
+                frame.passes.push(self.timed("peel.resolve", &format!("depth_peel, compute raster: the kept fragments shaded into {k} layers"), |enc| stage.encode_resolve(enc, &frame_bind, &scene.binds, &prepared)));
                 nearest = Some(prepared.out);
                 (scalp_color, prepared.depth, Vec::new())
             }
-            TransparencyMethod::DepthPeel | TransparencyMethod::Reference => {
+            (TransparencyMethod::DepthPeel | TransparencyMethod::Reference, compute_peel) => {
                 let max_layers = if method == TransparencyMethod::Reference { MAX_REFERENCE_LAYERS } else { groom.transparency.layers };
                 let peels = self.peel(&mut frame, method, max_layers, &frame_bind, shadow_bind, scene, &scalp_depth, w, h)?;
                 if method == TransparencyMethod::DepthPeel {
                     // --explain says why peeling took raster passes.
-                    if let (Err(reason), Some(first)) = (self.nearest_stage(groom, scene, &frame_bind, w, h), frame.passes.iter_mut().find(|p| p.name == "peel.0")) {
-                        first.why = format!("{} (transparency.peel_by: {reason})", first.why);
+                    if let (Err(reason), Some(first)) = (compute_peel, frame.passes.iter_mut().find(|p| p.name == "peel.0")) {
+                        first.why = format!("{} (transparency.raster: {reason})", first.why);
                     }
                 }
                 let first_depth = match peels.first() {
@@ -585,18 +585,34 @@ impl Renderer {
         Ok(resolved)
     }
 
-    /// The compute peel when this frame's depth peeling uses it (transparency.peel_by), else why not.
+    /// The compute rasterizer when this frame's light maps use it (shadows.raster), else why not.
+    fn light_stage(&self, groom: &Groom, scene: &SceneGpu, light_bind: &FrameBind, light: &LightSetup) -> Result<&ComputeRaster, &'static str> {
+        if groom.shadows.raster == Raster::Hardware {
+            return Err("hardware");
+        }
+        if groom.shadows.method == ShadowMethod::Reference {
+            return Err("the 64-layer reference takes hardware passes");
+        }
+        let stage = self.compute_raster.as_ref().ok_or("this device has no 64-bit atomics, so hardware passes")?;
+        if ComputeRaster::light_fits(&self.gpu, &scene.strands, light_bind.vertex_step, light.layers, light.map_size) {
+            Ok(stage)
+        } else {
+            Err("the maps exceed the device's buffer limit, so hardware passes")
+        }
+    }
+
+    /// The compute rasterizer when this frame's depth peeling uses it (transparency.raster), else why not.
     fn nearest_stage(&self, groom: &Groom, scene: &SceneGpu, frame_bind: &FrameBind, w: u32, h: u32) -> Result<&ComputeRaster, &'static str> {
         let k = groom.transparency.layers;
-        match groom.transparency.peel_by {
-            PeelBy::Passes => Err("raster passes asked for"),
-            PeelBy::Auto if k > super::compute_raster::AUTO_MAX_LAYERS => Err("more than 8 layers peel by passes"),
+        match groom.transparency.raster {
+            Raster::Hardware => Err("hardware"),
+            Raster::Auto if k > super::compute_raster::AUTO_MAX_LAYERS => Err("auto, and more than 8 layers take hardware passes"),
             _ => {
-                let stage = self.compute_raster.as_ref().ok_or("this device has no 64-bit atomics, so raster passes")?;
+                let stage = self.compute_raster.as_ref().ok_or("this device has no 64-bit atomics, so hardware passes")?;
                 if ComputeRaster::fits(&self.gpu, &scene.strands, frame_bind.vertex_step, k, w, h) {
                     Ok(stage)
                 } else {
-                    Err("the layers' slots exceed the device's buffer limit, so raster passes")
+                    Err("the layers' slots exceed the device's buffer limit, so hardware passes")
                 }
             }
         }
@@ -662,7 +678,23 @@ impl Renderer {
                 self.scalp.draw(&mut pass, ScalpKind::DepthOnly, &light_bind.bind, None, &scene.scalp);
             }
         }));
-        frame.passes.push(self.timed("shadow.z0", &format!("{why_prefix}: the nearest hair depth from the light (Z0)"), |enc| {
+        let compute = self.light_stage(groom, scene, &light_bind, light);
+        if let Ok(stage) = compute {
+            let prepared = stage.prepare_light(&self.gpu, &scene.strands, &light_bind, light.layers, size);
+            frame.passes.push(self.timed("shadow.expand", &format!("{why_prefix}, compute raster: both ribbon corners of every vertex the light draws, in the map's window, once"), |enc| {
+                stage.encode_light_expand(enc, &light_bind, &scene.binds, &prepared);
+            }));
+            frame.passes.push(self.timed("shadow.z0", &format!("{why_prefix}, compute raster: the nearest hair depth from the light (Z0), by atomic min"), |enc| {
+                stage.encode_light_z0(enc, &light_bind, &scene.binds, &prepared, &maps.z0);
+            }));
+            let views = [shadow::opacity_layer_view(&maps, 0), shadow::opacity_layer_view(&maps, 1)];
+            frame.passes.push(self.timed("shadow.opacity.0", &format!("{why_prefix}, compute raster: opacity layers 0..{} of {}, by fixed-point atomic adds", light.layers, light.layers), |enc| {
+                stage.encode_light_opacity(enc, &light_bind, &scene.binds, &prepared, [&views[0], &views[1]]);
+            }));
+            return Ok(maps);
+        }
+        let reason = compute.err().unwrap_or_default();
+        frame.passes.push(self.timed("shadow.z0", &format!("{why_prefix}: the nearest hair depth from the light (Z0) (shadows.raster: {reason})"), |enc| {
             let mut pass = begin_depth(enc, "comb.shadow.z0", &maps.z0);
             self.ribbon.draw(&mut pass, RibbonKind::DepthOnly, &light_bind, &scene.strands, &scene.binds, &[]);
         }));
