@@ -44,7 +44,8 @@ struct PeelParams {
 @group(2) @binding(7) var<storage, read_write> light_z0: array<atomic<u32>>;
 @group(2) @binding(8) var<storage, read_write> light_opacity: array<atomic<u32>>;
 
-const OPACITY_UNIT: f32 = 65536.0;
+// 1/4096 per unit: a texel overflows only past a million fragments of full opacity.
+const OPACITY_UNIT: f32 = 4096.0;
 
 struct WindowVertex {
     // Fixed-point window positions of the - and + corners.
@@ -288,8 +289,9 @@ fn light_distance(d: f32) -> f32 {
     return n * f / (f - clamp(d, 0.0, 1.0) * (f - n));
 }
 
-// Deep opacity: the fragment's opacity added to every layer whose end lies behind it (the last holds everything), as the raster
-// opacity pass's additive blending does; `depth` is its light-space distance.
+// Deep opacity: the fragment's opacity added to the first layer whose end lies behind it (the last takes everything beyond);
+// the copy into the map sums layers 0..k, which is what the raster opacity pass's additive blending into every later layer
+// gives, for one atomic add per fragment instead of one per layer. `depth` is its light-space distance.
 fn offer_opacity(x: i32, y: i32, z: f32, depth: f32, alpha: f32) {
     if (z < 0.0 || z > 1.0) {
         return;
@@ -297,12 +299,13 @@ fn offer_opacity(x: i32, y: i32, z: f32, depth: f32, alpha: f32) {
     let texel = u32(y) * u32(frame.viewport.x) + u32(x);
     let texels = u32(frame.viewport.x) * u32(frame.viewport.y);
     let rel = depth - light_distance(z0_depth(atomicLoad(&light_z0[texel])));
-    let units = u32(round(alpha * OPACITY_UNIT));
-    for (var k = 0u; k < peel.layers; k++) {
-        if (rel < layer_end(k) || k + 1u == peel.layers) {
-            atomicAdd(&light_opacity[k * texels + texel], units);
+    var layer = peel.layers - 1u;
+    for (var k = peel.layers - 1u; k > 0u; k--) {
+        if (rel < layer_end(k - 1u)) {
+            layer = k - 1u;
         }
     }
+    atomicAdd(&light_opacity[layer * texels + texel], u32(round(alpha * OPACITY_UNIT)));
 }
 
 // One invocation per ribbon segment, whose quad is the strip (k0 -, k0 +, k1 -, k1 +) the raster passes draw as triangles
@@ -333,7 +336,8 @@ fn raster_segments(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wo
     // Rows whose centres (256 y + 128) lie in the quad's height.
     let first_row = max((lo.y - 128 + 255) >> 8u, 0);
     let last_row = min((hi.y - 128) >> 8u, size.y - 1);
-    let key_id = u64(peel.first_segment + local);
+    // Fragment ids: segment x 2 + which triangle of its quad.
+    let key_id = u64(peel.first_segment + local) << 1u;
     for (var y = first_row; y <= last_row; y++) {
         let cy = y * 256 + 128;
         // The row's extent over both triangles: crossings of the outline and the shared diagonal, one pixel of margin.
@@ -357,7 +361,7 @@ fn raster_segments(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wo
             let first = tri_covers(t0, e0);
             let z = select(select(-1.0, tri_depth(t1, q1), tri_covers(t1, e1)), tri_depth(t0, q0), first);
             if (RASTER_TARGET == 0u) {
-                offer(x, y, z, key_id);
+                offer(x, y, z, key_id | select(1lu, 0lu, first));
             } else if (RASTER_TARGET == 1u) {
                 offer_z0(x, y, z);
             } else {
@@ -387,22 +391,27 @@ fn interpolate3(a: RibbonOut, b: RibbonOut, c: RibbonOut, ca: Corner, cb: Corner
     return out;
 }
 
-// Premultiplied colour of a kept fragment: its segment's corners reread, the covering triangle found by the same exact test.
-fn shade_kept(segment: u32, p: vec2<i32>) -> vec4<f32> {
-    let s = segment_of(segment);
+// Premultiplied colour of a kept fragment (segment x 2 + triangle): its corners reread, the weights from select's exact test.
+fn shade_kept(fragment: u32, p: vec2<i32>) -> vec4<f32> {
+    let s = segment_of(fragment >> 1u);
+    let second = (fragment & 1u) == 1u;
     let a = window_vertices[s.first];
     let b = window_vertices[s.first + 1u];
     let c0 = corner_minus(a);
     let c1 = corner_plus(a);
     let c2 = corner_minus(b);
     let c3 = corner_plus(b);
-    // The covering triangle (select's test, so one of them does) and its window weights; corners 0, 1 are vertex k0, 2, 3 k1.
-    let t0 = setup(c0.p, c1.p, c2.p, c0.z, c1.z, c2.z);
-    let t1 = setup(c1.p, c2.p, c3.p, c1.z, c2.z, c3.z);
-    let e0 = tri_edges(t0, tri_q(t0, p));
-    let e1 = tri_edges(t1, tri_q(t1, p));
-    let second = !tri_covers(t0, e0);
-    let l = select(tri_weights(t0, e0), tri_weights(t1, e1), second);
+    // The covering triangle's window weights; corners 0, 1 are vertex k0, 2, 3 are k1.
+    var ta = c0;
+    var tb = c1;
+    var tc = c2;
+    if (second) {
+        ta = c1;
+        tb = c2;
+        tc = c3;
+    }
+    let tri = setup(ta.p, tb.p, tc.p, ta.z, tb.z, tc.z);
+    let l = tri_weights(tri, tri_edges(tri, tri_q(tri, p)));
     if (SHADING_RATE == 1u) {
         // Colour and coverage are per strand vertex: only the perspective-correct weight on k1 is needed.
         let w = l * select(vec3<f32>(c0.inv_w, c1.inv_w, c2.inv_w), vec3<f32>(c1.inv_w, c2.inv_w, c3.inv_w), second);
@@ -452,11 +461,12 @@ fn resolve_nearest(@builtin(global_invocation_id) id: vec3<u32>) {
             }
             continue;
         }
-        let segment = u32(key & 0xFFFFFFFFlu);
+        let fragment = u32(key & 0xFFFFFFFFlu);
+        let segment = fragment >> 1u;
         if (segment < peel.first_segment || segment >= chunk_end) {
             continue;
         }
-        let c = shade_kept(segment - peel.first_segment, p);
+        let c = shade_kept(fragment - 2u * peel.first_segment, p);
         layers_out[i * size.x * size.y + pixel] = vec2<u32>(pack2x16float(c.xy), pack2x16float(c.zw));
         if (i == 0u) {
             textureStore(depth_out, id.xy, vec4<f32>(bitcast<f32>(u32(key >> 32u)), 0.0, 0.0, 0.0));
@@ -481,13 +491,15 @@ fn fs_z0(@builtin(position) at: vec4<f32>) -> @builtin(frag_depth) f32 {
     return z0_depth(atomicLoad(&light_z0[texel]));
 }
 
+// Cumulative opacity of layer k: what was added to layers 0..k.
 fn opacity_out(at: vec4<f32>, k: u32) -> f32 {
-    if (k >= peel.layers) {
-        return 0.0;
-    }
     let texels = u32(frame.viewport.x) * u32(frame.viewport.y);
     let texel = u32(at.y) * u32(frame.viewport.x) + u32(at.x);
-    return f32(atomicLoad(&light_opacity[k * texels + texel])) / OPACITY_UNIT;
+    var sum = 0u;
+    for (var j = 0u; j <= min(k, peel.layers - 1u); j++) {
+        sum += atomicLoad(&light_opacity[j * texels + texel]);
+    }
+    return select(f32(sum) / OPACITY_UNIT, 0.0, k >= peel.layers);
 }
 
 @fragment
