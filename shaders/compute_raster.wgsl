@@ -340,7 +340,8 @@ fn raster_segments(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wo
     let key_id = u64(peel.first_segment + local) << 1u;
     for (var y = first_row; y <= last_row; y++) {
         let cy = y * 256 + 128;
-        // The row's extent over both triangles: crossings of the outline and the shared diagonal, one pixel of margin.
+        // The row's extent over both triangles: crossings of the outline and the shared diagonal. Only the pixel centres inside it
+        // (with 2/256 px of slack for the crossings' rounding) are tested: lavapipe runs every test's whole body, covered or not.
         var span = vec2<f32>(3.4e38, -3.4e38);
         span = cross_row(c0.p, c1.p, cy, span);
         span = cross_row(c1.p, c3.p, cy, span);
@@ -350,8 +351,8 @@ fn raster_segments(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wo
         if (span.x > span.y) {
             continue;
         }
-        let x0 = max(i32(floor((span.x - 128.0) / 256.0)), 0);
-        let x1 = min(i32(ceil((span.y - 128.0) / 256.0)), size.x - 1);
+        let x0 = max(i32(ceil((span.x - 130.0) / 256.0)), 0);
+        let x1 = min(i32(floor((span.y - 126.0) / 256.0)), size.x - 1);
         for (var x = x0; x <= x1; x++) {
             let p = pixel_centre(x, y);
             let q0 = tri_q(t0, p);
