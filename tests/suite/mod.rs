@@ -3,6 +3,7 @@
 pub mod baked;
 pub mod bench;
 pub mod cli;
+pub mod compute_raster;
 pub mod extremes;
 pub mod gpu;
 pub mod interpolate;

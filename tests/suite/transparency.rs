@@ -9,6 +9,11 @@ use glam::{Vec2, Vec3};
 /// unsorted blending draws them in the wrong order for "over"), 0.4 wide, opacity `a`,
 /// with very different brightness per strand, no scalp, no shadows.
 fn planes(k: usize, method: &str, layers: u32) -> Frame {
+    planes_by(k, method, layers, "auto")
+}
+
+/// `planes` with `transparency.raster` set (auto peels up to 8 layers in compute where the device can).
+fn planes_by(k: usize, method: &str, layers: u32, raster: &str) -> Frame {
     let overrides: Vec<String> = [
         "guides.count=1",
         "strands.per_guide=1",
@@ -28,7 +33,7 @@ fn planes(k: usize, method: &str, layers: u32) -> Frame {
     ]
     .iter()
     .map(|s| s.to_string())
-    .chain([format!("transparency.method={method}"), format!("transparency.layers={layers}")])
+    .chain([format!("transparency.method={method}"), format!("transparency.layers={layers}"), format!("transparency.raster={raster}")])
     .collect();
     let loaded = load::load_default(&overrides).unwrap();
     let mut scene = groom::bake(loaded).unwrap();
@@ -59,6 +64,13 @@ fn centre(f: &Frame) -> [f32; 4] {
 fn depth_peeling_with_k_layers_is_exact() {
     for k in [2usize, 3, 5, 8] {
         let reference = planes(k, "reference", 1);
+        // The hardware passes and (where the device has 64-bit atomics) the compute rasterizer, both exact.
+        for raster in ["hardware", "compute"] {
+            let peeled = planes_by(k, "depth_peel", k as u32, raster);
+            let worst = reference.layer(&Layer::Beauty).unwrap().iter().zip(peeled.layer(&Layer::Beauty).unwrap()).fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+            assert!(worst <= 1e-3, "K={k}, {raster}: depth_peel(K) differs from the reference by {worst}");
+            assert_eq!(peeled.peel_layers as usize, k, "K={k}, {raster}");
+        }
         let peeled = planes(k, "depth_peel", k as u32);
         let fewer = planes(k, "depth_peel", k as u32 - 1);
         let blended = planes(k, "alpha_blend", 1);
@@ -108,7 +120,7 @@ fn the_frame_runs_only_the_passes_it_needs() {
     let names = pass_names(&["shadows.enabled=false", "transparency.method=opaque"], vec![Layer::Beauty]);
     assert_eq!(names, ["shade.strands", "scalp", "hair.opaque"]);
     // Shadows off but a shadow layer asked for: the maps are made, shading still unshadowed.
-    let names = pass_names(&["shadows.enabled=false", "transparency.method=alpha_blend"], vec![Layer::Beauty, Layer::Shadow]);
+    let names = pass_names(&["shadows.enabled=false", "transparency.method=alpha_blend", "shadows.raster=hardware"], vec![Layer::Beauty, Layer::Shadow]);
     assert_eq!(names, ["shadow.scalp", "shadow.z0", "shadow.opacity.0", "shade.strands", "scalp", "hair.blend", "shadow.view"]);
     // Eight layers fit one opacity pass; the reference map (64 layers) takes eight.
     let names = pass_names(&["shadows.layers=8", "transparency.method=opaque"], vec![Layer::Beauty]);

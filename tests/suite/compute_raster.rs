@@ -1,0 +1,115 @@
+//! The compute rasterizer against the hardware passes it replaces: the same peel layers, nearest depth, light maps and shadow on a real groom, and the pass list that says which one ran.
+//!
+//! Its twin is the hardware raster path (itself checked against the exact reference in transparency.rs), not a CPU
+//! rasterizer: both draw the ribbons of shaders/ribbon_geometry.wgsl, so any difference is the compute passes' own.
+
+use super::gpu::{render, renderer};
+use comb::render::{Frame, Layer};
+
+const SCENE: [&str; 9] = [
+    "outputs.width=160",
+    "outputs.height=96",
+    "guides.count=200",
+    "strands.per_guide=8",
+    "strands.radius=0.004",
+    "strands.opacity=0.4",
+    "shadows.map_size=128",
+    "transparency.method=depth_peel",
+    "transparency.layers=3",
+];
+
+fn frame(raster: &str, layers: Vec<Layer>) -> Frame {
+    let t = format!("transparency.raster={raster}");
+    let s = format!("shadows.raster={raster}");
+    render(&[&SCENE[..], &[t.as_str(), s.as_str()]].concat(), layers).0
+}
+
+fn names(f: &Frame) -> Vec<&str> {
+    f.passes.iter().map(|p| p.name.as_str()).filter(|n| *n != "readback" && *n != "compile").collect()
+}
+
+/// (RMSE, fraction of values differing by more than `tol`).
+fn difference(a: &[f32], b: &[f32], tol: f32) -> (f64, f64) {
+    assert_eq!(a.len(), b.len());
+    let rmse = (a.iter().zip(b).map(|(x, y)| ((x - y) as f64).powi(2)).sum::<f64>() / a.len() as f64).sqrt();
+    let off = a.iter().zip(b).filter(|(x, y)| (*x - *y).abs() > tol).count();
+    (rmse, off as f64 / a.len() as f64)
+}
+
+fn has_compute() -> bool {
+    renderer().gpu.int64_atomics
+}
+
+#[test]
+fn compute_peeling_gives_the_hardware_layers() {
+    if !has_compute() {
+        eprintln!("skipped: this adapter has no 64-bit atomics, so only the hardware path exists");
+        return;
+    }
+    let layers = vec![Layer::Beauty, Layer::Peel(0), Layer::Peel(1), Layer::Peel(2), Layer::Depth, Layer::Shadow, Layer::Opacity(0), Layer::Opacity(3)];
+    let hardware = frame("hardware", layers.clone());
+    let compute = frame("compute", layers.clone());
+    assert!(names(&compute).iter().any(|n| *n == "peel.select"), "{:?}", names(&compute));
+    assert!(!names(&hardware).iter().any(|n| n.ends_with("expand")), "{:?}", names(&hardware));
+    assert_eq!(hardware.peel_layers, compute.peel_layers, "both peel the same number of layers");
+    for layer in &layers {
+        let (a, b) = (hardware.layer(layer).unwrap(), compute.layer(layer).unwrap());
+        assert!(b.iter().all(|v| v.is_finite()), "{}: non-finite values", layer.name());
+        // Depth is in scene units (a hair pixel against the far plane differs by ~100): only count pixels.
+        let tol = if *layer == Layer::Depth { 1e-3 } else { 2e-3 };
+        let (rmse, off) = difference(a, b, tol);
+        eprintln!("{}: RMSE {rmse:.2e}, {:.4}% of values differ by more than {tol}", layer.name(), 100.0 * off);
+        // The same coverage rules: only pixels whose centres sit on an edge to within the two paths' rounding of the
+        // corner positions may differ, and the opacity maps' sums differ by the hardware's half-float blending.
+        assert!(off < 0.005, "{}: {:.3}% of values differ", layer.name(), 100.0 * off);
+        if *layer != Layer::Depth {
+            assert!(rmse < 5e-3, "{}: RMSE {rmse}", layer.name());
+        }
+    }
+}
+
+#[test]
+fn auto_takes_compute_only_where_it_applies() {
+    if !has_compute() {
+        eprintln!("skipped: this adapter has no 64-bit atomics");
+        return;
+    }
+    let base = ["outputs.width=48", "outputs.height=32", "guides.count=20", "strands.per_guide=2", "shadows.map_size=64", "transparency.method=depth_peel"];
+    let run = |extra: &[&str]| {
+        let (f, _) = render(&[&base[..], extra].concat(), vec![Layer::Beauty]);
+        f.passes.iter().map(|p| (p.name.clone(), p.why.clone())).collect::<Vec<_>>()
+    };
+    let auto = run(&["transparency.layers=3"]);
+    let auto_names: Vec<&str> = auto.iter().map(|(n, _)| n.as_str()).filter(|n| *n != "readback" && *n != "compile").collect();
+    assert_eq!(
+        auto_names,
+        ["shadow.scalp", "shadow.expand", "shadow.z0", "shadow.opacity.0", "shadow.strands", "shade.strands", "scalp", "peel.expand", "peel.select", "peel.resolve"],
+        "auto on a device with 64-bit atomics"
+    );
+    // More than 8 layers, or asked for: the hardware passes, and --explain says why.
+    for (extra, reason) in [("transparency.layers=9", "more than 8 layers"), ("transparency.raster=hardware", "transparency.raster: hardware")] {
+        let passes = run(&[extra]);
+        let peel0 = passes.iter().find(|(n, _)| n == "peel.0").unwrap_or_else(|| panic!("{extra}: {passes:?}"));
+        assert!(peel0.1.contains(reason), "{extra}: {}", peel0.1);
+        assert!(!passes.iter().any(|(n, _)| n == "peel.select"), "{extra}: {passes:?}");
+    }
+    // The 64-layer shadow reference always takes the hardware passes.
+    let passes = run(&["shadows.method=reference"]);
+    assert!(!passes.iter().any(|(n, _)| n == "shadow.expand"), "{passes:?}");
+    assert!(passes.iter().any(|(n, why)| n == "shadow.z0" && why.contains("reference")), "{passes:?}");
+}
+
+#[test]
+fn compute_peeling_stops_counting_at_the_first_empty_layer() {
+    if !has_compute() {
+        eprintln!("skipped: this adapter has no 64-bit atomics");
+        return;
+    }
+    // Two strands seen side by side never overlap: asking for 8 layers fills one.
+    let o = ["outputs.width=64", "outputs.height=48", "guides.count=1", "strands.per_guide=1", "strands.spread=0", "strands.noise_amplitude=0", "strands.radius=0.02", "shadows.enabled=false", "scalp.visible=false", "transparency.layers=8"];
+    let (f, _) = render(&o, vec![Layer::Beauty, Layer::Peel(0), Layer::Peel(7)]);
+    assert!(f.passes.iter().any(|p| p.name == "peel.select"), "{:?}", f.passes);
+    assert_eq!(f.peel_layers, 1);
+    assert!(f.layer(&Layer::Peel(0)).unwrap().iter().any(|v| *v > 0.0), "the one layer holds the strand");
+    assert!(f.layer(&Layer::Peel(7)).unwrap().iter().all(|v| *v == 0.0), "an empty layer is transparent");
+}
