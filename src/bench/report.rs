@@ -88,8 +88,8 @@ pub fn markdown(r: &Report, plots: &str) -> String {
         let (c0, t0) = first(&c.group).unwrap_or((f64::NAN, f64::NAN));
         let _ = writeln!(md, "| {} | {} | {} | {} | {:.2} | {} | {:.2} | {:.2} |", c.group, row.table, c.label, ms(row.ms), row.ms / t0, span(c), c.frame().median / c.floor(), c.frame().median / c0);
     }
-    if let Some((c, row)) = r.seed.iter().find(|(c, _)| c.group == "ancestor") {
-        let _ = writeln!(md, "\nThe ancestor's scene: comb {} ms = {:.2} x floor; the ancestor measured {} ms (about 19 x its bare pass) on this machine: **{:.2}x** by ms (SPEC.md's target: at least 5x).", ms(c.frame().median), c.frame().median / c.floor(), ms(row.ms), row.ms / c.frame().median);
+    for (c, row) in r.seed.iter().filter(|(c, _)| c.group == "ancestor") {
+        let _ = writeln!(md, "\nThe {}: comb {} ms = {:.2} x floor; the ancestor measured {} ms (about 19 x its bare pass) on this machine: **{:.2}x** by ms (SPEC.md's target: at least 5x).", c.label, ms(c.frame().median), c.frame().median / c.floor(), ms(row.ms), row.ms / c.frame().median);
     }
     let (ratio_ms, ratio_floor) = guide_ratio(r);
     let _ = writeln!(md, "\nGuide-count ratio (slowest / fastest of 400 x 64 .. 3,200 x 8, 25,600 strands): comb **{ratio_ms:.2}** in ms, {ratio_floor:.2} in multiples of each case's floor; thesis {:.2}.\n", 123.46 / 17.85);

@@ -81,9 +81,11 @@ pub const THESIS_HARDWARE: &str = "GTX 1650, 1920x1080, shadows on, C++/OpenGL (
 
 /// The ancestor's scene (SPEC.md "Numbers to beat"): 20 vertices, radius 0.003, opacity 0.25, 4096^2 deep opacity maps, 2-layer depth peeling.
 pub const ANCESTOR: &[&str] = &["strands.vertices=20", "strands.radius=0.003", "strands.opacity=0.25", "shadows.map_size=4096", "transparency.method=depth_peel", "transparency.layers=2"];
+/// The same scene with comb's default 1024^2 maps (at 4096^2 four opacity layers exceed lavapipe's 128 MiB storage binding, so the light's maps take the hardware passes).
+pub const ANCESTOR_DEFAULT_MAPS: &[&str] = &["strands.vertices=20", "strands.radius=0.003", "strands.opacity=0.25", "transparency.method=depth_peel", "transparency.layers=2"];
 
 /// The seed's experiments (SPEC.md): 25,600 strands from 400..25,600 guides; hair types at 400 x 64; 400..800 guides x 64; and the ancestor's scene with its time measured on this machine.
-pub const THESIS: [(&str, ThesisRow); 14] = [
+pub const THESIS: [(&str, ThesisRow); 15] = [
     ("guides", ThesisRow { guides: 400, per_guide: 64, hair_type: None, ms: 17.85, table: "thesis Table 5.7", extra: &[] }),
     ("guides", ThesisRow { guides: 800, per_guide: 32, hair_type: None, ms: 33.00, table: "thesis Table 5.7", extra: &[] }),
     ("guides", ThesisRow { guides: 1600, per_guide: 16, hair_type: None, ms: 63.69, table: "thesis Table 5.7", extra: &[] }),
@@ -98,6 +100,7 @@ pub const THESIS: [(&str, ThesisRow); 14] = [
     ("strands", ThesisRow { guides: 700, per_guide: 64, hair_type: None, ms: 28.87, table: "thesis Table 5.17", extra: &[] }),
     ("strands", ThesisRow { guides: 800, per_guide: 64, hair_type: None, ms: 31.53, table: "thesis Table 5.17", extra: &[] }),
     ("ancestor", ThesisRow { guides: 400, per_guide: 64, hair_type: None, ms: 5276.0, table: "SPEC.md: the ancestor (OpenGL) on this machine, llvmpipe", extra: ANCESTOR }),
+    ("ancestor", ThesisRow { guides: 400, per_guide: 64, hair_type: None, ms: 5276.0, table: "SPEC.md: the ancestor (OpenGL) on this machine, llvmpipe", extra: ANCESTOR_DEFAULT_MAPS }),
 ];
 
 /// One seed-experiment case: (group, label, overrides, thesis row).
@@ -121,7 +124,10 @@ pub fn seed_cases(sizes: &Sizes) -> Vec<(String, String, Vec<String>, ThesisRow)
                     o.push(format!("hair_type={t}"));
                     format!("{t} ({guides} x {})", row.per_guide)
                 }
-                None if !row.extra.is_empty() => format!("ancestor's scene ({guides} x {}, depth_peel 2, DOM {}^2)", row.per_guide, sizes.map(4096)),
+                None if !row.extra.is_empty() => {
+                    let map = row.extra.iter().find_map(|e| e.strip_prefix("shadows.map_size=")).and_then(|m| m.parse().ok()).unwrap_or(1024);
+                    format!("ancestor's scene ({guides} x {}, depth_peel 2, DOM {}^2)", row.per_guide, sizes.map(map))
+                }
                 None => format!("{guides} guides x {} = {} strands", row.per_guide, guides * row.per_guide),
             };
             (group.to_string(), label, o, *row)
@@ -156,6 +162,10 @@ pub fn ladder_cases(sizes: &Sizes, radius: f32) -> Vec<(String, String, Vec<Stri
     add("shadows", "shadows off".into(), vec!["shadows.enabled=false".into()]);
     for k in [1, 2, 4, 8] {
         add("shadow layers", format!("DOM {k} layers"), vec!["shadows.method=deep_opacity".into(), format!("shadows.layers={k}")]);
+    }
+    // Who rasterizes peeling and the light's maps (auto is compute on a device with 64-bit atomics).
+    for raster in ["hardware", "compute"] {
+        add("rasterizer", format!("depth_peel 3, {raster} raster"), vec!["transparency.method=depth_peel".into(), "transparency.layers=3".into(), "shadows.method=deep_opacity".into(), format!("transparency.raster={raster}"), format!("shadows.raster={raster}")]);
     }
     for step in [1, 4] {
         add("shadow vertex step", format!("DOM 4 layers, vertex step {step}"), vec!["shadows.method=deep_opacity".into(), format!("shadows.vertex_step={step}")]);
