@@ -28,6 +28,11 @@ struct PeelParams {
     segments: u32,
     // Strands in this chunk.
     strands: u32,
+    // Deep opacity layers per opacity binding (the maps are split over up to four, each within the device's binding limit).
+    layers_per_binding: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 @group(2) @binding(0) var scalp_depth: texture_depth_2d;
@@ -39,10 +44,35 @@ struct PeelParams {
 @group(2) @binding(5) var<uniform> peel: PeelParams;
 // Both window corners of every drawn vertex of the chunk (expand writes them once; select and resolve read them).
 @group(2) @binding(6) var<storage, read_write> window_vertices: array<WindowVertex>;
-// The light's maps while they are drawn: Z0 as inverted depth bits (0: nothing), and layer k of texel t's opacity at
-// k x texels + t in units of 1 / OPACITY_UNIT.
+// The light's maps while they are drawn: Z0 as inverted depth bits (0: nothing), and what layer k of texel t receives, in
+// units of 1 / OPACITY_UNIT, in binding 8 + k / layers_per_binding at (k % layers_per_binding) x texels + t.
 @group(2) @binding(7) var<storage, read_write> light_z0: array<atomic<u32>>;
-@group(2) @binding(8) var<storage, read_write> light_opacity: array<atomic<u32>>;
+@group(2) @binding(8) var<storage, read_write> light_opacity_0: array<atomic<u32>>;
+@group(2) @binding(9) var<storage, read_write> light_opacity_1: array<atomic<u32>>;
+@group(2) @binding(10) var<storage, read_write> light_opacity_2: array<atomic<u32>>;
+@group(2) @binding(11) var<storage, read_write> light_opacity_3: array<atomic<u32>>;
+
+fn opacity_add(layer: u32, texel: u32, units: u32) {
+    let lpb = max(peel.layers_per_binding, 1u);
+    let i = (layer % lpb) * u32(frame.viewport.x) * u32(frame.viewport.y) + texel;
+    switch (layer / lpb) {
+        case 0u: { atomicAdd(&light_opacity_0[i], units); }
+        case 1u: { atomicAdd(&light_opacity_1[i], units); }
+        case 2u: { atomicAdd(&light_opacity_2[i], units); }
+        default: { atomicAdd(&light_opacity_3[i], units); }
+    }
+}
+
+fn opacity_load(layer: u32, texel: u32) -> u32 {
+    let lpb = max(peel.layers_per_binding, 1u);
+    let i = (layer % lpb) * u32(frame.viewport.x) * u32(frame.viewport.y) + texel;
+    switch (layer / lpb) {
+        case 0u: { return atomicLoad(&light_opacity_0[i]); }
+        case 1u: { return atomicLoad(&light_opacity_1[i]); }
+        case 2u: { return atomicLoad(&light_opacity_2[i]); }
+        default: { return atomicLoad(&light_opacity_3[i]); }
+    }
+}
 
 // 1/4096 per unit: a texel overflows only past a million fragments of full opacity.
 const OPACITY_UNIT: f32 = 4096.0;
@@ -297,7 +327,6 @@ fn offer_opacity(x: i32, y: i32, z: f32, depth: f32, alpha: f32) {
         return;
     }
     let texel = u32(y) * u32(frame.viewport.x) + u32(x);
-    let texels = u32(frame.viewport.x) * u32(frame.viewport.y);
     let rel = depth - light_distance(z0_depth(atomicLoad(&light_z0[texel])));
     var layer = peel.layers - 1u;
     for (var k = peel.layers - 1u; k > 0u; k--) {
@@ -305,7 +334,7 @@ fn offer_opacity(x: i32, y: i32, z: f32, depth: f32, alpha: f32) {
             layer = k - 1u;
         }
     }
-    atomicAdd(&light_opacity[layer * texels + texel], u32(round(alpha * OPACITY_UNIT)));
+    opacity_add(layer, texel, u32(round(alpha * OPACITY_UNIT)));
 }
 
 // One invocation per ribbon segment, whose quad is the strip (k0 -, k0 +, k1 -, k1 +) the raster passes draw as triangles
@@ -494,11 +523,10 @@ fn fs_z0(@builtin(position) at: vec4<f32>) -> @builtin(frag_depth) f32 {
 
 // Cumulative opacity of layer k: what was added to layers 0..k.
 fn opacity_out(at: vec4<f32>, k: u32) -> f32 {
-    let texels = u32(frame.viewport.x) * u32(frame.viewport.y);
     let texel = u32(at.y) * u32(frame.viewport.x) + u32(at.x);
     var sum = 0u;
     for (var j = 0u; j <= min(k, peel.layers - 1u); j++) {
-        sum += atomicLoad(&light_opacity[j * texels + texel]);
+        sum += opacity_load(j, texel);
     }
     return select(f32(sum) / OPACITY_UNIT, 0.0, k >= peel.layers);
 }

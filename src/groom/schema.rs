@@ -234,7 +234,7 @@ choice! {
 choice! {
     /// Who rasterizes hair ribbons for depth peeling or the deep opacity maps (the same pixels either way: compute follows the raster rules).
     pub enum Raster {
-        /// `compute` where the device has 64-bit atomics and the pass supports it (peeling: at most 8 layers; shadows: deep opacity), else `hardware`.
+        /// `compute` where the device has 64-bit atomics and compute was measured faster (peeling: at most 8 layers; shadows: deep opacity maps of at most 1024²), else `hardware`.
         Auto = "auto",
         /// The raster pipeline: one pass per peel layer (stopping at the first empty one); the light's Z0 and opacity passes.
         Hardware = "hardware",

@@ -25,6 +25,10 @@ pub const DEPTH_OUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 /// Most layers `auto` peels in compute: the slots take 8 bytes per layer and pixel (8 layers at 1920x1080: 133 MB).
 pub const AUTO_MAX_LAYERS: u32 = 8;
 
+/// Largest shadow map `auto` draws in compute. Measured on lavapipe, the ancestor's scene (25,600 strands): at 1024² compute
+/// takes 268 ms for the light's maps against 416 ms by hardware; at 2048², 717 against 584; at 4096², 2,530 against 1,120.
+pub const AUTO_MAX_LIGHT_MAP: u32 = 1024;
+
 /// Most deep opacity layers the compute light pass draws (one pass; the 64-layer reference takes the raster passes).
 pub const MAX_LIGHT_LAYERS: u32 = 8;
 
@@ -36,7 +40,12 @@ struct PeelParams {
     first_segment: u32,
     segments: u32,
     strands: u32,
+    layers_per_binding: u32,
+    _pad: [u32; 3],
 }
+
+/// Bindings the light's opacity layers are split over (shaders/compute_raster.wgsl `light_opacity_0..3`).
+const OPACITY_BINDINGS: u32 = 4;
 
 /// What the compute peel wrote.
 pub struct NearestLayers {
@@ -131,6 +140,9 @@ impl ComputeRaster {
                 entry(6, storage),
                 entry(7, storage),
                 entry(8, storage),
+                entry(9, storage),
+                entry(10, storage),
+                entry(11, storage),
             ],
         });
         let pipeline_layout = |label, groups: &[Option<&wgpu::BindGroupLayout>]| gpu.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some(label), bind_group_layouts: groups, immediate_size: 0 });
@@ -217,9 +229,16 @@ impl ComputeRaster {
         Self::corners_fit(gpu, strands, vertex_step) && 8 * layers as u64 * w as u64 * h as u64 <= gpu.max_binding_bytes()
     }
 
-    /// Whether the light's `layers` opacity layers of size² fit one buffer (4 bytes per layer and texel).
+    /// Opacity layers of size² per binding (4 bytes per layer and texel), and how many bindings `layers` need.
+    fn opacity_split(gpu: &Gpu, layers: u32, size: u32) -> (u32, u32) {
+        let per = (gpu.max_binding_bytes() / (4 * size as u64 * size as u64)).min(layers as u64) as u32;
+        (per, if per == 0 { u32::MAX } else { layers.div_ceil(per) })
+    }
+
+    /// Whether the light's `layers` opacity layers of size² fit the four opacity bindings.
     pub fn light_fits(gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, layers: u32, size: u32) -> bool {
-        Self::corners_fit(gpu, strands, vertex_step) && layers <= MAX_LIGHT_LAYERS && 4 * layers as u64 * size as u64 * size as u64 <= gpu.max_binding_bytes()
+        let z0 = 4 * size as u64 * size as u64;
+        Self::corners_fit(gpu, strands, vertex_step) && layers <= MAX_LIGHT_LAYERS && z0 <= gpu.max_binding_bytes() && Self::opacity_split(gpu, layers, size).1 <= OPACITY_BINDINGS
     }
 
     fn corners_fit(gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32) -> bool {
@@ -230,14 +249,14 @@ impl ComputeRaster {
     }
 
     /// One bind group per chunk on `layout`: its params and window corners (bindings 5, 6) after the frame's `shared` entries.
-    fn chunks(&self, gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, layers: u32, shared: &[wgpu::BindGroupEntry]) -> Vec<Chunk> {
+    fn chunks(&self, gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, layers: u32, layers_per_binding: u32, shared: &[wgpu::BindGroupEntry]) -> Vec<Chunk> {
         let segments = drawn_vertices(strands.vertices_per_strand, vertex_step).saturating_sub(1);
         let mut first_segment = 0u32;
         strands
             .chunks
             .iter()
             .map(|chunk| {
-                let params = PeelParams { layers, first_segment, segments, strands: chunk.count };
+                let params = PeelParams { layers, first_segment, segments, strands: chunk.count, layers_per_binding, _pad: [0; 3] };
                 first_segment += chunk.count * segments;
                 let corners = gpu.device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("comb.compute_raster.window_vertices"),
@@ -283,8 +302,11 @@ impl ComputeRaster {
             wgpu::BindGroupEntry { binding: 4, resource: occupied.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 7, resource: self.spares.buffer.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 8, resource: self.spares.buffer.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 9, resource: self.spares.buffer.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 10, resource: self.spares.buffer.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 11, resource: self.spares.buffer.as_entire_binding() },
         ];
-        let chunks = self.chunks(gpu, strands, frame.vertex_step, layers, &shared);
+        let chunks = self.chunks(gpu, strands, frame.vertex_step, layers, 1, &shared);
         Prepared { slots, chunks, out: NearestLayers { colors, pixels, occupied, layers }, depth, size: (w, h) }
     }
 
@@ -313,25 +335,30 @@ impl ComputeRaster {
         let texels = size as u64 * size as u64;
         let buffer = |label, size| gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
         let z0 = buffer("comb.compute_raster.light_z0", 4 * texels);
-        let opacity = buffer("comb.compute_raster.light_opacity", 4 * layers as u64 * texels);
+        let (per, count) = Self::opacity_split(gpu, layers, size);
+        let opacity: Vec<wgpu::Buffer> = (0..count).map(|i| buffer("comb.compute_raster.light_opacity", 4 * per.min(layers - i * per) as u64 * texels)).collect();
         let sp = &self.spares;
-        let shared = [
+        let mut shared = vec![
             wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&sp.depth.view) },
             wgpu::BindGroupEntry { binding: 1, resource: sp.buffer.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 2, resource: sp.buffer.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&sp.storage.view) },
             wgpu::BindGroupEntry { binding: 4, resource: sp.buffer.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 7, resource: z0.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 8, resource: opacity.as_entire_binding() },
         ];
-        let chunks = self.chunks(gpu, strands, light.vertex_step, layers, &shared);
+        for i in 0..OPACITY_BINDINGS {
+            shared.push(wgpu::BindGroupEntry { binding: 8 + i, resource: opacity.get(i as usize).unwrap_or(&sp.buffer).as_entire_binding() });
+        }
+        let chunks = self.chunks(gpu, strands, light.vertex_step, layers, per, &shared);
         LightPrepared { chunks, z0, opacity, layers }
     }
 
     /// `shadow.expand`: both window corners of every vertex the light draws, in the map's window.
     pub fn encode_light_expand(&self, enc: &mut wgpu::CommandEncoder, light: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &LightPrepared) {
         enc.clear_buffer(&p.z0, 0, None);
-        enc.clear_buffer(&p.opacity, 0, None);
+        for b in &p.opacity {
+            enc.clear_buffer(b, 0, None);
+        }
         self.dispatch(enc, Stage::LightExpand, light, strand_binds, &p.chunks, |&(_, _, drawn)| super::vertex_stage::workgroup_grid(drawn));
     }
 
@@ -432,6 +459,6 @@ pub struct Prepared {
 pub struct LightPrepared {
     chunks: Vec<Chunk>,
     z0: wgpu::Buffer,
-    opacity: wgpu::Buffer,
+    opacity: Vec<wgpu::Buffer>,
     layers: u32,
 }

@@ -593,6 +593,9 @@ impl Renderer {
         if groom.shadows.method == ShadowMethod::Reference {
             return Err("the 64-layer reference takes hardware passes");
         }
+        if groom.shadows.raster == Raster::Auto && light.map_size > super::compute_raster::AUTO_MAX_LIGHT_MAP {
+            return Err("auto, and maps over 1024² take hardware passes (faster there: wide strands, big copies)");
+        }
         let stage = self.compute_raster.as_ref().ok_or("this device has no 64-bit atomics, so hardware passes")?;
         if ComputeRaster::light_fits(&self.gpu, &scene.strands, light_bind.vertex_step, light.layers, light.map_size) {
             Ok(stage)
