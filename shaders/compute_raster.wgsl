@@ -521,19 +521,24 @@ fn fs_z0(@builtin(position) at: vec4<f32>) -> @builtin(frag_depth) f32 {
     return z0_depth(atomicLoad(&light_z0[texel]));
 }
 
-// Cumulative opacity of layer k: what was added to layers 0..k.
-fn opacity_out(at: vec4<f32>, k: u32) -> f32 {
+// Cumulative opacity of layers 0..7 at a texel: layer k holds what was added to layers 0..k (each layer loaded once).
+fn opacity_cumulative(at: vec4<f32>) -> array<f32, 8> {
     let texel = u32(at.y) * u32(frame.viewport.x) + u32(at.x);
+    var out: array<f32, 8>;
     var sum = 0u;
-    for (var j = 0u; j <= min(k, peel.layers - 1u); j++) {
-        sum += opacity_load(j, texel);
+    for (var k = 0u; k < 8u; k++) {
+        if (k < peel.layers) {
+            sum += opacity_load(k, texel);
+        }
+        out[k] = select(0.0, f32(sum) / OPACITY_UNIT, k < peel.layers);
     }
-    return select(f32(sum) / OPACITY_UNIT, 0.0, k >= peel.layers);
+    return out;
 }
 
 @fragment
 fn fs_opacity4(@builtin(position) at: vec4<f32>) -> @location(0) vec4<f32> {
-    return vec4<f32>(opacity_out(at, 0u), opacity_out(at, 1u), opacity_out(at, 2u), opacity_out(at, 3u));
+    let o = opacity_cumulative(at);
+    return vec4<f32>(o[0], o[1], o[2], o[3]);
 }
 
 struct Opacity8 {
@@ -543,8 +548,9 @@ struct Opacity8 {
 
 @fragment
 fn fs_opacity8(@builtin(position) at: vec4<f32>) -> Opacity8 {
+    let o = opacity_cumulative(at);
     var out: Opacity8;
-    out.layers_0123 = vec4<f32>(opacity_out(at, 0u), opacity_out(at, 1u), opacity_out(at, 2u), opacity_out(at, 3u));
-    out.layers_4567 = vec4<f32>(opacity_out(at, 4u), opacity_out(at, 5u), opacity_out(at, 6u), opacity_out(at, 7u));
+    out.layers_0123 = vec4<f32>(o[0], o[1], o[2], o[3]);
+    out.layers_4567 = vec4<f32>(o[4], o[5], o[6], o[7]);
     return out;
 }
