@@ -91,8 +91,11 @@ struct WindowVertex {
     _pad: vec2<u32>,
 }
 
-// A slot nothing has reached (slots are cleared to zero and hold inverted keys).
-const EMPTY: u64 = 0lu;
+// Slots start as the pixel's scalp sentinel: the key (scalp depth bits << 32 | 0), inverted. Fragment ids start at 1, so a
+// fragment at or behind the scalp never gets in (the scalp's depth test is Less), and a slot whose id is 0 is empty.
+fn is_sentinel(key: u64) -> bool {
+    return u32(key & 0xFFFFFFFFlu) == 0u;
+}
 // Sub-pixel precision of the snapped corners (lavapipe and most GPUs use 8 bits).
 const SUBPIXEL: f32 = 256.0;
 
@@ -266,6 +269,20 @@ fn cross_row(a: vec2<i32>, b: vec2<i32>, y: i32, span: vec2<f32>) -> vec2<f32> {
     return vec2<f32>(min(span.x, x), max(span.y, x));
 }
 
+// Before select: every slot of a pixel set to its scalp sentinel (one depth fetch per pixel, not one per fragment).
+@compute @workgroup_size(8, 8)
+fn init_nearest(@builtin(global_invocation_id) id: vec3<u32>) {
+    let size = vec2<u32>(frame.viewport);
+    if (id.x >= size.x || id.y >= size.y) {
+        return;
+    }
+    let sentinel = ~(u64(bitcast<u32>(textureLoad(scalp_depth, id.xy, 0))) << 32u);
+    let base = (id.y * size.x + id.x) * peel.layers;
+    for (var i = 0u; i < peel.layers; i++) {
+        atomicStore(&slots[base + i], sentinel);
+    }
+}
+
 // Keep key among a pixel's k smallest: the inverted key atomicMax'd down the slots, carrying whatever each slot gives up.
 fn insert(base: u32, key: u64) {
     var v = ~key;
@@ -275,16 +292,17 @@ fn insert(base: u32, key: u64) {
     }
     for (var i = 0u; i < k; i++) {
         let old = atomicMax(&slots[base + i], v);
-        if (old == EMPTY) {
+        // It displaced the scalp sentinel: every later slot holds one too (a slot only ever improves on it).
+        if (is_sentinel(~old)) {
             return;
         }
         v = min(old, v);
     }
 }
 
-// A covered pixel's fragment offered to its slots unless it is clipped or behind the scalp (the scalp's depth test is Less).
+// A covered pixel's fragment offered to its slots unless it is clipped (the slots' sentinel keeps out what the scalp hides).
 fn offer(x: i32, y: i32, z: f32, key_id: u64) {
-    if (z < 0.0 || z > 1.0 || z >= textureLoad(scalp_depth, vec2<i32>(x, y), 0)) {
+    if (z < 0.0 || z > 1.0) {
         return;
     }
     let pixel = u32(y) * u32(frame.viewport.x) + u32(x);
@@ -365,8 +383,8 @@ fn raster_segments(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wo
     // Rows whose centres (256 y + 128) lie in the quad's height.
     let first_row = max((lo.y - 128 + 255) >> 8u, 0);
     let last_row = min((hi.y - 128) >> 8u, size.y - 1);
-    // Fragment ids: segment x 2 + which triangle of its quad.
-    let key_id = u64(peel.first_segment + local) << 1u;
+    // Fragment ids: 1 + segment x 2 + which triangle of its quad (0 is the scalp sentinel).
+    let key_id = (u64(peel.first_segment + local) << 1u) + 1lu;
     for (var y = first_row; y <= last_row; y++) {
         let cy = y * 256 + 128;
         // The row's extent over both triangles: crossings of the outline and the shared diagonal. Only the pixel centres inside it
@@ -391,7 +409,7 @@ fn raster_segments(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wo
             let first = tri_covers(t0, e0);
             let z = select(select(-1.0, tri_depth(t1, q1), tri_covers(t1, e1)), tri_depth(t0, q0), first);
             if (RASTER_TARGET == 0u) {
-                offer(x, y, z, key_id | select(1lu, 0lu, first));
+                offer(x, y, z, key_id + select(1lu, 0lu, first));
             } else if (RASTER_TARGET == 1u) {
                 offer_z0(x, y, z);
             } else {
@@ -480,18 +498,15 @@ fn resolve_nearest(@builtin(global_invocation_id) id: vec3<u32>) {
     let chunk_end = peel.first_segment + peel.strands * peel.segments;
     let p = pixel_centre(i32(id.x), i32(id.y));
     for (var i = 0u; i < peel.layers; i++) {
-        let stored = atomicLoad(&slots[base + i]);
-        let key = ~stored;
-        if (stored == EMPTY) {
-            // Layers start cleared (transparent); where no hair is the depth is the scalp's.
-            if (first_chunk) {
-                if (i == 0u) {
-                    textureStore(depth_out, id.xy, vec4<f32>(textureLoad(scalp_depth, id.xy, 0), 0.0, 0.0, 0.0));
-                }
+        let key = ~atomicLoad(&slots[base + i]);
+        if (is_sentinel(key)) {
+            // Layers start cleared (transparent); where no hair is the depth is the scalp's, which the sentinel carries.
+            if (first_chunk && i == 0u) {
+                textureStore(depth_out, id.xy, vec4<f32>(bitcast<f32>(u32(key >> 32u)), 0.0, 0.0, 0.0));
             }
             continue;
         }
-        let fragment = u32(key & 0xFFFFFFFFlu);
+        let fragment = u32(key & 0xFFFFFFFFlu) - 1u;
         let segment = fragment >> 1u;
         if (segment < peel.first_segment || segment >= chunk_end) {
             continue;

@@ -76,6 +76,7 @@ impl NearestLayers {
 /// The compute entry points, by what they draw for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 enum Stage {
+    PeelInit,
     PeelExpand,
     PeelSelect,
     PeelResolve,
@@ -88,6 +89,7 @@ impl Stage {
     /// (entry point, RASTER_TARGET).
     fn entry(self) -> (&'static str, u32) {
         match self {
+            Stage::PeelInit => ("init_nearest", 0),
             Stage::PeelExpand => ("expand_nearest", 0),
             Stage::PeelSelect => ("raster_segments", 0),
             Stage::PeelResolve => ("resolve_nearest", 0),
@@ -245,7 +247,8 @@ impl ComputeRaster {
         let drawn = drawn_vertices(strands.vertices_per_strand, vertex_step) as u64;
         let segments = drawn.saturating_sub(1) * strands.strands as u64;
         let corners = strands.chunks.iter().map(|c| c.count as u64 * drawn * WINDOW_VERTEX_BYTES).max().unwrap_or(0);
-        !strands.chunks.is_empty() && segments < u32::MAX as u64 && corners <= gpu.max_binding_bytes()
+        // Fragment ids are 1 + 2 x segment + triangle in 32 bits.
+        !strands.chunks.is_empty() && 2 * segments + 2 < u32::MAX as u64 && corners <= gpu.max_binding_bytes()
     }
 
     /// One bind group per chunk on `layout`: its params and window corners (bindings 5, 6) after the frame's `shared` entries.
@@ -307,7 +310,7 @@ impl ComputeRaster {
             wgpu::BindGroupEntry { binding: 11, resource: self.spares.buffer.as_entire_binding() },
         ];
         let chunks = self.chunks(gpu, strands, frame.vertex_step, layers, 1, &shared);
-        Prepared { slots, chunks, out: NearestLayers { colors, pixels, occupied, layers }, depth, size: (w, h) }
+        Prepared { chunks, out: NearestLayers { colors, pixels, occupied, layers }, depth, size: (w, h) }
     }
 
     /// `peel.expand`: both window corners of every drawn vertex, chunk by chunk.
@@ -317,10 +320,11 @@ impl ComputeRaster {
 
     /// `peel.select`: clear the slots, then every chunk's segments offered to their pixels.
     pub fn encode_select(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared) {
-        // Slots hold inverted keys, so zero (what clear_buffer writes) is empty; layers start transparent.
-        enc.clear_buffer(&p.slots, 0, None);
+        // Slots start as each pixel's scalp sentinel; layers start transparent.
         enc.clear_buffer(&p.out.occupied, 0, None);
         enc.clear_buffer(&p.out.colors, 0, None);
+        let (w, h) = p.size;
+        self.dispatch(enc, Stage::PeelInit, frame, strand_binds, &p.chunks[..1], |_| (w.div_ceil(8), h.div_ceil(8)));
         self.dispatch(enc, Stage::PeelSelect, frame, strand_binds, &p.chunks, |&(_, segments, _)| super::vertex_stage::workgroup_grid(segments));
     }
 
@@ -446,7 +450,6 @@ impl Spares {
 
 /// One frame's peel buffers and bind groups.
 pub struct Prepared {
-    slots: wgpu::Buffer,
     chunks: Vec<Chunk>,
     /// The layers.
     pub out: NearestLayers,
