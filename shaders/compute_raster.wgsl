@@ -4,7 +4,8 @@
 //   raster_segments  every pixel centre each ribbon segment covers, offered to RASTER_TARGET:
 //                      0 peeling (transparency.raster = compute): each pixel's k nearest fragments in front of the scalp,
 //                      1 the light's Z0: each texel's nearest depth,
-//                      2 deep opacity: each fragment's opacity added to every layer whose end lies behind it;
+//                      2 deep opacity: each fragment's opacity added to the first layer whose end lies behind it;
+//   init_nearest     (peeling) every pixel's slots set to its scalp sentinel, before raster_segments;
 //   resolve_nearest  the kept fragments shaded into k premultiplied layers and the nearest depth;
 //   fs_z0 / fs_opacity4 / fs_opacity8  full-screen copies of the light's buffers into the map textures the lookups read.
 // The same layers and maps the raster passes give: on lavapipe a raster pass pays about 0.27 us of single-threaded triangle
@@ -12,9 +13,9 @@
 //
 // Ribbons are rasterized the way the raster passes do: corners snapped to 1/256 pixel, pixel centres tested with exact
 // integer edge functions and the top-left rule, depth interpolated linearly in window space, attributes perspective-correctly.
-// A peeled fragment is the key (depth bits << 32 | segment id); each pixel keeps its k smallest keys with a cascade of
+// A peeled fragment is the key (depth bits << 32 | fragment id); each pixel keeps its k smallest keys with a cascade of
 // 64-bit atomics (a slot only ever improves; what it displaces moves on to the next slot), so the result is exact whatever
-// order the invocations run in. Slots hold the keys inverted (!key, atomicMax), so a cleared (zero) slot is empty.
+// order the invocations run in. Slots hold the keys inverted (!key, atomicMax) and start as the pixel's scalp sentinel.
 
 // 0 peel, 1 light Z0, 2 deep opacity (see above).
 override RASTER_TARGET: u32 = 0u;
@@ -439,7 +440,7 @@ fn interpolate3(a: RibbonOut, b: RibbonOut, c: RibbonOut, ca: Corner, cb: Corner
     return out;
 }
 
-// Premultiplied colour of a kept fragment (segment x 2 + triangle): its corners reread, the weights from select's exact test.
+// Premultiplied colour of a kept fragment (chunk-local segment x 2 + triangle): its corners reread, the weights from select's exact test.
 fn shade_kept(fragment: u32, p: vec2<i32>) -> vec4<f32> {
     let s = segment_of(fragment >> 1u);
     let second = (fragment & 1u) == 1u;

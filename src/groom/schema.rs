@@ -471,7 +471,7 @@ section! {
         method: TransparencyMethod = TransparencyMethod::DepthPeel => other;
         /// Depth-peeling layers (peeling stops early at the first empty layer).
         layers: u32 = 3 => num(1, 16, "count");
-        /// Who rasterizes the peel layers: one hardware pass per layer, or compute passes that keep each pixel's nearest fragments (docs/TRADEOFFS.md measures both).
+        /// Who rasterizes the peel layers: one hardware pass per layer, or compute passes that keep each pixel's nearest fragments (auto: compute up to 8 layers where the device has 64-bit atomics; docs/TRADEOFFS.md measures both).
         raster: Raster = Raster::Auto => other;
         /// Exact reference: fragment-list storage, in fragments per pixel on average (capped by the adapter's buffer limit); when it overflows the reference falls back to peeling until empty.
         reference_budget: u32 = 16 => num(1, 256, "fragments per pixel");
@@ -497,7 +497,7 @@ section! {
         pcf_radius: u32 = 1 => num(0, 3, "texels");
         /// The light's passes (Z0, opacity) draw every n-th strand vertex (and always the tip), and hair looks up its transmittance at those vertices, interpolating between: 1/n of the light's triangles and lookups, a coarser polyline in maps that PCF blurs anyway. 1 is every vertex (the reference method always is); 2, the default, measured shadow RMSE 0.0179 against 0.0169 and beauty RMSE 7e-4 against 1, for 30 % less light-pass time and 40 % less lookup time (docs/TRADEOFFS.md).
         vertex_step: u32 = 2 => num(1, 8, "vertices");
-        /// Who rasterizes the light's Z0 and opacity maps: the hardware passes or compute passes (deep_opacity only; the reference always takes the hardware passes).
+        /// Who rasterizes the light's Z0 and opacity maps: the hardware passes or compute passes (deep_opacity only; the reference always takes the hardware passes). Auto: compute for maps up to 1024² where the device has 64-bit atomics; on lavapipe compute measured faster at 1024² and slower from 2048².
         raster: Raster = Raster::Auto => other;
     }
 }

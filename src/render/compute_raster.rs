@@ -9,7 +9,9 @@
 //! Why: on lavapipe a raster pass pays about 0.27 µs of single-threaded triangle setup per
 //! triangle, so every pass over a million triangles costs about 300 ms, however few pixels it
 //! shades; these passes run on every core. Needs 64-bit integers and buffer atomics
-//! (`Gpu::int64_atomics`); without them `auto` takes the raster passes.
+//! (`Gpu::int64_atomics`); without them `auto` takes the raster passes. Segments are not clipped
+//! at the near plane (one behind the eye is dropped), so peeling takes the hardware passes when
+//! the hair's bounds reach the near plane (render/frame.rs `nearest_stage`).
 
 use super::context::Gpu;
 use super::interpolate::StrandBuffers;

@@ -314,7 +314,7 @@ impl Renderer {
         let mut nearest: Option<NearestLayers> = None;
         // The exact reference: per-pixel fragment lists first, peeling until empty if they overflow.
         let exact = if method == TransparencyMethod::Reference { self.exact(&mut frame, groom, &frame_bind, scene, &scalp_color, &scalp_depth, w, h)? } else { None };
-        let compute_peel = self.nearest_stage(groom, scene, &frame_bind, w, h);
+        let compute_peel = self.nearest_stage(groom, scene, &camera, &frame_bind, w, h);
         let (beauty_target, depth_target, peels) = match (method, compute_peel) {
             (TransparencyMethod::Opaque | TransparencyMethod::AlphaBlend, _) => {
                 let (kind, name, why) = if method == TransparencyMethod::Opaque {
@@ -369,7 +369,7 @@ impl Renderer {
                 let peels = self.peel(&mut frame, method, max_layers, &frame_bind, shadow_bind, scene, &scalp_depth, w, h)?;
                 if method == TransparencyMethod::DepthPeel {
                     // --explain says why peeling took raster passes.
-                    if let (Err(reason), Some(first)) = (compute_peel, frame.passes.iter_mut().find(|p| p.name == "peel.0")) {
+                    if let (Err(reason), Some(first)) = (compute_peel, frame.passes.iter_mut().find(|p| p.name == "peel.0" || p.name == "peel.end")) {
                         first.why = format!("{} (transparency.raster: {reason})", first.why);
                     }
                 }
@@ -605,11 +605,19 @@ impl Renderer {
     }
 
     /// The compute rasterizer when this frame's depth peeling uses it (transparency.raster), else why not.
-    fn nearest_stage(&self, groom: &Groom, scene: &SceneGpu, frame_bind: &FrameBind, w: u32, h: u32) -> Result<&ComputeRaster, &'static str> {
+    fn nearest_stage(&self, groom: &Groom, scene: &SceneGpu, camera: &Camera, frame_bind: &FrameBind, w: u32, h: u32) -> Result<&ComputeRaster, &'static str> {
         let k = groom.transparency.layers;
+        // The compute rasterizer drops a segment with a corner behind the eye where the hardware clips it at the near plane:
+        // it runs only when every corner of the hair's bounds lies well beyond the near plane.
+        let (lo, hi) = scene.hair_bounds;
+        let nearest_corner = (0..8)
+            .map(|i| glam::Vec3::new(if i & 1 == 0 { lo.x } else { hi.x }, if i & 2 == 0 { lo.y } else { hi.y }, if i & 4 == 0 { lo.z } else { hi.z }))
+            .map(|c| -camera.view.transform_point3(c).z)
+            .fold(f32::INFINITY, f32::min);
         match groom.transparency.raster {
             Raster::Hardware => Err("hardware"),
             Raster::Auto if k > super::compute_raster::AUTO_MAX_LAYERS => Err("auto, and more than 8 layers take hardware passes"),
+            _ if !(nearest_corner > 2.0 * camera.near.max(1e-5)) => Err("the hair's bounds reach the near plane, where only hardware passes clip, so hardware passes"),
             _ => {
                 let stage = self.compute_raster.as_ref().ok_or("this device has no 64-bit atomics, so hardware passes")?;
                 if ComputeRaster::fits(&self.gpu, &scene.strands, frame_bind.vertex_step, k, w, h) {

@@ -87,9 +87,10 @@ fn auto_takes_compute_only_where_it_applies() {
         "auto on a device with 64-bit atomics"
     );
     // More than 8 layers, or asked for: the hardware passes, and --explain says why.
-    for (extra, reason) in [("transparency.layers=9", "more than 8 layers"), ("transparency.raster=hardware", "transparency.raster: hardware")] {
+    // A camera inside the hair: only the hardware passes clip at the near plane (compute would drop segments behind the eye).
+    for (extra, reason) in [("transparency.layers=9", "more than 8 layers"), ("transparency.raster=hardware", "transparency.raster: hardware"), ("camera.distance=0.3", "near plane")] {
         let passes = run(&[extra]);
-        let peel0 = passes.iter().find(|(n, _)| n == "peel.0").unwrap_or_else(|| panic!("{extra}: {passes:?}"));
+        let peel0 = passes.iter().find(|(n, _)| n == "peel.0" || n == "peel.end").unwrap_or_else(|| panic!("{extra}: {passes:?}"));
         assert!(peel0.1.contains(reason), "{extra}: {}", peel0.1);
         assert!(!passes.iter().any(|(n, _)| n == "peel.select"), "{extra}: {passes:?}");
     }
