@@ -6,7 +6,8 @@
 //                      1 the light's Z0: each texel's nearest depth,
 //                      2 deep opacity: each fragment's opacity added to the first layer whose end lies behind it;
 //   init_nearest     (peeling) every pixel's slots set to its scalp sentinel, before raster_segments;
-//   resolve_nearest  the kept fragments shaded into k premultiplied layers and the nearest depth;
+//   tile_nearest     (peeling) the nearest depth where no hair is, and the list of 8x8 tiles that hold kept fragments;
+//   resolve_nearest  the kept fragments shaded into k premultiplied layers and the nearest depth (listed tiles only);
 //   fs_z0 / fs_opacity4 / fs_opacity8  full-screen copies of the light's buffers into the map textures the lookups read.
 // The same layers and maps the raster passes give: on lavapipe a raster pass pays about 0.27 us of single-threaded triangle
 // setup per triangle, and these passes run on every core.
@@ -31,9 +32,10 @@ struct PeelParams {
     strands: u32,
     // Deep opacity layers per opacity binding (the maps are split over up to four, each within the device's binding limit).
     layers_per_binding: u32,
+    // 1: resolve runs only over the tiles tile_nearest listed (an indirect dispatch); 0: over every tile.
+    tiles_listed: u32,
     _pad0: u32,
     _pad1: u32,
-    _pad2: u32,
 }
 
 @group(2) @binding(0) var scalp_depth: texture_depth_2d;
@@ -76,6 +78,13 @@ fn opacity_load(layer: u32, texel: u32) -> u32 {
 }
 
 // 1/4096 per unit: a texel overflows only past a million fragments of full opacity.
+// The 8x8 tiles that hold kept fragments (tile_nearest lists them; resolve runs only on those: lavapipe executes every
+// instruction for every invocation it runs, so pixels without hair cost as much as pixels with it), and their count, which is
+// the x of resolve's indirect dispatch ([count, 1, 1]).
+@group(2) @binding(12) var<storage, read_write> tile_list: array<u32>;
+@group(2) @binding(13) var<storage, read_write> tile_count: array<atomic<u32>>;
+var<workgroup> tile_has_hair: atomic<u32>;
+
 const OPACITY_UNIT: f32 = 4096.0;
 
 struct WindowVertex {
@@ -485,26 +494,46 @@ fn shade_kept(fragment: u32, p: vec2<i32>) -> vec4<f32> {
     return vec4<f32>(shade_hair(f) * alpha, alpha);
 }
 
-// One invocation per pixel (per chunk): each kept fragment of this chunk shaded into its layer; the first chunk also
-// writes the nearest depth where no hair is (the scalp's).
+// After select, one workgroup per 8x8 tile: the nearest depth where no hair is (the scalp's, which the sentinel carries), and
+// the tile listed for resolve when any of its pixels kept a fragment.
 @compute @workgroup_size(8, 8)
-fn resolve_nearest(@builtin(global_invocation_id) id: vec3<u32>) {
+fn tile_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) li: u32, @builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let size = vec2<u32>(frame.viewport);
+    var hair = false;
+    if (id.x < size.x && id.y < size.y) {
+        let key = ~atomicLoad(&slots[(id.y * size.x + id.x) * peel.layers]);
+        hair = !is_sentinel(key);
+        if (!hair) {
+            textureStore(depth_out, id.xy, vec4<f32>(bitcast<f32>(u32(key >> 32u)), 0.0, 0.0, 0.0));
+        }
+    }
+    if (hair) {
+        atomicOr(&tile_has_hair, 1u);
+    }
+    workgroupBarrier();
+    if (li == 0u && atomicLoad(&tile_has_hair) != 0u) {
+        tile_list[atomicAdd(&tile_count[0], 1u)] = wg.y * groups.x + wg.x;
+    }
+}
+
+// One invocation per pixel of a listed tile (or of every tile), per chunk: each kept fragment of this chunk shaded into its
+// layer, and the nearest depth where it is hair.
+@compute @workgroup_size(8, 8)
+fn resolve_nearest(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let size = vec2<u32>(frame.viewport);
+    let tiles_x = (size.x + 7u) / 8u;
+    let tile = select(wg.y * groups.x + wg.x, tile_list[wg.x], peel.tiles_listed != 0u);
+    let id = vec2<u32>(tile % tiles_x, tile / tiles_x) * 8u + lid.xy;
     if (id.x >= size.x || id.y >= size.y) {
         return;
     }
     let pixel = id.y * size.x + id.x;
     let base = pixel * peel.layers;
-    let first_chunk = peel.first_segment == 0u;
     let chunk_end = peel.first_segment + peel.strands * peel.segments;
     let p = pixel_centre(i32(id.x), i32(id.y));
     for (var i = 0u; i < peel.layers; i++) {
         let key = ~atomicLoad(&slots[base + i]);
         if (is_sentinel(key)) {
-            // Layers start cleared (transparent); where no hair is the depth is the scalp's, which the sentinel carries.
-            if (first_chunk && i == 0u) {
-                textureStore(depth_out, id.xy, vec4<f32>(bitcast<f32>(u32(key >> 32u)), 0.0, 0.0, 0.0));
-            }
             continue;
         }
         let fragment = u32(key & 0xFFFFFFFFlu) - 1u;

@@ -43,7 +43,8 @@ struct PeelParams {
     segments: u32,
     strands: u32,
     layers_per_binding: u32,
-    _pad: [u32; 3],
+    tiles_listed: u32,
+    _pad: [u32; 2],
 }
 
 /// Bindings the light's opacity layers are split over (shaders/compute_raster.wgsl `light_opacity_0..3`).
@@ -81,6 +82,7 @@ enum Stage {
     PeelInit,
     PeelExpand,
     PeelSelect,
+    PeelTiles,
     PeelResolve,
     LightExpand,
     LightZ0,
@@ -94,6 +96,7 @@ impl Stage {
             Stage::PeelInit => ("init_nearest", 0),
             Stage::PeelExpand => ("expand_nearest", 0),
             Stage::PeelSelect => ("raster_segments", 0),
+            Stage::PeelTiles => ("tile_nearest", 0),
             Stage::PeelResolve => ("resolve_nearest", 0),
             Stage::LightExpand => ("expand_nearest", 1),
             Stage::LightZ0 => ("raster_segments", 1),
@@ -147,6 +150,8 @@ impl ComputeRaster {
                 entry(9, storage),
                 entry(10, storage),
                 entry(11, storage),
+                entry(12, storage),
+                entry(13, storage),
             ],
         });
         let pipeline_layout = |label, groups: &[Option<&wgpu::BindGroupLayout>]| gpu.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some(label), bind_group_layouts: groups, immediate_size: 0 });
@@ -254,14 +259,15 @@ impl ComputeRaster {
     }
 
     /// One bind group per chunk on `layout`: its params and window corners (bindings 5, 6) after the frame's `shared` entries.
-    fn chunks(&self, gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, layers: u32, layers_per_binding: u32, shared: &[wgpu::BindGroupEntry]) -> Vec<Chunk> {
+    #[allow(clippy::too_many_arguments)]
+    fn chunks(&self, gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, layers: u32, layers_per_binding: u32, tiles_listed: bool, shared: &[wgpu::BindGroupEntry]) -> Vec<Chunk> {
         let segments = drawn_vertices(strands.vertices_per_strand, vertex_step).saturating_sub(1);
         let mut first_segment = 0u32;
         strands
             .chunks
             .iter()
             .map(|chunk| {
-                let params = PeelParams { layers, first_segment, segments, strands: chunk.count, layers_per_binding, _pad: [0; 3] };
+                let params = PeelParams { layers, first_segment, segments, strands: chunk.count, layers_per_binding, tiles_listed: tiles_listed as u32, _pad: [0; 2] };
                 first_segment += chunk.count * segments;
                 let corners = gpu.device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("comb.compute_raster.window_vertices"),
@@ -299,6 +305,16 @@ impl ComputeRaster {
             view_formats: &[],
         });
         let depth = Target { view: depth_texture.create_view(&Default::default()), texture: depth_texture };
+        // Resolve runs only on the tiles that hold hair, by an indirect dispatch whose x is the tile count (at most 65,535).
+        let tiles = (w.div_ceil(8), h.div_ceil(8));
+        let listed = tiles.0 as u64 * tiles.1 as u64 <= gpu.limits.max_compute_workgroups_per_dimension as u64;
+        let tile_list = buffer("comb.compute_raster.tile_list", 4 * (tiles.0 as u64 * tiles.1 as u64).max(1));
+        let tile_count = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("comb.compute_raster.tile_count"),
+            contents: bytemuck::cast_slice(&[0u32, 1, 1]),
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        });
+        let tile_args = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("comb.compute_raster.tile_args"), size: 12, usage: wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
         let shared = [
             wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&scalp_depth.view) },
             wgpu::BindGroupEntry { binding: 1, resource: slots.as_entire_binding() },
@@ -310,9 +326,11 @@ impl ComputeRaster {
             wgpu::BindGroupEntry { binding: 9, resource: self.spares.buffer.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 10, resource: self.spares.buffer.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 11, resource: self.spares.buffer.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 12, resource: tile_list.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 13, resource: tile_count.as_entire_binding() },
         ];
-        let chunks = self.chunks(gpu, strands, frame.vertex_step, layers, 1, &shared);
-        Prepared { chunks, out: NearestLayers { colors, pixels, occupied, layers }, depth, size: (w, h) }
+        let chunks = self.chunks(gpu, strands, frame.vertex_step, layers, 1, listed, &shared);
+        Prepared { tiles: listed.then_some((tile_count, tile_args)), chunks, out: NearestLayers { colors, pixels, occupied, layers }, depth, size: (w, h) }
     }
 
     /// `peel.expand`: both window corners of every drawn vertex, chunk by chunk.
@@ -330,10 +348,26 @@ impl ComputeRaster {
         self.dispatch(enc, Stage::PeelSelect, frame, strand_binds, &p.chunks, |&(_, segments, _)| super::vertex_stage::workgroup_grid(segments));
     }
 
-    /// `peel.resolve`: each pixel's kept fragments shaded into their layers, chunk by chunk.
+    /// `peel.resolve`: the tiles that hold hair listed (and the nearest depth written where none is), then each of their
+    /// pixels' kept fragments shaded into their layers, chunk by chunk.
     pub fn encode_resolve(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared) {
         let (w, h) = p.size;
-        self.dispatch(enc, Stage::PeelResolve, frame, strand_binds, &p.chunks, |_| (w.div_ceil(8), h.div_ceil(8)));
+        let grid = (w.div_ceil(8), h.div_ceil(8));
+        self.dispatch(enc, Stage::PeelTiles, frame, strand_binds, &p.chunks[..1], |_| grid);
+        let Some((count, args)) = &p.tiles else {
+            self.dispatch(enc, Stage::PeelResolve, frame, strand_binds, &p.chunks, |_| grid);
+            return;
+        };
+        enc.copy_buffer_to_buffer(count, 0, args, 0, 12);
+        let pipeline = self.pipeline(Stage::PeelResolve, frame.shading);
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.compute_raster.resolve"), timestamp_writes: None });
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &frame.bind, &[]);
+        for (strands, chunk) in strand_binds.iter().zip(&p.chunks) {
+            pass.set_bind_group(1, strands, &[]);
+            pass.set_bind_group(2, &chunk.0, &[]);
+            pass.dispatch_workgroups_indirect(args, 0);
+        }
     }
 
     /// Allocate the light's buffers (Z0 and `layers` opacity layers of size²) and bind groups for one frame.
@@ -355,7 +389,9 @@ impl ComputeRaster {
         for i in 0..OPACITY_BINDINGS {
             shared.push(wgpu::BindGroupEntry { binding: 8 + i, resource: opacity.get(i as usize).unwrap_or(&sp.buffer).as_entire_binding() });
         }
-        let chunks = self.chunks(gpu, strands, light.vertex_step, layers, per, &shared);
+        shared.push(wgpu::BindGroupEntry { binding: 12, resource: sp.buffer.as_entire_binding() });
+        shared.push(wgpu::BindGroupEntry { binding: 13, resource: sp.buffer.as_entire_binding() });
+        let chunks = self.chunks(gpu, strands, light.vertex_step, layers, per, false, &shared);
         LightPrepared { chunks, z0, opacity, layers }
     }
 
@@ -452,6 +488,9 @@ impl Spares {
 
 /// One frame's peel buffers and bind groups.
 pub struct Prepared {
+    /// The listed tiles' count ([x, 1, 1], written by tile_nearest) and the indirect dispatch arguments it is copied to; None
+    /// when the image has more tiles than one dispatch dimension allows (resolve then runs on every tile).
+    tiles: Option<(wgpu::Buffer, wgpu::Buffer)>,
     chunks: Vec<Chunk>,
     /// The layers.
     pub out: NearestLayers,

@@ -114,3 +114,24 @@ fn compute_peeling_stops_counting_at_the_first_empty_layer() {
     assert!(f.layer(&Layer::Peel(0)).unwrap().iter().any(|v| *v > 0.0), "the one layer holds the strand");
     assert!(f.layer(&Layer::Peel(7)).unwrap().iter().all(|v| *v == 0.0), "an empty layer is transparent");
 }
+
+#[test]
+fn images_with_more_tiles_than_one_dispatch_resolve_every_tile() {
+    if !has_compute() {
+        eprintln!("skipped: this adapter has no 64-bit atomics");
+        return;
+    }
+    // 2,100 x 2,100 px is 263 x 263 = 69,169 tiles of 8 x 8: more than one indirect dispatch dimension holds, so resolve
+    // runs over every tile instead of the listed ones; the layers must not change.
+    let o = ["outputs.width=2100", "outputs.height=2100", "guides.count=20", "strands.per_guide=2", "strands.radius=0.01", "shadows.enabled=false", "transparency.method=depth_peel", "transparency.layers=2"];
+    let run = |raster: &str| {
+        let r = format!("transparency.raster={raster}");
+        render(&[&o[..], &[r.as_str()]].concat(), vec![Layer::Beauty, Layer::Depth]).0
+    };
+    let (hardware, compute) = (run("hardware"), run("compute"));
+    assert!(names(&compute).contains(&"peel.resolve"), "{:?}", names(&compute));
+    for layer in [Layer::Beauty, Layer::Depth] {
+        let (rmse, off) = difference(hardware.layer(&layer).unwrap(), compute.layer(&layer).unwrap(), 2e-3);
+        assert!(off < 0.001, "{}: {:.4}% differ (RMSE {rmse})", layer.name(), 100.0 * off);
+    }
+}
