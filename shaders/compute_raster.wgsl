@@ -332,21 +332,6 @@ fn z0_depth(stored: u32) -> f32 {
     return select(bitcast<f32>(~stored), 1.0, stored == 0u);
 }
 
-// End of deep opacity layer k beyond Z0 and the light-space distance of a light depth (shaders/shadow_lookup.wgsl's twins,
-// which this module does not include: it binds no shadow maps).
-fn layer_end(k: u32) -> f32 {
-    if (frame.shadow_spacing == 0u) {
-        return frame.shadow_step * (exp2(f32(k + 1u)) - 1.0);
-    }
-    return frame.shadow_step * f32(k + 1u);
-}
-
-fn light_distance(d: f32) -> f32 {
-    let n = frame.shadow_near;
-    let f = frame.shadow_far;
-    return n * f / (f - clamp(d, 0.0, 1.0) * (f - n));
-}
-
 // Deep opacity: the fragment's opacity added to the first layer whose end lies behind it (the last takes everything beyond);
 // the copy into the map sums layers 0..k, which is what the raster opacity pass's additive blending into every later layer
 // gives, for one atomic add per fragment instead of one per layer. `depth` is its light-space distance.
@@ -355,10 +340,10 @@ fn offer_opacity(x: i32, y: i32, z: f32, depth: f32, alpha: f32) {
         return;
     }
     let texel = u32(y) * u32(frame.viewport.x) + u32(x);
-    let rel = depth - light_distance(z0_depth(atomicLoad(&light_z0[texel])));
+    let rel = depth - light_linear_depth(z0_depth(atomicLoad(&light_z0[texel])));
     var layer = peel.layers - 1u;
     for (var k = peel.layers - 1u; k > 0u; k--) {
-        if (rel < layer_end(k - 1u)) {
+        if (rel < shadow_boundary(k - 1u)) {
             layer = k - 1u;
         }
     }

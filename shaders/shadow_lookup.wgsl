@@ -1,24 +1,9 @@
 // Deep opacity map lookup: a world position + the light-space maps (hair Z0, scalp depth, cumulative layer opacity) in, transmittance exp(-k x opacity) out.
-// Used by the ribbon and scalp stages; needs a `frame: FrameUniforms` global. CPU twin of the layer boundaries: src/render/shadow.rs (layer_boundary).
+// Used by the ribbon and scalp stages; needs a `frame: FrameUniforms` global. Layer boundaries and light depths: shadow_layers.wgsl.
 
 @group(3) @binding(0) var shadow_z0: texture_depth_2d;
 @group(3) @binding(1) var shadow_scalp: texture_depth_2d;
 @group(3) @binding(2) var shadow_opacity: texture_2d_array<f32>;
-
-// End of layer k as a light-space distance beyond Z0.
-fn shadow_boundary(k: u32) -> f32 {
-    if (frame.shadow_spacing == 0u) {
-        return frame.shadow_step * (exp2(f32(k + 1u)) - 1.0);
-    }
-    return frame.shadow_step * f32(k + 1u);
-}
-
-// Light-space distance of a light depth-buffer value.
-fn light_linear_depth(d: f32) -> f32 {
-    let n = frame.shadow_near;
-    let f = frame.shadow_far;
-    return n * f / (f - clamp(d, 0.0, 1.0) * (f - n));
-}
 
 // Cumulative opacity in front of light-space distance `depth` at one texel, interpolated between layer boundaries.
 fn shadow_opacity_at(texel: vec2<i32>, depth: f32) -> f32 {

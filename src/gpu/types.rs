@@ -171,8 +171,31 @@ pub fn layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         layout!(Guide { root, length, normal, _pad0 }),
         layout!(StrandVertex { position, _pad0, tangent, _pad1 }),
         layout!(StrandAttr { radius, variation, root_uv }),
+        layout!(PeelParams { layers, first_segment, segments, strands, layers_per_binding, tiles_listed, _pad0, _pad1 }),
         layout!(FrameUniforms { view_proj, view, camera_position, focal_px, light_position, light_intensity, light_color, opacity, base_color, color_variation, viewport, vertices, _pad_model, ka, kd, ks, kajiya_kay_p, alpha_r_deg, beta_r, beta_m, beta_n, sigma_a, alpha_deg, eta, min_width_px, shadow_enabled, shadow_layers, light_view_proj, shadow_near, shadow_far, shadow_k, shadow_step, shadow_spacing, shadow_layer_base, shadow_map_size, pcf_radius, scalp_bias, wboit_depth_scale, vertex_step, shadow_vertex_step }),
     ]
+}
+
+/// The uniforms of one strand chunk's compute-raster dispatches (`PeelParams` in shaders/compute_raster.wgsl).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct PeelParams {
+    /// Peel layers kept per pixel, or deep opacity layers.
+    pub layers: u32,
+    /// Global id of the chunk's first segment.
+    pub first_segment: u32,
+    /// Segments per strand.
+    pub segments: u32,
+    /// Strands in the chunk.
+    pub strands: u32,
+    /// Deep opacity layers per opacity binding.
+    pub layers_per_binding: u32,
+    /// 1: resolve runs on the listed tiles only.
+    pub tiles_listed: u32,
+    /// Padding.
+    pub _pad0: u32,
+    /// Padding.
+    pub _pad1: u32,
 }
 
 /// One shading evaluation for the WGSL-vs-CPU test. Keep in sync with `ShadingEvalInput` in shaders/shading/eval.wgsl.

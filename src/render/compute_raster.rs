@@ -14,6 +14,7 @@
 //! the hair's bounds reach the near plane (render/frame.rs `nearest_stage`).
 
 use super::context::Gpu;
+use crate::gpu::types::PeelParams;
 use super::interpolate::StrandBuffers;
 use super::ribbon::{drawn_vertices, CompileLog, FrameBind, Shading};
 use super::targets::{Target, COLOR_FORMAT, DEPTH_FORMAT};
@@ -33,19 +34,6 @@ pub const AUTO_MAX_LIGHT_MAP: u32 = 1024;
 
 /// Most deep opacity layers the compute light pass draws (one pass; the 64-layer reference takes the raster passes).
 pub const MAX_LIGHT_LAYERS: u32 = 8;
-
-/// The uniforms of one chunk's dispatches (shaders/compute_raster.wgsl `PeelParams`).
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct PeelParams {
-    layers: u32,
-    first_segment: u32,
-    segments: u32,
-    strands: u32,
-    layers_per_binding: u32,
-    tiles_listed: u32,
-    _pad: [u32; 2],
-}
 
 /// Bindings the light's opacity layers are split over (shaders/compute_raster.wgsl `light_opacity_0..3`).
 const OPACITY_BINDINGS: u32 = 4;
@@ -267,7 +255,7 @@ impl ComputeRaster {
             .chunks
             .iter()
             .map(|chunk| {
-                let params = PeelParams { layers, first_segment, segments, strands: chunk.count, layers_per_binding, tiles_listed: tiles_listed as u32, _pad: [0; 2] };
+                let params = PeelParams { layers, first_segment, segments, strands: chunk.count, layers_per_binding, tiles_listed: tiles_listed as u32, _pad0: 0, _pad1: 0 };
                 first_segment += chunk.count * segments;
                 let corners = gpu.device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("comb.compute_raster.window_vertices"),

@@ -15,6 +15,8 @@ pub const RIBBON: &str = include_str!("../../shaders/ribbon.wgsl");
 pub const RIBBON_GEOMETRY: &str = include_str!("../../shaders/ribbon_geometry.wgsl");
 /// shaders/compute_raster.wgsl
 pub const COMPUTE_RASTER: &str = include_str!("../../shaders/compute_raster.wgsl");
+/// shaders/shadow_layers.wgsl (layer boundaries and light depths, shared by the lookup and both opacity passes)
+pub const SHADOW_LAYERS: &str = include_str!("../../shaders/shadow_layers.wgsl");
 /// shaders/shadow_lookup.wgsl
 pub const SHADOW_LOOKUP: &str = include_str!("../../shaders/shadow_lookup.wgsl");
 /// shaders/shadow_strands.wgsl
@@ -47,12 +49,12 @@ pub fn shading_library() -> String {
 pub fn stages() -> Vec<(&'static str, String)> {
     vec![
         ("interpolate", [TYPES, HASH, INTERPOLATE].join("\n")),
-        ("ribbon", [TYPES, &shading_library(), SHADING_HAIR, SHADOW_LOOKUP, RIBBON_GEOMETRY, RIBBON].join("\n")),
-        ("compute_raster", [TYPES, &shading_library(), SHADING_HAIR, RIBBON_GEOMETRY, COMPUTE_RASTER].join("\n")),
+        ("ribbon", [TYPES, &shading_library(), SHADING_HAIR, SHADOW_LAYERS, SHADOW_LOOKUP, RIBBON_GEOMETRY, RIBBON].join("\n")),
+        ("compute_raster", [TYPES, &shading_library(), SHADING_HAIR, SHADOW_LAYERS, RIBBON_GEOMETRY, COMPUTE_RASTER].join("\n")),
         ("shade_strands", [TYPES, &shading_library(), SHADING_HAIR, SHADE_STRANDS].join("\n")),
-        ("scalp", [TYPES, SHADOW_LOOKUP, SCALP].join("\n")),
+        ("scalp", [TYPES, SHADOW_LAYERS, SHADOW_LOOKUP, SCALP].join("\n")),
         ("reference_resolve", REFERENCE_RESOLVE.to_string()),
-        ("shadow_strands", [TYPES, SHADOW_LOOKUP, SHADOW_STRANDS].join("\n")),
+        ("shadow_strands", [TYPES, SHADOW_LAYERS, SHADOW_LOOKUP, SHADOW_STRANDS].join("\n")),
         ("shading_eval", [&shading_library(), SHADING_EVAL].join("\n")),
     ]
 }

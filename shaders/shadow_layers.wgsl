@@ -1,0 +1,17 @@
+// Deep opacity layers: the frame uniforms' light settings in; where layer k ends beyond Z0 and the light-space distance of a light depth-buffer value out.
+// Shared by the lookup (shadow_lookup.wgsl), the raster opacity pass (ribbon.wgsl) and the compute one (compute_raster.wgsl). CPU twin of the boundaries: src/render/shadow.rs (layer_boundary).
+
+// End of layer k as a light-space distance beyond Z0.
+fn shadow_boundary(k: u32) -> f32 {
+    if (frame.shadow_spacing == 0u) {
+        return frame.shadow_step * (exp2(f32(k + 1u)) - 1.0);
+    }
+    return frame.shadow_step * f32(k + 1u);
+}
+
+// Light-space distance of a light depth-buffer value.
+fn light_linear_depth(d: f32) -> f32 {
+    let n = frame.shadow_near;
+    let f = frame.shadow_far;
+    return n * f / (f - clamp(d, 0.0, 1.0) * (f - n));
+}
