@@ -274,6 +274,7 @@ impl ComputeRaster {
     }
 
     /// Allocate the peel's outputs and the per-chunk bind groups for one frame.
+    #[allow(clippy::too_many_arguments)]
     pub fn prepare(&self, gpu: &Gpu, strands: &StrandBuffers, frame: &FrameBind, scalp_depth: &Target, layers: u32, w: u32, h: u32) -> Prepared {
         let pixels = w as u64 * h as u64;
         let buffer = |label, size| {
