@@ -55,9 +55,17 @@ struct PeelParams {
 @group(2) @binding(10) var<storage, read_write> light_opacity_2: array<atomic<u32>>;
 @group(2) @binding(11) var<storage, read_write> light_opacity_3: array<atomic<u32>>;
 
+// Opacity bindings in use (1..4, the light pass's split): with one, the others' atomics are compiled out (lavapipe runs every
+// case of a switch).
+override OPACITY_SPLIT: u32 = 4u;
+
 fn opacity_add(layer: u32, texel: u32, units: u32) {
     let lpb = max(peel.layers_per_binding, 1u);
     let i = (layer % lpb) * u32(frame.viewport.x) * u32(frame.viewport.y) + texel;
+    if (OPACITY_SPLIT == 1u) {
+        atomicAdd(&light_opacity_0[i], units);
+        return;
+    }
     switch (layer / lpb) {
         case 0u: { atomicAdd(&light_opacity_0[i], units); }
         case 1u: { atomicAdd(&light_opacity_1[i], units); }
@@ -69,6 +77,9 @@ fn opacity_add(layer: u32, texel: u32, units: u32) {
 fn opacity_load(layer: u32, texel: u32) -> u32 {
     let lpb = max(peel.layers_per_binding, 1u);
     let i = (layer % lpb) * u32(frame.viewport.x) * u32(frame.viewport.y) + texel;
+    if (OPACITY_SPLIT == 1u) {
+        return atomicLoad(&light_opacity_0[i]);
+    }
     switch (layer / lpb) {
         case 0u: { return atomicLoad(&light_opacity_0[i]); }
         case 1u: { return atomicLoad(&light_opacity_1[i]); }
@@ -341,11 +352,10 @@ fn offer_opacity(x: i32, y: i32, z: f32, depth: f32, alpha: f32) {
     }
     let texel = u32(y) * u32(frame.viewport.x) + u32(x);
     let rel = depth - light_linear_depth(z0_depth(atomicLoad(&light_z0[texel])));
-    var layer = peel.layers - 1u;
-    for (var k = peel.layers - 1u; k > 0u; k--) {
-        if (rel < shadow_boundary(k - 1u)) {
-            layer = k - 1u;
-        }
+    // The number of layer ends (all but the last layer's) at or in front of it, counted without a branch.
+    var layer = 0u;
+    for (var k = 0u; k + 1u < peel.layers; k++) {
+        layer += u32(rel >= shadow_boundary(k));
     }
     opacity_add(layer, texel, u32(round(alpha * OPACITY_UNIT)));
 }
@@ -547,28 +557,34 @@ fn vs_fullscreen(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> 
 
 @fragment
 fn fs_z0(@builtin(position) at: vec4<f32>) -> @builtin(frag_depth) f32 {
-    let texel = u32(at.y) * u32(frame.viewport.x) + u32(at.x);
-    return z0_depth(atomicLoad(&light_z0[texel]));
+    return z0_depth(atomicLoad(&light_z0[copy_texel(at)]));
 }
 
-// Cumulative opacity of layers 0..7 at a texel: layer k holds what was added to layers 0..k (each layer loaded once).
-fn opacity_cumulative(at: vec4<f32>) -> array<f32, 8> {
-    let texel = u32(at.y) * u32(frame.viewport.x) + u32(at.x);
-    var out: array<f32, 8>;
-    var sum = 0u;
-    for (var k = 0u; k < 8u; k++) {
-        if (k < peel.layers) {
-            sum += opacity_load(k, texel);
-        }
-        out[k] = select(0.0, f32(sum) / OPACITY_UNIT, k < peel.layers);
+// Cumulative opacity of layers 0..N-1 at a texel (N = 4 or 8, one or two targets): layer k holds what was added to layers
+// 0..k (each layer loaded once). Every load runs (lavapipe would run a branch's anyway); those beyond the groom's layers
+// read a wrapped (modulo the layers per binding) or bounds-clamped index and are not counted.
+fn opacity_sums4(texel: u32, first: u32, below: u32) -> vec4<u32> {
+    var out = vec4<u32>(0u);
+    var sum = below;
+    for (var j = 0u; j < 4u; j++) {
+        let k = first + j;
+        sum += select(0u, opacity_load(k, texel), k < peel.layers);
+        out[j] = select(0u, sum, k < peel.layers);
     }
     return out;
 }
 
+fn opacity_units(sums: vec4<u32>) -> vec4<f32> {
+    return vec4<f32>(sums) / OPACITY_UNIT;
+}
+
+fn copy_texel(at: vec4<f32>) -> u32 {
+    return u32(at.y) * u32(frame.viewport.x) + u32(at.x);
+}
+
 @fragment
 fn fs_opacity4(@builtin(position) at: vec4<f32>) -> @location(0) vec4<f32> {
-    let o = opacity_cumulative(at);
-    return vec4<f32>(o[0], o[1], o[2], o[3]);
+    return opacity_units(opacity_sums4(copy_texel(at), 0u, 0u));
 }
 
 struct Opacity8 {
@@ -578,9 +594,10 @@ struct Opacity8 {
 
 @fragment
 fn fs_opacity8(@builtin(position) at: vec4<f32>) -> Opacity8 {
-    let o = opacity_cumulative(at);
+    let texel = copy_texel(at);
+    let low = opacity_sums4(texel, 0u, 0u);
     var out: Opacity8;
-    out.layers_0123 = vec4<f32>(o[0], o[1], o[2], o[3]);
-    out.layers_4567 = vec4<f32>(o[4], o[5], o[6], o[7]);
+    out.layers_0123 = opacity_units(low);
+    out.layers_4567 = opacity_units(opacity_sums4(texel, 4u, low.w));
     return out;
 }

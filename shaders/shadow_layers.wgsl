@@ -15,3 +15,11 @@ fn light_linear_depth(d: f32) -> f32 {
     let f = frame.shadow_far;
     return n * f / (f - clamp(d, 0.0, 1.0) * (f - n));
 }
+
+// The light depth-buffer value of a light-space distance (inverse of light_linear_depth; below the near plane gives a
+// negative value, beyond the far plane one above 1, so comparisons against stored values keep their sense).
+fn light_buffer_depth(z: f32) -> f32 {
+    let n = frame.shadow_near;
+    let f = frame.shadow_far;
+    return (f - n * f / max(z, 1e-30)) / (f - n);
+}

@@ -5,30 +5,32 @@
 @group(3) @binding(1) var shadow_scalp: texture_depth_2d;
 @group(3) @binding(2) var shadow_opacity: texture_2d_array<f32>;
 
-// Cumulative opacity in front of light-space distance `depth` at one texel, interpolated between layer boundaries.
+// Cumulative opacity in front of light-space distance `depth` at one texel: piecewise linear between the layer
+// boundaries (shadow_layers.wgsl), 0 up to Z0 and the last layer's value beyond the last boundary. Written as a sum of
+// clamped ramps, four layers (one texel of the array) per step, with no branch and no dynamic vector index: lavapipe
+// runs both sides of every branch, and this is the inner loop of every PCF tap.
 fn shadow_opacity_at(texel: vec2<i32>, depth: f32) -> f32 {
-    let z0 = light_linear_depth(textureLoad(shadow_z0, texel, 0));
-    let rel = depth - z0;
-    if (rel <= 0.0) {
-        return 0.0;
+    let rel = depth - light_linear_depth(textureLoad(shadow_z0, texel, 0));
+    // Layer k spans [start_k, start_k + width_k) beyond Z0. Exponential spacing (shadow_boundary): width_k = step x 2^k,
+    // start_k = step x (2^k - 1); linear: width_k = step, start_k = step x k. Four layers on: start x g4 + shift, width x g4.
+    let exponential = frame.shadow_spacing == 0u;
+    let step = frame.shadow_step;
+    let g4 = select(1.0, 16.0, exponential);
+    let shift = step * select(4.0, 15.0, exponential);
+    var start = step * select(vec4<f32>(0.0, 1.0, 2.0, 3.0), vec4<f32>(0.0, 1.0, 3.0, 7.0), exponential);
+    var inv_width = select(vec4<f32>(1.0), vec4<f32>(1.0, 0.5, 0.25, 0.125), exponential) / max(step, 1e-30);
+    var prev = 0.0;
+    var sum = 0.0;
+    for (var k = 0u; k < frame.shadow_layers; k += 4u) {
+        let o = textureLoad(shadow_opacity, texel, i32(k / 4u), 0);
+        let live = vec4<f32>(vec4<u32>(k) + vec4<u32>(0u, 1u, 2u, 3u) < vec4<u32>(frame.shadow_layers));
+        let ramp = clamp((vec4<f32>(rel) - start) * inv_width, vec4<f32>(0.0), vec4<f32>(1.0));
+        sum += dot((o - vec4<f32>(prev, o.xyz)) * live, ramp);
+        prev = o.w;
+        start = start * g4 + shift;
+        inv_width /= g4;
     }
-    var prev_b = 0.0;
-    var prev_o = 0.0;
-    // Four layers per texel of the array: one load per four layers.
-    var group = textureLoad(shadow_opacity, texel, 0, 0);
-    for (var k = 0u; k < frame.shadow_layers; k++) {
-        let b = shadow_boundary(k);
-        if (k > 0u && k % 4u == 0u) {
-            group = textureLoad(shadow_opacity, texel, i32(k / 4u), 0);
-        }
-        let o = group[k % 4u];
-        if (rel < b) {
-            return mix(prev_o, o, (rel - prev_b) / max(b - prev_b, 1e-30));
-        }
-        prev_b = b;
-        prev_o = o;
-    }
-    return prev_o;
+    return sum;
 }
 
 // Transmittance from the light to `world`, PCF over (2r + 1)^2 texels; the scalp is an opaque occluder.
@@ -45,22 +47,19 @@ fn shadow_lookup(world: vec3<f32>) -> f32 {
     let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
     let center = vec2<i32>(floor(uv * frame.shadow_map_size));
     let depth = clip.w;
+    // The scalp test `depth > linear(scalp) + bias`, done on the raw depth-buffer value: one conversion per lookup, not per tap.
+    let scalp_raw = light_buffer_depth(depth - frame.scalp_bias);
     let r = i32(frame.pcf_radius);
     var sum = 0.0;
-    var count = 0.0;
     for (var dy = -r; dy <= r; dy++) {
         for (var dx = -r; dx <= r; dx++) {
             let texel = clamp(center + vec2<i32>(dx, dy), vec2<i32>(0), vec2<i32>(size - 1));
-            var t = exp(-frame.shadow_k * shadow_opacity_at(texel, depth));
-            let scalp = light_linear_depth(textureLoad(shadow_scalp, texel, 0));
-            if (depth > scalp + frame.scalp_bias) {
-                t = 0.0;
-            }
-            sum += t;
-            count += 1.0;
+            let lit = textureLoad(shadow_scalp, texel, 0) >= scalp_raw;
+            sum += select(0.0, exp(-frame.shadow_k * shadow_opacity_at(texel, depth)), lit);
         }
     }
-    return sum / count;
+    let taps = f32(2 * r + 1);
+    return sum / (taps * taps);
 }
 
 // Transmittance used for shading: 1 when shadows are off.

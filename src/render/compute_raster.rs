@@ -107,8 +107,8 @@ pub struct ComputeRaster {
     compute_layout: wgpu::PipelineLayout,
     copy_layout: wgpu::PipelineLayout,
     spares: Spares,
-    pipelines: Mutex<HashMap<(Stage, Shading), wgpu::ComputePipeline>>,
-    copies: Mutex<HashMap<&'static str, wgpu::RenderPipeline>>,
+    pipelines: Mutex<HashMap<(Stage, Shading, u32), wgpu::ComputePipeline>>,
+    copies: Mutex<HashMap<(&'static str, u32), wgpu::RenderPipeline>>,
     compiles: CompileLog,
 }
 
@@ -160,17 +160,20 @@ impl ComputeRaster {
         })
     }
 
-    /// A stage's pipeline for a shading variant (only resolve shades), built on first use.
-    fn pipeline(&self, stage: Stage, shading: Shading) -> wgpu::ComputePipeline {
+    /// A stage's pipeline for a shading variant (only resolve shades) and the opacity bindings in use (only the light's
+    /// opacity pass adds to them), built on first use.
+    fn pipeline(&self, stage: Stage, shading: Shading, split: u32) -> wgpu::ComputePipeline {
         let shading = if stage == Stage::PeelResolve { shading } else { Shading::default() };
+        let split = if stage == Stage::LightOpacity { split } else { OPACITY_BINDINGS };
         let (entry, target) = stage.entry();
         let mut cache = self.pipelines.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         cache
-            .entry((stage, shading))
+            .entry((stage, shading, split))
             .or_insert_with(|| {
                 self.compiles.build(|| {
                     let mut constants = shading.constants().to_vec();
                     constants.push(("RASTER_TARGET", target as f64));
+                    constants.push(("OPACITY_SPLIT", split as f64));
                     self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                         label: Some(entry),
                         layout: Some(&self.compute_layout),
@@ -184,11 +187,12 @@ impl ComputeRaster {
             .clone()
     }
 
-    /// A full-screen copy of the light's buffers (`fs_z0` into a depth target, `fs_opacity4` / `fs_opacity8` into 1 or 2 colour targets), built on first use.
-    fn copy(&self, entry: &'static str) -> wgpu::RenderPipeline {
+    /// A full-screen copy of the light's buffers (`fs_z0` into a depth target, `fs_opacity4` / `fs_opacity8` into 1 or 2
+    /// colour targets) reading `split` opacity bindings, built on first use.
+    fn copy(&self, entry: &'static str, split: u32) -> wgpu::RenderPipeline {
         let mut cache = self.copies.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         cache
-            .entry(entry)
+            .entry((entry, split))
             .or_insert_with(|| {
                 self.compiles.build(|| {
                     let colour = Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL });
@@ -211,7 +215,12 @@ impl ComputeRaster {
                         primitive: Default::default(),
                         depth_stencil: depth,
                         multisample: Default::default(),
-                        fragment: Some(wgpu::FragmentState { module: &self.module, entry_point: Some(entry), compilation_options: Default::default(), targets: &targets }),
+                        fragment: Some(wgpu::FragmentState {
+                            module: &self.module,
+                            entry_point: Some(entry),
+                            compilation_options: wgpu::PipelineCompilationOptions { constants: &[("OPACITY_SPLIT", split as f64)], ..Default::default() },
+                            targets: &targets,
+                        }),
                         multiview_mask: None,
                         cache: None,
                     })
@@ -324,7 +333,7 @@ impl ComputeRaster {
 
     /// `peel.expand`: both window corners of every drawn vertex, chunk by chunk.
     pub fn encode_expand(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared) {
-        self.dispatch(enc, Stage::PeelExpand, frame, strand_binds, &p.chunks, |&(_, _, drawn)| super::vertex_stage::workgroup_grid(drawn));
+        self.dispatch(enc, Stage::PeelExpand, frame, strand_binds, &p.chunks, OPACITY_BINDINGS, |&(_, _, drawn)| super::vertex_stage::workgroup_grid(drawn));
     }
 
     /// `peel.select`: clear the slots, then every chunk's segments offered to their pixels.
@@ -333,8 +342,8 @@ impl ComputeRaster {
         enc.clear_buffer(&p.out.occupied, 0, None);
         enc.clear_buffer(&p.out.colors, 0, None);
         let (w, h) = p.size;
-        self.dispatch(enc, Stage::PeelInit, frame, strand_binds, &p.chunks[..1], |_| (w.div_ceil(8), h.div_ceil(8)));
-        self.dispatch(enc, Stage::PeelSelect, frame, strand_binds, &p.chunks, |&(_, segments, _)| super::vertex_stage::workgroup_grid(segments));
+        self.dispatch(enc, Stage::PeelInit, frame, strand_binds, &p.chunks[..1], OPACITY_BINDINGS, |_| (w.div_ceil(8), h.div_ceil(8)));
+        self.dispatch(enc, Stage::PeelSelect, frame, strand_binds, &p.chunks, OPACITY_BINDINGS, |&(_, segments, _)| super::vertex_stage::workgroup_grid(segments));
     }
 
     /// `peel.resolve`: the tiles that hold hair listed (and the nearest depth written where none is), then each of their
@@ -342,13 +351,13 @@ impl ComputeRaster {
     pub fn encode_resolve(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared) {
         let (w, h) = p.size;
         let grid = (w.div_ceil(8), h.div_ceil(8));
-        self.dispatch(enc, Stage::PeelTiles, frame, strand_binds, &p.chunks[..1], |_| grid);
+        self.dispatch(enc, Stage::PeelTiles, frame, strand_binds, &p.chunks[..1], OPACITY_BINDINGS, |_| grid);
         let Some((count, args)) = &p.tiles else {
-            self.dispatch(enc, Stage::PeelResolve, frame, strand_binds, &p.chunks, |_| grid);
+            self.dispatch(enc, Stage::PeelResolve, frame, strand_binds, &p.chunks, OPACITY_BINDINGS, |_| grid);
             return;
         };
         enc.copy_buffer_to_buffer(count, 0, args, 0, 12);
-        let pipeline = self.pipeline(Stage::PeelResolve, frame.shading);
+        let pipeline = self.pipeline(Stage::PeelResolve, frame.shading, OPACITY_BINDINGS);
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.compute_raster.resolve"), timestamp_writes: None });
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &frame.bind, &[]);
@@ -381,7 +390,7 @@ impl ComputeRaster {
         shared.push(wgpu::BindGroupEntry { binding: 12, resource: sp.buffer.as_entire_binding() });
         shared.push(wgpu::BindGroupEntry { binding: 13, resource: sp.buffer.as_entire_binding() });
         let chunks = self.chunks(gpu, strands, light.vertex_step, layers, per, false, &shared);
-        LightPrepared { chunks, z0, opacity, layers }
+        LightPrepared { chunks, z0, opacity, layers, split: count }
     }
 
     /// `shadow.expand`: both window corners of every vertex the light draws, in the map's window.
@@ -390,12 +399,12 @@ impl ComputeRaster {
         for b in &p.opacity {
             enc.clear_buffer(b, 0, None);
         }
-        self.dispatch(enc, Stage::LightExpand, light, strand_binds, &p.chunks, |&(_, _, drawn)| super::vertex_stage::workgroup_grid(drawn));
+        self.dispatch(enc, Stage::LightExpand, light, strand_binds, &p.chunks, OPACITY_BINDINGS, |&(_, _, drawn)| super::vertex_stage::workgroup_grid(drawn));
     }
 
     /// `shadow.z0`: each texel's nearest hair depth, copied into the Z0 depth target.
     pub fn encode_light_z0(&self, enc: &mut wgpu::CommandEncoder, light: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &LightPrepared, z0: &Target) {
-        self.dispatch(enc, Stage::LightZ0, light, strand_binds, &p.chunks, |&(_, segments, _)| super::vertex_stage::workgroup_grid(segments));
+        self.dispatch(enc, Stage::LightZ0, light, strand_binds, &p.chunks, OPACITY_BINDINGS, |&(_, segments, _)| super::vertex_stage::workgroup_grid(segments));
         let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("comb.compute_raster.z0_copy"),
             color_attachments: &[],
@@ -413,7 +422,7 @@ impl ComputeRaster {
 
     /// `shadow.opacity.0`: every layer's opacity, copied into the opacity map's layer views (layers 0-3, 4-7).
     pub fn encode_light_opacity(&self, enc: &mut wgpu::CommandEncoder, light: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &LightPrepared, views: [&wgpu::TextureView; 2]) {
-        self.dispatch(enc, Stage::LightOpacity, light, strand_binds, &p.chunks, |&(_, segments, _)| super::vertex_stage::workgroup_grid(segments));
+        self.dispatch(enc, Stage::LightOpacity, light, strand_binds, &p.chunks, p.split, |&(_, segments, _)| super::vertex_stage::workgroup_grid(segments));
         let targets = if p.layers <= 4 { 1 } else { 2 };
         let attachments: Vec<_> = views[..targets]
             .iter()
@@ -427,15 +436,16 @@ impl ComputeRaster {
 
     fn draw_copy(&self, pass: &mut wgpu::RenderPass, entry: &'static str, light: &FrameBind, p: &LightPrepared) {
         let Some((bind, _, _)) = p.chunks.first() else { return };
-        pass.set_pipeline(&self.copy(entry));
+        pass.set_pipeline(&self.copy(entry, p.split));
         pass.set_bind_group(0, &light.bind, &[]);
         pass.set_bind_group(2, bind, &[]);
         pass.draw(0..3, 0..1);
     }
 
     /// One compute pass of `stage`: a dispatch per chunk of the size `grid` gives.
-    fn dispatch(&self, enc: &mut wgpu::CommandEncoder, stage: Stage, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], chunks: &[Chunk], grid: impl Fn(&Chunk) -> (u32, u32)) {
-        let pipeline = self.pipeline(stage, frame.shading);
+    #[allow(clippy::too_many_arguments)]
+    fn dispatch(&self, enc: &mut wgpu::CommandEncoder, stage: Stage, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], chunks: &[Chunk], split: u32, grid: impl Fn(&Chunk) -> (u32, u32)) {
+        let pipeline = self.pipeline(stage, frame.shading, split);
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.compute_raster"), timestamp_writes: None });
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &frame.bind, &[]);
@@ -494,4 +504,6 @@ pub struct LightPrepared {
     z0: wgpu::Buffer,
     opacity: Vec<wgpu::Buffer>,
     layers: u32,
+    /// Opacity bindings in use (the shader's OPACITY_SPLIT).
+    split: u32,
 }
