@@ -282,12 +282,26 @@ fn expand_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wor
 }
 
 // Where the row of fixed-point height y crosses edge a -> b (x in fixed point), folded into [lo, hi].
-fn cross_row(a: vec2<i32>, b: vec2<i32>, y: i32, span: vec2<f32>) -> vec2<f32> {
-    if ((y < min(a.y, b.y)) || (y > max(a.y, b.y)) || a.y == b.y) {
-        return span;
-    }
-    let x = f32(a.x) + f32(b.x - a.x) * (f32(y - a.y) / f32(b.y - a.y));
-    return vec2<f32>(min(span.x, x), max(span.y, x));
+// An edge a -> b set up for row crossings: its lower and upper y, and x at y as x0 + (y - y0) x slope (no crossing when flat).
+struct RowEdge {
+    y_lo: i32,
+    y_hi: i32,
+    y0: f32,
+    x0: f32,
+    slope: f32,
+}
+
+fn row_edge(a: vec2<i32>, b: vec2<i32>) -> RowEdge {
+    let flat = a.y == b.y;
+    let dy = select(f32(b.y - a.y), 1.0, flat);
+    // A flat edge gets an empty y range: the other edges give its row's crossings.
+    return RowEdge(select(min(a.y, b.y), 1, flat), select(max(a.y, b.y), 0, flat), f32(a.y), f32(a.x), f32(b.x - a.x) / dy);
+}
+
+fn cross_row(e: RowEdge, y: i32, span: vec2<f32>) -> vec2<f32> {
+    let x = e.x0 + (f32(y) - e.y0) * e.slope;
+    let crosses = y >= e.y_lo && y <= e.y_hi;
+    return select(span, vec2<f32>(min(span.x, x), max(span.y, x)), crosses);
 }
 
 // Before select: every slot of a pixel set to its scalp sentinel (one depth fetch per pixel, not one per fragment).
@@ -390,16 +404,22 @@ fn raster_segments(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wo
     let last_row = min((hi.y - 128) >> 8u, size.y - 1);
     // Fragment ids: 1 + segment x 2 + which triangle of its quad (0 is the scalp sentinel).
     let key_id = (u64(peel.first_segment + local) << 1u) + 1lu;
+    // The outline's edges and the shared diagonal, for each row's crossings.
+    let e01 = row_edge(c0.p, c1.p);
+    let e13 = row_edge(c1.p, c3.p);
+    let e32 = row_edge(c3.p, c2.p);
+    let e20 = row_edge(c2.p, c0.p);
+    let e12 = row_edge(c1.p, c2.p);
     for (var y = first_row; y <= last_row; y++) {
         let cy = y * 256 + 128;
         // The row's extent over both triangles: crossings of the outline and the shared diagonal. Only the pixel centres inside it
         // (with 2/256 px of slack for the crossings' rounding) are tested: lavapipe runs every test's whole body, covered or not.
         var span = vec2<f32>(3.4e38, -3.4e38);
-        span = cross_row(c0.p, c1.p, cy, span);
-        span = cross_row(c1.p, c3.p, cy, span);
-        span = cross_row(c3.p, c2.p, cy, span);
-        span = cross_row(c2.p, c0.p, cy, span);
-        span = cross_row(c1.p, c2.p, cy, span);
+        span = cross_row(e01, cy, span);
+        span = cross_row(e13, cy, span);
+        span = cross_row(e32, cy, span);
+        span = cross_row(e20, cy, span);
+        span = cross_row(e12, cy, span);
         if (span.x > span.y) {
             continue;
         }
