@@ -38,10 +38,58 @@ pub const MAX_LIGHT_LAYERS: u32 = 8;
 /// Bindings the light's opacity layers are split over (shaders/compute_raster.wgsl `light_opacity_0..3`).
 const OPACITY_BINDINGS: u32 = 4;
 
+/// The large per-frame buffers (slots, layers, window corners, the light's maps), kept for the next frame that asks for the
+/// same label and size: lavapipe backs a fresh buffer with fresh pages, and faulting in the 100+ MB a 1080p frame needs costs
+/// it tens of milliseconds of kernel time per frame. A buffer goes back when its owner drops it, after every command that uses
+/// it was submitted; the queue runs commands in order, and every user writes a buffer before it reads it.
+#[derive(Clone, Default)]
+struct BufferPool(std::sync::Arc<Mutex<HashMap<&'static str, Vec<wgpu::Buffer>>>>);
+
+/// Free buffers kept per label (a frame uses one per strand chunk for the corners).
+const POOL_PER_LABEL: usize = 8;
+
+impl BufferPool {
+    fn take(&self, device: &wgpu::Device, label: &'static str, size: u64, usage: wgpu::BufferUsages) -> Pooled {
+        let mut free = self.0.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        let list = free.entry(label).or_default();
+        let buffer = match list.iter().position(|b| b.size() == size && b.usage() == usage) {
+            Some(i) => list.swap_remove(i),
+            None => device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false }),
+        };
+        Pooled { buffer: Some(buffer), label, pool: self.clone() }
+    }
+}
+
+/// A buffer on loan from the pool; it goes back when dropped.
+pub struct Pooled {
+    buffer: Option<wgpu::Buffer>,
+    label: &'static str,
+    pool: BufferPool,
+}
+
+impl std::ops::Deref for Pooled {
+    type Target = wgpu::Buffer;
+    fn deref(&self) -> &wgpu::Buffer {
+        self.buffer.as_ref().expect("a pooled buffer is only taken on drop")
+    }
+}
+
+impl Drop for Pooled {
+    fn drop(&mut self) {
+        if let Some(buffer) = self.buffer.take() {
+            let mut free = self.pool.0.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+            let list = free.entry(self.label).or_default();
+            // The newest first; a size no longer asked for ages out.
+            list.insert(0, buffer);
+            list.truncate(POOL_PER_LABEL);
+        }
+    }
+}
+
 /// What the compute peel wrote.
 pub struct NearestLayers {
     /// k premultiplied RGBA16F layers, nearest first, one after the other (a buffer: on lavapipe storage-texture stores cost more than the shading).
-    colors: wgpu::Buffer,
+    colors: Pooled,
     /// Pixels per layer.
     pixels: u64,
     /// Per layer: nonzero when some pixel has a fragment there.
@@ -110,6 +158,7 @@ pub struct ComputeRaster {
     pipelines: Mutex<HashMap<(Stage, Shading, u32), wgpu::ComputePipeline>>,
     copies: Mutex<HashMap<(&'static str, u32), wgpu::RenderPipeline>>,
     compiles: CompileLog,
+    pool: BufferPool,
 }
 
 impl ComputeRaster {
@@ -157,6 +206,7 @@ impl ComputeRaster {
             pipelines: Mutex::new(HashMap::new()),
             copies: Mutex::new(HashMap::new()),
             compiles,
+            pool: BufferPool::default(),
         })
     }
 
@@ -257,7 +307,7 @@ impl ComputeRaster {
 
     /// One bind group per chunk on `layout`: its params and window corners (bindings 5, 6) after the frame's `shared` entries.
     #[allow(clippy::too_many_arguments)]
-    fn chunks(&self, gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, layers: u32, layers_per_binding: u32, tiles_listed: bool, shared: &[wgpu::BindGroupEntry]) -> Vec<Chunk> {
+    fn chunks(&self, gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, layers: u32, layers_per_binding: u32, tiles_listed: bool, shared: &[wgpu::BindGroupEntry]) -> (Vec<Chunk>, Vec<Pooled>) {
         let segments = drawn_vertices(strands.vertices_per_strand, vertex_step).saturating_sub(1);
         let mut first_segment = 0u32;
         strands
@@ -266,31 +316,27 @@ impl ComputeRaster {
             .map(|chunk| {
                 let params = PeelParams { layers, first_segment, segments, strands: chunk.count, layers_per_binding, tiles_listed: tiles_listed as u32, _pad0: 0, _pad1: 0 };
                 first_segment += chunk.count * segments;
-                let corners = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("comb.compute_raster.window_vertices"),
-                    size: (chunk.count as u64 * (segments as u64 + 1) * WINDOW_VERTEX_BYTES).max(WINDOW_VERTEX_BYTES),
-                    usage: wgpu::BufferUsages::STORAGE,
-                    mapped_at_creation: false,
-                });
+                let size = (chunk.count as u64 * (segments as u64 + 1) * WINDOW_VERTEX_BYTES).max(WINDOW_VERTEX_BYTES);
+                let corners = self.pool.take(&gpu.device, "comb.compute_raster.window_vertices", size, wgpu::BufferUsages::STORAGE);
                 let uniforms = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("comb.compute_raster.params"), contents: bytemuck::bytes_of(&params), usage: wgpu::BufferUsages::UNIFORM });
                 let mut entries = shared.to_vec();
                 entries.push(wgpu::BindGroupEntry { binding: 5, resource: uniforms.as_entire_binding() });
                 entries.push(wgpu::BindGroupEntry { binding: 6, resource: corners.as_entire_binding() });
                 let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("comb.compute_raster"), layout: &self.layout, entries: &entries });
-                (bind, chunk.count * segments, chunk.count * (segments + 1))
+                ((bind, chunk.count * segments, chunk.count * (segments + 1)), corners)
             })
-            .collect()
+            .unzip()
     }
 
     /// Allocate the peel's outputs and the per-chunk bind groups for one frame.
     #[allow(clippy::too_many_arguments)]
     pub fn prepare(&self, gpu: &Gpu, strands: &StrandBuffers, frame: &FrameBind, scalp_depth: &Target, layers: u32, w: u32, h: u32) -> Prepared {
         let pixels = w as u64 * h as u64;
-        let buffer = |label, size| {
-            gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false })
-        };
-        let slots = buffer("comb.compute_raster.slots", 8 * layers as u64 * pixels);
-        let colors = buffer("comb.compute_raster.layers", 8 * layers as u64 * pixels);
+        let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
+        let buffer = |label, size| gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false });
+        // init_nearest writes every slot, select clears the layers.
+        let slots = self.pool.take(&gpu.device, "comb.compute_raster.slots", 8 * layers as u64 * pixels, usage);
+        let colors = self.pool.take(&gpu.device, "comb.compute_raster.layers", 8 * layers as u64 * pixels, usage);
         let occupied = buffer("comb.compute_raster.occupied", 4 * layers as u64);
         let depth_texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("comb.compute_raster.depth"),
@@ -327,8 +373,8 @@ impl ComputeRaster {
             wgpu::BindGroupEntry { binding: 12, resource: tile_list.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 13, resource: tile_count.as_entire_binding() },
         ];
-        let chunks = self.chunks(gpu, strands, frame.vertex_step, layers, 1, listed, &shared);
-        Prepared { tiles: listed.then_some((tile_count, tile_args)), chunks, out: NearestLayers { colors, pixels, occupied, layers }, depth, size: (w, h) }
+        let (chunks, corners) = self.chunks(gpu, strands, frame.vertex_step, layers, 1, listed, &shared);
+        Prepared { tiles: listed.then_some((tile_count, tile_args)), chunks, _buffers: [slots].into_iter().chain(corners).collect(), out: NearestLayers { colors, pixels, occupied, layers }, depth, size: (w, h) }
     }
 
     /// `peel.expand`: both window corners of every drawn vertex, chunk by chunk.
@@ -371,10 +417,11 @@ impl ComputeRaster {
     /// Allocate the light's buffers (Z0 and `layers` opacity layers of size²) and bind groups for one frame.
     pub fn prepare_light(&self, gpu: &Gpu, strands: &StrandBuffers, light: &FrameBind, layers: u32, size: u32) -> LightPrepared {
         let texels = size as u64 * size as u64;
-        let buffer = |label, size| gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+        // shadow.expand clears both before the light's passes add to them.
+        let buffer = |label, size| self.pool.take(&gpu.device, label, size, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST);
         let z0 = buffer("comb.compute_raster.light_z0", 4 * texels);
         let (per, count) = Self::opacity_split(gpu, layers, size);
-        let opacity: Vec<wgpu::Buffer> = (0..count).map(|i| buffer("comb.compute_raster.light_opacity", 4 * per.min(layers - i * per) as u64 * texels)).collect();
+        let opacity: Vec<Pooled> = (0..count).map(|i| buffer("comb.compute_raster.light_opacity", 4 * per.min(layers - i * per) as u64 * texels)).collect();
         let sp = &self.spares;
         let mut shared = vec![
             wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&sp.depth.view) },
@@ -385,12 +432,12 @@ impl ComputeRaster {
             wgpu::BindGroupEntry { binding: 7, resource: z0.as_entire_binding() },
         ];
         for i in 0..OPACITY_BINDINGS {
-            shared.push(wgpu::BindGroupEntry { binding: 8 + i, resource: opacity.get(i as usize).unwrap_or(&sp.buffer).as_entire_binding() });
+            shared.push(wgpu::BindGroupEntry { binding: 8 + i, resource: opacity.get(i as usize).map_or(&sp.buffer, |b| b).as_entire_binding() });
         }
         shared.push(wgpu::BindGroupEntry { binding: 12, resource: sp.buffer.as_entire_binding() });
         shared.push(wgpu::BindGroupEntry { binding: 13, resource: sp.buffer.as_entire_binding() });
-        let chunks = self.chunks(gpu, strands, light.vertex_step, layers, per, false, &shared);
-        LightPrepared { chunks, z0, opacity, layers, split: count }
+        let (chunks, corners) = self.chunks(gpu, strands, light.vertex_step, layers, per, false, &shared);
+        LightPrepared { chunks, _corners: corners, z0, opacity, layers, split: count }
     }
 
     /// `shadow.expand`: both window corners of every vertex the light draws, in the map's window.
@@ -491,6 +538,8 @@ pub struct Prepared {
     /// when the image has more tiles than one dispatch dimension allows (resolve then runs on every tile).
     tiles: Option<(wgpu::Buffer, wgpu::Buffer)>,
     chunks: Vec<Chunk>,
+    /// The slots and each chunk's window corners, held until the frame's passes are submitted.
+    _buffers: Vec<Pooled>,
     /// The layers.
     pub out: NearestLayers,
     /// NDC depth of each pixel's nearest fragment (the scalp's where no hair is), R32Float.
@@ -501,8 +550,10 @@ pub struct Prepared {
 /// One frame's light buffers and bind groups.
 pub struct LightPrepared {
     chunks: Vec<Chunk>,
-    z0: wgpu::Buffer,
-    opacity: Vec<wgpu::Buffer>,
+    /// Each chunk's window corners.
+    _corners: Vec<Pooled>,
+    z0: Pooled,
+    opacity: Vec<Pooled>,
     layers: u32,
     /// Opacity bindings in use (the shader's OPACITY_SPLIT).
     split: u32,

@@ -135,3 +135,24 @@ fn images_with_more_tiles_than_one_dispatch_resolve_every_tile() {
         assert!(off < 0.001, "{}: {:.4}% differ (RMSE {rmse})", layer.name(), 100.0 * off);
     }
 }
+
+/// The compute passes' large buffers are kept from frame to frame (render/compute_raster.rs `BufferPool`): a frame that gets
+/// another scene's slots, layers, window corners and light maps of the same sizes must not see any of their contents.
+#[test]
+fn a_frame_on_buffers_another_scene_used_gives_the_same_layers() {
+    if !has_compute() {
+        eprintln!("skipped: this adapter has no 64-bit atomics, so only the hardware path exists");
+        return;
+    }
+    let layers = vec![Layer::Beauty, Layer::Peel(0), Layer::Peel(1), Layer::Peel(2), Layer::Depth, Layer::Opacity(0), Layer::Opacity(3)];
+    let first = frame("compute", layers.clone());
+    // The same sizes (image, layers, strands, vertices, map), denser and more opaque hair elsewhere in the frame.
+    let other = [&SCENE[..], &["transparency.raster=compute", "shadows.raster=compute", "strands.radius=0.02", "strands.opacity=0.9", "camera.yaw=70"]].concat();
+    let (busy, _) = render(&other, layers.clone());
+    let again = frame("compute", layers.clone());
+    for layer in &layers {
+        let (a, b, c) = (first.layer(layer).unwrap(), again.layer(layer).unwrap(), busy.layer(layer).unwrap());
+        assert!(a != c, "{}: the other scene must fill these buffers differently", layer.name());
+        assert!(a == b, "{}: a frame after another scene's differs from the first ({} values)", layer.name(), a.iter().zip(b).filter(|(x, y)| x != y).count());
+    }
+}
