@@ -55,8 +55,7 @@ struct PeelParams {
 @group(2) @binding(10) var<storage, read_write> light_opacity_2: array<atomic<u32>>;
 @group(2) @binding(11) var<storage, read_write> light_opacity_3: array<atomic<u32>>;
 
-// Opacity bindings in use (1..4, the light pass's split): with one, the others' atomics are compiled out (lavapipe runs every
-// case of a switch).
+// Opacity bindings in use (1..4, the light pass's split): with one, the switch over bindings is compiled out.
 override OPACITY_SPLIT: u32 = 4u;
 
 fn opacity_add(layer: u32, texel: u32, units: u32) {
@@ -148,7 +147,8 @@ fn owns_boundary(a: vec2<i32>, b: vec2<i32>) -> bool {
 // for triangles under about 60 px a side; only larger ones give up sub-pixel bits.
 //
 // Select and resolve run the same setup and test, so they agree on every pixel. There is no 64-bit path on purpose: lavapipe
-// runs 8 invocations in SIMD lanes under a mask and executes both sides of every branch, so a rare path costs every lane.
+// runs 8 invocations in SIMD lanes under a mask and executes a branch whenever any lane takes it, so a rare path costs every
+// lane of its group.
 struct Tri {
     origin: vec2<i32>,
     shift: u32,
@@ -281,7 +281,6 @@ fn expand_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wor
     window_vertices[i] = w;
 }
 
-// Where the row of fixed-point height y crosses edge a -> b (x in fixed point), folded into [lo, hi].
 // An edge a -> b set up for row crossings: its lower and upper y, and x at y as x0 + (y - y0) x slope (no crossing when flat).
 struct RowEdge {
     y_lo: i32,
@@ -298,6 +297,7 @@ fn row_edge(a: vec2<i32>, b: vec2<i32>) -> RowEdge {
     return RowEdge(select(min(a.y, b.y), 1, flat), select(max(a.y, b.y), 0, flat), f32(a.y), f32(a.x), f32(b.x - a.x) / dy);
 }
 
+// Where the row of fixed-point height y crosses edge e (x in fixed point), folded into span = [lo, hi].
 fn cross_row(e: RowEdge, y: i32, span: vec2<f32>) -> vec2<f32> {
     let x = e.x0 + (f32(y) - e.y0) * e.slope;
     let crosses = y >= e.y_lo && y <= e.y_hi;
@@ -581,8 +581,8 @@ fn fs_z0(@builtin(position) at: vec4<f32>) -> @builtin(frag_depth) f32 {
 }
 
 // Cumulative opacity of layers 0..N-1 at a texel (N = 4 or 8, one or two targets): layer k holds what was added to layers
-// 0..k (each layer loaded once). Every load runs (lavapipe would run a branch's anyway); those beyond the groom's layers
-// read a wrapped (modulo the layers per binding) or bounds-clamped index and are not counted.
+// 0..k (each layer loaded once). The loads are selected, not branched on; those beyond the groom's layers read a wrapped
+// (modulo the layers per binding) or bounds-clamped index and are not counted.
 fn opacity_sums4(texel: u32, first: u32, below: u32) -> vec4<u32> {
     var out = vec4<u32>(0u);
     var sum = below;

@@ -7,8 +7,8 @@
 
 // Cumulative opacity in front of light-space distance `depth` at one texel: piecewise linear between the layer
 // boundaries (shadow_layers.wgsl), 0 up to Z0 and the last layer's value beyond the last boundary. Written as a sum of
-// clamped ramps, four layers (one texel of the array) per step, with no branch and no dynamic vector index: lavapipe
-// runs both sides of every branch, and this is the inner loop of every PCF tap.
+// clamped ramps, four layers (one texel of the array) per step, with no branch and no dynamic vector index: on lavapipe
+// both cost every lane of a SIMD group (measured: scalp 148 -> 115 ms), and this is the inner loop of every PCF tap.
 fn shadow_opacity_at(texel: vec2<i32>, depth: f32) -> f32 {
     let rel = depth - light_linear_depth(textureLoad(shadow_z0, texel, 0));
     // Layer k spans [start_k, start_k + width_k) beyond Z0. Exponential spacing (shadow_boundary): width_k = step x 2^k,
