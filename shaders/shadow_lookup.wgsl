@@ -13,6 +13,7 @@ fn shadow_opacity_at(texel: vec2<i32>, depth: f32) -> f32 {
     let rel = depth - light_linear_depth(textureLoad(shadow_z0, texel, 0));
     // Layer k spans [start_k, start_k + width_k) beyond Z0. Exponential spacing (shadow_boundary): width_k = step x 2^k,
     // start_k = step x (2^k - 1); linear: width_k = step, start_k = step x k. Four layers on: start x g4 + shift, width x g4.
+    // Stepped, not taken from shadow_boundary per tap: its exp2 and a division per layer took the scalp pass from 131 to 149 ms.
     let exponential = frame.shadow_spacing == 0u;
     let step = frame.shadow_step;
     let g4 = select(1.0, 16.0, exponential);

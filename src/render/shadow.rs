@@ -33,7 +33,7 @@ pub struct LightSetup {
     pub map_size: u32,
 }
 
-/// End of layer `k` beyond Z0 (CPU twin of `shadow_boundary` in shaders/shadow_lookup.wgsl).
+/// End of layer `k` beyond Z0 (CPU twin of `shadow_boundary` in shaders/shadow_layers.wgsl).
 pub fn layer_boundary(spacing: u32, step: f32, k: u32) -> f32 {
     if spacing == 0 { step * ((2.0f32).powi(k as i32 + 1) - 1.0) } else { step * (k + 1) as f32 }
 }
