@@ -97,6 +97,9 @@ var<workgroup> tile_has_hair: atomic<u32>;
 
 const OPACITY_UNIT: f32 = 4096.0;
 
+// Pixels per side of a resolve tile (compute_raster.rs `TILE`, checked by a test).
+const TILE: u32 = 8u;
+
 struct WindowVertex {
     // Fixed-point window positions of the - and + corners.
     minus: vec2<i32>,
@@ -305,7 +308,7 @@ fn cross_row(e: RowEdge, y: i32, span: vec2<f32>) -> vec2<f32> {
 }
 
 // Before select: every slot of a pixel set to its scalp sentinel (one depth fetch per pixel, not one per fragment).
-@compute @workgroup_size(8, 8)
+@compute @workgroup_size(TILE, TILE)
 fn init_nearest(@builtin(global_invocation_id) id: vec3<u32>) {
     let size = vec2<u32>(frame.viewport);
     if (id.x >= size.x || id.y >= size.y) {
@@ -511,7 +514,7 @@ fn shade_kept(fragment: u32, p: vec2<i32>) -> vec4<f32> {
 
 // After select, one workgroup per 8x8 tile: the nearest depth where no hair is (the scalp's, which the sentinel carries), and
 // the tile listed for resolve when any of its pixels kept a fragment.
-@compute @workgroup_size(8, 8)
+@compute @workgroup_size(TILE, TILE)
 fn tile_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) li: u32, @builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let size = vec2<u32>(frame.viewport);
     var hair = false;
@@ -533,12 +536,12 @@ fn tile_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_inv
 
 // One invocation per pixel of a listed tile (or of every tile), per chunk: each kept fragment of this chunk shaded into its
 // layer, and the nearest depth where it is hair.
-@compute @workgroup_size(8, 8)
+@compute @workgroup_size(TILE, TILE)
 fn resolve_nearest(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let size = vec2<u32>(frame.viewport);
-    let tiles_x = (size.x + 7u) / 8u;
+    let tiles_x = (size.x + TILE - 1u) / TILE;
     let tile = select(wg.y * groups.x + wg.x, tile_list[wg.x], peel.tiles_listed != 0u);
-    let id = vec2<u32>(tile % tiles_x, tile / tiles_x) * 8u + lid.xy;
+    let id = vec2<u32>(tile % tiles_x, tile / tiles_x) * TILE + lid.xy;
     if (id.x >= size.x || id.y >= size.y) {
         return;
     }

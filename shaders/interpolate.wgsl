@@ -2,7 +2,7 @@
 // One invocation per strand (a 2D grid of workgroups, rows of at most 65,535), one dispatch per chunk. The vertex loop is the same
 // in every invocation, so each noise cell's lattice is hashed once and each spline segment's control points are loaded once
 // (not per vertex), and positions stay in registers until the next vertex gives the central-difference tangent: each vertex is
-// written once, never read back. Mirror of src/reference/interpolate.rs (same formulas, same results up to float rounding).
+// written once, never read back. Mirror of src/twin/interpolate.rs (same formulas, same results up to float rounding).
 
 @group(0) @binding(0) var<uniform> params: InterpolateUniforms;
 @group(0) @binding(1) var<storage, read> guides: array<Guide>;

@@ -1,6 +1,6 @@
 // Shared hair-shading helpers: in, scalars and unit vectors; out, NaN-safe sqrt/asin/pow, clamped cosines and a perpendicular vector. Concatenate first, before kajiya_kay.wgsl, seed_marschner.wgsl and physical.wgsl.
 //
-// CPU twin: src/reference/shading/mod.rs (keep in sync with src/reference/shading/*.rs:
+// CPU twin: src/twin/shading/mod.rs (keep in sync with src/twin/shading/*.rs:
 // same names with the `shading_` prefix, same order of operations, same constants).
 
 const SHADING_PI: f32 = 3.14159265358979323846;

@@ -1,9 +1,9 @@
 // Kajiya-Kay hair shading (thesis eq. 2.3-2.4): in, unit tangent t, unit directions to the light l and viewer v, base colour, light colour*intensity and KajiyaKayParams; out, linear RGB radiance light * (ka*C + kd*C*sin(t,l) + ks*cos^p(theta - theta')). Needs common.wgsl.
 //
-// CPU twin: src/reference/shading/kajiya_kay.rs (keep in sync with
-// src/reference/shading/*.rs; the doc comment there explains the cone's sign).
+// CPU twin: src/twin/shading/kajiya_kay.rs (keep in sync with
+// src/twin/shading/*.rs; the doc comment there explains the cone's sign).
 
-// Keep in sync with src/reference/shading/kajiya_kay.rs (KajiyaKayParams, #[repr(C)]).
+// Keep in sync with src/twin/shading/kajiya_kay.rs (KajiyaKayParams, #[repr(C)]).
 struct KajiyaKayParams {
     ka: f32,
     kd: f32,

@@ -1,7 +1,7 @@
 // Physically based hair fibre scattering, pbrt-v4's HairBxDF (d'Eon 2011 M_p, Chiang 2016 N_p, Fresnel A_p, p = 0..3, cuticle tilt): in, unit tangent t, unit directions to the light l and viewer v, offset h across the fibre, base colour, light colour*intensity and PhysicalParams; out, linear RGB radiance ka*C*light + f(wo, wi)|cos theta_i|*light. Needs common.wgsl.
 //
-// CPU twin: src/reference/shading/physical.rs (keep in sync with
-// src/reference/shading/*.rs: WGSL `physical_x` is Rust `physical::x`; the module
+// CPU twin: src/twin/shading/physical.rs (keep in sync with
+// src/twin/shading/*.rs: WGSL `physical_x` is Rust `physical::x`; the module
 // docs there list every guard added to pbrt's math). Hair frame: x along the fibre,
 // z = the fibre normal facing the viewer, y = z cross x; h is measured along y.
 
@@ -14,7 +14,7 @@ const PHYSICAL_SQRT_PI_OVER_8: f32 = 0.626657069;
 const PHYSICAL_LN_TWO_PI: f32 = 1.8378770664093453;
 const PHYSICAL_MIN_POSITIVE: f32 = 1.17549435e-38;
 
-// Keep in sync with src/reference/shading/physical.rs (PhysicalParams, #[repr(C)]).
+// Keep in sync with src/twin/shading/physical.rs (PhysicalParams, #[repr(C)]).
 struct PhysicalParams {
     beta_m: f32,
     beta_n: f32,
@@ -24,7 +24,7 @@ struct PhysicalParams {
     ka: f32,
 }
 
-// Keep in sync with src/reference/shading/physical.rs (HairLobes). Not host-shared.
+// Keep in sync with src/twin/shading/physical.rs (HairLobes). Not host-shared.
 struct PhysicalLobes {
     v: vec4<f32>,
     s: f32,

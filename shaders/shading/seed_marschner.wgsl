@@ -1,10 +1,10 @@
 // The seed's simplified Marschner shader (thesis eq. 3.3-3.9, Algorithm 4): in, unit tangent t, unit directions to the light l and viewer v, base colour, light colour*intensity and SeedMarschnerParams; out, linear RGB radiance ka*C*light + kd*C*light*sin(t,l) + ks*(R + TRT + TT), clamped to >= 0. Needs common.wgsl.
 //
-// CPU twin: src/reference/shading/seed_marschner.rs (keep in sync with
-// src/reference/shading/*.rs; its module docs map every line to the thesis and list
+// CPU twin: src/twin/shading/seed_marschner.rs (keep in sync with
+// src/twin/shading/*.rs; its module docs map every line to the thesis and list
 // the readings of the thesis's ambiguities).
 
-// Keep in sync with src/reference/shading/seed_marschner.rs (SeedMarschnerParams, #[repr(C)]).
+// Keep in sync with src/twin/shading/seed_marschner.rs (SeedMarschnerParams, #[repr(C)]).
 struct SeedMarschnerParams {
     ka: f32,
     kd: f32,

@@ -4,7 +4,7 @@ use super::stats::{self, LayerError, Summary};
 use super::BenchError;
 use crate::export::exr::Part;
 use crate::groom::{self, Scene};
-use crate::render::{Frame, Layer, Renderer, Request};
+use crate::render::{Frame, Layer, PassId, Renderer, Request};
 use std::path::Path;
 use std::time::Instant;
 
@@ -29,8 +29,8 @@ pub struct Case {
     pub frames: Vec<f64>,
     /// The raster floor of each timed frame (bare flat-colour strips of the same strands, ms).
     pub floors: Vec<f64>,
-    /// Per pass name, its time in each timed frame (ms; passes that share a name are summed).
-    pub passes: Vec<(String, Vec<f64>)>,
+    /// Per pass, its time in each timed frame (ms; passes that share an id are summed).
+    pub passes: Vec<(PassId, Vec<f64>)>,
     /// Peel layers that held fragments (last frame).
     pub peel_layers: u32,
     /// Error of the warm-up frame against the reference (ladder cases).
@@ -74,7 +74,7 @@ impl Case {
 
     /// Median, min and max of every pass, in frame order.
     pub fn pass_summaries(&self) -> Vec<(String, Summary)> {
-        self.passes.iter().filter_map(|(n, v)| stats::summarize(v).map(|s| (n.clone(), s))).collect()
+        self.passes.iter().filter_map(|(id, v)| stats::summarize(v).map(|s| (id.name(), s))).collect()
     }
 
     /// The error of one layer (`beauty`, ...), if measured.
@@ -89,17 +89,17 @@ impl Case {
         let frame = r.render(&self.scene.loaded.groom, &prepared, &req)?;
         self.peel_layers = frame.peel_layers;
         if keep {
-            let counted: Vec<_> = frame.passes.iter().filter(|p| p.name != "readback").collect();
+            let counted: Vec<_> = frame.passes.iter().filter(|p| p.id.counts_in_frame()).collect();
             self.frames.push(interpolate.ms + counted.iter().map(|p| p.ms).sum::<f64>());
             self.floors.push(frame.floor_ms.unwrap_or(f64::NAN));
-            let mut add = |name: &str, ms: f64| match self.passes.iter_mut().find(|(n, _)| n == name) {
+            let mut add = |id: PassId, ms: f64| match self.passes.iter_mut().find(|(n, _)| *n == id) {
                 Some((_, v)) if v.len() == self.frames.len() => *v.last_mut().expect("non-empty") += ms,
                 Some((_, v)) => v.push(ms),
-                None => self.passes.push((name.to_string(), vec![ms])),
+                None => self.passes.push((id, vec![ms])),
             };
-            add("interpolate", interpolate.ms);
+            add(PassId::Interpolate, interpolate.ms);
             for p in counted {
-                add(&p.name, p.ms);
+                add(p.id, p.ms);
             }
         }
         Ok(frame)
@@ -108,7 +108,7 @@ impl Case {
 
 /// EXR parts of a frame's layers (what `comb render` would write).
 pub fn parts(frame: &Frame) -> Vec<Part> {
-    crate::cli::exr_parts(frame)
+    crate::render::output::exr_parts(frame)
 }
 
 /// What `run` reports after each frame: the case and whether it was the warm-up.

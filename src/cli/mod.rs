@@ -1,9 +1,9 @@
 //! The command line: arguments in, a validated groom and one library call per subcommand, an exit code out.
 
-use crate::export::{atomic, usd};
+use crate::export::curves::{guide_curves, strand_curves, strands_as_baked};
+use crate::export::usd;
 use crate::groom::{self, load, schema, GroomError, Input, Scene};
-use crate::reference::{color, interpolate};
-use anyhow::Context;
+use crate::render::output::{gpu_memory_estimate, pass_report, render_request, render_to_files, write_file as write};
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -276,7 +276,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                     return;
                 }
                 let Some(scene) = &reloader.scene else { return };
-                let result = render_request(&scene.loaded.groom, false).and_then(|req| render_to_files(&renderer, scene, &req, &output, png.as_deref()));
+                let result = render_request(&scene.loaded.groom, false).map_err(anyhow::Error::from).and_then(|req| render_to_files(&renderer, scene, &req, &output, png.as_deref()));
                 match result {
                     Ok(_) => eprintln!("rendered generation {} -> {} ({:.0} ms after the change settled)", reloader.generation, output.display(), saved.elapsed().as_secs_f64() * 1e3),
                     Err(e) => eprintln!("error: {e}\n  keeping {} as it was", output.display()),
@@ -367,108 +367,6 @@ fn view(_: GroomArgs, _: Option<PathBuf>, _: Option<u64>, _: (u32, u32), _: Opti
     anyhow::bail!("this comb was built without the viewer (cargo feature `view`, on by default; it was built with --no-default-features): rebuild with `cargo build --release` or `--features view`, or use `comb watch` / `comb render` headless")
 }
 
-/// The render request a groom asks for; layer names are checked against what its transparency method can produce.
-pub fn render_request(g: &schema::Groom, floor: bool) -> anyhow::Result<crate::render::Request> {
-    use crate::render::Layer;
-    let bad = |message: String| GroomError::Invalid { file: "outputs.layers / --layers".into(), path: "outputs.layers".into(), message };
-    let mut layers = Vec::new();
-    for name in &g.outputs.layers {
-        let layer = Layer::parse(name.trim()).map_err(bad)?;
-        if let Layer::Peel(i) = layer {
-            match g.transparency.method {
-                schema::TransparencyMethod::DepthPeel if i >= g.transparency.layers => {
-                    return Err(bad(format!("`{name}` needs transparency.layers >= {} (it is {})", i + 1, g.transparency.layers)).into())
-                }
-                schema::TransparencyMethod::DepthPeel | schema::TransparencyMethod::Reference => {}
-                other => return Err(bad(format!("`{name}`: transparency.method {other:?} produces no peel layers (use depth_peel or reference)")).into()),
-            }
-        }
-        if let Layer::Opacity(i) = layer {
-            let available = match g.shadows.method {
-                schema::ShadowMethod::DeepOpacity => g.shadows.layers,
-                schema::ShadowMethod::Reference => crate::render::shadow::REFERENCE_LAYERS,
-            };
-            if i >= available {
-                return Err(bad(format!("`{name}` needs {} deep opacity layers (shadows.layers is {available})", i + 1)).into());
-            }
-        }
-        if !layers.contains(&layer) {
-            layers.push(layer);
-        }
-    }
-    Ok(crate::render::Request { width: g.outputs.width, height: g.outputs.height, layers, floor })
-}
-
-/// Render one frame of a scene and write the EXR (and PNG) atomically; nothing is written on failure.
-pub fn render_to_files(renderer: &crate::render::Renderer, scene: &Scene, request: &crate::render::Request, output: &Path, png: Option<&Path>) -> anyhow::Result<crate::render::Frame> {
-    let (prepared, interpolate_pass) = renderer.prepare(scene)?;
-    let mut frame = renderer.render(&scene.loaded.groom, &prepared, request)?;
-    frame.passes.insert(0, interpolate_pass);
-    let (bytes, warnings) = crate::export::exr::encode(&exr_parts(&frame))?;
-    for w in warnings {
-        eprintln!("warning: {w}");
-    }
-    let preview = match png {
-        Some(_) => {
-            let beauty = match frame.layer(&crate::render::Layer::Beauty) {
-                Some(b) => b.to_vec(),
-                None => renderer.render(&scene.loaded.groom, &prepared, &crate::render::Request { layers: vec![crate::render::Layer::Beauty], floor: false, ..request.clone() })?.layers.remove(0).1,
-            };
-            Some(crate::export::exr::png_preview(frame.width, frame.height, &beauty).map_err(|e| anyhow::anyhow!(e))?)
-        }
-        None => None,
-    };
-    write(output, &bytes)?;
-    if let (Some(path), Some(bytes)) = (png, preview) {
-        write(path, &bytes)?;
-    }
-    Ok(frame)
-}
-
-/// EXR parts for a rendered frame.
-pub fn exr_parts(frame: &crate::render::Frame) -> Vec<crate::export::exr::Part> {
-    use crate::export::exr::Part;
-    use crate::render::Layer;
-    frame
-        .layers
-        .iter()
-        .map(|(layer, pixels)| {
-            let (w, h) = frame.size_of(layer);
-            match layer {
-                Layer::Beauty | Layer::Peel(_) | Layer::Reference => Part::rgba(&layer.name(), w, h, pixels, true),
-                Layer::Alpha => Part::single("alpha", w, h, "A", pixels.clone(), true),
-                Layer::Depth => Part::single("depth", w, h, "Z", pixels.clone(), false),
-                Layer::Shadow => Part::single("shadow", w, h, "Y", pixels.clone(), true),
-                Layer::Opacity(_) => Part::single(&layer.name(), w, h, "A", pixels.clone(), false),
-            }
-        })
-        .collect()
-}
-
-/// The `--timings` / `--explain` table.
-pub fn pass_report(frame: &crate::render::Frame, explain: bool) -> String {
-    let mut out = String::from("pass              ms       x floor");
-    if explain {
-        out += "  why";
-    }
-    out += "\n";
-    let floor = frame.floor_ms;
-    let ratio = |ms: f64| floor.map(|f| format!("{:>7.2}", ms / f.max(1e-9))).unwrap_or_else(|| "      -".into());
-    for p in &frame.passes {
-        out += &format!("{:<14} {:>9.2}  {}", p.name, p.ms, ratio(p.ms));
-        if explain {
-            out += &format!("  {}", p.why);
-        }
-        out += "\n";
-    }
-    let total: f64 = frame.passes.iter().filter(|p| p.name != "readback").map(|p| p.ms).sum();
-    out += &format!("{:<14} {:>9.2}  {}  (all passes but readback)\n", "frame", total, ratio(total));
-    if let Some(f) = floor {
-        out += &format!("{:<14} {:>9.2}     1.00  (bare flat-colour strips, same strands; not part of the frame)\n", "floor", f);
-    }
-    out
-}
-
 fn open(args: &GroomArgs) -> anyhow::Result<Input> {
     Ok(groom::open(args.input.as_deref(), &args.overrides)?)
 }
@@ -485,64 +383,6 @@ fn scene(args: &GroomArgs) -> anyhow::Result<Scene> {
     Ok(scene?)
 }
 
-fn write(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty() && !d.exists()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    }
-    atomic::write_atomic(path, bytes).with_context(|| format!("cannot write {}", path.display()))
-}
-
-/// The interpolated strands of a scene (CPU twin), as a baked file whose guides are the strands.
-pub fn strands_as_baked(scene: &Scene) -> groom::baked::Baked {
-    let g = &scene.loaded.groom;
-    let params = interpolate::InterpolateParams::from_groom(g);
-    let strands = interpolate::interpolate(&scene.guides, &params);
-    let per = params.strands_per_guide as usize;
-    let roots: Vec<glam::Vec3> = (0..strands.count()).map(|s| strands.strand(s)[0]).collect();
-    let guides = groom::GuideSet {
-        control_points: strands.vertices,
-        normals: (0..strands.count()).map(|s| scene.guides.normals[s / per.max(1)]).collect(),
-        uvs: strands.root_uv.clone(),
-        lengths: (0..strands.count()).map(|s| scene.guides.lengths[s / per.max(1)]).collect(),
-        roots,
-        points: strands.positions,
-    };
-    let mut baked = groom::to_baked(scene);
-    baked.guides = guides;
-    baked
-}
-
-fn taper(radius: f32, n: usize) -> impl Iterator<Item = f32> {
-    (0..n).map(move |k| 2.0 * radius * (1.0 - k as f32 / (n - 1).max(1) as f32))
-}
-
-/// The guides of a scene as USD curves.
-pub fn guide_curves(scene: &Scene) -> usd::Curves {
-    let g = &scene.loaded.groom;
-    let n = scene.guides.control_points as usize;
-    let base = color::strand_color(g.strands.color, 0.0, 0.0);
-    usd::Curves {
-        vertex_counts: vec![n as u32; scene.guides.count()],
-        points: scene.guides.points.clone(),
-        widths: (0..scene.guides.count()).flat_map(|_| taper(g.strands.radius, n)).collect(),
-        colors: vec![base; scene.guides.count()],
-        root_uvs: scene.guides.uvs.clone(),
-    }
-}
-
-/// The interpolated strands of a scene as USD curves.
-pub fn strand_curves(scene: &Scene) -> usd::Curves {
-    let g = &scene.loaded.groom;
-    let strands = interpolate::interpolate(&scene.guides, &interpolate::InterpolateParams::from_groom(g));
-    let v = strands.vertices as usize;
-    usd::Curves {
-        vertex_counts: vec![v as u32; strands.count()],
-        widths: strands.radius.iter().flat_map(|&r| taper(r, v)).collect(),
-        colors: strands.variation.iter().map(|&f| color::strand_color(g.strands.color, g.strands.color_variation, f)).collect(),
-        root_uvs: strands.root_uv.clone(),
-        points: strands.positions,
-    }
-}
 
 /// `comb schema` as a table.
 pub fn schema_table() -> String {
@@ -590,26 +430,6 @@ pub fn schema_json() -> String {
         })
         .collect();
     serde_json::to_string_pretty(&rows).expect("schema is serialisable") + "\n"
-}
-
-/// Estimated GPU memory of rendering a groom, in bytes, by buffer.
-pub fn gpu_memory_estimate(g: &schema::Groom, guides: usize) -> Vec<(&'static str, u64)> {
-    let strands = guides as u64 * g.strands.per_guide as u64;
-    let vertices = strands * g.strands.vertices as u64;
-    let pixels = g.outputs.width as u64 * g.outputs.height as u64;
-    let layers = match g.transparency.method {
-        schema::TransparencyMethod::DepthPeel => g.transparency.layers as u64,
-        schema::TransparencyMethod::Reference => 16,
-        _ => 1,
-    };
-    let shadow = if g.shadows.enabled { (g.shadows.map_size as u64).pow(2) * (4 + 16) } else { 0 };
-    vec![
-        ("guides", guides as u64 * (48 + 16 * g.guides.control_points as u64)),
-        ("strand vertices (position + tangent)", vertices * 32),
-        ("strand attributes", strands * 16),
-        ("framebuffers (colour + depth per layer)", pixels * (16 + 4) * (layers + 1)),
-        ("shadow maps", shadow),
-    ]
 }
 
 /// `comb check`: counts and estimated memory.

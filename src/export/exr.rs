@@ -105,7 +105,7 @@ pub const PREVIEW_BACKGROUND: f32 = 0.18;
 
 /// An sRGB 8-bit RGB preview of premultiplied linear RGBA pixels over 18 % grey, PNG-encoded.
 pub fn png_preview(width: u32, height: u32, rgba: &[f32]) -> std::result::Result<Vec<u8>, String> {
-    use crate::reference::color::linear_to_srgb;
+    use crate::twin::color::linear_to_srgb;
     let pixels: Vec<u8> = rgba
         .chunks_exact(4)
         .flat_map(|p| {

@@ -172,8 +172,30 @@ pub fn layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         layout!(StrandVertex { position, _pad0, tangent, _pad1 }),
         layout!(StrandAttr { radius, variation, root_uv }),
         layout!(PeelParams { layers, first_segment, segments, strands, layers_per_binding, tiles_listed, _pad0, _pad1 }),
+        layout!(WindowVertex { minus, plus, z, inv_w, coverage, clipped, _pad }),
         layout!(FrameUniforms { view_proj, view, camera_position, focal_px, light_position, light_intensity, light_color, opacity, base_color, color_variation, viewport, vertices, _pad_model, ka, kd, ks, kajiya_kay_p, alpha_r_deg, beta_r, beta_m, beta_n, sigma_a, alpha_deg, eta, min_width_px, shadow_enabled, shadow_layers, light_view_proj, shadow_near, shadow_far, shadow_k, shadow_step, shadow_spacing, shadow_layer_base, shadow_map_size, pcf_radius, scalp_bias, wboit_depth_scale, vertex_step, shadow_vertex_step }),
     ]
+}
+
+/// One drawn strand vertex's ribbon corners in window space, written by the compute rasterizer's expand pass and read by
+/// every segment that shares it (`WindowVertex` in shaders/compute_raster.wgsl).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct WindowVertex {
+    /// Fixed-point window position of the - corner.
+    pub minus: [i32; 2],
+    /// Fixed-point window position of the + corner.
+    pub plus: [i32; 2],
+    /// NDC depth of the - and + corners.
+    pub z: [f32; 2],
+    /// 1/w of the - and + corners.
+    pub inv_w: [f32; 2],
+    /// The ribbon's coverage at this vertex (true width over drawn width).
+    pub coverage: f32,
+    /// 1 when a corner is behind the eye.
+    pub clipped: u32,
+    /// Padding.
+    pub _pad: [u32; 2],
 }
 
 /// The uniforms of one strand chunk's compute-raster dispatches (`PeelParams` in shaders/compute_raster.wgsl).

@@ -11,13 +11,16 @@
 //! shades; these passes run on every core. Needs 64-bit integers and buffer atomics
 //! (`Gpu::int64_atomics`); without them `auto` takes the raster passes. Segments are not clipped
 //! at the near plane (one behind the eye is dropped), so peeling takes the hardware passes when
-//! the hair's bounds reach the near plane (render/frame.rs `nearest_stage`).
+//! the hair's bounds reach the near plane (render/plan.rs `peel_raster`).
 
-use super::context::Gpu;
-use crate::gpu::types::PeelParams;
-use super::interpolate::StrandBuffers;
-use super::ribbon::{drawn_vertices, CompileLog, FrameBind, Shading};
+use super::context::{Gpu, GpuError};
+use super::pipeline::{self, workgroup_grid, CompileLog, FrameBind, Shading};
+use super::plan::SceneShape;
+use super::ribbon::drawn_vertices;
+use super::scene::StrandBuffers;
+use super::shaders::{self, Stage};
 use super::targets::{Target, COLOR_FORMAT, DEPTH_FORMAT};
+use crate::gpu::types::{PeelParams, WindowVertex};
 use std::collections::HashMap;
 use std::sync::Mutex;
 use wgpu::util::DeviceExt;
@@ -100,13 +103,13 @@ pub struct NearestLayers {
 
 impl NearestLayers {
     /// Layers that hold at least one fragment (they come first: a pixel fills its slots in order).
-    pub fn filled(&self, gpu: &Gpu) -> Result<u32, super::context::GpuError> {
+    pub fn filled(&self, gpu: &Gpu) -> Result<u32, GpuError> {
         let bytes = gpu.read_buffer(&self.occupied, 4 * self.layers as u64)?;
         Ok(bytemuck::pod_collect_to_vec::<u8, u32>(&bytes).iter().take_while(|&&o| o != 0).count() as u32)
     }
 
     /// Layer i's premultiplied RGBA, 4 x f32 per pixel, row-major from the top.
-    pub fn read(&self, gpu: &Gpu, i: u32) -> Result<Vec<f32>, super::context::GpuError> {
+    pub fn read(&self, gpu: &Gpu, i: u32) -> Result<Vec<f32>, GpuError> {
         let bytes = gpu.read_buffer_at(&self.colors, 8 * self.pixels * i as u64, 8 * self.pixels)?;
         Ok(bytes.chunks_exact(2).map(|b| half::f16::from_le_bytes([b[0], b[1]]).to_f32()).collect())
     }
@@ -114,7 +117,7 @@ impl NearestLayers {
 
 /// The compute entry points, by what they draw for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-enum Stage {
+enum Kernel {
     PeelInit,
     PeelExpand,
     PeelSelect,
@@ -125,24 +128,48 @@ enum Stage {
     LightOpacity,
 }
 
-impl Stage {
+impl Kernel {
     /// (entry point, RASTER_TARGET).
     fn entry(self) -> (&'static str, u32) {
         match self {
-            Stage::PeelInit => ("init_nearest", 0),
-            Stage::PeelExpand => ("expand_nearest", 0),
-            Stage::PeelSelect => ("raster_segments", 0),
-            Stage::PeelTiles => ("tile_nearest", 0),
-            Stage::PeelResolve => ("resolve_nearest", 0),
-            Stage::LightExpand => ("expand_nearest", 1),
-            Stage::LightZ0 => ("raster_segments", 1),
-            Stage::LightOpacity => ("raster_segments", 2),
+            Kernel::PeelInit => ("init_nearest", 0),
+            Kernel::PeelExpand => ("expand_nearest", 0),
+            Kernel::PeelSelect => ("raster_segments", 0),
+            Kernel::PeelTiles => ("tile_nearest", 0),
+            Kernel::PeelResolve => ("resolve_nearest", 0),
+            Kernel::LightExpand => ("expand_nearest", 1),
+            Kernel::LightZ0 => ("raster_segments", 1),
+            Kernel::LightOpacity => ("raster_segments", 2),
         }
     }
 }
 
-/// Bytes of one drawn vertex's window corners (`WindowVertex`).
-const WINDOW_VERTEX_BYTES: u64 = 48;
+/// The full-screen copies of the light's buffers into the map textures (fragment entry points).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum MapCopy {
+    /// `fs_z0`: Z0 into a depth target.
+    Z0,
+    /// `fs_opacity4`: up to 4 layers into one colour target.
+    Opacity4,
+    /// `fs_opacity8`: up to 8 layers into two.
+    Opacity8,
+}
+
+impl MapCopy {
+    fn entry(self) -> &'static str {
+        match self {
+            MapCopy::Z0 => "fs_z0",
+            MapCopy::Opacity4 => "fs_opacity4",
+            MapCopy::Opacity8 => "fs_opacity8",
+        }
+    }
+}
+
+/// Bytes of one drawn vertex's window corners (`WindowVertex`, layout-tested against the WGSL).
+const WINDOW_VERTEX_BYTES: u64 = std::mem::size_of::<WindowVertex>() as u64;
+
+/// Pixels per side of a resolve tile (`TILE` in shaders/compute_raster.wgsl, checked by a test).
+pub const TILE: u32 = 8;
 
 /// Per chunk: its bind group, segments and drawn vertices.
 type Chunk = (wgpu::BindGroup, u32, u32);
@@ -155,8 +182,8 @@ pub struct ComputeRaster {
     compute_layout: wgpu::PipelineLayout,
     copy_layout: wgpu::PipelineLayout,
     spares: Spares,
-    pipelines: Mutex<HashMap<(Stage, Shading, u32), wgpu::ComputePipeline>>,
-    copies: Mutex<HashMap<(&'static str, u32), wgpu::RenderPipeline>>,
+    pipelines: Mutex<HashMap<(Kernel, Shading, u32), wgpu::ComputePipeline>>,
+    copies: Mutex<HashMap<(MapCopy, u32), wgpu::RenderPipeline>>,
     compiles: CompileLog,
     pool: BufferPool,
 }
@@ -195,7 +222,7 @@ impl ComputeRaster {
         let compute_layout = pipeline_layout("comb.compute_raster", &[Some(frame_layout), Some(strand_layout), Some(&layout)]);
         let copy_layout = pipeline_layout("comb.compute_raster.copy", &[Some(frame_layout), None, Some(&layout)]);
         let spares = Spares::new(gpu);
-        let module = super::shaders::module(&gpu.device, "compute_raster");
+        let module = shaders::module(&gpu.device, Stage::ComputeRaster);
         Some(ComputeRaster {
             device: gpu.device.clone(),
             module,
@@ -212,13 +239,13 @@ impl ComputeRaster {
 
     /// A stage's pipeline for a shading variant (only resolve shades) and the opacity bindings in use (only the light's
     /// opacity pass adds to them), built on first use.
-    fn pipeline(&self, stage: Stage, shading: Shading, split: u32) -> wgpu::ComputePipeline {
-        let shading = if stage == Stage::PeelResolve { shading } else { Shading::default() };
-        let split = if stage == Stage::LightOpacity { split } else { OPACITY_BINDINGS };
-        let (entry, target) = stage.entry();
+    fn pipeline(&self, kernel: Kernel, shading: Shading, split: u32) -> wgpu::ComputePipeline {
+        let shading = if kernel == Kernel::PeelResolve { shading } else { Shading::default() };
+        let split = if kernel == Kernel::LightOpacity { split } else { OPACITY_BINDINGS };
+        let (entry, target) = kernel.entry();
         let mut cache = self.pipelines.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         cache
-            .entry((stage, shading, split))
+            .entry((kernel, shading, split))
             .or_insert_with(|| {
                 self.compiles.build(|| {
                     let mut constants = shading.constants().to_vec();
@@ -239,19 +266,20 @@ impl ComputeRaster {
 
     /// A full-screen copy of the light's buffers (`fs_z0` into a depth target, `fs_opacity4` / `fs_opacity8` into 1 or 2
     /// colour targets) reading `split` opacity bindings, built on first use.
-    fn copy(&self, entry: &'static str, split: u32) -> wgpu::RenderPipeline {
+    fn copy(&self, copy: MapCopy, split: u32) -> wgpu::RenderPipeline {
         let mut cache = self.copies.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         cache
-            .entry((entry, split))
+            .entry((copy, split))
             .or_insert_with(|| {
                 self.compiles.build(|| {
                     let colour = Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL });
-                    let targets = match entry {
-                        "fs_opacity4" => vec![colour],
-                        "fs_opacity8" => vec![colour.clone(), colour],
-                        _ => vec![],
+                    let targets = match copy {
+                        MapCopy::Opacity4 => vec![colour],
+                        MapCopy::Opacity8 => vec![colour.clone(), colour],
+                        MapCopy::Z0 => vec![],
                     };
-                    let depth = (entry == "fs_z0").then_some(wgpu::DepthStencilState {
+                    let entry = copy.entry();
+                    let depth = (copy == MapCopy::Z0).then_some(wgpu::DepthStencilState {
                         format: DEPTH_FORMAT,
                         depth_write_enabled: Some(true),
                         depth_compare: Some(wgpu::CompareFunction::Always),
@@ -280,41 +308,41 @@ impl ComputeRaster {
     }
 
     /// Whether `layers` peel layers at w x h fit the device: the slots and the layers are one buffer each of 8 bytes per layer and pixel,
-    /// a chunk's window corners another (48 bytes per drawn vertex), and segment ids are 32-bit.
-    pub fn fits(gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, layers: u32, w: u32, h: u32) -> bool {
-        Self::corners_fit(gpu, strands, vertex_step) && 8 * layers as u64 * w as u64 * h as u64 <= gpu.max_binding_bytes()
+    /// a chunk's window corners another (one `WindowVertex` per drawn vertex), and segment ids are 32-bit.
+    pub fn fits(shape: &SceneShape, max_binding: u64, vertex_step: u32, layers: u32, w: u32, h: u32) -> bool {
+        Self::corners_fit(shape, max_binding, vertex_step) && 8 * layers as u64 * w as u64 * h as u64 <= max_binding
     }
 
     /// Opacity layers of size² per binding (4 bytes per layer and texel), and how many bindings `layers` need.
-    fn opacity_split(gpu: &Gpu, layers: u32, size: u32) -> (u32, u32) {
-        let per = (gpu.max_binding_bytes() / (4 * size as u64 * size as u64)).min(layers as u64) as u32;
+    fn opacity_split(max_binding: u64, layers: u32, size: u32) -> (u32, u32) {
+        let per = (max_binding / (4 * size as u64 * size as u64)).min(layers as u64) as u32;
         (per, if per == 0 { u32::MAX } else { layers.div_ceil(per) })
     }
 
     /// Whether the light's `layers` opacity layers of size² fit the four opacity bindings.
-    pub fn light_fits(gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, layers: u32, size: u32) -> bool {
+    pub fn light_fits(shape: &SceneShape, max_binding: u64, vertex_step: u32, layers: u32, size: u32) -> bool {
         let z0 = 4 * size as u64 * size as u64;
-        Self::corners_fit(gpu, strands, vertex_step) && layers <= MAX_LIGHT_LAYERS && z0 <= gpu.max_binding_bytes() && Self::opacity_split(gpu, layers, size).1 <= OPACITY_BINDINGS
+        Self::corners_fit(shape, max_binding, vertex_step) && layers <= MAX_LIGHT_LAYERS && z0 <= max_binding && Self::opacity_split(max_binding, layers, size).1 <= OPACITY_BINDINGS
     }
 
-    fn corners_fit(gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32) -> bool {
-        let drawn = drawn_vertices(strands.vertices_per_strand, vertex_step) as u64;
-        let segments = drawn.saturating_sub(1) * strands.strands as u64;
-        let corners = strands.chunks.iter().map(|c| c.count as u64 * drawn * WINDOW_VERTEX_BYTES).max().unwrap_or(0);
+    fn corners_fit(shape: &SceneShape, max_binding: u64, vertex_step: u32) -> bool {
+        let drawn = drawn_vertices(shape.vertices_per_strand, vertex_step) as u64;
+        let segments = drawn.saturating_sub(1) * shape.strands as u64;
+        let corners = shape.chunk_strands.iter().map(|&c| c as u64 * drawn * WINDOW_VERTEX_BYTES).max().unwrap_or(0);
         // Fragment ids are 1 + 2 x segment + triangle in 32 bits.
-        !strands.chunks.is_empty() && 2 * segments + 2 < u32::MAX as u64 && corners <= gpu.max_binding_bytes()
+        !shape.chunk_strands.is_empty() && 2 * segments + 2 < u32::MAX as u64 && corners <= max_binding
     }
 
-    /// One bind group per chunk on `layout`: its params and window corners (bindings 5, 6) after the frame's `shared` entries.
-    #[allow(clippy::too_many_arguments)]
-    fn chunks(&self, gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, layers: u32, layers_per_binding: u32, tiles_listed: bool, shared: &[wgpu::BindGroupEntry]) -> (Vec<Chunk>, Vec<Pooled>) {
+    /// One bind group per chunk on `layout`: its params (`base` with each chunk's segment range) and window corners
+    /// (bindings 5, 6) after the frame's `shared` entries.
+    fn chunks(&self, gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, base: PeelParams, shared: &[wgpu::BindGroupEntry]) -> (Vec<Chunk>, Vec<Pooled>) {
         let segments = drawn_vertices(strands.vertices_per_strand, vertex_step).saturating_sub(1);
         let mut first_segment = 0u32;
         strands
             .chunks
             .iter()
             .map(|chunk| {
-                let params = PeelParams { layers, first_segment, segments, strands: chunk.count, layers_per_binding, tiles_listed: tiles_listed as u32, _pad0: 0, _pad1: 0 };
+                let params = PeelParams { first_segment, segments, strands: chunk.count, ..base };
                 first_segment += chunk.count * segments;
                 let size = (chunk.count as u64 * (segments as u64 + 1) * WINDOW_VERTEX_BYTES).max(WINDOW_VERTEX_BYTES);
                 let corners = self.pool.take(&gpu.device, "comb.compute_raster.window_vertices", size, wgpu::BufferUsages::STORAGE);
@@ -329,8 +357,7 @@ impl ComputeRaster {
     }
 
     /// Allocate the peel's outputs and the per-chunk bind groups for one frame.
-    #[allow(clippy::too_many_arguments)]
-    pub fn prepare(&self, gpu: &Gpu, strands: &StrandBuffers, frame: &FrameBind, scalp_depth: &Target, layers: u32, w: u32, h: u32) -> Prepared {
+    pub fn prepare(&self, gpu: &Gpu, strands: &StrandBuffers, frame: &FrameBind, scalp_depth: &Target, layers: u32, (w, h): (u32, u32)) -> Prepared {
         let pixels = w as u64 * h as u64;
         let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
         let buffer = |label, size| gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false });
@@ -350,7 +377,7 @@ impl ComputeRaster {
         });
         let depth = Target { view: depth_texture.create_view(&Default::default()), texture: depth_texture };
         // Resolve runs only on the tiles that hold hair, by an indirect dispatch whose x is the tile count (at most 65,535).
-        let tiles = (w.div_ceil(8), h.div_ceil(8));
+        let tiles = (w.div_ceil(TILE), h.div_ceil(TILE));
         let listed = tiles.0 as u64 * tiles.1 as u64 <= gpu.limits.max_compute_workgroups_per_dimension as u64;
         let tile_list = buffer("comb.compute_raster.tile_list", 4 * (tiles.0 as u64 * tiles.1 as u64).max(1));
         let tile_count = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -373,13 +400,14 @@ impl ComputeRaster {
             wgpu::BindGroupEntry { binding: 12, resource: tile_list.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 13, resource: tile_count.as_entire_binding() },
         ];
-        let (chunks, corners) = self.chunks(gpu, strands, frame.vertex_step, layers, 1, listed, &shared);
+        let base = PeelParams { layers, layers_per_binding: 1, tiles_listed: listed as u32, ..Default::default() };
+        let (chunks, corners) = self.chunks(gpu, strands, frame.vertex_step, base, &shared);
         Prepared { tiles: listed.then_some((tile_count, tile_args)), chunks, _buffers: [slots].into_iter().chain(corners).collect(), out: NearestLayers { colors, pixels, occupied, layers }, depth, size: (w, h) }
     }
 
     /// `peel.expand`: both window corners of every drawn vertex, chunk by chunk.
     pub fn encode_expand(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared) {
-        self.dispatch(enc, Stage::PeelExpand, frame, strand_binds, &p.chunks, OPACITY_BINDINGS, |&(_, _, drawn)| super::vertex_stage::workgroup_grid(drawn));
+        self.dispatch(enc, (Kernel::PeelExpand, OPACITY_BINDINGS), frame, strand_binds, &p.chunks, |&(_, _, drawn)| workgroup_grid(drawn));
     }
 
     /// `peel.select`: clear the slots, then every chunk's segments offered to their pixels.
@@ -388,22 +416,22 @@ impl ComputeRaster {
         enc.clear_buffer(&p.out.occupied, 0, None);
         enc.clear_buffer(&p.out.colors, 0, None);
         let (w, h) = p.size;
-        self.dispatch(enc, Stage::PeelInit, frame, strand_binds, &p.chunks[..1], OPACITY_BINDINGS, |_| (w.div_ceil(8), h.div_ceil(8)));
-        self.dispatch(enc, Stage::PeelSelect, frame, strand_binds, &p.chunks, OPACITY_BINDINGS, |&(_, segments, _)| super::vertex_stage::workgroup_grid(segments));
+        self.dispatch(enc, (Kernel::PeelInit, OPACITY_BINDINGS), frame, strand_binds, &p.chunks[..1], |_| (w.div_ceil(TILE), h.div_ceil(TILE)));
+        self.dispatch(enc, (Kernel::PeelSelect, OPACITY_BINDINGS), frame, strand_binds, &p.chunks, |&(_, segments, _)| workgroup_grid(segments));
     }
 
     /// `peel.resolve`: the tiles that hold hair listed (and the nearest depth written where none is), then each of their
     /// pixels' kept fragments shaded into their layers, chunk by chunk.
     pub fn encode_resolve(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared) {
         let (w, h) = p.size;
-        let grid = (w.div_ceil(8), h.div_ceil(8));
-        self.dispatch(enc, Stage::PeelTiles, frame, strand_binds, &p.chunks[..1], OPACITY_BINDINGS, |_| grid);
+        let grid = (w.div_ceil(TILE), h.div_ceil(TILE));
+        self.dispatch(enc, (Kernel::PeelTiles, OPACITY_BINDINGS), frame, strand_binds, &p.chunks[..1], |_| grid);
         let Some((count, args)) = &p.tiles else {
-            self.dispatch(enc, Stage::PeelResolve, frame, strand_binds, &p.chunks, OPACITY_BINDINGS, |_| grid);
+            self.dispatch(enc, (Kernel::PeelResolve, OPACITY_BINDINGS), frame, strand_binds, &p.chunks, |_| grid);
             return;
         };
         enc.copy_buffer_to_buffer(count, 0, args, 0, 12);
-        let pipeline = self.pipeline(Stage::PeelResolve, frame.shading, OPACITY_BINDINGS);
+        let pipeline = self.pipeline(Kernel::PeelResolve, frame.shading, OPACITY_BINDINGS);
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.compute_raster.resolve"), timestamp_writes: None });
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &frame.bind, &[]);
@@ -420,7 +448,7 @@ impl ComputeRaster {
         // shadow.expand clears both before the light's passes add to them.
         let buffer = |label, size| self.pool.take(&gpu.device, label, size, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST);
         let z0 = buffer("comb.compute_raster.light_z0", 4 * texels);
-        let (per, count) = Self::opacity_split(gpu, layers, size);
+        let (per, count) = Self::opacity_split(gpu.max_binding_bytes(), layers, size);
         let opacity: Vec<Pooled> = (0..count).map(|i| buffer("comb.compute_raster.light_opacity", 4 * per.min(layers - i * per) as u64 * texels)).collect();
         let sp = &self.spares;
         let mut shared = vec![
@@ -436,7 +464,8 @@ impl ComputeRaster {
         }
         shared.push(wgpu::BindGroupEntry { binding: 12, resource: sp.buffer.as_entire_binding() });
         shared.push(wgpu::BindGroupEntry { binding: 13, resource: sp.buffer.as_entire_binding() });
-        let (chunks, corners) = self.chunks(gpu, strands, light.vertex_step, layers, per, false, &shared);
+        let base = PeelParams { layers, layers_per_binding: per, ..Default::default() };
+        let (chunks, corners) = self.chunks(gpu, strands, light.vertex_step, base, &shared);
         LightPrepared { chunks, _corners: corners, z0, opacity, layers, split: count }
     }
 
@@ -446,53 +475,36 @@ impl ComputeRaster {
         for b in &p.opacity {
             enc.clear_buffer(b, 0, None);
         }
-        self.dispatch(enc, Stage::LightExpand, light, strand_binds, &p.chunks, OPACITY_BINDINGS, |&(_, _, drawn)| super::vertex_stage::workgroup_grid(drawn));
+        self.dispatch(enc, (Kernel::LightExpand, OPACITY_BINDINGS), light, strand_binds, &p.chunks, |&(_, _, drawn)| workgroup_grid(drawn));
     }
 
     /// `shadow.z0`: each texel's nearest hair depth, copied into the Z0 depth target.
     pub fn encode_light_z0(&self, enc: &mut wgpu::CommandEncoder, light: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &LightPrepared, z0: &Target) {
-        self.dispatch(enc, Stage::LightZ0, light, strand_binds, &p.chunks, OPACITY_BINDINGS, |&(_, segments, _)| super::vertex_stage::workgroup_grid(segments));
-        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("comb.compute_raster.z0_copy"),
-            color_attachments: &[],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &z0.view,
-                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        self.draw_copy(&mut pass, "fs_z0", light, p);
+        self.dispatch(enc, (Kernel::LightZ0, OPACITY_BINDINGS), light, strand_binds, &p.chunks, |&(_, segments, _)| workgroup_grid(segments));
+        let mut pass = pipeline::render_pass(enc, "comb.compute_raster.z0_copy", &[], Some((&z0.view, pipeline::CLEAR_DEPTH)), None);
+        self.draw_copy(&mut pass, MapCopy::Z0, light, p);
     }
 
     /// `shadow.opacity.0`: every layer's opacity, copied into the opacity map's layer views (layers 0-3, 4-7).
     pub fn encode_light_opacity(&self, enc: &mut wgpu::CommandEncoder, light: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &LightPrepared, views: [&wgpu::TextureView; 2]) {
-        self.dispatch(enc, Stage::LightOpacity, light, strand_binds, &p.chunks, p.split, |&(_, segments, _)| super::vertex_stage::workgroup_grid(segments));
+        self.dispatch(enc, (Kernel::LightOpacity, p.split), light, strand_binds, &p.chunks, |&(_, segments, _)| workgroup_grid(segments));
         let targets = if p.layers <= 4 { 1 } else { 2 };
-        let attachments: Vec<_> = views[..targets]
-            .iter()
-            .map(|view| {
-                Some(wgpu::RenderPassColorAttachment { view, depth_slice: None, resolve_target: None, ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store } })
-            })
-            .collect();
-        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor { label: Some("comb.compute_raster.opacity_copy"), color_attachments: &attachments, depth_stencil_attachment: None, timestamp_writes: None, occlusion_query_set: None, multiview_mask: None });
-        self.draw_copy(&mut pass, if targets == 1 { "fs_opacity4" } else { "fs_opacity8" }, light, p);
+        let attachments: Vec<_> = views[..targets].iter().map(|view| pipeline::color(view, pipeline::CLEAR)).collect();
+        let mut pass = pipeline::render_pass(enc, "comb.compute_raster.opacity_copy", &attachments, None, None);
+        self.draw_copy(&mut pass, if targets == 1 { MapCopy::Opacity4 } else { MapCopy::Opacity8 }, light, p);
     }
 
-    fn draw_copy(&self, pass: &mut wgpu::RenderPass, entry: &'static str, light: &FrameBind, p: &LightPrepared) {
+    fn draw_copy(&self, pass: &mut wgpu::RenderPass, copy: MapCopy, light: &FrameBind, p: &LightPrepared) {
         let Some((bind, _, _)) = p.chunks.first() else { return };
-        pass.set_pipeline(&self.copy(entry, p.split));
+        pass.set_pipeline(&self.copy(copy, p.split));
         pass.set_bind_group(0, &light.bind, &[]);
         pass.set_bind_group(2, bind, &[]);
         pass.draw(0..3, 0..1);
     }
 
     /// One compute pass of `stage`: a dispatch per chunk of the size `grid` gives.
-    #[allow(clippy::too_many_arguments)]
-    fn dispatch(&self, enc: &mut wgpu::CommandEncoder, stage: Stage, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], chunks: &[Chunk], split: u32, grid: impl Fn(&Chunk) -> (u32, u32)) {
-        let pipeline = self.pipeline(stage, frame.shading, split);
+    fn dispatch(&self, enc: &mut wgpu::CommandEncoder, (kernel, split): (Kernel, u32), frame: &FrameBind, strand_binds: &[wgpu::BindGroup], chunks: &[Chunk], grid: impl Fn(&Chunk) -> (u32, u32)) {
+        let pipeline = self.pipeline(kernel, frame.shading, split);
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.compute_raster"), timestamp_writes: None });
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &frame.bind, &[]);
@@ -529,6 +541,13 @@ impl Spares {
             Target { view: texture.create_view(&Default::default()), texture }
         };
         Spares { buffer, depth: texture(DEPTH_FORMAT, wgpu::TextureUsages::TEXTURE_BINDING), storage: texture(DEPTH_OUT_FORMAT, wgpu::TextureUsages::STORAGE_BINDING) }
+    }
+}
+
+impl Prepared {
+    /// The layers and the nearest depth (the frame's passes that used the rest were submitted).
+    pub fn into_output(self) -> (NearestLayers, Target) {
+        (self.out, self.depth)
     }
 }
 

@@ -1,18 +1,30 @@
 //! The GPU renderer (no window, no command line): a baked scene in, interpolated strands, shaded ribbons, composited image layers and pass timings out.
+//!
+//! Layers, top to bottom (each imports only from those below it): `frame` (the frame function) and `output` (requests
+//! from grooms, EXR parts, reports) -> `passes/` (one file per pass) -> `plan` and the rasterizers (`ribbon`,
+//! `compute_raster`, `vertex_stage`) -> `scene`, `record`, `timeline`, `pipeline`, `uniforms`, `shadow`, `targets`,
+//! `shaders`, `camera`, `context`.
 
 pub mod camera;
+pub mod compute_raster;
 pub mod context;
 pub mod frame;
-pub mod interpolate;
-pub mod compute_raster;
-pub mod reference;
+pub mod output;
+pub mod passes;
+pub mod pipeline;
+pub mod plan;
+pub mod record;
 pub mod ribbon;
-pub mod scalp;
+pub mod scene;
 pub mod shaders;
 pub mod shadow;
 pub mod targets;
 pub mod timeline;
+pub mod uniforms;
 pub mod vertex_stage;
 
 pub use context::{Gpu, GpuError};
-pub use frame::{Frame, Layer, Renderer, Request};
+pub use frame::Renderer;
+pub use plan::FramePlan;
+pub use record::{Frame, Layer, Pass, PassId, Request};
+pub use scene::SceneGpu;

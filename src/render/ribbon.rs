@@ -4,10 +4,10 @@
 //! from the storage buffers (no vertex buffers); one draw per strand chunk, never per guide.
 
 use super::context::Gpu;
-use super::interpolate::StrandBuffers;
-use super::shaders;
+use super::scene::StrandBuffers;
+use super::pipeline::{CompileLog, FrameBind, Shading};
+use super::shaders::{self, Stage};
 use super::targets::{COLOR_FORMAT, DEPTH_FORMAT};
-use crate::groom::schema::{Groom, ShadingModel, ShadingRate};
 use std::collections::HashMap;
 use std::sync::Mutex;
 
@@ -41,64 +41,6 @@ pub enum RibbonKind {
 /// Ribbon vertices drawn per strand side at `step`: every step-th vertex from the root, and the tip (vs_ribbon).
 pub fn drawn_vertices(vertices: u32, step: u32) -> u32 {
     if vertices <= 1 { vertices } else { (vertices - 1).div_ceil(step.max(1)) + 1 }
-}
-
-/// The pipeline constants a hair pipeline is compiled with (shaders/shading/hair.wgsl).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub struct Shading {
-    /// 0 Kajiya-Kay, 1 seed Marschner, 2 physical.
-    pub model: u32,
-    /// The colour comes from the shade_strands stage (shading.rate = vertex).
-    pub vertex_rate: bool,
-}
-
-impl Shading {
-    /// The groom's model and rate.
-    pub fn of(groom: &Groom) -> Shading {
-        let model = match groom.shading.model {
-            ShadingModel::KajiyaKay => 0,
-            ShadingModel::SeedMarschner => 1,
-            ShadingModel::Physical => 2,
-        };
-        Shading { model, vertex_rate: groom.shading.rate == ShadingRate::Vertex }
-    }
-
-    /// As WGSL pipeline-overridable constants.
-    pub fn constants(&self) -> [(&'static str, f64); 2] {
-        [("SHADING_MODEL", self.model as f64), ("SHADING_RATE", self.vertex_rate as u32 as f64)]
-    }
-}
-
-/// Pipelines built on first use and the wall time that took, shared by the stages that build lazily
-/// (the frame reports it as its own `compile` pass and takes it out of the pass that triggered it).
-#[derive(Clone, Default)]
-pub struct CompileLog(std::sync::Arc<Mutex<(u32, f64)>>);
-
-impl CompileLog {
-    /// Build a pipeline, logging its wall time.
-    pub fn build<T>(&self, build: impl FnOnce() -> T) -> T {
-        let t = std::time::Instant::now();
-        let built = build();
-        let mut log = self.0.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-        log.0 += 1;
-        log.1 += t.elapsed().as_secs_f64() * 1e3;
-        built
-    }
-
-    /// (pipelines built, milliseconds) so far.
-    pub fn snapshot(&self) -> (u32, f64) {
-        *self.0.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
-    }
-}
-
-/// The frame uniforms' bind group (group 0) and the shading variant the frame's hair pipelines use.
-pub struct FrameBind {
-    /// Group 0.
-    pub bind: wgpu::BindGroup,
-    /// Pipeline constants of every shaded hair pass.
-    pub shading: Shading,
-    /// Strand vertices between two drawn ribbon vertices (the uniforms' `vertex_step`).
-    pub vertex_step: u32,
 }
 
 /// The ribbon pipelines (built on first use, per kind and shading variant) and layouts.
@@ -141,7 +83,7 @@ impl Ribbon {
     /// Build every variant.
     pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout, shadow_layout: &wgpu::BindGroupLayout, compiles: CompileLog) -> Ribbon {
         let device = &gpu.device;
-        let module = shaders::module(device, "ribbon");
+        let module = shaders::module(device, Stage::Ribbon);
         let strand_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("comb.ribbon.strands"),
             entries: &[storage_entry(0), storage_entry(1), storage_entry(2), storage_entry(3)],
@@ -342,7 +284,7 @@ mod tests {
 
     #[test]
     fn every_vertex_interpolates_between_two_drawn_ones() {
-        use crate::reference::hair::transmittance_span;
+        use crate::twin::hair::transmittance_span;
         for vertices in [2u32, 3, 8, 20, 32] {
             for step in 1..=8 {
                 let drawn: Vec<u32> = (0..drawn_vertices(vertices, step)).map(|i| (i * step).min(vertices - 1)).collect();

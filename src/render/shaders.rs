@@ -21,8 +21,8 @@ pub const SHADOW_LAYERS: &str = include_str!("../../shaders/shadow_layers.wgsl")
 pub const SHADOW_LOOKUP: &str = include_str!("../../shaders/shadow_lookup.wgsl");
 /// shaders/shadow_strands.wgsl
 pub const SHADOW_STRANDS: &str = include_str!("../../shaders/shadow_strands.wgsl");
-/// shaders/reference_resolve.wgsl
-pub const REFERENCE_RESOLVE: &str = include_str!("../../shaders/reference_resolve.wgsl");
+/// shaders/fragment_lists.wgsl (the exact transparency's resolve: sort each pixel's list, composite)
+pub const FRAGMENT_LISTS: &str = include_str!("../../shaders/fragment_lists.wgsl");
 /// shaders/scalp.wgsl
 pub const SCALP: &str = include_str!("../../shaders/scalp.wgsl");
 /// shaders/shading/common.wgsl
@@ -45,29 +45,66 @@ pub fn shading_library() -> String {
     [SHADING_COMMON, KAJIYA_KAY, SEED_MARSCHNER, PHYSICAL].join("\n")
 }
 
-/// Every stage by name, composed.
-pub fn stages() -> Vec<(&'static str, String)> {
-    vec![
-        ("interpolate", [TYPES, HASH, INTERPOLATE].join("\n")),
-        ("ribbon", [TYPES, &shading_library(), SHADING_HAIR, SHADOW_LAYERS, SHADOW_LOOKUP, RIBBON_GEOMETRY, RIBBON].join("\n")),
-        ("compute_raster", [TYPES, &shading_library(), SHADING_HAIR, SHADOW_LAYERS, RIBBON_GEOMETRY, COMPUTE_RASTER].join("\n")),
-        ("shade_strands", [TYPES, &shading_library(), SHADING_HAIR, SHADE_STRANDS].join("\n")),
-        ("scalp", [TYPES, SHADOW_LAYERS, SHADOW_LOOKUP, SCALP].join("\n")),
-        ("reference_resolve", REFERENCE_RESOLVE.to_string()),
-        ("shadow_strands", [TYPES, SHADOW_LAYERS, SHADOW_LOOKUP, SHADOW_STRANDS].join("\n")),
-        ("shading_eval", [&shading_library(), SHADING_EVAL].join("\n")),
-    ]
+/// A composed shader module: one per GPU stage (the file it ends with names it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Stage {
+    /// passes/interpolate.rs
+    Interpolate,
+    /// ribbon.rs: every raster hair pass
+    Ribbon,
+    /// compute_raster.rs: the compute peel and light maps
+    ComputeRaster,
+    /// passes/shade.rs
+    ShadeStrands,
+    /// passes/scalp.rs
+    Scalp,
+    /// passes/fragment_lists.rs: the resolve
+    FragmentLists,
+    /// passes/shadow_lookup.rs
+    ShadowStrands,
+    /// the shading models on a grid, for the CPU-twin test
+    ShadingEval,
 }
 
-/// The composed source of one stage.
-pub fn stage(name: &str) -> String {
-    stages().into_iter().find(|(n, _)| *n == name).map(|(_, s)| s).unwrap_or_else(|| panic!("no shader stage {name}"))
+impl Stage {
+    /// Every stage.
+    pub const ALL: [Stage; 8] = [Stage::Interpolate, Stage::Ribbon, Stage::ComputeRaster, Stage::ShadeStrands, Stage::Scalp, Stage::FragmentLists, Stage::ShadowStrands, Stage::ShadingEval];
+
+    /// The stage's name (its last file's stem; the module's label).
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Interpolate => "interpolate",
+            Stage::Ribbon => "ribbon",
+            Stage::ComputeRaster => "compute_raster",
+            Stage::ShadeStrands => "shade_strands",
+            Stage::Scalp => "scalp",
+            Stage::FragmentLists => "fragment_lists",
+            Stage::ShadowStrands => "shadow_strands",
+            Stage::ShadingEval => "shading_eval",
+        }
+    }
+
+    /// The composed source: the shared files, then the stage's own.
+    pub fn source(self) -> String {
+        match self {
+            Stage::Interpolate => [TYPES, HASH, INTERPOLATE].join("\n"),
+            Stage::Ribbon => [TYPES, &shading_library(), SHADING_HAIR, SHADOW_LAYERS, SHADOW_LOOKUP, RIBBON_GEOMETRY, RIBBON].join("\n"),
+            Stage::ComputeRaster => [TYPES, &shading_library(), SHADING_HAIR, SHADOW_LAYERS, RIBBON_GEOMETRY, COMPUTE_RASTER].join("\n"),
+            Stage::ShadeStrands => [TYPES, &shading_library(), SHADING_HAIR, SHADE_STRANDS].join("\n"),
+            Stage::Scalp => [TYPES, SHADOW_LAYERS, SHADOW_LOOKUP, SCALP].join("\n"),
+            Stage::FragmentLists => FRAGMENT_LISTS.to_string(),
+            Stage::ShadowStrands => [TYPES, SHADOW_LAYERS, SHADOW_LOOKUP, SHADOW_STRANDS].join("\n"),
+            Stage::ShadingEval => [&shading_library(), SHADING_EVAL].join("\n"),
+        }
+    }
+}
+
+/// Every stage by name, composed.
+pub fn stages() -> Vec<(&'static str, String)> {
+    Stage::ALL.iter().map(|s| (s.name(), s.source())).collect()
 }
 
 /// Create a shader module for a stage.
-pub fn module(device: &wgpu::Device, name: &'static str) -> wgpu::ShaderModule {
-    device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(name),
-        source: wgpu::ShaderSource::Wgsl(stage(name).into()),
-    })
+pub fn module(device: &wgpu::Device, stage: Stage) -> wgpu::ShaderModule {
+    device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some(stage.name()), source: wgpu::ShaderSource::Wgsl(stage.source().into()) })
 }

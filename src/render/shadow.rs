@@ -3,7 +3,7 @@
 //! Layer boundaries are relative to the hair's depth extent seen from the light, so a
 //! groom scaled by 100 shadows the same way: layer k ends at
 //! `(2^(k+1) - 1) x layer_size x extent` beyond Z0 (the seed's {1, 3, 7} x 0.0005 at its scale),
-//! or, for the reference, at `(k + 1) x extent / 64`. The passes run in render/frame.rs.
+//! or, for the reference, at `(k + 1) x extent / 64`. The passes run in render/passes/light_maps.rs.
 
 use super::camera::Camera;
 use super::context::Gpu;
@@ -33,9 +33,18 @@ pub struct LightSetup {
     pub map_size: u32,
 }
 
-/// End of layer `k` beyond Z0 (CPU twin of `shadow_boundary` in shaders/shadow_layers.wgsl).
-pub fn layer_boundary(spacing: u32, step: f32, k: u32) -> f32 {
-    if spacing == 0 { step * ((2.0f32).powi(k as i32 + 1) - 1.0) } else { step * (k + 1) as f32 }
+/// Deep opacity layers a groom's shadows use (the reference: [`REFERENCE_LAYERS`]).
+pub fn layer_count(g: &Groom) -> u32 {
+    match g.shadows.method {
+        ShadowMethod::DeepOpacity => g.shadows.layers,
+        ShadowMethod::Reference => REFERENCE_LAYERS,
+    }
+}
+
+/// Strand vertices between two the light draws: `shadows.vertex_step`, but every vertex for the reference (what the
+/// approximations are scored against).
+pub fn vertex_step(g: &Groom) -> u32 {
+    if g.shadows.method == ShadowMethod::Reference { 1 } else { g.shadows.vertex_step.max(1) }
 }
 
 /// Axis-aligned bounds (min, max) of a set of points.
@@ -71,9 +80,10 @@ pub fn light_setup(g: &Groom, hair: (Vec3, Vec3), scene: (Vec3, Vec3)) -> LightS
     });
     let (dmin, dmax) = depths.fold((f32::MAX, f32::MIN), |(a, b), d| (a.min(d), b.max(d)));
     let extent = (dmax - dmin).max(1e-9);
+    let layers = layer_count(g);
     match g.shadows.method {
-        ShadowMethod::DeepOpacity => LightSetup { camera, extent, layers: g.shadows.layers, spacing: 0, step: g.shadows.layer_size * extent, map_size: size },
-        ShadowMethod::Reference => LightSetup { camera, extent, layers: REFERENCE_LAYERS, spacing: 1, step: extent / REFERENCE_LAYERS as f32, map_size: size },
+        ShadowMethod::DeepOpacity => LightSetup { camera, extent, layers, spacing: 0, step: g.shadows.layer_size * extent, map_size: size },
+        ShadowMethod::Reference => LightSetup { camera, extent, layers, spacing: 1, step: extent / layers as f32, map_size: size },
     }
 }
 

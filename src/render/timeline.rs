@@ -9,7 +9,7 @@
 //! Without timestamp queries each pass is waited for and timed by the wall clock.
 
 use super::context::{Gpu, GpuError};
-use super::ribbon::CompileLog;
+use super::pipeline::CompileLog;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 

@@ -5,8 +5,9 @@
 //! opacity maps) and `shade_strands` (the shading model, for `shading.rate = vertex`).
 
 use super::context::Gpu;
-use super::interpolate::{StrandBuffers, StrandChunk};
-use super::ribbon::{CompileLog, FrameBind, Shading};
+use super::scene::{StrandBuffers, StrandChunk};
+use super::pipeline::{workgroup_grid, CompileLog, FrameBind, Shading};
+use super::shaders::Stage;
 use std::collections::HashMap;
 use std::sync::Mutex;
 
@@ -49,9 +50,10 @@ pub struct VertexStage {
 }
 
 impl VertexStage {
-    /// Build the stage `name` (a shader stage of shaders.rs) binding `buffers` in order; the last is the output.
-    /// `shades`: the stage declares the shading pipeline constants (shaders/shading/hair.wgsl).
-    pub fn new(gpu: &Gpu, name: &'static str, shades: bool, buffers: &[Buffer], frame_layout: &wgpu::BindGroupLayout, shadow_layout: &wgpu::BindGroupLayout, compiles: CompileLog) -> VertexStage {
+    /// Build `stage` binding `buffers` in order; the last is the output. The shade_strands stage declares the shading
+    /// pipeline constants (shaders/shading/hair.wgsl); the others ignore the shading variant.
+    pub fn new(gpu: &Gpu, stage: Stage, buffers: &[Buffer], frame_layout: &wgpu::BindGroupLayout, shadow_layout: &wgpu::BindGroupLayout, compiles: CompileLog) -> VertexStage {
+        let (name, shades) = (stage.name(), stage == Stage::ShadeStrands);
         let entries: Vec<_> = (0..buffers.len() as u32)
             .map(|binding| wgpu::BindGroupLayoutEntry {
                 binding,
@@ -70,7 +72,7 @@ impl VertexStage {
             bind_group_layouts: &[Some(frame_layout), Some(&layout), None, Some(shadow_layout)],
             immediate_size: 0,
         });
-        let module = super::shaders::module(&gpu.device, name);
+        let module = super::shaders::module(&gpu.device, stage);
         VertexStage { device: gpu.device.clone(), module, pipeline_layout, pipelines: Mutex::new(HashMap::new()), layout, buffers: buffers.to_vec(), label: name, shades, compiles }
     }
 
@@ -97,12 +99,11 @@ impl VertexStage {
     }
 
     /// Encode one dispatch per strand chunk, `per_strand` invocations per strand (the strand's vertices, or the ones a stage visits).
-    #[allow(clippy::too_many_arguments)]
-    pub fn encode(&self, gpu: &Gpu, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, shadow: &wgpu::BindGroup, strands: &StrandBuffers, per_strand: u32) {
+    pub fn encode(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, shadow: &wgpu::BindGroup, strands: &StrandBuffers, per_strand: u32) {
         let pipeline = self.pipeline(frame.shading);
         for chunk in &strands.chunks {
             let entries: Vec<_> = self.buffers.iter().enumerate().map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.of(chunk).as_entire_binding() }).collect();
-            let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(self.label), layout: &self.layout, entries: &entries });
+            let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(self.label), layout: &self.layout, entries: &entries });
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(self.label), timestamp_writes: None });
             pass.set_pipeline(&pipeline);
             pass.set_bind_group(0, &frame.bind, &[]);
@@ -110,28 +111,6 @@ impl VertexStage {
             pass.set_bind_group(3, shadow, &[]);
             let (x, y) = workgroup_grid(chunk.count * per_strand);
             pass.dispatch_workgroups(x, y, 1);
-        }
-    }
-}
-
-/// Workgroups (of 64) covering `n` invocations as a 2D grid whose rows stay within the per-dimension limit (65,535).
-pub fn workgroup_grid(n: u32) -> (u32, u32) {
-    let total = n.div_ceil(64).max(1);
-    let x = total.min(65_535);
-    (x, total.div_ceil(x))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::workgroup_grid;
-
-    #[test]
-    fn the_grid_covers_every_vertex_within_the_limit() {
-        for n in [1, 63, 64, 65, 64 * 65_535, 64 * 65_535 + 1, 20_000_000, u32::MAX / 2] {
-            let (x, y) = workgroup_grid(n);
-            assert!(x <= 65_535 && y <= 65_535, "{n}: {x} x {y}");
-            assert!(x as u64 * y as u64 * 64 >= n as u64, "{n}: {x} x {y} covers too little");
-            assert!((x as u64 * (y as u64 - 1)) * 64 < n as u64, "{n}: a whole row is idle");
         }
     }
 }

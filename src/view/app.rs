@@ -244,7 +244,7 @@ impl App {
                         let rgba = image::beauty_to_srgb8(beauty, image::BACKGROUND);
                         Self::upload(r, frame.width, frame.height, &rgba);
                     }
-                    r.stats.passes = frame.passes.iter().map(|p| (p.name.clone(), p.ms)).collect();
+                    r.stats.passes = frame.passes.iter().map(|p| (p.name(), p.ms)).collect();
                     if let Some(saved) = live.saved_at.take() {
                         r.latency_pending = Some(saved);
                     }

@@ -8,9 +8,9 @@
 //! rerun: [`stage_for`] compares two grooms.
 
 use crate::groom::{self, load, schema, GroomError, Groom, LoadedGroom, Scene};
-use crate::reference::interpolate::InterpolateParams;
+use crate::twin::interpolate::InterpolateParams;
 use crate::reload::{Outcome, Reloader};
-use crate::render::frame::{Pass, SceneGpu};
+use crate::render::{Pass, SceneGpu};
 use crate::render::{Frame, GpuError, Layer, Renderer, Request};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};

@@ -2,8 +2,8 @@
 
 use comb::gpu::types::{self, ShadingEvalInput};
 use comb::groom::{self, load};
-use comb::reference::interpolate::{self as cpu, InterpolateParams};
-use comb::reference::shading::{kajiya_kay, physical, seed_marschner};
+use comb::twin::interpolate::{self as cpu, InterpolateParams};
+use comb::twin::shading::{kajiya_kay, physical, seed_marschner};
 use comb::render::{shaders, Gpu, Layer, Renderer, Request};
 use glam::Vec3;
 use std::sync::{Mutex, OnceLock};
@@ -260,7 +260,7 @@ fn vertex_shading_matches_the_cpu_twin() {
         let per = g.strands.vertices as usize;
         let (mut worst, mut loose) = (0.0f32, 0usize);
         for (i, v) in verts.iter().enumerate() {
-            let cpu = comb::reference::hair::shade_vertex(&u, model as u32, Vec3::from(v.position), Vec3::from(v.tangent), attrs[i / per].variation, 1.0);
+            let cpu = comb::twin::hair::shade_vertex(&u, model as u32, Vec3::from(v.position), Vec3::from(v.tangent), attrs[i / per].variation, 1.0);
             for c in 0..3 {
                 let rel = (colors[i][c] - cpu[c]).abs() / cpu[c].abs().max(1e-2);
                 worst = worst.max(rel);
@@ -299,7 +299,7 @@ fn golden_images_per_shading_model() {
         eprintln!("{model}: mean absolute error vs golden {mae:.3} / 255");
         assert!(mae < 1.5, "{model}: mean absolute error {mae} / 255 against {} (refresh with COMB_REFRESH_GOLDEN=1 if intended)", path.display());
         // The hair is there: the ring around the scalp differs from the background.
-        let bg = (comb::reference::color::linear_to_srgb(comb::export::exr::PREVIEW_BACKGROUND) * 255.0).round() as i32;
+        let bg = (comb::twin::color::linear_to_srgb(comb::export::exr::PREVIEW_BACKGROUND) * 255.0).round() as i32;
         let differs = now.pixels().filter(|p| (p[0] as i32 - bg).abs() > 3).count();
         assert!(differs > 2000, "{model}: only {differs} pixels are not background");
     }

@@ -1,7 +1,7 @@
 //! The CPU twin of interpolation: Catmull-Rom through the control points, offsets in the spread disc, noise growing to the tip.
 
 use comb::groom::{self, load};
-use comb::reference::interpolate::{self, catmull_rom, root_frame, InterpolateParams};
+use comb::twin::interpolate::{self, catmull_rom, root_frame, InterpolateParams};
 use glam::Vec3;
 
 fn scene(overrides: &[&str]) -> groom::Scene {

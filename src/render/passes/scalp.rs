@@ -1,16 +1,30 @@
-//! The scalp pass: the groom's mesh + frame uniforms in, the lit opaque scalp in colour and depth out (it bounds every hair layer).
+//! `scalp`: the scalp mesh, the camera's uniforms and the shadow maps in, `ScalpLayers` (the lit opaque scalp's colour and depth, which bound every hair layer) out; shaders/scalp.wgsl.
+//!
+//! The pipelines also draw the scalp's depth from the light (passes/light_maps.rs) and its transmittance for the
+//! `shadow` layer (passes/shadow_view.rs).
 
-use super::context::Gpu;
-use super::shaders;
-use super::targets::{COLOR_FORMAT, DEPTH_FORMAT};
-use crate::groom::mesh::Mesh;
-use wgpu::util::DeviceExt;
+use crate::render::context::Gpu;
+use crate::render::pipeline;
+use crate::render::record::PassId;
+use crate::render::scene::ScalpMesh;
+use crate::render::shaders::{self, Stage};
+use crate::render::shadow::ShadowMaps;
+use crate::render::targets::{COLOR_FORMAT, DEPTH_FORMAT};
+use super::{FrameCtx, ScalpLayers};
 
-/// The scalp mesh on the GPU.
-pub struct ScalpMesh {
-    vertices: wgpu::Buffer,
-    indices: wgpu::Buffer,
-    index_count: u32,
+/// Draw the lit scalp (or only clear, when it is hidden).
+pub fn run(ctx: &FrameCtx, maps: &ShadowMaps) -> ScalpLayers {
+    let color = ctx.target("comb.scalp.color", COLOR_FORMAT);
+    let depth = ctx.target("comb.scalp.depth", DEPTH_FORMAT);
+    let visible = ctx.groom.scalp.visible;
+    let why = if visible { "scalp.visible: the mesh hides hair behind it" } else { "scalp hidden: clears colour and depth only" };
+    ctx.timed(PassId::Scalp, why, |enc| {
+        let mut pass = pipeline::render_pass(enc, "comb.scalp", &[pipeline::color(&color.view, pipeline::CLEAR)], Some((&depth.view, pipeline::CLEAR_DEPTH)), None);
+        if visible {
+            ctx.pipes.scalp.draw(&mut pass, ScalpKind::Shaded, &ctx.view.bind, Some(&maps.bind), &ctx.scene.scalp);
+        }
+    });
+    ScalpLayers { color, depth }
 }
 
 /// Which scalp draw.
@@ -35,7 +49,7 @@ impl Scalp {
     /// Build the pipeline; `frame_layout` is the frame-uniform bind group layout.
     pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout, shadow_layout: &wgpu::BindGroupLayout) -> Scalp {
         let device = &gpu.device;
-        let module = shaders::module(device, "scalp");
+        let module = shaders::module(device, Stage::Scalp);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("comb.scalp.layout"),
             bind_group_layouts: &[Some(frame_layout), None, None, Some(shadow_layout)],
@@ -83,27 +97,6 @@ impl Scalp {
             depth_only: make("comb.scalp.depth_only", &depth_layout, None),
             shadow_out: make("comb.scalp.shadow_out", &layout, Some("fs_scalp_shadow")),
         }
-    }
-
-    /// Upload a mesh.
-    pub fn upload(gpu: &Gpu, mesh: &Mesh) -> ScalpMesh {
-        let interleaved: Vec<[f32; 6]> = mesh
-            .positions
-            .iter()
-            .zip(&mesh.normals)
-            .map(|(p, n)| [p.x, p.y, p.z, n.x, n.y, n.z])
-            .collect();
-        let vertices = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("comb.scalp.vertices"),
-            contents: bytemuck::cast_slice(&interleaved),
-            usage: wgpu::BufferUsages::VERTEX,
-        });
-        let indices = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("comb.scalp.indices"),
-            contents: bytemuck::cast_slice(&mesh.indices),
-            usage: wgpu::BufferUsages::INDEX,
-        });
-        ScalpMesh { vertices, indices, index_count: mesh.indices.len() as u32 }
     }
 
     /// Draw the scalp into an open pass.

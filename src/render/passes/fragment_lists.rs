@@ -1,20 +1,58 @@
-//! The exact transparency reference: strand buffers + scalp colour and depth in, every fragment of every pixel sorted by depth and composited out (or `None` when the fragment budget overflows, so the caller peels until empty instead).
+//! Fragment lists, the exact transparency (`transparency.method = reference`, and the `reference` layer): the scalp's layers and the strands in; every fragment of every pixel sorted by depth and composited over the scalp out, or the exact peel's layers when the lists overflow.
 //!
-//! Pass 1 (`reference.lists`, ribbon.wgsl `fs_fragment_list`) appends each shaded hair
+//! Pass 1 (`reference.lists`, shaders/ribbon.wgsl `fs_fragment_list`) appends each shaded hair
 //! fragment in front of the scalp to its pixel's linked list with fragment atomics.
-//! Pass 2 (`reference.resolve`, reference_resolve.wgsl) sorts each list and composites it
+//! Pass 2 (`reference.resolve`, shaders/fragment_lists.wgsl) sorts each list and composites it
 //! front to back over the scalp. Node storage is `transparency.reference_budget` fragments per
 //! pixel, capped by the adapter's binding limit; any overflow is detected, never truncated.
 
-use super::context::{Gpu, GpuError};
-use super::targets::Target;
+use crate::render::context::{Gpu, GpuError};
+use crate::render::pipeline;
+use crate::render::record::{Pass, PassId};
+use crate::render::ribbon::RibbonKind;
+use crate::render::shaders::{self, Stage};
+use crate::render::shadow::ShadowMaps;
+use crate::render::targets::{Target, DEPTH_FORMAT};
+use super::peel::{self, Loop};
+use super::{scalp, FrameCtx, HairLayers, Over, ScalpLayers};
 use bytemuck::{Pod, Zeroable};
+use std::time::Instant;
 use wgpu::util::DeviceExt;
+
+/// The exact composite over the scalp: the lists when they hold every fragment, else the exact peel until empty.
+pub fn run(ctx: &FrameCtx, scalp: ScalpLayers, maps: &ShadowMaps) -> Result<HairLayers, GpuError> {
+    let gpu = ctx.gpu;
+    let (w, h) = ctx.size;
+    let budget = ctx.groom.transparency.reference_budget;
+    let lists = Resolve::lists(gpu, w, h, budget);
+    let bind = Resolve::bind_lists(gpu, &ctx.pipes.ribbon.list_layout, &scalp.depth, &lists);
+    let scratch = ctx.target("comb.reference.scratch_depth", DEPTH_FORMAT);
+    ctx.timed(PassId::ListsDraw, format!("reference: every fragment into per-pixel lists ({} nodes, {budget} per pixel)", lists.capacity), |enc| {
+        let mut pass = pipeline::render_pass(enc, "comb.reference.lists", &[], Some((&scratch.view, pipeline::CLEAR_DEPTH)), None);
+        ctx.pipes.ribbon.draw(&mut pass, RibbonKind::FragmentList, &ctx.view, &ctx.scene.strands, &ctx.scene.binds, &[(2, &bind)]);
+    });
+    let t = Instant::now();
+    let resolved = ctx.pipes.fragment_lists.resolve(gpu, &lists, &scalp.color, w, h)?;
+    let why = match &resolved {
+        Some(_) => "reference: sort every pixel's fragments and composite front to back",
+        None => "reference: the fragment lists overflowed (raise transparency.reference_budget); falling back to exact peeling until empty",
+    };
+    ctx.push(Pass::wall(PassId::ListsResolve, why, t.elapsed().as_secs_f64() * 1e3));
+    match resolved {
+        Some(pixels) => Ok(HairLayers { base: scalp.color, over: Over::Exact(pixels), depth: scalp.depth, depth_has_hair: false }),
+        None => peel::raster(ctx, Loop::Exact, scalp, maps),
+    }
+}
+
+/// The `reference` layer of a frame whose method is not exact: a scalp of its own, then [`run`].
+pub fn exact_layer(ctx: &FrameCtx, maps: &ShadowMaps) -> Result<HairLayers, GpuError> {
+    run(ctx, scalp::run(ctx, maps), maps)
+}
 
 /// Bytes of one list node (packed RGBA half, depth, next).
 pub const NODE_BYTES: u64 = 16;
 
-/// Keep in sync with `ResolveParams` in shaders/reference_resolve.wgsl.
+/// Keep in sync with `ResolveParams` in shaders/fragment_lists.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct ResolveParams {
@@ -41,14 +79,14 @@ pub struct FragmentLists {
 }
 
 /// The resolve pipeline.
-pub struct Reference {
+pub struct Resolve {
     pipeline: wgpu::ComputePipeline,
 }
 
-impl Reference {
+impl Resolve {
     /// Build the resolve pipeline.
-    pub fn new(gpu: &Gpu) -> Reference {
-        let module = super::shaders::module(&gpu.device, "reference_resolve");
+    pub fn new(gpu: &Gpu) -> Resolve {
+        let module = shaders::module(&gpu.device, Stage::FragmentLists);
         let pipeline = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("comb.reference.resolve"),
             layout: None,
@@ -57,7 +95,7 @@ impl Reference {
             compilation_options: Default::default(),
             cache: None,
         });
-        Reference { pipeline }
+        Resolve { pipeline }
     }
 
     /// Allocate zeroed lists for a `w x h` image with `budget` fragments per pixel.

@@ -2,52 +2,16 @@
 //!
 //! One compute dispatch covers every strand of every guide; strands are split into
 //! chunks only when one chunk's vertex buffer would exceed the adapter's storage
-//! binding limit (128 MiB on lavapipe). CPU twin: src/reference/interpolate.rs.
+//! binding limit (128 MiB on lavapipe). CPU twin: src/twin/interpolate.rs.
 
-use super::context::{Gpu, GpuError};
-use super::shaders;
-use super::vertex_stage::workgroup_grid;
+use crate::render::context::{Gpu, GpuError};
+use crate::render::pipeline::workgroup_grid;
+use crate::render::scene::{GuideBuffers, StrandBuffers, StrandChunk};
+use crate::render::shaders::{self, Stage};
 use crate::gpu::types::{Guide, InterpolateUniforms, StrandAttr, StrandVertex};
 use crate::groom::GuideSet;
-use crate::reference::interpolate::InterpolateParams;
+use crate::twin::interpolate::InterpolateParams;
 use wgpu::util::DeviceExt;
-
-/// Guides on the GPU.
-pub struct GuideBuffers {
-    guides: wgpu::Buffer,
-    points: wgpu::Buffer,
-    uvs: wgpu::Buffer,
-    /// Number of guides.
-    pub count: u32,
-    /// Control points per guide.
-    pub control_points: u32,
-}
-
-/// One chunk of interpolated strands.
-pub struct StrandChunk {
-    /// Global index of the first strand.
-    pub first_strand: u32,
-    /// Strands in the chunk.
-    pub count: u32,
-    /// `count x vertices` `StrandVertex` values.
-    pub vertices: wgpu::Buffer,
-    /// `count` `StrandAttr` values.
-    pub attrs: wgpu::Buffer,
-    /// `count x vertices` light transmittances (1 until the shadow_strands stage writes them).
-    pub transmittance: wgpu::Buffer,
-    /// `count x vertices` linear radiances (vec4; written by the shade_strands stage when shading.rate = vertex).
-    pub colors: wgpu::Buffer,
-}
-
-/// Every interpolated strand.
-pub struct StrandBuffers {
-    /// The chunks, in strand order.
-    pub chunks: Vec<StrandChunk>,
-    /// Vertices per strand.
-    pub vertices_per_strand: u32,
-    /// Total strands.
-    pub strands: u32,
-}
 
 /// The compute pipeline.
 pub struct Interpolate {
@@ -89,7 +53,7 @@ impl Interpolate {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let module = shaders::module(device, "interpolate");
+        let module = shaders::module(device, Stage::Interpolate);
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("comb.interpolate"),
             layout: Some(&pipeline_layout),

@@ -1,0 +1,140 @@
+//! Output: a groom in, the render request it asks for (layers checked against its methods); a rendered frame in, its EXR parts, the files written atomically, and the `--timings` / `--explain` report out. Also the GPU memory estimate `comb check` prints.
+
+use super::record::{Frame, Layer, Request};
+use super::shadow;
+use super::Renderer;
+use crate::export::atomic;
+use crate::export::exr::{self, Part};
+use crate::groom::schema::{Groom, TransparencyMethod};
+use crate::groom::{GroomError, Scene};
+use anyhow::Context;
+use std::path::Path;
+
+/// The render request a groom asks for; layer names are checked against what its transparency method can produce.
+pub fn render_request(g: &Groom, floor: bool) -> Result<Request, GroomError> {
+    let bad = |message: String| GroomError::Invalid { file: "outputs.layers / --layers".into(), path: "outputs.layers".into(), message };
+    let mut layers = Vec::new();
+    for name in &g.outputs.layers {
+        let layer = Layer::parse(name.trim()).map_err(bad)?;
+        if let Layer::Peel(i) = layer {
+            match g.transparency.method {
+                TransparencyMethod::DepthPeel if i >= g.transparency.layers => {
+                    return Err(bad(format!("`{name}` needs transparency.layers >= {} (it is {})", i + 1, g.transparency.layers)));
+                }
+                TransparencyMethod::DepthPeel | TransparencyMethod::Reference => {}
+                other => return Err(bad(format!("`{name}`: transparency.method {other:?} produces no peel layers (use depth_peel or reference)"))),
+            }
+        }
+        if let Layer::Opacity(i) = layer {
+            let available = shadow::layer_count(g);
+            if i >= available {
+                return Err(bad(format!("`{name}` needs {} deep opacity layers (shadows.layers is {available})", i + 1)));
+            }
+        }
+        if !layers.contains(&layer) {
+            layers.push(layer);
+        }
+    }
+    Ok(Request { width: g.outputs.width, height: g.outputs.height, layers, floor })
+}
+
+/// Render one frame of a scene and write the EXR (and PNG) atomically; nothing is written on failure.
+pub fn render_to_files(renderer: &Renderer, scene: &Scene, request: &Request, output: &Path, png: Option<&Path>) -> anyhow::Result<Frame> {
+    let (prepared, interpolate_pass) = renderer.prepare(scene)?;
+    let mut frame = renderer.render(&scene.loaded.groom, &prepared, request)?;
+    frame.passes.insert(0, interpolate_pass);
+    let (bytes, warnings) = exr::encode(&exr_parts(&frame))?;
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+    let preview = match png {
+        Some(_) => {
+            let beauty = match frame.layer(&Layer::Beauty) {
+                Some(b) => b.to_vec(),
+                None => renderer.render(&scene.loaded.groom, &prepared, &Request { layers: vec![Layer::Beauty], floor: false, ..request.clone() })?.layers.remove(0).1,
+            };
+            Some(exr::png_preview(frame.width, frame.height, &beauty).map_err(|e| anyhow::anyhow!(e))?)
+        }
+        None => None,
+    };
+    write_file(output, &bytes)?;
+    if let (Some(path), Some(bytes)) = (png, preview) {
+        write_file(path, &bytes)?;
+    }
+    Ok(frame)
+}
+
+/// EXR parts for a rendered frame.
+pub fn exr_parts(frame: &Frame) -> Vec<Part> {
+    frame
+        .layers
+        .iter()
+        .map(|(layer, pixels)| {
+            let (w, h) = frame.size_of(layer);
+            match layer {
+                Layer::Beauty | Layer::Peel(_) | Layer::Reference => Part::rgba(&layer.name(), w, h, pixels, true),
+                Layer::Alpha => Part::single("alpha", w, h, "A", pixels.clone(), true),
+                Layer::Depth => Part::single("depth", w, h, "Z", pixels.clone(), false),
+                Layer::Shadow => Part::single("shadow", w, h, "Y", pixels.clone(), true),
+                Layer::Opacity(_) => Part::single(&layer.name(), w, h, "A", pixels.clone(), false),
+            }
+        })
+        .collect()
+}
+
+/// The `--timings` / `--explain` table.
+pub fn pass_report(frame: &Frame, explain: bool) -> String {
+    let mut out = String::new();
+    if let (true, Some(plan)) = (explain, &frame.plan) {
+        out += &plan.explain();
+    }
+    out += "pass              ms       x floor";
+    if explain {
+        out += "  why";
+    }
+    out += "\n";
+    let floor = frame.floor_ms;
+    let ratio = |ms: f64| floor.map(|f| format!("{:>7.2}", ms / f.max(1e-9))).unwrap_or_else(|| "      -".into());
+    for p in &frame.passes {
+        out += &format!("{:<14} {:>9.2}  {}", p.name(), p.ms, ratio(p.ms));
+        if explain {
+            out += &format!("  {}", p.why);
+        }
+        out += "\n";
+    }
+    let total: f64 = frame.passes.iter().filter(|p| p.id.counts_in_frame()).map(|p| p.ms).sum();
+    out += &format!("{:<14} {:>9.2}  {}  (all passes but readback)\n", "frame", total, ratio(total));
+    if let Some(f) = floor {
+        out += &format!("{:<14} {:>9.2}     1.00  (bare flat-colour strips, same strands; not part of the frame)\n", "floor", f);
+    }
+    out
+}
+
+/// Estimated GPU memory of rendering a groom, in bytes, by buffer.
+pub fn gpu_memory_estimate(g: &Groom, guides: usize) -> Vec<(&'static str, u64)> {
+    let strands = guides as u64 * g.strands.per_guide as u64;
+    let vertices = strands * g.strands.vertices as u64;
+    let pixels = g.outputs.width as u64 * g.outputs.height as u64;
+    let layers = match g.transparency.method {
+        TransparencyMethod::DepthPeel => g.transparency.layers as u64,
+        TransparencyMethod::Reference => 16,
+        _ => 1,
+    };
+    let shadow = if g.shadows.enabled { (g.shadows.map_size as u64).pow(2) * (4 + 16) } else { 0 };
+    vec![
+        ("guides", guides as u64 * (48 + 16 * g.guides.control_points as u64)),
+        ("strand vertices (position + tangent)", vertices * 32),
+        ("strand attributes", strands * 16),
+        ("framebuffers (colour + depth per layer)", pixels * (16 + 4) * (layers + 1)),
+        ("shadow maps", shadow),
+    ]
+}
+
+
+/// Write a file atomically, creating its directory.
+pub fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty() && !d.exists()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    atomic::write_atomic(path, bytes).with_context(|| format!("cannot write {}", path.display()))
+}

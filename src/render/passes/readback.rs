@@ -1,0 +1,92 @@
+//! `readback`: the passes' typed outputs (hair layers, the exact layer, the shadow view, the maps) in; the requested layers' pixels, composited on the CPU (passes/composite.rs), out.
+
+use crate::render::context::GpuError;
+use crate::render::record::{Layer, Pass, PassId};
+use crate::render::shadow::ShadowMaps;
+use crate::render::targets::{self, Target};
+use super::composite::{composite_under, composite_weighted};
+use super::{FrameCtx, HairLayers, Over};
+use std::time::Instant;
+
+/// What the frame's passes produced, for read-back.
+pub struct Outputs<'a> {
+    /// The hair over the scalp.
+    pub hair: HairLayers,
+    /// The exact composite for the `reference` layer (when the method is not exact).
+    pub exact: Option<HairLayers>,
+    /// The `shadow` layer's target.
+    pub shadow_view: Option<Target>,
+    /// The light's maps (the `opacity.N` layers).
+    pub maps: Option<&'a ShadowMaps>,
+}
+
+/// The requested layers' pixels and the peel layers that held fragments; the `readback` pass is recorded on `ctx`.
+pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<(Vec<(Layer, Vec<f32>)>, u32), GpuError> {
+    let gpu = ctx.gpu;
+    gpu.wait();
+    let t = Instant::now();
+    let compiled_before = ctx.pipes.compiles.snapshot().1;
+    let req = ctx.req;
+    let needs_beauty = req.wants(|l| matches!(l, Layer::Beauty | Layer::Alpha)) || (!ctx.plan.exact_layer && req.layers.contains(&Layer::Reference));
+    let wants_peels = needs_beauty || req.wants(|l| matches!(l, Layer::Peel(_)));
+    let (peels, peel_layers) = match &out.hair.over {
+        Over::Peeled(layers) => (if wants_peels { layers.iter().map(|c| targets::read(gpu, c)).collect::<Result<Vec<_>, _>>()? } else { Vec::new() }, layers.len() as u32),
+        Over::Nearest(n) => {
+            let filled = n.filled(gpu)?;
+            (if wants_peels { (0..filled).map(|i| n.read(gpu, i)).collect::<Result<Vec<_>, _>>()? } else { Vec::new() }, filled)
+        }
+        _ => (Vec::new(), 0),
+    };
+    let beauty = if needs_beauty { Some(composite(ctx, &out.hair, &peels)?) } else { None };
+    let reference = match &out.exact {
+        Some(exact) => {
+            let peeled = match &exact.over {
+                Over::Peeled(layers) => layers.iter().map(|c| targets::read(gpu, c)).collect::<Result<Vec<_>, _>>()?,
+                _ => Vec::new(),
+            };
+            Some(composite(ctx, exact, &peeled)?)
+        }
+        // The exact method's beauty is the reference.
+        None => beauty.clone(),
+    };
+    let (w, h) = ctx.size;
+    let mut layers = Vec::with_capacity(req.layers.len());
+    for layer in &req.layers {
+        let pixels = match layer {
+            Layer::Beauty => beauty.clone().unwrap_or_default(),
+            Layer::Alpha => beauty.as_ref().map(|b| b.chunks_exact(4).map(|p| p[3]).collect()).unwrap_or_default(),
+            Layer::Depth => targets::read(gpu, &out.hair.depth)?.into_iter().map(|d| ctx.camera.linear_depth(d)).collect(),
+            Layer::Peel(i) => match peels.get(*i as usize) {
+                Some(p) => p.clone(),
+                None => vec![0.0; (w * h * 4) as usize], // peeling stopped early: this layer is empty
+            },
+            Layer::Reference => reference.clone().unwrap_or_default(),
+            Layer::Shadow => match &out.shadow_view {
+                Some(view) => targets::read(gpu, view)?.chunks_exact(4).map(|p| p[0]).collect(),
+                None => Vec::new(),
+            },
+            Layer::Opacity(i) => match out.maps {
+                Some(maps) => targets::read_layer(gpu, &maps.opacity, i / 4)?.chunks_exact(4).map(|p| p[(i % 4) as usize]).collect(),
+                None => Vec::new(),
+            },
+        };
+        layers.push((layer.clone(), pixels));
+    }
+    let why = format!("layers: {}", req.layers.iter().map(Layer::name).collect::<Vec<_>>().join(", "));
+    let compiled = ctx.pipes.compiles.snapshot().1 - compiled_before;
+    ctx.push(Pass::wall(PassId::Readback, why, (t.elapsed().as_secs_f64() * 1e3 - compiled).max(0.0)));
+    Ok((layers, peel_layers))
+}
+
+/// The scalp's colour with the path's layers composited over it.
+fn composite(ctx: &FrameCtx, hair: &HairLayers, peels: &[Vec<f32>]) -> Result<Vec<f32>, GpuError> {
+    let gpu = ctx.gpu;
+    let mut base = targets::read(gpu, &hair.base)?;
+    match &hair.over {
+        Over::Nothing => {}
+        Over::Peeled(_) | Over::Nearest(_) => composite_under(peels, &mut base),
+        Over::Weighted { accum, revealage } => composite_weighted(&targets::read(gpu, accum)?, &targets::read(gpu, revealage)?, &mut base),
+        Over::Exact(pixels) => base.copy_from_slice(pixels),
+    }
+    Ok(base)
+}

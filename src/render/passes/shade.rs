@@ -1,0 +1,15 @@
+//! `shade.strands`: the strand chunks, the frame uniforms and the transmittance in, each strand vertex's radiance (a chunk buffer the hair passes interpolate) out; shaders/shade_strands.wgsl over shaders/shading/.
+//!
+//! Runs for `shading.rate = vertex`: the shading model once per vertex instead of once per fragment of every hair
+//! pass. CPU twin: src/twin/hair.rs.
+
+use crate::render::record::PassId;
+use crate::render::shadow::ShadowMaps;
+use super::FrameCtx;
+
+/// Shade every strand vertex.
+pub fn run(ctx: &FrameCtx, maps: &ShadowMaps) {
+    ctx.timed(PassId::ShadeStrands, "shading.rate = vertex: the shading model once per strand vertex, for every hair pass", |enc| {
+        ctx.pipes.strand_shade.encode(enc, &ctx.view, &maps.bind, &ctx.scene.strands, ctx.scene.strands.vertices_per_strand);
+    });
+}

@@ -1,0 +1,364 @@
+//! The frame plan: groom + request + scene shape + adapter capabilities in; which passes a frame runs, on which rasterizer, and why each, out.
+//!
+//! Built once per frame on the CPU, before any GPU work: the frame (frame.rs) runs it, `--explain` prints it, the bench
+//! and the pass-list tests read it. Only the length of a raster peel loop (it stops at the first empty layer) and the
+//! fragment lists' overflow (then the exact peel runs instead) are left to the GPU; `check` knows both.
+
+use super::camera::Camera;
+use super::compute_raster::{ComputeRaster, AUTO_MAX_LAYERS, AUTO_MAX_LIGHT_MAP};
+use super::record::{Layer, PassId, Request};
+use super::shadow::{self, LAYERS_PER_PASS};
+use crate::groom::schema::{Groom, Raster, ShadingRate, ShadowMethod, TransparencyMethod};
+use glam::Vec3;
+
+/// What the adapter can do that changes the plan.
+#[derive(Clone, Copy, Debug)]
+pub struct Caps {
+    /// 64-bit integers and buffer atomics: the compute rasterizer.
+    pub int64_atomics: bool,
+    /// Largest storage binding, bytes.
+    pub max_binding_bytes: u64,
+}
+
+/// What the plan needs to know of the prepared scene.
+#[derive(Clone, Debug)]
+pub struct SceneShape {
+    /// Strands.
+    pub strands: u32,
+    /// Vertices per strand.
+    pub vertices_per_strand: u32,
+    /// Strands per chunk, in order.
+    pub chunk_strands: Vec<u32>,
+    /// Bounds of every strand.
+    pub hair_bounds: (Vec3, Vec3),
+}
+
+/// Who draws a set of ribbons.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rasterizer {
+    /// Raster pipelines (render/ribbon.rs).
+    Hardware,
+    /// Compute passes (render/compute_raster.rs).
+    Compute,
+}
+
+/// A rasterizer and why it was taken (empty when the groom's choice was simply honoured).
+#[derive(Clone, Debug)]
+pub struct RasterChoice {
+    /// The rasterizer.
+    pub raster: Rasterizer,
+    /// Why, when it is not what the groom asked for or `auto` chose hardware.
+    pub why: &'static str,
+}
+
+/// The deep opacity maps from the light.
+#[derive(Clone, Debug)]
+pub struct LightPlan {
+    /// Why the maps are made.
+    pub why: &'static str,
+    /// Map width and height.
+    pub map_size: u32,
+    /// Opacity layers.
+    pub layers: u32,
+    /// Who draws Z0 and opacity.
+    pub raster: RasterChoice,
+}
+
+impl LightPlan {
+    /// Raster opacity passes (8 layers each); the compute light pass draws every layer in one.
+    pub fn opacity_passes(&self) -> u32 {
+        match self.raster.raster {
+            Rasterizer::Compute => 1,
+            Rasterizer::Hardware => self.layers.div_ceil(LAYERS_PER_PASS),
+        }
+    }
+}
+
+/// How the hair is composited.
+#[derive(Clone, Debug)]
+pub enum HairPath {
+    /// Nearest fragment wins.
+    Opaque,
+    /// Unsorted "over" blending.
+    AlphaBlend,
+    /// Weighted blended OIT.
+    Weighted,
+    /// Every fragment in per-pixel lists, sorted (the exact method); the exact peel when they overflow.
+    FragmentLists,
+    /// The k nearest layers.
+    DepthPeel {
+        /// k.
+        layers: u32,
+        /// Who rasterizes them.
+        raster: RasterChoice,
+    },
+}
+
+/// Every decision of one frame.
+#[derive(Clone, Debug)]
+pub struct FramePlan {
+    /// Image size.
+    pub size: (u32, u32),
+    /// The light's maps, when shading uses them or a shadow or opacity layer is asked for.
+    pub light: Option<LightPlan>,
+    /// Transmittance per strand vertex (`shadows.enabled`).
+    pub shadow_lookup: bool,
+    /// The shading model once per strand vertex (`shading.rate = vertex`).
+    pub shade_vertices: bool,
+    /// The hair's compositing.
+    pub hair: HairPath,
+    /// A depth-only hair pass: the depth layer is asked and the path writes no hair depth.
+    pub hair_depth: bool,
+    /// The exact composite again, for the `reference` layer of a frame whose method is not exact.
+    pub exact_layer: bool,
+    /// The `shadow` layer's pass.
+    pub shadow_view: bool,
+    /// The raster floor, timed after the frame.
+    pub floor: bool,
+}
+
+impl FramePlan {
+    /// Plan a frame.
+    pub fn new(groom: &Groom, req: &Request, shape: &SceneShape, caps: &Caps) -> FramePlan {
+        let maps_asked = req.wants(|l| matches!(l, Layer::Shadow | Layer::Opacity(_)));
+        let light = (groom.shadows.enabled || maps_asked).then(|| LightPlan {
+            why: if groom.shadows.enabled { "shadows.enabled" } else { "a shadow or opacity layer is requested" },
+            map_size: groom.shadows.map_size,
+            layers: shadow::layer_count(groom),
+            raster: light_raster(groom, shape, caps),
+        });
+        let method = groom.transparency.method;
+        let hair = match method {
+            TransparencyMethod::Opaque => HairPath::Opaque,
+            TransparencyMethod::AlphaBlend => HairPath::AlphaBlend,
+            TransparencyMethod::WeightedBlended => HairPath::Weighted,
+            TransparencyMethod::Reference => HairPath::FragmentLists,
+            TransparencyMethod::DepthPeel => HairPath::DepthPeel { layers: groom.transparency.layers, raster: peel_raster(groom, req, shape, caps) },
+        };
+        let depth_asked = req.layers.contains(&Layer::Depth);
+        FramePlan {
+            size: (req.width, req.height),
+            shadow_lookup: groom.shadows.enabled,
+            shade_vertices: groom.shading.rate == ShadingRate::Vertex,
+            hair_depth: depth_asked && matches!(hair, HairPath::Weighted | HairPath::FragmentLists),
+            exact_layer: req.layers.contains(&Layer::Reference) && method != TransparencyMethod::Reference,
+            shadow_view: req.layers.contains(&Layer::Shadow),
+            floor: req.floor,
+            light,
+            hair,
+        }
+    }
+
+    /// The passes this plan runs, in order (a raster peel loop as its first layer; `interpolate` and `compile` not included).
+    pub fn passes(&self) -> Vec<PassId> {
+        let mut out = Vec::new();
+        if let Some(light) = &self.light {
+            out.push(PassId::ShadowScalp);
+            if light.raster.raster == Rasterizer::Compute {
+                out.push(PassId::ShadowExpand);
+            }
+            out.push(PassId::ShadowZ0);
+            out.extend((0..light.opacity_passes()).map(PassId::ShadowOpacity));
+        }
+        if self.shadow_lookup {
+            out.push(PassId::ShadowStrands);
+        }
+        if self.shade_vertices {
+            out.push(PassId::ShadeStrands);
+        }
+        out.push(PassId::Scalp);
+        match &self.hair {
+            HairPath::Opaque => out.push(PassId::HairOpaque),
+            HairPath::AlphaBlend => out.push(PassId::HairBlend),
+            HairPath::Weighted => out.push(PassId::HairWeighted),
+            HairPath::FragmentLists => out.extend([PassId::ListsDraw, PassId::ListsResolve]),
+            HairPath::DepthPeel { raster, .. } if raster.raster == Rasterizer::Compute => out.extend([PassId::PeelExpand, PassId::PeelSelect, PassId::PeelResolve]),
+            HairPath::DepthPeel { .. } => out.push(PassId::Peel(0)),
+        }
+        if self.hair_depth {
+            out.push(PassId::HairDepth);
+        }
+        if self.exact_layer {
+            out.extend([PassId::Scalp, PassId::ListsDraw, PassId::ListsResolve]);
+        }
+        if self.shadow_view {
+            out.push(PassId::ShadowView);
+        }
+        out.push(PassId::Readback);
+        out
+    }
+
+    /// Whether the passes a frame ran are this plan's: raster peel loops may have any length, and fragment lists that
+    /// overflowed are followed by the exact peel (which writes the hair depth, so no hair.depth pass follows).
+    pub fn check(&self, ran: &[PassId]) -> Result<(), String> {
+        let mut seen: Vec<PassId> = Vec::new();
+        for id in ran.iter().filter(|id| !matches!(id, PassId::Compile | PassId::Interpolate)).map(|id| id.loop_head()) {
+            if seen.last() != Some(&id) || !matches!(id, PassId::Peel(0) | PassId::ExactPeel(0)) {
+                seen.push(id);
+            }
+        }
+        let mut expected = self.passes();
+        let mut i = 0;
+        while i < seen.len() {
+            if seen[i] == PassId::ExactPeel(0) && i > 0 && seen[i - 1] == PassId::ListsResolve {
+                seen.remove(i);
+                // The overflow fallback of the frame's own lists writes the depth a hair.depth pass would have.
+                if let Some(d) = expected.iter().position(|p| *p == PassId::HairDepth).filter(|_| seen[..i].iter().filter(|p| **p == PassId::ListsResolve).count() == 1) {
+                    expected.remove(d);
+                }
+                continue;
+            }
+            i += 1;
+        }
+        if seen == expected { Ok(()) } else { Err(format!("planned {:?}, ran {:?}", expected, seen)) }
+    }
+
+    /// `--explain`'s header: each decision and why.
+    pub fn explain(&self) -> String {
+        let raster = |r: &RasterChoice| match (r.raster, r.why) {
+            (Rasterizer::Compute, _) => "compute raster".to_string(),
+            (Rasterizer::Hardware, "") => "hardware raster".to_string(),
+            (Rasterizer::Hardware, why) => format!("hardware raster ({why})"),
+        };
+        let mut out = String::from("plan:\n");
+        match &self.light {
+            Some(l) => out += &format!("  shadows       {}: deep opacity maps {}², {} layers, {}\n", l.why, l.map_size, l.layers, raster(&l.raster)),
+            None => out += "  shadows       off: shadows.enabled is false and no shadow or opacity layer is asked\n",
+        }
+        out += &format!("  shading       {}\n", if self.shade_vertices { "once per strand vertex (shading.rate = vertex)" } else { "per fragment (shading.rate = fragment)" });
+        let hair = match &self.hair {
+            HairPath::Opaque => "opaque".to_string(),
+            HairPath::AlphaBlend => "alpha_blend, unsorted".to_string(),
+            HairPath::Weighted => "weighted_blended".to_string(),
+            HairPath::FragmentLists => "reference: per-pixel fragment lists, exact peel on overflow".to_string(),
+            HairPath::DepthPeel { layers, raster: r } => format!("depth_peel {layers} layers, {}", raster(r)),
+        };
+        out += &format!("  transparency  {hair}\n");
+        let mut extra = Vec::new();
+        if self.hair_depth {
+            extra.push("hair.depth (the depth layer; this method writes none)");
+        }
+        if self.exact_layer {
+            extra.push("the exact composite (the reference layer)");
+        }
+        if self.shadow_view {
+            extra.push("shadow.view (the shadow layer)");
+        }
+        if self.floor {
+            extra.push("the raster floor, timed after the frame");
+        }
+        if !extra.is_empty() {
+            out += &format!("  also          {}\n", extra.join("; "));
+        }
+        out
+    }
+}
+
+/// Who draws the light's maps (`shadows.raster`), and why when it is not compute.
+fn light_raster(groom: &Groom, shape: &SceneShape, caps: &Caps) -> RasterChoice {
+    let hardware = |why| RasterChoice { raster: Rasterizer::Hardware, why };
+    let (size, layers) = (groom.shadows.map_size, shadow::layer_count(groom));
+    if groom.shadows.raster == Raster::Hardware {
+        return hardware("");
+    }
+    if groom.shadows.method == ShadowMethod::Reference {
+        return hardware("the 64-layer reference takes hardware passes");
+    }
+    if groom.shadows.raster == Raster::Auto && size > AUTO_MAX_LIGHT_MAP {
+        return hardware("auto, and maps over 1024² take hardware passes (faster there: wide strands, big copies)");
+    }
+    if !caps.int64_atomics {
+        return hardware("this device has no 64-bit atomics, so hardware passes");
+    }
+    if !ComputeRaster::light_fits(shape, caps.max_binding_bytes, shadow::vertex_step(groom), layers, size) {
+        return hardware("the maps exceed the device's buffer limit, so hardware passes");
+    }
+    RasterChoice { raster: Rasterizer::Compute, why: "" }
+}
+
+/// Who draws the peel layers (`transparency.raster`), and why when it is not compute.
+fn peel_raster(groom: &Groom, req: &Request, shape: &SceneShape, caps: &Caps) -> RasterChoice {
+    let hardware = |why| RasterChoice { raster: Rasterizer::Hardware, why };
+    let k = groom.transparency.layers;
+    // The compute rasterizer drops a segment with a corner behind the eye where the hardware clips it at the near plane:
+    // it runs only when every corner of the hair's bounds lies well beyond the near plane.
+    let camera = Camera::orbit(&groom.camera, req.width, req.height);
+    let (lo, hi) = shape.hair_bounds;
+    let nearest_corner = (0..8)
+        .map(|i| Vec3::new(if i & 1 == 0 { lo.x } else { hi.x }, if i & 2 == 0 { lo.y } else { hi.y }, if i & 4 == 0 { lo.z } else { hi.z }))
+        .map(|c| -camera.view.transform_point3(c).z)
+        .fold(f32::INFINITY, f32::min);
+    match groom.transparency.raster {
+        Raster::Hardware => hardware(""),
+        Raster::Auto if k > AUTO_MAX_LAYERS => hardware("auto, and more than 8 layers take hardware passes"),
+        _ if !(nearest_corner > 2.0 * camera.near.max(1e-5)) => hardware("the hair's bounds reach the near plane, where only hardware passes clip, so hardware passes"),
+        _ if !caps.int64_atomics => hardware("this device has no 64-bit atomics, so hardware passes"),
+        // The camera's passes draw every strand vertex.
+        _ if !ComputeRaster::fits(shape, caps.max_binding_bytes, 1, k, req.width, req.height) => hardware("the layers' slots exceed the device's buffer limit, so hardware passes"),
+        _ => RasterChoice { raster: Rasterizer::Compute, why: "" },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::groom::load;
+
+    fn plan(overrides: &[&str], layers: &[Layer], caps: Caps) -> FramePlan {
+        let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        let g = load::load_default(&o).unwrap().groom;
+        let shape = SceneShape { strands: 25_600, vertices_per_strand: 20, chunk_strands: vec![25_600], hair_bounds: (Vec3::splat(-1.5), Vec3::splat(1.5)) };
+        FramePlan::new(&g, &Request { width: 320, height: 180, layers: layers.to_vec(), floor: false }, &shape, &caps)
+    }
+
+    const LAVAPIPE: Caps = Caps { int64_atomics: true, max_binding_bytes: 128 << 20 };
+    const NO_ATOMICS: Caps = Caps { int64_atomics: false, max_binding_bytes: 128 << 20 };
+
+    #[test]
+    fn only_what_the_groom_and_layers_need_is_planned() {
+        let p = plan(&["shadows.enabled=false", "shading.rate=fragment", "transparency.method=opaque"], &[Layer::Beauty], LAVAPIPE);
+        assert_eq!(p.passes(), vec![PassId::Scalp, PassId::HairOpaque, PassId::Readback]);
+        let p = plan(&["shadows.enabled=false", "transparency.method=weighted_blended"], &[Layer::Beauty, Layer::Depth, Layer::Shadow, Layer::Reference], LAVAPIPE);
+        assert!(p.light.is_some() && !p.shadow_lookup, "a shadow layer makes maps but shading does not look them up");
+        assert_eq!(
+            p.passes()[p.passes().len() - 8..],
+            [PassId::Scalp, PassId::HairWeighted, PassId::HairDepth, PassId::Scalp, PassId::ListsDraw, PassId::ListsResolve, PassId::ShadowView, PassId::Readback]
+        );
+    }
+
+    #[test]
+    fn the_rasterizer_and_its_reason_follow_the_groom_and_the_device() {
+        let peel = |p: &FramePlan| match &p.hair {
+            HairPath::DepthPeel { raster, .. } => raster.clone(),
+            other => panic!("{other:?}"),
+        };
+        let p = plan(&["transparency.method=depth_peel", "transparency.layers=3"], &[Layer::Beauty], LAVAPIPE);
+        assert_eq!(peel(&p).raster, Rasterizer::Compute);
+        assert_eq!(p.light.as_ref().unwrap().raster.raster, Rasterizer::Compute, "1024² maps: auto takes compute");
+        let p = plan(&["transparency.method=depth_peel", "transparency.layers=3"], &[Layer::Beauty], NO_ATOMICS);
+        assert!(peel(&p).why.contains("64-bit atomics") && p.light.as_ref().unwrap().raster.why.contains("64-bit atomics"));
+        let p = plan(&["transparency.method=depth_peel", "transparency.layers=9"], &[Layer::Beauty], LAVAPIPE);
+        assert!(peel(&p).why.contains("more than 8"));
+        assert_eq!(p.passes().iter().filter(|id| matches!(id, PassId::Peel(_))).count(), 1, "a raster loop is planned as its first layer");
+        let p = plan(&["shadows.map_size=4096"], &[Layer::Beauty], LAVAPIPE);
+        let light = p.light.unwrap();
+        assert_eq!((light.raster.raster, light.opacity_passes()), (Rasterizer::Hardware, 1));
+        let p = plan(&["shadows.method=reference"], &[Layer::Beauty], LAVAPIPE);
+        assert_eq!(p.light.unwrap().opacity_passes(), 8, "64 layers, 8 per raster pass");
+        assert!(plan(&["transparency.method=depth_peel", "camera.distance=0.5"], &[Layer::Beauty], LAVAPIPE).explain().contains("near plane"));
+    }
+
+    #[test]
+    fn check_accepts_loops_and_the_overflow_fallback_only() {
+        let p = plan(&["transparency.method=reference"], &[Layer::Beauty, Layer::Depth], LAVAPIPE);
+        let mut ran = p.passes();
+        assert_eq!(p.check(&ran), Ok(()));
+        let lists = ran.iter().position(|id| *id == PassId::ListsResolve).unwrap();
+        let depth = ran.iter().position(|id| *id == PassId::HairDepth).unwrap();
+        ran.remove(depth);
+        ran.splice(lists + 1..lists + 1, [PassId::ExactPeel(0), PassId::ExactPeel(1), PassId::ExactPeelEnd]);
+        assert_eq!(p.check(&ran), Ok(()), "{ran:?}");
+        ran.retain(|id| *id != PassId::Scalp);
+        assert!(p.check(&ran).is_err());
+    }
+}

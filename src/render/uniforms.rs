@@ -1,0 +1,80 @@
+//! Frame uniforms: groom + camera (or the light's setup) in, the `FrameUniforms` every pass binds as group 0 out.
+
+use super::camera::Camera;
+use super::shadow::{self, LightSetup};
+use crate::gpu::types::FrameUniforms;
+use crate::groom::schema::{Absorption, Groom};
+use crate::twin::{color, shading::physical};
+
+/// Thinnest ribbon drawn, in pixels: thinner strands are widened to it with alpha scaled by coverage.
+pub const MIN_WIDTH_PX: f32 = 1.0;
+
+/// The uniforms of a frame seen by `camera` at w x h.
+pub fn frame_uniforms(g: &Groom, camera: &Camera, w: u32, h: u32) -> FrameUniforms {
+    let base = color::strand_color(g.strands.color, 0.0, 0.0);
+    let sigma_a = match g.shading.absorption {
+        Absorption::Color => physical::sigma_a_from_color(base, g.shading.beta_n),
+        Absorption::Melanin => physical::sigma_a_from_melanin(g.shading.eumelanin, g.shading.pheomelanin),
+    };
+    FrameUniforms {
+        view_proj: (camera.proj * camera.view).to_cols_array_2d(),
+        view: camera.view.to_cols_array_2d(),
+        camera_position: camera.eye.to_array(),
+        focal_px: camera.focal_px,
+        light_position: g.light.position,
+        light_intensity: g.light.intensity,
+        light_color: g.light.color,
+        opacity: g.strands.opacity,
+        base_color: base.to_array(),
+        color_variation: g.strands.color_variation,
+        viewport: [w as f32, h as f32],
+        vertices: g.strands.vertices,
+        ka: g.shading.ka,
+        kd: g.shading.kd,
+        ks: g.shading.ks,
+        kajiya_kay_p: g.shading.kajiya_kay_p,
+        alpha_r_deg: g.shading.alpha_r,
+        beta_r: g.shading.beta_r,
+        beta_m: g.shading.beta_m,
+        beta_n: g.shading.beta_n,
+        sigma_a: sigma_a.to_array(),
+        alpha_deg: g.shading.alpha,
+        eta: g.shading.eta,
+        min_width_px: MIN_WIDTH_PX,
+        vertex_step: 1,
+        ..Default::default()
+    }
+}
+
+/// Fill the shadow fields of frame uniforms (`enabled`: the passes look the maps up).
+pub fn apply_shadow(u: &mut FrameUniforms, g: &Groom, light: &LightSetup, enabled: bool) {
+    u.shadow_enabled = enabled as u32;
+    u.shadow_layers = light.layers;
+    u.light_view_proj = (light.camera.proj * light.camera.view).to_cols_array_2d();
+    u.shadow_near = light.camera.near;
+    u.shadow_far = light.camera.far;
+    u.shadow_k = g.shadows.intensity;
+    u.shadow_step = light.step;
+    u.shadow_spacing = light.spacing;
+    u.shadow_layer_base = 0;
+    u.shadow_map_size = light.map_size as f32;
+    u.pcf_radius = g.shadows.pcf_radius;
+    u.scalp_bias = 1e-3 * light.extent.max(light.camera.far - light.camera.near);
+    u.shadow_vertex_step = shadow::vertex_step(g);
+}
+
+/// The camera's uniforms of a frame: the view, the light's lookup (when shadows are on) and the weighted blend's depth scale.
+pub fn camera_uniforms(g: &Groom, camera: &Camera, light: &LightSetup, (w, h): (u32, u32)) -> FrameUniforms {
+    let mut u = frame_uniforms(g, camera, w, h);
+    u.wboit_depth_scale = g.camera.distance;
+    apply_shadow(&mut u, g, light, g.shadows.enabled);
+    u
+}
+
+/// The light's uniforms: its camera over the map, drawing every `shadows.vertex_step`-th vertex.
+pub fn light_uniforms(g: &Groom, light: &LightSetup) -> FrameUniforms {
+    let mut u = frame_uniforms(g, &light.camera, light.map_size, light.map_size);
+    apply_shadow(&mut u, g, light, false);
+    u.vertex_step = u.shadow_vertex_step;
+    u
+}
