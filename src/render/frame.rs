@@ -134,14 +134,15 @@ impl Renderer {
         let shadow_view = if plan.shadow_view { maps.as_ref().map(|m| shadow_view::run(&ctx, m)) } else { None };
 
         // Read back and composite what was asked for.
-        let (layers, peel_layers) = readback::run(&ctx, readback::Outputs { hair, exact, shadow_view, maps: maps.as_ref() })?;
+        let read = readback::run(&ctx, readback::Outputs { hair, exact, shadow_view, maps: maps.as_ref() })?;
         let mut passes = ctx.finish()?;
         let (built, compiled_ms) = self.pipes.compiles.snapshot();
         if built > compiled_at_start.0 {
             let why = format!("{} pipeline variant(s) built on first use (once per renderer, for this frame's shading model and rate)", built - compiled_at_start.0);
             passes.push(Pass::wall(PassId::Compile, why, compiled_ms - compiled_at_start.1));
         }
-        Ok(Frame { width: req.width, height: req.height, layers, shadow_map_size: plan.light.as_ref().map_or(0, |l| l.map_size), passes, floor_ms, peel_layers, plan: Some(plan) })
+        let shadow_map_size = plan.light.as_ref().map_or(0, |l| l.map_size);
+        Ok(Frame { width: req.width, height: req.height, layers: read.layers, shadow_map_size, passes, floor_ms, peel_layers: read.peel_layers, plan: Some(plan) })
     }
 }
 

@@ -24,8 +24,8 @@ fn frame(raster: &str, layers: Vec<Layer>) -> Frame {
     render(&[&SCENE[..], &[t.as_str(), s.as_str()]].concat(), layers).0
 }
 
-fn names(f: &Frame) -> Vec<&str> {
-    f.passes.iter().map(|p| p.name.as_str()).filter(|n| *n != "readback" && *n != "compile").collect()
+fn names(f: &Frame) -> Vec<String> {
+    f.passes.iter().map(|p| p.name()).filter(|n| n != "readback" && n != "compile").collect()
 }
 
 /// (RMSE, fraction of values differing by more than `tol`).
@@ -77,7 +77,7 @@ fn auto_takes_compute_only_where_it_applies() {
     let base = ["outputs.width=48", "outputs.height=32", "guides.count=20", "strands.per_guide=2", "shadows.map_size=64", "transparency.method=depth_peel"];
     let run = |extra: &[&str]| {
         let (f, _) = render(&[&base[..], extra].concat(), vec![Layer::Beauty]);
-        f.passes.iter().map(|p| (p.name.clone(), p.why.clone())).collect::<Vec<_>>()
+        f.passes.iter().map(|p| (p.name(), p.why.clone())).collect::<Vec<_>>()
     };
     let auto = run(&["transparency.layers=3"]);
     let auto_names: Vec<&str> = auto.iter().map(|(n, _)| n.as_str()).filter(|n| *n != "readback" && *n != "compile").collect();
@@ -109,7 +109,7 @@ fn compute_peeling_stops_counting_at_the_first_empty_layer() {
     // Two strands seen side by side never overlap: asking for 8 layers fills one.
     let o = ["outputs.width=64", "outputs.height=48", "guides.count=1", "strands.per_guide=1", "strands.spread=0", "strands.noise_amplitude=0", "strands.radius=0.02", "shadows.enabled=false", "scalp.visible=false", "transparency.layers=8"];
     let (f, _) = render(&o, vec![Layer::Beauty, Layer::Peel(0), Layer::Peel(7)]);
-    assert!(f.passes.iter().any(|p| p.name == "peel.select"), "{:?}", f.passes);
+    assert!(f.passes.iter().any(|p| p.name() == "peel.select"), "{:?}", f.passes);
     assert_eq!(f.peel_layers, 1);
     assert!(f.layer(&Layer::Peel(0)).unwrap().iter().any(|v| *v > 0.0), "the one layer holds the strand");
     assert!(f.layer(&Layer::Peel(7)).unwrap().iter().all(|v| *v == 0.0), "an empty layer is transparent");
@@ -129,7 +129,7 @@ fn images_with_more_tiles_than_one_dispatch_resolve_every_tile() {
         render(&[&o[..], &[r.as_str()]].concat(), vec![Layer::Beauty, Layer::Depth]).0
     };
     let (hardware, compute) = (run("hardware"), run("compute"));
-    assert!(names(&compute).contains(&"peel.resolve"), "{:?}", names(&compute));
+    assert!(names(&compute).iter().any(|n| n == "peel.resolve"), "{:?}", names(&compute));
     for layer in [Layer::Beauty, Layer::Depth] {
         let (rmse, off) = difference(hardware.layer(&layer).unwrap(), compute.layer(&layer).unwrap(), 2e-3);
         assert!(off < 0.001, "{}: {:.4}% differ (RMSE {rmse})", layer.name(), 100.0 * off);

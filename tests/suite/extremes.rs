@@ -39,7 +39,7 @@ fn scene_finite(scene: &groom::Scene, with_reference: bool) -> Result<(), String
             return Err(format!("{}: {bad} non-finite values", layer.name()));
         }
     }
-    let parts = comb::cli::exr_parts(&f);
+    let parts = comb::render::output::exr_parts(&f);
     let (bytes, _) = comb::export::exr::encode(&parts).map_err(|e| e.to_string())?;
     // The file must read back, with the same parts and only finite values (half overflow is clamped, not Inf).
     let dir = tempfile::tempdir().map_err(|e| e.to_string())?;

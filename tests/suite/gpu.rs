@@ -113,7 +113,7 @@ fn chunked_interpolation_is_the_same() {
 fn eval_gpu(inputs: &[ShadingEvalInput]) -> Vec<[f32; 4]> {
     let r = renderer();
     let gpu = &r.gpu;
-    let module = shaders::module(&gpu.device, "shading_eval");
+    let module = shaders::module(&gpu.device, shaders::Stage::ShadingEval);
     let pipeline = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some("comb.test.shading_eval"),
         layout: None,
@@ -238,6 +238,10 @@ pub fn render(overrides: &[&str], layers: Vec<Layer>) -> (comb::render::Frame, g
     let (prepared, _) = r.prepare(&s).unwrap();
     let req = Request { width: s.loaded.groom.outputs.width, height: s.loaded.groom.outputs.height, layers, floor: false };
     let f = r.render(&s.loaded.groom, &prepared, &req).unwrap();
+    // Every frame the suite renders ran the plan it was given: the plan is what --explain and the bench read.
+    let plan = f.plan.as_ref().expect("a rendered frame carries its plan");
+    plan.check(&f.pass_ids()).unwrap_or_else(|e| panic!("{overrides:?}: {e}"));
+    assert_eq!(plan.passes(), r.plan(&s.loaded.groom, &prepared, &req).passes(), "planning is deterministic");
     (f, s)
 }
 
@@ -256,7 +260,7 @@ fn vertex_shading_matches_the_cpu_twin() {
         let colors = r.read_strand_colors(&prepared).unwrap();
         let (verts, attrs) = r.read_strands(&prepared).unwrap();
         drop(r);
-        let u = comb::render::frame::frame_uniforms(g, &comb::render::camera::Camera::orbit(&g.camera, 64, 48), 64, 48);
+        let u = comb::render::uniforms::frame_uniforms(g, &comb::render::camera::Camera::orbit(&g.camera, 64, 48), 64, 48);
         let per = g.strands.vertices as usize;
         let (mut worst, mut loose) = (0.0f32, 0usize);
         for (i, v) in verts.iter().enumerate() {
@@ -310,12 +314,12 @@ fn depth_peeling_stops_at_the_first_empty_layer() {
     let mut o = SMALL.to_vec();
     o.extend(["guides.count=1", "strands.per_guide=1", "transparency.method=depth_peel", "transparency.layers=16", "scalp.visible=false"]);
     let (f, _) = render(&o, vec![Layer::Beauty]);
-    let peel_passes = f.passes.iter().filter(|p| p.name.starts_with("peel.") && p.name != "peel.end").count();
+    let peel_passes = f.passes.iter().filter(|p| p.name().starts_with("peel.") && p.name() != "peel.end").count();
     // One strand overlaps itself at most where its ribbon folds: a couple of layers, then one depth-only emptiness check.
     assert!(f.peel_layers >= 1 && f.peel_layers <= 3, "{} layers", f.peel_layers);
     assert_eq!(peel_passes as u32, f.peel_layers, "{:?}", f.passes);
-    assert_eq!(f.passes.iter().filter(|p| p.name == "peel.end").count(), 1);
-    assert!(f.passes.iter().rev().find(|p| p.name != "compile").unwrap().name == "readback");
+    assert_eq!(f.passes.iter().filter(|p| p.name() == "peel.end").count(), 1);
+    assert!(f.passes.iter().rev().find(|p| p.name() != "compile").unwrap().name() == "readback");
 }
 
 #[test]

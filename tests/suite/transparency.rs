@@ -98,9 +98,9 @@ fn depth_peeling_with_k_layers_is_exact() {
 #[test]
 fn depth_peel_16_on_a_three_layer_scene_runs_three_peel_passes() {
     let f = planes(3, "depth_peel", 16);
-    let shaded: Vec<&str> = f.passes.iter().map(|p| p.name.as_str()).filter(|n| n.starts_with("peel.") && *n != "peel.end").collect();
+    let shaded: Vec<String> = f.passes.iter().map(|p| p.name()).filter(|n| n.starts_with("peel.") && *n != "peel.end").collect();
     assert_eq!(shaded, ["peel.0", "peel.1", "peel.2"], "{:?}", f.passes);
-    assert_eq!(f.passes.iter().filter(|p| p.name == "peel.end").count(), 1, "one depth-only emptiness check");
+    assert_eq!(f.passes.iter().filter(|p| p.name() == "peel.end").count(), 1, "one depth-only emptiness check");
 }
 
 fn pass_names(overrides: &[&str], layers: Vec<Layer>) -> Vec<String> {
@@ -108,7 +108,7 @@ fn pass_names(overrides: &[&str], layers: Vec<Layer>) -> Vec<String> {
     o.extend_from_slice(overrides);
     let (f, _) = render(&o, layers);
     // `compile` (pipelines built on first use) depends on what the renderer drew before, not on the groom.
-    f.passes.iter().map(|p| p.name.clone()).filter(|n| n != "readback" && n != "compile").collect()
+    f.passes.iter().map(|p| p.name()).filter(|n| n != "readback" && n != "compile").collect()
 }
 
 #[test]
@@ -141,7 +141,7 @@ fn fragment_lists_and_peeling_until_empty_agree_and_overflow_falls_back() {
     let o = ["outputs.width=64", "outputs.height=48", "guides.count=150", "strands.per_guide=6", "strands.radius=0.006", "shadows.enabled=false", "transparency.method=reference"];
     let (lists, _) = render(&[&o[..], &["transparency.reference_budget=64"]].concat(), vec![Layer::Beauty]);
     let (peeled, _) = render(&[&o[..], &["transparency.reference_budget=1"]].concat(), vec![Layer::Beauty]);
-    let names = |f: &Frame| f.passes.iter().map(|p| p.name.clone()).collect::<Vec<_>>();
+    let names = |f: &Frame| f.passes.iter().map(|p| p.name()).collect::<Vec<_>>();
     assert!(!names(&lists).iter().any(|n| n.starts_with("reference.0")), "lists sufficed: {:?}", names(&lists));
     assert!(peeled.passes.iter().any(|p| p.why.contains("overflowed")), "{:?}", names(&peeled));
     assert!(names(&peeled).iter().any(|n| n == "reference.end"));

@@ -30,8 +30,8 @@ fn guides_and_strands_read_back_through_usd_core() {
     )
     .unwrap();
     for (flag, name, curves, points) in [
-        (None, "guides.usda", 50, comb::cli::guide_curves(&scene).points),
-        (Some("--strands"), "strands.usda", 200, comb::cli::strand_curves(&scene).points),
+        (None, "guides.usda", 50, comb::export::curves::guide_curves(&scene).points),
+        (Some("--strands"), "strands.usda", 200, comb::export::curves::strand_curves(&scene).points),
     ] {
         let out = dir.path().join(name);
         let mut args = vec!["export-usd", "-o", out.to_str().unwrap()];

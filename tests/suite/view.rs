@@ -245,10 +245,10 @@ fn the_last_good_scene_renders_after_invalid_saves() {
     assert_eq!(kept.layer(&comb::render::Layer::Beauty), first.layer(&comb::render::Layer::Beauty), "the same picture");
     live.apply(&Edit::Numeric("strands.per_guide", vec![6.0])).unwrap();
     let denser = live.render(&r, 48, 32).unwrap();
-    assert_eq!(denser.passes[0].name, "interpolate", "re-interpolated");
+    assert_eq!(denser.passes[0].name(), "interpolate", "re-interpolated");
     live.apply(&Edit::Numeric("strands.color", vec![0.9, 0.2, 0.1])).unwrap();
     let recoloured = live.render(&r, 48, 32).unwrap();
-    assert!(recoloured.passes.iter().all(|p| p.name != "interpolate"), "a colour change only re-renders: {:?}", recoloured.passes.iter().map(|p| &p.name).collect::<Vec<_>>());
+    assert!(recoloured.passes.iter().all(|p| p.name() != "interpolate"), "a colour change only re-renders: {:?}", recoloured.passes.iter().map(|p| p.name()).collect::<Vec<_>>());
     assert_ne!(recoloured.layer(&comb::render::Layer::Beauty), denser.layer(&comb::render::Layer::Beauty));
 }
 

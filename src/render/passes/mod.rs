@@ -195,7 +195,7 @@ pub enum Over {
     /// Raster peel layers, nearest first.
     Peeled(Vec<Target>),
     /// The compute peel's layers.
-    Nearest(NearestLayers),
+    Nearest(Box<NearestLayers>),
     /// Weighted blended OIT accumulation and revealage.
     Weighted {
         /// Σ w c, Σ w a.

@@ -101,7 +101,11 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
         });
         if samples(i)? == 0 {
             // The pass found no fragment behind the previous layer: peeling stops.
-            ctx.rename_last(peel.end(), format!("layer {} is empty: peeling stops", i + 1));
+            let why = match peel {
+                Loop::DepthPeel { why_raster, .. } if i == 0 => format!("layer 1 is empty: peeling stops (transparency.raster: {why_raster})"),
+                _ => format!("layer {} is empty: peeling stops", i + 1),
+            };
+            ctx.rename_last(peel.end(), why);
             break;
         }
         layers.push((color, depth));
@@ -128,5 +132,5 @@ pub fn compute(ctx: &FrameCtx, stage: &ComputeRaster, k: u32, scalp: ScalpLayers
     ctx.timed(PassId::PeelSelect, why, |enc| stage.encode_select(enc, view, binds, &prepared));
     ctx.timed(PassId::PeelResolve, format!("depth_peel, compute raster: the kept fragments shaded into {k} layers"), |enc| stage.encode_resolve(enc, view, binds, &prepared));
     let (out, depth) = prepared.into_output();
-    HairLayers { base: scalp.color, over: Over::Nearest(out), depth, depth_has_hair: true }
+    HairLayers { base: scalp.color, over: Over::Nearest(Box::new(out)), depth, depth_has_hair: true }
 }

@@ -20,8 +20,16 @@ pub struct Outputs<'a> {
     pub maps: Option<&'a ShadowMaps>,
 }
 
-/// The requested layers' pixels and the peel layers that held fragments; the `readback` pass is recorded on `ctx`.
-pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<(Vec<(Layer, Vec<f32>)>, u32), GpuError> {
+/// The requested layers with their pixels, and the peel layers that held fragments.
+pub struct Read {
+    /// Each requested layer's pixels, in request order.
+    pub layers: Vec<(Layer, Vec<f32>)>,
+    /// Peel layers that held fragments.
+    pub peel_layers: u32,
+}
+
+/// Read back and composite; the `readback` pass is recorded on `ctx`.
+pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<Read, GpuError> {
     let gpu = ctx.gpu;
     gpu.wait();
     let t = Instant::now();
@@ -75,7 +83,7 @@ pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<(Vec<(Layer, Vec<f32>)>, u32)
     let why = format!("layers: {}", req.layers.iter().map(Layer::name).collect::<Vec<_>>().join(", "));
     let compiled = ctx.pipes.compiles.snapshot().1 - compiled_before;
     ctx.push(Pass::wall(PassId::Readback, why, (t.elapsed().as_secs_f64() * 1e3 - compiled).max(0.0)));
-    Ok((layers, peel_layers))
+    Ok(Read { layers, peel_layers })
 }
 
 /// The scalp's colour with the path's layers composited over it.
