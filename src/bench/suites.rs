@@ -74,33 +74,35 @@ pub struct ThesisRow {
     pub table: &'static str,
     /// Further overrides that make the experiment's scene.
     pub extra: &'static [&'static str],
+    /// Shadow map size of the experiment (full run), when it sets one; quick runs shrink it like every other map.
+    pub map_size: Option<u32>,
 }
 
 /// Hardware and settings of the thesis's numbers.
 pub const THESIS_HARDWARE: &str = "GTX 1650, 1920x1080, shadows on, C++/OpenGL (thesis Tables 5.7, 5.8, 5.12, 5.17; 60 s averages); the ancestor's row: its median on this 2-core machine under Xvfb, llvmpipe GL (SPEC.md)";
 
 /// The ancestor's scene (SPEC.md "Numbers to beat"): 20 vertices, radius 0.003, opacity 0.25, 4096^2 deep opacity maps, 2-layer depth peeling.
-pub const ANCESTOR: &[&str] = &["strands.vertices=20", "strands.radius=0.003", "strands.opacity=0.25", "shadows.map_size=4096", "transparency.method=depth_peel", "transparency.layers=2"];
-/// The same scene with comb's default 1024^2 maps (at 4096^2 four opacity layers exceed lavapipe's 128 MiB storage binding, so the light's maps take the hardware passes).
-pub const ANCESTOR_DEFAULT_MAPS: &[&str] = &["strands.vertices=20", "strands.radius=0.003", "strands.opacity=0.25", "transparency.method=depth_peel", "transparency.layers=2"];
+/// Its 4096^2 maps are the row's `map_size`; the same scene also runs with comb's default 1024^2 maps (at 4096^2 four
+/// opacity layers exceed lavapipe's 128 MiB storage binding, so the light's maps take the hardware passes).
+pub const ANCESTOR: &[&str] = &["strands.vertices=20", "strands.radius=0.003", "strands.opacity=0.25", "transparency.method=depth_peel", "transparency.layers=2"];
 
 /// The seed's experiments (SPEC.md): 25,600 strands from 400..25,600 guides; hair types at 400 x 64; 400..800 guides x 64; and the ancestor's scene with its time measured on this machine.
 pub const THESIS: [(&str, ThesisRow); 15] = [
-    ("guides", ThesisRow { guides: 400, per_guide: 64, hair_type: None, ms: 17.85, table: "thesis Table 5.7", extra: &[] }),
-    ("guides", ThesisRow { guides: 800, per_guide: 32, hair_type: None, ms: 33.00, table: "thesis Table 5.7", extra: &[] }),
-    ("guides", ThesisRow { guides: 1600, per_guide: 16, hair_type: None, ms: 63.69, table: "thesis Table 5.7", extra: &[] }),
-    ("guides", ThesisRow { guides: 3200, per_guide: 8, hair_type: None, ms: 123.46, table: "thesis Table 5.7", extra: &[] }),
-    ("guides", ThesisRow { guides: 25600, per_guide: 1, hair_type: None, ms: 1244.93, table: "thesis Table 5.8", extra: &[] }),
-    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("normal"), ms: 17.85, table: "thesis Table 5.12", extra: &[] }),
-    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("curly"), ms: 20.35, table: "thesis Table 5.12", extra: &[] }),
-    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("long"), ms: 18.63, table: "thesis Table 5.12", extra: &[] }),
-    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("long_curly"), ms: 22.43, table: "thesis Table 5.12", extra: &[] }),
-    ("strands", ThesisRow { guides: 500, per_guide: 64, hair_type: None, ms: 21.20, table: "thesis Table 5.17", extra: &[] }),
-    ("strands", ThesisRow { guides: 600, per_guide: 64, hair_type: None, ms: 25.32, table: "thesis Table 5.17", extra: &[] }),
-    ("strands", ThesisRow { guides: 700, per_guide: 64, hair_type: None, ms: 28.87, table: "thesis Table 5.17", extra: &[] }),
-    ("strands", ThesisRow { guides: 800, per_guide: 64, hair_type: None, ms: 31.53, table: "thesis Table 5.17", extra: &[] }),
-    ("ancestor", ThesisRow { guides: 400, per_guide: 64, hair_type: None, ms: 5276.0, table: "SPEC.md: the ancestor (OpenGL) on this machine, llvmpipe", extra: ANCESTOR }),
-    ("ancestor", ThesisRow { guides: 400, per_guide: 64, hair_type: None, ms: 5276.0, table: "SPEC.md: the ancestor (OpenGL) on this machine, llvmpipe", extra: ANCESTOR_DEFAULT_MAPS }),
+    ("guides", ThesisRow { guides: 400, per_guide: 64, hair_type: None, ms: 17.85, table: "thesis Table 5.7", extra: &[], map_size: None }),
+    ("guides", ThesisRow { guides: 800, per_guide: 32, hair_type: None, ms: 33.00, table: "thesis Table 5.7", extra: &[], map_size: None }),
+    ("guides", ThesisRow { guides: 1600, per_guide: 16, hair_type: None, ms: 63.69, table: "thesis Table 5.7", extra: &[], map_size: None }),
+    ("guides", ThesisRow { guides: 3200, per_guide: 8, hair_type: None, ms: 123.46, table: "thesis Table 5.7", extra: &[], map_size: None }),
+    ("guides", ThesisRow { guides: 25600, per_guide: 1, hair_type: None, ms: 1244.93, table: "thesis Table 5.8", extra: &[], map_size: None }),
+    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("normal"), ms: 17.85, table: "thesis Table 5.12", extra: &[], map_size: None }),
+    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("curly"), ms: 20.35, table: "thesis Table 5.12", extra: &[], map_size: None }),
+    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("long"), ms: 18.63, table: "thesis Table 5.12", extra: &[], map_size: None }),
+    ("hair_type", ThesisRow { guides: 400, per_guide: 64, hair_type: Some("long_curly"), ms: 22.43, table: "thesis Table 5.12", extra: &[], map_size: None }),
+    ("strands", ThesisRow { guides: 500, per_guide: 64, hair_type: None, ms: 21.20, table: "thesis Table 5.17", extra: &[], map_size: None }),
+    ("strands", ThesisRow { guides: 600, per_guide: 64, hair_type: None, ms: 25.32, table: "thesis Table 5.17", extra: &[], map_size: None }),
+    ("strands", ThesisRow { guides: 700, per_guide: 64, hair_type: None, ms: 28.87, table: "thesis Table 5.17", extra: &[], map_size: None }),
+    ("strands", ThesisRow { guides: 800, per_guide: 64, hair_type: None, ms: 31.53, table: "thesis Table 5.17", extra: &[], map_size: None }),
+    ("ancestor", ThesisRow { guides: 400, per_guide: 64, hair_type: None, ms: 5276.0, table: "SPEC.md: the ancestor (OpenGL) on this machine, llvmpipe", extra: ANCESTOR, map_size: Some(4096) }),
+    ("ancestor", ThesisRow { guides: 400, per_guide: 64, hair_type: None, ms: 5276.0, table: "SPEC.md: the ancestor (OpenGL) on this machine, llvmpipe", extra: ANCESTOR, map_size: None }),
 ];
 
 /// One seed-experiment case: (group, label, overrides, thesis row).
@@ -110,22 +112,17 @@ pub fn seed_cases(sizes: &Sizes) -> Vec<(String, String, Vec<String>, ThesisRow)
         .map(|(group, row)| {
             let guides = (row.guides / sizes.guide_divisor).max(1);
             let mut o = vec![format!("guides.count={guides}"), format!("strands.per_guide={}", row.per_guide)];
-            if sizes.map_divisor > 1 {
-                o.push(format!("shadows.map_size={}", sizes.map(1024)));
+            let map = row.map_size.unwrap_or(1024);
+            if sizes.map_divisor > 1 || row.map_size.is_some() {
+                o.push(format!("shadows.map_size={}", sizes.map(map)));
             }
-            for e in row.extra {
-                match e.strip_prefix("shadows.map_size=") {
-                    Some(size) => o.push(format!("shadows.map_size={}", sizes.map(size.parse().unwrap_or(1024)))),
-                    None => o.push(e.to_string()),
-                }
-            }
+            o.extend(row.extra.iter().map(|e| e.to_string()));
             let label = match row.hair_type {
                 Some(t) => {
                     o.push(format!("hair_type={t}"));
                     format!("{t} ({guides} x {})", row.per_guide)
                 }
                 None if !row.extra.is_empty() => {
-                    let map = row.extra.iter().find_map(|e| e.strip_prefix("shadows.map_size=")).and_then(|m| m.parse().ok()).unwrap_or(1024);
                     format!("ancestor's scene ({guides} x {}, depth_peel 2, DOM {}^2)", row.per_guide, sizes.map(map))
                 }
                 None => format!("{guides} guides x {} = {} strands", row.per_guide, guides * row.per_guide),
@@ -187,9 +184,12 @@ pub fn ladder_cases(sizes: &Sizes, radius: f32) -> Vec<(String, String, Vec<Stri
     }
     for p in Preset::ALL {
         let mut o = vec![format!("preset={}", p.name())];
-        // Presets that set a shadow map size get it shrunk in quick runs like every other map.
-        if let Some((_, size)) = p.settings().iter().find(|(k, _)| *k == "shadows.map_size") {
-            o.push(format!("shadows.map_size={}", sizes.map(size.parse().unwrap_or(1024))));
+        // Presets that set a shadow map size get it shrunk in quick runs like every other map (the size read from the
+        // groom the preset makes, not from its settings' text).
+        if p.settings().iter().any(|(k, _)| *k == "shadows.map_size") {
+            if let Ok(g) = crate::groom::load::load_default(&[format!("preset={}", p.name())]) {
+                o.push(format!("shadows.map_size={}", sizes.map(g.groom.shadows.map_size)));
+            }
         }
         add("preset", format!("preset {}", p.name()), o);
     }

@@ -284,15 +284,6 @@ impl HairType {
         groom.strands.max_length = length;
         groom.strands.noise_amplitude = noise;
     }
-
-    /// Parse a preset name as written in RON ("long_curly").
-    pub fn from_name(name: &str) -> Option<HairType> {
-        [HairType::Normal, HairType::Curly, HairType::Long, HairType::LongCurly]
-            .into_iter()
-            .zip(Self::CHOICES)
-            .find(|(_, n)| **n == name)
-            .map(|(t, _)| t)
-    }
 }
 
 choice! {

@@ -15,9 +15,8 @@
 
 use super::context::{Gpu, GpuError};
 use super::pipeline::{self, workgroup_grid, CompileLog, FrameBind, Shading};
-use super::plan::SceneShape;
 use super::ribbon::drawn_vertices;
-use super::scene::StrandBuffers;
+use super::scene::{SceneShape, StrandBuffers};
 use super::shaders::{self, Stage};
 use super::targets::{Target, COLOR_FORMAT, DEPTH_FORMAT};
 use crate::gpu::types::{PeelParams, WindowVertex};

@@ -7,6 +7,7 @@
 use super::camera::Camera;
 use super::compute_raster::{ComputeRaster, AUTO_MAX_LAYERS, AUTO_MAX_LIGHT_MAP};
 use super::record::{Layer, PassId, Request};
+use super::scene::SceneShape;
 use super::shadow::{self, LAYERS_PER_PASS};
 use crate::groom::schema::{Groom, Raster, ShadingRate, ShadowMethod, TransparencyMethod};
 use glam::Vec3;
@@ -18,19 +19,6 @@ pub struct Caps {
     pub int64_atomics: bool,
     /// Largest storage binding, bytes.
     pub max_binding_bytes: u64,
-}
-
-/// What the plan needs to know of the prepared scene.
-#[derive(Clone, Debug)]
-pub struct SceneShape {
-    /// Strands.
-    pub strands: u32,
-    /// Vertices per strand.
-    pub vertices_per_strand: u32,
-    /// Strands per chunk, in order.
-    pub chunk_strands: Vec<u32>,
-    /// Bounds of every strand.
-    pub hair_bounds: (Vec3, Vec3),
 }
 
 /// Who draws a set of ribbons.

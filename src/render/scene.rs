@@ -1,8 +1,8 @@
 //! The GPU-side scene: what `Renderer::prepare` uploads and interpolates (guides, strand chunks, the scalp mesh, the strand bind groups, the bounds) in one place, read by every pass.
 
 use super::context::Gpu;
-use super::plan::SceneShape;
 use crate::groom::mesh::Mesh;
+use glam::Vec3;
 use wgpu::util::DeviceExt;
 
 /// Guides on the GPU.
@@ -40,6 +40,19 @@ pub struct StrandBuffers {
     pub vertices_per_strand: u32,
     /// Total strands.
     pub strands: u32,
+}
+
+/// What the plan needs to know of the prepared scene.
+#[derive(Clone, Debug)]
+pub struct SceneShape {
+    /// Strands.
+    pub strands: u32,
+    /// Vertices per strand.
+    pub vertices_per_strand: u32,
+    /// Strands per chunk, in order.
+    pub chunk_strands: Vec<u32>,
+    /// Bounds of every strand.
+    pub hair_bounds: (Vec3, Vec3),
 }
 
 /// The scene on the GPU: guides, interpolated strands, the scalp mesh.
