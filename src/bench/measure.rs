@@ -3,7 +3,7 @@
 use super::stats::{self, LayerError, Summary};
 use super::BenchError;
 use crate::export::exr::Part;
-use crate::groom::{self, Scene};
+use crate::groom::{self, Scene, Set};
 use crate::render::{Frame, Layer, PassId, Renderer, Request};
 use std::path::Path;
 use std::time::Instant;
@@ -17,8 +17,8 @@ pub struct Case {
     pub group: String,
     /// What the point is, as shown in tables and on plots.
     pub label: String,
-    /// The `--set` overrides that make it, on top of the bench's groom.
-    pub overrides: Vec<String>,
+    /// The overrides that make it, on top of the bench's groom.
+    pub overrides: Vec<Set>,
     /// The baked scene.
     pub scene: Scene,
     /// Image size.
@@ -39,8 +39,8 @@ pub struct Case {
 
 impl Case {
     /// Load the bench's groom with `overrides` and bake it.
-    pub fn new(group: &str, label: &str, input: Option<&Path>, base: &[String], overrides: &[String], size: (u32, u32)) -> Result<Case, BenchError> {
-        let all: Vec<String> = base.iter().chain(overrides).cloned().collect();
+    pub fn new(group: &str, label: &str, input: Option<&Path>, base: &[String], overrides: &[Set], size: (u32, u32)) -> Result<Case, BenchError> {
+        let all: Vec<String> = base.iter().cloned().chain(Set::args(overrides)).collect();
         let scene = groom::scene(groom::open(input, &all)?)?;
         Ok(Case {
             group: group.into(),

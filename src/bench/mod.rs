@@ -12,7 +12,7 @@ pub mod report;
 pub mod stats;
 pub mod suites;
 
-use crate::groom::GroomError;
+use crate::groom::{GroomError, Set};
 use crate::render::{GpuError, Renderer};
 use measure::Case;
 use std::path::PathBuf;
@@ -135,7 +135,7 @@ pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<
     measure::run(renderer, &mut seed_cases, sizes.runs, None, tick)?;
 
     // (b) The accuracy ladder, every point scored against the reference configuration.
-    let reference: Vec<String> = base.iter().cloned().chain(suites::reference(&sizes)).collect();
+    let reference: Vec<String> = base.iter().cloned().chain(Set::args(&suites::reference(&sizes))).collect();
     let radius = crate::groom::open(input, &reference)?.groom().groom.strands.radius;
     let mut ladder = Vec::new();
     for (knob, label, o) in suites::ladder_cases(&sizes, radius).into_iter().filter(|_| config.wants("ladder")) {
@@ -144,14 +144,14 @@ pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<
     measure::run(renderer, &mut ladder, sizes.ladder_runs, Some(0), tick)?;
 
     // (c) Scaling: strand count at the bench size, resolution at the groom's strand count (400 x 64 in the full run).
-    let scaling: Vec<String> = base.iter().cloned().chain(suites::scaling_base(&sizes)).collect();
+    let scaling: Vec<String> = base.iter().cloned().chain(Set::args(&suites::scaling_base(&sizes))).collect();
     let mut strands = Vec::new();
     for (label, o) in suites::strand_cases(&sizes).into_iter().filter(|_| config.wants("scaling")) {
         strands.push(Case::new("strands", &label, input, &scaling, &o, size)?);
     }
     measure::run(renderer, &mut strands, sizes.scaling_runs, None, tick)?;
     let mut resolutions = Vec::new();
-    let seed_guides = [format!("guides.count={}", (400 / sizes.guide_divisor).max(1))];
+    let seed_guides = [Set::new("guides.count", (400 / sizes.guide_divisor).max(1))];
     for &(w, h) in sizes.resolutions.iter().filter(|_| config.wants("scaling")) {
         resolutions.push(Case::new("resolution", &format!("{w}x{h}"), input, &scaling, &seed_guides, (w, h))?);
     }

@@ -6,6 +6,7 @@ use super::stats::{self, Fit};
 use super::{BenchError, Report};
 use crate::export::atomic;
 use crate::groom::schema::Preset;
+use crate::groom::Set;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -99,7 +100,7 @@ pub fn markdown(r: &Report, plots: &str) -> String {
     let ref_ms = reference.map(|c| c.frame().median).unwrap_or(f64::NAN);
     let pts = ladder_points(r);
     let front = stats::pareto_front(&pts);
-    let _ = writeln!(md, "## The accuracy ladder\n\nEvery point changes one knob of the reference configuration (`{}`), at {}x{} (half the seed experiments' size each way: the reference frame is the costliest of the run); presets change several. Error of the warm-up frame against the reference's: RMSE and PSNR (peak 1) of beauty (premultiplied RGBA), RMSE of alpha, depth (linear view depth of the nearest surface, camera.far where empty, scene units; for cases with exact transparency, which writes no hair depth, it comes from an opaque frame of the same scene) and shadow (transmittance). **bold** = on the Pareto front of (frame time, beauty RMSE). The shading-model rows measure a different look, not an approximation: the physical model is the reference because it is the energy-conserving one.\n", super::suites::reference(&h.sizes).join(" "), h.sizes.ladder_size.0, h.sizes.ladder_size.1);
+    let _ = writeln!(md, "## The accuracy ladder\n\nEvery point changes one knob of the reference configuration (`{}`), at {}x{} (half the seed experiments' size each way: the reference frame is the costliest of the run); presets change several. Error of the warm-up frame against the reference's: RMSE and PSNR (peak 1) of beauty (premultiplied RGBA), RMSE of alpha, depth (linear view depth of the nearest surface, camera.far where empty, scene units; for cases with exact transparency, which writes no hair depth, it comes from an opaque frame of the same scene) and shadow (transmittance). **bold** = on the Pareto front of (frame time, beauty RMSE). The shading-model rows measure a different look, not an approximation: the physical model is the reference because it is the energy-conserving one.\n", Set::args(&super::suites::reference(&h.sizes)).join(" "), h.sizes.ladder_size.0, h.sizes.ladder_size.1);
     let _ = writeln!(md, "| knob | configuration | frame ms median (min..max) | x reference | beauty RMSE | beauty PSNR dB | alpha RMSE | depth RMSE | shadow RMSE | peel layers |\n|---|---|---|---|---|---|---|---|---|---|");
     for (i, c) in r.ladder.iter().enumerate() {
         let e = |l: &str| c.error(l).map(|e| sci(e.rmse)).unwrap_or_else(|| "-".into());
@@ -115,7 +116,7 @@ pub fn markdown(r: &Report, plots: &str) -> String {
     let _ = writeln!(md, "\n![time against error]({plots}ladder_pareto.png)\n");
 
     let (fs, fp) = fits(r);
-    let _ = writeln!(md, "## Scaling\n\nFrame time against strand count (64 per guide, {}x{}) and against resolution ({} guides x 64), both with `{}` on the groom's other settings; least-squares lines.\n", h.sizes.width, h.sizes.height, (400 / h.sizes.guide_divisor).max(1), super::suites::scaling_base(&h.sizes).join(" "));
+    let _ = writeln!(md, "## Scaling\n\nFrame time against strand count (64 per guide, {}x{}) and against resolution ({} guides x 64), both with `{}` on the groom's other settings; least-squares lines.\n", h.sizes.width, h.sizes.height, (400 / h.sizes.guide_divisor).max(1), Set::args(&super::suites::scaling_base(&h.sizes)).join(" "));
     let _ = writeln!(md, "| strands | frame ms median (min..max) | x floor | ms per 1,000 strands |\n|---|---|---|---|");
     for c in &r.strands {
         let _ = writeln!(md, "| {} | {} | {:.2} | {:.3} |", c.strands(), span(c), c.frame().median / c.floor(), c.frame().median / c.strands().max(1) as f64 * 1e3);
@@ -149,7 +150,7 @@ pub fn timings_csv(r: &Report) -> String {
     let suites = [("seed", r.seed.iter().map(|(c, _)| c).collect::<Vec<_>>()), ("ladder", r.ladder.iter().collect()), ("strands", r.strands.iter().collect()), ("resolution", r.resolutions.iter().collect())];
     for (suite, cases) in suites {
         for c in cases {
-            let o = c.overrides.join(" ");
+            let o = Set::args(&c.overrides).join(" ");
             let floor = stats::summarize(&c.floors);
             let rows = std::iter::once(("frame".to_string(), Some(c.frame()))).chain(std::iter::once(("floor".to_string(), floor))).chain(c.pass_summaries().into_iter().map(|(n, s)| (n, Some(s))));
             for (pass, s) in rows {

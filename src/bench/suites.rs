@@ -1,6 +1,7 @@
 //! The bench's suites: sizes (full or quick) in; the cases of the seed's experiments (with the thesis's numbers), the accuracy ladder of every knob and the scaling sweeps out.
 
 use crate::groom::schema::Preset;
+use crate::groom::Set;
 
 /// How big a run is.
 #[derive(Clone, Debug)]
@@ -73,7 +74,7 @@ pub struct ThesisRow {
     /// Where the number comes from.
     pub table: &'static str,
     /// Further overrides that make the experiment's scene.
-    pub extra: &'static [&'static str],
+    pub extra: &'static [(&'static str, &'static str)],
     /// Shadow map size of the experiment (full run), when it sets one; quick runs shrink it like every other map.
     pub map_size: Option<u32>,
 }
@@ -84,7 +85,7 @@ pub const THESIS_HARDWARE: &str = "GTX 1650, 1920x1080, shadows on, C++/OpenGL (
 /// The ancestor's scene (SPEC.md "Numbers to beat"): 20 vertices, radius 0.003, opacity 0.25, 4096^2 deep opacity maps, 2-layer depth peeling.
 /// Its 4096^2 maps are the row's `map_size`; the same scene also runs with comb's default 1024^2 maps (at 4096^2 four
 /// opacity layers exceed lavapipe's 128 MiB storage binding, so the light's maps take the hardware passes).
-pub const ANCESTOR: &[&str] = &["strands.vertices=20", "strands.radius=0.003", "strands.opacity=0.25", "transparency.method=depth_peel", "transparency.layers=2"];
+pub const ANCESTOR: &[(&str, &str)] = &[("strands.vertices", "20"), ("strands.radius", "0.003"), ("strands.opacity", "0.25"), ("transparency.method", "depth_peel"), ("transparency.layers", "2")];
 
 /// The seed's experiments (SPEC.md): 25,600 strands from 400..25,600 guides; hair types at 400 x 64; 400..800 guides x 64; and the ancestor's scene with its time measured on this machine.
 pub const THESIS: [(&str, ThesisRow); 15] = [
@@ -106,20 +107,20 @@ pub const THESIS: [(&str, ThesisRow); 15] = [
 ];
 
 /// One seed-experiment case: (group, label, overrides, thesis row).
-pub fn seed_cases(sizes: &Sizes) -> Vec<(String, String, Vec<String>, ThesisRow)> {
+pub fn seed_cases(sizes: &Sizes) -> Vec<(String, String, Vec<Set>, ThesisRow)> {
     THESIS
         .iter()
         .map(|(group, row)| {
             let guides = (row.guides / sizes.guide_divisor).max(1);
-            let mut o = vec![format!("guides.count={guides}"), format!("strands.per_guide={}", row.per_guide)];
+            let mut o = vec![Set::new("guides.count", guides), Set::new("strands.per_guide", row.per_guide)];
             let map = row.map_size.unwrap_or(1024);
             if sizes.map_divisor > 1 || row.map_size.is_some() {
-                o.push(format!("shadows.map_size={}", sizes.map(map)));
+                o.push(Set::new("shadows.map_size", sizes.map(map)));
             }
-            o.extend(row.extra.iter().map(|e| e.to_string()));
+            o.extend(row.extra.iter().map(|&(path, value)| Set::new(path, value)));
             let label = match row.hair_type {
                 Some(t) => {
-                    o.push(format!("hair_type={t}"));
+                    o.push(Set::new("hair_type", t));
                     format!("{t} ({guides} x {})", row.per_guide)
                 }
                 None if !row.extra.is_empty() => {
@@ -133,62 +134,62 @@ pub fn seed_cases(sizes: &Sizes) -> Vec<(String, String, Vec<String>, ThesisRow)
 }
 
 /// The reference configuration every ladder point is scored against: exact transparency, the 64-layer shadow reference at 512^2 (full run; larger maps cost the run minutes), the physical fibre model per fragment, 32 vertices, 64 strands per guide.
-pub fn reference(sizes: &Sizes) -> Vec<String> {
-    let mut o: Vec<String> = ["transparency.method=reference", "shadows.enabled=true", "shadows.method=reference", "shading.model=physical", "shading.rate=fragment", "strands.vertices=32", "strands.per_guide=64"]
+pub fn reference(sizes: &Sizes) -> Vec<Set> {
+    let mut o: Vec<Set> = [("transparency.method", "reference"), ("shadows.enabled", "true"), ("shadows.method", "reference"), ("shading.model", "physical"), ("shading.rate", "fragment"), ("strands.vertices", "32"), ("strands.per_guide", "64")]
         .iter()
-        .map(|s| s.to_string())
+        .map(|&(path, value)| Set::new(path, value))
         .collect();
-    o.insert(3, format!("shadows.map_size={}", sizes.map(512)));
+    o.insert(3, Set::new("shadows.map_size", sizes.map(512)));
     if sizes.guide_divisor > 1 {
-        o.push(format!("guides.count={}", (400 / sizes.guide_divisor).max(1)));
+        o.push(Set::new("guides.count", (400 / sizes.guide_divisor).max(1)));
     }
     o
 }
 
 /// The accuracy ladder: (knob, label, overrides on top of [`reference`]); `radius` is the groom's strand radius (for equal hair volume).
-pub fn ladder_cases(sizes: &Sizes, radius: f32) -> Vec<(String, String, Vec<String>)> {
-    let mut out: Vec<(String, String, Vec<String>)> = Vec::new();
-    let mut add = |knob: &str, label: String, o: Vec<String>| out.push((knob.to_string(), label, o));
+pub fn ladder_cases(sizes: &Sizes, radius: f32) -> Vec<(String, String, Vec<Set>)> {
+    let mut out: Vec<(String, String, Vec<Set>)> = Vec::new();
+    let mut add = |knob: &str, label: String, o: Vec<Set>| out.push((knob.to_string(), label, o));
     add("reference", "reference".into(), vec![]);
     for m in ["opaque", "alpha_blend", "weighted_blended"] {
-        add("transparency", m.into(), vec![format!("transparency.method={m}")]);
+        add("transparency", m.into(), vec![Set::new("transparency.method", m)]);
     }
     for k in [1, 2, 3, 4, 8] {
-        add("transparency", format!("depth_peel {k}"), vec!["transparency.method=depth_peel".into(), format!("transparency.layers={k}")]);
+        add("transparency", format!("depth_peel {k}"), vec![Set::new("transparency.method", "depth_peel"), Set::new("transparency.layers", k)]);
     }
-    add("shadows", "shadows off".into(), vec!["shadows.enabled=false".into()]);
+    add("shadows", "shadows off".into(), vec![Set::new("shadows.enabled", "false")]);
     for k in [1, 2, 4, 8] {
-        add("shadow layers", format!("DOM {k} layers"), vec!["shadows.method=deep_opacity".into(), format!("shadows.layers={k}")]);
+        add("shadow layers", format!("DOM {k} layers"), vec![Set::new("shadows.method", "deep_opacity"), Set::new("shadows.layers", k)]);
     }
     // Who rasterizes peeling and the light's maps (auto is compute on a device with 64-bit atomics).
     for raster in ["hardware", "compute"] {
-        add("rasterizer", format!("depth_peel 3, {raster} raster"), vec!["transparency.method=depth_peel".into(), "transparency.layers=3".into(), "shadows.method=deep_opacity".into(), format!("transparency.raster={raster}"), format!("shadows.raster={raster}")]);
+        add("rasterizer", format!("depth_peel 3, {raster} raster"), vec![Set::new("transparency.method", "depth_peel"), Set::new("transparency.layers", "3"), Set::new("shadows.method", "deep_opacity"), Set::new("transparency.raster", raster), Set::new("shadows.raster", raster)]);
     }
     for step in [1, 4] {
-        add("shadow vertex step", format!("DOM 4 layers, vertex step {step}"), vec!["shadows.method=deep_opacity".into(), format!("shadows.vertex_step={step}")]);
+        add("shadow vertex step", format!("DOM 4 layers, vertex step {step}"), vec![Set::new("shadows.method", "deep_opacity"), Set::new("shadows.vertex_step", step)]);
     }
     for s in [128, 256] {
-        add("shadow map size", format!("shadow map {}", sizes.map(s)), vec![format!("shadows.map_size={}", sizes.map(s))]);
+        add("shadow map size", format!("shadow map {}", sizes.map(s)), vec![Set::new("shadows.map_size", sizes.map(s))]);
     }
     for m in ["kajiya_kay", "seed_marschner"] {
-        add("shading model", m.into(), vec![format!("shading.model={m}")]);
+        add("shading model", m.into(), vec![Set::new("shading.model", m)]);
     }
-    add("shading rate", "rate vertex".into(), vec!["shading.rate=vertex".into()]);
+    add("shading rate", "rate vertex".into(), vec![Set::new("shading.rate", "vertex")]);
     for v in [4, 8, 12, 20] {
-        add("vertices", format!("{v} vertices"), vec![format!("strands.vertices={v}")]);
+        add("vertices", format!("{v} vertices"), vec![Set::new("strands.vertices", v)]);
     }
     // Equal hair volume: strands x radius^2 stays that of 64 strands per guide.
     for n in [32u32, 16, 8] {
         let r = radius * (64.0 / n as f32).sqrt();
-        add("strands per guide", format!("{n} per guide, r x{:.2}", (64.0 / n as f32).sqrt()), vec![format!("strands.per_guide={n}"), format!("strands.radius={r}")]);
+        add("strands per guide", format!("{n} per guide, r x{:.2}", (64.0 / n as f32).sqrt()), vec![Set::new("strands.per_guide", n), Set::new("strands.radius", r)]);
     }
     for p in Preset::ALL {
-        let mut o = vec![format!("preset={}", p.name())];
+        let mut o = vec![Set::new("preset", p.name())];
         // Presets that set a shadow map size get it shrunk in quick runs like every other map (the size read from the
         // groom the preset makes, not from its settings' text).
         if p.settings().iter().any(|(k, _)| *k == "shadows.map_size") {
             if let Ok(g) = crate::groom::load::load_default(&[format!("preset={}", p.name())]) {
-                o.push(format!("shadows.map_size={}", sizes.map(g.groom.shadows.map_size)));
+                o.push(Set::new("shadows.map_size", sizes.map(g.groom.shadows.map_size)));
             }
         }
         add("preset", format!("preset {}", p.name()), o);
@@ -198,13 +199,13 @@ pub fn ladder_cases(sizes: &Sizes, radius: f32) -> Vec<(String, String, Vec<Stri
 
 /// What both scaling sweeps render: unsorted blending without shadows, so a million strands fit the run
 /// (and because the renderer's per-vertex shadow pass dispatches more than 65,535 workgroups above about 200,000 strands).
-pub fn scaling_base(sizes: &Sizes) -> Vec<String> {
-    vec!["transparency.method=alpha_blend".into(), "shadows.enabled=false".into(), format!("shadows.map_size={}", sizes.map(1024))]
+pub fn scaling_base(sizes: &Sizes) -> Vec<Set> {
+    vec![Set::new("transparency.method", "alpha_blend"), Set::new("shadows.enabled", "false"), Set::new("shadows.map_size", sizes.map(1024))]
 }
 
 /// The strand-count sweep: (label, overrides) at 64 strands per guide.
-pub fn strand_cases(sizes: &Sizes) -> Vec<(String, Vec<String>)> {
-    sizes.scaling_guides.iter().map(|&g| (format!("{} strands", g as u64 * 64), vec![format!("guides.count={g}"), "strands.per_guide=64".into()])).collect()
+pub fn strand_cases(sizes: &Sizes) -> Vec<(String, Vec<Set>)> {
+    sizes.scaling_guides.iter().map(|&g| (format!("{} strands", g as u64 * 64), vec![Set::new("guides.count", g), Set::new("strands.per_guide", "64")])).collect()
 }
 
 #[cfg(test)]
@@ -215,11 +216,11 @@ mod tests {
     #[test]
     fn every_case_is_a_valid_groom() {
         let sizes = Sizes::full();
-        let mut all: Vec<Vec<String>> = seed_cases(&sizes).into_iter().map(|c| c.2).collect();
+        let mut all: Vec<Vec<Set>> = seed_cases(&sizes).into_iter().map(|c| c.2).collect();
         all.extend(ladder_cases(&sizes, 0.001).into_iter().map(|(_, _, o)| reference(&sizes).into_iter().chain(o).collect()));
         all.extend(strand_cases(&sizes).into_iter().map(|c| c.1));
         for o in all {
-            load::load_default(&o).unwrap_or_else(|e| panic!("{o:?}: {e}"));
+            load::load_default(&Set::args(&o)).unwrap_or_else(|e| panic!("{o:?}: {e}"));
         }
         for sizes in [Sizes::full(), Sizes::quick()] {
             let labels: std::collections::HashSet<String> = ladder_cases(&sizes, 0.001).into_iter().map(|c| c.1).collect();

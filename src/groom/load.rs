@@ -284,6 +284,34 @@ fn format_value(v: f64) -> String {
     }
 }
 
+/// One override of a groom field, typed: a `comb schema` path and its value, as `--set PATH=VALUE` writes it. Code that
+/// builds grooms (the bench's cases) holds these and reads them back by path, never by parsing `PATH=VALUE` text.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Set {
+    /// The field's schema path (`strands.radius`).
+    pub path: &'static str,
+    /// Its value as `--set` takes it (`0.002`, `(0, 5, 5)`, `depth_peel`).
+    pub value: String,
+}
+
+impl Set {
+    /// Set `path` to `value`.
+    pub fn new(path: &'static str, value: impl std::fmt::Display) -> Set {
+        Set { path, value: value.to_string() }
+    }
+
+    /// As `--set` arguments, for [`load_text`] and [`super::open`].
+    pub fn args(sets: &[Set]) -> Vec<String> {
+        sets.iter().map(Set::to_string).collect()
+    }
+}
+
+impl std::fmt::Display for Set {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}={}", self.path, self.value)
+    }
+}
+
 /// Apply one `PATH=VALUE` override, with the same paths as `comb schema`.
 /// Numeric values accept `1.5` or `(1, 2, 3)`; enums their RON names; paths plain text
 /// (`none` clears an optional one); lists are comma separated.

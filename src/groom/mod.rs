@@ -12,7 +12,7 @@ pub mod schema;
 
 pub use error::{GroomError, Result};
 pub use guides::GuideSet;
-pub use load::{LoadedGroom, Origin};
+pub use load::{LoadedGroom, Origin, Set};
 pub use schema::Groom;
 
 use std::path::{Path, PathBuf};
