@@ -29,7 +29,7 @@ fn main() {
     let map = groom::load_hair_map(&embedded).unwrap();
     for count in [400u32, 10_000, 100_000] {
         let loaded = load::load_default(&[format!("guides.count={count}")]).unwrap();
-        let (med, lo, hi) = time(runs, || groom::bake_guides(&loaded.groom, &mesh, map.as_ref()).unwrap());
+        let (med, lo, hi) = time(runs, || groom::bake_guides(&loaded.groom, &mesh, map.as_ref(), "bench").unwrap());
         println!("place + grow {count:>7} guides (sphere + hair map):  {med:8.2}  ({lo:.2} .. {hi:.2})");
         let (med, lo, hi) = time(runs, || groom::bake(loaded.clone()).unwrap());
         println!("full bake    {count:>7} guides (load mesh + map too):  {med:8.2}  ({lo:.2} .. {hi:.2})");

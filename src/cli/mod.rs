@@ -3,7 +3,7 @@
 use crate::export::curves::{guide_curves, strand_curves, strands_as_baked};
 use crate::export::usd;
 use crate::groom::{self, load, schema, GroomError, Input, Scene};
-use crate::render::output::{gpu_memory_estimate, pass_report, render_request, render_to_files, write_file as write};
+use crate::render::output::{gpu_memory_estimate, pass_report, render_request, render_to_files, write_file as write, write_files};
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -68,11 +68,11 @@ pub enum Command {
         /// Also write an sRGB PNG preview of the beauty layer.
         #[arg(long, value_name = "OUT.png")]
         png: Option<PathBuf>,
-        /// Image width (overrides outputs.width).
-        #[arg(long)]
+        /// Image width (overrides outputs.width; 1 ..= 16384).
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
         width: Option<u32>,
-        /// Image height (overrides outputs.height).
-        #[arg(long)]
+        /// Image height (overrides outputs.height; 1 ..= 16384).
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
         height: Option<u32>,
         /// EXR parts, comma separated: beauty, alpha, depth, peel.N, opacity.N, shadow, reference (overrides outputs.layers).
         #[arg(long, value_delimiter = ',', value_name = "LIST")]
@@ -80,7 +80,7 @@ pub enum Command {
         /// Print the time of every pass (GPU timestamps; wall clock where the adapter has none), also as a multiple of a bare flat-colour strip pass of the same strands timed alone (the raster floor).
         #[arg(long)]
         timings: bool,
-        /// List the passes that ran, why each ran, and its time.
+        /// Print the frame plan (which passes run, on which rasterizer, and why), then every pass that ran with why and time.
         #[arg(long)]
         explain: bool,
         /// Use the first adapter whose name contains this (also env COMB_ADAPTER).
@@ -176,6 +176,10 @@ pub enum Command {
 
 /// Parse arguments, run, map errors to exit codes (2: bad input, 1: other failure).
 pub fn main() -> ExitCode {
+    // Before any thread starts: SIGINT / SIGTERM remove temp files in flight, and the Vulkan driver gets a usable
+    // runtime directory (it prints an error for a missing one).
+    crate::export::atomic::on_termination();
+    private_runtime_dir();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -195,9 +199,28 @@ pub fn main() -> ExitCode {
     }
 }
 
-/// 2 when the error is the user's input, 1 otherwise.
+/// Point `XDG_RUNTIME_DIR` at a private 0700 directory (in the temp dir, per user) when it is missing or unusable.
+fn private_runtime_dir() {
+    use std::os::unix::fs::{MetadataExt, PermissionsExt};
+    // SAFETY: getuid has no preconditions.
+    let uid = unsafe { libc::getuid() };
+    let usable = |dir: &Path| std::fs::metadata(dir).is_ok_and(|m| m.is_dir() && m.uid() == uid && m.mode() & 0o077 == 0);
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| usable(Path::new(&d))) {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("comb-runtime-{uid}"));
+    let _ = std::fs::create_dir(&dir);
+    let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+    if usable(&dir) {
+        // Single-threaded still (called first in main): nothing reads the environment concurrently.
+        std::env::set_var("XDG_RUNTIME_DIR", &dir);
+    }
+}
+
+/// 2 when the error is the user's input (a groom, an asset, a refused output path), 1 otherwise.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
-    if e.chain().any(|c| c.downcast_ref::<GroomError>().is_some()) { 2 } else { 1 }
+    let input = |c: &(dyn std::error::Error + 'static)| c.downcast_ref::<GroomError>().is_some() || c.downcast_ref::<crate::export::atomic::OutputError>().is_some();
+    if e.chain().any(input) { 2 } else { 1 }
 }
 
 /// Run a parsed command line.
@@ -218,15 +241,16 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Bake { groom, output, strands } => {
-            let scene = scene(&groom)?;
-            let strand_bytes = match &strands {
-                Some(_) => Some(groom::baked::encode(&strands_as_baked(&scene))),
-                None => None,
-            };
-            write(&output, &groom::baked::encode(&groom::to_baked(&scene)))?;
-            if let (Some(path), Some(bytes)) = (&strands, strand_bytes) {
-                write(path, &bytes)?;
+            let input = open(&groom)?;
+            check_outputs(&[Some(&output), strands.as_ref()], &groom, input.groom())?;
+            let scene = bake_scene(input)?;
+            let guides = groom::baked::encode(&groom::to_baked(&scene));
+            let strand_bytes = strands.as_ref().map(|_| groom::baked::encode(&strands_as_baked(&scene)));
+            let mut files: Vec<(&Path, &[u8])> = vec![(&output, &guides)];
+            if let (Some(path), Some(bytes)) = (&strands, &strand_bytes) {
+                files.push((path, bytes));
             }
+            write_files(&files)?;
             eprintln!(
                 "baked {} guides x {} control points -> {}",
                 scene.guides.count(),
@@ -245,7 +269,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             if let Some(l) = layers {
                 groom.overrides.push(format!("outputs.layers={}", l.join(",")));
             }
-            let scene = scene(&groom)?;
+            let input = open(&groom)?;
+            check_outputs(&[Some(&output), png.as_ref()], &groom, input.groom())?;
+            let scene = bake_scene(input)?;
             let request = render_request(&scene.loaded.groom, timings)?;
             let gpu = crate::render::Gpu::new(adapter.as_deref())?;
             eprintln!("adapter: {}", gpu.describe());
@@ -265,6 +291,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             if let Some(l) = layers {
                 overrides.push(format!("outputs.layers={}", l.join(",")));
             }
+            let outputs: Vec<&Path> = std::iter::once(output.as_path()).chain(png.as_deref()).collect();
+            crate::export::atomic::check_outputs(&outputs, &[(path.as_path(), "watched groom")])?;
             let gpu = crate::render::Gpu::new(adapter.as_deref())?;
             eprintln!("adapter: {}", gpu.describe());
             let renderer = crate::render::Renderer::new(gpu)?;
@@ -305,7 +333,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 return Err(GroomError::Invalid { file: b.display().to_string(), path: "exr".into(), message: format!("size {wb}x{hb} differs from {wa}x{ha}") }.into());
             }
             let rows = crate::export::exr::compare(&pa, &pb, layer.as_deref())
-                .map_err(|message| GroomError::Invalid { file: format!("{} vs {}", a.display(), b.display()), path: "--layer".into(), message })?;
+                .map_err(|message| GroomError::Invalid { file: format!("{} vs {}", a.display(), b.display()), path: if layer.is_some() { "--layer".into() } else { "parts".into() }, message })?;
             println!("{:<12} {:<8} {:>12} {:>10} {:>12}", "part", "channel", "rmse", "psnr dB", "max abs");
             for r in rows {
                 println!("{:<12} {:<8} {:>12.6e} {:>10.2} {:>12.6e}", r.part, r.channel, r.rmse, r.psnr_db, r.max_abs);
@@ -337,7 +365,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::ExportUsd { groom, output, strands } => {
-            let scene = scene(&groom)?;
+            let input = open(&groom)?;
+            check_outputs(&[Some(&output)], &groom, input.groom())?;
+            let scene = bake_scene(input)?;
             let curves = if strands { strand_curves(&scene) } else { guide_curves(&scene) };
             let info = usd::StageInfo {
                 prim_name: if strands { "strands".into() } else { "guides".into() },
@@ -371,8 +401,18 @@ fn open(args: &GroomArgs) -> anyhow::Result<Input> {
     Ok(groom::open(args.input.as_deref(), &args.overrides)?)
 }
 
-fn scene(args: &GroomArgs) -> anyhow::Result<Scene> {
-    let input = open(args)?;
+/// Refuse outputs that are not regular files, or that are the groom, its mesh or hair map, or each other.
+fn check_outputs(outputs: &[Option<&PathBuf>], args: &GroomArgs, loaded: &groom::LoadedGroom) -> anyhow::Result<()> {
+    let outputs: Vec<&Path> = outputs.iter().flatten().map(|p| p.as_path()).collect();
+    let g = &loaded.groom;
+    let mut inputs: Vec<(PathBuf, &str)> = args.input.iter().map(|p| (p.clone(), "input groom")).collect();
+    inputs.extend(loaded.origin.resolve(&g.scalp.mesh).map(|p| (p, "scalp mesh")));
+    inputs.extend(g.scalp.hair_map.as_ref().and_then(|m| loaded.origin.resolve(m)).map(|p| (p, "hair map")));
+    let inputs: Vec<(&Path, &str)> = inputs.iter().map(|(p, w)| (p.as_path(), *w)).collect();
+    Ok(crate::export::atomic::check_outputs(&outputs, &inputs)?)
+}
+
+fn bake_scene(input: Input) -> anyhow::Result<Scene> {
     let spinner = indicatif::ProgressBar::new_spinner();
     spinner.set_message("baking guides");
     if input.groom().groom.guides.count > 50_000 {

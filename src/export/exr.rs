@@ -47,6 +47,9 @@ pub enum ExrError {
     /// A part has the wrong number of pixels.
     #[error("EXR part `{0}` has {1} values per channel, expected {2}")]
     Size(String, usize, usize),
+    /// An EXR that cannot be read or decoded.
+    #[error("cannot read EXR {0}")]
+    Read(String),
     /// A value is NaN or infinite (a renderer bug: refuse to write it).
     #[error("EXR part `{part}` channel {channel} has {count} non-finite values")]
     NotFinite {
@@ -124,14 +127,16 @@ pub fn png_preview(width: u32, height: u32, rgba: &[f32]) -> std::result::Result
 
 /// Read every part of an EXR file (any channels, flat samples) as f32 parts.
 pub fn read_parts(path: &std::path::Path) -> std::result::Result<(u32, u32, Vec<Part>), ExrError> {
+    // A regular file, capped (never a FIFO or a device), then decoded from memory.
+    let bytes = crate::groom::read::read_regular(path, crate::groom::read::MAX_EXR_BYTES).map_err(|e| ExrError::Read(format!("{}: {e}", path.display())))?;
     let image = read()
         .no_deep_data()
         .largest_resolution_level()
         .all_channels()
         .all_layers()
         .all_attributes()
-        .from_file(path)
-        .map_err(|e| ExrError::Encode(format!("{}: {e}", path.display())))?;
+        .from_buffered(std::io::Cursor::new(bytes))
+        .map_err(|e| ExrError::Read(format!("{}: {e}", path.display())))?;
     let mut size = (0u32, 0u32);
     let parts = image
         .layer_data
@@ -177,6 +182,12 @@ pub fn compare(a: &[Part], b: &[Part], only: Option<&str>) -> std::result::Resul
             let Some((_, vb)) = pb.channels.iter().find(|(n, _)| n == name) else { continue };
             if va.len() != vb.len() {
                 return Err(format!("{}.{name}: {} vs {} pixels (sizes differ)", pa.name, va.len(), vb.len()));
+            }
+            for (side, v) in [("first", va), ("second", vb)] {
+                let bad = v.iter().filter(|x| !x.is_finite()).count();
+                if bad > 0 {
+                    return Err(format!("{}.{name} in the {side} image holds {bad} NaN or infinite values: no error can be measured", pa.name));
+                }
             }
             let (mut sq, mut max) = (0.0f64, 0.0f64);
             for (x, y) in va.iter().zip(vb) {

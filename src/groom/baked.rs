@@ -193,8 +193,14 @@ pub fn view<'a>(bytes: &'a [u8], name: &str) -> Result<GuidesView<'a>> {
     let uvs: &[Vec2] = bytemuck::cast_slice(cast(take(8 * g))?);
     let lengths = cast(take(4 * g))?;
     let points = vec3s(cast(take(12 * g * c))?);
-    if points.iter().chain(roots).chain(normals).any(|v| !v.is_finite()) || lengths.iter().any(|l| !l.is_finite() || *l < 0.0) {
+    if g == 0 {
+        return Err(err("holds no guides".into()));
+    }
+    if points.iter().chain(roots).chain(normals).any(|v| !v.is_finite()) || uvs.iter().any(|uv| !uv.is_finite()) || lengths.iter().any(|l| !l.is_finite() || *l < 0.0) {
         return Err(err("contains NaN, infinite or negative values".into()));
+    }
+    if let Some(i) = normals.iter().position(|n| (n.length() - 1.0).abs() > 1e-3) {
+        return Err(err(format!("root normal {i} has length {} (normals are unit vectors)", normals[i].length())));
     }
     Ok(GuidesView { control_points: c as u32, roots, normals, uvs, lengths, points, groom_ron, origin })
 }
@@ -225,8 +231,11 @@ pub fn read(path: &Path) -> Result<Baked> {
     use std::io::Read;
     let name = path.display().to_string();
     let read_err = |source| GroomError::Read { path: path.to_path_buf(), source };
-    let mut file = std::fs::File::open(path).map_err(read_err)?;
+    let mut file = super::read::open_regular(path).map_err(read_err)?;
     let len = file.metadata().map_err(read_err)?.len();
+    if len > super::read::MAX_BAKED_BYTES {
+        return Err(GroomError::Baked { path: name, message: format!("{len} bytes is over the {}-byte limit for baked files", super::read::MAX_BAKED_BYTES) });
+    }
     let mut head = vec![0u8; HEADER_SIZE.min(len as usize)];
     file.read_exact(&mut head).map_err(read_err)?;
     check_header(&head, len, &name)?;

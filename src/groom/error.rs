@@ -89,9 +89,14 @@ pub enum GroomError {
         /// What is wrong.
         message: String,
     },
-    /// Guide placement failed (e.g. a hair map with no hair).
-    #[error("placement: {0}")]
-    Placement(String),
+    /// Guide placement failed (e.g. a hair map with too little hair for the count).
+    #[error("{file}: guides.count: {message}")]
+    Placement {
+        /// The groom (or baked file) whose guides were being placed.
+        file: String,
+        /// What is wrong and how many guides fit.
+        message: String,
+    },
     /// A baked guide file that is truncated, corrupt or hostile.
     #[error("{path}: not a valid baked guide file: {message}")]
     Baked {

@@ -31,10 +31,10 @@ impl Origin {
         }
     }
 
-    /// Read an asset referenced by the groom (`path` as written in it).
-    pub fn read_asset(&self, path: &str) -> std::io::Result<Vec<u8>> {
+    /// Read an asset referenced by the groom (`path` as written in it): a regular file of at most `cap` bytes.
+    pub fn read_asset(&self, path: &str, cap: u64) -> std::io::Result<Vec<u8>> {
         match self {
-            Origin::File(file) => std::fs::read(self.resolve(path).unwrap_or_else(|| file.clone())),
+            Origin::File(file) => super::read::read_regular(&self.resolve(path).unwrap_or_else(|| file.clone()), cap),
             Origin::Embedded => {
                 let key = normalize_relative(Path::new("grooms").join(path).as_path());
                 EMBEDDED_ASSETS
@@ -271,6 +271,8 @@ pub fn validate(groom: &Groom, where_is: &dyn Fn(&str) -> String) -> Result<()> 
             message: "at least one output layer is required (e.g. [\"beauty\"])".into(),
         });
     }
+    // Layer names and counts are checked here, with the location, so `check` refuses what `render` would.
+    super::outputs::requested(groom).map_err(|message| GroomError::Invalid { file: where_is("outputs.layers"), path: "outputs.layers".into(), message })?;
     Ok(())
 }
 
@@ -341,6 +343,12 @@ pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
         if spec.integer && parts.iter().any(|v| v.fract() != 0.0 || *v < 0.0) {
             return Err(err(format!("{path} takes a non-negative integer, got `{value}`")));
         }
+        // An integer past what the field holds is an error quoting what was typed, never silently clamped.
+        let largest = spec.range.map_or(u32::MAX as f64, |(_, hi)| hi.min(u32::MAX as f64));
+        if spec.integer && parts.iter().any(|v| *v > largest) {
+            let range = spec.range.map(|(lo, hi)| format!("allowed {lo} ..= {hi}")).unwrap_or_else(|| format!("at most {}", u32::MAX));
+            return Err(err(format!("`{value}` is out of range for {path}: {range}")));
+        }
         if parts.iter().any(|v| !v.is_finite()) {
             return Err(GroomError::NotFinite { file: "--set".into(), path: path.into(), value: value.into() });
         }
@@ -389,9 +397,32 @@ fn parse_number(s: &str) -> Option<f64> {
     }
 }
 
+/// Groom bytes as text: a leading UTF-8 byte-order mark is dropped; a byte that is not UTF-8 is an error at its line
+/// and column.
+pub fn utf8(bytes: Vec<u8>, file: &str) -> Result<String> {
+    let bytes = match bytes.strip_prefix(b"\xEF\xBB\xBF") {
+        Some(rest) => rest.to_vec(),
+        None => bytes,
+    };
+    String::from_utf8(bytes).map_err(|e| {
+        let valid = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+        let line = valid.iter().filter(|&&b| b == b'\n').count() + 1;
+        let line_start = valid.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        let col = String::from_utf8_lossy(&valid[line_start..]).chars().count() + 1;
+        GroomError::Syntax { file: file.to_string(), line, col, message: format!("byte 0x{:02X} is not UTF-8 (a groom is UTF-8 RON text)", e.as_bytes()[valid.len()]) }
+    })
+}
+
 /// Parse, apply overrides and validate groom text from `origin`.
 pub fn load_text(text: &str, origin: Origin, overrides: &[String]) -> Result<LoadedGroom> {
-    let name = origin.display_name();
+    load_text_named(text, origin, overrides, None)
+}
+
+/// [`load_text`], with errors naming `name` instead of the origin (a baked file's embedded groom: the user has the
+/// baked file, not the groom it was baked from).
+pub fn load_text_named(text: &str, origin: Origin, overrides: &[String], name: Option<&str>) -> Result<LoadedGroom> {
+    let text = text.strip_prefix('\u{FEFF}').unwrap_or(text);
+    let name = name.map(str::to_string).unwrap_or_else(|| origin.display_name());
     let mut groom = parse(text, &name)?;
     let mut overridden = Vec::new();
     for arg in overrides {
@@ -412,7 +443,8 @@ pub fn load_text(text: &str, origin: Origin, overrides: &[String]) -> Result<Loa
 
 /// Load a groom file from disk.
 pub fn load_file(path: &Path, overrides: &[String]) -> Result<LoadedGroom> {
-    let text = std::fs::read_to_string(path).map_err(|source| GroomError::Read { path: path.to_path_buf(), source })?;
+    let bytes = super::read::read_regular(path, super::read::MAX_GROOM_BYTES).map_err(|source| GroomError::Read { path: path.to_path_buf(), source })?;
+    let text = utf8(bytes, &path.display().to_string())?;
     load_text(&text, Origin::File(path.to_path_buf()), overrides)
 }
 

@@ -32,36 +32,69 @@ impl Mesh {
     }
 }
 
-/// Load a glTF 2.0 mesh from bytes. `name` names it in errors; `base` resolves external buffers of .gltf files.
+/// Most triangles a scene may expand to (every mesh instance counted), checked before any vertex is copied.
+pub const MAX_TRIANGLES: u64 = 20_000_000;
+
+/// Most node visits (the node tree's size; glTF allows each node one parent, so a node is visited once per scene).
+pub const MAX_NODES: usize = 1_000_000;
+
+/// Load a glTF 2.0 mesh from bytes. `name` names it in errors; `base` (the glTF's folder) resolves external buffers,
+/// which must lie inside it.
+///
+/// Before anything is copied: every index the glTF crate follows without checking is checked, every buffer is read
+/// (regular files inside `base`, capped) and long enough, every accessor comb reads has a supported type and lies
+/// inside its view and buffer, and the node tree is walked once (a node with two parents or a cycle is refused) to
+/// count the triangles it expands to against [`MAX_TRIANGLES`].
 pub fn load_gltf(bytes: &[u8], name: &str, base: Option<&Path>) -> Result<Mesh> {
     let err = |message: String| GroomError::Mesh { path: name.to_string(), message };
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| err(format!("not a valid glTF 2.0 file: {e}")))?;
-    let buffers = gltf::import_buffers(&gltf.document, base, gltf.blob.clone())
-        .map_err(|e| err(format!("cannot load glTF buffers: {e}")))?;
-    let mut mesh = Mesh::default();
+    let gltf = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| err(format!("not a valid glTF 2.0 file: {e}")))?;
+    check_attribute_indices(gltf.document.as_json()).map_err(err)?;
+    validate(gltf.document.as_json()).map_err(|e| err(format!("not a valid glTF 2.0 file: {e}")))?;
+    let buffers = load_buffers(&gltf.document, gltf.blob.as_deref(), base).map_err(err)?;
     let scenes: Vec<gltf::Scene> = match gltf.document.default_scene() {
         Some(scene) => vec![scene],
         None => gltf.document.scenes().collect(),
     };
-    let mut stack: Vec<(gltf::Node, Mat4)> = Vec::new();
+    // Walk the node tree once: refuse cycles and shared nodes, count what it expands to.
+    let mut instances: Vec<(gltf::Node, Mat4)> = Vec::new();
+    let mut triangles = 0u64;
     for scene in &scenes {
-        stack.extend(scene.nodes().map(|n| (n, Mat4::IDENTITY)));
-    }
-    let mut visited = 0usize;
-    while let Some((node, parent)) = stack.pop() {
-        visited += 1;
-        if visited > 1_000_000 {
-            return Err(err("node hierarchy too deep or cyclic".into()));
-        }
-        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
-        if let Some(gmesh) = node.mesh() {
-            for (pi, prim) in gmesh.primitives().enumerate() {
-                append_primitive(&mut mesh, &prim, &buffers, world, &|m| {
-                    err(format!("mesh `{}` primitive {pi}: {m}", gmesh.name().unwrap_or("?")))
-                })?;
+        let mut parents = vec![false; gltf.document.nodes().len()];
+        let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
+        for n in scene.nodes() {
+            if std::mem::replace(&mut parents[n.index()], true) {
+                return Err(err(format!("scene lists node {} twice", n.index())));
             }
         }
-        stack.extend(node.children().map(|c| (c, world)));
+        while let Some((node, parent)) = stack.pop() {
+            if instances.len() >= MAX_NODES {
+                return Err(err(format!("more than {MAX_NODES} node instances")));
+            }
+            let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+            for child in node.children() {
+                // glTF nodes form disjoint strict trees: a second parent is a cycle, a repeated or a shared child.
+                if std::mem::replace(&mut parents[child.index()], true) {
+                    return Err(err(format!("node {} is a child of node {} but already has a parent (a cycle, a repeated or a shared child; glTF nodes form strict trees)", child.index(), node.index())));
+                }
+                stack.push((child, world));
+            }
+            if let Some(gmesh) = node.mesh() {
+                for (pi, prim) in gmesh.primitives().enumerate() {
+                    triangles += check_primitive(&prim, &buffers).map_err(|m| err(format!("mesh `{}` primitive {pi}: {m}", gmesh.name().unwrap_or("?"))))?;
+                }
+                if triangles > MAX_TRIANGLES {
+                    return Err(err(format!("the scene expands to more than {MAX_TRIANGLES} triangles (mesh instances counted); comb refuses it before copying")));
+                }
+                instances.push((node, world));
+            }
+        }
+    }
+    let mut mesh = Mesh::default();
+    for (node, world) in instances {
+        let Some(gmesh) = node.mesh() else { continue };
+        for (pi, prim) in gmesh.primitives().enumerate() {
+            append_primitive(&mut mesh, &prim, &buffers, world, &|m| err(format!("mesh `{}` primitive {pi}: {m}", gmesh.name().unwrap_or("?"))))?;
+        }
     }
     if mesh.indices.is_empty() {
         return Err(err("contains no triangles (no mesh node with a triangle primitive)".into()));
@@ -69,17 +102,183 @@ pub fn load_gltf(bytes: &[u8], name: &str, base: Option<&Path>) -> Result<Mesh> 
     Ok(mesh)
 }
 
+/// The glTF crate's validator reads every primitive's POSITION accessor by index without a bounds check: check them
+/// (and every other attribute and index accessor) first.
+fn check_attribute_indices(root: &gltf::json::Root) -> std::result::Result<(), String> {
+    let accessors = root.accessors.len();
+    for (mi, mesh) in root.meshes.iter().enumerate() {
+        for (pi, prim) in mesh.primitives.iter().enumerate() {
+            let used = prim.attributes.iter().map(|(semantic, index)| (format!("{semantic:?}"), index.value())).chain(prim.indices.iter().map(|i| ("indices".to_string(), i.value())));
+            for (what, index) in used {
+                if index >= accessors {
+                    return Err(format!("meshes[{mi}].primitives[{pi}] {what} names accessor {index}, but the file has {accessors}"));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The glTF crate's own validation (index ranges, required fields), run once the indices it dereferences are known good.
+fn validate(root: &gltf::json::Root) -> std::result::Result<(), String> {
+    use gltf::json::validation::Validate;
+    let mut errors = Vec::new();
+    root.validate(root, gltf::json::Path::new, &mut |path, error| errors.push(format!("{}: {error}", path())));
+    match errors.first() {
+        None => Ok(()),
+        Some(first) => Err(format!("{first}{}", if errors.len() > 1 { format!(" (and {} more)", errors.len() - 1) } else { String::new() })),
+    }
+}
+
+/// Every buffer's bytes: the GLB's BIN chunk, a `data:` URI, or a regular file inside the glTF's folder (capped).
+fn load_buffers(doc: &gltf::Document, blob: Option<&[u8]>, base: Option<&Path>) -> std::result::Result<Vec<Vec<u8>>, String> {
+    let mut out = Vec::new();
+    for buffer in doc.buffers() {
+        let i = buffer.index();
+        let data = match buffer.source() {
+            gltf::buffer::Source::Bin => blob.ok_or_else(|| format!("buffer {i} is the GLB's BIN chunk, but the file has none"))?.to_vec(),
+            gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
+                let (_, payload) = uri.split_once(";base64,").ok_or_else(|| format!("buffer {i}: only base64 data URIs are supported"))?;
+                base64(payload).ok_or_else(|| format!("buffer {i}: the data URI is not valid base64"))?
+            }
+            gltf::buffer::Source::Uri(uri) => read_uri(uri, base).map_err(|m| format!("buffer {i} (`{uri}`): {m}"))?,
+        };
+        if data.len() < buffer.length() {
+            return Err(format!("buffer {i} holds {} bytes, but its byteLength is {}", data.len(), buffer.length()));
+        }
+        out.push(data);
+    }
+    Ok(out)
+}
+
+/// A buffer file named by a relative URI, which must stay inside `base`.
+fn read_uri(uri: &str, base: Option<&Path>) -> std::result::Result<Vec<u8>, String> {
+    let base = base.ok_or("an external buffer needs the glTF's folder, and this mesh has none (bundled or in memory)")?;
+    let decoded = percent_decode(uri).ok_or("the URI's %-escapes are not UTF-8")?;
+    if decoded.contains("://") || Path::new(&decoded).is_absolute() {
+        return Err("only relative file URIs inside the glTF's folder are read".into());
+    }
+    let path = base.join(&decoded);
+    let inside = |p: &Path| -> std::io::Result<bool> { Ok(p.canonicalize()?.starts_with(base.canonicalize()?)) };
+    match inside(&path) {
+        Ok(true) => {}
+        Ok(false) => return Err("it leaves the glTF's folder; comb reads buffers only from there".into()),
+        Err(e) => return Err(format!("cannot read it: {e}")),
+    }
+    super::read::read_regular(&path, super::read::MAX_MESH_BYTES).map_err(|e| format!("cannot read it: {e}"))
+}
+
+fn percent_decode(s: &str) -> Option<String> {
+    let bytes = s.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' && i + 2 < bytes.len() {
+            let hex = std::str::from_utf8(&bytes[i + 1..i + 3]).ok()?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+/// Standard base64 (with or without padding); None on any other character.
+fn base64(s: &str) -> Option<Vec<u8>> {
+    let value = |c: u8| -> Option<u32> {
+        Some(match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' => 62,
+            b'/' => 63,
+            _ => return None,
+        } as u32)
+    };
+    let s = s.trim_end_matches('=').as_bytes();
+    let mut out = Vec::with_capacity(s.len() * 3 / 4);
+    for chunk in s.chunks(4) {
+        let mut acc = 0u32;
+        for (k, &c) in chunk.iter().enumerate() {
+            acc |= value(c)? << (18 - 6 * k);
+        }
+        let bytes = acc.to_be_bytes();
+        match chunk.len() {
+            4 => out.extend_from_slice(&bytes[1..4]),
+            3 => out.extend_from_slice(&bytes[1..3]),
+            2 => out.push(bytes[1]),
+            _ => return None,
+        }
+    }
+    Some(out)
+}
+
+/// Check the accessors of a primitive comb reads (types and bounds) and return its triangle count.
+fn check_primitive(prim: &gltf::Primitive, buffers: &[Vec<u8>]) -> std::result::Result<u64, String> {
+    use gltf::accessor::{DataType, Dimensions};
+    use gltf::Semantic;
+    if prim.mode() != gltf::mesh::Mode::Triangles {
+        return Err(format!("mode {:?} is not supported: comb needs a triangle list", prim.mode()));
+    }
+    let position = prim.get(&Semantic::Positions).ok_or("has no POSITION attribute")?;
+    check_accessor(&position, buffers, "POSITION", &[(DataType::F32, Dimensions::Vec3, false)])?;
+    if let Some(normal) = prim.get(&Semantic::Normals) {
+        check_accessor(&normal, buffers, "NORMAL", &[(DataType::F32, Dimensions::Vec3, false)])?;
+    }
+    let uv = prim.get(&Semantic::TexCoords(0)).ok_or("has no UV set (TEXCOORD_0): hair maps and guides need UVs")?;
+    check_accessor(&uv, buffers, "TEXCOORD_0", &[(DataType::F32, Dimensions::Vec2, false), (DataType::U8, Dimensions::Vec2, true), (DataType::U16, Dimensions::Vec2, true)])?;
+    let count = match prim.indices() {
+        Some(indices) => {
+            check_accessor(&indices, buffers, "indices", &[(DataType::U8, Dimensions::Scalar, false), (DataType::U16, Dimensions::Scalar, false), (DataType::U32, Dimensions::Scalar, false)])?;
+            indices.count()
+        }
+        None => position.count(),
+    };
+    Ok(count as u64 / 3)
+}
+
+/// An accessor of one of the `allowed` (type, dimensions, normalized) that lies inside its view and buffer.
+fn check_accessor(a: &gltf::Accessor, buffers: &[Vec<u8>], what: &str, allowed: &[(gltf::accessor::DataType, gltf::accessor::Dimensions, bool)]) -> std::result::Result<(), String> {
+    let kind = (a.data_type(), a.dimensions(), a.normalized());
+    if !allowed.contains(&kind) {
+        let list = allowed.iter().map(|(t, d, n)| format!("{t:?} {d:?}{}", if *n { " normalized" } else { "" })).collect::<Vec<_>>().join(", ");
+        return Err(format!("{what} is {:?} {:?}{}; comb reads {list}", kind.0, kind.1, if kind.2 { " normalized" } else { "" }));
+    }
+    if a.sparse().is_some() {
+        return Err(format!("{what} is a sparse accessor, which comb does not read"));
+    }
+    let view = a.view().ok_or_else(|| format!("{what} has no bufferView"))?;
+    let buffer = buffers.get(view.buffer().index()).ok_or_else(|| format!("{what}'s view names a missing buffer"))?;
+    let element = a.size();
+    let stride = view.stride().unwrap_or(element).max(element);
+    let need = if a.count() == 0 { Some(0) } else { (a.count() as u64 - 1).checked_mul(stride as u64).and_then(|n| n.checked_add((a.offset() + element) as u64)) };
+    let view_end = (view.offset() as u64).checked_add(view.length() as u64);
+    match (need, view_end) {
+        (Some(need), Some(end)) if need <= view.length() as u64 && end <= buffer.len() as u64 => Ok(()),
+        _ => Err(format!(
+            "{what}'s {} elements of {element} bytes (stride {stride}, offset {}) do not fit its view of {} bytes at {} in a buffer of {} bytes",
+            a.count(),
+            a.offset(),
+            view.length(),
+            view.offset(),
+            buffer.len()
+        )),
+    }
+}
+
 fn append_primitive(
     mesh: &mut Mesh,
     prim: &gltf::Primitive,
-    buffers: &[gltf::buffer::Data],
+    buffers: &[Vec<u8>],
     world: Mat4,
     err: &dyn Fn(String) -> GroomError,
 ) -> Result<()> {
     if prim.mode() != gltf::mesh::Mode::Triangles {
         return Err(err(format!("mode {:?} is not supported: comb needs a triangle list", prim.mode())));
     }
-    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+    let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d[..]));
     let positions: Vec<Vec3> = reader
         .read_positions()
         .ok_or_else(|| err("has no POSITION attribute".into()))?

@@ -6,7 +6,9 @@ pub mod guides;
 pub mod hairmap;
 pub mod load;
 pub mod mesh;
+pub mod outputs;
 pub mod placement;
+pub mod read;
 pub mod rng;
 pub mod schema;
 
@@ -34,7 +36,7 @@ pub fn load_mesh(loaded: &LoadedGroom) -> Result<mesh::Mesh> {
     let name = loaded.origin.asset_name(path);
     let bytes = loaded
         .origin
-        .read_asset(path)
+        .read_asset(path, read::MAX_MESH_BYTES)
         .map_err(|e| GroomError::Mesh { path: name.clone(), message: format!("cannot read scalp.mesh: {e}") })?;
     let base = loaded.origin.resolve(path).and_then(|p| p.parent().map(Path::to_path_buf));
     mesh::load_gltf(&bytes, &name, base.as_deref())
@@ -46,14 +48,14 @@ pub fn load_hair_map(loaded: &LoadedGroom) -> Result<Option<hairmap::HairMap>> {
     let name = loaded.origin.asset_name(path);
     let bytes = loaded
         .origin
-        .read_asset(path)
+        .read_asset(path, read::MAX_HAIR_MAP_BYTES)
         .map_err(|e| GroomError::HairMap { path: name.clone(), message: format!("cannot read scalp.hair_map: {e}") })?;
     hairmap::HairMap::decode(&bytes, &name).map(Some)
 }
 
-/// Place and grow the guides of a groom on its mesh and hair map.
-pub fn bake_guides(groom: &Groom, mesh: &mesh::Mesh, hair_map: Option<&hairmap::HairMap>) -> Result<GuideSet> {
-    let roots = placement::place(mesh, hair_map, groom.guides.count as usize, groom.strands.max_length, groom.guides.seed)?;
+/// Place and grow the guides of a groom on its mesh and hair map (`file` names the groom in errors).
+pub fn bake_guides(groom: &Groom, mesh: &mesh::Mesh, hair_map: Option<&hairmap::HairMap>, file: &str) -> Result<GuideSet> {
+    let roots = placement::place(mesh, hair_map, groom.guides.count as usize, groom.strands.max_length, groom.guides.seed, file)?;
     Ok(guides::build(roots, groom.guides.control_points))
 }
 
@@ -61,7 +63,7 @@ pub fn bake_guides(groom: &Groom, mesh: &mesh::Mesh, hair_map: Option<&hairmap::
 pub fn bake(loaded: LoadedGroom) -> Result<Scene> {
     let mesh = load_mesh(&loaded)?;
     let hair_map = load_hair_map(&loaded)?;
-    let guides = bake_guides(&loaded.groom, &mesh, hair_map.as_ref())?;
+    let guides = bake_guides(&loaded.groom, &mesh, hair_map.as_ref(), &loaded.origin.display_name())?;
     Ok(Scene { loaded, mesh, guides })
 }
 
@@ -100,31 +102,32 @@ impl Input {
 }
 
 /// Open a groom file or a baked file (told apart by the magic), or the embedded default groom when `path` is None.
+///
+/// Only regular files are read, each once: a baked file's header is checked against its length before its body is
+/// read ([`baked::read`]); a groom is read whole up to [`read::MAX_GROOM_BYTES`].
 pub fn open(path: Option<&Path>, overrides: &[String]) -> Result<Input> {
     let Some(path) = path else { return load::load_default(overrides).map(Input::Groom) };
-    let bytes = std::fs::read(path).map_err(|source| GroomError::Read { path: path.to_path_buf(), source })?;
-    if baked::is_baked(&bytes) {
+    let read_err = |source| GroomError::Read { path: path.to_path_buf(), source };
+    let mut magic = [0u8; 8];
+    let magic_len = {
+        use std::io::Read;
+        let mut file = read::open_regular(path).map_err(read_err)?;
+        file.by_ref().take(8).read(&mut magic).map_err(read_err)?
+    };
+    if baked::is_baked(&magic[..magic_len]) {
         let baked = baked::read(path)?;
         let origin = if baked.origin.is_empty() { Origin::Embedded } else { Origin::File(PathBuf::from(&baked.origin)) };
-        let groom = load::load_text(&baked.groom_ron, origin, overrides).map_err(|e| match e {
-            GroomError::Syntax { line, col, message, .. } => GroomError::Syntax {
-                file: format!("{} (embedded groom)", path.display()),
-                line,
-                col,
-                message,
-            },
-            other => other,
-        })?;
+        // Errors in the embedded groom name the baked file (which the user has), not the groom it was baked from.
+        let groom = load::load_text_named(&baked.groom_ron, origin, overrides, Some(&name_of(path)))?;
         // Overrides that change what the guides are made of invalidate them: re-bake.
         let baked_groom = load::parse(&baked.groom_ron, &name_of(path))?;
         return Ok(if same_guides(&groom.groom, &baked_groom) { Input::Baked(groom, baked.guides) } else { Input::Groom(groom) });
     }
-    let text = String::from_utf8(bytes).map_err(|_| GroomError::Syntax {
-        file: path.display().to_string(),
-        line: 1,
-        col: 1,
-        message: "neither a groom (RON text, UTF-8) nor a baked guide file (COMBGDS magic)".into(),
-    })?;
+    let bytes = read::read_regular(path, read::MAX_GROOM_BYTES).map_err(read_err)?;
+    if bytes.is_empty() || bytes.iter().all(|b| b.is_ascii_whitespace()) {
+        return Err(GroomError::Syntax { file: path.display().to_string(), line: 1, col: 1, message: "the file is empty: neither a groom (RON text) nor a baked guide file (COMBGDS magic)".into() });
+    }
+    let text = load::utf8(bytes, &path.display().to_string())?;
     load::load_text(&text, Origin::File(path.to_path_buf()), overrides).map(Input::Groom)
 }
 

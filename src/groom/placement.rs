@@ -27,12 +27,21 @@ pub struct Roots {
 /// Attempts allowed per requested guide before placement gives up.
 pub const ATTEMPTS_PER_GUIDE: usize = 1000;
 
-/// Place `count` roots on `mesh`. Without a hair map every point is accepted at full length.
-pub fn place(mesh: &Mesh, hair_map: Option<&HairMap>, count: usize, max_length: f32, seed: u32) -> Result<Roots> {
+/// Attempts after which the acceptance rate seen so far decides whether the request can finish within its budget.
+pub const PROBE_ATTEMPTS: usize = 200_000;
+
+/// Place `count` roots on `mesh`. Without a hair map every point is accepted at full length. `file` names the groom in
+/// errors.
+///
+/// The work is bounded by a budget proportional to the request (`ATTEMPTS_PER_GUIDE` per guide): after
+/// [`PROBE_ATTEMPTS`] attempts, a rate of acceptance that cannot place `count` guides within the budget stops at once
+/// with how many would fit, instead of running the whole budget out.
+pub fn place(mesh: &Mesh, hair_map: Option<&HairMap>, count: usize, max_length: f32, seed: u32, file: &str) -> Result<Roots> {
+    let fail = |message: String| GroomError::Placement { file: file.to_string(), message };
     let cdf = area_cdf(mesh);
     let total = *cdf.last().unwrap_or(&0.0);
     if !(total > 0.0) {
-        return Err(GroomError::Placement("the scalp mesh has zero surface area".into()));
+        return Err(fail("the scalp mesh has zero surface area".into()));
     }
     let mut rng = Pcg32::new(seed as u64, 0x636f_6d62); // stream "comb"
     let mut roots = Roots {
@@ -44,11 +53,19 @@ pub fn place(mesh: &Mesh, hair_map: Option<&HairMap>, count: usize, max_length: 
     let max_attempts = count.saturating_mul(ATTEMPTS_PER_GUIDE).max(100_000);
     let mut attempts = 0usize;
     while roots.positions.len() < count {
+        let placed = roots.positions.len();
+        if attempts == PROBE_ATTEMPTS && placed < count {
+            // The expected attempts at the rate seen so far (one more success, to not divide by zero).
+            let rate = (placed + 1) as f64 / attempts as f64;
+            let fit = (rate * max_attempts as f64) as usize;
+            if fit < count {
+                return Err(fail(format!(
+                    "{count} guides will not fit: {placed} of {attempts} points landed on hair (alpha >= {MIN_ALPHA}), so the budget of {max_attempts} attempts places about {fit}; lower guides.count or paint more of the hair map"
+                )));
+            }
+        }
         if attempts >= max_attempts {
-            return Err(GroomError::Placement(format!(
-                "placed only {} of {count} guides after {attempts} attempts: the hair map has too little area with alpha >= {MIN_ALPHA}",
-                roots.positions.len()
-            )));
+            return Err(fail(format!("placed only {placed} of {count} guides after {attempts} attempts: the hair map has too little area with alpha >= {MIN_ALPHA}")));
         }
         attempts += 1;
         let pick = rng.next_f64() * total;

@@ -183,6 +183,9 @@ macro_rules! choice {
     };
 }
 
+/// Layers of the 64-layer reference opacity map (`shadows.method = reference`).
+pub const REFERENCE_SHADOW_LAYERS: u32 = 64;
+
 choice! {
     /// Which shading model lights the strands.
     pub enum ShadingModel {

@@ -1,7 +1,6 @@
 //! Output: a groom in, the render request it asks for (layers checked against its methods); a rendered frame in, its EXR parts, the files written atomically, and the `--timings` / `--explain` report out. Also the GPU memory estimate `comb check` prints.
 
 use super::record::{Frame, Layer, Request};
-use super::shadow;
 use super::Renderer;
 use crate::export::atomic;
 use crate::export::exr::{self, Part};
@@ -10,31 +9,9 @@ use crate::groom::{GroomError, Scene};
 use anyhow::Context;
 use std::path::Path;
 
-/// The render request a groom asks for; layer names are checked against what its transparency method can produce.
+/// The render request a groom asks for (its layers were checked against its methods when it was loaded).
 pub fn render_request(g: &Groom, floor: bool) -> Result<Request, GroomError> {
-    let bad = |message: String| GroomError::Invalid { file: "outputs.layers / --layers".into(), path: "outputs.layers".into(), message };
-    let mut layers = Vec::new();
-    for name in &g.outputs.layers {
-        let layer = Layer::parse(name.trim()).map_err(bad)?;
-        if let Layer::Peel(i) = layer {
-            match g.transparency.method {
-                TransparencyMethod::DepthPeel if i >= g.transparency.layers => {
-                    return Err(bad(format!("`{name}` needs transparency.layers >= {} (it is {})", i + 1, g.transparency.layers)));
-                }
-                TransparencyMethod::DepthPeel | TransparencyMethod::Reference => {}
-                other => return Err(bad(format!("`{name}`: transparency.method {other:?} produces no peel layers (use depth_peel or reference)"))),
-            }
-        }
-        if let Layer::Opacity(i) = layer {
-            let available = shadow::layer_count(g);
-            if i >= available {
-                return Err(bad(format!("`{name}` needs {} deep opacity layers (shadows.layers is {available})", i + 1)));
-            }
-        }
-        if !layers.contains(&layer) {
-            layers.push(layer);
-        }
-    }
+    let layers = crate::groom::outputs::requested(g).map_err(|message| GroomError::Invalid { file: "outputs.layers / --layers".into(), path: "outputs.layers".into(), message })?;
     Ok(Request { width: g.outputs.width, height: g.outputs.height, layers, floor })
 }
 
@@ -57,10 +34,11 @@ pub fn render_to_files(renderer: &Renderer, scene: &Scene, request: &Request, ou
         }
         None => None,
     };
-    write_file(output, &bytes)?;
-    if let (Some(path), Some(bytes)) = (png, preview) {
-        write_file(path, &bytes)?;
+    let mut files: Vec<(&Path, &[u8])> = vec![(output, &bytes)];
+    if let (Some(path), Some(bytes)) = (png, &preview) {
+        files.push((path, bytes));
     }
+    write_files(&files)?;
     Ok(frame)
 }
 
@@ -133,8 +111,11 @@ pub fn gpu_memory_estimate(g: &Groom, guides: usize) -> Vec<(&'static str, u64)>
 
 /// Write a file atomically, creating its directory.
 pub fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty() && !d.exists()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    }
-    atomic::write_atomic(path, bytes).with_context(|| format!("cannot write {}", path.display()))
+    write_files(&[(path, bytes)])
+}
+
+/// Write every file atomically, all or none (missing directories created, and removed again on failure).
+pub fn write_files(files: &[(&Path, &[u8])]) -> anyhow::Result<()> {
+    let names = files.iter().map(|(p, _)| p.display().to_string()).collect::<Vec<_>>().join(", ");
+    atomic::write_all(files).with_context(|| format!("cannot write {names} (nothing was written)"))
 }

@@ -1,69 +1,8 @@
-//! Frame records: what a caller asks for (`Request`, `Layer`) in; what a frame gives back (`Frame`: its layers' pixels, the plan it ran, every pass by `PassId` with why and time) out.
+//! Frame records: what a caller asks for (`Request`; `Layer` is the groom's `outputs.layers` vocabulary) in; what a frame gives back (`Frame`: its layers' pixels, the plan it ran, every pass by `PassId` with why and time) out.
 
 use super::plan::FramePlan;
 
-/// An image layer a frame can produce.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum Layer {
-    /// Composited premultiplied RGBA.
-    Beauty,
-    /// Coverage of the beauty (its A channel).
-    Alpha,
-    /// Linear view depth of the nearest surface (camera.far where empty).
-    Depth,
-    /// One depth-peeling layer's premultiplied RGBA.
-    Peel(u32),
-    /// One deep opacity map layer (cumulative opacity, light space, shadows.map_size square).
-    Opacity(u32),
-    /// Transmittance from the light at the nearest surface, seen from the camera (1 where empty).
-    Shadow,
-    /// The exact transparency composite (fragment lists, or peeling until empty), whatever the groom's method.
-    Reference,
-}
-
-impl Layer {
-    /// Parse a layer name as written in `--layers` and `outputs.layers`.
-    pub fn parse(name: &str) -> Result<Layer, String> {
-        match name {
-            "beauty" => Ok(Layer::Beauty),
-            "alpha" => Ok(Layer::Alpha),
-            "depth" => Ok(Layer::Depth),
-            "shadow" => Ok(Layer::Shadow),
-            "reference" => Ok(Layer::Reference),
-            _ => {
-                let indexed = |prefix: &str| name.strip_prefix(prefix).and_then(|n| n.parse::<u32>().ok());
-                if let Some(i) = indexed("peel.") {
-                    Ok(Layer::Peel(i))
-                } else if let Some(i) = indexed("opacity.") {
-                    Ok(Layer::Opacity(i))
-                } else {
-                    Err(format!("unknown layer `{name}` (known: beauty, alpha, depth, peel.N, opacity.N, shadow, reference)"))
-                }
-            }
-        }
-    }
-
-    /// The EXR part name.
-    pub fn name(&self) -> String {
-        match self {
-            Layer::Beauty => "beauty".into(),
-            Layer::Alpha => "alpha".into(),
-            Layer::Depth => "depth".into(),
-            Layer::Peel(i) => format!("peel.{i}"),
-            Layer::Opacity(i) => format!("opacity.{i}"),
-            Layer::Shadow => "shadow".into(),
-            Layer::Reference => "reference".into(),
-        }
-    }
-
-    /// Channels per pixel of this layer's image (4: RGBA, 1: single channel).
-    pub fn channels(&self) -> usize {
-        match self {
-            Layer::Beauty | Layer::Peel(_) | Layer::Reference => 4,
-            Layer::Alpha | Layer::Depth | Layer::Opacity(_) | Layer::Shadow => 1,
-        }
-    }
-}
+pub use crate::groom::outputs::Layer;
 
 /// What to render.
 #[derive(Clone, Debug)]

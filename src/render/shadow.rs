@@ -12,7 +12,7 @@ use crate::groom::schema::{Groom, ShadowMethod};
 use glam::{Mat4, Vec3};
 
 /// Layers of the reference opacity map.
-pub const REFERENCE_LAYERS: u32 = 64;
+pub const REFERENCE_LAYERS: u32 = crate::groom::schema::REFERENCE_SHADOW_LAYERS;
 /// Layers written per opacity pass (two RGBA targets).
 pub const LAYERS_PER_PASS: u32 = 8;
 

@@ -7,6 +7,7 @@ pub mod cli;
 pub mod compute_raster;
 pub mod extremes;
 pub mod gpu;
+pub mod hostile;
 pub mod interpolate;
 pub mod placement;
 pub mod reload;

@@ -37,7 +37,7 @@ fn distance_to_surface(mesh: &Mesh, p: Vec3) -> f32 {
 fn roots_lie_on_the_surface_and_lengths_are_in_range() {
     let mesh = sphere();
     let map = hair_map();
-    let roots = placement::place(&mesh, Some(&map), 400, 0.5, 7).unwrap();
+    let roots = placement::place(&mesh, Some(&map), 400, 0.5, 7, "test.ron").unwrap();
     let (lo, hi) = mesh.bounds();
     let scene_size = (hi - lo).length();
     for (i, p) in roots.positions.iter().enumerate() {
@@ -52,7 +52,7 @@ fn roots_lie_on_the_surface_and_lengths_are_in_range() {
 fn density_follows_the_hair_map() {
     // assets/hairmap.png (tools/make_assets.py): alpha 0 in the oval
     // ((u - 0.25) / 0.06)^2 + ((v - 0.45) / 0.10)^2 <= 1 and for v >= 0.85.
-    let roots = placement::place(&sphere(), Some(&hair_map()), 20_000, 1.0, 3).unwrap();
+    let roots = placement::place(&sphere(), Some(&hair_map()), 20_000, 1.0, 3, "test.ron").unwrap();
     for uv in &roots.uvs {
         let r = (((uv.x - 0.25) / 0.06).powi(2) + ((uv.y - 0.45) / 0.10).powi(2)).sqrt();
         assert!(r > 0.9, "a root landed in the bald patch at {uv}");
@@ -69,7 +69,7 @@ fn density_follows_the_hair_map() {
 fn triangles_are_chosen_by_area() {
     // Without a map, density is uniform per area: each octant of the sphere gets 1/8.
     let n = 40_000;
-    let roots = placement::place(&sphere(), None, n, 1.0, 11).unwrap();
+    let roots = placement::place(&sphere(), None, n, 1.0, 11, "test.ron").unwrap();
     let mut octants = [0usize; 8];
     for p in &roots.positions {
         octants[(p.x > 0.0) as usize | ((p.y > 0.0) as usize) << 1 | ((p.z > 0.0) as usize) << 2] += 1;
@@ -86,9 +86,9 @@ fn triangles_are_chosen_by_area() {
 #[test]
 fn placement_is_deterministic_and_seeded() {
     let (mesh, map) = (sphere(), hair_map());
-    let a = placement::place(&mesh, Some(&map), 1000, 0.5, 42).unwrap();
-    let b = placement::place(&mesh, Some(&map), 1000, 0.5, 42).unwrap();
-    let c = placement::place(&mesh, Some(&map), 1000, 0.5, 43).unwrap();
+    let a = placement::place(&mesh, Some(&map), 1000, 0.5, 42, "test.ron").unwrap();
+    let b = placement::place(&mesh, Some(&map), 1000, 0.5, 42, "test.ron").unwrap();
+    let c = placement::place(&mesh, Some(&map), 1000, 0.5, 43, "test.ron").unwrap();
     assert_eq!(a, b);
     assert_ne!(a.positions, c.positions);
 }
@@ -97,7 +97,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(32))]
     #[test]
     fn any_seed_and_count_gives_valid_roots(seed in any::<u32>(), count in 1usize..300, max_length in 0.01f32..2.0) {
-        let roots = placement::place(&sphere(), Some(&hair_map()), count, max_length, seed).unwrap();
+        let roots = placement::place(&sphere(), Some(&hair_map()), count, max_length, seed, "test.ron").unwrap();
         prop_assert_eq!(roots.positions.len(), count);
         for i in 0..count {
             prop_assert!(roots.positions[i].is_finite());
