@@ -26,6 +26,9 @@ pub enum Outcome {
 pub struct Reloader {
     path: PathBuf,
     overrides: Vec<String>,
+    /// The mesh and hair map the last groom that parsed names (watched even while they are missing or broken, so
+    /// creating or fixing them triggers a reload).
+    assets: Vec<PathBuf>,
     /// The last scene that loaded and baked (None until one has).
     pub scene: Option<Scene>,
     /// The error of the last attempt, if it failed (file:line:column and message).
@@ -37,14 +40,19 @@ pub struct Reloader {
 impl Reloader {
     /// Load `path` once; a failure is recorded in `error`, not returned.
     pub fn open(path: &Path, overrides: &[String]) -> Reloader {
-        let mut r = Reloader { path: path.to_path_buf(), overrides: overrides.to_vec(), scene: None, error: None, generation: 0 };
+        let mut r = Reloader { path: path.to_path_buf(), overrides: overrides.to_vec(), assets: Vec::new(), scene: None, error: None, generation: 0 };
         r.reload();
         r
     }
 
     /// Load and bake again; swap only on success.
     pub fn reload(&mut self) -> Outcome {
-        match groom::open(Some(&self.path), &self.overrides).and_then(groom::scene) {
+        let opened = groom::open(Some(&self.path), &self.overrides).inspect(|input| {
+            let loaded = input.groom();
+            let g = &loaded.groom;
+            self.assets = loaded.origin.resolve(&g.scalp.mesh).into_iter().chain(g.scalp.hair_map.as_ref().and_then(|m| loaded.origin.resolve(m))).collect();
+        });
+        match opened.and_then(groom::scene) {
             Ok(scene) => {
                 self.scene = Some(scene);
                 self.error = None;
@@ -58,17 +66,10 @@ impl Reloader {
         }
     }
 
-    /// Every file the current scene depends on: the groom, its mesh and its hair map.
+    /// Every file a reload depends on: the groom, and the mesh and hair map the last groom that parsed names (whether
+    /// or not they exist yet).
     pub fn watched(&self) -> Vec<PathBuf> {
-        let mut files = vec![self.path.clone()];
-        if let Some(scene) = &self.scene {
-            let g = &scene.loaded.groom;
-            files.extend(scene.loaded.origin.resolve(&g.scalp.mesh));
-            if let Some(map) = &g.scalp.hair_map {
-                files.extend(scene.loaded.origin.resolve(map));
-            }
-        }
-        files
+        std::iter::once(self.path.clone()).chain(self.assets.iter().cloned()).collect()
     }
 }
 
@@ -117,6 +118,9 @@ pub struct Watcher {
     events: std::sync::mpsc::Receiver<notify_debouncer_mini::DebounceEventResult>,
     files: HashSet<PathBuf>,
     debounce: Debounce,
+    /// Some watched file's directory did not exist: its nearest existing ancestor is watched instead, and the
+    /// watcher must be made again once the directory appears (`incomplete`).
+    incomplete: bool,
 }
 
 fn normalise(p: &Path) -> PathBuf {
@@ -134,13 +138,28 @@ impl Watcher {
         let mut debouncer = notify_debouncer_mini::new_debouncer(Duration::from_millis(25), tx).map_err(|e| e.to_string())?;
         let files: HashSet<PathBuf> = files.iter().map(|f| normalise(f)).collect();
         let dirs: HashSet<PathBuf> = files.iter().filter_map(|f| f.parent().map(Path::to_path_buf)).collect();
+        let mut incomplete = false;
         for dir in dirs {
+            // A directory that does not exist yet: watch the nearest one that does, to see it created.
+            let existing = dir.ancestors().find(|d| d.is_dir()).unwrap_or(Path::new("/")).to_path_buf();
+            incomplete |= existing != dir;
             debouncer
                 .watcher()
-                .watch(&dir, notify_debouncer_mini::notify::RecursiveMode::NonRecursive)
-                .map_err(|e| format!("cannot watch {}: {e}", dir.display()))?;
+                .watch(&existing, notify_debouncer_mini::notify::RecursiveMode::NonRecursive)
+                .map_err(|e| format!("cannot watch {}: {e}", existing.display()))?;
         }
-        Ok(Watcher { _debouncer: debouncer, events: rx, files, debounce: Debounce::new(window) })
+        Ok(Watcher { _debouncer: debouncer, events: rx, files, debounce: Debounce::new(window), incomplete })
+    }
+
+    /// Whether a watched file's directory was missing when this watcher was made (make it again after a reload).
+    pub fn incomplete(&self) -> bool {
+        self.incomplete
+    }
+
+    /// An event at `path` matters: it is a watched file, or a directory on the way to one.
+    fn relevant(&self, path: &Path) -> bool {
+        let path = normalise(path);
+        self.files.iter().any(|f| *f == path || (self.incomplete && f.starts_with(&path)))
     }
 
     /// Block until a watched file changed and then stayed quiet for the window, or `timeout` passed.
@@ -158,7 +177,7 @@ impl Watcher {
             let wait = self.debounce.remaining(now).unwrap_or(deadline - now).min(deadline - now);
             match self.events.recv_timeout(wait.max(Duration::from_millis(1))) {
                 Ok(Ok(notify_debouncer_mini::DebouncedEventBatch::Events(events))) => {
-                    if events.iter().any(|e| self.files.contains(&normalise(&e.path))) {
+                    if events.iter().any(|e| self.relevant(&e.path)) {
                         self.debounce.event(Instant::now());
                     }
                 }

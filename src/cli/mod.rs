@@ -293,6 +293,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             }
             let outputs: Vec<&Path> = std::iter::once(output.as_path()).chain(png.as_deref()).collect();
             crate::export::atomic::check_outputs(&outputs, &[(path.as_path(), "watched groom")])?;
+            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty() && !d.is_dir()) {
+                return Err(GroomError::Invalid { file: path.display().to_string(), path: "GROOM".into(), message: format!("its directory {} does not exist, so there is nothing to watch", dir.display()) }.into());
+            }
             let gpu = crate::render::Gpu::new(adapter.as_deref())?;
             eprintln!("adapter: {}", gpu.describe());
             let renderer = crate::render::Renderer::new(gpu)?;
@@ -320,8 +323,14 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 let before = reloader.watched();
                 reloader.reload();
                 render_current(&reloader, settled);
-                if reloader.watched() != before {
+                if reloader.watched() != before || watcher.incomplete() {
+                    let was_incomplete = watcher.incomplete();
                     watcher = crate::reload::Watcher::new(&reloader.watched(), crate::reload::DEBOUNCE).map_err(|e| anyhow::anyhow!(e))?;
+                    // A file may have appeared while its directories were being made, before this watcher saw them.
+                    if was_incomplete && reloader.error.is_some() {
+                        reloader.reload();
+                        render_current(&reloader, std::time::Instant::now());
+                    }
                 }
             }
         }

@@ -138,3 +138,59 @@ fn comb_watch_rerenders_on_save_and_keeps_the_exr_on_errors() {
     assert!(error_logged, "error logged: {text}");
     assert_eq!(third, second, "the EXR is kept on an invalid save");
 }
+
+/// Start `comb watch` on `groom`, logging to `log`.
+fn watch(groom: &Path, out: &Path, log: &Path) -> std::process::Child {
+    std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
+        .args(["watch", groom.to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .stderr(std::fs::File::create(log).unwrap())
+        .spawn()
+        .unwrap()
+}
+
+fn wait_until(what: &dyn Fn() -> bool) -> bool {
+    let t = Instant::now();
+    while t.elapsed() < Duration::from_secs(60) {
+        if what() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    false
+}
+
+#[test]
+fn comb_watch_renders_once_a_missing_mesh_appears() {
+    let dir = tempfile::tempdir().unwrap();
+    let sphere = super::repo().join("assets/sphere.glb");
+    // A mesh in a folder that does not exist yet (started with it missing), and, after a save, a new missing mesh.
+    let map = super::repo().join("assets/hairmap.png");
+    let text = |mesh: &str| format!("(version: 1, outputs: (width: 32, height: 24), shadows: (map_size: 32), scalp: (mesh: \"{mesh}\", hair_map: \"{}\"), guides: (count: 8), strands: (per_guide: 2))", map.display());
+    let path = dir.path().join("g.ron");
+    std::fs::write(&path, text("later/sub/head.glb")).unwrap();
+    let (out, log) = (dir.path().join("out.exr"), dir.path().join("log.txt"));
+    let mut child = watch(&path, &out, &log);
+    let log_has = |s: &str| std::fs::read_to_string(&log).unwrap_or_default().contains(s);
+    let started = wait_until(&|| log_has("watching"));
+    std::fs::create_dir_all(dir.path().join("later/sub")).unwrap();
+    std::fs::copy(&sphere, dir.path().join("later/sub/head.glb")).unwrap();
+    let first = wait_until(&|| out.exists());
+    // Save a groom naming another mesh that is missing, then create it.
+    let before = std::fs::read(&out).ok();
+    std::fs::write(&path, text("other.glb").replace("count: 8", "count: 12")).unwrap();
+    let error_seen = wait_until(&|| log_has("other.glb"));
+    std::fs::copy(&sphere, dir.path().join("other.glb")).unwrap();
+    let second = wait_until(&|| std::fs::read(&out).ok() != before);
+    let _ = child.kill();
+    let _ = child.wait();
+    let text = std::fs::read_to_string(&log).unwrap_or_default();
+    assert!(started && first, "the mesh appearing in a new folder renders: {text}");
+    assert!(error_seen && second, "a mesh named by a save, created afterwards, renders: {text}");
+}
+
+#[test]
+fn comb_watch_of_a_groom_in_a_missing_folder_exits_2_with_a_clear_message() {
+    let o = super::comb(&["watch", "/nonexistent-comb-dir/g.ron", "-o", "/tmp/never.exr"]);
+    assert_eq!(o.status.code(), Some(2), "{}", super::stderr(&o));
+    assert!(super::stderr(&o).contains("does not exist"), "{}", super::stderr(&o));
+}
