@@ -238,11 +238,16 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 groom::load_hair_map(loaded)?;
             }
             print!("{}", check_report(&input));
+            // What `render` would refuse, `check` refuses too.
+            crate::render::output::preflight(&loaded.groom, guide_count(&input), &loaded.origin.display_name(), None)?;
             Ok(())
         }
         Command::Bake { groom, output, strands } => {
             let input = open(&groom)?;
             check_outputs(&[Some(&output), strands.as_ref()], &groom, input.groom())?;
+            if strands.is_some() {
+                crate::render::output::preflight_strands(&input.groom().groom, guide_count(&input), &input.groom().origin.display_name())?;
+            }
             let scene = bake_scene(input)?;
             let guides = groom::baked::encode(&groom::to_baked(&scene));
             let strand_bytes = strands.as_ref().map(|_| groom::baked::encode(&strands_as_baked(&scene)));
@@ -271,9 +276,12 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             }
             let input = open(&groom)?;
             check_outputs(&[Some(&output), png.as_ref()], &groom, input.groom())?;
+            let name = input.groom().origin.display_name();
+            crate::render::output::preflight(&input.groom().groom, guide_count(&input), &name, None)?;
             let scene = bake_scene(input)?;
             let request = render_request(&scene.loaded.groom, timings)?;
             let gpu = crate::render::Gpu::new(adapter.as_deref())?;
+            crate::render::output::preflight(&scene.loaded.groom, scene.guides.count(), &name, Some(gpu.limits.max_texture_dimension_2d))?;
             eprintln!("adapter: {}", gpu.describe());
             let renderer = crate::render::Renderer::new(gpu)?;
             let frame = render_to_files(&renderer, &scene, &request, &output, png.as_deref())?;
@@ -376,6 +384,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::ExportUsd { groom, output, strands } => {
             let input = open(&groom)?;
             check_outputs(&[Some(&output)], &groom, input.groom())?;
+            if strands {
+                crate::render::output::preflight_strands(&input.groom().groom, guide_count(&input), &input.groom().origin.display_name())?;
+            }
             let scene = bake_scene(input)?;
             let curves = if strands { strand_curves(&scene) } else { guide_curves(&scene) };
             let info = usd::StageInfo {
@@ -408,6 +419,14 @@ fn view(_: GroomArgs, _: Option<PathBuf>, _: Option<u64>, _: (u32, u32), _: Opti
 
 fn open(args: &GroomArgs) -> anyhow::Result<Input> {
     Ok(groom::open(args.input.as_deref(), &args.overrides)?)
+}
+
+/// Guides the input holds (a baked file's own) or will bake.
+fn guide_count(input: &Input) -> usize {
+    match input {
+        Input::Groom(g) => g.groom.guides.count as usize,
+        Input::Baked(_, set) => set.count(),
+    }
 }
 
 /// Refuse outputs that are not regular files, or that are the groom, its mesh or hair map, or each other.
@@ -496,9 +515,13 @@ pub fn check_report(input: &Input) -> String {
     out += &format!("vertices:  {} ({} per strand)\n", strands * g.strands.vertices as u64, g.strands.vertices);
     let memory = gpu_memory_estimate(g, guides);
     let total: u64 = memory.iter().map(|(_, b)| b).sum();
-    out += &format!("estimated GPU memory: {:.1} MiB\n", total as f64 / (1 << 20) as f64);
+    out += &format!("estimated GPU memory: {:.1} MiB", total as f64 / (1 << 20) as f64);
+    if let Some(available) = crate::render::output::available_memory() {
+        out += &format!(" (this machine has {:.1} MiB available)", available as f64 / (1 << 20) as f64);
+    }
+    out += "\n";
     for (name, bytes) in memory {
-        out += &format!("  {name:<40} {:>10.1} MiB\n", bytes as f64 / (1 << 20) as f64);
+        out += &format!("  {name:<58} {:>10.1} MiB\n", bytes as f64 / (1 << 20) as f64);
     }
     out
 }

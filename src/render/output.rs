@@ -88,7 +88,9 @@ pub fn pass_report(frame: &Frame, explain: bool) -> String {
     out
 }
 
-/// Estimated GPU memory of rendering a groom, in bytes, by buffer.
+/// Estimated memory of rendering a groom, in bytes, by buffer: what the renderer allocates on the device (on
+/// lavapipe that is system memory too) for `guides` guides. The compute peel's per-pixel slots and layers, the light's
+/// compute buffers and every colour target and read-back layer are counted.
 pub fn gpu_memory_estimate(g: &Groom, guides: usize) -> Vec<(&'static str, u64)> {
     let strands = guides as u64 * g.strands.per_guide as u64;
     let vertices = strands * g.strands.vertices as u64;
@@ -98,16 +100,70 @@ pub fn gpu_memory_estimate(g: &Groom, guides: usize) -> Vec<(&'static str, u64)>
         TransparencyMethod::Reference => 16,
         _ => 1,
     };
-    let shadow = if g.shadows.enabled { (g.shadows.map_size as u64).pow(2) * (4 + 16) } else { 0 };
+    // Peel slots (8 B) and kept layers (8 B) per layer and pixel, when peeling in compute; fragment-list nodes (16 B).
+    let per_pixel_lists = match g.transparency.method {
+        TransparencyMethod::DepthPeel => 16 * layers,
+        TransparencyMethod::Reference => 16 * g.transparency.reference_budget as u64,
+        _ => 0,
+    };
+    let map = (g.shadows.map_size as u64).pow(2);
+    let shadow = if g.shadows.enabled { map * (4 + 4 + 8 * crate::render::shadow::layer_count(g).div_ceil(4) as u64 + 4 * crate::render::shadow::layer_count(g) as u64) } else { 0 };
     vec![
         ("guides", guides as u64 * (48 + 16 * g.guides.control_points as u64)),
-        ("strand vertices (position + tangent)", vertices * 32),
+        ("strand vertices (position, tangent, transmittance, colour)", vertices * (32 + 4 + 16)),
         ("strand attributes", strands * 16),
-        ("framebuffers (colour + depth per layer)", pixels * (16 + 4) * (layers + 1)),
-        ("shadow maps", shadow),
+        ("ribbon corners (compute raster)", vertices * std::mem::size_of::<crate::gpu::types::WindowVertex>() as u64),
+        ("framebuffers (colour + depth per layer, read back)", pixels * (8 + 4 + 16) * (layers + 1)),
+        ("per-pixel peel slots or fragment lists", pixels * per_pixel_lists),
+        ("shadow maps (Z0, scalp, opacity; compute copies)", shadow),
     ]
 }
 
+/// Bytes of memory available to this process now (`MemAvailable`), when the system says.
+pub fn available_memory() -> Option<u64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kib| kib * 1024)
+}
+
+/// Refuse, before anything is allocated, a groom whose render needs more memory than this machine has available or
+/// images larger than the device draws: exit 2 naming the field, the need and the limit. `guides` is the guide count
+/// (a baked file's own), `max_texture` the device's 2D texture limit when a device is open.
+pub fn preflight(g: &Groom, guides: usize, file: &str, max_texture: Option<u32>) -> Result<(), GroomError> {
+    let invalid = |path: &str, message: String| GroomError::Invalid { file: file.to_string(), path: path.into(), message };
+    if let Some(max) = max_texture {
+        for (path, size) in [("outputs.width", g.outputs.width), ("outputs.height", g.outputs.height), ("shadows.map_size", g.shadows.map_size)] {
+            if size > max {
+                return Err(invalid(path, format!("{size} pixels is more than this device's largest texture ({max})")));
+            }
+        }
+    }
+    let need: u64 = gpu_memory_estimate(g, guides).iter().map(|(_, b)| b).sum();
+    if let Some(available) = available_memory() {
+        if need > available {
+            let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+            let (largest, _) = gpu_memory_estimate(g, guides).into_iter().max_by_key(|(_, b)| *b).unwrap_or(("", 0));
+            let field = if largest.starts_with("strand") || largest.starts_with("ribbon") || largest.starts_with("guides") { "guides.count" } else if largest.starts_with("shadow") { "shadows.map_size" } else { "outputs.width" };
+            return Err(invalid(field, format!("rendering needs about {:.1} GiB (most for {largest}), and this machine has {:.1} GiB available (`comb check` lists the estimate)", gib(need), gib(available))));
+        }
+    }
+    Ok(())
+}
+
+/// Refuse, before interpolating, writing every strand on the CPU (`bake --strands`, `export-usd --strands`) when it
+/// needs more memory than is available.
+pub fn preflight_strands(g: &Groom, guides: usize, file: &str) -> Result<(), GroomError> {
+    // Positions and tangents per vertex, then the written copy.
+    let need = guides as u64 * g.strands.per_guide as u64 * g.strands.vertices as u64 * (12 + 12 + 16);
+    match available_memory() {
+        Some(available) if need > available => Err(GroomError::Invalid {
+            file: file.to_string(),
+            path: "guides.count".into(),
+            message: format!("writing every strand needs about {:.1} GiB and this machine has {:.1} GiB available", need as f64 / (1u64 << 30) as f64, available as f64 / (1u64 << 30) as f64),
+        }),
+        _ => Ok(()),
+    }
+}
 
 /// Write a file atomically, creating its directory.
 pub fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {

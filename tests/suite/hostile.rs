@@ -468,3 +468,28 @@ fn placement_that_cannot_finish_stops_at_once_and_says_how_many_fit() {
     assert!(e.contains("big.ron") && e.contains("will not fit") && e.contains("about"), "{e}");
     assert!(t.elapsed() < Duration::from_secs(10), "{:?}", t.elapsed());
 }
+
+#[test]
+fn work_too_big_for_this_machine_is_refused_before_anything_is_allocated() {
+    let t = Instant::now();
+    for args in [
+        vec!["check", "--set", "guides.count=1000000"],
+        vec!["render", "-o", "/tmp/comb-never.exr", "--set", "guides.count=1000000"],
+        vec!["bake", "-o", "/tmp/comb-never.guides", "--strands", "/tmp/comb-never-strands.guides", "--set", "guides.count=1000000"],
+        vec!["export-usd", "-o", "/tmp/comb-never.usda", "--strands", "--set", "guides.count=1000000"],
+    ] {
+        let o = comb_within(&args, Duration::from_secs(60));
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("guides.count") && stderr(&o).contains("GiB"), "{args:?}: {}", stderr(&o));
+    }
+    assert!(t.elapsed() < Duration::from_secs(60), "refused without baking: {:?}", t.elapsed());
+    assert!(!Path::new("/tmp/comb-never.exr").exists() && !Path::new("/tmp/comb-never.guides").exists());
+}
+
+#[test]
+fn images_larger_than_the_device_draws_are_refused_with_the_field() {
+    let o = comb_within(&["render", "-o", "/tmp/comb-never-big.exr", "--set", "outputs.width=16384", "--set", "outputs.height=16384", "--set", "guides.count=4"], Duration::from_secs(120));
+    // lavapipe's largest texture is 16384: either the estimate (memory) or the device limit refuses, never a wgpu error.
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("outputs.") || stderr(&o).contains("GiB"), "{}", stderr(&o));
+}
