@@ -90,7 +90,10 @@ pub fn pass_report(frame: &Frame, explain: bool) -> String {
 
 /// Estimated memory of rendering a groom, in bytes, by buffer: what the renderer allocates on the device (on
 /// lavapipe that is system memory too) for `guides` guides. The compute peel's per-pixel slots and layers, the light's
-/// compute buffers and every colour target and read-back layer are counted.
+/// compute buffers and every colour target and read-back layer are counted. The compute peel's working memory per
+/// strand vertex and the fixed cost of the device are calibrated against peak resident memory measured on lavapipe
+/// (`/usr/bin/time -f %M comb render`, 1920x1080, depth_peel 3: 585 MB at 400 guides, 1.75 GB at 4,000, 2.49 GB at
+/// 8,000; this estimate gives 0.69, 1.74 and 2.9 GB). A test keeps it within 10 % below and 3x above a measured peak.
 pub fn gpu_memory_estimate(g: &Groom, guides: usize) -> Vec<(&'static str, u64)> {
     let strands = guides as u64 * g.strands.per_guide as u64;
     let vertices = strands * g.strands.vertices as u64;
@@ -112,12 +115,21 @@ pub fn gpu_memory_estimate(g: &Groom, guides: usize) -> Vec<(&'static str, u64)>
         ("guides", guides as u64 * (48 + 16 * g.guides.control_points as u64)),
         ("strand vertices (position, tangent, transmittance, colour)", vertices * (32 + 4 + 16)),
         ("strand attributes", strands * 16),
-        ("ribbon corners (compute raster)", vertices * std::mem::size_of::<crate::gpu::types::WindowVertex>() as u64),
+        ("ribbon corners and working memory (compute raster)", vertices * if g.transparency.method == TransparencyMethod::DepthPeel { COMPUTE_PEEL_BYTES_PER_VERTEX } else { 0 }),
+        ("light's ribbon corners (compute raster)", if g.shadows.enabled { vertices / crate::render::shadow::vertex_step(g) as u64 * std::mem::size_of::<crate::gpu::types::WindowVertex>() as u64 } else { 0 }),
+        ("device, pipelines and driver", DEVICE_BYTES),
         ("framebuffers (colour + depth per layer, read back)", pixels * (8 + 4 + 16) * (layers + 1)),
         ("per-pixel peel slots or fragment lists", pixels * per_pixel_lists),
         ("shadow maps (Z0, scalp, opacity; compute copies)", shadow),
     ]
 }
+
+/// The compute peel's memory per strand vertex (window corners, 48 B, and what lavapipe allocates around its passes),
+/// measured: see [`gpu_memory_estimate`].
+const COMPUTE_PEEL_BYTES_PER_VERTEX: u64 = 150;
+
+/// The device, its pipelines and the driver, measured on lavapipe.
+const DEVICE_BYTES: u64 = 200 << 20;
 
 /// Bytes of memory available to this process now (`MemAvailable`), when the system says.
 pub fn available_memory() -> Option<u64> {

@@ -493,3 +493,26 @@ fn images_larger_than_the_device_draws_are_refused_with_the_field() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("outputs.") || stderr(&o).contains("GiB"), "{}", stderr(&o));
 }
+
+/// Peak resident memory (bytes) of `comb args`, from the kernel's accounting of that child.
+fn peak_rss(args: &[&str]) -> u64 {
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_comb")).args(args).stderr(std::process::Stdio::null()).spawn().unwrap();
+    let mut status = 0;
+    // SAFETY: wait4 on our own child's pid with valid out-pointers; the Child is not waited on again.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let pid = unsafe { libc::wait4(child.id() as i32, &mut status, 0, &mut usage) };
+    assert_eq!(pid, child.id() as i32);
+    assert!(libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0, "comb {args:?} failed");
+    usage.ru_maxrss as u64 * 1024
+}
+
+#[test]
+fn the_memory_estimate_is_not_below_a_measured_peak() {
+    let loaded = groom::open(None, &["guides.count=2000".into()]).unwrap();
+    let estimate: u64 = comb::render::output::gpu_memory_estimate(&loaded.groom().groom, 2000).iter().map(|(_, b)| b).sum();
+    let peak = peak_rss(&["render", "-o", "/tmp/comb-estimate.exr", "--set", "guides.count=2000"]);
+    std::fs::remove_file("/tmp/comb-estimate.exr").ok();
+    eprintln!("estimate {} MiB, measured peak {} MiB", estimate >> 20, peak >> 20);
+    assert!(estimate as f64 >= 0.9 * peak as f64, "estimate {estimate} is below the measured peak {peak}");
+    assert!(estimate < 3 * peak, "estimate {estimate} is far above the measured peak {peak}");
+}
