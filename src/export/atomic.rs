@@ -31,30 +31,13 @@ pub enum OutputError {
 /// Check each output before anything is computed: an existing one must be a regular file, none may be an input or
 /// another output. `inputs` are (path, what it is) pairs.
 pub fn check_outputs(outputs: &[&Path], inputs: &[(&Path, &str)]) -> Result<(), OutputError> {
-    use std::os::unix::fs::FileTypeExt;
     let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
         (Ok(x), Ok(y)) => x == y,
         _ => false,
     };
     for (i, out) in outputs.iter().enumerate() {
-        if let Ok(meta) = std::fs::metadata(out) {
-            let t = meta.file_type();
-            let kind = if t.is_dir() {
-                Some("a directory")
-            } else if t.is_fifo() {
-                Some("a FIFO")
-            } else if t.is_char_device() {
-                Some("a character device")
-            } else if t.is_block_device() {
-                Some("a block device")
-            } else if t.is_socket() {
-                Some("a socket")
-            } else {
-                None
-            };
-            if let Some(kind) = kind {
-                return Err(OutputError::NotRegular(out.to_path_buf(), kind));
-            }
+        if let Some(kind) = std::fs::metadata(out).ok().as_ref().and_then(crate::groom::read::not_regular) {
+            return Err(OutputError::NotRegular(out.to_path_buf(), kind));
         }
         for (input, what) in inputs {
             if same(out, input) {
@@ -77,6 +60,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 
 /// Write to `path` atomically through a callback that fills the temp file.
 pub fn write_atomic_with(path: &Path, fill: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>) -> std::io::Result<()> {
+    check_outputs(&[path], &[]).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e.to_string()))?;
     let tmp = temp_for(path)?;
     let result = fill_temp(&tmp, fill).and_then(|()| std::fs::rename(&tmp, path));
     finish(&[tmp], result)
@@ -86,6 +70,9 @@ pub fn write_atomic_with(path: &Path, fill: impl FnOnce(&mut std::fs::File) -> s
 /// only then are they renamed over their destinations. On any failure the temps and the created directories are
 /// removed and no destination changes.
 pub fn write_all(files: &[(&Path, &[u8])]) -> std::io::Result<()> {
+    // Whoever calls, a device node, FIFO or directory is never renamed over.
+    let outputs: Vec<&Path> = files.iter().map(|(p, _)| *p).collect();
+    check_outputs(&outputs, &[]).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e.to_string()))?;
     let mut created: Vec<PathBuf> = Vec::new();
     let result = (|| {
         for (path, _) in files {

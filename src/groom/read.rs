@@ -19,6 +19,11 @@ pub const MAX_BAKED_BYTES: u64 = 2 << 30;
 /// Largest EXR `comb compare` reads.
 pub const MAX_EXR_BYTES: u64 = 2 << 30;
 
+/// What a path that is not a regular file is (`a FIFO (named pipe)`, ...), None for a regular file (or a symlink to one).
+pub fn not_regular(meta: &std::fs::Metadata) -> Option<&'static str> {
+    if meta.is_file() { None } else { Some(kind(meta)) }
+}
+
 /// What a path is, for an error message.
 fn kind(meta: &std::fs::Metadata) -> &'static str {
     use std::os::unix::fs::FileTypeExt;

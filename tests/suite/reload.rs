@@ -105,21 +105,8 @@ fn comb_watch_rerenders_on_save_and_keeps_the_exr_on_errors() {
     std::fs::write(&path, body("")).unwrap();
     let out = dir.path().join("out.exr");
     let log = dir.path().join("log.txt");
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
-        .args(["watch", path.to_str().unwrap(), "-o", out.to_str().unwrap()])
-        .stderr(std::fs::File::create(&log).unwrap())
-        .spawn()
-        .unwrap();
-    let wait_for = |what: &dyn Fn() -> bool| {
-        let t = Instant::now();
-        while t.elapsed() < Duration::from_secs(60) {
-            if what() {
-                return true;
-            }
-            std::thread::sleep(Duration::from_millis(100));
-        }
-        false
-    };
+    let mut child = watch(&path, &out, &log);
+    let wait_for = wait_until;
     let log_has = |s: &str| std::fs::read_to_string(&log).unwrap_or_default().contains(s);
     let ok = wait_for(&|| log_has("watching"));
     let first = std::fs::read(&out).ok();

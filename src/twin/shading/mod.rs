@@ -126,39 +126,18 @@ pub(crate) mod test_support {
     //! Deterministic random numbers and direction sets shared by the shading tests.
     use glam::Vec3;
 
-    /// PCG32 (O'Neill 2014), the generator pbrt uses, seeded deterministically.
-    pub struct Pcg32 {
-        state: u64,
-        inc: u64,
-    }
+    /// The baker's PCG32 (`groom::rng`, O'Neill 2014, the generator pbrt uses), with the draws the tests need.
+    pub struct Pcg32(crate::groom::rng::Pcg32);
 
     impl Pcg32 {
         /// A generator on stream `seq` starting from `seed`.
         pub fn new(seed: u64, seq: u64) -> Self {
-            let mut rng = Pcg32 {
-                state: 0,
-                inc: (seq << 1) | 1,
-            };
-            rng.next_u32();
-            rng.state = rng.state.wrapping_add(seed);
-            rng.next_u32();
-            rng
-        }
-
-        /// The next 32 random bits.
-        pub fn next_u32(&mut self) -> u32 {
-            let old = self.state;
-            self.state = old
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(self.inc);
-            let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
-            let rot = (old >> 59) as u32;
-            xorshifted.rotate_right(rot)
+            Pcg32(crate::groom::rng::Pcg32::new(seed, seq))
         }
 
         /// Uniform in `[0, 1)`.
         pub fn uniform(&mut self) -> f32 {
-            (self.next_u32() >> 8) as f32 * (1.0 / 16_777_216.0)
+            self.0.next_f32()
         }
 
         /// Uniform in `[lo, hi]`.
@@ -170,6 +149,12 @@ pub(crate) mod test_support {
         pub fn unit(&mut self) -> Vec3 {
             uniform_sphere(self.uniform(), self.uniform())
         }
+    }
+
+    /// A uniformly distributed unit vector, as a proptest strategy.
+    pub fn unit() -> impl proptest::strategy::Strategy<Value = Vec3> {
+        use proptest::strategy::Strategy;
+        (0f32..1.0, 0f32..1.0).prop_map(|(a, b)| uniform_sphere(a, b))
     }
 
     /// pbrt's `SampleUniformSphere`.

@@ -508,10 +508,6 @@ fn sample_f_is_finite_at_the_ends() {
     }
 }
 
-fn unit() -> impl Strategy<Value = Vec3> {
-    (0f32..1.0, 0f32..1.0).prop_map(|(a, b)| uniform_sphere(a, b))
-}
-
 fn h_value() -> impl Strategy<Value = f32> {
     prop_oneof![Just(-1.0f32), Just(1.0f32), -1f32..=1.0]
 }

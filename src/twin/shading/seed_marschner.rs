@@ -254,10 +254,6 @@ mod tests {
         }
     }
 
-    fn unit() -> impl Strategy<Value = Vec3> {
-        (0f32..1.0, 0f32..1.0).prop_map(|(a, b)| uniform_sphere(a, b))
-    }
-
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(4000))]
         #[test]
