@@ -39,7 +39,7 @@ pub enum Command {
         #[arg(long)]
         markdown: bool,
     },
-    /// Validate a groom or baked file and print its counts and estimated GPU memory.
+    /// Validate a groom or baked file and print its counts and estimated memory; exit 2 where `render` would refuse it.
     Check {
         /// The groom to read and its overrides.
         #[command(flatten)]

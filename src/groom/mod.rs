@@ -108,13 +108,7 @@ impl Input {
 pub fn open(path: Option<&Path>, overrides: &[String]) -> Result<Input> {
     let Some(path) = path else { return load::load_default(overrides).map(Input::Groom) };
     let read_err = |source| GroomError::Read { path: path.to_path_buf(), source };
-    let mut magic = [0u8; 8];
-    let magic_len = {
-        use std::io::Read;
-        let mut file = read::open_regular(path).map_err(read_err)?;
-        file.by_ref().take(8).read(&mut magic).map_err(read_err)?
-    };
-    if baked::is_baked(&magic[..magic_len]) {
+    if baked::is_baked(&read::head(path, 8).map_err(read_err)?) {
         let baked = baked::read(path)?;
         let origin = if baked.origin.is_empty() { Origin::Embedded } else { Origin::File(PathBuf::from(&baked.origin)) };
         // Errors in the embedded groom name the baked file (which the user has), not the groom it was baked from.

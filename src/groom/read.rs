@@ -63,6 +63,13 @@ pub fn open_regular(path: &Path) -> io::Result<File> {
     Ok(file)
 }
 
+/// The first `n` bytes (fewer if the file is shorter) of a regular file: enough to tell a baked file from a groom.
+pub fn head(path: &Path, n: u64) -> io::Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    open_regular(path)?.take(n).read_to_end(&mut bytes)?;
+    Ok(bytes)
+}
+
 /// Read a whole regular file of at most `cap` bytes.
 pub fn read_regular(path: &Path, cap: u64) -> io::Result<Vec<u8>> {
     let file = open_regular(path)?;

@@ -184,7 +184,7 @@ impl Live {
             }
             None => (None, groom::scene(groom::open(None, &[])?)?),
         };
-        let baked_input = path.and_then(|p| std::fs::read(p).ok()).is_some_and(|b| groom::baked::is_baked(&b));
+        let baked_input = path.and_then(|p| groom::read::head(p, 8).ok()).is_some_and(|b| groom::baked::is_baked(&b));
         let file_groom = scene.loaded.groom.clone();
         let mut live = Live {
             reloader,

@@ -143,6 +143,11 @@ fn buffer_uris_must_stay_in_the_gltf_folder() {
         let e = mesh_error(&gltf(1, |d| d["buffers"][0]["uri"] = json!(uri)), Some(&inner));
         assert!(e.contains("folder") || e.contains("relative"), "{uri}: {e}");
     }
+    // A FIFO inside the folder is refused, not opened (opening it would block).
+    mkfifo(&inner.join("pipe.bin"));
+    let t = Instant::now();
+    let e = mesh_error(&gltf(1, |d| d["buffers"][0]["uri"] = json!("pipe.bin")), Some(&inner));
+    assert!(e.contains("FIFO") && t.elapsed() < Duration::from_secs(5), "{e}");
     // A buffer file inside the folder is read.
     let bytes = gltf(1, |_| {});
     let doc: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
