@@ -358,7 +358,12 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Bench { groom, quick, out, tradeoffs, only, adapter } => {
-            open(&groom)?;
+            let input = open(&groom)?;
+            if let Some(meta) = std::fs::metadata(&out).ok().filter(|m| !m.is_dir()) {
+                let kind = crate::groom::read::not_regular(&meta).unwrap_or("a file");
+                return Err(GroomError::Invalid { file: out.display().to_string(), path: "--out".into(), message: format!("is {kind}; --out names a directory") }.into());
+            }
+            check_outputs(&[tradeoffs.as_ref()], &groom, input.groom())?;
             let gpu = crate::render::Gpu::new(adapter.as_deref())?;
             eprintln!("adapter: {}", gpu.describe());
             let renderer = crate::render::Renderer::new(gpu)?;
@@ -404,6 +409,10 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 /// `comb view`: the window (feature `view`).
 #[cfg(feature = "view")]
 fn view(groom: GroomArgs, screenshot: Option<PathBuf>, frames: Option<u64>, (width, height): (u32, u32), adapter: Option<String>, continuous: bool) -> anyhow::Result<()> {
+    if let Some(shot) = &screenshot {
+        let inputs: Vec<(&Path, &str)> = groom.input.iter().map(|p| (p.as_path(), "viewed groom")).collect();
+        crate::export::atomic::check_outputs(&[shot.as_path()], &inputs)?;
+    }
     let frames = frames.or(screenshot.as_ref().map(|_| 3));
     let opts = crate::view::Options { path: groom.input, overrides: groom.overrides, screenshot, frames, width, height, adapter, continuous };
     let summary = crate::view::run(opts)?;

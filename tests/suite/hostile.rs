@@ -289,7 +289,14 @@ fn outputs_that_are_not_regular_files_or_are_inputs_are_refused() {
         vec!["render".into(), gs.clone(), "-o".into(), d.join("x.exr").display().to_string(), "--png".into(), d.join("x.exr").display().to_string()],
         vec!["bake".into(), gs.clone(), "-o".into(), fifo.display().to_string()],
         vec!["bake".into(), gs.clone(), "-o".into(), d.display().to_string()],
+        vec!["bench".into(), "--quick".into(), "--out".into(), gs.clone()],
+        vec!["bench".into(), "--quick".into(), "--out".into(), d.join("bench").display().to_string(), "--tradeoffs".into(), fifo.display().to_string()],
     ];
+    let mut cases = cases;
+    if cfg!(feature = "view") {
+        cases.push(vec!["view".into(), gs.clone(), "--screenshot".into(), fifo.display().to_string()]);
+        cases.push(vec!["view".into(), gs.clone(), "--screenshot".into(), gs.clone()]);
+    }
     for args in cases {
         let a: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
         let o = comb_within(&a, Duration::from_secs(60));
@@ -520,4 +527,20 @@ fn the_memory_estimate_is_not_below_a_measured_peak() {
     eprintln!("estimate {} MiB, measured peak {} MiB", estimate >> 20, peak >> 20);
     assert!(estimate as f64 >= 0.9 * peak as f64, "estimate {estimate} is below the measured peak {peak}");
     assert!(estimate < 3 * peak, "estimate {estimate} is far above the measured peak {peak}");
+}
+
+#[test]
+fn the_exact_peel_composites_as_it_goes_and_still_gives_the_requested_peel_layers() {
+    use comb::render::Layer;
+    // A budget of one fragment per pixel overflows the lists: the exact peel runs until empty.
+    let o = ["outputs.width=64", "outputs.height=48", "guides.count=150", "strands.per_guide=6", "strands.radius=0.006", "shadows.enabled=false", "transparency.method=reference", "transparency.reference_budget=1"];
+    let (f, _) = super::gpu::render(&o, vec![Layer::Beauty, Layer::Peel(0), Layer::Peel(1), Layer::Depth]);
+    assert!(f.peel_layers > 2, "{} layers peeled", f.peel_layers);
+    let p0 = f.layer(&Layer::Peel(0)).unwrap();
+    assert!(p0.iter().any(|v| *v > 0.0), "peel.0 holds the nearest layer");
+    // The beauty is the peel layers under-composited over the scalp: it covers at least what peel.0 covers.
+    let beauty = f.layer(&Layer::Beauty).unwrap();
+    let covered = |img: &[f32]| img.chunks_exact(4).filter(|p| p[3] > 0.0).count();
+    assert!(covered(beauty) >= covered(p0));
+    assert!(f.layer(&Layer::Depth).unwrap().iter().all(|d| d.is_finite()));
 }

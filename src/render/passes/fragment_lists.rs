@@ -39,7 +39,7 @@ pub fn run(ctx: &FrameCtx, scalp: ScalpLayers, maps: &ShadowMaps) -> Result<Hair
     };
     ctx.push(Pass::wall(PassId::ListsResolve, why, t.elapsed().as_secs_f64() * 1e3));
     match resolved {
-        Some(pixels) => Ok(HairLayers { base: scalp.color, over: Over::Exact(pixels), depth: scalp.depth, depth_has_hair: false }),
+        Some(pixels) => Ok(HairLayers { base: scalp.color, over: Over::Exact { pixels, peels: Vec::new(), peeled: 0 }, depth: scalp.depth, depth_has_hair: false }),
         None => peel::raster(ctx, Loop::Exact, scalp, maps),
     }
 }

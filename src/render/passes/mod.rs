@@ -203,8 +203,16 @@ pub enum Over {
         /// Π (1 - a).
         revealage: Target,
     },
-    /// The exact composite, already read back.
-    Exact(Vec<f32>),
+    /// The exact composite over the scalp, already read back; with the exact peel, the requested peel.N layers and how
+    /// many layers it peeled.
+    Exact {
+        /// Premultiplied RGBA, the final composite.
+        pixels: Vec<f32>,
+        /// The first peeled layers (as many as peel.N layers are requested).
+        peels: Vec<Vec<f32>>,
+        /// Layers peeled (0 for the fragment lists).
+        peeled: u32,
+    },
 }
 
 /// The hair of one frame: the base colour, what goes over it, and the nearest surface's depth.

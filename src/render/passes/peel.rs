@@ -12,7 +12,7 @@ use crate::render::pipeline;
 use crate::render::record::PassId;
 use crate::render::ribbon::RibbonKind;
 use crate::render::shadow::ShadowMaps;
-use crate::render::targets::{Target, COLOR_FORMAT, DEPTH_FORMAT};
+use crate::render::targets::{self, Target, COLOR_FORMAT, DEPTH_FORMAT};
 use super::hair::copy_whole;
 use super::{FrameCtx, HairLayers, Over, ScalpLayers};
 
@@ -75,11 +75,21 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
         Ok(u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes")))
     };
     let mut layers: Vec<(Target, Target)> = Vec::new();
+    // The exact peel may run hundreds of layers: each is read back and composited as it finishes (the same sums in the
+    // same order as `composite_under`), and only the first, the previous depth and the requested peel.N layers are kept.
+    let exact = matches!(peel, Loop::Exact);
+    let keep_peels = ctx.req.layers.iter().filter_map(|l| if let crate::render::record::Layer::Peel(i) = l { Some(*i as usize + 1) } else { None }).max().unwrap_or(0);
+    let mut accumulated: Option<Vec<f32>> = None;
+    let mut kept_peels: Vec<Vec<f32>> = Vec::new();
+    let mut first_depth: Option<Target> = None;
+    let mut last_depth: Option<Target> = None;
+    let mut peeled = 0u32;
     for i in 0..max_layers {
         let color = ctx.target("comb.peel.color", COLOR_FORMAT);
         let depth = ctx.target("comb.peel.depth", DEPTH_FORMAT);
         // Layer 0 has nothing in front of it (RibbonKind::PeelFirst); later layers peel behind the previous one.
-        let previous = layers.last().map(|(_, d)| ctx.pipes.ribbon.bind_peel_depth(gpu, &d.view));
+        let previous_depth = if exact { last_depth.as_ref().or(first_depth.as_ref()) } else { layers.last().map(|(_, d)| d) };
+        let previous = previous_depth.map(|d| ctx.pipes.ribbon.bind_peel_depth(gpu, &d.view));
         let why = match peel {
             Loop::Exact => "reference: peel until a layer is empty".to_string(),
             Loop::DepthPeel { why_raster, .. } if i == 0 => format!("depth_peel: layer 1 of at most {max_layers} (transparency.raster: {why_raster})"),
@@ -108,10 +118,33 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
             ctx.rename_last(peel.end(), why);
             break;
         }
-        layers.push((color, depth));
-        if matches!(peel, Loop::Exact) && i + 1 == max_layers {
+        peeled += 1;
+        if exact {
+            let pixels = targets::read(gpu, &color)?;
+            let acc = accumulated.get_or_insert_with(|| vec![0.0; pixels.len()]);
+            under(acc, &pixels);
+            if kept_peels.len() < keep_peels {
+                kept_peels.push(pixels);
+            }
+            // The previous layer's depth is all the next one needs; the first is the nearest hair's.
+            match first_depth {
+                None => first_depth = Some(depth),
+                Some(_) => last_depth = Some(depth),
+            }
+        } else {
+            layers.push((color, depth));
+        }
+        if exact && i + 1 == max_layers {
             return Err(GpuError::Stage { stage: "reference", message: format!("more than {MAX_EXACT_LAYERS} layers of fragments; the exact reference did not finish") });
         }
+    }
+    if exact {
+        let mut pixels = targets::read(gpu, &scalp.color)?;
+        if let Some(acc) = &accumulated {
+            over_base(acc, &mut pixels);
+        }
+        let depth_has_hair = first_depth.is_some();
+        return Ok(HairLayers { base: scalp.color, over: Over::Exact { pixels, peels: kept_peels, peeled }, depth: first_depth.unwrap_or(scalp.depth), depth_has_hair });
     }
     let mut colors = Vec::with_capacity(layers.len());
     let mut nearest = None;
@@ -121,6 +154,27 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
     }
     let depth_has_hair = nearest.is_some();
     Ok(HairLayers { base: scalp.color, over: Over::Peeled(colors), depth: nearest.unwrap_or(scalp.depth), depth_has_hair })
+}
+
+/// One layer under what is in front of it: `acc += (1 - acc.a) layer` (passes/composite.rs `composite_under`, one layer
+/// at a time).
+fn under(acc: &mut [f32], layer: &[f32]) {
+    for (a, src) in acc.chunks_exact_mut(4).zip(layer.chunks_exact(4)) {
+        let t = 1.0 - a[3];
+        for c in 0..4 {
+            a[c] += t * src[c];
+        }
+    }
+}
+
+/// The accumulated layers over the base: `base = acc + (1 - acc.a) base`.
+fn over_base(acc: &[f32], base: &mut [f32]) {
+    for (out, a) in base.chunks_exact_mut(4).zip(acc.chunks_exact(4)) {
+        let t = 1.0 - a[3];
+        for c in 0..4 {
+            out[c] = a[c] + t * out[c];
+        }
+    }
 }
 
 /// Compute peeling: k layers in three passes.

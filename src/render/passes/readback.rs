@@ -43,17 +43,13 @@ pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<Read, GpuError> {
             let filled = n.filled(gpu)?;
             (if wants_peels { (0..filled).map(|i| n.read(gpu, i)).collect::<Result<Vec<_>, _>>()? } else { Vec::new() }, filled)
         }
+        Over::Exact { peels, peeled, .. } => (peels.clone(), *peeled),
         _ => (Vec::new(), 0),
     };
     let beauty = if needs_beauty { Some(composite(ctx, &out.hair, &peels)?) } else { None };
     let reference = match &out.exact {
-        Some(exact) => {
-            let peeled = match &exact.over {
-                Over::Peeled(layers) => layers.iter().map(|c| targets::read(gpu, c)).collect::<Result<Vec<_>, _>>()?,
-                _ => Vec::new(),
-            };
-            Some(composite(ctx, exact, &peeled)?)
-        }
+        // Fragment lists or the exact peel: composited already.
+        Some(exact) => Some(composite(ctx, exact, &[])?),
         // The exact method's beauty is the reference.
         None => beauty.clone(),
     };
@@ -94,7 +90,7 @@ fn composite(ctx: &FrameCtx, hair: &HairLayers, peels: &[Vec<f32>]) -> Result<Ve
         Over::Nothing => {}
         Over::Peeled(_) | Over::Nearest(_) => composite_under(peels, &mut base),
         Over::Weighted { accum, revealage } => composite_weighted(&targets::read(gpu, accum)?, &targets::read(gpu, revealage)?, &mut base),
-        Over::Exact(pixels) => base.copy_from_slice(pixels),
+        Over::Exact { pixels, .. } => base.copy_from_slice(pixels),
     }
     Ok(base)
 }
