@@ -281,7 +281,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             let scene = bake_scene(input)?;
             let request = render_request(&scene.loaded.groom, timings)?;
             let gpu = crate::render::Gpu::new(adapter.as_deref())?;
-            crate::render::output::preflight(&scene.loaded.groom, scene.guides.count(), &name, Some(gpu.limits.max_texture_dimension_2d))?;
+            crate::render::output::preflight(&scene.loaded.groom, scene.guides.count(), &name, Some(&gpu))?;
             eprintln!("adapter: {}", gpu.describe());
             let renderer = crate::render::Renderer::new(gpu)?;
             let frame = render_to_files(&renderer, &scene, &request, &output, png.as_deref())?;
@@ -522,7 +522,7 @@ pub fn check_report(input: &Input) -> String {
     out += &format!("guides:    {guides} x {} control points\n", g.guides.control_points);
     out += &format!("strands:   {strands} ({} per guide)\n", g.strands.per_guide);
     out += &format!("vertices:  {} ({} per strand)\n", strands * g.strands.vertices as u64, g.strands.vertices);
-    let memory = gpu_memory_estimate(g, guides);
+    let memory = gpu_memory_estimate(g, guides, None);
     let total: u64 = memory.iter().map(|(_, b)| b).sum();
     out += &format!("estimated GPU memory: {:.1} MiB", total as f64 / (1 << 20) as f64);
     if let Some(available) = crate::render::output::available_memory() {

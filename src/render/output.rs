@@ -94,19 +94,26 @@ pub fn pass_report(frame: &Frame, explain: bool) -> String {
 /// strand vertex and the fixed cost of the device are calibrated against peak resident memory measured on lavapipe
 /// (`/usr/bin/time -f %M comb render`, 1920x1080, depth_peel 3: 585 MB at 400 guides, 1.75 GB at 4,000, 2.49 GB at
 /// 8,000; this estimate gives 0.69, 1.74 and 2.9 GB). A test keeps it within 10 % below and 3x above a measured peak.
-pub fn gpu_memory_estimate(g: &Groom, guides: usize) -> Vec<(&'static str, u64)> {
+///
+/// `max_binding` is the device's largest storage binding when one is open (the fragment lists are capped at it); without
+/// a device, [`ASSUMED_MAX_BINDING`].
+pub fn gpu_memory_estimate(g: &Groom, guides: usize, max_binding: Option<u64>) -> Vec<(&'static str, u64)> {
     let strands = guides as u64 * g.strands.per_guide as u64;
     let vertices = strands * g.strands.vertices as u64;
     let pixels = g.outputs.width as u64 * g.outputs.height as u64;
-    let layers = match g.transparency.method {
-        TransparencyMethod::DepthPeel => g.transparency.layers as u64,
-        TransparencyMethod::Reference => 16,
-        _ => 1,
+    // Colour and depth targets and their read-back, per pixel: the scalp's (28 B), then what the method adds.
+    let per_pixel_targets = 28 + match g.transparency.method {
+        TransparencyMethod::DepthPeel => 28 * g.transparency.layers as u64,
+        TransparencyMethod::WeightedBlended => 48,
+        // The exact peel (on overflow): two layers' targets, one read back, the accumulator and the composite.
+        TransparencyMethod::Reference => 72,
+        _ => 0,
     };
-    // Peel slots (8 B) and kept layers (8 B) per layer and pixel, when peeling in compute; fragment-list nodes (16 B).
-    let per_pixel_lists = match g.transparency.method {
-        TransparencyMethod::DepthPeel => 16 * layers,
-        TransparencyMethod::Reference => 16 * g.transparency.reference_budget as u64,
+    // Peel slots (8 B) and kept layers (8 B) per layer and pixel, when peeling in compute; fragment-list nodes (16 B),
+    // as many as the budget asks and the device's binding holds.
+    let per_method = match g.transparency.method {
+        TransparencyMethod::DepthPeel => pixels * 16 * g.transparency.layers as u64,
+        TransparencyMethod::Reference => (pixels * 16 * g.transparency.reference_budget as u64).min(max_binding.unwrap_or(ASSUMED_MAX_BINDING)),
         _ => 0,
     };
     let map = (g.shadows.map_size as u64).pow(2);
@@ -118,11 +125,14 @@ pub fn gpu_memory_estimate(g: &Groom, guides: usize) -> Vec<(&'static str, u64)>
         ("ribbon corners and working memory (compute raster)", vertices * if g.transparency.method == TransparencyMethod::DepthPeel { COMPUTE_PEEL_BYTES_PER_VERTEX } else { 0 }),
         ("light's ribbon corners (compute raster)", if g.shadows.enabled { vertices / crate::render::shadow::vertex_step(g) as u64 * std::mem::size_of::<crate::gpu::types::WindowVertex>() as u64 } else { 0 }),
         ("device, pipelines and driver", DEVICE_BYTES),
-        ("framebuffers (colour + depth per layer, read back)", pixels * (8 + 4 + 16) * (layers + 1)),
-        ("per-pixel peel slots or fragment lists", pixels * per_pixel_lists),
+        ("framebuffers (colour + depth per layer, read back)", pixels * per_pixel_targets),
+        ("per-pixel peel slots or fragment lists", per_method),
         ("shadow maps (Z0, scalp, opacity; compute copies)", shadow),
     ]
 }
+
+/// The largest storage binding assumed without a device (wgpu adapters report at most 4 GiB).
+pub const ASSUMED_MAX_BINDING: u64 = 4 << 30;
 
 /// The compute peel's memory per strand vertex (window corners, 48 B, and what lavapipe allocates around its passes),
 /// measured: see [`gpu_memory_estimate`].
@@ -140,8 +150,10 @@ pub fn available_memory() -> Option<u64> {
 
 /// Refuse, before anything is allocated, a groom whose render needs more memory than this machine has available or
 /// images larger than the device draws: exit 2 naming the field, the need and the limit. `guides` is the guide count
-/// (a baked file's own), `max_texture` the device's 2D texture limit when a device is open.
-pub fn preflight(g: &Groom, guides: usize, file: &str, max_texture: Option<u32>) -> Result<(), GroomError> {
+/// (a baked file's own); with a `device`, its texture and binding limits are checked too.
+pub fn preflight(g: &Groom, guides: usize, file: &str, device: Option<&crate::render::Gpu>) -> Result<(), GroomError> {
+    let max_texture = device.map(|d| d.limits.max_texture_dimension_2d);
+    let max_binding = device.map(|d| d.max_binding_bytes());
     let invalid = |path: &str, message: String| GroomError::Invalid { file: file.to_string(), path: path.into(), message };
     if let Some(max) = max_texture {
         for (path, size) in [("outputs.width", g.outputs.width), ("outputs.height", g.outputs.height), ("shadows.map_size", g.shadows.map_size)] {
@@ -150,11 +162,11 @@ pub fn preflight(g: &Groom, guides: usize, file: &str, max_texture: Option<u32>)
             }
         }
     }
-    let need: u64 = gpu_memory_estimate(g, guides).iter().map(|(_, b)| b).sum();
+    let need: u64 = gpu_memory_estimate(g, guides, max_binding).iter().map(|(_, b)| b).sum();
     if let Some(available) = available_memory() {
         if need > available {
             let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
-            let (largest, _) = gpu_memory_estimate(g, guides).into_iter().max_by_key(|(_, b)| *b).unwrap_or(("", 0));
+            let (largest, _) = gpu_memory_estimate(g, guides, max_binding).into_iter().max_by_key(|(_, b)| *b).unwrap_or(("", 0));
             let field = if largest.starts_with("strand") || largest.starts_with("ribbon") || largest.starts_with("guides") { "guides.count" } else if largest.starts_with("shadow") { "shadows.map_size" } else { "outputs.width" };
             return Err(invalid(field, format!("rendering needs about {:.1} GiB (most for {largest}), and this machine has {:.1} GiB available (`comb check` lists the estimate)", gib(need), gib(available))));
         }

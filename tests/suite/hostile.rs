@@ -521,7 +521,7 @@ fn peak_rss(args: &[&str]) -> u64 {
 #[test]
 fn the_memory_estimate_is_not_below_a_measured_peak() {
     let loaded = groom::open(None, &["guides.count=2000".into()]).unwrap();
-    let estimate: u64 = comb::render::output::gpu_memory_estimate(&loaded.groom().groom, 2000).iter().map(|(_, b)| b).sum();
+    let estimate: u64 = comb::render::output::gpu_memory_estimate(&loaded.groom().groom, 2000, None).iter().map(|(_, b)| b).sum();
     let peak = peak_rss(&["render", "-o", "/tmp/comb-estimate.exr", "--set", "guides.count=2000"]);
     std::fs::remove_file("/tmp/comb-estimate.exr").ok();
     eprintln!("estimate {} MiB, measured peak {} MiB", estimate >> 20, peak >> 20);
