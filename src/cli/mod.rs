@@ -239,14 +239,14 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             }
             print!("{}", check_report(&input));
             // What `render` would refuse, `check` refuses too.
-            crate::render::output::preflight(&loaded.groom, guide_count(&input), &loaded.origin.display_name(), None)?;
+            crate::render::output::preflight(&loaded.groom, input.guide_count(), &loaded.origin.display_name(), None)?;
             Ok(())
         }
         Command::Bake { groom, output, strands } => {
             let input = open(&groom)?;
             check_outputs(&[Some(&output), strands.as_ref()], &groom, input.groom())?;
             if strands.is_some() {
-                crate::render::output::preflight_strands(&input.groom().groom, guide_count(&input), &input.groom().origin.display_name())?;
+                crate::render::output::preflight_strands(&input.groom().groom, input.guide_count(), &input.groom().origin.display_name())?;
             }
             let scene = bake_scene(input)?;
             let guides = groom::baked::encode(&groom::to_baked(&scene));
@@ -277,7 +277,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             let input = open(&groom)?;
             check_outputs(&[Some(&output), png.as_ref()], &groom, input.groom())?;
             let name = input.groom().origin.display_name();
-            crate::render::output::preflight(&input.groom().groom, guide_count(&input), &name, None)?;
+            crate::render::output::preflight(&input.groom().groom, input.guide_count(), &name, None)?;
             let scene = bake_scene(input)?;
             let request = render_request(&scene.loaded.groom, timings)?;
             let gpu = crate::render::Gpu::new(adapter.as_deref())?;
@@ -390,7 +390,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             let input = open(&groom)?;
             check_outputs(&[Some(&output)], &groom, input.groom())?;
             if strands {
-                crate::render::output::preflight_strands(&input.groom().groom, guide_count(&input), &input.groom().origin.display_name())?;
+                crate::render::output::preflight_strands(&input.groom().groom, input.guide_count(), &input.groom().origin.display_name())?;
             }
             let scene = bake_scene(input)?;
             let curves = if strands { strand_curves(&scene) } else { guide_curves(&scene) };
@@ -428,14 +428,6 @@ fn view(_: GroomArgs, _: Option<PathBuf>, _: Option<u64>, _: (u32, u32), _: Opti
 
 fn open(args: &GroomArgs) -> anyhow::Result<Input> {
     Ok(groom::open(args.input.as_deref(), &args.overrides)?)
-}
-
-/// Guides the input holds (a baked file's own) or will bake.
-fn guide_count(input: &Input) -> usize {
-    match input {
-        Input::Groom(g) => g.groom.guides.count as usize,
-        Input::Baked(_, set) => set.count(),
-    }
 }
 
 /// Refuse outputs that are not regular files, or that are the groom, its mesh or hair map, or each other.
@@ -513,10 +505,8 @@ pub fn schema_json() -> String {
 pub fn check_report(input: &Input) -> String {
     let loaded = input.groom();
     let g = &loaded.groom;
-    let (kind, guides) = match input {
-        Input::Groom(_) => ("groom", g.guides.count as usize),
-        Input::Baked(_, set) => ("baked guides", set.count()),
-    };
+    let kind = if matches!(input, Input::Baked(..)) { "baked guides" } else { "groom" };
+    let guides = input.guide_count();
     let strands = guides as u64 * g.strands.per_guide as u64;
     let mut out = format!("ok: {} ({kind})\n", loaded.origin.display_name());
     out += &format!("guides:    {guides} x {} control points\n", g.guides.control_points);

@@ -139,7 +139,7 @@ fn load_buffers(doc: &gltf::Document, blob: Option<&[u8]>, base: Option<&Path>) 
             gltf::buffer::Source::Bin => blob.ok_or_else(|| format!("buffer {i} is the GLB's BIN chunk, but the file has none"))?.to_vec(),
             gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
                 let (_, payload) = uri.split_once(";base64,").ok_or_else(|| format!("buffer {i}: only base64 data URIs are supported"))?;
-                base64(payload).ok_or_else(|| format!("buffer {i}: the data URI is not valid base64"))?
+                base64::decode(payload).map_err(|e| format!("buffer {i}: the data URI is not valid base64: {e}"))?
             }
             gltf::buffer::Source::Uri(uri) => read_uri(uri, base).map_err(|m| format!("buffer {i} (`{uri}`): {m}"))?,
         };
@@ -154,11 +154,11 @@ fn load_buffers(doc: &gltf::Document, blob: Option<&[u8]>, base: Option<&Path>) 
 /// A buffer file named by a relative URI, which must stay inside `base`.
 fn read_uri(uri: &str, base: Option<&Path>) -> std::result::Result<Vec<u8>, String> {
     let base = base.ok_or("an external buffer needs the glTF's folder, and this mesh has none (bundled or in memory)")?;
-    let decoded = percent_decode(uri).ok_or("the URI's %-escapes are not UTF-8")?;
-    if decoded.contains("://") || Path::new(&decoded).is_absolute() {
+    let decoded = urlencoding::decode(uri).map_err(|_| "the URI's %-escapes are not UTF-8")?;
+    if decoded.contains("://") || Path::new(decoded.as_ref()).is_absolute() {
         return Err("only relative file URIs inside the glTF's folder are read".into());
     }
-    let path = base.join(&decoded);
+    let path = base.join(decoded.as_ref());
     let inside = |p: &Path| -> std::io::Result<bool> { Ok(p.canonicalize()?.starts_with(base.canonicalize()?)) };
     match inside(&path) {
         Ok(true) => {}
@@ -166,53 +166,6 @@ fn read_uri(uri: &str, base: Option<&Path>) -> std::result::Result<Vec<u8>, Stri
         Err(e) => return Err(format!("cannot read it: {e}")),
     }
     super::read::read_regular(&path, super::read::MAX_MESH_BYTES).map_err(|e| format!("cannot read it: {e}"))
-}
-
-fn percent_decode(s: &str) -> Option<String> {
-    let bytes = s.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' && i + 2 < bytes.len() {
-            let hex = std::str::from_utf8(&bytes[i + 1..i + 3]).ok()?;
-            out.push(u8::from_str_radix(hex, 16).ok()?);
-            i += 3;
-        } else {
-            out.push(bytes[i]);
-            i += 1;
-        }
-    }
-    String::from_utf8(out).ok()
-}
-
-/// Standard base64 (with or without padding); None on any other character.
-fn base64(s: &str) -> Option<Vec<u8>> {
-    let value = |c: u8| -> Option<u32> {
-        Some(match c {
-            b'A'..=b'Z' => c - b'A',
-            b'a'..=b'z' => c - b'a' + 26,
-            b'0'..=b'9' => c - b'0' + 52,
-            b'+' => 62,
-            b'/' => 63,
-            _ => return None,
-        } as u32)
-    };
-    let s = s.trim_end_matches('=').as_bytes();
-    let mut out = Vec::with_capacity(s.len() * 3 / 4);
-    for chunk in s.chunks(4) {
-        let mut acc = 0u32;
-        for (k, &c) in chunk.iter().enumerate() {
-            acc |= value(c)? << (18 - 6 * k);
-        }
-        let bytes = acc.to_be_bytes();
-        match chunk.len() {
-            4 => out.extend_from_slice(&bytes[1..4]),
-            3 => out.extend_from_slice(&bytes[1..3]),
-            2 => out.push(bytes[1]),
-            _ => return None,
-        }
-    }
-    Some(out)
 }
 
 /// Check the accessors of a primitive comb reads (types and bounds) and return its triangle count.

@@ -99,6 +99,14 @@ impl Input {
             Input::Groom(g) | Input::Baked(g, _) => g,
         }
     }
+
+    /// Guides the input holds (a baked file's own) or will bake.
+    pub fn guide_count(&self) -> usize {
+        match self {
+            Input::Groom(g) => g.groom.guides.count as usize,
+            Input::Baked(_, set) => set.count(),
+        }
+    }
 }
 
 /// Open a groom file or a baked file (told apart by the magic), or the embedded default groom when `path` is None.

@@ -162,11 +162,12 @@ pub fn preflight(g: &Groom, guides: usize, file: &str, device: Option<&crate::re
             }
         }
     }
-    let need: u64 = gpu_memory_estimate(g, guides, max_binding).iter().map(|(_, b)| b).sum();
+    let estimate = gpu_memory_estimate(g, guides, max_binding);
+    let need: u64 = estimate.iter().map(|(_, b)| b).sum();
     if let Some(available) = available_memory() {
         if need > available {
             let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
-            let (largest, _) = gpu_memory_estimate(g, guides, max_binding).into_iter().max_by_key(|(_, b)| *b).unwrap_or(("", 0));
+            let (largest, _) = estimate.into_iter().max_by_key(|(_, b)| *b).unwrap_or(("", 0));
             let field = if largest.starts_with("strand") || largest.starts_with("ribbon") || largest.starts_with("guides") { "guides.count" } else if largest.starts_with("shadow") { "shadows.map_size" } else { "outputs.width" };
             return Err(invalid(field, format!("rendering needs about {:.1} GiB (most for {largest}), and this machine has {:.1} GiB available (`comb check` lists the estimate)", gib(need), gib(available))));
         }

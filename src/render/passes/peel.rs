@@ -13,6 +13,7 @@ use crate::render::record::PassId;
 use crate::render::ribbon::RibbonKind;
 use crate::render::shadow::ShadowMaps;
 use crate::render::targets::{self, Target, COLOR_FORMAT, DEPTH_FORMAT};
+use super::composite::{over_base, under};
 use super::hair::copy_whole;
 use super::{FrameCtx, HairLayers, Over, ScalpLayers};
 
@@ -154,27 +155,6 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
     }
     let depth_has_hair = nearest.is_some();
     Ok(HairLayers { base: scalp.color, over: Over::Peeled(colors), depth: nearest.unwrap_or(scalp.depth), depth_has_hair })
-}
-
-/// One layer under what is in front of it: `acc += (1 - acc.a) layer` (passes/composite.rs `composite_under`, one layer
-/// at a time).
-fn under(acc: &mut [f32], layer: &[f32]) {
-    for (a, src) in acc.chunks_exact_mut(4).zip(layer.chunks_exact(4)) {
-        let t = 1.0 - a[3];
-        for c in 0..4 {
-            a[c] += t * src[c];
-        }
-    }
-}
-
-/// The accumulated layers over the base: `base = acc + (1 - acc.a) base`.
-fn over_base(acc: &[f32], base: &mut [f32]) {
-    for (out, a) in base.chunks_exact_mut(4).zip(acc.chunks_exact(4)) {
-        let t = 1.0 - a[3];
-        for c in 0..4 {
-            out[c] = a[c] + t * out[c];
-        }
-    }
 }
 
 /// Compute peeling: k layers in three passes.

@@ -84,13 +84,17 @@ pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<Read, GpuError> {
 
 /// The scalp's colour with the path's layers composited over it.
 fn composite(ctx: &FrameCtx, hair: &HairLayers, peels: &[Vec<f32>]) -> Result<Vec<f32>, GpuError> {
+    // The exact path composited over the scalp already: no base to read.
+    if let Over::Exact { pixels, .. } = &hair.over {
+        return Ok(pixels.clone());
+    }
     let gpu = ctx.gpu;
     let mut base = targets::read(gpu, &hair.base)?;
     match &hair.over {
-        Over::Nothing => {}
+        // Exact returned above.
+        Over::Nothing | Over::Exact { .. } => {}
         Over::Peeled(_) | Over::Nearest(_) => composite_under(peels, &mut base),
         Over::Weighted { accum, revealage } => composite_weighted(&targets::read(gpu, accum)?, &targets::read(gpu, revealage)?, &mut base),
-        Over::Exact { pixels, .. } => base.copy_from_slice(pixels),
     }
     Ok(base)
 }
