@@ -121,7 +121,7 @@ impl Renderer {
             HairPath::FragmentLists => fragment_lists::run(&ctx, scalp, shadows)?,
             HairPath::DepthPeel { layers, raster } => match (raster.raster, &self.pipes.compute_raster) {
                 (Rasterizer::Compute, Some(stage)) => peel::compute(&ctx, stage, *layers, scalp),
-                _ => peel::raster(&ctx, peel::Loop::DepthPeel { layers: *layers, why_raster: if raster.why.is_empty() { "hardware" } else { raster.why } }, scalp, shadows)?,
+                _ => peel::raster(&ctx, peel::Loop::DepthPeel { layers: *layers, why_raster: raster.reason() }, scalp, shadows)?,
             },
         };
         let hair = hair::depth(&ctx, hair);

@@ -39,6 +39,13 @@ pub struct RasterChoice {
     pub why: &'static str,
 }
 
+impl RasterChoice {
+    /// Why the hardware passes run, as `--explain` words it (`hardware` when the groom asked for them).
+    pub fn reason(&self) -> &'static str {
+        if self.why.is_empty() { "hardware" } else { self.why }
+    }
+}
+
 /// The deep opacity maps from the light.
 #[derive(Clone, Debug)]
 pub struct LightPlan {

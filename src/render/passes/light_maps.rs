@@ -44,7 +44,7 @@ pub fn run(ctx: &FrameCtx, plan: &LightPlan) -> Result<ShadowMaps, GpuError> {
         });
         return Ok(maps);
     }
-    let reason = if plan.raster.why.is_empty() { "hardware" } else { plan.raster.why };
+    let reason = plan.raster.reason();
     ctx.timed(PassId::ShadowZ0, format!("{why}: the nearest hair depth from the light (Z0) (shadows.raster: {reason})"), |enc| {
         let mut pass = pipeline::render_pass(enc, "comb.shadow.z0", &[], Some((&maps.z0.view, pipeline::CLEAR_DEPTH)), None);
         pipes.ribbon.draw(&mut pass, RibbonKind::DepthOnly, &light_bind, &scene.strands, &scene.binds, &[]);
