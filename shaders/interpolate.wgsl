@@ -159,5 +159,5 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     // The tip: one-sided.
     write_vertex(base + v - 1u, last, tangent(last - before, n));
     let variation = 2.0 * unit_f32(strand_hash(params.seed, guide, strand, SALT_VARIATION)) - 1.0;
-    strand_attrs[local] = StrandAttr(params.radius, variation, guide_uvs[guide]);
+    strand_attrs[local] = StrandAttr(select(params.radius, g.radius, g.radius >= 0.0), variation, guide_uvs[guide]);
 }

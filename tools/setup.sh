@@ -2,6 +2,9 @@
 # Installs the system and Python tooling the comb pipeline's tests need:
 #   - lavapipe (software Vulkan) + vulkan-tools, Xvfb/xauth for xvfb-run
 #   - a Python venv at <repo>/.venv with usd-core (pxr) and OpenImageIO
+#   - a second venv at <repo>/.venv-blender with Blender as the Python module bpy (it pins
+#     numpy 1.x, which OpenImageIO's wheel does not take, hence its own venv); skipped when
+#     COMB_SKIP_BLENDER=1 (a quick local setup: the Blender tests then say they were skipped)
 # Idempotent: when everything is already there it only runs a few checks.
 # Runs as root on Debian 12 (uses sudo for apt-get when not root).
 set -euo pipefail
@@ -12,6 +15,8 @@ VENV="$ROOT/.venv"
 # Pinned PyPI versions (both ship manylinux x86_64 wheels for CPython 3.11).
 USD_CORE_SPEC="${USD_CORE_SPEC:-usd-core==26.11}"
 OIIO_SPEC="${OIIO_SPEC:-OpenImageIO==3.2.2.0}"
+BPY_SPEC="${BPY_SPEC:-bpy==5.0.1}"
+BLENDER_VENV="$ROOT/.venv-blender"
 
 APT_PACKAGES=(
     mesa-vulkan-drivers # lavapipe software Vulkan ICD
@@ -65,6 +70,25 @@ if [ "${#pip_pkgs[@]}" -gt 0 ]; then
     "$PY" -m pip install --quiet --disable-pip-version-check "${pip_pkgs[@]}"
 else
     log "Python packages already installed"
+fi
+
+# ---- Blender (bpy) -------------------------------------------------------------
+if [ "${COMB_SKIP_BLENDER:-0}" = "1" ]; then
+    log "COMB_SKIP_BLENDER=1: not installing Blender (bpy); its tests will be skipped"
+else
+    BPY="$BLENDER_VENV/bin/python"
+    if [ ! -x "$BPY" ] || ! "$BPY" -c 'import sys' >/dev/null 2>&1; then
+        log "creating venv at $BLENDER_VENV"
+        rm -rf "$BLENDER_VENV"
+        python3 -m venv "$BLENDER_VENV"
+    fi
+    if ! "$BPY" -c 'import bpy' >/dev/null 2>&1; then
+        log "pip installing: $BPY_SPEC (about 374 MB)"
+        "$BPY" -m pip install --quiet --disable-pip-version-check "$BPY_SPEC"
+    else
+        log "Blender (bpy) already installed"
+    fi
+    "$BPY" -c 'import bpy; print(f"Blender {bpy.app.version_string} (bpy) at {bpy.__file__}")' 2>/dev/null | tail -1
 fi
 
 # ---- Verify and report -------------------------------------------------------

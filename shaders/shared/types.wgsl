@@ -19,7 +19,8 @@ struct Guide {
     root: vec3<f32>,
     length: f32,
     normal: vec3<f32>,
-    _pad0: f32,
+    // Root radius of this guide's strands (an imported file's widths / 2); negative: params.radius.
+    radius: f32,
 }
 
 struct StrandVertex {

@@ -59,7 +59,7 @@ impl Case {
 
     /// Strands the scene draws.
     pub fn strands(&self) -> u64 {
-        self.scene.guides.count() as u64 * self.scene.loaded.groom.strands.per_guide as u64
+        self.scene.guides.count() as u64 * self.scene.loaded.groom.strands.drawn_per_guide() as u64
     }
 
     /// Median, min and max frame time.

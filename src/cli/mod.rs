@@ -171,6 +171,9 @@ pub enum Command {
         /// Export every interpolated strand instead of the guides.
         #[arg(long)]
         strands: bool,
+        /// Also write the shot: the scalp mesh (UsdGeomMesh), the camera (UsdGeomCamera) and the light (UsdLuxSphereLight).
+        #[arg(long)]
+        scene: bool,
     },
 }
 
@@ -242,9 +245,14 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             if let Input::Groom(_) = input {
                 groom::load_hair_map(loaded)?;
             }
-            print!("{}", check_report(&input));
+            // Imported guides are counted by reading (and binding) the file: a bad curves file fails `check` too.
+            let guides = match &input {
+                Input::Groom(g) if g.groom.guides.source.is_some() => bake_scene(Input::Groom(g.clone()))?.guides.count(),
+                _ => input.guide_count(),
+            };
+            print!("{}", check_report(&input, guides));
             // What `render` would refuse, `check` refuses too.
-            crate::render::output::preflight(&loaded.groom, input.guide_count(), &loaded.origin.display_name(), None)?;
+            crate::render::output::preflight(&loaded.groom, guides, &loaded.origin.display_name(), None)?;
             Ok(())
         }
         Command::Bake { groom, output, strands } => {
@@ -391,7 +399,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             eprintln!("bench: {:.0} s on {}; wrote {}", report.header.seconds, report.header.adapter, written.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
             Ok(())
         }
-        Command::ExportUsd { groom, output, strands } => {
+        Command::ExportUsd { groom, output, strands, scene: scene_too } => {
             let input = open(&groom)?;
             check_outputs(&[Some(&output)], &groom, input.groom())?;
             if strands {
@@ -404,7 +412,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 meters_per_unit: 1.0,
                 doc: format!("comb {} export of {}", env!("CARGO_PKG_VERSION"), scene.loaded.origin.display_name()),
             };
-            write(&output, usd::to_usda(&curves, &info).as_bytes())?;
+            let g = &scene.loaded.groom;
+            let shot = usd::Shot { mesh: &scene.mesh, camera: &g.camera, light: &g.light, aspect: g.outputs.width as f32 / g.outputs.height as f32 };
+            write(&output, usd::to_usda(&curves, &info, scene_too.then_some(&shot)).as_bytes())?;
             eprintln!("wrote {} curves -> {}", curves.vertex_counts.len(), output.display());
             Ok(())
         }
@@ -442,6 +452,7 @@ fn check_outputs(outputs: &[Option<&PathBuf>], args: &GroomArgs, loaded: &groom:
     let mut inputs: Vec<(PathBuf, &str)> = args.input.iter().map(|p| (p.clone(), "input groom")).collect();
     inputs.extend(loaded.origin.resolve(&g.scalp.mesh).map(|p| (p, "scalp mesh")));
     inputs.extend(g.scalp.hair_map.as_ref().and_then(|m| loaded.origin.resolve(m)).map(|p| (p, "hair map")));
+    inputs.extend(g.guides.source.as_ref().and_then(|m| loaded.origin.resolve(m)).map(|p| (p, "guides source")));
     let inputs: Vec<(&Path, &str)> = inputs.iter().map(|(p, w)| (p.as_path(), *w)).collect();
     Ok(crate::export::atomic::check_outputs(&outputs, &inputs)?)
 }
@@ -454,7 +465,14 @@ fn bake_scene(input: Input) -> anyhow::Result<Scene> {
     }
     let scene = groom::scene(input);
     spinner.finish_and_clear();
-    Ok(scene?)
+    let scene = scene?;
+    if let Some(report) = &scene.import {
+        eprintln!("imported {}", report.summary());
+        if let Some(w) = report.warning() {
+            eprintln!("warning: {w}");
+        }
+    }
+    Ok(scene)
 }
 
 
@@ -507,12 +525,11 @@ pub fn schema_json() -> String {
 }
 
 /// `comb check`: counts and estimated memory.
-pub fn check_report(input: &Input) -> String {
+pub fn check_report(input: &Input, guides: usize) -> String {
     let loaded = input.groom();
     let g = &loaded.groom;
     let kind = if matches!(input, Input::Baked(..)) { "baked guides" } else { "groom" };
-    let guides = input.guide_count();
-    let strands = guides as u64 * g.strands.per_guide as u64;
+    let strands = guides as u64 * g.strands.drawn_per_guide() as u64;
     let mut out = format!("ok: {} ({kind})\n", loaded.origin.display_name());
     out += &format!("guides:    {guides} x {} control points\n", g.guides.control_points);
     out += &format!("strands:   {strands} ({} per guide)\n", g.strands.per_guide);

@@ -17,6 +17,9 @@ pub fn strands_as_baked(scene: &Scene) -> baked::Baked {
         uvs: strands.root_uv.clone(),
         lengths: (0..strands.count()).map(|s| scene.guides.lengths[s / per.max(1)]).collect(),
         roots,
+        radius: if scene.guides.radius.is_empty() { vec![] } else { strands.radius.clone() },
+        color: if scene.guides.color.is_empty() { vec![] } else { (0..strands.count()).map(|s| scene.guides.color[s / per.max(1)]).collect() },
+        group: if scene.guides.group.is_empty() { vec![] } else { (0..strands.count()).map(|s| scene.guides.group[s / per.max(1)]).collect() },
         points: strands.positions,
     };
     let mut baked = crate::groom::to_baked(scene);
@@ -31,28 +34,41 @@ fn taper(radius: f32, n: usize) -> impl Iterator<Item = f32> {
 /// The guides of a scene as USD curves.
 pub fn guide_curves(scene: &Scene) -> Curves {
     let g = &scene.loaded.groom;
-    let n = scene.guides.control_points as usize;
+    let set = &scene.guides;
+    let n = set.control_points as usize;
     let base = color::strand_color(g.strands.color, 0.0, 0.0);
     Curves {
-        vertex_counts: vec![n as u32; scene.guides.count()],
-        points: scene.guides.points.clone(),
-        widths: (0..scene.guides.count()).flat_map(|_| taper(g.strands.radius, n)).collect(),
-        colors: vec![base; scene.guides.count()],
-        root_uvs: scene.guides.uvs.clone(),
+        vertex_counts: vec![n as u32; set.count()],
+        points: set.points.clone(),
+        widths: (0..set.count()).flat_map(|i| taper(set.radius_of(i, g.strands.radius), n)).collect(),
+        colors: (0..set.count()).map(|i| set.color.get(i).copied().unwrap_or(base)).collect(),
+        root_uvs: set.uvs.clone(),
+        guide: vec![true; set.count()],
+        group: (0..set.count()).map(|i| set.group.get(i).copied().unwrap_or(0)).collect(),
     }
 }
 
-/// The interpolated strands of a scene as USD curves.
+/// The interpolated strands of a scene as USD curves. Strand 0 of each guide follows it exactly and is flagged
+/// `groom_guide`; with `strands.per_guide = 0` every strand is its guide.
 pub fn strand_curves(scene: &Scene) -> Curves {
     let g = &scene.loaded.groom;
-    let strands = interpolate::interpolate(&scene.guides, &interpolate::InterpolateParams::from_groom(g));
-    let v = strands.vertices as usize;
+    let set = &scene.guides;
+    let params = interpolate::InterpolateParams::from_groom(g);
+    let strands = interpolate::interpolate(set, &params);
+    let (v, per) = (strands.vertices as usize, params.strands_per_guide.max(1) as usize);
+    let imported = |s: usize| set.color.get(s / per).copied();
     Curves {
         vertex_counts: vec![v as u32; strands.count()],
         widths: strands.radius.iter().flat_map(|&r| taper(r, v)).collect(),
-        colors: strands.variation.iter().map(|&f| color::strand_color(g.strands.color, g.strands.color_variation, f)).collect(),
+        colors: strands
+            .variation
+            .iter()
+            .enumerate()
+            .map(|(s, &f)| imported(s).unwrap_or_else(|| color::strand_color(g.strands.color, g.strands.color_variation, f)))
+            .collect(),
         root_uvs: strands.root_uv.clone(),
+        guide: (0..strands.count()).map(|s| s % per == 0).collect(),
+        group: (0..strands.count()).map(|s| set.group.get(s / per).copied().unwrap_or(0)).collect(),
         points: strands.positions,
     }
 }
-

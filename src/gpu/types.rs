@@ -42,8 +42,8 @@ pub struct Guide {
     pub length: f32,
     /// Unit root normal.
     pub normal: [f32; 3],
-    /// Padding.
-    pub _pad0: f32,
+    /// Root radius of this guide's strands (an imported file's widths / 2); negative: the uniforms' radius.
+    pub radius: f32,
 }
 
 /// One interpolated vertex. Keep in sync with `StrandVertex` in types.wgsl.
@@ -168,7 +168,7 @@ pub fn layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
     }
     vec![
         layout!(InterpolateUniforms { guide_count, strands_per_guide, vertices, control_points, seed, first_strand, strand_count, _pad0, spread, noise_amplitude, noise_frequency, radius }),
-        layout!(Guide { root, length, normal, _pad0 }),
+        layout!(Guide { root, length, normal, radius }),
         layout!(StrandVertex { position, _pad0, tangent, _pad1 }),
         layout!(StrandAttr { radius, variation, root_uv }),
         layout!(PeelParams { layers, first_segment, segments, strands, layers_per_binding, tiles_listed, _pad0, _pad1 }),

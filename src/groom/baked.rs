@@ -5,12 +5,12 @@
 //! ```text
 //! offset size  field
 //!      0    8  magic  b"COMBGDS\0"
-//!      8    4  format version (1)
+//!      8    4  format version (2; version 1 files, without per-guide attributes, are read too)
 //!     12    4  guide count G
 //!     16    4  control points per guide C
 //!     20    4  groom RON length R (bytes, UTF-8)
 //!     24    4  groom origin length O (bytes, UTF-8: the groom's absolute path, or "" when embedded)
-//!     28    4  reserved (0)
+//!     28    4  attribute flags: 1 radius, 2 colour, 4 group (version 2; 0 in version 1)
 //!     32    8  FNV-1a 64 of everything after the header
 //!     40   24  reserved (0)
 //!     64    R  groom RON, then O origin bytes, then zero padding to a multiple of 4
@@ -19,6 +19,9 @@
 //!      .   8G  root UVs         [f32; 2]
 //!      .   4G  guide lengths    f32
 //!      . 12GC  control points   [f32; 3], guide-major, root first
+//!      .   4G  root radius      f32        (flag 1: imported widths / 2)
+//!      .  12G  colour           [f32; 3]   (flag 2: imported displayColor, linear)
+//!      .   4G  group id         u32        (flag 4: imported groom_group_id)
 //! ```
 //!
 //! The reader checks magic, version and every count against the file length before
@@ -33,7 +36,25 @@ use std::path::Path;
 /// File magic of baked guides.
 pub const MAGIC: [u8; 8] = *b"COMBGDS\0";
 /// Current format version.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
+/// Attribute flag: per-guide root radius.
+pub const HAS_RADIUS: u32 = 1;
+/// Attribute flag: per-guide colour.
+pub const HAS_COLOR: u32 = 2;
+/// Attribute flag: per-guide group id.
+pub const HAS_GROUP: u32 = 4;
+
+/// The attribute flags of a guide set (which optional per-guide arrays it carries).
+fn flags_of(g: &GuideSet) -> u32 {
+    let on = |v: bool, f: u32| if v { f } else { 0 };
+    on(!g.radius.is_empty(), HAS_RADIUS) | on(!g.color.is_empty(), HAS_COLOR) | on(!g.group.is_empty(), HAS_GROUP)
+}
+
+/// Bytes per guide of the optional arrays `flags` names.
+fn attr_bytes(flags: u32) -> u64 {
+    let on = |f: u32, n: u64| if flags & f != 0 { n } else { 0 };
+    on(HAS_RADIUS, 4) + on(HAS_COLOR, 12) + on(HAS_GROUP, 4)
+}
 /// Header size in bytes.
 pub const HEADER_SIZE: usize = 64;
 /// Largest groom text accepted (a groom is a few KiB).
@@ -82,9 +103,12 @@ pub fn encode(baked: &Baked) -> Vec<u8> {
     body.extend_from_slice(bytemuck::cast_slice(&g.uvs));
     body.extend_from_slice(bytemuck::cast_slice(&g.lengths));
     body.extend_from_slice(bytemuck::cast_slice(&g.points));
+    body.extend_from_slice(bytemuck::cast_slice(&g.radius));
+    body.extend_from_slice(bytemuck::cast_slice(&g.color));
+    body.extend_from_slice(bytemuck::cast_slice(&g.group));
     let mut out = Vec::with_capacity(HEADER_SIZE + body.len());
     out.extend_from_slice(&MAGIC);
-    for v in [FORMAT_VERSION, g.count() as u32, g.control_points, baked.groom_ron.len() as u32, baked.origin.len() as u32, 0] {
+    for v in [FORMAT_VERSION, g.count() as u32, g.control_points, baked.groom_ron.len() as u32, baked.origin.len() as u32, flags_of(g)] {
         out.extend_from_slice(&v.to_le_bytes());
     }
     out.extend_from_slice(&fnv1a64(&body).to_le_bytes());
@@ -98,6 +122,7 @@ struct Header {
     control_points: usize,
     groom_len: usize,
     origin_len: usize,
+    flags: u32,
     checksum: u64,
 }
 
@@ -115,16 +140,21 @@ fn check_header(head: &[u8], file_len: u64, name: &str) -> Result<Header> {
         return Err(err("wrong magic (expected COMBGDS)".into()));
     }
     let version = u32_at(head, 8);
-    if version != FORMAT_VERSION {
-        return Err(err(format!("format version {version} is not supported (this comb reads {FORMAT_VERSION})")));
+    if version != 1 && version != FORMAT_VERSION {
+        return Err(err(format!("format version {version} is not supported (this comb reads 1 and {FORMAT_VERSION})")));
     }
     let header = Header {
         guides: u32_at(head, 12) as usize,
         control_points: u32_at(head, 16) as usize,
         groom_len: u32_at(head, 20) as usize,
         origin_len: u32_at(head, 24) as usize,
+        flags: u32_at(head, 28),
         checksum: u64::from_le_bytes(head[32..40].try_into().expect("8 bytes")),
     };
+    let known = HAS_RADIUS | HAS_COLOR | HAS_GROUP;
+    if (version == 1 && header.flags != 0) || header.flags & !known != 0 {
+        return Err(err(format!("attribute flags {:#x} are not valid for format version {version} (known: radius 1, colour 2, group 4)", header.flags)));
+    }
     if header.control_points < 2 || header.control_points > 64 {
         return Err(err(format!("{} control points per guide is outside 2 ..= 64", header.control_points)));
     }
@@ -132,7 +162,7 @@ fn check_header(head: &[u8], file_len: u64, name: &str) -> Result<Header> {
         return Err(err("groom text length is implausibly large".into()));
     }
     let expected = (|| {
-        let per_guide = 36u64.checked_add(12u64.checked_mul(header.control_points as u64)?)?;
+        let per_guide = (36 + attr_bytes(header.flags)).checked_add(12u64.checked_mul(header.control_points as u64)?)?;
         let arrays = per_guide.checked_mul(header.guides as u64)?;
         (HEADER_SIZE as u64).checked_add(padded(header.groom_len + header.origin_len) as u64)?.checked_add(arrays)
     })()
@@ -161,6 +191,12 @@ pub struct GuidesView<'a> {
     pub lengths: &'a [f32],
     /// Control points, guide-major.
     pub points: &'a [Vec3],
+    /// Per-guide root radius (empty when the file has none).
+    pub radius: &'a [f32],
+    /// Per-guide linear colour (empty when the file has none).
+    pub color: &'a [Vec3],
+    /// Per-guide group id (empty when the file has none).
+    pub group: &'a [u32],
     /// The groom RON text.
     pub groom_ron: &'a str,
     /// The groom origin.
@@ -193,16 +229,21 @@ pub fn view<'a>(bytes: &'a [u8], name: &str) -> Result<GuidesView<'a>> {
     let uvs: &[Vec2] = bytemuck::cast_slice(cast(take(8 * g))?);
     let lengths = cast(take(4 * g))?;
     let points = vec3s(cast(take(12 * g * c))?);
+    let on = |f: u32| if header.flags & f != 0 { g } else { 0 };
+    let radius = cast(take(4 * on(HAS_RADIUS)))?;
+    let color = vec3s(cast(take(12 * on(HAS_COLOR)))?);
+    let group: &[u32] = bytemuck::cast_slice(cast(take(4 * on(HAS_GROUP)))?);
     if g == 0 {
         return Err(err("holds no guides".into()));
     }
-    if points.iter().chain(roots).chain(normals).any(|v| !v.is_finite()) || uvs.iter().any(|uv| !uv.is_finite()) || lengths.iter().any(|l| !l.is_finite() || *l < 0.0) {
+    let bad = |x: &f32| !x.is_finite() || *x < 0.0;
+    if points.iter().chain(roots).chain(normals).chain(color).any(|v| !v.is_finite()) || uvs.iter().any(|uv| !uv.is_finite()) || lengths.iter().chain(radius).any(bad) {
         return Err(err("contains NaN, infinite or negative values".into()));
     }
     if let Some(i) = normals.iter().position(|n| (n.length() - 1.0).abs() > 1e-3) {
         return Err(err(format!("root normal {i} has length {} (normals are unit vectors)", normals[i].length())));
     }
-    Ok(GuidesView { control_points: c as u32, roots, normals, uvs, lengths, points, groom_ron, origin })
+    Ok(GuidesView { control_points: c as u32, roots, normals, uvs, lengths, points, radius, color, group, groom_ron, origin })
 }
 
 /// Parse a baked file held in memory into owned arrays. `name` names it in errors.
@@ -221,6 +262,9 @@ pub fn decode(bytes: &[u8], name: &str) -> Result<Baked> {
         uvs: v.uvs.to_vec(),
         lengths: v.lengths.to_vec(),
         points: v.points.to_vec(),
+        radius: v.radius.to_vec(),
+        color: v.color.to_vec(),
+        group: v.group.to_vec(),
     };
     Ok(Baked { guides, groom_ron: v.groom_ron.to_string(), origin: v.origin.to_string() })
 }

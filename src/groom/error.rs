@@ -97,6 +97,14 @@ pub enum GroomError {
         /// What is wrong and how many guides fit.
         message: String,
     },
+    /// A curves file (USD, cyHair) that cannot be read or used: truncated, counts past its end, NaN points, no curves.
+    #[error("{path}: {message}")]
+    Curves {
+        /// The file (and prim, for USD).
+        path: String,
+        /// What is wrong, with the value and what is allowed.
+        message: String,
+    },
     /// A baked guide file that is truncated, corrupt or hostile.
     #[error("{path}: not a valid baked guide file: {message}")]
     Baked {

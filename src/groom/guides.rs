@@ -21,6 +21,12 @@ pub struct GuideSet {
     pub lengths: Vec<f32>,
     /// `count x control_points` points, guide-major, root first.
     pub points: Vec<Vec3>,
+    /// Root radius of each guide's strands, from an imported file's widths; empty: `strands.radius` for all.
+    pub radius: Vec<f32>,
+    /// Linear RGB colour of each guide, from an imported file's `displayColor`; empty: `strands.color` for all.
+    pub color: Vec<Vec3>,
+    /// Group id of each guide, from an imported file's `groom_group_id`; empty: group 0 for all.
+    pub group: Vec<u32>,
 }
 
 impl GuideSet {
@@ -33,6 +39,11 @@ impl GuideSet {
     pub fn guide(&self, i: usize) -> &[Vec3] {
         let n = self.control_points as usize;
         &self.points[i * n..(i + 1) * n]
+    }
+
+    /// The root radius of guide `i`'s strands: the file's, or `fallback` (`strands.radius`).
+    pub fn radius_of(&self, i: usize, fallback: f32) -> f32 {
+        self.radius.get(i).copied().unwrap_or(fallback)
     }
 
     /// Axis-aligned bounds of roots and control points.
@@ -62,5 +73,6 @@ pub fn build(roots: Roots, control_points: u32) -> GuideSet {
         uvs: roots.uvs,
         lengths: roots.lengths,
         points,
+        ..GuideSet::default()
     }
 }

@@ -1,9 +1,12 @@
 //! The asset side of comb, with no GPU, window or command line: groom file in, validated settings, scalp mesh, hair map and baked guides out.
 
 pub mod baked;
+pub mod bind;
+pub mod color;
 pub mod error;
 pub mod guides;
 pub mod hairmap;
+pub mod import;
 pub mod load;
 pub mod mesh;
 pub mod outputs;
@@ -28,6 +31,8 @@ pub struct Scene {
     pub mesh: mesh::Mesh,
     /// The baked guides.
     pub guides: GuideSet,
+    /// What an import found (None for generated guides and baked files).
+    pub import: Option<import::Report>,
 }
 
 /// Load the scalp mesh a groom names.
@@ -59,12 +64,17 @@ pub fn bake_guides(groom: &Groom, mesh: &mesh::Mesh, hair_map: Option<&hairmap::
     Ok(guides::build(roots, groom.guides.control_points))
 }
 
-/// Load assets and bake guides for a loaded groom.
+/// Load assets and bake guides for a loaded groom: grown on the scalp, or imported from `guides.source` and bound to it.
 pub fn bake(loaded: LoadedGroom) -> Result<Scene> {
     let mesh = load_mesh(&loaded)?;
     let hair_map = load_hair_map(&loaded)?;
-    let guides = bake_guides(&loaded.groom, &mesh, hair_map.as_ref(), &loaded.origin.display_name())?;
-    Ok(Scene { loaded, mesh, guides })
+    let (guides, import) = if loaded.groom.guides.source.is_some() {
+        let (g, report) = import::guides(&loaded.groom, &loaded.origin, &mesh, hair_map.as_ref())?;
+        (g, Some(report))
+    } else {
+        (bake_guides(&loaded.groom, &mesh, hair_map.as_ref(), &loaded.origin.display_name())?, None)
+    };
+    Ok(Scene { loaded, mesh, guides, import })
 }
 
 /// The baked-file form of a scene.
@@ -80,7 +90,12 @@ pub fn to_baked(scene: &Scene) -> baked::Baked {
 /// hair map paths and the maximum length agree (a baked file's guides stay valid; the
 /// viewer re-bakes only when this is false).
 pub fn same_guides(a: &Groom, b: &Groom) -> bool {
-    a.guides == b.guides && a.scalp.mesh == b.scalp.mesh && a.scalp.hair_map == b.scalp.hair_map && a.strands.max_length == b.strands.max_length
+    a.guides == b.guides
+        && a.scalp.mesh == b.scalp.mesh
+        && a.scalp.hair_map == b.scalp.hair_map
+        && a.strands.max_length == b.strands.max_length
+        // Imported curves without widths or colours take these from the groom.
+        && (a.guides.source.is_none() || (a.strands.radius == b.strands.radius && a.strands.color == b.strands.color))
 }
 
 /// What a path given on the command line turned out to be.
@@ -103,6 +118,7 @@ impl Input {
     /// Guides the input holds (a baked file's own) or will bake.
     pub fn guide_count(&self) -> usize {
         match self {
+            // An imported file's count is known once it is read; the estimate before it takes guides.count.
             Input::Groom(g) => g.groom.guides.count as usize,
             Input::Baked(_, set) => set.count(),
         }
@@ -143,7 +159,7 @@ pub fn scene(input: Input) -> Result<Scene> {
         Input::Groom(g) => bake(g),
         Input::Baked(g, guides) => {
             let mesh = load_mesh(&g)?;
-            Ok(Scene { loaded: g, mesh, guides })
+            Ok(Scene { loaded: g, mesh, guides, import: None })
         }
     }
 }

@@ -350,12 +350,36 @@ section! {
     }
 }
 
+choice! {
+    /// Which curves of an imported file become guides.
+    pub enum Take {
+        /// Every curve.
+        All = "all",
+        /// Only the curves whose `primvars:groom_guide` is 1 (a dense groom's guides).
+        Flagged = "flagged",
+    }
+}
+
 section! {
     /// Guide hairs: the baked, simulated-or-authored curves strands follow.
     pub struct Guides in guides {
-        /// Number of guide hairs placed on the scalp.
+        /// Curves file the guides come from, relative to the groom file: USD (.usda, .usdc, .usdz: every BasisCurves prim, or guides.prim) or cyHair (.hair). None grows guides.count straight guides on the scalp. comb works in metres, like glTF: USD points are scaled by the stage's metersPerUnit (and its upAxis turned to Y), then by guides.scale. Each curve is resampled to guides.control_points points at even curve parameters and bound to the scalp mesh (root UV, normal).
+        source: Option<String> = None => other;
+        /// USD prim path to read (e.g. "/Groom/hair"); None reads every BasisCurves prim on the stage.
+        prim: Option<String> = None => other;
+        /// Which curves of the file become guides: all, or flagged (primvars:groom_guide = 1).
+        take: Take = Take::All => other;
+        /// A cyHair file is Z-up (as the published models are): turn it to comb's Y-up. USD stages say their own upAxis.
+        z_up: bool = true => other;
+        /// Multiplies imported points and widths, after USD's metersPerUnit (0.01 for a cyHair model in centimetres).
+        scale: f32 = 1.0 => num(1e-6, 1e6, "");
+        /// Imported roots farther than this from the scalp mesh are reported (how many, the worst distance); they stay where the file put them.
+        bind_tolerance: f32 = 0.01 => num(0, 1000, "scene units");
+        /// Imported curves keep the file's widths as their root radius (widths / 2); false uses strands.radius.
+        file_widths: bool = true => other;
+        /// Number of guide hairs placed on the scalp (generated guides; an imported file has its own count).
         count: u32 = 400 => num(1, 1_000_000, "count");
-        /// Control points per guide, root to tip.
+        /// Control points per guide, root to tip (imported curves are resampled to this many).
         control_points: u32 = 8 => num(2, 64, "count");
         /// Seed of the placement PRNG: the same seed gives byte-identical guides.
         seed: u32 = 1 => num(0, u32::MAX, "");
@@ -365,7 +389,7 @@ section! {
 section! {
     /// Strands interpolated around each guide on the GPU (and by the CPU twin).
     pub struct Strands in strands {
-        /// Strands interpolated from each guide (strand 0 follows its guide exactly).
+        /// Strands interpolated from each guide (strand 0 follows its guide exactly). 0: the curves are the strands: each guide is drawn once, as it is (no spread, no noise), the mode for a file that already holds every strand.
         per_guide: u32 = 64 => num(0, 64, "count");
         /// Vertices per strand, root to tip (Catmull-Rom resampled).
         vertices: u32 = 20 => num(2, 64, "count");
@@ -505,6 +529,22 @@ section! {
         height: u32 = 1080 => num(1, 16384, "pixels");
         /// EXR parts to write: beauty, alpha, depth, peel.N, opacity.N, shadow, reference.
         layers: Vec<String> = vec!["beauty".to_string(), "depth".to_string()] => other;
+    }
+}
+
+impl Camera {
+    /// The orbit camera's eye: `distance` from `target`, yawed about +Y (0 looks down -Z) and pitched up from the horizon.
+    pub fn eye(&self) -> glam::Vec3 {
+        let (yaw, pitch) = (self.yaw.to_radians(), self.pitch.to_radians());
+        let dir = glam::Vec3::new(pitch.cos() * yaw.sin(), pitch.sin(), pitch.cos() * yaw.cos());
+        glam::Vec3::from(self.target) + dir * self.distance
+    }
+}
+
+impl Strands {
+    /// Strands drawn per guide: `per_guide`, or 1 when it is 0 (the curves are the strands, each drawn once as it is).
+    pub fn drawn_per_guide(&self) -> u32 {
+        self.per_guide.max(1)
     }
 }
 

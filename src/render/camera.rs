@@ -23,10 +23,8 @@ pub struct Camera {
 impl Camera {
     /// Orbit around `target`: yaw about +Y (0 looks down -Z), pitch up from the horizon.
     pub fn orbit(s: &CameraSettings, width: u32, height: u32) -> Camera {
-        let (yaw, pitch) = (s.yaw.to_radians(), s.pitch.to_radians());
         let target = Vec3::from(s.target);
-        let dir = Vec3::new(pitch.cos() * yaw.sin(), pitch.sin(), pitch.cos() * yaw.cos());
-        let eye = target + dir * s.distance;
+        let eye = s.eye();
         let view = Mat4::look_at_rh(eye, target, Vec3::Y);
         let aspect = width.max(1) as f32 / height.max(1) as f32;
         let fov = s.fov.to_radians();

@@ -98,7 +98,7 @@ pub fn pass_report(frame: &Frame, explain: bool) -> String {
 /// `max_binding` is the device's largest storage binding when one is open (the fragment lists are capped at it); without
 /// a device, [`ASSUMED_MAX_BINDING`].
 pub fn gpu_memory_estimate(g: &Groom, guides: usize, max_binding: Option<u64>) -> Vec<(&'static str, u64)> {
-    let strands = guides as u64 * g.strands.per_guide as u64;
+    let strands = guides as u64 * g.strands.drawn_per_guide() as u64;
     let vertices = strands * g.strands.vertices as u64;
     let pixels = g.outputs.width as u64 * g.outputs.height as u64;
     // Colour and depth targets and their read-back, per pixel: the scalp's (28 B), then what the method adds.
@@ -179,7 +179,7 @@ pub fn preflight(g: &Groom, guides: usize, file: &str, device: Option<&crate::re
 /// needs more memory than is available.
 pub fn preflight_strands(g: &Groom, guides: usize, file: &str) -> Result<(), GroomError> {
     // Positions and tangents per vertex, then the written copy.
-    let need = guides as u64 * g.strands.per_guide as u64 * g.strands.vertices as u64 * (12 + 12 + 16);
+    let need = guides as u64 * g.strands.drawn_per_guide() as u64 * g.strands.vertices as u64 * (12 + 12 + 16);
     match available_memory() {
         Some(available) if need > available => Err(GroomError::Invalid {
             file: file.to_string(),

@@ -27,8 +27,8 @@
 //!    integers, blended with smoothstep. Every strand (strand 0 too) gets its own noise.
 //! 5. **Tangents** are the normalised central differences of the final positions
 //!    (one-sided at the ends); a zero-length strand uses the root normal.
-//! 6. **Per-strand attributes**: radius (`strands.radius`, the shader tapers it to the
-//!    tip) and a colour variation factor uniform in [-1, 1).
+//! 6. **Per-strand attributes**: radius (the guide's own from an imported file's widths, else
+//!    `strands.radius`; the shader tapers it to the tip) and a colour variation factor uniform in [-1, 1).
 
 use crate::groom::guides::GuideSet;
 use crate::groom::rng::{strand_hash, unit_f32};
@@ -69,13 +69,15 @@ pub struct InterpolateParams {
 }
 
 impl InterpolateParams {
-    /// The parameters a groom asks for.
+    /// The parameters a groom asks for. `strands.per_guide = 0` (the curves are the strands) is one strand per guide
+    /// that follows it exactly: no spread, no noise, the same code path as every other count.
     pub fn from_groom(groom: &Groom) -> Self {
+        let as_is = groom.strands.per_guide == 0;
         InterpolateParams {
-            strands_per_guide: groom.strands.per_guide,
+            strands_per_guide: groom.strands.drawn_per_guide(),
             vertices: groom.strands.vertices,
-            spread: groom.strands.spread,
-            noise_amplitude: groom.strands.noise_amplitude,
+            spread: if as_is { 0.0 } else { groom.strands.spread },
+            noise_amplitude: if as_is { 0.0 } else { groom.strands.noise_amplitude },
             noise_frequency: groom.strands.noise_frequency,
             radius: groom.strands.radius,
             seed: groom.guides.seed,
@@ -201,7 +203,7 @@ pub fn interpolate(guides: &GuideSet, p: &InterpolateParams) -> Strands {
         vertices: p.vertices,
         positions: vec![Vec3::ZERO; count * v],
         tangents: vec![Vec3::ZERO; count * v],
-        radius: vec![p.radius; count],
+        radius: (0..count).map(|s| guides.radius_of(s / (p.strands_per_guide as usize).max(1), p.radius)).collect(),
         variation: vec![0.0; count],
         root_uv: Vec::with_capacity(count),
     };

@@ -460,7 +460,7 @@ impl Live {
     /// Guides, strands and vertices of the groom on screen.
     pub fn counts(&self) -> (u64, u64, u64) {
         let guides = self.scene.guides.count() as u64;
-        let strands = guides * self.groom.strands.per_guide as u64;
+        let strands = guides * self.groom.strands.drawn_per_guide() as u64;
         (guides, strands, strands * self.groom.strands.vertices as u64)
     }
 }

@@ -96,9 +96,11 @@ fn interpolation_is_a_pure_function_of_guide_and_strand() {
 
 #[test]
 fn zero_strands_and_zero_length_guides_are_fine() {
-    let s = scene(&["strands.per_guide=0"]);
+    // per_guide 0: the curves are the strands, one per guide, following it exactly (no spread, no noise).
+    let s = scene(&["strands.per_guide=0", "strands.vertices=8"]);
     let strands = interpolate::interpolate(&s.guides, &InterpolateParams::from_groom(&s.loaded.groom));
-    assert_eq!(strands.count(), 0);
+    assert_eq!(strands.count(), s.guides.count());
+    assert!(strands.positions.iter().zip(&s.guides.points).all(|(a, b)| (*a - *b).length() < 1e-5));
     let mut s = scene(&["guides.count=3"]);
     for l in s.guides.lengths.iter_mut() {
         *l = 0.0;

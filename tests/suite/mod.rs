@@ -3,11 +3,13 @@
 pub mod architecture;
 pub mod baked;
 pub mod bench;
+pub mod blender;
 pub mod cli;
 pub mod compute_raster;
 pub mod extremes;
 pub mod gpu;
 pub mod hostile;
+pub mod import;
 pub mod interpolate;
 pub mod placement;
 pub mod reload;

@@ -68,7 +68,7 @@ impl Interpolate {
     /// Upload guides.
     pub fn upload(gpu: &Gpu, set: &GuideSet) -> GuideBuffers {
         let guides: Vec<Guide> = (0..set.count())
-            .map(|i| Guide { root: set.roots[i].to_array(), length: set.lengths[i], normal: set.normals[i].to_array(), _pad0: 0.0 })
+            .map(|i| Guide { root: set.roots[i].to_array(), length: set.lengths[i], normal: set.normals[i].to_array(), radius: set.radius.get(i).copied().unwrap_or(-1.0) })
             .collect();
         let points: Vec<[f32; 4]> = set.points.iter().map(|p| [p.x, p.y, p.z, 0.0]).collect();
         let uvs: Vec<[f32; 2]> = set.uvs.iter().map(|uv| uv.to_array()).collect();

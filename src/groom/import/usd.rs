@@ -1,0 +1,402 @@
+//! USD curves reader: a `.usda`, `.usdc` or `.usdz` stage in (read by the pure-Rust `openusd` crate); one [`RawCurves`] per UsdGeomBasisCurves prim out, in scene units (metres) and Y-up.
+//!
+//! What is honoured, per prim: `type` (linear, cubic), `basis` (bezier, bspline,
+//! catmullRom), `wrap` (nonperiodic, pinned, periodic), `curveVertexCounts`, `points`
+//! (authored default, or the first time sample), `widths` at any interpolation
+//! (constant, uniform, varying, vertex), the prim's world transform (every ancestor's
+//! xformOps, stopping at `!resetXformStack!`), and the stage's `upAxis` (Z is turned to
+//! comb's Y-up with (x, y, z) -> (x, z, -y)) and `metersPerUnit` (points are scaled to
+//! metres; USD's fallback is 0.01, centimetres). Primvars, indexed or not, taken at each
+//! curve's root: `displayColor`, the root UV (`st`, `groom_root_uv` or Blender's
+//! `surface_uv_coordinate`), `groom_guide` and `groom_group_id`.
+//!
+//! Every count is checked against the arrays it indexes before anything is built from
+//! it: a bad file is a located [`GroomError::Curves`], never a panic (the parser runs
+//! under `catch_unwind`, so even a defect in it reaches the user as an error).
+
+use super::{Basis, RawCurves, Wrap};
+use crate::groom::error::{GroomError, Result};
+use glam::{DMat4, Vec2, Vec3};
+use openusd::schemas::geom::{Imageable, Xformable};
+use openusd::usd::{Prim, SchemaBase, SchemaKind, Stage, TimeCode};
+use openusd::{sdf, usd};
+use std::path::Path;
+
+/// Options of the reader (from the groom's `guides` section).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Options {
+    /// Read only this prim (`/Groom/hair`); None reads every BasisCurves prim on the stage.
+    pub prim: Option<String>,
+    /// Multiplies every point and width after `metersPerUnit`.
+    pub scale: f32,
+}
+
+/// Any prim seen through its xformOps (ancestors may be Xforms, Scopes or untyped `def`s).
+struct Xformed(Prim);
+
+impl SchemaBase for Xformed {
+    const KIND: SchemaKind = SchemaKind::AbstractTyped;
+    fn prim(&self) -> &Prim {
+        &self.0
+    }
+}
+impl Imageable for Xformed {}
+impl Xformable for Xformed {}
+
+/// Read the curves of a USD stage. `name` is the file as the user wrote it, for messages.
+pub fn read(path: &Path, name: &str, opts: &Options) -> Result<Vec<RawCurves>> {
+    let err = |message: String| GroomError::Curves { path: name.to_string(), message };
+    let path_text = path.to_str().ok_or_else(|| err("the path is not valid UTF-8".into()))?.to_string();
+    let opened = std::panic::catch_unwind(|| Stage::open(&path_text));
+    let stage = match opened {
+        Ok(Ok(stage)) => stage,
+        Ok(Err(e)) => return Err(err(format!("not a readable USD stage: {}", chain(&e)))),
+        Err(_) => return Err(err("not a readable USD stage: the USD parser failed on this file".into())),
+    };
+    let read = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| read_stage(&stage, name, opts)));
+    read.unwrap_or_else(|_| Err(err("the USD parser failed while reading this file's curves".into())))
+}
+
+fn chain(e: &anyhow::Error) -> String {
+    e.chain().map(|c| c.to_string()).collect::<Vec<_>>().join(": ")
+}
+
+fn read_stage(stage: &Stage, name: &str, opts: &Options) -> Result<Vec<RawCurves>> {
+    let err = |message: String| GroomError::Curves { path: name.to_string(), message };
+    let usd_err = |what: &str, e: anyhow::Error| err(format!("{what}: {}", chain(&e)));
+    let up = match stage.stage_metadata("upAxis").map_err(|e| usd_err("upAxis", e))? {
+        None => "Y".to_string(),
+        Some(v) => v.try_as_token_ref().map(|t| t.as_str().to_string()).ok_or_else(|| err(format!("upAxis = {v:?} is not a token: allowed \"Y\" or \"Z\"")))?,
+    };
+    let z_up = match up.as_str() {
+        "Y" => false,
+        "Z" => true,
+        other => return Err(err(format!("upAxis = \"{other}\" is not supported: allowed \"Y\" or \"Z\""))),
+    };
+    let meters = match stage.stage_metadata("metersPerUnit").map_err(|e| usd_err("metersPerUnit", e))? {
+        None => 0.01,
+        Some(v) => number(&v).ok_or_else(|| err(format!("metersPerUnit = {v:?} is not a number")))?,
+    };
+    if !(meters.is_finite() && meters > 0.0) {
+        return Err(err(format!("metersPerUnit = {meters} must be a positive finite number")));
+    }
+    let scale = meters * opts.scale as f64;
+
+    let mut paths = Vec::new();
+    let mut others = Vec::new();
+    match &opts.prim {
+        Some(p) => {
+            let path = sdf::Path::new(p).map_err(|e| err(format!("guides.prim = \"{p}\" is not a prim path: {e}")))?;
+            paths.push(path);
+        }
+        None => {
+            let mut all = Vec::new();
+            stage.traverse(usd::PrimPredicate::DEFAULT, |p| all.push(p.clone())).map_err(|e| usd_err("traversing the stage", e))?;
+            for p in all {
+                match stage.prim(p.clone()).type_name().map_err(|e| usd_err(p.as_str(), e))?.as_ref().map(|t| t.as_str()) {
+                    Some("BasisCurves") => paths.push(p),
+                    Some(t @ ("NurbsCurves" | "HermiteCurves")) => others.push(format!("{p} ({t})")),
+                    _ => {}
+                }
+            }
+        }
+    }
+    if paths.is_empty() {
+        let also = if others.is_empty() { String::new() } else { format!("; comb reads BasisCurves only, not {}", others.join(", ")) };
+        return Err(err(format!("the stage has no UsdGeomBasisCurves prim{also}")));
+    }
+    let mut out = Vec::with_capacity(paths.len());
+    for path in paths {
+        let prim = stage.prim(path.clone());
+        let label = format!("{name}:{path}");
+        let t = prim.type_name().map_err(|e| usd_err(path.as_str(), e))?;
+        match t.as_ref().map(|t| t.as_str()) {
+            Some("BasisCurves") => {}
+            Some(other) => return Err(GroomError::Curves { path: label, message: format!("guides.prim is a {other}, not a BasisCurves prim") }),
+            None => return Err(GroomError::Curves { path: label, message: "guides.prim: no such prim on the stage".into() }),
+        }
+        let m = world(&prim, stage).map_err(|e| GroomError::Curves { path: label.clone(), message: format!("transform: {}", chain(&e)) })?;
+        out.push(read_prim(&prim, &label, m, z_up, scale)?);
+    }
+    Ok(out)
+}
+
+/// The prim's local-to-world matrix (glam, column vectors), from its own and its ancestors' xformOps.
+fn world(prim: &Prim, stage: &Stage) -> anyhow::Result<DMat4> {
+    let mut m = DMat4::IDENTITY;
+    let mut at = Some(prim.path().clone());
+    while let Some(p) = at {
+        if p == sdf::Path::abs_root() {
+            break;
+        }
+        let x = Xformed(stage.prim(p.clone()));
+        // USD matrices act on row vectors (p' = p M); glam's columns from USD's rows are M's transpose, acting on columns.
+        let local = DMat4::from_cols_array(&x.local_to_parent_transform(TimeCode::new(stage.start_time_code()))?.0);
+        m = local * m;
+        if x.resets_xform_stack()? {
+            break;
+        }
+        at = p.parent();
+    }
+    Ok(m)
+}
+
+fn number(v: &sdf::Value) -> Option<f64> {
+    match v {
+        sdf::Value::Double(x) => Some(*x),
+        sdf::Value::Float(x) => Some(*x as f64),
+        sdf::Value::Int(x) => Some(*x as f64),
+        sdf::Value::Int64(x) => Some(*x as f64),
+        _ => None,
+    }
+}
+
+/// An attribute's value: its default, or else its first time sample.
+fn value(prim: &Prim, attr: &str) -> anyhow::Result<Option<sdf::Value>> {
+    let a = prim.attribute(attr);
+    if let Some(v) = a.get::<sdf::Value>()? {
+        return Ok(Some(v));
+    }
+    if a.num_time_samples()? > 0 {
+        return a.get_at::<sdf::Value>(TimeCode::EARLIEST);
+    }
+    Ok(None)
+}
+
+fn token(prim: &Prim, attr: &str) -> anyhow::Result<Option<String>> {
+    Ok(value(prim, attr)?.and_then(|v| v.try_as_token()).map(|t| t.as_str().to_string()))
+}
+
+/// How a primvar's values map onto the curves.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Interp {
+    Constant,
+    Uniform,
+    Varying,
+    Vertex,
+}
+
+/// Counts of one prim, for mapping primvars to each curve's root.
+struct Layout<'a> {
+    counts: &'a [u32],
+    /// First vertex of each curve.
+    first_vertex: Vec<usize>,
+    /// First varying value of each curve (varying = one per segment end).
+    first_varying: Vec<usize>,
+    varying_total: usize,
+}
+
+impl Layout<'_> {
+    /// Index into a primvar of `interp` holding `len` values for curve `c`'s root, or a message why the length is wrong.
+    fn root_index(&self, interp: Interp, len: usize) -> std::result::Result<Box<dyn Fn(usize) -> usize + '_>, String> {
+        let (want, f): (usize, Box<dyn Fn(usize) -> usize>) = match interp {
+            Interp::Constant => (1, Box::new(|_| 0)),
+            Interp::Uniform => (self.counts.len(), Box::new(|c| c)),
+            Interp::Vertex => (self.first_vertex.last().map_or(0, |f| f + *self.counts.last().unwrap_or(&0) as usize), Box::new(|c| self.first_vertex[c])),
+            Interp::Varying => (self.varying_total, Box::new(|c| self.first_varying[c])),
+        };
+        if len != want {
+            return Err(format!("{len} values at {interp:?} interpolation; the curves need {want}"));
+        }
+        Ok(f)
+    }
+}
+
+fn interpolation(prim: &Prim, attr: &str, fallback: Interp) -> std::result::Result<Interp, String> {
+    let got = prim.attribute(attr).get_metadata::<sdf::Value>("interpolation").map_err(|e| chain(&e))?;
+    let Some(v) = got else { return Ok(fallback) };
+    let t = v.try_as_token().map(|t| t.as_str().to_string()).unwrap_or_default();
+    match t.as_str() {
+        "constant" => Ok(Interp::Constant),
+        "uniform" => Ok(Interp::Uniform),
+        "varying" | "faceVarying" => Ok(Interp::Varying),
+        "vertex" => Ok(Interp::Vertex),
+        other => Err(format!("interpolation \"{other}\" is not one of constant, uniform, varying, vertex")),
+    }
+}
+
+/// A primvar's values (resolved through `:indices` when indexed), converted by `conv`, taken at each curve's root.
+fn per_curve<T>(prim: &Prim, attr: &str, fallback: Interp, layout: &Layout, conv: impl Fn(&sdf::Value) -> Option<Vec<T>>) -> std::result::Result<Option<Vec<T>>, String>
+where
+    T: Copy,
+{
+    let Some(raw) = value(prim, attr).map_err(|e| chain(&e))? else { return Ok(None) };
+    let values = conv(&raw).ok_or_else(|| format!("{attr} has an unsupported type ({})", kind(&raw)))?;
+    let indices = match value(prim, &format!("{attr}:indices")).map_err(|e| chain(&e))? {
+        None => None,
+        Some(sdf::Value::IntVec(ix)) => Some(ix),
+        Some(other) => return Err(format!("{attr}:indices has type {}, not int[]", kind(&other))),
+    };
+    let interp = interpolation(prim, attr, fallback).map_err(|m| format!("{attr}: {m}"))?;
+    let len = indices.as_ref().map_or(values.len(), Vec::len);
+    let at = layout.root_index(interp, len).map_err(|m| format!("{attr}: {m}"))?;
+    let mut out = Vec::with_capacity(layout.counts.len());
+    for c in 0..layout.counts.len() {
+        let i = at(c);
+        let i = match &indices {
+            None => i,
+            Some(ix) => usize::try_from(ix[i]).ok().filter(|&j| j < values.len()).ok_or_else(|| format!("{attr}:indices[{i}] = {} is outside the {} values", ix[i], values.len()))?,
+        };
+        out.push(values[i]);
+    }
+    Ok(Some(out))
+}
+
+fn kind(v: &sdf::Value) -> String {
+    let s = format!("{v:?}");
+    s.split(['(', ' ', '{']).next().unwrap_or("?").to_string()
+}
+
+fn vec3s(v: &sdf::Value) -> Option<Vec<Vec3>> {
+    match v {
+        sdf::Value::Vec3fVec(p) => Some(p.iter().map(|p| Vec3::new(p.x, p.y, p.z)).collect()),
+        sdf::Value::Vec3dVec(p) => Some(p.iter().map(|p| Vec3::new(p.x as f32, p.y as f32, p.z as f32)).collect()),
+        sdf::Value::Vec3hVec(p) => Some(p.iter().map(|p| Vec3::new(p.x.to_f32(), p.y.to_f32(), p.z.to_f32())).collect()),
+        sdf::Value::Vec3f(p) => Some(vec![Vec3::new(p.x, p.y, p.z)]),
+        _ => None,
+    }
+}
+
+fn vec2s(v: &sdf::Value) -> Option<Vec<Vec2>> {
+    match v {
+        sdf::Value::Vec2fVec(p) => Some(p.iter().map(|p| Vec2::new(p.x, p.y)).collect()),
+        sdf::Value::Vec2dVec(p) => Some(p.iter().map(|p| Vec2::new(p.x as f32, p.y as f32)).collect()),
+        sdf::Value::Vec2hVec(p) => Some(p.iter().map(|p| Vec2::new(p.x.to_f32(), p.y.to_f32())).collect()),
+        sdf::Value::Vec2f(p) => Some(vec![Vec2::new(p.x, p.y)]),
+        _ => None,
+    }
+}
+
+fn floats(v: &sdf::Value) -> Option<Vec<f32>> {
+    match v {
+        sdf::Value::FloatVec(x) => Some(x.clone()),
+        sdf::Value::DoubleVec(x) => Some(x.iter().map(|&x| x as f32).collect()),
+        sdf::Value::HalfVec(x) => Some(x.iter().map(|x| x.to_f32()).collect()),
+        sdf::Value::Float(x) => Some(vec![*x]),
+        sdf::Value::Double(x) => Some(vec![*x as f32]),
+        _ => None,
+    }
+}
+
+fn ints(v: &sdf::Value) -> Option<Vec<i64>> {
+    match v {
+        sdf::Value::IntVec(x) => Some(x.iter().map(|&x| x as i64).collect()),
+        sdf::Value::Int64Vec(x) => Some(x.clone()),
+        sdf::Value::UintVec(x) => Some(x.iter().map(|&x| x as i64).collect()),
+        sdf::Value::UcharVec(x) => Some(x.iter().map(|&x| x as i64).collect()),
+        sdf::Value::BoolVec(x) => Some(x.iter().map(|&x| x as i64).collect()),
+        sdf::Value::FloatVec(x) => Some(x.iter().map(|&x| if x.is_finite() { x.round() as i64 } else { -1 }).collect()),
+        sdf::Value::Int(x) => Some(vec![*x as i64]),
+        sdf::Value::Bool(x) => Some(vec![*x as i64]),
+        _ => None,
+    }
+}
+
+fn read_prim(prim: &Prim, label: &str, m: DMat4, z_up: bool, scale: f64) -> Result<RawCurves> {
+    let err = |message: String| GroomError::Curves { path: label.to_string(), message };
+    let usd_err = |what: &str, e: anyhow::Error| err(format!("{what}: {}", chain(&e)));
+    let ty = token(prim, "type").map_err(|e| usd_err("type", e))?.unwrap_or_else(|| "cubic".into());
+    let basis = match ty.as_str() {
+        "linear" => Basis::Linear,
+        "cubic" => match token(prim, "basis").map_err(|e| usd_err("basis", e))?.as_deref().unwrap_or("bezier") {
+            "bezier" => Basis::Bezier,
+            "bspline" => Basis::Bspline,
+            "catmullRom" => Basis::CatmullRom,
+            other => return Err(err(format!("basis = \"{other}\" is not supported: allowed bezier, bspline, catmullRom"))),
+        },
+        other => return Err(err(format!("type = \"{other}\" is not supported: allowed linear, cubic"))),
+    };
+    let wrap = match token(prim, "wrap").map_err(|e| usd_err("wrap", e))?.as_deref().unwrap_or("nonperiodic") {
+        "nonperiodic" => Wrap::Nonperiodic,
+        "pinned" => Wrap::Pinned,
+        "periodic" => Wrap::Periodic,
+        other => return Err(err(format!("wrap = \"{other}\" is not supported: allowed nonperiodic, pinned, periodic"))),
+    };
+    let mut raw = RawCurves::new(label, basis, wrap);
+
+    let counts = match value(prim, "curveVertexCounts").map_err(|e| usd_err("curveVertexCounts", e))? {
+        Some(sdf::Value::IntVec(c)) => c,
+        Some(other) => return Err(err(format!("curveVertexCounts has type {}, not int[]", kind(&other)))),
+        None => return Err(err("curveVertexCounts is not authored".into())),
+    };
+    if counts.is_empty() {
+        return Err(err("curveVertexCounts is empty: the prim has zero curves".into()));
+    }
+    let points = match value(prim, "points").map_err(|e| usd_err("points", e))? {
+        Some(v) => vec3s(&v).ok_or_else(|| err(format!("points has type {}, not point3f[]", kind(&v))))?,
+        None => return Err(err("points is not authored".into())),
+    };
+    let min = super::min_vertices(basis, wrap);
+    let mut total = 0usize;
+    raw.counts.reserve(counts.len());
+    for (i, &c) in counts.iter().enumerate() {
+        if c < min as i32 {
+            return Err(err(format!("curveVertexCounts[{i}] = {c}: a {} curve needs at least {min} vertices", super::describe(basis, wrap))));
+        }
+        if basis == Basis::Bezier && !super::bezier_count_ok(c as u32, wrap) {
+            let rule = if wrap == Wrap::Periodic { "a multiple of 3" } else { "3k + 1" };
+            return Err(err(format!("curveVertexCounts[{i}] = {c}: a bezier curve's vertex count must be {rule}")));
+        }
+        total = total.checked_add(c as usize).ok_or_else(|| err("curveVertexCounts overflow".into()))?;
+        raw.counts.push(c as u32);
+    }
+    if total != points.len() {
+        return Err(err(format!("curveVertexCounts sum to {total} vertices but points holds {}", points.len())));
+    }
+    if let Some(i) = points.iter().position(|p| !p.is_finite()) {
+        let (curve, _) = super::curve_of(&raw.counts, i);
+        return Err(err(format!("points[{i}] (curve {curve}) = {:?} is not finite: NaN and infinities are rejected", points[i].to_array())));
+    }
+    let (uniform_scale, to_world) = {
+        let lin = glam::DMat3::from_mat4(m);
+        (lin.determinant().abs().cbrt() * scale, |p: Vec3| -> Vec3 {
+            let w = m.transform_point3(p.as_dvec3());
+            let w = if z_up { glam::DVec3::new(w.x, w.z, -w.y) } else { w };
+            (w * scale).as_vec3()
+        })
+    };
+    raw.points = points.into_iter().map(to_world).collect();
+    if let Some(i) = raw.points.iter().position(|p| !p.is_finite()) {
+        return Err(err(format!("points[{i}] is not finite after the prim's transform and metersPerUnit")));
+    }
+
+    let mut first_vertex = Vec::with_capacity(raw.counts.len());
+    let mut first_varying = Vec::with_capacity(raw.counts.len());
+    let (mut v, mut vy) = (0usize, 0usize);
+    for &c in &raw.counts {
+        first_vertex.push(v);
+        first_varying.push(vy);
+        v += c as usize;
+        vy += super::segments(c, basis, wrap) + usize::from(wrap != Wrap::Periodic);
+    }
+    let layout = Layout { counts: &raw.counts, first_vertex, first_varying, varying_total: vy };
+    let widths = per_curve(prim, "widths", Interp::Vertex, &layout, floats).map_err(err)?;
+    if let Some(w) = widths {
+        if let Some((i, x)) = w.iter().enumerate().find(|(_, x)| !(x.is_finite() && **x >= 0.0)) {
+            return Err(err(format!("widths at the root of curve {i} = {x}: widths must be finite and >= 0")));
+        }
+        raw.radius = w.iter().map(|w| (*w as f64 * 0.5 * uniform_scale) as f32).collect();
+    }
+    if let Some(c) = per_curve(prim, "primvars:displayColor", Interp::Constant, &layout, vec3s).map_err(err)? {
+        if let Some(i) = c.iter().position(|c| !c.is_finite()) {
+            return Err(err(format!("primvars:displayColor of curve {i} is not finite")));
+        }
+        raw.color = c;
+    }
+    for uv in ["primvars:groom_root_uv", "primvars:surface_uv_coordinate", "primvars:st"] {
+        if let Some(u) = per_curve(prim, uv, Interp::Uniform, &layout, vec2s).map_err(err)? {
+            raw.uv = u.into_iter().map(|u| if u.is_finite() { u } else { Vec2::ZERO }).collect();
+            break;
+        }
+    }
+    if let Some(g) = per_curve(prim, "primvars:groom_guide", Interp::Uniform, &layout, ints).map_err(err)? {
+        raw.guide = g.into_iter().map(|g| g != 0).collect();
+    }
+    if let Some(g) = per_curve(prim, "primvars:groom_group_id", Interp::Uniform, &layout, ints).map_err(err)? {
+        if let Some((i, x)) = g.iter().enumerate().find(|(_, x)| !(0..=u32::MAX as i64).contains(*x)) {
+            return Err(err(format!("primvars:groom_group_id of curve {i} = {x}: allowed 0 ..= {}", u32::MAX)));
+        }
+        raw.group = g.into_iter().map(|g| g as u32).collect();
+    }
+    Ok(raw)
+}

@@ -1,0 +1,111 @@
+//! Round trips through real Blender 5 (the `bpy` module in .venv-blender, background mode): comb's USD export imported by Blender's USD importer, and a groom made in Blender (its bundled hair node groups, its USD and glTF exporters) imported and rendered by comb.
+//!
+//! tools/setup.sh installs Blender; with COMB_SKIP_BLENDER=1 (a quick local setup) these tests say so and pass,
+//! otherwise a missing Blender is a failure. CI always installs it.
+
+use super::{comb, repo, stderr, write};
+use comb::groom;
+use glam::Vec3;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+/// Blender's Python, or None when the setup skipped Blender on purpose.
+fn blender() -> Option<PathBuf> {
+    if std::env::var("COMB_SKIP_BLENDER").as_deref() == Ok("1") {
+        eprintln!("COMB_SKIP_BLENDER=1: Blender round-trip test skipped");
+        return None;
+    }
+    let p = repo().join(".venv-blender/bin/python");
+    assert!(p.exists(), "{} is missing: run tools/setup.sh (README's test command does), or set COMB_SKIP_BLENDER=1", p.display());
+    Some(p)
+}
+
+fn run_script(py: &Path, script: &str, args: &[&std::ffi::OsStr]) -> Value {
+    let o = std::process::Command::new(py).arg(repo().join("tools/blender").join(script)).args(args).output().unwrap();
+    assert!(o.status.success(), "{script} failed: {}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{script} printed no JSON ({e}): {}", String::from_utf8_lossy(&o.stdout)))
+}
+
+fn vec3s(v: &Value) -> Vec<Vec3> {
+    v.as_array().unwrap().iter().map(|p| Vec3::new(p[0].as_f64().unwrap() as f32, p[1].as_f64().unwrap() as f32, p[2].as_f64().unwrap() as f32)).collect()
+}
+
+fn floats(v: &Value) -> Vec<f32> {
+    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32).collect()
+}
+
+/// The size of a point set (its bounding box diagonal).
+fn size(points: &[Vec3]) -> f32 {
+    let (lo, hi) = points.iter().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+    (hi - lo).length()
+}
+
+#[test]
+fn comb_usd_export_imports_into_blender() {
+    let Some(py) = blender() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let overrides = ["guides.count=30", "strands.per_guide=3", "strands.vertices=6"];
+    let scene = groom::bake(groom::load::load_default(&overrides.map(String::from)).unwrap()).unwrap();
+    for (flag, curves) in [(None, comb::export::curves::guide_curves(&scene)), (Some("--strands"), comb::export::curves::strand_curves(&scene))] {
+        let out = dir.path().join("comb.usda");
+        let mut args = vec!["export-usd", "-o", out.to_str().unwrap()];
+        for o in &overrides {
+            args.extend(["--set", o]);
+        }
+        args.extend(flag);
+        let o = comb(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let got = run_script(&py, "read_usd_curves.py", &[out.as_os_str()]);
+        let obj = &got["objects"][0];
+        assert_eq!(got["objects"].as_array().unwrap().len(), 1, "{flag:?}: one curves object");
+        assert_eq!(obj["curve_count"].as_u64().unwrap() as usize, curves.vertex_counts.len(), "{flag:?}: curve count");
+        assert_eq!(obj["point_count"].as_u64().unwrap() as usize, curves.points.len(), "{flag:?}: point count");
+        let (points, radii) = (vec3s(&obj["positions"]), floats(&obj["radii"]));
+        let tol = 1e-5 * size(&curves.points);
+        for (i, (a, b)) in points.iter().zip(&curves.points).enumerate() {
+            assert!((*a - *b).length() <= tol, "{flag:?} point {i}: Blender {a} comb {b} (tolerance {tol})");
+        }
+        for (i, (r, w)) in radii.iter().zip(&curves.widths).enumerate() {
+            assert!((r - w / 2.0).abs() <= 1e-6, "{flag:?} radius {i}: Blender {r}, comb width {w}");
+        }
+    }
+}
+
+#[test]
+fn a_blender_groom_imports_and_renders_in_comb() {
+    let Some(py) = blender() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    // A small groom: few guides and children keep Blender and comb quick.
+    let summary = run_script(&py, "make_groom.py", &["--out-dir".as_ref(), dir.path().as_os_str(), "--guides".as_ref(), "12".as_ref(), "--children".as_ref(), "150".as_ref()]);
+    let expected: Value = serde_json::from_slice(&std::fs::read(dir.path().join("expected.json")).unwrap()).unwrap();
+    let obj = &expected["objects"][0];
+    let per_curve = obj["points_per_curve"].as_array().unwrap();
+    let n = per_curve[0].as_u64().unwrap() as u32;
+    assert!(per_curve.iter().all(|c| c.as_u64() == Some(n as u64)), "Blender's curves share one point count");
+    let text = format!(
+        "(\n    version: 1,\n    scalp: (mesh: \"head.glb\", hair_map: None),\n    guides: (source: Some(\"groom.usdc\"), control_points: {n}),\n    strands: (per_guide: 2, vertices: {n}, spread: 0.01),\n    camera: (yaw: 30.0, distance: 5.0),\n    outputs: (width: 128, height: 96),\n)\n"
+    );
+    let ron = write(dir.path(), "blender.ron", &text);
+    let scene = groom::open(Some(&ron), &[]).and_then(groom::scene).unwrap();
+    let want = vec3s(&obj["positions"]);
+    assert_eq!(scene.guides.count(), obj["curve_count"].as_u64().unwrap() as usize, "curve count ({summary})");
+    assert_eq!(scene.guides.points.len(), want.len(), "point count");
+    let tol = 1e-5 * size(&want);
+    for (i, (a, b)) in scene.guides.points.iter().zip(&want).enumerate() {
+        assert!((*a - *b).length() <= tol, "point {i}: comb {a} Blender {b} (tolerance {tol})");
+    }
+    let radii = floats(&obj["radii"]);
+    for i in 0..scene.guides.count() {
+        let r = radii[i * n as usize];
+        assert!((scene.guides.radius[i] - r).abs() <= 1e-6 * r.max(1e-3), "root radius {i}: comb {} Blender {r}", scene.guides.radius[i]);
+    }
+    let report = scene.import.as_ref().unwrap();
+    assert_eq!(report.far, 0, "Blender's roots sit on its head mesh: {report:?}");
+    let g = ron.to_str().unwrap();
+    let (exr, usd) = (dir.path().join("b.exr"), dir.path().join("b.usda"));
+    for args in [vec!["check", g], vec!["render", g, "-o", exr.to_str().unwrap()], vec!["export-usd", g, "-o", usd.to_str().unwrap(), "--scene"]] {
+        let o = comb(&args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    }
+    assert!(std::fs::metadata(&exr).unwrap().len() > 0);
+}

@@ -1,0 +1,295 @@
+//! Curves import: USD stages (written here as text, and as usdc by usd-core) and cyHair files (written by comb's own encoder) in; the guides comb bakes, binds and renders, and the errors bad files give, checked.
+
+use super::{comb, repo, stderr, write};
+use comb::groom::import::{self, cyhair, Basis, RawCurves, Wrap};
+use comb::groom::{self, load};
+use glam::Vec3;
+use std::path::{Path, PathBuf};
+
+/// A groom on the bundled unit sphere, no hair map, importing `source` with `guides` fields and `extra` sections added.
+fn groom_for(dir: &Path, source: &Path, guides: &str, extra: &str) -> PathBuf {
+    let text = format!(
+        "(\n    version: 1,\n    scalp: (mesh: \"{}\", hair_map: None),\n    guides: (source: Some(\"{}\"), {guides}),\n    outputs: (width: 96, height: 64),\n{extra}\n)\n",
+        repo().join("assets/sphere.glb").display(),
+        source.display()
+    );
+    write(dir, "import.ron", &text)
+}
+
+fn bake(groom: &Path) -> groom::Result<groom::Scene> {
+    groom::open(Some(groom), &[]).and_then(groom::scene)
+}
+
+fn usda(up: &str, meters: f64, body: &str) -> String {
+    format!("#usda 1.0\n(\n    upAxis = \"{up}\"\n    metersPerUnit = {meters}\n)\n\n{body}\n")
+}
+
+fn list<T>(items: impl IntoIterator<Item = T>, f: impl Fn(T) -> String) -> String {
+    items.into_iter().map(f).collect::<Vec<_>>().join(", ")
+}
+
+/// A BasisCurves prim named `name` holding `curves` (each a list of points) with the given type/basis/wrap and extra attributes.
+fn prim(name: &str, ty: &str, basis: &str, wrap: &str, curves: &[Vec<Vec3>], extra: &str) -> String {
+    format!(
+        "def BasisCurves \"{name}\"\n{{\n    uniform token type = \"{ty}\"\n    uniform token basis = \"{basis}\"\n    uniform token wrap = \"{wrap}\"\n    int[] curveVertexCounts = [{}]\n    point3f[] points = [{}]\n{extra}\n}}\n",
+        list(curves, |c| c.len().to_string()),
+        list(curves.iter().flatten(), |p| format!("({}, {}, {})", p.x, p.y, p.z))
+    )
+}
+
+/// Curves rooted on the unit sphere, growing out along the normal and bending: `n` vertices each.
+fn sphere_curves(count: usize, n: usize) -> Vec<Vec<Vec3>> {
+    (0..count)
+        .map(|i| {
+            let a = i as f32 * 2.399_963; // golden angle
+            let y = 1.0 - 2.0 * (i as f32 + 0.5) / count as f32;
+            let r = (1.0 - y * y).sqrt();
+            let normal = Vec3::new(r * a.cos(), y, r * a.sin());
+            (0..n).map(|k| normal * (1.0 + 0.05 * k as f32) + Vec3::new(0.0, -0.01 * (k * k) as f32, 0.0)).collect()
+        })
+        .collect()
+}
+
+#[test]
+fn curve_bases_resample_exactly() {
+    // A curve whose count equals the control points keeps its vertices under linear and pinned Catmull-Rom.
+    let pts: Vec<Vec3> = (0..6).map(|k| Vec3::new(k as f32, (k * k) as f32 * 0.1, 0.5)).collect();
+    for (basis, wrap) in [(Basis::Linear, Wrap::Nonperiodic), (Basis::CatmullRom, Wrap::Pinned)] {
+        let mut raw = RawCurves::new("t", basis, wrap);
+        raw.counts = vec![6];
+        raw.points = pts.clone();
+        let mut out = vec![];
+        import::resample(&raw, 6, &mut out);
+        assert_eq!(out, pts, "{basis:?} {wrap:?}");
+    }
+    // Every cubic basis reproduces a straight line with evenly spaced vertices, and reaches its ends where USD says it does.
+    let line: Vec<Vec3> = (0..7).map(|k| Vec3::new(k as f32, 2.0 * k as f32, 0.0)).collect();
+    for (basis, wrap, lo, hi) in [
+        (Basis::Bezier, Wrap::Nonperiodic, 0.0, 6.0),
+        (Basis::Bspline, Wrap::Pinned, 0.0, 6.0),
+        (Basis::Bspline, Wrap::Nonperiodic, 1.0, 5.0),
+        (Basis::CatmullRom, Wrap::Nonperiodic, 1.0, 5.0),
+        (Basis::CatmullRom, Wrap::Pinned, 0.0, 6.0),
+    ] {
+        let mut raw = RawCurves::new("t", basis, wrap);
+        raw.counts = vec![7];
+        raw.points = line.clone();
+        let mut out = vec![];
+        import::resample(&raw, 9, &mut out);
+        for (k, p) in out.iter().enumerate() {
+            let x = lo + (hi - lo) * k as f32 / 8.0;
+            assert!((*p - Vec3::new(x, 2.0 * x, 0.0)).length() < 1e-5, "{basis:?} {wrap:?} sample {k}: {p} vs x = {x}");
+        }
+    }
+    // A Bézier segment's midpoint is the de Casteljau point.
+    let (a, b, c, d) = (Vec3::ZERO, Vec3::new(0.0, 1.0, 0.0), Vec3::new(1.0, 1.0, 0.0), Vec3::new(1.0, 0.0, 0.0));
+    let mid = import::evaluate(&[a, b, c, d], Basis::Bezier, Wrap::Nonperiodic, 0.5);
+    assert!((mid - (a + 3.0 * b + 3.0 * c + d) / 8.0).length() < 1e-6);
+}
+
+#[test]
+fn usd_stage_units_axis_transform_and_primvars_are_honoured() {
+    let dir = tempfile::tempdir().unwrap();
+    // Centimetres, Z-up, under a translated and scaled Xform: 100 cm = 1 scene unit.
+    let curves: Vec<Vec<Vec3>> = sphere_curves(12, 6);
+    // Undo what the stage applies: y-up -> z-up (x, y, z) -> (x, -z, y), metres -> cm, and the Xform (scale 2, translate 10).
+    let authored: Vec<Vec<Vec3>> = curves.iter().map(|c| c.iter().map(|p| (Vec3::new(p.x, -p.z, p.y) * 100.0 - Vec3::new(10.0, 0.0, 0.0)) / 2.0).collect()).collect();
+    let n = curves.len();
+    let extra = format!(
+        "    float[] widths = [{}] (\n        interpolation = \"uniform\"\n    )\n    color3f[] primvars:displayColor = [(0.5, 0.25, 0.125)] (\n        interpolation = \"constant\"\n    )\n    int[] primvars:groom_guide = [{}] (\n        interpolation = \"uniform\"\n    )\n    int[] primvars:groom_group_id = [{}] (\n        interpolation = \"uniform\"\n    )\n    texCoord2f[] primvars:surface_uv_coordinate = [(0.25, 0.75), (0.5, 0.5)] (\n        interpolation = \"uniform\"\n    )\n    int[] primvars:surface_uv_coordinate:indices = [{}]",
+        list(0..n, |i| format!("{}", 0.1 * (i + 1) as f32)),
+        list(0..n, |i| if i % 3 == 0 { "1" } else { "0" }.to_string()),
+        list(0..n, |i| (i % 4).to_string()),
+        list(0..n, |i| (i % 2).to_string()),
+    );
+    let body = format!(
+        "def Xform \"Groom\"\n{{\n    double3 xformOp:translate = (10, 0, 0)\n    float3 xformOp:scale = (2, 2, 2)\n    uniform token[] xformOpOrder = [\"xformOp:translate\", \"xformOp:scale\"]\n{}\n}}",
+        prim("hair", "linear", "bezier", "nonperiodic", &authored, &extra)
+    );
+    let file = write(dir.path(), "groom.usda", &usda("Z", 0.01, &body));
+    let groom = groom_for(dir.path(), &file, "control_points: 6", "strands: (per_guide: 0)");
+    let scene = bake(&groom).unwrap();
+    let g = &scene.guides;
+    assert_eq!(g.count(), n);
+    for (i, c) in curves.iter().enumerate() {
+        for (k, p) in c.iter().enumerate() {
+            assert!((g.guide(i)[k] - *p).length() < 1e-4, "curve {i} point {k}: {} vs {p}", g.guide(i)[k]);
+        }
+        // Widths are 0.1 (i + 1) cm, scaled by the Xform's 2: radius = width / 2 in metres.
+        assert!((g.radius[i] - 0.1 * (i + 1) as f32 * 2.0 * 0.01 * 0.5).abs() < 1e-7, "radius {i}: {}", g.radius[i]);
+        assert_eq!(g.color[i], Vec3::new(0.5, 0.25, 0.125));
+        assert_eq!(g.group[i], (i % 4) as u32);
+        assert_eq!(g.uvs[i], if i % 2 == 0 { glam::Vec2::new(0.25, 0.75) } else { glam::Vec2::new(0.5, 0.5) });
+        // Bound to the sphere: the normal is the root's direction.
+        assert!((g.normals[i] - c[0].normalize()).length() < 0.05, "normal {i}: {}", g.normals[i]);
+    }
+    assert_eq!(scene.import.as_ref().unwrap().far, 0);
+    // take: flagged keeps the guides of a dense groom.
+    let groom = groom_for(dir.path(), &file, "control_points: 6, take: flagged", "");
+    let scene = bake(&groom).unwrap();
+    assert_eq!(scene.guides.count(), n.div_ceil(3));
+    assert_eq!(scene.guides.guide(1)[0], bake(&groom_for(dir.path(), &file, "control_points: 6", "")).unwrap().guides.guide(3)[0]);
+    // A named prim, and one that is not there.
+    let groom = groom_for(dir.path(), &file, "control_points: 6, prim: Some(\"/Groom/hair\")", "");
+    assert_eq!(bake(&groom).unwrap().guides.count(), n);
+    let groom = groom_for(dir.path(), &file, "control_points: 6, prim: Some(\"/Groom/nothing\")", "");
+    let e = bake(&groom).unwrap_err().to_string();
+    assert!(e.contains("/Groom/nothing") && e.contains("no such prim"), "{e}");
+}
+
+/// Curves `out` the given distance above the sphere.
+#[test]
+fn roots_off_the_scalp_are_reported_not_moved() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut curves = sphere_curves(10, 4);
+    for c in curves.iter_mut().take(3) {
+        let lift = c[0].normalize() * 0.5;
+        c.iter_mut().for_each(|p| *p += lift);
+    }
+    let file = write(dir.path(), "off.usda", &usda("Y", 1.0, &prim("hair", "linear", "bezier", "nonperiodic", &curves, "")));
+    let groom = groom_for(dir.path(), &file, "control_points: 4, bind_tolerance: 0.1", "");
+    let scene = bake(&groom).unwrap();
+    let report = scene.import.clone().unwrap();
+    assert_eq!((report.far, report.taken), (3, 10));
+    assert!((report.worst - 0.5).abs() < 0.02, "worst {}", report.worst);
+    assert_eq!(scene.guides.roots[0], curves[0][0], "a far root stays where the file put it");
+    let o = comb(&["check", groom.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("3 of 10 roots are farther than guides.bind_tolerance = 0.1") && e.contains("worst 0.5"), "{e}");
+}
+
+fn hair_file(strands: usize, segments: u16) -> cyhair::HairFile {
+    let curves = sphere_curves(strands, segments as usize + 1);
+    cyhair::HairFile {
+        segments: Some(vec![segments; strands]),
+        // cyHair is Z-up: store (x, -z, y) so the Y-up import gives the sphere's curves back.
+        points: curves.iter().flatten().map(|p| [p.x, -p.z, p.y]).collect(),
+        thickness: Some(vec![0.004; strands * (segments as usize + 1)]),
+        default_thickness: 1.0,
+        default_transparency: 0.0,
+        color: Some(vec![[0.2, 0.1, 0.05]; strands * (segments as usize + 1)]),
+        default_color: [1.0, 1.0, 1.0],
+        ..Default::default()
+    }
+}
+
+#[test]
+fn cyhair_groom_checks_bakes_renders_and_exports() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("model.hair");
+    std::fs::write(&file, cyhair::encode(&hair_file(40, 7))).unwrap();
+    let groom = groom_for(dir.path(), &file, "control_points: 8", "strands: (per_guide: 0, vertices: 8)");
+    let scene = bake(&groom).unwrap();
+    assert_eq!(scene.guides.count(), 40);
+    let curves = sphere_curves(40, 8);
+    assert!(scene.guides.points.iter().zip(curves.iter().flatten()).all(|(a, b)| (*a - *b).length() < 1e-5));
+    assert!(scene.guides.radius.iter().all(|r| (r - 0.002).abs() < 1e-7));
+    // per_guide 0: the strands are the curves, exactly.
+    let strands = comb::twin::interpolate::interpolate(&scene.guides, &comb::twin::interpolate::InterpolateParams::from_groom(&scene.loaded.groom));
+    assert_eq!(strands.count(), 40);
+    assert!(strands.positions.iter().zip(&scene.guides.points).all(|(a, b)| (*a - *b).length() < 1e-5));
+    assert!(strands.radius.iter().all(|r| (r - 0.002).abs() < 1e-7));
+    let g = groom.to_str().unwrap();
+    let o = comb(&["check", g]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("guides:    40 x 8"), "{}", String::from_utf8_lossy(&o.stdout));
+    let (baked, exr, usd) = (dir.path().join("g.guides"), dir.path().join("r.exr"), dir.path().join("g.usda"));
+    for args in [vec!["bake", g, "-o", baked.to_str().unwrap()], vec!["render", g, "-o", exr.to_str().unwrap()], vec!["export-usd", g, "-o", usd.to_str().unwrap(), "--strands"]] {
+        let o = comb(&args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    }
+    // The baked file carries the imported radii; rendering it gives the same picture as the groom.
+    let back = groom::baked::read(&baked).unwrap();
+    assert_eq!(back.guides, scene.guides);
+    let usd_text = std::fs::read_to_string(&usd).unwrap();
+    assert!(usd_text.contains("primvars:groom_guide = [1, 1") && usd_text.contains("primvars:groom_root_uv"), "export lacks groom primvars");
+}
+
+/// Every bad curves file exits 2 from check, bake, render and export-usd, says what is wrong and writes nothing.
+#[test]
+fn bad_curves_files_exit_2_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = cyhair::encode(&hair_file(10, 3));
+    let mut nan = hair_file(10, 3);
+    nan.points[7][1] = f32::NAN;
+    let mut past = good.clone();
+    past[4..8].copy_from_slice(&1_000_000u32.to_le_bytes());
+    past[8..12].copy_from_slice(&4_000_000u32.to_le_bytes());
+    let zero = cyhair::encode(&cyhair::HairFile { segments: Some(vec![]), ..Default::default() });
+    let curves = sphere_curves(3, 4);
+    let mut nan_curves = curves.clone();
+    nan_curves[0][1].y = f32::NAN;
+    let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+        ("truncated.hair", good[..good.len() - 17].to_vec(), "bytes"),
+        ("past.hair", past, "1000000 strands"),
+        ("nan.hair", cyhair::encode(&nan), "finite"),
+        ("zero.hair", zero, "strands"),
+        ("nan.usda", usda("Y", 1.0, &prim("c", "linear", "bezier", "nonperiodic", &nan_curves, "")).into_bytes(), "points[1] (curve 0)"),
+        ("short.usda", usda("Y", 1.0, &prim("c", "linear", "bezier", "nonperiodic", &curves, "")).replace("curveVertexCounts = [4, 4, 4]", "curveVertexCounts = [4, 4, 40]").into_bytes(), "curveVertexCounts sum to 48 vertices but points holds 12"),
+        ("zero.usda", usda("Y", 1.0, "def BasisCurves \"c\"\n{\n    int[] curveVertexCounts = []\n    point3f[] points = []\n}\n").into_bytes(), "zero curves"),
+        ("bezier.usda", usda("Y", 1.0, &prim("c", "cubic", "bezier", "nonperiodic", &sphere_curves(2, 5), "")).into_bytes(), "3k + 1"),
+        ("nocurves.usda", usda("Y", 1.0, "def Xform \"x\"\n{\n}\n").into_bytes(), "no UsdGeomBasisCurves prim"),
+        ("garbage.usdc", b"PXR-USDC\x00\x00\x00\x00garbage garbage garbage".to_vec(), "USD"),
+        ("model.obj", b"v 0 0 0\n".to_vec(), "allowed .usda"),
+    ];
+    for (name, bytes, says) in cases {
+        let file = dir.path().join(name);
+        std::fs::write(&file, &bytes).unwrap();
+        let groom = groom_for(dir.path(), &file, "control_points: 4", "");
+        let g = groom.to_str().unwrap();
+        let out = dir.path().join("out");
+        std::fs::create_dir_all(&out).unwrap();
+        for args in [
+            vec!["check", g],
+            vec!["bake", g, "-o", out.join("g.guides").to_str().unwrap()],
+            vec!["render", g, "-o", out.join("r.exr").to_str().unwrap(), "--png", out.join("r.png").to_str().unwrap()],
+            vec!["export-usd", g, "-o", out.join("g.usda").to_str().unwrap()],
+        ] {
+            let o = comb(&args);
+            let e = stderr(&o);
+            assert_eq!(o.status.code(), Some(2), "{name} {}: {e}", args[0]);
+            assert!(e.contains(name) && e.contains(says), "{name} {}: the message should name the file and say {says:?}: {e}", args[0]);
+            assert!(!e.contains("panicked"), "{name}: {e}");
+            assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0, "{name} {}: wrote something", args[0]);
+        }
+    }
+}
+
+#[test]
+fn usdc_from_usd_core_reads_like_its_usda() {
+    // usd-core (the reference implementation) converts the text stage to a crate file; openusd reads both the same.
+    let dir = tempfile::tempdir().unwrap();
+    let curves = sphere_curves(20, 5);
+    let text = usda("Y", 1.0, &prim("hair", "cubic", "catmullRom", "pinned", &curves, "    float[] widths = [0.01] (\n        interpolation = \"constant\"\n    )"));
+    let a = write(dir.path(), "a.usda", &text);
+    let c = dir.path().join("a.usdc");
+    let py = repo().join(".venv/bin/python");
+    let o = std::process::Command::new(&py)
+        .args(["-c", "import sys; from pxr import Sdf; Sdf.Layer.FindOrOpen(sys.argv[1]).Export(sys.argv[2])"])
+        .arg(&a)
+        .arg(&c)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "usd-core: {}", stderr(&o));
+    let from = |f: &Path| bake(&groom_for(dir.path(), f, "control_points: 5", "")).unwrap().guides;
+    let (ga, gc) = (from(&a), from(&c));
+    assert_eq!(ga, gc);
+    assert_eq!(ga.count(), 20);
+    assert!(ga.points.iter().zip(curves.iter().flatten()).all(|(a, b)| (*a - *b).length() < 1e-6), "pinned Catmull-Rom with as many control points keeps the vertices");
+    assert!(ga.radius.iter().all(|r| *r == 0.005));
+}
+
+#[test]
+fn the_embedded_default_cannot_import_and_baked_v1_files_still_read() {
+    let e = groom::open(None, &["guides.source=Some(\"x.usda\")".into()]).and_then(groom::scene).unwrap_err().to_string();
+    assert!(e.contains("embedded groom cannot import"), "{e}");
+    // A version-1 baked file (no attribute flags) reads as before.
+    let scene = groom::bake(load::load_default(&["guides.count=5".into()]).unwrap()).unwrap();
+    let mut bytes = groom::baked::encode(&groom::to_baked(&scene));
+    bytes[8..12].copy_from_slice(&1u32.to_le_bytes());
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("v1.guides");
+    std::fs::write(&p, &bytes).unwrap();
+    assert_eq!(groom::baked::read(&p).unwrap().guides, scene.guides);
+}
