@@ -190,7 +190,9 @@ pub fn on_termination() {
                 let mut signal = 0;
                 if libc::sigwait(&set.0, &mut signal) == 0 {
                     remove_in_flight();
-                    std::process::exit(128 + signal);
+                    // _exit, not exit: atexit handlers and static destructors (the Vulkan driver's among them) must not
+                    // run while the render threads are still using them; a SIGTERM mid-frame crashed with SIGSEGV.
+                    libc::_exit(128 + signal);
                 }
             })
             .ok();

@@ -16,16 +16,21 @@ Exits 1 with a message when a step fails.
 
 Run:  .venv-blender/bin/python tools/blender/make_groom.py --out-dir /tmp/blender_groom
 
-The groom: N guide curves (P points each) rooted on the top and back of the head
-(area-weighted random triangles of a 'hair_mask' region, seeded), each grown
-along the surface normal and bent down by a gravity-like pull; then Blender's
-bundled Essentials hair node groups (procedural_hair_node_assets.blend in the
-bpy package) as Geometry Nodes modifiers, in this order:
-  Interpolate Hair Curves  about C children over the same mask (guides dropped)
+The groom: N guide curves (P points each) rooted on the top, sides and back of
+the head (area-weighted random triangles of a 'hair_mask' region, seeded), each
+laid along the scalp, combed back and to the sides, lifted a little, falling
+under a gravity-like pull, kept out of the head (a BVH of it) and cut near the
+jaw line (make_guides); then Blender's bundled Essentials hair node groups
+(procedural_hair_node_assets.blend in the bpy package) as Geometry Nodes
+modifiers, in this order:
+  Interpolate Hair Curves  about C children over the same mask (guides dropped),
+                           following the surface normal
   Clump Hair Curves        clumps chosen among the children (guide_curve_index)
-  Curl Hair Curves         one subdivision: 2P-1 points per curve
+  Curl Hair Curves         no subdivision: P points per curve
   Frizz Hair Curves
-  Set Hair Curve Profile   radius 0.004 at the root, tapering to 0.0004 at the tip
+  Set Hair Curve Profile   radius 0.001 at the root, tapering to 0.00015 at the tip
+Defaults (120 guides, 15 points, about 1200 children) keep head.glb + groom.usdc
+near 415 KB.
 MODIFIERS below lists the exact inputs set.
 """
 
@@ -50,11 +55,12 @@ GUIDE_LENGTH = 2.0  # longest guide, root to tip along the curve, +-10 % per gui
 CUT_Z = -0.72  # guides are cut at about this height (jaw line), +- CUT_JITTER
 CUT_JITTER = 0.12
 LIFT = 0.3  # how much the first segment leans off the scalp (along the root normal)
-GRAVITY = 0.5  # how much each guide segment turns toward -Z
-COMB = 0.15  # how much each segment turns toward the comb direction
+GRAVITY = 0.5  # how much the direction turns toward -Z over one output segment
+COMB = 0.15  # ... and toward the comb direction
 SUBSTEPS = 4  # simulation steps per output segment (before resampling)
 COMB_FROM_Y = -1.6  # hair is combed away from a point in front of the face
 COMB_SIDE = 3.5  # ... and to the side: x weighs this much more than y
+COMB_FLOW = 0.6  # the comb direction's weight against -Z at the root (1: equal)
 MARGIN = 0.035  # how far guide points are kept out of the head (+ up to 50 %)
 HAIR_MASK = "hair_mask"
 
@@ -106,7 +112,7 @@ def make_head():
     # temples), nowhere facing down.
     up_back = np.array([0.0, 0.6, 1.0]) / math.hypot(0.6, 1.0)
     ax, y, z = np.abs(co[:, 0]), co[:, 1], co[:, 2]
-    mask = ((nrm @ up_back > -0.15) & (nrm[:, 2] > -0.3) & (y > -0.47) & (z > -0.2)
+    mask = ((nrm @ up_back > -0.15) & (nrm[:, 2] > -0.3) & (y > -0.55) & (z > -0.2)
             & (ax < 0.86) & ~((ax > 0.66) & (z < 0.5)))
     attr = mesh.attributes.new(HAIR_MASK, "FLOAT", "POINT")
     attr.data.foreach_set("value", mask.astype(np.float32))
@@ -168,7 +174,9 @@ class Collider:
 
 def comb_direction(pos):
     """Horizontal direction the hair at pos is combed to: back and to the side."""
-    c = Vector((COMB_SIDE * pos.x, pos.y - COMB_FROM_Y, 0.0))
+    # Along the hairline the hair goes back more than sideways (not over the eyes).
+    front = min(max((pos.y + 0.55) / 0.5, 0.3), 1.0)
+    c = Vector((COMB_SIDE * front * pos.x, pos.y - COMB_FROM_Y, 0.0))
     return c.normalized()
 
 
@@ -192,9 +200,12 @@ def make_guides(head, roots, points, rng):
     """A hair Curves object on head: one guide of `points` points per root.
 
     Each guide leaves the root along the scalp toward the comb direction and
-    -Z, lifted off it a little along the normal (LIFT), then every segment turns toward -Z (GRAVITY) and the comb
-    direction (COMB), a smooth fall; points that would enter the head are put
-    back MARGIN outside it, so the hair drapes over the head and ears."""
+    -Z, lifted off it a little along the normal (LIFT); then, in SUBSTEPS steps
+    a segment, its direction turns toward -Z (GRAVITY) and the comb direction
+    (COMB), a smooth fall, while points that would enter the head are put back
+    MARGIN outside it, so the hair drapes over the head and ears. It stops a
+    little below CUT_Z (but keeps a third of GUIDE_LENGTH at least) and is
+    resampled to `points` points evenly spaced along its length."""
     collider = Collider(head)
     curves = bpy.data.hair_curves.new("Hair")
     curves.add_curves([points] * len(roots))
@@ -211,7 +222,7 @@ def make_guides(head, roots, points, rng):
         cut = CUT_Z + rng.uniform(-CUT_JITTER, CUT_JITTER)
         comb = comb_direction(pos)
         # Off the scalp a little, along it toward where the hair is combed and falls.
-        flow = comb + down
+        flow = comb * COMB_FLOW + down
         flow = (flow - nrm * flow.dot(nrm)).normalized()
         d = (flow + nrm * LIFT).normalized()
         path = [pos.copy()]

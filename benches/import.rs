@@ -1,0 +1,138 @@
+//! Import benchmark: a generated 100,000-strand, 2,000,000-point groom written as usdc (openusd's writer) and as cyHair (comb's encoder) in; median import times, the import's peak memory (a `comb check` child's max RSS) and a 1920x1080 render of it as a multiple of the bare strip pass out.
+//!
+//! Run with `cargo bench --bench import` (release). `COMB_IMPORT_STRANDS` changes the strand count (20 points each).
+
+use comb::bench::measure::{self, Case};
+use comb::groom::import::{self, cyhair};
+use comb::groom::{self, load};
+use glam::Vec3;
+use openusd::schemas::geom::{self, Curves, PointBased};
+use openusd::sdf::Value;
+use openusd::{gf, usd};
+use std::path::Path;
+use std::time::Instant;
+
+const POINTS: usize = 20;
+
+fn median(mut v: Vec<f64>) -> (f64, f64, f64) {
+    v.sort_by(|a, b| a.total_cmp(b));
+    (v[v.len() / 2], v[0], v[v.len() - 1])
+}
+
+fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, f64, f64) {
+    median(
+        (0..runs)
+            .map(|_| {
+                let t = Instant::now();
+                std::hint::black_box(f());
+                t.elapsed().as_secs_f64() * 1e3
+            })
+            .collect(),
+    )
+}
+
+/// Strands on the unit sphere (the bundled scalp), each bending down under a little gravity.
+fn strands(count: usize) -> Vec<Vec3> {
+    let mut out = Vec::with_capacity(count * POINTS);
+    for i in 0..count {
+        let a = i as f32 * 2.399_963;
+        let y = 1.0 - 2.0 * (i as f32 + 0.5) / count as f32;
+        let r = (1.0 - y * y).max(0.0).sqrt();
+        let n = Vec3::new(r * a.cos(), y, r * a.sin());
+        out.extend((0..POINTS).map(|k| {
+            let u = k as f32 / (POINTS - 1) as f32;
+            n * (1.0 + 0.3 * u) - Vec3::Y * (0.2 * u * u)
+        }));
+    }
+    out
+}
+
+fn write_usdc(path: &Path, points: &[Vec3], count: usize) -> anyhow::Result<()> {
+    let id = "bench.usda";
+    let stage = usd::Stage::builder().in_memory(id)?;
+    let curves = geom::BasisCurves::define(&stage, "/Groom/hair")?;
+    curves.create_type_attr()?.set(Value::Token("cubic".into()))?;
+    curves.create_basis_attr()?.set(Value::Token("catmullRom".into()))?;
+    curves.create_wrap_attr()?.set(Value::Token("pinned".into()))?;
+    curves.create_curve_vertex_counts_attr()?.set(Value::IntVec(vec![POINTS as i32; count]))?;
+    curves.create_points_attr()?.set(Value::Vec3fVec(points.iter().map(|p| gf::Vec3f::from(p.to_array())).collect()))?;
+    let widths: Vec<f32> = (0..count).flat_map(|_| (0..POINTS).map(|k| 0.002 * (1.0 - k as f32 / POINTS as f32))).collect();
+    curves.create_widths_attr()?.set(Value::FloatVec(widths))?.set_metadata("interpolation", Value::Token("vertex".into()))?;
+    {
+        let mut layer = stage.layer_mut(id).ok_or_else(|| anyhow::anyhow!("no root layer"))?;
+        let mut root = layer.pseudo_root_mut()?;
+        root.set("upAxis", Value::Token("Y".into()));
+        root.set("metersPerUnit", Value::Double(1.0));
+    }
+    stage.root_layer().export(path.to_str().unwrap())?;
+    Ok(())
+}
+
+fn peak_rss_mib(groom: &Path) -> f64 {
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_comb")).arg("check").arg(groom).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::null()).status().unwrap();
+    assert!(status.success(), "comb check {} failed", groom.display());
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: getrusage writes the struct it is given.
+    unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, &mut usage) };
+    usage.ru_maxrss as f64 / 1024.0
+}
+
+fn main() -> anyhow::Result<()> {
+    let count: usize = std::env::var("COMB_IMPORT_STRANDS").ok().and_then(|s| s.parse().ok()).unwrap_or(100_000);
+    let runs = 5;
+    let dir = tempfile::tempdir()?;
+    let points = strands(count);
+    let usdc = dir.path().join("groom.usdc");
+    write_usdc(&usdc, &points, count)?;
+    let hair = dir.path().join("groom.hair");
+    let file = cyhair::HairFile {
+        segments: Some(vec![(POINTS - 1) as u16; count]),
+        points: points.iter().map(|p| [p.x, -p.z, p.y]).collect(),
+        thickness: Some((0..count).flat_map(|_| (0..POINTS).map(|k| 0.002 * (1.0 - k as f32 / POINTS as f32))).collect()),
+        default_thickness: 0.002,
+        default_color: [0.3, 0.2, 0.1],
+        ..Default::default()
+    };
+    std::fs::write(&hair, cyhair::encode(&file))?;
+    println!(
+        "comb import benchmark: {count} strands x {POINTS} points ({} points); usdc {:.1} MB, cyHair {:.1} MB; {runs} runs, ms (median, min .. max)",
+        points.len(),
+        std::fs::metadata(&usdc)?.len() as f64 / 1e6,
+        std::fs::metadata(&hair)?.len() as f64 / 1e6
+    );
+    let sphere = comb::groom::load_mesh(&load::load_default(&[])?)?;
+    for (name, path) in [("usdc", &usdc), ("cyHair", &hair)] {
+        let ron = format!(
+            "(\n    version: 1,\n    scalp: (mesh: \"{}\", hair_map: None),\n    guides: (source: Some(\"{}\"), control_points: {POINTS}),\n    strands: (per_guide: 0, vertices: {POINTS}),\n)\n",
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sphere.glb").display(),
+            path.display()
+        );
+        let groom_path = dir.path().join(format!("{name}.ron"));
+        std::fs::write(&groom_path, ron)?;
+        let loaded = load::load_text(&std::fs::read_to_string(&groom_path)?, load::Origin::File(groom_path.clone()), &[])?;
+        let g = &loaded.groom;
+        let (read, lo, hi) = time(runs, || import::read(path, name, g).unwrap());
+        println!("{name:>6} read (parse, transform):                     {read:8.1}  ({lo:.1} .. {hi:.1})");
+        let (all, lo, hi) = time(runs, || import::guides(g, &loaded.origin, &sphere, None).unwrap());
+        println!("{name:>6} import (read + resample + bind to the scalp): {all:8.1}  ({lo:.1} .. {hi:.1})");
+        println!("{name:>6} peak memory of `comb check` (import, bind):  {:8.0} MiB", peak_rss_mib(&groom_path));
+        if name == "usdc" {
+            let gpu = comb::render::Gpu::new(None)?;
+            let renderer = comb::render::Renderer::new(gpu)?;
+            let mut cases = vec![Case::new("import", "usdc groom", Some(&groom_path), &[], &[], (1920, 1080))?];
+            measure::run(&renderer, &mut cases, 3, None, &mut |_| {})?;
+            let c = &cases[0];
+            let f = c.frame();
+            println!(
+                "render 1920x1080, default settings, {} strands: frame {:.0} ms ({:.0} .. {:.0}), bare strip pass {:.0} ms: {:.2}x the floor",
+                c.strands(),
+                f.median,
+                f.min,
+                f.max,
+                c.floor(),
+                f.median / c.floor()
+            );
+        }
+    }
+    Ok(())
+}
