@@ -1,10 +1,11 @@
 //! Import benchmark: a generated 100,000-strand, 2,000,000-point groom written as usdc (openusd's writer) and as cyHair (comb's encoder) in; median import times, the import's peak memory (a `comb check` child's max RSS) and a 1920x1080 render of it as a multiple of the bare strip pass out.
 //!
-//! Run with `cargo bench --bench import` (release). `COMB_IMPORT_STRANDS` changes the strand count (20 points each).
+//! Run with `cargo bench --bench import` (release). `COMB_IMPORT_STRANDS` changes the strand count (20 points each);
+//! `COMB_IMPORT_DIR` keeps the generated files there.
 
 use comb::bench::measure::{self, Case};
 use comb::groom::import::{self, cyhair};
-use comb::groom::{self, load};
+use comb::groom::load;
 use glam::Vec3;
 use openusd::schemas::geom::{self, Curves, PointBased};
 use openusd::sdf::Value;
@@ -50,6 +51,7 @@ fn strands(count: usize) -> Vec<Vec3> {
 fn write_usdc(path: &Path, points: &[Vec3], count: usize) -> anyhow::Result<()> {
     let id = "bench.usda";
     let stage = usd::Stage::builder().in_memory(id)?;
+    geom::Xform::define(&stage, "/Groom")?;
     let curves = geom::BasisCurves::define(&stage, "/Groom/hair")?;
     curves.create_type_attr()?.set(Value::Token("cubic".into()))?;
     curves.create_basis_attr()?.set(Value::Token("catmullRom".into()))?;
@@ -59,21 +61,25 @@ fn write_usdc(path: &Path, points: &[Vec3], count: usize) -> anyhow::Result<()> 
     let widths: Vec<f32> = (0..count).flat_map(|_| (0..POINTS).map(|k| 0.002 * (1.0 - k as f32 / POINTS as f32))).collect();
     curves.create_widths_attr()?.set(Value::FloatVec(widths))?.set_metadata("interpolation", Value::Token("vertex".into()))?;
     {
-        let mut layer = stage.layer_mut(id).ok_or_else(|| anyhow::anyhow!("no root layer"))?;
-        let mut root = layer.pseudo_root_mut()?;
-        root.set("upAxis", Value::Token("Y".into()));
-        root.set("metersPerUnit", Value::Double(1.0));
+        let root_id = stage.layer_identifiers().into_iter().next().ok_or_else(|| anyhow::anyhow!("no root layer"))?;
+        let mut layer = stage.layer_mut(&root_id).ok_or_else(|| anyhow::anyhow!("no root layer {root_id}"))?;
+        layer.edit(|l| {
+            let mut root = l.pseudo_root_mut()?;
+            root.set("upAxis", Value::Token("Y".into()));
+            root.set("metersPerUnit", Value::Double(1.0));
+            Ok(())
+        })?;
     }
     stage.root_layer().export(path.to_str().unwrap())?;
     Ok(())
 }
 
 fn peak_rss_mib(groom: &Path) -> f64 {
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_comb")).arg("check").arg(groom).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::null()).status().unwrap();
-    assert!(status.success(), "comb check {} failed", groom.display());
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    // SAFETY: getrusage writes the struct it is given.
-    unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, &mut usage) };
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_comb")).arg("check").arg(groom).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::null()).spawn().unwrap();
+    let (mut status, mut usage) = (0, unsafe { std::mem::zeroed::<libc::rusage>() });
+    // SAFETY: wait4 on our own child's pid with valid out-pointers; the Child is not waited on again.
+    let pid = unsafe { libc::wait4(child.id() as i32, &mut status, 0, &mut usage) };
+    assert!(pid == child.id() as i32 && libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0, "comb check {} failed", groom.display());
     usage.ru_maxrss as f64 / 1024.0
 }
 
@@ -81,10 +87,13 @@ fn main() -> anyhow::Result<()> {
     let count: usize = std::env::var("COMB_IMPORT_STRANDS").ok().and_then(|s| s.parse().ok()).unwrap_or(100_000);
     let runs = 5;
     let dir = tempfile::tempdir()?;
+    // COMB_IMPORT_DIR keeps the generated files (and grooms) there, to profile them by hand.
+    let dir_path = std::env::var("COMB_IMPORT_DIR").map(std::path::PathBuf::from).unwrap_or_else(|_| dir.path().to_path_buf());
+    std::fs::create_dir_all(&dir_path)?;
     let points = strands(count);
-    let usdc = dir.path().join("groom.usdc");
+    let usdc = dir_path.join("groom.usdc");
     write_usdc(&usdc, &points, count)?;
-    let hair = dir.path().join("groom.hair");
+    let hair = dir_path.join("groom.hair");
     let file = cyhair::HairFile {
         segments: Some(vec![(POINTS - 1) as u16; count]),
         points: points.iter().map(|p| [p.x, -p.z, p.y]).collect(),
@@ -100,22 +109,30 @@ fn main() -> anyhow::Result<()> {
         std::fs::metadata(&usdc)?.len() as f64 / 1e6,
         std::fs::metadata(&hair)?.len() as f64 / 1e6
     );
-    let sphere = comb::groom::load_mesh(&load::load_default(&[])?)?;
-    for (name, path) in [("usdc", &usdc), ("cyHair", &hair)] {
+    drop((points, file));
+    let groom_of = |name: &str, path: &Path| -> anyhow::Result<std::path::PathBuf> {
         let ron = format!(
             "(\n    version: 1,\n    scalp: (mesh: \"{}\", hair_map: None),\n    guides: (source: Some(\"{}\"), control_points: {POINTS}),\n    strands: (per_guide: 0, vertices: {POINTS}),\n)\n",
             Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sphere.glb").display(),
             path.display()
         );
-        let groom_path = dir.path().join(format!("{name}.ron"));
+        let groom_path = dir_path.join(format!("{name}.ron"));
         std::fs::write(&groom_path, ron)?;
+        Ok(groom_path)
+    };
+    // Peak memory first, while this process is small: a child's max RSS starts from its parent's at the fork.
+    for (name, path) in [("usdc", &usdc), ("cyHair", &hair)] {
+        println!("{name:>6} peak memory of `comb check` (import, bind):  {:8.0} MiB", peak_rss_mib(&groom_of(name, path)?));
+    }
+    let sphere = comb::groom::load_mesh(&load::load_default(&[])?)?;
+    for (name, path) in [("usdc", &usdc), ("cyHair", &hair)] {
+        let groom_path = groom_of(name, path)?;
         let loaded = load::load_text(&std::fs::read_to_string(&groom_path)?, load::Origin::File(groom_path.clone()), &[])?;
         let g = &loaded.groom;
         let (read, lo, hi) = time(runs, || import::read(path, name, g).unwrap());
         println!("{name:>6} read (parse, transform):                     {read:8.1}  ({lo:.1} .. {hi:.1})");
         let (all, lo, hi) = time(runs, || import::guides(g, &loaded.origin, &sphere, None).unwrap());
         println!("{name:>6} import (read + resample + bind to the scalp): {all:8.1}  ({lo:.1} .. {hi:.1})");
-        println!("{name:>6} peak memory of `comb check` (import, bind):  {:8.0} MiB", peak_rss_mib(&groom_path));
         if name == "usdc" {
             let gpu = comb::render::Gpu::new(None)?;
             let renderer = comb::render::Renderer::new(gpu)?;

@@ -48,9 +48,7 @@ impl Reloader {
     /// Load and bake again; swap only on success.
     pub fn reload(&mut self) -> Outcome {
         let opened = groom::open(Some(&self.path), &self.overrides).inspect(|input| {
-            let loaded = input.groom();
-            let g = &loaded.groom;
-            self.assets = loaded.origin.resolve(&g.scalp.mesh).into_iter().chain(g.scalp.hair_map.as_ref().and_then(|m| loaded.origin.resolve(m))).collect();
+            self.assets = input.groom().assets().into_iter().map(|(p, _)| p).collect();
         });
         match opened.and_then(groom::scene) {
             Ok(scene) => {
@@ -66,7 +64,7 @@ impl Reloader {
         }
     }
 
-    /// Every file a reload depends on: the groom, and the mesh and hair map the last groom that parsed names (whether
+    /// Every file a reload depends on: the groom, and the mesh, hair map and curves file the last groom that parsed names (whether
     /// or not they exist yet).
     pub fn watched(&self) -> Vec<PathBuf> {
         std::iter::once(self.path.clone()).chain(self.assets.iter().cloned()).collect()

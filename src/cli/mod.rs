@@ -445,14 +445,11 @@ fn open(args: &GroomArgs) -> anyhow::Result<Input> {
     Ok(groom::open(args.input.as_deref(), &args.overrides)?)
 }
 
-/// Refuse outputs that are not regular files, or that are the groom, its mesh or hair map, or each other.
+/// Refuse outputs that are not regular files, or that are the groom, its mesh, hair map or curves file, or each other.
 fn check_outputs(outputs: &[Option<&PathBuf>], args: &GroomArgs, loaded: &groom::LoadedGroom) -> anyhow::Result<()> {
     let outputs: Vec<&Path> = outputs.iter().flatten().map(|p| p.as_path()).collect();
-    let g = &loaded.groom;
     let mut inputs: Vec<(PathBuf, &str)> = args.input.iter().map(|p| (p.clone(), "input groom")).collect();
-    inputs.extend(loaded.origin.resolve(&g.scalp.mesh).map(|p| (p, "scalp mesh")));
-    inputs.extend(g.scalp.hair_map.as_ref().and_then(|m| loaded.origin.resolve(m)).map(|p| (p, "hair map")));
-    inputs.extend(g.guides.source.as_ref().and_then(|m| loaded.origin.resolve(m)).map(|p| (p, "guides source")));
+    inputs.extend(loaded.assets());
     let inputs: Vec<(&Path, &str)> = inputs.iter().map(|(p, w)| (p.as_path(), *w)).collect();
     Ok(crate::export::atomic::check_outputs(&outputs, &inputs)?)
 }

@@ -103,6 +103,16 @@ pub struct LoadedGroom {
     pub origin: Origin,
 }
 
+impl LoadedGroom {
+    /// The files this groom reads besides itself, resolved, with what each is: the scalp mesh, the hair map and the
+    /// curves file of imported guides (whether or not they exist yet; none for the embedded groom's bundled assets).
+    pub fn assets(&self) -> Vec<(PathBuf, &'static str)> {
+        let g = &self.groom;
+        let named = [(Some(&g.scalp.mesh), "scalp mesh"), (g.scalp.hair_map.as_ref(), "hair map"), (g.guides.source.as_ref(), "guides source")];
+        named.into_iter().filter_map(|(p, what)| Some((self.origin.resolve(p?)?, what))).collect()
+    }
+}
+
 fn ron_options() -> ron::Options {
     ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
 }

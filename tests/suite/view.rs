@@ -493,3 +493,58 @@ kill -TERM $P; wait $P
     assert!(!text.contains("reload: generation 2 ("), "our own save reloaded as a change: {text}");
     assert!(!text.contains("panicked"), "{text}");
 }
+
+#[test]
+fn comb_view_shows_an_imported_groom_and_reloads_when_its_curves_file_changes() {
+    use comb::groom::import::cyhair;
+    let dir = tempfile::tempdir().unwrap();
+    // A cyHair file of strands on the bundled sphere (cyHair is Z-up: stored as (x, -z, y)).
+    let hair = |strands: usize| {
+        let points: Vec<[f32; 3]> = (0..strands)
+            .flat_map(|i| {
+                let (a, y) = (i as f32 * 2.4, 1.0 - 2.0 * (i as f32 + 0.5) / strands as f32);
+                let r = (1.0 - y * y).sqrt();
+                (0..5).map(move |k| {
+                    let s = 1.0 + 0.1 * k as f32;
+                    [r * a.cos() * s, -(r * a.sin() * s), y * s]
+                })
+            })
+            .collect();
+        cyhair::encode(&cyhair::HairFile { segments: Some(vec![4; strands]), points, default_thickness: 0.01, default_color: [0.3, 0.2, 0.1], ..Default::default() })
+    };
+    let source = dir.path().join("model.hair");
+    std::fs::write(&source, hair(200)).unwrap();
+    let path = dir.path().join("g.ron");
+    let text = format!(
+        "(\n    version: 1,\n    scalp: (mesh: \"{}\", hair_map: None),\n    guides: (source: Some(\"model.hair\"), control_points: 5),\n    strands: (per_guide: 4, spread: 0.05),\n    shadows: (map_size: 256),\n)\n",
+        super::repo().join("assets/sphere.glb").display()
+    );
+    std::fs::write(&path, text).unwrap();
+    let log = dir.path().join("log.txt");
+    let pid = dir.path().join("pid");
+    let child = xvfb_view(&[path.to_str().unwrap(), "--width", "96", "--height", "64"], &log, &pid);
+    let log_has = |s: &str| std::fs::read_to_string(&log).unwrap_or_default().contains(s);
+    let wait_for = |s: &str| {
+        let t = Instant::now();
+        while t.elapsed() < Duration::from_secs(60) {
+            if log_has(s) {
+                return true;
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        false
+    };
+    let started = wait_for("watching");
+    // The viewer watches the curves file: a new file is a new groom on screen; a truncated one keeps it.
+    std::fs::write(&source, hair(300)).unwrap();
+    let reloaded = wait_for("reload: generation 2 on screen");
+    let bytes = hair(300);
+    std::fs::write(&source, &bytes[..bytes.len() / 2]).unwrap();
+    let error_shown = wait_for("reload: error");
+    stop(child, &pid);
+    let text = std::fs::read_to_string(&log).unwrap_or_default();
+    assert!(started && text.contains("model.hair"), "the curves file is watched: {text}");
+    assert!(reloaded, "a changed curves file is shown: {text}");
+    assert!(error_shown && text.contains("model.hair"), "a truncated curves file is reported, naming it: {text}");
+    assert!(!text.contains("panicked"), "{text}");
+}
