@@ -257,7 +257,7 @@ fn bad_curves_files_exit_2_and_write_nothing() {
 }
 
 #[test]
-fn usdc_from_usd_core_reads_like_its_usda() {
+fn usdc_and_usdz_from_usd_core_read_like_their_usda() {
     // usd-core (the reference implementation) converts the text stage to a crate file; openusd reads both the same.
     let dir = tempfile::tempdir().unwrap();
     let curves = sphere_curves(20, 5);
@@ -266,15 +266,17 @@ fn usdc_from_usd_core_reads_like_its_usda() {
     let c = dir.path().join("a.usdc");
     let py = repo().join(".venv/bin/python");
     let o = std::process::Command::new(&py)
-        .args(["-c", "import sys; from pxr import Sdf; Sdf.Layer.FindOrOpen(sys.argv[1]).Export(sys.argv[2])"])
+        .args(["-c", "import sys; from pxr import Sdf, UsdUtils; Sdf.Layer.FindOrOpen(sys.argv[1]).Export(sys.argv[2]); assert UsdUtils.CreateNewUsdzPackage(sys.argv[2], sys.argv[3])"])
         .arg(&a)
         .arg(&c)
+        .arg(dir.path().join("a.usdz"))
         .output()
         .unwrap();
     assert!(o.status.success(), "usd-core: {}", stderr(&o));
     let from = |f: &Path| bake(&groom_for(dir.path(), f, "control_points: 5", "")).unwrap().guides;
-    let (ga, gc) = (from(&a), from(&c));
+    let (ga, gc, gz) = (from(&a), from(&c), from(&dir.path().join("a.usdz")));
     assert_eq!(ga, gc);
+    assert_eq!(ga, gz, "the usdz package reads like its usdc");
     assert_eq!(ga.count(), 20);
     assert!(ga.points.iter().zip(curves.iter().flatten()).all(|(a, b)| (*a - *b).length() < 1e-6), "pinned Catmull-Rom with as many control points keeps the vertices");
     assert!(ga.radius.iter().all(|r| *r == 0.005));
