@@ -16,6 +16,10 @@ const SALT_OFFSET_PHI: u32 = 2u;
 const SALT_VARIATION: u32 = 3u;
 const SALT_NOISE_T: u32 = 0x100u;
 const SALT_NOISE_B: u32 = 0x10000u;
+const SALT_CURL_GUIDE: u32 = 4u;
+const SALT_CURL_STRAND: u32 = 5u;
+const SALT_FRIZZ_T: u32 = 0x01000000u;
+const SALT_FRIZZ_B: u32 = 0x02000000u;
 const TAU: f32 = 6.28318530717958647692;
 
 // Orthonormal (t, b) completing unit n (Duff et al. 2017).
@@ -42,6 +46,52 @@ fn hermite(p0: vec3<f32>, m0: vec3<f32>, p1: vec3<f32>, m1: vec3<f32>, f: f32) -
     let f2 = f * f;
     let f3 = f * f * f;
     return p0 * (2.0 * f3 - 3.0 * f2 + 1.0) + m0 * (f3 - 2.0 * f2 + f) + p1 * (-2.0 * f3 + 3.0 * f2) + m1 * (f3 - f2);
+}
+
+// The derivative of hermite() with respect to f.
+fn hermite_tangent(p0: vec3<f32>, m0: vec3<f32>, p1: vec3<f32>, m1: vec3<f32>, f: f32) -> vec3<f32> {
+    let f2 = f * f;
+    return p0 * (6.0 * f2 - 6.0 * f) + m0 * (3.0 * f2 - 4.0 * f + 1.0) + p1 * (-6.0 * f2 + 6.0 * f) + m1 * (3.0 * f2 - 2.0 * f);
+}
+
+// 1D value noise in [-1, 1) at x, lattice hashed per call (frizz: its cells are too many to hash once per cell).
+fn value_noise(x: f32, guide: u32, strand: u32, salt: u32) -> f32 {
+    let cell = floor(x);
+    let c = u32(i32(cell));
+    return blend(lattice(guide, strand, salt, c), lattice(guide, strand, salt, c + 1u), x - cell);
+}
+
+// Clump, curl and frizz at parameter u: the guide point gp with the strand's disc offset pulled toward it, plus the
+// helix and the frizz in the frame (frame_t, cross(along, frame_t)), frame_t carried along the guide. Mirror of
+// src/twin/interpolate.rs.
+fn styled(gp: vec3<f32>, along_raw: vec3<f32>, offset: vec3<f32>, u: f32, n: vec3<f32>, phase: f32, frizz: f32, guide: u32, strand: u32, frame_t: ptr<function, vec3<f32>>) -> vec3<f32> {
+    var pos = gp + offset * (1.0 - params.clump_strength * pow(u, params.clump_shape));
+    if (params.curl_radius > 0.0 || frizz > 0.0) {
+        let len2 = dot(along_raw, along_raw);
+        let along = select(n, along_raw * inverseSqrt(max(len2, 1e-30)), len2 > 1e-20);
+        let projected = *frame_t - along * dot(*frame_t, along);
+        let plen2 = dot(projected, projected);
+        if (plen2 > 1e-12) {
+            *frame_t = projected * inverseSqrt(plen2);
+        }
+        let frame_b = cross(along, *frame_t);
+        if (params.curl_radius > 0.0) {
+            var ramp = 1.0;
+            if (params.curl_start > 0.0) {
+                let x = clamp(u / params.curl_start, 0.0, 1.0);
+                ramp = x * x * (3.0 - 2.0 * x);
+            }
+            let angle = TAU * params.curl_frequency * u + phase;
+            pos += (*frame_t * cos(angle) + frame_b * sin(angle)) * (params.curl_radius * ramp);
+        }
+        if (frizz > 0.0) {
+            let y = u * params.frizz_frequency;
+            let ft = value_noise(y, guide, strand, SALT_FRIZZ_T);
+            let fb = value_noise(y, guide, strand, SALT_FRIZZ_B);
+            pos += (*frame_t * ft + frame_b * fb) * (frizz * u * u);
+        }
+    }
+    return pos;
 }
 
 // Lattice value of 1D value noise (in [-1, 1)) at integer c.
@@ -107,6 +157,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     // k is the same in every invocation, so the three nested loops are uniform: the outer one runs once per noise cell (and
     // hashes its lattice values), the middle one once per spline segment within the cell (and loads its control points), the
     // inner one once per vertex. Each loop takes at least its first vertex, so they terminate whatever the rounding.
+    let phase = TAU * (unit_f32(strand_hash(params.seed, guide, 0u, SALT_CURL_GUIDE)) + params.curl_phase_variation * unit_f32(strand_hash(params.seed, guide, strand, SALT_CURL_STRAND)));
+    let frizz = params.frizz_amplitude * g.length;
+    var frame_t = t;
     var k = 0u;
     loop {
         if (k >= v) {
@@ -144,7 +197,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
                 }
                 let nt = blend(t0, t1, x - floor_x);
                 let nb = blend(b0, b1, x - floor_x);
-                let p = hermite(p0, m0, p1, m1, sx - f32(seg)) + offset + (t * nt + b * nb) * (amplitude * u);
+                let f = sx - f32(seg);
+                let gp = hermite(p0, m0, p1, m1, f);
+                let p = styled(gp, hermite_tangent(p0, m0, p1, m1, f), offset, u, n, phase, frizz, guide, strand, &frame_t) + (t * nt + b * nb) * (amplitude * u);
                 if (k > 0u) {
                     // Vertex k - 1 is complete: its tangent is p(k) - p(k - 2), one-sided at the root.
                     let lo = select(before, last, k == 1u);

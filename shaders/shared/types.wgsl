@@ -13,6 +13,14 @@ struct InterpolateUniforms {
     noise_amplitude: f32,
     noise_frequency: f32,
     radius: f32,
+    clump_strength: f32,
+    clump_shape: f32,
+    curl_radius: f32,
+    curl_frequency: f32,
+    curl_start: f32,
+    curl_phase_variation: f32,
+    frizz_amplitude: f32,
+    frizz_frequency: f32,
 }
 
 struct Guide {

@@ -463,6 +463,9 @@ fn bake_scene(input: Input) -> anyhow::Result<Scene> {
     let scene = groom::scene(input);
     spinner.finish_and_clear();
     let scene = scene?;
+    if let Some(style) = scene.style.as_ref().filter(|s| s.inside > 0) {
+        eprintln!("warning: after styling ({}), {} of {} guide vertices are still inside the scalp (deepest {:.4} scene units)", style.stages.join(", "), style.inside, style.checked, style.worst_depth);
+    }
     if let Some(report) = &scene.import {
         eprintln!("imported {}", report.summary());
         if let Some(w) = report.warning() {

@@ -30,6 +30,22 @@ pub struct InterpolateUniforms {
     pub noise_frequency: f32,
     /// Strand root radius.
     pub radius: f32,
+    /// Clump pull at the tip (0: off).
+    pub clump_strength: f32,
+    /// Clump profile exponent.
+    pub clump_shape: f32,
+    /// Curl helix radius (0: off).
+    pub curl_radius: f32,
+    /// Curl turns per strand.
+    pub curl_frequency: f32,
+    /// Fraction of the length over which the curl grows.
+    pub curl_start: f32,
+    /// Per-strand share of the curl phase.
+    pub curl_phase_variation: f32,
+    /// Frizz at the tip, fraction of the guide length (0: off).
+    pub frizz_amplitude: f32,
+    /// Frizz cycles per strand.
+    pub frizz_frequency: f32,
 }
 
 /// One guide's root frame. Keep in sync with `Guide` in types.wgsl.
@@ -167,7 +183,7 @@ pub fn layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         };
     }
     vec![
-        layout!(InterpolateUniforms { guide_count, strands_per_guide, vertices, control_points, seed, first_strand, strand_count, _pad0, spread, noise_amplitude, noise_frequency, radius }),
+        layout!(InterpolateUniforms { guide_count, strands_per_guide, vertices, control_points, seed, first_strand, strand_count, _pad0, spread, noise_amplitude, noise_frequency, radius, clump_strength, clump_shape, curl_radius, curl_frequency, curl_start, curl_phase_variation, frizz_amplitude, frizz_frequency }),
         layout!(Guide { root, length, normal, radius }),
         layout!(StrandVertex { position, _pad0, tangent, _pad1 }),
         layout!(StrandAttr { radius, variation, root_uv }),

@@ -14,6 +14,7 @@ pub mod placement;
 pub mod read;
 pub mod rng;
 pub mod schema;
+pub mod style;
 
 pub use error::{GroomError, Result};
 pub use guides::GuideSet;
@@ -33,6 +34,8 @@ pub struct Scene {
     pub guides: GuideSet,
     /// What an import found (None for generated guides and baked files).
     pub import: Option<import::Report>,
+    /// What styling did (None when no bake-time stage is on, and for baked files).
+    pub style: Option<style::Report>,
 }
 
 /// Load the scalp mesh a groom names.
@@ -64,17 +67,19 @@ pub fn bake_guides(groom: &Groom, mesh: &mesh::Mesh, hair_map: Option<&hairmap::
     Ok(guides::build(roots, groom.guides.control_points))
 }
 
-/// Load assets and bake guides for a loaded groom: grown on the scalp, or imported from `guides.source` and bound to it.
+/// Load assets and bake guides for a loaded groom: grown on the scalp, or imported from `guides.source` and bound to it;
+/// then styled (length, comb, gravity, collision: [`style`]).
 pub fn bake(loaded: LoadedGroom) -> Result<Scene> {
     let mesh = load_mesh(&loaded)?;
     let hair_map = load_hair_map(&loaded)?;
-    let (guides, import) = if loaded.groom.guides.source.is_some() {
+    let (mut guides, import) = if loaded.groom.guides.source.is_some() {
         let (g, report) = import::guides(&loaded.groom, &loaded.origin, &mesh, hair_map.as_ref())?;
         (g, Some(report))
     } else {
         (bake_guides(&loaded.groom, &mesh, hair_map.as_ref(), &loaded.origin.display_name())?, None)
     };
-    Ok(Scene { loaded, mesh, guides, import })
+    let style = style::any(&loaded.groom).then(|| style::style(&loaded.groom, &mut guides, &mesh));
+    Ok(Scene { loaded, mesh, guides, import, style })
 }
 
 /// The baked-file form of a scene.
@@ -86,11 +91,12 @@ pub fn to_baked(scene: &Scene) -> baked::Baked {
     baked::Baked { guides: scene.guides.clone(), groom_ron: load::to_ron(&scene.loaded.groom), origin }
 }
 
-/// True when two grooms bake to the same guides: the guide section, the scalp mesh and
-/// hair map paths and the maximum length agree (a baked file's guides stay valid; the
+/// True when two grooms bake to the same guides: the guide section, the bake-time styling
+/// sections, the scalp mesh and hair map paths and the maximum length agree (a baked file's guides stay valid; the
 /// viewer re-bakes only when this is false).
 pub fn same_guides(a: &Groom, b: &Groom) -> bool {
     a.guides == b.guides
+        && (&a.length, &a.comb, &a.gravity, &a.collision) == (&b.length, &b.comb, &b.gravity, &b.collision)
         && a.scalp.mesh == b.scalp.mesh
         && a.scalp.hair_map == b.scalp.hair_map
         && a.strands.max_length == b.strands.max_length
@@ -159,7 +165,7 @@ pub fn scene(input: Input) -> Result<Scene> {
         Input::Groom(g) => bake(g),
         Input::Baked(g, guides) => {
             let mesh = load_mesh(&g)?;
-            Ok(Scene { loaded: g, mesh, guides, import: None })
+            Ok(Scene { loaded: g, mesh, guides, import: None, style: None })
         }
     }
 }

@@ -412,6 +412,96 @@ section! {
     }
 }
 
+choice! {
+    /// What `comb.vector` is.
+    pub enum CombToward {
+        /// A direction: every guide is combed along it.
+        Direction = "direction",
+        /// A point: every guide is combed toward it.
+        Point = "point",
+    }
+}
+
+section! {
+    /// Styling stage 1 (bake): cut guides to a fraction of their length, with per-guide random variation (the hair map still scales length before this).
+    pub struct Length in length {
+        /// Fraction of each guide's length kept (1: no cut).
+        keep: f32 = 1.0 => num(0.05, 1, "fraction of length");
+        /// Per-guide random shortening: a guide keeps keep x (1 - variation x u), u uniform in [0, 1) per guide.
+        variation: f32 = 0.0 => num(0, 0.95, "fraction of length");
+    }
+}
+
+section! {
+    /// Styling stage 2 (bake): comb the guides toward a direction or a point, blended with the scalp normal near the root.
+    pub struct Comb in comb {
+        /// How far the hair turns from its root direction to the combed one (0: off, 1: fully combed past the root blend).
+        strength: f32 = 0.0 => num(0, 1, "");
+        /// comb.vector is a direction or a point.
+        toward: CombToward = CombToward::Direction => other;
+        /// The direction (need not be unit) or the point the hair is combed toward.
+        vector: [f32; 3] = [0.0, -1.0, -1.0] => num(-1e4, 1e4, "scene units");
+        /// Fraction of the length over which the direction blends from the scalp normal to the combed one (smoothstep).
+        root_blend: f32 = 0.3 => num(0.01, 1, "fraction of length");
+    }
+}
+
+section! {
+    /// Styling stage 3 (bake): gravity. Each guide is an inextensible chain of its segments in static equilibrium under its own weight, stiffer toward the root; segment lengths are kept exactly.
+    pub struct Gravity in gravity {
+        /// Weight over bending stiffness, rho g L^3 / EI at the root (0: off; about 1 bends a horizontal guide visibly, 20 hangs it).
+        strength: f32 = 0.0 => num(0, 100, "");
+        /// How much stiffer the root is than the tip: EI(s) = EI_tip x (1 + (ratio - 1) (1 - s/L)^2).
+        stiffness_ratio: f32 = 4.0 => num(1, 100, "");
+        /// The direction of gravity.
+        direction: [f32; 3] = [0.0, -1.0, 0.0] => num(-1, 1, "");
+    }
+}
+
+section! {
+    /// Styling stage 4 (bake): scalp collision. Vertices that end inside the scalp mesh are pushed out along its normal, then segment lengths are restored root to tip (follow the leader).
+    pub struct Collision in collision {
+        /// Resolve collisions with the scalp.
+        enabled: bool = false => other;
+        /// Distance kept between hair and scalp.
+        margin: f32 = 0.005 => num(0, 1, "scene units");
+    }
+}
+
+section! {
+    /// Strand stage (interpolation): clump strands toward their guide along the strand.
+    pub struct Clump in clump {
+        /// How far strands are pulled onto their guide at the tip (0: off, 1: they meet it).
+        strength: f32 = 0.0 => num(0, 1, "");
+        /// Profile exponent: the pull at u along the strand is strength x u^shape (small: clumped from near the root).
+        shape: f32 = 1.0 => num(0.1, 10, "");
+    }
+}
+
+section! {
+    /// Strand stage (interpolation): helical curl around each strand's path, in a frame carried along it (not today's noise).
+    pub struct Curl in curl {
+        /// Helix radius (0: off).
+        radius: f32 = 0.0 => num(0, 0.5, "scene units");
+        /// Turns of the helix root to tip.
+        frequency: f32 = 3.0 => num(0, 64, "turns per strand");
+        /// Fraction of the length over which the radius grows from 0 to full (curls start below the root).
+        start: f32 = 0.2 => num(0, 1, "fraction of length");
+        /// Per-strand phase: 0, every strand of a guide curls in phase (ringlets); 1, each strand at its own random phase.
+        phase_variation: f32 = 0.3 => num(0, 1, "");
+    }
+}
+
+section! {
+    /// Strand stage (interpolation): frizz, a small high-frequency displacement growing to the tip.
+    pub struct Frizz in frizz {
+        /// Displacement at the tip as a fraction of the strand length (0: off).
+        amplitude: f32 = 0.0 => num(0, 0.5, "fraction of length");
+        /// Noise cycles root to tip.
+        frequency: f32 = 20.0 => num(1, 200, "cycles per strand");
+    }
+}
+
 section! {
     /// How strands are lit.
     pub struct Shading in shading {
@@ -569,6 +659,27 @@ pub struct Groom {
     /// Strand interpolation.
     #[serde(default)]
     pub strands: Strands,
+    /// Styling: cut and length variation (bake).
+    #[serde(default)]
+    pub length: Length,
+    /// Styling: comb direction (bake).
+    #[serde(default)]
+    pub comb: Comb,
+    /// Styling: gravity (bake).
+    #[serde(default)]
+    pub gravity: Gravity,
+    /// Styling: scalp collision (bake).
+    #[serde(default)]
+    pub collision: Collision,
+    /// Styling: clump (interpolation).
+    #[serde(default)]
+    pub clump: Clump,
+    /// Styling: curl (interpolation).
+    #[serde(default)]
+    pub curl: Curl,
+    /// Styling: frizz (interpolation).
+    #[serde(default)]
+    pub frizz: Frizz,
     /// Shading.
     #[serde(default)]
     pub shading: Shading,
@@ -598,6 +709,13 @@ impl Default for Groom {
             scalp: Scalp::default(),
             guides: Guides::default(),
             strands: Strands::default(),
+            length: Length::default(),
+            comb: Comb::default(),
+            gravity: Gravity::default(),
+            collision: Collision::default(),
+            clump: Clump::default(),
+            curl: Curl::default(),
+            frizz: Frizz::default(),
             shading: Shading::default(),
             light: Light::default(),
             camera: Camera::default(),
@@ -638,6 +756,13 @@ pub fn fields() -> &'static [FieldSpec] {
         all.extend(Scalp::field_specs());
         all.extend(Guides::field_specs());
         all.extend(Strands::field_specs());
+        all.extend(Length::field_specs());
+        all.extend(Comb::field_specs());
+        all.extend(Gravity::field_specs());
+        all.extend(Collision::field_specs());
+        all.extend(Clump::field_specs());
+        all.extend(Curl::field_specs());
+        all.extend(Frizz::field_specs());
         all.extend(Shading::field_specs());
         all.extend(Light::field_specs());
         all.extend(Camera::field_specs());
@@ -658,6 +783,13 @@ pub const SECTIONS: &[&str] = &[
     "scalp",
     "guides",
     "strands",
+    "length",
+    "comb",
+    "gravity",
+    "collision",
+    "clump",
+    "curl",
+    "frizz",
     "shading",
     "light",
     "camera",

@@ -47,6 +47,35 @@ pub mod salt {
     pub const NOISE_B: u32 = 0x10000;
     /// Colour variation.
     pub const VARIATION: u32 = 3;
+    /// Curl phase of a guide (strand 0 of the hash stream).
+    pub const CURL_GUIDE: u32 = 4;
+    /// Curl phase of a strand.
+    pub const CURL_STRAND: u32 = 5;
+    /// Frizz lattice along the frame's t (lattice index added).
+    pub const FRIZZ_T: u32 = 0x0100_0000;
+    /// Frizz lattice along the frame's b (lattice index added).
+    pub const FRIZZ_B: u32 = 0x0200_0000;
+}
+
+/// The strand styling stages of interpolation (the groom's `clump`, `curl`, `frizz` sections).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StrandStyle {
+    /// Pull onto the guide at the tip (0: off).
+    pub clump_strength: f32,
+    /// Exponent of the pull's profile along the strand.
+    pub clump_shape: f32,
+    /// Helix radius (0: off).
+    pub curl_radius: f32,
+    /// Helix turns root to tip.
+    pub curl_frequency: f32,
+    /// Fraction of the length over which the radius grows.
+    pub curl_start: f32,
+    /// Per-strand share of the phase (0: all strands of a guide in phase).
+    pub curl_phase_variation: f32,
+    /// Frizz at the tip, fraction of the guide length (0: off).
+    pub frizz_amplitude: f32,
+    /// Frizz noise cycles per strand.
+    pub frizz_frequency: f32,
 }
 
 /// The parameters of interpolation (from the groom's `strands` and `guides` sections).
@@ -66,6 +95,8 @@ pub struct InterpolateParams {
     pub radius: f32,
     /// Seed of the per-strand hashes.
     pub seed: u32,
+    /// Clump, curl and frizz.
+    pub style: StrandStyle,
 }
 
 impl InterpolateParams {
@@ -81,6 +112,20 @@ impl InterpolateParams {
             noise_frequency: groom.strands.noise_frequency,
             radius: groom.strands.radius,
             seed: groom.guides.seed,
+            style: if as_is {
+                StrandStyle::default()
+            } else {
+                StrandStyle {
+                    clump_strength: groom.clump.strength,
+                    clump_shape: groom.clump.shape,
+                    curl_radius: groom.curl.radius,
+                    curl_frequency: groom.curl.frequency,
+                    curl_start: groom.curl.start,
+                    curl_phase_variation: groom.curl.phase_variation,
+                    frizz_amplitude: groom.frizz.amplitude,
+                    frizz_frequency: groom.frizz.frequency,
+                }
+            },
         }
     }
 }
@@ -123,11 +168,11 @@ pub fn root_frame(n: Vec3) -> (Vec3, Vec3) {
     (Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x), Vec3::new(b, sign + n.y * n.y * a, -n.y))
 }
 
-/// Evaluate the clamped Catmull-Rom spline through `points` at parameter `x` in [0, len - 1].
-pub fn catmull_rom(points: &[Vec3], x: f32) -> Vec3 {
+/// The Hermite segment of the clamped Catmull-Rom spline through `points` holding parameter `x`: its end points, their
+/// tangents and the fraction `f` within it.
+fn hermite_segment(points: &[Vec3], x: f32) -> (Vec3, Vec3, Vec3, Vec3, f32) {
     let last = points.len() - 1;
     let seg = (x.floor().max(0.0) as usize).min(last - 1);
-    let f = x - seg as f32;
     let at = |i: isize| {
         if i < 0 {
             2.0 * points[0] - points[1]
@@ -138,11 +183,27 @@ pub fn catmull_rom(points: &[Vec3], x: f32) -> Vec3 {
         }
     };
     let i = seg as isize;
-    let (p0, p1) = (at(i), at(i + 1));
-    let t0 = 0.5 * (at(i + 1) - at(i - 1));
-    let t1 = 0.5 * (at(i + 2) - at(i));
+    (at(i), 0.5 * (at(i + 1) - at(i - 1)), at(i + 1), 0.5 * (at(i + 2) - at(i)), x - seg as f32)
+}
+
+/// Evaluate the clamped Catmull-Rom spline through `points` at parameter `x` in [0, len - 1].
+pub fn catmull_rom(points: &[Vec3], x: f32) -> Vec3 {
+    let (p0, t0, p1, t1, f) = hermite_segment(points, x);
     let (f2, f3) = (f * f, f * f * f);
     p0 * (2.0 * f3 - 3.0 * f2 + 1.0) + t0 * (f3 - 2.0 * f2 + f) + p1 * (-2.0 * f3 + 3.0 * f2) + t1 * (f3 - f2)
+}
+
+/// The derivative (with respect to `x`) of [`catmull_rom`] at `x`.
+pub fn catmull_rom_tangent(points: &[Vec3], x: f32) -> Vec3 {
+    let (p0, t0, p1, t1, f) = hermite_segment(points, x);
+    let f2 = f * f;
+    p0 * (6.0 * f2 - 6.0 * f) + t0 * (3.0 * f2 - 4.0 * f + 1.0) + p1 * (-6.0 * f2 + 6.0 * f) + t1 * (3.0 * f2 - 2.0 * f)
+}
+
+/// Smoothstep of `x` clamped to [0, 1].
+pub fn smoothstep(x: f32) -> f32 {
+    let x = x.clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
 }
 
 /// 1D value noise in [-1, 1): hashed lattice values blended with smoothstep.
@@ -180,12 +241,41 @@ pub fn interpolate_strand(
     let v = p.vertices as usize;
     let span = (control.len() - 1) as f32;
     let amplitude = p.noise_amplitude * guides.lengths[gi];
+    let st = &p.style;
+    let phase = std::f32::consts::TAU
+        * (unit_f32(strand_hash(p.seed, guide, 0, salt::CURL_GUIDE)) + st.curl_phase_variation * unit_f32(strand_hash(p.seed, guide, strand, salt::CURL_STRAND)));
+    let frizz = st.frizz_amplitude * guides.lengths[gi];
+    // The frame the curl and frizz displace in: the root's (t, b), carried along the guide by projection onto the plane
+    // normal to its tangent at each vertex (a discrete parallel transport).
+    let mut frame_t = t;
     for k in 0..v {
         let u = k as f32 / (v - 1) as f32;
         let x = u * p.noise_frequency;
         let nt = value_noise(x, p.seed, guide, strand, salt::NOISE_T);
         let nb = value_noise(x, p.seed, guide, strand, salt::NOISE_B);
-        positions[k] = catmull_rom(control, u * span) + offset + (t * nt + b * nb) * (amplitude * u);
+        let clump = 1.0 - st.clump_strength * u.powf(st.clump_shape);
+        let mut pos = catmull_rom(control, u * span) + offset * clump + (t * nt + b * nb) * (amplitude * u);
+        if st.curl_radius > 0.0 || frizz > 0.0 {
+            let along = catmull_rom_tangent(control, u * span);
+            let along = if along.length_squared() > 1e-20 { along.normalize() } else { n };
+            let projected = frame_t - along * frame_t.dot(along);
+            if projected.length_squared() > 1e-12 {
+                frame_t = projected.normalize();
+            }
+            let frame_b = along.cross(frame_t);
+            if st.curl_radius > 0.0 {
+                let ramp = if st.curl_start > 0.0 { smoothstep(u / st.curl_start) } else { 1.0 };
+                let angle = std::f32::consts::TAU * st.curl_frequency * u + phase;
+                pos += (frame_t * angle.cos() + frame_b * angle.sin()) * (st.curl_radius * ramp);
+            }
+            if frizz > 0.0 {
+                let y = u * st.frizz_frequency;
+                let ft = value_noise(y, p.seed, guide, strand, salt::FRIZZ_T);
+                let fb = value_noise(y, p.seed, guide, strand, salt::FRIZZ_B);
+                pos += (frame_t * ft + frame_b * fb) * (frizz * u * u);
+            }
+        }
+        positions[k] = pos;
     }
     for k in 0..v {
         let (lo, hi) = (k.saturating_sub(1), (k + 1).min(v - 1));

@@ -106,6 +106,22 @@ fn gpu_interpolation_matches_the_cpu_twin() {
 }
 
 #[test]
+fn gpu_strand_styling_matches_the_cpu_twin() {
+    let small = ["guides.count=40", "strands.per_guide=12", "strands.vertices=24"];
+    let styled: &[&[&str]] = &[
+        &["clump.strength=0.8", "clump.shape=0.5"],
+        &["curl.radius=0.03", "curl.frequency=5", "curl.start=0.1", "curl.phase_variation=1"],
+        &["frizz.amplitude=0.05", "frizz.frequency=40"],
+        // Everything at once on bent guides (gravity, comb), where the curl's frame is carried along a curved guide.
+        &["gravity.strength=8", "comb.strength=0.7", "collision.enabled=true", "clump.strength=0.5", "curl.radius=0.02", "curl.start=0", "frizz.amplitude=0.02"],
+    ];
+    for extra in styled {
+        let all: Vec<&str> = small.iter().chain(extra.iter()).copied().collect();
+        compare_interpolation(&all, None);
+    }
+}
+
+#[test]
 fn chunked_interpolation_is_the_same() {
     compare_interpolation(&["guides.count=20", "strands.per_guide=7", "hair_type=curly"], Some(9));
 }

@@ -122,6 +122,14 @@ impl Interpolate {
                 noise_amplitude: p.noise_amplitude,
                 noise_frequency: p.noise_frequency,
                 radius: p.radius,
+                clump_strength: p.style.clump_strength,
+                clump_shape: p.style.clump_shape,
+                curl_radius: p.style.curl_radius,
+                curl_frequency: p.style.curl_frequency,
+                curl_start: p.style.curl_start,
+                curl_phase_variation: p.style.curl_phase_variation,
+                frizz_amplitude: p.style.frizz_amplitude,
+                frizz_frequency: p.style.frizz_frequency,
             };
             let uniform = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("comb.interpolate.uniforms"),

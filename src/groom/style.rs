@@ -1,0 +1,331 @@
+//! Styling at bake: guides, the scalp mesh and the groom's `length`, `comb`, `gravity` and `collision` sections in; the guides shaped in that order, and a report of how the hair sits on the scalp, out.
+//!
+//! Every stage is skipped entirely when it is off (its strength 0, collision disabled), so
+//! a groom that styles nothing bakes byte for byte as before. All stages are deterministic:
+//! the only randomness is the per-guide length variation, hashed from (seed, guide).
+//!
+//! 1. **length**: each guide keeps `keep x (1 - variation x u)` of its arc length, its
+//!    control points re-spaced evenly along what is kept.
+//! 2. **comb**: each segment's direction is turned by the rotation that takes the root
+//!    normal toward the combed direction (projected onto the scalp's tangent plane at the
+//!    root), by `strength x smoothstep(0, root_blend, s / L)` of the way; lengths are kept.
+//! 3. **gravity**: a static equilibrium of the guide as an inextensible elastica under its
+//!    own weight. Every segment is a rigid link; at the joint at arc length `s` the bending
+//!    moment is that of the weight beyond it, `M(s) = rho g sum_k m_k (c_k - p(s)) x g`,
+//!    the curvature `M / EI(s)` with `EI(s) = EI_tip (1 + (ratio - 1)(1 - s/L)^2)`, and the
+//!    shape is the rest shape bent by the integrated curvature. The moments depend on the
+//!    shape, so it is solved by damped fixed-point iteration ([`GRAVITY_ITERATIONS`]).
+//!    `strength = rho g L^3 / EI_root` is dimensionless: the same groom droops alike at any
+//!    scale and (up to the discretisation of the links) any number of control points.
+//! 4. **collision**: vertices inside the scalp, or nearer than `margin`, are moved to the
+//!    closest point on the mesh plus `margin` along its normal; then the segment lengths are
+//!    restored root to tip (follow the leader). Three rounds; what is still inside is
+//!    reported.
+
+use super::bind::Bvh;
+use super::guides::GuideSet;
+use super::mesh::Mesh;
+use super::rng::{strand_hash, unit_f32};
+use super::schema::{CombToward, Groom};
+use glam::{Quat, Vec3};
+
+/// Fixed-point iterations of the gravity solve.
+pub const GRAVITY_ITERATIONS: usize = 32;
+/// Rounds of collision projection and length restoration.
+pub const COLLISION_ROUNDS: usize = 3;
+/// Hash salt of the per-guide length variation.
+const SALT_LENGTH: u32 = 0x4c45_4e47; // "LENG"
+
+/// How the styled hair sits on the scalp (collision stage), for the user.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Report {
+    /// Stages that ran, in order.
+    pub stages: Vec<&'static str>,
+    /// Guide vertices (roots excluded) checked against the scalp.
+    pub checked: usize,
+    /// Vertices still inside the scalp after collision.
+    pub inside: usize,
+    /// The deepest of them (0 when none).
+    pub worst_depth: f32,
+}
+
+/// True when any bake-time styling stage is on.
+pub fn any(groom: &Groom) -> bool {
+    groom.length.keep < 1.0 || groom.length.variation > 0.0 || groom.comb.strength > 0.0 || groom.gravity.strength > 0.0 || groom.collision.enabled
+}
+
+/// Style `set` in place (length, comb, gravity, collision), each stage only when it is on.
+pub fn style(groom: &Groom, set: &mut GuideSet, mesh: &Mesh) -> Report {
+    let mut report = Report::default();
+    let c = set.control_points as usize;
+    if set.count() == 0 || c < 2 {
+        return report;
+    }
+    let l = &groom.length;
+    if l.keep < 1.0 || l.variation > 0.0 {
+        report.stages.push("length");
+        for i in 0..set.count() {
+            let u = unit_f32(strand_hash(groom.guides.seed, i as u32, 0, SALT_LENGTH));
+            let keep = l.keep * (1.0 - l.variation * u);
+            cut(&mut set.points[i * c..(i + 1) * c], keep);
+            set.lengths[i] = polyline_length(set.guide(i));
+        }
+    }
+    if groom.comb.strength > 0.0 {
+        report.stages.push("comb");
+        for i in 0..set.count() {
+            let (root, n) = (set.roots[i], set.normals[i]);
+            let wanted = match groom.comb.toward {
+                CombToward::Direction => Vec3::from(groom.comb.vector),
+                CombToward::Point => Vec3::from(groom.comb.vector) - root,
+            };
+            comb(&mut set.points[i * c..(i + 1) * c], n, wanted, groom.comb.strength, groom.comb.root_blend);
+        }
+    }
+    if groom.gravity.strength > 0.0 {
+        report.stages.push("gravity");
+        let g = Vec3::from(groom.gravity.direction).normalize_or_zero();
+        if g != Vec3::ZERO {
+            let (strength, ratio) = (groom.gravity.strength, groom.gravity.stiffness_ratio);
+            for_each_guide(&mut set.points, c, |p| droop(p, g, strength, ratio));
+        }
+    }
+    if groom.collision.enabled {
+        report.stages.push("collision");
+        let bvh = Bvh::new(mesh);
+        let margin = groom.collision.margin;
+        for_each_guide(&mut set.points, c, |p| collide(p, &bvh, margin));
+        for i in 0..set.count() {
+            for p in &set.guide(i)[1..] {
+                report.checked += 1;
+                if let Some(depth) = depth_inside(&bvh, *p) {
+                    report.inside += 1;
+                    report.worst_depth = report.worst_depth.max(depth);
+                }
+            }
+        }
+    }
+    report
+}
+
+/// Run `f` on every guide's control points, on as many threads as the machine has.
+fn for_each_guide(points: &mut [Vec3], c: usize, f: impl Fn(&mut [Vec3]) + Sync) {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(8);
+    let guides = points.len() / c;
+    let per = guides.div_ceil(threads).max(1) * c;
+    std::thread::scope(|scope| {
+        for chunk in points.chunks_mut(per) {
+            let f = &f;
+            scope.spawn(move || chunk.chunks_exact_mut(c).for_each(f));
+        }
+    });
+}
+
+/// Length of a polyline.
+pub fn polyline_length(p: &[Vec3]) -> f32 {
+    p.windows(2).map(|w| w[0].distance(w[1])).sum()
+}
+
+/// Keep `keep` of the polyline's arc length, re-spacing its points evenly along it.
+fn cut(p: &mut [Vec3], keep: f32) {
+    let total = polyline_length(p);
+    if !(total > 0.0) {
+        return;
+    }
+    let src: Vec<Vec3> = p.to_vec();
+    let n = p.len();
+    let mut seg = 0usize;
+    let mut walked = 0.0f32;
+    for (k, out) in p.iter_mut().enumerate() {
+        let s = total * keep * k as f32 / (n - 1) as f32;
+        while seg + 2 < n && walked + src[seg].distance(src[seg + 1]) < s {
+            walked += src[seg].distance(src[seg + 1]);
+            seg += 1;
+        }
+        let len = src[seg].distance(src[seg + 1]);
+        let t = if len > 0.0 { ((s - walked) / len).clamp(0.0, 1.0) } else { 0.0 };
+        *out = src[seg].lerp(src[seg + 1], t);
+    }
+}
+
+/// Turn each segment from the root normal toward `wanted` (projected onto the tangent plane), by `strength x
+/// smoothstep(0, blend, s / L)` of the way. Segment lengths are kept.
+fn comb(p: &mut [Vec3], n: Vec3, wanted: Vec3, strength: f32, blend: f32) {
+    let tangent = wanted - n * wanted.dot(n);
+    if tangent.length_squared() < 1e-12 || n.length_squared() < 0.5 {
+        return;
+    }
+    let full = Quat::from_rotation_arc(n, tangent.normalize());
+    let total = polyline_length(p);
+    if !(total > 0.0) {
+        return;
+    }
+    let mut s = 0.0f32;
+    let mut at = p[0];
+    for k in 0..p.len() - 1 {
+        let d = p[k + 1] - p[k];
+        let len = d.length();
+        let x = ((s + 0.5 * len) / total / blend).clamp(0.0, 1.0);
+        let w = strength * x * x * (3.0 - 2.0 * x);
+        s += len;
+        let next = at + Quat::IDENTITY.slerp(full, w) * d;
+        p[k] = at;
+        at = next;
+    }
+    let last = p.len() - 1;
+    p[last] = at;
+}
+
+/// The gravity equilibrium of one guide (see the module docs). `g` is unit.
+///
+/// Discretisation: the bend at joint j (the vertex between links j - 1 and j; joint 0 is the clamped root) is the
+/// curvature there times the arc it stands for, half of each link beside it, so the integral of the curvature is
+/// taken by the midpoint rule. Iteration: each joint's bend moves toward what the current shape's moment asks,
+/// relaxed by 1 / (1 + its gain), the gain being how strongly that moment answers the joint's own bend (the weight
+/// beyond it, its lever and the joint's stiffness): large strengths converge instead of oscillating.
+fn droop(p: &mut [Vec3], g: Vec3, strength: f32, ratio: f32) {
+    let n = p.len();
+    let lens: Vec<f32> = p.windows(2).map(|w| w[0].distance(w[1])).collect();
+    let total: f32 = lens.iter().sum();
+    if !(total > 0.0) {
+        return;
+    }
+    let rest: Vec<Vec3> = p.windows(2).zip(&lens).map(|(w, l)| if *l > 0.0 { (w[1] - w[0]) / *l } else { Vec3::ZERO }).collect();
+    // Per joint (the base of each link): the curvature's factor over the arc it stands for, and its gain.
+    let mut s = 0.0f32;
+    let mut factor = Vec::with_capacity(n - 1);
+    let mut gain = Vec::with_capacity(n - 1);
+    for j in 0..n - 1 {
+        let a = 0.5 * (lens[j] + if j > 0 { lens[j - 1] } else { 0.0 });
+        let x = 1.0 - s / total;
+        let stiffness = (1.0 + (ratio - 1.0) * x * x) / ratio;
+        let f = strength * a / (total * total * stiffness);
+        // The weight beyond (x of the total) at a lever of about half the rest: the moment's answer to a bend.
+        gain.push(f * x * (0.5 * x * total));
+        factor.push(f);
+        s += lens[j];
+    }
+    let mut bends = vec![Vec3::ZERO; n - 1]; // per joint: axis x angle
+    let mut pos = p.to_vec();
+    let mut suffix_m = vec![0.0f32; n];
+    let mut suffix_c = vec![Vec3::ZERO; n];
+    for _ in 0..GRAVITY_ITERATIONS {
+        // Weight beyond each joint: mass fractions and their centre, from the current shape.
+        for j in (0..n - 1).rev() {
+            let m = lens[j] / total;
+            suffix_m[j] = suffix_m[j + 1] + m;
+            suffix_c[j] = suffix_c[j + 1] + (pos[j] + pos[j + 1]) * (0.5 * m);
+        }
+        for j in 0..n - 1 {
+            // Moment (over rho g L) of the weight beyond joint j about it, times the curvature's factor.
+            let target = (suffix_c[j] - pos[j] * suffix_m[j]).cross(g) * factor[j];
+            let b = bends[j];
+            bends[j] = b + (target - b) / (1.0 + gain[j]);
+        }
+        // Rebuild from the root: each joint turns everything beyond it.
+        let mut q = Quat::IDENTITY;
+        for j in 0..n - 1 {
+            let b = bends[j];
+            let angle = b.length();
+            if angle > 1e-12 {
+                q = (Quat::from_axis_angle(b / angle, angle.min(std::f32::consts::PI)) * q).normalize();
+            }
+            pos[j + 1] = pos[j] + q * rest[j] * lens[j];
+        }
+    }
+    p.copy_from_slice(&pos);
+}
+
+/// How deep `p` is inside the mesh (None when it is outside): the side of the closest point's normal.
+fn depth_inside(bvh: &Bvh, p: Vec3) -> Option<f32> {
+    let hit = bvh.closest(p)?;
+    let side = (p - hit.position).dot(hit.normal);
+    (side < -1e-5).then_some(hit.distance)
+}
+
+/// Push vertices out of the scalp (to `margin` outside), then restore segment lengths root to tip.
+fn collide(p: &mut [Vec3], bvh: &Bvh, margin: f32) {
+    let lens: Vec<f32> = p.windows(2).map(|w| w[0].distance(w[1])).collect();
+    for _ in 0..COLLISION_ROUNDS {
+        let mut moved = false;
+        for v in p.iter_mut().skip(1) {
+            let Some(hit) = bvh.closest(*v) else { return };
+            let side = (*v - hit.position).dot(hit.normal);
+            if side < margin {
+                *v = hit.position + hit.normal * margin;
+                moved = true;
+            }
+        }
+        if !moved {
+            return;
+        }
+        for k in 1..p.len() {
+            let d = p[k] - p[k - 1];
+            let len = d.length();
+            if len > 0.0 {
+                p[k] = p[k - 1] + d * (lens[k - 1] / len);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn horizontal(n: usize) -> Vec<Vec3> {
+        (0..n).map(|k| Vec3::new(k as f32 / (n - 1) as f32, 0.0, 0.0)).collect()
+    }
+
+    #[test]
+    fn gravity_keeps_segment_lengths_and_bends_down() {
+        for strength in [0.5f32, 5.0, 100.0] {
+            let mut p = horizontal(16);
+            let before: Vec<f32> = p.windows(2).map(|w| w[0].distance(w[1])).collect();
+            droop(&mut p, -Vec3::Y, strength, 4.0);
+            let after: Vec<f32> = p.windows(2).map(|w| w[0].distance(w[1])).collect();
+            for (a, b) in before.iter().zip(&after) {
+                assert!((a - b).abs() <= 1e-4 * a, "strength {strength}: {a} -> {b}");
+            }
+            assert!(p.iter().all(|v| v.is_finite()));
+            assert!(p[15].y < -0.05, "strength {strength}: the tip {:?} hangs", p[15]);
+            assert!(p.windows(2).all(|w| w[1].y <= w[0].y + 1e-6), "it bends monotonically down");
+        }
+        // Hanging straight down is already in equilibrium.
+        let mut p: Vec<Vec3> = (0..8).map(|k| Vec3::new(0.0, -(k as f32), 0.0)).collect();
+        let want = p.clone();
+        droop(&mut p, -Vec3::Y, 10.0, 4.0);
+        assert!(p.iter().zip(&want).all(|(a, b)| a.distance(*b) < 1e-5));
+    }
+
+    #[test]
+    fn gravity_hardly_depends_on_the_control_point_count() {
+        let tip = |n: usize| {
+            let mut p = horizontal(n);
+            droop(&mut p, -Vec3::Y, 3.0, 4.0);
+            p[n - 1]
+        };
+        let (coarse, fine) = (tip(8), tip(64));
+        assert!(coarse.distance(fine) < 0.05, "tip with 8 control points {coarse}, with 64 {fine}");
+        assert!(tip(16).distance(fine) < 0.03);
+    }
+
+    #[test]
+    fn cut_keeps_the_fraction_of_the_length() {
+        let mut p = horizontal(9);
+        cut(&mut p, 0.5);
+        assert!((polyline_length(&p) - 0.5).abs() < 1e-6);
+        assert!((p[8].x - 0.5).abs() < 1e-6 && p[0] == Vec3::ZERO);
+    }
+
+    #[test]
+    fn comb_turns_toward_the_direction_and_keeps_lengths() {
+        let mut p: Vec<Vec3> = (0..10).map(|k| Vec3::new(0.0, k as f32 * 0.1, 0.0)).collect();
+        comb(&mut p, Vec3::Y, Vec3::new(1.0, -1.0, 0.0), 1.0, 0.3);
+        assert!((polyline_length(&p) - 0.9).abs() < 1e-5);
+        let last = (p[9] - p[8]).normalize();
+        assert!(last.distance(Vec3::X) < 1e-4, "fully combed past the root blend: {last}");
+        let first = (p[1] - p[0]).normalize();
+        assert!(first.dot(Vec3::Y) > 0.9, "the root keeps the normal: {first}");
+    }
+}
