@@ -4,7 +4,8 @@
 //! curve passes through its root and its tip, like comb's own Catmull-Rom. Widths are
 //! per vertex (2 x radius, tapering to the tip as comb draws them), `displayColor` is
 //! per curve (linear, with the strand's colour variation), and the root UV is both
-//! `primvars:st` and `primvars:groom_root_uv` (uniform: one per curve). The groom
+//! `primvars:st` and `primvars:groom_root_uv` (uniform: one per curve; v flipped to USD's
+//! bottom-left origin from comb's, glTF's, top-left one). The groom
 //! primvars production tools read are uniform too: `groom_guide` (1 for a guide, and for
 //! the strand that follows it exactly) and `groom_group_id`. Nothing is written at
 //! constant interpolation and no width at uniform: Blender's importer drops the first and
@@ -97,7 +98,7 @@ pub fn to_usda(curves: &Curves, info: &StageInfo, shot: Option<&Shot>) -> String
         "        color3f[] primvars:displayColor = [{}] (\n            interpolation = \"uniform\"\n        )",
         join(curves.colors.iter().map(|c| format!("({}, {}, {})", f(c.x), f(c.y), f(c.z))).collect())
     );
-    let uvs = join(curves.root_uvs.iter().map(|uv| format!("({}, {})", f(uv.x), f(uv.y))).collect());
+    let uvs = join(curves.root_uvs.iter().map(|uv| usd_uv(*uv)).collect());
     for name in ["st", "groom_root_uv"] {
         let _ = writeln!(s, "        texCoord2f[] primvars:{name} = [{uvs}] (\n            interpolation = \"uniform\"\n        )");
     }
@@ -110,6 +111,11 @@ pub fn to_usda(curves: &Curves, info: &StageInfo, shot: Option<&Shot>) -> String
     }
     let _ = writeln!(s, "}}");
     s
+}
+
+/// A UV in USD's convention (origin bottom left) from comb's (glTF's, origin top left).
+fn usd_uv(uv: glam::Vec2) -> String {
+    format!("({}, {})", f(uv.x), f(1.0 - uv.y))
 }
 
 fn vec3(p: glam::Vec3) -> String {
@@ -131,7 +137,7 @@ fn write_shot(s: &mut String, shot: &Shot) {
         let _ = writeln!(s, "        normal3f[] normals = [{}] (\n            interpolation = \"vertex\"\n        )", join(m.normals.iter().map(|n| vec3(*n)).collect()));
     }
     if m.uvs.len() == m.positions.len() {
-        let _ = writeln!(s, "        texCoord2f[] primvars:st = [{}] (\n            interpolation = \"vertex\"\n        )", join(m.uvs.iter().map(|uv| format!("({}, {})", f(uv.x), f(uv.y))).collect()));
+        let _ = writeln!(s, "        texCoord2f[] primvars:st = [{}] (\n            interpolation = \"vertex\"\n        )", join(m.uvs.iter().map(|uv| usd_uv(*uv)).collect()));
     }
     let _ = writeln!(s, "    }}");
 

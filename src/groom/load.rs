@@ -125,29 +125,20 @@ pub fn parse(text: &str, file: &str) -> Result<Groom> {
         return Ok(groom);
     }
     let written: ron::Value = ron_options().from_str(text).map_err(|e| syntax_error(e, file))?;
-    if let Some(hair_type) = groom.hair_type {
-        let (length, noise) = hair_type.length_and_noise();
-        if !sets_field(&written, "strands", "max_length") {
-            groom.strands.max_length = length;
-        }
-        if !sets_field(&written, "strands", "noise_amplitude") {
-            groom.strands.noise_amplitude = noise;
-        }
-    }
-    if let Some(preset) = groom.preset {
-        for (path, value) in preset.settings() {
-            let (section, field) = path.split_once('.').unwrap_or(("", path));
-            if !sets_field(&written, section, field) {
-                apply_override(&mut groom, &format!("{path}={value}"))?;
-            }
+    let settings = groom.hair_type.map(|h| h.settings()).into_iter().chain(groom.preset.map(|p| p.settings()));
+    for (path, value) in settings.flatten().collect::<Vec<_>>() {
+        let (section, field) = path.split_once('.').unwrap_or(("", path));
+        if !sets_field(&written, section, field) {
+            apply_override(&mut groom, &format!("{path}={value}"))?;
         }
     }
     Ok(groom)
 }
 
-/// Apply every setting of a preset (a `--set preset=...` override: it wins over the file, later `--set`s win over it).
-fn apply_preset(groom: &mut Groom, preset: schema::Preset) -> Result<()> {
-    for (path, value) in preset.settings() {
+/// Apply every setting of a preset or hair type (a `--set preset=...` override: it wins over the file, later `--set`s
+/// win over it).
+fn apply_settings(groom: &mut Groom, settings: &[(&str, &str)]) -> Result<()> {
+    for (path, value) in settings {
         apply_override(groom, &format!("{path}={value}"))?;
     }
     Ok(())
@@ -390,10 +381,10 @@ pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
     *slot = json_value;
     *groom = serde_json::from_value(tree).map_err(|e| err(e.to_string()))?;
     if let (Some(hair_type), "hair_type") = (groom.hair_type, path) {
-        hair_type.apply(groom);
+        apply_settings(groom, hair_type.settings())?;
     }
     if let (Some(preset), "preset") = (groom.preset, path) {
-        apply_preset(groom, preset)?;
+        apply_settings(groom, preset.settings())?;
     }
     Ok(path.to_string())
 }

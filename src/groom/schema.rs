@@ -257,35 +257,38 @@ choice! {
 }
 
 choice! {
-    /// Hair-type presets (thesis 5.2): each sets `strands.max_length` and `strands.noise_amplitude`.
+    /// Hair-type presets (thesis 5.2) over the styling stages: each sets the fields in [`HairType::settings`].
     pub enum HairType {
-        /// Length 0.5, noise 0.1.
+        /// Length 0.5, noise 0.1, a little droop.
         Normal = "normal",
-        /// Length 0.5, noise 0.5.
+        /// Length 0.5, helical curls.
         Curly = "curly",
-        /// Length 1.0, noise 0.1.
+        /// Length 1.0, hanging under gravity.
         Long = "long",
-        /// Length 1.0, noise 0.5.
+        /// Length 1.0, hanging, curled.
         LongCurly = "long_curly",
     }
 }
 
 impl HairType {
-    /// (max_length, noise_amplitude) of this hair type (thesis 5.2).
-    pub fn length_and_noise(self) -> (f32, f32) {
+    /// The fields this hair type sets (dotted path, RON value), unless the file sets them itself.
+    pub fn settings(self) -> &'static [(&'static str, &'static str)] {
+        const CURLS: [(&str, &str); 4] = [("curl.radius", "0.03"), ("curl.frequency", "4"), ("curl.start", "0.15"), ("clump.strength", "0.3")];
         match self {
-            HairType::Normal => (0.5, 0.1),
-            HairType::Curly => (0.5, 0.5),
-            HairType::Long => (1.0, 0.1),
-            HairType::LongCurly => (1.0, 0.5),
+            HairType::Normal => &[("strands.max_length", "0.5"), ("strands.noise_amplitude", "0.1"), ("gravity.strength", "1.5"), ("collision.enabled", "true")],
+            HairType::Curly => &[("strands.max_length", "0.5"), ("strands.noise_amplitude", "0.05"), ("gravity.strength", "1"), ("collision.enabled", "true"), CURLS[0], CURLS[1], CURLS[2], CURLS[3]],
+            HairType::Long => &[("strands.max_length", "1.0"), ("strands.noise_amplitude", "0.1"), ("gravity.strength", "12"), ("collision.enabled", "true"), ("clump.strength", "0.2")],
+            HairType::LongCurly => &[
+                ("strands.max_length", "1.0"),
+                ("strands.noise_amplitude", "0.05"),
+                ("gravity.strength", "12"),
+                ("collision.enabled", "true"),
+                ("curl.radius", "0.04"),
+                ("curl.frequency", "6"),
+                ("curl.start", "0.15"),
+                ("clump.strength", "0.3"),
+            ],
         }
-    }
-
-    /// Apply this preset to a groom.
-    pub fn apply(self, groom: &mut Groom) {
-        let (length, noise) = self.length_and_noise();
-        groom.strands.max_length = length;
-        groom.strands.noise_amplitude = noise;
     }
 }
 

@@ -14,12 +14,14 @@
 //!    moment is that of the weight beyond it, `M(s) = rho g sum_k m_k (c_k - p(s)) x g`,
 //!    the curvature `M / EI(s)` with `EI(s) = EI_tip (1 + (ratio - 1)(1 - s/L)^2)`, and the
 //!    shape is the rest shape bent by the integrated curvature. The moments depend on the
-//!    shape, so it is solved by damped fixed-point iteration ([`GRAVITY_ITERATIONS`]).
+//!    shape, so it is solved by damped fixed-point iteration ([`GRAVITY_ITERATIONS`]) on a
+//!    chain of [`GRAVITY_LINKS`] equal links laid along the guide, whose rotations then
+//!    turn the guide's own segments.
 //!    `strength = rho g L^3 / EI_root` is dimensionless: the same groom droops alike at any
 //!    scale and (up to the discretisation of the links) any number of control points.
 //! 4. **collision**: vertices inside the scalp, or nearer than `margin`, are moved to the
 //!    closest point on the mesh plus `margin` along its normal; then the segment lengths are
-//!    restored root to tip (follow the leader). Three rounds; what is still inside is
+//!    restored root to tip (follow the leader), until nothing moves or [`COLLISION_ROUNDS`]; what is still inside is
 //!    reported.
 
 use super::bind::Bvh;
@@ -30,9 +32,9 @@ use super::schema::{CombToward, Groom};
 use glam::{Quat, Vec3};
 
 /// Fixed-point iterations of the gravity solve.
-pub const GRAVITY_ITERATIONS: usize = 32;
+pub const GRAVITY_ITERATIONS: usize = 64;
 /// Rounds of collision projection and length restoration.
-pub const COLLISION_ROUNDS: usize = 3;
+pub const COLLISION_ROUNDS: usize = 12;
 /// Hash salt of the per-guide length variation.
 const SALT_LENGTH: u32 = 0x4c45_4e47; // "LENG"
 
@@ -176,64 +178,116 @@ fn comb(p: &mut [Vec3], n: Vec3, wanted: Vec3, strength: f32, blend: f32) {
     p[last] = at;
 }
 
+/// Links of the chain the gravity equilibrium is solved on, whatever a guide's control point count.
+pub const GRAVITY_LINKS: usize = 16;
+
 /// The gravity equilibrium of one guide (see the module docs). `g` is unit.
 ///
-/// Discretisation: the bend at joint j (the vertex between links j - 1 and j; joint 0 is the clamped root) is the
-/// curvature there times the arc it stands for, half of each link beside it, so the integral of the curvature is
-/// taken by the midpoint rule. Iteration: each joint's bend moves toward what the current shape's moment asks,
-/// relaxed by 1 / (1 + its gain), the gain being how strongly that moment answers the joint's own bend (the weight
-/// beyond it, its lever and the joint's stiffness): large strengths converge instead of oscillating.
+/// The equilibrium is solved on a chain of [`GRAVITY_LINKS`] equal links laid along the guide's rest shape
+/// ([`solve_chain`]); the rotation it finds at each arc length (interpolated between link midpoints) then turns the
+/// guide's own segments, so their lengths are kept exactly and the shape does not depend on the control point count
+/// beyond how finely the rest shape is sampled.
 fn droop(p: &mut [Vec3], g: Vec3, strength: f32, ratio: f32) {
-    let n = p.len();
+    droop_n(p, g, strength, ratio, GRAVITY_ITERATIONS)
+}
+
+fn droop_n(p: &mut [Vec3], g: Vec3, strength: f32, ratio: f32, iterations: usize) {
     let lens: Vec<f32> = p.windows(2).map(|w| w[0].distance(w[1])).collect();
     let total: f32 = lens.iter().sum();
     if !(total > 0.0) {
         return;
     }
-    let rest: Vec<Vec3> = p.windows(2).zip(&lens).map(|(w, l)| if *l > 0.0 { (w[1] - w[0]) / *l } else { Vec3::ZERO }).collect();
-    // Per joint (the base of each link): the curvature's factor over the arc it stands for, and its gain.
-    let mut s = 0.0f32;
-    let mut factor = Vec::with_capacity(n - 1);
-    let mut gain = Vec::with_capacity(n - 1);
-    for j in 0..n - 1 {
-        let a = 0.5 * (lens[j] + if j > 0 { lens[j - 1] } else { 0.0 });
-        let x = 1.0 - s / total;
+    let dirs: Vec<Vec3> = p.windows(2).zip(&lens).map(|(w, l)| if *l > 0.0 { (w[1] - w[0]) / *l } else { Vec3::ZERO }).collect();
+    // Arc length at each segment's midpoint.
+    let mids: Vec<f32> = lens.iter().scan(0.0f32, |s, l| { let m = *s + 0.5 * l; *s += l; Some(m) }).collect();
+    let h = total / GRAVITY_LINKS as f32;
+    let rest: Vec<Vec3> = (0..GRAVITY_LINKS).map(|j| segment_direction(&dirs, &lens, (j as f32 + 0.5) * h)).collect();
+    let turns = solve_chain(&rest, h, g, strength, ratio, iterations);
+    let mut at_pos = p[0];
+    for k in 0..lens.len() {
+        // The chain's rotation at this segment's midpoint, between the two nearest link midpoints.
+        let x = (mids[k] / h - 0.5).clamp(0.0, (GRAVITY_LINKS - 1) as f32);
+        let j = (x.floor() as usize).min(GRAVITY_LINKS - 2);
+        let q = turns[j].slerp(turns[j + 1], x - j as f32);
+        p[k] = at_pos;
+        at_pos += q * dirs[k] * lens[k];
+    }
+    let last = p.len() - 1;
+    p[last] = at_pos;
+}
+
+/// The direction of the polyline segment holding arc length `s`.
+fn segment_direction(dirs: &[Vec3], lens: &[f32], s: f32) -> Vec3 {
+    let mut walked = 0.0f32;
+    for (d, l) in dirs.iter().zip(lens) {
+        walked += l;
+        if walked >= s {
+            return *d;
+        }
+    }
+    dirs[dirs.len() - 1]
+}
+
+/// The equilibrium of an inextensible chain of equal links (`rest` directions, length `h` each) under gravity `g`:
+/// each link's rotation from its rest direction.
+///
+/// Discretisation: the bend at joint j (the base of link j; joint 0 is the clamped root) is the curvature there times
+/// the arc it stands for, half of each link beside it, so the integral of the curvature is taken by the midpoint rule.
+/// Iteration: each joint's bend moves toward what the current shape's moment asks, relaxed by 1 / (1 + 2 x its gain),
+/// the gain being how strongly that moment answers the joint's own bend (the weight beyond it times its current lever,
+/// over the joint's stiffness): large strengths converge instead of oscillating (a test keeps the result within 0.03
+/// of the length of a 1000-iteration solve over the whole range).
+fn solve_chain(rest: &[Vec3], h: f32, g: Vec3, strength: f32, ratio: f32, iterations: usize) -> Vec<Quat> {
+    let links = rest.len();
+    let total = h * links as f32;
+    // Per joint: the curvature's factor over the arc it stands for, and its gain at the rest shape.
+    let mut factor = Vec::with_capacity(links);
+    let mut gain = Vec::with_capacity(links);
+    for j in 0..links {
+        let a = if j == 0 { 0.5 * h } else { h };
+        let x = 1.0 - j as f32 / links as f32;
         let stiffness = (1.0 + (ratio - 1.0) * x * x) / ratio;
         let f = strength * a / (total * total * stiffness);
-        // The weight beyond (x of the total) at a lever of about half the rest: the moment's answer to a bend.
         gain.push(f * x * (0.5 * x * total));
         factor.push(f);
-        s += lens[j];
     }
-    let mut bends = vec![Vec3::ZERO; n - 1]; // per joint: axis x angle
-    let mut pos = p.to_vec();
-    let mut suffix_m = vec![0.0f32; n];
-    let mut suffix_c = vec![Vec3::ZERO; n];
-    for _ in 0..GRAVITY_ITERATIONS {
+    let mut bends = vec![Vec3::ZERO; links]; // per joint: axis x angle
+    let mut turns = vec![Quat::IDENTITY; links];
+    let mut pos = vec![Vec3::ZERO; links + 1];
+    for (j, d) in rest.iter().enumerate() {
+        pos[j + 1] = pos[j] + *d * h;
+    }
+    let mut suffix_m = vec![0.0f32; links + 1];
+    let mut suffix_c = vec![Vec3::ZERO; links + 1];
+    let m = 1.0 / links as f32;
+    for _ in 0..iterations {
         // Weight beyond each joint: mass fractions and their centre, from the current shape.
-        for j in (0..n - 1).rev() {
-            let m = lens[j] / total;
+        for j in (0..links).rev() {
             suffix_m[j] = suffix_m[j + 1] + m;
             suffix_c[j] = suffix_c[j + 1] + (pos[j] + pos[j + 1]) * (0.5 * m);
         }
-        for j in 0..n - 1 {
+        for j in 0..links {
             // Moment (over rho g L) of the weight beyond joint j about it, times the curvature's factor.
-            let target = (suffix_c[j] - pos[j] * suffix_m[j]).cross(g) * factor[j];
+            let arm = suffix_c[j] - pos[j] * suffix_m[j];
+            let target = arm.cross(g) * factor[j];
+            // How strongly this moment answers a bend of this joint: the weight beyond times its lever.
+            let answer = factor[j] * arm.length() + gain[j];
             let b = bends[j];
-            bends[j] = b + (target - b) / (1.0 + gain[j]);
+            bends[j] = b + (target - b) / (1.0 + 2.0 * answer);
         }
         // Rebuild from the root: each joint turns everything beyond it.
         let mut q = Quat::IDENTITY;
-        for j in 0..n - 1 {
+        for j in 0..links {
             let b = bends[j];
             let angle = b.length();
             if angle > 1e-12 {
                 q = (Quat::from_axis_angle(b / angle, angle.min(std::f32::consts::PI)) * q).normalize();
             }
-            pos[j + 1] = pos[j] + q * rest[j] * lens[j];
+            turns[j] = q;
+            pos[j + 1] = pos[j] + q * rest[j] * h;
         }
     }
-    p.copy_from_slice(&pos);
+    turns
 }
 
 /// How deep `p` is inside the mesh (None when it is outside): the side of the closest point's normal.
@@ -306,8 +360,23 @@ mod tests {
             p[n - 1]
         };
         let (coarse, fine) = (tip(8), tip(64));
-        assert!(coarse.distance(fine) < 0.05, "tip with 8 control points {coarse}, with 64 {fine}");
-        assert!(tip(16).distance(fine) < 0.03);
+        assert!(coarse.distance(fine) < 0.01, "tip with 8 control points {coarse}, with 64 {fine}");
+        assert!(tip(16).distance(fine) < 0.005);
+    }
+
+    #[test]
+    fn the_gravity_solve_converges_over_the_whole_strength_range() {
+        for strength in [0.1f32, 1.0, 5.0, 20.0, 50.0, 100.0] {
+            for ratio in [1.0f32, 4.0, 100.0] {
+                let tip = |iterations| {
+                    let mut p = horizontal(16);
+                    droop_n(&mut p, -Vec3::Y, strength, ratio, iterations);
+                    p[15]
+                };
+                let (used, settled) = (tip(GRAVITY_ITERATIONS), tip(1000));
+                assert!(used.distance(settled) < 0.03, "strength {strength}, ratio {ratio}: tip after {GRAVITY_ITERATIONS} iterations {used}, settled {settled}");
+            }
+        }
     }
 
     #[test]

@@ -279,9 +279,9 @@ impl Live {
 
     fn mark_dirty(&mut self, path: &'static str) {
         self.dirty.insert(path);
-        if path == "hair_type" {
-            // The preset writes these two as well.
-            self.dirty.extend(["strands.max_length", "strands.noise_amplitude"]);
+        if let (Some(hair_type), "hair_type") = (self.groom.hair_type, path) {
+            // The hair type writes its settings as well.
+            self.dirty.extend(hair_type.settings().iter().map(|(p, _)| *p));
         }
     }
 

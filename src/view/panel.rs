@@ -37,6 +37,29 @@ pub const HAIR: &[&str] = &[
     "shading.kajiya_kay_p",
 ];
 
+/// The styling section: every field of the styling stages, in the order they run (bake, then interpolation).
+pub const STYLING: &[&str] = &[
+    "length.keep",
+    "length.variation",
+    "comb.strength",
+    "comb.toward",
+    "comb.vector",
+    "comb.root_blend",
+    "gravity.strength",
+    "gravity.stiffness_ratio",
+    "gravity.direction",
+    "collision.enabled",
+    "collision.margin",
+    "clump.strength",
+    "clump.shape",
+    "curl.radius",
+    "curl.frequency",
+    "curl.start",
+    "curl.phase_variation",
+    "frizz.amplitude",
+    "frizz.frequency",
+];
+
 /// The seed's label for a field (Table 4.6), or its schema path.
 pub fn label(path: &str) -> &str {
     match path {
@@ -231,7 +254,7 @@ fn section(ui: &mut egui::Ui, paths: &[&str], live: &Live, actions: &mut Vec<Act
 pub fn other_fields() -> Vec<&'static FieldSpec> {
     schema::fields()
         .iter()
-        .filter(|f| !SETTINGS.contains(&f.path) && !LIGHT.contains(&f.path) && !HAIR.contains(&f.path) && !f.path.starts_with("outputs."))
+        .filter(|f| !SETTINGS.contains(&f.path) && !LIGHT.contains(&f.path) && !HAIR.contains(&f.path) && !STYLING.contains(&f.path) && !f.path.starts_with("outputs."))
         .collect()
 }
 
@@ -310,6 +333,7 @@ pub fn show(ui: &mut egui::Ui, live: &Live, stats: &Stats, settings: &mut Settin
         });
         egui::CollapsingHeader::new("Light").default_open(true).show(ui, |ui| section(ui, LIGHT, live, &mut actions));
         egui::CollapsingHeader::new("Hair attributes").default_open(true).show(ui, |ui| section(ui, HAIR, live, &mut actions));
+        egui::CollapsingHeader::new("Styling").default_open(false).show(ui, |ui| section(ui, STYLING, live, &mut actions));
         egui::CollapsingHeader::new("More fields").default_open(false).show(ui, |ui| {
             for spec in other_fields() {
                 if let Some(edit) = field(ui, spec, &live.groom, live.dirty.contains(spec.path)) {

@@ -119,7 +119,8 @@ fn usd_stage_units_axis_transform_and_primvars_are_honoured() {
         assert!((g.radius[i] - 0.1 * (i + 1) as f32 * 2.0 * 0.01 * 0.5).abs() < 1e-7, "radius {i}: {}", g.radius[i]);
         assert_eq!(g.color[i], Vec3::new(0.5, 0.25, 0.125));
         assert_eq!(g.group[i], (i % 4) as u32);
-        assert_eq!(g.uvs[i], if i % 2 == 0 { glam::Vec2::new(0.25, 0.75) } else { glam::Vec2::new(0.5, 0.5) });
+        // USD's v runs up from the bottom, comb's (glTF's) down from the top.
+        assert_eq!(g.uvs[i], if i % 2 == 0 { glam::Vec2::new(0.25, 0.25) } else { glam::Vec2::new(0.5, 0.5) });
         // Bound to the sphere: the normal is the root's direction.
         assert!((g.normals[i] - c[0].normalize()).length() < 0.05, "normal {i}: {}", g.normals[i]);
     }
@@ -294,4 +295,23 @@ fn the_embedded_default_cannot_import_and_baked_v1_files_still_read() {
     let p = dir.path().join("v1.guides");
     std::fs::write(&p, &bytes).unwrap();
     assert_eq!(groom::baked::read(&p).unwrap().guides, scene.guides);
+}
+
+#[test]
+fn comb_usd_export_imports_back_with_the_same_guides_and_uvs() {
+    // export-usd then guides.source: the points, root UVs (USD's bottom-left origin both ways) and radii come back.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("g.usda");
+    let sets = ["--set", "guides.count=25", "--set", "guides.control_points=6"];
+    let mut args = vec!["export-usd", "-o", out.to_str().unwrap()];
+    args.extend(sets);
+    let o = comb(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let original = groom::bake(load::load_default(&["guides.count=25".into(), "guides.control_points=6".into()]).unwrap()).unwrap();
+    let back = bake(&groom_for(dir.path(), &out, "control_points: 6", "")).unwrap();
+    let (a, b) = (&original.guides, &back.guides);
+    assert_eq!(a.count(), b.count());
+    assert!(a.points.iter().zip(&b.points).all(|(x, y)| (*x - *y).length() < 1e-6));
+    assert!(a.uvs.iter().zip(&b.uvs).all(|(x, y)| (*x - *y).length() < 1e-6), "root UVs survive the round trip");
+    assert!(b.radius.iter().all(|r| (r - original.loaded.groom.strands.radius).abs() < 1e-9));
 }

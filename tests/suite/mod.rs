@@ -15,6 +15,7 @@ pub mod placement;
 pub mod reload;
 pub mod schema;
 pub mod shadows;
+pub mod style;
 pub mod transparency;
 pub mod usd;
 pub mod validation;

@@ -46,12 +46,15 @@ fn hairball_is_the_seed_default_and_the_embedded_groom() {
 fn hair_type_files_apply_their_presets() {
     for (name, t) in [("normal", HairType::Normal), ("curly", HairType::Curly), ("long", HairType::Long), ("long_curly", HairType::LongCurly)] {
         let g = load::load_file(&super::groom_path(&format!("{name}.ron")), &[]).unwrap().groom;
-        let (length, noise) = t.length_and_noise();
-        assert_eq!((g.strands.max_length, g.strands.noise_amplitude), (length, noise), "{name}");
-        let mut expected = Groom::default();
-        t.apply(&mut expected);
+        // Every setting of the type, applied to the defaults, gives the file's groom.
+        let sets: Vec<String> = t.settings().iter().map(|(p, v)| format!("{p}={v}")).collect();
+        let mut expected = load::parse("(version: 1)", "t").unwrap();
+        for o in &sets {
+            load::apply_override(&mut expected, o).unwrap();
+        }
         expected.hair_type = Some(t);
         assert_eq!(g, expected, "{name}");
+        assert!(t.settings().iter().any(|(p, _)| p.starts_with("gravity.")), "{name}: every hair type styles its hair");
     }
 }
 

@@ -6,6 +6,16 @@ Out: DIR/head.glb       Suzanne, subdivided once (applied), smooth normals,
      DIR/groom.usdc     the hair Curves object AFTER its modifiers (evaluated),
                         written by Blender's USD exporter (stage upAxis Z,
                         metersPerUnit 1: Blender's defaults).
+     DIR/scalp.png      a hair map for comb (scalp.hair_map): 256 x 256, 8-bit
+                        grey + alpha, both the 'hair_mask' (1 full-length hair,
+                        0 none) over head.glb's TEXCOORD_0 (glTF UV0: origin
+                        top-left, v = 1 - Blender's v; pixel (i, j) centred at
+                        ((i + 0.5) / 256, (j + 0.5) / 256), as HairMap::sample
+                        reads it), interpolated over each triangle from its
+                        vertices' mask (so it ramps across the hairline's
+                        triangles, a few pixels), grown HAIR_MAP_DILATE pixels
+                        past the UV islands' borders (u wraps, as comb's
+                        sampler does) so bilinear samples at seams don't crack.
      DIR/expected.json  what Blender had: {"blender", "groom", "objects": [one
                         entry as curves_json.py describes]}, with every
                         evaluated point in WORLD space, Y-up (x, y, z) ->
@@ -63,6 +73,8 @@ COMB_SIDE = 3.5  # ... and to the side: x weighs this much more than y
 COMB_FLOW = 0.6  # the comb direction's weight against -Z at the root (1: equal)
 MARGIN = 0.035  # how far guide points are kept out of the head (+ up to 50 %)
 HAIR_MASK = "hair_mask"
+HAIR_MAP_SIZE = 256  # scalp.png, pixels a side
+HAIR_MAP_DILATE = 2  # pixels the map grows past the UV islands
 
 # (node group, {input name: value}); "attr:NAME" makes the input read that
 # attribute; "out:NAME" stores that output as a named attribute; "SURFACE" and
@@ -247,6 +259,96 @@ def make_guides(head, roots, points, rng):
     return hair
 
 
+def rasterize_hair_map(mesh, mask, size):
+    """The mask over UV0 in glTF's convention, a size x size float array (row 0 at v = 0, the top).
+
+    Each loop triangle is filled at the pixel centres inside it (its edges
+    included, so neighbours leave no cracks) with its corners' mask values
+    interpolated barycentrically; where UV islands overlap the larger value
+    wins. Then uncovered pixels next to covered ones take the mean of their
+    covered 8-neighbours, HAIR_MAP_DILATE times (u wraps, v clamps, as comb
+    samples); what is still uncovered is 0."""
+    mesh.calc_loop_triangles()
+    n = len(mesh.loop_triangles)
+    loops = np.zeros(n * 3, dtype=np.int64)
+    verts = np.zeros(n * 3, dtype=np.int64)
+    mesh.loop_triangles.foreach_get("loops", loops)
+    mesh.loop_triangles.foreach_get("vertices", verts)
+    uv = np.zeros(len(mesh.loops) * 2)
+    mesh.uv_layers["UVMap"].uv.foreach_get("vector", uv)
+    uv = uv.reshape(-1, 2)
+    # glTF's exporter writes (u, 1 - v); comb's pixel (i, j) is centred at uv ((i + .5) / size, (j + .5) / size).
+    px = np.stack([uv[:, 0], 1.0 - uv[:, 1]], axis=1)[loops.reshape(-1, 3)] * size - 0.5
+    val = mask.astype(np.float64)[verts.reshape(-1, 3)]
+    out = np.zeros((size, size))
+    covered = np.zeros((size, size), dtype=bool)
+    eps = 1e-9
+    for (a, b, c), (va, vb, vc) in zip(px, val):
+        lo = np.maximum(np.floor(np.minimum(np.minimum(a, b), c)), 0).astype(int)
+        hi = np.minimum(np.ceil(np.maximum(np.maximum(a, b), c)), size - 1).astype(int)
+        if (hi < lo).any():
+            continue
+        det = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
+        if abs(det) < 1e-12:
+            continue
+        xs, ys = np.meshgrid(np.arange(lo[0], hi[0] + 1), np.arange(lo[1], hi[1] + 1))
+        dx, dy = xs - a[0], ys - a[1]
+        wb = (dx * (c[1] - a[1]) - (c[0] - a[0]) * dy) / det
+        wc = ((b[0] - a[0]) * dy - dx * (b[1] - a[1])) / det
+        wa = 1.0 - wb - wc
+        inside = (wa >= -eps) & (wb >= -eps) & (wc >= -eps)
+        if not inside.any():
+            continue
+        y, x = ys[inside], xs[inside]
+        v = np.clip(wa[inside] * va + wb[inside] * vb + wc[inside] * vc, 0.0, 1.0)
+        out[y, x] = np.where(covered[y, x], np.maximum(out[y, x], v), v)
+        covered[y, x] = True
+    for _ in range(HAIR_MAP_DILATE):
+        total = np.zeros_like(out)
+        count = np.zeros_like(out)
+        # v clamps: no neighbours above the top row or below the bottom one.
+        pv = np.pad(out * covered, ((1, 1), (0, 0)))
+        pc = np.pad(covered.astype(np.float64), ((1, 1), (0, 0)))
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                if dx or dy:
+                    # u wraps.
+                    total += np.roll(pv[1 + dy:1 + dy + size], -dx, axis=1)
+                    count += np.roll(pc[1 + dy:1 + dy + size], -dx, axis=1)
+        grow = ~covered & (count > 0)
+        out[grow] = total[grow] / count[grow]
+        covered = covered | grow
+    return out
+
+
+def write_png_grey_alpha(path, value):
+    """value (rows top first, [0, 1]) as an 8-bit grey + alpha PNG, both channels the value."""
+    import struct
+    import zlib
+    h, w = value.shape
+    q = np.round(np.clip(value, 0.0, 1.0) * 255.0).astype(np.uint8)
+    rows = np.repeat(q, 2, axis=1)  # (grey, alpha) pairs
+    raw = b"".join(b"\x00" + rows[j].tobytes() for j in range(h))  # filter type 0 (None) a row
+
+    def chunk(kind, data):
+        return (struct.pack(">I", len(data)) + kind + data
+                + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
+
+    with open(path, "wb") as f:
+        f.write(b"\x89PNG\r\n\x1a\n"
+                + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 4, 0, 0, 0))
+                + chunk(b"IDAT", zlib.compress(raw, 9))
+                + chunk(b"IEND", b""))
+
+
+def export_hair_map(head, mask, path):
+    """scalp.png from the head's mask; returns a few numbers about it."""
+    value = rasterize_hair_map(head.data, mask, HAIR_MAP_SIZE)
+    write_png_grey_alpha(path, value)
+    return {"size": HAIR_MAP_SIZE, "dilate": HAIR_MAP_DILATE,
+            "coverage": round(float((np.round(value * 255) / 255 >= 0.05).mean()), 4)}
+
+
 def load_node_groups(names):
     path = os.path.join(bpy.utils.system_resource("DATAFILES"), HAIR_ASSETS)
     if not os.path.isfile(path):
@@ -349,9 +451,11 @@ def build(args):
     if curves["curve_count"] == 0:
         fail("the modifiers made no curves")
 
-    files = {k: os.path.join(args.out_dir, k) for k in ("head.glb", "groom.usdc", "expected.json")}
+    files = {k: os.path.join(args.out_dir, k)
+             for k in ("head.glb", "groom.usdc", "scalp.png", "expected.json")}
     export_head(head, files["head.glb"])
     export_hair(hair, files["groom.usdc"])
+    hair_map = export_hair_map(head, mask, files["scalp.png"])
     groom = {"guides": args.guides, "guide_points": args.points, "seed": args.seed,
              "mask_area": round(area, 6), "node_assets": "datafiles/" + HAIR_ASSETS,
              "modifiers": modifiers}
@@ -363,7 +467,7 @@ def build(args):
         "points_per_curve": sorted(set(curves["points_per_curve"])),
         "attributes": curves["attributes"],
         "files": {k: os.path.getsize(p) for k, p in files.items()},
-        **groom}
+        "hair_map": hair_map, **groom}
 
 
 if __name__ == "__main__":

@@ -8,7 +8,8 @@
 //! comb's Y-up with (x, y, z) -> (x, z, -y)) and `metersPerUnit` (points are scaled to
 //! metres; USD's fallback is 0.01, centimetres). Primvars, indexed or not, taken at each
 //! curve's root: `displayColor`, the root UV (`st`, `groom_root_uv` or Blender's
-//! `surface_uv_coordinate`), `groom_guide` and `groom_group_id`.
+//! `surface_uv_coordinate`; v is flipped, USD's origin being the bottom left and comb's,
+//! glTF's, the top left), `groom_guide` and `groom_group_id`.
 //!
 //! Every count is checked against the arrays it indexes before anything is built from
 //! it: a bad file is a located [`GroomError::Curves`], never a panic (the parser runs
@@ -385,7 +386,8 @@ fn read_prim(prim: &Prim, label: &str, m: DMat4, z_up: bool, scale: f64) -> Resu
     }
     for uv in ["primvars:groom_root_uv", "primvars:surface_uv_coordinate", "primvars:st"] {
         if let Some(u) = per_curve(prim, uv, Interp::Uniform, &layout, vec2s).map_err(err)? {
-            raw.uv = u.into_iter().map(|u| if u.is_finite() { u } else { Vec2::ZERO }).collect();
+            // USD texture coordinates start at the bottom left, comb's (glTF's) at the top left.
+            raw.uv = u.into_iter().map(|u| if u.is_finite() { Vec2::new(u.x, 1.0 - u.y) } else { Vec2::ZERO }).collect();
             break;
         }
     }

@@ -1,0 +1,114 @@
+//! Styling stages at bake (length, comb, gravity, collision) on the bundled sphere: their invariants over many random grooms (lengths kept, nothing inside the scalp, byte-for-byte determinism, stages off changing nothing), and golden images of two styled grooms.
+
+use comb::groom::{self, load, style};
+use proptest::prelude::*;
+
+fn bake(overrides: &[String]) -> groom::Scene {
+    groom::bake(load::load_default(overrides).unwrap()).unwrap()
+}
+
+fn segment_lengths(g: &groom::GuideSet) -> Vec<f32> {
+    (0..g.count()).flat_map(|i| g.guide(i).windows(2).map(|w| w[0].distance(w[1])).collect::<Vec<_>>()).collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    #[test]
+    fn styled_guides_keep_their_lengths_stay_outside_the_scalp_and_are_deterministic(
+        seed in 0u32..1000,
+        gravity in 0.0f32..100.0,
+        ratio in 1.0f32..100.0,
+        comb in 0.0f32..1.0,
+        blend in 0.01f32..1.0,
+        gx in -1.0f32..1.0,
+        gz in -1.0f32..1.0,
+        control_points in 2u32..24,
+    ) {
+        let base = vec![format!("guides.seed={seed}"), "guides.count=60".into(), format!("guides.control_points={control_points}")];
+        let mut styled = base.clone();
+        styled.extend([
+            format!("gravity.strength={gravity}"),
+            format!("gravity.stiffness_ratio={ratio}"),
+            format!("gravity.direction=({gx}, -1, {gz})"),
+            format!("comb.strength={comb}"),
+            format!("comb.root_blend={blend}"),
+            "collision.enabled=true".to_string(),
+        ]);
+        let (plain, a, b) = (bake(&base), bake(&styled), bake(&styled));
+        // Determinism: byte for byte.
+        prop_assert_eq!(groom::baked::encode(&groom::to_baked(&a)), groom::baked::encode(&groom::to_baked(&b)));
+        // Lengths: every segment within 1e-4 relative of the unstyled guide's.
+        for (x, y) in segment_lengths(&plain.guides).iter().zip(segment_lengths(&a.guides)) {
+            prop_assert!((x - y).abs() <= 1e-4 * x.max(1e-6), "segment {} -> {}", x, y);
+        }
+        prop_assert!(a.guides.points.iter().all(|p| p.is_finite()));
+        // Nothing inside the scalp (a unit sphere: the mesh's own triangles are a little inside it).
+        let report = a.style.clone().unwrap();
+        prop_assert_eq!(report.inside, 0, "{:?}", report);
+        prop_assert_eq!(report.stages.last().copied(), Some("collision"));
+        prop_assert_eq!(&a.guides.roots, &plain.guides.roots);
+    }
+}
+
+#[test]
+fn stages_that_are_off_change_nothing() {
+    let plain = bake(&[]);
+    assert!(plain.style.is_none(), "no stage on: no styling ran");
+    let zeroed = bake(&["gravity.strength=0".into(), "comb.strength=0".into(), "length.keep=1".into(), "clump.strength=0".into()]);
+    assert_eq!(groom::baked::encode(&groom::to_baked(&plain)), groom::baked::encode(&groom::to_baked(&zeroed)));
+    assert!(!style::any(&zeroed.loaded.groom));
+}
+
+#[test]
+fn length_cuts_and_varies_per_guide() {
+    let plain = bake(&["guides.count=50".into()]);
+    let cut = bake(&["guides.count=50".into(), "length.keep=0.5".into(), "length.variation=0.5".into()]);
+    for i in 0..50 {
+        let (full, kept) = (plain.guides.lengths[i], cut.guides.lengths[i]);
+        let f = kept / full;
+        assert!((0.25 - 1e-4..=0.5 + 1e-4).contains(&f), "guide {i} keeps {f}");
+        assert!((style::polyline_length(cut.guides.guide(i)) - kept).abs() < 1e-5);
+    }
+    let spread = cut.guides.lengths.iter().zip(&plain.guides.lengths).map(|(k, f)| k / f).fold((1.0f32, 0.0f32), |(lo, hi), f| (lo.min(f), hi.max(f)));
+    assert!(spread.1 - spread.0 > 0.1, "lengths vary per guide: {spread:?}");
+}
+
+#[test]
+fn gravity_makes_hair_hang_and_the_tip_height_converges_with_control_points() {
+    // A long guide on the equator hangs: its tip is well below its root.
+    let tip = |cp: u32| {
+        let s = bake(&["guides.count=200".into(), "strands.max_length=1".into(), "gravity.strength=20".into(), format!("guides.control_points={cp}")]);
+        let g = &s.guides;
+        let i = (0..g.count()).min_by(|a, b| g.roots[*a].y.abs().total_cmp(&g.roots[*b].y.abs())).unwrap();
+        (g.roots[i], g.guide(i)[cp as usize - 1])
+    };
+    let (root, tip16) = tip(16);
+    assert!(tip16.y < root.y - 0.5, "root {root}, tip {tip16}");
+    let (_, tip64) = tip(64);
+    assert!(tip16.distance(tip64) < 0.01, "16 control points {tip16} vs 64 {tip64}");
+}
+
+#[test]
+fn golden_images_of_styled_grooms() {
+    use comb::render::{Layer, Request};
+    for name in ["long", "curly"] {
+        let loaded = load::load_file(&super::groom_path(&format!("{name}.ron")), &["guides.count=150".into(), "strands.per_guide=12".into(), "shadows.map_size=128".into(), "strands.radius=0.004".into()]).unwrap();
+        let scene = groom::bake(loaded).unwrap();
+        let r = super::gpu::renderer();
+        let (prepared, _) = r.prepare(&scene).unwrap();
+        let f = r.render(&scene.loaded.groom, &prepared, &Request { width: 160, height: 120, layers: vec![Layer::Beauty], floor: false }).unwrap();
+        let beauty = f.layer(&Layer::Beauty).unwrap();
+        let png = comb::export::exr::png_preview(f.width, f.height, beauty).unwrap();
+        let path = super::repo().join(format!("tests/golden/styled_{name}.png"));
+        if std::env::var_os("COMB_REFRESH_GOLDEN").is_some() {
+            std::fs::write(&path, &png).unwrap();
+        }
+        let golden = image::open(&path).unwrap_or_else(|e| panic!("{}: {e} (refresh with COMB_REFRESH_GOLDEN=1)", path.display())).to_rgb8();
+        let now = image::load_from_memory(&png).unwrap().to_rgb8();
+        assert_eq!(golden.dimensions(), now.dimensions());
+        let mae: f64 = golden.as_raw().iter().zip(now.as_raw()).map(|(a, b)| (*a as f64 - *b as f64).abs()).sum::<f64>() / golden.as_raw().len() as f64;
+        eprintln!("styled {name}: mean absolute error vs golden {mae:.3} / 255");
+        assert!(mae < 1.5, "styled {name}: mean absolute error {mae} / 255 against {} (refresh with COMB_REFRESH_GOLDEN=1 if intended)", path.display());
+    }
+}
