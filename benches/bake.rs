@@ -37,6 +37,34 @@ fn main() {
         let (med, lo, hi) = time(runs, || groom::baked::encode(&groom::to_baked(&scene)));
         println!("encode       {count:>7} guides:                        {med:8.2}  ({lo:.2} .. {hi:.2})");
     }
+    // Styling: 10,000 guides x 16 control points, every bake stage on (length, comb, gravity, collision), against the
+    // same guides unstyled (placement and growth only) in the same run.
+    let styled = [
+        "guides.count=10000",
+        "guides.control_points=16",
+        "length.keep=0.9",
+        "length.variation=0.3",
+        "comb.strength=0.6",
+        "gravity.strength=12",
+        "collision.enabled=true",
+    ];
+    let loaded = load::load_default(&styled.map(String::from)).unwrap();
+    let plain = groom::bake_guides(&loaded.groom, &mesh, map.as_ref(), "bench").unwrap();
+    let (med, lo, hi) = time(runs, || {
+        let mut g = plain.clone();
+        groom::style::style(&loaded.groom, &mut g, &mesh)
+    });
+    println!("style         10000 guides x 16 (length, comb, gravity, collision): {med:8.2}  ({lo:.2} .. {hi:.2})");
+    for (stage, sets) in [("gravity", &["gravity.strength=12"][..]), ("collision", &["gravity.strength=12", "collision.enabled=true"][..])] {
+        let mut o: Vec<String> = vec!["guides.count=10000".into(), "guides.control_points=16".into()];
+        o.extend(sets.iter().map(|s| s.to_string()));
+        let l = load::load_default(&o).unwrap();
+        let (med, lo, hi) = time(runs, || {
+            let mut g = plain.clone();
+            groom::style::style(&l.groom, &mut g, &mesh)
+        });
+        println!("style         10000 guides x 16, {stage:<10} (and before):       {med:8.2}  ({lo:.2} .. {hi:.2})");
+    }
     let (med, lo, hi) = time(runs, || {
         let input = groom::open(None, &[]).unwrap();
         groom::load_mesh(input.groom()).unwrap();

@@ -74,13 +74,13 @@ fn write_usdc(path: &Path, points: &[Vec3], count: usize) -> anyhow::Result<()> 
     Ok(())
 }
 
+/// Peak memory of `comb check` on a groom, as comb reports it (its own VmHWM).
 fn peak_rss_mib(groom: &Path) -> f64 {
-    let child = std::process::Command::new(env!("CARGO_BIN_EXE_comb")).arg("check").arg(groom).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::null()).spawn().unwrap();
-    let (mut status, mut usage) = (0, unsafe { std::mem::zeroed::<libc::rusage>() });
-    // SAFETY: wait4 on our own child's pid with valid out-pointers; the Child is not waited on again.
-    let pid = unsafe { libc::wait4(child.id() as i32, &mut status, 0, &mut usage) };
-    assert!(pid == child.id() as i32 && libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0, "comb check {} failed", groom.display());
-    usage.ru_maxrss as f64 / 1024.0
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb")).arg("check").arg(groom).output().unwrap();
+    assert!(o.status.success(), "comb check {} failed: {}", groom.display(), String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let line = out.lines().find_map(|l| l.split_once("peak memory of this check (read, bake, bind): ")).map(|(_, v)| v.trim_end_matches(" MiB").to_string());
+    line.and_then(|v| v.parse().ok()).unwrap_or(f64::NAN)
 }
 
 fn main() -> anyhow::Result<()> {
@@ -120,7 +120,6 @@ fn main() -> anyhow::Result<()> {
         std::fs::write(&groom_path, ron)?;
         Ok(groom_path)
     };
-    // Peak memory first, while this process is small: a child's max RSS starts from its parent's at the fork.
     for (name, path) in [("usdc", &usdc), ("cyHair", &hair)] {
         println!("{name:>6} peak memory of `comb check` (import, bind):  {:8.0} MiB", peak_rss_mib(&groom_of(name, path)?));
     }

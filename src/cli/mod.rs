@@ -253,6 +253,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             print!("{}", check_report(&input, guides));
             // What `render` would refuse, `check` refuses too.
             crate::render::output::preflight(&loaded.groom, guides, &loaded.origin.display_name(), None)?;
+            if let Some(peak) = crate::render::output::peak_memory() {
+                println!("peak memory of this check (read, bake, bind): {:.1} MiB", peak as f64 / (1 << 20) as f64);
+            }
             Ok(())
         }
         Command::Bake { groom, output, strands } => {
@@ -300,6 +303,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             let frame = render_to_files(&renderer, &scene, &request, &output, png.as_deref())?;
             if timings || explain {
                 eprint!("{}", pass_report(&frame, explain));
+            }
+            if let (true, Some(peak)) = (timings, crate::render::output::peak_memory()) {
+                eprintln!("peak memory: {:.1} MiB", peak as f64 / (1 << 20) as f64);
             }
             eprintln!("rendered {}x{} ({} layers) -> {}", frame.width, frame.height, frame.layers.len(), output.display());
             Ok(())

@@ -148,6 +148,14 @@ pub fn available_memory() -> Option<u64> {
     line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kib| kib * 1024)
 }
 
+/// This process's peak resident memory so far, in bytes (`VmHWM` of /proc/self/status: the process's own address space
+/// only; getrusage's maxrss also counts the parent's memory at the fork, so a child of a large process reads large).
+pub fn peak_memory() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kib| kib * 1024)
+}
+
 /// Refuse, before anything is allocated, a groom whose render needs more memory than this machine has available or
 /// images larger than the device draws: exit 2 naming the field, the need and the limit. `guides` is the guide count
 /// (a baked file's own); with a `device`, its texture and binding limits are checked too.

@@ -506,31 +506,21 @@ fn images_larger_than_the_device_draws_are_refused_with_the_field() {
     assert!(stderr(&o).contains("outputs.") || stderr(&o).contains("GiB"), "{}", stderr(&o));
 }
 
-/// Peak resident memory (bytes) of `comb args`, from the kernel's accounting of that child.
+/// Peak resident memory (bytes) of `comb render args --timings`, as comb reports it from its own VmHWM (getrusage on
+/// the child would count this test process's memory at the fork too).
 fn peak_rss(args: &[&str]) -> u64 {
-    let child = std::process::Command::new(env!("CARGO_BIN_EXE_comb")).args(args).stderr(std::process::Stdio::null()).spawn().unwrap();
-    let mut status = 0;
-    // SAFETY: wait4 on our own child's pid with valid out-pointers; the Child is not waited on again.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    let pid = unsafe { libc::wait4(child.id() as i32, &mut status, 0, &mut usage) };
-    assert_eq!(pid, child.id() as i32);
-    assert!(libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0, "comb {args:?} failed");
-    usage.ru_maxrss as u64 * 1024
+    let o = comb(&[args, &["--timings"]].concat());
+    assert!(o.status.success(), "comb {args:?} failed: {}", stderr(&o));
+    let e = stderr(&o);
+    let line = e.lines().find_map(|l| l.strip_prefix("peak memory: ")).unwrap_or_else(|| panic!("no peak memory line: {e}"));
+    (line.trim_end_matches(" MiB").parse::<f64>().unwrap() * (1 << 20) as f64) as u64
 }
 
 #[test]
 fn the_memory_estimate_is_not_below_a_measured_peak() {
     let loaded = groom::open(None, &["guides.count=2000".into()]).unwrap();
     let estimate: u64 = comb::render::output::gpu_memory_estimate(&loaded.groom().groom, 2000, None).iter().map(|(_, b)| b).sum();
-    // The lowest of up to three runs: with other tests loading both cores lavapipe keeps more binned work in flight
-    // (a peak of 1.5 GB measured beside the Blender tests, 0.83 GB alone), which is the machine's load, not the render's.
-    let mut peak = u64::MAX;
-    for _ in 0..3 {
-        peak = peak.min(peak_rss(&["render", "-o", "/tmp/comb-estimate.exr", "--set", "guides.count=2000"]));
-        if estimate as f64 >= 0.9 * peak as f64 {
-            break;
-        }
-    }
+    let peak = peak_rss(&["render", "-o", "/tmp/comb-estimate.exr", "--set", "guides.count=2000"]);
     std::fs::remove_file("/tmp/comb-estimate.exr").ok();
     eprintln!("estimate {} MiB, measured peak {} MiB", estimate >> 20, peak >> 20);
     assert!(estimate as f64 >= 0.9 * peak as f64, "estimate {estimate} is below the measured peak {peak}");

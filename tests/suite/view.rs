@@ -311,14 +311,18 @@ fn the_viewport_image_composites_premultiplied_beauty_over_the_background() {
 #[test]
 fn the_panel_is_generated_from_the_schema_table() {
     // Every control the issue (and the seed's Table 4.6) asks for is a schema field.
-    for path in panel::SETTINGS.iter().chain(panel::LIGHT).chain(panel::HAIR) {
+    for path in panel::SETTINGS.iter().chain(panel::LIGHT).chain(panel::HAIR).chain(panel::STYLING) {
         assert!(schema::field(path).is_some(), "{path}");
+    }
+    // The styling section shows every field of every styling stage.
+    for f in schema::fields().iter().filter(|f| ["length.", "comb.", "gravity.", "collision.", "clump.", "curl.", "frizz."].iter().any(|s| f.path.starts_with(s))) {
+        assert!(panel::STYLING.contains(&f.path), "{} is missing from the Styling section", f.path);
     }
     for path in ["strands.per_guide", "strands.vertices", "strands.max_length", "strands.radius", "strands.spread", "strands.color", "strands.noise_amplitude", "shadows.intensity", "shading.ka", "strands.opacity", "strands.color_variation", "shading.alpha_r", "shading.beta_r", "camera.zoom_sensitivity", "light.position", "light.color"] {
         assert!(panel::HAIR.contains(&path) || panel::LIGHT.contains(&path) || panel::SETTINGS.contains(&path), "{path}");
     }
     // Every other field is reachable under "More fields" (the viewer ignores outputs.*).
-    let shown = panel::SETTINGS.len() + panel::LIGHT.len() + panel::HAIR.len() + panel::other_fields().len();
+    let shown = panel::SETTINGS.len() + panel::LIGHT.len() + panel::HAIR.len() + panel::STYLING.len() + panel::other_fields().len();
     assert_eq!(shown, schema::fields().iter().filter(|f| !f.path.starts_with("outputs.")).count());
     // The panel lays out headless (no window) and asks for nothing by itself.
     let live = Live::open(None, &[]).unwrap();
