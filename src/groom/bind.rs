@@ -64,8 +64,14 @@ impl<'a> Bvh<'a> {
         }
         let q = p.as_dvec3();
         let mut best = (f64::INFINITY, 0u32, DVec3::ZERO, DVec3::ZERO);
-        let mut stack: Vec<(f64, u32)> = vec![(box_distance2(&self.nodes[0], q), 0)];
-        while let Some((d2, n)) = stack.pop() {
+        // The tree is balanced (median splits): its depth is about log2(triangles / LEAF), 23 for the 20,000,000 triangles
+        // a glTF may hold, and a depth-first walk keeps at most two entries a level.
+        let mut stack = [(0.0f64, 0u32); 64];
+        stack[0] = (box_distance2(&self.nodes[0], q), 0);
+        let mut top = 1usize;
+        while top > 0 {
+            top -= 1;
+            let (d2, n) = stack[top];
             if d2 >= best.0 {
                 continue;
             }
@@ -84,8 +90,11 @@ impl<'a> Bvh<'a> {
                 let (dl, dr) = (box_distance2(&self.nodes[l as usize], q), box_distance2(&self.nodes[r as usize], q));
                 // Push the farther child first so the nearer is visited next.
                 let (near, far) = if dl <= dr { ((dl, l), (dr, r)) } else { ((dr, r), (dl, l)) };
-                stack.push(far);
-                stack.push(near);
+                if top + 2 <= stack.len() {
+                    stack[top] = far;
+                    stack[top + 1] = near;
+                    top += 2;
+                }
             }
         }
         let (d2, t, x, bary) = best;

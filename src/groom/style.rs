@@ -98,13 +98,11 @@ pub fn style(groom: &Groom, set: &mut GuideSet, mesh: &Mesh) -> Report {
         let margin = groom.collision.margin;
         for_each_guide(&mut set.points, c, |p| collide(p, &bvh, margin));
         for i in 0..set.count() {
-            for p in &set.guide(i)[1..] {
-                report.checked += 1;
-                if let Some(depth) = depth_inside(&bvh, *p) {
-                    report.inside += 1;
-                    report.worst_depth = report.worst_depth.max(depth);
-                }
-            }
+            let mut guide = set.guide(i).to_vec();
+            let (_, inside, worst) = scan(&mut guide, &bvh, None);
+            report.checked += c - 1;
+            report.inside += inside;
+            report.worst_depth = report.worst_depth.max(worst);
         }
     }
     report
@@ -266,6 +264,7 @@ fn solve_chain(rest: &[Vec3], h: f32, g: Vec3, strength: f32, ratio: f32, iterat
             suffix_m[j] = suffix_m[j + 1] + m;
             suffix_c[j] = suffix_c[j + 1] + (pos[j] + pos[j + 1]) * (0.5 * m);
         }
+        let mut change = 0.0f32;
         for j in 0..links {
             // Moment (over rho g L) of the weight beyond joint j about it, times the curvature's factor.
             let arm = suffix_c[j] - pos[j] * suffix_m[j];
@@ -273,8 +272,12 @@ fn solve_chain(rest: &[Vec3], h: f32, g: Vec3, strength: f32, ratio: f32, iterat
             // How strongly this moment answers a bend of this joint: the weight beyond times its lever.
             let answer = factor[j] * arm.length() + gain[j];
             let b = bends[j];
-            bends[j] = b + (target - b) / (1.0 + 2.0 * answer);
+            let step = (target - b) / (1.0 + 2.0 * answer);
+            bends[j] = b + step;
+            change = change.max(step.length_squared());
         }
+        // Settled: no joint turns by more than 1e-6 radians.
+        let settled = change < 1e-12;
         // Rebuild from the root: each joint turns everything beyond it.
         let mut q = Quat::IDENTITY;
         for j in 0..links {
@@ -286,31 +289,54 @@ fn solve_chain(rest: &[Vec3], h: f32, g: Vec3, strength: f32, ratio: f32, iterat
             turns[j] = q;
             pos[j + 1] = pos[j] + q * rest[j] * h;
         }
+        if settled {
+            break;
+        }
     }
     turns
 }
 
-/// How deep `p` is inside the mesh (None when it is outside): the side of the closest point's normal.
-fn depth_inside(bvh: &Bvh, p: Vec3) -> Option<f32> {
-    let hit = bvh.closest(p)?;
-    let side = (p - hit.position).dot(hit.normal);
-    (side < -1e-5).then_some(hit.distance)
+/// One pass over a guide's vertices (root excluded) against the scalp: with `margin`, those inside or nearer than it
+/// are moved to `margin` outside along the closest point's normal (is it inside: the side of that normal). Returns
+/// whether any moved, how many are inside and the deepest.
+///
+/// The distance to the scalp changes by at most the length of a segment along it, so a vertex whose predecessor is
+/// farther from the scalp than the segment between them (plus the margin) is outside too and is not looked up: hair
+/// away from the head costs one lookup, not one per vertex.
+fn scan(p: &mut [Vec3], bvh: &Bvh, margin: Option<f32>) -> (bool, usize, f32) {
+    let keep = margin.unwrap_or(0.0);
+    let (mut moved, mut inside, mut worst) = (false, 0usize, 0.0f32);
+    // A lower bound of how far outside the previous vertex is (the root sits on the scalp: none).
+    let mut clear = f32::NEG_INFINITY;
+    for k in 1..p.len() {
+        let bound = clear - p[k].distance(p[k - 1]);
+        if bound > keep {
+            clear = bound;
+            continue;
+        }
+        let Some(hit) = bvh.closest(p[k]) else { return (moved, inside, worst) };
+        let side = (p[k] - hit.position).dot(hit.normal);
+        if side < -1e-5 {
+            inside += 1;
+            worst = worst.max(hit.distance);
+        }
+        match margin {
+            Some(m) if side < m => {
+                p[k] = hit.position + hit.normal * m;
+                moved = true;
+                clear = f32::NEG_INFINITY;
+            }
+            _ => clear = if side > 0.0 { hit.distance } else { f32::NEG_INFINITY },
+        }
+    }
+    (moved, inside, worst)
 }
 
-/// Push vertices out of the scalp (to `margin` outside), then restore segment lengths root to tip.
+/// Push vertices out of the scalp (to `margin` outside), then restore segment lengths root to tip; until nothing moves.
 fn collide(p: &mut [Vec3], bvh: &Bvh, margin: f32) {
     let lens: Vec<f32> = p.windows(2).map(|w| w[0].distance(w[1])).collect();
     for _ in 0..COLLISION_ROUNDS {
-        let mut moved = false;
-        for v in p.iter_mut().skip(1) {
-            let Some(hit) = bvh.closest(*v) else { return };
-            let side = (*v - hit.position).dot(hit.normal);
-            if side < margin {
-                *v = hit.position + hit.normal * margin;
-                moved = true;
-            }
-        }
-        if !moved {
+        if !scan(p, bvh, Some(margin)).0 {
             return;
         }
         for k in 1..p.len() {
