@@ -10,6 +10,7 @@
 @group(0) @binding(3) var<storage, read_write> strand_vertices: array<StrandVertex>;
 @group(0) @binding(4) var<storage, read_write> strand_attrs: array<StrandAttr>;
 @group(0) @binding(5) var<storage, read> guide_uvs: array<vec2<f32>>;
+@group(0) @binding(6) var<storage, read> blend_strands: array<BlendStrand>;
 
 const SALT_OFFSET_R: u32 = 1u;
 const SALT_OFFSET_PHI: u32 = 2u;
@@ -136,6 +137,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     let s = params.first_strand + local;
     let guide = s / params.strands_per_guide;
     let strand = s - guide * params.strands_per_guide;
+    if (params.mode == 1u) {
+        blend_main(local, s, guide, strand);
+        return;
+    }
     let g = guides[guide];
     let n = g.normal;
     let t = root_frame_t(n);
@@ -215,4 +220,62 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     write_vertex(base + v - 1u, last, tangent(last - before, n));
     let variation = 2.0 * unit_f32(strand_hash(params.seed, guide, strand, SALT_VARIATION)) - 1.0;
     strand_attrs[local] = StrandAttr(select(params.radius, g.radius, g.radius >= 0.0), variation, guide_uvs[guide]);
+}
+
+// Guide gi's Catmull-Rom point (xyz) at parameter sx, minus its root, and the curve's derivative there.
+fn guide_at(gi: u32, sx: f32) -> array<vec3<f32>, 2> {
+    let cp = gi * params.control_points;
+    let seg = segment(sx);
+    let p0 = points[cp + seg].xyz;
+    let p1 = points[cp + seg + 1u].xyz;
+    let pm = select(points[cp + max(seg, 1u) - 1u].xyz, 2.0 * p0 - p1, seg == 0u);
+    let p2 = select(points[cp + min(seg + 2u, params.control_points - 1u)].xyz, 2.0 * p1 - p0, seg + 2u == params.control_points);
+    let m0 = 0.5 * (p1 - pm);
+    let m1 = 0.5 * (p2 - p0);
+    let f = sx - f32(seg);
+    return array<vec3<f32>, 2>(hermite(p0, m0, p1, m1, f) - points[cp].xyz, hermite_tangent(p0, m0, p1, m1, f));
+}
+
+// Blend mode: the strand's own root plus the weighted shapes (offsets from their roots) of its three guides, then noise,
+// curl and frizz in the frame of its root normal. Mirror of blend_strand in src/twin/interpolate.rs.
+fn blend_main(local: u32, s: u32, guide: u32, strand: u32) {
+    let bs = blend_strands[s];
+    let n = bs.normal;
+    let t = root_frame_t(n);
+    let b = root_frame_b(n);
+    let ids = bs.guides.xyz;
+    let w = vec3<f32>(bs.w0, bs.w1, bs.w2);
+    let length = guides[ids.x].length * w.x + guides[ids.y].length * w.y + guides[ids.z].length * w.z;
+    let amplitude = params.noise_amplitude * length;
+    let phase = TAU * (unit_f32(strand_hash(params.seed, guide, 0u, SALT_CURL_GUIDE)) + params.curl_phase_variation * unit_f32(strand_hash(params.seed, guide, strand, SALT_CURL_STRAND)));
+    let frizz = params.frizz_amplitude * length;
+    let v = params.vertices;
+    let span = f32(params.control_points - 1u);
+    let base = local * v;
+    var frame_t = t;
+    var before = vec3<f32>(0.0);
+    var last = vec3<f32>(0.0);
+    for (var k = 0u; k < v; k++) {
+        let u = vertex_u(k);
+        var shape = bs.root;
+        var along = vec3<f32>(0.0);
+        for (var i = 0u; i < 3u; i++) {
+            let at = guide_at(ids[i], u * span);
+            shape += at[0] * w[i];
+            along += at[1] * w[i];
+        }
+        let x = u * params.noise_frequency;
+        let noise = (t * value_noise(x, guide, strand, SALT_NOISE_T) + b * value_noise(x, guide, strand, SALT_NOISE_B)) * (amplitude * u);
+        let p = styled(shape, along, vec3<f32>(0.0), u, n, phase, frizz, guide, strand, &frame_t) + noise;
+        if (k > 0u) {
+            let lo = select(before, last, k == 1u);
+            write_vertex(base + k - 1u, last, tangent(p - lo, n));
+        }
+        before = last;
+        last = p;
+    }
+    write_vertex(base + v - 1u, last, tangent(last - before, n));
+    let variation = 2.0 * unit_f32(strand_hash(params.seed, guide, strand, SALT_VARIATION)) - 1.0;
+    let r = guides[ids.x].radius;
+    strand_attrs[local] = StrandAttr(select(params.radius, r, r >= 0.0), variation, bs.uv);
 }

@@ -8,7 +8,7 @@ struct InterpolateUniforms {
     seed: u32,
     first_strand: u32,
     strand_count: u32,
-    _pad0: u32,
+    mode: u32,
     spread: f32,
     noise_amplitude: f32,
     noise_frequency: f32,
@@ -21,6 +21,17 @@ struct InterpolateUniforms {
     curl_phase_variation: f32,
     frizz_amplitude: f32,
     frizz_frequency: f32,
+}
+
+struct BlendStrand {
+    root: vec3<f32>,
+    w0: f32,
+    normal: vec3<f32>,
+    w1: f32,
+    uv: vec2<f32>,
+    w2: f32,
+    _pad0: u32,
+    guides: vec4<u32>,
 }
 
 struct Guide {

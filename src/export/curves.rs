@@ -21,6 +21,7 @@ pub fn strands_as_baked(scene: &Scene) -> baked::Baked {
         color: if scene.guides.color.is_empty() { vec![] } else { (0..strands.count()).map(|s| scene.guides.color[s / per.max(1)]).collect() },
         group: if scene.guides.group.is_empty() { vec![] } else { (0..strands.count()).map(|s| scene.guides.group[s / per.max(1)]).collect() },
         points: strands.positions,
+        blend: None,
     };
     let mut baked = crate::groom::to_baked(scene);
     baked.guides = guides;
@@ -45,6 +46,8 @@ pub fn guide_curves(scene: &Scene) -> Curves {
         root_uvs: set.uvs.clone(),
         guide: vec![true; set.count()],
         group: (0..set.count()).map(|i| set.group.get(i).copied().unwrap_or(0)).collect(),
+        closest: vec![],
+        weights: vec![],
     }
 }
 
@@ -57,6 +60,7 @@ pub fn strand_curves(scene: &Scene) -> Curves {
     let strands = interpolate::interpolate(set, &params);
     let (v, per) = (strands.vertices as usize, params.strands_per_guide.max(1) as usize);
     let imported = |s: usize| set.color.get(s / per).copied();
+    let blended = set.blend.as_deref().filter(|_| params.mode == crate::groom::schema::StrandMode::Blend);
     Curves {
         vertex_counts: vec![v as u32; strands.count()],
         widths: strands.radius.iter().flat_map(|&r| taper(r, v)).collect(),
@@ -69,6 +73,8 @@ pub fn strand_curves(scene: &Scene) -> Curves {
         root_uvs: strands.root_uv.clone(),
         guide: (0..strands.count()).map(|s| s % per == 0).collect(),
         group: (0..strands.count()).map(|s| set.group.get(s / per).copied().unwrap_or(0)).collect(),
+        closest: blended.map_or_else(Vec::new, |b| b.guides.clone()),
+        weights: blended.map_or_else(Vec::new, |b| b.weights.clone()),
         points: strands.positions,
     }
 }

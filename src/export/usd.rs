@@ -36,6 +36,10 @@ pub struct Curves {
     pub guide: Vec<bool>,
     /// Group id of each curve.
     pub group: Vec<u32>,
+    /// Blend mode: the three guides each curve blends (empty otherwise).
+    pub closest: Vec<[u32; 3]>,
+    /// Blend mode: their weights.
+    pub weights: Vec<[f32; 3]>,
 }
 
 /// The shot around the curves (`export-usd --scene`).
@@ -105,6 +109,10 @@ pub fn to_usda(curves: &Curves, info: &StageInfo, shot: Option<&Shot>) -> String
     let ints = |v: Vec<String>| join(v);
     let _ = writeln!(s, "        int[] primvars:groom_guide = [{}] (\n            interpolation = \"uniform\"\n        )", ints(curves.guide.iter().map(|g| u8::from(*g).to_string()).collect()));
     let _ = writeln!(s, "        int[] primvars:groom_group_id = [{}] (\n            interpolation = \"uniform\"\n        )", ints(curves.group.iter().map(|g| g.to_string()).collect()));
+    if !curves.closest.is_empty() {
+        let _ = writeln!(s, "        int[] primvars:groom_closest_guides = [{}] (\n            elementSize = 3\n            interpolation = \"uniform\"\n        )", join(curves.closest.iter().flatten().map(|g| g.to_string()).collect()));
+        let _ = writeln!(s, "        float[] primvars:groom_guide_weights = [{}] (\n            elementSize = 3\n            interpolation = \"uniform\"\n        )", join(curves.weights.iter().flatten().map(|w| f(*w)).collect()));
+    }
     let _ = writeln!(s, "    }}");
     if let Some(shot) = shot {
         write_shot(&mut s, shot);

@@ -20,8 +20,8 @@ pub struct InterpolateUniforms {
     pub first_strand: u32,
     /// Strands in this chunk.
     pub strand_count: u32,
-    /// Padding.
-    pub _pad0: u32,
+    /// 0: clump mode (strands around one guide); 1: blend mode (strands blend the guides of their `BlendStrand`).
+    pub mode: u32,
     /// Offset disc radius.
     pub spread: f32,
     /// Noise amplitude (fraction of length).
@@ -46,6 +46,29 @@ pub struct InterpolateUniforms {
     pub frizz_amplitude: f32,
     /// Frizz cycles per strand.
     pub frizz_frequency: f32,
+}
+
+/// One blend-mode strand: its root, normal and UV, the three guides it blends and their weights. Keep in sync with
+/// `BlendStrand` in types.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct BlendStrand {
+    /// Root position.
+    pub root: [f32; 3],
+    /// Weight of the first guide.
+    pub w0: f32,
+    /// Unit root normal.
+    pub normal: [f32; 3],
+    /// Weight of the second guide.
+    pub w1: f32,
+    /// Root UV.
+    pub uv: [f32; 2],
+    /// Weight of the third guide.
+    pub w2: f32,
+    /// Padding.
+    pub _pad0: u32,
+    /// The three guides (the fourth is padding).
+    pub guides: [u32; 4],
 }
 
 /// One guide's root frame. Keep in sync with `Guide` in types.wgsl.
@@ -183,7 +206,8 @@ pub fn layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         };
     }
     vec![
-        layout!(InterpolateUniforms { guide_count, strands_per_guide, vertices, control_points, seed, first_strand, strand_count, _pad0, spread, noise_amplitude, noise_frequency, radius, clump_strength, clump_shape, curl_radius, curl_frequency, curl_start, curl_phase_variation, frizz_amplitude, frizz_frequency }),
+        layout!(InterpolateUniforms { guide_count, strands_per_guide, vertices, control_points, seed, first_strand, strand_count, mode, spread, noise_amplitude, noise_frequency, radius, clump_strength, clump_shape, curl_radius, curl_frequency, curl_start, curl_phase_variation, frizz_amplitude, frizz_frequency }),
+        layout!(BlendStrand { root, w0, normal, w1, uv, w2, _pad0, guides }),
         layout!(Guide { root, length, normal, radius }),
         layout!(StrandVertex { position, _pad0, tangent, _pad1 }),
         layout!(StrandAttr { radius, variation, root_uv }),

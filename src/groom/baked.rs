@@ -265,6 +265,7 @@ pub fn decode(bytes: &[u8], name: &str) -> Result<Baked> {
         radius: v.radius.to_vec(),
         color: v.color.to_vec(),
         group: v.group.to_vec(),
+        blend: None,
     };
     Ok(Baked { guides, groom_ron: v.groom_ron.to_string(), origin: v.origin.to_string() })
 }

@@ -27,6 +27,9 @@ pub struct GuideSet {
     pub color: Vec<Vec3>,
     /// Group id of each guide, from an imported file's `groom_group_id`; empty: group 0 for all.
     pub group: Vec<u32>,
+    /// Blend mode (`strands.mode = blend`): every strand's root and the guides it blends. Not stored in baked files: it
+    /// is placed again, deterministically, from the scalp and hair map.
+    pub blend: Option<Box<super::blend::BlendRoots>>,
 }
 
 impl GuideSet {

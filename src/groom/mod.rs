@@ -2,6 +2,7 @@
 
 pub mod baked;
 pub mod bind;
+pub mod blend;
 pub mod color;
 pub mod error;
 pub mod guides;
@@ -79,7 +80,19 @@ pub fn bake(loaded: LoadedGroom) -> Result<Scene> {
         (bake_guides(&loaded.groom, &mesh, hair_map.as_ref(), &loaded.origin.display_name())?, None)
     };
     let style = style::any(&loaded.groom).then(|| style::style(&loaded.groom, &mut guides, &mesh));
+    place_blend(&loaded, &mesh, hair_map.as_ref(), &mut guides)?;
     Ok(Scene { loaded, mesh, guides, import, style })
+}
+
+/// In blend mode, place every strand's root over the scalp and bind it to its guides ([`blend`]).
+pub fn place_blend(loaded: &LoadedGroom, mesh: &mesh::Mesh, hair_map: Option<&hairmap::HairMap>, guides: &mut GuideSet) -> Result<()> {
+    let g = &loaded.groom;
+    guides.blend = None;
+    if g.strands.mode == schema::StrandMode::Blend && g.strands.per_guide > 0 {
+        let count = guides.count() * g.strands.per_guide as usize;
+        guides.blend = Some(Box::new(blend::roots(guides, mesh, hair_map, count, g.guides.seed, &loaded.origin.display_name())?));
+    }
+    Ok(())
 }
 
 /// The baked-file form of a scene.
@@ -100,6 +113,9 @@ pub fn same_guides(a: &Groom, b: &Groom) -> bool {
         && a.scalp.mesh == b.scalp.mesh
         && a.scalp.hair_map == b.scalp.hair_map
         && a.strands.max_length == b.strands.max_length
+        // Blend mode places a root per strand at bake.
+        && a.strands.mode == b.strands.mode
+        && (a.strands.mode == schema::StrandMode::Clump || a.strands.per_guide == b.strands.per_guide)
         // Imported curves without widths or colours take these from the groom.
         && (a.guides.source.is_none() || (a.strands.radius == b.strands.radius && a.strands.color == b.strands.color))
 }
@@ -163,8 +179,11 @@ fn name_of(path: &Path) -> String {
 pub fn scene(input: Input) -> Result<Scene> {
     match input {
         Input::Groom(g) => bake(g),
-        Input::Baked(g, guides) => {
+        Input::Baked(g, mut guides) => {
             let mesh = load_mesh(&g)?;
+            if g.groom.strands.mode == schema::StrandMode::Blend {
+                place_blend(&g, &mesh, load_hair_map(&g)?.as_ref(), &mut guides)?;
+            }
             Ok(Scene { loaded: g, mesh, guides, import: None, style: None })
         }
     }

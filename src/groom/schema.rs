@@ -389,9 +389,21 @@ section! {
     }
 }
 
+choice! {
+    /// How strands follow the guides.
+    pub enum StrandMode {
+        /// Strands spread in a disc around one guide each (wisps; the seed's mode).
+        Clump = "clump",
+        /// Strands rooted all over the scalp, each blending its nearest guides of one group (continuous hair, sharp partings).
+        Blend = "blend",
+    }
+}
+
 section! {
     /// Strands interpolated around each guide on the GPU (and by the CPU twin).
     pub struct Strands in strands {
+        /// clump: per_guide strands in a disc of radius spread around each guide; blend: guides x per_guide strands rooted over the scalp by the guide placer's sampler (hair map included), each taking the shape of its 3 nearest guides of the nearest one's group (groom_group_id), with weights that change continuously across the scalp.
+        mode: StrandMode = StrandMode::Clump => other;
         /// Strands interpolated from each guide (strand 0 follows its guide exactly). 0: the curves are the strands: each guide is drawn once, as it is (no spread, no noise), the mode for a file that already holds every strand.
         per_guide: u32 = 64 => num(0, 64, "count");
         /// Vertices per strand, root to tip (Catmull-Rom resampled).
@@ -446,6 +458,10 @@ section! {
         vector: [f32; 3] = [0.0, -1.0, -1.0] => num(-1e4, 1e4, "scene units");
         /// Fraction of the length over which the direction blends from the scalp normal to the combed one (smoothstep).
         root_blend: f32 = 0.3 => num(0.01, 1, "fraction of length");
+        /// A parting: the plane through comb.part_origin normal to the combed direction splits the guides; those behind it are combed the opposite way, and the two sides become guide groups 0 and 1 (blend-mode strands never mix them). Direction mode only.
+        parting: bool = false => other;
+        /// A point on the parting plane.
+        part_origin: [f32; 3] = [0.0, 0.0, 0.0] => num(-1e4, 1e4, "scene units");
     }
 }
 

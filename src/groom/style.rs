@@ -9,6 +9,8 @@
 //! 2. **comb**: each segment's direction is turned by the rotation that takes the root
 //!    normal toward the combed direction (projected onto the scalp's tangent plane at the
 //!    root), by `strength x smoothstep(0, root_blend, s / L)` of the way; lengths are kept.
+//!    With `parting`, guides behind the plane through `part_origin` normal to the direction
+//!    are combed the other way and put in group 1 (the others in group 0).
 //! 3. **gravity**: a static equilibrium of the guide as an inextensible elastica under its
 //!    own weight. Every segment is a rigid link; at the joint at arc length `s` the bending
 //!    moment is that of the weight beyond it, `M(s) = rho g sum_k m_k (c_k - p(s)) x g`,
@@ -75,12 +77,20 @@ pub fn style(groom: &Groom, set: &mut GuideSet, mesh: &Mesh) -> Report {
     }
     if groom.comb.strength > 0.0 {
         report.stages.push("comb");
+        let parting = groom.comb.parting && groom.comb.toward == CombToward::Direction;
+        if parting {
+            set.group = vec![0; set.count()];
+        }
         for i in 0..set.count() {
             let (root, n) = (set.roots[i], set.normals[i]);
-            let wanted = match groom.comb.toward {
+            let mut wanted = match groom.comb.toward {
                 CombToward::Direction => Vec3::from(groom.comb.vector),
                 CombToward::Point => Vec3::from(groom.comb.vector) - root,
             };
+            if parting && (root - Vec3::from(groom.comb.part_origin)).dot(wanted) < 0.0 {
+                wanted = -wanted;
+                set.group[i] = 1;
+            }
             comb(&mut set.points[i * c..(i + 1) * c], n, wanted, groom.comb.strength, groom.comb.root_blend);
         }
     }

@@ -10,6 +10,10 @@ pub struct GuideBuffers {
     pub(crate) guides: wgpu::Buffer,
     pub(crate) points: wgpu::Buffer,
     pub(crate) uvs: wgpu::Buffer,
+    /// Blend mode's per-strand roots and weights (a 64-byte placeholder in clump mode).
+    pub(crate) blend: wgpu::Buffer,
+    /// Strands the blend buffer holds (0 in clump mode).
+    pub blend_strands: u32,
     /// Number of guides.
     pub count: u32,
     /// Control points per guide.

@@ -32,6 +32,7 @@
 
 use crate::groom::guides::GuideSet;
 use crate::groom::rng::{strand_hash, unit_f32};
+use crate::groom::schema::StrandMode;
 use crate::groom::Groom;
 use glam::Vec3;
 
@@ -97,6 +98,8 @@ pub struct InterpolateParams {
     pub seed: u32,
     /// Clump, curl and frizz.
     pub style: StrandStyle,
+    /// Clump (around one guide) or blend (the guide set's blend roots).
+    pub mode: StrandMode,
 }
 
 impl InterpolateParams {
@@ -112,6 +115,7 @@ impl InterpolateParams {
             noise_frequency: groom.strands.noise_frequency,
             radius: groom.strands.radius,
             seed: groom.guides.seed,
+            mode: if as_is { StrandMode::Clump } else { groom.strands.mode },
             style: if as_is {
                 StrandStyle::default()
             } else {
@@ -254,35 +258,79 @@ pub fn interpolate_strand(
         let nt = value_noise(x, p.seed, guide, strand, salt::NOISE_T);
         let nb = value_noise(x, p.seed, guide, strand, salt::NOISE_B);
         let clump = 1.0 - st.clump_strength * u.powf(st.clump_shape);
-        let mut pos = catmull_rom(control, u * span) + offset * clump + (t * nt + b * nb) * (amplitude * u);
-        if st.curl_radius > 0.0 || frizz > 0.0 {
-            let along = catmull_rom_tangent(control, u * span);
-            let along = if along.length_squared() > 1e-20 { along.normalize() } else { n };
-            let projected = frame_t - along * frame_t.dot(along);
-            if projected.length_squared() > 1e-12 {
-                frame_t = projected.normalize();
-            }
-            let frame_b = along.cross(frame_t);
-            if st.curl_radius > 0.0 {
-                let ramp = if st.curl_start > 0.0 { smoothstep(u / st.curl_start) } else { 1.0 };
-                let angle = std::f32::consts::TAU * st.curl_frequency * u + phase;
-                pos += (frame_t * angle.cos() + frame_b * angle.sin()) * (st.curl_radius * ramp);
-            }
-            if frizz > 0.0 {
-                let y = u * st.frizz_frequency;
-                let ft = value_noise(y, p.seed, guide, strand, salt::FRIZZ_T);
-                let fb = value_noise(y, p.seed, guide, strand, salt::FRIZZ_B);
-                pos += (frame_t * ft + frame_b * fb) * (frizz * u * u);
-            }
-        }
-        positions[k] = pos;
+        let pos = catmull_rom(control, u * span) + offset * clump;
+        let along = catmull_rom_tangent(control, u * span);
+        positions[k] = displace(pos, along, n, u, phase, frizz, st, p.seed, guide, strand, &mut frame_t) + (t * nt + b * nb) * (amplitude * u);
     }
+    finish_tangents(positions, tangents, n);
+    2.0 * unit_f32(strand_hash(p.seed, guide, strand, salt::VARIATION)) - 1.0
+}
+
+/// Blend mode: strand `s` (guide `guide`, index `strand` among its `per_guide`, as in clump mode, for the hashes) takes
+/// the shape of its blended guides, `root_s + sum_i w_i (G_i(u) - G_i(0))`, then noise, curl and frizz in the frame of
+/// its own root normal. Returns the colour variation factor.
+pub fn blend_strand(guides: &GuideSet, blend: &crate::groom::blend::BlendRoots, s: usize, guide: u32, strand: u32, p: &InterpolateParams, positions: &mut [Vec3], tangents: &mut [Vec3]) -> f32 {
+    let n = blend.normals[s];
+    let (t, b) = root_frame(n);
+    let v = p.vertices as usize;
+    let span = (guides.control_points - 1) as f32;
+    let (ids, weights) = (blend.guides[s], blend.weights[s]);
+    let length: f32 = ids.iter().zip(weights).map(|(i, w)| guides.lengths[*i as usize] * w).sum();
+    let amplitude = p.noise_amplitude * length;
+    let st = &p.style;
+    let phase = std::f32::consts::TAU * (unit_f32(strand_hash(p.seed, guide, 0, salt::CURL_GUIDE)) + st.curl_phase_variation * unit_f32(strand_hash(p.seed, guide, strand, salt::CURL_STRAND)));
+    let frizz = st.frizz_amplitude * length;
+    let mut frame_t = t;
+    for k in 0..v {
+        let u = k as f32 / (v - 1) as f32;
+        let (mut shape, mut along) = (blend.roots[s], Vec3::ZERO);
+        for (i, w) in ids.iter().zip(weights) {
+            let control = guides.guide(*i as usize);
+            shape += (catmull_rom(control, u * span) - control[0]) * w;
+            along += catmull_rom_tangent(control, u * span) * w;
+        }
+        let x = u * p.noise_frequency;
+        let noise = (t * value_noise(x, p.seed, guide, strand, salt::NOISE_T) + b * value_noise(x, p.seed, guide, strand, salt::NOISE_B)) * (amplitude * u);
+        positions[k] = displace(shape, along, n, u, phase, frizz, st, p.seed, guide, strand, &mut frame_t) + noise;
+    }
+    finish_tangents(positions, tangents, n);
+    2.0 * unit_f32(strand_hash(p.seed, guide, strand, salt::VARIATION)) - 1.0
+}
+
+/// Curl and frizz at parameter `u` of a strand whose path is at `pos` heading along `along` (unnormalised), in the frame
+/// `frame_t` carried along it (updated here).
+#[allow(clippy::too_many_arguments)]
+fn displace(pos: Vec3, along: Vec3, n: Vec3, u: f32, phase: f32, frizz: f32, st: &StrandStyle, seed: u32, guide: u32, strand: u32, frame_t: &mut Vec3) -> Vec3 {
+    if st.curl_radius <= 0.0 && frizz <= 0.0 {
+        return pos;
+    }
+    let along = if along.length_squared() > 1e-20 { along.normalize() } else { n };
+    let projected = *frame_t - along * frame_t.dot(along);
+    if projected.length_squared() > 1e-12 {
+        *frame_t = projected.normalize();
+    }
+    let frame_b = along.cross(*frame_t);
+    let mut pos = pos;
+    if st.curl_radius > 0.0 {
+        let ramp = if st.curl_start > 0.0 { smoothstep(u / st.curl_start) } else { 1.0 };
+        let angle = std::f32::consts::TAU * st.curl_frequency * u + phase;
+        pos += (*frame_t * angle.cos() + frame_b * angle.sin()) * (st.curl_radius * ramp);
+    }
+    if frizz > 0.0 {
+        let y = u * st.frizz_frequency;
+        pos += (*frame_t * value_noise(y, seed, guide, strand, salt::FRIZZ_T) + frame_b * value_noise(y, seed, guide, strand, salt::FRIZZ_B)) * (frizz * u * u);
+    }
+    pos
+}
+
+/// Unit central differences of the final positions (one-sided at the ends); the root normal for a zero difference.
+fn finish_tangents(positions: &[Vec3], tangents: &mut [Vec3], n: Vec3) {
+    let v = positions.len();
     for k in 0..v {
         let (lo, hi) = (k.saturating_sub(1), (k + 1).min(v - 1));
         let d = positions[hi] - positions[lo];
         tangents[k] = if d.length_squared() > 0.0 { d.normalize() } else { n };
     }
-    2.0 * unit_f32(strand_hash(p.seed, guide, strand, salt::VARIATION)) - 1.0
 }
 
 /// Interpolate every strand of every guide.
@@ -293,7 +341,13 @@ pub fn interpolate(guides: &GuideSet, p: &InterpolateParams) -> Strands {
         vertices: p.vertices,
         positions: vec![Vec3::ZERO; count * v],
         tangents: vec![Vec3::ZERO; count * v],
-        radius: (0..count).map(|s| guides.radius_of(s / (p.strands_per_guide as usize).max(1), p.radius)).collect(),
+        radius: (0..count)
+            .map(|s| match (&guides.blend, p.mode) {
+                // A blended strand takes its nearest guide's radius.
+                (Some(blend), StrandMode::Blend) => guides.radius_of(blend.guides[s][0] as usize, p.radius),
+                _ => guides.radius_of(s / (p.strands_per_guide as usize).max(1), p.radius),
+            })
+            .collect(),
         variation: vec![0.0; count],
         root_uv: Vec::with_capacity(count),
     };
@@ -301,15 +355,15 @@ pub fn interpolate(guides: &GuideSet, p: &InterpolateParams) -> Strands {
         for j in 0..p.strands_per_guide {
             let s = g * p.strands_per_guide as usize + j as usize;
             let range = s * v..(s + 1) * v;
-            out.variation[s] = interpolate_strand(
-                guides,
-                g as u32,
-                j,
-                p,
-                &mut out.positions[range.clone()],
-                &mut out.tangents[range],
-            );
-            out.root_uv.push(guides.uvs[g]);
+            let (positions, tangents) = (&mut out.positions[range.clone()], &mut out.tangents[range]);
+            out.variation[s] = match (&guides.blend, p.mode) {
+                (Some(blend), StrandMode::Blend) => blend_strand(guides, blend, s, g as u32, j, p, positions, tangents),
+                _ => interpolate_strand(guides, g as u32, j, p, positions, tangents),
+            };
+            out.root_uv.push(match (&guides.blend, p.mode) {
+                (Some(blend), StrandMode::Blend) => blend.uvs[s],
+                _ => guides.uvs[g],
+            });
         }
     }
     out

@@ -45,6 +45,8 @@ pub const STYLING: &[&str] = &[
     "comb.toward",
     "comb.vector",
     "comb.root_blend",
+    "comb.parting",
+    "comb.part_origin",
     "gravity.strength",
     "gravity.stiffness_ratio",
     "gravity.direction",

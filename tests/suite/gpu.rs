@@ -114,6 +114,9 @@ fn gpu_strand_styling_matches_the_cpu_twin() {
         &["frizz.amplitude=0.05", "frizz.frequency=40"],
         // Everything at once on bent guides (gravity, comb), where the curl's frame is carried along a curved guide.
         &["gravity.strength=8", "comb.strength=0.7", "collision.enabled=true", "clump.strength=0.5", "curl.radius=0.02", "curl.start=0", "frizz.amplitude=0.02"],
+        // Blend mode: strands rooted over the scalp, each blending three guides.
+        &["strands.mode=blend"],
+        &["strands.mode=blend", "gravity.strength=8", "curl.radius=0.02", "frizz.amplitude=0.02", "strands.noise_amplitude=0.3"],
     ];
     for extra in styled {
         let all: Vec<&str> = small.iter().chain(extra.iter()).copied().collect();

@@ -112,3 +112,37 @@ fn golden_images_of_styled_grooms() {
         assert!(mae < 1.5, "styled {name}: mean absolute error {mae} / 255 against {} (refresh with COMB_REFRESH_GOLDEN=1 if intended)", path.display());
     }
 }
+
+#[test]
+fn blend_mode_strands_vary_smoothly_across_the_scalp_and_keep_to_their_side_of_a_parting() {
+    use comb::twin::interpolate::{interpolate, InterpolateParams};
+    let o: Vec<String> = ["guides.count=120", "strands.per_guide=16", "strands.mode=blend", "strands.noise_amplitude=0", "gravity.strength=6", "comb.strength=0.8", "comb.vector=(1, 0, 0)", "comb.parting=true"]
+        .map(String::from)
+        .to_vec();
+    let scene = bake(&o);
+    let blend = scene.guides.blend.as_deref().expect("blend roots");
+    assert_eq!(blend.count(), 120 * 16);
+    // Every strand blends guides of one side only.
+    for (s, g) in blend.guides.iter().enumerate() {
+        let groups: Vec<u32> = g.iter().map(|i| scene.guides.group[*i as usize]).collect();
+        assert!(groups.iter().all(|x| *x == groups[0]), "strand {s} mixes groups {groups:?}");
+    }
+    let strands = interpolate(&scene.guides, &InterpolateParams::from_groom(&scene.loaded.groom));
+    let v = strands.vertices as usize;
+    let shape = |s: usize| strands.positions[s * v + v - 1] - strands.positions[s * v];
+    // Neighbouring strands (roots within 0.05, on one side) have shapes that differ in proportion to their distance:
+    // no jumps where the set of nearest guides changes.
+    let mut worst = 0.0f32;
+    for a in 0..blend.count() {
+        for b in a + 1..blend.count() {
+            let d = blend.roots[a].distance(blend.roots[b]);
+            let same_side = scene.guides.group[blend.guides[a][0] as usize] == scene.guides.group[blend.guides[b][0] as usize];
+            if d < 0.05 && d > 1e-4 && same_side {
+                worst = worst.max(shape(a).distance(shape(b)) / d);
+            }
+        }
+    }
+    eprintln!("blend mode: largest change of a strand's shape per unit of root distance {worst:.2}");
+    // Measured 7.4 on this groom; a jump of the weights would give hundreds.
+    assert!(worst < 15.0, "a blend-mode strand's shape jumps: {worst} per unit root distance");
+}

@@ -8,7 +8,7 @@ use crate::render::context::{Gpu, GpuError};
 use crate::render::pipeline::workgroup_grid;
 use crate::render::scene::{GuideBuffers, StrandBuffers, StrandChunk};
 use crate::render::shaders::{self, Stage};
-use crate::gpu::types::{Guide, InterpolateUniforms, StrandAttr, StrandVertex};
+use crate::gpu::types::{BlendStrand, Guide, InterpolateUniforms, StrandAttr, StrandVertex};
 use crate::groom::GuideSet;
 use crate::twin::interpolate::InterpolateParams;
 use wgpu::util::DeviceExt;
@@ -46,6 +46,7 @@ impl Interpolate {
                 storage(3, false),
                 storage(4, false),
                 storage(5, true),
+                storage(6, true),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -72,15 +73,25 @@ impl Interpolate {
             .collect();
         let points: Vec<[f32; 4]> = set.points.iter().map(|p| [p.x, p.y, p.z, 0.0]).collect();
         let uvs: Vec<[f32; 2]> = set.uvs.iter().map(|uv| uv.to_array()).collect();
+        let blend: Vec<BlendStrand> = set.blend.as_ref().map_or_else(Vec::new, |b| {
+            (0..b.count())
+                .map(|s| {
+                    let (g, w) = (b.guides[s], b.weights[s]);
+                    BlendStrand { root: b.roots[s].to_array(), w0: w[0], normal: b.normals[s].to_array(), w1: w[1], uv: b.uvs[s].to_array(), w2: w[2], _pad0: 0, guides: [g[0], g[1], g[2], 0] }
+                })
+                .collect()
+        });
         let make = |label: &str, bytes: &[u8]| {
-            // Storage bindings must not be empty.
-            let bytes = if bytes.is_empty() { &[0u8; 16][..] } else { bytes };
+            // Storage bindings must not be empty, and hold at least one element (BlendStrand, the largest, is 64 bytes).
+            let bytes = if bytes.is_empty() { &[0u8; 64][..] } else { bytes };
             gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: bytes, usage: wgpu::BufferUsages::STORAGE })
         };
         GuideBuffers {
             guides: make("comb.interpolate.guides", bytemuck::cast_slice(&guides)),
             points: make("comb.interpolate.points", bytemuck::cast_slice(&points)),
             uvs: make("comb.interpolate.uvs", bytemuck::cast_slice(&uvs)),
+            blend: make("comb.interpolate.blend", bytemuck::cast_slice(&blend)),
+            blend_strands: blend.len() as u32,
             count: set.count() as u32,
             control_points: set.control_points,
         }
@@ -117,7 +128,7 @@ impl Interpolate {
                 seed: p.seed,
                 first_strand: first,
                 strand_count: count,
-                _pad0: 0,
+                mode: u32::from(p.mode == crate::groom::schema::StrandMode::Blend && guides.blend_strands >= total),
                 spread: p.spread,
                 noise_amplitude: p.noise_amplitude,
                 noise_frequency: p.noise_frequency,
@@ -159,6 +170,7 @@ impl Interpolate {
                     wgpu::BindGroupEntry { binding: 3, resource: vertices.as_entire_binding() },
                     wgpu::BindGroupEntry { binding: 4, resource: attrs.as_entire_binding() },
                     wgpu::BindGroupEntry { binding: 5, resource: guides.uvs.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 6, resource: guides.blend.as_entire_binding() },
                 ],
             });
             {
