@@ -222,18 +222,15 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     strand_attrs[local] = StrandAttr(select(params.radius, g.radius, g.radius >= 0.0), variation, guide_uvs[guide]);
 }
 
-// Guide gi's Catmull-Rom point (xyz) at parameter sx, minus its root, and the curve's derivative there.
-fn guide_at(gi: u32, sx: f32) -> array<vec3<f32>, 2> {
+// Guide gi's Hermite segment seg: its end points and tangents (minus the guide's root from the points).
+fn guide_segment(gi: u32, seg: u32) -> array<vec3<f32>, 4> {
     let cp = gi * params.control_points;
-    let seg = segment(sx);
     let p0 = points[cp + seg].xyz;
     let p1 = points[cp + seg + 1u].xyz;
     let pm = select(points[cp + max(seg, 1u) - 1u].xyz, 2.0 * p0 - p1, seg == 0u);
     let p2 = select(points[cp + min(seg + 2u, params.control_points - 1u)].xyz, 2.0 * p1 - p0, seg + 2u == params.control_points);
-    let m0 = 0.5 * (p1 - pm);
-    let m1 = 0.5 * (p2 - p0);
-    let f = sx - f32(seg);
-    return array<vec3<f32>, 2>(hermite(p0, m0, p1, m1, f) - points[cp].xyz, hermite_tangent(p0, m0, p1, m1, f));
+    let root = points[cp].xyz;
+    return array<vec3<f32>, 4>(p0 - root, 0.5 * (p1 - pm), p1 - root, 0.5 * (p2 - p0));
 }
 
 // Blend mode: the strand's own root plus the weighted shapes (offsets from their roots) of its three guides, then noise,
@@ -255,17 +252,41 @@ fn blend_main(local: u32, s: u32, guide: u32, strand: u32) {
     var frame_t = t;
     var before = vec3<f32>(0.0);
     var last = vec3<f32>(0.0);
+    var loaded = 0u;
+    var s0: array<vec3<f32>, 4>;
+    var s1: array<vec3<f32>, 4>;
+    var s2: array<vec3<f32>, 4>;
+    var cell = 0u;
+    var t0 = 0.0;
+    var t1 = 0.0;
+    var b0 = 0.0;
+    var b1 = 0.0;
     for (var k = 0u; k < v; k++) {
         let u = vertex_u(k);
-        var shape = bs.root;
-        var along = vec3<f32>(0.0);
-        for (var i = 0u; i < 3u; i++) {
-            let at = guide_at(ids[i], u * span);
-            shape += at[0] * w[i];
-            along += at[1] * w[i];
+        // The three guides share the control point count, so they change segment together: load them only then.
+        let sx = u * span;
+        let seg = segment(sx);
+        if (seg != loaded || k == 0u) {
+            loaded = seg;
+            s0 = guide_segment(ids.x, seg);
+            s1 = guide_segment(ids.y, seg);
+            s2 = guide_segment(ids.z, seg);
         }
+        let f = sx - f32(seg);
+        let shape = bs.root + hermite(s0[0], s0[1], s0[2], s0[3], f) * w.x + hermite(s1[0], s1[1], s1[2], s1[3], f) * w.y + hermite(s2[0], s2[1], s2[2], s2[3], f) * w.z;
+        let along = hermite_tangent(s0[0], s0[1], s0[2], s0[3], f) * w.x + hermite_tangent(s1[0], s1[1], s1[2], s1[3], f) * w.y + hermite_tangent(s2[0], s2[1], s2[2], s2[3], f) * w.z;
+        // Noise as in clump mode, each cell's lattice hashed once (the cell changes every few vertices at most).
         let x = u * params.noise_frequency;
-        let noise = (t * value_noise(x, guide, strand, SALT_NOISE_T) + b * value_noise(x, guide, strand, SALT_NOISE_B)) * (amplitude * u);
+        let floor_x = floor(x);
+        let c = u32(i32(floor_x));
+        if (c != cell || k == 0u) {
+            cell = c;
+            t0 = lattice(guide, strand, SALT_NOISE_T, c);
+            t1 = lattice(guide, strand, SALT_NOISE_T, c + 1u);
+            b0 = lattice(guide, strand, SALT_NOISE_B, c);
+            b1 = lattice(guide, strand, SALT_NOISE_B, c + 1u);
+        }
+        let noise = (t * blend(t0, t1, x - floor_x) + b * blend(b0, b1, x - floor_x)) * (amplitude * u);
         let p = styled(shape, along, vec3<f32>(0.0), u, n, phase, frizz, guide, strand, &frame_t) + noise;
         if (k > 0u) {
             let lo = select(before, last, k == 1u);
