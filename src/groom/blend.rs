@@ -73,9 +73,11 @@ impl Grid {
     fn new(points: &[Vec3]) -> Grid {
         let (lo, hi) = points.iter().fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
         let extent = (hi - lo).max(Vec3::splat(1e-6));
-        // About two guides per occupied cell on a surface: cells of side sqrt(area / n), the area taken from the box.
+        // About two guides per occupied cell on a surface: cells of side sqrt(2 area / n), the area taken from the box;
+        // never more than sqrt(n) cells along the longest side (guides along a line, or on a flat patch).
+        let n = points.len().max(1) as f32;
         let area = 2.0 * (extent.x * extent.y + extent.y * extent.z + extent.z * extent.x);
-        let cell = (area / points.len().max(1) as f32 * 2.0).sqrt().max(1e-6);
+        let cell = (2.0 * area / n).sqrt().max(extent.max_element() / n.sqrt()).max(1e-6);
         let mut cells: HashMap<IVec3, Vec<u32>> = HashMap::new();
         let (mut first, mut last) = (IVec3::MAX, IVec3::MIN);
         for (i, p) in points.iter().enumerate() {
