@@ -106,14 +106,19 @@ pub fn style(groom: &Groom, set: &mut GuideSet, mesh: &Mesh) -> Report {
         report.stages.push("collision");
         let bvh = Bvh::new(mesh);
         let margin = groom.collision.margin;
-        for_each_guide(&mut set.points, c, |p| collide(p, &bvh, margin));
-        for i in 0..set.count() {
-            let mut guide = set.guide(i).to_vec();
-            let (_, inside, worst) = scan(&mut guide, &bvh, None);
-            report.checked += c - 1;
-            report.inside += inside;
-            report.worst_depth = report.worst_depth.max(worst);
-        }
+        let left = std::sync::Mutex::new((0usize, 0.0f32));
+        for_each_guide(&mut set.points, c, |p| {
+            let (inside, worst) = collide(p, &bvh, margin);
+            if inside > 0 {
+                let mut l = left.lock().unwrap_or_else(|e| e.into_inner());
+                l.0 += inside;
+                l.1 = l.1.max(worst);
+            }
+        });
+        let (inside, worst) = left.into_inner().unwrap_or_else(|e| e.into_inner());
+        report.checked = set.count() * (c - 1);
+        report.inside = inside;
+        report.worst_depth = worst;
     }
     report
 }
@@ -343,11 +348,13 @@ fn scan(p: &mut [Vec3], bvh: &Bvh, margin: Option<f32>) -> (bool, usize, f32) {
 }
 
 /// Push vertices out of the scalp (to `margin` outside), then restore segment lengths root to tip; until nothing moves.
-fn collide(p: &mut [Vec3], bvh: &Bvh, margin: f32) {
+/// Returns how many vertices are left inside and the deepest (none when a round moved nothing: every vertex inside,
+/// or nearer than the margin, would have moved).
+fn collide(p: &mut [Vec3], bvh: &Bvh, margin: f32) -> (usize, f32) {
     let lens: Vec<f32> = p.windows(2).map(|w| w[0].distance(w[1])).collect();
     for _ in 0..COLLISION_ROUNDS {
         if !scan(p, bvh, Some(margin)).0 {
-            return;
+            return (0, 0.0);
         }
         for k in 1..p.len() {
             let d = p[k] - p[k - 1];
@@ -357,6 +364,8 @@ fn collide(p: &mut [Vec3], bvh: &Bvh, margin: f32) {
             }
         }
     }
+    let (_, inside, worst) = scan(p, bvh, None);
+    (inside, worst)
 }
 
 #[cfg(test)]

@@ -48,3 +48,28 @@ fn guides_and_strands_read_back_through_usd_core() {
         assert_eq!(report["points"].as_u64().unwrap() as usize, points.len());
     }
 }
+
+#[test]
+fn blend_mode_strands_export_their_guides_and_weights_and_validate() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("blend.usda");
+    let sets = ["--set", "guides.count=20", "--set", "strands.per_guide=3", "--set", "strands.vertices=5", "--set", "strands.mode=blend"];
+    let mut args = vec!["export-usd", "-o", out.to_str().unwrap(), "--strands"];
+    args.extend(sets);
+    let o = comb(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&out).unwrap();
+    for name in ["primvars:groom_closest_guides", "primvars:groom_guide_weights"] {
+        assert!(text.contains(name), "{name} is missing");
+    }
+    // usd-core reads it with zero validation errors; three weights per curve.
+    let o = std::process::Command::new(python())
+        .arg("-c")
+        .arg("import sys; from pxr import Usd, UsdGeom; s = Usd.Stage.Open(sys.argv[1]); p = UsdGeom.PrimvarsAPI(s.GetPrimAtPath('/Groom/strands')).GetPrimvar('groom_guide_weights'); v = p.Get(); assert p.GetElementSize() == 3 and len(v) == 3 * 60, (p.GetElementSize(), len(v)); assert all(abs(sum(v[i:i+3]) - 1) < 1e-5 for i in range(0, len(v), 3)); print('ok')")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "usd-core: {}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+    let o = std::process::Command::new(python()).arg(super::repo().join("tools/check_usd.py")).arg(&out).arg("--expect-curves").arg("60").output().unwrap();
+    assert!(o.status.success(), "usd-core validation: {}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+}
