@@ -552,3 +552,26 @@ fn comb_view_shows_an_imported_groom_and_reloads_when_its_curves_file_changes() 
     assert!(error_shown && text.contains("model.hair"), "a truncated curves file is reported, naming it: {text}");
     assert!(!text.contains("panicked"), "{text}");
 }
+
+#[test]
+fn every_styling_field_is_a_live_edit_that_reruns_the_right_stage() {
+    // Bake-time stages re-bake the guides; strand stages only interpolate again.
+    let base = load::load_default(&[]).unwrap().groom;
+    for path in panel::STYLING {
+        let spec = schema::field(path).unwrap();
+        let mut g = base.clone();
+        if let (Some(set), Some((lo, hi))) = (spec.set, spec.range) {
+            // The end of the range the default is not at.
+            let now = spec.get.unwrap()(&g);
+            let to = if now.iter().all(|v| *v == hi) { lo } else { hi };
+            set(&mut g, &vec![to; now.len()]);
+        } else {
+            let other = spec.choices.iter().find(|c| format!("\"{c}\"") != spec.default && **c != spec.default).unwrap();
+            load::apply_override(&mut g, &format!("{path}={other}")).unwrap();
+        }
+        assert_ne!(g, base, "{path}: the edit changes the groom");
+        let bake_stage = ["length.", "comb.", "gravity.", "collision."].iter().any(|s| path.starts_with(s));
+        let want = if bake_stage { Stage::Bake } else { Stage::Prepare };
+        assert_eq!(stage_for(&base, &g), want, "{path}");
+    }
+}
