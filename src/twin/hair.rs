@@ -4,8 +4,8 @@ use super::shading::{kajiya_kay, physical, seed_marschner};
 use crate::gpu::types::FrameUniforms;
 use glam::Vec3;
 
-/// The 2-point Gauss-Legendre node on [-1, 1] (the vertex stage averages the physical model over the fibre offset h).
-pub const GAUSS_LEGENDRE_2: f32 = 0.577_350_27;
+/// 8-point Gauss-Legendre on [-1, 1], the positive nodes and their weights (the vertex stage's average over the fibre).
+pub const GAUSS_LEGENDRE_8: [(f32, f32); 4] = [(0.183_434_64, 0.362_683_8), (0.525_532_4, 0.313_706_65), (0.796_666_5, 0.222_381_03), (0.960_289_9, 0.101_228_54)];
 
 fn safe_normalize(x: Vec3, fallback: Vec3) -> Vec3 {
     let len2 = x.dot(x);
@@ -36,7 +36,9 @@ pub fn shade_point(u: &FrameUniforms, model: u32, position: Vec3, tangent: Vec3,
 /// `shade_strands`: a strand vertex standing for the whole fibre width (the physical model averaged over h; the others do not depend on h).
 pub fn shade_vertex(u: &FrameUniforms, model: u32, position: Vec3, tangent: Vec3, variation: f32, transmittance: f32) -> Vec3 {
     if model == 2 {
-        0.5 * (shade_point(u, model, position, tangent, -GAUSS_LEGENDRE_2, variation, transmittance) + shade_point(u, model, position, tangent, GAUSS_LEGENDRE_2, variation, transmittance))
+        0.5 * GAUSS_LEGENDRE_8.iter().fold(Vec3::ZERO, |acc, &(x, w)| {
+            acc + w * (shade_point(u, model, position, tangent, -x, variation, transmittance) + shade_point(u, model, position, tangent, x, variation, transmittance))
+        })
     } else {
         shade_point(u, model, position, tangent, 0.0, variation, transmittance)
     }

@@ -438,3 +438,21 @@ fn compare_scores_exr_parts() {
     let (code, _) = compare(&blend, &reference, &["--layer", "nope"]);
     assert_eq!(code, Some(2));
 }
+
+#[test]
+fn vertex_rate_physical_shading_matches_fragment_rate_within_two_percent() {
+    // The hairball, the physical model, wide strands (every fragment samples the fibre's offset), direct light only.
+    let base = ["outputs.width=160", "outputs.height=120", "guides.count=200", "strands.per_guide=8", "shading.model=physical", "strands.radius=0.004", "shadows.enabled=false", "shading.ka=0"];
+    let mean = |rate: &str| {
+        let mut o = base.to_vec();
+        let r = format!("shading.rate={rate}");
+        o.push(&r);
+        let (f, _) = render(&o, vec![Layer::Beauty]);
+        let b = f.layer(&Layer::Beauty).unwrap();
+        (0..b.len() / 4).map(|i| (b[4 * i] + b[4 * i + 1] + b[4 * i + 2]) as f64).sum::<f64>()
+    };
+    let (vertex, fragment) = (mean("vertex"), mean("fragment"));
+    let ratio = vertex / fragment;
+    eprintln!("physical model, vertex rate / fragment rate mean radiance: {ratio:.4}");
+    assert!((ratio - 1.0).abs() < 0.02, "vertex-rate shading is {ratio} of fragment-rate shading");
+}

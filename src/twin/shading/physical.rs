@@ -644,3 +644,4 @@ pub fn pdf(params: &PhysicalParams, wo: Vec3, wi: Vec3, h: f32) -> f32 {
 #[cfg(test)]
 #[path = "physical_tests.rs"]
 mod tests;
+
