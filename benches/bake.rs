@@ -1,25 +1,11 @@
 //! Bake benchmark: groom in, median/min/max wall time of placing and growing guides out (run with `cargo bench --bench bake`).
 
+mod common;
+use common::time;
+
 use comb::groom::{self, load};
-use std::time::Instant;
 
-fn median_ms(mut samples: Vec<f64>) -> (f64, f64, f64) {
-    samples.sort_by(|a, b| a.total_cmp(b));
-    (samples[samples.len() / 2], samples[0], samples[samples.len() - 1])
-}
 
-fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, f64, f64) {
-    std::hint::black_box(f()); // warm-up
-    median_ms(
-        (0..runs)
-            .map(|_| {
-                let t = Instant::now();
-                std::hint::black_box(f());
-                t.elapsed().as_secs_f64() * 1e3
-            })
-            .collect(),
-    )
-}
 
 fn main() {
     let runs = 11;

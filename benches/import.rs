@@ -3,6 +3,9 @@
 //! Run with `cargo bench --bench import` (release). `COMB_IMPORT_STRANDS` changes the strand count (20 points each);
 //! `COMB_IMPORT_DIR` keeps the generated files there.
 
+mod common;
+use common::time;
+
 use comb::bench::measure::{self, Case};
 use comb::groom::import::{self, cyhair};
 use comb::groom::load;
@@ -11,26 +14,10 @@ use openusd::schemas::geom::{self, Curves, PointBased};
 use openusd::sdf::Value;
 use openusd::{gf, usd};
 use std::path::Path;
-use std::time::Instant;
 
 const POINTS: usize = 20;
 
-fn median(mut v: Vec<f64>) -> (f64, f64, f64) {
-    v.sort_by(|a, b| a.total_cmp(b));
-    (v[v.len() / 2], v[0], v[v.len() - 1])
-}
 
-fn time<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, f64, f64) {
-    median(
-        (0..runs)
-            .map(|_| {
-                let t = Instant::now();
-                std::hint::black_box(f());
-                t.elapsed().as_secs_f64() * 1e3
-            })
-            .collect(),
-    )
-}
 
 /// Strands on the unit sphere (the bundled scalp), each bending down under a little gravity.
 fn strands(count: usize) -> Vec<Vec3> {

@@ -2,14 +2,13 @@
 //!
 //! Run with `cargo bench --bench styling` (release).
 
+mod common;
+use common::median;
+
 use comb::groom::{self, load};
 use comb::render::{Layer, Renderer, Request};
 use std::time::Instant;
 
-fn median(mut v: Vec<f64>) -> (f64, f64, f64) {
-    v.sort_by(|a, b| a.total_cmp(b));
-    (v[v.len() / 2], v[0], v[v.len() - 1])
-}
 
 fn scene(overrides: &[&str]) -> groom::Scene {
     groom::bake(load::load_default(&overrides.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap()).unwrap()

@@ -130,8 +130,8 @@ impl Grid {
     /// The guides a strand at `q` blends, and their weights.
     fn blend(&self, q: Vec3, points: &[Vec3], groups: &[u32]) -> ([u32; NEIGHBOURS], [f32; NEIGHBOURS]) {
         let group_of = |i: u32| groups.get(i as usize).copied().unwrap_or(0);
-        let nearest = self.nearest(q, points, 1, |_| true);
-        let group = nearest.first().map_or(0, |&(_, i)| group_of(i));
+        // Without groups every guide is in group 0: no need to look up the nearest one first.
+        let group = if groups.is_empty() { 0 } else { self.nearest(q, points, 1, |_| true).first().map_or(0, |&(_, i)| group_of(i)) };
         let near = self.nearest(q, points, NEIGHBOURS + 1, |i| group_of(i) == group);
         let mut guides = [near.first().map_or(0, |n| n.1); NEIGHBOURS];
         let mut weights = [0.0f32; NEIGHBOURS];

@@ -299,6 +299,23 @@ fn vertex_shading_matches_the_cpu_twin() {
 /// Small, fast test scene.
 const SMALL: [&str; 4] = ["outputs.width=160", "outputs.height=120", "guides.count=200", "strands.per_guide=8"];
 
+/// Compare a beauty PNG with `tests/golden/NAME.png` (written instead with COMB_REFRESH_GOLDEN=1): the mean absolute
+/// error must stay under 1.5 / 255. Returns the decoded image.
+pub fn golden(name: &str, png: &[u8]) -> image::RgbImage {
+    let path = super::repo().join(format!("tests/golden/{name}.png"));
+    if std::env::var_os("COMB_REFRESH_GOLDEN").is_some() {
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(&path, png).unwrap();
+    }
+    let golden = image::open(&path).unwrap_or_else(|e| panic!("{}: {e} (refresh with COMB_REFRESH_GOLDEN=1)", path.display())).to_rgb8();
+    let now = image::load_from_memory(png).unwrap().to_rgb8();
+    assert_eq!(golden.dimensions(), now.dimensions());
+    let mae: f64 = golden.as_raw().iter().zip(now.as_raw()).map(|(a, b)| (*a as f64 - *b as f64).abs()).sum::<f64>() / golden.as_raw().len() as f64;
+    eprintln!("{name}: mean absolute error vs golden {mae:.3} / 255");
+    assert!(mae < 1.5, "{name}: mean absolute error {mae} / 255 against {} (refresh with COMB_REFRESH_GOLDEN=1 if intended)", path.display());
+    now
+}
+
 #[test]
 fn golden_images_per_shading_model() {
     for model in ["kajiya_kay", "seed_marschner", "physical"] {
@@ -310,17 +327,7 @@ fn golden_images_per_shading_model() {
         let beauty = f.layer(&Layer::Beauty).unwrap();
         assert!(beauty.iter().all(|v| v.is_finite()));
         let png = comb::export::exr::png_preview(f.width, f.height, beauty).unwrap();
-        let path = super::repo().join(format!("tests/golden/{model}.png"));
-        if std::env::var_os("COMB_REFRESH_GOLDEN").is_some() {
-            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-            std::fs::write(&path, &png).unwrap();
-        }
-        let golden = image::open(&path).unwrap_or_else(|e| panic!("{}: {e} (refresh with COMB_REFRESH_GOLDEN=1)", path.display())).to_rgb8();
-        let now = image::load_from_memory(&png).unwrap().to_rgb8();
-        assert_eq!(golden.dimensions(), now.dimensions());
-        let mae: f64 = golden.as_raw().iter().zip(now.as_raw()).map(|(a, b)| (*a as f64 - *b as f64).abs()).sum::<f64>() / golden.as_raw().len() as f64;
-        eprintln!("{model}: mean absolute error vs golden {mae:.3} / 255");
-        assert!(mae < 1.5, "{model}: mean absolute error {mae} / 255 against {} (refresh with COMB_REFRESH_GOLDEN=1 if intended)", path.display());
+        let now = golden(model, &png);
         // The hair is there: the ring around the scalp differs from the background.
         let bg = (comb::twin::color::linear_to_srgb(comb::export::exr::PREVIEW_BACKGROUND) * 255.0).round() as i32;
         let differs = now.pixels().filter(|p| (p[0] as i32 - bg).abs() > 3).count();

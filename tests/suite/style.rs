@@ -100,16 +100,7 @@ fn golden_images_of_styled_grooms() {
         let f = r.render(&scene.loaded.groom, &prepared, &Request { width: 160, height: 120, layers: vec![Layer::Beauty], floor: false }).unwrap();
         let beauty = f.layer(&Layer::Beauty).unwrap();
         let png = comb::export::exr::png_preview(f.width, f.height, beauty).unwrap();
-        let path = super::repo().join(format!("tests/golden/styled_{name}.png"));
-        if std::env::var_os("COMB_REFRESH_GOLDEN").is_some() {
-            std::fs::write(&path, &png).unwrap();
-        }
-        let golden = image::open(&path).unwrap_or_else(|e| panic!("{}: {e} (refresh with COMB_REFRESH_GOLDEN=1)", path.display())).to_rgb8();
-        let now = image::load_from_memory(&png).unwrap().to_rgb8();
-        assert_eq!(golden.dimensions(), now.dimensions());
-        let mae: f64 = golden.as_raw().iter().zip(now.as_raw()).map(|(a, b)| (*a as f64 - *b as f64).abs()).sum::<f64>() / golden.as_raw().len() as f64;
-        eprintln!("styled {name}: mean absolute error vs golden {mae:.3} / 255");
-        assert!(mae < 1.5, "styled {name}: mean absolute error {mae} / 255 against {} (refresh with COMB_REFRESH_GOLDEN=1 if intended)", path.display());
+        super::gpu::golden(&format!("styled_{name}"), &png);
     }
 }
 

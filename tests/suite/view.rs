@@ -370,6 +370,18 @@ fn xvfb_view(args: &[&str], log: &Path, pid: &Path) -> std::process::Child {
         .expect("xvfb-run starts")
 }
 
+/// Wait up to 60 s for the viewer's log to show `what`.
+fn log_shows(log: &Path, what: &str) -> bool {
+    let t = Instant::now();
+    while t.elapsed() < Duration::from_secs(60) {
+        if std::fs::read_to_string(log).unwrap_or_default().contains(what) {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    false
+}
+
 /// Stop a viewer started by `xvfb_view` (SIGTERM to the viewer itself), and reap xvfb-run.
 fn stop(mut child: std::process::Child, pid: &Path) {
     if let Ok(id) = std::fs::read_to_string(pid) {
@@ -429,17 +441,7 @@ fn comb_view_reloads_a_saved_groom_in_the_window_and_keeps_the_picture_on_errors
     let log = dir.path().join("log.txt");
     let pid = dir.path().join("pid");
     let child = xvfb_view(&[path.to_str().unwrap(), "--width", "96", "--height", "64"], &log, &pid);
-    let log_has = |s: &str| std::fs::read_to_string(&log).unwrap_or_default().contains(s);
-    let wait_for = |s: &str| {
-        let t = Instant::now();
-        while t.elapsed() < Duration::from_secs(60) {
-            if log_has(s) {
-                return true;
-            }
-            std::thread::sleep(Duration::from_millis(50));
-        }
-        false
-    };
+    let wait_for = |s: &str| log_shows(&log, s);
     let started = wait_for("watching");
     std::fs::write(&path, groom(dir.path(), ", radius: 0.01")).unwrap();
     let reloaded = wait_for("reload: generation 2 on screen");
@@ -527,17 +529,7 @@ fn comb_view_shows_an_imported_groom_and_reloads_when_its_curves_file_changes() 
     let log = dir.path().join("log.txt");
     let pid = dir.path().join("pid");
     let child = xvfb_view(&[path.to_str().unwrap(), "--width", "96", "--height", "64"], &log, &pid);
-    let log_has = |s: &str| std::fs::read_to_string(&log).unwrap_or_default().contains(s);
-    let wait_for = |s: &str| {
-        let t = Instant::now();
-        while t.elapsed() < Duration::from_secs(60) {
-            if log_has(s) {
-                return true;
-            }
-            std::thread::sleep(Duration::from_millis(50));
-        }
-        false
-    };
+    let wait_for = |s: &str| log_shows(&log, s);
     let started = wait_for("watching");
     // The viewer watches the curves file: a new file is a new groom on screen; a truncated one keeps it.
     std::fs::write(&source, hair(300)).unwrap();
