@@ -446,7 +446,7 @@ fn raster_segments(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wo
                 let w = l * select(vec3<f32>(c1.inv_w, c2.inv_w, c3.inv_w), vec3<f32>(c0.inv_w, c1.inv_w, c2.inv_w), first);
                 let sum = max(w.x + w.y + w.z, 1e-30);
                 let on_k1 = select(w.y + w.z, w.z, first) / sum;
-                offer_opacity(x, y, z, 1.0 / sum, frame.opacity * mix(a.coverage, b.coverage, on_k1));
+                offer_opacity(x, y, z, 1.0 / sum, light_opacity(frame.opacity * mix(a.coverage, b.coverage, on_k1)));
             }
         }
     }

@@ -75,7 +75,7 @@ fn opacity_add(rel: f32, alpha: f32, j: u32) -> f32 {
 
 fn opacity_fragment(in: RibbonOut) -> vec2<f32> {
     let z0 = light_linear_depth(textureLoad(peel_depth, vec2<i32>(in.clip.xy), 0));
-    return vec2<f32>(in.view_depth - z0, frame.opacity * in.coverage);
+    return vec2<f32>(in.view_depth - z0, light_opacity(frame.opacity * in.coverage));
 }
 
 // Up to 8 layers in one pass (2 targets).
@@ -98,7 +98,7 @@ fn fs_opacity4(in: RibbonOut) -> @location(0) vec4<f32> {
 // The `shadow` layer: transmittance from the light at the nearest hair fragment.
 @fragment
 fn fs_shadow_out(in: RibbonOut) -> @location(0) vec4<f32> {
-    let t = shadow_lookup(in.world);
+    let t = shadow_lookup(in.world).x;
     return vec4<f32>(t, t, t, 1.0);
 }
 

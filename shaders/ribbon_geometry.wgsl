@@ -5,7 +5,7 @@
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
 @group(1) @binding(0) var<storage, read> strand_vertices: array<StrandVertex>;
 @group(1) @binding(1) var<storage, read> strand_attrs: array<StrandAttr>;
-@group(1) @binding(2) var<storage, read> strand_transmittance: array<f32>;
+@group(1) @binding(2) var<storage, read> strand_transmittance: array<vec2<f32>>;
 @group(1) @binding(3) var<storage, read> strand_colors: array<vec4<f32>>;
 
 struct RibbonOut {
@@ -17,7 +17,8 @@ struct RibbonOut {
     @location(3) coverage: f32,
     @location(4) @interpolate(flat) strand: u32,
     @location(5) view_depth: f32,
-    @location(6) transmittance: f32,
+    // The light's direct transmittance and mean optical depth (shadow_lookup.wgsl).
+    @location(6) transmittance: vec2<f32>,
     // shading.rate = vertex: the shade_strands stage's radiance, interpolated along the strand.
     @location(7) color: vec3<f32>,
 }
@@ -51,7 +52,7 @@ fn ribbon_vertex(strand: u32, k: u32, side: f32) -> RibbonOut {
         let span = transmittance_span(k, v);
         out.transmittance = mix(strand_transmittance[strand * v + span.lo], strand_transmittance[strand * v + span.hi], span.t);
     } else {
-        out.transmittance = 1.0;
+        out.transmittance = vec2<f32>(1.0, 0.0);
     }
     if (SHADING_RATE == 1u) {
         out.color = strand_colors[strand * v + k].xyz;
@@ -64,6 +65,6 @@ fn shade_hair(in: RibbonOut) -> vec3<f32> {
     if (SHADING_RATE == 1u) {
         return in.color;
     }
-    return shade_point(in.world, in.tangent, in.side, strand_attrs[in.strand].variation, in.transmittance);
+    return shade_point(in.world, in.tangent, in.side, strand_attrs[in.strand].variation, in.transmittance.x) + shade_multiple(in.world, in.tangent, in.transmittance);
 }
 

@@ -23,3 +23,13 @@ fn light_buffer_depth(z: f32) -> f32 {
     let f = frame.shadow_far;
     return (f - n * f / max(z, 1e-30)) / (f - n);
 }
+
+// What one fragment of alpha = opacity x coverage adds to the light's opacity maps: its optical depth -ln(1 - alpha)
+// (shadows.transmittance = strands: exp(-sum) is then the product of what each crossing lets through), or alpha itself
+// (the seed's intensity constant scales the sum). Alpha is capped below 1 so that an opaque strand's depth stays finite.
+fn light_opacity(alpha: f32) -> f32 {
+    if (frame.shadow_optical_depth != 0u) {
+        return -log(1.0 - min(alpha, 0.9999));
+    }
+    return alpha;
+}

@@ -1,4 +1,4 @@
-// Deep opacity map lookup: a world position + the light-space maps (hair Z0, scalp depth, cumulative layer opacity) in, transmittance exp(-k x opacity) out.
+// Deep opacity map lookup: a world position + the light-space maps (hair Z0, scalp depth, cumulative layer opacity or optical depth) in, transmittance exp(-k x opacity) and the mean k x opacity (dual scattering's optical depth) out.
 // Used by the ribbon and scalp stages; needs a `frame: FrameUniforms` global. Layer boundaries and light depths: shadow_layers.wgsl.
 
 @group(3) @binding(0) var shadow_z0: texture_depth_2d;
@@ -34,15 +34,16 @@ fn shadow_opacity_at(texel: vec2<i32>, depth: f32) -> f32 {
     return sum;
 }
 
-// Transmittance from the light to `world`, PCF over (2r + 1)^2 texels; the scalp is an opaque occluder.
-fn shadow_lookup(world: vec3<f32>) -> f32 {
+// Transmittance from the light to `world` (x) and the mean optical depth k x opacity in front of it (y), PCF over
+// (2r + 1)^2 texels; the scalp is an opaque occluder (transmittance 0, and no depth: no light scatters through it).
+fn shadow_lookup(world: vec3<f32>) -> vec2<f32> {
     let clip = frame.light_view_proj * vec4<f32>(world, 1.0);
     if (clip.w <= 0.0) {
-        return 1.0;
+        return vec2<f32>(1.0, 0.0);
     }
     let ndc = clip.xy / clip.w;
     if (abs(ndc.x) > 1.0 || abs(ndc.y) > 1.0) {
-        return 1.0;
+        return vec2<f32>(1.0, 0.0);
     }
     let size = i32(frame.shadow_map_size);
     let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
@@ -51,12 +52,13 @@ fn shadow_lookup(world: vec3<f32>) -> f32 {
     // The scalp test `depth > linear(scalp) + bias`, done on the raw depth-buffer value: one conversion per lookup, not per tap.
     let scalp_raw = light_buffer_depth(depth - frame.scalp_bias);
     let r = i32(frame.pcf_radius);
-    var sum = 0.0;
+    var sum = vec2<f32>(0.0);
     for (var dy = -r; dy <= r; dy++) {
         for (var dx = -r; dx <= r; dx++) {
             let texel = clamp(center + vec2<i32>(dx, dy), vec2<i32>(0), vec2<i32>(size - 1));
             let lit = textureLoad(shadow_scalp, texel, 0) >= scalp_raw;
-            sum += select(0.0, exp(-frame.shadow_k * shadow_opacity_at(texel, depth)), lit);
+            let tau = frame.shadow_k * shadow_opacity_at(texel, depth);
+            sum += select(vec2<f32>(0.0), vec2<f32>(exp(-tau), tau), lit);
         }
     }
     let taps = f32(2 * r + 1);
@@ -68,5 +70,5 @@ fn shadow_transmittance(world: vec3<f32>) -> f32 {
     if (frame.shadow_enabled == 0u) {
         return 1.0;
     }
-    return shadow_lookup(world);
+    return shadow_lookup(world).x;
 }

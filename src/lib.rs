@@ -6,6 +6,7 @@ pub mod cli;
 pub mod export;
 pub mod gpu;
 pub mod groom;
+pub mod reference;
 pub mod reload;
 pub mod render;
 pub mod twin;

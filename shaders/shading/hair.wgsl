@@ -1,4 +1,5 @@
 // Hair radiance at one point: position, tangent, fibre offset h, the strand's colour variation and the light's transmittance in; linear radiance (before opacity) out.
+// shade_multiple adds the physical model's dual scattering (h-independent: once per point, not per Gauss-Legendre node).
 // Shared by the per-fragment path (ribbon.wgsl) and the per-vertex path (shade_strands.wgsl); reads the stage's `frame` uniforms.
 // The model and the rate are pipeline constants, not uniforms: the driver then drops the models a pipeline does not use
 // (on lavapipe a fragment stage carrying all three, even behind a uniform branch, costs about 2.5x one that carries one).
@@ -7,6 +8,8 @@
 override SHADING_MODEL: u32 = 1u;
 // 0: per fragment; 1: per strand vertex (shade_strands), interpolated.
 override SHADING_RATE: u32 = 0u;
+// 1: the physical model adds dual scattering (shading/dual.wgsl); a constant, so that off costs nothing.
+override MULTIPLE_SCATTERING: u32 = 0u;
 
 // The light's transmittance is looked up at every shadows.vertex_step-th strand vertex and the tip
 // (shadow_strands.wgsl); vertex k of a strand of v takes it from grid vertices lo and hi, weight t on hi.
@@ -42,4 +45,20 @@ fn shade_point(position: vec3<f32>, tangent: vec3<f32>, h: f32, variation: f32, 
         return seed_marschner_shade(t, l, v, color, light, SeedMarschnerParams(frame.ka, frame.kd, frame.ks, frame.alpha_r_deg, frame.beta_r));
     }
     return physical_shade(t, l, v, clamp(h, -1.0, 1.0), color, light, PhysicalParams(frame.beta_m, frame.beta_n, frame.alpha_deg, frame.eta, frame.sigma_a, frame.ka));
+}
+
+// The multiply scattered radiance at a point (0 unless the physical model has dual scattering on): the light's
+// direct transmittance and mean optical depth (shadow_lookup's vec2; (1, 0) without shadows) in.
+fn shade_multiple(position: vec3<f32>, tangent: vec3<f32>, light_in: vec2<f32>) -> vec3<f32> {
+    if (SHADING_MODEL != 2u || MULTIPLE_SCATTERING == 0u) {
+        return vec3<f32>(0.0);
+    }
+    let v = safe_normalize(frame.camera_position - position, vec3<f32>(0.0, 0.0, 1.0));
+    let l = safe_normalize(frame.light_position - position, v);
+    let t = safe_normalize(tangent, vec3<f32>(0.0, 1.0, 0.0));
+    let hf = physical_frame(t, v);
+    let wo = vec3<f32>(dot(v, hf[0]), dot(v, hf[1]), dot(v, hf[2]));
+    let wi = vec3<f32>(dot(l, hf[0]), dot(l, hf[1]), dot(l, hf[2]));
+    let lobes = physical_lobes(PhysicalParams(frame.beta_m, frame.beta_n, frame.alpha_deg, frame.eta, frame.sigma_a, frame.ka));
+    return frame.light_color * frame.light_intensity * dual_shade(lobes, frame.alpha_deg, frame.opacity, wo, wi, light_in.x, light_in.y);
 }

@@ -160,6 +160,12 @@ pub enum Command {
         #[arg(long)]
         adapter: Option<String>,
     },
+    /// Score comb against an external path tracer: Blender Cycles renders the same shot (Blender's Python, tools/blender/cycles_reference.py), or the ground-truth table of comb's configurations against it.
+    Reference {
+        /// Which reference.
+        #[command(subcommand)]
+        what: ReferenceCommand,
+    },
     /// Write guides (or, with --strands, interpolated strands) as USD BasisCurves (.usda).
     ExportUsd {
         /// The groom to read and its overrides.
@@ -174,6 +180,56 @@ pub enum Command {
         /// Also write the shot: the scalp mesh (UsdGeomMesh), the camera (UsdGeomCamera) and the light (UsdLuxSphereLight).
         #[arg(long)]
         scene: bool,
+    },
+}
+
+/// `comb reference` subcommands.
+#[derive(Subcommand, Debug)]
+pub enum ReferenceCommand {
+    /// Render the groom's shot with Blender Cycles on the CPU (the same strands, camera, light and fibre model: Principled Hair BSDF, Chiang) to an EXR (`beauty`, linear premultiplied RGBA float), twice with two seeds: the mean is written, half their RMSE is printed as its noise floor; with --compare, comb's frame is scored against it.
+    Cycles {
+        /// The groom to read and its overrides.
+        #[command(flatten)]
+        groom: GroomArgs,
+        /// The EXR to write (atomically).
+        #[arg(short, long, value_name = "OUT.exr")]
+        output: PathBuf,
+        /// Samples per pixel of each seed.
+        #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..=65536))]
+        samples: u32,
+        /// Light transport: direct (no shadows), shadows (direct + ray-traced shadows), full (multiple scattering, --bounces).
+        #[arg(long, value_enum, default_value = "full")]
+        level: crate::reference::cycles::Level,
+        /// Bounces of every kind at --level full.
+        #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=1024))]
+        bounces: u32,
+        /// Image width (overrides outputs.width).
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
+        width: Option<u32>,
+        /// Image height (overrides outputs.height).
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
+        height: Option<u32>,
+        /// Also render the groom with comb and print its RMSE, PSNR and mean luminance ratio against Cycles, beside the noise floor.
+        #[arg(long)]
+        compare: bool,
+        /// Use the first adapter whose name contains this (with --compare).
+        #[arg(long)]
+        adapter: Option<String>,
+    },
+    /// The ground-truth table: grooms (the hairball, a blonde, a dark and a styled head groom) x light transport levels, comb's presets and main knobs against Cycles: comb's time, Cycles' time, RMSE, PSNR, mean luminance ratio, noise floor. Written as Markdown, and into the ground-truth section of --tradeoffs.
+    Table {
+        /// Small sizes and few samples (for CI: every number checked finite, the timings meaningless).
+        #[arg(long)]
+        quick: bool,
+        /// The Markdown table to write.
+        #[arg(short, long, value_name = "OUT.md", default_value = "bench/ground_truth.md")]
+        output: PathBuf,
+        /// Also replace the ground-truth section of this speed/accuracy guide (docs/TRADEOFFS.md).
+        #[arg(long, value_name = "FILE.md")]
+        tradeoffs: Option<PathBuf>,
+        /// Use the first adapter whose name contains this.
+        #[arg(long)]
+        adapter: Option<String>,
     },
 }
 
@@ -403,6 +459,46 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 written.push(crate::bench::write_tradeoffs(&report, &out, &path)?);
             }
             eprintln!("bench: {:.0} s on {}; wrote {}", report.header.seconds, report.header.adapter, written.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
+            Ok(())
+        }
+        Command::Reference { what: ReferenceCommand::Cycles { mut groom, output, samples, level, bounces, width, height, compare, adapter } } => {
+            for (field, v) in [("width", width), ("height", height)] {
+                if let Some(v) = v {
+                    groom.overrides.push(format!("outputs.{field}={v}"));
+                }
+            }
+            let input = open(&groom)?;
+            check_outputs(&[Some(&output)], &groom, input.groom())?;
+            let scene = bake_scene(input)?;
+            let g = &scene.loaded.groom;
+            let settings = crate::reference::cycles::Settings { samples, level, bounces, width: g.outputs.width, height: g.outputs.height };
+            let reference = crate::reference::cycles::render(&scene, &settings)?;
+            let part = crate::export::exr::Part::rgba("beauty", reference.width, reference.height, &reference.rgba, false);
+            let (bytes, _) = crate::export::exr::encode(&[part])?;
+            write(&output, &bytes)?;
+            let secs = reference.seconds.iter().map(|s| format!("{s:.1}")).collect::<Vec<_>>().join(" + ");
+            println!("cycles ({}, Blender {}): {}x{}, {} samples x 2 seeds, {secs} s; noise floor RMSE {:.5}", level.name(), reference.blender, reference.width, reference.height, samples, reference.noise_rmse);
+            if compare {
+                let gpu = crate::render::Gpu::new(adapter.as_deref())?;
+                let renderer = crate::render::Renderer::new(gpu)?;
+                let (ms, beauty) = crate::reference::table::render(&renderer, &scene, 3)?;
+                let s = crate::reference::score(&beauty, &reference.rgba);
+                println!("comb: {ms:.1} ms (median of 3 after a warm-up); RMSE {:.5} (noise floor {:.5}), PSNR {:.2} dB, mean luminance ratio {:.4}", s.rmse, reference.noise_rmse, s.psnr_db, s.luminance_ratio);
+            }
+            eprintln!("wrote {}", output.display());
+            Ok(())
+        }
+        Command::Reference { what: ReferenceCommand::Table { quick, output, tradeoffs, adapter } } => {
+            let gpu = crate::render::Gpu::new(adapter.as_deref())?;
+            eprintln!("adapter: {}", gpu.describe());
+            let renderer = crate::render::Renderer::new(gpu)?;
+            let table = crate::reference::table::run(&renderer, quick, &mut |msg: &str| eprintln!("{msg}"))?;
+            let text = table.markdown();
+            write(&output, text.as_bytes())?;
+            if let Some(path) = tradeoffs {
+                crate::reference::table::splice_into(&path, &text)?;
+            }
+            eprintln!("wrote {}", output.display());
             Ok(())
         }
         Command::ExportUsd { groom, output, strands, scene: scene_too } => {

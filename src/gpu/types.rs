@@ -195,6 +195,25 @@ pub struct FrameUniforms {
     pub vertex_step: u32,
     /// The light's vertex step: transmittance is looked up at every n-th strand vertex and the tip, and interpolated between (1 for the reference).
     pub shadow_vertex_step: u32,
+    /// 1: the light's opacity passes add optical depth -ln(1 - alpha) (shadows.transmittance = strands; shadow_k is then 1); 0: alpha.
+    pub shadow_optical_depth: u32,
+    /// Optical depth of one full-coverage strand crossing, -ln(1 - opacity) capped (dual scattering counts crossings with it).
+    pub strand_depth: f32,
+    /// Padding.
+    pub _pad_dual: [f32; 2],
+    /// Dual scattering's per-fibre table (src/twin/shading/dual.rs `table`; zeros when it is off).
+    pub dual: DualTable,
+}
+
+/// Dual scattering's table in the frame uniforms: `dual::TABLE` vec4s (`dual::table`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct DualTable(pub [[f32; 4]; crate::twin::shading::dual::TABLE]);
+
+impl Default for DualTable {
+    fn default() -> Self {
+        DualTable([[0.0; 4]; crate::twin::shading::dual::TABLE])
+    }
 }
 
 /// (WGSL struct name, Rust size, [(field, Rust offset)]) for the layout test.
@@ -213,7 +232,7 @@ pub fn layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         layout!(StrandAttr { radius, variation, root_uv }),
         layout!(PeelParams { layers, first_segment, segments, strands, layers_per_binding, tiles_listed, _pad0, _pad1 }),
         layout!(WindowVertex { minus, plus, z, inv_w, coverage, clipped, _pad }),
-        layout!(FrameUniforms { view_proj, view, camera_position, focal_px, light_position, light_intensity, light_color, opacity, base_color, color_variation, viewport, vertices, _pad_model, ka, kd, ks, kajiya_kay_p, alpha_r_deg, beta_r, beta_m, beta_n, sigma_a, alpha_deg, eta, min_width_px, shadow_enabled, shadow_layers, light_view_proj, shadow_near, shadow_far, shadow_k, shadow_step, shadow_spacing, shadow_layer_base, shadow_map_size, pcf_radius, scalp_bias, wboit_depth_scale, vertex_step, shadow_vertex_step }),
+        layout!(FrameUniforms { view_proj, view, camera_position, focal_px, light_position, light_intensity, light_color, opacity, base_color, color_variation, viewport, vertices, _pad_model, ka, kd, ks, kajiya_kay_p, alpha_r_deg, beta_r, beta_m, beta_n, sigma_a, alpha_deg, eta, min_width_px, shadow_enabled, shadow_layers, light_view_proj, shadow_near, shadow_far, shadow_k, shadow_step, shadow_spacing, shadow_layer_base, shadow_map_size, pcf_radius, scalp_bias, wboit_depth_scale, vertex_step, shadow_vertex_step, shadow_optical_depth, strand_depth, _pad_dual, dual }),
     ]
 }
 

@@ -209,6 +209,26 @@ choice! {
 }
 
 choice! {
+    /// Light the physical model scatters through other strands before it reaches a point.
+    pub enum MultipleScattering {
+        /// Single scattering only: the light that reaches a point unscattered (its shadow transmittance) and what the fibre there scatters toward the camera.
+        Off = "off",
+        /// Dual scattering (Zinke et al. 2008): the light forward-scattered by the strands in front of the point (their count from the deep opacity maps) with its longitudinal spread, and the light back-scattered by the hair around it, from per-fibre averages of the same model tabulated over the light's angle each frame.
+        Dual = "dual",
+    }
+}
+
+choice! {
+    /// How a deep opacity map becomes transmittance.
+    pub enum ShadowTransmittance {
+        /// From the strands' own opacity: a crossing of coverage c transmits 1 - opacity x c (the maps hold the optical depth -ln(1 - opacity x c) and transmittance is exp(-depth)); shadows.intensity is not used.
+        Strands = "strands",
+        /// The seed's artistic constant: transmittance = exp(-shadows.intensity x the summed opacity).
+        Intensity = "intensity",
+    }
+}
+
+choice! {
     /// Where the physical model's absorption comes from.
     pub enum Absorption {
         /// From `strands.color` (Chiang et al. 2016 polynomial).
@@ -554,6 +574,8 @@ section! {
         eumelanin: f32 = 1.3 => num(0, 10, "");
         /// Pheomelanin concentration (absorption = melanin).
         pheomelanin: f32 = 0.0 => num(0, 10, "");
+        /// Multiple scattering for the physical model (the other models ignore it): off, or dual scattering from the deep opacity maps (with shadows off, only its local back-scattering). Off costs nothing.
+        multiple_scattering: MultipleScattering = MultipleScattering::Off => other;
     }
 }
 
@@ -612,7 +634,9 @@ section! {
         enabled: bool = true => other;
         /// Deep opacity maps, or the many-layer reference they are scored against.
         method: ShadowMethod = ShadowMethod::DeepOpacity => other;
-        /// Shadow intensity k: transmittance = exp(-k x opacity).
+        /// What the maps' opacity means: strands (default: each crossing transmits what the strand's opacity lets through, matching Cycles' ray-traced shadows within 3 % on the hairball) or the seed's intensity constant.
+        transmittance: ShadowTransmittance = ShadowTransmittance::Strands => other;
+        /// Shadow intensity k of shadows.transmittance = intensity: transmittance = exp(-k x summed opacity).
         intensity: f32 = 10.0 => num(0, 50, "");
         /// Deep opacity map layers.
         layers: u32 = 4 => num(1, 8, "count");

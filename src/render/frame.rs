@@ -77,11 +77,11 @@ impl Renderer {
         Ok(colors)
     }
 
-    /// Read back the shadow_strands stage's transmittance per strand vertex (only the vertices the light drew are written; the rest keep their last value, 1 at first).
-    pub fn read_strand_transmittance(&self, scene: &SceneGpu) -> Result<Vec<f32>, GpuError> {
+    /// Read back the shadow_strands stage's (transmittance, mean optical depth) per strand vertex (only the vertices the light drew are written; the rest keep their last value, (1, 0) at first).
+    pub fn read_strand_transmittance(&self, scene: &SceneGpu) -> Result<Vec<[f32; 2]>, GpuError> {
         let mut t = Vec::new();
         for c in &scene.strands.chunks {
-            t.extend(bytemuck::pod_collect_to_vec::<u8, f32>(&self.gpu.read_buffer(&c.transmittance, c.transmittance.size())?));
+            t.extend(bytemuck::pod_collect_to_vec::<u8, [f32; 2]>(&self.gpu.read_buffer(&c.transmittance, c.transmittance.size())?));
         }
         Ok(t)
     }

@@ -120,7 +120,7 @@ pub fn gpu_memory_estimate(g: &Groom, guides: usize, max_binding: Option<u64>) -
     let shadow = if g.shadows.enabled { map * (4 + 4 + 8 * crate::render::shadow::layer_count(g).div_ceil(4) as u64 + 4 * crate::render::shadow::layer_count(g) as u64) } else { 0 };
     vec![
         ("guides", guides as u64 * (48 + 16 * g.guides.control_points as u64)),
-        ("strand vertices (position, tangent, transmittance, colour)", vertices * (32 + 4 + 16)),
+        ("strand vertices (position, tangent, transmittance and optical depth, colour)", vertices * (32 + 8 + 16)),
         ("strand attributes", strands * 16),
         ("ribbon corners and working memory (compute raster)", vertices * if g.transparency.method == TransparencyMethod::DepthPeel { COMPUTE_PEEL_BYTES_PER_VERTEX } else { 0 }),
         ("light's ribbon corners (compute raster)", if g.shadows.enabled { vertices / crate::render::shadow::vertex_step(g) as u64 * std::mem::size_of::<crate::gpu::types::WindowVertex>() as u64 } else { 0 }),

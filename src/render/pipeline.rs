@@ -19,6 +19,8 @@ pub struct Shading {
     pub model: u32,
     /// The colour comes from the shade_strands stage (shading.rate = vertex).
     pub vertex_rate: bool,
+    /// The physical model adds dual scattering (shading.multiple_scattering = dual).
+    pub dual: bool,
 }
 
 impl Shading {
@@ -29,12 +31,12 @@ impl Shading {
             ShadingModel::SeedMarschner => 1,
             ShadingModel::Physical => 2,
         };
-        Shading { model, vertex_rate: groom.shading.rate == ShadingRate::Vertex }
+        Shading { model, vertex_rate: groom.shading.rate == ShadingRate::Vertex, dual: crate::render::uniforms::dual_scattering(groom) }
     }
 
     /// As WGSL pipeline-overridable constants.
-    pub fn constants(&self) -> [(&'static str, f64); 2] {
-        [("SHADING_MODEL", self.model as f64), ("SHADING_RATE", self.vertex_rate as u32 as f64)]
+    pub fn constants(&self) -> [(&'static str, f64); 3] {
+        [("SHADING_MODEL", self.model as f64), ("SHADING_RATE", self.vertex_rate as u32 as f64), ("MULTIPLE_SCATTERING", self.dual as u32 as f64)]
     }
 }
 

@@ -30,7 +30,7 @@ pub struct StrandChunk {
     pub vertices: wgpu::Buffer,
     /// `count` `StrandAttr` values.
     pub attrs: wgpu::Buffer,
-    /// `count x vertices` light transmittances (1 until the shadow_strands stage writes them).
+    /// `count x vertices` (light transmittance, mean optical depth) pairs ((1, 0) until the shadow_strands stage writes them).
     pub transmittance: wgpu::Buffer,
     /// `count x vertices` linear radiances (vec4; written by the shade_strands stage when shading.rate = vertex).
     pub colors: wgpu::Buffer,

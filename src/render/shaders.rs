@@ -33,6 +33,8 @@ pub const KAJIYA_KAY: &str = include_str!("../../shaders/shading/kajiya_kay.wgsl
 pub const SEED_MARSCHNER: &str = include_str!("../../shaders/shading/seed_marschner.wgsl");
 /// shaders/shading/physical.wgsl
 pub const PHYSICAL: &str = include_str!("../../shaders/shading/physical.wgsl");
+/// shaders/shading/dual.wgsl (dual scattering for the physical model; reads the frame uniforms' table)
+pub const DUAL: &str = include_str!("../../shaders/shading/dual.wgsl");
 /// shaders/shading/hair.wgsl (one hair point's radiance from the frame uniforms)
 pub const SHADING_HAIR: &str = include_str!("../../shaders/shading/hair.wgsl");
 /// shaders/shade_strands.wgsl
@@ -88,9 +90,9 @@ impl Stage {
     pub fn source(self) -> String {
         match self {
             Stage::Interpolate => [TYPES, HASH, INTERPOLATE].join("\n"),
-            Stage::Ribbon => [TYPES, &shading_library(), SHADING_HAIR, SHADOW_LAYERS, SHADOW_LOOKUP, RIBBON_GEOMETRY, RIBBON].join("\n"),
-            Stage::ComputeRaster => [TYPES, &shading_library(), SHADING_HAIR, SHADOW_LAYERS, RIBBON_GEOMETRY, COMPUTE_RASTER].join("\n"),
-            Stage::ShadeStrands => [TYPES, &shading_library(), SHADING_HAIR, SHADE_STRANDS].join("\n"),
+            Stage::Ribbon => [TYPES, &shading_library(), DUAL, SHADING_HAIR, SHADOW_LAYERS, SHADOW_LOOKUP, RIBBON_GEOMETRY, RIBBON].join("\n"),
+            Stage::ComputeRaster => [TYPES, &shading_library(), DUAL, SHADING_HAIR, SHADOW_LAYERS, RIBBON_GEOMETRY, COMPUTE_RASTER].join("\n"),
+            Stage::ShadeStrands => [TYPES, &shading_library(), DUAL, SHADING_HAIR, SHADE_STRANDS].join("\n"),
             Stage::Scalp => [TYPES, SHADOW_LAYERS, SHADOW_LOOKUP, SCALP].join("\n"),
             Stage::FragmentLists => FRAGMENT_LISTS.to_string(),
             Stage::ShadowStrands => [TYPES, SHADOW_LAYERS, SHADOW_LOOKUP, SHADOW_STRANDS].join("\n"),

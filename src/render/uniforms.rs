@@ -3,8 +3,8 @@
 use super::camera::Camera;
 use super::shadow::{self, LightSetup};
 use crate::gpu::types::FrameUniforms;
-use crate::groom::schema::{Absorption, Groom};
-use crate::twin::{color, shading::physical};
+use crate::groom::schema::{Absorption, Groom, MultipleScattering, ShadingModel, ShadowTransmittance};
+use crate::twin::{color, shading::dual, shading::physical};
 
 /// Thinnest ribbon drawn, in pixels: thinner strands are widened to it with alpha scaled by coverage.
 pub const MIN_WIDTH_PX: f32 = 1.0;
@@ -42,8 +42,19 @@ pub fn frame_uniforms(g: &Groom, camera: &Camera, w: u32, h: u32) -> FrameUnifor
         eta: g.shading.eta,
         min_width_px: MIN_WIDTH_PX,
         vertex_step: 1,
+        strand_depth: dual::strand_depth(g.strands.opacity),
+        dual: crate::gpu::types::DualTable(if dual_scattering(g) { dual::table(&physical_params(g, sigma_a)) } else { crate::gpu::types::DualTable::default().0 }),
         ..Default::default()
     }
+}
+
+/// Dual scattering is on: the physical model with `shading.multiple_scattering = dual` (the other models ignore it).
+pub fn dual_scattering(g: &Groom) -> bool {
+    g.shading.model == ShadingModel::Physical && g.shading.multiple_scattering == MultipleScattering::Dual
+}
+
+fn physical_params(g: &Groom, sigma_a: glam::Vec3) -> physical::PhysicalParams {
+    physical::PhysicalParams { beta_m: g.shading.beta_m, beta_n: g.shading.beta_n, alpha_deg: g.shading.alpha, eta: g.shading.eta, sigma_a, ka: g.shading.ka }
 }
 
 /// Fill the shadow fields of frame uniforms (`enabled`: the passes look the maps up).
@@ -53,7 +64,10 @@ pub fn apply_shadow(u: &mut FrameUniforms, g: &Groom, light: &LightSetup, enable
     u.light_view_proj = (light.camera.proj * light.camera.view).to_cols_array_2d();
     u.shadow_near = light.camera.near;
     u.shadow_far = light.camera.far;
-    u.shadow_k = g.shadows.intensity;
+    // Optical depth in the maps: exp(-depth) is the transmittance itself.
+    let strands = g.shadows.transmittance == ShadowTransmittance::Strands;
+    u.shadow_optical_depth = strands as u32;
+    u.shadow_k = if strands { 1.0 } else { g.shadows.intensity };
     u.shadow_step = light.step;
     u.shadow_spacing = light.spacing;
     u.shadow_layer_base = 0;

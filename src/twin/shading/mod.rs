@@ -20,6 +20,7 @@
 //! exponents of 0 give 1 (including `0^0`). Directions are expected to be unit length;
 //! non-unit input stays finite but is not meaningful.
 
+pub mod dual;
 pub mod kajiya_kay;
 pub mod physical;
 pub mod seed_marschner;

@@ -1,0 +1,300 @@
+//! The ground-truth table: a renderer and a size (full or quick) in; comb's presets and main knobs on four grooms (the hairball, a blonde, a dark and a styled head groom) at three light-transport levels, each scored against Blender Cycles (time, RMSE, PSNR, mean luminance ratio, Cycles' noise floor), as Markdown out.
+//!
+//! Every row is one comb configuration on one groom and level, rendered in this process (the median
+//! of three frames' GPU passes and interpolation, as `comb bench` times them) and compared with one
+//! Cycles render of the same shot (two seeds, `cycles.rs`). The physical model is on in every row
+//! (Cycles has no other) and the ambient term `ka` is 0 unless the row says otherwise (Cycles has none).
+
+use super::cycles::{self, Level, Reference, ReferenceError};
+use super::Score;
+use crate::groom::{self, GroomError};
+use crate::render::{GpuError, Layer, Renderer, Request};
+use std::path::Path;
+
+/// Markers of the section `splice_into` replaces.
+pub const BEGIN: &str = "<!-- ground-truth:begin (comb reference table --tradeoffs) -->";
+/// End marker.
+pub const END: &str = "<!-- ground-truth:end -->";
+
+/// Errors of a table run.
+#[derive(Debug, thiserror::Error)]
+pub enum TableError {
+    /// A groom or an override is invalid.
+    #[error(transparent)]
+    Groom(#[from] GroomError),
+    /// The GPU failed.
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    /// Cycles failed.
+    #[error(transparent)]
+    Reference(#[from] ReferenceError),
+    /// A number is not finite.
+    #[error("non-finite result: {0}")]
+    NotFinite(String),
+    /// A file could not be read or written.
+    #[error("cannot update {0}: {1}")]
+    Io(String, std::io::Error),
+}
+
+/// A groom of the table.
+struct Subject {
+    name: &'static str,
+    file: &'static str,
+    overrides: &'static [&'static str],
+}
+
+const SUBJECTS: [Subject; 4] = [
+    Subject { name: "hairball", file: "grooms/hairball.ron", overrides: &[] },
+    Subject { name: "blonde hairball", file: "grooms/hairball.ron", overrides: &["shading.absorption=melanin", "shading.eumelanin=0.3", "shading.pheomelanin=0.1"] },
+    Subject { name: "dark hairball", file: "grooms/hairball.ron", overrides: &["shading.absorption=melanin", "shading.eumelanin=8"] },
+    Subject { name: "suzanne_long (styled)", file: "grooms/suzanne_long.ron", overrides: &[] },
+];
+
+/// One comb configuration: a label and its overrides (on top of the physical model, ka = 0 and the level's shadows).
+struct Config {
+    label: &'static str,
+    overrides: &'static [&'static str],
+}
+
+fn configs(level: Level) -> Vec<Config> {
+    let c = |label, overrides| Config { label, overrides };
+    match level {
+        Level::Direct => vec![
+            c("vertex-rate shading (default)", &[][..]),
+            c("fragment-rate shading", &["shading.rate=fragment"][..]),
+            c("preset preview", &["preset=preview"][..]),
+            c("preset final", &["preset=final"][..]),
+            c("exact transparency, fragment rate", &["transparency.method=reference", "shading.rate=fragment"][..]),
+        ],
+        Level::Shadows => vec![
+            c("transmittance from strand opacity (default)", &[][..]),
+            c("seed's shadows.intensity = 10", &["shadows.transmittance=intensity", "shadows.intensity=10"][..]),
+            c("preset preview", &["preset=preview"][..]),
+            c("preset final", &["preset=final"][..]),
+        ],
+        Level::Full => vec![
+            c("no multiple scattering", &["shading.multiple_scattering=off"][..]),
+            c("no multiple scattering, ambient ka = 0.5", &["shading.multiple_scattering=off", "shading.ka=0.5"][..]),
+            c("dual scattering", &["shading.multiple_scattering=dual"][..]),
+            c("preset preview, dual scattering", &["preset=preview", "shading.multiple_scattering=dual"][..]),
+            c("preset final, dual scattering", &["preset=final", "shading.multiple_scattering=dual"][..]),
+        ],
+    }
+}
+
+/// Sizes of a run.
+struct Sizes {
+    width: u32,
+    height: u32,
+    samples: u32,
+    bounces: u32,
+    /// Extra overrides (the quick run's fewer strands).
+    overrides: &'static [&'static str],
+    frames: usize,
+}
+
+impl Sizes {
+    fn new(quick: bool) -> Sizes {
+        if quick {
+            Sizes { width: 64, height: 36, samples: 4, bounces: 4, overrides: &["guides.count=60", "strands.per_guide=4"], frames: 1 }
+        } else {
+            Sizes { width: 320, height: 180, samples: 64, bounces: 8, overrides: &[], frames: 3 }
+        }
+    }
+}
+
+/// One row.
+pub struct Row {
+    /// The groom.
+    pub groom: String,
+    /// Light transport.
+    pub level: Level,
+    /// comb's configuration.
+    pub config: String,
+    /// comb's frame time (ms, median).
+    pub comb_ms: f64,
+    /// The score against Cycles.
+    pub score: Score,
+}
+
+/// One Cycles shot.
+pub struct Shot {
+    /// The groom.
+    pub groom: String,
+    /// Light transport.
+    pub level: Level,
+    /// The reference.
+    pub reference: Reference,
+}
+
+/// A finished table.
+pub struct Table {
+    /// The adapter comb ran on.
+    pub adapter: String,
+    /// Image size.
+    pub size: (u32, u32),
+    /// Bounces at the full level.
+    pub bounces: u32,
+    /// Every Cycles render.
+    pub shots: Vec<Shot>,
+    /// Every comb row.
+    pub rows: Vec<Row>,
+    /// Wall time of the run (s).
+    pub seconds: f64,
+}
+
+fn level_overrides(level: Level) -> &'static [&'static str] {
+    match level {
+        Level::Direct => &["shadows.enabled=false", "shading.multiple_scattering=off"],
+        Level::Shadows => &["shadows.enabled=true", "shading.multiple_scattering=off"],
+        Level::Full => &["shadows.enabled=true"],
+    }
+}
+
+fn open(subject: &Subject, sizes: &Sizes, extra: &[&str]) -> Result<groom::Scene, GroomError> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(subject.file);
+    let size = [format!("outputs.width={}", sizes.width), format!("outputs.height={}", sizes.height)];
+    let all: Vec<String> = ["shading.model=physical", "shading.ka=0"]
+        .iter()
+        .chain(subject.overrides)
+        .chain(sizes.overrides)
+        .chain(extra)
+        .map(|s| s.to_string())
+        .chain(size)
+        .collect();
+    groom::scene(groom::open(Some(&path), &all)?)
+}
+
+/// Median frame time of `frames` frames after a warm-up frame (ms), and the last frame's beauty.
+pub fn render(r: &Renderer, scene: &groom::Scene, frames: usize) -> Result<(f64, Vec<f32>), TableError> {
+    let g = &scene.loaded.groom;
+    let req = Request { width: g.outputs.width, height: g.outputs.height, layers: vec![Layer::Beauty], floor: false };
+    let mut times = vec![];
+    let mut beauty = vec![];
+    // One warm-up frame (pipelines compile), then the timed ones.
+    for i in 0..=frames {
+        let (prepared, interpolate) = r.prepare(scene)?;
+        let frame = r.render(g, &prepared, &req)?;
+        if i > 0 {
+            times.push(interpolate.ms + frame.passes.iter().filter(|p| p.id.counts_in_frame()).map(|p| p.ms).sum::<f64>());
+        }
+        beauty = frame.layer(&Layer::Beauty).unwrap_or(&[]).to_vec();
+    }
+    times.sort_by(f64::total_cmp);
+    Ok((times[times.len() / 2], beauty))
+}
+
+/// Run the table. `tick` is told what was just done.
+pub fn run(r: &Renderer, quick: bool, tick: &mut dyn FnMut(&str)) -> Result<Table, TableError> {
+    let t = std::time::Instant::now();
+    let sizes = Sizes::new(quick);
+    let mut table = Table { adapter: r.gpu.describe(), size: (sizes.width, sizes.height), bounces: sizes.bounces, shots: vec![], rows: vec![], seconds: 0.0 };
+    for subject in &SUBJECTS {
+        for level in [Level::Direct, Level::Shadows, Level::Full] {
+            let scene = open(subject, &sizes, level_overrides(level))?;
+            let settings = cycles::Settings { samples: sizes.samples, level, bounces: sizes.bounces, width: sizes.width, height: sizes.height };
+            let reference = cycles::render(&scene, &settings)?;
+            tick(&format!("cycles: {} / {}: {:.1} s per seed, noise floor {:.5}", subject.name, level.name(), reference.seconds.first().copied().unwrap_or(f64::NAN), reference.noise_rmse));
+            for config in configs(level) {
+                let extra: Vec<&str> = level_overrides(level).iter().chain(config.overrides).copied().collect();
+                let scene = open(subject, &sizes, &extra)?;
+                let (comb_ms, beauty) = render(r, &scene, sizes.frames)?;
+                let score = super::score(&beauty, &reference.rgba);
+                if !(score.rmse.is_finite() && score.luminance_ratio.is_finite() && comb_ms.is_finite()) {
+                    return Err(TableError::NotFinite(format!("{} / {} / {}: {score:?}, {comb_ms} ms", subject.name, level.name(), config.label)));
+                }
+                tick(&format!("  {}: {comb_ms:.1} ms, RMSE {:.5}, ratio {:.3}", config.label, score.rmse, score.luminance_ratio));
+                table.rows.push(Row { groom: subject.name.into(), level, config: config.label.into(), comb_ms, score });
+            }
+            table.shots.push(Shot { groom: subject.name.into(), level, reference });
+        }
+    }
+    table.seconds = t.elapsed().as_secs_f64();
+    Ok(table)
+}
+
+impl Table {
+    /// The table as Markdown, between the splice markers.
+    pub fn markdown(&self) -> String {
+        let mut s = String::new();
+        s.push_str(&format!("{BEGIN}\n## Against a path tracer: Blender Cycles as ground truth\n\n"));
+        let blender = self.shots.first().map(|s| s.reference.blender.clone()).unwrap_or_default();
+        let samples = self.shots.first().map(|s| s.reference.samples).unwrap_or(0);
+        s.push_str(&format!(
+            "Made by `comb reference table --tradeoffs docs/TRADEOFFS.md` ({:.0} s) on {}, against Blender {blender} Cycles on the CPU: \
+             {}x{}, {samples} samples per pixel x 2 seeds per shot, {} bounces at the multiple-scattering level. \
+             Cycles renders the same strands (comb's CPU twin), camera, point light (no falloff) and fibre (Principled Hair BSDF, model Chiang: \
+             Roughness = beta_m, Radial Roughness = beta_n, IOR = eta, Offset = -alpha, comb's absorption coefficient, Coat = 0), \
+             each strand o x hair + (1 - o) x transparent; its reference is the mean of the two seeds and its **noise floor** is half their RMSE: \
+             an RMSE near the floor is no measured difference. comb runs its physical model with ka = 0 unless a row says otherwise. \
+             comb's time is the median frame (interpolation + every pass, GPU timestamps) on this adapter; Cycles' is one seed's render. \
+             The ratio is comb's mean luminance over Cycles'.\n\n",
+            self.seconds, self.adapter, self.size.0, self.size.1, self.bounces
+        ));
+        for shot in &self.shots {
+            let cycles_s = shot.reference.seconds.first().copied().unwrap_or(f64::NAN);
+            s.push_str(&format!(
+                "### {}, {}\n\nCycles: {:.1} s per seed, noise floor RMSE {:.5}.\n\n| comb configuration | comb ms | Cycles / comb time | RMSE | PSNR dB | luminance ratio |\n|---|---:|---:|---:|---:|---:|\n",
+                shot.groom,
+                shot.level.name(),
+                cycles_s,
+                shot.reference.noise_rmse
+            ));
+            let rows: Vec<&Row> = self.rows.iter().filter(|r| r.groom == shot.groom && r.level == shot.level).collect();
+            let best = rows.iter().map(|r| r.score.rmse).fold(f64::INFINITY, f64::min);
+            for r in rows {
+                let mark = if r.score.rmse == best { "**" } else { "" };
+                s.push_str(&format!(
+                    "| {} | {:.1} | {:.0}x | {mark}{:.5}{mark} | {:.2} | {:.3} |\n",
+                    r.config,
+                    r.comb_ms,
+                    cycles_s * 1e3 / r.comb_ms,
+                    r.score.rmse,
+                    r.score.psnr_db,
+                    r.score.luminance_ratio
+                ));
+            }
+            s.push('\n');
+        }
+        s.push_str(END);
+        s.push('\n');
+        s
+    }
+}
+
+/// Replace the ground-truth section of `path` with `section` (appended when the file has none).
+pub fn splice_into(path: &Path, section: &str) -> Result<(), TableError> {
+    let old = std::fs::read_to_string(path).map_err(|e| TableError::Io(path.display().to_string(), e))?;
+    let text = splice(&old, section);
+    crate::export::atomic::write_atomic(path, text.as_bytes()).map_err(|e| TableError::Io(path.display().to_string(), e))
+}
+
+/// `old` with its ground-truth section replaced by `section`, or `section` appended.
+pub fn splice(old: &str, section: &str) -> String {
+    match (old.find(BEGIN), old.find(END)) {
+        (Some(a), Some(b)) if b > a => format!("{}{}{}", &old[..a], section.trim_end(), &old[b + END.len()..]),
+        _ => format!("{}\n\n{}", old.trim_end(), section),
+    }
+}
+
+/// The ground-truth section of a document, if it has one (kept by `comb bench --tradeoffs`, which rewrites the rest).
+pub fn section(doc: &str) -> Option<&str> {
+    match (doc.find(BEGIN), doc.find(END)) {
+        (Some(a), Some(b)) if b > a => Some(&doc[a..b + END.len()]),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn splice_replaces_the_section_and_keeps_the_rest() {
+        let first = splice("# Doc\n\ntext\n", &format!("{BEGIN}\nA\n{END}\n"));
+        assert!(first.starts_with("# Doc\n\ntext\n\n"));
+        assert_eq!(section(&first), Some(format!("{BEGIN}\nA\n{END}").as_str()));
+        let second = splice(&format!("{first}\n## After\n"), &format!("{BEGIN}\nB\n{END}\n"));
+        assert!(second.contains("\nB\n") && !second.contains("\nA\n") && second.contains("## After"), "{second}");
+    }
+}
