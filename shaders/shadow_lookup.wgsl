@@ -35,7 +35,10 @@ fn shadow_opacity_at(texel: vec2<i32>, depth: f32) -> f32 {
 }
 
 // Transmittance from the light to `world` (x) and the mean optical depth k x opacity in front of it (y), PCF over
-// (2r + 1)^2 texels; the scalp is an opaque occluder (transmittance 0, and no depth: no light scatters through it).
+// (2r + 1)^2 texels of the hair's maps; the scalp is an opaque occluder tested at the centre texel only (transmittance 0,
+// and no depth: no light scatters through it). Testing it per PCF tap shadowed hair near its roots wherever the scalp
+// slopes away from the light by more than the bias over one texel: on a small hairball that made comb's shadowed
+// direct light 9.5 % darker than Cycles' ray-traced shadows, 1 % with the centre test.
 fn shadow_lookup(world: vec3<f32>) -> vec2<f32> {
     let clip = frame.light_view_proj * vec4<f32>(world, 1.0);
     if (clip.w <= 0.0) {
@@ -51,14 +54,16 @@ fn shadow_lookup(world: vec3<f32>) -> vec2<f32> {
     let depth = clip.w;
     // The scalp test `depth > linear(scalp) + bias`, done on the raw depth-buffer value: one conversion per lookup, not per tap.
     let scalp_raw = light_buffer_depth(depth - frame.scalp_bias);
+    if (textureLoad(shadow_scalp, clamp(center, vec2<i32>(0), vec2<i32>(size - 1)), 0) < scalp_raw) {
+        return vec2<f32>(0.0);
+    }
     let r = i32(frame.pcf_radius);
     var sum = vec2<f32>(0.0);
     for (var dy = -r; dy <= r; dy++) {
         for (var dx = -r; dx <= r; dx++) {
             let texel = clamp(center + vec2<i32>(dx, dy), vec2<i32>(0), vec2<i32>(size - 1));
-            let lit = textureLoad(shadow_scalp, texel, 0) >= scalp_raw;
             let tau = frame.shadow_k * shadow_opacity_at(texel, depth);
-            sum += select(vec2<f32>(0.0), vec2<f32>(exp(-tau), tau), lit);
+            sum += vec2<f32>(exp(-tau), tau);
         }
     }
     let taps = f32(2 * r + 1);

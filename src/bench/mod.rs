@@ -191,7 +191,11 @@ pub fn write_tradeoffs(report: &Report, plots_dir: &std::path::Path, path: &std:
         Ok(rel) => format!("{}/", rel.display()),
         Err(_) => format!("{}/", plots.display()),
     };
-    let text = report::tradeoffs(report, &link);
+    let mut text = report::tradeoffs(report, &link);
+    // The ground-truth section `comb reference table --tradeoffs` wrote is kept.
+    if let Some(kept) = std::fs::read_to_string(path).ok().as_deref().and_then(|old| crate::export::sections::find(old, crate::export::sections::GROUND_TRUTH)) {
+        text = crate::export::sections::splice(&text, crate::export::sections::GROUND_TRUTH, kept);
+    }
     crate::export::atomic::write_atomic(path, text.as_bytes()).map_err(|source| BenchError::Write { path: path.to_path_buf(), source })?;
     Ok(path.to_path_buf())
 }

@@ -205,14 +205,17 @@ pub struct FrameUniforms {
     pub dual: DualTable,
 }
 
-/// Dual scattering's table in the frame uniforms: `dual::TABLE` vec4s (`dual::table`).
+/// vec4s in dual scattering's table: 16 bins of 6, then one (twin/shading/dual.rs `TABLE` is checked against it).
+pub const DUAL_TABLE: usize = 97;
+
+/// Dual scattering's table in the frame uniforms: `DUAL_TABLE` vec4s (twin/shading/dual.rs `table`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct DualTable(pub [[f32; 4]; crate::twin::shading::dual::TABLE]);
+pub struct DualTable(pub [[f32; 4]; DUAL_TABLE]);
 
 impl Default for DualTable {
     fn default() -> Self {
-        DualTable([[0.0; 4]; crate::twin::shading::dual::TABLE])
+        DualTable([[0.0; 4]; DUAL_TABLE])
     }
 }
 

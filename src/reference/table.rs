@@ -11,10 +11,9 @@ use crate::groom::{self, GroomError};
 use crate::render::{GpuError, Layer, Renderer, Request};
 use std::path::Path;
 
-/// Markers of the section `splice_into` replaces.
-pub const BEGIN: &str = "<!-- ground-truth:begin (comb reference table --tradeoffs) -->";
-/// End marker.
-pub const END: &str = "<!-- ground-truth:end -->";
+/// The name of the section `splice_into` replaces (export/sections.rs markers).
+pub const SECTION: &str = crate::export::sections::GROUND_TRUTH;
+const BEGIN: &str = "<!-- ground-truth:begin (written by comb reference table --tradeoffs; comb bench --tradeoffs keeps it) -->";
 
 /// Errors of a table run.
 #[derive(Debug, thiserror::Error)]
@@ -58,28 +57,38 @@ struct Config {
 
 fn configs(level: Level) -> Vec<Config> {
     let c = |label, overrides| Config { label, overrides };
-    match level {
+    let mut rows = match level {
         Level::Direct => vec![
-            c("vertex-rate shading (default)", &[][..]),
+            c("defaults (depth peel, 3 layers; vertex rate)", &[][..]),
             c("fragment-rate shading", &["shading.rate=fragment"][..]),
-            c("preset preview", &["preset=preview"][..]),
-            c("preset final", &["preset=final"][..]),
-            c("exact transparency, fragment rate", &["transparency.method=reference", "shading.rate=fragment"][..]),
+            c("depth peel, 8 layers", &["transparency.layers=8"][..]),
+            c("weighted blended transparency", &["transparency.method=weighted_blended"][..]),
+            c("exact transparency", &["transparency.method=reference"][..]),
         ],
         Level::Shadows => vec![
-            c("transmittance from strand opacity (default)", &[][..]),
-            c("seed's shadows.intensity = 10", &["shadows.transmittance=intensity", "shadows.intensity=10"][..]),
-            c("preset preview", &["preset=preview"][..]),
-            c("preset final", &["preset=final"][..]),
+            c("defaults (transmittance from strand opacity)", &[][..]),
+            c("the seed's shadows.intensity = 10", &["shadows.transmittance=intensity", "shadows.intensity=10"][..]),
+            c("weighted blended transparency", &["transparency.method=weighted_blended"][..]),
+            c("exact transparency", &["transparency.method=reference"][..]),
         ],
         Level::Full => vec![
             c("no multiple scattering", &["shading.multiple_scattering=off"][..]),
             c("no multiple scattering, ambient ka = 0.5", &["shading.multiple_scattering=off", "shading.ka=0.5"][..]),
             c("dual scattering", &["shading.multiple_scattering=dual"][..]),
-            c("preset preview, dual scattering", &["preset=preview", "shading.multiple_scattering=dual"][..]),
-            c("preset final, dual scattering", &["preset=final", "shading.multiple_scattering=dual"][..]),
+            c("dual scattering, weighted blended transparency", &["shading.multiple_scattering=dual", "transparency.method=weighted_blended"][..]),
+            c("dual scattering, exact transparency", &["shading.multiple_scattering=dual", "transparency.method=reference"][..]),
         ],
-    }
+    };
+    let presets: &[(&'static str, &'static [&'static str])] = match level {
+        Level::Full => &[
+            ("preset preview, dual scattering", &["preset=preview", "shading.multiple_scattering=dual"]),
+            ("preset lookdev, dual scattering", &["preset=lookdev", "shading.multiple_scattering=dual"]),
+            ("preset final, dual scattering", &["preset=final", "shading.multiple_scattering=dual"]),
+        ],
+        _ => &[("preset preview", &["preset=preview"]), ("preset lookdev", &["preset=lookdev"]), ("preset final", &["preset=final"])],
+    };
+    rows.extend(presets.iter().map(|&(label, overrides)| c(label, overrides)));
+    rows
 }
 
 /// Sizes of a run.
@@ -141,6 +150,12 @@ pub struct Table {
     pub rows: Vec<Row>,
     /// Wall time of the run (s).
     pub seconds: f64,
+    /// The 1-minute load average at the start and the end (the machine's other work slows both renderers).
+    pub load: (f32, f32),
+}
+
+fn load_average() -> f32 {
+    std::fs::read_to_string("/proc/loadavg").ok().and_then(|s| s.split_whitespace().next()?.parse().ok()).unwrap_or(f32::NAN)
 }
 
 fn level_overrides(level: Level) -> &'static [&'static str] {
@@ -165,20 +180,28 @@ fn open(subject: &Subject, sizes: &Sizes, extra: &[&str]) -> Result<groom::Scene
     groom::scene(groom::open(Some(&path), &all)?)
 }
 
-/// Median frame time of `frames` frames after a warm-up frame (ms), and the last frame's beauty.
+/// Median frame time of `frames` frames after a warm-up frame (ms; the warm-up's own passes when it took over 5 s or `frames = 0`), and the last frame's beauty.
 pub fn render(r: &Renderer, scene: &groom::Scene, frames: usize) -> Result<(f64, Vec<f32>), TableError> {
     let g = &scene.loaded.groom;
     let req = Request { width: g.outputs.width, height: g.outputs.height, layers: vec![Layer::Beauty], floor: false };
     let mut times = vec![];
     let mut beauty = vec![];
-    // One warm-up frame (pipelines compile), then the timed ones.
-    for i in 0..=frames {
+    // One warm-up frame (pipelines compile; the frame's own passes leave the compile out), then the timed ones. A
+    // warm-up of over 5 s (exact transparency on lavapipe) is the one timed frame.
+    let mut want = frames;
+    let mut i = 0;
+    while i <= want {
+        let t = std::time::Instant::now();
         let (prepared, interpolate) = r.prepare(scene)?;
         let frame = r.render(g, &prepared, &req)?;
-        if i > 0 {
+        if i == 0 && t.elapsed().as_secs_f64() > 5.0 {
+            want = 0;
+        }
+        if i > 0 || want == 0 {
             times.push(interpolate.ms + frame.passes.iter().filter(|p| p.id.counts_in_frame()).map(|p| p.ms).sum::<f64>());
         }
         beauty = frame.layer(&Layer::Beauty).unwrap_or(&[]).to_vec();
+        i += 1;
     }
     times.sort_by(f64::total_cmp);
     Ok((times[times.len() / 2], beauty))
@@ -188,7 +211,7 @@ pub fn render(r: &Renderer, scene: &groom::Scene, frames: usize) -> Result<(f64,
 pub fn run(r: &Renderer, quick: bool, tick: &mut dyn FnMut(&str)) -> Result<Table, TableError> {
     let t = std::time::Instant::now();
     let sizes = Sizes::new(quick);
-    let mut table = Table { adapter: r.gpu.describe(), size: (sizes.width, sizes.height), bounces: sizes.bounces, shots: vec![], rows: vec![], seconds: 0.0 };
+    let mut table = Table { adapter: r.gpu.describe(), size: (sizes.width, sizes.height), bounces: sizes.bounces, shots: vec![], rows: vec![], seconds: 0.0, load: (load_average(), 0.0) };
     for subject in &SUBJECTS {
         for level in [Level::Direct, Level::Shadows, Level::Full] {
             let scene = open(subject, &sizes, level_overrides(level))?;
@@ -210,6 +233,7 @@ pub fn run(r: &Renderer, quick: bool, tick: &mut dyn FnMut(&str)) -> Result<Tabl
         }
     }
     table.seconds = t.elapsed().as_secs_f64();
+    table.load.1 = load_average();
     Ok(table)
 }
 
@@ -221,7 +245,7 @@ impl Table {
         let blender = self.shots.first().map(|s| s.reference.blender.clone()).unwrap_or_default();
         let samples = self.shots.first().map(|s| s.reference.samples).unwrap_or(0);
         s.push_str(&format!(
-            "Made by `comb reference table --tradeoffs docs/TRADEOFFS.md` ({:.0} s) on {}, against Blender {blender} Cycles on the CPU: \
+            "Made by `comb reference table --tradeoffs docs/TRADEOFFS.md` ({:.0} s, load average {:.1} at the start and {:.1} at the end) on {}, against Blender {blender} Cycles on the CPU: \
              {}x{}, {samples} samples per pixel x 2 seeds per shot, {} bounces at the multiple-scattering level. \
              Cycles renders the same strands (comb's CPU twin), camera, point light (no falloff) and fibre (Principled Hair BSDF, model Chiang: \
              Roughness = beta_m, Radial Roughness = beta_n, IOR = eta, Offset = -alpha, comb's absorption coefficient, Coat = 0), \
@@ -229,12 +253,12 @@ impl Table {
              an RMSE near the floor is no measured difference. comb runs its physical model with ka = 0 unless a row says otherwise. \
              comb's time is the median frame (interpolation + every pass, GPU timestamps) on this adapter; Cycles' is one seed's render. \
              The ratio is comb's mean luminance over Cycles'.\n\n",
-            self.seconds, self.adapter, self.size.0, self.size.1, self.bounces
+            self.seconds, self.load.0, self.load.1, self.adapter, self.size.0, self.size.1, self.bounces
         ));
         for shot in &self.shots {
             let cycles_s = shot.reference.seconds.first().copied().unwrap_or(f64::NAN);
             s.push_str(&format!(
-                "### {}, {}\n\nCycles: {:.1} s per seed, noise floor RMSE {:.5}.\n\n| comb configuration | comb ms | Cycles / comb time | RMSE | PSNR dB | luminance ratio |\n|---|---:|---:|---:|---:|---:|\n",
+                "### {}, {}\n\nCycles: {:.2} s per seed, noise floor RMSE {:.5}.\n\n| comb configuration | comb ms | Cycles / comb time | RMSE | PSNR dB | luminance ratio |\n|---|---:|---:|---:|---:|---:|\n",
                 shot.groom,
                 shot.level.name(),
                 cycles_s,
@@ -256,7 +280,7 @@ impl Table {
             }
             s.push('\n');
         }
-        s.push_str(END);
+        s.push_str(&crate::export::sections::end(SECTION));
         s.push('\n');
         s
     }
@@ -265,36 +289,6 @@ impl Table {
 /// Replace the ground-truth section of `path` with `section` (appended when the file has none).
 pub fn splice_into(path: &Path, section: &str) -> Result<(), TableError> {
     let old = std::fs::read_to_string(path).map_err(|e| TableError::Io(path.display().to_string(), e))?;
-    let text = splice(&old, section);
+    let text = crate::export::sections::splice(&old, SECTION, section);
     crate::export::atomic::write_atomic(path, text.as_bytes()).map_err(|e| TableError::Io(path.display().to_string(), e))
-}
-
-/// `old` with its ground-truth section replaced by `section`, or `section` appended.
-pub fn splice(old: &str, section: &str) -> String {
-    match (old.find(BEGIN), old.find(END)) {
-        (Some(a), Some(b)) if b > a => format!("{}{}{}", &old[..a], section.trim_end(), &old[b + END.len()..]),
-        _ => format!("{}\n\n{}", old.trim_end(), section),
-    }
-}
-
-/// The ground-truth section of a document, if it has one (kept by `comb bench --tradeoffs`, which rewrites the rest).
-pub fn section(doc: &str) -> Option<&str> {
-    match (doc.find(BEGIN), doc.find(END)) {
-        (Some(a), Some(b)) if b > a => Some(&doc[a..b + END.len()]),
-        _ => None,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn splice_replaces_the_section_and_keeps_the_rest() {
-        let first = splice("# Doc\n\ntext\n", &format!("{BEGIN}\nA\n{END}\n"));
-        assert!(first.starts_with("# Doc\n\ntext\n\n"));
-        assert_eq!(section(&first), Some(format!("{BEGIN}\nA\n{END}").as_str()));
-        let second = splice(&format!("{first}\n## After\n"), &format!("{BEGIN}\nB\n{END}\n"));
-        assert!(second.contains("\nB\n") && !second.contains("\nA\n") && second.contains("## After"), "{second}");
-    }
 }

@@ -1,6 +1,6 @@
 //! CPU twin of the hair shading point and the vertex shading stage (shaders/shading/hair.wgsl, shaders/shade_strands.wgsl): frame uniforms, the shading model, a strand vertex (position, tangent), its strand's colour variation and the light's transmittance in; linear radiance before opacity out.
 
-use super::shading::{kajiya_kay, physical, seed_marschner};
+use super::shading::{dual, kajiya_kay, physical, seed_marschner};
 use crate::gpu::types::FrameUniforms;
 use glam::Vec3;
 
@@ -33,8 +33,29 @@ pub fn shade_point(u: &FrameUniforms, model: u32, position: Vec3, tangent: Vec3,
     }
 }
 
-/// `shade_strands`: a strand vertex standing for the whole fibre width (the physical model averaged over h; the others do not depend on h).
-pub fn shade_vertex(u: &FrameUniforms, model: u32, position: Vec3, tangent: Vec3, variation: f32, transmittance: f32) -> Vec3 {
+/// `shade_multiple`: the physical model's dual scattering at a point (0 for the other models or when `dual` is off),
+/// given the light's (direct transmittance, mean optical depth) `light_in`.
+pub fn shade_multiple(u: &FrameUniforms, model: u32, dual_on: bool, position: Vec3, tangent: Vec3, light_in: [f32; 2]) -> Vec3 {
+    if model != 2 || !dual_on {
+        return Vec3::ZERO;
+    }
+    let v = safe_normalize(Vec3::from(u.camera_position) - position, Vec3::Z);
+    let l = safe_normalize(Vec3::from(u.light_position) - position, v);
+    let t = safe_normalize(tangent, Vec3::Y);
+    let (x, y, z) = physical::frame(t, v);
+    let wo = Vec3::new(v.dot(x), v.dot(y), v.dot(z));
+    let wi = Vec3::new(l.dot(x), l.dot(y), l.dot(z));
+    let p = physical::PhysicalParams { beta_m: u.beta_m, beta_n: u.beta_n, alpha_deg: u.alpha_deg, eta: u.eta, sigma_a: Vec3::from(u.sigma_a), ka: u.ka };
+    Vec3::from(u.light_color) * u.light_intensity * dual::shade(&u.dual.0, &physical::lobes(&p), u.alpha_deg, u.opacity, wo, wi, light_in[0], light_in[1])
+}
+
+/// `shade_strands`: a strand vertex standing for the whole fibre width (the physical model averaged over h, plus its
+/// dual scattering once; the others do not depend on h). `light_in` is (direct transmittance, mean optical depth).
+pub fn shade_vertex(u: &FrameUniforms, model: u32, dual_on: bool, position: Vec3, tangent: Vec3, variation: f32, light_in: [f32; 2]) -> Vec3 {
+    shade_vertex_single(u, model, position, tangent, variation, light_in[0]) + shade_multiple(u, model, dual_on, position, tangent, light_in)
+}
+
+fn shade_vertex_single(u: &FrameUniforms, model: u32, position: Vec3, tangent: Vec3, variation: f32, transmittance: f32) -> Vec3 {
     if model == 2 {
         0.5 * GAUSS_LEGENDRE_8.iter().fold(Vec3::ZERO, |acc, &(x, w)| {
             acc + w * (shade_point(u, model, position, tangent, -x, variation, transmittance) + shade_point(u, model, position, tangent, x, variation, transmittance))

@@ -14,7 +14,8 @@ const MODULES: &[(&str, &[&str])] = &[
     ("render", &["groom", "gpu", "twin", "export"]),
     ("bench", &["render", "groom", "gpu", "twin", "export"]),
     ("view", &["render", "groom", "gpu", "twin", "export", "reload"]),
-    ("cli", &["bench", "view", "render", "groom", "gpu", "twin", "export", "reload"]),
+    ("reference", &["render", "groom", "gpu", "twin", "export"]),
+    ("cli", &["bench", "view", "reference", "render", "groom", "gpu", "twin", "export", "reload"]),
 ];
 
 /// render/'s own layers, bottom to top: a file may import its own layer and those below.

@@ -10,7 +10,7 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 /// Blender's Python, or None when the setup skipped Blender on purpose.
-fn blender() -> Option<PathBuf> {
+pub fn blender() -> Option<PathBuf> {
     if std::env::var("COMB_SKIP_BLENDER").as_deref() == Ok("1") {
         eprintln!("COMB_SKIP_BLENDER=1: Blender round-trip test skipped");
         return None;

@@ -267,23 +267,46 @@ pub fn render(overrides: &[&str], layers: Vec<Layer>) -> (comb::render::Frame, g
 #[test]
 fn vertex_shading_matches_the_cpu_twin() {
     // shading.rate = vertex: the shade_strands stage against reference::hair::shade_vertex at the
-    // GPU's own interpolated vertices. Tolerance as for the models themselves (lavapipe's
-    // transcendentals): every value within 5e-3 relative, 99 % within 1e-3.
-    for (model, name) in ["kajiya_kay", "seed_marschner", "physical"].iter().enumerate() {
+    // GPU's own interpolated vertices (and, with shadows, the GPU's own transmittance and optical depth
+    // per drawn vertex: the physical model's dual scattering reads both). Tolerance as for the models
+    // themselves (lavapipe's transcendentals): every value within 5e-3 relative, 99 % within 1e-3.
+    let cases = [
+        (0u32, "kajiya_kay", false, "shadows.enabled=false"),
+        (1, "seed_marschner", false, "shadows.enabled=false"),
+        (2, "physical", false, "shadows.enabled=false"),
+        (2, "physical", true, "shadows.enabled=false"),
+        (2, "physical", true, "shadows.enabled=true"),
+    ];
+    for (model, name, dual, shadows) in cases {
         let m = format!("shading.model={name}");
-        let s = scene(&["guides.count=30", "strands.per_guide=4", "outputs.width=64", "outputs.height=48", "shadows.enabled=false", "shading.rate=vertex", "strands.color_variation=1", &m]);
+        let ms = format!("shading.multiple_scattering={}", if dual { "dual" } else { "off" });
+        let s = scene(&["guides.count=30", "strands.per_guide=4", "outputs.width=64", "outputs.height=48", shadows, "shading.rate=vertex", "strands.color_variation=1", &m, &ms]);
+        let name = format!("{name} ({ms}, {shadows})");
         let g = &s.loaded.groom;
         let r = renderer();
         let (prepared, _) = r.prepare(&s).unwrap();
         r.render(g, &prepared, &Request { width: 64, height: 48, layers: vec![Layer::Beauty], floor: false }).unwrap();
         let colors = r.read_strand_colors(&prepared).unwrap();
         let (verts, attrs) = r.read_strands(&prepared).unwrap();
+        let light_in = r.read_strand_transmittance(&prepared).unwrap();
         drop(r);
         let u = comb::render::uniforms::frame_uniforms(g, &comb::render::camera::Camera::orbit(&g.camera, 64, 48), 64, 48);
         let per = g.strands.vertices as usize;
+        let step = comb::render::shadow::vertex_step(g);
         let (mut worst, mut loose) = (0.0f32, 0usize);
+        let mut multiple = 0.0f32;
         for (i, v) in verts.iter().enumerate() {
-            let cpu = comb::twin::hair::shade_vertex(&u, model as u32, Vec3::from(v.position), Vec3::from(v.tangent), attrs[i / per].variation, 1.0);
+            let at = if g.shadows.enabled {
+                let (lo, hi, t) = comb::twin::hair::transmittance_span((i % per) as u32, per as u32, step);
+                let base = i - i % per;
+                let (a, b) = (light_in[base + lo as usize], light_in[base + hi as usize]);
+                [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t]
+            } else {
+                [1.0, 0.0]
+            };
+            let (p, tn) = (Vec3::from(v.position), Vec3::from(v.tangent));
+            multiple += comb::twin::hair::shade_multiple(&u, model, dual, p, tn, at).x;
+            let cpu = comb::twin::hair::shade_vertex(&u, model, dual, p, tn, attrs[i / per].variation, at);
             for c in 0..3 {
                 let rel = (colors[i][c] - cpu[c]).abs() / cpu[c].abs().max(1e-2);
                 worst = worst.max(rel);
@@ -292,6 +315,7 @@ fn vertex_shading_matches_the_cpu_twin() {
             }
         }
         eprintln!("{name}: worst relative difference {worst:e}, {loose} of {} values above 1e-3", verts.len() * 3);
+        assert_eq!(multiple > 0.0, dual, "{name}: dual scattering adds light exactly when it is on");
         assert!(loose * 100 <= verts.len() * 3, "{name}: {loose} values above 1e-3 relative");
     }
 }

@@ -12,6 +12,7 @@ pub mod hostile;
 pub mod import;
 pub mod interpolate;
 pub mod placement;
+pub mod reference;
 pub mod reload;
 pub mod schema;
 pub mod shadows;

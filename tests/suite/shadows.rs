@@ -79,7 +79,7 @@ fn the_strand_shadow_stage_writes_only_the_vertices_the_light_drew() {
     let (prepared, _) = r.prepare(&s).unwrap();
     let g = &s.loaded.groom;
     r.render(g, &prepared, &Request { width: 32, height: 24, layers: vec![Layer::Beauty], floor: false }).unwrap();
-    let t = r.read_strand_transmittance(&prepared).unwrap();
+    let t: Vec<f32> = r.read_strand_transmittance(&prepared).unwrap().iter().map(|v| v[0]).collect();
     drop(r);
     let drawn = |k: usize| k % 3 == 0 || k == 19;
     let shadowed_drawn = t.iter().enumerate().filter(|(i, v)| drawn(i % 20) && **v < 0.999).count();

@@ -31,6 +31,7 @@ pub const BINS: usize = 16;
 pub const PER_BIN: usize = 6;
 /// `vec4`s in the table: the bins, then `(mean a_f over the bins, 1)` (the scalp's forward-scattered light).
 pub const TABLE: usize = BINS * PER_BIN + 1;
+const _: () = assert!(TABLE == crate::gpu::types::DUAL_TABLE, "the frame uniforms' table size");
 /// Zinke's density factor of forward scattering.
 pub const D_F: f32 = 0.7;
 /// Zinke's density factor of back-scattering.
