@@ -634,7 +634,7 @@ section! {
         enabled: bool = true => other;
         /// Deep opacity maps, or the many-layer reference they are scored against.
         method: ShadowMethod = ShadowMethod::DeepOpacity => other;
-        /// What the maps' opacity means: strands (default: each crossing transmits what the strand's opacity lets through, matching Cycles' ray-traced shadows within 3 % on the hairball) or the seed's intensity constant.
+        /// What the maps' opacity means: strands (default: each crossing transmits what the strand's opacity lets through; on the hairball shadowed direct light came within 3 % of Cycles' ray-traced shadows, the seed's intensity 10 was 41 % darker: docs/TRADEOFFS.md) or the seed's intensity constant.
         transmittance: ShadowTransmittance = ShadowTransmittance::Strands => other;
         /// Shadow intensity k of shadows.transmittance = intensity: transmittance = exp(-k x summed opacity).
         intensity: f32 = 10.0 => num(0, 50, "");

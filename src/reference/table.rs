@@ -255,6 +255,7 @@ impl Table {
              The ratio is comb's mean luminance over Cycles'.\n\n",
             self.seconds, self.load.0, self.load.1, self.adapter, self.size.0, self.size.1, self.bounces
         ));
+        s.push_str(&self.summary());
         for shot in &self.shots {
             let cycles_s = shot.reference.seconds.first().copied().unwrap_or(f64::NAN);
             s.push_str(&format!(
@@ -281,6 +282,45 @@ impl Table {
             s.push('\n');
         }
         s.push_str(&crate::export::sections::end(SECTION));
+        s.push('\n');
+        s
+    }
+}
+
+impl Table {
+    fn row(&self, groom: &str, level: Level, config: &str) -> Option<&Row> {
+        self.rows.iter().find(|r| r.groom == groom && r.level == level && r.config == config)
+    }
+
+    fn cycles_seconds(&self, groom: &str, level: Level) -> f64 {
+        self.shots.iter().find(|s| s.groom == groom && s.level == level).and_then(|s| s.reference.seconds.first().copied()).unwrap_or(f64::NAN)
+    }
+
+    /// What the rows say, per groom: the gaps this table was built to measure, with this run's numbers.
+    fn summary(&self) -> String {
+        let mut s = String::from("What this run measured (luminance ratio comb / Cycles; RMSE):
+
+");
+        let fmt = |r: Option<&Row>| r.map(|r| format!("{:.3} ({:.5})", r.score.luminance_ratio, r.score.rmse)).unwrap_or_else(|| "-".into());
+        for subject in &SUBJECTS {
+            let g = subject.name;
+            let best = self.rows.iter().filter(|r| r.groom == g && r.level == Level::Full).min_by(|a, b| a.score.rmse.total_cmp(&b.score.rmse));
+            let final_dual = self.row(g, Level::Full, "preset final, dual scattering");
+            s.push_str(&format!(
+                "- **{g}**: shadowed direct light with transmittance from strand opacity {}, with the seed's k = 10 {};                  against full multiple scattering, no multiple scattering {}, the seed's ambient ka = 0.5 {}, dual scattering {},                  dual with weighted blended transparency {}, preset final with dual scattering {} at {:.0} ms against Cycles' {:.1} s                  ({:.1}x faster); lowest RMSE: {}.\n",
+                fmt(self.row(g, Level::Shadows, "defaults (transmittance from strand opacity)")),
+                fmt(self.row(g, Level::Shadows, "the seed's shadows.intensity = 10")),
+                fmt(self.row(g, Level::Full, "no multiple scattering")),
+                fmt(self.row(g, Level::Full, "no multiple scattering, ambient ka = 0.5")),
+                fmt(self.row(g, Level::Full, "dual scattering")),
+                fmt(self.row(g, Level::Full, "dual scattering, weighted blended transparency")),
+                fmt(final_dual),
+                final_dual.map(|r| r.comb_ms).unwrap_or(f64::NAN),
+                self.cycles_seconds(g, Level::Full),
+                self.cycles_seconds(g, Level::Full) * 1e3 / final_dual.map(|r| r.comb_ms).unwrap_or(f64::NAN),
+                best.map(|r| r.config.as_str()).unwrap_or("-"),
+            ));
+        }
         s.push('\n');
         s
     }

@@ -9,7 +9,7 @@ use super::compute_raster::{ComputeRaster, AUTO_MAX_LAYERS, AUTO_MAX_LIGHT_MAP};
 use super::record::{Layer, PassId, Request};
 use super::scene::SceneShape;
 use super::shadow::{self, LAYERS_PER_PASS};
-use crate::groom::schema::{Groom, Raster, ShadingRate, ShadowMethod, TransparencyMethod};
+use crate::groom::schema::{Groom, MultipleScattering, Raster, ShadingModel, ShadingRate, ShadowMethod, ShadowTransmittance, TransparencyMethod};
 use glam::Vec3;
 
 /// What the adapter can do that changes the plan.
@@ -57,6 +57,8 @@ pub struct LightPlan {
     pub layers: u32,
     /// Who draws Z0 and opacity.
     pub raster: RasterChoice,
+    /// What the maps' opacity means (shadows.transmittance).
+    pub transmittance: &'static str,
 }
 
 impl LightPlan {
@@ -100,6 +102,8 @@ pub struct FramePlan {
     pub shadow_lookup: bool,
     /// The shading model once per strand vertex (`shading.rate = vertex`).
     pub shade_vertices: bool,
+    /// Multiple scattering, and why (dual scattering runs inside the shading passes: no pass of its own).
+    pub scattering: &'static str,
     /// The hair's compositing.
     pub hair: HairPath,
     /// A depth-only hair pass: the depth layer is asked and the path writes no hair depth.
@@ -121,6 +125,10 @@ impl FramePlan {
             map_size: groom.shadows.map_size,
             layers: shadow::layer_count(groom),
             raster: light_raster(groom, shape, caps),
+            transmittance: match groom.shadows.transmittance {
+                ShadowTransmittance::Strands => "transmittance from strand opacity (optical depth)",
+                ShadowTransmittance::Intensity => "transmittance exp(-shadows.intensity x opacity)",
+            },
         });
         let method = groom.transparency.method;
         let hair = match method {
@@ -135,6 +143,12 @@ impl FramePlan {
             size: (req.width, req.height),
             shadow_lookup: groom.shadows.enabled,
             shade_vertices: groom.shading.rate == ShadingRate::Vertex,
+            scattering: match (groom.shading.multiple_scattering, groom.shading.model) {
+                (MultipleScattering::Off, _) => "off (shading.multiple_scattering)",
+                (MultipleScattering::Dual, ShadingModel::Physical) if groom.shadows.enabled => "dual scattering: forward scattering from the deep opacity maps, local back-scattering",
+                (MultipleScattering::Dual, ShadingModel::Physical) => "dual scattering: local back-scattering only (shadows.enabled is false: no maps to count strands with)",
+                (MultipleScattering::Dual, _) => "off: dual scattering is the physical model's (shading.model is not physical)",
+            },
             hair_depth: depth_asked && matches!(hair, HairPath::Weighted | HairPath::FragmentLists),
             exact_layer: req.layers.contains(&Layer::Reference) && method != TransparencyMethod::Reference,
             shadow_view: req.layers.contains(&Layer::Shadow),
@@ -217,10 +231,11 @@ impl FramePlan {
         };
         let mut out = String::from("plan:\n");
         match &self.light {
-            Some(l) => out += &format!("  shadows       {}: deep opacity maps {}², {} layers, {}\n", l.why, l.map_size, l.layers, raster(&l.raster)),
+            Some(l) => out += &format!("  shadows       {}: deep opacity maps {}², {} layers, {}, {}\n", l.why, l.map_size, l.layers, raster(&l.raster), l.transmittance),
             None => out += "  shadows       off: shadows.enabled is false and no shadow or opacity layer is asked\n",
         }
         out += &format!("  shading       {}\n", if self.shade_vertices { "once per strand vertex (shading.rate = vertex)" } else { "per fragment (shading.rate = fragment)" });
+        out += &format!("  scattering    {}\n", self.scattering);
         let hair = match &self.hair {
             HairPath::Opaque => "opaque".to_string(),
             HairPath::AlphaBlend => "alpha_blend, unsorted".to_string(),
