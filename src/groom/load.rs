@@ -191,9 +191,14 @@ fn section_name(struct_name: &str) -> String {
     }
 }
 
-/// Find `section: ... field:` in the text, for locating semantic errors (best effort).
+/// Find `section: ... field:` in the text, for locating semantic errors (best effort). A list entry's field
+/// (`animation.keys[2].value`) is the entry's n-th `field:` after `section: ... list:` (every entry writes it).
 pub fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
     let (section, field) = path.split_once('.').unwrap_or(("", path));
+    let entry = field.split_once('[').and_then(|(list, rest)| {
+        let (index, key) = rest.split_once("].")?;
+        Some((list, index.parse::<usize>().ok()?, key))
+    });
     let find_key = |from: usize, key: &str| -> Option<usize> {
         let mut start = from;
         while let Some(i) = text[start..].find(key) {
@@ -208,7 +213,16 @@ pub fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
         None
     };
     let from = if section.is_empty() { 0 } else { find_key(0, section)? };
-    let at = find_key(from, field)?;
+    let at = match entry {
+        None => find_key(from, field)?,
+        Some((list, index, key)) => {
+            let mut at = find_key(from, list)?;
+            for _ in 0..=index {
+                at = find_key(at + 1, key)?;
+            }
+            at
+        }
+    };
     let line = text[..at].matches('\n').count() + 1;
     let col = at - text[..at].rfind('\n').map(|i| i + 1).unwrap_or(0) + 1;
     Some((line, col))
@@ -274,6 +288,7 @@ pub fn validate(groom: &Groom, where_is: &dyn Fn(&str) -> String) -> Result<()> 
     }
     // Layer names and counts are checked here, with the location, so `check` refuses what `render` would.
     super::outputs::requested(groom).map_err(|message| GroomError::Invalid { file: where_is("outputs.layers"), path: "outputs.layers".into(), message })?;
+    super::animation::validate_keys(groom, &|i, field| where_is(&format!("animation.keys[{i}].{field}")))?;
     Ok(())
 }
 
@@ -356,6 +371,11 @@ pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
         set(groom, &parts);
         return Ok(path.to_string());
     }
+    if spec.ty == "Vec<Key>" {
+        // A RON list, as the file writes it: --set 'animation.keys=[(path: "light.intensity", frame: 1, value: 2)]'.
+        groom.animation.keys = ron_options().from_str(value).map_err(|e| err(format!("{} (a RON list of (path, frame, value, interp))", e.code)))?;
+        return Ok(path.to_string());
+    }
     let json_value = match spec.ty.as_str() {
         "bool" => match value {
             "true" => serde_json::Value::Bool(true),
@@ -430,7 +450,9 @@ pub fn load_text_named(text: &str, origin: Origin, overrides: &[String], name: O
         overridden.push((apply_override(&mut groom, arg)?, arg.clone()));
     }
     let where_is = |path: &str| -> String {
-        if let Some((_, arg)) = overridden.iter().rev().find(|(p, _)| p == path) {
+        // A list entry's field (`animation.keys[0].value`) comes from the override of its list, when there is one.
+        let list = path.split_once('[').map_or(path, |(list, _)| list);
+        if let Some((_, arg)) = overridden.iter().rev().find(|(p, _)| p == path || p == list) {
             return format!("--set {arg}");
         }
         match locate(text, path) {

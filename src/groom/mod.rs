@@ -1,5 +1,6 @@
 //! The asset side of comb, with no GPU, window or command line: groom file in, validated settings, scalp mesh, hair map and baked guides out.
 
+pub mod animation;
 pub mod baked;
 pub mod bind;
 pub mod blend;

@@ -5,6 +5,7 @@
 //! and the rows of [`fields`], which validation, `comb schema`, the docs and the
 //! viewer's sliders all read. Adding a field is adding one line here.
 
+pub use super::animation::Key;
 use serde::{Deserialize, Serialize};
 use std::sync::OnceLock;
 
@@ -641,6 +642,22 @@ section! {
     }
 }
 
+section! {
+    /// Frame-range animation (`comb render --frames`, `comb farm`): frame f is a pure function of the groom and f. A render without `--frames` is the groom as written.
+    pub struct Animation in animation {
+        /// The frame at which the turntable and the light orbit start: there the camera and light are where the file puts them.
+        start_frame: u32 = 1 => num(0, 1000000, "frame");
+        /// Frames one turn takes: frame start_frame + period_frames has turned by turntable_degrees (and light_orbit_degrees), so a 360 degree turn over frames 1-120 never shows the same view twice.
+        period_frames: u32 = 120 => num(1, 1000000, "frames");
+        /// Camera yaw added per period (360: a turntable; 0: off), about camera.target; the yaw is wrapped into -180 ..= 180.
+        turntable_degrees: f32 = 0.0 => num(-3600, 3600, "degrees");
+        /// The light turned about the vertical axis through camera.target per period (0: off).
+        light_orbit_degrees: f32 = 0.0 => num(-3600, 3600, "degrees");
+        /// Keyed values of numeric fields: [(path: "light.intensity", frame: 1, value: 1.0, interp: smooth), ...]; value is a number or a tuple, interp (linear, smooth) says how it moves to the path's next key; before the first key and after the last it holds. Every path must be a numeric `comb schema` field (not animation.* or outputs.*), every value inside its range.
+        keys: Vec<Key> = Vec::new() => other;
+    }
+}
+
 impl Camera {
     /// The orbit camera's eye: `distance` from `target`, yawed about +Y (0 looks down -Z) and pitched up from the horizon.
     pub fn eye(&self) -> glam::Vec3 {
@@ -717,6 +734,9 @@ pub struct Groom {
     /// Outputs.
     #[serde(default)]
     pub outputs: Outputs,
+    /// Animation over a frame range.
+    #[serde(default)]
+    pub animation: Animation,
 }
 
 impl Default for Groom {
@@ -741,6 +761,7 @@ impl Default for Groom {
             transparency: Transparency::default(),
             shadows: Shadows::default(),
             outputs: Outputs::default(),
+            animation: Animation::default(),
         }
     }
 }
@@ -788,6 +809,7 @@ pub fn fields() -> &'static [FieldSpec] {
         all.extend(Transparency::field_specs());
         all.extend(Shadows::field_specs());
         all.extend(Outputs::field_specs());
+        all.extend(Animation::field_specs());
         all
     })
 }
@@ -815,4 +837,5 @@ pub const SECTIONS: &[&str] = &[
     "transparency",
     "shadows",
     "outputs",
+    "animation",
 ];
