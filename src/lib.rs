@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod cli;
 pub mod export;
+pub mod farm;
 pub mod gpu;
 pub mod groom;
 pub mod reload;

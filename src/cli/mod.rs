@@ -8,6 +8,8 @@ use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod farm;
+
 /// comb: groom files to baked guides, USD curves and (soon) rendered hair.
 #[derive(Parser, Debug)]
 #[command(name = "comb", version, about, long_about = None, propagate_version = true)]
@@ -86,6 +88,18 @@ pub enum Command {
         /// Use the first adapter whose name contains this (also env COMB_ADAPTER).
         #[arg(long)]
         adapter: Option<String>,
+        /// Render a frame range of the groom's animation: 1-120, 1-120x5 (every 5th), 7, or 1,5,10-20; -o and --png then take a frame placeholder (out/t.####.exr or out/t.%04d.exr). Complete frames are skipped.
+        #[arg(long, value_name = "RANGE", value_parser = farm::parse_frames)]
+        frames: Option<crate::farm::frames::Frames>,
+        /// With --frames: re-render frames whose outputs are already complete.
+        #[arg(long, requires = "frames")]
+        force: bool,
+    },
+    /// Render frame ranges on a Slurm cluster: job arrays, their status, collecting and resubmitting missing frames, review movies.
+    Farm {
+        /// What to do.
+        #[command(subcommand)]
+        command: farm::FarmCommand,
     },
     /// Re-render a groom to an EXR (and PNG) every time it, its mesh or its hair map is saved; invalid saves are logged and the old files kept.
     Watch {
@@ -280,7 +294,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             );
             Ok(())
         }
-        Command::Render { mut groom, output, png, width, height, layers, timings, explain, adapter } => {
+        Command::Farm { command } => farm::run(command),
+        Command::Render { mut groom, output, png, width, height, layers, timings, explain, adapter, frames, force } => {
             if let Some(w) = width {
                 groom.overrides.push(format!("outputs.width={w}"));
             }
@@ -291,6 +306,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 groom.overrides.push(format!("outputs.layers={}", l.join(",")));
             }
             let input = open(&groom)?;
+            if let Some(frames) = frames {
+                return farm::render_frames(input, &groom, &frames.0, &output, png.as_deref(), force, timings, adapter.as_deref());
+            }
             check_outputs(&[Some(&output), png.as_ref()], &groom, input.groom())?;
             let name = input.groom().origin.display_name();
             crate::render::output::preflight(&input.groom().groom, input.guide_count(), &name, None)?;
@@ -447,12 +465,12 @@ fn view(_: GroomArgs, _: Option<PathBuf>, _: Option<u64>, _: (u32, u32), _: Opti
     anyhow::bail!("this comb was built without the viewer (cargo feature `view`, on by default; it was built with --no-default-features): rebuild with `cargo build --release` or `--features view`, or use `comb watch` / `comb render` headless")
 }
 
-fn open(args: &GroomArgs) -> anyhow::Result<Input> {
+pub(crate) fn open(args: &GroomArgs) -> anyhow::Result<Input> {
     Ok(groom::open(args.input.as_deref(), &args.overrides)?)
 }
 
 /// Refuse outputs that are not regular files, or that are the groom, its mesh, hair map or curves file, or each other.
-fn check_outputs(outputs: &[Option<&PathBuf>], args: &GroomArgs, loaded: &groom::LoadedGroom) -> anyhow::Result<()> {
+pub(crate) fn check_outputs(outputs: &[Option<&PathBuf>], args: &GroomArgs, loaded: &groom::LoadedGroom) -> anyhow::Result<()> {
     let outputs: Vec<&Path> = outputs.iter().flatten().map(|p| p.as_path()).collect();
     let mut inputs: Vec<(PathBuf, &str)> = args.input.iter().map(|p| (p.clone(), "input groom")).collect();
     inputs.extend(loaded.assets());
@@ -460,7 +478,7 @@ fn check_outputs(outputs: &[Option<&PathBuf>], args: &GroomArgs, loaded: &groom:
     Ok(crate::export::atomic::check_outputs(&outputs, &inputs)?)
 }
 
-fn bake_scene(input: Input) -> anyhow::Result<Scene> {
+pub(crate) fn bake_scene(input: Input) -> anyhow::Result<Scene> {
     let spinner = indicatif::ProgressBar::new_spinner();
     spinner.set_message("baking guides");
     if input.groom().groom.guides.count > 50_000 {

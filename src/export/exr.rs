@@ -68,6 +68,12 @@ pub enum ExrError {
 /// Encode parts as a multi-part EXR (each part its own size; the display window is the
 /// first part's). Returns the bytes and warnings (clamped half overflow).
 pub fn encode(parts: &[Part]) -> std::result::Result<(Vec<u8>, Vec<String>), ExrError> {
+    encode_tagged(parts, None)
+}
+
+/// [`encode`], with a text attribute (ASCII `name`, `value`) in every part's header: a frame's "finished" marker
+/// (farm::sequence) that a reader checks without trusting the file's name.
+pub fn encode_tagged(parts: &[Part], tag: Option<(&str, &str)>) -> std::result::Result<(Vec<u8>, Vec<String>), ExrError> {
     let display = parts.first().map(|p| Vec2(p.width as usize, p.height as usize)).unwrap_or(Vec2(1, 1));
     let mut warnings = Vec::new();
     let mut layers = Vec::new();
@@ -95,7 +101,12 @@ pub fn encode(parts: &[Part]) -> std::result::Result<(Vec<u8>, Vec<String>), Exr
             };
             channels.push(AnyChannel::new(name.as_str(), samples));
         }
-        layers.push(Layer::new(size, LayerAttributes::named(part.name.as_str()), Encoding::SMALL_LOSSLESS, AnyChannels::sort(channels)));
+        let mut attributes = LayerAttributes::named(part.name.as_str());
+        if let Some((name, value)) = tag {
+            let text = |s: &str| Text::new_or_none(s).ok_or_else(|| ExrError::Encode(format!("attribute text `{s}` is not ASCII")));
+            attributes.other.insert(text(name)?, AttributeValue::Text(text(value)?));
+        }
+        layers.push(Layer::new(size, attributes, Encoding::SMALL_LOSSLESS, AnyChannels::sort(channels)));
     }
     let image = Image::from_layers(ImageAttributes::new(IntegerBounds::from_dimensions(display)), layers);
     let mut bytes = std::io::Cursor::new(Vec::new());
@@ -123,6 +134,24 @@ pub fn png_preview(width: u32, height: u32, rgba: &[f32]) -> std::result::Result
         .write_to(&mut out, image::ImageFormat::Png)
         .map_err(|e| e.to_string())?;
     Ok(out.into_inner())
+}
+
+/// Decode a whole EXR from memory (every part, every pixel: a truncated or corrupt file fails) and return the text
+/// attribute `name` of its first part, if it has one.
+pub fn decode_tag(bytes: &[u8], name: &str) -> std::result::Result<Option<String>, ExrError> {
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .all_layers()
+        .all_attributes()
+        .from_buffered(std::io::Cursor::new(bytes))
+        .map_err(|e| ExrError::Read(e.to_string()))?;
+    let first = image.layer_data.first().ok_or_else(|| ExrError::Read("no parts".into()))?;
+    Ok(first.attributes.other.iter().find(|(k, _)| k.to_string() == name).and_then(|(_, v)| match v {
+        AttributeValue::Text(t) => Some(t.to_string()),
+        _ => None,
+    }))
 }
 
 /// Read every part of an EXR file (any channels, flat samples) as f32 parts.
