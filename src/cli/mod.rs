@@ -239,9 +239,10 @@ fn private_runtime_dir() {
     }
 }
 
-/// 2 when the error is the user's input (a groom, an asset, a refused output path), 1 otherwise.
+/// 2 when the error is the user's input (a groom, an asset, a refused output path, a farm job directory that is not one), 1 otherwise.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
-    let input = |c: &(dyn std::error::Error + 'static)| c.downcast_ref::<GroomError>().is_some() || c.downcast_ref::<crate::export::atomic::OutputError>().is_some();
+    let bad_job = |c: &(dyn std::error::Error + 'static)| matches!(c.downcast_ref::<crate::farm::slurm::FarmError>(), Some(crate::farm::slurm::FarmError::BadJob(..)));
+    let input = |c: &(dyn std::error::Error + 'static)| c.downcast_ref::<GroomError>().is_some() || c.downcast_ref::<crate::export::atomic::OutputError>().is_some() || bad_job(c);
     if e.chain().any(input) { 2 } else { 1 }
 }
 

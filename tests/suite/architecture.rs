@@ -13,8 +13,9 @@ const MODULES: &[(&str, &[&str])] = &[
     ("reload", &["groom"]),
     ("render", &["groom", "gpu", "twin", "export"]),
     ("bench", &["render", "groom", "gpu", "twin", "export"]),
+    ("farm", &["render", "groom", "gpu", "twin", "export"]),
     ("view", &["render", "groom", "gpu", "twin", "export", "reload"]),
-    ("cli", &["bench", "view", "render", "groom", "gpu", "twin", "export", "reload"]),
+    ("cli", &["bench", "view", "farm", "render", "groom", "gpu", "twin", "export", "reload"]),
 ];
 
 /// render/'s own layers, bottom to top: a file may import its own layer and those below.

@@ -7,6 +7,7 @@ pub mod blender;
 pub mod cli;
 pub mod compute_raster;
 pub mod extremes;
+pub mod farm;
 pub mod gpu;
 pub mod hostile;
 pub mod import;
