@@ -68,12 +68,13 @@ pub enum ExrError {
 /// Encode parts as a multi-part EXR (each part its own size; the display window is the
 /// first part's). Returns the bytes and warnings (clamped half overflow).
 pub fn encode(parts: &[Part]) -> std::result::Result<(Vec<u8>, Vec<String>), ExrError> {
-    encode_tagged(parts, None)
+    encode_tagged(parts, None, true)
 }
 
 /// [`encode`], with a text attribute (ASCII `name`, `value`) in every part's header: a frame's "finished" marker
-/// (farm::sequence) that a reader checks without trusting the file's name.
-pub fn encode_tagged(parts: &[Part], tag: Option<(&str, &str)>) -> std::result::Result<(Vec<u8>, Vec<String>), ExrError> {
+/// (farm::sequence) that a reader checks without trusting the file's name. `parallel` compresses blocks on a thread
+/// pool (the bytes are the same either way); a frame range encodes on one thread beside the next frame's render.
+pub fn encode_tagged(parts: &[Part], tag: Option<(&str, &str)>, parallel: bool) -> std::result::Result<(Vec<u8>, Vec<String>), ExrError> {
     let display = parts.first().map(|p| Vec2(p.width as usize, p.height as usize)).unwrap_or(Vec2(1, 1));
     let mut warnings = Vec::new();
     let mut layers = Vec::new();
@@ -110,7 +111,9 @@ pub fn encode_tagged(parts: &[Part], tag: Option<(&str, &str)>) -> std::result::
     }
     let image = Image::from_layers(ImageAttributes::new(IntegerBounds::from_dimensions(display)), layers);
     let mut bytes = std::io::Cursor::new(Vec::new());
-    image.write().to_buffered(&mut bytes).map_err(|e| ExrError::Encode(e.to_string()))?;
+    let writer = image.write();
+    let writer = if parallel { writer } else { writer.non_parallel() };
+    writer.to_buffered(&mut bytes).map_err(|e| ExrError::Encode(e.to_string()))?;
     Ok((bytes.into_inner(), warnings))
 }
 
@@ -128,12 +131,15 @@ pub fn png_preview(width: u32, height: u32, rgba: &[f32]) -> std::result::Result
             [q(p[0]), q(p[1]), q(p[2])]
         })
         .collect();
-    let mut out = std::io::Cursor::new(Vec::new());
-    image::RgbImage::from_raw(width, height, pixels)
-        .ok_or("preview size mismatch")?
-        .write_to(&mut out, image::ImageFormat::Png)
-        .map_err(|e| e.to_string())?;
-    Ok(out.into_inner())
+    // Fast deflate with adaptive filters: 2 ms instead of 12 ms at 960x540 for 15 % more bytes (a frame range writes one per frame).
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    use image::ImageEncoder;
+    if pixels.len() != width as usize * height as usize * 3 {
+        return Err("preview size mismatch".into());
+    }
+    let mut out = Vec::new();
+    PngEncoder::new_with_quality(&mut out, CompressionType::Fast, FilterType::Adaptive).write_image(&pixels, width, height, image::ExtendedColorType::Rgb8).map_err(|e| e.to_string())?;
+    Ok(out)
 }
 
 /// Decode a whole EXR from memory (every part, every pixel: a truncated or corrupt file fails) and return the text

@@ -135,27 +135,37 @@ fn same_strands(a: &Groom, b: &Groom) -> bool {
     InterpolateParams::from_groom(a) == InterpolateParams::from_groom(b) && (sa.spread, sa.noise_amplitude, sa.radius) == (sb.spread, sb.noise_amplitude, sb.radius)
 }
 
+/// The calling thread at the lowest CPU priority (nice 19, this thread only): encoding a frame takes the cycles the
+/// renderer leaves, instead of slowing the next frame's render on a machine whose cores it keeps busy.
+fn lower_priority() {
+    // SAFETY: gettid and setpriority have no memory preconditions; on Linux a thread id names one thread here.
+    unsafe {
+        let tid = libc::syscall(libc::SYS_gettid) as libc::id_t;
+        libc::setpriority(libc::PRIO_PROCESS, tid, 19);
+    }
+}
+
 /// One rendered frame on its way to the writer thread.
 struct Encoded {
     frame: u32,
     key: String,
     render_ms: f64,
-    width: u32,
-    height: u32,
-    parts: Vec<exr::Part>,
-    beauty: Option<Vec<f32>>,
+    image: crate::render::Frame,
+    /// The beauty layer for the PNG when the EXR does not hold it.
+    extra_beauty: Option<Vec<f32>>,
 }
 
 /// Encode and write one frame, all files or none.
 fn write_frame(out: &Outputs, e: Encoded) -> anyhow::Result<Done> {
     let t = Instant::now();
-    let (bytes, warnings) = exr::encode_tagged(&e.parts, Some((TAG, &e.key)))?;
+    let (bytes, warnings) = exr::encode_tagged(&exr_parts(&e.image), Some((TAG, &e.key)), false)?;
     for w in warnings {
         eprintln!("warning: frame {}: {w}", e.frame);
     }
     let (exr_path, png_path) = out.paths(e.frame);
-    let preview = match (&png_path, &e.beauty) {
-        (Some(_), Some(beauty)) => Some(exr::png_preview(e.width, e.height, beauty).map_err(|m| anyhow::anyhow!(m))?),
+    let beauty = e.extra_beauty.as_deref().or_else(|| e.image.layer(&Layer::Beauty));
+    let preview = match (&png_path, beauty) {
+        (Some(_), Some(beauty)) => Some(exr::png_preview(e.image.width, e.image.height, beauty).map_err(|m| anyhow::anyhow!(m))?),
         _ => None,
     };
     let mut files: Vec<(&Path, &[u8])> = vec![(&exr_path, &bytes)];
@@ -175,6 +185,7 @@ pub fn render_sequence(renderer: &Renderer, input: Input, frames: &[u32], out: &
     let (tx, rx) = std::sync::mpsc::sync_channel::<Encoded>(1);
     std::thread::scope(|s| -> anyhow::Result<()> {
         let writer = s.spawn(move || -> anyhow::Result<Vec<Done>> {
+            lower_priority();
             let mut done = Vec::new();
             for e in rx {
                 let d = write_frame(out, e)?;
@@ -228,15 +239,14 @@ pub fn render_sequence(renderer: &Renderer, input: Input, frames: &[u32], out: &
                 let request = render_request(&g, false)?;
                 let t = Instant::now();
                 let frame = renderer.render(&g, prepared, &request)?;
-                let beauty = match (&out.png, frame.layer(&Layer::Beauty)) {
-                    (None, _) => None,
-                    (Some(_), Some(b)) => Some(b.to_vec()),
+                let extra_beauty = match (&out.png, frame.layer(&Layer::Beauty)) {
                     (Some(_), None) => Some(renderer.render(&g, prepared, &Request { layers: vec![Layer::Beauty], floor: false, ..request.clone() })?.layers.remove(0).1),
+                    _ => None,
                 };
                 let render_ms = t.elapsed().as_secs_f64() * 1e3;
                 report.rendered.push(f);
                 report.render_ms.push(render_ms);
-                let encoded = Encoded { frame: f, key, render_ms, width: frame.width, height: frame.height, parts: exr_parts(&frame), beauty };
+                let encoded = Encoded { frame: f, key, render_ms, image: frame, extra_beauty };
                 if tx.send(encoded).is_err() {
                     break; // the writer stopped on an error: it is reported below
                 }
