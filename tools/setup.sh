@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the system and Python tooling the comb pipeline's tests need:
 #   - lavapipe (software Vulkan) + vulkan-tools, Xvfb/xauth for xvfb-run
+#   - slurm-wlm + munge (a local Slurm cluster for the farm test) and ffmpeg (review movies)
 #   - a Python venv at <repo>/.venv with usd-core (pxr) and OpenImageIO
 #   - a second venv at <repo>/.venv-blender with Blender as the Python module bpy (it pins
 #     numpy 1.x, which OpenImageIO's wheel does not take, hence its own venv); skipped when
@@ -28,6 +29,9 @@ APT_PACKAGES=(
     # `comb view` (winit on X11 opens these with dlopen at run time; xvfb-run in the tests)
     libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon0 libxkbcommon-x11-0
     xdotool             # drives the viewer's mouse and keyboard in a test
+    # `comb farm`: a real one-node Slurm cluster in the tests (tools/slurm_test.sh), review movies
+    slurm-wlm munge     # slurmctld, slurmd, sbatch, squeue; munged for their authentication
+    ffmpeg              # H.264 review movie and contact sheet (comb farm collect --movie)
 )
 
 log() { printf '[setup] %s\n' "$*" >&2; }

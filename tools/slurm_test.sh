@@ -12,9 +12,17 @@
 #   5. checks every EXR and PNG equals the same frame rendered locally (`comb render --frames`), byte for byte;
 #   6. `comb farm collect --movie` makes an H.264 mp4 of 8 frames and a contact sheet.
 # Exit 0: passed; 77: Slurm cannot start here (the reason printed); anything else: failed.
+#
+#   bash tools/slurm_test.sh PATH/TO/comb --bench [FRAMES]
+# instead measures, on the same cluster (2 task slots on a 2-CPU machine): a FRAMES-frame (default 120) turntable of
+# the default groom at 960x540 in one process, then as 2 array tasks of FRAMES/2 frames; prints both wall times,
+# their ratio to the one-process time divided by the slots, and the scheduling overhead (submission to the last
+# frame finished, less the longest task's own run time from its log).
 set -uo pipefail
 
-COMB="${1:?usage: slurm_test.sh PATH/TO/comb}"
+COMB="${1:?usage: slurm_test.sh PATH/TO/comb [--bench [FRAMES]]}"
+MODE="${2:-test}"
+BENCH_FRAMES="${3:-120}"
 COMB="$(cd "$(dirname "$COMB")" && pwd)/$(basename "$COMB")"
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 SKIP=77
@@ -116,6 +124,39 @@ for _ in $(seq 100); do
 done
 [ -n "$up" ] || skip "the node did not come up (state '${state:-none}'): $(tail -5 "$T/log/slurmctld.log" "$T/log/slurmd.log" 2>/dev/null)"
 log "Slurm up: node $HOST, $CPUS CPUs, $MEM MB, port $PORT"
+
+if [ "$MODE" = "--bench" ]; then
+    N="$BENCH_FRAMES"
+    SETS=(--set outputs.width=960 --set outputs.height=540 --set animation.turntable_degrees=360 --set "animation.period_frames=$N")
+    now() { date +%s.%N; }
+    t0="$(now)"
+    "$COMB" render "${SETS[@]}" --frames "1-$N" -o "$T/one/t.####.exr" --png "$T/one/t.####.png" 2>"$T/one.log" || fail "one process: $(tail -3 "$T/one.log")"
+    t1="$(now)"
+    "$COMB" farm slurm "${SETS[@]}" --frames "1-$N" --chunk $(((N + 1) / 2)) -o "$T/farm/t.####.exr" --dir "$T/benchjob" 2>"$T/submit.log" || fail "farm slurm: $(cat "$T/submit.log")"
+    st="$("$COMB" farm status "$T/benchjob" --wait 1200)"
+    t2="$(now)"
+    grep -qx "finished $N: 1-$N" <<<"$st" || fail "$st"
+    for f in 1 $((N / 2)) $N; do
+        n="$(printf %04d "$f")"
+        cmp "$T/one/t.$n.exr" "$T/farm/t.$n.exr" || fail "frame $f differs"
+    done
+    longest=0
+    for l in "$T"/benchjob/logs/1-*.log; do
+        s0="$(sed -n 's/.*start \([0-9.]*\)$/\1/p' "$l")"
+        s1="$(sed -n 's/.*end \([0-9.]*\)$/\1/p' "$l")"
+        longest="$(python3 -c "print(max($longest, $s1 - $s0))")"
+    done
+    python3 - "$t0" "$t1" "$t2" "$longest" "$N" <<'PY'
+import sys
+t0, t1, t2, longest, n = (float(v) for v in sys.argv[1:])
+one, farm = t1 - t0, t2 - t1
+print(f"one process: {n:.0f} frames in {one:.1f} s ({one / n * 1e3:.0f} ms per frame)")
+print(f"slurm, 2 array tasks: {farm:.1f} s; one process / 2 slots = {one / 2:.1f} s; ratio {farm / (one / 2):.2f} (target <= 1.2)")
+print(f"longest task ran {longest:.1f} s; scheduling, baking and collecting overhead {farm - longest:.1f} s")
+PY
+    echo "PASS"
+    exit 0
+fi
 
 # ---- the turntable --------------------------------------------------------------------------------------------
 cat >"$T/turntable.ron" <<EOF

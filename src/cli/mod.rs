@@ -89,7 +89,7 @@ pub enum Command {
         #[arg(long)]
         adapter: Option<String>,
         /// Render a frame range of the groom's animation: 1-120, 1-120x5 (every 5th), 7, or 1,5,10-20; -o and --png then take a frame placeholder (out/t.####.exr or out/t.%04d.exr). Complete frames are skipped.
-        #[arg(long, value_name = "RANGE", value_parser = farm::parse_frames)]
+        #[arg(long, value_name = "RANGE", value_parser = farm::parse_frames, conflicts_with = "explain")]
         frames: Option<crate::farm::frames::Frames>,
         /// With --frames: re-render frames whose outputs are already complete.
         #[arg(long, requires = "frames")]

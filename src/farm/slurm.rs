@@ -111,7 +111,7 @@ impl Job {
         out += "TASK=\"${SLURM_ARRAY_TASK_ID:?run this script with sbatch (it is a job array)}\"\n";
         out += &format!("EXIT={}/{}.\"$TASK\"\n", q(&exits.display().to_string()), s.index);
         out += "rm -f \"$EXIT\"\n";
-        out += "echo \"comb farm: task $TASK on $(hostname): frames ${FRAMES[$TASK]}\"\n";
+        out += "echo \"comb farm: task $TASK on $(hostname): frames ${FRAMES[$TASK]}, start $(date +%s.%N)\"\n";
         out += &format!(
             "{} render {} --frames \"${{FRAMES[$TASK]}}\" -o {} --png {}\n",
             q(&self.comb.display().to_string()),
@@ -121,7 +121,7 @@ impl Job {
         );
         out += "rc=$?\n";
         out += "echo \"$rc\" > \"$EXIT.tmp\" && mv \"$EXIT.tmp\" \"$EXIT\"\n";
-        out += "echo \"comb farm: task $TASK exit $rc\"\n";
+        out += "echo \"comb farm: task $TASK exit $rc, end $(date +%s.%N)\"\n";
         out += "exit \"$rc\"\n";
         out
     }
