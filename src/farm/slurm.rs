@@ -111,6 +111,8 @@ impl Job {
         out += "TASK=\"${SLURM_ARRAY_TASK_ID:?run this script with sbatch (it is a job array)}\"\n";
         out += &format!("EXIT={}/{}.\"$TASK\"\n", q(&exits.display().to_string()), s.index);
         out += "rm -f \"$EXIT\"\n";
+        out += "# Mesa's software rasterizer (lavapipe) otherwise starts a thread per core of the node, not of the task.\n";
+        out += "export LP_NUM_THREADS=\"${LP_NUM_THREADS:-${SLURM_CPUS_PER_TASK:-1}}\"\n";
         out += "echo \"comb farm: task $TASK on $(hostname): frames ${FRAMES[$TASK]}, start $(date +%s.%N)\"\n";
         out += &format!(
             "{} render {} --frames \"${{FRAMES[$TASK]}}\" -o {} --png {}\n",
