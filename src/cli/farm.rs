@@ -193,7 +193,18 @@ fn submit(mut args: SlurmArgs) -> anyhow::Result<()> {
     let baked_path = dir.join(slurm::BAKED);
     check_outputs(&[Some(&baked_path)], &args.groom, input.groom())?;
     let scene = bake_scene(input)?;
-    crate::render::output::write_file(&baked_path, &groom::baked::encode(&groom::to_baked(&scene)))?;
+    // A submission that fails leaves no job directory it made behind.
+    let made_dir = !dir.exists();
+    let result = write_job(&args, &dir, &baked_path, &scene, exr_abs, png_abs);
+    if result.is_err() && made_dir {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    result
+}
+
+fn write_job(args: &SlurmArgs, dir: &Path, baked_path: &Path, scene: &groom::Scene, exr_abs: PathBuf, png_abs: PathBuf) -> anyhow::Result<()> {
+    let frames = &args.frames.0;
+    crate::render::output::write_file(baked_path, &groom::baked::encode(&groom::to_baked(scene)))?;
     let name = format!("comb-{}", args.output.file_stem().and_then(|s| s.to_str()).map(|s| s.replace(['#', '%', '.'], "")).filter(|s| slurm::plain_path(s)).unwrap_or_else(|| "frames".into()));
     let mut job = slurm::Job {
         name,
@@ -206,8 +217,8 @@ fn submit(mut args: SlurmArgs) -> anyhow::Result<()> {
         cpus_per_task: args.cpus_per_task,
         submissions: Vec::new(),
     };
-    let s = slurm::submit(&mut job, &dir, slurm::Job::chunks(frames, args.chunk), args.dry_run)?;
-    let script = slurm::Job::script_path(&dir, s.index);
+    let s = slurm::submit(&mut job, dir, slurm::Job::chunks(frames, args.chunk), args.dry_run)?;
+    let script = slurm::Job::script_path(dir, s.index);
     match &s.job_id {
         Some(id) => eprintln!("submitted job {id}: {} frames in {} array tasks ({} per task), {}; `comb farm status {}` reports", frames.len(), s.chunks.len(), args.chunk, script.display(), dir.display()),
         None => eprintln!("wrote {} ({} frames in {} array tasks), not submitted (--dry-run): sbatch {} submits it", script.display(), frames.len(), s.chunks.len(), script.display()),

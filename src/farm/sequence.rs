@@ -91,7 +91,7 @@ pub fn frame_key(g: &Groom, f: u32) -> String {
 pub fn frame_groom(base: &LoadedGroom, f: u32) -> Result<Groom, GroomError> {
     let g = animation::at_frame(&base.groom, f);
     let name = base.origin.display_name();
-    load::validate(&g, &|path| format!("{name} (animated, at frame {f}; field {path})"))?;
+    load::validate(&g, &|_| format!("{name} at frame {f} (animated)"))?;
     Ok(g)
 }
 

@@ -231,6 +231,11 @@ fn queued_tasks(job_id: &str) -> Option<Vec<usize>> {
 
 /// The state of every frame of the job in `dir`.
 pub fn status(dir: &Path) -> anyhow::Result<Status> {
+    status_after(dir, &[])
+}
+
+/// [`status`], taking the frames in `verified` as finished without reading them again (a poll that verified them).
+fn status_after(dir: &Path, verified: &[u32]) -> anyhow::Result<Status> {
     let job = Job::read(dir)?;
     let baked = dir.join(BAKED);
     let input = groom::open(Some(&baked), &[])?;
@@ -239,6 +244,10 @@ pub fn status(dir: &Path) -> anyhow::Result<Status> {
     let mut st = Status::default();
     let (exr, png) = (super::frames::Pattern::parse(&job.exr).map_err(|m| FarmError::BadJob(dir.join(MANIFEST), m))?, super::frames::Pattern::parse(&job.png).map_err(|m| FarmError::BadJob(dir.join(MANIFEST), m))?);
     for &f in &job.frames {
+        if verified.contains(&f) {
+            st.finished.push(f);
+            continue;
+        }
         let key = frame_key(&frame_groom(loaded, f).map_err(|e: GroomError| anyhow::Error::from(e))?, f);
         let state = frame_state(&exr.path(f), Some(&png.path(f)), &key);
         if state == State::Complete {
@@ -275,14 +284,17 @@ fn describe(state: &State) -> String {
     }
 }
 
-/// Poll [`status`] until no frame is queued or `timeout` passes; the last status.
+/// Poll [`status`] until no frame is queued or `timeout` passes; the last status. A frame found finished is not read
+/// again by the next polls (its files are written whole, by rename), so a poll costs the frames still to come.
 pub fn wait(dir: &Path, timeout: std::time::Duration) -> anyhow::Result<Status> {
     let start = std::time::Instant::now();
+    let mut verified = Vec::new();
     loop {
-        let st = status(dir)?;
+        let st = status_after(dir, &verified)?;
         if st.queued.is_empty() || start.elapsed() >= timeout {
             return Ok(st);
         }
+        verified = st.finished.clone();
         std::thread::sleep(std::time::Duration::from_millis(250));
     }
 }

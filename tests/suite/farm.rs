@@ -338,6 +338,15 @@ fn farm_slurm_dry_run_writes_a_job_array_and_status_reads_it() {
     assert!(!d.join("job2").exists());
     let o = comb(&["farm", "status", s(d)]);
     assert_eq!(o.status.code(), Some(2), "not a job directory: {}", stderr(&o));
+    // No sbatch: exit 1 saying so, and the job directory it made is gone again.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
+        .args(["farm", "slurm", s(&groom), "--frames", "1-2", "-o", s(&d.join("out/t.####.exr")), "--dir", s(&d.join("job3"))])
+        .env("PATH", d.join("no-bin"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("cannot run sbatch"), "{}", stderr(&o));
+    assert!(!d.join("job3").exists(), "a failed submission leaves no job directory");
     assert_eq!(sheet_picks(8), (0..8).collect::<Vec<_>>());
     let picks = sheet_picks(120);
     assert_eq!((picks.len(), picks[0], picks[15]), (16, 0, 119));
