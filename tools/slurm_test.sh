@@ -15,7 +15,8 @@
 #
 #   bash tools/slurm_test.sh PATH/TO/comb --bench [FRAMES]
 # instead measures, on the same cluster (2 task slots on a 2-CPU machine): a FRAMES-frame (default 120) turntable of
-# the default groom at 960x540 in one process, then as 2 array tasks of FRAMES/2 frames; prints both wall times,
+# the default groom at 960x540 in one process (all CPUs, then one CPU: a slot's share), then as 2 array tasks of
+# FRAMES/2 frames; prints the wall times,
 # their ratio to the one-process time divided by the slots, and the scheduling overhead (submission to the last
 # frame finished, less the longest task's own run time from its log).
 set -uo pipefail
@@ -131,7 +132,10 @@ if [ "$MODE" = "--bench" ]; then
     now() { date +%s.%N; }
     t0="$(now)"
     "$COMB" render "${SETS[@]}" --frames "1-$N" -o "$T/one/t.####.exr" --png "$T/one/t.####.png" 2>"$T/one.log" || fail "one process: $(tail -3 "$T/one.log")"
-    t1="$(now)"
+    t1a="$(now)"
+    # One process on one slot's CPU (what each array task gets: --cpus-per-task 1, LP_NUM_THREADS=1).
+    LP_NUM_THREADS=1 "$COMB" render "${SETS[@]}" --frames "1-$N" -o "$T/slot/t.####.exr" --png "$T/slot/t.####.png" 2>"$T/slot.log" || fail "one slot: $(tail -3 "$T/slot.log")"
+    t1b="$(now)"
     "$COMB" farm slurm "${SETS[@]}" --frames "1-$N" --chunk $(((N + 1) / 2)) -o "$T/farm/t.####.exr" --dir "$T/benchjob" 2>"$T/submit.log" || fail "farm slurm: $(cat "$T/submit.log")"
     st="$("$COMB" farm status "$T/benchjob" --wait 1200)"
     t2="$(now)"
@@ -146,10 +150,11 @@ if [ "$MODE" = "--bench" ]; then
         s1="$(sed -n 's/.*end \([0-9.]*\)$/\1/p' "$l")"
         longest="$(python3 -c "print(max($longest, $s1 - $s0))")"
     done
-    python3 - "$t0" "$t1" "$t2" "$longest" "$N" <<'PY'
+    python3 - "$t0" "$t1a" "$t1b" "$t2" "$longest" "$N" <<'PY'
 import sys
-t0, t1, t2, longest, n = (float(v) for v in sys.argv[1:])
-one, farm = t1 - t0, t2 - t1
+t0, t1a, t1b, t2, longest, n = (float(v) for v in sys.argv[1:])
+one, slot, farm = t1a - t0, t1b - t1a, t2 - t1b
+print(f"one process on one CPU (LP_NUM_THREADS=1, a slot's share): {slot:.1f} s; slurm / (that / 2 slots) = {farm / (slot / 2):.2f}")
 print(f"one process: {n:.0f} frames in {one:.1f} s ({one / n * 1e3:.0f} ms per frame)")
 print(f"slurm, 2 array tasks: {farm:.1f} s; one process / 2 slots = {one / 2:.1f} s; ratio {farm / (one / 2):.2f} (target <= 1.2)")
 print(f"longest task ran {longest:.1f} s; scheduling, baking and collecting overhead {farm - longest:.1f} s")
