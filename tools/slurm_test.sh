@@ -10,7 +10,8 @@
 #   3. removes the obstacle, `comb farm collect` must resubmit exactly frames 5-6 as one task, and they come back;
 #   4. deletes frame 3's EXR, `collect` must resubmit exactly frame 3;
 #   5. checks every EXR and PNG equals the same frame rendered locally (`comb render --frames`), byte for byte;
-#   6. `comb farm collect --movie` makes an H.264 mp4 of 8 frames and a contact sheet.
+#   6. cancels (scancel) a running task of another job: collect resubmits exactly the frames it had not finished;
+#   7. `comb farm collect --movie` makes an H.264 mp4 of 8 frames and a contact sheet.
 # Exit 0: passed; 77: Slurm cannot start here (the reason printed); anything else: failed.
 #
 #   bash tools/slurm_test.sh PATH/TO/comb --bench [FRAMES]
@@ -215,6 +216,39 @@ for f in 1 2 3 4 5 6 7 8; do
     cmp "$JOB/preview/frame.$n.png" "$T/local/t.$n.png" || fail "frame $f's PNG differs from the local render"
 done
 log "8 farm frames equal the local renders byte for byte"
+
+# ---- a task killed while it renders ----------------------------------------------------------------------------
+# One task of 6 default-groom frames at 960x540 (seconds of work), cancelled with scancel once its second frame is
+# written: the frames it finished stay, and collect resubmits exactly the rest.
+KILL=(--set outputs.width=960 --set outputs.height=540 --set animation.turntable_degrees=360 --set animation.period_frames=6)
+"$COMB" farm slurm "${KILL[@]}" --frames 1-6 --chunk 6 -o "$T/kill/t.####.exr" --dir "$T/killjob" 2>"$T/kill.log" || fail "farm slurm: $(cat "$T/kill.log")"
+id="$(sed -n 's/^submitted job \([0-9]*\):.*/\1/p' "$T/kill.log")"
+[ -n "$id" ] || fail "no job id in: $(cat "$T/kill.log")"
+for _ in $(seq 600); do [ -e "$T/kill/t.0002.exr" ] && break; sleep 0.05; done
+[ -e "$T/kill/t.0002.exr" ] || fail "the task never wrote frame 2"
+scancel "$id"
+st="$("$COMB" farm status "$T/killjob" --wait 60)"
+echo "$st"
+left=()   # frames the cancelled task had not written (whole frames only ever appear, by rename)
+for f in 1 2 3 4 5 6; do
+    [ -e "$T/kill/t.$(printf %04d "$f").exr" ] || left+=("$f")
+done
+[ "${#left[@]}" -gt 0 ] || fail "the task finished before it was cancelled: $st"
+expect="$(IFS=,; echo "${left[*]}")"
+expect="$(python3 -c "import sys; f=[int(x) for x in sys.argv[1].split(',')]; print(f'{f[0]}-{f[-1]}' if len(f) > 1 and f == list(range(f[0], f[-1] + 1)) else ','.join(map(str, f)))" "$expect")"
+grep -qx "failed ${#left[@]}: $expect" <<<"$st" || fail "expected frames $expect failed"
+grep -q 'left the queue without an exit record' <<<"$st" || fail "the cancelled task is not reported as killed: $st"
+col="$("$COMB" farm collect "$T/killjob")" || fail "collect exited $?"
+echo "$col"
+grep -q "^resubmitted ${#left[@]} frame(s) as job [0-9]*: $expect " <<<"$col" || fail "collect did not resubmit exactly $expect"
+st="$("$COMB" farm status "$T/killjob" --wait 120)"
+grep -qx 'finished 6: 1-6' <<<"$st" || fail "after resubmitting the cancelled task's frames: $st"
+"$COMB" render "${KILL[@]}" --frames "$expect" -o "$T/killlocal/t.####.exr" 2>/dev/null || fail "local render of $expect"
+for f in "${left[@]}"; do
+    n="$(printf %04d "$f")"
+    cmp "$T/kill/t.$n.exr" "$T/killlocal/t.$n.exr" || fail "resubmitted frame $f differs from the local render"
+done
+log "a cancelled task's frames ($expect) were resubmitted exactly and came back identical"
 
 # ---- the review movie -----------------------------------------------------------------------------------------
 "$COMB" farm collect "$JOB" --movie "$T/movie/turntable.mp4" || fail "collect --movie exited $?"

@@ -33,7 +33,7 @@ pub enum FarmCommand {
         /// Write the resubmission's script but do not submit it.
         #[arg(long)]
         dry_run: bool,
-        /// When every frame is finished: an H.264 movie of the PNG previews (through ffmpeg), and a contact sheet beside it (MOVIE with .sheet.png).
+        /// When every frame is finished: an H.264 movie of the PNG previews (through ffmpeg), and a contact sheet beside it (MOVIE with .sheet.png); exit 1 while frames are not.
         #[arg(long, value_name = "OUT.mp4")]
         movie: Option<PathBuf>,
     },
@@ -239,8 +239,7 @@ fn collect(dir: &Path, dry_run: bool, movie: Option<&Path>) -> anyhow::Result<()
     }
     if let Some(movie_path) = movie {
         if st.finished.len() != job.frames.len() {
-            println!("no movie yet: {} of {} frames finished", st.finished.len(), job.frames.len());
-            return Ok(());
+            anyhow::bail!("no movie yet: {} of {} frames are finished (run `comb farm collect {}` again once the rest are)", st.finished.len(), job.frames.len(), dir.display());
         }
         let png = Pattern::parse(&job.png).map_err(|m| bad(dir, "png", m))?;
         let pngs: Vec<PathBuf> = job.frames.iter().map(|&f| png.path(f)).collect();

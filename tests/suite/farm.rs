@@ -329,6 +329,13 @@ fn farm_slurm_dry_run_writes_a_job_array_and_status_reads_it() {
     assert!(st.missing[0].1.contains("--dry-run"), "{:?}", st.missing[0]);
     let o = comb(&["farm", "status", s(&job)]);
     assert!(String::from_utf8_lossy(&o.stdout).contains("missing 10: 1-10"), "{}", String::from_utf8_lossy(&o.stdout));
+    // A movie needs every frame; collect --dry-run writes the resubmission of the missing ones without submitting.
+    let movie = d.join("movie.mp4");
+    let o = comb(&["farm", "collect", s(&job), "--dry-run", "--movie", s(&movie)]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no movie yet: 0 of 10 frames are finished"), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("resubmitted 10 frame(s) (--dry-run: not submitted): 1-10"), "{}", String::from_utf8_lossy(&o.stdout));
+    assert!(job.join("submit-2.sbatch").exists() && !movie.exists());
     // Bad input: exit 2, and a job directory is not overwritten.
     let o = comb(&["farm", "slurm", s(&groom), "--frames", "1-10", "-o", s(&d.join("out/t.####.exr")), "--dir", s(&job), "--dry-run"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
@@ -355,7 +362,8 @@ fn farm_slurm_dry_run_writes_a_job_array_and_status_reads_it() {
 /// A real one-node Slurm cluster (slurm-wlm and munge from tools/setup.sh): tools/slurm_test.sh starts munged,
 /// slurmctld and slurmd in a temp dir, submits an 8-frame turntable as 4 array tasks with one failing for real,
 /// checks status, collect's resubmission of exactly the failed and the deleted frames, byte equality with local
-/// renders and the review movie, and stops the daemons it started by pid. Skipped (with the reason) only when Slurm
+/// renders, a task cancelled with scancel mid-render (exactly its unfinished frames resubmitted), and the review
+/// movie, and stops the daemons it started by pid. Skipped (with the reason) only when Slurm
 /// cannot start here.
 #[test]
 fn slurm_cluster_renders_a_turntable_and_resubmits_missing_frames() {
