@@ -54,8 +54,8 @@ pub struct SlurmArgs {
     /// The PNG preview pattern (default: DIR/preview/frame.####.png); the review movie is made from these.
     #[arg(long, value_name = "OUT.####.png")]
     png: Option<PathBuf>,
-    /// Frames per array task.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    /// Frames per array task (each task opens the device once and keeps the bake and interpolation across its frames).
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     chunk: u32,
     /// Slurm partition (default: the cluster's default).
     #[arg(long)]
