@@ -1,4 +1,4 @@
-//! Turntable benchmark on the GPU: the default groom at 960x540 turning 360 degrees over N frames (COMB_BENCH_FRAMES, default 120) in; the median render of one frame (its passes and read-back, scene prepared) and the whole range in one process (bake and interpolation once, EXR + PNG encoded and written beside the next frame's render) as a multiple of N single frames, out.
+//! Turntable benchmark on the GPU: the default groom at 960x540 turning 360 degrees over N frames (COMB_BENCH_FRAMES, default 120) in; the median render of one frame (its passes and read-back, scene prepared) and the whole range in one process (bake and interpolation once, the EXR, or EXR + PNG, encoded and written beside the next frame's render) as a multiple of the same frames rendered alone, out.
 //!
 //! Run with `cargo bench --bench turntable` (release). The target is at most 1.1x.
 
@@ -38,8 +38,10 @@ fn main() {
     let (png_ms, _, _) = common::time(5, || comb::export::exr::png_preview(frame.width, frame.height, &beauty).unwrap());
     println!("encode alone, one thread (median of 5): EXR {exr_ms:.1} ms, PNG {png_ms:.1} ms");
     let dir = tempfile_dir();
+    let exr_only = Outputs { exr: Pattern::parse(&dir.join("e.####.exr")).unwrap(), png: None };
     let outputs = Outputs { exr: Pattern::parse(&dir.join("t.####.exr")).unwrap(), png: Some(Pattern::parse(&dir.join("t.####.png")).unwrap()) };
     let (mut singles, mut ratios, mut per_frame, mut renders, mut writes) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut exr_ratios, mut exr_per_frame) = (Vec::new(), Vec::new());
     let (mut bakes, mut prepares) = (0, 0);
     let mut first = 1;
     while first <= frames {
@@ -53,6 +55,9 @@ fn main() {
                 t.elapsed().as_secs_f64() * 1e3
             })
             .collect();
+        let exr = render_sequence(&r, groom::Input::Groom(loaded.clone()), &round, &exr_only, true, &|_: &Done| {}).unwrap();
+        exr_ratios.push(exr.total_ms / alone.iter().sum::<f64>());
+        exr_per_frame.push(exr.total_ms / round.len() as f64);
         let report = render_sequence(&r, groom::Input::Groom(loaded.clone()), &round, &outputs, true, &|_: &Done| {}).unwrap();
         ratios.push(report.total_ms / alone.iter().sum::<f64>());
         per_frame.push(report.total_ms / round.len() as f64);
@@ -70,8 +75,11 @@ fn main() {
     let (render_med, _, _) = median(renders);
     let (write_med, _, _) = median(writes);
     println!("range in one process ({rounds} rounds of {ROUND}): {pf:.1} ms per frame ({pflo:.1} .. {pfhi:.1}; render median {render_med:.1} ms, encode + write median {write_med:.1} ms on the writer thread); baked {bakes}x and interpolated {prepares}x, once per round");
+    let (epf, _, _) = median(exr_per_frame);
+    let (eratio, elo, ehi) = median(exr_ratios);
+    println!("range, EXR only (`comb render --frames -o`): {epf:.1} ms per frame; / the same frames alone: median {eratio:.3} ({elo:.3} .. {ehi:.3}) (target <= 1.1)");
     let (ratio, rlo, rhi) = median(ratios);
-    println!("range / the same frames alone: median {ratio:.3} ({rlo:.3} .. {rhi:.3}) over {rounds} rounds (target <= 1.1)");
+    println!("range, EXR + PNG: / the same frames alone: median {ratio:.3} ({rlo:.3} .. {rhi:.3}) over {rounds} rounds (target <= 1.1)");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
