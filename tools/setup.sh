@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the system and Python tooling the comb pipeline's tests need:
 #   - lavapipe (software Vulkan) + vulkan-tools, Xvfb/xauth for xvfb-run
+#   - slurm-wlm + munge (a local Slurm cluster for the farm test) and ffmpeg (review movies); skipped
+#     when COMB_SKIP_FARM=1 (README's first command: the main job needs none of them)
 #   - a Python venv at <repo>/.venv with usd-core (pxr) and OpenImageIO
 #   - a second venv at <repo>/.venv-blender with Blender as the Python module bpy (it pins
 #     numpy 1.x, which OpenImageIO's wheel does not take, hence its own venv); skipped when
@@ -29,6 +31,13 @@ APT_PACKAGES=(
     libx11-6 libx11-xcb1 libxcursor1 libxrandr2 libxi6 libxkbcommon0 libxkbcommon-x11-0
     xdotool             # drives the viewer's mouse and keyboard in a test
 )
+# `comb farm`: a real one-node Slurm cluster in the tests (tools/slurm_test.sh), review movies
+if [ "${COMB_SKIP_FARM:-0}" != "1" ]; then
+    APT_PACKAGES+=(
+        slurm-wlm munge # slurmctld, slurmd, sbatch, squeue; munged for their authentication
+        ffmpeg          # H.264 review movie and contact sheet (comb farm collect --movie)
+    )
+fi
 
 log() { printf '[setup] %s\n' "$*" >&2; }
 

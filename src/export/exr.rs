@@ -68,6 +68,13 @@ pub enum ExrError {
 /// Encode parts as a multi-part EXR (each part its own size; the display window is the
 /// first part's). Returns the bytes and warnings (clamped half overflow).
 pub fn encode(parts: &[Part]) -> std::result::Result<(Vec<u8>, Vec<String>), ExrError> {
+    encode_tagged(parts, None, true)
+}
+
+/// [`encode`], with a text attribute (ASCII `name`, `value`) in every part's header: a frame's "finished" marker
+/// (farm::sequence) that a reader checks without trusting the file's name. `parallel` compresses blocks on a thread
+/// pool (the bytes are the same either way); a frame range encodes on one thread beside the next frame's render.
+pub fn encode_tagged(parts: &[Part], tag: Option<(&str, &str)>, parallel: bool) -> std::result::Result<(Vec<u8>, Vec<String>), ExrError> {
     let display = parts.first().map(|p| Vec2(p.width as usize, p.height as usize)).unwrap_or(Vec2(1, 1));
     let mut warnings = Vec::new();
     let mut layers = Vec::new();
@@ -95,11 +102,18 @@ pub fn encode(parts: &[Part]) -> std::result::Result<(Vec<u8>, Vec<String>), Exr
             };
             channels.push(AnyChannel::new(name.as_str(), samples));
         }
-        layers.push(Layer::new(size, LayerAttributes::named(part.name.as_str()), Encoding::SMALL_LOSSLESS, AnyChannels::sort(channels)));
+        let mut attributes = LayerAttributes::named(part.name.as_str());
+        if let Some((name, value)) = tag {
+            let text = |s: &str| Text::new_or_none(s).ok_or_else(|| ExrError::Encode(format!("attribute text `{s}` is not ASCII")));
+            attributes.other.insert(text(name)?, AttributeValue::Text(text(value)?));
+        }
+        layers.push(Layer::new(size, attributes, Encoding::SMALL_LOSSLESS, AnyChannels::sort(channels)));
     }
     let image = Image::from_layers(ImageAttributes::new(IntegerBounds::from_dimensions(display)), layers);
     let mut bytes = std::io::Cursor::new(Vec::new());
-    image.write().to_buffered(&mut bytes).map_err(|e| ExrError::Encode(e.to_string()))?;
+    let writer = image.write();
+    let writer = if parallel { writer } else { writer.non_parallel() };
+    writer.to_buffered(&mut bytes).map_err(|e| ExrError::Encode(e.to_string()))?;
     Ok((bytes.into_inner(), warnings))
 }
 
@@ -117,12 +131,33 @@ pub fn png_preview(width: u32, height: u32, rgba: &[f32]) -> std::result::Result
             [q(p[0]), q(p[1]), q(p[2])]
         })
         .collect();
-    let mut out = std::io::Cursor::new(Vec::new());
-    image::RgbImage::from_raw(width, height, pixels)
-        .ok_or("preview size mismatch")?
-        .write_to(&mut out, image::ImageFormat::Png)
-        .map_err(|e| e.to_string())?;
-    Ok(out.into_inner())
+    // Fast deflate with adaptive filters: 2 ms instead of 12 ms at 960x540 for 15 % more bytes (a frame range writes one per frame).
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    use image::ImageEncoder;
+    if pixels.len() != width as usize * height as usize * 3 {
+        return Err("preview size mismatch".into());
+    }
+    let mut out = Vec::new();
+    PngEncoder::new_with_quality(&mut out, CompressionType::Fast, FilterType::Adaptive).write_image(&pixels, width, height, image::ExtendedColorType::Rgb8).map_err(|e| e.to_string())?;
+    Ok(out)
+}
+
+/// Decode a whole EXR from memory (every part, every pixel: a truncated or corrupt file fails) and return the text
+/// attribute `name` of its first part, if it has one.
+pub fn decode_tag(bytes: &[u8], name: &str) -> std::result::Result<Option<String>, ExrError> {
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .all_layers()
+        .all_attributes()
+        .from_buffered(std::io::Cursor::new(bytes))
+        .map_err(|e| ExrError::Read(e.to_string()))?;
+    let first = image.layer_data.first().ok_or_else(|| ExrError::Read("no parts".into()))?;
+    Ok(first.attributes.other.iter().find(|(k, _)| k.to_string() == name).and_then(|(_, v)| match v {
+        AttributeValue::Text(t) => Some(t.to_string()),
+        _ => None,
+    }))
 }
 
 /// Read every part of an EXR file (any channels, flat samples) as f32 parts.
