@@ -59,14 +59,14 @@ fn configs(level: Level) -> Vec<Config> {
     let c = |label, overrides| Config { label, overrides };
     let mut rows = match level {
         Level::Direct => vec![
-            c("defaults (depth peel, 3 layers; vertex rate)", &[][..]),
+            c("the groom's own settings", &[][..]),
             c("fragment-rate shading", &["shading.rate=fragment"][..]),
-            c("depth peel, 8 layers", &["transparency.layers=8"][..]),
+            c("depth peel, 8 layers", &["transparency.method=depth_peel", "transparency.layers=8"][..]),
             c("weighted blended transparency", &["transparency.method=weighted_blended"][..]),
             c("exact transparency", &["transparency.method=reference"][..]),
         ],
         Level::Shadows => vec![
-            c("defaults (transmittance from strand opacity)", &[][..]),
+            c("the groom's own settings (transmittance from strand opacity)", &[][..]),
             c("the seed's shadows.intensity = 10", &["shadows.transmittance=intensity", "shadows.intensity=10"][..]),
             c("weighted blended transparency", &["transparency.method=weighted_blended"][..]),
             c("exact transparency", &["transparency.method=reference"][..]),
@@ -249,8 +249,10 @@ impl Table {
              {}x{}, {samples} samples per pixel x 2 seeds per shot, {} bounces at the multiple-scattering level. \
              Cycles renders the same strands (comb's CPU twin), camera, point light (no falloff) and fibre (Principled Hair BSDF, model Chiang: \
              Roughness = beta_m, Radial Roughness = beta_n, IOR = eta, Offset = -alpha, comb's absorption coefficient, Coat = 0), \
-             each strand o x hair + (1 - o) x transparent; its reference is the mean of the two seeds and its **noise floor** is half their RMSE: \
-             an RMSE near the floor is no measured difference. comb runs its physical model with ka = 0 unless a row says otherwise. \
+             each strand o x hair + (1 - o) x transparent; the scalp a flat-shaded diffuse surface (comb interpolates the glTF's normals);  its reference is the mean of the two seeds and its **noise floor** is half their RMSE: \
+             an RMSE near the floor is no measured difference. comb runs its physical model with ka = 0 unless a row says otherwise; \
+             \"the groom's own settings\" are grooms/hairball.ron's (depth peeling, 3 layers, strand opacity 0.7) for the hairballs and \
+             grooms/suzanne_long.ron's (weighted blended transparency, opaque strands) for the head. \
              comb's time is the median frame (interpolation + every pass, GPU timestamps) on this adapter; Cycles' is one seed's render. \
              The ratio is comb's mean luminance over Cycles'.\n\n",
             self.seconds, self.load.0, self.load.1, self.adapter, self.size.0, self.size.1, self.bounces
@@ -308,7 +310,7 @@ impl Table {
             let final_dual = self.row(g, Level::Full, "preset final, dual scattering");
             s.push_str(&format!(
                 "- **{g}**: shadowed direct light with transmittance from strand opacity {}, with the seed's k = 10 {};                  against full multiple scattering, no multiple scattering {}, the seed's ambient ka = 0.5 {}, dual scattering {},                  dual with weighted blended transparency {}, preset final with dual scattering {} at {:.0} ms against Cycles' {:.1} s                  ({:.1}x faster); lowest RMSE: {}.\n",
-                fmt(self.row(g, Level::Shadows, "defaults (transmittance from strand opacity)")),
+                fmt(self.row(g, Level::Shadows, "the groom's own settings (transmittance from strand opacity)")),
                 fmt(self.row(g, Level::Shadows, "the seed's shadows.intensity = 10")),
                 fmt(self.row(g, Level::Full, "no multiple scattering")),
                 fmt(self.row(g, Level::Full, "no multiple scattering, ambient ka = 0.5")),

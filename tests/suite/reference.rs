@@ -157,3 +157,29 @@ fn each_fibre_parameter_moves_comb_and_cycles_the_same_way() {
         assert!(score(&comb_moved, &cy_moved.rgba).rmse < 2.0 * cy_moved.noise_rmse + 2e-3, "{moved:?}: moved shot differs beyond the noise");
     }
 }
+
+#[test]
+fn the_quick_ground_truth_table_is_written_and_spliced_into_the_guide() {
+    if skip() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (md, guide) = (dir.path().join("gt.md"), dir.path().join("TRADEOFFS.md"));
+    std::fs::write(&guide, "# Guide\n\nkept text\n").unwrap();
+    let o = super::comb(&["reference", "table", "--quick", "-o", md.to_str().unwrap(), "--tradeoffs", guide.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", super::stderr(&o));
+    let table = std::fs::read_to_string(&md).unwrap();
+    // Every groom at every level, every row a finite score.
+    for groom in ["hairball", "blonde hairball", "dark hairball", "suzanne_long (styled)"] {
+        for level in ["direct", "direct + shadows", "multiple scattering"] {
+            assert!(table.contains(&format!("### {groom}, {level}\n")), "{groom} / {level} missing:\n{table}");
+        }
+    }
+    let rows: Vec<&str> = table.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| comb configuration")).collect();
+    assert!(rows.len() >= 4 * 3 * 7, "{} rows", rows.len());
+    for row in rows {
+        assert!(!row.contains("NaN") && !row.contains("inf"), "{row}");
+    }
+    let doc = std::fs::read_to_string(&guide).unwrap();
+    assert!(doc.starts_with("# Guide\n\nkept text\n") && doc.contains(table.trim_end()), "{doc}");
+}
