@@ -300,16 +300,20 @@ impl Table {
 
     /// What the rows say, per groom: the gaps this table was built to measure, with this run's numbers.
     fn summary(&self) -> String {
-        let mut s = String::from("What this run measured (luminance ratio comb / Cycles; RMSE):
-
-");
+        let mut s = String::from("What this run measured (luminance ratio comb / Cycles; RMSE):\n\n");
         let fmt = |r: Option<&Row>| r.map(|r| format!("{:.3} ({:.5})", r.score.luminance_ratio, r.score.rmse)).unwrap_or_else(|| "-".into());
         for subject in &SUBJECTS {
             let g = subject.name;
             let best = self.rows.iter().filter(|r| r.groom == g && r.level == Level::Full).min_by(|a, b| a.score.rmse.total_cmp(&b.score.rmse));
             let final_dual = self.row(g, Level::Full, "preset final, dual scattering");
             s.push_str(&format!(
-                "- **{g}**: shadowed direct light with transmittance from strand opacity {}, with the seed's k = 10 {};                  against full multiple scattering, no multiple scattering {}, the seed's ambient ka = 0.5 {}, dual scattering {},                  dual with weighted blended transparency {}, preset final with dual scattering {} at {:.0} ms against Cycles' {:.1} s                  ({:.1}x faster); lowest RMSE: {}.\n",
+                concat!(
+                    "- **{}**: shadowed direct light with transmittance from strand opacity {}, with the seed's k = 10 {}; ",
+                    "against full multiple scattering, no multiple scattering {}, the seed's ambient ka = 0.5 {}, dual scattering {}, ",
+                    "dual with weighted blended transparency {}, preset final with dual scattering {} at {:.0} ms against Cycles' {:.1} s ",
+                    "per seed (Cycles / comb time {:.3}); lowest RMSE: {}.\n"
+                ),
+                g,
                 fmt(self.row(g, Level::Shadows, "the groom's own settings (transmittance from strand opacity)")),
                 fmt(self.row(g, Level::Shadows, "the seed's shadows.intensity = 10")),
                 fmt(self.row(g, Level::Full, "no multiple scattering")),
