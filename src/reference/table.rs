@@ -272,10 +272,10 @@ impl Table {
             for r in rows {
                 let mark = if r.score.rmse == best { "**" } else { "" };
                 s.push_str(&format!(
-                    "| {} | {:.1} | {:.0}x | {mark}{:.5}{mark} | {:.2} | {:.3} |\n",
+                    "| {} | {:.1} | {} | {mark}{:.5}{mark} | {:.2} | {:.3} |\n",
                     r.config,
                     r.comb_ms,
-                    cycles_s * 1e3 / r.comb_ms,
+                    speed(cycles_s * 1e3 / r.comb_ms),
                     r.score.rmse,
                     r.score.psnr_db,
                     r.score.luminance_ratio
@@ -287,6 +287,11 @@ impl Table {
         s.push('\n');
         s
     }
+}
+
+/// A time ratio: whole numbers from 10, two decimals below.
+fn speed(x: f64) -> String {
+    if x >= 10.0 { format!("{x:.0}x") } else { format!("{x:.2}x") }
 }
 
 impl Table {
