@@ -90,7 +90,7 @@ impl Case {
         self.peel_layers = frame.peel_layers;
         if keep {
             let counted: Vec<_> = frame.passes.iter().filter(|p| p.id.counts_in_frame()).collect();
-            self.frames.push(interpolate.ms + counted.iter().map(|p| p.ms).sum::<f64>());
+            self.frames.push(interpolate.ms + frame.counted_ms());
             self.floors.push(frame.floor_ms.unwrap_or(f64::NAN));
             let mut add = |id: PassId, ms: f64| match self.passes.iter_mut().find(|(n, _)| *n == id) {
                 Some((_, v)) if v.len() == self.frames.len() => *v.last_mut().expect("non-empty") += ms,

@@ -114,7 +114,7 @@ pub fn frame_count(config: &Config) -> u64 {
 /// Run every suite. `tick` is called after every frame with what it was.
 pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<Report, BenchError> {
     let t = std::time::Instant::now();
-    let load_start = load_average();
+    let load_start = crate::render::output::load_average();
     let (started, commit) = (utc_now(), commit());
     let sizes = if config.quick { Sizes::quick() } else { Sizes::full() };
     let input = config.input.as_deref();
@@ -163,7 +163,7 @@ pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<
         started,
         seconds: t.elapsed().as_secs_f64(),
         cpus: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
-        load: load_start.zip(load_average()),
+        load: load_start.zip(crate::render::output::load_average()),
         groom: match input {
             Some(p) => p.display().to_string(),
             None => "<embedded grooms/hairball.ron>".into(),
@@ -176,10 +176,6 @@ pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<
     Ok(report)
 }
 
-/// The 1-minute load average, on systems with /proc/loadavg.
-fn load_average() -> Option<f32> {
-    std::fs::read_to_string("/proc/loadavg").ok()?.split_whitespace().next()?.parse().ok()
-}
 
 /// Write the speed/accuracy guide to `path`, linking the plots `report::write_all` put in `plots_dir`; returns `path`.
 pub fn write_tradeoffs(report: &Report, plots_dir: &std::path::Path, path: &std::path::Path) -> Result<PathBuf, BenchError> {

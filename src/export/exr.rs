@@ -142,17 +142,15 @@ pub fn png_preview(width: u32, height: u32, rgba: &[f32]) -> std::result::Result
     Ok(out)
 }
 
+/// Every part, every flat pixel and every attribute of an EXR in memory (a truncated or corrupt file fails).
+fn decode(bytes: &[u8]) -> exr::error::Result<Image<Layers<AnyChannels<FlatSamples>>>> {
+    read().no_deep_data().largest_resolution_level().all_channels().all_layers().all_attributes().from_buffered(std::io::Cursor::new(bytes))
+}
+
 /// Decode a whole EXR from memory (every part, every pixel: a truncated or corrupt file fails) and return the text
 /// attribute `name` of its first part, if it has one.
 pub fn decode_tag(bytes: &[u8], name: &str) -> std::result::Result<Option<String>, ExrError> {
-    let image = read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .all_layers()
-        .all_attributes()
-        .from_buffered(std::io::Cursor::new(bytes))
-        .map_err(|e| ExrError::Read(e.to_string()))?;
+    let image = decode(bytes).map_err(|e| ExrError::Read(e.to_string()))?;
     let first = image.layer_data.first().ok_or_else(|| ExrError::Read("no parts".into()))?;
     Ok(first.attributes.other.iter().find(|(k, _)| k.to_string() == name).and_then(|(_, v)| match v {
         AttributeValue::Text(t) => Some(t.to_string()),
@@ -164,14 +162,7 @@ pub fn decode_tag(bytes: &[u8], name: &str) -> std::result::Result<Option<String
 pub fn read_parts(path: &std::path::Path) -> std::result::Result<(u32, u32, Vec<Part>), ExrError> {
     // A regular file, capped (never a FIFO or a device), then decoded from memory.
     let bytes = crate::groom::read::read_regular(path, crate::groom::read::MAX_EXR_BYTES).map_err(|e| ExrError::Read(format!("{}: {e}", path.display())))?;
-    let image = read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .all_layers()
-        .all_attributes()
-        .from_buffered(std::io::Cursor::new(bytes))
-        .map_err(|e| ExrError::Read(format!("{}: {e}", path.display())))?;
+    let image = decode(&bytes).map_err(|e| ExrError::Read(format!("{}: {e}", path.display())))?;
     let mut size = (0u32, 0u32);
     let parts = image
         .layer_data

@@ -154,9 +154,6 @@ pub struct Table {
     pub load: (f32, f32),
 }
 
-fn load_average() -> f32 {
-    std::fs::read_to_string("/proc/loadavg").ok().and_then(|s| s.split_whitespace().next()?.parse().ok()).unwrap_or(f32::NAN)
-}
 
 fn level_overrides(level: Level) -> &'static [&'static str] {
     match level {
@@ -198,7 +195,7 @@ pub fn render(r: &Renderer, scene: &groom::Scene, frames: usize) -> Result<(f64,
             want = 0;
         }
         if i > 0 || want == 0 {
-            times.push(interpolate.ms + frame.passes.iter().filter(|p| p.id.counts_in_frame()).map(|p| p.ms).sum::<f64>());
+            times.push(interpolate.ms + frame.counted_ms());
         }
         beauty = frame.layer(&Layer::Beauty).unwrap_or(&[]).to_vec();
         i += 1;
@@ -211,7 +208,7 @@ pub fn render(r: &Renderer, scene: &groom::Scene, frames: usize) -> Result<(f64,
 pub fn run(r: &Renderer, quick: bool, tick: &mut dyn FnMut(&str)) -> Result<Table, TableError> {
     let t = std::time::Instant::now();
     let sizes = Sizes::new(quick);
-    let mut table = Table { adapter: r.gpu.describe(), size: (sizes.width, sizes.height), bounces: sizes.bounces, shots: vec![], rows: vec![], seconds: 0.0, load: (load_average(), 0.0) };
+    let mut table = Table { adapter: r.gpu.describe(), size: (sizes.width, sizes.height), bounces: sizes.bounces, shots: vec![], rows: vec![], seconds: 0.0, load: (crate::render::output::load_average().unwrap_or(f32::NAN), 0.0) };
     for subject in &SUBJECTS {
         for level in [Level::Direct, Level::Shadows, Level::Full] {
             let scene = open(subject, &sizes, level_overrides(level))?;
@@ -233,7 +230,7 @@ pub fn run(r: &Renderer, quick: bool, tick: &mut dyn FnMut(&str)) -> Result<Tabl
         }
     }
     table.seconds = t.elapsed().as_secs_f64();
-    table.load.1 = load_average();
+    table.load.1 = crate::render::output::load_average().unwrap_or(f32::NAN);
     Ok(table)
 }
 

@@ -80,7 +80,7 @@ pub fn pass_report(frame: &Frame, explain: bool) -> String {
         }
         out += "\n";
     }
-    let total: f64 = frame.passes.iter().filter(|p| p.id.counts_in_frame()).map(|p| p.ms).sum();
+    let total = frame.counted_ms();
     out += &format!("{:<14} {:>9.2}  {}  (all passes but readback)\n", "frame", total, ratio(total));
     if let Some(f) = floor {
         out += &format!("{:<14} {:>9.2}     1.00  (bare flat-colour strips, same strands; not part of the frame)\n", "floor", f);
@@ -146,6 +146,11 @@ pub fn available_memory() -> Option<u64> {
     let info = std::fs::read_to_string("/proc/meminfo").ok()?;
     let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
     line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kib| kib * 1024)
+}
+
+/// The 1-minute load average, on systems with /proc/loadavg (what else the machine was doing while something was timed).
+pub fn load_average() -> Option<f32> {
+    std::fs::read_to_string("/proc/loadavg").ok()?.split_whitespace().next()?.parse().ok()
 }
 
 /// This process's peak resident memory so far, in bytes (`VmHWM` of /proc/self/status: the process's own address space

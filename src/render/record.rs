@@ -185,6 +185,11 @@ impl Frame {
         }
     }
 
+    /// The frame's time: every pass that counts in a frame (all but readback and compile), ms.
+    pub fn counted_ms(&self) -> f64 {
+        self.passes.iter().filter(|p| p.id.counts_in_frame()).map(|p| p.ms).sum()
+    }
+
     /// The ids of the passes that ran, in order.
     pub fn pass_ids(&self) -> Vec<PassId> {
         self.passes.iter().map(|p| p.id).collect()

@@ -9,8 +9,17 @@ use crate::twin::{color, shading::dual, shading::physical};
 /// Thinnest ribbon drawn, in pixels: thinner strands are widened to it with alpha scaled by coverage.
 pub const MIN_WIDTH_PX: f32 = 1.0;
 
-/// The uniforms of a frame seen by `camera` at w x h.
+/// The uniforms of a frame seen by `camera` at w x h (dual scattering's table included when it is on).
 pub fn frame_uniforms(g: &Groom, camera: &Camera, w: u32, h: u32) -> FrameUniforms {
+    let mut u = unshaded_uniforms(g, camera, w, h);
+    if dual_scattering(g) {
+        u.dual = crate::gpu::types::DualTable(dual::table(&physical_params(g, glam::Vec3::from(u.sigma_a))));
+    }
+    u
+}
+
+/// The same without dual scattering's table (the light's passes shade nothing; the table costs a few ms of CPU).
+fn unshaded_uniforms(g: &Groom, camera: &Camera, w: u32, h: u32) -> FrameUniforms {
     let base = color::strand_color(g.strands.color, 0.0, 0.0);
     let sigma_a = match g.shading.absorption {
         Absorption::Color => physical::sigma_a_from_color(base, g.shading.beta_n),
@@ -43,7 +52,6 @@ pub fn frame_uniforms(g: &Groom, camera: &Camera, w: u32, h: u32) -> FrameUnifor
         min_width_px: MIN_WIDTH_PX,
         vertex_step: 1,
         strand_depth: dual::strand_depth(g.strands.opacity),
-        dual: crate::gpu::types::DualTable(if dual_scattering(g) { dual::table(&physical_params(g, sigma_a)) } else { crate::gpu::types::DualTable::default().0 }),
         ..Default::default()
     }
 }
@@ -87,7 +95,7 @@ pub fn camera_uniforms(g: &Groom, camera: &Camera, light: &LightSetup, (w, h): (
 
 /// The light's uniforms: its camera over the map, drawing every `shadows.vertex_step`-th vertex.
 pub fn light_uniforms(g: &Groom, light: &LightSetup) -> FrameUniforms {
-    let mut u = frame_uniforms(g, &light.camera, light.map_size, light.map_size);
+    let mut u = unshaded_uniforms(g, &light.camera, light.map_size, light.map_size);
     apply_shadow(&mut u, g, light, false);
     u.vertex_step = u.shadow_vertex_step;
     u
