@@ -508,6 +508,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Reference { what: ReferenceCommand::Table { quick, output, tradeoffs, adapter } } => {
+            // Refused paths (a directory, a FIFO, the two the same) exit 2 now, not after the run.
+            let outputs: Vec<&Path> = std::iter::once(output.as_path()).chain(tradeoffs.as_deref()).collect();
+            crate::export::atomic::check_outputs(&outputs, &[])?;
             let gpu = crate::render::Gpu::new(adapter.as_deref())?;
             eprintln!("adapter: {}", gpu.describe());
             let renderer = crate::render::Renderer::new(gpu)?;

@@ -334,9 +334,12 @@ impl Table {
     }
 }
 
-/// Replace the ground-truth section of `path` with `section` (appended when the file has none).
+/// Replace the ground-truth section of `path` with `section` (appended when the file has none; a missing file is made).
 pub fn splice_into(path: &Path, section: &str) -> Result<(), TableError> {
-    let old = std::fs::read_to_string(path).map_err(|e| TableError::Io(path.display().to_string(), e))?;
+    let old = match std::fs::read_to_string(path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+        read => read.map_err(|e| TableError::Io(path.display().to_string(), e))?,
+    };
     let text = crate::export::sections::splice(&old, SECTION, section);
     crate::export::atomic::write_atomic(path, text.as_bytes()).map_err(|e| TableError::Io(path.display().to_string(), e))
 }
