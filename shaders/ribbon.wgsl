@@ -13,6 +13,15 @@ struct FragmentNode {
 @group(2) @binding(1) var<storage, read_write> fragment_heads: array<atomic<u32>>;
 @group(2) @binding(2) var<storage, read_write> fragment_nodes: array<FragmentNode>;
 @group(2) @binding(3) var<storage, read_write> fragment_count: atomic<u32>;
+// The deep image's lists (passes/deep.rs) also keep each fragment's strand: the chunk's first strand + the instance.
+struct DeepChunk {
+    first_strand: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+@group(2) @binding(4) var<storage, read_write> fragment_strands: array<u32>;
+@group(2) @binding(5) var<uniform> deep_chunk: DeepChunk;
 
 @vertex
 fn vs_ribbon(@builtin(vertex_index) vi: u32, @builtin(instance_index) strand: u32) -> RibbonOut {
@@ -126,17 +135,31 @@ fn fs_weighted(in: RibbonOut) -> WeightedOut {
 // late depth test would not undo the append. Node 0 is the list end; overflow is counted.
 @fragment
 fn fs_fragment_list(in: RibbonOut) {
+    append_fragment(in);
+}
+
+// The deep image's lists: the same append, and the fragment's strand beside its node.
+@fragment
+fn fs_deep_list(in: RibbonOut) {
+    let index = append_fragment(in);
+    if (index != 0u) {
+        fragment_strands[index] = deep_chunk.first_strand + in.strand;
+    }
+}
+
+// The fragment appended to its pixel's list unless the scalp hides it: its node index, 0 when none was written.
+fn append_fragment(in: RibbonOut) -> u32 {
     let pixel = vec2<i32>(in.clip.xy);
     if (in.clip.z >= textureLoad(peel_depth, pixel, 0)) {
-        return;
+        return 0u;
     }
     let alpha = frame.opacity * in.coverage;
     if (alpha <= 0.0) {
-        return;
+        return 0u;
     }
     let index = atomicAdd(&fragment_count, 1u) + 1u;
     if (index >= arrayLength(&fragment_nodes)) {
-        return;
+        return 0u;
     }
     let c = vec4<f32>(shade_hair(in) * alpha, alpha);
     let width = u32(frame.viewport.x);
@@ -144,6 +167,7 @@ fn fs_fragment_list(in: RibbonOut) {
     fragment_nodes[index].color = vec2<u32>(pack2x16float(c.xy), pack2x16float(c.zw));
     fragment_nodes[index].depth = in.clip.z;
     fragment_nodes[index].next = atomicExchange(&fragment_heads[head], index);
+    return index;
 }
 
 // The raster floor: the same strips in one flat colour, no blending, no shading.

@@ -76,9 +76,12 @@ pub enum Command {
         /// Image height (overrides outputs.height; 1 ..= 16384).
         #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
         height: Option<u32>,
-        /// EXR parts, comma separated: beauty, alpha, depth, peel.N, opacity.N, shadow, reference (overrides outputs.layers).
+        /// EXR parts, comma separated: beauty, alpha, depth, peel.N, opacity.N, shadow, reference, crypto_guide, crypto_group, crypto_strand (Cryptomatte), deep (a deep EXR beside OUT.exr: OUT.deep.exr) (overrides outputs.layers).
         #[arg(long, value_delimiter = ',', value_name = "LIST")]
         layers: Option<Vec<String>>,
+        /// Also write a deep EXR (OpenEXR 2 deep scanlines: every pixel's hair samples front to back, the scalp last) here; adds `deep` to the layers. outputs.deep_source picks exact (every fragment) or peel (the depth peel's layers); outputs.deep_compression its compression.
+        #[arg(long, value_name = "OUT.deep.exr", conflicts_with = "frames")]
+        deep: Option<PathBuf>,
         /// Print the time of every pass (GPU timestamps; wall clock where the adapter has none), also as a multiple of a bare flat-colour strip pass of the same strands timed alone (the raster floor).
         #[arg(long)]
         timings: bool,
@@ -352,7 +355,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Farm { command } => farm::run(command),
-        Command::Render { mut groom, output, png, width, height, layers, timings, explain, adapter, frames, force } => {
+        Command::Render { mut groom, output, png, width, height, layers, deep, timings, explain, adapter, frames, force } => {
             if let Some(w) = width {
                 groom.overrides.push(format!("outputs.width={w}"));
             }
@@ -362,11 +365,18 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             if let Some(l) = layers {
                 groom.overrides.push(format!("outputs.layers={}", l.join(",")));
             }
-            let input = open(&groom)?;
+            let mut input = open(&groom)?;
+            if deep.is_some() {
+                let outputs = &mut input.groom_mut().groom.outputs;
+                if !outputs.layers.iter().any(|l| l.trim() == "deep") {
+                    outputs.layers.push("deep".into());
+                }
+            }
             if let Some(frames) = frames {
                 return farm::render_frames(input, &groom, &frames.0, &output, png.as_deref(), force, timings, adapter.as_deref());
             }
-            check_outputs(&[Some(&output), png.as_ref()], &groom, input.groom())?;
+            let deep_file = input.groom().groom.outputs.layers.iter().any(|l| l.trim() == "deep").then(|| deep.clone().unwrap_or_else(|| crate::render::output::deep_path(&output)));
+            check_outputs(&[Some(&output), png.as_ref(), deep_file.as_ref()], &groom, input.groom())?;
             let name = input.groom().origin.display_name();
             crate::render::output::preflight(&input.groom().groom, input.guide_count(), &name, None)?;
             let scene = bake_scene(input)?;
@@ -375,7 +385,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             crate::render::output::preflight(&scene.loaded.groom, scene.guides.count(), &name, Some(&gpu))?;
             eprintln!("adapter: {}", gpu.describe());
             let renderer = crate::render::Renderer::new(gpu)?;
-            let frame = render_to_files(&renderer, &scene, &request, &output, png.as_deref())?;
+            let frame = render_to_files(&renderer, &scene, &request, &output, png.as_deref(), deep_file.as_deref())?;
             if timings || explain {
                 eprint!("{}", pass_report(&frame, explain));
             }
@@ -383,6 +393,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 eprintln!("peak memory: {:.1} MiB", peak as f64 / (1 << 20) as f64);
             }
             eprintln!("rendered {}x{} ({} layers) -> {}", frame.width, frame.height, frame.layers.len(), output.display());
+            if let (Some(path), Some(image)) = (&deep_file, frame.deep()) {
+                eprintln!("deep: {} samples ({:.2} per pixel, at most {}) -> {}", image.samples(), image.samples() as f64 / (frame.width as f64 * frame.height as f64), image.max_samples(), path.display());
+            }
             Ok(())
         }
         Command::Watch { groom, output, png, layers, adapter } => {
@@ -409,7 +422,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                     return;
                 }
                 let Some(scene) = &reloader.scene else { return };
-                let result = render_request(&scene.loaded.groom, false).map_err(anyhow::Error::from).and_then(|req| render_to_files(&renderer, scene, &req, &output, png.as_deref()));
+                let result = render_request(&scene.loaded.groom, false).map_err(anyhow::Error::from).and_then(|req| render_to_files(&renderer, scene, &req, &output, png.as_deref(), None));
                 match result {
                     Ok(_) => eprintln!("rendered generation {} -> {} ({:.0} ms after the change settled)", reloader.generation, output.display(), saved.elapsed().as_secs_f64() * 1e3),
                     Err(e) => eprintln!("error: {e}\n  keeping {} as it was", output.display()),

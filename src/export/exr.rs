@@ -1,8 +1,11 @@
 //! EXR output: image layers (f32 pixels) in, one multi-part OpenEXR file (one named part per layer) out.
 //!
 //! Multi-part is what OpenImageIO 3.2 reads most cleanly: each layer is a named
-//! subimage (`beauty`, `depth`, `peel.0`, ...). Colour parts are RGBA half,
-//! premultiplied and linear; `alpha` is A half; `depth` is Z float. Values beyond the
+//! subimage (`beauty`, `depth`, `peel.0`, ...) whose channels carry the layer's name the
+//! OpenEXR way (`beauty.R`, `depth.Z`, `peel.0.A`), so a file merged into one part, or
+//! opened in Nuke or Blender's compositor, keeps its layers apart. Colour parts are RGBA
+//! half, premultiplied and linear; `alpha` is A half; `depth` is Z float. Every part's
+//! header carries the frame's [`Metadata`] (camera matrices, provenance). Values beyond the
 //! half range are clamped to +-65504 and reported, never turned into infinities.
 
 use exr::prelude::*;
@@ -20,24 +23,90 @@ pub struct Part {
     pub channels: Vec<(String, Vec<f32>)>,
     /// Store as half (true) or float (false).
     pub half: bool,
+    /// Attributes of this part's header only (a Cryptomatte layer's manifest), after the file's common ones.
+    pub metadata: Metadata,
 }
 
 impl Part {
-    /// An RGBA part from interleaved RGBA pixels.
+    /// An RGBA part from interleaved RGBA pixels (channels `name.R`, `name.G`, `name.B`, `name.A`).
     pub fn rgba(name: &str, width: u32, height: u32, rgba: &[f32], half: bool) -> Part {
         let channel = |c: usize| rgba.chunks_exact(4).map(|p| p[c]).collect::<Vec<f32>>();
+        let named = |c: &str| format!("{name}.{c}");
         Part {
             name: name.to_string(),
             width,
             height,
-            channels: vec![("R".into(), channel(0)), ("G".into(), channel(1)), ("B".into(), channel(2)), ("A".into(), channel(3))],
+            channels: vec![(named("R"), channel(0)), (named("G"), channel(1)), (named("B"), channel(2)), (named("A"), channel(3))],
             half,
+            metadata: Metadata::default(),
         }
     }
 
-    /// A single-channel part.
+    /// A single-channel part (channel `name.channel`).
     pub fn single(name: &str, width: u32, height: u32, channel: &str, values: Vec<f32>, half: bool) -> Part {
-        Part { name: name.to_string(), width, height, channels: vec![(channel.to_string(), values)], half }
+        Part { name: name.to_string(), width, height, channels: vec![(format!("{name}.{channel}"), values)], half, metadata: Metadata::default() }
+    }
+
+    /// The channel `short` (`R`, `Z`, ...) of this part, named either way: `part.R` (comb, Nuke) or bare `R` (Blender's
+    /// single-layer files).
+    pub fn channel(&self, short: &str) -> Option<&[f32]> {
+        let prefixed = format!("{}.{short}", self.name);
+        self.channels.iter().find(|(n, _)| *n == prefixed || n == short).map(|(_, v)| &v[..])
+    }
+}
+
+/// A header attribute's value.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Attr {
+    /// `string`.
+    Text(String),
+    /// `float`.
+    F32(f32),
+    /// `int`.
+    I32(i32),
+    /// `m44f`, row-major in Imath's row-vector convention (p' = p M: the translation is the last row).
+    M44([f32; 16]),
+}
+
+/// Attributes every part's header carries (and the deep file's): name, value pairs.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Metadata(pub Vec<(String, Attr)>);
+
+impl Metadata {
+    /// Add a text attribute.
+    pub fn text(mut self, name: &str, value: impl Into<String>) -> Metadata {
+        self.0.push((name.to_string(), Attr::Text(value.into())));
+        self
+    }
+
+    /// The attribute `name`, if present.
+    pub fn get(&self, name: &str) -> Option<&Attr> {
+        self.0.iter().find(|(n, _)| n == name).map(|(_, v)| v)
+    }
+
+    /// Into a part's header: OpenEXR's standard attributes (worldToCamera, worldToNDC, near, far, software) in their
+    /// typed fields, the rest as custom attributes.
+    fn apply(&self, header: &mut LayerAttributes) -> std::result::Result<(), ExrError> {
+        let text = |s: &str| Text::new_or_none(s).ok_or_else(|| ExrError::Encode(format!("attribute text `{}` is not ASCII", s.chars().take(40).collect::<String>())));
+        for (name, value) in &self.0 {
+            match (name.as_str(), value) {
+                ("worldToCamera", Attr::M44(m)) => header.world_to_camera = Some(*m),
+                ("worldToNDC", Attr::M44(m)) => header.world_to_normalized_device = Some(*m),
+                ("near", Attr::F32(v)) => header.near_clip_plane = Some(*v),
+                ("far", Attr::F32(v)) => header.far_clip_plane = Some(*v),
+                ("software", Attr::Text(t)) => header.software_name = Some(text(t)?),
+                _ => {
+                    let v = match value {
+                        Attr::Text(t) => AttributeValue::Text(text(t)?),
+                        Attr::F32(v) => AttributeValue::F32(*v),
+                        Attr::I32(v) => AttributeValue::I32(*v),
+                        Attr::M44(m) => AttributeValue::Matrix4x4(*m),
+                    };
+                    header.other.insert(text(name)?, v);
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -68,13 +137,13 @@ pub enum ExrError {
 /// Encode parts as a multi-part EXR (each part its own size; the display window is the
 /// first part's). Returns the bytes and warnings (clamped half overflow).
 pub fn encode(parts: &[Part]) -> std::result::Result<(Vec<u8>, Vec<String>), ExrError> {
-    encode_tagged(parts, None, true)
+    encode_with(parts, &Metadata::default(), true)
 }
 
-/// [`encode`], with a text attribute (ASCII `name`, `value`) in every part's header: a frame's "finished" marker
-/// (farm::sequence) that a reader checks without trusting the file's name. `parallel` compresses blocks on a thread
-/// pool (the bytes are the same either way); a frame range encodes on one thread beside the next frame's render.
-pub fn encode_tagged(parts: &[Part], tag: Option<(&str, &str)>, parallel: bool) -> std::result::Result<(Vec<u8>, Vec<String>), ExrError> {
+/// [`encode`], with `metadata` in every part's header (a frame range adds its "finished" marker, farm::sequence, which a
+/// reader checks without trusting the file's name). `parallel` compresses blocks on a thread pool (the bytes are the same
+/// either way); a frame range encodes on one thread beside the next frame's render.
+pub fn encode_with(parts: &[Part], metadata: &Metadata, parallel: bool) -> std::result::Result<(Vec<u8>, Vec<String>), ExrError> {
     let display = parts.first().map(|p| Vec2(p.width as usize, p.height as usize)).unwrap_or(Vec2(1, 1));
     let mut warnings = Vec::new();
     let mut layers = Vec::new();
@@ -102,12 +171,10 @@ pub fn encode_tagged(parts: &[Part], tag: Option<(&str, &str)>, parallel: bool) 
             };
             channels.push(AnyChannel::new(name.as_str(), samples));
         }
-        let mut attributes = LayerAttributes::named(part.name.as_str());
-        if let Some((name, value)) = tag {
-            let text = |s: &str| Text::new_or_none(s).ok_or_else(|| ExrError::Encode(format!("attribute text `{s}` is not ASCII")));
-            attributes.other.insert(text(name)?, AttributeValue::Text(text(value)?));
-        }
-        layers.push(Layer::new(size, attributes, Encoding::SMALL_LOSSLESS, AnyChannels::sort(channels)));
+        let mut header = LayerAttributes::named(part.name.as_str());
+        metadata.apply(&mut header)?;
+        part.metadata.apply(&mut header)?;
+        layers.push(Layer::new(size, header, Encoding::SMALL_LOSSLESS, AnyChannels::sort(channels)));
     }
     let image = Image::from_layers(ImageAttributes::new(IntegerBounds::from_dimensions(display)), layers);
     let mut bytes = std::io::Cursor::new(Vec::new());
@@ -178,6 +245,7 @@ pub fn read_parts(path: &std::path::Path) -> std::result::Result<(u32, u32, Vec<
                 height: layer.size.height() as u32,
                 channels: layer.channel_data.list.iter().map(|c| (c.name.to_string(), c.sample_data.values_as_f32().collect())).collect(),
                 half: layer.channel_data.list.iter().all(|c| matches!(c.sample_data, FlatSamples::F16(_))),
+                metadata: Metadata::default(),
             }
         })
         .collect();

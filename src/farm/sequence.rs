@@ -15,7 +15,7 @@ use crate::groom::animation;
 use crate::groom::load::{self, LoadedGroom};
 use crate::groom::schema::Groom;
 use crate::groom::{self, GroomError, Input, Scene};
-use crate::render::output::{exr_parts, render_request, write_files};
+use crate::render::output::{frame_metadata, frame_parts, render_request, write_files};
 use crate::render::{Layer, Renderer, Request, SceneGpu};
 use crate::twin::interpolate::InterpolateParams;
 use std::path::{Path, PathBuf};
@@ -148,9 +148,13 @@ fn lower_priority() {
 /// One rendered frame on its way to the writer thread.
 struct Encoded {
     frame: u32,
-    key: String,
     render_ms: f64,
     image: crate::render::Frame,
+    /// The EXR's parts (flat layers and Cryptomatte mattes) and every header's metadata (the frame's marker included).
+    parts: Vec<exr::Part>,
+    metadata: exr::Metadata,
+    /// The groom as this frame rendered it (the deep file's compression).
+    groom: Groom,
     /// The beauty layer for the PNG when the EXR does not hold it.
     extra_beauty: Option<Vec<f32>>,
 }
@@ -158,11 +162,13 @@ struct Encoded {
 /// Encode and write one frame, all files or none.
 fn write_frame(out: &Outputs, e: Encoded) -> anyhow::Result<Done> {
     let t = Instant::now();
-    let (bytes, warnings) = exr::encode_tagged(&exr_parts(&e.image), Some((TAG, &e.key)), false)?;
+    let (bytes, warnings) = exr::encode_with(&e.parts, &e.metadata, false)?;
     for w in warnings {
         eprintln!("warning: frame {}: {w}", e.frame);
     }
+    let deep = crate::render::output::encode_deep(&e.image, &e.groom, &e.metadata)?;
     let (exr_path, png_path) = out.paths(e.frame);
+    let deep_path = crate::render::output::deep_path(&exr_path);
     let beauty = e.extra_beauty.as_deref().or_else(|| e.image.layer(&Layer::Beauty));
     let preview = match (&png_path, beauty) {
         (Some(_), Some(beauty)) => Some(exr::png_preview(e.image.width, e.image.height, beauty).map_err(|m| anyhow::anyhow!(m))?),
@@ -171,6 +177,9 @@ fn write_frame(out: &Outputs, e: Encoded) -> anyhow::Result<Done> {
     let mut files: Vec<(&Path, &[u8])> = vec![(&exr_path, &bytes)];
     if let (Some(p), Some(b)) = (&png_path, &preview) {
         files.push((p, b));
+    }
+    if let Some(b) = &deep {
+        files.push((&deep_path, b));
     }
     write_files(&files)?;
     Ok(Done::Rendered { frame: e.frame, render_ms: e.render_ms, write_ms: t.elapsed().as_secs_f64() * 1e3 })
@@ -246,7 +255,12 @@ pub fn render_sequence(renderer: &Renderer, input: Input, frames: &[u32], out: &
                 let render_ms = t.elapsed().as_secs_f64() * 1e3;
                 report.rendered.push(f);
                 report.render_ms.push(render_ms);
-                let encoded = Encoded { frame: f, key, render_ms, image: frame, extra_beauty };
+                let (parts, warnings) = frame_parts(&frame, scene);
+                for w in warnings {
+                    eprintln!("warning: frame {f}: {w}");
+                }
+                let metadata = frame_metadata(&frame, scene, &renderer.gpu.info).text(TAG, key);
+                let encoded = Encoded { frame: f, render_ms, image: frame, parts, metadata, groom: g.clone(), extra_beauty };
                 if tx.send(encoded).is_err() {
                     break; // the writer stopped on an error: it is reported below
                 }

@@ -138,6 +138,13 @@ impl Input {
         }
     }
 
+    /// The groom either way, to change before baking (a command-line flag that adds a layer).
+    pub fn groom_mut(&mut self) -> &mut LoadedGroom {
+        match self {
+            Input::Groom(g) | Input::Baked(g, _) => g,
+        }
+    }
+
     /// Guides the input holds (a baked file's own) or will bake.
     pub fn guide_count(&self) -> usize {
         match self {

@@ -19,6 +19,21 @@ pub enum Layer {
     Shadow,
     /// The exact transparency composite (fragment lists, or peeling until empty), whatever the groom's method.
     Reference,
+    /// Cryptomatte IDs ranked by coverage, from the exact fragments (a flat part of their own).
+    Matte(Matte),
+    /// The deep image (a separate deep EXR file; `outputs.deep_source` says from which fragments).
+    Deep,
+}
+
+/// What a Cryptomatte layer names each fragment by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Matte {
+    /// The guide a strand follows (its first in blend mode).
+    Guide,
+    /// The guide's group (an imported file's groups, or a parting's sides).
+    Group,
+    /// The strand itself.
+    Strand,
 }
 
 impl Layer {
@@ -30,6 +45,10 @@ impl Layer {
             "depth" => Ok(Layer::Depth),
             "shadow" => Ok(Layer::Shadow),
             "reference" => Ok(Layer::Reference),
+            "crypto_guide" => Ok(Layer::Matte(Matte::Guide)),
+            "crypto_group" => Ok(Layer::Matte(Matte::Group)),
+            "crypto_strand" => Ok(Layer::Matte(Matte::Strand)),
+            "deep" => Ok(Layer::Deep),
             _ => {
                 let indexed = |prefix: &str| name.strip_prefix(prefix).and_then(|n| n.parse::<u32>().ok());
                 if let Some(i) = indexed("peel.") {
@@ -37,7 +56,7 @@ impl Layer {
                 } else if let Some(i) = indexed("opacity.") {
                     Ok(Layer::Opacity(i))
                 } else {
-                    Err(format!("unknown layer `{name}` (known: beauty, alpha, depth, peel.N, opacity.N, shadow, reference)"))
+                    Err(format!("unknown layer `{name}` (known: beauty, alpha, depth, peel.N, opacity.N, shadow, reference, crypto_guide, crypto_group, crypto_strand, deep)"))
                 }
             }
         }
@@ -53,14 +72,24 @@ impl Layer {
             Layer::Opacity(i) => format!("opacity.{i}"),
             Layer::Shadow => "shadow".into(),
             Layer::Reference => "reference".into(),
+            Layer::Matte(Matte::Guide) => "crypto_guide".into(),
+            Layer::Matte(Matte::Group) => "crypto_group".into(),
+            Layer::Matte(Matte::Strand) => "crypto_strand".into(),
+            Layer::Deep => "deep".into(),
         }
     }
 
-    /// Channels per pixel of this layer's image (4: RGBA, 1: single channel).
+    /// Whether this layer is a flat image read back per pixel (mattes and the deep image are built from the deep samples).
+    pub fn is_flat(&self) -> bool {
+        !matches!(self, Layer::Matte(_) | Layer::Deep)
+    }
+
+    /// Channels per pixel of this layer's flat image (4: RGBA, 1: single channel, 0: not a flat image).
     pub fn channels(&self) -> usize {
         match self {
             Layer::Beauty | Layer::Peel(_) | Layer::Reference => 4,
             Layer::Alpha | Layer::Depth | Layer::Opacity(_) | Layer::Shadow => 1,
+            Layer::Matte(_) | Layer::Deep => 0,
         }
     }
 }
@@ -88,6 +117,9 @@ pub fn requested(g: &Groom) -> Result<Vec<Layer>, String> {
             if i >= available {
                 return Err(format!("`{name}` needs {} deep opacity layers (shadows.layers is {available})", i + 1));
             }
+        }
+        if layer == Layer::Deep && g.outputs.deep_source == super::schema::DeepSource::Peel && g.transparency.method != TransparencyMethod::DepthPeel {
+            return Err(format!("`{name}` from outputs.deep_source = peel needs transparency.method = depth_peel (it is {:?}); deep_source = exact works with every method", g.transparency.method));
         }
         if !layers.contains(&layer) {
             layers.push(layer);

@@ -220,6 +220,30 @@ choice! {
 }
 
 choice! {
+    /// Where the deep EXR's samples come from.
+    pub enum DeepSource {
+        /// Every fragment of every pixel (the fragment lists, an extra hair pass): the truth; flattens to the exact composite.
+        Exact = "exact",
+        /// The depth peel's nearest transparency.layers fragments (no extra hair pass): flattens to the depth_peel beauty.
+        Peel = "peel",
+    }
+}
+
+choice! {
+    /// Compression of the deep EXR (the four OpenEXR allows for deep data).
+    pub enum DeepCompression {
+        /// No compression.
+        None = "none",
+        /// Run-length encoding.
+        Rle = "rle",
+        /// zlib, one scanline per block.
+        Zips = "zips",
+        /// zlib, 16 scanlines per block.
+        Zip = "zip",
+    }
+}
+
+choice! {
     /// How a deep opacity map becomes transmittance.
     pub enum ShadowTransmittance {
         /// From the strands' own opacity: a crossing of coverage c transmits 1 - opacity x c (the maps hold the optical depth -ln(1 - opacity x c) and transmittance is exp(-depth)); shadows.intensity is not used.
@@ -661,8 +685,14 @@ section! {
         width: u32 = 1920 => num(1, 16384, "pixels");
         /// Image height.
         height: u32 = 1080 => num(1, 16384, "pixels");
-        /// EXR parts to write: beauty, alpha, depth, peel.N, opacity.N, shadow, reference.
+        /// EXR parts to write: beauty, alpha, depth, peel.N, opacity.N, shadow, reference, crypto_guide, crypto_group, crypto_strand (Cryptomatte mattes from the exact fragments), and deep (a separate deep EXR: `--deep FILE`, else OUT.deep.exr beside the EXR).
         layers: Vec<String> = vec!["beauty".to_string(), "depth".to_string()] => other;
+        /// Where the deep EXR's samples come from: every fragment (exact: the fragment lists; flattens to the exact composite) or the depth peel's transparency.layers nearest (peel: no extra hair pass; flattens to the depth_peel beauty).
+        deep_source: DeepSource = DeepSource::Exact => other;
+        /// Compression of the deep EXR (OpenEXR allows these four for deep data): zips (zlib per scanline, the default: docs/TRADEOFFS.md measures the sizes), zip (16 scanlines), rle or none.
+        deep_compression: DeepCompression = DeepCompression::Zips => other;
+        /// Most IDs a crypto_* layer keeps per pixel, ranked by coverage (a frame writes as many ranks as its most crowded pixel needs, up to this, rounded up to even); coverage past the last rank is reported, never silently dropped.
+        matte_ranks: u32 = 64 => num(2, 256, "IDs per pixel");
     }
 }
 

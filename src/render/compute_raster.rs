@@ -92,6 +92,8 @@ impl Drop for Pooled {
 pub struct NearestLayers {
     /// k premultiplied RGBA16F layers, nearest first, one after the other (a buffer: on lavapipe storage-texture stores cost more than the shading).
     colors: Pooled,
+    /// Each pixel's k kept keys, nearest first, inverted (!(depth bits << 32 | fragment id + 1); id 0: none).
+    keys: Pooled,
     /// Pixels per layer.
     pixels: u64,
     /// Per layer: nonzero when some pixel has a fragment there.
@@ -111,6 +113,15 @@ impl NearestLayers {
     pub fn read(&self, gpu: &Gpu, i: u32) -> Result<Vec<f32>, GpuError> {
         let bytes = gpu.read_buffer_at(&self.colors, 8 * self.pixels * i as u64, 8 * self.pixels)?;
         Ok(bytes.chunks_exact(2).map(|b| half::f16::from_le_bytes([b[0], b[1]]).to_f32()).collect())
+    }
+
+    /// Every pixel's kept NDC depths, `layers` per pixel nearest first (None where the pixel kept fewer).
+    pub fn read_depths(&self, gpu: &Gpu) -> Result<Vec<Option<f32>>, GpuError> {
+        let bytes = gpu.read_buffer(&self.keys, 8 * self.pixels * self.layers as u64)?;
+        Ok(bytemuck::pod_collect_to_vec::<u8, u64>(&bytes).into_iter().map(|slot| {
+            let key = !slot;
+            (key & 0xFFFF_FFFF != 0).then(|| f32::from_bits((key >> 32) as u32))
+        }).collect())
     }
 }
 
@@ -401,7 +412,7 @@ impl ComputeRaster {
         ];
         let base = PeelParams { layers, layers_per_binding: 1, tiles_listed: listed as u32, ..Default::default() };
         let (chunks, corners) = self.chunks(gpu, strands, frame.vertex_step, base, &shared);
-        Prepared { tiles: listed.then_some((tile_count, tile_args)), chunks, _buffers: [slots].into_iter().chain(corners).collect(), out: NearestLayers { colors, pixels, occupied, layers }, depth, size: (w, h) }
+        Prepared { tiles: listed.then_some((tile_count, tile_args)), chunks, _buffers: corners, out: NearestLayers { colors, keys: slots, pixels, occupied, layers }, depth, size: (w, h) }
     }
 
     /// `peel.expand`: both window corners of every drawn vertex, chunk by chunk.

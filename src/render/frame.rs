@@ -5,7 +5,7 @@
 
 use super::context::{Gpu, GpuError};
 use super::passes::{
-    self, floor, fragment_lists, hair, interpolate::Interpolate, light_maps, peel, readback, scalp, shade, shadow_lookup, shadow_view, weighted, FrameCtx, Pipelines,
+    self, deep, floor, fragment_lists, hair, interpolate::Interpolate, light_maps, peel, readback, scalp, shade, shadow_lookup, shadow_view, weighted, FrameCtx, Pipelines,
 };
 use super::plan::{Caps, FramePlan, HairPath, Rasterizer};
 use super::record::{Frame, Pass, PassId, Request};
@@ -114,6 +114,9 @@ impl Renderer {
 
         // Camera: the scalp bounds every hair layer; the hair by the planned transparency path.
         let scalp = scalp::run(&ctx, shadows);
+        // The deep image's exact samples: read before a hair path draws into the scalp's colour.
+        let deep_exact = if plan.deep_exact { Some(deep::exact(&ctx, &scalp)?) } else { None };
+        let peel_scalp = plan.deep_peel.then(|| scalp.clone());
         let hair = match &plan.hair {
             HairPath::Opaque => hair::run(&ctx, true, scalp, shadows),
             HairPath::AlphaBlend => hair::run(&ctx, false, scalp, shadows),
@@ -134,7 +137,7 @@ impl Renderer {
         let shadow_view = if plan.shadow_view { maps.as_ref().map(|m| shadow_view::run(&ctx, m)) } else { None };
 
         // Read back and composite what was asked for.
-        let read = readback::run(&ctx, readback::Outputs { hair, exact, shadow_view, maps: maps.as_ref() })?;
+        let read = readback::run(&ctx, readback::Outputs { hair, exact, shadow_view, maps: maps.as_ref(), peel_scalp })?;
         let mut passes = ctx.finish()?;
         let (built, compiled_ms) = self.pipes.compiles.snapshot();
         if built > compiled_at_start.0 {
@@ -142,7 +145,7 @@ impl Renderer {
             passes.push(Pass::wall(PassId::Compile, why, compiled_ms - compiled_at_start.1));
         }
         let shadow_map_size = plan.light.as_ref().map_or(0, |l| l.map_size);
-        Ok(Frame { width: req.width, height: req.height, layers: read.layers, shadow_map_size, passes, floor_ms, peel_layers: read.peel_layers, plan: Some(plan) })
+        Ok(Frame { width: req.width, height: req.height, layers: read.layers, shadow_map_size, passes, floor_ms, peel_layers: read.peel_layers, deep_exact, deep_peel: read.deep_peel, plan: Some(plan) })
     }
 }
 

@@ -5,6 +5,7 @@ use super::Renderer;
 use crate::export::atomic;
 use crate::export::exr::{self, Part};
 use crate::groom::schema::{Groom, TransparencyMethod};
+use crate::export::deep::SCALP;
 use crate::groom::{GroomError, Scene};
 use anyhow::Context;
 use std::path::Path;
@@ -15,12 +16,17 @@ pub fn render_request(g: &Groom, floor: bool) -> Result<Request, GroomError> {
     Ok(Request { width: g.outputs.width, height: g.outputs.height, layers, floor })
 }
 
-/// Render one frame of a scene and write the EXR (and PNG) atomically; nothing is written on failure.
-pub fn render_to_files(renderer: &Renderer, scene: &Scene, request: &Request, output: &Path, png: Option<&Path>) -> anyhow::Result<Frame> {
+/// Render one frame of a scene and write the EXR (and PNG, and the deep EXR when the `deep` layer is asked) atomically;
+/// nothing is written on failure. `deep` is the deep file's path (default: [`deep_path`] of `output`).
+pub fn render_to_files(renderer: &Renderer, scene: &Scene, request: &Request, output: &Path, png: Option<&Path>, deep: Option<&Path>) -> anyhow::Result<Frame> {
     let (prepared, interpolate_pass) = renderer.prepare(scene)?;
     let mut frame = renderer.render(&scene.loaded.groom, &prepared, request)?;
     frame.passes.insert(0, interpolate_pass);
-    let (bytes, warnings) = exr::encode(&exr_parts(&frame))?;
+    let metadata = frame_metadata(&frame, scene, &renderer.gpu.info);
+    let (parts, mut warnings) = frame_parts(&frame, scene);
+    let (bytes, more) = exr::encode_with(&parts, &metadata, true)?;
+    warnings.extend(more);
+    let deep_bytes = encode_deep(&frame, &scene.loaded.groom, &metadata)?;
     for w in warnings {
         eprintln!("warning: {w}");
     }
@@ -34,28 +40,142 @@ pub fn render_to_files(renderer: &Renderer, scene: &Scene, request: &Request, ou
         }
         None => None,
     };
+    let deep_file = deep.map(Path::to_path_buf).unwrap_or_else(|| deep_path(output));
     let mut files: Vec<(&Path, &[u8])> = vec![(output, &bytes)];
     if let (Some(path), Some(bytes)) = (png, &preview) {
         files.push((path, bytes));
+    }
+    if let Some(bytes) = &deep_bytes {
+        files.push((&deep_file, bytes));
     }
     write_files(&files)?;
     Ok(frame)
 }
 
-/// EXR parts for a rendered frame.
+/// Where the deep EXR of `output` goes when no path is given: `NAME.deep.exr` beside `NAME.exr`.
+pub fn deep_path(output: &Path) -> std::path::PathBuf {
+    let name = output.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+    let stem = name.strip_suffix(".exr").or_else(|| name.strip_suffix(".EXR")).unwrap_or(&name);
+    output.with_file_name(format!("{stem}.deep.exr"))
+}
+
+/// The deep EXR's bytes, when the frame asked for the `deep` layer.
+pub fn encode_deep(frame: &Frame, groom: &Groom, metadata: &exr::Metadata) -> anyhow::Result<Option<Vec<u8>>> {
+    match (frame.plan.as_ref().is_some_and(|p| p.deep_layer), frame.deep()) {
+        (true, Some(image)) => Ok(Some(crate::export::deep::encode(image, groom.outputs.deep_compression, metadata)?)),
+        _ => Ok(None),
+    }
+}
+
+/// The commit comb was built from (build.rs; "unknown" outside a git checkout).
+pub const COMMIT: &str = env!("COMB_COMMIT");
+
+/// What every EXR header of a frame says: the camera as OpenEXR's standard `worldToCamera` and `worldToNDC` (Imath's
+/// row-vector m44f; camera space left-handed, +z the view direction; NDC (0, 0) the display window's top left and
+/// (1, 1) its bottom right, as RenderMan and Arnold write them and Nuke reads them), `near` / `far` (the clip planes)
+/// and `software`, and how
+/// the frame was made: `comb/groom` (the groom file; a baked file names the groom it was baked from), `comb/version`,
+/// `comb/commit`, `comb/adapter` and `comb/settings` (the whole groom as rendered, compact RON).
+pub fn frame_metadata(frame: &Frame, scene: &Scene, adapter: &wgpu::AdapterInfo) -> exr::Metadata {
+    use crate::export::exr::Attr;
+    use glam::{Mat4, Vec4};
+    let g = &scene.loaded.groom;
+    let camera = crate::render::camera::Camera::orbit(&g.camera, frame.width, frame.height);
+    let flip_z = Mat4::from_diagonal(Vec4::new(1.0, 1.0, -1.0, 1.0));
+    let to_ndc = Mat4::from_cols(Vec4::new(0.5, 0.0, 0.0, 0.0), Vec4::new(0.0, -0.5, 0.0, 0.0), Vec4::new(0.0, 0.0, 1.0, 0.0), Vec4::new(0.5, 0.5, 0.0, 1.0));
+    // Imath's row-major storage of the row-vector matrix is glam's column-major array of the column-vector one.
+    let world_to_camera = (flip_z * camera.view).to_cols_array();
+    let world_to_ndc = (to_ndc * camera.proj * camera.view).to_cols_array();
+    let groom_path = match &scene.loaded.origin {
+        crate::groom::Origin::File(p) => std::fs::canonicalize(p).unwrap_or_else(|_| p.clone()).display().to_string(),
+        crate::groom::Origin::Embedded => "<embedded grooms/hairball.ron>".to_string(),
+    };
+    let ascii = |s: String| s.chars().map(|c| if c.is_ascii() && !c.is_ascii_control() { c } else { '?' }).collect::<String>();
+    let settings = ron::to_string(g).unwrap_or_default();
+    exr::Metadata(vec![
+        ("worldToCamera".into(), Attr::M44(world_to_camera)),
+        ("worldToNDC".into(), Attr::M44(world_to_ndc)),
+        ("near".into(), Attr::F32(camera.near)),
+        ("far".into(), Attr::F32(camera.far)),
+        ("software".into(), Attr::Text(format!("comb {} ({})", env!("CARGO_PKG_VERSION"), COMMIT))),
+        ("comb/groom".into(), Attr::Text(ascii(groom_path))),
+        ("comb/version".into(), Attr::Text(env!("CARGO_PKG_VERSION").into())),
+        ("comb/commit".into(), Attr::Text(COMMIT.into())),
+        ("comb/adapter".into(), Attr::Text(ascii(format!("{} ({:?}, {})", adapter.name, adapter.backend, adapter.driver_info)))),
+        ("comb/settings".into(), Attr::Text(ascii(settings))),
+    ])
+}
+
+/// EXR parts for a rendered frame: its flat layers, then its Cryptomatte layers (from the exact deep samples), and any
+/// warnings (IDs past outputs.matte_ranks).
+pub fn frame_parts(frame: &Frame, scene: &Scene) -> (Vec<Part>, Vec<String>) {
+    let mut parts = exr_parts(frame);
+    let mut warnings = Vec::new();
+    let Some(deep) = &frame.deep_exact else { return (parts, warnings) };
+    let g = &scene.loaded.groom;
+    let per_guide = g.strands.drawn_per_guide() as usize;
+    let guides = &scene.guides;
+    let guide_of = |s: u32| -> usize {
+        match &guides.blend {
+            Some(b) if (s as usize) < b.count() => {
+                let (w, i) = (b.weights[s as usize], b.guides[s as usize]);
+                i[(0..w.len()).max_by(|&a, &c| w[a].total_cmp(&w[c])).unwrap_or(0)] as usize
+            }
+            _ => s as usize / per_guide.max(1),
+        }
+    };
+    let group_of = |guide: usize| guides.group.get(guide).copied().unwrap_or(0);
+    let ranks = g.outputs.matte_ranks as usize;
+    for &layer in frame.plan.as_ref().map_or(&[][..], |p| &p.mattes[..]) {
+        use crate::groom::outputs::Matte as M;
+        let name = Layer::Matte(layer).name();
+        let matte = match layer {
+            M::Guide => {
+                let mut names: Vec<String> = (0..guides.count()).map(|i| format!("guide_{i}")).collect();
+                names.push("scalp".into());
+                let scalp = names.len() - 1;
+                crate::export::cryptomatte::matte(&name, deep, &names, |s| if s == SCALP { scalp } else { guide_of(s).min(scalp) }, ranks)
+            }
+            M::Group => {
+                let mut ids: Vec<u32> = (0..guides.count()).map(group_of).collect();
+                ids.sort_unstable();
+                ids.dedup();
+                let mut names: Vec<String> = ids.iter().map(|i| format!("group_{i}")).collect();
+                names.push("scalp".into());
+                let scalp = names.len() - 1;
+                crate::export::cryptomatte::matte(&name, deep, &names, |s| if s == SCALP { scalp } else { ids.binary_search(&group_of(guide_of(s))).unwrap_or(scalp) }, ranks)
+            }
+            M::Strand => {
+                let strands = guides.blend.as_ref().map_or(guides.count() * per_guide, |b| b.count());
+                let mut names: Vec<String> = (0..strands).map(|s| format!("guide_{}/strand_{}", s / per_guide.max(1), s % per_guide.max(1))).collect();
+                names.push("scalp".into());
+                let scalp = names.len() - 1;
+                crate::export::cryptomatte::matte(&name, deep, &names, |s| if s == SCALP { scalp } else { (s as usize).min(scalp) }, ranks)
+            }
+        };
+        if matte.truncated.0 > 0 {
+            warnings.push(format!("{name}: {} pixels hold more IDs than outputs.matte_ranks = {ranks}; the most coverage one of them lost is {:.4}", matte.truncated.0, matte.truncated.1));
+        }
+        parts.push(matte.part);
+    }
+    (parts, warnings)
+}
+
+/// EXR parts for a rendered frame's flat layers.
 pub fn exr_parts(frame: &Frame) -> Vec<Part> {
     frame
         .layers
         .iter()
-        .map(|(layer, pixels)| {
+        .filter_map(|(layer, pixels)| {
             let (w, h) = frame.size_of(layer);
-            match layer {
+            Some(match layer {
                 Layer::Beauty | Layer::Peel(_) | Layer::Reference => Part::rgba(&layer.name(), w, h, pixels, true),
                 Layer::Alpha => Part::single("alpha", w, h, "A", pixels.clone(), true),
                 Layer::Depth => Part::single("depth", w, h, "Z", pixels.clone(), false),
                 Layer::Shadow => Part::single("shadow", w, h, "Y", pixels.clone(), true),
                 Layer::Opacity(_) => Part::single(&layer.name(), w, h, "A", pixels.clone(), false),
-            }
+                Layer::Matte(_) | Layer::Deep => return None,
+            })
         })
         .collect()
 }

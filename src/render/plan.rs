@@ -9,7 +9,7 @@ use super::compute_raster::{ComputeRaster, AUTO_MAX_LAYERS, AUTO_MAX_LIGHT_MAP};
 use super::record::{Layer, PassId, Request};
 use super::scene::SceneShape;
 use super::shadow::{self, LAYERS_PER_PASS};
-use crate::groom::schema::{Groom, MultipleScattering, Raster, ShadingModel, ShadingRate, ShadowMethod, ShadowTransmittance, TransparencyMethod};
+use crate::groom::schema::{DeepSource, Groom, MultipleScattering, Raster, ShadingModel, ShadingRate, ShadowMethod, ShadowTransmittance, TransparencyMethod};
 use glam::Vec3;
 
 /// What the adapter can do that changes the plan.
@@ -112,6 +112,15 @@ pub struct FramePlan {
     pub exact_layer: bool,
     /// The `shadow` layer's pass.
     pub shadow_view: bool,
+    /// Every fragment of every pixel with its strand (deep.lists, deep.gather): the deep layer from exact samples, or a
+    /// crypto_* matte.
+    pub deep_exact: bool,
+    /// The deep layer from the depth peel's layers (deep.gather after read-back: no extra hair pass).
+    pub deep_peel: bool,
+    /// The `deep` layer is asked (a deep EXR beside the flat one).
+    pub deep_layer: bool,
+    /// The Cryptomatte layers asked, in order.
+    pub mattes: Vec<crate::groom::outputs::Matte>,
     /// The raster floor, timed after the frame.
     pub floor: bool,
 }
@@ -152,6 +161,10 @@ impl FramePlan {
             hair_depth: depth_asked && matches!(hair, HairPath::Weighted | HairPath::FragmentLists),
             exact_layer: req.layers.contains(&Layer::Reference) && method != TransparencyMethod::Reference,
             shadow_view: req.layers.contains(&Layer::Shadow),
+            deep_exact: req.wants(|l| matches!(l, Layer::Matte(_))) || (req.layers.contains(&Layer::Deep) && groom.outputs.deep_source == DeepSource::Exact),
+            deep_peel: req.layers.contains(&Layer::Deep) && groom.outputs.deep_source == DeepSource::Peel && matches!(hair, HairPath::DepthPeel { .. }),
+            deep_layer: req.layers.contains(&Layer::Deep),
+            mattes: req.layers.iter().filter_map(|l| if let Layer::Matte(m) = l { Some(*m) } else { None }).collect(),
             floor: req.floor,
             light,
             hair,
@@ -176,6 +189,9 @@ impl FramePlan {
             out.push(PassId::ShadeStrands);
         }
         out.push(PassId::Scalp);
+        if self.deep_exact {
+            out.extend([PassId::DeepLists, PassId::DeepGather]);
+        }
         match &self.hair {
             HairPath::Opaque => out.push(PassId::HairOpaque),
             HairPath::AlphaBlend => out.push(PassId::HairBlend),
@@ -192,6 +208,9 @@ impl FramePlan {
         }
         if self.shadow_view {
             out.push(PassId::ShadowView);
+        }
+        if self.deep_peel {
+            out.push(PassId::DeepGather);
         }
         out.push(PassId::Readback);
         out
@@ -253,6 +272,12 @@ impl FramePlan {
         }
         if self.shadow_view {
             extra.push("shadow.view (the shadow layer)");
+        }
+        if self.deep_exact {
+            extra.push("deep.lists + deep.gather (every fragment with its strand: the exact deep image, the crypto mattes)");
+        }
+        if self.deep_peel {
+            extra.push("deep.gather (the deep image from the depth peel's layers)");
         }
         if self.floor {
             extra.push("the raster floor, timed after the frame");

@@ -71,6 +71,10 @@ pub enum PassId {
     ExactPeelEnd,
     /// Transmittance at the nearest surface (passes/shadow_view.rs).
     ShadowView,
+    /// Every fragment and its strand into per-pixel lists, for the deep image (passes/deep.rs).
+    DeepLists,
+    /// The deep image's samples read back and sorted per pixel (from the lists, or the peel's layers).
+    DeepGather,
     /// Layers read back and composited (passes/readback.rs).
     Readback,
     /// Pipelines built on first use during the frame.
@@ -103,6 +107,8 @@ impl PassId {
             PassId::ExactPeel(i) => format!("reference.{i}"),
             PassId::ExactPeelEnd => "reference.end".into(),
             PassId::ShadowView => "shadow.view".into(),
+            PassId::DeepLists => "deep.lists".into(),
+            PassId::DeepGather => "deep.gather".into(),
             PassId::Readback => "readback".into(),
             PassId::Compile => "compile".into(),
         }
@@ -169,6 +175,11 @@ pub struct Frame {
     pub floor_ms: Option<f64>,
     /// Peel layers that held fragments.
     pub peel_layers: u32,
+    /// Every fragment of every pixel with its strand, the scalp last (plan.deep_exact: the deep layer's exact source and
+    /// the crypto mattes).
+    pub deep_exact: Option<crate::export::deep::DeepImage>,
+    /// The deep image from the depth peel's layers (plan.deep_peel).
+    pub deep_peel: Option<crate::export::deep::DeepImage>,
 }
 
 impl Frame {
@@ -188,6 +199,11 @@ impl Frame {
     /// The frame's time: every pass that counts in a frame (all but readback and compile), ms.
     pub fn counted_ms(&self) -> f64 {
         self.passes.iter().filter(|p| p.id.counts_in_frame()).map(|p| p.ms).sum()
+    }
+
+    /// The deep layer's image: from the peel when it was asked that way, else the exact one.
+    pub fn deep(&self) -> Option<&crate::export::deep::DeepImage> {
+        self.deep_peel.as_ref().or(self.deep_exact.as_ref())
     }
 
     /// The ids of the passes that ran, in order.

@@ -36,6 +36,8 @@ pub enum RibbonKind {
     Weighted,
     /// Exact reference: append every fragment to per-pixel lists (group 2: scalp depth + lists).
     FragmentList,
+    /// The deep image's lists: every fragment and its strand (group 2 per chunk: scalp depth, lists, strands, chunk).
+    DeepList,
 }
 
 /// Ribbon vertices drawn per strand side at `step`: every step-th vertex from the root, and the tip (vs_ribbon).
@@ -52,10 +54,13 @@ pub struct Ribbon {
     with_peel: wgpu::PipelineLayout,
     with_peel_shaded: wgpu::PipelineLayout,
     with_lists: wgpu::PipelineLayout,
+    with_deep_lists: wgpu::PipelineLayout,
     pipelines: Mutex<HashMap<(RibbonKind, Shading), wgpu::RenderPipeline>>,
     compiles: CompileLog,
     /// Layout of the fragment-list bind group (group 2 of the reference's list pass).
     pub list_layout: wgpu::BindGroupLayout,
+    /// Layout of the deep image's list bind group (group 2, one per chunk: the lists, the strands, the chunk's first strand).
+    pub deep_list_layout: wgpu::BindGroupLayout,
     /// Layout of the per-chunk strand bind group (group 1).
     pub strand_layout: wgpu::BindGroupLayout,
     /// Layout of the previous-layer depth bind group (group 2, peeling only).
@@ -65,7 +70,7 @@ pub struct Ribbon {
 impl RibbonKind {
     /// Whether the fragment stage shades hair (its pipeline depends on the shading variant).
     fn shades(self) -> bool {
-        matches!(self, RibbonKind::Blend | RibbonKind::Opaque | RibbonKind::Peel | RibbonKind::PeelFirst | RibbonKind::Weighted | RibbonKind::FragmentList)
+        matches!(self, RibbonKind::Blend | RibbonKind::Opaque | RibbonKind::Peel | RibbonKind::PeelFirst | RibbonKind::Weighted | RibbonKind::FragmentList | RibbonKind::DeepList)
     }
 }
 
@@ -103,19 +108,30 @@ impl Ribbon {
             ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: false }, has_dynamic_offset: false, min_binding_size: None },
             count: None,
         };
+        let scalp_depth = wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false },
+            count: None,
+        };
         let list_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("comb.ribbon.fragment_lists"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false },
-                    count: None,
-                },
-                list_storage(1),
-                list_storage(2),
-                list_storage(3),
-            ],
+            entries: &[scalp_depth, list_storage(1), list_storage(2), list_storage(3)],
+        });
+        let chunk_uniform = wgpu::BindGroupLayoutEntry {
+            binding: 5,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+            count: None,
+        };
+        let deep_list_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("comb.ribbon.deep_lists"),
+            entries: &[scalp_depth, list_storage(1), list_storage(2), list_storage(3), list_storage(4), chunk_uniform],
+        });
+        let with_deep_lists = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("comb.ribbon.deep_list_layout"),
+            bind_group_layouts: &[Some(frame_layout), Some(&strand_layout), Some(&deep_list_layout)],
+            immediate_size: 0,
         });
         let with_lists = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("comb.ribbon.list_layout"),
@@ -150,9 +166,11 @@ impl Ribbon {
             with_peel,
             with_peel_shaded,
             with_lists,
+            with_deep_lists,
             pipelines: Mutex::new(HashMap::new()),
             compiles,
             list_layout,
+            deep_list_layout,
             strand_layout,
             peel_layout,
         }
@@ -187,6 +205,7 @@ impl Ribbon {
             RibbonKind::DepthOnly => ("comb.ribbon.depth_only", &self.base, None, vec![], Some((true, Less))),
             RibbonKind::Weighted => ("comb.ribbon.weighted", &self.shaded, Some("fs_weighted"), vec![additive.clone(), reveal], Some((false, Less))),
             RibbonKind::FragmentList => ("comb.ribbon.fragment_list", &self.with_lists, Some("fs_fragment_list"), vec![], Some((false, Always))),
+            RibbonKind::DeepList => ("comb.ribbon.deep_list", &self.with_deep_lists, Some("fs_deep_list"), vec![], Some((false, Always))),
             RibbonKind::Opacity => ("comb.ribbon.opacity", &self.with_peel, Some("fs_opacity"), vec![additive.clone(), additive], None),
             RibbonKind::Opacity4 => ("comb.ribbon.opacity4", &self.with_peel, Some("fs_opacity4"), vec![additive], None),
         };
@@ -250,14 +269,32 @@ impl Ribbon {
         binds: &[wgpu::BindGroup],
         extra: &[(u32, &wgpu::BindGroup)],
     ) {
+        self.draw_chunks(pass, kind, frame, strands, binds, extra, None);
+    }
+
+    /// [`Ribbon::draw`], with group 2 set per chunk from `per_chunk` when given (the deep image's lists).
+    #[allow(clippy::too_many_arguments)]
+    pub fn draw_chunks(
+        &self,
+        pass: &mut wgpu::RenderPass,
+        kind: RibbonKind,
+        frame: &FrameBind,
+        strands: &StrandBuffers,
+        binds: &[wgpu::BindGroup],
+        extra: &[(u32, &wgpu::BindGroup)],
+        per_chunk: Option<&[wgpu::BindGroup]>,
+    ) {
         let pipeline = self.pipeline(kind, frame.shading);
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &frame.bind, &[]);
         for (index, group) in extra {
             pass.set_bind_group(*index, *group, &[]);
         }
-        for (chunk, bind) in strands.chunks.iter().zip(binds) {
+        for (i, (chunk, bind)) in strands.chunks.iter().zip(binds).enumerate() {
             pass.set_bind_group(1, bind, &[]);
+            if let Some(group) = per_chunk.and_then(|g| g.get(i)) {
+                pass.set_bind_group(2, group, &[]);
+            }
             pass.draw(0..2 * drawn_vertices(strands.vertices_per_strand, frame.vertex_step), 0..chunk.count);
         }
     }

@@ -100,8 +100,17 @@ impl Resolve {
 
     /// Allocate zeroed lists for a `w x h` image with `budget` fragments per pixel.
     pub fn lists(gpu: &Gpu, w: u32, h: u32, budget: u32) -> FragmentLists {
+        Self::lists_of(gpu, w, h, (w as u64 * h as u64 * budget as u64).min(Self::max_nodes(gpu)) as u32)
+    }
+
+    /// The most nodes one binding of this device holds.
+    pub fn max_nodes(gpu: &Gpu) -> u64 {
+        (gpu.max_binding_bytes() / NODE_BYTES - 1).min(u32::MAX as u64 - 1)
+    }
+
+    /// Allocate zeroed lists for a `w x h` image with room for `capacity` nodes.
+    pub fn lists_of(gpu: &Gpu, w: u32, h: u32, capacity: u32) -> FragmentLists {
         let pixels = w as u64 * h as u64;
-        let capacity = (pixels * budget as u64).min(gpu.max_binding_bytes() / NODE_BYTES - 1).min(u32::MAX as u64 - 1) as u32;
         let zeroed = |label, size: u64| {
             gpu.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),

@@ -3,6 +3,7 @@
 //! frame.rs calls them in data-flow order; each file says what goes in and out and names its WGSL.
 
 pub mod composite;
+pub mod deep;
 pub mod floor;
 pub mod fragment_lists;
 pub mod hair;
@@ -180,7 +181,8 @@ fn bind(gpu: &Gpu, pipes: &Pipelines, uniforms: &FrameUniforms, shading: Shading
     FrameBind { bind, shading, vertex_step: uniforms.vertex_step.max(1) }
 }
 
-/// The lit scalp: colour and depth, which bound every hair layer.
+/// The lit scalp: colour and depth, which bound every hair layer (a clone shares the textures).
+#[derive(Clone)]
 pub struct ScalpLayers {
     /// Premultiplied RGBA (transparent where no scalp is).
     pub color: Target,
@@ -192,8 +194,13 @@ pub struct ScalpLayers {
 pub enum Over {
     /// Nothing: the hair was drawn into the scalp's colour.
     Nothing,
-    /// Raster peel layers, nearest first.
-    Peeled(Vec<Target>),
+    /// Raster peel layers, nearest first, with each layer's depth (the scalp's where the layer is empty).
+    Peeled {
+        /// Premultiplied RGBA.
+        colors: Vec<Target>,
+        /// Depth.
+        depths: Vec<Target>,
+    },
     /// The compute peel's layers.
     Nearest(Box<NearestLayers>),
     /// Weighted blended OIT accumulation and revealage.

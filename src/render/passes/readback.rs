@@ -5,7 +5,7 @@ use crate::render::record::{Layer, Pass, PassId};
 use crate::render::shadow::ShadowMaps;
 use crate::render::targets::{self, Target};
 use super::composite::{composite_under, composite_weighted};
-use super::{FrameCtx, HairLayers, Over};
+use super::{deep, FrameCtx, HairLayers, Over, ScalpLayers};
 use std::time::Instant;
 
 /// What the frame's passes produced, for read-back.
@@ -18,6 +18,8 @@ pub struct Outputs<'a> {
     pub shadow_view: Option<Target>,
     /// The light's maps (the `opacity.N` layers).
     pub maps: Option<&'a ShadowMaps>,
+    /// The scalp behind the peel's layers, when the deep image is made from them (plan.deep_peel).
+    pub peel_scalp: Option<ScalpLayers>,
 }
 
 /// The requested layers with their pixels, and the peel layers that held fragments.
@@ -26,6 +28,8 @@ pub struct Read {
     pub layers: Vec<(Layer, Vec<f32>)>,
     /// Peel layers that held fragments.
     pub peel_layers: u32,
+    /// The deep image from the peel's layers (plan.deep_peel).
+    pub deep_peel: Option<crate::export::deep::DeepImage>,
 }
 
 /// Read back and composite; the `readback` pass is recorded on `ctx`.
@@ -36,9 +40,9 @@ pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<Read, GpuError> {
     let compiled_before = ctx.pipes.compiles.snapshot().1;
     let req = ctx.req;
     let needs_beauty = req.wants(|l| matches!(l, Layer::Beauty | Layer::Alpha)) || (!ctx.plan.exact_layer && req.layers.contains(&Layer::Reference));
-    let wants_peels = needs_beauty || req.wants(|l| matches!(l, Layer::Peel(_)));
+    let wants_peels = needs_beauty || out.peel_scalp.is_some() || req.wants(|l| matches!(l, Layer::Peel(_)));
     let (peels, peel_layers) = match &out.hair.over {
-        Over::Peeled(layers) => (if wants_peels { layers.iter().map(|c| targets::read(gpu, c)).collect::<Result<Vec<_>, _>>()? } else { Vec::new() }, layers.len() as u32),
+        Over::Peeled { colors, .. } => (if wants_peels { colors.iter().map(|c| targets::read(gpu, c)).collect::<Result<Vec<_>, _>>()? } else { Vec::new() }, colors.len() as u32),
         Over::Nearest(n) => {
             let filled = n.filled(gpu)?;
             (if wants_peels { (0..filled).map(|i| n.read(gpu, i)).collect::<Result<Vec<_>, _>>()? } else { Vec::new() }, filled)
@@ -47,6 +51,17 @@ pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<Read, GpuError> {
         _ => (Vec::new(), 0),
     };
     let beauty = if needs_beauty { Some(composite(ctx, &out.hair, &peels)?) } else { None };
+    let (deep_peel, deep_ms) = match &out.peel_scalp {
+        Some(scalp) => {
+            let t = Instant::now();
+            let image = peel_deep(ctx, &out.hair.over, &peels, scalp)?;
+            let why = format!("deep: {} samples from the depth peel's {} layers (outputs.deep_source = peel)", image.samples(), peels.len());
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            ctx.push(Pass::wall(PassId::DeepGather, why, ms));
+            (Some(image), ms)
+        }
+        None => (None, 0.0),
+    };
     let reference = match &out.exact {
         // Fragment lists or the exact peel: composited already.
         Some(exact) => Some(composite(ctx, exact, &[])?),
@@ -73,13 +88,31 @@ pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<Read, GpuError> {
                 Some(maps) => targets::read_layer(gpu, &maps.opacity, i / 4)?.chunks_exact(4).map(|p| p[(i % 4) as usize]).collect(),
                 None => Vec::new(),
             },
+            // Built from the deep samples (render/output.rs).
+            Layer::Matte(_) | Layer::Deep => continue,
         };
         layers.push((layer.clone(), pixels));
     }
     let why = format!("layers: {}", req.layers.iter().map(Layer::name).collect::<Vec<_>>().join(", "));
     let compiled = ctx.pipes.compiles.snapshot().1 - compiled_before;
-    ctx.push(Pass::wall(PassId::Readback, why, (t.elapsed().as_secs_f64() * 1e3 - compiled).max(0.0)));
-    Ok(Read { layers, peel_layers })
+    ctx.push(Pass::wall(PassId::Readback, why, (t.elapsed().as_secs_f64() * 1e3 - compiled - deep_ms).max(0.0)));
+    Ok(Read { layers, peel_layers, deep_peel })
+}
+
+/// The deep image from the peel's read-back layers: each layer's depth (raster: its depth target; compute: the kept keys).
+fn peel_deep(ctx: &FrameCtx, over: &Over, peels: &[Vec<f32>], scalp: &ScalpLayers) -> Result<crate::export::deep::DeepImage, GpuError> {
+    let gpu = ctx.gpu;
+    let pixels = (ctx.size.0 * ctx.size.1) as usize;
+    let depths: Vec<Vec<Option<f32>>> = match over {
+        Over::Peeled { depths, .. } => depths.iter().take(peels.len()).map(|d| targets::read(gpu, d).map(|v| v.into_iter().map(Some).collect())).collect::<Result<_, _>>()?,
+        Over::Nearest(n) => {
+            let kept = n.read_depths(gpu)?;
+            let k = n.layers as usize;
+            (0..peels.len()).map(|i| (0..pixels).map(|p| kept[p * k + i]).collect()).collect()
+        }
+        _ => Vec::new(),
+    };
+    Ok(deep::from_peel(&ctx.camera, ctx.size, peels, &depths, &targets::read(gpu, &scalp.color)?, &targets::read(gpu, &scalp.depth)?))
 }
 
 /// The scalp's colour with the path's layers composited over it.
@@ -93,7 +126,7 @@ fn composite(ctx: &FrameCtx, hair: &HairLayers, peels: &[Vec<f32>]) -> Result<Ve
     match &hair.over {
         // Exact returned above.
         Over::Nothing | Over::Exact { .. } => {}
-        Over::Peeled(_) | Over::Nearest(_) => composite_under(peels, &mut base),
+        Over::Peeled { .. } | Over::Nearest(_) => composite_under(peels, &mut base),
         Over::Weighted { accum, revealage } => composite_weighted(&targets::read(gpu, accum)?, &targets::read(gpu, revealage)?, &mut base),
     }
     Ok(base)
