@@ -35,6 +35,8 @@ pub struct Case {
     pub peel_layers: u32,
     /// Error of the warm-up frame against the reference (ladder cases).
     pub errors: Vec<LayerError>,
+    /// The layers each timed frame renders (beauty; the deep suite adds `deep`).
+    pub layers: Vec<Layer>,
 }
 
 impl Case {
@@ -54,6 +56,7 @@ impl Case {
             passes: vec![],
             peel_layers: 0,
             errors: vec![],
+            layers: vec![Layer::Beauty],
         })
     }
 
@@ -83,7 +86,7 @@ impl Case {
     }
 
     /// Render one frame (interpolation included, as in every frame); record it when `keep`.
-    fn sample(&mut self, r: &Renderer, layers: Vec<Layer>, keep: bool) -> Result<Frame, BenchError> {
+    pub(crate) fn sample(&mut self, r: &Renderer, layers: Vec<Layer>, keep: bool) -> Result<Frame, BenchError> {
         let (prepared, interpolate) = r.prepare(&self.scene)?;
         let req = Request { width: self.width, height: self.height, layers, floor: true };
         let frame = r.render(&self.scene.loaded.groom, &prepared, &req)?;
@@ -126,7 +129,7 @@ pub fn run(r: &Renderer, cases: &mut [Case], runs: usize, reference: Option<usiz
     for &i in &order {
         let t = Instant::now();
         let scored = reference.is_some_and(|i| i < cases.len());
-        let layers = if scored { ERROR_LAYERS.to_vec() } else { vec![Layer::Beauty] };
+        let layers = if scored { ERROR_LAYERS.to_vec() } else { cases[i].layers.clone() };
         let frame = cases[i].sample(r, layers, false)?;
         check_finite(&cases[i].label, &frame)?;
         if scored {
@@ -157,7 +160,8 @@ pub fn run(r: &Renderer, cases: &mut [Case], runs: usize, reference: Option<usiz
     }
     for _ in 0..runs {
         for &i in &order {
-            cases[i].sample(r, vec![Layer::Beauty], true)?;
+            let layers = cases[i].layers.clone();
+            cases[i].sample(r, layers, true)?;
             tick(&cases[i].label);
         }
     }

@@ -13,7 +13,8 @@ pub mod stats;
 pub mod suites;
 
 use crate::groom::{GroomError, Set};
-use crate::render::{GpuError, Renderer};
+use crate::groom::schema::DeepCompression;
+use crate::render::{GpuError, Layer, Renderer};
 use measure::Case;
 use std::path::PathBuf;
 use suites::{Sizes, ThesisRow};
@@ -55,7 +56,7 @@ pub struct Config {
     pub input: Option<PathBuf>,
     /// `--set` overrides applied to it before each case's own.
     pub overrides: Vec<String>,
-    /// Run only these suites (`seed`, `ladder`, `scaling`); all when empty. A partial run leaves the others' tables empty.
+    /// Run only these suites (`seed`, `ladder`, `scaling`, `deep`); all when empty. A partial run leaves the others' tables empty.
     pub only: Vec<String>,
 }
 
@@ -100,6 +101,28 @@ pub struct Report {
     pub strands: Vec<Case>,
     /// Frame time against resolution.
     pub resolutions: Vec<Case>,
+    /// The deep image's cost: the groom's frame without and with the `deep` layer (exact, peel), and the hardware peel
+    /// whose one layer is the yardstick.
+    pub deep: Vec<Case>,
+    /// The deep file of the exact and the peel frame in every compression.
+    pub deep_files: Vec<DeepFile>,
+}
+
+/// One deep EXR the bench encoded.
+#[derive(Clone, Debug)]
+pub struct DeepFile {
+    /// exact or peel.
+    pub source: &'static str,
+    /// none, rle, zips, zip.
+    pub compression: &'static str,
+    /// Samples in the image.
+    pub samples: usize,
+    /// File size.
+    pub bytes: usize,
+    /// Image megapixels.
+    pub megapixels: f64,
+    /// Encode time, ms (every core).
+    pub encode_ms: f64,
 }
 
 /// How many frames a run renders (for a progress bar): warm-ups plus timed runs.
@@ -108,7 +131,8 @@ pub fn frame_count(config: &Config) -> u64 {
     let on = |suite: &str| config.wants(suite) as usize;
     let ladder = suites::ladder_cases(&sizes, 0.001).len() * (1 + sizes.ladder_runs) * on("ladder");
     let scaling = (sizes.scaling_guides.len() + sizes.resolutions.len()) * (1 + sizes.scaling_runs) * on("scaling");
-    (suites::THESIS.len() * (1 + sizes.runs) * on("seed") + ladder + scaling) as u64
+    let deep = suites::deep_cases().len() * (1 + sizes.runs) * on("deep");
+    (suites::THESIS.len() * (1 + sizes.runs) * on("seed") + ladder + scaling + deep) as u64
 }
 
 /// Run every suite. `tick` is called after every frame with what it was.
@@ -157,6 +181,27 @@ pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<
     }
     measure::run(renderer, &mut resolutions, sizes.scaling_runs, None, tick)?;
 
+    // (d) The deep image: its passes against the frame without it and against one hardware peel layer; file sizes.
+    let mut deep = Vec::new();
+    for (label, o, layers) in suites::deep_cases().into_iter().filter(|_| config.wants("deep")) {
+        let mut case = Case::new("deep", &label, input, base, &o, size)?;
+        case.layers = layers;
+        deep.push(case);
+    }
+    measure::run(renderer, &mut deep, sizes.runs, None, tick)?;
+    let mut deep_files = Vec::new();
+    for case in deep.iter_mut().filter(|c| c.layers.contains(&Layer::Deep)) {
+        let layers = case.layers.clone();
+        let frame = case.sample(renderer, layers, false)?;
+        let (Some(image), source) = (frame.deep(), if frame.deep_peel.is_some() { "peel" } else { "exact" }) else { continue };
+        for (compression, name) in [(DeepCompression::None, "none"), (DeepCompression::Rle, "rle"), (DeepCompression::Zips, "zips"), (DeepCompression::Zip, "zip")] {
+            let t = std::time::Instant::now();
+            let bytes = crate::export::deep::encode(image, compression, &Default::default()).map_err(|e| BenchError::NotFinite(e.to_string()))?;
+            let encode_ms = t.elapsed().as_secs_f64() * 1e3;
+            deep_files.push(DeepFile { source, compression: name, samples: image.samples(), bytes: bytes.len(), megapixels: frame.width as f64 * frame.height as f64 / 1e6, encode_ms });
+        }
+    }
+
     let header = Header {
         adapter: renderer.gpu.describe(),
         commit,
@@ -171,7 +216,7 @@ pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<
         sizes,
         quick: config.quick,
     };
-    let report = Report { header, seed: seed_cases.into_iter().zip(rows).collect(), ladder, strands, resolutions };
+    let report = Report { header, seed: seed_cases.into_iter().zip(rows).collect(), ladder, strands, resolutions, deep, deep_files };
     report::check_finite(&report)?;
     Ok(report)
 }

@@ -34,7 +34,7 @@ fn span(c: &Case) -> String {
 
 /// Every number of the report must be finite (PSNR may be infinite only where the error is 0).
 pub fn check_finite(r: &Report) -> Result<(), BenchError> {
-    let all = r.seed.iter().map(|(c, _)| c).chain(&r.ladder).chain(&r.strands).chain(&r.resolutions);
+    let all = r.seed.iter().map(|(c, _)| c).chain(&r.ladder).chain(&r.strands).chain(&r.resolutions).chain(&r.deep);
     for c in all {
         let f = c.frame();
         let mut nums = vec![("frame median", f.median), ("frame min", f.min), ("frame max", f.max), ("floor", c.floor())];
@@ -133,8 +133,10 @@ pub fn markdown(r: &Report, plots: &str) -> String {
     }
     let _ = writeln!(md, "![strands]({plots}scaling_strands.png)\n![resolution]({plots}scaling_resolution.png)\n");
 
+    md += &deep_section(r);
+
     let _ = writeln!(md, "## Every pass\n\nMedian ms of each pass (timed frames), per case.\n\n| suite | configuration | passes |\n|---|---|---|");
-    let suites = [("seed", r.seed.iter().map(|(c, _)| c).collect::<Vec<_>>()), ("ladder", r.ladder.iter().collect()), ("strands", r.strands.iter().collect()), ("resolution", r.resolutions.iter().collect())];
+    let suites = [("seed", r.seed.iter().map(|(c, _)| c).collect::<Vec<_>>()), ("ladder", r.ladder.iter().collect()), ("strands", r.strands.iter().collect()), ("resolution", r.resolutions.iter().collect()), ("deep", r.deep.iter().collect())];
     for (suite, cases) in suites {
         for c in cases {
             let passes: Vec<String> = c.pass_summaries().iter().map(|(n, s)| format!("{n} {}", ms(s.median))).collect();
@@ -144,10 +146,44 @@ pub fn markdown(r: &Report, plots: &str) -> String {
     md
 }
 
+/// The deep suite: what the deep image's passes cost as multiples of the floor, against one hardware peel layer, and
+/// the files' sizes per compression (empty when the suite did not run).
+fn deep_section(r: &Report) -> String {
+    let mut md = String::new();
+    if r.deep.is_empty() {
+        return md;
+    }
+    let pass = |c: &Case, name: &str| c.pass_summaries().into_iter().find(|(n, _)| n == name).map_or(0.0, |(_, s)| s.median);
+    let deep_ms = |c: &Case| pass(c, "deep.lists") + pass(c, "deep.gather");
+    let one_peel = r.deep.iter().map(|c| pass(c, "peel.1")).find(|&ms| ms > 0.0);
+    let base = r.deep.first().map(|c| c.frame().median).unwrap_or(f64::NAN);
+    let _ = writeln!(md, "## The deep image\n\nThe groom's frame at {}x{} without and with the `deep` layer (deep.lists: every fragment and its strand into per-pixel lists; deep.gather: read back and sorted per pixel on the CPU, or, from the peel, its layers' depths read back), and the hardware depth peel whose second layer (`peel.1`) is one peel pass. Writing the file is not part of the frame (encode times below).\n", r.header.sizes.width, r.header.sizes.height);
+    let _ = writeln!(md, "| configuration | frame ms median (min..max) | x floor | deep passes ms | deep passes x floor | added to the frame, x floor | x one peel pass |\n|---|---|---|---|---|---|---|");
+    for c in &r.deep {
+        let f = c.floor();
+        let added = c.frame().median - base;
+        let per_peel = one_peel.map_or("-".to_string(), |p| format!("{:.2}", deep_ms(c) / p));
+        let _ = writeln!(md, "| {} | {} | {:.2} | {} | {:.2} | {:.2} | {per_peel} |", c.label, span(c), c.frame().median / f, ms(deep_ms(c)), deep_ms(c) / f, added / f);
+    }
+    if let Some(p) = one_peel {
+        let floor = r.deep.iter().find(|c| pass(c, "peel.1") > 0.0).map_or(f64::NAN, |c| c.floor());
+        let _ = writeln!(md, "\nOne peel pass (`peel.1`, hardware raster): {} = {:.2} x floor.\n", ms(p), p / floor);
+    }
+    if !r.deep_files.is_empty() {
+        let _ = writeln!(md, "| source | compression | samples | samples per pixel | MB | MB per megapixel | encode ms |\n|---|---|---|---|---|---|---|");
+        for d in &r.deep_files {
+            let mb = d.bytes as f64 / 1e6;
+            let _ = writeln!(md, "| {} | {} | {} | {:.2} | {:.1} | {:.1} | {:.0} |", d.source, d.compression, d.samples, d.samples as f64 / (d.megapixels * 1e6), mb, mb / d.megapixels, d.encode_ms);
+        }
+        md += "\n";
+    }
+    md
+}
+
 /// timings.csv: one row per case and pass (and `frame`, `floor`).
 pub fn timings_csv(r: &Report) -> String {
     let mut out = String::from("suite,group,configuration,width,height,strands,pass,median_ms,min_ms,max_ms,runs,overrides\n");
-    let suites = [("seed", r.seed.iter().map(|(c, _)| c).collect::<Vec<_>>()), ("ladder", r.ladder.iter().collect()), ("strands", r.strands.iter().collect()), ("resolution", r.resolutions.iter().collect())];
+    let suites = [("seed", r.seed.iter().map(|(c, _)| c).collect::<Vec<_>>()), ("ladder", r.ladder.iter().collect()), ("strands", r.strands.iter().collect()), ("resolution", r.resolutions.iter().collect()), ("deep", r.deep.iter().collect())];
     for (suite, cases) in suites {
         for c in cases {
             let o = Set::args(&c.overrides).join(" ");

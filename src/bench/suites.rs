@@ -2,6 +2,7 @@
 
 use crate::groom::schema::Preset;
 use crate::groom::Set;
+use crate::render::Layer;
 
 /// How big a run is.
 #[derive(Clone, Debug)]
@@ -131,6 +132,20 @@ pub fn seed_cases(sizes: &Sizes) -> Vec<(String, String, Vec<Set>, ThesisRow)> {
             (group.to_string(), label, o, *row)
         })
         .collect()
+}
+
+/// The deep suite, on the groom's own settings at the seed size: (label, overrides, layers). The frame without the deep
+/// image, with it from the exact fragment lists and from the depth peel, and the hardware depth peel (whose second layer,
+/// `peel.1`, is the "one peel pass" the deep image's cost is measured against).
+pub fn deep_cases() -> Vec<(String, Vec<Set>, Vec<Layer>)> {
+    let beauty = vec![Layer::Beauty];
+    let deep = vec![Layer::Beauty, Layer::Deep];
+    vec![
+        ("the groom's frame, no deep image".into(), vec![], beauty.clone()),
+        ("+ deep image, exact (fragment lists)".into(), vec![Set::new("outputs.deep_source", "exact")], deep.clone()),
+        ("+ deep image, from the depth peel".into(), vec![Set::new("transparency.method", "depth_peel"), Set::new("outputs.deep_source", "peel")], deep),
+        ("depth_peel 3, hardware raster (one peel pass: peel.1)".into(), vec![Set::new("transparency.method", "depth_peel"), Set::new("transparency.layers", "3"), Set::new("transparency.raster", "hardware")], beauty),
+    ]
 }
 
 /// The reference configuration every ladder point is scored against: exact transparency, the 64-layer shadow reference at 512^2 (full run; larger maps cost the run minutes), the physical fibre model per fragment, 32 vertices, 64 strands per guide.

@@ -170,8 +170,8 @@ pub enum Command {
         /// Also write the speed/accuracy guide (docs/TRADEOFFS.md), linking the plots in --out.
         #[arg(long, value_name = "FILE.md")]
         tradeoffs: Option<PathBuf>,
-        /// Run only these suites (comma separated); the others' tables stay empty.
-        #[arg(long, value_delimiter = ',', value_parser = ["seed", "ladder", "scaling"])]
+        /// Run only these suites (comma separated: seed, ladder, scaling, deep); the others' tables stay empty.
+        #[arg(long, value_delimiter = ',', value_parser = ["seed", "ladder", "scaling", "deep"])]
         only: Vec<String>,
         /// Use the first adapter whose name contains this (also env COMB_ADAPTER).
         #[arg(long)]

@@ -401,29 +401,39 @@ fn exr_parts_read_back_through_openimageio() {
         let formats: Vec<&str> = p["format"].as_array().unwrap().iter().map(|c| c.as_str().unwrap()).collect();
         match p["name"].as_str().unwrap() {
             "depth" => {
-                assert_eq!(channels, ["Z"]);
+                assert_eq!(channels, ["depth.Z"]);
                 assert_eq!(formats, ["float"]);
                 assert!(p["min"].as_f64().unwrap() > 0.0);
             }
             "alpha" => {
-                assert_eq!(channels, ["A"]);
+                assert_eq!(channels, ["alpha.A"]);
                 assert_eq!(formats, ["half"]);
             }
             "shadow" => {
-                assert_eq!(channels, ["Y"]);
+                assert_eq!(channels, ["shadow.Y"]);
                 assert!(p["min"].as_f64().unwrap() >= 0.0 && p["max"].as_f64().unwrap() <= 1.0);
             }
             n if n.starts_with("opacity.") => {
-                assert_eq!(channels, ["A"]);
+                assert_eq!(channels, [format!("{n}.A")]);
                 assert_eq!(formats, ["float"]);
                 assert!(p["min"].as_f64().unwrap() >= 0.0);
             }
-            _ => {
-                assert_eq!(channels, ["R", "G", "B", "A"]);
+            n => {
+                assert_eq!(channels, ["R", "G", "B", "A"].map(|c| format!("{n}.{c}")));
                 assert!(formats.iter().all(|f| *f == "half"));
             }
         }
+        // Every part carries the camera and the provenance.
+        let attrs = &p["attributes"];
+        for key in ["worldToCamera", "worldToNDC", "comb/commit", "comb/adapter", "comb/settings", "comb/groom", "comb/version"] {
+            assert!(!attrs[key].is_null(), "{name} has no {key}: {attrs}");
+        }
     }
+    // Merged into one part (a single-part conversion), every layer keeps its own channels.
+    let merged: Vec<&str> = report["merged_channels"].as_array().unwrap().iter().map(|c| c.as_str().unwrap()).collect();
+    let unique: std::collections::HashSet<&str> = merged.iter().copied().collect();
+    assert_eq!(unique.len(), merged.len(), "{merged:?}");
+    assert!(merged.contains(&"beauty.R") && merged.contains(&"peel.1.A") && merged.contains(&"depth.Z") && merged.contains(&"reference.B"), "{merged:?}");
     assert!(image::open(&png).is_ok());
 }
 
