@@ -1,5 +1,5 @@
 // Exact transparency resolve: per-pixel fragment lists (premultiplied colour, depth) + the scalp colour in, every pixel's fragments sorted by depth and composited front to back over the scalp out.
-// Lists longer than MAX_PER_PIXEL set `overflow`; the frame then falls back to peeling, never returning a truncated reference.
+// Lists longer than MAX_PER_PIXEL (fragment_lists.rs MAX_PER_PIXEL) set `overflow`; the frame then sorts on the CPU, never returning a truncated reference.
 
 struct FragmentNode {
     color: vec2<u32>,

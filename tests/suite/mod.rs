@@ -6,6 +6,7 @@ pub mod bench;
 pub mod blender;
 pub mod cli;
 pub mod compute_raster;
+pub mod deep;
 pub mod extremes;
 pub mod farm;
 pub mod gpu;

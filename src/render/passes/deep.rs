@@ -42,7 +42,7 @@ pub fn exact(ctx: &FrameCtx, scalp: &ScalpLayers) -> Result<DeepImage, GpuError>
         let appended = u32::from_le_bytes(gpu.read_buffer(&lists.count, 4)?[..4].try_into().expect("4 bytes"));
         if appended < capacity {
             let t = Instant::now();
-            let image = gather(gpu, &ctx.camera, &lists, &strands, appended, scalp, (w, h))?;
+            let image = gather(gpu, &ctx.camera, &lists, Some(&strands), appended, scalp, (w, h))?;
             let why = format!("deep: {} samples read back and sorted per pixel (at most {} in a pixel)", image.samples(), image.max_samples());
             ctx.push(Pass::wall(PassId::DeepGather, why, t.elapsed().as_secs_f64() * 1e3));
             return Ok(image);
@@ -86,12 +86,16 @@ fn chunk_binds(ctx: &FrameCtx, scalp_depth: &Target, lists: &FragmentLists, stra
         .collect()
 }
 
-/// Read the lists back and sort every pixel (rows split over the cores, joined in order).
-fn gather(gpu: &Gpu, camera: &Camera, lists: &FragmentLists, strands: &wgpu::Buffer, appended: u32, scalp: &ScalpLayers, (w, h): (u32, u32)) -> Result<DeepImage, GpuError> {
+/// Read the lists (and each fragment's strand, when kept: else 0) back and sort every pixel (rows split over the
+/// cores, joined in order), the scalp last.
+pub fn gather(gpu: &Gpu, camera: &Camera, lists: &FragmentLists, strands: Option<&wgpu::Buffer>, appended: u32, scalp: &ScalpLayers, (w, h): (u32, u32)) -> Result<DeepImage, GpuError> {
     let pixels = w as usize * h as usize;
     let heads: Vec<u32> = bytemuck::pod_collect_to_vec(&gpu.read_buffer(&lists.heads, pixels as u64 * 4)?);
     let nodes: Vec<[u32; 4]> = bytemuck::pod_collect_to_vec(&gpu.read_buffer(&lists.nodes, (appended as u64 + 1) * 16)?);
-    let ids: Vec<u32> = bytemuck::pod_collect_to_vec(&gpu.read_buffer(strands, (appended as u64 + 1) * 4)?);
+    let ids: Vec<u32> = match strands {
+        Some(b) => bytemuck::pod_collect_to_vec(&gpu.read_buffer(b, (appended as u64 + 1) * 4)?),
+        None => vec![0; appended as usize + 1],
+    };
     let (scalp_rgba, scalp_depth) = (targets::read(gpu, &scalp.color)?, targets::read(gpu, &scalp.depth)?);
     let unpack = |v: u32| [half::f16::from_bits(v as u16).to_f32(), half::f16::from_bits((v >> 16) as u16).to_f32()];
     let pixel_samples = |p: usize, out: &mut Vec<(f32, Sample)>| {

@@ -3,8 +3,10 @@
 //! Pass 1 (`reference.lists`, shaders/ribbon.wgsl `fs_fragment_list`) appends each shaded hair
 //! fragment in front of the scalp to its pixel's linked list with fragment atomics.
 //! Pass 2 (`reference.resolve`, shaders/fragment_lists.wgsl) sorts each list and composites it
-//! front to back over the scalp. Node storage is `transparency.reference_budget` fragments per
-//! pixel, capped by the adapter's binding limit; any overflow is detected, never truncated.
+//! front to back over the scalp; where a pixel holds more fragments than the GPU sort does (32),
+//! every pixel is sorted and composited on the CPU instead (passes/deep.rs, the same order). Node
+//! storage is `transparency.reference_budget` fragments per pixel, capped by the adapter's binding
+//! limit; any overflow is detected, never truncated: it falls back to the exact peel.
 
 use crate::render::context::{Gpu, GpuError};
 use crate::render::pipeline;
@@ -33,15 +35,34 @@ pub fn run(ctx: &FrameCtx, scalp: ScalpLayers, maps: &ShadowMaps) -> Result<Hair
     });
     let t = Instant::now();
     let resolved = ctx.pipes.fragment_lists.resolve(gpu, &lists, &scalp.color, w, h)?;
-    let why = match &resolved {
-        Some(_) => "reference: sort every pixel's fragments and composite front to back",
-        None => "reference: the fragment lists overflowed (raise transparency.reference_budget); falling back to exact peeling until empty",
+    let (pixels, why) = match resolved {
+        Resolved::Pixels(pixels) => (Some(pixels), "reference: sort every pixel's fragments and composite front to back".to_string()),
+        // The lists hold every fragment, only too many in some pixel for the GPU's sort: sorted on every CPU core.
+        Resolved::TooDeep(appended) => {
+            let image = super::deep::gather(gpu, &ctx.camera, &lists, None, appended, &scalp, (w, h))?;
+            let why = format!("reference: a pixel holds {} fragments, more than the GPU sort's {MAX_PER_PIXEL}: every pixel sorted and composited on the CPU", image.max_samples());
+            (Some(image.flatten()), why)
+        }
+        Resolved::Overflow => (None, "reference: the fragment lists overflowed (raise transparency.reference_budget); falling back to exact peeling until empty".to_string()),
     };
     ctx.push(Pass::wall(PassId::ListsResolve, why, t.elapsed().as_secs_f64() * 1e3));
-    match resolved {
+    match pixels {
         Some(pixels) => Ok(HairLayers { base: scalp.color, over: Over::Exact { pixels, peels: Vec::new(), peeled: 0 }, depth: scalp.depth, depth_has_hair: false }),
         None => peel::raster(ctx, Loop::Exact, scalp, maps),
     }
+}
+
+/// Fragments one pixel's GPU sort holds (`MAX_PER_PIXEL` in shaders/fragment_lists.wgsl).
+pub const MAX_PER_PIXEL: u32 = 32;
+
+/// What the GPU resolve made of the lists.
+pub enum Resolved {
+    /// Every pixel composited (premultiplied RGBA).
+    Pixels(Vec<f32>),
+    /// The lists hold every fragment (this many), but some pixel more than the GPU sorts.
+    TooDeep(u32),
+    /// More fragments were appended than the lists hold.
+    Overflow,
 }
 
 /// The `reference` layer of a frame whose method is not exact: a scalp of its own, then [`run`].
@@ -141,11 +162,11 @@ impl Resolve {
         })
     }
 
-    /// Sort and composite every list over the scalp. Returns the RGBA pixels, or `None` on overflow.
-    pub fn resolve(&self, gpu: &Gpu, lists: &FragmentLists, scalp_color: &Target, w: u32, h: u32) -> Result<Option<Vec<f32>>, GpuError> {
+    /// Sort and composite every list over the scalp.
+    pub fn resolve(&self, gpu: &Gpu, lists: &FragmentLists, scalp_color: &Target, w: u32, h: u32) -> Result<Resolved, GpuError> {
         let appended = u32::from_le_bytes(gpu.read_buffer(&lists.count, 4)?[..4].try_into().expect("4 bytes"));
         if appended >= lists.capacity {
-            return Ok(None);
+            return Ok(Resolved::Overflow);
         }
         let params = ResolveParams { width: w, height: h, capacity: lists.capacity, _pad0: 0 };
         let uniform = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("comb.reference.params"), contents: bytemuck::bytes_of(&params), usage: wgpu::BufferUsages::UNIFORM });
@@ -174,8 +195,8 @@ impl Resolve {
         gpu.queue.submit([enc.finish()]);
         let overflowed = u32::from_le_bytes(gpu.read_buffer(&overflow, 4)?[..4].try_into().expect("4 bytes"));
         if overflowed > 0 {
-            return Ok(None);
+            return Ok(Resolved::TooDeep(appended));
         }
-        Ok(Some(bytemuck::pod_collect_to_vec(&gpu.read_buffer(&out, size)?)))
+        Ok(Resolved::Pixels(bytemuck::pod_collect_to_vec(&gpu.read_buffer(&out, size)?)))
     }
 }
