@@ -113,7 +113,7 @@ pub struct Report {
 pub struct DeepFile {
     /// exact or peel.
     pub source: &'static str,
-    /// none, rle, zips, zip.
+    /// none, rle, zips.
     pub compression: &'static str,
     /// Samples in the image.
     pub samples: usize,
@@ -194,7 +194,7 @@ pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<
         let layers = case.layers.clone();
         let frame = case.sample(renderer, layers, false)?;
         let (Some(image), source) = (frame.deep(), if frame.deep_peel.is_some() { "peel" } else { "exact" }) else { continue };
-        for (compression, name) in [(DeepCompression::None, "none"), (DeepCompression::Rle, "rle"), (DeepCompression::Zips, "zips"), (DeepCompression::Zip, "zip")] {
+        for (compression, name) in [(DeepCompression::None, "none"), (DeepCompression::Rle, "rle"), (DeepCompression::Zips, "zips")] {
             let t = std::time::Instant::now();
             let bytes = crate::export::deep::encode(image, compression, &Default::default()).map_err(|e| BenchError::NotFinite(e.to_string()))?;
             let encode_ms = t.elapsed().as_secs_f64() * 1e3;

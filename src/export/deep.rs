@@ -6,8 +6,8 @@
 //! Pixels" (samples sorted by Z; point samples, Z = ZBack, since a camera-facing ribbon has no
 //! depth extent; coincident point samples merged by the document's rule; the opaque scalp as the
 //! last sample with A = 1). OpenImageIO and the OpenEXR Python bindings read the files back in the
-//! tests. ZIP and ZIPS use OpenEXR's byte split and delta predictor before zlib (level 4, OpenEXR's
-//! default), RLE the same predictor before OpenEXR's run-length code.
+//! tests. ZIPS uses OpenEXR's byte split and delta predictor before zlib (level 4, OpenEXR's
+//! default), RLE the same predictor before OpenEXR's run-length code; OpenEXR refuses 16-line ZIP for deep data.
 
 use super::exr::{Attr, ExrError, Metadata};
 use crate::groom::schema::DeepCompression;
@@ -139,25 +139,16 @@ fn merge_coincident(samples: &[Sample]) -> Sample {
     Sample { z: samples[0].z, rgba, strand: keep.strand }
 }
 
-/// Scanlines per chunk for a compression (OpenEXR's).
-fn lines_per_chunk(c: DeepCompression) -> u32 {
-    match c {
-        DeepCompression::Zip => 16,
-        _ => 1,
-    }
-}
-
 /// The compression attribute's code.
 fn compression_code(c: DeepCompression) -> u8 {
     match c {
         DeepCompression::None => 0,
         DeepCompression::Rle => 1,
         DeepCompression::Zips => 2,
-        DeepCompression::Zip => 3,
     }
 }
 
-/// OpenEXR's preprocessing for ZIP and RLE: the bytes split into even and odd halves, then delta-coded.
+/// OpenEXR's preprocessing for ZIP(S) and RLE: the bytes split into even and odd halves, then delta-coded.
 fn predict(raw: &[u8]) -> Vec<u8> {
     let mut t = Vec::with_capacity(raw.len());
     t.extend(raw.iter().step_by(2));
@@ -203,7 +194,7 @@ fn pack(raw: &[u8], c: DeepCompression) -> Vec<u8> {
     let packed = match c {
         DeepCompression::None => return raw.to_vec(),
         DeepCompression::Rle => rle(&predict(raw)),
-        DeepCompression::Zips | DeepCompression::Zip => miniz_oxide::deflate::compress_to_vec_zlib(&predict(raw), 4),
+        DeepCompression::Zips => miniz_oxide::deflate::compress_to_vec_zlib(&predict(raw), 4),
     };
     if packed.len() < raw.len() { packed } else { raw.to_vec() }
 }
@@ -235,7 +226,8 @@ pub fn encode(img: &DeepImage, compression: DeepCompression, metadata: &Metadata
     if bad > 0 {
         return Err(ExrError::NotFinite { part: "deep".into(), channel: "Z/RGBA".into(), count: bad });
     }
-    let lines = lines_per_chunk(compression) as usize;
+    // One scanline per chunk: what all three deep compressions use.
+    let lines = 1;
     let chunks = h.div_ceil(lines).max(1);
     let mut header = Vec::new();
     header.extend_from_slice(&[0x76, 0x2f, 0x31, 0x01]);

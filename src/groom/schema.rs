@@ -230,7 +230,7 @@ choice! {
 }
 
 choice! {
-    /// Compression of the deep EXR (the four OpenEXR allows for deep data).
+    /// Compression of the deep EXR (the three OpenEXR reads for deep data; its 16-line ZIP is refused there).
     pub enum DeepCompression {
         /// No compression.
         None = "none",
@@ -238,8 +238,6 @@ choice! {
         Rle = "rle",
         /// zlib, one scanline per block.
         Zips = "zips",
-        /// zlib, 16 scanlines per block.
-        Zip = "zip",
     }
 }
 
@@ -689,7 +687,7 @@ section! {
         layers: Vec<String> = vec!["beauty".to_string(), "depth".to_string()] => other;
         /// Where the deep EXR's samples come from: every fragment (exact: the fragment lists; flattens to the exact composite) or the depth peel's transparency.layers nearest (peel: no extra hair pass; flattens to the depth_peel beauty).
         deep_source: DeepSource = DeepSource::Exact => other;
-        /// Compression of the deep EXR (OpenEXR allows these four for deep data): zips (zlib per scanline, the default: docs/TRADEOFFS.md measures the sizes), zip (16 scanlines), rle or none.
+        /// Compression of the deep EXR (OpenEXR reads these three for deep data): zips (zlib per scanline, the default: docs/TRADEOFFS.md measures the sizes), rle or none.
         deep_compression: DeepCompression = DeepCompression::Zips => other;
         /// Most IDs a crypto_* layer keeps per pixel, ranked by coverage (a frame writes as many ranks as its most crowded pixel needs, up to this, rounded up to even); coverage past the last rank is reported, never silently dropped.
         matte_ranks: u32 = 64 => num(2, 256, "IDs per pixel");

@@ -111,6 +111,12 @@ pub fn frame_metadata(frame: &Frame, scene: &Scene, adapter: &wgpu::AdapterInfo)
 pub fn frame_parts(frame: &Frame, scene: &Scene) -> (Vec<Part>, Vec<String>) {
     let mut parts = exr_parts(frame);
     let mut warnings = Vec::new();
+    if let Some(big) = parts.iter().find(|p| p.width > frame.width || p.height > frame.height) {
+        warnings.push(format!(
+            "part {} is {}x{}, larger than the image's {}x{}: OpenImageIO and Nuke read such multi-part files, Blender 5 cannot (it overruns its buffer); for Blender leave opacity.N out or render at least shadows.map_size pixels each way",
+            big.name, big.width, big.height, frame.width, frame.height
+        ));
+    }
     let Some(deep) = &frame.deep_exact else { return (parts, warnings) };
     let g = &scene.loaded.groom;
     let per_guide = g.strands.drawn_per_guide() as usize;

@@ -109,3 +109,27 @@ fn a_blender_groom_imports_and_renders_in_comb() {
     }
     assert!(std::fs::metadata(&exr).unwrap().len() > 0);
 }
+
+#[test]
+fn blender_opens_comb_exr_as_a_multilayer_image_with_every_layer() {
+    let Some(py) = blender() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("layers.exr");
+    // Light-space parts no larger than the image (Blender 5 overruns its buffer on a larger part: comb warns).
+    let o = comb(&["render", "-o", out.to_str().unwrap(), "--width", "96", "--height", "64", "--set", "guides.count=60", "--set", "shadows.map_size=64", "--layers", "beauty,alpha,depth,peel.0,peel.1,opacity.0,shadow,reference,crypto_guide"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("Blender 5 cannot"), "{}", stderr(&o));
+    let big = comb(&["render", "-o", dir.path().join("big.exr").to_str().unwrap(), "--width", "96", "--height", "64", "--set", "guides.count=20", "--set", "shadows.map_size=128", "--layers", "beauty,opacity.0"]);
+    assert!(big.status.success() && stderr(&big).contains("Blender 5 cannot"), "{}", stderr(&big));
+    let got = run_script(&py, "read_exr_layers.py", &[out.as_os_str(), "peel".as_ref(), "opacity".as_ref(), "crypto_guide".as_ref()]);
+    assert_eq!(got["type"], "MULTILAYER", "{got}");
+    // Blender reads `beauty.R` as pass `beauty`, `peel.0.R` as layer `peel`, pass `0` (OpenEXR's layer.pass.channel).
+    let passes = |v: &Value| v.as_array().unwrap_or_else(|| panic!("{got}")).iter().map(|p| p.as_str().unwrap().to_string()).collect::<Vec<_>>();
+    let default = passes(&got["default"]);
+    for pass in ["beauty", "alpha", "depth", "shadow", "reference"] {
+        assert!(default.contains(&pass.to_string()), "{pass} missing from {default:?}");
+    }
+    assert_eq!(passes(&got["layers"]["peel"]), ["0", "1"]);
+    assert_eq!(passes(&got["layers"]["opacity"]), ["0"]);
+    assert!(passes(&got["layers"]["crypto_guide"]).iter().all(|p| p.starts_with("crypto_guide")), "{got}");
+}

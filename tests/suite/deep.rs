@@ -90,9 +90,8 @@ fn every_deep_compression_reads_back_the_same_samples() {
     let flat = dir.path().join("f.exr");
     let mut sizes = Vec::new();
     let mut first: Option<Value> = None;
-    for c in ["none", "rle", "zips", "zip"] {
+    for c in ["none", "rle", "zips"] {
         let deep = dir.path().join(format!("{c}.deep.exr"));
-        // 109 rows: ZIP's 16-line chunks end with a short one.
         render(&["--width", "120", "--height", "109", "--set", "guides.count=40", "--set", "transparency.method=reference", "--set", &format!("outputs.deep_compression={c}"), "--layers", "beauty", "--deep", s(&deep), "-o", s(&flat)]);
         let r = python("tools/check_deep.py", &[s(&deep), "--flat", s(&flat), "beauty"]);
         assert_eq!(r["same_samples"], true, "{c}");
@@ -106,7 +105,11 @@ fn every_deep_compression_reads_back_the_same_samples() {
     }
     eprintln!("deep file sizes: {sizes:?}");
     let size = |c: &str| sizes.iter().find(|(n, _)| *n == c).unwrap().1;
-    assert!(size("zips") < size("none") && size("zip") < size("none"), "{sizes:?}");
+    assert!(size("zips") < size("rle") && size("rle") <= size("none"), "{sizes:?}");
+    // 16-line ZIP is not a deep compression OpenEXR reads: the groom refuses it, naming the choices.
+    let o = comb(&["render", "--set", "outputs.deep_compression=zip", "--deep", s(&dir.path().join("z.deep.exr")), "-o", s(&flat)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("deep_compression") && stderr(&o).contains("zips"), "{}", stderr(&o));
 }
 
 #[test]
