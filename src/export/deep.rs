@@ -345,7 +345,7 @@ mod tests {
         assert!((merged[3] - (1.0 - 0.6 * 0.4)).abs() < 1e-6, "{merged:?}");
         assert_eq!(img.strand[img.pixel(1).start], 4, "the larger alpha's strand");
         // The merge sits between the two orders of "over".
-        let (ab, ba) = (0.2 + 0.6 * 0.0, 0.0 + 0.4 * 0.2);
+        let (ab, ba): (f32, f32) = (0.2 + 0.6 * 0.0, 0.0 + 0.4 * 0.2);
         assert!(merged[0] <= ab.max(ba) + 1e-6 && merged[0] >= ab.min(ba) - 1e-6, "{merged:?}");
     }
 

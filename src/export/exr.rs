@@ -181,7 +181,47 @@ pub fn encode_with(parts: &[Part], metadata: &Metadata, parallel: bool) -> std::
     let writer = image.write();
     let writer = if parallel { writer } else { writer.non_parallel() };
     writer.to_buffered(&mut bytes).map_err(|e| ExrError::Encode(e.to_string()))?;
-    Ok((bytes.into_inner(), warnings))
+    let mut bytes = bytes.into_inner();
+    sort_header_attributes(&mut bytes).map_err(ExrError::Encode)?;
+    Ok((bytes, warnings))
+}
+
+/// Every header's attributes in name order, in place. The exr crate keeps custom attributes in a HashMap, whose order
+/// changes from one process to the next; sorted, the same frame is the same bytes (farm::sequence compares them). The
+/// headers keep their length, so the offset tables after them stay right.
+fn sort_header_attributes(bytes: &mut [u8]) -> std::result::Result<(), String> {
+    let multipart = bytes.len() >= 8 && u32::from_le_bytes([bytes[4], bytes[5], bytes[6], bytes[7]]) & 0x1000 != 0;
+    let cstr = |b: &[u8], at: usize| b[at..].iter().position(|&c| c == 0).map(|n| at + n).ok_or("unterminated header string");
+    let mut at = 8;
+    loop {
+        // One header: attributes until an empty name.
+        let start = at;
+        let mut attrs: Vec<(Vec<u8>, std::ops::Range<usize>)> = Vec::new();
+        while at < bytes.len() && bytes[at] != 0 {
+            let name_end = cstr(bytes, at)?;
+            let type_end = cstr(bytes, name_end + 1)?;
+            let size_at = type_end + 1;
+            let size = i32::from_le_bytes(bytes.get(size_at..size_at + 4).ok_or("truncated header")?.try_into().expect("4 bytes"));
+            let end = size_at + 4 + usize::try_from(size).map_err(|_| "negative attribute size")?;
+            if end > bytes.len() {
+                return Err("truncated header".into());
+            }
+            attrs.push((bytes[at..name_end].to_vec(), at..end));
+            at = end;
+        }
+        if attrs.is_empty() {
+            break; // the empty header that ends a multi-part file's headers
+        }
+        let mut sorted = attrs.clone();
+        sorted.sort_by(|a, b| a.0.cmp(&b.0));
+        let rewritten: Vec<u8> = sorted.iter().flat_map(|(_, r)| bytes[r.clone()].to_vec()).collect();
+        bytes[start..at].copy_from_slice(&rewritten);
+        at += 1; // this header's terminating zero
+        if !multipart {
+            break;
+        }
+    }
+    Ok(())
 }
 
 /// Linear grey the PNG preview composites the premultiplied beauty over (18 % grey).

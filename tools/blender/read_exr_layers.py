@@ -5,6 +5,7 @@ Prints {"type": "MULTILAYER" | ..., "default": [passes of the first layer], "lay
 an Image node of a compositor node tree is pointed at the file, then at each named layer (null: Blender has none).
 """
 import json
+import os
 import sys
 
 import bpy
@@ -27,9 +28,10 @@ def main() -> int:
             out["layers"][layer] = passes()
         except TypeError:
             out["layers"][layer] = None
-    print(json.dumps(out))
+    print(json.dumps(out), flush=True)
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # Leave without Blender's exit: its leak report (the compositor node's image user) would follow the JSON on stdout.
+    os._exit(main())
