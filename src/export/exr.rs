@@ -46,13 +46,6 @@ impl Part {
     pub fn single(name: &str, width: u32, height: u32, channel: &str, values: Vec<f32>, half: bool) -> Part {
         Part { name: name.to_string(), width, height, channels: vec![(format!("{name}.{channel}"), values)], half, metadata: Metadata::default() }
     }
-
-    /// The channel `short` (`R`, `Z`, ...) of this part, named either way: `part.R` (comb, Nuke) or bare `R` (Blender's
-    /// single-layer files).
-    pub fn channel(&self, short: &str) -> Option<&[f32]> {
-        let prefixed = format!("{}.{short}", self.name);
-        self.channels.iter().find(|(n, _)| *n == prefixed || n == short).map(|(_, v)| &v[..])
-    }
 }
 
 /// A header attribute's value.

@@ -162,7 +162,10 @@ pub fn frame_parts(frame: &Frame, scene: &Scene) -> (Vec<Part>, Vec<String>) {
         if matte.truncated.0 > 0 {
             warnings.push(format!("{name}: {} pixels hold more IDs than outputs.matte_ranks = {ranks}; the most coverage one of them lost is {:.4}", matte.truncated.0, matte.truncated.1));
         }
+        // The first part's header names every matte too: readers that take one header (Nuke's Cryptomatte) find it.
+        let shared = matte.part.metadata.clone();
         parts.push(matte.part);
+        parts[0].metadata.0.extend(shared.0);
     }
     (parts, warnings)
 }
