@@ -116,7 +116,8 @@ impl Renderer {
         let scalp = scalp::run(&ctx, shadows);
         // The deep image's exact samples: read before a hair path draws into the scalp's colour.
         let deep_exact = if plan.deep_exact { Some(deep::exact(&ctx, &scalp)?) } else { None };
-        let peel_scalp = plan.deep_peel.then(|| scalp.clone());
+        // The deep image from the peel's layers needs the scalp's own depth, which the peel's targets overwrite.
+        let peel_scalp = if plan.deep_peel { Some(deep::ScalpDepth::read(&ctx, &scalp)?) } else { None };
         let hair = match &plan.hair {
             HairPath::Opaque => hair::run(&ctx, true, scalp, shadows),
             HairPath::AlphaBlend => hair::run(&ctx, false, scalp, shadows),

@@ -7,8 +7,7 @@ pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// Depth format.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
-/// A texture and its default view (a clone is another handle to the same texture).
-#[derive(Clone, Debug)]
+/// A texture and its default view.
 pub struct Target {
     /// The texture.
     pub texture: wgpu::Texture,

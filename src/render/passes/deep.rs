@@ -157,6 +157,23 @@ fn build_rows(w: u32, h: u32, samples_hint: usize, fill: impl Fn(usize, &mut Vec
     out
 }
 
+/// The scalp's depth, read back before the depth peel's targets take its place (the deep image from the peel).
+pub struct ScalpDepth {
+    /// NDC depth per pixel (1 where no scalp is).
+    pub depth: Vec<f32>,
+    /// How long the read took, ms (counted in deep.gather).
+    pub ms: f64,
+}
+
+impl ScalpDepth {
+    /// Read the scalp's depth target.
+    pub fn read(ctx: &FrameCtx, scalp: &ScalpLayers) -> Result<ScalpDepth, GpuError> {
+        let t = Instant::now();
+        let depth = targets::read(ctx.gpu, &scalp.depth)?;
+        Ok(ScalpDepth { depth, ms: t.elapsed().as_secs_f64() * 1e3 })
+    }
+}
+
 /// The deep image from the depth peel: each read-back layer where it holds hair (alpha > 0) at its depth, the scalp
 /// last. `depths` holds each layer's NDC depth per pixel, layer-major (None where the layer is empty); the strands are
 /// not known this way (0).

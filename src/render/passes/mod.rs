@@ -181,8 +181,7 @@ fn bind(gpu: &Gpu, pipes: &Pipelines, uniforms: &FrameUniforms, shading: Shading
     FrameBind { bind, shading, vertex_step: uniforms.vertex_step.max(1) }
 }
 
-/// The lit scalp: colour and depth, which bound every hair layer (a clone shares the textures).
-#[derive(Clone)]
+/// The lit scalp: colour and depth, which bound every hair layer.
 pub struct ScalpLayers {
     /// Premultiplied RGBA (transparent where no scalp is).
     pub color: Target,
@@ -194,12 +193,12 @@ pub struct ScalpLayers {
 pub enum Over {
     /// Nothing: the hair was drawn into the scalp's colour.
     Nothing,
-    /// Raster peel layers, nearest first, with each layer's depth (the scalp's where the layer is empty).
+    /// Raster peel layers, nearest first.
     Peeled {
         /// Premultiplied RGBA.
         colors: Vec<Target>,
-        /// Depth.
-        depths: Vec<Target>,
+        /// The depth of layers 1.. (layer 0's is `HairLayers::depth`; the scalp's where a layer is empty).
+        later_depths: Vec<Target>,
     },
     /// The compute peel's layers.
     Nearest(Box<NearestLayers>),

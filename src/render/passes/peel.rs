@@ -147,10 +147,10 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
         let depth_has_hair = first_depth.is_some();
         return Ok(HairLayers { base: scalp.color, over: Over::Exact { pixels, peels: kept_peels, peeled }, depth: first_depth.unwrap_or(scalp.depth), depth_has_hair });
     }
-    let (colors, depths): (Vec<Target>, Vec<Target>) = layers.into_iter().unzip();
-    let nearest = depths.first().cloned();
+    let (colors, mut later_depths): (Vec<Target>, Vec<Target>) = layers.into_iter().unzip();
+    let nearest = (!later_depths.is_empty()).then(|| later_depths.remove(0));
     let depth_has_hair = nearest.is_some();
-    Ok(HairLayers { base: scalp.color, over: Over::Peeled { colors, depths }, depth: nearest.unwrap_or(scalp.depth), depth_has_hair })
+    Ok(HairLayers { base: scalp.color, over: Over::Peeled { colors, later_depths }, depth: nearest.unwrap_or(scalp.depth), depth_has_hair })
 }
 
 /// Compute peeling: k layers in three passes.

@@ -5,7 +5,7 @@ use crate::render::record::{Layer, Pass, PassId};
 use crate::render::shadow::ShadowMaps;
 use crate::render::targets::{self, Target};
 use super::composite::{composite_under, composite_weighted};
-use super::{deep, FrameCtx, HairLayers, Over, ScalpLayers};
+use super::{deep, FrameCtx, HairLayers, Over};
 use std::time::Instant;
 
 /// What the frame's passes produced, for read-back.
@@ -18,8 +18,9 @@ pub struct Outputs<'a> {
     pub shadow_view: Option<Target>,
     /// The light's maps (the `opacity.N` layers).
     pub maps: Option<&'a ShadowMaps>,
-    /// The scalp behind the peel's layers, when the deep image is made from them (plan.deep_peel).
-    pub peel_scalp: Option<ScalpLayers>,
+    /// The scalp's depth behind the peel's layers, when the deep image is made from them (plan.deep_peel); its colour
+    /// is the hair's base.
+    pub peel_scalp: Option<deep::ScalpDepth>,
 }
 
 /// The requested layers with their pixels, and the peel layers that held fragments.
@@ -54,10 +55,10 @@ pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<Read, GpuError> {
     let (deep_peel, deep_ms) = match &out.peel_scalp {
         Some(scalp) => {
             let t = Instant::now();
-            let image = peel_deep(ctx, &out.hair.over, &peels, scalp)?;
+            let image = peel_deep(ctx, &out.hair, &peels, &scalp.depth)?;
             let why = format!("deep: {} samples from the depth peel's {} layers (outputs.deep_source = peel)", image.samples(), peels.len());
             let ms = t.elapsed().as_secs_f64() * 1e3;
-            ctx.push(Pass::wall(PassId::DeepGather, why, ms));
+            ctx.push(Pass::wall(PassId::DeepGather, why, ms + scalp.ms));
             (Some(image), ms)
         }
         None => (None, 0.0),
@@ -99,12 +100,17 @@ pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<Read, GpuError> {
     Ok(Read { layers, peel_layers, deep_peel })
 }
 
-/// The deep image from the peel's read-back layers: each layer's depth (raster: its depth target; compute: the kept keys).
-fn peel_deep(ctx: &FrameCtx, over: &Over, peels: &[Vec<f32>], scalp: &ScalpLayers) -> Result<crate::export::deep::DeepImage, GpuError> {
+/// The deep image from the peel's read-back layers: each layer's depth (raster: its depth target, layer 0's the hair's
+/// nearest depth; compute: the kept keys), the scalp's colour (the base) and depth.
+fn peel_deep(ctx: &FrameCtx, hair: &HairLayers, peels: &[Vec<f32>], scalp_depth: &[f32]) -> Result<crate::export::deep::DeepImage, GpuError> {
     let gpu = ctx.gpu;
     let pixels = (ctx.size.0 * ctx.size.1) as usize;
-    let depths: Vec<Vec<Option<f32>>> = match over {
-        Over::Peeled { depths, .. } => depths.iter().take(peels.len()).map(|d| targets::read(gpu, d).map(|v| v.into_iter().map(Some).collect())).collect::<Result<_, _>>()?,
+    let depths: Vec<Vec<Option<f32>>> = match &hair.over {
+        Over::Peeled { later_depths, .. } => std::iter::once(&hair.depth)
+            .chain(later_depths)
+            .take(peels.len())
+            .map(|d| targets::read(gpu, d).map(|v| v.into_iter().map(Some).collect()))
+            .collect::<Result<_, _>>()?,
         Over::Nearest(n) => {
             let kept = n.read_depths(gpu)?;
             let k = n.layers as usize;
@@ -112,7 +118,7 @@ fn peel_deep(ctx: &FrameCtx, over: &Over, peels: &[Vec<f32>], scalp: &ScalpLayer
         }
         _ => Vec::new(),
     };
-    Ok(deep::from_peel(&ctx.camera, ctx.size, peels, &depths, &targets::read(gpu, &scalp.color)?, &targets::read(gpu, &scalp.depth)?))
+    Ok(deep::from_peel(&ctx.camera, ctx.size, peels, &depths, &targets::read(gpu, &hair.base)?, scalp_depth))
 }
 
 /// The scalp's colour with the path's layers composited over it.
