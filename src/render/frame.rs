@@ -122,7 +122,10 @@ impl Renderer {
             HairPath::Opaque => hair::run(&ctx, true, scalp, shadows),
             HairPath::AlphaBlend => hair::run(&ctx, false, scalp, shadows),
             HairPath::Weighted => weighted::run(&ctx, scalp, shadows),
-            HairPath::FragmentLists => fragment_lists::run(&ctx, scalp, shadows)?,
+            HairPath::FragmentLists => match deep_exact.as_ref().filter(|_| plan.exact_from_deep) {
+                Some(image) => fragment_lists::from_deep(&ctx, scalp, image),
+                None => fragment_lists::run(&ctx, scalp, shadows)?,
+            },
             HairPath::DepthPeel { layers, raster } => match (raster.raster, &self.pipes.compute_raster) {
                 (Rasterizer::Compute, Some(stage)) => peel::compute(&ctx, stage, *layers, scalp),
                 _ => peel::raster(&ctx, peel::Loop::DepthPeel { layers: *layers, why_raster: raster.reason() }, scalp, shadows)?,
@@ -134,7 +137,11 @@ impl Renderer {
         let floor_ms = plan.floor.then(|| floor::run(&ctx));
 
         // Extra layers: the exact composite and the shadow view.
-        let exact = if plan.exact_layer { Some(fragment_lists::exact_layer(&ctx, shadows)?) } else { None };
+        let exact = match (plan.exact_layer, deep_exact.as_ref().filter(|_| plan.exact_from_deep)) {
+            (true, Some(image)) => Some(fragment_lists::composite_deep(&ctx, image)),
+            (true, None) => Some(fragment_lists::exact_layer(&ctx, shadows)?),
+            _ => None,
+        };
         let shadow_view = if plan.shadow_view { maps.as_ref().map(|m| shadow_view::run(&ctx, m)) } else { None };
 
         // Read back and composite what was asked for.

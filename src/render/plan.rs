@@ -117,6 +117,9 @@ pub struct FramePlan {
     pub deep_exact: bool,
     /// The deep layer from the depth peel's layers (deep.gather after read-back: no extra hair pass).
     pub deep_peel: bool,
+    /// The exact composite (the reference method's beauty, or the reference layer) is the deep image's samples
+    /// flattened: no list pass of its own when deep_exact drew every fragment already.
+    pub exact_from_deep: bool,
     /// The `deep` layer is asked (a deep EXR beside the flat one).
     pub deep_layer: bool,
     /// The Cryptomatte layers asked, in order.
@@ -148,6 +151,7 @@ impl FramePlan {
             TransparencyMethod::DepthPeel => HairPath::DepthPeel { layers: groom.transparency.layers, raster: peel_raster(groom, req, shape, caps) },
         };
         let depth_asked = req.layers.contains(&Layer::Depth);
+        let deep_exact = req.wants(|l| matches!(l, Layer::Matte(_))) || (req.layers.contains(&Layer::Deep) && groom.outputs.deep_source == DeepSource::Exact);
         FramePlan {
             size: (req.width, req.height),
             shadow_lookup: groom.shadows.enabled,
@@ -161,9 +165,10 @@ impl FramePlan {
             hair_depth: depth_asked && matches!(hair, HairPath::Weighted | HairPath::FragmentLists),
             exact_layer: req.layers.contains(&Layer::Reference) && method != TransparencyMethod::Reference,
             shadow_view: req.layers.contains(&Layer::Shadow),
-            deep_exact: req.wants(|l| matches!(l, Layer::Matte(_))) || (req.layers.contains(&Layer::Deep) && groom.outputs.deep_source == DeepSource::Exact),
+            deep_exact,
             deep_peel: req.layers.contains(&Layer::Deep) && groom.outputs.deep_source == DeepSource::Peel && matches!(hair, HairPath::DepthPeel { .. }),
             deep_layer: req.layers.contains(&Layer::Deep),
+            exact_from_deep: deep_exact && (matches!(hair, HairPath::FragmentLists) || req.layers.contains(&Layer::Reference)),
             mattes: req.layers.iter().filter_map(|l| if let Layer::Matte(m) = l { Some(*m) } else { None }).collect(),
             floor: req.floor,
             light,
@@ -196,6 +201,7 @@ impl FramePlan {
             HairPath::Opaque => out.push(PassId::HairOpaque),
             HairPath::AlphaBlend => out.push(PassId::HairBlend),
             HairPath::Weighted => out.push(PassId::HairWeighted),
+            HairPath::FragmentLists if self.exact_from_deep => out.push(PassId::ListsResolve),
             HairPath::FragmentLists => out.extend([PassId::ListsDraw, PassId::ListsResolve]),
             HairPath::DepthPeel { raster, .. } if raster.raster == Rasterizer::Compute => out.extend([PassId::PeelExpand, PassId::PeelSelect, PassId::PeelResolve]),
             HairPath::DepthPeel { .. } => out.push(PassId::Peel(0)),
@@ -203,7 +209,9 @@ impl FramePlan {
         if self.hair_depth {
             out.push(PassId::HairDepth);
         }
-        if self.exact_layer {
+        if self.exact_layer && self.exact_from_deep {
+            out.push(PassId::ListsResolve);
+        } else if self.exact_layer {
             out.extend([PassId::Scalp, PassId::ListsDraw, PassId::ListsResolve]);
         }
         if self.shadow_view {
@@ -259,6 +267,7 @@ impl FramePlan {
             HairPath::Opaque => "opaque".to_string(),
             HairPath::AlphaBlend => "alpha_blend, unsorted".to_string(),
             HairPath::Weighted => "weighted_blended".to_string(),
+            HairPath::FragmentLists if self.exact_from_deep => "reference: the deep image's samples composited (no list pass of its own)".to_string(),
             HairPath::FragmentLists => "reference: per-pixel fragment lists, exact peel on overflow".to_string(),
             HairPath::DepthPeel { layers, raster: r } => format!("depth_peel {layers} layers, {}", raster(r)),
         };

@@ -181,3 +181,32 @@ fn exr_headers_carry_the_camera_and_how_the_frame_was_made() {
         }
     }
 }
+
+#[test]
+fn an_exact_frame_with_a_deep_image_draws_its_lists_once_and_keeps_its_beauty() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b, deep) = (dir.path().join("a.exr"), dir.path().join("b.exr"), dir.path().join("b.deep.exr"));
+    let without = render(&[&SMALL[..], &["--layers", "beauty,alpha", "-o", s(&a), "--explain"]].concat());
+    let with = render(&[&SMALL[..], &["--layers", "beauty,alpha", "--deep", s(&deep), "-o", s(&b), "--explain"]].concat());
+    assert!(without.contains("reference.lists"), "{without}");
+    assert!(!with.contains("reference.lists") && with.contains("deep.lists") && with.contains("deep image's samples composited"), "{with}");
+    let read = |p: &Path| comb::export::exr::read_parts(p).unwrap().2;
+    let (pa, pb) = (read(&a), read(&b));
+    for (x, y) in pa.iter().zip(&pb) {
+        for ((n, va), (_, vb)) in x.channels.iter().zip(&y.channels) {
+            let worst = va.iter().zip(vb).map(|(p, q)| (p - q).abs()).fold(0.0f32, f32::max);
+            assert!(worst < 1e-3, "{n}: the GPU resolve and the deep image's composite differ by {worst}");
+        }
+    }
+    // The reference layer of a depth-peel frame comes from the same samples.
+    let c = dir.path().join("c.exr");
+    let err = render(&["--width", "192", "--height", "108", "--set", "guides.count=40", "--layers", "beauty,reference,crypto_guide", "-o", s(&c), "--explain"]);
+    assert!(!err.contains("reference.lists") && err.contains("deep.lists"), "{err}");
+    let pc = read(&c);
+    let reference = pc.iter().find(|p| p.name == "reference").unwrap();
+    let exact = pa.iter().find(|p| p.name == "beauty").unwrap();
+    for ((n, va), (_, vb)) in reference.channels.iter().zip(&exact.channels) {
+        let worst = va.iter().zip(vb).map(|(p, q)| (p - q).abs()).fold(0.0f32, f32::max);
+        assert!(worst < 1e-3, "{n}: {worst}");
+    }
+}

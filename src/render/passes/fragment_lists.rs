@@ -65,9 +65,26 @@ pub enum Resolved {
     Overflow,
 }
 
-/// The `reference` layer of a frame whose method is not exact: a scalp of its own, then [`run`].
-pub fn exact_layer(ctx: &FrameCtx, maps: &ShadowMaps) -> Result<HairLayers, GpuError> {
-    run(ctx, scalp::run(ctx, maps), maps)
+/// The `reference` layer of a frame whose method is not exact: a scalp of its own, then [`run`]; the composite's pixels.
+pub fn exact_layer(ctx: &FrameCtx, maps: &ShadowMaps) -> Result<Vec<f32>, GpuError> {
+    match run(ctx, scalp::run(ctx, maps), maps)?.over {
+        Over::Exact { pixels, .. } => Ok(pixels),
+        _ => Err(GpuError::Stage { stage: "reference", message: "the exact path returned no composite".into() }),
+    }
+}
+
+/// The exact composite from the deep image's samples (every fragment, sorted, the scalp last), flattened on the CPU:
+/// the frame drew its lists once, for the deep image (plan.exact_from_deep).
+pub fn composite_deep(ctx: &FrameCtx, image: &crate::export::deep::DeepImage) -> Vec<f32> {
+    let t = Instant::now();
+    let pixels = image.flatten();
+    ctx.push(Pass::wall(PassId::ListsResolve, "reference: the deep image's samples composited front to back (its lists hold every fragment)", t.elapsed().as_secs_f64() * 1e3));
+    pixels
+}
+
+/// The reference method's hair from the deep image's samples ([`composite_deep`]).
+pub fn from_deep(ctx: &FrameCtx, scalp: ScalpLayers, image: &crate::export::deep::DeepImage) -> HairLayers {
+    HairLayers { base: scalp.color, over: Over::Exact { pixels: composite_deep(ctx, image), peels: Vec::new(), peeled: 0 }, depth: scalp.depth, depth_has_hair: false }
 }
 
 /// Bytes of one list node (packed RGBA half, depth, next).

@@ -12,8 +12,8 @@ use std::time::Instant;
 pub struct Outputs<'a> {
     /// The hair over the scalp.
     pub hair: HairLayers,
-    /// The exact composite for the `reference` layer (when the method is not exact).
-    pub exact: Option<HairLayers>,
+    /// The exact composite's pixels for the `reference` layer (when the method is not exact).
+    pub exact: Option<Vec<f32>>,
     /// The `shadow` layer's target.
     pub shadow_view: Option<Target>,
     /// The light's maps (the `opacity.N` layers).
@@ -63,12 +63,8 @@ pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<Read, GpuError> {
         }
         None => (None, 0.0),
     };
-    let reference = match &out.exact {
-        // Fragment lists or the exact peel: composited already.
-        Some(exact) => Some(composite(ctx, exact, &[])?),
-        // The exact method's beauty is the reference.
-        None => beauty.clone(),
-    };
+    // Fragment lists or the exact peel composited the reference already; the exact method's beauty is the reference.
+    let reference = out.exact.or_else(|| beauty.clone());
     let (w, h) = ctx.size;
     let mut layers = Vec::with_capacity(req.layers.len());
     for layer in &req.layers {
