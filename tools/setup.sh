@@ -3,7 +3,7 @@
 #   - lavapipe (software Vulkan) + vulkan-tools, Xvfb/xauth for xvfb-run
 #   - slurm-wlm + munge (a local Slurm cluster for the farm test) and ffmpeg (review movies); skipped
 #     when COMB_SKIP_FARM=1 (README's first command: the main job needs none of them)
-#   - a Python venv at <repo>/.venv with usd-core (pxr) and OpenImageIO
+#   - a Python venv at <repo>/.venv with usd-core (pxr), OpenImageIO and the OpenEXR bindings (deep EXR checks)
 #   - a second venv at <repo>/.venv-blender with Blender as the Python module bpy (it pins
 #     numpy 1.x, which OpenImageIO's wheel does not take, hence its own venv); skipped when
 #     COMB_SKIP_BLENDER=1 (a quick local setup: the Blender tests then say they were skipped)
@@ -14,9 +14,10 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 VENV="$ROOT/.venv"
 
-# Pinned PyPI versions (both ship manylinux x86_64 wheels for CPython 3.11).
+# Pinned PyPI versions (each ships manylinux x86_64 wheels for CPython 3.11).
 USD_CORE_SPEC="${USD_CORE_SPEC:-usd-core==26.11}"
 OIIO_SPEC="${OIIO_SPEC:-OpenImageIO==3.2.2.0}"
+OPENEXR_SPEC="${OPENEXR_SPEC:-openexr==3.5.3}"
 BPY_SPEC="${BPY_SPEC:-bpy==5.0.1}"
 BLENDER_VENV="$ROOT/.venv-blender"
 
@@ -74,6 +75,7 @@ fi
 pip_pkgs=()
 "$PY" -c 'import pxr.Usd' >/dev/null 2>&1 || pip_pkgs+=("$USD_CORE_SPEC")
 "$PY" -c 'import OpenImageIO' >/dev/null 2>&1 || pip_pkgs+=("$OIIO_SPEC")
+"$PY" -c 'import OpenEXR' >/dev/null 2>&1 || pip_pkgs+=("$OPENEXR_SPEC")
 if [ "${#pip_pkgs[@]}" -gt 0 ]; then
     log "pip installing: ${pip_pkgs[*]}"
     "$PY" -m pip install --quiet --disable-pip-version-check "${pip_pkgs[@]}"
@@ -105,13 +107,14 @@ fi
 import sys
 from pxr import Usd
 import OpenImageIO as oiio
+import OpenEXR
 try:
     from importlib.metadata import version
     usd_pkg = version("usd-core")
 except Exception:
     usd_pkg = "?"
 print(f"usd-core {usd_pkg} (pxr Usd {'.'.join(map(str, Usd.GetVersion()))})")
-print(f"OpenImageIO {oiio.__version__}")
+print(f"OpenImageIO {oiio.__version__}, OpenEXR (Python) {OpenEXR.__version__ if hasattr(OpenEXR, '__version__') else '?'}")
 print(f"python {sys.version.split()[0]} at {sys.executable}")
 EOF
 vk="$(dpkg-query -W -f='${Version}' mesa-vulkan-drivers)"
