@@ -96,7 +96,8 @@ pub fn render_frames(input: Input, args: &GroomArgs, frames: &[u32], output: &Pa
     if let Some(&f) = frames.first() {
         // Every frame's outputs are refused the same way a still's are (a directory, an input, each other).
         let (e, p) = (exr.path(f), png.as_ref().map(|p| p.path(f)));
-        check_outputs(&[Some(&e), p.as_ref()], args, input.groom())?;
+        let deep = input.groom().groom.outputs.layers.iter().any(|l| l.trim() == "deep").then(|| crate::render::output::deep_path(&e));
+        check_outputs(&[Some(&e), p.as_ref(), deep.as_ref()], args, input.groom())?;
     }
     let name = input.groom().origin.display_name();
     // Every frame's groom is valid before anything renders (an orbit can carry the light out of range).
