@@ -18,7 +18,7 @@ use super::pipeline::{self, workgroup_grid, CompileLog, FrameBind, Shading};
 use super::ribbon::drawn_vertices;
 use super::scene::{SceneShape, StrandBuffers};
 use super::shaders::{self, Stage};
-use super::targets::{Target, COLOR_FORMAT, DEPTH_FORMAT};
+use super::targets::{Target, TexturePool, COLOR_FORMAT, DEPTH_FORMAT};
 use crate::gpu::types::{PeelParams, WindowVertex};
 use std::collections::HashMap;
 use std::sync::Mutex;
@@ -185,11 +185,12 @@ pub struct ComputeRaster {
     copies: Mutex<HashMap<(MapCopy, u32), wgpu::RenderPipeline>>,
     compiles: CompileLog,
     pool: BufferPool,
+    textures: TexturePool,
 }
 
 impl ComputeRaster {
     /// Build the stage; `None` when the device has no 64-bit atomics (the module would not compile).
-    pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout, strand_layout: &wgpu::BindGroupLayout, compiles: CompileLog) -> Option<ComputeRaster> {
+    pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout, strand_layout: &wgpu::BindGroupLayout, compiles: CompileLog, textures: TexturePool) -> Option<ComputeRaster> {
         if !gpu.int64_atomics {
             return None;
         }
@@ -233,6 +234,7 @@ impl ComputeRaster {
             copies: Mutex::new(HashMap::new()),
             compiles,
             pool: BufferPool::default(),
+            textures,
         })
     }
 
@@ -364,7 +366,8 @@ impl ComputeRaster {
         let slots = self.pool.take(&gpu.device, "comb.compute_raster.slots", 8 * layers as u64 * pixels, usage);
         let colors = self.pool.take(&gpu.device, "comb.compute_raster.layers", 8 * layers as u64 * pixels, usage);
         let occupied = buffer("comb.compute_raster.occupied", 4 * layers as u64);
-        let depth_texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+        // tile_nearest and resolve write every pixel.
+        let depth = self.textures.texture(&gpu.device, &wgpu::TextureDescriptor {
             label: Some("comb.compute_raster.depth"),
             size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
             mip_level_count: 1,
@@ -374,7 +377,6 @@ impl ComputeRaster {
             usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
-        let depth = Target { view: depth_texture.create_view(&Default::default()), texture: depth_texture };
         // Resolve runs only on the tiles that hold hair, by an indirect dispatch whose x is the tile count (at most 65,535).
         let tiles = (w.div_ceil(TILE), h.div_ceil(TILE));
         let listed = tiles.0 as u64 * tiles.1 as u64 <= gpu.limits.max_compute_workgroups_per_dimension as u64;
@@ -537,7 +539,7 @@ impl Spares {
                 usage,
                 view_formats: &[],
             });
-            Target { view: texture.create_view(&Default::default()), texture }
+            Target::new(texture)
         };
         Spares { buffer, depth: texture(DEPTH_FORMAT, wgpu::TextureUsages::TEXTURE_BINDING), storage: texture(DEPTH_OUT_FORMAT, wgpu::TextureUsages::STORAGE_BINDING) }
     }

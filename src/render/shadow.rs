@@ -7,7 +7,7 @@
 
 use super::camera::Camera;
 use super::context::Gpu;
-use super::targets::{self, Target, COLOR_FORMAT, DEPTH_FORMAT};
+use super::targets::{Target, TexturePool, COLOR_FORMAT, DEPTH_FORMAT};
 use crate::groom::schema::{Groom, ShadowMethod};
 use glam::{Mat4, Vec3};
 
@@ -94,7 +94,7 @@ pub struct ShadowMaps {
     /// Scalp depth from the light.
     pub scalp: Target,
     /// Cumulative opacity, 4 layers per array layer (RGBA).
-    pub opacity: wgpu::Texture,
+    pub opacity: Target,
     /// Layers in use.
     pub layers: u32,
     /// The lookup bind group (group 3).
@@ -128,12 +128,12 @@ pub fn layout(gpu: &Gpu) -> wgpu::BindGroupLayout {
     })
 }
 
-/// Allocate maps of `size` for `layers` layers (the textures start undefined; passes clear them).
-pub fn allocate(gpu: &Gpu, layout: &wgpu::BindGroupLayout, size: u32, layers: u32) -> ShadowMaps {
-    let z0 = targets::target(gpu, "comb.shadow.z0", DEPTH_FORMAT, size, size);
-    let scalp = targets::target(gpu, "comb.shadow.scalp", DEPTH_FORMAT, size, size);
+/// Allocate maps of `size` for `layers` layers from `pool` (the textures hold old frames' maps or nothing; passes clear them).
+pub fn allocate(gpu: &Gpu, pool: &TexturePool, layout: &wgpu::BindGroupLayout, size: u32, layers: u32) -> ShadowMaps {
+    let z0 = pool.target(gpu, "comb.shadow.z0", DEPTH_FORMAT, size, size);
+    let scalp = pool.target(gpu, "comb.shadow.scalp", DEPTH_FORMAT, size, size);
     let array_layers = layers.div_ceil(4).max(1).div_ceil(2) * 2; // whole passes of two targets
-    let opacity = gpu.device.create_texture(&wgpu::TextureDescriptor {
+    let opacity = pool.texture(&gpu.device, &wgpu::TextureDescriptor {
         label: Some("comb.shadow.opacity"),
         size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: array_layers },
         mip_level_count: 1,
@@ -143,7 +143,7 @@ pub fn allocate(gpu: &Gpu, layout: &wgpu::BindGroupLayout, size: u32, layers: u3
         usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
         view_formats: &[],
     });
-    let array_view = opacity.create_view(&wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() });
+    let array_view = opacity.texture.create_view(&wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() });
     let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("comb.shadow.lookup"),
         layout,
@@ -158,7 +158,7 @@ pub fn allocate(gpu: &Gpu, layout: &wgpu::BindGroupLayout, size: u32, layers: u3
 
 /// A view of one array layer of the opacity texture (a render target of an opacity pass).
 pub fn opacity_layer_view(maps: &ShadowMaps, array_layer: u32) -> wgpu::TextureView {
-    maps.opacity.create_view(&wgpu::TextureViewDescriptor {
+    maps.opacity.texture.create_view(&wgpu::TextureViewDescriptor {
         dimension: Some(wgpu::TextureViewDimension::D2),
         base_array_layer: array_layer,
         array_layer_count: Some(1),

@@ -156,3 +156,23 @@ fn a_frame_on_buffers_another_scene_used_gives_the_same_layers() {
         assert!(a == b, "{}: a frame after another scene's differs from the first ({} values)", layer.name(), a.iter().zip(b).filter(|(x, y)| x != y).count());
     }
 }
+
+/// The hardware passes' targets and maps come from a texture pool too (render/targets.rs `TexturePool`): a frame whose
+/// scalp, peel layers, hair depth and light maps were another scene's must give the layers of a first frame exactly.
+#[test]
+fn a_frame_on_textures_another_scene_used_gives_the_same_layers() {
+    let common = [Layer::Beauty, Layer::Depth, Layer::Shadow, Layer::Opacity(0), Layer::Opacity(3)];
+    for (method, peels) in [("transparency.method=depth_peel", &[Layer::Peel(0), Layer::Peel(2)][..]), ("transparency.method=weighted_blended", &[])] {
+        let layers: Vec<Layer> = common.iter().chain(peels).cloned().collect();
+        let scene = [&SCENE[..], &[method, "transparency.raster=hardware", "shadows.raster=hardware"]].concat();
+        let first = render(&scene, layers.clone()).0;
+        let other = [&scene[..], &["strands.radius=0.02", "strands.opacity=0.9", "camera.yaw=70", "light.position=(5,5,0)"]].concat();
+        let busy = render(&other, layers.clone()).0;
+        let again = render(&scene, layers.clone()).0;
+        for layer in &layers {
+            let (a, b, c) = (first.layer(layer).unwrap(), again.layer(layer).unwrap(), busy.layer(layer).unwrap());
+            assert!(a != c, "{method} {}: the other scene must fill these textures differently", layer.name());
+            assert!(a == b, "{method} {}: a frame after another scene's differs from the first ({} values)", layer.name(), a.iter().zip(b).filter(|(x, y)| x != y).count());
+        }
+    }
+}

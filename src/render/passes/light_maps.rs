@@ -20,7 +20,7 @@ use crate::gpu::types::FrameUniforms;
 pub fn run(ctx: &FrameCtx, plan: &LightPlan) -> Result<ShadowMaps, GpuError> {
     let (g, scene, light) = (ctx.groom, ctx.scene, &ctx.light);
     let pipes = ctx.pipes;
-    let maps = shadow::allocate(ctx.gpu, &pipes.shadow_layout, plan.map_size, plan.layers);
+    let maps = shadow::allocate(ctx.gpu, &pipes.targets, &pipes.shadow_layout, plan.map_size, plan.layers);
     let base = uniforms::light_uniforms(g, light);
     let light_bind = ctx.bind(&base, Shading::default());
     let why = plan.why;

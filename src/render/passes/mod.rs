@@ -29,7 +29,7 @@ use super::ribbon::Ribbon;
 use super::scene::SceneGpu;
 use super::shadow::{self, LightSetup, ShadowMaps};
 use super::shaders::Stage;
-use super::targets::{self, Target};
+use super::targets::{Target, TexturePool};
 use super::timeline::{PassClock, Timeline};
 use super::uniforms;
 use super::vertex_stage::{Buffer, VertexStage};
@@ -52,6 +52,8 @@ pub struct Pipelines {
     /// The compute rasterizer (None: the device has no 64-bit atomics).
     pub(crate) compute_raster: Option<ComputeRaster>,
     pub(crate) compiles: CompileLog,
+    /// The frames' render targets and maps, kept for the next frame.
+    pub(crate) targets: TexturePool,
 }
 
 impl Pipelines {
@@ -69,12 +71,13 @@ impl Pipelines {
         });
         let shadow_layout = shadow::layout(gpu);
         let ribbon = Ribbon::new(gpu, &frame_layout, &shadow_layout, compiles.clone());
-        let compute_raster = ComputeRaster::new(gpu, &frame_layout, &ribbon.strand_layout, compiles.clone());
+        let targets = TexturePool::default();
+        let compute_raster = ComputeRaster::new(gpu, &frame_layout, &ribbon.strand_layout, compiles.clone(), targets.clone());
         use Buffer::{Attrs, Colors, Transmittance, Vertices};
         Pipelines {
             interpolate: interpolate::Interpolate::new(gpu),
             scalp: scalp::Scalp::new(gpu, &frame_layout, &shadow_layout),
-            no_shadows: shadow::allocate(gpu, &shadow_layout, 1, 1),
+            no_shadows: shadow::allocate(gpu, &targets, &shadow_layout, 1, 1),
             strand_shadow: VertexStage::new(gpu, Stage::ShadowStrands, &[Vertices, Transmittance], &frame_layout, &shadow_layout, compiles.clone()),
             strand_shade: VertexStage::new(gpu, Stage::ShadeStrands, &[Vertices, Attrs, Transmittance, Colors], &frame_layout, &shadow_layout, compiles.clone()),
             fragment_lists: fragment_lists::Resolve::new(gpu),
@@ -83,6 +86,7 @@ impl Pipelines {
             frame_layout,
             shadow_layout,
             compiles,
+            targets,
         }
     }
 }
@@ -147,9 +151,9 @@ impl<'a> FrameCtx<'a> {
         }
     }
 
-    /// A colour or depth target of the image's size.
+    /// A colour or depth target of the image's size (kept from an earlier frame when one matches).
     pub fn target(&self, label: &str, format: wgpu::TextureFormat) -> Target {
-        targets::target(self.gpu, label, format, self.size.0, self.size.1)
+        self.pipes.targets.target(self.gpu, label, format, self.size.0, self.size.1)
     }
 
     /// A bind group of frame uniforms.

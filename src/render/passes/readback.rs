@@ -70,7 +70,7 @@ pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<Read, GpuError> {
                 None => Vec::new(),
             },
             Layer::Opacity(i) => match out.maps {
-                Some(maps) => targets::read_layer(gpu, &maps.opacity, i / 4)?.chunks_exact(4).map(|p| p[(i % 4) as usize]).collect(),
+                Some(maps) => targets::read_layer(gpu, &maps.opacity.texture, i / 4)?.chunks_exact(4).map(|p| p[(i % 4) as usize]).collect(),
                 None => Vec::new(),
             },
         };
