@@ -71,6 +71,17 @@ impl LightPlan {
     }
 }
 
+/// Which of the scalp's faces its passes draw.
+#[derive(Clone, Debug)]
+pub struct ScalpCull {
+    /// Back faces culled in the camera's passes (`scalp`, `shadow.view`).
+    pub camera: bool,
+    /// Back faces culled in the light's `shadow.scalp`.
+    pub light: bool,
+    /// Why, as `--explain` words it.
+    pub why: &'static str,
+}
+
 /// How the hair is composited.
 #[derive(Clone, Debug)]
 pub enum HairPath {
@@ -104,6 +115,9 @@ pub struct FramePlan {
     pub shade_vertices: bool,
     /// Multiple scattering, and why (dual scattering runs inside the shading passes: no pass of its own).
     pub scattering: &'static str,
+    /// The scalp's faces: back faces culled where no eye can see them (a closed mesh seen from outside), so the scalp's
+    /// shading runs once per pixel instead of also under the faces the depth test later hides.
+    pub scalp: ScalpCull,
     /// The hair's compositing.
     pub hair: HairPath,
     /// A depth-only hair pass: the depth layer is asked and the path writes no hair depth.
@@ -153,6 +167,7 @@ impl FramePlan {
             exact_layer: req.layers.contains(&Layer::Reference) && method != TransparencyMethod::Reference,
             shadow_view: req.layers.contains(&Layer::Shadow),
             floor: req.floor,
+            scalp: scalp_cull(groom, req, shape),
             light,
             hair,
         }
@@ -234,6 +249,7 @@ impl FramePlan {
             Some(l) => out += &format!("  shadows       {}: deep opacity maps {}², {} layers, {}, {}\n", l.why, l.map_size, l.layers, raster(&l.raster), l.transmittance),
             None => out += "  shadows       off: shadows.enabled is false and no shadow or opacity layer is asked\n",
         }
+        out += &format!("  scalp         {}\n", self.scalp.why);
         out += &format!("  shading       {}\n", if self.shade_vertices { "once per strand vertex (shading.rate = vertex)" } else { "per fragment (shading.rate = fragment)" });
         out += &format!("  scattering    {}\n", self.scattering);
         let hair = match &self.hair {
@@ -262,6 +278,36 @@ impl FramePlan {
         }
         out
     }
+}
+
+/// Whether the scalp's back faces can be culled: the mesh is closed and wound to face out (render/scene.rs
+/// `closed_winding`), and the eye lies outside it with the near plane clear of it (the camera's: its near rectangle
+/// lies closer than the scalp's bounds; the light's: it lies outside the scene's bounding sphere, which its frustum
+/// starts at, render/shadow.rs `light_setup`).
+fn scalp_cull(groom: &Groom, req: &Request, shape: &SceneShape) -> ScalpCull {
+    if !groom.scalp.visible {
+        return ScalpCull { camera: false, light: false, why: "hidden (scalp.visible is false): its passes only clear" };
+    }
+    if !shape.scalp_closed {
+        return ScalpCull { camera: false, light: false, why: "every face drawn: the mesh is not closed and consistently wound" };
+    }
+    let camera = Camera::orbit(&groom.camera, req.width, req.height);
+    let (lo, hi) = shape.scalp_bounds;
+    let outside = (lo - camera.eye).max(camera.eye - hi).max(Vec3::ZERO).length();
+    let t = (groom.camera.fov.to_radians() * 0.5).tan();
+    let aspect = req.width.max(1) as f32 / req.height.max(1) as f32;
+    let near_corner = camera.near * (1.0 + t * t * (1.0 + aspect * aspect)).sqrt();
+    let camera_culls = outside.is_finite() && outside > 1.01 * near_corner;
+    let (slo, shi) = shape.scene_bounds;
+    let light_distance = (Vec3::from(groom.light.position) - 0.5 * (slo + shi)).length();
+    let light_culls = light_distance > 0.5 * (shi - slo).length() * 1.001;
+    let why = match (camera_culls, light_culls) {
+        (true, true) => "back faces culled: a closed mesh, the camera and the light outside it",
+        (true, false) => "back faces culled for the camera (a closed mesh seen from outside); every face for the light, which is inside the scene's bounds",
+        (false, true) => "back faces culled for the light (a closed mesh lit from outside); every face for the camera, whose near plane reaches the mesh's bounds",
+        (false, false) => "every face drawn: the camera's near plane and the light reach the mesh's bounds",
+    };
+    ScalpCull { camera: camera_culls, light: light_culls, why }
 }
 
 /// Who draws the light's maps (`shadows.raster`), and why when it is not compute.
@@ -317,7 +363,15 @@ mod tests {
     fn plan(overrides: &[&str], layers: &[Layer], caps: Caps) -> FramePlan {
         let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
         let g = load::load_default(&o).unwrap().groom;
-        let shape = SceneShape { strands: 25_600, vertices_per_strand: 20, chunk_strands: vec![25_600], hair_bounds: (Vec3::splat(-1.5), Vec3::splat(1.5)) };
+        let shape = SceneShape {
+            strands: 25_600,
+            vertices_per_strand: 20,
+            chunk_strands: vec![25_600],
+            hair_bounds: (Vec3::splat(-1.5), Vec3::splat(1.5)),
+            scene_bounds: (Vec3::splat(-1.5), Vec3::splat(1.5)),
+            scalp_closed: true,
+            scalp_bounds: (Vec3::splat(-1.0), Vec3::splat(1.0)),
+        };
         FramePlan::new(&g, &Request { width: 320, height: 180, layers: layers.to_vec(), floor: false }, &shape, &caps)
     }
 
@@ -356,6 +410,19 @@ mod tests {
         let p = plan(&["shadows.method=reference"], &[Layer::Beauty], LAVAPIPE);
         assert_eq!(p.light.unwrap().opacity_passes(), 8, "64 layers, 8 per raster pass");
         assert!(plan(&["transparency.method=depth_peel", "camera.distance=0.5"], &[Layer::Beauty], LAVAPIPE).explain().contains("near plane"));
+    }
+
+    #[test]
+    fn scalp_back_faces_are_culled_only_where_no_eye_sees_them() {
+        let p = plan(&[], &[Layer::Beauty], LAVAPIPE);
+        assert!(p.scalp.camera && p.scalp.light, "{}", p.scalp.why);
+        let p = plan(&["camera.distance=0.5"], &[Layer::Beauty], LAVAPIPE);
+        assert!(!p.scalp.camera && p.scalp.light, "the eye inside the scalp's bounds: {}", p.scalp.why);
+        let p = plan(&["light.position=(0.5,0,0)"], &[Layer::Beauty], LAVAPIPE);
+        assert!(p.scalp.camera && !p.scalp.light, "the light inside the scene: {}", p.scalp.why);
+        assert!(p.explain().contains("every face for the light"));
+        let p = plan(&["scalp.visible=false"], &[Layer::Beauty], LAVAPIPE);
+        assert!(!p.scalp.camera && !p.scalp.light);
     }
 
     #[test]

@@ -57,6 +57,13 @@ pub struct SceneShape {
     pub chunk_strands: Vec<u32>,
     /// Bounds of every strand.
     pub hair_bounds: (Vec3, Vec3),
+    /// Bounds of hair and scalp.
+    pub scene_bounds: (Vec3, Vec3),
+    /// The scalp is a closed, consistently wound mesh (its triangles uploaded facing out): its back faces are hidden
+    /// from every eye outside it, and with the bounds below the plan culls them.
+    pub scalp_closed: bool,
+    /// Bounds of the scalp mesh.
+    pub scalp_bounds: (Vec3, Vec3),
 }
 
 /// The scene on the GPU: guides, interpolated strands, the scalp mesh.
@@ -82,6 +89,9 @@ impl SceneGpu {
             vertices_per_strand: self.strands.vertices_per_strand,
             chunk_strands: self.strands.chunks.iter().map(|c| c.count).collect(),
             hair_bounds: self.hair_bounds,
+            scene_bounds: self.scene_bounds,
+            scalp_closed: self.scalp.closed,
+            scalp_bounds: self.scalp.bounds,
         }
     }
 }
@@ -91,10 +101,40 @@ pub struct ScalpMesh {
     pub(crate) vertices: wgpu::Buffer,
     pub(crate) indices: wgpu::Buffer,
     pub(crate) index_count: u32,
+    /// Closed and consistently wound, uploaded facing out (`closed_winding`).
+    pub closed: bool,
+    /// Bounds of its vertices.
+    pub bounds: (Vec3, Vec3),
+}
+
+/// Whether a triangle mesh is closed and consistently wound once vertices at the same position are merged (a UV sphere's
+/// seams and poles), and which way: `Some(true)` when its counter-clockwise faces (wgpu's front faces) enclose a positive
+/// volume, i.e. face out; `None` when it is open or inconsistently wound. Triangles with two merged corners are skipped.
+pub fn closed_winding(positions: &[Vec3], indices: &[u32]) -> Option<bool> {
+    use std::collections::HashMap;
+    let mut weld: HashMap<[u32; 3], u32> = HashMap::new();
+    let ids: Vec<u32> = positions.iter().map(|p| { let n = weld.len() as u32; *weld.entry([p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]).or_insert(n) }).collect();
+    // Every directed edge of a closed, consistently wound mesh appears once, and its reverse once.
+    let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut volume = 0.0f64;
+    for t in indices.chunks_exact(3) {
+        let c = [t[0], t[1], t[2]].map(|i| ids.get(i as usize).copied());
+        let [Some(a), Some(b), Some(d)] = c else { return None };
+        if a == b || b == d || d == a {
+            continue;
+        }
+        for e in [(a, b), (b, d), (d, a)] {
+            *edges.entry(e).or_default() += 1;
+        }
+        let [p, q, r] = [t[0], t[1], t[2]].map(|i| positions[i as usize].as_dvec3());
+        volume += p.dot(q.cross(r));
+    }
+    let closed = !edges.is_empty() && edges.iter().all(|(&(a, b), &n)| n == 1 && edges.get(&(b, a)) == Some(&1));
+    (closed && volume.is_finite() && volume != 0.0).then_some(volume > 0.0)
 }
 
 impl ScalpMesh {
-    /// Upload a mesh.
+    /// Upload a mesh (a closed one wound to face out, so that culling its back faces hides nothing).
     pub fn upload(gpu: &Gpu, mesh: &Mesh) -> ScalpMesh {
         let interleaved: Vec<[f32; 6]> = mesh
             .positions
@@ -107,12 +147,57 @@ impl ScalpMesh {
             contents: bytemuck::cast_slice(&interleaved),
             usage: wgpu::BufferUsages::VERTEX,
         });
+        let winding = closed_winding(&mesh.positions, &mesh.indices);
+        let mut order = mesh.indices.clone();
+        if winding == Some(false) {
+            order.chunks_exact_mut(3).for_each(|t| t.swap(1, 2));
+        }
         let indices = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("comb.scalp.indices"),
-            contents: bytemuck::cast_slice(&mesh.indices),
+            contents: bytemuck::cast_slice(&order),
             usage: wgpu::BufferUsages::INDEX,
         });
-        ScalpMesh { vertices, indices, index_count: mesh.indices.len() as u32 }
+        let bounds = super::shadow::bounds(mesh.positions.iter().copied());
+        ScalpMesh { vertices, indices, index_count: mesh.indices.len() as u32, closed: winding.is_some(), bounds }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A UV sphere as glTF exporters write it: seams and poles duplicated, the pole rows' triangles degenerate once merged.
+    fn uv_sphere(rings: u32, segments: u32) -> (Vec<Vec3>, Vec<u32>) {
+        let mut p = Vec::new();
+        for r in 0..=rings {
+            for s in 0..=segments {
+                let (theta, phi) = (std::f32::consts::PI * r as f32 / rings as f32, std::f32::consts::TAU * (s % segments) as f32 / segments as f32);
+                let v = if r == 0 { Vec3::Y } else if r == rings { Vec3::NEG_Y } else { Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin()) };
+                p.push(v);
+            }
+        }
+        let mut idx = Vec::new();
+        let at = |r: u32, s: u32| r * (segments + 1) + s;
+        for r in 0..rings {
+            for s in 0..segments {
+                idx.extend([at(r, s), at(r + 1, s), at(r + 1, s + 1), at(r, s), at(r + 1, s + 1), at(r, s + 1)]);
+            }
+        }
+        (p, idx)
     }
 
+    #[test]
+    fn closed_meshes_and_their_winding_are_recognised() {
+        let (p, idx) = uv_sphere(8, 12);
+        assert_eq!(closed_winding(&p, &idx), Some(true), "counter-clockwise seen from outside");
+        let flipped: Vec<u32> = idx.chunks_exact(3).flat_map(|t| [t[0], t[2], t[1]]).collect();
+        assert_eq!(closed_winding(&p, &flipped), Some(false));
+        let open = &idx[..idx.len() / 2];
+        assert_eq!(closed_winding(&p, open), None, "a hemisphere is open");
+        let mut mixed = idx.clone();
+        mixed.swap(7, 8);
+        assert_eq!(closed_winding(&p, &mixed), None, "one triangle wound the other way");
+        assert_eq!(closed_winding(&p, &[0, 1, 9999]), None, "an index past the vertices");
+        assert_eq!(closed_winding(&[], &[]), None);
+    }
 }

@@ -27,7 +27,7 @@ pub fn run(ctx: &FrameCtx, plan: &LightPlan) -> Result<ShadowMaps, GpuError> {
     ctx.timed(PassId::ShadowScalp, format!("{why}: the scalp's depth from the light (it occludes hair behind it)"), |enc| {
         let mut pass = pipeline::render_pass(enc, "comb.shadow.scalp", &[], Some((&maps.scalp.view, pipeline::CLEAR_DEPTH)), None);
         if g.scalp.visible {
-            pipes.scalp.draw(&mut pass, ScalpKind::DepthOnly, &light_bind.bind, None, &scene.scalp);
+            pipes.scalp.draw(&mut pass, ScalpKind::DepthOnly, ctx.plan.scalp.light, &light_bind.bind, None, &scene.scalp);
         }
     });
     if let (Rasterizer::Compute, Some(stage)) = (plan.raster.raster, &pipes.compute_raster) {

@@ -21,7 +21,7 @@ pub fn run(ctx: &FrameCtx, maps: &ShadowMaps) -> ScalpLayers {
     ctx.timed(PassId::Scalp, why, |enc| {
         let mut pass = pipeline::render_pass(enc, "comb.scalp", &[pipeline::color(&color.view, pipeline::CLEAR)], Some((&depth.view, pipeline::CLEAR_DEPTH)), None);
         if visible {
-            ctx.pipes.scalp.draw(&mut pass, ScalpKind::Shaded, &ctx.view.bind, Some(&maps.bind), &ctx.scene.scalp);
+            ctx.pipes.scalp.draw(&mut pass, ScalpKind::Shaded, ctx.plan.scalp.camera, &ctx.view.bind, Some(&maps.bind), &ctx.scene.scalp);
         }
     });
     ScalpLayers { color, depth }
@@ -38,11 +38,11 @@ pub enum ScalpKind {
     ShadowOut,
 }
 
-/// The scalp pipelines.
+/// The scalp pipelines, each drawing every face or (for a closed mesh seen from outside, plan.rs `scalp_cull`) the front faces only.
 pub struct Scalp {
-    shaded: wgpu::RenderPipeline,
-    depth_only: wgpu::RenderPipeline,
-    shadow_out: wgpu::RenderPipeline,
+    shaded: [wgpu::RenderPipeline; 2],
+    depth_only: [wgpu::RenderPipeline; 2],
+    shadow_out: [wgpu::RenderPipeline; 2],
 }
 
 impl Scalp {
@@ -61,7 +61,7 @@ impl Scalp {
             immediate_size: 0,
         });
         let color_targets = [Some(wgpu::ColorTargetState::from(COLOR_FORMAT))];
-        let make = |label: &str, layout: &wgpu::PipelineLayout, entry: Option<&str>| device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        let make = |label: &str, layout: &wgpu::PipelineLayout, entry: Option<&str>, cull: bool| device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(label),
             layout: Some(layout),
             vertex: wgpu::VertexState {
@@ -74,7 +74,7 @@ impl Scalp {
                     attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
                 })],
             },
-            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+            primitive: wgpu::PrimitiveState { cull_mode: cull.then_some(wgpu::Face::Back), ..Default::default() },
             depth_stencil: Some(wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
                 depth_write_enabled: Some(true),
@@ -92,20 +92,22 @@ impl Scalp {
             multiview_mask: None,
             cache: None,
         });
+        let both = |label: &str, layout: &wgpu::PipelineLayout, entry: Option<&str>| [make(label, layout, entry, false), make(label, layout, entry, true)];
         Scalp {
-            shaded: make("comb.scalp", &layout, Some("fs_scalp")),
-            depth_only: make("comb.scalp.depth_only", &depth_layout, None),
-            shadow_out: make("comb.scalp.shadow_out", &layout, Some("fs_scalp_shadow")),
+            shaded: both("comb.scalp", &layout, Some("fs_scalp")),
+            depth_only: both("comb.scalp.depth_only", &depth_layout, None),
+            shadow_out: both("comb.scalp.shadow_out", &layout, Some("fs_scalp_shadow")),
         }
     }
 
-    /// Draw the scalp into an open pass.
-    pub fn draw(&self, pass: &mut wgpu::RenderPass, kind: ScalpKind, frame: &wgpu::BindGroup, shadow: Option<&wgpu::BindGroup>, mesh: &ScalpMesh) {
-        pass.set_pipeline(match kind {
+    /// Draw the scalp into an open pass (only its front faces when `cull_back`).
+    pub fn draw(&self, pass: &mut wgpu::RenderPass, kind: ScalpKind, cull_back: bool, frame: &wgpu::BindGroup, shadow: Option<&wgpu::BindGroup>, mesh: &ScalpMesh) {
+        let pipelines = match kind {
             ScalpKind::Shaded => &self.shaded,
             ScalpKind::DepthOnly => &self.depth_only,
             ScalpKind::ShadowOut => &self.shadow_out,
-        });
+        };
+        pass.set_pipeline(&pipelines[cull_back as usize]);
         pass.set_bind_group(0, frame, &[]);
         if let (Some(shadow), false) = (shadow, kind == ScalpKind::DepthOnly) {
             pass.set_bind_group(3, shadow, &[]);

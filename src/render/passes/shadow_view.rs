@@ -16,7 +16,7 @@ pub fn run(ctx: &FrameCtx, maps: &ShadowMaps) -> Target {
         let white = wgpu::LoadOp::Clear(wgpu::Color::WHITE);
         let mut pass = pipeline::render_pass(enc, "comb.shadow.view", &[pipeline::color(&color.view, white)], Some((&depth.view, pipeline::CLEAR_DEPTH)), None);
         if ctx.groom.scalp.visible {
-            ctx.pipes.scalp.draw(&mut pass, ScalpKind::ShadowOut, &ctx.view.bind, Some(&maps.bind), &ctx.scene.scalp);
+            ctx.pipes.scalp.draw(&mut pass, ScalpKind::ShadowOut, ctx.plan.scalp.camera, &ctx.view.bind, Some(&maps.bind), &ctx.scene.scalp);
         }
         ctx.pipes.ribbon.draw(&mut pass, RibbonKind::ShadowOut, &ctx.view, &ctx.scene.strands, &ctx.scene.binds, &[(3, &maps.bind)]);
     });
