@@ -142,6 +142,9 @@ pub enum Command {
         /// Render the hair every frame (the frame rate is then the renderer's); by default only after a change.
         #[arg(long)]
         continuous: bool,
+        /// After a change, go straight to the groom's own settings (by default a slow groom shows the preview preset's frame first, then its own settings when idle).
+        #[arg(long)]
+        no_progressive: bool,
     },
     /// Compare two EXR files part by part: RMSE, PSNR (peak 1.0) and max absolute error per channel.
     Compare {
@@ -436,7 +439,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 }
             }
         }
-        Command::View { groom, screenshot, frames, width, height, adapter, continuous } => view(groom, screenshot, frames, (width, height), adapter, continuous),
+        Command::View { groom, screenshot, frames, width, height, adapter, continuous, no_progressive } => view(groom, screenshot, frames, (width, height), adapter, (continuous, !no_progressive)),
         Command::Compare { a, b, layer } => {
             let read = |p: &Path| crate::export::exr::read_parts(p).map_err(|e| GroomError::Invalid { file: p.display().to_string(), path: "exr".into(), message: e.to_string() });
             let ((wa, ha, pa), (wb, hb, pb)) = (read(&a)?, read(&b)?);
@@ -547,13 +550,13 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 
 /// `comb view`: the window (feature `view`).
 #[cfg(feature = "view")]
-fn view(groom: GroomArgs, screenshot: Option<PathBuf>, frames: Option<u64>, (width, height): (u32, u32), adapter: Option<String>, continuous: bool) -> anyhow::Result<()> {
+fn view(groom: GroomArgs, screenshot: Option<PathBuf>, frames: Option<u64>, (width, height): (u32, u32), adapter: Option<String>, (continuous, progressive): (bool, bool)) -> anyhow::Result<()> {
     if let Some(shot) = &screenshot {
         let inputs: Vec<(&Path, &str)> = groom.input.iter().map(|p| (p.as_path(), "viewed groom")).collect();
         crate::export::atomic::check_outputs(&[shot.as_path()], &inputs)?;
     }
     let frames = frames.or(screenshot.as_ref().map(|_| 3));
-    let opts = crate::view::Options { path: groom.input, overrides: groom.overrides, screenshot, frames, width, height, adapter, continuous };
+    let opts = crate::view::Options { path: groom.input, overrides: groom.overrides, screenshot, frames, width, height, adapter, continuous, progressive };
     let summary = crate::view::run(opts)?;
     eprint!("{}", summary.report());
     Ok(())
@@ -561,7 +564,7 @@ fn view(groom: GroomArgs, screenshot: Option<PathBuf>, frames: Option<u64>, (wid
 
 /// `comb view` in a build without the viewer.
 #[cfg(not(feature = "view"))]
-fn view(_: GroomArgs, _: Option<PathBuf>, _: Option<u64>, _: (u32, u32), _: Option<String>, _: bool) -> anyhow::Result<()> {
+fn view(_: GroomArgs, _: Option<PathBuf>, _: Option<u64>, _: (u32, u32), _: Option<String>, _: (bool, bool)) -> anyhow::Result<()> {
     anyhow::bail!("this comb was built without the viewer (cargo feature `view`, on by default; it was built with --no-default-features): rebuild with `cargo build --release` or `--features view`, or use `comb watch` / `comb render` headless")
 }
 

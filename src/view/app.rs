@@ -1,6 +1,6 @@
 //! The window loop: winit events, file-change events from the watcher thread and the `Live` state in; each frame runs the pending stages, renders the hair, draws the panel with egui into the swapchain, and (with `--screenshot`) saves what the window shows.
 
-use super::live::{Live, Reloaded, Stage};
+use super::live::{Live, Quality, Reloaded, Stage};
 use super::panel::{self, Action, Settings, Stats};
 use super::surface::{self, Surface};
 use super::{image, orbit, Options};
@@ -49,7 +49,16 @@ struct Running {
     presents: VecDeque<Instant>,
     /// The save whose first frame is being drawn (reported once presented).
     latency_pending: Option<SystemTime>,
+    /// The preview is on screen: the groom's own frame follows when no change is waiting.
+    groom_due: bool,
+    /// The save a preview showed first, until the groom's own frame of it is presented.
+    latency_groom: Option<SystemTime>,
+    /// The last frame at the groom's own settings took longer than [`PREVIEW_ABOVE_MS`] (or none was drawn yet).
+    slow_groom: bool,
 }
+
+/// A change shows a preview first when the groom's own frame took longer than this (ms of the hair frame).
+pub const PREVIEW_ABOVE_MS: f64 = 150.0;
 
 /// The application: the viewer state, and the window once it is open.
 pub struct App {
@@ -166,13 +175,16 @@ impl App {
             egui_state,
             painter,
             image: None,
-            settings: Settings { continuous: self.opts.continuous },
+            settings: Settings { continuous: self.opts.continuous, progressive: self.opts.progressive },
             stats,
             viewport_px: (self.opts.width.max(1), self.opts.height.max(1)),
             needs_frame: true,
             needs_redraw: true,
             presents: VecDeque::new(),
             latency_pending: None,
+            groom_due: false,
+            latency_groom: None,
+            slow_groom: true,
         })
     }
 
@@ -233,25 +245,36 @@ impl App {
         r.needs_redraw = false;
         let live = &mut self.live;
 
-        // 1. The hair: pending stages, then the frame, into the viewport texture.
-        let hair = r.settings.continuous || r.needs_frame || r.image.is_none() || live.pending != Stage::None;
+        // 1. The hair: pending stages, then the frame, into the viewport texture. A change shows the preview first when the
+        // groom's own frame is slow (progressive), and the groom's own frame once no further change is waiting.
+        let changed = r.needs_frame || r.image.is_none();
+        let hair = r.settings.continuous || changed || live.pending != Stage::None || r.groom_due;
+        let progressive = r.settings.progressive && !r.settings.continuous && r.slow_groom && live.preview_differs();
+        let quality = if changed && progressive { Quality::Preview } else { Quality::Groom };
         if hair {
             r.needs_frame = false;
             let (w, h) = r.viewport_px;
-            match live.render(&r.renderer, w, h) {
+            let t = Instant::now();
+            match live.render(&r.renderer, w, h, quality) {
                 Ok(frame) => {
                     if let Some(beauty) = frame.layer(&crate::render::Layer::Beauty) {
                         let rgba = image::beauty_to_srgb8(beauty, image::BACKGROUND);
                         Self::upload(r, frame.width, frame.height, &rgba);
                     }
                     r.stats.passes = frame.passes.iter().map(|p| (p.name(), p.ms)).collect();
+                    r.stats.quality = quality;
                     if let Some(saved) = live.saved_at.take() {
                         r.latency_pending = Some(saved);
+                        r.latency_groom = (quality == Quality::Preview).then_some(saved);
+                    }
+                    if quality == Quality::Groom {
+                        r.slow_groom = t.elapsed().as_secs_f64() * 1e3 > PREVIEW_ABOVE_MS;
                     }
                     self.viewport = (frame.width, frame.height);
                 }
                 Err(e) => live.edit_error = Some(e.to_string()),
             }
+            r.groom_due = quality == Quality::Preview;
         }
 
         // 2. The panel and the viewport's mouse input.
@@ -448,11 +471,18 @@ impl App {
                 _ => 1e3 / cpu_ms.max(1e-9),
             };
         }
+        let since = |saved: SystemTime| SystemTime::now().duration_since(saved).unwrap_or_default().as_secs_f64() * 1e3;
         if let Some(saved) = r.latency_pending.take() {
-            let ms = SystemTime::now().duration_since(saved).unwrap_or_default().as_secs_f64() * 1e3;
+            let ms = since(saved);
             r.stats.reload_ms = Some(ms);
             self.reload_ms.push(ms);
-            eprintln!("reload: generation {} on screen {ms:.0} ms after the save ({:.0} ms before this {cpu_ms:.0} ms frame)", live.generation, ms - cpu_ms);
+            let what = if r.latency_groom.is_some() { " (preview: preset preview)" } else { "" };
+            eprintln!("reload: generation {} on screen {ms:.0} ms after the save ({:.0} ms before this {cpu_ms:.0} ms frame){what}", live.generation, ms - cpu_ms);
+        } else if let (Some(saved), true, Quality::Groom) = (r.latency_groom, hair, quality) {
+            r.latency_groom = None;
+            let ms = since(saved);
+            r.stats.reload_groom_ms = Some(ms);
+            eprintln!("reload: generation {} at the groom's settings on screen {ms:.0} ms after the save ({cpu_ms:.0} ms frame)", live.generation);
         }
         if let (Some(path), Some((w, h, rgba))) = (&self.opts.screenshot, shot) {
             let img = ::image::RgbaImage::from_raw(w, h, rgba).ok_or_else(|| anyhow::anyhow!("screenshot buffer has the wrong size"))?;
@@ -539,7 +569,7 @@ impl ApplicationHandler<UserEvent> for App {
 
     fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
         if let Some(r) = &self.running {
-            if r.settings.continuous || r.needs_frame || r.needs_redraw || self.opts.frames.is_some() {
+            if r.settings.continuous || r.needs_frame || r.needs_redraw || r.groom_due || self.opts.frames.is_some() {
                 r.window.request_redraw();
             }
         }

@@ -6,6 +6,12 @@
 //! watcher nor an editor's save loses them, and a reload that changes nothing reruns
 //! nothing (our own save never loops). Only the stages that depend on a changed value
 //! rerun: [`stage_for`] compares two grooms.
+//!
+//! A frame is rendered at one of two [`Quality`] levels: the groom's own settings, or a
+//! preview (the `preview` preset's settings on top of the groom: unsorted blending, one
+//! shadow layer, 8 vertices), which the window shows first after a change when the groom's
+//! own frame is slow, and then replaces when idle. Each level keeps its prepared strands on
+//! the GPU; only a change that needs interpolation (or a bake) prepares them again.
 
 use crate::groom::{self, load, schema, GroomError, Groom, LoadedGroom, Scene};
 use crate::twin::interpolate::InterpolateParams;
@@ -40,6 +46,38 @@ pub fn stage_for(old: &Groom, new: &Groom) -> Stage {
     } else {
         Stage::None
     }
+}
+
+/// Which settings a frame is rendered with.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Quality {
+    /// The groom's own settings.
+    #[default]
+    Groom,
+    /// The `preview` preset's settings on top of the groom (what the window shows first after a change).
+    Preview,
+}
+
+impl Quality {
+    /// What the panel says is on screen.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Quality::Groom => "the groom's own settings",
+            Quality::Preview => "preview (preset preview: alpha_blend, 1 shadow layer, 8 vertices); the groom's settings follow when idle",
+        }
+    }
+}
+
+/// The groom a frame of `quality` renders: `g` itself, or `g` with the `preview` preset's settings applied.
+pub fn at_quality(g: &Groom, quality: Quality) -> Groom {
+    let mut out = g.clone();
+    if quality == Quality::Preview {
+        for (path, value) in schema::Preset::Preview.settings() {
+            // Every preset setting is a valid value of its field (the presets are tested to load).
+            let _ = load::apply_override(&mut out, &format!("{path}={value}"));
+        }
+    }
+    out
 }
 
 /// One panel edit: a schema field and its new value.
@@ -99,6 +137,9 @@ pub struct Live {
     /// Time of the last bake, in milliseconds.
     pub bake_ms: Option<f64>,
     prepared: Option<SceneGpu>,
+    /// The preview's strands (its own vertex count) and whether they need preparing again.
+    preview: Option<SceneGpu>,
+    preview_stale: bool,
 }
 
 fn static_path(path: &str) -> Option<&'static str> {
@@ -201,6 +242,8 @@ impl Live {
             saved_at: None,
             bake_ms: None,
             prepared: None,
+            preview: None,
+            preview_stale: true,
         };
         let mut edited = live.groom.clone();
         for arg in overrides {
@@ -273,8 +316,15 @@ impl Live {
         }
         self.groom = next;
         self.mark_dirty(spec.path);
-        self.pending = self.pending.max(stage.min(Stage::Prepare));
+        self.need(stage);
         Ok(stage)
+    }
+
+    /// What reruns before the next frame after a change of `stage` (a bake has already run on the CPU): both qualities'
+    /// strands are prepared again when it needs interpolation.
+    fn need(&mut self, stage: Stage) {
+        self.pending = self.pending.max(stage.min(Stage::Prepare));
+        self.preview_stale |= stage >= Stage::Prepare;
     }
 
     fn mark_dirty(&mut self, path: &'static str) {
@@ -331,7 +381,7 @@ impl Live {
         }
         self.groom = file;
         self.dirty.clear();
-        self.pending = self.pending.max(stage.min(Stage::Prepare));
+        self.need(stage);
         Ok(stage)
     }
 
@@ -388,7 +438,7 @@ impl Live {
             return Reloaded::Unchanged;
         }
         self.saved_at = saved_at;
-        self.pending = self.pending.max(stage.min(Stage::Prepare));
+        self.need(stage);
         Reloaded::Swapped(stage)
     }
 
@@ -421,36 +471,60 @@ impl Live {
         Ok(path)
     }
 
-    /// Run the GPU stages still pending (upload and interpolation) before a frame; returns the interpolate pass if it ran.
-    /// On failure the last prepared strands stay and the error is kept in `edit_error`.
-    pub fn prepare(&mut self, renderer: &Renderer) -> Result<Option<Pass>, GpuError> {
-        if self.pending < Stage::Prepare && self.prepared.is_some() {
+    /// Run the GPU stages still pending (upload and interpolation) before a frame at `quality`; returns the interpolate pass
+    /// if it ran. On failure the last prepared strands stay and the error is kept in `edit_error`.
+    pub fn prepare(&mut self, renderer: &Renderer, quality: Quality) -> Result<Option<Pass>, GpuError> {
+        let fresh = match quality {
+            Quality::Groom => self.pending < Stage::Prepare && self.prepared.is_some(),
+            Quality::Preview => !self.preview_stale && self.preview.is_some(),
+        };
+        if quality == Quality::Groom && self.pending < Stage::Prepare {
             self.pending = Stage::None;
+        }
+        if fresh {
             return Ok(None);
         }
+        self.scene.loaded.groom = at_quality(&self.groom, quality);
+        let result = renderer.prepare(&self.scene);
         self.scene.loaded.groom = self.groom.clone();
-        match renderer.prepare(&self.scene) {
+        match quality {
+            Quality::Groom => self.pending = Stage::None,
+            Quality::Preview => self.preview_stale = false,
+        }
+        match result {
             Ok((prepared, pass)) => {
-                self.prepared = Some(prepared);
-                self.pending = Stage::None;
+                match quality {
+                    Quality::Groom => self.prepared = Some(prepared),
+                    Quality::Preview => self.preview = Some(prepared),
+                }
                 Ok(Some(pass))
             }
             Err(e) => {
                 self.edit_error = Some(e.to_string());
-                self.pending = Stage::None;
                 Err(e)
             }
         }
     }
 
-    /// Render the beauty layer of the groom on screen at `width` x `height` (runs pending stages first).
-    pub fn render(&mut self, renderer: &Renderer, width: u32, height: u32) -> Result<Frame, GpuError> {
-        let interpolate = self.prepare(renderer).ok().flatten();
-        let Some(prepared) = &self.prepared else {
+    /// Whether a preview differs from the groom's own frame (a groom already at the preview's settings has none).
+    pub fn preview_differs(&self) -> bool {
+        let mut preview = at_quality(&self.groom, Quality::Preview);
+        preview.preset = self.groom.preset;
+        preview != self.groom
+    }
+
+    /// Render the beauty layer of the groom on screen at `width` x `height` and `quality` (runs pending stages first).
+    pub fn render(&mut self, renderer: &Renderer, width: u32, height: u32, quality: Quality) -> Result<Frame, GpuError> {
+        let interpolate = self.prepare(renderer, quality).ok().flatten();
+        let prepared = match quality {
+            Quality::Groom => &self.prepared,
+            Quality::Preview => &self.preview,
+        };
+        let Some(prepared) = prepared else {
             return Err(GpuError::Stage { stage: "interpolate", message: self.edit_error.clone().unwrap_or_default() });
         };
         let request = Request { width: width.max(1), height: height.max(1), layers: vec![Layer::Beauty], floor: false };
-        let mut frame = renderer.render(&self.groom, prepared, &request)?;
+        let mut frame = renderer.render(&at_quality(&self.groom, quality), prepared, &request)?;
         if let Some(pass) = interpolate {
             frame.passes.insert(0, pass);
         }

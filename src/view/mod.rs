@@ -37,6 +37,8 @@ pub struct Options {
     pub adapter: Option<String>,
     /// Render the hair every frame; otherwise only after a change (a reload then never waits for a frame in flight).
     pub continuous: bool,
+    /// After a change, show a preview first when the groom's own frame is slow, then the groom's own settings when idle.
+    pub progressive: bool,
 }
 
 /// What a run measured (printed by the command line when it ends).

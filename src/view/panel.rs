@@ -5,7 +5,7 @@
 //! they are called is presentation; their type, range, unit and description come from
 //! `schema::fields()` and nowhere else.
 
-use super::live::{choice_value, Edit, Live};
+use super::live::{choice_value, Edit, Live, Quality};
 use crate::groom::schema::{self, FieldSpec, Groom};
 
 /// The settings section (thesis: show the scalp, zoom sensitivity).
@@ -112,6 +112,10 @@ pub struct Stats {
     pub viewport: (u32, u32),
     /// Save to first new frame of the last reload, ms.
     pub reload_ms: Option<f64>,
+    /// Save to the frame at the groom's own settings of the last reload that showed a preview first, ms.
+    pub reload_groom_ms: Option<f64>,
+    /// The settings of the frame on screen.
+    pub quality: Quality,
     /// The last successful save: the file, as a message.
     pub saved: Option<String>,
 }
@@ -121,6 +125,8 @@ pub struct Stats {
 pub struct Settings {
     /// Render the hair every frame (frame rate shown); off renders only after a change.
     pub continuous: bool,
+    /// After a change, a preview first when the groom's own frame is slow (not while rendering every frame).
+    pub progressive: bool,
 }
 
 /// What the user asked for in the panel.
@@ -298,6 +304,7 @@ pub fn show(ui: &mut egui::Ui, live: &Live, stats: &Stats, settings: &mut Settin
 
         egui::CollapsingHeader::new("Output").default_open(true).show(ui, |ui| {
             let (guides, strands, vertices) = live.counts();
+            ui.label(format!("On screen: {}", stats.quality.describe()));
             egui::Grid::new("comb.view.output").num_columns(2).show(ui, |ui| {
                 let mut row = |k: &str, v: String| {
                     ui.label(k);
@@ -313,6 +320,9 @@ pub fn show(ui: &mut egui::Ui, live: &Live, stats: &Stats, settings: &mut Settin
                 row("Viewport", format!("{} x {}", stats.viewport.0, stats.viewport.1));
                 row("Generation", live.generation.to_string());
                 row("Reload latency", stats.reload_ms.map(|ms| format!("{ms:.0} ms (save to frame)")).unwrap_or_else(|| "-".into()));
+                if let Some(ms) = stats.reload_groom_ms {
+                    row("  groom's settings", format!("{ms:.0} ms (save to frame)"));
+                }
                 if let Some(ms) = live.bake_ms {
                     row("Last bake", format!("{ms:.1} ms"));
                 }
@@ -332,6 +342,7 @@ pub fn show(ui: &mut egui::Ui, live: &Live, stats: &Stats, settings: &mut Settin
         egui::CollapsingHeader::new("Settings").default_open(true).show(ui, |ui| {
             section(ui, SETTINGS, live, &mut actions);
             ui.checkbox(&mut settings.continuous, "Render every frame").on_hover_text("off: render the hair only after a change (the panel stays responsive on slow adapters)");
+            ui.checkbox(&mut settings.progressive, "Preview first").on_hover_text("after a change, show the preview preset's frame first when the groom's own frame is slow (over 150 ms), then the groom's own settings when idle");
         });
         egui::CollapsingHeader::new("Light").default_open(true).show(ui, |ui| section(ui, LIGHT, live, &mut actions));
         egui::CollapsingHeader::new("Hair attributes").default_open(true).show(ui, |ui| section(ui, HAIR, live, &mut actions));

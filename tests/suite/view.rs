@@ -1,7 +1,7 @@
 //! The viewer: which stages rerun for which change, panel edits, reload with unsaved edits, save-back (no reload loop, nothing lost), 100 rapid saves with 30 invalid, camera controls, the panel built from the schema, and in a real window under Xvfb: `comb view --screenshot`, reload on save, and mouse/keyboard driven by xdotool.
 
 use comb::groom::{load, schema};
-use comb::view::live::{stage_for, Edit, Live, Reloaded, Stage};
+use comb::view::live::{at_quality, stage_for, Edit, Live, Quality, Reloaded, Stage};
 use comb::view::{image, orbit, panel};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -238,18 +238,52 @@ fn the_last_good_scene_renders_after_invalid_saves() {
     let dir = tempfile::tempdir().unwrap();
     let (path, mut live) = open(dir.path(), "");
     let r = super::gpu::renderer();
-    let first = live.render(&r, 48, 32).unwrap();
+    let first = live.render(&r, 48, 32, Quality::Groom).unwrap();
     std::fs::write(&path, "(version: 1, strands: (").unwrap();
     assert_eq!(live.reload(), Reloaded::Kept);
-    let kept = live.render(&r, 48, 32).unwrap();
+    let kept = live.render(&r, 48, 32, Quality::Groom).unwrap();
     assert_eq!(kept.layer(&comb::render::Layer::Beauty), first.layer(&comb::render::Layer::Beauty), "the same picture");
     live.apply(&Edit::Numeric("strands.per_guide", vec![6.0])).unwrap();
-    let denser = live.render(&r, 48, 32).unwrap();
+    let denser = live.render(&r, 48, 32, Quality::Groom).unwrap();
     assert_eq!(denser.passes[0].name(), "interpolate", "re-interpolated");
     live.apply(&Edit::Numeric("strands.color", vec![0.9, 0.2, 0.1])).unwrap();
-    let recoloured = live.render(&r, 48, 32).unwrap();
+    let recoloured = live.render(&r, 48, 32, Quality::Groom).unwrap();
     assert!(recoloured.passes.iter().all(|p| p.name() != "interpolate"), "a colour change only re-renders: {:?}", recoloured.passes.iter().map(|p| p.name()).collect::<Vec<_>>());
     assert_ne!(recoloured.layer(&comb::render::Layer::Beauty), denser.layer(&comb::render::Layer::Beauty));
+}
+
+/// The progressive path: the preview is the preset's settings on the groom on screen, with strands of its own; each quality
+/// interpolates again only after a change that needs it, and a light change re-renders both without interpolating.
+#[test]
+fn the_preview_keeps_its_own_strands_and_follows_every_change() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, mut live) = open(dir.path(), "");
+    let r = super::gpu::renderer();
+    assert!(live.preview_differs());
+    let preview = at_quality(&live.groom, Quality::Preview);
+    assert_eq!((preview.strands.vertices, preview.shadows.layers), (8, 1), "the preview preset's settings");
+    assert_eq!(preview.light, live.groom.light, "on top of the groom on screen");
+    let ran = |f: &comb::render::Frame| f.passes.iter().map(|p| p.name()).collect::<Vec<_>>();
+    let first = live.render(&r, 48, 32, Quality::Preview).unwrap();
+    assert!(ran(&first).contains(&"interpolate".to_string()), "{:?}", ran(&first));
+    assert!(ran(&first).contains(&"hair.blend".to_string()), "alpha blending: {:?}", ran(&first));
+    let groom = live.render(&r, 48, 32, Quality::Groom).unwrap();
+    assert_eq!(groom.passes[0].name(), "interpolate", "the groom's own strands (20 vertices)");
+    assert_ne!(first.layer(&comb::render::Layer::Beauty), groom.layer(&comb::render::Layer::Beauty), "a preview is not the groom's frame");
+    live.apply(&Edit::Numeric("light.intensity", vec![3.0])).unwrap();
+    for q in [Quality::Preview, Quality::Groom] {
+        let f = live.render(&r, 48, 32, q).unwrap();
+        assert!(!ran(&f).contains(&"interpolate".to_string()), "{q:?}: a light change keeps the strands: {:?}", ran(&f));
+    }
+    live.apply(&Edit::Numeric("strands.per_guide", vec![6.0])).unwrap();
+    for q in [Quality::Preview, Quality::Groom] {
+        let f = live.render(&r, 48, 32, q).unwrap();
+        assert_eq!(f.passes[0].name(), "interpolate", "{q:?}: denser strands are interpolated again");
+    }
+    let again = live.render(&r, 48, 32, Quality::Preview).unwrap();
+    assert_ne!(again.passes[0].name(), "interpolate");
+    live.apply(&Edit::Choice("preset", "preview".into())).unwrap();
+    assert!(!live.preview_differs(), "a groom at the preview's settings has no preview");
 }
 
 #[test]
@@ -332,7 +366,7 @@ fn the_panel_is_generated_from_the_schema_table() {
     fonts.families.insert(egui::FontFamily::Proportional, vec!["f".into()]);
     fonts.families.insert(egui::FontFamily::Monospace, vec!["f".into()]);
     ctx.set_fonts(fonts);
-    let mut settings = panel::Settings { continuous: true };
+    let mut settings = panel::Settings { continuous: true, progressive: true };
     for _ in 0..2 {
         let mut actions = Vec::new();
         let mut output = ctx.run_ui(egui::RawInput::default(), |ui| actions = panel::show(ui, &live, &panel::Stats::default(), &mut settings));
