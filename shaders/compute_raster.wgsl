@@ -34,7 +34,8 @@ struct PeelParams {
     layers_per_binding: u32,
     // 1: resolve runs only over the tiles tile_nearest listed (an indirect dispatch); 0: over every tile.
     tiles_listed: u32,
-    _pad0: u32,
+    // Floats per row of depth_out (the width rounded up to 64, for the copy into the depth texture).
+    depth_pitch: u32,
     _pad1: u32,
 }
 
@@ -42,7 +43,9 @@ struct PeelParams {
 @group(2) @binding(1) var<storage, read_write> slots: array<atomic<u64>>;
 // Layer i of pixel (x, y) at i x width x height + y x width + x: premultiplied RGBA as four halves (pack2x16float).
 @group(2) @binding(2) var<storage, read_write> layers_out: array<vec2<u32>>;
-@group(2) @binding(3) var depth_out: texture_storage_2d<r32float, write>;
+// Each pixel's nearest depth (the scalp's where no hair is), rows of depth_pitch floats: a buffer, not a storage texture
+// (on lavapipe a storage-texture store costs several times a buffer store); copied into the depth texture after resolve.
+@group(2) @binding(3) var<storage, read_write> depth_out: array<f32>;
 @group(2) @binding(4) var<storage, read_write> occupied: array<atomic<u32>>;
 @group(2) @binding(5) var<uniform> peel: PeelParams;
 // Both window corners of every drawn vertex of the chunk (expand writes them once; select and resolve read them).
@@ -314,7 +317,10 @@ fn init_nearest(@builtin(global_invocation_id) id: vec3<u32>) {
     if (id.x >= size.x || id.y >= size.y) {
         return;
     }
-    let sentinel = ~(u64(bitcast<u32>(textureLoad(scalp_depth, id.xy, 0))) << 32u);
+    let scalp = textureLoad(scalp_depth, id.xy, 0);
+    let sentinel = ~(u64(bitcast<u32>(scalp)) << 32u);
+    // The nearest depth where no hair is; resolve overwrites it where hair is.
+    depth_out[id.y * peel.depth_pitch + id.x] = scalp;
     let base = (id.y * size.x + id.x) * peel.layers;
     for (var i = 0u; i < peel.layers; i++) {
         atomicStore(&slots[base + i], sentinel);
@@ -512,18 +518,13 @@ fn shade_kept(fragment: u32, p: vec2<i32>) -> vec4<f32> {
     return vec4<f32>(shade_hair(f) * alpha, alpha);
 }
 
-// After select, one workgroup per 8x8 tile: the nearest depth where no hair is (the scalp's, which the sentinel carries), and
-// the tile listed for resolve when any of its pixels kept a fragment.
+// After select, one workgroup per 8x8 tile: the tile listed for resolve when any of its pixels kept a fragment.
 @compute @workgroup_size(TILE, TILE)
 fn tile_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) li: u32, @builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let size = vec2<u32>(frame.viewport);
     var hair = false;
     if (id.x < size.x && id.y < size.y) {
-        let key = ~atomicLoad(&slots[(id.y * size.x + id.x) * peel.layers]);
-        hair = !is_sentinel(key);
-        if (!hair) {
-            textureStore(depth_out, id.xy, vec4<f32>(bitcast<f32>(u32(key >> 32u)), 0.0, 0.0, 0.0));
-        }
+        hair = !is_sentinel(~atomicLoad(&slots[(id.y * size.x + id.x) * peel.layers]));
     }
     if (hair) {
         atomicOr(&tile_has_hair, 1u);
@@ -562,7 +563,7 @@ fn resolve_nearest(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgr
         let c = shade_kept(fragment - 2u * peel.first_segment, p);
         layers_out[i * size.x * size.y + pixel] = vec2<u32>(pack2x16float(c.xy), pack2x16float(c.zw));
         if (i == 0u) {
-            textureStore(depth_out, id.xy, vec4<f32>(bitcast<f32>(u32(key >> 32u)), 0.0, 0.0, 0.0));
+            depth_out[id.y * peel.depth_pitch + id.x] = bitcast<f32>(u32(key >> 32u));
         }
         // Marked once per layer, not once per pixel (one address shared by every invocation).
         if (atomicLoad(&occupied[i]) == 0u) {

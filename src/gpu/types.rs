@@ -233,7 +233,7 @@ pub fn layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
         layout!(Guide { root, length, normal, radius }),
         layout!(StrandVertex { position, _pad0, tangent, _pad1 }),
         layout!(StrandAttr { radius, variation, root_uv }),
-        layout!(PeelParams { layers, first_segment, segments, strands, layers_per_binding, tiles_listed, _pad0, _pad1 }),
+        layout!(PeelParams { layers, first_segment, segments, strands, layers_per_binding, tiles_listed, depth_pitch, _pad1 }),
         layout!(WindowVertex { minus, plus, z, inv_w, coverage, clipped, _pad }),
         layout!(FrameUniforms { view_proj, view, camera_position, focal_px, light_position, light_intensity, light_color, opacity, base_color, color_variation, viewport, vertices, _pad_model, ka, kd, ks, kajiya_kay_p, alpha_r_deg, beta_r, beta_m, beta_n, sigma_a, alpha_deg, eta, min_width_px, shadow_enabled, shadow_layers, light_view_proj, shadow_near, shadow_far, shadow_k, shadow_step, shadow_spacing, shadow_layer_base, shadow_map_size, pcf_radius, scalp_bias, wboit_depth_scale, vertex_step, shadow_vertex_step, shadow_optical_depth, strand_depth, _pad_dual, dual }),
     ]
@@ -276,8 +276,9 @@ pub struct PeelParams {
     pub layers_per_binding: u32,
     /// 1: resolve runs on the listed tiles only.
     pub tiles_listed: u32,
-    /// Padding.
-    pub _pad0: u32,
+    /// Floats per row of the nearest-depth buffer (the image width rounded up to 64: whole 256-byte rows for the copy into
+    /// its texture).
+    pub depth_pitch: u32,
     /// Padding.
     pub _pad1: u32,
 }

@@ -205,7 +205,7 @@ impl ComputeRaster {
                 entry(0, wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false }),
                 entry(1, storage),
                 entry(2, storage),
-                entry(3, wgpu::BindingType::StorageTexture { access: wgpu::StorageTextureAccess::WriteOnly, format: DEPTH_OUT_FORMAT, view_dimension: wgpu::TextureViewDimension::D2 }),
+                entry(3, storage),
                 entry(4, storage),
                 entry(5, uniform),
                 entry(6, storage),
@@ -374,9 +374,12 @@ impl ComputeRaster {
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: DEPTH_OUT_FORMAT,
-            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
+        // init_nearest writes every pixel's scalp depth, resolve the hair's; copied into `depth` after resolve.
+        let depth_pitch = w.next_multiple_of(64);
+        let depth_rows = self.pool.take(&gpu.device, "comb.compute_raster.depth", 4 * depth_pitch as u64 * h as u64, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
         // Resolve runs only on the tiles that hold hair, by an indirect dispatch whose x is the tile count (at most 65,535).
         let tiles = (w.div_ceil(TILE), h.div_ceil(TILE));
         let listed = tiles.0 as u64 * tiles.1 as u64 <= gpu.limits.max_compute_workgroups_per_dimension as u64;
@@ -391,7 +394,7 @@ impl ComputeRaster {
             wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&scalp_depth.view) },
             wgpu::BindGroupEntry { binding: 1, resource: slots.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 2, resource: colors.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&depth.view) },
+            wgpu::BindGroupEntry { binding: 3, resource: depth_rows.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 4, resource: occupied.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 7, resource: self.spares.buffer.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 8, resource: self.spares.buffer.as_entire_binding() },
@@ -401,9 +404,9 @@ impl ComputeRaster {
             wgpu::BindGroupEntry { binding: 12, resource: tile_list.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 13, resource: tile_count.as_entire_binding() },
         ];
-        let base = PeelParams { layers, layers_per_binding: 1, tiles_listed: listed as u32, ..Default::default() };
+        let base = PeelParams { layers, layers_per_binding: 1, tiles_listed: listed as u32, depth_pitch, ..Default::default() };
         let (chunks, corners) = self.chunks(gpu, strands, frame.vertex_step, base, &shared);
-        Prepared { tiles: listed.then_some((tile_count, tile_args)), chunks, _buffers: [slots].into_iter().chain(corners).collect(), out: NearestLayers { colors, pixels, occupied, layers }, depth, size: (w, h) }
+        Prepared { tiles: listed.then_some((tile_count, tile_args)), chunks, _buffers: [slots].into_iter().chain(corners).collect(), out: NearestLayers { colors, pixels, occupied, layers }, depth, depth_rows: (depth_rows, depth_pitch), size: (w, h) }
     }
 
     /// `peel.expand`: both window corners of every drawn vertex, chunk by chunk.
@@ -427,20 +430,27 @@ impl ComputeRaster {
         let (w, h) = p.size;
         let grid = (w.div_ceil(TILE), h.div_ceil(TILE));
         self.dispatch(enc, (Kernel::PeelTiles, OPACITY_BINDINGS), frame, strand_binds, &p.chunks[..1], |_| grid);
-        let Some((count, args)) = &p.tiles else {
-            self.dispatch(enc, (Kernel::PeelResolve, OPACITY_BINDINGS), frame, strand_binds, &p.chunks, |_| grid);
-            return;
-        };
-        enc.copy_buffer_to_buffer(count, 0, args, 0, 12);
-        let pipeline = self.pipeline(Kernel::PeelResolve, frame.shading, OPACITY_BINDINGS);
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.compute_raster.resolve"), timestamp_writes: None });
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &frame.bind, &[]);
-        for (strands, chunk) in strand_binds.iter().zip(&p.chunks) {
-            pass.set_bind_group(1, strands, &[]);
-            pass.set_bind_group(2, &chunk.0, &[]);
-            pass.dispatch_workgroups_indirect(args, 0);
+        match &p.tiles {
+            None => self.dispatch(enc, (Kernel::PeelResolve, OPACITY_BINDINGS), frame, strand_binds, &p.chunks, |_| grid),
+            Some((count, args)) => {
+                enc.copy_buffer_to_buffer(count, 0, args, 0, 12);
+                let pipeline = self.pipeline(Kernel::PeelResolve, frame.shading, OPACITY_BINDINGS);
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.compute_raster.resolve"), timestamp_writes: None });
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &frame.bind, &[]);
+                for (strands, chunk) in strand_binds.iter().zip(&p.chunks) {
+                    pass.set_bind_group(1, strands, &[]);
+                    pass.set_bind_group(2, &chunk.0, &[]);
+                    pass.dispatch_workgroups_indirect(args, 0);
+                }
+            }
         }
+        let (rows, pitch) = &p.depth_rows;
+        enc.copy_buffer_to_texture(
+            wgpu::TexelCopyBufferInfo { buffer: rows, layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(4 * pitch), rows_per_image: Some(h) } },
+            p.depth.texture.as_image_copy(),
+            wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        );
     }
 
     /// Allocate the light's buffers (Z0 and `layers` opacity layers of size²) and bind groups for one frame.
@@ -456,7 +466,7 @@ impl ComputeRaster {
             wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&sp.depth.view) },
             wgpu::BindGroupEntry { binding: 1, resource: sp.buffer.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 2, resource: sp.buffer.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&sp.storage.view) },
+            wgpu::BindGroupEntry { binding: 3, resource: sp.buffer.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 4, resource: sp.buffer.as_entire_binding() },
             wgpu::BindGroupEntry { binding: 7, resource: z0.as_entire_binding() },
         ];
@@ -522,7 +532,6 @@ impl ComputeRaster {
 struct Spares {
     buffer: wgpu::Buffer,
     depth: Target,
-    storage: Target,
 }
 
 impl Spares {
@@ -541,7 +550,7 @@ impl Spares {
             });
             Target::new(texture)
         };
-        Spares { buffer, depth: texture(DEPTH_FORMAT, wgpu::TextureUsages::TEXTURE_BINDING), storage: texture(DEPTH_OUT_FORMAT, wgpu::TextureUsages::STORAGE_BINDING) }
+        Spares { buffer, depth: texture(DEPTH_FORMAT, wgpu::TextureUsages::TEXTURE_BINDING) }
     }
 }
 
@@ -564,6 +573,8 @@ pub struct Prepared {
     pub out: NearestLayers,
     /// NDC depth of each pixel's nearest fragment (the scalp's where no hair is), R32Float.
     pub depth: Target,
+    /// What init_nearest and resolve write `depth` into first, and its floats per row.
+    depth_rows: (Pooled, u32),
     size: (u32, u32),
 }
 
