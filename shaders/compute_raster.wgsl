@@ -5,8 +5,8 @@
 //                      0 peeling (transparency.raster = compute): each pixel's k nearest fragments in front of the scalp,
 //                      1 the light's Z0: each texel's nearest depth,
 //                      2 deep opacity: each fragment's opacity added to the first layer whose end lies behind it;
-//   init_nearest     (peeling) every pixel's slots set to its scalp sentinel, before raster_segments;
-//   tile_nearest     (peeling) the nearest depth where no hair is, and the list of 8x8 tiles that hold kept fragments;
+//   init_nearest     (peeling) every pixel's slots set to its scalp sentinel and its nearest depth to the scalp's, before raster_segments;
+//   tile_nearest     (peeling) the list of 8x8 tiles that hold kept fragments;
 //   resolve_nearest  the kept fragments shaded into k premultiplied layers and the nearest depth (listed tiles only);
 //   fs_z0 / fs_opacity4 / fs_opacity8  full-screen copies of the light's buffers into the map textures the lookups read.
 // The same layers and maps the raster passes give: on lavapipe a raster pass pays about 0.27 us of single-threaded triangle

@@ -424,8 +424,8 @@ impl ComputeRaster {
         self.dispatch(enc, (Kernel::PeelSelect, OPACITY_BINDINGS), frame, strand_binds, &p.chunks, |&(_, segments, _)| workgroup_grid(segments));
     }
 
-    /// `peel.resolve`: the tiles that hold hair listed (and the nearest depth written where none is), then each of their
-    /// pixels' kept fragments shaded into their layers, chunk by chunk.
+    /// `peel.resolve`: the tiles that hold hair listed, then each of their
+    /// pixels' kept fragments shaded into their layers, chunk by chunk, and the nearest depth copied into its texture.
     pub fn encode_resolve(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared) {
         let (w, h) = p.size;
         let grid = (w.div_ceil(TILE), h.div_ceil(TILE));
