@@ -253,7 +253,7 @@ impl App {
         let quality = if changed && progressive { Quality::Preview } else { Quality::Groom };
         if hair {
             r.needs_frame = false;
-            let (w, h) = r.viewport_px;
+            let (w, h) = quality.size(r.viewport_px.0, r.viewport_px.1);
             let t = Instant::now();
             match live.render(&r.renderer, w, h, quality) {
                 Ok(frame) => {

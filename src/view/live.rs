@@ -9,7 +9,7 @@
 //!
 //! A frame is rendered at one of two [`Quality`] levels: the groom's own settings, or a
 //! preview (the `preview` preset's settings on top of the groom: unsorted blending, one
-//! shadow layer, 8 vertices), which the window shows first after a change when the groom's
+//! shadow layer, 8 vertices; at half resolution), which the window shows first after a change when the groom's
 //! own frame is slow, and then replaces when idle. Each level keeps its prepared strands on
 //! the GPU; only a change that needs interpolation (or a bake) prepares them again.
 
@@ -63,7 +63,16 @@ impl Quality {
     pub fn describe(self) -> &'static str {
         match self {
             Quality::Groom => "the groom's own settings",
-            Quality::Preview => "preview (preset preview: alpha_blend, 1 shadow layer, 8 vertices); the groom's settings follow when idle",
+            Quality::Preview => "preview (preset preview: alpha_blend, 1 shadow layer, 8 vertices, half resolution); the groom's settings follow when idle",
+        }
+    }
+
+    /// The image size a frame of this quality renders for a `width` x `height` viewport: the preview at half the
+    /// resolution (the viewport scales it up), which quarters its per-pixel passes, read-back and upload.
+    pub fn size(self, width: u32, height: u32) -> (u32, u32) {
+        match self {
+            Quality::Groom => (width.max(1), height.max(1)),
+            Quality::Preview => (width.div_ceil(2).max(1), height.div_ceil(2).max(1)),
         }
     }
 }

@@ -263,6 +263,7 @@ fn the_preview_keeps_its_own_strands_and_follows_every_change() {
     let preview = at_quality(&live.groom, Quality::Preview);
     assert_eq!((preview.strands.vertices, preview.shadows.layers), (8, 1), "the preview preset's settings");
     assert_eq!(preview.light, live.groom.light, "on top of the groom on screen");
+    assert_eq!((Quality::Preview.size(1280, 720), Quality::Preview.size(1, 1), Quality::Groom.size(1280, 720)), ((640, 360), (1, 1), (1280, 720)), "the preview at half resolution");
     let ran = |f: &comb::render::Frame| f.passes.iter().map(|p| p.name()).collect::<Vec<_>>();
     let first = live.render(&r, 48, 32, Quality::Preview).unwrap();
     assert!(ran(&first).contains(&"interpolate".to_string()), "{:?}", ran(&first));
