@@ -20,14 +20,14 @@ use crate::gpu::types::FrameUniforms;
 pub fn run(ctx: &FrameCtx, plan: &LightPlan) -> Result<ShadowMaps, GpuError> {
     let (g, scene, light) = (ctx.groom, ctx.scene, &ctx.light);
     let pipes = ctx.pipes;
-    let maps = shadow::allocate(ctx.gpu, &pipes.shadow_layout, plan.map_size, plan.layers);
+    let maps = shadow::allocate(ctx.gpu, &pipes.targets, &pipes.shadow_layout, plan.map_size, plan.layers);
     let base = uniforms::light_uniforms(g, light);
     let light_bind = ctx.bind(&base, Shading::default());
     let why = plan.why;
     ctx.timed(PassId::ShadowScalp, format!("{why}: the scalp's depth from the light (it occludes hair behind it)"), |enc| {
         let mut pass = pipeline::render_pass(enc, "comb.shadow.scalp", &[], Some((&maps.scalp.view, pipeline::CLEAR_DEPTH)), None);
         if g.scalp.visible {
-            pipes.scalp.draw(&mut pass, ScalpKind::DepthOnly, &light_bind.bind, None, &scene.scalp);
+            pipes.scalp.draw(&mut pass, ScalpKind::DepthOnly, ctx.plan.scalp.light, &light_bind.bind, None, &scene.scalp);
         }
     });
     if let (Rasterizer::Compute, Some(stage)) = (plan.raster.raster, &pipes.compute_raster) {
