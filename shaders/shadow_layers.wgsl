@@ -1,5 +1,5 @@
 // Deep opacity layers: the frame uniforms' light settings in; where layer k ends beyond Z0 and the light-space distance of a light depth-buffer value out.
-// Shared by the lookup (shadow_lookup.wgsl), the raster opacity pass (ribbon.wgsl) and the compute one (compute_raster.wgsl). CPU twin of the boundaries: src/render/shadow.rs (layer_boundary).
+// Shared by the lookup (shadow_lookup.wgsl), the raster opacity pass (ribbon.wgsl) and the compute one (compute_raster.wgsl). The step and spacing come from src/render/shadow.rs light_setup (there is no CPU twin of the boundaries yet).
 
 // End of layer k as a light-space distance beyond Z0.
 fn shadow_boundary(k: u32) -> f32 {
