@@ -32,8 +32,9 @@ fn main() {
     let request = render_request(&loaded.groom, false).unwrap();
     r.render(&loaded.groom, &prepared, &request).unwrap();
     let frame = r.render(&loaded.groom, &prepared, &request).unwrap();
-    let parts = comb::render::output::exr_parts(&frame);
-    let (exr_ms, _, _) = common::time(5, || comb::export::exr::encode_tagged(&parts, Some(("comb.frame", "x")), false).unwrap());
+    let (parts, _) = comb::render::output::frame_parts(&frame, &scene);
+    let metadata = comb::render::output::frame_metadata(&frame, &scene, &r.gpu.info).text("comb.frame", "x");
+    let (exr_ms, _, _) = common::time(5, || comb::export::exr::encode_with(&parts, &metadata, false).unwrap());
     let beauty = frame.layer(&comb::render::Layer::Beauty).unwrap().to_vec();
     let (png_ms, _, _) = common::time(5, || comb::export::exr::png_preview(frame.width, frame.height, &beauty).unwrap());
     println!("encode alone, one thread (median of 5): EXR {exr_ms:.1} ms, PNG {png_ms:.1} ms");
