@@ -34,6 +34,9 @@ pub enum BenchError {
     /// A frame or a number was NaN or infinite.
     #[error("non-finite result: {0}")]
     NotFinite(String),
+    /// A deep EXR could not be encoded.
+    #[error(transparent)]
+    Encode(#[from] crate::export::exr::ExrError),
     /// A plot could not be drawn.
     #[error("cannot draw {0}: {1}")]
     Plot(String, String),
@@ -196,7 +199,7 @@ pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<
         let (Some(image), source) = (frame.deep(), if frame.deep_peel.is_some() { "peel" } else { "exact" }) else { continue };
         for (compression, name) in [(DeepCompression::None, "none"), (DeepCompression::Rle, "rle"), (DeepCompression::Zips, "zips")] {
             let t = std::time::Instant::now();
-            let bytes = crate::export::deep::encode(image, compression, &Default::default()).map_err(|e| BenchError::NotFinite(e.to_string()))?;
+            let bytes = crate::export::deep::encode(image, compression, &Default::default())?;
             let encode_ms = t.elapsed().as_secs_f64() * 1e3;
             deep_files.push(DeepFile { source, compression: name, samples: image.samples(), bytes: bytes.len(), megapixels: frame.width as f64 * frame.height as f64 / 1e6, encode_ms });
         }

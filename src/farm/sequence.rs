@@ -153,8 +153,8 @@ struct Encoded {
     /// The EXR's parts (flat layers and Cryptomatte mattes) and every header's metadata (the frame's marker included).
     parts: Vec<exr::Part>,
     metadata: exr::Metadata,
-    /// The groom as this frame rendered it (the deep file's compression).
-    groom: Groom,
+    /// The deep file's compression (outputs.deep_compression of this frame's groom).
+    deep_compression: crate::groom::schema::DeepCompression,
     /// The beauty layer for the PNG when the EXR does not hold it.
     extra_beauty: Option<Vec<f32>>,
 }
@@ -166,7 +166,7 @@ fn write_frame(out: &Outputs, e: Encoded) -> anyhow::Result<Done> {
     for w in warnings {
         eprintln!("warning: frame {}: {w}", e.frame);
     }
-    let deep = crate::render::output::encode_deep(&e.image, &e.groom, &e.metadata)?;
+    let deep = crate::render::output::encode_deep(&e.image, e.deep_compression, &e.metadata)?;
     let (exr_path, png_path) = out.paths(e.frame);
     let deep_path = crate::render::output::deep_path(&exr_path);
     let beauty = e.extra_beauty.as_deref().or_else(|| e.image.layer(&Layer::Beauty));
@@ -260,7 +260,7 @@ pub fn render_sequence(renderer: &Renderer, input: Input, frames: &[u32], out: &
                     eprintln!("warning: frame {f}: {w}");
                 }
                 let metadata = frame_metadata(&frame, scene, &renderer.gpu.info).text(TAG, key);
-                let encoded = Encoded { frame: f, render_ms, image: frame, parts, metadata, groom: g.clone(), extra_beauty };
+                let encoded = Encoded { frame: f, render_ms, image: frame, parts, metadata, deep_compression: g.outputs.deep_compression, extra_beauty };
                 if tx.send(encoded).is_err() {
                     break; // the writer stopped on an error: it is reported below
                 }

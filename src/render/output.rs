@@ -26,7 +26,7 @@ pub fn render_to_files(renderer: &Renderer, scene: &Scene, request: &Request, ou
     let (parts, mut warnings) = frame_parts(&frame, scene);
     let (bytes, more) = exr::encode_with(&parts, &metadata, true)?;
     warnings.extend(more);
-    let deep_bytes = encode_deep(&frame, &scene.loaded.groom, &metadata)?;
+    let deep_bytes = encode_deep(&frame, scene.loaded.groom.outputs.deep_compression, &metadata)?;
     for w in warnings {
         eprintln!("warning: {w}");
     }
@@ -60,9 +60,9 @@ pub fn deep_path(output: &Path) -> std::path::PathBuf {
 }
 
 /// The deep EXR's bytes, when the frame asked for the `deep` layer.
-pub fn encode_deep(frame: &Frame, groom: &Groom, metadata: &exr::Metadata) -> anyhow::Result<Option<Vec<u8>>> {
+pub fn encode_deep(frame: &Frame, compression: crate::groom::schema::DeepCompression, metadata: &exr::Metadata) -> anyhow::Result<Option<Vec<u8>>> {
     match (frame.plan.as_ref().is_some_and(|p| p.deep_layer), frame.deep()) {
-        (true, Some(image)) => Ok(Some(crate::export::deep::encode(image, groom.outputs.deep_compression, metadata)?)),
+        (true, Some(image)) => Ok(Some(crate::export::deep::encode(image, compression, metadata)?)),
         _ => Ok(None),
     }
 }

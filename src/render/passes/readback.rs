@@ -51,18 +51,20 @@ pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<Read, GpuError> {
         Over::Exact { peels, peeled, .. } => (peels.clone(), *peeled),
         _ => (Vec::new(), 0),
     };
-    let beauty = if needs_beauty { Some(composite(ctx, &out.hair, &peels)?) } else { None };
-    let (deep_peel, deep_ms) = match &out.peel_scalp {
-        Some(scalp) => {
+    // The hair's base (the scalp's colour under a depth peel), read once for the beauty and the peel's deep image.
+    let base = if (needs_beauty && !matches!(out.hair.over, Over::Exact { .. })) || out.peel_scalp.is_some() { Some(targets::read(gpu, &out.hair.base)?) } else { None };
+    let (deep_peel, deep_ms) = match (&out.peel_scalp, &base) {
+        (Some(scalp), Some(base)) => {
             let t = Instant::now();
-            let image = peel_deep(ctx, &out.hair, &peels, &scalp.depth)?;
+            let image = peel_deep(ctx, &out.hair, &peels, base, &scalp.depth)?;
             let why = format!("deep: {} samples from the depth peel's {} layers (outputs.deep_source = peel)", image.samples(), peels.len());
             let ms = t.elapsed().as_secs_f64() * 1e3;
             ctx.push(Pass::wall(PassId::DeepGather, why, ms + scalp.ms));
             (Some(image), ms)
         }
-        None => (None, 0.0),
+        _ => (None, 0.0),
     };
+    let beauty = if needs_beauty { Some(composite(ctx, &out.hair, &peels, base)?) } else { None };
     // Fragment lists or the exact peel composited the reference already; the exact method's beauty is the reference.
     let reference = out.exact.or_else(|| beauty.clone());
     let (w, h) = ctx.size;
@@ -97,8 +99,8 @@ pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<Read, GpuError> {
 }
 
 /// The deep image from the peel's read-back layers: each layer's depth (raster: its depth target, layer 0's the hair's
-/// nearest depth; compute: the kept keys), the scalp's colour (the base) and depth.
-fn peel_deep(ctx: &FrameCtx, hair: &HairLayers, peels: &[Vec<f32>], scalp_depth: &[f32]) -> Result<crate::export::deep::DeepImage, GpuError> {
+/// nearest depth; compute: the kept keys), the scalp's colour (the base, read back) and depth.
+fn peel_deep(ctx: &FrameCtx, hair: &HairLayers, peels: &[Vec<f32>], base: &[f32], scalp_depth: &[f32]) -> Result<crate::export::deep::DeepImage, GpuError> {
     let gpu = ctx.gpu;
     let pixels = (ctx.size.0 * ctx.size.1) as usize;
     let depths: Vec<Vec<Option<f32>>> = match &hair.over {
@@ -114,17 +116,20 @@ fn peel_deep(ctx: &FrameCtx, hair: &HairLayers, peels: &[Vec<f32>], scalp_depth:
         }
         _ => Vec::new(),
     };
-    Ok(deep::from_peel(&ctx.camera, ctx.size, peels, &depths, &targets::read(gpu, &hair.base)?, scalp_depth))
+    Ok(deep::from_peel(&ctx.camera, ctx.size, peels, &depths, base, scalp_depth))
 }
 
-/// The scalp's colour with the path's layers composited over it.
-fn composite(ctx: &FrameCtx, hair: &HairLayers, peels: &[Vec<f32>]) -> Result<Vec<f32>, GpuError> {
+/// The scalp's colour (`base`, read back) with the path's layers composited over it.
+fn composite(ctx: &FrameCtx, hair: &HairLayers, peels: &[Vec<f32>], base: Option<Vec<f32>>) -> Result<Vec<f32>, GpuError> {
     // The exact path composited over the scalp already: no base to read.
     if let Over::Exact { pixels, .. } = &hair.over {
         return Ok(pixels.clone());
     }
     let gpu = ctx.gpu;
-    let mut base = targets::read(gpu, &hair.base)?;
+    let mut base = match base {
+        Some(b) => b,
+        None => targets::read(gpu, &hair.base)?,
+    };
     match &hair.over {
         // Exact returned above.
         Over::Nothing | Over::Exact { .. } => {}
