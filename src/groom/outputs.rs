@@ -79,11 +79,6 @@ impl Layer {
         }
     }
 
-    /// Whether this layer is a flat image read back per pixel (mattes and the deep image are built from the deep samples).
-    pub fn is_flat(&self) -> bool {
-        !matches!(self, Layer::Matte(_) | Layer::Deep)
-    }
-
     /// Channels per pixel of this layer's flat image (4: RGBA, 1: single channel, 0: not a flat image).
     pub fn channels(&self) -> usize {
         match self {
