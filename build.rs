@@ -1,7 +1,14 @@
 //! Build script: the git commit (and whether the tree had changes) in; `COMB_COMMIT` for the EXR headers' provenance out.
 
 fn main() {
-    let git = |args: &[&str]| std::process::Command::new("git").args(args).output().ok().filter(|o| o.status.success()).map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string());
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
     let commit = git(&["rev-parse", "--short=12", "HEAD"]).unwrap_or_else(|| "unknown".into());
     println!("cargo:rustc-env=COMB_COMMIT={commit}");
     // Rebuilt when HEAD moves (a commit, a checkout); the path is the worktree's own git directory.

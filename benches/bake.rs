@@ -5,8 +5,6 @@ use common::time;
 
 use comb::groom::{self, load};
 
-
-
 fn main() {
     let runs = 11;
     println!("comb bake benchmark, {runs} runs after one warm-up; milliseconds (median, min, max)");
@@ -15,7 +13,9 @@ fn main() {
     let map = groom::load_hair_map(&embedded).unwrap();
     for count in [400u32, 10_000, 100_000] {
         let loaded = load::load_default(&[format!("guides.count={count}")]).unwrap();
-        let (med, lo, hi) = time(runs, || groom::bake_guides(&loaded.groom, &mesh, map.as_ref(), "bench").unwrap());
+        let (med, lo, hi) = time(runs, || {
+            groom::bake_guides(&loaded.groom, &mesh, map.as_ref(), "bench").unwrap()
+        });
         println!("place + grow {count:>7} guides (sphere + hair map):  {med:8.2}  ({lo:.2} .. {hi:.2})");
         let (med, lo, hi) = time(runs, || groom::bake(loaded.clone()).unwrap());
         println!("full bake    {count:>7} guides (load mesh + map too):  {med:8.2}  ({lo:.2} .. {hi:.2})");
@@ -41,7 +41,10 @@ fn main() {
         groom::style::style(&loaded.groom, &mut g, &mesh)
     });
     println!("style         10000 guides x 16 (length, comb, gravity, collision): {med:8.2}  ({lo:.2} .. {hi:.2})");
-    for (stage, sets) in [("gravity", &["gravity.strength=12"][..]), ("collision", &["gravity.strength=12", "collision.enabled=true"][..])] {
+    for (stage, sets) in [
+        ("gravity", &["gravity.strength=12"][..]),
+        ("collision", &["gravity.strength=12", "collision.enabled=true"][..]),
+    ] {
         let mut o: Vec<String> = vec!["guides.count=10000".into(), "guides.control_points=16".into()];
         o.extend(sets.iter().map(|s| s.to_string()));
         let l = load::load_default(&o).unwrap();

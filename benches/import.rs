@@ -17,8 +17,6 @@ use std::path::Path;
 
 const POINTS: usize = 20;
 
-
-
 /// Strands on the unit sphere (the bundled scalp), each bending down under a little gravity.
 fn strands(count: usize) -> Vec<Vec3> {
     let mut out = Vec::with_capacity(count * POINTS);
@@ -43,13 +41,28 @@ fn write_usdc(path: &Path, points: &[Vec3], count: usize) -> anyhow::Result<()> 
     curves.create_type_attr()?.set(Value::Token("cubic".into()))?;
     curves.create_basis_attr()?.set(Value::Token("catmullRom".into()))?;
     curves.create_wrap_attr()?.set(Value::Token("pinned".into()))?;
-    curves.create_curve_vertex_counts_attr()?.set(Value::IntVec(vec![POINTS as i32; count]))?;
-    curves.create_points_attr()?.set(Value::Vec3fVec(points.iter().map(|p| gf::Vec3f::from(p.to_array())).collect()))?;
-    let widths: Vec<f32> = (0..count).flat_map(|_| (0..POINTS).map(|k| 0.002 * (1.0 - k as f32 / POINTS as f32))).collect();
-    curves.create_widths_attr()?.set(Value::FloatVec(widths))?.set_metadata("interpolation", Value::Token("vertex".into()))?;
+    curves
+        .create_curve_vertex_counts_attr()?
+        .set(Value::IntVec(vec![POINTS as i32; count]))?;
+    curves.create_points_attr()?.set(Value::Vec3fVec(
+        points.iter().map(|p| gf::Vec3f::from(p.to_array())).collect(),
+    ))?;
+    let widths: Vec<f32> = (0..count)
+        .flat_map(|_| (0..POINTS).map(|k| 0.002 * (1.0 - k as f32 / POINTS as f32)))
+        .collect();
+    curves
+        .create_widths_attr()?
+        .set(Value::FloatVec(widths))?
+        .set_metadata("interpolation", Value::Token("vertex".into()))?;
     {
-        let root_id = stage.layer_identifiers().into_iter().next().ok_or_else(|| anyhow::anyhow!("no root layer"))?;
-        let mut layer = stage.layer_mut(&root_id).ok_or_else(|| anyhow::anyhow!("no root layer {root_id}"))?;
+        let root_id = stage
+            .layer_identifiers()
+            .into_iter()
+            .next()
+            .ok_or_else(|| anyhow::anyhow!("no root layer"))?;
+        let mut layer = stage
+            .layer_mut(&root_id)
+            .ok_or_else(|| anyhow::anyhow!("no root layer {root_id}"))?;
         layer.edit(|l| {
             let mut root = l.pseudo_root_mut()?;
             root.set("upAxis", Value::Token("Y".into()));
@@ -63,19 +76,36 @@ fn write_usdc(path: &Path, points: &[Vec3], count: usize) -> anyhow::Result<()> 
 
 /// Peak memory of `comb check` on a groom, as comb reports it (its own VmHWM).
 fn peak_rss_mib(groom: &Path) -> f64 {
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb")).arg("check").arg(groom).output().unwrap();
-    assert!(o.status.success(), "comb check {} failed: {}", groom.display(), String::from_utf8_lossy(&o.stderr));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
+        .arg("check")
+        .arg(groom)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "comb check {} failed: {}",
+        groom.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
     let out = String::from_utf8_lossy(&o.stdout);
-    let line = out.lines().find_map(|l| l.split_once("peak memory of this check (read, bake, bind): ")).map(|(_, v)| v.trim_end_matches(" MiB").to_string());
+    let line = out
+        .lines()
+        .find_map(|l| l.split_once("peak memory of this check (read, bake, bind): "))
+        .map(|(_, v)| v.trim_end_matches(" MiB").to_string());
     line.and_then(|v| v.parse().ok()).unwrap_or(f64::NAN)
 }
 
 fn main() -> anyhow::Result<()> {
-    let count: usize = std::env::var("COMB_IMPORT_STRANDS").ok().and_then(|s| s.parse().ok()).unwrap_or(100_000);
+    let count: usize = std::env::var("COMB_IMPORT_STRANDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(100_000);
     let runs = 5;
     let dir = tempfile::tempdir()?;
     // COMB_IMPORT_DIR keeps the generated files (and grooms) there, to profile them by hand.
-    let dir_path = std::env::var("COMB_IMPORT_DIR").map(std::path::PathBuf::from).unwrap_or_else(|_| dir.path().to_path_buf());
+    let dir_path = std::env::var("COMB_IMPORT_DIR")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|_| dir.path().to_path_buf());
     std::fs::create_dir_all(&dir_path)?;
     let points = strands(count);
     let usdc = dir_path.join("groom.usdc");
@@ -84,7 +114,11 @@ fn main() -> anyhow::Result<()> {
     let file = cyhair::HairFile {
         segments: Some(vec![(POINTS - 1) as u16; count]),
         points: points.iter().map(|p| [p.x, -p.z, p.y]).collect(),
-        thickness: Some((0..count).flat_map(|_| (0..POINTS).map(|k| 0.002 * (1.0 - k as f32 / POINTS as f32))).collect()),
+        thickness: Some(
+            (0..count)
+                .flat_map(|_| (0..POINTS).map(|k| 0.002 * (1.0 - k as f32 / POINTS as f32)))
+                .collect(),
+        ),
         default_thickness: 0.002,
         default_color: [0.3, 0.2, 0.1],
         ..Default::default()
@@ -108,12 +142,19 @@ fn main() -> anyhow::Result<()> {
         Ok(groom_path)
     };
     for (name, path) in [("usdc", &usdc), ("cyHair", &hair)] {
-        println!("{name:>6} peak memory of `comb check` (import, bind):  {:8.0} MiB", peak_rss_mib(&groom_of(name, path)?));
+        println!(
+            "{name:>6} peak memory of `comb check` (import, bind):  {:8.0} MiB",
+            peak_rss_mib(&groom_of(name, path)?)
+        );
     }
     let sphere = comb::groom::load_mesh(&load::load_default(&[])?)?;
     for (name, path) in [("usdc", &usdc), ("cyHair", &hair)] {
         let groom_path = groom_of(name, path)?;
-        let loaded = load::load_text(&std::fs::read_to_string(&groom_path)?, load::Origin::File(groom_path.clone()), &[])?;
+        let loaded = load::load_text(
+            &std::fs::read_to_string(&groom_path)?,
+            load::Origin::File(groom_path.clone()),
+            &[],
+        )?;
         let g = &loaded.groom;
         let (read, lo, hi) = time(runs, || import::read(path, name, g).unwrap());
         println!("{name:>6} read (parse, transform):                     {read:8.1}  ({lo:.1} .. {hi:.1})");
@@ -122,7 +163,14 @@ fn main() -> anyhow::Result<()> {
         if name == "usdc" {
             let gpu = comb::render::Gpu::new(None)?;
             let renderer = comb::render::Renderer::new(gpu)?;
-            let mut cases = vec![Case::new("import", "usdc groom", Some(&groom_path), &[], &[], (1920, 1080))?];
+            let mut cases = vec![Case::new(
+                "import",
+                "usdc groom",
+                Some(&groom_path),
+                &[],
+                &[],
+                (1920, 1080),
+            )?];
             measure::run(&renderer, &mut cases, 3, None, &mut |_| {})?;
             let c = &cases[0];
             let f = c.frame();

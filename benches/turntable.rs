@@ -13,13 +13,25 @@ use comb::render::Renderer;
 use std::time::Instant;
 
 fn main() {
-    let frames: u32 = std::env::var("COMB_BENCH_FRAMES").ok().and_then(|v| v.parse().ok()).unwrap_or(120);
-    let overrides: Vec<String> = ["outputs.width=960", "outputs.height=540", "animation.turntable_degrees=360", &format!("animation.period_frames={frames}"), "animation.light_orbit_degrees=0"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let frames: u32 = std::env::var("COMB_BENCH_FRAMES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(120);
+    let overrides: Vec<String> = [
+        "outputs.width=960",
+        "outputs.height=540",
+        "animation.turntable_degrees=360",
+        &format!("animation.period_frames={frames}"),
+        "animation.light_orbit_degrees=0",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
     let r = Renderer::new(comb::render::Gpu::new(None).unwrap()).unwrap();
-    println!("comb turntable benchmark on {}: default groom, 960x540, {frames} frames", r.gpu.describe());
+    println!(
+        "comb turntable benchmark on {}: default groom, 960x540, {frames} frames",
+        r.gpu.describe()
+    );
     let loaded = load::load_default(&overrides).unwrap();
 
     // The range is measured in rounds of ROUND frames, each round timed two ways back to back so the machine's load
@@ -36,12 +48,21 @@ fn main() {
     let metadata = comb::render::output::frame_metadata(&frame, &scene, &r.gpu.info).text("comb.frame", "x");
     let (exr_ms, _, _) = common::time(5, || comb::export::exr::encode_with(&parts, &metadata, false).unwrap());
     let beauty = frame.layer(&comb::render::Layer::Beauty).unwrap().to_vec();
-    let (png_ms, _, _) = common::time(5, || comb::export::exr::png_preview(frame.width, frame.height, &beauty).unwrap());
+    let (png_ms, _, _) = common::time(5, || {
+        comb::export::exr::png_preview(frame.width, frame.height, &beauty).unwrap()
+    });
     println!("encode alone, one thread (median of 5): EXR {exr_ms:.1} ms, PNG {png_ms:.1} ms");
     let dir = tempfile_dir();
-    let exr_only = Outputs { exr: Pattern::parse(&dir.join("e.####.exr")).unwrap(), png: None };
-    let outputs = Outputs { exr: Pattern::parse(&dir.join("t.####.exr")).unwrap(), png: Some(Pattern::parse(&dir.join("t.####.png")).unwrap()) };
-    let (mut singles, mut ratios, mut per_frame, mut renders, mut writes) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let exr_only = Outputs {
+        exr: Pattern::parse(&dir.join("e.####.exr")).unwrap(),
+        png: None,
+    };
+    let outputs = Outputs {
+        exr: Pattern::parse(&dir.join("t.####.exr")).unwrap(),
+        png: Some(Pattern::parse(&dir.join("t.####.png")).unwrap()),
+    };
+    let (mut singles, mut ratios, mut per_frame, mut renders, mut writes) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let (mut exr_ratios, mut exr_per_frame) = (Vec::new(), Vec::new());
     let (mut bakes, mut prepares) = (0, 0);
     let mut first = 1;
@@ -56,10 +77,26 @@ fn main() {
                 t.elapsed().as_secs_f64() * 1e3
             })
             .collect();
-        let exr = render_sequence(&r, groom::Input::Groom(loaded.clone()), &round, &exr_only, true, &|_: &Done| {}).unwrap();
+        let exr = render_sequence(
+            &r,
+            groom::Input::Groom(loaded.clone()),
+            &round,
+            &exr_only,
+            true,
+            &|_: &Done| {},
+        )
+        .unwrap();
         exr_ratios.push(exr.total_ms / alone.iter().sum::<f64>());
         exr_per_frame.push(exr.total_ms / round.len() as f64);
-        let report = render_sequence(&r, groom::Input::Groom(loaded.clone()), &round, &outputs, true, &|_: &Done| {}).unwrap();
+        let report = render_sequence(
+            &r,
+            groom::Input::Groom(loaded.clone()),
+            &round,
+            &outputs,
+            true,
+            &|_: &Done| {},
+        )
+        .unwrap();
         ratios.push(report.total_ms / alone.iter().sum::<f64>());
         per_frame.push(report.total_ms / round.len() as f64);
         renders.extend(report.render_ms.iter().copied());
@@ -71,7 +108,10 @@ fn main() {
     }
     let rounds = ratios.len();
     let (single, lo, hi) = median(singles.clone());
-    println!("single frame (passes + read-back): median {single:.1} ms ({lo:.1} .. {hi:.1}) over {} frames", singles.len());
+    println!(
+        "single frame (passes + read-back): median {single:.1} ms ({lo:.1} .. {hi:.1}) over {} frames",
+        singles.len()
+    );
     let (pf, pflo, pfhi) = median(per_frame);
     let (render_med, _, _) = median(renders);
     let (write_med, _, _) = median(writes);

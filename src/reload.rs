@@ -40,7 +40,14 @@ pub struct Reloader {
 impl Reloader {
     /// Load `path` once; a failure is recorded in `error`, not returned.
     pub fn open(path: &Path, overrides: &[String]) -> Reloader {
-        let mut r = Reloader { path: path.to_path_buf(), overrides: overrides.to_vec(), assets: Vec::new(), scene: None, error: None, generation: 0 };
+        let mut r = Reloader {
+            path: path.to_path_buf(),
+            overrides: overrides.to_vec(),
+            assets: Vec::new(),
+            scene: None,
+            error: None,
+            generation: 0,
+        };
         r.reload();
         r
     }
@@ -67,7 +74,9 @@ impl Reloader {
     /// Every file a reload depends on: the groom, and the mesh, hair map and curves file the last groom that parsed names (whether
     /// or not they exist yet).
     pub fn watched(&self) -> Vec<PathBuf> {
-        std::iter::once(self.path.clone()).chain(self.assets.iter().cloned()).collect()
+        std::iter::once(self.path.clone())
+            .chain(self.assets.iter().cloned())
+            .collect()
     }
 }
 
@@ -85,7 +94,10 @@ pub struct Debounce {
 impl Debounce {
     /// A debouncer with this quiet window.
     pub fn new(window: Duration) -> Debounce {
-        Debounce { window, last_event: None }
+        Debounce {
+            window,
+            last_event: None,
+        }
     }
 
     /// A relevant event happened at `now`.
@@ -106,7 +118,8 @@ impl Debounce {
 
     /// Time until `due` can fire (None when nothing is pending).
     pub fn remaining(&self, now: Instant) -> Option<Duration> {
-        self.last_event.map(|t| self.window.saturating_sub(now.duration_since(t)))
+        self.last_event
+            .map(|t| self.window.saturating_sub(now.duration_since(t)))
     }
 }
 
@@ -122,8 +135,15 @@ pub struct Watcher {
 }
 
 fn normalise(p: &Path) -> PathBuf {
-    let absolute = if p.is_absolute() { p.to_path_buf() } else { std::env::current_dir().unwrap_or_default().join(p) };
-    match (absolute.parent().and_then(|d| std::fs::canonicalize(d).ok()), absolute.file_name()) {
+    let absolute = if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        std::env::current_dir().unwrap_or_default().join(p)
+    };
+    match (
+        absolute.parent().and_then(|d| std::fs::canonicalize(d).ok()),
+        absolute.file_name(),
+    ) {
         (Some(dir), Some(name)) => dir.join(name),
         _ => absolute,
     }
@@ -133,20 +153,31 @@ impl Watcher {
     /// Watch `files` (their directories, non-recursively) with quiet window `window`.
     pub fn new(files: &[PathBuf], window: Duration) -> Result<Watcher, String> {
         let (tx, rx) = std::sync::mpsc::channel();
-        let mut debouncer = notify_debouncer_mini::new_debouncer(Duration::from_millis(25), tx).map_err(|e| e.to_string())?;
+        let mut debouncer =
+            notify_debouncer_mini::new_debouncer(Duration::from_millis(25), tx).map_err(|e| e.to_string())?;
         let files: HashSet<PathBuf> = files.iter().map(|f| normalise(f)).collect();
         let dirs: HashSet<PathBuf> = files.iter().filter_map(|f| f.parent().map(Path::to_path_buf)).collect();
         let mut incomplete = false;
         for dir in dirs {
             // A directory that does not exist yet: watch the nearest one that does, to see it created.
-            let existing = dir.ancestors().find(|d| d.is_dir()).unwrap_or(Path::new("/")).to_path_buf();
+            let existing = dir
+                .ancestors()
+                .find(|d| d.is_dir())
+                .unwrap_or(Path::new("/"))
+                .to_path_buf();
             incomplete |= existing != dir;
             debouncer
                 .watcher()
                 .watch(&existing, notify_debouncer_mini::notify::RecursiveMode::NonRecursive)
                 .map_err(|e| format!("cannot watch {}: {e}", existing.display()))?;
         }
-        Ok(Watcher { _debouncer: debouncer, events: rx, files, debounce: Debounce::new(window), incomplete })
+        Ok(Watcher {
+            _debouncer: debouncer,
+            events: rx,
+            files,
+            debounce: Debounce::new(window),
+            incomplete,
+        })
     }
 
     /// Whether a watched file's directory was missing when this watcher was made (make it again after a reload).
@@ -157,7 +188,9 @@ impl Watcher {
     /// An event at `path` matters: it is a watched file, or a directory on the way to one.
     fn relevant(&self, path: &Path) -> bool {
         let path = normalise(path);
-        self.files.iter().any(|f| *f == path || (self.incomplete && f.starts_with(&path)))
+        self.files
+            .iter()
+            .any(|f| *f == path || (self.incomplete && f.starts_with(&path)))
     }
 
     /// Block until a watched file changed and then stayed quiet for the window, or `timeout` passed.
@@ -172,7 +205,11 @@ impl Watcher {
             if now >= deadline {
                 return false;
             }
-            let wait = self.debounce.remaining(now).unwrap_or(deadline - now).min(deadline - now);
+            let wait = self
+                .debounce
+                .remaining(now)
+                .unwrap_or(deadline - now)
+                .min(deadline - now);
             match self.events.recv_timeout(wait.max(Duration::from_millis(1))) {
                 Ok(Ok(notify_debouncer_mini::DebouncedEventBatch::Events(events))) => {
                     if events.iter().any(|e| self.relevant(&e.path)) {

@@ -41,7 +41,14 @@ pub struct Case {
 
 impl Case {
     /// Load the bench's groom with `overrides` and bake it.
-    pub fn new(group: &str, label: &str, input: Option<&Path>, base: &[String], overrides: &[Set], size: (u32, u32)) -> Result<Case, BenchError> {
+    pub fn new(
+        group: &str,
+        label: &str,
+        input: Option<&Path>,
+        base: &[String],
+        overrides: &[Set],
+        size: (u32, u32),
+    ) -> Result<Case, BenchError> {
         let all: Vec<String> = base.iter().cloned().chain(Set::args(overrides)).collect();
         let scene = groom::scene(groom::open(input, &all)?)?;
         Ok(Case {
@@ -67,7 +74,12 @@ impl Case {
 
     /// Median, min and max frame time.
     pub fn frame(&self) -> Summary {
-        stats::summarize(&self.frames).unwrap_or(Summary { median: f64::NAN, min: f64::NAN, max: f64::NAN, runs: 0 })
+        stats::summarize(&self.frames).unwrap_or(Summary {
+            median: f64::NAN,
+            min: f64::NAN,
+            max: f64::NAN,
+            runs: 0,
+        })
     }
 
     /// Median floor.
@@ -77,7 +89,10 @@ impl Case {
 
     /// Median, min and max of every pass, in frame order.
     pub fn pass_summaries(&self) -> Vec<(String, Summary)> {
-        self.passes.iter().filter_map(|(id, v)| stats::summarize(v).map(|s| (id.name(), s))).collect()
+        self.passes
+            .iter()
+            .filter_map(|(id, v)| stats::summarize(v).map(|s| (id.name(), s)))
+            .collect()
     }
 
     /// The error of one layer (`beauty`, ...), if measured.
@@ -88,7 +103,12 @@ impl Case {
     /// Render one frame (interpolation included, as in every frame); record it when `keep`.
     pub(crate) fn sample(&mut self, r: &Renderer, layers: Vec<Layer>, keep: bool) -> Result<Frame, BenchError> {
         let (prepared, interpolate) = r.prepare(&self.scene)?;
-        let req = Request { width: self.width, height: self.height, layers, floor: true };
+        let req = Request {
+            width: self.width,
+            height: self.height,
+            layers,
+            floor: true,
+        };
         let frame = r.render(&self.scene.loaded.groom, &prepared, &req)?;
         self.peel_layers = frame.peel_layers;
         if keep {
@@ -119,7 +139,13 @@ pub type Tick<'a> = &'a mut dyn FnMut(&str);
 
 /// Time every case: one warm-up round, then `runs` rounds round robin (so a shared machine's drift hits every case alike).
 /// With `reference = Some(i)`, the warm-up renders the error layers, case `i` first, and every case's error against it is kept.
-pub fn run(r: &Renderer, cases: &mut [Case], runs: usize, reference: Option<usize>, tick: Tick) -> Result<(), BenchError> {
+pub fn run(
+    r: &Renderer,
+    cases: &mut [Case],
+    runs: usize,
+    reference: Option<usize>,
+    tick: Tick,
+) -> Result<(), BenchError> {
     let mut order: Vec<usize> = (0..cases.len()).collect();
     if let Some(i) = reference.filter(|&i| i < cases.len()) {
         order.retain(|&j| j != i);
@@ -129,7 +155,11 @@ pub fn run(r: &Renderer, cases: &mut [Case], runs: usize, reference: Option<usiz
     for &i in &order {
         let t = Instant::now();
         let scored = reference.is_some_and(|i| i < cases.len());
-        let layers = if scored { ERROR_LAYERS.to_vec() } else { cases[i].layers.clone() };
+        let layers = if scored {
+            ERROR_LAYERS.to_vec()
+        } else {
+            cases[i].layers.clone()
+        };
         let frame = cases[i].sample(r, layers, false)?;
         check_finite(&cases[i].label, &frame)?;
         if scored {
@@ -140,7 +170,12 @@ pub fn run(r: &Renderer, cases: &mut [Case], runs: usize, reference: Option<usiz
                 let mut nearest = cases[i].scene.loaded.groom.clone();
                 nearest.transparency.method = crate::groom::schema::TransparencyMethod::Opaque;
                 let (prepared, _) = r.prepare(&cases[i].scene)?;
-                let req = Request { width: cases[i].width, height: cases[i].height, layers: vec![Layer::Depth], floor: false };
+                let req = Request {
+                    width: cases[i].width,
+                    height: cases[i].height,
+                    layers: vec![Layer::Depth],
+                    floor: false,
+                };
                 let depth = parts(&r.render(&nearest, &prepared, &req)?);
                 for part in mine.iter_mut().filter(|p| p.name == "depth") {
                     if let Some(d) = depth.iter().find(|d| d.name == "depth") {
@@ -153,10 +188,16 @@ pub fn run(r: &Renderer, cases: &mut [Case], runs: usize, reference: Option<usiz
                     cases[i].errors = stats::layer_errors(&mine, &mine).map_err(BenchError::Compare)?;
                     reference_parts = Some(mine);
                 }
-                Some(reference) => cases[i].errors = stats::layer_errors(&mine, reference).map_err(BenchError::Compare)?,
+                Some(reference) => {
+                    cases[i].errors = stats::layer_errors(&mine, reference).map_err(BenchError::Compare)?
+                }
             }
         }
-        tick(&format!("{} (warm-up, {:.0} ms)", cases[i].label, t.elapsed().as_secs_f64() * 1e3));
+        tick(&format!(
+            "{} (warm-up, {:.0} ms)",
+            cases[i].label,
+            t.elapsed().as_secs_f64() * 1e3
+        ));
     }
     for _ in 0..runs {
         for &i in &order {
@@ -173,7 +214,10 @@ fn check_finite(label: &str, frame: &Frame) -> Result<(), BenchError> {
     for (layer, pixels) in &frame.layers {
         let bad = pixels.iter().filter(|v| !v.is_finite()).count();
         if bad > 0 {
-            return Err(BenchError::NotFinite(format!("{label}: layer {} has {bad} non-finite values", layer.name())));
+            return Err(BenchError::NotFinite(format!(
+                "{label}: layer {} has {bad} non-finite values",
+                layer.name()
+            )));
         }
     }
     Ok(())

@@ -12,8 +12,8 @@ pub mod report;
 pub mod stats;
 pub mod suites;
 
-use crate::groom::{GroomError, Set};
 use crate::groom::schema::DeepCompression;
+use crate::groom::{GroomError, Set};
 use crate::render::{GpuError, Layer, Renderer};
 use measure::Case;
 use std::path::PathBuf;
@@ -162,25 +162,46 @@ pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<
     measure::run(renderer, &mut seed_cases, sizes.runs, None, tick)?;
 
     // (b) The accuracy ladder, every point scored against the reference configuration.
-    let reference: Vec<String> = base.iter().cloned().chain(Set::args(&suites::reference(&sizes))).collect();
+    let reference: Vec<String> = base
+        .iter()
+        .cloned()
+        .chain(Set::args(&suites::reference(&sizes)))
+        .collect();
     let radius = crate::groom::open(input, &reference)?.groom().groom.strands.radius;
     let mut ladder = Vec::new();
-    for (knob, label, o) in suites::ladder_cases(&sizes, radius).into_iter().filter(|_| config.wants("ladder")) {
+    for (knob, label, o) in suites::ladder_cases(&sizes, radius)
+        .into_iter()
+        .filter(|_| config.wants("ladder"))
+    {
         ladder.push(Case::new(&knob, &label, input, &reference, &o, sizes.ladder_size)?);
     }
     measure::run(renderer, &mut ladder, sizes.ladder_runs, Some(0), tick)?;
 
     // (c) Scaling: strand count at the bench size, resolution at the groom's strand count (400 x 64 in the full run).
-    let scaling: Vec<String> = base.iter().cloned().chain(Set::args(&suites::scaling_base(&sizes))).collect();
+    let scaling: Vec<String> = base
+        .iter()
+        .cloned()
+        .chain(Set::args(&suites::scaling_base(&sizes)))
+        .collect();
     let mut strands = Vec::new();
-    for (label, o) in suites::strand_cases(&sizes).into_iter().filter(|_| config.wants("scaling")) {
+    for (label, o) in suites::strand_cases(&sizes)
+        .into_iter()
+        .filter(|_| config.wants("scaling"))
+    {
         strands.push(Case::new("strands", &label, input, &scaling, &o, size)?);
     }
     measure::run(renderer, &mut strands, sizes.scaling_runs, None, tick)?;
     let mut resolutions = Vec::new();
     let seed_guides = [Set::new("guides.count", (400 / sizes.guide_divisor).max(1))];
     for &(w, h) in sizes.resolutions.iter().filter(|_| config.wants("scaling")) {
-        resolutions.push(Case::new("resolution", &format!("{w}x{h}"), input, &scaling, &seed_guides, (w, h))?);
+        resolutions.push(Case::new(
+            "resolution",
+            &format!("{w}x{h}"),
+            input,
+            &scaling,
+            &seed_guides,
+            (w, h),
+        )?);
     }
     measure::run(renderer, &mut resolutions, sizes.scaling_runs, None, tick)?;
 
@@ -196,12 +217,25 @@ pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<
     for case in deep.iter_mut().filter(|c| c.layers.contains(&Layer::Deep)) {
         let layers = case.layers.clone();
         let frame = case.sample(renderer, layers, false)?;
-        let (Some(image), source) = (frame.deep(), if frame.deep_peel.is_some() { "peel" } else { "exact" }) else { continue };
-        for (compression, name) in [(DeepCompression::None, "none"), (DeepCompression::Rle, "rle"), (DeepCompression::Zips, "zips")] {
+        let (Some(image), source) = (frame.deep(), if frame.deep_peel.is_some() { "peel" } else { "exact" }) else {
+            continue;
+        };
+        for (compression, name) in [
+            (DeepCompression::None, "none"),
+            (DeepCompression::Rle, "rle"),
+            (DeepCompression::Zips, "zips"),
+        ] {
             let t = std::time::Instant::now();
             let bytes = crate::export::deep::encode(image, compression, &Default::default())?;
             let encode_ms = t.elapsed().as_secs_f64() * 1e3;
-            deep_files.push(DeepFile { source, compression: name, samples: image.samples(), bytes: bytes.len(), megapixels: frame.width as f64 * frame.height as f64 / 1e6, encode_ms });
+            deep_files.push(DeepFile {
+                source,
+                compression: name,
+                samples: image.samples(),
+                bytes: bytes.len(),
+                megapixels: frame.width as f64 * frame.height as f64 / 1e6,
+                encode_ms,
+            });
         }
     }
 
@@ -219,16 +253,31 @@ pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<
         sizes,
         quick: config.quick,
     };
-    let report = Report { header, seed: seed_cases.into_iter().zip(rows).collect(), ladder, strands, resolutions, deep, deep_files };
+    let report = Report {
+        header,
+        seed: seed_cases.into_iter().zip(rows).collect(),
+        ladder,
+        strands,
+        resolutions,
+        deep,
+        deep_files,
+    };
     report::check_finite(&report)?;
     Ok(report)
 }
 
-
 /// Write the speed/accuracy guide to `path`, linking the plots `report::write_all` put in `plots_dir`; returns `path`.
-pub fn write_tradeoffs(report: &Report, plots_dir: &std::path::Path, path: &std::path::Path) -> Result<PathBuf, BenchError> {
+pub fn write_tradeoffs(
+    report: &Report,
+    plots_dir: &std::path::Path,
+    path: &std::path::Path,
+) -> Result<PathBuf, BenchError> {
     let absolute = |p: &std::path::Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
-    let doc_dir = absolute(path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new(".")));
+    let doc_dir = absolute(
+        path.parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(std::path::Path::new(".")),
+    );
     let plots = absolute(plots_dir);
     let link = match plots.strip_prefix(&doc_dir) {
         Ok(rel) if rel.as_os_str().is_empty() => String::new(),
@@ -237,21 +286,40 @@ pub fn write_tradeoffs(report: &Report, plots_dir: &std::path::Path, path: &std:
     };
     let mut text = report::tradeoffs(report, &link);
     // The ground-truth section `comb reference table --tradeoffs` wrote is kept.
-    if let Some(kept) = std::fs::read_to_string(path).ok().as_deref().and_then(|old| crate::export::sections::find(old, crate::export::sections::GROUND_TRUTH)) {
+    if let Some(kept) = std::fs::read_to_string(path)
+        .ok()
+        .as_deref()
+        .and_then(|old| crate::export::sections::find(old, crate::export::sections::GROUND_TRUTH))
+    {
         text = crate::export::sections::splice(&text, crate::export::sections::GROUND_TRUTH, kept);
     }
-    crate::export::atomic::write_atomic(path, text.as_bytes()).map_err(|source| BenchError::Write { path: path.to_path_buf(), source })?;
+    crate::export::atomic::write_atomic(path, text.as_bytes()).map_err(|source| BenchError::Write {
+        path: path.to_path_buf(),
+        source,
+    })?;
     Ok(path.to_path_buf())
 }
 
 /// The commit of the working directory, or "unknown" without git.
 fn commit() -> String {
-    let git = |args: &[&str]| std::process::Command::new("git").args(args).output().ok().filter(|o| o.status.success());
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+    };
     match git(&["rev-parse", "--short", "HEAD"]) {
         Some(o) => {
             let hash = String::from_utf8_lossy(&o.stdout).trim().to_string();
-            let dirty = git(&["status", "--porcelain", "--untracked-files=no"]).map(|o| !o.stdout.is_empty()).unwrap_or(false);
-            if dirty { format!("{hash}-dirty") } else { hash }
+            let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
+                .map(|o| !o.stdout.is_empty())
+                .unwrap_or(false);
+            if dirty {
+                format!("{hash}-dirty")
+            } else {
+                hash
+            }
         }
         None => "unknown".into(),
     }
@@ -259,7 +327,10 @@ fn commit() -> String {
 
 /// The current UTC time as `YYYY-MM-DD HH:MM`.
 fn utc_now() -> String {
-    let secs = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs() as i64).unwrap_or(0);
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs() as i64)
+        .unwrap_or(0);
     let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
     // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
     let z = days + 719_468;

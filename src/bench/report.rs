@@ -11,20 +11,40 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The plots a run draws, by file name.
-pub const PLOTS: [&str; 5] = ["ladder_pareto.png", "seed_guides.png", "seed_strands.png", "scaling_strands.png", "scaling_resolution.png"];
+pub const PLOTS: [&str; 5] = [
+    "ladder_pareto.png",
+    "seed_guides.png",
+    "seed_strands.png",
+    "scaling_strands.png",
+    "scaling_resolution.png",
+];
 /// The tables a run writes, by file name.
 pub const TABLES: [&str; 3] = ["timings.csv", "errors.csv", "bench.md"];
 
 fn ms(s: f64) -> String {
-    if s >= 100.0 { format!("{s:.0}") } else if s >= 10.0 { format!("{s:.1}") } else { format!("{s:.2}") }
+    if s >= 100.0 {
+        format!("{s:.0}")
+    } else if s >= 10.0 {
+        format!("{s:.1}")
+    } else {
+        format!("{s:.2}")
+    }
 }
 
 fn sci(v: f64) -> String {
-    if v == 0.0 { "0".into() } else { format!("{v:.2e}") }
+    if v == 0.0 {
+        "0".into()
+    } else {
+        format!("{v:.2e}")
+    }
 }
 
 fn db(v: f64) -> String {
-    if v.is_infinite() { "inf".into() } else { format!("{v:.1}") }
+    if v.is_infinite() {
+        "inf".into()
+    } else {
+        format!("{v:.1}")
+    }
 }
 
 fn span(c: &Case) -> String {
@@ -34,16 +54,31 @@ fn span(c: &Case) -> String {
 
 /// Every number of the report must be finite (PSNR may be infinite only where the error is 0).
 pub fn check_finite(r: &Report) -> Result<(), BenchError> {
-    let all = r.seed.iter().map(|(c, _)| c).chain(&r.ladder).chain(&r.strands).chain(&r.resolutions).chain(&r.deep);
+    let all = r
+        .seed
+        .iter()
+        .map(|(c, _)| c)
+        .chain(&r.ladder)
+        .chain(&r.strands)
+        .chain(&r.resolutions)
+        .chain(&r.deep);
     for c in all {
         let f = c.frame();
-        let mut nums = vec![("frame median", f.median), ("frame min", f.min), ("frame max", f.max), ("floor", c.floor())];
+        let mut nums = vec![
+            ("frame median", f.median),
+            ("frame min", f.min),
+            ("frame max", f.max),
+            ("floor", c.floor()),
+        ];
         nums.extend(c.pass_summaries().into_iter().map(|(_, s)| ("pass median", s.median)));
         for e in &c.errors {
             nums.push(("rmse", e.rmse));
             nums.push(("max abs", e.max_abs));
             if !(e.psnr_db.is_finite() || e.rmse == 0.0) {
-                return Err(BenchError::NotFinite(format!("{}: {} PSNR {}", c.label, e.layer, e.psnr_db)));
+                return Err(BenchError::NotFinite(format!(
+                    "{}: {} PSNR {}",
+                    c.label, e.layer, e.psnr_db
+                )));
             }
         }
         if f.runs == 0 {
@@ -58,21 +93,40 @@ pub fn check_finite(r: &Report) -> Result<(), BenchError> {
 
 /// (time, beauty RMSE) of every ladder point.
 fn ladder_points(r: &Report) -> Vec<(f64, f64)> {
-    r.ladder.iter().map(|c| (c.frame().median, c.error("beauty").map(|e| e.rmse).unwrap_or(f64::NAN))).collect()
+    r.ladder
+        .iter()
+        .map(|c| (c.frame().median, c.error("beauty").map(|e| e.rmse).unwrap_or(f64::NAN)))
+        .collect()
 }
 
 /// Least-squares frame time against strands and against pixels.
 pub fn fits(r: &Report) -> (Option<Fit>, Option<Fit>) {
-    let strands: Vec<(f64, f64)> = r.strands.iter().map(|c| (c.strands() as f64, c.frame().median)).collect();
-    let pixels: Vec<(f64, f64)> = r.resolutions.iter().map(|c| (c.width as f64 * c.height as f64, c.frame().median)).collect();
+    let strands: Vec<(f64, f64)> = r
+        .strands
+        .iter()
+        .map(|c| (c.strands() as f64, c.frame().median))
+        .collect();
+    let pixels: Vec<(f64, f64)> = r
+        .resolutions
+        .iter()
+        .map(|c| (c.width as f64 * c.height as f64, c.frame().median))
+        .collect();
     (stats::fit_line(&strands), stats::fit_line(&pixels))
 }
 
 /// The guide-count ratio: slowest / fastest frame of the 25,600-strand guide experiment (400 .. 3,200 guides, interpolated), in ms and in multiples of each case's floor.
 pub fn guide_ratio(r: &Report) -> (f64, f64) {
-    let cases: Vec<&Case> = r.seed.iter().filter(|(c, row)| c.group == "guides" && row.per_guide > 1).map(|(c, _)| c).collect();
+    let cases: Vec<&Case> = r
+        .seed
+        .iter()
+        .filter(|(c, row)| c.group == "guides" && row.per_guide > 1)
+        .map(|(c, _)| c)
+        .collect();
     let ratio = |v: Vec<f64>| v.iter().cloned().fold(f64::MIN, f64::max) / v.iter().cloned().fold(f64::MAX, f64::min);
-    (ratio(cases.iter().map(|c| c.frame().median).collect()), ratio(cases.iter().map(|c| c.frame().median / c.floor()).collect()))
+    (
+        ratio(cases.iter().map(|c| c.frame().median).collect()),
+        ratio(cases.iter().map(|c| c.frame().median / c.floor()).collect()),
+    )
 }
 
 /// The Markdown body: header, seed experiments, ladder with Pareto front, scaling, passes. `plots` is the link prefix of the PNGs.
@@ -84,17 +138,36 @@ pub fn markdown(r: &Report, plots: &str) -> String {
 
     let _ = writeln!(md, "## The seed's experiments\n\ncomb: {} at {}x{}, the groom's settings (depth peeling, deep opacity shadows). Thesis: {}. Different hardware and a different machine class: compare the shape (ratios to the 400 x 64 row), not the milliseconds.\n", h.adapter, h.sizes.width, h.sizes.height, super::suites::THESIS_HARDWARE);
     let _ = writeln!(md, "| experiment | source of the seed's number | configuration | seed ms | seed / first row | comb ms median (min..max) | comb x floor | comb / first row |\n|---|---|---|---|---|---|---|---|");
-    let first = |group: &str| r.seed.iter().find(|(c, _)| c.group == group || (group == "strands" && c.group == "guides")).map(|(c, row)| (c.frame().median, row.ms));
+    let first = |group: &str| {
+        r.seed
+            .iter()
+            .find(|(c, _)| c.group == group || (group == "strands" && c.group == "guides"))
+            .map(|(c, row)| (c.frame().median, row.ms))
+    };
     for (c, row) in &r.seed {
         let (c0, t0) = first(&c.group).unwrap_or((f64::NAN, f64::NAN));
-        let _ = writeln!(md, "| {} | {} | {} | {} | {:.2} | {} | {:.2} | {:.2} |", c.group, row.table, c.label, ms(row.ms), row.ms / t0, span(c), c.frame().median / c.floor(), c.frame().median / c0);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {:.2} | {} | {:.2} | {:.2} |",
+            c.group,
+            row.table,
+            c.label,
+            ms(row.ms),
+            row.ms / t0,
+            span(c),
+            c.frame().median / c.floor(),
+            c.frame().median / c0
+        );
     }
     for (c, row) in r.seed.iter().filter(|(c, _)| c.group == "ancestor") {
         let _ = writeln!(md, "\nThe {}: comb {} ms = {:.2} x floor; the ancestor measured {} ms (about 19 x its bare pass) on this machine: **{:.2}x** by ms (SPEC.md's target: at least 5x).", c.label, ms(c.frame().median), c.frame().median / c.floor(), ms(row.ms), row.ms / c.frame().median);
     }
     let (ratio_ms, ratio_floor) = guide_ratio(r);
     let _ = writeln!(md, "\nGuide-count ratio (slowest / fastest of 400 x 64 .. 3,200 x 8, 25,600 strands): comb **{ratio_ms:.2}** in ms, {ratio_floor:.2} in multiples of each case's floor; thesis {:.2}.\n", 123.46 / 17.85);
-    let _ = writeln!(md, "![guide experiment]({plots}seed_guides.png)\n![strand experiment]({plots}seed_strands.png)\n");
+    let _ = writeln!(
+        md,
+        "![guide experiment]({plots}seed_guides.png)\n![strand experiment]({plots}seed_strands.png)\n"
+    );
 
     let reference = r.ladder.first();
     let ref_ms = reference.map(|c| c.frame().median).unwrap_or(f64::NAN);
@@ -104,42 +177,112 @@ pub fn markdown(r: &Report, plots: &str) -> String {
     let _ = writeln!(md, "| knob | configuration | frame ms median (min..max) | x reference | beauty RMSE | beauty PSNR dB | alpha RMSE | depth RMSE | shadow RMSE | peel layers |\n|---|---|---|---|---|---|---|---|---|---|");
     for (i, c) in r.ladder.iter().enumerate() {
         let e = |l: &str| c.error(l).map(|e| sci(e.rmse)).unwrap_or_else(|| "-".into());
-        let label = if front.contains(&i) { format!("**{}**", c.label) } else { c.label.clone() };
-        let _ = writeln!(md, "| {} | {label} | {} | {:.2} | {} | {} | {} | {} | {} | {} |", c.group, span(c), c.frame().median / ref_ms, e("beauty"), c.error("beauty").map(|e| db(e.psnr_db)).unwrap_or_default(), e("alpha"), e("depth"), e("shadow"), c.peel_layers);
+        let label = if front.contains(&i) {
+            format!("**{}**", c.label)
+        } else {
+            c.label.clone()
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {label} | {} | {:.2} | {} | {} | {} | {} | {} | {} |",
+            c.group,
+            span(c),
+            c.frame().median / ref_ms,
+            e("beauty"),
+            c.error("beauty").map(|e| db(e.psnr_db)).unwrap_or_default(),
+            e("alpha"),
+            e("depth"),
+            e("shadow"),
+            c.peel_layers
+        );
     }
     let _ = writeln!(md, "\n### Pareto front (frame time against beauty RMSE)\n\n| configuration | frame ms | x reference | beauty RMSE | PSNR dB |\n|---|---|---|---|---|");
     for &i in &front {
         let c = &r.ladder[i];
         let e = c.error("beauty");
-        let _ = writeln!(md, "| {} | {} | {:.2} | {} | {} |", c.label, ms(c.frame().median), c.frame().median / ref_ms, e.map(|e| sci(e.rmse)).unwrap_or_default(), e.map(|e| db(e.psnr_db)).unwrap_or_default());
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.2} | {} | {} |",
+            c.label,
+            ms(c.frame().median),
+            c.frame().median / ref_ms,
+            e.map(|e| sci(e.rmse)).unwrap_or_default(),
+            e.map(|e| db(e.psnr_db)).unwrap_or_default()
+        );
     }
     let _ = writeln!(md, "\n![time against error]({plots}ladder_pareto.png)\n");
 
     let (fs, fp) = fits(r);
     let _ = writeln!(md, "## Scaling\n\nFrame time against strand count (64 per guide, {}x{}) and against resolution ({} guides x 64), both with `{}` on the groom's other settings; least-squares lines.\n", h.sizes.width, h.sizes.height, (400 / h.sizes.guide_divisor).max(1), Set::args(&super::suites::scaling_base(&h.sizes)).join(" "));
-    let _ = writeln!(md, "| strands | frame ms median (min..max) | x floor | ms per 1,000 strands |\n|---|---|---|---|");
+    let _ = writeln!(
+        md,
+        "| strands | frame ms median (min..max) | x floor | ms per 1,000 strands |\n|---|---|---|---|"
+    );
     for c in &r.strands {
-        let _ = writeln!(md, "| {} | {} | {:.2} | {:.3} |", c.strands(), span(c), c.frame().median / c.floor(), c.frame().median / c.strands().max(1) as f64 * 1e3);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.2} | {:.3} |",
+            c.strands(),
+            span(c),
+            c.frame().median / c.floor(),
+            c.frame().median / c.strands().max(1) as f64 * 1e3
+        );
     }
     if let Some(f) = fs {
-        let _ = writeln!(md, "\nFit: frame ms = {:.1} + **{:.3} ms per 1,000 strands** x strands/1,000 (R² {:.4}).\n", f.intercept, f.slope * 1e3, f.r2);
+        let _ = writeln!(
+            md,
+            "\nFit: frame ms = {:.1} + **{:.3} ms per 1,000 strands** x strands/1,000 (R² {:.4}).\n",
+            f.intercept,
+            f.slope * 1e3,
+            f.r2
+        );
     }
-    let _ = writeln!(md, "| resolution | pixels | frame ms median (min..max) | x floor |\n|---|---|---|---|");
+    let _ = writeln!(
+        md,
+        "| resolution | pixels | frame ms median (min..max) | x floor |\n|---|---|---|---|"
+    );
     for c in &r.resolutions {
-        let _ = writeln!(md, "| {}x{} | {} | {} | {:.2} |", c.width, c.height, c.width as u64 * c.height as u64, span(c), c.frame().median / c.floor());
+        let _ = writeln!(
+            md,
+            "| {}x{} | {} | {} | {:.2} |",
+            c.width,
+            c.height,
+            c.width as u64 * c.height as u64,
+            span(c),
+            c.frame().median / c.floor()
+        );
     }
     if let Some(f) = fp {
-        let _ = writeln!(md, "\nFit: frame ms = {:.1} + **{:.2} ms per megapixel** x megapixels (R² {:.4}).\n", f.intercept, f.slope * 1e6, f.r2);
+        let _ = writeln!(
+            md,
+            "\nFit: frame ms = {:.1} + **{:.2} ms per megapixel** x megapixels (R² {:.4}).\n",
+            f.intercept,
+            f.slope * 1e6,
+            f.r2
+        );
     }
-    let _ = writeln!(md, "![strands]({plots}scaling_strands.png)\n![resolution]({plots}scaling_resolution.png)\n");
+    let _ = writeln!(
+        md,
+        "![strands]({plots}scaling_strands.png)\n![resolution]({plots}scaling_resolution.png)\n"
+    );
 
     md += &deep_section(r);
 
     let _ = writeln!(md, "## Every pass\n\nMedian ms of each pass (timed frames), per case.\n\n| suite | configuration | passes |\n|---|---|---|");
-    let suites = [("seed", r.seed.iter().map(|(c, _)| c).collect::<Vec<_>>()), ("ladder", r.ladder.iter().collect()), ("strands", r.strands.iter().collect()), ("resolution", r.resolutions.iter().collect()), ("deep", r.deep.iter().collect())];
+    let suites = [
+        ("seed", r.seed.iter().map(|(c, _)| c).collect::<Vec<_>>()),
+        ("ladder", r.ladder.iter().collect()),
+        ("strands", r.strands.iter().collect()),
+        ("resolution", r.resolutions.iter().collect()),
+        ("deep", r.deep.iter().collect()),
+    ];
     for (suite, cases) in suites {
         for c in cases {
-            let passes: Vec<String> = c.pass_summaries().iter().map(|(n, s)| format!("{n} {}", ms(s.median))).collect();
+            let passes: Vec<String> = c
+                .pass_summaries()
+                .iter()
+                .map(|(n, s)| format!("{n} {}", ms(s.median)))
+                .collect();
             let _ = writeln!(md, "| {suite} | {} | {} |", c.label, passes.join(", "));
         }
     }
@@ -153,7 +296,12 @@ fn deep_section(r: &Report) -> String {
     if r.deep.is_empty() {
         return md;
     }
-    let pass = |c: &Case, name: &str| c.pass_summaries().into_iter().find(|(n, _)| n == name).map_or(0.0, |(_, s)| s.median);
+    let pass = |c: &Case, name: &str| {
+        c.pass_summaries()
+            .into_iter()
+            .find(|(n, _)| n == name)
+            .map_or(0.0, |(_, s)| s.median)
+    };
     let deep_ms = |c: &Case| pass(c, "deep.lists") + pass(c, "deep.gather");
     let one_peel = r.deep.iter().map(|c| pass(c, "peel.1")).find(|&ms| ms > 0.0);
     let base = r.deep.first().map(|c| c.frame().median).unwrap_or(f64::NAN);
@@ -163,17 +311,45 @@ fn deep_section(r: &Report) -> String {
         let f = c.floor();
         let added = c.frame().median - base;
         let per_peel = one_peel.map_or("-".to_string(), |p| format!("{:.2}", deep_ms(c) / p));
-        let _ = writeln!(md, "| {} | {} | {:.2} | {} | {:.2} | {:.2} | {per_peel} |", c.label, span(c), c.frame().median / f, ms(deep_ms(c)), deep_ms(c) / f, added / f);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.2} | {} | {:.2} | {:.2} | {per_peel} |",
+            c.label,
+            span(c),
+            c.frame().median / f,
+            ms(deep_ms(c)),
+            deep_ms(c) / f,
+            added / f
+        );
     }
     if let Some(p) = one_peel {
-        let floor = r.deep.iter().find(|c| pass(c, "peel.1") > 0.0).map_or(f64::NAN, |c| c.floor());
-        let _ = writeln!(md, "\nOne peel pass (`peel.1`, hardware raster): {} = {:.2} x floor.\n", ms(p), p / floor);
+        let floor = r
+            .deep
+            .iter()
+            .find(|c| pass(c, "peel.1") > 0.0)
+            .map_or(f64::NAN, |c| c.floor());
+        let _ = writeln!(
+            md,
+            "\nOne peel pass (`peel.1`, hardware raster): {} = {:.2} x floor.\n",
+            ms(p),
+            p / floor
+        );
     }
     if !r.deep_files.is_empty() {
         let _ = writeln!(md, "| source | compression | samples | samples per pixel | MB | MB per megapixel | encode ms |\n|---|---|---|---|---|---|---|");
         for d in &r.deep_files {
             let mb = d.bytes as f64 / 1e6;
-            let _ = writeln!(md, "| {} | {} | {} | {:.2} | {:.1} | {:.1} | {:.0} |", d.source, d.compression, d.samples, d.samples as f64 / (d.megapixels * 1e6), mb, mb / d.megapixels, d.encode_ms);
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {:.2} | {:.1} | {:.1} | {:.0} |",
+                d.source,
+                d.compression,
+                d.samples,
+                d.samples as f64 / (d.megapixels * 1e6),
+                mb,
+                mb / d.megapixels,
+                d.encode_ms
+            );
         }
         md += "\n";
     }
@@ -182,16 +358,37 @@ fn deep_section(r: &Report) -> String {
 
 /// timings.csv: one row per case and pass (and `frame`, `floor`).
 pub fn timings_csv(r: &Report) -> String {
-    let mut out = String::from("suite,group,configuration,width,height,strands,pass,median_ms,min_ms,max_ms,runs,overrides\n");
-    let suites = [("seed", r.seed.iter().map(|(c, _)| c).collect::<Vec<_>>()), ("ladder", r.ladder.iter().collect()), ("strands", r.strands.iter().collect()), ("resolution", r.resolutions.iter().collect()), ("deep", r.deep.iter().collect())];
+    let mut out =
+        String::from("suite,group,configuration,width,height,strands,pass,median_ms,min_ms,max_ms,runs,overrides\n");
+    let suites = [
+        ("seed", r.seed.iter().map(|(c, _)| c).collect::<Vec<_>>()),
+        ("ladder", r.ladder.iter().collect()),
+        ("strands", r.strands.iter().collect()),
+        ("resolution", r.resolutions.iter().collect()),
+        ("deep", r.deep.iter().collect()),
+    ];
     for (suite, cases) in suites {
         for c in cases {
             let o = Set::args(&c.overrides).join(" ");
             let floor = stats::summarize(&c.floors);
-            let rows = std::iter::once(("frame".to_string(), Some(c.frame()))).chain(std::iter::once(("floor".to_string(), floor))).chain(c.pass_summaries().into_iter().map(|(n, s)| (n, Some(s))));
+            let rows = std::iter::once(("frame".to_string(), Some(c.frame())))
+                .chain(std::iter::once(("floor".to_string(), floor)))
+                .chain(c.pass_summaries().into_iter().map(|(n, s)| (n, Some(s))));
             for (pass, s) in rows {
                 let Some(s) = s else { continue };
-                let _ = writeln!(out, "{suite},{},\"{}\",{},{},{},{pass},{:.4},{:.4},{:.4},{},\"{o}\"", c.group, c.label, c.width, c.height, c.strands(), s.median, s.min, s.max, s.runs);
+                let _ = writeln!(
+                    out,
+                    "{suite},{},\"{}\",{},{},{},{pass},{:.4},{:.4},{:.4},{},\"{o}\"",
+                    c.group,
+                    c.label,
+                    c.width,
+                    c.height,
+                    c.strands(),
+                    s.median,
+                    s.min,
+                    s.max,
+                    s.runs
+                );
             }
         }
     }
@@ -204,7 +401,22 @@ pub fn errors_csv(r: &Report) -> String {
     let front = stats::pareto_front(&ladder_points(r));
     for (i, c) in r.ladder.iter().enumerate() {
         for e in &c.errors {
-            let _ = writeln!(out, "{},\"{}\",{:.4},{},{:.6e},{},{:.6e},{}", c.group, c.label, c.frame().median, e.layer, e.rmse, if e.psnr_db.is_infinite() { "inf".into() } else { format!("{:.3}", e.psnr_db) }, e.max_abs, front.contains(&i));
+            let _ = writeln!(
+                out,
+                "{},\"{}\",{:.4},{},{:.6e},{},{:.6e},{}",
+                c.group,
+                c.label,
+                c.frame().median,
+                e.layer,
+                e.rmse,
+                if e.psnr_db.is_infinite() {
+                    "inf".into()
+                } else {
+                    format!("{:.3}", e.psnr_db)
+                },
+                e.max_abs,
+                front.contains(&i)
+            );
         }
     }
     out
@@ -215,23 +427,72 @@ pub fn charts(r: &Report) -> Vec<(&'static str, Chart)> {
     let pts = ladder_points(r);
     let front = stats::pareto_front(&pts);
     // The reference has error 0: show it on the log axis a little below the smallest error.
-    let floor = pts.iter().map(|p| p.1).filter(|e| *e > 0.0 && e.is_finite()).fold(f64::MAX, f64::min).min(1.0) / 3.0;
+    let floor = pts
+        .iter()
+        .map(|p| p.1)
+        .filter(|e| *e > 0.0 && e.is_finite())
+        .fold(f64::MAX, f64::min)
+        .min(1.0)
+        / 3.0;
     let shown = |e: f64| if e > 0.0 { e } else { floor };
     let ladder = Chart {
-        title: format!("Time against error, {}x{} ({})", r.header.sizes.ladder_size.0, r.header.sizes.ladder_size.1, r.header.adapter),
+        title: format!(
+            "Time against error, {}x{} ({})",
+            r.header.sizes.ladder_size.0, r.header.sizes.ladder_size.1, r.header.adapter
+        ),
         x_label: "frame time, ms (median)".into(),
         y_label: "beauty RMSE against the reference".into(),
         log_x: true,
         log_y: true,
-        points: r.ladder.iter().zip(&pts).enumerate().map(|(i, (c, p))| Point { x: p.0, y: shown(p.1), label: if p.1 == 0.0 { format!("{} (error 0)", c.label) } else { c.label.clone() }, highlight: front.contains(&i) }).collect(),
-        lines: vec![Line { name: "Pareto front".into(), points: front.iter().map(|&i| (pts[i].0, shown(pts[i].1))).collect(), thin: false }],
+        points: r
+            .ladder
+            .iter()
+            .zip(&pts)
+            .enumerate()
+            .map(|(i, (c, p))| Point {
+                x: p.0,
+                y: shown(p.1),
+                label: if p.1 == 0.0 {
+                    format!("{} (error 0)", c.label)
+                } else {
+                    c.label.clone()
+                },
+                highlight: front.contains(&i),
+            })
+            .collect(),
+        lines: vec![Line {
+            name: "Pareto front".into(),
+            points: front.iter().map(|&i| (pts[i].0, shown(pts[i].1))).collect(),
+            thin: false,
+        }],
     };
     let relative = |group: &str, x: &dyn Fn(&super::suites::ThesisRow) -> f64| -> Vec<Line> {
-        let rows: Vec<_> = r.seed.iter().filter(|(c, _)| c.group == group || (group == "strands" && c.group == "guides" && c.label.starts_with(&format!("{} guides x 64", (400 / r.header.sizes.guide_divisor).max(1))))).collect();
-        let (c0, t0) = rows.first().map(|(c, row)| (c.frame().median, row.ms)).unwrap_or((1.0, 1.0));
+        let rows: Vec<_> = r
+            .seed
+            .iter()
+            .filter(|(c, _)| {
+                c.group == group
+                    || (group == "strands"
+                        && c.group == "guides"
+                        && c.label
+                            .starts_with(&format!("{} guides x 64", (400 / r.header.sizes.guide_divisor).max(1))))
+            })
+            .collect();
+        let (c0, t0) = rows
+            .first()
+            .map(|(c, row)| (c.frame().median, row.ms))
+            .unwrap_or((1.0, 1.0));
         vec![
-            Line { name: format!("thesis ({})", "GTX 1650, 1920x1080"), points: rows.iter().map(|(_, row)| (x(row), row.ms / t0)).collect(), thin: false },
-            Line { name: format!("comb ({})", r.header.adapter), points: rows.iter().map(|(c, row)| (x(row), c.frame().median / c0)).collect(), thin: false },
+            Line {
+                name: format!("thesis ({})", "GTX 1650, 1920x1080"),
+                points: rows.iter().map(|(_, row)| (x(row), row.ms / t0)).collect(),
+                thin: false,
+            },
+            Line {
+                name: format!("comb ({})", r.header.adapter),
+                points: rows.iter().map(|(c, row)| (x(row), c.frame().median / c0)).collect(),
+                thin: false,
+            },
         ]
     };
     let seed_guides = Chart {
@@ -254,22 +515,54 @@ pub fn charts(r: &Report) -> Vec<(&'static str, Chart)> {
     };
     let (fs, fp) = fits(r);
     let sweep = |cases: &[Case], x: &dyn Fn(&Case) -> f64, fit: Option<Fit>, name: &str| -> Vec<Line> {
-        let mut lines = vec![Line { name: format!("measured ({})", r.header.adapter), points: cases.iter().map(|c| (x(c), c.frame().median)).collect(), thin: false }];
+        let mut lines = vec![Line {
+            name: format!("measured ({})", r.header.adapter),
+            points: cases.iter().map(|c| (x(c), c.frame().median)).collect(),
+            thin: false,
+        }];
         if let Some(f) = fit {
             let xs: Vec<f64> = cases.iter().map(x).collect();
-            let (lo, hi) = (xs.iter().cloned().fold(f64::MAX, f64::min), xs.iter().cloned().fold(f64::MIN, f64::max));
-            lines.push(Line { name: format!("least squares: {name} (R² {:.3})", f.r2), points: (0..=20).map(|k| lo + (hi - lo) * k as f64 / 20.0).map(|v| (v, f.intercept + f.slope * v)).collect(), thin: true });
+            let (lo, hi) = (
+                xs.iter().cloned().fold(f64::MAX, f64::min),
+                xs.iter().cloned().fold(f64::MIN, f64::max),
+            );
+            lines.push(Line {
+                name: format!("least squares: {name} (R² {:.3})", f.r2),
+                points: (0..=20)
+                    .map(|k| lo + (hi - lo) * k as f64 / 20.0)
+                    .map(|v| (v, f.intercept + f.slope * v))
+                    .collect(),
+                thin: true,
+            });
         }
         lines
     };
     let scaling_strands = Chart {
-        title: format!("Frame time against strands, {}x{}", r.header.sizes.width, r.header.sizes.height),
+        title: format!(
+            "Frame time against strands, {}x{}",
+            r.header.sizes.width, r.header.sizes.height
+        ),
         x_label: "strands".into(),
         y_label: "frame ms (median)".into(),
         log_x: false,
         log_y: false,
-        points: r.strands.iter().map(|c| Point { x: c.strands() as f64, y: c.frame().median, label: c.label.clone(), highlight: false }).collect(),
-        lines: sweep(&r.strands, &|c| c.strands() as f64, fs, &fs.map(|f| format!("{:.3} ms per 1,000 strands", f.slope * 1e3)).unwrap_or_default()),
+        points: r
+            .strands
+            .iter()
+            .map(|c| Point {
+                x: c.strands() as f64,
+                y: c.frame().median,
+                label: c.label.clone(),
+                highlight: false,
+            })
+            .collect(),
+        lines: sweep(
+            &r.strands,
+            &|c| c.strands() as f64,
+            fs,
+            &fs.map(|f| format!("{:.3} ms per 1,000 strands", f.slope * 1e3))
+                .unwrap_or_default(),
+        ),
     };
     let scaling_resolution = Chart {
         title: "Frame time against resolution".into(),
@@ -277,24 +570,59 @@ pub fn charts(r: &Report) -> Vec<(&'static str, Chart)> {
         y_label: "frame ms (median)".into(),
         log_x: false,
         log_y: false,
-        points: r.resolutions.iter().map(|c| Point { x: (c.width * c.height) as f64, y: c.frame().median, label: c.label.clone(), highlight: false }).collect(),
-        lines: sweep(&r.resolutions, &|c| (c.width * c.height) as f64, fp, &fp.map(|f| format!("{:.1} ms per megapixel", f.slope * 1e6)).unwrap_or_default()),
+        points: r
+            .resolutions
+            .iter()
+            .map(|c| Point {
+                x: (c.width * c.height) as f64,
+                y: c.frame().median,
+                label: c.label.clone(),
+                highlight: false,
+            })
+            .collect(),
+        lines: sweep(
+            &r.resolutions,
+            &|c| (c.width * c.height) as f64,
+            fp,
+            &fp.map(|f| format!("{:.1} ms per megapixel", f.slope * 1e6))
+                .unwrap_or_default(),
+        ),
     };
-    vec![("ladder_pareto.png", ladder), ("seed_guides.png", seed_guides), ("seed_strands.png", seed_strands), ("scaling_strands.png", scaling_strands), ("scaling_resolution.png", scaling_resolution)]
+    vec![
+        ("ladder_pareto.png", ladder),
+        ("seed_guides.png", seed_guides),
+        ("seed_strands.png", seed_strands),
+        ("scaling_strands.png", scaling_strands),
+        ("scaling_resolution.png", scaling_resolution),
+    ]
 }
 
 fn write(path: &Path, bytes: &[u8]) -> Result<(), BenchError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|source| BenchError::Write { path: dir.to_path_buf(), source })?;
+        std::fs::create_dir_all(dir).map_err(|source| BenchError::Write {
+            path: dir.to_path_buf(),
+            source,
+        })?;
     }
-    atomic::write_atomic(path, bytes).map_err(|source| BenchError::Write { path: path.to_path_buf(), source })
+    atomic::write_atomic(path, bytes).map_err(|source| BenchError::Write {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// Write the tables and plots into `dir`; returns the files written.
 pub fn write_all(r: &Report, dir: &Path) -> Result<Vec<PathBuf>, BenchError> {
     let mut written = Vec::new();
-    let md = format!("# comb bench\n\nGenerated by `comb bench{}`.\n\n{}", if r.header.quick { " --quick" } else { "" }, markdown(r, ""));
-    for (name, bytes) in [("timings.csv", timings_csv(r).into_bytes()), ("errors.csv", errors_csv(r).into_bytes()), ("bench.md", md.into_bytes())] {
+    let md = format!(
+        "# comb bench\n\nGenerated by `comb bench{}`.\n\n{}",
+        if r.header.quick { " --quick" } else { "" },
+        markdown(r, "")
+    );
+    for (name, bytes) in [
+        ("timings.csv", timings_csv(r).into_bytes()),
+        ("errors.csv", errors_csv(r).into_bytes()),
+        ("bench.md", md.into_bytes()),
+    ] {
         write(&dir.join(name), &bytes)?;
         written.push(dir.join(name));
     }
@@ -311,7 +639,9 @@ pub fn tradeoffs(r: &Report, plots: &str) -> String {
     let h = &r.header;
     let mut md = String::from("# Speed and accuracy: what each knob costs and buys\n\n");
     let load = match h.load {
-        Some((start, end)) => format!("1-minute load average {start:.2} at the start and {end:.2} at the end of the run"),
+        Some((start, end)) => {
+            format!("1-minute load average {start:.2} at the start and {end:.2} at the end of the run")
+        }
         None => "load average not reported by this system".into(),
     };
     let _ = writeln!(md, "Generated by `comb bench --out docs/bench --tradeoffs docs/TRADEOFFS.md` (a full run: about 15-25 minutes on lavapipe with 2 cores) on {} ({} CPU threads visible, {load}; other work on the machine inflates absolute times, ratios measured in one run are what to read). Do not edit by hand: rerun the command.\n", h.adapter, h.cpus);
@@ -321,10 +651,28 @@ pub fn tradeoffs(r: &Report, plots: &str) -> String {
     let _ = writeln!(md, "## Which preset\n\n`preset: preview | lookdev | final` in a groom (or `--set preset=...`) sets the fields below; any of them the file writes itself wins, and later `--set`s win over a `--set preset`. Measured in this run at {}x{} against the reference configuration:\n", h.sizes.ladder_size.0, h.sizes.ladder_size.1);
     let _ = writeln!(md, "| preset | sets | frame ms median (min..max) | x reference time | beauty RMSE | beauty PSNR dB | shadow RMSE | on the Pareto front |\n|---|---|---|---|---|---|---|---|");
     for p in Preset::ALL {
-        let Some((i, c)) = r.ladder.iter().enumerate().find(|(_, c)| c.label == format!("preset {}", p.name())) else { continue };
+        let Some((i, c)) = r
+            .ladder
+            .iter()
+            .enumerate()
+            .find(|(_, c)| c.label == format!("preset {}", p.name()))
+        else {
+            continue;
+        };
         let sets: Vec<String> = p.settings().iter().map(|(k, v)| format!("`{k}={v}`")).collect();
         let e = c.error("beauty");
-        let _ = writeln!(md, "| **{}** | {} | {} | {:.2} | {} | {} | {} | {} |", p.name(), sets.join(" "), span(c), c.frame().median / ref_ms, e.map(|e| sci(e.rmse)).unwrap_or_default(), e.map(|e| db(e.psnr_db)).unwrap_or_default(), c.error("shadow").map(|e| sci(e.rmse)).unwrap_or_default(), if front.contains(&i) { "yes" } else { "no" });
+        let _ = writeln!(
+            md,
+            "| **{}** | {} | {} | {:.2} | {} | {} | {} | {} |",
+            p.name(),
+            sets.join(" "),
+            span(c),
+            c.frame().median / ref_ms,
+            e.map(|e| sci(e.rmse)).unwrap_or_default(),
+            e.map(|e| db(e.psnr_db)).unwrap_or_default(),
+            c.error("shadow").map(|e| sci(e.rmse)).unwrap_or_default(),
+            if front.contains(&i) { "yes" } else { "no" }
+        );
     }
     let _ = writeln!(md, "\n- **preview**: for blocking out a groom: unsorted blending (one pass, wrong order where strands cross), one deep-opacity layer, shading once per vertex, 8 vertices per strand: the cheap end of each knob's ladder below.\n- **lookdev**: for judging colour, highlights and shadowing interactively: weighted blended transparency (one pass, approximates every layer instead of dropping those past the k-th), four deep-opacity layers, 16 vertices.\n- **final**: for delivered frames: exact transparency (every fragment sorted), the 64-layer shadow reference, shading per fragment, 32 vertices: the ladder's reference configuration (the shadow map size stays the groom's).\n\nNo preset sets the shadow map size, the shading model or the strand counts: those are the groom's. The per-knob rows below show where each preset's choices sit on their own knob's ladder: a setting off the Pareto front is slower and no more accurate than one on it.\n");
     let _ = writeln!(md, "{}", markdown(r, plots));

@@ -22,7 +22,12 @@ pub fn summarize(samples: &[f64]) -> Option<Summary> {
     }
     let mut v = samples.to_vec();
     v.sort_by(|a, b| a.total_cmp(b));
-    Some(Summary { median: v[v.len() / 2], min: v[0], max: v[v.len() - 1], runs: v.len() })
+    Some(Summary {
+        median: v[v.len() / 2],
+        min: v[0],
+        max: v[v.len() - 1],
+        runs: v.len(),
+    })
 }
 
 /// The error of one image layer against the reference's.
@@ -63,9 +68,14 @@ pub fn layer_errors(parts: &[Part], reference: &[Part]) -> Result<Vec<LayerError
 pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
     let dominated = |i: usize| {
         let (ti, ei) = points[i];
-        points.iter().enumerate().any(|(j, &(tj, ej))| j != i && tj <= ti && ej <= ei && (tj < ti || ej < ei))
+        points
+            .iter()
+            .enumerate()
+            .any(|(j, &(tj, ej))| j != i && tj <= ti && ej <= ei && (tj < ti || ej < ei))
     };
-    let mut front: Vec<usize> = (0..points.len()).filter(|&i| points[i].0.is_finite() && points[i].1.is_finite() && !dominated(i)).collect();
+    let mut front: Vec<usize> = (0..points.len())
+        .filter(|&i| points[i].0.is_finite() && points[i].1.is_finite() && !dominated(i))
+        .collect();
     front.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0));
     front
 }
@@ -95,7 +105,11 @@ pub fn fit_line(points: &[(f64, f64)]) -> Option<Fit> {
     let intercept = mean_y - slope * mean_x;
     let ss_res: f64 = points.iter().map(|p| (p.1 - intercept - slope * p.0).powi(2)).sum();
     let ss_tot: f64 = points.iter().map(|p| (p.1 - mean_y).powi(2)).sum();
-    Some(Fit { intercept, slope, r2: if ss_tot > 0.0 { 1.0 - ss_res / ss_tot } else { 1.0 } })
+    Some(Fit {
+        intercept,
+        slope,
+        r2: if ss_tot > 0.0 { 1.0 - ss_res / ss_tot } else { 1.0 },
+    })
 }
 
 #[cfg(test)]
@@ -113,15 +127,27 @@ mod tests {
     #[test]
     fn pareto_front_drops_dominated_points() {
         // (time, error): 1 is dominated by 0 (slower and worse); 3 ties 2 in time but is worse.
-        let pts = [(1.0, 0.5), (2.0, 0.6), (3.0, 0.1), (3.0, 0.2), (10.0, 0.0), (0.5, f64::NAN)];
+        let pts = [
+            (1.0, 0.5),
+            (2.0, 0.6),
+            (3.0, 0.1),
+            (3.0, 0.2),
+            (10.0, 0.0),
+            (0.5, f64::NAN),
+        ];
         assert_eq!(pareto_front(&pts), vec![0, 2, 4]);
     }
 
     #[test]
     fn fit_recovers_a_line() {
-        let pts: Vec<(f64, f64)> = (0..6).map(|i| (i as f64 * 1000.0, 3.0 + 0.002 * i as f64 * 1000.0)).collect();
+        let pts: Vec<(f64, f64)> = (0..6)
+            .map(|i| (i as f64 * 1000.0, 3.0 + 0.002 * i as f64 * 1000.0))
+            .collect();
         let f = fit_line(&pts).unwrap();
-        assert!((f.slope - 0.002).abs() < 1e-12 && (f.intercept - 3.0).abs() < 1e-9 && (f.r2 - 1.0).abs() < 1e-12, "{f:?}");
+        assert!(
+            (f.slope - 0.002).abs() < 1e-12 && (f.intercept - 3.0).abs() < 1e-9 && (f.r2 - 1.0).abs() < 1e-12,
+            "{f:?}"
+        );
         let noisy = [(0.0, 1.0), (1.0, 2.0), (2.0, 2.0), (3.0, 5.0)];
         let f = fit_line(&noisy).unwrap();
         assert!(f.r2 > 0.7 && f.r2 < 1.0, "{f:?}");
@@ -130,11 +156,20 @@ mod tests {
 
     #[test]
     fn layer_errors_pool_channels_per_part() {
-        let a = vec![Part::rgba("beauty", 1, 2, &[0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0], true), Part::single("depth", 1, 2, "Z", vec![1.0, 1.0], false)];
-        let b = vec![Part::rgba("beauty", 1, 2, &[0.0; 8], true), Part::single("depth", 1, 2, "Z", vec![1.0, 1.0], false)];
+        let a = vec![
+            Part::rgba("beauty", 1, 2, &[0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0], true),
+            Part::single("depth", 1, 2, "Z", vec![1.0, 1.0], false),
+        ];
+        let b = vec![
+            Part::rgba("beauty", 1, 2, &[0.0; 8], true),
+            Part::single("depth", 1, 2, "Z", vec![1.0, 1.0], false),
+        ];
         let e = layer_errors(&a, &b).unwrap();
         assert_eq!(e.len(), 2);
-        assert!((e[0].rmse - 0.5f64.sqrt()).abs() < 1e-12 && e[0].max_abs == 1.0, "{e:?}");
+        assert!(
+            (e[0].rmse - 0.5f64.sqrt()).abs() < 1e-12 && e[0].max_abs == 1.0,
+            "{e:?}"
+        );
         assert!((e[0].psnr_db - 10.0 * 2.0f64.log10()).abs() < 1e-9);
         assert_eq!((e[1].rmse, e[1].psnr_db), (0.0, f64::INFINITY));
     }

@@ -78,7 +78,12 @@ pub struct SlurmArgs {
 }
 
 fn bad(file: &Path, path: &str, message: String) -> anyhow::Error {
-    GroomError::Invalid { file: file.display().to_string(), path: path.into(), message }.into()
+    GroomError::Invalid {
+        file: file.display().to_string(),
+        path: path.into(),
+        message,
+    }
+    .into()
 }
 
 /// A frame pattern for `frames`, or exit 2 naming the option.
@@ -90,13 +95,29 @@ fn pattern(path: &Path, option: &str, frames: &[u32]) -> anyhow::Result<Pattern>
 
 /// `comb render --frames`: every frame of the range in this process, complete ones skipped unless `force`.
 #[allow(clippy::too_many_arguments)]
-pub fn render_frames(input: Input, args: &GroomArgs, frames: &[u32], output: &Path, png: Option<&Path>, force: bool, timings: bool, adapter: Option<&str>) -> anyhow::Result<()> {
+pub fn render_frames(
+    input: Input,
+    args: &GroomArgs,
+    frames: &[u32],
+    output: &Path,
+    png: Option<&Path>,
+    force: bool,
+    timings: bool,
+    adapter: Option<&str>,
+) -> anyhow::Result<()> {
     let exr = pattern(output, "-o", frames)?;
     let png = png.map(|p| pattern(p, "--png", frames)).transpose()?;
     if let Some(&f) = frames.first() {
         // Every frame's outputs are refused the same way a still's are (a directory, an input, each other).
         let (e, p) = (exr.path(f), png.as_ref().map(|p| p.path(f)));
-        let deep = input.groom().groom.outputs.layers.iter().any(|l| l.trim() == "deep").then(|| crate::render::output::deep_path(&e));
+        let deep = input
+            .groom()
+            .groom
+            .outputs
+            .layers
+            .iter()
+            .any(|l| l.trim() == "deep")
+            .then(|| crate::render::output::deep_path(&e));
         check_outputs(&[Some(&e), p.as_ref(), deep.as_ref()], args, input.groom())?;
     }
     let name = input.groom().origin.display_name();
@@ -112,10 +133,20 @@ pub fn render_frames(input: Input, args: &GroomArgs, frames: &[u32], output: &Pa
     let outputs = Outputs { exr, png };
     let total = frames.len();
     let report = sequence::render_sequence(&renderer, input, frames, &outputs, force, &|d: &Done| match d {
-        Done::Rendered { frame, render_ms, write_ms } => {
-            eprintln!("frame {frame}: rendered in {render_ms:.0} ms, written in {write_ms:.0} ms -> {}", outputs.exr.path(*frame).display())
+        Done::Rendered {
+            frame,
+            render_ms,
+            write_ms,
+        } => {
+            eprintln!(
+                "frame {frame}: rendered in {render_ms:.0} ms, written in {write_ms:.0} ms -> {}",
+                outputs.exr.path(*frame).display()
+            )
         }
-        Done::Skipped { frame } => eprintln!("frame {frame}: complete, skipped ({} exists; --force re-renders)", outputs.exr.path(*frame).display()),
+        Done::Skipped { frame } => eprintln!(
+            "frame {frame}: complete, skipped ({} exists; --force re-renders)",
+            outputs.exr.path(*frame).display()
+        ),
     })?;
     let median = |v: &[f64]| {
         let mut v = v.to_vec();
@@ -135,7 +166,15 @@ pub fn render_frames(input: Input, args: &GroomArgs, frames: &[u32], output: &Pa
         median(&report.write_ms)
     );
     if timings {
-        eprintln!("per-frame render ms: {}", report.render_ms.iter().map(|m| format!("{m:.1}")).collect::<Vec<_>>().join(" "));
+        eprintln!(
+            "per-frame render ms: {}",
+            report
+                .render_ms
+                .iter()
+                .map(|m| format!("{m:.1}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
     }
     Ok(())
 }
@@ -171,16 +210,35 @@ fn submit(mut args: SlurmArgs) -> anyhow::Result<()> {
     let frames = &args.frames.0;
     let exr_abs = absolute(&args.output)?;
     pattern(&exr_abs, "-o", frames)?;
-    let dir = absolute(&args.dir.clone().unwrap_or_else(|| exr_abs.parent().unwrap_or(Path::new("/")).join("farm")))?;
+    let dir = absolute(
+        &args
+            .dir
+            .clone()
+            .unwrap_or_else(|| exr_abs.parent().unwrap_or(Path::new("/")).join("farm")),
+    )?;
     if !slurm::plain_path(&dir.display().to_string()) {
-        return Err(bad(&dir, "--dir", "a job directory must be a path of letters, digits and -_./,=:@+ (it stands in #SBATCH lines unquoted)".into()));
+        return Err(bad(
+            &dir,
+            "--dir",
+            "a job directory must be a path of letters, digits and -_./,=:@+ (it stands in #SBATCH lines unquoted)"
+                .into(),
+        ));
     }
     if let Some(p) = &args.partition {
         if !slurm::plain_path(p) {
-            return Err(bad(Path::new(p), "--partition", "a partition name is letters, digits and -_.".into()));
+            return Err(bad(
+                Path::new(p),
+                "--partition",
+                "a partition name is letters, digits and -_.".into(),
+            ));
         }
     }
-    let png_abs = absolute(&args.png.clone().unwrap_or_else(|| dir.join("preview").join("frame.####.png")))?;
+    let png_abs = absolute(
+        &args
+            .png
+            .clone()
+            .unwrap_or_else(|| dir.join("preview").join("frame.####.png")),
+    )?;
     let png = pattern(&png_abs, "--png", frames)?;
     if frames.len() > 1 && !png.has_placeholder() {
         return Err(bad(&png_abs, "--png", "needs a frame placeholder".into()));
@@ -203,10 +261,25 @@ fn submit(mut args: SlurmArgs) -> anyhow::Result<()> {
     result
 }
 
-fn write_job(args: &SlurmArgs, dir: &Path, baked_path: &Path, scene: &groom::Scene, exr_abs: PathBuf, png_abs: PathBuf) -> anyhow::Result<()> {
+fn write_job(
+    args: &SlurmArgs,
+    dir: &Path,
+    baked_path: &Path,
+    scene: &groom::Scene,
+    exr_abs: PathBuf,
+    png_abs: PathBuf,
+) -> anyhow::Result<()> {
     let frames = &args.frames.0;
     crate::render::output::write_file(baked_path, &groom::baked::encode(&groom::to_baked(scene)))?;
-    let name = format!("comb-{}", args.output.file_stem().and_then(|s| s.to_str()).map(|s| s.replace(['#', '%', '.'], "")).filter(|s| slurm::plain_path(s)).unwrap_or_else(|| "frames".into()));
+    let name = format!(
+        "comb-{}",
+        args.output
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .map(|s| s.replace(['#', '%', '.'], ""))
+            .filter(|s| slurm::plain_path(s))
+            .unwrap_or_else(|| "frames".into())
+    );
     let mut job = slurm::Job {
         name,
         comb: std::env::current_exe()?,
@@ -221,8 +294,21 @@ fn write_job(args: &SlurmArgs, dir: &Path, baked_path: &Path, scene: &groom::Sce
     let s = slurm::submit(&mut job, dir, slurm::Job::chunks(frames, args.chunk), args.dry_run)?;
     let script = slurm::Job::script_path(dir, s.index);
     match &s.job_id {
-        Some(id) => eprintln!("submitted job {id}: {} frames in {} array tasks ({} per task), {}; `comb farm status {}` reports", frames.len(), s.chunks.len(), args.chunk, script.display(), dir.display()),
-        None => eprintln!("wrote {} ({} frames in {} array tasks), not submitted (--dry-run): sbatch {} submits it", script.display(), frames.len(), s.chunks.len(), script.display()),
+        Some(id) => eprintln!(
+            "submitted job {id}: {} frames in {} array tasks ({} per task), {}; `comb farm status {}` reports",
+            frames.len(),
+            s.chunks.len(),
+            args.chunk,
+            script.display(),
+            dir.display()
+        ),
+        None => eprintln!(
+            "wrote {} ({} frames in {} array tasks), not submitted (--dry-run): sbatch {} submits it",
+            script.display(),
+            frames.len(),
+            s.chunks.len(),
+            script.display()
+        ),
     }
     Ok(())
 }
@@ -235,19 +321,39 @@ fn collect(dir: &Path, dry_run: bool, movie: Option<&Path>) -> anyhow::Result<()
     if !again.is_empty() {
         let chunks = slurm::Job::chunks(&again, job.chunk);
         let s = slurm::submit(&mut job, dir, chunks, dry_run)?;
-        let what = s.job_id.as_ref().map(|id| format!("as job {id}")).unwrap_or_else(|| "(--dry-run: not submitted)".into());
-        println!("resubmitted {} frame(s) {what}: {} ({})", again.len(), Frames::to_arg(&again), slurm::Job::script_path(dir, s.index).display());
+        let what = s
+            .job_id
+            .as_ref()
+            .map(|id| format!("as job {id}"))
+            .unwrap_or_else(|| "(--dry-run: not submitted)".into());
+        println!(
+            "resubmitted {} frame(s) {what}: {} ({})",
+            again.len(),
+            Frames::to_arg(&again),
+            slurm::Job::script_path(dir, s.index).display()
+        );
     }
     if let Some(movie_path) = movie {
         if st.finished.len() != job.frames.len() {
-            anyhow::bail!("no movie yet: {} of {} frames are finished (run `comb farm collect {}` again once the rest are)", st.finished.len(), job.frames.len(), dir.display());
+            anyhow::bail!(
+                "no movie yet: {} of {} frames are finished (run `comb farm collect {}` again once the rest are)",
+                st.finished.len(),
+                job.frames.len(),
+                dir.display()
+            );
         }
         let png = Pattern::parse(&job.png).map_err(|m| bad(dir, "png", m))?;
         let pngs: Vec<PathBuf> = job.frames.iter().map(|&f| png.path(f)).collect();
         let sheet = sheet_path(movie_path);
         crate::export::atomic::check_outputs(&[movie_path, &sheet], &[])?;
         movie::make(&pngs, movie_path, &sheet)?;
-        println!("movie {} ({} frames at {} fps) and contact sheet {}", movie_path.display(), pngs.len(), movie::FPS, sheet.display());
+        println!(
+            "movie {} ({} frames at {} fps) and contact sheet {}",
+            movie_path.display(),
+            pngs.len(),
+            movie::FPS,
+            sheet.display()
+        );
     }
     Ok(())
 }

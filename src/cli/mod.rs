@@ -3,7 +3,9 @@
 use crate::export::curves::{guide_curves, strand_curves, strands_as_baked};
 use crate::export::usd;
 use crate::groom::{self, load, schema, GroomError, Input, Scene};
-use crate::render::output::{gpu_memory_estimate, pass_report, render_request, render_to_files, write_file as write, write_files};
+use crate::render::output::{
+    gpu_memory_estimate, pass_report, render_request, render_to_files, write_file as write, write_files,
+};
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -288,7 +290,8 @@ fn private_runtime_dir() {
     use std::os::unix::fs::{MetadataExt, PermissionsExt};
     // SAFETY: getuid has no preconditions.
     let uid = unsafe { libc::getuid() };
-    let usable = |dir: &Path| std::fs::metadata(dir).is_ok_and(|m| m.is_dir() && m.uid() == uid && m.mode() & 0o077 == 0);
+    let usable =
+        |dir: &Path| std::fs::metadata(dir).is_ok_and(|m| m.is_dir() && m.uid() == uid && m.mode() & 0o077 == 0);
     if std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| usable(Path::new(&d))) {
         return;
     }
@@ -303,16 +306,38 @@ fn private_runtime_dir() {
 
 /// 2 when the error is the user's input (a groom, an asset, a refused output path, a farm job directory that is not one), 1 otherwise.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
-    let bad_job = |c: &(dyn std::error::Error + 'static)| matches!(c.downcast_ref::<crate::farm::slurm::FarmError>(), Some(crate::farm::slurm::FarmError::BadJob(..)));
-    let input = |c: &(dyn std::error::Error + 'static)| c.downcast_ref::<GroomError>().is_some() || c.downcast_ref::<crate::export::atomic::OutputError>().is_some() || bad_job(c);
-    if e.chain().any(input) { 2 } else { 1 }
+    let bad_job = |c: &(dyn std::error::Error + 'static)| {
+        matches!(
+            c.downcast_ref::<crate::farm::slurm::FarmError>(),
+            Some(crate::farm::slurm::FarmError::BadJob(..))
+        )
+    };
+    let input = |c: &(dyn std::error::Error + 'static)| {
+        c.downcast_ref::<GroomError>().is_some()
+            || c.downcast_ref::<crate::export::atomic::OutputError>().is_some()
+            || bad_job(c)
+    };
+    if e.chain().any(input) {
+        2
+    } else {
+        1
+    }
 }
 
 /// Run a parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Schema { json, markdown } => {
-            print!("{}", if json { schema_json() } else if markdown { schema_markdown() } else { schema_table() });
+            print!(
+                "{}",
+                if json {
+                    schema_json()
+                } else if markdown {
+                    schema_markdown()
+                } else {
+                    schema_table()
+                }
+            );
             Ok(())
         }
         Command::Check { groom } => {
@@ -324,14 +349,19 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             }
             // Imported guides are counted by reading (and binding) the file: a bad curves file fails `check` too.
             let guides = match &input {
-                Input::Groom(g) if g.groom.guides.source.is_some() => bake_scene(Input::Groom(g.clone()))?.guides.count(),
+                Input::Groom(g) if g.groom.guides.source.is_some() => {
+                    bake_scene(Input::Groom(g.clone()))?.guides.count()
+                }
                 _ => input.guide_count(),
             };
             print!("{}", check_report(&input, guides));
             // What `render` would refuse, `check` refuses too.
             crate::render::output::preflight(&loaded.groom, guides, &loaded.origin.display_name(), None)?;
             if let Some(peak) = crate::render::output::peak_memory() {
-                println!("peak memory of this check (read, bake, bind): {:.1} MiB", peak as f64 / (1 << 20) as f64);
+                println!(
+                    "peak memory of this check (read, bake, bind): {:.1} MiB",
+                    peak as f64 / (1 << 20) as f64
+                );
             }
             Ok(())
         }
@@ -339,11 +369,17 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             let input = open(&groom)?;
             check_outputs(&[Some(&output), strands.as_ref()], &groom, input.groom())?;
             if strands.is_some() {
-                crate::render::output::preflight_strands(&input.groom().groom, input.guide_count(), &input.groom().origin.display_name())?;
+                crate::render::output::preflight_strands(
+                    &input.groom().groom,
+                    input.guide_count(),
+                    &input.groom().origin.display_name(),
+                )?;
             }
             let scene = bake_scene(input)?;
             let guides = groom::baked::encode(&groom::to_baked(&scene));
-            let strand_bytes = strands.as_ref().map(|_| groom::baked::encode(&strands_as_baked(&scene)));
+            let strand_bytes = strands
+                .as_ref()
+                .map(|_| groom::baked::encode(&strands_as_baked(&scene)));
             let mut files: Vec<(&Path, &[u8])> = vec![(&output, &guides)];
             if let (Some(path), Some(bytes)) = (&strands, &strand_bytes) {
                 files.push((path, bytes));
@@ -358,7 +394,20 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Farm { command } => farm::run(command),
-        Command::Render { mut groom, output, png, width, height, layers, deep, timings, explain, adapter, frames, force } => {
+        Command::Render {
+            mut groom,
+            output,
+            png,
+            width,
+            height,
+            layers,
+            deep,
+            timings,
+            explain,
+            adapter,
+            frames,
+            force,
+        } => {
             if let Some(w) = width {
                 groom.overrides.push(format!("outputs.width={w}"));
             }
@@ -376,10 +425,33 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 }
             }
             if let Some(frames) = frames {
-                return farm::render_frames(input, &groom, &frames.0, &output, png.as_deref(), force, timings, adapter.as_deref());
+                return farm::render_frames(
+                    input,
+                    &groom,
+                    &frames.0,
+                    &output,
+                    png.as_deref(),
+                    force,
+                    timings,
+                    adapter.as_deref(),
+                );
             }
-            let deep_file = input.groom().groom.outputs.layers.iter().any(|l| l.trim() == "deep").then(|| deep.clone().unwrap_or_else(|| crate::render::output::deep_path(&output)));
-            check_outputs(&[Some(&output), png.as_ref(), deep_file.as_ref()], &groom, input.groom())?;
+            let deep_file = input
+                .groom()
+                .groom
+                .outputs
+                .layers
+                .iter()
+                .any(|l| l.trim() == "deep")
+                .then(|| {
+                    deep.clone()
+                        .unwrap_or_else(|| crate::render::output::deep_path(&output))
+                });
+            check_outputs(
+                &[Some(&output), png.as_ref(), deep_file.as_ref()],
+                &groom,
+                input.groom(),
+            )?;
             let name = input.groom().origin.display_name();
             crate::render::output::preflight(&input.groom().groom, input.guide_count(), &name, None)?;
             let scene = bake_scene(input)?;
@@ -388,22 +460,52 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             crate::render::output::preflight(&scene.loaded.groom, scene.guides.count(), &name, Some(&gpu))?;
             eprintln!("adapter: {}", gpu.describe());
             let renderer = crate::render::Renderer::new(gpu)?;
-            let frame = render_to_files(&renderer, &scene, &request, &output, png.as_deref(), deep_file.as_deref())?;
+            let frame = render_to_files(
+                &renderer,
+                &scene,
+                &request,
+                &output,
+                png.as_deref(),
+                deep_file.as_deref(),
+            )?;
             if timings || explain {
                 eprint!("{}", pass_report(&frame, explain));
             }
             if let (true, Some(peak)) = (timings, crate::render::output::peak_memory()) {
                 eprintln!("peak memory: {:.1} MiB", peak as f64 / (1 << 20) as f64);
             }
-            eprintln!("rendered {}x{} ({} layers) -> {}", frame.width, frame.height, frame.layers.len(), output.display());
+            eprintln!(
+                "rendered {}x{} ({} layers) -> {}",
+                frame.width,
+                frame.height,
+                frame.layers.len(),
+                output.display()
+            );
             if let (Some(path), Some(image)) = (&deep_file, frame.deep()) {
-                eprintln!("deep: {} samples ({:.2} per pixel, at most {}) -> {}", image.samples(), image.samples() as f64 / (frame.width as f64 * frame.height as f64), image.max_samples(), path.display());
+                eprintln!(
+                    "deep: {} samples ({:.2} per pixel, at most {}) -> {}",
+                    image.samples(),
+                    image.samples() as f64 / (frame.width as f64 * frame.height as f64),
+                    image.max_samples(),
+                    path.display()
+                );
             }
             Ok(())
         }
-        Command::Watch { groom, output, png, layers, adapter } => {
+        Command::Watch {
+            groom,
+            output,
+            png,
+            layers,
+            adapter,
+        } => {
             let Some(path) = groom.input.clone() else {
-                return Err(GroomError::Invalid { file: "comb watch".into(), path: "GROOM".into(), message: "watch needs a groom file to watch".into() }.into());
+                return Err(GroomError::Invalid {
+                    file: "comb watch".into(),
+                    path: "GROOM".into(),
+                    message: "watch needs a groom file to watch".into(),
+                }
+                .into());
             };
             let mut overrides = groom.overrides.clone();
             if let Some(l) = layers {
@@ -412,27 +514,51 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             let outputs: Vec<&Path> = std::iter::once(output.as_path()).chain(png.as_deref()).collect();
             crate::export::atomic::check_outputs(&outputs, &[(path.as_path(), "watched groom")])?;
             if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty() && !d.is_dir()) {
-                return Err(GroomError::Invalid { file: path.display().to_string(), path: "GROOM".into(), message: format!("its directory {} does not exist, so there is nothing to watch", dir.display()) }.into());
+                return Err(GroomError::Invalid {
+                    file: path.display().to_string(),
+                    path: "GROOM".into(),
+                    message: format!(
+                        "its directory {} does not exist, so there is nothing to watch",
+                        dir.display()
+                    ),
+                }
+                .into());
             }
             let gpu = crate::render::Gpu::new(adapter.as_deref())?;
             eprintln!("adapter: {}", gpu.describe());
             let renderer = crate::render::Renderer::new(gpu)?;
             let mut reloader = crate::reload::Reloader::open(&path, &overrides);
-            let mut watcher = crate::reload::Watcher::new(&reloader.watched(), crate::reload::DEBOUNCE).map_err(|e| anyhow::anyhow!(e))?;
+            let mut watcher = crate::reload::Watcher::new(&reloader.watched(), crate::reload::DEBOUNCE)
+                .map_err(|e| anyhow::anyhow!(e))?;
             let render_current = |reloader: &crate::reload::Reloader, saved: std::time::Instant| {
                 if let Some(e) = &reloader.error {
                     eprintln!("error: {e}\n  keeping {} as it was", output.display());
                     return;
                 }
                 let Some(scene) = &reloader.scene else { return };
-                let result = render_request(&scene.loaded.groom, false).map_err(anyhow::Error::from).and_then(|req| render_to_files(&renderer, scene, &req, &output, png.as_deref(), None));
+                let result = render_request(&scene.loaded.groom, false)
+                    .map_err(anyhow::Error::from)
+                    .and_then(|req| render_to_files(&renderer, scene, &req, &output, png.as_deref(), None));
                 match result {
-                    Ok(_) => eprintln!("rendered generation {} -> {} ({:.0} ms after the change settled)", reloader.generation, output.display(), saved.elapsed().as_secs_f64() * 1e3),
+                    Ok(_) => eprintln!(
+                        "rendered generation {} -> {} ({:.0} ms after the change settled)",
+                        reloader.generation,
+                        output.display(),
+                        saved.elapsed().as_secs_f64() * 1e3
+                    ),
                     Err(e) => eprintln!("error: {e}\n  keeping {} as it was", output.display()),
                 }
             };
             render_current(&reloader, std::time::Instant::now());
-            eprintln!("watching {} (Ctrl-C stops)", reloader.watched().iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
+            eprintln!(
+                "watching {} (Ctrl-C stops)",
+                reloader
+                    .watched()
+                    .iter()
+                    .map(|p| p.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
             loop {
                 if !watcher.wait(std::time::Duration::from_secs(3600)) {
                     continue;
@@ -443,7 +569,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 render_current(&reloader, settled);
                 if reloader.watched() != before || watcher.incomplete() {
                     let was_incomplete = watcher.incomplete();
-                    watcher = crate::reload::Watcher::new(&reloader.watched(), crate::reload::DEBOUNCE).map_err(|e| anyhow::anyhow!(e))?;
+                    watcher = crate::reload::Watcher::new(&reloader.watched(), crate::reload::DEBOUNCE)
+                        .map_err(|e| anyhow::anyhow!(e))?;
                     // A file may have appeared while its directories were being made, before this watcher saw them.
                     if was_incomplete && reloader.error.is_some() {
                         reloader.reload();
@@ -452,34 +579,95 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 }
             }
         }
-        Command::View { groom, screenshot, frames, width, height, adapter, continuous, no_progressive } => view(groom, screenshot, frames, (width, height), adapter, (continuous, !no_progressive)),
+        Command::View {
+            groom,
+            screenshot,
+            frames,
+            width,
+            height,
+            adapter,
+            continuous,
+            no_progressive,
+        } => view(
+            groom,
+            screenshot,
+            frames,
+            (width, height),
+            adapter,
+            (continuous, !no_progressive),
+        ),
         Command::Compare { a, b, layer } => {
-            let read = |p: &Path| crate::export::exr::read_parts(p).map_err(|e| GroomError::Invalid { file: p.display().to_string(), path: "exr".into(), message: e.to_string() });
+            let read = |p: &Path| {
+                crate::export::exr::read_parts(p).map_err(|e| GroomError::Invalid {
+                    file: p.display().to_string(),
+                    path: "exr".into(),
+                    message: e.to_string(),
+                })
+            };
             let ((wa, ha, pa), (wb, hb, pb)) = (read(&a)?, read(&b)?);
             if (wa, ha) != (wb, hb) {
-                return Err(GroomError::Invalid { file: b.display().to_string(), path: "exr".into(), message: format!("size {wb}x{hb} differs from {wa}x{ha}") }.into());
+                return Err(GroomError::Invalid {
+                    file: b.display().to_string(),
+                    path: "exr".into(),
+                    message: format!("size {wb}x{hb} differs from {wa}x{ha}"),
+                }
+                .into());
             }
-            let rows = crate::export::exr::compare(&pa, &pb, layer.as_deref())
-                .map_err(|message| GroomError::Invalid { file: format!("{} vs {}", a.display(), b.display()), path: if layer.is_some() { "--layer".into() } else { "parts".into() }, message })?;
-            println!("{:<12} {:<8} {:>12} {:>10} {:>12}", "part", "channel", "rmse", "psnr dB", "max abs");
+            let rows =
+                crate::export::exr::compare(&pa, &pb, layer.as_deref()).map_err(|message| GroomError::Invalid {
+                    file: format!("{} vs {}", a.display(), b.display()),
+                    path: if layer.is_some() {
+                        "--layer".into()
+                    } else {
+                        "parts".into()
+                    },
+                    message,
+                })?;
+            println!(
+                "{:<12} {:<8} {:>12} {:>10} {:>12}",
+                "part", "channel", "rmse", "psnr dB", "max abs"
+            );
             for r in rows {
-                println!("{:<12} {:<8} {:>12.6e} {:>10.2} {:>12.6e}", r.part, r.channel, r.rmse, r.psnr_db, r.max_abs);
+                println!(
+                    "{:<12} {:<8} {:>12.6e} {:>10.2} {:>12.6e}",
+                    r.part, r.channel, r.rmse, r.psnr_db, r.max_abs
+                );
             }
             Ok(())
         }
-        Command::Bench { groom, quick, out, tradeoffs, only, adapter } => {
+        Command::Bench {
+            groom,
+            quick,
+            out,
+            tradeoffs,
+            only,
+            adapter,
+        } => {
             let input = open(&groom)?;
             if let Some(meta) = std::fs::metadata(&out).ok().filter(|m| !m.is_dir()) {
                 let kind = crate::groom::read::not_regular(&meta).unwrap_or("a file");
-                return Err(GroomError::Invalid { file: out.display().to_string(), path: "--out".into(), message: format!("is {kind}; --out names a directory") }.into());
+                return Err(GroomError::Invalid {
+                    file: out.display().to_string(),
+                    path: "--out".into(),
+                    message: format!("is {kind}; --out names a directory"),
+                }
+                .into());
             }
             check_outputs(&[tradeoffs.as_ref()], &groom, input.groom())?;
             let gpu = crate::render::Gpu::new(adapter.as_deref())?;
             eprintln!("adapter: {}", gpu.describe());
             let renderer = crate::render::Renderer::new(gpu)?;
-            let config = crate::bench::Config { quick, input: groom.input, overrides: groom.overrides, only };
+            let config = crate::bench::Config {
+                quick,
+                input: groom.input,
+                overrides: groom.overrides,
+                only,
+            };
             let bar = indicatif::ProgressBar::new(crate::bench::frame_count(&config));
-            bar.set_style(indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} frames  {wide_msg}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()));
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} frames  {wide_msg}")
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
             let report = crate::bench::run(&renderer, &config, &mut |msg: &str| {
                 bar.inc(1);
                 bar.set_message(msg.to_string());
@@ -493,10 +681,32 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             if let Some(path) = tradeoffs {
                 written.push(crate::bench::write_tradeoffs(&report, &out, &path)?);
             }
-            eprintln!("bench: {:.0} s on {}; wrote {}", report.header.seconds, report.header.adapter, written.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
+            eprintln!(
+                "bench: {:.0} s on {}; wrote {}",
+                report.header.seconds,
+                report.header.adapter,
+                written
+                    .iter()
+                    .map(|p| p.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
             Ok(())
         }
-        Command::Reference { what: ReferenceCommand::Cycles { mut groom, output, samples, level, bounces, width, height, compare, adapter } } => {
+        Command::Reference {
+            what:
+                ReferenceCommand::Cycles {
+                    mut groom,
+                    output,
+                    samples,
+                    level,
+                    bounces,
+                    width,
+                    height,
+                    compare,
+                    adapter,
+                },
+        } => {
             for (field, v) in [("width", width), ("height", height)] {
                 if let Some(v) = v {
                     groom.overrides.push(format!("outputs.{field}={v}"));
@@ -506,13 +716,33 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             check_outputs(&[Some(&output)], &groom, input.groom())?;
             let scene = bake_scene(input)?;
             let g = &scene.loaded.groom;
-            let settings = crate::reference::cycles::Settings { samples, level, bounces, width: g.outputs.width, height: g.outputs.height };
+            let settings = crate::reference::cycles::Settings {
+                samples,
+                level,
+                bounces,
+                width: g.outputs.width,
+                height: g.outputs.height,
+            };
             let reference = crate::reference::cycles::render(&scene, &settings)?;
-            let part = crate::export::exr::Part::rgba("beauty", reference.width, reference.height, &reference.rgba, false);
+            let part =
+                crate::export::exr::Part::rgba("beauty", reference.width, reference.height, &reference.rgba, false);
             let (bytes, _) = crate::export::exr::encode(&[part])?;
             write(&output, &bytes)?;
-            let secs = reference.seconds.iter().map(|s| format!("{s:.1}")).collect::<Vec<_>>().join(" + ");
-            println!("cycles ({}, Blender {}): {}x{}, {} samples x 2 seeds, {secs} s; noise floor RMSE {:.5}", level.name(), reference.blender, reference.width, reference.height, samples, reference.noise_rmse);
+            let secs = reference
+                .seconds
+                .iter()
+                .map(|s| format!("{s:.1}"))
+                .collect::<Vec<_>>()
+                .join(" + ");
+            println!(
+                "cycles ({}, Blender {}): {}x{}, {} samples x 2 seeds, {secs} s; noise floor RMSE {:.5}",
+                level.name(),
+                reference.blender,
+                reference.width,
+                reference.height,
+                samples,
+                reference.noise_rmse
+            );
             if compare {
                 let gpu = crate::render::Gpu::new(adapter.as_deref())?;
                 let renderer = crate::render::Renderer::new(gpu)?;
@@ -523,7 +753,15 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             eprintln!("wrote {}", output.display());
             Ok(())
         }
-        Command::Reference { what: ReferenceCommand::Table { quick, output, tradeoffs, adapter } } => {
+        Command::Reference {
+            what:
+                ReferenceCommand::Table {
+                    quick,
+                    output,
+                    tradeoffs,
+                    adapter,
+                },
+        } => {
             // Refused paths (a directory, a FIFO, the two the same) exit 2 now, not after the run.
             let outputs: Vec<&Path> = std::iter::once(output.as_path()).chain(tradeoffs.as_deref()).collect();
             crate::export::atomic::check_outputs(&outputs, &[])?;
@@ -539,22 +777,47 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             eprintln!("wrote {}", output.display());
             Ok(())
         }
-        Command::ExportUsd { groom, output, strands, scene: scene_too } => {
+        Command::ExportUsd {
+            groom,
+            output,
+            strands,
+            scene: scene_too,
+        } => {
             let input = open(&groom)?;
             check_outputs(&[Some(&output)], &groom, input.groom())?;
             if strands {
-                crate::render::output::preflight_strands(&input.groom().groom, input.guide_count(), &input.groom().origin.display_name())?;
+                crate::render::output::preflight_strands(
+                    &input.groom().groom,
+                    input.guide_count(),
+                    &input.groom().origin.display_name(),
+                )?;
             }
             let scene = bake_scene(input)?;
-            let curves = if strands { strand_curves(&scene) } else { guide_curves(&scene) };
+            let curves = if strands {
+                strand_curves(&scene)
+            } else {
+                guide_curves(&scene)
+            };
             let info = usd::StageInfo {
                 prim_name: if strands { "strands".into() } else { "guides".into() },
                 meters_per_unit: 1.0,
-                doc: format!("comb {} export of {}", env!("CARGO_PKG_VERSION"), scene.loaded.origin.display_name()),
+                doc: format!(
+                    "comb {} export of {}",
+                    env!("CARGO_PKG_VERSION"),
+                    scene.loaded.origin.display_name()
+                ),
             };
             let g = &scene.loaded.groom;
-            let shot = usd::Shot { mesh: &scene.mesh, camera: &g.camera, light: &g.light, aspect: g.outputs.width as f32 / g.outputs.height as f32 };
-            write(&output, usd::to_usda(&curves, &info, scene_too.then_some(&shot)).as_bytes())?;
+            let shot = usd::Shot {
+                mesh: &scene.mesh,
+                camera: &g.camera,
+                light: &g.light,
+                aspect: g.outputs.width as f32 / g.outputs.height as f32,
+            };
+            write(
+                &output,
+                usd::to_usda(&curves, &info, scene_too.then_some(&shot)).as_bytes(),
+            )?;
             eprintln!("wrote {} curves -> {}", curves.vertex_counts.len(), output.display());
             Ok(())
         }
@@ -563,13 +826,30 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 
 /// `comb view`: the window (feature `view`).
 #[cfg(feature = "view")]
-fn view(groom: GroomArgs, screenshot: Option<PathBuf>, frames: Option<u64>, (width, height): (u32, u32), adapter: Option<String>, (continuous, progressive): (bool, bool)) -> anyhow::Result<()> {
+fn view(
+    groom: GroomArgs,
+    screenshot: Option<PathBuf>,
+    frames: Option<u64>,
+    (width, height): (u32, u32),
+    adapter: Option<String>,
+    (continuous, progressive): (bool, bool),
+) -> anyhow::Result<()> {
     if let Some(shot) = &screenshot {
         let inputs: Vec<(&Path, &str)> = groom.input.iter().map(|p| (p.as_path(), "viewed groom")).collect();
         crate::export::atomic::check_outputs(&[shot.as_path()], &inputs)?;
     }
     let frames = frames.or(screenshot.as_ref().map(|_| 3));
-    let opts = crate::view::Options { path: groom.input, overrides: groom.overrides, screenshot, frames, width, height, adapter, continuous, progressive };
+    let opts = crate::view::Options {
+        path: groom.input,
+        overrides: groom.overrides,
+        screenshot,
+        frames,
+        width,
+        height,
+        adapter,
+        continuous,
+        progressive,
+    };
     let summary = crate::view::run(opts)?;
     eprint!("{}", summary.report());
     Ok(())
@@ -577,7 +857,14 @@ fn view(groom: GroomArgs, screenshot: Option<PathBuf>, frames: Option<u64>, (wid
 
 /// `comb view` in a build without the viewer.
 #[cfg(not(feature = "view"))]
-fn view(_: GroomArgs, _: Option<PathBuf>, _: Option<u64>, _: (u32, u32), _: Option<String>, _: (bool, bool)) -> anyhow::Result<()> {
+fn view(
+    _: GroomArgs,
+    _: Option<PathBuf>,
+    _: Option<u64>,
+    _: (u32, u32),
+    _: Option<String>,
+    _: (bool, bool),
+) -> anyhow::Result<()> {
     anyhow::bail!("this comb was built without the viewer (cargo feature `view`, on by default; it was built with --no-default-features): rebuild with `cargo build --release` or `--features view`, or use `comb watch` / `comb render` headless")
 }
 
@@ -586,7 +873,11 @@ pub(crate) fn open(args: &GroomArgs) -> anyhow::Result<Input> {
 }
 
 /// Refuse outputs that are not regular files, or that are the groom, its mesh, hair map or curves file, or each other.
-pub(crate) fn check_outputs(outputs: &[Option<&PathBuf>], args: &GroomArgs, loaded: &groom::LoadedGroom) -> anyhow::Result<()> {
+pub(crate) fn check_outputs(
+    outputs: &[Option<&PathBuf>],
+    args: &GroomArgs,
+    loaded: &groom::LoadedGroom,
+) -> anyhow::Result<()> {
     let outputs: Vec<&Path> = outputs.iter().flatten().map(|p| p.as_path()).collect();
     let mut inputs: Vec<(PathBuf, &str)> = args.input.iter().map(|p| (p.clone(), "input groom")).collect();
     inputs.extend(loaded.assets());
@@ -615,17 +906,29 @@ pub(crate) fn bake_scene(input: Input) -> anyhow::Result<Scene> {
     Ok(scene)
 }
 
-
 /// `comb schema` as a table.
 pub fn schema_table() -> String {
-    let mut out = format!("{:<32} {:<18} {:<22} {:<26} {}\n", "field", "type", "default", "range", "description");
+    let mut out = format!(
+        "{:<32} {:<18} {:<22} {:<26} {}\n",
+        "field", "type", "default", "range", "description"
+    );
     for f in schema::fields() {
         let range = match f.range {
-            Some((lo, hi)) => format!("{lo} ..= {hi}{}", if f.unit.is_empty() { String::new() } else { format!(" {}", f.unit) }),
+            Some((lo, hi)) => format!(
+                "{lo} ..= {hi}{}",
+                if f.unit.is_empty() {
+                    String::new()
+                } else {
+                    format!(" {}", f.unit)
+                }
+            ),
             None if !f.choices.is_empty() => f.choices.join(" | "),
             None => String::new(),
         };
-        out += &format!("{:<32} {:<18} {:<22} {:<26} {}\n", f.path, f.ty, f.default, range, f.doc);
+        out += &format!(
+            "{:<32} {:<18} {:<22} {:<26} {}\n",
+            f.path, f.ty, f.default, range, f.doc
+        );
     }
     out
 }
@@ -636,9 +939,22 @@ pub fn schema_markdown() -> String {
     for f in schema::fields() {
         let range = match f.range {
             Some((lo, hi)) => format!("{lo} ..= {hi}"),
-            None => f.choices.iter().map(|c| format!("`{c}`")).collect::<Vec<_>>().join(", "),
+            None => f
+                .choices
+                .iter()
+                .map(|c| format!("`{c}`"))
+                .collect::<Vec<_>>()
+                .join(", "),
         };
-        out += &format!("| `{}` | {} | `{}` | {} | {} | {} |\n", f.path, f.ty.replace('<', "&lt;").replace('>', "&gt;"), f.default.replace('|', "\\|"), range, f.unit, f.doc.replace('|', "\\|"));
+        out += &format!(
+            "| `{}` | {} | `{}` | {} | {} | {} |\n",
+            f.path,
+            f.ty.replace('<', "&lt;").replace('>', "&gt;"),
+            f.default.replace('|', "\\|"),
+            range,
+            f.unit,
+            f.doc.replace('|', "\\|")
+        );
     }
     out
 }
@@ -668,17 +984,28 @@ pub fn schema_json() -> String {
 pub fn check_report(input: &Input, guides: usize) -> String {
     let loaded = input.groom();
     let g = &loaded.groom;
-    let kind = if matches!(input, Input::Baked(..)) { "baked guides" } else { "groom" };
+    let kind = if matches!(input, Input::Baked(..)) {
+        "baked guides"
+    } else {
+        "groom"
+    };
     let strands = guides as u64 * g.strands.drawn_per_guide() as u64;
     let mut out = format!("ok: {} ({kind})\n", loaded.origin.display_name());
     out += &format!("guides:    {guides} x {} control points\n", g.guides.control_points);
     out += &format!("strands:   {strands} ({} per guide)\n", g.strands.per_guide);
-    out += &format!("vertices:  {} ({} per strand)\n", strands * g.strands.vertices as u64, g.strands.vertices);
+    out += &format!(
+        "vertices:  {} ({} per strand)\n",
+        strands * g.strands.vertices as u64,
+        g.strands.vertices
+    );
     let memory = gpu_memory_estimate(g, guides, None);
     let total: u64 = memory.iter().map(|(_, b)| b).sum();
     out += &format!("estimated GPU memory: {:.1} MiB", total as f64 / (1 << 20) as f64);
     if let Some(available) = crate::render::output::available_memory() {
-        out += &format!(" (this machine has {:.1} MiB available)", available as f64 / (1 << 20) as f64);
+        out += &format!(
+            " (this machine has {:.1} MiB available)",
+            available as f64 / (1 << 20) as f64
+        );
     }
     out += "\n";
     for (name, bytes) in memory {

@@ -36,7 +36,11 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[(&Path, &str)]) -> Result<(), 
         _ => false,
     };
     for (i, out) in outputs.iter().enumerate() {
-        if let Some(kind) = std::fs::metadata(out).ok().as_ref().and_then(crate::groom::read::not_regular) {
+        if let Some(kind) = std::fs::metadata(out)
+            .ok()
+            .as_ref()
+            .and_then(crate::groom::read::not_regular)
+        {
             return Err(OutputError::NotRegular(out.to_path_buf(), kind));
         }
         for (input, what) in inputs {
@@ -46,7 +50,10 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[(&Path, &str)]) -> Result<(), 
         }
         for other in &outputs[..i] {
             if same(out, other) || out == other {
-                return Err(OutputError::Collides(out.to_path_buf(), "another output of this command".into()));
+                return Err(OutputError::Collides(
+                    out.to_path_buf(),
+                    "another output of this command".into(),
+                ));
             }
         }
     }
@@ -59,7 +66,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 }
 
 /// Write to `path` atomically through a callback that fills the temp file.
-pub fn write_atomic_with(path: &Path, fill: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>) -> std::io::Result<()> {
+pub fn write_atomic_with(
+    path: &Path,
+    fill: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
+) -> std::io::Result<()> {
     check_outputs(&[path], &[]).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e.to_string()))?;
     let tmp = temp_for(path)?;
     let result = fill_temp(&tmp, fill).and_then(|()| std::fs::rename(&tmp, path));
@@ -122,7 +132,9 @@ fn temp_for(path: &Path) -> std::io::Result<PathBuf> {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let name = path.file_name().ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "output path has no file name"))?;
+    let name = path
+        .file_name()
+        .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "output path has no file name"))?;
     let name = name.to_string_lossy();
     remove_stale(&dir, &name);
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
@@ -154,7 +166,13 @@ fn remove_stale(dir: &Path, name: &str) {
     for entry in entries.flatten() {
         let file = entry.file_name();
         let file = file.to_string_lossy();
-        let Some(pid) = file.strip_prefix(&prefix).and_then(|rest| rest.strip_suffix(".tmp")).and_then(|p| p.parse::<u32>().ok()) else { continue };
+        let Some(pid) = file
+            .strip_prefix(&prefix)
+            .and_then(|rest| rest.strip_suffix(".tmp"))
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
         if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
             let _ = std::fs::remove_file(entry.path());
         }
@@ -224,7 +242,10 @@ mod tests {
         std::fs::write(dir.path().join("new/dir/file"), b"x").unwrap();
         assert!(write_all(&[(&c, b"1"), (&d, b"2")]).is_err());
         assert!(!c.exists(), "the first output is not committed when the second fails");
-        let names: Vec<_> = std::fs::read_dir(dir.path().join("new/dir")).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let names: Vec<_> = std::fs::read_dir(dir.path().join("new/dir"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
         assert_eq!(names, vec![std::ffi::OsString::from("file")], "no temp left: {names:?}");
         write_all(&[(&a, b"1"), (&dir.path().join("x/y/z.txt"), b"2")]).unwrap();
         assert_eq!(std::fs::read(dir.path().join("x/y/z.txt")).unwrap(), b"2");
@@ -252,9 +273,21 @@ mod tests {
         std::fs::write(&input, b"()").unwrap();
         let out = dir.path().join("o.exr");
         assert!(check_outputs(&[&out], &[(&input, "groom")]).is_ok());
-        assert!(matches!(check_outputs(&[Path::new("/dev/null")], &[]), Err(OutputError::NotRegular(_, "a character device"))));
-        assert!(matches!(check_outputs(&[dir.path()], &[]), Err(OutputError::NotRegular(_, "a directory"))));
-        assert!(matches!(check_outputs(&[&input], &[(&input, "groom")]), Err(OutputError::Collides(..))));
-        assert!(matches!(check_outputs(&[&out, &out], &[]), Err(OutputError::Collides(..))));
+        assert!(matches!(
+            check_outputs(&[Path::new("/dev/null")], &[]),
+            Err(OutputError::NotRegular(_, "a character device"))
+        ));
+        assert!(matches!(
+            check_outputs(&[dir.path()], &[]),
+            Err(OutputError::NotRegular(_, "a directory"))
+        ));
+        assert!(matches!(
+            check_outputs(&[&input], &[(&input, "groom")]),
+            Err(OutputError::Collides(..))
+        ));
+        assert!(matches!(
+            check_outputs(&[&out, &out], &[]),
+            Err(OutputError::Collides(..))
+        ));
     }
 }

@@ -40,7 +40,11 @@ pub fn murmur3_32(bytes: &[u8]) -> u32 {
 pub fn id_bits(name: &str) -> u32 {
     let h = murmur3_32(name.as_bytes());
     let exponent = (h >> 23) & 0xff;
-    if exponent == 0 || exponent == 255 { h ^ (1 << 23) } else { h }
+    if exponent == 0 || exponent == 255 {
+        h ^ (1 << 23)
+    } else {
+        h
+    }
 }
 
 /// A layer's key in the metadata: the first 7 hex digits of its name's hash.
@@ -64,7 +68,13 @@ pub const MAX_MANIFEST: usize = 100_000;
 
 /// The Cryptomatte layer `layer` of a deep image whose sample i is named `names[name_of[i]]`, with at most `max_ranks`
 /// ranks (a frame writes as many as its most crowded pixel needs, rounded up to even).
-pub fn matte(layer: &str, deep: &DeepImage, names: &[String], name_of: impl Fn(u32) -> usize, max_ranks: usize) -> Matte {
+pub fn matte(
+    layer: &str,
+    deep: &DeepImage,
+    names: &[String],
+    name_of: impl Fn(u32) -> usize,
+    max_ranks: usize,
+) -> Matte {
     let pixels = deep.offsets.len().saturating_sub(1);
     let ids: Vec<f32> = names.iter().map(|n| f32::from_bits(id_bits(n))).collect();
     // Per pixel: (name index, coverage) summed per name, ranked by coverage (ties: by ID bits, for stable files).
@@ -94,7 +104,13 @@ pub fn matte(layer: &str, deep: &DeepImage, names: &[String], name_of: impl Fn(u
     for set in 0..sets {
         for (c, letter) in ["R", "G", "B", "A"].iter().enumerate() {
             let rank = 2 * set + c / 2;
-            let values = ranked.iter().map(|list| list.get(rank).map_or(0.0, |&(n, cov)| if c % 2 == 0 { ids[n] } else { cov })).collect();
+            let values = ranked
+                .iter()
+                .map(|list| {
+                    list.get(rank)
+                        .map_or(0.0, |&(n, cov)| if c % 2 == 0 { ids[n] } else { cov })
+                })
+                .collect();
             channels.push((format!("{layer}{set:02}.{letter}"), values));
         }
     }
@@ -108,14 +124,36 @@ pub fn matte(layer: &str, deep: &DeepImage, names: &[String], name_of: impl Fn(u
     let mut metadata = vec![
         (format!("cryptomatte/{key}/name"), Attr::Text(layer.to_string())),
         (format!("cryptomatte/{key}/hash"), Attr::Text("MurmurHash3_32".into())),
-        (format!("cryptomatte/{key}/conversion"), Attr::Text("uint32_to_float32".into())),
+        (
+            format!("cryptomatte/{key}/conversion"),
+            Attr::Text("uint32_to_float32".into()),
+        ),
     ];
     let present: Vec<usize> = (0..names.len()).filter(|&n| used[n]).collect();
     if present.len() <= MAX_MANIFEST {
-        let entries: Vec<String> = present.iter().map(|&n| format!("{}:\"{:08x}\"", serde_json::Value::String(names[n].clone()), ids[n].to_bits())).collect();
-        metadata.push((format!("cryptomatte/{key}/manifest"), Attr::Text(format!("{{{}}}", entries.join(",")))));
+        let entries: Vec<String> = present
+            .iter()
+            .map(|&n| {
+                format!(
+                    "{}:\"{:08x}\"",
+                    serde_json::Value::String(names[n].clone()),
+                    ids[n].to_bits()
+                )
+            })
+            .collect();
+        metadata.push((
+            format!("cryptomatte/{key}/manifest"),
+            Attr::Text(format!("{{{}}}", entries.join(","))),
+        ));
     }
-    let part = Part { name: layer.to_string(), width: deep.width, height: deep.height, channels, half: false, metadata: super::exr::Metadata(metadata) };
+    let part = Part {
+        name: layer.to_string(),
+        width: deep.width,
+        height: deep.height,
+        channels,
+        half: false,
+        metadata: super::exr::Metadata(metadata),
+    };
     Matte { part, ranks, truncated }
 }
 
@@ -139,13 +177,50 @@ mod tests {
     #[test]
     fn coverage_sums_to_alpha_and_ranks_fit_the_crowded_pixel() {
         let mut deep = DeepImage::with_capacity(1, 1, 3);
-        deep.push_pixel(&[Sample { z: 1.0, rgba: [0.1, 0.1, 0.1, 0.5], strand: 0 }, Sample { z: 2.0, rgba: [0.1, 0.1, 0.1, 0.5], strand: 1 }, Sample { z: 3.0, rgba: [0.2, 0.2, 0.2, 1.0], strand: SCALP }]);
+        deep.push_pixel(&[
+            Sample {
+                z: 1.0,
+                rgba: [0.1, 0.1, 0.1, 0.5],
+                strand: 0,
+            },
+            Sample {
+                z: 2.0,
+                rgba: [0.1, 0.1, 0.1, 0.5],
+                strand: 1,
+            },
+            Sample {
+                z: 3.0,
+                rgba: [0.2, 0.2, 0.2, 1.0],
+                strand: SCALP,
+            },
+        ]);
         let names = vec!["guide_0".to_string(), "guide_1".to_string(), "scalp".to_string()];
-        let m = matte("crypto_guide", &deep, &names, |s| if s == SCALP { 2 } else { s as usize }, 16);
+        let m = matte(
+            "crypto_guide",
+            &deep,
+            &names,
+            |s| if s == SCALP { 2 } else { s as usize },
+            16,
+        );
         assert_eq!(m.ranks, 4);
-        let cov: f32 = m.part.channels.iter().filter(|(n, _)| n.ends_with(".G") || n.ends_with(".A")).map(|(_, v)| v[0]).sum();
+        let cov: f32 = m
+            .part
+            .channels
+            .iter()
+            .filter(|(n, _)| n.ends_with(".G") || n.ends_with(".A"))
+            .map(|(_, v)| v[0])
+            .sum();
         assert!((cov - deep.flatten()[3]).abs() < 1e-6, "{cov}");
-        assert_eq!(m.part.channels[0].1[0].to_bits(), id_bits("guide_0"), "rank 0 is the front strand (coverage 0.5)");
-        assert!(m.part.metadata.0.iter().any(|(k, v)| k.ends_with("/manifest") && matches!(v, Attr::Text(t) if t.contains("\"scalp\""))));
+        assert_eq!(
+            m.part.channels[0].1[0].to_bits(),
+            id_bits("guide_0"),
+            "rank 0 is the front strand (coverage 0.5)"
+        );
+        assert!(m
+            .part
+            .metadata
+            .0
+            .iter()
+            .any(|(k, v)| k.ends_with("/manifest") && matches!(v, Attr::Text(t) if t.contains("\"scalp\""))));
     }
 }

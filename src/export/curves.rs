@@ -13,13 +13,33 @@ pub fn strands_as_baked(scene: &Scene) -> baked::Baked {
     let roots: Vec<glam::Vec3> = (0..strands.count()).map(|s| strands.strand(s)[0]).collect();
     let guides = GuideSet {
         control_points: strands.vertices,
-        normals: (0..strands.count()).map(|s| scene.guides.normals[s / per.max(1)]).collect(),
+        normals: (0..strands.count())
+            .map(|s| scene.guides.normals[s / per.max(1)])
+            .collect(),
         uvs: strands.root_uv.clone(),
-        lengths: (0..strands.count()).map(|s| scene.guides.lengths[s / per.max(1)]).collect(),
+        lengths: (0..strands.count())
+            .map(|s| scene.guides.lengths[s / per.max(1)])
+            .collect(),
         roots,
-        radius: if scene.guides.radius.is_empty() { vec![] } else { strands.radius.clone() },
-        color: if scene.guides.color.is_empty() { vec![] } else { (0..strands.count()).map(|s| scene.guides.color[s / per.max(1)]).collect() },
-        group: if scene.guides.group.is_empty() { vec![] } else { (0..strands.count()).map(|s| scene.guides.group[s / per.max(1)]).collect() },
+        radius: if scene.guides.radius.is_empty() {
+            vec![]
+        } else {
+            strands.radius.clone()
+        },
+        color: if scene.guides.color.is_empty() {
+            vec![]
+        } else {
+            (0..strands.count())
+                .map(|s| scene.guides.color[s / per.max(1)])
+                .collect()
+        },
+        group: if scene.guides.group.is_empty() {
+            vec![]
+        } else {
+            (0..strands.count())
+                .map(|s| scene.guides.group[s / per.max(1)])
+                .collect()
+        },
         points: strands.positions,
         blend: None,
     };
@@ -41,11 +61,17 @@ pub fn guide_curves(scene: &Scene) -> Curves {
     Curves {
         vertex_counts: vec![n as u32; set.count()],
         points: set.points.clone(),
-        widths: (0..set.count()).flat_map(|i| taper(set.radius_of(i, g.strands.radius), n)).collect(),
-        colors: (0..set.count()).map(|i| set.color.get(i).copied().unwrap_or(base)).collect(),
+        widths: (0..set.count())
+            .flat_map(|i| taper(set.radius_of(i, g.strands.radius), n))
+            .collect(),
+        colors: (0..set.count())
+            .map(|i| set.color.get(i).copied().unwrap_or(base))
+            .collect(),
         root_uvs: set.uvs.clone(),
         guide: vec![true; set.count()],
-        group: (0..set.count()).map(|i| set.group.get(i).copied().unwrap_or(0)).collect(),
+        group: (0..set.count())
+            .map(|i| set.group.get(i).copied().unwrap_or(0))
+            .collect(),
         closest: vec![],
         weights: vec![],
     }
@@ -60,7 +86,10 @@ pub fn strand_curves(scene: &Scene) -> Curves {
     let strands = interpolate::interpolate(set, &params);
     let (v, per) = (strands.vertices as usize, params.strands_per_guide.max(1) as usize);
     let imported = |s: usize| set.color.get(s / per).copied();
-    let blended = set.blend.as_deref().filter(|_| params.mode == crate::groom::schema::StrandMode::Blend);
+    let blended = set
+        .blend
+        .as_deref()
+        .filter(|_| params.mode == crate::groom::schema::StrandMode::Blend);
     Curves {
         vertex_counts: vec![v as u32; strands.count()],
         widths: strands.radius.iter().flat_map(|&r| taper(r, v)).collect(),
@@ -68,11 +97,15 @@ pub fn strand_curves(scene: &Scene) -> Curves {
             .variation
             .iter()
             .enumerate()
-            .map(|(s, &f)| imported(s).unwrap_or_else(|| color::strand_color(g.strands.color, g.strands.color_variation, f)))
+            .map(|(s, &f)| {
+                imported(s).unwrap_or_else(|| color::strand_color(g.strands.color, g.strands.color_variation, f))
+            })
             .collect(),
         root_uvs: strands.root_uv.clone(),
         guide: (0..strands.count()).map(|s| s % per == 0).collect(),
-        group: (0..strands.count()).map(|s| set.group.get(s / per).copied().unwrap_or(0)).collect(),
+        group: (0..strands.count())
+            .map(|s| set.group.get(s / per).copied().unwrap_or(0))
+            .collect(),
         closest: blended.map_or_else(Vec::new, |b| b.guides.clone()),
         weights: blended.map_or_else(Vec::new, |b| b.weights.clone()),
         points: strands.positions,

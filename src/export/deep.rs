@@ -48,7 +48,14 @@ impl DeepImage {
     pub fn with_capacity(width: u32, height: u32, samples: usize) -> DeepImage {
         let mut offsets = Vec::with_capacity(width as usize * height as usize + 1);
         offsets.push(0);
-        DeepImage { width, height, offsets, z: Vec::with_capacity(samples), rgba: Vec::with_capacity(samples), strand: Vec::with_capacity(samples) }
+        DeepImage {
+            width,
+            height,
+            offsets,
+            z: Vec::with_capacity(samples),
+            rgba: Vec::with_capacity(samples),
+            strand: Vec::with_capacity(samples),
+        }
     }
 
     /// Append the next pixel's samples, already sorted nearest first (a stable sort: equal depths keep their order).
@@ -61,7 +68,11 @@ impl DeepImage {
             while j < samples.len() && samples[j].z == samples[i].z {
                 j += 1;
             }
-            let s = if j - i == 1 { samples[i] } else { merge_coincident(&samples[i..j]) };
+            let s = if j - i == 1 {
+                samples[i]
+            } else {
+                merge_coincident(&samples[i..j])
+            };
             self.z.push(s.z);
             self.rgba.push(s.rgba);
             self.strand.push(s.strand);
@@ -106,7 +117,10 @@ impl DeepImage {
 /// Coincident point samples merged into one ("Interpreting OpenEXR Deep Pixels", merging coincident samples): alpha
 /// 1 - prod(1 - a_i); colour the optical-depth-weighted sum, or the mean of the opaque ones when any is opaque.
 fn merge_coincident(samples: &[Sample]) -> Sample {
-    let keep = samples.iter().copied().fold(samples[0], |best, s| if s.rgba[3] > best.rgba[3] { s } else { best });
+    let keep = samples
+        .iter()
+        .copied()
+        .fold(samples[0], |best, s| if s.rgba[3] > best.rgba[3] { s } else { best });
     let opaque: Vec<&Sample> = samples.iter().filter(|s| s.rgba[3] >= 1.0).collect();
     let mut rgba = [0.0f32; 4];
     if !opaque.is_empty() {
@@ -136,7 +150,11 @@ fn merge_coincident(samples: &[Sample]) -> Sample {
         }
         rgba[3] = a as f32;
     }
-    Sample { z: samples[0].z, rgba, strand: keep.strand }
+    Sample {
+        z: samples[0].z,
+        rgba,
+        strand: keep.strand,
+    }
 }
 
 /// The compression attribute's code.
@@ -179,7 +197,10 @@ fn rle(data: &[u8]) -> Vec<u8> {
         }
         // Literals up to the next run of three (or 127 bytes).
         let start = i;
-        while i < data.len() && i - start < 127 && !(i + 2 < data.len() && data[i] == data[i + 1] && data[i + 1] == data[i + 2]) {
+        while i < data.len()
+            && i - start < 127
+            && !(i + 2 < data.len() && data[i] == data[i + 1] && data[i + 1] == data[i + 2])
+        {
             i += 1;
         }
         out.push((-((i - start) as i32)) as i8 as u8);
@@ -196,7 +217,11 @@ fn pack(raw: &[u8], c: DeepCompression) -> Vec<u8> {
         DeepCompression::Rle => rle(&predict(raw)),
         DeepCompression::Zips => miniz_oxide::deflate::compress_to_vec_zlib(&predict(raw), 4),
     };
-    if packed.len() < raw.len() { packed } else { raw.to_vec() }
+    if packed.len() < raw.len() {
+        packed
+    } else {
+        raw.to_vec()
+    }
 }
 
 /// Channels of the deep file in OpenEXR's (alphabetical) order: name, pixel type (1 half, 2 float).
@@ -220,11 +245,20 @@ fn ints(values: &[i32]) -> Vec<u8> {
 pub fn encode(img: &DeepImage, compression: DeepCompression, metadata: &Metadata) -> Result<Vec<u8>, ExrError> {
     let (w, h) = (img.width as usize, img.height as usize);
     if img.offsets.len() != w * h + 1 || img.rgba.len() != img.z.len() {
-        return Err(ExrError::Size("deep".into(), img.offsets.len().saturating_sub(1), w * h));
+        return Err(ExrError::Size(
+            "deep".into(),
+            img.offsets.len().saturating_sub(1),
+            w * h,
+        ));
     }
-    let bad = img.z.iter().filter(|v| !v.is_finite()).count() + img.rgba.iter().flatten().filter(|v| !v.is_finite()).count();
+    let bad =
+        img.z.iter().filter(|v| !v.is_finite()).count() + img.rgba.iter().flatten().filter(|v| !v.is_finite()).count();
     if bad > 0 {
-        return Err(ExrError::NotFinite { part: "deep".into(), channel: "Z/RGBA".into(), count: bad });
+        return Err(ExrError::NotFinite {
+            part: "deep".into(),
+            channel: "Z/RGBA".into(),
+            count: bad,
+        });
     }
     // One scanline per chunk: what all three deep compressions use.
     let lines = 1;
@@ -244,24 +278,44 @@ pub fn encode(img: &DeepImage, compression: DeepCompression, metadata: &Metadata
     }
     chlist.push(0);
     attribute(&mut header, "channels", "chlist", &chlist);
-    attribute(&mut header, "compression", "compression", &[compression_code(compression)]);
+    attribute(
+        &mut header,
+        "compression",
+        "compression",
+        &[compression_code(compression)],
+    );
     let window = ints(&[0, 0, w as i32 - 1, h as i32 - 1]);
     attribute(&mut header, "dataWindow", "box2i", &window);
     attribute(&mut header, "displayWindow", "box2i", &window);
     attribute(&mut header, "lineOrder", "lineOrder", &[0]);
     attribute(&mut header, "pixelAspectRatio", "float", &1.0f32.to_le_bytes());
-    attribute(&mut header, "screenWindowCenter", "v2f", &[0.0f32.to_le_bytes(), 0.0f32.to_le_bytes()].concat());
+    attribute(
+        &mut header,
+        "screenWindowCenter",
+        "v2f",
+        &[0.0f32.to_le_bytes(), 0.0f32.to_le_bytes()].concat(),
+    );
     attribute(&mut header, "screenWindowWidth", "float", &1.0f32.to_le_bytes());
     attribute(&mut header, "type", "string", b"deepscanline");
     attribute(&mut header, "version", "int", &ints(&[1]));
     attribute(&mut header, "chunkCount", "int", &ints(&[chunks as i32]));
-    attribute(&mut header, "maxSamplesPerPixel", "int", &ints(&[img.max_samples() as i32]));
+    attribute(
+        &mut header,
+        "maxSamplesPerPixel",
+        "int",
+        &ints(&[img.max_samples() as i32]),
+    );
     for (name, value) in &metadata.0 {
         match value {
             Attr::Text(t) => attribute(&mut header, name, "string", t.as_bytes()),
             Attr::F32(v) => attribute(&mut header, name, "float", &v.to_le_bytes()),
             Attr::I32(v) => attribute(&mut header, name, "int", &v.to_le_bytes()),
-            Attr::M44(m) => attribute(&mut header, name, "m44f", &m.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>()),
+            Attr::M44(m) => attribute(
+                &mut header,
+                name,
+                "m44f",
+                &m.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>(),
+            ),
         }
     }
     header.push(0);
@@ -270,7 +324,9 @@ pub fn encode(img: &DeepImage, compression: DeepCompression, metadata: &Metadata
     let encode_chunk = |c: usize| -> Vec<u8> {
         let (y0, y1) = (c * lines, ((c + 1) * lines).min(h));
         let (first, last) = (img.offsets[y0 * w], img.offsets[y1 * w]);
-        let table: Vec<u8> = (y0 * w..y1 * w).flat_map(|p| ((img.offsets[p + 1] - first) as i32).to_le_bytes()).collect();
+        let table: Vec<u8> = (y0 * w..y1 * w)
+            .flat_map(|p| ((img.offsets[p + 1] - first) as i32).to_le_bytes())
+            .collect();
         let n = (last - first) as usize;
         let mut data = Vec::with_capacity(n * 16);
         for y in y0..y1 {
@@ -285,7 +341,11 @@ pub fn encode(img: &DeepImage, compression: DeepCompression, metadata: &Metadata
                             "G" => 1,
                             _ => 0,
                         };
-                        data.extend(img.rgba[a..b].iter().flat_map(|p| half::f16::from_f32(p[k]).to_le_bytes()));
+                        data.extend(
+                            img.rgba[a..b]
+                                .iter()
+                                .flat_map(|p| half::f16::from_f32(p[k]).to_le_bytes()),
+                        );
                     }
                 }
             }
@@ -336,17 +396,27 @@ mod tests {
     #[test]
     fn flatten_composites_front_to_back_and_coincident_samples_merge_to_the_same_alpha() {
         let mut img = DeepImage::with_capacity(2, 1, 4);
-        img.push_pixel(&[s(1.0, [0.25, 0.0, 0.0, 0.5], 0), s(2.0, [0.0, 0.5, 0.0, 0.5], 1), s(3.0, [0.1, 0.1, 0.1, 1.0], SCALP)]);
+        img.push_pixel(&[
+            s(1.0, [0.25, 0.0, 0.0, 0.5], 0),
+            s(2.0, [0.0, 0.5, 0.0, 0.5], 1),
+            s(3.0, [0.1, 0.1, 0.1, 1.0], SCALP),
+        ]);
         img.push_pixel(&[s(1.0, [0.2, 0.0, 0.0, 0.4], 3), s(1.0, [0.0, 0.3, 0.0, 0.6], 4)]);
         let flat = img.flatten();
-        assert_eq!(&flat[..4], &[0.25 + 0.5 * 0.0 + 0.25 * 0.1, 0.25 + 0.25 * 0.1, 0.025, 1.0]);
+        assert_eq!(
+            &flat[..4],
+            &[0.25 + 0.5 * 0.0 + 0.25 * 0.1, 0.25 + 0.25 * 0.1, 0.025, 1.0]
+        );
         assert_eq!(img.pixel(1).len(), 1, "coincident samples merged");
         let merged = img.rgba[img.pixel(1).start];
         assert!((merged[3] - (1.0 - 0.6 * 0.4)).abs() < 1e-6, "{merged:?}");
         assert_eq!(img.strand[img.pixel(1).start], 4, "the larger alpha's strand");
         // The merge sits between the two orders of "over".
         let (ab, ba): (f32, f32) = (0.2 + 0.6 * 0.0, 0.0 + 0.4 * 0.2);
-        assert!(merged[0] <= ab.max(ba) + 1e-6 && merged[0] >= ab.min(ba) - 1e-6, "{merged:?}");
+        assert!(
+            merged[0] <= ab.max(ba) + 1e-6 && merged[0] >= ab.min(ba) - 1e-6,
+            "{merged:?}"
+        );
     }
 
     #[test]
@@ -366,7 +436,9 @@ mod tests {
             }
             out
         };
-        let raw: Vec<u8> = (0..1000u32).map(|i| if i % 300 < 200 { 7 } else { (i * 31 % 251) as u8 }).collect();
+        let raw: Vec<u8> = (0..1000u32)
+            .map(|i| if i % 300 < 200 { 7 } else { (i * 31 % 251) as u8 })
+            .collect();
         assert_eq!(unrle(&rle(&raw)), raw);
         let t = predict(&raw);
         // Undo: prefix sums, then interleave the halves.
@@ -375,7 +447,9 @@ mod tests {
             u[i] = (u[i - 1] as i32 + u[i] as i32 - 128) as u8;
         }
         let half = raw.len().div_ceil(2);
-        let back: Vec<u8> = (0..raw.len()).map(|i| if i % 2 == 0 { u[i / 2] } else { u[half + i / 2] }).collect();
+        let back: Vec<u8> = (0..raw.len())
+            .map(|i| if i % 2 == 0 { u[i / 2] } else { u[half + i / 2] })
+            .collect();
         assert_eq!(back, raw);
     }
 
@@ -383,6 +457,9 @@ mod tests {
     fn non_finite_samples_are_refused() {
         let mut img = DeepImage::with_capacity(1, 1, 1);
         img.push_pixel(&[s(f32::NAN, [0.0; 4], 0)]);
-        assert!(matches!(encode(&img, DeepCompression::Zips, &Metadata::default()), Err(ExrError::NotFinite { .. })));
+        assert!(matches!(
+            encode(&img, DeepCompression::Zips, &Metadata::default()),
+            Err(ExrError::NotFinite { .. })
+        ));
     }
 }

@@ -36,7 +36,12 @@ impl Part {
             name: name.to_string(),
             width,
             height,
-            channels: vec![(named("R"), channel(0)), (named("G"), channel(1)), (named("B"), channel(2)), (named("A"), channel(3))],
+            channels: vec![
+                (named("R"), channel(0)),
+                (named("G"), channel(1)),
+                (named("B"), channel(2)),
+                (named("A"), channel(3)),
+            ],
             half,
             metadata: Metadata::default(),
         }
@@ -44,7 +49,14 @@ impl Part {
 
     /// A single-channel part (channel `name.channel`).
     pub fn single(name: &str, width: u32, height: u32, channel: &str, values: Vec<f32>, half: bool) -> Part {
-        Part { name: name.to_string(), width, height, channels: vec![(format!("{name}.{channel}"), values)], half, metadata: Metadata::default() }
+        Part {
+            name: name.to_string(),
+            width,
+            height,
+            channels: vec![(format!("{name}.{channel}"), values)],
+            half,
+            metadata: Metadata::default(),
+        }
     }
 }
 
@@ -80,7 +92,14 @@ impl Metadata {
     /// Into a part's header: OpenEXR's standard attributes (worldToCamera, worldToNDC, near, far, software) in their
     /// typed fields, the rest as custom attributes.
     fn apply(&self, header: &mut LayerAttributes) -> std::result::Result<(), ExrError> {
-        let text = |s: &str| Text::new_or_none(s).ok_or_else(|| ExrError::Encode(format!("attribute text `{}` is not ASCII", s.chars().take(40).collect::<String>())));
+        let text = |s: &str| {
+            Text::new_or_none(s).ok_or_else(|| {
+                ExrError::Encode(format!(
+                    "attribute text `{}` is not ASCII",
+                    s.chars().take(40).collect::<String>()
+                ))
+            })
+        };
         for (name, value) in &self.0 {
             match (name.as_str(), value) {
                 ("worldToCamera", Attr::M44(m)) => header.world_to_camera = Some(*m),
@@ -136,8 +155,15 @@ pub fn encode(parts: &[Part]) -> std::result::Result<(Vec<u8>, Vec<String>), Exr
 /// [`encode`], with `metadata` in every part's header (a frame range adds its "finished" marker, farm::sequence, which a
 /// reader checks without trusting the file's name). `parallel` compresses blocks on a thread pool (the bytes are the same
 /// either way); a frame range encodes on one thread beside the next frame's render.
-pub fn encode_with(parts: &[Part], metadata: &Metadata, parallel: bool) -> std::result::Result<(Vec<u8>, Vec<String>), ExrError> {
-    let display = parts.first().map(|p| Vec2(p.width as usize, p.height as usize)).unwrap_or(Vec2(1, 1));
+pub fn encode_with(
+    parts: &[Part],
+    metadata: &Metadata,
+    parallel: bool,
+) -> std::result::Result<(Vec<u8>, Vec<String>), ExrError> {
+    let display = parts
+        .first()
+        .map(|p| Vec2(p.width as usize, p.height as usize))
+        .unwrap_or(Vec2(1, 1));
     let mut warnings = Vec::new();
     let mut layers = Vec::new();
     for part in parts {
@@ -150,13 +176,20 @@ pub fn encode_with(parts: &[Part], metadata: &Metadata, parallel: bool) -> std::
             }
             let bad = values.iter().filter(|v| !v.is_finite()).count();
             if bad > 0 {
-                return Err(ExrError::NotFinite { part: part.name.clone(), channel: name.clone(), count: bad });
+                return Err(ExrError::NotFinite {
+                    part: part.name.clone(),
+                    channel: name.clone(),
+                    count: bad,
+                });
             }
             let samples = if part.half {
                 let max = f16::MAX.to_f32();
                 let clamped = values.iter().filter(|v| v.abs() > max).count();
                 if clamped > 0 {
-                    warnings.push(format!("{}.{name}: {clamped} values beyond the half range were clamped to +-{max}", part.name));
+                    warnings.push(format!(
+                        "{}.{name}: {clamped} values beyond the half range were clamped to +-{max}",
+                        part.name
+                    ));
                 }
                 FlatSamples::F16(values.iter().map(|v| f16::from_f32(v.clamp(-max, max))).collect())
             } else {
@@ -167,13 +200,20 @@ pub fn encode_with(parts: &[Part], metadata: &Metadata, parallel: bool) -> std::
         let mut header = LayerAttributes::named(part.name.as_str());
         metadata.apply(&mut header)?;
         part.metadata.apply(&mut header)?;
-        layers.push(Layer::new(size, header, Encoding::SMALL_LOSSLESS, AnyChannels::sort(channels)));
+        layers.push(Layer::new(
+            size,
+            header,
+            Encoding::SMALL_LOSSLESS,
+            AnyChannels::sort(channels),
+        ));
     }
     let image = Image::from_layers(ImageAttributes::new(IntegerBounds::from_dimensions(display)), layers);
     let mut bytes = std::io::Cursor::new(Vec::new());
     let writer = image.write();
     let writer = if parallel { writer } else { writer.non_parallel() };
-    writer.to_buffered(&mut bytes).map_err(|e| ExrError::Encode(e.to_string()))?;
+    writer
+        .to_buffered(&mut bytes)
+        .map_err(|e| ExrError::Encode(e.to_string()))?;
     let mut bytes = bytes.into_inner();
     sort_header_attributes(&mut bytes).map_err(ExrError::Encode)?;
     Ok((bytes, warnings))
@@ -184,7 +224,13 @@ pub fn encode_with(parts: &[Part], metadata: &Metadata, parallel: bool) -> std::
 /// headers keep their length, so the offset tables after them stay right.
 fn sort_header_attributes(bytes: &mut [u8]) -> std::result::Result<(), String> {
     let multipart = bytes.len() >= 8 && u32::from_le_bytes([bytes[4], bytes[5], bytes[6], bytes[7]]) & 0x1000 != 0;
-    let cstr = |b: &[u8], at: usize| b[at..].iter().position(|&c| c == 0).map(|n| at + n).ok_or("unterminated header string");
+    let cstr = |b: &[u8], at: usize| {
+        b[at..]
+            .iter()
+            .position(|&c| c == 0)
+            .map(|n| at + n)
+            .ok_or("unterminated header string")
+    };
     let mut at = 8;
     loop {
         // One header: attributes until an empty name.
@@ -194,7 +240,13 @@ fn sort_header_attributes(bytes: &mut [u8]) -> std::result::Result<(), String> {
             let name_end = cstr(bytes, at)?;
             let type_end = cstr(bytes, name_end + 1)?;
             let size_at = type_end + 1;
-            let size = i32::from_le_bytes(bytes.get(size_at..size_at + 4).ok_or("truncated header")?.try_into().expect("4 bytes"));
+            let size = i32::from_le_bytes(
+                bytes
+                    .get(size_at..size_at + 4)
+                    .ok_or("truncated header")?
+                    .try_into()
+                    .expect("4 bytes"),
+            );
             let end = size_at + 4 + usize::try_from(size).map_err(|_| "negative attribute size")?;
             if end > bytes.len() {
                 return Err("truncated header".into());
@@ -238,30 +290,47 @@ pub fn png_preview(width: u32, height: u32, rgba: &[f32]) -> std::result::Result
         return Err("preview size mismatch".into());
     }
     let mut out = Vec::new();
-    PngEncoder::new_with_quality(&mut out, CompressionType::Fast, FilterType::Adaptive).write_image(&pixels, width, height, image::ExtendedColorType::Rgb8).map_err(|e| e.to_string())?;
+    PngEncoder::new_with_quality(&mut out, CompressionType::Fast, FilterType::Adaptive)
+        .write_image(&pixels, width, height, image::ExtendedColorType::Rgb8)
+        .map_err(|e| e.to_string())?;
     Ok(out)
 }
 
 /// Every part, every flat pixel and every attribute of an EXR in memory (a truncated or corrupt file fails).
 fn decode(bytes: &[u8]) -> exr::error::Result<Image<Layers<AnyChannels<FlatSamples>>>> {
-    read().no_deep_data().largest_resolution_level().all_channels().all_layers().all_attributes().from_buffered(std::io::Cursor::new(bytes))
+    read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .all_layers()
+        .all_attributes()
+        .from_buffered(std::io::Cursor::new(bytes))
 }
 
 /// Decode a whole EXR from memory (every part, every pixel: a truncated or corrupt file fails) and return the text
 /// attribute `name` of its first part, if it has one.
 pub fn decode_tag(bytes: &[u8], name: &str) -> std::result::Result<Option<String>, ExrError> {
     let image = decode(bytes).map_err(|e| ExrError::Read(e.to_string()))?;
-    let first = image.layer_data.first().ok_or_else(|| ExrError::Read("no parts".into()))?;
-    Ok(first.attributes.other.iter().find(|(k, _)| k.to_string() == name).and_then(|(_, v)| match v {
-        AttributeValue::Text(t) => Some(t.to_string()),
-        _ => None,
-    }))
+    let first = image
+        .layer_data
+        .first()
+        .ok_or_else(|| ExrError::Read("no parts".into()))?;
+    Ok(first
+        .attributes
+        .other
+        .iter()
+        .find(|(k, _)| k.to_string() == name)
+        .and_then(|(_, v)| match v {
+            AttributeValue::Text(t) => Some(t.to_string()),
+            _ => None,
+        }))
 }
 
 /// Read every part of an EXR file (any channels, flat samples) as f32 parts.
 pub fn read_parts(path: &std::path::Path) -> std::result::Result<(u32, u32, Vec<Part>), ExrError> {
     // A regular file, capped (never a FIFO or a device), then decoded from memory.
-    let bytes = crate::groom::read::read_regular(path, crate::groom::read::MAX_EXR_BYTES).map_err(|e| ExrError::Read(format!("{}: {e}", path.display())))?;
+    let bytes = crate::groom::read::read_regular(path, crate::groom::read::MAX_EXR_BYTES)
+        .map_err(|e| ExrError::Read(format!("{}: {e}", path.display())))?;
     let image = decode(&bytes).map_err(|e| ExrError::Read(format!("{}: {e}", path.display())))?;
     let mut size = (0u32, 0u32);
     let parts = image
@@ -273,11 +342,25 @@ pub fn read_parts(path: &std::path::Path) -> std::result::Result<(u32, u32, Vec<
                 size = (layer.size.width() as u32, layer.size.height() as u32);
             }
             Part {
-                name: layer.attributes.layer_name.as_ref().map(|n| n.to_string()).unwrap_or_else(|| format!("part{i}")),
+                name: layer
+                    .attributes
+                    .layer_name
+                    .as_ref()
+                    .map(|n| n.to_string())
+                    .unwrap_or_else(|| format!("part{i}")),
                 width: layer.size.width() as u32,
                 height: layer.size.height() as u32,
-                channels: layer.channel_data.list.iter().map(|c| (c.name.to_string(), c.sample_data.values_as_f32().collect())).collect(),
-                half: layer.channel_data.list.iter().all(|c| matches!(c.sample_data, FlatSamples::F16(_))),
+                channels: layer
+                    .channel_data
+                    .list
+                    .iter()
+                    .map(|c| (c.name.to_string(), c.sample_data.values_as_f32().collect()))
+                    .collect(),
+                half: layer
+                    .channel_data
+                    .list
+                    .iter()
+                    .all(|c| matches!(c.sample_data, FlatSamples::F16(_))),
                 metadata: Metadata::default(),
             }
         })
@@ -304,16 +387,28 @@ pub struct ChannelError {
 pub fn compare(a: &[Part], b: &[Part], only: Option<&str>) -> std::result::Result<Vec<ChannelError>, String> {
     let mut out = Vec::new();
     for pa in a.iter().filter(|p| only.is_none_or(|o| o == p.name)) {
-        let Some(pb) = b.iter().find(|p| p.name == pa.name) else { continue };
+        let Some(pb) = b.iter().find(|p| p.name == pa.name) else {
+            continue;
+        };
         for (name, va) in &pa.channels {
-            let Some((_, vb)) = pb.channels.iter().find(|(n, _)| n == name) else { continue };
+            let Some((_, vb)) = pb.channels.iter().find(|(n, _)| n == name) else {
+                continue;
+            };
             if va.len() != vb.len() {
-                return Err(format!("{}.{name}: {} vs {} pixels (sizes differ)", pa.name, va.len(), vb.len()));
+                return Err(format!(
+                    "{}.{name}: {} vs {} pixels (sizes differ)",
+                    pa.name,
+                    va.len(),
+                    vb.len()
+                ));
             }
             for (side, v) in [("first", va), ("second", vb)] {
                 let bad = v.iter().filter(|x| !x.is_finite()).count();
                 if bad > 0 {
-                    return Err(format!("{}.{name} in the {side} image holds {bad} NaN or infinite values: no error can be measured", pa.name));
+                    return Err(format!(
+                        "{}.{name} in the {side} image holds {bad} NaN or infinite values: no error can be measured",
+                        pa.name
+                    ));
                 }
             }
             let (mut sq, mut max) = (0.0f64, 0.0f64);

@@ -43,7 +43,10 @@ mod tests {
         assert!(first.starts_with("# Doc\n\ntext\n\n"), "{first}");
         assert_eq!(find(&first, "gt"), Some(s("A").trim_end()));
         let second = splice(&format!("{first}\n## After\n"), "gt", &s("B"));
-        assert!(second.contains("\nB\n") && !second.contains("\nA\n") && second.contains("## After"), "{second}");
+        assert!(
+            second.contains("\nB\n") && !second.contains("\nA\n") && second.contains("## After"),
+            "{second}"
+        );
         assert_eq!(find("no section", "gt"), None);
     }
 }

@@ -69,7 +69,11 @@ pub struct StageInfo {
 fn f(x: f32) -> String {
     // Shortest round-trip representation; USD parses it back exactly.
     let s = format!("{x}");
-    if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") { s } else { format!("{s}.0") }
+    if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") {
+        s
+    } else {
+        format!("{s}.0")
+    }
 }
 
 /// Render a `.usda` stage as text: the curves, and the shot around them when given.
@@ -78,7 +82,11 @@ pub fn to_usda(curves: &Curves, info: &StageInfo, shot: Option<&Shot>) -> String
     let _ = writeln!(s, "#usda 1.0");
     let _ = writeln!(s, "(");
     let _ = writeln!(s, "    defaultPrim = \"Groom\"");
-    let _ = writeln!(s, "    doc = \"{}\"", info.doc.replace('\\', "\\\\").replace('"', "\\\""));
+    let _ = writeln!(
+        s,
+        "    doc = \"{}\"",
+        info.doc.replace('\\', "\\\\").replace('"', "\\\"")
+    );
     let _ = writeln!(s, "    metersPerUnit = {}", info.meters_per_unit);
     let _ = writeln!(s, "    upAxis = \"Y\"");
     let _ = writeln!(s, ")");
@@ -89,26 +97,70 @@ pub fn to_usda(curves: &Curves, info: &StageInfo, shot: Option<&Shot>) -> String
     let _ = writeln!(s, "        uniform token basis = \"catmullRom\"");
     let _ = writeln!(s, "        uniform token wrap = \"pinned\"");
     let join = |items: Vec<String>| items.join(", ");
-    let _ = writeln!(s, "        int[] curveVertexCounts = [{}]", join(curves.vertex_counts.iter().map(|c| c.to_string()).collect()));
-    let _ = writeln!(s, "        point3f[] points = [{}]", join(curves.points.iter().map(|p| format!("({}, {}, {})", f(p.x), f(p.y), f(p.z))).collect()));
+    let _ = writeln!(
+        s,
+        "        int[] curveVertexCounts = [{}]",
+        join(curves.vertex_counts.iter().map(|c| c.to_string()).collect())
+    );
+    let _ = writeln!(
+        s,
+        "        point3f[] points = [{}]",
+        join(
+            curves
+                .points
+                .iter()
+                .map(|p| format!("({}, {}, {})", f(p.x), f(p.y), f(p.z)))
+                .collect()
+        )
+    );
     // Extent as UsdGeom.BasisCurves.ComputeExtent has it: points padded by half the widest width.
     let pad = curves.widths.iter().fold(0.0f32, |m, w| m.max(*w)) * 0.5;
     let (lo, hi) = bounds(&curves.points);
     let (lo, hi) = (lo - pad, hi + pad);
-    let _ = writeln!(s, "        float3[] extent = [({}, {}, {}), ({}, {}, {})]", f(lo.x), f(lo.y), f(lo.z), f(hi.x), f(hi.y), f(hi.z));
-    let _ = writeln!(s, "        float[] widths = [{}] (\n            interpolation = \"vertex\"\n        )", join(curves.widths.iter().map(|w| f(*w)).collect()));
+    let _ = writeln!(
+        s,
+        "        float3[] extent = [({}, {}, {}), ({}, {}, {})]",
+        f(lo.x),
+        f(lo.y),
+        f(lo.z),
+        f(hi.x),
+        f(hi.y),
+        f(hi.z)
+    );
+    let _ = writeln!(
+        s,
+        "        float[] widths = [{}] (\n            interpolation = \"vertex\"\n        )",
+        join(curves.widths.iter().map(|w| f(*w)).collect())
+    );
     let _ = writeln!(
         s,
         "        color3f[] primvars:displayColor = [{}] (\n            interpolation = \"uniform\"\n        )",
-        join(curves.colors.iter().map(|c| format!("({}, {}, {})", f(c.x), f(c.y), f(c.z))).collect())
+        join(
+            curves
+                .colors
+                .iter()
+                .map(|c| format!("({}, {}, {})", f(c.x), f(c.y), f(c.z)))
+                .collect()
+        )
     );
     let uvs = join(curves.root_uvs.iter().map(|uv| usd_uv(*uv)).collect());
     for name in ["st", "groom_root_uv"] {
-        let _ = writeln!(s, "        texCoord2f[] primvars:{name} = [{uvs}] (\n            interpolation = \"uniform\"\n        )");
+        let _ = writeln!(
+            s,
+            "        texCoord2f[] primvars:{name} = [{uvs}] (\n            interpolation = \"uniform\"\n        )"
+        );
     }
     let ints = |v: Vec<String>| join(v);
-    let _ = writeln!(s, "        int[] primvars:groom_guide = [{}] (\n            interpolation = \"uniform\"\n        )", ints(curves.guide.iter().map(|g| u8::from(*g).to_string()).collect()));
-    let _ = writeln!(s, "        int[] primvars:groom_group_id = [{}] (\n            interpolation = \"uniform\"\n        )", ints(curves.group.iter().map(|g| g.to_string()).collect()));
+    let _ = writeln!(
+        s,
+        "        int[] primvars:groom_guide = [{}] (\n            interpolation = \"uniform\"\n        )",
+        ints(curves.guide.iter().map(|g| u8::from(*g).to_string()).collect())
+    );
+    let _ = writeln!(
+        s,
+        "        int[] primvars:groom_group_id = [{}] (\n            interpolation = \"uniform\"\n        )",
+        ints(curves.group.iter().map(|g| g.to_string()).collect())
+    );
     if !curves.closest.is_empty() {
         let _ = writeln!(s, "        int[] primvars:groom_closest_guides = [{}] (\n            elementSize = 3\n            interpolation = \"uniform\"\n        )", join(curves.closest.iter().flatten().map(|g| g.to_string()).collect()));
         let _ = writeln!(s, "        float[] primvars:groom_guide_weights = [{}] (\n            elementSize = 3\n            interpolation = \"uniform\"\n        )", join(curves.weights.iter().flatten().map(|w| f(*w)).collect()));
@@ -138,14 +190,34 @@ fn write_shot(s: &mut String, shot: &Shot) {
     let _ = writeln!(s, "        uniform token subdivisionScheme = \"none\"");
     let (lo, hi) = bounds(&m.positions);
     let _ = writeln!(s, "        float3[] extent = [{}, {}]", vec3(lo), vec3(hi));
-    let _ = writeln!(s, "        int[] faceVertexCounts = [{}]", join(vec!["3".to_string(); m.triangle_count()]));
-    let _ = writeln!(s, "        int[] faceVertexIndices = [{}]", join(m.indices.iter().map(|i| i.to_string()).collect()));
-    let _ = writeln!(s, "        point3f[] points = [{}]", join(m.positions.iter().map(|p| vec3(*p)).collect()));
+    let _ = writeln!(
+        s,
+        "        int[] faceVertexCounts = [{}]",
+        join(vec!["3".to_string(); m.triangle_count()])
+    );
+    let _ = writeln!(
+        s,
+        "        int[] faceVertexIndices = [{}]",
+        join(m.indices.iter().map(|i| i.to_string()).collect())
+    );
+    let _ = writeln!(
+        s,
+        "        point3f[] points = [{}]",
+        join(m.positions.iter().map(|p| vec3(*p)).collect())
+    );
     if m.normals.len() == m.positions.len() {
-        let _ = writeln!(s, "        normal3f[] normals = [{}] (\n            interpolation = \"vertex\"\n        )", join(m.normals.iter().map(|n| vec3(*n)).collect()));
+        let _ = writeln!(
+            s,
+            "        normal3f[] normals = [{}] (\n            interpolation = \"vertex\"\n        )",
+            join(m.normals.iter().map(|n| vec3(*n)).collect())
+        );
     }
     if m.uvs.len() == m.positions.len() {
-        let _ = writeln!(s, "        texCoord2f[] primvars:st = [{}] (\n            interpolation = \"vertex\"\n        )", join(m.uvs.iter().map(|uv| usd_uv(*uv)).collect()));
+        let _ = writeln!(
+            s,
+            "        texCoord2f[] primvars:st = [{}] (\n            interpolation = \"vertex\"\n        )",
+            join(m.uvs.iter().map(|uv| usd_uv(*uv)).collect())
+        );
     }
     let _ = writeln!(s, "    }}");
 
@@ -154,7 +226,13 @@ fn write_shot(s: &mut String, shot: &Shot) {
     let eye = c.eye();
     let to_world = glam::Mat4::look_at_rh(eye, glam::Vec3::from(c.target), glam::Vec3::Y).inverse();
     // USD matrices are row-major and act on row vectors: glam's columns are its rows.
-    let rows = join(to_world.to_cols_array_2d().iter().map(|r| format!("({})", join(r.iter().map(|x| f(*x)).collect()))).collect());
+    let rows = join(
+        to_world
+            .to_cols_array_2d()
+            .iter()
+            .map(|r| format!("({})", join(r.iter().map(|x| f(*x)).collect())))
+            .collect(),
+    );
     let vertical = 24.0f32;
     let focal = vertical * 0.5 / (c.fov.to_radians() * 0.5).tan();
     let _ = writeln!(s, "\n    def Camera \"camera\"\n    {{");
@@ -168,8 +246,15 @@ fn write_shot(s: &mut String, shot: &Shot) {
     let _ = writeln!(s, "    }}");
 
     let l = shot.light;
-    let _ = writeln!(s, "\n    def SphereLight \"light\" (\n        prepend apiSchemas = [\"ShapingAPI\"]\n    )\n    {{");
-    let _ = writeln!(s, "        double3 xformOp:translate = ({}, {}, {})", l.position[0], l.position[1], l.position[2]);
+    let _ = writeln!(
+        s,
+        "\n    def SphereLight \"light\" (\n        prepend apiSchemas = [\"ShapingAPI\"]\n    )\n    {{"
+    );
+    let _ = writeln!(
+        s,
+        "        double3 xformOp:translate = ({}, {}, {})",
+        l.position[0], l.position[1], l.position[2]
+    );
     let _ = writeln!(s, "        uniform token[] xformOpOrder = [\"xformOp:translate\"]");
     let _ = writeln!(s, "        color3f inputs:color = {}", vec3(glam::Vec3::from(l.color)));
     let _ = writeln!(s, "        float inputs:intensity = {}", f(l.intensity));
@@ -180,6 +265,8 @@ fn write_shot(s: &mut String, shot: &Shot) {
 
 fn bounds(points: &[glam::Vec3]) -> (glam::Vec3, glam::Vec3) {
     let mut it = points.iter();
-    let Some(first) = it.next() else { return (glam::Vec3::ZERO, glam::Vec3::ZERO) };
+    let Some(first) = it.next() else {
+        return (glam::Vec3::ZERO, glam::Vec3::ZERO);
+    };
     it.fold((*first, *first), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
 }

@@ -20,9 +20,13 @@ impl Frames {
         for piece in text.split(',') {
             let piece = piece.trim();
             let number = |s: &str, what: &str| -> Result<u32, String> {
-                let v: u32 = s.trim().parse().map_err(|_| format!("`{piece}`: {what} `{s}` is not a whole number (expected e.g. 1-120, 1-120x5, 7)"))?;
+                let v: u32 = s.trim().parse().map_err(|_| {
+                    format!("`{piece}`: {what} `{s}` is not a whole number (expected e.g. 1-120, 1-120x5, 7)")
+                })?;
                 if v > MAX_FRAME {
-                    return Err(format!("`{piece}`: frame {v} is out of range: allowed 0 ..= {MAX_FRAME}"));
+                    return Err(format!(
+                        "`{piece}`: frame {v} is out of range: allowed 0 ..= {MAX_FRAME}"
+                    ));
                 }
                 Ok(v)
             };
@@ -65,7 +69,11 @@ impl Frames {
             while j + 1 < frames.len() && frames[j + 1] == frames[j] + 1 {
                 j += 1;
             }
-            out.push(if j == i { frames[i].to_string() } else { format!("{}-{}", frames[i], frames[j]) });
+            out.push(if j == i {
+                frames[i].to_string()
+            } else {
+                format!("{}-{}", frames[i], frames[j])
+            });
             i = j + 1;
         }
         out.join(",")
@@ -87,12 +95,20 @@ pub struct Pattern {
 impl Pattern {
     /// Parse a path; errors name what is wrong with its placeholder.
     pub fn parse(path: &Path) -> Result<Pattern, String> {
-        let name = path.file_name().and_then(|n| n.to_str()).ok_or_else(|| format!("{}: needs a UTF-8 file name", path.display()))?;
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .ok_or_else(|| format!("{}: needs a UTF-8 file name", path.display()))?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let hashes = name.find('#');
         let printf = name.find('%');
         let (start, end, width) = match (hashes, printf) {
-            (Some(_), Some(_)) => return Err(format!("{}: use one frame placeholder, #### or %04d, not both", path.display())),
+            (Some(_), Some(_)) => {
+                return Err(format!(
+                    "{}: use one frame placeholder, #### or %04d, not both",
+                    path.display()
+                ))
+            }
             (Some(i), None) => {
                 let n = name[i..].chars().take_while(|c| *c == '#').count();
                 (i, i + n, n)
@@ -101,21 +117,42 @@ impl Pattern {
                 let rest = &name[i + 1..];
                 let digits: String = rest.chars().take_while(|c| c.is_ascii_digit()).collect();
                 if !rest[digits.len()..].starts_with('d') {
-                    return Err(format!("{}: `%` starts a frame placeholder: write %04d or %d", path.display()));
+                    return Err(format!(
+                        "{}: `%` starts a frame placeholder: write %04d or %d",
+                        path.display()
+                    ));
                 }
-                let width = if digits.is_empty() { 0 } else { digits.parse::<usize>().map_err(|e| e.to_string())? };
+                let width = if digits.is_empty() {
+                    0
+                } else {
+                    digits.parse::<usize>().map_err(|e| e.to_string())?
+                };
                 if width > 10 {
                     return Err(format!("{}: %{digits}d pads to more than 10 digits", path.display()));
                 }
                 (i, i + 1 + digits.len() + 1, width)
             }
-            (None, None) => return Ok(Pattern { dir, prefix: name.to_string(), suffix: String::new(), width: 0, has_placeholder: false }),
+            (None, None) => {
+                return Ok(Pattern {
+                    dir,
+                    prefix: name.to_string(),
+                    suffix: String::new(),
+                    width: 0,
+                    has_placeholder: false,
+                })
+            }
         };
         let (prefix, suffix) = (name[..start].to_string(), name[end..].to_string());
         if suffix.contains('#') || suffix.contains('%') {
             return Err(format!("{}: only one frame placeholder is allowed", path.display()));
         }
-        Ok(Pattern { dir, prefix, suffix, width, has_placeholder: true })
+        Ok(Pattern {
+            dir,
+            prefix,
+            suffix,
+            width,
+            has_placeholder: true,
+        })
     }
 
     /// True when the path has a frame placeholder.
@@ -128,7 +165,13 @@ impl Pattern {
         if !self.has_placeholder {
             return self.dir.join(&self.prefix);
         }
-        self.dir.join(format!("{}{:0width$}{}", self.prefix, f, self.suffix, width = self.width))
+        self.dir.join(format!(
+            "{}{:0width$}{}",
+            self.prefix,
+            f,
+            self.suffix,
+            width = self.width
+        ))
     }
 
     /// The directory the frames go to.
@@ -138,7 +181,11 @@ impl Pattern {
 
     /// As ffmpeg's image2 input pattern (`t.%04d.png`), in the frames' directory.
     pub fn printf(&self) -> PathBuf {
-        let spec = if self.width == 0 { "%d".to_string() } else { format!("%0{}d", self.width) };
+        let spec = if self.width == 0 {
+            "%d".to_string()
+        } else {
+            format!("%0{}d", self.width)
+        };
         self.dir.join(format!("{}{spec}{}", self.prefix, self.suffix))
     }
 

@@ -4,6 +4,6 @@
 //! collects job arrays, `movie` turns finished frames into an H.264 movie and a contact sheet through ffmpeg.
 
 pub mod frames;
-pub mod sequence;
 pub mod movie;
+pub mod sequence;
 pub mod slurm;

@@ -38,15 +38,24 @@ pub fn sheet_picks(count: usize) -> Vec<usize> {
     if count <= SHEET_FRAMES {
         return (0..count).collect();
     }
-    let mut picks: Vec<usize> = (0..SHEET_FRAMES).map(|i| i * (count - 1) / (SHEET_FRAMES - 1)).collect();
+    let mut picks: Vec<usize> = (0..SHEET_FRAMES)
+        .map(|i| i * (count - 1) / (SHEET_FRAMES - 1))
+        .collect();
     picks.dedup();
     picks
 }
 
 fn ffmpeg(args: &[&str], making: &Path) -> Result<(), MovieError> {
-    let out = Command::new("ffmpeg").args(["-hide_banner", "-loglevel", "error", "-nostdin", "-y"]).args(args).output().map_err(|e| MovieError::NoFfmpeg(e.to_string()))?;
+    let out = Command::new("ffmpeg")
+        .args(["-hide_banner", "-loglevel", "error", "-nostdin", "-y"])
+        .args(args)
+        .output()
+        .map_err(|e| MovieError::NoFfmpeg(e.to_string()))?;
     if !out.status.success() {
-        return Err(MovieError::Failed(making.to_path_buf(), String::from_utf8_lossy(&out.stderr).trim().to_string()));
+        return Err(MovieError::Failed(
+            making.to_path_buf(),
+            String::from_utf8_lossy(&out.stderr).trim().to_string(),
+        ));
     }
     Ok(())
 }
@@ -62,27 +71,60 @@ pub fn make(pngs: &[PathBuf], movie: &Path, sheet: &Path) -> Result<(), MovieErr
             std::os::unix::fs::symlink(std::fs::canonicalize(png)?, tmp.join(format!("f{i:06}.png")))?;
         }
         let input = tmp.join("f%06d.png");
-        let input = input.to_str().ok_or_else(|| std::io::Error::other("temp path is not UTF-8"))?;
+        let input = input
+            .to_str()
+            .ok_or_else(|| std::io::Error::other("temp path is not UTF-8"))?;
         let mp4 = tmp.join("movie.mp4");
         let fps = FPS.to_string();
         ffmpeg(
             &[
-                "-framerate", &fps, "-i", input,
-                "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2,scale=out_color_matrix=bt709:out_range=tv,format=yuv420p",
-                "-c:v", "libx264", "-preset", "medium", "-crf", "18",
-                "-colorspace", "bt709", "-color_primaries", "bt709", "-color_trc", "iec61966-2-1", "-color_range", "tv",
-                "-movflags", "+faststart",
+                "-framerate",
+                &fps,
+                "-i",
+                input,
+                "-vf",
+                "pad=ceil(iw/2)*2:ceil(ih/2)*2,scale=out_color_matrix=bt709:out_range=tv,format=yuv420p",
+                "-c:v",
+                "libx264",
+                "-preset",
+                "medium",
+                "-crf",
+                "18",
+                "-colorspace",
+                "bt709",
+                "-color_primaries",
+                "bt709",
+                "-color_trc",
+                "iec61966-2-1",
+                "-color_range",
+                "tv",
+                "-movflags",
+                "+faststart",
                 mp4.to_str().unwrap_or_default(),
             ],
             movie,
         )?;
         let picks = sheet_picks(pngs.len());
-        let select = picks.iter().map(|i| format!("eq(n\\,{i})")).collect::<Vec<_>>().join("+");
+        let select = picks
+            .iter()
+            .map(|i| format!("eq(n\\,{i})"))
+            .collect::<Vec<_>>()
+            .join("+");
         let rows = picks.len().div_ceil(SHEET_COLUMNS);
         let columns = picks.len().min(SHEET_COLUMNS);
         let sheet_tmp = tmp.join("sheet.png");
         ffmpeg(
-            &["-i", input, "-vf", &format!("select='{select}',tile={columns}x{rows}:padding=4:color=black"), "-frames:v", "1", "-update", "1", sheet_tmp.to_str().unwrap_or_default()],
+            &[
+                "-i",
+                input,
+                "-vf",
+                &format!("select='{select}',tile={columns}x{rows}:padding=4:color=black"),
+                "-frames:v",
+                "1",
+                "-update",
+                "1",
+                sheet_tmp.to_str().unwrap_or_default(),
+            ],
             sheet,
         )?;
         let (mp4_bytes, sheet_bytes) = (std::fs::read(&mp4)?, std::fs::read(&sheet_tmp)?);
@@ -95,7 +137,10 @@ pub fn make(pngs: &[PathBuf], movie: &Path, sheet: &Path) -> Result<(), MovieErr
 
 /// A fresh private directory next to `path` (same filesystem), removed by the caller.
 fn tempdir_beside(path: &Path) -> std::io::Result<PathBuf> {
-    let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     std::fs::create_dir_all(parent)?;
     for n in 0..1000 {
         let dir = parent.join(format!(".comb-movie.{}.{n}", std::process::id()));

@@ -84,7 +84,10 @@ pub struct Report {
 
 /// The marker of frame `f` rendered from the frame's groom `g`: `frame F groom HASH` (FNV-1a 64 of its RON).
 pub fn frame_key(g: &Groom, f: u32) -> String {
-    format!("frame {f} groom {:016x}", groom::baked::fnv1a64(load::to_ron(g).as_bytes()))
+    format!(
+        "frame {f} groom {:016x}",
+        groom::baked::fnv1a64(load::to_ron(g).as_bytes())
+    )
 }
 
 /// The groom of frame `f`, validated (an orbit can carry the light past its range): errors name the groom and frame.
@@ -116,7 +119,9 @@ pub fn frame_state(exr_path: &Path, png: Option<&Path>, key: &str) -> State {
     match exr::decode_tag(&bytes, TAG) {
         Err(e) => return State::Incomplete(format!("does not decode: {e}")),
         Ok(None) => return State::Incomplete(format!("has no `{TAG}` marker (not written by a comb frame range)")),
-        Ok(Some(found)) if found != key => return State::Incomplete(format!("is `{found}`, this frame is `{key}` (the groom changed)")),
+        Ok(Some(found)) if found != key => {
+            return State::Incomplete(format!("is `{found}`, this frame is `{key}` (the groom changed)"))
+        }
         Ok(Some(_)) => {}
     }
     if let Some(png) = png {
@@ -132,7 +137,8 @@ pub fn frame_state(exr_path: &Path, png: Option<&Path>, key: &str) -> State {
 /// True when `b`'s strands are what `a`'s interpolation made (its parameters and the bounds prepare derives).
 fn same_strands(a: &Groom, b: &Groom) -> bool {
     let (sa, sb) = (&a.strands, &b.strands);
-    InterpolateParams::from_groom(a) == InterpolateParams::from_groom(b) && (sa.spread, sa.noise_amplitude, sa.radius) == (sb.spread, sb.noise_amplitude, sb.radius)
+    InterpolateParams::from_groom(a) == InterpolateParams::from_groom(b)
+        && (sa.spread, sa.noise_amplitude, sa.radius) == (sb.spread, sb.noise_amplitude, sb.radius)
 }
 
 /// The calling thread at the lowest CPU priority (nice 19, this thread only): encoding a frame takes the cycles the
@@ -171,7 +177,9 @@ fn write_frame(out: &Outputs, e: Encoded) -> anyhow::Result<Done> {
     let deep_path = crate::render::output::deep_path(&exr_path);
     let beauty = e.extra_beauty.as_deref().or_else(|| e.image.layer(&Layer::Beauty));
     let preview = match (&png_path, beauty) {
-        (Some(_), Some(beauty)) => Some(exr::png_preview(e.image.width, e.image.height, beauty).map_err(|m| anyhow::anyhow!(m))?),
+        (Some(_), Some(beauty)) => {
+            Some(exr::png_preview(e.image.width, e.image.height, beauty).map_err(|m| anyhow::anyhow!(m))?)
+        }
         _ => None,
     };
     let mut files: Vec<(&Path, &[u8])> = vec![(&exr_path, &bytes)];
@@ -182,12 +190,23 @@ fn write_frame(out: &Outputs, e: Encoded) -> anyhow::Result<Done> {
         files.push((&deep_path, b));
     }
     write_files(&files)?;
-    Ok(Done::Rendered { frame: e.frame, render_ms: e.render_ms, write_ms: t.elapsed().as_secs_f64() * 1e3 })
+    Ok(Done::Rendered {
+        frame: e.frame,
+        render_ms: e.render_ms,
+        write_ms: t.elapsed().as_secs_f64() * 1e3,
+    })
 }
 
 /// Render `frames` of `input` to `out`, in the order given, skipping complete frames unless `force`. `on_frame` hears
 /// of every frame as it is skipped or written.
-pub fn render_sequence(renderer: &Renderer, input: Input, frames: &[u32], out: &Outputs, force: bool, on_frame: &(dyn Fn(&Done) + Sync)) -> anyhow::Result<Report> {
+pub fn render_sequence(
+    renderer: &Renderer,
+    input: Input,
+    frames: &[u32],
+    out: &Outputs,
+    force: bool,
+    on_frame: &(dyn Fn(&Done) + Sync),
+) -> anyhow::Result<Report> {
     let start = Instant::now();
     let base = input.groom().clone();
     let mut report = Report::default();
@@ -214,8 +233,13 @@ pub fn render_sequence(renderer: &Renderer, input: Input, frames: &[u32], out: &
                     on_frame(&Done::Skipped { frame: f });
                     continue;
                 }
-                let rebake = current.as_ref().is_none_or(|(scene, _)| !groom::same_guides(&scene.loaded.groom, &g));
-                let reprepare = rebake || current.as_ref().is_some_and(|(scene, _)| !same_strands(&scene.loaded.groom, &g));
+                let rebake = current
+                    .as_ref()
+                    .is_none_or(|(scene, _)| !groom::same_guides(&scene.loaded.groom, &g));
+                let reprepare = rebake
+                    || current
+                        .as_ref()
+                        .is_some_and(|(scene, _)| !same_strands(&scene.loaded.groom, &g));
                 let mut scene = match current.take() {
                     Some((scene, prepared)) if !rebake => {
                         current = Some((scene, prepared));
@@ -223,9 +247,14 @@ pub fn render_sequence(renderer: &Renderer, input: Input, frames: &[u32], out: &
                     }
                     _ => {
                         let t = Instant::now();
-                        let loaded = LoadedGroom { groom: g.clone(), origin: base.origin.clone() };
+                        let loaded = LoadedGroom {
+                            groom: g.clone(),
+                            origin: base.origin.clone(),
+                        };
                         let frame_input = match &input {
-                            Input::Baked(baked, guides) if groom::same_guides(&baked.groom, &g) => Input::Baked(loaded, guides.clone()),
+                            Input::Baked(baked, guides) if groom::same_guides(&baked.groom, &g) => {
+                                Input::Baked(loaded, guides.clone())
+                            }
                             _ => Input::Groom(loaded),
                         };
                         let scene = groom::scene(frame_input)?;
@@ -235,7 +264,10 @@ pub fn render_sequence(renderer: &Renderer, input: Input, frames: &[u32], out: &
                     }
                 };
                 if reprepare {
-                    let mut scene = scene.take().or_else(|| current.take().map(|(s, _)| s)).expect("a scene is baked or kept");
+                    let mut scene = scene
+                        .take()
+                        .or_else(|| current.take().map(|(s, _)| s))
+                        .expect("a scene is baked or kept");
                     scene.loaded.groom = g.clone();
                     let t = Instant::now();
                     let prepared = renderer.prepare(&scene)?.0;
@@ -249,7 +281,21 @@ pub fn render_sequence(renderer: &Renderer, input: Input, frames: &[u32], out: &
                 let t = Instant::now();
                 let frame = renderer.render(&g, prepared, &request)?;
                 let extra_beauty = match (&out.png, frame.layer(&Layer::Beauty)) {
-                    (Some(_), None) => Some(renderer.render(&g, prepared, &Request { layers: vec![Layer::Beauty], floor: false, ..request.clone() })?.layers.remove(0).1),
+                    (Some(_), None) => Some(
+                        renderer
+                            .render(
+                                &g,
+                                prepared,
+                                &Request {
+                                    layers: vec![Layer::Beauty],
+                                    floor: false,
+                                    ..request.clone()
+                                },
+                            )?
+                            .layers
+                            .remove(0)
+                            .1,
+                    ),
                     _ => None,
                 };
                 let render_ms = t.elapsed().as_secs_f64() * 1e3;
@@ -260,7 +306,15 @@ pub fn render_sequence(renderer: &Renderer, input: Input, frames: &[u32], out: &
                     eprintln!("warning: frame {f}: {w}");
                 }
                 let metadata = frame_metadata(&frame, scene, &renderer.gpu.info).text(TAG, key);
-                let encoded = Encoded { frame: f, render_ms, image: frame, parts, metadata, deep_compression: g.outputs.deep_compression, extra_beauty };
+                let encoded = Encoded {
+                    frame: f,
+                    render_ms,
+                    image: frame,
+                    parts,
+                    metadata,
+                    deep_compression: g.outputs.deep_compression,
+                    extra_beauty,
+                };
                 if tx.send(encoded).is_err() {
                     break; // the writer stopped on an error: it is reported below
                 }
@@ -268,10 +322,21 @@ pub fn render_sequence(renderer: &Renderer, input: Input, frames: &[u32], out: &
             Ok(())
         })();
         drop(tx);
-        let written = writer.join().map_err(|_| anyhow::anyhow!("the frame writer thread panicked"))?;
+        let written = writer
+            .join()
+            .map_err(|_| anyhow::anyhow!("the frame writer thread panicked"))?;
         let done = written?;
         rendered?;
-        report.write_ms = done.iter().filter_map(|d| if let Done::Rendered { write_ms, .. } = d { Some(*write_ms) } else { None }).collect();
+        report.write_ms = done
+            .iter()
+            .filter_map(|d| {
+                if let Done::Rendered { write_ms, .. } = d {
+                    Some(*write_ms)
+                } else {
+                    None
+                }
+            })
+            .collect();
         Ok(())
     })?;
     report.total_ms = start.elapsed().as_secs_f64() * 1e3;

@@ -73,7 +73,8 @@ impl Job {
     /// Read `DIR/job.json`.
     pub fn read(dir: &Path) -> Result<Job, FarmError> {
         let path = dir.join(MANIFEST);
-        let text = std::fs::read_to_string(&path).map_err(|e| FarmError::BadJob(path.clone(), format!("not a comb farm job directory ({e})")))?;
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| FarmError::BadJob(path.clone(), format!("not a comb farm job directory ({e})")))?;
         serde_json::from_str(&text).map_err(|e| FarmError::BadJob(path, format!("not a comb farm manifest: {e}")))
     }
 
@@ -156,7 +157,11 @@ pub fn shell_quote(s: &str) -> String {
 /// the manifest is written with the submission added (and its job id).
 pub fn submit(job: &mut Job, dir: &Path, chunks: Vec<Vec<u32>>, dry_run: bool) -> Result<Submission, anyhow::Error> {
     let index = job.submissions.iter().map(|s| s.index).max().unwrap_or(0) + 1;
-    let mut s = Submission { index, chunks, job_id: None };
+    let mut s = Submission {
+        index,
+        chunks,
+        job_id: None,
+    };
     std::fs::create_dir_all(dir.join("logs"))?;
     std::fs::create_dir_all(dir.join("exit"))?;
     let script = Job::script_path(dir, index);
@@ -166,11 +171,26 @@ pub fn submit(job: &mut Job, dir: &Path, chunks: Vec<Vec<u32>>, dry_run: bool) -
             .arg("--parsable")
             .arg(&script)
             .output()
-            .map_err(|e| FarmError::Scheduler(format!("cannot run sbatch ({e}); is Slurm installed? --dry-run writes the script without submitting it")))?;
+            .map_err(|e| {
+                FarmError::Scheduler(format!(
+                    "cannot run sbatch ({e}); is Slurm installed? --dry-run writes the script without submitting it"
+                ))
+            })?;
         if !out.status.success() {
-            return Err(FarmError::Scheduler(format!("sbatch {} failed ({}): {}", script.display(), out.status, String::from_utf8_lossy(&out.stderr).trim())).into());
+            return Err(FarmError::Scheduler(format!(
+                "sbatch {} failed ({}): {}",
+                script.display(),
+                out.status,
+                String::from_utf8_lossy(&out.stderr).trim()
+            ))
+            .into());
         }
-        let id = String::from_utf8_lossy(&out.stdout).trim().split(';').next().unwrap_or("").to_string();
+        let id = String::from_utf8_lossy(&out.stdout)
+            .trim()
+            .split(';')
+            .next()
+            .unwrap_or("")
+            .to_string();
         if id.is_empty() {
             return Err(FarmError::Scheduler(format!("sbatch {} answered no job id", script.display())).into());
         }
@@ -197,14 +217,29 @@ pub struct Status {
 impl Status {
     /// Frames to resubmit: failed and missing, in job order.
     pub fn to_resubmit(&self, job: &Job) -> Vec<u32> {
-        job.frames.iter().copied().filter(|f| self.failed.iter().chain(&self.missing).any(|(g, _)| g == f)).collect()
+        job.frames
+            .iter()
+            .copied()
+            .filter(|f| self.failed.iter().chain(&self.missing).any(|(g, _)| g == f))
+            .collect()
     }
 
     /// The report `comb farm status` prints.
     pub fn report(&self, dir: &Path, job: &Job) -> String {
-        let list = |v: &[u32]| if v.is_empty() { String::new() } else { format!(": {}", Frames::to_arg(v)) };
+        let list = |v: &[u32]| {
+            if v.is_empty() {
+                String::new()
+            } else {
+                format!(": {}", Frames::to_arg(v))
+            }
+        };
         let firsts = |v: &[(u32, String)]| v.iter().map(|(f, _)| *f).collect::<Vec<_>>();
-        let mut out = format!("job {} ({} frames, {} submission(s))\n", dir.display(), job.frames.len(), job.submissions.len());
+        let mut out = format!(
+            "job {} ({} frames, {} submission(s))\n",
+            dir.display(),
+            job.frames.len(),
+            job.submissions.len()
+        );
         out += &format!("finished {}{}\n", self.finished.len(), list(&self.finished));
         out += &format!("failed {}{}\n", self.failed.len(), list(&firsts(&self.failed)));
         out += &format!("queued {}{}\n", self.queued.len(), list(&self.queued));
@@ -220,13 +255,21 @@ impl Status {
 
 /// Array task ids of `job_id` that squeue still lists (pending or running); None when squeue cannot say.
 fn queued_tasks(job_id: &str) -> Option<Vec<usize>> {
-    let out = std::process::Command::new("squeue").args(["-h", "-r", "-j", job_id, "-o", "%K"]).output().ok()?;
+    let out = std::process::Command::new("squeue")
+        .args(["-h", "-r", "-j", job_id, "-o", "%K"])
+        .output()
+        .ok()?;
     if !out.status.success() {
         // A job id squeue no longer knows is a finished job, not an error.
         let err = String::from_utf8_lossy(&out.stderr);
         return err.contains("Invalid job id").then(Vec::new);
     }
-    Some(String::from_utf8_lossy(&out.stdout).lines().filter_map(|l| l.trim().parse().ok()).collect())
+    Some(
+        String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .filter_map(|l| l.trim().parse().ok())
+            .collect(),
+    )
 }
 
 /// The state of every frame of the job in `dir`.
@@ -242,28 +285,54 @@ fn status_after(dir: &Path, verified: &[u32]) -> anyhow::Result<Status> {
     let loaded = input.groom();
     let mut queued_of: std::collections::HashMap<u32, Option<Vec<usize>>> = std::collections::HashMap::new();
     let mut st = Status::default();
-    let (exr, png) = (super::frames::Pattern::parse(&job.exr).map_err(|m| FarmError::BadJob(dir.join(MANIFEST), m))?, super::frames::Pattern::parse(&job.png).map_err(|m| FarmError::BadJob(dir.join(MANIFEST), m))?);
+    let (exr, png) = (
+        super::frames::Pattern::parse(&job.exr).map_err(|m| FarmError::BadJob(dir.join(MANIFEST), m))?,
+        super::frames::Pattern::parse(&job.png).map_err(|m| FarmError::BadJob(dir.join(MANIFEST), m))?,
+    );
     for &f in &job.frames {
         if verified.contains(&f) {
             st.finished.push(f);
             continue;
         }
-        let key = frame_key(&frame_groom(loaded, f).map_err(|e: GroomError| anyhow::Error::from(e))?, f);
+        let key = frame_key(
+            &frame_groom(loaded, f).map_err(|e: GroomError| anyhow::Error::from(e))?,
+            f,
+        );
         let state = frame_state(&exr.path(f), Some(&png.path(f)), &key);
         if state == State::Complete {
             st.finished.push(f);
             continue;
         }
-        let Some((s, task)) = job.submissions.iter().rev().find_map(|s| s.chunks.iter().position(|c| c.contains(&f)).map(|t| (s, t))) else {
+        let Some((s, task)) = job
+            .submissions
+            .iter()
+            .rev()
+            .find_map(|s| s.chunks.iter().position(|c| c.contains(&f)).map(|t| (s, t)))
+        else {
             st.missing.push((f, "never submitted".into()));
             continue;
         };
         let log = Job::log_path(dir, s.index, task);
-        let exit = std::fs::read_to_string(dir.join("exit").join(format!("{}.{task}", s.index))).ok().and_then(|t| t.trim().parse::<i32>().ok());
+        let exit = std::fs::read_to_string(dir.join("exit").join(format!("{}.{task}", s.index)))
+            .ok()
+            .and_then(|t| t.trim().parse::<i32>().ok());
         match (exit, &s.job_id) {
-            (Some(0), _) => st.missing.push((f, format!("submission {} task {task} ended well, but frame {f} is not complete: {}", s.index, describe(&state)))),
-            (Some(rc), _) => st.failed.push((f, format!("submission {} task {task} exited {rc} (log {})", s.index, log.display()))),
-            (None, None) => st.missing.push((f, format!("submission {} was written with --dry-run, not submitted", s.index))),
+            (Some(0), _) => st.missing.push((
+                f,
+                format!(
+                    "submission {} task {task} ended well, but frame {f} is not complete: {}",
+                    s.index,
+                    describe(&state)
+                ),
+            )),
+            (Some(rc), _) => st.failed.push((
+                f,
+                format!("submission {} task {task} exited {rc} (log {})", s.index, log.display()),
+            )),
+            (None, None) => st.missing.push((
+                f,
+                format!("submission {} was written with --dry-run, not submitted", s.index),
+            )),
             (None, Some(id)) => {
                 let queued = queued_of.entry(s.index).or_insert_with(|| queued_tasks(id));
                 match queued {

@@ -72,7 +72,10 @@ fn keyable(spec: &FieldSpec) -> std::result::Result<(), String> {
         return Err("the image size is one for the whole frame range and cannot be keyed".into());
     }
     if spec.set.is_none() || spec.range.is_none() {
-        return Err(format!("only numeric fields can be keyed; {} is {}", spec.path, spec.ty));
+        return Err(format!(
+            "only numeric fields can be keyed; {} is {}",
+            spec.path, spec.ty
+        ));
     }
     Ok(())
 }
@@ -85,30 +88,77 @@ pub fn validate_keys(groom: &Groom, where_is: &dyn Fn(usize, &str) -> String) ->
         let field_path = format!("animation.keys[{i}].path");
         let Some(spec) = schema::field(&key.path) else {
             let numeric = schema::fields().iter().filter(|f| keyable(f).is_ok()).map(|f| f.path);
-            let hint = super::error::nearest(&key.path, numeric).map(|n| format!("; did you mean `{n}`?")).unwrap_or_default();
-            return Err(GroomError::Invalid { file: at("path"), path: field_path, message: format!("unknown field `{}`{hint} (any numeric field of `comb schema` but animation.* and outputs.*)", key.path) });
+            let hint = super::error::nearest(&key.path, numeric)
+                .map(|n| format!("; did you mean `{n}`?"))
+                .unwrap_or_default();
+            return Err(GroomError::Invalid {
+                file: at("path"),
+                path: field_path,
+                message: format!(
+                    "unknown field `{}`{hint} (any numeric field of `comb schema` but animation.* and outputs.*)",
+                    key.path
+                ),
+            });
         };
-        keyable(spec).map_err(|message| GroomError::Invalid { file: at("path"), path: field_path.clone(), message: format!("`{}`: {message}", key.path) })?;
+        keyable(spec).map_err(|message| GroomError::Invalid {
+            file: at("path"),
+            path: field_path.clone(),
+            message: format!("`{}`: {message}", key.path),
+        })?;
         let values = key.value.components();
         let want = spec.get.map_or(1, |get| get(groom).len());
         let value_path = format!("animation.keys[{i}].value ({})", spec.path);
-        let shown = if values.len() == 1 { format!("{}", values[0]) } else { format!("({})", values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", ")) };
+        let shown = if values.len() == 1 {
+            format!("{}", values[0])
+        } else {
+            format!(
+                "({})",
+                values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", ")
+            )
+        };
         if values.len() != want {
-            return Err(GroomError::Invalid { file: at("value"), path: value_path, message: format!("{} takes {want} number(s), got {shown}", spec.path) });
+            return Err(GroomError::Invalid {
+                file: at("value"),
+                path: value_path,
+                message: format!("{} takes {want} number(s), got {shown}", spec.path),
+            });
         }
         if values.iter().any(|v| !v.is_finite()) {
-            return Err(GroomError::NotFinite { file: at("value"), path: value_path, value: shown });
+            return Err(GroomError::NotFinite {
+                file: at("value"),
+                path: value_path,
+                value: shown,
+            });
         }
         let (min, max) = spec.range.unwrap_or((f64::MIN, f64::MAX));
         // f32 fields compare at f32 precision, as the loader's range check does.
-        let (lo, hi) = if spec.integer { (min, max) } else { (min as f32 as f64, max as f32 as f64) };
+        let (lo, hi) = if spec.integer {
+            (min, max)
+        } else {
+            (min as f32 as f64, max as f32 as f64)
+        };
         let as_field = |v: f64| if spec.integer { v } else { v as f32 as f64 };
         if values.iter().any(|&v| as_field(v) < lo || as_field(v) > hi) {
-            let unit = if spec.unit.is_empty() { String::new() } else { format!(" ({})", spec.unit) };
-            return Err(GroomError::OutOfRange { file: at("value"), path: value_path, value: shown, min, max, unit });
+            let unit = if spec.unit.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", spec.unit)
+            };
+            return Err(GroomError::OutOfRange {
+                file: at("value"),
+                path: value_path,
+                value: shown,
+                min,
+                max,
+                unit,
+            });
         }
         if spec.integer && values.iter().any(|v| v.fract() != 0.0) {
-            return Err(GroomError::Invalid { file: at("value"), path: value_path, message: format!("{} takes an integer, got {shown}", spec.path) });
+            return Err(GroomError::Invalid {
+                file: at("value"),
+                path: value_path,
+                message: format!("{} takes an integer, got {shown}", spec.path),
+            });
         }
     }
     Ok(())
@@ -126,7 +176,15 @@ pub fn sample(keys: &[&Key], frame: f64) -> Option<Vec<f64>> {
     sorted.sort_by_key(|k| k.frame);
     let first = sorted.first()?;
     if frame <= first.frame as f64 {
-        return Some(sorted.iter().rev().find(|k| k.frame == first.frame).unwrap_or(first).value.components());
+        return Some(
+            sorted
+                .iter()
+                .rev()
+                .find(|k| k.frame == first.frame)
+                .unwrap_or(first)
+                .value
+                .components(),
+        );
     }
     for pair in sorted.windows(2) {
         let (a, b) = (pair[0], pair[1]);
@@ -178,7 +236,11 @@ pub fn at_frame(groom: &Groom, frame: u32) -> Groom {
         let p = g.light.position.map(|v| v as f64);
         let (dx, dz) = (p[0] - centre[0], p[2] - centre[2]);
         // Turned about +Y in the sense camera yaw turns (a point at yaw y, x = sin y and z = cos y, goes to yaw y + angle).
-        g.light.position = [(centre[0] + dx * c + dz * s) as f32, p[1] as f32, (centre[2] - dx * s + dz * c) as f32];
+        g.light.position = [
+            (centre[0] + dx * c + dz * s) as f32,
+            p[1] as f32,
+            (centre[2] - dx * s + dz * c) as f32,
+        ];
     }
     g
 }

@@ -108,7 +108,14 @@ pub fn encode(baked: &Baked) -> Vec<u8> {
     body.extend_from_slice(bytemuck::cast_slice(&g.group));
     let mut out = Vec::with_capacity(HEADER_SIZE + body.len());
     out.extend_from_slice(&MAGIC);
-    for v in [FORMAT_VERSION, g.count() as u32, g.control_points, baked.groom_ron.len() as u32, baked.origin.len() as u32, flags_of(g)] {
+    for v in [
+        FORMAT_VERSION,
+        g.count() as u32,
+        g.control_points,
+        baked.groom_ron.len() as u32,
+        baked.origin.len() as u32,
+        flags_of(g),
+    ] {
         out.extend_from_slice(&v.to_le_bytes());
     }
     out.extend_from_slice(&fnv1a64(&body).to_le_bytes());
@@ -132,16 +139,23 @@ fn u32_at(bytes: &[u8], at: usize) -> u32 {
 
 /// Check a header against the total file length; returns the expected body layout.
 fn check_header(head: &[u8], file_len: u64, name: &str) -> Result<Header> {
-    let err = |message: String| GroomError::Baked { path: name.to_string(), message };
+    let err = |message: String| GroomError::Baked {
+        path: name.to_string(),
+        message,
+    };
     if head.len() < HEADER_SIZE || file_len < HEADER_SIZE as u64 {
-        return Err(err(format!("file is {file_len} bytes, shorter than the {HEADER_SIZE}-byte header")));
+        return Err(err(format!(
+            "file is {file_len} bytes, shorter than the {HEADER_SIZE}-byte header"
+        )));
     }
     if head[..8] != MAGIC {
         return Err(err("wrong magic (expected COMBGDS)".into()));
     }
     let version = u32_at(head, 8);
     if version != 1 && version != FORMAT_VERSION {
-        return Err(err(format!("format version {version} is not supported (this comb reads 1 and {FORMAT_VERSION})")));
+        return Err(err(format!(
+            "format version {version} is not supported (this comb reads 1 and {FORMAT_VERSION})"
+        )));
     }
     let header = Header {
         guides: u32_at(head, 12) as usize,
@@ -153,18 +167,27 @@ fn check_header(head: &[u8], file_len: u64, name: &str) -> Result<Header> {
     };
     let known = HAS_RADIUS | HAS_COLOR | HAS_GROUP;
     if (version == 1 && header.flags != 0) || header.flags & !known != 0 {
-        return Err(err(format!("attribute flags {:#x} are not valid for format version {version} (known: radius 1, colour 2, group 4)", header.flags)));
+        return Err(err(format!(
+            "attribute flags {:#x} are not valid for format version {version} (known: radius 1, colour 2, group 4)",
+            header.flags
+        )));
     }
     if header.control_points < 2 || header.control_points > 64 {
-        return Err(err(format!("{} control points per guide is outside 2 ..= 64", header.control_points)));
+        return Err(err(format!(
+            "{} control points per guide is outside 2 ..= 64",
+            header.control_points
+        )));
     }
     if header.groom_len + header.origin_len > MAX_GROOM_TEXT {
         return Err(err("groom text length is implausibly large".into()));
     }
     let expected = (|| {
-        let per_guide = (36 + attr_bytes(header.flags)).checked_add(12u64.checked_mul(header.control_points as u64)?)?;
+        let per_guide =
+            (36 + attr_bytes(header.flags)).checked_add(12u64.checked_mul(header.control_points as u64)?)?;
         let arrays = per_guide.checked_mul(header.guides as u64)?;
-        (HEADER_SIZE as u64).checked_add(padded(header.groom_len + header.origin_len) as u64)?.checked_add(arrays)
+        (HEADER_SIZE as u64)
+            .checked_add(padded(header.groom_len + header.origin_len) as u64)?
+            .checked_add(arrays)
     })()
     .ok_or_else(|| err("counts overflow".into()))?;
     if expected != file_len {
@@ -206,22 +229,29 @@ pub struct GuidesView<'a> {
 /// Borrow a baked file's arrays in place. The bytes must be 4-byte aligned (any `Vec<u8>`
 /// from the allocator is); the header, counts and checksum are checked first.
 pub fn view<'a>(bytes: &'a [u8], name: &str) -> Result<GuidesView<'a>> {
-    let err = |message: String| GroomError::Baked { path: name.to_string(), message };
+    let err = |message: String| GroomError::Baked {
+        path: name.to_string(),
+        message,
+    };
     let header = check_header(bytes, bytes.len() as u64, name)?;
     let body = &bytes[HEADER_SIZE..];
     if fnv1a64(body) != header.checksum {
         return Err(err("checksum mismatch: the file is corrupt".into()));
     }
     let text_end = header.groom_len + header.origin_len;
-    let groom_ron = std::str::from_utf8(&body[..header.groom_len]).map_err(|_| err("groom text is not UTF-8".into()))?;
-    let origin = std::str::from_utf8(&body[header.groom_len..text_end]).map_err(|_| err("origin is not UTF-8".into()))?;
+    let groom_ron =
+        std::str::from_utf8(&body[..header.groom_len]).map_err(|_| err("groom text is not UTF-8".into()))?;
+    let origin =
+        std::str::from_utf8(&body[header.groom_len..text_end]).map_err(|_| err("origin is not UTF-8".into()))?;
     let mut at = padded(text_end);
     let mut take = |len: usize| {
         let slice = &body[at..at + len];
         at += len;
         slice
     };
-    let cast = |b: &'a [u8]| -> Result<&'a [f32]> { bytemuck::try_cast_slice(b).map_err(|e| err(format!("arrays are not 4-byte aligned in memory: {e:?}"))) };
+    let cast = |b: &'a [u8]| -> Result<&'a [f32]> {
+        bytemuck::try_cast_slice(b).map_err(|e| err(format!("arrays are not 4-byte aligned in memory: {e:?}")))
+    };
     let vec3s = |f: &'a [f32]| -> &'a [Vec3] { bytemuck::cast_slice(f) };
     let (g, c) = (header.guides, header.control_points);
     let roots = vec3s(cast(take(12 * g))?);
@@ -237,13 +267,36 @@ pub fn view<'a>(bytes: &'a [u8], name: &str) -> Result<GuidesView<'a>> {
         return Err(err("holds no guides".into()));
     }
     let bad = |x: &f32| !x.is_finite() || *x < 0.0;
-    if points.iter().chain(roots).chain(normals).chain(color).any(|v| !v.is_finite()) || uvs.iter().any(|uv| !uv.is_finite()) || lengths.iter().chain(radius).any(bad) {
+    if points
+        .iter()
+        .chain(roots)
+        .chain(normals)
+        .chain(color)
+        .any(|v| !v.is_finite())
+        || uvs.iter().any(|uv| !uv.is_finite())
+        || lengths.iter().chain(radius).any(bad)
+    {
         return Err(err("contains NaN, infinite or negative values".into()));
     }
     if let Some(i) = normals.iter().position(|n| (n.length() - 1.0).abs() > 1e-3) {
-        return Err(err(format!("root normal {i} has length {} (normals are unit vectors)", normals[i].length())));
+        return Err(err(format!(
+            "root normal {i} has length {} (normals are unit vectors)",
+            normals[i].length()
+        )));
     }
-    Ok(GuidesView { control_points: c as u32, roots, normals, uvs, lengths, points, radius, color, group, groom_ron, origin })
+    Ok(GuidesView {
+        control_points: c as u32,
+        roots,
+        normals,
+        uvs,
+        lengths,
+        points,
+        radius,
+        color,
+        group,
+        groom_ron,
+        origin,
+    })
 }
 
 /// Parse a baked file held in memory into owned arrays. `name` names it in errors.
@@ -267,19 +320,31 @@ pub fn decode(bytes: &[u8], name: &str) -> Result<Baked> {
         group: v.group.to_vec(),
         blend: None,
     };
-    Ok(Baked { guides, groom_ron: v.groom_ron.to_string(), origin: v.origin.to_string() })
+    Ok(Baked {
+        guides,
+        groom_ron: v.groom_ron.to_string(),
+        origin: v.origin.to_string(),
+    })
 }
-
 
 /// Read a baked file from disk: the header is checked against the file size before the body is read.
 pub fn read(path: &Path) -> Result<Baked> {
     use std::io::Read;
     let name = path.display().to_string();
-    let read_err = |source| GroomError::Read { path: path.to_path_buf(), source };
+    let read_err = |source| GroomError::Read {
+        path: path.to_path_buf(),
+        source,
+    };
     let mut file = super::read::open_regular(path).map_err(read_err)?;
     let len = file.metadata().map_err(read_err)?.len();
     if len > super::read::MAX_BAKED_BYTES {
-        return Err(GroomError::Baked { path: name, message: format!("{len} bytes is over the {}-byte limit for baked files", super::read::MAX_BAKED_BYTES) });
+        return Err(GroomError::Baked {
+            path: name,
+            message: format!(
+                "{len} bytes is over the {}-byte limit for baked files",
+                super::read::MAX_BAKED_BYTES
+            ),
+        });
     }
     let mut head = vec![0u8; HEADER_SIZE.min(len as usize)];
     file.read_exact(&mut head).map_err(read_err)?;

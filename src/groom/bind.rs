@@ -48,10 +48,20 @@ impl<'a> Bvh<'a> {
     pub fn new(mesh: &'a Mesh) -> Self {
         let tris = mesh.triangle_count();
         let mut order: Vec<u32> = (0..tris as u32).collect();
-        let centroids: Vec<DVec3> = (0..tris).map(|t| { let [a, b, c] = corners(mesh, t); (a + b + c) / 3.0 }).collect();
+        let centroids: Vec<DVec3> = (0..tris)
+            .map(|t| {
+                let [a, b, c] = corners(mesh, t);
+                (a + b + c) / 3.0
+            })
+            .collect();
         let mut nodes = Vec::with_capacity(2 * tris / LEAF + 1);
         if tris > 0 {
-            nodes.push(Node { lo: DVec3::ZERO, hi: DVec3::ZERO, start: 0, count: 0 });
+            nodes.push(Node {
+                lo: DVec3::ZERO,
+                hi: DVec3::ZERO,
+                start: 0,
+                count: 0,
+            });
             build(mesh, &centroids, &mut order, 0, tris, 0, &mut nodes);
         }
         Bvh { mesh, nodes, order }
@@ -87,9 +97,16 @@ impl<'a> Bvh<'a> {
                 }
             } else {
                 let (l, r) = (node.start, node.start + 1);
-                let (dl, dr) = (box_distance2(&self.nodes[l as usize], q), box_distance2(&self.nodes[r as usize], q));
+                let (dl, dr) = (
+                    box_distance2(&self.nodes[l as usize], q),
+                    box_distance2(&self.nodes[r as usize], q),
+                );
                 // Push the farther child first so the nearer is visited next.
-                let (near, far) = if dl <= dr { ((dl, l), (dr, r)) } else { ((dr, r), (dl, l)) };
+                let (near, far) = if dl <= dr {
+                    ((dl, l), (dr, r))
+                } else {
+                    ((dr, r), (dl, l))
+                };
                 if top + 2 <= stack.len() {
                     stack[top] = far;
                     stack[top + 1] = near;
@@ -100,15 +117,26 @@ impl<'a> Bvh<'a> {
         let (d2, t, x, bary) = best;
         let idx = triangle(self.mesh, t as usize);
         let (w, mesh) = (bary.as_vec3(), self.mesh);
-        let normal = idx.iter().zip(w.to_array()).fold(Vec3::ZERO, |acc, (&i, w)| acc + mesh.normals.get(i as usize).copied().unwrap_or(Vec3::ZERO) * w);
+        let normal = idx.iter().zip(w.to_array()).fold(Vec3::ZERO, |acc, (&i, w)| {
+            acc + mesh.normals.get(i as usize).copied().unwrap_or(Vec3::ZERO) * w
+        });
         let normal = if normal.length_squared() > 1e-20 {
             normal.normalize()
         } else {
             let [a, b, c] = corners(mesh, t as usize);
             (b - a).cross(c - a).normalize_or_zero().as_vec3()
         };
-        let uv = idx.iter().zip(w.to_array()).fold(Vec2::ZERO, |acc, (&i, w)| acc + mesh.uvs.get(i as usize).copied().unwrap_or(Vec2::ZERO) * w);
-        Some(Bound { triangle: t, bary: w, position: x.as_vec3(), normal, uv, distance: d2.sqrt() as f32 })
+        let uv = idx.iter().zip(w.to_array()).fold(Vec2::ZERO, |acc, (&i, w)| {
+            acc + mesh.uvs.get(i as usize).copied().unwrap_or(Vec2::ZERO) * w
+        });
+        Some(Bound {
+            triangle: t,
+            bary: w,
+            position: x.as_vec3(),
+            normal,
+            uv,
+            distance: d2.sqrt() as f32,
+        })
     }
 }
 
@@ -120,7 +148,15 @@ fn corners(mesh: &Mesh, t: usize) -> [DVec3; 3] {
     triangle(mesh, t).map(|i| mesh.positions[i as usize].as_dvec3())
 }
 
-fn build(mesh: &Mesh, centroids: &[DVec3], order: &mut [u32], start: usize, end: usize, node: usize, nodes: &mut Vec<Node>) {
+fn build(
+    mesh: &Mesh,
+    centroids: &[DVec3],
+    order: &mut [u32],
+    start: usize,
+    end: usize,
+    node: usize,
+    nodes: &mut Vec<Node>,
+) {
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
     for &t in &order[start..end] {
         for c in corners(mesh, t as usize) {
@@ -141,12 +177,30 @@ fn build(mesh: &Mesh, centroids: &[DVec3], order: &mut [u32], start: usize, end:
         chi = chi.max(centroids[t as usize]);
     }
     let e = chi - clo;
-    let axis = if e.x >= e.y && e.x >= e.z { 0 } else if e.y >= e.z { 1 } else { 2 };
+    let axis = if e.x >= e.y && e.x >= e.z {
+        0
+    } else if e.y >= e.z {
+        1
+    } else {
+        2
+    };
     let mid = (start + end) / 2;
-    order[start..end].select_nth_unstable_by(mid - start, |a, b| centroids[*a as usize][axis].total_cmp(&centroids[*b as usize][axis]));
+    order[start..end].select_nth_unstable_by(mid - start, |a, b| {
+        centroids[*a as usize][axis].total_cmp(&centroids[*b as usize][axis])
+    });
     let left = nodes.len();
-    nodes.push(Node { lo: DVec3::ZERO, hi: DVec3::ZERO, start: 0, count: 0 });
-    nodes.push(Node { lo: DVec3::ZERO, hi: DVec3::ZERO, start: 0, count: 0 });
+    nodes.push(Node {
+        lo: DVec3::ZERO,
+        hi: DVec3::ZERO,
+        start: 0,
+        count: 0,
+    });
+    nodes.push(Node {
+        lo: DVec3::ZERO,
+        hi: DVec3::ZERO,
+        start: 0,
+        count: 0,
+    });
     nodes[node].start = left as u32;
     nodes[node].count = 0;
     build(mesh, centroids, order, start, mid, left, nodes);
@@ -218,7 +272,8 @@ mod tests {
         for j in 0..=n {
             for i in 0..=n {
                 let (x, z) = (i as f32 / n as f32, j as f32 / n as f32);
-                m.positions.push(Vec3::new(x, 0.1 * (7.0 * x).sin() * (5.0 * z).cos(), z));
+                m.positions
+                    .push(Vec3::new(x, 0.1 * (7.0 * x).sin() * (5.0 * z).cos(), z));
                 m.normals.push(Vec3::Y);
                 m.uvs.push(Vec2::new(x, z));
             }
@@ -239,10 +294,18 @@ mod tests {
         let bvh = Bvh::new(&mesh);
         let mut rng = crate::groom::rng::Pcg32::new(7, 1);
         for _ in 0..500 {
-            let p = Vec3::new(rng.next_f32() * 1.4 - 0.2, rng.next_f32() - 0.5, rng.next_f32() * 1.4 - 0.2);
+            let p = Vec3::new(
+                rng.next_f32() * 1.4 - 0.2,
+                rng.next_f32() - 0.5,
+                rng.next_f32() * 1.4 - 0.2,
+            );
             let hit = bvh.closest(p).expect("hit");
             let want = brute(&mesh, p);
-            assert!((hit.distance as f64 - want).abs() < 1e-5, "{p:?}: bvh {} brute {want}", hit.distance);
+            assert!(
+                (hit.distance as f64 - want).abs() < 1e-5,
+                "{p:?}: bvh {} brute {want}",
+                hit.distance
+            );
             assert!((hit.bary.x + hit.bary.y + hit.bary.z - 1.0).abs() < 1e-5);
         }
     }

@@ -44,10 +44,21 @@ impl BlendRoots {
 }
 
 /// Place `count` strand roots over the scalp and bind each to its guides. `file` names the groom in errors.
-pub fn roots(set: &GuideSet, mesh: &Mesh, hair_map: Option<&HairMap>, count: usize, seed: u32, file: &str) -> Result<BlendRoots> {
+pub fn roots(
+    set: &GuideSet,
+    mesh: &Mesh,
+    hair_map: Option<&HairMap>,
+    count: usize,
+    seed: u32,
+    file: &str,
+) -> Result<BlendRoots> {
     let placed = placement::place(mesh, hair_map, count, 1.0, seed ^ SEED_SALT, file)?;
     let grid = Grid::new(&set.roots);
-    let mut out = BlendRoots { guides: Vec::with_capacity(count), weights: Vec::with_capacity(count), ..BlendRoots::default() };
+    let mut out = BlendRoots {
+        guides: Vec::with_capacity(count),
+        weights: Vec::with_capacity(count),
+        ..BlendRoots::default()
+    };
     for &root in &placed.positions {
         let (guides, weights) = grid.blend(root, &set.roots, &set.group);
         out.guides.push(guides);
@@ -71,7 +82,10 @@ struct Grid {
 
 impl Grid {
     fn new(points: &[Vec3]) -> Grid {
-        let (lo, hi) = points.iter().fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+        let (lo, hi) = points.iter().fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
         let extent = (hi - lo).max(Vec3::splat(1e-6));
         // About two guides per occupied cell on a surface: cells of side sqrt(2 area / n), the area taken from the box;
         // never more than sqrt(n) cells along the longest side (guides along a line, or on a flat patch).
@@ -86,14 +100,27 @@ impl Grid {
             last = last.max(c);
             cells.entry(c).or_default().push(i as u32);
         }
-        Grid { cell, lo, cells, first, last }
+        Grid {
+            cell,
+            lo,
+            cells,
+            first,
+            last,
+        }
     }
 
     /// The `k` nearest points to `q` that pass `keep`, nearest first, as (squared distance, index).
     fn nearest(&self, q: Vec3, points: &[Vec3], k: usize, keep: impl Fn(u32) -> bool) -> Vec<(f32, u32)> {
         let centre = ((q - self.lo) / self.cell).floor().as_ivec3();
         let mut best: Vec<(f32, u32)> = Vec::with_capacity(k + 1);
-        let reach = if self.cells.is_empty() { 0 } else { (centre - self.first).abs().max((self.last - centre).abs()).max_element() };
+        let reach = if self.cells.is_empty() {
+            0
+        } else {
+            (centre - self.first)
+                .abs()
+                .max((self.last - centre).abs())
+                .max_element()
+        };
         for ring in 0..=reach {
             // Every point in this ring is at least (ring - 1) cells away: stop once k are nearer than that.
             if best.len() == k && ring > 0 {
@@ -108,7 +135,9 @@ impl Grid {
                         if x.abs().max(y.abs()).max(z.abs()) != ring {
                             continue;
                         }
-                        let Some(bucket) = self.cells.get(&(centre + IVec3::new(x, y, z))) else { continue };
+                        let Some(bucket) = self.cells.get(&(centre + IVec3::new(x, y, z))) else {
+                            continue;
+                        };
                         for &i in bucket {
                             if !keep(i) {
                                 continue;
@@ -131,12 +160,22 @@ impl Grid {
     fn blend(&self, q: Vec3, points: &[Vec3], groups: &[u32]) -> ([u32; NEIGHBOURS], [f32; NEIGHBOURS]) {
         let group_of = |i: u32| groups.get(i as usize).copied().unwrap_or(0);
         // Without groups every guide is in group 0: no need to look up the nearest one first.
-        let group = if groups.is_empty() { 0 } else { self.nearest(q, points, 1, |_| true).first().map_or(0, |&(_, i)| group_of(i)) };
+        let group = if groups.is_empty() {
+            0
+        } else {
+            self.nearest(q, points, 1, |_| true)
+                .first()
+                .map_or(0, |&(_, i)| group_of(i))
+        };
         let near = self.nearest(q, points, NEIGHBOURS + 1, |i| group_of(i) == group);
         let mut guides = [near.first().map_or(0, |n| n.1); NEIGHBOURS];
         let mut weights = [0.0f32; NEIGHBOURS];
         // The next guide out (or, with too few guides in the group, twice the farthest) is where weights reach zero.
-        let outer = near.get(NEIGHBOURS).map_or_else(|| near.last().map_or(1.0, |n| 4.0 * n.0.max(1e-12)), |n| n.0).sqrt().max(1e-9);
+        let outer = near
+            .get(NEIGHBOURS)
+            .map_or_else(|| near.last().map_or(1.0, |n| 4.0 * n.0.max(1e-12)), |n| n.0)
+            .sqrt()
+            .max(1e-9);
         let mut total = 0.0f32;
         for (k, &(d2, i)) in near.iter().take(NEIGHBOURS).enumerate() {
             let d = d2.sqrt().max(1e-7);
@@ -160,7 +199,11 @@ mod tests {
     use super::*;
 
     fn brute(q: Vec3, points: &[Vec3], k: usize) -> Vec<u32> {
-        let mut all: Vec<(f32, u32)> = points.iter().enumerate().map(|(i, p)| (p.distance_squared(q), i as u32)).collect();
+        let mut all: Vec<(f32, u32)> = points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (p.distance_squared(q), i as u32))
+            .collect();
         all.sort_by(|a, b| a.partial_cmp(b).unwrap());
         all.into_iter().take(k).map(|(_, i)| i).collect()
     }
@@ -168,11 +211,21 @@ mod tests {
     #[test]
     fn the_grid_finds_the_nearest_guides_and_weights_sum_to_one() {
         let mut rng = crate::groom::rng::Pcg32::new(3, 9);
-        let points: Vec<Vec3> = (0..400).map(|_| Vec3::new(rng.next_f32(), rng.next_f32() * 0.1, rng.next_f32()) * 2.0).collect();
+        let points: Vec<Vec3> = (0..400)
+            .map(|_| Vec3::new(rng.next_f32(), rng.next_f32() * 0.1, rng.next_f32()) * 2.0)
+            .collect();
         let grid = Grid::new(&points);
         for _ in 0..300 {
-            let q = Vec3::new(rng.next_f32() * 2.2 - 0.1, rng.next_f32() * 0.2, rng.next_f32() * 2.2 - 0.1);
-            let got: Vec<u32> = grid.nearest(q, &points, 4, |_| true).into_iter().map(|(_, i)| i).collect();
+            let q = Vec3::new(
+                rng.next_f32() * 2.2 - 0.1,
+                rng.next_f32() * 0.2,
+                rng.next_f32() * 2.2 - 0.1,
+            );
+            let got: Vec<u32> = grid
+                .nearest(q, &points, 4, |_| true)
+                .into_iter()
+                .map(|(_, i)| i)
+                .collect();
             assert_eq!(got, brute(q, &points, 4), "{q}");
             let (_, w) = grid.blend(q, &points, &[]);
             assert!((w.iter().sum::<f32>() - 1.0).abs() < 1e-5 && w.iter().all(|w| (0.0..=1.0).contains(w)));
@@ -182,7 +235,10 @@ mod tests {
     #[test]
     fn weights_change_continuously_where_the_nearest_set_changes() {
         // Along a line past four guides, the blended position of the guides' x never jumps.
-        let points: Vec<Vec3> = [0.0f32, 1.0, 2.0, 3.0, 4.0, 5.0].iter().map(|&x| Vec3::new(x, 0.0, (x * 1.7).sin() * 0.5)).collect();
+        let points: Vec<Vec3> = [0.0f32, 1.0, 2.0, 3.0, 4.0, 5.0]
+            .iter()
+            .map(|&x| Vec3::new(x, 0.0, (x * 1.7).sin() * 0.5))
+            .collect();
         let grid = Grid::new(&points);
         let blended = |x: f32| {
             let (g, w) = grid.blend(Vec3::new(x, 0.3, 0.0), &points, &[]);
@@ -191,7 +247,11 @@ mod tests {
         let mut last = blended(0.0);
         for k in 1..=5000 {
             let now = blended(k as f32 * 0.001);
-            assert!((now - last).abs() < 0.01, "a jump at x = {}: {last} -> {now}", k as f32 * 0.001);
+            assert!(
+                (now - last).abs() < 0.01,
+                "a jump at x = {}: {last} -> {now}",
+                k as f32 * 0.001
+            );
             last = now;
         }
     }

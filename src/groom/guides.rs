@@ -52,7 +52,9 @@ impl GuideSet {
     /// Axis-aligned bounds of roots and control points.
     pub fn bounds(&self) -> (Vec3, Vec3) {
         let mut it = self.points.iter().chain(&self.roots);
-        let Some(first) = it.next() else { return (Vec3::ZERO, Vec3::ZERO) };
+        let Some(first) = it.next() else {
+            return (Vec3::ZERO, Vec3::ZERO);
+        };
         it.fold((*first, *first), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
     }
 }
@@ -67,7 +69,13 @@ pub fn shape_guide(root: Vec3, normal: Vec3, length: f32, n: u32, out: &mut Vec<
 pub fn build(roots: Roots, control_points: u32) -> GuideSet {
     let mut points = Vec::with_capacity(roots.positions.len() * control_points as usize);
     for i in 0..roots.positions.len() {
-        shape_guide(roots.positions[i], roots.normals[i], roots.lengths[i], control_points, &mut points);
+        shape_guide(
+            roots.positions[i],
+            roots.normals[i],
+            roots.lengths[i],
+            control_points,
+            &mut points,
+        );
     }
     GuideSet {
         control_points,

@@ -25,9 +25,18 @@ impl HairMap {
     /// Its size is read from the header and checked against [`MAX_SIDE`] and [`MAX_PIXELS`] before any pixel is
     /// decoded, and the decoder's allocations are capped, so a small file that claims a huge image is refused.
     pub fn decode(bytes: &[u8], name: &str) -> Result<HairMap> {
-        let err = |message: String| GroomError::HairMap { path: name.to_string(), message };
-        let reader = || image::ImageReader::new(std::io::Cursor::new(bytes)).with_guessed_format().map_err(|e| err(format!("cannot read image: {e}")));
-        let (w, h) = reader()?.into_dimensions().map_err(|e| err(format!("cannot decode image: {e}")))?;
+        let err = |message: String| GroomError::HairMap {
+            path: name.to_string(),
+            message,
+        };
+        let reader = || {
+            image::ImageReader::new(std::io::Cursor::new(bytes))
+                .with_guessed_format()
+                .map_err(|e| err(format!("cannot read image: {e}")))
+        };
+        let (w, h) = reader()?
+            .into_dimensions()
+            .map_err(|e| err(format!("cannot decode image: {e}")))?;
         if w > MAX_SIDE || h > MAX_SIDE || w as u64 * h as u64 > MAX_PIXELS {
             return Err(err(format!("image is {w} x {h} pixels; hair maps may be at most {MAX_SIDE} pixels a side and {MAX_PIXELS} pixels (8192 x 8192) in all")));
         }
@@ -64,7 +73,11 @@ impl HairMap {
 
     /// A map of constant alpha (for tests and for grooms without a map).
     pub fn constant(alpha: f32) -> HairMap {
-        HairMap { width: 1, height: 1, alpha: vec![alpha] }
+        HairMap {
+            width: 1,
+            height: 1,
+            alpha: vec![alpha],
+        }
     }
 
     /// (width, height) in pixels.

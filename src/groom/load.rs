@@ -76,7 +76,11 @@ impl Origin {
 }
 
 fn bundled_names() -> String {
-    EMBEDDED_ASSETS.iter().map(|(n, _)| format!("../{n}")).collect::<Vec<_>>().join(", ")
+    EMBEDDED_ASSETS
+        .iter()
+        .map(|(n, _)| format!("../{n}"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Lexically normalise `a/b/../c` to `a/c` (no filesystem access).
@@ -108,8 +112,15 @@ impl LoadedGroom {
     /// curves file of imported guides (whether or not they exist yet; none for the embedded groom's bundled assets).
     pub fn assets(&self) -> Vec<(PathBuf, &'static str)> {
         let g = &self.groom;
-        let named = [(Some(&g.scalp.mesh), "scalp mesh"), (g.scalp.hair_map.as_ref(), "hair map"), (g.guides.source.as_ref(), "guides source")];
-        named.into_iter().filter_map(|(p, what)| Some((self.origin.resolve(p?)?, what))).collect()
+        let named = [
+            (Some(&g.scalp.mesh), "scalp mesh"),
+            (g.scalp.hair_map.as_ref(), "hair map"),
+            (g.guides.source.as_ref(), "guides source"),
+        ];
+        named
+            .into_iter()
+            .filter_map(|(p, what)| Some((self.origin.resolve(p?)?, what)))
+            .collect()
     }
 }
 
@@ -125,7 +136,11 @@ pub fn parse(text: &str, file: &str) -> Result<Groom> {
         return Ok(groom);
     }
     let written: ron::Value = ron_options().from_str(text).map_err(|e| syntax_error(e, file))?;
-    let settings = groom.hair_type.map(|h| h.settings()).into_iter().chain(groom.preset.map(|p| p.settings()));
+    let settings = groom
+        .hair_type
+        .map(|h| h.settings())
+        .into_iter()
+        .chain(groom.preset.map(|p| p.settings()));
     for (path, value) in settings.flatten().collect::<Vec<_>>() {
         let (section, field) = path.split_once('.').unwrap_or(("", path));
         if !sets_field(&written, section, field) {
@@ -160,7 +175,10 @@ fn sets_field(root: &ron::Value, section: &str, field: &str) -> bool {
 fn syntax_error(e: ron::error::SpannedError, file: &str) -> GroomError {
     let message = match &e.code {
         ron::Error::NoSuchStructField { expected, found, outer } => {
-            let within = outer.as_deref().map(|o| format!(" in {}", section_name(o))).unwrap_or_default();
+            let within = outer
+                .as_deref()
+                .map(|o| format!(" in {}", section_name(o)))
+                .unwrap_or_default();
             let hint = match nearest(found, expected.iter().copied()) {
                 Some(n) => format!("; did you mean `{n}`?"),
                 None => String::new(),
@@ -176,7 +194,12 @@ fn syntax_error(e: ron::error::SpannedError, file: &str) -> GroomError {
         }
         other => other.to_string(),
     };
-    GroomError::Syntax { file: file.to_string(), line: e.position.line, col: e.position.col, message }
+    GroomError::Syntax {
+        file: file.to_string(),
+        line: e.position.line,
+        col: e.position.col,
+        message,
+    }
 }
 
 /// Serde struct names to the section names users write.
@@ -203,7 +226,8 @@ pub fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
         let mut start = from;
         while let Some(i) = text[start..].find(key) {
             let at = start + i;
-            let before_ok = at == 0 || !text.as_bytes()[at - 1].is_ascii_alphanumeric() && text.as_bytes()[at - 1] != b'_';
+            let before_ok =
+                at == 0 || !text.as_bytes()[at - 1].is_ascii_alphanumeric() && text.as_bytes()[at - 1] != b'_';
             let rest = text[at + key.len()..].trim_start();
             if before_ok && rest.starts_with(':') {
                 return Some(at);
@@ -235,22 +259,44 @@ pub fn validate(groom: &Groom, where_is: &dyn Fn(&str) -> String) -> Result<()> 
         return Err(GroomError::Invalid {
             file: where_is("version"),
             path: "version".into(),
-            message: format!("version {} is not supported: this comb reads version {GROOM_VERSION}", groom.version),
+            message: format!(
+                "version {} is not supported: this comb reads version {GROOM_VERSION}",
+                groom.version
+            ),
         });
     }
     for spec in schema::fields() {
-        let (Some(get), Some((min, max))) = (spec.get, spec.range) else { continue };
+        let (Some(get), Some((min, max))) = (spec.get, spec.range) else {
+            continue;
+        };
         let values = get(groom);
         // f32 fields are compared at f32 precision, so `1e-4` written in a file is inside `1e-4 ..=`.
-        let (min, max) = if spec.integer { (min, max) } else { (min as f32 as f64, max as f32 as f64) };
-        let format_value = |v: f64| if spec.integer || !v.is_finite() { format_value(v) } else { format!("{}", v as f32) };
+        let (min, max) = if spec.integer {
+            (min, max)
+        } else {
+            (min as f32 as f64, max as f32 as f64)
+        };
+        let format_value = |v: f64| {
+            if spec.integer || !v.is_finite() {
+                format_value(v)
+            } else {
+                format!("{}", v as f32)
+            }
+        };
         let shown = if values.len() == 1 {
             format_value(values[0])
         } else {
-            format!("({})", values.iter().map(|v| format_value(*v)).collect::<Vec<_>>().join(", "))
+            format!(
+                "({})",
+                values.iter().map(|v| format_value(*v)).collect::<Vec<_>>().join(", ")
+            )
         };
         if values.iter().any(|v| !v.is_finite()) {
-            return Err(GroomError::NotFinite { file: where_is(spec.path), path: spec.path.into(), value: shown });
+            return Err(GroomError::NotFinite {
+                file: where_is(spec.path),
+                path: spec.path.into(),
+                value: shown,
+            });
         }
         if values.iter().any(|&v| v < min || v > max) {
             let (min, max) = spec.range.unwrap_or((min, max));
@@ -260,7 +306,11 @@ pub fn validate(groom: &Groom, where_is: &dyn Fn(&str) -> String) -> Result<()> 
                 value: shown,
                 min,
                 max,
-                unit: if spec.unit.is_empty() { String::new() } else { format!(" ({})", spec.unit) },
+                unit: if spec.unit.is_empty() {
+                    String::new()
+                } else {
+                    format!(" ({})", spec.unit)
+                },
             });
         }
     }
@@ -287,7 +337,11 @@ pub fn validate(groom: &Groom, where_is: &dyn Fn(&str) -> String) -> Result<()> 
         });
     }
     // Layer names and counts are checked here, with the location, so `check` refuses what `render` would.
-    super::outputs::requested(groom).map_err(|message| GroomError::Invalid { file: where_is("outputs.layers"), path: "outputs.layers".into(), message })?;
+    super::outputs::requested(groom).map_err(|message| GroomError::Invalid {
+        file: where_is("outputs.layers"),
+        path: "outputs.layers".into(),
+        message,
+    })?;
     super::animation::validate_keys(groom, &|i, field| where_is(&format!("animation.keys[{i}].{field}")))?;
     Ok(())
 }
@@ -296,7 +350,11 @@ fn format_value(v: f64) -> String {
     if v.is_nan() {
         "NaN".into()
     } else if v.is_infinite() {
-        if v > 0.0 { "inf".into() } else { "-inf".into() }
+        if v > 0.0 {
+            "inf".into()
+        } else {
+            "-inf".into()
+        }
     } else {
         format!("{v}")
     }
@@ -315,7 +373,10 @@ pub struct Set {
 impl Set {
     /// Set `path` to `value`.
     pub fn new(path: &'static str, value: impl std::fmt::Display) -> Set {
-        Set { path, value: value.to_string() }
+        Set {
+            path,
+            value: value.to_string(),
+        }
     }
 
     /// As `--set` arguments, for [`load_text`] and [`super::open`].
@@ -334,7 +395,10 @@ impl std::fmt::Display for Set {
 /// Numeric values accept `1.5` or `(1, 2, 3)`; enums their RON names; paths plain text
 /// (`none` clears an optional one); lists are comma separated.
 pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
-    let err = |message: String| GroomError::Override { arg: arg.to_string(), message };
+    let err = |message: String| GroomError::Override {
+        arg: arg.to_string(),
+        message,
+    };
     let (path, value) = arg
         .split_once('=')
         .ok_or_else(|| err("expected PATH=VALUE, e.g. strands.radius=0.002".into()))?;
@@ -362,18 +426,27 @@ pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
         // An integer past what the field holds is an error quoting what was typed, never silently clamped.
         let largest = spec.range.map_or(u32::MAX as f64, |(_, hi)| hi.min(u32::MAX as f64));
         if spec.integer && parts.iter().any(|v| *v > largest) {
-            let range = spec.range.map(|(lo, hi)| format!("allowed {lo} ..= {hi}")).unwrap_or_else(|| format!("at most {}", u32::MAX));
+            let range = spec
+                .range
+                .map(|(lo, hi)| format!("allowed {lo} ..= {hi}"))
+                .unwrap_or_else(|| format!("at most {}", u32::MAX));
             return Err(err(format!("`{value}` is out of range for {path}: {range}")));
         }
         if parts.iter().any(|v| !v.is_finite()) {
-            return Err(GroomError::NotFinite { file: "--set".into(), path: path.into(), value: value.into() });
+            return Err(GroomError::NotFinite {
+                file: "--set".into(),
+                path: path.into(),
+                value: value.into(),
+            });
         }
         set(groom, &parts);
         return Ok(path.to_string());
     }
     if spec.ty == "Vec<Key>" {
         // A RON list, as the file writes it: --set 'animation.keys=[(path: "light.intensity", frame: 1, value: 2)]'.
-        groom.animation.keys = ron_options().from_str(value).map_err(|e| err(format!("{} (a RON list of (path, frame, value, interp))", e.code)))?;
+        groom.animation.keys = ron_options()
+            .from_str(value)
+            .map_err(|e| err(format!("{} (a RON list of (path, frame, value, interp))", e.code)))?;
         return Ok(path.to_string());
     }
     let json_value = match spec.ty.as_str() {
@@ -384,18 +457,29 @@ pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
         },
         "Option<String>" if value.is_empty() || value == "none" => serde_json::Value::Null,
         "Vec<String>" => serde_json::Value::Array(
-            value.split(',').map(|s| serde_json::Value::String(s.trim().to_string())).filter(|v| v != "").collect(),
+            value
+                .split(',')
+                .map(|s| serde_json::Value::String(s.trim().to_string()))
+                .filter(|v| v != "")
+                .collect(),
         ),
         _ if !spec.choices.is_empty() && !spec.choices.contains(&value) => {
-            let hint = nearest(value, spec.choices.iter().copied()).map(|n| format!("; did you mean `{n}`?")).unwrap_or_default();
-            return Err(err(format!("`{value}` is not allowed for {path}{hint} (allowed: {})", spec.choices.join(", "))));
+            let hint = nearest(value, spec.choices.iter().copied())
+                .map(|n| format!("; did you mean `{n}`?"))
+                .unwrap_or_default();
+            return Err(err(format!(
+                "`{value}` is not allowed for {path}{hint} (allowed: {})",
+                spec.choices.join(", ")
+            )));
         }
         _ => serde_json::Value::String(value.to_string()),
     };
     let mut tree = serde_json::to_value(&*groom).map_err(|e| err(e.to_string()))?;
     let mut slot = &mut tree;
     for key in path.split('.') {
-        let map = slot.as_object_mut().ok_or_else(|| err(format!("`{path}` is not a field")))?;
+        let map = slot
+            .as_object_mut()
+            .ok_or_else(|| err(format!("`{path}` is not a field")))?;
         slot = map.entry(key.to_string()).or_insert(serde_json::Value::Null);
     }
     *slot = json_value;
@@ -430,7 +514,15 @@ pub fn utf8(bytes: Vec<u8>, file: &str) -> Result<String> {
         let line = valid.iter().filter(|&&b| b == b'\n').count() + 1;
         let line_start = valid.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
         let col = String::from_utf8_lossy(&valid[line_start..]).chars().count() + 1;
-        GroomError::Syntax { file: file.to_string(), line, col, message: format!("byte 0x{:02X} is not UTF-8 (a groom is UTF-8 RON text)", e.as_bytes()[valid.len()]) }
+        GroomError::Syntax {
+            file: file.to_string(),
+            line,
+            col,
+            message: format!(
+                "byte 0x{:02X} is not UTF-8 (a groom is UTF-8 RON text)",
+                e.as_bytes()[valid.len()]
+            ),
+        }
     })
 }
 
@@ -466,7 +558,10 @@ pub fn load_text_named(text: &str, origin: Origin, overrides: &[String], name: O
 
 /// Load a groom file from disk.
 pub fn load_file(path: &Path, overrides: &[String]) -> Result<LoadedGroom> {
-    let bytes = super::read::read_regular(path, super::read::MAX_GROOM_BYTES).map_err(|source| GroomError::Read { path: path.to_path_buf(), source })?;
+    let bytes = super::read::read_regular(path, super::read::MAX_GROOM_BYTES).map_err(|source| GroomError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
     let text = utf8(bytes, &path.display().to_string())?;
     load_text(&text, Origin::File(path.to_path_buf()), overrides)
 }
@@ -478,7 +573,10 @@ pub fn load_default(overrides: &[String]) -> Result<LoadedGroom> {
 
 /// The groom as pretty RON with stable field order (for saving and for baked files).
 pub fn to_ron(groom: &Groom) -> String {
-    let config = ron::ser::PrettyConfig::new().depth_limit(3).struct_names(false).separate_tuple_members(false);
+    let config = ron::ser::PrettyConfig::new()
+        .depth_limit(3)
+        .struct_names(false)
+        .separate_tuple_members(false);
     ron::Options::default()
         .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
         .to_string_pretty(groom, config)

@@ -28,7 +28,11 @@ impl Mesh {
         if self.positions.is_empty() {
             return (Vec3::ZERO, Vec3::ZERO);
         }
-        self.positions.iter().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
+        self.positions
+            .iter()
+            .fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| {
+                (lo.min(*p), hi.max(*p))
+            })
     }
 }
 
@@ -46,8 +50,12 @@ pub const MAX_NODES: usize = 1_000_000;
 /// inside its view and buffer, and the node tree is walked once (a node with two parents or a cycle is refused) to
 /// count the triangles it expands to against [`MAX_TRIANGLES`].
 pub fn load_gltf(bytes: &[u8], name: &str, base: Option<&Path>) -> Result<Mesh> {
-    let err = |message: String| GroomError::Mesh { path: name.to_string(), message };
-    let gltf = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| err(format!("not a valid glTF 2.0 file: {e}")))?;
+    let err = |message: String| GroomError::Mesh {
+        path: name.to_string(),
+        message,
+    };
+    let gltf =
+        gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| err(format!("not a valid glTF 2.0 file: {e}")))?;
     check_attribute_indices(gltf.document.as_json()).map_err(err)?;
     validate(gltf.document.as_json()).map_err(|e| err(format!("not a valid glTF 2.0 file: {e}")))?;
     let buffers = load_buffers(&gltf.document, gltf.blob.as_deref(), base).map_err(err)?;
@@ -80,7 +88,8 @@ pub fn load_gltf(bytes: &[u8], name: &str, base: Option<&Path>) -> Result<Mesh> 
             }
             if let Some(gmesh) = node.mesh() {
                 for (pi, prim) in gmesh.primitives().enumerate() {
-                    triangles += check_primitive(&prim, &buffers).map_err(|m| err(format!("mesh `{}` primitive {pi}: {m}", gmesh.name().unwrap_or("?"))))?;
+                    triangles += check_primitive(&prim, &buffers)
+                        .map_err(|m| err(format!("mesh `{}` primitive {pi}: {m}", gmesh.name().unwrap_or("?"))))?;
                 }
                 if triangles > MAX_TRIANGLES {
                     return Err(err(format!("the scene expands to more than {MAX_TRIANGLES} triangles (mesh instances counted); comb refuses it before copying")));
@@ -93,11 +102,15 @@ pub fn load_gltf(bytes: &[u8], name: &str, base: Option<&Path>) -> Result<Mesh> 
     for (node, world) in instances {
         let Some(gmesh) = node.mesh() else { continue };
         for (pi, prim) in gmesh.primitives().enumerate() {
-            append_primitive(&mut mesh, &prim, &buffers, world, &|m| err(format!("mesh `{}` primitive {pi}: {m}", gmesh.name().unwrap_or("?"))))?;
+            append_primitive(&mut mesh, &prim, &buffers, world, &|m| {
+                err(format!("mesh `{}` primitive {pi}: {m}", gmesh.name().unwrap_or("?")))
+            })?;
         }
     }
     if mesh.indices.is_empty() {
-        return Err(err("contains no triangles (no mesh node with a triangle primitive)".into()));
+        return Err(err(
+            "contains no triangles (no mesh node with a triangle primitive)".into()
+        ));
     }
     Ok(mesh)
 }
@@ -108,10 +121,16 @@ fn check_attribute_indices(root: &gltf::json::Root) -> std::result::Result<(), S
     let accessors = root.accessors.len();
     for (mi, mesh) in root.meshes.iter().enumerate() {
         for (pi, prim) in mesh.primitives.iter().enumerate() {
-            let used = prim.attributes.iter().map(|(semantic, index)| (format!("{semantic:?}"), index.value())).chain(prim.indices.iter().map(|i| ("indices".to_string(), i.value())));
+            let used = prim
+                .attributes
+                .iter()
+                .map(|(semantic, index)| (format!("{semantic:?}"), index.value()))
+                .chain(prim.indices.iter().map(|i| ("indices".to_string(), i.value())));
             for (what, index) in used {
                 if index >= accessors {
-                    return Err(format!("meshes[{mi}].primitives[{pi}] {what} names accessor {index}, but the file has {accessors}"));
+                    return Err(format!(
+                        "meshes[{mi}].primitives[{pi}] {what} names accessor {index}, but the file has {accessors}"
+                    ));
                 }
             }
         }
@@ -123,28 +142,49 @@ fn check_attribute_indices(root: &gltf::json::Root) -> std::result::Result<(), S
 fn validate(root: &gltf::json::Root) -> std::result::Result<(), String> {
     use gltf::json::validation::Validate;
     let mut errors = Vec::new();
-    root.validate(root, gltf::json::Path::new, &mut |path, error| errors.push(format!("{}: {error}", path())));
+    root.validate(root, gltf::json::Path::new, &mut |path, error| {
+        errors.push(format!("{}: {error}", path()))
+    });
     match errors.first() {
         None => Ok(()),
-        Some(first) => Err(format!("{first}{}", if errors.len() > 1 { format!(" (and {} more)", errors.len() - 1) } else { String::new() })),
+        Some(first) => Err(format!(
+            "{first}{}",
+            if errors.len() > 1 {
+                format!(" (and {} more)", errors.len() - 1)
+            } else {
+                String::new()
+            }
+        )),
     }
 }
 
 /// Every buffer's bytes: the GLB's BIN chunk, a `data:` URI, or a regular file inside the glTF's folder (capped).
-fn load_buffers(doc: &gltf::Document, blob: Option<&[u8]>, base: Option<&Path>) -> std::result::Result<Vec<Vec<u8>>, String> {
+fn load_buffers(
+    doc: &gltf::Document,
+    blob: Option<&[u8]>,
+    base: Option<&Path>,
+) -> std::result::Result<Vec<Vec<u8>>, String> {
     let mut out = Vec::new();
     for buffer in doc.buffers() {
         let i = buffer.index();
         let data = match buffer.source() {
-            gltf::buffer::Source::Bin => blob.ok_or_else(|| format!("buffer {i} is the GLB's BIN chunk, but the file has none"))?.to_vec(),
+            gltf::buffer::Source::Bin => blob
+                .ok_or_else(|| format!("buffer {i} is the GLB's BIN chunk, but the file has none"))?
+                .to_vec(),
             gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
-                let (_, payload) = uri.split_once(";base64,").ok_or_else(|| format!("buffer {i}: only base64 data URIs are supported"))?;
+                let (_, payload) = uri
+                    .split_once(";base64,")
+                    .ok_or_else(|| format!("buffer {i}: only base64 data URIs are supported"))?;
                 base64::decode(payload).map_err(|e| format!("buffer {i}: the data URI is not valid base64: {e}"))?
             }
             gltf::buffer::Source::Uri(uri) => read_uri(uri, base).map_err(|m| format!("buffer {i} (`{uri}`): {m}"))?,
         };
         if data.len() < buffer.length() {
-            return Err(format!("buffer {i} holds {} bytes, but its byteLength is {}", data.len(), buffer.length()));
+            return Err(format!(
+                "buffer {i} holds {} bytes, but its byteLength is {}",
+                data.len(),
+                buffer.length()
+            ));
         }
         out.push(data);
     }
@@ -153,7 +193,8 @@ fn load_buffers(doc: &gltf::Document, blob: Option<&[u8]>, base: Option<&Path>) 
 
 /// A buffer file named by a relative URI, which must stay inside `base`.
 fn read_uri(uri: &str, base: Option<&Path>) -> std::result::Result<Vec<u8>, String> {
-    let base = base.ok_or("an external buffer needs the glTF's folder, and this mesh has none (bundled or in memory)")?;
+    let base =
+        base.ok_or("an external buffer needs the glTF's folder, and this mesh has none (bundled or in memory)")?;
     let decoded = urlencoding::decode(uri).map_err(|_| "the URI's %-escapes are not UTF-8")?;
     if decoded.contains("://") || Path::new(decoded.as_ref()).is_absolute() {
         return Err("only relative file URIs inside the glTF's folder are read".into());
@@ -173,18 +214,46 @@ fn check_primitive(prim: &gltf::Primitive, buffers: &[Vec<u8>]) -> std::result::
     use gltf::accessor::{DataType, Dimensions};
     use gltf::Semantic;
     if prim.mode() != gltf::mesh::Mode::Triangles {
-        return Err(format!("mode {:?} is not supported: comb needs a triangle list", prim.mode()));
+        return Err(format!(
+            "mode {:?} is not supported: comb needs a triangle list",
+            prim.mode()
+        ));
     }
     let position = prim.get(&Semantic::Positions).ok_or("has no POSITION attribute")?;
-    check_accessor(&position, buffers, "POSITION", &[(DataType::F32, Dimensions::Vec3, false)])?;
+    check_accessor(
+        &position,
+        buffers,
+        "POSITION",
+        &[(DataType::F32, Dimensions::Vec3, false)],
+    )?;
     if let Some(normal) = prim.get(&Semantic::Normals) {
         check_accessor(&normal, buffers, "NORMAL", &[(DataType::F32, Dimensions::Vec3, false)])?;
     }
-    let uv = prim.get(&Semantic::TexCoords(0)).ok_or("has no UV set (TEXCOORD_0): hair maps and guides need UVs")?;
-    check_accessor(&uv, buffers, "TEXCOORD_0", &[(DataType::F32, Dimensions::Vec2, false), (DataType::U8, Dimensions::Vec2, true), (DataType::U16, Dimensions::Vec2, true)])?;
+    let uv = prim
+        .get(&Semantic::TexCoords(0))
+        .ok_or("has no UV set (TEXCOORD_0): hair maps and guides need UVs")?;
+    check_accessor(
+        &uv,
+        buffers,
+        "TEXCOORD_0",
+        &[
+            (DataType::F32, Dimensions::Vec2, false),
+            (DataType::U8, Dimensions::Vec2, true),
+            (DataType::U16, Dimensions::Vec2, true),
+        ],
+    )?;
     let count = match prim.indices() {
         Some(indices) => {
-            check_accessor(&indices, buffers, "indices", &[(DataType::U8, Dimensions::Scalar, false), (DataType::U16, Dimensions::Scalar, false), (DataType::U32, Dimensions::Scalar, false)])?;
+            check_accessor(
+                &indices,
+                buffers,
+                "indices",
+                &[
+                    (DataType::U8, Dimensions::Scalar, false),
+                    (DataType::U16, Dimensions::Scalar, false),
+                    (DataType::U32, Dimensions::Scalar, false),
+                ],
+            )?;
             indices.count()
         }
         None => position.count(),
@@ -193,20 +262,42 @@ fn check_primitive(prim: &gltf::Primitive, buffers: &[Vec<u8>]) -> std::result::
 }
 
 /// An accessor of one of the `allowed` (type, dimensions, normalized) that lies inside its view and buffer.
-fn check_accessor(a: &gltf::Accessor, buffers: &[Vec<u8>], what: &str, allowed: &[(gltf::accessor::DataType, gltf::accessor::Dimensions, bool)]) -> std::result::Result<(), String> {
+fn check_accessor(
+    a: &gltf::Accessor,
+    buffers: &[Vec<u8>],
+    what: &str,
+    allowed: &[(gltf::accessor::DataType, gltf::accessor::Dimensions, bool)],
+) -> std::result::Result<(), String> {
     let kind = (a.data_type(), a.dimensions(), a.normalized());
     if !allowed.contains(&kind) {
-        let list = allowed.iter().map(|(t, d, n)| format!("{t:?} {d:?}{}", if *n { " normalized" } else { "" })).collect::<Vec<_>>().join(", ");
-        return Err(format!("{what} is {:?} {:?}{}; comb reads {list}", kind.0, kind.1, if kind.2 { " normalized" } else { "" }));
+        let list = allowed
+            .iter()
+            .map(|(t, d, n)| format!("{t:?} {d:?}{}", if *n { " normalized" } else { "" }))
+            .collect::<Vec<_>>()
+            .join(", ");
+        return Err(format!(
+            "{what} is {:?} {:?}{}; comb reads {list}",
+            kind.0,
+            kind.1,
+            if kind.2 { " normalized" } else { "" }
+        ));
     }
     if a.sparse().is_some() {
         return Err(format!("{what} is a sparse accessor, which comb does not read"));
     }
     let view = a.view().ok_or_else(|| format!("{what} has no bufferView"))?;
-    let buffer = buffers.get(view.buffer().index()).ok_or_else(|| format!("{what}'s view names a missing buffer"))?;
+    let buffer = buffers
+        .get(view.buffer().index())
+        .ok_or_else(|| format!("{what}'s view names a missing buffer"))?;
     let element = a.size();
     let stride = view.stride().unwrap_or(element).max(element);
-    let need = if a.count() == 0 { Some(0) } else { (a.count() as u64 - 1).checked_mul(stride as u64).and_then(|n| n.checked_add((a.offset() + element) as u64)) };
+    let need = if a.count() == 0 {
+        Some(0)
+    } else {
+        (a.count() as u64 - 1)
+            .checked_mul(stride as u64)
+            .and_then(|n| n.checked_add((a.offset() + element) as u64))
+    };
     let view_end = (view.offset() as u64).checked_add(view.length() as u64);
     match (need, view_end) {
         (Some(need), Some(end)) if need <= view.length() as u64 && end <= buffer.len() as u64 => Ok(()),
@@ -229,7 +320,10 @@ fn append_primitive(
     err: &dyn Fn(String) -> GroomError,
 ) -> Result<()> {
     if prim.mode() != gltf::mesh::Mode::Triangles {
-        return Err(err(format!("mode {:?} is not supported: comb needs a triangle list", prim.mode())));
+        return Err(err(format!(
+            "mode {:?} is not supported: comb needs a triangle list",
+            prim.mode()
+        )));
     }
     let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d[..]));
     let positions: Vec<Vec3> = reader
@@ -251,10 +345,16 @@ fn append_primitive(
         None => (0..positions.len() as u32).collect(),
     };
     if indices.len() % 3 != 0 {
-        return Err(err(format!("{} indices is not a whole number of triangles", indices.len())));
+        return Err(err(format!(
+            "{} indices is not a whole number of triangles",
+            indices.len()
+        )));
     }
     if let Some(bad) = indices.iter().find(|&&i| i as usize >= positions.len()) {
-        return Err(err(format!("index {bad} is out of bounds ({} vertices)", positions.len())));
+        return Err(err(format!(
+            "index {bad} is out of bounds ({} vertices)",
+            positions.len()
+        )));
     }
     let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
     let normals: Vec<Vec3> = match reader.read_normals() {

@@ -47,25 +47,48 @@ pub fn load_mesh(loaded: &LoadedGroom) -> Result<mesh::Mesh> {
     let bytes = loaded
         .origin
         .read_asset(path, read::MAX_MESH_BYTES)
-        .map_err(|e| GroomError::Mesh { path: name.clone(), message: format!("cannot read scalp.mesh: {e}") })?;
-    let base = loaded.origin.resolve(path).and_then(|p| p.parent().map(Path::to_path_buf));
+        .map_err(|e| GroomError::Mesh {
+            path: name.clone(),
+            message: format!("cannot read scalp.mesh: {e}"),
+        })?;
+    let base = loaded
+        .origin
+        .resolve(path)
+        .and_then(|p| p.parent().map(Path::to_path_buf));
     mesh::load_gltf(&bytes, &name, base.as_deref())
 }
 
 /// Load the hair map a groom names, if any.
 pub fn load_hair_map(loaded: &LoadedGroom) -> Result<Option<hairmap::HairMap>> {
-    let Some(path) = &loaded.groom.scalp.hair_map else { return Ok(None) };
+    let Some(path) = &loaded.groom.scalp.hair_map else {
+        return Ok(None);
+    };
     let name = loaded.origin.asset_name(path);
     let bytes = loaded
         .origin
         .read_asset(path, read::MAX_HAIR_MAP_BYTES)
-        .map_err(|e| GroomError::HairMap { path: name.clone(), message: format!("cannot read scalp.hair_map: {e}") })?;
+        .map_err(|e| GroomError::HairMap {
+            path: name.clone(),
+            message: format!("cannot read scalp.hair_map: {e}"),
+        })?;
     hairmap::HairMap::decode(&bytes, &name).map(Some)
 }
 
 /// Place and grow the guides of a groom on its mesh and hair map (`file` names the groom in errors).
-pub fn bake_guides(groom: &Groom, mesh: &mesh::Mesh, hair_map: Option<&hairmap::HairMap>, file: &str) -> Result<GuideSet> {
-    let roots = placement::place(mesh, hair_map, groom.guides.count as usize, groom.strands.max_length, groom.guides.seed, file)?;
+pub fn bake_guides(
+    groom: &Groom,
+    mesh: &mesh::Mesh,
+    hair_map: Option<&hairmap::HairMap>,
+    file: &str,
+) -> Result<GuideSet> {
+    let roots = placement::place(
+        mesh,
+        hair_map,
+        groom.guides.count as usize,
+        groom.strands.max_length,
+        groom.guides.seed,
+        file,
+    )?;
     Ok(guides::build(roots, groom.guides.control_points))
 }
 
@@ -78,20 +101,41 @@ pub fn bake(loaded: LoadedGroom) -> Result<Scene> {
         let (g, report) = import::guides(&loaded.groom, &loaded.origin, &mesh, hair_map.as_ref())?;
         (g, Some(report))
     } else {
-        (bake_guides(&loaded.groom, &mesh, hair_map.as_ref(), &loaded.origin.display_name())?, None)
+        (
+            bake_guides(&loaded.groom, &mesh, hair_map.as_ref(), &loaded.origin.display_name())?,
+            None,
+        )
     };
     let style = style::any(&loaded.groom).then(|| style::style(&loaded.groom, &mut guides, &mesh));
     place_blend(&loaded, &mesh, hair_map.as_ref(), &mut guides)?;
-    Ok(Scene { loaded, mesh, guides, import, style })
+    Ok(Scene {
+        loaded,
+        mesh,
+        guides,
+        import,
+        style,
+    })
 }
 
 /// In blend mode, place every strand's root over the scalp and bind it to its guides ([`blend`]).
-pub fn place_blend(loaded: &LoadedGroom, mesh: &mesh::Mesh, hair_map: Option<&hairmap::HairMap>, guides: &mut GuideSet) -> Result<()> {
+pub fn place_blend(
+    loaded: &LoadedGroom,
+    mesh: &mesh::Mesh,
+    hair_map: Option<&hairmap::HairMap>,
+    guides: &mut GuideSet,
+) -> Result<()> {
     let g = &loaded.groom;
     guides.blend = None;
     if g.strands.mode == schema::StrandMode::Blend && g.strands.per_guide > 0 {
         let count = guides.count() * g.strands.per_guide as usize;
-        guides.blend = Some(Box::new(blend::roots(guides, mesh, hair_map, count, g.guides.seed, &loaded.origin.display_name())?));
+        guides.blend = Some(Box::new(blend::roots(
+            guides,
+            mesh,
+            hair_map,
+            count,
+            g.guides.seed,
+            &loaded.origin.display_name(),
+        )?));
     }
     Ok(())
 }
@@ -99,10 +143,17 @@ pub fn place_blend(loaded: &LoadedGroom, mesh: &mesh::Mesh, hair_map: Option<&ha
 /// The baked-file form of a scene.
 pub fn to_baked(scene: &Scene) -> baked::Baked {
     let origin = match &scene.loaded.origin {
-        Origin::File(p) => std::fs::canonicalize(p).unwrap_or_else(|_| p.clone()).display().to_string(),
+        Origin::File(p) => std::fs::canonicalize(p)
+            .unwrap_or_else(|_| p.clone())
+            .display()
+            .to_string(),
         Origin::Embedded => String::new(),
     };
-    baked::Baked { guides: scene.guides.clone(), groom_ron: load::to_ron(&scene.loaded.groom), origin }
+    baked::Baked {
+        guides: scene.guides.clone(),
+        groom_ron: load::to_ron(&scene.loaded.groom),
+        origin,
+    }
 }
 
 /// True when two grooms bake to the same guides: the guide section, the bake-time styling
@@ -160,20 +211,38 @@ impl Input {
 /// Only regular files are read, each once: a baked file's header is checked against its length before its body is
 /// read ([`baked::read`]); a groom is read whole up to [`read::MAX_GROOM_BYTES`].
 pub fn open(path: Option<&Path>, overrides: &[String]) -> Result<Input> {
-    let Some(path) = path else { return load::load_default(overrides).map(Input::Groom) };
-    let read_err = |source| GroomError::Read { path: path.to_path_buf(), source };
+    let Some(path) = path else {
+        return load::load_default(overrides).map(Input::Groom);
+    };
+    let read_err = |source| GroomError::Read {
+        path: path.to_path_buf(),
+        source,
+    };
     if baked::is_baked(&read::head(path, 8).map_err(read_err)?) {
         let baked = baked::read(path)?;
-        let origin = if baked.origin.is_empty() { Origin::Embedded } else { Origin::File(PathBuf::from(&baked.origin)) };
+        let origin = if baked.origin.is_empty() {
+            Origin::Embedded
+        } else {
+            Origin::File(PathBuf::from(&baked.origin))
+        };
         // Errors in the embedded groom name the baked file (which the user has), not the groom it was baked from.
         let groom = load::load_text_named(&baked.groom_ron, origin, overrides, Some(&name_of(path)))?;
         // Overrides that change what the guides are made of invalidate them: re-bake.
         let baked_groom = load::parse(&baked.groom_ron, &name_of(path))?;
-        return Ok(if same_guides(&groom.groom, &baked_groom) { Input::Baked(groom, baked.guides) } else { Input::Groom(groom) });
+        return Ok(if same_guides(&groom.groom, &baked_groom) {
+            Input::Baked(groom, baked.guides)
+        } else {
+            Input::Groom(groom)
+        });
     }
     let bytes = read::read_regular(path, read::MAX_GROOM_BYTES).map_err(read_err)?;
     if bytes.is_empty() || bytes.iter().all(|b| b.is_ascii_whitespace()) {
-        return Err(GroomError::Syntax { file: path.display().to_string(), line: 1, col: 1, message: "the file is empty: neither a groom (RON text) nor a baked guide file (COMBGDS magic)".into() });
+        return Err(GroomError::Syntax {
+            file: path.display().to_string(),
+            line: 1,
+            col: 1,
+            message: "the file is empty: neither a groom (RON text) nor a baked guide file (COMBGDS magic)".into(),
+        });
     }
     let text = load::utf8(bytes, &path.display().to_string())?;
     load::load_text(&text, Origin::File(path.to_path_buf()), overrides).map(Input::Groom)
@@ -192,7 +261,13 @@ pub fn scene(input: Input) -> Result<Scene> {
             if g.groom.strands.mode == schema::StrandMode::Blend {
                 place_blend(&g, &mesh, load_hair_map(&g)?.as_ref(), &mut guides)?;
             }
-            Ok(Scene { loaded: g, mesh, guides, import: None, style: None })
+            Ok(Scene {
+                loaded: g,
+                mesh,
+                guides,
+                import: None,
+                style: None,
+            })
         }
     }
 }

@@ -98,10 +98,18 @@ pub fn requested(g: &Groom) -> Result<Vec<Layer>, String> {
         if let Layer::Peel(i) = layer {
             match g.transparency.method {
                 TransparencyMethod::DepthPeel if i >= g.transparency.layers => {
-                    return Err(format!("`{name}` needs transparency.layers >= {} (it is {})", i + 1, g.transparency.layers));
+                    return Err(format!(
+                        "`{name}` needs transparency.layers >= {} (it is {})",
+                        i + 1,
+                        g.transparency.layers
+                    ));
                 }
                 TransparencyMethod::DepthPeel | TransparencyMethod::Reference => {}
-                other => return Err(format!("`{name}`: transparency.method {other:?} produces no peel layers (use depth_peel or reference)")),
+                other => {
+                    return Err(format!(
+                        "`{name}`: transparency.method {other:?} produces no peel layers (use depth_peel or reference)"
+                    ))
+                }
             }
         }
         if let Layer::Opacity(i) = layer {
@@ -110,10 +118,16 @@ pub fn requested(g: &Groom) -> Result<Vec<Layer>, String> {
                 ShadowMethod::Reference => super::schema::REFERENCE_SHADOW_LAYERS,
             };
             if i >= available {
-                return Err(format!("`{name}` needs {} deep opacity layers (shadows.layers is {available})", i + 1));
+                return Err(format!(
+                    "`{name}` needs {} deep opacity layers (shadows.layers is {available})",
+                    i + 1
+                ));
             }
         }
-        if layer == Layer::Deep && g.outputs.deep_source == super::schema::DeepSource::Peel && g.transparency.method != TransparencyMethod::DepthPeel {
+        if layer == Layer::Deep
+            && g.outputs.deep_source == super::schema::DeepSource::Peel
+            && g.transparency.method != TransparencyMethod::DepthPeel
+        {
             return Err(format!("`{name}` from outputs.deep_source = peel needs transparency.method = depth_peel (it is {:?}); deep_source = exact works with every method", g.transparency.method));
         }
         if !layers.contains(&layer) {

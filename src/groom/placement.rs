@@ -36,8 +36,18 @@ pub const PROBE_ATTEMPTS: usize = 200_000;
 /// The work is bounded by a budget proportional to the request (`ATTEMPTS_PER_GUIDE` per guide): after
 /// [`PROBE_ATTEMPTS`] attempts, a rate of acceptance that cannot place `count` guides within the budget stops at once
 /// with how many would fit, instead of running the whole budget out.
-pub fn place(mesh: &Mesh, hair_map: Option<&HairMap>, count: usize, max_length: f32, seed: u32, file: &str) -> Result<Roots> {
-    let fail = |message: String| GroomError::Placement { file: file.to_string(), message };
+pub fn place(
+    mesh: &Mesh,
+    hair_map: Option<&HairMap>,
+    count: usize,
+    max_length: f32,
+    seed: u32,
+    file: &str,
+) -> Result<Roots> {
+    let fail = |message: String| GroomError::Placement {
+        file: file.to_string(),
+        message,
+    };
     let cdf = area_cdf(mesh);
     let total = *cdf.last().unwrap_or(&0.0);
     if !(total > 0.0) {
@@ -73,7 +83,12 @@ pub fn place(mesh: &Mesh, hair_map: Option<&HairMap>, count: usize, max_length: 
         let (u1, u2) = (rng.next_f32(), rng.next_f32());
         let r = u1.sqrt();
         let bary = Vec3::new(1.0 - r, r * (1.0 - u2), r * u2);
-        let idx = [mesh.indices[3 * tri], mesh.indices[3 * tri + 1], mesh.indices[3 * tri + 2]].map(|i| i as usize);
+        let idx = [
+            mesh.indices[3 * tri],
+            mesh.indices[3 * tri + 1],
+            mesh.indices[3 * tri + 2],
+        ]
+        .map(|i| i as usize);
         let uv = mesh.uvs[idx[0]] * bary.x + mesh.uvs[idx[1]] * bary.y + mesh.uvs[idx[2]] * bary.z;
         let alpha = hair_map.map_or(1.0, |m| m.sample(uv));
         if alpha < MIN_ALPHA {

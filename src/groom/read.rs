@@ -21,7 +21,11 @@ pub const MAX_EXR_BYTES: u64 = 2 << 30;
 
 /// What a path that is not a regular file is (`a FIFO (named pipe)`, ...), None for a regular file (or a symlink to one).
 pub fn not_regular(meta: &std::fs::Metadata) -> Option<&'static str> {
-    if meta.is_file() { None } else { Some(kind(meta)) }
+    if meta.is_file() {
+        None
+    } else {
+        Some(kind(meta))
+    }
 }
 
 /// What a path is, for an error message.
@@ -52,13 +56,24 @@ fn refuse(message: String) -> io::Error {
 pub fn open_regular(path: &Path) -> io::Result<File> {
     let meta = std::fs::metadata(path)?;
     if !meta.is_file() {
-        return Err(refuse(format!("{} is {}, not a regular file", path.display(), kind(&meta))));
+        return Err(refuse(format!(
+            "{} is {}, not a regular file",
+            path.display(),
+            kind(&meta)
+        )));
     }
     use std::os::unix::fs::OpenOptionsExt;
-    let file = std::fs::OpenOptions::new().read(true).custom_flags(libc::O_NONBLOCK).open(path)?;
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(path)?;
     let meta = file.metadata()?;
     if !meta.is_file() {
-        return Err(refuse(format!("{} is {}, not a regular file", path.display(), kind(&meta))));
+        return Err(refuse(format!(
+            "{} is {}, not a regular file",
+            path.display(),
+            kind(&meta)
+        )));
     }
     Ok(file)
 }
@@ -75,13 +90,19 @@ pub fn read_regular(path: &Path, cap: u64) -> io::Result<Vec<u8>> {
     let file = open_regular(path)?;
     let len = file.metadata()?.len();
     if len > cap {
-        return Err(refuse(format!("{} is {len} bytes, over the {cap}-byte limit for this kind of file", path.display())));
+        return Err(refuse(format!(
+            "{} is {len} bytes, over the {cap}-byte limit for this kind of file",
+            path.display()
+        )));
     }
     let mut bytes = Vec::with_capacity(len as usize);
     // The file may grow after the check: read at most one byte past the cap to see it.
     file.take(cap + 1).read_to_end(&mut bytes)?;
     if bytes.len() as u64 > cap {
-        return Err(refuse(format!("{} grew past the {cap}-byte limit while being read", path.display())));
+        return Err(refuse(format!(
+            "{} grew past the {cap}-byte limit while being read",
+            path.display()
+        )));
     }
     Ok(bytes)
 }
@@ -97,8 +118,14 @@ mod tests {
         std::fs::write(&file, b"hello").unwrap();
         assert_eq!(read_regular(&file, 5).unwrap(), b"hello");
         assert!(read_regular(&file, 4).unwrap_err().to_string().contains("limit"));
-        assert!(read_regular(dir.path(), 1 << 20).unwrap_err().to_string().contains("directory"));
-        assert!(read_regular(Path::new("/dev/zero"), 1 << 20).unwrap_err().to_string().contains("character device"));
+        assert!(read_regular(dir.path(), 1 << 20)
+            .unwrap_err()
+            .to_string()
+            .contains("directory"));
+        assert!(read_regular(Path::new("/dev/zero"), 1 << 20)
+            .unwrap_err()
+            .to_string()
+            .contains("character device"));
         let fifo = dir.path().join("pipe");
         let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
         assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);

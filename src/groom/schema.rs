@@ -316,11 +316,36 @@ choice! {
 impl HairType {
     /// The fields this hair type sets (dotted path, RON value), unless the file sets them itself.
     pub fn settings(self) -> &'static [(&'static str, &'static str)] {
-        const CURLS: [(&str, &str); 4] = [("curl.radius", "0.03"), ("curl.frequency", "4"), ("curl.start", "0.15"), ("clump.strength", "0.3")];
+        const CURLS: [(&str, &str); 4] = [
+            ("curl.radius", "0.03"),
+            ("curl.frequency", "4"),
+            ("curl.start", "0.15"),
+            ("clump.strength", "0.3"),
+        ];
         match self {
-            HairType::Normal => &[("strands.max_length", "0.5"), ("strands.noise_amplitude", "0.1"), ("gravity.strength", "1.5"), ("collision.enabled", "true")],
-            HairType::Curly => &[("strands.max_length", "0.5"), ("strands.noise_amplitude", "0.05"), ("gravity.strength", "1"), ("collision.enabled", "true"), CURLS[0], CURLS[1], CURLS[2], CURLS[3]],
-            HairType::Long => &[("strands.max_length", "1.0"), ("strands.noise_amplitude", "0.1"), ("gravity.strength", "12"), ("collision.enabled", "true"), ("clump.strength", "0.2")],
+            HairType::Normal => &[
+                ("strands.max_length", "0.5"),
+                ("strands.noise_amplitude", "0.1"),
+                ("gravity.strength", "1.5"),
+                ("collision.enabled", "true"),
+            ],
+            HairType::Curly => &[
+                ("strands.max_length", "0.5"),
+                ("strands.noise_amplitude", "0.05"),
+                ("gravity.strength", "1"),
+                ("collision.enabled", "true"),
+                CURLS[0],
+                CURLS[1],
+                CURLS[2],
+                CURLS[3],
+            ],
+            HairType::Long => &[
+                ("strands.max_length", "1.0"),
+                ("strands.noise_amplitude", "0.1"),
+                ("gravity.strength", "12"),
+                ("collision.enabled", "true"),
+                ("clump.strength", "0.2"),
+            ],
             HairType::LongCurly => &[
                 ("strands.max_length", "1.0"),
                 ("strands.noise_amplitude", "0.05"),

@@ -55,7 +55,11 @@ pub struct Report {
 
 /// True when any bake-time styling stage is on.
 pub fn any(groom: &Groom) -> bool {
-    groom.length.keep < 1.0 || groom.length.variation > 0.0 || groom.comb.strength > 0.0 || groom.gravity.strength > 0.0 || groom.collision.enabled
+    groom.length.keep < 1.0
+        || groom.length.variation > 0.0
+        || groom.comb.strength > 0.0
+        || groom.gravity.strength > 0.0
+        || groom.collision.enabled
 }
 
 /// Style `set` in place (length, comb, gravity, collision), each stage only when it is on.
@@ -91,7 +95,13 @@ pub fn style(groom: &Groom, set: &mut GuideSet, mesh: &Mesh) -> Report {
                 wanted = -wanted;
                 set.group[i] = 1;
             }
-            comb(&mut set.points[i * c..(i + 1) * c], n, wanted, groom.comb.strength, groom.comb.root_blend);
+            comb(
+                &mut set.points[i * c..(i + 1) * c],
+                n,
+                wanted,
+                groom.comb.strength,
+                groom.comb.root_blend,
+            );
         }
     }
     if groom.gravity.strength > 0.0 {
@@ -158,7 +168,11 @@ fn cut(p: &mut [Vec3], keep: f32) {
             seg += 1;
         }
         let len = src[seg].distance(src[seg + 1]);
-        let t = if len > 0.0 { ((s - walked) / len).clamp(0.0, 1.0) } else { 0.0 };
+        let t = if len > 0.0 {
+            ((s - walked) / len).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         *out = src[seg].lerp(src[seg + 1], t);
     }
 }
@@ -210,11 +224,24 @@ fn droop_n(p: &mut [Vec3], g: Vec3, strength: f32, ratio: f32, iterations: usize
     if !(total > 0.0) {
         return;
     }
-    let dirs: Vec<Vec3> = p.windows(2).zip(&lens).map(|(w, l)| if *l > 0.0 { (w[1] - w[0]) / *l } else { Vec3::ZERO }).collect();
+    let dirs: Vec<Vec3> = p
+        .windows(2)
+        .zip(&lens)
+        .map(|(w, l)| if *l > 0.0 { (w[1] - w[0]) / *l } else { Vec3::ZERO })
+        .collect();
     // Arc length at each segment's midpoint.
-    let mids: Vec<f32> = lens.iter().scan(0.0f32, |s, l| { let m = *s + 0.5 * l; *s += l; Some(m) }).collect();
+    let mids: Vec<f32> = lens
+        .iter()
+        .scan(0.0f32, |s, l| {
+            let m = *s + 0.5 * l;
+            *s += l;
+            Some(m)
+        })
+        .collect();
     let h = total / GRAVITY_LINKS as f32;
-    let rest: Vec<Vec3> = (0..GRAVITY_LINKS).map(|j| segment_direction(&dirs, &lens, (j as f32 + 0.5) * h)).collect();
+    let rest: Vec<Vec3> = (0..GRAVITY_LINKS)
+        .map(|j| segment_direction(&dirs, &lens, (j as f32 + 0.5) * h))
+        .collect();
     let turns = solve_chain(&rest, h, g, strength, ratio, iterations);
     let mut at_pos = p[0];
     for k in 0..lens.len() {
@@ -329,7 +356,9 @@ fn scan(p: &mut [Vec3], bvh: &Bvh, margin: Option<f32>) -> (bool, usize, f32) {
             clear = bound;
             continue;
         }
-        let Some(hit) = bvh.closest(p[k]) else { return (moved, inside, worst) };
+        let Some(hit) = bvh.closest(p[k]) else {
+            return (moved, inside, worst);
+        };
         let side = (p[k] - hit.position).dot(hit.normal);
         if side < -1e-5 {
             inside += 1;
@@ -388,7 +417,10 @@ mod tests {
             }
             assert!(p.iter().all(|v| v.is_finite()));
             assert!(p[15].y < -0.05, "strength {strength}: the tip {:?} hangs", p[15]);
-            assert!(p.windows(2).all(|w| w[1].y <= w[0].y + 1e-6), "it bends monotonically down");
+            assert!(
+                p.windows(2).all(|w| w[1].y <= w[0].y + 1e-6),
+                "it bends monotonically down"
+            );
         }
         // Hanging straight down is already in equilibrium.
         let mut p: Vec<Vec3> = (0..8).map(|k| Vec3::new(0.0, -(k as f32), 0.0)).collect();
@@ -405,7 +437,10 @@ mod tests {
             p[n - 1]
         };
         let (coarse, fine) = (tip(8), tip(64));
-        assert!(coarse.distance(fine) < 0.01, "tip with 8 control points {coarse}, with 64 {fine}");
+        assert!(
+            coarse.distance(fine) < 0.01,
+            "tip with 8 control points {coarse}, with 64 {fine}"
+        );
         assert!(tip(16).distance(fine) < 0.005);
     }
 
@@ -438,7 +473,10 @@ mod tests {
         comb(&mut p, Vec3::Y, Vec3::new(1.0, -1.0, 0.0), 1.0, 0.3);
         assert!((polyline_length(&p) - 0.9).abs() < 1e-5);
         let last = (p[9] - p[8]).normalize();
-        assert!(last.distance(Vec3::X) < 1e-4, "fully combed past the root blend: {last}");
+        assert!(
+            last.distance(Vec3::X) < 1e-4,
+            "fully combed past the root blend: {last}"
+        );
         let first = (p[1] - p[0]).normalize();
         assert!(first.dot(Vec3::Y) > 0.9, "the root keeps the normal: {first}");
     }

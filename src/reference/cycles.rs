@@ -101,11 +101,16 @@ pub enum ReferenceError {
 
 /// Blender's Python: `COMB_BLENDER_PYTHON`, else the repository's `.venv-blender`.
 pub fn blender_python() -> PathBuf {
-    std::env::var_os("COMB_BLENDER_PYTHON").map(PathBuf::from).unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv-blender/bin/python"))
+    std::env::var_os("COMB_BLENDER_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv-blender/bin/python"))
 }
 
 fn script() -> PathBuf {
-    std::env::var_os("COMB_TOOLS").map(PathBuf::from).unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("tools")).join("blender/cycles_reference.py")
+    std::env::var_os("COMB_TOOLS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("tools"))
+        .join("blender/cycles_reference.py")
 }
 
 fn floats(path: &Path, values: impl Iterator<Item = f32>) -> Result<(), ReferenceError> {
@@ -119,16 +124,27 @@ fn write_shot(dir: &Path, scene: &Scene, s: &Settings, seeds: &[u32]) -> Result<
     let params = interpolate::InterpolateParams::from_groom(g);
     let strands = interpolate::interpolate(&scene.guides, &params);
     let n = strands.vertices as usize;
-    floats(&dir.join("points.f32"), strands.positions.iter().flat_map(|p| p.to_array()))?;
+    floats(
+        &dir.join("points.f32"),
+        strands.positions.iter().flat_map(|p| p.to_array()),
+    )?;
     // The ribbons' radius tapers linearly to 0 at the tip (ribbon_geometry.wgsl).
-    let radii = strands.radius.iter().flat_map(|&r| (0..n).map(move |k| r * (1.0 - k as f32 / (n - 1).max(1) as f32)));
+    let radii = strands
+        .radius
+        .iter()
+        .flat_map(|&r| (0..n).map(move |k| r * (1.0 - k as f32 / (n - 1).max(1) as f32)));
     floats(&dir.join("radii.f32"), radii)?;
     let mesh = &scene.mesh;
-    floats(&dir.join("scalp.f32"), mesh.indices.iter().flat_map(|&i| mesh.positions[i as usize].to_array()))?;
+    floats(
+        &dir.join("scalp.f32"),
+        mesh.indices.iter().flat_map(|&i| mesh.positions[i as usize].to_array()),
+    )?;
     let base = color::strand_color(g.strands.color, 0.0, 0.0);
     let sigma_a = match g.shading.absorption {
         crate::groom::schema::Absorption::Color => physical::sigma_a_from_color(base, g.shading.beta_n),
-        crate::groom::schema::Absorption::Melanin => physical::sigma_a_from_melanin(g.shading.eumelanin, g.shading.pheomelanin),
+        crate::groom::schema::Absorption::Melanin => {
+            physical::sigma_a_from_melanin(g.shading.eumelanin, g.shading.pheomelanin)
+        }
     };
     let camera = Camera::orbit(&g.camera, s.width, s.height);
     let scalp = (base * g.shading.kd * std::f32::consts::PI).min(glam::Vec3::ONE);
@@ -158,21 +174,33 @@ fn write_shot(dir: &Path, scene: &Scene, s: &Settings, seeds: &[u32]) -> Result<
         },
         "scalp_color": scalp.to_array(),
     });
-    std::fs::write(dir.join("scene.json"), shot.to_string()).map_err(|e| ReferenceError::Io("write scene.json".into(), e))
+    std::fs::write(dir.join("scene.json"), shot.to_string())
+        .map_err(|e| ReferenceError::Io("write scene.json".into(), e))
 }
 
 fn read_rgba(path: &Path, (w, h): (u32, u32)) -> Result<Vec<f32>, ReferenceError> {
     let (pw, ph, parts) = crate::export::exr::read_parts(path).map_err(|e| ReferenceError::Output(e.to_string()))?;
     if (pw, ph) != (w, h) {
-        return Err(ReferenceError::Output(format!("{} is {pw}x{ph}, expected {w}x{h}", path.display())));
+        return Err(ReferenceError::Output(format!(
+            "{} is {pw}x{ph}, expected {w}x{h}",
+            path.display()
+        )));
     }
-    let part = parts.first().ok_or_else(|| ReferenceError::Output(format!("{} has no part", path.display())))?;
+    let part = parts
+        .first()
+        .ok_or_else(|| ReferenceError::Output(format!("{} has no part", path.display())))?;
     let channel = |name: &str| {
         part.channels
             .iter()
             .find(|(n, _)| n == name || n.ends_with(&format!(".{name}")))
             .map(|(_, v)| v.clone())
-            .ok_or_else(|| ReferenceError::Output(format!("{} has no {name} channel (has {:?})", path.display(), part.channels.iter().map(|c| &c.0).collect::<Vec<_>>())))
+            .ok_or_else(|| {
+                ReferenceError::Output(format!(
+                    "{} has no {name} channel (has {:?})",
+                    path.display(),
+                    part.channels.iter().map(|c| &c.0).collect::<Vec<_>>()
+                ))
+            })
     };
     let (r, g, b, a) = (channel("R")?, channel("G")?, channel("B")?, channel("A")?);
     Ok((0..r.len()).flat_map(|i| [r[i], g[i], b[i], a[i]]).collect())
@@ -180,7 +208,15 @@ fn read_rgba(path: &Path, (w, h): (u32, u32)) -> Result<Vec<f32>, ReferenceError
 
 /// RMSE over the RGB channels of two interleaved RGBA images.
 pub fn rgb_rmse(a: &[f32], b: &[f32]) -> f64 {
-    let (sum, n) = a.chunks_exact(4).zip(b.chunks_exact(4)).fold((0.0f64, 0usize), |(s, n), (p, q)| (s + (0..3).map(|c| (p[c] as f64 - q[c] as f64).powi(2)).sum::<f64>(), n + 3));
+    let (sum, n) = a
+        .chunks_exact(4)
+        .zip(b.chunks_exact(4))
+        .fold((0.0f64, 0usize), |(s, n), (p, q)| {
+            (
+                s + (0..3).map(|c| (p[c] as f64 - q[c] as f64).powi(2)).sum::<f64>(),
+                n + 3,
+            )
+        });
     (sum / n.max(1) as f64).sqrt()
 }
 
@@ -190,26 +226,59 @@ pub fn render(scene: &Scene, settings: &Settings) -> Result<Reference, Reference
     if !py.exists() {
         return Err(ReferenceError::NoBlender(py.display().to_string()));
     }
-    let dir = std::env::temp_dir().join(format!("comb-cycles-{}-{:x}", std::process::id(), std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_nanos()).unwrap_or(0)));
+    let dir = std::env::temp_dir().join(format!(
+        "comb-cycles-{}-{:x}",
+        std::process::id(),
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_nanos())
+            .unwrap_or(0)
+    ));
     std::fs::create_dir_all(&dir).map_err(|e| ReferenceError::Io(format!("create {}", dir.display()), e))?;
     let result = (|| {
         write_shot(&dir, scene, settings, &[1, 2])?;
-        let out = Command::new(&py).arg(script()).arg(&dir).output().map_err(|e| ReferenceError::Io(format!("run {}", py.display()), e))?;
+        let out = Command::new(&py)
+            .arg(script())
+            .arg(&dir)
+            .output()
+            .map_err(|e| ReferenceError::Io(format!("run {}", py.display()), e))?;
         if !out.status.success() {
             let err = String::from_utf8_lossy(&out.stderr);
-            let tail: String = err.lines().rev().take(12).collect::<Vec<_>>().into_iter().rev().collect::<Vec<_>>().join("\n");
-            return Err(ReferenceError::Failed { status: out.status.to_string(), stderr: tail });
+            let tail: String = err
+                .lines()
+                .rev()
+                .take(12)
+                .collect::<Vec<_>>()
+                .into_iter()
+                .rev()
+                .collect::<Vec<_>>()
+                .join("\n");
+            return Err(ReferenceError::Failed {
+                status: out.status.to_string(),
+                stderr: tail,
+            });
         }
-        let report: serde_json::Value = serde_json::from_slice(&out.stdout).map_err(|e| ReferenceError::Output(format!("the script printed no JSON ({e}): {}", String::from_utf8_lossy(&out.stdout))))?;
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).map_err(|e| {
+            ReferenceError::Output(format!(
+                "the script printed no JSON ({e}): {}",
+                String::from_utf8_lossy(&out.stdout)
+            ))
+        })?;
         let size = (settings.width, settings.height);
-        let (a, b) = (read_rgba(&dir.join("seed_0.exr"), size)?, read_rgba(&dir.join("seed_1.exr"), size)?);
+        let (a, b) = (
+            read_rgba(&dir.join("seed_0.exr"), size)?,
+            read_rgba(&dir.join("seed_1.exr"), size)?,
+        );
         let rgba: Vec<f32> = a.iter().zip(&b).map(|(x, y)| 0.5 * (x + y)).collect();
         Ok(Reference {
             width: settings.width,
             height: settings.height,
             noise_rmse: rgb_rmse(&a, &b) / 2.0,
             rgba,
-            seconds: report["seconds"].as_array().map(|v| v.iter().filter_map(|x| x.as_f64()).collect()).unwrap_or_default(),
+            seconds: report["seconds"]
+                .as_array()
+                .map(|v| v.iter().filter_map(|x| x.as_f64()).collect())
+                .unwrap_or_default(),
             samples: settings.samples,
             blender: report["blender"].as_str().unwrap_or("unknown").to_string(),
         })

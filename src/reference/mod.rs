@@ -24,5 +24,13 @@ pub fn score(mine: &[f32], reference: &[f32]) -> Score {
     let rmse = cycles::rgb_rmse(mine, reference);
     let mean = |img: &[f32]| img.chunks_exact(4).map(luminance).sum::<f64>() / (img.len() / 4).max(1) as f64;
     let (a, b) = (mean(mine), mean(reference));
-    Score { rmse, psnr_db: if rmse > 0.0 { -20.0 * rmse.log10() } else { f64::INFINITY }, luminance_ratio: if b > 0.0 { a / b } else { f64::NAN } }
+    Score {
+        rmse,
+        psnr_db: if rmse > 0.0 {
+            -20.0 * rmse.log10()
+        } else {
+            f64::INFINITY
+        },
+        luminance_ratio: if b > 0.0 { a / b } else { f64::NAN },
+    }
 }

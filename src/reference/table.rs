@@ -13,7 +13,8 @@ use std::path::Path;
 
 /// The name of the section `splice_into` replaces (export/sections.rs markers).
 pub const SECTION: &str = crate::export::sections::GROUND_TRUTH;
-const BEGIN: &str = "<!-- ground-truth:begin (written by comb reference table --tradeoffs; comb bench --tradeoffs keeps it) -->";
+const BEGIN: &str =
+    "<!-- ground-truth:begin (written by comb reference table --tradeoffs; comb bench --tradeoffs keeps it) -->";
 
 /// Errors of a table run.
 #[derive(Debug, thiserror::Error)]
@@ -43,10 +44,30 @@ struct Subject {
 }
 
 const SUBJECTS: [Subject; 4] = [
-    Subject { name: "hairball", file: "grooms/hairball.ron", overrides: &[] },
-    Subject { name: "blonde hairball", file: "grooms/hairball.ron", overrides: &["shading.absorption=melanin", "shading.eumelanin=0.3", "shading.pheomelanin=0.1"] },
-    Subject { name: "dark hairball", file: "grooms/hairball.ron", overrides: &["shading.absorption=melanin", "shading.eumelanin=8"] },
-    Subject { name: "suzanne_long (styled)", file: "grooms/suzanne_long.ron", overrides: &[] },
+    Subject {
+        name: "hairball",
+        file: "grooms/hairball.ron",
+        overrides: &[],
+    },
+    Subject {
+        name: "blonde hairball",
+        file: "grooms/hairball.ron",
+        overrides: &[
+            "shading.absorption=melanin",
+            "shading.eumelanin=0.3",
+            "shading.pheomelanin=0.1",
+        ],
+    },
+    Subject {
+        name: "dark hairball",
+        file: "grooms/hairball.ron",
+        overrides: &["shading.absorption=melanin", "shading.eumelanin=8"],
+    },
+    Subject {
+        name: "suzanne_long (styled)",
+        file: "grooms/suzanne_long.ron",
+        overrides: &[],
+    },
 ];
 
 /// One comb configuration: a label and its overrides (on top of the physical model, ka = 0 and the level's shadows).
@@ -61,31 +82,68 @@ fn configs(level: Level) -> Vec<Config> {
         Level::Direct => vec![
             c("the groom's own settings", &[][..]),
             c("fragment-rate shading", &["shading.rate=fragment"][..]),
-            c("depth peel, 8 layers", &["transparency.method=depth_peel", "transparency.layers=8"][..]),
-            c("weighted blended transparency", &["transparency.method=weighted_blended"][..]),
+            c(
+                "depth peel, 8 layers",
+                &["transparency.method=depth_peel", "transparency.layers=8"][..],
+            ),
+            c(
+                "weighted blended transparency",
+                &["transparency.method=weighted_blended"][..],
+            ),
             c("exact transparency", &["transparency.method=reference"][..]),
         ],
         Level::Shadows => vec![
             c("the groom's own settings (transmittance from strand opacity)", &[][..]),
-            c("the seed's shadows.intensity = 10", &["shadows.transmittance=intensity", "shadows.intensity=10"][..]),
-            c("weighted blended transparency", &["transparency.method=weighted_blended"][..]),
+            c(
+                "the seed's shadows.intensity = 10",
+                &["shadows.transmittance=intensity", "shadows.intensity=10"][..],
+            ),
+            c(
+                "weighted blended transparency",
+                &["transparency.method=weighted_blended"][..],
+            ),
             c("exact transparency", &["transparency.method=reference"][..]),
         ],
         Level::Full => vec![
             c("no multiple scattering", &["shading.multiple_scattering=off"][..]),
-            c("no multiple scattering, ambient ka = 0.5", &["shading.multiple_scattering=off", "shading.ka=0.5"][..]),
+            c(
+                "no multiple scattering, ambient ka = 0.5",
+                &["shading.multiple_scattering=off", "shading.ka=0.5"][..],
+            ),
             c("dual scattering", &["shading.multiple_scattering=dual"][..]),
-            c("dual scattering, weighted blended transparency", &["shading.multiple_scattering=dual", "transparency.method=weighted_blended"][..]),
-            c("dual scattering, exact transparency", &["shading.multiple_scattering=dual", "transparency.method=reference"][..]),
+            c(
+                "dual scattering, weighted blended transparency",
+                &[
+                    "shading.multiple_scattering=dual",
+                    "transparency.method=weighted_blended",
+                ][..],
+            ),
+            c(
+                "dual scattering, exact transparency",
+                &["shading.multiple_scattering=dual", "transparency.method=reference"][..],
+            ),
         ],
     };
     let presets: &[(&'static str, &'static [&'static str])] = match level {
         Level::Full => &[
-            ("preset preview, dual scattering", &["preset=preview", "shading.multiple_scattering=dual"]),
-            ("preset lookdev, dual scattering", &["preset=lookdev", "shading.multiple_scattering=dual"]),
-            ("preset final, dual scattering", &["preset=final", "shading.multiple_scattering=dual"]),
+            (
+                "preset preview, dual scattering",
+                &["preset=preview", "shading.multiple_scattering=dual"],
+            ),
+            (
+                "preset lookdev, dual scattering",
+                &["preset=lookdev", "shading.multiple_scattering=dual"],
+            ),
+            (
+                "preset final, dual scattering",
+                &["preset=final", "shading.multiple_scattering=dual"],
+            ),
         ],
-        _ => &[("preset preview", &["preset=preview"]), ("preset lookdev", &["preset=lookdev"]), ("preset final", &["preset=final"])],
+        _ => &[
+            ("preset preview", &["preset=preview"]),
+            ("preset lookdev", &["preset=lookdev"]),
+            ("preset final", &["preset=final"]),
+        ],
     };
     rows.extend(presets.iter().map(|&(label, overrides)| c(label, overrides)));
     rows
@@ -105,9 +163,23 @@ struct Sizes {
 impl Sizes {
     fn new(quick: bool) -> Sizes {
         if quick {
-            Sizes { width: 64, height: 36, samples: 4, bounces: 4, overrides: &["guides.count=60", "strands.per_guide=4"], frames: 1 }
+            Sizes {
+                width: 64,
+                height: 36,
+                samples: 4,
+                bounces: 4,
+                overrides: &["guides.count=60", "strands.per_guide=4"],
+                frames: 1,
+            }
         } else {
-            Sizes { width: 320, height: 180, samples: 64, bounces: 8, overrides: &[], frames: 3 }
+            Sizes {
+                width: 320,
+                height: 180,
+                samples: 64,
+                bounces: 8,
+                overrides: &[],
+                frames: 3,
+            }
         }
     }
 }
@@ -154,7 +226,6 @@ pub struct Table {
     pub load: (f32, f32),
 }
 
-
 fn level_overrides(level: Level) -> &'static [&'static str] {
     match level {
         Level::Direct => &["shadows.enabled=false", "shading.multiple_scattering=off"],
@@ -165,7 +236,10 @@ fn level_overrides(level: Level) -> &'static [&'static str] {
 
 fn open(subject: &Subject, sizes: &Sizes, extra: &[&str]) -> Result<groom::Scene, GroomError> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(subject.file);
-    let size = [format!("outputs.width={}", sizes.width), format!("outputs.height={}", sizes.height)];
+    let size = [
+        format!("outputs.width={}", sizes.width),
+        format!("outputs.height={}", sizes.height),
+    ];
     let all: Vec<String> = ["shading.model=physical", "shading.ka=0"]
         .iter()
         .chain(subject.overrides)
@@ -180,7 +254,12 @@ fn open(subject: &Subject, sizes: &Sizes, extra: &[&str]) -> Result<groom::Scene
 /// Median frame time of `frames` frames after a warm-up frame (ms; the warm-up's own passes when it took over 5 s or `frames = 0`), and the last frame's beauty.
 pub fn render(r: &Renderer, scene: &groom::Scene, frames: usize) -> Result<(f64, Vec<f32>), TableError> {
     let g = &scene.loaded.groom;
-    let req = Request { width: g.outputs.width, height: g.outputs.height, layers: vec![Layer::Beauty], floor: false };
+    let req = Request {
+        width: g.outputs.width,
+        height: g.outputs.height,
+        layers: vec![Layer::Beauty],
+        floor: false,
+    };
     let mut times = vec![];
     let mut beauty = vec![];
     // One warm-up frame (pipelines compile; the frame's own passes leave the compile out), then the timed ones. A
@@ -208,25 +287,63 @@ pub fn render(r: &Renderer, scene: &groom::Scene, frames: usize) -> Result<(f64,
 pub fn run(r: &Renderer, quick: bool, tick: &mut dyn FnMut(&str)) -> Result<Table, TableError> {
     let t = std::time::Instant::now();
     let sizes = Sizes::new(quick);
-    let mut table = Table { adapter: r.gpu.describe(), size: (sizes.width, sizes.height), bounces: sizes.bounces, shots: vec![], rows: vec![], seconds: 0.0, load: (crate::render::output::load_average().unwrap_or(f32::NAN), 0.0) };
+    let mut table = Table {
+        adapter: r.gpu.describe(),
+        size: (sizes.width, sizes.height),
+        bounces: sizes.bounces,
+        shots: vec![],
+        rows: vec![],
+        seconds: 0.0,
+        load: (crate::render::output::load_average().unwrap_or(f32::NAN), 0.0),
+    };
     for subject in &SUBJECTS {
         for level in [Level::Direct, Level::Shadows, Level::Full] {
             let scene = open(subject, &sizes, level_overrides(level))?;
-            let settings = cycles::Settings { samples: sizes.samples, level, bounces: sizes.bounces, width: sizes.width, height: sizes.height };
+            let settings = cycles::Settings {
+                samples: sizes.samples,
+                level,
+                bounces: sizes.bounces,
+                width: sizes.width,
+                height: sizes.height,
+            };
             let reference = cycles::render(&scene, &settings)?;
-            tick(&format!("cycles: {} / {}: {:.1} s per seed, noise floor {:.5}", subject.name, level.name(), reference.seconds.first().copied().unwrap_or(f64::NAN), reference.noise_rmse));
+            tick(&format!(
+                "cycles: {} / {}: {:.1} s per seed, noise floor {:.5}",
+                subject.name,
+                level.name(),
+                reference.seconds.first().copied().unwrap_or(f64::NAN),
+                reference.noise_rmse
+            ));
             for config in configs(level) {
                 let extra: Vec<&str> = level_overrides(level).iter().chain(config.overrides).copied().collect();
                 let scene = open(subject, &sizes, &extra)?;
                 let (comb_ms, beauty) = render(r, &scene, sizes.frames)?;
                 let score = super::score(&beauty, &reference.rgba);
                 if !(score.rmse.is_finite() && score.luminance_ratio.is_finite() && comb_ms.is_finite()) {
-                    return Err(TableError::NotFinite(format!("{} / {} / {}: {score:?}, {comb_ms} ms", subject.name, level.name(), config.label)));
+                    return Err(TableError::NotFinite(format!(
+                        "{} / {} / {}: {score:?}, {comb_ms} ms",
+                        subject.name,
+                        level.name(),
+                        config.label
+                    )));
                 }
-                tick(&format!("  {}: {comb_ms:.1} ms, RMSE {:.5}, ratio {:.3}", config.label, score.rmse, score.luminance_ratio));
-                table.rows.push(Row { groom: subject.name.into(), level, config: config.label.into(), comb_ms, score });
+                tick(&format!(
+                    "  {}: {comb_ms:.1} ms, RMSE {:.5}, ratio {:.3}",
+                    config.label, score.rmse, score.luminance_ratio
+                ));
+                table.rows.push(Row {
+                    groom: subject.name.into(),
+                    level,
+                    config: config.label.into(),
+                    comb_ms,
+                    score,
+                });
             }
-            table.shots.push(Shot { groom: subject.name.into(), level, reference });
+            table.shots.push(Shot {
+                groom: subject.name.into(),
+                level,
+                reference,
+            });
         }
     }
     table.seconds = t.elapsed().as_secs_f64();
@@ -238,8 +355,14 @@ impl Table {
     /// The table as Markdown, between the splice markers.
     pub fn markdown(&self) -> String {
         let mut s = String::new();
-        s.push_str(&format!("{BEGIN}\n## Against a path tracer: Blender Cycles as ground truth\n\n"));
-        let blender = self.shots.first().map(|s| s.reference.blender.clone()).unwrap_or_default();
+        s.push_str(&format!(
+            "{BEGIN}\n## Against a path tracer: Blender Cycles as ground truth\n\n"
+        ));
+        let blender = self
+            .shots
+            .first()
+            .map(|s| s.reference.blender.clone())
+            .unwrap_or_default();
         let samples = self.shots.first().map(|s| s.reference.samples).unwrap_or(0);
         s.push_str(&format!(
             "Made by `comb reference table --tradeoffs docs/TRADEOFFS.md` ({:.0} s, load average {:.1} at the start and {:.1} at the end) on {}, against Blender {blender} Cycles on the CPU: \
@@ -264,7 +387,11 @@ impl Table {
                 cycles_s,
                 shot.reference.noise_rmse
             ));
-            let rows: Vec<&Row> = self.rows.iter().filter(|r| r.groom == shot.groom && r.level == shot.level).collect();
+            let rows: Vec<&Row> = self
+                .rows
+                .iter()
+                .filter(|r| r.groom == shot.groom && r.level == shot.level)
+                .collect();
             let best = rows.iter().map(|r| r.score.rmse).fold(f64::INFINITY, f64::min);
             for r in rows {
                 let mark = if r.score.rmse == best { "**" } else { "" };
@@ -288,25 +415,42 @@ impl Table {
 
 /// A time ratio: whole numbers from 10, two decimals below.
 fn speed(x: f64) -> String {
-    if x >= 10.0 { format!("{x:.0}x") } else { format!("{x:.2}x") }
+    if x >= 10.0 {
+        format!("{x:.0}x")
+    } else {
+        format!("{x:.2}x")
+    }
 }
 
 impl Table {
     fn row(&self, groom: &str, level: Level, config: &str) -> Option<&Row> {
-        self.rows.iter().find(|r| r.groom == groom && r.level == level && r.config == config)
+        self.rows
+            .iter()
+            .find(|r| r.groom == groom && r.level == level && r.config == config)
     }
 
     fn cycles_seconds(&self, groom: &str, level: Level) -> f64 {
-        self.shots.iter().find(|s| s.groom == groom && s.level == level).and_then(|s| s.reference.seconds.first().copied()).unwrap_or(f64::NAN)
+        self.shots
+            .iter()
+            .find(|s| s.groom == groom && s.level == level)
+            .and_then(|s| s.reference.seconds.first().copied())
+            .unwrap_or(f64::NAN)
     }
 
     /// What the rows say, per groom: the gaps this table was built to measure, with this run's numbers.
     fn summary(&self) -> String {
         let mut s = String::from("What this run measured (luminance ratio comb / Cycles; RMSE):\n\n");
-        let fmt = |r: Option<&Row>| r.map(|r| format!("{:.3} ({:.5})", r.score.luminance_ratio, r.score.rmse)).unwrap_or_else(|| "-".into());
+        let fmt = |r: Option<&Row>| {
+            r.map(|r| format!("{:.3} ({:.5})", r.score.luminance_ratio, r.score.rmse))
+                .unwrap_or_else(|| "-".into())
+        };
         for subject in &SUBJECTS {
             let g = subject.name;
-            let best = self.rows.iter().filter(|r| r.groom == g && r.level == Level::Full).min_by(|a, b| a.score.rmse.total_cmp(&b.score.rmse));
+            let best = self
+                .rows
+                .iter()
+                .filter(|r| r.groom == g && r.level == Level::Full)
+                .min_by(|a, b| a.score.rmse.total_cmp(&b.score.rmse));
             let final_dual = self.row(g, Level::Full, "preset final, dual scattering");
             s.push_str(&format!(
                 concat!(
@@ -341,5 +485,6 @@ pub fn splice_into(path: &Path, section: &str) -> Result<(), TableError> {
         read => read.map_err(|e| TableError::Io(path.display().to_string(), e))?,
     };
     let text = crate::export::sections::splice(&old, SECTION, section);
-    crate::export::atomic::write_atomic(path, text.as_bytes()).map_err(|e| TableError::Io(path.display().to_string(), e))
+    crate::export::atomic::write_atomic(path, text.as_bytes())
+        .map_err(|e| TableError::Io(path.display().to_string(), e))
 }

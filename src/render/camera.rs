@@ -29,7 +29,14 @@ impl Camera {
         let aspect = width.max(1) as f32 / height.max(1) as f32;
         let fov = s.fov.to_radians();
         let proj = Mat4::perspective_rh(fov, aspect, s.near, s.far);
-        Camera { view, proj, eye, focal_px: height as f32 / (2.0 * (fov * 0.5).tan()), near: s.near, far: s.far }
+        Camera {
+            view,
+            proj,
+            eye,
+            focal_px: height as f32 / (2.0 * (fov * 0.5).tan()),
+            near: s.near,
+            far: s.far,
+        }
     }
 
     /// Linear view depth from a depth-buffer value (1.0, the background, maps to `far`).

@@ -56,9 +56,18 @@ impl BufferPool {
         let list = free.entry(label).or_default();
         let buffer = match list.iter().position(|b| b.size() == size && b.usage() == usage) {
             Some(i) => list.swap_remove(i),
-            None => device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false }),
+            None => device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            }),
         };
-        Pooled { buffer: Some(buffer), label, pool: self.clone() }
+        Pooled {
+            buffer: Some(buffer),
+            label,
+            pool: self.clone(),
+        }
     }
 }
 
@@ -106,22 +115,31 @@ impl NearestLayers {
     /// Layers that hold at least one fragment (they come first: a pixel fills its slots in order).
     pub fn filled(&self, gpu: &Gpu) -> Result<u32, GpuError> {
         let bytes = gpu.read_buffer(&self.occupied, 4 * self.layers as u64)?;
-        Ok(bytemuck::pod_collect_to_vec::<u8, u32>(&bytes).iter().take_while(|&&o| o != 0).count() as u32)
+        Ok(bytemuck::pod_collect_to_vec::<u8, u32>(&bytes)
+            .iter()
+            .take_while(|&&o| o != 0)
+            .count() as u32)
     }
 
     /// Layer i's premultiplied RGBA, 4 x f32 per pixel, row-major from the top.
     pub fn read(&self, gpu: &Gpu, i: u32) -> Result<Vec<f32>, GpuError> {
         let bytes = gpu.read_buffer_at(&self.colors, 8 * self.pixels * i as u64, 8 * self.pixels)?;
-        Ok(bytes.chunks_exact(2).map(|b| half::f16::from_le_bytes([b[0], b[1]]).to_f32()).collect())
+        Ok(bytes
+            .chunks_exact(2)
+            .map(|b| half::f16::from_le_bytes([b[0], b[1]]).to_f32())
+            .collect())
     }
 
     /// Every pixel's kept NDC depths, `layers` per pixel nearest first (None where the pixel kept fewer).
     pub fn read_depths(&self, gpu: &Gpu) -> Result<Vec<Option<f32>>, GpuError> {
         let bytes = gpu.read_buffer(&self.keys, 8 * self.pixels * self.layers as u64)?;
-        Ok(bytemuck::pod_collect_to_vec::<u8, u64>(&bytes).into_iter().map(|slot| {
-            let key = !slot;
-            (key & 0xFFFF_FFFF != 0).then(|| f32::from_bits((key >> 32) as u32))
-        }).collect())
+        Ok(bytemuck::pod_collect_to_vec::<u8, u64>(&bytes)
+            .into_iter()
+            .map(|slot| {
+                let key = !slot;
+                (key & 0xFFFF_FFFF != 0).then(|| f32::from_bits((key >> 32) as u32))
+            })
+            .collect())
     }
 }
 
@@ -201,19 +219,45 @@ pub struct ComputeRaster {
 
 impl ComputeRaster {
     /// Build the stage; `None` when the device has no 64-bit atomics (the module would not compile).
-    pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout, strand_layout: &wgpu::BindGroupLayout, compiles: CompileLog, textures: TexturePool) -> Option<ComputeRaster> {
+    pub fn new(
+        gpu: &Gpu,
+        frame_layout: &wgpu::BindGroupLayout,
+        strand_layout: &wgpu::BindGroupLayout,
+        compiles: CompileLog,
+        textures: TexturePool,
+    ) -> Option<ComputeRaster> {
         if !gpu.int64_atomics {
             return None;
         }
         // One layout for every entry point: wgpu checks every binding an entry point's code names, before the RASTER_TARGET
         // constant removes the other targets' code, so each pass binds stand-ins (`Spares`) for what it does not use.
-        let entry = |binding, ty| wgpu::BindGroupLayoutEntry { binding, visibility: wgpu::ShaderStages::COMPUTE | wgpu::ShaderStages::FRAGMENT, ty, count: None };
-        let storage = wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: false }, has_dynamic_offset: false, min_binding_size: None };
-        let uniform = wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None };
+        let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE | wgpu::ShaderStages::FRAGMENT,
+            ty,
+            count: None,
+        };
+        let storage = wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: false },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        };
+        let uniform = wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        };
         let layout = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("comb.compute_raster"),
             entries: &[
-                entry(0, wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false }),
+                entry(
+                    0,
+                    wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                ),
                 entry(1, storage),
                 entry(2, storage),
                 entry(3, storage),
@@ -229,8 +273,17 @@ impl ComputeRaster {
                 entry(13, storage),
             ],
         });
-        let pipeline_layout = |label, groups: &[Option<&wgpu::BindGroupLayout>]| gpu.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some(label), bind_group_layouts: groups, immediate_size: 0 });
-        let compute_layout = pipeline_layout("comb.compute_raster", &[Some(frame_layout), Some(strand_layout), Some(&layout)]);
+        let pipeline_layout = |label, groups: &[Option<&wgpu::BindGroupLayout>]| {
+            gpu.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: groups,
+                immediate_size: 0,
+            })
+        };
+        let compute_layout = pipeline_layout(
+            "comb.compute_raster",
+            &[Some(frame_layout), Some(strand_layout), Some(&layout)],
+        );
         let copy_layout = pipeline_layout("comb.compute_raster.copy", &[Some(frame_layout), None, Some(&layout)]);
         let spares = Spares::new(gpu);
         let module = shaders::module(&gpu.device, Stage::ComputeRaster);
@@ -252,8 +305,16 @@ impl ComputeRaster {
     /// A stage's pipeline for a shading variant (only resolve shades) and the opacity bindings in use (only the light's
     /// opacity pass adds to them), built on first use.
     fn pipeline(&self, kernel: Kernel, shading: Shading, split: u32) -> wgpu::ComputePipeline {
-        let shading = if kernel == Kernel::PeelResolve { shading } else { Shading::default() };
-        let split = if kernel == Kernel::LightOpacity { split } else { OPACITY_BINDINGS };
+        let shading = if kernel == Kernel::PeelResolve {
+            shading
+        } else {
+            Shading::default()
+        };
+        let split = if kernel == Kernel::LightOpacity {
+            split
+        } else {
+            OPACITY_BINDINGS
+        };
         let (entry, target) = kernel.entry();
         let mut cache = self.pipelines.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         cache
@@ -268,7 +329,10 @@ impl ComputeRaster {
                         layout: Some(&self.compute_layout),
                         module: &self.module,
                         entry_point: Some(entry),
-                        compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: &constants,
+                            ..Default::default()
+                        },
                         cache: None,
                     })
                 })
@@ -284,7 +348,11 @@ impl ComputeRaster {
             .entry((copy, split))
             .or_insert_with(|| {
                 self.compiles.build(|| {
-                    let colour = Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend: None, write_mask: wgpu::ColorWrites::ALL });
+                    let colour = Some(wgpu::ColorTargetState {
+                        format: COLOR_FORMAT,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    });
                     let targets = match copy {
                         MapCopy::Opacity4 => vec![colour],
                         MapCopy::Opacity8 => vec![colour.clone(), colour],
@@ -301,14 +369,22 @@ impl ComputeRaster {
                     self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                         label: Some(entry),
                         layout: Some(&self.copy_layout),
-                        vertex: wgpu::VertexState { module: &self.module, entry_point: Some("vs_fullscreen"), compilation_options: Default::default(), buffers: &[] },
+                        vertex: wgpu::VertexState {
+                            module: &self.module,
+                            entry_point: Some("vs_fullscreen"),
+                            compilation_options: Default::default(),
+                            buffers: &[],
+                        },
                         primitive: Default::default(),
                         depth_stencil: depth,
                         multisample: Default::default(),
                         fragment: Some(wgpu::FragmentState {
                             module: &self.module,
                             entry_point: Some(entry),
-                            compilation_options: wgpu::PipelineCompilationOptions { constants: &[("OPACITY_SPLIT", split as f64)], ..Default::default() },
+                            compilation_options: wgpu::PipelineCompilationOptions {
+                                constants: &[("OPACITY_SPLIT", split as f64)],
+                                ..Default::default()
+                            },
                             targets: &targets,
                         }),
                         multiview_mask: None,
@@ -334,119 +410,315 @@ impl ComputeRaster {
     /// Whether the light's `layers` opacity layers of size² fit the four opacity bindings.
     pub fn light_fits(shape: &SceneShape, max_binding: u64, vertex_step: u32, layers: u32, size: u32) -> bool {
         let z0 = 4 * size as u64 * size as u64;
-        Self::corners_fit(shape, max_binding, vertex_step) && layers <= MAX_LIGHT_LAYERS && z0 <= max_binding && Self::opacity_split(max_binding, layers, size).1 <= OPACITY_BINDINGS
+        Self::corners_fit(shape, max_binding, vertex_step)
+            && layers <= MAX_LIGHT_LAYERS
+            && z0 <= max_binding
+            && Self::opacity_split(max_binding, layers, size).1 <= OPACITY_BINDINGS
     }
 
     fn corners_fit(shape: &SceneShape, max_binding: u64, vertex_step: u32) -> bool {
         let drawn = drawn_vertices(shape.vertices_per_strand, vertex_step) as u64;
         let segments = drawn.saturating_sub(1) * shape.strands as u64;
-        let corners = shape.chunk_strands.iter().map(|&c| c as u64 * drawn * WINDOW_VERTEX_BYTES).max().unwrap_or(0);
+        let corners = shape
+            .chunk_strands
+            .iter()
+            .map(|&c| c as u64 * drawn * WINDOW_VERTEX_BYTES)
+            .max()
+            .unwrap_or(0);
         // Fragment ids are 1 + 2 x segment + triangle in 32 bits.
         !shape.chunk_strands.is_empty() && 2 * segments + 2 < u32::MAX as u64 && corners <= max_binding
     }
 
     /// One bind group per chunk on `layout`: its params (`base` with each chunk's segment range) and window corners
     /// (bindings 5, 6) after the frame's `shared` entries.
-    fn chunks(&self, gpu: &Gpu, strands: &StrandBuffers, vertex_step: u32, base: PeelParams, shared: &[wgpu::BindGroupEntry]) -> (Vec<Chunk>, Vec<Pooled>) {
+    fn chunks(
+        &self,
+        gpu: &Gpu,
+        strands: &StrandBuffers,
+        vertex_step: u32,
+        base: PeelParams,
+        shared: &[wgpu::BindGroupEntry],
+    ) -> (Vec<Chunk>, Vec<Pooled>) {
         let segments = drawn_vertices(strands.vertices_per_strand, vertex_step).saturating_sub(1);
         let mut first_segment = 0u32;
         strands
             .chunks
             .iter()
             .map(|chunk| {
-                let params = PeelParams { first_segment, segments, strands: chunk.count, ..base };
+                let params = PeelParams {
+                    first_segment,
+                    segments,
+                    strands: chunk.count,
+                    ..base
+                };
                 first_segment += chunk.count * segments;
                 let size = (chunk.count as u64 * (segments as u64 + 1) * WINDOW_VERTEX_BYTES).max(WINDOW_VERTEX_BYTES);
-                let corners = self.pool.take(&gpu.device, "comb.compute_raster.window_vertices", size, wgpu::BufferUsages::STORAGE);
-                let uniforms = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("comb.compute_raster.params"), contents: bytemuck::bytes_of(&params), usage: wgpu::BufferUsages::UNIFORM });
+                let corners = self.pool.take(
+                    &gpu.device,
+                    "comb.compute_raster.window_vertices",
+                    size,
+                    wgpu::BufferUsages::STORAGE,
+                );
+                let uniforms = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("comb.compute_raster.params"),
+                    contents: bytemuck::bytes_of(&params),
+                    usage: wgpu::BufferUsages::UNIFORM,
+                });
                 let mut entries = shared.to_vec();
-                entries.push(wgpu::BindGroupEntry { binding: 5, resource: uniforms.as_entire_binding() });
-                entries.push(wgpu::BindGroupEntry { binding: 6, resource: corners.as_entire_binding() });
-                let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("comb.compute_raster"), layout: &self.layout, entries: &entries });
+                entries.push(wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: uniforms.as_entire_binding(),
+                });
+                entries.push(wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: corners.as_entire_binding(),
+                });
+                let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("comb.compute_raster"),
+                    layout: &self.layout,
+                    entries: &entries,
+                });
                 ((bind, chunk.count * segments, chunk.count * (segments + 1)), corners)
             })
             .unzip()
     }
 
     /// Allocate the peel's outputs and the per-chunk bind groups for one frame.
-    pub fn prepare(&self, gpu: &Gpu, strands: &StrandBuffers, frame: &FrameBind, scalp_depth: &Target, layers: u32, (w, h): (u32, u32)) -> Prepared {
+    pub fn prepare(
+        &self,
+        gpu: &Gpu,
+        strands: &StrandBuffers,
+        frame: &FrameBind,
+        scalp_depth: &Target,
+        layers: u32,
+        (w, h): (u32, u32),
+    ) -> Prepared {
         let pixels = w as u64 * h as u64;
         let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
-        let buffer = |label, size| gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false });
+        let buffer = |label, size| {
+            gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
         // init_nearest writes every slot, select clears the layers.
-        let slots = self.pool.take(&gpu.device, "comb.compute_raster.slots", 8 * layers as u64 * pixels, usage);
-        let colors = self.pool.take(&gpu.device, "comb.compute_raster.layers", 8 * layers as u64 * pixels, usage);
+        let slots = self.pool.take(
+            &gpu.device,
+            "comb.compute_raster.slots",
+            8 * layers as u64 * pixels,
+            usage,
+        );
+        let colors = self.pool.take(
+            &gpu.device,
+            "comb.compute_raster.layers",
+            8 * layers as u64 * pixels,
+            usage,
+        );
         let occupied = buffer("comb.compute_raster.occupied", 4 * layers as u64);
         // tile_nearest and resolve write every pixel.
-        let depth = self.textures.texture(&gpu.device, &wgpu::TextureDescriptor {
-            label: Some("comb.compute_raster.depth"),
-            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: DEPTH_OUT_FORMAT,
-            usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        let depth = self.textures.texture(
+            &gpu.device,
+            &wgpu::TextureDescriptor {
+                label: Some("comb.compute_raster.depth"),
+                size: wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: DEPTH_OUT_FORMAT,
+                usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            },
+        );
         // init_nearest writes every pixel's scalp depth, resolve the hair's; copied into `depth` after resolve.
         let depth_pitch = w.next_multiple_of(64);
-        let depth_rows = self.pool.take(&gpu.device, "comb.compute_raster.depth", 4 * depth_pitch as u64 * h as u64, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
+        let depth_rows = self.pool.take(
+            &gpu.device,
+            "comb.compute_raster.depth",
+            4 * depth_pitch as u64 * h as u64,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        );
         // Resolve runs only on the tiles that hold hair, by an indirect dispatch whose x is the tile count (at most 65,535).
         let tiles = (w.div_ceil(TILE), h.div_ceil(TILE));
         let listed = tiles.0 as u64 * tiles.1 as u64 <= gpu.limits.max_compute_workgroups_per_dimension as u64;
-        let tile_list = buffer("comb.compute_raster.tile_list", 4 * (tiles.0 as u64 * tiles.1 as u64).max(1));
+        let tile_list = buffer(
+            "comb.compute_raster.tile_list",
+            4 * (tiles.0 as u64 * tiles.1 as u64).max(1),
+        );
         let tile_count = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("comb.compute_raster.tile_count"),
             contents: bytemuck::cast_slice(&[0u32, 1, 1]),
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
         });
-        let tile_args = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("comb.compute_raster.tile_args"), size: 12, usage: wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+        let tile_args = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("comb.compute_raster.tile_args"),
+            size: 12,
+            usage: wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
         let shared = [
-            wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&scalp_depth.view) },
-            wgpu::BindGroupEntry { binding: 1, resource: slots.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 2, resource: colors.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 3, resource: depth_rows.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 4, resource: occupied.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 7, resource: self.spares.buffer.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 8, resource: self.spares.buffer.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 9, resource: self.spares.buffer.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 10, resource: self.spares.buffer.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 11, resource: self.spares.buffer.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 12, resource: tile_list.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 13, resource: tile_count.as_entire_binding() },
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&scalp_depth.view),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: slots.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: colors.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: depth_rows.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 4,
+                resource: occupied.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 7,
+                resource: self.spares.buffer.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 8,
+                resource: self.spares.buffer.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 9,
+                resource: self.spares.buffer.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 10,
+                resource: self.spares.buffer.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 11,
+                resource: self.spares.buffer.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 12,
+                resource: tile_list.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 13,
+                resource: tile_count.as_entire_binding(),
+            },
         ];
-        let base = PeelParams { layers, layers_per_binding: 1, tiles_listed: listed as u32, depth_pitch, ..Default::default() };
+        let base = PeelParams {
+            layers,
+            layers_per_binding: 1,
+            tiles_listed: listed as u32,
+            depth_pitch,
+            ..Default::default()
+        };
         let (chunks, corners) = self.chunks(gpu, strands, frame.vertex_step, base, &shared);
-        Prepared { tiles: listed.then_some((tile_count, tile_args)), chunks, _buffers: corners, out: NearestLayers { colors, keys: slots, pixels, occupied, layers }, depth, depth_rows: (depth_rows, depth_pitch), size: (w, h) }
+        Prepared {
+            tiles: listed.then_some((tile_count, tile_args)),
+            chunks,
+            _buffers: corners,
+            out: NearestLayers {
+                colors,
+                keys: slots,
+                pixels,
+                occupied,
+                layers,
+            },
+            depth,
+            depth_rows: (depth_rows, depth_pitch),
+            size: (w, h),
+        }
     }
 
     /// `peel.expand`: both window corners of every drawn vertex, chunk by chunk.
-    pub fn encode_expand(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared) {
-        self.dispatch(enc, (Kernel::PeelExpand, OPACITY_BINDINGS), frame, strand_binds, &p.chunks, |&(_, _, drawn)| workgroup_grid(drawn));
+    pub fn encode_expand(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        frame: &FrameBind,
+        strand_binds: &[wgpu::BindGroup],
+        p: &Prepared,
+    ) {
+        self.dispatch(
+            enc,
+            (Kernel::PeelExpand, OPACITY_BINDINGS),
+            frame,
+            strand_binds,
+            &p.chunks,
+            |&(_, _, drawn)| workgroup_grid(drawn),
+        );
     }
 
     /// `peel.select`: clear the slots, then every chunk's segments offered to their pixels.
-    pub fn encode_select(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared) {
+    pub fn encode_select(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        frame: &FrameBind,
+        strand_binds: &[wgpu::BindGroup],
+        p: &Prepared,
+    ) {
         // Slots start as each pixel's scalp sentinel; layers start transparent.
         enc.clear_buffer(&p.out.occupied, 0, None);
         enc.clear_buffer(&p.out.colors, 0, None);
         let (w, h) = p.size;
-        self.dispatch(enc, (Kernel::PeelInit, OPACITY_BINDINGS), frame, strand_binds, &p.chunks[..1], |_| (w.div_ceil(TILE), h.div_ceil(TILE)));
-        self.dispatch(enc, (Kernel::PeelSelect, OPACITY_BINDINGS), frame, strand_binds, &p.chunks, |&(_, segments, _)| workgroup_grid(segments));
+        self.dispatch(
+            enc,
+            (Kernel::PeelInit, OPACITY_BINDINGS),
+            frame,
+            strand_binds,
+            &p.chunks[..1],
+            |_| (w.div_ceil(TILE), h.div_ceil(TILE)),
+        );
+        self.dispatch(
+            enc,
+            (Kernel::PeelSelect, OPACITY_BINDINGS),
+            frame,
+            strand_binds,
+            &p.chunks,
+            |&(_, segments, _)| workgroup_grid(segments),
+        );
     }
 
     /// `peel.resolve`: the tiles that hold hair listed, then each of their
     /// pixels' kept fragments shaded into their layers, chunk by chunk, and the nearest depth copied into its texture.
-    pub fn encode_resolve(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &Prepared) {
+    pub fn encode_resolve(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        frame: &FrameBind,
+        strand_binds: &[wgpu::BindGroup],
+        p: &Prepared,
+    ) {
         let (w, h) = p.size;
         let grid = (w.div_ceil(TILE), h.div_ceil(TILE));
-        self.dispatch(enc, (Kernel::PeelTiles, OPACITY_BINDINGS), frame, strand_binds, &p.chunks[..1], |_| grid);
+        self.dispatch(
+            enc,
+            (Kernel::PeelTiles, OPACITY_BINDINGS),
+            frame,
+            strand_binds,
+            &p.chunks[..1],
+            |_| grid,
+        );
         match &p.tiles {
-            None => self.dispatch(enc, (Kernel::PeelResolve, OPACITY_BINDINGS), frame, strand_binds, &p.chunks, |_| grid),
+            None => self.dispatch(
+                enc,
+                (Kernel::PeelResolve, OPACITY_BINDINGS),
+                frame,
+                strand_binds,
+                &p.chunks,
+                |_| grid,
+            ),
             Some((count, args)) => {
                 enc.copy_buffer_to_buffer(count, 0, args, 0, 12);
                 let pipeline = self.pipeline(Kernel::PeelResolve, frame.shading, OPACITY_BINDINGS);
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.compute_raster.resolve"), timestamp_writes: None });
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("comb.compute_raster.resolve"),
+                    timestamp_writes: None,
+                });
                 pass.set_pipeline(&pipeline);
                 pass.set_bind_group(0, &frame.bind, &[]);
                 for (strands, chunk) in strand_binds.iter().zip(&p.chunks) {
@@ -458,62 +730,191 @@ impl ComputeRaster {
         }
         let (rows, pitch) = &p.depth_rows;
         enc.copy_buffer_to_texture(
-            wgpu::TexelCopyBufferInfo { buffer: rows, layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(4 * pitch), rows_per_image: Some(h) } },
+            wgpu::TexelCopyBufferInfo {
+                buffer: rows,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(4 * pitch),
+                    rows_per_image: Some(h),
+                },
+            },
             p.depth.texture.as_image_copy(),
-            wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+            wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
         );
     }
 
     /// Allocate the light's buffers (Z0 and `layers` opacity layers of size²) and bind groups for one frame.
-    pub fn prepare_light(&self, gpu: &Gpu, strands: &StrandBuffers, light: &FrameBind, layers: u32, size: u32) -> LightPrepared {
+    pub fn prepare_light(
+        &self,
+        gpu: &Gpu,
+        strands: &StrandBuffers,
+        light: &FrameBind,
+        layers: u32,
+        size: u32,
+    ) -> LightPrepared {
         let texels = size as u64 * size as u64;
         // shadow.expand clears both before the light's passes add to them.
-        let buffer = |label, size| self.pool.take(&gpu.device, label, size, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST);
+        let buffer = |label, size| {
+            self.pool.take(
+                &gpu.device,
+                label,
+                size,
+                wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            )
+        };
         let z0 = buffer("comb.compute_raster.light_z0", 4 * texels);
         let (per, count) = Self::opacity_split(gpu.max_binding_bytes(), layers, size);
-        let opacity: Vec<Pooled> = (0..count).map(|i| buffer("comb.compute_raster.light_opacity", 4 * per.min(layers - i * per) as u64 * texels)).collect();
+        let opacity: Vec<Pooled> = (0..count)
+            .map(|i| {
+                buffer(
+                    "comb.compute_raster.light_opacity",
+                    4 * per.min(layers - i * per) as u64 * texels,
+                )
+            })
+            .collect();
         let sp = &self.spares;
         let mut shared = vec![
-            wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&sp.depth.view) },
-            wgpu::BindGroupEntry { binding: 1, resource: sp.buffer.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 2, resource: sp.buffer.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 3, resource: sp.buffer.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 4, resource: sp.buffer.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 7, resource: z0.as_entire_binding() },
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&sp.depth.view),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: sp.buffer.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: sp.buffer.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: sp.buffer.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 4,
+                resource: sp.buffer.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 7,
+                resource: z0.as_entire_binding(),
+            },
         ];
         for i in 0..OPACITY_BINDINGS {
-            shared.push(wgpu::BindGroupEntry { binding: 8 + i, resource: opacity.get(i as usize).map_or(&sp.buffer, |b| b).as_entire_binding() });
+            shared.push(wgpu::BindGroupEntry {
+                binding: 8 + i,
+                resource: opacity.get(i as usize).map_or(&sp.buffer, |b| b).as_entire_binding(),
+            });
         }
-        shared.push(wgpu::BindGroupEntry { binding: 12, resource: sp.buffer.as_entire_binding() });
-        shared.push(wgpu::BindGroupEntry { binding: 13, resource: sp.buffer.as_entire_binding() });
-        let base = PeelParams { layers, layers_per_binding: per, ..Default::default() };
+        shared.push(wgpu::BindGroupEntry {
+            binding: 12,
+            resource: sp.buffer.as_entire_binding(),
+        });
+        shared.push(wgpu::BindGroupEntry {
+            binding: 13,
+            resource: sp.buffer.as_entire_binding(),
+        });
+        let base = PeelParams {
+            layers,
+            layers_per_binding: per,
+            ..Default::default()
+        };
         let (chunks, corners) = self.chunks(gpu, strands, light.vertex_step, base, &shared);
-        LightPrepared { chunks, _corners: corners, z0, opacity, layers, split: count }
+        LightPrepared {
+            chunks,
+            _corners: corners,
+            z0,
+            opacity,
+            layers,
+            split: count,
+        }
     }
 
     /// `shadow.expand`: both window corners of every vertex the light draws, in the map's window.
-    pub fn encode_light_expand(&self, enc: &mut wgpu::CommandEncoder, light: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &LightPrepared) {
+    pub fn encode_light_expand(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        light: &FrameBind,
+        strand_binds: &[wgpu::BindGroup],
+        p: &LightPrepared,
+    ) {
         enc.clear_buffer(&p.z0, 0, None);
         for b in &p.opacity {
             enc.clear_buffer(b, 0, None);
         }
-        self.dispatch(enc, (Kernel::LightExpand, OPACITY_BINDINGS), light, strand_binds, &p.chunks, |&(_, _, drawn)| workgroup_grid(drawn));
+        self.dispatch(
+            enc,
+            (Kernel::LightExpand, OPACITY_BINDINGS),
+            light,
+            strand_binds,
+            &p.chunks,
+            |&(_, _, drawn)| workgroup_grid(drawn),
+        );
     }
 
     /// `shadow.z0`: each texel's nearest hair depth, copied into the Z0 depth target.
-    pub fn encode_light_z0(&self, enc: &mut wgpu::CommandEncoder, light: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &LightPrepared, z0: &Target) {
-        self.dispatch(enc, (Kernel::LightZ0, OPACITY_BINDINGS), light, strand_binds, &p.chunks, |&(_, segments, _)| workgroup_grid(segments));
-        let mut pass = pipeline::render_pass(enc, "comb.compute_raster.z0_copy", &[], Some((&z0.view, pipeline::CLEAR_DEPTH)), None);
+    pub fn encode_light_z0(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        light: &FrameBind,
+        strand_binds: &[wgpu::BindGroup],
+        p: &LightPrepared,
+        z0: &Target,
+    ) {
+        self.dispatch(
+            enc,
+            (Kernel::LightZ0, OPACITY_BINDINGS),
+            light,
+            strand_binds,
+            &p.chunks,
+            |&(_, segments, _)| workgroup_grid(segments),
+        );
+        let mut pass = pipeline::render_pass(
+            enc,
+            "comb.compute_raster.z0_copy",
+            &[],
+            Some((&z0.view, pipeline::CLEAR_DEPTH)),
+            None,
+        );
         self.draw_copy(&mut pass, MapCopy::Z0, light, p);
     }
 
     /// `shadow.opacity.0`: every layer's opacity, copied into the opacity map's layer views (layers 0-3, 4-7).
-    pub fn encode_light_opacity(&self, enc: &mut wgpu::CommandEncoder, light: &FrameBind, strand_binds: &[wgpu::BindGroup], p: &LightPrepared, views: [&wgpu::TextureView; 2]) {
-        self.dispatch(enc, (Kernel::LightOpacity, p.split), light, strand_binds, &p.chunks, |&(_, segments, _)| workgroup_grid(segments));
+    pub fn encode_light_opacity(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        light: &FrameBind,
+        strand_binds: &[wgpu::BindGroup],
+        p: &LightPrepared,
+        views: [&wgpu::TextureView; 2],
+    ) {
+        self.dispatch(
+            enc,
+            (Kernel::LightOpacity, p.split),
+            light,
+            strand_binds,
+            &p.chunks,
+            |&(_, segments, _)| workgroup_grid(segments),
+        );
         let targets = if p.layers <= 4 { 1 } else { 2 };
-        let attachments: Vec<_> = views[..targets].iter().map(|view| pipeline::color(view, pipeline::CLEAR)).collect();
+        let attachments: Vec<_> = views[..targets]
+            .iter()
+            .map(|view| pipeline::color(view, pipeline::CLEAR))
+            .collect();
         let mut pass = pipeline::render_pass(enc, "comb.compute_raster.opacity_copy", &attachments, None, None);
-        self.draw_copy(&mut pass, if targets == 1 { MapCopy::Opacity4 } else { MapCopy::Opacity8 }, light, p);
+        self.draw_copy(
+            &mut pass,
+            if targets == 1 {
+                MapCopy::Opacity4
+            } else {
+                MapCopy::Opacity8
+            },
+            light,
+            p,
+        );
     }
 
     fn draw_copy(&self, pass: &mut wgpu::RenderPass, copy: MapCopy, light: &FrameBind, p: &LightPrepared) {
@@ -525,9 +926,20 @@ impl ComputeRaster {
     }
 
     /// One compute pass of `stage`: a dispatch per chunk of the size `grid` gives.
-    fn dispatch(&self, enc: &mut wgpu::CommandEncoder, (kernel, split): (Kernel, u32), frame: &FrameBind, strand_binds: &[wgpu::BindGroup], chunks: &[Chunk], grid: impl Fn(&Chunk) -> (u32, u32)) {
+    fn dispatch(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        (kernel, split): (Kernel, u32),
+        frame: &FrameBind,
+        strand_binds: &[wgpu::BindGroup],
+        chunks: &[Chunk],
+        grid: impl Fn(&Chunk) -> (u32, u32),
+    ) {
         let pipeline = self.pipeline(kernel, frame.shading, split);
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.compute_raster"), timestamp_writes: None });
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("comb.compute_raster"),
+            timestamp_writes: None,
+        });
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &frame.bind, &[]);
         for (strands, chunk) in strand_binds.iter().zip(chunks) {
@@ -547,11 +959,20 @@ struct Spares {
 
 impl Spares {
     fn new(gpu: &Gpu) -> Spares {
-        let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("comb.compute_raster.spare"), size: 256, usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
+        let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("comb.compute_raster.spare"),
+            size: 256,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
         let texture = |format, usage| {
             let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("comb.compute_raster.spare"),
-                size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
+                size: wgpu::Extent3d {
+                    width: 1,
+                    height: 1,
+                    depth_or_array_layers: 1,
+                },
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
@@ -561,7 +982,10 @@ impl Spares {
             });
             Target::new(texture)
         };
-        Spares { buffer, depth: texture(DEPTH_FORMAT, wgpu::TextureUsages::TEXTURE_BINDING) }
+        Spares {
+            buffer,
+            depth: texture(DEPTH_FORMAT, wgpu::TextureUsages::TEXTURE_BINDING),
+        }
     }
 }
 

@@ -50,13 +50,24 @@ pub fn instance_descriptor(mut desc: wgpu::InstanceDescriptor) -> wgpu::Instance
 
 /// The adapter `wanted` (or env COMB_ADAPTER) names (first whose name contains it, case-insensitive), else the
 /// high-performance default; with a `surface`, only adapters that can present to it.
-pub async fn choose_adapter(instance: &wgpu::Instance, wanted: Option<&str>, surface: Option<&wgpu::Surface<'_>>) -> Result<wgpu::Adapter, GpuError> {
-    let wanted = wanted.map(str::to_string).or_else(|| std::env::var("COMB_ADAPTER").ok()).filter(|s| !s.is_empty());
+pub async fn choose_adapter(
+    instance: &wgpu::Instance,
+    wanted: Option<&str>,
+    surface: Option<&wgpu::Surface<'_>>,
+) -> Result<wgpu::Adapter, GpuError> {
+    let wanted = wanted
+        .map(str::to_string)
+        .or_else(|| std::env::var("COMB_ADAPTER").ok())
+        .filter(|s| !s.is_empty());
     let compatible = |a: &wgpu::Adapter| surface.is_none_or(|s| a.is_surface_supported(s));
     let chosen = match &wanted {
         Some(name) => {
             let needle = name.to_lowercase();
-            instance.enumerate_adapters(wgpu::Backends::all()).await.into_iter().find(|a| a.get_info().name.to_lowercase().contains(&needle) && compatible(a))
+            instance
+                .enumerate_adapters(wgpu::Backends::all())
+                .await
+                .into_iter()
+                .find(|a| a.get_info().name.to_lowercase().contains(&needle) && compatible(a))
         }
         None => instance
             .request_adapter(&wgpu::RequestAdapterOptions {
@@ -69,7 +80,15 @@ pub async fn choose_adapter(instance: &wgpu::Instance, wanted: Option<&str>, sur
             .ok(),
     };
     chosen.ok_or_else(|| GpuError::NoAdapter {
-        wanted: format!("{}{}", wanted.map(|n| format!(" matching `{n}`")).unwrap_or_default(), if surface.is_some() { " that can present to this window" } else { "" }),
+        wanted: format!(
+            "{}{}",
+            wanted.map(|n| format!(" matching `{n}`")).unwrap_or_default(),
+            if surface.is_some() {
+                " that can present to this window"
+            } else {
+                ""
+            }
+        ),
         hint: NO_ADAPTER_HINT.into(),
     })
 }
@@ -99,7 +118,9 @@ impl Gpu {
     }
 
     async fn new_async(adapter: Option<&str>) -> Result<Gpu, GpuError> {
-        let instance = wgpu::Instance::new(instance_descriptor(wgpu::InstanceDescriptor::new_without_display_handle_from_env()));
+        let instance = wgpu::Instance::new(instance_descriptor(
+            wgpu::InstanceDescriptor::new_without_display_handle_from_env(),
+        ));
         let adapter = choose_adapter(&instance, adapter, None).await?;
         Self::open(&adapter, "comb.device").await
     }
@@ -127,13 +148,27 @@ impl Gpu {
                 ..Default::default()
             })
             .await
-            .map_err(|e| GpuError::Device { adapter: info.name.clone(), message: e.to_string() })?;
-        Ok(Gpu { device, queue, info, limits, timestamps, int64_atomics, waits: Default::default() })
+            .map_err(|e| GpuError::Device {
+                adapter: info.name.clone(),
+                message: e.to_string(),
+            })?;
+        Ok(Gpu {
+            device,
+            queue,
+            info,
+            limits,
+            timestamps,
+            int64_atomics,
+            waits: Default::default(),
+        })
     }
 
     /// One line describing the adapter: name, backend, driver.
     pub fn describe(&self) -> String {
-        format!("{} ({:?}, {} {})", self.info.name, self.info.backend, self.info.driver, self.info.driver_info)
+        format!(
+            "{} ({:?}, {} {})",
+            self.info.name, self.info.backend, self.info.driver, self.info.driver_info
+        )
     }
 
     /// Largest storage binding usable for one buffer.
@@ -155,7 +190,10 @@ impl Gpu {
         let v = pollster::block_on(validation.pop());
         let o = pollster::block_on(oom.pop());
         match v.or(o) {
-            Some(e) => Err(GpuError::Stage { stage, message: e.to_string() }),
+            Some(e) => Err(GpuError::Stage {
+                stage,
+                message: e.to_string(),
+            }),
             None => Ok(value),
         }
     }
@@ -176,7 +214,9 @@ impl Gpu {
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
-        let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("comb.readback") });
+        let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("comb.readback"),
+        });
         encoder.copy_buffer_to_buffer(buffer, offset, &staging, 0, size);
         self.queue.submit([encoder.finish()]);
         self.map_read(&staging, size)
@@ -189,8 +229,13 @@ impl Gpu {
             let _ = tx.send(r);
         });
         self.wait();
-        rx.recv().map_err(|e| GpuError::Readback(e.to_string()))?.map_err(|e| GpuError::Readback(e.to_string()))?;
-        let bytes = staging.get_mapped_range(0..size).map_err(|e| GpuError::Readback(e.to_string()))?.to_vec();
+        rx.recv()
+            .map_err(|e| GpuError::Readback(e.to_string()))?
+            .map_err(|e| GpuError::Readback(e.to_string()))?;
+        let bytes = staging
+            .get_mapped_range(0..size)
+            .map_err(|e| GpuError::Readback(e.to_string()))?
+            .to_vec();
         staging.unmap();
         Ok(bytes)
     }

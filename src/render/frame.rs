@@ -5,7 +5,8 @@
 
 use super::context::{Gpu, GpuError};
 use super::passes::{
-    self, deep, floor, fragment_lists, hair, interpolate::Interpolate, light_maps, peel, readback, scalp, shade, shadow_lookup, shadow_view, weighted, FrameCtx, Pipelines,
+    self, deep, floor, fragment_lists, hair, interpolate::Interpolate, light_maps, peel, readback, scalp, shade,
+    shadow_lookup, shadow_view, weighted, FrameCtx, Pipelines,
 };
 use super::plan::{Caps, FramePlan, HairPath, Rasterizer};
 use super::record::{Frame, Pass, PassId, Request};
@@ -37,12 +38,20 @@ impl Renderer {
     pub fn new(gpu: Gpu) -> Result<Renderer, GpuError> {
         let pipes = gpu.scoped("pipelines", || Pipelines::new(&gpu))?;
         let timeline = Mutex::new(Timeline::new(&gpu));
-        Ok(Renderer { gpu, pipes, timeline, max_chunk_strands: None })
+        Ok(Renderer {
+            gpu,
+            pipes,
+            timeline,
+            max_chunk_strands: None,
+        })
     }
 
     /// What the adapter can do that changes a frame's plan.
     pub fn caps(&self) -> Caps {
-        Caps { int64_atomics: self.pipes.compute_raster.is_some(), max_binding_bytes: self.gpu.max_binding_bytes() }
+        Caps {
+            int64_atomics: self.pipes.compute_raster.is_some(),
+            max_binding_bytes: self.gpu.max_binding_bytes(),
+        }
     }
 
     /// The plan of a frame, without running it (`--explain` and the tests read it; `render` runs it).
@@ -54,9 +63,20 @@ impl Renderer {
     pub fn prepare(&self, scene: &Scene) -> Result<(SceneGpu, Pass), GpuError> {
         let t = Instant::now();
         let guides = Interpolate::upload(&self.gpu, &scene.guides);
-        let strands = self.pipes.interpolate.run(&self.gpu, &guides, &InterpolateParams::from_groom(&scene.loaded.groom), self.max_chunk_strands)?;
+        let strands = self.pipes.interpolate.run(
+            &self.gpu,
+            &guides,
+            &InterpolateParams::from_groom(&scene.loaded.groom),
+            self.max_chunk_strands,
+        )?;
         self.gpu.wait();
-        let why = format!("{} strands x {} vertices from {} guides, {} dispatch(es)", strands.strands, strands.vertices_per_strand, guides.count, strands.chunks.len());
+        let why = format!(
+            "{} strands x {} vertices from {} guides, {} dispatch(es)",
+            strands.strands,
+            strands.vertices_per_strand,
+            guides.count,
+            strands.chunks.len()
+        );
         let pass = Pass::wall(PassId::Interpolate, why, t.elapsed().as_secs_f64() * 1e3);
         let binds = self.pipes.ribbon.bind_strands(&self.gpu, &strands);
         let scalp = ScalpMesh::upload(&self.gpu, &scene.mesh);
@@ -64,15 +84,31 @@ impl Renderer {
         let grow = s.spread + s.noise_amplitude * s.max_length * NOISE_REACH + s.radius;
         let (lo, hi) = scene.guides.bounds();
         let hair_bounds = (lo - grow, hi + grow);
-        let scene_bounds = shadow::bounds([hair_bounds.0, hair_bounds.1].into_iter().chain(scene.mesh.positions.iter().copied()));
-        Ok((SceneGpu { guides, strands, binds, scalp, hair_bounds, scene_bounds }, pass))
+        let scene_bounds = shadow::bounds(
+            [hair_bounds.0, hair_bounds.1]
+                .into_iter()
+                .chain(scene.mesh.positions.iter().copied()),
+        );
+        Ok((
+            SceneGpu {
+                guides,
+                strands,
+                binds,
+                scalp,
+                hair_bounds,
+                scene_bounds,
+            },
+            pass,
+        ))
     }
 
     /// Read back the vertex shading stage's radiance per strand vertex (written by the last frame rendered with shading.rate = vertex).
     pub fn read_strand_colors(&self, scene: &SceneGpu) -> Result<Vec<[f32; 4]>, GpuError> {
         let mut colors = Vec::new();
         for c in &scene.strands.chunks {
-            colors.extend(bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&self.gpu.read_buffer(&c.colors, c.colors.size())?));
+            colors.extend(bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(
+                &self.gpu.read_buffer(&c.colors, c.colors.size())?,
+            ));
         }
         Ok(colors)
     }
@@ -81,13 +117,18 @@ impl Renderer {
     pub fn read_strand_transmittance(&self, scene: &SceneGpu) -> Result<Vec<[f32; 2]>, GpuError> {
         let mut t = Vec::new();
         for c in &scene.strands.chunks {
-            t.extend(bytemuck::pod_collect_to_vec::<u8, [f32; 2]>(&self.gpu.read_buffer(&c.transmittance, c.transmittance.size())?));
+            t.extend(bytemuck::pod_collect_to_vec::<u8, [f32; 2]>(
+                &self.gpu.read_buffer(&c.transmittance, c.transmittance.size())?,
+            ));
         }
         Ok(t)
     }
 
     /// Read back every interpolated strand (tests compare it with the CPU twin).
-    pub fn read_strands(&self, scene: &SceneGpu) -> Result<(Vec<crate::gpu::types::StrandVertex>, Vec<crate::gpu::types::StrandAttr>), GpuError> {
+    pub fn read_strands(
+        &self,
+        scene: &SceneGpu,
+    ) -> Result<(Vec<crate::gpu::types::StrandVertex>, Vec<crate::gpu::types::StrandAttr>), GpuError> {
         Interpolate::read_back(&self.gpu, &scene.strands)
     }
 
@@ -103,7 +144,11 @@ impl Renderer {
         let ctx = FrameCtx::begin(&self.gpu, &self.pipes, &self.timeline, groom, scene, &plan, req);
 
         // Light: the deep opacity maps, then what every hair pass reads per strand vertex.
-        let maps = plan.light.as_ref().map(|light| light_maps::run(&ctx, light)).transpose()?;
+        let maps = plan
+            .light
+            .as_ref()
+            .map(|light| light_maps::run(&ctx, light))
+            .transpose()?;
         let shadows = maps.as_ref().unwrap_or(&self.pipes.no_shadows);
         if plan.shadow_lookup {
             shadow_lookup::run(&ctx, shadows);
@@ -115,9 +160,17 @@ impl Renderer {
         // Camera: the scalp bounds every hair layer; the hair by the planned transparency path.
         let scalp = scalp::run(&ctx, shadows);
         // The deep image's exact samples: read before a hair path draws into the scalp's colour.
-        let deep_exact = if plan.deep_exact { Some(deep::exact(&ctx, &scalp)?) } else { None };
+        let deep_exact = if plan.deep_exact {
+            Some(deep::exact(&ctx, &scalp)?)
+        } else {
+            None
+        };
         // The deep image from the peel's layers needs the scalp's own depth, which the peel's targets overwrite.
-        let peel_scalp = if plan.deep_peel { Some(deep::ScalpDepth::read(&ctx, &scalp)?) } else { None };
+        let peel_scalp = if plan.deep_peel {
+            Some(deep::ScalpDepth::read(&ctx, &scalp)?)
+        } else {
+            None
+        };
         let hair = match &plan.hair {
             HairPath::Opaque => hair::run(&ctx, true, scalp, shadows),
             HairPath::AlphaBlend => hair::run(&ctx, false, scalp, shadows),
@@ -128,7 +181,15 @@ impl Renderer {
             },
             HairPath::DepthPeel { layers, raster } => match (raster.raster, &self.pipes.compute_raster) {
                 (Rasterizer::Compute, Some(stage)) => peel::compute(&ctx, stage, *layers, scalp),
-                _ => peel::raster(&ctx, peel::Loop::DepthPeel { layers: *layers, why_raster: raster.reason() }, scalp, shadows)?,
+                _ => peel::raster(
+                    &ctx,
+                    peel::Loop::DepthPeel {
+                        layers: *layers,
+                        why_raster: raster.reason(),
+                    },
+                    scalp,
+                    shadows,
+                )?,
             },
         };
         let hair = hair::depth(&ctx, hair);
@@ -142,10 +203,23 @@ impl Renderer {
             (true, None) => Some(fragment_lists::exact_layer(&ctx, shadows)?),
             _ => None,
         };
-        let shadow_view = if plan.shadow_view { maps.as_ref().map(|m| shadow_view::run(&ctx, m)) } else { None };
+        let shadow_view = if plan.shadow_view {
+            maps.as_ref().map(|m| shadow_view::run(&ctx, m))
+        } else {
+            None
+        };
 
         // Read back and composite what was asked for.
-        let read = readback::run(&ctx, readback::Outputs { hair, exact, shadow_view, maps: maps.as_ref(), peel_scalp })?;
+        let read = readback::run(
+            &ctx,
+            readback::Outputs {
+                hair,
+                exact,
+                shadow_view,
+                maps: maps.as_ref(),
+                peel_scalp,
+            },
+        )?;
         let mut passes = ctx.finish()?;
         let (built, compiled_ms) = self.pipes.compiles.snapshot();
         if built > compiled_at_start.0 {
@@ -153,7 +227,18 @@ impl Renderer {
             passes.push(Pass::wall(PassId::Compile, why, compiled_ms - compiled_at_start.1));
         }
         let shadow_map_size = plan.light.as_ref().map_or(0, |l| l.map_size);
-        Ok(Frame { width: req.width, height: req.height, layers: read.layers, shadow_map_size, passes, floor_ms, peel_layers: read.peel_layers, deep_exact, deep_peel: read.deep_peel, plan: Some(plan) })
+        Ok(Frame {
+            width: req.width,
+            height: req.height,
+            layers: read.layers,
+            shadow_map_size,
+            passes,
+            floor_ms,
+            peel_layers: read.peel_layers,
+            deep_exact,
+            deep_peel: read.deep_peel,
+            plan: Some(plan),
+        })
     }
 }
 

@@ -3,22 +3,38 @@
 use super::record::{Frame, Layer, Request};
 use super::Renderer;
 use crate::export::atomic;
+use crate::export::deep::SCALP;
 use crate::export::exr::{self, Part};
 use crate::groom::schema::{Groom, TransparencyMethod};
-use crate::export::deep::SCALP;
 use crate::groom::{GroomError, Scene};
 use anyhow::Context;
 use std::path::Path;
 
 /// The render request a groom asks for (its layers were checked against its methods when it was loaded).
 pub fn render_request(g: &Groom, floor: bool) -> Result<Request, GroomError> {
-    let layers = crate::groom::outputs::requested(g).map_err(|message| GroomError::Invalid { file: "outputs.layers / --layers".into(), path: "outputs.layers".into(), message })?;
-    Ok(Request { width: g.outputs.width, height: g.outputs.height, layers, floor })
+    let layers = crate::groom::outputs::requested(g).map_err(|message| GroomError::Invalid {
+        file: "outputs.layers / --layers".into(),
+        path: "outputs.layers".into(),
+        message,
+    })?;
+    Ok(Request {
+        width: g.outputs.width,
+        height: g.outputs.height,
+        layers,
+        floor,
+    })
 }
 
 /// Render one frame of a scene and write the EXR (and PNG, and the deep EXR when the `deep` layer is asked) atomically;
 /// nothing is written on failure. `deep` is the deep file's path (default: [`deep_path`] of `output`).
-pub fn render_to_files(renderer: &Renderer, scene: &Scene, request: &Request, output: &Path, png: Option<&Path>, deep: Option<&Path>) -> anyhow::Result<Frame> {
+pub fn render_to_files(
+    renderer: &Renderer,
+    scene: &Scene,
+    request: &Request,
+    output: &Path,
+    png: Option<&Path>,
+    deep: Option<&Path>,
+) -> anyhow::Result<Frame> {
     let (prepared, interpolate_pass) = renderer.prepare(scene)?;
     let mut frame = renderer.render(&scene.loaded.groom, &prepared, request)?;
     frame.passes.insert(0, interpolate_pass);
@@ -34,7 +50,21 @@ pub fn render_to_files(renderer: &Renderer, scene: &Scene, request: &Request, ou
         Some(_) => {
             let beauty = match frame.layer(&Layer::Beauty) {
                 Some(b) => b.to_vec(),
-                None => renderer.render(&scene.loaded.groom, &prepared, &Request { layers: vec![Layer::Beauty], floor: false, ..request.clone() })?.layers.remove(0).1,
+                None => {
+                    renderer
+                        .render(
+                            &scene.loaded.groom,
+                            &prepared,
+                            &Request {
+                                layers: vec![Layer::Beauty],
+                                floor: false,
+                                ..request.clone()
+                            },
+                        )?
+                        .layers
+                        .remove(0)
+                        .1
+                }
             };
             Some(exr::png_preview(frame.width, frame.height, &beauty).map_err(|e| anyhow::anyhow!(e))?)
         }
@@ -54,13 +84,23 @@ pub fn render_to_files(renderer: &Renderer, scene: &Scene, request: &Request, ou
 
 /// Where the deep EXR of `output` goes when no path is given: `NAME.deep.exr` beside `NAME.exr`.
 pub fn deep_path(output: &Path) -> std::path::PathBuf {
-    let name = output.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
-    let stem = name.strip_suffix(".exr").or_else(|| name.strip_suffix(".EXR")).unwrap_or(&name);
+    let name = output
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let stem = name
+        .strip_suffix(".exr")
+        .or_else(|| name.strip_suffix(".EXR"))
+        .unwrap_or(&name);
     output.with_file_name(format!("{stem}.deep.exr"))
 }
 
 /// The deep EXR's bytes, when the frame asked for the `deep` layer.
-pub fn encode_deep(frame: &Frame, compression: crate::groom::schema::DeepCompression, metadata: &exr::Metadata) -> anyhow::Result<Option<Vec<u8>>> {
+pub fn encode_deep(
+    frame: &Frame,
+    compression: crate::groom::schema::DeepCompression,
+    metadata: &exr::Metadata,
+) -> anyhow::Result<Option<Vec<u8>>> {
     match (frame.plan.as_ref().is_some_and(|p| p.deep_layer), frame.deep()) {
         (true, Some(image)) => Ok(Some(crate::export::deep::encode(image, compression, metadata)?)),
         _ => Ok(None),
@@ -82,26 +122,47 @@ pub fn frame_metadata(frame: &Frame, scene: &Scene, adapter: &wgpu::AdapterInfo)
     let g = &scene.loaded.groom;
     let camera = crate::render::camera::Camera::orbit(&g.camera, frame.width, frame.height);
     let flip_z = Mat4::from_diagonal(Vec4::new(1.0, 1.0, -1.0, 1.0));
-    let to_ndc = Mat4::from_cols(Vec4::new(0.5, 0.0, 0.0, 0.0), Vec4::new(0.0, -0.5, 0.0, 0.0), Vec4::new(0.0, 0.0, 1.0, 0.0), Vec4::new(0.5, 0.5, 0.0, 1.0));
+    let to_ndc = Mat4::from_cols(
+        Vec4::new(0.5, 0.0, 0.0, 0.0),
+        Vec4::new(0.0, -0.5, 0.0, 0.0),
+        Vec4::new(0.0, 0.0, 1.0, 0.0),
+        Vec4::new(0.5, 0.5, 0.0, 1.0),
+    );
     // Imath's row-major storage of the row-vector matrix is glam's column-major array of the column-vector one.
     let world_to_camera = (flip_z * camera.view).to_cols_array();
     let world_to_ndc = (to_ndc * camera.proj * camera.view).to_cols_array();
     let groom_path = match &scene.loaded.origin {
-        crate::groom::Origin::File(p) => std::fs::canonicalize(p).unwrap_or_else(|_| p.clone()).display().to_string(),
+        crate::groom::Origin::File(p) => std::fs::canonicalize(p)
+            .unwrap_or_else(|_| p.clone())
+            .display()
+            .to_string(),
         crate::groom::Origin::Embedded => "<embedded grooms/hairball.ron>".to_string(),
     };
-    let ascii = |s: String| s.chars().map(|c| if c.is_ascii() && !c.is_ascii_control() { c } else { '?' }).collect::<String>();
+    let ascii = |s: String| {
+        s.chars()
+            .map(|c| if c.is_ascii() && !c.is_ascii_control() { c } else { '?' })
+            .collect::<String>()
+    };
     let settings = ron::to_string(g).unwrap_or_default();
     exr::Metadata(vec![
         ("worldToCamera".into(), Attr::M44(world_to_camera)),
         ("worldToNDC".into(), Attr::M44(world_to_ndc)),
         ("near".into(), Attr::F32(camera.near)),
         ("far".into(), Attr::F32(camera.far)),
-        ("software".into(), Attr::Text(format!("comb {} ({})", env!("CARGO_PKG_VERSION"), COMMIT))),
+        (
+            "software".into(),
+            Attr::Text(format!("comb {} ({})", env!("CARGO_PKG_VERSION"), COMMIT)),
+        ),
         ("comb/groom".into(), Attr::Text(ascii(groom_path))),
         ("comb/version".into(), Attr::Text(env!("CARGO_PKG_VERSION").into())),
         ("comb/commit".into(), Attr::Text(COMMIT.into())),
-        ("comb/adapter".into(), Attr::Text(ascii(format!("{} ({:?}, {})", adapter.name, adapter.backend, adapter.driver_info)))),
+        (
+            "comb/adapter".into(),
+            Attr::Text(ascii(format!(
+                "{} ({:?}, {})",
+                adapter.name, adapter.backend, adapter.driver_info
+            ))),
+        ),
         ("comb/settings".into(), Attr::Text(ascii(settings))),
     ])
 }
@@ -117,7 +178,9 @@ pub fn frame_parts(frame: &Frame, scene: &Scene) -> (Vec<Part>, Vec<String>) {
             big.name, big.width, big.height, frame.width, frame.height
         ));
     }
-    let Some(deep) = &frame.deep_exact else { return (parts, warnings) };
+    let Some(deep) = &frame.deep_exact else {
+        return (parts, warnings);
+    };
     let g = &scene.loaded.groom;
     let per_guide = g.strands.drawn_per_guide() as usize;
     let guides = &scene.guides;
@@ -140,7 +203,13 @@ pub fn frame_parts(frame: &Frame, scene: &Scene) -> (Vec<Part>, Vec<String>) {
                 let mut names: Vec<String> = (0..guides.count()).map(|i| format!("guide_{i}")).collect();
                 names.push("scalp".into());
                 let scalp = names.len() - 1;
-                crate::export::cryptomatte::matte(&name, deep, &names, |s| if s == SCALP { scalp } else { guide_of(s).min(scalp) }, ranks)
+                crate::export::cryptomatte::matte(
+                    &name,
+                    deep,
+                    &names,
+                    |s| if s == SCALP { scalp } else { guide_of(s).min(scalp) },
+                    ranks,
+                )
             }
             M::Group => {
                 let mut ids: Vec<u32> = (0..guides.count()).map(group_of).collect();
@@ -149,14 +218,34 @@ pub fn frame_parts(frame: &Frame, scene: &Scene) -> (Vec<Part>, Vec<String>) {
                 let mut names: Vec<String> = ids.iter().map(|i| format!("group_{i}")).collect();
                 names.push("scalp".into());
                 let scalp = names.len() - 1;
-                crate::export::cryptomatte::matte(&name, deep, &names, |s| if s == SCALP { scalp } else { ids.binary_search(&group_of(guide_of(s))).unwrap_or(scalp) }, ranks)
+                crate::export::cryptomatte::matte(
+                    &name,
+                    deep,
+                    &names,
+                    |s| {
+                        if s == SCALP {
+                            scalp
+                        } else {
+                            ids.binary_search(&group_of(guide_of(s))).unwrap_or(scalp)
+                        }
+                    },
+                    ranks,
+                )
             }
             M::Strand => {
                 let strands = guides.blend.as_ref().map_or(guides.count() * per_guide, |b| b.count());
-                let mut names: Vec<String> = (0..strands).map(|s| format!("guide_{}/strand_{}", s / per_guide.max(1), s % per_guide.max(1))).collect();
+                let mut names: Vec<String> = (0..strands)
+                    .map(|s| format!("guide_{}/strand_{}", s / per_guide.max(1), s % per_guide.max(1)))
+                    .collect();
                 names.push("scalp".into());
                 let scalp = names.len() - 1;
-                crate::export::cryptomatte::matte(&name, deep, &names, |s| if s == SCALP { scalp } else { (s as usize).min(scalp) }, ranks)
+                crate::export::cryptomatte::matte(
+                    &name,
+                    deep,
+                    &names,
+                    |s| if s == SCALP { scalp } else { (s as usize).min(scalp) },
+                    ranks,
+                )
             }
         };
         if matte.truncated.0 > 0 {
@@ -201,7 +290,11 @@ pub fn pass_report(frame: &Frame, explain: bool) -> String {
     }
     out += "\n";
     let floor = frame.floor_ms;
-    let ratio = |ms: f64| floor.map(|f| format!("{:>7.2}", ms / f.max(1e-9))).unwrap_or_else(|| "      -".into());
+    let ratio = |ms: f64| {
+        floor
+            .map(|f| format!("{:>7.2}", ms / f.max(1e-9)))
+            .unwrap_or_else(|| "      -".into())
+    };
     for p in &frame.passes {
         out += &format!("{:<14} {:>9.2}  {}", p.name(), p.ms, ratio(p.ms));
         if explain {
@@ -210,9 +303,17 @@ pub fn pass_report(frame: &Frame, explain: bool) -> String {
         out += "\n";
     }
     let total = frame.counted_ms();
-    out += &format!("{:<14} {:>9.2}  {}  (all passes but readback)\n", "frame", total, ratio(total));
+    out += &format!(
+        "{:<14} {:>9.2}  {}  (all passes but readback)\n",
+        "frame",
+        total,
+        ratio(total)
+    );
     if let Some(f) = floor {
-        out += &format!("{:<14} {:>9.2}     1.00  (bare flat-colour strips, same strands; not part of the frame)\n", "floor", f);
+        out += &format!(
+            "{:<14} {:>9.2}     1.00  (bare flat-colour strips, same strands; not part of the frame)\n",
+            "floor", f
+        );
     }
     out
 }
@@ -231,30 +332,62 @@ pub fn gpu_memory_estimate(g: &Groom, guides: usize, max_binding: Option<u64>) -
     let vertices = strands * g.strands.vertices as u64;
     let pixels = g.outputs.width as u64 * g.outputs.height as u64;
     // Colour and depth targets and their read-back, per pixel: the scalp's (28 B), then what the method adds.
-    let per_pixel_targets = 28 + match g.transparency.method {
-        TransparencyMethod::DepthPeel => 28 * g.transparency.layers as u64,
-        TransparencyMethod::WeightedBlended => 48,
-        // The exact peel (on overflow): two layers' targets, one read back, the accumulator and the composite.
-        TransparencyMethod::Reference => 72,
-        _ => 0,
-    };
+    let per_pixel_targets = 28
+        + match g.transparency.method {
+            TransparencyMethod::DepthPeel => 28 * g.transparency.layers as u64,
+            TransparencyMethod::WeightedBlended => 48,
+            // The exact peel (on overflow): two layers' targets, one read back, the accumulator and the composite.
+            TransparencyMethod::Reference => 72,
+            _ => 0,
+        };
     // Peel slots (8 B) and kept layers (8 B) per layer and pixel, when peeling in compute; fragment-list nodes (16 B),
     // as many as the budget asks and the device's binding holds.
     let per_method = match g.transparency.method {
         TransparencyMethod::DepthPeel => pixels * 16 * g.transparency.layers as u64,
-        TransparencyMethod::Reference => (pixels * 16 * g.transparency.reference_budget as u64).min(max_binding.unwrap_or(ASSUMED_MAX_BINDING)),
+        TransparencyMethod::Reference => {
+            (pixels * 16 * g.transparency.reference_budget as u64).min(max_binding.unwrap_or(ASSUMED_MAX_BINDING))
+        }
         _ => 0,
     };
     let map = (g.shadows.map_size as u64).pow(2);
-    let shadow = if g.shadows.enabled { map * (4 + 4 + 8 * crate::render::shadow::layer_count(g).div_ceil(4) as u64 + 4 * crate::render::shadow::layer_count(g) as u64) } else { 0 };
+    let shadow = if g.shadows.enabled {
+        map * (4
+            + 4
+            + 8 * crate::render::shadow::layer_count(g).div_ceil(4) as u64
+            + 4 * crate::render::shadow::layer_count(g) as u64)
+    } else {
+        0
+    };
     vec![
         ("guides", guides as u64 * (48 + 16 * g.guides.control_points as u64)),
-        ("strand vertices (position, tangent, transmittance and optical depth, colour)", vertices * (32 + 8 + 16)),
+        (
+            "strand vertices (position, tangent, transmittance and optical depth, colour)",
+            vertices * (32 + 8 + 16),
+        ),
         ("strand attributes", strands * 16),
-        ("ribbon corners and working memory (compute raster)", vertices * if g.transparency.method == TransparencyMethod::DepthPeel { COMPUTE_PEEL_BYTES_PER_VERTEX } else { 0 }),
-        ("light's ribbon corners (compute raster)", if g.shadows.enabled { vertices / crate::render::shadow::vertex_step(g) as u64 * std::mem::size_of::<crate::gpu::types::WindowVertex>() as u64 } else { 0 }),
+        (
+            "ribbon corners and working memory (compute raster)",
+            vertices
+                * if g.transparency.method == TransparencyMethod::DepthPeel {
+                    COMPUTE_PEEL_BYTES_PER_VERTEX
+                } else {
+                    0
+                },
+        ),
+        (
+            "light's ribbon corners (compute raster)",
+            if g.shadows.enabled {
+                vertices / crate::render::shadow::vertex_step(g) as u64
+                    * std::mem::size_of::<crate::gpu::types::WindowVertex>() as u64
+            } else {
+                0
+            },
+        ),
         ("device, pipelines and driver", DEVICE_BYTES),
-        ("framebuffers (colour + depth per layer, read back)", pixels * per_pixel_targets),
+        (
+            "framebuffers (colour + depth per layer, read back)",
+            pixels * per_pixel_targets,
+        ),
         ("per-pixel peel slots or fragment lists", per_method),
         ("shadow maps (Z0, scalp, opacity; compute copies)", shadow),
     ]
@@ -274,12 +407,21 @@ const DEVICE_BYTES: u64 = 200 << 20;
 pub fn available_memory() -> Option<u64> {
     let info = std::fs::read_to_string("/proc/meminfo").ok()?;
     let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kib| kib * 1024)
+    line.split_whitespace()
+        .nth(1)?
+        .parse::<u64>()
+        .ok()
+        .map(|kib| kib * 1024)
 }
 
 /// The 1-minute load average, on systems with /proc/loadavg (what else the machine was doing while something was timed).
 pub fn load_average() -> Option<f32> {
-    std::fs::read_to_string("/proc/loadavg").ok()?.split_whitespace().next()?.parse().ok()
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
 }
 
 /// This process's peak resident memory so far, in bytes (`VmHWM` of /proc/self/status: the process's own address space
@@ -287,7 +429,11 @@ pub fn load_average() -> Option<f32> {
 pub fn peak_memory() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kib| kib * 1024)
+    line.split_whitespace()
+        .nth(1)?
+        .parse::<u64>()
+        .ok()
+        .map(|kib| kib * 1024)
 }
 
 /// Refuse, before anything is allocated, a groom whose render needs more memory than this machine has available or
@@ -296,11 +442,22 @@ pub fn peak_memory() -> Option<u64> {
 pub fn preflight(g: &Groom, guides: usize, file: &str, device: Option<&crate::render::Gpu>) -> Result<(), GroomError> {
     let max_texture = device.map(|d| d.limits.max_texture_dimension_2d);
     let max_binding = device.map(|d| d.max_binding_bytes());
-    let invalid = |path: &str, message: String| GroomError::Invalid { file: file.to_string(), path: path.into(), message };
+    let invalid = |path: &str, message: String| GroomError::Invalid {
+        file: file.to_string(),
+        path: path.into(),
+        message,
+    };
     if let Some(max) = max_texture {
-        for (path, size) in [("outputs.width", g.outputs.width), ("outputs.height", g.outputs.height), ("shadows.map_size", g.shadows.map_size)] {
+        for (path, size) in [
+            ("outputs.width", g.outputs.width),
+            ("outputs.height", g.outputs.height),
+            ("shadows.map_size", g.shadows.map_size),
+        ] {
             if size > max {
-                return Err(invalid(path, format!("{size} pixels is more than this device's largest texture ({max})")));
+                return Err(invalid(
+                    path,
+                    format!("{size} pixels is more than this device's largest texture ({max})"),
+                ));
             }
         }
     }
@@ -310,7 +467,14 @@ pub fn preflight(g: &Groom, guides: usize, file: &str, device: Option<&crate::re
         if need > available {
             let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
             let (largest, _) = estimate.into_iter().max_by_key(|(_, b)| *b).unwrap_or(("", 0));
-            let field = if largest.starts_with("strand") || largest.starts_with("ribbon") || largest.starts_with("guides") { "guides.count" } else if largest.starts_with("shadow") { "shadows.map_size" } else { "outputs.width" };
+            let field =
+                if largest.starts_with("strand") || largest.starts_with("ribbon") || largest.starts_with("guides") {
+                    "guides.count"
+                } else if largest.starts_with("shadow") {
+                    "shadows.map_size"
+                } else {
+                    "outputs.width"
+                };
             return Err(invalid(field, format!("rendering needs about {:.1} GiB (most for {largest}), and this machine has {:.1} GiB available (`comb check` lists the estimate)", gib(need), gib(available))));
         }
     }
@@ -326,7 +490,11 @@ pub fn preflight_strands(g: &Groom, guides: usize, file: &str) -> Result<(), Gro
         Some(available) if need > available => Err(GroomError::Invalid {
             file: file.to_string(),
             path: "guides.count".into(),
-            message: format!("writing every strand needs about {:.1} GiB and this machine has {:.1} GiB available", need as f64 / (1u64 << 30) as f64, available as f64 / (1u64 << 30) as f64),
+            message: format!(
+                "writing every strand needs about {:.1} GiB and this machine has {:.1} GiB available",
+                need as f64 / (1u64 << 30) as f64,
+                available as f64 / (1u64 << 30) as f64
+            ),
         }),
         _ => Ok(()),
     }
@@ -339,6 +507,10 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 
 /// Write every file atomically, all or none (missing directories created, and removed again on failure).
 pub fn write_files(files: &[(&Path, &[u8])]) -> anyhow::Result<()> {
-    let names = files.iter().map(|(p, _)| p.display().to_string()).collect::<Vec<_>>().join(", ");
+    let names = files
+        .iter()
+        .map(|(p, _)| p.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
     atomic::write_all(files).with_context(|| format!("cannot write {names} (nothing was written)"))
 }

@@ -31,12 +31,20 @@ impl Shading {
             ShadingModel::SeedMarschner => 1,
             ShadingModel::Physical => 2,
         };
-        Shading { model, vertex_rate: groom.shading.rate == ShadingRate::Vertex, dual: crate::render::uniforms::dual_scattering(groom) }
+        Shading {
+            model,
+            vertex_rate: groom.shading.rate == ShadingRate::Vertex,
+            dual: crate::render::uniforms::dual_scattering(groom),
+        }
     }
 
     /// As WGSL pipeline-overridable constants.
     pub fn constants(&self) -> [(&'static str, f64); 3] {
-        [("SHADING_MODEL", self.model as f64), ("SHADING_RATE", self.vertex_rate as u32 as f64), ("MULTIPLE_SCATTERING", self.dual as u32 as f64)]
+        [
+            ("SHADING_MODEL", self.model as f64),
+            ("SHADING_RATE", self.vertex_rate as u32 as f64),
+            ("MULTIPLE_SCATTERING", self.dual as u32 as f64),
+        ]
     }
 }
 
@@ -81,7 +89,15 @@ pub fn workgroup_grid(n: u32) -> (u32, u32) {
 
 /// A colour attachment that loads or clears `view` and stores.
 pub fn color(view: &wgpu::TextureView, load: wgpu::LoadOp<wgpu::Color>) -> Option<wgpu::RenderPassColorAttachment<'_>> {
-    Some(wgpu::RenderPassColorAttachment { view, depth_slice: None, resolve_target: None, ops: wgpu::Operations { load, store: wgpu::StoreOp::Store } })
+    Some(wgpu::RenderPassColorAttachment {
+        view,
+        depth_slice: None,
+        resolve_target: None,
+        ops: wgpu::Operations {
+            load,
+            store: wgpu::StoreOp::Store,
+        },
+    })
 }
 
 /// Clear to transparent black.
@@ -103,7 +119,10 @@ pub fn render_pass<'a>(
         color_attachments: colors,
         depth_stencil_attachment: depth.map(|(view, load)| wgpu::RenderPassDepthStencilAttachment {
             view,
-            depth_ops: Some(wgpu::Operations { load, store: wgpu::StoreOp::Store }),
+            depth_ops: Some(wgpu::Operations {
+                load,
+                store: wgpu::StoreOp::Store,
+            }),
             stencil_ops: None,
         }),
         timestamp_writes: None,
@@ -120,9 +139,18 @@ mod tests {
     fn the_grid_covers_every_vertex_within_the_limit() {
         for n in [1, 63, 64, 65, 64 * 65_535, 64 * 65_535 + 1, 20_000_000, u32::MAX / 2] {
             let (x, y) = workgroup_grid(n);
-            assert!(x <= MAX_GROUPS_PER_DIMENSION && y <= MAX_GROUPS_PER_DIMENSION, "{n}: {x} x {y}");
-            assert!(x as u64 * y as u64 * WORKGROUP as u64 >= n as u64, "{n}: {x} x {y} covers too little");
-            assert!((x as u64 * (y as u64 - 1)) * (WORKGROUP as u64) < n as u64, "{n}: a whole row is idle");
+            assert!(
+                x <= MAX_GROUPS_PER_DIMENSION && y <= MAX_GROUPS_PER_DIMENSION,
+                "{n}: {x} x {y}"
+            );
+            assert!(
+                x as u64 * y as u64 * WORKGROUP as u64 >= n as u64,
+                "{n}: {x} x {y} covers too little"
+            );
+            assert!(
+                (x as u64 * (y as u64 - 1)) * (WORKGROUP as u64) < n as u64,
+                "{n}: a whole row is idle"
+            );
         }
     }
 }

@@ -9,7 +9,10 @@ use super::compute_raster::{ComputeRaster, AUTO_MAX_LAYERS, AUTO_MAX_LIGHT_MAP};
 use super::record::{Layer, PassId, Request};
 use super::scene::SceneShape;
 use super::shadow::{self, LAYERS_PER_PASS};
-use crate::groom::schema::{DeepSource, Groom, MultipleScattering, Raster, ShadingModel, ShadingRate, ShadowMethod, ShadowTransmittance, TransparencyMethod};
+use crate::groom::schema::{
+    DeepSource, Groom, MultipleScattering, Raster, ShadingModel, ShadingRate, ShadowMethod, ShadowTransmittance,
+    TransparencyMethod,
+};
 use glam::Vec3;
 
 /// What the adapter can do that changes the plan.
@@ -42,7 +45,11 @@ pub struct RasterChoice {
 impl RasterChoice {
     /// Why the hardware passes run, as `--explain` words it (`hardware` when the groom asked for them).
     pub fn reason(&self) -> &'static str {
-        if self.why.is_empty() { "hardware" } else { self.why }
+        if self.why.is_empty() {
+            "hardware"
+        } else {
+            self.why
+        }
     }
 }
 
@@ -147,7 +154,11 @@ impl FramePlan {
     pub fn new(groom: &Groom, req: &Request, shape: &SceneShape, caps: &Caps) -> FramePlan {
         let maps_asked = req.wants(|l| matches!(l, Layer::Shadow | Layer::Opacity(_)));
         let light = (groom.shadows.enabled || maps_asked).then(|| LightPlan {
-            why: if groom.shadows.enabled { "shadows.enabled" } else { "a shadow or opacity layer is requested" },
+            why: if groom.shadows.enabled {
+                "shadows.enabled"
+            } else {
+                "a shadow or opacity layer is requested"
+            },
             map_size: groom.shadows.map_size,
             layers: shadow::layer_count(groom),
             raster: light_raster(groom, shape, caps),
@@ -162,10 +173,14 @@ impl FramePlan {
             TransparencyMethod::AlphaBlend => HairPath::AlphaBlend,
             TransparencyMethod::WeightedBlended => HairPath::Weighted,
             TransparencyMethod::Reference => HairPath::FragmentLists,
-            TransparencyMethod::DepthPeel => HairPath::DepthPeel { layers: groom.transparency.layers, raster: peel_raster(groom, req, shape, caps) },
+            TransparencyMethod::DepthPeel => HairPath::DepthPeel {
+                layers: groom.transparency.layers,
+                raster: peel_raster(groom, req, shape, caps),
+            },
         };
         let depth_asked = req.layers.contains(&Layer::Depth);
-        let deep_exact = req.wants(|l| matches!(l, Layer::Matte(_))) || (req.layers.contains(&Layer::Deep) && groom.outputs.deep_source == DeepSource::Exact);
+        let deep_exact = req.wants(|l| matches!(l, Layer::Matte(_)))
+            || (req.layers.contains(&Layer::Deep) && groom.outputs.deep_source == DeepSource::Exact);
         FramePlan {
             size: (req.width, req.height),
             shadow_lookup: groom.shadows.enabled,
@@ -218,7 +233,9 @@ impl FramePlan {
             HairPath::Weighted => out.push(PassId::HairWeighted),
             HairPath::FragmentLists if self.exact_from_deep => out.push(PassId::ListsResolve),
             HairPath::FragmentLists => out.extend([PassId::ListsDraw, PassId::ListsResolve]),
-            HairPath::DepthPeel { raster, .. } if raster.raster == Rasterizer::Compute => out.extend([PassId::PeelExpand, PassId::PeelSelect, PassId::PeelResolve]),
+            HairPath::DepthPeel { raster, .. } if raster.raster == Rasterizer::Compute => {
+                out.extend([PassId::PeelExpand, PassId::PeelSelect, PassId::PeelResolve])
+            }
             HairPath::DepthPeel { .. } => out.push(PassId::Peel(0)),
         }
         if self.hair_depth {
@@ -243,7 +260,11 @@ impl FramePlan {
     /// overflowed are followed by the exact peel (which writes the hair depth, so no hair.depth pass follows).
     pub fn check(&self, ran: &[PassId]) -> Result<(), String> {
         let mut seen: Vec<PassId> = Vec::new();
-        for id in ran.iter().filter(|id| !matches!(id, PassId::Compile | PassId::Interpolate)).map(|id| id.loop_head()) {
+        for id in ran
+            .iter()
+            .filter(|id| !matches!(id, PassId::Compile | PassId::Interpolate))
+            .map(|id| id.loop_head())
+        {
             if seen.last() != Some(&id) || !matches!(id, PassId::Peel(0) | PassId::ExactPeel(0)) {
                 seen.push(id);
             }
@@ -254,14 +275,22 @@ impl FramePlan {
             if seen[i] == PassId::ExactPeel(0) && i > 0 && seen[i - 1] == PassId::ListsResolve {
                 seen.remove(i);
                 // The overflow fallback of the frame's own lists writes the depth a hair.depth pass would have.
-                if let Some(d) = expected.iter().position(|p| *p == PassId::HairDepth).filter(|_| seen[..i].iter().filter(|p| **p == PassId::ListsResolve).count() == 1) {
+                if let Some(d) = expected
+                    .iter()
+                    .position(|p| *p == PassId::HairDepth)
+                    .filter(|_| seen[..i].iter().filter(|p| **p == PassId::ListsResolve).count() == 1)
+                {
                     expected.remove(d);
                 }
                 continue;
             }
             i += 1;
         }
-        if seen == expected { Ok(()) } else { Err(format!("planned {:?}, ran {:?}", expected, seen)) }
+        if seen == expected {
+            Ok(())
+        } else {
+            Err(format!("planned {:?}, ran {:?}", expected, seen))
+        }
     }
 
     /// `--explain`'s header: each decision and why.
@@ -273,17 +302,35 @@ impl FramePlan {
         };
         let mut out = String::from("plan:\n");
         match &self.light {
-            Some(l) => out += &format!("  shadows       {}: deep opacity maps {}², {} layers, {}, {}\n", l.why, l.map_size, l.layers, raster(&l.raster), l.transmittance),
+            Some(l) => {
+                out += &format!(
+                    "  shadows       {}: deep opacity maps {}², {} layers, {}, {}\n",
+                    l.why,
+                    l.map_size,
+                    l.layers,
+                    raster(&l.raster),
+                    l.transmittance
+                )
+            }
             None => out += "  shadows       off: shadows.enabled is false and no shadow or opacity layer is asked\n",
         }
         out += &format!("  scalp         {}\n", self.scalp.why);
-        out += &format!("  shading       {}\n", if self.shade_vertices { "once per strand vertex (shading.rate = vertex)" } else { "per fragment (shading.rate = fragment)" });
+        out += &format!(
+            "  shading       {}\n",
+            if self.shade_vertices {
+                "once per strand vertex (shading.rate = vertex)"
+            } else {
+                "per fragment (shading.rate = fragment)"
+            }
+        );
         out += &format!("  scattering    {}\n", self.scattering);
         let hair = match &self.hair {
             HairPath::Opaque => "opaque".to_string(),
             HairPath::AlphaBlend => "alpha_blend, unsorted".to_string(),
             HairPath::Weighted => "weighted_blended".to_string(),
-            HairPath::FragmentLists if self.exact_from_deep => "reference: the deep image's samples composited (no list pass of its own)".to_string(),
+            HairPath::FragmentLists if self.exact_from_deep => {
+                "reference: the deep image's samples composited (no list pass of its own)".to_string()
+            }
             HairPath::FragmentLists => "reference: per-pixel fragment lists, exact peel on overflow".to_string(),
             HairPath::DepthPeel { layers, raster: r } => format!("depth_peel {layers} layers, {}", raster(r)),
         };
@@ -299,7 +346,9 @@ impl FramePlan {
             extra.push("shadow.view (the shadow layer)");
         }
         if self.deep_exact {
-            extra.push("deep.lists + deep.gather (every fragment with its strand: the exact deep image, the crypto mattes)");
+            extra.push(
+                "deep.lists + deep.gather (every fragment with its strand: the exact deep image, the crypto mattes)",
+            );
         }
         if self.deep_peel {
             extra.push("deep.gather (the deep image from the depth peel's layers)");
@@ -320,10 +369,18 @@ impl FramePlan {
 /// starts at, render/shadow.rs `light_setup`).
 fn scalp_cull(groom: &Groom, req: &Request, shape: &SceneShape) -> ScalpCull {
     if !groom.scalp.visible {
-        return ScalpCull { camera: false, light: false, why: "hidden (scalp.visible is false): its passes only clear" };
+        return ScalpCull {
+            camera: false,
+            light: false,
+            why: "hidden (scalp.visible is false): its passes only clear",
+        };
     }
     if !shape.scalp_closed {
-        return ScalpCull { camera: false, light: false, why: "every face drawn: the mesh is not closed and consistently wound" };
+        return ScalpCull {
+            camera: false,
+            light: false,
+            why: "every face drawn: the mesh is not closed and consistently wound",
+        };
     }
     let camera = Camera::orbit(&groom.camera, req.width, req.height);
     let (lo, hi) = shape.scalp_bounds;
@@ -341,12 +398,19 @@ fn scalp_cull(groom: &Groom, req: &Request, shape: &SceneShape) -> ScalpCull {
         (false, true) => "back faces culled for the light (a closed mesh lit from outside); every face for the camera, whose near plane reaches the mesh's bounds",
         (false, false) => "every face drawn: the camera's near plane and the light reach the mesh's bounds",
     };
-    ScalpCull { camera: camera_culls, light: light_culls, why }
+    ScalpCull {
+        camera: camera_culls,
+        light: light_culls,
+        why,
+    }
 }
 
 /// Who draws the light's maps (`shadows.raster`), and why when it is not compute.
 fn light_raster(groom: &Groom, shape: &SceneShape, caps: &Caps) -> RasterChoice {
-    let hardware = |why| RasterChoice { raster: Rasterizer::Hardware, why };
+    let hardware = |why| RasterChoice {
+        raster: Rasterizer::Hardware,
+        why,
+    };
     let (size, layers) = (groom.shadows.map_size, shadow::layer_count(groom));
     if groom.shadows.raster == Raster::Hardware {
         return hardware("");
@@ -363,29 +427,48 @@ fn light_raster(groom: &Groom, shape: &SceneShape, caps: &Caps) -> RasterChoice 
     if !ComputeRaster::light_fits(shape, caps.max_binding_bytes, shadow::vertex_step(groom), layers, size) {
         return hardware("the maps exceed the device's buffer limit, so hardware passes");
     }
-    RasterChoice { raster: Rasterizer::Compute, why: "" }
+    RasterChoice {
+        raster: Rasterizer::Compute,
+        why: "",
+    }
 }
 
 /// Who draws the peel layers (`transparency.raster`), and why when it is not compute.
 fn peel_raster(groom: &Groom, req: &Request, shape: &SceneShape, caps: &Caps) -> RasterChoice {
-    let hardware = |why| RasterChoice { raster: Rasterizer::Hardware, why };
+    let hardware = |why| RasterChoice {
+        raster: Rasterizer::Hardware,
+        why,
+    };
     let k = groom.transparency.layers;
     // The compute rasterizer drops a segment with a corner behind the eye where the hardware clips it at the near plane:
     // it runs only when every corner of the hair's bounds lies well beyond the near plane.
     let camera = Camera::orbit(&groom.camera, req.width, req.height);
     let (lo, hi) = shape.hair_bounds;
     let nearest_corner = (0..8)
-        .map(|i| Vec3::new(if i & 1 == 0 { lo.x } else { hi.x }, if i & 2 == 0 { lo.y } else { hi.y }, if i & 4 == 0 { lo.z } else { hi.z }))
+        .map(|i| {
+            Vec3::new(
+                if i & 1 == 0 { lo.x } else { hi.x },
+                if i & 2 == 0 { lo.y } else { hi.y },
+                if i & 4 == 0 { lo.z } else { hi.z },
+            )
+        })
         .map(|c| -camera.view.transform_point3(c).z)
         .fold(f32::INFINITY, f32::min);
     match groom.transparency.raster {
         Raster::Hardware => hardware(""),
         Raster::Auto if k > AUTO_MAX_LAYERS => hardware("auto, and more than 8 layers take hardware passes"),
-        _ if !(nearest_corner > 2.0 * camera.near.max(1e-5)) => hardware("the hair's bounds reach the near plane, where only hardware passes clip, so hardware passes"),
+        _ if !(nearest_corner > 2.0 * camera.near.max(1e-5)) => {
+            hardware("the hair's bounds reach the near plane, where only hardware passes clip, so hardware passes")
+        }
         _ if !caps.int64_atomics => hardware("this device has no 64-bit atomics, so hardware passes"),
         // The camera's passes draw every strand vertex.
-        _ if !ComputeRaster::fits(shape, caps.max_binding_bytes, 1, k, req.width, req.height) => hardware("the layers' slots exceed the device's buffer limit, so hardware passes"),
-        _ => RasterChoice { raster: Rasterizer::Compute, why: "" },
+        _ if !ComputeRaster::fits(shape, caps.max_binding_bytes, 1, k, req.width, req.height) => {
+            hardware("the layers' slots exceed the device's buffer limit, so hardware passes")
+        }
+        _ => RasterChoice {
+            raster: Rasterizer::Compute,
+            why: "",
+        },
     }
 }
 
@@ -406,21 +489,61 @@ mod tests {
             scalp_closed: true,
             scalp_bounds: (Vec3::splat(-1.0), Vec3::splat(1.0)),
         };
-        FramePlan::new(&g, &Request { width: 320, height: 180, layers: layers.to_vec(), floor: false }, &shape, &caps)
+        FramePlan::new(
+            &g,
+            &Request {
+                width: 320,
+                height: 180,
+                layers: layers.to_vec(),
+                floor: false,
+            },
+            &shape,
+            &caps,
+        )
     }
 
-    const LAVAPIPE: Caps = Caps { int64_atomics: true, max_binding_bytes: 128 << 20 };
-    const NO_ATOMICS: Caps = Caps { int64_atomics: false, max_binding_bytes: 128 << 20 };
+    const LAVAPIPE: Caps = Caps {
+        int64_atomics: true,
+        max_binding_bytes: 128 << 20,
+    };
+    const NO_ATOMICS: Caps = Caps {
+        int64_atomics: false,
+        max_binding_bytes: 128 << 20,
+    };
 
     #[test]
     fn only_what_the_groom_and_layers_need_is_planned() {
-        let p = plan(&["shadows.enabled=false", "shading.rate=fragment", "transparency.method=opaque"], &[Layer::Beauty], LAVAPIPE);
+        let p = plan(
+            &[
+                "shadows.enabled=false",
+                "shading.rate=fragment",
+                "transparency.method=opaque",
+            ],
+            &[Layer::Beauty],
+            LAVAPIPE,
+        );
         assert_eq!(p.passes(), vec![PassId::Scalp, PassId::HairOpaque, PassId::Readback]);
-        let p = plan(&["shadows.enabled=false", "transparency.method=weighted_blended"], &[Layer::Beauty, Layer::Depth, Layer::Shadow, Layer::Reference], LAVAPIPE);
-        assert!(p.light.is_some() && !p.shadow_lookup, "a shadow layer makes maps but shading does not look them up");
+        let p = plan(
+            &["shadows.enabled=false", "transparency.method=weighted_blended"],
+            &[Layer::Beauty, Layer::Depth, Layer::Shadow, Layer::Reference],
+            LAVAPIPE,
+        );
+        assert!(
+            p.light.is_some() && !p.shadow_lookup,
+            "a shadow layer makes maps but shading does not look them up"
+        );
         assert_eq!(
             p.passes()[p.passes().len() - 8..],
-            [PassId::Scalp, PassId::HairWeighted, PassId::HairDepth, PassId::Scalp, PassId::ListsDraw, PassId::ListsResolve, PassId::ShadowView, PassId::Readback]
+            [
+                PassId::Scalp,
+                PassId::HairWeighted,
+                PassId::HairDepth,
+                PassId::Scalp,
+                PassId::ListsDraw,
+                PassId::ListsResolve,
+                PassId::ShadowView,
+                PassId::Readback
+            ]
         );
     }
 
@@ -430,20 +553,48 @@ mod tests {
             HairPath::DepthPeel { raster, .. } => raster.clone(),
             other => panic!("{other:?}"),
         };
-        let p = plan(&["transparency.method=depth_peel", "transparency.layers=3"], &[Layer::Beauty], LAVAPIPE);
+        let p = plan(
+            &["transparency.method=depth_peel", "transparency.layers=3"],
+            &[Layer::Beauty],
+            LAVAPIPE,
+        );
         assert_eq!(peel(&p).raster, Rasterizer::Compute);
-        assert_eq!(p.light.as_ref().unwrap().raster.raster, Rasterizer::Compute, "1024² maps: auto takes compute");
-        let p = plan(&["transparency.method=depth_peel", "transparency.layers=3"], &[Layer::Beauty], NO_ATOMICS);
-        assert!(peel(&p).why.contains("64-bit atomics") && p.light.as_ref().unwrap().raster.why.contains("64-bit atomics"));
-        let p = plan(&["transparency.method=depth_peel", "transparency.layers=9"], &[Layer::Beauty], LAVAPIPE);
+        assert_eq!(
+            p.light.as_ref().unwrap().raster.raster,
+            Rasterizer::Compute,
+            "1024² maps: auto takes compute"
+        );
+        let p = plan(
+            &["transparency.method=depth_peel", "transparency.layers=3"],
+            &[Layer::Beauty],
+            NO_ATOMICS,
+        );
+        assert!(
+            peel(&p).why.contains("64-bit atomics") && p.light.as_ref().unwrap().raster.why.contains("64-bit atomics")
+        );
+        let p = plan(
+            &["transparency.method=depth_peel", "transparency.layers=9"],
+            &[Layer::Beauty],
+            LAVAPIPE,
+        );
         assert!(peel(&p).why.contains("more than 8"));
-        assert_eq!(p.passes().iter().filter(|id| matches!(id, PassId::Peel(_))).count(), 1, "a raster loop is planned as its first layer");
+        assert_eq!(
+            p.passes().iter().filter(|id| matches!(id, PassId::Peel(_))).count(),
+            1,
+            "a raster loop is planned as its first layer"
+        );
         let p = plan(&["shadows.map_size=4096"], &[Layer::Beauty], LAVAPIPE);
         let light = p.light.unwrap();
         assert_eq!((light.raster.raster, light.opacity_passes()), (Rasterizer::Hardware, 1));
         let p = plan(&["shadows.method=reference"], &[Layer::Beauty], LAVAPIPE);
         assert_eq!(p.light.unwrap().opacity_passes(), 8, "64 layers, 8 per raster pass");
-        assert!(plan(&["transparency.method=depth_peel", "camera.distance=0.5"], &[Layer::Beauty], LAVAPIPE).explain().contains("near plane"));
+        assert!(plan(
+            &["transparency.method=depth_peel", "camera.distance=0.5"],
+            &[Layer::Beauty],
+            LAVAPIPE
+        )
+        .explain()
+        .contains("near plane"));
     }
 
     #[test]
@@ -451,9 +602,17 @@ mod tests {
         let p = plan(&[], &[Layer::Beauty], LAVAPIPE);
         assert!(p.scalp.camera && p.scalp.light, "{}", p.scalp.why);
         let p = plan(&["camera.distance=0.5"], &[Layer::Beauty], LAVAPIPE);
-        assert!(!p.scalp.camera && p.scalp.light, "the eye inside the scalp's bounds: {}", p.scalp.why);
+        assert!(
+            !p.scalp.camera && p.scalp.light,
+            "the eye inside the scalp's bounds: {}",
+            p.scalp.why
+        );
         let p = plan(&["light.position=(0.5,0,0)"], &[Layer::Beauty], LAVAPIPE);
-        assert!(p.scalp.camera && !p.scalp.light, "the light inside the scene: {}", p.scalp.why);
+        assert!(
+            p.scalp.camera && !p.scalp.light,
+            "the light inside the scene: {}",
+            p.scalp.why
+        );
         assert!(p.explain().contains("every face for the light"));
         let p = plan(&["scalp.visible=false"], &[Layer::Beauty], LAVAPIPE);
         assert!(!p.scalp.camera && !p.scalp.light);
@@ -461,13 +620,20 @@ mod tests {
 
     #[test]
     fn check_accepts_loops_and_the_overflow_fallback_only() {
-        let p = plan(&["transparency.method=reference"], &[Layer::Beauty, Layer::Depth], LAVAPIPE);
+        let p = plan(
+            &["transparency.method=reference"],
+            &[Layer::Beauty, Layer::Depth],
+            LAVAPIPE,
+        );
         let mut ran = p.passes();
         assert_eq!(p.check(&ran), Ok(()));
         let lists = ran.iter().position(|id| *id == PassId::ListsResolve).unwrap();
         let depth = ran.iter().position(|id| *id == PassId::HairDepth).unwrap();
         ran.remove(depth);
-        ran.splice(lists + 1..lists + 1, [PassId::ExactPeel(0), PassId::ExactPeel(1), PassId::ExactPeelEnd]);
+        ran.splice(
+            lists + 1..lists + 1,
+            [PassId::ExactPeel(0), PassId::ExactPeel(1), PassId::ExactPeelEnd],
+        );
         assert_eq!(p.check(&ran), Ok(()), "{ran:?}");
         ran.retain(|id| *id != PassId::Scalp);
         assert!(p.check(&ran).is_err());

@@ -147,7 +147,12 @@ pub struct Pass {
 impl Pass {
     /// A pass timed by the wall clock.
     pub fn wall(id: PassId, why: impl Into<String>, ms: f64) -> Pass {
-        Pass { id, why: why.into(), ms, clock: None }
+        Pass {
+            id,
+            why: why.into(),
+            ms,
+            clock: None,
+        }
     }
 
     /// The printed name.
@@ -198,7 +203,11 @@ impl Frame {
 
     /// The frame's time: every pass that counts in a frame (all but readback and compile), ms.
     pub fn counted_ms(&self) -> f64 {
-        self.passes.iter().filter(|p| p.id.counts_in_frame()).map(|p| p.ms).sum()
+        self.passes
+            .iter()
+            .filter(|p| p.id.counts_in_frame())
+            .map(|p| p.ms)
+            .sum()
     }
 
     /// The deep layer's image: from the peel when it was asked that way, else the exact one.

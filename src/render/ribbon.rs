@@ -4,8 +4,8 @@
 //! from the storage buffers (no vertex buffers); one draw per strand chunk, never per guide.
 
 use super::context::Gpu;
-use super::scene::StrandBuffers;
 use super::pipeline::{CompileLog, FrameBind, Shading};
+use super::scene::StrandBuffers;
 use super::shaders::{self, Stage};
 use super::targets::{COLOR_FORMAT, DEPTH_FORMAT};
 use std::collections::HashMap;
@@ -42,7 +42,11 @@ pub enum RibbonKind {
 
 /// Ribbon vertices drawn per strand side at `step`: every step-th vertex from the root, and the tip (vs_ribbon).
 pub fn drawn_vertices(vertices: u32, step: u32) -> u32 {
-    if vertices <= 1 { vertices } else { (vertices - 1).div_ceil(step.max(1)) + 1 }
+    if vertices <= 1 {
+        vertices
+    } else {
+        (vertices - 1).div_ceil(step.max(1)) + 1
+    }
 }
 
 /// The ribbon pipelines (built on first use, per kind and shading variant) and layouts.
@@ -70,7 +74,16 @@ pub struct Ribbon {
 impl RibbonKind {
     /// Whether the fragment stage shades hair (its pipeline depends on the shading variant).
     fn shades(self) -> bool {
-        matches!(self, RibbonKind::Blend | RibbonKind::Opaque | RibbonKind::Peel | RibbonKind::PeelFirst | RibbonKind::Weighted | RibbonKind::FragmentList | RibbonKind::DeepList)
+        matches!(
+            self,
+            RibbonKind::Blend
+                | RibbonKind::Opaque
+                | RibbonKind::Peel
+                | RibbonKind::PeelFirst
+                | RibbonKind::Weighted
+                | RibbonKind::FragmentList
+                | RibbonKind::DeepList
+        )
     }
 }
 
@@ -79,14 +92,23 @@ fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
         binding,
         // Compute too: the compute peel (compute_raster.rs) pulls the same ribbons.
         visibility: wgpu::ShaderStages::VERTEX_FRAGMENT.union(wgpu::ShaderStages::COMPUTE),
-        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: true }, has_dynamic_offset: false, min_binding_size: None },
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: true },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
         count: None,
     }
 }
 
 impl Ribbon {
     /// Build every variant.
-    pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout, shadow_layout: &wgpu::BindGroupLayout, compiles: CompileLog) -> Ribbon {
+    pub fn new(
+        gpu: &Gpu,
+        frame_layout: &wgpu::BindGroupLayout,
+        shadow_layout: &wgpu::BindGroupLayout,
+        compiles: CompileLog,
+    ) -> Ribbon {
         let device = &gpu.device;
         let module = shaders::module(device, Stage::Ribbon);
         let strand_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -98,20 +120,32 @@ impl Ribbon {
             entries: &[wgpu::BindGroupLayoutEntry {
                 binding: 0,
                 visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false },
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Depth,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
                 count: None,
             }],
         });
         let list_storage = |binding| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: false }, has_dynamic_offset: false, min_binding_size: None },
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: false },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
             count: None,
         };
         let scalp_depth = wgpu::BindGroupLayoutEntry {
             binding: 0,
             visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false },
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Depth,
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
             count: None,
         };
         let list_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -121,12 +155,23 @@ impl Ribbon {
         let chunk_uniform = wgpu::BindGroupLayoutEntry {
             binding: 5,
             visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
             count: None,
         };
         let deep_list_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("comb.ribbon.deep_lists"),
-            entries: &[scalp_depth, list_storage(1), list_storage(2), list_storage(3), list_storage(4), chunk_uniform],
+            entries: &[
+                scalp_depth,
+                list_storage(1),
+                list_storage(2),
+                list_storage(3),
+                list_storage(4),
+                chunk_uniform,
+            ],
         });
         let with_deep_lists = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("comb.ribbon.deep_list_layout"),
@@ -155,7 +200,12 @@ impl Ribbon {
         });
         let with_peel_shaded = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("comb.ribbon.peel_shaded_layout"),
-            bind_group_layouts: &[Some(frame_layout), Some(&strand_layout), Some(&peel_layout), Some(shadow_layout)],
+            bind_group_layouts: &[
+                Some(frame_layout),
+                Some(&strand_layout),
+                Some(&peel_layout),
+                Some(shadow_layout),
+            ],
             immediate_size: 0,
         });
         Ribbon {
@@ -180,42 +230,139 @@ impl Ribbon {
     fn pipeline(&self, kind: RibbonKind, shading: Shading) -> wgpu::RenderPipeline {
         let shading = if kind.shades() { shading } else { Shading::default() };
         let mut cache = self.pipelines.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-        cache.entry((kind, shading)).or_insert_with(|| self.compiles.build(|| self.build(kind, shading))).clone()
+        cache
+            .entry((kind, shading))
+            .or_insert_with(|| self.compiles.build(|| self.build(kind, shading)))
+            .clone()
     }
 
     fn build(&self, kind: RibbonKind, shading: Shading) -> wgpu::RenderPipeline {
         let blend = |color: wgpu::BlendComponent| Some(wgpu::BlendState { color, alpha: color });
-        let component = |src_factor, dst_factor| wgpu::BlendComponent { src_factor, dst_factor, operation: wgpu::BlendOperation::Add };
+        let component = |src_factor, dst_factor| wgpu::BlendComponent {
+            src_factor,
+            dst_factor,
+            operation: wgpu::BlendOperation::Add,
+        };
         use wgpu::BlendFactor::{One, OneMinusSrc, OneMinusSrcAlpha, Zero};
         use wgpu::CompareFunction::{Always, Less};
-        let target = |blend: Option<wgpu::BlendState>| Some(wgpu::ColorTargetState { format: COLOR_FORMAT, blend, write_mask: wgpu::ColorWrites::ALL });
+        let target = |blend: Option<wgpu::BlendState>| {
+            Some(wgpu::ColorTargetState {
+                format: COLOR_FORMAT,
+                blend,
+                write_mask: wgpu::ColorWrites::ALL,
+            })
+        };
         let premultiplied_over = target(blend(component(One, OneMinusSrcAlpha)));
         let additive = target(blend(component(One, One)));
         let reveal = target(blend(component(Zero, OneMinusSrc)));
         let replace = target(None);
         // Every ribbon pipeline has the same vertex stage (strips, vertex pulling); they differ in
         // layout, fragment stage and targets, and depth (None: no depth attachment; else write, compare).
-        let (label, layout, fragment, targets, depth): (&str, &wgpu::PipelineLayout, Option<&str>, Vec<Option<wgpu::ColorTargetState>>, Option<(bool, wgpu::CompareFunction)>) = match kind {
-            RibbonKind::Blend => ("comb.ribbon.blend", &self.shaded, Some("fs_shaded"), vec![premultiplied_over], Some((true, Less))),
-            RibbonKind::Opaque => ("comb.ribbon.opaque", &self.shaded, Some("fs_opaque"), vec![replace], Some((true, Less))),
-            RibbonKind::Peel => ("comb.ribbon.peel", &self.with_peel_shaded, Some("fs_peel"), vec![replace.clone()], Some((true, Less))),
-            RibbonKind::PeelFirst => ("comb.ribbon.peel_first", &self.shaded, Some("fs_peel_first"), vec![replace.clone()], Some((true, Less))),
-            RibbonKind::Flat => ("comb.ribbon.flat", &self.base, Some("fs_flat"), vec![replace], Some((true, Less))),
-            RibbonKind::ShadowOut => ("comb.ribbon.shadow_out", &self.shaded, Some("fs_shadow_out"), vec![replace], Some((true, Less))),
+        let (label, layout, fragment, targets, depth): (
+            &str,
+            &wgpu::PipelineLayout,
+            Option<&str>,
+            Vec<Option<wgpu::ColorTargetState>>,
+            Option<(bool, wgpu::CompareFunction)>,
+        ) = match kind {
+            RibbonKind::Blend => (
+                "comb.ribbon.blend",
+                &self.shaded,
+                Some("fs_shaded"),
+                vec![premultiplied_over],
+                Some((true, Less)),
+            ),
+            RibbonKind::Opaque => (
+                "comb.ribbon.opaque",
+                &self.shaded,
+                Some("fs_opaque"),
+                vec![replace],
+                Some((true, Less)),
+            ),
+            RibbonKind::Peel => (
+                "comb.ribbon.peel",
+                &self.with_peel_shaded,
+                Some("fs_peel"),
+                vec![replace.clone()],
+                Some((true, Less)),
+            ),
+            RibbonKind::PeelFirst => (
+                "comb.ribbon.peel_first",
+                &self.shaded,
+                Some("fs_peel_first"),
+                vec![replace.clone()],
+                Some((true, Less)),
+            ),
+            RibbonKind::Flat => (
+                "comb.ribbon.flat",
+                &self.base,
+                Some("fs_flat"),
+                vec![replace],
+                Some((true, Less)),
+            ),
+            RibbonKind::ShadowOut => (
+                "comb.ribbon.shadow_out",
+                &self.shaded,
+                Some("fs_shadow_out"),
+                vec![replace],
+                Some((true, Less)),
+            ),
             RibbonKind::DepthOnly => ("comb.ribbon.depth_only", &self.base, None, vec![], Some((true, Less))),
-            RibbonKind::Weighted => ("comb.ribbon.weighted", &self.shaded, Some("fs_weighted"), vec![additive.clone(), reveal], Some((false, Less))),
-            RibbonKind::FragmentList => ("comb.ribbon.fragment_list", &self.with_lists, Some("fs_fragment_list"), vec![], Some((false, Always))),
-            RibbonKind::DeepList => ("comb.ribbon.deep_list", &self.with_deep_lists, Some("fs_deep_list"), vec![], Some((false, Always))),
-            RibbonKind::Opacity => ("comb.ribbon.opacity", &self.with_peel, Some("fs_opacity"), vec![additive.clone(), additive], None),
-            RibbonKind::Opacity4 => ("comb.ribbon.opacity4", &self.with_peel, Some("fs_opacity4"), vec![additive], None),
+            RibbonKind::Weighted => (
+                "comb.ribbon.weighted",
+                &self.shaded,
+                Some("fs_weighted"),
+                vec![additive.clone(), reveal],
+                Some((false, Less)),
+            ),
+            RibbonKind::FragmentList => (
+                "comb.ribbon.fragment_list",
+                &self.with_lists,
+                Some("fs_fragment_list"),
+                vec![],
+                Some((false, Always)),
+            ),
+            RibbonKind::DeepList => (
+                "comb.ribbon.deep_list",
+                &self.with_deep_lists,
+                Some("fs_deep_list"),
+                vec![],
+                Some((false, Always)),
+            ),
+            RibbonKind::Opacity => (
+                "comb.ribbon.opacity",
+                &self.with_peel,
+                Some("fs_opacity"),
+                vec![additive.clone(), additive],
+                None,
+            ),
+            RibbonKind::Opacity4 => (
+                "comb.ribbon.opacity4",
+                &self.with_peel,
+                Some("fs_opacity4"),
+                vec![additive],
+                None,
+            ),
         };
         let constants = shading.constants();
-        let options = wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() };
+        let options = wgpu::PipelineCompilationOptions {
+            constants: &constants,
+            ..Default::default()
+        };
         self.device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(label),
             layout: Some(layout),
-            vertex: wgpu::VertexState { module: &self.module, entry_point: Some("vs_ribbon"), compilation_options: options.clone(), buffers: &[] },
-            primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleStrip, cull_mode: None, ..Default::default() },
+            vertex: wgpu::VertexState {
+                module: &self.module,
+                entry_point: Some("vs_ribbon"),
+                compilation_options: options.clone(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleStrip,
+                cull_mode: None,
+                ..Default::default()
+            },
             depth_stencil: depth.map(|(write, compare)| wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
                 depth_write_enabled: Some(write),
@@ -224,7 +371,12 @@ impl Ribbon {
                 bias: Default::default(),
             }),
             multisample: Default::default(),
-            fragment: fragment.map(|entry| wgpu::FragmentState { module: &self.module, entry_point: Some(entry), compilation_options: options, targets: &targets }),
+            fragment: fragment.map(|entry| wgpu::FragmentState {
+                module: &self.module,
+                entry_point: Some(entry),
+                compilation_options: options,
+                targets: &targets,
+            }),
             multiview_mask: None,
             cache: None,
         })
@@ -240,10 +392,22 @@ impl Ribbon {
                     label: Some("comb.ribbon.strands"),
                     layout: &self.strand_layout,
                     entries: &[
-                        wgpu::BindGroupEntry { binding: 0, resource: c.vertices.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 1, resource: c.attrs.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 2, resource: c.transmittance.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 3, resource: c.colors.as_entire_binding() },
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: c.vertices.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: c.attrs.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 2,
+                            resource: c.transmittance.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 3,
+                            resource: c.colors.as_entire_binding(),
+                        },
                     ],
                 })
             })
@@ -255,7 +419,10 @@ impl Ribbon {
         gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("comb.ribbon.peel_depth"),
             layout: &self.peel_layout,
-            entries: &[wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(view) }],
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(view),
+            }],
         })
     }
 
@@ -295,7 +462,10 @@ impl Ribbon {
             if let Some(group) = per_chunk.and_then(|g| g.get(i)) {
                 pass.set_bind_group(2, group, &[]);
             }
-            pass.draw(0..2 * drawn_vertices(strands.vertices_per_strand, frame.vertex_step), 0..chunk.count);
+            pass.draw(
+                0..2 * drawn_vertices(strands.vertices_per_strand, frame.vertex_step),
+                0..chunk.count,
+            );
         }
     }
 }
@@ -311,8 +481,15 @@ mod tests {
                 let n = drawn_vertices(vertices, step);
                 let drawn: Vec<u32> = (0..n).map(|i| (i * step).min(vertices - 1)).collect();
                 assert_eq!(drawn.first(), Some(&0));
-                assert_eq!(drawn.last(), Some(&(vertices - 1)), "{vertices} vertices, step {step}: {drawn:?}");
-                assert!(drawn.windows(2).all(|w| w[0] < w[1]), "{vertices} vertices, step {step}: repeats {drawn:?}");
+                assert_eq!(
+                    drawn.last(),
+                    Some(&(vertices - 1)),
+                    "{vertices} vertices, step {step}: {drawn:?}"
+                );
+                assert!(
+                    drawn.windows(2).all(|w| w[0] < w[1]),
+                    "{vertices} vertices, step {step}: repeats {drawn:?}"
+                );
             }
         }
         assert_eq!(drawn_vertices(20, 1), 20);
@@ -324,13 +501,24 @@ mod tests {
         use crate::twin::hair::transmittance_span;
         for vertices in [2u32, 3, 8, 20, 32] {
             for step in 1..=8 {
-                let drawn: Vec<u32> = (0..drawn_vertices(vertices, step)).map(|i| (i * step).min(vertices - 1)).collect();
+                let drawn: Vec<u32> = (0..drawn_vertices(vertices, step))
+                    .map(|i| (i * step).min(vertices - 1))
+                    .collect();
                 for k in 0..vertices {
                     let (lo, hi, t) = transmittance_span(k, vertices, step);
-                    assert!(drawn.contains(&lo) && drawn.contains(&hi), "{vertices}/{step}: vertex {k} uses {lo}, {hi} not in {drawn:?}");
-                    assert!(lo <= k && k <= hi && (0.0..=1.0).contains(&t), "{vertices}/{step}: vertex {k}: {lo} {hi} {t}");
+                    assert!(
+                        drawn.contains(&lo) && drawn.contains(&hi),
+                        "{vertices}/{step}: vertex {k} uses {lo}, {hi} not in {drawn:?}"
+                    );
+                    assert!(
+                        lo <= k && k <= hi && (0.0..=1.0).contains(&t),
+                        "{vertices}/{step}: vertex {k}: {lo} {hi} {t}"
+                    );
                     let exact = lo as f32 + t * (hi - lo) as f32;
-                    assert!((exact - k as f32).abs() < 1e-5, "{vertices}/{step}: vertex {k} sits at {exact}");
+                    assert!(
+                        (exact - k as f32).abs() < 1e-5,
+                        "{vertices}/{step}: vertex {k} sits at {exact}"
+                    );
                 }
             }
         }

@@ -113,7 +113,13 @@ pub struct ScalpMesh {
 pub fn closed_winding(positions: &[Vec3], indices: &[u32]) -> Option<bool> {
     use std::collections::HashMap;
     let mut weld: HashMap<[u32; 3], u32> = HashMap::new();
-    let ids: Vec<u32> = positions.iter().map(|p| { let n = weld.len() as u32; *weld.entry([p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]).or_insert(n) }).collect();
+    let ids: Vec<u32> = positions
+        .iter()
+        .map(|p| {
+            let n = weld.len() as u32;
+            *weld.entry([p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]).or_insert(n)
+        })
+        .collect();
     // Every directed edge of a closed, consistently wound mesh appears once, and its reverse once.
     let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
     let mut volume = 0.0f64;
@@ -129,7 +135,10 @@ pub fn closed_winding(positions: &[Vec3], indices: &[u32]) -> Option<bool> {
         let [p, q, r] = [t[0], t[1], t[2]].map(|i| positions[i as usize].as_dvec3());
         volume += p.dot(q.cross(r));
     }
-    let closed = !edges.is_empty() && edges.iter().all(|(&(a, b), &n)| n == 1 && edges.get(&(b, a)) == Some(&1));
+    let closed = !edges.is_empty()
+        && edges
+            .iter()
+            .all(|(&(a, b), &n)| n == 1 && edges.get(&(b, a)) == Some(&1));
     (closed && volume.is_finite() && volume != 0.0).then_some(volume > 0.0)
 }
 
@@ -158,7 +167,13 @@ impl ScalpMesh {
             usage: wgpu::BufferUsages::INDEX,
         });
         let bounds = super::shadow::bounds(mesh.positions.iter().copied());
-        ScalpMesh { vertices, indices, index_count: mesh.indices.len() as u32, closed: winding.is_some(), bounds }
+        ScalpMesh {
+            vertices,
+            indices,
+            index_count: mesh.indices.len() as u32,
+            closed: winding.is_some(),
+            bounds,
+        }
     }
 }
 
@@ -171,8 +186,17 @@ mod tests {
         let mut p = Vec::new();
         for r in 0..=rings {
             for s in 0..=segments {
-                let (theta, phi) = (std::f32::consts::PI * r as f32 / rings as f32, std::f32::consts::TAU * (s % segments) as f32 / segments as f32);
-                let v = if r == 0 { Vec3::Y } else if r == rings { Vec3::NEG_Y } else { Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin()) };
+                let (theta, phi) = (
+                    std::f32::consts::PI * r as f32 / rings as f32,
+                    std::f32::consts::TAU * (s % segments) as f32 / segments as f32,
+                );
+                let v = if r == 0 {
+                    Vec3::Y
+                } else if r == rings {
+                    Vec3::NEG_Y
+                } else {
+                    Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin())
+                };
                 p.push(v);
             }
         }
@@ -180,7 +204,14 @@ mod tests {
         let at = |r: u32, s: u32| r * (segments + 1) + s;
         for r in 0..rings {
             for s in 0..segments {
-                idx.extend([at(r, s), at(r + 1, s), at(r + 1, s + 1), at(r, s), at(r + 1, s + 1), at(r, s + 1)]);
+                idx.extend([
+                    at(r, s),
+                    at(r + 1, s),
+                    at(r + 1, s + 1),
+                    at(r, s),
+                    at(r + 1, s + 1),
+                    at(r, s + 1),
+                ]);
             }
         }
         (p, idx)
@@ -189,7 +220,11 @@ mod tests {
     #[test]
     fn closed_meshes_and_their_winding_are_recognised() {
         let (p, idx) = uv_sphere(8, 12);
-        assert_eq!(closed_winding(&p, &idx), Some(true), "counter-clockwise seen from outside");
+        assert_eq!(
+            closed_winding(&p, &idx),
+            Some(true),
+            "counter-clockwise seen from outside"
+        );
         let flipped: Vec<u32> = idx.chunks_exact(3).flat_map(|t| [t[0], t[2], t[1]]).collect();
         assert_eq!(closed_winding(&p, &flipped), Some(false));
         let open = &idx[..idx.len() / 2];

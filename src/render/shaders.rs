@@ -70,7 +70,16 @@ pub enum Stage {
 
 impl Stage {
     /// Every stage.
-    pub const ALL: [Stage; 8] = [Stage::Interpolate, Stage::Ribbon, Stage::ComputeRaster, Stage::ShadeStrands, Stage::Scalp, Stage::FragmentLists, Stage::ShadowStrands, Stage::ShadingEval];
+    pub const ALL: [Stage; 8] = [
+        Stage::Interpolate,
+        Stage::Ribbon,
+        Stage::ComputeRaster,
+        Stage::ShadeStrands,
+        Stage::Scalp,
+        Stage::FragmentLists,
+        Stage::ShadowStrands,
+        Stage::ShadingEval,
+    ];
 
     /// The stage's name (its last file's stem; the module's label).
     pub fn name(self) -> &'static str {
@@ -90,8 +99,27 @@ impl Stage {
     pub fn source(self) -> String {
         match self {
             Stage::Interpolate => [TYPES, HASH, INTERPOLATE].join("\n"),
-            Stage::Ribbon => [TYPES, &shading_library(), DUAL, SHADING_HAIR, SHADOW_LAYERS, SHADOW_LOOKUP, RIBBON_GEOMETRY, RIBBON].join("\n"),
-            Stage::ComputeRaster => [TYPES, &shading_library(), DUAL, SHADING_HAIR, SHADOW_LAYERS, RIBBON_GEOMETRY, COMPUTE_RASTER].join("\n"),
+            Stage::Ribbon => [
+                TYPES,
+                &shading_library(),
+                DUAL,
+                SHADING_HAIR,
+                SHADOW_LAYERS,
+                SHADOW_LOOKUP,
+                RIBBON_GEOMETRY,
+                RIBBON,
+            ]
+            .join("\n"),
+            Stage::ComputeRaster => [
+                TYPES,
+                &shading_library(),
+                DUAL,
+                SHADING_HAIR,
+                SHADOW_LAYERS,
+                RIBBON_GEOMETRY,
+                COMPUTE_RASTER,
+            ]
+            .join("\n"),
             Stage::ShadeStrands => [TYPES, &shading_library(), DUAL, SHADING_HAIR, SHADE_STRANDS].join("\n"),
             Stage::Scalp => [TYPES, SHADOW_LAYERS, SHADOW_LOOKUP, SCALP].join("\n"),
             Stage::FragmentLists => FRAGMENT_LISTS.to_string(),
@@ -108,5 +136,8 @@ pub fn stages() -> Vec<(&'static str, String)> {
 
 /// Create a shader module for a stage.
 pub fn module(device: &wgpu::Device, stage: Stage) -> wgpu::ShaderModule {
-    device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some(stage.name()), source: wgpu::ShaderSource::Wgsl(stage.source().into()) })
+    device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(stage.name()),
+        source: wgpu::ShaderSource::Wgsl(stage.source().into()),
+    })
 }

@@ -44,12 +44,20 @@ pub fn layer_count(g: &Groom) -> u32 {
 /// Strand vertices between two the light draws: `shadows.vertex_step`, but every vertex for the reference (what the
 /// approximations are scored against).
 pub fn vertex_step(g: &Groom) -> u32 {
-    if g.shadows.method == ShadowMethod::Reference { 1 } else { g.shadows.vertex_step.max(1) }
+    if g.shadows.method == ShadowMethod::Reference {
+        1
+    } else {
+        g.shadows.vertex_step.max(1)
+    }
 }
 
 /// Axis-aligned bounds (min, max) of a set of points.
 pub fn bounds(points: impl IntoIterator<Item = Vec3>) -> (Vec3, Vec3) {
-    points.into_iter().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| (lo.min(p), hi.max(p)))
+    points
+        .into_iter()
+        .fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| {
+            (lo.min(p), hi.max(p))
+        })
 }
 
 /// The light camera and layers for a groom, from the hair bounds and the scene (hair + scalp) bounds.
@@ -63,27 +71,60 @@ pub fn light_setup(g: &Groom, hair: (Vec3, Vec3), scene: (Vec3, Vec3)) -> LightS
     }
     let distance = to_center.length();
     let dir = to_center / distance;
-    let up = if dir.cross(Vec3::Y).length() > 1e-3 { Vec3::Y } else { Vec3::Z };
+    let up = if dir.cross(Vec3::Y).length() > 1e-3 {
+        Vec3::Y
+    } else {
+        Vec3::Z
+    };
     let view = Mat4::look_at_rh(light, center, up);
-    let half_angle = if distance > radius * 1.001 { (radius / distance).asin() } else { 85f32.to_radians() };
+    let half_angle = if distance > radius * 1.001 {
+        (radius / distance).asin()
+    } else {
+        85f32.to_radians()
+    };
     let fov = (2.0 * half_angle * 1.02).min(170f32.to_radians());
     let near = (distance - radius).max(distance * 1e-4).max(1e-6);
     let far = (distance + radius).max(near * 1.001);
     let proj = Mat4::perspective_rh(fov, 1.0, near, far);
     let size = g.shadows.map_size;
-    let camera = Camera { view, proj, eye: light, focal_px: size as f32 / (2.0 * (fov * 0.5).tan()), near, far };
+    let camera = Camera {
+        view,
+        proj,
+        eye: light,
+        focal_px: size as f32 / (2.0 * (fov * 0.5).tan()),
+        near,
+        far,
+    };
     // Depth extent of the hair's bounding box corners along the light's view axis.
     let (lo, hi) = hair;
     let depths = (0..8).map(|i| {
-        let c = Vec3::new(if i & 1 == 0 { lo.x } else { hi.x }, if i & 2 == 0 { lo.y } else { hi.y }, if i & 4 == 0 { lo.z } else { hi.z });
+        let c = Vec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        );
         -(view.transform_point3(c)).z
     });
     let (dmin, dmax) = depths.fold((f32::MAX, f32::MIN), |(a, b), d| (a.min(d), b.max(d)));
     let extent = (dmax - dmin).max(1e-9);
     let layers = layer_count(g);
     match g.shadows.method {
-        ShadowMethod::DeepOpacity => LightSetup { camera, extent, layers, spacing: 0, step: g.shadows.layer_size * extent, map_size: size },
-        ShadowMethod::Reference => LightSetup { camera, extent, layers, spacing: 1, step: extent / layers as f32, map_size: size },
+        ShadowMethod::DeepOpacity => LightSetup {
+            camera,
+            extent,
+            layers,
+            spacing: 0,
+            step: g.shadows.layer_size * extent,
+            map_size: size,
+        },
+        ShadowMethod::Reference => LightSetup {
+            camera,
+            extent,
+            layers,
+            spacing: 1,
+            step: extent / layers as f32,
+            map_size: size,
+        },
     }
 }
 
@@ -106,7 +147,11 @@ pub fn layout(gpu: &Gpu) -> wgpu::BindGroupLayout {
     let depth = |binding| wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Texture { sample_type: wgpu::TextureSampleType::Depth, view_dimension: wgpu::TextureViewDimension::D2, multisampled: false },
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Depth,
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
         count: None,
     };
     gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -133,27 +178,54 @@ pub fn allocate(gpu: &Gpu, pool: &TexturePool, layout: &wgpu::BindGroupLayout, s
     let z0 = pool.target(gpu, "comb.shadow.z0", DEPTH_FORMAT, size, size);
     let scalp = pool.target(gpu, "comb.shadow.scalp", DEPTH_FORMAT, size, size);
     let array_layers = layers.div_ceil(4).max(1).div_ceil(2) * 2; // whole passes of two targets
-    let opacity = pool.texture(&gpu.device, &wgpu::TextureDescriptor {
-        label: Some("comb.shadow.opacity"),
-        size: wgpu::Extent3d { width: size, height: size, depth_or_array_layers: array_layers },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: COLOR_FORMAT,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
+    let opacity = pool.texture(
+        &gpu.device,
+        &wgpu::TextureDescriptor {
+            label: Some("comb.shadow.opacity"),
+            size: wgpu::Extent3d {
+                width: size,
+                height: size,
+                depth_or_array_layers: array_layers,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: COLOR_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        },
+    );
+    let array_view = opacity.texture.create_view(&wgpu::TextureViewDescriptor {
+        dimension: Some(wgpu::TextureViewDimension::D2Array),
+        ..Default::default()
     });
-    let array_view = opacity.texture.create_view(&wgpu::TextureViewDescriptor { dimension: Some(wgpu::TextureViewDimension::D2Array), ..Default::default() });
     let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("comb.shadow.lookup"),
         layout,
         entries: &[
-            wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&z0.view) },
-            wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&scalp.view) },
-            wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&array_view) },
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&z0.view),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::TextureView(&scalp.view),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: wgpu::BindingResource::TextureView(&array_view),
+            },
         ],
     });
-    ShadowMaps { z0, scalp, opacity, layers, bind }
+    ShadowMaps {
+        z0,
+        scalp,
+        opacity,
+        layers,
+        bind,
+    }
 }
 
 /// A view of one array layer of the opacity texture (a render target of an opacity pass).

@@ -20,7 +20,11 @@ pub struct Target {
 impl Target {
     /// A texture of no pool, with its default view.
     pub fn new(texture: wgpu::Texture) -> Target {
-        Target { view: texture.create_view(&Default::default()), texture, home: None }
+        Target {
+            view: texture.create_view(&Default::default()),
+            texture,
+            home: None,
+        }
     }
 }
 
@@ -33,13 +37,20 @@ impl Drop for Target {
 }
 
 /// The usage of every colour and depth target.
-const TARGET_USAGE: wgpu::TextureUsages = wgpu::TextureUsages::RENDER_ATTACHMENT.union(wgpu::TextureUsages::COPY_SRC).union(wgpu::TextureUsages::COPY_DST).union(wgpu::TextureUsages::TEXTURE_BINDING);
+const TARGET_USAGE: wgpu::TextureUsages = wgpu::TextureUsages::RENDER_ATTACHMENT
+    .union(wgpu::TextureUsages::COPY_SRC)
+    .union(wgpu::TextureUsages::COPY_DST)
+    .union(wgpu::TextureUsages::TEXTURE_BINDING);
 
 /// A colour or depth target's descriptor.
 fn target_desc(label: &str, format: wgpu::TextureFormat, width: u32, height: u32) -> wgpu::TextureDescriptor<'_> {
     wgpu::TextureDescriptor {
         label: Some(label),
-        size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
@@ -71,13 +82,23 @@ impl TexturePool {
         let label = desc.label.unwrap_or_default();
         let mut free = self.0.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         let same = |(l, t): &(String, wgpu::Texture)| {
-            l == label && t.size() == desc.size && t.format() == desc.format && t.usage() == desc.usage && t.dimension() == desc.dimension && t.mip_level_count() == desc.mip_level_count && t.sample_count() == desc.sample_count
+            l == label
+                && t.size() == desc.size
+                && t.format() == desc.format
+                && t.usage() == desc.usage
+                && t.dimension() == desc.dimension
+                && t.mip_level_count() == desc.mip_level_count
+                && t.sample_count() == desc.sample_count
         };
         let texture = match free.iter().position(same) {
             Some(i) => free.remove(i).1,
             None => device.create_texture(desc),
         };
-        Target { view: texture.create_view(&Default::default()), texture, home: Some((self.clone(), label.to_string())) }
+        Target {
+            view: texture.create_view(&Default::default()),
+            texture,
+            home: Some((self.clone(), label.to_string())),
+        }
     }
 
     /// A colour or depth target, kept from an earlier frame when one matches.
@@ -99,12 +120,21 @@ pub fn read(gpu: &Gpu, t: &Target) -> Result<Vec<f32>, GpuError> {
 
 /// Read one array layer of a colour or depth texture.
 pub fn read_layer(gpu: &Gpu, texture: &wgpu::Texture, array_layer: u32) -> Result<Vec<f32>, GpuError> {
-    let size = wgpu::Extent3d { depth_or_array_layers: 1, ..texture.size() };
+    let size = wgpu::Extent3d {
+        depth_or_array_layers: 1,
+        ..texture.size()
+    };
     let (w, h) = (size.width, size.height);
     let format = texture.format();
     // Depth and R32Float (the compute peel's depth) are one f32 per pixel; colour is RGBA16F.
     let single = format == DEPTH_FORMAT || format == wgpu::TextureFormat::R32Float;
-    let texel = format.block_copy_size(Some(wgpu::TextureAspect::All).filter(|_| format != DEPTH_FORMAT).or(Some(wgpu::TextureAspect::DepthOnly))).unwrap_or(4);
+    let texel = format
+        .block_copy_size(
+            Some(wgpu::TextureAspect::All)
+                .filter(|_| format != DEPTH_FORMAT)
+                .or(Some(wgpu::TextureAspect::DepthOnly)),
+        )
+        .unwrap_or(4);
     let unpadded = w * texel;
     let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let bytes = padded as u64 * h as u64;
@@ -114,15 +144,32 @@ pub fn read_layer(gpu: &Gpu, texture: &wgpu::Texture, array_layer: u32) -> Resul
         usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
         mapped_at_creation: false,
     });
-    let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("comb.targets.readback") });
+    let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("comb.targets.readback"),
+    });
     encoder.copy_texture_to_buffer(
         wgpu::TexelCopyTextureInfo {
             texture,
             mip_level: 0,
-            origin: wgpu::Origin3d { x: 0, y: 0, z: array_layer },
-            aspect: if format == DEPTH_FORMAT { wgpu::TextureAspect::DepthOnly } else { wgpu::TextureAspect::All },
+            origin: wgpu::Origin3d {
+                x: 0,
+                y: 0,
+                z: array_layer,
+            },
+            aspect: if format == DEPTH_FORMAT {
+                wgpu::TextureAspect::DepthOnly
+            } else {
+                wgpu::TextureAspect::All
+            },
         },
-        wgpu::TexelCopyBufferInfo { buffer: &staging, layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(padded), rows_per_image: Some(h) } },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &staging,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: Some(h),
+            },
+        },
         size,
     );
     gpu.queue.submit([encoder.finish()]);
@@ -131,9 +178,15 @@ pub fn read_layer(gpu: &Gpu, texture: &wgpu::Texture, array_layer: u32) -> Resul
     for row in raw.chunks_exact(padded as usize) {
         let row = &row[..unpadded as usize];
         if single {
-            out.extend(row.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])));
+            out.extend(
+                row.chunks_exact(4)
+                    .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+            );
         } else {
-            out.extend(row.chunks_exact(2).map(|b| half::f16::from_le_bytes([b[0], b[1]]).to_f32()));
+            out.extend(
+                row.chunks_exact(2)
+                    .map(|b| half::f16::from_le_bytes([b[0], b[1]]).to_f32()),
+            );
         }
     }
     Ok(out)

@@ -45,7 +45,11 @@ impl Timeline {
     /// Timestamp queries when the device has them.
     pub fn new(gpu: &Gpu) -> Timeline {
         let queries = gpu.timestamps.then(|| {
-            let set = gpu.device.create_query_set(&wgpu::QuerySetDescriptor { label: Some("comb.timeline"), ty: wgpu::QueryType::Timestamp, count: CAPACITY });
+            let set = gpu.device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("comb.timeline"),
+                ty: wgpu::QueryType::Timestamp,
+                count: CAPACITY,
+            });
             let resolve = gpu.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("comb.timeline.resolve"),
                 size: CAPACITY as u64 * 8,
@@ -54,7 +58,11 @@ impl Timeline {
             });
             (set, resolve)
         });
-        Timeline { queries, marks: Vec::new(), waits_seen: 0 }
+        Timeline {
+            queries,
+            marks: Vec::new(),
+            waits_seen: 0,
+        }
     }
 
     /// Start a frame.
@@ -64,12 +72,24 @@ impl Timeline {
     }
 
     /// Encode, submit and clock one pass (waited for and wall-timed when there are no timestamps left).
-    pub fn run(&mut self, gpu: &Gpu, compiles: &CompileLog, name: &str, encode: impl FnOnce(&mut wgpu::CommandEncoder)) -> PassClock {
+    pub fn run(
+        &mut self,
+        gpu: &Gpu,
+        compiles: &CompileLog,
+        name: &str,
+        encode: impl FnOnce(&mut wgpu::CommandEncoder),
+    ) -> PassClock {
         let t = Instant::now();
         let (_, compiled_before) = compiles.snapshot();
-        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(name) });
+        let mut enc = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(name) });
         let index = self.marks.len() as u32 * 2;
-        let set = self.queries.as_ref().map(|(set, _)| set).filter(|_| index + 2 <= CAPACITY);
+        let set = self
+            .queries
+            .as_ref()
+            .map(|(set, _)| set)
+            .filter(|_| index + 2 <= CAPACITY);
         if let Some(set) = set {
             stamp(&mut enc, set, index);
         }
@@ -86,24 +106,36 @@ impl Timeline {
             return PassClock::Wall(t.elapsed().as_secs_f64() * 1e3 - compile_ms);
         }
         let waits = gpu.waits.load(Ordering::Relaxed);
-        self.marks.push(Mark { begin: index, end: index + 1, restart: self.marks.is_empty() || waits != self.waits_seen, compile_ms });
+        self.marks.push(Mark {
+            begin: index,
+            end: index + 1,
+            restart: self.marks.is_empty() || waits != self.waits_seen,
+            compile_ms,
+        });
         self.waits_seen = waits;
         PassClock::Mark(self.marks.len() - 1)
     }
 
     /// Wait for the frame and read every pass's time (milliseconds, by mark index).
     pub fn finish(&mut self, gpu: &Gpu) -> Result<Vec<f64>, GpuError> {
-        let Some((set, resolve)) = &self.queries else { return Ok(Vec::new()) };
+        let Some((set, resolve)) = &self.queries else {
+            return Ok(Vec::new());
+        };
         if self.marks.is_empty() {
             return Ok(Vec::new());
         }
         let count = self.marks.len() as u32 * 2;
-        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("comb.timeline.resolve") });
+        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("comb.timeline.resolve"),
+        });
         enc.resolve_query_set(set, 0..count, resolve, 0);
         gpu.queue.submit([enc.finish()]);
         let bytes = gpu.read_buffer(resolve, count as u64 * 8)?;
         self.waits_seen = gpu.waits.load(Ordering::Relaxed);
-        let ticks: Vec<u64> = bytes.chunks_exact(8).map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes"))).collect();
+        let ticks: Vec<u64> = bytes
+            .chunks_exact(8)
+            .map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes")))
+            .collect();
         let ns_per_tick = gpu.queue.get_timestamp_period() as f64;
         let mut times = Vec::with_capacity(self.marks.len());
         let mut previous_end: Option<u64> = None;
@@ -124,6 +156,10 @@ impl Timeline {
 fn stamp(enc: &mut wgpu::CommandEncoder, set: &wgpu::QuerySet, index: u32) {
     enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
         label: Some("comb.timeline.stamp"),
-        timestamp_writes: Some(wgpu::ComputePassTimestampWrites { query_set: set, beginning_of_pass_write_index: Some(index), end_of_pass_write_index: None }),
+        timestamp_writes: Some(wgpu::ComputePassTimestampWrites {
+            query_set: set,
+            beginning_of_pass_write_index: Some(index),
+            end_of_pass_write_index: None,
+        }),
     });
 }

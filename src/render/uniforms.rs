@@ -62,7 +62,14 @@ pub fn dual_scattering(g: &Groom) -> bool {
 }
 
 fn physical_params(g: &Groom, sigma_a: glam::Vec3) -> physical::PhysicalParams {
-    physical::PhysicalParams { beta_m: g.shading.beta_m, beta_n: g.shading.beta_n, alpha_deg: g.shading.alpha, eta: g.shading.eta, sigma_a, ka: g.shading.ka }
+    physical::PhysicalParams {
+        beta_m: g.shading.beta_m,
+        beta_n: g.shading.beta_n,
+        alpha_deg: g.shading.alpha,
+        eta: g.shading.eta,
+        sigma_a,
+        ka: g.shading.ka,
+    }
 }
 
 /// Fill the shadow fields of frame uniforms (`enabled`: the passes look the maps up).

@@ -5,8 +5,8 @@
 //! opacity maps) and `shade_strands` (the shading model, for `shading.rate = vertex`).
 
 use super::context::Gpu;
-use super::scene::{StrandBuffers, StrandChunk};
 use super::pipeline::{workgroup_grid, CompileLog, FrameBind, Shading};
+use super::scene::{StrandBuffers, StrandChunk};
 use super::shaders::Stage;
 use std::collections::HashMap;
 use std::sync::Mutex;
@@ -52,28 +52,50 @@ pub struct VertexStage {
 impl VertexStage {
     /// Build `stage` binding `buffers` in order; the last is the output. The shade_strands stage declares the shading
     /// pipeline constants (shaders/shading/hair.wgsl); the others ignore the shading variant.
-    pub fn new(gpu: &Gpu, stage: Stage, buffers: &[Buffer], frame_layout: &wgpu::BindGroupLayout, shadow_layout: &wgpu::BindGroupLayout, compiles: CompileLog) -> VertexStage {
+    pub fn new(
+        gpu: &Gpu,
+        stage: Stage,
+        buffers: &[Buffer],
+        frame_layout: &wgpu::BindGroupLayout,
+        shadow_layout: &wgpu::BindGroupLayout,
+        compiles: CompileLog,
+    ) -> VertexStage {
         let (name, shades) = (stage.name(), stage == Stage::ShadeStrands);
         let entries: Vec<_> = (0..buffers.len() as u32)
             .map(|binding| wgpu::BindGroupLayoutEntry {
                 binding,
                 visibility: wgpu::ShaderStages::COMPUTE,
                 ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Storage { read_only: binding + 1 < buffers.len() as u32 },
+                    ty: wgpu::BufferBindingType::Storage {
+                        read_only: binding + 1 < buffers.len() as u32,
+                    },
                     has_dynamic_offset: false,
                     min_binding_size: None,
                 },
                 count: None,
             })
             .collect();
-        let layout = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(name), entries: &entries });
+        let layout = gpu.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(name),
+            entries: &entries,
+        });
         let pipeline_layout = gpu.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some(name),
             bind_group_layouts: &[Some(frame_layout), Some(&layout), None, Some(shadow_layout)],
             immediate_size: 0,
         });
         let module = super::shaders::module(&gpu.device, stage);
-        VertexStage { device: gpu.device.clone(), module, pipeline_layout, pipelines: Mutex::new(HashMap::new()), layout, buffers: buffers.to_vec(), label: name, shades, compiles }
+        VertexStage {
+            device: gpu.device.clone(),
+            module,
+            pipeline_layout,
+            pipelines: Mutex::new(HashMap::new()),
+            layout,
+            buffers: buffers.to_vec(),
+            label: name,
+            shades,
+            compiles,
+        }
     }
 
     /// The pipeline for a shading variant (the stages that do not shade ignore it), built on first use.
@@ -84,27 +106,56 @@ impl VertexStage {
             .entry(shading)
             .or_insert_with(|| {
                 self.compiles.build(|| {
-                let constants = if self.shades { shading.constants().to_vec() } else { Vec::new() };
-                self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(self.label),
-                    layout: Some(&self.pipeline_layout),
-                    module: &self.module,
-                    entry_point: Some("main"),
-                    compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
-                    cache: None,
-                })
+                    let constants = if self.shades {
+                        shading.constants().to_vec()
+                    } else {
+                        Vec::new()
+                    };
+                    self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                        label: Some(self.label),
+                        layout: Some(&self.pipeline_layout),
+                        module: &self.module,
+                        entry_point: Some("main"),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: &constants,
+                            ..Default::default()
+                        },
+                        cache: None,
+                    })
                 })
             })
             .clone()
     }
 
     /// Encode one dispatch per strand chunk, `per_strand` invocations per strand (the strand's vertices, or the ones a stage visits).
-    pub fn encode(&self, enc: &mut wgpu::CommandEncoder, frame: &FrameBind, shadow: &wgpu::BindGroup, strands: &StrandBuffers, per_strand: u32) {
+    pub fn encode(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        frame: &FrameBind,
+        shadow: &wgpu::BindGroup,
+        strands: &StrandBuffers,
+        per_strand: u32,
+    ) {
         let pipeline = self.pipeline(frame.shading);
         for chunk in &strands.chunks {
-            let entries: Vec<_> = self.buffers.iter().enumerate().map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.of(chunk).as_entire_binding() }).collect();
-            let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some(self.label), layout: &self.layout, entries: &entries });
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(self.label), timestamp_writes: None });
+            let entries: Vec<_> = self
+                .buffers
+                .iter()
+                .enumerate()
+                .map(|(i, b)| wgpu::BindGroupEntry {
+                    binding: i as u32,
+                    resource: b.of(chunk).as_entire_binding(),
+                })
+                .collect();
+            let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(self.label),
+                layout: &self.layout,
+                entries: &entries,
+            });
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(self.label),
+                timestamp_writes: None,
+            });
             pass.set_pipeline(&pipeline);
             pass.set_bind_group(0, &frame.bind, &[]);
             pass.set_bind_group(1, &bind, &[]);

@@ -5,7 +5,12 @@ use crate::gpu::types::FrameUniforms;
 use glam::Vec3;
 
 /// 8-point Gauss-Legendre on [-1, 1], the positive nodes and their weights (the vertex stage's average over the fibre).
-pub const GAUSS_LEGENDRE_8: [(f32, f32); 4] = [(0.183_434_64, 0.362_683_8), (0.525_532_4, 0.313_706_65), (0.796_666_5, 0.222_381_03), (0.960_289_9, 0.101_228_54)];
+pub const GAUSS_LEGENDRE_8: [(f32, f32); 4] = [
+    (0.183_434_64, 0.362_683_8),
+    (0.525_532_4, 0.313_706_65),
+    (0.796_666_5, 0.222_381_03),
+    (0.960_289_9, 0.101_228_54),
+];
 
 fn safe_normalize(x: Vec3, fallback: Vec3) -> Vec3 {
     let len2 = x.dot(x);
@@ -17,17 +22,57 @@ fn safe_normalize(x: Vec3, fallback: Vec3) -> Vec3 {
 }
 
 /// `shade_point`: one point of a strand at fibre offset `h`; `model` is 0 Kajiya-Kay, 1 seed Marschner, 2 physical.
-pub fn shade_point(u: &FrameUniforms, model: u32, position: Vec3, tangent: Vec3, h: f32, variation: f32, transmittance: f32) -> Vec3 {
+pub fn shade_point(
+    u: &FrameUniforms,
+    model: u32,
+    position: Vec3,
+    tangent: Vec3,
+    h: f32,
+    variation: f32,
+    transmittance: f32,
+) -> Vec3 {
     let v = safe_normalize(Vec3::from(u.camera_position) - position, Vec3::Z);
     let l = safe_normalize(Vec3::from(u.light_position) - position, v);
     let t = safe_normalize(tangent, Vec3::Y);
     let color = Vec3::from(u.base_color) * (1.0 + 0.1 * u.color_variation * variation).max(0.0);
     let light = Vec3::from(u.light_color) * u.light_intensity * transmittance;
     match model {
-        0 => kajiya_kay::shade(t, l, v, color, light, &kajiya_kay::KajiyaKayParams { ka: u.ka, kd: u.kd, ks: u.ks, p: u.kajiya_kay_p }),
-        1 => seed_marschner::shade(t, l, v, color, light, &seed_marschner::SeedMarschnerParams { ka: u.ka, kd: u.kd, ks: u.ks, alpha_r_deg: u.alpha_r_deg, beta_r_deg: u.beta_r }),
+        0 => kajiya_kay::shade(
+            t,
+            l,
+            v,
+            color,
+            light,
+            &kajiya_kay::KajiyaKayParams {
+                ka: u.ka,
+                kd: u.kd,
+                ks: u.ks,
+                p: u.kajiya_kay_p,
+            },
+        ),
+        1 => seed_marschner::shade(
+            t,
+            l,
+            v,
+            color,
+            light,
+            &seed_marschner::SeedMarschnerParams {
+                ka: u.ka,
+                kd: u.kd,
+                ks: u.ks,
+                alpha_r_deg: u.alpha_r_deg,
+                beta_r_deg: u.beta_r,
+            },
+        ),
         _ => {
-            let p = physical::PhysicalParams { beta_m: u.beta_m, beta_n: u.beta_n, alpha_deg: u.alpha_deg, eta: u.eta, sigma_a: Vec3::from(u.sigma_a), ka: u.ka };
+            let p = physical::PhysicalParams {
+                beta_m: u.beta_m,
+                beta_n: u.beta_n,
+                alpha_deg: u.alpha_deg,
+                eta: u.eta,
+                sigma_a: Vec3::from(u.sigma_a),
+                ka: u.ka,
+            };
             physical::shade(t, l, v, h.clamp(-1.0, 1.0), color, light, &p)
         }
     }
@@ -35,7 +80,14 @@ pub fn shade_point(u: &FrameUniforms, model: u32, position: Vec3, tangent: Vec3,
 
 /// `shade_multiple`: the physical model's dual scattering at a point (0 for the other models or when `dual` is off),
 /// given the light's (direct transmittance, mean optical depth) `light_in`.
-pub fn shade_multiple(u: &FrameUniforms, model: u32, dual_on: bool, position: Vec3, tangent: Vec3, light_in: [f32; 2]) -> Vec3 {
+pub fn shade_multiple(
+    u: &FrameUniforms,
+    model: u32,
+    dual_on: bool,
+    position: Vec3,
+    tangent: Vec3,
+    light_in: [f32; 2],
+) -> Vec3 {
     if model != 2 || !dual_on {
         return Vec3::ZERO;
     }
@@ -45,20 +97,56 @@ pub fn shade_multiple(u: &FrameUniforms, model: u32, dual_on: bool, position: Ve
     let (x, y, z) = physical::frame(t, v);
     let wo = Vec3::new(v.dot(x), v.dot(y), v.dot(z));
     let wi = Vec3::new(l.dot(x), l.dot(y), l.dot(z));
-    let p = physical::PhysicalParams { beta_m: u.beta_m, beta_n: u.beta_n, alpha_deg: u.alpha_deg, eta: u.eta, sigma_a: Vec3::from(u.sigma_a), ka: u.ka };
-    Vec3::from(u.light_color) * u.light_intensity * dual::shade(&u.dual.0, &physical::lobes(&p), u.alpha_deg, u.opacity, wo, wi, light_in[0], light_in[1])
+    let p = physical::PhysicalParams {
+        beta_m: u.beta_m,
+        beta_n: u.beta_n,
+        alpha_deg: u.alpha_deg,
+        eta: u.eta,
+        sigma_a: Vec3::from(u.sigma_a),
+        ka: u.ka,
+    };
+    Vec3::from(u.light_color)
+        * u.light_intensity
+        * dual::shade(
+            &u.dual.0,
+            &physical::lobes(&p),
+            u.alpha_deg,
+            u.opacity,
+            wo,
+            wi,
+            light_in[0],
+            light_in[1],
+        )
 }
 
 /// `shade_strands`: a strand vertex standing for the whole fibre width (the physical model averaged over h, plus its
 /// dual scattering once; the others do not depend on h). `light_in` is (direct transmittance, mean optical depth).
-pub fn shade_vertex(u: &FrameUniforms, model: u32, dual_on: bool, position: Vec3, tangent: Vec3, variation: f32, light_in: [f32; 2]) -> Vec3 {
-    shade_vertex_single(u, model, position, tangent, variation, light_in[0]) + shade_multiple(u, model, dual_on, position, tangent, light_in)
+pub fn shade_vertex(
+    u: &FrameUniforms,
+    model: u32,
+    dual_on: bool,
+    position: Vec3,
+    tangent: Vec3,
+    variation: f32,
+    light_in: [f32; 2],
+) -> Vec3 {
+    shade_vertex_single(u, model, position, tangent, variation, light_in[0])
+        + shade_multiple(u, model, dual_on, position, tangent, light_in)
 }
 
-fn shade_vertex_single(u: &FrameUniforms, model: u32, position: Vec3, tangent: Vec3, variation: f32, transmittance: f32) -> Vec3 {
+fn shade_vertex_single(
+    u: &FrameUniforms,
+    model: u32,
+    position: Vec3,
+    tangent: Vec3,
+    variation: f32,
+    transmittance: f32,
+) -> Vec3 {
     if model == 2 {
         0.5 * GAUSS_LEGENDRE_8.iter().fold(Vec3::ZERO, |acc, &(x, w)| {
-            acc + w * (shade_point(u, model, position, tangent, -x, variation, transmittance) + shade_point(u, model, position, tangent, x, variation, transmittance))
+            acc + w
+                * (shade_point(u, model, position, tangent, -x, variation, transmittance)
+                    + shade_point(u, model, position, tangent, x, variation, transmittance))
         })
     } else {
         shade_point(u, model, position, tangent, 0.0, variation, transmittance)
@@ -71,6 +159,10 @@ pub fn transmittance_span(k: u32, v: u32, step: u32) -> (u32, u32, f32) {
     let step = step.max(1);
     let lo = (k / step) * step;
     let hi = (lo + step).min(v.saturating_sub(1));
-    let t = if hi > lo { (k - lo) as f32 / (hi - lo) as f32 } else { 0.0 };
+    let t = if hi > lo {
+        (k - lo) as f32 / (hi - lo) as f32
+    } else {
+        0.0
+    };
     (lo, hi, t)
 }

@@ -169,7 +169,10 @@ pub fn root_frame(n: Vec3) -> (Vec3, Vec3) {
     let sign = if n.z >= 0.0 { 1.0 } else { -1.0 };
     let a = -1.0 / (sign + n.z);
     let b = n.x * n.y * a;
-    (Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x), Vec3::new(b, sign + n.y * n.y * a, -n.y))
+    (
+        Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
+        Vec3::new(b, sign + n.y * n.y * a, -n.y),
+    )
 }
 
 /// The Hermite segment of the clamped Catmull-Rom spline through `points` holding parameter `x`: its end points, their
@@ -187,7 +190,13 @@ fn hermite_segment(points: &[Vec3], x: f32) -> (Vec3, Vec3, Vec3, Vec3, f32) {
         }
     };
     let i = seg as isize;
-    (at(i), 0.5 * (at(i + 1) - at(i - 1)), at(i + 1), 0.5 * (at(i + 2) - at(i)), x - seg as f32)
+    (
+        at(i),
+        0.5 * (at(i + 1) - at(i - 1)),
+        at(i + 1),
+        0.5 * (at(i + 2) - at(i)),
+        x - seg as f32,
+    )
 }
 
 /// Evaluate the clamped Catmull-Rom spline through `points` at parameter `x` in [0, len - 1].
@@ -247,7 +256,8 @@ pub fn interpolate_strand(
     let amplitude = p.noise_amplitude * guides.lengths[gi];
     let st = &p.style;
     let phase = std::f32::consts::TAU
-        * (unit_f32(strand_hash(p.seed, guide, 0, salt::CURL_GUIDE)) + st.curl_phase_variation * unit_f32(strand_hash(p.seed, guide, strand, salt::CURL_STRAND)));
+        * (unit_f32(strand_hash(p.seed, guide, 0, salt::CURL_GUIDE))
+            + st.curl_phase_variation * unit_f32(strand_hash(p.seed, guide, strand, salt::CURL_STRAND)));
     let frizz = st.frizz_amplitude * guides.lengths[gi];
     // The frame the curl and frizz displace in: the root's (t, b), carried along the guide by projection onto the plane
     // normal to its tangent at each vertex (a discrete parallel transport).
@@ -260,7 +270,8 @@ pub fn interpolate_strand(
         let clump = 1.0 - st.clump_strength * u.powf(st.clump_shape);
         let pos = catmull_rom(control, u * span) + offset * clump;
         let along = catmull_rom_tangent(control, u * span);
-        positions[k] = displace(pos, along, n, u, phase, frizz, st, p.seed, guide, strand, &mut frame_t) + (t * nt + b * nb) * (amplitude * u);
+        positions[k] = displace(pos, along, n, u, phase, frizz, st, p.seed, guide, strand, &mut frame_t)
+            + (t * nt + b * nb) * (amplitude * u);
     }
     finish_tangents(positions, tangents, n);
     2.0 * unit_f32(strand_hash(p.seed, guide, strand, salt::VARIATION)) - 1.0
@@ -269,16 +280,31 @@ pub fn interpolate_strand(
 /// Blend mode: strand `s` (guide `guide`, index `strand` among its `per_guide`, as in clump mode, for the hashes) takes
 /// the shape of its blended guides, `root_s + sum_i w_i (G_i(u) - G_i(0))`, then noise, curl and frizz in the frame of
 /// its own root normal. Returns the colour variation factor.
-pub fn blend_strand(guides: &GuideSet, blend: &crate::groom::blend::BlendRoots, s: usize, guide: u32, strand: u32, p: &InterpolateParams, positions: &mut [Vec3], tangents: &mut [Vec3]) -> f32 {
+pub fn blend_strand(
+    guides: &GuideSet,
+    blend: &crate::groom::blend::BlendRoots,
+    s: usize,
+    guide: u32,
+    strand: u32,
+    p: &InterpolateParams,
+    positions: &mut [Vec3],
+    tangents: &mut [Vec3],
+) -> f32 {
     let n = blend.normals[s];
     let (t, b) = root_frame(n);
     let v = p.vertices as usize;
     let span = (guides.control_points - 1) as f32;
     let (ids, weights) = (blend.guides[s], blend.weights[s]);
-    let length: f32 = ids.iter().zip(weights).map(|(i, w)| guides.lengths[*i as usize] * w).sum();
+    let length: f32 = ids
+        .iter()
+        .zip(weights)
+        .map(|(i, w)| guides.lengths[*i as usize] * w)
+        .sum();
     let amplitude = p.noise_amplitude * length;
     let st = &p.style;
-    let phase = std::f32::consts::TAU * (unit_f32(strand_hash(p.seed, guide, 0, salt::CURL_GUIDE)) + st.curl_phase_variation * unit_f32(strand_hash(p.seed, guide, strand, salt::CURL_STRAND)));
+    let phase = std::f32::consts::TAU
+        * (unit_f32(strand_hash(p.seed, guide, 0, salt::CURL_GUIDE))
+            + st.curl_phase_variation * unit_f32(strand_hash(p.seed, guide, strand, salt::CURL_STRAND)));
     let frizz = st.frizz_amplitude * length;
     let mut frame_t = t;
     for k in 0..v {
@@ -290,8 +316,22 @@ pub fn blend_strand(guides: &GuideSet, blend: &crate::groom::blend::BlendRoots, 
             along += catmull_rom_tangent(control, u * span) * w;
         }
         let x = u * p.noise_frequency;
-        let noise = (t * value_noise(x, p.seed, guide, strand, salt::NOISE_T) + b * value_noise(x, p.seed, guide, strand, salt::NOISE_B)) * (amplitude * u);
-        positions[k] = displace(shape, along, n, u, phase, frizz, st, p.seed, guide, strand, &mut frame_t) + noise;
+        let noise = (t * value_noise(x, p.seed, guide, strand, salt::NOISE_T)
+            + b * value_noise(x, p.seed, guide, strand, salt::NOISE_B))
+            * (amplitude * u);
+        positions[k] = displace(
+            shape,
+            along,
+            n,
+            u,
+            phase,
+            frizz,
+            st,
+            p.seed,
+            guide,
+            strand,
+            &mut frame_t,
+        ) + noise;
     }
     finish_tangents(positions, tangents, n);
     2.0 * unit_f32(strand_hash(p.seed, guide, strand, salt::VARIATION)) - 1.0
@@ -300,11 +340,27 @@ pub fn blend_strand(guides: &GuideSet, blend: &crate::groom::blend::BlendRoots, 
 /// Curl and frizz at parameter `u` of a strand whose path is at `pos` heading along `along` (unnormalised), in the frame
 /// `frame_t` carried along it (updated here).
 #[allow(clippy::too_many_arguments)]
-fn displace(pos: Vec3, along: Vec3, n: Vec3, u: f32, phase: f32, frizz: f32, st: &StrandStyle, seed: u32, guide: u32, strand: u32, frame_t: &mut Vec3) -> Vec3 {
+fn displace(
+    pos: Vec3,
+    along: Vec3,
+    n: Vec3,
+    u: f32,
+    phase: f32,
+    frizz: f32,
+    st: &StrandStyle,
+    seed: u32,
+    guide: u32,
+    strand: u32,
+    frame_t: &mut Vec3,
+) -> Vec3 {
     if st.curl_radius <= 0.0 && frizz <= 0.0 {
         return pos;
     }
-    let along = if along.length_squared() > 1e-20 { along.normalize() } else { n };
+    let along = if along.length_squared() > 1e-20 {
+        along.normalize()
+    } else {
+        n
+    };
     let projected = *frame_t - along * frame_t.dot(along);
     if projected.length_squared() > 1e-12 {
         *frame_t = projected.normalize();
@@ -312,13 +368,19 @@ fn displace(pos: Vec3, along: Vec3, n: Vec3, u: f32, phase: f32, frizz: f32, st:
     let frame_b = along.cross(*frame_t);
     let mut pos = pos;
     if st.curl_radius > 0.0 {
-        let ramp = if st.curl_start > 0.0 { smoothstep(u / st.curl_start) } else { 1.0 };
+        let ramp = if st.curl_start > 0.0 {
+            smoothstep(u / st.curl_start)
+        } else {
+            1.0
+        };
         let angle = std::f32::consts::TAU * st.curl_frequency * u + phase;
         pos += (*frame_t * angle.cos() + frame_b * angle.sin()) * (st.curl_radius * ramp);
     }
     if frizz > 0.0 {
         let y = u * st.frizz_frequency;
-        pos += (*frame_t * value_noise(y, seed, guide, strand, salt::FRIZZ_T) + frame_b * value_noise(y, seed, guide, strand, salt::FRIZZ_B)) * (frizz * u * u);
+        pos += (*frame_t * value_noise(y, seed, guide, strand, salt::FRIZZ_T)
+            + frame_b * value_noise(y, seed, guide, strand, salt::FRIZZ_B))
+            * (frizz * u * u);
     }
     pos
 }

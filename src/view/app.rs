@@ -88,7 +88,14 @@ fn spawn_watcher(files: Vec<PathBuf>, proxy: EventLoopProxy<UserEvent>) -> std::
     std::thread::spawn(move || {
         let mut watcher = match crate::reload::Watcher::new(&files, crate::reload::DEBOUNCE) {
             Ok(w) => {
-                eprintln!("watching {}", files.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
+                eprintln!(
+                    "watching {}",
+                    files
+                        .iter()
+                        .map(|p| p.display().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
                 w
             }
             Err(e) => {
@@ -117,7 +124,9 @@ fn spawn_watcher(files: Vec<PathBuf>, proxy: EventLoopProxy<UserEvent>) -> std::
 
 fn fonts() -> egui::FontDefinitions {
     let mut fonts = egui::FontDefinitions::empty();
-    fonts.font_data.insert("DejaVuSans".into(), Arc::new(egui::FontData::from_static(super::FONT)));
+    fonts
+        .font_data
+        .insert("DejaVuSans".into(), Arc::new(egui::FontData::from_static(super::FONT)));
     for family in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
         fonts.families.insert(family, vec!["DejaVuSans".into()]);
     }
@@ -151,22 +160,51 @@ impl App {
     }
 
     fn open_window(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<Running> {
-        let name = self.live.path().map(|p| p.display().to_string()).unwrap_or_else(|| "embedded default groom".into());
+        let name = self
+            .live
+            .path()
+            .map(|p| p.display().to_string())
+            .unwrap_or_else(|| "embedded default groom".into());
         let attrs = Window::default_attributes()
             .with_title(format!("comb view: {name}"))
-            .with_inner_size(winit::dpi::PhysicalSize::new(self.opts.width + PANEL_WIDTH as u32, self.opts.height));
-        let window = Arc::new(event_loop.create_window(attrs).map_err(|e| anyhow::anyhow!("cannot open a window: {e}"))?);
-        let (gpu, surface) = surface::open(window.clone(), event_loop.owned_display_handle(), self.opts.adapter.as_deref())?;
+            .with_inner_size(winit::dpi::PhysicalSize::new(
+                self.opts.width + PANEL_WIDTH as u32,
+                self.opts.height,
+            ));
+        let window = Arc::new(
+            event_loop
+                .create_window(attrs)
+                .map_err(|e| anyhow::anyhow!("cannot open a window: {e}"))?,
+        );
+        let (gpu, surface) = surface::open(
+            window.clone(),
+            event_loop.owned_display_handle(),
+            self.opts.adapter.as_deref(),
+        )?;
         self.adapter = gpu.describe();
         eprintln!("adapter: {}", self.adapter);
         let max_texture = gpu.limits.max_texture_dimension_2d as usize;
-        let painter = egui_wgpu::Renderer::new(&gpu.device, surface.config.format, egui_wgpu::RendererOptions::default());
+        let painter = egui_wgpu::Renderer::new(
+            &gpu.device,
+            surface.config.format,
+            egui_wgpu::RendererOptions::default(),
+        );
         let renderer = Renderer::new(gpu)?;
         let ctx = egui::Context::default();
         ctx.set_fonts(fonts());
         ctx.set_visuals(egui::Visuals::dark());
-        let egui_state = egui_winit::State::new(ctx.clone(), egui::ViewportId::ROOT, &window, Some(window.scale_factor() as f32), None, Some(max_texture));
-        let stats = Stats { adapter: self.adapter.clone(), ..Default::default() };
+        let egui_state = egui_winit::State::new(
+            ctx.clone(),
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            None,
+            Some(max_texture),
+        );
+        let stats = Stats {
+            adapter: self.adapter.clone(),
+            ..Default::default()
+        };
         Ok(Running {
             window,
             surface,
@@ -175,7 +213,10 @@ impl App {
             egui_state,
             painter,
             image: None,
-            settings: Settings { continuous: self.opts.continuous, progressive: self.opts.progressive },
+            settings: Settings {
+                continuous: self.opts.continuous,
+                progressive: self.opts.progressive,
+            },
             stats,
             viewport_px: (self.opts.width.max(1), self.opts.height.max(1)),
             needs_frame: true,
@@ -205,11 +246,18 @@ impl App {
     /// Upload the hair image, (re)creating the texture at a new size.
     fn upload(r: &mut Running, width: u32, height: u32, rgba: &[u8]) {
         let device = &r.renderer.gpu.device;
-        let fits = r.image.as_ref().is_some_and(|i| i.texture.width() == width && i.texture.height() == height);
+        let fits = r
+            .image
+            .as_ref()
+            .is_some_and(|i| i.texture.width() == width && i.texture.height() == height);
         if !fits {
             let texture = device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("comb.view.viewport"),
-                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
@@ -221,10 +269,13 @@ impl App {
             let view = texture.create_view(&Default::default());
             let id = match &r.image {
                 Some(old) => {
-                    r.painter.update_egui_texture_from_wgpu_texture(device, &view, wgpu::FilterMode::Linear, old.id);
+                    r.painter
+                        .update_egui_texture_from_wgpu_texture(device, &view, wgpu::FilterMode::Linear, old.id);
                     old.id
                 }
-                None => r.painter.register_native_texture(device, &view, wgpu::FilterMode::Linear),
+                None => r
+                    .painter
+                    .register_native_texture(device, &view, wgpu::FilterMode::Linear),
             };
             r.image = Some(ViewportImage { texture, id });
         }
@@ -232,8 +283,16 @@ impl App {
             r.renderer.gpu.queue.write_texture(
                 image.texture.as_image_copy(),
                 rgba,
-                wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(4 * width), rows_per_image: Some(height) },
-                wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(4 * width),
+                    rows_per_image: Some(height),
+                },
+                wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
             );
         }
     }
@@ -250,7 +309,11 @@ impl App {
         let changed = r.needs_frame || r.image.is_none();
         let hair = r.settings.continuous || changed || live.pending != Stage::None || r.groom_due;
         let progressive = r.settings.progressive && !r.settings.continuous && r.slow_groom && live.preview_differs();
-        let quality = if changed && progressive { Quality::Preview } else { Quality::Groom };
+        let quality = if changed && progressive {
+            Quality::Preview
+        } else {
+            Quality::Groom
+        };
         if hair {
             r.needs_frame = false;
             let (w, h) = quality.size(r.viewport_px.0, r.viewport_px.1);
@@ -286,47 +349,59 @@ impl App {
         let (stats, settings) = (&r.stats, &mut r.settings);
         let live_ref: &Live = live;
         let mut output = r.ctx.run_ui(raw, |ui| {
-            egui::Panel::right("comb.view.panel").exact_size(PANEL_WIDTH).resizable(false).show(ui, |ui| {
-                actions = panel::show(ui, live_ref, stats, settings);
-            });
-            egui::CentralPanel::default().frame(egui::Frame::NONE.fill(egui::Color32::from_rgb(25, 28, 36))).show(ui, |ui| {
-                let rect = ui.max_rect();
-                viewport_rect = Some(rect);
-                let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
-                if let Some(id) = image_id {
-                    ui.painter().image(id, rect, egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)), egui::Color32::WHITE);
-                }
-                let mut cam = live_ref.groom.camera.clone();
-                let before = cam.clone();
-                let delta = response.drag_delta();
-                if response.dragged_by(egui::PointerButton::Primary) {
-                    cam = orbit::orbit(&cam, delta.x, delta.y);
-                }
-                if response.dragged_by(egui::PointerButton::Secondary) || response.dragged_by(egui::PointerButton::Middle) {
-                    cam = orbit::pan(&cam, delta.x, delta.y, rect.height());
-                }
-                if response.hovered() {
-                    let scroll: f32 = ui.input(|i| {
-                        i.events
-                            .iter()
-                            .map(|e| match e {
-                                egui::Event::MouseWheel { unit, delta, .. } => match unit {
-                                    egui::MouseWheelUnit::Point => delta.y,
-                                    egui::MouseWheelUnit::Line => delta.y * 50.0,
-                                    egui::MouseWheelUnit::Page => delta.y * rect.height(),
-                                },
-                                _ => 0.0,
-                            })
-                            .sum()
-                    });
-                    if scroll != 0.0 {
-                        cam = orbit::zoom(&cam, scroll);
+            egui::Panel::right("comb.view.panel")
+                .exact_size(PANEL_WIDTH)
+                .resizable(false)
+                .show(ui, |ui| {
+                    actions = panel::show(ui, live_ref, stats, settings);
+                });
+            egui::CentralPanel::default()
+                .frame(egui::Frame::NONE.fill(egui::Color32::from_rgb(25, 28, 36)))
+                .show(ui, |ui| {
+                    let rect = ui.max_rect();
+                    viewport_rect = Some(rect);
+                    let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+                    if let Some(id) = image_id {
+                        ui.painter().image(
+                            id,
+                            rect,
+                            egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
+                            egui::Color32::WHITE,
+                        );
                     }
-                }
-                if cam != before {
-                    camera = Some(cam);
-                }
-            });
+                    let mut cam = live_ref.groom.camera.clone();
+                    let before = cam.clone();
+                    let delta = response.drag_delta();
+                    if response.dragged_by(egui::PointerButton::Primary) {
+                        cam = orbit::orbit(&cam, delta.x, delta.y);
+                    }
+                    if response.dragged_by(egui::PointerButton::Secondary)
+                        || response.dragged_by(egui::PointerButton::Middle)
+                    {
+                        cam = orbit::pan(&cam, delta.x, delta.y, rect.height());
+                    }
+                    if response.hovered() {
+                        let scroll: f32 = ui.input(|i| {
+                            i.events
+                                .iter()
+                                .map(|e| match e {
+                                    egui::Event::MouseWheel { unit, delta, .. } => match unit {
+                                        egui::MouseWheelUnit::Point => delta.y,
+                                        egui::MouseWheelUnit::Line => delta.y * 50.0,
+                                        egui::MouseWheelUnit::Page => delta.y * rect.height(),
+                                    },
+                                    _ => 0.0,
+                                })
+                                .sum()
+                        });
+                        if scroll != 0.0 {
+                            cam = orbit::zoom(&cam, scroll);
+                        }
+                    }
+                    if cam != before {
+                        camera = Some(cam);
+                    }
+                });
             // Keys with the modifiers held when they were pressed (a whole Ctrl+S can arrive within one slow frame).
             let typing = ui.ctx().egui_wants_keyboard_input();
             ui.ctx().input_mut(|i| {
@@ -340,7 +415,11 @@ impl App {
         });
         r.egui_state.handle_platform_output(&r.window, output.platform_output);
         let pixels_per_point = output.pixels_per_point;
-        if output.viewport_output.get(&egui::ViewportId::ROOT).is_some_and(|v| v.repaint_delay.is_zero()) {
+        if output
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .is_some_and(|v| v.repaint_delay.is_zero())
+        {
             r.needs_redraw = true;
         }
 
@@ -372,7 +451,10 @@ impl App {
             r.needs_frame = true;
         }
         if let Some(rect) = viewport_rect {
-            let size = ((rect.width() * pixels_per_point).round().max(1.0) as u32, (rect.height() * pixels_per_point).round().max(1.0) as u32);
+            let size = (
+                (rect.width() * pixels_per_point).round().max(1.0) as u32,
+                (rect.height() * pixels_per_point).round().max(1.0) as u32,
+            );
             if size != r.viewport_px {
                 r.viewport_px = size;
                 r.needs_frame = true;
@@ -398,14 +480,21 @@ impl App {
                 }
                 r.needs_redraw = true;
                 match other {
-                    wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => r.surface.reconfigure(&gpu.device),
-                    wgpu::CurrentSurfaceTexture::Validation => anyhow::bail!("the window's swapchain reported a validation error"),
+                    wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                        r.surface.reconfigure(&gpu.device)
+                    }
+                    wgpu::CurrentSurfaceTexture::Validation => {
+                        anyhow::bail!("the window's swapchain reported a validation error")
+                    }
                     _ => {}
                 }
                 return Ok(());
             }
         };
-        let screen = egui_wgpu::ScreenDescriptor { size_in_pixels: [r.surface.config.width, r.surface.config.height], pixels_per_point };
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [r.surface.config.width, r.surface.config.height],
+            pixels_per_point,
+        };
         let last = self.opts.frames.is_some_and(|n| self.frames + 1 >= n);
         let want_shot = last && self.opts.screenshot.is_some();
         // Without COPY_SRC on the swapchain, the screenshot frame is also painted into a copyable twin.
@@ -421,9 +510,15 @@ impl App {
                 view_formats: &[],
             })
         });
-        let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("comb.view.egui") });
-        let mut commands = r.painter.update_buffers(&gpu.device, &gpu.queue, &mut encoder, &jobs, &screen);
-        let targets: Vec<wgpu::TextureView> = std::iter::once(frame.texture.create_view(&Default::default())).chain(twin.iter().map(|t| t.create_view(&Default::default()))).collect();
+        let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("comb.view.egui"),
+        });
+        let mut commands = r
+            .painter
+            .update_buffers(&gpu.device, &gpu.queue, &mut encoder, &jobs, &screen);
+        let targets: Vec<wgpu::TextureView> = std::iter::once(frame.texture.create_view(&Default::default()))
+            .chain(twin.iter().map(|t| t.create_view(&Default::default())))
+            .collect();
         for view in &targets {
             let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("comb.view.egui"),
@@ -431,7 +526,15 @@ impl App {
                     view,
                     depth_slice: None,
                     resolve_target: None,
-                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color { r: 0.01, g: 0.01, b: 0.015, a: 1.0 }), store: wgpu::StoreOp::Store },
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: 0.01,
+                            g: 0.01,
+                            b: 0.015,
+                            a: 1.0,
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
                 })],
                 depth_stencil_attachment: None,
                 timestamp_writes: None,
@@ -471,12 +574,22 @@ impl App {
                 _ => 1e3 / cpu_ms.max(1e-9),
             };
         }
-        let since = |saved: SystemTime| SystemTime::now().duration_since(saved).unwrap_or_default().as_secs_f64() * 1e3;
+        let since = |saved: SystemTime| {
+            SystemTime::now()
+                .duration_since(saved)
+                .unwrap_or_default()
+                .as_secs_f64()
+                * 1e3
+        };
         if let Some(saved) = r.latency_pending.take() {
             let ms = since(saved);
             r.stats.reload_ms = Some(ms);
             self.reload_ms.push(ms);
-            let what = if r.latency_groom.is_some() { " (preview: preset preview)" } else { "" };
+            let what = if r.latency_groom.is_some() {
+                " (preview: preset preview)"
+            } else {
+                ""
+            };
             eprintln!("reload: generation {} on screen {ms:.0} ms after the save ({:.0} ms before this {cpu_ms:.0} ms frame){what}", live.generation, ms - cpu_ms);
         } else if let (Some(saved), true, Quality::Groom) = (r.latency_groom, hair, quality) {
             r.latency_groom = None;
@@ -485,13 +598,15 @@ impl App {
             eprintln!("reload: generation {} at the groom's settings on screen {ms:.0} ms after the save ({cpu_ms:.0} ms frame)", live.generation);
         }
         if let (Some(path), Some((w, h, rgba))) = (&self.opts.screenshot, shot) {
-            let img = ::image::RgbaImage::from_raw(w, h, rgba).ok_or_else(|| anyhow::anyhow!("screenshot buffer has the wrong size"))?;
+            let img = ::image::RgbaImage::from_raw(w, h, rgba)
+                .ok_or_else(|| anyhow::anyhow!("screenshot buffer has the wrong size"))?;
             let mut png = Vec::new();
             img.write_to(&mut std::io::Cursor::new(&mut png), ::image::ImageFormat::Png)?;
             if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty() && !d.exists()) {
                 std::fs::create_dir_all(dir)?;
             }
-            crate::export::atomic::write_atomic(path, &png).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+            crate::export::atomic::write_atomic(path, &png)
+                .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
             eprintln!("screenshot {w}x{h} -> {}", path.display());
         }
         if last {
@@ -526,8 +641,15 @@ impl ApplicationHandler<UserEvent> for App {
                 match &outcome {
                     Reloaded::Swapped(stage) => {
                         let what = super::live::changes(&before, &self.live.groom);
-                        let what = if what.is_empty() { "the mesh or hair map".to_string() } else { what.join(", ") };
-                        eprintln!("reload: generation {} ({stage:?}, read and baked in {reload_ms:.0} ms): {what}", self.live.generation)
+                        let what = if what.is_empty() {
+                            "the mesh or hair map".to_string()
+                        } else {
+                            what.join(", ")
+                        };
+                        eprintln!(
+                            "reload: generation {} ({stage:?}, read and baked in {reload_ms:.0} ms): {what}",
+                            self.live.generation
+                        )
                     }
                     Reloaded::Kept => eprintln!("reload: error: {}", self.live.file_error.clone().unwrap_or_default()),
                     Reloaded::Unchanged | Reloaded::NoFile => {}

@@ -13,7 +13,11 @@ fn srgb_lut() -> &'static [u8; LUT_SIZE + 1] {
         let mut lut = [0u8; LUT_SIZE + 1];
         for (i, v) in lut.iter_mut().enumerate() {
             let l = i as f32 / LUT_SIZE as f32;
-            let s = if l <= 0.003_130_8 { 12.92 * l } else { 1.055 * l.powf(1.0 / 2.4) - 0.055 };
+            let s = if l <= 0.003_130_8 {
+                12.92 * l
+            } else {
+                1.055 * l.powf(1.0 / 2.4) - 0.055
+            };
             *v = (s * 255.0 + 0.5).clamp(0.0, 255.0) as u8;
         }
         lut

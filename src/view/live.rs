@@ -13,11 +13,11 @@
 //! own frame is slow, and then replaces when idle. Each level keeps its prepared strands on
 //! the GPU; only a change that needs interpolation (or a bake) prepares them again.
 
-use crate::groom::{self, load, schema, GroomError, Groom, LoadedGroom, Scene};
-use crate::twin::interpolate::InterpolateParams;
+use crate::groom::{self, load, schema, Groom, GroomError, LoadedGroom, Scene};
 use crate::reload::{Outcome, Reloader};
-use crate::render::{Pass, SceneGpu};
 use crate::render::{Frame, GpuError, Layer, Renderer, Request};
+use crate::render::{Pass, SceneGpu};
+use crate::twin::interpolate::InterpolateParams;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::time::{Instant, SystemTime};
@@ -193,7 +193,11 @@ pub fn changes(old: &Groom, new: &Groom) -> Vec<String> {
     let show = |g: &Groom, spec: &schema::FieldSpec| match spec.get {
         Some(get) => {
             let v: Vec<String> = get(g).iter().map(|x| format!("{}", *x as f32)).collect();
-            if v.len() == 1 { v[0].clone() } else { format!("({})", v.join(", ")) }
+            if v.len() == 1 {
+                v[0].clone()
+            } else {
+                format!("({})", v.join(", "))
+            }
         }
         None => choice_value(g, spec.path),
     };
@@ -212,7 +216,10 @@ fn validate(g: &Groom) -> Result<(), GroomError> {
 
 /// The newest modification time of some files (missing files are skipped).
 pub fn newest_mtime(files: &[PathBuf]) -> Option<SystemTime> {
-    files.iter().filter_map(|f| std::fs::metadata(f).and_then(|m| m.modified()).ok()).max()
+    files
+        .iter()
+        .filter_map(|f| std::fs::metadata(f).and_then(|m| m.modified()).ok())
+        .max()
 }
 
 impl Live {
@@ -224,17 +231,22 @@ impl Live {
                 let reloader = Reloader::open(p, &[]);
                 let Some(scene) = reloader.scene.clone() else {
                     // Load again for the typed error (the reloader keeps only its text).
-                    return Err(groom::open(Some(p), &[]).and_then(groom::scene).err().unwrap_or_else(|| GroomError::Invalid {
-                        file: p.display().to_string(),
-                        path: "groom".into(),
-                        message: reloader.error.clone().unwrap_or_default(),
-                    }));
+                    return Err(groom::open(Some(p), &[])
+                        .and_then(groom::scene)
+                        .err()
+                        .unwrap_or_else(|| GroomError::Invalid {
+                            file: p.display().to_string(),
+                            path: "groom".into(),
+                            message: reloader.error.clone().unwrap_or_default(),
+                        }));
                 };
                 (Some(reloader), scene)
             }
             None => (None, groom::scene(groom::open(None, &[])?)?),
         };
-        let baked_input = path.and_then(|p| groom::read::head(p, 8).ok()).is_some_and(|b| groom::baked::is_baked(&b));
+        let baked_input = path
+            .and_then(|p| groom::read::head(p, 8).ok())
+            .is_some_and(|b| groom::baked::is_baked(&b));
         let file_groom = scene.loaded.groom.clone();
         let mut live = Live {
             reloader,
@@ -263,7 +275,10 @@ impl Live {
         }
         load::validate(&edited, &|path| format!("--set {path}"))?;
         if !groom::same_guides(&live.groom, &edited) {
-            live.scene = groom::bake(LoadedGroom { groom: edited.clone(), origin: live.scene.loaded.origin.clone() })?;
+            live.scene = groom::bake(LoadedGroom {
+                groom: edited.clone(),
+                origin: live.scene.loaded.origin.clone(),
+            })?;
         }
         live.groom = edited;
         Ok(live)
@@ -283,7 +298,9 @@ impl Live {
     pub fn can_save(&self) -> Result<&Path, String> {
         match &self.path {
             None => Err("the embedded default groom has no file: open a groom file to save edits".into()),
-            Some(_) if self.baked_input => Err("a baked .guides file is not a groom file: edits cannot be saved into it".into()),
+            Some(_) if self.baked_input => {
+                Err("a baked .guides file is not a groom file: edits cannot be saved into it".into())
+            }
             Some(p) => Ok(p),
         }
     }
@@ -346,7 +363,11 @@ impl Live {
 
     fn rebake(&mut self, g: &Groom) -> Result<(), String> {
         let t = Instant::now();
-        self.scene = groom::bake(LoadedGroom { groom: g.clone(), origin: self.scene.loaded.origin.clone() }).map_err(|e| e.to_string())?;
+        self.scene = groom::bake(LoadedGroom {
+            groom: g.clone(),
+            origin: self.scene.loaded.origin.clone(),
+        })
+        .map_err(|e| e.to_string())?;
         self.bake_ms = Some(t.elapsed().as_secs_f64() * 1e3);
         Ok(())
     }
@@ -364,7 +385,10 @@ impl Live {
             ("camera.pitch", before.pitch != after.pitch),
             ("camera.distance", before.distance != after.distance),
             ("camera.target", before.target != after.target),
-            ("camera.zoom_sensitivity", before.zoom_sensitivity != after.zoom_sensitivity),
+            (
+                "camera.zoom_sensitivity",
+                before.zoom_sensitivity != after.zoom_sensitivity,
+            ),
         ] {
             if changed {
                 self.dirty.insert(path);
@@ -397,7 +421,9 @@ impl Live {
     /// Read the file again (after the watcher saw a save). A good file replaces the groom, with the
     /// unsaved edits re-applied on top; a bad one keeps everything and sets `file_error`.
     pub fn reload(&mut self) -> Reloaded {
-        let Some(reloader) = self.reloader.as_mut() else { return Reloaded::NoFile };
+        let Some(reloader) = self.reloader.as_mut() else {
+            return Reloaded::NoFile;
+        };
         let saved_at = newest_mtime(&reloader.watched());
         if reloader.reload() == Outcome::Kept {
             self.file_error = reloader.error.clone();
@@ -405,7 +431,9 @@ impl Live {
         }
         self.file_error = None;
         self.generation = reloader.generation;
-        let Some(scene) = reloader.scene.clone() else { return Reloaded::Kept };
+        let Some(scene) = reloader.scene.clone() else {
+            return Reloaded::Kept;
+        };
         let file = scene.loaded.groom.clone();
         let mut merged = file.clone();
         let mut dropped = Vec::new();
@@ -421,9 +449,14 @@ impl Live {
             self.dirty.remove(path);
         }
         if !dropped.is_empty() {
-            self.edit_error = Some(format!("the new file conflicts with unsaved edits of {}: the file's values are used", dropped.join(", ")));
+            self.edit_error = Some(format!(
+                "the new file conflicts with unsaved edits of {}: the file's values are used",
+                dropped.join(", ")
+            ));
         }
-        let same_assets = scene.guides == self.scene.guides && scene.mesh.positions == self.scene.mesh.positions && scene.mesh.indices == self.scene.mesh.indices;
+        let same_assets = scene.guides == self.scene.guides
+            && scene.mesh.positions == self.scene.mesh.positions
+            && scene.mesh.indices == self.scene.mesh.indices;
         let mut stage = stage_for(&self.groom, &merged);
         if !same_assets {
             stage = stage.max(Stage::Prepare);
@@ -469,11 +502,13 @@ impl Live {
     fn try_save(&mut self) -> Result<PathBuf, String> {
         let path = self.can_save()?.to_path_buf();
         let text = self.save_text();
-        let back = load::load_text(&text, groom::Origin::File(path.clone()), &[]).map_err(|e| format!("not saved: the text would not load back: {e}"))?;
+        let back = load::load_text(&text, groom::Origin::File(path.clone()), &[])
+            .map_err(|e| format!("not saved: the text would not load back: {e}"))?;
         if back.groom != self.groom {
             return Err("not saved: the RON text does not load back to the groom on screen".into());
         }
-        crate::export::atomic::write_atomic(&path, text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        crate::export::atomic::write_atomic(&path, text.as_bytes())
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         self.file_groom = self.groom.clone();
         self.dirty.clear();
         self.edit_error = None;
@@ -523,16 +558,30 @@ impl Live {
     }
 
     /// Render the beauty layer of the groom on screen at `width` x `height` and `quality` (runs pending stages first).
-    pub fn render(&mut self, renderer: &Renderer, width: u32, height: u32, quality: Quality) -> Result<Frame, GpuError> {
+    pub fn render(
+        &mut self,
+        renderer: &Renderer,
+        width: u32,
+        height: u32,
+        quality: Quality,
+    ) -> Result<Frame, GpuError> {
         let interpolate = self.prepare(renderer, quality).ok().flatten();
         let prepared = match quality {
             Quality::Groom => &self.prepared,
             Quality::Preview => &self.preview,
         };
         let Some(prepared) = prepared else {
-            return Err(GpuError::Stage { stage: "interpolate", message: self.edit_error.clone().unwrap_or_default() });
+            return Err(GpuError::Stage {
+                stage: "interpolate",
+                message: self.edit_error.clone().unwrap_or_default(),
+            });
         };
-        let request = Request { width: width.max(1), height: height.max(1), layers: vec![Layer::Beauty], floor: false };
+        let request = Request {
+            width: width.max(1),
+            height: height.max(1),
+            layers: vec![Layer::Beauty],
+            floor: false,
+        };
         let mut frame = renderer.render(&at_quality(&self.groom, quality), prepared, &request)?;
         if let Some(pass) = interpolate {
             frame.passes.insert(0, pass);

@@ -72,15 +72,30 @@ pub fn median(samples: &[f64]) -> f64 {
 impl Summary {
     /// One line per measurement, for stderr.
     pub fn report(&self) -> String {
-        let mut out = format!("frames: {} at {}x{}, {} strands, {}\n", self.frames, self.viewport.0, self.viewport.1, self.strands, self.adapter);
+        let mut out = format!(
+            "frames: {} at {}x{}, {} strands, {}\n",
+            self.frames, self.viewport.0, self.viewport.1, self.strands, self.adapter
+        );
         // The first hair frame pays for the upload and interpolation: leave it out when there are others.
-        let steady = if self.hair_frame_ms.len() > 1 { &self.hair_frame_ms[1..] } else { &self.hair_frame_ms[..] };
+        let steady = if self.hair_frame_ms.len() > 1 {
+            &self.hair_frame_ms[1..]
+        } else {
+            &self.hair_frame_ms[..]
+        };
         if !steady.is_empty() {
             let ms = median(steady);
-            out += &format!("hair frame: median {ms:.1} ms ({:.2} fps) over {} frames\n", 1e3 / ms.max(1e-9), steady.len());
+            out += &format!(
+                "hair frame: median {ms:.1} ms ({:.2} fps) over {} frames\n",
+                1e3 / ms.max(1e-9),
+                steady.len()
+            );
         }
         if !self.reload_ms.is_empty() {
-            out += &format!("reload latency (save to frame): median {:.0} ms over {} reloads\n", median(&self.reload_ms), self.reload_ms.len());
+            out += &format!(
+                "reload latency (save to frame): median {:.0} ms over {} reloads\n",
+                median(&self.reload_ms),
+                self.reload_ms.len()
+            );
         }
         out
     }
@@ -93,7 +108,9 @@ pub fn run(opts: Options) -> anyhow::Result<Summary> {
         anyhow::anyhow!("cannot open a window: {e} (no display? run under a desktop session, or headless with `xvfb-run -a comb view ...`)")
     })?;
     let mut app = app::App::new(opts, live, event_loop.create_proxy());
-    event_loop.run_app(&mut app).map_err(|e| anyhow::anyhow!("the window's event loop failed: {e}"))?;
+    event_loop
+        .run_app(&mut app)
+        .map_err(|e| anyhow::anyhow!("the window's event loop failed: {e}"))?;
     if let Some(e) = app.error.take() {
         return Err(e);
     }

@@ -22,7 +22,11 @@ fn clamp_to(path: &str, v: f32) -> f32 {
 pub fn orbit(c: &Camera, dx: f32, dy: f32) -> Camera {
     let mut yaw = c.yaw - dx * ORBIT_DEG_PER_POINT;
     yaw = (yaw + 180.0).rem_euclid(360.0) - 180.0;
-    Camera { yaw: clamp_to("camera.yaw", yaw), pitch: clamp_to("camera.pitch", c.pitch + dy * ORBIT_DEG_PER_POINT), ..c.clone() }
+    Camera {
+        yaw: clamp_to("camera.yaw", yaw),
+        pitch: clamp_to("camera.pitch", c.pitch + dy * ORBIT_DEG_PER_POINT),
+        ..c.clone()
+    }
 }
 
 /// Zoom by `scroll` points of wheel (positive: closer), times `camera.zoom_sensitivity`.

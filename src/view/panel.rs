@@ -11,7 +11,13 @@ use crate::groom::schema::{self, FieldSpec, Groom};
 /// The settings section (thesis: show the scalp, zoom sensitivity).
 pub const SETTINGS: &[&str] = &["scalp.visible", "camera.zoom_sensitivity"];
 /// The light section (thesis "Light Details").
-pub const LIGHT: &[&str] = &["light.position", "light.color", "light.intensity", "shadows.enabled", "shadows.intensity"];
+pub const LIGHT: &[&str] = &[
+    "light.position",
+    "light.color",
+    "light.intensity",
+    "shadows.enabled",
+    "shadows.intensity",
+];
 /// The hair section (thesis "Hair Attributes", Table 4.6).
 pub const HAIR: &[&str] = &[
     "hair_type",
@@ -149,7 +155,14 @@ fn is_colour(spec: &FieldSpec) -> bool {
 fn hover(spec: &FieldSpec) -> String {
     let mut text = format!("{}\n{}", spec.path, spec.doc);
     if let Some((lo, hi)) = spec.range {
-        text += &format!("\nrange {lo} ..= {hi}{}", if spec.unit.is_empty() { String::new() } else { format!(" {}", spec.unit) });
+        text += &format!(
+            "\nrange {lo} ..= {hi}{}",
+            if spec.unit.is_empty() {
+                String::new()
+            } else {
+                format!(" {}", spec.unit)
+            }
+        );
     } else if !spec.choices.is_empty() {
         text += &format!("\none of {}", spec.choices.join(", "));
     }
@@ -159,7 +172,11 @@ fn hover(spec: &FieldSpec) -> String {
 /// One numeric component: a slider over the schema range, or a drag value when the range is too wide for a slider.
 fn number(ui: &mut egui::Ui, spec: &FieldSpec, value: &mut f64, text: &str) -> bool {
     let Some((lo, hi)) = spec.range else { return false };
-    let suffix = if spec.unit.is_empty() || spec.unit == "count" || is_colour(spec) { String::new() } else { format!(" {}", spec.unit) };
+    let suffix = if spec.unit.is_empty() || spec.unit == "count" || is_colour(spec) {
+        String::new()
+    } else {
+        format!(" {}", spec.unit)
+    };
     let wide = hi - lo > 1000.0;
     let response = if wide {
         let speed = (value.abs() * 0.01).max(if spec.integer { 1.0 } else { 0.01 });
@@ -218,7 +235,15 @@ pub fn field(ui: &mut egui::Ui, spec: &FieldSpec, g: &Groom, dirty: bool) -> Opt
                 ui.weak(spec.unit);
             });
         }
-        let names: &[&str] = if values.len() == 3 { if is_colour(spec) { &["R", "G", "B"] } else { &["x", "y", "z"] } } else { &[""] };
+        let names: &[&str] = if values.len() == 3 {
+            if is_colour(spec) {
+                &["R", "G", "B"]
+            } else {
+                &["x", "y", "z"]
+            }
+        } else {
+            &[""]
+        };
         for (v, n) in values.iter_mut().zip(names) {
             changed |= number(ui, spec, v, n);
         }
@@ -238,11 +263,13 @@ pub fn field(ui: &mut egui::Ui, spec: &FieldSpec, g: &Groom, dirty: bool) -> Opt
     }
     let mut chosen = current.clone();
     ui.horizontal(|ui| {
-        egui::ComboBox::from_id_salt(spec.path).selected_text(chosen.clone()).show_ui(ui, |ui| {
-            for choice in spec.choices {
-                ui.selectable_value(&mut chosen, choice.to_string(), *choice);
-            }
-        });
+        egui::ComboBox::from_id_salt(spec.path)
+            .selected_text(chosen.clone())
+            .show_ui(ui, |ui| {
+                for choice in spec.choices {
+                    ui.selectable_value(&mut chosen, choice.to_string(), *choice);
+                }
+            });
         ui.label(&title).on_hover_text(hover(spec));
     });
     (chosen != current).then_some(Edit::Choice(spec.path, chosen))
@@ -262,7 +289,13 @@ fn section(ui: &mut egui::Ui, paths: &[&str], live: &Live, actions: &mut Vec<Act
 pub fn other_fields() -> Vec<&'static FieldSpec> {
     schema::fields()
         .iter()
-        .filter(|f| !SETTINGS.contains(&f.path) && !LIGHT.contains(&f.path) && !HAIR.contains(&f.path) && !STYLING.contains(&f.path) && !f.path.starts_with("outputs."))
+        .filter(|f| {
+            !SETTINGS.contains(&f.path)
+                && !LIGHT.contains(&f.path)
+                && !HAIR.contains(&f.path)
+                && !STYLING.contains(&f.path)
+                && !f.path.starts_with("outputs.")
+        })
         .collect()
 }
 

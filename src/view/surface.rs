@@ -21,16 +21,27 @@ pub struct Surface {
 }
 
 /// Open the instance, the window's surface, a compatible adapter and its device.
-pub fn open(window: Arc<Window>, display: winit::event_loop::OwnedDisplayHandle, adapter: Option<&str>) -> Result<(Gpu, Surface), GpuError> {
+pub fn open(
+    window: Arc<Window>,
+    display: winit::event_loop::OwnedDisplayHandle,
+    adapter: Option<&str>,
+) -> Result<(Gpu, Surface), GpuError> {
     pollster::block_on(open_async(window, display, adapter))
 }
 
-async fn open_async(window: Arc<Window>, display: winit::event_loop::OwnedDisplayHandle, adapter: Option<&str>) -> Result<(Gpu, Surface), GpuError> {
-    let instance = wgpu::Instance::new(crate::render::context::instance_descriptor(wgpu::InstanceDescriptor::new_with_display_handle_from_env(Box::new(display))));
+async fn open_async(
+    window: Arc<Window>,
+    display: winit::event_loop::OwnedDisplayHandle,
+    adapter: Option<&str>,
+) -> Result<(Gpu, Surface), GpuError> {
+    let instance = wgpu::Instance::new(crate::render::context::instance_descriptor(
+        wgpu::InstanceDescriptor::new_with_display_handle_from_env(Box::new(display)),
+    ));
     let size = window.inner_size();
-    let surface = instance
-        .create_surface(window)
-        .map_err(|e| GpuError::Device { adapter: "the window".into(), message: format!("cannot create a surface: {e}") })?;
+    let surface = instance.create_surface(window).map_err(|e| GpuError::Device {
+        adapter: "the window".into(),
+        message: format!("cannot create a surface: {e}"),
+    })?;
     let chosen = crate::render::context::choose_adapter(&instance, adapter, Some(&surface)).await?;
     let gpu = Gpu::open(&chosen, "comb.view.device").await?;
     let (device, info) = (&gpu.device, &gpu.info);
@@ -38,10 +49,16 @@ async fn open_async(window: Arc<Window>, display: winit::event_loop::OwnedDispla
     device.on_uncaptured_error(Arc::new(|e| eprintln!("GPU error (viewer): {e}")));
     let caps = surface.get_capabilities(&chosen);
     // egui blends in gamma space: it wants a non-sRGB swapchain format.
-    let format = egui_wgpu::preferred_framebuffer_format(&caps.formats)
-        .map_err(|e| GpuError::Device { adapter: info.name.clone(), message: format!("the window surface offers no format: {e}") })?;
+    let format = egui_wgpu::preferred_framebuffer_format(&caps.formats).map_err(|e| GpuError::Device {
+        adapter: info.name.clone(),
+        message: format!("the window surface offers no format: {e}"),
+    })?;
     let copy_src = caps.usages.contains(wgpu::TextureUsages::COPY_SRC);
-    let usage = if copy_src { wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC } else { wgpu::TextureUsages::RENDER_ATTACHMENT };
+    let usage = if copy_src {
+        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC
+    } else {
+        wgpu::TextureUsages::RENDER_ATTACHMENT
+    };
     let config = wgpu::SurfaceConfiguration {
         usage,
         format,
@@ -50,12 +67,23 @@ async fn open_async(window: Arc<Window>, display: winit::event_loop::OwnedDispla
         // Frames on a software rasteriser take far longer than a refresh: do not wait for a (virtual) vblank.
         present_mode: wgpu::PresentMode::AutoNoVsync,
         desired_maximum_frame_latency: 2,
-        alpha_mode: caps.alpha_modes.first().copied().unwrap_or(wgpu::CompositeAlphaMode::Auto),
+        alpha_mode: caps
+            .alpha_modes
+            .first()
+            .copied()
+            .unwrap_or(wgpu::CompositeAlphaMode::Auto),
         view_formats: vec![],
         color_space: Default::default(),
     };
     surface.configure(device, &config);
-    Ok((gpu, Surface { surface, config, copy_src }))
+    Ok((
+        gpu,
+        Surface {
+            surface,
+            config,
+            copy_src,
+        },
+    ))
 }
 
 impl Surface {
@@ -86,15 +114,31 @@ pub fn read_rgba8(gpu: &Gpu, texture: &wgpu::Texture) -> Result<(u32, u32, Vec<u
         usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
         mapped_at_creation: false,
     });
-    let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("comb.view.screenshot") });
+    let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("comb.view.screenshot"),
+    });
     encoder.copy_texture_to_buffer(
         texture.as_image_copy(),
-        wgpu::TexelCopyBufferInfo { buffer: &staging, layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(padded), rows_per_image: Some(h) } },
-        wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &staging,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: Some(h),
+            },
+        },
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
     );
     gpu.queue.submit([encoder.finish()]);
     let bytes = gpu.map_read(&staging, size)?;
-    let bgra = matches!(texture.format(), wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb);
+    let bgra = matches!(
+        texture.format(),
+        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+    );
     let mut out = Vec::with_capacity((row * h) as usize);
     for y in 0..h as usize {
         let line = &bytes[y * padded as usize..y * padded as usize + row as usize];

@@ -16,12 +16,28 @@ const MODULES: &[(&str, &[&str])] = &[
     ("farm", &["render", "groom", "gpu", "twin", "export"]),
     ("view", &["render", "groom", "gpu", "twin", "export", "reload"]),
     ("reference", &["render", "groom", "gpu", "twin", "export"]),
-    ("cli", &["bench", "view", "farm", "reference", "render", "groom", "gpu", "twin", "export", "reload"]),
+    (
+        "cli",
+        &[
+            "bench",
+            "view",
+            "farm",
+            "reference",
+            "render",
+            "groom",
+            "gpu",
+            "twin",
+            "export",
+            "reload",
+        ],
+    ),
 ];
 
 /// render/'s own layers, bottom to top: a file may import its own layer and those below.
 const RENDER_LAYERS: &[&[&str]] = &[
-    &["context", "camera", "targets", "shaders", "pipeline", "scene", "shadow", "uniforms", "timeline"],
+    &[
+        "context", "camera", "targets", "shaders", "pipeline", "scene", "shadow", "uniforms", "timeline",
+    ],
     &["ribbon", "compute_raster", "vertex_stage"],
     &["plan", "record"],
     &["passes"],
@@ -47,7 +63,10 @@ fn named_after(text: &str, prefix: &str) -> Vec<String> {
         let mut rest = code;
         while let Some(i) = rest.find(prefix) {
             rest = &rest[i + prefix.len()..];
-            let name: String = rest.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
+            let name: String = rest
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                .collect();
             if !name.is_empty() {
                 out.push(name);
             }
@@ -70,7 +89,10 @@ fn imports_run_one_way() {
     let mut seen_render = 0;
     for file in &files {
         let rel = file.strip_prefix(&root).unwrap();
-        let parts: Vec<String> = rel.iter().map(|p| p.to_string_lossy().trim_end_matches(".rs").to_string()).collect();
+        let parts: Vec<String> = rel
+            .iter()
+            .map(|p| p.to_string_lossy().trim_end_matches(".rs").to_string())
+            .collect();
         let top = parts[0].as_str();
         let Some(may) = allowed.get(top) else { continue };
         let text = std::fs::read_to_string(file).unwrap();
@@ -83,7 +105,10 @@ fn imports_run_one_way() {
         if top == "render" && parts.len() >= 2 && parts[1] != "mod" {
             seen_render += 1;
             let Some(own) = render_layer(&parts[1]) else {
-                wrong.push(format!("{}: not in RENDER_LAYERS (add it to ARCHITECTURE.md and this test)", rel.display()));
+                wrong.push(format!(
+                    "{}: not in RENDER_LAYERS (add it to ARCHITECTURE.md and this test)",
+                    rel.display()
+                ));
                 continue;
             };
             let mut siblings = named_after(&text, "crate::render::");

@@ -32,8 +32,14 @@ fn round_trip_through_a_file() {
         other => panic!("opened as {other:?}"),
     }
     // Overrides that change the guides re-bake; others keep the baked guides.
-    assert!(matches!(groom::open(Some(&path), &["guides.count=10".into()]).unwrap(), groom::Input::Groom(_)));
-    assert!(matches!(groom::open(Some(&path), &["strands.radius=0.01".into()]).unwrap(), groom::Input::Baked(..)));
+    assert!(matches!(
+        groom::open(Some(&path), &["guides.count=10".into()]).unwrap(),
+        groom::Input::Groom(_)
+    ));
+    assert!(matches!(
+        groom::open(Some(&path), &["strands.radius=0.01".into()]).unwrap(),
+        groom::Input::Baked(..)
+    ));
 }
 
 #[test]
@@ -46,13 +52,19 @@ fn truncated_and_corrupt_files_are_errors() {
     let mut flipped = bytes.clone();
     let at = bytes.len() - 5;
     flipped[at] ^= 0x40;
-    assert!(baked::decode(&flipped, "f").unwrap_err().to_string().contains("checksum"));
+    assert!(baked::decode(&flipped, "f")
+        .unwrap_err()
+        .to_string()
+        .contains("checksum"));
     let mut magic = bytes.clone();
     magic[0] = b'X';
     assert!(baked::decode(&magic, "m").unwrap_err().to_string().contains("magic"));
     let mut version = bytes.clone();
     version[8] = 9;
-    assert!(baked::decode(&version, "v").unwrap_err().to_string().contains("version 9"));
+    assert!(baked::decode(&version, "v")
+        .unwrap_err()
+        .to_string()
+        .contains("version 9"));
 }
 
 #[test]
@@ -62,7 +74,10 @@ fn hostile_counts_are_rejected_before_allocating() {
     let e = baked::decode(&bytes, "h").unwrap_err().to_string();
     assert!(e.contains("truncated or corrupt"), "{e}");
     bytes[16..20].copy_from_slice(&1000u32.to_le_bytes());
-    assert!(baked::decode(&bytes, "h").unwrap_err().to_string().contains("control points"));
+    assert!(baked::decode(&bytes, "h")
+        .unwrap_err()
+        .to_string()
+        .contains("control points"));
     let mut text = baked::encode(&groom::to_baked(&default_scene()));
     text[20..24].copy_from_slice(&u32::MAX.to_le_bytes());
     assert!(baked::decode(&text, "t").is_err());
@@ -104,7 +119,10 @@ fn a_view_borrows_the_arrays_in_place() {
     assert_eq!(view.points, &scene.guides.points[..]);
     let start = bytes.as_ptr() as usize;
     let end = start + bytes.len();
-    assert!((start..end).contains(&(view.points.as_ptr() as usize)), "points are borrowed from the file bytes, not copied");
+    assert!(
+        (start..end).contains(&(view.points.as_ptr() as usize)),
+        "points are borrowed from the file bytes, not copied"
+    );
     // A misaligned copy of the bytes still decodes (through an aligned copy).
     let mut shifted = vec![0u8; bytes.len() + 1];
     shifted[1..].copy_from_slice(&bytes);

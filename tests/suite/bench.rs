@@ -19,7 +19,10 @@ fn fields(line: &str) -> Vec<String> {
 }
 
 fn column(header: &str, name: &str) -> usize {
-    fields(header).iter().position(|f| f == name).unwrap_or_else(|| panic!("no column {name} in {header}"))
+    fields(header)
+        .iter()
+        .position(|f| f == name)
+        .unwrap_or_else(|| panic!("no column {name} in {header}"))
 }
 
 #[test]
@@ -27,16 +30,27 @@ fn quick_bench_writes_every_file_with_finite_numbers() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("bench");
     let doc = dir.path().join("TRADEOFFS.md");
-    let o = comb(&["bench", "--quick", "--out", out.to_str().unwrap(), "--tradeoffs", doc.to_str().unwrap()]);
+    let o = comb(&[
+        "bench",
+        "--quick",
+        "--out",
+        out.to_str().unwrap(),
+        "--tradeoffs",
+        doc.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "comb bench --quick failed: {}", stderr(&o));
 
     for name in TABLES.iter().chain(&PLOTS) {
         let p = out.join(name);
-        let len = std::fs::metadata(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display())).len();
+        let len = std::fs::metadata(&p)
+            .unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+            .len();
         assert!(len > 100, "{name} is {len} bytes");
     }
     for name in PLOTS {
-        let img = image::open(out.join(name)).unwrap_or_else(|e| panic!("{name}: {e}")).to_rgb8();
+        let img = image::open(out.join(name))
+            .unwrap_or_else(|e| panic!("{name}: {e}"))
+            .to_rgb8();
         let dark = img.pixels().filter(|p| p.0.iter().all(|&c| c < 100)).count();
         assert!(dark > 500, "{name} has axes, text and points ({dark} dark pixels)");
     }
@@ -44,11 +58,20 @@ fn quick_bench_writes_every_file_with_finite_numbers() {
     let timings = std::fs::read_to_string(out.join("timings.csv")).unwrap();
     let mut lines = timings.lines();
     let header = lines.next().unwrap();
-    let (median, min, max, suite, pass) = (column(header, "median_ms"), column(header, "min_ms"), column(header, "max_ms"), column(header, "suite"), column(header, "pass"));
+    let (median, min, max, suite, pass) = (
+        column(header, "median_ms"),
+        column(header, "min_ms"),
+        column(header, "max_ms"),
+        column(header, "suite"),
+        column(header, "pass"),
+    );
     let mut frames = std::collections::HashMap::<String, usize>::new();
     for line in lines {
         let f = fields(line);
-        let nums: Vec<f64> = [median, min, max].iter().map(|&i| f[i].parse::<f64>().unwrap_or(f64::NAN)).collect();
+        let nums: Vec<f64> = [median, min, max]
+            .iter()
+            .map(|&i| f[i].parse::<f64>().unwrap_or(f64::NAN))
+            .collect();
         assert!(nums.iter().all(|v| v.is_finite() && *v >= 0.0), "{line}");
         assert!(nums[1] <= nums[0] && nums[0] <= nums[2], "min <= median <= max: {line}");
         if f[pass] == "frame" {
@@ -56,22 +79,41 @@ fn quick_bench_writes_every_file_with_finite_numbers() {
         }
     }
     let ladder_cases = comb::bench::suites::ladder_cases(&comb::bench::suites::Sizes::quick(), 0.001).len();
-    assert_eq!(frames.get("seed"), Some(&comb::bench::suites::THESIS.len()), "{frames:?}");
+    assert_eq!(
+        frames.get("seed"),
+        Some(&comb::bench::suites::THESIS.len()),
+        "{frames:?}"
+    );
     assert_eq!(frames.get("ladder"), Some(&ladder_cases), "{frames:?}");
-    assert_eq!(frames.get("strands"), Some(&comb::bench::suites::Sizes::quick().scaling_guides.len()));
-    assert_eq!(frames.get("resolution"), Some(&comb::bench::suites::Sizes::quick().resolutions.len()));
+    assert_eq!(
+        frames.get("strands"),
+        Some(&comb::bench::suites::Sizes::quick().scaling_guides.len())
+    );
+    assert_eq!(
+        frames.get("resolution"),
+        Some(&comb::bench::suites::Sizes::quick().resolutions.len())
+    );
 
     let errors = std::fs::read_to_string(out.join("errors.csv")).unwrap();
     let mut lines = errors.lines();
     let header = lines.next().unwrap();
-    let (rmse, psnr, layer, config, pareto) = (column(header, "rmse"), column(header, "psnr_db"), column(header, "layer"), column(header, "configuration"), column(header, "pareto"));
+    let (rmse, psnr, layer, config, pareto) = (
+        column(header, "rmse"),
+        column(header, "psnr_db"),
+        column(header, "layer"),
+        column(header, "configuration"),
+        column(header, "pareto"),
+    );
     let mut configs = std::collections::HashSet::new();
     let mut on_front = 0;
     for line in lines {
         let f = fields(line);
         let e: f64 = f[rmse].parse().unwrap();
         assert!(e.is_finite() && e >= 0.0, "{line}");
-        assert!(f[psnr] == "inf" && e == 0.0 || f[psnr].parse::<f64>().map(|v| v.is_finite()).unwrap_or(false), "{line}");
+        assert!(
+            f[psnr] == "inf" && e == 0.0 || f[psnr].parse::<f64>().map(|v| v.is_finite()).unwrap_or(false),
+            "{line}"
+        );
         if f[config] == "reference" {
             assert_eq!(e, 0.0, "the reference scores 0 against itself: {line}");
         }
@@ -84,17 +126,41 @@ fn quick_bench_writes_every_file_with_finite_numbers() {
     assert!(on_front >= 1, "the Pareto front has at least the fastest point");
 
     let md = std::fs::read_to_string(out.join("bench.md")).unwrap();
-    assert!(md.contains("Adapter: **") && md.contains("commit `") && md.contains("Guide-count ratio"), "{md}");
+    assert!(
+        md.contains("Adapter: **") && md.contains("commit `") && md.contains("Guide-count ratio"),
+        "{md}"
+    );
     for row in comb::bench::suites::THESIS {
-        assert!(md.contains(&format!("| {} |", if row.1.ms >= 100.0 { format!("{:.0}", row.1.ms) } else { format!("{:.1}", row.1.ms) })), "thesis number {} in the table", row.1.ms);
+        assert!(
+            md.contains(&format!(
+                "| {} |",
+                if row.1.ms >= 100.0 {
+                    format!("{:.0}", row.1.ms)
+                } else {
+                    format!("{:.1}", row.1.ms)
+                }
+            )),
+            "thesis number {} in the table",
+            row.1.ms
+        );
     }
-    assert!(!md.contains("NaN") && !md.contains("| inf | inf"), "no non-finite numbers in the tables");
+    assert!(
+        !md.contains("NaN") && !md.contains("| inf | inf"),
+        "no non-finite numbers in the tables"
+    );
     let doc = std::fs::read_to_string(&doc).unwrap();
     for p in Preset::ALL {
-        assert!(doc.contains(&format!("| **{}** |", p.name())), "preset {} measured in the guide", p.name());
+        assert!(
+            doc.contains(&format!("| **{}** |", p.name())),
+            "preset {} measured in the guide",
+            p.name()
+        );
     }
     for name in PLOTS {
-        assert!(doc.contains(&format!("(bench/{name})")), "the guide links {name} relative to itself");
+        assert!(
+            doc.contains(&format!("(bench/{name})")),
+            "the guide links {name} relative to itself"
+        );
     }
 }
 
@@ -102,7 +168,14 @@ fn quick_bench_writes_every_file_with_finite_numbers() {
 fn bench_rejects_bad_input_with_exit_2_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("never");
-    let o = comb(&["bench", "--quick", "--set", "strands.radius=9", "--out", out.to_str().unwrap()]);
+    let o = comb(&[
+        "bench",
+        "--quick",
+        "--set",
+        "strands.radius=9",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("strands.radius"), "{}", stderr(&o));
     assert!(!out.exists());
@@ -111,14 +184,27 @@ fn bench_rejects_bad_input_with_exit_2_and_writes_nothing() {
 #[test]
 fn a_preset_sets_its_fields_and_written_values_win() {
     for p in Preset::ALL {
-        let g = load::load_text(&groom_text(&format!("    preset: {},", p.name())), load::Origin::Embedded, &[]).unwrap().groom;
+        let g = load::load_text(
+            &groom_text(&format!("    preset: {},", p.name())),
+            load::Origin::Embedded,
+            &[],
+        )
+        .unwrap()
+        .groom;
         let via_set = load::load_default(&[format!("preset={}", p.name())]).unwrap().groom;
         for (path, value) in p.settings() {
             let want = load::load_default(&[format!("{path}={value}")]).unwrap().groom;
             let spec = comb::groom::schema::field(path).unwrap();
             let same = |a: &comb::groom::Groom, b: &comb::groom::Groom| match spec.get {
                 Some(get) => get(a) == get(b),
-                None => serde_json::to_value(a).unwrap().pointer(&format!("/{}", path.replace('.', "/"))) == serde_json::to_value(b).unwrap().pointer(&format!("/{}", path.replace('.', "/"))),
+                None => {
+                    serde_json::to_value(a)
+                        .unwrap()
+                        .pointer(&format!("/{}", path.replace('.', "/")))
+                        == serde_json::to_value(b)
+                            .unwrap()
+                            .pointer(&format!("/{}", path.replace('.', "/")))
+                }
             };
             assert!(same(&g, &want), "preset {} in a file sets {path}={value}", p.name());
             assert!(same(&via_set, &want), "--set preset={} sets {path}={value}", p.name());
@@ -127,11 +213,19 @@ fn a_preset_sets_its_fields_and_written_values_win() {
     // A value the file writes wins over its preset; a later --set wins over a --set preset.
     let text = groom_text("    preset: preview,\n    transparency: (method: reference),\n    strands: (vertices: 33),");
     let g = load::load_text(&text, load::Origin::Embedded, &[]).unwrap().groom;
-    assert_eq!(g.transparency.method, comb::groom::schema::TransparencyMethod::Reference);
+    assert_eq!(
+        g.transparency.method,
+        comb::groom::schema::TransparencyMethod::Reference
+    );
     assert_eq!(g.strands.vertices, 33);
     assert_eq!(g.shadows.layers, 1, "the fields it does not write come from the preset");
-    let g = load::load_default(&["preset=final".into(), "strands.vertices=5".into()]).unwrap().groom;
-    assert_eq!((g.strands.vertices, g.transparency.method), (5, comb::groom::schema::TransparencyMethod::Reference));
+    let g = load::load_default(&["preset=final".into(), "strands.vertices=5".into()])
+        .unwrap()
+        .groom;
+    assert_eq!(
+        (g.strands.vertices, g.transparency.method),
+        (5, comb::groom::schema::TransparencyMethod::Reference)
+    );
     assert_eq!(g.preset, Some(Preset::Final));
     // No preset: nothing changes.
     assert_eq!(load::load_default(&[]).unwrap().groom.preset, None);
@@ -152,7 +246,14 @@ fn an_unknown_preset_is_rejected_with_exit_2_and_a_suggestion() {
 #[test]
 fn a_partial_run_still_writes_every_file() {
     let dir = tempfile::tempdir().unwrap();
-    let o = comb(&["bench", "--quick", "--only", "scaling", "--out", dir.path().to_str().unwrap()]);
+    let o = comb(&[
+        "bench",
+        "--quick",
+        "--only",
+        "scaling",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     for name in TABLES.iter().chain(&PLOTS) {
         assert!(dir.path().join(name).exists(), "{name}");

@@ -16,27 +16,59 @@ pub fn blender() -> Option<PathBuf> {
         return None;
     }
     let p = repo().join(".venv-blender/bin/python");
-    assert!(p.exists(), "{} is missing: run tools/setup.sh (README's test command does), or set COMB_SKIP_BLENDER=1", p.display());
+    assert!(
+        p.exists(),
+        "{} is missing: run tools/setup.sh (README's test command does), or set COMB_SKIP_BLENDER=1",
+        p.display()
+    );
     Some(p)
 }
 
 fn run_script(py: &Path, script: &str, args: &[&std::ffi::OsStr]) -> Value {
-    let o = std::process::Command::new(py).arg(repo().join("tools/blender").join(script)).args(args).output().unwrap();
-    assert!(o.status.success(), "{script} failed: {}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
-    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{script} printed no JSON ({e}): {}", String::from_utf8_lossy(&o.stdout)))
+    let o = std::process::Command::new(py)
+        .arg(repo().join("tools/blender").join(script))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{script} failed: {}{}",
+        String::from_utf8_lossy(&o.stdout),
+        stderr(&o)
+    );
+    serde_json::from_slice(&o.stdout)
+        .unwrap_or_else(|e| panic!("{script} printed no JSON ({e}): {}", String::from_utf8_lossy(&o.stdout)))
 }
 
 fn vec3s(v: &Value) -> Vec<Vec3> {
-    v.as_array().unwrap().iter().map(|p| Vec3::new(p[0].as_f64().unwrap() as f32, p[1].as_f64().unwrap() as f32, p[2].as_f64().unwrap() as f32)).collect()
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            Vec3::new(
+                p[0].as_f64().unwrap() as f32,
+                p[1].as_f64().unwrap() as f32,
+                p[2].as_f64().unwrap() as f32,
+            )
+        })
+        .collect()
 }
 
 fn floats(v: &Value) -> Vec<f32> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32).collect()
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap() as f32)
+        .collect()
 }
 
 /// The size of a point set (its bounding box diagonal).
 fn size(points: &[Vec3]) -> f32 {
-    let (lo, hi) = points.iter().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+    let (lo, hi) = points
+        .iter()
+        .fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| {
+            (lo.min(*p), hi.max(*p))
+        });
     (hi - lo).length()
 }
 
@@ -46,7 +78,10 @@ fn comb_usd_export_imports_into_blender() {
     let dir = tempfile::tempdir().unwrap();
     let overrides = ["guides.count=30", "strands.per_guide=3", "strands.vertices=6"];
     let scene = groom::bake(groom::load::load_default(&overrides.map(String::from)).unwrap()).unwrap();
-    for (flag, curves) in [(None, comb::export::curves::guide_curves(&scene)), (Some("--strands"), comb::export::curves::strand_curves(&scene))] {
+    for (flag, curves) in [
+        (None, comb::export::curves::guide_curves(&scene)),
+        (Some("--strands"), comb::export::curves::strand_curves(&scene)),
+    ] {
         let out = dir.path().join("comb.usda");
         let mut args = vec!["export-usd", "-o", out.to_str().unwrap()];
         for o in &overrides {
@@ -57,16 +92,34 @@ fn comb_usd_export_imports_into_blender() {
         assert!(o.status.success(), "{}", stderr(&o));
         let got = run_script(&py, "read_usd_curves.py", &[out.as_os_str()]);
         let obj = &got["objects"][0];
-        assert_eq!(got["objects"].as_array().unwrap().len(), 1, "{flag:?}: one curves object");
-        assert_eq!(obj["curve_count"].as_u64().unwrap() as usize, curves.vertex_counts.len(), "{flag:?}: curve count");
-        assert_eq!(obj["point_count"].as_u64().unwrap() as usize, curves.points.len(), "{flag:?}: point count");
+        assert_eq!(
+            got["objects"].as_array().unwrap().len(),
+            1,
+            "{flag:?}: one curves object"
+        );
+        assert_eq!(
+            obj["curve_count"].as_u64().unwrap() as usize,
+            curves.vertex_counts.len(),
+            "{flag:?}: curve count"
+        );
+        assert_eq!(
+            obj["point_count"].as_u64().unwrap() as usize,
+            curves.points.len(),
+            "{flag:?}: point count"
+        );
         let (points, radii) = (vec3s(&obj["positions"]), floats(&obj["radii"]));
         let tol = 1e-5 * size(&curves.points);
         for (i, (a, b)) in points.iter().zip(&curves.points).enumerate() {
-            assert!((*a - *b).length() <= tol, "{flag:?} point {i}: Blender {a} comb {b} (tolerance {tol})");
+            assert!(
+                (*a - *b).length() <= tol,
+                "{flag:?} point {i}: Blender {a} comb {b} (tolerance {tol})"
+            );
         }
         for (i, (r, w)) in radii.iter().zip(&curves.widths).enumerate() {
-            assert!((r - w / 2.0).abs() <= 1e-6, "{flag:?} radius {i}: Blender {r}, comb width {w}");
+            assert!(
+                (r - w / 2.0).abs() <= 1e-6,
+                "{flag:?} radius {i}: Blender {r}, comb width {w}"
+            );
         }
     }
 }
@@ -76,34 +129,63 @@ fn a_blender_groom_imports_and_renders_in_comb() {
     let Some(py) = blender() else { return };
     let dir = tempfile::tempdir().unwrap();
     // A small groom: few guides and children keep Blender and comb quick.
-    let summary = run_script(&py, "make_groom.py", &["--out-dir".as_ref(), dir.path().as_os_str(), "--guides".as_ref(), "12".as_ref(), "--children".as_ref(), "150".as_ref()]);
+    let summary = run_script(
+        &py,
+        "make_groom.py",
+        &[
+            "--out-dir".as_ref(),
+            dir.path().as_os_str(),
+            "--guides".as_ref(),
+            "12".as_ref(),
+            "--children".as_ref(),
+            "150".as_ref(),
+        ],
+    );
     let expected: Value = serde_json::from_slice(&std::fs::read(dir.path().join("expected.json")).unwrap()).unwrap();
     let obj = &expected["objects"][0];
     let per_curve = obj["points_per_curve"].as_array().unwrap();
     let n = per_curve[0].as_u64().unwrap() as u32;
-    assert!(per_curve.iter().all(|c| c.as_u64() == Some(n as u64)), "Blender's curves share one point count");
+    assert!(
+        per_curve.iter().all(|c| c.as_u64() == Some(n as u64)),
+        "Blender's curves share one point count"
+    );
     let text = format!(
         "(\n    version: 1,\n    scalp: (mesh: \"head.glb\", hair_map: None),\n    guides: (source: Some(\"groom.usdc\"), control_points: {n}),\n    strands: (per_guide: 2, vertices: {n}, spread: 0.01),\n    camera: (yaw: 30.0, distance: 5.0),\n    outputs: (width: 128, height: 96),\n)\n"
     );
     let ron = write(dir.path(), "blender.ron", &text);
     let scene = groom::open(Some(&ron), &[]).and_then(groom::scene).unwrap();
     let want = vec3s(&obj["positions"]);
-    assert_eq!(scene.guides.count(), obj["curve_count"].as_u64().unwrap() as usize, "curve count ({summary})");
+    assert_eq!(
+        scene.guides.count(),
+        obj["curve_count"].as_u64().unwrap() as usize,
+        "curve count ({summary})"
+    );
     assert_eq!(scene.guides.points.len(), want.len(), "point count");
     let tol = 1e-5 * size(&want);
     for (i, (a, b)) in scene.guides.points.iter().zip(&want).enumerate() {
-        assert!((*a - *b).length() <= tol, "point {i}: comb {a} Blender {b} (tolerance {tol})");
+        assert!(
+            (*a - *b).length() <= tol,
+            "point {i}: comb {a} Blender {b} (tolerance {tol})"
+        );
     }
     let radii = floats(&obj["radii"]);
     for i in 0..scene.guides.count() {
         let r = radii[i * n as usize];
-        assert!((scene.guides.radius[i] - r).abs() <= 1e-6 * r.max(1e-3), "root radius {i}: comb {} Blender {r}", scene.guides.radius[i]);
+        assert!(
+            (scene.guides.radius[i] - r).abs() <= 1e-6 * r.max(1e-3),
+            "root radius {i}: comb {} Blender {r}",
+            scene.guides.radius[i]
+        );
     }
     let report = scene.import.as_ref().unwrap();
     assert_eq!(report.far, 0, "Blender's roots sit on its head mesh: {report:?}");
     let g = ron.to_str().unwrap();
     let (exr, usd) = (dir.path().join("b.exr"), dir.path().join("b.usda"));
-    for args in [vec!["check", g], vec!["render", g, "-o", exr.to_str().unwrap()], vec!["export-usd", g, "-o", usd.to_str().unwrap(), "--scene"]] {
+    for args in [
+        vec!["check", g],
+        vec!["render", g, "-o", exr.to_str().unwrap()],
+        vec!["export-usd", g, "-o", usd.to_str().unwrap(), "--scene"],
+    ] {
         let o = comb(&args);
         assert!(o.status.success(), "{args:?}: {}", stderr(&o));
     }
@@ -116,20 +198,72 @@ fn blender_opens_comb_exr_as_a_multilayer_image_with_every_layer() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("layers.exr");
     // Light-space parts no larger than the image (Blender 5 overruns its buffer on a larger part: comb warns).
-    let o = comb(&["render", "-o", out.to_str().unwrap(), "--width", "96", "--height", "64", "--set", "guides.count=60", "--set", "shadows.map_size=64", "--layers", "beauty,alpha,depth,peel.0,peel.1,opacity.0,shadow,reference,crypto_guide"]);
+    let o = comb(&[
+        "render",
+        "-o",
+        out.to_str().unwrap(),
+        "--width",
+        "96",
+        "--height",
+        "64",
+        "--set",
+        "guides.count=60",
+        "--set",
+        "shadows.map_size=64",
+        "--layers",
+        "beauty,alpha,depth,peel.0,peel.1,opacity.0,shadow,reference,crypto_guide",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!stderr(&o).contains("Blender 5 cannot"), "{}", stderr(&o));
-    let big = comb(&["render", "-o", dir.path().join("big.exr").to_str().unwrap(), "--width", "96", "--height", "64", "--set", "guides.count=20", "--set", "shadows.map_size=128", "--layers", "beauty,opacity.0"]);
-    assert!(big.status.success() && stderr(&big).contains("Blender 5 cannot"), "{}", stderr(&big));
-    let got = run_script(&py, "read_exr_layers.py", &[out.as_os_str(), "peel".as_ref(), "opacity".as_ref(), "crypto_guide".as_ref()]);
+    let big = comb(&[
+        "render",
+        "-o",
+        dir.path().join("big.exr").to_str().unwrap(),
+        "--width",
+        "96",
+        "--height",
+        "64",
+        "--set",
+        "guides.count=20",
+        "--set",
+        "shadows.map_size=128",
+        "--layers",
+        "beauty,opacity.0",
+    ]);
+    assert!(
+        big.status.success() && stderr(&big).contains("Blender 5 cannot"),
+        "{}",
+        stderr(&big)
+    );
+    let got = run_script(
+        &py,
+        "read_exr_layers.py",
+        &[
+            out.as_os_str(),
+            "peel".as_ref(),
+            "opacity".as_ref(),
+            "crypto_guide".as_ref(),
+        ],
+    );
     assert_eq!(got["type"], "MULTILAYER", "{got}");
     // Blender reads `beauty.R` as pass `beauty`, `peel.0.R` as layer `peel`, pass `0` (OpenEXR's layer.pass.channel).
-    let passes = |v: &Value| v.as_array().unwrap_or_else(|| panic!("{got}")).iter().map(|p| p.as_str().unwrap().to_string()).collect::<Vec<_>>();
+    let passes = |v: &Value| {
+        v.as_array()
+            .unwrap_or_else(|| panic!("{got}"))
+            .iter()
+            .map(|p| p.as_str().unwrap().to_string())
+            .collect::<Vec<_>>()
+    };
     let default = passes(&got["default"]);
     for pass in ["beauty", "alpha", "depth", "shadow", "reference"] {
         assert!(default.contains(&pass.to_string()), "{pass} missing from {default:?}");
     }
     assert_eq!(passes(&got["layers"]["peel"]), ["0", "1"]);
     assert_eq!(passes(&got["layers"]["opacity"]), ["0"]);
-    assert!(passes(&got["layers"]["crypto_guide"]).iter().all(|p| p.starts_with("crypto_guide")), "{got}");
+    assert!(
+        passes(&got["layers"]["crypto_guide"])
+            .iter()
+            .all(|p| p.starts_with("crypto_guide")),
+        "{got}"
+    );
 }

@@ -22,7 +22,11 @@ fn check_and_schema_succeed() {
 #[test]
 fn bad_input_exits_2_with_a_located_message_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
-    let bad = write(dir.path(), "bad.ron", "(\n    version: 1,\n    strands: (vertices: 99),\n)\n");
+    let bad = write(
+        dir.path(),
+        "bad.ron",
+        "(\n    version: 1,\n    strands: (vertices: 99),\n)\n",
+    );
     let out = dir.path().join("out.guides");
     let usd = dir.path().join("out.usda");
     for args in [
@@ -33,10 +37,17 @@ fn bad_input_exits_2_with_a_located_message_and_writes_nothing() {
         let o = comb(&args);
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         let e = stderr(&o);
-        assert!(e.contains("bad.ron:3:") && e.contains("strands.vertices = 99") && e.contains("2 ..= 64"), "{e}");
+        assert!(
+            e.contains("bad.ron:3:") && e.contains("strands.vertices = 99") && e.contains("2 ..= 64"),
+            "{e}"
+        );
     }
     assert!(!out.exists() && !usd.exists());
-    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "only bad.ron remains");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "only bad.ron remains"
+    );
 }
 
 #[test]
@@ -74,7 +85,10 @@ fn docs_schema_md_is_current() {
         std::fs::write(&path, &generated).unwrap();
     }
     let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
-    assert!(on_disk == generated, "docs/schema.md is stale: run COMB_REFRESH_DOCS=1 cargo test docs_schema");
+    assert!(
+        on_disk == generated,
+        "docs/schema.md is stale: run COMB_REFRESH_DOCS=1 cargo test docs_schema"
+    );
 }
 
 #[test]
@@ -86,16 +100,30 @@ fn help_texts_describe_every_subcommand() {
     }
     let o = comb(&["bake", "--help"]);
     let help = String::from_utf8_lossy(&o.stdout);
-    assert!(help.contains("--set") && help.contains("--strands") && help.contains("embedded default groom"), "{help}");
+    assert!(
+        help.contains("--set") && help.contains("--strands") && help.contains("embedded default groom"),
+        "{help}"
+    );
 }
 
 #[test]
 fn bake_writes_a_deterministic_file_and_strands() {
     let dir = tempfile::tempdir().unwrap();
-    let (a, b, s) = (dir.path().join("a.guides"), dir.path().join("b.guides"), dir.path().join("s.guides"));
+    let (a, b, s) = (
+        dir.path().join("a.guides"),
+        dir.path().join("b.guides"),
+        dir.path().join("s.guides"),
+    );
     let groom = groom_path("hairball.ron");
     for out in [&a, &b] {
-        let o = comb(&["bake", groom.to_str().unwrap(), "-o", out.to_str().unwrap(), "--strands", s.to_str().unwrap()]);
+        let o = comb(&[
+            "bake",
+            groom.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--strands",
+            s.to_str().unwrap(),
+        ]);
         assert!(o.status.success(), "{}", stderr(&o));
     }
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());

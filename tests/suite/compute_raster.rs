@@ -25,7 +25,11 @@ fn frame(raster: &str, layers: Vec<Layer>) -> Frame {
 }
 
 fn names(f: &Frame) -> Vec<String> {
-    f.passes.iter().map(|p| p.name()).filter(|n| n != "readback" && n != "compile").collect()
+    f.passes
+        .iter()
+        .map(|p| p.name())
+        .filter(|n| n != "readback" && n != "compile")
+        .collect()
 }
 
 /// (RMSE, fraction of values differing by more than `tol`).
@@ -46,19 +50,43 @@ fn compute_peeling_gives_the_hardware_layers() {
         eprintln!("skipped: this adapter has no 64-bit atomics, so only the hardware path exists");
         return;
     }
-    let layers = vec![Layer::Beauty, Layer::Peel(0), Layer::Peel(1), Layer::Peel(2), Layer::Depth, Layer::Shadow, Layer::Opacity(0), Layer::Opacity(3)];
+    let layers = vec![
+        Layer::Beauty,
+        Layer::Peel(0),
+        Layer::Peel(1),
+        Layer::Peel(2),
+        Layer::Depth,
+        Layer::Shadow,
+        Layer::Opacity(0),
+        Layer::Opacity(3),
+    ];
     let hardware = frame("hardware", layers.clone());
     let compute = frame("compute", layers.clone());
-    assert!(names(&compute).iter().any(|n| *n == "peel.select"), "{:?}", names(&compute));
-    assert!(!names(&hardware).iter().any(|n| n.ends_with("expand")), "{:?}", names(&hardware));
-    assert_eq!(hardware.peel_layers, compute.peel_layers, "both peel the same number of layers");
+    assert!(
+        names(&compute).iter().any(|n| *n == "peel.select"),
+        "{:?}",
+        names(&compute)
+    );
+    assert!(
+        !names(&hardware).iter().any(|n| n.ends_with("expand")),
+        "{:?}",
+        names(&hardware)
+    );
+    assert_eq!(
+        hardware.peel_layers, compute.peel_layers,
+        "both peel the same number of layers"
+    );
     for layer in &layers {
         let (a, b) = (hardware.layer(layer).unwrap(), compute.layer(layer).unwrap());
         assert!(b.iter().all(|v| v.is_finite()), "{}: non-finite values", layer.name());
         // Depth is in scene units (a hair pixel against the far plane differs by ~100): only count pixels.
         let tol = if *layer == Layer::Depth { 1e-3 } else { 2e-3 };
         let (rmse, off) = difference(a, b, tol);
-        eprintln!("{}: RMSE {rmse:.2e}, {:.4}% of values differ by more than {tol}", layer.name(), 100.0 * off);
+        eprintln!(
+            "{}: RMSE {rmse:.2e}, {:.4}% of values differ by more than {tol}",
+            layer.name(),
+            100.0 * off
+        );
         // The same coverage rules: only pixels whose centres sit on an edge to within the two paths' rounding of the
         // corner positions may differ, and the opacity maps' sums differ by the hardware's half-float blending.
         assert!(off < 0.005, "{}: {:.3}% of values differ", layer.name(), 100.0 * off);
@@ -74,30 +102,64 @@ fn auto_takes_compute_only_where_it_applies() {
         eprintln!("skipped: this adapter has no 64-bit atomics");
         return;
     }
-    let base = ["outputs.width=48", "outputs.height=32", "guides.count=20", "strands.per_guide=2", "shadows.map_size=64", "transparency.method=depth_peel"];
+    let base = [
+        "outputs.width=48",
+        "outputs.height=32",
+        "guides.count=20",
+        "strands.per_guide=2",
+        "shadows.map_size=64",
+        "transparency.method=depth_peel",
+    ];
     let run = |extra: &[&str]| {
         let (f, _) = render(&[&base[..], extra].concat(), vec![Layer::Beauty]);
         f.passes.iter().map(|p| (p.name(), p.why.clone())).collect::<Vec<_>>()
     };
     let auto = run(&["transparency.layers=3"]);
-    let auto_names: Vec<&str> = auto.iter().map(|(n, _)| n.as_str()).filter(|n| *n != "readback" && *n != "compile").collect();
+    let auto_names: Vec<&str> = auto
+        .iter()
+        .map(|(n, _)| n.as_str())
+        .filter(|n| *n != "readback" && *n != "compile")
+        .collect();
     assert_eq!(
         auto_names,
-        ["shadow.scalp", "shadow.expand", "shadow.z0", "shadow.opacity.0", "shadow.strands", "shade.strands", "scalp", "peel.expand", "peel.select", "peel.resolve"],
+        [
+            "shadow.scalp",
+            "shadow.expand",
+            "shadow.z0",
+            "shadow.opacity.0",
+            "shadow.strands",
+            "shade.strands",
+            "scalp",
+            "peel.expand",
+            "peel.select",
+            "peel.resolve"
+        ],
         "auto on a device with 64-bit atomics"
     );
     // More than 8 layers, or asked for: the hardware passes, and --explain says why.
     // A camera inside the hair: only the hardware passes clip at the near plane (compute would drop segments behind the eye).
-    for (extra, reason) in [("transparency.layers=9", "more than 8 layers"), ("transparency.raster=hardware", "transparency.raster: hardware"), ("camera.distance=0.3", "near plane")] {
+    for (extra, reason) in [
+        ("transparency.layers=9", "more than 8 layers"),
+        ("transparency.raster=hardware", "transparency.raster: hardware"),
+        ("camera.distance=0.3", "near plane"),
+    ] {
         let passes = run(&[extra]);
-        let peel0 = passes.iter().find(|(n, _)| n == "peel.0" || n == "peel.end").unwrap_or_else(|| panic!("{extra}: {passes:?}"));
+        let peel0 = passes
+            .iter()
+            .find(|(n, _)| n == "peel.0" || n == "peel.end")
+            .unwrap_or_else(|| panic!("{extra}: {passes:?}"));
         assert!(peel0.1.contains(reason), "{extra}: {}", peel0.1);
         assert!(!passes.iter().any(|(n, _)| n == "peel.select"), "{extra}: {passes:?}");
     }
     // The 64-layer shadow reference always takes the hardware passes.
     let passes = run(&["shadows.method=reference"]);
     assert!(!passes.iter().any(|(n, _)| n == "shadow.expand"), "{passes:?}");
-    assert!(passes.iter().any(|(n, why)| n == "shadow.z0" && why.contains("reference")), "{passes:?}");
+    assert!(
+        passes
+            .iter()
+            .any(|(n, why)| n == "shadow.z0" && why.contains("reference")),
+        "{passes:?}"
+    );
 }
 
 #[test]
@@ -107,12 +169,29 @@ fn compute_peeling_stops_counting_at_the_first_empty_layer() {
         return;
     }
     // Two strands seen side by side never overlap: asking for 8 layers fills one.
-    let o = ["outputs.width=64", "outputs.height=48", "guides.count=1", "strands.per_guide=1", "strands.spread=0", "strands.noise_amplitude=0", "strands.radius=0.02", "shadows.enabled=false", "scalp.visible=false", "transparency.layers=8"];
+    let o = [
+        "outputs.width=64",
+        "outputs.height=48",
+        "guides.count=1",
+        "strands.per_guide=1",
+        "strands.spread=0",
+        "strands.noise_amplitude=0",
+        "strands.radius=0.02",
+        "shadows.enabled=false",
+        "scalp.visible=false",
+        "transparency.layers=8",
+    ];
     let (f, _) = render(&o, vec![Layer::Beauty, Layer::Peel(0), Layer::Peel(7)]);
     assert!(f.passes.iter().any(|p| p.name() == "peel.select"), "{:?}", f.passes);
     assert_eq!(f.peel_layers, 1);
-    assert!(f.layer(&Layer::Peel(0)).unwrap().iter().any(|v| *v > 0.0), "the one layer holds the strand");
-    assert!(f.layer(&Layer::Peel(7)).unwrap().iter().all(|v| *v == 0.0), "an empty layer is transparent");
+    assert!(
+        f.layer(&Layer::Peel(0)).unwrap().iter().any(|v| *v > 0.0),
+        "the one layer holds the strand"
+    );
+    assert!(
+        f.layer(&Layer::Peel(7)).unwrap().iter().all(|v| *v == 0.0),
+        "an empty layer is transparent"
+    );
 }
 
 #[test]
@@ -123,16 +202,34 @@ fn images_with_more_tiles_than_one_dispatch_resolve_every_tile() {
     }
     // 2,100 x 2,100 px is 263 x 263 = 69,169 tiles of 8 x 8: more than one indirect dispatch dimension holds, so resolve
     // runs over every tile instead of the listed ones; the layers must not change.
-    let o = ["outputs.width=2100", "outputs.height=2100", "guides.count=20", "strands.per_guide=2", "strands.radius=0.01", "shadows.enabled=false", "transparency.method=depth_peel", "transparency.layers=2"];
+    let o = [
+        "outputs.width=2100",
+        "outputs.height=2100",
+        "guides.count=20",
+        "strands.per_guide=2",
+        "strands.radius=0.01",
+        "shadows.enabled=false",
+        "transparency.method=depth_peel",
+        "transparency.layers=2",
+    ];
     let run = |raster: &str| {
         let r = format!("transparency.raster={raster}");
         render(&[&o[..], &[r.as_str()]].concat(), vec![Layer::Beauty, Layer::Depth]).0
     };
     let (hardware, compute) = (run("hardware"), run("compute"));
-    assert!(names(&compute).iter().any(|n| n == "peel.resolve"), "{:?}", names(&compute));
+    assert!(
+        names(&compute).iter().any(|n| n == "peel.resolve"),
+        "{:?}",
+        names(&compute)
+    );
     for layer in [Layer::Beauty, Layer::Depth] {
         let (rmse, off) = difference(hardware.layer(&layer).unwrap(), compute.layer(&layer).unwrap(), 2e-3);
-        assert!(off < 0.001, "{}: {:.4}% differ (RMSE {rmse})", layer.name(), 100.0 * off);
+        assert!(
+            off < 0.001,
+            "{}: {:.4}% differ (RMSE {rmse})",
+            layer.name(),
+            100.0 * off
+        );
     }
 }
 
@@ -144,16 +241,47 @@ fn a_frame_on_buffers_another_scene_used_gives_the_same_layers() {
         eprintln!("skipped: this adapter has no 64-bit atomics, so only the hardware path exists");
         return;
     }
-    let layers = vec![Layer::Beauty, Layer::Peel(0), Layer::Peel(1), Layer::Peel(2), Layer::Depth, Layer::Opacity(0), Layer::Opacity(3)];
+    let layers = vec![
+        Layer::Beauty,
+        Layer::Peel(0),
+        Layer::Peel(1),
+        Layer::Peel(2),
+        Layer::Depth,
+        Layer::Opacity(0),
+        Layer::Opacity(3),
+    ];
     let first = frame("compute", layers.clone());
     // The same sizes (image, layers, strands, vertices, map), denser and more opaque hair elsewhere in the frame.
-    let other = [&SCENE[..], &["transparency.raster=compute", "shadows.raster=compute", "strands.radius=0.02", "strands.opacity=0.9", "camera.yaw=70"]].concat();
+    let other = [
+        &SCENE[..],
+        &[
+            "transparency.raster=compute",
+            "shadows.raster=compute",
+            "strands.radius=0.02",
+            "strands.opacity=0.9",
+            "camera.yaw=70",
+        ],
+    ]
+    .concat();
     let (busy, _) = render(&other, layers.clone());
     let again = frame("compute", layers.clone());
     for layer in &layers {
-        let (a, b, c) = (first.layer(layer).unwrap(), again.layer(layer).unwrap(), busy.layer(layer).unwrap());
-        assert!(a != c, "{}: the other scene must fill these buffers differently", layer.name());
-        assert!(a == b, "{}: a frame after another scene's differs from the first ({} values)", layer.name(), a.iter().zip(b).filter(|(x, y)| x != y).count());
+        let (a, b, c) = (
+            first.layer(layer).unwrap(),
+            again.layer(layer).unwrap(),
+            busy.layer(layer).unwrap(),
+        );
+        assert!(
+            a != c,
+            "{}: the other scene must fill these buffers differently",
+            layer.name()
+        );
+        assert!(
+            a == b,
+            "{}: a frame after another scene's differs from the first ({} values)",
+            layer.name(),
+            a.iter().zip(b).filter(|(x, y)| x != y).count()
+        );
     }
 }
 
@@ -161,18 +289,53 @@ fn a_frame_on_buffers_another_scene_used_gives_the_same_layers() {
 /// scalp, peel layers, hair depth and light maps were another scene's must give the layers of a first frame exactly.
 #[test]
 fn a_frame_on_textures_another_scene_used_gives_the_same_layers() {
-    let common = [Layer::Beauty, Layer::Depth, Layer::Shadow, Layer::Opacity(0), Layer::Opacity(3)];
-    for (method, peels) in [("transparency.method=depth_peel", &[Layer::Peel(0), Layer::Peel(2)][..]), ("transparency.method=weighted_blended", &[])] {
+    let common = [
+        Layer::Beauty,
+        Layer::Depth,
+        Layer::Shadow,
+        Layer::Opacity(0),
+        Layer::Opacity(3),
+    ];
+    for (method, peels) in [
+        ("transparency.method=depth_peel", &[Layer::Peel(0), Layer::Peel(2)][..]),
+        ("transparency.method=weighted_blended", &[]),
+    ] {
         let layers: Vec<Layer> = common.iter().chain(peels).cloned().collect();
-        let scene = [&SCENE[..], &[method, "transparency.raster=hardware", "shadows.raster=hardware"]].concat();
+        let scene = [
+            &SCENE[..],
+            &[method, "transparency.raster=hardware", "shadows.raster=hardware"],
+        ]
+        .concat();
         let first = render(&scene, layers.clone()).0;
-        let other = [&scene[..], &["strands.radius=0.02", "strands.opacity=0.9", "camera.yaw=70", "light.position=(5,5,0)"]].concat();
+        let other = [
+            &scene[..],
+            &[
+                "strands.radius=0.02",
+                "strands.opacity=0.9",
+                "camera.yaw=70",
+                "light.position=(5,5,0)",
+            ],
+        ]
+        .concat();
         let busy = render(&other, layers.clone()).0;
         let again = render(&scene, layers.clone()).0;
         for layer in &layers {
-            let (a, b, c) = (first.layer(layer).unwrap(), again.layer(layer).unwrap(), busy.layer(layer).unwrap());
-            assert!(a != c, "{method} {}: the other scene must fill these textures differently", layer.name());
-            assert!(a == b, "{method} {}: a frame after another scene's differs from the first ({} values)", layer.name(), a.iter().zip(b).filter(|(x, y)| x != y).count());
+            let (a, b, c) = (
+                first.layer(layer).unwrap(),
+                again.layer(layer).unwrap(),
+                busy.layer(layer).unwrap(),
+            );
+            assert!(
+                a != c,
+                "{method} {}: the other scene must fill these textures differently",
+                layer.name()
+            );
+            assert!(
+                a == b,
+                "{method} {}: a frame after another scene's differs from the first ({} values)",
+                layer.name(),
+                a.iter().zip(b).filter(|(x, y)| x != y).count()
+            );
         }
     }
 }

@@ -6,10 +6,22 @@ use comb::groom::{self, load, schema};
 use comb::render::{Layer, Request};
 
 /// Tiny and cheap: the point is the numbers, not the picture.
-const BASE: [&str; 7] = ["outputs.width=32", "outputs.height=24", "guides.count=12", "strands.per_guide=3", "shadows.map_size=32", "transparency.layers=2", "strands.vertices=6"];
+const BASE: [&str; 7] = [
+    "outputs.width=32",
+    "outputs.height=24",
+    "guides.count=12",
+    "strands.per_guide=3",
+    "shadows.map_size=32",
+    "transparency.layers=2",
+    "strands.vertices=6",
+];
 
 fn render_finite(extra: &[String], with_reference: bool) -> Result<(), String> {
-    let o: Vec<String> = BASE.iter().map(|s| s.to_string()).chain(extra.iter().cloned()).collect();
+    let o: Vec<String> = BASE
+        .iter()
+        .map(|s| s.to_string())
+        .chain(extra.iter().cloned())
+        .collect();
     let loaded = load::load_default(&o).map_err(|e| format!("rejected: {e}"))?;
     let scene = groom::bake(loaded).map_err(|e| format!("bake: {e}"))?;
     scene_finite(&scene, with_reference)
@@ -28,9 +40,23 @@ fn scene_finite(scene: &groom::Scene, with_reference: bool) -> Result<(), String
     if with_reference {
         layers.push(Layer::Reference);
     }
-    let f = r.render(&g, &prepared, &Request { width: g.outputs.width, height: g.outputs.height, layers, floor: false }).map_err(|e| e.to_string())?;
+    let f = r
+        .render(
+            &g,
+            &prepared,
+            &Request {
+                width: g.outputs.width,
+                height: g.outputs.height,
+                layers,
+                floor: false,
+            },
+        )
+        .map_err(|e| e.to_string())?;
     let (verts, _) = r.read_strands(&prepared).map_err(|e| e.to_string())?;
-    if verts.iter().any(|v| !v.position.iter().chain(&v.tangent).all(|x| x.is_finite())) {
+    if verts
+        .iter()
+        .any(|v| !v.position.iter().chain(&v.tangent).all(|x| x.is_finite()))
+    {
         return Err("non-finite strand vertex".into());
     }
     for (layer, pixels) in &f.layers {
@@ -47,9 +73,18 @@ fn scene_finite(scene: &groom::Scene, with_reference: bool) -> Result<(), String
     std::fs::write(&path, &bytes).map_err(|e| e.to_string())?;
     let (w, h, back) = comb::export::exr::read_parts(&path).map_err(|e| format!("EXR does not read back: {e}"))?;
     if (w, h) != (g.outputs.width, g.outputs.height) || back.len() != parts.len() {
-        return Err(format!("EXR read back as {w}x{h} with {} parts, wrote {}x{} with {}", back.len(), g.outputs.width, g.outputs.height, parts.len()));
+        return Err(format!(
+            "EXR read back as {w}x{h} with {} parts, wrote {}x{} with {}",
+            back.len(),
+            g.outputs.width,
+            g.outputs.height,
+            parts.len()
+        ));
     }
-    if let Some(p) = back.iter().find(|p| p.channels.iter().any(|(_, v)| v.iter().any(|x| !x.is_finite()))) {
+    if let Some(p) = back
+        .iter()
+        .find(|p| p.channels.iter().any(|(_, v)| v.iter().any(|x| !x.is_finite())))
+    {
         return Err(format!("EXR part {} reads back non-finite", p.name));
     }
     Ok(())
@@ -60,13 +95,19 @@ fn every_numeric_field_at_both_ends_of_its_range_renders_finite() {
     let mut failures = Vec::new();
     let mut count = 0;
     for f in schema::fields() {
-        let (Some((lo, hi)), Some(get)) = (f.range, f.get) else { continue };
+        let (Some((lo, hi)), Some(get)) = (f.range, f.get) else {
+            continue;
+        };
         if f.path == "guides.seed" {
             continue; // any seed is a valid seed; covered by placement property tests
         }
         let n = get(&schema::Groom::default()).len();
         for end in [lo, hi] {
-            let v = if n == 1 { format!("{end}") } else { format!("({})", vec![format!("{end}"); n].join(",")) };
+            let v = if n == 1 {
+                format!("{end}")
+            } else {
+                format!("({})", vec![format!("{end}"); n].join(","))
+            };
             let mut o = vec![format!("{}={v}", f.path)];
             if f.path.starts_with("camera.near") {
                 o.push(format!("camera.far={}", (end * 10.0).max(1e-3)));
@@ -88,7 +129,12 @@ fn every_numeric_field_at_both_ends_of_its_range_renders_finite() {
         }
     }
     assert!(count > 80, "only {count} cases");
-    assert!(failures.is_empty(), "{} of {count} extremes failed:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} of {count} extremes failed:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }
 
 #[test]
@@ -101,13 +147,30 @@ fn hostile_combinations_render_finite() {
         &["strands.per_guide=0"],
         &["strands.per_guide=64"],
         &["shading.alpha_r=5", "shading.beta_r=0", "shading.model=seed_marschner"],
-        &["shading.alpha_r=10", "shading.beta_r=30", "shading.model=seed_marschner"],
+        &[
+            "shading.alpha_r=10",
+            "shading.beta_r=30",
+            "shading.model=seed_marschner",
+        ],
         &["shading.alpha_r=5", "shading.beta_r=30", "shading.model=seed_marschner"],
         &["shading.alpha_r=10", "shading.beta_r=0", "shading.model=seed_marschner"],
-        &["strands.radius=0", "strands.opacity=1", "transparency.method=weighted_blended"],
-        &["strands.vertices=2", "strands.per_guide=64", "strands.noise_amplitude=1"],
+        &[
+            "strands.radius=0",
+            "strands.opacity=1",
+            "transparency.method=weighted_blended",
+        ],
+        &[
+            "strands.vertices=2",
+            "strands.per_guide=64",
+            "strands.noise_amplitude=1",
+        ],
         &["strands.vertices=64", "strands.per_guide=0"],
-        &["strands.noise_amplitude=1", "strands.max_length=2", "strands.noise_frequency=32", "strands.vertices=64"],
+        &[
+            "strands.noise_amplitude=1",
+            "strands.max_length=2",
+            "strands.noise_frequency=32",
+            "strands.vertices=64",
+        ],
         // The camera's near plane slicing through the hair, and at the target itself.
         &["camera.near=3.2"],
         &["camera.near=4.2", "camera.far=4.3"],
@@ -115,12 +178,38 @@ fn hostile_combinations_render_finite() {
         &["camera.distance=0.0001", "camera.near=0.000001"],
         &["camera.distance=1000000", "camera.far=10000000"],
         // The light along the strands (straight up through the pole) and the view along them.
-        &["light.position=(0,10000,0)", "strands.noise_amplitude=0", "shading.model=kajiya_kay"],
-        &["light.position=(0,10000,0)", "strands.noise_amplitude=0", "shading.model=seed_marschner"],
-        &["light.position=(0,10000,0)", "strands.noise_amplitude=0", "shading.model=physical", "shading.rate=vertex"],
-        &["camera.pitch=89.9", "strands.noise_amplitude=0", "shading.model=physical"],
-        &["camera.pitch=89.9", "strands.noise_amplitude=0", "shading.model=seed_marschner", "light.position=(0,10000,0)"],
-        &["camera.pitch=-89.9", "strands.noise_amplitude=0", "shading.model=kajiya_kay"],
+        &[
+            "light.position=(0,10000,0)",
+            "strands.noise_amplitude=0",
+            "shading.model=kajiya_kay",
+        ],
+        &[
+            "light.position=(0,10000,0)",
+            "strands.noise_amplitude=0",
+            "shading.model=seed_marschner",
+        ],
+        &[
+            "light.position=(0,10000,0)",
+            "strands.noise_amplitude=0",
+            "shading.model=physical",
+            "shading.rate=vertex",
+        ],
+        &[
+            "camera.pitch=89.9",
+            "strands.noise_amplitude=0",
+            "shading.model=physical",
+        ],
+        &[
+            "camera.pitch=89.9",
+            "strands.noise_amplitude=0",
+            "shading.model=seed_marschner",
+            "light.position=(0,10000,0)",
+        ],
+        &[
+            "camera.pitch=-89.9",
+            "strands.noise_amplitude=0",
+            "shading.model=kajiya_kay",
+        ],
         &["light.position=(0,0,0)"],
         &["transparency.method=weighted_blended", "strands.opacity=1"],
         &["transparency.method=alpha_blend", "strands.opacity=0"],
@@ -149,7 +238,11 @@ fn beyond(spec: &schema::FieldSpec, lo: f64, hi: f64) -> Vec<String> {
         .into_iter()
         .map(|v| {
             let v = if spec.integer { format!("{v}") } else { format!("{v:e}") };
-            if n == 1 { v } else { format!("({})", vec![v; n].join(",")) }
+            if n == 1 {
+                v
+            } else {
+                format!("({})", vec![v; n].join(","))
+            }
         })
         .collect()
 }
@@ -158,13 +251,22 @@ fn beyond(spec: &schema::FieldSpec, lo: f64, hi: f64) -> Vec<String> {
 fn every_numeric_field_just_beyond_its_range_exits_2() {
     let mut count = 0;
     for f in schema::fields() {
-        let (Some((lo, hi)), Some(_)) = (f.range, f.get) else { continue };
+        let (Some((lo, hi)), Some(_)) = (f.range, f.get) else {
+            continue;
+        };
         for v in beyond(f, lo, hi) {
             let arg = format!("{}={v}", f.path);
-            assert!(load::load_default(std::slice::from_ref(&arg)).is_err(), "{arg} accepted");
+            assert!(
+                load::load_default(std::slice::from_ref(&arg)).is_err(),
+                "{arg} accepted"
+            );
             let o = comb(&["check", "--set", &arg]);
             assert_eq!(o.status.code(), Some(2), "{arg}: {}", stderr(&o));
-            assert!(stderr(&o).contains(f.path), "{arg}: the error names the field: {}", stderr(&o));
+            assert!(
+                stderr(&o).contains(f.path),
+                "{arg}: the error names the field: {}",
+                stderr(&o)
+            );
             count += 1;
         }
     }
@@ -173,7 +275,13 @@ fn every_numeric_field_just_beyond_its_range_exits_2() {
 
 /// Scale a baked scene's geometry, camera and light by `s` (after validation: the point is the numbers).
 pub fn scaled(mut scene: groom::Scene, s: f32) -> groom::Scene {
-    for p in scene.guides.points.iter_mut().chain(scene.guides.roots.iter_mut()).chain(scene.mesh.positions.iter_mut()) {
+    for p in scene
+        .guides
+        .points
+        .iter_mut()
+        .chain(scene.guides.roots.iter_mut())
+        .chain(scene.mesh.positions.iter_mut())
+    {
         *p *= s;
     }
     scene.guides.lengths.iter_mut().for_each(|l| *l *= s);
@@ -198,7 +306,11 @@ fn base_scene(extra: &[&str]) -> groom::Scene {
 fn the_scene_scaled_by_1e_minus_3_and_1e3_renders_finite() {
     let mut failures = Vec::new();
     for s in [1e-3f32, 1e3] {
-        for extra in [&["transparency.method=depth_peel"][..], &["transparency.method=reference", "shading.model=physical"], &["transparency.method=weighted_blended", "shading.model=kajiya_kay"]] {
+        for extra in [
+            &["transparency.method=depth_peel"][..],
+            &["transparency.method=reference", "shading.model=physical"],
+            &["transparency.method=weighted_blended", "shading.model=kajiya_kay"],
+        ] {
             if let Err(e) = scene_finite(&scaled(base_scene(extra), s), true) {
                 failures.push(format!("scale {s} {extra:?}: {e}"));
             }
@@ -210,11 +322,17 @@ fn the_scene_scaled_by_1e_minus_3_and_1e3_renders_finite() {
 #[test]
 fn zero_length_guides_render_finite() {
     let mut failures = Vec::new();
-    for extra in [&["shading.model=seed_marschner"][..], &["shading.model=physical", "transparency.method=reference"], &["shading.model=kajiya_kay", "shading.rate=vertex"]] {
+    for extra in [
+        &["shading.model=seed_marschner"][..],
+        &["shading.model=physical", "transparency.method=reference"],
+        &["shading.model=kajiya_kay", "shading.rate=vertex"],
+    ] {
         let mut scene = base_scene(extra);
         let n = scene.guides.control_points as usize;
         for (i, root) in scene.guides.roots.clone().into_iter().enumerate() {
-            scene.guides.points[i * n..(i + 1) * n].iter_mut().for_each(|p| *p = root);
+            scene.guides.points[i * n..(i + 1) * n]
+                .iter_mut()
+                .for_each(|p| *p = root);
         }
         scene.guides.lengths.iter_mut().for_each(|l| *l = 0.0);
         if let Err(e) = scene_finite(&scene, true) {
@@ -224,7 +342,9 @@ fn zero_length_guides_render_finite() {
         let mut mixed = base_scene(extra);
         for i in (0..mixed.guides.count()).step_by(2) {
             let root = mixed.guides.roots[i];
-            mixed.guides.points[i * n..(i + 1) * n].iter_mut().for_each(|p| *p = root);
+            mixed.guides.points[i * n..(i + 1) * n]
+                .iter_mut()
+                .for_each(|p| *p = root);
         }
         if let Err(e) = scene_finite(&mixed, false) {
             failures.push(format!("mixed {extra:?}: {e}"));

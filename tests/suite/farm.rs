@@ -25,10 +25,17 @@ fn frame_file(dir: &Path, prefix: &str, f: u32, ext: &str) -> PathBuf {
 
 #[test]
 fn frame_ranges_parse_and_bad_ranges_say_why() {
-    assert_eq!(Frames::parse("1-120x5").unwrap().0, (1..=120).step_by(5).collect::<Vec<u32>>());
+    assert_eq!(
+        Frames::parse("1-120x5").unwrap().0,
+        (1..=120).step_by(5).collect::<Vec<u32>>()
+    );
     assert_eq!(Frames::parse("1-120").unwrap().0.len(), 120);
     assert_eq!(Frames::parse("7").unwrap().0, vec![7]);
-    assert_eq!(Frames::parse("8,1-3, 2 ,10-14x2").unwrap().0, vec![8, 1, 2, 3, 10, 12, 14], "order kept, each frame once");
+    assert_eq!(
+        Frames::parse("8,1-3, 2 ,10-14x2").unwrap().0,
+        vec![8, 1, 2, 3, 10, 12, 14],
+        "order kept, each frame once"
+    );
     assert_eq!(Frames::to_arg(&[1, 2, 3, 5, 7, 8]), "1-3,5,7-8");
     for (bad, why) in [
         ("120-1", "is after the last"),
@@ -48,7 +55,11 @@ fn frame_ranges_parse_and_bad_ranges_say_why() {
     let out = dir.path().join("t.####.exr");
     let o = comb(&["render", "--frames", "120-1", "-o", s(&out)]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("`120-1`: the first frame 120 is after the last 1"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("`120-1`: the first frame 120 is after the last 1"),
+        "{}",
+        stderr(&o)
+    );
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "nothing written");
 }
 
@@ -60,15 +71,24 @@ fn padding_patterns() {
     assert_eq!(p("out/t.%d.exr").path(7), PathBuf::from("out/t.7.exr"));
     assert_eq!(p("t.#.exr").path(12), PathBuf::from("t.12.exr"), "padding is a minimum");
     assert_eq!(p("t.##.exr").path(123456), PathBuf::from("t.123456.exr"));
-    assert_eq!(p("/a/b/frame_######.png").path(42), PathBuf::from("/a/b/frame_000042.png"));
+    assert_eq!(
+        p("/a/b/frame_######.png").path(42),
+        PathBuf::from("/a/b/frame_000042.png")
+    );
     assert_eq!(p("out/t.####.png").printf(), PathBuf::from("out/t.%04d.png"));
     assert!(!p("still.exr").has_placeholder());
     assert_eq!(p("still.exr").path(9), PathBuf::from("still.exr"));
     for bad in ["t.##.%04d.exr", "t.##.##.exr", "t.%x.exr", "t.%04.exr"] {
         assert!(Pattern::parse(Path::new(bad)).is_err(), "{bad}");
     }
-    assert!(p("still.exr").check_for(Path::new("still.exr"), &[1, 2]).unwrap_err().contains("need a frame placeholder"));
-    assert!(p("still.exr").check_for(Path::new("still.exr"), &[1]).is_ok(), "one frame may go to a plain name");
+    assert!(p("still.exr")
+        .check_for(Path::new("still.exr"), &[1, 2])
+        .unwrap_err()
+        .contains("need a frame placeholder"));
+    assert!(
+        p("still.exr").check_for(Path::new("still.exr"), &[1]).is_ok(),
+        "one frame may go to a plain name"
+    );
     // Through the binary: several frames to one name is exit 2 before anything renders.
     let dir = tempfile::tempdir().unwrap();
     let o = comb(&["render", "--frames", "1-2", "-o", s(&dir.path().join("still.exr"))]);
@@ -80,7 +100,12 @@ fn padding_patterns() {
 }
 
 fn key(path: &str, frame: u32, value: KeyValue, interp: Interp) -> Key {
-    Key { path: path.into(), frame, value, interp }
+    Key {
+        path: path.into(),
+        frame,
+        value,
+        interp,
+    }
 }
 
 #[test]
@@ -93,7 +118,11 @@ fn keyframes_interpolate_linear_and_smooth_and_hold_outside() {
     assert_eq!(sample(&keys, 10.0), Some(vec![1.0]));
     assert_eq!(sample(&keys, 15.0), Some(vec![2.0]), "linear from a");
     assert_eq!(sample(&keys, 20.0), Some(vec![3.0]));
-    assert_eq!(sample(&keys, 22.5), Some(vec![3.0 + 2.0 * smoothstep(0.25)]), "smooth from b");
+    assert_eq!(
+        sample(&keys, 22.5),
+        Some(vec![3.0 + 2.0 * smoothstep(0.25)]),
+        "smooth from b"
+    );
     assert!((smoothstep(0.25) - 0.15625).abs() < 1e-12 && smoothstep(0.0) == 0.0 && smoothstep(1.0) == 1.0);
     assert_eq!(sample(&keys, 25.0), Some(vec![4.0]), "smoothstep is symmetric");
     assert_eq!(sample(&keys, 99.0), Some(vec![5.0]), "holds after the last key");
@@ -101,8 +130,18 @@ fn keyframes_interpolate_linear_and_smooth_and_hold_outside() {
     // Vector fields, through the groom.
     let mut g = Groom::default();
     g.animation.keys = vec![
-        key("light.position", 1, KeyValue::Vector(vec![0.0, 2.0, 0.0]), Interp::Linear),
-        key("light.position", 5, KeyValue::Vector(vec![4.0, 2.0, -8.0]), Interp::Linear),
+        key(
+            "light.position",
+            1,
+            KeyValue::Vector(vec![0.0, 2.0, 0.0]),
+            Interp::Linear,
+        ),
+        key(
+            "light.position",
+            5,
+            KeyValue::Vector(vec![4.0, 2.0, -8.0]),
+            Interp::Linear,
+        ),
         key("strands.per_guide", 1, KeyValue::Scalar(2.0), Interp::Linear),
         key("strands.per_guide", 3, KeyValue::Scalar(5.0), Interp::Linear),
     ];
@@ -123,7 +162,10 @@ fn keyframes_interpolate_linear_and_smooth_and_hold_outside() {
     let r = |q: [f32; 3]| (q[0] * q[0] + q[2] * q[2]).sqrt();
     assert!((r(p) - r(p0)).abs() < 1e-4, "at its distance from the axis");
     // A quarter turn in the camera's sense: (x, z) -> (z, -x).
-    assert!((p[0] - p0[2]).abs() < 1e-4 && (p[2] + p0[0]).abs() < 1e-4, "{p:?} from {p0:?}");
+    assert!(
+        (p[0] - p0[2]).abs() < 1e-4 && (p[2] + p0[0]).abs() < 1e-4,
+        "{p:?} from {p0:?}"
+    );
     assert_eq!(at_frame(&t, 5), at_frame(&t, 5), "a pure function of the frame");
 }
 
@@ -142,31 +184,63 @@ fn animation_errors_name_file_line_column_field_value_and_range() {
     for (i, (keys, (field, nth), message)) in cases.iter().enumerate() {
         let text = format!("(\n    version: 1,\n    animation: (keys: [\n        {keys},\n    ]),\n)\n");
         let at = text.match_indices(field).nth(*nth).unwrap().0;
-        let (line, col) = (text[..at].matches('\n').count() + 1, at - text[..at].rfind('\n').unwrap());
+        let (line, col) = (
+            text[..at].matches('\n').count() + 1,
+            at - text[..at].rfind('\n').unwrap(),
+        );
         let file = write(dir.path(), &format!("bad{i}.ron"), &text);
         let e = load::load_file(&file, &[]).unwrap_err().to_string();
-        assert!(e.contains(&format!("bad{i}.ron:{line}:{col}: ")) && e.contains(message), "case {i}: {e}\n{text}");
+        assert!(
+            e.contains(&format!("bad{i}.ron:{line}:{col}: ")) && e.contains(message),
+            "case {i}: {e}\n{text}"
+        );
         let o = comb(&["check", s(&file)]);
         assert_eq!(o.status.code(), Some(2), "case {i}");
         assert!(stderr(&o).contains(message), "{}", stderr(&o));
     }
     // A syntax error inside a key is located by RON.
-    let file = write(dir.path(), "syntax.ron", "(\n    version: 1,\n    animation: (keys: [(path: \"light.intensity\", frame: 1, valu: 1)]),\n)\n");
+    let file = write(
+        dir.path(),
+        "syntax.ron",
+        "(\n    version: 1,\n    animation: (keys: [(path: \"light.intensity\", frame: 1, valu: 1)]),\n)\n",
+    );
     let e = load::load_file(&file, &[]).unwrap_err().to_string();
     assert!(e.contains("syntax.ron:3:") && e.contains("valu"), "{e}");
     // The same rules for --set, naming the override.
-    let o = comb(&["check", "--set", "animation.keys=[(path: \"camera.fov\", frame: 1, value: 500)]"]);
+    let o = comb(&[
+        "check",
+        "--set",
+        "animation.keys=[(path: \"camera.fov\", frame: 1, value: 500)]",
+    ]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("--set animation.keys=") && stderr(&o).contains("= 500 is out of range: allowed 1 ..= 170"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--set animation.keys=") && stderr(&o).contains("= 500 is out of range: allowed 1 ..= 170"),
+        "{}",
+        stderr(&o)
+    );
     let o = comb(&["check", "--set", "animation.turntable_degrees=5000"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("animation.turntable_degrees = 5000 is out of range: allowed -3600 ..= 3600"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("animation.turntable_degrees = 5000 is out of range: allowed -3600 ..= 3600"),
+        "{}",
+        stderr(&o)
+    );
     // An orbit that carries the light past its range is an error naming the frame, before anything renders.
-    let far = write(dir.path(), "far.ron", &groom_text("    light: (position: (9000, 0, 9000)),\n    animation: (light_orbit_degrees: 90, period_frames: 2),"));
+    let far = write(
+        dir.path(),
+        "far.ron",
+        &groom_text(
+            "    light: (position: (9000, 0, 9000)),\n    animation: (light_orbit_degrees: 90, period_frames: 2),",
+        ),
+    );
     let out = dir.path().join("far.####.exr");
     let o = comb(&["render", s(&far), "--frames", "1-2", "-o", s(&out)]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("at frame 2") && stderr(&o).contains("light.position"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("at frame 2") && stderr(&o).contains("light.position"),
+        "{}",
+        stderr(&o)
+    );
     assert!(!frame_file(dir.path(), "far", 1, "exr").exists(), "no frame written");
 }
 
@@ -182,7 +256,11 @@ fn animated_grooms_round_trip_through_ron_and_baked_files() {
     let o = comb(&["bake", s(&groom), "-o", s(&baked)]);
     assert!(o.status.success(), "{}", stderr(&o));
     let input = comb::groom::open(Some(&baked), &[]).unwrap();
-    assert_eq!(input.groom().groom.animation, loaded.groom.animation, "the baked file carries the animation");
+    assert_eq!(
+        input.groom().groom.animation,
+        loaded.groom.animation,
+        "the baked file carries the animation"
+    );
     assert!(matches!(input, comb::groom::Input::Baked(..)));
     let _ = Origin::Embedded;
 }
@@ -198,11 +276,38 @@ fn frames_are_identical_in_one_process_in_reverse_alone_and_from_the_baked_file(
     let dir = tempfile::tempdir().unwrap();
     let groom = turntable(dir.path());
     let d = dir.path();
-    render(&["render", s(&groom), "--frames", "1-6", "-o", s(&d.join("a.####.exr")), "--png", s(&d.join("a.####.png"))]);
-    let o = render(&["render", s(&groom), "--frames", "6,5,4,3,2,1", "-o", s(&d.join("b.%04d.exr"))]);
-    assert!(stderr(&o).contains("baked 1x") && stderr(&o).contains("interpolated 1x"), "bake and interpolation once for a turntable: {}", stderr(&o));
+    render(&[
+        "render",
+        s(&groom),
+        "--frames",
+        "1-6",
+        "-o",
+        s(&d.join("a.####.exr")),
+        "--png",
+        s(&d.join("a.####.png")),
+    ]);
+    let o = render(&[
+        "render",
+        s(&groom),
+        "--frames",
+        "6,5,4,3,2,1",
+        "-o",
+        s(&d.join("b.%04d.exr")),
+    ]);
+    assert!(
+        stderr(&o).contains("baked 1x") && stderr(&o).contains("interpolated 1x"),
+        "bake and interpolation once for a turntable: {}",
+        stderr(&o)
+    );
     for f in [2, 5] {
-        render(&["render", s(&groom), "--frames", &f.to_string(), "-o", s(&d.join("c.####.exr"))]);
+        render(&[
+            "render",
+            s(&groom),
+            "--frames",
+            &f.to_string(),
+            "-o",
+            s(&d.join("c.####.exr")),
+        ]);
     }
     let baked = d.join("t.guides");
     render(&["bake", s(&groom), "-o", s(&baked)]);
@@ -231,7 +336,10 @@ fn ranges_resume_skip_complete_frames_and_force_re_renders() {
     let groom = turntable(d);
     let (exr, png) = (d.join("t.####.exr"), d.join("t.####.png"));
     let args = |extra: &[&str]| -> Vec<String> {
-        let mut a: Vec<String> = ["render", s(&groom), "--frames", "1-4", "-o", s(&exr), "--png", s(&png)].iter().map(|x| x.to_string()).collect();
+        let mut a: Vec<String> = ["render", s(&groom), "--frames", "1-4", "-o", s(&exr), "--png", s(&png)]
+            .iter()
+            .map(|x| x.to_string())
+            .collect();
         a.extend(extra.iter().map(|x| x.to_string()));
         a
     };
@@ -241,10 +349,18 @@ fn ranges_resume_skip_complete_frames_and_force_re_renders() {
     };
     let e = run(&[]);
     assert!(e.contains("4 of 4 frames rendered"), "{e}");
-    let modified = |f: u32| std::fs::metadata(frame_file(d, "t", f, "exr")).unwrap().modified().unwrap();
+    let modified = |f: u32| {
+        std::fs::metadata(frame_file(d, "t", f, "exr"))
+            .unwrap()
+            .modified()
+            .unwrap()
+    };
     let before: Vec<_> = (1..=4).map(modified).collect();
     let e = run(&[]);
-    assert!(e.contains("0 of 4 frames rendered, 4 complete and skipped") && e.contains("baked 0x"), "nothing to do, not even a bake: {e}");
+    assert!(
+        e.contains("0 of 4 frames rendered, 4 complete and skipped") && e.contains("baked 0x"),
+        "nothing to do, not even a bake: {e}"
+    );
     assert_eq!(before, (1..=4).map(modified).collect::<Vec<_>>(), "untouched");
     // A truncated EXR, a missing PNG, and an EXR of another groom are not complete.
     let f2 = frame_file(d, "t", 2, "exr");
@@ -257,14 +373,33 @@ fn ranges_resume_skip_complete_frames_and_force_re_renders() {
     let loaded = load::load_file(&groom, &[]).unwrap();
     let key = |f: u32| comb::farm::sequence::frame_key(&comb::farm::sequence::frame_groom(&loaded, f).unwrap(), f);
     assert!(matches!(frame_state(&f2, None, &key(2)), State::Incomplete(ref why) if why.contains("does not decode")));
-    assert!(matches!(frame_state(&frame_file(d, "t", 4, "exr"), None, &key(4)), State::Incomplete(ref why) if why.contains("no `comb.frame` marker")));
-    assert!(matches!(frame_state(&frame_file(d, "t", 1, "exr"), None, &key(2)), State::Incomplete(ref why) if why.contains("is `frame 1")), "frame 1's file is not frame 2");
-    assert_eq!(frame_state(&frame_file(d, "t", 9, "exr"), None, &key(9)), State::Missing);
+    assert!(
+        matches!(frame_state(&frame_file(d, "t", 4, "exr"), None, &key(4)), State::Incomplete(ref why) if why.contains("no `comb.frame` marker"))
+    );
+    assert!(
+        matches!(frame_state(&frame_file(d, "t", 1, "exr"), None, &key(2)), State::Incomplete(ref why) if why.contains("is `frame 1")),
+        "frame 1's file is not frame 2"
+    );
+    assert_eq!(
+        frame_state(&frame_file(d, "t", 9, "exr"), None, &key(9)),
+        State::Missing
+    );
     let e = run(&[]);
-    assert!(e.contains("3 of 4 frames rendered, 1 complete and skipped") && e.contains("frame 1: complete, skipped"), "{e}");
+    assert!(
+        e.contains("3 of 4 frames rendered, 1 complete and skipped") && e.contains("frame 1: complete, skipped"),
+        "{e}"
+    );
     assert_eq!(before[0], modified(1));
     for f in 1..=4 {
-        assert_eq!(frame_state(&frame_file(d, "t", f, "exr"), Some(&frame_file(d, "t", f, "png")), &key(f)), State::Complete, "frame {f}");
+        assert_eq!(
+            frame_state(
+                &frame_file(d, "t", f, "exr"),
+                Some(&frame_file(d, "t", f, "png")),
+                &key(f)
+            ),
+            State::Complete,
+            "frame {f}"
+        );
     }
     // A changed groom is another frame: re-rendered.
     let e = run(&["--set", "light.color=(1,0.5,0.5)"]);
@@ -295,15 +430,28 @@ fn a_killed_range_leaves_only_complete_frames_and_resumes() {
     let loaded = load::load_file(&groom, &[]).unwrap();
     let key = |f: u32| comb::farm::sequence::frame_key(&comb::farm::sequence::frame_groom(&loaded, f).unwrap(), f);
     let written: Vec<u32> = (1..=60).filter(|&f| frame_file(d, "t", f, "exr").exists()).collect();
-    assert!(written.len() >= 3 && written.len() < 60, "killed mid-range: {written:?}");
+    assert!(
+        written.len() >= 3 && written.len() < 60,
+        "killed mid-range: {written:?}"
+    );
     for &f in &written {
-        assert_eq!(frame_state(&frame_file(d, "t", f, "exr"), None, &key(f)), State::Complete, "frame {f} is whole");
+        assert_eq!(
+            frame_state(&frame_file(d, "t", f, "exr"), None, &key(f)),
+            State::Complete,
+            "frame {f} is whole"
+        );
     }
     let o = render(&["render", s(&groom), "--frames", "1-60", "-o", s(&exr)]);
     let e = stderr(&o);
     assert!(e.contains(&format!("{} complete and skipped", written.len())), "{e}");
-    let names: Vec<String> = std::fs::read_dir(d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-    assert!(names.iter().all(|n| !n.ends_with(".tmp")), "the killed run's temp file was cleared: {names:?}");
+    let names: Vec<String> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        names.iter().all(|n| !n.ends_with(".tmp")),
+        "the killed run's temp file was cleared: {names:?}"
+    );
     assert_eq!(names.iter().filter(|n| n.ends_with(".exr")).count(), 60);
 }
 
@@ -313,13 +461,39 @@ fn farm_slurm_dry_run_writes_a_job_array_and_status_reads_it() {
     let d = dir.path();
     let groom = turntable(d);
     let job = d.join("job");
-    let o = comb(&["farm", "slurm", s(&groom), "--frames", "1-10", "--chunk", "3", "--partition", "render", "-o", s(&d.join("out/t.####.exr")), "--dir", s(&job), "--dry-run", "--set", "strands.per_guide=2"]);
+    let o = comb(&[
+        "farm",
+        "slurm",
+        s(&groom),
+        "--frames",
+        "1-10",
+        "--chunk",
+        "3",
+        "--partition",
+        "render",
+        "-o",
+        s(&d.join("out/t.####.exr")),
+        "--dir",
+        s(&job),
+        "--dry-run",
+        "--set",
+        "strands.per_guide=2",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let script = std::fs::read_to_string(job.join("submit-1.sbatch")).unwrap();
-    for line in ["#SBATCH --array=0-3", "#SBATCH --partition=render", &format!("#SBATCH --output={}/logs/1-%a.log", job.display()), "FRAMES=(1-3 4-6 7-9 10)", "exit \"$rc\""] {
+    for line in [
+        "#SBATCH --array=0-3",
+        "#SBATCH --partition=render",
+        &format!("#SBATCH --output={}/logs/1-%a.log", job.display()),
+        "FRAMES=(1-3 4-6 7-9 10)",
+        "exit \"$rc\"",
+    ] {
         assert!(script.lines().any(|l| l == line), "`{line}` in\n{script}");
     }
-    assert!(script.contains(&format!("render {}/groom.guides --frames", job.display())), "tasks read the baked groom: {script}");
+    assert!(
+        script.contains(&format!("render {}/groom.guides --frames", job.display())),
+        "tasks read the baked groom: {script}"
+    );
     // The baked file is self-contained: the groom with its overrides and its animation.
     let baked = comb::groom::open(Some(&job.join("groom.guides")), &[]).unwrap();
     assert_eq!(baked.groom().groom.strands.per_guide, 2);
@@ -328,26 +502,70 @@ fn farm_slurm_dry_run_writes_a_job_array_and_status_reads_it() {
     assert_eq!(st.missing.len(), 10);
     assert!(st.missing[0].1.contains("--dry-run"), "{:?}", st.missing[0]);
     let o = comb(&["farm", "status", s(&job)]);
-    assert!(String::from_utf8_lossy(&o.stdout).contains("missing 10: 1-10"), "{}", String::from_utf8_lossy(&o.stdout));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("missing 10: 1-10"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
     // A movie needs every frame; collect --dry-run writes the resubmission of the missing ones without submitting.
     let movie = d.join("movie.mp4");
     let o = comb(&["farm", "collect", s(&job), "--dry-run", "--movie", s(&movie)]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(stderr(&o).contains("no movie yet: 0 of 10 frames are finished"), "{}", stderr(&o));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("resubmitted 10 frame(s) (--dry-run: not submitted): 1-10"), "{}", String::from_utf8_lossy(&o.stdout));
+    assert!(
+        stderr(&o).contains("no movie yet: 0 of 10 frames are finished"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("resubmitted 10 frame(s) (--dry-run: not submitted): 1-10"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
     assert!(job.join("submit-2.sbatch").exists() && !movie.exists());
     // Bad input: exit 2, and a job directory is not overwritten.
-    let o = comb(&["farm", "slurm", s(&groom), "--frames", "1-10", "-o", s(&d.join("out/t.####.exr")), "--dir", s(&job), "--dry-run"]);
+    let o = comb(&[
+        "farm",
+        "slurm",
+        s(&groom),
+        "--frames",
+        "1-10",
+        "-o",
+        s(&d.join("out/t.####.exr")),
+        "--dir",
+        s(&job),
+        "--dry-run",
+    ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("already holds a farm job"), "{}", stderr(&o));
-    let o = comb(&["farm", "slurm", s(&groom), "--frames", "1-10", "-o", s(&d.join("out/t.exr")), "--dir", s(&d.join("job2")), "--dry-run"]);
+    let o = comb(&[
+        "farm",
+        "slurm",
+        s(&groom),
+        "--frames",
+        "1-10",
+        "-o",
+        s(&d.join("out/t.exr")),
+        "--dir",
+        s(&d.join("job2")),
+        "--dry-run",
+    ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(!d.join("job2").exists());
     let o = comb(&["farm", "status", s(d)]);
     assert_eq!(o.status.code(), Some(2), "not a job directory: {}", stderr(&o));
     // No sbatch: exit 1 saying so, and the job directory it made is gone again.
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
-        .args(["farm", "slurm", s(&groom), "--frames", "1-2", "-o", s(&d.join("out/t.####.exr")), "--dir", s(&d.join("job3"))])
+        .args([
+            "farm",
+            "slurm",
+            s(&groom),
+            "--frames",
+            "1-2",
+            "-o",
+            s(&d.join("out/t.####.exr")),
+            "--dir",
+            s(&d.join("job3")),
+        ])
         .env("PATH", d.join("no-bin"))
         .output()
         .unwrap();
@@ -368,13 +586,29 @@ fn farm_slurm_dry_run_writes_a_job_array_and_status_reads_it() {
 #[test]
 fn slurm_cluster_renders_a_turntable_and_resubmits_missing_frames() {
     let o = std::process::Command::new("timeout")
-        .args(["300", "bash", s(&repo().join("tools/slurm_test.sh")), env!("CARGO_BIN_EXE_comb")])
+        .args([
+            "300",
+            "bash",
+            s(&repo().join("tools/slurm_test.sh")),
+            env!("CARGO_BIN_EXE_comb"),
+        ])
         .output()
         .expect("bash runs");
-    let out = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    let out = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
     if o.status.code() == Some(77) {
-        eprintln!("SKIPPED slurm_cluster_renders_a_turntable_and_resubmits_missing_frames: {}", out.lines().find(|l| l.starts_with("SKIP")).unwrap_or(&out));
+        eprintln!(
+            "SKIPPED slurm_cluster_renders_a_turntable_and_resubmits_missing_frames: {}",
+            out.lines().find(|l| l.starts_with("SKIP")).unwrap_or(&out)
+        );
         return;
     }
-    assert!(o.status.success() && out.contains("PASS"), "tools/slurm_test.sh failed ({}):\n{out}", o.status);
+    assert!(
+        o.status.success() && out.contains("PASS"),
+        "tools/slurm_test.sh failed ({}):\n{out}",
+        o.status
+    );
 }

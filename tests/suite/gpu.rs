@@ -2,9 +2,9 @@
 
 use comb::gpu::types::{self, ShadingEvalInput};
 use comb::groom::{self, load};
+use comb::render::{shaders, Gpu, Layer, Renderer, Request};
 use comb::twin::interpolate::{self as cpu, InterpolateParams};
 use comb::twin::shading::{kajiya_kay, physical, seed_marschner};
-use comb::render::{shaders, Gpu, Layer, Renderer, Request};
 use glam::Vec3;
 use std::sync::{Mutex, OnceLock};
 use wgpu::util::DeviceExt;
@@ -29,15 +29,24 @@ fn scene(overrides: &[&str]) -> groom::Scene {
 fn the_backend_is_the_one_asked_for() {
     let r = renderer();
     eprintln!("adapter: {}", r.gpu.describe());
-    if std::env::var("WGPU_BACKEND").map(|b| b.to_lowercase() == "vulkan").unwrap_or(false) {
-        assert_eq!(r.gpu.info.backend, wgpu::Backend::Vulkan, "WGPU_BACKEND=vulkan but got {}", r.gpu.describe());
+    if std::env::var("WGPU_BACKEND")
+        .map(|b| b.to_lowercase() == "vulkan")
+        .unwrap_or(false)
+    {
+        assert_eq!(
+            r.gpu.info.backend,
+            wgpu::Backend::Vulkan,
+            "WGPU_BACKEND=vulkan but got {}",
+            r.gpu.describe()
+        );
     }
 }
 
 #[test]
 fn every_shader_stage_validates_with_naga() {
     for (name, source) in shaders::stages() {
-        let module = naga::front::wgsl::parse_str(&source).unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&source)));
+        let module =
+            naga::front::wgsl::parse_str(&source).unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&source)));
         naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
             .validate(&module)
             .unwrap_or_else(|e| panic!("{name}: {e:?}"));
@@ -58,8 +67,14 @@ fn rust_structs_match_their_wgsl_layouts() {
             })
             .find(|(_, found)| *found)
             .unwrap_or_else(|| panic!("{struct_name} is in no WGSL stage"));
-        let (_, ty) = module.types.iter().find(|(_, t)| t.name.as_deref() == Some(struct_name)).unwrap();
-        let naga::TypeInner::Struct { members, span } = &ty.inner else { panic!("{struct_name} is not a struct") };
+        let (_, ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(struct_name))
+            .unwrap();
+        let naga::TypeInner::Struct { members, span } = &ty.inner else {
+            panic!("{struct_name} is not a struct")
+        };
         assert_eq!(*span as usize, size, "{struct_name} size");
         assert_eq!(members.len(), fields.len(), "{struct_name} field count");
         for (m, (name, offset)) in members.iter().zip(&fields) {
@@ -86,7 +101,10 @@ fn compare_interpolation(overrides: &[&str], max_chunk: Option<u32>) {
     for (i, v) in verts.iter().enumerate() {
         let d = (Vec3::from(v.position) - expect.positions[i]).length();
         worst = worst.max(d);
-        assert!(d <= tolerance, "{overrides:?}: vertex {i} differs by {d} (tolerance {tolerance})");
+        assert!(
+            d <= tolerance,
+            "{overrides:?}: vertex {i} differs by {d} (tolerance {tolerance})"
+        );
         let dt = Vec3::from(v.tangent).dot(expect.tangents[i]);
         assert!(dt > 0.999, "{overrides:?}: tangent {i} differs (dot {dt})");
     }
@@ -101,8 +119,20 @@ fn compare_interpolation(overrides: &[&str], max_chunk: Option<u32>) {
 fn gpu_interpolation_matches_the_cpu_twin() {
     let small = ["guides.count=60", "strands.per_guide=16"];
     compare_interpolation(&[small[0], small[1], "strands.noise_amplitude=0"], None);
-    compare_interpolation(&[small[0], small[1], "hair_type=curly", "strands.noise_frequency=6"], None);
-    compare_interpolation(&[small[0], small[1], "hair_type=long", "strands.vertices=64", "guides.control_points=12"], None);
+    compare_interpolation(
+        &[small[0], small[1], "hair_type=curly", "strands.noise_frequency=6"],
+        None,
+    );
+    compare_interpolation(
+        &[
+            small[0],
+            small[1],
+            "hair_type=long",
+            "strands.vertices=64",
+            "guides.control_points=12",
+        ],
+        None,
+    );
 }
 
 #[test]
@@ -110,13 +140,32 @@ fn gpu_strand_styling_matches_the_cpu_twin() {
     let small = ["guides.count=40", "strands.per_guide=12", "strands.vertices=24"];
     let styled: &[&[&str]] = &[
         &["clump.strength=0.8", "clump.shape=0.5"],
-        &["curl.radius=0.03", "curl.frequency=5", "curl.start=0.1", "curl.phase_variation=1"],
+        &[
+            "curl.radius=0.03",
+            "curl.frequency=5",
+            "curl.start=0.1",
+            "curl.phase_variation=1",
+        ],
         &["frizz.amplitude=0.05", "frizz.frequency=40"],
         // Everything at once on bent guides (gravity, comb), where the curl's frame is carried along a curved guide.
-        &["gravity.strength=8", "comb.strength=0.7", "collision.enabled=true", "clump.strength=0.5", "curl.radius=0.02", "curl.start=0", "frizz.amplitude=0.02"],
+        &[
+            "gravity.strength=8",
+            "comb.strength=0.7",
+            "collision.enabled=true",
+            "clump.strength=0.5",
+            "curl.radius=0.02",
+            "curl.start=0",
+            "frizz.amplitude=0.02",
+        ],
         // Blend mode: strands rooted over the scalp, each blending three guides.
         &["strands.mode=blend"],
-        &["strands.mode=blend", "gravity.strength=8", "curl.radius=0.02", "frizz.amplitude=0.02", "strands.noise_amplitude=0.3"],
+        &[
+            "strands.mode=blend",
+            "gravity.strength=8",
+            "curl.radius=0.02",
+            "frizz.amplitude=0.02",
+            "strands.noise_amplitude=0.3",
+        ],
     ];
     for extra in styled {
         let all: Vec<&str> = small.iter().chain(extra.iter()).copied().collect();
@@ -141,13 +190,31 @@ fn eval_gpu(inputs: &[ShadingEvalInput]) -> Vec<[f32; 4]> {
         compilation_options: Default::default(),
         cache: None,
     });
-    let input = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: None, contents: bytemuck::cast_slice(inputs), usage: wgpu::BufferUsages::STORAGE });
+    let input = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: None,
+        contents: bytemuck::cast_slice(inputs),
+        usage: wgpu::BufferUsages::STORAGE,
+    });
     let size = (inputs.len() * 16) as u64;
-    let output = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: None, size, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
+    let output = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
     let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: None,
         layout: &pipeline.get_bind_group_layout(0),
-        entries: &[wgpu::BindGroupEntry { binding: 0, resource: input.as_entire_binding() }, wgpu::BindGroupEntry { binding: 1, resource: output.as_entire_binding() }],
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: input.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: output.as_entire_binding(),
+            },
+        ],
     });
     let mut enc = gpu.device.create_command_encoder(&Default::default());
     {
@@ -161,11 +228,57 @@ fn eval_gpu(inputs: &[ShadingEvalInput]) -> Vec<[f32; 4]> {
 }
 
 fn cpu_eval(e: &ShadingEvalInput) -> Vec3 {
-    let (t, l, v, c, light) = (Vec3::from(e.t), Vec3::from(e.l), Vec3::from(e.v), Vec3::from(e.color), Vec3::from(e.light));
+    let (t, l, v, c, light) = (
+        Vec3::from(e.t),
+        Vec3::from(e.l),
+        Vec3::from(e.v),
+        Vec3::from(e.color),
+        Vec3::from(e.light),
+    );
     match e.model {
-        0 => kajiya_kay::shade(t, l, v, c, light, &kajiya_kay::KajiyaKayParams { ka: e.ka, kd: e.kd, ks: e.ks, p: e.kajiya_kay_p }),
-        1 => seed_marschner::shade(t, l, v, c, light, &seed_marschner::SeedMarschnerParams { ka: e.ka, kd: e.kd, ks: e.ks, alpha_r_deg: e.alpha_r_deg, beta_r_deg: e.beta_r }),
-        _ => physical::shade(t, l, v, e.h, c, light, &physical::PhysicalParams { beta_m: e.beta_m, beta_n: e.beta_n, alpha_deg: e.alpha_deg, eta: e.eta, sigma_a: Vec3::from(e.sigma_a), ka: e.ka }),
+        0 => kajiya_kay::shade(
+            t,
+            l,
+            v,
+            c,
+            light,
+            &kajiya_kay::KajiyaKayParams {
+                ka: e.ka,
+                kd: e.kd,
+                ks: e.ks,
+                p: e.kajiya_kay_p,
+            },
+        ),
+        1 => seed_marschner::shade(
+            t,
+            l,
+            v,
+            c,
+            light,
+            &seed_marschner::SeedMarschnerParams {
+                ka: e.ka,
+                kd: e.kd,
+                ks: e.ks,
+                alpha_r_deg: e.alpha_r_deg,
+                beta_r_deg: e.beta_r,
+            },
+        ),
+        _ => physical::shade(
+            t,
+            l,
+            v,
+            e.h,
+            c,
+            light,
+            &physical::PhysicalParams {
+                beta_m: e.beta_m,
+                beta_n: e.beta_n,
+                alpha_deg: e.alpha_deg,
+                eta: e.eta,
+                sigma_a: Vec3::from(e.sigma_a),
+                ka: e.ka,
+            },
+        ),
     }
 }
 
@@ -231,14 +344,31 @@ fn wgsl_shading_matches_the_cpu_twins() {
     for (i, (e, g)) in inputs.iter().zip(&gpu).enumerate() {
         let c = cpu_eval(e);
         for k in 0..3 {
-            assert!(g[k].is_finite() && g[k] >= 0.0, "input {i} model {}: GPU gave {}", e.model, g[k]);
+            assert!(
+                g[k].is_finite() && g[k] >= 0.0,
+                "input {i} model {}: GPU gave {}",
+                e.model,
+                g[k]
+            );
             // 1e-3 relative, with an absolute floor of 1e-3 of the input's scale for values near zero.
             let scale = c[k].abs().max(1e-3 * (e.ka + e.kd + e.ks + 1.0));
             let rel = (g[k] - c[k]).abs() / scale;
             worst[e.model as usize] = worst[e.model as usize].max(rel);
-            assert!(rel <= 5e-3, "input {i} model {}: GPU {} vs CPU {} (rel {rel})\n{e:?}", e.model, g[k], c[k]);
+            assert!(
+                rel <= 5e-3,
+                "input {i} model {}: GPU {} vs CPU {} (rel {rel})\n{e:?}",
+                e.model,
+                g[k],
+                c[k]
+            );
             if rel > 1e-3 {
-                failures.push(format!("input {i} (case {}) model {}: GPU {} vs CPU {} (rel {rel})", i % 17, e.model, g[k], c[k]));
+                failures.push(format!(
+                    "input {i} (case {}) model {}: GPU {} vs CPU {} (rel {rel})",
+                    i % 17,
+                    e.model,
+                    g[k],
+                    c[k]
+                ));
             }
         }
     }
@@ -246,21 +376,45 @@ fn wgsl_shading_matches_the_cpu_twins() {
     // exponentials in the physical model) amplifies that: every value must be within
     // 5e-3 relative and 99 % of them within 1e-3.
     let share = failures.len() as f64 / (inputs.len() * 3) as f64;
-    eprintln!("{} of {} values ({:.2} %) differ by more than 1e-3 relative", failures.len(), inputs.len() * 3, 100.0 * share);
-    assert!(share <= 0.01, "{} of {} values differ by more than 1e-3 relative:\n{}", failures.len(), inputs.len() * 3, failures.join("\n"));
-    eprintln!("worst relative difference: kajiya_kay {:e}, seed_marschner {:e}, physical {:e}", worst[0], worst[1], worst[2]);
+    eprintln!(
+        "{} of {} values ({:.2} %) differ by more than 1e-3 relative",
+        failures.len(),
+        inputs.len() * 3,
+        100.0 * share
+    );
+    assert!(
+        share <= 0.01,
+        "{} of {} values differ by more than 1e-3 relative:\n{}",
+        failures.len(),
+        inputs.len() * 3,
+        failures.join("\n")
+    );
+    eprintln!(
+        "worst relative difference: kajiya_kay {:e}, seed_marschner {:e}, physical {:e}",
+        worst[0], worst[1], worst[2]
+    );
 }
 
 pub fn render(overrides: &[&str], layers: Vec<Layer>) -> (comb::render::Frame, groom::Scene) {
     let s = scene(overrides);
     let r = renderer();
     let (prepared, _) = r.prepare(&s).unwrap();
-    let req = Request { width: s.loaded.groom.outputs.width, height: s.loaded.groom.outputs.height, layers, floor: false };
+    let req = Request {
+        width: s.loaded.groom.outputs.width,
+        height: s.loaded.groom.outputs.height,
+        layers,
+        floor: false,
+    };
     let f = r.render(&s.loaded.groom, &prepared, &req).unwrap();
     // Every frame the suite renders ran the plan it was given: the plan is what --explain and the bench read.
     let plan = f.plan.as_ref().expect("a rendered frame carries its plan");
-    plan.check(&f.pass_ids()).unwrap_or_else(|e| panic!("{overrides:?}: {e}"));
-    assert_eq!(plan.passes(), r.plan(&s.loaded.groom, &prepared, &req).passes(), "planning is deterministic");
+    plan.check(&f.pass_ids())
+        .unwrap_or_else(|e| panic!("{overrides:?}: {e}"));
+    assert_eq!(
+        plan.passes(),
+        r.plan(&s.loaded.groom, &prepared, &req).passes(),
+        "planning is deterministic"
+    );
     (f, s)
 }
 
@@ -280,17 +434,38 @@ fn vertex_shading_matches_the_cpu_twin() {
     for (model, name, dual, shadows) in cases {
         let m = format!("shading.model={name}");
         let ms = format!("shading.multiple_scattering={}", if dual { "dual" } else { "off" });
-        let s = scene(&["guides.count=30", "strands.per_guide=4", "outputs.width=64", "outputs.height=48", shadows, "shading.rate=vertex", "strands.color_variation=1", &m, &ms]);
+        let s = scene(&[
+            "guides.count=30",
+            "strands.per_guide=4",
+            "outputs.width=64",
+            "outputs.height=48",
+            shadows,
+            "shading.rate=vertex",
+            "strands.color_variation=1",
+            &m,
+            &ms,
+        ]);
         let name = format!("{name} ({ms}, {shadows})");
         let g = &s.loaded.groom;
         let r = renderer();
         let (prepared, _) = r.prepare(&s).unwrap();
-        r.render(g, &prepared, &Request { width: 64, height: 48, layers: vec![Layer::Beauty], floor: false }).unwrap();
+        r.render(
+            g,
+            &prepared,
+            &Request {
+                width: 64,
+                height: 48,
+                layers: vec![Layer::Beauty],
+                floor: false,
+            },
+        )
+        .unwrap();
         let colors = r.read_strand_colors(&prepared).unwrap();
         let (verts, attrs) = r.read_strands(&prepared).unwrap();
         let light_in = r.read_strand_transmittance(&prepared).unwrap();
         drop(r);
-        let u = comb::render::uniforms::frame_uniforms(g, &comb::render::camera::Camera::orbit(&g.camera, 64, 48), 64, 48);
+        let u =
+            comb::render::uniforms::frame_uniforms(g, &comb::render::camera::Camera::orbit(&g.camera, 64, 48), 64, 48);
         let per = g.strands.vertices as usize;
         let step = comb::render::shadow::vertex_step(g);
         let (mut worst, mut loose) = (0.0f32, 0usize);
@@ -311,17 +486,37 @@ fn vertex_shading_matches_the_cpu_twin() {
                 let rel = (colors[i][c] - cpu[c]).abs() / cpu[c].abs().max(1e-2);
                 worst = worst.max(rel);
                 loose += (rel > 1e-3) as usize;
-                assert!(colors[i][c].is_finite() && rel <= 5e-3, "{name}: vertex {i} channel {c}: GPU {} vs CPU {}", colors[i][c], cpu[c]);
+                assert!(
+                    colors[i][c].is_finite() && rel <= 5e-3,
+                    "{name}: vertex {i} channel {c}: GPU {} vs CPU {}",
+                    colors[i][c],
+                    cpu[c]
+                );
             }
         }
-        eprintln!("{name}: worst relative difference {worst:e}, {loose} of {} values above 1e-3", verts.len() * 3);
-        assert_eq!(multiple > 0.0, dual, "{name}: dual scattering adds light exactly when it is on");
-        assert!(loose * 100 <= verts.len() * 3, "{name}: {loose} values above 1e-3 relative");
+        eprintln!(
+            "{name}: worst relative difference {worst:e}, {loose} of {} values above 1e-3",
+            verts.len() * 3
+        );
+        assert_eq!(
+            multiple > 0.0,
+            dual,
+            "{name}: dual scattering adds light exactly when it is on"
+        );
+        assert!(
+            loose * 100 <= verts.len() * 3,
+            "{name}: {loose} values above 1e-3 relative"
+        );
     }
 }
 
 /// Small, fast test scene.
-const SMALL: [&str; 4] = ["outputs.width=160", "outputs.height=120", "guides.count=200", "strands.per_guide=8"];
+const SMALL: [&str; 4] = [
+    "outputs.width=160",
+    "outputs.height=120",
+    "guides.count=200",
+    "strands.per_guide=8",
+];
 
 /// Compare a beauty PNG with `tests/golden/NAME.png` (written instead with COMB_REFRESH_GOLDEN=1): the mean absolute
 /// error must stay under 1.5 / 255. Returns the decoded image.
@@ -331,12 +526,24 @@ pub fn golden(name: &str, png: &[u8]) -> image::RgbImage {
         std::fs::create_dir_all(path.parent().unwrap()).unwrap();
         std::fs::write(&path, png).unwrap();
     }
-    let golden = image::open(&path).unwrap_or_else(|e| panic!("{}: {e} (refresh with COMB_REFRESH_GOLDEN=1)", path.display())).to_rgb8();
+    let golden = image::open(&path)
+        .unwrap_or_else(|e| panic!("{}: {e} (refresh with COMB_REFRESH_GOLDEN=1)", path.display()))
+        .to_rgb8();
     let now = image::load_from_memory(png).unwrap().to_rgb8();
     assert_eq!(golden.dimensions(), now.dimensions());
-    let mae: f64 = golden.as_raw().iter().zip(now.as_raw()).map(|(a, b)| (*a as f64 - *b as f64).abs()).sum::<f64>() / golden.as_raw().len() as f64;
+    let mae: f64 = golden
+        .as_raw()
+        .iter()
+        .zip(now.as_raw())
+        .map(|(a, b)| (*a as f64 - *b as f64).abs())
+        .sum::<f64>()
+        / golden.as_raw().len() as f64;
     eprintln!("{name}: mean absolute error vs golden {mae:.3} / 255");
-    assert!(mae < 1.5, "{name}: mean absolute error {mae} / 255 against {} (refresh with COMB_REFRESH_GOLDEN=1 if intended)", path.display());
+    assert!(
+        mae < 1.5,
+        "{name}: mean absolute error {mae} / 255 against {} (refresh with COMB_REFRESH_GOLDEN=1 if intended)",
+        path.display()
+    );
     now
 }
 
@@ -362,9 +569,19 @@ fn golden_images_per_shading_model() {
 #[test]
 fn depth_peeling_stops_at_the_first_empty_layer() {
     let mut o = SMALL.to_vec();
-    o.extend(["guides.count=1", "strands.per_guide=1", "transparency.method=depth_peel", "transparency.layers=16", "scalp.visible=false"]);
+    o.extend([
+        "guides.count=1",
+        "strands.per_guide=1",
+        "transparency.method=depth_peel",
+        "transparency.layers=16",
+        "scalp.visible=false",
+    ]);
     let (f, _) = render(&o, vec![Layer::Beauty]);
-    let peel_passes = f.passes.iter().filter(|p| p.name().starts_with("peel.") && p.name() != "peel.end").count();
+    let peel_passes = f
+        .passes
+        .iter()
+        .filter(|p| p.name().starts_with("peel.") && p.name() != "peel.end")
+        .count();
     // One strand overlaps itself at most where its ribbon folds: a couple of layers, then one depth-only emptiness check.
     assert!(f.peel_layers >= 1 && f.peel_layers <= 3, "{} layers", f.peel_layers);
     assert_eq!(peel_passes as u32, f.peel_layers, "{:?}", f.passes);
@@ -378,27 +595,82 @@ fn exr_parts_read_back_through_openimageio() {
     let out = dir.path().join("frame.exr");
     let png = dir.path().join("frame.png");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
-        .args(["render", "-o", out.to_str().unwrap(), "--png", png.to_str().unwrap(), "--width", "96", "--height", "64", "--layers", "beauty,alpha,depth,peel.0,peel.1,opacity.0,opacity.3,shadow,reference"])
-        .args(["--set", "guides.count=100", "--set", "strands.per_guide=4", "--set", "shadows.map_size=128", "--timings", "--explain"])
+        .args([
+            "render",
+            "-o",
+            out.to_str().unwrap(),
+            "--png",
+            png.to_str().unwrap(),
+            "--width",
+            "96",
+            "--height",
+            "64",
+            "--layers",
+            "beauty,alpha,depth,peel.0,peel.1,opacity.0,opacity.3,shadow,reference",
+        ])
+        .args([
+            "--set",
+            "guides.count=100",
+            "--set",
+            "strands.per_guide=4",
+            "--set",
+            "shadows.map_size=128",
+            "--timings",
+            "--explain",
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("x floor") && err.contains("interpolate") && err.contains("peel.0"), "{err}");
+    assert!(
+        err.contains("x floor") && err.contains("interpolate") && err.contains("peel.0"),
+        "{err}"
+    );
     let py = super::repo().join(".venv/bin/python");
-    let o = std::process::Command::new(&py).arg(super::repo().join("tools/check_exr.py")).arg(&out).output().unwrap();
+    let o = std::process::Command::new(&py)
+        .arg(super::repo().join("tools/check_exr.py"))
+        .arg(&out)
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let parts = report["parts"].as_array().unwrap();
     let names: Vec<&str> = parts.iter().map(|p| p["name"].as_str().unwrap()).collect();
-    assert_eq!(names, ["beauty", "alpha", "depth", "peel.0", "peel.1", "opacity.0", "opacity.3", "shadow", "reference"]);
+    assert_eq!(
+        names,
+        [
+            "beauty",
+            "alpha",
+            "depth",
+            "peel.0",
+            "peel.1",
+            "opacity.0",
+            "opacity.3",
+            "shadow",
+            "reference"
+        ]
+    );
     for p in parts {
         assert!(p["finite"].as_bool().unwrap(), "{p}");
         let name = p["name"].as_str().unwrap();
-        let expect_size = if name.starts_with("opacity.") { (Some(128), Some(128)) } else { (Some(96), Some(64)) };
+        let expect_size = if name.starts_with("opacity.") {
+            (Some(128), Some(128))
+        } else {
+            (Some(96), Some(64))
+        };
         assert_eq!((p["width"].as_u64(), p["height"].as_u64()), expect_size, "{name}");
-        let channels: Vec<&str> = p["channels"].as_array().unwrap().iter().map(|c| c.as_str().unwrap()).collect();
-        let formats: Vec<&str> = p["format"].as_array().unwrap().iter().map(|c| c.as_str().unwrap()).collect();
+        let channels: Vec<&str> = p["channels"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c.as_str().unwrap())
+            .collect();
+        let formats: Vec<&str> = p["format"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c.as_str().unwrap())
+            .collect();
         match p["name"].as_str().unwrap() {
             "depth" => {
                 assert_eq!(channels, ["depth.Z"]);
@@ -425,15 +697,34 @@ fn exr_parts_read_back_through_openimageio() {
         }
         // Every part carries the camera and the provenance.
         let attrs = &p["attributes"];
-        for key in ["worldToCamera", "worldToNDC", "comb/commit", "comb/adapter", "comb/settings", "comb/groom", "comb/version"] {
+        for key in [
+            "worldToCamera",
+            "worldToNDC",
+            "comb/commit",
+            "comb/adapter",
+            "comb/settings",
+            "comb/groom",
+            "comb/version",
+        ] {
             assert!(!attrs[key].is_null(), "{name} has no {key}: {attrs}");
         }
     }
     // Merged into one part (a single-part conversion), every layer keeps its own channels.
-    let merged: Vec<&str> = report["merged_channels"].as_array().unwrap().iter().map(|c| c.as_str().unwrap()).collect();
+    let merged: Vec<&str> = report["merged_channels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_str().unwrap())
+        .collect();
     let unique: std::collections::HashSet<&str> = merged.iter().copied().collect();
     assert_eq!(unique.len(), merged.len(), "{merged:?}");
-    assert!(merged.contains(&"beauty.R") && merged.contains(&"peel.1.A") && merged.contains(&"depth.Z") && merged.contains(&"reference.B"), "{merged:?}");
+    assert!(
+        merged.contains(&"beauty.R")
+            && merged.contains(&"peel.1.A")
+            && merged.contains(&"depth.Z")
+            && merged.contains(&"reference.B"),
+        "{merged:?}"
+    );
     assert!(image::open(&png).is_ok());
 }
 
@@ -441,12 +732,33 @@ fn exr_parts_read_back_through_openimageio() {
 fn impossible_layers_exit_2_and_write_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.exr");
-    for (layers, method) in [("beauty,peel.5", "depth_peel"), ("peel.0", "alpha_blend"), ("bogus", "depth_peel"), ("opacity.4", "depth_peel"), ("peel.0", "weighted_blended")] {
+    for (layers, method) in [
+        ("beauty,peel.5", "depth_peel"),
+        ("peel.0", "alpha_blend"),
+        ("bogus", "depth_peel"),
+        ("opacity.4", "depth_peel"),
+        ("peel.0", "weighted_blended"),
+    ] {
         let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
-            .args(["render", "-o", out.to_str().unwrap(), "--layers", layers, "--set", &format!("transparency.method={method}"), "--set", "transparency.layers=3"])
+            .args([
+                "render",
+                "-o",
+                out.to_str().unwrap(),
+                "--layers",
+                layers,
+                "--set",
+                &format!("transparency.method={method}"),
+                "--set",
+                "transparency.layers=3",
+            ])
             .output()
             .unwrap();
-        assert_eq!(o.status.code(), Some(2), "{layers}: {}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{layers}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         assert!(!out.exists());
     }
 }
@@ -457,8 +769,27 @@ fn compare_scores_exr_parts() {
     let render = |name: &str, method: &str| {
         let out = dir.path().join(name);
         let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
-            .args(["render", "-o", out.to_str().unwrap(), "--width", "64", "--height", "48", "--layers", "beauty,depth"])
-            .args(["--set", "guides.count=80", "--set", "strands.per_guide=4", "--set", "strands.radius=0.01", "--set", &format!("transparency.method={method}")])
+            .args([
+                "render",
+                "-o",
+                out.to_str().unwrap(),
+                "--width",
+                "64",
+                "--height",
+                "48",
+                "--layers",
+                "beauty,depth",
+            ])
+            .args([
+                "--set",
+                "guides.count=80",
+                "--set",
+                "strands.per_guide=4",
+                "--set",
+                "strands.radius=0.01",
+                "--set",
+                &format!("transparency.method={method}"),
+            ])
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -466,16 +797,28 @@ fn compare_scores_exr_parts() {
     };
     let (blend, reference) = (render("blend.exr", "alpha_blend"), render("ref.exr", "reference"));
     let compare = |a: &std::path::Path, b: &std::path::Path, extra: &[&str]| {
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb")).arg("compare").arg(a).arg(b).args(extra).output().unwrap();
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
+            .arg("compare")
+            .arg(a)
+            .arg(b)
+            .args(extra)
+            .output()
+            .unwrap();
         (o.status.code(), String::from_utf8_lossy(&o.stdout).into_owned())
     };
     let (code, same) = compare(&reference, &reference, &[]);
     assert_eq!(code, Some(0));
-    assert!(same.lines().skip(1).all(|l| l.contains("inf")), "identical files: {same}");
+    assert!(
+        same.lines().skip(1).all(|l| l.contains("inf")),
+        "identical files: {same}"
+    );
     let (code, diff) = compare(&blend, &reference, &["--layer", "beauty"]);
     assert_eq!(code, Some(0));
     assert_eq!(diff.lines().count(), 5, "{diff}");
-    assert!(diff.lines().skip(1).any(|l| !l.contains("inf")), "unsorted blending differs from the reference: {diff}");
+    assert!(
+        diff.lines().skip(1).any(|l| !l.contains("inf")),
+        "unsorted blending differs from the reference: {diff}"
+    );
     let (code, _) = compare(&blend, &reference, &["--layer", "nope"]);
     assert_eq!(code, Some(2));
 }
@@ -483,17 +826,31 @@ fn compare_scores_exr_parts() {
 #[test]
 fn vertex_rate_physical_shading_matches_fragment_rate_within_two_percent() {
     // The hairball, the physical model, wide strands (every fragment samples the fibre's offset), direct light only.
-    let base = ["outputs.width=160", "outputs.height=120", "guides.count=200", "strands.per_guide=8", "shading.model=physical", "strands.radius=0.004", "shadows.enabled=false", "shading.ka=0"];
+    let base = [
+        "outputs.width=160",
+        "outputs.height=120",
+        "guides.count=200",
+        "strands.per_guide=8",
+        "shading.model=physical",
+        "strands.radius=0.004",
+        "shadows.enabled=false",
+        "shading.ka=0",
+    ];
     let mean = |rate: &str| {
         let mut o = base.to_vec();
         let r = format!("shading.rate={rate}");
         o.push(&r);
         let (f, _) = render(&o, vec![Layer::Beauty]);
         let b = f.layer(&Layer::Beauty).unwrap();
-        (0..b.len() / 4).map(|i| (b[4 * i] + b[4 * i + 1] + b[4 * i + 2]) as f64).sum::<f64>()
+        (0..b.len() / 4)
+            .map(|i| (b[4 * i] + b[4 * i + 1] + b[4 * i + 2]) as f64)
+            .sum::<f64>()
     };
     let (vertex, fragment) = (mean("vertex"), mean("fragment"));
     let ratio = vertex / fragment;
     eprintln!("physical model, vertex rate / fragment rate mean radiance: {ratio:.4}");
-    assert!((ratio - 1.0).abs() < 0.02, "vertex-rate shading is {ratio} of fragment-rate shading");
+    assert!(
+        (ratio - 1.0).abs() < 0.02,
+        "vertex-rate shading is {ratio} of fragment-rate shading"
+    );
 }

@@ -58,7 +58,11 @@ fn base64(bytes: &[u8]) -> String {
     for c in bytes.chunks(3) {
         let v = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
         for k in 0..4 {
-            out.push(if k <= c.len() { A[(v >> (18 - 6 * k) & 63) as usize] as char } else { '=' });
+            out.push(if k <= c.len() {
+                A[(v >> (18 - 6 * k) & 63) as usize] as char
+            } else {
+                '='
+            });
         }
     }
     out
@@ -80,10 +84,16 @@ fn a_well_formed_gltf_still_loads() {
 #[test]
 fn accessor_indices_past_the_end_are_errors_not_panics() {
     for key in ["POSITION", "TEXCOORD_0"] {
-        let e = mesh_error(&gltf(1, |d| d["meshes"][0]["primitives"][0]["attributes"][key] = json!(99)), None);
+        let e = mesh_error(
+            &gltf(1, |d| d["meshes"][0]["primitives"][0]["attributes"][key] = json!(99)),
+            None,
+        );
         assert!(e.contains("accessor 99"), "{key}: {e}");
     }
-    let e = mesh_error(&gltf(1, |d| d["meshes"][0]["primitives"][0]["indices"] = json!(7)), None);
+    let e = mesh_error(
+        &gltf(1, |d| d["meshes"][0]["primitives"][0]["indices"] = json!(7)),
+        None,
+    );
     assert!(e.contains("accessor 7"), "{e}");
     let e = mesh_error(&gltf(1, |d| d["accessors"][0]["bufferView"] = json!(40)), None);
     assert!(e.contains("not a valid glTF"), "{e}");
@@ -91,7 +101,9 @@ fn accessor_indices_past_the_end_are_errors_not_panics() {
 
 #[test]
 fn node_cycles_and_shared_or_repeated_children_are_refused_before_copying() {
-    let cycle = gltf(1, |d| d["nodes"] = json!([{"children": [1]}, {"children": [0], "mesh": 0}]));
+    let cycle = gltf(1, |d| {
+        d["nodes"] = json!([{"children": [1]}, {"children": [0], "mesh": 0}])
+    });
     assert!(mesh_error(&cycle, None).contains("already has a parent"));
     let repeated = gltf(1, |d| d["nodes"] = json!([{"children": [1, 1]}, {"mesh": 0}]));
     assert!(mesh_error(&repeated, None).contains("already has a parent"));
@@ -103,7 +115,11 @@ fn node_cycles_and_shared_or_repeated_children_are_refused_before_copying() {
     });
     let t = Instant::now();
     assert!(mesh_error(&shared, None).contains("already has a parent"));
-    assert!(t.elapsed() < Duration::from_secs(5), "refused at once: {:?}", t.elapsed());
+    assert!(
+        t.elapsed() < Duration::from_secs(5),
+        "refused at once: {:?}",
+        t.elapsed()
+    );
 }
 
 #[test]
@@ -156,7 +172,12 @@ fn buffer_uris_must_stay_in_the_gltf_folder() {
     let bin = decode64(payload);
     std::fs::write(inner.join("tri.bin"), &bin).unwrap();
     let external = gltf(1, |d| d["buffers"][0]["uri"] = json!("tri.bin"));
-    assert_eq!(mesh::load_gltf(&external, "t.gltf", Some(&inner)).unwrap().triangle_count(), 1);
+    assert_eq!(
+        mesh::load_gltf(&external, "t.gltf", Some(&inner))
+            .unwrap()
+            .triangle_count(),
+        1
+    );
 }
 
 fn decode64(s: &str) -> Vec<u8> {
@@ -206,7 +227,9 @@ fn mkfifo(path: &Path) {
 
 fn is_fifo(path: &Path) -> bool {
     use std::os::unix::fs::FileTypeExt;
-    std::fs::symlink_metadata(path).map(|m| m.file_type().is_fifo()).unwrap_or(false)
+    std::fs::symlink_metadata(path)
+        .map(|m| m.file_type().is_fifo())
+        .unwrap_or(false)
 }
 
 #[test]
@@ -216,17 +239,32 @@ fn fifos_and_devices_are_refused_never_read() {
     mkfifo(&fifo);
     let limit = Duration::from_secs(30);
     // As the groom, and as `compare`'s input.
-    for args in [vec!["check", fifo.to_str().unwrap()], vec!["check", "/dev/zero"], vec!["compare", fifo.to_str().unwrap(), "/dev/zero"]] {
+    for args in [
+        vec!["check", fifo.to_str().unwrap()],
+        vec!["check", "/dev/zero"],
+        vec!["compare", fifo.to_str().unwrap(), "/dev/zero"],
+    ] {
         let o = comb_within(&args, limit);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
         assert!(stderr(&o).contains("not a regular file"), "{args:?}: {}", stderr(&o));
     }
     // As the mesh and as the hair map a groom names.
-    let g = write(dir.path(), "mesh.ron", &format!("(version: 1, scalp: (mesh: \"{}\"))", fifo.display()));
+    let g = write(
+        dir.path(),
+        "mesh.ron",
+        &format!("(version: 1, scalp: (mesh: \"{}\"))", fifo.display()),
+    );
     let o = comb_within(&["check", g.to_str().unwrap()], limit);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let sphere = super::repo().join("assets/sphere.glb");
-    let g2 = write(dir.path(), "map.ron", &format!("(version: 1, scalp: (mesh: \"{}\", hair_map: \"/dev/urandom\"))", sphere.display()));
+    let g2 = write(
+        dir.path(),
+        "map.ron",
+        &format!(
+            "(version: 1, scalp: (mesh: \"{}\", hair_map: \"/dev/urandom\"))",
+            sphere.display()
+        ),
+    );
     let o = comb_within(&["check", g2.to_str().unwrap()], limit);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("character device"), "{}", stderr(&o));
@@ -265,9 +303,13 @@ fn png_claiming(w: u32, h: u32) -> Vec<u8> {
 #[test]
 fn a_hair_map_too_large_is_refused_before_decoding() {
     let t = Instant::now();
-    let e = groom::hairmap::HairMap::decode(&png_claiming(22_000, 22_000), "bomb.png").unwrap_err().to_string();
+    let e = groom::hairmap::HairMap::decode(&png_claiming(22_000, 22_000), "bomb.png")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("22000 x 22000"), "{e}");
-    let e = groom::hairmap::HairMap::decode(&png_claiming(16_000, 16_000), "wide.png").unwrap_err().to_string();
+    let e = groom::hairmap::HairMap::decode(&png_claiming(16_000, 16_000), "wide.png")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("8192 x 8192"), "{e}");
     assert!(t.elapsed() < Duration::from_secs(2), "{:?}", t.elapsed());
 }
@@ -285,16 +327,42 @@ fn outputs_that_are_not_regular_files_or_are_inputs_are_refused() {
         vec!["bake".into(), gs.clone(), "-o".into(), gs.clone()],
         vec!["render".into(), gs.clone(), "-o".into(), gs.clone()],
         vec!["export-usd".into(), gs.clone(), "-o".into(), gs.clone()],
-        vec!["bake".into(), gs.clone(), "-o".into(), out.display().to_string(), "--strands".into(), out.display().to_string()],
-        vec!["render".into(), gs.clone(), "-o".into(), d.join("x.exr").display().to_string(), "--png".into(), d.join("x.exr").display().to_string()],
+        vec![
+            "bake".into(),
+            gs.clone(),
+            "-o".into(),
+            out.display().to_string(),
+            "--strands".into(),
+            out.display().to_string(),
+        ],
+        vec![
+            "render".into(),
+            gs.clone(),
+            "-o".into(),
+            d.join("x.exr").display().to_string(),
+            "--png".into(),
+            d.join("x.exr").display().to_string(),
+        ],
         vec!["bake".into(), gs.clone(), "-o".into(), fifo.display().to_string()],
         vec!["bake".into(), gs.clone(), "-o".into(), d.display().to_string()],
         vec!["bench".into(), "--quick".into(), "--out".into(), gs.clone()],
-        vec!["bench".into(), "--quick".into(), "--out".into(), d.join("bench").display().to_string(), "--tradeoffs".into(), fifo.display().to_string()],
+        vec![
+            "bench".into(),
+            "--quick".into(),
+            "--out".into(),
+            d.join("bench").display().to_string(),
+            "--tradeoffs".into(),
+            fifo.display().to_string(),
+        ],
     ];
     let mut cases = cases;
     if cfg!(feature = "view") {
-        cases.push(vec!["view".into(), gs.clone(), "--screenshot".into(), fifo.display().to_string()]);
+        cases.push(vec![
+            "view".into(),
+            gs.clone(),
+            "--screenshot".into(),
+            fifo.display().to_string(),
+        ]);
         cases.push(vec!["view".into(), gs.clone(), "--screenshot".into(), gs.clone()]);
     }
     for args in cases {
@@ -314,11 +382,22 @@ fn a_failed_second_output_leaves_no_first_output_and_no_directory() {
     std::fs::write(dir.path().join("blocker"), b"a file").unwrap();
     let first = dir.path().join("new/dir/out.guides");
     let second = dir.path().join("blocker/strands.guides");
-    let o = comb(&["bake", g.to_str().unwrap(), "-o", first.to_str().unwrap(), "--strands", second.to_str().unwrap()]);
+    let o = comb(&[
+        "bake",
+        g.to_str().unwrap(),
+        "-o",
+        first.to_str().unwrap(),
+        "--strands",
+        second.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(!first.exists(), "the first output is not committed");
     assert!(!dir.path().join("new").exists(), "the directory it created is removed");
-    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).filter(|n| n.ends_with(".tmp")).collect();
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
     assert!(left.is_empty(), "{left:?}");
 }
 
@@ -337,24 +416,45 @@ fn a_stale_temp_file_of_a_killed_run_is_removed_by_the_next_write() {
 #[test]
 fn sigterm_exits_with_143_and_leaves_no_temp_file() {
     let dir = tempfile::tempdir().unwrap();
-    let g = write(dir.path(), "g.ron", &groom_text("    guides: (count: 400),\n    outputs: (width: 1280, height: 720),"));
+    let g = write(
+        dir.path(),
+        "g.ron",
+        &groom_text("    guides: (count: 400),\n    outputs: (width: 1280, height: 720),"),
+    );
     let out = dir.path().join("out.exr");
-    let child = std::process::Command::new(env!("CARGO_BIN_EXE_comb")).args(["render", g.to_str().unwrap(), "-o", out.to_str().unwrap()]).stderr(std::process::Stdio::null()).spawn().unwrap();
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
+        .args(["render", g.to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
     std::thread::sleep(Duration::from_millis(300));
     // SAFETY: a plain kill on our child's pid.
     unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
     let status = child.wait_with_output().unwrap().status;
     assert_eq!(status.code(), Some(143), "{status:?}");
-    let temps: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).filter(|n| n.ends_with(".tmp")).collect();
+    let temps: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
     assert!(temps.is_empty(), "{temps:?}");
 }
 
 #[test]
 fn the_vulkan_driver_gets_a_runtime_dir_when_none_is_set() {
     let dir = tempfile::tempdir().unwrap();
-    let g = write(dir.path(), "g.ron", &groom_text("    guides: (count: 4),\n    outputs: (width: 32, height: 24),"));
+    let g = write(
+        dir.path(),
+        "g.ron",
+        &groom_text("    guides: (count: 4),\n    outputs: (width: 32, height: 24),"),
+    );
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
-        .args(["render", g.to_str().unwrap(), "-o", dir.path().join("o.exr").to_str().unwrap()])
+        .args([
+            "render",
+            g.to_str().unwrap(),
+            "-o",
+            dir.path().join("o.exr").to_str().unwrap(),
+        ])
         .env_remove("XDG_RUNTIME_DIR")
         .output()
         .unwrap();
@@ -364,7 +464,11 @@ fn the_vulkan_driver_gets_a_runtime_dir_when_none_is_set() {
 
 #[test]
 fn integers_past_their_range_are_errors_quoting_what_was_typed() {
-    for (set, typed) in [("guides.seed=1e300", "1e300"), ("guides.seed=42949672951", "42949672951"), ("guides.count=4294967296", "4294967296")] {
+    for (set, typed) in [
+        ("guides.seed=1e300", "1e300"),
+        ("guides.seed=42949672951", "42949672951"),
+        ("guides.count=4294967296", "4294967296"),
+    ] {
         let o = comb(&["check", "--set", set]);
         assert_eq!(o.status.code(), Some(2), "{set}");
         assert!(stderr(&o).contains(typed), "{set}: {}", stderr(&o));
@@ -416,7 +520,10 @@ fn output_layers_are_checked_where_they_are_written() {
 fn compare_refuses_images_with_nan_and_says_read_errors_are_read_errors() {
     let dir = tempfile::tempdir().unwrap();
     let nan = dir.path().join("nan.exr");
-    exr::prelude::write_rgba_file(&nan, 4, 4, |x, _| (if x == 1 { f32::NAN } else { 0.5 }, 0.5f32, 0.5f32, 1.0f32)).unwrap();
+    exr::prelude::write_rgba_file(&nan, 4, 4, |x, _| {
+        (if x == 1 { f32::NAN } else { 0.5 }, 0.5f32, 0.5f32, 1.0f32)
+    })
+    .unwrap();
     let ok = dir.path().join("ok.exr");
     exr::prelude::write_rgba_file(&ok, 4, 4, |_, _| (0.5f32, 0.5f32, 0.5f32, 1.0f32)).unwrap();
     let o = comb(&["compare", nan.to_str().unwrap(), ok.to_str().unwrap()]);
@@ -427,14 +534,22 @@ fn compare_refuses_images_with_nan_and_says_read_errors_are_read_errors() {
     std::fs::write(&junk, b"not an exr").unwrap();
     let o = comb(&["compare", junk.to_str().unwrap(), ok.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("cannot read EXR") && !stderr(&o).contains("encode"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("cannot read EXR") && !stderr(&o).contains("encode"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 fn baked_with(edit: impl FnOnce(&mut groom::baked::Baked)) -> PathBuf {
     let scene = groom::scene(groom::open(None, &["guides.count=8".into()]).unwrap()).unwrap();
     let mut baked = groom::to_baked(&scene);
     edit(&mut baked);
-    let path = std::env::temp_dir().join(format!("comb-hostile-{}-{}.guides", std::process::id(), baked.guides.count() + baked.groom_ron.len()));
+    let path = std::env::temp_dir().join(format!(
+        "comb-hostile-{}-{}.guides",
+        std::process::id(),
+        baked.guides.count() + baked.groom_ron.len()
+    ));
     std::fs::write(&path, groom::baked::encode(&baked)).unwrap();
     path
 }
@@ -445,18 +560,25 @@ fn baked_files_with_nonsense_are_refused_and_name_themselves() {
     let cases: Vec<(&str, Edit)> = vec![
         ("NaN", Box::new(|b| b.guides.uvs[3].x = f32::NAN)),
         ("normal", Box::new(|b| b.guides.normals[2] = glam::Vec3::ZERO)),
-        ("no guides", Box::new(|b| {
-            let g = &mut b.guides;
-            g.roots.clear();
-            g.normals.clear();
-            g.uvs.clear();
-            g.lengths.clear();
-            g.points.clear();
-        })),
+        (
+            "no guides",
+            Box::new(|b| {
+                let g = &mut b.guides;
+                g.roots.clear();
+                g.normals.clear();
+                g.uvs.clear();
+                g.lengths.clear();
+                g.points.clear();
+            }),
+        ),
     ];
     for (want, edit) in cases {
         let p = baked_with(edit);
-        let e = groom::open(Some(&p), &[]).and_then(groom::scene).map(|_| ()).unwrap_err().to_string();
+        let e = groom::open(Some(&p), &[])
+            .and_then(groom::scene)
+            .map(|_| ())
+            .unwrap_err()
+            .to_string();
         std::fs::remove_file(&p).ok();
         assert!(e.contains(want), "{want}: {e}");
     }
@@ -472,12 +594,19 @@ fn placement_that_cannot_finish_stops_at_once_and_says_how_many_fit() {
     let mut img = image::RgbaImage::new(256, 256);
     img.put_pixel(3, 3, image::Rgba([255, 255, 255, 255]));
     let mut png = Vec::new();
-    image::DynamicImage::ImageRgba8(img).write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png).unwrap();
+    image::DynamicImage::ImageRgba8(img)
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
     let map = groom::hairmap::HairMap::decode(&png, "one_pixel.png").unwrap();
     let scene = groom::scene(groom::open(None, &["guides.count=8".into()]).unwrap()).unwrap();
     let t = Instant::now();
-    let e = groom::placement::place(&scene.mesh, Some(&map), 1_000_000, 1.0, 1, "big.ron").unwrap_err().to_string();
-    assert!(e.contains("big.ron") && e.contains("will not fit") && e.contains("about"), "{e}");
+    let e = groom::placement::place(&scene.mesh, Some(&map), 1_000_000, 1.0, 1, "big.ron")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("big.ron") && e.contains("will not fit") && e.contains("about"),
+        "{e}"
+    );
     assert!(t.elapsed() < Duration::from_secs(10), "{:?}", t.elapsed());
 }
 
@@ -487,23 +616,63 @@ fn work_too_big_for_this_machine_is_refused_before_anything_is_allocated() {
     for args in [
         vec!["check", "--set", "guides.count=1000000"],
         vec!["render", "-o", "/tmp/comb-never.exr", "--set", "guides.count=1000000"],
-        vec!["bake", "-o", "/tmp/comb-never.guides", "--strands", "/tmp/comb-never-strands.guides", "--set", "guides.count=1000000"],
-        vec!["export-usd", "-o", "/tmp/comb-never.usda", "--strands", "--set", "guides.count=1000000"],
+        vec![
+            "bake",
+            "-o",
+            "/tmp/comb-never.guides",
+            "--strands",
+            "/tmp/comb-never-strands.guides",
+            "--set",
+            "guides.count=1000000",
+        ],
+        vec![
+            "export-usd",
+            "-o",
+            "/tmp/comb-never.usda",
+            "--strands",
+            "--set",
+            "guides.count=1000000",
+        ],
     ] {
         let o = comb_within(&args, Duration::from_secs(60));
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
-        assert!(stderr(&o).contains("guides.count") && stderr(&o).contains("GiB"), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("guides.count") && stderr(&o).contains("GiB"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
     }
-    assert!(t.elapsed() < Duration::from_secs(60), "refused without baking: {:?}", t.elapsed());
+    assert!(
+        t.elapsed() < Duration::from_secs(60),
+        "refused without baking: {:?}",
+        t.elapsed()
+    );
     assert!(!Path::new("/tmp/comb-never.exr").exists() && !Path::new("/tmp/comb-never.guides").exists());
 }
 
 #[test]
 fn images_larger_than_the_device_draws_are_refused_with_the_field() {
-    let o = comb_within(&["render", "-o", "/tmp/comb-never-big.exr", "--set", "outputs.width=16384", "--set", "outputs.height=16384", "--set", "guides.count=4"], Duration::from_secs(120));
+    let o = comb_within(
+        &[
+            "render",
+            "-o",
+            "/tmp/comb-never-big.exr",
+            "--set",
+            "outputs.width=16384",
+            "--set",
+            "outputs.height=16384",
+            "--set",
+            "guides.count=4",
+        ],
+        Duration::from_secs(120),
+    );
     // lavapipe's largest texture is 16384: either the estimate (memory) or the device limit refuses, never a wgpu error.
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("outputs.") || stderr(&o).contains("GiB"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("outputs.") || stderr(&o).contains("GiB"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 /// Peak resident memory (bytes) of `comb render args --timings`, as comb reports it from its own VmHWM (getrusage on
@@ -512,26 +681,47 @@ fn peak_rss(args: &[&str]) -> u64 {
     let o = comb(&[args, &["--timings"]].concat());
     assert!(o.status.success(), "comb {args:?} failed: {}", stderr(&o));
     let e = stderr(&o);
-    let line = e.lines().find_map(|l| l.strip_prefix("peak memory: ")).unwrap_or_else(|| panic!("no peak memory line: {e}"));
+    let line = e
+        .lines()
+        .find_map(|l| l.strip_prefix("peak memory: "))
+        .unwrap_or_else(|| panic!("no peak memory line: {e}"));
     (line.trim_end_matches(" MiB").parse::<f64>().unwrap() * (1 << 20) as f64) as u64
 }
 
 #[test]
 fn the_memory_estimate_is_not_below_a_measured_peak() {
     let loaded = groom::open(None, &["guides.count=2000".into()]).unwrap();
-    let estimate: u64 = comb::render::output::gpu_memory_estimate(&loaded.groom().groom, 2000, None).iter().map(|(_, b)| b).sum();
+    let estimate: u64 = comb::render::output::gpu_memory_estimate(&loaded.groom().groom, 2000, None)
+        .iter()
+        .map(|(_, b)| b)
+        .sum();
     let peak = peak_rss(&["render", "-o", "/tmp/comb-estimate.exr", "--set", "guides.count=2000"]);
     std::fs::remove_file("/tmp/comb-estimate.exr").ok();
     eprintln!("estimate {} MiB, measured peak {} MiB", estimate >> 20, peak >> 20);
-    assert!(estimate as f64 >= 0.9 * peak as f64, "estimate {estimate} is below the measured peak {peak}");
-    assert!(estimate < 3 * peak, "estimate {estimate} is far above the measured peak {peak}");
+    assert!(
+        estimate as f64 >= 0.9 * peak as f64,
+        "estimate {estimate} is below the measured peak {peak}"
+    );
+    assert!(
+        estimate < 3 * peak,
+        "estimate {estimate} is far above the measured peak {peak}"
+    );
 }
 
 #[test]
 fn the_exact_peel_composites_as_it_goes_and_still_gives_the_requested_peel_layers() {
     use comb::render::Layer;
     // A budget of one fragment per pixel overflows the lists: the exact peel runs until empty.
-    let o = ["outputs.width=64", "outputs.height=48", "guides.count=150", "strands.per_guide=6", "strands.radius=0.006", "shadows.enabled=false", "transparency.method=reference", "transparency.reference_budget=1"];
+    let o = [
+        "outputs.width=64",
+        "outputs.height=48",
+        "guides.count=150",
+        "strands.per_guide=6",
+        "strands.radius=0.006",
+        "shadows.enabled=false",
+        "transparency.method=reference",
+        "transparency.reference_budget=1",
+    ];
     let (f, _) = super::gpu::render(&o, vec![Layer::Beauty, Layer::Peel(0), Layer::Peel(1), Layer::Depth]);
     assert!(f.peel_layers > 2, "{} layers peeled", f.peel_layers);
     let p0 = f.layer(&Layer::Peel(0)).unwrap();

@@ -45,7 +45,9 @@ fn sphere_curves(count: usize, n: usize) -> Vec<Vec<Vec3>> {
             let y = 1.0 - 2.0 * (i as f32 + 0.5) / count as f32;
             let r = (1.0 - y * y).sqrt();
             let normal = Vec3::new(r * a.cos(), y, r * a.sin());
-            (0..n).map(|k| normal * (1.0 + 0.05 * k as f32) + Vec3::new(0.0, -0.01 * (k * k) as f32, 0.0)).collect()
+            (0..n)
+                .map(|k| normal * (1.0 + 0.05 * k as f32) + Vec3::new(0.0, -0.01 * (k * k) as f32, 0.0))
+                .collect()
         })
         .collect()
 }
@@ -78,11 +80,19 @@ fn curve_bases_resample_exactly() {
         import::resample(&raw, 9, &mut out);
         for (k, p) in out.iter().enumerate() {
             let x = lo + (hi - lo) * k as f32 / 8.0;
-            assert!((*p - Vec3::new(x, 2.0 * x, 0.0)).length() < 1e-5, "{basis:?} {wrap:?} sample {k}: {p} vs x = {x}");
+            assert!(
+                (*p - Vec3::new(x, 2.0 * x, 0.0)).length() < 1e-5,
+                "{basis:?} {wrap:?} sample {k}: {p} vs x = {x}"
+            );
         }
     }
     // A Bézier segment's midpoint is the de Casteljau point.
-    let (a, b, c, d) = (Vec3::ZERO, Vec3::new(0.0, 1.0, 0.0), Vec3::new(1.0, 1.0, 0.0), Vec3::new(1.0, 0.0, 0.0));
+    let (a, b, c, d) = (
+        Vec3::ZERO,
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::new(1.0, 1.0, 0.0),
+        Vec3::new(1.0, 0.0, 0.0),
+    );
     let mid = import::evaluate(&[a, b, c, d], Basis::Bezier, Wrap::Nonperiodic, 0.5);
     assert!((mid - (a + 3.0 * b + 3.0 * c + d) / 8.0).length() < 1e-6);
 }
@@ -93,7 +103,14 @@ fn usd_stage_units_axis_transform_and_primvars_are_honoured() {
     // Centimetres, Z-up, under a translated and scaled Xform: 100 cm = 1 scene unit.
     let curves: Vec<Vec<Vec3>> = sphere_curves(12, 6);
     // Undo what the stage applies: y-up -> z-up (x, y, z) -> (x, -z, y), metres -> cm, and the Xform (scale 2, translate 10).
-    let authored: Vec<Vec<Vec3>> = curves.iter().map(|c| c.iter().map(|p| (Vec3::new(p.x, -p.z, p.y) * 100.0 - Vec3::new(10.0, 0.0, 0.0)) / 2.0).collect()).collect();
+    let authored: Vec<Vec<Vec3>> = curves
+        .iter()
+        .map(|c| {
+            c.iter()
+                .map(|p| (Vec3::new(p.x, -p.z, p.y) * 100.0 - Vec3::new(10.0, 0.0, 0.0)) / 2.0)
+                .collect()
+        })
+        .collect();
     let n = curves.len();
     let extra = format!(
         "    float[] widths = [{}] (\n        interpolation = \"uniform\"\n    )\n    color3f[] primvars:displayColor = [(0.5, 0.25, 0.125)] (\n        interpolation = \"constant\"\n    )\n    int[] primvars:groom_guide = [{}] (\n        interpolation = \"uniform\"\n    )\n    int[] primvars:groom_group_id = [{}] (\n        interpolation = \"uniform\"\n    )\n    texCoord2f[] primvars:surface_uv_coordinate = [(0.25, 0.75), (0.5, 0.5)] (\n        interpolation = \"uniform\"\n    )\n    int[] primvars:surface_uv_coordinate:indices = [{}]",
@@ -113,27 +130,57 @@ fn usd_stage_units_axis_transform_and_primvars_are_honoured() {
     assert_eq!(g.count(), n);
     for (i, c) in curves.iter().enumerate() {
         for (k, p) in c.iter().enumerate() {
-            assert!((g.guide(i)[k] - *p).length() < 1e-4, "curve {i} point {k}: {} vs {p}", g.guide(i)[k]);
+            assert!(
+                (g.guide(i)[k] - *p).length() < 1e-4,
+                "curve {i} point {k}: {} vs {p}",
+                g.guide(i)[k]
+            );
         }
         // Widths are 0.1 (i + 1) cm, scaled by the Xform's 2: radius = width / 2 in metres.
-        assert!((g.radius[i] - 0.1 * (i + 1) as f32 * 2.0 * 0.01 * 0.5).abs() < 1e-7, "radius {i}: {}", g.radius[i]);
+        assert!(
+            (g.radius[i] - 0.1 * (i + 1) as f32 * 2.0 * 0.01 * 0.5).abs() < 1e-7,
+            "radius {i}: {}",
+            g.radius[i]
+        );
         assert_eq!(g.color[i], Vec3::new(0.5, 0.25, 0.125));
         assert_eq!(g.group[i], (i % 4) as u32);
         // USD's v runs up from the bottom, comb's (glTF's) down from the top.
-        assert_eq!(g.uvs[i], if i % 2 == 0 { glam::Vec2::new(0.25, 0.25) } else { glam::Vec2::new(0.5, 0.5) });
+        assert_eq!(
+            g.uvs[i],
+            if i % 2 == 0 {
+                glam::Vec2::new(0.25, 0.25)
+            } else {
+                glam::Vec2::new(0.5, 0.5)
+            }
+        );
         // Bound to the sphere: the normal is the root's direction.
-        assert!((g.normals[i] - c[0].normalize()).length() < 0.05, "normal {i}: {}", g.normals[i]);
+        assert!(
+            (g.normals[i] - c[0].normalize()).length() < 0.05,
+            "normal {i}: {}",
+            g.normals[i]
+        );
     }
     assert_eq!(scene.import.as_ref().unwrap().far, 0);
     // take: flagged keeps the guides of a dense groom.
     let groom = groom_for(dir.path(), &file, "control_points: 6, take: flagged", "");
     let scene = bake(&groom).unwrap();
     assert_eq!(scene.guides.count(), n.div_ceil(3));
-    assert_eq!(scene.guides.guide(1)[0], bake(&groom_for(dir.path(), &file, "control_points: 6", "")).unwrap().guides.guide(3)[0]);
+    assert_eq!(
+        scene.guides.guide(1)[0],
+        bake(&groom_for(dir.path(), &file, "control_points: 6", ""))
+            .unwrap()
+            .guides
+            .guide(3)[0]
+    );
     // A named prim, and one that is not there.
     let groom = groom_for(dir.path(), &file, "control_points: 6, prim: Some(\"/Groom/hair\")", "");
     assert_eq!(bake(&groom).unwrap().guides.count(), n);
-    let groom = groom_for(dir.path(), &file, "control_points: 6, prim: Some(\"/Groom/nothing\")", "");
+    let groom = groom_for(
+        dir.path(),
+        &file,
+        "control_points: 6, prim: Some(\"/Groom/nothing\")",
+        "",
+    );
     let e = bake(&groom).unwrap_err().to_string();
     assert!(e.contains("/Groom/nothing") && e.contains("no such prim"), "{e}");
 }
@@ -147,17 +194,27 @@ fn roots_off_the_scalp_are_reported_not_moved() {
         let lift = c[0].normalize() * 0.5;
         c.iter_mut().for_each(|p| *p += lift);
     }
-    let file = write(dir.path(), "off.usda", &usda("Y", 1.0, &prim("hair", "linear", "bezier", "nonperiodic", &curves, "")));
+    let file = write(
+        dir.path(),
+        "off.usda",
+        &usda("Y", 1.0, &prim("hair", "linear", "bezier", "nonperiodic", &curves, "")),
+    );
     let groom = groom_for(dir.path(), &file, "control_points: 4, bind_tolerance: 0.1", "");
     let scene = bake(&groom).unwrap();
     let report = scene.import.clone().unwrap();
     assert_eq!((report.far, report.taken), (3, 10));
     assert!((report.worst - 0.5).abs() < 0.02, "worst {}", report.worst);
-    assert_eq!(scene.guides.roots[0], curves[0][0], "a far root stays where the file put it");
+    assert_eq!(
+        scene.guides.roots[0], curves[0][0],
+        "a far root stays where the file put it"
+    );
     let o = comb(&["check", groom.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let e = stderr(&o);
-    assert!(e.contains("3 of 10 roots are farther than guides.bind_tolerance = 0.1") && e.contains("worst 0.5"), "{e}");
+    assert!(
+        e.contains("3 of 10 roots are farther than guides.bind_tolerance = 0.1") && e.contains("worst 0.5"),
+        "{e}"
+    );
 }
 
 fn hair_file(strands: usize, segments: u16) -> cyhair::HairFile {
@@ -180,23 +237,52 @@ fn cyhair_groom_checks_bakes_renders_and_exports() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("model.hair");
     std::fs::write(&file, cyhair::encode(&hair_file(40, 7))).unwrap();
-    let groom = groom_for(dir.path(), &file, "control_points: 8", "strands: (per_guide: 0, vertices: 8)");
+    let groom = groom_for(
+        dir.path(),
+        &file,
+        "control_points: 8",
+        "strands: (per_guide: 0, vertices: 8)",
+    );
     let scene = bake(&groom).unwrap();
     assert_eq!(scene.guides.count(), 40);
     let curves = sphere_curves(40, 8);
-    assert!(scene.guides.points.iter().zip(curves.iter().flatten()).all(|(a, b)| (*a - *b).length() < 1e-5));
+    assert!(scene
+        .guides
+        .points
+        .iter()
+        .zip(curves.iter().flatten())
+        .all(|(a, b)| (*a - *b).length() < 1e-5));
     assert!(scene.guides.radius.iter().all(|r| (r - 0.002).abs() < 1e-7));
     // per_guide 0: the strands are the curves, exactly.
-    let strands = comb::twin::interpolate::interpolate(&scene.guides, &comb::twin::interpolate::InterpolateParams::from_groom(&scene.loaded.groom));
+    let strands = comb::twin::interpolate::interpolate(
+        &scene.guides,
+        &comb::twin::interpolate::InterpolateParams::from_groom(&scene.loaded.groom),
+    );
     assert_eq!(strands.count(), 40);
-    assert!(strands.positions.iter().zip(&scene.guides.points).all(|(a, b)| (*a - *b).length() < 1e-5));
+    assert!(strands
+        .positions
+        .iter()
+        .zip(&scene.guides.points)
+        .all(|(a, b)| (*a - *b).length() < 1e-5));
     assert!(strands.radius.iter().all(|r| (r - 0.002).abs() < 1e-7));
     let g = groom.to_str().unwrap();
     let o = comb(&["check", g]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("guides:    40 x 8"), "{}", String::from_utf8_lossy(&o.stdout));
-    let (baked, exr, usd) = (dir.path().join("g.guides"), dir.path().join("r.exr"), dir.path().join("g.usda"));
-    for args in [vec!["bake", g, "-o", baked.to_str().unwrap()], vec!["render", g, "-o", exr.to_str().unwrap()], vec!["export-usd", g, "-o", usd.to_str().unwrap(), "--strands"]] {
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("guides:    40 x 8"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let (baked, exr, usd) = (
+        dir.path().join("g.guides"),
+        dir.path().join("r.exr"),
+        dir.path().join("g.usda"),
+    );
+    for args in [
+        vec!["bake", g, "-o", baked.to_str().unwrap()],
+        vec!["render", g, "-o", exr.to_str().unwrap()],
+        vec!["export-usd", g, "-o", usd.to_str().unwrap(), "--strands"],
+    ] {
         let o = comb(&args);
         assert!(o.status.success(), "{args:?}: {}", stderr(&o));
     }
@@ -204,7 +290,10 @@ fn cyhair_groom_checks_bakes_renders_and_exports() {
     let back = groom::baked::read(&baked).unwrap();
     assert_eq!(back.guides, scene.guides);
     let usd_text = std::fs::read_to_string(&usd).unwrap();
-    assert!(usd_text.contains("primvars:groom_guide = [1, 1") && usd_text.contains("primvars:groom_root_uv"), "export lacks groom primvars");
+    assert!(
+        usd_text.contains("primvars:groom_guide = [1, 1") && usd_text.contains("primvars:groom_root_uv"),
+        "export lacks groom primvars"
+    );
 }
 
 /// Every bad curves file exits 2 from check, bake, render and export-usd, says what is wrong and writes nothing.
@@ -217,7 +306,10 @@ fn bad_curves_files_exit_2_and_write_nothing() {
     let mut past = good.clone();
     past[4..8].copy_from_slice(&1_000_000u32.to_le_bytes());
     past[8..12].copy_from_slice(&4_000_000u32.to_le_bytes());
-    let zero = cyhair::encode(&cyhair::HairFile { segments: Some(vec![]), ..Default::default() });
+    let zero = cyhair::encode(&cyhair::HairFile {
+        segments: Some(vec![]),
+        ..Default::default()
+    });
     let curves = sphere_curves(3, 4);
     let mut nan_curves = curves.clone();
     nan_curves[0][1].y = f32::NAN;
@@ -226,12 +318,48 @@ fn bad_curves_files_exit_2_and_write_nothing() {
         ("past.hair", past, "1000000 strands"),
         ("nan.hair", cyhair::encode(&nan), "finite"),
         ("zero.hair", zero, "strands"),
-        ("nan.usda", usda("Y", 1.0, &prim("c", "linear", "bezier", "nonperiodic", &nan_curves, "")).into_bytes(), "points[1] (curve 0)"),
-        ("short.usda", usda("Y", 1.0, &prim("c", "linear", "bezier", "nonperiodic", &curves, "")).replace("curveVertexCounts = [4, 4, 4]", "curveVertexCounts = [4, 4, 40]").into_bytes(), "curveVertexCounts sum to 48 vertices but points holds 12"),
-        ("zero.usda", usda("Y", 1.0, "def BasisCurves \"c\"\n{\n    int[] curveVertexCounts = []\n    point3f[] points = []\n}\n").into_bytes(), "zero curves"),
-        ("bezier.usda", usda("Y", 1.0, &prim("c", "cubic", "bezier", "nonperiodic", &sphere_curves(2, 5), "")).into_bytes(), "3k + 1"),
-        ("nocurves.usda", usda("Y", 1.0, "def Xform \"x\"\n{\n}\n").into_bytes(), "no UsdGeomBasisCurves prim"),
-        ("garbage.usdc", b"PXR-USDC\x00\x00\x00\x00garbage garbage garbage".to_vec(), "USD"),
+        (
+            "nan.usda",
+            usda("Y", 1.0, &prim("c", "linear", "bezier", "nonperiodic", &nan_curves, "")).into_bytes(),
+            "points[1] (curve 0)",
+        ),
+        (
+            "short.usda",
+            usda("Y", 1.0, &prim("c", "linear", "bezier", "nonperiodic", &curves, ""))
+                .replace("curveVertexCounts = [4, 4, 4]", "curveVertexCounts = [4, 4, 40]")
+                .into_bytes(),
+            "curveVertexCounts sum to 48 vertices but points holds 12",
+        ),
+        (
+            "zero.usda",
+            usda(
+                "Y",
+                1.0,
+                "def BasisCurves \"c\"\n{\n    int[] curveVertexCounts = []\n    point3f[] points = []\n}\n",
+            )
+            .into_bytes(),
+            "zero curves",
+        ),
+        (
+            "bezier.usda",
+            usda(
+                "Y",
+                1.0,
+                &prim("c", "cubic", "bezier", "nonperiodic", &sphere_curves(2, 5), ""),
+            )
+            .into_bytes(),
+            "3k + 1",
+        ),
+        (
+            "nocurves.usda",
+            usda("Y", 1.0, "def Xform \"x\"\n{\n}\n").into_bytes(),
+            "no UsdGeomBasisCurves prim",
+        ),
+        (
+            "garbage.usdc",
+            b"PXR-USDC\x00\x00\x00\x00garbage garbage garbage".to_vec(),
+            "USD",
+        ),
         ("model.obj", b"v 0 0 0\n".to_vec(), "allowed .usda"),
     ];
     for (name, bytes, says) in cases {
@@ -244,15 +372,31 @@ fn bad_curves_files_exit_2_and_write_nothing() {
         for args in [
             vec!["check", g],
             vec!["bake", g, "-o", out.join("g.guides").to_str().unwrap()],
-            vec!["render", g, "-o", out.join("r.exr").to_str().unwrap(), "--png", out.join("r.png").to_str().unwrap()],
+            vec![
+                "render",
+                g,
+                "-o",
+                out.join("r.exr").to_str().unwrap(),
+                "--png",
+                out.join("r.png").to_str().unwrap(),
+            ],
             vec!["export-usd", g, "-o", out.join("g.usda").to_str().unwrap()],
         ] {
             let o = comb(&args);
             let e = stderr(&o);
             assert_eq!(o.status.code(), Some(2), "{name} {}: {e}", args[0]);
-            assert!(e.contains(name) && e.contains(says), "{name} {}: the message should name the file and say {says:?}: {e}", args[0]);
+            assert!(
+                e.contains(name) && e.contains(says),
+                "{name} {}: the message should name the file and say {says:?}: {e}",
+                args[0]
+            );
             assert!(!e.contains("panicked"), "{name}: {e}");
-            assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0, "{name} {}: wrote something", args[0]);
+            assert_eq!(
+                std::fs::read_dir(&out).unwrap().count(),
+                0,
+                "{name} {}: wrote something",
+                args[0]
+            );
         }
     }
 }
@@ -262,7 +406,18 @@ fn usdc_and_usdz_from_usd_core_read_like_their_usda() {
     // usd-core (the reference implementation) converts the text stage to a crate file; openusd reads both the same.
     let dir = tempfile::tempdir().unwrap();
     let curves = sphere_curves(20, 5);
-    let text = usda("Y", 1.0, &prim("hair", "cubic", "catmullRom", "pinned", &curves, "    float[] widths = [0.01] (\n        interpolation = \"constant\"\n    )"));
+    let text = usda(
+        "Y",
+        1.0,
+        &prim(
+            "hair",
+            "cubic",
+            "catmullRom",
+            "pinned",
+            &curves,
+            "    float[] widths = [0.01] (\n        interpolation = \"constant\"\n    )",
+        ),
+    );
     let a = write(dir.path(), "a.usda", &text);
     let c = dir.path().join("a.usdc");
     let py = repo().join(".venv/bin/python");
@@ -279,13 +434,22 @@ fn usdc_and_usdz_from_usd_core_read_like_their_usda() {
     assert_eq!(ga, gc);
     assert_eq!(ga, gz, "the usdz package reads like its usdc");
     assert_eq!(ga.count(), 20);
-    assert!(ga.points.iter().zip(curves.iter().flatten()).all(|(a, b)| (*a - *b).length() < 1e-6), "pinned Catmull-Rom with as many control points keeps the vertices");
+    assert!(
+        ga.points
+            .iter()
+            .zip(curves.iter().flatten())
+            .all(|(a, b)| (*a - *b).length() < 1e-6),
+        "pinned Catmull-Rom with as many control points keeps the vertices"
+    );
     assert!(ga.radius.iter().all(|r| *r == 0.005));
 }
 
 #[test]
 fn the_embedded_default_cannot_import_and_baked_v1_files_still_read() {
-    let e = groom::open(None, &["guides.source=Some(\"x.usda\")".into()]).and_then(groom::scene).unwrap_err().to_string();
+    let e = groom::open(None, &["guides.source=Some(\"x.usda\")".into()])
+        .and_then(groom::scene)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("embedded groom cannot import"), "{e}");
     // A version-1 baked file (no attribute flags) reads as before.
     let scene = groom::bake(load::load_default(&["guides.count=5".into()]).unwrap()).unwrap();
@@ -307,11 +471,19 @@ fn comb_usd_export_imports_back_with_the_same_guides_and_uvs() {
     args.extend(sets);
     let o = comb(&args);
     assert!(o.status.success(), "{}", stderr(&o));
-    let original = groom::bake(load::load_default(&["guides.count=25".into(), "guides.control_points=6".into()]).unwrap()).unwrap();
+    let original =
+        groom::bake(load::load_default(&["guides.count=25".into(), "guides.control_points=6".into()]).unwrap())
+            .unwrap();
     let back = bake(&groom_for(dir.path(), &out, "control_points: 6", "")).unwrap();
     let (a, b) = (&original.guides, &back.guides);
     assert_eq!(a.count(), b.count());
     assert!(a.points.iter().zip(&b.points).all(|(x, y)| (*x - *y).length() < 1e-6));
-    assert!(a.uvs.iter().zip(&b.uvs).all(|(x, y)| (*x - *y).length() < 1e-6), "root UVs survive the round trip");
-    assert!(b.radius.iter().all(|r| (r - original.loaded.groom.strands.radius).abs() < 1e-9));
+    assert!(
+        a.uvs.iter().zip(&b.uvs).all(|(x, y)| (*x - *y).length() < 1e-6),
+        "root UVs survive the round trip"
+    );
+    assert!(b
+        .radius
+        .iter()
+        .all(|r| (r - original.loaded.groom.strands.radius).abs() < 1e-9));
 }

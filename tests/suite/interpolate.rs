@@ -11,7 +11,12 @@ fn scene(overrides: &[&str]) -> groom::Scene {
 
 #[test]
 fn catmull_rom_passes_through_control_points() {
-    let pts = [Vec3::ZERO, Vec3::new(1.0, 2.0, 0.0), Vec3::new(3.0, 1.0, 1.0), Vec3::new(4.0, 4.0, 2.0)];
+    let pts = [
+        Vec3::ZERO,
+        Vec3::new(1.0, 2.0, 0.0),
+        Vec3::new(3.0, 1.0, 1.0),
+        Vec3::new(4.0, 4.0, 2.0),
+    ];
     for (i, p) in pts.iter().enumerate() {
         assert!((catmull_rom(&pts, i as f32) - *p).length() < 1e-6, "{i}");
     }
@@ -30,18 +35,36 @@ fn root_frames_are_orthonormal_everywhere() {
         s = comb::groom::rng::pcg_hash(s);
         comb::groom::rng::unit_f32(s) * 2.0 - 1.0
     };
-    let mut normals = vec![Vec3::X, Vec3::Y, Vec3::Z, -Vec3::X, -Vec3::Y, -Vec3::Z, Vec3::new(0.0, 0.0, -0.999_999)];
+    let mut normals = vec![
+        Vec3::X,
+        Vec3::Y,
+        Vec3::Z,
+        -Vec3::X,
+        -Vec3::Y,
+        -Vec3::Z,
+        Vec3::new(0.0, 0.0, -0.999_999),
+    ];
     normals.extend((0..1000).map(|_| Vec3::new(next(), next(), next()).normalize()));
     for n in normals {
         let (t, b) = root_frame(n);
-        assert!((t.length() - 1.0).abs() < 1e-4 && (b.length() - 1.0).abs() < 1e-4, "{n}");
-        assert!(t.dot(n).abs() < 1e-4 && b.dot(n).abs() < 1e-4 && t.dot(b).abs() < 1e-4, "{n}");
+        assert!(
+            (t.length() - 1.0).abs() < 1e-4 && (b.length() - 1.0).abs() < 1e-4,
+            "{n}"
+        );
+        assert!(
+            t.dot(n).abs() < 1e-4 && b.dot(n).abs() < 1e-4 && t.dot(b).abs() < 1e-4,
+            "{n}"
+        );
     }
 }
 
 #[test]
 fn strand_zero_without_noise_is_its_guide() {
-    let s = scene(&["strands.noise_amplitude=0", "strands.vertices=15", "guides.control_points=8"]);
+    let s = scene(&[
+        "strands.noise_amplitude=0",
+        "strands.vertices=15",
+        "guides.control_points=8",
+    ]);
     let p = InterpolateParams::from_groom(&s.loaded.groom);
     let strands = interpolate::interpolate(&s.guides, &p);
     assert_eq!(strands.count(), s.guides.count() * 64);
@@ -67,8 +90,14 @@ fn offsets_stay_in_the_spread_disc_and_noise_grows_to_the_tip() {
         let g = i / 64;
         let strand = strands.strand(i);
         let root_offset = strand[0] - s.guides.roots[g];
-        assert!(root_offset.length() <= 0.2 + 1e-5, "strand {i} root offset {root_offset}");
-        assert!(root_offset.dot(s.guides.normals[g]).abs() < 1e-5, "offset leaves the root plane");
+        assert!(
+            root_offset.length() <= 0.2 + 1e-5,
+            "strand {i} root offset {root_offset}"
+        );
+        assert!(
+            root_offset.dot(s.guides.normals[g]).abs() < 1e-5,
+            "offset leaves the root plane"
+        );
         // Noise displacement at the tip is bounded by amplitude x length x sqrt(2).
         let guide_tip = *s.guides.guide(g).last().unwrap() + root_offset;
         assert!((strand[strand.len() - 1] - guide_tip).length() <= 0.5 * s.guides.lengths[g] * 2f32.sqrt() + 1e-5);
@@ -100,7 +129,11 @@ fn zero_strands_and_zero_length_guides_are_fine() {
     let s = scene(&["strands.per_guide=0", "strands.vertices=8"]);
     let strands = interpolate::interpolate(&s.guides, &InterpolateParams::from_groom(&s.loaded.groom));
     assert_eq!(strands.count(), s.guides.count());
-    assert!(strands.positions.iter().zip(&s.guides.points).all(|(a, b)| (*a - *b).length() < 1e-5));
+    assert!(strands
+        .positions
+        .iter()
+        .zip(&s.guides.points)
+        .all(|(a, b)| (*a - *b).length() < 1e-5));
     let mut s = scene(&["guides.count=3"]);
     for l in s.guides.lengths.iter_mut() {
         *l = 0.0;

@@ -56,7 +56,10 @@ pub fn groom_text(body: &str) -> String {
 
 /// Run the comb binary.
 pub fn comb(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_comb")).args(args).output().expect("comb runs")
+    std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
+        .args(args)
+        .output()
+        .expect("comb runs")
 }
 
 /// The stderr of a run, as text.

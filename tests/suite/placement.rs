@@ -10,7 +10,9 @@ fn sphere() -> Mesh {
 }
 
 fn hair_map() -> HairMap {
-    groom::load_hair_map(&load::load_default(&[]).unwrap()).unwrap().unwrap()
+    groom::load_hair_map(&load::load_default(&[]).unwrap())
+        .unwrap()
+        .unwrap()
 }
 
 /// Distance from `p` to the nearest triangle plane whose triangle contains p's projection.
@@ -25,7 +27,9 @@ fn distance_to_surface(mesh: &Mesh, p: Vec3) -> f32 {
         let n = n.normalize();
         let d = (p - a).dot(n);
         let q = p - n * d;
-        let inside = [(a, b), (b, c), (c, a)].iter().all(|(u, v)| (*v - *u).cross(q - *u).dot(n) >= -1e-6);
+        let inside = [(a, b), (b, c), (c, a)]
+            .iter()
+            .all(|(u, v)| (*v - *u).cross(q - *u).dot(n) >= -1e-6);
         if inside {
             best = best.min(d.abs());
         }
@@ -41,9 +45,16 @@ fn roots_lie_on_the_surface_and_lengths_are_in_range() {
     let (lo, hi) = mesh.bounds();
     let scene_size = (hi - lo).length();
     for (i, p) in roots.positions.iter().enumerate() {
-        assert!(distance_to_surface(&mesh, *p) <= 1e-5 * scene_size, "root {i} {p} off the surface");
+        assert!(
+            distance_to_surface(&mesh, *p) <= 1e-5 * scene_size,
+            "root {i} {p} off the surface"
+        );
         assert!((roots.normals[i].length() - 1.0).abs() < 1e-5);
-        assert!(roots.lengths[i] >= 0.0 && roots.lengths[i] <= 0.5, "{}", roots.lengths[i]);
+        assert!(
+            roots.lengths[i] >= 0.0 && roots.lengths[i] <= 0.5,
+            "{}",
+            roots.lengths[i]
+        );
         assert!(roots.lengths[i] >= 0.5 * 0.05 - 1e-6);
     }
 }

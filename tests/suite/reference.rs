@@ -31,7 +31,13 @@ fn skip() -> bool {
 /// comb's beauty and Cycles' reference of one shot.
 fn both(extra: &[&str], level: cycles::Level, samples: u32) -> (Vec<f32>, cycles::Reference) {
     let s = scene(extra);
-    let settings = cycles::Settings { samples, level, bounces: 8, width: 160, height: 90 };
+    let settings = cycles::Settings {
+        samples,
+        level,
+        bounces: 8,
+        width: 160,
+        height: 90,
+    };
     let reference = cycles::render(&s, &settings).unwrap_or_else(|e| panic!("{extra:?}: {e}"));
     let (_, beauty) = {
         let r = renderer();
@@ -47,18 +53,32 @@ fn cycles_and_comb_agree_on_direct_light_within_the_noise() {
     }
     let (mine, reference) = both(&["shadows.enabled=false"], cycles::Level::Direct, 32);
     let s = score(&mine, &reference.rgba);
-    eprintln!("direct: {s:?}, noise floor {:.5}, Cycles {:?} s", reference.noise_rmse, reference.seconds);
-    assert!(reference.noise_rmse > 0.0 && reference.noise_rmse < 0.01, "noise floor {}", reference.noise_rmse);
+    eprintln!(
+        "direct: {s:?}, noise floor {:.5}, Cycles {:?} s",
+        reference.noise_rmse, reference.seconds
+    );
+    assert!(
+        reference.noise_rmse > 0.0 && reference.noise_rmse < 0.01,
+        "noise floor {}",
+        reference.noise_rmse
+    );
     // Measured: ratio 0.99-1.00, RMSE about 1.3x the noise floor (the rest: ribbons vs Cycles' round curves, box filter vs coverage).
     assert!((s.luminance_ratio - 1.0).abs() < 0.03, "{s:?}");
-    assert!(s.rmse < 2.0 * reference.noise_rmse + 1e-3, "{s:?} vs noise {}", reference.noise_rmse);
+    assert!(
+        s.rmse < 2.0 * reference.noise_rmse + 1e-3,
+        "{s:?} vs noise {}",
+        reference.noise_rmse
+    );
     // The vertex rate (the default) is within 2 % of the same.
     let (_, vertex) = {
         let r = renderer();
         table::render(&r, &scene(&["shadows.enabled=false", "shading.rate=vertex"]), 0).unwrap()
     };
     let v = score(&vertex, &reference.rgba);
-    assert!((v.luminance_ratio - s.luminance_ratio).abs() < 0.02, "vertex {v:?} vs fragment {s:?}");
+    assert!(
+        (v.luminance_ratio - s.luminance_ratio).abs() < 0.02,
+        "vertex {v:?} vs fragment {s:?}"
+    );
 }
 
 #[test]
@@ -67,7 +87,13 @@ fn shadows_from_strand_opacity_match_cycles_and_the_seed_constant_does_not() {
         return;
     }
     // Dense enough for hair to shadow hair: 4,800 strands.
-    let dense = ["guides.count=300", "strands.per_guide=16", "strands.radius=0.002", "transparency.method=weighted_blended", "shading.rate=vertex"];
+    let dense = [
+        "guides.count=300",
+        "strands.per_guide=16",
+        "strands.radius=0.002",
+        "transparency.method=weighted_blended",
+        "shading.rate=vertex",
+    ];
     let (mine, reference) = both(&dense, cycles::Level::Shadows, 32);
     let s = score(&mine, &reference.rgba);
     let mut seed_k: Vec<&str> = dense.to_vec();
@@ -77,10 +103,16 @@ fn shadows_from_strand_opacity_match_cycles_and_the_seed_constant_does_not() {
         table::render(&r, &scene(&seed_k), 0).unwrap()
     };
     let k10 = score(&seed, &reference.rgba);
-    eprintln!("shadows: strands {s:?}, intensity 10 {k10:?}, noise floor {:.5}", reference.noise_rmse);
+    eprintln!(
+        "shadows: strands {s:?}, intensity 10 {k10:?}, noise floor {:.5}",
+        reference.noise_rmse
+    );
     // Measured: strands 1.013, the seed's k = 10 0.867.
     assert!((s.luminance_ratio - 1.0).abs() < 0.05, "{s:?}");
-    assert!(k10.luminance_ratio < s.luminance_ratio - 0.05 && s.rmse < k10.rmse, "the seed's k = 10 is darker and further: {k10:?} vs {s:?}");
+    assert!(
+        k10.luminance_ratio < s.luminance_ratio - 0.05 && s.rmse < k10.rmse,
+        "the seed's k = 10 is darker and further: {k10:?} vs {s:?}"
+    );
 }
 
 #[test]
@@ -88,7 +120,16 @@ fn dual_scattering_closes_most_of_the_multiple_scattering_gap_for_blonde_hair() 
     if skip() {
         return;
     }
-    let blonde = ["shading.absorption=melanin", "shading.eumelanin=0.3", "shading.pheomelanin=0.1", "guides.count=400", "strands.per_guide=16", "strands.radius=0.002", "transparency.method=weighted_blended", "shading.rate=vertex"];
+    let blonde = [
+        "shading.absorption=melanin",
+        "shading.eumelanin=0.3",
+        "shading.pheomelanin=0.1",
+        "guides.count=400",
+        "strands.per_guide=16",
+        "strands.radius=0.002",
+        "transparency.method=weighted_blended",
+        "shading.rate=vertex",
+    ];
     let mut off = blonde.to_vec();
     off.push("shading.multiple_scattering=off");
     let (single, reference) = both(&off, cycles::Level::Full, 16);
@@ -100,8 +141,14 @@ fn dual_scattering_closes_most_of_the_multiple_scattering_gap_for_blonde_hair() 
     };
     let (a, b) = (score(&single, &reference.rgba), score(&multiple, &reference.rgba));
     eprintln!("full: off {a:?}, dual {b:?}, noise floor {:.5}", reference.noise_rmse);
-    assert!(a.luminance_ratio < 0.9, "without multiple scattering blonde hair is darker than Cycles: {a:?}");
-    assert!((b.luminance_ratio - 1.0).abs() < (a.luminance_ratio - 1.0).abs() * 0.5 && b.rmse < a.rmse, "dual {b:?} vs off {a:?}");
+    assert!(
+        a.luminance_ratio < 0.9,
+        "without multiple scattering blonde hair is darker than Cycles: {a:?}"
+    );
+    assert!(
+        (b.luminance_ratio - 1.0).abs() < (a.luminance_ratio - 1.0).abs() * 0.5 && b.rmse < a.rmse,
+        "dual {b:?} vs off {a:?}"
+    );
 }
 
 /// 4x4 block means of the per-pixel luminance (the noise of a 16-sample render averages down).
@@ -127,7 +174,10 @@ fn correlation(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len() as f64;
     let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
     let cov: f64 = a.iter().zip(b).map(|(x, y)| (x - ma) * (y - mb)).sum();
-    let (va, vb): (f64, f64) = (a.iter().map(|x| (x - ma).powi(2)).sum(), b.iter().map(|y| (y - mb).powi(2)).sum());
+    let (va, vb): (f64, f64) = (
+        a.iter().map(|x| (x - ma).powi(2)).sum(),
+        b.iter().map(|y| (y - mb).powi(2)).sum(),
+    );
     cov / (va * vb).sqrt().max(1e-30)
 }
 
@@ -139,22 +189,52 @@ fn each_fibre_parameter_moves_comb_and_cycles_the_same_way() {
     // Direct light, no shadows: the fibre model alone. Each parameter moved alone from the base;
     // the change of every 4x4 block's luminance in comb correlates with Cycles' change, and the mean
     // luminance moves the same way by about as much.
-    let base = ["shadows.enabled=false", "shading.absorption=melanin", "shading.eumelanin=0.3"];
+    let base = [
+        "shadows.enabled=false",
+        "shading.absorption=melanin",
+        "shading.eumelanin=0.3",
+    ];
     let (comb_base, cy_base) = both(&base, cycles::Level::Direct, 16);
-    let moves: [&[&str]; 5] = [&["shading.beta_m=0.7"], &["shading.beta_n=0.8"], &["shading.alpha=10"], &["shading.eta=2.2"], &["shading.eumelanin=3.0"]];
+    let moves: [&[&str]; 5] = [
+        &["shading.beta_m=0.7"],
+        &["shading.beta_n=0.8"],
+        &["shading.alpha=10"],
+        &["shading.eta=2.2"],
+        &["shading.eumelanin=3.0"],
+    ];
     for moved in moves {
         let all: Vec<&str> = base.iter().chain(moved).copied().collect();
         let (comb_moved, cy_moved) = both(&all, cycles::Level::Direct, 16);
-        let dc: Vec<f64> = blocks(&comb_moved).iter().zip(blocks(&comb_base)).map(|(a, b)| a - b).collect();
-        let dy: Vec<f64> = blocks(&cy_moved.rgba).iter().zip(blocks(&cy_base.rgba)).map(|(a, b)| a - b).collect();
+        let dc: Vec<f64> = blocks(&comb_moved)
+            .iter()
+            .zip(blocks(&comb_base))
+            .map(|(a, b)| a - b)
+            .collect();
+        let dy: Vec<f64> = blocks(&cy_moved.rgba)
+            .iter()
+            .zip(blocks(&cy_base.rgba))
+            .map(|(a, b)| a - b)
+            .collect();
         let r = correlation(&dc, &dy);
         let mean = |img: &[f32]| blocks(img).iter().sum::<f64>();
-        let (rc, ry) = (mean(&comb_moved) / mean(&comb_base) - 1.0, mean(&cy_moved.rgba) / mean(&cy_base.rgba) - 1.0);
+        let (rc, ry) = (
+            mean(&comb_moved) / mean(&comb_base) - 1.0,
+            mean(&cy_moved.rgba) / mean(&cy_base.rgba) - 1.0,
+        );
         eprintln!("{moved:?}: block correlation {r:.3}, mean luminance comb {rc:+.4}, Cycles {ry:+.4}");
         assert!(r > 0.5, "{moved:?}: the two renderers' changes correlate only {r:.3}");
-        assert!(rc.signum() == ry.signum() || (rc.abs() < 0.01 && ry.abs() < 0.01), "{moved:?}: comb {rc:+.4} vs Cycles {ry:+.4}");
-        assert!((rc - ry).abs() < 0.25 * ry.abs() + 0.02, "{moved:?}: comb {rc:+.4} vs Cycles {ry:+.4}");
-        assert!(score(&comb_moved, &cy_moved.rgba).rmse < 2.0 * cy_moved.noise_rmse + 2e-3, "{moved:?}: moved shot differs beyond the noise");
+        assert!(
+            rc.signum() == ry.signum() || (rc.abs() < 0.01 && ry.abs() < 0.01),
+            "{moved:?}: comb {rc:+.4} vs Cycles {ry:+.4}"
+        );
+        assert!(
+            (rc - ry).abs() < 0.25 * ry.abs() + 0.02,
+            "{moved:?}: comb {rc:+.4} vs Cycles {ry:+.4}"
+        );
+        assert!(
+            score(&comb_moved, &cy_moved.rgba).rmse < 2.0 * cy_moved.noise_rmse + 2e-3,
+            "{moved:?}: moved shot differs beyond the noise"
+        );
     }
 }
 
@@ -166,20 +246,37 @@ fn the_quick_ground_truth_table_is_written_and_spliced_into_the_guide() {
     let dir = tempfile::tempdir().unwrap();
     let (md, guide) = (dir.path().join("gt.md"), dir.path().join("TRADEOFFS.md"));
     std::fs::write(&guide, "# Guide\n\nkept text\n").unwrap();
-    let o = super::comb(&["reference", "table", "--quick", "-o", md.to_str().unwrap(), "--tradeoffs", guide.to_str().unwrap()]);
+    let o = super::comb(&[
+        "reference",
+        "table",
+        "--quick",
+        "-o",
+        md.to_str().unwrap(),
+        "--tradeoffs",
+        guide.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", super::stderr(&o));
     let table = std::fs::read_to_string(&md).unwrap();
     // Every groom at every level, every row a finite score.
     for groom in ["hairball", "blonde hairball", "dark hairball", "suzanne_long (styled)"] {
         for level in ["direct", "direct + shadows", "multiple scattering"] {
-            assert!(table.contains(&format!("### {groom}, {level}\n")), "{groom} / {level} missing:\n{table}");
+            assert!(
+                table.contains(&format!("### {groom}, {level}\n")),
+                "{groom} / {level} missing:\n{table}"
+            );
         }
     }
-    let rows: Vec<&str> = table.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| comb configuration")).collect();
+    let rows: Vec<&str> = table
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| comb configuration"))
+        .collect();
     assert!(rows.len() >= 4 * 3 * 7, "{} rows", rows.len());
     for row in rows {
         assert!(!row.contains("NaN") && !row.contains("inf"), "{row}");
     }
     let doc = std::fs::read_to_string(&guide).unwrap();
-    assert!(doc.starts_with("# Guide\n\nkept text\n") && doc.contains(table.trim_end()), "{doc}");
+    assert!(
+        doc.starts_with("# Guide\n\nkept text\n") && doc.contains(table.trim_end()),
+        "{doc}"
+    );
 }

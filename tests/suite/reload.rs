@@ -54,11 +54,16 @@ fn a_changed_hair_map_rebakes() {
     let mut r = Reloader::open(&path, &[]);
     let before = r.scene.as_ref().unwrap().guides.lengths.clone();
     assert!(r.watched().iter().any(|p| p.ends_with("map.png")), "{:?}", r.watched());
-    image::RgbaImage::from_pixel(8, 8, image::Rgba([255, 255, 255, 128])).save(dir.path().join("map.png")).unwrap();
+    image::RgbaImage::from_pixel(8, 8, image::Rgba([255, 255, 255, 128]))
+        .save(dir.path().join("map.png"))
+        .unwrap();
     assert_eq!(r.reload(), Outcome::Swapped);
     let after = &r.scene.as_ref().unwrap().guides.lengths;
     assert_ne!(&before, after);
-    assert!(after.iter().all(|l| (l - 0.5 * 128.0 / 255.0).abs() < 1e-3), "lengths follow the new map");
+    assert!(
+        after.iter().all(|l| (l - 0.5 * 128.0 / 255.0).abs() < 1e-3),
+        "lengths follow the new map"
+    );
 }
 
 #[test]
@@ -101,7 +106,12 @@ fn the_watcher_sees_saves_by_write_and_by_rename_once_per_burst() {
 fn comb_watch_rerenders_on_save_and_keeps_the_exr_on_errors() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("g.ron");
-    let body = |extra: &str| groom(dir.path(), extra).replace("(version: 1,", "(version: 1, outputs: (width: 48, height: 32), shadows: (map_size: 64),");
+    let body = |extra: &str| {
+        groom(dir.path(), extra).replace(
+            "(version: 1,",
+            "(version: 1, outputs: (width: 48, height: 32), shadows: (map_size: 64),",
+        )
+    };
     std::fs::write(&path, body("")).unwrap();
     let out = dir.path().join("out.exr");
     let log = dir.path().join("log.txt");
@@ -121,7 +131,10 @@ fn comb_watch_rerenders_on_save_and_keeps_the_exr_on_errors() {
     let _ = child.wait();
     let text = std::fs::read_to_string(&log).unwrap_or_default();
     assert!(ok && first.is_some(), "first render: {text}");
-    assert!(changed && second.is_some() && second != first, "re-render on save: {text}");
+    assert!(
+        changed && second.is_some() && second != first,
+        "re-render on save: {text}"
+    );
     assert!(error_logged, "error logged: {text}");
     assert_eq!(third, second, "the EXR is kept on an invalid save");
 }
@@ -152,7 +165,9 @@ fn comb_watch_renders_once_a_missing_mesh_appears() {
     let sphere = super::repo().join("assets/sphere.glb");
     // A mesh in a folder that does not exist yet (started with it missing), and, after a save, a new missing mesh.
     let map = super::repo().join("assets/hairmap.png");
-    let text = |mesh: &str| format!("(version: 1, outputs: (width: 32, height: 24), shadows: (map_size: 32), scalp: (mesh: \"{mesh}\", hair_map: \"{}\"), guides: (count: 8), strands: (per_guide: 2))", map.display());
+    let text = |mesh: &str| {
+        format!("(version: 1, outputs: (width: 32, height: 24), shadows: (map_size: 32), scalp: (mesh: \"{mesh}\", hair_map: \"{}\"), guides: (count: 8), strands: (per_guide: 2))", map.display())
+    };
     let path = dir.path().join("g.ron");
     std::fs::write(&path, text("later/sub/head.glb")).unwrap();
     let (out, log) = (dir.path().join("out.exr"), dir.path().join("log.txt"));
@@ -172,7 +187,10 @@ fn comb_watch_renders_once_a_missing_mesh_appears() {
     let _ = child.wait();
     let text = std::fs::read_to_string(&log).unwrap_or_default();
     assert!(started && first, "the mesh appearing in a new folder renders: {text}");
-    assert!(error_seen && second, "a mesh named by a save, created afterwards, renders: {text}");
+    assert!(
+        error_seen && second,
+        "a mesh named by a save, created afterwards, renders: {text}"
+    );
 }
 
 #[test]

@@ -44,8 +44,15 @@ fn hairball_is_the_seed_default_and_the_embedded_groom() {
 
 #[test]
 fn hair_type_files_apply_their_presets() {
-    for (name, t) in [("normal", HairType::Normal), ("curly", HairType::Curly), ("long", HairType::Long), ("long_curly", HairType::LongCurly)] {
-        let g = load::load_file(&super::groom_path(&format!("{name}.ron")), &[]).unwrap().groom;
+    for (name, t) in [
+        ("normal", HairType::Normal),
+        ("curly", HairType::Curly),
+        ("long", HairType::Long),
+        ("long_curly", HairType::LongCurly),
+    ] {
+        let g = load::load_file(&super::groom_path(&format!("{name}.ron")), &[])
+            .unwrap()
+            .groom;
         // Every setting of the type, applied to the defaults, gives the file's groom.
         let sets: Vec<String> = t.settings().iter().map(|(p, v)| format!("{p}={v}")).collect();
         let mut expected = load::parse("(version: 1)", "t").unwrap();
@@ -54,7 +61,10 @@ fn hair_type_files_apply_their_presets() {
         }
         expected.hair_type = Some(t);
         assert_eq!(g, expected, "{name}");
-        assert!(t.settings().iter().any(|(p, _)| p.starts_with("gravity.")), "{name}: every hair type styles its hair");
+        assert!(
+            t.settings().iter().any(|(p, _)| p.starts_with("gravity.")),
+            "{name}: every hair type styles its hair"
+        );
     }
 }
 
@@ -76,10 +86,20 @@ fn the_table_covers_every_serialised_field() {
         }
     }
     for leaf in leaves.iter().filter(|l| *l != "version") {
-        assert!(schema::field(leaf).is_some(), "{leaf} is serialised but not in the field table");
+        assert!(
+            schema::field(leaf).is_some(),
+            "{leaf} is serialised but not in the field table"
+        );
     }
-    for f in schema::fields().iter().filter(|f| f.path != "hair_type" && f.path != "preset") {
-        assert!(leaves.iter().any(|l| l == f.path), "{} is in the table but not serialised", f.path);
+    for f in schema::fields()
+        .iter()
+        .filter(|f| f.path != "hair_type" && f.path != "preset")
+    {
+        assert!(
+            leaves.iter().any(|l| l == f.path),
+            "{} is in the table but not serialised",
+            f.path
+        );
     }
 }
 
@@ -93,13 +113,28 @@ fn schema_json_lists_ranges_units_and_docs() {
     assert_eq!(radius["unit"], "scene units");
     assert_eq!(radius["default"], "0.001");
     for r in &rows {
-        assert!(!r["description"].as_str().unwrap().is_empty(), "{} has no description", r["path"]);
+        assert!(
+            !r["description"].as_str().unwrap().is_empty(),
+            "{} has no description",
+            r["path"]
+        );
         assert!(r["type"].is_string());
     }
-    let seed_table = [("strands.per_guide", 0.0, 64.0), ("strands.vertices", 2.0, 64.0), ("strands.max_length", 0.01, 2.0), ("shading.beta_r", 0.0, 30.0), ("shading.alpha_r", 5.0, 10.0), ("shadows.intensity", 0.0, 50.0)];
+    let seed_table = [
+        ("strands.per_guide", 0.0, 64.0),
+        ("strands.vertices", 2.0, 64.0),
+        ("strands.max_length", 0.01, 2.0),
+        ("shading.beta_r", 0.0, 30.0),
+        ("shading.alpha_r", 5.0, 10.0),
+        ("shadows.intensity", 0.0, 50.0),
+    ];
     for (path, lo, hi) in seed_table {
         let r = rows.iter().find(|r| r["path"] == path).unwrap();
-        assert_eq!((r["min"].as_f64().unwrap(), r["max"].as_f64().unwrap()), (lo, hi), "{path}");
+        assert_eq!(
+            (r["min"].as_f64().unwrap(), r["max"].as_f64().unwrap()),
+            (lo, hi),
+            "{path}"
+        );
     }
 }
 

@@ -4,13 +4,31 @@ use super::gpu::renderer;
 use comb::groom::{self, load};
 use comb::render::{Layer, Request};
 
-const SCENE: [&str; 6] = ["outputs.width=96", "outputs.height=64", "guides.count=150", "strands.per_guide=8", "shadows.map_size=256", "strands.radius=0.003"];
+const SCENE: [&str; 6] = [
+    "outputs.width=96",
+    "outputs.height=64",
+    "guides.count=150",
+    "strands.per_guide=8",
+    "shadows.map_size=256",
+    "strands.radius=0.003",
+];
 
 fn shadow_image(scene: &groom::Scene) -> Vec<f32> {
     let r = renderer();
     let (prepared, _) = r.prepare(scene).unwrap();
     let g = &scene.loaded.groom;
-    let f = r.render(g, &prepared, &Request { width: g.outputs.width, height: g.outputs.height, layers: vec![Layer::Shadow], floor: false }).unwrap();
+    let f = r
+        .render(
+            g,
+            &prepared,
+            &Request {
+                width: g.outputs.width,
+                height: g.outputs.height,
+                layers: vec![Layer::Shadow],
+                floor: false,
+            },
+        )
+        .unwrap();
     let img = f.layer(&Layer::Shadow).unwrap().to_vec();
     assert!(img.iter().all(|t| t.is_finite() && (0.0..=1.0).contains(t)));
     img
@@ -32,14 +50,25 @@ fn dom_error_falls_as_layers_grow() {
     let mut errors = Vec::new();
     for layers in [1, 2, 4, 8] {
         // Layers spread geometrically; 0.004 x (2^8 - 1) covers the whole depth extent at 8 layers.
-        let img = shadow_image(&scene(&[&format!("shadows.layers={layers}"), "shadows.layer_size=0.004"]));
+        let img = shadow_image(&scene(&[
+            &format!("shadows.layers={layers}"),
+            "shadows.layer_size=0.004",
+        ]));
         errors.push((layers, rmse(&img, &reference)));
     }
     eprintln!("DOM transmittance RMSE vs the 64-layer reference: {errors:?}");
     for w in errors.windows(2) {
-        assert!(w[1].1 <= w[0].1 + 1e-3, "error grew from {} to {} layers: {errors:?}", w[0].0, w[1].0);
+        assert!(
+            w[1].1 <= w[0].1 + 1e-3,
+            "error grew from {} to {} layers: {errors:?}",
+            w[0].0,
+            w[1].0
+        );
     }
-    assert!(errors[3].1 < 0.6 * errors[0].1, "8 layers should be clearly better than 1: {errors:?}");
+    assert!(
+        errors[3].1 < 0.6 * errors[0].1,
+        "8 layers should be clearly better than 1: {errors:?}"
+    );
 }
 
 #[test]
@@ -49,7 +78,10 @@ fn a_groom_scaled_by_100_shadows_the_same() {
     let (a, b) = (shadow_image(&base), shadow_image(&big));
     let err = rmse(&a, &b);
     let differing = a.iter().zip(&b).filter(|(x, y)| (*x - *y).abs() > 0.05).count() as f64 / a.len() as f64;
-    eprintln!("scaled x100: transmittance RMSE {err:.5}, {:.3} % of pixels differ by more than 0.05", 100.0 * differing);
+    eprintln!(
+        "scaled x100: transmittance RMSE {err:.5}, {:.3} % of pixels differ by more than 0.05",
+        100.0 * differing
+    );
     assert!(err < 0.02, "scaled groom shadows differently: RMSE {err}");
 }
 
@@ -59,15 +91,37 @@ fn a_coarser_light_polyline_costs_little_shadow_accuracy() {
     // against the reference stays a fraction of the DOM's own, grows with n, and the reference
     // itself ignores the knob (it always draws every vertex).
     let reference = shadow_image(&scene(&["shadows.method=reference", "strands.vertices=24"]));
-    assert_eq!(reference, shadow_image(&scene(&["shadows.method=reference", "strands.vertices=24", "shadows.vertex_step=4"])), "the reference drew a coarser polyline");
+    assert_eq!(
+        reference,
+        shadow_image(&scene(&[
+            "shadows.method=reference",
+            "strands.vertices=24",
+            "shadows.vertex_step=4"
+        ])),
+        "the reference drew a coarser polyline"
+    );
     let errors: Vec<(u32, f64)> = [1u32, 2, 4, 8]
         .iter()
-        .map(|&step| (step, rmse(&shadow_image(&scene(&["strands.vertices=24", &format!("shadows.vertex_step={step}")])), &reference)))
+        .map(|&step| {
+            (
+                step,
+                rmse(
+                    &shadow_image(&scene(&["strands.vertices=24", &format!("shadows.vertex_step={step}")])),
+                    &reference,
+                ),
+            )
+        })
         .collect();
     eprintln!("DOM transmittance RMSE vs the reference by vertex step: {errors:?}");
     let every = errors[0].1;
-    assert!(errors[1].1 < 1.25 * every, "step 2 adds more than a quarter of the DOM's own error: {errors:?}");
-    assert!(errors[3].1 > errors[0].1, "dropping 7 of 8 vertices should cost something: {errors:?}");
+    assert!(
+        errors[1].1 < 1.25 * every,
+        "step 2 adds more than a quarter of the DOM's own error: {errors:?}"
+    );
+    assert!(
+        errors[3].1 > errors[0].1,
+        "dropping 7 of 8 vertices should cost something: {errors:?}"
+    );
 }
 
 #[test]
@@ -78,12 +132,35 @@ fn the_strand_shadow_stage_writes_only_the_vertices_the_light_drew() {
     let r = renderer();
     let (prepared, _) = r.prepare(&s).unwrap();
     let g = &s.loaded.groom;
-    r.render(g, &prepared, &Request { width: 32, height: 24, layers: vec![Layer::Beauty], floor: false }).unwrap();
-    let t: Vec<f32> = r.read_strand_transmittance(&prepared).unwrap().iter().map(|v| v[0]).collect();
+    r.render(
+        g,
+        &prepared,
+        &Request {
+            width: 32,
+            height: 24,
+            layers: vec![Layer::Beauty],
+            floor: false,
+        },
+    )
+    .unwrap();
+    let t: Vec<f32> = r
+        .read_strand_transmittance(&prepared)
+        .unwrap()
+        .iter()
+        .map(|v| v[0])
+        .collect();
     drop(r);
     let drawn = |k: usize| k % 3 == 0 || k == 19;
-    let shadowed_drawn = t.iter().enumerate().filter(|(i, v)| drawn(i % 20) && **v < 0.999).count();
-    assert!(shadowed_drawn > t.len() / 20, "too few drawn vertices are in shadow: {shadowed_drawn} of {}", t.len());
+    let shadowed_drawn = t
+        .iter()
+        .enumerate()
+        .filter(|(i, v)| drawn(i % 20) && **v < 0.999)
+        .count();
+    assert!(
+        shadowed_drawn > t.len() / 20,
+        "too few drawn vertices are in shadow: {shadowed_drawn} of {}",
+        t.len()
+    );
     for (i, v) in t.iter().enumerate() {
         assert!(v.is_finite() && (0.0..=1.0).contains(v), "vertex {i}: {v}");
         if !drawn(i % 20) {

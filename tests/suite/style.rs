@@ -8,7 +8,9 @@ fn bake(overrides: &[String]) -> groom::Scene {
 }
 
 fn segment_lengths(g: &groom::GuideSet) -> Vec<f32> {
-    (0..g.count()).flat_map(|i| g.guide(i).windows(2).map(|w| w[0].distance(w[1])).collect::<Vec<_>>()).collect()
+    (0..g.count())
+        .flat_map(|i| g.guide(i).windows(2).map(|w| w[0].distance(w[1])).collect::<Vec<_>>())
+        .collect()
 }
 
 proptest! {
@@ -55,22 +57,40 @@ proptest! {
 fn stages_that_are_off_change_nothing() {
     let plain = bake(&[]);
     assert!(plain.style.is_none(), "no stage on: no styling ran");
-    let zeroed = bake(&["gravity.strength=0".into(), "comb.strength=0".into(), "length.keep=1".into(), "clump.strength=0".into()]);
-    assert_eq!(groom::baked::encode(&groom::to_baked(&plain)), groom::baked::encode(&groom::to_baked(&zeroed)));
+    let zeroed = bake(&[
+        "gravity.strength=0".into(),
+        "comb.strength=0".into(),
+        "length.keep=1".into(),
+        "clump.strength=0".into(),
+    ]);
+    assert_eq!(
+        groom::baked::encode(&groom::to_baked(&plain)),
+        groom::baked::encode(&groom::to_baked(&zeroed))
+    );
     assert!(!style::any(&zeroed.loaded.groom));
 }
 
 #[test]
 fn length_cuts_and_varies_per_guide() {
     let plain = bake(&["guides.count=50".into()]);
-    let cut = bake(&["guides.count=50".into(), "length.keep=0.5".into(), "length.variation=0.5".into()]);
+    let cut = bake(&[
+        "guides.count=50".into(),
+        "length.keep=0.5".into(),
+        "length.variation=0.5".into(),
+    ]);
     for i in 0..50 {
         let (full, kept) = (plain.guides.lengths[i], cut.guides.lengths[i]);
         let f = kept / full;
         assert!((0.25 - 1e-4..=0.5 + 1e-4).contains(&f), "guide {i} keeps {f}");
         assert!((style::polyline_length(cut.guides.guide(i)) - kept).abs() < 1e-5);
     }
-    let spread = cut.guides.lengths.iter().zip(&plain.guides.lengths).map(|(k, f)| k / f).fold((1.0f32, 0.0f32), |(lo, hi), f| (lo.min(f), hi.max(f)));
+    let spread = cut
+        .guides
+        .lengths
+        .iter()
+        .zip(&plain.guides.lengths)
+        .map(|(k, f)| k / f)
+        .fold((1.0f32, 0.0f32), |(lo, hi), f| (lo.min(f), hi.max(f)));
     assert!(spread.1 - spread.0 > 0.1, "lengths vary per guide: {spread:?}");
 }
 
@@ -78,9 +98,16 @@ fn length_cuts_and_varies_per_guide() {
 fn gravity_makes_hair_hang_and_the_tip_height_converges_with_control_points() {
     // A long guide on the equator hangs: its tip is well below its root.
     let tip = |cp: u32| {
-        let s = bake(&["guides.count=200".into(), "strands.max_length=1".into(), "gravity.strength=20".into(), format!("guides.control_points={cp}")]);
+        let s = bake(&[
+            "guides.count=200".into(),
+            "strands.max_length=1".into(),
+            "gravity.strength=20".into(),
+            format!("guides.control_points={cp}"),
+        ]);
         let g = &s.guides;
-        let i = (0..g.count()).min_by(|a, b| g.roots[*a].y.abs().total_cmp(&g.roots[*b].y.abs())).unwrap();
+        let i = (0..g.count())
+            .min_by(|a, b| g.roots[*a].y.abs().total_cmp(&g.roots[*b].y.abs()))
+            .unwrap();
         (g.roots[i], g.guide(i)[cp as usize - 1])
     };
     let (root, tip16) = tip(16);
@@ -93,11 +120,31 @@ fn gravity_makes_hair_hang_and_the_tip_height_converges_with_control_points() {
 fn golden_images_of_styled_grooms() {
     use comb::render::{Layer, Request};
     for name in ["long", "curly"] {
-        let loaded = load::load_file(&super::groom_path(&format!("{name}.ron")), &["guides.count=150".into(), "strands.per_guide=12".into(), "shadows.map_size=128".into(), "strands.radius=0.004".into()]).unwrap();
+        let loaded = load::load_file(
+            &super::groom_path(&format!("{name}.ron")),
+            &[
+                "guides.count=150".into(),
+                "strands.per_guide=12".into(),
+                "shadows.map_size=128".into(),
+                "strands.radius=0.004".into(),
+            ],
+        )
+        .unwrap();
         let scene = groom::bake(loaded).unwrap();
         let r = super::gpu::renderer();
         let (prepared, _) = r.prepare(&scene).unwrap();
-        let f = r.render(&scene.loaded.groom, &prepared, &Request { width: 160, height: 120, layers: vec![Layer::Beauty], floor: false }).unwrap();
+        let f = r
+            .render(
+                &scene.loaded.groom,
+                &prepared,
+                &Request {
+                    width: 160,
+                    height: 120,
+                    layers: vec![Layer::Beauty],
+                    floor: false,
+                },
+            )
+            .unwrap();
         let beauty = f.layer(&Layer::Beauty).unwrap();
         let png = comb::export::exr::png_preview(f.width, f.height, beauty).unwrap();
         super::gpu::golden(&format!("styled_{name}"), &png);
@@ -107,16 +154,28 @@ fn golden_images_of_styled_grooms() {
 #[test]
 fn blend_mode_strands_vary_smoothly_across_the_scalp_and_keep_to_their_side_of_a_parting() {
     use comb::twin::interpolate::{interpolate, InterpolateParams};
-    let o: Vec<String> = ["guides.count=120", "strands.per_guide=16", "strands.mode=blend", "strands.noise_amplitude=0", "gravity.strength=6", "comb.strength=0.8", "comb.vector=(1, 0, 0)", "comb.parting=true"]
-        .map(String::from)
-        .to_vec();
+    let o: Vec<String> = [
+        "guides.count=120",
+        "strands.per_guide=16",
+        "strands.mode=blend",
+        "strands.noise_amplitude=0",
+        "gravity.strength=6",
+        "comb.strength=0.8",
+        "comb.vector=(1, 0, 0)",
+        "comb.parting=true",
+    ]
+    .map(String::from)
+    .to_vec();
     let scene = bake(&o);
     let blend = scene.guides.blend.as_deref().expect("blend roots");
     assert_eq!(blend.count(), 120 * 16);
     // Every strand blends guides of one side only.
     for (s, g) in blend.guides.iter().enumerate() {
         let groups: Vec<u32> = g.iter().map(|i| scene.guides.group[*i as usize]).collect();
-        assert!(groups.iter().all(|x| *x == groups[0]), "strand {s} mixes groups {groups:?}");
+        assert!(
+            groups.iter().all(|x| *x == groups[0]),
+            "strand {s} mixes groups {groups:?}"
+        );
     }
     let strands = interpolate(&scene.guides, &InterpolateParams::from_groom(&scene.loaded.groom));
     let v = strands.vertices as usize;
@@ -127,7 +186,8 @@ fn blend_mode_strands_vary_smoothly_across_the_scalp_and_keep_to_their_side_of_a
     for a in 0..blend.count() {
         for b in a + 1..blend.count() {
             let d = blend.roots[a].distance(blend.roots[b]);
-            let same_side = scene.guides.group[blend.guides[a][0] as usize] == scene.guides.group[blend.guides[b][0] as usize];
+            let same_side =
+                scene.guides.group[blend.guides[a][0] as usize] == scene.guides.group[blend.guides[b][0] as usize];
             if d < 0.05 && d > 1e-4 && same_side {
                 worst = worst.max(shape(a).distance(shape(b)) / d);
             }
@@ -135,5 +195,8 @@ fn blend_mode_strands_vary_smoothly_across_the_scalp_and_keep_to_their_side_of_a
     }
     eprintln!("blend mode: largest change of a strand's shape per unit of root distance {worst:.2}");
     // Measured 7.4 on this groom; a jump of the weights would give hundreds.
-    assert!(worst < 15.0, "a blend-mode strand's shape jumps: {worst} per unit root distance");
+    assert!(
+        worst < 15.0,
+        "a blend-mode strand's shape jumps: {worst} per unit root distance"
+    );
 }

@@ -5,7 +5,11 @@ use std::path::PathBuf;
 
 fn python() -> PathBuf {
     let p = super::repo().join(".venv/bin/python");
-    assert!(p.exists(), "{} is missing: run tools/setup.sh (README's test command does)", p.display());
+    assert!(
+        p.exists(),
+        "{} is missing: run tools/setup.sh (README's test command does)",
+        p.display()
+    );
     p
 }
 
@@ -17,21 +21,52 @@ fn check(usda: &std::path::Path, curves: usize, points_json: &std::path::Path) -
         .arg(points_json)
         .output()
         .unwrap();
-    assert!(o.status.success(), "usd-core rejected {}: {}{}", usda.display(), String::from_utf8_lossy(&o.stdout), stderr(&o));
+    assert!(
+        o.status.success(),
+        "usd-core rejected {}: {}{}",
+        usda.display(),
+        String::from_utf8_lossy(&o.stdout),
+        stderr(&o)
+    );
     serde_json::from_slice(o.stdout.split(|b| *b == b'\n').find(|l| l.starts_with(b"{")).unwrap()).unwrap()
 }
 
 #[test]
 fn guides_and_strands_read_back_through_usd_core() {
     let dir = tempfile::tempdir().unwrap();
-    let overrides = ["--set", "guides.count=50", "--set", "strands.per_guide=4", "--set", "strands.vertices=6"];
+    let overrides = [
+        "--set",
+        "guides.count=50",
+        "--set",
+        "strands.per_guide=4",
+        "--set",
+        "strands.vertices=6",
+    ];
     let scene = comb::groom::bake(
-        comb::groom::load::load_default(&overrides.iter().skip(1).step_by(2).map(|s| s.to_string()).collect::<Vec<_>>()).unwrap(),
+        comb::groom::load::load_default(
+            &overrides
+                .iter()
+                .skip(1)
+                .step_by(2)
+                .map(|s| s.to_string())
+                .collect::<Vec<_>>(),
+        )
+        .unwrap(),
     )
     .unwrap();
     for (flag, name, curves, points) in [
-        (None, "guides.usda", 50, comb::export::curves::guide_curves(&scene).points),
-        (Some("--strands"), "strands.usda", 200, comb::export::curves::strand_curves(&scene).points),
+        (
+            None,
+            "guides.usda",
+            50,
+            comb::export::curves::guide_curves(&scene).points,
+        ),
+        (
+            Some("--strands"),
+            "strands.usda",
+            200,
+            comb::export::curves::strand_curves(&scene).points,
+        ),
     ] {
         let out = dir.path().join(name);
         let mut args = vec!["export-usd", "-o", out.to_str().unwrap()];
@@ -53,7 +88,16 @@ fn guides_and_strands_read_back_through_usd_core() {
 fn blend_mode_strands_export_their_guides_and_weights_and_validate() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("blend.usda");
-    let sets = ["--set", "guides.count=20", "--set", "strands.per_guide=3", "--set", "strands.vertices=5", "--set", "strands.mode=blend"];
+    let sets = [
+        "--set",
+        "guides.count=20",
+        "--set",
+        "strands.per_guide=3",
+        "--set",
+        "strands.vertices=5",
+        "--set",
+        "strands.mode=blend",
+    ];
     let mut args = vec!["export-usd", "-o", out.to_str().unwrap(), "--strands"];
     args.extend(sets);
     let o = comb(&args);
@@ -69,7 +113,23 @@ fn blend_mode_strands_export_their_guides_and_weights_and_validate() {
         .arg(&out)
         .output()
         .unwrap();
-    assert!(o.status.success(), "usd-core: {}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
-    let o = std::process::Command::new(python()).arg(super::repo().join("tools/check_usd.py")).arg(&out).arg("--expect-curves").arg("60").output().unwrap();
-    assert!(o.status.success(), "usd-core validation: {}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+    assert!(
+        o.status.success(),
+        "usd-core: {}{}",
+        String::from_utf8_lossy(&o.stdout),
+        stderr(&o)
+    );
+    let o = std::process::Command::new(python())
+        .arg(super::repo().join("tools/check_usd.py"))
+        .arg(&out)
+        .arg("--expect-curves")
+        .arg("60")
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "usd-core validation: {}{}",
+        String::from_utf8_lossy(&o.stdout),
+        stderr(&o)
+    );
 }

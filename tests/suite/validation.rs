@@ -20,7 +20,13 @@ fn message(text: &str) -> String {
 fn syntax_errors_carry_file_line_and_column() {
     let m = message("(\n    version: 1,\n    strands: (radius: 0.1\n)\n");
     assert!(m.contains("g.ron:"), "{m}");
-    assert!(matches!(load_err("(\n  version: 1,\n  strands: (radius: 0.1\n)\n"), GroomError::Syntax { line: 4.., .. }), "{m}");
+    assert!(
+        matches!(
+            load_err("(\n  version: 1,\n  strands: (radius: 0.1\n)\n"),
+            GroomError::Syntax { line: 4.., .. }
+        ),
+        "{m}"
+    );
 }
 
 #[test]
@@ -59,7 +65,10 @@ fn out_of_range_names_path_value_range_and_line() {
 fn nan_and_infinities_are_rejected() {
     for v in ["NaN", "inf", "-inf"] {
         let m = message(&groom_text(&format!("    strands: (radius: {v}),")));
-        assert!(m.contains("strands.radius") && m.contains("not a finite number"), "{v}: {m}");
+        assert!(
+            m.contains("strands.radius") && m.contains("not a finite number"),
+            "{v}: {m}"
+        );
     }
 }
 
@@ -94,8 +103,15 @@ fn missing_files_name_the_path() {
 fn a_corrupt_mesh_is_a_clear_error() {
     let dir = tempfile::tempdir().unwrap();
     write(dir.path(), "junk.glb", "this is not a gltf file");
-    let g = write(dir.path(), "g.ron", "(version: 1, scalp: (mesh: \"junk.glb\", hair_map: None))");
-    let m = groom::open(Some(&g), &[]).and_then(groom::scene).unwrap_err().to_string();
+    let g = write(
+        dir.path(),
+        "g.ron",
+        "(version: 1, scalp: (mesh: \"junk.glb\", hair_map: None))",
+    );
+    let m = groom::open(Some(&g), &[])
+        .and_then(groom::scene)
+        .unwrap_err()
+        .to_string();
     assert!(m.contains("junk.glb") && m.contains("glTF"), "{m}");
 }
 
@@ -110,7 +126,9 @@ fn tiny_gltf(mode: u32, with_uv: bool) -> String {
     }
     let b64 = base64(&bytes);
     let mut attrs = String::from("\"POSITION\": 0");
-    let mut accessors = String::from(r#"{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0,0,0], "max": [1,1,0]}"#);
+    let mut accessors = String::from(
+        r#"{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0,0,0], "max": [1,1,0]}"#,
+    );
     let mut views = String::from(r#"{"buffer": 0, "byteOffset": 0, "byteLength": 36}"#);
     if with_uv {
         attrs += ", \"TEXCOORD_0\": 1";
@@ -133,9 +151,16 @@ fn base64(bytes: &[u8]) -> String {
     const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = String::new();
     for chunk in bytes.chunks(3) {
-        let n = chunk.iter().enumerate().fold(0u32, |acc, (i, b)| acc | (*b as u32) << (16 - 8 * i));
+        let n = chunk
+            .iter()
+            .enumerate()
+            .fold(0u32, |acc, (i, b)| acc | (*b as u32) << (16 - 8 * i));
         for i in 0..4 {
-            out.push(if i <= chunk.len() { A[(n >> (18 - 6 * i) & 63) as usize] as char } else { '=' });
+            out.push(if i <= chunk.len() {
+                A[(n >> (18 - 6 * i) & 63) as usize] as char
+            } else {
+                '='
+            });
         }
     }
     out
@@ -145,12 +170,19 @@ fn base64(bytes: &[u8]) -> String {
 fn a_gltf_triangle_loads_and_grows_hair() {
     let dir = tempfile::tempdir().unwrap();
     write(dir.path(), "tri.gltf", &tiny_gltf(4, true));
-    let g = write(dir.path(), "g.ron", "(version: 1, scalp: (mesh: \"tri.gltf\", hair_map: None), guides: (count: 50))");
+    let g = write(
+        dir.path(),
+        "g.ron",
+        "(version: 1, scalp: (mesh: \"tri.gltf\", hair_map: None), guides: (count: 50))",
+    );
     let scene = groom::open(Some(&g), &[]).and_then(groom::scene).unwrap();
     assert_eq!(scene.mesh.triangle_count(), 1);
     assert_eq!(scene.guides.count(), 50);
     for p in &scene.guides.roots {
-        assert!(p.z.abs() < 1e-6 && p.x >= -1e-6 && p.y >= -1e-6 && p.x + p.y <= 1.0 + 1e-6, "{p}");
+        assert!(
+            p.z.abs() < 1e-6 && p.x >= -1e-6 && p.y >= -1e-6 && p.x + p.y <= 1.0 + 1e-6,
+            "{p}"
+        );
     }
 }
 
@@ -160,8 +192,15 @@ fn non_triangle_primitives_and_missing_uvs_are_errors() {
     write(dir.path(), "lines.gltf", &tiny_gltf(1, true));
     write(dir.path(), "nouv.gltf", &tiny_gltf(4, false));
     for (file, expect) in [("lines.gltf", "triangle list"), ("nouv.gltf", "TEXCOORD_0")] {
-        let g = write(dir.path(), "g.ron", &format!("(version: 1, scalp: (mesh: \"{file}\", hair_map: None))"));
-        let m = groom::open(Some(&g), &[]).and_then(groom::scene).unwrap_err().to_string();
+        let g = write(
+            dir.path(),
+            "g.ron",
+            &format!("(version: 1, scalp: (mesh: \"{file}\", hair_map: None))"),
+        );
+        let m = groom::open(Some(&g), &[])
+            .and_then(groom::scene)
+            .unwrap_err()
+            .to_string();
         assert!(m.contains(file) && m.contains(expect), "{m}");
     }
 }
@@ -169,13 +208,21 @@ fn non_triangle_primitives_and_missing_uvs_are_errors() {
 #[test]
 fn an_all_transparent_hair_map_is_an_error_not_a_hang() {
     let dir = tempfile::tempdir().unwrap();
-    image::RgbaImage::from_pixel(16, 16, image::Rgba([255, 255, 255, 3])).save(dir.path().join("empty.png")).unwrap();
+    image::RgbaImage::from_pixel(16, 16, image::Rgba([255, 255, 255, 3]))
+        .save(dir.path().join("empty.png"))
+        .unwrap();
     let g = write(
         dir.path(),
         "g.ron",
-        &format!("(version: 1, scalp: (mesh: \"{}\", hair_map: \"empty.png\"))", super::repo().join("assets/sphere.glb").display()),
+        &format!(
+            "(version: 1, scalp: (mesh: \"{}\", hair_map: \"empty.png\"))",
+            super::repo().join("assets/sphere.glb").display()
+        ),
     );
-    let m = groom::open(Some(&g), &[]).and_then(groom::scene).unwrap_err().to_string();
+    let m = groom::open(Some(&g), &[])
+        .and_then(groom::scene)
+        .unwrap_err()
+        .to_string();
     assert!(m.contains("empty.png") && m.contains("grows no hair"), "{m}");
 }
 
@@ -189,9 +236,15 @@ fn a_nearly_empty_hair_map_stops_after_bounded_attempts() {
     let g = write(
         dir.path(),
         "g.ron",
-        &format!("(version: 1, guides: (count: 100), scalp: (mesh: \"{}\", hair_map: \"sparse.png\"))", super::repo().join("assets/sphere.glb").display()),
+        &format!(
+            "(version: 1, guides: (count: 100), scalp: (mesh: \"{}\", hair_map: \"sparse.png\"))",
+            super::repo().join("assets/sphere.glb").display()
+        ),
     );
-    let m = groom::open(Some(&g), &[]).and_then(groom::scene).unwrap_err().to_string();
+    let m = groom::open(Some(&g), &[])
+        .and_then(groom::scene)
+        .unwrap_err()
+        .to_string();
     assert!(m.contains("placed only") && m.contains("attempts"), "{m}");
 }
 
@@ -216,18 +269,38 @@ fn override_errors_name_the_argument() {
 
 #[test]
 fn hostile_text_never_panics() {
-    let samples = ["", "(", ")", "(version: 1, strands: (((((((", "\u{0}\u{1}", "(version: 99999999999999999999)", "[1, 2, 3]", "(version: 1, strands: (vertices: 1e400))"];
+    let samples = [
+        "",
+        "(",
+        ")",
+        "(version: 1, strands: (((((((",
+        "\u{0}\u{1}",
+        "(version: 99999999999999999999)",
+        "[1, 2, 3]",
+        "(version: 1, strands: (vertices: 1e400))",
+    ];
     for s in samples {
-        assert!(load::parse(s, "x").is_err() || load::load_text(s, load::Origin::Embedded, &[]).is_err(), "{s:?} was accepted");
+        assert!(
+            load::parse(s, "x").is_err() || load::load_text(s, load::Origin::Embedded, &[]).is_err(),
+            "{s:?} was accepted"
+        );
     }
 }
 
 #[test]
 fn range_ends_written_as_decimals_are_inside_the_range() {
     // 1e-4 and 0.1 are not exact in f32: the ends of every range must still be accepted.
-    for arg in ["camera.distance=0.0001", "strands.radius=0.1", "strands.max_length=0.01", "camera.pitch=-89.9", "camera.near=0.000001"] {
+    for arg in [
+        "camera.distance=0.0001",
+        "strands.radius=0.1",
+        "strands.max_length=0.01",
+        "camera.pitch=-89.9",
+        "camera.near=0.000001",
+    ] {
         load::load_default(&[arg.to_string()]).unwrap_or_else(|e| panic!("{arg}: {e}"));
     }
-    let m = load::load_default(&["strands.radius=0.10001".to_string()]).unwrap_err().to_string();
+    let m = load::load_default(&["strands.radius=0.10001".to_string()])
+        .unwrap_err()
+        .to_string();
     assert!(m.contains("strands.radius = 0.10001 is out of range"), "{m}");
 }

@@ -32,13 +32,21 @@ fn only_the_stages_that_depend_on_a_change_rerun() {
         stage_for(&base, &g)
     };
     assert_eq!(with(&|_| {}), Stage::None);
-    assert_eq!(with(&|g| g.strands.color = [0.9, 0.1, 0.1]), Stage::Render, "colour re-shades");
+    assert_eq!(
+        with(&|g| g.strands.color = [0.9, 0.1, 0.1]),
+        Stage::Render,
+        "colour re-shades"
+    );
     assert_eq!(with(&|g| g.shading.ks = 1.0), Stage::Render);
     assert_eq!(with(&|g| g.light.position = [1.0, 2.0, 3.0]), Stage::Render);
     assert_eq!(with(&|g| g.transparency.layers = 2), Stage::Render);
     assert_eq!(with(&|g| g.scalp.visible = false), Stage::Render);
     assert_eq!(with(&|g| g.camera.yaw = 30.0), Stage::Render);
-    assert_eq!(with(&|g| g.strands.per_guide = 8), Stage::Prepare, "strands per guide re-interpolates");
+    assert_eq!(
+        with(&|g| g.strands.per_guide = 8),
+        Stage::Prepare,
+        "strands per guide re-interpolates"
+    );
     assert_eq!(with(&|g| g.strands.vertices = 8), Stage::Prepare);
     assert_eq!(with(&|g| g.strands.spread = 0.5), Stage::Prepare);
     assert_eq!(with(&|g| g.strands.noise_amplitude = 0.5), Stage::Prepare);
@@ -48,10 +56,15 @@ fn only_the_stages_that_depend_on_a_change_rerun() {
     assert_eq!(with(&|g| g.scalp.hair_map = None), Stage::Bake);
     // Every numeric field moved inside its range lands on some stage, never on None.
     for spec in schema::fields() {
-        let (Some(get), Some(set), Some((lo, hi))) = (spec.get, spec.set, spec.range) else { continue };
+        let (Some(get), Some(set), Some((lo, hi))) = (spec.get, spec.set, spec.range) else {
+            continue;
+        };
         let mut g = base.clone();
         let now = get(&g);
-        let target: Vec<f64> = now.iter().map(|&v| if (v - hi).abs() > 1e-6 { hi } else { lo }).collect();
+        let target: Vec<f64> = now
+            .iter()
+            .map(|&v| if (v - hi).abs() > 1e-6 { hi } else { lo })
+            .collect();
         set(&mut g, &target);
         if g != base {
             assert_ne!(stage_for(&base, &g), Stage::None, "{}", spec.path);
@@ -64,14 +77,26 @@ fn panel_edits_are_validated_and_bake_only_when_the_guides_change() {
     let dir = tempfile::tempdir().unwrap();
     let (_, mut live) = open(dir.path(), "");
     assert_eq!(live.scene.guides.count(), 20);
-    assert_eq!(live.apply(&Edit::Numeric("strands.color", vec![1.0, 0.0, 0.0])), Ok(Stage::Render));
+    assert_eq!(
+        live.apply(&Edit::Numeric("strands.color", vec![1.0, 0.0, 0.0])),
+        Ok(Stage::Render)
+    );
     assert_eq!(live.groom.strands.color, [1.0, 0.0, 0.0]);
-    assert_eq!(live.apply(&Edit::Numeric("strands.per_guide", vec![4.0])), Ok(Stage::Prepare));
+    assert_eq!(
+        live.apply(&Edit::Numeric("strands.per_guide", vec![4.0])),
+        Ok(Stage::Prepare)
+    );
     assert_eq!(live.pending, Stage::Prepare);
     assert_eq!(live.apply(&Edit::Numeric("guides.count", vec![30.0])), Ok(Stage::Bake));
     assert_eq!(live.scene.guides.count(), 30, "baked at once");
-    assert_eq!(live.apply(&Edit::Choice("transparency.method", "weighted_blended".into())), Ok(Stage::Render));
-    assert_eq!(live.apply(&Edit::Choice("shadows.enabled", "false".into())), Ok(Stage::Render));
+    assert_eq!(
+        live.apply(&Edit::Choice("transparency.method", "weighted_blended".into())),
+        Ok(Stage::Render)
+    );
+    assert_eq!(
+        live.apply(&Edit::Choice("shadows.enabled", "false".into())),
+        Ok(Stage::Render)
+    );
     assert!(!live.groom.shadows.enabled);
     // Out of range, wrong arity, unknown choice: rejected, nothing changes.
     let before = live.groom.clone();
@@ -80,10 +105,22 @@ fn panel_edits_are_validated_and_bake_only_when_the_guides_change() {
     assert!(live.edit_error.is_some());
     assert!(live.apply(&Edit::Numeric("light.position", vec![1.0])).is_err());
     assert!(live.apply(&Edit::Choice("shading.model", "phong".into())).is_err());
-    assert!(live.apply(&Edit::Numeric("camera.near", vec![1000.0])).is_err(), "near must stay below far");
+    assert!(
+        live.apply(&Edit::Numeric("camera.near", vec![1000.0])).is_err(),
+        "near must stay below far"
+    );
     assert_eq!(live.groom, before);
     let dirty: Vec<_> = live.dirty.iter().copied().collect();
-    assert_eq!(dirty, ["guides.count", "shadows.enabled", "strands.color", "strands.per_guide", "transparency.method"]);
+    assert_eq!(
+        dirty,
+        [
+            "guides.count",
+            "shadows.enabled",
+            "strands.color",
+            "strands.per_guide",
+            "transparency.method"
+        ]
+    );
     assert_eq!(live.counts(), (30, 120, 120 * 20));
     // Revert goes back to the file (and re-bakes its guides).
     assert_eq!(live.revert(), Ok(Stage::Bake));
@@ -101,9 +138,15 @@ fn set_overrides_start_as_unsaved_edits() {
     assert_eq!(live.groom.strands.radius, 0.004);
     assert_eq!(live.file_groom.strands.radius, 0.001);
     assert!(live.dirty.contains("guides.count") && live.dirty.contains("strands.radius"));
-    let e = Live::open(Some(&path), &["strands.radius=7".into()]).err().unwrap().to_string();
+    let e = Live::open(Some(&path), &["strands.radius=7".into()])
+        .err()
+        .unwrap()
+        .to_string();
     assert!(e.contains("--set") && e.contains("strands.radius"), "{e}");
-    let e = Live::open(Some(&dir.path().join("missing.ron")), &[]).err().unwrap().to_string();
+    let e = Live::open(Some(&dir.path().join("missing.ron")), &[])
+        .err()
+        .unwrap()
+        .to_string();
     assert!(e.contains("missing.ron"), "{e}");
 }
 
@@ -117,7 +160,10 @@ fn a_reload_keeps_unsaved_edits_and_our_own_save_changes_nothing() {
     let before = live.groom.clone();
     assert_eq!(live.reload(), Reloaded::Swapped(Stage::Prepare));
     assert_eq!(live.groom.strands.radius, 0.003);
-    assert_eq!(comb::view::live::changes(&before, &live.groom), ["strands.radius: 0.001 -> 0.003"]);
+    assert_eq!(
+        comb::view::live::changes(&before, &live.groom),
+        ["strands.radius: 0.001 -> 0.003"]
+    );
     assert_eq!(live.groom.shading.ks, 2.5);
     assert_eq!(live.generation, 2);
     // An invalid save: the error is located, the groom on screen stays.
@@ -134,7 +180,11 @@ fn a_reload_keeps_unsaved_edits_and_our_own_save_changes_nothing() {
     assert_eq!(text, live.save_text());
     assert!(text.lines().count() > 40, "pretty, one field a line:\n{text}");
     live.apply(&Edit::Numeric("shading.kd", vec![1.5])).unwrap();
-    assert_eq!(live.reload(), Reloaded::Unchanged, "reloading our own save reruns nothing");
+    assert_eq!(
+        live.reload(),
+        Reloaded::Unchanged,
+        "reloading our own save reruns nothing"
+    );
     assert!(live.file_error.is_none(), "the good save clears the error");
     assert_eq!(live.groom.shading.kd, 1.5, "an edit made after the save is not lost");
     assert_eq!(live.groom.shading.ks, 2.5);
@@ -145,7 +195,8 @@ fn a_reload_keeps_unsaved_edits_and_our_own_save_changes_nothing() {
 fn saving_is_atomic_stable_and_reads_back_exactly() {
     let dir = tempfile::tempdir().unwrap();
     let (path, mut live) = open(dir.path(), ", radius: 0.0123, color: (0.1, 0.2, 0.3)");
-    live.apply(&Edit::Numeric("light.position", vec![1.25, -3.5, 7.0])).unwrap();
+    live.apply(&Edit::Numeric("light.position", vec![1.25, -3.5, 7.0]))
+        .unwrap();
     live.apply(&Edit::Choice("shading.model", "kajiya_kay".into())).unwrap();
     live.apply(&Edit::Choice("hair_type", "curly".into())).unwrap();
     live.save().unwrap();
@@ -153,11 +204,25 @@ fn saving_is_atomic_stable_and_reads_back_exactly() {
     let back = load::load_file(&path, &[]).unwrap();
     assert_eq!(back.groom, live.groom, "the file loads back to what is on screen");
     live.save().unwrap();
-    assert_eq!(std::fs::read_to_string(&path).unwrap(), first, "saving again writes the same bytes");
+    assert_eq!(
+        std::fs::read_to_string(&path).unwrap(),
+        first,
+        "saving again writes the same bytes"
+    );
     // Sections in schema order; no temp file left behind.
-    let at: Vec<usize> = schema::SECTIONS.iter().map(|s| first.find(&format!("{s}: (")).unwrap_or_else(|| panic!("{s} in\n{first}"))).collect();
+    let at: Vec<usize> = schema::SECTIONS
+        .iter()
+        .map(|s| {
+            first
+                .find(&format!("{s}: ("))
+                .unwrap_or_else(|| panic!("{s} in\n{first}"))
+        })
+        .collect();
     assert!(at.windows(2).all(|w| w[0] < w[1]), "{at:?}");
-    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
     assert!(names.iter().all(|n| !n.ends_with(".tmp")), "{names:?}");
     // Nothing to save into: the embedded default and baked files.
     let mut embedded = Live::open(None, &[]).unwrap();
@@ -182,7 +247,12 @@ fn a_hundred_rapid_saves_with_thirty_invalid_end_on_the_last_valid_one() {
     let mut invalid_left = 30;
     let mut last_valid = None;
     let (mut reloads, mut kept, mut swapped) = (0, 0, 0);
-    let poll = |live: &mut Live, watcher: &mut comb::reload::Watcher, wait: Duration, reloads: &mut u32, kept: &mut u32, swapped: &mut u32| {
+    let poll = |live: &mut Live,
+                watcher: &mut comb::reload::Watcher,
+                wait: Duration,
+                reloads: &mut u32,
+                kept: &mut u32,
+                swapped: &mut u32| {
         if watcher.wait(wait) {
             *reloads += 1;
             match live.reload() {
@@ -214,18 +284,42 @@ fn a_hundred_rapid_saves_with_thirty_invalid_end_on_the_last_valid_one() {
         }
         // Mostly faster than the debounce window; now and then a pause long enough for a reload mid-burst.
         let pause = if i % 10 == 9 { 300 } else { (next() % 40) as u64 };
-        poll(&mut live, &mut watcher, Duration::from_millis(pause), &mut reloads, &mut kept, &mut swapped);
+        poll(
+            &mut live,
+            &mut watcher,
+            Duration::from_millis(pause),
+            &mut reloads,
+            &mut kept,
+            &mut swapped,
+        );
     }
     assert_eq!(invalid_left, 0, "30 invalid saves were written");
     let t = Instant::now();
     while t.elapsed() < Duration::from_secs(3) {
-        poll(&mut live, &mut watcher, Duration::from_millis(400), &mut reloads, &mut kept, &mut swapped);
+        poll(
+            &mut live,
+            &mut watcher,
+            Duration::from_millis(400),
+            &mut reloads,
+            &mut kept,
+            &mut swapped,
+        );
     }
     eprintln!("100 saves: {reloads} reloads, {swapped} swapped, {kept} kept the last good groom");
-    assert!(reloads >= 5 && swapped >= 1 && kept >= 1, "reloads {reloads}, swapped {swapped}, kept {kept}");
-    assert_eq!(live.groom.strands.radius, last_valid.unwrap(), "the final state is the last valid save");
+    assert!(
+        reloads >= 5 && swapped >= 1 && kept >= 1,
+        "reloads {reloads}, swapped {swapped}, kept {kept}"
+    );
+    assert_eq!(
+        live.groom.strands.radius,
+        last_valid.unwrap(),
+        "the final state is the last valid save"
+    );
     assert!(live.file_error.is_none(), "{:?}", live.file_error);
-    assert_eq!(live.groom.shading.ks, 3.0, "the unsaved panel edit survived every reload");
+    assert_eq!(
+        live.groom.shading.ks, 3.0,
+        "the unsaved panel edit survived every reload"
+    );
     assert_eq!(live.groom, {
         let mut g = load::load_file(&path, &[]).unwrap().groom;
         g.shading.ks = 3.0;
@@ -242,14 +336,26 @@ fn the_last_good_scene_renders_after_invalid_saves() {
     std::fs::write(&path, "(version: 1, strands: (").unwrap();
     assert_eq!(live.reload(), Reloaded::Kept);
     let kept = live.render(&r, 48, 32, Quality::Groom).unwrap();
-    assert_eq!(kept.layer(&comb::render::Layer::Beauty), first.layer(&comb::render::Layer::Beauty), "the same picture");
+    assert_eq!(
+        kept.layer(&comb::render::Layer::Beauty),
+        first.layer(&comb::render::Layer::Beauty),
+        "the same picture"
+    );
     live.apply(&Edit::Numeric("strands.per_guide", vec![6.0])).unwrap();
     let denser = live.render(&r, 48, 32, Quality::Groom).unwrap();
     assert_eq!(denser.passes[0].name(), "interpolate", "re-interpolated");
-    live.apply(&Edit::Numeric("strands.color", vec![0.9, 0.2, 0.1])).unwrap();
+    live.apply(&Edit::Numeric("strands.color", vec![0.9, 0.2, 0.1]))
+        .unwrap();
     let recoloured = live.render(&r, 48, 32, Quality::Groom).unwrap();
-    assert!(recoloured.passes.iter().all(|p| p.name() != "interpolate"), "a colour change only re-renders: {:?}", recoloured.passes.iter().map(|p| p.name()).collect::<Vec<_>>());
-    assert_ne!(recoloured.layer(&comb::render::Layer::Beauty), denser.layer(&comb::render::Layer::Beauty));
+    assert!(
+        recoloured.passes.iter().all(|p| p.name() != "interpolate"),
+        "a colour change only re-renders: {:?}",
+        recoloured.passes.iter().map(|p| p.name()).collect::<Vec<_>>()
+    );
+    assert_ne!(
+        recoloured.layer(&comb::render::Layer::Beauty),
+        denser.layer(&comb::render::Layer::Beauty)
+    );
 }
 
 /// The progressive path: the preview is the preset's settings on the groom on screen, with strands of its own; each quality
@@ -261,30 +367,65 @@ fn the_preview_keeps_its_own_strands_and_follows_every_change() {
     let r = super::gpu::renderer();
     assert!(live.preview_differs());
     let preview = at_quality(&live.groom, Quality::Preview);
-    assert_eq!((preview.strands.vertices, preview.shadows.layers), (8, 1), "the preview preset's settings");
+    assert_eq!(
+        (preview.strands.vertices, preview.shadows.layers),
+        (8, 1),
+        "the preview preset's settings"
+    );
     assert_eq!(preview.light, live.groom.light, "on top of the groom on screen");
-    assert_eq!((Quality::Preview.size(1280, 720), Quality::Preview.size(1, 1), Quality::Groom.size(1280, 720)), ((640, 360), (1, 1), (1280, 720)), "the preview at half resolution");
+    assert_eq!(
+        (
+            Quality::Preview.size(1280, 720),
+            Quality::Preview.size(1, 1),
+            Quality::Groom.size(1280, 720)
+        ),
+        ((640, 360), (1, 1), (1280, 720)),
+        "the preview at half resolution"
+    );
     let ran = |f: &comb::render::Frame| f.passes.iter().map(|p| p.name()).collect::<Vec<_>>();
     let first = live.render(&r, 48, 32, Quality::Preview).unwrap();
     assert!(ran(&first).contains(&"interpolate".to_string()), "{:?}", ran(&first));
-    assert!(ran(&first).contains(&"hair.blend".to_string()), "alpha blending: {:?}", ran(&first));
+    assert!(
+        ran(&first).contains(&"hair.blend".to_string()),
+        "alpha blending: {:?}",
+        ran(&first)
+    );
     let groom = live.render(&r, 48, 32, Quality::Groom).unwrap();
-    assert_eq!(groom.passes[0].name(), "interpolate", "the groom's own strands (20 vertices)");
-    assert_ne!(first.layer(&comb::render::Layer::Beauty), groom.layer(&comb::render::Layer::Beauty), "a preview is not the groom's frame");
+    assert_eq!(
+        groom.passes[0].name(),
+        "interpolate",
+        "the groom's own strands (20 vertices)"
+    );
+    assert_ne!(
+        first.layer(&comb::render::Layer::Beauty),
+        groom.layer(&comb::render::Layer::Beauty),
+        "a preview is not the groom's frame"
+    );
     live.apply(&Edit::Numeric("light.intensity", vec![3.0])).unwrap();
     for q in [Quality::Preview, Quality::Groom] {
         let f = live.render(&r, 48, 32, q).unwrap();
-        assert!(!ran(&f).contains(&"interpolate".to_string()), "{q:?}: a light change keeps the strands: {:?}", ran(&f));
+        assert!(
+            !ran(&f).contains(&"interpolate".to_string()),
+            "{q:?}: a light change keeps the strands: {:?}",
+            ran(&f)
+        );
     }
     live.apply(&Edit::Numeric("strands.per_guide", vec![6.0])).unwrap();
     for q in [Quality::Preview, Quality::Groom] {
         let f = live.render(&r, 48, 32, q).unwrap();
-        assert_eq!(f.passes[0].name(), "interpolate", "{q:?}: denser strands are interpolated again");
+        assert_eq!(
+            f.passes[0].name(),
+            "interpolate",
+            "{q:?}: denser strands are interpolated again"
+        );
     }
     let again = live.render(&r, 48, 32, Quality::Preview).unwrap();
     assert_ne!(again.passes[0].name(), "interpolate");
     live.apply(&Edit::Choice("preset", "preview".into())).unwrap();
-    assert!(!live.preview_differs(), "a groom at the preview's settings has no preview");
+    assert!(
+        !live.preview_differs(),
+        "a groom at the preview's settings has no preview"
+    );
 }
 
 #[test]
@@ -292,12 +433,22 @@ fn camera_controls_follow_the_mouse_and_stay_in_range() {
     let c = schema::Camera::default();
     let o = orbit::orbit(&c, 100.0, 50.0);
     assert!((o.yaw - (c.yaw - 40.0)).abs() < 1e-4 && (o.pitch - (c.pitch + 20.0)).abs() < 1e-4);
-    assert_eq!(orbit::orbit(&c, 0.0, 1e6).pitch, 89.9, "pitch clamped to the schema range");
+    assert_eq!(
+        orbit::orbit(&c, 0.0, 1e6).pitch,
+        89.9,
+        "pitch clamped to the schema range"
+    );
     let far = orbit::orbit(&c, 1e5, 0.0);
     assert!((-180.0..=180.0).contains(&far.yaw));
     let closer = orbit::zoom(&c, 100.0);
     assert!(closer.distance < c.distance);
-    let sensitive = orbit::zoom(&schema::Camera { zoom_sensitivity: 2.0, ..c.clone() }, 100.0);
+    let sensitive = orbit::zoom(
+        &schema::Camera {
+            zoom_sensitivity: 2.0,
+            ..c.clone()
+        },
+        100.0,
+    );
     let ratio = (c.distance / sensitive.distance).ln() / (c.distance / closer.distance).ln();
     assert!((ratio - 2.0).abs() < 1e-3, "zoom scales with the sensitivity: {ratio}");
     assert!(orbit::zoom(&c, -1e9).distance <= 1e6);
@@ -305,7 +456,10 @@ fn camera_controls_follow_the_mouse_and_stay_in_range() {
     let p = orbit::pan(&c, 10.0, 0.0, 100.0);
     let moved = glam::Vec3::from(p.target) - glam::Vec3::from(c.target);
     let expect = 2.0 * c.distance * (c.fov.to_radians() * 0.5).tan() / 100.0 * 10.0;
-    assert!((moved.length() - expect).abs() < 1e-4 && moved.y.abs() < 1e-5, "{moved:?}");
+    assert!(
+        (moved.length() - expect).abs() < 1e-4 && moved.y.abs() < 1e-5,
+        "{moved:?}"
+    );
 }
 
 #[test]
@@ -315,7 +469,11 @@ fn the_camera_is_an_unsaved_edit_until_reset() {
     let file_camera = live.groom.camera.clone();
     live.set_camera(orbit::zoom(&orbit::orbit(&live.groom.camera, 50.0, 10.0), 120.0));
     assert!(live.pending >= Stage::Render, "the frame reruns");
-    assert!(live.dirty.contains("camera.yaw") && live.dirty.contains("camera.pitch") && live.dirty.contains("camera.distance"));
+    assert!(
+        live.dirty.contains("camera.yaw")
+            && live.dirty.contains("camera.pitch")
+            && live.dirty.contains("camera.distance")
+    );
     let moved = live.groom.camera.clone();
     // A save in the editor does not throw the view away.
     std::fs::write(&path, groom(dir.path(), ", opacity: 0.5")).unwrap();
@@ -335,8 +493,36 @@ fn the_camera_is_an_unsaved_edit_until_reset() {
 #[test]
 fn the_viewport_image_composites_premultiplied_beauty_over_the_background() {
     let bg = image::BACKGROUND;
-    let px = image::beauty_to_srgb8(&[0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.0, 0.0, 0.5, f32::NAN, 0.0, 0.0, f32::NAN], bg);
-    assert_eq!(&px[0..4], &[image::encode_srgb(bg[0]), image::encode_srgb(bg[1]), image::encode_srgb(bg[2]), 255]);
+    let px = image::beauty_to_srgb8(
+        &[
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+            1.0,
+            1.0,
+            1.0,
+            0.5,
+            0.0,
+            0.0,
+            0.5,
+            f32::NAN,
+            0.0,
+            0.0,
+            f32::NAN,
+        ],
+        bg,
+    );
+    assert_eq!(
+        &px[0..4],
+        &[
+            image::encode_srgb(bg[0]),
+            image::encode_srgb(bg[1]),
+            image::encode_srgb(bg[2]),
+            255
+        ]
+    );
     assert_eq!(&px[4..8], &[255, 255, 255, 255]);
     assert_eq!(px[8], image::encode_srgb(0.5 + 0.5 * bg[0]));
     assert_eq!(px[12], 0, "NaN is black, not a panic");
@@ -346,31 +532,90 @@ fn the_viewport_image_composites_premultiplied_beauty_over_the_background() {
 #[test]
 fn the_panel_is_generated_from_the_schema_table() {
     // Every control the issue (and the seed's Table 4.6) asks for is a schema field.
-    for path in panel::SETTINGS.iter().chain(panel::LIGHT).chain(panel::HAIR).chain(panel::STYLING) {
+    for path in panel::SETTINGS
+        .iter()
+        .chain(panel::LIGHT)
+        .chain(panel::HAIR)
+        .chain(panel::STYLING)
+    {
         assert!(schema::field(path).is_some(), "{path}");
     }
     // The styling section shows every field of every styling stage.
-    for f in schema::fields().iter().filter(|f| ["length.", "comb.", "gravity.", "collision.", "clump.", "curl.", "frizz."].iter().any(|s| f.path.starts_with(s))) {
-        assert!(panel::STYLING.contains(&f.path), "{} is missing from the Styling section", f.path);
+    for f in schema::fields().iter().filter(|f| {
+        [
+            "length.",
+            "comb.",
+            "gravity.",
+            "collision.",
+            "clump.",
+            "curl.",
+            "frizz.",
+        ]
+        .iter()
+        .any(|s| f.path.starts_with(s))
+    }) {
+        assert!(
+            panel::STYLING.contains(&f.path),
+            "{} is missing from the Styling section",
+            f.path
+        );
     }
-    for path in ["strands.per_guide", "strands.vertices", "strands.max_length", "strands.radius", "strands.spread", "strands.color", "strands.noise_amplitude", "shadows.intensity", "shading.ka", "strands.opacity", "strands.color_variation", "shading.alpha_r", "shading.beta_r", "camera.zoom_sensitivity", "light.position", "light.color"] {
-        assert!(panel::HAIR.contains(&path) || panel::LIGHT.contains(&path) || panel::SETTINGS.contains(&path), "{path}");
+    for path in [
+        "strands.per_guide",
+        "strands.vertices",
+        "strands.max_length",
+        "strands.radius",
+        "strands.spread",
+        "strands.color",
+        "strands.noise_amplitude",
+        "shadows.intensity",
+        "shading.ka",
+        "strands.opacity",
+        "strands.color_variation",
+        "shading.alpha_r",
+        "shading.beta_r",
+        "camera.zoom_sensitivity",
+        "light.position",
+        "light.color",
+    ] {
+        assert!(
+            panel::HAIR.contains(&path) || panel::LIGHT.contains(&path) || panel::SETTINGS.contains(&path),
+            "{path}"
+        );
     }
     // Every other field is reachable under "More fields" (the viewer ignores outputs.*).
-    let shown = panel::SETTINGS.len() + panel::LIGHT.len() + panel::HAIR.len() + panel::STYLING.len() + panel::other_fields().len();
-    assert_eq!(shown, schema::fields().iter().filter(|f| !f.path.starts_with("outputs.")).count());
+    let shown = panel::SETTINGS.len()
+        + panel::LIGHT.len()
+        + panel::HAIR.len()
+        + panel::STYLING.len()
+        + panel::other_fields().len();
+    assert_eq!(
+        shown,
+        schema::fields()
+            .iter()
+            .filter(|f| !f.path.starts_with("outputs."))
+            .count()
+    );
     // The panel lays out headless (no window) and asks for nothing by itself.
     let live = Live::open(None, &[]).unwrap();
     let ctx = egui::Context::default();
     let mut fonts = egui::FontDefinitions::empty();
-    fonts.font_data.insert("f".into(), std::sync::Arc::new(egui::FontData::from_static(comb::view::FONT)));
+    fonts.font_data.insert(
+        "f".into(),
+        std::sync::Arc::new(egui::FontData::from_static(comb::view::FONT)),
+    );
     fonts.families.insert(egui::FontFamily::Proportional, vec!["f".into()]);
     fonts.families.insert(egui::FontFamily::Monospace, vec!["f".into()]);
     ctx.set_fonts(fonts);
-    let mut settings = panel::Settings { continuous: true, progressive: true };
+    let mut settings = panel::Settings {
+        continuous: true,
+        progressive: true,
+    };
     for _ in 0..2 {
         let mut actions = Vec::new();
-        let mut output = ctx.run_ui(egui::RawInput::default(), |ui| actions = panel::show(ui, &live, &panel::Stats::default(), &mut settings));
+        let mut output = ctx.run_ui(egui::RawInput::default(), |ui| {
+            actions = panel::show(ui, &live, &panel::Stats::default(), &mut settings)
+        });
         assert!(!output.shapes.is_empty(), "the panel draws something");
         output.textures_delta.clear();
         assert!(actions.is_empty(), "{actions:?}");
@@ -380,7 +625,11 @@ fn the_panel_is_generated_from_the_schema_table() {
 #[test]
 fn comb_view_reports_a_bad_groom_before_opening_a_window() {
     let dir = tempfile::tempdir().unwrap();
-    let bad = super::write(dir.path(), "bad.ron", "(\n    version: 1,\n    strands: (radius: 5),\n)\n");
+    let bad = super::write(
+        dir.path(),
+        "bad.ron",
+        "(\n    version: 1,\n    strands: (radius: 5),\n)\n",
+    );
     let o = super::comb(&["view", bad.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     let e = super::stderr(&o);
@@ -391,11 +640,22 @@ fn comb_view_reports_a_bad_groom_before_opening_a_window() {
 /// (so a test can stop it and xvfb-run then stops its X server).
 fn xvfb_view(args: &[&str], log: &Path, pid: &Path) -> std::process::Child {
     assert!(
-        std::process::Command::new("sh").args(["-c", "command -v xvfb-run"]).output().map(|o| o.status.success()).unwrap_or(false),
+        std::process::Command::new("sh")
+            .args(["-c", "command -v xvfb-run"])
+            .output()
+            .map(|o| o.status.success())
+            .unwrap_or(false),
         "xvfb-run is needed for the window tests: run `bash tools/setup.sh` (apt xvfb xauth)"
     );
     std::process::Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1280x720x24", "sh", "-c", "echo $$ > \"$0\"; exec \"$@\""])
+        .args([
+            "-a",
+            "-s",
+            "-screen 0 1280x720x24",
+            "sh",
+            "-c",
+            "echo $$ > \"$0\"; exec \"$@\"",
+        ])
         .arg(pid)
         .args([env!("CARGO_BIN_EXE_comb"), "view"])
         .args(args)
@@ -441,31 +701,71 @@ fn comb_view_screenshot_shows_hair_and_the_panel_under_xvfb() {
     let groom = super::groom_path("hairball.ron");
     let pid = dir.path().join("pid");
     let mut child = xvfb_view(
-        &[groom.to_str().unwrap(), "--set", "guides.count=100", "--set", "strands.per_guide=8", "--set", "shadows.map_size=256", "--width", "256", "--height", "256", "--screenshot", shot.to_str().unwrap(), "--frames", "3"],
+        &[
+            groom.to_str().unwrap(),
+            "--set",
+            "guides.count=100",
+            "--set",
+            "strands.per_guide=8",
+            "--set",
+            "shadows.map_size=256",
+            "--width",
+            "256",
+            "--height",
+            "256",
+            "--screenshot",
+            shot.to_str().unwrap(),
+            "--frames",
+            "3",
+        ],
         &log,
         &pid,
     );
     let status = child.wait().unwrap();
     let text = std::fs::read_to_string(&log).unwrap_or_default();
     assert!(status.success(), "comb view failed: {text}");
-    assert!(text.contains("screenshot") && text.contains("hair frame: median"), "{text}");
+    assert!(
+        text.contains("screenshot") && text.contains("hair frame: median"),
+        "{text}"
+    );
     let img = ::image::open(&shot).unwrap_or_else(|e| panic!("{e}: {text}")).to_rgb8();
     let panel_px = comb::view::app::PANEL_WIDTH as u32;
-    assert_eq!((img.width(), img.height()), (256 + panel_px, 256), "the whole window: viewport + panel");
+    assert_eq!(
+        (img.width(), img.height()),
+        (256 + panel_px, 256),
+        "the whole window: viewport + panel"
+    );
     // The hair: most of the viewport's centre differs from the background, and looks like hair (warm, not grey).
     let bg = image::BACKGROUND.map(image::encode_srgb);
     let differs = |p: &::image::Rgb<u8>| p.0.iter().zip(bg).any(|(a, b)| (*a as i32 - b as i32).abs() > 12);
-    let centre: Vec<_> = (96..160).flat_map(|y| (96..160).map(move |x| (x, y))).map(|(x, y)| *img.get_pixel(x, y)).collect();
+    let centre: Vec<_> = (96..160)
+        .flat_map(|y| (96..160).map(move |x| (x, y)))
+        .map(|(x, y)| *img.get_pixel(x, y))
+        .collect();
     let hair = centre.iter().filter(|p| differs(p)).count();
-    assert!(hair > centre.len() / 2, "{hair} of {} centre pixels are not background", centre.len());
+    assert!(
+        hair > centre.len() / 2,
+        "{hair} of {} centre pixels are not background",
+        centre.len()
+    );
     // The corners of the viewport are background (the hairball is in the middle).
     assert!(!differs(img.get_pixel(2, 2)), "{:?}", img.get_pixel(2, 2));
     // The panel: egui's dark panel with text (many distinct light pixels), not the viewport.
-    let panel: Vec<_> = (0..256).flat_map(|y| (256 + 8..256 + panel_px - 8).map(move |x| (x, y))).map(|(x, y)| *img.get_pixel(x, y)).collect();
+    let panel: Vec<_> = (0..256)
+        .flat_map(|y| (256 + 8..256 + panel_px - 8).map(move |x| (x, y)))
+        .map(|(x, y)| *img.get_pixel(x, y))
+        .collect();
     let text_px = panel.iter().filter(|p| p.0.iter().all(|&c| c > 150)).count();
-    let fill = panel.iter().filter(|p| p.0.iter().all(|&c| (20..=60).contains(&c))).count();
+    let fill = panel
+        .iter()
+        .filter(|p| p.0.iter().all(|&c| (20..=60).contains(&c)))
+        .count();
     assert!(text_px > 300, "panel text pixels: {text_px}");
-    assert!(fill > panel.len() / 2, "panel background pixels: {fill} of {}", panel.len());
+    assert!(
+        fill > panel.len() / 2,
+        "panel background pixels: {fill} of {}",
+        panel.len()
+    );
 }
 
 #[test]
@@ -488,7 +788,10 @@ fn comb_view_reloads_a_saved_groom_in_the_window_and_keeps_the_picture_on_errors
     let text = std::fs::read_to_string(&log).unwrap_or_default();
     assert!(started, "{text}");
     assert!(reloaded, "a valid save is shown: {text}");
-    assert!(error_shown && text.contains("strands.radius = 99"), "the error is reported with its location: {text}");
+    assert!(
+        error_shown && text.contains("strands.radius = 99"),
+        "the error is reported with its location: {text}"
+    );
     assert!(recovered, "the next valid save is shown: {text}");
     assert!(!text.contains("panicked"), "{text}");
 }
@@ -500,7 +803,11 @@ fn comb_view_orbits_zooms_and_saves_from_mouse_and_keyboard_under_xvfb() {
     std::fs::write(&path, groom(dir.path(), "")).unwrap();
     let log = dir.path().join("log.txt");
     assert!(
-        std::process::Command::new("sh").args(["-c", "command -v xvfb-run && command -v xdotool"]).output().map(|o| o.status.success()).unwrap_or(false),
+        std::process::Command::new("sh")
+            .args(["-c", "command -v xvfb-run && command -v xdotool"])
+            .output()
+            .map(|o| o.status.success())
+            .unwrap_or(false),
         "xvfb-run and xdotool are needed: run `bash tools/setup.sh` (apt xvfb xauth xdotool)"
     );
     // Drag right across the viewport (orbit), two wheel steps up (zoom in), Ctrl+S (save).
@@ -524,14 +831,28 @@ kill -TERM $P; wait $P
         groom = path.display(),
         log = log.display()
     );
-    let o = std::process::Command::new("xvfb-run").args(["-a", "-s", "-screen 0 1280x720x24", "bash", "-c", &script]).output().expect("xvfb-run runs");
+    let o = std::process::Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1280x720x24", "bash", "-c", &script])
+        .output()
+        .expect("xvfb-run runs");
     let text = std::fs::read_to_string(&log).unwrap_or_default();
-    assert!(text.contains("saved "), "Ctrl+S saved: {text}\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        text.contains("saved "),
+        "Ctrl+S saved: {text}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let saved = load::load_file(&path, &[]).unwrap().groom;
     assert!(saved.camera.yaw < -10.0, "the drag orbited: yaw {}", saved.camera.yaw);
-    assert!(saved.camera.distance < 4.0, "the wheel zoomed in: distance {}", saved.camera.distance);
+    assert!(
+        saved.camera.distance < 4.0,
+        "the wheel zoomed in: distance {}",
+        saved.camera.distance
+    );
     assert_eq!(saved.strands.per_guide, 2, "the rest of the groom is as it was");
-    assert!(!text.contains("reload: generation 2 ("), "our own save reloaded as a change: {text}");
+    assert!(
+        !text.contains("reload: generation 2 ("),
+        "our own save reloaded as a change: {text}"
+    );
     assert!(!text.contains("panicked"), "{text}");
 }
 
@@ -551,7 +872,13 @@ fn comb_view_shows_an_imported_groom_and_reloads_when_its_curves_file_changes() 
                 })
             })
             .collect();
-        cyhair::encode(&cyhair::HairFile { segments: Some(vec![4; strands]), points, default_thickness: 0.01, default_color: [0.3, 0.2, 0.1], ..Default::default() })
+        cyhair::encode(&cyhair::HairFile {
+            segments: Some(vec![4; strands]),
+            points,
+            default_thickness: 0.01,
+            default_color: [0.3, 0.2, 0.1],
+            ..Default::default()
+        })
     };
     let source = dir.path().join("model.hair");
     std::fs::write(&source, hair(200)).unwrap();
@@ -574,9 +901,15 @@ fn comb_view_shows_an_imported_groom_and_reloads_when_its_curves_file_changes() 
     let error_shown = wait_for("reload: error");
     stop(child, &pid);
     let text = std::fs::read_to_string(&log).unwrap_or_default();
-    assert!(started && text.contains("model.hair"), "the curves file is watched: {text}");
+    assert!(
+        started && text.contains("model.hair"),
+        "the curves file is watched: {text}"
+    );
     assert!(reloaded, "a changed curves file is shown: {text}");
-    assert!(error_shown && text.contains("model.hair"), "a truncated curves file is reported, naming it: {text}");
+    assert!(
+        error_shown && text.contains("model.hair"),
+        "a truncated curves file is reported, naming it: {text}"
+    );
     assert!(!text.contains("panicked"), "{text}");
 }
 
@@ -593,11 +926,17 @@ fn every_styling_field_is_a_live_edit_that_reruns_the_right_stage() {
             let to = if now.iter().all(|v| *v == hi) { lo } else { hi };
             set(&mut g, &vec![to; now.len()]);
         } else {
-            let other = spec.choices.iter().find(|c| format!("\"{c}\"") != spec.default && **c != spec.default).unwrap();
+            let other = spec
+                .choices
+                .iter()
+                .find(|c| format!("\"{c}\"") != spec.default && **c != spec.default)
+                .unwrap();
             load::apply_override(&mut g, &format!("{path}={other}")).unwrap();
         }
         assert_ne!(g, base, "{path}: the edit changes the groom");
-        let bake_stage = ["length.", "comb.", "gravity.", "collision."].iter().any(|s| path.starts_with(s));
+        let bake_stage = ["length.", "comb.", "gravity.", "collision."]
+            .iter()
+            .any(|s| path.starts_with(s));
         let want = if bake_stage { Stage::Bake } else { Stage::Prepare };
         assert_eq!(stage_for(&base, &g), want, "{path}");
     }

@@ -87,16 +87,25 @@ impl Default for Options {
 /// end, a NaN or infinite point, thickness, transparency or colour, a negative
 /// thickness, or when `opts.scale` is not finite and positive.
 pub fn read(bytes: &[u8], name: &str, opts: &Options) -> crate::groom::Result<RawCurves> {
-    let fail = |message: String| GroomError::Curves { path: name.to_string(), message };
+    let fail = |message: String| GroomError::Curves {
+        path: name.to_string(),
+        message,
+    };
 
     if !(opts.scale.is_finite() && opts.scale > 0.0) {
         return Err(fail(format!("import scale {} must be a finite number > 0", opts.scale)));
     }
     let Some((header, _)) = bytes.split_first_chunk::<HEADER>() else {
-        return Err(fail(format!("not a cyHair file: the header needs {HEADER} bytes but the file is {} bytes", bytes.len())));
+        return Err(fail(format!(
+            "not a cyHair file: the header needs {HEADER} bytes but the file is {} bytes",
+            bytes.len()
+        )));
     };
     if &header[0..4] != b"HAIR" {
-        return Err(fail(format!("not a cyHair file: it starts with {:?}, not \"HAIR\"", String::from_utf8_lossy(&header[0..4]))));
+        return Err(fail(format!(
+            "not a cyHair file: it starts with {:?}, not \"HAIR\"",
+            String::from_utf8_lossy(&header[0..4])
+        )));
     }
     let u32_at = |o: usize| u32::from_le_bytes([header[o], header[o + 1], header[o + 2], header[o + 3]]);
     let f32_at = |o: usize| f32::from_bits(u32_at(o));
@@ -109,10 +118,14 @@ pub fn read(bytes: &[u8], name: &str, opts: &Options) -> crate::groom::Result<Ra
     let default_color = Vec3::new(f32_at(28), f32_at(32), f32_at(36));
 
     if flags & HAS_POINTS == 0 {
-        return Err(fail(format!("the flags ({flags:#x}) have no points array (bit 1): a cyHair file without points holds no hair")));
+        return Err(fail(format!(
+            "the flags ({flags:#x}) have no points array (bit 1): a cyHair file without points holds no hair"
+        )));
     }
     if hairs == 0 {
-        return Err(fail(format!("header says 0 strands (and {point_count} points): the file holds no hair")));
+        return Err(fail(format!(
+            "header says 0 strands (and {point_count} points): the file holds no hair"
+        )));
     }
 
     let len = bytes.len() as u64;
@@ -125,7 +138,9 @@ pub fn read(bytes: &[u8], name: &str, opts: &Options) -> crate::groom::Result<Ra
         }
         let need = u64::from(count) * size; // u32 × ≤ 12: cannot overflow u64.
         let end = offset.checked_add(need).filter(|&end| end <= len).ok_or_else(|| {
-            fail(format!("{says}: the {what} array needs {need} bytes at offset {offset} but the file is {len} bytes"))
+            fail(format!(
+                "{says}: the {what} array needs {need} bytes at offset {offset} but the file is {len} bytes"
+            ))
         })?;
         // Both ends are ≤ the slice's length, so they fit usize.
         let slice = &bytes[offset as usize..end as usize];
@@ -193,7 +208,10 @@ pub fn read(bytes: &[u8], name: &str, opts: &Options) -> crate::groom::Result<Ra
         return Err(fail(if p.is_finite() {
             format!("point {i} (strand {strand}) overflows to infinity when scaled by {scale}: the import scale is too large for this file")
         } else {
-            format!("point {i} (strand {strand}) is ({}, {}, {}): points must be finite numbers", p.x, p.y, p.z)
+            format!(
+                "point {i} (strand {strand}) is ({}, {}, {}): points must be finite numbers",
+                p.x, p.y, p.z
+            )
         }));
     }
 
@@ -205,7 +223,9 @@ pub fn read(bytes: &[u8], name: &str, opts: &Options) -> crate::groom::Result<Ra
                 strand_of(&counts, i)
             )));
         }
-        roots(&counts).map(|r| f32_le(&thickness[r * 4..r * 4 + 4]) * 0.5 * scale).collect()
+        roots(&counts)
+            .map(|r| f32_le(&thickness[r * 4..r * 4 + 4]) * 0.5 * scale)
+            .collect()
     } else {
         if !(default_thickness.is_finite() && default_thickness >= 0.0) {
             return Err(fail(format!(
@@ -231,7 +251,12 @@ pub fn read(bytes: &[u8], name: &str, opts: &Options) -> crate::groom::Result<Ra
 
     // Colour: the root point's, or the default.
     let color: Vec<Vec3> = if flags & HAS_COLOR != 0 {
-        if let Some((i, v)) = colors.chunks_exact(12).map(vec3_le).enumerate().find(|(_, v)| !v.is_finite()) {
+        if let Some((i, v)) = colors
+            .chunks_exact(12)
+            .map(vec3_le)
+            .enumerate()
+            .find(|(_, v)| !v.is_finite())
+        {
             return Err(fail(format!(
                 "colour of point {i} (strand {}) is ({}, {}, {}): colours must be finite numbers",
                 strand_of(&counts, i),
@@ -380,7 +405,10 @@ pub fn encode(file: &HairFile) -> Vec<u8> {
     if let Some(s) = &file.segments {
         s.iter().for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
     }
-    file.points.iter().flatten().for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
+    file.points
+        .iter()
+        .flatten()
+        .for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
     if let Some(t) = &file.thickness {
         t.iter().for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
     }
@@ -397,12 +425,17 @@ pub fn encode(file: &HairFile) -> Vec<u8> {
 mod tests {
     use super::*;
 
-    const PLAIN: Options = Options { z_up: false, scale: 1.0 };
+    const PLAIN: Options = Options {
+        z_up: false,
+        scale: 1.0,
+    };
 
     /// `strands` strands of 2 + (i % 4) segments each (or `uniform` segments each when
     /// `variable` is off), with every optional array.
     fn sample(strands: usize, variable: bool, uniform: u16) -> HairFile {
-        let segs: Vec<u16> = (0..strands).map(|i| if variable { 2 + (i % 4) as u16 } else { uniform }).collect();
+        let segs: Vec<u16> = (0..strands)
+            .map(|i| if variable { 2 + (i % 4) as u16 } else { uniform })
+            .collect();
         let mut points = vec![];
         let mut thickness = vec![];
         let mut transparency = vec![];
@@ -486,7 +519,15 @@ mod tests {
             assert_eq!(flags, HAS_POINTS | (mask & 1) | ((mask & 14) << 1), "mask {mask}");
             let c = read(&bytes, "t.hair", &PLAIN).unwrap_or_else(|e| panic!("mask {mask}: {e}"));
             check(&f, &c, 1.0);
-            let c = read(&bytes, "t.hair", &Options { z_up: false, scale: 2.5 }).unwrap();
+            let c = read(
+                &bytes,
+                "t.hair",
+                &Options {
+                    z_up: false,
+                    scale: 2.5,
+                },
+            )
+            .unwrap();
             check(&f, &c, 2.5);
         }
     }
@@ -516,17 +557,29 @@ mod tests {
         (f.thickness, f.transparency, f.color) = (None, None, None);
         let bytes = encode(&f);
         let m = message(read(&bytes, "t.hair", &PLAIN));
-        assert!(m.contains("make 9 points") && m.contains("header says 10 points"), "{m}");
+        assert!(
+            m.contains("make 9 points") && m.contains("header says 10 points"),
+            "{m}"
+        );
     }
 
     #[test]
     fn z_up_rotates_to_y_up() {
-        let f = HairFile { default_segments: 1, points: vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]], default_thickness: 0.5, ..Default::default() };
+        let f = HairFile {
+            default_segments: 1,
+            points: vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]],
+            default_thickness: 0.5,
+            ..Default::default()
+        };
         let c = read(&encode(&f), "t.hair", &Options { z_up: true, scale: 2.0 }).unwrap();
         assert_eq!(c.points, vec![Vec3::new(2.0, 6.0, -4.0), Vec3::new(8.0, 12.0, -10.0)]);
         assert_eq!(c.radius, vec![0.5]);
         // +Z up in the file is +Y up in comb.
-        let f = HairFile { default_segments: 1, points: vec![[0.0; 3], [0.0, 0.0, 1.0]], ..Default::default() };
+        let f = HairFile {
+            default_segments: 1,
+            points: vec![[0.0; 3], [0.0, 0.0, 1.0]],
+            ..Default::default()
+        };
         let c = read(&encode(&f), "t.hair", &Options::default()).unwrap();
         assert_eq!(c.points[1], Vec3::Y);
     }
@@ -535,9 +588,15 @@ mod tests {
     fn unknown_flag_bits_are_ignored() {
         let f = sample(6, true, 0);
         let plain = read(&encode(&f), "t.hair", &PLAIN).unwrap();
-        let extra = HairFile { extra_flags: 0xFFFF_FFE0 | 0b1_0101, ..f.clone() };
+        let extra = HairFile {
+            extra_flags: 0xFFFF_FFE0 | 0b1_0101,
+            ..f.clone()
+        };
         let bytes = encode(&extra);
-        assert_eq!(u32::from_le_bytes(bytes[12..16].try_into().unwrap()) & !KNOWN_FLAGS, 0xFFFF_FFE0);
+        assert_eq!(
+            u32::from_le_bytes(bytes[12..16].try_into().unwrap()) & !KNOWN_FLAGS,
+            0xFFFF_FFE0
+        );
         assert_eq!(read(&bytes, "t.hair", &PLAIN).unwrap(), plain);
     }
 
@@ -570,19 +629,33 @@ mod tests {
         let start = std::time::Instant::now();
         for flags in [0x1F, 0x1E, 0x03, 0x02, 0xFFFF_FFFF] {
             for default_segments in [0, 1, 65535, u32::MAX] {
-                let mut bytes = encode(&HairFile { default_segments: 1, points: vec![[0.0; 3]; 2], ..Default::default() });
+                let mut bytes = encode(&HairFile {
+                    default_segments: 1,
+                    points: vec![[0.0; 3]; 2],
+                    ..Default::default()
+                });
                 bytes[4..8].copy_from_slice(&u32::MAX.to_le_bytes());
                 bytes[8..12].copy_from_slice(&u32::MAX.to_le_bytes());
                 bytes[12..16].copy_from_slice(&u32::to_le_bytes(flags));
                 bytes[16..20].copy_from_slice(&default_segments.to_le_bytes());
                 let m = message(read(&bytes, "t.hair", &PLAIN));
-                assert!(m.contains("4294967295 strands and 4294967295 points") && m.contains("but the file is 152 bytes"), "{m}");
+                assert!(
+                    m.contains("4294967295 strands and 4294967295 points") && m.contains("but the file is 152 bytes"),
+                    "{m}"
+                );
             }
         }
         // Segments that add up past u32 but fit the file: an error naming both counts.
-        let f = HairFile { segments: Some(vec![65535; 70_000]), points: vec![[0.0; 3]; 4], ..Default::default() };
+        let f = HairFile {
+            segments: Some(vec![65535; 70_000]),
+            points: vec![[0.0; 3]; 4],
+            ..Default::default()
+        };
         let m = message(read(&encode(&f), "t.hair", &PLAIN));
-        assert!(m.contains("adds up to 4587520000 points") && m.contains("header says 4 points"), "{m}");
+        assert!(
+            m.contains("adds up to 4587520000 points") && m.contains("header says 4 points"),
+            "{m}"
+        );
         assert!(start.elapsed().as_secs_f32() < 1.0);
     }
 
@@ -594,7 +667,10 @@ mod tests {
         f.transparency = None;
         f.color = None;
         let m = message(read(&encode(&f), "t.hair", &PLAIN));
-        assert!(m.contains("adds up to 12 points") && m.contains("header says 13 points"), "{m}");
+        assert!(
+            m.contains("adds up to 12 points") && m.contains("header says 13 points"),
+            "{m}"
+        );
     }
 
     #[test]
@@ -611,8 +687,19 @@ mod tests {
 
     #[test]
     fn scale_overflow_is_an_error() {
-        let f = HairFile { default_segments: 1, points: vec![[0.0; 3], [3e38, 0.0, 0.0]], ..Default::default() };
-        let m = message(read(&encode(&f), "t.hair", &Options { z_up: false, scale: 10.0 }));
+        let f = HairFile {
+            default_segments: 1,
+            points: vec![[0.0; 3], [3e38, 0.0, 0.0]],
+            ..Default::default()
+        };
+        let m = message(read(
+            &encode(&f),
+            "t.hair",
+            &Options {
+                z_up: false,
+                scale: 10.0,
+            },
+        ));
         assert!(m.contains("point 1 (strand 0)"), "{m}");
         for scale in [0.0, -1.0, f32::NAN, f32::INFINITY] {
             let m = message(read(&encode(&f), "t.hair", &Options { z_up: false, scale }));
@@ -661,10 +748,16 @@ mod tests {
 
     #[test]
     fn zero_strands_is_an_error() {
-        let f = HairFile { segments: Some(vec![]), ..Default::default() };
+        let f = HairFile {
+            segments: Some(vec![]),
+            ..Default::default()
+        };
         let m = message(read(&encode(&f), "t.hair", &PLAIN));
         assert!(m.contains("0 strands"), "{m}");
-        let f = HairFile { default_segments: 3, ..Default::default() };
+        let f = HairFile {
+            default_segments: 3,
+            ..Default::default()
+        };
         assert!(message(read(&encode(&f), "t.hair", &PLAIN)).contains("0 strands"));
     }
 
@@ -694,7 +787,10 @@ mod tests {
 
     #[test]
     fn info_is_truncated_to_its_field() {
-        let f = HairFile { info: "x".repeat(500), ..sample(2, true, 0) };
+        let f = HairFile {
+            info: "x".repeat(500),
+            ..sample(2, true, 0)
+        };
         let bytes = encode(&f);
         assert_eq!(&bytes[40..128], "x".repeat(88).as_bytes());
         assert_eq!(&bytes[128..132], &[2, 0, 3, 0]);
@@ -746,7 +842,10 @@ mod tests {
         let c = read(&bytes, "t.hair", &Options::default()).unwrap();
         let read_s = t.elapsed().as_secs_f64();
         assert_eq!(c.points.len(), n);
-        println!("{} MB: encode {encode_s:.3} s, read {read_s:.3} s", bytes.len() / 1_000_000);
+        println!(
+            "{} MB: encode {encode_s:.3} s, read {read_s:.3} s",
+            bytes.len() / 1_000_000
+        );
         assert!(read_s < 0.3);
     }
 }

@@ -60,7 +60,10 @@ impl Report {
 
     /// One line saying what was imported.
     pub fn summary(&self) -> String {
-        let mut s = format!("{}: {} curves, {} points; {} guides", self.file, self.curves, self.points, self.taken);
+        let mut s = format!(
+            "{}: {} curves, {} points; {} guides",
+            self.file, self.curves, self.points, self.taken
+        );
         if self.unflagged > 0 {
             s += &format!(" ({} curves without primvars:groom_guide left out)", self.unflagged);
         }
@@ -76,26 +79,56 @@ pub const EXTENSIONS: &[&str] = &["usda", "usdc", "usdz", "usd", "hair"];
 
 /// Read the curves of `path` (by extension). `name` is the file as shown to the user.
 pub fn read(path: &Path, name: &str, groom: &Groom) -> Result<Vec<RawCurves>> {
-    let err = |message: String| GroomError::Curves { path: name.to_string(), message };
-    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).unwrap_or_default();
+    let err = |message: String| GroomError::Curves {
+        path: name.to_string(),
+        message,
+    };
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default();
     match ext.as_str() {
         "hair" => {
-            let bytes = super::read::read_regular(path, MAX_CURVES_BYTES).map_err(|e| err(format!("cannot read guides.source: {e}")))?;
-            let opts = cyhair::Options { z_up: groom.guides.z_up, scale: groom.guides.scale };
+            let bytes = super::read::read_regular(path, MAX_CURVES_BYTES)
+                .map_err(|e| err(format!("cannot read guides.source: {e}")))?;
+            let opts = cyhair::Options {
+                z_up: groom.guides.z_up,
+                scale: groom.guides.scale,
+            };
             Ok(vec![cyhair::read(&bytes, name, &opts)?])
         }
         "usda" | "usdc" | "usdz" | "usd" => {
             // The USD reader opens the file itself: check first that it is a regular file within the cap.
             let meta = std::fs::metadata(path).map_err(|e| err(format!("cannot read guides.source: {e}")))?;
             if let Some(kind) = super::read::not_regular(&meta) {
-                return Err(err(format!("cannot read guides.source: it is {kind}, not a regular file")));
+                return Err(err(format!(
+                    "cannot read guides.source: it is {kind}, not a regular file"
+                )));
             }
             if meta.len() > MAX_CURVES_BYTES {
-                return Err(err(format!("cannot read guides.source: {} bytes is past the {MAX_CURVES_BYTES}-byte limit", meta.len())));
+                return Err(err(format!(
+                    "cannot read guides.source: {} bytes is past the {MAX_CURVES_BYTES}-byte limit",
+                    meta.len()
+                )));
             }
-            usd::read(path, name, &usd::Options { prim: groom.guides.prim.clone(), scale: groom.guides.scale })
+            usd::read(
+                path,
+                name,
+                &usd::Options {
+                    prim: groom.guides.prim.clone(),
+                    scale: groom.guides.scale,
+                },
+            )
         }
-        _ => Err(err(format!("guides.source: \".{ext}\" is not a curves format comb reads: allowed {}", EXTENSIONS.iter().map(|e| format!(".{e}")).collect::<Vec<_>>().join(", ")))),
+        _ => Err(err(format!(
+            "guides.source: \".{ext}\" is not a curves format comb reads: allowed {}",
+            EXTENSIONS
+                .iter()
+                .map(|e| format!(".{e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))),
     }
 }
 
@@ -104,23 +137,44 @@ pub fn guides(groom: &Groom, origin: &Origin, mesh: &Mesh, hair_map: Option<&Hai
     let source = groom.guides.source.as_deref().unwrap_or_default();
     let name = origin.asset_name(source);
     let Some(path) = origin.resolve(source) else {
-        return Err(GroomError::Curves { path: name, message: "the embedded groom cannot import curves: save the groom to a file first".into() });
+        return Err(GroomError::Curves {
+            path: name,
+            message: "the embedded groom cannot import curves: save the groom to a file first".into(),
+        });
     };
     let batches = read(&path, &name, groom)?;
     assemble(groom, &name, batches, mesh, hair_map)
 }
 
 /// Turn read curves into guides (see [`guides`]).
-pub fn assemble(groom: &Groom, name: &str, batches: Vec<RawCurves>, mesh: &Mesh, hair_map: Option<&HairMap>) -> Result<(GuideSet, Report)> {
-    let err = |message: String| GroomError::Curves { path: name.to_string(), message };
+pub fn assemble(
+    groom: &Groom,
+    name: &str,
+    batches: Vec<RawCurves>,
+    mesh: &Mesh,
+    hair_map: Option<&HairMap>,
+) -> Result<(GuideSet, Report)> {
+    let err = |message: String| GroomError::Curves {
+        path: name.to_string(),
+        message,
+    };
     let c = groom.guides.control_points;
-    let mut report = Report { file: name.to_string(), tolerance: groom.guides.bind_tolerance, ..Report::default() };
+    let mut report = Report {
+        file: name.to_string(),
+        tolerance: groom.guides.bind_tolerance,
+        ..Report::default()
+    };
     let flagged = groom.guides.take == Take::Flagged;
     if flagged && batches.iter().all(|b| b.guide.is_empty()) {
-        return Err(err("guides.take = flagged, but the file has no primvars:groom_guide: use take: all".into()));
+        return Err(err(
+            "guides.take = flagged, but the file has no primvars:groom_guide: use take: all".into(),
+        ));
     }
     let default_color = Vec3::from(groom.strands.color.map(super::color::srgb_to_linear));
-    let mut set = GuideSet { control_points: c, ..GuideSet::default() };
+    let mut set = GuideSet {
+        control_points: c,
+        ..GuideSet::default()
+    };
     let (mut radius, mut color, mut group, mut uv) = (vec![], vec![], vec![], vec![]);
     let any_radius = groom.guides.file_widths && batches.iter().any(|b| !b.radius.is_empty());
     let any_color = batches.iter().any(|b| !b.color.is_empty());
@@ -130,7 +184,11 @@ pub fn assemble(groom: &Groom, name: &str, batches: Vec<RawCurves>, mesh: &Mesh,
         report.curves += b.count();
         report.points += b.points.len();
         if flagged {
-            let keep: Vec<bool> = if b.guide.is_empty() { vec![false; b.count()] } else { b.guide.clone() };
+            let keep: Vec<bool> = if b.guide.is_empty() {
+                vec![false; b.count()]
+            } else {
+                b.guide.clone()
+            };
             report.unflagged += keep.iter().filter(|k| !**k).count();
             b = filter(b, &keep);
         }
@@ -142,7 +200,11 @@ pub fn assemble(groom: &Groom, name: &str, batches: Vec<RawCurves>, mesh: &Mesh,
         uv.extend((0..n).map(|i| b.uv.get(i).copied()));
     }
     if uv.is_empty() {
-        return Err(err(if flagged { "no curve has primvars:groom_guide = 1".into() } else { "the file has zero curves".into() }));
+        return Err(err(if flagged {
+            "no curve has primvars:groom_guide = 1".into()
+        } else {
+            "the file has zero curves".into()
+        }));
     }
     if let Some(i) = resampled.iter().position(|p| !p.is_finite()) {
         return Err(err(format!("curve {} is not finite once resampled", i / c as usize)));
@@ -152,7 +214,10 @@ pub fn assemble(groom: &Groom, name: &str, batches: Vec<RawCurves>, mesh: &Mesh,
     for (i, file_uv) in uv.into_iter().enumerate() {
         let points = &resampled[i * cp..(i + 1) * cp];
         let root = points[0];
-        let bound = bvh.closest(root).ok_or_else(|| GroomError::Mesh { path: groom.scalp.mesh.clone(), message: "the scalp mesh has no triangles to bind imported roots to".into() })?;
+        let bound = bvh.closest(root).ok_or_else(|| GroomError::Mesh {
+            path: groom.scalp.mesh.clone(),
+            message: "the scalp mesh has no triangles to bind imported roots to".into(),
+        })?;
         if bound.distance > groom.guides.bind_tolerance {
             report.far += 1;
         }
@@ -179,7 +244,10 @@ pub fn assemble(groom: &Groom, name: &str, batches: Vec<RawCurves>, mesh: &Mesh,
     }
     report.taken = set.count();
     if set.count() == 0 {
-        return Err(err(format!("the hair map masks every one of the {} curves' roots", report.masked)));
+        return Err(err(format!(
+            "the hair map masks every one of the {} curves' roots",
+            report.masked
+        )));
     }
     Ok((set, report))
 }
@@ -256,7 +324,18 @@ pub struct RawCurves {
 impl RawCurves {
     /// An empty batch of `basis` and `wrap`.
     pub fn new(name: impl Into<String>, basis: Basis, wrap: Wrap) -> Self {
-        RawCurves { name: name.into(), basis, wrap, counts: vec![], points: vec![], radius: vec![], color: vec![], uv: vec![], guide: vec![], group: vec![] }
+        RawCurves {
+            name: name.into(),
+            basis,
+            wrap,
+            counts: vec![],
+            points: vec![],
+            radius: vec![],
+            color: vec![],
+            uv: vec![],
+            guide: vec![],
+            group: vec![],
+        }
     }
 
     /// Number of curves.
@@ -279,7 +358,11 @@ pub fn min_vertices(basis: Basis, wrap: Wrap) -> u32 {
 
 /// True when a Bézier curve of `count` vertices is well formed (3k + 1, or 3k when periodic).
 pub fn bezier_count_ok(count: u32, wrap: Wrap) -> bool {
-    if wrap == Wrap::Periodic { count % 3 == 0 } else { count % 3 == 1 }
+    if wrap == Wrap::Periodic {
+        count % 3 == 0
+    } else {
+        count % 3 == 1
+    }
 }
 
 /// Cubic segments (linear: straight segments) of a curve of `count` vertices.
@@ -330,8 +413,18 @@ fn weights(basis: Basis, t: f32) -> [f32; 4] {
     match basis {
         Basis::Linear => [s, t, 0.0, 0.0],
         Basis::Bezier => [s * s * s, 3.0 * s * s * t, 3.0 * s * t2, t3],
-        Basis::Bspline => [s * s * s / 6.0, (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0, (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0, t3 / 6.0],
-        Basis::CatmullRom => [0.5 * (-t3 + 2.0 * t2 - t), 0.5 * (3.0 * t3 - 5.0 * t2 + 2.0), 0.5 * (-3.0 * t3 + 4.0 * t2 + t), 0.5 * (t3 - t2)],
+        Basis::Bspline => [
+            s * s * s / 6.0,
+            (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0,
+            (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0,
+            t3 / 6.0,
+        ],
+        Basis::CatmullRom => [
+            0.5 * (-t3 + 2.0 * t2 - t),
+            0.5 * (3.0 * t3 - 5.0 * t2 + 2.0),
+            0.5 * (-3.0 * t3 + 4.0 * t2 + t),
+            0.5 * (t3 - t2),
+        ],
     }
 }
 

@@ -46,13 +46,23 @@ impl Xformable for Xformed {}
 
 /// Read the curves of a USD stage. `name` is the file as the user wrote it, for messages.
 pub fn read(path: &Path, name: &str, opts: &Options) -> Result<Vec<RawCurves>> {
-    let err = |message: String| GroomError::Curves { path: name.to_string(), message };
-    let path_text = path.to_str().ok_or_else(|| err("the path is not valid UTF-8".into()))?.to_string();
+    let err = |message: String| GroomError::Curves {
+        path: name.to_string(),
+        message,
+    };
+    let path_text = path
+        .to_str()
+        .ok_or_else(|| err("the path is not valid UTF-8".into()))?
+        .to_string();
     let opened = std::panic::catch_unwind(|| Stage::open(&path_text));
     let stage = match opened {
         Ok(Ok(stage)) => stage,
         Ok(Err(e)) => return Err(err(format!("not a readable USD stage: {}", chain(&e)))),
-        Err(_) => return Err(err("not a readable USD stage: the USD parser failed on this file".into())),
+        Err(_) => {
+            return Err(err(
+                "not a readable USD stage: the USD parser failed on this file".into()
+            ))
+        }
     };
     let read = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| read_stage(&stage, name, opts)));
     read.unwrap_or_else(|_| Err(err("the USD parser failed while reading this file's curves".into())))
@@ -63,23 +73,38 @@ fn chain(e: &anyhow::Error) -> String {
 }
 
 fn read_stage(stage: &Stage, name: &str, opts: &Options) -> Result<Vec<RawCurves>> {
-    let err = |message: String| GroomError::Curves { path: name.to_string(), message };
+    let err = |message: String| GroomError::Curves {
+        path: name.to_string(),
+        message,
+    };
     let usd_err = |what: &str, e: anyhow::Error| err(format!("{what}: {}", chain(&e)));
     let up = match stage.stage_metadata("upAxis").map_err(|e| usd_err("upAxis", e))? {
         None => "Y".to_string(),
-        Some(v) => v.try_as_token_ref().map(|t| t.as_str().to_string()).ok_or_else(|| err(format!("upAxis = {v:?} is not a token: allowed \"Y\" or \"Z\"")))?,
+        Some(v) => v
+            .try_as_token_ref()
+            .map(|t| t.as_str().to_string())
+            .ok_or_else(|| err(format!("upAxis = {v:?} is not a token: allowed \"Y\" or \"Z\"")))?,
     };
     let z_up = match up.as_str() {
         "Y" => false,
         "Z" => true,
-        other => return Err(err(format!("upAxis = \"{other}\" is not supported: allowed \"Y\" or \"Z\""))),
+        other => {
+            return Err(err(format!(
+                "upAxis = \"{other}\" is not supported: allowed \"Y\" or \"Z\""
+            )))
+        }
     };
-    let meters = match stage.stage_metadata("metersPerUnit").map_err(|e| usd_err("metersPerUnit", e))? {
+    let meters = match stage
+        .stage_metadata("metersPerUnit")
+        .map_err(|e| usd_err("metersPerUnit", e))?
+    {
         None => 0.01,
         Some(v) => number(&v).ok_or_else(|| err(format!("metersPerUnit = {v:?} is not a number")))?,
     };
     if !(meters.is_finite() && meters > 0.0) {
-        return Err(err(format!("metersPerUnit = {meters} must be a positive finite number")));
+        return Err(err(format!(
+            "metersPerUnit = {meters} must be a positive finite number"
+        )));
     }
     let scale = meters * opts.scale as f64;
 
@@ -92,9 +117,17 @@ fn read_stage(stage: &Stage, name: &str, opts: &Options) -> Result<Vec<RawCurves
         }
         None => {
             let mut all = Vec::new();
-            stage.traverse(usd::PrimPredicate::DEFAULT, |p| all.push(p.clone())).map_err(|e| usd_err("traversing the stage", e))?;
+            stage
+                .traverse(usd::PrimPredicate::DEFAULT, |p| all.push(p.clone()))
+                .map_err(|e| usd_err("traversing the stage", e))?;
             for p in all {
-                match stage.prim(p.clone()).type_name().map_err(|e| usd_err(p.as_str(), e))?.as_ref().map(|t| t.as_str()) {
+                match stage
+                    .prim(p.clone())
+                    .type_name()
+                    .map_err(|e| usd_err(p.as_str(), e))?
+                    .as_ref()
+                    .map(|t| t.as_str())
+                {
                     Some("BasisCurves") => paths.push(p),
                     Some(t @ ("NurbsCurves" | "HermiteCurves")) => others.push(format!("{p} ({t})")),
                     _ => {}
@@ -103,7 +136,11 @@ fn read_stage(stage: &Stage, name: &str, opts: &Options) -> Result<Vec<RawCurves
         }
     }
     if paths.is_empty() {
-        let also = if others.is_empty() { String::new() } else { format!("; comb reads BasisCurves only, not {}", others.join(", ")) };
+        let also = if others.is_empty() {
+            String::new()
+        } else {
+            format!("; comb reads BasisCurves only, not {}", others.join(", "))
+        };
         return Err(err(format!("the stage has no UsdGeomBasisCurves prim{also}")));
     }
     let mut out = Vec::with_capacity(paths.len());
@@ -113,10 +150,23 @@ fn read_stage(stage: &Stage, name: &str, opts: &Options) -> Result<Vec<RawCurves
         let t = prim.type_name().map_err(|e| usd_err(path.as_str(), e))?;
         match t.as_ref().map(|t| t.as_str()) {
             Some("BasisCurves") => {}
-            Some(other) => return Err(GroomError::Curves { path: label, message: format!("guides.prim is a {other}, not a BasisCurves prim") }),
-            None => return Err(GroomError::Curves { path: label, message: "guides.prim: no such prim on the stage".into() }),
+            Some(other) => {
+                return Err(GroomError::Curves {
+                    path: label,
+                    message: format!("guides.prim is a {other}, not a BasisCurves prim"),
+                })
+            }
+            None => {
+                return Err(GroomError::Curves {
+                    path: label,
+                    message: "guides.prim: no such prim on the stage".into(),
+                })
+            }
         }
-        let m = world(&prim, stage).map_err(|e| GroomError::Curves { path: label.clone(), message: format!("transform: {}", chain(&e)) })?;
+        let m = world(&prim, stage).map_err(|e| GroomError::Curves {
+            path: label.clone(),
+            message: format!("transform: {}", chain(&e)),
+        })?;
         out.push(read_prim(&prim, &label, m, z_up, scale)?);
     }
     Ok(out)
@@ -165,7 +215,9 @@ fn value(prim: &Prim, attr: &str) -> anyhow::Result<Option<sdf::Value>> {
 }
 
 fn token(prim: &Prim, attr: &str) -> anyhow::Result<Option<String>> {
-    Ok(value(prim, attr)?.and_then(|v| v.try_as_token()).map(|t| t.as_str().to_string()))
+    Ok(value(prim, attr)?
+        .and_then(|v| v.try_as_token())
+        .map(|t| t.as_str().to_string()))
 }
 
 /// How a primvar's values map onto the curves.
@@ -193,18 +245,28 @@ impl Layout<'_> {
         let (want, f): (usize, Box<dyn Fn(usize) -> usize>) = match interp {
             Interp::Constant => (1, Box::new(|_| 0)),
             Interp::Uniform => (self.counts.len(), Box::new(|c| c)),
-            Interp::Vertex => (self.first_vertex.last().map_or(0, |f| f + *self.counts.last().unwrap_or(&0) as usize), Box::new(|c| self.first_vertex[c])),
+            Interp::Vertex => (
+                self.first_vertex
+                    .last()
+                    .map_or(0, |f| f + *self.counts.last().unwrap_or(&0) as usize),
+                Box::new(|c| self.first_vertex[c]),
+            ),
             Interp::Varying => (self.varying_total, Box::new(|c| self.first_varying[c])),
         };
         if len != want {
-            return Err(format!("{len} values at {interp:?} interpolation; the curves need {want}"));
+            return Err(format!(
+                "{len} values at {interp:?} interpolation; the curves need {want}"
+            ));
         }
         Ok(f)
     }
 }
 
 fn interpolation(prim: &Prim, attr: &str, fallback: Interp) -> std::result::Result<Interp, String> {
-    let got = prim.attribute(attr).get_metadata::<sdf::Value>("interpolation").map_err(|e| chain(&e))?;
+    let got = prim
+        .attribute(attr)
+        .get_metadata::<sdf::Value>("interpolation")
+        .map_err(|e| chain(&e))?;
     let Some(v) = got else { return Ok(fallback) };
     let t = v.try_as_token().map(|t| t.as_str().to_string()).unwrap_or_default();
     match t.as_str() {
@@ -212,16 +274,26 @@ fn interpolation(prim: &Prim, attr: &str, fallback: Interp) -> std::result::Resu
         "uniform" => Ok(Interp::Uniform),
         "varying" | "faceVarying" => Ok(Interp::Varying),
         "vertex" => Ok(Interp::Vertex),
-        other => Err(format!("interpolation \"{other}\" is not one of constant, uniform, varying, vertex")),
+        other => Err(format!(
+            "interpolation \"{other}\" is not one of constant, uniform, varying, vertex"
+        )),
     }
 }
 
 /// A primvar's values (resolved through `:indices` when indexed), converted by `conv`, taken at each curve's root.
-fn per_curve<T>(prim: &Prim, attr: &str, fallback: Interp, layout: &Layout, conv: impl Fn(&sdf::Value) -> Option<Vec<T>>) -> std::result::Result<Option<Vec<T>>, String>
+fn per_curve<T>(
+    prim: &Prim,
+    attr: &str,
+    fallback: Interp,
+    layout: &Layout,
+    conv: impl Fn(&sdf::Value) -> Option<Vec<T>>,
+) -> std::result::Result<Option<Vec<T>>, String>
 where
     T: Copy,
 {
-    let Some(raw) = value(prim, attr).map_err(|e| chain(&e))? else { return Ok(None) };
+    let Some(raw) = value(prim, attr).map_err(|e| chain(&e))? else {
+        return Ok(None);
+    };
     let values = conv(&raw).ok_or_else(|| format!("{attr} has an unsupported type ({})", kind(&raw)))?;
     let indices = match value(prim, &format!("{attr}:indices")).map_err(|e| chain(&e))? {
         None => None,
@@ -236,7 +308,10 @@ where
         let i = at(c);
         let i = match &indices {
             None => i,
-            Some(ix) => usize::try_from(ix[i]).ok().filter(|&j| j < values.len()).ok_or_else(|| format!("{attr}:indices[{i}] = {} is outside the {} values", ix[i], values.len()))?,
+            Some(ix) => usize::try_from(ix[i])
+                .ok()
+                .filter(|&j| j < values.len())
+                .ok_or_else(|| format!("{attr}:indices[{i}] = {} is outside the {} values", ix[i], values.len()))?,
         };
         out.push(values[i]);
     }
@@ -251,8 +326,16 @@ fn kind(v: &sdf::Value) -> String {
 fn vec3s(v: &sdf::Value) -> Option<Vec<Vec3>> {
     match v {
         sdf::Value::Vec3fVec(p) => Some(p.iter().map(|p| Vec3::new(p.x, p.y, p.z)).collect()),
-        sdf::Value::Vec3dVec(p) => Some(p.iter().map(|p| Vec3::new(p.x as f32, p.y as f32, p.z as f32)).collect()),
-        sdf::Value::Vec3hVec(p) => Some(p.iter().map(|p| Vec3::new(p.x.to_f32(), p.y.to_f32(), p.z.to_f32())).collect()),
+        sdf::Value::Vec3dVec(p) => Some(
+            p.iter()
+                .map(|p| Vec3::new(p.x as f32, p.y as f32, p.z as f32))
+                .collect(),
+        ),
+        sdf::Value::Vec3hVec(p) => Some(
+            p.iter()
+                .map(|p| Vec3::new(p.x.to_f32(), p.y.to_f32(), p.z.to_f32()))
+                .collect(),
+        ),
         sdf::Value::Vec3f(p) => Some(vec![Vec3::new(p.x, p.y, p.z)]),
         _ => None,
     }
@@ -286,7 +369,11 @@ fn ints(v: &sdf::Value) -> Option<Vec<i64>> {
         sdf::Value::UintVec(x) => Some(x.iter().map(|&x| x as i64).collect()),
         sdf::Value::UcharVec(x) => Some(x.iter().map(|&x| x as i64).collect()),
         sdf::Value::BoolVec(x) => Some(x.iter().map(|&x| x as i64).collect()),
-        sdf::Value::FloatVec(x) => Some(x.iter().map(|&x| if x.is_finite() { x.round() as i64 } else { -1 }).collect()),
+        sdf::Value::FloatVec(x) => Some(
+            x.iter()
+                .map(|&x| if x.is_finite() { x.round() as i64 } else { -1 })
+                .collect(),
+        ),
         sdf::Value::Int(x) => Some(vec![*x as i64]),
         sdf::Value::Bool(x) => Some(vec![*x as i64]),
         _ => None,
@@ -294,24 +381,49 @@ fn ints(v: &sdf::Value) -> Option<Vec<i64>> {
 }
 
 fn read_prim(prim: &Prim, label: &str, m: DMat4, z_up: bool, scale: f64) -> Result<RawCurves> {
-    let err = |message: String| GroomError::Curves { path: label.to_string(), message };
+    let err = |message: String| GroomError::Curves {
+        path: label.to_string(),
+        message,
+    };
     let usd_err = |what: &str, e: anyhow::Error| err(format!("{what}: {}", chain(&e)));
-    let ty = token(prim, "type").map_err(|e| usd_err("type", e))?.unwrap_or_else(|| "cubic".into());
+    let ty = token(prim, "type")
+        .map_err(|e| usd_err("type", e))?
+        .unwrap_or_else(|| "cubic".into());
     let basis = match ty.as_str() {
         "linear" => Basis::Linear,
-        "cubic" => match token(prim, "basis").map_err(|e| usd_err("basis", e))?.as_deref().unwrap_or("bezier") {
+        "cubic" => match token(prim, "basis")
+            .map_err(|e| usd_err("basis", e))?
+            .as_deref()
+            .unwrap_or("bezier")
+        {
             "bezier" => Basis::Bezier,
             "bspline" => Basis::Bspline,
             "catmullRom" => Basis::CatmullRom,
-            other => return Err(err(format!("basis = \"{other}\" is not supported: allowed bezier, bspline, catmullRom"))),
+            other => {
+                return Err(err(format!(
+                    "basis = \"{other}\" is not supported: allowed bezier, bspline, catmullRom"
+                )))
+            }
         },
-        other => return Err(err(format!("type = \"{other}\" is not supported: allowed linear, cubic"))),
+        other => {
+            return Err(err(format!(
+                "type = \"{other}\" is not supported: allowed linear, cubic"
+            )))
+        }
     };
-    let wrap = match token(prim, "wrap").map_err(|e| usd_err("wrap", e))?.as_deref().unwrap_or("nonperiodic") {
+    let wrap = match token(prim, "wrap")
+        .map_err(|e| usd_err("wrap", e))?
+        .as_deref()
+        .unwrap_or("nonperiodic")
+    {
         "nonperiodic" => Wrap::Nonperiodic,
         "pinned" => Wrap::Pinned,
         "periodic" => Wrap::Periodic,
-        other => return Err(err(format!("wrap = \"{other}\" is not supported: allowed nonperiodic, pinned, periodic"))),
+        other => {
+            return Err(err(format!(
+                "wrap = \"{other}\" is not supported: allowed nonperiodic, pinned, periodic"
+            )))
+        }
     };
     let mut raw = RawCurves::new(label, basis, wrap);
 
@@ -332,21 +444,38 @@ fn read_prim(prim: &Prim, label: &str, m: DMat4, z_up: bool, scale: f64) -> Resu
     raw.counts.reserve(counts.len());
     for (i, &c) in counts.iter().enumerate() {
         if c < min as i32 {
-            return Err(err(format!("curveVertexCounts[{i}] = {c}: a {} curve needs at least {min} vertices", super::describe(basis, wrap))));
+            return Err(err(format!(
+                "curveVertexCounts[{i}] = {c}: a {} curve needs at least {min} vertices",
+                super::describe(basis, wrap)
+            )));
         }
         if basis == Basis::Bezier && !super::bezier_count_ok(c as u32, wrap) {
-            let rule = if wrap == Wrap::Periodic { "a multiple of 3" } else { "3k + 1" };
-            return Err(err(format!("curveVertexCounts[{i}] = {c}: a bezier curve's vertex count must be {rule}")));
+            let rule = if wrap == Wrap::Periodic {
+                "a multiple of 3"
+            } else {
+                "3k + 1"
+            };
+            return Err(err(format!(
+                "curveVertexCounts[{i}] = {c}: a bezier curve's vertex count must be {rule}"
+            )));
         }
-        total = total.checked_add(c as usize).ok_or_else(|| err("curveVertexCounts overflow".into()))?;
+        total = total
+            .checked_add(c as usize)
+            .ok_or_else(|| err("curveVertexCounts overflow".into()))?;
         raw.counts.push(c as u32);
     }
     if total != points.len() {
-        return Err(err(format!("curveVertexCounts sum to {total} vertices but points holds {}", points.len())));
+        return Err(err(format!(
+            "curveVertexCounts sum to {total} vertices but points holds {}",
+            points.len()
+        )));
     }
     if let Some(i) = points.iter().position(|p| !p.is_finite()) {
         let (curve, _) = super::curve_of(&raw.counts, i);
-        return Err(err(format!("points[{i}] (curve {curve}) = {:?} is not finite: NaN and infinities are rejected", points[i].to_array())));
+        return Err(err(format!(
+            "points[{i}] (curve {curve}) = {:?} is not finite: NaN and infinities are rejected",
+            points[i].to_array()
+        )));
     }
     let (uniform_scale, to_world) = {
         let lin = glam::DMat3::from_mat4(m);
@@ -358,7 +487,9 @@ fn read_prim(prim: &Prim, label: &str, m: DMat4, z_up: bool, scale: f64) -> Resu
     };
     raw.points = points.into_iter().map(to_world).collect();
     if let Some(i) = raw.points.iter().position(|p| !p.is_finite()) {
-        return Err(err(format!("points[{i}] is not finite after the prim's transform and metersPerUnit")));
+        return Err(err(format!(
+            "points[{i}] is not finite after the prim's transform and metersPerUnit"
+        )));
     }
 
     let mut first_vertex = Vec::with_capacity(raw.counts.len());
@@ -370,11 +501,18 @@ fn read_prim(prim: &Prim, label: &str, m: DMat4, z_up: bool, scale: f64) -> Resu
         v += c as usize;
         vy += super::segments(c, basis, wrap) + usize::from(wrap != Wrap::Periodic);
     }
-    let layout = Layout { counts: &raw.counts, first_vertex, first_varying, varying_total: vy };
+    let layout = Layout {
+        counts: &raw.counts,
+        first_vertex,
+        first_varying,
+        varying_total: vy,
+    };
     let widths = per_curve(prim, "widths", Interp::Vertex, &layout, floats).map_err(err)?;
     if let Some(w) = widths {
         if let Some((i, x)) = w.iter().enumerate().find(|(_, x)| !(x.is_finite() && **x >= 0.0)) {
-            return Err(err(format!("widths at the root of curve {i} = {x}: widths must be finite and >= 0")));
+            return Err(err(format!(
+                "widths at the root of curve {i} = {x}: widths must be finite and >= 0"
+            )));
         }
         raw.radius = w.iter().map(|w| (*w as f64 * 0.5 * uniform_scale) as f32).collect();
     }
@@ -384,10 +522,23 @@ fn read_prim(prim: &Prim, label: &str, m: DMat4, z_up: bool, scale: f64) -> Resu
         }
         raw.color = c;
     }
-    for uv in ["primvars:groom_root_uv", "primvars:surface_uv_coordinate", "primvars:st"] {
+    for uv in [
+        "primvars:groom_root_uv",
+        "primvars:surface_uv_coordinate",
+        "primvars:st",
+    ] {
         if let Some(u) = per_curve(prim, uv, Interp::Uniform, &layout, vec2s).map_err(err)? {
             // USD texture coordinates start at the bottom left, comb's (glTF's) at the top left.
-            raw.uv = u.into_iter().map(|u| if u.is_finite() { Vec2::new(u.x, 1.0 - u.y) } else { Vec2::ZERO }).collect();
+            raw.uv = u
+                .into_iter()
+                .map(|u| {
+                    if u.is_finite() {
+                        Vec2::new(u.x, 1.0 - u.y)
+                    } else {
+                        Vec2::ZERO
+                    }
+                })
+                .collect();
             break;
         }
     }
@@ -396,7 +547,10 @@ fn read_prim(prim: &Prim, label: &str, m: DMat4, z_up: bool, scale: f64) -> Resu
     }
     if let Some(g) = per_curve(prim, "primvars:groom_group_id", Interp::Uniform, &layout, ints).map_err(err)? {
         if let Some((i, x)) = g.iter().enumerate().find(|(_, x)| !(0..=u32::MAX as i64).contains(*x)) {
-            return Err(err(format!("primvars:groom_group_id of curve {i} = {x}: allowed 0 ..= {}", u32::MAX)));
+            return Err(err(format!(
+                "primvars:groom_group_id of curve {i} = {x}: allowed 0 ..= {}",
+                u32::MAX
+            )));
         }
         raw.group = g.into_iter().map(|g| g as u32).collect();
     }

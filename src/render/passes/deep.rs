@@ -6,6 +6,8 @@
 //! every core, in the order the GPU resolve composites (a stable sort by NDC depth of the list order), so the deep
 //! image flattens to the exact composite.
 
+use super::fragment_lists::{FragmentLists, Resolve};
+use super::{FrameCtx, ScalpLayers};
 use crate::export::deep::{DeepImage, Sample, SCALP};
 use crate::render::camera::Camera;
 use crate::render::context::{Gpu, GpuError};
@@ -13,8 +15,6 @@ use crate::render::pipeline;
 use crate::render::record::{Pass, PassId};
 use crate::render::ribbon::RibbonKind;
 use crate::render::targets::{self, Target, DEPTH_FORMAT};
-use super::fragment_lists::{FragmentLists, Resolve};
-use super::{FrameCtx, ScalpLayers};
 use std::time::Instant;
 use wgpu::util::DeviceExt;
 
@@ -35,15 +35,37 @@ pub fn exact(ctx: &FrameCtx, scalp: &ScalpLayers) -> Result<DeepImage, GpuError>
             mapped_at_creation: false,
         });
         let binds = chunk_binds(ctx, &scalp.depth, &lists, &strands);
-        ctx.timed(PassId::DeepLists, format!("deep: every fragment and its strand into per-pixel lists ({capacity} nodes)"), |enc| {
-            let mut pass = pipeline::render_pass(enc, "comb.deep.lists", &[], Some((&scratch.view, pipeline::CLEAR_DEPTH)), None);
-            ctx.pipes.ribbon.draw_chunks(&mut pass, RibbonKind::DeepList, &ctx.view, &ctx.scene.strands, &ctx.scene.binds, &[], Some(&binds));
-        });
+        ctx.timed(
+            PassId::DeepLists,
+            format!("deep: every fragment and its strand into per-pixel lists ({capacity} nodes)"),
+            |enc| {
+                let mut pass = pipeline::render_pass(
+                    enc,
+                    "comb.deep.lists",
+                    &[],
+                    Some((&scratch.view, pipeline::CLEAR_DEPTH)),
+                    None,
+                );
+                ctx.pipes.ribbon.draw_chunks(
+                    &mut pass,
+                    RibbonKind::DeepList,
+                    &ctx.view,
+                    &ctx.scene.strands,
+                    &ctx.scene.binds,
+                    &[],
+                    Some(&binds),
+                );
+            },
+        );
         let appended = u32::from_le_bytes(gpu.read_buffer(&lists.count, 4)?[..4].try_into().expect("4 bytes"));
         if appended < capacity {
             let t = Instant::now();
             let image = gather(gpu, &ctx.camera, &lists, Some(&strands), appended, scalp, (w, h))?;
-            let why = format!("deep: {} samples read back and sorted per pixel (at most {} in a pixel)", image.samples(), image.max_samples());
+            let why = format!(
+                "deep: {} samples read back and sorted per pixel (at most {} in a pixel)",
+                image.samples(),
+                image.max_samples()
+            );
             ctx.push(Pass::wall(PassId::DeepGather, why, t.elapsed().as_secs_f64() * 1e3));
             return Ok(image);
         }
@@ -58,7 +80,12 @@ pub fn exact(ctx: &FrameCtx, scalp: &ScalpLayers) -> Result<DeepImage, GpuError>
 }
 
 /// Group 2 of the deep list draw, one per strand chunk: the scalp depth, the lists, the strands and the chunk's first strand.
-fn chunk_binds(ctx: &FrameCtx, scalp_depth: &Target, lists: &FragmentLists, strands: &wgpu::Buffer) -> Vec<wgpu::BindGroup> {
+fn chunk_binds(
+    ctx: &FrameCtx,
+    scalp_depth: &Target,
+    lists: &FragmentLists,
+    strands: &wgpu::Buffer,
+) -> Vec<wgpu::BindGroup> {
     let gpu = ctx.gpu;
     ctx.scene
         .strands
@@ -74,12 +101,30 @@ fn chunk_binds(ctx: &FrameCtx, scalp_depth: &Target, lists: &FragmentLists, stra
                 label: Some("comb.deep.lists"),
                 layout: &ctx.pipes.ribbon.deep_list_layout,
                 entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&scalp_depth.view) },
-                    wgpu::BindGroupEntry { binding: 1, resource: lists.heads.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 2, resource: lists.nodes.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 3, resource: lists.count.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 4, resource: strands.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 5, resource: first.as_entire_binding() },
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: wgpu::BindingResource::TextureView(&scalp_depth.view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: lists.heads.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: lists.nodes.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: lists.count.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 4,
+                        resource: strands.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 5,
+                        resource: first.as_entire_binding(),
+                    },
                 ],
             })
         })
@@ -88,16 +133,30 @@ fn chunk_binds(ctx: &FrameCtx, scalp_depth: &Target, lists: &FragmentLists, stra
 
 /// Read the lists (and each fragment's strand, when kept: else 0) back and sort every pixel (rows split over the
 /// cores, joined in order), the scalp last.
-pub fn gather(gpu: &Gpu, camera: &Camera, lists: &FragmentLists, strands: Option<&wgpu::Buffer>, appended: u32, scalp: &ScalpLayers, (w, h): (u32, u32)) -> Result<DeepImage, GpuError> {
+pub fn gather(
+    gpu: &Gpu,
+    camera: &Camera,
+    lists: &FragmentLists,
+    strands: Option<&wgpu::Buffer>,
+    appended: u32,
+    scalp: &ScalpLayers,
+    (w, h): (u32, u32),
+) -> Result<DeepImage, GpuError> {
     let pixels = w as usize * h as usize;
     let heads: Vec<u32> = bytemuck::pod_collect_to_vec(&gpu.read_buffer(&lists.heads, pixels as u64 * 4)?);
-    let nodes: Vec<[u32; 4]> = bytemuck::pod_collect_to_vec(&gpu.read_buffer(&lists.nodes, (appended as u64 + 1) * 16)?);
+    let nodes: Vec<[u32; 4]> =
+        bytemuck::pod_collect_to_vec(&gpu.read_buffer(&lists.nodes, (appended as u64 + 1) * 16)?);
     let ids: Vec<u32> = match strands {
         Some(b) => bytemuck::pod_collect_to_vec(&gpu.read_buffer(b, (appended as u64 + 1) * 4)?),
         None => vec![0; appended as usize + 1],
     };
     let (scalp_rgba, scalp_depth) = (targets::read(gpu, &scalp.color)?, targets::read(gpu, &scalp.depth)?);
-    let unpack = |v: u32| [half::f16::from_bits(v as u16).to_f32(), half::f16::from_bits((v >> 16) as u16).to_f32()];
+    let unpack = |v: u32| {
+        [
+            half::f16::from_bits(v as u16).to_f32(),
+            half::f16::from_bits((v >> 16) as u16).to_f32(),
+        ]
+    };
     let pixel_samples = |p: usize, out: &mut Vec<(f32, Sample)>| {
         out.clear();
         let mut n = heads[p] as usize;
@@ -106,7 +165,14 @@ pub fn gather(gpu: &Gpu, camera: &Camera, lists: &FragmentLists, strands: Option
             let node = nodes[n];
             let (rg, ba) = (unpack(node[0]), unpack(node[1]));
             let ndc = f32::from_bits(node[2]);
-            out.push((ndc, Sample { z: camera.linear_depth(ndc), rgba: [rg[0], rg[1], ba[0], ba[1]], strand: ids[n] }));
+            out.push((
+                ndc,
+                Sample {
+                    z: camera.linear_depth(ndc),
+                    rgba: [rg[0], rg[1], ba[0], ba[1]],
+                    strand: ids[n],
+                },
+            ));
             n = node[3] as usize;
         }
         // The resolve's insertion sort is stable over the list order: so is this one.
@@ -114,7 +180,11 @@ pub fn gather(gpu: &Gpu, camera: &Camera, lists: &FragmentLists, strands: Option
     };
     let scalp_sample = |p: usize| {
         let a = scalp_rgba[4 * p + 3];
-        (a > 0.0).then(|| Sample { z: camera.linear_depth(scalp_depth[p]), rgba: [scalp_rgba[4 * p], scalp_rgba[4 * p + 1], scalp_rgba[4 * p + 2], a], strand: SCALP })
+        (a > 0.0).then(|| Sample {
+            z: camera.linear_depth(scalp_depth[p]),
+            rgba: [scalp_rgba[4 * p], scalp_rgba[4 * p + 1], scalp_rgba[4 * p + 2], a],
+            strand: SCALP,
+        })
     };
     Ok(build_rows(w, h, appended as usize, |p, buf, samples| {
         pixel_samples(p, buf);
@@ -124,8 +194,15 @@ pub fn gather(gpu: &Gpu, camera: &Camera, lists: &FragmentLists, strands: Option
 }
 
 /// A deep image built row band by row band on every core: `fill(pixel, scratch, samples)` gives a pixel's samples.
-fn build_rows(w: u32, h: u32, samples_hint: usize, fill: impl Fn(usize, &mut Vec<(f32, Sample)>, &mut Vec<Sample>) + Sync) -> DeepImage {
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, h.max(1) as usize);
+fn build_rows(
+    w: u32,
+    h: u32,
+    samples_hint: usize,
+    fill: impl Fn(usize, &mut Vec<(f32, Sample)>, &mut Vec<Sample>) + Sync,
+) -> DeepImage {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .clamp(1, h.max(1) as usize);
     let band = (h as usize).div_ceil(threads);
     let parts: Vec<DeepImage> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..threads)
@@ -144,7 +221,10 @@ fn build_rows(w: u32, h: u32, samples_hint: usize, fill: impl Fn(usize, &mut Vec
                 })
             })
             .collect();
-        handles.into_iter().map(|h| h.join().expect("a deep gather thread panicked")).collect()
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a deep gather thread panicked"))
+            .collect()
     });
     let mut out = DeepImage::with_capacity(w, h, parts.iter().map(DeepImage::samples).sum());
     for part in parts {
@@ -170,24 +250,42 @@ impl ScalpDepth {
     pub fn read(ctx: &FrameCtx, scalp: &ScalpLayers) -> Result<ScalpDepth, GpuError> {
         let t = Instant::now();
         let depth = targets::read(ctx.gpu, &scalp.depth)?;
-        Ok(ScalpDepth { depth, ms: t.elapsed().as_secs_f64() * 1e3 })
+        Ok(ScalpDepth {
+            depth,
+            ms: t.elapsed().as_secs_f64() * 1e3,
+        })
     }
 }
 
 /// The deep image from the depth peel: each read-back layer where it holds hair (alpha > 0) at its depth, the scalp
 /// last. `depths` holds each layer's NDC depth per pixel, layer-major (None where the layer is empty); the strands are
 /// not known this way (0).
-pub fn from_peel(camera: &Camera, (w, h): (u32, u32), peels: &[Vec<f32>], depths: &[Vec<Option<f32>>], scalp_rgba: &[f32], scalp_depth: &[f32]) -> DeepImage {
+pub fn from_peel(
+    camera: &Camera,
+    (w, h): (u32, u32),
+    peels: &[Vec<f32>],
+    depths: &[Vec<Option<f32>>],
+    scalp_rgba: &[f32],
+    scalp_depth: &[f32],
+) -> DeepImage {
     build_rows(w, h, peels.len() * 1024, |p, _, samples| {
         for (layer, depth) in peels.iter().zip(depths) {
             let c = &layer[4 * p..4 * p + 4];
             if let (true, Some(Some(d))) = (c[3] > 0.0, depth.get(p)) {
-                samples.push(Sample { z: camera.linear_depth(*d), rgba: [c[0], c[1], c[2], c[3]], strand: 0 });
+                samples.push(Sample {
+                    z: camera.linear_depth(*d),
+                    rgba: [c[0], c[1], c[2], c[3]],
+                    strand: 0,
+                });
             }
         }
         let a = scalp_rgba[4 * p + 3];
         if a > 0.0 {
-            samples.push(Sample { z: camera.linear_depth(scalp_depth[p]), rgba: [scalp_rgba[4 * p], scalp_rgba[4 * p + 1], scalp_rgba[4 * p + 2], a], strand: SCALP });
+            samples.push(Sample {
+                z: camera.linear_depth(scalp_depth[p]),
+                rgba: [scalp_rgba[4 * p], scalp_rgba[4 * p + 1], scalp_rgba[4 * p + 2], a],
+                strand: SCALP,
+            });
         }
     })
 }

@@ -1,9 +1,9 @@
 //! The raster floor: the strands in, the wall time of drawing them as bare flat-colour strips (no blending, no shading) out; timed alone after the frame's work, the measuring stick `--timings` and the bench divide by. shaders/ribbon.wgsl `fs_flat`.
 
+use super::FrameCtx;
 use crate::render::pipeline;
 use crate::render::ribbon::RibbonKind;
 use crate::render::targets::{COLOR_FORMAT, DEPTH_FORMAT};
-use super::FrameCtx;
 use std::time::Instant;
 
 /// Wait for the frame, then draw and wait for the floor; its milliseconds (pipeline builds taken out).
@@ -14,10 +14,25 @@ pub fn run(ctx: &FrameCtx) -> f64 {
     gpu.wait();
     let t = Instant::now();
     let compiled_before = ctx.pipes.compiles.snapshot().1;
-    let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("comb.floor") });
+    let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("comb.floor"),
+    });
     {
-        let mut pass = pipeline::render_pass(&mut enc, "comb.floor", &[pipeline::color(&color.view, pipeline::CLEAR)], Some((&depth.view, pipeline::CLEAR_DEPTH)), None);
-        ctx.pipes.ribbon.draw(&mut pass, RibbonKind::Flat, &ctx.view, &ctx.scene.strands, &ctx.scene.binds, &[]);
+        let mut pass = pipeline::render_pass(
+            &mut enc,
+            "comb.floor",
+            &[pipeline::color(&color.view, pipeline::CLEAR)],
+            Some((&depth.view, pipeline::CLEAR_DEPTH)),
+            None,
+        );
+        ctx.pipes.ribbon.draw(
+            &mut pass,
+            RibbonKind::Flat,
+            &ctx.view,
+            &ctx.scene.strands,
+            &ctx.scene.binds,
+            &[],
+        );
     }
     gpu.queue.submit([enc.finish()]);
     gpu.wait();

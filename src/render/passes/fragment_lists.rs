@@ -8,6 +8,8 @@
 //! storage is `transparency.reference_budget` fragments per pixel, capped by the adapter's binding
 //! limit; any overflow is detected, never truncated: it falls back to the exact peel.
 
+use super::peel::{self, Loop};
+use super::{scalp, FrameCtx, HairLayers, Over, ScalpLayers};
 use crate::render::context::{Gpu, GpuError};
 use crate::render::pipeline;
 use crate::render::record::{Pass, PassId};
@@ -15,8 +17,6 @@ use crate::render::ribbon::RibbonKind;
 use crate::render::shaders::{self, Stage};
 use crate::render::shadow::ShadowMaps;
 use crate::render::targets::{Target, DEPTH_FORMAT};
-use super::peel::{self, Loop};
-use super::{scalp, FrameCtx, HairLayers, Over, ScalpLayers};
 use bytemuck::{Pod, Zeroable};
 use std::time::Instant;
 use wgpu::util::DeviceExt;
@@ -29,10 +29,30 @@ pub fn run(ctx: &FrameCtx, scalp: ScalpLayers, maps: &ShadowMaps) -> Result<Hair
     let lists = Resolve::lists(gpu, w, h, budget);
     let bind = Resolve::bind_lists(gpu, &ctx.pipes.ribbon.list_layout, &scalp.depth, &lists);
     let scratch = ctx.target("comb.reference.scratch_depth", DEPTH_FORMAT);
-    ctx.timed(PassId::ListsDraw, format!("reference: every fragment into per-pixel lists ({} nodes, {budget} per pixel)", lists.capacity), |enc| {
-        let mut pass = pipeline::render_pass(enc, "comb.reference.lists", &[], Some((&scratch.view, pipeline::CLEAR_DEPTH)), None);
-        ctx.pipes.ribbon.draw(&mut pass, RibbonKind::FragmentList, &ctx.view, &ctx.scene.strands, &ctx.scene.binds, &[(2, &bind)]);
-    });
+    ctx.timed(
+        PassId::ListsDraw,
+        format!(
+            "reference: every fragment into per-pixel lists ({} nodes, {budget} per pixel)",
+            lists.capacity
+        ),
+        |enc| {
+            let mut pass = pipeline::render_pass(
+                enc,
+                "comb.reference.lists",
+                &[],
+                Some((&scratch.view, pipeline::CLEAR_DEPTH)),
+                None,
+            );
+            ctx.pipes.ribbon.draw(
+                &mut pass,
+                RibbonKind::FragmentList,
+                &ctx.view,
+                &ctx.scene.strands,
+                &ctx.scene.binds,
+                &[(2, &bind)],
+            );
+        },
+    );
     let t = Instant::now();
     let resolved = ctx.pipes.fragment_lists.resolve(gpu, &lists, &scalp.color, w, h)?;
     let (pixels, why) = match resolved {
@@ -47,7 +67,16 @@ pub fn run(ctx: &FrameCtx, scalp: ScalpLayers, maps: &ShadowMaps) -> Result<Hair
     };
     ctx.push(Pass::wall(PassId::ListsResolve, why, t.elapsed().as_secs_f64() * 1e3));
     match pixels {
-        Some(pixels) => Ok(HairLayers { base: scalp.color, over: Over::Exact { pixels, peels: Vec::new(), peeled: 0 }, depth: scalp.depth, depth_has_hair: false }),
+        Some(pixels) => Ok(HairLayers {
+            base: scalp.color,
+            over: Over::Exact {
+                pixels,
+                peels: Vec::new(),
+                peeled: 0,
+            },
+            depth: scalp.depth,
+            depth_has_hair: false,
+        }),
         None => peel::raster(ctx, Loop::Exact, scalp, maps),
     }
 }
@@ -69,7 +98,10 @@ pub enum Resolved {
 pub fn exact_layer(ctx: &FrameCtx, maps: &ShadowMaps) -> Result<Vec<f32>, GpuError> {
     match run(ctx, scalp::run(ctx, maps), maps)?.over {
         Over::Exact { pixels, .. } => Ok(pixels),
-        _ => Err(GpuError::Stage { stage: "reference", message: "the exact path returned no composite".into() }),
+        _ => Err(GpuError::Stage {
+            stage: "reference",
+            message: "the exact path returned no composite".into(),
+        }),
     }
 }
 
@@ -78,13 +110,26 @@ pub fn exact_layer(ctx: &FrameCtx, maps: &ShadowMaps) -> Result<Vec<f32>, GpuErr
 pub fn composite_deep(ctx: &FrameCtx, image: &crate::export::deep::DeepImage) -> Vec<f32> {
     let t = Instant::now();
     let pixels = image.flatten();
-    ctx.push(Pass::wall(PassId::ListsResolve, "reference: the deep image's samples composited front to back (its lists hold every fragment)", t.elapsed().as_secs_f64() * 1e3));
+    ctx.push(Pass::wall(
+        PassId::ListsResolve,
+        "reference: the deep image's samples composited front to back (its lists hold every fragment)",
+        t.elapsed().as_secs_f64() * 1e3,
+    ));
     pixels
 }
 
 /// The reference method's hair from the deep image's samples ([`composite_deep`]).
 pub fn from_deep(ctx: &FrameCtx, scalp: ScalpLayers, image: &crate::export::deep::DeepImage) -> HairLayers {
-    HairLayers { base: scalp.color, over: Over::Exact { pixels: composite_deep(ctx, image), peels: Vec::new(), peeled: 0 }, depth: scalp.depth, depth_has_hair: false }
+    HairLayers {
+        base: scalp.color,
+        over: Over::Exact {
+            pixels: composite_deep(ctx, image),
+            peels: Vec::new(),
+            peeled: 0,
+        },
+        depth: scalp.depth,
+        depth_has_hair: false,
+    }
 }
 
 /// Bytes of one list node (packed RGBA half, depth, next).
@@ -138,7 +183,12 @@ impl Resolve {
 
     /// Allocate zeroed lists for a `w x h` image with `budget` fragments per pixel.
     pub fn lists(gpu: &Gpu, w: u32, h: u32, budget: u32) -> FragmentLists {
-        Self::lists_of(gpu, w, h, (w as u64 * h as u64 * budget as u64).min(Self::max_nodes(gpu)) as u32)
+        Self::lists_of(
+            gpu,
+            w,
+            h,
+            (w as u64 * h as u64 * budget as u64).min(Self::max_nodes(gpu)) as u32,
+        )
     }
 
     /// The most nodes one binding of this device holds.
@@ -166,45 +216,111 @@ impl Resolve {
     }
 
     /// Bind group of the list pass (group 2): the scalp depth and the lists.
-    pub fn bind_lists(gpu: &Gpu, layout: &wgpu::BindGroupLayout, scalp_depth: &Target, lists: &FragmentLists) -> wgpu::BindGroup {
+    pub fn bind_lists(
+        gpu: &Gpu,
+        layout: &wgpu::BindGroupLayout,
+        scalp_depth: &Target,
+        lists: &FragmentLists,
+    ) -> wgpu::BindGroup {
         gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("comb.reference.lists"),
             layout,
             entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&scalp_depth.view) },
-                wgpu::BindGroupEntry { binding: 1, resource: lists.heads.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: lists.nodes.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: lists.count.as_entire_binding() },
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&scalp_depth.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: lists.heads.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: lists.nodes.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: lists.count.as_entire_binding(),
+                },
             ],
         })
     }
 
     /// Sort and composite every list over the scalp.
-    pub fn resolve(&self, gpu: &Gpu, lists: &FragmentLists, scalp_color: &Target, w: u32, h: u32) -> Result<Resolved, GpuError> {
+    pub fn resolve(
+        &self,
+        gpu: &Gpu,
+        lists: &FragmentLists,
+        scalp_color: &Target,
+        w: u32,
+        h: u32,
+    ) -> Result<Resolved, GpuError> {
         let appended = u32::from_le_bytes(gpu.read_buffer(&lists.count, 4)?[..4].try_into().expect("4 bytes"));
         if appended >= lists.capacity {
             return Ok(Resolved::Overflow);
         }
-        let params = ResolveParams { width: w, height: h, capacity: lists.capacity, _pad0: 0 };
-        let uniform = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("comb.reference.params"), contents: bytemuck::bytes_of(&params), usage: wgpu::BufferUsages::UNIFORM });
+        let params = ResolveParams {
+            width: w,
+            height: h,
+            capacity: lists.capacity,
+            _pad0: 0,
+        };
+        let uniform = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("comb.reference.params"),
+            contents: bytemuck::bytes_of(&params),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
         let size = w as u64 * h as u64 * 16;
-        let out = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("comb.reference.resolved"), size, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
-        let overflow = gpu.device.create_buffer(&wgpu::BufferDescriptor { label: Some("comb.reference.overflow"), size: 4, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
+        let out = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("comb.reference.resolved"),
+            size,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let overflow = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("comb.reference.overflow"),
+            size: 4,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
         let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("comb.reference.resolve"),
             layout: &self.pipeline.get_bind_group_layout(0),
             entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: lists.heads.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: lists.nodes.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&scalp_color.view) },
-                wgpu::BindGroupEntry { binding: 4, resource: out.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 5, resource: overflow.as_entire_binding() },
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniform.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: lists.heads.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: lists.nodes.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&scalp_color.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: out.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: overflow.as_entire_binding(),
+                },
             ],
         });
-        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("comb.reference.resolve") });
+        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("comb.reference.resolve"),
+        });
         {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.reference.resolve"), timestamp_writes: None });
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("comb.reference.resolve"),
+                timestamp_writes: None,
+            });
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, &bind, &[]);
             pass.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);
@@ -214,6 +330,8 @@ impl Resolve {
         if overflowed > 0 {
             return Ok(Resolved::TooDeep(appended));
         }
-        Ok(Resolved::Pixels(bytemuck::pod_collect_to_vec(&gpu.read_buffer(&out, size)?)))
+        Ok(Resolved::Pixels(bytemuck::pod_collect_to_vec(
+            &gpu.read_buffer(&out, size)?,
+        )))
     }
 }

@@ -4,12 +4,12 @@
 //! chunks only when one chunk's vertex buffer would exceed the adapter's storage
 //! binding limit (128 MiB on lavapipe). CPU twin: src/twin/interpolate.rs.
 
+use crate::gpu::types::{BlendStrand, Guide, InterpolateUniforms, StrandAttr, StrandVertex};
+use crate::groom::GuideSet;
 use crate::render::context::{Gpu, GpuError};
 use crate::render::pipeline::workgroup_grid;
 use crate::render::scene::{GuideBuffers, StrandBuffers, StrandChunk};
 use crate::render::shaders::{self, Stage};
-use crate::gpu::types::{BlendStrand, Guide, InterpolateUniforms, StrandAttr, StrandVertex};
-use crate::groom::GuideSet;
 use crate::twin::interpolate::InterpolateParams;
 use wgpu::util::DeviceExt;
 
@@ -23,7 +23,11 @@ fn storage(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only }, has_dynamic_offset: false, min_binding_size: None },
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
         count: None,
     }
 }
@@ -38,7 +42,11 @@ impl Interpolate {
                 wgpu::BindGroupLayoutEntry {
                     binding: 0,
                     visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
                     count: None,
                 },
                 storage(1, true),
@@ -69,7 +77,12 @@ impl Interpolate {
     /// Upload guides.
     pub fn upload(gpu: &Gpu, set: &GuideSet) -> GuideBuffers {
         let guides: Vec<Guide> = (0..set.count())
-            .map(|i| Guide { root: set.roots[i].to_array(), length: set.lengths[i], normal: set.normals[i].to_array(), radius: set.radius.get(i).copied().unwrap_or(-1.0) })
+            .map(|i| Guide {
+                root: set.roots[i].to_array(),
+                length: set.lengths[i],
+                normal: set.normals[i].to_array(),
+                radius: set.radius.get(i).copied().unwrap_or(-1.0),
+            })
             .collect();
         let points: Vec<[f32; 4]> = set.points.iter().map(|p| [p.x, p.y, p.z, 0.0]).collect();
         let uvs: Vec<[f32; 2]> = set.uvs.iter().map(|uv| uv.to_array()).collect();
@@ -77,14 +90,27 @@ impl Interpolate {
             (0..b.count())
                 .map(|s| {
                     let (g, w) = (b.guides[s], b.weights[s]);
-                    BlendStrand { root: b.roots[s].to_array(), w0: w[0], normal: b.normals[s].to_array(), w1: w[1], uv: b.uvs[s].to_array(), w2: w[2], _pad0: 0, guides: [g[0], g[1], g[2], 0] }
+                    BlendStrand {
+                        root: b.roots[s].to_array(),
+                        w0: w[0],
+                        normal: b.normals[s].to_array(),
+                        w1: w[1],
+                        uv: b.uvs[s].to_array(),
+                        w2: w[2],
+                        _pad0: 0,
+                        guides: [g[0], g[1], g[2], 0],
+                    }
                 })
                 .collect()
         });
         let make = |label: &str, bytes: &[u8]| {
             // Storage bindings must not be empty, and hold at least one element (BlendStrand, the largest, is 64 bytes).
             let bytes = if bytes.is_empty() { &[0u8; 64][..] } else { bytes };
-            gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: bytes, usage: wgpu::BufferUsages::STORAGE })
+            gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytes,
+                usage: wgpu::BufferUsages::STORAGE,
+            })
         };
         GuideBuffers {
             guides: make("comb.interpolate.guides", bytemuck::cast_slice(&guides)),
@@ -104,18 +130,34 @@ impl Interpolate {
         // One invocation per strand on a 2D grid of workgroups (of 64); the shader's strand index is a u32.
         let per_dim = gpu.limits.max_compute_workgroups_per_dimension as u64;
         let by_dispatch = (per_dim * per_dim * 64).min(u32::MAX as u64);
-        (by_limit.min(by_dispatch).min(u32::MAX as u64) as u32).min(max_chunk.unwrap_or(u32::MAX)).max(1)
+        (by_limit.min(by_dispatch).min(u32::MAX as u64) as u32)
+            .min(max_chunk.unwrap_or(u32::MAX))
+            .max(1)
     }
 
     /// Interpolate every strand: one dispatch per chunk, all in one submission.
-    pub fn run(&self, gpu: &Gpu, guides: &GuideBuffers, p: &InterpolateParams, max_chunk: Option<u32>) -> Result<StrandBuffers, GpuError> {
+    pub fn run(
+        &self,
+        gpu: &Gpu,
+        guides: &GuideBuffers,
+        p: &InterpolateParams,
+        max_chunk: Option<u32>,
+    ) -> Result<StrandBuffers, GpuError> {
         gpu.scoped("interpolate", || self.encode_all(gpu, guides, p, max_chunk))
     }
 
-    fn encode_all(&self, gpu: &Gpu, guides: &GuideBuffers, p: &InterpolateParams, max_chunk: Option<u32>) -> StrandBuffers {
+    fn encode_all(
+        &self,
+        gpu: &Gpu,
+        guides: &GuideBuffers,
+        p: &InterpolateParams,
+        max_chunk: Option<u32>,
+    ) -> StrandBuffers {
         let total = guides.count * p.strands_per_guide;
         let per_chunk = Self::chunk_strands(gpu, p.vertices, max_chunk);
-        let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("comb.interpolate") });
+        let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("comb.interpolate"),
+        });
         let mut chunks = Vec::new();
         let mut first = 0u32;
         while first < total {
@@ -164,17 +206,41 @@ impl Interpolate {
                 label: Some("comb.interpolate.bind"),
                 layout: &self.layout,
                 entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: guides.guides.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 2, resource: guides.points.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 3, resource: vertices.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 4, resource: attrs.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 5, resource: guides.uvs.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 6, resource: guides.blend.as_entire_binding() },
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: uniform.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: guides.guides.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: guides.points.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: vertices.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 4,
+                        resource: attrs.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 5,
+                        resource: guides.uvs.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 6,
+                        resource: guides.blend.as_entire_binding(),
+                    },
                 ],
             });
             {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("comb.interpolate"), timestamp_writes: None });
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("comb.interpolate"),
+                    timestamp_writes: None,
+                });
                 pass.set_pipeline(&self.pipeline);
                 pass.set_bind_group(0, &bind, &[]);
                 let (x, y) = workgroup_grid(count);
@@ -191,11 +257,22 @@ impl Interpolate {
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
                 mapped_at_creation: false,
             });
-            chunks.push(StrandChunk { first_strand: first, count, vertices, attrs, transmittance, colors });
+            chunks.push(StrandChunk {
+                first_strand: first,
+                count,
+                vertices,
+                attrs,
+                transmittance,
+                colors,
+            });
             first += count;
         }
         gpu.queue.submit([encoder.finish()]);
-        StrandBuffers { chunks, vertices_per_strand: p.vertices, strands: total }
+        StrandBuffers {
+            chunks,
+            vertices_per_strand: p.vertices,
+            strands: total,
+        }
     }
 
     /// Read every strand back (for tests and exports): positions and tangents, strand-major, then attributes.

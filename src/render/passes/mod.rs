@@ -28,8 +28,8 @@ use super::plan::FramePlan;
 use super::record::{Pass, PassId, Request};
 use super::ribbon::Ribbon;
 use super::scene::SceneGpu;
-use super::shadow::{self, LightSetup, ShadowMaps};
 use super::shaders::Stage;
+use super::shadow::{self, LightSetup, ShadowMaps};
 use super::targets::{Target, TexturePool};
 use super::timeline::{PassClock, Timeline};
 use super::uniforms;
@@ -66,21 +66,45 @@ impl Pipelines {
             entries: &[wgpu::BindGroupLayoutEntry {
                 binding: 0,
                 visibility: wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
                 count: None,
             }],
         });
         let shadow_layout = shadow::layout(gpu);
         let ribbon = Ribbon::new(gpu, &frame_layout, &shadow_layout, compiles.clone());
         let targets = TexturePool::default();
-        let compute_raster = ComputeRaster::new(gpu, &frame_layout, &ribbon.strand_layout, compiles.clone(), targets.clone());
+        let compute_raster = ComputeRaster::new(
+            gpu,
+            &frame_layout,
+            &ribbon.strand_layout,
+            compiles.clone(),
+            targets.clone(),
+        );
         use Buffer::{Attrs, Colors, Transmittance, Vertices};
         Pipelines {
             interpolate: interpolate::Interpolate::new(gpu),
             scalp: scalp::Scalp::new(gpu, &frame_layout, &shadow_layout),
             no_shadows: shadow::allocate(gpu, &targets, &shadow_layout, 1, 1),
-            strand_shadow: VertexStage::new(gpu, Stage::ShadowStrands, &[Vertices, Transmittance], &frame_layout, &shadow_layout, compiles.clone()),
-            strand_shade: VertexStage::new(gpu, Stage::ShadeStrands, &[Vertices, Attrs, Transmittance, Colors], &frame_layout, &shadow_layout, compiles.clone()),
+            strand_shadow: VertexStage::new(
+                gpu,
+                Stage::ShadowStrands,
+                &[Vertices, Transmittance],
+                &frame_layout,
+                &shadow_layout,
+                compiles.clone(),
+            ),
+            strand_shade: VertexStage::new(
+                gpu,
+                Stage::ShadeStrands,
+                &[Vertices, Attrs, Transmittance, Colors],
+                &frame_layout,
+                &shadow_layout,
+                compiles.clone(),
+            ),
             fragment_lists: fragment_lists::Resolve::new(gpu),
             compute_raster,
             ribbon,
@@ -120,22 +144,60 @@ pub struct FrameCtx<'a> {
 
 impl<'a> FrameCtx<'a> {
     /// Start a frame: cameras, the camera's uniforms, the timeline.
-    pub fn begin(gpu: &'a Gpu, pipes: &'a Pipelines, timeline: &'a Mutex<Timeline>, groom: &'a Groom, scene: &'a SceneGpu, plan: &'a FramePlan, req: &'a Request) -> FrameCtx<'a> {
+    pub fn begin(
+        gpu: &'a Gpu,
+        pipes: &'a Pipelines,
+        timeline: &'a Mutex<Timeline>,
+        groom: &'a Groom,
+        scene: &'a SceneGpu,
+        plan: &'a FramePlan,
+        req: &'a Request,
+    ) -> FrameCtx<'a> {
         let size = plan.size;
         let camera = Camera::orbit(&groom.camera, size.0, size.1);
         let light = shadow::light_setup(groom, scene.hair_bounds, scene.scene_bounds);
-        timeline.lock().unwrap_or_else(|poisoned| poisoned.into_inner()).begin_frame(gpu);
-        let view = bind(gpu, pipes, &uniforms::camera_uniforms(groom, &camera, &light, size), Shading::of(groom));
-        FrameCtx { gpu, pipes, groom, scene, plan, req, size, camera, light, view, timeline, passes: RefCell::new(Vec::new()) }
+        timeline
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+            .begin_frame(gpu);
+        let view = bind(
+            gpu,
+            pipes,
+            &uniforms::camera_uniforms(groom, &camera, &light, size),
+            Shading::of(groom),
+        );
+        FrameCtx {
+            gpu,
+            pipes,
+            groom,
+            scene,
+            plan,
+            req,
+            size,
+            camera,
+            light,
+            view,
+            timeline,
+            passes: RefCell::new(Vec::new()),
+        }
     }
 
     /// Encode and submit one pass on the frame's timeline (its time is filled in when the frame is read back).
     pub fn timed(&self, id: PassId, why: impl Into<String>, encode: impl FnOnce(&mut wgpu::CommandEncoder)) {
-        let clock = self.timeline.lock().unwrap_or_else(|poisoned| poisoned.into_inner()).run(self.gpu, &self.pipes.compiles, &id.name(), encode);
+        let clock = self
+            .timeline
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+            .run(self.gpu, &self.pipes.compiles, &id.name(), encode);
         let why = why.into();
         self.push(match clock {
             PassClock::Wall(ms) => Pass::wall(id, why, ms),
-            PassClock::Mark(i) => Pass { id, why, ms: f64::NAN, clock: Some(i) },
+            PassClock::Mark(i) => Pass {
+                id,
+                why,
+                ms: f64::NAN,
+                clock: Some(i),
+            },
         });
     }
 
@@ -154,7 +216,9 @@ impl<'a> FrameCtx<'a> {
 
     /// A colour or depth target of the image's size (kept from an earlier frame when one matches).
     pub fn target(&self, label: &str, format: wgpu::TextureFormat) -> Target {
-        self.pipes.targets.target(self.gpu, label, format, self.size.0, self.size.1)
+        self.pipes
+            .targets
+            .target(self.gpu, label, format, self.size.0, self.size.1)
     }
 
     /// A bind group of frame uniforms.
@@ -164,7 +228,11 @@ impl<'a> FrameCtx<'a> {
 
     /// The passes run so far, their times filled in from the timeline (waits for the GPU).
     pub fn finish(self) -> Result<Vec<Pass>, super::context::GpuError> {
-        let times = self.timeline.lock().unwrap_or_else(|poisoned| poisoned.into_inner()).finish(self.gpu)?;
+        let times = self
+            .timeline
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+            .finish(self.gpu)?;
         let mut passes = self.passes.into_inner();
         for p in &mut passes {
             if let Some(i) = p.clock.take() {
@@ -176,13 +244,24 @@ impl<'a> FrameCtx<'a> {
 }
 
 fn bind(gpu: &Gpu, pipes: &Pipelines, uniforms: &FrameUniforms, shading: Shading) -> FrameBind {
-    let buffer = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("comb.frame.uniforms"), contents: bytemuck::bytes_of(uniforms), usage: wgpu::BufferUsages::UNIFORM });
+    let buffer = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("comb.frame.uniforms"),
+        contents: bytemuck::bytes_of(uniforms),
+        usage: wgpu::BufferUsages::UNIFORM,
+    });
     let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("comb.frame.uniforms"),
         layout: &pipes.frame_layout,
-        entries: &[wgpu::BindGroupEntry { binding: 0, resource: buffer.as_entire_binding() }],
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: buffer.as_entire_binding(),
+        }],
     });
-    FrameBind { bind, shading, vertex_step: uniforms.vertex_step.max(1) }
+    FrameBind {
+        bind,
+        shading,
+        vertex_step: uniforms.vertex_step.max(1),
+    }
 }
 
 /// The lit scalp: colour and depth, which bound every hair layer.

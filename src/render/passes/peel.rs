@@ -6,6 +6,9 @@
 //! `peel.expand` (ribbon corners in window space), `peel.select` (each pixel keeps its k nearest fragments with a 64-bit
 //! atomic cascade), `peel.resolve` (only the kept fragments shaded, on the 8x8 tiles that hold hair): the same layers.
 
+use super::composite::{over_base, under};
+use super::hair::copy_whole;
+use super::{FrameCtx, HairLayers, Over, ScalpLayers};
 use crate::render::compute_raster::ComputeRaster;
 use crate::render::context::GpuError;
 use crate::render::pipeline;
@@ -13,9 +16,6 @@ use crate::render::record::PassId;
 use crate::render::ribbon::RibbonKind;
 use crate::render::shadow::ShadowMaps;
 use crate::render::targets::{self, Target, COLOR_FORMAT, DEPTH_FORMAT};
-use super::composite::{over_base, under};
-use super::hair::copy_whole;
-use super::{FrameCtx, HairLayers, Over, ScalpLayers};
 
 /// Most layers the exact peel draws before giving up (it stops at the first empty layer).
 pub const MAX_EXACT_LAYERS: u32 = 1024;
@@ -64,7 +64,11 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
     // One occlusion query per layer, each resolved to its own aligned slot; the CPU reads each layer's count before drawing
     // the next, so peeling stops at the first empty layer.
     const SLOT: u64 = wgpu::QUERY_RESOLVE_BUFFER_ALIGNMENT;
-    let query = gpu.device.create_query_set(&wgpu::QuerySetDescriptor { label: Some("comb.peel.samples"), ty: wgpu::QueryType::Occlusion, count: max_layers.max(1) });
+    let query = gpu.device.create_query_set(&wgpu::QuerySetDescriptor {
+        label: Some("comb.peel.samples"),
+        ty: wgpu::QueryType::Occlusion,
+        count: max_layers.max(1),
+    });
     let resolve = gpu.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("comb.peel.samples"),
         size: SLOT * max_layers.max(1) as u64,
@@ -79,7 +83,19 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
     // The exact peel may run hundreds of layers: each is read back and composited as it finishes (the same sums in the
     // same order as `composite_under`), and only the first, the previous depth and the requested peel.N layers are kept.
     let exact = matches!(peel, Loop::Exact);
-    let keep_peels = ctx.req.layers.iter().filter_map(|l| if let crate::render::record::Layer::Peel(i) = l { Some(*i as usize + 1) } else { None }).max().unwrap_or(0);
+    let keep_peels = ctx
+        .req
+        .layers
+        .iter()
+        .filter_map(|l| {
+            if let crate::render::record::Layer::Peel(i) = l {
+                Some(*i as usize + 1)
+            } else {
+                None
+            }
+        })
+        .max()
+        .unwrap_or(0);
     let mut accumulated: Option<Vec<f32>> = None;
     let mut kept_peels: Vec<Vec<f32>> = Vec::new();
     let mut first_depth: Option<Target> = None;
@@ -89,22 +105,48 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
         let color = ctx.target("comb.peel.color", COLOR_FORMAT);
         let depth = ctx.target("comb.peel.depth", DEPTH_FORMAT);
         // Layer 0 has nothing in front of it (RibbonKind::PeelFirst); later layers peel behind the previous one.
-        let previous_depth = if exact { last_depth.as_ref().or(first_depth.as_ref()) } else { layers.last().map(|(_, d)| d) };
+        let previous_depth = if exact {
+            last_depth.as_ref().or(first_depth.as_ref())
+        } else {
+            layers.last().map(|(_, d)| d)
+        };
         let previous = previous_depth.map(|d| ctx.pipes.ribbon.bind_peel_depth(gpu, &d.view));
         let why = match peel {
             Loop::Exact => "reference: peel until a layer is empty".to_string(),
-            Loop::DepthPeel { why_raster, .. } if i == 0 => format!("depth_peel: layer 1 of at most {max_layers} (transparency.raster: {why_raster})"),
+            Loop::DepthPeel { why_raster, .. } if i == 0 => {
+                format!("depth_peel: layer 1 of at most {max_layers} (transparency.raster: {why_raster})")
+            }
             Loop::DepthPeel { .. } => format!("depth_peel: layer {} of at most {max_layers}", i + 1),
         };
         ctx.timed(peel.layer(i), why, |enc| {
             copy_whole(enc, &scalp.depth, &depth);
             {
-                let mut pass = pipeline::render_pass(enc, "comb.peel", &[pipeline::color(&color.view, pipeline::CLEAR)], Some((&depth.view, wgpu::LoadOp::Load)), Some(&query));
+                let mut pass = pipeline::render_pass(
+                    enc,
+                    "comb.peel",
+                    &[pipeline::color(&color.view, pipeline::CLEAR)],
+                    Some((&depth.view, wgpu::LoadOp::Load)),
+                    Some(&query),
+                );
                 pass.begin_occlusion_query(i);
                 let ribbon = &ctx.pipes.ribbon;
                 match &previous {
-                    None => ribbon.draw(&mut pass, RibbonKind::PeelFirst, &ctx.view, &ctx.scene.strands, &ctx.scene.binds, &[(3, &maps.bind)]),
-                    Some(previous) => ribbon.draw(&mut pass, RibbonKind::Peel, &ctx.view, &ctx.scene.strands, &ctx.scene.binds, &[(2, previous), (3, &maps.bind)]),
+                    None => ribbon.draw(
+                        &mut pass,
+                        RibbonKind::PeelFirst,
+                        &ctx.view,
+                        &ctx.scene.strands,
+                        &ctx.scene.binds,
+                        &[(3, &maps.bind)],
+                    ),
+                    Some(previous) => ribbon.draw(
+                        &mut pass,
+                        RibbonKind::Peel,
+                        &ctx.view,
+                        &ctx.scene.strands,
+                        &ctx.scene.binds,
+                        &[(2, previous), (3, &maps.bind)],
+                    ),
                 }
                 pass.end_occlusion_query();
             }
@@ -113,7 +155,9 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
         if samples(i)? == 0 {
             // The pass found no fragment behind the previous layer: peeling stops.
             let why = match peel {
-                Loop::DepthPeel { why_raster, .. } if i == 0 => format!("layer 1 is empty: peeling stops (transparency.raster: {why_raster})"),
+                Loop::DepthPeel { why_raster, .. } if i == 0 => {
+                    format!("layer 1 is empty: peeling stops (transparency.raster: {why_raster})")
+                }
                 _ => format!("layer {} is empty: peeling stops", i + 1),
             };
             ctx.rename_last(peel.end(), why);
@@ -136,7 +180,12 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
             layers.push((color, depth));
         }
         if exact && i + 1 == max_layers {
-            return Err(GpuError::Stage { stage: "reference", message: format!("more than {MAX_EXACT_LAYERS} layers of fragments; the exact reference did not finish") });
+            return Err(GpuError::Stage {
+                stage: "reference",
+                message: format!(
+                    "more than {MAX_EXACT_LAYERS} layers of fragments; the exact reference did not finish"
+                ),
+            });
         }
     }
     if exact {
@@ -145,22 +194,51 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
             over_base(acc, &mut pixels);
         }
         let depth_has_hair = first_depth.is_some();
-        return Ok(HairLayers { base: scalp.color, over: Over::Exact { pixels, peels: kept_peels, peeled }, depth: first_depth.unwrap_or(scalp.depth), depth_has_hair });
+        return Ok(HairLayers {
+            base: scalp.color,
+            over: Over::Exact {
+                pixels,
+                peels: kept_peels,
+                peeled,
+            },
+            depth: first_depth.unwrap_or(scalp.depth),
+            depth_has_hair,
+        });
     }
     let (colors, mut later_depths): (Vec<Target>, Vec<Target>) = layers.into_iter().unzip();
     let nearest = (!later_depths.is_empty()).then(|| later_depths.remove(0));
     let depth_has_hair = nearest.is_some();
-    Ok(HairLayers { base: scalp.color, over: Over::Peeled { colors, later_depths }, depth: nearest.unwrap_or(scalp.depth), depth_has_hair })
+    Ok(HairLayers {
+        base: scalp.color,
+        over: Over::Peeled { colors, later_depths },
+        depth: nearest.unwrap_or(scalp.depth),
+        depth_has_hair,
+    })
 }
 
 /// Compute peeling: k layers in three passes.
 pub fn compute(ctx: &FrameCtx, stage: &ComputeRaster, k: u32, scalp: ScalpLayers) -> HairLayers {
     let (view, binds) = (&ctx.view, &ctx.scene.binds);
     let prepared = stage.prepare(ctx.gpu, &ctx.scene.strands, view, &scalp.depth, k, ctx.size);
-    ctx.timed(PassId::PeelExpand, "depth_peel, compute raster: both ribbon corners of every strand vertex in window space, once", |enc| stage.encode_expand(enc, view, binds, &prepared));
+    ctx.timed(
+        PassId::PeelExpand,
+        "depth_peel, compute raster: both ribbon corners of every strand vertex in window space, once",
+        |enc| stage.encode_expand(enc, view, binds, &prepared),
+    );
     let why = format!("depth_peel, compute raster: every ribbon rasterized in compute, each pixel's {k} nearest fragments in front of the scalp kept (64-bit atomics)");
-    ctx.timed(PassId::PeelSelect, why, |enc| stage.encode_select(enc, view, binds, &prepared));
-    ctx.timed(PassId::PeelResolve, format!("depth_peel, compute raster: the kept fragments shaded into {k} layers"), |enc| stage.encode_resolve(enc, view, binds, &prepared));
+    ctx.timed(PassId::PeelSelect, why, |enc| {
+        stage.encode_select(enc, view, binds, &prepared)
+    });
+    ctx.timed(
+        PassId::PeelResolve,
+        format!("depth_peel, compute raster: the kept fragments shaded into {k} layers"),
+        |enc| stage.encode_resolve(enc, view, binds, &prepared),
+    );
     let (out, depth) = prepared.into_output();
-    HairLayers { base: scalp.color, over: Over::Nearest(Box::new(out)), depth, depth_has_hair: true }
+    HairLayers {
+        base: scalp.color,
+        over: Over::Nearest(Box::new(out)),
+        depth,
+        depth_has_hair: true,
+    }
 }

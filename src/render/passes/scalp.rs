@@ -3,6 +3,7 @@
 //! The pipelines also draw the scalp's depth from the light (passes/light_maps.rs) and its transmittance for the
 //! `shadow` layer (passes/shadow_view.rs).
 
+use super::{FrameCtx, ScalpLayers};
 use crate::render::context::Gpu;
 use crate::render::pipeline;
 use crate::render::record::PassId;
@@ -10,18 +11,34 @@ use crate::render::scene::ScalpMesh;
 use crate::render::shaders::{self, Stage};
 use crate::render::shadow::ShadowMaps;
 use crate::render::targets::{COLOR_FORMAT, DEPTH_FORMAT};
-use super::{FrameCtx, ScalpLayers};
 
 /// Draw the lit scalp (or only clear, when it is hidden).
 pub fn run(ctx: &FrameCtx, maps: &ShadowMaps) -> ScalpLayers {
     let color = ctx.target("comb.scalp.color", COLOR_FORMAT);
     let depth = ctx.target("comb.scalp.depth", DEPTH_FORMAT);
     let visible = ctx.groom.scalp.visible;
-    let why = if visible { "scalp.visible: the mesh hides hair behind it" } else { "scalp hidden: clears colour and depth only" };
+    let why = if visible {
+        "scalp.visible: the mesh hides hair behind it"
+    } else {
+        "scalp hidden: clears colour and depth only"
+    };
     ctx.timed(PassId::Scalp, why, |enc| {
-        let mut pass = pipeline::render_pass(enc, "comb.scalp", &[pipeline::color(&color.view, pipeline::CLEAR)], Some((&depth.view, pipeline::CLEAR_DEPTH)), None);
+        let mut pass = pipeline::render_pass(
+            enc,
+            "comb.scalp",
+            &[pipeline::color(&color.view, pipeline::CLEAR)],
+            Some((&depth.view, pipeline::CLEAR_DEPTH)),
+            None,
+        );
         if visible {
-            ctx.pipes.scalp.draw(&mut pass, ScalpKind::Shaded, ctx.plan.scalp.camera, &ctx.view.bind, Some(&maps.bind), &ctx.scene.scalp);
+            ctx.pipes.scalp.draw(
+                &mut pass,
+                ScalpKind::Shaded,
+                ctx.plan.scalp.camera,
+                &ctx.view.bind,
+                Some(&maps.bind),
+                &ctx.scene.scalp,
+            );
         }
     });
     ScalpLayers { color, depth }
@@ -61,38 +78,45 @@ impl Scalp {
             immediate_size: 0,
         });
         let color_targets = [Some(wgpu::ColorTargetState::from(COLOR_FORMAT))];
-        let make = |label: &str, layout: &wgpu::PipelineLayout, entry: Option<&str>, cull: bool| device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(label),
-            layout: Some(layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_scalp"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: 24,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
-                })],
-            },
-            primitive: wgpu::PrimitiveState { cull_mode: cull.then_some(wgpu::Face::Back), ..Default::default() },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: entry.map(|entry| wgpu::FragmentState {
-                module: &module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                targets: &color_targets,
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        let both = |label: &str, layout: &wgpu::PipelineLayout, entry: Option<&str>| [make(label, layout, entry, false), make(label, layout, entry, true)];
+        let make = |label: &str, layout: &wgpu::PipelineLayout, entry: Option<&str>, cull: bool| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_scalp"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: 24,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+                    })],
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: cull.then_some(wgpu::Face::Back),
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: entry.map(|entry| wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    targets: &color_targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let both = |label: &str, layout: &wgpu::PipelineLayout, entry: Option<&str>| {
+            [make(label, layout, entry, false), make(label, layout, entry, true)]
+        };
         Scalp {
             shaded: both("comb.scalp", &layout, Some("fs_scalp")),
             depth_only: both("comb.scalp.depth_only", &depth_layout, None),
@@ -101,7 +125,15 @@ impl Scalp {
     }
 
     /// Draw the scalp into an open pass (only its front faces when `cull_back`).
-    pub fn draw(&self, pass: &mut wgpu::RenderPass, kind: ScalpKind, cull_back: bool, frame: &wgpu::BindGroup, shadow: Option<&wgpu::BindGroup>, mesh: &ScalpMesh) {
+    pub fn draw(
+        &self,
+        pass: &mut wgpu::RenderPass,
+        kind: ScalpKind,
+        cull_back: bool,
+        frame: &wgpu::BindGroup,
+        shadow: Option<&wgpu::BindGroup>,
+        mesh: &ScalpMesh,
+    ) {
         let pipelines = match kind {
             ScalpKind::Shaded => &self.shaded,
             ScalpKind::DepthOnly => &self.depth_only,

@@ -3,13 +3,23 @@
 //! Runs for `shading.rate = vertex`: the shading model once per vertex instead of once per fragment of every hair
 //! pass. CPU twin: src/twin/hair.rs.
 
+use super::FrameCtx;
 use crate::render::record::PassId;
 use crate::render::shadow::ShadowMaps;
-use super::FrameCtx;
 
 /// Shade every strand vertex.
 pub fn run(ctx: &FrameCtx, maps: &ShadowMaps) {
-    ctx.timed(PassId::ShadeStrands, "shading.rate = vertex: the shading model once per strand vertex, for every hair pass", |enc| {
-        ctx.pipes.strand_shade.encode(enc, &ctx.view, &maps.bind, &ctx.scene.strands, ctx.scene.strands.vertices_per_strand);
-    });
+    ctx.timed(
+        PassId::ShadeStrands,
+        "shading.rate = vertex: the shading model once per strand vertex, for every hair pass",
+        |enc| {
+            ctx.pipes.strand_shade.encode(
+                enc,
+                &ctx.view,
+                &maps.bind,
+                &ctx.scene.strands,
+                ctx.scene.strands.vertices_per_strand,
+            );
+        },
+    );
 }

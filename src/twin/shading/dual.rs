@@ -89,7 +89,11 @@ pub fn fibre(params: &PhysicalParams, sin_theta: f32) -> Fibre {
             let ap = physical::ap(cos_t, lobes.eta, h, t);
             for p in 0..4 {
                 // Fraction of N_p beyond 90 degrees from the incident side (phi_rel near pi is straight through).
-                let f = if p < 3 { forward_fraction(p, lobes.s, gamma_o, gamma_t) } else { 0.5 };
+                let f = if p < 3 {
+                    forward_fraction(p, lobes.s, gamma_o, gamma_t)
+                } else {
+                    0.5
+                };
                 mean[p] += 0.5 * w * ap[p];
                 forward[p] += 0.5 * w * ap[p] * f;
             }
@@ -98,7 +102,11 @@ pub fn fibre(params: &PhysicalParams, sin_theta: f32) -> Fibre {
     let backward: [Vec3; 4] = std::array::from_fn(|p| mean[p] - forward[p]);
     let weighted = |e: &[Vec3; 4], of: &dyn Fn(usize) -> f32| {
         let total: f32 = e.iter().map(|x| luminance(*x)).sum();
-        if total > 0.0 { e.iter().enumerate().map(|(p, x)| luminance(*x) * of(p)).sum::<f32>() / total } else { 0.0 }
+        if total > 0.0 {
+            e.iter().enumerate().map(|(p, x)| luminance(*x) * of(p)).sum::<f32>() / total
+        } else {
+            0.0
+        }
     };
     Fibre {
         a_f: forward.iter().copied().sum(),
@@ -123,7 +131,11 @@ fn forward_fraction(p: usize, s: f32, gamma_o: f32, gamma_t: f32) -> f32 {
             fwd += n;
         }
     }
-    if all > 0.0 { fwd / all } else { 0.5 }
+    if all > 0.0 {
+        fwd / all
+    } else {
+        0.5
+    }
 }
 
 /// The table the shaders read (`FrameUniforms.dual`): per bin, `(a_f, alpha_f)`, `(a_b, alpha_b)`,
@@ -160,7 +172,8 @@ pub fn scalp_light(table: &[[f32; 4]], opacity: f32, t_direct: f32, depth: f32) 
     let n = (depth.max(0.0) / strand_depth(opacity).max(1e-6)).min(1e4);
     let c = crossing(opacity, Vec3::new(mean[0], mean[1], mean[2])).max(Vec3::splat(1e-6));
     let total = Vec3::new(c.x.ln(), c.y.ln(), c.z.ln()) * n;
-    Vec3::splat(t_direct) + D_F * (Vec3::new(total.x.exp(), total.y.exp(), total.z.exp()) - Vec3::splat(t_direct)).max(Vec3::ZERO)
+    Vec3::splat(t_direct)
+        + D_F * (Vec3::new(total.x.exp(), total.y.exp(), total.z.exp()) - Vec3::splat(t_direct)).max(Vec3::ZERO)
 }
 
 /// The table at `|sin theta|`, interpolated linearly between bins (WGSL: `dual_lookup`).
@@ -168,9 +181,18 @@ pub fn lookup(table: &[[f32; 4]], sin_theta: f32) -> Fibre {
     let x = sin_theta.abs().min(1.0) * (BINS - 1) as f32;
     let i = (x.floor() as usize).min(BINS - 2);
     let t = x - i as f32;
-    let at = |j: usize| glam::Vec4::from(table[i * PER_BIN + j]).lerp(glam::Vec4::from(table[(i + 1) * PER_BIN + j]), t);
+    let at =
+        |j: usize| glam::Vec4::from(table[i * PER_BIN + j]).lerp(glam::Vec4::from(table[(i + 1) * PER_BIN + j]), t);
     let (af, ab, l0, l1, l2, l3) = (at(0), at(1), at(2), at(3), at(4), at(5));
-    Fibre { a_f: af.truncate(), a_b: ab.truncate(), alpha_f: af.w, alpha_b: ab.w, beta_f2: l0.w, beta_b2: l1.w, lobes: [l0.truncate(), l1.truncate(), l2.truncate(), l3.truncate()] }
+    Fibre {
+        a_f: af.truncate(),
+        a_b: ab.truncate(),
+        alpha_f: af.w,
+        alpha_b: ab.w,
+        beta_f2: l0.w,
+        beta_b2: l1.w,
+        lobes: [l0.truncate(), l1.truncate(), l2.truncate(), l3.truncate()],
+    }
 }
 
 /// `M_p` at variance `v` with theta_o tilted by `delta` (d'Eon's normalised longitudinal lobe).
@@ -191,10 +213,12 @@ pub fn back_scattering(f: &Fibre) -> (Vec3, f32, f32) {
     // The shift and width are scalars: Zinke's formulas on the luminance of a_f and a_b.
     let (lf, lb) = (luminance(f.a_f).clamp(0.0, 0.999), luminance(f.a_b).max(0.0));
     let d = (1.0 - lf * lf).max(1e-3);
-    let delta = f.alpha_b * (1.0 - 2.0 * lb * lb / (d * d)) + f.alpha_f * (2.0 * d * d + 4.0 * lf * lf * lb * lb) / (d * d * d);
+    let delta =
+        f.alpha_b * (1.0 - 2.0 * lb * lb / (d * d)) + f.alpha_f * (2.0 * d * d + 4.0 * lf * lf * lb * lb) / (d * d * d);
     let (bf, bb) = (f.beta_f2.max(0.0).sqrt(), f.beta_b2.max(0.0).sqrt());
     let lb3 = lb * lb * lb;
-    let num = (1.0 + D_B * lf * lf) * (lb * (2.0 * bf * bf + bb * bb).sqrt() + lb3 * (2.0 * bf * bf + 3.0 * bb * bb).sqrt());
+    let num =
+        (1.0 + D_B * lf * lf) * (lb * (2.0 * bf * bf + bb * bb).sqrt() + lb3 * (2.0 * bf * bf + 3.0 * bb * bb).sqrt());
     let sigma = num / (lb + lb3 * (2.0 * bf + 3.0 * bb)).max(1e-6);
     (a_b, delta.clamp(-0.25, 0.25), (sigma * sigma).clamp(V_MIN, V_MAX))
 }
@@ -212,9 +236,21 @@ pub fn strand_depth(opacity: f32) -> f32 {
 /// Multiply scattered radiance per unit light at hair-frame directions `wo`, `wi` (WGSL: `dual_shade`):
 /// the direct light's local back-scattering plus the forward-scattered light (and its back-scattering),
 /// given the direct transmittance `t_direct` and the mean optical depth `depth` toward the light.
-pub fn shade(table: &[[f32; 4]], lobes: &HairLobes, alpha_deg: f32, opacity: f32, wo: Vec3, wi: Vec3, t_direct: f32, depth: f32) -> Vec3 {
+pub fn shade(
+    table: &[[f32; 4]],
+    lobes: &HairLobes,
+    alpha_deg: f32,
+    opacity: f32,
+    wo: Vec3,
+    wi: Vec3,
+    t_direct: f32,
+    depth: f32,
+) -> Vec3 {
     let (sin_i, sin_o) = (wi.x.clamp(-1.0, 1.0), wo.x.clamp(-1.0, 1.0));
-    let (cos_i, cos_o) = ((1.0 - sin_i * sin_i).max(0.0).sqrt(), (1.0 - sin_o * sin_o).max(0.0).sqrt());
+    let (cos_i, cos_o) = (
+        (1.0 - sin_i * sin_i).max(0.0).sqrt(),
+        (1.0 - sin_o * sin_o).max(0.0).sqrt(),
+    );
     let f = lookup(table, sin_i);
     let (a_b, delta_b, var_b) = back_scattering(&f);
     let phi = physical::azimuth(wi) - physical::azimuth(wo);
@@ -244,7 +280,14 @@ mod tests {
     use super::*;
 
     fn params(sigma_a: Vec3) -> PhysicalParams {
-        PhysicalParams { beta_m: 0.3, beta_n: 0.3, alpha_deg: 2.0, eta: 1.55, sigma_a, ka: 0.0 }
+        PhysicalParams {
+            beta_m: 0.3,
+            beta_n: 0.3,
+            alpha_deg: 2.0,
+            eta: 1.55,
+            sigma_a,
+            ka: 0.0,
+        }
     }
 
     #[test]
@@ -274,23 +317,42 @@ mod tests {
             rng as f32 / u32::MAX as f32
         };
         for _ in 0..300 {
-            let p = PhysicalParams { beta_m: 0.01 + next(), beta_n: 0.01 + next(), alpha_deg: 10.0 * next(), eta: 1.0 + 2.0 * next(), sigma_a: Vec3::new(next(), next(), next()) * 10.0 * next(), ka: 0.0 };
+            let p = PhysicalParams {
+                beta_m: 0.01 + next(),
+                beta_n: 0.01 + next(),
+                alpha_deg: 10.0 * next(),
+                eta: 1.0 + 2.0 * next(),
+                sigma_a: Vec3::new(next(), next(), next()) * 10.0 * next(),
+                ka: 0.0,
+            };
             let t = table(&p);
             let lobes = physical::lobes(&p);
             let dir = |a: f32, b: f32| Vec3::new(a.sin(), a.cos() * b.cos(), a.cos() * b.sin());
-            let (wo, wi) = (dir(3.0 * next() - 1.5, 6.3 * next()), dir(3.0 * next() - 1.5, 6.3 * next()));
+            let (wo, wi) = (
+                dir(3.0 * next() - 1.5, 6.3 * next()),
+                dir(3.0 * next() - 1.5, 6.3 * next()),
+            );
             for (td, depth) in [(1.0, 0.0), (0.3, 1.2), (0.0, 50.0), (1e-6, 1e4)] {
                 let o = next();
                 let c = shade(&t, &lobes, p.alpha_deg, o, wo, wi, td, depth);
                 assert!(c.is_finite() && c.min_element() >= 0.0, "{p:?} {o} {td} {depth}: {c}");
             }
         }
-        let (wo, wi) = (Vec3::new(0.1, 0.0, 1.0).normalize(), Vec3::new(-0.2, 0.3, -0.9).normalize());
+        let (wo, wi) = (
+            Vec3::new(0.1, 0.0, 1.0).normalize(),
+            Vec3::new(-0.2, 0.3, -0.9).normalize(),
+        );
         let at = |sigma: f32| {
             let p = params(Vec3::splat(sigma));
             shade(&table(&p), &physical::lobes(&p), 2.0, 0.7, wo, wi, 0.2, 3.0).x
         };
-        assert!(at(0.1) > at(1.0) && at(1.0) > at(5.0), "{} {} {}", at(0.1), at(1.0), at(5.0));
+        assert!(
+            at(0.1) > at(1.0) && at(1.0) > at(5.0),
+            "{} {} {}",
+            at(0.1),
+            at(1.0),
+            at(5.0)
+        );
     }
 
     #[test]

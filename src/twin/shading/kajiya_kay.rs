@@ -58,14 +58,7 @@ impl Default for KajiyaKayParams {
 ///
 /// `t`: unit tangent; `l`: unit direction to the light; `v`: unit direction to the
 /// viewer; `color`: base colour (linear RGB); `light`: light colour times intensity.
-pub fn shade(
-    t: Vec3,
-    l: Vec3,
-    v: Vec3,
-    color: Vec3,
-    light: Vec3,
-    params: &KajiyaKayParams,
-) -> Vec3 {
+pub fn shade(t: Vec3, l: Vec3, v: Vec3, color: Vec3, light: Vec3, params: &KajiyaKayParams) -> Vec3 {
     // cos(T,L) and cos(T,V), clamped so that rounding cannot push sqrt negative.
     let cos_tl = clamp_cos(t.dot(l));
     let cos_tv = clamp_cos(t.dot(v));
@@ -113,10 +106,7 @@ mod tests {
             1.5 * (0.5 * 0.4 + 0.5 * 0.4 * 0.866_025_4 + 0.2),
             1.5 * (0.5 * 0.2 + 0.5 * 0.2 * 0.866_025_4 + 0.2),
         );
-        assert!(
-            (got - want).abs().max_element() < 1e-5,
-            "{got:?} vs {want:?}"
-        );
+        assert!((got - want).abs().max_element() < 1e-5, "{got:?} vs {want:?}");
         assert!((want.x - 1.139_711_4).abs() < 1e-6);
     }
 
@@ -130,19 +120,13 @@ mod tests {
         let v = Vec3::new(0.0, 1.0, 1.0).normalize();
         let p = params(0.0, 0.0, 1.0, 7.0);
         let got = shade(t, l, v, COLOR, Vec3::ONE, &p);
-        assert!(
-            (got - Vec3::splat(0.088_388_35)).abs().max_element() < 1e-6,
-            "{got:?}"
-        );
+        assert!((got - Vec3::splat(0.088_388_35)).abs().max_element() < 1e-6, "{got:?}");
         // Diffuse alone: sin(T,L) = 1.
         let got = shade(t, l, v, COLOR, Vec3::ONE, &params(0.0, 1.0, 0.0, 7.0));
         assert!((got - COLOR).abs().max_element() < 1e-6, "{got:?}");
         // Ambient alone: ka * C * light.
         let got = shade(t, l, v, COLOR, LIGHT, &params(2.0, 0.0, 0.0, 7.0));
-        assert!(
-            (got - 2.0 * COLOR * LIGHT).abs().max_element() < 1e-6,
-            "{got:?}"
-        );
+        assert!((got - 2.0 * COLOR * LIGHT).abs().max_element() < 1e-6, "{got:?}");
     }
 
     #[test]

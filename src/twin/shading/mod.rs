@@ -71,15 +71,11 @@ impl ShadingModel {
     /// Radiance (linear RGB) leaving the strand towards the viewer.
     pub fn shade(&self, i: &ShadingInputs) -> Vec3 {
         match self {
-            ShadingModel::KajiyaKay(p) => {
-                kajiya_kay::shade(i.tangent, i.to_light, i.to_viewer, i.color, i.light, p)
-            }
+            ShadingModel::KajiyaKay(p) => kajiya_kay::shade(i.tangent, i.to_light, i.to_viewer, i.color, i.light, p),
             ShadingModel::SeedMarschner(p) => {
                 seed_marschner::shade(i.tangent, i.to_light, i.to_viewer, i.color, i.light, p)
             }
-            ShadingModel::Physical(p) => {
-                physical::shade(i.tangent, i.to_light, i.to_viewer, i.h, i.color, i.light, p)
-            }
+            ShadingModel::Physical(p) => physical::shade(i.tangent, i.to_light, i.to_viewer, i.h, i.color, i.light, p),
         }
     }
 }
@@ -324,10 +320,7 @@ fn main() {
             match &ty.inner {
                 naga::TypeInner::Struct { members, span } => (
                     *span,
-                    members
-                        .iter()
-                        .map(|m| (m.name.clone().unwrap(), m.offset))
-                        .collect(),
+                    members.iter().map(|m| (m.name.clone().unwrap(), m.offset)).collect(),
                 ),
                 other => panic!("{name} is not a struct: {other:?}"),
             }
@@ -341,10 +334,7 @@ fn main() {
             ("ks", offset_of!(KajiyaKayParams, ks)),
             ("p", offset_of!(KajiyaKayParams, p)),
         ];
-        assert_eq!(
-            fields,
-            rust.map(|(n, o)| (n.to_string(), o as u32)).to_vec()
-        );
+        assert_eq!(fields, rust.map(|(n, o)| (n.to_string(), o as u32)).to_vec());
 
         let (span, fields) = layout("SeedMarschnerParams");
         assert_eq!(span as usize, size_of::<SeedMarschnerParams>());
@@ -355,10 +345,7 @@ fn main() {
             ("alpha_r_deg", offset_of!(SeedMarschnerParams, alpha_r_deg)),
             ("beta_r_deg", offset_of!(SeedMarschnerParams, beta_r_deg)),
         ];
-        assert_eq!(
-            fields,
-            rust.map(|(n, o)| (n.to_string(), o as u32)).to_vec()
-        );
+        assert_eq!(fields, rust.map(|(n, o)| (n.to_string(), o as u32)).to_vec());
 
         let (span, fields) = layout("PhysicalParams");
         assert_eq!(span as usize, size_of::<PhysicalParams>());
@@ -370,10 +357,7 @@ fn main() {
             ("sigma_a", offset_of!(PhysicalParams, sigma_a)),
             ("ka", offset_of!(PhysicalParams, ka)),
         ];
-        assert_eq!(
-            fields,
-            rust.map(|(n, o)| (n.to_string(), o as u32)).to_vec()
-        );
+        assert_eq!(fields, rust.map(|(n, o)| (n.to_string(), o as u32)).to_vec());
     }
 
     /// `const NAME: f32 = literal;` of a WGSL source, parsed as Rust parses `f32`s.
@@ -393,26 +377,11 @@ fn main() {
         assert_eq!(wgsl_f32_const(COMMON, "SHADING_TWO_PI"), TWO_PI);
         assert_eq!(wgsl_f32_const(COMMON, "SHADING_DEG_TO_RAD"), DEG_TO_RAD);
         assert_eq!(DEG_TO_RAD, (std::f64::consts::PI / 180.0) as f32);
-        assert_eq!(
-            wgsl_f32_const(PHYSICAL, "PHYSICAL_BETA_MIN"),
-            physical::BETA_MIN
-        );
-        assert_eq!(
-            wgsl_f32_const(PHYSICAL, "PHYSICAL_MIN_COS"),
-            physical::MIN_COS
-        );
-        assert_eq!(
-            wgsl_f32_const(PHYSICAL, "PHYSICAL_COLOR_MIN"),
-            physical::COLOR_MIN
-        );
-        assert_eq!(
-            wgsl_f32_const(PHYSICAL, "PHYSICAL_AXIS_EPS2"),
-            physical::AXIS_EPS2
-        );
-        assert_eq!(
-            wgsl_f32_const(PHYSICAL, "PHYSICAL_MIN_POSITIVE"),
-            f32::MIN_POSITIVE
-        );
+        assert_eq!(wgsl_f32_const(PHYSICAL, "PHYSICAL_BETA_MIN"), physical::BETA_MIN);
+        assert_eq!(wgsl_f32_const(PHYSICAL, "PHYSICAL_MIN_COS"), physical::MIN_COS);
+        assert_eq!(wgsl_f32_const(PHYSICAL, "PHYSICAL_COLOR_MIN"), physical::COLOR_MIN);
+        assert_eq!(wgsl_f32_const(PHYSICAL, "PHYSICAL_AXIS_EPS2"), physical::AXIS_EPS2);
+        assert_eq!(wgsl_f32_const(PHYSICAL, "PHYSICAL_MIN_POSITIVE"), f32::MIN_POSITIVE);
         physical::check_private_constants(|name| wgsl_f32_const(PHYSICAL, name));
     }
 
@@ -430,10 +399,7 @@ fn main() {
         for n in test_support::special_units() {
             let n = n.normalize();
             let p = perpendicular(n);
-            assert!(
-                p.is_finite() && (p.length() - 1.0).abs() < 1e-5,
-                "{n:?} -> {p:?}"
-            );
+            assert!(p.is_finite() && (p.length() - 1.0).abs() < 1e-5, "{n:?} -> {p:?}");
             assert!(p.dot(n).abs() < 1e-5, "{n:?} -> {p:?}");
         }
     }
@@ -461,15 +427,7 @@ fn main() {
         );
         assert_eq!(
             ShadingModel::Physical(ph).shade(&i),
-            physical::shade(
-                i.tangent,
-                i.to_light,
-                i.to_viewer,
-                i.h,
-                i.color,
-                i.light,
-                &ph
-            )
+            physical::shade(i.tangent, i.to_light, i.to_viewer, i.h, i.color, i.light, &ph)
         );
     }
 }

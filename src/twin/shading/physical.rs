@@ -339,8 +339,7 @@ pub fn azimuth(w: Vec3) -> f32 {
 /// `sin theta_o` (Bravais: `eta' = sqrt(eta^2 - sin^2 theta_o) / cos theta_o`)
 /// (WGSL: `physical_gamma_t`, returning a `vec3`).
 pub fn gamma_t(sin_theta_o: f32, cos_theta_o: f32, eta: f32, h: f32) -> (f32, f32, f32) {
-    let etap =
-        (safe_sqrt(eta * eta - sin_theta_o * sin_theta_o) / cos_theta_o.max(MIN_COS)).max(1.0);
+    let etap = (safe_sqrt(eta * eta - sin_theta_o * sin_theta_o) / cos_theta_o.max(MIN_COS)).max(1.0);
     let sin_gamma_t = h / etap;
     let cos_gamma_t = safe_sqrt(1.0 - sin_gamma_t * sin_gamma_t);
     (sin_gamma_t, cos_gamma_t, safe_asin(sin_gamma_t))
@@ -377,24 +376,12 @@ pub fn eval_lobes(lobes: &HairLobes, wo: Vec3, wi: Vec3, h: f32) -> Vec3 {
     let mut fsum = Vec3::ZERO;
     for p in 0..P_MAX {
         let (sin_thetap_o, cos_thetap_o) = tilt(p, sin_theta_o, cos_theta_o, lobes);
-        fsum += mp(
-            cos_theta_i,
-            cos_thetap_o.abs(),
-            sin_theta_i,
-            sin_thetap_o,
-            lobes.v[p],
-        ) * ap[p]
+        fsum += mp(cos_theta_i, cos_thetap_o.abs(), sin_theta_i, sin_thetap_o, lobes.v[p])
+            * ap[p]
             * np(phi_rel, p, lobes.s, gamma_o, gamma_t);
     }
     // Orders beyond P_MAX: untilted, azimuthally uniform.
-    fsum += mp(
-        cos_theta_i,
-        cos_theta_o,
-        sin_theta_i,
-        sin_theta_o,
-        lobes.v[P_MAX],
-    ) * ap[P_MAX]
-        / TWO_PI;
+    fsum += mp(cos_theta_i, cos_theta_o, sin_theta_i, sin_theta_o, lobes.v[P_MAX]) * ap[P_MAX] / TWO_PI;
     fsum
 }
 
@@ -421,11 +408,7 @@ pub fn eval_bsdf(params: &PhysicalParams, wo: Vec3, wi: Vec3, h: f32) -> Vec3 {
 /// (WGSL: `physical_frame`, returning a `mat3x3` with columns x, y, z).
 pub fn frame(t: Vec3, v: Vec3) -> (Vec3, Vec3, Vec3) {
     let t_len2 = t.dot(t);
-    let x = if t_len2 > 1e-12 {
-        t / t_len2.sqrt()
-    } else {
-        Vec3::X
-    };
+    let x = if t_len2 > 1e-12 { t / t_len2.sqrt() } else { Vec3::X };
     let v_perp = v - v.dot(x) * x;
     let v_len2 = v_perp.dot(v_perp);
     let z = if v_len2 > 1e-12 {
@@ -440,15 +423,7 @@ pub fn frame(t: Vec3, v: Vec3) -> (Vec3, Vec3, Vec3) {
 /// Physical hair radiance towards the viewer (WGSL: `physical_shade`):
 /// `ka * C * light + f(wo, wi) |cos theta_i| * light`, where `light` is the light's
 /// colour times intensity (irradiance-normalised, as for a point light `I / r^2`).
-pub fn shade(
-    t: Vec3,
-    l: Vec3,
-    v: Vec3,
-    h: f32,
-    color: Vec3,
-    light: Vec3,
-    params: &PhysicalParams,
-) -> Vec3 {
+pub fn shade(t: Vec3, l: Vec3, v: Vec3, h: f32, color: Vec3, light: Vec3, params: &PhysicalParams) -> Vec3 {
     let (x, y, z) = frame(t, v);
     let wo = Vec3::new(v.dot(x), v.dot(y), v.dot(z));
     let wi = Vec3::new(l.dot(x), l.dot(y), l.dot(z));
@@ -541,35 +516,17 @@ fn lobes_pdf(
     let mut pdf = 0.0;
     for p in 0..P_MAX {
         let (sin_thetap_o, cos_thetap_o) = tilt(p, sin_theta_o, cos_theta_o, lobes);
-        pdf += mp(
-            cos_theta_i,
-            cos_thetap_o.abs(),
-            sin_theta_i,
-            sin_thetap_o,
-            lobes.v[p],
-        ) * ap_pdf[p]
+        pdf += mp(cos_theta_i, cos_thetap_o.abs(), sin_theta_i, sin_thetap_o, lobes.v[p])
+            * ap_pdf[p]
             * np(dphi, p, lobes.s, gamma_o, gamma_t);
     }
-    pdf += mp(
-        cos_theta_i,
-        cos_theta_o,
-        sin_theta_i,
-        sin_theta_o,
-        lobes.v[P_MAX],
-    ) * ap_pdf[P_MAX]
-        / TWO_PI;
+    pdf += mp(cos_theta_i, cos_theta_o, sin_theta_i, sin_theta_o, lobes.v[P_MAX]) * ap_pdf[P_MAX] / TWO_PI;
     pdf
 }
 
 /// pbrt's `HairBxDF::Sample_f`: importance-sample `wi` for `wo` (hair frame) from
 /// uniform `uc` and `u` in `[0, 1)`; `None` where the BSDF is 0 for every order.
-pub fn sample_f(
-    params: &PhysicalParams,
-    wo: Vec3,
-    h: f32,
-    uc: f32,
-    u: [f32; 2],
-) -> Option<HairSample> {
+pub fn sample_f(params: &PhysicalParams, wo: Vec3, h: f32, uc: f32, u: [f32; 2]) -> Option<HairSample> {
     let lobes = lobes(params);
     let h = h.clamp(-1.0, 1.0);
     let gamma_o = safe_asin(h);
@@ -585,8 +542,7 @@ pub fn sample_f(
     let cos_theta = 1.0 + v * (u[0].max(1e-5) + (1.0 - u[0]) * (-2.0 / v).exp()).ln();
     let sin_theta = safe_sqrt(1.0 - cos_theta * cos_theta);
     let cos_phi = (TWO_PI * u[1]).cos();
-    let sin_theta_i =
-        (-cos_theta * sin_thetap_o + sin_theta * cos_phi * cos_thetap_o).clamp(-1.0, 1.0);
+    let sin_theta_i = (-cos_theta * sin_thetap_o + sin_theta * cos_phi * cos_thetap_o).clamp(-1.0, 1.0);
     let cos_theta_i = safe_sqrt(1.0 - sin_theta_i * sin_theta_i);
     // Sample N_p for the azimuth offset.
     let (_, _, gamma_t) = gamma_t(sin_theta_o, cos_theta_o, lobes.eta, h);
@@ -596,11 +552,7 @@ pub fn sample_f(
         TWO_PI * uc
     };
     let phi_i = phi_o + dphi;
-    let wi = Vec3::new(
-        sin_theta_i,
-        cos_theta_i * phi_i.cos(),
-        cos_theta_i * phi_i.sin(),
-    );
+    let wi = Vec3::new(sin_theta_i, cos_theta_i * phi_i.cos(), cos_theta_i * phi_i.sin());
     let pdf = lobes_pdf(
         &lobes,
         &ap_pdf,
@@ -644,4 +596,3 @@ pub fn pdf(params: &PhysicalParams, wo: Vec3, wi: Vec3, h: f32) -> f32 {
 #[cfg(test)]
 #[path = "physical_tests.rs"]
 mod tests;
-

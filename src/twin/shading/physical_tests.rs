@@ -29,10 +29,7 @@ fn furnace_uniform(params: &PhysicalParams, wo: Vec3, count: u64) -> Vec3 {
         let wi = uniform_sphere(radical_inverse(3, i), radical_inverse(5, i));
         // eval_bsdf(params, ..) * |wi.z|, with the lobes computed once.
         let f = eval_lobes(&lobes, wo, wi, h);
-        assert!(
-            f.is_finite() && f.min_element() >= 0.0,
-            "{f:?} at h {h} wi {wi:?}"
-        );
+        assert!(f.is_finite() && f.min_element() >= 0.0, "{f:?} at h {h} wi {wi:?}");
         for c in 0..3 {
             sum[c] += f[c] as f64;
         }
@@ -98,10 +95,7 @@ fn white_furnace_uniform_sampling_integrates_to_one() {
             );
         }
     }
-    eprintln!(
-        "white furnace (uniform), wo {wo:.4?}:\n  {}",
-        report.join("\n  ")
-    );
+    eprintln!("white furnace (uniform), wo {wo:.4?}:\n  {}", report.join("\n  "));
 }
 
 /// The furnace also holds with cuticle tilt, at both ends of the eta range and for
@@ -130,10 +124,7 @@ fn white_furnace_holds_for_tilt_ior_and_view_ends() {
             );
         }
     }
-    eprintln!(
-        "white furnace (tilt / ior / view):\n  {}",
-        report.join("\n  ")
-    );
+    eprintln!("white furnace (tilt / ior / view):\n  {}", report.join("\n  "));
 }
 
 /// pbrt's `WhiteFurnaceSampled`: the same with importance sampling, within 1 %.
@@ -144,23 +135,12 @@ fn white_furnace_importance_sampling_integrates_to_one() {
     let mut report = Vec::new();
     for &beta_m in &BETAS {
         for &beta_n in &BETAS {
-            let est = furnace_sampled(
-                &hair(beta_m, beta_n, Vec3::ZERO, 0.0, 1.55),
-                wo,
-                20_000,
-                &mut rng,
-            );
+            let est = furnace_sampled(&hair(beta_m, beta_n, Vec3::ZERO, 0.0, 1.55), wo, 20_000, &mut rng);
             report.push(format!("beta_m {beta_m} beta_n {beta_n}: {:.4}", est.x));
-            assert!(
-                est.min_element() >= 0.99 && est.max_element() <= 1.01,
-                "{est:?}"
-            );
+            assert!(est.min_element() >= 0.99 && est.max_element() <= 1.01, "{est:?}");
         }
     }
-    eprintln!(
-        "white furnace (sampled), wo {wo:.4?}:\n  {}",
-        report.join("\n  ")
-    );
+    eprintln!("white furnace (sampled), wo {wo:.4?}:\n  {}", report.join("\n  "));
 }
 
 /// pbrt's `SamplingWeights`: with sigma_a = 0 every sample's weight f |cos| / pdf
@@ -178,10 +158,7 @@ fn sampling_weights_are_one() {
                 if let Some(s) = sample_f(&params, wo, h, uc, u) {
                     if s.pdf > 0.0 {
                         let w = s.f * s.wi.z.abs() / s.pdf;
-                        assert!(
-                            w.min_element() > 0.99 && w.max_element() < 1.01,
-                            "{w:?} {s:?}"
-                        );
+                        assert!(w.min_element() > 0.99 && w.max_element() < 1.01, "{w:?} {s:?}");
                     }
                 }
             }
@@ -213,10 +190,7 @@ fn importance_and_uniform_sampling_agree() {
                 uniform += f as f64 * 4.0 * std::f64::consts::PI; // / count for both
             }
             let err = (importance - uniform).abs() / uniform;
-            assert!(
-                err < 0.05,
-                "{importance} vs {uniform} beta_m {beta_m} beta_n {beta_n}"
-            );
+            assert!(err < 0.05, "{importance} vs {uniform} beta_m {beta_m} beta_n {beta_n}");
         }
     }
 }
@@ -226,21 +200,9 @@ fn importance_and_uniform_sampling_agree() {
 fn pdf_matches_sample_f() {
     let mut rng = Pcg32::new(8, 8);
     for _ in 0..2_000 {
-        let params = hair(
-            rng.range(0.1, 1.0),
-            rng.range(0.1, 1.0),
-            Vec3::splat(0.5),
-            2.0,
-            1.55,
-        );
+        let params = hair(rng.range(0.1, 1.0), rng.range(0.1, 1.0), Vec3::splat(0.5), 2.0, 1.55);
         let (wo, h) = (rng.unit(), rng.range(-1.0, 1.0));
-        if let Some(s) = sample_f(
-            &params,
-            wo,
-            h,
-            rng.uniform(),
-            [rng.uniform(), rng.uniform()],
-        ) {
+        if let Some(s) = sample_f(&params, wo, h, rng.uniform(), [rng.uniform(), rng.uniform()]) {
             let p = pdf(&params, wo, s.wi, h);
             assert!((p - s.pdf).abs() <= 1e-3 * s.pdf.max(1.0), "{p} vs {s:?}");
         }
@@ -295,21 +257,13 @@ fn h_on_the_edge_is_finite() {
 fn mp_is_normalised() {
     let lo = lobes(&hair(BETA_MIN, 0.3, Vec3::ZERO, 0.0, 1.55));
     let hi = lobes(&hair(1.0, 0.3, Vec3::ZERO, 0.0, 1.55));
-    for v in [
-        lo.v[1], lo.v[0], 0.001, 0.02, 0.05, 0.1, 0.100_01, 0.3, 2.0, hi.v[2],
-    ] {
+    for v in [lo.v[1], lo.v[0], 0.001, 0.02, 0.05, 0.1, 0.100_01, 0.3, 2.0, hi.v[2]] {
         for theta_o in [0.0f32, 0.4, -1.1, 1.5] {
             let n = 100_000;
             let mut sum = 0f64;
             for k in 0..n {
                 let theta_i = -PI / 2.0 + PI * (k as f32 + 0.5) / n as f32;
-                let m = mp(
-                    theta_i.cos(),
-                    theta_o.cos(),
-                    theta_i.sin(),
-                    theta_o.sin(),
-                    v,
-                );
+                let m = mp(theta_i.cos(), theta_o.cos(), theta_i.sin(), theta_o.sin(), v);
                 assert!(m.is_finite() && m >= 0.0, "{m} v {v}");
                 sum += (m * theta_i.cos()) as f64;
             }
@@ -353,10 +307,7 @@ fn ap_sums_to_one_without_absorption() {
             for cos_theta_o in [0.0, 0.3, 1.0] {
                 let a = ap(cos_theta_o, eta, h, Vec3::ONE);
                 let sum = a[0] + a[1] + a[2] + a[3];
-                assert!(
-                    (sum - Vec3::ONE).abs().max_element() < 1e-5,
-                    "{a:?} eta {eta} h {h}"
-                );
+                assert!((sum - Vec3::ONE).abs().max_element() < 1e-5, "{a:?} eta {eta} h {h}");
             }
         }
     }
@@ -390,10 +341,7 @@ fn sigma_a_helpers() {
         }
     }
     // pbrt's melanin absorption, linear in the concentrations.
-    assert_eq!(
-        sigma_a_from_melanin(1.0, 0.0),
-        Vec3::new(0.419, 0.697, 1.37)
-    );
+    assert_eq!(sigma_a_from_melanin(1.0, 0.0), Vec3::new(0.419, 0.697, 1.37));
     assert_eq!(sigma_a_from_melanin(0.0, 1.0), Vec3::new(0.187, 0.4, 1.05));
     assert_eq!(sigma_a_from_melanin(-1.0, -1.0), Vec3::ZERO);
     let s = sigma_a_from_melanin(8.0, 0.0);
@@ -414,10 +362,7 @@ fn frame_is_orthonormal_for_degenerate_inputs() {
             assert!((a.length() - 1.0).abs() < 1e-5, "{t:?} {v:?}");
         }
         assert!((x.cross(y) - z).length() < 1e-5);
-        assert!(
-            v.dot(z) >= -1e-6 && v.dot(y).abs() < 1e-5,
-            "{t:?} {v:?} -> {z:?}"
-        );
+        assert!(v.dot(z) >= -1e-6 && v.dot(y).abs() < 1e-5, "{t:?} {v:?} -> {z:?}");
     }
     let (x, _, z) = frame(Vec3::ZERO, Vec3::Z);
     assert_eq!((x, z), (Vec3::X, Vec3::Z));
@@ -481,20 +426,13 @@ fn sample_f_is_finite_at_the_ends() {
                     let p = hair(beta_m, beta_n, Vec3::splat(sigma), 10.0, eta);
                     for wo in special_units() {
                         for h in [-1.0, 0.0, 1.0] {
-                            for (uc, u0, u1) in
-                                [(0.0, 0.0, 0.0), (ONE_MINUS_EPSILON, ONE_MINUS_EPSILON, 0.5)]
-                                    .into_iter()
-                                    .chain(
-                                        (0..4).map(|_| {
-                                            (rng.uniform(), rng.uniform(), rng.uniform())
-                                        }),
-                                    )
+                            for (uc, u0, u1) in [(0.0, 0.0, 0.0), (ONE_MINUS_EPSILON, ONE_MINUS_EPSILON, 0.5)]
+                                .into_iter()
+                                .chain((0..4).map(|_| (rng.uniform(), rng.uniform(), rng.uniform())))
                             {
                                 if let Some(s) = sample_f(&p, wo, h, uc, [u0, u1]) {
                                     assert!(
-                                        s.wi.is_finite()
-                                            && s.f.is_finite()
-                                            && s.pdf.is_finite(),
+                                        s.wi.is_finite() && s.f.is_finite() && s.pdf.is_finite(),
                                         "{s:?} {p:?} {wo:?} {h}"
                                     );
                                     assert!(s.f.min_element() >= 0.0 && s.pdf >= 0.0);
@@ -521,16 +459,14 @@ fn params() -> impl Strategy<Value = PhysicalParams> {
         (0f32..=20.0, 0f32..=20.0, 0f32..=20.0),
         0f32..=5.0,
     )
-        .prop_map(
-            |(beta_m, beta_n, alpha_deg, eta, (r, g, b), ka)| PhysicalParams {
-                beta_m,
-                beta_n,
-                alpha_deg,
-                eta,
-                sigma_a: Vec3::new(r, g, b),
-                ka,
-            },
-        )
+        .prop_map(|(beta_m, beta_n, alpha_deg, eta, (r, g, b), ka)| PhysicalParams {
+            beta_m,
+            beta_n,
+            alpha_deg,
+            eta,
+            sigma_a: Vec3::new(r, g, b),
+            ka,
+        })
 }
 
 proptest! {

@@ -88,14 +88,7 @@ impl Default for SeedMarschnerParams {
 ///
 /// `t`: unit tangent; `l`: unit direction to the light; `v`: unit direction to the
 /// viewer; `color`: base colour (linear RGB); `light`: light colour times intensity.
-pub fn shade(
-    t: Vec3,
-    l: Vec3,
-    v: Vec3,
-    color: Vec3,
-    light: Vec3,
-    params: &SeedMarschnerParams,
-) -> Vec3 {
+pub fn shade(t: Vec3, l: Vec3, v: Vec3, color: Vec3, light: Vec3, params: &SeedMarschnerParams) -> Vec3 {
     // Table 2.2: lobe shifts (degrees -> radians) and widths.
     let alpha_r = params.alpha_r_deg * DEG_TO_RAD;
     let alpha_trt = alpha_r / 2.0;
@@ -155,19 +148,9 @@ mod tests {
     /// Psi = 0.5*C*1.5 + 0.5*C*1.5 + 0.2*2.83771782.
     #[test]
     fn spot_value_in_the_normal_plane() {
-        let got = shade(
-            Vec3::Y,
-            Vec3::X,
-            Vec3::X,
-            COLOR,
-            LIGHT,
-            &SeedMarschnerParams::default(),
-        );
+        let got = shade(Vec3::Y, Vec3::X, Vec3::X, COLOR, LIGHT, &SeedMarschnerParams::default());
         let want = Vec3::new(1.467_543_6, 1.167_543_6, 0.867_543_6);
-        assert!(
-            (got - want).abs().max_element() < 2e-6,
-            "{got:?} vs {want:?}"
-        );
+        assert!((got - want).abs().max_element() < 2e-6, "{got:?} vs {want:?}");
     }
 
     /// Hand-computed: T = +Y, L 30 deg above the normal plane in XY, V 20 deg below it
@@ -186,23 +169,10 @@ mod tests {
         );
         let got = shade(Vec3::Y, l, v, COLOR, LIGHT, &SeedMarschnerParams::default());
         let want = Vec3::new(1.307_095_9, 1.027_192_1, 0.747_288_3);
-        assert!(
-            (got - want).abs().max_element() < 2e-5,
-            "{got:?} vs {want:?}"
-        );
+        assert!((got - want).abs().max_element() < 2e-5, "{got:?} vs {want:?}");
         // beta_R = 0: every lobe is 1, so Psi_s = 1 + 1 + cos phi.
-        let got = shade(
-            Vec3::Y,
-            l,
-            v,
-            COLOR,
-            LIGHT,
-            &params(0.0, 0.0, 1.0, 5.0, 0.0),
-        );
-        assert!(
-            (got - Vec3::splat(2.406_898_8)).abs().max_element() < 2e-5,
-            "{got:?}"
-        );
+        let got = shade(Vec3::Y, l, v, COLOR, LIGHT, &params(0.0, 0.0, 1.0, 5.0, 0.0));
+        assert!((got - Vec3::splat(2.406_898_8)).abs().max_element() < 2e-5, "{got:?}");
     }
 
     /// A negative TT (cos phi < 0, light and viewer on opposite sides) subtracts, as
@@ -214,19 +184,9 @@ mod tests {
         let spec_only = params(0.0, 0.0, 1.0, 5.0, 8.0);
         // theta = 0, cos phi = -1: R + TRT - TT = 0.96996 + 0.99620 - 0.87156.
         let got = shade(Vec3::Y, l, v, COLOR, LIGHT, &spec_only);
-        assert!(
-            (got - Vec3::splat(1.094_598)).abs().max_element() < 2e-5,
-            "{got:?}"
-        );
+        assert!((got - Vec3::splat(1.094_598)).abs().max_element() < 2e-5, "{got:?}");
         // With beta = 0 the lobes are 1 + 1 - 1 = 1 (still positive) ...
-        let got = shade(
-            Vec3::Y,
-            l,
-            v,
-            COLOR,
-            LIGHT,
-            &params(0.0, 0.0, 1.0, 5.0, 0.0),
-        );
+        let got = shade(Vec3::Y, l, v, COLOR, LIGHT, &params(0.0, 0.0, 1.0, 5.0, 0.0));
         assert!((got - Vec3::ONE).abs().max_element() < 1e-5, "{got:?}");
         // ... and where R and TRT vanish (theta far from alpha) but TT does not, the sum
         // would be negative: clamped to 0. theta = -90 deg + ..., base of R < 0.
