@@ -7,7 +7,7 @@ pub mod export;
 pub mod farm;
 pub mod gpu;
 pub mod groom;
-pub mod reference;
+pub mod ground_truth;
 pub mod reload;
 pub mod render;
 pub mod twin;

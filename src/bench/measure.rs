@@ -166,7 +166,7 @@ pub fn run(
             let mut mine = parts(&frame);
             // The exact-transparency path composites fragment lists and writes no hair depth: a case
             // that uses it gets the nearest surface's depth from an opaque frame of the same scene.
-            if cases[i].scene.loaded.groom.transparency.method == crate::groom::schema::TransparencyMethod::Reference {
+            if cases[i].scene.loaded.groom.transparency.method == crate::groom::schema::TransparencyMethod::Exact {
                 let mut nearest = cases[i].scene.loaded.groom.clone();
                 nearest.transparency.method = crate::groom::schema::TransparencyMethod::Opaque;
                 let (prepared, _) = r.prepare(&cases[i].scene)?;

@@ -285,7 +285,7 @@ pub fn write_tradeoffs(
         Err(_) => format!("{}/", plots.display()),
     };
     let mut text = report::tradeoffs(report, &link);
-    // The ground-truth section `comb reference table --tradeoffs` wrote is kept.
+    // The ground-truth section `comb ground-truth table --tradeoffs` wrote is kept.
     if let Some(kept) = std::fs::read_to_string(path)
         .ok()
         .as_deref()

@@ -360,12 +360,12 @@ pub fn deep_cases() -> Vec<(String, Vec<Set>, Vec<Layer>)> {
     ]
 }
 
-/// The reference configuration every ladder point is scored against: exact transparency, the 64-layer shadow reference at 512^2 (full run; larger maps cost the run minutes), the physical fibre model per fragment, 32 vertices, 64 strands per guide.
+/// The reference configuration every ladder point is scored against: exact transparency, many_layers shadows (64 layers) at 512^2 (full run; larger maps cost the run minutes), the physical fibre model per fragment, 32 vertices, 64 strands per guide.
 pub fn reference(sizes: &Sizes) -> Vec<Set> {
     let mut o: Vec<Set> = [
-        ("transparency.method", "reference"),
+        ("transparency.method", "exact"),
         ("shadows.enabled", "true"),
-        ("shadows.method", "reference"),
+        ("shadows.method", "many_layers"),
         ("shading.model", "physical"),
         ("shading.rate", "fragment"),
         ("strands.vertices", "32"),

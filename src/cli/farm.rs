@@ -1,81 +1,11 @@
 //! The frame-range and farm commands: `comb render --frames`, `comb farm slurm|status|collect` arguments in; validated patterns and job directories, one library call each (farm::sequence, farm::slurm, farm::movie), reports out.
 
-use super::{bake_scene, check_outputs, GroomArgs};
+use super::{bake_scene, check_outputs, FarmCommand, GroomArgs, SlurmArgs};
 use crate::farm::frames::{Frames, Pattern};
 use crate::farm::sequence::{self, Done, Outputs};
 use crate::farm::{movie, slurm};
 use crate::groom::{self, GroomError, Input};
-use clap::{Args, Subcommand};
 use std::path::{Path, PathBuf};
-
-/// clap's parser of `--frames`.
-pub fn parse_frames(text: &str) -> Result<Frames, String> {
-    Frames::parse(text)
-}
-
-/// `comb farm` subcommands.
-#[derive(Subcommand, Debug)]
-pub enum FarmCommand {
-    /// Bake the groom once, write a Slurm job-array script (one array task per chunk of frames, each running `comb render` on its frames) into a job directory and submit it with sbatch.
-    Slurm(SlurmArgs),
-    /// Report a job's finished, failed, queued and missing frames.
-    Status {
-        /// The job directory (`comb farm slurm --dir`).
-        dir: PathBuf,
-        /// Wait up to this many seconds for queued and running tasks to end first.
-        #[arg(long, value_name = "SECONDS")]
-        wait: Option<u64>,
-    },
-    /// Report a job's frames, resubmit the failed and missing ones, and (once every frame is finished) make a review movie.
-    Collect {
-        /// The job directory.
-        dir: PathBuf,
-        /// Write the resubmission's script but do not submit it.
-        #[arg(long)]
-        dry_run: bool,
-        /// When every frame is finished: an H.264 movie of the PNG previews (through ffmpeg), and a contact sheet beside it (MOVIE with .sheet.png); exit 1 while frames are not.
-        #[arg(long, value_name = "OUT.mp4")]
-        movie: Option<PathBuf>,
-    },
-}
-
-/// `comb farm slurm`'s arguments.
-#[derive(Args, Debug)]
-pub struct SlurmArgs {
-    /// The groom to read and its overrides (baked, with them, into the job's groom.guides).
-    #[command(flatten)]
-    groom: GroomArgs,
-    /// The frames: 1-120, 1-120x5, 7, 1,5,10-20.
-    #[arg(long, value_name = "RANGE", value_parser = parse_frames)]
-    frames: Frames,
-    /// The EXR pattern of the frames (out/t.####.exr or out/t.%04d.exr).
-    #[arg(short, long, value_name = "OUT.####.exr")]
-    output: PathBuf,
-    /// The PNG preview pattern (default: DIR/preview/frame.####.png); the review movie is made from these.
-    #[arg(long, value_name = "OUT.####.png")]
-    png: Option<PathBuf>,
-    /// Frames per array task (each task opens the device once and keeps the bake and interpolation across its frames).
-    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
-    chunk: u32,
-    /// Slurm partition (default: the cluster's default).
-    #[arg(long)]
-    partition: Option<String>,
-    /// CPUs each task asks for.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4096))]
-    cpus_per_task: u32,
-    /// The job directory: manifest, baked groom, scripts, logs (default: the EXRs' directory + /farm).
-    #[arg(long, value_name = "DIR")]
-    dir: Option<PathBuf>,
-    /// Image width (overrides outputs.width).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
-    width: Option<u32>,
-    /// Image height (overrides outputs.height).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=16384))]
-    height: Option<u32>,
-    /// Write everything but do not run sbatch.
-    #[arg(long)]
-    dry_run: bool,
-}
 
 fn bad(file: &Path, path: &str, message: String) -> anyhow::Error {
     GroomError::Invalid {

@@ -125,8 +125,8 @@ fn merge_coincident(samples: &[Sample]) -> Sample {
     let mut rgba = [0.0f32; 4];
     if !opaque.is_empty() {
         for s in &opaque {
-            for k in 0..3 {
-                rgba[k] += s.rgba[k] / opaque.len() as f32;
+            for (sum, c) in rgba.iter_mut().zip(&s.rgba[..3]) {
+                *sum += c / opaque.len() as f32;
             }
         }
         rgba[3] = 1.0;
@@ -139,8 +139,8 @@ fn merge_coincident(samples: &[Sample]) -> Sample {
             let ui = -(-a).ln_1p();
             let w = if a > 1e-9 { ui / a } else { 1.0 };
             u += ui;
-            for k in 0..3 {
-                sums[k] += s.rgba[k] as f64 * w;
+            for (sum, &c) in sums.iter_mut().zip(&s.rgba[..3]) {
+                *sum += c as f64 * w;
             }
         }
         let a = -(-u).exp_m1();

@@ -319,7 +319,7 @@ pub fn decode_tag(bytes: &[u8], name: &str) -> std::result::Result<Option<String
         .attributes
         .other
         .iter()
-        .find(|(k, _)| k.to_string() == name)
+        .find(|(k, _)| *k == name)
         .and_then(|(_, v)| match v {
             AttributeValue::Text(t) => Some(t.to_string()),
             _ => None,

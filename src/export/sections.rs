@@ -1,9 +1,9 @@
 //! Marked sections of a generated Markdown document: a document and a section between `<!-- NAME:begin ... -->` and `<!-- NAME:end -->` markers in; the document with the section replaced (or appended), or the section found, out.
 //!
 //! docs/TRADEOFFS.md is written by two commands: `comb bench --tradeoffs` writes the whole guide and keeps the
-//! ground-truth section that `comb reference table --tradeoffs` writes into it.
+//! ground-truth section that `comb ground-truth table --tradeoffs` writes into it.
 
-/// The section of docs/TRADEOFFS.md that `comb reference table --tradeoffs` writes.
+/// The section of docs/TRADEOFFS.md that `comb ground-truth table --tradeoffs` writes.
 pub const GROUND_TRUTH: &str = "ground-truth";
 
 /// The begin marker's prefix of section `name` (the rest of the marker is a comment saying who writes it).

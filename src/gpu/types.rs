@@ -219,8 +219,11 @@ impl Default for DualTable {
     }
 }
 
-/// (WGSL struct name, Rust size, [(field, Rust offset)]) for the layout test.
-pub fn layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
+/// A struct's layout as Rust lays it out: (WGSL struct name, size, [(field, offset)]).
+pub type Layout = (&'static str, usize, Vec<(&'static str, usize)>);
+
+/// Every shared struct's [`Layout`], for the layout test.
+pub fn layouts() -> Vec<Layout> {
     use std::mem::{offset_of, size_of};
     macro_rules! layout {
         ($t:ident { $($f:ident),* }) => {

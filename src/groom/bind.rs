@@ -245,7 +245,7 @@ pub fn closest_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> (DVec3, DV
         return (b + (c - b) * w, DVec3::new(0.0, 1.0 - w, w));
     }
     let denom = va + vb + vc;
-    if !(denom.abs() > 0.0) {
+    if denom == 0.0 || denom.is_nan() {
         // A degenerate (zero-area) triangle: its first corner stands in.
         return (a, DVec3::X);
     }

@@ -9,39 +9,15 @@
 
 use super::error::Result;
 use super::guides::GuideSet;
+pub use super::guides::{BlendRoots, NEIGHBOURS};
 use super::hairmap::HairMap;
 use super::mesh::Mesh;
 use super::placement;
-use glam::{IVec3, Vec2, Vec3};
+use glam::{IVec3, Vec3};
 use std::collections::HashMap;
-
-/// Guides each strand blends.
-pub const NEIGHBOURS: usize = 3;
 
 /// Stream of the strand-root placer (the guides' own placement uses another).
 const SEED_SALT: u32 = 0x424c_4e44; // "BLND"
-
-/// Every strand's root and the guides it blends.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct BlendRoots {
-    /// Root positions, one per strand.
-    pub roots: Vec<Vec3>,
-    /// Unit scalp normals at the roots.
-    pub normals: Vec<Vec3>,
-    /// Root UVs.
-    pub uvs: Vec<Vec2>,
-    /// The guides each strand blends (indices into the guide set).
-    pub guides: Vec<[u32; NEIGHBOURS]>,
-    /// Their weights (sum 1).
-    pub weights: Vec<[f32; NEIGHBOURS]>,
-}
-
-impl BlendRoots {
-    /// Number of strands.
-    pub fn count(&self) -> usize {
-        self.roots.len()
-    }
-}
 
 /// Place `count` strand roots over the scalp and bind each to its guides. `file` names the groom in errors.
 pub fn roots(

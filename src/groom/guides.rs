@@ -1,4 +1,5 @@
-//! Guide curves: placed roots + groom in, a `GuideSet` of polylines (root to tip) out.
+//! Guide curves: placed roots + groom in, a `GuideSet` of polylines (root to tip) out; and `BlendRoots`, the blend mode's
+//! strand roots a `GuideSet` carries (the type only: blend.rs, above this file, places them).
 //!
 //! Guides grow straight along the root normal, as in the thesis. `shape_guide` is the
 //! one place that decides a guide's shape, so curl or gravity can be added there.
@@ -29,7 +30,7 @@ pub struct GuideSet {
     pub group: Vec<u32>,
     /// Blend mode (`strands.mode = blend`): every strand's root and the guides it blends. Not stored in baked files: it
     /// is placed again, deterministically, from the scalp and hair map.
-    pub blend: Option<Box<super::blend::BlendRoots>>,
+    pub blend: Option<Box<BlendRoots>>,
 }
 
 impl GuideSet {
@@ -56,6 +57,31 @@ impl GuideSet {
             return (Vec3::ZERO, Vec3::ZERO);
         };
         it.fold((*first, *first), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
+    }
+}
+
+/// Guides each strand blends (blend.rs finds them).
+pub const NEIGHBOURS: usize = 3;
+
+/// Every strand's root and the guides it blends (blend.rs places them, and re-exports this type).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BlendRoots {
+    /// Root positions, one per strand.
+    pub roots: Vec<Vec3>,
+    /// Unit scalp normals at the roots.
+    pub normals: Vec<Vec3>,
+    /// Root UVs.
+    pub uvs: Vec<Vec2>,
+    /// The guides each strand blends (indices into the guide set).
+    pub guides: Vec<[u32; NEIGHBOURS]>,
+    /// Their weights (sum 1).
+    pub weights: Vec<[f32; NEIGHBOURS]>,
+}
+
+impl BlendRoots {
+    /// Number of strands.
+    pub fn count(&self) -> usize {
+        self.roots.len()
     }
 }
 

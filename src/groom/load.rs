@@ -392,8 +392,8 @@ impl std::fmt::Display for Set {
 }
 
 /// Apply one `PATH=VALUE` override, with the same paths as `comb schema`.
-/// Numeric values accept `1.5` or `(1, 2, 3)`; enums their RON names; paths plain text
-/// (`none` clears an optional one); lists are comma separated.
+/// Numeric values accept `1.5` or `(1, 2, 3)`; enums their RON names; paths plain text; Option fields `None` and
+/// `Some(VALUE)` as `comb schema` prints them (or a bare VALUE); lists are comma separated.
 pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
     let err = |message: String| GroomError::Override {
         arg: arg.to_string(),
@@ -403,6 +403,13 @@ pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
         .split_once('=')
         .ok_or_else(|| err("expected PATH=VALUE, e.g. strands.radius=0.002".into()))?;
     let (path, value) = (path.trim(), value.trim());
+    let path = match schema::renamed_fields().iter().find(|(old, _)| *old == path) {
+        Some(&(old, new)) => {
+            schema::note_renamed(new, old, new);
+            new
+        }
+        None => path,
+    };
     let Some(spec) = schema::field(path) else {
         let hint = nearest(path, schema::fields().iter().map(|f| f.path))
             .map(|n| format!("; did you mean `{n}`?"))
@@ -449,13 +456,22 @@ pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
             .map_err(|e| err(format!("{} (a RON list of (path, frame, value, interp))", e.code)))?;
         return Ok(path.to_string());
     }
-    let json_value = match spec.ty.as_str() {
+    // An Option field reads the schema's own spellings: `None` (or `none`, or nothing) clears it, `Some(VALUE)` sets
+    // it; a bare VALUE is `Some` too. What is inside `Some(...)` is checked as the field's own type below.
+    let (ty, value) = match spec.ty.strip_prefix("Option<").and_then(|t| t.strip_suffix('>')) {
+        Some(inner) => match option_value(value).map_err(|m| err(format!("{path}: {m}")))? {
+            None => return set_json(groom, path, serde_json::Value::Null, arg),
+            Some(v) => (inner, v),
+        },
+        None => (spec.ty.as_str(), value.to_string()),
+    };
+    let value = value.as_str();
+    let json_value = match ty {
         "bool" => match value {
             "true" => serde_json::Value::Bool(true),
             "false" => serde_json::Value::Bool(false),
             _ => return Err(err(format!("{path} takes true or false, got `{value}`"))),
         },
-        "Option<String>" if value.is_empty() || value == "none" => serde_json::Value::Null,
         "Vec<String>" => serde_json::Value::Array(
             value
                 .split(',')
@@ -463,7 +479,10 @@ pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
                 .filter(|v| v != "")
                 .collect(),
         ),
-        _ if !spec.choices.is_empty() && !spec.choices.contains(&value) => {
+        _ if !spec.choices.is_empty()
+            && !spec.choices.contains(&value)
+            && !spec.renamed.iter().any(|r| r.0 == value) =>
+        {
             let hint = nearest(value, spec.choices.iter().copied())
                 .map(|n| format!("; did you mean `{n}`?"))
                 .unwrap_or_default();
@@ -473,6 +492,39 @@ pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
             )));
         }
         _ => serde_json::Value::String(value.to_string()),
+    };
+    set_json(groom, path, json_value, arg)
+}
+
+/// The value of an Option field as `--set` spells it: `Ok(None)` for `None`, `none` or nothing; `Ok(Some(inner))` for
+/// `Some(inner)`, `Some("inner")`, `"inner"` or a bare `inner` (a file named None is `Some("None")` or `./None`).
+fn option_value(value: &str) -> std::result::Result<Option<String>, String> {
+    if value.is_empty() || value == "None" || value == "none" {
+        return Ok(None);
+    }
+    let inner = match value.strip_prefix("Some").map(str::trim_start) {
+        Some(rest) if rest.starts_with('(') => rest[1..]
+            .strip_suffix(')')
+            .map(str::trim)
+            .ok_or_else(|| format!("`{value}` has no closing `)` (write None or Some(\"VALUE\"))"))?,
+        _ => value,
+    };
+    if inner.is_empty() {
+        return Err(format!("`{value}` holds no value (write None or Some(\"VALUE\"))"));
+    }
+    if inner.starts_with('"') {
+        return ron::from_str::<String>(inner)
+            .map(Some)
+            .map_err(|e| format!("`{inner}` is not a quoted string ({})", e.code));
+    }
+    Ok(Some(inner.to_string()))
+}
+
+/// Set the field at `path` to a JSON value and read the groom back through serde (its own checks and defaults).
+fn set_json(groom: &mut Groom, path: &str, json_value: serde_json::Value, arg: &str) -> Result<String> {
+    let err = |message: String| GroomError::Override {
+        arg: arg.to_string(),
+        message,
     };
     let mut tree = serde_json::to_value(&*groom).map_err(|e| err(e.to_string()))?;
     let mut slot = &mut tree;
@@ -526,6 +578,22 @@ pub fn utf8(bytes: Vec<u8>, file: &str) -> Result<String> {
     })
 }
 
+/// The warning for an old spelling: where it was written and its name now (a field, or a value of one).
+pub fn renamed_warning(renamed: &schema::Renamed, where_is: &dyn Fn(&str) -> String) -> String {
+    let schema::Renamed { path, old, new } = renamed;
+    if old.contains('.') {
+        format!(
+            "{}: `{old}` is now called `{new}` (the old name is still read)",
+            where_is(old)
+        )
+    } else {
+        format!(
+            "{}: {path} `{old}` is now called `{new}` (the old name is still read)",
+            where_is(path)
+        )
+    }
+}
+
 /// Parse, apply overrides and validate groom text from `origin`.
 pub fn load_text(text: &str, origin: Origin, overrides: &[String]) -> Result<LoadedGroom> {
     load_text_named(text, origin, overrides, None)
@@ -536,10 +604,21 @@ pub fn load_text(text: &str, origin: Origin, overrides: &[String]) -> Result<Loa
 pub fn load_text_named(text: &str, origin: Origin, overrides: &[String], name: Option<&str>) -> Result<LoadedGroom> {
     let text = text.strip_prefix('\u{FEFF}').unwrap_or(text);
     let name = name.map(str::to_string).unwrap_or_else(|| origin.display_name());
+    schema::take_renamed();
     let mut groom = parse(text, &name)?;
+    for &(old, new) in schema::renamed_fields() {
+        if locate(text, old).is_some() {
+            schema::note_renamed(new, old, new);
+        }
+    }
     let mut overridden = Vec::new();
     for arg in overrides {
-        overridden.push((apply_override(&mut groom, arg)?, arg.clone()));
+        let path = apply_override(&mut groom, arg)?;
+        // An old field name typed in `--set` is found under it too (its warning names the override).
+        if let Some((typed, _)) = arg.split_once('=').filter(|(typed, _)| typed.trim() != path) {
+            overridden.push((typed.trim().to_string(), arg.clone()));
+        }
+        overridden.push((path, arg.clone()));
     }
     let where_is = |path: &str| -> String {
         // A list entry's field (`animation.keys[0].value`) comes from the override of its list, when there is one.
@@ -553,6 +632,9 @@ pub fn load_text_named(text: &str, origin: Origin, overrides: &[String], name: O
         }
     };
     validate(&groom, &where_is)?;
+    for renamed in schema::take_renamed() {
+        eprintln!("warning: {}", renamed_warning(&renamed, &where_is));
+    }
     Ok(LoadedGroom { groom, origin })
 }
 

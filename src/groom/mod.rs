@@ -9,6 +9,7 @@ pub mod error;
 pub mod guides;
 pub mod hairmap;
 pub mod import;
+pub mod keys;
 pub mod load;
 pub mod mesh;
 pub mod outputs;
@@ -177,8 +178,8 @@ pub fn same_guides(a: &Groom, b: &Groom) -> bool {
 pub enum Input {
     /// A groom, loaded and validated, not yet baked.
     Groom(LoadedGroom),
-    /// A baked file: its groom (validated, with overrides) and its guides.
-    Baked(LoadedGroom, GuideSet),
+    /// A baked file: its groom (validated, with overrides) and its guides (boxed: the larger part, moved whole).
+    Baked(LoadedGroom, Box<GuideSet>),
 }
 
 impl Input {
@@ -230,7 +231,7 @@ pub fn open(path: Option<&Path>, overrides: &[String]) -> Result<Input> {
         // Overrides that change what the guides are made of invalidate them: re-bake.
         let baked_groom = load::parse(&baked.groom_ron, &name_of(path))?;
         return Ok(if same_guides(&groom.groom, &baked_groom) {
-            Input::Baked(groom, baked.guides)
+            Input::Baked(groom, Box::new(baked.guides))
         } else {
             Input::Groom(groom)
         });
@@ -264,7 +265,7 @@ pub fn scene(input: Input) -> Result<Scene> {
             Ok(Scene {
                 loaded: g,
                 mesh,
-                guides,
+                guides: *guides,
                 import: None,
                 style: None,
             })

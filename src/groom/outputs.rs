@@ -18,7 +18,7 @@ pub enum Layer {
     /// Transmittance from the light at the nearest surface, seen from the camera (1 where empty).
     Shadow,
     /// The exact transparency composite (fragment lists, or peeling until empty), whatever the groom's method.
-    Reference,
+    Exact,
     /// Cryptomatte IDs ranked by coverage, from the exact fragments (a flat part of their own).
     Matte(Matte),
     /// The deep image (a separate deep EXR file; `outputs.deep_source` says from which fragments).
@@ -44,7 +44,11 @@ impl Layer {
             "alpha" => Ok(Layer::Alpha),
             "depth" => Ok(Layer::Depth),
             "shadow" => Ok(Layer::Shadow),
-            "reference" => Ok(Layer::Reference),
+            "exact" => Ok(Layer::Exact),
+            "reference" => {
+                super::schema::note_renamed("outputs.layers", "reference", "exact");
+                Ok(Layer::Exact)
+            }
             "crypto_guide" => Ok(Layer::Matte(Matte::Guide)),
             "crypto_group" => Ok(Layer::Matte(Matte::Group)),
             "crypto_strand" => Ok(Layer::Matte(Matte::Strand)),
@@ -56,7 +60,7 @@ impl Layer {
                 } else if let Some(i) = indexed("opacity.") {
                     Ok(Layer::Opacity(i))
                 } else {
-                    Err(format!("unknown layer `{name}` (known: beauty, alpha, depth, peel.N, opacity.N, shadow, reference, crypto_guide, crypto_group, crypto_strand, deep)"))
+                    Err(format!("unknown layer `{name}` (known: beauty, alpha, depth, peel.N, opacity.N, shadow, exact, crypto_guide, crypto_group, crypto_strand, deep)"))
                 }
             }
         }
@@ -71,7 +75,7 @@ impl Layer {
             Layer::Peel(i) => format!("peel.{i}"),
             Layer::Opacity(i) => format!("opacity.{i}"),
             Layer::Shadow => "shadow".into(),
-            Layer::Reference => "reference".into(),
+            Layer::Exact => "exact".into(),
             Layer::Matte(Matte::Guide) => "crypto_guide".into(),
             Layer::Matte(Matte::Group) => "crypto_group".into(),
             Layer::Matte(Matte::Strand) => "crypto_strand".into(),
@@ -82,7 +86,7 @@ impl Layer {
     /// Channels per pixel of this layer's flat image (4: RGBA, 1: single channel, 0: not a flat image).
     pub fn channels(&self) -> usize {
         match self {
-            Layer::Beauty | Layer::Peel(_) | Layer::Reference => 4,
+            Layer::Beauty | Layer::Peel(_) | Layer::Exact => 4,
             Layer::Alpha | Layer::Depth | Layer::Opacity(_) | Layer::Shadow => 1,
             Layer::Matte(_) | Layer::Deep => 0,
         }
@@ -104,10 +108,10 @@ pub fn requested(g: &Groom) -> Result<Vec<Layer>, String> {
                         g.transparency.layers
                     ));
                 }
-                TransparencyMethod::DepthPeel | TransparencyMethod::Reference => {}
+                TransparencyMethod::DepthPeel | TransparencyMethod::Exact => {}
                 other => {
                     return Err(format!(
-                        "`{name}`: transparency.method {other:?} produces no peel layers (use depth_peel or reference)"
+                        "`{name}`: transparency.method {other:?} produces no peel layers (use depth_peel or exact)"
                     ))
                 }
             }
@@ -115,7 +119,7 @@ pub fn requested(g: &Groom) -> Result<Vec<Layer>, String> {
         if let Layer::Opacity(i) = layer {
             let available = match g.shadows.method {
                 ShadowMethod::DeepOpacity => g.shadows.layers,
-                ShadowMethod::Reference => super::schema::REFERENCE_SHADOW_LAYERS,
+                ShadowMethod::ManyLayers => super::schema::MANY_LAYERS_SHADOW_LAYERS,
             };
             if i >= available {
                 return Err(format!(

@@ -50,7 +50,7 @@ pub fn place(
     };
     let cdf = area_cdf(mesh);
     let total = *cdf.last().unwrap_or(&0.0);
-    if !(total > 0.0) {
+    if total.is_nan() || total <= 0.0 {
         return Err(fail("the scalp mesh has zero surface area".into()));
     }
     let mut rng = Pcg32::new(seed as u64, 0x636f_6d62); // stream "comb"

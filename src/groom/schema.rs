@@ -5,7 +5,7 @@
 //! and the rows of [`fields`], which validation, `comb schema`, the docs and the
 //! viewer's sliders all read. Adding a field is adding one line here.
 
-pub use super::animation::Key;
+pub use super::keys::Key;
 use serde::{Deserialize, Serialize};
 use std::sync::OnceLock;
 
@@ -76,6 +76,8 @@ pub struct FieldSpec {
     pub doc: String,
     /// Allowed values for choice fields (enums).
     pub choices: &'static [&'static str],
+    /// Old spellings of choices still read (with a warning), as (old, new).
+    pub renamed: &'static [(&'static str, &'static str)],
     /// Reads the numeric components of this field (numeric fields only).
     pub get: Option<fn(&Groom) -> Vec<f64>>,
     /// Writes the numeric components of this field (numeric fields only).
@@ -88,6 +90,8 @@ pub struct FieldSpec {
 pub trait Choices {
     /// The RON spellings of every variant.
     const CHOICES: &'static [&'static str];
+    /// Old spellings still read, as (old, new).
+    const RENAMED: &'static [(&'static str, &'static str)] = &[];
 }
 
 impl Choices for bool {
@@ -102,6 +106,9 @@ impl Choices for Option<String> {
 impl Choices for Vec<String> {
     const CHOICES: &'static [&'static str] = &[];
 }
+impl Choices for Vec<Key> {
+    const CHOICES: &'static [&'static str] = &[];
+}
 
 macro_rules! field_spec {
     ($sec:ident, $field:ident, $ty:ty, $default:expr, $doc:expr, num($min:expr, $max:expr, $unit:literal)) => {
@@ -113,6 +120,7 @@ macro_rules! field_spec {
             unit: $unit,
             doc: $doc.trim().to_string(),
             choices: &[],
+            renamed: &[],
             get: Some(|g: &Groom| Numeric::components(&g.$sec.$field)),
             set: Some(|g: &mut Groom, c: &[f64]| Numeric::set_components(&mut g.$sec.$field, c)),
             integer: <$ty as Numeric>::TYPE == "u32",
@@ -127,6 +135,7 @@ macro_rules! field_spec {
             unit: "",
             doc: $doc.trim().to_string(),
             choices: <$ty as Choices>::CHOICES,
+            renamed: <$ty as Choices>::RENAMED,
             get: None,
             set: None,
             integer: false,
@@ -140,6 +149,7 @@ macro_rules! section {
         pub struct $name:ident in $sec:ident {
             $(
                 $(#[doc = $doc:literal])*
+                $(#[was = $was:literal])?
                 $field:ident : $ty:ty = $default:expr => $kind:ident $( ( $($arg:tt)* ) )? ;
             )*
         }
@@ -150,6 +160,7 @@ macro_rules! section {
         pub struct $name {
             $(
                 $(#[doc = $doc])*
+                $(#[serde(alias = $was)])?
                 pub $field: $ty,
             )*
         }
@@ -161,6 +172,11 @@ macro_rules! section {
         }
 
         impl $name {
+            /// Fields of this section read under an old name: (old path, new path).
+            fn renamed_fields() -> Vec<(&'static str, &'static str)> {
+                vec![ $( $( (concat!(stringify!($sec), ".", $was), concat!(stringify!($sec), ".", stringify!($field))), )? )* ]
+            }
+
             fn field_specs() -> Vec<FieldSpec> {
                 vec![ $( field_spec!($sec, $field, $ty, { let d: $ty = $default; d }, concat!($($doc),*), $kind $( ( $($arg)* ) )?) ),* ]
             }
@@ -171,21 +187,117 @@ macro_rules! section {
 macro_rules! choice {
     (
         $(#[doc = $sdoc:literal])*
-        pub enum $name:ident { $( $(#[doc = $doc:literal])* $variant:ident = $ron:literal ),* $(,)? }
+        pub enum $name:ident {
+            $( $(#[doc = $doc:literal])* $variant:ident = $ron:literal $( | was $old:literal at $path:literal )? ),* $(,)?
+        }
     ) => {
         $(#[doc = $sdoc])*
-        #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
         #[serde(rename_all = "snake_case")]
         pub enum $name { $( $(#[doc = $doc])* $variant ),* }
 
         impl Choices for $name {
             const CHOICES: &'static [&'static str] = &[ $( $ron ),* ];
+            const RENAMED: &'static [(&'static str, &'static str)] = &[ $( $( ($old, $ron), )? )* ];
+        }
+
+        impl $name {
+            /// The value of a RON name, or of its old spelling (noted by [`note_renamed`]).
+            fn from_ron(name: &str) -> Option<Self> {
+                $(
+                    if name == $ron {
+                        return Some($name::$variant);
+                    }
+                    $(
+                        if name == $old {
+                            note_renamed($path, $old, $ron);
+                            return Some($name::$variant);
+                        }
+                    )?
+                )*
+                None
+            }
+        }
+
+        impl<'de> Deserialize<'de> for $name {
+            fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+                struct Names;
+                impl<'de> serde::de::Visitor<'de> for Names {
+                    type Value = $name;
+                    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                        write!(f, "one of {}", <$name as Choices>::CHOICES.join(", "))
+                    }
+                    fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<$name, E> {
+                        $name::from_ron(v).ok_or_else(|| E::unknown_variant(v, <$name as Choices>::CHOICES))
+                    }
+                    fn visit_enum<A: serde::de::EnumAccess<'de>>(self, data: A) -> std::result::Result<$name, A::Error> {
+                        let (VariantName(name), variant) = data.variant()?;
+                        let value = $name::from_ron(&name)
+                            .ok_or_else(|| serde::de::Error::unknown_variant(&name, <$name as Choices>::CHOICES))?;
+                        serde::de::VariantAccess::unit_variant(variant)?;
+                        Ok(value)
+                    }
+                }
+                deserializer.deserialize_enum(stringify!($name), <$name as Choices>::CHOICES, Names)
+            }
         }
     };
 }
 
-/// Layers of the 64-layer reference opacity map (`shadows.method = reference`).
-pub const REFERENCE_SHADOW_LAYERS: u32 = 64;
+/// A unit variant's name, read as an identifier (RON writes `depth_peel`, JSON `"depth_peel"`).
+struct VariantName(String);
+
+impl<'de> Deserialize<'de> for VariantName {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+        struct Name;
+        impl serde::de::Visitor<'_> for Name {
+            type Value = VariantName;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a variant name")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<VariantName, E> {
+                Ok(VariantName(v.to_string()))
+            }
+        }
+        deserializer.deserialize_identifier(Name)
+    }
+}
+
+thread_local! {
+    /// Old spellings read on this thread since the last [`take_renamed`]: (field path, old, new).
+    static RENAMED: std::cell::RefCell<Vec<Renamed>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// An old spelling the groom used, still read: the field path, what was written and what it is called now.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Renamed {
+    /// The schema path (`transparency.method`) or, for a renamed field, the field's new path.
+    pub path: &'static str,
+    /// What the groom wrote.
+    pub old: &'static str,
+    /// Its name now.
+    pub new: &'static str,
+}
+
+/// Note that an old spelling was read (the loader turns these into warnings that name the file and line).
+pub fn note_renamed(path: &'static str, old: &'static str, new: &'static str) {
+    RENAMED.with(|r| r.borrow_mut().push(Renamed { path, old, new }));
+}
+
+/// The old spellings noted on this thread since the last call, each once.
+pub fn take_renamed() -> Vec<Renamed> {
+    let mut all = RENAMED.with(|r| std::mem::take(&mut *r.borrow_mut()));
+    let mut seen = Vec::new();
+    all.retain(|r| {
+        let new = !seen.contains(r);
+        seen.push(r.clone());
+        new
+    });
+    all
+}
+
+/// Layers of the many-layer opacity map (`shadows.method = many_layers`).
+pub const MANY_LAYERS_SHADOW_LAYERS: u32 = 64;
 
 choice! {
     /// Which shading model lights the strands.
@@ -272,8 +384,8 @@ choice! {
         DepthPeel = "depth_peel",
         /// Weighted blended order-independent transparency (McGuire and Bavoil 2013): one pass, approximate.
         WeightedBlended = "weighted_blended",
-        /// Exact: every fragment of every pixel sorted and composited (per-pixel lists; peeling until empty if they overflow).
-        Reference = "reference",
+        /// Exact: every fragment of every pixel sorted and composited (per-pixel lists; peeling until empty if they overflow). Was `reference`, still read with a warning.
+        Exact = "exact" | was "reference" at "transparency.method",
     }
 }
 
@@ -294,8 +406,8 @@ choice! {
     pub enum ShadowMethod {
         /// Deep opacity maps with `shadows.layers` layers (Yuksel and Keyser 2008).
         DeepOpacity = "deep_opacity",
-        /// The reference: a 64-layer opacity map with uniform layers over the hair's whole depth extent.
-        Reference = "reference",
+        /// 64 uniform layers over the hair's whole depth extent: what deep opacity maps are scored against. Was `reference`, still read with a warning.
+        ManyLayers = "many_layers" | was "reference" at "shadows.method",
     }
 }
 
@@ -367,7 +479,7 @@ choice! {
         Preview = "preview",
         /// Interactive look development: weighted blended transparency, 4 shadow layers, 16 vertices.
         Lookdev = "lookdev",
-        /// Final frames: exact transparency, the 64-layer shadow reference, per-fragment shading, 32 vertices.
+        /// Final frames: exact transparency, the 64-layer (many_layers) shadows, per-fragment shading, 32 vertices.
         Final = "final",
     }
 }
@@ -395,8 +507,8 @@ impl Preset {
                 ("strands.vertices", "16"),
             ],
             Preset::Final => &[
-                ("transparency.method", "reference"),
-                ("shadows.method", "reference"),
+                ("transparency.method", "exact"),
+                ("shadows.method", "many_layers"),
                 ("shading.rate", "fragment"),
                 ("strands.vertices", "32"),
             ],
@@ -670,8 +782,9 @@ section! {
         layers: u32 = 3 => num(1, 16, "count");
         /// Who rasterizes the peel layers: one hardware pass per layer, or compute passes that keep each pixel's nearest fragments (auto: compute up to 8 layers where the device has 64-bit atomics; docs/TRADEOFFS.md measures both).
         raster: Raster = Raster::Auto => other;
-        /// Exact reference: fragment-list storage, in fragments per pixel on average (capped by the adapter's buffer limit); when it overflows the reference falls back to peeling until empty.
-        reference_budget: u32 = 16 => num(1, 256, "fragments per pixel");
+        /// The exact method's fragment-list storage, in fragments per pixel on average (capped by the adapter's buffer limit); when it overflows the exact method falls back to peeling until empty. Was `reference_budget`, still read with a warning.
+        #[was = "reference_budget"]
+        exact_budget: u32 = 16 => num(1, 256, "fragments per pixel");
     }
 }
 
@@ -680,7 +793,7 @@ section! {
     pub struct Shadows in shadows {
         /// Render shadows.
         enabled: bool = true => other;
-        /// Deep opacity maps, or the many-layer reference they are scored against.
+        /// Deep opacity maps, or many_layers (64 uniform layers) that they are scored against.
         method: ShadowMethod = ShadowMethod::DeepOpacity => other;
         /// What the maps' opacity means: strands (default: each crossing transmits what the strand's opacity lets through; on the hairball shadowed direct light came within 3 % of Cycles' ray-traced shadows, the seed's intensity 10 was 41 % darker: docs/TRADEOFFS.md) or the seed's intensity constant.
         transmittance: ShadowTransmittance = ShadowTransmittance::Strands => other;
@@ -694,9 +807,9 @@ section! {
         map_size: u32 = 1024 => num(16, 8192, "pixels");
         /// Percentage-closer filtering radius: (2r + 1)^2 texels are averaged.
         pcf_radius: u32 = 1 => num(0, 3, "texels");
-        /// The light's passes (Z0, opacity) draw every n-th strand vertex (and always the tip), and hair looks up its transmittance at those vertices, interpolating between: 1/n of the light's triangles and lookups, a coarser polyline in maps that PCF blurs anyway. 1 is every vertex (the reference method always is); 2, the default, measured shadow RMSE 0.0179 against 0.0169 and beauty RMSE 7e-4 against 1, for 30 % less light-pass time and 40 % less lookup time (docs/TRADEOFFS.md).
+        /// The light's passes (Z0, opacity) draw every n-th strand vertex (and always the tip), and hair looks up its transmittance at those vertices, interpolating between: 1/n of the light's triangles and lookups, a coarser polyline in maps that PCF blurs anyway. 1 is every vertex (the many_layers method always is); 2, the default, measured shadow RMSE 0.0179 against 0.0169 and beauty RMSE 7e-4 against 1, for 30 % less light-pass time and 40 % less lookup time (docs/TRADEOFFS.md).
         vertex_step: u32 = 2 => num(1, 8, "vertices");
-        /// Who rasterizes the light's Z0 and opacity maps: the hardware passes or compute passes (deep_opacity only; the reference always takes the hardware passes). Auto: compute for maps up to 1024² where the device has 64-bit atomics; on lavapipe compute measured faster at 1024² and slower from 2048².
+        /// Who rasterizes the light's Z0 and opacity maps: the hardware passes or compute passes (deep_opacity only; many_layers always takes the hardware passes). Auto: compute for maps up to 1024² where the device has 64-bit atomics; on lavapipe compute measured faster at 1024² and slower from 2048².
         raster: Raster = Raster::Auto => other;
     }
 }
@@ -708,7 +821,7 @@ section! {
         width: u32 = 1920 => num(1, 16384, "pixels");
         /// Image height.
         height: u32 = 1080 => num(1, 16384, "pixels");
-        /// EXR parts to write: beauty, alpha, depth, peel.N, opacity.N, shadow, reference, crypto_guide, crypto_group, crypto_strand (Cryptomatte mattes from the exact fragments), and deep (a separate deep EXR: `--deep FILE`, else OUT.deep.exr beside the EXR).
+        /// EXR parts to write: beauty, alpha, depth, peel.N, opacity.N, shadow, exact (the exact composite; was `reference`), crypto_guide, crypto_group, crypto_strand (Cryptomatte mattes from the exact fragments), and deep (a separate deep EXR: `--deep FILE`, else OUT.deep.exr beside the EXR).
         layers: Vec<String> = vec!["beauty".to_string(), "depth".to_string()] => other;
         /// Where the deep EXR's samples come from: every fragment (exact: the fragment lists; flattens to the exact composite) or the depth peel's transparency.layers nearest (peel: no extra hair pass; flattens to the depth_peel beauty).
         deep_source: DeepSource = DeepSource::Exact => other;
@@ -843,6 +956,32 @@ impl Default for Groom {
     }
 }
 
+/// `f()` of every section, in file order, concatenated.
+macro_rules! every_section {
+    ($f:ident) => {
+        [
+            Scalp::$f(),
+            Guides::$f(),
+            Strands::$f(),
+            Length::$f(),
+            Comb::$f(),
+            Gravity::$f(),
+            Collision::$f(),
+            Clump::$f(),
+            Curl::$f(),
+            Frizz::$f(),
+            Shading::$f(),
+            Light::$f(),
+            Camera::$f(),
+            Transparency::$f(),
+            Shadows::$f(),
+            Outputs::$f(),
+            Animation::$f(),
+        ]
+        .concat()
+    };
+}
+
 /// Every field of the schema, in file order.
 pub fn fields() -> &'static [FieldSpec] {
     static FIELDS: OnceLock<Vec<FieldSpec>> = OnceLock::new();
@@ -855,6 +994,7 @@ pub fn fields() -> &'static [FieldSpec] {
             unit: "",
             doc: "Hair-type preset (thesis 5.2); sets strands.max_length and strands.noise_amplitude unless the file sets them.".into(),
             choices: HairType::CHOICES,
+            renamed: &[],
             get: None,
             set: None,
             integer: false,
@@ -866,29 +1006,21 @@ pub fn fields() -> &'static [FieldSpec] {
             unit: "",
             doc: "Quality preset chosen from the measured Pareto front (docs/TRADEOFFS.md); sets transparency, shadow, shading-rate and vertex fields unless the file sets them.".into(),
             choices: Preset::CHOICES,
+            renamed: &[],
             get: None,
             set: None,
             integer: false,
         }];
-        all.extend(Scalp::field_specs());
-        all.extend(Guides::field_specs());
-        all.extend(Strands::field_specs());
-        all.extend(Length::field_specs());
-        all.extend(Comb::field_specs());
-        all.extend(Gravity::field_specs());
-        all.extend(Collision::field_specs());
-        all.extend(Clump::field_specs());
-        all.extend(Curl::field_specs());
-        all.extend(Frizz::field_specs());
-        all.extend(Shading::field_specs());
-        all.extend(Light::field_specs());
-        all.extend(Camera::field_specs());
-        all.extend(Transparency::field_specs());
-        all.extend(Shadows::field_specs());
-        all.extend(Outputs::field_specs());
-        all.extend(Animation::field_specs());
+        all.extend(every_section!(field_specs));
         all
     })
+}
+
+/// Fields still read under an old name, as (old path, new path): `transparency.reference_budget` is
+/// `transparency.exact_budget` now.
+pub fn renamed_fields() -> &'static [(&'static str, &'static str)] {
+    static RENAMED_FIELDS: OnceLock<Vec<(&'static str, &'static str)>> = OnceLock::new();
+    RENAMED_FIELDS.get_or_init(|| every_section!(renamed_fields))
 }
 
 /// The field with this dotted path.

@@ -154,7 +154,7 @@ pub fn polyline_length(p: &[Vec3]) -> f32 {
 /// Keep `keep` of the polyline's arc length, re-spacing its points evenly along it.
 fn cut(p: &mut [Vec3], keep: f32) {
     let total = polyline_length(p);
-    if !(total > 0.0) {
+    if total.is_nan() || total <= 0.0 {
         return;
     }
     let src: Vec<Vec3> = p.to_vec();
@@ -186,7 +186,7 @@ fn comb(p: &mut [Vec3], n: Vec3, wanted: Vec3, strength: f32, blend: f32) {
     }
     let full = Quat::from_rotation_arc(n, tangent.normalize());
     let total = polyline_length(p);
-    if !(total > 0.0) {
+    if total.is_nan() || total <= 0.0 {
         return;
     }
     let mut s = 0.0f32;
@@ -221,7 +221,7 @@ fn droop(p: &mut [Vec3], g: Vec3, strength: f32, ratio: f32) {
 fn droop_n(p: &mut [Vec3], g: Vec3, strength: f32, ratio: f32, iterations: usize) {
     let lens: Vec<f32> = p.windows(2).map(|w| w[0].distance(w[1])).collect();
     let total: f32 = lens.iter().sum();
-    if !(total > 0.0) {
+    if total.is_nan() || total <= 0.0 {
         return;
     }
     let dirs: Vec<Vec3> = p

@@ -34,7 +34,7 @@ pub const AUTO_MAX_LAYERS: u32 = 8;
 /// takes 268 ms for the light's maps against 416 ms by hardware; at 2048², 717 against 584; at 4096², 2,530 against 1,120.
 pub const AUTO_MAX_LIGHT_MAP: u32 = 1024;
 
-/// Most deep opacity layers the compute light pass draws (one pass; the 64-layer reference takes the raster passes).
+/// Most deep opacity layers the compute light pass draws (one pass; many_layers (64 layers) takes the raster passes).
 pub const MAX_LIGHT_LAYERS: u32 = 8;
 
 /// Bindings the light's opacity layers are split over (shaders/compute_raster.wgsl `light_opacity_0..3`).

@@ -173,7 +173,9 @@ impl Gpu {
 
     /// Largest storage binding usable for one buffer.
     pub fn max_binding_bytes(&self) -> u64 {
-        (self.limits.max_storage_buffer_binding_size as u64).min(self.limits.max_buffer_size)
+        self.limits
+            .max_storage_buffer_binding_size
+            .min(self.limits.max_buffer_size)
     }
 
     /// Wait for all submitted work.

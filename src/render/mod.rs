@@ -1,9 +1,9 @@
 //! The GPU renderer (no window, no command line): a baked scene in, interpolated strands, shaded ribbons, composited image layers and pass timings out.
 //!
 //! Layers, top to bottom (each imports only from those below it): `frame` (the frame function) and `output` (requests
-//! from grooms, EXR parts, reports) -> `passes/` (one file per pass) -> `plan` and the rasterizers (`ribbon`,
-//! `compute_raster`, `vertex_stage`) -> `scene`, `record`, `timeline`, `pipeline`, `uniforms`, `shadow`, `targets`,
-//! `shaders`, `camera`, `context`.
+//! from grooms, EXR parts, reports) -> `passes/` (one file per pass) -> `plan`, `record` (the frame's record holds its
+//! plan) and the rasterizers (`ribbon`, `compute_raster`, `vertex_stage`) -> `scene`, `request`, `timeline`, `pipeline`,
+//! `uniforms`, `shadow`, `targets`, `shaders`, `camera`, `context`.
 
 pub mod camera;
 pub mod compute_raster;
@@ -14,6 +14,7 @@ pub mod passes;
 pub mod pipeline;
 pub mod plan;
 pub mod record;
+pub mod request;
 pub mod ribbon;
 pub mod scene;
 pub mod shaders;

@@ -267,7 +267,7 @@ pub fn exr_parts(frame: &Frame) -> Vec<Part> {
         .filter_map(|(layer, pixels)| {
             let (w, h) = frame.size_of(layer);
             Some(match layer {
-                Layer::Beauty | Layer::Peel(_) | Layer::Reference => Part::rgba(&layer.name(), w, h, pixels, true),
+                Layer::Beauty | Layer::Peel(_) | Layer::Exact => Part::rgba(&layer.name(), w, h, pixels, true),
                 Layer::Alpha => Part::single("alpha", w, h, "A", pixels.clone(), true),
                 Layer::Depth => Part::single("depth", w, h, "Z", pixels.clone(), false),
                 Layer::Shadow => Part::single("shadow", w, h, "Y", pixels.clone(), true),
@@ -337,15 +337,15 @@ pub fn gpu_memory_estimate(g: &Groom, guides: usize, max_binding: Option<u64>) -
             TransparencyMethod::DepthPeel => 28 * g.transparency.layers as u64,
             TransparencyMethod::WeightedBlended => 48,
             // The exact peel (on overflow): two layers' targets, one read back, the accumulator and the composite.
-            TransparencyMethod::Reference => 72,
+            TransparencyMethod::Exact => 72,
             _ => 0,
         };
     // Peel slots (8 B) and kept layers (8 B) per layer and pixel, when peeling in compute; fragment-list nodes (16 B),
     // as many as the budget asks and the device's binding holds.
     let per_method = match g.transparency.method {
         TransparencyMethod::DepthPeel => pixels * 16 * g.transparency.layers as u64,
-        TransparencyMethod::Reference => {
-            (pixels * 16 * g.transparency.reference_budget as u64).min(max_binding.unwrap_or(ASSUMED_MAX_BINDING))
+        TransparencyMethod::Exact => {
+            (pixels * 16 * g.transparency.exact_budget as u64).min(max_binding.unwrap_or(ASSUMED_MAX_BINDING))
         }
         _ => 0,
     };

@@ -6,7 +6,7 @@
 
 use super::camera::Camera;
 use super::compute_raster::{ComputeRaster, AUTO_MAX_LAYERS, AUTO_MAX_LIGHT_MAP};
-use super::record::{Layer, PassId, Request};
+use super::request::{Layer, PassId, Request};
 use super::scene::SceneShape;
 use super::shadow::{self, LAYERS_PER_PASS};
 use crate::groom::schema::{
@@ -129,7 +129,7 @@ pub struct FramePlan {
     pub hair: HairPath,
     /// A depth-only hair pass: the depth layer is asked and the path writes no hair depth.
     pub hair_depth: bool,
-    /// The exact composite again, for the `reference` layer of a frame whose method is not exact.
+    /// The exact composite again, for the `exact` layer of a frame whose method is not exact.
     pub exact_layer: bool,
     /// The `shadow` layer's pass.
     pub shadow_view: bool,
@@ -138,7 +138,7 @@ pub struct FramePlan {
     pub deep_exact: bool,
     /// The deep layer from the depth peel's layers (deep.gather after read-back: no extra hair pass).
     pub deep_peel: bool,
-    /// The exact composite (the reference method's beauty, or the reference layer) is the deep image's samples
+    /// The exact composite (the exact method's beauty, or the exact layer) is the deep image's samples
     /// flattened: no list pass of its own when deep_exact drew every fragment already.
     pub exact_from_deep: bool,
     /// The `deep` layer is asked (a deep EXR beside the flat one).
@@ -172,7 +172,7 @@ impl FramePlan {
             TransparencyMethod::Opaque => HairPath::Opaque,
             TransparencyMethod::AlphaBlend => HairPath::AlphaBlend,
             TransparencyMethod::WeightedBlended => HairPath::Weighted,
-            TransparencyMethod::Reference => HairPath::FragmentLists,
+            TransparencyMethod::Exact => HairPath::FragmentLists,
             TransparencyMethod::DepthPeel => HairPath::DepthPeel {
                 layers: groom.transparency.layers,
                 raster: peel_raster(groom, req, shape, caps),
@@ -192,12 +192,12 @@ impl FramePlan {
                 (MultipleScattering::Dual, _) => "off: dual scattering is the physical model's (shading.model is not physical)",
             },
             hair_depth: depth_asked && matches!(hair, HairPath::Weighted | HairPath::FragmentLists),
-            exact_layer: req.layers.contains(&Layer::Reference) && method != TransparencyMethod::Reference,
+            exact_layer: req.layers.contains(&Layer::Exact) && method != TransparencyMethod::Exact,
             shadow_view: req.layers.contains(&Layer::Shadow),
             deep_exact,
             deep_peel: req.layers.contains(&Layer::Deep) && groom.outputs.deep_source == DeepSource::Peel && matches!(hair, HairPath::DepthPeel { .. }),
             deep_layer: req.layers.contains(&Layer::Deep),
-            exact_from_deep: deep_exact && (matches!(hair, HairPath::FragmentLists) || req.layers.contains(&Layer::Reference)),
+            exact_from_deep: deep_exact && (matches!(hair, HairPath::FragmentLists) || req.layers.contains(&Layer::Exact)),
             mattes: req.layers.iter().filter_map(|l| if let Layer::Matte(m) = l { Some(*m) } else { None }).collect(),
             floor: req.floor,
             scalp: scalp_cull(groom, req, shape),
@@ -329,9 +329,9 @@ impl FramePlan {
             HairPath::AlphaBlend => "alpha_blend, unsorted".to_string(),
             HairPath::Weighted => "weighted_blended".to_string(),
             HairPath::FragmentLists if self.exact_from_deep => {
-                "reference: the deep image's samples composited (no list pass of its own)".to_string()
+                "exact: the deep image's samples composited (no list pass of its own)".to_string()
             }
-            HairPath::FragmentLists => "reference: per-pixel fragment lists, exact peel on overflow".to_string(),
+            HairPath::FragmentLists => "exact: per-pixel fragment lists, exact peel on overflow".to_string(),
             HairPath::DepthPeel { layers, raster: r } => format!("depth_peel {layers} layers, {}", raster(r)),
         };
         out += &format!("  transparency  {hair}\n");
@@ -340,7 +340,7 @@ impl FramePlan {
             extra.push("hair.depth (the depth layer; this method writes none)");
         }
         if self.exact_layer {
-            extra.push("the exact composite (the reference layer)");
+            extra.push("the exact composite (the exact layer)");
         }
         if self.shadow_view {
             extra.push("shadow.view (the shadow layer)");
@@ -415,8 +415,8 @@ fn light_raster(groom: &Groom, shape: &SceneShape, caps: &Caps) -> RasterChoice 
     if groom.shadows.raster == Raster::Hardware {
         return hardware("");
     }
-    if groom.shadows.method == ShadowMethod::Reference {
-        return hardware("the 64-layer reference takes hardware passes");
+    if groom.shadows.method == ShadowMethod::ManyLayers {
+        return hardware("many_layers (64 layers) takes hardware passes");
     }
     if groom.shadows.raster == Raster::Auto && size > AUTO_MAX_LIGHT_MAP {
         return hardware("auto, and maps over 1024² take hardware passes (faster there: wide strands, big copies)");
@@ -457,7 +457,8 @@ fn peel_raster(groom: &Groom, req: &Request, shape: &SceneShape, caps: &Caps) ->
     match groom.transparency.raster {
         Raster::Hardware => hardware(""),
         Raster::Auto if k > AUTO_MAX_LAYERS => hardware("auto, and more than 8 layers take hardware passes"),
-        _ if !(nearest_corner > 2.0 * camera.near.max(1e-5)) => {
+        // Not beyond twice the near plane, or not a number.
+        _ if nearest_corner.partial_cmp(&(2.0 * camera.near.max(1e-5))) != Some(std::cmp::Ordering::Greater) => {
             hardware("the hair's bounds reach the near plane, where only hardware passes clip, so hardware passes")
         }
         _ if !caps.int64_atomics => hardware("this device has no 64-bit atomics, so hardware passes"),
@@ -525,7 +526,7 @@ mod tests {
         assert_eq!(p.passes(), vec![PassId::Scalp, PassId::HairOpaque, PassId::Readback]);
         let p = plan(
             &["shadows.enabled=false", "transparency.method=weighted_blended"],
-            &[Layer::Beauty, Layer::Depth, Layer::Shadow, Layer::Reference],
+            &[Layer::Beauty, Layer::Depth, Layer::Shadow, Layer::Exact],
             LAVAPIPE,
         );
         assert!(
@@ -586,7 +587,7 @@ mod tests {
         let p = plan(&["shadows.map_size=4096"], &[Layer::Beauty], LAVAPIPE);
         let light = p.light.unwrap();
         assert_eq!((light.raster.raster, light.opacity_passes()), (Rasterizer::Hardware, 1));
-        let p = plan(&["shadows.method=reference"], &[Layer::Beauty], LAVAPIPE);
+        let p = plan(&["shadows.method=many_layers"], &[Layer::Beauty], LAVAPIPE);
         assert_eq!(p.light.unwrap().opacity_passes(), 8, "64 layers, 8 per raster pass");
         assert!(plan(
             &["transparency.method=depth_peel", "camera.distance=0.5"],
@@ -620,11 +621,7 @@ mod tests {
 
     #[test]
     fn check_accepts_loops_and_the_overflow_fallback_only() {
-        let p = plan(
-            &["transparency.method=reference"],
-            &[Layer::Beauty, Layer::Depth],
-            LAVAPIPE,
-        );
+        let p = plan(&["transparency.method=exact"], &[Layer::Beauty, Layer::Depth], LAVAPIPE);
         let mut ran = p.passes();
         assert_eq!(p.check(&ran), Ok(()));
         let lists = ran.iter().position(|id| *id == PassId::ListsResolve).unwrap();

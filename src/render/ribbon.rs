@@ -34,7 +34,7 @@ pub enum RibbonKind {
     ShadowOut,
     /// Weighted blended OIT accumulation (2 targets: accumulation, revealage), depth tested, not written.
     Weighted,
-    /// Exact reference: append every fragment to per-pixel lists (group 2: scalp depth + lists).
+    /// Exact: append every fragment to per-pixel lists (group 2: scalp depth + lists).
     FragmentList,
     /// The deep image's lists: every fragment and its strand (group 2 per chunk: scalp depth, lists, strands, chunk).
     DeepList,
@@ -61,7 +61,7 @@ pub struct Ribbon {
     with_deep_lists: wgpu::PipelineLayout,
     pipelines: Mutex<HashMap<(RibbonKind, Shading), wgpu::RenderPipeline>>,
     compiles: CompileLog,
-    /// Layout of the fragment-list bind group (group 2 of the reference's list pass).
+    /// Layout of the fragment-list bind group (group 2 of the exact method's list pass).
     pub list_layout: wgpu::BindGroupLayout,
     /// Layout of the deep image's list bind group (group 2, one per chunk: the lists, the strands, the chunk's first strand).
     pub deep_list_layout: wgpu::BindGroupLayout,
@@ -101,6 +101,15 @@ fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
+/// What one ribbon pipeline differs in: label, layout, fragment entry, colour targets and depth (None: no depth
+/// attachment; else (write, compare)).
+type Variant<'a> = (
+    &'static str,
+    &'a wgpu::PipelineLayout,
+    Option<&'static str>,
+    Vec<Option<wgpu::ColorTargetState>>,
+    Option<(bool, wgpu::CompareFunction)>,
+);
 impl Ribbon {
     /// Build every variant.
     pub fn new(
@@ -258,13 +267,7 @@ impl Ribbon {
         let replace = target(None);
         // Every ribbon pipeline has the same vertex stage (strips, vertex pulling); they differ in
         // layout, fragment stage and targets, and depth (None: no depth attachment; else write, compare).
-        let (label, layout, fragment, targets, depth): (
-            &str,
-            &wgpu::PipelineLayout,
-            Option<&str>,
-            Vec<Option<wgpu::ColorTargetState>>,
-            Option<(bool, wgpu::CompareFunction)>,
-        ) = match kind {
+        let (label, layout, fragment, targets, depth): Variant = match kind {
             RibbonKind::Blend => (
                 "comb.ribbon.blend",
                 &self.shaded,
@@ -440,7 +443,7 @@ impl Ribbon {
     }
 
     /// [`Ribbon::draw`], with group 2 set per chunk from `per_chunk` when given (the deep image's lists).
-    #[allow(clippy::too_many_arguments)]
+    #[allow(clippy::too_many_arguments)] // the draw's bindings, one per group of the ribbon layout
     pub fn draw_chunks(
         &self,
         pass: &mut wgpu::RenderPass,

@@ -3,7 +3,7 @@
 //! Layer boundaries are relative to the hair's depth extent seen from the light, so a
 //! groom scaled by 100 shadows the same way: layer k ends at
 //! `(2^(k+1) - 1) x layer_size x extent` beyond Z0 (the seed's {1, 3, 7} x 0.0005 at its scale),
-//! or, for the reference, at `(k + 1) x extent / 64`. The passes run in render/passes/light_maps.rs.
+//! or, for many_layers, at `(k + 1) x extent / 64`. The passes run in render/passes/light_maps.rs.
 
 use super::camera::Camera;
 use super::context::Gpu;
@@ -11,8 +11,8 @@ use super::targets::{Target, TexturePool, COLOR_FORMAT, DEPTH_FORMAT};
 use crate::groom::schema::{Groom, ShadowMethod};
 use glam::{Mat4, Vec3};
 
-/// Layers of the reference opacity map.
-pub const REFERENCE_LAYERS: u32 = crate::groom::schema::REFERENCE_SHADOW_LAYERS;
+/// Layers of the many_layers opacity map.
+pub const REFERENCE_LAYERS: u32 = crate::groom::schema::MANY_LAYERS_SHADOW_LAYERS;
 /// Layers written per opacity pass (two RGBA targets).
 pub const LAYERS_PER_PASS: u32 = 8;
 
@@ -33,18 +33,18 @@ pub struct LightSetup {
     pub map_size: u32,
 }
 
-/// Deep opacity layers a groom's shadows use (the reference: [`REFERENCE_LAYERS`]).
+/// Deep opacity layers a groom's shadows use (many_layers: [`REFERENCE_LAYERS`]).
 pub fn layer_count(g: &Groom) -> u32 {
     match g.shadows.method {
         ShadowMethod::DeepOpacity => g.shadows.layers,
-        ShadowMethod::Reference => REFERENCE_LAYERS,
+        ShadowMethod::ManyLayers => REFERENCE_LAYERS,
     }
 }
 
-/// Strand vertices between two the light draws: `shadows.vertex_step`, but every vertex for the reference (what the
+/// Strand vertices between two the light draws: `shadows.vertex_step`, but every vertex for many_layers (what the
 /// approximations are scored against).
 pub fn vertex_step(g: &Groom) -> u32 {
-    if g.shadows.method == ShadowMethod::Reference {
+    if g.shadows.method == ShadowMethod::ManyLayers {
         1
     } else {
         g.shadows.vertex_step.max(1)
@@ -117,7 +117,7 @@ pub fn light_setup(g: &Groom, hair: (Vec3, Vec3), scene: (Vec3, Vec3)) -> LightS
             step: g.shadows.layer_size * extent,
             map_size: size,
         },
-        ShadowMethod::Reference => LightSetup {
+        ShadowMethod::ManyLayers => LightSetup {
             camera,
             extent,
             layers,

@@ -13,7 +13,7 @@ use super::pipeline::CompileLog;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
-/// Timestamps per frame (two per pass): enough for the exact reference peeling 1,024 layers.
+/// Timestamps per frame (two per pass): enough for the exact method peeling 1,024 layers.
 const CAPACITY: u32 = wgpu::QUERY_SET_MAX_QUERIES;
 
 /// A pass's time: measured on the wall clock already, or the index of its timestamps (filled in by [`Timeline::finish`]).

@@ -1,16 +1,9 @@
 //! CPU twin of the hair shading point and the vertex shading stage (shaders/shading/hair.wgsl, shaders/shade_strands.wgsl): frame uniforms, the shading model, a strand vertex (position, tangent), its strand's colour variation and the light's transmittance in; linear radiance before opacity out.
 
+use super::shading::quadrature::GAUSS_LEGENDRE_8;
 use super::shading::{dual, kajiya_kay, physical, seed_marschner};
 use crate::gpu::types::FrameUniforms;
 use glam::Vec3;
-
-/// 8-point Gauss-Legendre on [-1, 1], the positive nodes and their weights (the vertex stage's average over the fibre).
-pub const GAUSS_LEGENDRE_8: [(f32, f32); 4] = [
-    (0.183_434_64, 0.362_683_8),
-    (0.525_532_4, 0.313_706_65),
-    (0.796_666_5, 0.222_381_03),
-    (0.960_289_9, 0.101_228_54),
-];
 
 fn safe_normalize(x: Vec3, fallback: Vec3) -> Vec3 {
     let len2 = x.dot(x);

@@ -262,7 +262,7 @@ pub fn interpolate_strand(
     // The frame the curl and frizz displace in: the root's (t, b), carried along the guide by projection onto the plane
     // normal to its tangent at each vertex (a discrete parallel transport).
     let mut frame_t = t;
-    for k in 0..v {
+    for (k, position) in positions.iter_mut().enumerate().take(v) {
         let u = k as f32 / (v - 1) as f32;
         let x = u * p.noise_frequency;
         let nt = value_noise(x, p.seed, guide, strand, salt::NOISE_T);
@@ -270,26 +270,26 @@ pub fn interpolate_strand(
         let clump = 1.0 - st.clump_strength * u.powf(st.clump_shape);
         let pos = catmull_rom(control, u * span) + offset * clump;
         let along = catmull_rom_tangent(control, u * span);
-        positions[k] = displace(pos, along, n, u, phase, frizz, st, p.seed, guide, strand, &mut frame_t)
+        *position = displace(pos, along, n, u, phase, frizz, st, p.seed, guide, strand, &mut frame_t)
             + (t * nt + b * nb) * (amplitude * u);
     }
     finish_tangents(positions, tangents, n);
     2.0 * unit_f32(strand_hash(p.seed, guide, strand, salt::VARIATION)) - 1.0
 }
 
-/// Blend mode: strand `s` (guide `guide`, index `strand` among its `per_guide`, as in clump mode, for the hashes) takes
-/// the shape of its blended guides, `root_s + sum_i w_i (G_i(u) - G_i(0))`, then noise, curl and frizz in the frame of
-/// its own root normal. Returns the colour variation factor.
+/// Blend mode: strand `s` (for the hashes, as in clump mode: guide `s / per_guide`, index `s % per_guide` among its
+/// strands) takes the shape of its blended guides, `root_s + sum_i w_i (G_i(u) - G_i(0))`, then noise, curl and frizz
+/// in the frame of its own root normal. Returns the colour variation factor.
 pub fn blend_strand(
     guides: &GuideSet,
     blend: &crate::groom::blend::BlendRoots,
     s: usize,
-    guide: u32,
-    strand: u32,
     p: &InterpolateParams,
     positions: &mut [Vec3],
     tangents: &mut [Vec3],
 ) -> f32 {
+    let per_guide = (p.strands_per_guide as usize).max(1);
+    let (guide, strand) = ((s / per_guide) as u32, (s % per_guide) as u32);
     let n = blend.normals[s];
     let (t, b) = root_frame(n);
     let v = p.vertices as usize;
@@ -307,7 +307,7 @@ pub fn blend_strand(
             + st.curl_phase_variation * unit_f32(strand_hash(p.seed, guide, strand, salt::CURL_STRAND)));
     let frizz = st.frizz_amplitude * length;
     let mut frame_t = t;
-    for k in 0..v {
+    for (k, position) in positions.iter_mut().enumerate().take(v) {
         let u = k as f32 / (v - 1) as f32;
         let (mut shape, mut along) = (blend.roots[s], Vec3::ZERO);
         for (i, w) in ids.iter().zip(weights) {
@@ -319,7 +319,7 @@ pub fn blend_strand(
         let noise = (t * value_noise(x, p.seed, guide, strand, salt::NOISE_T)
             + b * value_noise(x, p.seed, guide, strand, salt::NOISE_B))
             * (amplitude * u);
-        positions[k] = displace(
+        *position = displace(
             shape,
             along,
             n,
@@ -339,7 +339,7 @@ pub fn blend_strand(
 
 /// Curl and frizz at parameter `u` of a strand whose path is at `pos` heading along `along` (unnormalised), in the frame
 /// `frame_t` carried along it (updated here).
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments)] // one argument per input of its WGSL twin, `styled` in interpolate.wgsl
 fn displace(
     pos: Vec3,
     along: Vec3,
@@ -388,10 +388,10 @@ fn displace(
 /// Unit central differences of the final positions (one-sided at the ends); the root normal for a zero difference.
 fn finish_tangents(positions: &[Vec3], tangents: &mut [Vec3], n: Vec3) {
     let v = positions.len();
-    for k in 0..v {
+    for (k, tangent) in tangents.iter_mut().enumerate().take(v) {
         let (lo, hi) = (k.saturating_sub(1), (k + 1).min(v - 1));
         let d = positions[hi] - positions[lo];
-        tangents[k] = if d.length_squared() > 0.0 { d.normalize() } else { n };
+        *tangent = if d.length_squared() > 0.0 { d.normalize() } else { n };
     }
 }
 
@@ -419,7 +419,7 @@ pub fn interpolate(guides: &GuideSet, p: &InterpolateParams) -> Strands {
             let range = s * v..(s + 1) * v;
             let (positions, tangents) = (&mut out.positions[range.clone()], &mut out.tangents[range]);
             out.variation[s] = match (&guides.blend, p.mode) {
-                (Some(blend), StrandMode::Blend) => blend_strand(guides, blend, s, g as u32, j, p, positions, tangents),
+                (Some(blend), StrandMode::Blend) => blend_strand(guides, blend, s, p, positions, tangents),
                 _ => interpolate_strand(guides, g as u32, j, p, positions, tangents),
             };
             out.root_uv.push(match (&guides.blend, p.mode) {

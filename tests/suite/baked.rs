@@ -26,7 +26,7 @@ fn round_trip_through_a_file() {
     // A baked file opens as an input like a groom does, and keeps its guides.
     match groom::open(Some(&path), &[]).unwrap() {
         groom::Input::Baked(g, guides) => {
-            assert_eq!(guides, scene.guides);
+            assert_eq!(*guides, scene.guides);
             assert_eq!(g.groom, scene.loaded.groom);
         }
         other => panic!("opened as {other:?}"),

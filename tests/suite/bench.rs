@@ -211,12 +211,9 @@ fn a_preset_sets_its_fields_and_written_values_win() {
         }
     }
     // A value the file writes wins over its preset; a later --set wins over a --set preset.
-    let text = groom_text("    preset: preview,\n    transparency: (method: reference),\n    strands: (vertices: 33),");
+    let text = groom_text("    preset: preview,\n    transparency: (method: exact),\n    strands: (vertices: 33),");
     let g = load::load_text(&text, load::Origin::Embedded, &[]).unwrap().groom;
-    assert_eq!(
-        g.transparency.method,
-        comb::groom::schema::TransparencyMethod::Reference
-    );
+    assert_eq!(g.transparency.method, comb::groom::schema::TransparencyMethod::Exact);
     assert_eq!(g.strands.vertices, 33);
     assert_eq!(g.shadows.layers, 1, "the fields it does not write come from the preset");
     let g = load::load_default(&["preset=final".into(), "strands.vertices=5".into()])
@@ -224,7 +221,7 @@ fn a_preset_sets_its_fields_and_written_values_win() {
         .groom;
     assert_eq!(
         (g.strands.vertices, g.transparency.method),
-        (5, comb::groom::schema::TransparencyMethod::Reference)
+        (5, comb::groom::schema::TransparencyMethod::Exact)
     );
     assert_eq!(g.preset, Some(Preset::Final));
     // No preset: nothing changes.

@@ -211,7 +211,7 @@ fn blender_opens_comb_exr_as_a_multilayer_image_with_every_layer() {
         "--set",
         "shadows.map_size=64",
         "--layers",
-        "beauty,alpha,depth,peel.0,peel.1,opacity.0,shadow,reference,crypto_guide",
+        "beauty,alpha,depth,peel.0,peel.1,opacity.0,shadow,exact,crypto_guide",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!stderr(&o).contains("Blender 5 cannot"), "{}", stderr(&o));
@@ -255,7 +255,7 @@ fn blender_opens_comb_exr_as_a_multilayer_image_with_every_layer() {
             .collect::<Vec<_>>()
     };
     let default = passes(&got["default"]);
-    for pass in ["beauty", "alpha", "depth", "shadow", "reference"] {
+    for pass in ["beauty", "alpha", "depth", "shadow", "exact"] {
         assert!(default.contains(&pass.to_string()), "{pass} missing from {default:?}");
     }
     assert_eq!(passes(&got["layers"]["peel"]), ["0", "1"]);

@@ -152,12 +152,12 @@ fn auto_takes_compute_only_where_it_applies() {
         assert!(!passes.iter().any(|(n, _)| n == "peel.select"), "{extra}: {passes:?}");
     }
     // The 64-layer shadow reference always takes the hardware passes.
-    let passes = run(&["shadows.method=reference"]);
+    let passes = run(&["shadows.method=many_layers"]);
     assert!(!passes.iter().any(|(n, _)| n == "shadow.expand"), "{passes:?}");
     assert!(
         passes
             .iter()
-            .any(|(n, why)| n == "shadow.z0" && why.contains("reference")),
+            .any(|(n, why)| n == "shadow.z0" && why.contains("many_layers")),
         "{passes:?}"
     );
 }

@@ -14,7 +14,7 @@ const SMALL: [&str; 8] = [
     "--set",
     "guides.count=40",
     "--set",
-    "transparency.method=reference",
+    "transparency.method=exact",
 ];
 
 fn render(args: &[&str]) -> String {
@@ -246,7 +246,7 @@ fn every_deep_compression_reads_back_the_same_samples() {
             "--set",
             "guides.count=40",
             "--set",
-            "transparency.method=reference",
+            "transparency.method=exact",
             "--set",
             &format!("outputs.deep_compression={c}"),
             "--layers",
@@ -304,7 +304,7 @@ fn cryptomatte_mattes_name_their_ids_and_sum_to_alpha() {
         "--set",
         "strands.per_guide=4",
         "--set",
-        "transparency.method=reference",
+        "transparency.method=exact",
         "--layers",
         "beauty,alpha,crypto_guide,crypto_group,crypto_strand",
         "-o",
@@ -464,9 +464,9 @@ fn an_exact_frame_with_a_deep_image_draws_its_lists_once_and_keeps_its_beauty() 
         ]
         .concat(),
     );
-    assert!(without.contains("reference.lists"), "{without}");
+    assert!(without.contains("exact.lists"), "{without}");
     assert!(
-        !with.contains("reference.lists")
+        !with.contains("exact.lists")
             && with.contains("deep.lists")
             && with.contains("deep image's samples composited"),
         "{with}"
@@ -492,14 +492,14 @@ fn an_exact_frame_with_a_deep_image_draws_its_lists_once_and_keeps_its_beauty() 
         "--set",
         "guides.count=40",
         "--layers",
-        "beauty,reference,crypto_guide",
+        "beauty,exact,crypto_guide",
         "-o",
         s(&c),
         "--explain",
     ]);
-    assert!(!err.contains("reference.lists") && err.contains("deep.lists"), "{err}");
+    assert!(!err.contains("exact.lists") && err.contains("deep.lists"), "{err}");
     let pc = read(&c);
-    let reference = pc.iter().find(|p| p.name == "reference").unwrap();
+    let reference = pc.iter().find(|p| p.name == "exact").unwrap();
     let exact = pa.iter().find(|p| p.name == "beauty").unwrap();
     for ((n, va), (_, vb)) in reference.channels.iter().zip(&exact.channels) {
         let worst = va.iter().zip(vb).map(|(p, q)| (p - q).abs()).fold(0.0f32, f32::max);

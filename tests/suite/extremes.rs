@@ -35,10 +35,10 @@ fn scene_finite(scene: &groom::Scene, with_reference: bool) -> Result<(), String
     g.outputs.height = g.outputs.height.min(48);
     g.shadows.map_size = g.shadows.map_size.min(64);
     let r = renderer();
-    let (prepared, _) = r.prepare(&scene).map_err(|e| e.to_string())?;
+    let (prepared, _) = r.prepare(scene).map_err(|e| e.to_string())?;
     let mut layers = vec![Layer::Beauty, Layer::Depth, Layer::Shadow, Layer::Opacity(0)];
     if with_reference {
-        layers.push(Layer::Reference);
+        layers.push(Layer::Exact);
     }
     let f = r
         .render(
@@ -308,7 +308,7 @@ fn the_scene_scaled_by_1e_minus_3_and_1e3_renders_finite() {
     for s in [1e-3f32, 1e3] {
         for extra in [
             &["transparency.method=depth_peel"][..],
-            &["transparency.method=reference", "shading.model=physical"],
+            &["transparency.method=exact", "shading.model=physical"],
             &["transparency.method=weighted_blended", "shading.model=kajiya_kay"],
         ] {
             if let Err(e) = scene_finite(&scaled(base_scene(extra), s), true) {
@@ -324,7 +324,7 @@ fn zero_length_guides_render_finite() {
     let mut failures = Vec::new();
     for extra in [
         &["shading.model=seed_marschner"][..],
-        &["shading.model=physical", "transparency.method=reference"],
+        &["shading.model=physical", "transparency.method=exact"],
         &["shading.model=kajiya_kay", "shading.rate=vertex"],
     ] {
         let mut scene = base_scene(extra);

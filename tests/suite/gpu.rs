@@ -606,7 +606,7 @@ fn exr_parts_read_back_through_openimageio() {
             "--height",
             "64",
             "--layers",
-            "beauty,alpha,depth,peel.0,peel.1,opacity.0,opacity.3,shadow,reference",
+            "beauty,alpha,depth,peel.0,peel.1,opacity.0,opacity.3,shadow,exact",
         ])
         .args([
             "--set",
@@ -647,7 +647,7 @@ fn exr_parts_read_back_through_openimageio() {
             "opacity.0",
             "opacity.3",
             "shadow",
-            "reference"
+            "exact"
         ]
     );
     for p in parts {
@@ -795,7 +795,7 @@ fn compare_scores_exr_parts() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         out
     };
-    let (blend, reference) = (render("blend.exr", "alpha_blend"), render("ref.exr", "reference"));
+    let (blend, reference) = (render("blend.exr", "alpha_blend"), render("ref.exr", "exact"));
     let compare = |a: &std::path::Path, b: &std::path::Path, extra: &[&str]| {
         let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
             .arg("compare")

@@ -719,8 +719,8 @@ fn the_exact_peel_composites_as_it_goes_and_still_gives_the_requested_peel_layer
         "strands.per_guide=6",
         "strands.radius=0.006",
         "shadows.enabled=false",
-        "transparency.method=reference",
-        "transparency.reference_budget=1",
+        "transparency.method=exact",
+        "transparency.exact_budget=1",
     ];
     let (f, _) = super::gpu::render(&o, vec![Layer::Beauty, Layer::Peel(0), Layer::Peel(1), Layer::Depth]);
     assert!(f.peel_layers > 2, "{} layers peeled", f.peel_layers);

@@ -145,7 +145,7 @@ fn overrides_use_schema_paths() {
     load::apply_override(&mut g, "light.position=(1, 2, 3)").unwrap();
     load::apply_override(&mut g, "shading.model=kajiya_kay").unwrap();
     load::apply_override(&mut g, "shadows.enabled=false").unwrap();
-    load::apply_override(&mut g, "scalp.hair_map=none").unwrap();
+    load::apply_override(&mut g, "scalp.hair_map=None").unwrap();
     load::apply_override(&mut g, "outputs.layers=beauty,alpha").unwrap();
     assert_eq!(g.strands.radius, 0.002);
     assert_eq!(g.light.position, [1.0, 2.0, 3.0]);
@@ -153,4 +153,118 @@ fn overrides_use_schema_paths() {
     assert!(!g.shadows.enabled);
     assert_eq!(g.scalp.hair_map, None);
     assert_eq!(g.outputs.layers, vec!["beauty", "alpha"]);
+}
+
+/// The value at a dotted path of the groom, as JSON.
+fn json_at(g: &Groom, path: &str) -> serde_json::Value {
+    let tree = serde_json::to_value(g).unwrap();
+    path.split('.').fold(tree, |v, key| v[key].clone())
+}
+
+#[test]
+fn option_fields_take_none_and_some_as_the_schema_prints_them() {
+    let options: Vec<_> = schema::fields()
+        .iter()
+        .filter(|f| f.ty.starts_with("Option<"))
+        .collect();
+    assert!(options.len() >= 5, "{}", options.len());
+    for spec in options {
+        let path = spec.path;
+        // The default exactly as `comb schema` prints it gives back the default.
+        let mut g = Groom::default();
+        load::apply_override(&mut g, &format!("{path}={}", spec.default)).unwrap_or_else(|e| panic!("{path}: {e}"));
+        assert_eq!(
+            json_at(&g, path),
+            json_at(&Groom::default(), path),
+            "{path}={}",
+            spec.default
+        );
+        // A value, quoted or not, inside Some or bare.
+        let value = spec.choices.first().copied().unwrap_or("some dir/None.png");
+        for written in [
+            format!("Some(\"{value}\")"),
+            format!("Some( {value} )"),
+            format!("\"{value}\""),
+            value.to_string(),
+        ] {
+            let mut g = Groom::default();
+            load::apply_override(&mut g, &format!("{path}={written}")).unwrap_or_else(|e| panic!("{path}: {e}"));
+            assert_eq!(json_at(&g, path), serde_json::json!(value), "{path}={written}");
+        }
+        // None in either case, and nothing, clear it.
+        for written in ["None", "none", ""] {
+            let mut g = Groom::default();
+            load::apply_override(&mut g, &format!("{path}=Some(\"{value}\")")).unwrap();
+            load::apply_override(&mut g, &format!("{path}={written}")).unwrap();
+            assert_eq!(json_at(&g, path), serde_json::Value::Null, "{path}={written}");
+        }
+        // Malformed Some, and (for choices) a value outside them: the override error quotes what was typed.
+        let mut bad = vec!["Some(\"x\"".to_string(), "Some()".to_string(), "Some(\"x)".to_string()];
+        if !spec.choices.is_empty() {
+            bad.push("Some(wavy)".into());
+        }
+        for written in bad {
+            let arg = format!("{path}={written}");
+            let e = load::apply_override(&mut Groom::default(), &arg)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(&arg) && e.contains(path), "{arg}: {e}");
+        }
+    }
+}
+
+#[test]
+fn old_spellings_read_with_a_warning_naming_the_new_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let body = "    transparency: (method: reference, reference_budget: 8),\n    shadows: (method: reference),\n    outputs: (width: 32, height: 18, layers: [\"beauty\", \"reference\"]),";
+    let path = super::write(dir.path(), "old.ron", &super::groom_text(body));
+    let o = super::comb(&["check", path.to_str().unwrap()]);
+    let err = super::stderr(&o);
+    assert!(o.status.success(), "{err}");
+    let file = path.display().to_string();
+    for line in [
+        format!("warning: {file}:4:20: transparency.method `reference` is now called `exact`"),
+        format!("warning: {file}:4:39: `transparency.reference_budget` is now called `transparency.exact_budget`"),
+        format!("warning: {file}:5:15: shadows.method `reference` is now called `many_layers`"),
+        "outputs.layers `reference` is now called `exact`".to_string(),
+    ] {
+        assert!(err.contains(&line), "missing {line:?} in:\n{err}");
+    }
+    let g = load::load_file(&path, &[]).unwrap().groom;
+    assert_eq!(g.transparency.method, schema::TransparencyMethod::Exact);
+    assert_eq!(g.transparency.exact_budget, 8);
+    assert_eq!(g.shadows.method, schema::ShadowMethod::ManyLayers);
+    // The same through --set, named as the override.
+    let o = super::comb(&[
+        "check",
+        "--set",
+        "transparency.method=reference",
+        "--set",
+        "transparency.reference_budget=4",
+    ]);
+    let err = super::stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains(
+            "warning: --set transparency.method=reference: transparency.method `reference` is now called `exact`"
+        ),
+        "{err}"
+    );
+    assert!(
+        err.contains("`transparency.reference_budget` is now called `transparency.exact_budget`"),
+        "{err}"
+    );
+    // The new names warn about nothing.
+    let o = super::comb(&[
+        "check",
+        "--set",
+        "transparency.method=exact",
+        "--set",
+        "shadows.method=many_layers",
+    ]);
+    assert!(
+        o.status.success() && !super::stderr(&o).contains("warning"),
+        "{}",
+        super::stderr(&o)
+    );
 }

@@ -45,7 +45,7 @@ fn rmse(a: &[f32], b: &[f32]) -> f64 {
 
 #[test]
 fn dom_error_falls_as_layers_grow() {
-    let reference = shadow_image(&scene(&["shadows.method=reference"]));
+    let reference = shadow_image(&scene(&["shadows.method=many_layers"]));
     assert!(reference.iter().any(|t| *t < 0.5), "the reference shows some shadow");
     let mut errors = Vec::new();
     for layers in [1, 2, 4, 8] {
@@ -90,11 +90,11 @@ fn a_coarser_light_polyline_costs_little_shadow_accuracy() {
     // shadows.vertex_step draws every n-th strand vertex into the light's maps. The error it adds
     // against the reference stays a fraction of the DOM's own, grows with n, and the reference
     // itself ignores the knob (it always draws every vertex).
-    let reference = shadow_image(&scene(&["shadows.method=reference", "strands.vertices=24"]));
+    let reference = shadow_image(&scene(&["shadows.method=many_layers", "strands.vertices=24"]));
     assert_eq!(
         reference,
         shadow_image(&scene(&[
-            "shadows.method=reference",
+            "shadows.method=many_layers",
             "strands.vertices=24",
             "shadows.vertex_step=4"
         ])),

@@ -80,7 +80,7 @@ fn centre(f: &Frame) -> [f32; 4] {
 #[test]
 fn depth_peeling_with_k_layers_is_exact() {
     for k in [2usize, 3, 5, 8] {
-        let reference = planes(k, "reference", 1);
+        let reference = planes(k, "exact", 1);
         // The hardware passes and (where the device has 64-bit atomics) the compute rasterizer, both exact.
         for raster in ["hardware", "compute"] {
             let peeled = planes_by(k, "depth_peel", k as u32, raster);
@@ -225,16 +225,16 @@ fn the_frame_runs_only_the_passes_it_needs() {
     let names = pass_names(&["shadows.layers=8", "transparency.method=opaque"], vec![Layer::Beauty]);
     assert_eq!(names.iter().filter(|n| n.starts_with("shadow.opacity")).count(), 1);
     let names = pass_names(
-        &["shadows.method=reference", "transparency.method=opaque"],
+        &["shadows.method=many_layers", "transparency.method=opaque"],
         vec![Layer::Beauty],
     );
     assert_eq!(names.iter().filter(|n| n.starts_with("shadow.opacity")).count(), 8);
     // No reference passes unless the reference layer is asked for.
     let names = pass_names(&["shadows.enabled=false"], vec![Layer::Beauty]);
-    assert!(!names.iter().any(|n| n.starts_with("reference")), "{names:?}");
-    let names = pass_names(&["shadows.enabled=false"], vec![Layer::Beauty, Layer::Reference]);
+    assert!(!names.iter().any(|n| n.starts_with("exact")), "{names:?}");
+    let names = pass_names(&["shadows.enabled=false"], vec![Layer::Beauty, Layer::Exact]);
     assert!(
-        names.iter().any(|n| n == "reference.lists") && names.iter().any(|n| n == "reference.resolve"),
+        names.iter().any(|n| n == "exact.lists") && names.iter().any(|n| n == "exact.resolve"),
         "{names:?}"
     );
 }
@@ -250,19 +250,19 @@ fn fragment_lists_and_peeling_until_empty_agree_and_overflow_falls_back() {
         "strands.per_guide=6",
         "strands.radius=0.006",
         "shadows.enabled=false",
-        "transparency.method=reference",
+        "transparency.method=exact",
     ];
     let (lists, _) = render(
-        &[&o[..], &["transparency.reference_budget=64"]].concat(),
+        &[&o[..], &["transparency.exact_budget=64"]].concat(),
         vec![Layer::Beauty],
     );
     let (peeled, _) = render(
-        &[&o[..], &["transparency.reference_budget=1"]].concat(),
+        &[&o[..], &["transparency.exact_budget=1"]].concat(),
         vec![Layer::Beauty],
     );
     let names = |f: &Frame| f.passes.iter().map(|p| p.name()).collect::<Vec<_>>();
     assert!(
-        !names(&lists).iter().any(|n| n.starts_with("reference.0")),
+        !names(&lists).iter().any(|n| n.starts_with("exact.0")),
         "lists sufficed: {:?}",
         names(&lists)
     );
@@ -271,7 +271,7 @@ fn fragment_lists_and_peeling_until_empty_agree_and_overflow_falls_back() {
         "{:?}",
         names(&peeled)
     );
-    assert!(names(&peeled).iter().any(|n| n == "reference.end"));
+    assert!(names(&peeled).iter().any(|n| n == "exact.end"));
     let (a, b) = (
         lists.layer(&Layer::Beauty).unwrap(),
         peeled.layer(&Layer::Beauty).unwrap(),
@@ -301,7 +301,7 @@ fn every_method_writes_the_nearest_hair_depth() {
         f.layer(&Layer::Depth).unwrap().to_vec()
     };
     let opaque = depth("opaque");
-    for method in ["reference", "weighted_blended", "depth_peel", "alpha_blend"] {
+    for method in ["exact", "weighted_blended", "depth_peel", "alpha_blend"] {
         let d = depth(method);
         let differ = d
             .iter()

@@ -1,12 +1,12 @@
 //! The deep image (the `deep` layer and the crypto_* mattes): the scalp's layers and the strands (exact: every fragment into per-pixel lists with its strand, shaders/ribbon.wgsl `fs_deep_list`) or the depth peel's read-back layers (peel) in; every pixel's samples sorted front to back in linear view depth, the scalp last, out.
 //!
-//! Exact: `deep.lists` draws once with room for `transparency.reference_budget` fragments per pixel; when more were
+//! Exact: `deep.lists` draws once with room for `transparency.exact_budget` fragments per pixel; when more were
 //! appended it draws again with room for exactly as many (the count is known), so no fragment is ever dropped; past the
 //! device's largest buffer the frame fails with the numbers. `deep.gather` reads the lists back and sorts each pixel on
 //! every core, in the order the GPU resolve composites (a stable sort by NDC depth of the list order), so the deep
 //! image flattens to the exact composite.
 
-use super::fragment_lists::{FragmentLists, Resolve};
+use super::list_buffers::FragmentLists;
 use super::{FrameCtx, ScalpLayers};
 use crate::export::deep::{DeepImage, Sample, SCALP};
 use crate::render::camera::Camera;
@@ -22,12 +22,12 @@ use wgpu::util::DeviceExt;
 pub fn exact(ctx: &FrameCtx, scalp: &ScalpLayers) -> Result<DeepImage, GpuError> {
     let gpu = ctx.gpu;
     let (w, h) = ctx.size;
-    let max_nodes = Resolve::max_nodes(gpu);
-    let budget = ctx.groom.transparency.reference_budget as u64;
+    let max_nodes = FragmentLists::max_nodes(gpu);
+    let budget = ctx.groom.transparency.exact_budget as u64;
     let mut capacity = (w as u64 * h as u64 * budget).min(max_nodes) as u32;
     let scratch = ctx.target("comb.deep.scratch_depth", DEPTH_FORMAT);
     loop {
-        let lists = Resolve::lists_of(gpu, w, h, capacity);
+        let lists = FragmentLists::with_capacity(gpu, w, h, capacity);
         let strands = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("comb.deep.strands"),
             size: (capacity as u64 + 1) * 4,

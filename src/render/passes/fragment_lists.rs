@@ -1,13 +1,14 @@
-//! Fragment lists, the exact transparency (`transparency.method = reference`, and the `reference` layer): the scalp's layers and the strands in; every fragment of every pixel sorted by depth and composited over the scalp out, or the exact peel's layers when the lists overflow.
+//! Fragment lists, the exact transparency (`transparency.method = exact`, and the `exact` layer): the scalp's layers and the strands in; every fragment of every pixel sorted by depth and composited over the scalp out, or the exact peel's layers when the lists overflow.
 //!
-//! Pass 1 (`reference.lists`, shaders/ribbon.wgsl `fs_fragment_list`) appends each shaded hair
+//! Pass 1 (`exact.lists`, shaders/ribbon.wgsl `fs_fragment_list`) appends each shaded hair
 //! fragment in front of the scalp to its pixel's linked list with fragment atomics.
-//! Pass 2 (`reference.resolve`, shaders/fragment_lists.wgsl) sorts each list and composites it
+//! Pass 2 (`exact.resolve`, shaders/fragment_lists.wgsl) sorts each list and composites it
 //! front to back over the scalp; where a pixel holds more fragments than the GPU sort does (32),
 //! every pixel is sorted and composited on the CPU instead (passes/deep.rs, the same order). Node
-//! storage is `transparency.reference_budget` fragments per pixel, capped by the adapter's binding
+//! storage is `transparency.exact_budget` fragments per pixel, capped by the adapter's binding
 //! limit; any overflow is detected, never truncated: it falls back to the exact peel.
 
+use super::list_buffers::FragmentLists;
 use super::peel::{self, Loop};
 use super::{scalp, FrameCtx, HairLayers, Over, ScalpLayers};
 use crate::render::context::{Gpu, GpuError};
@@ -25,20 +26,20 @@ use wgpu::util::DeviceExt;
 pub fn run(ctx: &FrameCtx, scalp: ScalpLayers, maps: &ShadowMaps) -> Result<HairLayers, GpuError> {
     let gpu = ctx.gpu;
     let (w, h) = ctx.size;
-    let budget = ctx.groom.transparency.reference_budget;
-    let lists = Resolve::lists(gpu, w, h, budget);
+    let budget = ctx.groom.transparency.exact_budget;
+    let lists = FragmentLists::with_budget(gpu, w, h, budget);
     let bind = Resolve::bind_lists(gpu, &ctx.pipes.ribbon.list_layout, &scalp.depth, &lists);
-    let scratch = ctx.target("comb.reference.scratch_depth", DEPTH_FORMAT);
+    let scratch = ctx.target("comb.exact.scratch_depth", DEPTH_FORMAT);
     ctx.timed(
         PassId::ListsDraw,
         format!(
-            "reference: every fragment into per-pixel lists ({} nodes, {budget} per pixel)",
+            "exact: every fragment into per-pixel lists ({} nodes, {budget} per pixel)",
             lists.capacity
         ),
         |enc| {
             let mut pass = pipeline::render_pass(
                 enc,
-                "comb.reference.lists",
+                "comb.exact.lists",
                 &[],
                 Some((&scratch.view, pipeline::CLEAR_DEPTH)),
                 None,
@@ -56,14 +57,14 @@ pub fn run(ctx: &FrameCtx, scalp: ScalpLayers, maps: &ShadowMaps) -> Result<Hair
     let t = Instant::now();
     let resolved = ctx.pipes.fragment_lists.resolve(gpu, &lists, &scalp.color, w, h)?;
     let (pixels, why) = match resolved {
-        Resolved::Pixels(pixels) => (Some(pixels), "reference: sort every pixel's fragments and composite front to back".to_string()),
+        Resolved::Pixels(pixels) => (Some(pixels), "exact: sort every pixel's fragments and composite front to back".to_string()),
         // The lists hold every fragment, only too many in some pixel for the GPU's sort: sorted on every CPU core.
         Resolved::TooDeep(appended) => {
             let image = super::deep::gather(gpu, &ctx.camera, &lists, None, appended, &scalp, (w, h))?;
-            let why = format!("reference: a pixel holds {} fragments, more than the GPU sort's {MAX_PER_PIXEL}: every pixel sorted and composited on the CPU", image.max_samples());
+            let why = format!("exact: a pixel holds {} fragments, more than the GPU sort's {MAX_PER_PIXEL}: every pixel sorted and composited on the CPU", image.max_samples());
             (Some(image.flatten()), why)
         }
-        Resolved::Overflow => (None, "reference: the fragment lists overflowed (raise transparency.reference_budget); falling back to exact peeling until empty".to_string()),
+        Resolved::Overflow => (None, "exact: the fragment lists overflowed (raise transparency.exact_budget); falling back to exact peeling until empty".to_string()),
     };
     ctx.push(Pass::wall(PassId::ListsResolve, why, t.elapsed().as_secs_f64() * 1e3));
     match pixels {
@@ -94,12 +95,12 @@ pub enum Resolved {
     Overflow,
 }
 
-/// The `reference` layer of a frame whose method is not exact: a scalp of its own, then [`run`]; the composite's pixels.
+/// The `exact` layer of a frame whose method is not exact: a scalp of its own, then [`run`]; the composite's pixels.
 pub fn exact_layer(ctx: &FrameCtx, maps: &ShadowMaps) -> Result<Vec<f32>, GpuError> {
     match run(ctx, scalp::run(ctx, maps), maps)?.over {
         Over::Exact { pixels, .. } => Ok(pixels),
         _ => Err(GpuError::Stage {
-            stage: "reference",
+            stage: "exact",
             message: "the exact path returned no composite".into(),
         }),
     }
@@ -112,13 +113,13 @@ pub fn composite_deep(ctx: &FrameCtx, image: &crate::export::deep::DeepImage) ->
     let pixels = image.flatten();
     ctx.push(Pass::wall(
         PassId::ListsResolve,
-        "reference: the deep image's samples composited front to back (its lists hold every fragment)",
+        "exact: the deep image's samples composited front to back (its lists hold every fragment)",
         t.elapsed().as_secs_f64() * 1e3,
     ));
     pixels
 }
 
-/// The reference method's hair from the deep image's samples ([`composite_deep`]).
+/// The exact method's hair from the deep image's samples ([`composite_deep`]).
 pub fn from_deep(ctx: &FrameCtx, scalp: ScalpLayers, image: &crate::export::deep::DeepImage) -> HairLayers {
     HairLayers {
         base: scalp.color,
@@ -131,9 +132,6 @@ pub fn from_deep(ctx: &FrameCtx, scalp: ScalpLayers, image: &crate::export::deep
         depth_has_hair: false,
     }
 }
-
-/// Bytes of one list node (packed RGBA half, depth, next).
-pub const NODE_BYTES: u64 = 16;
 
 /// Keep in sync with `ResolveParams` in shaders/fragment_lists.wgsl.
 #[repr(C)]
@@ -149,18 +147,6 @@ pub struct ResolveParams {
     pub _pad0: u32,
 }
 
-/// The per-pixel lists of one frame.
-pub struct FragmentLists {
-    /// Head node per pixel (0 = empty).
-    pub heads: wgpu::Buffer,
-    /// The nodes.
-    pub nodes: wgpu::Buffer,
-    /// Nodes appended (may exceed capacity: that is the overflow signal).
-    pub count: wgpu::Buffer,
-    /// Node capacity.
-    pub capacity: u32,
-}
-
 /// The resolve pipeline.
 pub struct Resolve {
     pipeline: wgpu::ComputePipeline,
@@ -171,7 +157,7 @@ impl Resolve {
     pub fn new(gpu: &Gpu) -> Resolve {
         let module = shaders::module(&gpu.device, Stage::FragmentLists);
         let pipeline = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("comb.reference.resolve"),
+            label: Some("comb.exact.resolve"),
             layout: None,
             module: &module,
             entry_point: Some("main"),
@@ -179,40 +165,6 @@ impl Resolve {
             cache: None,
         });
         Resolve { pipeline }
-    }
-
-    /// Allocate zeroed lists for a `w x h` image with `budget` fragments per pixel.
-    pub fn lists(gpu: &Gpu, w: u32, h: u32, budget: u32) -> FragmentLists {
-        Self::lists_of(
-            gpu,
-            w,
-            h,
-            (w as u64 * h as u64 * budget as u64).min(Self::max_nodes(gpu)) as u32,
-        )
-    }
-
-    /// The most nodes one binding of this device holds.
-    pub fn max_nodes(gpu: &Gpu) -> u64 {
-        (gpu.max_binding_bytes() / NODE_BYTES - 1).min(u32::MAX as u64 - 1)
-    }
-
-    /// Allocate zeroed lists for a `w x h` image with room for `capacity` nodes.
-    pub fn lists_of(gpu: &Gpu, w: u32, h: u32, capacity: u32) -> FragmentLists {
-        let pixels = w as u64 * h as u64;
-        let zeroed = |label, size: u64| {
-            gpu.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false, // wgpu zero-initialises buffers
-            })
-        };
-        FragmentLists {
-            heads: zeroed("comb.reference.heads", pixels * 4),
-            nodes: zeroed("comb.reference.nodes", (capacity as u64 + 1) * NODE_BYTES),
-            count: zeroed("comb.reference.count", 4),
-            capacity,
-        }
     }
 
     /// Bind group of the list pass (group 2): the scalp depth and the lists.
@@ -223,7 +175,7 @@ impl Resolve {
         lists: &FragmentLists,
     ) -> wgpu::BindGroup {
         gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("comb.reference.lists"),
+            label: Some("comb.exact.lists"),
             layout,
             entries: &[
                 wgpu::BindGroupEntry {
@@ -266,25 +218,25 @@ impl Resolve {
             _pad0: 0,
         };
         let uniform = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("comb.reference.params"),
+            label: Some("comb.exact.params"),
             contents: bytemuck::bytes_of(&params),
             usage: wgpu::BufferUsages::UNIFORM,
         });
         let size = w as u64 * h as u64 * 16;
         let out = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("comb.reference.resolved"),
+            label: Some("comb.exact.resolved"),
             size,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
         let overflow = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("comb.reference.overflow"),
+            label: Some("comb.exact.overflow"),
             size: 4,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
         let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("comb.reference.resolve"),
+            label: Some("comb.exact.resolve"),
             layout: &self.pipeline.get_bind_group_layout(0),
             entries: &[
                 wgpu::BindGroupEntry {
@@ -314,11 +266,11 @@ impl Resolve {
             ],
         });
         let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("comb.reference.resolve"),
+            label: Some("comb.exact.resolve"),
         });
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("comb.reference.resolve"),
+                label: Some("comb.exact.resolve"),
                 timestamp_writes: None,
             });
             pass.set_pipeline(&self.pipeline);

@@ -9,6 +9,7 @@ pub mod fragment_lists;
 pub mod hair;
 pub mod interpolate;
 pub mod light_maps;
+pub mod list_buffers;
 pub mod peel;
 pub mod readback;
 pub mod scalp;
@@ -287,10 +288,10 @@ pub enum Over {
     Nearest(Box<NearestLayers>),
     /// Weighted blended OIT accumulation and revealage.
     Weighted {
-        /// Σ w c, Σ w a.
-        accum: Target,
+        /// Σ w c, Σ w a (boxed, as the other large targets: the enum stays small).
+        accum: Box<Target>,
         /// Π (1 - a).
-        revealage: Target,
+        revealage: Box<Target>,
     },
     /// The exact composite over the scalp, already read back; with the exact peel, the requested peel.N layers and how
     /// many layers it peeled.

@@ -2,7 +2,7 @@
 //!
 //! Raster (`peel.N`, shaders/ribbon.wgsl `fs_peel_first` / `fs_peel`): one pass per layer, each discarding at or in
 //! front of the previous layer's depth, the nearest survivor winning; an occlusion query stops at the first empty layer.
-//! The exact method's fallback (`reference.N`) peels the same way until empty. Compute (shaders/compute_raster.wgsl):
+//! The exact method's fallback (`exact.N`) peels the same way until empty. Compute (shaders/compute_raster.wgsl):
 //! `peel.expand` (ribbon corners in window space), `peel.select` (each pixel keeps its k nearest fragments with a 64-bit
 //! atomic cascade), `peel.resolve` (only the kept fragments shaded, on the 8x8 tiles that hold hair): the same layers.
 
@@ -112,7 +112,7 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
         };
         let previous = previous_depth.map(|d| ctx.pipes.ribbon.bind_peel_depth(gpu, &d.view));
         let why = match peel {
-            Loop::Exact => "reference: peel until a layer is empty".to_string(),
+            Loop::Exact => "exact: peel until a layer is empty".to_string(),
             Loop::DepthPeel { why_raster, .. } if i == 0 => {
                 format!("depth_peel: layer 1 of at most {max_layers} (transparency.raster: {why_raster})")
             }
@@ -181,10 +181,8 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
         }
         if exact && i + 1 == max_layers {
             return Err(GpuError::Stage {
-                stage: "reference",
-                message: format!(
-                    "more than {MAX_EXACT_LAYERS} layers of fragments; the exact reference did not finish"
-                ),
+                stage: "exact",
+                message: format!("more than {MAX_EXACT_LAYERS} layers of fragments; the exact method did not finish"),
             });
         }
     }

@@ -12,7 +12,7 @@ use std::time::Instant;
 pub struct Outputs<'a> {
     /// The hair over the scalp.
     pub hair: HairLayers,
-    /// The exact composite's pixels for the `reference` layer (when the method is not exact).
+    /// The exact composite's pixels for the `exact` layer (when the method is not exact).
     pub exact: Option<Vec<f32>>,
     /// The `shadow` layer's target.
     pub shadow_view: Option<Target>,
@@ -41,7 +41,7 @@ pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<Read, GpuError> {
     let compiled_before = ctx.pipes.compiles.snapshot().1;
     let req = ctx.req;
     let needs_beauty = req.wants(|l| matches!(l, Layer::Beauty | Layer::Alpha))
-        || (!ctx.plan.exact_layer && req.layers.contains(&Layer::Reference));
+        || (!ctx.plan.exact_layer && req.layers.contains(&Layer::Exact));
     let wants_peels = needs_beauty || out.peel_scalp.is_some() || req.wants(|l| matches!(l, Layer::Peel(_)));
     let (peels, peel_layers) = match &out.hair.over {
         Over::Peeled { colors, .. } => (
@@ -95,8 +95,8 @@ pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<Read, GpuError> {
     } else {
         None
     };
-    // Fragment lists or the exact peel composited the reference already; the exact method's beauty is the reference.
-    let reference = out.exact.or_else(|| beauty.clone());
+    // Fragment lists or the exact peel composited the exact layer already; the exact method's beauty is that layer.
+    let exact = out.exact.or_else(|| beauty.clone());
     let (w, h) = ctx.size;
     let mut layers = Vec::with_capacity(req.layers.len());
     for layer in &req.layers {
@@ -114,7 +114,7 @@ pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<Read, GpuError> {
                 Some(p) => p.clone(),
                 None => vec![0.0; (w * h * 4) as usize], // peeling stopped early: this layer is empty
             },
-            Layer::Reference => reference.clone().unwrap_or_default(),
+            Layer::Exact => exact.clone().unwrap_or_default(),
             Layer::Shadow => match &out.shadow_view {
                 Some(view) => targets::read(gpu, view)?.chunks_exact(4).map(|p| p[0]).collect(),
                 None => Vec::new(),

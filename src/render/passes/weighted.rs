@@ -38,7 +38,10 @@ pub fn run(ctx: &FrameCtx, scalp: ScalpLayers, maps: &ShadowMaps) -> HairLayers 
     );
     HairLayers {
         base: scalp.color,
-        over: Over::Weighted { accum, revealage },
+        over: Over::Weighted {
+            accum: Box::new(accum),
+            revealage: Box::new(revealage),
+        },
         depth: scalp.depth,
         depth_has_hair: false,
     }

@@ -22,6 +22,7 @@
 //! the shift to a quarter radian and the variances to [`V_MIN`], [`V_MAX`].
 
 use super::physical::{self, HairLobes, PhysicalParams};
+use super::quadrature::GAUSS_LEGENDRE_8;
 use super::{DEG_TO_RAD, PI, TWO_PI};
 use glam::Vec3;
 
@@ -81,7 +82,7 @@ pub fn fibre(params: &PhysicalParams, sin_theta: f32) -> Fibre {
     let alpha = params.alpha_deg * DEG_TO_RAD;
     let mut mean = [Vec3::ZERO; 4];
     let mut forward = [Vec3::ZERO; 4];
-    for &(x, w) in &crate::twin::hair::GAUSS_LEGENDRE_8 {
+    for &(x, w) in &GAUSS_LEGENDRE_8 {
         for h in [-x, x] {
             let gamma_o = super::safe_asin(h);
             let (_, cos_gamma_t, gamma_t) = physical::gamma_t(sin_t, cos_t, lobes.eta, h);
@@ -236,6 +237,7 @@ pub fn strand_depth(opacity: f32) -> f32 {
 /// Multiply scattered radiance per unit light at hair-frame directions `wo`, `wi` (WGSL: `dual_shade`):
 /// the direct light's local back-scattering plus the forward-scattered light (and its back-scattering),
 /// given the direct transmittance `t_direct` and the mean optical depth `depth` toward the light.
+#[allow(clippy::too_many_arguments)] // one argument per input of its WGSL twin `dual_shade`, and the table it reads
 pub fn shade(
     table: &[[f32; 4]],
     lobes: &HairLobes,

@@ -23,6 +23,7 @@
 pub mod dual;
 pub mod kajiya_kay;
 pub mod physical;
+pub mod quadrature;
 pub mod seed_marschner;
 
 use glam::Vec3;

@@ -5,7 +5,7 @@
 //! Cycles render of the same shot (two seeds, `cycles.rs`). The physical model is on in every row
 //! (Cycles has no other) and the ambient term `ka` is 0 unless the row says otherwise (Cycles has none).
 
-use super::cycles::{self, Level, Reference, ReferenceError};
+use super::cycles::{self, CyclesError, CyclesFrame, Level};
 use super::Score;
 use crate::groom::{self, GroomError};
 use crate::render::{GpuError, Layer, Renderer, Request};
@@ -14,7 +14,7 @@ use std::path::Path;
 /// The name of the section `splice_into` replaces (export/sections.rs markers).
 pub const SECTION: &str = crate::export::sections::GROUND_TRUTH;
 const BEGIN: &str =
-    "<!-- ground-truth:begin (written by comb reference table --tradeoffs; comb bench --tradeoffs keeps it) -->";
+    "<!-- ground-truth:begin (written by comb ground-truth table --tradeoffs; comb bench --tradeoffs keeps it) -->";
 
 /// Errors of a table run.
 #[derive(Debug, thiserror::Error)]
@@ -27,7 +27,7 @@ pub enum TableError {
     Gpu(#[from] GpuError),
     /// Cycles failed.
     #[error(transparent)]
-    Reference(#[from] ReferenceError),
+    Cycles(#[from] CyclesError),
     /// A number is not finite.
     #[error("non-finite result: {0}")]
     NotFinite(String),
@@ -90,7 +90,7 @@ fn configs(level: Level) -> Vec<Config> {
                 "weighted blended transparency",
                 &["transparency.method=weighted_blended"][..],
             ),
-            c("exact transparency", &["transparency.method=reference"][..]),
+            c("exact transparency", &["transparency.method=exact"][..]),
         ],
         Level::Shadows => vec![
             c("the groom's own settings (transmittance from strand opacity)", &[][..]),
@@ -102,7 +102,7 @@ fn configs(level: Level) -> Vec<Config> {
                 "weighted blended transparency",
                 &["transparency.method=weighted_blended"][..],
             ),
-            c("exact transparency", &["transparency.method=reference"][..]),
+            c("exact transparency", &["transparency.method=exact"][..]),
         ],
         Level::Full => vec![
             c("no multiple scattering", &["shading.multiple_scattering=off"][..]),
@@ -120,7 +120,7 @@ fn configs(level: Level) -> Vec<Config> {
             ),
             c(
                 "dual scattering, exact transparency",
-                &["shading.multiple_scattering=dual", "transparency.method=reference"][..],
+                &["shading.multiple_scattering=dual", "transparency.method=exact"][..],
             ),
         ],
     };
@@ -205,7 +205,7 @@ pub struct Shot {
     /// Light transport.
     pub level: Level,
     /// The reference.
-    pub reference: Reference,
+    pub reference: CyclesFrame,
 }
 
 /// A finished table.
@@ -365,7 +365,7 @@ impl Table {
             .unwrap_or_default();
         let samples = self.shots.first().map(|s| s.reference.samples).unwrap_or(0);
         s.push_str(&format!(
-            "Made by `comb reference table --tradeoffs docs/TRADEOFFS.md` ({:.0} s, load average {:.1} at the start and {:.1} at the end) on {}, against Blender {blender} Cycles on the CPU: \
+            "Made by `comb ground-truth table --tradeoffs docs/TRADEOFFS.md` ({:.0} s, load average {:.1} at the start and {:.1} at the end) on {}, against Blender {blender} Cycles on the CPU: \
              {}x{}, {samples} samples per pixel x 2 seeds per shot, {} bounces at the multiple-scattering level. \
              Cycles renders the same strands (comb's CPU twin), camera, point light (no falloff) and fibre (Principled Hair BSDF, model Chiang: \
              Roughness = beta_m, Radial Roughness = beta_n, IOR = eta, Offset = -alpha, comb's absorption coefficient, Coat = 0), \

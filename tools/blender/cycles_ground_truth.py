@@ -1,6 +1,6 @@
 """Blender Cycles as comb's external ground truth: a shot comb wrote in, linear premultiplied RGBA EXRs out.
 
-In:  cycles_reference.py DIR
+In:  cycles_ground_truth.py DIR
      DIR/scene.json  what `comb reference cycles` wrote (src/reference/cycles.rs): image size,
                      samples, seeds, bounces, the camera (world-to-view matrix, vertical fov,
                      near/far), the point light, the hair fibre parameters already mapped to
@@ -40,7 +40,7 @@ Y_UP_TO_Z_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
 
 
 def fail(msg):
-    print(f"cycles_reference.py: {msg}", file=sys.stderr)
+    print(f"cycles_ground_truth.py: {msg}", file=sys.stderr)
     sys.exit(2)
 
 
@@ -206,7 +206,7 @@ def settings(scene, shot):
 
 def main():
     if len(sys.argv) != 2:
-        fail("usage: cycles_reference.py DIR")
+        fail("usage: cycles_ground_truth.py DIR")
     d = sys.argv[1]
     with open(os.path.join(d, "scene.json")) as f:
         shot = json.load(f)

@@ -1,4 +1,4 @@
-//! Blender Cycles as the external ground truth: a baked scene, an image size and a light-transport level in; the same shot path traced by Cycles (tools/blender/cycles_reference.py, a separate Blender process) as linear premultiplied RGBA, with its time and its measured noise floor, out.
+//! Blender Cycles as the external ground truth: a baked scene, an image size and a light-transport level in; the same shot path traced by Cycles (tools/blender/cycles_ground_truth.py, a separate Blender process) as linear premultiplied RGBA, with its time and its measured noise floor, out.
 //!
 //! comb does not link Blender: it writes the shot (every interpolated strand from the CPU twin, the
 //! scalp triangles, the camera, the light and the fibre parameters mapped to Cycles' Principled Hair
@@ -57,7 +57,7 @@ pub struct Settings {
 
 /// A Cycles reference frame.
 #[derive(Clone, Debug)]
-pub struct Reference {
+pub struct CyclesFrame {
     /// Image size.
     pub width: u32,
     /// Image size.
@@ -76,7 +76,7 @@ pub struct Reference {
 
 /// Errors of a reference render.
 #[derive(Debug, thiserror::Error)]
-pub enum ReferenceError {
+pub enum CyclesError {
     /// Blender's Python is not installed.
     #[error("Blender's Python (the bpy module) was not found at {0}: run tools/setup.sh (without COMB_SKIP_BLENDER=1), or set COMB_BLENDER_PYTHON")]
     NoBlender(String),
@@ -110,16 +110,16 @@ fn script() -> PathBuf {
     std::env::var_os("COMB_TOOLS")
         .map(PathBuf::from)
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("tools"))
-        .join("blender/cycles_reference.py")
+        .join("blender/cycles_ground_truth.py")
 }
 
-fn floats(path: &Path, values: impl Iterator<Item = f32>) -> Result<(), ReferenceError> {
+fn floats(path: &Path, values: impl Iterator<Item = f32>) -> Result<(), CyclesError> {
     let bytes: Vec<u8> = values.flat_map(f32::to_le_bytes).collect();
-    std::fs::write(path, bytes).map_err(|e| ReferenceError::Io(format!("write {}", path.display()), e))
+    std::fs::write(path, bytes).map_err(|e| CyclesError::Io(format!("write {}", path.display()), e))
 }
 
 /// The shot as the script reads it (scene.json), with the strands and scalp written beside it.
-fn write_shot(dir: &Path, scene: &Scene, s: &Settings, seeds: &[u32]) -> Result<(), ReferenceError> {
+fn write_shot(dir: &Path, scene: &Scene, s: &Settings, seeds: &[u32]) -> Result<(), CyclesError> {
     let g = &scene.loaded.groom;
     let params = interpolate::InterpolateParams::from_groom(g);
     let strands = interpolate::interpolate(&scene.guides, &params);
@@ -174,28 +174,27 @@ fn write_shot(dir: &Path, scene: &Scene, s: &Settings, seeds: &[u32]) -> Result<
         },
         "scalp_color": scalp.to_array(),
     });
-    std::fs::write(dir.join("scene.json"), shot.to_string())
-        .map_err(|e| ReferenceError::Io("write scene.json".into(), e))
+    std::fs::write(dir.join("scene.json"), shot.to_string()).map_err(|e| CyclesError::Io("write scene.json".into(), e))
 }
 
-fn read_rgba(path: &Path, (w, h): (u32, u32)) -> Result<Vec<f32>, ReferenceError> {
-    let (pw, ph, parts) = crate::export::exr::read_parts(path).map_err(|e| ReferenceError::Output(e.to_string()))?;
+fn read_rgba(path: &Path, (w, h): (u32, u32)) -> Result<Vec<f32>, CyclesError> {
+    let (pw, ph, parts) = crate::export::exr::read_parts(path).map_err(|e| CyclesError::Output(e.to_string()))?;
     if (pw, ph) != (w, h) {
-        return Err(ReferenceError::Output(format!(
+        return Err(CyclesError::Output(format!(
             "{} is {pw}x{ph}, expected {w}x{h}",
             path.display()
         )));
     }
     let part = parts
         .first()
-        .ok_or_else(|| ReferenceError::Output(format!("{} has no part", path.display())))?;
+        .ok_or_else(|| CyclesError::Output(format!("{} has no part", path.display())))?;
     let channel = |name: &str| {
         part.channels
             .iter()
             .find(|(n, _)| n == name || n.ends_with(&format!(".{name}")))
             .map(|(_, v)| v.clone())
             .ok_or_else(|| {
-                ReferenceError::Output(format!(
+                CyclesError::Output(format!(
                     "{} has no {name} channel (has {:?})",
                     path.display(),
                     part.channels.iter().map(|c| &c.0).collect::<Vec<_>>()
@@ -221,10 +220,10 @@ pub fn rgb_rmse(a: &[f32], b: &[f32]) -> f64 {
 }
 
 /// Render the shot with Cycles.
-pub fn render(scene: &Scene, settings: &Settings) -> Result<Reference, ReferenceError> {
+pub fn render(scene: &Scene, settings: &Settings) -> Result<CyclesFrame, CyclesError> {
     let py = blender_python();
     if !py.exists() {
-        return Err(ReferenceError::NoBlender(py.display().to_string()));
+        return Err(CyclesError::NoBlender(py.display().to_string()));
     }
     let dir = std::env::temp_dir().join(format!(
         "comb-cycles-{}-{:x}",
@@ -234,14 +233,14 @@ pub fn render(scene: &Scene, settings: &Settings) -> Result<Reference, Reference
             .map(|d| d.as_nanos())
             .unwrap_or(0)
     ));
-    std::fs::create_dir_all(&dir).map_err(|e| ReferenceError::Io(format!("create {}", dir.display()), e))?;
+    std::fs::create_dir_all(&dir).map_err(|e| CyclesError::Io(format!("create {}", dir.display()), e))?;
     let result = (|| {
         write_shot(&dir, scene, settings, &[1, 2])?;
         let out = Command::new(&py)
             .arg(script())
             .arg(&dir)
             .output()
-            .map_err(|e| ReferenceError::Io(format!("run {}", py.display()), e))?;
+            .map_err(|e| CyclesError::Io(format!("run {}", py.display()), e))?;
         if !out.status.success() {
             let err = String::from_utf8_lossy(&out.stderr);
             let tail: String = err
@@ -253,13 +252,13 @@ pub fn render(scene: &Scene, settings: &Settings) -> Result<Reference, Reference
                 .rev()
                 .collect::<Vec<_>>()
                 .join("\n");
-            return Err(ReferenceError::Failed {
+            return Err(CyclesError::Failed {
                 status: out.status.to_string(),
                 stderr: tail,
             });
         }
         let report: serde_json::Value = serde_json::from_slice(&out.stdout).map_err(|e| {
-            ReferenceError::Output(format!(
+            CyclesError::Output(format!(
                 "the script printed no JSON ({e}): {}",
                 String::from_utf8_lossy(&out.stdout)
             ))
@@ -270,7 +269,7 @@ pub fn render(scene: &Scene, settings: &Settings) -> Result<Reference, Reference
             read_rgba(&dir.join("seed_1.exr"), size)?,
         );
         let rgba: Vec<f32> = a.iter().zip(&b).map(|(x, y)| 0.5 * (x + y)).collect();
-        Ok(Reference {
+        Ok(CyclesFrame {
             width: settings.width,
             height: settings.height,
             noise_rmse: rgb_rmse(&a, &b) / 2.0,

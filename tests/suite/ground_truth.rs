@@ -4,7 +4,7 @@
 
 use super::gpu::renderer;
 use comb::groom;
-use comb::reference::{cycles, score, table};
+use comb::ground_truth::{cycles, score, table};
 
 /// A few hundred strands at 160x90: seconds for both renderers.
 const SHOT: [&str; 9] = [
@@ -15,7 +15,7 @@ const SHOT: [&str; 9] = [
     "shading.model=physical",
     "shading.ka=0",
     "strands.radius=0.003",
-    "transparency.method=reference",
+    "transparency.method=exact",
     "shading.rate=fragment",
 ];
 
@@ -29,7 +29,7 @@ fn skip() -> bool {
 }
 
 /// comb's beauty and Cycles' reference of one shot.
-fn both(extra: &[&str], level: cycles::Level, samples: u32) -> (Vec<f32>, cycles::Reference) {
+fn both(extra: &[&str], level: cycles::Level, samples: u32) -> (Vec<f32>, cycles::CyclesFrame) {
     let s = scene(extra);
     let settings = cycles::Settings {
         samples,
@@ -247,7 +247,7 @@ fn the_quick_ground_truth_table_is_written_and_spliced_into_the_guide() {
     let (md, guide) = (dir.path().join("gt.md"), dir.path().join("TRADEOFFS.md"));
     std::fs::write(&guide, "# Guide\n\nkept text\n").unwrap();
     let o = super::comb(&[
-        "reference",
+        "ground-truth",
         "table",
         "--quick",
         "-o",

@@ -1,4 +1,4 @@
-//! `comb reference`: comb's frames scored against an external path tracer. A groom in; Blender Cycles' render of the same shot (cycles.rs) and the ground-truth table of comb's configurations against it (table.rs) out.
+//! `comb ground-truth`: comb's frames scored against an external path tracer. A groom in; Blender Cycles' render of the same shot (cycles.rs) and the ground-truth table of comb's configurations against it (table.rs) out.
 
 pub mod cycles;
 pub mod table;

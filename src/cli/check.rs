@@ -1,0 +1,64 @@
+//! `comb check`: a groom or baked file in; its counts and estimated GPU memory out, exit 2 where `render` would refuse it.
+
+use super::{bake_scene, open, GroomArgs};
+use crate::groom::{self, Input};
+use crate::render::output::gpu_memory_estimate;
+
+/// `comb check`: validate, print the report, refuse what `render` would refuse.
+pub fn run(groom: GroomArgs) -> anyhow::Result<()> {
+    let input = open(&groom)?;
+    let loaded = input.groom();
+    groom::load_mesh(loaded)?;
+    if let Input::Groom(_) = input {
+        groom::load_hair_map(loaded)?;
+    }
+    // Imported guides are counted by reading (and binding) the file: a bad curves file fails `check` too.
+    let guides = match &input {
+        Input::Groom(g) if g.groom.guides.source.is_some() => bake_scene(Input::Groom(g.clone()))?.guides.count(),
+        _ => input.guide_count(),
+    };
+    print!("{}", check_report(&input, guides));
+    // What `render` would refuse, `check` refuses too.
+    crate::render::output::preflight(&loaded.groom, guides, &loaded.origin.display_name(), None)?;
+    if let Some(peak) = crate::render::output::peak_memory() {
+        println!(
+            "peak memory of this check (read, bake, bind): {:.1} MiB",
+            peak as f64 / (1 << 20) as f64
+        );
+    }
+    Ok(())
+}
+
+/// `comb check`: counts and estimated memory.
+pub fn check_report(input: &Input, guides: usize) -> String {
+    let loaded = input.groom();
+    let g = &loaded.groom;
+    let kind = if matches!(input, Input::Baked(..)) {
+        "baked guides"
+    } else {
+        "groom"
+    };
+    let strands = guides as u64 * g.strands.drawn_per_guide() as u64;
+    let mut out = format!("ok: {} ({kind})\n", loaded.origin.display_name());
+    out += &format!("guides:    {guides} x {} control points\n", g.guides.control_points);
+    out += &format!("strands:   {strands} ({} per guide)\n", g.strands.per_guide);
+    out += &format!(
+        "vertices:  {} ({} per strand)\n",
+        strands * g.strands.vertices as u64,
+        g.strands.vertices
+    );
+    let memory = gpu_memory_estimate(g, guides, None);
+    let total: u64 = memory.iter().map(|(_, b)| b).sum();
+    out += &format!("estimated GPU memory: {:.1} MiB", total as f64 / (1 << 20) as f64);
+    if let Some(available) = crate::render::output::available_memory() {
+        out += &format!(
+            " (this machine has {:.1} MiB available)",
+            available as f64 / (1 << 20) as f64
+        );
+    }
+    out += "\n";
+    for (name, bytes) in memory {
+        out += &format!("  {name:<58} {:>10.1} MiB\n", bytes as f64 / (1 << 20) as f64);
+    }
+    out
+}
