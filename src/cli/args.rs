@@ -128,7 +128,8 @@ pub struct RenderArgs {
     #[arg(long)]
     pub adapter: Option<String>,
     /// Render a frame range of the groom's animation: 1-120, 1-120x5 (every 5th), 7, or 1,5,10-20; -o and --png then take a frame placeholder (out/t.####.exr or out/t.%04d.exr). Complete frames are skipped.
-    #[arg(long, value_name = "RANGE", value_parser = parse_frames, conflicts_with = "explain")]
+    // allow_hyphen_values: a range written `-5-3` is the value, and its error says why it is bad.
+    #[arg(long, value_name = "RANGE", value_parser = parse_frames, conflicts_with = "explain", allow_hyphen_values = true)]
     pub frames: Option<Frames>,
     /// With --frames: re-render frames whose outputs are already complete.
     #[arg(long, requires = "frames")]
@@ -168,7 +169,7 @@ pub struct SlurmArgs {
     #[command(flatten)]
     pub groom: GroomArgs,
     /// The frames: 1-120, 1-120x5, 7, 1,5,10-20.
-    #[arg(long, value_name = "RANGE", value_parser = parse_frames)]
+    #[arg(long, value_name = "RANGE", value_parser = parse_frames, allow_hyphen_values = true)]
     pub frames: Frames,
     /// The EXR pattern of the frames (out/t.####.exr or out/t.%04d.exr).
     #[arg(short, long, value_name = "OUT.####.exr")]

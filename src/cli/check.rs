@@ -8,18 +8,22 @@ use crate::render::output::gpu_memory_estimate;
 pub fn run(groom: GroomArgs) -> anyhow::Result<()> {
     let input = open(&groom)?;
     let loaded = input.groom();
-    groom::load_mesh(loaded)?;
+    // The scalp is measured (every check, nothing copied) before it is loaded: a scene too large is refused first.
+    let scalp = groom::scalp_size(loaded)?;
     if let Input::Groom(_) = input {
         groom::load_hair_map(loaded)?;
     }
+    // What `render` would refuse, `check` refuses too; with the guides' own count once they are read.
+    let name = loaded.origin.display_name();
+    crate::render::output::preflight(&loaded.groom, input.guide_count(), scalp, &name, None)?;
+    groom::load_mesh(loaded)?;
     // Imported guides are counted by reading (and binding) the file: a bad curves file fails `check` too.
     let guides = match &input {
         Input::Groom(g) if g.groom.guides.source.is_some() => bake_scene(Input::Groom(g.clone()))?.guides.count(),
         _ => input.guide_count(),
     };
-    print!("{}", check_report(&input, guides));
-    // What `render` would refuse, `check` refuses too.
-    crate::render::output::preflight(&loaded.groom, guides, &loaded.origin.display_name(), None)?;
+    print!("{}", check_report(&input, guides, scalp));
+    crate::render::output::preflight(&loaded.groom, guides, scalp, &name, None)?;
     if let Some(peak) = crate::render::output::peak_memory() {
         println!(
             "peak memory of this check (read, bake, bind): {:.1} MiB",
@@ -30,7 +34,7 @@ pub fn run(groom: GroomArgs) -> anyhow::Result<()> {
 }
 
 /// `comb check`: counts and estimated memory.
-pub fn check_report(input: &Input, guides: usize) -> String {
+pub fn check_report(input: &Input, guides: usize, scalp: crate::groom::mesh::MeshSize) -> String {
     let loaded = input.groom();
     let g = &loaded.groom;
     let kind = if matches!(input, Input::Baked(..)) {
@@ -47,7 +51,7 @@ pub fn check_report(input: &Input, guides: usize) -> String {
         strands * g.strands.vertices as u64,
         g.strands.vertices
     );
-    let memory = gpu_memory_estimate(g, guides, None);
+    let memory = gpu_memory_estimate(g, guides, scalp, None);
     let total: u64 = memory.iter().map(|(_, b)| b).sum();
     out += &format!("estimated GPU memory: {:.1} MiB", total as f64 / (1 << 20) as f64);
     if let Some(available) = crate::render::output::available_memory() {

@@ -55,9 +55,10 @@ pub fn render_frames(
     for &f in frames {
         sequence::frame_groom(input.groom(), f)?;
     }
-    crate::render::output::preflight(&input.groom().groom, input.guide_count(), &name, None)?;
+    let scalp = crate::groom::scalp_size(input.groom())?;
+    crate::render::output::preflight(&input.groom().groom, input.guide_count(), scalp, &name, None)?;
     let gpu = crate::render::Gpu::new(adapter)?;
-    crate::render::output::preflight(&input.groom().groom, input.guide_count(), &name, Some(&gpu))?;
+    crate::render::output::preflight(&input.groom().groom, input.guide_count(), scalp, &name, Some(&gpu))?;
     eprintln!("adapter: {}", gpu.describe());
     let renderer = crate::render::Renderer::new(gpu)?;
     let outputs = Outputs { exr, png };
@@ -173,6 +174,25 @@ fn submit(mut args: SlurmArgs) -> anyhow::Result<()> {
     if frames.len() > 1 && !png.has_placeholder() {
         return Err(bad(&png_abs, "--png", "needs a frame placeholder".into()));
     }
+    // A job directory that cannot be one (a file, /dev/null, below a file) is bad input, like any output path.
+    if let Some(existing) = dir.ancestors().find(|d| d.exists()) {
+        if !existing.is_dir() {
+            let what = if existing == dir {
+                "is not a directory"
+            } else {
+                "lies below a path that is not a directory"
+            };
+            return Err(bad(
+                &dir,
+                "--dir",
+                format!(
+                    "{what} ({}): a job directory is a folder comb creates or fills",
+                    existing.display()
+                ),
+            ));
+        }
+    }
+    slurm::check_array(frames.len(), args.chunk, &slurm::array_limit()).map_err(|m| bad(&dir, "--chunk", m))?;
     for &f in frames {
         sequence::frame_groom(input.groom(), f)?;
     }

@@ -64,11 +64,12 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
         input.groom(),
     )?;
     let name = input.groom().origin.display_name();
-    crate::render::output::preflight(&input.groom().groom, input.guide_count(), &name, None)?;
+    let scalp = crate::groom::scalp_size(input.groom())?;
+    crate::render::output::preflight(&input.groom().groom, input.guide_count(), scalp, &name, None)?;
     let scene = bake_scene(input)?;
     let request = render_request(&scene.loaded.groom, timings)?;
     let gpu = crate::render::Gpu::new(adapter.as_deref())?;
-    crate::render::output::preflight(&scene.loaded.groom, scene.guides.count(), &name, Some(&gpu))?;
+    crate::render::output::preflight(&scene.loaded.groom, scene.guides.count(), scalp, &name, Some(&gpu))?;
     eprintln!("adapter: {}", gpu.describe());
     let renderer = crate::render::Renderer::new(gpu)?;
     let frame = render_to_files(

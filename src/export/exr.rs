@@ -390,10 +390,12 @@ pub fn compare(a: &[Part], b: &[Part], only: Option<&str>) -> std::result::Resul
         let Some(pb) = b.iter().find(|p| p.name == pa.name) else {
             continue;
         };
-        for (name, va) in &pa.channels {
-            let Some((_, vb)) = pb.channels.iter().find(|(n, _)| n == name) else {
+        for (full, va) in &pa.channels {
+            let Some((_, vb)) = pb.channels.iter().find(|(n, _)| n == full) else {
                 continue;
             };
+            // Channels are named `part.channel` (`opacity.0.A`): shown once, not as `opacity.0.opacity.0.A`.
+            let name = full.strip_prefix(&format!("{}.", pa.name)).unwrap_or(full);
             if va.len() != vb.len() {
                 return Err(format!(
                     "{}.{name}: {} vs {} pixels (sizes differ)",
@@ -420,7 +422,7 @@ pub fn compare(a: &[Part], b: &[Part], only: Option<&str>) -> std::result::Resul
             let mse = sq / va.len().max(1) as f64;
             out.push(ChannelError {
                 part: pa.name.clone(),
-                channel: name.clone(),
+                channel: name.to_string(),
                 rmse: mse.sqrt(),
                 psnr_db: if mse > 0.0 { -10.0 * mse.log10() } else { f64::INFINITY },
                 max_abs: max,

@@ -19,13 +19,33 @@ impl Frames {
         }
         for piece in text.split(',') {
             let piece = piece.trim();
+            if let Some(rest) = piece.strip_prefix('-') {
+                let (first, _) = rest.split_once('-').unwrap_or((rest, ""));
+                return Err(format!(
+                    "`{piece}`: frame -{first} is negative: frames are 0 ..= {MAX_FRAME} (a range is A-B, A <= B)"
+                ));
+            }
             let number = |s: &str, what: &str| -> Result<u32, String> {
-                let v: u32 = s.trim().parse().map_err(|_| {
-                    format!("`{piece}`: {what} `{s}` is not a whole number (expected e.g. 1-120, 1-120x5, 7)")
+                let s = s.trim();
+                if s.is_empty() {
+                    return Err(format!(
+                        "`{piece}`: the {what} is missing (expected e.g. 1-120, 1-120x5, 7)"
+                    ));
+                }
+                let v: u32 = s.parse().map_err(|_| {
+                    if s.strip_prefix('-')
+                        .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+                    {
+                        format!("`{piece}`: {what} {s} is negative: frames are 0 ..= {MAX_FRAME}")
+                    } else if s.bytes().all(|b| b.is_ascii_digit()) {
+                        format!("`{piece}`: {what} {s} is out of range: allowed 0 ..= {MAX_FRAME}")
+                    } else {
+                        format!("`{piece}`: {what} `{s}` is not a whole number (expected e.g. 1-120, 1-120x5, 7)")
+                    }
                 })?;
                 if v > MAX_FRAME {
                     return Err(format!(
-                        "`{piece}`: frame {v} is out of range: allowed 0 ..= {MAX_FRAME}"
+                        "`{piece}`: {what} {v} is out of range: allowed 0 ..= {MAX_FRAME}"
                     ));
                 }
                 Ok(v)

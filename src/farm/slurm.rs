@@ -153,9 +153,101 @@ pub fn shell_quote(s: &str) -> String {
     format!("'{}'", s.replace('\'', "'\\''"))
 }
 
+/// Slurm's default `MaxArraySize`: array indices 0 ..= 1000.
+pub const DEFAULT_MAX_ARRAY_SIZE: u32 = 1001;
+
+/// How many tasks one job array may hold on this cluster: its `MaxArraySize` (array indices are 0 ..
+/// MaxArraySize - 1), and where that number came from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ArrayLimit {
+    /// Most tasks in one array.
+    pub tasks: u32,
+    /// `scontrol show config`, or why Slurm's default was taken.
+    pub source: String,
+}
+
+/// This cluster's [`ArrayLimit`]: `scontrol show config` where a controller answers within 5 s, else Slurm's default.
+pub fn array_limit() -> ArrayLimit {
+    let default = |why: String| ArrayLimit {
+        tasks: DEFAULT_MAX_ARRAY_SIZE,
+        source: format!("Slurm's default ({why})"),
+    };
+    let child = std::process::Command::new("scontrol")
+        .args(["show", "config"])
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn();
+    let mut child = match child {
+        Ok(c) => c,
+        Err(e) => return default(format!("no scontrol: {e}")),
+    };
+    let start = std::time::Instant::now();
+    let status = loop {
+        match child.try_wait() {
+            Ok(Some(status)) => break status,
+            Ok(None) if start.elapsed() < std::time::Duration::from_secs(5) => {
+                std::thread::sleep(std::time::Duration::from_millis(20))
+            }
+            _ => {
+                let _ = child.kill();
+                let _ = child.wait();
+                return default("scontrol did not answer within 5 s".into());
+            }
+        }
+    };
+    let mut text = String::new();
+    if let Some(mut out) = child.stdout.take() {
+        let _ = std::io::Read::read_to_string(&mut out, &mut text);
+    }
+    if !status.success() {
+        return default(format!("scontrol show config failed: {status}"));
+    }
+    parse_max_array_size(&text)
+        .map(|tasks| ArrayLimit {
+            tasks,
+            source: "MaxArraySize of this cluster (scontrol show config)".into(),
+        })
+        .unwrap_or_else(|| default("scontrol show config printed no MaxArraySize".into()))
+}
+
+/// `MaxArraySize = N` from `scontrol show config`'s text (N >= 1).
+pub fn parse_max_array_size(text: &str) -> Option<u32> {
+    text.lines().find_map(|line| {
+        let (key, value) = line.split_once('=')?;
+        (key.trim() == "MaxArraySize")
+            .then(|| value.trim().parse::<u32>().ok())
+            .flatten()
+            .filter(|&n| n >= 1)
+    })
+}
+
+/// Refuse more array tasks than one array may hold, with the numbers and the chunk size that would fit.
+pub fn check_array(frames: usize, chunk: u32, limit: &ArrayLimit) -> Result<(), String> {
+    let tasks = frames.div_ceil(chunk.max(1) as usize);
+    if tasks <= limit.tasks as usize {
+        return Ok(());
+    }
+    let fits = frames.div_ceil(limit.tasks as usize);
+    Err(format!(
+        "{frames} frames at --chunk {chunk} make {tasks} array tasks, and one Slurm job array holds at most {} here          ({}): use --chunk {fits} or more, or split the range",
+        limit.tasks, limit.source
+    ))
+}
+
 /// Write submission `s`'s script (and the logs and exit directories) and, unless `dry_run`, submit it with sbatch;
 /// the manifest is written with the submission added (and its job id).
 pub fn submit(job: &mut Job, dir: &Path, chunks: Vec<Vec<u32>>, dry_run: bool) -> Result<Submission, anyhow::Error> {
+    let limit = array_limit();
+    if chunks.len() > limit.tasks as usize {
+        return Err(FarmError::Scheduler(format!(
+            "{} array tasks, and one Slurm job array holds at most {} here ({}): resubmit with a larger chunk",
+            chunks.len(),
+            limit.tasks,
+            limit.source
+        ))
+        .into());
+    }
     let index = job.submissions.iter().map(|s| s.index).max().unwrap_or(0) + 1;
     let mut s = Submission {
         index,

@@ -34,7 +34,11 @@ impl HairMap {
                 .with_guessed_format()
                 .map_err(|e| err(format!("cannot read image: {e}")))
         };
-        let (w, h) = reader()?
+        // The header alone, without the decoder's memory limit (which refuses a huge claimed size as "Memory limit
+        // exceeded" before it is read): the size rule below is the one the user is told.
+        let mut header = reader()?;
+        header.no_limits();
+        let (w, h) = header
             .into_dimensions()
             .map_err(|e| err(format!("cannot decode image: {e}")))?;
         if w > MAX_SIDE || h > MAX_SIDE || w as u64 * h as u64 > MAX_PIXELS {

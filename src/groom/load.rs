@@ -59,7 +59,7 @@ impl Origin {
                 Some(if p.is_absolute() {
                     p.to_path_buf()
                 } else {
-                    file.parent().unwrap_or(Path::new(".")).join(p)
+                    super::read::folder_of(file).join(p)
                 })
             }
             Origin::Embedded => None,

@@ -54,18 +54,82 @@ pub fn load_gltf(bytes: &[u8], name: &str, base: Option<&Path>) -> Result<Mesh> 
         path: name.to_string(),
         message,
     };
+    let (gltf, buffers) = open_gltf(bytes, base, &err)?;
+    let (instances, _) = survey(&gltf, &buffers, &err)?;
+    let mut mesh = Mesh::default();
+    for (node, world) in instances {
+        let Some(gmesh) = node.mesh() else { continue };
+        for (pi, prim) in gmesh.primitives().enumerate() {
+            append_primitive(&mut mesh, &prim, &buffers, world, &|m| {
+                err(format!("mesh `{}` primitive {pi}: {m}", gmesh.name().unwrap_or("?")))
+            })?;
+        }
+    }
+    if mesh.indices.is_empty() {
+        return Err(err(
+            "contains no triangles (no mesh node with a triangle primitive)".into()
+        ));
+    }
+    Ok(mesh)
+}
+
+/// What a scalp mesh expands to once its instances are copied: the numbers its memory follows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MeshSize {
+    /// Vertices (every instance's copy).
+    pub vertices: u64,
+    /// Triangles (every instance's copy).
+    pub triangles: u64,
+}
+
+impl MeshSize {
+    /// The size of a loaded mesh.
+    pub fn of(mesh: &Mesh) -> MeshSize {
+        MeshSize {
+            vertices: mesh.positions.len() as u64,
+            triangles: mesh.triangle_count() as u64,
+        }
+    }
+}
+
+/// The vertices and triangles a glTF expands to, with every check [`load_gltf`] makes before it copies, and nothing
+/// copied: what the memory estimate needs before the scalp is loaded.
+pub fn measure_gltf(bytes: &[u8], name: &str, base: Option<&Path>) -> Result<MeshSize> {
+    let err = |message: String| GroomError::Mesh {
+        path: name.to_string(),
+        message,
+    };
+    let (gltf, buffers) = open_gltf(bytes, base, &err)?;
+    Ok(survey(&gltf, &buffers, &err)?.1)
+}
+
+/// Parse and check a glTF and read its buffers.
+fn open_gltf(
+    bytes: &[u8],
+    base: Option<&Path>,
+    err: &dyn Fn(String) -> GroomError,
+) -> Result<(gltf::Gltf, Vec<Vec<u8>>)> {
     let gltf =
         gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| err(format!("not a valid glTF 2.0 file: {e}")))?;
     check_attribute_indices(gltf.document.as_json()).map_err(err)?;
     validate(gltf.document.as_json()).map_err(|e| err(format!("not a valid glTF 2.0 file: {e}")))?;
     let buffers = load_buffers(&gltf.document, gltf.blob.as_deref(), base).map_err(err)?;
+    Ok((gltf, buffers))
+}
+
+/// Walk the node tree once: refuse cycles and shared nodes, check every primitive, and count what it expands to
+/// against [`MAX_TRIANGLES`]. The mesh nodes with their world transforms, and the size.
+fn survey<'a>(
+    gltf: &'a gltf::Gltf,
+    buffers: &[Vec<u8>],
+    err: &dyn Fn(String) -> GroomError,
+) -> Result<(Vec<(gltf::Node<'a>, Mat4)>, MeshSize)> {
     let scenes: Vec<gltf::Scene> = match gltf.document.default_scene() {
         Some(scene) => vec![scene],
         None => gltf.document.scenes().collect(),
     };
-    // Walk the node tree once: refuse cycles and shared nodes, count what it expands to.
     let mut instances: Vec<(gltf::Node, Mat4)> = Vec::new();
-    let mut triangles = 0u64;
+    let (mut triangles, mut vertices) = (0u64, 0u64);
     for scene in &scenes {
         let mut parents = vec![false; gltf.document.nodes().len()];
         let mut stack: Vec<(gltf::Node, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
@@ -88,8 +152,9 @@ pub fn load_gltf(bytes: &[u8], name: &str, base: Option<&Path>) -> Result<Mesh> 
             }
             if let Some(gmesh) = node.mesh() {
                 for (pi, prim) in gmesh.primitives().enumerate() {
-                    triangles += check_primitive(&prim, &buffers)
+                    triangles += check_primitive(&prim, buffers)
                         .map_err(|m| err(format!("mesh `{}` primitive {pi}: {m}", gmesh.name().unwrap_or("?"))))?;
+                    vertices += prim.get(&gltf::Semantic::Positions).map_or(0, |a| a.count() as u64);
                 }
                 if triangles > MAX_TRIANGLES {
                     return Err(err(format!("the scene expands to more than {MAX_TRIANGLES} triangles (mesh instances counted); comb refuses it before copying")));
@@ -98,21 +163,7 @@ pub fn load_gltf(bytes: &[u8], name: &str, base: Option<&Path>) -> Result<Mesh> 
             }
         }
     }
-    let mut mesh = Mesh::default();
-    for (node, world) in instances {
-        let Some(gmesh) = node.mesh() else { continue };
-        for (pi, prim) in gmesh.primitives().enumerate() {
-            append_primitive(&mut mesh, &prim, &buffers, world, &|m| {
-                err(format!("mesh `{}` primitive {pi}: {m}", gmesh.name().unwrap_or("?")))
-            })?;
-        }
-    }
-    if mesh.indices.is_empty() {
-        return Err(err(
-            "contains no triangles (no mesh node with a triangle primitive)".into()
-        ));
-    }
-    Ok(mesh)
+    Ok((instances, MeshSize { vertices, triangles }))
 }
 
 /// The glTF crate's validator reads every primitive's POSITION accessor by index without a bounds check: check them
@@ -199,6 +250,12 @@ fn read_uri(uri: &str, base: Option<&Path>) -> std::result::Result<Vec<u8>, Stri
     if decoded.contains("://") || Path::new(decoded.as_ref()).is_absolute() {
         return Err("only relative file URIs inside the glTF's folder are read".into());
     }
+    // A bare folder (the empty path of a glTF named without one) is the current directory.
+    let base = if base.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        base
+    };
     let path = base.join(decoded.as_ref());
     let inside = |p: &Path| -> std::io::Result<bool> { Ok(p.canonicalize()?.starts_with(base.canonicalize()?)) };
     match inside(&path) {

@@ -43,6 +43,19 @@ pub struct Scene {
 
 /// Load the scalp mesh a groom names.
 pub fn load_mesh(loaded: &LoadedGroom) -> Result<mesh::Mesh> {
+    let (bytes, name, base) = scalp_file(loaded)?;
+    mesh::load_gltf(&bytes, &name, base.as_deref())
+}
+
+/// The size the scalp mesh a groom names expands to, read and checked as [`load_mesh`] does but not copied: what the
+/// memory estimate needs before anything large is allocated.
+pub fn scalp_size(loaded: &LoadedGroom) -> Result<mesh::MeshSize> {
+    let (bytes, name, base) = scalp_file(loaded)?;
+    mesh::measure_gltf(&bytes, &name, base.as_deref())
+}
+
+/// The scalp mesh's bytes, its name in errors and its folder (external buffers resolve there).
+fn scalp_file(loaded: &LoadedGroom) -> Result<(Vec<u8>, String, Option<PathBuf>)> {
     let path = &loaded.groom.scalp.mesh;
     let name = loaded.origin.asset_name(path);
     let bytes = loaded
@@ -52,11 +65,8 @@ pub fn load_mesh(loaded: &LoadedGroom) -> Result<mesh::Mesh> {
             path: name.clone(),
             message: format!("cannot read scalp.mesh: {e}"),
         })?;
-    let base = loaded
-        .origin
-        .resolve(path)
-        .and_then(|p| p.parent().map(Path::to_path_buf));
-    mesh::load_gltf(&bytes, &name, base.as_deref())
+    let base = loaded.origin.resolve(path).map(|p| read::folder_of(&p));
+    Ok((bytes, name, base))
 }
 
 /// Load the hair map a groom names, if any.

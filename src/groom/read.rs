@@ -107,6 +107,15 @@ pub fn read_regular(path: &Path, cap: u64) -> io::Result<Vec<u8>> {
     Ok(bytes)
 }
 
+/// The folder a file's relative references resolve against: its parent, or the current directory for a bare file
+/// name (`g.ron`'s parent is the empty path, which `canonicalize` and `read_dir` refuse).
+pub fn folder_of(file: &std::path::Path) -> std::path::PathBuf {
+    match file.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -78,15 +78,18 @@ pub struct CyclesFrame {
 #[derive(Debug, thiserror::Error)]
 pub enum CyclesError {
     /// Blender's Python is not installed.
-    #[error("Blender's Python (the bpy module) was not found at {0}: run tools/setup.sh (without COMB_SKIP_BLENDER=1), or set COMB_BLENDER_PYTHON")]
+    #[error("Blender's Python (the bpy module) was not found at {0} (where this build expects it): set COMB_BLENDER_PYTHON=/path/to/python to a Python with bpy 5 installed, or run tools/setup.sh (without COMB_SKIP_BLENDER=1) in comb's source tree")]
     NoBlender(String),
+    /// comb's Blender script is not where this build expects it.
+    #[error("comb's Cycles script was not found at {0} (where this build expects it): set COMB_TOOLS=/path/to/comb/tools (the tools/ folder of comb's source)")]
+    NoScript(String),
     /// The scene could not be written, or Blender could not be started.
     #[error("cannot {0}: {1}")]
     Io(String, std::io::Error),
     /// Blender failed.
-    #[error("Cycles failed (exit {status}): {stderr}")]
+    #[error("Cycles failed ({status}): {stderr}")]
     Failed {
-        /// Exit status.
+        /// How it ended, as the OS says it (`exit status: 1`, `signal: 9 (SIGKILL)`).
         status: String,
         /// The end of what it printed.
         stderr: String,
@@ -224,6 +227,9 @@ pub fn render(scene: &Scene, settings: &Settings) -> Result<CyclesFrame, CyclesE
     let py = blender_python();
     if !py.exists() {
         return Err(CyclesError::NoBlender(py.display().to_string()));
+    }
+    if !script().is_file() {
+        return Err(CyclesError::NoScript(script().display().to_string()));
     }
     let dir = std::env::temp_dir().join(format!(
         "comb-cycles-{}-{:x}",

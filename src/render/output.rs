@@ -5,6 +5,7 @@ use super::Renderer;
 use crate::export::atomic;
 use crate::export::deep::SCALP;
 use crate::export::exr::{self, Part};
+use crate::groom::mesh::MeshSize;
 use crate::groom::schema::{Groom, TransparencyMethod};
 use crate::groom::{GroomError, Scene};
 use anyhow::Context;
@@ -327,7 +328,12 @@ pub fn pass_report(frame: &Frame, explain: bool) -> String {
 ///
 /// `max_binding` is the device's largest storage binding when one is open (the fragment lists are capped at it); without
 /// a device, [`ASSUMED_MAX_BINDING`].
-pub fn gpu_memory_estimate(g: &Groom, guides: usize, max_binding: Option<u64>) -> Vec<(&'static str, u64)> {
+pub fn gpu_memory_estimate(
+    g: &Groom,
+    guides: usize,
+    scalp: MeshSize,
+    max_binding: Option<u64>,
+) -> Vec<(&'static str, u64)> {
     let strands = guides as u64 * g.strands.drawn_per_guide() as u64;
     let vertices = strands * g.strands.vertices as u64;
     let pixels = g.outputs.width as u64 * g.outputs.height as u64;
@@ -390,8 +396,21 @@ pub fn gpu_memory_estimate(g: &Groom, guides: usize, max_binding: Option<u64>) -
         ),
         ("per-pixel peel slots or fragment lists", per_method),
         ("shadow maps (Z0, scalp, opacity; compute copies)", shadow),
+        (
+            "scalp mesh (CPU copies, GPU buffers, closest-point BVH)",
+            scalp.vertices * SCALP_BYTES_PER_VERTEX + scalp.triangles * SCALP_BYTES_PER_TRIANGLE,
+        ),
     ]
 }
+
+/// The scalp's memory per vertex: the mesh (position, normal, UV: 32 B), the interleaved upload (24 B) and its GPU
+/// buffer (24 B; lavapipe's are host memory).
+const SCALP_BYTES_PER_VERTEX: u64 = 80;
+
+/// The scalp's memory per triangle: the mesh's indices (12 B), the upload's wound copy and its GPU buffer (24 B), the
+/// closest-point BVH (order, nodes and build centroids: about 40 B) and the closed-mesh test's sorted edges (24 B).
+/// Measured (a 19.5M-triangle glTF of 2,900 instances, 400 guides at 640x360): peak 1,694 MiB, estimate 3,044 MiB.
+const SCALP_BYTES_PER_TRIANGLE: u64 = 100;
 
 /// The largest storage binding assumed without a device (wgpu adapters report at most 4 GiB).
 pub const ASSUMED_MAX_BINDING: u64 = 4 << 30;
@@ -439,7 +458,13 @@ pub fn peak_memory() -> Option<u64> {
 /// Refuse, before anything is allocated, a groom whose render needs more memory than this machine has available or
 /// images larger than the device draws: exit 2 naming the field, the need and the limit. `guides` is the guide count
 /// (a baked file's own); with a `device`, its texture and binding limits are checked too.
-pub fn preflight(g: &Groom, guides: usize, file: &str, device: Option<&crate::render::Gpu>) -> Result<(), GroomError> {
+pub fn preflight(
+    g: &Groom,
+    guides: usize,
+    scalp: MeshSize,
+    file: &str,
+    device: Option<&crate::render::Gpu>,
+) -> Result<(), GroomError> {
     let max_texture = device.map(|d| d.limits.max_texture_dimension_2d);
     let max_binding = device.map(|d| d.max_binding_bytes());
     let invalid = |path: &str, message: String| GroomError::Invalid {
@@ -461,7 +486,7 @@ pub fn preflight(g: &Groom, guides: usize, file: &str, device: Option<&crate::re
             }
         }
     }
-    let estimate = gpu_memory_estimate(g, guides, max_binding);
+    let estimate = gpu_memory_estimate(g, guides, scalp, max_binding);
     let need: u64 = estimate.iter().map(|(_, b)| b).sum();
     if let Some(available) = available_memory() {
         if need > available {
@@ -472,6 +497,8 @@ pub fn preflight(g: &Groom, guides: usize, file: &str, device: Option<&crate::re
                     "guides.count"
                 } else if largest.starts_with("shadow") {
                     "shadows.map_size"
+                } else if largest.starts_with("scalp") {
+                    "scalp.mesh"
                 } else {
                     "outputs.width"
                 };

@@ -107,21 +107,36 @@ pub struct ScalpMesh {
     pub bounds: (Vec3, Vec3),
 }
 
+/// Meshes past this many triangles are not tested for closure ([`closed_winding`] answers `None`): a scalp is far
+/// smaller, and an open mesh is drawn without back-face culling, the same pixels.
+pub const CLOSED_TEST_MAX_TRIANGLES: usize = 4_000_000;
+
 /// Whether a triangle mesh is closed and consistently wound once vertices at the same position are merged (a UV sphere's
 /// seams and poles), and which way: `Some(true)` when its counter-clockwise faces (wgpu's front faces) enclose a positive
-/// volume, i.e. face out; `None` when it is open or inconsistently wound. Triangles with two merged corners are skipped.
+/// volume, i.e. face out; `None` when it is open or inconsistently wound (or past [`CLOSED_TEST_MAX_TRIANGLES`]).
+/// Triangles with two merged corners are skipped. Sorted keys, no hash maps: vertices welded by sorting their position
+/// bits, then every directed edge sorted once and looked up reversed.
 pub fn closed_winding(positions: &[Vec3], indices: &[u32]) -> Option<bool> {
-    use std::collections::HashMap;
-    let mut weld: HashMap<[u32; 3], u32> = HashMap::new();
-    let ids: Vec<u32> = positions
-        .iter()
-        .map(|p| {
-            let n = weld.len() as u32;
-            *weld.entry([p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]).or_insert(n)
-        })
-        .collect();
+    if indices.len() / 3 > CLOSED_TEST_MAX_TRIANGLES {
+        return None;
+    }
+    let key = |i: u32| {
+        let p = positions[i as usize];
+        [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
+    };
+    let mut order: Vec<u32> = (0..positions.len() as u32).collect();
+    order.sort_unstable_by_key(|&i| key(i));
+    let mut ids = vec![0u32; positions.len()];
+    let mut id = 0u32;
+    for (k, &v) in order.iter().enumerate() {
+        if k > 0 && key(v) != key(order[k - 1]) {
+            id += 1;
+        }
+        ids[v as usize] = id;
+    }
+    drop(order);
     // Every directed edge of a closed, consistently wound mesh appears once, and its reverse once.
-    let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut edges: Vec<u64> = Vec::with_capacity(indices.len());
     let mut volume = 0.0f64;
     for t in indices.chunks_exact(3) {
         let c = [t[0], t[1], t[2]].map(|i| ids.get(i as usize).copied());
@@ -129,16 +144,16 @@ pub fn closed_winding(positions: &[Vec3], indices: &[u32]) -> Option<bool> {
         if a == b || b == d || d == a {
             continue;
         }
-        for e in [(a, b), (b, d), (d, a)] {
-            *edges.entry(e).or_default() += 1;
+        for (from, to) in [(a, b), (b, d), (d, a)] {
+            edges.push((from as u64) << 32 | to as u64);
         }
         let [p, q, r] = [t[0], t[1], t[2]].map(|i| positions[i as usize].as_dvec3());
         volume += p.dot(q.cross(r));
     }
-    let closed = !edges.is_empty()
-        && edges
-            .iter()
-            .all(|(&(a, b), &n)| n == 1 && edges.get(&(b, a)) == Some(&1));
+    edges.sort_unstable();
+    let once = edges.windows(2).all(|w| w[0] != w[1]);
+    let reversed = |e: u64| e.rotate_right(32);
+    let closed = !edges.is_empty() && once && edges.iter().all(|&e| edges.binary_search(&reversed(e)).is_ok());
     (closed && volume.is_finite() && volume != 0.0).then_some(volume > 0.0)
 }
 

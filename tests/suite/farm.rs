@@ -39,14 +39,25 @@ fn frame_ranges_parse_and_bad_ranges_say_why() {
     assert_eq!(Frames::to_arg(&[1, 2, 3, 5, 7, 8]), "1-3,5,7-8");
     for (bad, why) in [
         ("120-1", "is after the last"),
-        ("1-", "is not a whole number"),
+        ("1-", "`1-`: the last frame is missing"),
         ("x5", "a step needs a range"),
         ("1-10x0", "at least 1"),
         ("5x2", "needs a range"),
         ("abc", "is not a whole number"),
         ("", "empty frame range"),
         ("1-2000000", "out of range"),
-        ("-3", "is not a whole number"),
+        ("-3", "`-3`: frame -3 is negative"),
+        ("-5-3", "`-5-3`: frame -5 is negative"),
+        ("3--5", "`3--5`: last frame -5 is negative"),
+        (
+            "4294967296",
+            "`4294967296`: frame 4294967296 is out of range: allowed 0 ..= 1000000",
+        ),
+        (
+            "1-99999999999999999999",
+            "last frame 99999999999999999999 is out of range",
+        ),
+        ("1-10x4294967296", "step 4294967296 is out of range"),
     ] {
         let e = Frames::parse(bad).unwrap_err();
         assert!(e.contains(why), "{bad}: {e}");
@@ -60,6 +71,20 @@ fn frame_ranges_parse_and_bad_ranges_say_why() {
         "{}",
         stderr(&o)
     );
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "nothing written");
+    // A negative range is taken as the value (not as a flag clap would advise `--` for), in either spelling.
+    for args in [&["--frames", "-5-3"][..], &["--frames=-5-3"][..]] {
+        for command in [&["render"][..], &["farm", "slurm", "--dry-run"][..]] {
+            let o = comb(&[command, args, &["-o", s(&out)]].concat());
+            assert_eq!(o.status.code(), Some(2), "{command:?} {args:?}: {}", stderr(&o));
+            assert!(
+                stderr(&o).contains("`-5-3`: frame -5 is negative"),
+                "{command:?} {args:?}: {}",
+                stderr(&o)
+            );
+            assert!(!stderr(&o).contains("-- -5"), "{}", stderr(&o));
+        }
+    }
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "nothing written");
 }
 
@@ -610,5 +635,70 @@ fn slurm_cluster_renders_a_turntable_and_resubmits_missing_frames() {
         o.status.success() && out.contains("PASS"),
         "tools/slurm_test.sh failed ({}):\n{out}",
         o.status
+    );
+}
+
+#[test]
+fn a_job_array_past_the_clusters_limit_is_refused_with_the_numbers() {
+    use comb::farm::slurm::{check_array, parse_max_array_size, ArrayLimit, DEFAULT_MAX_ARRAY_SIZE};
+    assert_eq!(
+        parse_max_array_size("MaxArraySize            = 4001\nMaxJobCount = 10000\n"),
+        Some(4001)
+    );
+    assert_eq!(parse_max_array_size("MaxJobCount = 10000\n"), None);
+    assert_eq!(parse_max_array_size("MaxArraySize = 0\n"), None);
+    let limit = ArrayLimit {
+        tasks: DEFAULT_MAX_ARRAY_SIZE,
+        source: "test".into(),
+    };
+    assert!(check_array(1001, 1, &limit).is_ok());
+    assert!(check_array(10_010, 10, &limit).is_ok());
+    let e = check_array(1_000_001, 1, &limit).unwrap_err();
+    assert!(
+        e.contains("1000001 array tasks") && e.contains("at most 1001") && e.contains("--chunk 1000 or more"),
+        "{e}"
+    );
+    // The command refuses before baking or writing anything, exit 2.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t.####.exr");
+    let o = comb(&[
+        "farm",
+        "slurm",
+        "--frames",
+        "0-1000000",
+        "--chunk",
+        "1",
+        "--dry-run",
+        "-o",
+        s(&out),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("1000001 array tasks"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "nothing written");
+    // --dir that is a file, /dev/null, or below a file: bad input, exit 2, nothing written.
+    let file = write(dir.path(), "plain.txt", "x");
+    for bad in [file.clone(), PathBuf::from("/dev/null"), file.join("job")] {
+        let o = comb(&[
+            "farm",
+            "slurm",
+            "--frames",
+            "1-2",
+            "--dry-run",
+            "--dir",
+            s(&bad),
+            "-o",
+            s(&out),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{}: {}", bad.display(), stderr(&o));
+        assert!(
+            stderr(&o).contains("--dir") && stderr(&o).contains("not a directory"),
+            "{}",
+            stderr(&o)
+        );
+    }
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "only the file the test wrote"
     );
 }

@@ -722,7 +722,7 @@ fn exr_parts_read_back_through_openimageio() {
         merged.contains(&"beauty.R")
             && merged.contains(&"peel.1.A")
             && merged.contains(&"depth.Z")
-            && merged.contains(&"reference.B"),
+            && merged.contains(&"exact.B"),
         "{merged:?}"
     );
     assert!(image::open(&png).is_ok());
@@ -808,6 +808,11 @@ fn compare_scores_exr_parts() {
     };
     let (code, same) = compare(&reference, &reference, &[]);
     assert_eq!(code, Some(0));
+    // A channel is named once (`depth Z`), not with its part again (`depth depth.Z`).
+    for l in same.lines().skip(1) {
+        let cols: Vec<&str> = l.split_whitespace().collect();
+        assert!(!cols[1].starts_with(&format!("{}.", cols[0])), "{l}");
+    }
     assert!(
         same.lines().skip(1).all(|l| l.contains("inf")),
         "identical files: {same}"

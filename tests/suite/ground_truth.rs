@@ -280,3 +280,50 @@ fn the_quick_ground_truth_table_is_written_and_spliced_into_the_guide() {
         "{doc}"
     );
 }
+
+#[test]
+fn without_blender_the_message_says_how_to_point_at_it_and_a_failed_run_says_how_it_ended() {
+    // No Blender needed: a Python that does not exist, and one that fails at once.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cycles.exr");
+    let run = |python: &str, command: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
+            .env("COMB_BLENDER_PYTHON", python)
+            .args([command, "cycles", "-o", out.to_str().unwrap()])
+            .args([
+                "--width",
+                "8",
+                "--height",
+                "8",
+                "--samples",
+                "1",
+                "--set",
+                "guides.count=4",
+            ])
+            .output()
+            .unwrap()
+    };
+    let o = run("/nonexistent/python", "ground-truth");
+    let err = super::stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    let line = err
+        .lines()
+        .find(|l| l.contains("/nonexistent/python"))
+        .unwrap_or_else(|| panic!("{err}"));
+    assert!(line.contains("COMB_BLENDER_PYTHON=/path/to/python"), "{line}");
+    let o = run("/bin/false", "ground-truth");
+    let err = super::stderr(&o);
+    assert!(
+        err.contains("Cycles failed (exit status: 1)") && !err.contains("exit exit"),
+        "{err}"
+    );
+    // The old command name still works, and says the new one.
+    let o = run("/nonexistent/python", "reference");
+    let err = super::stderr(&o);
+    assert!(
+        err.contains("warning: `comb reference` is now called `comb ground-truth`"),
+        "{err}"
+    );
+    assert!(err.contains("COMB_BLENDER_PYTHON"), "{err}");
+    assert!(!out.exists(), "nothing written");
+}

@@ -311,6 +311,16 @@ fn a_hair_map_too_large_is_refused_before_decoding() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("8192 x 8192"), "{e}");
+    // Past every limit in both dimensions: the same size rule, never the decoder's "Memory limit exceeded".
+    for side in [40_000, 100_000, 1 << 20, (1u32 << 31) - 1] {
+        let e = groom::hairmap::HairMap::decode(&png_claiming(side, side), "huge.png")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(&format!("{side} x {side} pixels")) && e.contains("8192 x 8192"),
+            "{e}"
+        );
+    }
     assert!(t.elapsed() < Duration::from_secs(2), "{:?}", t.elapsed());
 }
 
@@ -691,7 +701,8 @@ fn peak_rss(args: &[&str]) -> u64 {
 #[test]
 fn the_memory_estimate_is_not_below_a_measured_peak() {
     let loaded = groom::open(None, &["guides.count=2000".into()]).unwrap();
-    let estimate: u64 = comb::render::output::gpu_memory_estimate(&loaded.groom().groom, 2000, None)
+    let scalp = groom::scalp_size(loaded.groom()).unwrap();
+    let estimate: u64 = comb::render::output::gpu_memory_estimate(&loaded.groom().groom, 2000, scalp, None)
         .iter()
         .map(|(_, b)| b)
         .sum();
@@ -731,4 +742,148 @@ fn the_exact_peel_composites_as_it_goes_and_still_gives_the_requested_peel_layer
     let covered = |img: &[f32]| img.chunks_exact(4).filter(|p| p[3] > 0.0).count();
     assert!(covered(beauty) >= covered(p0));
     assert!(f.layer(&Layer::Depth).unwrap().iter().all(|d| d.is_finite()));
+}
+
+#[test]
+fn a_groom_named_without_a_folder_resolves_its_assets_in_the_current_directory() {
+    // `cd grooms && comb check g.ron`: the groom's folder is the empty path; every asset resolves against `.`.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let bytes = gltf(1, |_| {});
+    let doc: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+    let payload = doc["buffers"][0]["uri"]
+        .as_str()
+        .unwrap()
+        .split_once(";base64,")
+        .unwrap()
+        .1
+        .to_string();
+    std::fs::write(d.join("tri.bin"), decode64(&payload)).unwrap();
+    std::fs::create_dir(d.join("dir.bin")).unwrap();
+    mkfifo(&d.join("pipe.bin"));
+    std::fs::write(d.parent().unwrap().join("comb-outside.bin"), decode64(&payload)).ok();
+    for (uri, expect) in [
+        ("tri.bin", None),
+        ("dir.bin", Some("directory")),
+        ("pipe.bin", Some("FIFO")),
+        ("../comb-outside.bin", Some("leaves the glTF's folder")),
+        ("missing.bin", Some("No such file")),
+    ] {
+        let mesh = gltf(1, |d| d["buffers"][0]["uri"] = json!(uri));
+        std::fs::write(d.join("m.gltf"), mesh).unwrap();
+        std::fs::copy(super::repo().join("assets/hairmap.png"), d.join("map.png")).unwrap();
+        std::fs::write(
+            d.join("c.usda"),
+            "#usda 1.0\ndef BasisCurves \"hair\" {\n    uniform token type = \"linear\"\n    int[] curveVertexCounts = [2]\n    point3f[] points = [(0.2, 0.2, 0), (0.2, 0.2, 0.5)]\n}\n",
+        )
+        .unwrap();
+        std::fs::write(
+            d.join("g.ron"),
+            "(version: 1, scalp: (mesh: \"m.gltf\", hair_map: Some(\"map.png\")), guides: (count: 4))",
+        )
+        .unwrap();
+        std::fs::write(
+            d.join("imported.ron"),
+            "(version: 1, scalp: (mesh: \"m.gltf\", hair_map: None), guides: (source: Some(\"c.usda\")))",
+        )
+        .unwrap();
+        for groom in ["g.ron", "imported.ron"] {
+            let t = Instant::now();
+            let o = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
+                .args(["check", groom])
+                .current_dir(d)
+                .output()
+                .unwrap();
+            let err = stderr(&o);
+            assert!(t.elapsed() < Duration::from_secs(20), "{uri}: {:?}", t.elapsed());
+            match expect {
+                None => assert!(o.status.success(), "{groom}, buffer {uri}: {err}"),
+                Some(why) => {
+                    assert_eq!(o.status.code(), Some(2), "{groom}, buffer {uri}: {err}");
+                    assert!(err.contains(why), "{groom}, buffer {uri}: expected {why:?} in {err}");
+                }
+            }
+        }
+    }
+    std::fs::remove_file(d.parent().unwrap().join("comb-outside.bin")).ok();
+}
+
+#[test]
+fn the_memory_estimate_counts_a_scalp_heavy_scene_and_its_closed_test_is_cheap() {
+    // 3,000 instances of a 2,000-triangle mesh: 6,000,000 triangles and 18,000,000 vertices, 100 guides.
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = gltf(2000, |d| {
+        let nodes: Vec<serde_json::Value> = (0..3000)
+            .map(|i| json!({"mesh": 0, "translation": [(i % 60) as f32 * 1.5, (i / 60) as f32 * 1.5, 0.0]}))
+            .collect();
+        d["scenes"] = json!([{"nodes": (0..3000).collect::<Vec<_>>()}]);
+        d["nodes"] = json!(nodes);
+    });
+    std::fs::write(dir.path().join("crowd.gltf"), mesh).unwrap();
+    let g = write(
+        dir.path(),
+        "g.ron",
+        "(version: 1, scalp: (mesh: \"crowd.gltf\", hair_map: None), guides: (count: 100), outputs: (width: 320, height: 180))",
+    );
+    let loaded = groom::open(Some(&g), &[]).unwrap();
+    let scalp = groom::scalp_size(loaded.groom()).unwrap();
+    assert_eq!((scalp.triangles, scalp.vertices), (6_000_000, 18_000_000));
+    let parts = comb::render::output::gpu_memory_estimate(&loaded.groom().groom, 100, scalp, None);
+    let estimate: u64 = parts.iter().map(|(_, b)| b).sum();
+    let (largest, _) = parts.iter().max_by_key(|(_, b)| *b).unwrap();
+    assert!(largest.starts_with("scalp"), "the scalp dominates: {parts:?}");
+    let out = dir.path().join("crowd.exr");
+    let t = Instant::now();
+    let peak = peak_rss(&["render", g.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    eprintln!(
+        "scalp-heavy: estimate {} MiB, measured peak {} MiB, render {:?}",
+        estimate >> 20,
+        peak >> 20,
+        t.elapsed()
+    );
+    assert!(
+        estimate as f64 >= 0.9 * peak as f64 && estimate < 3 * peak,
+        "estimate {estimate} against the measured peak {peak}"
+    );
+    // `comb check` prints the scalp's share.
+    let o = comb(&["check", g.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("scalp mesh"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+}
+
+#[test]
+fn the_closed_mesh_test_is_linear_and_agrees_with_the_definition() {
+    use comb::render::scene::closed_winding;
+    use glam::Vec3;
+    // A closed octahedron, both windings, and open or inconsistent versions of it.
+    let p = [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z];
+    let out: Vec<u32> = vec![0, 2, 4, 2, 1, 4, 1, 3, 4, 3, 0, 4, 2, 0, 5, 1, 2, 5, 3, 1, 5, 0, 3, 5];
+    assert_eq!(closed_winding(&p, &out), Some(true));
+    let flipped: Vec<u32> = out.chunks(3).flat_map(|t| [t[0], t[2], t[1]]).collect();
+    assert_eq!(closed_winding(&p, &flipped), Some(false));
+    assert_eq!(closed_winding(&p, &out[..21]), None, "one face missing");
+    let mut one_flipped = out.clone();
+    one_flipped.swap(1, 2);
+    assert_eq!(closed_winding(&p, &one_flipped), None, "one face the other way");
+    let doubled: Vec<u32> = out.iter().chain(&out).copied().collect();
+    assert_eq!(closed_winding(&p, &doubled), None, "every edge twice");
+    // 2,000,000 triangles: well under a second a million in a release build; bounded here for debug builds.
+    let n = 1000u32;
+    let grid: Vec<Vec3> = (0..=n)
+        .flat_map(|y| (0..=n).map(move |x| Vec3::new(x as f32, y as f32, 0.0)))
+        .collect();
+    let mut idx = Vec::new();
+    for y in 0..n {
+        for x in 0..n {
+            let a = y * (n + 1) + x;
+            idx.extend([a, a + 1, a + n + 1, a + 1, a + n + 2, a + n + 1]);
+        }
+    }
+    let t = Instant::now();
+    assert_eq!(closed_winding(&grid, &idx), None, "a grid is open");
+    assert!(t.elapsed() < Duration::from_secs(20), "{:?}", t.elapsed());
 }
