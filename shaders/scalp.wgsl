@@ -20,11 +20,11 @@ fn vs_scalp(@location(0) position: vec3<f32>, @location(1) normal: vec3<f32>) ->
 // The light reaching the scalp: the hair's direct transmittance, and with dual scattering also the light the hair in
 // front scattered forward (the diffuse scalp takes it from any direction): d_f x ((1 - opacity (1 - a_f))^n - direct),
 // a_f the fibre's forward fraction averaged over the light's angle (the table's last entry; w = 1 when it is on).
-fn scalp_transmittance(world: vec3<f32>) -> vec3<f32> {
+fn scalp_transmittance(world: vec3<f32>, n_dot_l: f32) -> vec3<f32> {
     if (frame.shadow_enabled == 0u) {
         return vec3<f32>(1.0);
     }
-    let s = shadow_lookup(world);
+    let s = shadow_lookup_surface(world, n_dot_l);
     let mean = frame.dual[96];
     if (mean.w == 0.0) {
         return vec3<f32>(s.x);
@@ -34,20 +34,29 @@ fn scalp_transmittance(world: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(s.x) + 0.7 * max(exp(log(c) * n) - vec3<f32>(s.x), vec3<f32>(0.0));
 }
 
-@fragment
-fn fs_scalp(in: ScalpOut) -> @location(0) vec4<f32> {
+// Cosine between the surface's unit normal (up for a zero normal) and the direction to the light.
+fn scalp_n_dot_l(in: ScalpOut) -> f32 {
     let n_len2 = dot(in.normal, in.normal);
     let n = select(vec3<f32>(0.0, 1.0, 0.0), in.normal * inverseSqrt(max(n_len2, 1e-30)), n_len2 > 1e-30);
     let to_light = frame.light_position - in.world;
     let l = to_light * inverseSqrt(max(dot(to_light, to_light), 1e-30));
-    let light = frame.light_color * frame.light_intensity * scalp_transmittance(in.world);
-    let color = frame.base_color * (frame.ka + frame.kd * max(dot(n, l), 0.0)) * light;
+    return dot(n, l);
+}
+
+@fragment
+fn fs_scalp(in: ScalpOut) -> @location(0) vec4<f32> {
+    let n_dot_l = scalp_n_dot_l(in);
+    let light = frame.light_color * frame.light_intensity;
+    // The ambient term is the light that does not come straight from the light: the light's shadow does not dim it
+    // (else a surface facing away from the light, in its own shadow, loses its ambient too). The direct term is shadowed.
+    let direct = frame.kd * max(n_dot_l, 0.0) * scalp_transmittance(in.world, n_dot_l);
+    let color = frame.base_color * (frame.ka + direct) * light;
     return vec4<f32>(color, 1.0);
 }
 
 // The `shadow` layer on the scalp: transmittance of hair (and the scalp itself) from the light.
 @fragment
 fn fs_scalp_shadow(in: ScalpOut) -> @location(0) vec4<f32> {
-    let t = shadow_lookup(in.world).x;
+    let t = shadow_lookup_surface(in.world, scalp_n_dot_l(in)).x;
     return vec4<f32>(t, t, t, 1.0);
 }

@@ -40,6 +40,23 @@ fn shadow_opacity_at(texel: vec2<i32>, depth: f32) -> f32 {
 // slopes away from the light by more than the bias over one texel: on a small hairball that made comb's shadowed
 // direct light 9.5 % darker than Cycles' ray-traced shadows, 1 % with the centre test.
 fn shadow_lookup(world: vec3<f32>) -> vec2<f32> {
+    return shadow_lookup_biased(world, 0.0);
+}
+
+// [`shadow_lookup`] at a point of the opaque scalp whose normal makes cosine `n_dot_l` with the light: its own test
+// against the scalp's map also takes a slope-scaled bias, so that a surface never shadows its own lit side. A texel of
+// the map holds the depth at its centre; anywhere else in it a surface at angle theta to the light lies up to
+// (texel / sqrt 2) x tan(theta) deeper: 1.5 texels x tan(theta), tan capped at 16 (at grazing light the diffuse term,
+// which the shadow scales, is near zero there anyway).
+fn shadow_lookup_surface(world: vec3<f32>, n_dot_l: f32) -> vec2<f32> {
+    let c = clamp(n_dot_l, 0.0, 1.0);
+    let tan_theta = min(sqrt(max(1.0 - c * c, 0.0)) / max(c, 1e-6), 16.0);
+    let clip = frame.light_view_proj * vec4<f32>(world, 1.0);
+    return shadow_lookup_biased(world, frame.scalp_slope_bias * max(clip.w, 0.0) * tan_theta);
+}
+
+// [`shadow_lookup`] with `slope_bias` light-space distance added to the scalp test's constant bias.
+fn shadow_lookup_biased(world: vec3<f32>, slope_bias: f32) -> vec2<f32> {
     let clip = frame.light_view_proj * vec4<f32>(world, 1.0);
     if (clip.w <= 0.0) {
         return vec2<f32>(1.0, 0.0);
@@ -53,7 +70,7 @@ fn shadow_lookup(world: vec3<f32>) -> vec2<f32> {
     let center = vec2<i32>(floor(uv * frame.shadow_map_size));
     let depth = clip.w;
     // The scalp test `depth > linear(scalp) + bias`, done on the raw depth-buffer value: one conversion per lookup, not per tap.
-    let scalp_raw = light_buffer_depth(depth - frame.scalp_bias);
+    let scalp_raw = light_buffer_depth(depth - frame.scalp_bias - slope_bias);
     if (textureLoad(shadow_scalp, clamp(center, vec2<i32>(0), vec2<i32>(size - 1)), 0) < scalp_raw) {
         return vec2<f32>(0.0);
     }

@@ -98,7 +98,8 @@ struct FrameUniforms {
     shadow_vertex_step: u32,
     shadow_optical_depth: u32,
     strand_depth: f32,
-    _pad_dual: vec2<f32>,
+    scalp_slope_bias: f32,
+    _pad_dual: f32,
     // Dual scattering's table (src/twin/shading/dual.rs): DUAL_BINS bins of DUAL_PER_BIN vec4s, then (mean a_f, 1).
     dual: array<vec4<f32>, 97>,
 }

@@ -199,8 +199,11 @@ pub struct FrameUniforms {
     pub shadow_optical_depth: u32,
     /// Optical depth of one full-coverage strand crossing, -ln(1 - opacity) capped (dual scattering counts crossings with it).
     pub strand_depth: f32,
+    /// The scalp's slope-scaled shadow bias: light-space distance per unit of light distance and of tan(angle to the
+    /// light), 1.5 texels' footprint (1.5 / the light's focal length in texels).
+    pub scalp_slope_bias: f32,
     /// Padding.
-    pub _pad_dual: [f32; 2],
+    pub _pad_dual: f32,
     /// Dual scattering's per-fibre table (src/twin/shading/dual.rs `table`; zeros when it is off).
     pub dual: DualTable,
 }
@@ -342,6 +345,7 @@ pub fn layouts() -> Vec<Layout> {
             shadow_vertex_step,
             shadow_optical_depth,
             strand_depth,
+            scalp_slope_bias,
             _pad_dual,
             dual
         }),

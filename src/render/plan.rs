@@ -379,7 +379,7 @@ fn scalp_cull(groom: &Groom, req: &Request, shape: &SceneShape) -> ScalpCull {
         return ScalpCull {
             camera: false,
             light: false,
-            why: "every face drawn: the mesh is not closed and consistently wound",
+            why: "every face drawn: the mesh is not closed and consistently wound (or past the 4,000,000 triangles the closed test takes)",
         };
     }
     let camera = Camera::orbit(&groom.camera, req.width, req.height);

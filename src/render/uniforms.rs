@@ -89,6 +89,9 @@ pub fn apply_shadow(u: &mut FrameUniforms, g: &Groom, light: &LightSetup, enable
     u.shadow_map_size = light.map_size as f32;
     u.pcf_radius = g.shadows.pcf_radius;
     u.scalp_bias = 1e-3 * light.extent.max(light.camera.far - light.camera.near);
+    // A surface at angle theta to the light changes depth by texel x tan(theta) across one texel of the map: the scalp's
+    // own test adds 1.5 texels of that (shadow_lookup.wgsl `shadow_lookup_surface`), so it never shadows its lit side.
+    u.scalp_slope_bias = 1.5 / light.camera.focal_px.max(1e-6);
     u.shadow_vertex_step = shadow::vertex_step(g);
 }
 

@@ -168,3 +168,49 @@ fn the_strand_shadow_stage_writes_only_the_vertices_the_light_drew() {
         }
     }
 }
+
+/// The beauty of the default hairball's bare sphere (one guide of radius 0: no hair to shade or shadow).
+fn bare_sphere(extra: &[&str]) -> Vec<f32> {
+    let mut o: Vec<String> = ["guides.count=1", "strands.radius=0", "outputs.width=320", "outputs.height=180"]
+        .iter()
+        .chain(extra)
+        .map(|s| s.to_string())
+        .collect();
+    o.push("strands.per_guide=1".into());
+    let scene = groom::bake(load::load_default(&o).unwrap()).unwrap();
+    let r = renderer();
+    let (prepared, _) = r.prepare(&scene).unwrap();
+    let g = &scene.loaded.groom;
+    let f = r
+        .render(
+            g,
+            &prepared,
+            &Request {
+                width: g.outputs.width,
+                height: g.outputs.height,
+                layers: vec![Layer::Beauty],
+                floor: false,
+            },
+        )
+        .unwrap();
+    f.layer(&Layer::Beauty).unwrap().to_vec()
+}
+
+#[test]
+fn a_convex_scalp_never_shadows_its_own_lit_side() {
+    // A sphere cannot shadow itself where it faces the light: shadows on and off differ by at most 0.01 anywhere, at
+    // every map size and light distance (no acne near the terminator, where the surface slopes away from the light).
+    for extra in [
+        &[][..],
+        &["shadows.map_size=128"][..],
+        &["shadows.map_size=4096"][..],
+        &["light.position=(0.3, 0.2, 6)"][..],
+        &["shadows.pcf_radius=0"][..],
+    ] {
+        let on = bare_sphere(extra);
+        let off = bare_sphere(&[extra, &["shadows.enabled=false"][..]].concat());
+        let worst = on.iter().zip(&off).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        let over = on.iter().zip(&off).filter(|(a, b)| (*a - *b).abs() > 0.01).count();
+        assert!(worst <= 0.01, "{extra:?}: {over} channels differ by more than 0.01 (worst {worst})");
+    }
+}
