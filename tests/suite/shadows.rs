@@ -171,11 +171,16 @@ fn the_strand_shadow_stage_writes_only_the_vertices_the_light_drew() {
 
 /// The beauty of the default hairball's bare sphere (one guide of radius 0: no hair to shade or shadow).
 fn bare_sphere(extra: &[&str]) -> Vec<f32> {
-    let mut o: Vec<String> = ["guides.count=1", "strands.radius=0", "outputs.width=320", "outputs.height=180"]
-        .iter()
-        .chain(extra)
-        .map(|s| s.to_string())
-        .collect();
+    let mut o: Vec<String> = [
+        "guides.count=1",
+        "strands.radius=0",
+        "outputs.width=320",
+        "outputs.height=180",
+    ]
+    .iter()
+    .chain(extra)
+    .map(|s| s.to_string())
+    .collect();
     o.push("strands.per_guide=1".into());
     let scene = groom::bake(load::load_default(&o).unwrap()).unwrap();
     let r = renderer();
@@ -211,6 +216,9 @@ fn a_convex_scalp_never_shadows_its_own_lit_side() {
         let off = bare_sphere(&[extra, &["shadows.enabled=false"][..]].concat());
         let worst = on.iter().zip(&off).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
         let over = on.iter().zip(&off).filter(|(a, b)| (*a - *b).abs() > 0.01).count();
-        assert!(worst <= 0.01, "{extra:?}: {over} channels differ by more than 0.01 (worst {worst})");
+        assert!(
+            worst <= 0.01,
+            "{extra:?}: {over} channels differ by more than 0.01 (worst {worst})"
+        );
     }
 }
