@@ -12,11 +12,7 @@ pub fn run(args: BakeArgs) -> anyhow::Result<()> {
     let input = open(&groom)?;
     check_outputs(&[Some(&output), strands.as_ref()], &groom, input.groom())?;
     if strands.is_some() {
-        crate::render::output::preflight_strands(
-            &input.groom().groom,
-            input.guide_count(),
-            &input.groom().origin.display_name(),
-        )?;
+        crate::render::output::preflight_strands_of(&input)?;
     }
     let scene = bake_scene(input)?;
     let guides = groom::baked::encode(&groom::to_baked(&scene));

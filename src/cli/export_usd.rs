@@ -16,11 +16,7 @@ pub fn run(args: ExportUsdArgs) -> anyhow::Result<()> {
     let input = open(&groom)?;
     check_outputs(&[Some(&output)], &groom, input.groom())?;
     if strands {
-        crate::render::output::preflight_strands(
-            &input.groom().groom,
-            input.guide_count(),
-            &input.groom().origin.display_name(),
-        )?;
+        crate::render::output::preflight_strands_of(&input)?;
     }
     let scene = bake_scene(input)?;
     let curves = if strands {

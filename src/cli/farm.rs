@@ -40,14 +40,8 @@ pub fn render_frames(
     if let Some(&f) = frames.first() {
         // Every frame's outputs are refused the same way a still's are (a directory, an input, each other).
         let (e, p) = (exr.path(f), png.as_ref().map(|p| p.path(f)));
-        let deep = input
-            .groom()
-            .groom
-            .outputs
-            .layers
-            .iter()
-            .any(|l| l.trim() == "deep")
-            .then(|| crate::render::output::deep_path(&e));
+        let deep =
+            crate::groom::outputs::wants_deep(&input.groom().groom).then(|| crate::render::output::deep_path(&e));
         check_outputs(&[Some(&e), p.as_ref(), deep.as_ref()], args, input.groom())?;
     }
     let name = input.groom().origin.display_name();

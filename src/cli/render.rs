@@ -47,17 +47,10 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
             adapter.as_deref(),
         );
     }
-    let deep_file = input
-        .groom()
-        .groom
-        .outputs
-        .layers
-        .iter()
-        .any(|l| l.trim() == "deep")
-        .then(|| {
-            deep.clone()
-                .unwrap_or_else(|| crate::render::output::deep_path(&output))
-        });
+    let deep_file = crate::groom::outputs::wants_deep(&input.groom().groom).then(|| {
+        deep.clone()
+            .unwrap_or_else(|| crate::render::output::deep_path(&output))
+    });
     check_outputs(
         &[Some(&output), png.as_ref(), deep_file.as_ref()],
         &groom,

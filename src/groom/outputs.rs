@@ -94,6 +94,11 @@ impl Layer {
 }
 
 /// The layers a groom asks for, each checked against what its methods produce (duplicates dropped); the error says
+/// Whether the groom's layers ask for the deep EXR (written beside the flat one).
+pub fn wants_deep(g: &Groom) -> bool {
+    g.outputs.layers.iter().any(|l| l.trim() == "deep")
+}
+
 /// which name and why.
 pub fn requested(g: &Groom) -> Result<Vec<Layer>, String> {
     let mut layers = Vec::new();

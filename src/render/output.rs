@@ -508,6 +508,12 @@ pub fn preflight(
     Ok(())
 }
 
+/// [`preflight_strands`] for an input (a groom or a baked file), named as its origin.
+pub fn preflight_strands_of(input: &crate::groom::Input) -> Result<(), GroomError> {
+    let loaded = input.groom();
+    preflight_strands(&loaded.groom, input.guide_count(), &loaded.origin.display_name())
+}
+
 /// Refuse, before interpolating, writing every strand on the CPU (`bake --strands`, `export-usd --strands`) when it
 /// needs more memory than is available.
 pub fn preflight_strands(g: &Groom, guides: usize, file: &str) -> Result<(), GroomError> {

@@ -13,23 +13,26 @@ const SCENE: [&str; 6] = [
     "strands.radius=0.003",
 ];
 
-fn shadow_image(scene: &groom::Scene) -> Vec<f32> {
+/// One layer of the scene's frame at the groom's size.
+fn layer_image(scene: &groom::Scene, layer: Layer) -> Vec<f32> {
     let r = renderer();
     let (prepared, _) = r.prepare(scene).unwrap();
     let g = &scene.loaded.groom;
-    let f = r
-        .render(
-            g,
-            &prepared,
-            &Request {
-                width: g.outputs.width,
-                height: g.outputs.height,
-                layers: vec![Layer::Shadow],
-                floor: false,
-            },
-        )
-        .unwrap();
-    let img = f.layer(&Layer::Shadow).unwrap().to_vec();
+    let request = Request {
+        width: g.outputs.width,
+        height: g.outputs.height,
+        layers: vec![layer.clone()],
+        floor: false,
+    };
+    r.render(g, &prepared, &request)
+        .unwrap()
+        .layer(&layer)
+        .unwrap()
+        .to_vec()
+}
+
+fn shadow_image(scene: &groom::Scene) -> Vec<f32> {
+    let img = layer_image(scene, Layer::Shadow);
     assert!(img.iter().all(|t| t.is_finite() && (0.0..=1.0).contains(t)));
     img
 }
@@ -182,23 +185,7 @@ fn bare_sphere(extra: &[&str]) -> Vec<f32> {
     .map(|s| s.to_string())
     .collect();
     o.push("strands.per_guide=1".into());
-    let scene = groom::bake(load::load_default(&o).unwrap()).unwrap();
-    let r = renderer();
-    let (prepared, _) = r.prepare(&scene).unwrap();
-    let g = &scene.loaded.groom;
-    let f = r
-        .render(
-            g,
-            &prepared,
-            &Request {
-                width: g.outputs.width,
-                height: g.outputs.height,
-                layers: vec![Layer::Beauty],
-                floor: false,
-            },
-        )
-        .unwrap();
-    f.layer(&Layer::Beauty).unwrap().to_vec()
+    layer_image(&groom::bake(load::load_default(&o).unwrap()).unwrap(), Layer::Beauty)
 }
 
 #[test]
