@@ -24,7 +24,7 @@ fn pattern(path: &Path, option: &str, frames: &[u32]) -> anyhow::Result<Pattern>
 }
 
 /// `comb render --frames`: every frame of the range in this process, complete ones skipped unless `force`.
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments)] // the `render --frames` arguments as clap parsed them, one each
 pub fn render_frames(
     input: Input,
     args: &GroomArgs,

@@ -173,7 +173,7 @@ fn copy_field(from: &Groom, to: &mut Groom, path: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// The RON spelling of a choice or flag field's current value (`depth_peel`, `true`; `none` for an unset option).
+/// The RON spelling of a choice or flag field's current value (`depth_peel`, `true`; `None` for an unset option, as `comb schema` prints it).
 pub fn choice_value(g: &Groom, path: &str) -> String {
     let tree = serde_json::to_value(g).unwrap_or_default();
     let mut value = &tree;
@@ -183,7 +183,7 @@ pub fn choice_value(g: &Groom, path: &str) -> String {
     match value {
         serde_json::Value::String(s) => s.clone(),
         serde_json::Value::Bool(b) => b.to_string(),
-        serde_json::Value::Null => "none".into(),
+        serde_json::Value::Null => "None".into(),
         other => other.to_string(),
     }
 }

@@ -204,7 +204,7 @@ pub fn log_i0(x: f32) -> f32 {
 /// Longitudinal scattering `M_p` (d'Eon et al. 2011), pbrt's `Mp`, log form for
 /// `v <= 0.1` (WGSL: `physical_mp`). `0.6931` is pbrt's literal for `ln 2`, kept so
 /// that the port (and its WGSL twin) matches pbrt to the digit.
-#[allow(clippy::approx_constant)]
+#[allow(clippy::approx_constant)] // pbrt's literal 0.6931 for ln 2, kept to match pbrt and the WGSL twin to the digit
 pub fn mp(cos_theta_i: f32, cos_theta_o: f32, sin_theta_i: f32, sin_theta_o: f32, v: f32) -> f32 {
     let a = cos_theta_i * cos_theta_o / v;
     let b = sin_theta_i * sin_theta_o / v;
