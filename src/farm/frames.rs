@@ -36,7 +36,12 @@ impl Frames {
                     if s.strip_prefix('-')
                         .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
                     {
-                        format!("`{piece}`: {what} {s} is negative: frames are 0 ..= {MAX_FRAME}")
+                        let allowed = if what == "step" {
+                            format!("a step is 1 ..= {MAX_FRAME}")
+                        } else {
+                            format!("frames are 0 ..= {MAX_FRAME}")
+                        };
+                        format!("`{piece}`: {what} {s} is negative: {allowed}")
                     } else if s.bytes().all(|b| b.is_ascii_digit()) {
                         format!("`{piece}`: {what} {s} is out of range: allowed 0 ..= {MAX_FRAME}")
                     } else {

@@ -58,6 +58,7 @@ fn frame_ranges_parse_and_bad_ranges_say_why() {
             "last frame 99999999999999999999 is out of range",
         ),
         ("1-10x4294967296", "step 4294967296 is out of range"),
+        ("1-10x-2", "`1-10x-2`: step -2 is negative: a step is 1 ..= 1000000"),
     ] {
         let e = Frames::parse(bad).unwrap_err();
         assert!(e.contains(why), "{bad}: {e}");
