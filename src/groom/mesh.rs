@@ -109,6 +109,9 @@ fn open_gltf(
     base: Option<&Path>,
     err: &dyn Fn(String) -> GroomError,
 ) -> Result<(gltf::Gltf, Vec<Vec<u8>>)> {
+    if let Some(pointer) = super::read::lfs_pointer(bytes) {
+        return Err(err(pointer));
+    }
     let gltf =
         gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| err(format!("not a valid glTF 2.0 file: {e}")))?;
     check_attribute_indices(gltf.document.as_json()).map_err(err)?;

@@ -82,6 +82,12 @@ pub fn load_hair_map(loaded: &LoadedGroom) -> Result<Option<hairmap::HairMap>> {
             path: name.clone(),
             message: format!("cannot read scalp.hair_map: {e}"),
         })?;
+    if let Some(pointer) = read::lfs_pointer(&bytes) {
+        return Err(GroomError::HairMap {
+            path: name,
+            message: format!("scalp.hair_map: {pointer}"),
+        });
+    }
     hairmap::HairMap::decode(&bytes, &name).map(Some)
 }
 

@@ -107,6 +107,23 @@ pub fn read_regular(path: &Path, cap: u64) -> io::Result<Vec<u8>> {
     Ok(bytes)
 }
 
+/// What a Git LFS pointer says, when `bytes` is one (a small text file `version https://git-lfs.github.com/spec/v1`,
+/// `oid sha256:...`, `size N` that a clone without `git lfs pull` holds in place of the real file), whatever the
+/// file's name: the message that says so, for every asset comb reads.
+pub fn lfs_pointer(bytes: &[u8]) -> Option<String> {
+    const MAGIC: &[u8] = b"version https://git-lfs.github.com/spec/";
+    if bytes.len() > 1024 || !bytes.starts_with(MAGIC) {
+        return None;
+    }
+    let text = String::from_utf8_lossy(bytes);
+    let field = |key: &str| text.lines().find_map(|l| l.strip_prefix(key)).map(str::trim);
+    let oid = field("oid ").unwrap_or("?");
+    let size = field("size ").unwrap_or("?");
+    Some(format!(
+        "this is a Git LFS pointer (oid {oid}, {size} bytes), not the file itself: fetch it with `git lfs pull` in its repository"
+    ))
+}
+
 /// The folder a file's relative references resolve against: its parent, or the current directory for a bare file
 /// name (`g.ron`'s parent is the empty path, which `canonicalize` and `read_dir` refuse).
 pub fn folder_of(file: &std::path::Path) -> std::path::PathBuf {

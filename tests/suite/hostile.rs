@@ -887,3 +887,29 @@ fn the_closed_mesh_test_is_linear_and_agrees_with_the_definition() {
     assert_eq!(closed_winding(&grid, &idx), None, "a grid is open");
     assert!(t.elapsed() < Duration::from_secs(20), "{:?}", t.elapsed());
 }
+
+#[test]
+fn a_git_lfs_pointer_in_place_of_a_mesh_or_hair_map_is_named_as_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let pointer = "version https://git-lfs.github.com/spec/v1\noid sha256:abc123\nsize 4096\n";
+    std::fs::write(dir.path().join("head.glb"), pointer).unwrap();
+    std::fs::write(dir.path().join("map.png"), pointer).unwrap();
+    std::fs::copy(super::repo().join("assets/hairmap.png"), dir.path().join("good.png")).unwrap();
+    std::fs::copy(super::repo().join("assets/sphere.glb"), dir.path().join("good.glb")).unwrap();
+    for (mesh, map, field) in [("head.glb", "good.png", "head.glb"), ("good.glb", "map.png", "map.png")] {
+        let g = write(
+            dir.path(),
+            "g.ron",
+            &format!("(version: 1, scalp: (mesh: \"{mesh}\", hair_map: Some(\"{map}\")))"),
+        );
+        let o = comb(&["check", g.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let err = stderr(&o);
+        assert!(
+            err.contains(field)
+                && err.contains("Git LFS pointer (oid sha256:abc123, 4096 bytes)")
+                && err.contains("git lfs pull"),
+            "{err}"
+        );
+    }
+}

@@ -353,7 +353,29 @@ fn bad_curves_files_exit_2_and_write_nothing() {
         (
             "nocurves.usda",
             usda("Y", 1.0, "def Xform \"x\"\n{\n}\n").into_bytes(),
-            "no UsdGeomBasisCurves prim",
+            "no UsdGeomBasisCurves prim; it holds 1 Xform",
+        ),
+        (
+            // A Maya hair module's stage: meshes and a skeleton, no curves. The message lists what it holds.
+            "maya.usda",
+            usda(
+                "Y",
+                1.0,
+                "def SkelRoot \"rig\"\n{\n    def Mesh \"head\"\n    {\n    }\n    def Mesh \"brows\"\n    {\n    }\n    def Skeleton \"skel\"\n    {\n    }\n}\n",
+            )
+            .into_bytes(),
+            "no UsdGeomBasisCurves prim; it holds 2 Mesh, 1 SkelRoot, 1 Skeleton",
+        ),
+        (
+            // A clone without `git lfs pull`: the pointer is named as one, whatever the extension.
+            "lfs.usdc",
+            b"version https://git-lfs.github.com/spec/v1\noid sha256:4d7a214614ab2935c943f9e0ff69d22eadbb8f32b1258daaa5e2ca24d17e2393\nsize 12345\n".to_vec(),
+            "Git LFS pointer (oid sha256:4d7a2146",
+        ),
+        (
+            "lfs.hair",
+            b"version https://git-lfs.github.com/spec/v1\noid sha256:00\nsize 7\n".to_vec(),
+            "Git LFS pointer (oid sha256:00, 7 bytes)",
         ),
         (
             "garbage.usdc",

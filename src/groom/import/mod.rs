@@ -88,6 +88,13 @@ pub fn read(path: &Path, name: &str, groom: &Groom) -> Result<Vec<RawCurves>> {
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase)
         .unwrap_or_default();
+    // A Git LFS pointer in place of the file is said as such, whatever the extension (the readers would call it corrupt).
+    if let Some(pointer) = super::read::head(path, 1025)
+        .ok()
+        .and_then(|h| super::read::lfs_pointer(&h))
+    {
+        return Err(err(format!("guides.source: {pointer}")));
+    }
     match ext.as_str() {
         "hair" => {
             let bytes = super::read::read_regular(path, MAX_CURVES_BYTES)

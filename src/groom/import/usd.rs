@@ -110,6 +110,8 @@ fn read_stage(stage: &Stage, name: &str, opts: &Options) -> Result<Vec<RawCurves
 
     let mut paths = Vec::new();
     let mut others = Vec::new();
+    // What the stage holds by prim type, for the message when it holds no curves.
+    let mut held: std::collections::BTreeMap<String, usize> = std::collections::BTreeMap::new();
     match &opts.prim {
         Some(p) => {
             let path = sdf::Path::new(p).map_err(|e| err(format!("guides.prim = \"{p}\" is not a prim path: {e}")))?;
@@ -121,13 +123,12 @@ fn read_stage(stage: &Stage, name: &str, opts: &Options) -> Result<Vec<RawCurves
                 .traverse(usd::PrimPredicate::DEFAULT, |p| all.push(p.clone()))
                 .map_err(|e| usd_err("traversing the stage", e))?;
             for p in all {
-                match stage
-                    .prim(p.clone())
-                    .type_name()
-                    .map_err(|e| usd_err(p.as_str(), e))?
-                    .as_ref()
-                    .map(|t| t.as_str())
-                {
+                let ty = stage.prim(p.clone()).type_name().map_err(|e| usd_err(p.as_str(), e))?;
+                let ty = ty.as_ref().map(|t| t.as_str());
+                *held
+                    .entry(ty.filter(|t| !t.is_empty()).unwrap_or("untyped").to_string())
+                    .or_default() += 1;
+                match ty {
                     Some("BasisCurves") => paths.push(p),
                     Some(t @ ("NurbsCurves" | "HermiteCurves")) => others.push(format!("{p} ({t})")),
                     _ => {}
@@ -141,7 +142,20 @@ fn read_stage(stage: &Stage, name: &str, opts: &Options) -> Result<Vec<RawCurves
         } else {
             format!("; comb reads BasisCurves only, not {}", others.join(", "))
         };
-        return Err(err(format!("the stage has no UsdGeomBasisCurves prim{also}")));
+        let holds = if held.is_empty() {
+            "no prims".to_string()
+        } else {
+            let mut by_count: Vec<(String, usize)> = held.into_iter().collect();
+            by_count.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+            by_count
+                .iter()
+                .map(|(t, n)| format!("{n} {t}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        return Err(err(format!(
+            "the stage has no UsdGeomBasisCurves prim; it holds {holds}{also}"
+        )));
     }
     let mut out = Vec::with_capacity(paths.len());
     for path in paths {
