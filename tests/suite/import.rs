@@ -509,3 +509,39 @@ fn comb_usd_export_imports_back_with_the_same_guides_and_uvs() {
         .iter()
         .all(|r| (r - original.loaded.groom.strands.radius).abs() < 1e-9));
 }
+
+#[test]
+fn one_width_with_no_interpolation_is_a_constant_width() {
+    // `widths = [0.2]` with no interpolation authored: USD reads one width for every curve.
+    let dir = tempfile::tempdir().unwrap();
+    let curves = sphere_curves(6, 4);
+    let text = usda(
+        "Y",
+        1.0,
+        &prim(
+            "hair",
+            "linear",
+            "bezier",
+            "nonperiodic",
+            &curves,
+            "    float[] widths = [0.2]",
+        ),
+    );
+    let file = write(dir.path(), "w.usda", &text);
+    let guides = bake(&groom_for(dir.path(), &file, "control_points: 4", ""))
+        .unwrap()
+        .guides;
+    assert_eq!(guides.count(), 6);
+    assert!(
+        guides.radius.iter().all(|r| (*r - 0.1).abs() < 1e-7),
+        "{:?}",
+        guides.radius
+    );
+    // Two values with none authored are still per vertex, and refused as too few.
+    let two = text.replace("widths = [0.2]", "widths = [0.2, 0.3]");
+    let file = write(dir.path(), "two.usda", &two);
+    let e = bake(&groom_for(dir.path(), &file, "control_points: 4", ""))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("2 values at Vertex interpolation"), "{e}");
+}

@@ -276,12 +276,16 @@ impl Layout<'_> {
     }
 }
 
-fn interpolation(prim: &Prim, attr: &str, fallback: Interp) -> std::result::Result<Interp, String> {
+/// A primvar's interpolation: as authored, else `fallback`, except that one value with none authored is constant (as
+/// USD reads `widths = [0.2]`: one width for every curve).
+fn interpolation(prim: &Prim, attr: &str, fallback: Interp, len: usize) -> std::result::Result<Interp, String> {
     let got = prim
         .attribute(attr)
         .get_metadata::<sdf::Value>("interpolation")
         .map_err(|e| chain(&e))?;
-    let Some(v) = got else { return Ok(fallback) };
+    let Some(v) = got else {
+        return Ok(if len == 1 { Interp::Constant } else { fallback });
+    };
     let t = v.try_as_token().map(|t| t.as_str().to_string()).unwrap_or_default();
     match t.as_str() {
         "constant" => Ok(Interp::Constant),
@@ -314,8 +318,8 @@ where
         Some(sdf::Value::IntVec(ix)) => Some(ix),
         Some(other) => return Err(format!("{attr}:indices has type {}, not int[]", kind(&other))),
     };
-    let interp = interpolation(prim, attr, fallback).map_err(|m| format!("{attr}: {m}"))?;
     let len = indices.as_ref().map_or(values.len(), Vec::len);
+    let interp = interpolation(prim, attr, fallback, len).map_err(|m| format!("{attr}: {m}"))?;
     let at = layout.root_index(interp, len).map_err(|m| format!("{attr}: {m}"))?;
     let mut out = Vec::with_capacity(layout.counts.len());
     for c in 0..layout.counts.len() {
