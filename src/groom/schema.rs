@@ -550,6 +550,8 @@ section! {
         source: Option<String> = None => other;
         /// USD prim path to read (e.g. "/Groom/hair"); None reads every BasisCurves prim on the stage.
         prim: Option<String> = None => other;
+        /// Refuse a curves file holding a curve its basis cannot use (fewer vertices than its basis needs, a Bézier count off 3k + 1): by default such a curve is skipped, with one warning per prim that names the curves and why.
+        strict: bool = false => other;
         /// Which curves of the file become guides: all, or flagged (primvars:groom_guide = 1).
         take: Take = Take::All => other;
         /// A cyHair file is Z-up (as the published models are): turn it to comb's Y-up. USD stages say their own upAxis.

@@ -545,3 +545,48 @@ fn one_width_with_no_interpolation_is_a_constant_width() {
         .to_string();
     assert!(e.contains("2 values at Vertex interpolation"), "{e}");
 }
+
+#[test]
+fn a_curve_its_basis_cannot_use_is_skipped_with_a_warning_or_refused_when_strict() {
+    let dir = tempfile::tempdir().unwrap();
+    // Pixar's test file keeps malformed curves beside good ones: a 1-point pinned B-spline among 4-point ones, and a
+    // periodic Bézier of 4 vertices (a multiple of 3 is needed) among 6-point ones.
+    let mut bspline = sphere_curves(4, 4);
+    bspline[2].truncate(1);
+    let widths = "    float[] widths = [0.01, 0.02, 0.03, 0.04] (\n        interpolation = \"uniform\"\n    )";
+    let mut bezier = sphere_curves(3, 6);
+    bezier[0].truncate(4);
+    for (name, text, kept, says) in [
+        (
+            "bspline.usda",
+            usda("Y", 1.0, &prim("hair", "cubic", "bspline", "pinned", &bspline, widths)),
+            3,
+            "skipped 1 of 4 curves its basis cannot use: curve 2 (1 vertices: a cubic bspline pinned curve needs at least 2)",
+        ),
+        (
+            "bezier.usda",
+            usda("Y", 1.0, &prim("hair", "cubic", "bezier", "periodic", &bezier, "")),
+            2,
+            "skipped 1 of 3 curves its basis cannot use: curve 0 (4 vertices: a cubic bezier periodic curve's vertex count must be a multiple of 3)",
+        ),
+    ] {
+        let file = write(dir.path(), name, &text);
+        let g = groom_for(dir.path(), &file, "control_points: 4", "");
+        let o = comb(&["check", g.to_str().unwrap()]);
+        let err = stderr(&o);
+        assert!(o.status.success(), "{name}: {err}");
+        assert!(err.contains(&format!("{name}:/hair")) && err.contains(says), "{name}: {err}");
+        assert!(err.contains("guides.strict"), "{err}");
+        let guides = bake(&g).unwrap().guides;
+        assert_eq!(guides.count(), kept, "{name}");
+        if name == "bspline.usda" {
+            // The skipped curve's uniform width goes with it.
+            assert_eq!(guides.radius, vec![0.005, 0.01, 0.02], "{name}");
+        }
+        // guides.strict refuses instead, naming the curve.
+        let strict = groom_for(dir.path(), &file, "control_points: 4, strict: true", "");
+        let o = comb(&["check", strict.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        assert!(stderr(&o).contains("guides.strict") && stderr(&o).contains("curveVertexCounts["), "{}", stderr(&o));
+    }
+}

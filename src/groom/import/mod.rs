@@ -125,6 +125,7 @@ pub fn read(path: &Path, name: &str, groom: &Groom) -> Result<Vec<RawCurves>> {
                 &usd::Options {
                     prim: groom.guides.prim.clone(),
                     scale: groom.guides.scale,
+                    strict: groom.guides.strict,
                 },
             )
         }

@@ -30,6 +30,8 @@ pub struct Options {
     pub prim: Option<String>,
     /// Multiplies every point and width after `metersPerUnit`.
     pub scale: f32,
+    /// Refuse a curve its basis cannot use instead of skipping it with a warning (`guides.strict`).
+    pub strict: bool,
 }
 
 /// Any prim seen through its xformOps (ancestors may be Xforms, Scopes or untyped `def`s).
@@ -181,7 +183,7 @@ fn read_stage(stage: &Stage, name: &str, opts: &Options) -> Result<Vec<RawCurves
             path: label.clone(),
             message: format!("transform: {}", chain(&e)),
         })?;
-        out.push(read_prim(&prim, &label, m, z_up, scale)?);
+        out.push(read_prim(&prim, &label, m, z_up, scale, opts.strict)?);
     }
     Ok(out)
 }
@@ -398,7 +400,7 @@ fn ints(v: &sdf::Value) -> Option<Vec<i64>> {
     }
 }
 
-fn read_prim(prim: &Prim, label: &str, m: DMat4, z_up: bool, scale: f64) -> Result<RawCurves> {
+fn read_prim(prim: &Prim, label: &str, m: DMat4, z_up: bool, scale: f64, strict: bool) -> Result<RawCurves> {
     let err = |message: String| GroomError::Curves {
         path: label.to_string(),
         message,
@@ -460,22 +462,36 @@ fn read_prim(prim: &Prim, label: &str, m: DMat4, z_up: bool, scale: f64) -> Resu
     let min = super::min_vertices(basis, wrap);
     let mut total = 0usize;
     raw.counts.reserve(counts.len());
+    // Curves the basis cannot use: (index, why). Skipped after every array is read (they keep their place in the
+    // layout of vertex and uniform primvars), or refused under guides.strict.
+    let mut unusable: Vec<(usize, String)> = Vec::new();
     for (i, &c) in counts.iter().enumerate() {
-        if c < min as i32 {
-            return Err(err(format!(
-                "curveVertexCounts[{i}] = {c}: a {} curve needs at least {min} vertices",
-                super::describe(basis, wrap)
-            )));
+        if c < 0 {
+            return Err(err(format!("curveVertexCounts[{i}] = {c} is negative")));
         }
-        if basis == Basis::Bezier && !super::bezier_count_ok(c as u32, wrap) {
+        let why = if c < min as i32 {
+            Some(format!(
+                "{c} vertices: a {} curve needs at least {min}",
+                super::describe(basis, wrap)
+            ))
+        } else if basis == Basis::Bezier && !super::bezier_count_ok(c as u32, wrap) {
             let rule = if wrap == Wrap::Periodic {
                 "a multiple of 3"
             } else {
                 "3k + 1"
             };
-            return Err(err(format!(
-                "curveVertexCounts[{i}] = {c}: a bezier curve's vertex count must be {rule}"
-            )));
+            Some(format!(
+                "{c} vertices: a {} curve's vertex count must be {rule}",
+                super::describe(basis, wrap)
+            ))
+        } else {
+            None
+        };
+        if let Some(why) = why {
+            if strict {
+                return Err(err(format!("curveVertexCounts[{i}] = {why} (guides.strict)")));
+            }
+            unusable.push((i, why));
         }
         total = total
             .checked_add(c as usize)
@@ -572,5 +588,62 @@ fn read_prim(prim: &Prim, label: &str, m: DMat4, z_up: bool, scale: f64) -> Resu
         }
         raw.group = g.into_iter().map(|g| g as u32).collect();
     }
-    Ok(raw)
+    if unusable.is_empty() {
+        return Ok(raw);
+    }
+    if unusable.len() == raw.counts.len() {
+        let (i, why) = &unusable[0];
+        return Err(err(format!(
+            "every one of its {} curves is unusable (curve {i}: {why}): nothing to import",
+            raw.counts.len()
+        )));
+    }
+    let listed: Vec<String> = unusable
+        .iter()
+        .take(5)
+        .map(|(i, why)| format!("curve {i} ({why})"))
+        .collect();
+    let more = unusable.len().saturating_sub(listed.len());
+    eprintln!(
+        "warning: {label}: skipped {} of {} curves its basis cannot use: {}{} (guides.strict: true refuses instead)",
+        unusable.len(),
+        raw.counts.len(),
+        listed.join(", "),
+        if more > 0 {
+            format!(" and {more} more")
+        } else {
+            String::new()
+        }
+    );
+    Ok(without_curves(
+        raw,
+        &unusable.iter().map(|(i, _)| *i).collect::<Vec<_>>(),
+    ))
+}
+
+/// `raw` without the curves at `skip` (ascending): their vertices and their per-curve values.
+fn without_curves(raw: RawCurves, skip: &[usize]) -> RawCurves {
+    let mut out = RawCurves::new(raw.name.clone(), raw.basis, raw.wrap);
+    let keep = |c: usize| skip.binary_search(&c).is_err();
+    let mut first = 0usize;
+    for (c, &n) in raw.counts.iter().enumerate() {
+        if keep(c) {
+            out.counts.push(n);
+            out.points.extend_from_slice(&raw.points[first..first + n as usize]);
+        }
+        first += n as usize;
+    }
+    fn kept<T: Copy>(v: &[T], keep: &dyn Fn(usize) -> bool) -> Vec<T> {
+        v.iter()
+            .enumerate()
+            .filter(|(c, _)| keep(*c))
+            .map(|(_, x)| *x)
+            .collect()
+    }
+    out.radius = kept(&raw.radius, &keep);
+    out.color = kept(&raw.color, &keep);
+    out.uv = kept(&raw.uv, &keep);
+    out.guide = kept(&raw.guide, &keep);
+    out.group = kept(&raw.group, &keep);
+    out
 }
