@@ -51,11 +51,11 @@ fn shadow_lookup(world: vec3<f32>) -> vec2<f32> {
 fn shadow_lookup_surface(world: vec3<f32>, n_dot_l: f32) -> vec2<f32> {
     let c = clamp(n_dot_l, 0.0, 1.0);
     let tan_theta = min(sqrt(max(1.0 - c * c, 0.0)) / max(c, 1e-6), 16.0);
-    let clip = frame.light_view_proj * vec4<f32>(world, 1.0);
-    return shadow_lookup_biased(world, frame.scalp_slope_bias * max(clip.w, 0.0) * tan_theta);
+    return shadow_lookup_biased(world, frame.scalp_slope_bias * tan_theta);
 }
 
-// [`shadow_lookup`] with `slope_bias` light-space distance added to the scalp test's constant bias.
+// [`shadow_lookup`] with `slope_bias` x the light distance added to the scalp test's constant bias (a texel's
+// footprint grows with the distance from the light).
 fn shadow_lookup_biased(world: vec3<f32>, slope_bias: f32) -> vec2<f32> {
     let clip = frame.light_view_proj * vec4<f32>(world, 1.0);
     if (clip.w <= 0.0) {
@@ -70,7 +70,7 @@ fn shadow_lookup_biased(world: vec3<f32>, slope_bias: f32) -> vec2<f32> {
     let center = vec2<i32>(floor(uv * frame.shadow_map_size));
     let depth = clip.w;
     // The scalp test `depth > linear(scalp) + bias`, done on the raw depth-buffer value: one conversion per lookup, not per tap.
-    let scalp_raw = light_buffer_depth(depth - frame.scalp_bias - slope_bias);
+    let scalp_raw = light_buffer_depth(depth - frame.scalp_bias - slope_bias * depth);
     if (textureLoad(shadow_scalp, clamp(center, vec2<i32>(0), vec2<i32>(size - 1)), 0) < scalp_raw) {
         return vec2<f32>(0.0);
     }

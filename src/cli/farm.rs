@@ -186,7 +186,8 @@ fn submit(mut args: SlurmArgs) -> anyhow::Result<()> {
             ));
         }
     }
-    slurm::check_array(frames.len(), args.chunk, &slurm::array_limit()).map_err(|m| bad(&dir, "--chunk", m))?;
+    let limit = slurm::array_limit();
+    slurm::check_array(frames.len(), args.chunk, &limit).map_err(|m| bad(&dir, "--chunk", m))?;
     for &f in frames {
         sequence::frame_groom(input.groom(), f)?;
     }
@@ -198,7 +199,7 @@ fn submit(mut args: SlurmArgs) -> anyhow::Result<()> {
     let scene = bake_scene(input)?;
     // A submission that fails leaves no job directory it made behind.
     let made_dir = !dir.exists();
-    let result = write_job(&args, &dir, &baked_path, &scene, exr_abs, png_abs);
+    let result = write_job(&args, &dir, &baked_path, &scene, (exr_abs, png_abs), &limit);
     if result.is_err() && made_dir {
         let _ = std::fs::remove_dir_all(&dir);
     }
@@ -210,8 +211,8 @@ fn write_job(
     dir: &Path,
     baked_path: &Path,
     scene: &groom::Scene,
-    exr_abs: PathBuf,
-    png_abs: PathBuf,
+    (exr_abs, png_abs): (PathBuf, PathBuf),
+    limit: &slurm::ArrayLimit,
 ) -> anyhow::Result<()> {
     let frames = &args.frames.0;
     crate::render::output::write_file(baked_path, &groom::baked::encode(&groom::to_baked(scene)))?;
@@ -235,7 +236,13 @@ fn write_job(
         cpus_per_task: args.cpus_per_task,
         submissions: Vec::new(),
     };
-    let s = slurm::submit(&mut job, dir, slurm::Job::chunks(frames, args.chunk), args.dry_run)?;
+    let s = slurm::submit(
+        &mut job,
+        dir,
+        slurm::Job::chunks(frames, args.chunk),
+        args.dry_run,
+        limit,
+    )?;
     let script = slurm::Job::script_path(dir, s.index);
     match &s.job_id {
         Some(id) => eprintln!(
@@ -264,7 +271,7 @@ fn collect(dir: &Path, dry_run: bool, movie: Option<&Path>) -> anyhow::Result<()
     let again = st.to_resubmit(&job);
     if !again.is_empty() {
         let chunks = slurm::Job::chunks(&again, job.chunk);
-        let s = slurm::submit(&mut job, dir, chunks, dry_run)?;
+        let s = slurm::submit(&mut job, dir, chunks, dry_run, &slurm::array_limit())?;
         let what = s
             .job_id
             .as_ref()

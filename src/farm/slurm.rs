@@ -236,9 +236,14 @@ pub fn check_array(frames: usize, chunk: u32, limit: &ArrayLimit) -> Result<(), 
 }
 
 /// Write submission `s`'s script (and the logs and exit directories) and, unless `dry_run`, submit it with sbatch;
-/// the manifest is written with the submission added (and its job id).
-pub fn submit(job: &mut Job, dir: &Path, chunks: Vec<Vec<u32>>, dry_run: bool) -> Result<Submission, anyhow::Error> {
-    let limit = array_limit();
+/// the manifest is written with the submission added (and its job id). More chunks than `limit` holds are refused.
+pub fn submit(
+    job: &mut Job,
+    dir: &Path,
+    chunks: Vec<Vec<u32>>,
+    dry_run: bool,
+    limit: &ArrayLimit,
+) -> Result<Submission, anyhow::Error> {
     if chunks.len() > limit.tasks as usize {
         return Err(FarmError::Scheduler(format!(
             "{} array tasks, and one Slurm job array holds at most {} here ({}): resubmit with a larger chunk",

@@ -82,16 +82,6 @@ pub struct MeshSize {
     pub triangles: u64,
 }
 
-impl MeshSize {
-    /// The size of a loaded mesh.
-    pub fn of(mesh: &Mesh) -> MeshSize {
-        MeshSize {
-            vertices: mesh.positions.len() as u64,
-            triangles: mesh.triangle_count() as u64,
-        }
-    }
-}
-
 /// The vertices and triangles a glTF expands to, with every check [`load_gltf`] makes before it copies, and nothing
 /// copied: what the memory estimate needs before the scalp is loaded.
 pub fn measure_gltf(bytes: &[u8], name: &str, base: Option<&Path>) -> Result<MeshSize> {
