@@ -46,11 +46,8 @@ fn scalp_n_dot_l(in: ScalpOut) -> f32 {
 @fragment
 fn fs_scalp(in: ScalpOut) -> @location(0) vec4<f32> {
     let n_dot_l = scalp_n_dot_l(in);
-    let light = frame.light_color * frame.light_intensity;
-    // The ambient term is the light that does not come straight from the light: the light's shadow does not dim it
-    // (else a surface facing away from the light, in its own shadow, loses its ambient too). The direct term is shadowed.
-    let direct = frame.kd * max(n_dot_l, 0.0) * scalp_transmittance(in.world, n_dot_l);
-    let color = frame.base_color * (frame.ka + direct) * light;
+    let light = frame.light_color * frame.light_intensity * scalp_transmittance(in.world, n_dot_l);
+    let color = frame.base_color * (frame.ka + frame.kd * max(n_dot_l, 0.0)) * light;
     return vec4<f32>(color, 1.0);
 }
 

@@ -40,23 +40,25 @@ fn shadow_opacity_at(texel: vec2<i32>, depth: f32) -> f32 {
 // slopes away from the light by more than the bias over one texel: on a small hairball that made comb's shadowed
 // direct light 9.5 % darker than Cycles' ray-traced shadows, 1 % with the centre test.
 fn shadow_lookup(world: vec3<f32>) -> vec2<f32> {
-    return shadow_lookup_biased(world, 0.0);
+    return shadow_lookup_biased(world, 0.0, true);
 }
 
 // [`shadow_lookup`] at a point of the opaque scalp whose normal makes cosine `n_dot_l` with the light: its own test
 // against the scalp's map also takes a slope-scaled bias, so that a surface never shadows its own lit side. A texel of
 // the map holds the depth at its centre; anywhere else in it a surface at angle theta to the light lies up to
-// (texel / sqrt 2) x tan(theta) deeper: 1.5 texels x tan(theta), tan capped at 16 (at grazing light the diffuse term,
-// which the shadow scales, is near zero there anyway).
+// (texel / sqrt 2) x tan(theta) deeper: 1.5 texels x tan(theta), tan capped at 64 (at grazing light the diffuse term,
+// which the shadow scales, is near zero there anyway). A surface turned away from the light (n_dot_l <= 0) takes no
+// direct light, so its own occlusion test is skipped: it would only take away the ambient term that shadows-off keeps
+// there (hair in front still dims it, as everywhere).
 fn shadow_lookup_surface(world: vec3<f32>, n_dot_l: f32) -> vec2<f32> {
     let c = clamp(n_dot_l, 0.0, 1.0);
-    let tan_theta = min(sqrt(max(1.0 - c * c, 0.0)) / max(c, 1e-6), 16.0);
-    return shadow_lookup_biased(world, frame.scalp_slope_bias * tan_theta);
+    let tan_theta = min(sqrt(max(1.0 - c * c, 0.0)) / max(c, 1e-6), 64.0);
+    return shadow_lookup_biased(world, frame.scalp_slope_bias * tan_theta, n_dot_l > 0.0);
 }
 
 // [`shadow_lookup`] with `slope_bias` x the light distance added to the scalp test's constant bias (a texel's
-// footprint grows with the distance from the light).
-fn shadow_lookup_biased(world: vec3<f32>, slope_bias: f32) -> vec2<f32> {
+// footprint grows with the distance from the light), and the scalp test only when `scalp_test`.
+fn shadow_lookup_biased(world: vec3<f32>, slope_bias: f32, scalp_test: bool) -> vec2<f32> {
     let clip = frame.light_view_proj * vec4<f32>(world, 1.0);
     if (clip.w <= 0.0) {
         return vec2<f32>(1.0, 0.0);
@@ -71,7 +73,7 @@ fn shadow_lookup_biased(world: vec3<f32>, slope_bias: f32) -> vec2<f32> {
     let depth = clip.w;
     // The scalp test `depth > linear(scalp) + bias`, done on the raw depth-buffer value: one conversion per lookup, not per tap.
     let scalp_raw = light_buffer_depth(depth - frame.scalp_bias - slope_bias * depth);
-    if (textureLoad(shadow_scalp, clamp(center, vec2<i32>(0), vec2<i32>(size - 1)), 0) < scalp_raw) {
+    if (scalp_test && textureLoad(shadow_scalp, clamp(center, vec2<i32>(0), vec2<i32>(size - 1)), 0) < scalp_raw) {
         return vec2<f32>(0.0);
     }
     let r = i32(frame.pcf_radius);
