@@ -67,6 +67,8 @@ pub enum Command {
     },
     /// Write guides (or, with --strands, interpolated strands) as USD BasisCurves (.usda).
     ExportUsd(ExportUsdArgs),
+    /// Write guides (or, with --strands, interpolated strands) as an Alembic ICurves object (.abc).
+    ExportAbc(ExportAbcArgs),
 }
 
 /// `comb schema`'s arguments.
@@ -357,6 +359,20 @@ pub struct ExportUsdArgs {
     /// Also write the shot: the scalp mesh (UsdGeomMesh), the camera (UsdGeomCamera) and the light (UsdLuxSphereLight).
     #[arg(long)]
     pub scene: bool,
+}
+
+/// `comb export-abc`'s arguments.
+#[derive(Args, Debug)]
+pub struct ExportAbcArgs {
+    /// The groom to read and its overrides.
+    #[command(flatten)]
+    pub groom: GroomArgs,
+    /// The .abc file to write (atomically).
+    #[arg(short, long, value_name = "OUT.abc")]
+    pub output: PathBuf,
+    /// Export every interpolated strand (linear curves) instead of the guides (Catmull-Rom).
+    #[arg(long)]
+    pub strands: bool,
 }
 
 /// clap's parser of `--frames`.

@@ -12,6 +12,7 @@ mod bake;
 mod bench;
 mod check;
 mod compare;
+mod export_abc;
 mod export_usd;
 mod farm;
 mod ground_truth;
@@ -111,6 +112,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             ground_truth::run(what)
         }
         Command::ExportUsd(args) => export_usd::run(args),
+        Command::ExportAbc(args) => export_abc::run(args),
     }
 }
 

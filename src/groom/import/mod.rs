@@ -8,7 +8,9 @@
 //! equals `control_points` under an interpolating basis (linear, Catmull-Rom pinned)
 //! comes back with its own points unchanged.
 
+pub mod alembic;
 pub mod cyhair;
+pub mod ogawa;
 pub mod usd;
 
 use super::bind::Bvh;
@@ -75,7 +77,7 @@ impl Report {
 }
 
 /// The file formats comb imports, by extension.
-pub const EXTENSIONS: &[&str] = &["usda", "usdc", "usdz", "usd", "hair"];
+pub const EXTENSIONS: &[&str] = &["usda", "usdc", "usdz", "usd", "hair", "abc"];
 
 /// Read the curves of `path` (by extension). `name` is the file as shown to the user.
 pub fn read(path: &Path, name: &str, groom: &Groom) -> Result<Vec<RawCurves>> {
@@ -104,6 +106,16 @@ pub fn read(path: &Path, name: &str, groom: &Groom) -> Result<Vec<RawCurves>> {
                 scale: groom.guides.scale,
             };
             Ok(vec![cyhair::read(&bytes, name, &opts)?])
+        }
+        "abc" => {
+            let bytes = super::read::read_regular(path, MAX_CURVES_BYTES)
+                .map_err(|e| err(format!("cannot read guides.source: {e}")))?;
+            let opts = alembic::Options {
+                object: groom.guides.prim.clone(),
+                scale: groom.guides.scale,
+                strict: groom.guides.strict,
+            };
+            alembic::read(&bytes, name, &opts)
         }
         "usda" | "usdc" | "usdz" | "usd" => {
             // The USD reader opens the file itself: check first that it is a regular file within the cap.
