@@ -470,6 +470,7 @@ fn interpolate3(a: RibbonOut, b: RibbonOut, c: RibbonOut, ca: Corner, cb: Corner
     out.view_depth = p.x * a.view_depth + p.y * b.view_depth + p.z * c.view_depth;
     out.transmittance = p.x * a.transmittance + p.y * b.transmittance + p.z * c.transmittance;
     out.color = p.x * a.color + p.y * b.color + p.z * c.color;
+    out.along = p.x * a.along + p.y * b.along + p.z * c.along;
     return out;
 }
 

@@ -19,6 +19,9 @@ const SALT_NOISE_T: u32 = 0x100u;
 const SALT_NOISE_B: u32 = 0x10000u;
 const SALT_CURL_GUIDE: u32 = 4u;
 const SALT_CURL_STRAND: u32 = 5u;
+const SALT_MELANIN: u32 = 6u;
+const SALT_ROUGHNESS: u32 = 7u;
+const SALT_GREY: u32 = 8u;
 const SALT_FRIZZ_T: u32 = 0x01000000u;
 const SALT_FRIZZ_B: u32 = 0x02000000u;
 const TAU: f32 = 6.28318530717958647692;
@@ -218,8 +221,27 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     }
     // The tip: one-sided.
     write_vertex(base + v - 1u, last, tangent(last - before, n));
+    strand_attrs[local] = strand_attr(select(params.radius, g.radius, g.radius >= 0.0), guide_uvs[guide], g.color, guide, strand);
+}
+
+// A strand's look, its colour and roughness channel: the guide's colour (else the groom's) with its brightness
+// variation, random melanin (absorption x m, colour^sqrt(m)), grey strands, random roughness. Mirror of strand_look in
+// src/twin/color.rs.
+fn strand_attr(radius: f32, uv: vec2<f32>, guide_color: vec3<f32>, guide: u32, strand: u32) -> StrandAttr {
+    let own = guide_color.x >= 0.0;
+    let base = select(params.base_color, max(guide_color, vec3<f32>(0.0)), own);
+    var sigma_a = select(params.sigma_a, physical_sigma_a_from_color(guide_color, params.beta_n), own);
     let variation = 2.0 * unit_f32(strand_hash(params.seed, guide, strand, SALT_VARIATION)) - 1.0;
-    strand_attrs[local] = StrandAttr(select(params.radius, g.radius, g.radius >= 0.0), variation, guide_uvs[guide]);
+    var color = base * max(1.0 + 0.1 * params.color_variation * variation, 0.0);
+    let m = max(1.0 + 2.0 * (unit_f32(strand_hash(params.seed, guide, strand, SALT_MELANIN)) - 0.5) * params.melanin_variation, 0.0);
+    sigma_a = sigma_a * m;
+    color = pow(max(color, vec3<f32>(1e-8)), vec3<f32>(sqrt(m)));
+    if (unit_f32(strand_hash(params.seed, guide, strand, SALT_GREY)) < params.grey_fraction) {
+        color = params.grey_color;
+        sigma_a = params.grey_sigma_a;
+    }
+    let roughness = max(1.0 + 2.0 * (unit_f32(strand_hash(params.seed, guide, strand, SALT_ROUGHNESS)) - 0.5) * params.roughness_variation, 0.0);
+    return StrandAttr(radius, roughness, uv, color, 0.0, sigma_a, 0.0);
 }
 
 // Guide gi's Hermite segment seg: its end points and tangents (minus the guide's root from the points).
@@ -296,7 +318,6 @@ fn blend_main(local: u32, s: u32, guide: u32, strand: u32) {
         last = p;
     }
     write_vertex(base + v - 1u, last, tangent(last - before, n));
-    let variation = 2.0 * unit_f32(strand_hash(params.seed, guide, strand, SALT_VARIATION)) - 1.0;
     let r = guides[ids.x].radius;
-    strand_attrs[local] = StrandAttr(select(params.radius, r, r >= 0.0), variation, bs.uv);
+    strand_attrs[local] = strand_attr(select(params.radius, r, r >= 0.0), bs.uv, guides[ids.x].color, guide, strand);
 }

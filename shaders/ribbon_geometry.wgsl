@@ -21,6 +21,8 @@ struct RibbonOut {
     @location(6) transmittance: vec2<f32>,
     // shading.rate = vertex: the shade_strands stage's radiance, interpolated along the strand.
     @location(7) color: vec3<f32>,
+    // Where along the strand: 0 at the root, 1 at the tip (the look's root-to-tip change).
+    @location(8) along: f32,
 }
 
 // Ribbon corner `side` (-1 or 1) at vertex k of a strand: the vertex stage of every ribbon pass,
@@ -48,6 +50,7 @@ fn ribbon_vertex(strand: u32, k: u32, side: f32) -> RibbonOut {
     out.coverage = clamp(width_px / max(drawn_px, 1e-30), 0.0, 1.0);
     out.strand = strand;
     out.view_depth = -(frame.view * vec4<f32>(world, 1.0)).z;
+    out.along = u;
     if (frame.shadow_enabled != 0u) {
         let span = transmittance_span(k, v);
         out.transmittance = mix(strand_transmittance[strand * v + span.lo], strand_transmittance[strand * v + span.hi], span.t);
@@ -65,6 +68,7 @@ fn shade_hair(in: RibbonOut) -> vec3<f32> {
     if (SHADING_RATE == 1u) {
         return in.color;
     }
-    return shade_point(in.world, in.tangent, in.side, strand_attrs[in.strand].variation, in.transmittance.x) + shade_multiple(in.world, in.tangent, in.transmittance);
+    let look = look_at(strand_attrs[in.strand], in.along);
+    return shade_point(in.world, in.tangent, in.side, look, in.transmittance.x) + shade_multiple(in.world, in.tangent, look, in.transmittance);
 }
 

@@ -47,7 +47,7 @@ fn scalp_n_dot_l(in: ScalpOut) -> f32 {
 fn fs_scalp(in: ScalpOut) -> @location(0) vec4<f32> {
     let n_dot_l = scalp_n_dot_l(in);
     let light = frame.light_color * frame.light_intensity * scalp_transmittance(in.world, n_dot_l);
-    let color = frame.base_color * (frame.ka + frame.kd * max(n_dot_l, 0.0)) * light;
+    let color = frame.scalp_color * (frame.ka + frame.kd * max(n_dot_l, 0.0)) * light;
     return vec4<f32>(color, 1.0);
 }
 

@@ -1,4 +1,4 @@
-// Vertex shading stage (shading.rate = vertex): interpolated strand vertices, attributes and the light's transmittance (at every shadows.vertex_step-th vertex, interpolated between) in, one linear radiance per strand vertex out.
+// Vertex shading stage (shading.rate = vertex): interpolated strand vertices, attributes (the look) and the light's transmittance (at every shadows.vertex_step-th vertex, interpolated between) in, one linear radiance per strand vertex out.
 // Runs once per frame, so every hair pass (each peel layer) interpolates a colour instead of evaluating the model per fragment.
 // The physical model depends on the offset h across the fibre; a strand vertex stands for the whole width, so it averages h over [-1, 1]
 // with 8-point Gauss-Legendre: the lobes near the fibre's edges are far from polynomial, and 2 points (exact for cubics) came out 6.5 %
@@ -18,7 +18,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
         return;
     }
     let sv = shade_vertices[i];
-    let variation = shade_attrs[i / frame.vertices].variation;
+    let look = look_at(shade_attrs[i / frame.vertices], f32(i % frame.vertices) / f32(max(frame.vertices, 2u) - 1u));
     var light_in = vec2<f32>(1.0, 0.0);
     if (frame.shadow_enabled != 0u) {
         let v = frame.vertices;
@@ -34,11 +34,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
         let w = array<f32, 4>(0.3626837834, 0.3137066459, 0.2223810345, 0.1012285363);
         c = vec3<f32>(0.0);
         for (var k = 0u; k < 4u; k++) {
-            c += w[k] * (shade_point(sv.position, sv.tangent, -x[k], variation, transmittance) + shade_point(sv.position, sv.tangent, x[k], variation, transmittance));
+            c += w[k] * (shade_point(sv.position, sv.tangent, -x[k], look, transmittance) + shade_point(sv.position, sv.tangent, x[k], look, transmittance));
         }
         c *= 0.5;
     } else {
-        c = shade_point(sv.position, sv.tangent, 0.0, variation, transmittance);
+        c = shade_point(sv.position, sv.tangent, 0.0, look, transmittance);
     }
-    shade_out[i] = vec4<f32>(c + shade_multiple(sv.position, sv.tangent, light_in), 1.0);
+    shade_out[i] = vec4<f32>(c + shade_multiple(sv.position, sv.tangent, look, light_in), 1.0);
 }

@@ -40,7 +40,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     } else if (e.model == 1u) {
         rgb = seed_marschner_shade(e.t, e.l, e.v, e.color, e.light, SeedMarschnerParams(e.ka, e.kd, e.ks, e.alpha_r_deg, e.beta_r));
     } else {
-        rgb = physical_shade(e.t, e.l, e.v, e.h, e.color, e.light, PhysicalParams(e.beta_m, e.beta_n, e.alpha_deg, e.eta, e.sigma_a, e.ka));
+        rgb = physical_shade(e.t, e.l, e.v, e.h, e.light, PhysicalParams(e.beta_m, e.beta_n, e.alpha_deg, e.eta, e.sigma_a, 0.0));
     }
     eval_outputs[i] = vec4<f32>(rgb, 0.0);
 }

@@ -1,4 +1,5 @@
-// Hair radiance at one point: position, tangent, fibre offset h, the strand's colour variation and the light's transmittance in; linear radiance (before opacity) out.
+// Hair radiance at one point: position, tangent, fibre offset h, the strand's look there (look_at: colour, absorption,
+// roughness) and the light's transmittance in; linear radiance (before opacity) out.
 // shade_multiple adds the physical model's dual scattering (h-independent: once per point, not per Gauss-Legendre node).
 // Shared by the per-fragment path (ribbon.wgsl) and the per-vertex path (shade_strands.wgsl); reads the stage's `frame` uniforms.
 // The model and the rate are pipeline constants, not uniforms: the driver then drops the models a pipeline does not use
@@ -31,25 +32,47 @@ fn safe_normalize(x: vec3<f32>, fallback: vec3<f32>) -> vec3<f32> {
     return select(fallback, x * inverseSqrt(max(len2, 1e-30)), len2 > 1e-30);
 }
 
-fn shade_point(position: vec3<f32>, tangent: vec3<f32>, h: f32, variation: f32, transmittance: f32) -> vec3<f32> {
+// A strand's look at one point: its colour and roughness channel (interpolate.wgsl's StrandAttr at the root) with the
+// root-to-tip change. Mirror of src/twin/color.rs (Look, Tip::look_at).
+struct StrandLook {
+    color: vec3<f32>,
+    sigma_a: vec3<f32>,
+    roughness: f32,
+}
+
+// The look of strand `attr` at `u` along it (0 root, 1 tip): colour and absorption blended toward the tip's by
+// tip_blend x smoothstep(tip_start, 1, u).
+fn look_at(attr: StrandAttr, u: f32) -> StrandLook {
+    let x = clamp((u - frame.tip_start) / max(1.0 - frame.tip_start, 1e-6), 0.0, 1.0);
+    let w = frame.tip_blend * x * x * (3.0 - 2.0 * x);
+    return StrandLook(mix(attr.color, frame.tip_color, w), mix(attr.sigma_a, frame.tip_sigma_a, w), attr.roughness);
+}
+
+// The physical model's parameters for a strand of this look (its absorption, its roughness multiplier).
+fn physical_params_of(look: StrandLook) -> PhysicalParams {
+    return PhysicalParams(min(frame.beta_m * look.roughness, 1.0), min(frame.beta_n * look.roughness, 1.0), frame.alpha_deg, frame.eta, look.sigma_a, 0.0);
+}
+
+fn shade_point(position: vec3<f32>, tangent: vec3<f32>, h: f32, look: StrandLook, transmittance: f32) -> vec3<f32> {
     let v = safe_normalize(frame.camera_position - position, vec3<f32>(0.0, 0.0, 1.0));
     let l = safe_normalize(frame.light_position - position, v);
     let t = safe_normalize(tangent, vec3<f32>(0.0, 1.0, 0.0));
-    let color = frame.base_color * max(1.0 + 0.1 * frame.color_variation * variation, 0.0);
     // Every model is linear in the light, so the transmittance scales the light.
     let light = frame.light_color * frame.light_intensity * transmittance;
+    // A rougher strand has a wider specular lobe: the exponents go as 1 / roughness^2 (src/twin/hair.rs MIN_ROUGHNESS2).
+    let r2 = max(look.roughness * look.roughness, 1e-3);
     if (SHADING_MODEL == 0u) {
-        return kajiya_kay_shade(t, l, v, color, light, KajiyaKayParams(frame.ka, frame.kd, frame.ks, frame.kajiya_kay_p));
+        return kajiya_kay_shade(t, l, v, look.color, light, KajiyaKayParams(frame.ka, frame.kd, frame.ks, frame.kajiya_kay_p / r2));
     }
     if (SHADING_MODEL == 1u) {
-        return seed_marschner_shade(t, l, v, color, light, SeedMarschnerParams(frame.ka, frame.kd, frame.ks, frame.alpha_r_deg, frame.beta_r));
+        return seed_marschner_shade(t, l, v, look.color, light, SeedMarschnerParams(frame.ka, frame.kd, frame.ks, frame.alpha_r_deg, frame.beta_r / r2));
     }
-    return physical_shade(t, l, v, clamp(h, -1.0, 1.0), color, light, PhysicalParams(frame.beta_m, frame.beta_n, frame.alpha_deg, frame.eta, frame.sigma_a, frame.ka));
+    return physical_shade(t, l, v, clamp(h, -1.0, 1.0), light, physical_params_of(look));
 }
 
 // The multiply scattered radiance at a point (0 unless the physical model has dual scattering on): the light's
 // direct transmittance and mean optical depth (shadow_lookup's vec2; (1, 0) without shadows) in.
-fn shade_multiple(position: vec3<f32>, tangent: vec3<f32>, light_in: vec2<f32>) -> vec3<f32> {
+fn shade_multiple(position: vec3<f32>, tangent: vec3<f32>, look: StrandLook, light_in: vec2<f32>) -> vec3<f32> {
     if (SHADING_MODEL != 2u || MULTIPLE_SCATTERING == 0u) {
         return vec3<f32>(0.0);
     }
@@ -59,6 +82,6 @@ fn shade_multiple(position: vec3<f32>, tangent: vec3<f32>, light_in: vec2<f32>) 
     let hf = physical_frame(t, v);
     let wo = vec3<f32>(dot(v, hf[0]), dot(v, hf[1]), dot(v, hf[2]));
     let wi = vec3<f32>(dot(l, hf[0]), dot(l, hf[1]), dot(l, hf[2]));
-    let lobes = physical_lobes(PhysicalParams(frame.beta_m, frame.beta_n, frame.alpha_deg, frame.eta, frame.sigma_a, frame.ka));
+    let lobes = physical_lobes(physical_params_of(look));
     return frame.light_color * frame.light_intensity * dual_shade(lobes, frame.alpha_deg, frame.opacity, wo, wi, light_in.x, light_in.y);
 }

@@ -1,4 +1,4 @@
-// Physically based hair fibre scattering, pbrt-v4's HairBxDF (d'Eon 2011 M_p, Chiang 2016 N_p, Fresnel A_p, p = 0..3, cuticle tilt): in, unit tangent t, unit directions to the light l and viewer v, offset h across the fibre, base colour, light colour*intensity and PhysicalParams; out, linear RGB radiance ka*C*light + f(wo, wi)|cos theta_i|*light. Needs common.wgsl.
+// Physically based hair fibre scattering, pbrt-v4's HairBxDF (d'Eon 2011 M_p, Chiang 2016 N_p, Fresnel A_p, p = 0..3, cuticle tilt): in, unit tangent t, unit directions to the light l and viewer v, offset h across the fibre, light colour*intensity and PhysicalParams; out, linear RGB radiance f(wo, wi)|cos theta_i|*light. Needs common.wgsl.
 //
 // CPU twin: src/twin/shading/physical.rs (keep in sync with
 // src/twin/shading/*.rs: WGSL `physical_x` is Rust `physical::x`; the module
@@ -21,7 +21,8 @@ struct PhysicalParams {
     alpha_deg: f32,
     eta: f32,
     sigma_a: vec3<f32>,
-    ka: f32,
+    // Padding (src/twin/shading/physical.rs has it too); the model has no ambient term.
+    _pad: f32,
 }
 
 // Keep in sync with src/twin/shading/physical.rs (HairLobes). Not host-shared.
@@ -302,11 +303,11 @@ fn physical_frame(t: vec3<f32>, v: vec3<f32>) -> mat3x3<f32> {
     return mat3x3<f32>(x, y, z);
 }
 
-// Physical hair radiance towards the viewer: ka*C*light + f |cos theta_i| * light.
-fn physical_shade(t: vec3<f32>, l: vec3<f32>, v: vec3<f32>, h: f32, color: vec3<f32>, light: vec3<f32>, params: PhysicalParams) -> vec3<f32> {
+// Physical hair radiance towards the viewer: f |cos theta_i| * light.
+fn physical_shade(t: vec3<f32>, l: vec3<f32>, v: vec3<f32>, h: f32, light: vec3<f32>, params: PhysicalParams) -> vec3<f32> {
     let frame = physical_frame(t, v);
     let wo = vec3<f32>(dot(v, frame[0]), dot(v, frame[1]), dot(v, frame[2]));
     let wi = vec3<f32>(dot(l, frame[0]), dot(l, frame[1]), dot(l, frame[2]));
     let fsum = physical_eval_bsdf_projected(params, wo, wi, h);
-    return params.ka * color * light + fsum * light;
+    return fsum * light;
 }

@@ -21,6 +21,18 @@ struct InterpolateUniforms {
     curl_phase_variation: f32,
     frizz_amplitude: f32,
     frizz_frequency: f32,
+    base_color: vec3<f32>,
+    color_variation: f32,
+    sigma_a: vec3<f32>,
+    melanin_variation: f32,
+    grey_color: vec3<f32>,
+    grey_fraction: f32,
+    grey_sigma_a: vec3<f32>,
+    roughness_variation: f32,
+    beta_n: f32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 struct BlendStrand {
@@ -40,6 +52,9 @@ struct Guide {
     normal: vec3<f32>,
     // Root radius of this guide's strands (an imported file's widths / 2); negative: params.radius.
     radius: f32,
+    // Linear colour of this guide's strands (an imported file's colour); a negative first component: params.base_color.
+    color: vec3<f32>,
+    _pad: f32,
 }
 
 struct StrandVertex {
@@ -49,10 +64,18 @@ struct StrandVertex {
     _pad1: f32,
 }
 
+// The strand's size and its look: the colour and roughness channel every shading model reads (interpolate.wgsl fills it).
 struct StrandAttr {
     radius: f32,
-    variation: f32,
+    // Multiplier of the shading model's roughness (1: the groom's).
+    roughness: f32,
     root_uv: vec2<f32>,
+    // Linear colour at the root (Kajiya-Kay, seed Marschner).
+    color: vec3<f32>,
+    _pad0: f32,
+    // The physical model's absorption at the root.
+    sigma_a: vec3<f32>,
+    _pad1: f32,
 }
 
 struct FrameUniforms {
@@ -64,8 +87,8 @@ struct FrameUniforms {
     light_intensity: f32,
     light_color: vec3<f32>,
     opacity: f32,
-    base_color: vec3<f32>,
-    color_variation: f32,
+    scalp_color: vec3<f32>,
+    tip_blend: f32,
     viewport: vec2<f32>,
     vertices: u32,
     _pad_model: u32,
@@ -99,7 +122,11 @@ struct FrameUniforms {
     shadow_optical_depth: u32,
     strand_depth: f32,
     scalp_slope_bias: f32,
-    _pad_dual: f32,
+    tip_start: f32,
+    tip_color: vec3<f32>,
+    scalp_normal_scale: f32,
+    tip_sigma_a: vec3<f32>,
+    _pad_tip: f32,
     // Dual scattering's table (src/twin/shading/dual.rs): DUAL_BINS bins of DUAL_PER_BIN vec4s, then (mean a_f, 1).
     dual: array<vec4<f32>, 97>,
 }

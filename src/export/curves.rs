@@ -85,7 +85,6 @@ pub fn strand_curves(scene: &Scene) -> Curves {
     let params = interpolate::InterpolateParams::from_groom(g);
     let strands = interpolate::interpolate(set, &params);
     let (v, per) = (strands.vertices as usize, params.strands_per_guide.max(1) as usize);
-    let imported = |s: usize| set.color.get(s / per).copied();
     let blended = set
         .blend
         .as_deref()
@@ -93,14 +92,8 @@ pub fn strand_curves(scene: &Scene) -> Curves {
     Curves {
         vertex_counts: vec![v as u32; strands.count()],
         widths: strands.radius.iter().flat_map(|&r| taper(r, v)).collect(),
-        colors: strands
-            .variation
-            .iter()
-            .enumerate()
-            .map(|(s, &f)| {
-                imported(s).unwrap_or_else(|| color::strand_color(g.strands.color, g.strands.color_variation, f))
-            })
-            .collect(),
+        // Each strand's look at its root: its guide's or the groom's colour with the variation section's changes.
+        colors: strands.look.iter().map(|l| l.color).collect(),
         root_uvs: strands.root_uv.clone(),
         guide: (0..strands.count()).map(|s| s % per == 0).collect(),
         group: (0..strands.count())

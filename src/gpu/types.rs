@@ -46,6 +46,30 @@ pub struct InterpolateUniforms {
     pub frizz_amplitude: f32,
     /// Frizz cycles per strand.
     pub frizz_frequency: f32,
+    /// The strands' linear colour (a guide with its own colour replaces it).
+    pub base_color: [f32; 3],
+    /// Brightness variation of the colour (`strands.color_variation`).
+    pub color_variation: f32,
+    /// The physical model's absorption of `base_color` (the groom's absorption source).
+    pub sigma_a: [f32; 3],
+    /// Random melanin: a strand's absorption is scaled by 1 + 2 (u - 0.5) x this.
+    pub melanin_variation: f32,
+    /// Linear colour of the grey strands.
+    pub grey_color: [f32; 3],
+    /// Fraction of grey strands.
+    pub grey_fraction: f32,
+    /// Absorption of the grey strands.
+    pub grey_sigma_a: [f32; 3],
+    /// Random roughness: a strand's roughness is scaled by 1 + 2 (u - 0.5) x this.
+    pub roughness_variation: f32,
+    /// The physical model's azimuthal roughness (a guide's own colour becomes absorption with it).
+    pub beta_n: f32,
+    /// Padding.
+    pub _pad0: u32,
+    /// Padding.
+    pub _pad1: u32,
+    /// Padding.
+    pub _pad2: u32,
 }
 
 /// One blend-mode strand: its root, normal and UV, the three guides it blends and their weights. Keep in sync with
@@ -83,6 +107,10 @@ pub struct Guide {
     pub normal: [f32; 3],
     /// Root radius of this guide's strands (an imported file's widths / 2); negative: the uniforms' radius.
     pub radius: f32,
+    /// Linear colour of this guide's strands (an imported file's colour); a negative first component: the uniforms'.
+    pub color: [f32; 3],
+    /// Padding.
+    pub _pad: f32,
 }
 
 /// One interpolated vertex. Keep in sync with `StrandVertex` in types.wgsl.
@@ -99,16 +127,25 @@ pub struct StrandVertex {
     pub _pad1: f32,
 }
 
-/// Per-strand attributes. Keep in sync with `StrandAttr` in types.wgsl.
+/// Per-strand attributes: the strand's size and its look (the colour and roughness channel every shading model reads).
+/// Keep in sync with `StrandAttr` in types.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct StrandAttr {
     /// Root radius.
     pub radius: f32,
-    /// Colour variation factor in [-1, 1).
-    pub variation: f32,
+    /// Multiplier of the shading model's roughness (1: the groom's).
+    pub roughness: f32,
     /// Root UV.
     pub root_uv: [f32; 2],
+    /// Linear colour at the root (Kajiya-Kay, seed Marschner).
+    pub color: [f32; 3],
+    /// Padding.
+    pub _pad0: f32,
+    /// The physical model's absorption at the root.
+    pub sigma_a: [f32; 3],
+    /// Padding.
+    pub _pad1: f32,
 }
 
 /// Per-frame camera, light and shading values. Keep in sync with `FrameUniforms` in types.wgsl.
@@ -131,10 +168,10 @@ pub struct FrameUniforms {
     pub light_color: [f32; 3],
     /// Strand opacity.
     pub opacity: f32,
-    /// Hair colour (linear).
-    pub base_color: [f32; 3],
-    /// Colour variation amount.
-    pub color_variation: f32,
+    /// The scalp's linear colour (its material's baseColor factor, or scalp.color); its texture multiplies it.
+    pub scalp_color: [f32; 3],
+    /// Root-to-tip colour change at the tip (0: off).
+    pub tip_blend: f32,
     /// Viewport size in pixels.
     pub viewport: [f32; 2],
     /// Vertices per strand.
@@ -202,8 +239,16 @@ pub struct FrameUniforms {
     /// The scalp's slope-scaled shadow bias: light-space distance per unit of light distance and of tan(angle to the
     /// light), 1.5 texels' footprint (1.5 / the light's focal length in texels).
     pub scalp_slope_bias: f32,
+    /// Where the root-to-tip change begins, fraction of the length.
+    pub tip_start: f32,
+    /// Linear colour at the tip (Kajiya-Kay, seed Marschner).
+    pub tip_color: [f32; 3],
+    /// The scalp's normal texture strength (0: no normal texture).
+    pub scalp_normal_scale: f32,
+    /// The physical model's absorption at the tip.
+    pub tip_sigma_a: [f32; 3],
     /// Padding.
-    pub _pad_dual: f32,
+    pub _pad_tip: f32,
     /// Dual scattering's per-fibre table (src/twin/shading/dual.rs `table`; zeros when it is off).
     pub dual: DualTable,
 }
@@ -254,7 +299,19 @@ pub fn layouts() -> Vec<Layout> {
             curl_start,
             curl_phase_variation,
             frizz_amplitude,
-            frizz_frequency
+            frizz_frequency,
+            base_color,
+            color_variation,
+            sigma_a,
+            melanin_variation,
+            grey_color,
+            grey_fraction,
+            grey_sigma_a,
+            roughness_variation,
+            beta_n,
+            _pad0,
+            _pad1,
+            _pad2
         }),
         layout!(BlendStrand {
             root,
@@ -270,7 +327,9 @@ pub fn layouts() -> Vec<Layout> {
             root,
             length,
             normal,
-            radius
+            radius,
+            color,
+            _pad
         }),
         layout!(StrandVertex {
             position,
@@ -280,8 +339,12 @@ pub fn layouts() -> Vec<Layout> {
         }),
         layout!(StrandAttr {
             radius,
-            variation,
-            root_uv
+            roughness,
+            root_uv,
+            color,
+            _pad0,
+            sigma_a,
+            _pad1
         }),
         layout!(PeelParams {
             layers,
@@ -311,8 +374,8 @@ pub fn layouts() -> Vec<Layout> {
             light_intensity,
             light_color,
             opacity,
-            base_color,
-            color_variation,
+            scalp_color,
+            tip_blend,
             viewport,
             vertices,
             _pad_model,
@@ -346,7 +409,11 @@ pub fn layouts() -> Vec<Layout> {
             shadow_optical_depth,
             strand_depth,
             scalp_slope_bias,
-            _pad_dual,
+            tip_start,
+            tip_color,
+            scalp_normal_scale,
+            tip_sigma_a,
+            _pad_tip,
             dual
         }),
     ]

@@ -530,6 +530,10 @@ section! {
         hair_map: Option<String> = Some("../assets/hairmap.png".to_string()) => other;
         /// Draw the scalp mesh (it always occludes hair behind it when drawn).
         visible: bool = true => other;
+        /// Shade the scalp with its glTF material: the baseColor factor and texture, and the normal texture where there is one (Cycles gets the same). false, or a mesh without a material, takes scalp.color.
+        use_material: bool = true => other;
+        /// The scalp's colour, sRGB, where it has no material or scalp.use_material is false (default: a neutral skin tone).
+        color: [f32; 3] = [0.80, 0.62, 0.52] => num(0, 1, "sRGB");
     }
 }
 
@@ -602,7 +606,7 @@ section! {
         radius: f32 = 0.001 => num(0, 0.1, "scene units");
         /// Hair colour, sRGB-encoded (thesis default 97, 87, 77).
         color: [f32; 3] = [97.0 / 255.0, 87.0 / 255.0, 77.0 / 255.0] => num(0, 1, "sRGB");
-        /// Per-strand random brightness variation.
+        /// Per-strand random brightness variation of the Kajiya-Kay and seed Marschner colour (the physical model takes its per-strand colour from the variation section).
         color_variation: f32 = 0.5 => num(0, 5, "");
         /// Opacity of one strand at full coverage.
         opacity: f32 = 0.7 => num(0, 1, "");
@@ -616,6 +620,26 @@ choice! {
         Direction = "direction",
         /// A point: every guide is combed toward it.
         Point = "point",
+    }
+}
+
+section! {
+    /// Per-strand variation of the look, deterministic per strand (Blender's Principled Hair offers the same): random melanin and roughness, grey strands and a root-to-tip colour change, in every shading model. Each strand's colour and roughness is a channel through every shading path (and the Cycles ground truth).
+    pub struct Variation in variation {
+        /// Random melanin (Principled Hair's Random Color): each strand's absorption is scaled by 1 + 2 (u - 0.5) x this, u uniform per strand; the Kajiya-Kay and seed Marschner colour follows as colour^sqrt(that scale), the colour a fibre of that absorption shows.
+        melanin: f32 = 0.0 => num(0, 1, "");
+        /// Random roughness (Principled Hair's Random Roughness): each strand's roughness is scaled by 1 + 2 (u - 0.5) x this (the physical model's beta_m and beta_n; the other models' specular lobe width).
+        roughness: f32 = 0.0 => num(0, 1, "");
+        /// Fraction of the strands that are grey or white, in variation.grey_color (a uniform sample of the strands).
+        grey_fraction: f32 = 0.0 => num(0, 1, "fraction of strands");
+        /// The colour of the grey strands, sRGB.
+        grey_color: [f32; 3] = [0.80, 0.80, 0.78] => num(0, 1, "sRGB");
+        /// Root-to-tip colour change: how far a strand's colour moves toward variation.tip_color at the tip (0: off; blended in absorption for the physical model).
+        tip_blend: f32 = 0.0 => num(0, 1, "");
+        /// The colour at the tip, sRGB.
+        tip_color: [f32; 3] = [0.85, 0.70, 0.45] => num(0, 1, "sRGB");
+        /// Fraction of the length where the change begins; it grows to variation.tip_blend at the tip (smoothstep).
+        tip_start: f32 = 0.5 => num(0, 1, "fraction of length");
     }
 }
 
@@ -710,7 +734,7 @@ section! {
         model: ShadingModel = ShadingModel::SeedMarschner => other;
         /// Where the model is evaluated: per strand vertex (default: on the hairball its beauty differs from per-fragment by RMSE 1e-5 to 5e-4, and hair passes cost about a third), or per fragment (close-ups, few vertices per strand, the physical model's variation across the fibre).
         rate: ShadingRate = ShadingRate::Vertex => other;
-        /// Ambient weight.
+        /// Ambient weight of the Kajiya-Kay and seed Marschner models (hair and scalp); the physical model has no ambient term (its multiple scattering is shading.multiple_scattering).
         ka: f32 = 0.5 => num(0, 5, "");
         /// Diffuse weight.
         kd: f32 = 0.5 => num(0, 5, "");
@@ -736,8 +760,8 @@ section! {
         eumelanin: f32 = 1.3 => num(0, 10, "");
         /// Pheomelanin concentration (absorption = melanin).
         pheomelanin: f32 = 0.0 => num(0, 10, "");
-        /// Multiple scattering for the physical model (the other models ignore it): off, or dual scattering from the deep opacity maps (with shadows off, only its local back-scattering). Off costs nothing.
-        multiple_scattering: MultipleScattering = MultipleScattering::Off => other;
+        /// Multiple scattering for the physical model (the other models ignore it): dual scattering from the deep opacity maps (the default: with it the head grooms came within 10 % of Cycles' full light transport, docs/TRADEOFFS.md; with shadows off, only its local back-scattering), or off (single scattering only).
+        multiple_scattering: MultipleScattering = MultipleScattering::Dual => other;
     }
 }
 
@@ -887,6 +911,9 @@ pub struct Groom {
     /// Strand interpolation.
     #[serde(default)]
     pub strands: Strands,
+    /// Per-strand variation of the look.
+    #[serde(default)]
+    pub variation: Variation,
     /// Styling: cut and length variation (bake).
     #[serde(default)]
     pub length: Length,
@@ -940,6 +967,7 @@ impl Default for Groom {
             scalp: Scalp::default(),
             guides: Guides::default(),
             strands: Strands::default(),
+            variation: Variation::default(),
             length: Length::default(),
             comb: Comb::default(),
             gravity: Gravity::default(),
@@ -965,6 +993,7 @@ macro_rules! every_section {
             Scalp::$f(),
             Guides::$f(),
             Strands::$f(),
+            Variation::$f(),
             Length::$f(),
             Comb::$f(),
             Gravity::$f(),

@@ -4,9 +4,9 @@
 //! scalp triangles, the camera, the light and the fibre parameters mapped to Cycles' Principled Hair
 //! BSDF, model Chiang) to a temporary directory and runs the script with Blender's Python (`bpy`).
 //! The mapping, read from Cycles' source and confirmed by rendering: Roughness = beta_m, Radial
-//! Roughness = beta_n, Coat = 0, IOR = eta, the absorption coefficient passed as comb computes it
-//! (Cycles' melanin constants differ from pbrt's), Offset = -alpha; strand opacity o as a mix of
-//! o x hair and (1 - o) x transparent; the scalp a diffuse surface of albedo pi x kd x colour (comb's
+//! Roughness = beta_n (per strand, with the look's roughness multiplier), Coat = 0, IOR = eta, the absorption
+//! coefficient per vertex as comb computes it (the look's channel; Cycles' melanin constants differ from pbrt's), Offset = -alpha; strand opacity o as a mix of
+//! o x hair and (1 - o) x transparent; the scalp a diffuse surface of albedo pi x kd x its colour (comb's
 //! scalp is kd x colour x cos, without the 1/pi); the light a point of radius 0 with no distance
 //! falloff, as comb's. Each shot is rendered with two seeds: the reference is their mean, and half
 //! their RMSE is the reference's own noise (the RMSE of an N-sample mean against the converged
@@ -14,7 +14,7 @@
 
 use crate::groom::{GroomError, Scene};
 use crate::render::camera::Camera;
-use crate::twin::{color, interpolate, shading::physical};
+use crate::twin::{color, interpolate};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -137,20 +137,35 @@ fn write_shot(dir: &Path, scene: &Scene, s: &Settings, seeds: &[u32]) -> Result<
         .iter()
         .flat_map(|&r| (0..n).map(move |k| r * (1.0 - k as f32 / (n - 1).max(1) as f32)));
     floats(&dir.join("radii.f32"), radii)?;
+    // The look's channel: every vertex's absorption (the root-to-tip change included) and every strand's roughness,
+    // as comb shades them (twin/hair.rs `physical_params`; comb's lobes floor both at 0.01).
+    let tip = color::Tip::from_groom(g);
+    let along = |k: usize| k as f32 / (n - 1).max(1) as f32;
+    floats(
+        &dir.join("sigma_a.f32"),
+        strands
+            .look
+            .iter()
+            .flat_map(|look| (0..n).flat_map(move |k| tip.look_at(look, along(k)).sigma_a.to_array())),
+    )?;
+    let rough = |beta: f32, r: f32| (beta * r).clamp(0.01, 1.0);
+    floats(
+        &dir.join("roughness.f32"),
+        strands.look.iter().flat_map(|l| {
+            [
+                rough(g.shading.beta_m, l.roughness),
+                rough(g.shading.beta_n, l.roughness),
+            ]
+        }),
+    )?;
     let mesh = &scene.mesh;
     floats(
         &dir.join("scalp.f32"),
         mesh.indices.iter().flat_map(|&i| mesh.positions[i as usize].to_array()),
     )?;
-    let base = color::strand_color(g.strands.color, 0.0, 0.0);
-    let sigma_a = match g.shading.absorption {
-        crate::groom::schema::Absorption::Color => physical::sigma_a_from_color(base, g.shading.beta_n),
-        crate::groom::schema::Absorption::Melanin => {
-            physical::sigma_a_from_melanin(g.shading.eumelanin, g.shading.pheomelanin)
-        }
-    };
     let camera = Camera::orbit(&g.camera, s.width, s.height);
-    let scalp = (base * g.shading.kd * std::f32::consts::PI).min(glam::Vec3::ONE);
+    let scalp =
+        (color::strand_color(g.scalp.color, 0.0, 0.0) * g.shading.kd * std::f32::consts::PI).min(glam::Vec3::ONE);
     let bounces = if s.level == Level::Full { s.bounces } else { 0 };
     let shot = serde_json::json!({
         "width": s.width,
@@ -168,9 +183,6 @@ fn write_shot(dir: &Path, scene: &Scene, s: &Settings, seeds: &[u32]) -> Result<
         },
         "light": { "position": g.light.position, "color": g.light.color, "intensity": g.light.intensity },
         "hair": {
-            "sigma_a": sigma_a.to_array(),
-            "roughness": g.shading.beta_m,
-            "radial_roughness": g.shading.beta_n,
             "ior": g.shading.eta,
             "offset_degrees": -g.shading.alpha,
             "opacity": g.strands.opacity,

@@ -98,7 +98,8 @@ impl Stage {
     /// The composed source: the shared files, then the stage's own.
     pub fn source(self) -> String {
         match self {
-            Stage::Interpolate => [TYPES, HASH, INTERPOLATE].join("\n"),
+            // The physical model's colour fit turns a guide's own colour into absorption.
+            Stage::Interpolate => [TYPES, HASH, SHADING_COMMON, PHYSICAL, INTERPOLATE].join("\n"),
             Stage::Ribbon => [
                 TYPES,
                 &shading_library(),

@@ -3,7 +3,7 @@
 use super::camera::Camera;
 use super::shadow::{self, LightSetup};
 use crate::gpu::types::FrameUniforms;
-use crate::groom::schema::{Absorption, Groom, MultipleScattering, ShadingModel, ShadowTransmittance};
+use crate::groom::schema::{Groom, MultipleScattering, ShadingModel, ShadowTransmittance};
 use crate::twin::{color, shading::dual, shading::physical};
 
 /// Thinnest ribbon drawn, in pixels: thinner strands are widened to it with alpha scaled by coverage.
@@ -20,11 +20,8 @@ pub fn frame_uniforms(g: &Groom, camera: &Camera, w: u32, h: u32) -> FrameUnifor
 
 /// The same without dual scattering's table (the light's passes shade nothing; the table costs a few ms of CPU).
 fn unshaded_uniforms(g: &Groom, camera: &Camera, w: u32, h: u32) -> FrameUniforms {
-    let base = color::strand_color(g.strands.color, 0.0, 0.0);
-    let sigma_a = match g.shading.absorption {
-        Absorption::Color => physical::sigma_a_from_color(base, g.shading.beta_n),
-        Absorption::Melanin => physical::sigma_a_from_melanin(g.shading.eumelanin, g.shading.pheomelanin),
-    };
+    let sigma_a = color::groom_sigma_a(g);
+    let tip = color::Tip::from_groom(g);
     FrameUniforms {
         view_proj: (camera.proj * camera.view).to_cols_array_2d(),
         view: camera.view.to_cols_array_2d(),
@@ -34,11 +31,19 @@ fn unshaded_uniforms(g: &Groom, camera: &Camera, w: u32, h: u32) -> FrameUniform
         light_intensity: g.light.intensity,
         light_color: g.light.color,
         opacity: g.strands.opacity,
-        base_color: base.to_array(),
-        color_variation: g.strands.color_variation,
+        scalp_color: color::strand_color(g.scalp.color, 0.0, 0.0).to_array(),
+        tip_blend: tip.blend,
+        tip_start: tip.start,
+        tip_color: tip.color.to_array(),
+        tip_sigma_a: tip.sigma_a.to_array(),
         viewport: [w as f32, h as f32],
         vertices: g.strands.vertices,
-        ka: g.shading.ka,
+        // The physical model has no ambient term, on the hair or the scalp.
+        ka: if g.shading.model == ShadingModel::Physical {
+            0.0
+        } else {
+            g.shading.ka
+        },
         kd: g.shading.kd,
         ks: g.shading.ks,
         kajiya_kay_p: g.shading.kajiya_kay_p,
@@ -68,7 +73,7 @@ fn physical_params(g: &Groom, sigma_a: glam::Vec3) -> physical::PhysicalParams {
         alpha_deg: g.shading.alpha,
         eta: g.shading.eta,
         sigma_a,
-        ka: g.shading.ka,
+        _pad: 0.0,
     }
 }
 

@@ -1,9 +1,41 @@
-//! CPU twin of the hair shading point and the vertex shading stage (shaders/shading/hair.wgsl, shaders/shade_strands.wgsl): frame uniforms, the shading model, a strand vertex (position, tangent), its strand's colour variation and the light's transmittance in; linear radiance before opacity out.
+//! CPU twin of the hair shading point and the vertex shading stage (shaders/shading/hair.wgsl, shaders/shade_strands.wgsl): frame uniforms, the shading model, a strand vertex (position, tangent), its strand's look there (colour, absorption, roughness: twin/color.rs) and the light's transmittance in; linear radiance before opacity out.
 
 use super::shading::quadrature::GAUSS_LEGENDRE_8;
 use super::shading::{dual, kajiya_kay, physical, seed_marschner};
 use crate::gpu::types::FrameUniforms;
+use crate::twin::color::Look;
 use glam::Vec3;
+
+/// Floor of a squared roughness multiplier: the Kajiya-Kay and seed Marschner exponents are divided by it.
+const MIN_ROUGHNESS2: f32 = 1e-3;
+
+/// The physical model's parameters at a point of a strand of look `look` (its absorption, its roughness multiplier).
+pub fn physical_params(u: &FrameUniforms, look: &Look) -> physical::PhysicalParams {
+    physical::PhysicalParams {
+        beta_m: (u.beta_m * look.roughness).min(1.0),
+        beta_n: (u.beta_n * look.roughness).min(1.0),
+        alpha_deg: u.alpha_deg,
+        eta: u.eta,
+        sigma_a: look.sigma_a,
+        _pad: 0.0,
+    }
+}
+
+/// The look of strand `attr` at `u` along it (0 root, 1 tip): `look_at` in hair.wgsl.
+pub fn look_at(uniforms: &FrameUniforms, attr: &crate::gpu::types::StrandAttr, u: f32) -> Look {
+    let tip = crate::twin::color::Tip {
+        blend: uniforms.tip_blend,
+        start: uniforms.tip_start,
+        color: Vec3::from(uniforms.tip_color),
+        sigma_a: Vec3::from(uniforms.tip_sigma_a),
+    };
+    let root = Look {
+        color: Vec3::from(attr.color),
+        sigma_a: Vec3::from(attr.sigma_a),
+        roughness: attr.roughness,
+    };
+    tip.look_at(&root, u)
+}
 
 fn safe_normalize(x: Vec3, fallback: Vec3) -> Vec3 {
     let len2 = x.dot(x);
@@ -21,13 +53,15 @@ pub fn shade_point(
     position: Vec3,
     tangent: Vec3,
     h: f32,
-    variation: f32,
+    look: &Look,
     transmittance: f32,
 ) -> Vec3 {
     let v = safe_normalize(Vec3::from(u.camera_position) - position, Vec3::Z);
     let l = safe_normalize(Vec3::from(u.light_position) - position, v);
     let t = safe_normalize(tangent, Vec3::Y);
-    let color = Vec3::from(u.base_color) * (1.0 + 0.1 * u.color_variation * variation).max(0.0);
+    let color = look.color;
+    // A rougher strand has a wider specular lobe: the exponents go as 1 / roughness^2.
+    let r2 = (look.roughness * look.roughness).max(MIN_ROUGHNESS2);
     let light = Vec3::from(u.light_color) * u.light_intensity * transmittance;
     match model {
         0 => kajiya_kay::shade(
@@ -40,7 +74,7 @@ pub fn shade_point(
                 ka: u.ka,
                 kd: u.kd,
                 ks: u.ks,
-                p: u.kajiya_kay_p,
+                p: u.kajiya_kay_p / r2,
             },
         ),
         1 => seed_marschner::shade(
@@ -54,20 +88,10 @@ pub fn shade_point(
                 kd: u.kd,
                 ks: u.ks,
                 alpha_r_deg: u.alpha_r_deg,
-                beta_r_deg: u.beta_r,
+                beta_r_deg: u.beta_r / r2,
             },
         ),
-        _ => {
-            let p = physical::PhysicalParams {
-                beta_m: u.beta_m,
-                beta_n: u.beta_n,
-                alpha_deg: u.alpha_deg,
-                eta: u.eta,
-                sigma_a: Vec3::from(u.sigma_a),
-                ka: u.ka,
-            };
-            physical::shade(t, l, v, h.clamp(-1.0, 1.0), color, light, &p)
-        }
+        _ => physical::shade(t, l, v, h.clamp(-1.0, 1.0), light, &physical_params(u, look)),
     }
 }
 
@@ -79,6 +103,7 @@ pub fn shade_multiple(
     dual_on: bool,
     position: Vec3,
     tangent: Vec3,
+    look: &Look,
     light_in: [f32; 2],
 ) -> Vec3 {
     if model != 2 || !dual_on {
@@ -90,14 +115,7 @@ pub fn shade_multiple(
     let (x, y, z) = physical::frame(t, v);
     let wo = Vec3::new(v.dot(x), v.dot(y), v.dot(z));
     let wi = Vec3::new(l.dot(x), l.dot(y), l.dot(z));
-    let p = physical::PhysicalParams {
-        beta_m: u.beta_m,
-        beta_n: u.beta_n,
-        alpha_deg: u.alpha_deg,
-        eta: u.eta,
-        sigma_a: Vec3::from(u.sigma_a),
-        ka: u.ka,
-    };
+    let p = physical_params(u, look);
     Vec3::from(u.light_color)
         * u.light_intensity
         * dual::shade(
@@ -120,11 +138,11 @@ pub fn shade_vertex(
     dual_on: bool,
     position: Vec3,
     tangent: Vec3,
-    variation: f32,
+    look: &Look,
     light_in: [f32; 2],
 ) -> Vec3 {
-    shade_vertex_single(u, model, position, tangent, variation, light_in[0])
-        + shade_multiple(u, model, dual_on, position, tangent, light_in)
+    shade_vertex_single(u, model, position, tangent, look, light_in[0])
+        + shade_multiple(u, model, dual_on, position, tangent, look, light_in)
 }
 
 fn shade_vertex_single(
@@ -132,17 +150,17 @@ fn shade_vertex_single(
     model: u32,
     position: Vec3,
     tangent: Vec3,
-    variation: f32,
+    look: &Look,
     transmittance: f32,
 ) -> Vec3 {
     if model == 2 {
         0.5 * GAUSS_LEGENDRE_8.iter().fold(Vec3::ZERO, |acc, &(x, w)| {
             acc + w
-                * (shade_point(u, model, position, tangent, -x, variation, transmittance)
-                    + shade_point(u, model, position, tangent, x, variation, transmittance))
+                * (shade_point(u, model, position, tangent, -x, look, transmittance)
+                    + shade_point(u, model, position, tangent, x, look, transmittance))
         })
     } else {
-        shade_point(u, model, position, tangent, 0.0, variation, transmittance)
+        shade_point(u, model, position, tangent, 0.0, look, transmittance)
     }
 }
 

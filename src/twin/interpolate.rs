@@ -100,6 +100,8 @@ pub struct InterpolateParams {
     pub style: StrandStyle,
     /// Clump (around one guide) or blend (the guide set's blend roots).
     pub mode: StrandMode,
+    /// What each strand's look is drawn from.
+    pub look: crate::twin::color::LookParams,
 }
 
 impl InterpolateParams {
@@ -116,6 +118,7 @@ impl InterpolateParams {
             radius: groom.strands.radius,
             seed: groom.guides.seed,
             mode: if as_is { StrandMode::Clump } else { groom.strands.mode },
+            look: crate::twin::color::LookParams::from_groom(groom),
             style: if as_is {
                 StrandStyle::default()
             } else {
@@ -145,8 +148,8 @@ pub struct Strands {
     pub tangents: Vec<Vec3>,
     /// Per-strand root radius.
     pub radius: Vec<f32>,
-    /// Per-strand colour variation factor in [-1, 1).
-    pub variation: Vec<f32>,
+    /// Per-strand look at the root: colour, absorption, roughness multiplier (twin/color.rs `strand_look`).
+    pub look: Vec<crate::twin::color::Look>,
     /// Per-strand root UV (from the guide).
     pub root_uv: Vec<glam::Vec2>,
 }
@@ -410,18 +413,27 @@ pub fn interpolate(guides: &GuideSet, p: &InterpolateParams) -> Strands {
                 _ => guides.radius_of(s / (p.strands_per_guide as usize).max(1), p.radius),
             })
             .collect(),
-        variation: vec![0.0; count],
+        look: Vec::with_capacity(count),
         root_uv: Vec::with_capacity(count),
     };
+    let guide_color = |g: usize| guides.color.get(g).copied();
     for g in 0..guides.count() {
         for j in 0..p.strands_per_guide {
             let s = g * p.strands_per_guide as usize + j as usize;
             let range = s * v..(s + 1) * v;
             let (positions, tangents) = (&mut out.positions[range.clone()], &mut out.tangents[range]);
-            out.variation[s] = match (&guides.blend, p.mode) {
-                (Some(blend), StrandMode::Blend) => blend_strand(guides, blend, s, p, positions, tangents),
-                _ => interpolate_strand(guides, g as u32, j, p, positions, tangents),
-            };
+            let look = |variation, own| crate::twin::color::strand_look(&p.look, p.seed, g as u32, j, own, variation);
+            out.look.push(match (&guides.blend, p.mode) {
+                // A blended strand takes its nearest guide's colour.
+                (Some(blend), StrandMode::Blend) => look(
+                    blend_strand(guides, blend, s, p, positions, tangents),
+                    guide_color(blend.guides[s][0] as usize),
+                ),
+                _ => look(
+                    interpolate_strand(guides, g as u32, j, p, positions, tangents),
+                    guide_color(g),
+                ),
+            });
             out.root_uv.push(match (&guides.blend, p.mode) {
                 (Some(blend), StrandMode::Blend) => blend.uvs[s],
                 _ => guides.uvs[g],

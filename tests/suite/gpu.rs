@@ -109,7 +109,23 @@ fn compare_interpolation(overrides: &[&str], max_chunk: Option<u32>) {
         assert!(dt > 0.999, "{overrides:?}: tangent {i} differs (dot {dt})");
     }
     for (i, a) in attrs.iter().enumerate() {
-        assert_eq!(a.variation, expect.variation[i]);
+        let look = &expect.look[i];
+        // The look: hashes are exact; colour and absorption go through pow and log, within float rounding.
+        assert_eq!(a.roughness, look.roughness, "{overrides:?}: strand {i} roughness");
+        let close =
+            |gpu: [f32; 3], cpu: Vec3| (Vec3::from(gpu) - cpu).abs().max_element() <= 1e-5 * cpu.max_element().max(1.0);
+        assert!(
+            close(a.color, look.color),
+            "{overrides:?}: strand {i} colour {:?} vs {:?}",
+            a.color,
+            look.color
+        );
+        assert!(
+            close(a.sigma_a, look.sigma_a),
+            "{overrides:?}: strand {i} absorption {:?} vs {:?}",
+            a.sigma_a,
+            look.sigma_a
+        );
         assert_eq!(a.radius, expect.radius[i]);
     }
     eprintln!("{overrides:?}: worst vertex difference {worst:e} (tolerance {tolerance:e})");
@@ -130,6 +146,31 @@ fn gpu_interpolation_matches_the_cpu_twin() {
             "hair_type=long",
             "strands.vertices=64",
             "guides.control_points=12",
+        ],
+        None,
+    );
+    // The look's channel at the ends of the variation section, in both absorption sources and in blend mode.
+    for absorption in ["shading.absorption=color", "shading.absorption=melanin"] {
+        compare_interpolation(
+            &[
+                small[0],
+                small[1],
+                absorption,
+                "variation.melanin=1",
+                "variation.roughness=1",
+                "variation.grey_fraction=0.3",
+                "strands.color_variation=5",
+            ],
+            None,
+        );
+    }
+    compare_interpolation(
+        &[
+            small[0],
+            small[1],
+            "strands.mode=blend",
+            "variation.melanin=0.5",
+            "variation.grey_fraction=1",
         ],
         None,
     );
@@ -268,7 +309,6 @@ fn cpu_eval(e: &ShadingEvalInput) -> Vec3 {
             l,
             v,
             e.h,
-            c,
             light,
             &physical::PhysicalParams {
                 beta_m: e.beta_m,
@@ -276,7 +316,7 @@ fn cpu_eval(e: &ShadingEvalInput) -> Vec3 {
                 alpha_deg: e.alpha_deg,
                 eta: e.eta,
                 sigma_a: Vec3::from(e.sigma_a),
-                ka: e.ka,
+                _pad: 0.0,
             },
         ),
     }
@@ -340,6 +380,7 @@ fn wgsl_shading_matches_the_cpu_twins() {
     }
     let gpu = eval_gpu(&inputs);
     let mut worst = [0.0f32; 3];
+    let mut loose = [0usize; 3];
     let mut failures = Vec::new();
     for (i, (e, g)) in inputs.iter().zip(&gpu).enumerate() {
         let c = cpu_eval(e);
@@ -354,14 +395,18 @@ fn wgsl_shading_matches_the_cpu_twins() {
             let scale = c[k].abs().max(1e-3 * (e.ka + e.kd + e.ks + 1.0));
             let rel = (g[k] - c[k]).abs() / scale;
             worst[e.model as usize] = worst[e.model as usize].max(rel);
+            // The physical model (no ambient term to hide behind since it has none) is held to 1e-2: its acos, asin
+            // and exp chains on lavapipe measured up to 9e-3 relative (eta near 1.3, alpha near 7 degrees).
+            let bound = if e.model == 2 { 1e-2 } else { 5e-3 };
             assert!(
-                rel <= 5e-3,
+                rel <= bound,
                 "input {i} model {}: GPU {} vs CPU {} (rel {rel})\n{e:?}",
                 e.model,
                 g[k],
                 c[k]
             );
             if rel > 1e-3 {
+                loose[e.model as usize] += 1;
                 failures.push(format!(
                     "input {i} (case {}) model {}: GPU {} vs CPU {} (rel {rel})",
                     i % 17,
@@ -373,17 +418,21 @@ fn wgsl_shading_matches_the_cpu_twins() {
         }
     }
     // lavapipe's pow/exp/log are a few ULP off, and cos^beta with beta up to 30 (or
-    // exponentials in the physical model) amplifies that: every value must be within
-    // 5e-3 relative and 99 % of them within 1e-3.
-    let share = failures.len() as f64 / (inputs.len() * 3) as f64;
+    // exponentials in the physical model) amplifies that: 99 % of the Kajiya-Kay and seed
+    // Marschner values must be within 1e-3 relative, and 90 % of the physical model's
+    // (measured: 7 % of them above 1e-3, once its ambient term was gone).
+    let per_model = inputs.len() as f64 / 3.0 * 3.0;
+    let share = [0, 1, 2].map(|m| loose[m] as f64 / per_model);
     eprintln!(
-        "{} of {} values ({:.2} %) differ by more than 1e-3 relative",
+        "{} of {} values differ by more than 1e-3 relative: {:.2} % of Kajiya-Kay, {:.2} % of seed Marschner, {:.2} % of physical",
         failures.len(),
         inputs.len() * 3,
-        100.0 * share
+        100.0 * share[0],
+        100.0 * share[1],
+        100.0 * share[2]
     );
     assert!(
-        share <= 0.01,
+        share[0] <= 0.01 && share[1] <= 0.01 && share[2] <= 0.10,
         "{} of {} values differ by more than 1e-3 relative:\n{}",
         failures.len(),
         inputs.len() * 3,
@@ -442,6 +491,12 @@ fn vertex_shading_matches_the_cpu_twin() {
             shadows,
             "shading.rate=vertex",
             "strands.color_variation=1",
+            // Every part of the look's channel: per-strand melanin, roughness, grey strands, the tip's colour.
+            "variation.melanin=0.8",
+            "variation.roughness=0.6",
+            "variation.grey_fraction=0.2",
+            "variation.tip_blend=0.7",
+            "variation.tip_start=0.3",
             &m,
             &ms,
         ]);
@@ -480,14 +535,17 @@ fn vertex_shading_matches_the_cpu_twin() {
                 [1.0, 0.0]
             };
             let (p, tn) = (Vec3::from(v.position), Vec3::from(v.tangent));
-            multiple += comb::twin::hair::shade_multiple(&u, model, dual, p, tn, at).x;
-            let cpu = comb::twin::hair::shade_vertex(&u, model, dual, p, tn, attrs[i / per].variation, at);
+            let look = comb::twin::hair::look_at(&u, &attrs[i / per], (i % per) as f32 / (per - 1) as f32);
+            multiple += comb::twin::hair::shade_multiple(&u, model, dual, p, tn, &look, at).x;
+            let cpu = comb::twin::hair::shade_vertex(&u, model, dual, p, tn, &look, at);
             for c in 0..3 {
                 let rel = (colors[i][c] - cpu[c]).abs() / cpu[c].abs().max(1e-2);
                 worst = worst.max(rel);
                 loose += (rel > 1e-3) as usize;
+                // The physical model to 1e-2, as wgsl_shading_matches_the_cpu_twins says why.
+                let bound = if model == 2 { 1e-2 } else { 5e-3 };
                 assert!(
-                    colors[i][c].is_finite() && rel <= 5e-3,
+                    colors[i][c].is_finite() && rel <= bound,
                     "{name}: vertex {i} channel {c}: GPU {} vs CPU {}",
                     colors[i][c],
                     cpu[c]

@@ -104,7 +104,8 @@ fn offsets_stay_in_the_spread_disc_and_noise_grows_to_the_tip() {
         for t in &strands.tangents[i * strands.vertices as usize..(i + 1) * strands.vertices as usize] {
             assert!((t.length() - 1.0).abs() < 1e-4);
         }
-        assert!((-1.0..1.0).contains(&strands.variation[i]));
+        let look = &strands.look[i];
+        assert!(look.color.is_finite() && look.sigma_a.is_finite() && look.roughness.is_finite());
     }
 }
 
@@ -119,7 +120,11 @@ fn interpolation_is_a_pure_function_of_guide_and_strand() {
         let var = interpolate::interpolate_strand(&s.guides, g, j, &p, &mut pos, &mut tan);
         let sidx = g as usize * 64 + j as usize;
         assert_eq!(&pos[..], all.strand(sidx));
-        assert_eq!(var, all.variation[sidx]);
+        assert!((-1.0..1.0).contains(&var));
+        assert_eq!(
+            comb::twin::color::strand_look(&p.look, p.seed, g, j, None, var),
+            all.look[sidx]
+        );
     }
 }
 

@@ -1,7 +1,7 @@
 """Blender Cycles as comb's external ground truth: a shot comb wrote in, linear premultiplied RGBA EXRs out.
 
 In:  cycles_ground_truth.py DIR
-     DIR/scene.json  what `comb reference cycles` wrote (src/reference/cycles.rs): image size,
+     DIR/scene.json  what `comb ground-truth cycles` wrote (src/ground_truth/cycles.rs): image size,
                      samples, seeds, bounces, the camera (world-to-view matrix, vertical fov,
                      near/far), the point light, the hair fibre parameters already mapped to
                      Cycles' Principled Hair BSDF (Chiang), the strand opacity, the scalp's
@@ -10,6 +10,8 @@ In:  cycles_ground_truth.py DIR
                      (x, y, z) -> (x, -z, y).
      DIR/points.f32  every strand vertex, xyz little-endian float32, strand after strand
      DIR/radii.f32   the radius at every vertex (float32)
+     DIR/sigma_a.f32 the absorption coefficient at every vertex, RGB float32 (comb's per-strand look)
+     DIR/roughness.f32 every strand's (roughness, radial roughness), float32
      DIR/scalp.f32   scalp triangle corners, xyz float32, 3 per triangle (may be empty)
 Out: DIR/seed_<k>.exr for every seed: RGBA float32, linear, premultiplied (film transparent,
      no world light), and on stdout one JSON line {"seconds": [...], "build_seconds": s,
@@ -67,14 +69,22 @@ def hair_material(shot):
     bsdf = tree.nodes.new("ShaderNodeBsdfHairPrincipled")
     bsdf.model = "CHIANG"
     bsdf.parametrization = "ABSORPTION"
-    bsdf.inputs["Absorption Coefficient"].default_value = h["sigma_a"]
-    bsdf.inputs["Roughness"].default_value = h["roughness"]
-    bsdf.inputs["Radial Roughness"].default_value = h["radial_roughness"]
+    # comb's per-strand look: the absorption per vertex and the roughness per strand, as curve attributes.
+    for name, socket, output in [
+        ("comb_sigma_a", "Absorption Coefficient", "Vector"),
+        ("comb_roughness", "Roughness", "Fac"),
+        ("comb_radial_roughness", "Radial Roughness", "Fac"),
+    ]:
+        attr = tree.nodes.new("ShaderNodeAttribute")
+        attr.attribute_type = "GEOMETRY"
+        attr.attribute_name = name
+        tree.links.new(attr.outputs[output], bsdf.inputs[socket])
     bsdf.inputs["Coat"].default_value = 0.0
     bsdf.inputs["IOR"].default_value = h["ior"]
     # Cycles tilts the light direction where pbrt tilts the outgoing one: offset = -alpha.
     bsdf.inputs["Offset"].default_value = math.radians(h["offset_degrees"])
     bsdf.inputs["Random Roughness"].default_value = 0.0
+    bsdf.inputs["Random Color"].default_value = 0.0
     transparent = tree.nodes.new("ShaderNodeBsdfTransparent")
     mix = node(tree, "ShaderNodeMixShader", Fac=h["opacity"])
     out = tree.nodes.new("ShaderNodeOutputMaterial")
@@ -95,7 +105,7 @@ def diffuse_material(color):
     return mat
 
 
-def add_hair(scene, shot, points, radii):
+def add_hair(scene, shot, points, radii, sigma_a, roughness):
     n = shot["vertices"]
     count = len(points) // n
     curves = bpy.data.hair_curves.new("comb_hair")
@@ -103,6 +113,13 @@ def add_hair(scene, shot, points, radii):
     curves.position_data.foreach_set("vector", (points @ Y_UP_TO_Z_UP.T).astype(np.float32).ravel())
     radius = curves.attributes.get("radius") or curves.attributes.new("radius", "FLOAT", "POINT")
     radius.data.foreach_set("value", radii.astype(np.float32))
+    if len(sigma_a) != len(points) or len(roughness) != count:
+        fail(f"{len(sigma_a)} absorptions for {len(points)} points, {len(roughness)} roughnesses for {count} curves")
+    absorb = curves.attributes.new("comb_sigma_a", "FLOAT_VECTOR", "POINT")
+    absorb.data.foreach_set("vector", sigma_a.astype(np.float32).ravel())
+    for k, name in enumerate(["comb_roughness", "comb_radial_roughness"]):
+        attr = curves.attributes.new(name, "FLOAT", "CURVE")
+        attr.data.foreach_set("value", roughness[:, k].astype(np.float32))
     curves.materials.append(hair_material(shot))
     obj = bpy.data.objects.new("comb_hair", curves)
     obj.visible_shadow = shot["shadows"]
@@ -215,7 +232,14 @@ def main():
         bpy.ops.wm.read_factory_settings(use_empty=True)
         scene = bpy.context.scene
         settings(scene, shot)
-        add_hair(scene, shot, floats(os.path.join(d, "points.f32"), 3).astype(np.float64), floats(os.path.join(d, "radii.f32"), 1))
+        add_hair(
+            scene,
+            shot,
+            floats(os.path.join(d, "points.f32"), 3).astype(np.float64),
+            floats(os.path.join(d, "radii.f32"), 1),
+            floats(os.path.join(d, "sigma_a.f32"), 3),
+            floats(os.path.join(d, "roughness.f32"), 2),
+        )
         add_scalp(scene, shot, floats(os.path.join(d, "scalp.f32"), 3).astype(np.float64))
         add_camera(scene, shot)
         add_light(scene, shot)

@@ -82,6 +82,11 @@ impl Interpolate {
                 length: set.lengths[i],
                 normal: set.normals[i].to_array(),
                 radius: set.radius.get(i).copied().unwrap_or(-1.0),
+                color: set
+                    .color
+                    .get(i)
+                    .map_or([-1.0; 3], |c| c.max(glam::Vec3::ZERO).to_array()),
+                _pad: 0.0,
             })
             .collect();
         let points: Vec<[f32; 4]> = set.points.iter().map(|p| [p.x, p.y, p.z, 0.0]).collect();
@@ -183,6 +188,16 @@ impl Interpolate {
                 curl_phase_variation: p.style.curl_phase_variation,
                 frizz_amplitude: p.style.frizz_amplitude,
                 frizz_frequency: p.style.frizz_frequency,
+                base_color: p.look.base_color.to_array(),
+                color_variation: p.look.color_variation,
+                sigma_a: p.look.sigma_a.to_array(),
+                melanin_variation: p.look.melanin,
+                grey_color: p.look.grey_color.to_array(),
+                grey_fraction: p.look.grey_fraction,
+                grey_sigma_a: p.look.grey_sigma_a.to_array(),
+                roughness_variation: p.look.roughness,
+                beta_n: p.look.beta_n,
+                ..Default::default()
             };
             let uniform = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("comb.interpolate.uniforms"),

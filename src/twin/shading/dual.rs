@@ -288,7 +288,7 @@ mod tests {
             alpha_deg: 2.0,
             eta: 1.55,
             sigma_a,
-            ka: 0.0,
+            _pad: 0.0,
         }
     }
 
@@ -325,7 +325,7 @@ mod tests {
                 alpha_deg: 10.0 * next(),
                 eta: 1.0 + 2.0 * next(),
                 sigma_a: Vec3::new(next(), next(), next()) * 10.0 * next(),
-                ka: 0.0,
+                _pad: 0.0,
             };
             let t = table(&p);
             let lobes = physical::lobes(&p);

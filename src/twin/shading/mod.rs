@@ -76,7 +76,7 @@ impl ShadingModel {
             ShadingModel::SeedMarschner(p) => {
                 seed_marschner::shade(i.tangent, i.to_light, i.to_viewer, i.color, i.light, p)
             }
-            ShadingModel::Physical(p) => physical::shade(i.tangent, i.to_light, i.to_viewer, i.h, i.color, i.light, p),
+            ShadingModel::Physical(p) => physical::shade(i.tangent, i.to_light, i.to_viewer, i.h, i.light, p),
         }
     }
 }
@@ -262,7 +262,7 @@ fn main() {
     let wi = normalize(vec3<f32>(-0.3, 0.5, 0.4));
     out_rgb[0] = vec4<f32>(kajiya_kay_shade(t, l, v, color, light, kk), 1.0);
     out_rgb[1] = vec4<f32>(seed_marschner_shade(t, l, v, color, light, sm), 1.0);
-    out_rgb[2] = vec4<f32>(physical_shade(t, l, v, -1.0, color, light, ph), 1.0);
+    out_rgb[2] = vec4<f32>(physical_shade(t, l, v, -1.0, light, ph), 1.0);
     out_rgb[3] = vec4<f32>(physical_eval_bsdf(ph, wo, wi, 0.25), 1.0);
     out_rgb[4] = vec4<f32>(physical_eval_bsdf_projected(ph, wo, wi, 1.0), 1.0);
 }
@@ -356,7 +356,7 @@ fn main() {
             ("alpha_deg", offset_of!(PhysicalParams, alpha_deg)),
             ("eta", offset_of!(PhysicalParams, eta)),
             ("sigma_a", offset_of!(PhysicalParams, sigma_a)),
-            ("ka", offset_of!(PhysicalParams, ka)),
+            ("_pad", offset_of!(PhysicalParams, _pad)),
         ];
         assert_eq!(fields, rust.map(|(n, o)| (n.to_string(), o as u32)).to_vec());
     }
@@ -428,7 +428,7 @@ fn main() {
         );
         assert_eq!(
             ShadingModel::Physical(ph).shade(&i),
-            physical::shade(i.tangent, i.to_light, i.to_viewer, i.h, i.color, i.light, &ph)
+            physical::shade(i.tangent, i.to_light, i.to_viewer, i.h, i.light, &ph)
         );
     }
 }

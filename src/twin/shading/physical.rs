@@ -1,4 +1,4 @@
-//! Physically based hair fibre scattering, a port of pbrt-v4's `HairBxDF` (d'Eon et al. 2011 longitudinal `M_p`, Chiang et al. 2016 azimuthal `N_p`, Fresnel `A_p`, `p = 0..3`, cuticle tilt `alpha`), CPU twin of `shaders/shading/physical.wgsl`: in, unit tangent T, unit directions to the light L and viewer V, offset `h` across the fibre, light colour*intensity and [`PhysicalParams`]; out, linear RGB radiance `f * |cos theta_i| * light` (+ `ka * C * light`).
+//! Physically based hair fibre scattering, a port of pbrt-v4's `HairBxDF` (d'Eon et al. 2011 longitudinal `M_p`, Chiang et al. 2016 azimuthal `N_p`, Fresnel `A_p`, `p = 0..3`, cuticle tilt `alpha`), CPU twin of `shaders/shading/physical.wgsl`: in, unit tangent T, unit directions to the light L and viewer V, offset `h` across the fibre, light colour*intensity and [`PhysicalParams`]; out, linear RGB radiance `f * |cos theta_i| * light`.
 //!
 //! Local hair frame (pbrt's): `x` along the fibre (root to tip), `z` the fibre normal
 //! facing the viewer (V projected onto the normal plane), `y = z x x` across the
@@ -14,9 +14,9 @@
 //! - [`sample_f`] / [`pdf`] are pbrt's `Sample_f` / `PDF` (`ComputeApPDF`,
 //!   `SampleDiscrete`, `SampleTrimmedLogistic`), CPU only (the GPU shades with point
 //!   lights and never samples).
-//! - `ka` adds an ambient `ka * C * light` term (0 by default) so that the model can
-//!   stand in the same slot as the other two; there is no `kd`: the fibre's diffuse
-//!   look comes from the `TT`/`TRT`/`p >= 3` lobes and `sigma_a`.
+//! - there is no ambient `ka` and no `kd`: the fibre's diffuse look comes from the
+//!   `TT`/`TRT`/`p >= 3` lobes and `sigma_a`, and light scattered by other fibres from
+//!   dual scattering (dual.rs).
 //! - NaN-safety guards, each a no-op wherever pbrt's formula is finite:
 //!   - `beta_m`, `beta_n` clamped to `[0.01, 1]` (pbrt divides by `v` and `s`, which
 //!     are 0 at `beta = 0`); `eta` clamped to `>= 1`, `sigma_a` to `>= 0`, `h` to
@@ -79,8 +79,8 @@ pub struct PhysicalParams {
     /// Absorption coefficient per unit radius, linear RGB, each `[0, 20]`: see
     /// [`sigma_a_from_color`] and [`sigma_a_from_melanin`].
     pub sigma_a: Vec3,
-    /// Ambient intensity (`ka * C * light`), `[0, 5]`; 0 for the physical model alone.
-    pub ka: f32,
+    /// Padding (the WGSL struct is 32 bytes); the physical model has no ambient term.
+    pub _pad: f32,
 }
 
 impl Default for PhysicalParams {
@@ -94,7 +94,7 @@ impl Default for PhysicalParams {
             alpha_deg: 2.0,
             eta: 1.55,
             sigma_a: sigma_a_from_color(Vec3::new(0.119_538, 0.095_307, 0.074_214), 0.3),
-            ka: 0.0,
+            _pad: 0.0,
         }
     }
 }
@@ -421,14 +421,14 @@ pub fn frame(t: Vec3, v: Vec3) -> (Vec3, Vec3, Vec3) {
 }
 
 /// Physical hair radiance towards the viewer (WGSL: `physical_shade`):
-/// `ka * C * light + f(wo, wi) |cos theta_i| * light`, where `light` is the light's
+/// `f(wo, wi) |cos theta_i| * light`, where `light` is the light's
 /// colour times intensity (irradiance-normalised, as for a point light `I / r^2`).
-pub fn shade(t: Vec3, l: Vec3, v: Vec3, h: f32, color: Vec3, light: Vec3, params: &PhysicalParams) -> Vec3 {
+pub fn shade(t: Vec3, l: Vec3, v: Vec3, h: f32, light: Vec3, params: &PhysicalParams) -> Vec3 {
     let (x, y, z) = frame(t, v);
     let wo = Vec3::new(v.dot(x), v.dot(y), v.dot(z));
     let wi = Vec3::new(l.dot(x), l.dot(y), l.dot(z));
     let fsum = eval_bsdf_projected(params, wo, wi, h);
-    params.ka * color * light + fsum * light
+    fsum * light
 }
 
 /// Test hook: compares this file's private constants with the WGSL twin's.

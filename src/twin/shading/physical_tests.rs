@@ -11,7 +11,7 @@ fn hair(beta_m: f32, beta_n: f32, sigma_a: Vec3, alpha_deg: f32, eta: f32) -> Ph
         alpha_deg,
         eta,
         sigma_a,
-        ka: 0.0,
+        _pad: 0.0,
     }
 }
 
@@ -376,37 +376,31 @@ fn shade_is_the_projected_bsdf_times_light() {
     let l = Vec3::new(0.3, 0.2, 0.9).normalize();
     let v = Vec3::new(-0.2, -0.1, 0.95).normalize();
     let light = Vec3::new(1.5, 1.0, 0.5);
-    let color = Vec3::new(0.5, 0.4, 0.3);
-    let mut p = PhysicalParams::default();
+    let p = PhysicalParams::default();
     let (x, y, z) = frame(t, v);
     let wo = Vec3::new(v.dot(x), v.dot(y), v.dot(z));
     let wi = Vec3::new(l.dot(x), l.dot(y), l.dot(z));
     let f = eval_bsdf(&p, wo, wi, 0.2) * wi.z.abs();
-    let got = shade(t, l, v, 0.2, color, light, &p);
+    let got = shade(t, l, v, 0.2, light, &p);
     assert!(
         (got - f * light).abs().max_element() < 1e-5 * got.max_element().max(1.0),
         "{got:?}"
     );
-    p.ka = 0.5;
-    let got2 = shade(t, l, v, 0.2, color, light, &p);
-    assert!((got2 - got - 0.5 * color * light).abs().max_element() < 1e-5);
 }
 
 #[test]
 fn degenerate_directions_and_parameter_ends_are_finite() {
     let mut rng = Pcg32::new(13, 7);
     let triples = degenerate_triples(&mut rng);
-    let color = Vec3::new(0.6, 0.4, 0.2);
     for beta_m in [BETA_MIN, 1.0, 0.0] {
         for beta_n in [BETA_MIN, 1.0, 0.0] {
             for alpha in [0.0, 10.0] {
                 for eta in [1.0, 3.0] {
                     for sigma in [0.0, 20.0] {
-                        let mut p = hair(beta_m, beta_n, Vec3::splat(sigma), alpha, eta);
-                        p.ka = 5.0 * (sigma / 20.0);
+                        let p = hair(beta_m, beta_n, Vec3::splat(sigma), alpha, eta);
                         for (k, &(t, l, v)) in triples.iter().enumerate() {
                             let h = [-1.0, 0.0, 1.0, 0.5][k % 4];
-                            let c = shade(t, l, v, h, color, Vec3::splat(1.5), &p);
+                            let c = shade(t, l, v, h, Vec3::splat(1.5), &p);
                             assert_finite_non_negative(c, &(t, l, v, h, p));
                         }
                     }
@@ -457,15 +451,14 @@ fn params() -> impl Strategy<Value = PhysicalParams> {
         0f32..=10.0,
         1f32..=3.0,
         (0f32..=20.0, 0f32..=20.0, 0f32..=20.0),
-        0f32..=5.0,
     )
-        .prop_map(|(beta_m, beta_n, alpha_deg, eta, (r, g, b), ka)| PhysicalParams {
+        .prop_map(|(beta_m, beta_n, alpha_deg, eta, (r, g, b))| PhysicalParams {
             beta_m,
             beta_n,
             alpha_deg,
             eta,
             sigma_a: Vec3::new(r, g, b),
-            ka,
+            _pad: 0.0,
         })
 }
 
@@ -474,9 +467,9 @@ proptest! {
     #[test]
     fn finite_and_non_negative_over_full_ranges(
         t in unit(), l in unit(), v in unit(), h in h_value(), p in params(),
-        r in 0f32..=1.0, g in 0f32..=1.0, b in 0f32..=1.0, light in 0f32..=10.0,
+        light in 0f32..=10.0,
     ) {
-        let c = shade(t, l, v, h, Vec3::new(r, g, b), Vec3::splat(light), &p);
+        let c = shade(t, l, v, h, Vec3::splat(light), &p);
         prop_assert!(c.is_finite() && c.min_element() >= 0.0, "{c:?}");
         let f = eval_bsdf(&p, v, l, h);
         prop_assert!(f.is_finite() && f.min_element() >= 0.0, "{f:?}");
