@@ -1,5 +1,6 @@
 //! Test modules and shared helpers: groom text, temp dirs, the comb binary.
 
+pub mod alembic;
 pub mod architecture;
 pub mod baked;
 pub mod bench;

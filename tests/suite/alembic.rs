@@ -1,0 +1,437 @@
+//! Alembic in and out: Blender 5's own exporter read by comb and comb's `export-abc` read by Blender's importer (both through tools/blender/alembic_curves.py), and hostile `.abc` files (truncated, counts past the end, a cycle of group offsets, a FIFO, mutated bytes) refused with exit 2 and nothing written.
+
+use super::blender::blender;
+use super::{comb, repo, stderr, write};
+use comb::export::abc::{self, ArchiveInfo, CurveKind};
+use comb::export::usd::Curves;
+use comb::groom::import::{alembic, Basis, Wrap};
+use comb::groom::{self, load};
+use glam::{Vec2, Vec3};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+fn run_script(py: &Path, args: &[&std::ffi::OsStr]) -> Value {
+    let o = std::process::Command::new(py)
+        .arg(repo().join("tools/blender/alembic_curves.py"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "alembic_curves.py failed: {}", stderr(&o));
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("alembic_curves.py printed no JSON ({e})"))
+}
+
+fn vec3s(v: &Value) -> Vec<Vec3> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            Vec3::new(
+                p[0].as_f64().unwrap() as f32,
+                p[1].as_f64().unwrap() as f32,
+                p[2].as_f64().unwrap() as f32,
+            )
+        })
+        .collect()
+}
+
+fn floats(v: &Value) -> Vec<f32> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap() as f32)
+        .collect()
+}
+
+/// The bounding box diagonal of a point set.
+fn size(points: &[Vec3]) -> f32 {
+    let (lo, hi) = points
+        .iter()
+        .fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| {
+            (lo.min(*p), hi.max(*p))
+        });
+    (hi - lo).length()
+}
+
+fn options() -> alembic::Options {
+    alembic::Options {
+        object: None,
+        scale: 1.0,
+        strict: true,
+    }
+}
+
+#[test]
+fn blender_alembic_export_reads_in_comb() {
+    let Some(py) = blender() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("blender.abc");
+    let made = run_script(&py, &["export".as_ref(), file.as_os_str()]);
+    let objects = made["objects"].as_array().unwrap();
+    let raw = alembic::read(&std::fs::read(&file).unwrap(), "blender.abc", &options()).unwrap();
+    assert_eq!(raw.len(), objects.len(), "one RawCurves per Blender object");
+    for obj in objects {
+        let name = obj["name"].as_str().unwrap();
+        let r = raw
+            .iter()
+            .find(|r| r.name == format!("blender.abc:/{name}/{name}"))
+            .unwrap_or_else(|| {
+                panic!(
+                    "no curves read for {name}: {:?}",
+                    raw.iter().map(|r| &r.name).collect::<Vec<_>>()
+                )
+            });
+        let scale = if name == "HairB" { 1.5f32 } else { 1.0 };
+        // Blender writes its Catmull-Rom hair as type linear (basis catmullrom): read as linear, every point kept.
+        assert_eq!((r.basis, r.wrap), (Basis::Linear, Wrap::Nonperiodic), "{name}");
+        let counts: Vec<u32> = obj["points_per_curve"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c.as_u64().unwrap() as u32)
+            .collect();
+        assert_eq!(r.counts, counts, "{name}: curve and point counts");
+        let want = vec3s(&obj["positions"]);
+        let tol = 1e-5 * size(&want);
+        for (i, (a, b)) in r.points.iter().zip(&want).enumerate() {
+            assert!(
+                (*a - *b).length() <= tol,
+                "{name} point {i}: comb {a} Blender {b} (tolerance {tol})"
+            );
+        }
+        // Widths are Blender's radii doubled; comb's root radius carries the object's uniform scale.
+        let radii = floats(&obj["radii"]);
+        let mut first = 0usize;
+        for (c, &n) in counts.iter().enumerate() {
+            let want = radii[first] * scale;
+            assert!(
+                (r.radius[c] - want).abs() <= 1e-6 * want,
+                "{name} curve {c} radius: comb {} Blender {want}",
+                r.radius[c]
+            );
+            first += n as usize;
+        }
+    }
+    // Through a groom: `comb check` reads the file as guides.source (resampled, bound to the unit sphere).
+    let g = groom_reading(dir.path(), &file, "control_points: 9");
+    let o = comb(&["check", g.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (curves, points) = objects.iter().fold((0, 0), |(c, p), o| {
+        (
+            c + o["curve_count"].as_u64().unwrap(),
+            p + o["point_count"].as_u64().unwrap(),
+        )
+    });
+    let said = format!("{curves} curves, {points} points; {curves} guides");
+    assert!(stderr(&o).contains(&said), "expected {said:?}: {}", stderr(&o));
+}
+
+#[test]
+fn comb_abc_export_imports_into_blender() {
+    let Some(py) = blender() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let overrides = ["guides.count=30", "strands.per_guide=3", "strands.vertices=6"];
+    let scene = groom::bake(load::load_default(&overrides.map(String::from)).unwrap()).unwrap();
+    for (flag, curves, kind) in [
+        (None, comb::export::curves::guide_curves(&scene), "CATMULL_ROM"),
+        (Some("--strands"), comb::export::curves::strand_curves(&scene), "POLY"),
+    ] {
+        let out = dir.path().join("comb.abc");
+        let mut args = vec!["export-abc", "-o", out.to_str().unwrap()];
+        for o in &overrides {
+            args.extend(["--set", o]);
+        }
+        args.extend(flag);
+        let o = comb(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let got = run_script(&py, &["import".as_ref(), out.as_os_str()]);
+        let objects = got["objects"].as_array().unwrap();
+        assert_eq!(objects.len(), 1, "{flag:?}: one curves object");
+        let obj = &objects[0];
+        assert_eq!(
+            obj["curve_count"].as_u64().unwrap() as usize,
+            curves.vertex_counts.len(),
+            "{flag:?}: curve count"
+        );
+        assert_eq!(
+            obj["point_count"].as_u64().unwrap() as usize,
+            curves.points.len(),
+            "{flag:?}: point count"
+        );
+        assert_eq!(obj["curve_type"], serde_json::json!([kind]), "{flag:?}: curve type");
+        let points = vec3s(&obj["positions"]);
+        let tol = 1e-5 * size(&curves.points);
+        for (i, (a, b)) in points.iter().zip(&curves.points).enumerate() {
+            assert!(
+                (*a - *b).length() <= tol,
+                "{flag:?} point {i}: Blender {a} comb {b} (tolerance {tol})"
+            );
+        }
+        for (i, (r, w)) in floats(&obj["radii"]).iter().zip(&curves.widths).enumerate() {
+            assert!(
+                (r - w / 2.0).abs() <= 1e-6,
+                "{flag:?} radius {i}: Blender {r}, comb width {w}"
+            );
+        }
+    }
+}
+
+/// A groom on the bundled unit sphere importing `source`, with `guides` fields.
+fn groom_reading(dir: &Path, source: &Path, guides: &str) -> PathBuf {
+    let text = format!(
+        "(\n    version: 1,\n    scalp: (mesh: \"{}\", hair_map: None),\n    guides: (source: Some(\"{}\"), {guides}),\n    strands: (per_guide: 2, vertices: 8),\n)\n",
+        repo().join("assets/sphere.glb").display(),
+        source.display()
+    );
+    write(dir, "abc.ron", &text)
+}
+
+/// Curves rooted on the unit sphere, `n` vertices each, with every attribute comb exports.
+fn sphere_curves(count: usize, n: usize) -> Curves {
+    let mut c = Curves::default();
+    for i in 0..count {
+        let a = i as f32 * 2.399_963;
+        let y = 1.0 - 2.0 * (i as f32 + 0.5) / count as f32;
+        let r = (1.0 - y * y).sqrt();
+        let normal = Vec3::new(r * a.cos(), y, r * a.sin());
+        c.vertex_counts.push(n as u32);
+        c.points.extend((0..n).map(|k| normal * (1.0 + 0.04 * k as f32)));
+        c.widths.extend((0..n).map(|k| 0.002 * (1.0 - k as f32 / n as f32)));
+        c.colors.push(Vec3::new(0.3, 0.2, 0.1));
+        c.root_uvs.push(Vec2::new(0.5, 0.5));
+        c.guide.push(i % 2 == 0);
+        c.group.push((i % 3) as u32);
+    }
+    c
+}
+
+fn good_file() -> Vec<u8> {
+    abc::to_abc(
+        &sphere_curves(12, 6),
+        &ArchiveInfo {
+            object_name: "guides".into(),
+            kind: CurveKind::CatmullRom,
+            description: "hostile test".into(),
+        },
+    )
+}
+
+fn u64_at(b: &[u8], at: u64) -> u64 {
+    u64::from_le_bytes(b[at as usize..at as usize + 8].try_into().unwrap())
+}
+
+/// The child references of the group at `at`.
+fn children(b: &[u8], at: u64) -> Vec<u64> {
+    (0..u64_at(b, at)).map(|i| u64_at(b, at + 8 + 8 * i)).collect()
+}
+
+fn set_u64(b: &mut [u8], at: u64, v: u64) {
+    b[at as usize..at as usize + 8].copy_from_slice(&v.to_le_bytes());
+}
+
+/// Run comb, killing it after `limit` (a hang is a failure).
+fn comb_within(args: &[&str], limit: Duration) -> std::process::Output {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if t.elapsed() > limit {
+            child.kill().unwrap();
+            panic!("comb {args:?} still running after {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
+/// `comb export-abc` of a groom whose guides come from `bytes` (or from a FIFO when None): its exit code and stderr; asserts it wrote nothing unless it succeeded.
+fn export_from(bytes: Option<&[u8]>) -> (Option<i32>, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let source = dir.path().join("hostile.abc");
+    match bytes {
+        Some(b) => std::fs::write(&source, b).unwrap(),
+        None => {
+            let c = std::ffi::CString::new(source.to_str().unwrap()).unwrap();
+            // SAFETY: a valid C string.
+            assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        }
+    }
+    let g = groom_reading(dir.path(), &source, "control_points: 6");
+    let out = dir.path().join("out.abc");
+    let o = comb_within(
+        &["export-abc", g.to_str().unwrap(), "-o", out.to_str().unwrap()],
+        Duration::from_secs(60),
+    );
+    let err = stderr(&o);
+    if !o.status.success() {
+        assert!(!out.exists(), "a failed export wrote {}", out.display());
+        let left: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name())
+            .collect();
+        assert_eq!(
+            left.len(),
+            2,
+            "nothing but the source and the groom, no temp file: {left:?}"
+        );
+    } else {
+        assert!(out.exists());
+    }
+    (o.status.code(), err)
+}
+
+#[test]
+fn a_good_file_exports_and_hostile_ones_exit_2_naming_the_problem() {
+    let good = good_file();
+    let (code, err) = export_from(Some(&good));
+    assert_eq!(code, Some(0), "the untouched file imports: {err}");
+    let top = u64_at(&good, 8);
+    let root = children(&good, top);
+    let object = children(&good, root[2]); // the top object: properties, /Groom, headers
+    let mut cases: Vec<(String, Vec<u8>, Vec<&str>)> = vec![];
+    for cut in [0, 10, 17, good.len() / 3, good.len() / 2, good.len() - 1] {
+        cases.push((format!("truncated to {cut} bytes"), good[..cut].to_vec(), vec![]));
+    }
+    let mut b = good.clone();
+    set_u64(&mut b, root[2], 1 << 40);
+    cases.push((
+        "a child count past the end".into(),
+        b,
+        vec!["claims 1099511627776 children", "hostile.abc"],
+    ));
+    let mut b = good.clone();
+    set_u64(&mut b, root[3] & !(1 << 63), 1 << 40);
+    cases.push((
+        "a data size past the end".into(),
+        b,
+        vec!["claims 1099511627776 bytes", "archive metadata"],
+    ));
+    let mut b = good.clone();
+    set_u64(&mut b, object[1] + 8 + 8, root[2]); // /Groom's child object is the top object again
+    cases.push((
+        "a cycle of group offsets".into(),
+        b,
+        vec!["cycle of group offsets", "object /Groom/guides"],
+    ));
+    let mut b = good.clone();
+    b[5] = 0; // not frozen
+    cases.push(("an unfinished file".into(), b, vec!["not closed by its writer"]));
+    for (what, bytes, needles) in &cases {
+        let (code, err) = export_from(Some(bytes));
+        assert_eq!(code, Some(2), "{what}: {err}");
+        assert!(err.contains("hostile.abc"), "{what}: the message names the file: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{what}: expected {n:?} in {err}");
+        }
+    }
+    let (code, err) = export_from(None);
+    assert_eq!(code, Some(2), "a FIFO: {err}");
+    assert!(err.contains("FIFO"), "{err}");
+    let pointer = b"version https://git-lfs.github.com/spec/v1\noid sha256:abc123\nsize 4096\n";
+    let (code, err) = export_from(Some(pointer));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("Git LFS pointer"), "{err}");
+}
+
+#[test]
+fn points_past_the_curves_and_bad_values_name_the_object_property_and_index() {
+    let mut c = sphere_curves(4, 5);
+    c.points[7] = Vec3::new(f32::NAN, 0.0, 0.0);
+    let info = ArchiveInfo {
+        object_name: "hair".into(),
+        kind: CurveKind::Linear,
+        description: String::new(),
+    };
+    let e = alembic::read(&abc::to_abc(&c, &info), "t.abc", &options())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("t.abc:/Groom/hair") && e.contains(".geom/P[7] (curve 1)"),
+        "{e}"
+    );
+    let mut c = sphere_curves(4, 5);
+    c.vertex_counts[3] = 9;
+    let e = alembic::read(&abc::to_abc(&c, &info), "t.abc", &options())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("the first 4 curves already need 24 points but P holds 20"),
+        "{e}"
+    );
+    let mut c = sphere_curves(4, 5);
+    c.vertex_counts[2] = 1;
+    c.vertex_counts[3] = 9;
+    let e = alembic::read(&abc::to_abc(&c, &info), "t.abc", &options())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains(".geom/nVertices[2] = 1 vertices") && e.contains("guides.strict"),
+        "{e}"
+    );
+    // Without strict, that curve is skipped (with its attributes) and the rest are read.
+    let lenient = alembic::Options {
+        strict: false,
+        ..options()
+    };
+    let r = alembic::read(&abc::to_abc(&c, &info), "t.abc", &lenient).unwrap();
+    assert_eq!(r[0].counts, vec![5, 5, 9]);
+    assert_eq!(r[0].group, vec![0, 1, 0]);
+    let mut c = sphere_curves(4, 5);
+    c.widths.pop();
+    let e = alembic::read(&abc::to_abc(&c, &info), "t.abc", &options())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains(".geom/width: 19 values at geoScope \"vtx\"; the 4 curves of 20 points need 20"),
+        "{e}"
+    );
+    let mut c = sphere_curves(4, 5);
+    c.colors[2].y = f32::INFINITY;
+    let e = alembic::read(&abc::to_abc(&c, &info), "t.abc", &options())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("groom_color of curve 2 = inf"), "{e}");
+    // An object path that is not there, and a file without curves.
+    let only = alembic::Options {
+        object: Some("/Groom/other".into()),
+        ..options()
+    };
+    let e = alembic::read(&abc::to_abc(&sphere_curves(2, 4), &info), "t.abc", &only)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no ICurves object at that path"), "{e}");
+}
+
+#[test]
+fn mutated_files_never_panic_and_huge_counts_fail_fast() {
+    let good = good_file();
+    let mut state = 0x2545_F491_4F6C_DD1Du64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let start = Instant::now();
+    for _ in 0..3000 {
+        let mut bytes = good.clone();
+        for _ in 0..1 + next() % 4 {
+            let i = (next() % bytes.len() as u64) as usize;
+            bytes[i] = next() as u8;
+        }
+        if next() % 4 == 0 {
+            bytes.truncate((next() % bytes.len() as u64) as usize);
+        }
+        let _ = alembic::read(&bytes, "m.abc", &options());
+    }
+    assert!(
+        start.elapsed() < Duration::from_secs(20),
+        "3000 mutated reads took {:?}",
+        start.elapsed()
+    );
+}
