@@ -1,4 +1,4 @@
-//! Import benchmark: a generated 100,000-strand, 2,000,000-point groom written as usdc (openusd's writer) and as cyHair (comb's encoder) in; median import times, the import's peak memory (a `comb check` child's max RSS) and a 1920x1080 render of it as a multiple of the bare strip pass out.
+//! Import benchmark: a generated 100,000-strand, 2,000,000-point groom written as usdc (openusd's writer), as cyHair (comb's encoder) and as Alembic (comb's `export-abc` writer) in; median import times, the import's peak memory (a `comb check` child's max RSS) and a 1920x1080 render of it as a multiple of the bare strip pass out.
 //!
 //! Run with `cargo bench --bench import` (release). `COMB_IMPORT_STRANDS` changes the strand count (20 points each);
 //! `COMB_IMPORT_DIR` keeps the generated files there.
@@ -124,11 +124,32 @@ fn main() -> anyhow::Result<()> {
         ..Default::default()
     };
     std::fs::write(&hair, cyhair::encode(&file))?;
+    let abc = dir_path.join("groom.abc");
+    let curves = comb::export::usd::Curves {
+        vertex_counts: vec![POINTS as u32; count],
+        widths: (0..count)
+            .flat_map(|_| (0..POINTS).map(|k| 0.002 * (1.0 - k as f32 / POINTS as f32)))
+            .collect(),
+        colors: vec![Vec3::new(0.3, 0.2, 0.1); count],
+        root_uvs: vec![glam::Vec2::splat(0.5); count],
+        guide: vec![true; count],
+        group: vec![0; count],
+        points: points.clone(),
+        ..Default::default()
+    };
+    let info = comb::export::abc::ArchiveInfo {
+        object_name: "hair".into(),
+        kind: comb::export::abc::CurveKind::CatmullRom,
+        description: "comb import benchmark".into(),
+    };
+    std::fs::write(&abc, comb::export::abc::to_abc(&curves, &info))?;
+    drop(curves);
     println!(
-        "comb import benchmark: {count} strands x {POINTS} points ({} points); usdc {:.1} MB, cyHair {:.1} MB; {runs} runs, ms (median, min .. max)",
+        "comb import benchmark: {count} strands x {POINTS} points ({} points); usdc {:.1} MB, cyHair {:.1} MB, Alembic {:.1} MB; {runs} runs, ms (median, min .. max)",
         points.len(),
         std::fs::metadata(&usdc)?.len() as f64 / 1e6,
-        std::fs::metadata(&hair)?.len() as f64 / 1e6
+        std::fs::metadata(&hair)?.len() as f64 / 1e6,
+        std::fs::metadata(&abc)?.len() as f64 / 1e6
     );
     drop((points, file));
     let groom_of = |name: &str, path: &Path| -> anyhow::Result<std::path::PathBuf> {
@@ -141,14 +162,14 @@ fn main() -> anyhow::Result<()> {
         std::fs::write(&groom_path, ron)?;
         Ok(groom_path)
     };
-    for (name, path) in [("usdc", &usdc), ("cyHair", &hair)] {
+    for (name, path) in [("usdc", &usdc), ("cyHair", &hair), ("abc", &abc)] {
         println!(
             "{name:>6} peak memory of `comb check` (import, bind):  {:8.0} MiB",
             peak_rss_mib(&groom_of(name, path)?)
         );
     }
     let sphere = comb::groom::load_mesh(&load::load_default(&[])?)?;
-    for (name, path) in [("usdc", &usdc), ("cyHair", &hair)] {
+    for (name, path) in [("usdc", &usdc), ("cyHair", &hair), ("abc", &abc)] {
         let groom_path = groom_of(name, path)?;
         let loaded = load::load_text(
             &std::fs::read_to_string(&groom_path)?,

@@ -333,9 +333,10 @@ fn read_curves(archive: &Archive, object: &Object, world: DMat4, label: &str, op
             .ok_or_else(|| err(format!(".geom/{name} has no sample")))
     };
     let bt = get("curveBasisAndType")?;
-    if bt.pod != Pod::U8 || bt.extent != 4 {
+    if bt.pod != Pod::U8 || bt.extent != 4 || bt.count != 1 {
         return Err(err(format!(
-            ".geom/curveBasisAndType is {} x {}, not 4 x uint8_t",
+            ".geom/curveBasisAndType is {} value(s) of {} x {}, not one of 4 x uint8_t",
+            bt.count,
             bt.extent,
             bt.pod.name()
         )));
@@ -480,8 +481,19 @@ fn read_curves(archive: &Archive, object: &Object, world: DMat4, label: &str, op
     let scale = opts.scale as f64;
     let identity = world == DMat4::IDENTITY && opts.scale == 1.0;
     raw.points.reserve(p.count);
-    for i in 0..p.count {
-        let local = Vec3::new(p.get(i, 0) as f32, p.get(i, 1) as f32, p.get(i, 2) as f32);
+    // Float points (every writer's) are decoded in one pass; doubles through the generic accessor.
+    let f32_at = |c: &[u8]| f32::from_le_bytes([c[0], c[1], c[2], c[3]]);
+    let decoded: Vec<Vec3> = if p.pod == Pod::F32 {
+        p.bytes
+            .chunks_exact(12)
+            .map(|c| Vec3::new(f32_at(&c[0..4]), f32_at(&c[4..8]), f32_at(&c[8..12])))
+            .collect()
+    } else {
+        (0..p.count)
+            .map(|i| Vec3::new(p.get(i, 0) as f32, p.get(i, 1) as f32, p.get(i, 2) as f32))
+            .collect()
+    };
+    for (i, local) in decoded.into_iter().enumerate() {
         if !local.is_finite() {
             let (curve, _) = super::curve_of(&raw.counts, i);
             return Err(err(format!(
