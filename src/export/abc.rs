@@ -243,7 +243,15 @@ impl Writer {
     }
 
     /// An array property of one sample: `values` (little-endian PODs), `count` values of `extent` PODs.
-    fn array(&mut self, c: &mut Compound, name: &str, meta: &str, pod: Pod, extent: u8, values: &[u8], count: usize) {
+    fn array(
+        &mut self,
+        c: &mut Compound,
+        name: &str,
+        meta: &str,
+        (pod, extent): (Pod, u8),
+        values: &[u8],
+        count: usize,
+    ) {
         let key = murmur3_x64_128(values);
         let data = self.ogawa.data(&[&key, values]);
         let dims = DATA; // rank 1: the reader takes the count from the data's size
@@ -252,7 +260,7 @@ impl Writer {
     }
 
     /// A scalar property of one sample.
-    fn scalar(&mut self, c: &mut Compound, name: &str, meta: &str, pod: Pod, extent: u8, value: &[u8]) {
+    fn scalar(&mut self, c: &mut Compound, name: &str, meta: &str, (pod, extent): (Pod, u8), value: &[u8]) {
         let key = murmur3_x64_128(value);
         let data = self.ogawa.data(&[&key, value]);
         c.groups.push(self.ogawa.group(&[data]));
@@ -349,32 +357,30 @@ pub fn to_abc(curves: &Curves, info: &ArchiveInfo) -> Vec<u8> {
             .flat_map(|x| x.to_le_bytes())
             .collect()
     };
-    w.scalar(&mut geom, ".selfBnds", "interpretation=box", Pod::F64, 6, &bounds);
+    w.scalar(&mut geom, ".selfBnds", "interpretation=box", (Pod::F64, 6), &bounds);
     let p = f32_bytes(curves.points.iter().flat_map(|p| p.to_array()));
     w.array(
         &mut geom,
         "P",
         "geoScope=vtx;interpretation=point",
-        Pod::F32,
-        3,
+        (Pod::F32, 3),
         &p,
         curves.points.len(),
     );
     let counts = i32_bytes(curves.vertex_counts.iter().map(|&c| c as i32));
-    w.array(&mut geom, "nVertices", "", Pod::I32, 1, &counts, n);
+    w.array(&mut geom, "nVertices", "", (Pod::I32, 1), &counts, n);
     let basis_and_type = match info.kind {
         CurveKind::CatmullRom => [0u8, 0, 3, 3], // cubic, nonperiodic, catmullrom
         CurveKind::Linear => [1u8, 0, 0, 0],     // linear, nonperiodic, no basis
     };
-    w.scalar(&mut geom, "curveBasisAndType", "", Pod::U8, 4, &basis_and_type);
+    w.scalar(&mut geom, "curveBasisAndType", "", (Pod::U8, 4), &basis_and_type);
     let widths = f32_bytes(curves.widths.iter().copied());
     let width_meta = geom_param("vtx", "float32_t", 1, 1, "");
     w.array(
         &mut geom,
         "width",
         &width_meta,
-        Pod::F32,
-        1,
+        (Pod::F32, 1),
         &widths,
         curves.widths.len(),
     );
@@ -382,29 +388,29 @@ pub fn to_abc(curves: &Curves, info: &ArchiveInfo) -> Vec<u8> {
     let uv = f32_bytes(curves.root_uvs.iter().flat_map(|uv| [uv.x, 1.0 - uv.y]));
     let uv_meta = geom_param("uni", "float32_t", 2, 1, "vector");
     if !curves.root_uvs.is_empty() {
-        w.array(&mut geom, "uv", &uv_meta, Pod::F32, 2, &uv, n);
+        w.array(&mut geom, "uv", &uv_meta, (Pod::F32, 2), &uv, n);
     }
     let mut arb = Compound::default();
     let int_meta = geom_param("uni", "int32_t", 1, 1, "");
     let guide = i32_bytes(curves.guide.iter().map(|&g| i32::from(g)));
-    w.array(&mut arb, "groom_guide", &int_meta, Pod::I32, 1, &guide, n);
+    w.array(&mut arb, "groom_guide", &int_meta, (Pod::I32, 1), &guide, n);
     let group = i32_bytes(curves.group.iter().map(|&g| g.min(i32::MAX as u32) as i32));
-    w.array(&mut arb, "groom_group_id", &int_meta, Pod::I32, 1, &group, n);
+    w.array(&mut arb, "groom_group_id", &int_meta, (Pod::I32, 1), &group, n);
     if !curves.root_uvs.is_empty() {
-        w.array(&mut arb, "groom_root_uv", &uv_meta, Pod::F32, 2, &uv, n);
+        w.array(&mut arb, "groom_root_uv", &uv_meta, (Pod::F32, 2), &uv, n);
     }
     if !curves.colors.is_empty() {
         let color = f32_bytes(curves.colors.iter().flat_map(|c| c.to_array()));
         let meta = geom_param("uni", "float32_t", 3, 1, "rgb");
-        w.array(&mut arb, "groom_color", &meta, Pod::F32, 3, &color, n);
+        w.array(&mut arb, "groom_color", &meta, (Pod::F32, 3), &color, n);
     }
     if !curves.closest.is_empty() {
         let closest = i32_bytes(curves.closest.iter().flatten().map(|&g| g.min(i32::MAX as u32) as i32));
         let meta = geom_param("uni", "int32_t", 1, 3, "");
-        w.array(&mut arb, "groom_closest_guides", &meta, Pod::I32, 1, &closest, 3 * n);
+        w.array(&mut arb, "groom_closest_guides", &meta, (Pod::I32, 1), &closest, 3 * n);
         let weights = f32_bytes(curves.weights.iter().flatten().copied());
         let meta = geom_param("uni", "float32_t", 1, 3, "");
-        w.array(&mut arb, "groom_guide_weights", &meta, Pod::F32, 1, &weights, 3 * n);
+        w.array(&mut arb, "groom_guide_weights", &meta, (Pod::F32, 1), &weights, 3 * n);
     }
     w.close(arb, Some((&mut geom, ".arbGeomParams", "")));
     let curve_schema = "schema=AbcGeom_Curve_v2;schemaBaseType=AbcGeom_GeomBase_v1";
@@ -415,7 +421,7 @@ pub fn to_abc(curves: &Curves, info: &ArchiveInfo) -> Vec<u8> {
 
     // /Groom: an identity xform that inherits (no ops).
     let mut xform = Compound::default();
-    w.scalar(&mut xform, ".inherits", "", Pod::Bool, 1, &[1]);
+    w.scalar(&mut xform, ".inherits", "", (Pod::Bool, 1), &[1]);
     let mut groom_props = Compound::default();
     w.close(xform, Some((&mut groom_props, ".xform", "schema=AbcGeom_Xform_v3")));
     let groom_props = w.close(groom_props, None);

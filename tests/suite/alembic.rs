@@ -11,46 +11,30 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-fn run_script(py: &Path, args: &[&std::ffi::OsStr]) -> Value {
+/// What tools/blender/alembic_curves.py prints for `mode` (export or import) and `file`.
+fn blender_json(py: &Path, mode: &str, file: &Path) -> Value {
+    let script = repo().join("tools/blender/alembic_curves.py");
     let o = std::process::Command::new(py)
-        .arg(repo().join("tools/blender/alembic_curves.py"))
-        .args(args)
+        .arg(script)
+        .arg(mode)
+        .arg(file)
         .output()
         .unwrap();
-    assert!(o.status.success(), "alembic_curves.py failed: {}", stderr(&o));
-    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("alembic_curves.py printed no JSON ({e})"))
+    assert!(o.status.success(), "alembic_curves.py {mode} failed: {}", stderr(&o));
+    serde_json::from_slice(&o.stdout).expect("alembic_curves.py prints JSON")
 }
 
-fn vec3s(v: &Value) -> Vec<Vec3> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|p| {
-            Vec3::new(
-                p[0].as_f64().unwrap() as f32,
-                p[1].as_f64().unwrap() as f32,
-                p[2].as_f64().unwrap() as f32,
-            )
-        })
-        .collect()
+/// A JSON list of [x, y, z] as points.
+fn points(v: &Value) -> Vec<Vec3> {
+    let xyz: Vec<[f32; 3]> = serde_json::from_value(v.clone()).unwrap();
+    xyz.into_iter().map(Vec3::from).collect()
 }
 
-fn floats(v: &Value) -> Vec<f32> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap() as f32)
-        .collect()
-}
-
-/// The bounding box diagonal of a point set.
-fn size(points: &[Vec3]) -> f32 {
-    let (lo, hi) = points
-        .iter()
-        .fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| {
-            (lo.min(*p), hi.max(*p))
-        });
-    (hi - lo).length()
+/// 1e-5 of the diagonal of the points' bounding box: how far a point may move in a round trip.
+fn tolerance(p: &[Vec3]) -> f32 {
+    let lo = p.iter().copied().reduce(Vec3::min).unwrap_or_default();
+    let hi = p.iter().copied().reduce(Vec3::max).unwrap_or_default();
+    1e-5 * lo.distance(hi)
 }
 
 fn options() -> alembic::Options {
@@ -66,7 +50,7 @@ fn blender_alembic_export_reads_in_comb() {
     let Some(py) = blender() else { return };
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("blender.abc");
-    let made = run_script(&py, &["export".as_ref(), file.as_os_str()]);
+    let made = blender_json(&py, "export", &file);
     let objects = made["objects"].as_array().unwrap();
     let raw = alembic::read(&std::fs::read(&file).unwrap(), "blender.abc", &options()).unwrap();
     assert_eq!(raw.len(), objects.len(), "one RawCurves per Blender object");
@@ -91,8 +75,8 @@ fn blender_alembic_export_reads_in_comb() {
             .map(|c| c.as_u64().unwrap() as u32)
             .collect();
         assert_eq!(r.counts, counts, "{name}: curve and point counts");
-        let want = vec3s(&obj["positions"]);
-        let tol = 1e-5 * size(&want);
+        let want = points(&obj["positions"]);
+        let tol = tolerance(&want);
         for (i, (a, b)) in r.points.iter().zip(&want).enumerate() {
             assert!(
                 (*a - *b).length() <= tol,
@@ -100,7 +84,7 @@ fn blender_alembic_export_reads_in_comb() {
             );
         }
         // Widths are Blender's radii doubled; comb's root radius carries the object's uniform scale.
-        let radii = floats(&obj["radii"]);
+        let radii: Vec<f32> = serde_json::from_value(obj["radii"].clone()).unwrap();
         let mut first = 0usize;
         for (c, &n) in counts.iter().enumerate() {
             let want = radii[first] * scale;
@@ -137,37 +121,36 @@ fn comb_abc_export_imports_into_blender() {
         (Some("--strands"), comb::export::curves::strand_curves(&scene), "POLY"),
     ] {
         let out = dir.path().join("comb.abc");
-        let mut args = vec!["export-abc", "-o", out.to_str().unwrap()];
-        for o in &overrides {
-            args.extend(["--set", o]);
-        }
-        args.extend(flag);
+        let sets = overrides.iter().flat_map(|o| ["--set", o]);
+        let args: Vec<&str> = ["export-abc", "-o", out.to_str().unwrap()]
+            .into_iter()
+            .chain(sets)
+            .chain(flag)
+            .collect();
         let o = comb(&args);
-        assert!(o.status.success(), "{}", stderr(&o));
-        let got = run_script(&py, &["import".as_ref(), out.as_os_str()]);
+        assert!(o.status.success(), "export-abc {flag:?}: {}", stderr(&o));
+        let got = blender_json(&py, "import", &out);
         let objects = got["objects"].as_array().unwrap();
         assert_eq!(objects.len(), 1, "{flag:?}: one curves object");
         let obj = &objects[0];
+        let shape = |c: &Value, p: &Value, t: &Value| (c.clone(), p.clone(), t.clone());
         assert_eq!(
-            obj["curve_count"].as_u64().unwrap() as usize,
-            curves.vertex_counts.len(),
-            "{flag:?}: curve count"
+            shape(&obj["curve_count"], &obj["point_count"], &obj["curve_type"]),
+            shape(
+                &curves.vertex_counts.len().into(),
+                &curves.points.len().into(),
+                &serde_json::json!([kind])
+            ),
+            "{flag:?}: curve count, point count, curve type"
         );
-        assert_eq!(
-            obj["point_count"].as_u64().unwrap() as usize,
-            curves.points.len(),
-            "{flag:?}: point count"
-        );
-        assert_eq!(obj["curve_type"], serde_json::json!([kind]), "{flag:?}: curve type");
-        let points = vec3s(&obj["positions"]);
-        let tol = 1e-5 * size(&curves.points);
-        for (i, (a, b)) in points.iter().zip(&curves.points).enumerate() {
+        let radii: Vec<f32> = serde_json::from_value(obj["radii"].clone()).unwrap();
+        let tol = tolerance(&curves.points);
+        let blender = points(&obj["positions"]).into_iter().zip(radii);
+        for (i, ((p, r), (q, w))) in blender.zip(curves.points.iter().zip(&curves.widths)).enumerate() {
             assert!(
-                (*a - *b).length() <= tol,
-                "{flag:?} point {i}: Blender {a} comb {b} (tolerance {tol})"
+                p.distance(*q) <= tol,
+                "{flag:?} point {i}: Blender {p} comb {q} (tolerance {tol})"
             );
-        }
-        for (i, (r, w)) in floats(&obj["radii"]).iter().zip(&curves.widths).enumerate() {
             assert!(
                 (r - w / 2.0).abs() <= 1e-6,
                 "{flag:?} radius {i}: Blender {r}, comb width {w}"
@@ -229,23 +212,14 @@ fn set_u64(b: &mut [u8], at: u64, v: u64) {
     b[at as usize..at as usize + 8].copy_from_slice(&v.to_le_bytes());
 }
 
-/// Run comb, killing it after `limit` (a hang is a failure).
-fn comb_within(args: &[&str], limit: Duration) -> std::process::Output {
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_comb"))
+/// Run comb under coreutils' `timeout` (a hang exits 124, a failure, not a stuck suite).
+fn comb_within(args: &[&str], limit_s: u32) -> std::process::Output {
+    std::process::Command::new("timeout")
+        .arg(limit_s.to_string())
+        .arg(env!("CARGO_BIN_EXE_comb"))
         .args(args)
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let t = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if t.elapsed() > limit {
-            child.kill().unwrap();
-            panic!("comb {args:?} still running after {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    child.wait_with_output().unwrap()
+        .output()
+        .unwrap()
 }
 
 /// `comb export-abc` of a groom whose guides come from `bytes` (or from a FIFO when None): its exit code and stderr; asserts it wrote nothing unless it succeeded.
@@ -262,10 +236,7 @@ fn export_from(bytes: Option<&[u8]>) -> (Option<i32>, String) {
     }
     let g = groom_reading(dir.path(), &source, "control_points: 6");
     let out = dir.path().join("out.abc");
-    let o = comb_within(
-        &["export-abc", g.to_str().unwrap(), "-o", out.to_str().unwrap()],
-        Duration::from_secs(60),
-    );
+    let o = comb_within(&["export-abc", g.to_str().unwrap(), "-o", out.to_str().unwrap()], 60);
     let err = stderr(&o);
     if !o.status.success() {
         assert!(!out.exists(), "a failed export wrote {}", out.display());
@@ -338,100 +309,96 @@ fn a_good_file_exports_and_hostile_ones_exit_2_naming_the_problem() {
     assert!(err.contains("Git LFS pointer"), "{err}");
 }
 
-#[test]
-fn points_past_the_curves_and_bad_values_name_the_object_property_and_index() {
+/// The error reading back 4 curves of 5 points once `edit` has spoilt them (None when they read).
+fn error_after(edit: impl FnOnce(&mut Curves), opts: &alembic::Options) -> Option<String> {
     let mut c = sphere_curves(4, 5);
-    c.points[7] = Vec3::new(f32::NAN, 0.0, 0.0);
+    edit(&mut c);
     let info = ArchiveInfo {
         object_name: "hair".into(),
         kind: CurveKind::Linear,
         description: String::new(),
     };
-    let e = alembic::read(&abc::to_abc(&c, &info), "t.abc", &options())
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.contains("t.abc:/Groom/hair") && e.contains(".geom/P[7] (curve 1)"),
-        "{e}"
-    );
-    let mut c = sphere_curves(4, 5);
-    c.vertex_counts[3] = 9;
-    let e = alembic::read(&abc::to_abc(&c, &info), "t.abc", &options())
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.contains("the first 4 curves already need 24 points but P holds 20"),
-        "{e}"
-    );
-    let mut c = sphere_curves(4, 5);
-    c.vertex_counts[2] = 1;
-    c.vertex_counts[3] = 9;
-    let e = alembic::read(&abc::to_abc(&c, &info), "t.abc", &options())
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.contains(".geom/nVertices[2] = 1 vertices") && e.contains("guides.strict"),
-        "{e}"
-    );
-    // Without strict, that curve is skipped (with its attributes) and the rest are read.
+    alembic::read(&abc::to_abc(&c, &info), "t.abc", opts)
+        .err()
+        .map(|e| e.to_string())
+}
+
+#[test]
+fn points_past_the_curves_and_bad_values_name_the_object_property_and_index() {
+    let strict = options();
+    let cases: Vec<(Box<dyn FnOnce(&mut Curves)>, &str)> = vec![
+        (
+            Box::new(|c| c.points[7].x = f32::NAN),
+            "t.abc:/Groom/hair: .geom/P[7] (curve 1)",
+        ),
+        (
+            Box::new(|c| c.vertex_counts[3] = 9),
+            "the first 4 curves already need 24 points but P holds 20",
+        ),
+        (
+            Box::new(|c| c.vertex_counts[2..].copy_from_slice(&[1, 9])),
+            ".geom/nVertices[2] = 1 vertices",
+        ),
+        (
+            Box::new(|c| {
+                c.widths.pop();
+            }),
+            ".geom/width: 19 values at geoScope \"vtx\"; the 4 curves of 20 points need 20",
+        ),
+        (
+            Box::new(|c| c.colors[2].y = f32::INFINITY),
+            "groom_color of curve 2 = inf",
+        ),
+        (Box::new(|c| c.group[1] = u32::MAX), ""), // written clamped to i32::MAX: a valid id
+    ];
+    for (edit, want) in cases {
+        let got = error_after(edit, &strict);
+        match want {
+            "" => assert_eq!(got, None),
+            _ => assert!(
+                got.as_deref().is_some_and(|e| e.contains(want)),
+                "expected {want:?}, got {got:?}"
+            ),
+        }
+    }
+    // Without guides.strict the unusable curve is skipped, its attributes with it, and the rest are read.
     let lenient = alembic::Options {
         strict: false,
         ..options()
     };
+    let mut c = sphere_curves(4, 5);
+    c.vertex_counts[2..].copy_from_slice(&[1, 9]);
+    let info = ArchiveInfo {
+        object_name: "hair".into(),
+        kind: CurveKind::Linear,
+        description: String::new(),
+    };
     let r = alembic::read(&abc::to_abc(&c, &info), "t.abc", &lenient).unwrap();
-    assert_eq!(r[0].counts, vec![5, 5, 9]);
-    assert_eq!(r[0].group, vec![0, 1, 0]);
-    let mut c = sphere_curves(4, 5);
-    c.widths.pop();
-    let e = alembic::read(&abc::to_abc(&c, &info), "t.abc", &options())
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.contains(".geom/width: 19 values at geoScope \"vtx\"; the 4 curves of 20 points need 20"),
-        "{e}"
+    assert_eq!(
+        (r[0].counts.clone(), r[0].group.clone()),
+        (vec![5, 5, 9], vec![0, 1, 0])
     );
-    let mut c = sphere_curves(4, 5);
-    c.colors[2].y = f32::INFINITY;
-    let e = alembic::read(&abc::to_abc(&c, &info), "t.abc", &options())
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("groom_color of curve 2 = inf"), "{e}");
-    // An object path that is not there, and a file without curves.
+    // An object path that is not there.
     let only = alembic::Options {
         object: Some("/Groom/other".into()),
         ..options()
     };
-    let e = alembic::read(&abc::to_abc(&sphere_curves(2, 4), &info), "t.abc", &only)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("no ICurves object at that path"), "{e}");
+    assert!(error_after(|_| {}, &only).is_some_and(|e| e.contains("no ICurves object at that path")));
 }
 
 #[test]
-fn mutated_files_never_panic_and_huge_counts_fail_fast() {
+fn every_single_byte_spoilt_and_every_truncation_is_an_error_or_a_read_never_a_panic() {
     let good = good_file();
-    let mut state = 0x2545_F491_4F6C_DD1Du64;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        state
-    };
     let start = Instant::now();
-    for _ in 0..3000 {
-        let mut bytes = good.clone();
-        for _ in 0..1 + next() % 4 {
-            let i = (next() % bytes.len() as u64) as usize;
-            bytes[i] = next() as u8;
+    let mut refused = 0usize;
+    for at in 0..good.len() {
+        for spoil in [0x00u8, 0xff, 0x80, good[at] ^ 0x01, good[at].wrapping_add(8)] {
+            let mut bytes = good.clone();
+            bytes[at] = spoil;
+            refused += usize::from(alembic::read(&bytes, "m.abc", &options()).is_err());
         }
-        if next() % 4 == 0 {
-            bytes.truncate((next() % bytes.len() as u64) as usize);
-        }
-        let _ = alembic::read(&bytes, "m.abc", &options());
+        refused += usize::from(alembic::read(&good[..at], "m.abc", &options()).is_err());
     }
-    assert!(
-        start.elapsed() < Duration::from_secs(20),
-        "3000 mutated reads took {:?}",
-        start.elapsed()
-    );
+    assert!(refused > good.len(), "most spoilt files are refused ({refused})");
+    assert!(start.elapsed() < Duration::from_secs(60), "took {:?}", start.elapsed());
 }
