@@ -1,20 +1,38 @@
-// Scalp stage: mesh vertices (position, normal) + frame uniforms in, a lit opaque surface with depth out (it hides hair behind it).
+// Scalp stage: mesh vertices (position, normal, UV0, the material's colour factor and whether its texture applies) +
+// frame uniforms + the material's texture in, a lit opaque diffuse surface with depth out (it hides hair behind it).
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
+@group(1) @binding(0) var scalp_texture: texture_2d<f32>;
+@group(1) @binding(1) var scalp_sampler: sampler;
 
 struct ScalpOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+    // The material's linear baseColor factor; alpha 0 without a material (scalp.color).
+    @location(3) factor: vec4<f32>,
+    @location(4) textured: f32,
 }
 
 @vertex
-fn vs_scalp(@location(0) position: vec3<f32>, @location(1) normal: vec3<f32>) -> ScalpOut {
+fn vs_scalp(@location(0) position: vec3<f32>, @location(1) normal: vec3<f32>, @location(2) uv: vec2<f32>, @location(3) factor: vec4<f32>, @location(4) textured: f32) -> ScalpOut {
     var out: ScalpOut;
     out.clip = frame.view_proj * vec4<f32>(position, 1.0);
     out.world = position;
     out.normal = normal;
+    out.uv = uv;
+    out.factor = factor;
+    out.textured = textured;
     return out;
+}
+
+// The scalp's diffuse colour: the material's factor x its texture (sRGB decoded by the sampler), else scalp.color.
+// Mirror of src/groom/material.rs (Texture::sample) and src/render/uniforms.rs.
+fn scalp_albedo(in: ScalpOut) -> vec3<f32> {
+    let texel = textureSample(scalp_texture, scalp_sampler, in.uv).rgb;
+    let material = in.factor.rgb * mix(vec3<f32>(1.0), texel, in.textured);
+    return select(frame.scalp_color, material, in.factor.a > 0.5);
 }
 
 // The light reaching the scalp: the hair's direct transmittance, and with dual scattering also the light the hair in
@@ -30,7 +48,7 @@ fn scalp_transmittance(world: vec3<f32>, n_dot_l: f32) -> vec3<f32> {
         return vec3<f32>(s.x);
     }
     let n = min(max(s.y, 0.0) / max(frame.strand_depth, 1e-6), 1e4);
-    let c = max(vec3<f32>(1.0) - clamp(frame.opacity, 0.0, 0.9999) * (vec3<f32>(1.0) - mean.xyz), vec3<f32>(1e-6));
+    let c = max(vec3<f32>(1.0) - clamp(frame.crossing_opacity, 0.0, 0.9999) * (vec3<f32>(1.0) - mean.xyz), vec3<f32>(1e-6));
     return vec3<f32>(s.x) + 0.7 * max(exp(log(c) * n) - vec3<f32>(s.x), vec3<f32>(0.0));
 }
 
@@ -47,7 +65,7 @@ fn scalp_n_dot_l(in: ScalpOut) -> f32 {
 fn fs_scalp(in: ScalpOut) -> @location(0) vec4<f32> {
     let n_dot_l = scalp_n_dot_l(in);
     let light = frame.light_color * frame.light_intensity * scalp_transmittance(in.world, n_dot_l);
-    let color = frame.scalp_color * (frame.ka + frame.kd * max(n_dot_l, 0.0)) * light;
+    let color = scalp_albedo(in) * (frame.ka + frame.kd * max(n_dot_l, 0.0)) * light;
     return vec4<f32>(color, 1.0);
 }
 

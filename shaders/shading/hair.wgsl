@@ -83,5 +83,5 @@ fn shade_multiple(position: vec3<f32>, tangent: vec3<f32>, look: StrandLook, lig
     let wo = vec3<f32>(dot(v, hf[0]), dot(v, hf[1]), dot(v, hf[2]));
     let wi = vec3<f32>(dot(l, hf[0]), dot(l, hf[1]), dot(l, hf[2]));
     let lobes = physical_lobes(physical_params_of(look));
-    return frame.light_color * frame.light_intensity * dual_shade(lobes, frame.alpha_deg, frame.opacity, wo, wi, light_in.x, light_in.y);
+    return frame.light_color * frame.light_intensity * dual_shade(lobes, frame.alpha_deg, frame.crossing_opacity, wo, wi, light_in.x, light_in.y);
 }

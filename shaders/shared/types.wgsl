@@ -124,9 +124,9 @@ struct FrameUniforms {
     scalp_slope_bias: f32,
     tip_start: f32,
     tip_color: vec3<f32>,
-    scalp_normal_scale: f32,
+    _pad_scalp: f32,
     tip_sigma_a: vec3<f32>,
-    _pad_tip: f32,
+    crossing_opacity: f32,
     // Dual scattering's table (src/twin/shading/dual.rs): DUAL_BINS bins of DUAL_PER_BIN vec4s, then (mean a_f, 1).
     dual: array<vec4<f32>, 97>,
 }

@@ -243,12 +243,14 @@ pub struct FrameUniforms {
     pub tip_start: f32,
     /// Linear colour at the tip (Kajiya-Kay, seed Marschner).
     pub tip_color: [f32; 3],
-    /// The scalp's normal texture strength (0: no normal texture).
-    pub scalp_normal_scale: f32,
+    /// Padding.
+    pub _pad_scalp: f32,
     /// The physical model's absorption at the tip.
     pub tip_sigma_a: [f32; 3],
-    /// Padding.
-    pub _pad_tip: f32,
+    /// The opacity of one crossing as the light's maps hold it: strand opacity x the strands' mean coverage of a map
+    /// texel (thin strands are widened to a texel, their alpha scaled by coverage). Dual scattering counts crossings with
+    /// it (`strand_depth` is its optical depth).
+    pub crossing_opacity: f32,
     /// Dual scattering's per-fibre table (src/twin/shading/dual.rs `table`; zeros when it is off).
     pub dual: DualTable,
 }
@@ -411,9 +413,9 @@ pub fn layouts() -> Vec<Layout> {
             scalp_slope_bias,
             tip_start,
             tip_color,
-            scalp_normal_scale,
+            _pad_scalp,
             tip_sigma_a,
-            _pad_tip,
+            crossing_opacity,
             dual
         }),
     ]

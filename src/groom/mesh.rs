@@ -1,7 +1,8 @@
-//! Scalp meshes: glTF 2.0 (.gltf/.glb) bytes in, one world-space triangle mesh (positions, normals, UV0, indices) out.
+//! Scalp meshes: glTF 2.0 (.gltf/.glb) bytes in, one world-space triangle mesh (positions, normals, UV0, indices, each
+//! vertex's material colour factor and the mesh's base-colour texture: material.rs) out.
 
 use super::error::{GroomError, Result};
-use glam::{Mat3, Mat4, Vec2, Vec3};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 use std::path::Path;
 
 /// A triangle mesh in world space, all primitives of all mesh nodes merged.
@@ -15,6 +16,13 @@ pub struct Mesh {
     pub uvs: Vec<Vec2>,
     /// Triangle list indices.
     pub indices: Vec<u32>,
+    /// Per vertex: its primitive's linear baseColor factor; alpha 0 where the primitive has no material (or materials
+    /// were not read), which takes `scalp.color`.
+    pub base_color: Vec<Vec4>,
+    /// Per vertex: 1 where the mesh's texture multiplies the factor, else 0.
+    pub textured: Vec<f32>,
+    /// The mesh's base-colour texture (the first material's that has one).
+    pub texture: Option<super::material::Texture>,
 }
 
 impl Mesh {
@@ -50,6 +58,11 @@ pub const MAX_NODES: usize = 1_000_000;
 /// inside its view and buffer, and the node tree is walked once (a node with two parents or a cycle is refused) to
 /// count the triangles it expands to against [`MAX_TRIANGLES`].
 pub fn load_gltf(bytes: &[u8], name: &str, base: Option<&Path>) -> Result<Mesh> {
+    load_gltf_with(bytes, name, base, true)
+}
+
+/// [`load_gltf`], reading the materials (baseColor factor and texture) only when `materials` is true.
+pub fn load_gltf_with(bytes: &[u8], name: &str, base: Option<&Path>, materials: bool) -> Result<Mesh> {
     let err = |message: String| GroomError::Mesh {
         path: name.to_string(),
         message,
@@ -60,9 +73,16 @@ pub fn load_gltf(bytes: &[u8], name: &str, base: Option<&Path>) -> Result<Mesh> 
     for (node, world) in instances {
         let Some(gmesh) = node.mesh() else { continue };
         for (pi, prim) in gmesh.primitives().enumerate() {
-            append_primitive(&mut mesh, &prim, &buffers, world, &|m| {
-                err(format!("mesh `{}` primitive {pi}: {m}", gmesh.name().unwrap_or("?")))
-            })?;
+            let at = |m: String| err(format!("mesh `{}` primitive {pi}: {m}", gmesh.name().unwrap_or("?")));
+            let surface = if materials {
+                super::material::surface(&prim, &buffers, base, &mut mesh.texture).map_err(at)?
+            } else {
+                super::material::Surface {
+                    factor: Vec4::ZERO,
+                    textured: false,
+                }
+            };
+            append_primitive(&mut mesh, &prim, &buffers, world, surface, &at)?;
         }
     }
     if mesh.indices.is_empty() {
@@ -236,7 +256,7 @@ fn load_buffers(
 }
 
 /// A buffer file named by a relative URI, which must stay inside `base`.
-fn read_uri(uri: &str, base: Option<&Path>) -> std::result::Result<Vec<u8>, String> {
+pub(super) fn read_uri(uri: &str, base: Option<&Path>) -> std::result::Result<Vec<u8>, String> {
     let base =
         base.ok_or("an external buffer needs the glTF's folder, and this mesh has none (bundled or in memory)")?;
     let decoded = urlencoding::decode(uri).map_err(|_| "the URI's %-escapes are not UTF-8")?;
@@ -367,6 +387,7 @@ fn append_primitive(
     prim: &gltf::Primitive,
     buffers: &[Vec<u8>],
     world: Mat4,
+    surface: super::material::Surface,
     err: &dyn Fn(String) -> GroomError,
 ) -> Result<()> {
     if prim.mode() != gltf::mesh::Mode::Triangles {
@@ -421,6 +442,9 @@ fn append_primitive(
     mesh.indices.extend(indices.iter().map(|i| i + offset));
     mesh.positions.extend(positions);
     mesh.normals.extend(normals);
+    mesh.base_color.extend(std::iter::repeat_n(surface.factor, uvs.len()));
+    mesh.textured
+        .extend(std::iter::repeat_n(f32::from(u8::from(surface.textured)), uvs.len()));
     mesh.uvs.extend(uvs);
     Ok(())
 }

@@ -11,6 +11,7 @@ pub mod hairmap;
 pub mod import;
 pub mod keys;
 pub mod load;
+pub mod material;
 pub mod mesh;
 pub mod outputs;
 pub mod placement;
@@ -44,7 +45,7 @@ pub struct Scene {
 /// Load the scalp mesh a groom names.
 pub fn load_mesh(loaded: &LoadedGroom) -> Result<mesh::Mesh> {
     let (bytes, name, base) = scalp_file(loaded)?;
-    mesh::load_gltf(&bytes, &name, base.as_deref())
+    mesh::load_gltf_with(&bytes, &name, base.as_deref(), loaded.groom.scalp.use_material)
 }
 
 /// The size the scalp mesh a groom names expands to, read and checked as [`load_mesh`] does but not copied: what the

@@ -163,9 +163,29 @@ fn write_shot(dir: &Path, scene: &Scene, s: &Settings, seeds: &[u32]) -> Result<
         &dir.join("scalp.f32"),
         mesh.indices.iter().flat_map(|&i| mesh.positions[i as usize].to_array()),
     )?;
+    // Each corner's surface as comb shades it: smooth normal, UV0, the material's factor (alpha 0: scalp.color) and
+    // whether the texture applies; the texture itself as a PNG (Cycles decodes it as sRGB, as comb's sampler does).
+    floats(
+        &dir.join("scalp_surface.f32"),
+        mesh.indices.iter().flat_map(|&i| {
+            let i = i as usize;
+            let (n, uv) = (mesh.normals[i], mesh.uvs.get(i).copied().unwrap_or_default());
+            let f = mesh.base_color.get(i).copied().unwrap_or_default();
+            let textured = mesh.textured.get(i).copied().unwrap_or(0.0);
+            [n.x, n.y, n.z, uv.x, uv.y, f.x, f.y, f.z, f.w, textured]
+        }),
+    )?;
+    let texture = match &mesh.texture {
+        Some(t) => {
+            let path = dir.join("scalp_texture.png");
+            image::save_buffer(&path, &t.rgba, t.width, t.height, image::ColorType::Rgba8)
+                .map_err(|e| CyclesError::Io(format!("write {}", path.display()), std::io::Error::other(e)))?;
+            Some(path.display().to_string())
+        }
+        None => None,
+    };
     let camera = Camera::orbit(&g.camera, s.width, s.height);
-    let scalp =
-        (color::strand_color(g.scalp.color, 0.0, 0.0) * g.shading.kd * std::f32::consts::PI).min(glam::Vec3::ONE);
+    let scalp = color::strand_color(g.scalp.color, 0.0, 0.0);
     let bounces = if s.level == Level::Full { s.bounces } else { 0 };
     let shot = serde_json::json!({
         "width": s.width,
@@ -188,6 +208,8 @@ fn write_shot(dir: &Path, scene: &Scene, s: &Settings, seeds: &[u32]) -> Result<
             "opacity": g.strands.opacity,
         },
         "scalp_color": scalp.to_array(),
+        "scalp_albedo_scale": g.shading.kd * std::f32::consts::PI,
+        "scalp_texture": texture,
     });
     std::fs::write(dir.join("scene.json"), shot.to_string()).map_err(|e| CyclesError::Io("write scene.json".into(), e))
 }

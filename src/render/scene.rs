@@ -105,7 +105,12 @@ pub struct ScalpMesh {
     pub closed: bool,
     /// Bounds of its vertices.
     pub bounds: (Vec3, Vec3),
+    /// The material's base-colour texture (sRGB; 1x1 white without one).
+    pub(crate) texture: wgpu::TextureView,
 }
+
+/// Floats per scalp vertex: position, normal, UV0, the material's colour factor (alpha: it has a material), textured.
+pub const SCALP_VERTEX_FLOATS: usize = 13;
 
 /// Meshes past this many triangles are not tested for closure ([`closed_winding`] answers `None`): a scalp is far
 /// smaller, and an open mesh is drawn without back-face culling, the same pixels.
@@ -160,11 +165,14 @@ pub fn closed_winding(positions: &[Vec3], indices: &[u32]) -> Option<bool> {
 impl ScalpMesh {
     /// Upload a mesh (a closed one wound to face out, so that culling its back faces hides nothing).
     pub fn upload(gpu: &Gpu, mesh: &Mesh) -> ScalpMesh {
-        let interleaved: Vec<[f32; 6]> = mesh
-            .positions
-            .iter()
-            .zip(&mesh.normals)
-            .map(|(p, n)| [p.x, p.y, p.z, n.x, n.y, n.z])
+        let interleaved: Vec<[f32; SCALP_VERTEX_FLOATS]> = (0..mesh.positions.len())
+            .map(|i| {
+                let (p, n) = (mesh.positions[i], mesh.normals.get(i).copied().unwrap_or(Vec3::Y));
+                let uv = mesh.uvs.get(i).copied().unwrap_or_default();
+                let f = mesh.base_color.get(i).copied().unwrap_or_default();
+                let textured = mesh.textured.get(i).copied().unwrap_or(0.0);
+                [p.x, p.y, p.z, n.x, n.y, n.z, uv.x, uv.y, f.x, f.y, f.z, f.w, textured]
+            })
             .collect();
         let vertices = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("comb.scalp.vertices"),
@@ -182,12 +190,40 @@ impl ScalpMesh {
             usage: wgpu::BufferUsages::INDEX,
         });
         let bounds = super::shadow::bounds(mesh.positions.iter().copied());
+        let white = crate::groom::material::Texture {
+            width: 1,
+            height: 1,
+            rgba: vec![255; 4],
+            image: 0,
+        };
+        let t = mesh.texture.as_ref().unwrap_or(&white);
+        let size = wgpu::Extent3d {
+            width: t.width,
+            height: t.height,
+            depth_or_array_layers: 1,
+        };
+        let texture = gpu.device.create_texture_with_data(
+            &gpu.queue,
+            &wgpu::TextureDescriptor {
+                label: Some("comb.scalp.base_color"),
+                size,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba8UnormSrgb,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            &t.rgba,
+        );
         ScalpMesh {
             vertices,
             indices,
             index_count: mesh.indices.len() as u32,
             closed: winding.is_some(),
             bounds,
+            texture: texture.create_view(&Default::default()),
         }
     }
 }

@@ -57,6 +57,7 @@ fn unshaded_uniforms(g: &Groom, camera: &Camera, w: u32, h: u32) -> FrameUniform
         min_width_px: MIN_WIDTH_PX,
         vertex_step: 1,
         strand_depth: dual::strand_depth(g.strands.opacity),
+        crossing_opacity: g.strands.opacity,
         ..Default::default()
     }
 }
@@ -98,6 +99,27 @@ pub fn apply_shadow(u: &mut FrameUniforms, g: &Groom, light: &LightSetup, enable
     // own test adds 1.5 texels of that (shadow_lookup.wgsl `shadow_lookup_surface`), so it never shadows its lit side.
     u.scalp_slope_bias = 1.5 / light.camera.focal_px.max(1e-6);
     u.shadow_vertex_step = shadow::vertex_step(g);
+    // Dual scattering counts crossings in front of a point as its optical depth over one crossing's: a crossing as the
+    // maps hold it, the strand's opacity times its mean coverage of a texel, not a full-coverage one (which counted
+    // about a tenth of the crossings of thin opaque hair and let most of its light through as forward-scattered).
+    u.crossing_opacity = g.strands.opacity * mean_texel_coverage(g.strands.radius, light);
+    u.strand_depth = dual::strand_depth(u.crossing_opacity);
+}
+
+/// The mean share of a light-map texel a strand covers along its length: root width 2r tapering to 0, at the hair's
+/// distance from the light, each texel covered min(width / texel, 1).
+pub fn mean_texel_coverage(radius: f32, light: &LightSetup) -> f32 {
+    let distance = 0.5 * (light.camera.near + light.camera.far);
+    let w = 2.0 * radius.max(0.0) * light.camera.focal_px / distance.max(1e-6);
+    if !w.is_finite() {
+        return 1.0;
+    }
+    // The mean over u of min(w (1 - u), 1).
+    if w <= 1.0 {
+        0.5 * w
+    } else {
+        1.0 - 0.5 / w
+    }
 }
 
 /// The camera's uniforms of a frame: the view, the light's lookup (when shadows are on) and the weighted blend's depth scale.

@@ -122,7 +122,7 @@ pub fn shade_multiple(
             &u.dual.0,
             &physical::lobes(&p),
             u.alpha_deg,
-            u.opacity,
+            u.crossing_opacity,
             wo,
             wi,
             light_in[0],

@@ -267,3 +267,114 @@ fn blender_opens_comb_exr_as_a_multilayer_image_with_every_layer() {
         "{got}"
     );
 }
+
+/// The beauty part of a comb EXR as interleaved RGBA.
+fn beauty(path: &Path) -> (u32, u32, Vec<[f32; 4]>) {
+    let (w, h, parts) = comb::export::exr::read_parts(path).unwrap();
+    let part = parts.iter().find(|p| p.name == "beauty").expect("a beauty part");
+    let ch = |c: &str| {
+        &part
+            .channels
+            .iter()
+            .find(|(n, _)| n.ends_with(&format!(".{c}")))
+            .unwrap()
+            .1
+    };
+    let (r, g, b, a) = (ch("R"), ch("G"), ch("B"), ch("A"));
+    (w, h, (0..r.len()).map(|i| [r[i], g[i], b[i], a[i]]).collect())
+}
+
+#[test]
+fn the_scalp_takes_its_gltf_material_and_cycles_the_same() {
+    let Some(py) = blender() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let glb = dir.path().join("scalp.glb");
+    let made = run_script(&py, "make_textured_scalp.py", &[glb.as_os_str()]);
+    let srgb = |v: &Value| {
+        let c = floats(v);
+        Vec3::new(c[0], c[1], c[2]).map(|c| comb::twin::color::srgb_to_linear(c / 255.0))
+    };
+    let (top, bottom) = (srgb(&made["top"]), srgb(&made["bottom"]));
+    let factor = Vec3::from_slice(&floats(&made["factor"]));
+    // Hair drawn fully transparent: only the scalp (a textured sphere and a cube of constant colour) shows.
+    let groom = write(
+        dir.path(),
+        "t.ron",
+        r#"(version: 1, scalp: (mesh: "scalp.glb", hair_map: None), guides: (count: 1),
+            strands: (per_guide: 1, opacity: 0.0), shadows: (enabled: false), shading: (model: physical),
+            camera: (pitch: 0.0, distance: 7.0, target: (1.25, 0.0, 0.0)), outputs: (width: 160, height: 90))"#,
+    );
+    let render = |out: &str, extra: &[&str]| {
+        let out = dir.path().join(out);
+        let mut args = vec!["render", groom.to_str().unwrap(), "-o", out.to_str().unwrap()];
+        args.extend(extra.iter().flat_map(|s| ["--set", s]));
+        let o = comb(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        beauty(&out)
+    };
+    let (w, h, material) = render("material.exr", &[]);
+    // The same light on a white scalp: the ratio of the two is the material's colour wherever the scalp is lit.
+    let (_, _, white) = render("white.exr", &["scalp.use_material=false", "scalp.color=(1, 1, 1)"]);
+    let ratio_at = |x: u32, y: u32| {
+        let (m, wt) = (material[(y * w + x) as usize], white[(y * w + x) as usize]);
+        (wt[1] > 0.02).then(|| Vec3::new(m[0] / wt[0], m[1] / wt[1], m[2] / wt[2]))
+    };
+    // Where each part lands: the sphere (radius 1 at the origin) left of the centre, the cube at x = 2.5 to the right.
+    let (mut upper, mut lower, mut cube) = (vec![], vec![], vec![]);
+    for y in 0..h {
+        for x in 0..w {
+            let Some(r) = ratio_at(x, y) else { continue };
+            if x > w / 2 + 10 {
+                cube.push(r);
+            } else if y + 4 < h / 2 {
+                upper.push(r);
+            } else if y > h / 2 + 4 {
+                lower.push(r);
+            }
+        }
+    }
+    let mean = |v: &[Vec3]| v.iter().copied().sum::<Vec3>() / v.len().max(1) as f32;
+    for (name, got, want, n) in [
+        (
+            "the sphere's upper half (the texture's top, glTF v < 0.5)",
+            mean(&upper),
+            top,
+            upper.len(),
+        ),
+        ("the sphere's lower half", mean(&lower), bottom, lower.len()),
+        ("the cube (baseColorFactor)", mean(&cube), factor, cube.len()),
+    ] {
+        assert!(n > 20, "{name}: only {n} lit pixels");
+        assert!(
+            (got - want).abs().max_element() < 0.03,
+            "{name}: colour {got} (mean of {n} pixels), material {want}"
+        );
+    }
+    // Cycles gets the same material: its direct light on this diffuse scene within 5 % of comb's mean luminance.
+    let gt = dir.path().join("cycles.exr");
+    let o = comb(&[
+        "ground-truth",
+        "cycles",
+        groom.to_str().unwrap(),
+        "-o",
+        gt.to_str().unwrap(),
+        "--level",
+        "direct",
+        "--samples",
+        "16",
+        "--compare",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    let ratio: f64 = text
+        .split("mean luminance ratio ")
+        .nth(1)
+        .and_then(|s| s.trim().split_whitespace().next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no luminance ratio in {text}"));
+    eprintln!("textured scalp against Cycles: mean luminance ratio {ratio}");
+    assert!(
+        (0.95..=1.05).contains(&ratio),
+        "comb / Cycles mean luminance {ratio}:\n{text}"
+    );
+}

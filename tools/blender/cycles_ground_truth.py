@@ -13,6 +13,9 @@ In:  cycles_ground_truth.py DIR
      DIR/sigma_a.f32 the absorption coefficient at every vertex, RGB float32 (comb's per-strand look)
      DIR/roughness.f32 every strand's (roughness, radial roughness), float32
      DIR/scalp.f32   scalp triangle corners, xyz float32, 3 per triangle (may be empty)
+     DIR/scalp_surface.f32 per corner: normal xyz, uv, the material's linear colour factor RGBA (A 0: no
+                     material, scene.json's scalp_color), textured (1: scalp_texture.png multiplies it)
+     DIR/scalp_texture.png the material's base-colour texture (sRGB), when scene.json names it
 Out: DIR/seed_<k>.exr for every seed: RGBA float32, linear, premultiplied (film transparent,
      no world light), and on stdout one JSON line {"seconds": [...], "build_seconds": s,
      "blender": version}: the render time of each seed (scene build excluded).
@@ -83,8 +86,8 @@ def hair_material(shot):
     bsdf.inputs["IOR"].default_value = h["ior"]
     # Cycles tilts the light direction where pbrt tilts the outgoing one: offset = -alpha.
     bsdf.inputs["Offset"].default_value = math.radians(h["offset_degrees"])
+    # comb's roughness per strand already holds its random roughness (Random Color acts on melanin only).
     bsdf.inputs["Random Roughness"].default_value = 0.0
-    bsdf.inputs["Random Color"].default_value = 0.0
     transparent = tree.nodes.new("ShaderNodeBsdfTransparent")
     mix = node(tree, "ShaderNodeMixShader", Fac=h["opacity"])
     out = tree.nodes.new("ShaderNodeOutputMaterial")
@@ -94,12 +97,52 @@ def hair_material(shot):
     return mat
 
 
-def diffuse_material(color):
+def mix(tree, blend, a, b, fac=None, clamp=False):
+    """A colour Mix node: blend (MIX, MULTIPLY) of sockets or constants a and b by fac (a socket or a number)."""
+    m = tree.nodes.new("ShaderNodeMix")
+    m.data_type = "RGBA"
+    m.blend_type = blend
+    m.clamp_result = clamp
+    for socket, value in [(m.inputs[6], a), (m.inputs[7], b)]:
+        if isinstance(value, tuple):
+            socket.default_value = value
+        else:
+            tree.links.new(value, socket)
+    if fac is None:
+        m.inputs[0].default_value = 1.0
+    elif isinstance(fac, float):
+        m.inputs[0].default_value = fac
+    else:
+        tree.links.new(fac, m.inputs[0])
+    return m.outputs[2]
+
+
+def diffuse_material(shot, directory):
+    """comb's scalp: a diffuse surface of albedo pi x kd x (the material's factor x its texture, else scalp.color)."""
     mat = bpy.data.materials.new("comb_scalp")
     mat.use_nodes = True
     tree = mat.node_tree
     tree.nodes.clear()
-    bsdf = node(tree, "ShaderNodeBsdfDiffuse", Color=(*color, 1.0))
+    factor = tree.nodes.new("ShaderNodeAttribute")
+    factor.attribute_type = "GEOMETRY"
+    factor.attribute_name = "comb_factor"
+    textured = tree.nodes.new("ShaderNodeAttribute")
+    textured.attribute_type = "GEOMETRY"
+    textured.attribute_name = "comb_textured"
+    surface = factor.outputs["Color"]
+    if shot.get("scalp_texture"):
+        image = tree.nodes.new("ShaderNodeTexImage")
+        image.image = bpy.data.images.load(os.path.join(directory, "scalp_texture.png"))
+        image.image.colorspace_settings.name = "sRGB"
+        image.interpolation = "Linear"
+        image.extension = "REPEAT"
+        texel = mix(tree, "MIX", (1.0, 1.0, 1.0, 1.0), image.outputs["Color"], textured.outputs["Fac"])
+        surface = mix(tree, "MULTIPLY", surface, texel)
+    albedo = mix(tree, "MIX", (*shot["scalp_color"], 1.0), surface, factor.outputs["Alpha"])
+    k = shot["scalp_albedo_scale"]
+    albedo = mix(tree, "MULTIPLY", albedo, (k, k, k, 1.0), clamp=True)
+    bsdf = tree.nodes.new("ShaderNodeBsdfDiffuse")
+    tree.links.new(albedo, bsdf.inputs["Color"])
     out = tree.nodes.new("ShaderNodeOutputMaterial")
     tree.links.new(bsdf.outputs[0], out.inputs["Surface"])
     return mat
@@ -127,14 +170,27 @@ def add_hair(scene, shot, points, radii, sigma_a, roughness):
     return count
 
 
-def add_scalp(scene, shot, corners):
+def add_scalp(scene, shot, corners, surface, directory):
     if len(corners) == 0:
         return
+    if len(surface) != len(corners):
+        fail(f"{len(surface)} scalp corner surfaces for {len(corners)} corners")
     verts = (corners @ Y_UP_TO_Z_UP.T).tolist()
     faces = [(3 * i, 3 * i + 1, 3 * i + 2) for i in range(len(corners) // 3)]
     mesh = bpy.data.meshes.new("comb_scalp")
     mesh.from_pydata(verts, [], faces)
-    mesh.materials.append(diffuse_material(shot["scalp_color"]))
+    # comb's smooth normals, UVs and material per corner (each triangle has its own three corners).
+    normals = surface[:, 0:3].astype(np.float64) @ Y_UP_TO_Z_UP.T
+    mesh.normals_split_custom_set(normals.tolist())
+    uv = mesh.uv_layers.new(name="UVMap")
+    # glTF's UV origin is top-left, Blender's bottom-left.
+    uvs = np.stack([surface[:, 3], 1.0 - surface[:, 4]], axis=1).astype(np.float32)
+    uv.data.foreach_set("uv", uvs.ravel())
+    factor = mesh.color_attributes.new("comb_factor", "FLOAT_COLOR", "CORNER")
+    factor.data.foreach_set("color", surface[:, 5:9].astype(np.float32).ravel())
+    textured = mesh.attributes.new("comb_textured", "FLOAT", "CORNER")
+    textured.data.foreach_set("value", surface[:, 9].astype(np.float32))
+    mesh.materials.append(diffuse_material(shot, directory))
     obj = bpy.data.objects.new("comb_scalp", mesh)
     obj.visible_shadow = shot["shadows"]
     scene.collection.objects.link(obj)
@@ -240,7 +296,13 @@ def main():
             floats(os.path.join(d, "sigma_a.f32"), 3),
             floats(os.path.join(d, "roughness.f32"), 2),
         )
-        add_scalp(scene, shot, floats(os.path.join(d, "scalp.f32"), 3).astype(np.float64))
+        add_scalp(
+            scene,
+            shot,
+            floats(os.path.join(d, "scalp.f32"), 3).astype(np.float64),
+            floats(os.path.join(d, "scalp_surface.f32"), 10),
+            d,
+        )
         add_camera(scene, shot)
         add_light(scene, shot)
     build = time.perf_counter() - t

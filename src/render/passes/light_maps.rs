@@ -48,6 +48,7 @@ pub fn run(ctx: &FrameCtx, plan: &LightPlan) -> Result<ShadowMaps, GpuError> {
                     ctx.plan.scalp.light,
                     &light_bind.bind,
                     None,
+                    None,
                     &scene.scalp,
                 );
             }

@@ -22,6 +22,7 @@ pub fn run(ctx: &FrameCtx, maps: &ShadowMaps) -> ScalpLayers {
     } else {
         "scalp hidden: clears colour and depth only"
     };
+    let material = ctx.pipes.scalp.material(&ctx.gpu.device, &ctx.scene.scalp);
     ctx.timed(PassId::Scalp, why, |enc| {
         let mut pass = pipeline::render_pass(
             enc,
@@ -37,6 +38,7 @@ pub fn run(ctx: &FrameCtx, maps: &ShadowMaps) -> ScalpLayers {
                 ctx.plan.scalp.camera,
                 &ctx.view.bind,
                 Some(&maps.bind),
+                Some(&material),
                 &ctx.scene.scalp,
             );
         }
@@ -57,6 +59,9 @@ pub enum ScalpKind {
 
 /// The scalp pipelines, each drawing every face or (for a closed mesh seen from outside, plan.rs `scalp_cull`) the front faces only.
 pub struct Scalp {
+    /// Group 1 of the shaded pass: the material's texture and its sampler.
+    material_layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
     shaded: [wgpu::RenderPipeline; 2],
     depth_only: [wgpu::RenderPipeline; 2],
     shadow_out: [wgpu::RenderPipeline; 2],
@@ -67,6 +72,40 @@ impl Scalp {
     pub fn new(gpu: &Gpu, frame_layout: &wgpu::BindGroupLayout, shadow_layout: &wgpu::BindGroupLayout) -> Scalp {
         let device = &gpu.device;
         let module = shaders::module(device, Stage::Scalp);
+        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("comb.scalp.material"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("comb.scalp.sampler"),
+            address_mode_u: wgpu::AddressMode::Repeat,
+            address_mode_v: wgpu::AddressMode::Repeat,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let shaded_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("comb.scalp.shaded_layout"),
+            bind_group_layouts: &[Some(frame_layout), Some(&material_layout), None, Some(shadow_layout)],
+            immediate_size: 0,
+        });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("comb.scalp.layout"),
             bind_group_layouts: &[Some(frame_layout), None, None, Some(shadow_layout)],
@@ -87,9 +126,11 @@ impl Scalp {
                     entry_point: Some("vs_scalp"),
                     compilation_options: Default::default(),
                     buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: 24,
+                        array_stride: (crate::render::scene::SCALP_VERTEX_FLOATS * 4) as u64,
                         step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+                        attributes: &wgpu::vertex_attr_array![
+                            0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4, 4 => Float32
+                        ],
                     })],
                 },
                 primitive: wgpu::PrimitiveState {
@@ -118,10 +159,30 @@ impl Scalp {
             [make(label, layout, entry, false), make(label, layout, entry, true)]
         };
         Scalp {
-            shaded: both("comb.scalp", &layout, Some("fs_scalp")),
+            shaded: both("comb.scalp", &shaded_layout, Some("fs_scalp")),
+            material_layout,
+            sampler,
             depth_only: both("comb.scalp.depth_only", &depth_layout, None),
             shadow_out: both("comb.scalp.shadow_out", &layout, Some("fs_scalp_shadow")),
         }
+    }
+
+    /// The shaded draw's group 1: the mesh's material texture and the sampler.
+    pub fn material(&self, device: &wgpu::Device, mesh: &ScalpMesh) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("comb.scalp.material"),
+            layout: &self.material_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&mesh.texture),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(&self.sampler),
+                },
+            ],
+        })
     }
 
     /// Draw the scalp into an open pass (only its front faces when `cull_back`).
@@ -132,6 +193,7 @@ impl Scalp {
         cull_back: bool,
         frame: &wgpu::BindGroup,
         shadow: Option<&wgpu::BindGroup>,
+        material: Option<&wgpu::BindGroup>,
         mesh: &ScalpMesh,
     ) {
         let pipelines = match kind {
@@ -141,6 +203,9 @@ impl Scalp {
         };
         pass.set_pipeline(&pipelines[cull_back as usize]);
         pass.set_bind_group(0, frame, &[]);
+        if let Some(material) = material {
+            pass.set_bind_group(1, material, &[]);
+        }
         if let (Some(shadow), false) = (shadow, kind == ScalpKind::DepthOnly) {
             pass.set_bind_group(3, shadow, &[]);
         }

@@ -31,6 +31,7 @@ pub fn run(ctx: &FrameCtx, maps: &ShadowMaps) -> Target {
                     ctx.plan.scalp.camera,
                     &ctx.view.bind,
                     Some(&maps.bind),
+                    None,
                     &ctx.scene.scalp,
                 );
             }
