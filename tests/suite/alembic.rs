@@ -309,6 +309,9 @@ fn a_good_file_exports_and_hostile_ones_exit_2_naming_the_problem() {
     assert!(err.contains("Git LFS pointer"), "{err}");
 }
 
+/// An edit that spoils curves.
+type Spoil = dyn FnOnce(&mut Curves);
+
 /// The error reading back 4 curves of 5 points once `edit` has spoilt them (None when they read).
 fn error_after(edit: impl FnOnce(&mut Curves), opts: &alembic::Options) -> Option<String> {
     let mut c = sphere_curves(4, 5);
@@ -326,7 +329,7 @@ fn error_after(edit: impl FnOnce(&mut Curves), opts: &alembic::Options) -> Optio
 #[test]
 fn points_past_the_curves_and_bad_values_name_the_object_property_and_index() {
     let strict = options();
-    let cases: Vec<(Box<dyn FnOnce(&mut Curves)>, &str)> = vec![
+    let cases: Vec<(Box<Spoil>, &str)> = vec![
         (
             Box::new(|c| c.points[7].x = f32::NAN),
             "t.abc:/Groom/hair: .geom/P[7] (curve 1)",
