@@ -736,7 +736,7 @@ section! {
         rate: ShadingRate = ShadingRate::Vertex => other;
         /// Ambient weight of the Kajiya-Kay and seed Marschner models (hair and scalp); the physical model has no ambient term (its multiple scattering is shading.multiple_scattering).
         ka: f32 = 0.5 => num(0, 5, "");
-        /// Diffuse weight.
+        /// Diffuse weight of the Kajiya-Kay and seed Marschner models (hair and scalp); under the physical model the scalp is a Lambertian surface of albedo its colour.
         kd: f32 = 0.5 => num(0, 5, "");
         /// Specular weight.
         ks: f32 = 0.2 => num(0, 5, "");

@@ -7,7 +7,7 @@
 //! Roughness = beta_n (per strand, with the look's roughness multiplier), Coat = 0, IOR = eta, the absorption
 //! coefficient per vertex as comb computes it (the look's channel; Cycles' melanin constants differ from pbrt's), Offset = -alpha; strand opacity o as a mix of
 //! o x hair and (1 - o) x transparent; the scalp a diffuse surface of albedo pi x kd x its colour (comb's
-//! scalp is kd x colour x cos, without the 1/pi); the light a point of radius 0 with no distance
+//! scalp is kd x colour x cos, without the 1/pi; kd is 1/pi under the physical model); the light a point of radius 0 with no distance
 //! falloff, as comb's. Each shot is rendered with two seeds: the reference is their mean, and half
 //! their RMSE is the reference's own noise (the RMSE of an N-sample mean against the converged
 //! image is about RMSE(a, b) / 2 for two independent N-sample images averaged).
@@ -208,7 +208,7 @@ fn write_shot(dir: &Path, scene: &Scene, s: &Settings, seeds: &[u32]) -> Result<
             "opacity": g.strands.opacity,
         },
         "scalp_color": scalp.to_array(),
-        "scalp_albedo_scale": g.shading.kd * std::f32::consts::PI,
+        "scalp_albedo_scale": crate::render::uniforms::scalp_kd(g) * std::f32::consts::PI,
         "scalp_texture": texture,
     });
     std::fs::write(dir.join("scene.json"), shot.to_string()).map_err(|e| CyclesError::Io("write scene.json".into(), e))

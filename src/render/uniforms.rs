@@ -44,7 +44,8 @@ fn unshaded_uniforms(g: &Groom, camera: &Camera, w: u32, h: u32) -> FrameUniform
         } else {
             g.shading.ka
         },
-        kd: g.shading.kd,
+        // Under the physical model the scalp is a Lambertian surface of albedo its colour (scalp_kd).
+        kd: scalp_kd(g),
         ks: g.shading.ks,
         kajiya_kay_p: g.shading.kajiya_kay_p,
         alpha_r_deg: g.shading.alpha_r,
@@ -59,6 +60,17 @@ fn unshaded_uniforms(g: &Groom, camera: &Camera, w: u32, h: u32) -> FrameUniform
         strand_depth: dual::strand_depth(g.strands.opacity),
         crossing_opacity: g.strands.opacity,
         ..Default::default()
+    }
+}
+
+/// The diffuse weight: `shading.kd`, or 1 / pi under the physical model, whose hair has no diffuse term and whose
+/// scalp is then a Lambertian surface (radiance = albedo / pi x cos x irradiance; kd x colour above 1 / pi would
+/// reflect more light than reaches it).
+pub fn scalp_kd(g: &Groom) -> f32 {
+    if g.shading.model == ShadingModel::Physical {
+        std::f32::consts::FRAC_1_PI
+    } else {
+        g.shading.kd
     }
 }
 
