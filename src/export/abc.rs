@@ -544,3 +544,50 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+mod speed {
+    /// `cargo test --release --lib alembic_speed -- --ignored --nocapture`
+    #[test]
+    #[ignore = "timing: run in release"]
+    fn alembic_speed() {
+        let (strands, n) = (100_000usize, 20usize);
+        let curves = super::Curves {
+            vertex_counts: vec![n as u32; strands],
+            points: (0..strands * n).map(|i| glam::Vec3::new(i as f32, 1.0, 2.0)).collect(),
+            widths: vec![0.002; strands * n],
+            colors: vec![glam::Vec3::splat(0.5); strands],
+            root_uvs: vec![glam::Vec2::splat(0.5); strands],
+            guide: vec![true; strands],
+            group: vec![0; strands],
+            ..Default::default()
+        };
+        let info = super::ArchiveInfo {
+            object_name: "hair".into(),
+            kind: super::CurveKind::CatmullRom,
+            description: String::new(),
+        };
+        let bytes = super::to_abc(&curves, &info);
+        let opts = crate::groom::import::alembic::Options {
+            object: None,
+            scale: 1.0,
+            strict: false,
+        };
+        let mut times: Vec<f64> = (0..7)
+            .map(|_| {
+                let t = std::time::Instant::now();
+                let c = crate::groom::import::alembic::read(&bytes, "t.abc", &opts).unwrap();
+                assert_eq!(c[0].points.len(), strands * n);
+                t.elapsed().as_secs_f64()
+            })
+            .collect();
+        times.sort_by(f64::total_cmp);
+        println!(
+            "{} MB: read median {:.3} s (min {:.3})",
+            bytes.len() / 1_000_000,
+            times[3],
+            times[0]
+        );
+        assert!(times[3] < 0.3);
+    }
+}
