@@ -137,7 +137,7 @@ fn decode(image: &gltf::Image, buffers: &[Vec<u8>], base: Option<&Path>) -> Resu
             &owned
         }
         gltf::image::Source::Uri { uri, .. } => {
-            owned = super::mesh::read_uri(uri, base).map_err(|m| format!("image {i} (`{uri}`): {m}"))?;
+            owned = super::read::read_uri(uri, base).map_err(|m| format!("image {i} (`{uri}`): {m}"))?;
             &owned
         }
     };

@@ -241,7 +241,9 @@ fn load_buffers(
                     .ok_or_else(|| format!("buffer {i}: only base64 data URIs are supported"))?;
                 base64::decode(payload).map_err(|e| format!("buffer {i}: the data URI is not valid base64: {e}"))?
             }
-            gltf::buffer::Source::Uri(uri) => read_uri(uri, base).map_err(|m| format!("buffer {i} (`{uri}`): {m}"))?,
+            gltf::buffer::Source::Uri(uri) => {
+                super::read::read_uri(uri, base).map_err(|m| format!("buffer {i} (`{uri}`): {m}"))?
+            }
         };
         if data.len() < buffer.length() {
             return Err(format!(
@@ -253,30 +255,6 @@ fn load_buffers(
         out.push(data);
     }
     Ok(out)
-}
-
-/// A buffer file named by a relative URI, which must stay inside `base`.
-pub(super) fn read_uri(uri: &str, base: Option<&Path>) -> std::result::Result<Vec<u8>, String> {
-    let base =
-        base.ok_or("an external buffer needs the glTF's folder, and this mesh has none (bundled or in memory)")?;
-    let decoded = urlencoding::decode(uri).map_err(|_| "the URI's %-escapes are not UTF-8")?;
-    if decoded.contains("://") || Path::new(decoded.as_ref()).is_absolute() {
-        return Err("only relative file URIs inside the glTF's folder are read".into());
-    }
-    // A bare folder (the empty path of a glTF named without one) is the current directory.
-    let base = if base.as_os_str().is_empty() {
-        Path::new(".")
-    } else {
-        base
-    };
-    let path = base.join(decoded.as_ref());
-    let inside = |p: &Path| -> std::io::Result<bool> { Ok(p.canonicalize()?.starts_with(base.canonicalize()?)) };
-    match inside(&path) {
-        Ok(true) => {}
-        Ok(false) => return Err("it leaves the glTF's folder; comb reads buffers only from there".into()),
-        Err(e) => return Err(format!("cannot read it: {e}")),
-    }
-    super::read::read_regular(&path, super::read::MAX_MESH_BYTES).map_err(|e| format!("cannot read it: {e}"))
 }
 
 /// Check the accessors of a primitive comb reads (types and bounds) and return its triangle count.

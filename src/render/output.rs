@@ -370,7 +370,10 @@ pub fn gpu_memory_estimate(
             "strand vertices (position, tangent, transmittance and optical depth, colour)",
             vertices * (32 + 8 + 16),
         ),
-        ("strand attributes", strands * 16),
+        (
+            "strand attributes (size, look)",
+            strands * std::mem::size_of::<crate::gpu::types::StrandAttr>() as u64,
+        ),
         (
             "ribbon corners and working memory (compute raster)",
             vertices
@@ -403,9 +406,9 @@ pub fn gpu_memory_estimate(
     ]
 }
 
-/// The scalp's memory per vertex: the mesh (position, normal, UV: 32 B), the interleaved upload (24 B) and its GPU
-/// buffer (24 B; lavapipe's are host memory).
-const SCALP_BYTES_PER_VERTEX: u64 = 80;
+/// The scalp's memory per vertex: the mesh (position, normal, UV, material factor, textured: 52 B), the interleaved
+/// upload (52 B) and its GPU buffer (52 B; lavapipe's are host memory).
+const SCALP_BYTES_PER_VERTEX: u64 = 156;
 
 /// The scalp's memory per triangle: the mesh's indices (12 B), the upload's wound copy and its GPU buffer (24 B), the
 /// closest-point BVH (order, nodes and build centroids: about 40 B) and the closed-mesh test's sorted edges (24 B).
