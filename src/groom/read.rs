@@ -133,6 +133,30 @@ pub fn folder_of(file: &std::path::Path) -> std::path::PathBuf {
     }
 }
 
+/// A glTF's buffer or image file named by a relative URI, which must stay inside `base` (the glTF's folder).
+pub fn read_uri(uri: &str, base: Option<&Path>) -> std::result::Result<Vec<u8>, String> {
+    let base =
+        base.ok_or("an external buffer needs the glTF's folder, and this mesh has none (bundled or in memory)")?;
+    let decoded = urlencoding::decode(uri).map_err(|_| "the URI's %-escapes are not UTF-8")?;
+    if decoded.contains("://") || Path::new(decoded.as_ref()).is_absolute() {
+        return Err("only relative file URIs inside the glTF's folder are read".into());
+    }
+    // A bare folder (the empty path of a glTF named without one) is the current directory.
+    let base = if base.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        base
+    };
+    let path = base.join(decoded.as_ref());
+    let inside = |p: &Path| -> std::io::Result<bool> { Ok(p.canonicalize()?.starts_with(base.canonicalize()?)) };
+    match inside(&path) {
+        Ok(true) => {}
+        Ok(false) => return Err("it leaves the glTF's folder; comb reads buffers only from there".into()),
+        Err(e) => return Err(format!("cannot read it: {e}")),
+    }
+    read_regular(&path, MAX_MESH_BYTES).map_err(|e| format!("cannot read it: {e}"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -158,28 +182,4 @@ mod tests {
         // Nothing writes to the FIFO: opening it for reading would block forever.
         assert!(read_regular(&fifo, 1 << 20).unwrap_err().to_string().contains("FIFO"));
     }
-}
-
-/// A glTF's buffer or image file named by a relative URI, which must stay inside `base` (the glTF's folder).
-pub fn read_uri(uri: &str, base: Option<&Path>) -> std::result::Result<Vec<u8>, String> {
-    let base =
-        base.ok_or("an external buffer needs the glTF's folder, and this mesh has none (bundled or in memory)")?;
-    let decoded = urlencoding::decode(uri).map_err(|_| "the URI's %-escapes are not UTF-8")?;
-    if decoded.contains("://") || Path::new(decoded.as_ref()).is_absolute() {
-        return Err("only relative file URIs inside the glTF's folder are read".into());
-    }
-    // A bare folder (the empty path of a glTF named without one) is the current directory.
-    let base = if base.as_os_str().is_empty() {
-        Path::new(".")
-    } else {
-        base
-    };
-    let path = base.join(decoded.as_ref());
-    let inside = |p: &Path| -> std::io::Result<bool> { Ok(p.canonicalize()?.starts_with(base.canonicalize()?)) };
-    match inside(&path) {
-        Ok(true) => {}
-        Ok(false) => return Err("it leaves the glTF's folder; comb reads buffers only from there".into()),
-        Err(e) => return Err(format!("cannot read it: {e}")),
-    }
-    read_regular(&path, MAX_MESH_BYTES).map_err(|e| format!("cannot read it: {e}"))
 }

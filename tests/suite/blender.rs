@@ -369,7 +369,7 @@ fn the_scalp_takes_its_gltf_material_and_cycles_the_same() {
     let ratio: f64 = text
         .split("mean luminance ratio ")
         .nth(1)
-        .and_then(|s| s.trim().split_whitespace().next())
+        .and_then(|s| s.split_whitespace().next())
         .and_then(|s| s.parse().ok())
         .unwrap_or_else(|| panic!("no luminance ratio in {text}"));
     eprintln!("textured scalp against Cycles: mean luminance ratio {ratio}");

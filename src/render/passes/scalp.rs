@@ -186,6 +186,7 @@ impl Scalp {
     }
 
     /// Draw the scalp into an open pass (only its front faces when `cull_back`).
+    #[allow(clippy::too_many_arguments)] // the pass, which draw, culling, one bind group per group it binds, the mesh
     pub fn draw(
         &self,
         pass: &mut wgpu::RenderPass,
