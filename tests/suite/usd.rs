@@ -1,7 +1,9 @@
 //! USD export read back by Pixar's usd-core (tools/check_usd.py in the tools/ venv): validators, counts and points.
 
 use super::{comb, stderr};
-use std::path::PathBuf;
+use comb::groom::import::{usd, RawCurves};
+use glam::{Vec2, Vec3};
+use std::path::{Path, PathBuf};
 
 fn python() -> PathBuf {
     let p = super::repo().join(".venv/bin/python");
@@ -131,5 +133,608 @@ fn blend_mode_strands_export_their_guides_and_weights_and_validate() {
         "usd-core validation: {}{}",
         String::from_utf8_lossy(&o.stdout),
         stderr(&o)
+    );
+}
+
+// USDA text read the way Pixar's parser reads it (issue 30 item 1; vendor/README.md): numbers, legacy type names,
+// comments, located syntax errors. Each layer goes through comb's own import and through usd-core, and the two
+// must agree.
+
+/// comb's import of every BasisCurves prim of `layer` (counts, points in metres and Y-up, per-curve values), by prim path.
+fn comb_curves(layer: &Path) -> comb::groom::Result<std::collections::BTreeMap<String, RawCurves>> {
+    let opts = usd::Options {
+        prim: None,
+        scale: 1.0,
+        strict: true,
+    };
+    Ok(usd::read(layer, "layer", &opts)?
+        .into_iter()
+        .map(|c| (c.name.strip_prefix("layer:").unwrap().to_string(), c))
+        .collect())
+}
+
+/// usd-core's reading of the same prims: curve vertex counts and world points (the prim's transform, the stage's
+/// metersPerUnit and upAxis applied as comb applies them), by prim path.
+fn usd_core_curves(layer: &Path) -> serde_json::Value {
+    let script = r#"
+import json, sys
+from pxr import Gf, Usd, UsdGeom
+stage = Usd.Stage.Open(sys.argv[1])
+meters = UsdGeom.GetStageMetersPerUnit(stage)
+z_up = UsdGeom.GetStageUpAxis(stage) == "Z"
+out = {}
+for prim in stage.Traverse():
+    if not prim.IsA(UsdGeom.BasisCurves):
+        continue
+    curves = UsdGeom.BasisCurves(prim)
+    m = UsdGeom.Xformable(prim).ComputeLocalToWorldTransform(Usd.TimeCode.Default())
+    points = []
+    for p in curves.GetPointsAttr().Get():
+        w = m.Transform(Gf.Vec3d(p))
+        w = (w[0], w[2], -w[1]) if z_up else (w[0], w[1], w[2])
+        points.append([c * meters for c in w])
+    out[str(prim.GetPath())] = {"counts": list(curves.GetCurveVertexCountsAttr().Get()), "points": points}
+print(json.dumps(out))
+"#;
+    let o = std::process::Command::new(python())
+        .args(["-c", script])
+        .arg(layer)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "usd-core cannot read {}: {}",
+        layer.display(),
+        stderr(&o)
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+/// comb and usd-core read the same prims with the same counts and points (within float precision); returns comb's.
+fn same_as_usd_core(layer: &Path) -> std::collections::BTreeMap<String, RawCurves> {
+    let ours = comb_curves(layer).unwrap_or_else(|e| panic!("comb cannot read {}: {e}", layer.display()));
+    let theirs = usd_core_curves(layer);
+    let theirs = theirs.as_object().unwrap();
+    assert_eq!(
+        ours.keys().collect::<Vec<_>>(),
+        theirs.keys().collect::<Vec<_>>(),
+        "the BasisCurves prims"
+    );
+    for (path, c) in &ours {
+        let t = &theirs[path];
+        let counts: Vec<u32> = serde_json::from_value(t["counts"].clone()).unwrap();
+        assert_eq!(c.counts, counts, "{path}: curveVertexCounts");
+        let points: Vec<[f64; 3]> = serde_json::from_value(t["points"].clone()).unwrap();
+        assert_eq!(c.points.len(), points.len(), "{path}: points");
+        for (i, (a, b)) in c.points.iter().zip(&points).enumerate() {
+            for k in 0..3 {
+                let (a, b) = (a[k] as f64, b[k]);
+                assert!(
+                    (a - b).abs() <= 1e-6 * b.abs().max(1.0),
+                    "{path}: points[{i}][{k}]: comb {a}, usd-core {b}"
+                );
+            }
+        }
+    }
+    ours
+}
+
+/// The 1-based line and column (in characters) where `needle` first starts in `text`.
+fn line_col(text: &str, needle: &str) -> (usize, usize) {
+    let before = &text[..text
+        .find(needle)
+        .unwrap_or_else(|| panic!("{needle} is not in the text"))];
+    let line = before.matches('\n').count() + 1;
+    (line, before.rsplit('\n').next().unwrap().chars().count() + 1)
+}
+
+/// `text` without its comments (`/* */`, `//`, `#` after the header line); no string in the layers here holds one.
+fn strip_comments(text: &str) -> String {
+    let (header, mut rest) = text.split_once('\n').unwrap();
+    let mut out = String::new();
+    while let Some(c) = rest.chars().next() {
+        if let Some(r) = rest.strip_prefix("/*") {
+            rest = &r[r.find("*/").unwrap() + 2..];
+            out.push(' ');
+        } else if rest.starts_with("//") || rest.starts_with('#') {
+            rest = &rest[rest.find('\n').unwrap_or(rest.len())..];
+        } else {
+            out.push(c);
+            rest = &rest[c.len_utf8()..];
+        }
+    }
+    format!("{header}\n{out}")
+}
+
+fn near(a: Vec3, b: [f32; 3]) -> bool {
+    (a - Vec3::from(b)).abs().max_element() <= 1e-6 * Vec3::from(b).abs().max_element().max(1.0)
+}
+
+#[test]
+fn usda_numbers_read_as_pixar_reads_them() {
+    let dir = tempfile::tempdir().unwrap();
+    // Every number form of Pixar's lexer (textFileFormat.ll): an empty fraction (`7.`), no integer part (`.5`),
+    // exponents on either, `-0`, leading zeros; in metadata, xformOps, points, widths and colours.
+    let text = r#"#usda 1.0
+(
+    metersPerUnit = 1.
+    upAxis = "Y"
+)
+def Xform "Groom"
+{
+    double3 xformOp:translate = (.5, -.25, 1e-1)
+    float3 xformOp:scale = (2., 2., 2.)
+    uniform token[] xformOpOrder = ["xformOp:translate", "xformOp:scale"]
+    def BasisCurves "hair"
+    {
+        uniform token type = "linear"
+        int[] curveVertexCounts = [2, 3.]
+        point3f[] points = [(.5, 7., -.5), (1e3, 1.e-1, 5e-3), (-0, 1E+1, 00.5), (-7., .5e1, 2.5E-1), (0, 1, 2)]
+        float[] widths = [.5] (interpolation = "constant")
+        color3f[] primvars:displayColor = [(.5, .25, 1.)] (interpolation = "constant")
+        texCoord2f[] primvars:st = [(.25, .75), (1., 0.)] (interpolation = "uniform")
+    }
+}
+"#;
+    let layer = super::write(dir.path(), "numbers.usda", text);
+    let curves = same_as_usd_core(&layer);
+    let hair = &curves["/Groom/hair"];
+    assert_eq!(hair.counts, [2, 3], "int[] takes 3. as 3, as usd-core does");
+    let world = |p: [f32; 3]| (Vec3::from(p) * 2.0 + Vec3::new(0.5, -0.25, 0.1)).to_array();
+    for (i, p) in [
+        [0.5, 7.0, -0.5],
+        [1000.0, 0.1, 0.005],
+        [0.0, 10.0, 0.5],
+        [-7.0, 5.0, 0.25],
+        [0.0, 1.0, 2.0],
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        assert!(near(hair.points[i], world(p)), "points[{i}] = {}", hair.points[i]);
+    }
+    assert_eq!(hair.radius, [0.5, 0.5], "widths [.5] scaled by 2, halved");
+    assert!(
+        hair.color.iter().all(|c| near(*c, [0.5, 0.25, 1.0])),
+        "{:?}",
+        hair.color
+    );
+    assert_eq!(hair.uv, [Vec2::new(0.25, 0.25), Vec2::new(1.0, 1.0)], "v flipped");
+
+    // A leading `+` (`+.5e-1`, `+1`) is read too, as openusd always read it; usd-core refuses it.
+    let plus = text.replace("(.5, 7., -.5)", "(+.5e-1, +1, -.5)");
+    let layer = super::write(dir.path(), "plus.usda", &plus);
+    let p = comb_curves(&layer).unwrap()["/Groom/hair"].points[0];
+    assert!(near(p, world([0.05, 1.0, -0.5])), "{p}");
+
+    // inf, -inf and nan are numbers where Pixar reads them (floating point values): usd-core reads these widths,
+    // comb reads them and refuses them as widths, naming the value. In an int[] they are a syntax error in both.
+    for (word, shown) in [("inf", "= inf"), ("-inf", "= -inf"), ("nan", "= NaN")] {
+        let bad = text.replace("widths = [.5]", &format!("widths = [{word}]"));
+        let layer = super::write(dir.path(), &format!("w{word}.usda"), &bad);
+        let e = comb_curves(&layer).unwrap_err().to_string();
+        assert!(
+            e.contains(&format!("widths at the root of curve 0 {shown}: widths must be finite")),
+            "{e}"
+        );
+        let o = std::process::Command::new(python())
+            .args([
+                "-c",
+                "import sys; from pxr import Usd, UsdGeom; s = Usd.Stage.Open(sys.argv[1]); print(UsdGeom.BasisCurves(s.GetPrimAtPath('/Groom/hair')).GetWidthsAttr().Get()[0])",
+            ])
+            .arg(&layer)
+            .output()
+            .unwrap();
+        assert_eq!(
+            String::from_utf8_lossy(&o.stdout).trim(),
+            word,
+            "usd-core: {}",
+            stderr(&o)
+        );
+    }
+    let bad = text.replace("[2, 3.]", "[2, inf]");
+    let layer = super::write(dir.path(), "counts.usda", &bad);
+    let e = comb_curves(&layer).unwrap_err().to_string();
+    let (line, column) = line_col(&bad, "inf]");
+    assert_eq!((line, column), (14, 39));
+    assert!(
+        e.starts_with(&format!(
+            "layer:{line}:{column}: USDA syntax error: Expected a number (int), got `inf`"
+        )),
+        "{e}"
+    );
+}
+
+#[test]
+fn usda_legacy_type_names_read_as_pixar_reads_them() {
+    // The legacy names of Pixar's value type registry (_AddLegacyTypesToRegistry, pxr/usd/sdf/schema.cpp): Vec*,
+    // Point (double) / PointFloat, Normal / NormalFloat, Vector / VectorFloat, Color / ColorFloat, Quat*, Matrix*d,
+    // Frame, Transform, PointIndex / EdgeIndex / FaceIndex.
+    let dir = tempfile::tempdir().unwrap();
+    let text = r#"#usda 1.0
+(
+    metersPerUnit = 1
+    upAxis = "Z"
+)
+def Xform "Groom"
+{
+    Vec3d xformOp:translate = (1, 2, 3)
+    Vec3f xformOp:scale = (2, 2, 2)
+    uniform token[] xformOpOrder = ["xformOp:translate", "xformOp:scale"]
+    def BasisCurves "vec"
+    {
+        uniform token type = "linear"
+        PointIndex[] curveVertexCounts = [2]
+        Vec3f[] points = [(0, 0, 0), (0, 0, 1)]
+        Vec3f[] normals = [(1, 0, 0), (1, 0, 0)]
+        ColorFloat[] primvars:displayColor = [(1, .5, .25)]
+        Vec2f[] primvars:st = [(.25, .5)] (interpolation = "uniform")
+        FaceIndex[] primvars:groom_group_id = [3] (interpolation = "uniform")
+        Vec4f extra4 = (1, 2, 3, 4)
+        Vec2i extra2i = (1, 2)
+        Vec3h extra3h = (1, 2, 3)
+        Quatf orient = (1, 0, 0, 0)
+        Matrix4d extraMatrix = ((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1))
+        Frame extraFrame = ((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1))
+        EdgeIndex[] extraEdges = [0, 1]
+    }
+    def BasisCurves "point_float"
+    {
+        uniform token type = "linear"
+        int[] curveVertexCounts = [2]
+        PointFloat[] points = [(1, 0, 0), (1, 0, 1)]
+        NormalFloat[] normals = [(0, 1, 0), (0, 1, 0)]
+        VectorFloat[] primvars:groom_direction = [(0, 0, 1)] (interpolation = "uniform")
+        Color[] primvars:displayColor = [(.5, .5, .5)]
+        Vec2d[] primvars:st = [(.75, .5)] (interpolation = "uniform")
+    }
+    def BasisCurves "point_double"
+    {
+        uniform token type = "linear"
+        int[] curveVertexCounts = [2]
+        Point[] points = [(2, 0, 0), (2, 0, 1)]
+        Normal[] normals = [(0, 1, 0), (0, 1, 0)]
+        Vector[] primvars:groom_direction = [(0, 0, 1)] (interpolation = "uniform")
+        Transform extraTransform = ((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1))
+        Quatd extraQuat = (1, 0, 0, 0)
+        Matrix3d extraMatrix3 = ((1, 0, 0), (0, 1, 0), (0, 0, 1))
+    }
+}
+"#;
+    let layer = super::write(dir.path(), "legacy.usda", text);
+    let curves = same_as_usd_core(&layer);
+    assert_eq!(curves.len(), 3);
+    // Z-up: (x, y, z) -> (x, z, -y); translate (1, 2, 3), scale 2.
+    let vec = &curves["/Groom/vec"];
+    assert!(near(vec.points[1], [1.0, 5.0, -2.0]), "{}", vec.points[1]);
+    assert!(near(vec.color[0], [1.0, 0.5, 0.25]));
+    assert_eq!(vec.uv, [Vec2::new(0.25, 0.5)]);
+    assert_eq!(vec.group, [3]);
+    assert!(
+        near(curves["/Groom/point_float"].color[0], [0.5, 0.5, 0.5]),
+        "Color (double) reads as a colour"
+    );
+    assert_eq!(curves["/Groom/point_float"].uv, [Vec2::new(0.75, 0.5)]);
+    assert!(near(curves["/Groom/point_double"].points[0], [5.0, 3.0, -2.0]));
+    // A name neither registry knows is refused (usd-core keeps its value as unparsed text, which comb has no use
+    // for), naming it and where its value starts.
+    let bad = text.replace("Vec3f[] points", "Vec3g[] points");
+    let layer = super::write(dir.path(), "unknown.usda", &bad);
+    let e = comb_curves(&layer).unwrap_err().to_string();
+    let (line, column) = line_col(&bad, "[(0, 0, 0), (0, 0, 1)]");
+    assert!(
+        e.starts_with(&format!(
+            "layer:{line}:{column}: USDA syntax error: Cannot parse value for unrecognized type: Vec3g"
+        )),
+        "{e}"
+    );
+}
+
+#[test]
+fn usda_comments_and_line_breaks_between_tokens_read_as_pixar_reads_them() {
+    // `#`, `//` and `/* */` comments between tokens, inside metadata, arrays and tuples, and line breaks inside
+    // them, everywhere usd-core reads them.
+    let dir = tempfile::tempdir().unwrap();
+    let text = r#"#usda 1.0
+# a comment line after the header
+(   // the layer's metadata
+    upAxis = /* inline */ "Y" # trailing
+    metersPerUnit = 1 // trailing
+    /* a block
+       comment over lines */
+)
+// between prims
+def /* c */ Xform /* c */ "Groom" /* c */ ( /* c */ ) /* c */ {
+    double3 /* c */ xformOp:translate /* c */ = /* c */ ( /* c */ 1 /* c */ , /* c */ 2 , 3 /* c */ ) # c
+    uniform token[] xformOpOrder = [ # c
+        "xformOp:translate" /* c */ , // c
+    ] // c
+    def BasisCurves "hair" # c
+    { # c
+        uniform token type = "linear" # c
+        int[] curveVertexCounts = [ # c
+            2, // c
+            /* c */ 3 /* c */
+        ]
+        point3f[] points = [
+            ( .5 , 7. , -.5 ) , # c
+            ( # c
+              0, // c
+              1e-1 /* c */ , 2.5E1 ) ,
+            (0, 0, 0), (0, 1, 0), /* c */ (0, 2., 0) , // a trailing comma
+        ]
+        float[] widths = [.5] ( # c
+            interpolation = "constant" // c
+        ) # c
+    } # c
+} // end
+"#;
+    let layer = super::write(dir.path(), "comments.usda", text);
+    let curves = same_as_usd_core(&layer);
+    let hair = &curves["/Groom/hair"];
+    assert_eq!(hair.counts, [2, 3]);
+    assert!(near(hair.points[0], [1.5, 9.0, 2.5]), "{}", hair.points[0]);
+    assert!(near(hair.points[1], [1.0, 2.1, 28.0]), "{}", hair.points[1]);
+    assert!(near(hair.points[4], [1.0, 4.0, 3.0]), "{}", hair.points[4]);
+    assert_eq!(hair.radius, [0.25, 0.25]);
+    // Without the comments the layer reads the same: they were skipped, not read as values.
+    let bare = strip_comments(text);
+    assert!(!bare[10..].contains(['#', '/']), "{bare}");
+    let bare = super::write(dir.path(), "bare.usda", &bare);
+    assert_eq!(comb_curves(&bare).unwrap()["/Groom/hair"].points, hair.points);
+    assert_eq!(same_as_usd_core(&bare).len(), 1);
+}
+
+/// A layer shaped like Pixar's `extras/usd/examples/usdGeomExamples/basisCurves.usda` (which comb reads): a
+/// triple-quoted doc, `{` on the prim's line, empty metadata `()`, Xforms and Scopes, `.5` widths with their
+/// metadata after the value, trailing blanks, no metersPerUnit (USD's fallback: centimetres).
+const PIXAR_SHAPED: &str = r#"#usda 1.0
+
+(
+    upAxis = "Y"
+    doc = """Curves of each type and basis, in the shape of Pixar's basisCurves.usda
+             example: tubes and ribbons, constant and varying widths."""
+)
+
+
+def Xform "Linear" {
+    uniform token[] xformOpOrder = ["xformOp:translate"]
+    float3 xformOp:translate = (0, 9, 0)
+    def Scope "Tubes"{
+        def BasisCurves "ConstantWidth" (){
+            uniform token[] xformOpOrder = ["xformOp:translate"]
+            float3 xformOp:translate = (3, 0, 0)
+
+            uniform token type = "linear"
+            int[] curveVertexCounts = [7]
+            point3f[] points = [(0, 0, 0), (.5, 1, 0), (1, 2, .25), (0, 3., 0), (-1, 4, 0), (-1.5, 5, 0), (0, 6, 0)]
+            float[] widths = [.5] (interpolation = "constant") 
+            color3f[] primvars:displayColor = [(1, 0, 0)]
+        }
+        def BasisCurves "VaryingWidth" (){
+            uniform token[] xformOpOrder = ["xformOp:translate"]
+            float3 xformOp:translate = (6, 0, 0)
+
+            uniform token type = "linear"
+            int[] curveVertexCounts = [7]
+            point3f[] points = [(0, 0, 0), (1, 1, 0), (1, 2, 0), (0, 3, 0), (-1, 4, 0), (-1, 5, 0), (0, 6, 0)]
+            float[] widths = [.25, .5, .5, .8, .5, .5, 0] (interpolation = "varying")
+            color3f[] primvars:displayColor = [(0, 0, 1)]
+        }
+    }
+    def Scope "Ribbons"{
+        def BasisCurves "VaryingWidth" (){
+            uniform token[] xformOpOrder = ["xformOp:translate"]
+            float3 xformOp:translate = (12, 0, 0)
+
+            uniform token type = "linear"
+            int[] curveVertexCounts = [7]
+            point3f[] points = [(0, 0, 0), (1, 1, 0), (1, 2, 0), (0, 3, 0), (-1, 4, 0), (-1, 5, 0), (0, 6, 0)]
+            float[] widths = [.1, .5, .5, .8, .5, .5, 0] (interpolation = "varying") 
+            normal3f[] normals = [(1, 0, 0), (.98, 0, .44), (.98, 0, .44), (.707, 0, .707), (.98, 0, .44), (.98, 0, .44), (1, 0, 0)] (interpolation = "varying")
+            color3f[] primvars:displayColor = [(0, 1, 0)]
+        }
+    }
+}
+
+
+
+def Scope "Cubic"{
+    def Scope "Tubes" {
+        def BasisCurves "Bezier" (){
+            uniform token[] xformOpOrder = ["xformOp:translate"]
+            float3 xformOp:translate = (3, 0, 0)
+
+            uniform token type = "cubic"
+            uniform token basis = "bezier"
+            int[] curveVertexCounts = [7]
+            point3f[] points = [(0, 0, 0), (1, 1, 0), (1, 2, 0), (0, 3, 0), (-1, 4, 0), (-1, 5, 0), (0, 6, 0)]
+            float[] widths = [.5] (interpolation = "constant")
+            color3f[] primvars:displayColor = [(1, 0, 0)]
+        }
+        def BasisCurves "Bspline" (){
+            uniform token[] xformOpOrder = ["xformOp:translate"]
+            float3 xformOp:translate = (6, 0, 0)
+
+            uniform token type = "cubic"
+            uniform token basis = "bspline"
+            int[] curveVertexCounts = [7]
+            point3f[] points = [(0, 0, 0), (1, 1, 0), (1, 2, 0), (0, 3, 0), (-1, 4, 0), (-1, 5, 0), (0, 6, 0)]
+            float[] widths = [.5] (interpolation = "constant")
+        }
+        def BasisCurves "CatmullRom" (){
+            uniform token[] xformOpOrder = ["xformOp:translate"]
+            float3 xformOp:translate = (9, 0, 0)
+
+            uniform token type = "cubic"
+            uniform token basis = "catmullRom"
+            uniform token wrap = "pinned"
+            int[] curveVertexCounts = [4, 3]
+            point3f[] points = [(0, 0, 0), (1, 1, 0), (1, 2, 0), (0, 3, 0), (-1, 4, 0), (-1, 5, 0), (0, 6, 0)]
+            float[] widths = [.5] (interpolation = "constant")
+        }
+    }
+}
+"#;
+
+#[test]
+fn a_layer_shaped_like_pixars_basis_curves_example_reads_as_usd_core_reads_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let layer = super::write(dir.path(), "basisCurves.usda", PIXAR_SHAPED);
+    let curves = same_as_usd_core(&layer);
+    assert_eq!(curves.len(), 6);
+    // Centimetres: (0.5, 1, 0) + (3, 0, 0) + (0, 9, 0) = (3.5, 10, 0) cm; widths [.5] cm, radius 0.0025 m.
+    let tube = &curves["/Linear/Tubes/ConstantWidth"];
+    assert!(near(tube.points[1], [0.035, 0.1, 0.0]), "{}", tube.points[1]);
+    assert!(near(tube.points[2], [0.04, 0.11, 0.0025]), "{}", tube.points[2]);
+    assert_eq!(tube.radius, [0.0025]);
+    assert_eq!(
+        curves["/Linear/Tubes/VaryingWidth"].radius,
+        [0.00125],
+        "the root's varying width"
+    );
+    assert_eq!(curves["/Cubic/Tubes/CatmullRom"].counts, [4, 3]);
+
+    // And through `comb check`, as a groom's guides.source.
+    let groom = super::write(
+        dir.path(),
+        "g.ron",
+        &format!(
+            "(\n    version: 1,\n    scalp: (mesh: \"{}\", hair_map: None),\n    guides: (source: Some(\"basisCurves.usda\"), control_points: 6),\n    outputs: (width: 96, height: 64),\n)\n",
+            super::repo().join("assets/sphere.glb").display()
+        ),
+    );
+    let o = comb(&["check", groom.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("basisCurves.usda: 7 curves, 42 points"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+/// Where usd-core's text parser stops in `layer`: (line, column), or None when it reads it.
+fn usd_core_error_at(layer: &Path) -> Option<(usize, usize)> {
+    let o = std::process::Command::new(python())
+        .args([
+            "-c",
+            "import re, sys\nfrom pxr import Sdf\ntry:\n    Sdf.Layer.FindOrOpen(sys.argv[1]); print('ok')\nexcept Exception as e:\n    m = re.search(r'\\.usda:(\\d+):(\\d+):', str(e)); print(m.group(1), m.group(2))",
+        ])
+        .arg(layer)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}{}", stderr(&o));
+    let mut words = out.split_whitespace();
+    match words.next() {
+        Some("ok") => None,
+        Some(line) => Some((line.parse().unwrap(), words.next().unwrap().parse().unwrap())),
+        None => panic!("usd-core said nothing: {}", stderr(&o)),
+    }
+}
+
+#[test]
+fn usda_syntax_errors_name_file_line_and_column_where_usd_core_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let points = "[(0, 0, 0), (1, 1, 0), (1, 2, 0)";
+    // (what, the text it replaces, the broken text, where the error is: the first text of the broken one there)
+    let cases = [
+        ("a missing comma", "(1, 1, 0)", "(1 1, 0)", "1, 0), (1, 2, 0)"),
+        ("two commas", "(1, 1, 0)", "(1,, 1, 0)", ", 1, 0), (1, 2, 0)"),
+        ("`1..5`: 1. then .5", "(1, 1, 0)", "(1..5, 1, 0)", ".5, 1, 0)"),
+        ("a semicolon", "(1, 1, 0)", "(1; 1, 0)", "; 1, 0)"),
+        (
+            "a second brace",
+            "def Scope \"Ribbons\"{",
+            "def Scope \"Ribbons\"{{",
+            "{\n        def BasisCurves",
+        ),
+    ];
+    for (what, from, to, at) in cases {
+        // Break the first occurrence after the "VaryingWidth" tube's points begin.
+        let start = PIXAR_SHAPED.find("(6, 0, 0)").unwrap();
+        let start = start
+            + PIXAR_SHAPED[start..]
+                .find(if from.starts_with('(') { points } else { from })
+                .unwrap();
+        let i = start + PIXAR_SHAPED[start..].find(from).unwrap();
+        let bad = format!("{}{}{}", &PIXAR_SHAPED[..i], to, &PIXAR_SHAPED[i + from.len()..]);
+        let (line, column) = line_col(&bad[i..], at);
+        let (line, column) = {
+            let (l0, c0) = line_col(&bad, &bad[i..]);
+            (l0 + line - 1, if line == 1 { c0 + column - 1 } else { column })
+        };
+        let layer = super::write(dir.path(), "broken.usda", &bad);
+        assert_eq!(usd_core_error_at(&layer), Some((line, column)), "{what}: usd-core");
+        let e = comb_curves(&layer).unwrap_err().to_string();
+        assert!(
+            e.starts_with(&format!("layer:{line}:{column}: USDA syntax error: ")),
+            "{what}: want layer:{line}:{column}, got {e}"
+        );
+    }
+
+    // Through the CLI the file is named as the groom names it: `file:line:column: message`, exit 2.
+    let bad = PIXAR_SHAPED.replace("widths = [.25, .5,", "widths = [.25 .5,");
+    let (line, column) = line_col(&bad, ".5, .5, .8, .5, .5, 0] (interpolation = \"varying\")\n");
+    super::write(dir.path(), "broken.usda", &bad);
+    assert_eq!(usd_core_error_at(&dir.path().join("broken.usda")), Some((line, column)));
+    let groom = super::write(
+        dir.path(),
+        "g.ron",
+        &format!(
+            "(\n    version: 1,\n    scalp: (mesh: \"{}\", hair_map: None),\n    guides: (source: Some(\"broken.usda\")),\n)\n",
+            super::repo().join("assets/sphere.glb").display()
+        ),
+    );
+    let o = comb(&["check", groom.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(&format!(
+            "broken.usda:{line}:{column}: USDA syntax error: Expected ',' or ']' after an element, got the number .5"
+        )),
+        "{}",
+        stderr(&o)
+    );
+
+    // A broken sublayer is left out of the stage, as usd-core leaves it out, with a warning naming its line:column.
+    let sub = super::write(
+        dir.path(),
+        "sub.usda",
+        "#usda 1.0\nover \"Linear\"\n{\n    double3 x = (1 1, 0)\n}\n",
+    );
+    assert_eq!(usd_core_error_at(&sub), Some((4, 20)));
+    let root = PIXAR_SHAPED.replacen("(\n", "(\n    subLayers = [@sub.usda@]\n", 1);
+    let root = super::write(dir.path(), "root.usda", &root);
+    let opts = usd::Options {
+        prim: None,
+        scale: 1.0,
+        strict: true,
+    };
+    assert_eq!(usd::read(&root, "root.usda", &opts).unwrap().len(), 6);
+    let groom = std::fs::read_to_string(&groom)
+        .unwrap()
+        .replace("broken.usda", "root.usda");
+    let groom = super::write(dir.path(), "g.ron", &groom);
+    let o = comb(&["check", groom.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("sub.usda:4:20: Expected ',' or ')'"),
+        "{}",
+        stderr(&o)
+    );
+
+    // Text that is not UTF-8 is located at its first bad byte.
+    let mut bytes = PIXAR_SHAPED.as_bytes().to_vec();
+    let i = PIXAR_SHAPED.find("\"Tubes\"").unwrap() + 2;
+    bytes[i] = 0xff;
+    let (line, column) = line_col(PIXAR_SHAPED, "ubes\"{");
+    let layer = dir.path().join("latin.usda");
+    std::fs::write(&layer, bytes).unwrap();
+    let e = comb_curves(&layer).unwrap_err().to_string();
+    assert!(
+        e.starts_with(&format!(
+            "layer:{line}:{column}: USDA syntax error: layer is not valid UTF-8"
+        )),
+        "{e}"
     );
 }

@@ -13,7 +13,9 @@
 //!
 //! Every count is checked against the arrays it indexes before anything is built from
 //! it: a bad file is a located [`GroomError::Curves`], never a panic (the parser runs
-//! under `catch_unwind`, so even a defect in it reaches the user as an error).
+//! under `catch_unwind`, so even a defect in it reaches the user as an error). A USDA
+//! syntax error names `file:line:column` (the crate is vendored with its text reader
+//! mended to read what Pixar's does: vendor/README.md).
 
 use super::{Basis, RawCurves, Wrap};
 use crate::groom::error::{GroomError, Result};
@@ -59,7 +61,11 @@ pub fn read(path: &Path, name: &str, opts: &Options) -> Result<Vec<RawCurves>> {
     let opened = std::panic::catch_unwind(|| Stage::open(&path_text));
     let stage = match opened {
         Ok(Ok(stage)) => stage,
-        Ok(Err(e)) => return Err(err(format!("not a readable USD stage: {}", chain(&e)))),
+        Ok(Err(e)) => {
+            return Err(
+                syntax_error(&e, path, name).unwrap_or_else(|| err(format!("not a readable USD stage: {}", chain(&e))))
+            )
+        }
         Err(_) => {
             return Err(err(
                 "not a readable USD stage: the USD parser failed on this file".into()
@@ -67,7 +73,31 @@ pub fn read(path: &Path, name: &str, opts: &Options) -> Result<Vec<RawCurves>> {
         }
     };
     let read = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| read_stage(&stage, name, opts)));
-    read.unwrap_or_else(|_| Err(err("the USD parser failed while reading this file's curves".into())))
+    let curves = read.unwrap_or_else(|_| Err(err("the USD parser failed while reading this file's curves".into())))?;
+    // A sublayer or reference that cannot be read is left out of the stage, as usd-core leaves it out: say so (a
+    // syntax error in it names its file:line:column).
+    let errors = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| stage.composition_errors()));
+    for e in errors.unwrap_or_default() {
+        eprintln!("warning: {name}: {e}");
+    }
+    Ok(curves)
+}
+
+/// A USDA syntax error as `file:line:column: message`; the file as the user wrote it when it is the stage's own.
+fn syntax_error(e: &anyhow::Error, path: &Path, name: &str) -> Option<GroomError> {
+    let p = e.downcast_ref::<openusd::usda::ParseError>()?;
+    let same = |f: &str| {
+        let canonical = |p: &Path| std::fs::canonicalize(p).ok();
+        canonical(Path::new(f)).is_some_and(|f| Some(f) == canonical(path))
+    };
+    let file = match &p.file {
+        Some(f) if !same(f) => f.clone(),
+        _ => name.to_string(),
+    };
+    Some(GroomError::Curves {
+        path: format!("{file}:{}:{}", p.line, p.column),
+        message: format!("USDA syntax error: {}", p.message),
+    })
 }
 
 fn chain(e: &anyhow::Error) -> String {
