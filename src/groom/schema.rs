@@ -534,6 +534,10 @@ section! {
         use_material: bool = true => other;
         /// The scalp's colour, sRGB, where it has no material or scalp.use_material is false (default: a neutral skin tone).
         color: [f32; 3] = [0.80, 0.62, 0.52] => num(0, 1, "sRGB");
+        /// The head's rigid translation (keyable: animation.keys moves the head and the styled guides ride on it).
+        translate: [f32; 3] = [0.0, 0.0, 0.0] => num(-1e4, 1e4, "scene units");
+        /// The head's rigid rotation about its origin, Euler angles applied X, then Y, then Z (keyable).
+        rotate: [f32; 3] = [0.0, 0.0, 0.0] => num(-3600, 3600, "degrees");
     }
 }
 
@@ -859,6 +863,40 @@ section! {
 }
 
 section! {
+    /// Guide dynamics: the styled guides simulated over a frame range (position-based, on the GPU), pulled back toward their styled shape, under gravity and wind, kept out of the scalp. Off: the hair is the bake's styled pose at every frame.
+    pub struct Dynamics in dynamics {
+        /// Simulate the guides (the strands follow them through interpolation).
+        enabled: bool = false => other;
+        /// Pull of every guide vertex toward its styled position in the head's frame, per step (0: none; 1: rigid).
+        global_stiffness: f32 = 0.02 => num(0, 1, "");
+        /// Pull of every segment toward its styled direction relative to its parent segment, per step (keeps the style).
+        local_stiffness: f32 = 0.3 => num(0, 1, "");
+        /// Velocity lost per second (0: none).
+        damping: f32 = 2.0 => num(0, 100, "per second");
+        /// Sub-steps per frame (a fast turn needs more: nothing moves farther than a collision margin per sub-step).
+        substeps: u32 = 8 => num(1, 256, "count");
+        /// Frames per second of the animation: the time step is 1 / (fps x substeps).
+        fps: f32 = 24.0 => num(1, 1000, "frames per second");
+        /// Gravity.
+        gravity: [f32; 3] = [0.0, -9.81, 0.0] => num(-1000, 1000, "scene units per second squared");
+        /// Mean wind velocity (the air the hair is dragged toward).
+        wind: [f32; 3] = [0.0, 0.0, 0.0] => num(-1000, 1000, "scene units per second");
+        /// Gusts: the wind's speed varies by up to this fraction, smoothly, deterministically in time (0: steady).
+        gust_strength: f32 = 0.0 => num(0, 10, "fraction of the wind");
+        /// How often the gusts change.
+        gust_frequency: f32 = 0.5 => num(0, 100, "hertz");
+        /// Drag toward the wind's velocity per second.
+        drag: f32 = 1.0 => num(0, 1000, "per second");
+        /// Distance kept between hair and scalp (the signed distance field of the mesh).
+        collision_margin: f32 = 0.01 => num(0, 1, "scene units");
+        /// Tangential velocity lost on contact with the scalp (0: slides freely, 1: sticks).
+        friction: f32 = 0.3 => num(0, 1, "");
+        /// A simulation cache (`comb simulate -o FILE.usdc`, relative to the groom file): frames take their guides from it instead of simulating. None simulates.
+        cache: Option<String> = None => other;
+    }
+}
+
+section! {
     /// Frame-range animation (`comb render --frames`, `comb farm`): frame f is a pure function of the groom and f. A render without `--frames` is the groom as written.
     pub struct Animation in animation {
         /// The frame at which the turntable and the light orbit start: there the camera and light are where the file puts them.
@@ -953,6 +991,9 @@ pub struct Groom {
     /// Outputs.
     #[serde(default)]
     pub outputs: Outputs,
+    /// Guide dynamics.
+    #[serde(default)]
+    pub dynamics: Dynamics,
     /// Animation over a frame range.
     #[serde(default)]
     pub animation: Animation,
@@ -981,6 +1022,7 @@ impl Default for Groom {
             transparency: Transparency::default(),
             shadows: Shadows::default(),
             outputs: Outputs::default(),
+            dynamics: Dynamics::default(),
             animation: Animation::default(),
         }
     }
@@ -1007,6 +1049,7 @@ macro_rules! every_section {
             Transparency::$f(),
             Shadows::$f(),
             Outputs::$f(),
+            Dynamics::$f(),
             Animation::$f(),
         ]
         .concat()
