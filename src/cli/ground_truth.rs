@@ -25,6 +25,13 @@ fn cycles(args: CyclesArgs) -> anyhow::Result<()> {
         compare,
         adapter,
     } = args;
+    // comb's frame computes what Cycles computes at this level (the file's and the user's settings come after).
+    if compare {
+        let level_sets = crate::ground_truth::table::level_overrides(level)
+            .iter()
+            .map(|s| s.to_string());
+        groom.overrides.splice(0..0, level_sets);
+    }
     for (field, v) in [("width", width), ("height", height)] {
         if let Some(v) = v {
             groom.overrides.push(format!("outputs.{field}={v}"));

@@ -226,7 +226,8 @@ pub struct Table {
     pub load: (f32, f32),
 }
 
-fn level_overrides(level: Level) -> &'static [&'static str] {
+/// The settings that make comb compute what Cycles computes at `level` (no shadows, no multiple scattering, ...).
+pub fn level_overrides(level: Level) -> &'static [&'static str] {
     match level {
         Level::Direct => &["shadows.enabled=false", "shading.multiple_scattering=off"],
         Level::Shadows => &["shadows.enabled=true", "shading.multiple_scattering=off"],

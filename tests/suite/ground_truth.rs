@@ -10,8 +10,11 @@ use comb::ground_truth::{cycles, score, table};
 // The scalp these scores were first measured with (albedo pi x 0.5 x the seed's hair colour 97, 87, 77, what comb's
 // scalp was before it had a colour of its own and a Lambertian one under the physical model): they score the hair's
 // light transport, and a bright skin-coloured scalp scores mostly its own silhouette's aliasing and its shadows.
-const SHOT: [&str; 10] = [
+// Single scattering unless a test turns dual on (it is the physical model's default now; Cycles' direct and shadows
+// levels have no multiple scattering).
+const SHOT: [&str; 11] = [
     "scalp.color=(0.4705, 0.4232, 0.3759)",
+    "shading.multiple_scattering=off",
     "outputs.width=160",
     "outputs.height=90",
     "guides.count=60",
@@ -111,14 +114,12 @@ fn shadows_from_strand_opacity_match_cycles_and_the_seed_constant_does_not() {
         "shadows: strands {s:?}, intensity 10 {k10:?}, noise floor {:.5}",
         reference.noise_rmse
     );
-    // Measured: strands 1.013, the seed's k = 10 0.867 with the old non-physical scalp (kd x colour); with the Lambertian
-    // scalp of the physical model strands 1.155 (the hair's share of the frame grew, and single-scattered hair with
-    // shadows measured about 10 % bright on suzanne_long too): an open item of issue 28, held here at 20 %.
-    assert!((s.luminance_ratio - 1.0).abs() < 0.2, "{s:?}");
-    // The seed's constant is darker (with the Lambertian scalp it now also scores closer: the open item above).
+    // Measured: strands 1.013, the seed's k = 10 0.867 (and 1.019 from `comb ground-truth cycles --level shadows` on
+    // this shot, 2026-12-18).
+    assert!((s.luminance_ratio - 1.0).abs() < 0.05, "{s:?}");
     assert!(
-        k10.luminance_ratio < s.luminance_ratio - 0.05,
-        "the seed's k = 10 is darker: {k10:?} vs {s:?}"
+        k10.luminance_ratio < s.luminance_ratio - 0.05 && s.rmse < k10.rmse,
+        "the seed's k = 10 is darker and further: {k10:?} vs {s:?}"
     );
 }
 
