@@ -10,6 +10,7 @@ pub mod groom;
 pub mod ground_truth;
 pub mod reload;
 pub mod render;
+pub mod sim;
 pub mod twin;
 #[cfg(feature = "view")]
 pub mod view;

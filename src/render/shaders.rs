@@ -37,6 +37,8 @@ pub const PHYSICAL: &str = include_str!("../../shaders/shading/physical.wgsl");
 pub const DUAL: &str = include_str!("../../shaders/shading/dual.wgsl");
 /// shaders/shading/hair.wgsl (one hair point's radiance from the frame uniforms)
 pub const SHADING_HAIR: &str = include_str!("../../shaders/shading/hair.wgsl");
+/// shaders/simulate.wgsl (the guide dynamics; its own structs)
+pub const SIMULATE: &str = include_str!("../../shaders/simulate.wgsl");
 /// shaders/shade_strands.wgsl
 pub const SHADE_STRANDS: &str = include_str!("../../shaders/shade_strands.wgsl");
 /// shaders/shading/eval.wgsl (compute shader evaluating the models on a grid, for the CPU-twin test)
@@ -66,11 +68,13 @@ pub enum Stage {
     ShadowStrands,
     /// the shading models on a grid, for the CPU-twin test
     ShadingEval,
+    /// passes/simulate.rs: the guide dynamics
+    Simulate,
 }
 
 impl Stage {
     /// Every stage.
-    pub const ALL: [Stage; 8] = [
+    pub const ALL: [Stage; 9] = [
         Stage::Interpolate,
         Stage::Ribbon,
         Stage::ComputeRaster,
@@ -79,6 +83,7 @@ impl Stage {
         Stage::FragmentLists,
         Stage::ShadowStrands,
         Stage::ShadingEval,
+        Stage::Simulate,
     ];
 
     /// The stage's name (its last file's stem; the module's label).
@@ -92,6 +97,7 @@ impl Stage {
             Stage::FragmentLists => "fragment_lists",
             Stage::ShadowStrands => "shadow_strands",
             Stage::ShadingEval => "shading_eval",
+            Stage::Simulate => "simulate",
         }
     }
 
@@ -126,6 +132,7 @@ impl Stage {
             Stage::FragmentLists => FRAGMENT_LISTS.to_string(),
             Stage::ShadowStrands => [TYPES, SHADOW_LAYERS, SHADOW_LOOKUP, SHADOW_STRANDS].join("\n"),
             Stage::ShadingEval => [&shading_library(), SHADING_EVAL].join("\n"),
+            Stage::Simulate => SIMULATE.to_string(),
         }
     }
 }

@@ -4,3 +4,4 @@ pub mod color;
 pub mod hair;
 pub mod interpolate;
 pub mod shading;
+pub mod simulate;

@@ -16,6 +16,7 @@ pub mod scalp;
 pub mod shade;
 pub mod shadow_lookup;
 pub mod shadow_view;
+pub mod simulate;
 pub mod weighted;
 
 use std::cell::RefCell;

@@ -1,0 +1,218 @@
+//! The simulation cache: simulated guide points per frame in; a USDA layer of one BasisCurves prim whose `points` are
+//! time-sampled (one sample per frame, the frame number as the time code, `timeCodesPerSecond` = dynamics.fps) out,
+//! and one frame read back from it without reading the others.
+//!
+//! The file is plain USDA (usd-core opens it; `usdcat -o sim.usdc` converts it to crate files). Its second line is a
+//! comment comb writes and reads: `# comb.sim.index FIRST COUNT POINTS OFFSET...`, the byte offset of every frame's
+//! sample line in fixed-width digits, so reading frame f seeks to its line and parses only it. A file without the
+//! index (edited or converted elsewhere) is refused with the reason.
+
+use glam::Vec3;
+use std::fmt::Write as _;
+use std::io::{BufRead, Read, Seek};
+use std::path::{Path, PathBuf};
+
+/// The index line's tag.
+pub const INDEX_TAG: &str = "# comb.sim.index";
+
+/// Digits of every number of the index (fixed, so the header's length is known before the frames are written).
+const DIGITS: usize = 20;
+
+/// Most bytes one frame's sample line may hold when read back (a frame of 4M points).
+pub const MAX_FRAME_BYTES: u64 = 1 << 30;
+
+/// What can go wrong reading a cache.
+#[derive(Debug, thiserror::Error)]
+pub enum CacheError {
+    /// The file cannot be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The cache.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The file is not a comb simulation cache, or does not match the groom.
+    #[error("{path}: {message}")]
+    Invalid {
+        /// The cache.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
+}
+
+/// One guide set's shape in a cache.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shape {
+    /// Guides.
+    pub guides: usize,
+    /// Points per guide.
+    pub points_per_guide: usize,
+}
+
+/// The USDA text of frames `first..first + frames.len()`: `frames[i]` the `guides x points_per_guide` points of frame
+/// `first + i`; `widths` one per guide.
+pub fn to_usda(first: u32, frames: &[Vec<Vec3>], shape: Shape, widths: &[f32], fps: f32) -> String {
+    let last = first + frames.len().saturating_sub(1) as u32;
+    let index_len = INDEX_TAG.len() + (3 + frames.len()) * (DIGITS + 1) + 1;
+    let mut head = String::from("#usda 1.0\n");
+    let header_start = head.len();
+    head.push_str(&" ".repeat(index_len - 1));
+    head.push('\n');
+    let _ = write!(
+        head,
+        "(\n    defaultPrim = \"Groom\"\n    metersPerUnit = 1\n    upAxis = \"Y\"\n    startTimeCode = {first}\n    endTimeCode = {last}\n    timeCodesPerSecond = {fps}\n    framesPerSecond = {fps}\n    doc = \"comb simulate: guides at every frame\"\n)\n\ndef Xform \"Groom\"\n{{\n    def BasisCurves \"Guides\"\n    {{\n        uniform token type = \"linear\"\n        uniform token wrap = \"nonperiodic\"\n        int[] curveVertexCounts = [{}]\n        float[] widths = [{}] (\n            interpolation = \"uniform\"\n        )\n        point3f[] points.timeSamples = {{\n",
+        vec![shape.points_per_guide.to_string(); shape.guides].join(", "),
+        (0..shape.guides).map(|g| format!("{}", widths.get(g).copied().unwrap_or(0.001) * 2.0)).collect::<Vec<_>>().join(", ")
+    );
+    let mut text = head;
+    let mut offsets = Vec::with_capacity(frames.len());
+    for (i, points) in frames.iter().enumerate() {
+        offsets.push(text.len());
+        let _ = write!(text, "            {}: [", first + i as u32);
+        for (k, p) in points.iter().enumerate() {
+            if k > 0 {
+                text.push_str(", ");
+            }
+            let _ = write!(text, "({}, {}, {})", p.x, p.y, p.z);
+        }
+        text.push_str("],\n");
+    }
+    text.push_str("        }\n    }\n}\n");
+    let mut index = String::from(INDEX_TAG);
+    for n in [first as usize, frames.len(), shape.guides * shape.points_per_guide]
+        .into_iter()
+        .chain(offsets)
+    {
+        let _ = write!(index, " {n:0DIGITS$}");
+    }
+    text.replace_range(header_start..header_start + index.len(), &index);
+    text
+}
+
+/// Write a cache atomically (temp file + rename).
+pub fn write(
+    path: &Path,
+    first: u32,
+    frames: &[Vec<Vec3>],
+    shape: Shape,
+    widths: &[f32],
+    fps: f32,
+) -> std::io::Result<()> {
+    crate::export::atomic::write_atomic(path, to_usda(first, frames, shape, widths, fps).as_bytes())
+}
+
+/// An open cache: its index.
+#[derive(Clone, Debug)]
+pub struct Cache {
+    path: PathBuf,
+    /// The first frame.
+    pub first: u32,
+    offsets: Vec<u64>,
+    /// Points per frame.
+    pub points: usize,
+}
+
+impl Cache {
+    /// Read a cache's index.
+    pub fn open(path: &Path) -> Result<Cache, CacheError> {
+        let io = |source| CacheError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        let invalid = |message: String| CacheError::Invalid {
+            path: path.to_path_buf(),
+            message,
+        };
+        let file = std::fs::File::open(path).map_err(io)?;
+        if !file.metadata().map_err(io)?.is_file() {
+            return Err(invalid("not a regular file".into()));
+        }
+        let mut reader = std::io::BufReader::new(file);
+        let mut first_line = String::new();
+        reader.by_ref().take(64).read_line(&mut first_line).map_err(io)?;
+        let mut index = String::new();
+        reader.take(1 << 28).read_line(&mut index).map_err(io)?;
+        let Some(numbers) = index.trim_end().strip_prefix(INDEX_TAG) else {
+            return Err(invalid(format!(
+                "no `{INDEX_TAG}` line (not written by `comb simulate`, or rewritten since)"
+            )));
+        };
+        let numbers: Vec<u64> = numbers
+            .split_whitespace()
+            .map(|n| n.parse::<u64>())
+            .collect::<Result<_, _>>()
+            .map_err(|e| invalid(format!("a bad index: {e}")))?;
+        let [first, count, points, ..] = numbers[..] else {
+            return Err(invalid("a short index".into()));
+        };
+        let offsets = numbers[3..].to_vec();
+        if offsets.len() as u64 != count || count == 0 || first > u32::MAX as u64 || points == 0 {
+            return Err(invalid(format!(
+                "an index of {count} frames holds {} offsets",
+                offsets.len()
+            )));
+        }
+        Ok(Cache {
+            path: path.to_path_buf(),
+            first: first as u32,
+            offsets,
+            points: points as usize,
+        })
+    }
+
+    /// The last frame.
+    pub fn last(&self) -> u32 {
+        self.first + self.offsets.len() as u32 - 1
+    }
+
+    /// The points of frame `f` (frames outside the cache hold its first or last frame).
+    pub fn frame(&self, f: u32) -> Result<Vec<Vec3>, CacheError> {
+        let f = f.clamp(self.first, self.last());
+        let invalid = |message: String| CacheError::Invalid {
+            path: self.path.clone(),
+            message,
+        };
+        let io = |source| CacheError::Io {
+            path: self.path.clone(),
+            source,
+        };
+        let mut file = std::fs::File::open(&self.path).map_err(io)?;
+        let offset = self.offsets[(f - self.first) as usize];
+        file.seek(std::io::SeekFrom::Start(offset)).map_err(io)?;
+        let mut line = Vec::with_capacity(self.points * 40);
+        std::io::BufReader::with_capacity(1 << 20, file)
+            .take(MAX_FRAME_BYTES)
+            .read_until(b'\n', &mut line)
+            .map_err(io)?;
+        let text = std::str::from_utf8(&line).map_err(|_| invalid(format!("frame {f}: not UTF-8")))?;
+        let Some((code, rest)) = text.trim_start().split_once(": [") else {
+            return Err(invalid(format!("frame {f}: no time sample at its indexed offset")));
+        };
+        if code.trim().parse::<f64>().ok() != Some(f as f64) {
+            return Err(invalid(format!("frame {f}: the indexed sample is time {code}")));
+        }
+        let mut values = Vec::with_capacity(self.points * 3);
+        for token in rest.split(|c: char| matches!(c, '(' | ')' | ',' | ' ' | ']' | '\n')) {
+            if token.is_empty() {
+                continue;
+            }
+            let v: f32 = token
+                .parse()
+                .map_err(|_| invalid(format!("frame {f}: `{token}` is not a number")))?;
+            if !v.is_finite() {
+                return Err(invalid(format!("frame {f}: a point is not finite")));
+            }
+            values.push(v);
+        }
+        if values.len() != self.points * 3 {
+            return Err(invalid(format!(
+                "frame {f}: {} numbers, the index says {} points",
+                values.len(),
+                self.points
+            )));
+        }
+        Ok(values.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect())
+    }
+}

@@ -1,0 +1,108 @@
+//! The moving head and the guide dynamics, above the renderer: a baked scene and a frame in; the scene posed at that
+//! frame (the scalp mesh and the styled guides carried by `scalp.translate` / `scalp.rotate`, or the simulated guides)
+//! out. `sdf` builds the scalp's signed distance field, `run` advances a simulation frame by frame (on the GPU through
+//! render/passes/simulate.rs, or on the CPU twin, twin/simulate.rs), `cache` writes and reads a simulation cache (USDA,
+//! time-sampled BasisCurves).
+
+pub mod cache;
+pub mod run;
+pub mod sdf;
+
+use crate::groom::mesh::Mesh;
+use crate::groom::schema::Groom;
+use crate::groom::{GuideSet, Scene};
+use crate::twin::simulate::Rest;
+pub use crate::twin::simulate::Rigid;
+use glam::Vec3;
+
+/// The head's transform a groom (of one frame) states.
+pub fn head(groom: &Groom) -> Rigid {
+    Rigid::from_euler_deg(groom.scalp.translate, groom.scalp.rotate)
+}
+
+/// A mesh carried by `head` (positions and normals).
+pub fn pose_mesh(mesh: &Mesh, head: &Rigid) -> Mesh {
+    let mut m = mesh.clone();
+    m.positions.iter_mut().for_each(|p| *p = head.point(*p));
+    m.normals
+        .iter_mut()
+        .for_each(|n| *n = (head.rotation * *n).normalize_or_zero());
+    m
+}
+
+/// Guides carried by `head` (roots, normals, points); `points` replaces the carried points (world space, from a
+/// simulation or a cache) when given and of the right length.
+pub fn pose_guides(guides: &GuideSet, head: &Rigid, points: Option<&[Vec3]>) -> GuideSet {
+    let mut g = guides.clone();
+    g.roots.iter_mut().for_each(|p| *p = head.point(*p));
+    g.normals
+        .iter_mut()
+        .for_each(|n| *n = (head.rotation * *n).normalize_or_zero());
+    match points {
+        Some(p) if p.len() == g.points.len() => g.points.copy_from_slice(p),
+        _ => g.points.iter_mut().for_each(|p| *p = head.point(*p)),
+    }
+    if let Some(blend) = g.blend.as_mut() {
+        blend.roots.iter_mut().for_each(|p| *p = head.point(*p));
+        blend
+            .normals
+            .iter_mut()
+            .for_each(|n| *n = (head.rotation * *n).normalize_or_zero());
+    }
+    g
+}
+
+/// The scene of a frame: the baked `scene` (head frame) with the groom `frame_groom`, posed by its head transform and,
+/// when given, the simulated points.
+pub fn pose(scene: &Scene, frame_groom: &Groom, points: Option<&[Vec3]>) -> Scene {
+    let h = head(frame_groom);
+    Scene {
+        loaded: crate::groom::load::LoadedGroom {
+            groom: frame_groom.clone(),
+            origin: scene.loaded.origin.clone(),
+        },
+        mesh: if h.is_identity() {
+            scene.mesh.clone()
+        } else {
+            pose_mesh(&scene.mesh, &h)
+        },
+        guides: if h.is_identity() && points.is_none() {
+            scene.guides.clone()
+        } else {
+            pose_guides(&scene.guides, &h, points)
+        },
+        import: scene.import.clone(),
+        style: scene.style.clone(),
+    }
+}
+
+/// The styled guides as the simulation's rest pose (head frame), every vertex but the root pushed out of the field by
+/// the margin (the bake's collision leaves a few inside a concave scalp's creases) and its segment lengths kept.
+pub fn rest_pose(guides: &GuideSet, sdf: &crate::twin::simulate::Sdf, margin: f32) -> Rest {
+    let n = guides.control_points as usize;
+    let mut points = guides.points.clone();
+    if !sdf.is_empty() && n > 0 {
+        for g in 0..guides.count() {
+            let chain = &mut points[g * n..(g + 1) * n];
+            let lengths: Vec<f32> = chain.windows(2).map(|w| (w[1] - w[0]).length()).collect();
+            for i in 1..n {
+                let mut x = chain[i];
+                let depth = margin - sdf.distance(x);
+                if depth > 0.0 {
+                    x += sdf.gradient(x) * depth;
+                }
+                let dir = (x - chain[i - 1]).normalize_or_zero();
+                chain[i] = if dir == Vec3::ZERO {
+                    x
+                } else {
+                    chain[i - 1] + dir * lengths[i - 1]
+                };
+            }
+        }
+    }
+    Rest {
+        points_per_guide: guides.control_points,
+        points,
+        normals: guides.normals.clone(),
+    }
+}

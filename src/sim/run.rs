@@ -1,0 +1,118 @@
+//! A simulation over frames: a baked scene (head frame) and its groom (with its animation) in; the simulated guide
+//! points of any frame out, world space. The state starts at rest in the styled pose at `animation.start_frame` and
+//! advances one frame (`dynamics.substeps` fixed sub-steps) at a time, each frame's groom (`animation::at_frame`: keyed
+//! head motion, keyed dynamics fields) deciding its head transform and settings, so frame f is the same whatever range
+//! asked for it: a range that starts later simulates the frames before it without rendering them, and going back
+//! resets to the start. On the GPU (render/passes/simulate.rs) when a device is given, else on the CPU twin.
+
+use super::{head, rest_pose, sdf};
+use crate::groom::animation;
+use crate::groom::schema::Groom;
+use crate::groom::Scene;
+use crate::render::context::{Gpu, GpuError};
+use crate::render::passes::simulate::{SimUniforms, Simulate};
+use crate::twin::simulate::{self as twin, Rest, Rigid, Sdf, SimParams, State};
+use glam::Vec3;
+
+/// A running simulation.
+pub struct Simulation {
+    base: Groom,
+    /// The rest pose (head frame).
+    pub rest: Rest,
+    /// The scalp's field (head frame).
+    pub sdf: Sdf,
+    /// The state at [`Simulation::frame`] (read back from the GPU after every advance).
+    pub state: State,
+    start_frame: u32,
+    frame: u32,
+    head: Rigid,
+    gpu: Option<Simulate>,
+}
+
+impl Simulation {
+    /// At rest at the groom's `animation.start_frame`; the field built from the scene's mesh. `gpu`: simulate on it.
+    pub fn new(scene: &Scene, base: &Groom, gpu: Option<&Gpu>) -> Result<Simulation, GpuError> {
+        let margin = base.dynamics.collision_margin;
+        let field = sdf::build(&scene.mesh, margin.max(0.05 * extent(&scene.mesh)));
+        let rest = rest_pose(&scene.guides, &field, margin);
+        let start_frame = base.animation.start_frame;
+        let h = head(&animation::at_frame(base, start_frame));
+        let state = State::at_rest(&rest, &h);
+        let gpu_sim = gpu.map(|g| Simulate::new(g, &rest, &state, &field)).transpose()?;
+        Ok(Simulation {
+            base: base.clone(),
+            rest,
+            sdf: field,
+            state,
+            start_frame,
+            frame: start_frame,
+            head: h,
+            gpu: gpu_sim,
+        })
+    }
+
+    /// The frame the state is at.
+    pub fn frame(&self) -> u32 {
+        self.frame
+    }
+
+    /// Back to rest at the start frame.
+    pub fn reset(&mut self, gpu: Option<&Gpu>) {
+        self.head = head(&animation::at_frame(&self.base, self.start_frame));
+        self.state = State::at_rest(&self.rest, &self.head);
+        self.frame = self.start_frame;
+        if let (Some(sim), Some(gpu)) = (&self.gpu, gpu) {
+            sim.set_state(gpu, &self.state);
+        }
+    }
+
+    /// One frame with the head moving to `to` under `params` (the viewer drives the head itself).
+    pub fn step(&mut self, gpu: Option<&Gpu>, to: Rigid, params: &SimParams) -> Result<(), GpuError> {
+        match (&self.gpu, gpu) {
+            (Some(sim), Some(gpu)) => {
+                sim.frame(
+                    gpu,
+                    &SimUniforms::new(params, &self.head, &to, &self.sdf, &self.rest, self.state.step),
+                );
+                self.state.step = self.state.step.wrapping_add(params.substeps.max(1));
+            }
+            _ => twin::frame(&mut self.state, &self.rest, &self.head, &to, &self.sdf, params),
+        }
+        self.head = to;
+        Ok(())
+    }
+
+    /// The simulated points of frame `f` (world space, guide-major). Frames at or before the start are the rest pose
+    /// carried by that frame's head.
+    pub fn advance_to(&mut self, gpu: Option<&Gpu>, f: u32) -> Result<Vec<Vec3>, GpuError> {
+        if f <= self.start_frame {
+            let h = head(&animation::at_frame(&self.base, f));
+            return Ok(State::at_rest(&self.rest, &h).positions);
+        }
+        if f < self.frame {
+            self.reset(gpu);
+        }
+        let stepped = self.frame < f;
+        while self.frame < f {
+            let next = self.frame + 1;
+            let g = animation::at_frame(&self.base, next);
+            self.step(gpu, head(&g), &SimParams::from_groom(&g))?;
+            self.frame = next;
+        }
+        if let (true, Some(sim), Some(gpu)) = (stepped, &self.gpu, gpu) {
+            let step = self.state.step;
+            let (positions, previous) = sim.read(gpu)?;
+            self.state = State {
+                positions,
+                previous,
+                step,
+            };
+        }
+        Ok(self.state.positions.clone())
+    }
+}
+
+fn extent(mesh: &crate::groom::mesh::Mesh) -> f32 {
+    let (lo, hi) = mesh.bounds();
+    (hi - lo).max_element().max(0.0)
+}
