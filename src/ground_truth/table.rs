@@ -1,9 +1,10 @@
-//! The ground-truth table: a renderer and a size (full or quick) in; comb's presets and main knobs on four grooms (the hairball, a blonde, a dark and a styled head groom) at three light-transport levels, each scored against Blender Cycles (time, RMSE, PSNR, mean luminance ratio, Cycles' noise floor), as Markdown out.
+//! The ground-truth table: a renderer and a size (full or quick) in; comb's presets and main knobs on five grooms (the hairball, a blonde, a dark and two styled head grooms) at three light-transport levels, each scored against Blender Cycles (time, RMSE, PSNR, mean luminance ratio, Cycles' noise floor), as Markdown out.
 //!
 //! Every row is one comb configuration on one groom and level, rendered in this process (the median
 //! of three frames' GPU passes and interpolation, as `comb bench` times them) and compared with one
 //! Cycles render of the same shot (two seeds, `cycles.rs`). The physical model is on in every row
-//! (Cycles has no other) and the ambient term `ka` is 0 unless the row says otherwise (Cycles has none).
+//! (Cycles has no other; it has no ambient term, and neither has comb's physical model). "The groom as its file is
+//! written" is the row a user of the groom sees at full light transport.
 
 use super::cycles::{self, CyclesError, CyclesFrame, Level};
 use super::Score;
@@ -43,7 +44,7 @@ struct Subject {
     overrides: &'static [&'static str],
 }
 
-const SUBJECTS: [Subject; 4] = [
+const SUBJECTS: [Subject; 5] = [
     Subject {
         name: "hairball",
         file: "grooms/hairball.ron",
@@ -68,9 +69,14 @@ const SUBJECTS: [Subject; 4] = [
         file: "grooms/suzanne_long.ron",
         overrides: &[],
     },
+    Subject {
+        name: "suzanne_parting (styled)",
+        file: "grooms/suzanne_parting.ron",
+        overrides: &[],
+    },
 ];
 
-/// One comb configuration: a label and its overrides (on top of the physical model, ka = 0 and the level's shadows).
+/// One comb configuration: a label and its overrides (on top of the physical model and the level's light transport).
 struct Config {
     label: &'static str,
     overrides: &'static [&'static str],
@@ -105,11 +111,8 @@ fn configs(level: Level) -> Vec<Config> {
             c("exact transparency", &["transparency.method=exact"][..]),
         ],
         Level::Full => vec![
+            c("the groom as its file is written", &[][..]),
             c("no multiple scattering", &["shading.multiple_scattering=off"][..]),
-            c(
-                "no multiple scattering, ambient ka = 0.5",
-                &["shading.multiple_scattering=off", "shading.ka=0.5"][..],
-            ),
             c("dual scattering", &["shading.multiple_scattering=dual"][..]),
             c(
                 "dual scattering, weighted blended transparency",
@@ -241,7 +244,7 @@ fn open(subject: &Subject, sizes: &Sizes, extra: &[&str]) -> Result<groom::Scene
         format!("outputs.width={}", sizes.width),
         format!("outputs.height={}", sizes.height),
     ];
-    let all: Vec<String> = ["shading.model=physical", "shading.ka=0"]
+    let all: Vec<String> = ["shading.model=physical"]
         .iter()
         .chain(subject.overrides)
         .chain(sizes.overrides)
@@ -370,10 +373,10 @@ impl Table {
              {}x{}, {samples} samples per pixel x 2 seeds per shot, {} bounces at the multiple-scattering level. \
              Cycles renders the same strands (comb's CPU twin), camera, point light (no falloff) and fibre (Principled Hair BSDF, model Chiang: \
              Roughness = beta_m, Radial Roughness = beta_n, IOR = eta, Offset = -alpha, comb's absorption coefficient, Coat = 0), \
-             each strand o x hair + (1 - o) x transparent; the scalp a flat-shaded diffuse surface (comb interpolates the glTF's normals);  its reference is the mean of the two seeds and its **noise floor** is half their RMSE: \
-             an RMSE near the floor is no measured difference. comb runs its physical model with ka = 0 unless a row says otherwise; \
-             \"the groom's own settings\" are grooms/hairball.ron's (depth peeling, 3 layers, strand opacity 0.7) for the hairballs and \
-             grooms/suzanne_long.ron's (weighted blended transparency, opaque strands) for the head. \
+             each strand o x hair + (1 - o) x transparent; the scalp a diffuse surface with comb's smooth normals, UVs and material (albedo its colour under the physical model); its reference is the mean of the two seeds and its **noise floor** is half their RMSE: \
+             an RMSE near the floor is no measured difference. comb's physical model has no ambient term, and dual scattering is its default; \
+             \"the groom's own settings\" and \"the groom as its file is written\" are grooms/hairball.ron's (depth peeling, 3 layers, strand opacity 0.7; the physical model) for the hairballs and \
+             the head grooms' files (depth peeling, 4 layers, opaque strands, dual scattering). \
              comb's time is the median frame (interpolation + every pass, GPU timestamps) on this adapter; Cycles' is one seed's render. \
              The ratio is comb's mean luminance over Cycles'.\n\n",
             self.seconds, self.load.0, self.load.1, self.adapter, self.size.0, self.size.1, self.bounces
@@ -456,15 +459,15 @@ impl Table {
             s.push_str(&format!(
                 concat!(
                     "- **{}**: shadowed direct light with transmittance from strand opacity {}, with the seed's k = 10 {}; ",
-                    "against full multiple scattering, no multiple scattering {}, the seed's ambient ka = 0.5 {}, dual scattering {}, ",
+                    "against full multiple scattering, the groom as its file is written {}, no multiple scattering {}, dual scattering {}, ",
                     "dual with weighted blended transparency {}, preset final with dual scattering {} at {:.0} ms against Cycles' {:.1} s ",
                     "per seed (Cycles / comb time {:.3}); lowest RMSE: {}.\n"
                 ),
                 g,
                 fmt(self.row(g, Level::Shadows, "the groom's own settings (transmittance from strand opacity)")),
                 fmt(self.row(g, Level::Shadows, "the seed's shadows.intensity = 10")),
+                fmt(self.row(g, Level::Full, "the groom as its file is written")),
                 fmt(self.row(g, Level::Full, "no multiple scattering")),
-                fmt(self.row(g, Level::Full, "no multiple scattering, ambient ka = 0.5")),
                 fmt(self.row(g, Level::Full, "dual scattering")),
                 fmt(self.row(g, Level::Full, "dual scattering, weighted blended transparency")),
                 fmt(final_dual),
