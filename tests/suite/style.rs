@@ -200,3 +200,84 @@ fn blend_mode_strands_vary_smoothly_across_the_scalp_and_keep_to_their_side_of_a
         "a blend-mode strand's shape jumps: {worst} per unit root distance"
     );
 }
+
+/// The look's parameters from a groom with these variation settings (absorption from melanin or from the colour).
+fn look_params(
+    melanin: f32,
+    roughness: f32,
+    grey: f32,
+    color_variation: f32,
+    absorb_melanin: bool,
+) -> comb::twin::color::LookParams {
+    let mut g = groom::Groom::default();
+    g.variation.melanin = melanin;
+    g.variation.roughness = roughness;
+    g.variation.grey_fraction = grey;
+    g.strands.color_variation = color_variation;
+    if absorb_melanin {
+        g.shading.absorption = groom::schema::Absorption::Melanin;
+        g.shading.eumelanin = 8.0;
+    }
+    comb::twin::color::LookParams::from_groom(&g)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// Every strand's look stays finite and physical over the whole range of the variation section (and the colour's
+    /// brightness variation), in both absorption sources, and is a pure function of (seed, guide, strand).
+    #[test]
+    fn a_strands_look_is_finite_bounded_and_deterministic_over_every_variation(
+        melanin in 0.0f32..=1.0,
+        roughness in 0.0f32..=1.0,
+        grey in 0.0f32..=1.0,
+        color_variation in 0.0f32..=5.0,
+        absorb_melanin in any::<bool>(),
+        seed in any::<u32>(),
+        guide in any::<u32>(),
+        strand in 0u32..64,
+        factor in -1.0f32..1.0,
+        tip_blend in 0.0f32..=1.0,
+        tip_start in 0.0f32..=1.0,
+        u in 0.0f32..=1.0,
+    ) {
+        let p = look_params(melanin, roughness, grey, color_variation, absorb_melanin);
+        let look = comb::twin::color::strand_look(&p, seed, guide, strand, None, factor);
+        prop_assert_eq!(look, comb::twin::color::strand_look(&p, seed, guide, strand, None, factor));
+        prop_assert!(look.color.is_finite() && look.color.min_element() >= 0.0 && look.color.max_element() <= 1.5 + 1e-5, "{look:?}");
+        prop_assert!(look.sigma_a.is_finite() && look.sigma_a.min_element() >= 0.0, "{look:?}");
+        prop_assert!((0.0..=2.0).contains(&look.roughness), "{look:?}");
+        let tip = comb::twin::color::Tip { blend: tip_blend, start: tip_start, color: glam::Vec3::splat(0.5), sigma_a: glam::Vec3::splat(0.3) };
+        let w = tip.weight(u);
+        prop_assert!((0.0..=tip_blend + 1e-6).contains(&w), "tip weight {w}");
+        let at = tip.look_at(&look, u);
+        prop_assert!(at.color.is_finite() && at.sigma_a.is_finite() && at.sigma_a.min_element() >= 0.0);
+    }
+}
+
+/// Over many strands the variation is an unbiased, uniform sample: the grey fraction is what was asked, the mean
+/// absorption and roughness multipliers are 1, and the ends of each range are reached.
+#[test]
+fn the_variation_over_many_strands_is_the_fraction_and_the_range_asked() {
+    let p = look_params(1.0, 0.5, 0.25, 0.0, true);
+    let base = p.sigma_a;
+    let (mut grey, mut m_sum, mut m_n, mut r_sum, mut m_lo, mut m_hi) = (0, 0.0f64, 0, 0.0f64, f32::MAX, 0.0f32);
+    let n = 40_000u32;
+    for s in 0..n {
+        let look = comb::twin::color::strand_look(&p, 1, s / 64, s % 64, None, 0.0);
+        r_sum += look.roughness as f64;
+        if look.sigma_a == p.grey_sigma_a {
+            grey += 1;
+        } else {
+            let m = look.sigma_a.x / base.x;
+            (m_sum, m_n, m_lo, m_hi) = (m_sum + m as f64, m_n + 1, m_lo.min(m), m_hi.max(m));
+        }
+    }
+    let share = grey as f64 / n as f64;
+    assert!((share - 0.25).abs() < 0.01, "grey share {share}");
+    let mean_m = m_sum / m_n as f64;
+    assert!((mean_m - 1.0).abs() < 0.01, "mean absorption multiplier {mean_m}");
+    assert!(m_lo < 0.01 && m_hi > 1.99, "absorption multipliers span {m_lo}..{m_hi}");
+    let mean_r = r_sum / n as f64;
+    assert!((mean_r - 1.0).abs() < 0.01, "mean roughness multiplier {mean_r}");
+}
