@@ -12,7 +12,8 @@
 //! misreads the second.
 //!
 //! The scene (`--scene`) adds `/Groom/scalp` (UsdGeomMesh: points, triangles, vertex
-//! normals, `st`), `/Groom/camera` (UsdGeomCamera: the orbit camera's transform, a
+//! normals, `st`, and `displayColor` from the material's colour factor; it reads back as its own scalp through
+//! `scalp.mesh` and `scalp.prim = "/Groom/scalp"`), `/Groom/camera` (UsdGeomCamera: the orbit camera's transform, a
 //! focal length and apertures that give the groom's vertical field of view at the
 //! output's aspect, clipping range) and `/Groom/light` (UsdLuxSphereLight at the light's
 //! position, its colour and intensity).
@@ -217,6 +218,14 @@ fn write_shot(s: &mut String, shot: &Shot) {
             s,
             "        texCoord2f[] primvars:st = [{}] (\n            interpolation = \"vertex\"\n        )",
             join(m.uvs.iter().map(|uv| usd_uv(*uv)).collect())
+        );
+    }
+    // The material's colour factor (linear, per vertex) where every vertex has one: comb reads it back as its factor.
+    if m.base_color.len() == m.positions.len() && !m.base_color.is_empty() && m.base_color.iter().all(|c| c.w == 1.0) {
+        let _ = writeln!(
+            s,
+            "        color3f[] primvars:displayColor = [{}] (\n            interpolation = \"vertex\"\n        )",
+            join(m.base_color.iter().map(|c| vec3(c.truncate())).collect())
         );
     }
     let _ = writeln!(s, "    }}");

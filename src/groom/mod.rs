@@ -42,17 +42,57 @@ pub struct Scene {
     pub style: Option<style::Report>,
 }
 
-/// Load the scalp mesh a groom names.
+/// Load the scalp mesh a groom names: glTF, or a USD stage's Mesh (`scalp.prim`).
 pub fn load_mesh(loaded: &LoadedGroom) -> Result<mesh::Mesh> {
+    let scalp = &loaded.groom.scalp;
+    if import::usd_mesh::is_usd(&scalp.mesh) {
+        let (path, name) = usd_scalp(loaded)?;
+        return import::usd_mesh::load(&path, &name, scalp.prim.as_deref(), scalp.use_material);
+    }
     let (bytes, name, base) = scalp_file(loaded)?;
-    mesh::load_gltf_with(&bytes, &name, base.as_deref(), loaded.groom.scalp.use_material)
+    mesh::load_gltf_with(&bytes, &name, base.as_deref(), scalp.use_material)
 }
 
 /// The size the scalp mesh a groom names expands to, read and checked as [`load_mesh`] does but not copied: what the
 /// memory estimate needs before anything large is allocated.
 pub fn scalp_size(loaded: &LoadedGroom) -> Result<mesh::MeshSize> {
+    if import::usd_mesh::is_usd(&loaded.groom.scalp.mesh) {
+        let (path, name) = usd_scalp(loaded)?;
+        return import::usd_mesh::measure(&path, &name, loaded.groom.scalp.prim.as_deref());
+    }
     let (bytes, name, base) = scalp_file(loaded)?;
     mesh::measure_gltf(&bytes, &name, base.as_deref())
+}
+
+/// A USD scalp's path (the USD reader opens it itself) and its name in errors, checked first: a regular file within the
+/// mesh cap, not a Git LFS pointer, not the embedded groom's.
+fn usd_scalp(loaded: &LoadedGroom) -> Result<(PathBuf, String)> {
+    let path = &loaded.groom.scalp.mesh;
+    let name = loaded.origin.asset_name(path);
+    let err = |message: String| GroomError::Mesh {
+        path: name.clone(),
+        message,
+    };
+    let Some(file) = loaded.origin.resolve(path) else {
+        return Err(err(
+            "the embedded groom reads only its bundled glTF scalp: save the groom to a file first".into(),
+        ));
+    };
+    let meta = std::fs::metadata(&file).map_err(|e| err(format!("cannot read scalp.mesh: {e}")))?;
+    if let Some(kind) = read::not_regular(&meta) {
+        return Err(err(format!("cannot read scalp.mesh: it is {kind}, not a regular file")));
+    }
+    if meta.len() > read::MAX_MESH_BYTES {
+        return Err(err(format!(
+            "cannot read scalp.mesh: {} bytes is past the {}-byte limit",
+            meta.len(),
+            read::MAX_MESH_BYTES
+        )));
+    }
+    if let Some(pointer) = read::head(&file, 1025).ok().and_then(|h| read::lfs_pointer(&h)) {
+        return Err(err(format!("scalp.mesh: {pointer}")));
+    }
+    Ok((file, name))
 }
 
 /// The scalp mesh's bytes, its name in errors and its folder (external buffers resolve there).
@@ -181,6 +221,7 @@ pub fn same_guides(a: &Groom, b: &Groom) -> bool {
     a.guides == b.guides
         && (&a.length, &a.comb, &a.gravity, &a.collision) == (&b.length, &b.comb, &b.gravity, &b.collision)
         && a.scalp.mesh == b.scalp.mesh
+        && a.scalp.prim == b.scalp.prim
         && a.scalp.hair_map == b.scalp.hair_map
         && a.strands.max_length == b.strands.max_length
         // Blend mode places a root per strand at bake.

@@ -524,8 +524,10 @@ impl Preset {
 section! {
     /// The surface hair grows from, and the map that says where and how long.
     pub struct Scalp in scalp {
-        /// glTF 2.0 mesh (.gltf or .glb), relative to the groom file.
+        /// The scalp mesh, relative to the groom file: glTF 2.0 (.gltf or .glb), or a USD stage (.usda, .usdc, .usdz: its UsdGeomMesh, or scalp.prim; its transforms, upAxis, metersPerUnit, normals, primvars:st and displayColor).
         mesh: String = "../assets/sphere.glb".to_string() => other;
+        /// The UsdGeomMesh prim to read when scalp.mesh is a USD stage (e.g. "/Head/scalp"); None: the stage's only Mesh (several are an error that lists them).
+        prim: Option<String> = None => other;
         /// PNG/JPEG hair map in UV0 space: alpha < 0.05 grows no hair, otherwise length = max_length x alpha. None: full length everywhere.
         hair_map: Option<String> = Some("../assets/hairmap.png".to_string()) => other;
         /// Draw the scalp mesh (it always occludes hair behind it when drawn).
@@ -558,6 +560,8 @@ section! {
         source: Option<String> = None => other;
         /// USD prim path to read (e.g. "/Groom/hair"); None reads every BasisCurves prim on the stage.
         prim: Option<String> = None => other;
+        /// Which time sample of time-sampled attributes (points, counts, widths, colours) an imported file gives: None takes each attribute's default value, else its earliest sample; a number (written as text: "12" or "-0.5") is a USD time code and takes the sample held at it (the last at or before it, the first before every sample), as USD holds samples. Alembic files give their first sample.
+        time: Option<String> = None => other;
         /// Refuse a curves file holding a curve its basis cannot use (fewer vertices than its basis needs, a Bézier count off 3k + 1): by default such a curve is skipped, with one warning per prim that names the curves and why.
         strict: bool = false => other;
         /// Which curves of the file become guides: all, or flagged (primvars:groom_guide = 1).

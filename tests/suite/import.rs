@@ -590,3 +590,105 @@ fn a_curve_its_basis_cannot_use_is_skipped_with_a_warning_or_refused_when_strict
         assert!(stderr(&o).contains("guides.strict") && stderr(&o).contains("curveVertexCounts["), "{}", stderr(&o));
     }
 }
+
+/// A BasisCurves prim whose counts, points and widths are only time samples: `samples` of (time, curves, width).
+fn sampled_prim(samples: &[(f64, Vec<Vec<Vec3>>, f32)], default: Option<&[Vec<Vec3>]>) -> String {
+    let counts = |c: &[Vec<Vec3>]| format!("[{}]", list(c, |c| c.len().to_string()));
+    let points = |c: &[Vec<Vec3>]| {
+        format!(
+            "[{}]",
+            list(c.iter().flatten(), |p| format!("({}, {}, {})", p.x, p.y, p.z))
+        )
+    };
+    let keyed = |f: &dyn Fn(&(f64, Vec<Vec<Vec3>>, f32)) -> String| list(samples, |s| format!("{}: {}", s.0, f(s)));
+    let defaults = default.map_or(String::new(), |d| {
+        format!(
+            "    int[] curveVertexCounts = {}\n    point3f[] points = {}\n",
+            counts(d),
+            points(d)
+        )
+    });
+    format!(
+        "def BasisCurves \"hair\"\n{{\n    uniform token type = \"linear\"\n{defaults}    int[] curveVertexCounts.timeSamples = {{ {} }}\n    point3f[] points.timeSamples = {{ {} }}\n    float[] widths (\n        interpolation = \"constant\"\n    )\n    float[] widths.timeSamples = {{ {} }}\n}}\n",
+        keyed(&|s| counts(&s.1)),
+        keyed(&|s| points(&s.1)),
+        keyed(&|s| format!("[{}]", s.2)),
+    )
+}
+
+#[test]
+fn time_sampled_counts_points_and_widths_import_at_guides_time() {
+    let dir = tempfile::tempdir().unwrap();
+    // Three samples that differ in curve count, vertex count, position and width; no default values.
+    let at = |count: usize, n: usize, lift: f32| -> Vec<Vec<Vec3>> {
+        sphere_curves(count, n)
+            .into_iter()
+            .map(|c| c.into_iter().map(|p| p * (1.0 + lift)).collect())
+            .collect()
+    };
+    let samples = vec![
+        (1.0, at(3, 4, 0.0), 0.02),
+        (5.0, at(5, 6, 0.001), 0.04),
+        (10.5, at(7, 5, 0.002), 0.06),
+    ];
+    let text = usda("Y", 1.0, &sampled_prim(&samples, None));
+    let file = write(dir.path(), "sampled.usda", &text);
+    // None: the earliest sample; a time: the sample held at it (the last at or before it; the first before them all).
+    for (time, sample) in [
+        ("None", 0),
+        ("Some(\"0\")", 0),
+        ("Some(\"1\")", 0),
+        ("Some(\"4.99\")", 0),
+        ("Some(\"5\")", 1),
+        ("Some(\"7\")", 1),
+        ("Some(\"10.5\")", 2),
+        ("Some(\"1e9\")", 2),
+        ("Some(\"-3\")", 0),
+    ] {
+        let g = groom_for(
+            dir.path(),
+            &file,
+            &format!("control_points: 4, bind_tolerance: 1, time: {time}"),
+            "",
+        );
+        let guides = bake(&g).unwrap_or_else(|e| panic!("time {time}: {e}")).guides;
+        let (_, curves, width) = &samples[sample];
+        assert_eq!(guides.count(), curves.len(), "time {time}: the guides");
+        assert!(
+            guides.radius.iter().all(|r| (*r - width / 2.0).abs() < 1e-7),
+            "time {time}: {:?}",
+            guides.radius
+        );
+        for (i, c) in curves.iter().enumerate() {
+            assert!(
+                guides.guide(i)[0].distance(c[0]) < 1e-6 && guides.guide(i)[3].distance(c[c.len() - 1]) < 1e-6,
+                "time {time}: guide {i}"
+            );
+        }
+    }
+    // --set spells the time as text.
+    let g = groom_for(dir.path(), &file, "control_points: 4, bind_tolerance: 1", "");
+    let s = groom::open(Some(&g), &["guides.time=5".to_string()])
+        .and_then(groom::scene)
+        .unwrap();
+    assert_eq!(s.guides.count(), 5);
+    let e = groom::open(Some(&g), &["guides.time=soon".to_string()])
+        .and_then(groom::scene)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("guides.time") && e.contains("soon"), "{e}");
+
+    // A default beside the samples: None takes the default, a time takes the samples (as USD resolves them).
+    let default = at(2, 4, 0.0);
+    let text = usda("Y", 1.0, &sampled_prim(&samples, Some(&default)));
+    let file = write(dir.path(), "both.usda", &text);
+    for (time, count) in [("None", 2), ("Some(\"1\")", 3), ("Some(\"6\")", 5)] {
+        let g = groom_for(
+            dir.path(),
+            &file,
+            &format!("control_points: 4, bind_tolerance: 1, time: {time}"),
+            "",
+        );
+        assert_eq!(bake(&g).unwrap().guides.count(), count, "time {time}");
+    }
+}

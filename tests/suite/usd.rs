@@ -146,6 +146,7 @@ fn comb_curves(layer: &Path) -> comb::groom::Result<std::collections::BTreeMap<S
         prim: None,
         scale: 1.0,
         strict: true,
+        time: None,
     };
     Ok(usd::read(layer, "layer", &opts)?
         .into_iter()
@@ -709,6 +710,7 @@ fn usda_syntax_errors_name_file_line_and_column_where_usd_core_does() {
         prim: None,
         scale: 1.0,
         strict: true,
+        time: None,
     };
     assert_eq!(usd::read(&root, "root.usda", &opts).unwrap().len(), 6);
     let groom = std::fs::read_to_string(&groom)
@@ -737,4 +739,280 @@ fn usda_syntax_errors_name_file_line_and_column_where_usd_core_does() {
         )),
         "{e}"
     );
+}
+
+// The scalp from USD (issue 30 item 4): `scalp.mesh` names a stage, `scalp.prim` its Mesh.
+
+/// The groom file text of the default groom with its scalp from `mesh` (`prim` when given) and `extra` fields.
+fn usd_scalp_groom(dir: &Path, mesh: &Path, prim: Option<&str>, extra: &str) -> PathBuf {
+    let prim = prim.map_or("None".to_string(), |p| format!("Some(\"{p}\")"));
+    super::write(
+        dir,
+        "usd_scalp.ron",
+        &format!(
+            "(\n    version: 1,\n    scalp: (mesh: \"{}\", prim: {prim}, hair_map: None),\n    guides: (count: 30),\n    strands: (per_guide: 2, vertices: 6),\n    outputs: (width: 64, height: 48),\n{extra}\n)\n",
+            mesh.display()
+        ),
+    )
+}
+
+fn load_scalp(groom: &Path) -> comb::groom::Result<comb::groom::mesh::Mesh> {
+    load_scalp_with(groom, &[])
+}
+
+fn load_scalp_with(groom: &Path, overrides: &[&str]) -> comb::groom::Result<comb::groom::mesh::Mesh> {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let input = comb::groom::open(Some(groom), &overrides)?;
+    comb::groom::load_mesh(input.groom())
+}
+
+fn assert_same_mesh(a: &comb::groom::mesh::Mesh, b: &comb::groom::mesh::Mesh, what: &str) {
+    assert_eq!(a.indices, b.indices, "{what}: indices");
+    assert_eq!(a.positions.len(), b.positions.len(), "{what}: vertices");
+    let close = |x: &[f32], y: &[f32]| x.iter().zip(y).all(|(x, y)| (x - y).abs() <= 1e-5);
+    for i in 0..a.positions.len() {
+        assert!(
+            close(&a.positions[i].to_array(), &b.positions[i].to_array()),
+            "{what}: position {i}"
+        );
+        assert!(
+            close(&a.normals[i].to_array(), &b.normals[i].to_array()),
+            "{what}: normal {i}"
+        );
+        assert!(close(&a.uvs[i].to_array(), &b.uvs[i].to_array()), "{what}: uv {i}");
+        assert!(
+            close(&a.base_color[i].to_array(), &b.base_color[i].to_array()),
+            "{what}: colour {i}"
+        );
+    }
+}
+
+/// usd-core's word on the stage's Mesh at `prim`: its topology valid, and its point count.
+fn usd_core_mesh(layer: &Path, prim: &str) -> serde_json::Value {
+    let script = r#"
+import json, sys
+from pxr import Usd, UsdGeom
+stage = Usd.Stage.Open(sys.argv[1])
+mesh = UsdGeom.Mesh(stage.GetPrimAtPath(sys.argv[2]))
+counts = mesh.GetFaceVertexCountsAttr().Get()
+indices = mesh.GetFaceVertexIndicesAttr().Get()
+points = mesh.GetPointsAttr().Get()
+ok, why = UsdGeom.Mesh.ValidateTopology(indices, counts, len(points))
+st = UsdGeom.PrimvarsAPI(mesh).GetPrimvar("st")
+print(json.dumps({"valid": bool(mesh) and ok, "why": why, "points": len(points), "faces": len(counts),
+                  "st": st.GetInterpolation() if st else None}))
+"#;
+    let o = std::process::Command::new(python())
+        .args(["-c", script])
+        .arg(layer)
+        .arg(prim)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "usd-core: {}", stderr(&o));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+#[test]
+fn the_scene_export_reads_back_as_its_own_scalp() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("scene.usda");
+    let o = comb(&[
+        "export-usd",
+        "-o",
+        out.to_str().unwrap(),
+        "--scene",
+        "--set",
+        "guides.count=30",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let original = comb::groom::load_mesh(&comb::groom::load::load_default(&[]).unwrap()).unwrap();
+    let groom = usd_scalp_groom(dir.path(), &out, Some("/Groom/scalp"), "");
+    let read = load_scalp(&groom).unwrap();
+    assert_same_mesh(&original, &read, "the exported scalp");
+    // The stage's only Mesh is found without scalp.prim.
+    let found = load_scalp(&usd_scalp_groom(dir.path(), &out, None, "")).unwrap();
+    assert_same_mesh(&original, &found, "the only Mesh");
+    let core = usd_core_mesh(&out, "/Groom/scalp");
+    assert_eq!(core["valid"], true, "{core}");
+    assert_eq!(core["points"].as_u64().unwrap() as usize, original.positions.len());
+    // And it renders as the scalp (guides grown on it).
+    let groom = usd_scalp_groom(dir.path(), &out, Some("/Groom/scalp"), "");
+    let exr = dir.path().join("usd_scalp.exr");
+    let o = comb(&["render", groom.to_str().unwrap(), "-o", exr.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(exr.exists());
+}
+
+#[test]
+fn the_scene_export_writes_the_material_colour_and_reads_it_back() {
+    // A quad with a colour factor on every vertex: displayColor at vertex interpolation, read back as the factor.
+    let mesh = comb::groom::mesh::Mesh {
+        positions: vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        ],
+        normals: vec![Vec3::Z; 4],
+        uvs: vec![
+            Vec2::new(0.0, 1.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(0.0, 0.0),
+        ],
+        indices: vec![0, 1, 2, 0, 2, 3],
+        base_color: vec![glam::Vec4::new(0.25, 0.5, 0.125, 1.0); 4],
+        textured: vec![0.0; 4],
+        texture: None,
+    };
+    let (camera, light) = (
+        comb::groom::schema::Camera::default(),
+        comb::groom::schema::Light::default(),
+    );
+    let shot = comb::export::usd::Shot {
+        mesh: &mesh,
+        camera: &camera,
+        light: &light,
+        aspect: 1.5,
+    };
+    let info = comb::export::usd::StageInfo {
+        prim_name: "guides".into(),
+        meters_per_unit: 1.0,
+        doc: String::new(),
+    };
+    let text = comb::export::usd::to_usda(&comb::export::usd::Curves::default(), &info, Some(&shot));
+    let dir = tempfile::tempdir().unwrap();
+    let file = super::write(dir.path(), "quad.usda", &text);
+    let read = load_scalp(&usd_scalp_groom(dir.path(), &file, Some("/Groom/scalp"), "")).unwrap();
+    assert_same_mesh(&mesh, &read, "the quad");
+    // scalp.use_material: false reads no colour.
+    let groom = usd_scalp_groom(dir.path(), &file, Some("/Groom/scalp"), "");
+    let plain = load_scalp_with(&groom, &["scalp.use_material=false"]).unwrap();
+    assert!(plain.base_color.iter().all(|c| c.w == 0.0));
+    let text = text.replace("displayColor", "otherColor");
+    let file = super::write(dir.path(), "plain.usda", &text);
+    let read = load_scalp(&usd_scalp_groom(dir.path(), &file, Some("/Groom/scalp"), "")).unwrap();
+    assert!(
+        read.base_color.iter().all(|c| c.w == 0.0),
+        "no displayColor: no material"
+    );
+}
+
+/// A Mesh prim under an Xform, with `body` lines inside it.
+fn mesh_layer(up: &str, meters: f64, xform: &str, body: &str) -> String {
+    format!(
+        "#usda 1.0\n(\n    upAxis = \"{up}\"\n    metersPerUnit = {meters}\n)\n\ndef Xform \"Head\"\n{{\n{xform}\n    def Mesh \"skin\"\n    {{\n{body}\n    }}\n}}\n"
+    )
+}
+
+#[test]
+fn a_usd_scalp_honours_transforms_units_up_axis_polygons_and_face_varying_st() {
+    let dir = tempfile::tempdir().unwrap();
+    // One quad and one triangle, centimetres, Z-up, translated by (0, 0, 100) cm; st per face corner.
+    let body = r#"        int[] faceVertexCounts = [4, 3]
+        int[] faceVertexIndices = [0, 1, 2, 3, 1, 4, 2]
+        point3f[] points = [(0, 0, 0), (100, 0, 0), (100, 100, 0), (0, 100, 0), (200, 50, 0)]
+        texCoord2f[] primvars:st = [(0, 0), (1, 0), (1, 1), (0, 1), (0.5, 0.5), (0.25, 0.25), (0.75, 0.75)] (
+            interpolation = "faceVarying"
+        )"#;
+    let xform =
+        "    double3 xformOp:translate = (0, 0, 100)\n    uniform token[] xformOpOrder = [\"xformOp:translate\"]";
+    let file = super::write(dir.path(), "head.usda", &mesh_layer("Z", 0.01, xform, body));
+    let m = load_scalp(&usd_scalp_groom(dir.path(), &file, None, "")).unwrap();
+    // 3 triangles, fanned; point 1 and 2 split (their st differs between the two faces): 7 vertices.
+    assert_eq!(m.triangle_count(), 3);
+    assert_eq!(m.positions.len(), 7);
+    // Z-up (x, y, z) -> (x, z, -y), centimetres -> metres: point 2 (100, 100, 0) + (0, 0, 100) is (1, 1, -1).
+    assert!(
+        m.positions.iter().any(|p| p.distance(Vec3::new(1.0, 1.0, -1.0)) < 1e-6),
+        "{:?}",
+        m.positions
+    );
+    // Smooth normals of a flat mesh lying in USD's XY plane point up (+Y in comb's frame).
+    assert!(m.normals.iter().all(|n| n.distance(Vec3::Y) < 1e-5), "{:?}", m.normals);
+    // Triangles keep USD's counter-clockwise winding about their normal.
+    for t in m.indices.chunks(3) {
+        let [a, b, c] = [t[0], t[1], t[2]].map(|i| m.positions[i as usize]);
+        assert!((b - a).cross(c - a).dot(Vec3::Y) > 0.0, "winding");
+    }
+    // The quad's third corner has st (1, 1): v flipped to comb's top-left origin.
+    assert!(
+        m.uvs.contains(&Vec2::new(1.0, 0.0)) && m.uvs.contains(&Vec2::new(0.75, 0.25)),
+        "{:?}",
+        m.uvs
+    );
+
+    // leftHanded orientation flips the winding (and the smooth normals).
+    let left = mesh_layer(
+        "Z",
+        0.01,
+        xform,
+        &format!("        uniform token orientation = \"leftHanded\"\n{body}"),
+    );
+    let file = super::write(dir.path(), "left.usda", &left);
+    let l = load_scalp(&usd_scalp_groom(dir.path(), &file, None, "")).unwrap();
+    assert!(l.normals.iter().all(|n| n.distance(-Vec3::Y) < 1e-5));
+    for t in l.indices.chunks(3) {
+        let [a, b, c] = [t[0], t[1], t[2]].map(|i| l.positions[i as usize]);
+        assert!((b - a).cross(c - a).dot(-Vec3::Y) > 0.0, "left-handed winding");
+    }
+}
+
+#[test]
+fn bad_usd_scalps_are_errors_that_name_the_prim_and_the_index() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = "        int[] faceVertexCounts = [3]\n        int[] faceVertexIndices = [0, 1, 2]\n        point3f[] points = [(0, 0, 0), (1, 0, 0), (0, 1, 0)]";
+    let cases = [
+        ("index", good.replace("[0, 1, 2]", "[0, 1, 7]"), "faceVertexIndices[2] = 7 is outside the 3 points"),
+        ("count", good.replace("Counts = [3]", "Counts = [2]"), "faceVertexCounts[0] = 2"),
+        ("sum", good.replace("Counts = [3]", "Counts = [3, 3]"), "sum to 6 corners"),
+        (
+            "st",
+            format!("{good}\n        texCoord2f[] primvars:st = [(0, 0), (1, 0)] (\n            interpolation = \"vertex\"\n        )"),
+            "primvars:st: 2 values at Vertex interpolation; the mesh needs 3",
+        ),
+        (
+            "st_index",
+            format!("{good}\n        texCoord2f[] primvars:st = [(0, 0)] (\n            interpolation = \"vertex\"\n        )\n        int[] primvars:st:indices = [0, 0, 5]"),
+            "primvars:st:indices[2] = 5 is outside its 1 values",
+        ),
+    ];
+    for (what, body, says) in cases {
+        let file = super::write(dir.path(), &format!("{what}.usda"), &mesh_layer("Y", 1.0, "", &body));
+        let groom = usd_scalp_groom(dir.path(), &file, None, "");
+        let e = load_scalp(&groom).unwrap_err().to_string();
+        assert!(e.contains("/Head/skin") && e.contains(says), "{what}: {e}");
+        let o = comb(&["check", groom.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{what}: {}", stderr(&o));
+    }
+    // Two meshes and no scalp.prim: both listed. scalp.prim naming a non-Mesh or nothing: said.
+    let two = mesh_layer(
+        "Y",
+        1.0,
+        &format!("    def Mesh \"other\"\n    {{\n{good}\n    }}"),
+        good,
+    );
+    let file = super::write(dir.path(), "two.usda", &two);
+    let e = load_scalp(&usd_scalp_groom(dir.path(), &file, None, ""))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("2 Mesh prims") && e.contains("/Head/other") && e.contains("/Head/skin"),
+        "{e}"
+    );
+    assert!(load_scalp(&usd_scalp_groom(dir.path(), &file, Some("/Head/other"), "")).is_ok());
+    let e = load_scalp(&usd_scalp_groom(dir.path(), &file, Some("/Head"), ""))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("is a Xform, not a Mesh"), "{e}");
+    let e = load_scalp(&usd_scalp_groom(dir.path(), &file, Some("/Nowhere"), ""))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no such prim"), "{e}");
+    let none = "#usda 1.0\ndef Xform \"Empty\"\n{\n}\n";
+    let file = super::write(dir.path(), "none.usda", none);
+    let e = load_scalp(&usd_scalp_groom(dir.path(), &file, None, ""))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no UsdGeomMesh"), "{e}");
 }

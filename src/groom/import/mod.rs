@@ -12,6 +12,7 @@ pub mod alembic;
 pub mod cyhair;
 pub mod ogawa;
 pub mod usd;
+pub mod usd_mesh;
 
 use super::bind::Bvh;
 use super::error::{GroomError, Result};
@@ -138,6 +139,7 @@ pub fn read(path: &Path, name: &str, groom: &Groom) -> Result<Vec<RawCurves>> {
                     prim: groom.guides.prim.clone(),
                     scale: groom.guides.scale,
                     strict: groom.guides.strict,
+                    time: sample_time(groom, name)?,
                 },
             )
         }
@@ -149,6 +151,21 @@ pub fn read(path: &Path, name: &str, groom: &Groom) -> Result<Vec<RawCurves>> {
                 .collect::<Vec<_>>()
                 .join(", ")
         ))),
+    }
+}
+
+/// `guides.time` as a time code: None, or the finite number its text holds (an error naming the field otherwise).
+pub fn sample_time(groom: &Groom, file: &str) -> Result<Option<f64>> {
+    let Some(text) = &groom.guides.time else {
+        return Ok(None);
+    };
+    match text.trim().parse::<f64>() {
+        Ok(t) if t.is_finite() => Ok(Some(t)),
+        _ => Err(GroomError::Invalid {
+            file: file.to_string(),
+            path: "guides.time".into(),
+            message: format!("\"{text}\" is not a time code: write a finite number, e.g. \"12\" or \"-0.5\""),
+        }),
     }
 }
 

@@ -2,7 +2,7 @@
 //!
 //! What is honoured, per prim: `type` (linear, cubic), `basis` (bezier, bspline,
 //! catmullRom), `wrap` (nonperiodic, pinned, periodic), `curveVertexCounts`, `points`
-//! (authored default, or the first time sample), `widths` at any interpolation
+//! (authored default, or the earliest time sample; `guides.time` picks the sample held at a time code), `widths` at any interpolation
 //! (constant, uniform, varying, vertex), the prim's world transform (every ancestor's
 //! xformOps, stopping at `!resetXformStack!`), and the stage's `upAxis` (Z is turned to
 //! comb's Y-up with (x, y, z) -> (x, z, -y)) and `metersPerUnit` (points are scaled to
@@ -34,6 +34,9 @@ pub struct Options {
     pub scale: f32,
     /// Refuse a curve its basis cannot use instead of skipping it with a warning (`guides.strict`).
     pub strict: bool,
+    /// The time code to read time-sampled attributes at (`guides.time`): None takes the default value, else the
+    /// earliest sample; a time takes the sample held at it (the last at or before it, else the first).
+    pub time: Option<f64>,
 }
 
 /// Any prim seen through its xformOps (ancestors may be Xforms, Scopes or untyped `def`s).
@@ -48,43 +51,48 @@ impl SchemaBase for Xformed {
 impl Imageable for Xformed {}
 impl Xformable for Xformed {}
 
+/// Open a USD stage (the parser under `catch_unwind`): the stage, or the place to name and what is wrong (a USDA syntax
+/// error at `file:line:column`).
+pub fn open_stage(path: &Path, name: &str) -> std::result::Result<Stage, (String, String)> {
+    let path_text = path
+        .to_str()
+        .ok_or_else(|| (name.to_string(), "the path is not valid UTF-8".to_string()))?
+        .to_string();
+    match std::panic::catch_unwind(|| Stage::open(&path_text)) {
+        Ok(Ok(stage)) => Ok(stage),
+        Ok(Err(e)) => Err(syntax_error(&e, path, name)
+            .unwrap_or_else(|| (name.to_string(), format!("not a readable USD stage: {}", chain(&e))))),
+        Err(_) => Err((
+            name.to_string(),
+            "not a readable USD stage: the USD parser failed on this file".into(),
+        )),
+    }
+}
+
 /// Read the curves of a USD stage. `name` is the file as the user wrote it, for messages.
 pub fn read(path: &Path, name: &str, opts: &Options) -> Result<Vec<RawCurves>> {
     let err = |message: String| GroomError::Curves {
         path: name.to_string(),
         message,
     };
-    let path_text = path
-        .to_str()
-        .ok_or_else(|| err("the path is not valid UTF-8".into()))?
-        .to_string();
-    let opened = std::panic::catch_unwind(|| Stage::open(&path_text));
-    let stage = match opened {
-        Ok(Ok(stage)) => stage,
-        Ok(Err(e)) => {
-            return Err(
-                syntax_error(&e, path, name).unwrap_or_else(|| err(format!("not a readable USD stage: {}", chain(&e))))
-            )
-        }
-        Err(_) => {
-            return Err(err(
-                "not a readable USD stage: the USD parser failed on this file".into()
-            ))
-        }
-    };
+    let stage = open_stage(path, name).map_err(|(path, message)| GroomError::Curves { path, message })?;
     let read = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| read_stage(&stage, name, opts)));
     let curves = read.unwrap_or_else(|_| Err(err("the USD parser failed while reading this file's curves".into())))?;
-    // A sublayer or reference that cannot be read is left out of the stage, as usd-core leaves it out: say so (a
-    // syntax error in it names its file:line:column).
+    warn_composition_errors(&stage, name);
+    Ok(curves)
+}
+
+/// A sublayer or reference that cannot be read is left out of the stage, as usd-core leaves it out: say so (a syntax
+/// error in it names its file:line:column).
+pub fn warn_composition_errors(stage: &Stage, name: &str) {
     let errors = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| stage.composition_errors()));
     for e in errors.unwrap_or_default() {
         eprintln!("warning: {name}: {e}");
     }
-    Ok(curves)
 }
 
 /// A USDA syntax error as `file:line:column: message`; the file as the user wrote it when it is the stage's own.
-fn syntax_error(e: &anyhow::Error, path: &Path, name: &str) -> Option<GroomError> {
+fn syntax_error(e: &anyhow::Error, path: &Path, name: &str) -> Option<(String, String)> {
     let p = e.downcast_ref::<openusd::usda::ParseError>()?;
     let same = |f: &str| {
         let canonical = |p: &Path| std::fs::canonicalize(p).ok();
@@ -94,13 +102,13 @@ fn syntax_error(e: &anyhow::Error, path: &Path, name: &str) -> Option<GroomError
         Some(f) if !same(f) => f.clone(),
         _ => name.to_string(),
     };
-    Some(GroomError::Curves {
-        path: format!("{file}:{}:{}", p.line, p.column),
-        message: format!("USDA syntax error: {}", p.message),
-    })
+    Some((
+        format!("{file}:{}:{}", p.line, p.column),
+        format!("USDA syntax error: {}", p.message),
+    ))
 }
 
-fn chain(e: &anyhow::Error) -> String {
+pub(super) fn chain(e: &anyhow::Error) -> String {
     e.chain().map(|c| c.to_string()).collect::<Vec<_>>().join(": ")
 }
 
@@ -110,34 +118,7 @@ fn read_stage(stage: &Stage, name: &str, opts: &Options) -> Result<Vec<RawCurves
         message,
     };
     let usd_err = |what: &str, e: anyhow::Error| err(format!("{what}: {}", chain(&e)));
-    let up = match stage.stage_metadata("upAxis").map_err(|e| usd_err("upAxis", e))? {
-        None => "Y".to_string(),
-        Some(v) => v
-            .try_as_token_ref()
-            .map(|t| t.as_str().to_string())
-            .ok_or_else(|| err(format!("upAxis = {v:?} is not a token: allowed \"Y\" or \"Z\"")))?,
-    };
-    let z_up = match up.as_str() {
-        "Y" => false,
-        "Z" => true,
-        other => {
-            return Err(err(format!(
-                "upAxis = \"{other}\" is not supported: allowed \"Y\" or \"Z\""
-            )))
-        }
-    };
-    let meters = match stage
-        .stage_metadata("metersPerUnit")
-        .map_err(|e| usd_err("metersPerUnit", e))?
-    {
-        None => 0.01,
-        Some(v) => number(&v).ok_or_else(|| err(format!("metersPerUnit = {v:?} is not a number")))?,
-    };
-    if !(meters.is_finite() && meters > 0.0) {
-        return Err(err(format!(
-            "metersPerUnit = {meters} must be a positive finite number"
-        )));
-    }
+    let (z_up, meters) = stage_units(stage).map_err(err)?;
     let scale = meters * opts.scale as f64;
 
     let mut paths = Vec::new();
@@ -150,19 +131,13 @@ fn read_stage(stage: &Stage, name: &str, opts: &Options) -> Result<Vec<RawCurves
             paths.push(path);
         }
         None => {
-            let mut all = Vec::new();
-            stage
-                .traverse(usd::PrimPredicate::DEFAULT, |p| all.push(p.clone()))
-                .map_err(|e| usd_err("traversing the stage", e))?;
-            for p in all {
-                let ty = stage.prim(p.clone()).type_name().map_err(|e| usd_err(p.as_str(), e))?;
-                let ty = ty.as_ref().map(|t| t.as_str());
+            for (p, ty) in typed_prims(stage).map_err(|e| usd_err("traversing the stage", e))? {
                 *held
-                    .entry(ty.filter(|t| !t.is_empty()).unwrap_or("untyped").to_string())
+                    .entry(if ty.is_empty() { "untyped".into() } else { ty.clone() })
                     .or_default() += 1;
-                match ty {
-                    Some("BasisCurves") => paths.push(p),
-                    Some(t @ ("NurbsCurves" | "HermiteCurves")) => others.push(format!("{p} ({t})")),
+                match ty.as_str() {
+                    "BasisCurves" => paths.push(p),
+                    t @ ("NurbsCurves" | "HermiteCurves") => others.push(format!("{p} ({t})")),
                     _ => {}
                 }
             }
@@ -209,17 +184,65 @@ fn read_stage(stage: &Stage, name: &str, opts: &Options) -> Result<Vec<RawCurves
                 })
             }
         }
-        let m = world(&prim, stage).map_err(|e| GroomError::Curves {
+        let m = world(&prim, stage, opts.time).map_err(|e| GroomError::Curves {
             path: label.clone(),
             message: format!("transform: {}", chain(&e)),
         })?;
-        out.push(read_prim(&prim, &label, m, z_up, scale, opts.strict)?);
+        let at = At {
+            prim: &prim,
+            time: opts.time,
+        };
+        out.push(read_prim(at, &label, m, z_up, scale, opts.strict)?);
     }
     Ok(out)
 }
 
-/// The prim's local-to-world matrix (glam, column vectors), from its own and its ancestors' xformOps.
-fn world(prim: &Prim, stage: &Stage) -> anyhow::Result<DMat4> {
+/// The stage's `upAxis` (true: Z, turned to comb's Y-up) and `metersPerUnit` (USD's fallback: 0.01), checked.
+pub fn stage_units(stage: &Stage) -> std::result::Result<(bool, f64), String> {
+    let up = match stage
+        .stage_metadata("upAxis")
+        .map_err(|e| format!("upAxis: {}", chain(&e)))?
+    {
+        None => "Y".to_string(),
+        Some(v) => v
+            .try_as_token_ref()
+            .map(|t| t.as_str().to_string())
+            .ok_or_else(|| format!("upAxis = {v:?} is not a token: allowed \"Y\" or \"Z\""))?,
+    };
+    let z_up = match up.as_str() {
+        "Y" => false,
+        "Z" => true,
+        other => return Err(format!("upAxis = \"{other}\" is not supported: allowed \"Y\" or \"Z\"")),
+    };
+    let meters = match stage
+        .stage_metadata("metersPerUnit")
+        .map_err(|e| format!("metersPerUnit: {}", chain(&e)))?
+    {
+        None => 0.01,
+        Some(v) => number(&v).ok_or_else(|| format!("metersPerUnit = {v:?} is not a number"))?,
+    };
+    if !(meters.is_finite() && meters > 0.0) {
+        return Err(format!("metersPerUnit = {meters} must be a positive finite number"));
+    }
+    Ok((z_up, meters))
+}
+
+/// Every prim on the stage (the default predicate) with its type name ("" when untyped).
+pub fn typed_prims(stage: &Stage) -> anyhow::Result<Vec<(sdf::Path, String)>> {
+    let mut all = Vec::new();
+    stage.traverse(usd::PrimPredicate::DEFAULT, |p| all.push(p.clone()))?;
+    all.into_iter()
+        .map(|p| {
+            let ty = stage.prim(p.clone()).type_name()?;
+            Ok((p, ty.map(|t| t.as_str().to_string()).unwrap_or_default()))
+        })
+        .collect()
+}
+
+/// The prim's local-to-world matrix (glam, column vectors), from its own and its ancestors' xformOps at `time` (None:
+/// the stage's start time code).
+pub fn world(prim: &Prim, stage: &Stage, time: Option<f64>) -> anyhow::Result<DMat4> {
+    let time = TimeCode::new(time.unwrap_or_else(|| stage.start_time_code()));
     let mut m = DMat4::IDENTITY;
     let mut at = Some(prim.path().clone());
     while let Some(p) = at {
@@ -228,7 +251,7 @@ fn world(prim: &Prim, stage: &Stage) -> anyhow::Result<DMat4> {
         }
         let x = Xformed(stage.prim(p.clone()));
         // USD matrices act on row vectors (p' = p M); glam's columns from USD's rows are M's transpose, acting on columns.
-        let local = DMat4::from_cols_array(&x.local_to_parent_transform(TimeCode::new(stage.start_time_code()))?.0);
+        let local = DMat4::from_cols_array(&x.local_to_parent_transform(time)?.0);
         m = local * m;
         if x.resets_xform_stack()? {
             break;
@@ -248,19 +271,47 @@ fn number(v: &sdf::Value) -> Option<f64> {
     }
 }
 
-/// An attribute's value: its default, or else its first time sample.
-fn value(prim: &Prim, attr: &str) -> anyhow::Result<Option<sdf::Value>> {
+/// An attribute's value at `time` (see [`Options::time`]): None takes its default, or else its earliest sample; a time
+/// takes the sample held at it (the last at or before it, the first when it is before them all), or the default when
+/// the attribute has no samples, as USD resolves a numeric time code with held interpolation.
+pub fn value_at(prim: &Prim, attr: &str, time: Option<f64>) -> anyhow::Result<Option<sdf::Value>> {
     let a = prim.attribute(attr);
-    if let Some(v) = a.get::<sdf::Value>()? {
-        return Ok(Some(v));
+    let times = a.time_sample_times()?;
+    match time {
+        None => {
+            if let Some(v) = a.get::<sdf::Value>()? {
+                return Ok(Some(v));
+            }
+            match times.first() {
+                Some(&t) => a.get_at::<sdf::Value>(TimeCode::new(t)),
+                None => Ok(None),
+            }
+        }
+        Some(t) => match held(&times, t) {
+            Some(at) => a.get_at::<sdf::Value>(TimeCode::new(at)),
+            None => a.get::<sdf::Value>(),
+        },
     }
-    if a.num_time_samples()? > 0 {
-        return a.get_at::<sdf::Value>(TimeCode::EARLIEST);
-    }
-    Ok(None)
 }
 
-fn token(prim: &Prim, attr: &str) -> anyhow::Result<Option<String>> {
+/// The sample time held at `t` among ascending `times`: the last at or before `t`, else the first; None when empty.
+pub fn held(times: &[f64], t: f64) -> Option<f64> {
+    let after = times.partition_point(|&s| s <= t);
+    times.get(after.saturating_sub(1)).copied()
+}
+
+/// One prim read at one time (guides.time).
+#[derive(Clone, Copy)]
+struct At<'a> {
+    prim: &'a Prim,
+    time: Option<f64>,
+}
+
+fn value(at: At, attr: &str) -> anyhow::Result<Option<sdf::Value>> {
+    value_at(at.prim, attr, at.time)
+}
+
+fn token(prim: At, attr: &str) -> anyhow::Result<Option<String>> {
     Ok(value(prim, attr)?
         .and_then(|v| v.try_as_token())
         .map(|t| t.as_str().to_string()))
@@ -332,7 +383,7 @@ fn interpolation(prim: &Prim, attr: &str, fallback: Interp, len: usize) -> std::
 
 /// A primvar's values (resolved through `:indices` when indexed), converted by `conv`, taken at each curve's root.
 fn per_curve<T>(
-    prim: &Prim,
+    prim: At,
     attr: &str,
     fallback: Interp,
     layout: &Layout,
@@ -351,7 +402,7 @@ where
         Some(other) => return Err(format!("{attr}:indices has type {}, not int[]", kind(&other))),
     };
     let len = indices.as_ref().map_or(values.len(), Vec::len);
-    let interp = interpolation(prim, attr, fallback, len).map_err(|m| format!("{attr}: {m}"))?;
+    let interp = interpolation(prim.prim, attr, fallback, len).map_err(|m| format!("{attr}: {m}"))?;
     let at = layout.root_index(interp, len).map_err(|m| format!("{attr}: {m}"))?;
     let mut out = Vec::with_capacity(layout.counts.len());
     for c in 0..layout.counts.len() {
@@ -368,12 +419,12 @@ where
     Ok(Some(out))
 }
 
-fn kind(v: &sdf::Value) -> String {
+pub(super) fn kind(v: &sdf::Value) -> String {
     let s = format!("{v:?}");
     s.split(['(', ' ', '{']).next().unwrap_or("?").to_string()
 }
 
-fn vec3s(v: &sdf::Value) -> Option<Vec<Vec3>> {
+pub(super) fn vec3s(v: &sdf::Value) -> Option<Vec<Vec3>> {
     match v {
         sdf::Value::Vec3fVec(p) => Some(p.iter().map(|p| Vec3::new(p.x, p.y, p.z)).collect()),
         sdf::Value::Vec3dVec(p) => Some(
@@ -391,7 +442,7 @@ fn vec3s(v: &sdf::Value) -> Option<Vec<Vec3>> {
     }
 }
 
-fn vec2s(v: &sdf::Value) -> Option<Vec<Vec2>> {
+pub(super) fn vec2s(v: &sdf::Value) -> Option<Vec<Vec2>> {
     match v {
         sdf::Value::Vec2fVec(p) => Some(p.iter().map(|p| Vec2::new(p.x, p.y)).collect()),
         sdf::Value::Vec2dVec(p) => Some(p.iter().map(|p| Vec2::new(p.x as f32, p.y as f32)).collect()),
@@ -412,7 +463,7 @@ fn floats(v: &sdf::Value) -> Option<Vec<f32>> {
     }
 }
 
-fn ints(v: &sdf::Value) -> Option<Vec<i64>> {
+pub(super) fn ints(v: &sdf::Value) -> Option<Vec<i64>> {
     match v {
         sdf::Value::IntVec(x) => Some(x.iter().map(|&x| x as i64).collect()),
         sdf::Value::Int64Vec(x) => Some(x.clone()),
@@ -430,7 +481,7 @@ fn ints(v: &sdf::Value) -> Option<Vec<i64>> {
     }
 }
 
-fn read_prim(prim: &Prim, label: &str, m: DMat4, z_up: bool, scale: f64, strict: bool) -> Result<RawCurves> {
+fn read_prim(prim: At, label: &str, m: DMat4, z_up: bool, scale: f64, strict: bool) -> Result<RawCurves> {
     let err = |message: String| GroomError::Curves {
         path: label.to_string(),
         message,
