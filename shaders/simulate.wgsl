@@ -139,9 +139,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
         }
         // 3. Global shape.
         for (var i = 1u; i < n; i++) {
-            let target = rotate(q, rest_points[base + i].xyz) + tr;
+            let goal = rotate(q, rest_points[base + i].xyz) + tr;
             let x = positions[base + i].xyz;
-            positions[base + i] = vec4<f32>(x + (target - x) * u.global_stiffness, 0.0);
+            positions[base + i] = vec4<f32>(x + (goal - x) * u.global_stiffness, 0.0);
         }
         // 4. Local shape, root to tip.
         var parent_now = rotate(q, rest_normals[g].xyz);
@@ -149,9 +149,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
         for (var i = 1u; i < n; i++) {
             let p0 = positions[base + i - 1u].xyz;
             let seg_rest = rotate(q, rest_points[base + i].xyz - rest_points[base + i - 1u].xyz);
-            let target = p0 + rotate(arc(parent_rest, parent_now), seg_rest);
+            let goal = p0 + rotate(arc(parent_rest, parent_now), seg_rest);
             var x = positions[base + i].xyz;
-            x = x + (target - x) * u.local_stiffness;
+            x = x + (goal - x) * u.local_stiffness;
             positions[base + i] = vec4<f32>(x, 0.0);
             parent_rest = normalize_or_zero(seg_rest);
             parent_now = normalize_or_zero(x - p0);

@@ -69,6 +69,28 @@ pub enum Command {
     ExportUsd(ExportUsdArgs),
     /// Write guides (or, with --strands, interpolated strands) as an Alembic ICurves object (.abc).
     ExportAbc(ExportAbcArgs),
+    /// Simulate the guides (dynamics section, the head's keyed motion) over a frame range and write them as time-sampled USD BasisCurves: a cache that `dynamics.cache` names for `render --frames` and `farm`.
+    Simulate(SimulateArgs),
+}
+
+/// `comb simulate`'s arguments.
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    /// The groom to read and its overrides.
+    #[command(flatten)]
+    pub groom: GroomArgs,
+    /// The frames: A-B (every frame from A to B is written; a list or step writes its whole span).
+    #[arg(long, value_name = "A-B", value_parser = parse_frames, allow_hyphen_values = true)]
+    pub frames: Frames,
+    /// The cache to write (atomically): USDA text with timeSamples (.usda; .usdc is refused: `usdcat` converts).
+    #[arg(short, long, value_name = "OUT.usda")]
+    pub output: PathBuf,
+    /// Simulate on the CPU twin instead of the GPU.
+    #[arg(long)]
+    pub cpu: bool,
+    /// Use the first adapter whose name contains this (also env COMB_ADAPTER).
+    #[arg(long)]
+    pub adapter: Option<String>,
 }
 
 /// `comb schema`'s arguments.

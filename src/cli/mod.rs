@@ -18,6 +18,7 @@ mod farm;
 mod ground_truth;
 mod render;
 mod schema;
+mod simulate;
 mod view;
 mod watch;
 
@@ -113,6 +114,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         }
         Command::ExportUsd(args) => export_usd::run(args),
         Command::ExportAbc(args) => export_abc::run(args),
+        Command::Simulate(args) => simulate::run(args),
     }
 }
 

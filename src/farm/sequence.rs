@@ -224,6 +224,9 @@ pub fn render_sequence(
         });
         let rendered = (|| -> anyhow::Result<()> {
             let mut current: Option<(Scene, SceneGpu)> = None;
+            // The guides' motion (simulation or cache), made again whenever the guides are baked again.
+            let mut motion: Option<crate::sim::Motion> = None;
+            let mut posed_last = false;
             for &f in frames {
                 let g = frame_groom(&base, f)?;
                 let key = frame_key(&g, f);
@@ -236,7 +239,11 @@ pub fn render_sequence(
                 let rebake = current
                     .as_ref()
                     .is_none_or(|(scene, _)| !groom::same_guides(&scene.loaded.groom, &g));
+                if rebake {
+                    motion = None;
+                }
                 let reprepare = rebake
+                    || posed_last
                     || current
                         .as_ref()
                         .is_some_and(|(scene, _)| !same_strands(&scene.loaded.groom, &g));
@@ -263,20 +270,37 @@ pub fn render_sequence(
                         Some(scene)
                     }
                 };
-                if reprepare {
+                // The head's pose and the guides' motion: a moving frame is posed and prepared on its own.
+                let unposed = scene
+                    .as_ref()
+                    .or(current.as_ref().map(|(s, _)| s))
+                    .expect("a scene is baked or kept");
+                if motion.is_none() {
+                    motion = Some(crate::sim::Motion::new(unposed, Some(&renderer.gpu))?);
+                }
+                let moves = motion.as_ref().is_some_and(|m| m.moves(&g));
+                let posed_scene = if moves {
+                    let points = motion.as_mut().expect("made above").points(Some(&renderer.gpu), f)?;
+                    Some(crate::sim::pose(unposed, &g, points.as_deref()))
+                } else {
+                    None
+                };
+                if reprepare || moves {
                     let mut scene = scene
                         .take()
                         .or_else(|| current.take().map(|(s, _)| s))
                         .expect("a scene is baked or kept");
                     scene.loaded.groom = g.clone();
                     let t = Instant::now();
-                    let prepared = renderer.prepare(&scene)?.0;
+                    let prepared = renderer.prepare(posed_scene.as_ref().unwrap_or(&scene))?.0;
                     report.prepares += 1;
                     report.prepare_ms += t.elapsed().as_secs_f64() * 1e3;
                     current = Some((scene, prepared));
                 }
+                posed_last = moves;
                 let (scene, prepared) = current.as_mut().expect("prepared above");
                 scene.loaded.groom = g.clone();
+                let scene: &Scene = posed_scene.as_ref().unwrap_or(scene);
                 let request = render_request(&g, false)?;
                 let t = Instant::now();
                 let frame = renderer.render(&g, prepared, &request)?;

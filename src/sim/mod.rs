@@ -106,3 +106,119 @@ pub fn rest_pose(guides: &GuideSet, sdf: &crate::twin::simulate::Sdf, margin: f3
         normals: guides.normals.clone(),
     }
 }
+
+/// Where a frame's guide points come from.
+pub enum Motion {
+    /// The styled pose carried by the head (dynamics off, no cache).
+    Styled,
+    /// Simulated from the start frame.
+    Simulated(Box<run::Simulation>),
+    /// Read from `dynamics.cache`.
+    Cache(cache::Cache),
+}
+
+/// The cache a groom names, resolved against its file.
+pub fn cache_path(loaded: &crate::groom::load::LoadedGroom) -> Option<std::path::PathBuf> {
+    let p = loaded.groom.dynamics.cache.as_ref()?;
+    Some(loaded.origin.resolve(p).unwrap_or_else(|| std::path::PathBuf::from(p)))
+}
+
+impl Motion {
+    /// The motion of `scene` under its groom: the cache when `dynamics.cache` is set, a simulation when
+    /// `dynamics.enabled`, else the styled pose.
+    pub fn new(scene: &Scene, gpu: Option<&crate::render::Gpu>) -> anyhow::Result<Motion> {
+        if let Some(path) = cache_path(&scene.loaded) {
+            let c = cache::Cache::open(&path)?;
+            if c.points != scene.guides.points.len() {
+                anyhow::bail!(
+                    "{}: {} points per frame, the groom's guides have {} (simulated from another groom?)",
+                    path.display(),
+                    c.points,
+                    scene.guides.points.len()
+                );
+            }
+            return Ok(Motion::Cache(c));
+        }
+        if scene.loaded.groom.dynamics.enabled {
+            return Ok(Motion::Simulated(Box::new(run::Simulation::new(
+                scene,
+                &scene.loaded.groom,
+                gpu,
+            )?)));
+        }
+        Ok(Motion::Styled)
+    }
+
+    /// The guide points of frame `f` (world space), None for the styled pose.
+    pub fn points(&mut self, gpu: Option<&crate::render::Gpu>, f: u32) -> anyhow::Result<Option<Vec<Vec3>>> {
+        Ok(match self {
+            Motion::Styled => None,
+            Motion::Simulated(sim) => Some(sim.advance_to(gpu, f)?),
+            Motion::Cache(c) => Some(c.frame(f)?),
+        })
+    }
+
+    /// True when frames must be posed (and prepared) one by one.
+    pub fn moves(&self, frame_groom: &Groom) -> bool {
+        !matches!(self, Motion::Styled) || !head(frame_groom).is_identity()
+    }
+}
+
+/// What [`simulate_to_cache`] did.
+#[derive(Clone, Debug, Default)]
+pub struct CacheReport {
+    /// Frames written.
+    pub frames: usize,
+    /// Frames simulated before the first written one (from animation.start_frame).
+    pub warm_up: u32,
+    /// Time simulating, ms.
+    pub simulate_ms: f64,
+    /// Time writing, ms.
+    pub write_ms: f64,
+}
+
+/// Simulate frames `first..=last` of a baked scene (head frame; its groom with its animation) and write them to a
+/// cache at `path`: the simulated guides when `dynamics.enabled`, else the styled guides carried by the head.
+pub fn simulate_to_cache(
+    scene: &Scene,
+    first: u32,
+    last: u32,
+    gpu: Option<&crate::render::Gpu>,
+    path: &std::path::Path,
+) -> anyhow::Result<CacheReport> {
+    let base = &scene.loaded.groom;
+    let t = std::time::Instant::now();
+    let mut sim = if base.dynamics.enabled {
+        Some(run::Simulation::new(scene, base, gpu)?)
+    } else {
+        None
+    };
+    let mut frames = Vec::with_capacity((last - first + 1) as usize);
+    for f in first..=last {
+        let points = match sim.as_mut() {
+            Some(sim) => sim.advance_to(gpu, f)?,
+            None => {
+                let h = head(&crate::groom::animation::at_frame(base, f));
+                scene.guides.points.iter().map(|&p| h.point(p)).collect()
+            }
+        };
+        frames.push(points);
+    }
+    let simulate_ms = t.elapsed().as_secs_f64() * 1e3;
+    let t = std::time::Instant::now();
+    let guides = scene.guides.count();
+    let widths: Vec<f32> = (0..guides)
+        .map(|g| scene.guides.radius_of(g, base.strands.radius))
+        .collect();
+    let shape = cache::Shape {
+        guides,
+        points_per_guide: scene.guides.control_points as usize,
+    };
+    cache::write(path, first, &frames, shape, &widths, base.dynamics.fps)?;
+    Ok(CacheReport {
+        frames: frames.len(),
+        warm_up: first.saturating_sub(base.animation.start_frame.saturating_add(1)),
+        simulate_ms,
+        write_ms: t.elapsed().as_secs_f64() * 1e3,
+    })
+}

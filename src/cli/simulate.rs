@@ -1,0 +1,43 @@
+//! `comb simulate`: a groom and a frame range in; a simulation cache (USDA, time-sampled BasisCurves) out.
+
+use super::{bake_scene, check_outputs, open, SimulateArgs};
+
+/// `comb simulate`: validate, bake, simulate frames A..=B (from animation.start_frame), write the cache.
+pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
+    let ext = args.output.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if ext != "usda" {
+        return Err(crate::groom::GroomError::Invalid {
+            file: args.output.display().to_string(),
+            path: "-o".into(),
+            message: format!(
+                "comb simulate writes USDA text (.usda), not .{ext}; `usdcat in.usda -o out.usdc` converts"
+            ),
+        }
+        .into());
+    }
+    let input = open(&args.groom)?;
+    check_outputs(&[Some(&args.output)], &args.groom, input.groom())?;
+    let (first, last) = match (args.frames.0.iter().min(), args.frames.0.iter().max()) {
+        (Some(&a), Some(&b)) => (a, b),
+        _ => anyhow::bail!("no frames"),
+    };
+    let scene = bake_scene(input)?;
+    let gpu = if args.cpu {
+        None
+    } else {
+        let gpu = crate::render::Gpu::new(args.adapter.as_deref())?;
+        eprintln!("adapter: {}", gpu.describe());
+        Some(gpu)
+    };
+    let report = crate::sim::simulate_to_cache(&scene, first, last, gpu.as_ref(), &args.output)?;
+    eprintln!(
+        "simulated {} guides, frames {first}-{last} ({} frames, {} before them from the start frame) in {:.0} ms, wrote {} in {:.0} ms",
+        scene.guides.count(),
+        report.frames,
+        report.warm_up,
+        report.simulate_ms,
+        args.output.display(),
+        report.write_ms
+    );
+    Ok(())
+}
