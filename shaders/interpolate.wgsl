@@ -118,10 +118,28 @@ fn noise_cell(k: u32) -> u32 {
     return u32(i32(floor(vertex_u(k) * params.noise_frequency)));
 }
 
-// Store one vertex; the padding is left as the buffer's zero initialisation (fewer scalar stores on lavapipe).
+// Store one vertex; the padding (and the radius, without per-point radii) is left as the buffer's zero initialisation
+// (fewer scalar stores on lavapipe).
 fn write_vertex(i: u32, position: vec3<f32>, tangent: vec3<f32>) {
     strand_vertices[i].position = position;
     strand_vertices[i].tangent = tangent;
+}
+
+// True when guide gi's points carry their radius in w (an imported file's widths along the curve; else w = -1).
+fn has_point_radius(gi: u32) -> bool {
+    return points[gi * params.control_points].w >= 0.0;
+}
+
+// Guide gi's radius at each vertex, linear between its control points' (the w of each point), written to every vertex
+// of the strand at `base`. Mirror of vertex_radius in src/twin/interpolate.rs.
+fn write_radii(gi: u32, base: u32) {
+    let span = f32(params.control_points - 1u);
+    let cp = gi * params.control_points;
+    for (var k = 0u; k < params.vertices; k++) {
+        let sx = vertex_u(k) * span;
+        let seg = segment(sx);
+        strand_vertices[base + k].radius = max(mix(points[cp + seg].w, points[cp + seg + 1u].w, sx - f32(seg)), 0.0);
+    }
 }
 
 // Unit central difference d (one-sided at the ends), the root normal n for a zero difference.
@@ -221,13 +239,17 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     }
     // The tip: one-sided.
     write_vertex(base + v - 1u, last, tangent(last - before, n));
-    strand_attrs[local] = strand_attr(select(params.radius, g.radius, g.radius >= 0.0), guide_uvs[guide], g.color, guide, strand);
+    let own_radii = has_point_radius(guide);
+    strand_attrs[local] = strand_attr(select(params.radius, g.radius, g.radius >= 0.0), guide_uvs[guide], g.color, guide, strand, own_radii);
+    if (own_radii) {
+        write_radii(guide, base);
+    }
 }
 
 // A strand's look, its colour and roughness channel: the guide's colour (else the groom's) with its brightness
 // variation, random melanin (absorption x m, colour^sqrt(m)), grey strands, random roughness. Mirror of strand_look in
 // src/twin/color.rs.
-fn strand_attr(radius: f32, uv: vec2<f32>, guide_color: vec3<f32>, guide: u32, strand: u32) -> StrandAttr {
+fn strand_attr(radius: f32, uv: vec2<f32>, guide_color: vec3<f32>, guide: u32, strand: u32, own_radii: bool) -> StrandAttr {
     let own = guide_color.x >= 0.0;
     let base = select(params.base_color, max(guide_color, vec3<f32>(0.0)), own);
     var sigma_a = select(params.sigma_a, physical_sigma_a_from_color(guide_color, params.beta_n), own);
@@ -241,7 +263,7 @@ fn strand_attr(radius: f32, uv: vec2<f32>, guide_color: vec3<f32>, guide: u32, s
         sigma_a = params.grey_sigma_a;
     }
     let roughness = max(1.0 + 2.0 * (unit_f32(strand_hash(params.seed, guide, strand, SALT_ROUGHNESS)) - 0.5) * params.roughness_variation, 0.0);
-    return StrandAttr(radius, roughness, uv, color, 0.0, sigma_a, 0.0);
+    return StrandAttr(radius, roughness, uv, color, u32(own_radii), sigma_a, 0.0);
 }
 
 // Guide gi's Hermite segment seg: its end points and tangents (minus the guide's root from the points).
@@ -319,5 +341,9 @@ fn blend_main(local: u32, s: u32, guide: u32, strand: u32) {
     }
     write_vertex(base + v - 1u, last, tangent(last - before, n));
     let r = guides[ids.x].radius;
-    strand_attrs[local] = strand_attr(select(params.radius, r, r >= 0.0), bs.uv, guides[ids.x].color, guide, strand);
+    let own_radii = has_point_radius(ids.x);
+    strand_attrs[local] = strand_attr(select(params.radius, r, r >= 0.0), bs.uv, guides[ids.x].color, guide, strand, own_radii);
+    if (own_radii) {
+        write_radii(ids.x, base);
+    }
 }

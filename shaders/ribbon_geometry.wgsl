@@ -32,7 +32,8 @@ fn ribbon_vertex(strand: u32, k: u32, side: f32) -> RibbonOut {
     let sv = strand_vertices[strand * v + k];
     let attr = strand_attrs[strand];
     let u = f32(k) / f32(v - 1u);
-    let radius = attr.radius * (1.0 - u);
+    // The file's radius at this vertex, else the root radius tapered to the tip.
+    let radius = select(attr.radius * (1.0 - u), sv.radius, attr.vertex_radius != 0u);
     let to_camera = frame.camera_position - sv.position;
     let view_dir = to_camera * inverseSqrt(max(dot(to_camera, to_camera), 1e-30));
     var across = cross(sv.tangent, view_dir);

@@ -59,7 +59,8 @@ struct Guide {
 
 struct StrandVertex {
     position: vec3<f32>,
-    _pad0: f32,
+    // The ribbon's radius here when the strand's vertex_radius is 1 (else 0: the taper is drawn).
+    radius: f32,
     tangent: vec3<f32>,
     _pad1: f32,
 }
@@ -72,7 +73,8 @@ struct StrandAttr {
     root_uv: vec2<f32>,
     // Linear colour at the root (Kajiya-Kay, seed Marschner).
     color: vec3<f32>,
-    _pad0: f32,
+    // 1: each vertex carries its own radius (StrandVertex.radius); 0: radius tapers linearly to 0 at the tip.
+    vertex_radius: u32,
     // The physical model's absorption at the root.
     sigma_a: vec3<f32>,
     _pad1: f32,

@@ -399,7 +399,19 @@ pub fn to_abc(curves: &Curves, info: &ArchiveInfo) -> Vec<u8> {
     if !curves.root_uvs.is_empty() {
         w.array(&mut arb, "groom_root_uv", &uv_meta, (Pod::F32, 2), &uv, n);
     }
-    if !curves.colors.is_empty() {
+    if !curves.vertex_colors.is_empty() {
+        // An imported file's colour along its curves: per point.
+        let color = f32_bytes(curves.vertex_colors.iter().flat_map(|c| c.to_array()));
+        let meta = geom_param("vtx", "float32_t", 3, 1, "rgb");
+        w.array(
+            &mut arb,
+            "groom_color",
+            &meta,
+            (Pod::F32, 3),
+            &color,
+            curves.vertex_colors.len(),
+        );
+    } else if !curves.colors.is_empty() {
         let color = f32_bytes(curves.colors.iter().flat_map(|c| c.to_array()));
         let meta = geom_param("uni", "float32_t", 3, 1, "rgb");
         w.array(&mut arb, "groom_color", &meta, (Pod::F32, 3), &color, n);
@@ -501,6 +513,7 @@ mod tests {
             closest: vec![[0, 1, 2]; 3],
             weights: vec![[0.5, 0.25, 0.25]; 3],
             vertex_counts: counts,
+            ..Default::default()
         }
     }
 

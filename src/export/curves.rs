@@ -1,4 +1,4 @@
-//! Curves from a scene: its guides or its interpolated strands (CPU twin) in; USD curves (widths tapering to the tip, colours, root UVs) and a baked file of the strands as guides out.
+//! Curves from a scene: its guides or its interpolated strands (CPU twin) in; USD curves (widths tapering to the tip or an imported file's along the curve, colours per curve or along it, root UVs) and a baked file of the strands as guides out.
 
 use super::usd::Curves;
 use crate::groom::{baked, GuideSet, Scene};
@@ -40,6 +40,10 @@ pub fn strands_as_baked(scene: &Scene) -> baked::Baked {
                 .map(|s| scene.guides.group[s / per.max(1)])
                 .collect()
         },
+        // Each strand's radius at its vertices, when the guides had the file's along them.
+        point_radius: strands.vertex_radius.clone(),
+        point_color: vec![],
+        point_roughness: vec![],
         points: strands.positions,
         blend: None,
     };
@@ -52,6 +56,23 @@ fn taper(radius: f32, n: usize) -> impl Iterator<Item = f32> {
     (0..n).map(move |k| 2.0 * radius * (1.0 - k as f32 / (n - 1).max(1) as f32))
 }
 
+fn n_cp(set: &GuideSet) -> usize {
+    set.control_points as usize
+}
+
+/// Values at a guide's control points at `v` vertices' spline parameters, linear between them (as
+/// `interpolate::vertex_radius` takes radii).
+fn along_guide(values: &[glam::Vec3], v: usize) -> Vec<glam::Vec3> {
+    let (c, span) = (values.len(), (values.len() - 1) as f32);
+    (0..v)
+        .map(|k| {
+            let sx = k as f32 / (v - 1).max(1) as f32 * span;
+            let seg = (sx.floor().max(0.0) as usize).min(c - 2);
+            values[seg].lerp(values[seg + 1], sx - seg as f32)
+        })
+        .collect()
+}
+
 /// The guides of a scene as USD curves.
 pub fn guide_curves(scene: &Scene) -> Curves {
     let g = &scene.loaded.groom;
@@ -61,9 +82,15 @@ pub fn guide_curves(scene: &Scene) -> Curves {
     Curves {
         vertex_counts: vec![n as u32; set.count()],
         points: set.points.clone(),
-        widths: (0..set.count())
-            .flat_map(|i| taper(set.radius_of(i, g.strands.radius), n))
-            .collect(),
+        // The file's widths along the curves where it had them, else the root radius tapered.
+        widths: if set.point_radius.is_empty() {
+            (0..set.count())
+                .flat_map(|i| taper(set.radius_of(i, g.strands.radius), n))
+                .collect()
+        } else {
+            set.point_radius.iter().map(|r| 2.0 * r).collect()
+        },
+        vertex_colors: set.point_color.clone(),
         colors: (0..set.count())
             .map(|i| set.color.get(i).copied().unwrap_or(base))
             .collect(),
@@ -89,9 +116,27 @@ pub fn strand_curves(scene: &Scene) -> Curves {
         .blend
         .as_deref()
         .filter(|_| params.mode == crate::groom::schema::StrandMode::Blend);
+    // The guides' colours along the curves, at each strand's vertices (linear between control points, as its radii).
+    let vertex_colors = if set.point_color.is_empty() {
+        vec![]
+    } else {
+        (0..strands.count())
+            .flat_map(|s| {
+                let g = match blended {
+                    Some(b) => b.guides[s][0] as usize,
+                    None => s / per,
+                };
+                along_guide(&set.point_color[g * n_cp(set)..(g + 1) * n_cp(set)], v)
+            })
+            .collect()
+    };
     Curves {
         vertex_counts: vec![v as u32; strands.count()],
-        widths: strands.radius.iter().flat_map(|&r| taper(r, v)).collect(),
+        widths: (0..strands.count())
+            .flat_map(|s| (0..v).map(move |k| (s, k)))
+            .map(|(s, k)| 2.0 * strands.radius_at(s, k))
+            .collect(),
+        vertex_colors,
         // Each strand's look at its root: its guide's or the groom's colour with the variation section's changes.
         colors: strands.look.iter().map(|l| l.color).collect(),
         root_uvs: strands.root_uv.clone(),

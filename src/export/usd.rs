@@ -2,8 +2,8 @@
 //!
 //! The curves are `type = "cubic"`, `basis = "catmullRom"`, `wrap = "pinned"` so every
 //! curve passes through its root and its tip, like comb's own Catmull-Rom. Widths are
-//! per vertex (2 x radius, tapering to the tip as comb draws them), `displayColor` is
-//! per curve (linear, with the strand's colour variation), and the root UV is both
+//! per vertex (2 x radius, tapering to the tip as comb draws them, or an imported file's along the curve), `displayColor` is
+//! per curve (linear, with the strand's colour variation; per vertex when the file had colour along its curves), and the root UV is both
 //! `primvars:st` and `primvars:groom_root_uv` (uniform: one per curve; v flipped to USD's
 //! bottom-left origin from comb's, glTF's, top-left one). The groom
 //! primvars production tools read are uniform too: `groom_guide` (1 for a guide, and for
@@ -31,6 +31,9 @@ pub struct Curves {
     pub widths: Vec<f32>,
     /// Linear RGB colour of each curve.
     pub colors: Vec<glam::Vec3>,
+    /// Linear RGB colour at each point (an imported file's colour along its curves); when given, written as
+    /// `displayColor` at vertex interpolation instead of `colors`.
+    pub vertex_colors: Vec<glam::Vec3>,
     /// Root UV of each curve.
     pub root_uvs: Vec<glam::Vec2>,
     /// Guide flag of each curve.
@@ -133,16 +136,15 @@ pub fn to_usda(curves: &Curves, info: &StageInfo, shot: Option<&Shot>) -> String
         "        float[] widths = [{}] (\n            interpolation = \"vertex\"\n        )",
         join(curves.widths.iter().map(|w| f(*w)).collect())
     );
+    let (colors, rate) = if curves.vertex_colors.is_empty() {
+        (&curves.colors, "uniform")
+    } else {
+        (&curves.vertex_colors, "vertex")
+    };
     let _ = writeln!(
         s,
-        "        color3f[] primvars:displayColor = [{}] (\n            interpolation = \"uniform\"\n        )",
-        join(
-            curves
-                .colors
-                .iter()
-                .map(|c| format!("({}, {}, {})", f(c.x), f(c.y), f(c.z)))
-                .collect()
-        )
+        "        color3f[] primvars:displayColor = [{}] (\n            interpolation = \"{rate}\"\n        )",
+        join(colors.iter().map(|c| vec3(*c)).collect())
     );
     let uvs = join(curves.root_uvs.iter().map(|uv| usd_uv(*uv)).collect());
     for name in ["st", "groom_root_uv"] {

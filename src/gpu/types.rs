@@ -119,8 +119,8 @@ pub struct Guide {
 pub struct StrandVertex {
     /// Position.
     pub position: [f32; 3],
-    /// Padding.
-    pub _pad0: f32,
+    /// The ribbon's radius here, when its strand's `vertex_radius` is 1 (else 0, unwritten: the taper is drawn).
+    pub radius: f32,
     /// Unit tangent, root to tip.
     pub tangent: [f32; 3],
     /// Padding.
@@ -140,8 +140,8 @@ pub struct StrandAttr {
     pub root_uv: [f32; 2],
     /// Linear colour at the root (Kajiya-Kay, seed Marschner).
     pub color: [f32; 3],
-    /// Padding.
-    pub _pad0: f32,
+    /// 1: each vertex carries its own radius (`StrandVertex::radius`); 0: `radius` tapers linearly to 0 at the tip.
+    pub vertex_radius: u32,
     /// The physical model's absorption at the root.
     pub sigma_a: [f32; 3],
     /// Padding.
@@ -335,7 +335,7 @@ pub fn layouts() -> Vec<Layout> {
         }),
         layout!(StrandVertex {
             position,
-            _pad0,
+            radius,
             tangent,
             _pad1
         }),
@@ -344,7 +344,7 @@ pub fn layouts() -> Vec<Layout> {
             roughness,
             root_uv,
             color,
-            _pad0,
+            vertex_radius,
             sigma_a,
             _pad1
         }),

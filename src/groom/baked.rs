@@ -22,6 +22,9 @@
 //!      .   4G  root radius      f32        (flag 1: imported widths / 2)
 //!      .  12G  colour           [f32; 3]   (flag 2: imported displayColor, linear)
 //!      .   4G  group id         u32        (flag 4: imported groom_group_id)
+//!      .  4GC  point radius     f32        (flag 8: imported widths / 2 along the curve, per control point)
+//!      . 12GC  point colour     [f32; 3]   (flag 16: imported colour along the curve, linear)
+//!      .  4GC  point roughness  f32        (flag 32: imported groom_roughness, per control point)
 //! ```
 //!
 //! The reader checks magic, version and every count against the file length before
@@ -43,17 +46,31 @@ pub const HAS_RADIUS: u32 = 1;
 pub const HAS_COLOR: u32 = 2;
 /// Attribute flag: per-guide group id.
 pub const HAS_GROUP: u32 = 4;
+/// Attribute flag: radius per control point.
+pub const HAS_POINT_RADIUS: u32 = 8;
+/// Attribute flag: colour per control point.
+pub const HAS_POINT_COLOR: u32 = 16;
+/// Attribute flag: roughness multiplier per control point.
+pub const HAS_POINT_ROUGHNESS: u32 = 32;
+/// Every attribute flag this build reads.
+const KNOWN_FLAGS: u32 = HAS_RADIUS | HAS_COLOR | HAS_GROUP | HAS_POINT_RADIUS | HAS_POINT_COLOR | HAS_POINT_ROUGHNESS;
 
 /// The attribute flags of a guide set (which optional per-guide arrays it carries).
 fn flags_of(g: &GuideSet) -> u32 {
     let on = |v: bool, f: u32| if v { f } else { 0 };
-    on(!g.radius.is_empty(), HAS_RADIUS) | on(!g.color.is_empty(), HAS_COLOR) | on(!g.group.is_empty(), HAS_GROUP)
+    on(!g.radius.is_empty(), HAS_RADIUS)
+        | on(!g.color.is_empty(), HAS_COLOR)
+        | on(!g.group.is_empty(), HAS_GROUP)
+        | on(!g.point_radius.is_empty(), HAS_POINT_RADIUS)
+        | on(!g.point_color.is_empty(), HAS_POINT_COLOR)
+        | on(!g.point_roughness.is_empty(), HAS_POINT_ROUGHNESS)
 }
 
-/// Bytes per guide of the optional arrays `flags` names.
-fn attr_bytes(flags: u32) -> u64 {
+/// Bytes per guide of the optional arrays `flags` names, for `control_points` per guide.
+fn attr_bytes(flags: u32, control_points: u64) -> Option<u64> {
     let on = |f: u32, n: u64| if flags & f != 0 { n } else { 0 };
-    on(HAS_RADIUS, 4) + on(HAS_COLOR, 12) + on(HAS_GROUP, 4)
+    let per_point = on(HAS_POINT_RADIUS, 4) + on(HAS_POINT_COLOR, 12) + on(HAS_POINT_ROUGHNESS, 4);
+    (on(HAS_RADIUS, 4) + on(HAS_COLOR, 12) + on(HAS_GROUP, 4)).checked_add(per_point.checked_mul(control_points)?)
 }
 /// Header size in bytes.
 pub const HEADER_SIZE: usize = 64;
@@ -106,6 +123,9 @@ pub fn encode(baked: &Baked) -> Vec<u8> {
     body.extend_from_slice(bytemuck::cast_slice(&g.radius));
     body.extend_from_slice(bytemuck::cast_slice(&g.color));
     body.extend_from_slice(bytemuck::cast_slice(&g.group));
+    body.extend_from_slice(bytemuck::cast_slice(&g.point_radius));
+    body.extend_from_slice(bytemuck::cast_slice(&g.point_color));
+    body.extend_from_slice(bytemuck::cast_slice(&g.point_roughness));
     let mut out = Vec::with_capacity(HEADER_SIZE + body.len());
     out.extend_from_slice(&MAGIC);
     for v in [
@@ -165,10 +185,9 @@ fn check_header(head: &[u8], file_len: u64, name: &str) -> Result<Header> {
         flags: u32_at(head, 28),
         checksum: u64::from_le_bytes(head[32..40].try_into().expect("8 bytes")),
     };
-    let known = HAS_RADIUS | HAS_COLOR | HAS_GROUP;
-    if (version == 1 && header.flags != 0) || header.flags & !known != 0 {
+    if (version == 1 && header.flags != 0) || header.flags & !KNOWN_FLAGS != 0 {
         return Err(err(format!(
-            "attribute flags {:#x} are not valid for format version {version} (known: radius 1, colour 2, group 4)",
+            "attribute flags {:#x} are not valid for format version {version} (known: radius 1, colour 2, group 4, point radius 8, point colour 16, point roughness 32)",
             header.flags
         )));
     }
@@ -182,8 +201,8 @@ fn check_header(head: &[u8], file_len: u64, name: &str) -> Result<Header> {
         return Err(err("groom text length is implausibly large".into()));
     }
     let expected = (|| {
-        let per_guide =
-            (36 + attr_bytes(header.flags)).checked_add(12u64.checked_mul(header.control_points as u64)?)?;
+        let cp = header.control_points as u64;
+        let per_guide = (36 + attr_bytes(header.flags, cp)?).checked_add(12u64.checked_mul(cp)?)?;
         let arrays = per_guide.checked_mul(header.guides as u64)?;
         (HEADER_SIZE as u64)
             .checked_add(padded(header.groom_len + header.origin_len) as u64)?
@@ -220,6 +239,12 @@ pub struct GuidesView<'a> {
     pub color: &'a [Vec3],
     /// Per-guide group id (empty when the file has none).
     pub group: &'a [u32],
+    /// Radius per control point (empty when the file has none).
+    pub point_radius: &'a [f32],
+    /// Linear colour per control point (empty when the file has none).
+    pub point_color: &'a [Vec3],
+    /// Roughness multiplier per control point (empty when the file has none).
+    pub point_roughness: &'a [f32],
     /// The groom RON text.
     pub groom_ron: &'a str,
     /// The groom origin.
@@ -263,6 +288,9 @@ pub fn view<'a>(bytes: &'a [u8], name: &str) -> Result<GuidesView<'a>> {
     let radius = cast(take(4 * on(HAS_RADIUS)))?;
     let color = vec3s(cast(take(12 * on(HAS_COLOR)))?);
     let group: &[u32] = bytemuck::cast_slice(cast(take(4 * on(HAS_GROUP)))?);
+    let point_radius = cast(take(4 * c * on(HAS_POINT_RADIUS)))?;
+    let point_color = vec3s(cast(take(12 * c * on(HAS_POINT_COLOR)))?);
+    let point_roughness = cast(take(4 * c * on(HAS_POINT_ROUGHNESS)))?;
     if g == 0 {
         return Err(err("holds no guides".into()));
     }
@@ -272,9 +300,15 @@ pub fn view<'a>(bytes: &'a [u8], name: &str) -> Result<GuidesView<'a>> {
         .chain(roots)
         .chain(normals)
         .chain(color)
+        .chain(point_color)
         .any(|v| !v.is_finite())
         || uvs.iter().any(|uv| !uv.is_finite())
-        || lengths.iter().chain(radius).any(bad)
+        || lengths
+            .iter()
+            .chain(radius)
+            .chain(point_radius)
+            .chain(point_roughness)
+            .any(bad)
     {
         return Err(err("contains NaN, infinite or negative values".into()));
     }
@@ -294,6 +328,9 @@ pub fn view<'a>(bytes: &'a [u8], name: &str) -> Result<GuidesView<'a>> {
         radius,
         color,
         group,
+        point_radius,
+        point_color,
+        point_roughness,
         groom_ron,
         origin,
     })
@@ -318,6 +355,9 @@ pub fn decode(bytes: &[u8], name: &str) -> Result<Baked> {
         radius: v.radius.to_vec(),
         color: v.color.to_vec(),
         group: v.group.to_vec(),
+        point_radius: v.point_radius.to_vec(),
+        point_color: v.point_color.to_vec(),
+        point_roughness: v.point_roughness.to_vec(),
         blend: None,
     };
     Ok(Baked {

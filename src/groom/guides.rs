@@ -28,6 +28,14 @@ pub struct GuideSet {
     pub color: Vec<Vec3>,
     /// Group id of each guide, from an imported file's `groom_group_id`; empty: group 0 for all.
     pub group: Vec<u32>,
+    /// Radius at each control point (`count x control_points`, guide-major), from an imported file's widths along the
+    /// curve (resampled with the points); empty: the root radius, tapered linearly to 0 at the tip.
+    pub point_radius: Vec<f32>,
+    /// Linear RGB colour at each control point, from an imported file's colour along the curve; empty: the guide's.
+    pub point_color: Vec<Vec3>,
+    /// Roughness multiplier at each control point, from an imported file's `groom_roughness` (any interpolation);
+    /// empty: 1 (the groom's roughness).
+    pub point_roughness: Vec<f32>,
     /// Blend mode (`strands.mode = blend`): every strand's root and the guides it blends. Not stored in baked files: it
     /// is placed again, deterministically, from the scalp and hair map.
     pub blend: Option<Box<BlendRoots>>,
@@ -48,6 +56,11 @@ impl GuideSet {
     /// The root radius of guide `i`'s strands: the file's, or `fallback` (`strands.radius`).
     pub fn radius_of(&self, i: usize, fallback: f32) -> f32 {
         self.radius.get(i).copied().unwrap_or(fallback)
+    }
+
+    /// True when the guides carry a look along them (radius, colour or roughness per control point).
+    pub fn has_point_look(&self) -> bool {
+        !(self.point_radius.is_empty() && self.point_color.is_empty() && self.point_roughness.is_empty())
     }
 
     /// Axis-aligned bounds of roots and control points.

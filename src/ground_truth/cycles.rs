@@ -131,12 +131,9 @@ fn write_shot(dir: &Path, scene: &Scene, s: &Settings, seeds: &[u32]) -> Result<
         &dir.join("points.f32"),
         strands.positions.iter().flat_map(|p| p.to_array()),
     )?;
-    // The ribbons' radius tapers linearly to 0 at the tip (ribbon_geometry.wgsl).
-    let radii = strands
-        .radius
-        .iter()
-        .flat_map(|&r| (0..n).map(move |k| r * (1.0 - k as f32 / (n - 1).max(1) as f32)));
-    floats(&dir.join("radii.f32"), radii)?;
+    // The ribbons' radius: the file's at each vertex, else tapering linearly to 0 at the tip (ribbon_geometry.wgsl).
+    let radii = (0..strands.count()).flat_map(|s| (0..n).map(move |k| (s, k)));
+    floats(&dir.join("radii.f32"), radii.map(|(s, k)| strands.radius_at(s, k)))?;
     // The look's channel: every vertex's absorption (the root-to-tip change included) and every strand's roughness,
     // as comb shades them (twin/hair.rs `physical_params`; comb's lobes floor both at 0.01).
     let tip = color::Tip::from_groom(g);

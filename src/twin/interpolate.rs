@@ -29,6 +29,8 @@
 //!    (one-sided at the ends); a zero-length strand uses the root normal.
 //! 6. **Per-strand attributes**: radius (the guide's own from an imported file's widths, else
 //!    `strands.radius`; the shader tapers it to the tip) and a colour variation factor uniform in [-1, 1).
+//!    Guides with a radius per control point (an imported file's widths along the curve) give every vertex its own,
+//!    linear between the control points' ([`vertex_radius`]), drawn instead of the taper.
 
 use crate::groom::guides::GuideSet;
 use crate::groom::rng::{strand_hash, unit_f32};
@@ -148,6 +150,9 @@ pub struct Strands {
     pub tangents: Vec<Vec3>,
     /// Per-strand root radius.
     pub radius: Vec<f32>,
+    /// The radius at every vertex (strand-major, as the positions), when the guides carry radii per control point (an
+    /// imported file's widths along the curve); empty: the root radius tapers linearly to 0 at the tip.
+    pub vertex_radius: Vec<f32>,
     /// Per-strand look at the root: colour, absorption, roughness multiplier (twin/color.rs `strand_look`).
     pub look: Vec<crate::twin::color::Look>,
     /// Per-strand root UV (from the guide).
@@ -158,6 +163,15 @@ impl Strands {
     /// Number of strands.
     pub fn count(&self) -> usize {
         self.radius.len()
+    }
+
+    /// The radius the ribbon draws at vertex `k` of strand `s`: the file's there, else the root radius tapered.
+    pub fn radius_at(&self, s: usize, k: usize) -> f32 {
+        let v = self.vertices as usize;
+        match self.vertex_radius.get(s * v + k) {
+            Some(r) => *r,
+            None => self.radius[s] * (1.0 - k as f32 / (v - 1).max(1) as f32),
+        }
     }
 
     /// Positions of strand `s`.
@@ -398,6 +412,20 @@ fn finish_tangents(positions: &[Vec3], tangents: &mut [Vec3], n: Vec3) {
     }
 }
 
+/// Guide `g`'s radius at each of `out.len()` vertices: linear between its control points' radii (`point_radius`), at the
+/// vertices' spline parameters. Mirror of write_radii in shaders/interpolate.wgsl.
+pub fn vertex_radius(guides: &GuideSet, g: usize, out: &mut [f32]) {
+    let c = guides.control_points as usize;
+    let radii = &guides.point_radius[g * c..(g + 1) * c];
+    let (v, span) = (out.len(), (c - 1) as f32);
+    for (k, r) in out.iter_mut().enumerate() {
+        let sx = k as f32 / (v - 1) as f32 * span;
+        let seg = (sx.floor().max(0.0) as usize).min(c - 2);
+        let f = sx - seg as f32;
+        *r = (radii[seg] + (radii[seg + 1] - radii[seg]) * f).max(0.0);
+    }
+}
+
 /// Interpolate every strand of every guide.
 pub fn interpolate(guides: &GuideSet, p: &InterpolateParams) -> Strands {
     let v = p.vertices as usize;
@@ -413,6 +441,11 @@ pub fn interpolate(guides: &GuideSet, p: &InterpolateParams) -> Strands {
                 _ => guides.radius_of(s / (p.strands_per_guide as usize).max(1), p.radius),
             })
             .collect(),
+        vertex_radius: if guides.point_radius.is_empty() {
+            vec![]
+        } else {
+            vec![0.0; count * v]
+        },
         look: Vec::with_capacity(count),
         root_uv: Vec::with_capacity(count),
     };
@@ -438,6 +471,14 @@ pub fn interpolate(guides: &GuideSet, p: &InterpolateParams) -> Strands {
                 (Some(blend), StrandMode::Blend) => blend.uvs[s],
                 _ => guides.uvs[g],
             });
+            if !out.vertex_radius.is_empty() {
+                // A blended strand takes its nearest guide's radii.
+                let own = match (&guides.blend, p.mode) {
+                    (Some(blend), StrandMode::Blend) => blend.guides[s][0] as usize,
+                    _ => g,
+                };
+                vertex_radius(guides, own, &mut out.vertex_radius[s * v..(s + 1) * v]);
+            }
         }
     }
     out

@@ -85,10 +85,13 @@ fn rust_structs_match_their_wgsl_layouts() {
 }
 
 fn compare_interpolation(overrides: &[&str], max_chunk: Option<u32>) {
-    let s = scene(overrides);
+    compare_scene_interpolation(&scene(overrides), overrides, max_chunk);
+}
+
+fn compare_scene_interpolation(s: &groom::Scene, overrides: &[&str], max_chunk: Option<u32>) {
     let mut r = renderer();
     r.max_chunk_strands = max_chunk;
-    let prepared = r.prepare(&s).map(|(p, _)| p);
+    let prepared = r.prepare(s).map(|(p, _)| p);
     r.max_chunk_strands = None;
     let prepared = prepared.unwrap();
     let (verts, attrs) = r.read_strands(&prepared).unwrap();
@@ -107,6 +110,13 @@ fn compare_interpolation(overrides: &[&str], max_chunk: Option<u32>) {
         );
         let dt = Vec3::from(v.tangent).dot(expect.tangents[i]);
         assert!(dt > 0.999, "{overrides:?}: tangent {i} differs (dot {dt})");
+        // The file's radius at each vertex (0, unwritten, without one).
+        let r = expect.vertex_radius.get(i).copied().unwrap_or(0.0);
+        assert!(
+            (v.radius - r).abs() <= 1e-6 * r.max(1e-3),
+            "{overrides:?}: vertex {i} radius {} vs {r}",
+            v.radius
+        );
     }
     for (i, a) in attrs.iter().enumerate() {
         let look = &expect.look[i];
@@ -127,8 +137,63 @@ fn compare_interpolation(overrides: &[&str], max_chunk: Option<u32>) {
             look.sigma_a
         );
         assert_eq!(a.radius, expect.radius[i]);
+        assert_eq!(
+            a.vertex_radius,
+            u32::from(!expect.vertex_radius.is_empty()),
+            "strand {i}: vertex radii"
+        );
     }
     eprintln!("{overrides:?}: worst vertex difference {worst:e} (tolerance {tolerance:e})");
+}
+
+/// A scene whose guides come from a USD file with widths along its curves (a trunk: wide at the root, a zero width
+/// mid-curve, narrowing to the tip) and colours along them.
+pub fn per_vertex_look_scene(dir: &std::path::Path, strands: &str) -> groom::Scene {
+    let curves: Vec<Vec<Vec3>> = (0..12)
+        .map(|i| {
+            let a = i as f32 * 2.399_963;
+            let y = 1.0 - 2.0 * (i as f32 + 0.5) / 12.0;
+            let r = (1.0 - y * y).sqrt();
+            let n = Vec3::new(r * a.cos(), y, r * a.sin());
+            (0..5).map(|k| n * (1.0 + 0.1 * k as f32)).collect()
+        })
+        .collect();
+    let list = |v: Vec<String>| v.join(", ");
+    let widths: Vec<String> = (0..12)
+        .flat_map(|i| [0.02, 0.012, 0.0, 0.006 + 0.0005 * i as f32, 0.001].map(|w: f32| w.to_string()))
+        .collect();
+    let colors: Vec<String> = (0..60)
+        .map(|k| format!("({}, {}, 0.1)", 0.05 + 0.01 * (k % 5) as f32, 0.3 - 0.004 * k as f32))
+        .collect();
+    let usda = format!(
+        "#usda 1.0\n(\n    upAxis = \"Y\"\n    metersPerUnit = 1\n)\ndef BasisCurves \"hair\"\n{{\n    uniform token type = \"linear\"\n    int[] curveVertexCounts = [{}]\n    point3f[] points = [{}]\n    float[] widths = [{}] (\n        interpolation = \"vertex\"\n    )\n    color3f[] primvars:displayColor = [{}] (\n        interpolation = \"vertex\"\n    )\n}}\n",
+        list(vec!["5".to_string(); 12]),
+        list(curves.iter().flatten().map(|p| format!("({}, {}, {})", p.x, p.y, p.z)).collect()),
+        list(widths),
+        list(colors),
+    );
+    std::fs::write(dir.join("trunks.usda"), usda).unwrap();
+    let groom = format!(
+        "(\n    version: 1,\n    scalp: (mesh: \"{}\", hair_map: None),\n    guides: (source: Some(\"trunks.usda\"), control_points: 5),\n    strands: (per_guide: 4, vertices: 12{strands}),\n    outputs: (width: 64, height: 48),\n)\n",
+        super::repo().join("assets/sphere.glb").display()
+    );
+    std::fs::write(dir.join("trunks.ron"), groom).unwrap();
+    groom::open(Some(&dir.join("trunks.ron")), &[])
+        .and_then(groom::scene)
+        .unwrap()
+}
+
+#[test]
+fn per_vertex_widths_interpolate_on_the_gpu_as_the_cpu_twin() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = per_vertex_look_scene(dir.path(), "");
+    assert_eq!(s.guides.point_radius.len(), 12 * 5);
+    compare_scene_interpolation(&s, &["trunks"], None);
+    // Blend mode takes the nearest guide's radii, on both sides.
+    let s = per_vertex_look_scene(dir.path(), ", mode: blend");
+    compare_scene_interpolation(&s, &["trunks, blend"], None);
+    // Without widths along the curves nothing is written per vertex and the taper is drawn.
+    compare_interpolation(&["guides.count=20", "strands.per_guide=4"], None);
 }
 
 #[test]

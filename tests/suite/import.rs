@@ -692,3 +692,90 @@ fn time_sampled_counts_points_and_widths_import_at_guides_time() {
         assert_eq!(bake(&g).unwrap().guides.count(), count, "time {time}");
     }
 }
+
+#[test]
+fn widths_colours_and_roughness_along_the_curves_import_per_control_point() {
+    let dir = tempfile::tempdir().unwrap();
+    // Linear curves of 5 points imported at 5 control points keep their points, so the values along them land exactly.
+    let curves = sphere_curves(3, 5);
+    let widths: Vec<f32> = (0..15)
+        .map(|i| [0.02, 0.012, 0.0, 0.006, 0.001][i % 5] + 0.001 * (i / 5) as f32)
+        .collect();
+    let colors: Vec<Vec3> = (0..15)
+        .map(|i| Vec3::new(0.1 * (i % 5) as f32, 0.5, 0.02 * i as f32))
+        .collect();
+    let extra = format!(
+        "    float[] widths = [{}] (\n        interpolation = \"vertex\"\n    )\n    color3f[] primvars:groom_color = [{}] (\n        interpolation = \"vertex\"\n    )\n    float[] primvars:groom_roughness = [0.5, 1, 1.5] (\n        interpolation = \"uniform\"\n    )",
+        list(&widths, |w| w.to_string()),
+        list(&colors, |c| format!("({}, {}, {})", c.x, c.y, c.z)),
+    );
+    let file = write(
+        dir.path(),
+        "along.usda",
+        &usda(
+            "Y",
+            1.0,
+            &prim("hair", "linear", "bezier", "nonperiodic", &curves, &extra),
+        ),
+    );
+    let g = groom_for(dir.path(), &file, "control_points: 5", "");
+    let guides = bake(&g).unwrap().guides;
+    assert_eq!(guides.point_radius.len(), 15);
+    for (i, w) in widths.iter().enumerate() {
+        assert!(
+            (guides.point_radius[i] - w / 2.0).abs() < 1e-7,
+            "radius {i}: {:?}",
+            guides.point_radius
+        );
+        assert!(guides.point_color[i].distance(colors[i]) < 1e-6, "colour {i}");
+    }
+    // Uniform roughness is constant along each curve.
+    assert_eq!(guides.point_roughness, [[0.5f32; 5], [1.0; 5], [1.5; 5]].concat());
+    // The root values stay the root's.
+    assert_eq!(guides.radius[1], widths[5] / 2.0);
+    // Resampled to more control points: the widths follow the curve (linear between the file's points here).
+    let g = groom_for(dir.path(), &file, "control_points: 9", "");
+    let guides = bake(&g).unwrap().guides;
+    assert!((guides.point_radius[1] - (widths[0] + widths[1]) / 4.0).abs() < 1e-7);
+    assert!((guides.point_radius[4]).abs() < 1e-9, "the zero width mid-curve");
+
+    // Varying widths on a cubic B-spline: one per segment end (4 vertices: 1 segment, 2 ends), linear between.
+    let cubic = sphere_curves(2, 4);
+    let extra = "    float[] widths = [0.04, 0.02, 0.01, 0.03] (\n        interpolation = \"varying\"\n    )";
+    let file = write(
+        dir.path(),
+        "varying.usda",
+        &usda(
+            "Y",
+            1.0,
+            &prim("hair", "cubic", "bspline", "nonperiodic", &cubic, extra),
+        ),
+    );
+    let g = groom_for(dir.path(), &file, "control_points: 3, bind_tolerance: 1", "");
+    let guides = bake(&g).unwrap().guides;
+    let want = [0.02, 0.015, 0.01, 0.005, 0.01, 0.015];
+    for (i, w) in want.iter().enumerate() {
+        assert!(
+            (guides.point_radius[i] - w).abs() < 1e-7,
+            "varying {i}: {:?}",
+            guides.point_radius
+        );
+    }
+    // guides.file_widths: false keeps the taper.
+    let g = groom_for(
+        dir.path(),
+        &file,
+        "control_points: 3, bind_tolerance: 1, file_widths: false",
+        "",
+    );
+    assert!(bake(&g).unwrap().guides.point_radius.is_empty());
+    // A baked file keeps them; files from before hold none and still load (baked.rs's own tests read version 1).
+    let baked = dir.path().join("along.guides");
+    let o = comb(&["bake", g.to_str().unwrap(), "-o", baked.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let g = groom_for(dir.path(), &file, "control_points: 3, bind_tolerance: 1", "");
+    let o = comb(&["bake", g.to_str().unwrap(), "-o", baked.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let back = groom::baked::read(&baked).unwrap();
+    assert_eq!(back.guides.point_radius, bake(&g).unwrap().guides.point_radius);
+}

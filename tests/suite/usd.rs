@@ -1016,3 +1016,51 @@ fn bad_usd_scalps_are_errors_that_name_the_prim_and_the_index() {
         .to_string();
     assert!(e.contains("no UsdGeomMesh"), "{e}");
 }
+
+#[test]
+fn widths_and_colours_along_the_curves_survive_export_usd_and_export_abc() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = super::gpu::per_vertex_look_scene(dir.path(), "");
+    let groom = dir.path().join("trunks.ron");
+    assert!(!s.guides.point_radius.is_empty() && !s.guides.point_color.is_empty());
+    for (cmd, name) in [("export-usd", "back.usda"), ("export-abc", "back.abc")] {
+        let out = dir.path().join(name);
+        let o = comb(&[cmd, groom.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{cmd}: {}", stderr(&o));
+        // The written guides (Catmull-Rom through their control points) read back at the same control points.
+        let text = std::fs::read_to_string(&groom).unwrap().replace("trunks.usda", name);
+        let again = super::write(dir.path(), &format!("{name}.ron"), &text);
+        let back = comb::groom::open(Some(&again), &[])
+            .and_then(comb::groom::scene)
+            .unwrap();
+        assert_eq!(back.guides.count(), s.guides.count(), "{cmd}");
+        for (i, (a, b)) in s.guides.point_radius.iter().zip(&back.guides.point_radius).enumerate() {
+            assert!((a - b).abs() <= 1e-6, "{cmd}: radius {i}: {a} vs {b}");
+        }
+        for (i, (a, b)) in s.guides.point_color.iter().zip(&back.guides.point_color).enumerate() {
+            assert!(a.distance(*b) <= 1e-6, "{cmd}: colour {i}: {a} vs {b}");
+        }
+    }
+    // The strands export their radius at every vertex (the file's, not the taper).
+    let out = dir.path().join("strands.usda");
+    let o = comb(&[
+        "export-usd",
+        groom.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--strands",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let curves = comb::export::curves::strand_curves(&s);
+    let strands = comb::twin::interpolate::interpolate(
+        &s.guides,
+        &comb::twin::interpolate::InterpolateParams::from_groom(&s.loaded.groom),
+    );
+    assert_eq!(curves.widths.len(), strands.vertex_radius.len());
+    assert!(curves
+        .widths
+        .iter()
+        .zip(&strands.vertex_radius)
+        .all(|(w, r)| *w == 2.0 * r));
+    assert_eq!(curves.vertex_colors.len(), curves.points.len());
+}

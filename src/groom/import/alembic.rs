@@ -25,7 +25,7 @@
 //! bases, NURBS of other orders, and instanced objects are refused or skipped, by name.
 
 use super::ogawa::{meta_get, Archive, Kind, Object, Pod, Property, Sample};
-use super::{Basis, RawCurves, Wrap};
+use super::{Along, Basis, RawCurves, Wrap};
 use crate::groom::error::{GroomError, Result};
 use glam::{DMat4, DVec3, Vec2, Vec3};
 
@@ -196,6 +196,8 @@ struct Param<'a> {
     values: Sample<'a>,
     /// The value index at each curve's root.
     roots: Vec<usize>,
+    /// The value index at every point, when the parameter is per point (vertex or varying scope); else empty.
+    points: Vec<usize>,
     /// PODs per curve (extent x arrayExtent).
     width: usize,
 }
@@ -203,6 +205,14 @@ struct Param<'a> {
 impl Param<'_> {
     fn at(&self, curve: usize, k: usize) -> f64 {
         self.values.get(0, self.roots[curve] * self.width + k)
+    }
+
+    /// Component `k` at every point, when the parameter is per point (else empty).
+    fn along(&self, k: usize) -> Vec<f64> {
+        self.points
+            .iter()
+            .map(|&i| self.values.get(0, i * self.width + k))
+            .collect()
     }
 }
 
@@ -289,26 +299,34 @@ fn param<'a>(
         "uni" => c,
         _ => layout.first_vertex[c],
     };
-    let mut roots = Vec::with_capacity(curves);
-    for c in 0..curves {
-        let e = element(c);
-        let i = match index {
-            None => e,
+    let value_of = |e: usize| -> std::result::Result<usize, String> {
+        match index {
+            None => Ok(e),
             Some(ix) => {
                 let v = ix.get(e, 0);
                 let vals = values.count / array_extent;
                 if !(v >= 0.0 && (v as usize) < vals) {
                     return Err(format!("{here}/.indices[{e}] = {v} is outside the {vals} values"));
                 }
-                v as usize
+                Ok(v as usize)
             }
-        };
-        roots.push(i);
-    }
+        }
+    };
+    let roots = (0..curves)
+        .map(|c| value_of(element(c)))
+        .collect::<std::result::Result<Vec<_>, _>>()?;
+    let points = if matches!(scope, "con" | "uni") {
+        vec![]
+    } else {
+        (0..layout.points)
+            .map(value_of)
+            .collect::<std::result::Result<Vec<_>, _>>()?
+    };
     Ok(Some(Param {
         width: values.extent * array_extent,
         values,
         roots,
+        points,
     }))
 }
 
@@ -550,6 +568,13 @@ fn read_curves(archive: &Archive, object: &Object, world: DMat4, label: &str, op
         finite(&w, what, &nonneg, "widths must be finite and >= 0")?;
         let unit = glam::DMat3::from_mat4(world).determinant().abs().cbrt() * scale;
         raw.radius = (0..curves).map(|c| (w.at(c, 0) * 0.5 * unit) as f32).collect();
+        let along = w.along(0);
+        if let Some((i, x)) = along.iter().enumerate().find(|(_, x)| !nonneg(**x)) {
+            return Err(err(format!(
+                "{what} at point {i} = {x}: widths must be finite and >= 0"
+            )));
+        }
+        raw.radius_along = Along::new(along.iter().map(|w| (w * 0.5 * unit) as f32).collect(), false);
     }
     if let Some(c) = from_arb("groom_color")? {
         finite(
@@ -567,6 +592,16 @@ fn read_curves(archive: &Archive, object: &Object, world: DMat4, label: &str, op
         raw.color = (0..curves)
             .map(|i| Vec3::new(c.at(i, 0) as f32, c.at(i, 1) as f32, c.at(i, 2) as f32))
             .collect();
+        let (r, g, b) = (c.along(0), c.along(1), c.along(2));
+        if r.iter().chain(&g).chain(&b).any(|x| !x.is_finite()) {
+            return Err(err(".geom/.arbGeomParams/groom_color: colours must be finite".into()));
+        }
+        raw.color_along = Along::new(
+            (0..r.len())
+                .map(|i| Vec3::new(r[i] as f32, g[i] as f32, b[i] as f32))
+                .collect(),
+            false,
+        );
     }
     let uv = match from_arb("groom_root_uv")? {
         Some(u) => Some(u),
@@ -600,7 +635,6 @@ fn read_curves(archive: &Archive, object: &Object, world: DMat4, label: &str, op
         )?;
         raw.group = (0..curves).map(|c| g.at(c, 0) as u32).collect();
     }
-    // Read and checked, not drawn: RawCurves has no place for them yet.
     if let Some(r) = from_arb("groom_roughness")? {
         finite(
             &r,
@@ -608,7 +642,18 @@ fn read_curves(archive: &Archive, object: &Object, world: DMat4, label: &str, op
             &nonneg,
             "roughness must be finite and >= 0",
         )?;
+        if r.points.is_empty() {
+            raw.roughness = (0..curves).map(|c| r.at(c, 0) as f32).collect();
+        }
+        let along = r.along(0);
+        if along.iter().any(|x| !nonneg(*x)) {
+            return Err(err(
+                ".geom/.arbGeomParams/groom_roughness: roughness must be finite and >= 0".into(),
+            ));
+        }
+        raw.roughness_along = Along::new(along.iter().map(|x| *x as f32).collect(), false);
     }
+    // Read and checked, not used: comb finds a strand's guides itself.
     if let Some(g) = from_arb("groom_closest_guides")? {
         let id = |x: f64| x.fract() == 0.0 && x >= -1.0 && x <= u32::MAX as f64;
         finite(

@@ -216,6 +216,13 @@ pub fn assemble(
     let any_radius = groom.guides.file_widths && batches.iter().any(|b| !b.radius.is_empty());
     let any_color = batches.iter().any(|b| !b.color.is_empty());
     let any_group = batches.iter().any(|b| !b.group.is_empty());
+    // Values along the curves: per control point for every guide once any curve has them (the others constant).
+    let any_radius_along = groom.guides.file_widths && batches.iter().any(|b| !b.radius_along.is_empty());
+    let any_color_along = batches.iter().any(|b| !b.color_along.is_empty());
+    let any_roughness = batches
+        .iter()
+        .any(|b| !b.roughness.is_empty() || !b.roughness_along.is_empty());
+    let (mut radius_along, mut color_along, mut roughness_along) = (vec![], vec![], vec![]);
     let mut resampled = Vec::new();
     for mut b in batches {
         report.curves += b.count();
@@ -235,6 +242,36 @@ pub fn assemble(
         color.extend((0..n).map(|i| b.color.get(i).copied().unwrap_or(default_color)));
         group.extend((0..n).map(|i| b.group.get(i).copied().unwrap_or(0)));
         uv.extend((0..n).map(|i| b.uv.get(i).copied()));
+        let cp = c as usize;
+        let each = |v: &dyn Fn(usize) -> f32| (0..n).flat_map(|i| std::iter::repeat_n(v(i), cp)).collect::<Vec<_>>();
+        if any_radius_along {
+            if b.radius_along.is_empty() {
+                radius_along.extend(each(&|i| radius[radius.len() - n + i]));
+            } else {
+                resample_along(&b, &b.radius_along, c, Vec3::splat, |v| v.x.max(0.0), &mut radius_along);
+            }
+        }
+        if any_color_along {
+            if b.color_along.is_empty() {
+                color_along.extend((0..n).flat_map(|i| std::iter::repeat_n(color[color.len() - n + i], cp)));
+            } else {
+                resample_along(&b, &b.color_along, c, |v| v, |v| v.max(Vec3::ZERO), &mut color_along);
+            }
+        }
+        if any_roughness {
+            if b.roughness_along.is_empty() {
+                roughness_along.extend(each(&|i| b.roughness.get(i).copied().unwrap_or(1.0)));
+            } else {
+                resample_along(
+                    &b,
+                    &b.roughness_along,
+                    c,
+                    Vec3::splat,
+                    |v| v.x.max(0.0),
+                    &mut roughness_along,
+                );
+            }
+        }
     }
     if uv.is_empty() {
         return Err(err(if flagged {
@@ -278,6 +315,16 @@ pub fn assemble(
         if any_group {
             set.group.push(group[i]);
         }
+        let span = i * cp..(i + 1) * cp;
+        if any_radius_along {
+            set.point_radius.extend_from_slice(&radius_along[span.clone()]);
+        }
+        if any_color_along {
+            set.point_color.extend_from_slice(&color_along[span.clone()]);
+        }
+        if any_roughness {
+            set.point_roughness.extend_from_slice(&roughness_along[span]);
+        }
     }
     report.taken = set.count();
     if set.count() == 0 {
@@ -303,9 +350,14 @@ fn filter(b: RawCurves, keep: &[bool]) -> RawCurves {
             out.uv.extend(b.uv.get(i));
             out.guide.extend(b.guide.get(i));
             out.group.extend(b.group.get(i));
+            out.roughness.extend(b.roughness.get(i));
         }
         first += n as usize;
     }
+    let k = |c: usize| keep[c];
+    out.radius_along = b.radius_along.kept(&b.counts, b.basis, b.wrap, &k);
+    out.color_along = b.color_along.kept(&b.counts, b.basis, b.wrap, &k);
+    out.roughness_along = b.roughness_along.kept(&b.counts, b.basis, b.wrap, &k);
     out
 }
 
@@ -356,6 +408,72 @@ pub struct RawCurves {
     pub guide: Vec<bool>,
     /// Group id of each curve (`primvars:groom_group_id`); empty when the file has none.
     pub group: Vec<u32>,
+    /// Roughness multiplier of each curve (`primvars:groom_roughness` at constant or uniform interpolation); empty when
+    /// the file has none.
+    pub roughness: Vec<f32>,
+    /// Radius (width / 2) along each curve, when the file's widths are per vertex or varying; empty otherwise.
+    pub radius_along: Along<f32>,
+    /// Linear RGB colour along each curve, when the file's colour is per vertex or varying; empty otherwise.
+    pub color_along: Along<Vec3>,
+    /// Roughness multiplier along each curve, when the file's roughness is per vertex or varying; empty otherwise.
+    pub roughness_along: Along<f32>,
+}
+
+/// Values along the curves of a batch, curve-major: one per vertex (interpolated under the curves' basis and wrap, as the
+/// points are: USD's vertex interpolation) or one per segment end (USD's varying: linear between them).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Along<T> {
+    /// The values.
+    pub values: Vec<T>,
+    /// True: one per segment end; false: one per vertex.
+    pub varying: bool,
+}
+
+impl<T> Default for Along<T> {
+    fn default() -> Self {
+        Along {
+            values: vec![],
+            varying: false,
+        }
+    }
+}
+
+impl<T: Copy> Along<T> {
+    /// Values along the curves, per segment end when `varying`, else per vertex.
+    pub fn new(values: Vec<T>, varying: bool) -> Self {
+        Along { values, varying }
+    }
+
+    /// True when the file gave none.
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+
+    /// How many values a curve of `n` vertices holds.
+    pub fn len_of(&self, n: u32, basis: Basis, wrap: Wrap) -> usize {
+        if self.varying {
+            segments(n, basis, wrap) + usize::from(wrap != Wrap::Periodic)
+        } else {
+            n as usize
+        }
+    }
+
+    /// The values of the curves `keep` says yes to.
+    pub fn kept(&self, counts: &[u32], basis: Basis, wrap: Wrap, keep: &dyn Fn(usize) -> bool) -> Self {
+        if self.is_empty() {
+            return Along::new(vec![], self.varying);
+        }
+        let mut out = Vec::new();
+        let mut first = 0usize;
+        for (c, &n) in counts.iter().enumerate() {
+            let len = self.len_of(n, basis, wrap);
+            if keep(c) {
+                out.extend_from_slice(&self.values[first..first + len]);
+            }
+            first += len;
+        }
+        Along::new(out, self.varying)
+    }
 }
 
 impl RawCurves {
@@ -372,6 +490,10 @@ impl RawCurves {
             uv: vec![],
             guide: vec![],
             group: vec![],
+            roughness: vec![],
+            radius_along: Along::default(),
+            color_along: Along::default(),
+            roughness_along: Along::default(),
         }
     }
 
@@ -493,6 +615,47 @@ pub fn evaluate(p: &[Vec3], basis: Basis, wrap: Wrap, x: f32) -> Vec3 {
     };
     let count = if basis == Basis::Linear { 2 } else { 4 };
     (0..count).fold(Vec3::ZERO, |acc, k| acc + at(first + k as isize) * w[k])
+}
+
+/// Resample values along every curve of `raw` (see [`Along`]) at the parameters [`resample`] samples the points at,
+/// appending `control_points` values per curve to `out`. `lift` and `drop` carry a value to and from a `Vec3`.
+pub fn resample_along<T: Copy>(
+    raw: &RawCurves,
+    along: &Along<T>,
+    control_points: u32,
+    lift: impl Fn(T) -> Vec3,
+    drop: impl Fn(Vec3) -> T,
+    out: &mut Vec<T>,
+) {
+    let c = control_points.max(2) as usize;
+    let mut first = 0usize;
+    let mut curve = Vec::new();
+    for &n in &raw.counts {
+        let len = along.len_of(n, raw.basis, raw.wrap);
+        curve.clear();
+        curve.extend(along.values[first..first + len].iter().map(|v| lift(*v)));
+        first += len;
+        let segs = segments(n, raw.basis, raw.wrap) as f32;
+        out.extend((0..c).map(|k| {
+            let x = segs * k as f32 / (c - 1) as f32;
+            let v = if along.varying {
+                // Linear between segment ends (periodic: the last segment ends at the first value).
+                let s = (x.floor().max(0.0) as usize).min(len.saturating_sub(1));
+                let t = x - s as f32;
+                let next = if s + 1 < len {
+                    s + 1
+                } else if raw.wrap == Wrap::Periodic {
+                    0
+                } else {
+                    s
+                };
+                curve[s].lerp(curve[next], t.clamp(0.0, 1.0))
+            } else {
+                evaluate(&curve, raw.basis, raw.wrap, x)
+            };
+            drop(v)
+        }));
+    }
 }
 
 /// Resample every curve of `raw` to `control_points` points at evenly spaced curve parameters, root first, appending to `out`.

@@ -381,14 +381,15 @@ fn interpolation(prim: &Prim, attr: &str, fallback: Interp, len: usize) -> std::
     }
 }
 
-/// A primvar's values (resolved through `:indices` when indexed), converted by `conv`, taken at each curve's root.
-fn per_curve<T>(
+/// A primvar's values (resolved through `:indices` when indexed), converted by `conv`: its interpolation and every
+/// element (one per curve root when taken by [`per_curve`]), the length checked against the curves.
+fn resolved<T>(
     prim: At,
     attr: &str,
     fallback: Interp,
     layout: &Layout,
     conv: impl Fn(&sdf::Value) -> Option<Vec<T>>,
-) -> std::result::Result<Option<Vec<T>>, String>
+) -> std::result::Result<Option<(Interp, Vec<T>)>, String>
 where
     T: Copy,
 {
@@ -403,20 +404,61 @@ where
     };
     let len = indices.as_ref().map_or(values.len(), Vec::len);
     let interp = interpolation(prim.prim, attr, fallback, len).map_err(|m| format!("{attr}: {m}"))?;
-    let at = layout.root_index(interp, len).map_err(|m| format!("{attr}: {m}"))?;
-    let mut out = Vec::with_capacity(layout.counts.len());
-    for c in 0..layout.counts.len() {
-        let i = at(c);
-        let i = match &indices {
-            None => i,
-            Some(ix) => usize::try_from(ix[i])
-                .ok()
-                .filter(|&j| j < values.len())
-                .ok_or_else(|| format!("{attr}:indices[{i}] = {} is outside the {} values", ix[i], values.len()))?,
-        };
-        out.push(values[i]);
+    let _checked = layout.root_index(interp, len).map_err(|m| format!("{attr}: {m}"))?;
+    let Some(ix) = indices else {
+        return Ok(Some((interp, values)));
+    };
+    let mut out = Vec::with_capacity(ix.len());
+    for (i, &j) in ix.iter().enumerate() {
+        let j = usize::try_from(j)
+            .ok()
+            .filter(|&j| j < values.len())
+            .ok_or_else(|| format!("{attr}:indices[{i}] = {j} is outside the {} values", values.len()))?;
+        out.push(values[j]);
     }
-    Ok(Some(out))
+    Ok(Some((interp, out)))
+}
+
+/// A primvar taken at each curve's root, and (when per vertex or varying) along every curve.
+struct Taken<T> {
+    roots: Vec<T>,
+    along: super::Along<T>,
+}
+
+fn per_curve<T>(
+    prim: At,
+    attr: &str,
+    fallback: Interp,
+    layout: &Layout,
+    conv: impl Fn(&sdf::Value) -> Option<Vec<T>>,
+) -> std::result::Result<Option<Vec<T>>, String>
+where
+    T: Copy,
+{
+    Ok(taken(prim, attr, fallback, layout, conv)?.map(|t| t.roots))
+}
+
+fn taken<T>(
+    prim: At,
+    attr: &str,
+    fallback: Interp,
+    layout: &Layout,
+    conv: impl Fn(&sdf::Value) -> Option<Vec<T>>,
+) -> std::result::Result<Option<Taken<T>>, String>
+where
+    T: Copy,
+{
+    let Some((interp, values)) = resolved(prim, attr, fallback, layout, conv)? else {
+        return Ok(None);
+    };
+    let at = layout.root_index(interp, values.len())?;
+    let roots = (0..layout.counts.len()).map(|c| values[at(c)]).collect();
+    let along = match interp {
+        Interp::Vertex => super::Along::new(values, false),
+        Interp::Varying => super::Along::new(values, true),
+        Interp::Constant | Interp::Uniform => super::Along::default(),
+    };
+    Ok(Some(Taken { roots, along }))
 }
 
 pub(super) fn kind(v: &sdf::Value) -> String {
@@ -622,20 +664,48 @@ fn read_prim(prim: At, label: &str, m: DMat4, z_up: bool, scale: f64, strict: bo
         first_varying,
         varying_total: vy,
     };
-    let widths = per_curve(prim, "widths", Interp::Vertex, &layout, floats).map_err(err)?;
-    if let Some(w) = widths {
-        if let Some((i, x)) = w.iter().enumerate().find(|(_, x)| !(x.is_finite() && **x >= 0.0)) {
+    if let Some(w) = taken(prim, "widths", Interp::Vertex, &layout, floats).map_err(err)? {
+        let bad = |x: &&f32| !(x.is_finite() && **x >= 0.0);
+        if let Some((i, x)) = w.roots.iter().enumerate().find(|(_, x)| bad(x)) {
             return Err(err(format!(
                 "widths at the root of curve {i} = {x}: widths must be finite and >= 0"
             )));
         }
-        raw.radius = w.iter().map(|w| (*w as f64 * 0.5 * uniform_scale) as f32).collect();
-    }
-    if let Some(c) = per_curve(prim, "primvars:displayColor", Interp::Constant, &layout, vec3s).map_err(err)? {
-        if let Some(i) = c.iter().position(|c| !c.is_finite()) {
-            return Err(err(format!("primvars:displayColor of curve {i} is not finite")));
+        if let Some((i, x)) = w.along.values.iter().enumerate().find(|(_, x)| bad(x)) {
+            return Err(err(format!("widths[{i}] = {x}: widths must be finite and >= 0")));
         }
-        raw.color = c;
+        let radius = |w: &f32| (*w as f64 * 0.5 * uniform_scale) as f32;
+        raw.radius = w.roots.iter().map(radius).collect();
+        raw.radius_along = super::Along::new(w.along.values.iter().map(radius).collect(), w.along.varying);
+    }
+    // Colour: displayColor, else Unreal's groom_color.
+    for attr in ["primvars:displayColor", "primvars:groom_color"] {
+        if let Some(c) = taken(prim, attr, Interp::Constant, &layout, vec3s).map_err(err)? {
+            if let Some(i) = c.along.values.iter().chain(&c.roots).position(|c| !c.is_finite()) {
+                return Err(err(format!("{attr}[{i}] is not finite")));
+            }
+            raw.color = c.roots;
+            raw.color_along = c.along;
+            break;
+        }
+    }
+    if let Some(r) = taken(prim, "primvars:groom_roughness", Interp::Uniform, &layout, floats).map_err(err)? {
+        if let Some((i, x)) = r
+            .along
+            .values
+            .iter()
+            .chain(&r.roots)
+            .enumerate()
+            .find(|(_, x)| !(x.is_finite() && **x >= 0.0))
+        {
+            return Err(err(format!(
+                "primvars:groom_roughness[{i}] = {x}: a roughness must be finite and >= 0"
+            )));
+        }
+        if r.along.is_empty() {
+            raw.roughness = r.roots;
+        }
+        raw.roughness_along = r.along;
     }
     for uv in [
         "primvars:groom_root_uv",
@@ -726,5 +796,9 @@ fn without_curves(raw: RawCurves, skip: &[usize]) -> RawCurves {
     out.uv = kept(&raw.uv, &keep);
     out.guide = kept(&raw.guide, &keep);
     out.group = kept(&raw.group, &keep);
+    out.roughness = kept(&raw.roughness, &keep);
+    out.radius_along = raw.radius_along.kept(&raw.counts, raw.basis, raw.wrap, &keep);
+    out.color_along = raw.color_along.kept(&raw.counts, raw.basis, raw.wrap, &keep);
+    out.roughness_along = raw.roughness_along.kept(&raw.counts, raw.basis, raw.wrap, &keep);
     out
 }

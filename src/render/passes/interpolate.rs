@@ -89,7 +89,15 @@ impl Interpolate {
                 _pad: 0.0,
             })
             .collect();
-        let points: Vec<[f32; 4]> = set.points.iter().map(|p| [p.x, p.y, p.z, 0.0]).collect();
+        // w: the radius at each control point when the file had widths along its curves (interpolate.wgsl write_radii),
+        // else -1 (the root radius tapers).
+        let radius_at = |i: usize| set.point_radius.get(i).copied().unwrap_or(-1.0);
+        let points: Vec<[f32; 4]> = set
+            .points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| [p.x, p.y, p.z, radius_at(i)])
+            .collect();
         let uvs: Vec<[f32; 2]> = set.uvs.iter().map(|uv| uv.to_array()).collect();
         let blend: Vec<BlendStrand> = set.blend.as_ref().map_or_else(Vec::new, |b| {
             (0..b.count())
