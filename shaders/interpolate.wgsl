@@ -240,14 +240,17 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     // The tip: one-sided.
     write_vertex(base + v - 1u, last, tangent(last - before, n));
     let own_radii = has_point_radius(guide);
-    strand_attrs[local] = strand_attr(select(params.radius, g.radius, g.radius >= 0.0), guide_uvs[guide], g.color, guide, strand, own_radii);
+    var attr = strand_attr(select(params.radius, g.radius, g.radius >= 0.0), guide_uvs[guide], g.color, guide, strand, own_radii);
+    attr.roughness = attr.roughness * g.roughness;
+    strand_attrs[local] = attr;
     if (own_radii) {
         write_radii(guide, base);
     }
 }
 
 // A strand's look, its colour and roughness channel: the guide's colour (else the groom's) with its brightness
-// variation, random melanin (absorption x m, colour^sqrt(m)), grey strands, random roughness. Mirror of strand_look in
+// variation, random melanin (absorption x m, colour^sqrt(m)), grey strands, random roughness (the callers then multiply
+// it by the guide's own, an imported file's groom_roughness). Mirror of strand_look in
 // src/twin/color.rs.
 fn strand_attr(radius: f32, uv: vec2<f32>, guide_color: vec3<f32>, guide: u32, strand: u32, own_radii: bool) -> StrandAttr {
     let own = guide_color.x >= 0.0;
@@ -342,7 +345,9 @@ fn blend_main(local: u32, s: u32, guide: u32, strand: u32) {
     write_vertex(base + v - 1u, last, tangent(last - before, n));
     let r = guides[ids.x].radius;
     let own_radii = has_point_radius(ids.x);
-    strand_attrs[local] = strand_attr(select(params.radius, r, r >= 0.0), bs.uv, guides[ids.x].color, guide, strand, own_radii);
+    var attr = strand_attr(select(params.radius, r, r >= 0.0), bs.uv, guides[ids.x].color, guide, strand, own_radii);
+    attr.roughness = attr.roughness * guides[ids.x].roughness;
+    strand_attrs[local] = attr;
     if (own_radii) {
         write_radii(ids.x, base);
     }

@@ -54,7 +54,8 @@ struct Guide {
     radius: f32,
     // Linear colour of this guide's strands (an imported file's colour); a negative first component: params.base_color.
     color: vec3<f32>,
-    _pad: f32,
+    // Multiplier of this guide's strands' roughness (an imported file's groom_roughness at the root; 1 without).
+    roughness: f32,
 }
 
 struct StrandVertex {

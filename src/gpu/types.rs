@@ -109,8 +109,8 @@ pub struct Guide {
     pub radius: f32,
     /// Linear colour of this guide's strands (an imported file's colour); a negative first component: the uniforms'.
     pub color: [f32; 3],
-    /// Padding.
-    pub _pad: f32,
+    /// Multiplier of this guide's strands' roughness (an imported file's `groom_roughness` at the root; 1 without).
+    pub roughness: f32,
 }
 
 /// One interpolated vertex. Keep in sync with `StrandVertex` in types.wgsl.
@@ -331,7 +331,7 @@ pub fn layouts() -> Vec<Layout> {
             normal,
             radius,
             color,
-            _pad
+            roughness
         }),
         layout!(StrandVertex {
             position,

@@ -58,6 +58,12 @@ impl GuideSet {
         self.radius.get(i).copied().unwrap_or(fallback)
     }
 
+    /// The roughness multiplier of guide `i`'s strands: the file's at its root, else 1.
+    pub fn roughness_of(&self, i: usize) -> f32 {
+        let c = self.control_points as usize;
+        self.point_roughness.get(i * c).copied().unwrap_or(1.0)
+    }
+
     /// True when the guides carry a look along them (radius, colour or roughness per control point).
     pub fn has_point_look(&self) -> bool {
         !(self.point_radius.is_empty() && self.point_color.is_empty() && self.point_roughness.is_empty())

@@ -456,17 +456,24 @@ pub fn interpolate(guides: &GuideSet, p: &InterpolateParams) -> Strands {
             let range = s * v..(s + 1) * v;
             let (positions, tangents) = (&mut out.positions[range.clone()], &mut out.tangents[range]);
             let look = |variation, own| crate::twin::color::strand_look(&p.look, p.seed, g as u32, j, own, variation);
-            out.look.push(match (&guides.blend, p.mode) {
-                // A blended strand takes its nearest guide's colour.
-                (Some(blend), StrandMode::Blend) => look(
-                    blend_strand(guides, blend, s, p, positions, tangents),
-                    guide_color(blend.guides[s][0] as usize),
+            let (mut strand_look, own) = match (&guides.blend, p.mode) {
+                // A blended strand takes its nearest guide's colour and roughness.
+                (Some(blend), StrandMode::Blend) => {
+                    let near = blend.guides[s][0] as usize;
+                    let variation = blend_strand(guides, blend, s, p, positions, tangents);
+                    (look(variation, guide_color(near)), near)
+                }
+                _ => (
+                    look(
+                        interpolate_strand(guides, g as u32, j, p, positions, tangents),
+                        guide_color(g),
+                    ),
+                    g,
                 ),
-                _ => look(
-                    interpolate_strand(guides, g as u32, j, p, positions, tangents),
-                    guide_color(g),
-                ),
-            });
+            };
+            // The guide's own roughness multiplier (an imported file's groom_roughness), after the look's variation.
+            strand_look.roughness *= guides.roughness_of(own);
+            out.look.push(strand_look);
             out.root_uv.push(match (&guides.blend, p.mode) {
                 (Some(blend), StrandMode::Blend) => blend.uvs[s],
                 _ => guides.uvs[g],

@@ -147,7 +147,7 @@ fn compare_scene_interpolation(s: &groom::Scene, overrides: &[&str], max_chunk: 
 }
 
 /// A scene whose guides come from a USD file with widths along its curves (a trunk: wide at the root, a zero width
-/// mid-curve, narrowing to the tip) and colours along them.
+/// mid-curve, narrowing to the tip), colours along them and a roughness per curve.
 pub fn per_vertex_look_scene(dir: &std::path::Path, strands: &str) -> groom::Scene {
     let curves: Vec<Vec<Vec3>> = (0..12)
         .map(|i| {
@@ -166,11 +166,12 @@ pub fn per_vertex_look_scene(dir: &std::path::Path, strands: &str) -> groom::Sce
         .map(|k| format!("({}, {}, 0.1)", 0.05 + 0.01 * (k % 5) as f32, 0.3 - 0.004 * k as f32))
         .collect();
     let usda = format!(
-        "#usda 1.0\n(\n    upAxis = \"Y\"\n    metersPerUnit = 1\n)\ndef BasisCurves \"hair\"\n{{\n    uniform token type = \"linear\"\n    int[] curveVertexCounts = [{}]\n    point3f[] points = [{}]\n    float[] widths = [{}] (\n        interpolation = \"vertex\"\n    )\n    color3f[] primvars:displayColor = [{}] (\n        interpolation = \"vertex\"\n    )\n}}\n",
+        "#usda 1.0\n(\n    upAxis = \"Y\"\n    metersPerUnit = 1\n)\ndef BasisCurves \"hair\"\n{{\n    uniform token type = \"linear\"\n    int[] curveVertexCounts = [{}]\n    point3f[] points = [{}]\n    float[] widths = [{}] (\n        interpolation = \"vertex\"\n    )\n    color3f[] primvars:displayColor = [{}] (\n        interpolation = \"vertex\"\n    )\n    float[] primvars:groom_roughness = [{}] (\n        interpolation = \"uniform\"\n    )\n}}\n",
         list(vec!["5".to_string(); 12]),
         list(curves.iter().flatten().map(|p| format!("({}, {}, {})", p.x, p.y, p.z)).collect()),
         list(widths),
         list(colors),
+        list((0..12).map(|i| (0.5 + 0.1 * i as f32).to_string()).collect()),
     );
     std::fs::write(dir.join("trunks.usda"), usda).unwrap();
     let groom = format!(
@@ -188,6 +189,7 @@ fn per_vertex_widths_interpolate_on_the_gpu_as_the_cpu_twin() {
     let dir = tempfile::tempdir().unwrap();
     let s = per_vertex_look_scene(dir.path(), "");
     assert_eq!(s.guides.point_radius.len(), 12 * 5);
+    assert_eq!(s.guides.roughness_of(11), 0.5 + 0.1 * 11.0);
     compare_scene_interpolation(&s, &["trunks"], None);
     // Blend mode takes the nearest guide's radii, on both sides.
     let s = per_vertex_look_scene(dir.path(), ", mode: blend");

@@ -86,7 +86,7 @@ impl Interpolate {
                     .color
                     .get(i)
                     .map_or([-1.0; 3], |c| c.max(glam::Vec3::ZERO).to_array()),
-                _pad: 0.0,
+                roughness: set.roughness_of(i),
             })
             .collect();
         // w: the radius at each control point when the file had widths along its curves (interpolate.wgsl write_radii),
