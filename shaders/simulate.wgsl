@@ -32,6 +32,7 @@ struct SimUniforms {
 }
 
 @group(0) @binding(0) var<uniform> u: SimUniforms;
+// xyz: the styled point (head frame); w: its clearance, min(margin, its rest distance).
 @group(0) @binding(1) var<storage, read> rest_points: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read> rest_normals: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read_write> positions: array<vec4<f32>>;
@@ -162,7 +163,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
             var x = positions[base + i].xyz;
             if u.has_sdf != 0u {
                 let local = rotate(qi, x - tr);
-                let depth = u.margin - distance_at(local);
+                let depth = min(rest_points[base + i].w, u.margin) - distance_at(local);
                 if depth > 0.0 {
                     let normal = rotate(q, gradient_at(local));
                     x = x + normal * depth;

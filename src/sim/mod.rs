@@ -77,7 +77,8 @@ pub fn pose(scene: &Scene, frame_groom: &Groom, points: Option<&[Vec3]>) -> Scen
 }
 
 /// The styled guides as the simulation's rest pose (head frame), every vertex but the root pushed out of the field by
-/// the margin (the bake's collision leaves a few inside a concave scalp's creases) and its segment lengths kept.
+/// the margin (the bake's collision leaves a few inside a concave scalp's creases) with its segment lengths kept (a
+/// few rounds of push and follow the leader), and each point's clearance (what collision keeps it from the scalp).
 pub fn rest_pose(guides: &GuideSet, sdf: &crate::twin::simulate::Sdf, margin: f32) -> Rest {
     let n = guides.control_points as usize;
     let mut points = guides.points.clone();
@@ -85,27 +86,43 @@ pub fn rest_pose(guides: &GuideSet, sdf: &crate::twin::simulate::Sdf, margin: f3
         for g in 0..guides.count() {
             let chain = &mut points[g * n..(g + 1) * n];
             let lengths: Vec<f32> = chain.windows(2).map(|w| (w[1] - w[0]).length()).collect();
-            for i in 1..n {
-                let mut x = chain[i];
-                let depth = margin - sdf.distance(x);
-                if depth > 0.0 {
-                    x += sdf.gradient(x) * depth;
+            for _round in 0..PUSH_ROUNDS {
+                for i in 1..n {
+                    let mut x = chain[i];
+                    let depth = margin - sdf.distance(x);
+                    if depth > 0.0 {
+                        x += sdf.gradient(x) * depth;
+                    }
+                    let dir = (x - chain[i - 1]).normalize_or_zero();
+                    chain[i] = if dir == Vec3::ZERO {
+                        x
+                    } else {
+                        chain[i - 1] + dir * lengths[i - 1]
+                    };
                 }
-                let dir = (x - chain[i - 1]).normalize_or_zero();
-                chain[i] = if dir == Vec3::ZERO {
-                    x
-                } else {
-                    chain[i - 1] + dir * lengths[i - 1]
-                };
             }
         }
     }
+    let clearance = points
+        .iter()
+        .map(|p| {
+            if sdf.is_empty() {
+                margin
+            } else {
+                sdf.distance(*p).min(margin)
+            }
+        })
+        .collect();
     Rest {
         points_per_guide: guides.control_points,
         points,
         normals: guides.normals.clone(),
+        clearance,
     }
 }
+
+/// Rounds of push-out and follow the leader that settle the rest pose outside the scalp.
+const PUSH_ROUNDS: usize = 6;
 
 /// Where a frame's guide points come from.
 pub enum Motion {

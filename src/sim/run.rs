@@ -33,7 +33,17 @@ impl Simulation {
     /// At rest at the groom's `animation.start_frame`; the field built from the scene's mesh. `gpu`: simulate on it.
     pub fn new(scene: &Scene, base: &Groom, gpu: Option<&Gpu>) -> Result<Simulation, GpuError> {
         let margin = base.dynamics.collision_margin;
-        let field = sdf::build(&scene.mesh, margin.max(0.05 * extent(&scene.mesh)));
+        Self::with_field(
+            scene,
+            base,
+            gpu,
+            sdf::build(&scene.mesh, margin.max(0.05 * extent(&scene.mesh))),
+        )
+    }
+
+    /// As [`Simulation::new`] with a field already built from the scene's mesh ([`sdf::build`]).
+    pub fn with_field(scene: &Scene, base: &Groom, gpu: Option<&Gpu>, field: Sdf) -> Result<Simulation, GpuError> {
+        let margin = base.dynamics.collision_margin;
         let rest = rest_pose(&scene.guides, &field, margin);
         let start_frame = base.animation.start_frame;
         let h = head(&animation::at_frame(base, start_frame));
@@ -82,6 +92,16 @@ impl Simulation {
         Ok(())
     }
 
+    /// Read the GPU's state into [`Simulation::state`] (nothing to read on the CPU twin); its positions.
+    pub fn read_back(&mut self, gpu: &Gpu) -> Result<Vec<Vec3>, GpuError> {
+        if let Some(sim) = &self.gpu {
+            let (positions, previous) = sim.read(gpu)?;
+            self.state.positions = positions;
+            self.state.previous = previous;
+        }
+        Ok(self.state.positions.clone())
+    }
+
     /// The simulated points of frame `f` (world space, guide-major). Frames at or before the start are the rest pose
     /// carried by that frame's head.
     pub fn advance_to(&mut self, gpu: Option<&Gpu>, f: u32) -> Result<Vec<Vec3>, GpuError> {
@@ -99,14 +119,8 @@ impl Simulation {
             self.step(gpu, head(&g), &SimParams::from_groom(&g))?;
             self.frame = next;
         }
-        if let (true, Some(sim), Some(gpu)) = (stepped, &self.gpu, gpu) {
-            let step = self.state.step;
-            let (positions, previous) = sim.read(gpu)?;
-            self.state = State {
-                positions,
-                previous,
-                step,
-            };
+        if let (true, Some(gpu)) = (stepped, gpu) {
+            self.read_back(gpu)?;
         }
         Ok(self.state.positions.clone())
     }

@@ -8,7 +8,7 @@ use crate::twin::simulate::Sdf;
 use glam::Vec3;
 
 /// Voxels along the longest axis of the padded bounds.
-pub const RESOLUTION: u32 = 48;
+pub const RESOLUTION: u32 = 64;
 
 /// Most triangles a field is built from (a scalp is far smaller; a larger mesh simulates without collision).
 pub const MAX_TRIANGLES: usize = 4_000_000;

@@ -10,9 +10,11 @@
 //!    velocity by `drag x dt` (both clamped to 1, so neither can add energy), plus gravity and the balancing force;
 //! 3. global shape: every vertex pulled toward its styled position carried by the head, by `global_stiffness`;
 //! 4. local shape: every segment pulled toward its styled direction relative to its parent segment (the rotation that
-//!    carries the parent's styled direction onto its current one), by `local_stiffness`;
-//! 5. collision: a vertex closer to the scalp than `collision_margin` (the SDF, in the head's frame) is pushed out along
-//!    the field's gradient; its velocity loses its inward normal part and `friction` of its tangential part;
+//!    carries the parent's styled direction onto its current one), by `local_stiffness`; both stiffnesses are per step
+//!    of 1/192 s ([`REFERENCE_STEP_S`], the defaults' step) and converted to the actual step, so sub-steps and the frame
+//!    rate do not change how stiff the hair is;
+//! 5. collision: a vertex closer to the scalp than `collision_margin` (the SDF, in the head's frame; or than its own rest
+//!    distance, where the styled pose is nearer) is pushed out along the field's gradient; its velocity loses its inward normal part and `friction` of its tangential part;
 //! 6. follow the leader: every segment set back to its rest length, so guides are inextensible.
 //!
 //! Gravity and the styled pose: the bake styled every guide in equilibrium under `gravity` (the elastica), so the rest
@@ -198,6 +200,21 @@ impl SimParams {
         1.0 / (self.fps * self.substeps as f32)
     }
 
+    /// A per-step pull `k` (stated at [`REFERENCE_STEP_S`]) at this time step: `1 - (1 - k)^(dt / reference)`, so the
+    /// hair is as stiff whatever the sub-steps and frame rate (one pull per step at 1,000 steps a second would
+    /// otherwise be five times as stiff as at 192).
+    pub fn per_step(&self, k: f32) -> f32 {
+        if k >= 1.0 {
+            return 1.0;
+        }
+        1.0 - (1.0 - k.clamp(0.0, 1.0)).powf(self.dt() / REFERENCE_STEP_S)
+    }
+}
+
+/// The time step the stiffnesses are stated at: the defaults' 24 fps x 8 sub-steps.
+pub const REFERENCE_STEP_S: f32 = 1.0 / 192.0;
+
+impl SimParams {
     /// The wind's velocity at time `t` (seconds): the mean wind scaled by a smooth, deterministic gust.
     pub fn wind_at(&self, t: f32) -> Vec3 {
         self.wind * (1.0 + self.gust_strength * gust(t * self.gust_frequency))
@@ -219,6 +236,9 @@ pub struct Rest {
     pub points: Vec<Vec3>,
     /// Each guide's root normal, head frame.
     pub normals: Vec<Vec3>,
+    /// Per point: the distance collision keeps it from the scalp, `min(collision_margin, its rest distance)` (so the
+    /// rest pose itself never collides: a styled vertex nearer than the margin is kept where it is, not pushed).
+    pub clearance: Vec<f32>,
 }
 
 impl Rest {
@@ -285,6 +305,7 @@ pub fn substep(state: &mut State, rest: &Rest, head: &Rigid, sdf: &Sdf, p: &SimP
     let keep = (1.0 - p.damping * dt).clamp(0.0, 1.0);
     let toward_wind = (p.drag * dt).clamp(0.0, 1.0);
     let accel = (p.gravity - head.rotation * p.gravity) * dt * dt;
+    let (global, local) = (p.per_step(p.global_stiffness), p.per_step(p.local_stiffness));
     for g in 0..rest.guides() {
         let base = g * n;
         // 1. The root rides on the scalp.
@@ -303,7 +324,7 @@ pub fn substep(state: &mut State, rest: &Rest, head: &Rigid, sdf: &Sdf, p: &SimP
         for i in 1..n {
             let target = head.point(rest.points[base + i]);
             let x = state.positions[base + i];
-            state.positions[base + i] = x + (target - x) * p.global_stiffness;
+            state.positions[base + i] = x + (target - x) * global;
         }
         // 4. Local shape, root to tip: each segment toward its styled direction relative to its parent.
         let mut parent_now = head.rotation * rest.normals[g];
@@ -313,7 +334,7 @@ pub fn substep(state: &mut State, rest: &Rest, head: &Rigid, sdf: &Sdf, p: &SimP
             let seg_rest = head.rotation * (rest.points[base + i] - rest.points[base + i - 1]);
             let target = a + arc(parent_rest, parent_now) * seg_rest;
             let x = state.positions[base + i];
-            let x = x + (target - x) * p.local_stiffness;
+            let x = x + (target - x) * local;
             state.positions[base + i] = x;
             parent_rest = seg_rest.normalize_or_zero();
             parent_now = (x - a).normalize_or_zero();
@@ -323,7 +344,8 @@ pub fn substep(state: &mut State, rest: &Rest, head: &Rigid, sdf: &Sdf, p: &SimP
             let mut x = state.positions[base + i];
             if !sdf.is_empty() {
                 let local = head.inverse_point(x);
-                let depth = p.collision_margin - sdf.distance(local);
+                let keep_off = rest.clearance.get(base + i).copied().unwrap_or(p.collision_margin);
+                let depth = keep_off.min(p.collision_margin) - sdf.distance(local);
                 if depth > 0.0 {
                     let normal = head.rotation * sdf.gradient(local);
                     x += normal * depth;

@@ -8,6 +8,7 @@ pub mod blender;
 pub mod cli;
 pub mod compute_raster;
 pub mod deep;
+pub mod dynamics;
 pub mod extremes;
 pub mod farm;
 pub mod gpu;

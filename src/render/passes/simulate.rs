@@ -24,11 +24,11 @@ pub struct SimUniforms {
     pub dt: f32,
     /// The head's translation at the frame's end.
     pub to_translation: [f32; 3],
-    /// dynamics.global_stiffness.
+    /// dynamics.global_stiffness at this step (`SimParams::per_step`).
     pub global_stiffness: f32,
     /// dynamics.gravity.
     pub gravity: [f32; 3],
-    /// dynamics.local_stiffness.
+    /// dynamics.local_stiffness at this step.
     pub local_stiffness: f32,
     /// dynamics.wind.
     pub wind: [f32; 3],
@@ -73,9 +73,9 @@ impl SimUniforms {
             from_translation: from.translation.to_array(),
             dt: p.dt(),
             to_translation: to.translation.to_array(),
-            global_stiffness: p.global_stiffness,
+            global_stiffness: p.per_step(p.global_stiffness),
             gravity: p.gravity.to_array(),
-            local_stiffness: p.local_stiffness,
+            local_stiffness: p.per_step(p.local_stiffness),
             wind: p.wind.to_array(),
             damping: p.damping,
             sdf_origin: sdf.origin.to_array(),
@@ -183,9 +183,14 @@ impl Simulate {
             })
         };
         let rw = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
+        // The rest points carry each point's clearance in w.
+        let mut rest_w = vec4s(&rest.points);
+        for (v, c) in rest_w.iter_mut().zip(&rest.clearance) {
+            v[3] = *c;
+        }
         let rest_points = init(
             "comb.simulate.rest_points",
-            bytemuck::cast_slice(&vec4s(&rest.points)),
+            bytemuck::cast_slice(&rest_w),
             wgpu::BufferUsages::STORAGE,
         );
         let rest_normals = init(
