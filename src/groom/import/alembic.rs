@@ -5,11 +5,12 @@
 //! `width` (the schema's widths; Unreal's `groom_width` when it has none) and the root UV
 //! (`groom_root_uv`, else the schema's `uv`; v flipped: Alembic's origin is the bottom left,
 //! comb's, glTF's, the top left). From `.arbGeomParams`, Unreal's groom attributes:
-//! `groom_color`, `groom_guide`, `groom_group_id` become the curve's colour, guide flag and
-//! group; `groom_roughness`, `groom_closest_guides` and `groom_guide_weights` are checked
-//! (counts, ranges) but have no place in [`RawCurves`] yet, so comb does not draw them.
+//! `groom_color`, `groom_guide`, `groom_group_id` and `groom_roughness` become the curve's colour,
+//! guide flag, group and roughness multiplier; `groom_closest_guides` and `groom_guide_weights`
+//! are checked (counts, ranges) but not used (comb finds a strand's guides itself).
 //! Any of these may be indexed (`.vals` + `.indices`) and at constant, uniform (per curve),
-//! or vertex / varying (per point) scope; the value at each curve's root is taken.
+//! or vertex / varying (per point) scope; the value at each curve's root is taken, and widths,
+//! colour and roughness at vertex or varying scope are kept along the curve too ([`super::Along`]).
 //!
 //! The transform is every ancestor IXform's ops (scale, translate, rotate, rotate X/Y/Z,
 //! matrix; first op outermost, as Alembic composes them) down to the curves, stopping at an

@@ -382,7 +382,7 @@ fn interpolation(prim: &Prim, attr: &str, fallback: Interp, len: usize) -> std::
 }
 
 /// A primvar's values (resolved through `:indices` when indexed), converted by `conv`: its interpolation and every
-/// element (one per curve root when taken by [`per_curve`]), the length checked against the curves.
+/// element (one per curve root when taken by [`taken`]), the length checked against the curves.
 fn resolved<T>(
     prim: At,
     attr: &str,
@@ -425,17 +425,9 @@ struct Taken<T> {
     along: super::Along<T>,
 }
 
-fn per_curve<T>(
-    prim: At,
-    attr: &str,
-    fallback: Interp,
-    layout: &Layout,
-    conv: impl Fn(&sdf::Value) -> Option<Vec<T>>,
-) -> std::result::Result<Option<Vec<T>>, String>
-where
-    T: Copy,
-{
-    Ok(taken(prim, attr, fallback, layout, conv)?.map(|t| t.roots))
+/// A primvar's values at each curve's root (see [`taken`]).
+fn roots<T>(t: std::result::Result<Option<Taken<T>>, String>) -> std::result::Result<Option<Vec<T>>, String> {
+    Ok(t?.map(|t| t.roots))
 }
 
 fn taken<T>(
@@ -712,7 +704,7 @@ fn read_prim(prim: At, label: &str, m: DMat4, z_up: bool, scale: f64, strict: bo
         "primvars:surface_uv_coordinate",
         "primvars:st",
     ] {
-        if let Some(u) = per_curve(prim, uv, Interp::Uniform, &layout, vec2s).map_err(err)? {
+        if let Some(u) = roots(taken(prim, uv, Interp::Uniform, &layout, vec2s)).map_err(err)? {
             // USD texture coordinates start at the bottom left, comb's (glTF's) at the top left.
             raw.uv = u
                 .into_iter()
@@ -727,10 +719,10 @@ fn read_prim(prim: At, label: &str, m: DMat4, z_up: bool, scale: f64, strict: bo
             break;
         }
     }
-    if let Some(g) = per_curve(prim, "primvars:groom_guide", Interp::Uniform, &layout, ints).map_err(err)? {
+    if let Some(g) = roots(taken(prim, "primvars:groom_guide", Interp::Uniform, &layout, ints)).map_err(err)? {
         raw.guide = g.into_iter().map(|g| g != 0).collect();
     }
-    if let Some(g) = per_curve(prim, "primvars:groom_group_id", Interp::Uniform, &layout, ints).map_err(err)? {
+    if let Some(g) = roots(taken(prim, "primvars:groom_group_id", Interp::Uniform, &layout, ints)).map_err(err)? {
         if let Some((i, x)) = g.iter().enumerate().find(|(_, x)| !(0..=u32::MAX as i64).contains(*x)) {
             return Err(err(format!(
                 "primvars:groom_group_id of curve {i} = {x}: allowed 0 ..= {}",
