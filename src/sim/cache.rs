@@ -193,18 +193,35 @@ impl Cache {
         if code.trim().parse::<f64>().ok() != Some(f as f64) {
             return Err(invalid(format!("frame {f}: the indexed sample is time {code}")));
         }
+        // Parsed in pieces on every core, each cut at a point's `(`.
+        let bytes = rest.as_bytes();
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, 16);
+        let mut cuts = vec![0usize];
+        for k in 1..threads {
+            let from = (bytes.len() * k / threads).max(*cuts.last().unwrap_or(&0));
+            let at = bytes[from..]
+                .iter()
+                .position(|&c| c == b'(')
+                .map_or(bytes.len(), |p| from + p);
+            cuts.push(at);
+        }
+        cuts.push(bytes.len());
+        let pieces: Vec<Result<Vec<f32>, String>> = std::thread::scope(|s| {
+            let handles: Vec<_> = cuts
+                .windows(2)
+                .map(|w| {
+                    let piece = &rest[w[0]..w[1]];
+                    s.spawn(move || parse_numbers(piece))
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().unwrap_or_else(|_| Err("a parser thread panicked".into())))
+                .collect()
+        });
         let mut values = Vec::with_capacity(self.points * 3);
-        for token in rest.split(|c: char| matches!(c, '(' | ')' | ',' | ' ' | ']' | '\n')) {
-            if token.is_empty() {
-                continue;
-            }
-            let v: f32 = token
-                .parse()
-                .map_err(|_| invalid(format!("frame {f}: `{token}` is not a number")))?;
-            if !v.is_finite() {
-                return Err(invalid(format!("frame {f}: a point is not finite")));
-            }
-            values.push(v);
+        for piece in pieces {
+            values.extend(piece.map_err(|m| invalid(format!("frame {f}: {m}")))?);
         }
         if values.len() != self.points * 3 {
             return Err(invalid(format!(
@@ -215,4 +232,20 @@ impl Cache {
         }
         Ok(values.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect())
     }
+}
+
+/// The finite numbers of a piece of a sample line (`(x, y, z), (x, y, z)`).
+fn parse_numbers(piece: &str) -> Result<Vec<f32>, String> {
+    let mut values = Vec::with_capacity(piece.len() / 10);
+    for token in piece.split(|c: char| matches!(c, '(' | ')' | ',' | ' ' | ']' | '\n')) {
+        if token.is_empty() {
+            continue;
+        }
+        let v: f32 = token.parse().map_err(|_| format!("`{token}` is not a number"))?;
+        if !v.is_finite() {
+            return Err("a point is not finite".into());
+        }
+        values.push(v);
+    }
+    Ok(values)
 }
