@@ -237,7 +237,7 @@ impl Cache {
 /// The finite numbers of a piece of a sample line (`(x, y, z), (x, y, z)`).
 fn parse_numbers(piece: &str) -> Result<Vec<f32>, String> {
     let mut values = Vec::with_capacity(piece.len() / 10);
-    for token in piece.split(|c: char| matches!(c, '(' | ')' | ',' | ' ' | ']' | '\n')) {
+    for token in piece.split(['(', ')', ',', ' ', ']', '\n']) {
         if token.is_empty() {
             continue;
         }
