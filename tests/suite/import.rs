@@ -591,8 +591,11 @@ fn a_curve_its_basis_cannot_use_is_skipped_with_a_warning_or_refused_when_strict
     }
 }
 
+/// One time sample of a prim: its time, its curves and their one width.
+type TimeSample = (f64, Vec<Vec<Vec3>>, f32);
+
 /// A BasisCurves prim whose counts, points and widths are only time samples: `samples` of (time, curves, width).
-fn sampled_prim(samples: &[(f64, Vec<Vec<Vec3>>, f32)], default: Option<&[Vec<Vec3>]>) -> String {
+fn sampled_prim(samples: &[TimeSample], default: Option<&[Vec<Vec3>]>) -> String {
     let counts = |c: &[Vec<Vec3>]| format!("[{}]", list(c, |c| c.len().to_string()));
     let points = |c: &[Vec<Vec3>]| {
         format!(
@@ -600,7 +603,7 @@ fn sampled_prim(samples: &[(f64, Vec<Vec<Vec3>>, f32)], default: Option<&[Vec<Ve
             list(c.iter().flatten(), |p| format!("({}, {}, {})", p.x, p.y, p.z))
         )
     };
-    let keyed = |f: &dyn Fn(&(f64, Vec<Vec<Vec3>>, f32)) -> String| list(samples, |s| format!("{}: {}", s.0, f(s)));
+    let keyed = |f: &dyn Fn(&TimeSample) -> String| list(samples, |s| format!("{}: {}", s.0, f(s)));
     let defaults = default.map_or(String::new(), |d| {
         format!(
             "    int[] curveVertexCounts = {}\n    point3f[] points = {}\n",
