@@ -32,11 +32,13 @@ fn only_the_stages_that_depend_on_a_change_rerun() {
         stage_for(&base, &g)
     };
     assert_eq!(with(&|_| {}), Stage::None);
+    // The strands' colour is their look, which interpolation fills (issue 28): it re-interpolates, nothing is baked.
     assert_eq!(
         with(&|g| g.strands.color = [0.9, 0.1, 0.1]),
-        Stage::Render,
-        "colour re-shades"
+        Stage::Prepare,
+        "colour re-fills the strands' look"
     );
+    assert_eq!(with(&|g| g.variation.grey_fraction = 0.5), Stage::Prepare);
     assert_eq!(with(&|g| g.shading.ks = 1.0), Stage::Render);
     assert_eq!(with(&|g| g.light.position = [1.0, 2.0, 3.0]), Stage::Render);
     assert_eq!(with(&|g| g.transparency.layers = 2), Stage::Render);
@@ -79,7 +81,7 @@ fn panel_edits_are_validated_and_bake_only_when_the_guides_change() {
     assert_eq!(live.scene.guides.count(), 20);
     assert_eq!(
         live.apply(&Edit::Numeric("strands.color", vec![1.0, 0.0, 0.0])),
-        Ok(Stage::Render)
+        Ok(Stage::Prepare)
     );
     assert_eq!(live.groom.strands.color, [1.0, 0.0, 0.0]);
     assert_eq!(
@@ -344,17 +346,21 @@ fn the_last_good_scene_renders_after_invalid_saves() {
     live.apply(&Edit::Numeric("strands.per_guide", vec![6.0])).unwrap();
     let denser = live.render(&r, 48, 32, Quality::Groom).unwrap();
     assert_eq!(denser.passes[0].name(), "interpolate", "re-interpolated");
+    live.apply(&Edit::Numeric("shading.ks", vec![1.5])).unwrap();
+    let reshaded = live.render(&r, 48, 32, Quality::Groom).unwrap();
+    assert!(
+        reshaded.passes.iter().all(|p| p.name() != "interpolate"),
+        "a shading change only re-renders: {:?}",
+        reshaded.passes.iter().map(|p| p.name()).collect::<Vec<_>>()
+    );
+    // The colour is the strands' look, filled by interpolation: it re-interpolates (and bakes nothing).
     live.apply(&Edit::Numeric("strands.color", vec![0.9, 0.2, 0.1]))
         .unwrap();
     let recoloured = live.render(&r, 48, 32, Quality::Groom).unwrap();
-    assert!(
-        recoloured.passes.iter().all(|p| p.name() != "interpolate"),
-        "a colour change only re-renders: {:?}",
-        recoloured.passes.iter().map(|p| p.name()).collect::<Vec<_>>()
-    );
+    assert_eq!(recoloured.passes[0].name(), "interpolate", "re-interpolated");
     assert_ne!(
         recoloured.layer(&comb::render::Layer::Beauty),
-        denser.layer(&comb::render::Layer::Beauty)
+        reshaded.layer(&comb::render::Layer::Beauty)
     );
 }
 
