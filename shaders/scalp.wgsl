@@ -64,8 +64,11 @@ fn scalp_n_dot_l(in: ScalpOut) -> f32 {
 @fragment
 fn fs_scalp(in: ScalpOut) -> @location(0) vec4<f32> {
     let n_dot_l = scalp_n_dot_l(in);
-    let light = frame.light_color * frame.light_intensity * scalp_transmittance(in.world, n_dot_l);
-    let color = scalp_albedo(in) * (frame.ka + frame.kd * max(n_dot_l, 0.0)) * light;
+    // The ambient term (Kajiya-Kay and the seed's Marschner; 0 under the physical model) is light from everywhere, which
+    // no shadow map says is blocked; the diffuse term takes the light's transmittance.
+    let light = frame.light_color * frame.light_intensity;
+    let diffuse = frame.kd * max(n_dot_l, 0.0) * scalp_transmittance(in.world, n_dot_l);
+    let color = scalp_albedo(in) * (vec3<f32>(frame.ka) + diffuse) * light;
     return vec4<f32>(color, 1.0);
 }
 

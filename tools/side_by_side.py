@@ -1,8 +1,9 @@
 """Two renders of one shot, tone-mapped alike, for the docs: comb's EXR and Cycles' EXR in, two PNG previews out.
 
-In:  side_by_side.py COMB.exr CYCLES.exr OUT_COMB.png OUT_CYCLES.png [--width W]
+In:  side_by_side.py COMB.exr CYCLES.exr OUT_COMB.png OUT_CYCLES.png [--width W] [--background B]
      Each EXR's `beauty` part (or its first part): linear, premultiplied RGBA.
-Out: both over comb's preview background (linear 0.18, as `comb render --png`), sRGB-encoded, box-filtered down to W
+     CYCLES.exr may be any second image; OUT_CYCLES.png may be - (not written).
+Out: both over comb's preview background (linear 0.18, as `comb render --png`; or B), sRGB-encoded, box-filtered down to W
      pixels wide (default 960), and on stdout one JSON line with each image's mean luminance and their ratio.
 Run with the venv tools/setup.sh makes: .venv/bin/python tools/side_by_side.py ...
 """
@@ -36,9 +37,9 @@ def beauty(path):
     return np.stack([pick("R"), pick("G"), pick("B"), pick("A")], axis=-1)
 
 
-def preview(rgba, width):
+def preview(rgba, width, background):
     a = np.clip(rgba[..., 3:4], 0.0, 1.0)
-    c = np.clip(rgba[..., :3] + (1.0 - a) * BACKGROUND, 0.0, 1.0)
+    c = np.clip(rgba[..., :3] + (1.0 - a) * background, 0.0, 1.0)
     h, w = c.shape[:2]
     k = max(1, w // width)
     c = c[: h // k * k, : w // k * k].reshape(h // k, k, w // k, k, 3).mean(axis=(1, 3))
@@ -55,17 +56,22 @@ def save(path, img):
 
 def main():
     args = sys.argv[1:]
-    width = 960
-    if "--width" in args:
-        i = args.index("--width")
-        width = int(args[i + 1])
-        del args[i : i + 2]
+    width, background = 960, BACKGROUND
+    for flag in ["--width", "--background"]:
+        if flag in args:
+            i = args.index(flag)
+            if flag == "--width":
+                width = int(args[i + 1])
+            else:
+                background = float(args[i + 1])
+            del args[i : i + 2]
     if len(args) != 4:
         sys.exit(__doc__)
     comb, cycles = beauty(args[0]), beauty(args[1])
     lum = lambda x: float((0.2126 * x[..., 0] + 0.7152 * x[..., 1] + 0.0722 * x[..., 2]).mean())
-    save(args[2], preview(comb, width))
-    save(args[3], preview(cycles, width))
+    save(args[2], preview(comb, width, background))
+    if args[3] != "-":
+        save(args[3], preview(cycles, width, background))
     print(json.dumps({"comb": lum(comb), "cycles": lum(cycles), "ratio": lum(comb) / lum(cycles)}))
 
 
