@@ -322,3 +322,76 @@ fn sim_uniforms_match_their_wgsl_layout() {
         std::mem::offset_of!(SimUniforms, gust_frequency)
     );
 }
+
+/// A small moving, simulated groom file in `dir` (the default groom's sphere, its head keyed to turn).
+fn turning_groom(dir: &std::path::Path, cache: Option<&str>) -> std::path::PathBuf {
+    let cache = cache.map_or("None".to_string(), |c| format!("Some(\"{c}\")"));
+    let assets = super::repo().join("assets");
+    let text = format!(
+        r#"(
+    version: 1,
+    scalp: (mesh: "{}", hair_map: None),
+    guides: (count: 40, control_points: 12),
+    strands: (per_guide: 4, vertices: 12),
+    outputs: (width: 96, height: 64),
+    dynamics: (enabled: true, cache: {cache}),
+    animation: (keys: [
+        (path: "scalp.rotate", frame: 1, value: (0, 0, 0)),
+        (path: "scalp.rotate", frame: 4, value: (0, 80, 10), interp: smooth),
+    ]),
+)"#,
+        assets.join("sphere.glb").display()
+    );
+    super::write(dir, "turn.ron", &text)
+}
+
+#[test]
+fn a_simulated_range_renders_the_same_frames_split_or_whole_and_from_its_cache() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let groom = turning_groom(d, None);
+    let run = |args: &[&str]| {
+        let o = super::comb(args);
+        assert!(o.status.success(), "{args:?}: {}", super::stderr(&o));
+        o
+    };
+    let s = |p: &std::path::Path| p.to_str().unwrap().to_string();
+    run(&[
+        "render",
+        &s(&groom),
+        "--frames",
+        "1-5",
+        "-o",
+        &s(&d.join("a.####.exr")),
+        "--png",
+        &s(&d.join("a.####.png")),
+    ]);
+    run(&[
+        "render",
+        &s(&groom),
+        "--frames",
+        "5",
+        "-o",
+        &s(&d.join("b.####.exr")),
+        "--png",
+        &s(&d.join("b.####.png")),
+    ]);
+    run(&["simulate", &s(&groom), "--frames", "1-5", "-o", &s(&d.join("sim.usda"))]);
+    std::fs::create_dir_all(d.join("cached")).unwrap();
+    let cached = turning_groom(&d.join("cached"), Some("../sim.usda"));
+    run(&[
+        "render",
+        &s(&cached),
+        "--frames",
+        "5",
+        "-o",
+        &s(&d.join("c.####.exr")),
+        "--png",
+        &s(&d.join("c.####.png")),
+    ]);
+    let pixels = |name: &str| image::open(d.join(name)).unwrap().to_rgba8().into_raw();
+    let (a, b, c) = (pixels("a.0005.png"), pixels("b.0005.png"), pixels("c.0005.png"));
+    assert_eq!(a, b, "frame 5 of 1-5 and frame 5 alone");
+    assert_ne!(a, pixels("a.0001.png"), "the head turned between frames 1 and 5");
+    assert_eq!(a, c, "frame 5 from the cache (its points round-trip exactly)");
+}
