@@ -133,7 +133,8 @@ fn many_legal_instances_are_counted_against_the_triangle_cap_before_copying() {
     let t = Instant::now();
     let e = mesh_error(&many, None);
     assert!(e.contains(&mesh::MAX_TRIANGLES.to_string()), "{e}");
-    assert!(t.elapsed() < Duration::from_secs(20), "{:?}", t.elapsed());
+    // A guard against quadratic work (hours at this size), not a timing: a debug build on a loaded 2-core machine took 33 s.
+    assert!(t.elapsed() < Duration::from_secs(180), "{:?}", t.elapsed());
 }
 
 #[test]
@@ -871,7 +872,7 @@ fn the_closed_mesh_test_is_linear_and_agrees_with_the_definition() {
     assert_eq!(closed_winding(&p, &one_flipped), None, "one face the other way");
     let doubled: Vec<u32> = out.iter().chain(&out).copied().collect();
     assert_eq!(closed_winding(&p, &doubled), None, "every edge twice");
-    // 2,000,000 triangles: well under a second a million in a release build; bounded here for debug builds.
+    // 2,000,000 triangles: well under a second a million in a release build.
     let n = 1000u32;
     let grid: Vec<Vec3> = (0..=n)
         .flat_map(|y| (0..=n).map(move |x| Vec3::new(x as f32, y as f32, 0.0)))
@@ -885,7 +886,8 @@ fn the_closed_mesh_test_is_linear_and_agrees_with_the_definition() {
     }
     let t = Instant::now();
     assert_eq!(closed_winding(&grid, &idx), None, "a grid is open");
-    assert!(t.elapsed() < Duration::from_secs(20), "{:?}", t.elapsed());
+    // A guard against quadratic work (hours at this size), not a timing: a debug build on a loaded 2-core machine took 33 s.
+    assert!(t.elapsed() < Duration::from_secs(180), "{:?}", t.elapsed());
 }
 
 #[test]
