@@ -21,6 +21,20 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         (Some(&a), Some(&b)) => (a, b),
         _ => anyhow::bail!("no frames"),
     };
+    let points = input.guide_count() as u64 * input.groom().groom.guides.control_points as u64;
+    let bytes = (last - first + 1) as u64 * points * crate::sim::cache::BYTES_PER_POINT;
+    if bytes > crate::sim::cache::MAX_CACHE_BYTES {
+        return Err(crate::groom::GroomError::Invalid {
+            file: input.groom().origin.display_name(),
+            path: "--frames".into(),
+            message: format!(
+                "frames {first}-{last} of {points} guide points make a cache of about {} MiB, past its {} MiB; simulate a shorter range",
+                bytes >> 20,
+                crate::sim::cache::MAX_CACHE_BYTES >> 20
+            ),
+        }
+        .into());
+    }
     let scene = bake_scene(input)?;
     let gpu = if args.cpu {
         None

@@ -18,6 +18,12 @@ pub const INDEX_TAG: &str = "# comb.sim.index";
 /// Digits of every number of the index (fixed, so the header's length is known before the frames are written).
 const DIGITS: usize = 20;
 
+/// Most bytes of text `comb simulate` writes (it holds the file in memory): 4 GiB.
+pub const MAX_CACHE_BYTES: u64 = 4 << 30;
+
+/// About the bytes one point takes in a cache: `(x, y, z), ` with shortest round-trip floats.
+pub const BYTES_PER_POINT: u64 = 40;
+
 /// Most bytes one frame's sample line may hold when read back (a frame of 4M points).
 pub const MAX_FRAME_BYTES: u64 = 1 << 30;
 
@@ -148,7 +154,7 @@ impl Cache {
             return Err(invalid("a short index".into()));
         };
         let offsets = numbers[3..].to_vec();
-        if offsets.len() as u64 != count || count == 0 || first > u32::MAX as u64 || points == 0 {
+        if offsets.len() as u64 != count || count == 0 || first + count > u32::MAX as u64 || points == 0 {
             return Err(invalid(format!(
                 "an index of {count} frames holds {} offsets",
                 offsets.len()

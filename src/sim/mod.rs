@@ -145,14 +145,21 @@ impl Motion {
     /// `dynamics.enabled`, else the styled pose.
     pub fn new(scene: &Scene, gpu: Option<&crate::render::Gpu>) -> anyhow::Result<Motion> {
         if let Some(path) = cache_path(&scene.loaded) {
-            let c = cache::Cache::open(&path)?;
+            // A missing, foreign or mismatched cache is bad input (exit 2), like a missing mesh.
+            let bad = |message: String| crate::groom::GroomError::Invalid {
+                file: scene.loaded.origin.display_name(),
+                path: "dynamics.cache".into(),
+                message,
+            };
+            let c = cache::Cache::open(&path).map_err(|e| bad(e.to_string()))?;
             if c.points != scene.guides.points.len() {
-                anyhow::bail!(
+                return Err(bad(format!(
                     "{}: {} points per frame, the groom's guides have {} (simulated from another groom?)",
                     path.display(),
                     c.points,
                     scene.guides.points.len()
-                );
+                ))
+                .into());
             }
             return Ok(Motion::Cache(c));
         }
