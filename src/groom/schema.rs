@@ -871,9 +871,9 @@ section! {
     pub struct Dynamics in dynamics {
         /// Simulate the guides (the strands follow them through interpolation).
         enabled: bool = false => other;
-        /// Pull of every guide vertex toward its styled position in the head's frame, per step (0: none; 1: rigid).
+        /// Pull of every guide vertex toward its styled position in the head's frame, per step of 1/192 s (converted to the actual step, so sub-steps and fps do not change it; 0: none, 1: rigid).
         global_stiffness: f32 = 0.02 => num(0, 1, "");
-        /// Pull of every segment toward its styled direction relative to its parent segment, per step (keeps the style).
+        /// Pull of every segment toward its styled direction relative to its parent segment, per step of 1/192 s (keeps the style).
         local_stiffness: f32 = 0.3 => num(0, 1, "");
         /// Velocity lost per second (0: none).
         damping: f32 = 2.0 => num(0, 100, "per second");
@@ -895,7 +895,7 @@ section! {
         collision_margin: f32 = 0.01 => num(0, 1, "scene units");
         /// Tangential velocity lost on contact with the scalp (0: slides freely, 1: sticks).
         friction: f32 = 0.3 => num(0, 1, "");
-        /// A simulation cache (`comb simulate -o FILE.usdc`, relative to the groom file): frames take their guides from it instead of simulating. None simulates.
+        /// A simulation cache (`comb simulate -o FILE.usda`, relative to the groom file): frames take their guides from it instead of simulating. None simulates.
         cache: Option<String> = None => other;
     }
 }
