@@ -154,3 +154,51 @@ mod tests {
         }
     }
 }
+
+/// A compute stage with one bind group, as interpolation and the simulation have it: binding 0 a uniform buffer, then a
+/// storage buffer per entry of `storage` from binding 1 (`true`: read-only). Its pipeline (entry point `main`) and the
+/// group's layout.
+pub fn compute_stage(
+    device: &wgpu::Device,
+    stage: super::shaders::Stage,
+    storage: &[bool],
+) -> (wgpu::ComputePipeline, wgpu::BindGroupLayout) {
+    let buffer = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    };
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = std::iter::once(buffer(0, wgpu::BufferBindingType::Uniform))
+        .chain(
+            storage
+                .iter()
+                .zip(1u32..)
+                .map(|(&read_only, binding)| buffer(binding, wgpu::BufferBindingType::Storage { read_only })),
+        )
+        .collect();
+    let name = stage.name();
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(&format!("comb.{name}.layout")),
+        entries: &entries,
+    });
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(&format!("comb.{name}.pipeline_layout")),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    let module = super::shaders::module(device, stage);
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(&format!("comb.{name}")),
+        layout: Some(&pipeline_layout),
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    (pipeline, layout)
+}

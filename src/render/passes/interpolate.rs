@@ -9,7 +9,7 @@ use crate::groom::GuideSet;
 use crate::render::context::{Gpu, GpuError};
 use crate::render::pipeline::workgroup_grid;
 use crate::render::scene::{GuideBuffers, StrandBuffers, StrandChunk};
-use crate::render::shaders::{self, Stage};
+use crate::render::shaders::Stage;
 use crate::twin::interpolate::InterpolateParams;
 use wgpu::util::DeviceExt;
 
@@ -19,58 +19,15 @@ pub struct Interpolate {
     layout: wgpu::BindGroupLayout,
 }
 
-fn storage(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
 impl Interpolate {
     /// Build the pipeline.
     pub fn new(gpu: &Gpu) -> Interpolate {
-        let device = &gpu.device;
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("comb.interpolate.layout"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-                storage(1, true),
-                storage(2, true),
-                storage(3, false),
-                storage(4, false),
-                storage(5, true),
-                storage(6, true),
-            ],
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("comb.interpolate.pipeline_layout"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let module = shaders::module(device, Stage::Interpolate);
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("comb.interpolate"),
-            layout: Some(&pipeline_layout),
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        // Guides, control points, vertices (written), attributes (written), guide UVs, blend strands.
+        let (pipeline, layout) = crate::render::pipeline::compute_stage(
+            &gpu.device,
+            Stage::Interpolate,
+            &[true, true, false, false, true, true],
+        );
         Interpolate { pipeline, layout }
     }
 
