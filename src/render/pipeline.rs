@@ -131,30 +131,6 @@ pub fn render_pass<'a>(
     })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_grid_covers_every_vertex_within_the_limit() {
-        for n in [1, 63, 64, 65, 64 * 65_535, 64 * 65_535 + 1, 20_000_000, u32::MAX / 2] {
-            let (x, y) = workgroup_grid(n);
-            assert!(
-                x <= MAX_GROUPS_PER_DIMENSION && y <= MAX_GROUPS_PER_DIMENSION,
-                "{n}: {x} x {y}"
-            );
-            assert!(
-                x as u64 * y as u64 * WORKGROUP as u64 >= n as u64,
-                "{n}: {x} x {y} covers too little"
-            );
-            assert!(
-                (x as u64 * (y as u64 - 1)) * (WORKGROUP as u64) < n as u64,
-                "{n}: a whole row is idle"
-            );
-        }
-    }
-}
-
 /// A compute stage with one bind group, as interpolation and the simulation have it: binding 0 a uniform buffer, then a
 /// storage buffer per entry of `storage` from binding 1 (`true`: read-only). Its pipeline (entry point `main`) and the
 /// group's layout.
@@ -201,4 +177,28 @@ pub fn compute_stage(
         cache: None,
     });
     (pipeline, layout)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_grid_covers_every_vertex_within_the_limit() {
+        for n in [1, 63, 64, 65, 64 * 65_535, 64 * 65_535 + 1, 20_000_000, u32::MAX / 2] {
+            let (x, y) = workgroup_grid(n);
+            assert!(
+                x <= MAX_GROUPS_PER_DIMENSION && y <= MAX_GROUPS_PER_DIMENSION,
+                "{n}: {x} x {y}"
+            );
+            assert!(
+                x as u64 * y as u64 * WORKGROUP as u64 >= n as u64,
+                "{n}: {x} x {y} covers too little"
+            );
+            assert!(
+                (x as u64 * (y as u64 - 1)) * (WORKGROUP as u64) < n as u64,
+                "{n}: a whole row is idle"
+            );
+        }
+    }
 }
