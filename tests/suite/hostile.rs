@@ -915,3 +915,44 @@ fn a_git_lfs_pointer_in_place_of_a_mesh_or_hair_map_is_named_as_one() {
         );
     }
 }
+
+#[test]
+fn a_scalp_texture_that_is_not_an_image_a_fifo_or_outside_the_folder_is_a_clear_error() {
+    let textured = |uri: &str| {
+        let uri = uri.to_string();
+        gltf(2, move |doc| {
+            doc["meshes"][0]["primitives"][0]["material"] = json!(0);
+            doc["materials"] = json!([{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]);
+            doc["textures"] = json!([{"source": 0}]);
+            doc["images"] = json!([{ "uri": uri }]);
+        })
+    };
+    let dir = tempfile::tempdir().unwrap();
+    // Not a PNG or JPEG (a data URI of text).
+    let e = mesh_error(&textured("data:image/png;base64,aGVsbG8gd29ybGQ="), None);
+    assert!(
+        e.contains("image 0 cannot be decoded") && e.contains("scalp.use_material"),
+        "{e}"
+    );
+    // A FIFO beside the glTF: refused without blocking.
+    let fifo = dir.path().join("t.png");
+    assert!(std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let e = mesh_error(&textured("t.png"), Some(dir.path()));
+    assert!(
+        e.contains("image 0 (`t.png`)") && e.contains("not a regular file"),
+        "{e}"
+    );
+    // A file outside the glTF's folder.
+    let inner = dir.path().join("inner");
+    std::fs::create_dir(&inner).unwrap();
+    std::fs::write(dir.path().join("outside.png"), b"not read").unwrap();
+    let e = mesh_error(&textured("../outside.png"), Some(&inner));
+    assert!(e.contains("leaves the glTF's folder"), "{e}");
+    // Materials not read: the same file loads and takes scalp.color.
+    let m = mesh::load_gltf_with(&textured("t.png"), "t.gltf", Some(dir.path()), false).unwrap();
+    assert!(m.texture.is_none() && m.base_color.iter().all(|f| f.w == 0.0));
+}
