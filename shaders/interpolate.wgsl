@@ -11,6 +11,12 @@
 @group(0) @binding(4) var<storage, read_write> strand_attrs: array<StrandAttr>;
 @group(0) @binding(5) var<storage, read> guide_uvs: array<vec2<f32>>;
 @group(0) @binding(6) var<storage, read> blend_strands: array<BlendStrand>;
+// The guides in rank order (src/twin/lod.rs guide_order): slot s holds strand s / G of guide guide_order[s % G].
+@group(0) @binding(7) var<storage, read> guide_order: array<u32>;
+
+// The strand's bounds so far (write_vertex grows them).
+var<private> box_lo: vec3<f32>;
+var<private> box_hi: vec3<f32>;
 
 const SALT_OFFSET_R: u32 = 1u;
 const SALT_OFFSET_PHI: u32 = 2u;
@@ -121,6 +127,8 @@ fn noise_cell(k: u32) -> u32 {
 // Store one vertex; the padding (and the radius, without per-point radii) is left as the buffer's zero initialisation
 // (fewer scalar stores on lavapipe).
 fn write_vertex(i: u32, position: vec3<f32>, tangent: vec3<f32>) {
+    box_lo = min(box_lo, position);
+    box_hi = max(box_hi, position);
     strand_vertices[i].position = position;
     strand_vertices[i].tangent = tangent;
 }
@@ -155,11 +163,17 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     if (local >= params.strand_count) {
         return;
     }
-    let s = params.first_strand + local;
-    let guide = s / params.strands_per_guide;
-    let strand = s - guide * params.strands_per_guide;
+    // Rank order: slot `slot` is strand k of guide guide_order[j] (the groom's strand s = guide x per_guide + k).
+    let slot = params.first_strand + local;
+    let k_round = slot / params.guide_count;
+    let guide = guide_order[slot - k_round * params.guide_count];
+    let strand = k_round;
+    let s = guide * params.strands_per_guide + strand;
+    box_lo = vec3<f32>(3.4e38);
+    box_hi = vec3<f32>(-3.4e38);
     if (params.mode == 1u) {
         blend_main(local, s, guide, strand);
+        finish_attr(local, slot, blend_strands[s].guides.x);
         return;
     }
     let g = guides[guide];
@@ -246,6 +260,20 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     if (own_radii) {
         write_radii(guide, base);
     }
+    finish_attr(local, slot, guide);
+}
+
+// The strand's rank and bounding sphere (its vertices' box, grown by its widest radius), after its vertices.
+fn finish_attr(local: u32, slot: u32, radius_guide: u32) {
+    var widest = strand_attrs[local].radius;
+    if (strand_attrs[local].vertex_radius != 0u) {
+        let cp = radius_guide * params.control_points;
+        for (var c = 0u; c < params.control_points; c++) {
+            widest = max(widest, points[cp + c].w);
+        }
+    }
+    strand_attrs[local].lod_rank = (f32(slot) + 0.5) / f32(max(params.guide_count * params.strands_per_guide, 1u));
+    strand_attrs[local].bounds = vec4<f32>(0.5 * (box_lo + box_hi), 0.5 * length(box_hi - box_lo) + max(widest, 0.0));
 }
 
 // A strand's look, its colour and roughness channel: the guide's colour (else the groom's) with its brightness
@@ -266,7 +294,7 @@ fn strand_attr(radius: f32, uv: vec2<f32>, guide_color: vec3<f32>, guide: u32, s
         sigma_a = params.grey_sigma_a;
     }
     let roughness = max(1.0 + 2.0 * (unit_f32(strand_hash(params.seed, guide, strand, SALT_ROUGHNESS)) - 0.5) * params.roughness_variation, 0.0);
-    return StrandAttr(radius, roughness, uv, color, u32(own_radii), sigma_a, 0.0);
+    return StrandAttr(radius, roughness, uv, color, u32(own_radii), sigma_a, 0.0, vec4<f32>(0.0));
 }
 
 // Guide gi's Hermite segment seg: its end points and tangents (minus the guide's root from the points).

@@ -29,8 +29,17 @@ struct RibbonOut {
 // and the corners the compute peel (compute_raster.wgsl) rasterizes itself.
 fn ribbon_vertex(strand: u32, k: u32, side: f32) -> RibbonOut {
     let v = frame.vertices;
-    let sv = strand_vertices[strand * v + k];
     let attr = strand_attrs[strand];
+    var out: RibbonOut;
+    // A strand the level of detail drops, or whose bounds lie outside this view: every corner outside the clip volume
+    // (no triangle of it is rasterized; shaders/shared/lod.wgsl).
+    let e = strand_exponent(attr);
+    if (e <= 0.0) {
+        out.clip = vec4<f32>(2.0, 2.0, 2.0, 1.0);
+        out.strand = strand;
+        return out;
+    }
+    let sv = strand_vertices[strand * v + k];
     let u = f32(k) / f32(v - 1u);
     // The file's radius at this vertex, else the root radius tapered to the tip.
     let radius = select(attr.radius * (1.0 - u), sv.radius, attr.vertex_radius != 0u);
@@ -42,13 +51,14 @@ fn ribbon_vertex(strand: u32, k: u32, side: f32) -> RibbonOut {
     let depth = max(-(frame.view * vec4<f32>(sv.position, 1.0)).z, 1e-7);
     let width_px = 2.0 * radius * frame.focal_px / depth;
     let drawn_px = max(width_px, frame.min_width_px);
-    var out: RibbonOut;
     let world = sv.position + across * (side * 0.5 * drawn_px * depth / frame.focal_px);
     out.clip = frame.view_proj * vec4<f32>(world, 1.0);
     out.world = world;
     out.tangent = sv.tangent;
     out.side = side;
-    out.coverage = clamp(width_px / max(drawn_px, 1e-30), 0.0, 1.0);
+    // Coverage such that opacity x coverage is the alpha that carries the dropped strands (carried_alpha).
+    let coverage = clamp(width_px / max(drawn_px, 1e-30), 0.0, 1.0);
+    out.coverage = select(coverage, carried_alpha(frame.opacity * coverage, e) / frame.opacity, e != 1.0 && frame.opacity > 0.0);
     out.strand = strand;
     out.view_depth = -(frame.view * vec4<f32>(world, 1.0)).z;
     out.along = u;

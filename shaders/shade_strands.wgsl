@@ -17,6 +17,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     if (i >= arrayLength(&shade_out)) {
         return;
     }
+    // A strand the camera does not draw (thinned out, or outside its view) is not shaded.
+    if (strand_exponent(shade_attrs[i / frame.vertices]) <= 0.0) {
+        return;
+    }
     let sv = shade_vertices[i];
     let look = look_at(shade_attrs[i / frame.vertices], f32(i % frame.vertices) / f32(max(frame.vertices, 2u) - 1u));
     var light_in = vec2<f32>(1.0, 0.0);

@@ -3,7 +3,8 @@
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
 @group(1) @binding(0) var<storage, read> shadow_vertices: array<StrandVertex>;
-@group(1) @binding(1) var<storage, read_write> shadow_out: array<vec2<f32>>;
+@group(1) @binding(1) var<storage, read> shadow_attrs: array<StrandAttr>;
+@group(1) @binding(2) var<storage, read_write> shadow_out: array<vec2<f32>>;
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -16,6 +17,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     let drawn = (v - 1u + step - 1u) / step + 1u;
     let i = (j / drawn) * v + min((j % drawn) * step, v - 1u);
     if (j / drawn >= arrayLength(&shadow_out) / v) {
+        return;
+    }
+    // A strand the camera does not draw (thinned out, or outside its view) is never looked up.
+    if (strand_exponent(shadow_attrs[j / drawn]) <= 0.0) {
         return;
     }
     shadow_out[i] = shadow_lookup(shadow_vertices[i].position);

@@ -78,7 +78,10 @@ struct StrandAttr {
     vertex_radius: u32,
     // The physical model's absorption at the root.
     sigma_a: vec3<f32>,
-    _pad1: f32,
+    // Normalized rank (slot + 0.5) / strands: the level of detail keeps the lowest (src/twin/lod.rs).
+    lod_rank: f32,
+    // Bounding sphere: centre, radius.
+    bounds: vec4<f32>,
 }
 
 struct FrameUniforms {
@@ -130,6 +133,11 @@ struct FrameUniforms {
     _pad_scalp: f32,
     tip_sigma_a: vec3<f32>,
     crossing_opacity: f32,
+    lod_fraction: f32,
+    lod_fade: f32,
+    lod_scale: f32,
+    cull: u32,
+    cull_planes: array<vec4<f32>, 6>,
     // Dual scattering's table (src/twin/shading/dual.rs): DUAL_BINS bins of DUAL_PER_BIN vec4s, then (mean a_f, 1).
     dual: array<vec4<f32>, 97>,
 }

@@ -144,8 +144,10 @@ pub struct StrandAttr {
     pub vertex_radius: u32,
     /// The physical model's absorption at the root.
     pub sigma_a: [f32; 3],
-    /// Padding.
-    pub _pad1: f32,
+    /// Its normalized rank, (slot + 0.5) / strands: the level of detail keeps the lowest (src/twin/lod.rs).
+    pub lod_rank: f32,
+    /// Its bounding sphere: centre and radius (every vertex, grown by the widest radius), which culling tests.
+    pub bounds: [f32; 4],
 }
 
 /// Per-frame camera, light and shading values. Keep in sync with `FrameUniforms` in types.wgsl.
@@ -251,6 +253,16 @@ pub struct FrameUniforms {
     /// texel (thin strands are widened to a texel, their alpha scaled by coverage). Dual scattering counts crossings with
     /// it (`strand_depth` is its optical depth).
     pub crossing_opacity: f32,
+    /// Strand level of detail: ranks below this are drawn whole (src/twin/lod.rs `Thinning`; 1: every strand).
+    pub lod_fraction: f32,
+    /// The fade above `lod_fraction`, in rank (0: a hard cut).
+    pub lod_fade: f32,
+    /// Every drawn strand's optical depth is multiplied by its fade weight and this.
+    pub lod_scale: f32,
+    /// 1: strands whose bounds lie outside this frame's view volume (the camera's, or the light's) are not drawn.
+    pub cull: u32,
+    /// The view volume's six planes (left, right, bottom, top, near, far), normalized, pointing in: culling tests them.
+    pub cull_planes: [[f32; 4]; 6],
     /// Dual scattering's per-fibre table (src/twin/shading/dual.rs `table`; zeros when it is off).
     pub dual: DualTable,
 }
@@ -346,7 +358,8 @@ pub fn layouts() -> Vec<Layout> {
             color,
             vertex_radius,
             sigma_a,
-            _pad1
+            lod_rank,
+            bounds
         }),
         layout!(PeelParams {
             layers,
@@ -416,6 +429,11 @@ pub fn layouts() -> Vec<Layout> {
             _pad_scalp,
             tip_sigma_a,
             crossing_opacity,
+            lod_fraction,
+            lod_fade,
+            lod_scale,
+            cull,
+            cull_planes,
             dual
         }),
     ]

@@ -402,6 +402,16 @@ choice! {
 }
 
 choice! {
+    /// Strand level of detail.
+    pub enum LodMode {
+        /// From the hair's size on screen.
+        Auto = "auto",
+        /// Every strand and vertex.
+        Off = "off",
+    }
+}
+
+choice! {
     /// How hair self-shadowing is computed.
     pub enum ShadowMethod {
         /// Deep opacity maps with `shadows.layers` layers (Yuksel and Keyser 2008).
@@ -849,6 +859,28 @@ section! {
 }
 
 section! {
+    /// Level of detail and culling: draw only what the shot can show (docs/TRADEOFFS.md measures it). Strands are laid out in a fixed rank order, so any fraction is a uniform sample and a larger fraction only adds strands; the strands kept carry the dropped ones' optical depth (alpha 1 - (1 - a)^e), so coverage, brightness and the light maps stay where they were.
+    pub struct Lod in lod {
+        /// auto: keep as many strands as the hair's size on screen needs (`strands_per_pixel` over its footprint) and skip vertices on segments shorter than `segment_px`; off: every strand and vertex.
+        mode: LodMode = LodMode::Auto => other;
+        /// log2 of a multiplier of the strands kept: +1 keeps twice as many, -1 half.
+        bias: f32 = 0.0 => num(-8, 8, "log2");
+        /// Strands kept over each pixel of the hair's footprint (at full detail the default hairball has about 3.6 at its own distance, so it keeps all of them).
+        strands_per_pixel: f32 = 8.0 => num(0.5, 1024, "strands per pixel");
+        /// Strands just past the kept fraction fade out over this share of it, so a dolly never pops.
+        fade: f32 = 0.25 => num(0, 1, "fraction of the kept strands");
+        /// Never keep fewer than this fraction of the strands.
+        min_fraction: f32 = 0.01 => num(1e-6, 1, "fraction");
+        /// Longest drawn ribbon segment at the hair's nearest depth: consecutive strand vertices closer than this on screen are skipped (always the root and the tip).
+        segment_px: f32 = 2.0 => num(0.25, 64, "pixels");
+        /// Largest distance a skipped vertex may lie from the drawn chord (curvature is kept).
+        chord_px: f32 = 0.25 => num(0.01, 16, "pixels");
+        /// Skip strands whose bounds lie outside the view (the light's passes: outside the light's), and strands behind the opaque scalp. Exact: no visible pixel changes.
+        cull: bool = true => other;
+    }
+}
+
+section! {
     /// What `comb render` produces.
     pub struct Outputs in outputs {
         /// Image width.
@@ -992,6 +1024,9 @@ pub struct Groom {
     /// Shadows.
     #[serde(default)]
     pub shadows: Shadows,
+    /// Level of detail and culling.
+    #[serde(default)]
+    pub lod: Lod,
     /// Outputs.
     #[serde(default)]
     pub outputs: Outputs,
@@ -1025,6 +1060,7 @@ impl Default for Groom {
             camera: Camera::default(),
             transparency: Transparency::default(),
             shadows: Shadows::default(),
+            lod: Lod::default(),
             outputs: Outputs::default(),
             dynamics: Dynamics::default(),
             animation: Animation::default(),
@@ -1052,6 +1088,7 @@ macro_rules! every_section {
             Camera::$f(),
             Transparency::$f(),
             Shadows::$f(),
+            Lod::$f(),
             Outputs::$f(),
             Dynamics::$f(),
             Animation::$f(),

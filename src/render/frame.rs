@@ -89,6 +89,20 @@ impl Renderer {
                 .into_iter()
                 .chain(scene.mesh.positions.iter().copied()),
         );
+        let g = &scene.loaded.groom;
+        let set = &scene.guides;
+        let mean_length = if set.lengths.is_empty() {
+            0.0
+        } else {
+            set.lengths.iter().map(|&l| l as f64).sum::<f64>() as f32 / set.lengths.len() as f32
+        };
+        let curl = if g.curl.radius > 0.0 { g.curl.frequency } else { 0.0 };
+        let frizz = if g.frizz.amplitude > 0.0 {
+            g.frizz.frequency
+        } else {
+            0.0
+        };
+        let turn = crate::twin::lod::strand_turn(&set.points, set.control_points, s.vertices, curl, frizz);
         Ok((
             SceneGpu {
                 guides,
@@ -97,6 +111,8 @@ impl Renderer {
                 scalp,
                 hair_bounds,
                 scene_bounds,
+                mean_length,
+                turn,
             },
             pass,
         ))
@@ -110,7 +126,9 @@ impl Renderer {
                 &self.gpu.read_buffer(&c.colors, c.colors.size())?,
             ));
         }
-        Ok(colors)
+        Ok(scene
+            .strands
+            .in_groom_order(&colors, scene.strands.vertices_per_strand as usize))
     }
 
     /// Read back the shadow_strands stage's (transmittance, mean optical depth) per strand vertex (only the vertices the light drew are written; the rest keep their last value, (1, 0) at first).
@@ -121,7 +139,9 @@ impl Renderer {
                 &self.gpu.read_buffer(&c.transmittance, c.transmittance.size())?,
             ));
         }
-        Ok(t)
+        Ok(scene
+            .strands
+            .in_groom_order(&t, scene.strands.vertices_per_strand as usize))
     }
 
     /// Read back every interpolated strand (tests compare it with the CPU twin).

@@ -147,6 +147,107 @@ pub struct FramePlan {
     pub mattes: Vec<crate::groom::outputs::Matte>,
     /// The raster floor, timed after the frame.
     pub floor: bool,
+    /// How many strands and vertices the frame draws, and what it culls.
+    pub lod: LodPlan,
+}
+
+/// The frame's level of detail and culling (src/twin/lod.rs decides; every strand pass draws `decision.drawn`).
+#[derive(Clone, Debug)]
+pub struct LodPlan {
+    /// Strands kept, their fade and carried optical depth, the vertex step.
+    pub decision: crate::twin::lod::Decision,
+    /// Strands in the groom.
+    pub strands: u32,
+    /// Vertices per strand.
+    pub vertices: u32,
+    /// Strands outside the view volume (the camera's, or the light's for its passes) are skipped.
+    pub cull: bool,
+    /// Why, as `--explain` words it.
+    pub why: String,
+}
+
+impl LodPlan {
+    /// The strands every pass of the frame draws.
+    pub fn drawn(&self) -> u32 {
+        self.decision.drawn
+    }
+}
+
+/// Decide the level of detail of a frame from how big the hair is on screen.
+pub fn lod_plan(groom: &Groom, req: &Request, shape: &SceneShape) -> LodPlan {
+    use crate::groom::schema::LodMode;
+    use crate::twin::lod;
+    let l = &groom.lod;
+    let camera = Camera::orbit(&groom.camera, req.width, req.height);
+    let (lo, hi) = shape.hair_bounds;
+    let center = 0.5 * (lo + hi);
+    let forward = (Vec3::from(groom.camera.target) - camera.eye).normalize_or(Vec3::NEG_Z);
+    let opaque = groom.transparency.method == TransparencyMethod::Opaque;
+    let settings = lod::Settings {
+        auto: l.mode == LodMode::Auto,
+        bias: l.bias,
+        strands_per_pixel: if opaque { f32::INFINITY } else { l.strands_per_pixel },
+        fade: l.fade,
+        min_fraction: l.min_fraction,
+        segment_px: l.segment_px,
+        chord_px: l.chord_px,
+    };
+    let view = lod::View {
+        strands: shape.strands,
+        vertices: shape.vertices_per_strand,
+        mean_length: shape.mean_length,
+        hair_radius: 0.5 * (hi - lo).max_element(),
+        depth: (center - camera.eye).dot(forward),
+        focal_px: camera.focal_px,
+        turn: shape.turn,
+    };
+    let d = lod::decide(&settings, &view);
+    let strands = if d.drawn == shape.strands {
+        format!("all {} strands", shape.strands)
+    } else {
+        format!(
+            "{} of {} strands ({:.1} % whole, fading over the next {:.1} %, each carrying {:.2}x its optical depth)",
+            d.drawn,
+            shape.strands,
+            100.0 * d.thinning.fraction,
+            100.0 * d.thinning.fade,
+            d.thinning.scale
+        )
+    };
+    let density = format!(
+        "{:.1} strands over a pixel of the hair's footprint, {} kept",
+        d.density,
+        if settings.auto {
+            format!("{:.1}", settings.strands_per_pixel.min(1e9) * 2f32.powf(l.bias))
+        } else {
+            "all".into()
+        }
+    );
+    let vertices = if d.vertex_step == 1 {
+        format!("every vertex ({:.1} px segments)", d.segment_px)
+    } else {
+        format!(
+            "every {}th of {} vertices and the tip ({:.1} px segments at the nearest hair)",
+            d.vertex_step, shape.vertices_per_strand, d.segment_px
+        )
+    };
+    let mode = match (l.mode, opaque) {
+        (LodMode::Off, _) => "off (lod.mode)".to_string(),
+        (LodMode::Auto, true) => "auto, every strand: opaque hair has no coverage to carry dropped strands".to_string(),
+        (LodMode::Auto, false) => "auto".to_string(),
+    };
+    let cull = if l.cull {
+        "strands whose bounds lie outside the view skipped (the light's passes: outside the light's)"
+    } else {
+        "no culling (lod.cull is false)"
+    };
+    LodPlan {
+        decision: d,
+        strands: shape.strands,
+        vertices: shape.vertices_per_strand,
+        cull: l.cull,
+        why: format!("{mode}: {strands}; {density}; {vertices}; {cull}"),
+    }
 }
 
 impl FramePlan {
@@ -200,6 +301,7 @@ impl FramePlan {
             exact_from_deep: deep_exact && (matches!(hair, HairPath::FragmentLists) || req.layers.contains(&Layer::Exact)),
             mattes: req.layers.iter().filter_map(|l| if let Layer::Matte(m) = l { Some(*m) } else { None }).collect(),
             floor: req.floor,
+            lod: lod_plan(groom, req, shape),
             scalp: scalp_cull(groom, req, shape),
             light,
             hair,
@@ -315,6 +417,7 @@ impl FramePlan {
             None => out += "  shadows       off: shadows.enabled is false and no shadow or opacity layer is asked\n",
         }
         out += &format!("  scalp         {}\n", self.scalp.why);
+        out += &format!("  lod           {}\n", self.lod.why);
         out += &format!(
             "  shading       {}\n",
             if self.shade_vertices {
@@ -489,6 +592,8 @@ mod tests {
             scene_bounds: (Vec3::splat(-1.5), Vec3::splat(1.5)),
             scalp_closed: true,
             scalp_bounds: (Vec3::splat(-1.0), Vec3::splat(1.0)),
+            mean_length: 0.45,
+            turn: 0.02,
         };
         FramePlan::new(
             &g,

@@ -44,6 +44,57 @@ pub struct StrandBuffers {
     pub vertices_per_strand: u32,
     /// Total strands.
     pub strands: u32,
+    /// Strands per guide.
+    pub per_guide: u32,
+    /// The guides in rank order (src/twin/lod.rs): slot s holds strand s / guides of guide `guide_order[s % guides]`.
+    pub guide_order: Vec<u32>,
+}
+
+impl StrandBuffers {
+    /// The groom's strand (guide x per_guide + k) at buffer slot `slot`.
+    pub fn strand_at(&self, slot: u32) -> u32 {
+        crate::twin::lod::strand_at(slot, self.per_guide, &self.guide_order)
+    }
+
+    /// Per-slot values (`per` of them per strand) rearranged into the groom's strand order.
+    pub fn in_groom_order<T: Copy>(&self, by_slot: &[T], per: usize) -> Vec<T> {
+        let mut out = by_slot.to_vec();
+        for (slot, values) in by_slot.chunks_exact(per.max(1)).enumerate() {
+            let s = self.strand_at(slot as u32) as usize * per;
+            if let Some(dst) = out.get_mut(s..s + per) {
+                dst.copy_from_slice(values);
+            }
+        }
+        out
+    }
+
+    /// The first `drawn` strands (a prefix of the rank order, chunks past it left out): what a frame's passes draw.
+    pub fn prefix(&self, drawn: u32) -> StrandBuffers {
+        let mut left = drawn.min(self.strands);
+        let chunks = self
+            .chunks
+            .iter()
+            .map_while(|c| {
+                let count = c.count.min(left);
+                left -= count;
+                (count > 0).then(|| StrandChunk {
+                    first_strand: c.first_strand,
+                    count,
+                    vertices: c.vertices.clone(),
+                    attrs: c.attrs.clone(),
+                    transmittance: c.transmittance.clone(),
+                    colors: c.colors.clone(),
+                })
+            })
+            .collect();
+        StrandBuffers {
+            chunks,
+            vertices_per_strand: self.vertices_per_strand,
+            strands: drawn.min(self.strands),
+            per_guide: self.per_guide,
+            guide_order: Vec::new(),
+        }
+    }
 }
 
 /// What the plan needs to know of the prepared scene.
@@ -64,6 +115,10 @@ pub struct SceneShape {
     pub scalp_closed: bool,
     /// Bounds of the scalp mesh.
     pub scalp_bounds: (Vec3, Vec3),
+    /// Mean guide length (the level of detail's strand length on screen).
+    pub mean_length: f32,
+    /// Largest turn between consecutive strand segments, radians (guides, curl and frizz).
+    pub turn: f32,
 }
 
 /// The scene on the GPU: guides, interpolated strands, the scalp mesh.
@@ -79,6 +134,10 @@ pub struct SceneGpu {
     pub hair_bounds: (glam::Vec3, glam::Vec3),
     /// Bounds of hair and scalp.
     pub scene_bounds: (glam::Vec3, glam::Vec3),
+    /// Mean guide length.
+    pub mean_length: f32,
+    /// Largest turn between consecutive strand segments, radians.
+    pub turn: f32,
 }
 
 impl SceneGpu {
@@ -92,6 +151,8 @@ impl SceneGpu {
             scene_bounds: self.scene_bounds,
             scalp_closed: self.scalp.closed,
             scalp_bounds: self.scalp.bounds,
+            mean_length: self.mean_length,
+            turn: self.turn,
         }
     }
 }

@@ -7,6 +7,8 @@
 pub const TYPES: &str = include_str!("../../shaders/shared/types.wgsl");
 /// shaders/shared/hash.wgsl
 pub const HASH: &str = include_str!("../../shaders/shared/hash.wgsl");
+/// Strand level of detail and culling (src/twin/lod.rs).
+pub const LOD: &str = include_str!("../../shaders/shared/lod.wgsl");
 /// shaders/interpolate.wgsl
 pub const INTERPOLATE: &str = include_str!("../../shaders/interpolate.wgsl");
 /// shaders/ribbon.wgsl
@@ -113,6 +115,7 @@ impl Stage {
                 SHADING_HAIR,
                 SHADOW_LAYERS,
                 SHADOW_LOOKUP,
+                LOD,
                 RIBBON_GEOMETRY,
                 RIBBON,
             ]
@@ -123,14 +126,15 @@ impl Stage {
                 DUAL,
                 SHADING_HAIR,
                 SHADOW_LAYERS,
+                LOD,
                 RIBBON_GEOMETRY,
                 COMPUTE_RASTER,
             ]
             .join("\n"),
-            Stage::ShadeStrands => [TYPES, &shading_library(), DUAL, SHADING_HAIR, SHADE_STRANDS].join("\n"),
+            Stage::ShadeStrands => [TYPES, &shading_library(), DUAL, SHADING_HAIR, LOD, SHADE_STRANDS].join("\n"),
             Stage::Scalp => [TYPES, SHADOW_LAYERS, SHADOW_LOOKUP, SCALP].join("\n"),
             Stage::FragmentLists => FRAGMENT_LISTS.to_string(),
-            Stage::ShadowStrands => [TYPES, SHADOW_LAYERS, SHADOW_LOOKUP, SHADOW_STRANDS].join("\n"),
+            Stage::ShadowStrands => [TYPES, SHADOW_LAYERS, SHADOW_LOOKUP, LOD, SHADOW_STRANDS].join("\n"),
             Stage::ShadingEval => [&shading_library(), SHADING_EVAL].join("\n"),
             Stage::Simulate => SIMULATE.to_string(),
         }

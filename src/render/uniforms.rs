@@ -59,6 +59,9 @@ fn unshaded_uniforms(g: &Groom, camera: &Camera, w: u32, h: u32) -> FrameUniform
         vertex_step: 1,
         strand_depth: dual::strand_depth(g.strands.opacity),
         crossing_opacity: g.strands.opacity,
+        // Every strand, whole, nothing culled, until apply_lod says otherwise.
+        lod_fraction: 1.0,
+        lod_scale: 1.0,
         ..Default::default()
     }
 }
@@ -116,6 +119,41 @@ pub fn apply_shadow(u: &mut FrameUniforms, g: &Groom, light: &LightSetup, enable
     // about a tenth of the crossings of thin opaque hair and let most of its light through as forward-scattered).
     u.crossing_opacity = g.strands.opacity * mean_texel_coverage(g.strands.radius, light);
     u.strand_depth = dual::strand_depth(u.crossing_opacity);
+}
+
+/// Fill the level-of-detail fields: the strands' thinning (the light's passes and the camera's draw the same strands,
+/// each carrying the same optical depth), and whether strands outside this frame's view volume are skipped.
+pub fn apply_lod(u: &mut FrameUniforms, t: &crate::twin::lod::Thinning, cull: bool) {
+    u.lod_fraction = t.fraction;
+    u.lod_fade = t.fade;
+    u.lod_scale = t.scale;
+    u.cull = cull as u32;
+    u.cull_planes = view_planes(glam::Mat4::from_cols_array_2d(&u.view_proj));
+    // A crossing of a drawn strand is `scale` crossings' worth of optical depth (dual scattering counts crossings).
+    u.crossing_opacity = crate::twin::lod::carried_alpha(u.crossing_opacity, t.scale);
+    u.strand_depth = dual::strand_depth(u.crossing_opacity);
+}
+
+/// The six planes of a projection x view's volume (wgpu's depth 0..1): left, right, bottom, top, near, far, each
+/// (n, d) with |n| = 1 and n . p + d >= 0 inside; a degenerate plane is (0, 0, 0, 1), which keeps everything.
+pub fn view_planes(m: glam::Mat4) -> [[f32; 4]; 6] {
+    let row = |i: usize| m.row(i);
+    let planes = [
+        row(3) + row(0),
+        row(3) - row(0),
+        row(3) + row(1),
+        row(3) - row(1),
+        row(2),
+        row(3) - row(2),
+    ];
+    planes.map(|p| {
+        let len = p.truncate().length();
+        if len > 0.0 && (p / len).is_finite() {
+            (p / len).to_array()
+        } else {
+            [0.0, 0.0, 0.0, 1.0]
+        }
+    })
 }
 
 /// The mean share of a light-map texel a strand covers along its length: root width 2r tapering to 0, at the hair's

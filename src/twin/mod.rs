@@ -3,5 +3,6 @@
 pub mod color;
 pub mod hair;
 pub mod interpolate;
+pub mod lod;
 pub mod shading;
 pub mod simulate;

@@ -50,7 +50,7 @@ pub fn exact(ctx: &FrameCtx, scalp: &ScalpLayers) -> Result<DeepImage, GpuError>
                     &mut pass,
                     RibbonKind::DeepList,
                     &ctx.view,
-                    &ctx.scene.strands,
+                    &ctx.strands,
                     &ctx.scene.binds,
                     &[],
                     Some(&binds),
@@ -60,7 +60,15 @@ pub fn exact(ctx: &FrameCtx, scalp: &ScalpLayers) -> Result<DeepImage, GpuError>
         let appended = u32::from_le_bytes(gpu.read_buffer(&lists.count, 4)?[..4].try_into().expect("4 bytes"));
         if appended < capacity {
             let t = Instant::now();
-            let image = gather(gpu, &ctx.camera, &lists, Some(&strands), appended, scalp, (w, h))?;
+            let image = gather(
+                gpu,
+                &ctx.camera,
+                &lists,
+                Some((&strands, &ctx.strands)),
+                appended,
+                scalp,
+                (w, h),
+            )?;
             let why = format!(
                 "deep: {} samples read back and sorted per pixel (at most {} in a pixel)",
                 image.samples(),
@@ -137,7 +145,7 @@ pub fn gather(
     gpu: &Gpu,
     camera: &Camera,
     lists: &FragmentLists,
-    strands: Option<&wgpu::Buffer>,
+    strands: Option<(&wgpu::Buffer, &crate::render::scene::StrandBuffers)>,
     appended: u32,
     scalp: &ScalpLayers,
     (w, h): (u32, u32),
@@ -147,7 +155,11 @@ pub fn gather(
     let nodes: Vec<[u32; 4]> =
         bytemuck::pod_collect_to_vec(&gpu.read_buffer(&lists.nodes, (appended as u64 + 1) * 16)?);
     let ids: Vec<u32> = match strands {
-        Some(b) => bytemuck::pod_collect_to_vec(&gpu.read_buffer(b, (appended as u64 + 1) * 4)?),
+        // The lists hold buffer slots (the rank order): each becomes the groom's strand.
+        Some((b, order)) => bytemuck::pod_collect_to_vec::<u8, u32>(&gpu.read_buffer(b, (appended as u64 + 1) * 4)?)
+            .into_iter()
+            .map(|slot| order.strand_at(slot))
+            .collect(),
         None => vec![0; appended as usize + 1],
     };
     let (scalp_rgba, scalp_depth) = (targets::read(gpu, &scalp.color)?, targets::read(gpu, &scalp.depth)?);

@@ -29,7 +29,7 @@ pub fn run(ctx: &FrameCtx) -> f64 {
             &mut pass,
             RibbonKind::Flat,
             &ctx.view,
-            &ctx.scene.strands,
+            &ctx.strands,
             &ctx.scene.binds,
             &[],
         );

@@ -48,7 +48,7 @@ pub fn run(ctx: &FrameCtx, scalp: ScalpLayers, maps: &ShadowMaps) -> Result<Hair
                 &mut pass,
                 RibbonKind::FragmentList,
                 &ctx.view,
-                &ctx.scene.strands,
+                &ctx.strands,
                 &ctx.scene.binds,
                 &[(2, &bind)],
             );

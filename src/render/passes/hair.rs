@@ -31,7 +31,7 @@ pub fn run(ctx: &FrameCtx, opaque: bool, scalp: ScalpLayers, maps: &ShadowMaps) 
             &mut pass,
             kind,
             &ctx.view,
-            &ctx.scene.strands,
+            &ctx.strands,
             &ctx.scene.binds,
             &[(3, &maps.bind)],
         );
@@ -68,7 +68,7 @@ pub fn depth(ctx: &FrameCtx, mut hair: HairLayers) -> HairLayers {
             &mut pass,
             RibbonKind::DepthOnly,
             &ctx.view,
-            &ctx.scene.strands,
+            &ctx.strands,
             &ctx.scene.binds,
             &[],
         );

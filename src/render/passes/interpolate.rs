@@ -22,11 +22,11 @@ pub struct Interpolate {
 impl Interpolate {
     /// Build the pipeline.
     pub fn new(gpu: &Gpu) -> Interpolate {
-        // Guides, control points, vertices (written), attributes (written), guide UVs, blend strands.
+        // Guides, control points, vertices (written), attributes (written), guide UVs, blend strands, the rank order.
         let (pipeline, layout) = crate::render::pipeline::compute_stage(
             &gpu.device,
             Stage::Interpolate,
-            &[true, true, false, false, true, true],
+            &[true, true, false, false, true, true, true],
         );
         Interpolate { pipeline, layout }
     }
@@ -125,6 +125,16 @@ impl Interpolate {
     ) -> StrandBuffers {
         let total = guides.count * p.strands_per_guide;
         let per_chunk = Self::chunk_strands(gpu, p.vertices, max_chunk);
+        let guide_order = crate::twin::lod::guide_order(guides.count, p.seed);
+        let order = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("comb.interpolate.guide_order"),
+            contents: if guide_order.is_empty() {
+                &[0u8; 4]
+            } else {
+                bytemuck::cast_slice(&guide_order)
+            },
+            usage: wgpu::BufferUsages::STORAGE,
+        });
         let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("comb.interpolate"),
         });
@@ -214,6 +224,10 @@ impl Interpolate {
                         binding: 6,
                         resource: guides.blend.as_entire_binding(),
                     },
+                    wgpu::BindGroupEntry {
+                        binding: 7,
+                        resource: order.as_entire_binding(),
+                    },
                 ],
             });
             {
@@ -252,10 +266,13 @@ impl Interpolate {
             chunks,
             vertices_per_strand: p.vertices,
             strands: total,
+            per_guide: p.strands_per_guide,
+            guide_order,
         }
     }
 
-    /// Read every strand back (for tests and exports): positions and tangents, strand-major, then attributes.
+    /// Read every strand back (for tests and exports): positions and tangents, strand-major, then attributes, both in
+    /// the groom's strand order (the buffers hold the rank order).
     pub fn read_back(gpu: &Gpu, strands: &StrandBuffers) -> Result<(Vec<StrandVertex>, Vec<StrandAttr>), GpuError> {
         let (mut verts, mut attrs) = (Vec::new(), Vec::new());
         for c in &strands.chunks {
@@ -264,6 +281,9 @@ impl Interpolate {
             let ab = gpu.read_buffer(&c.attrs, c.attrs.size())?;
             attrs.extend(bytemuck::pod_collect_to_vec::<u8, StrandAttr>(&ab));
         }
-        Ok((verts, attrs))
+        Ok((
+            strands.in_groom_order(&verts, strands.vertices_per_strand as usize),
+            strands.in_groom_order(&attrs, 1),
+        ))
     }
 }

@@ -27,7 +27,8 @@ pub fn run(ctx: &FrameCtx, plan: &LightPlan) -> Result<ShadowMaps, GpuError> {
         plan.map_size,
         plan.layers,
     );
-    let base = uniforms::light_uniforms(g, light);
+    let mut base = uniforms::light_uniforms(g, light);
+    uniforms::apply_lod(&mut base, &ctx.plan.lod.decision.thinning, ctx.plan.lod.cull);
     let light_bind = ctx.bind(&base, Shading::default());
     let why = plan.why;
     ctx.timed(
@@ -55,7 +56,7 @@ pub fn run(ctx: &FrameCtx, plan: &LightPlan) -> Result<ShadowMaps, GpuError> {
         },
     );
     if let (Rasterizer::Compute, Some(stage)) = (plan.raster.raster, &pipes.compute_raster) {
-        let prepared = stage.prepare_light(ctx.gpu, &scene.strands, &light_bind, plan.layers, plan.map_size);
+        let prepared = stage.prepare_light(ctx.gpu, &ctx.strands, &light_bind, plan.layers, plan.map_size);
         ctx.timed(
             PassId::ShadowExpand,
             format!(
@@ -104,7 +105,7 @@ pub fn run(ctx: &FrameCtx, plan: &LightPlan) -> Result<ShadowMaps, GpuError> {
                 &mut pass,
                 RibbonKind::DepthOnly,
                 &light_bind,
-                &scene.strands,
+                &ctx.strands,
                 &scene.binds,
                 &[],
             );
@@ -143,7 +144,7 @@ pub fn run(ctx: &FrameCtx, plan: &LightPlan) -> Result<ShadowMaps, GpuError> {
             let mut pass = pipeline::render_pass(enc, "comb.shadow.opacity", &attachments[..targets], None, None);
             pipes
                 .ribbon
-                .draw(&mut pass, kind, &bind, &scene.strands, &scene.binds, &[(2, &z0_bind)]);
+                .draw(&mut pass, kind, &bind, &ctx.strands, &scene.binds, &[(2, &z0_bind)]);
         });
     }
     Ok(maps)

@@ -94,7 +94,7 @@ impl Pipelines {
             strand_shadow: VertexStage::new(
                 gpu,
                 Stage::ShadowStrands,
-                &[Vertices, Transmittance],
+                &[Vertices, Attrs, Transmittance],
                 &frame_layout,
                 &shadow_layout,
                 compiles.clone(),
@@ -140,6 +140,8 @@ pub struct FrameCtx<'a> {
     pub light: LightSetup,
     /// The camera's uniforms (group 0 of every camera pass).
     pub view: FrameBind,
+    /// The strands every pass draws: the level of detail's prefix of the rank order (`plan.lod`).
+    pub strands: crate::render::scene::StrandBuffers,
     timeline: &'a Mutex<Timeline>,
     passes: RefCell<Vec<Pass>>,
 }
@@ -162,12 +164,11 @@ impl<'a> FrameCtx<'a> {
             .lock()
             .unwrap_or_else(|poisoned| poisoned.into_inner())
             .begin_frame(gpu);
-        let view = bind(
-            gpu,
-            pipes,
-            &uniforms::camera_uniforms(groom, &camera, &light, size),
-            Shading::of(groom),
-        );
+        let mut camera_uniforms = uniforms::camera_uniforms(groom, &camera, &light, size);
+        uniforms::apply_lod(&mut camera_uniforms, &plan.lod.decision.thinning, plan.lod.cull);
+        camera_uniforms.vertex_step = plan.lod.decision.vertex_step.max(1);
+        let view = bind(gpu, pipes, &camera_uniforms, Shading::of(groom));
+        let strands = scene.strands.prefix(plan.lod.drawn());
         FrameCtx {
             gpu,
             pipes,
@@ -179,6 +180,7 @@ impl<'a> FrameCtx<'a> {
             camera,
             light,
             view,
+            strands,
             timeline,
             passes: RefCell::new(Vec::new()),
         }

@@ -135,7 +135,7 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
                         &mut pass,
                         RibbonKind::PeelFirst,
                         &ctx.view,
-                        &ctx.scene.strands,
+                        &ctx.strands,
                         &ctx.scene.binds,
                         &[(3, &maps.bind)],
                     ),
@@ -143,7 +143,7 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
                         &mut pass,
                         RibbonKind::Peel,
                         &ctx.view,
-                        &ctx.scene.strands,
+                        &ctx.strands,
                         &ctx.scene.binds,
                         &[(2, previous), (3, &maps.bind)],
                     ),
@@ -217,7 +217,7 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
 /// Compute peeling: k layers in three passes.
 pub fn compute(ctx: &FrameCtx, stage: &ComputeRaster, k: u32, scalp: ScalpLayers) -> HairLayers {
     let (view, binds) = (&ctx.view, &ctx.scene.binds);
-    let prepared = stage.prepare(ctx.gpu, &ctx.scene.strands, view, &scalp.depth, k, ctx.size);
+    let prepared = stage.prepare(ctx.gpu, &ctx.strands, view, &scalp.depth, k, ctx.size);
     ctx.timed(
         PassId::PeelExpand,
         "depth_peel, compute raster: both ribbon corners of every strand vertex in window space, once",

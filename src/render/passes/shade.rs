@@ -17,8 +17,8 @@ pub fn run(ctx: &FrameCtx, maps: &ShadowMaps) {
                 enc,
                 &ctx.view,
                 &maps.bind,
-                &ctx.scene.strands,
-                ctx.scene.strands.vertices_per_strand,
+                &ctx.strands,
+                ctx.strands.vertices_per_strand,
             );
         },
     );

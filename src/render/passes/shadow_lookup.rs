@@ -10,14 +10,14 @@ use crate::render::shadow::{self, ShadowMaps};
 
 /// Look up every drawn strand vertex.
 pub fn run(ctx: &FrameCtx, maps: &ShadowMaps) {
-    let drawn = drawn_vertices(ctx.scene.strands.vertices_per_strand, shadow::vertex_step(ctx.groom));
+    let drawn = drawn_vertices(ctx.strands.vertices_per_strand, shadow::vertex_step(ctx.groom));
     ctx.timed(
         PassId::ShadowStrands,
         "shadows.enabled: transmittance per strand vertex, once for every hair pass",
         |enc| {
             ctx.pipes
                 .strand_shadow
-                .encode(enc, &ctx.view, &maps.bind, &ctx.scene.strands, drawn);
+                .encode(enc, &ctx.view, &maps.bind, &ctx.strands, drawn);
         },
     );
 }

@@ -39,7 +39,7 @@ pub fn run(ctx: &FrameCtx, maps: &ShadowMaps) -> Target {
                 &mut pass,
                 RibbonKind::ShadowOut,
                 &ctx.view,
-                &ctx.scene.strands,
+                &ctx.strands,
                 &ctx.scene.binds,
                 &[(3, &maps.bind)],
             );

@@ -30,7 +30,7 @@ pub fn run(ctx: &FrameCtx, scalp: ScalpLayers, maps: &ShadowMaps) -> HairLayers 
                 &mut pass,
                 RibbonKind::Weighted,
                 &ctx.view,
-                &ctx.scene.strands,
+                &ctx.strands,
                 &ctx.scene.binds,
                 &[(3, &maps.bind)],
             );

@@ -1,0 +1,49 @@
+// Strand level of detail and culling: a strand's attributes (its rank, its bounding sphere) + this frame's uniforms in, the
+// exponent its transmittance (1 - alpha) takes out, 0 when it is not drawn. Mirror of src/twin/lod.rs (Thinning, carried_alpha).
+// Every stage that draws or visits strands includes it after `frame` is declared: ribbons, the compute rasterizer, the
+// vertex shading and the strand shadow lookups.
+
+// 1 below the kept fraction, falling linearly to 0 over the fade.
+fn lod_weight(u: f32) -> f32 {
+    if (u < frame.lod_fraction) {
+        return 1.0;
+    }
+    if (frame.lod_fade <= 0.0) {
+        return 0.0;
+    }
+    return clamp((frame.lod_fraction + frame.lod_fade - u) / frame.lod_fade, 0.0, 1.0);
+}
+
+// Whether any of a bounding sphere can show in this frame's view volume (its six planes, from the CPU, grown by the
+// sphere's radius and two pixels for ribbons widened to min_width_px): false only when none of it can.
+fn sphere_in_view(b: vec4<f32>) -> bool {
+    let c = vec4<f32>(b.xyz, 1.0);
+    let margin = b.w + 2.0 * (distance(b.xyz, frame.camera_position) + b.w) / max(frame.focal_px, 1e-30);
+    for (var i = 0u; i < 6u; i++) {
+        if (dot(frame.cull_planes[i], c) < -margin) {
+            return false;
+        }
+    }
+    return true;
+}
+
+// The exponent of a strand's transmittance: its fade weight x lod_scale (the dropped strands' optical depth it carries),
+// 0 when the level of detail drops it or it lies outside the view.
+fn strand_exponent(attr: StrandAttr) -> f32 {
+    let e = lod_weight(attr.lod_rank) * frame.lod_scale;
+    if (e <= 0.0) {
+        return 0.0;
+    }
+    if (frame.cull != 0u && !sphere_in_view(attr.bounds)) {
+        return 0.0;
+    }
+    return e;
+}
+
+// The alpha a fragment of alpha `a` draws with: 1 - (1 - a)^e, its optical depth times e.
+fn carried_alpha(a: f32, e: f32) -> f32 {
+    if (e == 1.0) {
+        return a;
+    }
+    return 1.0 - exp2(e * log2(max(1.0 - clamp(a, 0.0, 1.0), 1e-30)));
+}
