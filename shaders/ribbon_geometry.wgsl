@@ -7,6 +7,8 @@
 @group(1) @binding(1) var<storage, read> strand_attrs: array<StrandAttr>;
 @group(1) @binding(2) var<storage, read> strand_transmittance: array<vec2<f32>>;
 @group(1) @binding(3) var<storage, read> strand_colors: array<vec4<f32>>;
+// Where this chunk's strands stand (a crowd's placement; identity for a single groom) and their level of detail.
+@group(1) @binding(4) var<storage, read> strand_instance: StrandInstance;
 
 struct RibbonOut {
     // Invariant: the peel depth pass and the shade-at-equal-depth pass must compute bit-identical depths.
@@ -33,16 +35,19 @@ fn ribbon_vertex(strand: u32, k: u32, side: f32) -> RibbonOut {
     var out: RibbonOut;
     // A strand the level of detail drops, or whose bounds lie outside this view: every corner outside the clip volume
     // (no triangle of it is rasterized; shaders/shared/lod.wgsl).
-    let e = strand_exponent(attr);
+    let inst = strand_instance;
+    let e = strand_exponent(attr, inst);
     if (e <= 0.0) {
         out.clip = vec4<f32>(2.0, 2.0, 2.0, 1.0);
         out.strand = strand;
         return out;
     }
-    let sv = strand_vertices[strand * v + k];
+    var sv = strand_vertices[strand * v + k];
+    sv.position = instance_point(inst, sv.position);
+    sv.tangent = instance_direction(inst, sv.tangent);
     let u = f32(k) / f32(v - 1u);
     // The file's radius at this vertex, else the root radius tapered to the tip.
-    let radius = select(attr.radius * (1.0 - u), sv.radius, attr.vertex_radius != 0u);
+    let radius = select(attr.radius * (1.0 - u), sv.radius, attr.vertex_radius != 0u) * inst.scale;
     let to_camera = frame.camera_position - sv.position;
     let view_dir = to_camera * inverseSqrt(max(dot(to_camera, to_camera), 1e-30));
     var across = cross(sv.tangent, view_dir);

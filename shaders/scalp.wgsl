@@ -16,11 +16,15 @@ struct ScalpOut {
 }
 
 @vertex
-fn vs_scalp(@location(0) position: vec3<f32>, @location(1) normal: vec3<f32>, @location(2) uv: vec2<f32>, @location(3) factor: vec4<f32>, @location(4) textured: f32) -> ScalpOut {
+fn vs_scalp(@location(0) position: vec3<f32>, @location(1) normal: vec3<f32>, @location(2) uv: vec2<f32>, @location(3) factor: vec4<f32>, @location(4) textured: f32, @location(5) m0: vec4<f32>, @location(6) m1: vec4<f32>, @location(7) m2: vec4<f32>, @location(8) m3: vec4<f32>) -> ScalpOut {
+    // Placed by its instance (a crowd's placement; identity for a single groom): rotation and uniform scale, so the
+    // normal turns with the same matrix.
+    let model = mat4x4<f32>(m0, m1, m2, m3);
+    let world = (model * vec4<f32>(position, 1.0)).xyz;
     var out: ScalpOut;
-    out.clip = frame.view_proj * vec4<f32>(position, 1.0);
-    out.world = position;
-    out.normal = normal;
+    out.clip = frame.view_proj * vec4<f32>(world, 1.0);
+    out.world = world;
+    out.normal = (model * vec4<f32>(normal, 0.0)).xyz;
     out.uv = uv;
     out.factor = factor;
     out.textured = textured;

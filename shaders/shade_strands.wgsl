@@ -8,7 +8,8 @@
 @group(1) @binding(0) var<storage, read> shade_vertices: array<StrandVertex>;
 @group(1) @binding(1) var<storage, read> shade_attrs: array<StrandAttr>;
 @group(1) @binding(2) var<storage, read> shade_transmittance: array<vec2<f32>>;
-@group(1) @binding(3) var<storage, read_write> shade_out: array<vec4<f32>>;
+@group(1) @binding(3) var<storage, read> shade_instance: StrandInstance;
+@group(1) @binding(4) var<storage, read_write> shade_out: array<vec4<f32>>;
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -18,10 +19,13 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
         return;
     }
     // A strand the camera does not draw (thinned out, or outside its view) is not shaded.
-    if (strand_exponent(shade_attrs[i / frame.vertices]) <= 0.0) {
+    let inst = shade_instance;
+    if (strand_exponent(shade_attrs[i / frame.vertices], inst) <= 0.0) {
         return;
     }
-    let sv = shade_vertices[i];
+    var sv = shade_vertices[i];
+    sv.position = instance_point(inst, sv.position);
+    sv.tangent = instance_direction(inst, sv.tangent);
     let look = look_at(shade_attrs[i / frame.vertices], f32(i % frame.vertices) / f32(max(frame.vertices, 2u) - 1u));
     var light_in = vec2<f32>(1.0, 0.0);
     if (frame.shadow_enabled != 0u) {

@@ -4,7 +4,8 @@
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
 @group(1) @binding(0) var<storage, read> shadow_vertices: array<StrandVertex>;
 @group(1) @binding(1) var<storage, read> shadow_attrs: array<StrandAttr>;
-@group(1) @binding(2) var<storage, read_write> shadow_out: array<vec2<f32>>;
+@group(1) @binding(2) var<storage, read> shadow_instance: StrandInstance;
+@group(1) @binding(3) var<storage, read_write> shadow_out: array<vec2<f32>>;
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -20,8 +21,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
         return;
     }
     // A strand the camera does not draw (thinned out, or outside its view) is never looked up.
-    if (strand_exponent(shadow_attrs[j / drawn]) <= 0.0) {
+    if (strand_exponent(shadow_attrs[j / drawn], shadow_instance) <= 0.0) {
         return;
     }
-    shadow_out[i] = shadow_lookup(shadow_vertices[i].position);
+    shadow_out[i] = shadow_lookup(instance_point(shadow_instance, shadow_vertices[i].position));
 }

@@ -3,15 +3,28 @@
 // Every stage that draws or visits strands includes it after `frame` is declared: ribbons, the compute rasterizer, the
 // vertex shading and the strand shadow lookups.
 
-// 1 below the kept fraction, falling linearly to 0 over the fade.
-fn lod_weight(u: f32) -> f32 {
-    if (u < frame.lod_fraction) {
+// 1 below the instance's kept fraction, falling linearly to 0 over its fade.
+fn lod_weight(u: f32, inst: StrandInstance) -> f32 {
+    if (u < inst.lod_fraction) {
         return 1.0;
     }
-    if (frame.lod_fade <= 0.0) {
+    if (inst.lod_fade <= 0.0) {
         return 0.0;
     }
-    return clamp((frame.lod_fraction + frame.lod_fade - u) / frame.lod_fade, 0.0, 1.0);
+    return clamp((inst.lod_fraction + inst.lod_fade - u) / inst.lod_fade, 0.0, 1.0);
+}
+
+// A strand point, direction and bounding sphere placed by the instance (object to world).
+fn instance_point(inst: StrandInstance, p: vec3<f32>) -> vec3<f32> {
+    return (inst.model * vec4<f32>(p, 1.0)).xyz;
+}
+
+fn instance_direction(inst: StrandInstance, d: vec3<f32>) -> vec3<f32> {
+    return (inst.model * vec4<f32>(d, 0.0)).xyz / max(inst.scale, 1e-30);
+}
+
+fn instance_bounds(inst: StrandInstance, b: vec4<f32>) -> vec4<f32> {
+    return vec4<f32>(instance_point(inst, b.xyz), b.w * inst.scale);
 }
 
 // Whether any of a bounding sphere can show in this frame's view volume (its six planes, from the CPU, grown by the
@@ -28,13 +41,13 @@ fn sphere_in_view(b: vec4<f32>) -> bool {
 }
 
 // The exponent of a strand's transmittance: its fade weight x lod_scale (the dropped strands' optical depth it carries),
-// 0 when the level of detail drops it or it lies outside the view.
-fn strand_exponent(attr: StrandAttr) -> f32 {
-    let e = lod_weight(attr.lod_rank) * frame.lod_scale;
+// 0 when the level of detail drops it or, placed by its instance, it lies outside the view.
+fn strand_exponent(attr: StrandAttr, inst: StrandInstance) -> f32 {
+    let e = lod_weight(attr.lod_rank, inst) * inst.lod_scale;
     if (e <= 0.0) {
         return 0.0;
     }
-    if (frame.cull != 0u && !sphere_in_view(attr.bounds)) {
+    if (frame.cull != 0u && !sphere_in_view(instance_bounds(inst, attr.bounds))) {
         return 0.0;
     }
     return e;

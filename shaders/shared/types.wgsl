@@ -84,6 +84,15 @@ struct StrandAttr {
     bounds: vec4<f32>,
 }
 
+// One placement of a chunk of strands (src/gpu/types.rs StrandInstance): object to world and the level of detail there.
+struct StrandInstance {
+    model: mat4x4<f32>,
+    scale: f32,
+    lod_fraction: f32,
+    lod_fade: f32,
+    lod_scale: f32,
+}
+
 struct FrameUniforms {
     view_proj: mat4x4<f32>,
     view: mat4x4<f32>,
@@ -133,9 +142,7 @@ struct FrameUniforms {
     _pad_scalp: f32,
     tip_sigma_a: vec3<f32>,
     crossing_opacity: f32,
-    lod_fraction: f32,
-    lod_fade: f32,
-    lod_scale: f32,
+    _pad_lod: vec3<f32>,
     cull: u32,
     cull_planes: array<vec4<f32>, 6>,
     // Dual scattering's table (src/twin/shading/dual.rs): DUAL_BINS bins of DUAL_PER_BIN vec4s, then (mean a_f, 1).

@@ -150,6 +150,42 @@ pub struct StrandAttr {
     pub bounds: [f32; 4],
 }
 
+/// One placement of a chunk of strands in a frame (group 1 of every strand pass, beside the chunk's buffers): object to
+/// world, and the strands' level of detail there. Keep in sync with `StrandInstance` in types.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct StrandInstance {
+    /// Object to world (scale, rotation, translation).
+    pub model: [[f32; 4]; 4],
+    /// Its uniform scale (radii and bounds grow by it).
+    pub scale: f32,
+    /// Ranks below this are drawn whole (src/twin/lod.rs `Thinning`; 1: every strand).
+    pub lod_fraction: f32,
+    /// The fade above `lod_fraction`, in rank (0: a hard cut).
+    pub lod_fade: f32,
+    /// Every drawn strand's optical depth is multiplied by its fade weight and this.
+    pub lod_scale: f32,
+}
+
+impl StrandInstance {
+    /// `model` with the thinning `t`.
+    pub fn new(model: glam::Mat4, scale: f32, t: &crate::twin::lod::Thinning) -> StrandInstance {
+        StrandInstance {
+            model: model.to_cols_array_2d(),
+            scale,
+            lod_fraction: t.fraction,
+            lod_fade: t.fade,
+            lod_scale: t.scale,
+        }
+    }
+}
+
+impl Default for StrandInstance {
+    fn default() -> Self {
+        StrandInstance::new(glam::Mat4::IDENTITY, 1.0, &crate::twin::lod::Thinning::FULL)
+    }
+}
+
 /// Per-frame camera, light and shading values. Keep in sync with `FrameUniforms` in types.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
@@ -253,12 +289,8 @@ pub struct FrameUniforms {
     /// texel (thin strands are widened to a texel, their alpha scaled by coverage). Dual scattering counts crossings with
     /// it (`strand_depth` is its optical depth).
     pub crossing_opacity: f32,
-    /// Strand level of detail: ranks below this are drawn whole (src/twin/lod.rs `Thinning`; 1: every strand).
-    pub lod_fraction: f32,
-    /// The fade above `lod_fraction`, in rank (0: a hard cut).
-    pub lod_fade: f32,
-    /// Every drawn strand's optical depth is multiplied by its fade weight and this.
-    pub lod_scale: f32,
+    /// Padding.
+    pub _pad_lod: [f32; 3],
     /// 1: strands whose bounds lie outside this frame's view volume (the camera's, or the light's) are not drawn.
     pub cull: u32,
     /// The view volume's six planes (left, right, bottom, top, near, far), normalized, pointing in: culling tests them.
@@ -351,6 +383,13 @@ pub fn layouts() -> Vec<Layout> {
             tangent,
             _pad1
         }),
+        layout!(StrandInstance {
+            model,
+            scale,
+            lod_fraction,
+            lod_fade,
+            lod_scale
+        }),
         layout!(StrandAttr {
             radius,
             roughness,
@@ -429,9 +468,7 @@ pub fn layouts() -> Vec<Layout> {
             _pad_scalp,
             tip_sigma_a,
             crossing_opacity,
-            lod_fraction,
-            lod_fade,
-            lod_scale,
+            _pad_lod,
             cull,
             cull_planes,
             dual

@@ -343,6 +343,44 @@ pub fn validate(groom: &Groom, where_is: &dyn Fn(&str) -> String) -> Result<()> 
         message,
     })?;
     super::animation::validate_keys(groom, &|i, field| where_is(&format!("animation.keys[{i}].{field}")))?;
+    validate_instances(groom, where_is)?;
+    Ok(())
+}
+
+/// Every crowd placement finite and in range, and not too many of them.
+fn validate_instances(groom: &Groom, where_is: &dyn Fn(&str) -> String) -> Result<()> {
+    let list = &groom.crowd.instances;
+    if list.len() > schema::MAX_INSTANCES {
+        return Err(GroomError::Invalid {
+            file: where_is("crowd.instances"),
+            path: "crowd.instances".into(),
+            message: format!(
+                "{} placements; at most {} are allowed",
+                list.len(),
+                schema::MAX_INSTANCES
+            ),
+        });
+    }
+    for (i, inst) in list.iter().enumerate() {
+        let fields: [(&str, Vec<f32>, f32, f32); 3] = [
+            ("translate", inst.translate.to_vec(), -1e6, 1e6),
+            ("rotate", inst.rotate.to_vec(), -3600.0, 3600.0),
+            ("scale", vec![inst.scale], 1e-3, 1e3),
+        ];
+        for (field, values, lo, hi) in fields {
+            if let Some(v) = values.iter().find(|v| !(v.is_finite() && (lo..=hi).contains(*v))) {
+                let path = format!("crowd.instances[{i}].{field}");
+                return Err(GroomError::Invalid {
+                    file: where_is(&path),
+                    message: format!(
+                        "`{}` is out of range for {path}: {lo} ..= {hi}",
+                        format_value(*v as f64)
+                    ),
+                    path,
+                });
+            }
+        }
+    }
     Ok(())
 }
 
@@ -447,6 +485,13 @@ pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
             });
         }
         set(groom, &parts);
+        return Ok(path.to_string());
+    }
+    if spec.ty == "Vec<Instance>" {
+        // A RON list: --set 'crowd.instances=[(translate: (2, 0, 0)), (translate: (-2, 0, 0), rotate: (0, 45, 0))]'.
+        groom.crowd.instances = ron_options()
+            .from_str(value)
+            .map_err(|e| err(format!("{} (a RON list of (translate, rotate, scale))", e.code)))?;
         return Ok(path.to_string());
     }
     if spec.ty == "Vec<Key>" {

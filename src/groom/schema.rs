@@ -109,6 +109,9 @@ impl Choices for Vec<String> {
 impl Choices for Vec<Key> {
     const CHOICES: &'static [&'static str] = &[];
 }
+impl Choices for Vec<Instance> {
+    const CHOICES: &'static [&'static str] = &[];
+}
 
 macro_rules! field_spec {
     ($sec:ident, $field:ident, $ty:ty, $default:expr, $doc:expr, num($min:expr, $max:expr, $unit:literal)) => {
@@ -881,6 +884,14 @@ section! {
 }
 
 section! {
+    /// Crowds: the same groom placed several times, sharing one bake and one interpolation; each placement has its own level of detail and culling, and all of them share the light's maps (so heads shadow each other).
+    pub struct Crowd in crowd {
+        /// Where the groom stands: [(translate: (x, y, z), rotate: (x, y, z), scale: s), ...], rotate in degrees applied x, then y, then z (as scalp.rotate), scale uniform (0.001 ..= 1000); at most 10,000. Empty: once, where the file puts it.
+        instances: Vec<Instance> = Vec::new() => other;
+    }
+}
+
+section! {
     /// What `comb render` produces.
     pub struct Outputs in outputs {
         /// Image width.
@@ -957,6 +968,62 @@ impl Camera {
     }
 }
 
+/// Most placements `crowd.instances` holds.
+pub const MAX_INSTANCES: usize = 10_000;
+
+/// One placement of the groom in a crowd: `(translate: (x, y, z), rotate: (x, y, z), scale: s)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Instance {
+    /// Translation, scene units.
+    #[serde(default)]
+    pub translate: [f32; 3],
+    /// Rotation in degrees about x, then y, then z.
+    #[serde(default)]
+    pub rotate: [f32; 3],
+    /// Uniform scale.
+    #[serde(default = "unit_scale")]
+    pub scale: f32,
+}
+
+fn unit_scale() -> f32 {
+    1.0
+}
+
+impl Default for Instance {
+    fn default() -> Self {
+        Instance {
+            translate: [0.0; 3],
+            rotate: [0.0; 3],
+            scale: 1.0,
+        }
+    }
+}
+
+impl Instance {
+    /// Object to world: scale, then rotate (x, then y, then z), then translate.
+    pub fn matrix(&self) -> glam::Mat4 {
+        let [x, y, z] = self.rotate.map(f32::to_radians);
+        let rotation = glam::Quat::from_rotation_z(z) * glam::Quat::from_rotation_y(y) * glam::Quat::from_rotation_x(x);
+        glam::Mat4::from_scale_rotation_translation(
+            glam::Vec3::splat(self.scale),
+            rotation.normalize(),
+            self.translate.into(),
+        )
+    }
+}
+
+impl Crowd {
+    /// Every placement: the file's, or the groom once where it stands.
+    pub fn placements(&self) -> Vec<Instance> {
+        if self.instances.is_empty() {
+            vec![Instance::default()]
+        } else {
+            self.instances.clone()
+        }
+    }
+}
+
 impl Strands {
     /// Strands drawn per guide: `per_guide`, or 1 when it is 0 (the curves are the strands, each drawn once as it is).
     pub fn drawn_per_guide(&self) -> u32 {
@@ -1027,6 +1094,9 @@ pub struct Groom {
     /// Level of detail and culling.
     #[serde(default)]
     pub lod: Lod,
+    /// Crowds: the groom placed several times.
+    #[serde(default)]
+    pub crowd: Crowd,
     /// Outputs.
     #[serde(default)]
     pub outputs: Outputs,
@@ -1061,6 +1131,7 @@ impl Default for Groom {
             transparency: Transparency::default(),
             shadows: Shadows::default(),
             lod: Lod::default(),
+            crowd: Crowd::default(),
             outputs: Outputs::default(),
             dynamics: Dynamics::default(),
             animation: Animation::default(),
@@ -1089,6 +1160,7 @@ macro_rules! every_section {
             Transparency::$f(),
             Shadows::$f(),
             Lod::$f(),
+            Crowd::$f(),
             Outputs::$f(),
             Dynamics::$f(),
             Animation::$f(),
@@ -1160,6 +1232,8 @@ pub const SECTIONS: &[&str] = &[
     "camera",
     "transparency",
     "shadows",
+    "lod",
+    "crowd",
     "outputs",
     "animation",
 ];

@@ -78,7 +78,6 @@ impl Renderer {
             strands.chunks.len()
         );
         let pass = Pass::wall(PassId::Interpolate, why, t.elapsed().as_secs_f64() * 1e3);
-        let binds = self.pipes.ribbon.bind_strands(&self.gpu, &strands);
         let scalp = ScalpMesh::upload(&self.gpu, &scene.mesh);
         let s = &scene.loaded.groom.strands;
         let grow = s.spread + s.noise_amplitude * s.max_length * NOISE_REACH + s.radius;
@@ -107,7 +106,6 @@ impl Renderer {
             SceneGpu {
                 guides,
                 strands,
-                binds,
                 scalp,
                 hair_bounds,
                 scene_bounds,

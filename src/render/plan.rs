@@ -151,37 +151,74 @@ pub struct FramePlan {
     pub lod: LodPlan,
 }
 
-/// The frame's level of detail and culling (src/twin/lod.rs decides; every strand pass draws `decision.drawn`).
+/// The frame's level of detail and culling, per placement of the groom (src/twin/lod.rs decides; every strand pass
+/// draws each placement's `decision.drawn` strands).
 #[derive(Clone, Debug)]
 pub struct LodPlan {
-    /// Strands kept, their fade and carried optical depth, the vertex step.
-    pub decision: crate::twin::lod::Decision,
+    /// Each placement: the groom once, or every `crowd.instances` entry.
+    pub instances: Vec<InstanceLod>,
     /// Strands in the groom.
     pub strands: u32,
     /// Vertices per strand.
     pub vertices: u32,
+    /// Strand vertices between two drawn ribbon vertices (the smallest any placement needs).
+    pub vertex_step: u32,
     /// Strands outside the view volume (the camera's, or the light's for its passes) are skipped.
     pub cull: bool,
+    /// Bounds of every placement's hair, world space (the light's maps are fitted to them).
+    pub hair_bounds: (Vec3, Vec3),
+    /// Bounds of every placement's hair and scalp.
+    pub scene_bounds: (Vec3, Vec3),
     /// Why, as `--explain` words it.
     pub why: String,
 }
 
+/// One placement's level of detail.
+#[derive(Clone, Debug)]
+pub struct InstanceLod {
+    /// Strands kept, their fade and carried optical depth, the vertex step it needs.
+    pub decision: crate::twin::lod::Decision,
+    /// Object to world.
+    pub model: glam::Mat4,
+    /// Its uniform scale.
+    pub scale: f32,
+    /// Some of its hair's bounds lie inside the camera's view (else its strands only cast shadows).
+    pub in_view: bool,
+    /// `--explain`'s line for it.
+    pub why: String,
+}
+
 impl LodPlan {
-    /// The strands every pass of the frame draws.
+    /// The strands every pass of the frame draws, over all placements.
     pub fn drawn(&self) -> u32 {
-        self.decision.drawn
+        self.instances.iter().map(|i| i.decision.drawn).sum()
+    }
+
+    /// The first placement's decision (the only one without a crowd).
+    pub fn decision(&self) -> &crate::twin::lod::Decision {
+        &self.instances[0].decision
     }
 }
 
-/// Decide the level of detail of a frame from how big the hair is on screen.
+/// The bounds of a box placed by `m`.
+fn placed_bounds(m: glam::Mat4, (lo, hi): (Vec3, Vec3)) -> (Vec3, Vec3) {
+    shadow::bounds((0..8).map(|i| {
+        m.transform_point3(Vec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        ))
+    }))
+}
+
+/// Decide the level of detail of a frame, per placement, from how big its hair is on screen.
 pub fn lod_plan(groom: &Groom, req: &Request, shape: &SceneShape) -> LodPlan {
     use crate::groom::schema::LodMode;
     use crate::twin::lod;
     let l = &groom.lod;
     let camera = Camera::orbit(&groom.camera, req.width, req.height);
-    let (lo, hi) = shape.hair_bounds;
-    let center = 0.5 * (lo + hi);
     let forward = (Vec3::from(groom.camera.target) - camera.eye).normalize_or(Vec3::NEG_Z);
+    let planes = super::uniforms::view_planes(camera.proj * camera.view);
     let opaque = groom.transparency.method == TransparencyMethod::Opaque;
     let settings = lod::Settings {
         auto: l.mode == LodMode::Auto,
@@ -192,61 +229,118 @@ pub fn lod_plan(groom: &Groom, req: &Request, shape: &SceneShape) -> LodPlan {
         segment_px: l.segment_px,
         chord_px: l.chord_px,
     };
-    let view = lod::View {
-        strands: shape.strands,
-        vertices: shape.vertices_per_strand,
-        mean_length: shape.mean_length,
-        hair_radius: 0.5 * (hi - lo).max_element(),
-        depth: (center - camera.eye).dot(forward),
-        focal_px: camera.focal_px,
-        turn: shape.turn,
-    };
-    let d = lod::decide(&settings, &view);
-    let strands = if d.drawn == shape.strands {
-        format!("all {} strands", shape.strands)
-    } else {
-        format!(
-            "{} of {} strands ({:.1} % whole, fading over the next {:.1} %, each carrying {:.2}x its optical depth)",
-            d.drawn,
-            shape.strands,
-            100.0 * d.thinning.fraction,
-            100.0 * d.thinning.fade,
-            d.thinning.scale
-        )
-    };
-    let density = format!(
-        "{:.1} strands over a pixel of the hair's footprint, {} kept",
-        d.density,
-        if settings.auto {
+    let placements = groom.crowd.placements();
+    let crowd = placements.len() > 1;
+    let mut instances = Vec::with_capacity(placements.len());
+    let (mut hair_bounds, mut scene_bounds) = ((Vec3::MAX, Vec3::MIN), (Vec3::MAX, Vec3::MIN));
+    for (i, p) in placements.iter().enumerate() {
+        let model = p.matrix();
+        let (lo, hi) = placed_bounds(model, shape.hair_bounds);
+        let scene = placed_bounds(model, shape.scene_bounds);
+        hair_bounds = (hair_bounds.0.min(lo), hair_bounds.1.max(hi));
+        scene_bounds = (scene_bounds.0.min(scene.0), scene_bounds.1.max(scene.1));
+        let center = 0.5 * (lo + hi);
+        let radius = 0.5 * (hi - lo).length();
+        let in_view = planes
+            .iter()
+            .all(|q| Vec3::from_slice(&q[..3]).dot(center) + q[3] >= -radius);
+        let view = lod::View {
+            strands: shape.strands,
+            vertices: shape.vertices_per_strand,
+            mean_length: shape.mean_length * p.scale,
+            hair_radius: 0.5 * (hi - lo).max_element(),
+            depth: (center - camera.eye).dot(forward),
+            focal_px: camera.focal_px,
+            turn: shape.turn,
+        };
+        let d = lod::decide(&settings, &view);
+        let strands = if d.drawn == shape.strands {
+            format!("all {} strands", shape.strands)
+        } else {
+            format!(
+                "{} of {} strands ({:.1} % whole, fading over the next {:.1} %, each carrying {:.2}x its optical depth)",
+                d.drawn,
+                shape.strands,
+                100.0 * d.thinning.fraction,
+                100.0 * d.thinning.fade,
+                d.thinning.scale
+            )
+        };
+        let kept = if settings.auto {
             format!("{:.1}", settings.strands_per_pixel.min(1e9) * 2f32.powf(l.bias))
         } else {
             "all".into()
-        }
-    );
-    let vertices = if d.vertex_step == 1 {
-        format!("every vertex ({:.1} px segments)", d.segment_px)
-    } else {
-        format!(
-            "every {}th of {} vertices and the tip ({:.1} px segments at the nearest hair)",
-            d.vertex_step, shape.vertices_per_strand, d.segment_px
-        )
-    };
+        };
+        let vertices = if d.vertex_step == 1 {
+            format!("every vertex ({:.1} px segments)", d.segment_px)
+        } else {
+            format!(
+                "every {}th of {} vertices and the tip ({:.1} px segments at the nearest hair)",
+                d.vertex_step, shape.vertices_per_strand, d.segment_px
+            )
+        };
+        let place = if crowd {
+            format!("instance {i}: ")
+        } else {
+            String::new()
+        };
+        let seen = if in_view {
+            ""
+        } else {
+            "; outside the view: its strands only cast shadows"
+        };
+        let why = format!(
+            "{place}{strands}; {:.1} strands over a pixel of the hair's footprint, {kept} kept; {vertices}{seen}",
+            d.density
+        );
+        instances.push(InstanceLod {
+            decision: d,
+            model,
+            scale: p.scale,
+            in_view,
+            why,
+        });
+    }
+    let vertex_step = instances
+        .iter()
+        .map(|i| i.decision.vertex_step)
+        .min()
+        .unwrap_or(1)
+        .max(1);
     let mode = match (l.mode, opaque) {
-        (LodMode::Off, _) => "off (lod.mode)".to_string(),
-        (LodMode::Auto, true) => "auto, every strand: opaque hair has no coverage to carry dropped strands".to_string(),
-        (LodMode::Auto, false) => "auto".to_string(),
+        (LodMode::Off, _) => "off (lod.mode)",
+        (LodMode::Auto, true) => "auto, every strand: opaque hair has no coverage to carry dropped strands",
+        (LodMode::Auto, false) => "auto",
     };
     let cull = if l.cull {
         "strands whose bounds lie outside the view skipped (the light's passes: outside the light's)"
     } else {
         "no culling (lod.cull is false)"
     };
+    let why = if crowd {
+        let drawn: u64 = instances.iter().map(|i| i.decision.drawn as u64).sum();
+        let outside = instances.iter().filter(|i| !i.in_view).count();
+        let mut w = format!(
+            "{mode}: {} instances, {drawn} of {} strands drawn, {outside} outside the view; vertex step {vertex_step}; {cull}",
+            instances.len(),
+            instances.len() as u64 * shape.strands as u64
+        );
+        for i in &instances {
+            w += &format!("\n                {}", i.why);
+        }
+        w
+    } else {
+        format!("{mode}: {}; {cull}", instances[0].why)
+    };
     LodPlan {
-        decision: d,
+        instances,
         strands: shape.strands,
         vertices: shape.vertices_per_strand,
+        vertex_step,
         cull: l.cull,
-        why: format!("{mode}: {strands}; {density}; {vertices}; {cull}"),
+        hair_bounds,
+        scene_bounds,
+        why,
     }
 }
 

@@ -122,7 +122,13 @@ impl Ribbon {
         let module = shaders::module(device, Stage::Ribbon);
         let strand_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("comb.ribbon.strands"),
-            entries: &[storage_entry(0), storage_entry(1), storage_entry(2), storage_entry(3)],
+            entries: &[
+                storage_entry(0),
+                storage_entry(1),
+                storage_entry(2),
+                storage_entry(3),
+                storage_entry(4),
+            ],
         });
         let peel_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("comb.ribbon.peel_depth"),
@@ -410,6 +416,10 @@ impl Ribbon {
                         wgpu::BindGroupEntry {
                             binding: 3,
                             resource: c.colors.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 4,
+                            resource: c.instance.as_entire_binding(),
                         },
                     ],
                 })

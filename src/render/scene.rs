@@ -34,6 +34,9 @@ pub struct StrandChunk {
     pub transmittance: wgpu::Buffer,
     /// `count x vertices` linear radiances (vec4; written by the shade_strands stage when shading.rate = vertex).
     pub colors: wgpu::Buffer,
+    /// Where the chunk's strands stand and their level of detail (`StrandInstance`; identity and every strand as
+    /// interpolated, a frame's own for each placement).
+    pub instance: wgpu::Buffer,
 }
 
 /// Every interpolated strand.
@@ -51,9 +54,10 @@ pub struct StrandBuffers {
 }
 
 impl StrandBuffers {
-    /// The groom's strand (guide x per_guide + k) at buffer slot `slot`.
+    /// The groom's strand (guide x per_guide + k) at buffer slot `slot` (of any placement: slots run on, one groom's
+    /// worth per placement).
     pub fn strand_at(&self, slot: u32) -> u32 {
-        crate::twin::lod::strand_at(slot, self.per_guide, &self.guide_order)
+        crate::twin::lod::strand_at(slot % self.strands.max(1), self.per_guide, &self.guide_order)
     }
 
     /// Per-slot values (`per` of them per strand) rearranged into the groom's strand order.
@@ -68,29 +72,72 @@ impl StrandBuffers {
         out
     }
 
-    /// The first `drawn` strands (a prefix of the rank order, chunks past it left out): what a frame's passes draw.
-    pub fn prefix(&self, drawn: u32) -> StrandBuffers {
-        let mut left = drawn.min(self.strands);
-        let chunks = self
-            .chunks
-            .iter()
-            .map_while(|c| {
-                let count = c.count.min(left);
-                left -= count;
-                (count > 0).then(|| StrandChunk {
-                    first_strand: c.first_strand,
-                    count,
+    /// A frame's strands: for each placement (its `StrandInstance` and how many strands it draws, a prefix of the rank
+    /// order), the scene's chunks up to that many, bound with the placement's instance. The first placement keeps the
+    /// chunks' own per-vertex buffers (light transmittance, colour); every other one gets its own, sized to what it
+    /// draws, where `own` says the frame writes them (shadow lookups, vertex shading); strand ids (first_strand) run on
+    /// past the groom's strands, one groom's worth per placement.
+    pub fn placed(
+        &self,
+        gpu: &super::context::Gpu,
+        placements: &[(crate::gpu::types::StrandInstance, u32)],
+        own: (bool, bool),
+    ) -> StrandBuffers {
+        let mut chunks = Vec::new();
+        let mut drawn = 0u32;
+        let per_vertex = |label: &str, count: u32, bytes: u64| {
+            gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: (count as u64 * self.vertices_per_strand as u64 * bytes).max(16),
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            })
+        };
+        for (i, (instance, count)) in placements.iter().enumerate() {
+            let buffer = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("comb.frame.instance"),
+                contents: bytemuck::bytes_of(instance),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
+            let mut left = (*count).min(self.strands);
+            for c in &self.chunks {
+                let n = c.count.min(left);
+                if n == 0 {
+                    break;
+                }
+                left -= n;
+                drawn += n;
+                let (transmittance, colors) = if i == 0 {
+                    (c.transmittance.clone(), c.colors.clone())
+                } else {
+                    (
+                        if own.0 {
+                            per_vertex("comb.frame.transmittance", n, 8)
+                        } else {
+                            c.transmittance.clone()
+                        },
+                        if own.1 {
+                            per_vertex("comb.frame.colors", n, 16)
+                        } else {
+                            c.colors.clone()
+                        },
+                    )
+                };
+                chunks.push(StrandChunk {
+                    first_strand: (i as u64 * self.strands as u64 + c.first_strand as u64).min(u32::MAX as u64) as u32,
+                    count: n,
                     vertices: c.vertices.clone(),
                     attrs: c.attrs.clone(),
-                    transmittance: c.transmittance.clone(),
-                    colors: c.colors.clone(),
-                })
-            })
-            .collect();
+                    transmittance,
+                    colors,
+                    instance: buffer.clone(),
+                });
+            }
+        }
         StrandBuffers {
             chunks,
             vertices_per_strand: self.vertices_per_strand,
-            strands: drawn.min(self.strands),
+            strands: drawn,
             per_guide: self.per_guide,
             guide_order: Vec::new(),
         }
@@ -127,8 +174,6 @@ pub struct SceneGpu {
     pub guides: GuideBuffers,
     /// Interpolated strands.
     pub strands: StrandBuffers,
-    /// One ribbon bind group (group 1) per strand chunk.
-    pub(crate) binds: Vec<wgpu::BindGroup>,
     pub(crate) scalp: ScalpMesh,
     /// Bounds of every strand (guides grown by spread, noise and radius).
     pub hair_bounds: (glam::Vec3, glam::Vec3),

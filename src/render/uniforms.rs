@@ -59,9 +59,6 @@ fn unshaded_uniforms(g: &Groom, camera: &Camera, w: u32, h: u32) -> FrameUniform
         vertex_step: 1,
         strand_depth: dual::strand_depth(g.strands.opacity),
         crossing_opacity: g.strands.opacity,
-        // Every strand, whole, nothing culled, until apply_lod says otherwise.
-        lod_fraction: 1.0,
-        lod_scale: 1.0,
         ..Default::default()
     }
 }
@@ -121,12 +118,10 @@ pub fn apply_shadow(u: &mut FrameUniforms, g: &Groom, light: &LightSetup, enable
     u.strand_depth = dual::strand_depth(u.crossing_opacity);
 }
 
-/// Fill the level-of-detail fields: the strands' thinning (the light's passes and the camera's draw the same strands,
-/// each carrying the same optical depth), and whether strands outside this frame's view volume are skipped.
+/// Fill the level-of-detail fields: whether strands outside this frame's view volume are skipped, and the crossing
+/// dual scattering counts with under the strands' thinning `t` (each instance's own thinning is in its
+/// `StrandInstance`; the light's passes and the camera's draw the same strands, each carrying the same optical depth).
 pub fn apply_lod(u: &mut FrameUniforms, t: &crate::twin::lod::Thinning, cull: bool) {
-    u.lod_fraction = t.fraction;
-    u.lod_fade = t.fade;
-    u.lod_scale = t.scale;
     u.cull = cull as u32;
     u.cull_planes = view_planes(glam::Mat4::from_cols_array_2d(&u.view_proj));
     // A crossing of a drawn strand is `scale` crossings' worth of optical depth (dual scattering counts crossings).

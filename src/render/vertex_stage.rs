@@ -22,6 +22,8 @@ pub enum Buffer {
     Transmittance,
     /// Per-vertex radiance (shading.rate = vertex).
     Colors,
+    /// The chunk's placement and level of detail (read).
+    Instance,
 }
 
 impl Buffer {
@@ -31,6 +33,7 @@ impl Buffer {
             Buffer::Attrs => &chunk.attrs,
             Buffer::Transmittance => &chunk.transmittance,
             Buffer::Colors => &chunk.colors,
+            Buffer::Instance => &chunk.instance,
         }
     }
 }

@@ -51,7 +51,7 @@ pub fn exact(ctx: &FrameCtx, scalp: &ScalpLayers) -> Result<DeepImage, GpuError>
                     RibbonKind::DeepList,
                     &ctx.view,
                     &ctx.strands,
-                    &ctx.scene.binds,
+                    &ctx.binds,
                     &[],
                     Some(&binds),
                 );

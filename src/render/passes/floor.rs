@@ -25,14 +25,9 @@ pub fn run(ctx: &FrameCtx) -> f64 {
             Some((&depth.view, pipeline::CLEAR_DEPTH)),
             None,
         );
-        ctx.pipes.ribbon.draw(
-            &mut pass,
-            RibbonKind::Flat,
-            &ctx.view,
-            &ctx.strands,
-            &ctx.scene.binds,
-            &[],
-        );
+        ctx.pipes
+            .ribbon
+            .draw(&mut pass, RibbonKind::Flat, &ctx.view, &ctx.strands, &ctx.binds, &[]);
     }
     gpu.queue.submit([enc.finish()]);
     gpu.wait();

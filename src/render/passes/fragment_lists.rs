@@ -49,7 +49,7 @@ pub fn run(ctx: &FrameCtx, scalp: ScalpLayers, maps: &ShadowMaps) -> Result<Hair
                 RibbonKind::FragmentList,
                 &ctx.view,
                 &ctx.strands,
-                &ctx.scene.binds,
+                &ctx.binds,
                 &[(2, &bind)],
             );
         },

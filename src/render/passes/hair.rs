@@ -27,14 +27,9 @@ pub fn run(ctx: &FrameCtx, opaque: bool, scalp: ScalpLayers, maps: &ShadowMaps) 
             Some((&scalp.depth.view, wgpu::LoadOp::Load)),
             None,
         );
-        ctx.pipes.ribbon.draw(
-            &mut pass,
-            kind,
-            &ctx.view,
-            &ctx.strands,
-            &ctx.scene.binds,
-            &[(3, &maps.bind)],
-        );
+        ctx.pipes
+            .ribbon
+            .draw(&mut pass, kind, &ctx.view, &ctx.strands, &ctx.binds, &[(3, &maps.bind)]);
     });
     // The hair is in the scalp's targets now.
     HairLayers {
@@ -69,7 +64,7 @@ pub fn depth(ctx: &FrameCtx, mut hair: HairLayers) -> HairLayers {
             RibbonKind::DepthOnly,
             &ctx.view,
             &ctx.strands,
-            &ctx.scene.binds,
+            &ctx.binds,
             &[],
         );
     });

@@ -251,6 +251,11 @@ impl Interpolate {
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
                 mapped_at_creation: false,
             });
+            let instance = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("comb.interpolate.instance"),
+                contents: bytemuck::bytes_of(&crate::gpu::types::StrandInstance::default()),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
             chunks.push(StrandChunk {
                 first_strand: first,
                 count,
@@ -258,6 +263,7 @@ impl Interpolate {
                 attrs,
                 transmittance,
                 colors,
+                instance,
             });
             first += count;
         }

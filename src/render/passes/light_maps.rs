@@ -28,7 +28,7 @@ pub fn run(ctx: &FrameCtx, plan: &LightPlan) -> Result<ShadowMaps, GpuError> {
         plan.layers,
     );
     let mut base = uniforms::light_uniforms(g, light);
-    uniforms::apply_lod(&mut base, &ctx.plan.lod.decision.thinning, ctx.plan.lod.cull);
+    uniforms::apply_lod(&mut base, &ctx.plan.lod.decision().thinning, ctx.plan.lod.cull);
     let light_bind = ctx.bind(&base, Shading::default());
     let why = plan.why;
     ctx.timed(
@@ -51,6 +51,7 @@ pub fn run(ctx: &FrameCtx, plan: &LightPlan) -> Result<ShadowMaps, GpuError> {
                     None,
                     None,
                     &scene.scalp,
+                    &ctx.scalp_instances,
                 );
             }
         },
@@ -63,14 +64,14 @@ pub fn run(ctx: &FrameCtx, plan: &LightPlan) -> Result<ShadowMaps, GpuError> {
                 "{why}, compute raster: both ribbon corners of every vertex the light draws, in the map's window, once"
             ),
             |enc| {
-                stage.encode_light_expand(enc, &light_bind, &scene.binds, &prepared);
+                stage.encode_light_expand(enc, &light_bind, &ctx.binds, &prepared);
             },
         );
         ctx.timed(
             PassId::ShadowZ0,
             format!("{why}, compute raster: the nearest hair depth from the light (Z0), by atomic min"),
             |enc| {
-                stage.encode_light_z0(enc, &light_bind, &scene.binds, &prepared, &maps.z0);
+                stage.encode_light_z0(enc, &light_bind, &ctx.binds, &prepared, &maps.z0);
             },
         );
         let views = [
@@ -84,7 +85,7 @@ pub fn run(ctx: &FrameCtx, plan: &LightPlan) -> Result<ShadowMaps, GpuError> {
                 plan.layers, plan.layers
             ),
             |enc| {
-                stage.encode_light_opacity(enc, &light_bind, &scene.binds, &prepared, [&views[0], &views[1]]);
+                stage.encode_light_opacity(enc, &light_bind, &ctx.binds, &prepared, [&views[0], &views[1]]);
             },
         );
         return Ok(maps);
@@ -106,7 +107,7 @@ pub fn run(ctx: &FrameCtx, plan: &LightPlan) -> Result<ShadowMaps, GpuError> {
                 RibbonKind::DepthOnly,
                 &light_bind,
                 &ctx.strands,
-                &scene.binds,
+                &ctx.binds,
                 &[],
             );
         },
@@ -144,7 +145,7 @@ pub fn run(ctx: &FrameCtx, plan: &LightPlan) -> Result<ShadowMaps, GpuError> {
             let mut pass = pipeline::render_pass(enc, "comb.shadow.opacity", &attachments[..targets], None, None);
             pipes
                 .ribbon
-                .draw(&mut pass, kind, &bind, &ctx.strands, &scene.binds, &[(2, &z0_bind)]);
+                .draw(&mut pass, kind, &bind, &ctx.strands, &ctx.binds, &[(2, &z0_bind)]);
         });
     }
     Ok(maps)

@@ -86,7 +86,7 @@ impl Pipelines {
             compiles.clone(),
             targets.clone(),
         );
-        use Buffer::{Attrs, Colors, Transmittance, Vertices};
+        use Buffer::{Attrs, Colors, Instance, Transmittance, Vertices};
         Pipelines {
             interpolate: interpolate::Interpolate::new(gpu),
             scalp: scalp::Scalp::new(gpu, &frame_layout, &shadow_layout),
@@ -94,7 +94,7 @@ impl Pipelines {
             strand_shadow: VertexStage::new(
                 gpu,
                 Stage::ShadowStrands,
-                &[Vertices, Attrs, Transmittance],
+                &[Vertices, Attrs, Instance, Transmittance],
                 &frame_layout,
                 &shadow_layout,
                 compiles.clone(),
@@ -102,7 +102,7 @@ impl Pipelines {
             strand_shade: VertexStage::new(
                 gpu,
                 Stage::ShadeStrands,
-                &[Vertices, Attrs, Transmittance, Colors],
+                &[Vertices, Attrs, Transmittance, Instance, Colors],
                 &frame_layout,
                 &shadow_layout,
                 compiles.clone(),
@@ -140,8 +140,12 @@ pub struct FrameCtx<'a> {
     pub light: LightSetup,
     /// The camera's uniforms (group 0 of every camera pass).
     pub view: FrameBind,
-    /// The strands every pass draws: the level of detail's prefix of the rank order (`plan.lod`).
+    /// The strands every pass draws: each placement's level-of-detail prefix of the rank order (`plan.lod`).
     pub strands: crate::render::scene::StrandBuffers,
+    /// One ribbon bind group (group 1) per chunk of `strands`.
+    pub binds: Vec<wgpu::BindGroup>,
+    /// The scalp's placements (an instance vertex buffer of object-to-world matrices) and their count.
+    pub scalp_instances: (wgpu::Buffer, u32),
     timeline: &'a Mutex<Timeline>,
     passes: RefCell<Vec<Pass>>,
 }
@@ -159,16 +163,29 @@ impl<'a> FrameCtx<'a> {
     ) -> FrameCtx<'a> {
         let size = plan.size;
         let camera = Camera::orbit(&groom.camera, size.0, size.1);
-        let light = shadow::light_setup(groom, scene.hair_bounds, scene.scene_bounds);
+        let light = shadow::light_setup(groom, plan.lod.hair_bounds, plan.lod.scene_bounds);
         timeline
             .lock()
             .unwrap_or_else(|poisoned| poisoned.into_inner())
             .begin_frame(gpu);
         let mut camera_uniforms = uniforms::camera_uniforms(groom, &camera, &light, size);
-        uniforms::apply_lod(&mut camera_uniforms, &plan.lod.decision.thinning, plan.lod.cull);
-        camera_uniforms.vertex_step = plan.lod.decision.vertex_step.max(1);
+        uniforms::apply_lod(&mut camera_uniforms, &plan.lod.decision().thinning, plan.lod.cull);
+        camera_uniforms.vertex_step = plan.lod.vertex_step;
         let view = bind(gpu, pipes, &camera_uniforms, Shading::of(groom));
-        let strands = scene.strands.prefix(plan.lod.drawn());
+        let placements: Vec<_> = plan
+            .lod
+            .instances
+            .iter()
+            .map(|i| {
+                let instance = crate::gpu::types::StrandInstance::new(i.model, i.scale, &i.decision.thinning);
+                (instance, i.decision.drawn)
+            })
+            .collect();
+        let strands = scene
+            .strands
+            .placed(gpu, &placements, (plan.shadow_lookup, plan.shade_vertices));
+        let binds = pipes.ribbon.bind_strands(gpu, &strands);
+        let scalp_instances = scalp::instances(gpu, &plan.lod);
         FrameCtx {
             gpu,
             pipes,
@@ -181,6 +198,8 @@ impl<'a> FrameCtx<'a> {
             light,
             view,
             strands,
+            binds,
+            scalp_instances,
             timeline,
             passes: RefCell::new(Vec::new()),
         }

@@ -136,7 +136,7 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
                         RibbonKind::PeelFirst,
                         &ctx.view,
                         &ctx.strands,
-                        &ctx.scene.binds,
+                        &ctx.binds,
                         &[(3, &maps.bind)],
                     ),
                     Some(previous) => ribbon.draw(
@@ -144,7 +144,7 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
                         RibbonKind::Peel,
                         &ctx.view,
                         &ctx.strands,
-                        &ctx.scene.binds,
+                        &ctx.binds,
                         &[(2, previous), (3, &maps.bind)],
                     ),
                 }
@@ -216,7 +216,7 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
 
 /// Compute peeling: k layers in three passes.
 pub fn compute(ctx: &FrameCtx, stage: &ComputeRaster, k: u32, scalp: ScalpLayers) -> HairLayers {
-    let (view, binds) = (&ctx.view, &ctx.scene.binds);
+    let (view, binds) = (&ctx.view, &ctx.binds);
     let prepared = stage.prepare(ctx.gpu, &ctx.strands, view, &scalp.depth, k, ctx.size);
     ctx.timed(
         PassId::PeelExpand,

@@ -40,10 +40,23 @@ pub fn run(ctx: &FrameCtx, maps: &ShadowMaps) -> ScalpLayers {
                 Some(&maps.bind),
                 Some(&material),
                 &ctx.scene.scalp,
+                &ctx.scalp_instances,
             );
         }
     });
     ScalpLayers { color, depth }
+}
+
+/// The scalp's placements as an instance vertex buffer: one object-to-world matrix (four column vec4s) per placement.
+pub fn instances(gpu: &Gpu, lod: &crate::render::plan::LodPlan) -> (wgpu::Buffer, u32) {
+    use wgpu::util::DeviceExt;
+    let models: Vec<[[f32; 4]; 4]> = lod.instances.iter().map(|i| i.model.to_cols_array_2d()).collect();
+    let buffer = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("comb.scalp.instances"),
+        contents: bytemuck::cast_slice(&models),
+        usage: wgpu::BufferUsages::VERTEX,
+    });
+    (buffer, models.len() as u32)
 }
 
 /// Which scalp draw.
@@ -125,13 +138,23 @@ impl Scalp {
                     module: &module,
                     entry_point: Some("vs_scalp"),
                     compilation_options: Default::default(),
-                    buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: (crate::render::scene::SCALP_VERTEX_FLOATS * 4) as u64,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &wgpu::vertex_attr_array![
-                            0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4, 4 => Float32
-                        ],
-                    })],
+                    buffers: &[
+                        Some(wgpu::VertexBufferLayout {
+                            array_stride: (crate::render::scene::SCALP_VERTEX_FLOATS * 4) as u64,
+                            step_mode: wgpu::VertexStepMode::Vertex,
+                            attributes: &wgpu::vertex_attr_array![
+                                0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4, 4 => Float32
+                            ],
+                        }),
+                        // Each placement's object-to-world matrix, by columns.
+                        Some(wgpu::VertexBufferLayout {
+                            array_stride: 64,
+                            step_mode: wgpu::VertexStepMode::Instance,
+                            attributes: &wgpu::vertex_attr_array![
+                                5 => Float32x4, 6 => Float32x4, 7 => Float32x4, 8 => Float32x4
+                            ],
+                        }),
+                    ],
                 },
                 primitive: wgpu::PrimitiveState {
                     cull_mode: cull.then_some(wgpu::Face::Back),
@@ -185,8 +208,8 @@ impl Scalp {
         })
     }
 
-    /// Draw the scalp into an open pass (only its front faces when `cull_back`).
-    #[allow(clippy::too_many_arguments)] // the pass, which draw, culling, one bind group per group it binds, the mesh
+    /// Draw the scalp into an open pass (only its front faces when `cull_back`), once per placement in `instances`.
+    #[allow(clippy::too_many_arguments)] // the pass, which draw, culling, one bind group per group it binds, the mesh, its placements
     pub fn draw(
         &self,
         pass: &mut wgpu::RenderPass,
@@ -196,6 +219,7 @@ impl Scalp {
         shadow: Option<&wgpu::BindGroup>,
         material: Option<&wgpu::BindGroup>,
         mesh: &ScalpMesh,
+        instances: &(wgpu::Buffer, u32),
     ) {
         let pipelines = match kind {
             ScalpKind::Shaded => &self.shaded,
@@ -211,7 +235,8 @@ impl Scalp {
             pass.set_bind_group(3, shadow, &[]);
         }
         pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+        pass.set_vertex_buffer(1, instances.0.slice(..));
         pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+        pass.draw_indexed(0..mesh.index_count, 0, 0..instances.1);
     }
 }

@@ -33,6 +33,7 @@ pub fn run(ctx: &FrameCtx, maps: &ShadowMaps) -> Target {
                     Some(&maps.bind),
                     None,
                     &ctx.scene.scalp,
+                    &ctx.scalp_instances,
                 );
             }
             ctx.pipes.ribbon.draw(
@@ -40,7 +41,7 @@ pub fn run(ctx: &FrameCtx, maps: &ShadowMaps) -> Target {
                 RibbonKind::ShadowOut,
                 &ctx.view,
                 &ctx.strands,
-                &ctx.scene.binds,
+                &ctx.binds,
                 &[(3, &maps.bind)],
             );
         },

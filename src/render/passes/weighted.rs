@@ -31,7 +31,7 @@ pub fn run(ctx: &FrameCtx, scalp: ScalpLayers, maps: &ShadowMaps) -> HairLayers 
                 RibbonKind::Weighted,
                 &ctx.view,
                 &ctx.strands,
-                &ctx.scene.binds,
+                &ctx.binds,
                 &[(3, &maps.bind)],
             );
         },
