@@ -36,7 +36,9 @@ struct PeelParams {
     tiles_listed: u32,
     // Floats per row of depth_out (the width rounded up to 64, for the copy into the depth texture).
     depth_pitch: u32,
-    _pad1: u32,
+    // A chunk's own rectangle of tiles (its placement's bounds on screen): resolve's grid starts at this tile (x low
+    // 16 bits, y high).
+    tile_origin: u32,
 }
 
 @group(2) @binding(0) var scalp_depth: texture_depth_2d;
@@ -249,7 +251,7 @@ struct Segment {
 }
 
 fn segment_of(local: u32) -> Segment {
-    let step = max(frame.vertex_step, 1u);
+    let step = max(max(frame.vertex_step, strand_instance.vertex_step), 1u);
     let j = local % peel.segments;
     let strand = local / peel.segments;
     return Segment(strand, min(j * step, frame.vertices - 1u), min((j + 1u) * step, frame.vertices - 1u), strand * (peel.segments + 1u) + j);
@@ -272,7 +274,7 @@ fn expand_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wor
         return;
     }
     let strand = i / drawn;
-    let k = min((i % drawn) * max(frame.vertex_step, 1u), frame.vertices - 1u);
+    let k = min((i % drawn) * max(max(frame.vertex_step, strand_instance.vertex_step), 1u), frame.vertices - 1u);
     let m = ribbon_vertex(strand, k, -1.0);
     let p = ribbon_vertex(strand, k, 1.0);
     let cm = window_corner(m.clip);
@@ -542,7 +544,11 @@ fn tile_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_inv
 fn resolve_nearest(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let size = vec2<u32>(frame.viewport);
     let tiles_x = (size.x + TILE - 1u) / TILE;
-    let tile = select(wg.y * groups.x + wg.x, tile_list[wg.x], peel.tiles_listed != 0u);
+    let origin = vec2<u32>(peel.tile_origin & 0xFFFFu, peel.tile_origin >> 16u);
+    if (peel.tiles_listed == 0u && origin.x + wg.x >= tiles_x) {
+        return;
+    }
+    let tile = select((origin.y + wg.y) * tiles_x + origin.x + wg.x, tile_list[wg.x], peel.tiles_listed != 0u);
     let id = vec2<u32>(tile % tiles_x, tile / tiles_x) * TILE + lid.xy;
     if (id.x >= size.x || id.y >= size.y) {
         return;

@@ -26,7 +26,7 @@ struct DeepChunk {
 @vertex
 fn vs_ribbon(@builtin(vertex_index) vi: u32, @builtin(instance_index) strand: u32) -> RibbonOut {
     // Every vertex_step-th strand vertex from the root, and the tip (render/ribbon.rs drawn_vertices).
-    let k = min((vi / 2u) * max(frame.vertex_step, 1u), frame.vertices - 1u);
+    let k = min((vi / 2u) * max(max(frame.vertex_step, strand_instance.vertex_step), 1u), frame.vertices - 1u);
     return ribbon_vertex(strand, k, select(-1.0, 1.0, (vi & 1u) == 1u));
 }
 

@@ -23,6 +23,12 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     if (strand_exponent(shade_attrs[i / frame.vertices], inst) <= 0.0) {
         return;
     }
+    // Only the vertices the ribbons draw (every vertex_step-th and the tip) are shaded.
+    let step = max(max(frame.vertex_step, inst.vertex_step), 1u);
+    let k = i % frame.vertices;
+    if (k % step != 0u && k + 1u != frame.vertices) {
+        return;
+    }
     var sv = shade_vertices[i];
     sv.position = instance_point(inst, sv.position);
     sv.tangent = instance_direction(inst, sv.tangent);

@@ -91,6 +91,10 @@ struct StrandInstance {
     lod_fraction: f32,
     lod_fade: f32,
     lod_scale: f32,
+    vertex_step: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 struct FrameUniforms {

@@ -165,24 +165,36 @@ pub struct StrandInstance {
     pub lod_fade: f32,
     /// Every drawn strand's optical depth is multiplied by its fade weight and this.
     pub lod_scale: f32,
+    /// Strand vertices between two drawn ribbon vertices (the larger of this and the frame's `vertex_step`).
+    pub vertex_step: u32,
+    /// Padding.
+    pub _pad0: u32,
+    /// Padding.
+    pub _pad1: u32,
+    /// Padding.
+    pub _pad2: u32,
 }
 
 impl StrandInstance {
-    /// `model` with the thinning `t`.
-    pub fn new(model: glam::Mat4, scale: f32, t: &crate::twin::lod::Thinning) -> StrandInstance {
+    /// `model` with the thinning `t`, drawing every `vertex_step`-th vertex.
+    pub fn new(model: glam::Mat4, scale: f32, t: &crate::twin::lod::Thinning, vertex_step: u32) -> StrandInstance {
         StrandInstance {
             model: model.to_cols_array_2d(),
             scale,
             lod_fraction: t.fraction,
             lod_fade: t.fade,
             lod_scale: t.scale,
+            vertex_step: vertex_step.max(1),
+            _pad0: 0,
+            _pad1: 0,
+            _pad2: 0,
         }
     }
 }
 
 impl Default for StrandInstance {
     fn default() -> Self {
-        StrandInstance::new(glam::Mat4::IDENTITY, 1.0, &crate::twin::lod::Thinning::FULL)
+        StrandInstance::new(glam::Mat4::IDENTITY, 1.0, &crate::twin::lod::Thinning::FULL, 1)
     }
 }
 
@@ -388,7 +400,11 @@ pub fn layouts() -> Vec<Layout> {
             scale,
             lod_fraction,
             lod_fade,
-            lod_scale
+            lod_scale,
+            vertex_step,
+            _pad0,
+            _pad1,
+            _pad2
         }),
         layout!(StrandAttr {
             radius,
@@ -408,7 +424,7 @@ pub fn layouts() -> Vec<Layout> {
             layers_per_binding,
             tiles_listed,
             depth_pitch,
-            _pad1
+            tile_origin
         }),
         layout!(WindowVertex {
             minus,
@@ -516,8 +532,9 @@ pub struct PeelParams {
     /// Floats per row of the nearest-depth buffer (the image width rounded up to 64: whole 256-byte rows for the copy into
     /// its texture).
     pub depth_pitch: u32,
-    /// Padding.
-    pub _pad1: u32,
+    /// The first tile (x in the low 16 bits, y in the high) of resolve's grid when it runs over the chunk's own
+    /// rectangle of tiles (a crowd's placement: tiles_listed is then 0).
+    pub tile_origin: u32,
 }
 
 /// One shading evaluation for the WGSL-vs-CPU test. Keep in sync with `ShadingEvalInput` in shaders/shading/eval.wgsl.

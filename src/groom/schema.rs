@@ -864,12 +864,14 @@ section! {
 section! {
     /// Level of detail and culling: draw only what the shot can show (docs/TRADEOFFS.md measures it). Strands are laid out in a fixed rank order, so any fraction is a uniform sample and a larger fraction only adds strands; the strands kept carry the dropped ones' optical depth (alpha 1 - (1 - a)^e), so coverage, brightness and the light maps stay where they were.
     pub struct Lod in lod {
-        /// auto: keep as many strands as the hair's size on screen needs (`strands_per_pixel` over its footprint) and skip vertices on segments shorter than `segment_px`; off: every strand and vertex.
+        /// auto: keep as many strands as the hair's size on screen needs (all of them when it spans `screen_size` of the image, else falling with the square of its size, and never fewer than `strands_per_pixel` over its footprint) and skip vertices on segments shorter than `segment_px`; off: every strand and vertex.
         mode: LodMode = LodMode::Auto => other;
         /// log2 of a multiplier of the strands kept: +1 keeps twice as many, -1 half.
         bias: f32 = 0.0 => num(-8, 8, "log2");
-        /// Strands kept over each pixel of the hair's footprint (at full detail the default hairball has about 3.6 at its own distance, so it keeps all of them).
-        strands_per_pixel: f32 = 8.0 => num(0.5, 1024, "strands per pixel");
+        /// Hair whose bounds span at least this fraction of the image height is drawn whole (a close-up changes nothing); smaller hair keeps (size / this)^2 of its strands, unless the density rule keeps more.
+        screen_size: f32 = 0.5 => num(0.001, 100, "fraction of the image height");
+        /// Never fewer strands than this over each pixel of the hair's footprint (the default hairball has about 2.9 at its own distance and 23 at eight times it).
+        strands_per_pixel: f32 = 4.0 => num(0.5, 1024, "strands per pixel");
         /// Strands just past the kept fraction fade out over this share of it, so a dolly never pops.
         fade: f32 = 0.25 => num(0, 1, "fraction of the kept strands");
         /// Never keep fewer than this fraction of the strands.

@@ -200,7 +200,9 @@ const WINDOW_VERTEX_BYTES: u64 = std::mem::size_of::<WindowVertex>() as u64;
 pub const TILE: u32 = 8;
 
 /// Per chunk: its bind group, segments and drawn vertices.
-type Chunk = (wgpu::BindGroup, u32, u32);
+/// A chunk's bind group, its segments, its drawn vertices, and (a crowd's placement) its rectangle of tiles on screen:
+/// (x0, y0, width, height) in tiles.
+type Chunk = (wgpu::BindGroup, u32, u32, Option<[u32; 4]>);
 
 /// The pipelines (resolve per shading variant) and their layouts.
 pub struct ComputeRaster {
@@ -438,17 +440,28 @@ impl ComputeRaster {
         vertex_step: u32,
         base: PeelParams,
         shared: &[wgpu::BindGroupEntry],
+        image: Option<(u32, u32)>,
     ) -> (Vec<Chunk>, Vec<Pooled>) {
-        let segments = drawn_vertices(strands.vertices_per_strand, vertex_step).saturating_sub(1);
         let mut first_segment = 0u32;
         strands
             .chunks
             .iter()
             .map(|chunk| {
+                let segments =
+                    drawn_vertices(strands.vertices_per_strand, vertex_step.max(chunk.vertex_step)).saturating_sub(1);
+                // A placement's own rectangle of the image's tiles (the camera's resolve only).
+                let tiles = image.zip(chunk.screen).map(|((w, h), [x0, y0, x1, y1])| {
+                    let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
+                    let (a, b) = ((x0 / TILE).min(tx), (y0 / TILE).min(ty));
+                    let (c, d) = (x1.div_ceil(TILE).min(tx), y1.div_ceil(TILE).min(ty));
+                    [a, b, c.saturating_sub(a), d.saturating_sub(b)]
+                });
                 let params = PeelParams {
                     first_segment,
                     segments,
                     strands: chunk.count,
+                    tiles_listed: if tiles.is_some() { 0 } else { base.tiles_listed },
+                    tile_origin: tiles.map_or(0, |[a, b, _, _]| a.min(0xFFFF) | b.min(0xFFFF) << 16),
                     ..base
                 };
                 first_segment += chunk.count * segments;
@@ -478,7 +491,10 @@ impl ComputeRaster {
                     layout: &self.layout,
                     entries: &entries,
                 });
-                ((bind, chunk.count * segments, chunk.count * (segments + 1)), corners)
+                (
+                    (bind, chunk.count * segments, chunk.count * (segments + 1), tiles),
+                    corners,
+                )
             })
             .unzip()
     }
@@ -618,7 +634,7 @@ impl ComputeRaster {
             depth_pitch,
             ..Default::default()
         };
-        let (chunks, corners) = self.chunks(gpu, strands, frame.vertex_step, base, &shared);
+        let (chunks, corners) = self.chunks(gpu, strands, frame.vertex_step, base, &shared, Some((w, h)));
         Prepared {
             tiles: listed.then_some((tile_count, tile_args)),
             chunks,
@@ -650,7 +666,7 @@ impl ComputeRaster {
             frame,
             strand_binds,
             &p.chunks,
-            |&(_, _, drawn)| workgroup_grid(drawn),
+            |&(_, _, drawn, _)| workgroup_grid(drawn),
         );
     }
 
@@ -680,7 +696,7 @@ impl ComputeRaster {
             frame,
             strand_binds,
             &p.chunks,
-            |&(_, segments, _)| workgroup_grid(segments),
+            |&(_, segments, _, _)| workgroup_grid(segments),
         );
     }
 
@@ -710,7 +726,7 @@ impl ComputeRaster {
                 frame,
                 strand_binds,
                 &p.chunks,
-                |_| grid,
+                |c| c.3.map_or(grid, |[_, _, w, h]| (w, h)),
             ),
             Some((count, args)) => {
                 enc.copy_buffer_to_buffer(count, 0, args, 0, 12);
@@ -724,7 +740,11 @@ impl ComputeRaster {
                 for (strands, chunk) in strand_binds.iter().zip(&p.chunks) {
                     pass.set_bind_group(1, strands, &[]);
                     pass.set_bind_group(2, &chunk.0, &[]);
-                    pass.dispatch_workgroups_indirect(args, 0);
+                    match chunk.3 {
+                        // A placement's own tiles: resolve visits only its rectangle (its params say so).
+                        Some([_, _, w, h]) => pass.dispatch_workgroups(w, h, 1),
+                        None => pass.dispatch_workgroups_indirect(args, 0),
+                    }
                 }
             }
         }
@@ -822,7 +842,7 @@ impl ComputeRaster {
             layers_per_binding: per,
             ..Default::default()
         };
-        let (chunks, corners) = self.chunks(gpu, strands, light.vertex_step, base, &shared);
+        let (chunks, corners) = self.chunks(gpu, strands, light.vertex_step, base, &shared, None);
         LightPrepared {
             chunks,
             _corners: corners,
@@ -851,7 +871,7 @@ impl ComputeRaster {
             light,
             strand_binds,
             &p.chunks,
-            |&(_, _, drawn)| workgroup_grid(drawn),
+            |&(_, _, drawn, _)| workgroup_grid(drawn),
         );
     }
 
@@ -870,7 +890,7 @@ impl ComputeRaster {
             light,
             strand_binds,
             &p.chunks,
-            |&(_, segments, _)| workgroup_grid(segments),
+            |&(_, segments, _, _)| workgroup_grid(segments),
         );
         let mut pass = pipeline::render_pass(
             enc,
@@ -897,7 +917,7 @@ impl ComputeRaster {
             light,
             strand_binds,
             &p.chunks,
-            |&(_, segments, _)| workgroup_grid(segments),
+            |&(_, segments, _, _)| workgroup_grid(segments),
         );
         let targets = if p.layers <= 4 { 1 } else { 2 };
         let attachments: Vec<_> = views[..targets]
@@ -918,7 +938,9 @@ impl ComputeRaster {
     }
 
     fn draw_copy(&self, pass: &mut wgpu::RenderPass, copy: MapCopy, light: &FrameBind, p: &LightPrepared) {
-        let Some((bind, _, _)) = p.chunks.first() else { return };
+        let Some((bind, _, _, _)) = p.chunks.first() else {
+            return;
+        };
         pass.set_pipeline(&self.copy(copy, p.split));
         pass.set_bind_group(0, &light.bind, &[]);
         pass.set_bind_group(2, bind, &[]);

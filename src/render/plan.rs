@@ -161,8 +161,6 @@ pub struct LodPlan {
     pub strands: u32,
     /// Vertices per strand.
     pub vertices: u32,
-    /// Strand vertices between two drawn ribbon vertices (the smallest any placement needs).
-    pub vertex_step: u32,
     /// Strands outside the view volume (the camera's, or the light's for its passes) are skipped.
     pub cull: bool,
     /// Bounds of every placement's hair, world space (the light's maps are fitted to them).
@@ -184,6 +182,9 @@ pub struct InstanceLod {
     pub scale: f32,
     /// Some of its hair's bounds lie inside the camera's view (else its strands only cast shadows).
     pub in_view: bool,
+    /// In a crowd, its hair and scalp bounds on the image, pixels (x0, y0, x1, y1); None when not a crowd or when the
+    /// bounds reach behind the camera.
+    pub screen: Option<[u32; 4]>,
     /// `--explain`'s line for it.
     pub why: String,
 }
@@ -211,6 +212,34 @@ fn placed_bounds(m: glam::Mat4, (lo, hi): (Vec3, Vec3)) -> (Vec3, Vec3) {
     }))
 }
 
+/// The pixels (x0, y0, x1, y1) a box covers on the image, grown by two pixels for widened ribbons; None when part of it
+/// lies behind the camera's near plane.
+fn screen_rect(camera: &Camera, (lo, hi): (Vec3, Vec3), (w, h): (u32, u32)) -> Option<[u32; 4]> {
+    let m = camera.proj * camera.view;
+    let (mut a, mut b) = (glam::Vec2::MAX, glam::Vec2::MIN);
+    for i in 0..8 {
+        let c = Vec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        );
+        let clip = m * c.extend(1.0);
+        if !(clip.w > camera.near * 0.5) || !clip.is_finite() {
+            return None;
+        }
+        let ndc = glam::Vec2::new(clip.x, clip.y) / clip.w;
+        let px = glam::Vec2::new((ndc.x + 1.0) * 0.5 * w as f32, (1.0 - ndc.y) * 0.5 * h as f32);
+        (a, b) = (a.min(px), b.max(px));
+    }
+    let clamp = |v: f32, max: u32| v.clamp(0.0, max as f32) as u32;
+    Some([
+        clamp(a.x - 2.0, w),
+        clamp(a.y - 2.0, h),
+        clamp((b.x + 2.0).ceil(), w),
+        clamp((b.y + 2.0).ceil(), h),
+    ])
+}
+
 /// Decide the level of detail of a frame, per placement, from how big its hair is on screen.
 pub fn lod_plan(groom: &Groom, req: &Request, shape: &SceneShape) -> LodPlan {
     use crate::groom::schema::LodMode;
@@ -224,6 +253,7 @@ pub fn lod_plan(groom: &Groom, req: &Request, shape: &SceneShape) -> LodPlan {
         auto: l.mode == LodMode::Auto,
         bias: l.bias,
         strands_per_pixel: if opaque { f32::INFINITY } else { l.strands_per_pixel },
+        screen_size: l.screen_size,
         fade: l.fade,
         min_fraction: l.min_fraction,
         segment_px: l.segment_px,
@@ -251,6 +281,7 @@ pub fn lod_plan(groom: &Groom, req: &Request, shape: &SceneShape) -> LodPlan {
             hair_radius: 0.5 * (hi - lo).max_element(),
             depth: (center - camera.eye).dot(forward),
             focal_px: camera.focal_px,
+            height_px: req.height as f32,
             turn: shape.turn,
         };
         let d = lod::decide(&settings, &view);
@@ -290,23 +321,22 @@ pub fn lod_plan(groom: &Groom, req: &Request, shape: &SceneShape) -> LodPlan {
             "; outside the view: its strands only cast shadows"
         };
         let why = format!(
-            "{place}{strands}; {:.1} strands over a pixel of the hair's footprint, {kept} kept; {vertices}{seen}",
-            d.density
+            "{place}{strands}; {:.2} of the image height, {:.1} strands over a pixel of its footprint ({kept} kept at least); {vertices}{seen}",
+            d.screen_size, d.density
         );
         instances.push(InstanceLod {
             decision: d,
             model,
             scale: p.scale,
             in_view,
+            screen: if crowd {
+                screen_rect(&camera, scene, (req.width, req.height))
+            } else {
+                None
+            },
             why,
         });
     }
-    let vertex_step = instances
-        .iter()
-        .map(|i| i.decision.vertex_step)
-        .min()
-        .unwrap_or(1)
-        .max(1);
     let mode = match (l.mode, opaque) {
         (LodMode::Off, _) => "off (lod.mode)",
         (LodMode::Auto, true) => "auto, every strand: opaque hair has no coverage to carry dropped strands",
@@ -321,7 +351,7 @@ pub fn lod_plan(groom: &Groom, req: &Request, shape: &SceneShape) -> LodPlan {
         let drawn: u64 = instances.iter().map(|i| i.decision.drawn as u64).sum();
         let outside = instances.iter().filter(|i| !i.in_view).count();
         let mut w = format!(
-            "{mode}: {} instances, {drawn} of {} strands drawn, {outside} outside the view; vertex step {vertex_step}; {cull}",
+            "{mode}: {} instances, {drawn} of {} strands drawn, {outside} outside the view; {cull}",
             instances.len(),
             instances.len() as u64 * shape.strands as u64
         );
@@ -336,7 +366,6 @@ pub fn lod_plan(groom: &Groom, req: &Request, shape: &SceneShape) -> LodPlan {
         instances,
         strands: shape.strands,
         vertices: shape.vertices_per_strand,
-        vertex_step,
         cull: l.cull,
         hair_bounds,
         scene_bounds,

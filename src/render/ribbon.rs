@@ -476,7 +476,7 @@ impl Ribbon {
                 pass.set_bind_group(2, group, &[]);
             }
             pass.draw(
-                0..2 * drawn_vertices(strands.vertices_per_strand, frame.vertex_step),
+                0..2 * drawn_vertices(strands.vertices_per_strand, frame.vertex_step.max(chunk.vertex_step)),
                 0..chunk.count,
             );
         }

@@ -37,6 +37,11 @@ pub struct StrandChunk {
     /// Where the chunk's strands stand and their level of detail (`StrandInstance`; identity and every strand as
     /// interpolated, a frame's own for each placement).
     pub instance: wgpu::Buffer,
+    /// Strand vertices between two drawn ribbon vertices (the instance's; the larger of it and the frame's is drawn).
+    pub vertex_step: u32,
+    /// A crowd placement's bounds on the camera's image, pixels (x0, y0, x1, y1): the compute peel's resolve visits
+    /// only those tiles. None: anywhere.
+    pub screen: Option<[u32; 4]>,
 }
 
 /// Every interpolated strand.
@@ -80,7 +85,7 @@ impl StrandBuffers {
     pub fn placed(
         &self,
         gpu: &super::context::Gpu,
-        placements: &[(crate::gpu::types::StrandInstance, u32)],
+        placements: &[(crate::gpu::types::StrandInstance, u32, Option<[u32; 4]>)],
         own: (bool, bool),
     ) -> StrandBuffers {
         let mut chunks = Vec::new();
@@ -93,7 +98,7 @@ impl StrandBuffers {
                 mapped_at_creation: false,
             })
         };
-        for (i, (instance, count)) in placements.iter().enumerate() {
+        for (i, (instance, count, screen)) in placements.iter().enumerate() {
             let buffer = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("comb.frame.instance"),
                 contents: bytemuck::bytes_of(instance),
@@ -131,6 +136,8 @@ impl StrandBuffers {
                     transmittance,
                     colors,
                     instance: buffer.clone(),
+                    vertex_step: instance.vertex_step,
+                    screen: *screen,
                 });
             }
         }

@@ -140,6 +140,8 @@ pub struct View {
     pub depth: f32,
     /// The camera's focal length in pixels.
     pub focal_px: f32,
+    /// The image height in pixels.
+    pub height_px: f32,
     /// The strands' largest turn between two consecutive segments, radians.
     pub turn: f32,
 }
@@ -153,6 +155,8 @@ pub struct Settings {
     pub bias: f32,
     /// Strands kept per pixel of the hair's footprint.
     pub strands_per_pixel: f32,
+    /// Hair spanning at least this fraction of the image height is drawn whole.
+    pub screen_size: f32,
     /// Fade width, fraction of the kept fraction.
     pub fade: f32,
     /// Smallest kept fraction.
@@ -174,15 +178,20 @@ pub struct Decision {
     pub vertex_step: u32,
     /// Strands over a pixel of the hair's footprint at full detail.
     pub density: f32,
+    /// The hair's bounds on screen, as a fraction of the image height.
+    pub screen_size: f32,
     /// Pixels per strand segment at the hair's nearest depth.
     pub segment_px: f32,
 }
 
 /// Decide a frame's strand count and vertex step from how big the hair is on screen.
 ///
-/// Density: N strands of mean length L over a footprint of radius R at depth d put n = N L d / (pi R^2 f) strands
-/// over each pixel (f the focal length in pixels); n grows linearly with distance. Auto keeps
-/// `strands_per_pixel x 2^bias` of them (never fewer than `min_fraction`). Vertices: a drawn segment spans at most
+/// Two rules, the larger fraction wins (both times 2^bias, never below `min_fraction`):
+/// - screen size: hair whose bounds (diameter 2R at depth d: 2 R f / d pixels, f the focal length in pixels) span at
+///   least `screen_size` of the image height is drawn whole; smaller, the fraction falls as the square of the ratio, so
+///   a close-up keeps every strand and a shot a quarter of that size keeps a sixteenth;
+/// - density: N strands of mean length L over a footprint of radius R at depth d put n = N L d / (pi R^2 f) strands
+///   over each pixel; n grows linearly with distance, and at least `strands_per_pixel` of them stay. Vertices: a drawn segment spans at most
 /// `segment_px` pixels at the hair's nearest depth, and skips no more than the strand's turn allows: a chord over k
 /// segments of s pixels turning by theta each strays about k^2 s theta / 8 pixels, kept under `chord_px`.
 pub fn decide(s: &Settings, v: &View) -> Decision {
@@ -193,6 +202,7 @@ pub fn decide(s: &Settings, v: &View) -> Decision {
     let length = finite(v.mean_length, 0.0).max(0.0);
     let density = v.strands as f32 * length * depth / (std::f32::consts::PI * radius * radius * focal);
     let density = finite(density, 0.0);
+    let screen = finite(2.0 * radius * focal / depth / v.height_px.max(1.0), f32::MAX);
     let near = (depth - radius).max(depth * 1e-3);
     let segments = v.vertices.saturating_sub(1).max(1) as f32;
     let segment_px = finite(length * focal / near / segments, f32::MAX);
@@ -202,15 +212,15 @@ pub fn decide(s: &Settings, v: &View) -> Decision {
             drawn: v.strands,
             vertex_step: 1,
             density,
+            screen_size: screen,
             segment_px,
         };
     }
-    let target = s.strands_per_pixel * 2f32.powf(s.bias.clamp(-16.0, 16.0));
-    let fraction = if density > target {
-        (target / density).max(s.min_fraction)
-    } else {
-        1.0
-    };
+    let boost = 2f32.powf(s.bias.clamp(-16.0, 16.0));
+    let by_density = s.strands_per_pixel * boost / density.max(1e-30);
+    let by_screen = (screen / s.screen_size.max(1e-9)).powi(2) * boost;
+    let fraction = by_density.max(by_screen).max(s.min_fraction).min(1.0);
+    let fraction = if fraction.is_finite() { fraction } else { 1.0 };
     let thinning = Thinning::new(fraction, s.fade);
     let by_length = (s.segment_px / segment_px.max(1e-9)).floor();
     let theta = finite(v.turn, std::f32::consts::PI).max(0.0);
@@ -225,6 +235,7 @@ pub fn decide(s: &Settings, v: &View) -> Decision {
         drawn: thinning.drawn(v.strands),
         vertex_step: step.max(1),
         density,
+        screen_size: screen,
         segment_px,
     }
 }
@@ -328,7 +339,8 @@ mod tests {
         Settings {
             auto: true,
             bias: 0.0,
-            strands_per_pixel: 8.0,
+            strands_per_pixel: 4.0,
+            screen_size: 0.5,
             fade: 0.25,
             min_fraction: 0.001,
             segment_px: 2.0,
@@ -345,6 +357,7 @@ mod tests {
             hair_radius: 1.8,
             depth,
             focal_px: 1303.0,
+            height_px: 1080.0,
             turn: 0.02,
         };
         let near = decide(&settings(), &view(4.2));

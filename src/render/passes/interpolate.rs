@@ -264,6 +264,8 @@ impl Interpolate {
                 transmittance,
                 colors,
                 instance,
+                vertex_step: 1,
+                screen: None,
             });
             first += count;
         }

@@ -170,15 +170,19 @@ impl<'a> FrameCtx<'a> {
             .begin_frame(gpu);
         let mut camera_uniforms = uniforms::camera_uniforms(groom, &camera, &light, size);
         uniforms::apply_lod(&mut camera_uniforms, &plan.lod.decision().thinning, plan.lod.cull);
-        camera_uniforms.vertex_step = plan.lod.vertex_step;
         let view = bind(gpu, pipes, &camera_uniforms, Shading::of(groom));
         let placements: Vec<_> = plan
             .lod
             .instances
             .iter()
             .map(|i| {
-                let instance = crate::gpu::types::StrandInstance::new(i.model, i.scale, &i.decision.thinning);
-                (instance, i.decision.drawn)
+                let instance = crate::gpu::types::StrandInstance::new(
+                    i.model,
+                    i.scale,
+                    &i.decision.thinning,
+                    i.decision.vertex_step,
+                );
+                (instance, i.decision.drawn, i.screen)
             })
             .collect();
         let strands = scene
