@@ -101,7 +101,10 @@ impl Renderer {
         } else {
             0.0
         };
-        let turn = crate::twin::lod::strand_turn(&set.points, set.control_points, s.vertices, curl, frizz);
+        let turn = crate::twin::lod::guide_turn(&set.points, set.control_points, s.vertices);
+        let wave_turn = crate::twin::lod::wave_turn(curl.max(frizz), s.vertices);
+        let max_guide = set.lengths.iter().copied().fold(0.0f32, f32::max);
+        let wave_amplitude = g.curl.radius.max(0.0) + g.frizz.amplitude.max(0.0) * max_guide;
         Ok((
             SceneGpu {
                 guides,
@@ -111,6 +114,8 @@ impl Renderer {
                 scene_bounds,
                 mean_length,
                 turn,
+                wave_turn,
+                wave_amplitude,
             },
             pass,
         ))

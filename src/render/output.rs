@@ -316,6 +316,15 @@ pub fn pass_report(frame: &Frame, explain: bool) -> String {
             "floor", f
         );
     }
+    if let Some(plan) = &frame.plan {
+        let lod = &plan.lod;
+        out += &format!(
+            "strands drawn  {} of {} ({} placement(s); lod: --explain says why)\n",
+            lod.drawn(),
+            lod.strands as u64 * lod.instances.len() as u64,
+            lod.instances.len()
+        );
+    }
     out
 }
 

@@ -283,6 +283,8 @@ pub fn lod_plan(groom: &Groom, req: &Request, shape: &SceneShape) -> LodPlan {
             focal_px: camera.focal_px,
             height_px: req.height as f32,
             turn: shape.turn,
+            wave_turn: shape.wave_turn,
+            wave_amplitude: shape.wave_amplitude * p.scale,
         };
         let d = lod::decide(&settings, &view);
         let strands = if d.drawn == shape.strands {
@@ -717,6 +719,8 @@ mod tests {
             scalp_bounds: (Vec3::splat(-1.0), Vec3::splat(1.0)),
             mean_length: 0.45,
             turn: 0.02,
+            wave_turn: 0.0,
+            wave_amplitude: 0.0,
         };
         FramePlan::new(
             &g,

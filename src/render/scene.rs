@@ -171,8 +171,12 @@ pub struct SceneShape {
     pub scalp_bounds: (Vec3, Vec3),
     /// Mean guide length (the level of detail's strand length on screen).
     pub mean_length: f32,
-    /// Largest turn between consecutive strand segments, radians (guides, curl and frizz).
+    /// The guides' largest turn between consecutive strand segments, radians.
     pub turn: f32,
+    /// Curl's and frizz's largest turn between consecutive strand segments, radians.
+    pub wave_turn: f32,
+    /// How far curl and frizz move a strand off its guide's path, scene units.
+    pub wave_amplitude: f32,
 }
 
 /// The scene on the GPU: guides, interpolated strands, the scalp mesh.
@@ -188,8 +192,12 @@ pub struct SceneGpu {
     pub scene_bounds: (glam::Vec3, glam::Vec3),
     /// Mean guide length.
     pub mean_length: f32,
-    /// Largest turn between consecutive strand segments, radians.
+    /// The guides' largest turn between consecutive strand segments, radians.
     pub turn: f32,
+    /// Curl's and frizz's largest turn between consecutive strand segments, radians.
+    pub wave_turn: f32,
+    /// How far curl and frizz move a strand off its guide's path, scene units.
+    pub wave_amplitude: f32,
 }
 
 impl SceneGpu {
@@ -205,6 +213,8 @@ impl SceneGpu {
             scalp_bounds: self.scalp.bounds,
             mean_length: self.mean_length,
             turn: self.turn,
+            wave_turn: self.wave_turn,
+            wave_amplitude: self.wave_amplitude,
         }
     }
 }

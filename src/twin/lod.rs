@@ -142,8 +142,13 @@ pub struct View {
     pub focal_px: f32,
     /// The image height in pixels.
     pub height_px: f32,
-    /// The strands' largest turn between two consecutive segments, radians.
+    /// The guides' largest turn between two consecutive strand segments, radians.
     pub turn: f32,
+    /// Curl's and frizz's largest turn between two consecutive segments, radians (0 without them).
+    pub wave_turn: f32,
+    /// How far curl and frizz move a strand off its guide's path, scene units: a wave narrower than `chord_px` on
+    /// screen is not kept by vertices.
+    pub wave_amplitude: f32,
 }
 
 /// The `lod` settings, as numbers.
@@ -223,7 +228,13 @@ pub fn decide(s: &Settings, v: &View) -> Decision {
     let fraction = if fraction.is_finite() { fraction } else { 1.0 };
     let thinning = Thinning::new(fraction, s.fade);
     let by_length = (s.segment_px / segment_px.max(1e-9)).floor();
-    let theta = finite(v.turn, std::f32::consts::PI).max(0.0);
+    let wave_px = 2.0 * finite(v.wave_amplitude, 0.0).max(0.0) * focal / near;
+    let wave = if wave_px > s.chord_px {
+        finite(v.wave_turn, std::f32::consts::PI)
+    } else {
+        0.0
+    };
+    let theta = finite(v.turn, std::f32::consts::PI).max(wave).max(0.0);
     let by_turn = if theta > 0.0 {
         (8.0 * s.chord_px / (segment_px.max(1e-9) * theta)).sqrt().floor()
     } else {
@@ -240,10 +251,9 @@ pub fn decide(s: &Settings, v: &View) -> Decision {
     }
 }
 
-/// The largest turn between two consecutive strand segments, radians: the guides' own (their largest turn between
-/// control segments, spread over the strand segments between two control points), or a full turn of curl or frizz
-/// over its period, whichever is larger (`curl` and `frizz` are their frequencies, 0 when off).
-pub fn strand_turn(points: &[glam::Vec3], control_points: u32, vertices: u32, curl: f32, frizz: f32) -> f32 {
+/// The guides' largest turn between two consecutive strand segments, radians (their largest turn between control
+/// segments, spread over the strand segments between two control points).
+pub fn guide_turn(points: &[glam::Vec3], control_points: u32, vertices: u32) -> f32 {
     let c = control_points.max(2) as usize;
     let mut guide = 0.0f32;
     for g in points.chunks_exact(c) {
@@ -255,9 +265,18 @@ pub fn strand_turn(points: &[glam::Vec3], control_points: u32, vertices: u32, cu
         }
     }
     let per_control = vertices.saturating_sub(1).max(1) as f32 / (c - 1) as f32;
-    let segments = vertices.saturating_sub(1).max(1) as f32;
-    let wave = |frequency: f32| std::f32::consts::TAU * frequency.max(0.0) / segments;
-    let t = (guide / per_control.max(1.0)).max(wave(curl)).max(wave(frizz));
+    let t = guide / per_control.max(1.0);
+    if t.is_finite() {
+        t
+    } else {
+        std::f32::consts::PI
+    }
+}
+
+/// A full turn of curl or frizz over its period, spread over the strand's segments: the turn between two consecutive
+/// segments, radians (`frequency` in turns per strand; 0 when off).
+pub fn wave_turn(frequency: f32, vertices: u32) -> f32 {
+    let t = std::f32::consts::TAU * frequency.max(0.0) / vertices.saturating_sub(1).max(1) as f32;
     if t.is_finite() {
         t
     } else {
@@ -359,6 +378,8 @@ mod tests {
             focal_px: 1303.0,
             height_px: 1080.0,
             turn: 0.02,
+            wave_turn: 0.0,
+            wave_amplitude: 0.0,
         };
         let near = decide(&settings(), &view(4.2));
         assert_eq!(near.drawn, 25_600);
@@ -392,6 +413,16 @@ mod tests {
                     ..view(4.2)
                 },
                 View { turn: x, ..view(4.2) },
+                View {
+                    wave_turn: x,
+                    wave_amplitude: 1.0,
+                    ..view(4.2)
+                },
+                View {
+                    wave_amplitude: x,
+                    wave_turn: 1.0,
+                    ..view(4.2)
+                },
             ] {
                 let d = decide(&settings(), &v);
                 assert!(

@@ -325,6 +325,14 @@ impl App {
                         Self::upload(r, frame.width, frame.height, &rgba);
                     }
                     r.stats.passes = frame.passes.iter().map(|p| (p.name(), p.ms)).collect();
+                    if let Some(plan) = &frame.plan {
+                        let lod = &plan.lod;
+                        r.stats.lod = (
+                            lod.drawn() as u64,
+                            lod.strands as u64 * lod.instances.len() as u64,
+                            lod.instances.iter().map(|i| i.why.clone()).collect(),
+                        );
+                    }
                     r.stats.quality = quality;
                     if let Some(saved) = live.saved_at.take() {
                         r.latency_pending = Some(saved);

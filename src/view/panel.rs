@@ -112,6 +112,9 @@ pub struct Stats {
     pub cpu_ms: f64,
     /// The last hair frame's passes: name and ms (GPU-timed where the adapter has timestamps).
     pub passes: Vec<(String, f64)>,
+    /// The last hair frame's level of detail: strands drawn of the groom's (over every placement), and each
+    /// placement's decision as `--explain` words it.
+    pub lod: (u64, u64, Vec<String>),
     /// The adapter in use.
     pub adapter: String,
     /// Viewport size in pixels.
@@ -362,6 +365,14 @@ pub fn show(ui: &mut egui::Ui, live: &Live, stats: &Stats, settings: &mut Settin
             });
             ui.label("Adapter");
             ui.weak(&stats.adapter);
+            let (drawn, all, placements) = &stats.lod;
+            egui::CollapsingHeader::new(format!("Level of detail: {drawn} of {all} strands drawn"))
+                .default_open(false)
+                .show(ui, |ui| {
+                    for line in placements {
+                        ui.weak(line);
+                    }
+                });
             egui::CollapsingHeader::new("Passes (last hair frame)").default_open(false).show(ui, |ui| {
                 egui::Grid::new("comb.view.passes").num_columns(2).show(ui, |ui| {
                     for (name, ms) in &stats.passes {
