@@ -879,7 +879,7 @@ section! {
         /// Longest drawn ribbon segment at the hair's nearest depth: consecutive strand vertices closer than this on screen are skipped (always the root and the tip).
         segment_px: f32 = 4.0 => num(0.25, 64, "pixels");
         /// Largest distance a skipped vertex may lie from the drawn chord (curvature is kept).
-        chord_px: f32 = 0.25 => num(0.01, 16, "pixels");
+        chord_px: f32 = 0.5 => num(0.01, 16, "pixels");
         /// Skip strands whose bounds lie outside the view (the light's passes: outside the light's), and strands behind the opaque scalp. Exact: no visible pixel changes.
         cull: bool = true => other;
     }

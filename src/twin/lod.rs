@@ -251,19 +251,24 @@ pub fn decide(s: &Settings, v: &View) -> Decision {
     }
 }
 
-/// The guides' largest turn between two consecutive strand segments, radians (their largest turn between control
-/// segments, spread over the strand segments between two control points).
+/// The guides' turn between two consecutive strand segments, radians: each guide's largest turn between control
+/// segments, spread over the strand segments between two control points, at the 90th percentile of the guides (a kink
+/// in a few guides does not hold every strand to every vertex).
 pub fn guide_turn(points: &[glam::Vec3], control_points: u32, vertices: u32) -> f32 {
     let c = control_points.max(2) as usize;
-    let mut guide = 0.0f32;
-    for g in points.chunks_exact(c) {
-        for w in g.windows(3) {
-            let (a, b) = ((w[1] - w[0]).normalize_or_zero(), (w[2] - w[1]).normalize_or_zero());
-            if a != glam::Vec3::ZERO && b != glam::Vec3::ZERO {
-                guide = guide.max(a.dot(b).clamp(-1.0, 1.0).acos());
-            }
-        }
-    }
+    let mut turns: Vec<f32> = points
+        .chunks_exact(c)
+        .map(|g| {
+            g.windows(3)
+                .filter_map(|w| {
+                    let (a, b) = ((w[1] - w[0]).normalize_or_zero(), (w[2] - w[1]).normalize_or_zero());
+                    (a != glam::Vec3::ZERO && b != glam::Vec3::ZERO).then(|| a.dot(b).clamp(-1.0, 1.0).acos())
+                })
+                .fold(0.0f32, f32::max)
+        })
+        .collect();
+    turns.sort_unstable_by(f32::total_cmp);
+    let guide = turns.get(turns.len() * 9 / 10).copied().unwrap_or(0.0);
     let per_control = vertices.saturating_sub(1).max(1) as f32 / (c - 1) as f32;
     let t = guide / per_control.max(1.0);
     if t.is_finite() {
