@@ -54,16 +54,17 @@ fn ribbon_vertex(strand: u32, k: u32, side: f32) -> RibbonOut {
     let across_len2 = dot(across, across);
     across = select(shading_perpendicular(view_dir), across * inverseSqrt(max(across_len2, 1e-30)), across_len2 > 1e-12);
     let depth = max(-(frame.view * vec4<f32>(sv.position, 1.0)).z, 1e-7);
-    let width_px = 2.0 * radius * frame.focal_px / depth;
+    // The level of detail widens a kept strand by its exponent e: sub-pixel, its alpha grows by e (each strand kept
+    // with probability f, so the expected transmittance is every strand's: Cook et al. 2007 scale area by 1 / f);
+    // wider than a pixel, it covers e times the pixels.
+    let width_px = 2.0 * radius * frame.focal_px / depth * e;
     let drawn_px = max(width_px, frame.min_width_px);
     let world = sv.position + across * (side * 0.5 * drawn_px * depth / frame.focal_px);
     out.clip = frame.view_proj * vec4<f32>(world, 1.0);
     out.world = world;
     out.tangent = sv.tangent;
     out.side = side;
-    // Coverage such that opacity x coverage is the alpha that carries the dropped strands (carried_alpha).
-    let coverage = clamp(width_px / max(drawn_px, 1e-30), 0.0, 1.0);
-    out.coverage = select(coverage, carried_alpha(frame.opacity * coverage, e) / frame.opacity, e != 1.0 && frame.opacity > 0.0);
+    out.coverage = clamp(width_px / max(drawn_px, 1e-30), 0.0, 1.0);
     out.strand = strand;
     out.view_depth = -(frame.view * vec4<f32>(world, 1.0)).z;
     out.along = u;

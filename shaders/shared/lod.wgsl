@@ -1,5 +1,6 @@
-// Strand level of detail and culling: a strand's attributes (its rank, its bounding sphere) + this frame's uniforms in, the
-// exponent its transmittance (1 - alpha) takes out, 0 when it is not drawn. Mirror of src/twin/lod.rs (Thinning, carried_alpha).
+// Strand level of detail and culling: a strand's attributes (its rank, its bounding sphere) + this frame's uniforms and its
+// instance in, the factor its width (so its coverage) takes out, 0 when it is not drawn. Mirror of src/twin/lod.rs (Thinning,
+// carried_alpha).
 // Every stage that draws or visits strands includes it after `frame` is declared: ribbons, the compute rasterizer, the
 // vertex shading and the strand shadow lookups.
 
@@ -40,8 +41,8 @@ fn sphere_in_view(b: vec4<f32>) -> bool {
     return true;
 }
 
-// The exponent of a strand's transmittance: its fade weight x lod_scale (the dropped strands' optical depth it carries),
-// 0 when the level of detail drops it or, placed by its instance, it lies outside the view.
+// The factor e of a strand's width: its fade weight x lod_scale (the dropped strands' coverage it carries), 0 when the
+// level of detail drops it or, placed by its instance, it lies outside the view.
 fn strand_exponent(attr: StrandAttr, inst: StrandInstance) -> f32 {
     let e = lod_weight(attr.lod_rank, inst) * inst.lod_scale;
     if (e <= 0.0) {
@@ -51,12 +52,4 @@ fn strand_exponent(attr: StrandAttr, inst: StrandInstance) -> f32 {
         return 0.0;
     }
     return e;
-}
-
-// The alpha a fragment of alpha `a` draws with: 1 - (1 - a)^e, its optical depth times e.
-fn carried_alpha(a: f32, e: f32) -> f32 {
-    if (e == 1.0) {
-        return a;
-    }
-    return 1.0 - exp2(e * log2(max(1.0 - clamp(a, 0.0, 1.0), 1e-30)));
 }

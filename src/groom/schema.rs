@@ -862,7 +862,7 @@ section! {
 }
 
 section! {
-    /// Level of detail and culling: draw only what the shot can show (docs/TRADEOFFS.md measures it). Strands are laid out in a fixed rank order, so any fraction is a uniform sample and a larger fraction only adds strands; the strands kept carry the dropped ones' optical depth (alpha 1 - (1 - a)^e), so coverage, brightness and the light maps stay where they were.
+    /// Level of detail and culling: draw only what the shot can show (docs/TRADEOFFS.md measures it). Strands are laid out in a fixed rank order, so any fraction is a uniform sample and a larger fraction only adds strands; the strands kept are widened to carry the dropped ones' coverage (a sub-pixel strand of alpha a kept 1 time in n draws with alpha n x a, Cook et al. 2007), so coverage, brightness and the light maps stay where they were.
     pub struct Lod in lod {
         /// auto: keep as many strands as the hair's size on screen needs (all of them when it spans `screen_size` of the image, else falling with the square of its size, and never fewer than `strands_per_pixel` over its footprint) and skip vertices on segments shorter than `segment_px`; off: every strand and vertex.
         mode: LodMode = LodMode::Auto => other;

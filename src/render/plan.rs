@@ -291,7 +291,7 @@ pub fn lod_plan(groom: &Groom, req: &Request, shape: &SceneShape) -> LodPlan {
             format!("all {} strands", shape.strands)
         } else {
             format!(
-                "{} of {} strands ({:.1} % whole, fading over the next {:.1} %, each carrying {:.2}x its optical depth)",
+                "{} of {} strands ({:.1} % whole, fading over the next {:.1} %, each widened {:.2}x to carry the rest)",
                 d.drawn,
                 shape.strands,
                 100.0 * d.thinning.fraction,

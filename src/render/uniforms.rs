@@ -118,15 +118,13 @@ pub fn apply_shadow(u: &mut FrameUniforms, g: &Groom, light: &LightSetup, enable
     u.strand_depth = dual::strand_depth(u.crossing_opacity);
 }
 
-/// Fill the level-of-detail fields: whether strands outside this frame's view volume are skipped, and the crossing
-/// dual scattering counts with under the strands' thinning `t` (each instance's own thinning is in its
-/// `StrandInstance`; the light's passes and the camera's draw the same strands, each carrying the same optical depth).
-pub fn apply_lod(u: &mut FrameUniforms, t: &crate::twin::lod::Thinning, cull: bool) {
+/// Fill the culling fields: whether strands outside this frame's view volume are skipped, and its planes (each
+/// placement's thinning is in its `StrandInstance`). Dual scattering keeps counting crossings with the unthinned
+/// crossing: the maps hold the carried optical depth, the same total as every strand's, so the count is every
+/// strand's too (a thinned crossing's opacity saturates near 1 and would count too few, letting too much light through).
+pub fn apply_lod(u: &mut FrameUniforms, cull: bool) {
     u.cull = cull as u32;
     u.cull_planes = view_planes(glam::Mat4::from_cols_array_2d(&u.view_proj));
-    // A crossing of a drawn strand is `scale` crossings' worth of optical depth (dual scattering counts crossings).
-    u.crossing_opacity = crate::twin::lod::carried_alpha(u.crossing_opacity, t.scale);
-    u.strand_depth = dual::strand_depth(u.crossing_opacity);
 }
 
 /// The six planes of a projection x view's volume (wgpu's depth 0..1): left, right, bottom, top, near, far, each

@@ -116,13 +116,13 @@ impl Thinning {
     }
 }
 
-/// The alpha a strand of alpha `alpha` draws with under exponent `e`: 1 - (1 - alpha)^e (its optical depth times e).
+/// The alpha a sub-pixel strand of alpha `alpha` draws with under factor `e`: alpha x e, at most 1 (the ribbons widen
+/// by e, shaders/ribbon_geometry.wgsl; past a pixel they cover e times the pixels instead). Each strand is kept with
+/// probability about f and carries 1 / f of its alpha, so a pixel's expected transmittance, prod(1 - f a / f), is every
+/// strand's exactly (Cook et al. 2007 scale area by 1 / f); scaling optical depth instead, 1 - (1 - a)^e, lost 2-3 %
+/// of coverage and let 35 % too much light through a thinned light map (Jensen: E[exp(-D)] > exp(-E[D])).
 pub fn carried_alpha(alpha: f32, e: f32) -> f32 {
-    let a = alpha.clamp(0.0, 1.0);
-    if e == 1.0 {
-        return a;
-    }
-    1.0 - (1.0 - a).max(0.0).powf(e.max(0.0))
+    (alpha.clamp(0.0, 1.0) * e.max(0.0)).min(1.0)
 }
 
 /// What the frame decides from: the hair and how the camera sees it.
@@ -342,20 +342,28 @@ mod tests {
     }
 
     #[test]
-    fn carried_alpha_keeps_the_optical_depth() {
+    fn carried_alpha_keeps_the_expected_transmittance() {
         for a in [0.0f32, 0.01, 0.3, 0.7, 0.999, 1.0] {
             for e in [0.0f32, 0.5, 1.0, 3.0, 40.0] {
                 let c = carried_alpha(a, e);
                 assert!((0.0..=1.0).contains(&c), "{a} {e} {c}");
-                let want = e * -(1.0 - a).ln();
-                // Past an optical depth of 8, 1 - alpha is below f32's resolution near 1.
-                if a < 0.999 && want < 8.0 {
-                    assert!(
-                        (-(1.0 - c).max(1e-30).ln() - want).abs() < 1e-3 * want.max(1.0),
-                        "{a} {e}"
-                    );
-                }
             }
+        }
+        // Kept with probability f, carrying 1 / f: the mean transmittance over many draws is every strand's.
+        let mut rng = Pcg32::new(7, 1);
+        for (a, f) in [(0.02f32, 0.25f32), (0.05, 0.1), (0.1, 0.5)] {
+            let n = 40;
+            let every = (1.0 - a as f64).powi(n);
+            let trials = 20_000;
+            let mean: f64 = (0..trials)
+                .map(|_| {
+                    (0..n)
+                        .filter(|_| rng.next_f32() < f)
+                        .fold(1.0f64, |t, _| t * (1.0 - carried_alpha(a, 1.0 / f) as f64))
+                })
+                .sum::<f64>()
+                / trials as f64;
+            assert!((mean / every - 1.0).abs() < 0.02, "a {a} f {f}: {mean} against {every}");
         }
     }
 

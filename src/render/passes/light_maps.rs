@@ -28,7 +28,7 @@ pub fn run(ctx: &FrameCtx, plan: &LightPlan) -> Result<ShadowMaps, GpuError> {
         plan.layers,
     );
     let mut base = uniforms::light_uniforms(g, light);
-    uniforms::apply_lod(&mut base, &ctx.plan.lod.decision().thinning, ctx.plan.lod.cull);
+    uniforms::apply_lod(&mut base, ctx.plan.lod.cull);
     let light_bind = ctx.bind(&base, Shading::default());
     let why = plan.why;
     ctx.timed(

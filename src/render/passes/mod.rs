@@ -169,7 +169,7 @@ impl<'a> FrameCtx<'a> {
             .unwrap_or_else(|poisoned| poisoned.into_inner())
             .begin_frame(gpu);
         let mut camera_uniforms = uniforms::camera_uniforms(groom, &camera, &light, size);
-        uniforms::apply_lod(&mut camera_uniforms, &plan.lod.decision().thinning, plan.lod.cull);
+        uniforms::apply_lod(&mut camera_uniforms, plan.lod.cull);
         let view = bind(gpu, pipes, &camera_uniforms, Shading::of(groom));
         let placements: Vec<_> = plan
             .lod
