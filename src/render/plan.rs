@@ -224,7 +224,7 @@ fn screen_rect(camera: &Camera, (lo, hi): (Vec3, Vec3), (w, h): (u32, u32)) -> O
             if i & 4 == 0 { lo.z } else { hi.z },
         );
         let clip = m * c.extend(1.0);
-        if !(clip.w > camera.near * 0.5) || !clip.is_finite() {
+        if clip.w.partial_cmp(&(camera.near * 0.5)) != Some(std::cmp::Ordering::Greater) || !clip.is_finite() {
             return None;
         }
         let ndc = glam::Vec2::new(clip.x, clip.y) / clip.w;

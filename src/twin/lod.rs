@@ -196,9 +196,11 @@ pub struct Decision {
 ///   least `screen_size` of the image height is drawn whole; smaller, the fraction falls as the square of the ratio, so
 ///   a close-up keeps every strand and a shot a quarter of that size keeps a sixteenth;
 /// - density: N strands of mean length L over a footprint of radius R at depth d put n = N L d / (pi R^2 f) strands
-///   over each pixel; n grows linearly with distance, and at least `strands_per_pixel` of them stay. Vertices: a drawn segment spans at most
-/// `segment_px` pixels at the hair's nearest depth, and skips no more than the strand's turn allows: a chord over k
-/// segments of s pixels turning by theta each strays about k^2 s theta / 8 pixels, kept under `chord_px`.
+///   over each pixel; n grows linearly with distance, and at least `strands_per_pixel` of them stay.
+///
+/// Vertices: a drawn segment spans at most `segment_px` pixels at the hair's nearest depth, and skips no more than the
+/// strand's turn allows: a chord over k segments of s pixels turning by theta each strays about k^2 s theta / 8
+/// pixels, kept under `chord_px`.
 pub fn decide(s: &Settings, v: &View) -> Decision {
     let finite = |x: f32, or: f32| if x.is_finite() { x } else { or };
     let focal = finite(v.focal_px, 1.0).max(1e-9);
