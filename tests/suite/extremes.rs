@@ -215,6 +215,34 @@ fn hostile_combinations_render_finite() {
         &["transparency.method=alpha_blend", "strands.opacity=0"],
         &["shadows.intensity=50", "shadows.layer_size=0.00001", "shadows.layers=8"],
         &["shadows.layer_size=1", "shadows.layers=1"],
+        // Level of detail: the fields that are not numbers (the table covers the numeric ones at both ends), a single
+        // drawn strand carrying a million times its optical depth with and without the fade, the largest vertex step,
+        // and every strand culled.
+        &["lod.mode=off", "lod.cull=false"],
+        &["lod.mode=off", "camera.target=(1000,0,0)"],
+        &["lod.cull=false", "camera.target=(0,1000,0)"],
+        &[
+            "lod.bias=-8",
+            "lod.strands_per_pixel=0.5",
+            "lod.min_fraction=0.000001",
+            "lod.fade=0",
+            "transparency.method=exact",
+        ],
+        &[
+            "lod.bias=-8",
+            "lod.strands_per_pixel=0.5",
+            "lod.min_fraction=0.000001",
+            "lod.fade=1",
+            "transparency.method=weighted_blended",
+        ],
+        &[
+            "lod.segment_px=64",
+            "lod.chord_px=16",
+            "lod.strands_per_pixel=1024",
+            "lod.bias=8",
+            "camera.distance=1000",
+            "camera.far=10000",
+        ],
     ];
     let mut failures = Vec::new();
     for case in cases {

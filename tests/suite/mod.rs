@@ -16,6 +16,7 @@ pub mod ground_truth;
 pub mod hostile;
 pub mod import;
 pub mod interpolate;
+pub mod lod;
 pub mod placement;
 pub mod reload;
 pub mod schema;
