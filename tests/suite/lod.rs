@@ -1,8 +1,8 @@
 //! Level of detail and culling (issue 29): the kept strands are a deterministic, nested prefix of a fixed rank order
-//! (CPU twin and the GPU's `lod_rank` and `bounds`); coverage and brightness stay where they were across fractions
-//! (the GPU's exact composite, and the CPU twin over Poisson pixels); culling changes no pixel (camera and light, the
-//! compute and the hardware rasterizers); a dolly's luminance changes smoothly; one strand per guide and imported curves
-//! thin too. Small images and few strands: lavapipe is slow.
+//! (CPU twin and the GPU's `lod_rank` and `bounds`); coverage and brightness stay where they were across fractions (the
+//! GPU's exact composite, and the CPU twin over Poisson pixels); culling changes no pixel (camera and light, the
+//! compute and the hardware rasterizers); a dolly's luminance changes smoothly; one strand per guide and imported
+//! curves thin too. Small images and few strands: lavapipe is slow.
 
 use super::gpu::renderer;
 use comb::groom::rng::Pcg32;
@@ -86,7 +86,7 @@ fn max_abs_diff(a: &[f32], b: &[f32]) -> f32 {
     a.iter().zip(b).fold(0.0f32, |m, (x, y)| m.max((x - y).abs()))
 }
 
-/// 1. The kept strands are a prefix of a fixed rank order: deterministic, nested across fractions, every guide
+/// Test 1: The kept strands are a prefix of a fixed rank order: deterministic, nested across fractions, every guide
 /// thinned evenly; the GPU's ranks and bounding spheres are the CPU's.
 #[test]
 fn the_kept_strands_are_deterministic_nested_and_the_gpu_ranks_and_bounds_are_the_twins() {
@@ -129,7 +129,8 @@ fn the_kept_strands_are_deterministic_nested_and_the_gpu_ranks_and_bounds_are_th
             rank_of[i]
         );
     }
-    // Nested and even: the strands of rank below f, for growing f, only gain strands, every guide within one of the others.
+    // Nested and even: the strands of rank below f, for growing f, only gain strands, every guide within one of the
+    // others.
     let mut last: Vec<f32> = vec![0.0; n as usize];
     for f in [0.01f32, 0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9, 1.0] {
         let t = Thinning::new(f, g.lod.fade);
@@ -292,7 +293,7 @@ fn gpu_coverage_errors() -> Vec<(f32, f64, f64)> {
     out
 }
 
-/// 2a. GPU: the exact composite's mean alpha and mean luminance at forced fractions within 2 % of lod off.
+/// Test 2a: GPU: the exact composite's mean alpha and mean luminance at forced fractions within 2 % of lod off.
 #[test]
 #[ignore = "bug: at a forced fraction of 0.15 (6.6 of 43.8 strands per pixel kept) the mean alpha is 2.1 % below off: \
             carrying optical depth is biased low (the twin's test 2b). See the report."]
@@ -311,8 +312,8 @@ fn coverage_and_brightness_are_kept_across_fractions_on_the_gpu() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-/// 2a'. The bound the GPU meets today (a guard until the 2 % one above passes): auto's own fraction within 2 %, the
-/// forced ones within 4 % (alpha and luminance).
+/// Test 2a': The bound the GPU meets today (a guard until the 2 % one above passes): auto's own fraction within 2 %,
+/// the forced ones within 4 % (alpha and luminance).
 #[test]
 fn coverage_at_autos_fraction_is_kept_on_the_gpu() {
     let errors = gpu_coverage_errors();
@@ -378,8 +379,8 @@ fn twin_coverage_errors() -> Vec<(f64, f64, f32, f64)> {
     out
 }
 
-/// 2b. CPU twin: over random pixels with Poisson strand counts, the expected coverage with the kept strands carrying
-/// the dropped ones (twin::lod's thinning and carried alpha) is within 2 % of every strand's.
+/// Test 2b: CPU twin: over random pixels with Poisson strand counts, the expected coverage with the kept strands
+/// carrying the dropped ones (twin::lod's thinning and carried alpha) is within 2 % of every strand's.
 #[test]
 #[ignore = "bug: carrying optical depth (1 - (1 - a)^e) loses 2.8 % of coverage (n 96, pixel optical depth 1.5; 3.4 % at n 400) \
             (Jensen: E[(1 - a)^(K/f)] > (1 - a)^n); carrying alpha (min(a e, 1)) is unbiased. See the report."]
@@ -392,8 +393,8 @@ fn the_twin_keeps_expected_coverage_over_poisson_pixels() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-/// 2b'. The same pixels, the bound the twin meets today (a guard until the 2 % one above passes): thinning loses at most
-/// 4 % of coverage and never gains more than 0.5 %.
+/// Test 2b': The same pixels, the bound the twin meets today (a guard until the 2 % one above passes): thinning loses
+/// at most 4 % of coverage and never gains more than 0.5 %.
 #[test]
 fn the_twin_loses_at_most_4_percent_of_coverage_over_poisson_pixels() {
     for (n, depth, f, err) in twin_coverage_errors() {
@@ -430,8 +431,9 @@ fn in_view(g: &Groom, attrs: &[comb::gpu::types::StrandAttr], slack: f32) -> Vec
         .collect()
 }
 
-/// 3. Culling changes no pixel: half the hair outside the view, cull on and off (level of detail off), beauty, alpha
-/// and the light's shadow layer and first opacity map identical, on the compute peel and two hardware raster paths.
+/// Test 3: Culling changes no pixel: half the hair outside the view, cull on and off (level of detail off), beauty,
+/// alpha and the light's shadow layer and first opacity map identical, on the compute peel and two hardware raster
+/// paths.
 #[test]
 fn culling_changes_no_visible_pixel_camera_or_light() {
     let base = [
@@ -518,7 +520,7 @@ fn culling_changes_no_visible_pixel_camera_or_light() {
     );
 }
 
-/// 4. A slow dolly from the groom's distance to 16 times it, level of detail auto: the luminance against the same
+/// Test 4: A slow dolly from the groom's distance to 16 times it, level of detail auto: the luminance against the same
 /// frame with every strand changes smoothly. Stated: no frame-to-frame step of ln(auto / off) larger than 3x the
 /// median of its four neighbouring steps plus 0.5 % (the floor for steps that are all noise), and every frame within
 /// 5 % of off.
@@ -586,8 +588,8 @@ fn a_slow_dolly_changes_luminance_smoothly() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-/// 5. The extremes suite reads its numeric fields from the schema table, so it covers every ranged `lod` field at both
-/// ends; the two that are not numbers (mode, cull) are in its hostile combinations. Here: the table has them all.
+/// Test 5: The extremes suite reads its numeric fields from the schema table, so it covers every ranged `lod` field at
+/// both ends; the two that are not numbers (mode, cull) are in its hostile combinations. Here: the table has them all.
 #[test]
 fn every_lod_field_is_in_the_table_the_extremes_suite_reads() {
     let ranged: Vec<&str> = schema::fields()
@@ -650,7 +652,7 @@ fn thins_and_keeps_coverage(s: &groom::Scene, what: &str, tolerance: f64) {
     );
 }
 
-/// 6a. One strand per guide: the rank order is the guides' shuffle alone; a far framing thins it.
+/// Test 6a: One strand per guide: the rank order is the guides' shuffle alone; a far framing thins it.
 #[test]
 fn one_strand_per_guide_thins_at_a_far_framing() {
     let s = scene(&[
@@ -682,7 +684,7 @@ fn sphere_curves(count: usize, n: usize) -> Vec<Vec<Vec3>> {
         .collect()
 }
 
-/// 6b. Imported curves (a cyHair file, per_guide 0: the curves are the strands): a far framing thins them.
+/// Test 6b: Imported curves (a cyHair file, per_guide 0: the curves are the strands): a far framing thins them.
 #[test]
 fn imported_curves_thin_at_a_far_framing() {
     use comb::groom::import::cyhair;
