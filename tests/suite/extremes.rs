@@ -216,7 +216,7 @@ fn hostile_combinations_render_finite() {
         &["shadows.intensity=50", "shadows.layer_size=0.00001", "shadows.layers=8"],
         &["shadows.layer_size=1", "shadows.layers=1"],
         // Level of detail: the fields that are not numbers (the table covers the numeric ones at both ends), a single
-        // drawn strand carrying a million times its optical depth with and without the fade, the largest vertex step,
+        // drawn strand widened a million times with and without the fade, the largest vertex step,
         // and every strand culled.
         &["lod.mode=off", "lod.cull=false"],
         &["lod.mode=off", "camera.target=(1000,0,0)"],

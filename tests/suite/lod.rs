@@ -167,7 +167,7 @@ fn the_kept_strands_are_deterministic_nested_and_the_gpu_ranks_and_bounds_are_th
     let mut last_drawn = 0;
     for f in [0.05f32, 0.2, 0.6] {
         let plan = r.plan(&forced(g, f), &a, &req);
-        let d = plan.lod.decision;
+        let d = *plan.lod.decision();
         assert!((d.thinning.fraction - f).abs() < 1e-6, "forced {f}: {:?}", d.thinning);
         assert_eq!(plan.lod.drawn(), Thinning::new(f, g.lod.fade).drawn(n));
         assert!(
@@ -263,15 +263,15 @@ fn gpu_coverage_errors() -> Vec<(f32, f64, f64)> {
     let auto = r.plan(g, &prepared, &request(g, &layers)).lod;
     eprintln!("auto at the far framing: {}", auto.why);
     let mut out = Vec::new();
-    for f in [0.4f32, 0.15, auto.decision.thinning.fraction] {
-        let gf = if f == auto.decision.thinning.fraction {
+    for f in [0.4f32, 0.15, auto.decision().thinning.fraction] {
+        let gf = if f == auto.decision().thinning.fraction {
             g.clone()
         } else {
             forced(g, f)
         };
         let frame = render(&r, &gf, &prepared, &layers);
         let plan = frame.plan.as_ref().unwrap();
-        let d = plan.lod.decision;
+        let d = *plan.lod.decision();
         assert!(
             (d.thinning.fraction - f).abs() < 1e-6,
             "asked {f}, planned {:?}",
@@ -295,8 +295,6 @@ fn gpu_coverage_errors() -> Vec<(f32, f64, f64)> {
 
 /// Test 2a: GPU: the exact composite's mean alpha and mean luminance at forced fractions within 2 % of lod off.
 #[test]
-#[ignore = "bug: at a forced fraction of 0.15 (6.6 of 43.8 strands per pixel kept) the mean alpha is 2.1 % below off: \
-            carrying optical depth is biased low (the twin's test 2b). See the report."]
 fn coverage_and_brightness_are_kept_across_fractions_on_the_gpu() {
     let failures: Vec<String> = gpu_coverage_errors()
         .into_iter()
@@ -382,8 +380,6 @@ fn twin_coverage_errors() -> Vec<(f64, f64, f32, f64)> {
 /// Test 2b: CPU twin: over random pixels with Poisson strand counts, the expected coverage with the kept strands
 /// carrying the dropped ones (twin::lod's thinning and carried alpha) is within 2 % of every strand's.
 #[test]
-#[ignore = "bug: carrying optical depth (1 - (1 - a)^e) loses 2.8 % of coverage (n 96, pixel optical depth 1.5; 3.4 % at n 400) \
-            (Jensen: E[(1 - a)^(K/f)] > (1 - a)^n); carrying alpha (min(a e, 1)) is unbiased. See the report."]
 fn the_twin_keeps_expected_coverage_over_poisson_pixels() {
     let failures: Vec<String> = twin_coverage_errors()
         .into_iter()
@@ -391,19 +387,6 @@ fn the_twin_keeps_expected_coverage_over_poisson_pixels() {
         .map(|(n, depth, f, err)| format!("n {n} depth {depth} fraction {f}: coverage {:+.2} %", 100.0 * err))
         .collect();
     assert!(failures.is_empty(), "{}", failures.join("\n"));
-}
-
-/// Test 2b': The same pixels, the bound the twin meets today (a guard until the 2 % one above passes): thinning loses
-/// at most 4 % of coverage and never gains more than 0.5 %.
-#[test]
-fn the_twin_loses_at_most_4_percent_of_coverage_over_poisson_pixels() {
-    for (n, depth, f, err) in twin_coverage_errors() {
-        assert!(
-            (-0.04..=0.005).contains(&err),
-            "n {n} depth {depth} fraction {f}: coverage {:+.2} %",
-            100.0 * err
-        );
-    }
 }
 
 /// Each strand's bounding sphere against the camera's view volume (the test of shaders/shared/lod.wgsl, on the CPU):
@@ -548,14 +531,14 @@ fn a_slow_dolly_changes_luminance_smoothly() {
         let (la, lo) = (mean_luminance(&auto), mean_luminance(&full));
         assert!(lo > 0.0, "frame {i}: nothing in view");
         let plan = auto.plan.as_ref().unwrap();
-        fractions.push(plan.lod.decision.thinning.fraction);
+        fractions.push(plan.lod.decision().thinning.fraction);
         ratio.push((la / lo).ln());
         eprintln!(
             "frame {i:>2} distance {:>6.2}: {} of {} strands, step {}, luminance {la:.5} vs {lo:.5} off ({:+.2} %)",
             g.camera.distance,
             plan.lod.drawn(),
             plan.lod.strands,
-            plan.lod.decision.vertex_step,
+            plan.lod.decision().vertex_step,
             100.0 * (la / lo - 1.0)
         );
     }
@@ -599,6 +582,7 @@ fn every_lod_field_is_in_the_table_the_extremes_suite_reads() {
         .collect();
     for p in [
         "lod.bias",
+        "lod.screen_size",
         "lod.strands_per_pixel",
         "lod.fade",
         "lod.min_fraction",
@@ -612,7 +596,7 @@ fn every_lod_field_is_in_the_table_the_extremes_suite_reads() {
         .filter(|f| f.path.starts_with("lod."))
         .map(|f| f.path)
         .collect();
-    assert_eq!(all.len(), 8, "{all:?}: a new lod field needs its extremes");
+    assert_eq!(all.len(), 9, "{all:?}: a new lod field needs its extremes");
     let extremes = std::fs::read_to_string(super::repo().join("tests/suite/extremes.rs")).unwrap();
     for p in ["lod.mode=off", "lod.cull=false"] {
         assert!(extremes.contains(p), "extremes.rs has no case with {p}");
