@@ -4,6 +4,7 @@ use super::stats::{self, LayerError, Summary};
 use super::BenchError;
 use crate::export::exr::Part;
 use crate::groom::{self, Scene, Set};
+use crate::render::plan::LodPlan;
 use crate::render::{Frame, Layer, PassId, Renderer, Request};
 use std::path::Path;
 use std::time::Instant;
@@ -37,6 +38,8 @@ pub struct Case {
     pub errors: Vec<LayerError>,
     /// The layers each timed frame renders (beauty; the deep suite adds `deep`).
     pub layers: Vec<Layer>,
+    /// The level of detail and culling the last frame drew with (its plan's `lod`).
+    pub lod: Option<LodPlan>,
 }
 
 impl Case {
@@ -51,7 +54,12 @@ impl Case {
     ) -> Result<Case, BenchError> {
         let all: Vec<String> = base.iter().cloned().chain(Set::args(overrides)).collect();
         let scene = groom::scene(groom::open(input, &all)?)?;
-        Ok(Case {
+        Ok(Case::from_scene(group, label, overrides, scene, size))
+    }
+
+    /// A case of a scene baked already (`overrides` are what made its groom, for the tables).
+    pub fn from_scene(group: &str, label: &str, overrides: &[Set], scene: Scene, size: (u32, u32)) -> Case {
+        Case {
             group: group.into(),
             label: label.into(),
             overrides: overrides.to_vec(),
@@ -64,7 +72,8 @@ impl Case {
             peel_layers: 0,
             errors: vec![],
             layers: vec![Layer::Beauty],
-        })
+            lod: None,
+        }
     }
 
     /// Strands the scene draws.
@@ -111,6 +120,7 @@ impl Case {
         };
         let frame = r.render(&self.scene.loaded.groom, &prepared, &req)?;
         self.peel_layers = frame.peel_layers;
+        self.lod = frame.plan.as_ref().map(|p| p.lod.clone());
         if keep {
             let counted: Vec<_> = frame.passes.iter().filter(|p| p.id.counts_in_frame()).collect();
             self.frames.push(interpolate.ms + frame.counted_ms());

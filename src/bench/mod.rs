@@ -1,4 +1,4 @@
-//! `comb bench`: a groom and a size (full or quick) in; the seed's experiments, the accuracy ladder of every knob and the scaling sweeps timed on the current adapter, and CSV, Markdown, PNG plots (and docs/TRADEOFFS.md) out.
+//! `comb bench`: a groom and a size (full or quick) in; the seed's experiments, the accuracy ladder of every knob, the scaling sweeps, the deep image's cost and the level of detail and culling timed on the current adapter, and CSV, Markdown, PNG plots (and docs/TRADEOFFS.md) out.
 //!
 //! Everything runs in one process on one adapter: every case is rendered once to warm up
 //! (the ladder's warm-up frame is also the one scored against the reference), then `runs`
@@ -6,6 +6,7 @@
 //! Times are wall clock per pass (encode + submit + wait, as `comb render --timings`), medians
 //! with min and max; the frame is interpolation plus every pass but readback.
 
+pub mod lod;
 pub mod measure;
 pub mod plot;
 pub mod report;
@@ -59,7 +60,8 @@ pub struct Config {
     pub input: Option<PathBuf>,
     /// `--set` overrides applied to it before each case's own.
     pub overrides: Vec<String>,
-    /// Run only these suites (`seed`, `ladder`, `scaling`, `deep`); all when empty. A partial run leaves the others' tables empty.
+    /// Run only these suites (`seed`, `ladder`, `scaling`, `deep`, `lod`); all when empty. A partial run leaves the others' tables empty
+    /// (and a `lod`-only run's --tradeoffs rewrites only the guide's level-of-detail section).
     pub only: Vec<String>,
 }
 
@@ -109,6 +111,20 @@ pub struct Report {
     pub deep: Vec<Case>,
     /// The deep file of the exact and the peel frame in every compression.
     pub deep_files: Vec<DeepFile>,
+    /// Level of detail and culling: distances, culling, the ancestor's own shot.
+    pub lod: lod::LodSuite,
+}
+
+impl Report {
+    /// Only the `lod` suite ran.
+    pub fn lod_only(&self) -> bool {
+        !self.lod.cases.is_empty()
+            && self.seed.is_empty()
+            && self.ladder.is_empty()
+            && self.strands.is_empty()
+            && self.resolutions.is_empty()
+            && self.deep.is_empty()
+    }
 }
 
 /// One deep EXR the bench encoded.
@@ -135,7 +151,8 @@ pub fn frame_count(config: &Config) -> u64 {
     let ladder = suites::ladder_cases(&sizes, 0.001).len() * (1 + sizes.ladder_runs) * on("ladder");
     let scaling = (sizes.scaling_guides.len() + sizes.resolutions.len()) * (1 + sizes.scaling_runs) * on("scaling");
     let deep = suites::deep_cases().len() * (1 + sizes.runs) * on("deep");
-    (suites::THESIS.len() * (1 + sizes.runs) * on("seed") + ladder + scaling + deep) as u64
+    let lod = lod::frame_count(&sizes) * on("lod");
+    (suites::THESIS.len() * (1 + sizes.runs) * on("seed") + ladder + scaling + deep + lod) as u64
 }
 
 /// Run every suite. `tick` is called after every frame with what it was.
@@ -239,6 +256,13 @@ pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<
         }
     }
 
+    // (e) Level of detail and culling.
+    let lod = if config.wants("lod") {
+        lod::run(renderer, &sizes, input, base, &mut *tick)?
+    } else {
+        lod::LodSuite::default()
+    };
+
     let header = Header {
         adapter: renderer.gpu.describe(),
         commit,
@@ -261,12 +285,14 @@ pub fn run(renderer: &Renderer, config: &Config, tick: measure::Tick) -> Result<
         resolutions,
         deep,
         deep_files,
+        lod,
     };
     report::check_finite(&report)?;
     Ok(report)
 }
 
 /// Write the speed/accuracy guide to `path`, linking the plots `report::write_all` put in `plots_dir`; returns `path`.
+/// A run of the `lod` suite alone rewrites only the guide's level-of-detail section when `path` exists.
 pub fn write_tradeoffs(
     report: &Report,
     plots_dir: &std::path::Path,
@@ -284,15 +310,24 @@ pub fn write_tradeoffs(
         Ok(rel) => format!("{}/", rel.display()),
         Err(_) => format!("{}/", plots.display()),
     };
-    let mut text = report::tradeoffs(report, &link);
-    // The ground-truth section `comb ground-truth table --tradeoffs` wrote is kept.
-    if let Some(kept) = std::fs::read_to_string(path)
-        .ok()
-        .as_deref()
-        .and_then(|old| crate::export::sections::find(old, crate::export::sections::GROUND_TRUTH))
-    {
-        text = crate::export::sections::splice(&text, crate::export::sections::GROUND_TRUTH, kept);
-    }
+    let old = std::fs::read_to_string(path).ok();
+    let text = match old.as_deref() {
+        // A lod-only run rewrites the level-of-detail section of the guide there and keeps the rest as it is.
+        Some(old) if report.lod_only() => report::with_lod_section(old, &report::lod_section(report)),
+        _ => {
+            let mut text = report::tradeoffs(report, &link);
+            let kept = |name: &str| old.as_deref().and_then(|old| crate::export::sections::find(old, name));
+            // The ground-truth section `comb ground-truth table --tradeoffs` wrote is kept.
+            if let Some(kept) = kept(crate::export::sections::GROUND_TRUTH) {
+                text = crate::export::sections::splice(&text, crate::export::sections::GROUND_TRUTH, kept);
+            }
+            // So is the level-of-detail section of an earlier run, when this one did not run the suite.
+            if let Some(kept) = kept(report::LOD_SECTION).filter(|_| report.lod.cases.is_empty()) {
+                text = report::with_lod_section(&text, kept);
+            }
+            text
+        }
+    };
     crate::export::atomic::write_atomic(path, text.as_bytes()).map_err(|source| BenchError::Write {
         path: path.to_path_buf(),
         source,

@@ -1,5 +1,6 @@
-//! Bench output: a finished [`Report`] in; CSV (timings, errors), Markdown tables, PNG plots and the TRADEOFFS.md guide out, every file written atomically.
+//! Bench output: a finished [`Report`] in; CSV (timings, errors, level of detail), Markdown tables, PNG plots and the TRADEOFFS.md guide (or only its level-of-detail section) out, every file written atomically.
 
+use super::lod::{self, LodSuite, Part};
 use super::measure::Case;
 use super::plot::{self, Chart, Line, Point};
 use super::stats::{self, Fit};
@@ -19,7 +20,9 @@ pub const PLOTS: [&str; 5] = [
     "scaling_resolution.png",
 ];
 /// The tables a run writes, by file name.
-pub const TABLES: [&str; 3] = ["timings.csv", "errors.csv", "bench.md"];
+pub const TABLES: [&str; 4] = ["timings.csv", "errors.csv", "lod.csv", "bench.md"];
+/// The marked section of docs/TRADEOFFS.md the `lod` suite writes (a `--only lod` run rewrites only it).
+pub const LOD_SECTION: &str = "lod";
 
 fn ms(s: f64) -> String {
     if s >= 100.0 {
@@ -61,7 +64,8 @@ pub fn check_finite(r: &Report) -> Result<(), BenchError> {
         .chain(&r.ladder)
         .chain(&r.strands)
         .chain(&r.resolutions)
-        .chain(&r.deep);
+        .chain(&r.deep)
+        .chain(r.lod.cases.iter().map(|c| &c.case));
     for c in all {
         let f = c.frame();
         let mut nums = vec![
@@ -86,6 +90,30 @@ pub fn check_finite(r: &Report) -> Result<(), BenchError> {
         }
         if let Some((what, v)) = nums.into_iter().find(|(_, v)| !v.is_finite()) {
             return Err(BenchError::NotFinite(format!("{}: {what} = {v}", c.label)));
+        }
+    }
+    let l = &r.lod;
+    for (i, c) in l.cases.iter().enumerate() {
+        if !l.floor(i).is_finite() || c.case.lod.is_none() {
+            return Err(BenchError::NotFinite(format!(
+                "{}: x1 floor {} or no level-of-detail plan",
+                c.case.label,
+                l.floor(i)
+            )));
+        }
+    }
+    for p in &l.comparisons {
+        let label = &l.cases[p.auto].case.label;
+        let nums = [
+            ("luminance ratio", p.luminance_ratio),
+            ("alpha ratio", p.alpha_ratio),
+            ("rmse", p.rmse),
+        ];
+        if let Some((what, v)) = nums.into_iter().find(|(_, v)| !v.is_finite()) {
+            return Err(BenchError::NotFinite(format!("{label}: {what} = {v}")));
+        }
+        if !(p.psnr_db.is_finite() || p.rmse == 0.0) {
+            return Err(BenchError::NotFinite(format!("{label}: PSNR {}", p.psnr_db)));
         }
     }
     Ok(())
@@ -160,7 +188,7 @@ pub fn markdown(r: &Report, plots: &str) -> String {
         );
     }
     for (c, row) in r.seed.iter().filter(|(c, _)| c.group == "ancestor") {
-        let _ = writeln!(md, "\nThe {}: comb {} ms = {:.2} x floor; the ancestor measured {} ms (about 19 x its bare pass) on this machine: **{:.2}x** by ms (SPEC.md's target: at least 5x).", c.label, ms(c.frame().median), c.frame().median / c.floor(), ms(row.ms), row.ms / c.frame().median);
+        let _ = writeln!(md, "\n{}", seed_ancestor_sentence(c, row));
     }
     let (ratio_ms, ratio_floor) = guide_ratio(r);
     let _ = writeln!(md, "\nGuide-count ratio (slowest / fastest of 400 x 64 .. 3,200 x 8, 25,600 strands): comb **{ratio_ms:.2}** in ms, {ratio_floor:.2} in multiples of each case's floor; thesis {:.2}.\n", 123.46 / 17.85);
@@ -267,6 +295,7 @@ pub fn markdown(r: &Report, plots: &str) -> String {
     );
 
     md += &deep_section(r);
+    md += &lod_section(r);
 
     let _ = writeln!(md, "## Every pass\n\nMedian ms of each pass (timed frames), per case.\n\n| suite | configuration | passes |\n|---|---|---|");
     let suites = [
@@ -275,6 +304,7 @@ pub fn markdown(r: &Report, plots: &str) -> String {
         ("strands", r.strands.iter().collect()),
         ("resolution", r.resolutions.iter().collect()),
         ("deep", r.deep.iter().collect()),
+        ("lod", r.lod.cases.iter().map(|c| &c.case).collect()),
     ];
     for (suite, cases) in suites {
         for c in cases {
@@ -356,6 +386,356 @@ fn deep_section(r: &Report) -> String {
     md
 }
 
+/// The sentence under the seed table for one of the ancestor's-scene rows: comb's time on the seed's scene with the
+/// ancestor's settings, and the ancestor's dated times on its own shot (never a ratio against SPEC.md's first
+/// measurement, which was another day and another scene).
+pub fn seed_ancestor_sentence(c: &Case, row: &super::suites::ThesisRow) -> String {
+    let shot = lod::ANCESTOR_SHOTS
+        .iter()
+        .find(|s| s.map_size == row.map_size.unwrap_or(1024))
+        .unwrap_or(&lod::ANCESTOR_SHOTS[0]);
+    format!(
+        "The {}: comb {} ms = {:.2} x floor. This is the hairball with the ancestor's settings, not the ancestor's shot: \
+         SPEC.md's {} ms was a first measurement of the ancestor on another day and is not divided by here. Side by side \
+         on the ancestor's own shot with {} (its head and hair map, ../shared/ancestor/README.md, {}): the ancestor \
+         {} (median of frames 2-4), comb {}; the lod suite's time of comb on that shot is in \"Level of detail \
+         and culling\".",
+        c.label,
+        ms(c.frame().median),
+        c.frame().median / c.floor(),
+        ms(row.ms),
+        shot.shot,
+        lod::ANCESTOR_DATE,
+        shot.ancestor,
+        shot.comb
+    )
+}
+
+/// `a / b` as `0.00`, or `-`.
+fn x(a: f64, b: f64) -> String {
+    let v = stats::ratio(a, b);
+    if v.is_finite() {
+        format!("{v:.2}")
+    } else {
+        "-".into()
+    }
+}
+
+/// The median ms of the passes of `c` whose name starts with `prefix`, summed.
+fn passes_ms(c: &Case, prefix: &str) -> f64 {
+    c.pass_summaries()
+        .iter()
+        .filter(|(n, _)| n.starts_with(prefix))
+        .map(|(_, s)| s.median)
+        .sum()
+}
+
+/// The lod suite's section (between `<!-- lod:begin -->` markers; empty when the suite did not run): the distance
+/// table with auto against off, the same at x8 with exact transparency, culling, the ancestor's own shot.
+pub fn lod_section(r: &Report) -> String {
+    let l: &LodSuite = &r.lod;
+    let mut md = String::new();
+    if l.cases.is_empty() {
+        return md;
+    }
+    let h = &r.header;
+    let load = match h.load {
+        Some((a, b)) => format!("1-minute load average {a:.2} at the start and {b:.2} at the end of the run"),
+        None => "load average not reported".into(),
+    };
+    let _ = writeln!(
+        md,
+        "<!-- {}:begin (written by comb bench --tradeoffs; a run with --only lod rewrites only this section) -->",
+        LOD_SECTION
+    );
+    let _ = writeln!(md, "## Level of detail and culling\n");
+    let _ = writeln!(md, "Measured by `comb bench --only lod --tradeoffs docs/TRADEOFFS.md` (or the full bench) on {}; commit `{}`; started {} UTC; {:.0} s; {} CPU thread(s) visible, {load}; {} run at {}x{}. Every case of the suite is rendered once to warm up, then timed {} times, all of them round robin; a frame is the frame's time without first-use pipeline compiles (interpolation plus every pass but readback), median (min..max). \"x bare strip\" divides by the bare flat-colour strip pass (the raster floor) of the same groom's x1 frame with every strand and vertex (`lod.mode=off`), measured in the same run.\n",
+        h.adapter, h.commit, h.started, h.seconds, h.cpus, if h.quick { "quick (CI sizes: timings meaningless)" } else { "full" }, h.sizes.width, h.sizes.height, h.sizes.runs);
+    let _ = writeln!(md, "`lod.mode=auto` (the default) keeps `lod.strands_per_pixel` strands over each pixel of the hair's footprint (a prefix of a fixed rank order, the kept strands carrying the dropped ones' optical depth) and skips vertices closer than `lod.segment_px` on screen; `off` draws every strand and vertex. Each auto row is compared with the off row of the same view: mean luminance and mean alpha of the beauty (premultiplied, every pixel) auto / off, and the beauty's RMSE and PSNR (peak 1) against the off frame. Camera distance is a multiple of the groom's own `camera.distance`.\n");
+
+    let header = "| groom | camera distance | transparency | lod | frame ms median (min..max) | x bare strip (x1) | strands drawn | vertices per strand | auto / off frame | luminance auto / off | alpha auto / off | beauty RMSE | PSNR dB |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|";
+    let row = |md: &mut String, i: usize| {
+        let c = &l.cases[i];
+        let f = c.case.frame().median;
+        let (drawn, strands, v_drawn, vertices) = l.drawn(i);
+        let cmp = l.comparison(i);
+        let method = format!("{:?}", c.case.scene.loaded.groom.transparency.method).to_lowercase();
+        let layers = c.case.scene.loaded.groom.transparency.layers;
+        let method = if method.contains("peel") {
+            format!("depth_peel {layers}")
+        } else {
+            method
+        };
+        let dash = || "-".to_string();
+        let _ = writeln!(
+            md,
+            "| {} | x{} ({:.1}) | {method} | {} | {} | {} | {drawn} of {strands} | {v_drawn} of {vertices} | {} | {} | {} | {} | {} |",
+            c.groom,
+            c.multiple,
+            c.case.scene.loaded.groom.camera.distance,
+            if c.auto { "**auto**" } else { "off" },
+            span(&c.case),
+            x(f, l.floor(i)),
+            cmp.map_or_else(dash, |p| x(f, l.cases[p.off].case.frame().median)),
+            cmp.map_or_else(dash, |p| format!("{:.3}", p.luminance_ratio)),
+            cmp.map_or_else(dash, |p| format!("{:.3}", p.alpha_ratio)),
+            cmp.map_or_else(dash, |p| sci(p.rmse)),
+            cmp.map_or_else(dash, |p| db(p.psnr_db)),
+        );
+    };
+    let _ = writeln!(md, "### Distance\n\n{header}");
+    for i in (0..l.cases.len()).filter(|&i| l.cases[i].part == Part::Distance) {
+        row(&mut md, i);
+    }
+    let grooms: Vec<&str> = {
+        let mut g: Vec<&str> = l
+            .cases
+            .iter()
+            .filter(|c| c.part == Part::Distance)
+            .map(|c| c.groom.as_str())
+            .collect();
+        g.dedup();
+        g
+    };
+    let pick = |part: Part, groom: &str, m: u32, auto: bool| {
+        l.find(|c| c.part == part && c.groom == groom && c.multiple == m && c.auto == auto)
+    };
+    let median = |i: Option<usize>| i.map_or(f64::NAN, |i| l.cases[i].case.frame().median);
+    md += "\n";
+    let far = *lod::DISTANCES.last().unwrap_or(&1);
+    for g in &grooms {
+        let (x1, off_far, auto_far) = (
+            median(pick(Part::Distance, g, 1, false)),
+            median(pick(Part::Distance, g, far, false)),
+            median(pick(Part::Distance, g, far, true)),
+        );
+        let cmps: Vec<&lod::Comparison> = l
+            .comparisons
+            .iter()
+            .filter(|p| l.cases[p.auto].part == Part::Distance && l.cases[p.auto].groom == *g)
+            .collect();
+        let range = |f: &dyn Fn(&lod::Comparison) -> f64| {
+            let v: Vec<f64> = cmps.iter().map(|p| f(p)).collect();
+            (
+                v.iter().cloned().fold(f64::MAX, f64::min),
+                v.iter().cloned().fold(f64::MIN, f64::max),
+            )
+        };
+        let (lum_lo, lum_hi) = range(&|p| p.luminance_ratio);
+        let (a_lo, a_hi) = range(&|p| p.alpha_ratio);
+        let thinned: Vec<String> = cmps
+            .iter()
+            .filter(|p| {
+                let (d, n, vd, v) = l.drawn(p.auto);
+                d < n || vd < v
+            })
+            .map(|p| format!("x{}", l.cases[p.auto].multiple))
+            .collect();
+        let far_drawn = pick(Part::Distance, g, far, true).map(|i| l.drawn(i));
+        let _ = writeln!(md, "- **{g}**: with every strand (off), x{far} costs {} of the x1 frame ({} ms against {} ms); auto brings x{far} to {} ms, {} of off there{}. Auto thins or steps vertices at {}. Across the distances auto / off mean luminance is {:.3}..{:.3} and mean alpha {:.3}..{:.3}.",
+            x(off_far, x1), ms(off_far), ms(x1), ms(auto_far), x(auto_far, off_far),
+            far_drawn.map_or(String::new(), |(d, n, vd, v)| format!(", drawing {d} of {n} strands and {vd} of {v} vertices each")),
+            if thinned.is_empty() { "no distance".to_string() } else { thinned.join(", ") },
+            lum_lo, lum_hi, a_lo, a_hi);
+    }
+    md += "\nThe frame does not fall with the pixels it covers as fast as the strands drawn fall: the light's maps (`shadow.*` passes) are drawn at `shadows.map_size` whatever the camera's distance, and the passes that run once per frame (interpolation of every strand, clears, resolves at the full image size) stay. Per pass medians are under \"Every pass\" (suite `lod`).\n";
+
+    // Exact transparency at x8.
+    let exact: Vec<usize> = (0..l.cases.len()).filter(|&i| l.cases[i].part == Part::Exact).collect();
+    if !exact.is_empty() {
+        let _ = writeln!(md, "\n### At x{} with exact transparency\n\nThe grooms' own transparency is a depth peel that keeps only the nearest `transparency.layers` fragments of each pixel (3 on the hairball, 4 on suzanne_long): at a distance many strands share a pixel, the off frame itself loses the coverage of every strand past the k-th, and fewer strands that each carry more optical depth lose less of it, so under the peel auto against off compares two truncations, not the thinning. `transparency.method=exact` composites every fragment in order, so these rows measure the level of detail's own error.\n\n{header}", lod::EXACT_AT);
+        for &i in &exact {
+            row(&mut md, i);
+        }
+        md += "\n";
+        for g in &grooms {
+            let alpha = |part: Part, auto: bool| {
+                pick(part, g, lod::EXACT_AT, auto)
+                    .and_then(|i| l.cases[i].mean)
+                    .map_or(f64::NAN, |m| m.1)
+            };
+            let lum = |part: Part, auto: bool| {
+                pick(part, g, lod::EXACT_AT, auto)
+                    .and_then(|i| l.cases[i].mean)
+                    .map_or(f64::NAN, |m| m.0)
+            };
+            let _ = writeln!(md, "- **{g}** at x{}: auto / off under the peel: luminance {}, alpha {}; with exact transparency: luminance {}, alpha {}. The peel's own truncation: its off frame has {} of the exact off frame's alpha and {} of its luminance.",
+                lod::EXACT_AT,
+                x(lum(Part::Distance, true), lum(Part::Distance, false)), x(alpha(Part::Distance, true), alpha(Part::Distance, false)),
+                x(lum(Part::Exact, true), lum(Part::Exact, false)), x(alpha(Part::Exact, true), alpha(Part::Exact, false)),
+                x(alpha(Part::Distance, false), alpha(Part::Exact, false)), x(lum(Part::Distance, false), lum(Part::Exact, false)));
+        }
+    }
+
+    // Culling.
+    let cull: Vec<usize> = (0..l.cases.len()).filter(|&i| l.cases[i].part == Part::Cull).collect();
+    if !cull.is_empty() {
+        let _ = writeln!(md, "\n### Culling\n\n`camera.target` moved sideways (the camera with it, looking the same way) until the centre of the hair's bounds sits on the frame's left edge, so about half the hair is outside the frame; `lod.mode=off` in every row, so only culling changes what is drawn (`lod.cull`: strands whose bounds lie outside the view volume are skipped in every strand pass; the light's passes cull against the light's view, which still sees all of the hair). The centred row is the x1 off row above. Target: with culling, at most 0.6x the centred frame.\n\n| groom | view | lod.cull | frame ms median (min..max) | x centred | x bare strip (x1) | camera passes ms (not `shadow.*`, not interpolate) | light's passes ms (`shadow.*`) |\n|---|---|---|---|---|---|---|---|");
+        for g in &grooms {
+            let Some(centred) = pick(Part::Distance, g, 1, false) else {
+                continue;
+            };
+            let base = l.cases[centred].case.frame().median;
+            let camera = |c: &Case| {
+                c.pass_summaries().iter().map(|(_, s)| s.median).sum::<f64>()
+                    - passes_ms(c, "shadow.")
+                    - passes_ms(c, "interpolate")
+            };
+            let line = |md: &mut String, i: usize, view: &str| {
+                let c = &l.cases[i];
+                let _ = writeln!(
+                    md,
+                    "| {g} | {view} | {} | {} | {} | {} | {} | {} |",
+                    c.cull,
+                    span(&c.case),
+                    x(c.case.frame().median, base),
+                    x(c.case.frame().median, l.floor(i)),
+                    ms(camera(&c.case)),
+                    ms(passes_ms(&c.case, "shadow."))
+                );
+            };
+            line(&mut md, centred, "centred");
+            for &i in cull.iter().filter(|&&i| l.cases[i].groom == *g) {
+                line(&mut md, i, "half outside");
+            }
+        }
+        md += "\n";
+        for g in &grooms {
+            let (Some(centred), Some(on), Some(off)) = (
+                pick(Part::Distance, g, 1, false),
+                l.find(|c| c.part == Part::Cull && c.groom == *g && c.cull),
+                l.find(|c| c.part == Part::Cull && c.groom == *g && !c.cull),
+            ) else {
+                continue;
+            };
+            let (b, a, n) = (median(Some(centred)), median(Some(on)), median(Some(off)));
+            let met = stats::ratio(a, b) <= 0.6;
+            let _ = writeln!(md, "- **{g}**: half outside with culling {} of the centred frame, without {}; culling alone takes the half-outside frame to {} of its unculled time: the 0.6x target is **{}**. The light's passes are {} ms of the centred frame's {} ms; the camera can cull only the rest.",
+                x(a, b), x(n, b), x(a, n), if met { "met" } else { "not met" }, ms(passes_ms(&l.cases[centred].case, "shadow.")), ms(b));
+        }
+    }
+
+    // The ancestor's own shot.
+    let _ = writeln!(md, "\n### The ancestor's own shot\n");
+    let ancestor: Vec<usize> = (0..l.cases.len())
+        .filter(|&i| l.cases[i].part == Part::Ancestor)
+        .collect();
+    match &l.ancestor_absent {
+        Some(why) => {
+            let _ = writeln!(md, "Not measured in this run: {why} (docs/look/ancestor.ron reads ../shared/ancestor/). The ancestor's README, dated {}, gives for its shot: {}.\n", lod::ANCESTOR_DATE,
+                lod::ANCESTOR_SHOTS.iter().map(|s| format!("{}: the ancestor {}, comb {}", s.shot, s.ancestor, s.comb)).collect::<Vec<_>>().join("; "));
+        }
+        None => {
+            let _ = writeln!(md, "docs/look/ancestor.ron: the ancestor's head and hair map (../shared/ancestor/), camera, light, guide and strand counts, vertices, max length, radius, opacity, 2 peel layers and shading, comb's defaults otherwise (`lod` included), at {}x{}; the only change between the rows is `shadows.map_size`. comb's row is this run; the ancestor's and the README's comb times are quoted from ../shared/ancestor/README.md, \"Measured side by side ({}, one run, 2 cores, llvmpipe / lavapipe)\": the ancestor is the median of its frames 2-4, the README's comb is the frame minus first-use compile over 3 processes.\n", h.sizes.width, h.sizes.height, lod::ANCESTOR_DATE);
+            let _ = writeln!(md, "| shot | comb ms median (min..max), this run | x its bare strip pass | strands drawn | vertices per strand | the ancestor, README {} | comb, README {} |\n|---|---|---|---|---|---|---|", lod::ANCESTOR_DATE, lod::ANCESTOR_DATE);
+            for &i in &ancestor {
+                let c = &l.cases[i];
+                let (d, n, vd, v) = l.drawn(i);
+                let shot = lod::ANCESTOR_SHOTS
+                    .iter()
+                    .find(|s| h.sizes.map(s.map_size) == c.map_size);
+                let _ = writeln!(
+                    md,
+                    "| {}² maps{} | {} | {} | {d} of {n} | {vd} of {v} | {} | {} |",
+                    c.map_size,
+                    shot.filter(|s| s.map_size != c.map_size)
+                        .map_or(String::new(), |s| format!(" (the {} shot, quick size)", s.shot)),
+                    span(&c.case),
+                    x(c.case.frame().median, l.floor(i)),
+                    shot.map_or("-", |s| s.ancestor),
+                    shot.map_or("-", |s| s.comb),
+                );
+            }
+            if let Some((path, quoted)) = &l.ancestor_readme {
+                if !quoted {
+                    let _ = writeln!(
+                        md,
+                        "\n{} no longer gives these quoted times: read it again.",
+                        path.display()
+                    );
+                }
+            }
+            md += "\n";
+            for &i in &ancestor {
+                let c = &l.cases[i];
+                let light = passes_ms(&c.case, "shadow.");
+                let _ = writeln!(
+                    md,
+                    "- {}² maps: the light's passes (`shadow.*`) are {} ms of comb's {} ms frame ({}).",
+                    c.map_size,
+                    ms(light),
+                    ms(c.case.frame().median),
+                    x(light, c.case.frame().median)
+                );
+            }
+        }
+    }
+    let _ = writeln!(md, "\n<!-- {}:end -->\n", LOD_SECTION);
+    md
+}
+
+/// `doc` with its level-of-detail section replaced by `section`, or inserted before "## Every pass" (else before the
+/// ground-truth section, else at the end) when it has none.
+pub fn with_lod_section(doc: &str, section: &str) -> String {
+    use crate::export::sections;
+    if sections::find(doc, LOD_SECTION).is_some() || section.trim().is_empty() {
+        return sections::splice(doc, LOD_SECTION, section);
+    }
+    let at = doc
+        .find("\n## Every pass")
+        .or_else(|| doc.find(&format!("\n<!-- {}:begin", sections::GROUND_TRUTH)));
+    match at {
+        Some(at) => format!("{}\n\n{}\n{}", doc[..at].trim_end(), section.trim(), &doc[at..]),
+        None => sections::splice(doc, LOD_SECTION, section),
+    }
+}
+
+/// lod.csv: one row per lod case, with its comparison against lod off on the auto rows.
+pub fn lod_csv(r: &Report) -> String {
+    let mut out = String::from("part,groom,configuration,width,height,camera_distance,multiple,lod_mode,cull,half_outside,map_size,frame_median_ms,frame_min_ms,frame_max_ms,x_bare_strip_x1,strands,strands_drawn,vertices,vertices_drawn,vertex_step,auto_over_off_frame,luminance_ratio,alpha_ratio,rmse,psnr_db,overrides\n");
+    let l = &r.lod;
+    for (i, c) in l.cases.iter().enumerate() {
+        let f = c.case.frame();
+        let (d, n, vd, v) = l.drawn(i);
+        let step = c.case.lod.as_ref().map_or(0, |p| p.decision.vertex_step);
+        let part = format!("{:?}", c.part).to_lowercase();
+        let cmp = l.comparison(i).map_or(",,,,".to_string(), |p| {
+            format!(
+                "{:.4},{:.6},{:.6},{:.6e},{}",
+                f.median / l.cases[p.off].case.frame().median,
+                p.luminance_ratio,
+                p.alpha_ratio,
+                p.rmse,
+                if p.psnr_db.is_infinite() {
+                    "inf".into()
+                } else {
+                    format!("{:.3}", p.psnr_db)
+                }
+            )
+        });
+        let _ = writeln!(
+            out,
+            "{part},{},\"{}\",{},{},{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{n},{d},{v},{vd},{step},{cmp},\"{}\"",
+            c.groom,
+            c.case.label,
+            c.case.width,
+            c.case.height,
+            c.case.scene.loaded.groom.camera.distance,
+            c.multiple,
+            if c.auto { "auto" } else { "off" },
+            c.cull,
+            c.half_outside,
+            c.map_size,
+            f.median,
+            f.min,
+            f.max,
+            f.median / l.floor(i),
+            Set::args(&c.case.overrides).join(" ")
+        );
+    }
+    out
+}
+
 /// timings.csv: one row per case and pass (and `frame`, `floor`).
 pub fn timings_csv(r: &Report) -> String {
     let mut out =
@@ -366,6 +746,7 @@ pub fn timings_csv(r: &Report) -> String {
         ("strands", r.strands.iter().collect()),
         ("resolution", r.resolutions.iter().collect()),
         ("deep", r.deep.iter().collect()),
+        ("lod", r.lod.cases.iter().map(|c| &c.case).collect()),
     ];
     for (suite, cases) in suites {
         for c in cases {
@@ -621,6 +1002,7 @@ pub fn write_all(r: &Report, dir: &Path) -> Result<Vec<PathBuf>, BenchError> {
     for (name, bytes) in [
         ("timings.csv", timings_csv(r).into_bytes()),
         ("errors.csv", errors_csv(r).into_bytes()),
+        ("lod.csv", lod_csv(r).into_bytes()),
         ("bench.md", md.into_bytes()),
     ] {
         write(&dir.join(name), &bytes)?;
@@ -677,4 +1059,36 @@ pub fn tradeoffs(r: &Report, plots: &str) -> String {
     let _ = writeln!(md, "\n- **preview**: for blocking out a groom: unsorted blending (one pass, wrong order where strands cross), one deep-opacity layer, shading once per vertex, 8 vertices per strand: the cheap end of each knob's ladder below.\n- **lookdev**: for judging colour, highlights and shadowing interactively: weighted blended transparency (one pass, approximates every layer instead of dropping those past the k-th), four deep-opacity layers, 16 vertices.\n- **final**: for delivered frames: exact transparency (every fragment sorted), the 64-layer shadows (`many_layers`), shading per fragment, 32 vertices: the ladder's reference configuration (the shadow map size stays the groom's).\n\nNo preset sets the shadow map size, the shading model or the strand counts: those are the groom's. The per-knob rows below show where each preset's choices sit on their own knob's ladder: a setting off the Pareto front is slower and no more accurate than one on it.\n");
     let _ = writeln!(md, "{}", markdown(r, plots));
     md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_lod_section_goes_before_the_pass_table_and_is_replaced_in_place() {
+        let section =
+            |body: &str| format!("<!-- lod:begin (by the bench) -->\n## Level of detail\n{body}\n<!-- lod:end -->\n");
+        let doc = "# Guide\n\n## Deep\n\nd\n\n## Every pass\n\np\n\n<!-- ground-truth:begin (x) -->\ng\n<!-- ground-truth:end -->\n";
+        let once = with_lod_section(doc, &section("A"));
+        let (l, e, g) = (
+            once.find("## Level of detail").unwrap(),
+            once.find("## Every pass").unwrap(),
+            once.find("<!-- ground-truth:begin").unwrap(),
+        );
+        assert!(once.find("## Deep").unwrap() < l && l < e && e < g, "{once}");
+        let twice = with_lod_section(&once, &section("B"));
+        assert!(twice.contains("\nB\n") && !twice.contains("\nA\n"), "{twice}");
+        assert_eq!(twice.matches("lod:begin").count(), 1);
+        assert_eq!(twice.replace("\nB\n", "\nA\n"), once, "only the section changes");
+        // Without a pass table it goes before the ground truth; without either, at the end.
+        let no_passes = with_lod_section(
+            "# G\n\n<!-- ground-truth:begin (x) -->\ng\n<!-- ground-truth:end -->\n",
+            &section("A"),
+        );
+        assert!(no_passes.find("lod:begin").unwrap() < no_passes.find("ground-truth:begin").unwrap());
+        assert!(with_lod_section("# G\n", &section("A"))
+            .trim_end()
+            .ends_with("<!-- lod:end -->"));
+    }
 }

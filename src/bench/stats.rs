@@ -63,6 +63,27 @@ pub fn layer_errors(parts: &[Part], reference: &[Part]) -> Result<Vec<LayerError
     Ok(out)
 }
 
+/// Mean Rec. 709 luminance and mean alpha of a premultiplied RGBA image, every pixel (over black, so empty pixels count 0).
+pub fn mean_luminance_alpha(rgba: &[f32]) -> (f64, f64) {
+    let n = (rgba.len() / 4).max(1) as f64;
+    let (l, a) = rgba.chunks_exact(4).fold((0.0, 0.0), |(l, a), p| {
+        (
+            l + 0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64,
+            a + p[3] as f64,
+        )
+    });
+    (l / n, a / n)
+}
+
+/// `a / b`, NaN when `b` is not positive (a ratio of means of images that hold nothing is no number).
+pub fn ratio(a: f64, b: f64) -> f64 {
+    if b > 0.0 {
+        a / b
+    } else {
+        f64::NAN
+    }
+}
+
 /// Indices of the points on the Pareto front of (time, error), both minimised, sorted by time.
 /// A point is on the front when no other point is at least as fast and at least as accurate and better in one.
 pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
@@ -152,6 +173,18 @@ mod tests {
         let f = fit_line(&noisy).unwrap();
         assert!(f.r2 > 0.7 && f.r2 < 1.0, "{f:?}");
         assert!(fit_line(&[(1.0, 1.0), (1.0, 2.0)]).is_none());
+    }
+
+    #[test]
+    fn mean_luminance_and_alpha_weigh_every_pixel() {
+        let img = [
+            1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.5, 0.0, 0.0, 1.0, 0.5,
+        ];
+        let (l, a) = mean_luminance_alpha(&img);
+        assert!((l - (1.0 + 0.5 * 0.2126 + 0.0722) / 4.0).abs() < 1e-9, "{l}");
+        assert!((a - 0.5).abs() < 1e-12, "{a}");
+        assert_eq!(mean_luminance_alpha(&[]), (0.0, 0.0));
+        assert!(ratio(1.0, 0.0).is_nan() && ratio(3.0, 2.0) == 1.5);
     }
 
     #[test]

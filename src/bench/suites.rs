@@ -92,7 +92,7 @@ pub struct ThesisRow {
 }
 
 /// Hardware and settings of the thesis's numbers.
-pub const THESIS_HARDWARE: &str = "GTX 1650, 1920x1080, shadows on, C++/OpenGL (thesis Tables 5.7, 5.8, 5.12, 5.17; 60 s averages); the ancestor's row: its median on this 2-core machine under Xvfb, llvmpipe GL (SPEC.md)";
+pub const THESIS_HARDWARE: &str = "GTX 1650, 1920x1080, shadows on, C++/OpenGL (thesis Tables 5.7, 5.8, 5.12, 5.17; 60 s averages); the ancestor's rows: SPEC.md's first measurement of the ancestor (OpenGL, llvmpipe, this kind of machine, another day), not a time to divide by: the ancestor's dated times on its own shot are under the rows";
 
 /// The ancestor's scene (SPEC.md "Numbers to beat"): 20 vertices, radius 0.003, opacity 0.25, 4096^2 deep opacity maps, 2-layer depth peeling.
 /// Its 4096^2 maps are the row's `map_size`; the same scene also runs with comb's default 1024^2 maps (at 4096^2 four
@@ -270,7 +270,7 @@ pub const THESIS: [(&str, ThesisRow); 15] = [
             per_guide: 64,
             hair_type: None,
             ms: 5276.0,
-            table: "SPEC.md: the ancestor (OpenGL) on this machine, llvmpipe",
+            table: "SPEC.md: the ancestor's first measurement, another day",
             extra: ANCESTOR,
             map_size: Some(4096),
         },
@@ -282,7 +282,7 @@ pub const THESIS: [(&str, ThesisRow); 15] = [
             per_guide: 64,
             hair_type: None,
             ms: 5276.0,
-            table: "SPEC.md: the ancestor (OpenGL) on this machine, llvmpipe",
+            table: "SPEC.md: the ancestor's first measurement, another day",
             extra: ANCESTOR,
             map_size: None,
         },

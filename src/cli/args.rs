@@ -301,7 +301,7 @@ pub struct BenchArgs {
     #[arg(long, value_name = "FILE.md")]
     pub tradeoffs: Option<PathBuf>,
     /// Run only these suites (comma separated: seed, ladder, scaling, deep); the others' tables stay empty.
-    #[arg(long, value_delimiter = ',', value_parser = ["seed", "ladder", "scaling", "deep"])]
+    #[arg(long, value_delimiter = ',', value_parser = ["seed", "ladder", "scaling", "deep", "lod"])]
     pub only: Vec<String>,
     /// Use the first adapter whose name contains this (also env COMB_ADAPTER).
     #[arg(long)]

@@ -258,3 +258,106 @@ fn a_partial_run_still_writes_every_file() {
     let errors = std::fs::read_to_string(dir.path().join("errors.csv")).unwrap();
     assert_eq!(errors.lines().count(), 1, "no ladder, no error rows: {errors}");
 }
+
+#[test]
+fn quick_lod_suite_writes_finite_rows_and_only_its_section() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bench");
+    let doc = dir.path().join("TRADEOFFS.md");
+    let before = "# Guide\n\nkept text\n\n## Every pass\n\n| kept | table |\n\n<!-- ground-truth:begin (kept) -->\nkept ground truth\n<!-- ground-truth:end -->\n";
+    std::fs::write(&doc, before).unwrap();
+    let o = comb(&[
+        "bench",
+        "--quick",
+        "--only",
+        "lod",
+        "--out",
+        out.to_str().unwrap(),
+        "--tradeoffs",
+        doc.to_str().unwrap(),
+    ]);
+    assert!(
+        o.status.success(),
+        "comb bench --quick --only lod failed: {}",
+        stderr(&o)
+    );
+
+    let csv = std::fs::read_to_string(out.join("lod.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    let rows: Vec<Vec<String>> = lines.map(fields).collect();
+    let ancestor = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/ancestor/head.glb");
+    let per_groom = comb::bench::lod::DISTANCES.len() * 2 + 2 + 2;
+    let expected = 2 * per_groom + if ancestor.is_file() { 2 } else { 0 };
+    assert_eq!(rows.len(), expected, "{csv}");
+    let numeric = [
+        "camera_distance",
+        "frame_median_ms",
+        "frame_min_ms",
+        "frame_max_ms",
+        "x_bare_strip_x1",
+        "strands",
+        "strands_drawn",
+        "vertices",
+        "vertices_drawn",
+        "vertex_step",
+    ];
+    let compared = ["auto_over_off_frame", "luminance_ratio", "alpha_ratio", "rmse"];
+    let (part, mode) = (column(header, "part"), column(header, "lod_mode"));
+    let mut comparisons = 0;
+    for f in &rows {
+        assert_eq!(f.len(), fields(header).len(), "{f:?}");
+        for name in numeric {
+            let v: f64 = f[column(header, name)].parse().unwrap_or(f64::NAN);
+            assert!(v.is_finite() && v >= 0.0, "{name} = {v} in {f:?}");
+        }
+        let drawn: u32 = f[column(header, "strands_drawn")].parse().unwrap();
+        let strands: u32 = f[column(header, "strands")].parse().unwrap();
+        assert!((1..=strands).contains(&drawn), "{f:?}");
+        let is_pair = matches!(f[part].as_str(), "distance" | "exact");
+        if is_pair && f[mode] == "auto" {
+            comparisons += 1;
+            for name in compared {
+                let v: f64 = f[column(header, name)].parse().unwrap_or(f64::NAN);
+                assert!(v.is_finite() && v >= 0.0, "{name} = {v} in {f:?}");
+            }
+            let psnr = &f[column(header, "psnr_db")];
+            assert!(psnr == "inf" || psnr.parse::<f64>().is_ok_and(f64::is_finite), "{f:?}");
+        } else {
+            assert!(f[column(header, "luminance_ratio")].is_empty(), "{f:?}");
+        }
+    }
+    assert_eq!(comparisons, 2 * (comb::bench::lod::DISTANCES.len() + 1));
+    assert_eq!(rows.iter().filter(|f| f[part] == "cull").count(), 4);
+
+    let timings = std::fs::read_to_string(out.join("timings.csv")).unwrap();
+    let lod_frames = timings
+        .lines()
+        .filter(|l| l.starts_with("lod,") && l.contains(",frame,"))
+        .count();
+    assert_eq!(lod_frames, expected, "every lod case has a frame row in timings.csv");
+    let md = std::fs::read_to_string(out.join("bench.md")).unwrap();
+    assert!(md.contains("## Level of detail and culling"), "{md}");
+    let guide = std::fs::read_to_string(&doc).unwrap();
+    assert!(
+        guide.starts_with("# Guide\n\nkept text\n")
+            && guide.contains("| kept | table |")
+            && guide.contains("kept ground truth"),
+        "a lod-only run keeps the rest of the guide: {guide}"
+    );
+    let section = guide
+        .find("## Level of detail and culling")
+        .expect("the section is written");
+    assert!(
+        section < guide.find("## Every pass").unwrap(),
+        "inserted before the pass table"
+    );
+    assert!(
+        guide.contains("### Culling") && guide.contains("### The ancestor's own shot"),
+        "{guide}"
+    );
+    assert!(
+        guide.contains(comb::bench::lod::ANCESTOR_DATE) && !guide.contains("NaN"),
+        "{guide}"
+    );
+}
