@@ -538,7 +538,7 @@ pub fn lod_section(r: &Report) -> String {
             if thinned.is_empty() { "no distance".to_string() } else { thinned.join(", ") },
             lum_lo, lum_hi, a_lo, a_hi);
     }
-    md += "\nThe frame does not fall with the pixels it covers as fast as the strands drawn fall: the light's maps (`shadow.*` passes) are drawn at `shadows.map_size` whatever the camera's distance, and the passes that run once per frame (interpolation of every strand, clears, resolves at the full image size) stay. Per pass medians are under \"Every pass\" (suite `lod`).\n";
+    md += "\nThe frame does not fall with the pixels it covers as fast as the strands drawn fall: the light's maps (`shadow.*` passes) are drawn at `shadows.map_size` whatever the camera's distance, and the passes that run once per frame (interpolation of every strand, clears, resolves at the full image size) stay. Per pass medians of every row are in the run's timings.csv (suite `lod`), and under \"Every pass\" after a full run.\n";
 
     // Exact transparency at x8.
     let exact: Vec<usize> = (0..l.cases.len()).filter(|&i| l.cases[i].part == Part::Exact).collect();
@@ -570,28 +570,32 @@ pub fn lod_section(r: &Report) -> String {
     // Culling.
     let cull: Vec<usize> = (0..l.cases.len()).filter(|&i| l.cases[i].part == Part::Cull).collect();
     if !cull.is_empty() {
-        let _ = writeln!(md, "\n### Culling\n\n`camera.target` moved sideways (the camera with it, looking the same way) until the centre of the hair's bounds sits on the frame's left edge, so about half the hair is outside the frame; `lod.mode=off` in every row, so only culling changes what is drawn (`lod.cull`: strands whose bounds lie outside the view volume are skipped in every strand pass; the light's passes cull against the light's view, which still sees all of the hair). The centred row is the x1 off row above. Target: with culling, at most 0.6x the centred frame.\n\n| groom | view | lod.cull | frame ms median (min..max) | x centred | x bare strip (x1) | camera passes ms (not `shadow.*`, not interpolate) | light's passes ms (`shadow.*`) |\n|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(md, "\n### Culling\n\n`camera.target` moved sideways (the camera with it, looking the same way) until the centre of the hair's bounds sits on the frame's left edge, so about half the hair is outside the frame; `lod.mode=off` in every row, so only culling changes what is drawn (`lod.cull`: strands whose bounds lie outside the view volume are skipped in every strand pass; the light's passes cull against the light's view, which still sees all of the hair). The centred row is the x1 off row above. Target: with culling, at most 0.6x the centred frame. Passes, medians: the per-vertex stages (`shadow.strands`, `shade.strands`), the camera's raster and resolve passes (every other pass but interpolation and the light's), the light's maps (the other `shadow.*` passes).\n\n| groom | view | lod.cull | frame ms median (min..max) | x centred | x bare strip (x1) | per-vertex stages ms | camera raster and resolve ms | light's maps ms |\n|---|---|---|---|---|---|---|---|---|");
+        // (per-vertex stages, camera raster and resolve, light's maps), ms.
+        let split = |c: &Case| {
+            let vertex = passes_ms(c, "shadow.strands") + passes_ms(c, "shade.strands");
+            let light = passes_ms(c, "shadow.") - passes_ms(c, "shadow.strands");
+            let all: f64 = c.pass_summaries().iter().map(|(_, s)| s.median).sum();
+            (vertex, all - vertex - light - passes_ms(c, "interpolate"), light)
+        };
         for g in &grooms {
             let Some(centred) = pick(Part::Distance, g, 1, false) else {
                 continue;
             };
             let base = l.cases[centred].case.frame().median;
-            let camera = |c: &Case| {
-                c.pass_summaries().iter().map(|(_, s)| s.median).sum::<f64>()
-                    - passes_ms(c, "shadow.")
-                    - passes_ms(c, "interpolate")
-            };
             let line = |md: &mut String, i: usize, view: &str| {
                 let c = &l.cases[i];
+                let (vertex, raster, light) = split(&c.case);
                 let _ = writeln!(
                     md,
-                    "| {g} | {view} | {} | {} | {} | {} | {} | {} |",
+                    "| {g} | {view} | {} | {} | {} | {} | {} | {} | {} |",
                     c.cull,
                     span(&c.case),
                     x(c.case.frame().median, base),
                     x(c.case.frame().median, l.floor(i)),
-                    ms(camera(&c.case)),
-                    ms(passes_ms(&c.case, "shadow."))
+                    ms(vertex),
+                    ms(raster),
+                    ms(light)
                 );
             };
             line(&mut md, centred, "centred");
@@ -609,9 +613,14 @@ pub fn lod_section(r: &Report) -> String {
                 continue;
             };
             let (b, a, n) = (median(Some(centred)), median(Some(on)), median(Some(off)));
+            let ((v_on, r_on, _), (v_off, r_off, _), (_, _, light)) = (
+                split(&l.cases[on].case),
+                split(&l.cases[off].case),
+                split(&l.cases[centred].case),
+            );
             let met = stats::ratio(a, b) <= 0.6;
-            let _ = writeln!(md, "- **{g}**: half outside with culling {} of the centred frame, without {}; culling alone takes the half-outside frame to {} of its unculled time: the 0.6x target is **{}**. The light's passes are {} ms of the centred frame's {} ms; the camera can cull only the rest.",
-                x(a, b), x(n, b), x(a, n), if met { "met" } else { "not met" }, ms(passes_ms(&l.cases[centred].case, "shadow.")), ms(b));
+            let _ = writeln!(md, "- **{g}**: half outside with culling {}x the centred frame, without {}x; culling alone takes the half-outside frame to {}x its unculled time: the 0.6x target is **{}**. Culling takes the per-vertex stages to {}x their unculled time, the camera's raster and resolve passes only to {}x (the rasterizer clips what lies outside the frame whether or not its strand is culled), and the light's maps ({} ms of the centred frame's {} ms) see all of the hair.",
+                x(a, b), x(n, b), x(a, n), if met { "met" } else { "not met" }, x(v_on, v_off), x(r_on, r_off), ms(light), ms(b));
         }
     }
 
@@ -626,7 +635,7 @@ pub fn lod_section(r: &Report) -> String {
                 lod::ANCESTOR_SHOTS.iter().map(|s| format!("{}: the ancestor {}, comb {}", s.shot, s.ancestor, s.comb)).collect::<Vec<_>>().join("; "));
         }
         None => {
-            let _ = writeln!(md, "docs/look/ancestor.ron: the ancestor's head and hair map (../shared/ancestor/), camera, light, guide and strand counts, vertices, max length, radius, opacity, 2 peel layers and shading, comb's defaults otherwise (`lod` included), at {}x{}; the only change between the rows is `shadows.map_size`. comb's row is this run; the ancestor's and the README's comb times are quoted from ../shared/ancestor/README.md, \"Measured side by side ({}, one run, 2 cores, llvmpipe / lavapipe)\": the ancestor is the median of its frames 2-4, the README's comb is the frame minus first-use compile over 3 processes.\n", h.sizes.width, h.sizes.height, lod::ANCESTOR_DATE);
+            let _ = writeln!(md, "docs/look/ancestor.ron: the ancestor's head and hair map (../shared/ancestor/), camera, light, guide and strand counts, vertices, max length, radius, opacity, 2 peel layers and shading, comb's defaults otherwise (`lod` included), at {}x{}; the only change between the rows is `shadows.map_size`. comb's row is this run; the ancestor's and the README's comb times are quoted from ../shared/ancestor/README.md, \"Measured side by side ({}, one run, 2 cores, llvmpipe / lavapipe)\": the ancestor is the median of its frames 2-4, the README's comb is the frame minus first-use compile over 3 processes. Milliseconds measured on different days and loads do not compare (this run: {load}); the multiples of each run's own bare strip pass do.\n", h.sizes.width, h.sizes.height, lod::ANCESTOR_DATE);
             let _ = writeln!(md, "| shot | comb ms median (min..max), this run | x its bare strip pass | strands drawn | vertices per strand | the ancestor, README {} | comb, README {} |\n|---|---|---|---|---|---|---|", lod::ANCESTOR_DATE, lod::ANCESTOR_DATE);
             for &i in &ancestor {
                 let c = &l.cases[i];
