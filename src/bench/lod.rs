@@ -138,7 +138,7 @@ impl LodSuite {
             Some(l) => (
                 l.drawn(),
                 l.strands,
-                crate::render::ribbon::drawn_vertices(l.vertices, l.decision.vertex_step),
+                crate::render::ribbon::drawn_vertices(l.vertices, l.decision().vertex_step),
                 l.vertices,
             ),
             None => (0, 0, 0, 0),

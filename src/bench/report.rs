@@ -451,7 +451,7 @@ pub fn lod_section(r: &Report) -> String {
     let _ = writeln!(md, "## Level of detail and culling\n");
     let _ = writeln!(md, "Measured by `comb bench --only lod --tradeoffs docs/TRADEOFFS.md` (or the full bench) on {}; commit `{}`; started {} UTC; {:.0} s; {} CPU thread(s) visible, {load}; {} run at {}x{}. Every case of the suite is rendered once to warm up, then timed {} times, all of them round robin; a frame is the frame's time without first-use pipeline compiles (interpolation plus every pass but readback), median (min..max). \"x bare strip\" divides by the bare flat-colour strip pass (the raster floor) of the same groom's x1 frame with every strand and vertex (`lod.mode=off`), measured in the same run.\n",
         h.adapter, h.commit, h.started, h.seconds, h.cpus, if h.quick { "quick (CI sizes: timings meaningless)" } else { "full" }, h.sizes.width, h.sizes.height, h.sizes.runs);
-    let _ = writeln!(md, "`lod.mode=auto` (the default) keeps `lod.strands_per_pixel` strands over each pixel of the hair's footprint (a prefix of a fixed rank order, the kept strands carrying the dropped ones' optical depth) and skips vertices closer than `lod.segment_px` on screen; `off` draws every strand and vertex. Each auto row is compared with the off row of the same view: mean luminance and mean alpha of the beauty (premultiplied, every pixel) auto / off, and the beauty's RMSE and PSNR (peak 1) against the off frame. Camera distance is a multiple of the groom's own `camera.distance`.\n");
+    let _ = writeln!(md, "`lod.mode=auto` (the default) keeps every strand of hair spanning `lod.screen_size` of the image height, (size / that)² of them below it but never fewer than `lod.strands_per_pixel` over each pixel of the hair's footprint (a prefix of a fixed rank order, the kept strands widened to carry the dropped ones' coverage) and skips vertices where segments are shorter than `lod.segment_px` on screen and the chord stays within `lod.chord_px`; `off` draws every strand and vertex. Each auto row is compared with the off row of the same view: mean luminance and mean alpha of the beauty (premultiplied, every pixel) auto / off, and the beauty's RMSE and PSNR (peak 1) against the off frame. Camera distance is a multiple of the groom's own `camera.distance`.\n");
 
     let header = "| groom | camera distance | transparency | lod | frame ms median (min..max) | x bare strip (x1) | strands drawn | vertices per strand | auto / off frame | luminance auto / off | alpha auto / off | beauty RMSE | PSNR dB |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|";
     let row = |md: &mut String, i: usize| {
@@ -543,7 +543,7 @@ pub fn lod_section(r: &Report) -> String {
     // Exact transparency at x8.
     let exact: Vec<usize> = (0..l.cases.len()).filter(|&i| l.cases[i].part == Part::Exact).collect();
     if !exact.is_empty() {
-        let _ = writeln!(md, "\n### At x{} with exact transparency\n\nThe grooms' own transparency is a depth peel that keeps only the nearest `transparency.layers` fragments of each pixel (3 on the hairball, 4 on suzanne_long): at a distance many strands share a pixel, the off frame itself loses the coverage of every strand past the k-th, and fewer strands that each carry more optical depth lose less of it, so under the peel auto against off compares two truncations, not the thinning. `transparency.method=exact` composites every fragment in order, so these rows measure the level of detail's own error.\n\n{header}", lod::EXACT_AT);
+        let _ = writeln!(md, "\n### At x{} with exact transparency\n\nThe grooms' own transparency is a depth peel that keeps only the nearest `transparency.layers` fragments of each pixel (3 on the hairball, 4 on suzanne_long): at a distance many strands share a pixel, the off frame itself loses the coverage of every strand past the k-th, and fewer, wider strands lose less of it, so under the peel auto against off compares two truncations, not the thinning. `transparency.method=exact` composites every fragment in order, so these rows measure the level of detail's own error.\n\n{header}", lod::EXACT_AT);
         for &i in &exact {
             row(&mut md, i);
         }
@@ -706,7 +706,7 @@ pub fn lod_csv(r: &Report) -> String {
     for (i, c) in l.cases.iter().enumerate() {
         let f = c.case.frame();
         let (d, n, vd, v) = l.drawn(i);
-        let step = c.case.lod.as_ref().map_or(0, |p| p.decision.vertex_step);
+        let step = c.case.lod.as_ref().map_or(0, |p| p.decision().vertex_step);
         let part = format!("{:?}", c.part).to_lowercase();
         let cmp = l.comparison(i).map_or(",,,,".to_string(), |p| {
             format!(

@@ -300,7 +300,7 @@ pub struct BenchArgs {
     /// Also write the speed/accuracy guide (docs/TRADEOFFS.md), linking the plots in --out.
     #[arg(long, value_name = "FILE.md")]
     pub tradeoffs: Option<PathBuf>,
-    /// Run only these suites (comma separated: seed, ladder, scaling, deep); the others' tables stay empty.
+    /// Run only these suites (comma separated: seed, ladder, scaling, deep, lod); the others' tables stay empty.
     #[arg(long, value_delimiter = ',', value_parser = ["seed", "ladder", "scaling", "deep", "lod"])]
     pub only: Vec<String>,
     /// Use the first adapter whose name contains this (also env COMB_ADAPTER).
