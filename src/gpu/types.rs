@@ -176,14 +176,20 @@ pub struct StrandInstance {
 }
 
 impl StrandInstance {
-    /// `model` with the thinning `t`, drawing every `vertex_step`-th vertex.
-    pub fn new(model: glam::Mat4, scale: f32, t: &crate::twin::lod::Thinning, vertex_step: u32) -> StrandInstance {
+    /// `model` with the thinning (kept fraction, fade, carried scale: src/twin/lod.rs `Thinning`), drawing every
+    /// `vertex_step`-th vertex.
+    pub fn new(
+        model: glam::Mat4,
+        scale: f32,
+        (fraction, fade, carried): (f32, f32, f32),
+        vertex_step: u32,
+    ) -> StrandInstance {
         StrandInstance {
             model: model.to_cols_array_2d(),
             scale,
-            lod_fraction: t.fraction,
-            lod_fade: t.fade,
-            lod_scale: t.scale,
+            lod_fraction: fraction,
+            lod_fade: fade,
+            lod_scale: carried,
             vertex_step: vertex_step.max(1),
             _pad0: 0,
             _pad1: 0,
@@ -194,7 +200,7 @@ impl StrandInstance {
 
 impl Default for StrandInstance {
     fn default() -> Self {
-        StrandInstance::new(glam::Mat4::IDENTITY, 1.0, &crate::twin::lod::Thinning::FULL, 1)
+        StrandInstance::new(glam::Mat4::IDENTITY, 1.0, (1.0, 0.0, 1.0), 1)
     }
 }
 

@@ -179,7 +179,10 @@ impl<'a> FrameCtx<'a> {
                 let instance = crate::gpu::types::StrandInstance::new(
                     i.model,
                     i.scale,
-                    &i.decision.thinning,
+                    {
+                        let t = &i.decision.thinning;
+                        (t.fraction, t.fade, t.scale)
+                    },
                     i.decision.vertex_step,
                 );
                 (instance, i.decision.drawn, i.screen)
