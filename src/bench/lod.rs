@@ -214,14 +214,12 @@ pub fn half_outside_target(scene: &Scene, size: (u32, u32)) -> [f32; 3] {
     let s = &scene.loaded.groom.camera;
     let camera = Camera::orbit(s, size.0, size.1);
     let target = Vec3::from(s.target);
-    let (lo, hi) = scene
-        .guides
-        .points
-        .iter()
-        .fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| {
-            (lo.min(*p), hi.max(*p))
-        });
-    let centre = if lo.x <= hi.x { 0.5 * (lo + hi) } else { target };
+    let (lo, hi) = scene.guides.bounds();
+    let centre = if scene.guides.count() > 0 {
+        0.5 * (lo + hi)
+    } else {
+        target
+    };
     let forward = (target - camera.eye).normalize_or(Vec3::NEG_Z);
     let right = forward.cross(Vec3::Y).normalize_or(Vec3::X);
     let rel = centre - camera.eye;
@@ -422,13 +420,7 @@ mod tests {
         let mut moved = scene.loaded.groom.camera.clone();
         moved.target = t;
         let camera = Camera::orbit(&moved, size.0, size.1);
-        let (lo, hi) = scene
-            .guides
-            .points
-            .iter()
-            .fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(lo, hi), p| {
-                (lo.min(*p), hi.max(*p))
-            });
+        let (lo, hi) = scene.guides.bounds();
         let clip = camera.proj * camera.view * (0.5 * (lo + hi)).extend(1.0);
         assert!((clip.x / clip.w + 1.0).abs() < 1e-3, "NDC x {}", clip.x / clip.w);
         assert!((clip.y / clip.w).abs() < 0.5, "still vertically in the frame");

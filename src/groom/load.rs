@@ -671,7 +671,8 @@ pub fn load_text_named(text: &str, origin: Origin, overrides: &[String], name: O
         if let Some((_, arg)) = overridden.iter().rev().find(|(p, _)| p == path || p == list) {
             return format!("--set {arg}");
         }
-        match locate(text, path) {
+        // An entry that leaves the field out (a default) is located at its list.
+        match locate(text, path).or_else(|| locate(text, list)) {
             Some((line, col)) => format!("{name}:{line}:{col}"),
             None => name.clone(),
         }

@@ -202,27 +202,16 @@ impl LodPlan {
 }
 
 /// The bounds of a box placed by `m`.
-fn placed_bounds(m: glam::Mat4, (lo, hi): (Vec3, Vec3)) -> (Vec3, Vec3) {
-    shadow::bounds((0..8).map(|i| {
-        m.transform_point3(Vec3::new(
-            if i & 1 == 0 { lo.x } else { hi.x },
-            if i & 2 == 0 { lo.y } else { hi.y },
-            if i & 4 == 0 { lo.z } else { hi.z },
-        ))
-    }))
+fn placed_bounds(m: glam::Mat4, b: (Vec3, Vec3)) -> (Vec3, Vec3) {
+    shadow::bounds(shadow::corners(b).map(|c| m.transform_point3(c)))
 }
 
 /// The pixels (x0, y0, x1, y1) a box covers on the image, grown by two pixels for widened ribbons; None when part of it
 /// lies behind the camera's near plane.
-fn screen_rect(camera: &Camera, (lo, hi): (Vec3, Vec3), (w, h): (u32, u32)) -> Option<[u32; 4]> {
+fn screen_rect(camera: &Camera, bounds: (Vec3, Vec3), (w, h): (u32, u32)) -> Option<[u32; 4]> {
     let m = camera.proj * camera.view;
     let (mut a, mut b) = (glam::Vec2::MAX, glam::Vec2::MIN);
-    for i in 0..8 {
-        let c = Vec3::new(
-            if i & 1 == 0 { lo.x } else { hi.x },
-            if i & 2 == 0 { lo.y } else { hi.y },
-            if i & 4 == 0 { lo.z } else { hi.z },
-        );
+    for c in shadow::corners(bounds) {
         let clip = m * c.extend(1.0);
         if clip.w.partial_cmp(&(camera.near * 0.5)) != Some(std::cmp::Ordering::Greater) || !clip.is_finite() {
             return None;

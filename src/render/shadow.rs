@@ -60,6 +60,17 @@ pub fn bounds(points: impl IntoIterator<Item = Vec3>) -> (Vec3, Vec3) {
         })
 }
 
+/// The 8 corners of the box (lo, hi).
+pub fn corners((lo, hi): (Vec3, Vec3)) -> [Vec3; 8] {
+    std::array::from_fn(|i| {
+        Vec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        )
+    })
+}
+
 /// The light camera and layers for a groom, from the hair bounds and the scene (hair + scalp) bounds.
 pub fn light_setup(g: &Groom, hair: (Vec3, Vec3), scene: (Vec3, Vec3)) -> LightSetup {
     let center = 0.5 * (scene.0 + scene.1);
@@ -96,15 +107,7 @@ pub fn light_setup(g: &Groom, hair: (Vec3, Vec3), scene: (Vec3, Vec3)) -> LightS
         far,
     };
     // Depth extent of the hair's bounding box corners along the light's view axis.
-    let (lo, hi) = hair;
-    let depths = (0..8).map(|i| {
-        let c = Vec3::new(
-            if i & 1 == 0 { lo.x } else { hi.x },
-            if i & 2 == 0 { lo.y } else { hi.y },
-            if i & 4 == 0 { lo.z } else { hi.z },
-        );
-        -(view.transform_point3(c)).z
-    });
+    let depths = corners(hair).map(|c| -(view.transform_point3(c)).z).into_iter();
     let (dmin, dmax) = depths.fold((f32::MAX, f32::MIN), |(a, b), d| (a.min(d), b.max(d)));
     let extent = (dmax - dmin).max(1e-9);
     let layers = layer_count(g);

@@ -38,7 +38,7 @@ fn prim(name: &str, ty: &str, basis: &str, wrap: &str, curves: &[Vec<Vec3>], ext
 }
 
 /// Curves rooted on the unit sphere, growing out along the normal and bending: `n` vertices each.
-fn sphere_curves(count: usize, n: usize) -> Vec<Vec<Vec3>> {
+pub(super) fn sphere_curves(count: usize, n: usize) -> Vec<Vec<Vec3>> {
     (0..count)
         .map(|i| {
             let a = i as f32 * 2.399_963; // golden angle

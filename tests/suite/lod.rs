@@ -653,27 +653,12 @@ fn one_strand_per_guide_thins_at_a_far_framing() {
     thins_and_keeps_coverage(&s, "per_guide 1", 0.03);
 }
 
-/// Curves rooted on the unit sphere, growing out along the normal and bending (as import.rs writes them).
-fn sphere_curves(count: usize, n: usize) -> Vec<Vec<Vec3>> {
-    (0..count)
-        .map(|i| {
-            let a = i as f32 * 2.399_963;
-            let y = 1.0 - 2.0 * (i as f32 + 0.5) / count as f32;
-            let r = (1.0 - y * y).sqrt();
-            let normal = Vec3::new(r * a.cos(), y, r * a.sin());
-            (0..n)
-                .map(|k| normal * (1.0 + 0.05 * k as f32) + Vec3::new(0.0, -0.01 * (k * k) as f32, 0.0))
-                .collect()
-        })
-        .collect()
-}
-
 /// Test 6b: Imported curves (a cyHair file, per_guide 0: the curves are the strands): a far framing thins them.
 #[test]
 fn imported_curves_thin_at_a_far_framing() {
     use comb::groom::import::cyhair;
     let (count, segments) = (4000usize, 7u16);
-    let curves = sphere_curves(count, segments as usize + 1);
+    let curves = super::import::sphere_curves(count, segments as usize + 1);
     let file = cyhair::HairFile {
         segments: Some(vec![segments; count]),
         // cyHair is Z-up: (x, -z, y) imports back as the sphere's curves.

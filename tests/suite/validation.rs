@@ -62,6 +62,19 @@ fn out_of_range_names_path_value_range_and_line() {
 }
 
 #[test]
+fn crowd_placements_out_of_range_name_the_entry_and_line() {
+    // The second entry's scale; the first leaves it out, so its line is found through the list.
+    let m = message(&groom_text(
+        "    crowd: (instances: [(translate: (1, 0, 0)), (scale: 1e9)]),",
+    ));
+    assert!(m.contains("crowd.instances[1].scale"), "{m}");
+    assert!(m.contains("0.001 ..= 1000"), "{m}");
+    assert!(m.contains("g.ron:4:"), "{m}");
+    let m = message(&groom_text("    crowd: (instances: [(rotate: (0, inf, 0))]),"));
+    assert!(m.contains("crowd.instances[0].rotate"), "{m}");
+}
+
+#[test]
 fn nan_and_infinities_are_rejected() {
     for v in ["NaN", "inf", "-inf"] {
         let m = message(&groom_text(&format!("    strands: (radius: {v}),")));
