@@ -1,5 +1,6 @@
 //! Scalp meshes: glTF 2.0 (.gltf/.glb) bytes in, one world-space triangle mesh (positions, normals, UV0, indices, each
-//! vertex's material colour factor and the mesh's base-colour texture: material.rs) out.
+//! vertex's material colour factor, its normal map's tangent and scale, and the mesh's base-colour and normal textures:
+//! material.rs) out.
 
 use super::error::{GroomError, Result};
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
@@ -23,6 +24,13 @@ pub struct Mesh {
     pub textured: Vec<f32>,
     /// The mesh's base-colour texture (the first material's that has one).
     pub texture: Option<super::material::Texture>,
+    /// Per vertex: the tangent for the normal map (xyz; w the bitangent's sign), zero where its primitive has none;
+    /// empty: no vertex has one.
+    pub tangents: Vec<Vec4>,
+    /// Per vertex: the scale of the normal map that applies (glTF's `normalTexture.scale`), 0: none; empty: none.
+    pub normal_scale: Vec<f32>,
+    /// The mesh's normal texture (the first material's that has one; linear texels).
+    pub normal_texture: Option<super::material::Texture>,
 }
 
 impl Mesh {
@@ -75,12 +83,10 @@ pub fn load_gltf_with(bytes: &[u8], name: &str, base: Option<&Path>, materials: 
         for (pi, prim) in gmesh.primitives().enumerate() {
             let at = |m: String| err(format!("mesh `{}` primitive {pi}: {m}", gmesh.name().unwrap_or("?")));
             let surface = if materials {
-                super::material::surface(&prim, &buffers, base, &mut mesh.texture).map_err(at)?
+                super::material::surface(&prim, &buffers, base, &mut mesh.texture, &mut mesh.normal_texture)
+                    .map_err(at)?
             } else {
-                super::material::Surface {
-                    factor: Vec4::ZERO,
-                    textured: false,
-                }
+                super::material::Surface::NONE
             };
             append_primitive(&mut mesh, &prim, &buffers, world, surface, &at)?;
         }
@@ -277,6 +283,14 @@ fn check_primitive(prim: &gltf::Primitive, buffers: &[Vec<u8>]) -> std::result::
     if let Some(normal) = prim.get(&Semantic::Normals) {
         check_accessor(&normal, buffers, "NORMAL", &[(DataType::F32, Dimensions::Vec3, false)])?;
     }
+    if let Some(tangent) = prim.get(&Semantic::Tangents) {
+        check_accessor(
+            &tangent,
+            buffers,
+            "TANGENT",
+            &[(DataType::F32, Dimensions::Vec4, false)],
+        )?;
+    }
     let uv = prim
         .get(&Semantic::TexCoords(0))
         .ok_or("has no UV set (TEXCOORD_0): hair maps and guides need UVs")?;
@@ -417,6 +431,32 @@ fn append_primitive(
         return Err(err("contains NaN or infinite vertex data".into()));
     }
     let offset = mesh.positions.len() as u32;
+    if surface.normal_scale > 0.0 {
+        // The file's TANGENT where it has one (glTF: xyz in the node's frame, w the bitangent's sign), else from UVs.
+        let tangents: Vec<Vec4> = match reader.read_tangents() {
+            Some(t) => {
+                let m = Mat3::from_mat4(world);
+                let flip = if m.determinant() < 0.0 { -1.0 } else { 1.0 };
+                t.map(|t| {
+                    (m * Vec3::new(t[0], t[1], t[2]))
+                        .normalize_or_zero()
+                        .extend(t[3].signum() * flip)
+                })
+                .collect()
+            }
+            None => super::material::tangents(&positions, &normals, &uvs, &indices),
+        };
+        if tangents.len() != positions.len() || tangents.iter().any(|t| !t.is_finite()) {
+            return Err(err(
+                "TANGENT and POSITION counts differ, or a tangent is not finite".into()
+            ));
+        }
+        mesh.tangents.resize(offset as usize, Vec4::ZERO);
+        mesh.normal_scale.resize(offset as usize, 0.0);
+        mesh.tangents.extend(tangents);
+        mesh.normal_scale
+            .extend(std::iter::repeat_n(surface.normal_scale, positions.len()));
+    }
     mesh.indices.extend(indices.iter().map(|i| i + offset));
     mesh.positions.extend(positions);
     mesh.normals.extend(normals);

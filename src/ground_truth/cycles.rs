@@ -160,8 +160,10 @@ fn write_shot(dir: &Path, scene: &Scene, s: &Settings, seeds: &[u32]) -> Result<
         &dir.join("scalp.f32"),
         mesh.indices.iter().flat_map(|&i| mesh.positions[i as usize].to_array()),
     )?;
-    // Each corner's surface as comb shades it: smooth normal, UV0, the material's factor (alpha 0: scalp.color) and
-    // whether the texture applies; the texture itself as a PNG (Cycles decodes it as sRGB, as comb's sampler does).
+    // Each corner's surface as comb shades it: smooth normal, UV0, the material's factor (alpha 0: scalp.color),
+    // whether the texture applies and the normal map's scale (0: none); the textures themselves as PNGs (Cycles decodes
+    // the base colour as sRGB, as comb's sampler does, and the normal texture as data). Cycles builds its own tangents
+    // (MikkTSpace) from the same UVs.
     floats(
         &dir.join("scalp_surface.f32"),
         mesh.indices.iter().flat_map(|&i| {
@@ -169,18 +171,23 @@ fn write_shot(dir: &Path, scene: &Scene, s: &Settings, seeds: &[u32]) -> Result<
             let (n, uv) = (mesh.normals[i], mesh.uvs.get(i).copied().unwrap_or_default());
             let f = mesh.base_color.get(i).copied().unwrap_or_default();
             let textured = mesh.textured.get(i).copied().unwrap_or(0.0);
-            [n.x, n.y, n.z, uv.x, uv.y, f.x, f.y, f.z, f.w, textured]
+            let scale = mesh.normal_scale.get(i).copied().unwrap_or(0.0);
+            [n.x, n.y, n.z, uv.x, uv.y, f.x, f.y, f.z, f.w, textured, scale]
         }),
     )?;
-    let texture = match &mesh.texture {
-        Some(t) => {
-            let path = dir.join("scalp_texture.png");
-            image::save_buffer(&path, &t.rgba, t.width, t.height, image::ColorType::Rgba8)
-                .map_err(|e| CyclesError::Io(format!("write {}", path.display()), std::io::Error::other(e)))?;
-            Some(path.display().to_string())
+    let png = |t: &Option<crate::groom::material::Texture>, name: &str| -> Result<Option<String>, CyclesError> {
+        match t {
+            Some(t) => {
+                let path = dir.join(name);
+                image::save_buffer(&path, &t.rgba, t.width, t.height, image::ColorType::Rgba8)
+                    .map_err(|e| CyclesError::Io(format!("write {}", path.display()), std::io::Error::other(e)))?;
+                Ok(Some(path.display().to_string()))
+            }
+            None => Ok(None),
         }
-        None => None,
     };
+    let texture = png(&mesh.texture, "scalp_texture.png")?;
+    let normal_texture = png(&mesh.normal_texture, "scalp_normal.png")?;
     let camera = Camera::orbit(&g.camera, s.width, s.height);
     let scalp = color::strand_color(g.scalp.color, 0.0, 0.0);
     let bounces = if s.level == Level::Full { s.bounces } else { 0 };
@@ -207,6 +214,7 @@ fn write_shot(dir: &Path, scene: &Scene, s: &Settings, seeds: &[u32]) -> Result<
         "scalp_color": scalp.to_array(),
         "scalp_albedo_scale": crate::render::uniforms::scalp_kd(g) * std::f32::consts::PI,
         "scalp_texture": texture,
+        "scalp_normal_texture": normal_texture,
     });
     std::fs::write(dir.join("scene.json"), shot.to_string()).map_err(|e| CyclesError::Io("write scene.json".into(), e))
 }

@@ -415,9 +415,9 @@ pub fn gpu_memory_estimate(
     ]
 }
 
-/// The scalp's memory per vertex: the mesh (position, normal, UV, material factor, textured: 52 B), the interleaved
-/// upload (52 B) and its GPU buffer (52 B; lavapipe's are host memory).
-const SCALP_BYTES_PER_VERTEX: u64 = 156;
+/// The scalp's memory per vertex: the mesh (position, normal, UV, material factor, textured, and with a normal map its
+/// tangent and scale: up to 72 B), the interleaved upload (72 B) and its GPU buffer (72 B; lavapipe's are host memory).
+const SCALP_BYTES_PER_VERTEX: u64 = 216;
 
 /// The scalp's memory per triangle: the mesh's indices (12 B), the upload's wound copy and its GPU buffer (24 B), the
 /// closest-point BVH (order, nodes and build centroids: about 40 B) and the closed-mesh test's sorted edges (24 B).

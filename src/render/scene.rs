@@ -230,10 +230,13 @@ pub struct ScalpMesh {
     pub bounds: (Vec3, Vec3),
     /// The material's base-colour texture (sRGB; 1x1 white without one).
     pub(crate) texture: wgpu::TextureView,
+    /// The material's normal texture (linear; 1x1 flat without one).
+    pub(crate) normal_texture: wgpu::TextureView,
 }
 
-/// Floats per scalp vertex: position, normal, UV0, the material's colour factor (alpha: it has a material), textured.
-pub const SCALP_VERTEX_FLOATS: usize = 13;
+/// Floats per scalp vertex: position, normal, UV0, the material's colour factor (alpha: it has a material), textured,
+/// the normal map's tangent (w: the bitangent's sign) and scale (0: none).
+pub const SCALP_VERTEX_FLOATS: usize = 18;
 
 /// Meshes past this many triangles are not tested for closure ([`closed_winding`] answers `None`): a scalp is far
 /// smaller, and an open mesh is drawn without back-face culling, the same pixels.
@@ -294,7 +297,11 @@ impl ScalpMesh {
                 let uv = mesh.uvs.get(i).copied().unwrap_or_default();
                 let f = mesh.base_color.get(i).copied().unwrap_or_default();
                 let textured = mesh.textured.get(i).copied().unwrap_or(0.0);
-                [p.x, p.y, p.z, n.x, n.y, n.z, uv.x, uv.y, f.x, f.y, f.z, f.w, textured]
+                let t = mesh.tangents.get(i).copied().unwrap_or_default();
+                let scale = mesh.normal_scale.get(i).copied().unwrap_or(0.0);
+                [
+                    p.x, p.y, p.z, n.x, n.y, n.z, uv.x, uv.y, f.x, f.y, f.z, f.w, textured, t.x, t.y, t.z, t.w, scale,
+                ]
             })
             .collect();
         let vertices = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -319,26 +326,43 @@ impl ScalpMesh {
             rgba: vec![255; 4],
             image: 0,
         };
-        let t = mesh.texture.as_ref().unwrap_or(&white);
-        let size = wgpu::Extent3d {
-            width: t.width,
-            height: t.height,
-            depth_or_array_layers: 1,
+        let flat = crate::groom::material::Texture {
+            rgba: vec![128, 128, 255, 255],
+            ..white.clone()
         };
-        let texture = gpu.device.create_texture_with_data(
-            &gpu.queue,
-            &wgpu::TextureDescriptor {
-                label: Some("comb.scalp.base_color"),
-                size,
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rgba8UnormSrgb,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            },
-            wgpu::util::TextureDataOrder::LayerMajor,
-            &t.rgba,
+        let upload = |t: &crate::groom::material::Texture, label: &str, format: wgpu::TextureFormat| {
+            let size = wgpu::Extent3d {
+                width: t.width,
+                height: t.height,
+                depth_or_array_layers: 1,
+            };
+            gpu.device
+                .create_texture_with_data(
+                    &gpu.queue,
+                    &wgpu::TextureDescriptor {
+                        label: Some(label),
+                        size,
+                        mip_level_count: 1,
+                        sample_count: 1,
+                        dimension: wgpu::TextureDimension::D2,
+                        format,
+                        usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                        view_formats: &[],
+                    },
+                    wgpu::util::TextureDataOrder::LayerMajor,
+                    &t.rgba,
+                )
+                .create_view(&Default::default())
+        };
+        let texture = upload(
+            mesh.texture.as_ref().unwrap_or(&white),
+            "comb.scalp.base_color",
+            wgpu::TextureFormat::Rgba8UnormSrgb,
+        );
+        let normal_texture = upload(
+            mesh.normal_texture.as_ref().unwrap_or(&flat),
+            "comb.scalp.normal",
+            wgpu::TextureFormat::Rgba8Unorm,
         );
         ScalpMesh {
             vertices,
@@ -346,7 +370,8 @@ impl ScalpMesh {
             index_count: mesh.indices.len() as u32,
             closed: winding.is_some(),
             bounds,
-            texture: texture.create_view(&Default::default()),
+            texture,
+            normal_texture,
         }
     }
 }

@@ -378,3 +378,108 @@ fn the_scalp_takes_its_gltf_material_and_cycles_the_same() {
         "comb / Cycles mean luminance {ratio}:\n{text}"
     );
 }
+
+/// Mean luminance of the lit pixels (luminance > 0.002) in each quadrant around the image's centre: upper left, upper
+/// right, lower left, lower right.
+fn quadrant_luminance(w: u32, h: u32, rgba: &[[f32; 4]]) -> [f64; 4] {
+    let mut sum = [0f64; 4];
+    let mut n = [0u32; 4];
+    for y in 0..h {
+        for x in 0..w {
+            let p = rgba[(y * w + x) as usize];
+            let l = 0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64;
+            if l > 0.002 && x != w / 2 && y != h / 2 {
+                let q = usize::from(x > w / 2) + 2 * usize::from(y > h / 2);
+                sum[q] += l;
+                n[q] += 1;
+            }
+        }
+    }
+    std::array::from_fn(|q| {
+        assert!(n[q] > 50, "quadrant {q}: only {} lit pixels", n[q]);
+        sum[q] / n[q] as f64
+    })
+}
+
+#[test]
+fn the_scalp_takes_its_normal_texture_and_cycles_the_same() {
+    let Some(py) = blender() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    // The same sphere with and without a normal map that tilts its normals one way on the texture's left half (u < 0.5)
+    // and the other way on its right half (tangent-space x and y both, so a wrong tangent or bitangent sign shows); the
+    // camera looks at the UV seam (glTF +Z), so the image's left and right halves take opposite tilts.
+    run_script(
+        &py,
+        "make_textured_scalp.py",
+        &[dir.path().join("mapped.glb").as_os_str(), "--normal-map".as_ref()],
+    );
+    run_script(
+        &py,
+        "make_textured_scalp.py",
+        &[dir.path().join("plain.glb").as_os_str()],
+    );
+    let groom = |mesh: &str| {
+        write(
+            dir.path(),
+            &format!("{mesh}.ron"),
+            &format!(
+                r#"(version: 1, scalp: (mesh: "{mesh}.glb", hair_map: None), guides: (count: 1),
+                strands: (per_guide: 1, opacity: 0.0), shadows: (enabled: false), shading: (model: physical),
+                light: (position: (2.0, 3.0, 4.0)),
+                camera: (pitch: 0.0, distance: 4.0, target: (0.0, 0.0, 0.0)), outputs: (width: 128, height: 96))"#
+            ),
+        )
+    };
+    let (mapped, plain) = (groom("mapped"), groom("plain"));
+    let render = |g: &Path, out: &str| {
+        let out = dir.path().join(out);
+        let o = comb(&["render", g.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let (w, h, rgba) = beauty(&out);
+        quadrant_luminance(w, h, &rgba)
+    };
+    let (with_map, without) = (render(&mapped, "mapped.exr"), render(&plain, "plain.exr"));
+    let changed = (0..4)
+        .map(|q| (with_map[q] / without[q] - 1.0).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        changed > 0.1,
+        "the normal map changes no quadrant by 10 %: {with_map:?} against {without:?}"
+    );
+    // Cycles reads the same normal texture through its own tangents (MikkTSpace on the same UVs). The map's effect,
+    // each quadrant's luminance with the map over without it, is compared: the textured sphere itself differs from
+    // Cycles by up to 20 % in its lower quadrants with or without a normal map (the base texture's colour band at the
+    // equator), which is not what this test is about.
+    let cycles = |g: &Path, out: &str| {
+        let gt = dir.path().join(out);
+        let o = comb(&[
+            "ground-truth",
+            "cycles",
+            g.to_str().unwrap(),
+            "-o",
+            gt.to_str().unwrap(),
+            "--level",
+            "direct",
+            "--samples",
+            "16",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let (w, h, rgba) = beauty(&gt);
+        quadrant_luminance(w, h, &rgba)
+    };
+    let (cycles_map, cycles_plain) = (cycles(&mapped, "cycles_mapped.exr"), cycles(&plain, "cycles_plain.exr"));
+    let effect = |a: [f64; 4], b: [f64; 4]| std::array::from_fn::<f64, 4, _>(|q| a[q] / b[q]);
+    let (ours, theirs) = (effect(with_map, without), effect(cycles_map, cycles_plain));
+    eprintln!("normal map's effect per quadrant (with / without): comb {ours:?}, Cycles {theirs:?}");
+    assert!(
+        theirs.iter().any(|e| (e - 1.0).abs() > 0.1),
+        "Cycles' sphere did not change with its normal map: {theirs:?}"
+    );
+    for q in 0..4 {
+        let ratio = ours[q] / theirs[q];
+        assert!(
+            (0.93..=1.07).contains(&ratio),
+            "quadrant {q}: the normal map's effect in comb over Cycles' {ratio:.3} (comb {ours:?}, Cycles {theirs:?})"
+        );
+    }
+}

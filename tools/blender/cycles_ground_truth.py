@@ -14,8 +14,10 @@ In:  cycles_ground_truth.py DIR
      DIR/roughness.f32 every strand's (roughness, radial roughness), float32
      DIR/scalp.f32   scalp triangle corners, xyz float32, 3 per triangle (may be empty)
      DIR/scalp_surface.f32 per corner: normal xyz, uv, the material's linear colour factor RGBA (A 0: no
-                     material, scene.json's scalp_color), textured (1: scalp_texture.png multiplies it)
+                     material, scene.json's scalp_color), textured (1: scalp_texture.png multiplies it),
+                     the normal map's scale (0: none; glTF's normalTexture.scale)
      DIR/scalp_texture.png the material's base-colour texture (sRGB), when scene.json names it
+     DIR/scalp_normal.png the material's tangent-space normal texture (data), when scene.json names it
 Out: DIR/seed_<k>.exr for every seed: RGBA float32, linear, premultiplied (film transparent,
      no world light), and on stdout one JSON line {"seconds": [...], "build_seconds": s,
      "blender": version}: the render time of each seed (scene build excluded).
@@ -143,9 +145,52 @@ def diffuse_material(shot, directory):
     albedo = mix(tree, "MULTIPLY", albedo, (k, k, k, 1.0), clamp=True)
     bsdf = tree.nodes.new("ShaderNodeBsdfDiffuse")
     tree.links.new(albedo, bsdf.inputs["Color"])
+    if shot.get("scalp_normal_texture"):
+        tree.links.new(normal_map(tree, directory), bsdf.inputs["Normal"])
     out = tree.nodes.new("ShaderNodeOutputMaterial")
     tree.links.new(bsdf.outputs[0], out.inputs["Surface"])
     return mat
+
+
+def vector_math(tree, operation, a, b, c=None):
+    """A Vector Math node (operation) of sockets or constant 3-tuples a, b (and c for MULTIPLY_ADD)."""
+    m = tree.nodes.new("ShaderNodeVectorMath")
+    m.operation = operation
+    for socket, value in zip(m.inputs, [a, b, c]):
+        if value is None:
+            continue
+        if isinstance(value, tuple):
+            socket.default_value = value
+        else:
+            tree.links.new(value, socket)
+    return m.outputs["Vector"]
+
+
+def normal_map(tree, directory):
+    """glTF's normal map as comb reads it: normalize((texel x 2 - 1) x (scale, scale, 1)) in the tangent frame, the
+    scale per corner (0: the interpolated normal). Blender's Normal Map node (tangent space, UVMap's MikkTSpace
+    tangents) decodes its colour as x 2 - 1 and normalizes, so the scaled vector is encoded back as v / 2 + 1/2."""
+    image = tree.nodes.new("ShaderNodeTexImage")
+    image.image = bpy.data.images.load(os.path.join(directory, "scalp_normal.png"))
+    image.image.colorspace_settings.name = "Non-Color"
+    image.interpolation = "Linear"
+    image.extension = "REPEAT"
+    scale = tree.nodes.new("ShaderNodeAttribute")
+    scale.attribute_type = "GEOMETRY"
+    scale.attribute_name = "comb_normal_scale"
+    xy = tree.nodes.new("ShaderNodeCombineXYZ")
+    tree.links.new(scale.outputs["Fac"], xy.inputs["X"])
+    tree.links.new(scale.outputs["Fac"], xy.inputs["Y"])
+    xy.inputs["Z"].default_value = 1.0
+    local = vector_math(tree, "MULTIPLY_ADD", image.outputs["Color"], (2.0, 2.0, 2.0), (-1.0, -1.0, -1.0))
+    local = vector_math(tree, "MULTIPLY", local, xy.outputs["Vector"])
+    encoded = vector_math(tree, "MULTIPLY_ADD", local, (0.5, 0.5, 0.5), (0.5, 0.5, 0.5))
+    node = tree.nodes.new("ShaderNodeNormalMap")
+    node.space = "TANGENT"
+    node.uv_map = "UVMap"
+    node.inputs["Strength"].default_value = 1.0
+    tree.links.new(encoded, node.inputs["Color"])
+    return node.outputs["Normal"]
 
 
 def add_hair(scene, shot, points, radii, sigma_a, roughness):
@@ -190,6 +235,8 @@ def add_scalp(scene, shot, corners, surface, directory):
     factor.data.foreach_set("color", surface[:, 5:9].astype(np.float32).ravel())
     textured = mesh.attributes.new("comb_textured", "FLOAT", "CORNER")
     textured.data.foreach_set("value", surface[:, 9].astype(np.float32))
+    normal_scale = mesh.attributes.new("comb_normal_scale", "FLOAT", "CORNER")
+    normal_scale.data.foreach_set("value", surface[:, 10].astype(np.float32))
     mesh.materials.append(diffuse_material(shot, directory))
     obj = bpy.data.objects.new("comb_scalp", mesh)
     obj.visible_shadow = shot["shadows"]
@@ -300,7 +347,7 @@ def main():
             scene,
             shot,
             floats(os.path.join(d, "scalp.f32"), 3).astype(np.float64),
-            floats(os.path.join(d, "scalp_surface.f32"), 10),
+            floats(os.path.join(d, "scalp_surface.f32"), 11),
             d,
         )
         add_camera(scene, shot)

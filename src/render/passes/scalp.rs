@@ -72,7 +72,7 @@ pub enum ScalpKind {
 
 /// The scalp pipelines, each drawing every face or (for a closed mesh seen from outside, plan.rs `scalp_cull`) the front faces only.
 pub struct Scalp {
-    /// Group 1 of the shaded pass: the material's texture and its sampler.
+    /// Group 1 of the shaded pass: the material's base-colour texture, its sampler and the normal texture.
     material_layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
     shaded: [wgpu::RenderPipeline; 2],
@@ -102,6 +102,16 @@ impl Scalp {
                     binding: 1,
                     visibility: wgpu::ShaderStages::FRAGMENT,
                     ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
                     count: None,
                 },
             ],
@@ -143,7 +153,8 @@ impl Scalp {
                             array_stride: (crate::render::scene::SCALP_VERTEX_FLOATS * 4) as u64,
                             step_mode: wgpu::VertexStepMode::Vertex,
                             attributes: &wgpu::vertex_attr_array![
-                                0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4, 4 => Float32
+                                0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4, 4 => Float32,
+                                9 => Float32x4, 10 => Float32
                             ],
                         }),
                         // Each placement's object-to-world matrix, by columns.
@@ -190,7 +201,7 @@ impl Scalp {
         }
     }
 
-    /// The shaded draw's group 1: the mesh's material texture and the sampler.
+    /// The shaded draw's group 1: the mesh's base-colour texture, the sampler and the normal texture.
     pub fn material(&self, device: &wgpu::Device, mesh: &ScalpMesh) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("comb.scalp.material"),
@@ -203,6 +214,10 @@ impl Scalp {
                 wgpu::BindGroupEntry {
                     binding: 1,
                     resource: wgpu::BindingResource::Sampler(&self.sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(&mesh.normal_texture),
                 },
             ],
         })
