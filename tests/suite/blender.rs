@@ -476,8 +476,7 @@ fn the_scalp_takes_its_normal_texture_and_cycles_the_same() {
         "Cycles' sphere did not change with its normal map: {theirs:?}"
     );
     // Measured within 1 % in three quadrants and 6.7 % in the upper left, where comb's per-vertex tangents and Cycles'
-    // MikkTSpace differ most (normals up to 0.1 apart near the silhouette); a wrong tangent or bitangent sign moves a
-    // quadrant by 30 % or more (the effects run from 0.9 to 2.0).
+    // MikkTSpace differ most (normals up to 0.1 apart near the silhouette); the effects themselves run from 0.9 to 2.0.
     for q in 0..4 {
         let ratio = ours[q] / theirs[q];
         assert!(
