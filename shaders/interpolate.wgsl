@@ -13,6 +13,11 @@
 @group(0) @binding(6) var<storage, read> blend_strands: array<BlendStrand>;
 // The guides in rank order (src/twin/lod.rs guide_order): slot s holds strand s / G of guide guide_order[s % G].
 @group(0) @binding(7) var<storage, read> guide_order: array<u32>;
+// The guides' look along them (params.vertex_look = 1): per control point, guide-major, the linear colour (a negative x:
+// none, the guide's or the groom's) and the roughness multiplier in w. One unused element when params.vertex_look = 0.
+@group(0) @binding(8) var<storage, read> point_looks: array<vec4<f32>>;
+// Every strand vertex's look (params.vertex_look = 1; one unused element otherwise), as strand_vertices.
+@group(0) @binding(9) var<storage, read_write> vertex_looks: array<VertexLook>;
 
 // The strand's bounds so far (write_vertex grows them).
 var<private> box_lo: vec3<f32>;
@@ -260,6 +265,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     if (own_radii) {
         write_radii(guide, base);
     }
+    if (params.vertex_look != 0u) {
+        write_looks(guide, g.color, guide, strand, base);
+    }
     finish_attr(local, slot, guide);
 }
 
@@ -276,25 +284,66 @@ fn finish_attr(local: u32, slot: u32, radius_guide: u32) {
     strand_attrs[local].bounds = vec4<f32>(0.5 * (box_lo + box_hi), 0.5 * length(box_hi - box_lo) + max(widest, 0.0));
 }
 
-// A strand's look, its colour and roughness channel: the guide's colour (else the groom's) with its brightness
-// variation, random melanin (absorption x m, colour^sqrt(m)), grey strands, random roughness (the callers then multiply
-// it by the guide's own, an imported file's groom_roughness). Mirror of strand_look in
-// src/twin/color.rs.
-fn strand_attr(radius: f32, uv: vec2<f32>, guide_color: vec3<f32>, guide: u32, strand: u32, own_radii: bool) -> StrandAttr {
-    let own = guide_color.x >= 0.0;
-    let base = select(params.base_color, max(guide_color, vec3<f32>(0.0)), own);
-    var sigma_a = select(params.sigma_a, physical_sigma_a_from_color(guide_color, params.beta_n), own);
+// The random draws of a strand's look (hashes of its indices): brightness variation factor, melanin factor m, grey or
+// not, roughness factor. Mirror of look_draws in src/twin/color.rs.
+struct LookDraws {
+    variation: f32,
+    melanin: f32,
+    grey: bool,
+    roughness: f32,
+}
+
+fn look_draws(guide: u32, strand: u32) -> LookDraws {
     let variation = 2.0 * unit_f32(strand_hash(params.seed, guide, strand, SALT_VARIATION)) - 1.0;
-    var color = base * max(1.0 + 0.1 * params.color_variation * variation, 0.0);
     let m = max(1.0 + 2.0 * (unit_f32(strand_hash(params.seed, guide, strand, SALT_MELANIN)) - 0.5) * params.melanin_variation, 0.0);
-    sigma_a = sigma_a * m;
-    color = pow(max(color, vec3<f32>(1e-8)), vec3<f32>(sqrt(m)));
-    if (unit_f32(strand_hash(params.seed, guide, strand, SALT_GREY)) < params.grey_fraction) {
+    let grey = unit_f32(strand_hash(params.seed, guide, strand, SALT_GREY)) < params.grey_fraction;
+    let roughness = max(1.0 + 2.0 * (unit_f32(strand_hash(params.seed, guide, strand, SALT_ROUGHNESS)) - 0.5) * params.roughness_variation, 0.0);
+    return LookDraws(variation, m, grey, roughness);
+}
+
+// The look draws d give a base colour (own_color: a guide's or a point's own; a negative x: the groom's): the colour with
+// its brightness variation, random melanin (absorption x m, colour^sqrt(m)), grey strands, random roughness. Mirror of
+// drawn_look in src/twin/color.rs.
+fn drawn_look(own_color: vec3<f32>, d: LookDraws) -> VertexLook {
+    let own = own_color.x >= 0.0;
+    let base = select(params.base_color, max(own_color, vec3<f32>(0.0)), own);
+    var sigma_a = select(params.sigma_a, physical_sigma_a_from_color(own_color, params.beta_n), own);
+    var color = base * max(1.0 + 0.1 * params.color_variation * d.variation, 0.0);
+    sigma_a = sigma_a * d.melanin;
+    color = pow(max(color, vec3<f32>(1e-8)), vec3<f32>(sqrt(d.melanin)));
+    if (d.grey) {
         color = params.grey_color;
         sigma_a = params.grey_sigma_a;
     }
-    let roughness = max(1.0 + 2.0 * (unit_f32(strand_hash(params.seed, guide, strand, SALT_ROUGHNESS)) - 0.5) * params.roughness_variation, 0.0);
-    return StrandAttr(radius, roughness, uv, color, u32(own_radii), sigma_a, 0.0, vec4<f32>(0.0));
+    return VertexLook(color, d.roughness, sigma_a, 0.0);
+}
+
+// A strand's look, its colour and roughness channel: the guide's colour (else the groom's) with its draws (the callers
+// then multiply the roughness by the guide's own, an imported file's groom_roughness). Mirror of strand_look in
+// src/twin/color.rs.
+fn strand_attr(radius: f32, uv: vec2<f32>, guide_color: vec3<f32>, guide: u32, strand: u32, own_radii: bool) -> StrandAttr {
+    let look = drawn_look(guide_color, look_draws(guide, strand));
+    return StrandAttr(radius, look.roughness, uv, look.color, u32(own_radii), look.sigma_a, 0.0, vec4<f32>(0.0));
+}
+
+// Guide gi's look along it at every vertex of strand (guide, strand) at `base`: colour and roughness linear between the
+// control points' (point_looks), the guide's own colour (guide_color, negative x: the groom's) where the file has none,
+// composed with the strand's draws. Mirror of vertex_looks in src/twin/interpolate.rs.
+fn write_looks(gi: u32, guide_color: vec3<f32>, guide: u32, strand: u32, base: u32) {
+    let d = look_draws(guide, strand);
+    let span = f32(params.control_points - 1u);
+    let cp = gi * params.control_points;
+    for (var k = 0u; k < params.vertices; k++) {
+        let sx = vertex_u(k) * span;
+        let seg = segment(sx);
+        let a = point_looks[cp + seg];
+        let b = point_looks[cp + seg + 1u];
+        let at = mix(a, b, sx - f32(seg));
+        // A file either has colours along every curve or none (a.x and b.x negative together).
+        var look = drawn_look(select(guide_color, at.xyz, a.x >= 0.0), d);
+        look.roughness = look.roughness * at.w;
+        vertex_looks[base + k] = look;
+    }
 }
 
 // Guide gi's Hermite segment seg: its end points and tangents (minus the guide's root from the points).
@@ -378,5 +427,8 @@ fn blend_main(local: u32, s: u32, guide: u32, strand: u32) {
     strand_attrs[local] = attr;
     if (own_radii) {
         write_radii(ids.x, base);
+    }
+    if (params.vertex_look != 0u) {
+        write_looks(ids.x, guides[ids.x].color, guide, strand, base);
     }
 }

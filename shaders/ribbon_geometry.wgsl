@@ -9,6 +9,9 @@
 @group(1) @binding(3) var<storage, read> strand_colors: array<vec4<f32>>;
 // Where this chunk's strands stand (a crowd's placement; identity for a single groom) and their level of detail.
 @group(1) @binding(4) var<storage, read> strand_instance: StrandInstance;
+// Every strand vertex's own look when the guides carry one along them (an imported file's colour or roughness per
+// point); one unused element otherwise (passes/interpolate.rs), which strand_look tells by the length.
+@group(1) @binding(5) var<storage, read> strand_looks: array<VertexLook>;
 
 struct RibbonOut {
     // Invariant: the peel depth pass and the shade-at-equal-depth pass must compute bit-identical depths.
@@ -85,7 +88,23 @@ fn shade_hair(in: RibbonOut) -> vec3<f32> {
     if (SHADING_RATE == 1u) {
         return in.color;
     }
-    let look = look_at(strand_attrs[in.strand], in.along);
+    let look = strand_look(in.strand, in.along);
     return shade_point(in.world, in.tangent, in.side, look, in.transmittance.x) + shade_multiple(in.world, in.tangent, look, in.transmittance);
 }
 
+
+// The look of `strand` at `u` along it (0 root, 1 tip): its vertices' own, linear between the two around u, where the
+// guides carry a look along them (a uniform branch: every fragment of a frame takes the same side), else its strand's;
+// with the root-to-tip change. Mirror of src/twin/hair.rs look_between.
+fn strand_look(strand: u32, u: f32) -> StrandLook {
+    if (arrayLength(&strand_looks) > 1u) {
+        let v = frame.vertices;
+        let x = clamp(u, 0.0, 1.0) * f32(v - 1u);
+        let k0 = min(u32(x), v - 2u);
+        let a = strand_looks[strand * v + k0];
+        let b = strand_looks[strand * v + k0 + 1u];
+        let t = x - f32(k0);
+        return tip_look(StrandLook(mix(a.color, b.color, t), mix(a.sigma_a, b.sigma_a, t), mix(a.roughness, b.roughness, t)), u);
+    }
+    return look_at(strand_attrs[strand], u);
+}

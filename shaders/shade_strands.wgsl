@@ -1,4 +1,4 @@
-// Vertex shading stage (shading.rate = vertex): interpolated strand vertices, attributes (the look) and the light's transmittance (at every shadows.vertex_step-th vertex, interpolated between) in, one linear radiance per strand vertex out.
+// Vertex shading stage (shading.rate = vertex): interpolated strand vertices, attributes (the look, or each vertex's own) and the light's transmittance (at every shadows.vertex_step-th vertex, interpolated between) in, one linear radiance per strand vertex out.
 // Runs once per frame, so every hair pass (each peel layer) interpolates a colour instead of evaluating the model per fragment.
 // The physical model depends on the offset h across the fibre; a strand vertex stands for the whole width, so it averages h over [-1, 1]
 // with 8-point Gauss-Legendre: the lobes near the fibre's edges are far from polynomial, and 2 points (exact for cubics) came out 6.5 %
@@ -9,7 +9,9 @@
 @group(1) @binding(1) var<storage, read> shade_attrs: array<StrandAttr>;
 @group(1) @binding(2) var<storage, read> shade_transmittance: array<vec2<f32>>;
 @group(1) @binding(3) var<storage, read> shade_instance: StrandInstance;
-@group(1) @binding(4) var<storage, read_write> shade_out: array<vec4<f32>>;
+// Every vertex's own look when the guides carry one along them; one unused element otherwise (passes/interpolate.rs).
+@group(1) @binding(4) var<storage, read> shade_looks: array<VertexLook>;
+@group(1) @binding(5) var<storage, read_write> shade_out: array<vec4<f32>>;
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -32,7 +34,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     var sv = shade_vertices[i];
     sv.position = instance_point(inst, sv.position);
     sv.tangent = instance_direction(inst, sv.tangent);
-    let look = look_at(shade_attrs[i / frame.vertices], f32(i % frame.vertices) / f32(max(frame.vertices, 2u) - 1u));
+    let u = f32(i % frame.vertices) / f32(max(frame.vertices, 2u) - 1u);
+    var look = look_at(shade_attrs[i / frame.vertices], u);
+    if (arrayLength(&shade_looks) > 1u) {
+        look = vertex_look_at(shade_looks[i], u);
+    }
     var light_in = vec2<f32>(1.0, 0.0);
     if (frame.shadow_enabled != 0u) {
         let v = frame.vertices;

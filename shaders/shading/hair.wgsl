@@ -32,20 +32,30 @@ fn safe_normalize(x: vec3<f32>, fallback: vec3<f32>) -> vec3<f32> {
     return select(fallback, x * inverseSqrt(max(len2, 1e-30)), len2 > 1e-30);
 }
 
-// A strand's look at one point: its colour and roughness channel (interpolate.wgsl's StrandAttr at the root) with the
-// root-to-tip change. Mirror of src/twin/color.rs (Look, Tip::look_at).
+// A strand's look at one point: its colour and roughness channel (interpolate.wgsl's StrandAttr at the root, or the
+// vertex's own VertexLook where the guides carry one along them) with the root-to-tip change. Mirror of src/twin/color.rs (Look, Tip::look_at).
 struct StrandLook {
     color: vec3<f32>,
     sigma_a: vec3<f32>,
     roughness: f32,
 }
 
-// The look of strand `attr` at `u` along it (0 root, 1 tip): colour and absorption blended toward the tip's by
+// A look at `u` along its strand (0 root, 1 tip): colour and absorption blended toward the tip's by
 // tip_blend x smoothstep(tip_start, 1, u).
-fn look_at(attr: StrandAttr, u: f32) -> StrandLook {
+fn tip_look(look: StrandLook, u: f32) -> StrandLook {
     let x = clamp((u - frame.tip_start) / max(1.0 - frame.tip_start, 1e-6), 0.0, 1.0);
     let w = frame.tip_blend * x * x * (3.0 - 2.0 * x);
-    return StrandLook(mix(attr.color, frame.tip_color, w), mix(attr.sigma_a, frame.tip_sigma_a, w), attr.roughness);
+    return StrandLook(mix(look.color, frame.tip_color, w), mix(look.sigma_a, frame.tip_sigma_a, w), look.roughness);
+}
+
+// The look of strand `attr` at `u` along it: its root look with the root-to-tip change.
+fn look_at(attr: StrandAttr, u: f32) -> StrandLook {
+    return tip_look(StrandLook(attr.color, attr.sigma_a, attr.roughness), u);
+}
+
+// The look of a vertex with its own (the guides carry one along them) with the root-to-tip change.
+fn vertex_look_at(look: VertexLook, u: f32) -> StrandLook {
+    return tip_look(StrandLook(look.color, look.sigma_a, look.roughness), u);
 }
 
 // The physical model's parameters for a strand of this look (its absorption, its roughness multiplier).

@@ -30,7 +30,8 @@ struct InterpolateUniforms {
     grey_sigma_a: vec3<f32>,
     roughness_variation: f32,
     beta_n: f32,
-    _pad0: u32,
+    // 1: every strand vertex gets its own VertexLook from the guides' point_looks; 0: the look is per strand only.
+    vertex_look: u32,
     _pad1: u32,
     _pad2: u32,
 }
@@ -64,6 +65,15 @@ struct StrandVertex {
     radius: f32,
     tangent: vec3<f32>,
     _pad1: f32,
+}
+
+// A strand's look at one vertex (the guides carry one along them: an imported file's colour or roughness per control
+// point), before the root-to-tip change: StrandAttr's colour, absorption and roughness there.
+struct VertexLook {
+    color: vec3<f32>,
+    roughness: f32,
+    sigma_a: vec3<f32>,
+    _pad0: f32,
 }
 
 // The strand's size and its look: the colour and roughness channel every shading model reads (interpolate.wgsl fills it).

@@ -416,6 +416,19 @@ pub fn to_abc(curves: &Curves, info: &ArchiveInfo) -> Vec<u8> {
         let meta = geom_param("uni", "float32_t", 3, 1, "rgb");
         w.array(&mut arb, "groom_color", &meta, (Pod::F32, 3), &color, n);
     }
+    if !curves.vertex_roughness.is_empty() {
+        // An imported file's roughness along its curves: per point.
+        let roughness = f32_bytes(curves.vertex_roughness.iter().copied());
+        let meta = geom_param("vtx", "float32_t", 1, 1, "");
+        w.array(
+            &mut arb,
+            "groom_roughness",
+            &meta,
+            (Pod::F32, 1),
+            &roughness,
+            curves.vertex_roughness.len(),
+        );
+    }
     if !curves.closest.is_empty() {
         let closest = i32_bytes(curves.closest.iter().flatten().map(|&g| g.min(i32::MAX as u32) as i32));
         let meta = geom_param("uni", "int32_t", 1, 3, "");
@@ -531,6 +544,7 @@ mod tests {
                 object: None,
                 scale: 1.0,
                 strict: true,
+                time: None,
             };
             let raw = alembic::read(&bytes, "t.abc", &opts).unwrap();
             assert_eq!(raw.len(), 1);
@@ -585,6 +599,7 @@ mod speed {
             object: None,
             scale: 1.0,
             strict: false,
+            time: None,
         };
         let mut times: Vec<f64> = (0..7)
             .map(|_| {

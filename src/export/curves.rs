@@ -1,4 +1,4 @@
-//! Curves from a scene: its guides or its interpolated strands (CPU twin) in; USD curves (widths tapering to the tip or an imported file's along the curve, colours per curve or along it, root UVs) and a baked file of the strands as guides out.
+//! Curves from a scene: its guides or its interpolated strands (CPU twin) in; USD curves (widths tapering to the tip or an imported file's along the curve, colours per curve or along it, roughness along it, root UVs) and a baked file of the strands as guides out.
 
 use super::usd::Curves;
 use crate::groom::{baked, GuideSet, Scene};
@@ -42,8 +42,9 @@ pub fn strands_as_baked(scene: &Scene) -> baked::Baked {
         },
         // Each strand's radius at its vertices, when the guides had the file's along them.
         point_radius: strands.vertex_radius.clone(),
-        point_color: vec![],
-        point_roughness: vec![],
+        // Each strand's colour and roughness along it, when the guides had the file's: the guides' at its vertices.
+        point_color: along_strands(scene, &strands, &scene.guides.point_color),
+        point_roughness: along_strands(scene, &strands, &scene.guides.point_roughness),
         points: strands.positions,
         blend: None,
     };
@@ -62,13 +63,44 @@ fn n_cp(set: &GuideSet) -> usize {
 
 /// Values at a guide's control points at `v` vertices' spline parameters, linear between them (as
 /// `interpolate::vertex_radius` takes radii).
-fn along_guide(values: &[glam::Vec3], v: usize) -> Vec<glam::Vec3> {
+fn along_guide<T: Copy + std::ops::Add<Output = T> + std::ops::Sub<Output = T> + std::ops::Mul<f32, Output = T>>(
+    values: &[T],
+    v: usize,
+) -> Vec<T> {
     let (c, span) = (values.len(), (values.len() - 1) as f32);
     (0..v)
         .map(|k| {
             let sx = k as f32 / (v - 1).max(1) as f32 * span;
             let seg = (sx.floor().max(0.0) as usize).min(c - 2);
-            values[seg].lerp(values[seg + 1], sx - seg as f32)
+            values[seg] + (values[seg + 1] - values[seg]) * (sx - seg as f32)
+        })
+        .collect()
+}
+
+/// Per-control-point `values` of the guides (colour or roughness along them; empty: none) at every interpolated
+/// strand's vertices, each strand taking its guide's (a blended strand its nearest guide's), as its radii.
+fn along_strands<T: Copy + std::ops::Add<Output = T> + std::ops::Sub<Output = T> + std::ops::Mul<f32, Output = T>>(
+    scene: &Scene,
+    strands: &interpolate::Strands,
+    values: &[T],
+) -> Vec<T> {
+    let set = &scene.guides;
+    if values.is_empty() {
+        return vec![];
+    }
+    let params = interpolate::InterpolateParams::from_groom(&scene.loaded.groom);
+    let per = params.strands_per_guide.max(1) as usize;
+    let blended = set
+        .blend
+        .as_deref()
+        .filter(|_| params.mode == crate::groom::schema::StrandMode::Blend);
+    (0..strands.count())
+        .flat_map(|s| {
+            let g = match blended {
+                Some(b) => b.guides[s][0] as usize,
+                None => s / per,
+            };
+            along_guide(&values[g * n_cp(set)..(g + 1) * n_cp(set)], strands.vertices as usize)
         })
         .collect()
 }
@@ -91,6 +123,7 @@ pub fn guide_curves(scene: &Scene) -> Curves {
             set.point_radius.iter().map(|r| 2.0 * r).collect()
         },
         vertex_colors: set.point_color.clone(),
+        vertex_roughness: set.point_roughness.clone(),
         colors: (0..set.count())
             .map(|i| set.color.get(i).copied().unwrap_or(base))
             .collect(),
@@ -112,24 +145,14 @@ pub fn strand_curves(scene: &Scene) -> Curves {
     let params = interpolate::InterpolateParams::from_groom(g);
     let strands = interpolate::interpolate(set, &params);
     let (v, per) = (strands.vertices as usize, params.strands_per_guide.max(1) as usize);
+    // The guides' colours and roughness along the curves, at each strand's vertices (linear between control points, as
+    // its radii).
+    let vertex_colors = along_strands(scene, &strands, &set.point_color);
+    let vertex_roughness = along_strands(scene, &strands, &set.point_roughness);
     let blended = set
         .blend
         .as_deref()
         .filter(|_| params.mode == crate::groom::schema::StrandMode::Blend);
-    // The guides' colours along the curves, at each strand's vertices (linear between control points, as its radii).
-    let vertex_colors = if set.point_color.is_empty() {
-        vec![]
-    } else {
-        (0..strands.count())
-            .flat_map(|s| {
-                let g = match blended {
-                    Some(b) => b.guides[s][0] as usize,
-                    None => s / per,
-                };
-                along_guide(&set.point_color[g * n_cp(set)..(g + 1) * n_cp(set)], v)
-            })
-            .collect()
-    };
     Curves {
         vertex_counts: vec![v as u32; strands.count()],
         widths: (0..strands.count())
@@ -137,6 +160,7 @@ pub fn strand_curves(scene: &Scene) -> Curves {
             .map(|(s, k)| 2.0 * strands.radius_at(s, k))
             .collect(),
         vertex_colors,
+        vertex_roughness,
         // Each strand's look at its root: its guide's or the groom's colour with the variation section's changes.
         colors: strands.look.iter().map(|l| l.color).collect(),
         root_uvs: strands.root_uv.clone(),

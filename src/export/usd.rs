@@ -34,6 +34,9 @@ pub struct Curves {
     /// Linear RGB colour at each point (an imported file's colour along its curves); when given, written as
     /// `displayColor` at vertex interpolation instead of `colors`.
     pub vertex_colors: Vec<glam::Vec3>,
+    /// Roughness multiplier at each point (an imported file's `groom_roughness`), written as
+    /// `primvars:groom_roughness` at vertex interpolation; empty: not written (1 on import).
+    pub vertex_roughness: Vec<f32>,
     /// Root UV of each curve.
     pub root_uvs: Vec<glam::Vec2>,
     /// Guide flag of each curve.
@@ -146,6 +149,13 @@ pub fn to_usda(curves: &Curves, info: &StageInfo, shot: Option<&Shot>) -> String
         "        color3f[] primvars:displayColor = [{}] (\n            interpolation = \"{rate}\"\n        )",
         join(colors.iter().map(|c| vec3(*c)).collect())
     );
+    if !curves.vertex_roughness.is_empty() {
+        let _ = writeln!(
+            s,
+            "        float[] primvars:groom_roughness = [{}] (\n            interpolation = \"vertex\"\n        )",
+            join(curves.vertex_roughness.iter().map(|r| f(*r)).collect())
+        );
+    }
     let uvs = join(curves.root_uvs.iter().map(|uv| usd_uv(*uv)).collect());
     for name in ["st", "groom_root_uv"] {
         let _ = writeln!(

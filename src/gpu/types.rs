@@ -64,8 +64,9 @@ pub struct InterpolateUniforms {
     pub roughness_variation: f32,
     /// The physical model's azimuthal roughness (a guide's own colour becomes absorption with it).
     pub beta_n: f32,
-    /// Padding.
-    pub _pad0: u32,
+    /// 1: the guides carry a look along them (`point_looks`: colour and roughness per control point) and every strand
+    /// vertex gets its own `VertexLook`; 0: the look is per strand only (nothing is written per vertex).
+    pub vertex_look: u32,
     /// Padding.
     pub _pad1: u32,
     /// Padding.
@@ -125,6 +126,22 @@ pub struct StrandVertex {
     pub tangent: [f32; 3],
     /// Padding.
     pub _pad1: f32,
+}
+
+/// A strand's look at one of its vertices, when its guides carry one along them (an imported file's colour or roughness
+/// per control point): the per-strand look's channel (`StrandAttr`'s colour, absorption and roughness) at that vertex,
+/// before the root-to-tip change. Keep in sync with `VertexLook` in types.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct VertexLook {
+    /// Linear colour (Kajiya-Kay, seed Marschner).
+    pub color: [f32; 3],
+    /// Multiplier of the shading model's roughness.
+    pub roughness: f32,
+    /// The physical model's absorption.
+    pub sigma_a: [f32; 3],
+    /// Padding.
+    pub _pad0: f32,
 }
 
 /// Per-strand attributes: the strand's size and its look (the colour and roughness channel every shading model reads).
@@ -373,7 +390,7 @@ pub fn layouts() -> Vec<Layout> {
             grey_sigma_a,
             roughness_variation,
             beta_n,
-            _pad0,
+            vertex_look,
             _pad1,
             _pad2
         }),
@@ -400,6 +417,12 @@ pub fn layouts() -> Vec<Layout> {
             radius,
             tangent,
             _pad1
+        }),
+        layout!(VertexLook {
+            color,
+            roughness,
+            sigma_a,
+            _pad0
         }),
         layout!(StrandInstance {
             model,

@@ -573,7 +573,7 @@ section! {
         source: Option<String> = None => other;
         /// USD prim path to read (e.g. "/Groom/hair"); None reads every BasisCurves prim on the stage.
         prim: Option<String> = None => other;
-        /// Which time sample of time-sampled attributes (points, counts, widths, colours) an imported file gives: None takes each attribute's default value, else its earliest sample; a number (written as text: "12" or "-0.5") is a USD time code and takes the sample held at it (the last at or before it, the first before every sample), as USD holds samples. Alembic files give their first sample.
+        /// Which time sample of time-sampled attributes (points, counts, widths, colours) an imported file gives: None takes each attribute's default value, else its earliest sample; a number (written as text: "12" or "-0.5") is a USD time code and takes the sample held at it (the last at or before it, the first before every sample), as USD holds samples. For an Alembic file the number is seconds (Alembic's time: Blender writes frame f at f / fps) and every property (points, widths, groom_* attributes, transforms) takes its sample nearest it, the earlier of two as near; a property's time sampling gives its sample i the time start + i x step (uniform; cyclic and acyclic samplings list their times); None takes the first sample.
         time: Option<String> = None => other;
         /// Refuse a curves file holding a curve its basis cannot use (fewer vertices than its basis needs, a Bézier count off 3k + 1): by default such a curve is skipped, with one warning per prim that names the curves and why.
         strict: bool = false => other;

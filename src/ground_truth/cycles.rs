@@ -4,7 +4,7 @@
 //! scalp triangles, the camera, the light and the fibre parameters mapped to Cycles' Principled Hair
 //! BSDF, model Chiang) to a temporary directory and runs the script with Blender's Python (`bpy`).
 //! The mapping, read from Cycles' source and confirmed by rendering: Roughness = beta_m, Radial
-//! Roughness = beta_n (per strand, with the look's roughness multiplier), Coat = 0, IOR = eta, the absorption
+//! Roughness = beta_n (per vertex, with the look's roughness multiplier), Coat = 0, IOR = eta, the absorption
 //! coefficient per vertex as comb computes it (the look's channel; Cycles' melanin constants differ from pbrt's), Offset = -alpha; strand opacity o as a mix of
 //! o x hair and (1 - o) x transparent; the scalp a diffuse surface of albedo pi x kd x its colour (comb's
 //! scalp is kd x colour x cos, without the 1/pi; kd is 1/pi under the physical model); the light a point of radius 0 with no distance
@@ -134,21 +134,22 @@ fn write_shot(dir: &Path, scene: &Scene, s: &Settings, seeds: &[u32]) -> Result<
     // The ribbons' radius: the file's at each vertex, else tapering linearly to 0 at the tip (ribbon_geometry.wgsl).
     let radii = (0..strands.count()).flat_map(|s| (0..n).map(move |k| (s, k)));
     floats(&dir.join("radii.f32"), radii.map(|(s, k)| strands.radius_at(s, k)))?;
-    // The look's channel: every vertex's absorption (the root-to-tip change included) and every strand's roughness,
-    // as comb shades them (twin/hair.rs `physical_params`; comb's lobes floor both at 0.01).
+    // The look's channel at every vertex: its absorption (the root-to-tip change included) and its roughness, the
+    // strand's or, where the guides carry a look along them, the vertex's own, as comb shades them (twin/hair.rs
+    // `physical_params`; comb's lobes floor both at 0.01).
     let tip = color::Tip::from_groom(g);
     let along = |k: usize| k as f32 / (n - 1).max(1) as f32;
+    let at = |(s, k): (usize, usize)| tip.look_at(&strands.look_at(s, k), along(k));
+    let vertices = || (0..strands.count()).flat_map(|s| (0..n).map(move |k| (s, k)));
     floats(
         &dir.join("sigma_a.f32"),
-        strands
-            .look
-            .iter()
-            .flat_map(|look| (0..n).flat_map(move |k| tip.look_at(look, along(k)).sigma_a.to_array())),
+        vertices().flat_map(|sk| at(sk).sigma_a.to_array()),
     )?;
     let rough = |beta: f32, r: f32| (beta * r).clamp(0.01, 1.0);
     floats(
         &dir.join("roughness.f32"),
-        strands.look.iter().flat_map(|l| {
+        vertices().flat_map(|sk| {
+            let l = at(sk);
             [
                 rough(g.shading.beta_m, l.roughness),
                 rough(g.shading.beta_n, l.roughness),

@@ -155,6 +155,12 @@ impl Renderer {
         Interpolate::read_back(&self.gpu, &scene.strands)
     }
 
+    /// Read back every strand vertex's look (empty when the guides carry none along them; tests compare it with the CPU
+    /// twin).
+    pub fn read_strand_looks(&self, scene: &SceneGpu) -> Result<Vec<crate::gpu::types::VertexLook>, GpuError> {
+        Interpolate::read_looks(&self.gpu, &scene.strands)
+    }
+
     /// Render one frame of a prepared scene.
     pub fn render(&self, groom: &Groom, scene: &SceneGpu, request: &Request) -> Result<Frame, GpuError> {
         self.gpu.scoped("frame", || self.frame(groom, scene, request))?

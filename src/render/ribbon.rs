@@ -128,6 +128,7 @@ impl Ribbon {
                 storage_entry(2),
                 storage_entry(3),
                 storage_entry(4),
+                storage_entry(5),
             ],
         });
         let peel_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -420,6 +421,10 @@ impl Ribbon {
                         wgpu::BindGroupEntry {
                             binding: 4,
                             resource: c.instance.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 5,
+                            resource: c.looks.as_entire_binding(),
                         },
                     ],
                 })

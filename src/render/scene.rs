@@ -12,6 +12,10 @@ pub struct GuideBuffers {
     pub(crate) uvs: wgpu::Buffer,
     /// Blend mode's per-strand roots and weights (a 64-byte placeholder in clump mode).
     pub(crate) blend: wgpu::Buffer,
+    /// The guides' look along them (colour and roughness per control point, vec4; a 64-byte placeholder without).
+    pub(crate) point_looks: wgpu::Buffer,
+    /// True when the guides carry a look along them: interpolation writes every vertex's (`StrandChunk::looks`).
+    pub vertex_look: bool,
     /// Strands the blend buffer holds (0 in clump mode).
     pub blend_strands: u32,
     /// Number of guides.
@@ -30,6 +34,9 @@ pub struct StrandChunk {
     pub vertices: wgpu::Buffer,
     /// `count` `StrandAttr` values.
     pub attrs: wgpu::Buffer,
+    /// `count x vertices` `VertexLook` values when the guides carry a look along them, else one unused element (the
+    /// shaders tell the two apart by its length).
+    pub looks: wgpu::Buffer,
     /// `count x vertices` (light transmittance, mean optical depth) pairs ((1, 0) until the shadow_strands stage writes them).
     pub transmittance: wgpu::Buffer,
     /// `count x vertices` linear radiances (vec4; written by the shade_strands stage when shading.rate = vertex).
@@ -133,6 +140,7 @@ impl StrandBuffers {
                     count: n,
                     vertices: c.vertices.clone(),
                     attrs: c.attrs.clone(),
+                    looks: c.looks.clone(),
                     transmittance,
                     colors,
                     instance: buffer.clone(),

@@ -22,6 +22,8 @@ pub enum Buffer {
     Transmittance,
     /// Per-vertex radiance (shading.rate = vertex).
     Colors,
+    /// Per-vertex look (read; one unused element when the guides carry no look along them).
+    Looks,
     /// The chunk's placement and level of detail (read).
     Instance,
 }
@@ -33,6 +35,7 @@ impl Buffer {
             Buffer::Attrs => &chunk.attrs,
             Buffer::Transmittance => &chunk.transmittance,
             Buffer::Colors => &chunk.colors,
+            Buffer::Looks => &chunk.looks,
             Buffer::Instance => &chunk.instance,
         }
     }

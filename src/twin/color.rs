@@ -88,9 +88,57 @@ pub struct Look {
     pub roughness: f32,
 }
 
+/// The random draws of one strand's look (hashes of its indices, salts [`salt`]): its brightness variation factor, its
+/// melanin factor m, whether it is grey and its roughness factor. Every vertex of a strand with a look along it shares
+/// them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LookDraws {
+    /// Interpolation's colour variation factor in [-1, 1).
+    pub variation: f32,
+    /// m = 1 + 2 (u - 0.5) x melanin, floored at 0.
+    pub melanin: f32,
+    /// The strand is one of the grey ones.
+    pub grey: bool,
+    /// 1 + 2 (u - 0.5) x roughness, floored at 0.
+    pub roughness: f32,
+}
+
+/// Strand `strand` of guide `guide`'s draws; `variation` is interpolation's factor.
+pub fn look_draws(p: &LookParams, seed: u32, guide: u32, strand: u32, variation: f32) -> LookDraws {
+    let u = |salt: u32| unit_f32(strand_hash(seed, guide, strand, salt));
+    LookDraws {
+        variation,
+        melanin: (1.0 + 2.0 * (u(salt::MELANIN) - 0.5) * p.melanin).max(0.0),
+        grey: u(salt::GREY) < p.grey_fraction,
+        roughness: (1.0 + 2.0 * (u(salt::ROUGHNESS) - 0.5) * p.roughness).max(0.0),
+    }
+}
+
+/// The look drawn `d` gives a base colour (`own`: a guide's or a point's own linear colour; None: the groom's): the
+/// colour with its brightness variation, then random melanin (absorption x m, colour^sqrt(m)), grey strands and random
+/// roughness.
+pub fn drawn_look(p: &LookParams, d: &LookDraws, own: Option<Vec3>) -> Look {
+    let (base, mut sigma_a) = match own {
+        Some(c) => (c.max(Vec3::ZERO), physical::sigma_a_from_color(c, p.beta_n)),
+        None => (p.base_color, p.sigma_a),
+    };
+    let mut color = base * (1.0 + VARIATION_SCALE * p.color_variation * d.variation).max(0.0);
+    sigma_a *= d.melanin;
+    // Floored so that a black strand at m = 0 is pow(tiny, 0) = 1 in WGSL too (pow(0, 0) is undefined there).
+    color = color.max(Vec3::splat(1e-8)).powf(d.melanin.sqrt());
+    if d.grey {
+        color = p.grey_color;
+        sigma_a = p.grey_sigma_a;
+    }
+    Look {
+        color,
+        sigma_a,
+        roughness: d.roughness,
+    }
+}
+
 /// Strand `strand` of guide `guide` (the hash stream's indices), `guide_color` the guide's own linear colour if it has
-/// one: the colour with its brightness variation `variation` (interpolation's factor in [-1, 1)), then random melanin
-/// (absorption x m, colour^sqrt(m), m = 1 + 2 (u - 0.5) x melanin), grey strands and random roughness.
+/// one: [`drawn_look`] of its [`look_draws`].
 pub fn strand_look(
     p: &LookParams,
     seed: u32,
@@ -99,26 +147,22 @@ pub fn strand_look(
     guide_color: Option<Vec3>,
     variation: f32,
 ) -> Look {
-    let (base, mut sigma_a) = match guide_color {
-        Some(c) => (c.max(Vec3::ZERO), physical::sigma_a_from_color(c, p.beta_n)),
-        None => (p.base_color, p.sigma_a),
-    };
-    let mut color = base * (1.0 + VARIATION_SCALE * p.color_variation * variation).max(0.0);
-    let u = |salt: u32| unit_f32(strand_hash(seed, guide, strand, salt));
-    let m = (1.0 + 2.0 * (u(salt::MELANIN) - 0.5) * p.melanin).max(0.0);
-    sigma_a *= m;
-    // Floored so that a black strand at m = 0 is pow(tiny, 0) = 1 in WGSL too (pow(0, 0) is undefined there).
-    color = color.max(Vec3::splat(1e-8)).powf(m.sqrt());
-    if u(salt::GREY) < p.grey_fraction {
-        color = p.grey_color;
-        sigma_a = p.grey_sigma_a;
-    }
-    let roughness = (1.0 + 2.0 * (u(salt::ROUGHNESS) - 0.5) * p.roughness).max(0.0);
-    Look {
-        color,
-        sigma_a,
-        roughness,
-    }
+    drawn_look(p, &look_draws(p, seed, guide, strand, variation), guide_color)
+}
+
+/// A strand's look at one vertex where its guide carries a look along it: `point_color` the guide's colour there (None:
+/// the guide's own or the groom's, `fallback`), `point_roughness` its roughness multiplier there. The strand's draws
+/// compose with it as with a guide's own colour.
+pub fn vertex_look(
+    p: &LookParams,
+    d: &LookDraws,
+    point_color: Option<Vec3>,
+    fallback: Option<Vec3>,
+    point_roughness: f32,
+) -> Look {
+    let mut look = drawn_look(p, d, point_color.or(fallback));
+    look.roughness *= point_roughness;
+    look
 }
 
 /// The root-to-tip colour change (`FrameUniforms`' tip fields).

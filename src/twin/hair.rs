@@ -21,20 +21,52 @@ pub fn physical_params(u: &FrameUniforms, look: &Look) -> physical::PhysicalPara
     }
 }
 
-/// The look of strand `attr` at `u` along it (0 root, 1 tip): `look_at` in hair.wgsl.
-pub fn look_at(uniforms: &FrameUniforms, attr: &crate::gpu::types::StrandAttr, u: f32) -> Look {
-    let tip = crate::twin::color::Tip {
+/// The frame's root-to-tip change (`tip_look` in hair.wgsl).
+fn tip_of(uniforms: &FrameUniforms) -> crate::twin::color::Tip {
+    crate::twin::color::Tip {
         blend: uniforms.tip_blend,
         start: uniforms.tip_start,
         color: Vec3::from(uniforms.tip_color),
         sigma_a: Vec3::from(uniforms.tip_sigma_a),
-    };
+    }
+}
+
+/// The look of strand `attr` at `u` along it (0 root, 1 tip): `look_at` in hair.wgsl.
+pub fn look_at(uniforms: &FrameUniforms, attr: &crate::gpu::types::StrandAttr, u: f32) -> Look {
     let root = Look {
         color: Vec3::from(attr.color),
         sigma_a: Vec3::from(attr.sigma_a),
         roughness: attr.roughness,
     };
-    tip.look_at(&root, u)
+    tip_of(uniforms).look_at(&root, u)
+}
+
+/// The look of a vertex with its own (`VertexLook`: the guides carry one along them) at `u` along its strand:
+/// `vertex_look_at` in hair.wgsl.
+pub fn vertex_look_at(uniforms: &FrameUniforms, look: &crate::gpu::types::VertexLook, u: f32) -> Look {
+    let own = Look {
+        color: Vec3::from(look.color),
+        sigma_a: Vec3::from(look.sigma_a),
+        roughness: look.roughness,
+    };
+    tip_of(uniforms).look_at(&own, u)
+}
+
+/// The look a fragment at `u` along a strand of `vertices` reads from its vertices' own `looks` (strand-major, that
+/// strand's): linear between the two vertices around `u`, then the root-to-tip change (`strand_look` in
+/// ribbon_geometry.wgsl).
+pub fn look_between(uniforms: &FrameUniforms, looks: &[crate::gpu::types::VertexLook], u: f32) -> Look {
+    let v = looks.len();
+    let x = u.clamp(0.0, 1.0) * (v - 1) as f32;
+    let k0 = (x as usize).min(v - 2);
+    let (a, b, t) = (&looks[k0], &looks[k0 + 1], x - k0 as f32);
+    let mix = |a: [f32; 3], b: [f32; 3]| Vec3::from(a).lerp(Vec3::from(b), t);
+    let own = Look {
+        color: mix(a.color, b.color),
+        sigma_a: mix(a.sigma_a, b.sigma_a),
+        roughness: a.roughness + (b.roughness - a.roughness) * t,
+    };
+    tip_of(uniforms).look_at(&own, u)
 }
 
 fn safe_normalize(x: Vec3, fallback: Vec3) -> Vec3 {

@@ -30,7 +30,8 @@
 //! 6. **Per-strand attributes**: radius (the guide's own from an imported file's widths, else
 //!    `strands.radius`; the shader tapers it to the tip) and a colour variation factor uniform in [-1, 1).
 //!    Guides with a radius per control point (an imported file's widths along the curve) give every vertex its own,
-//!    linear between the control points' ([`vertex_radius`]), drawn instead of the taper.
+//!    linear between the control points' ([`vertex_radius`]), drawn instead of the taper; guides with a colour or a
+//!    roughness per control point give every vertex its own look ([`vertex_looks`]), the strand's draws composed with it.
 
 use crate::groom::guides::GuideSet;
 use crate::groom::rng::{strand_hash, unit_f32};
@@ -155,6 +156,9 @@ pub struct Strands {
     pub vertex_radius: Vec<f32>,
     /// Per-strand look at the root: colour, absorption, roughness multiplier (twin/color.rs `strand_look`).
     pub look: Vec<crate::twin::color::Look>,
+    /// The look at every vertex (strand-major, as the positions), when the guides carry colour or roughness per control
+    /// point (an imported file's along the curve; twin/color.rs `vertex_look`); empty: the per-strand look is drawn.
+    pub vertex_look: Vec<crate::twin::color::Look>,
     /// Per-strand root UV (from the guide).
     pub root_uv: Vec<glam::Vec2>,
 }
@@ -171,6 +175,15 @@ impl Strands {
         match self.vertex_radius.get(s * v + k) {
             Some(r) => *r,
             None => self.radius[s] * (1.0 - k as f32 / (v - 1).max(1) as f32),
+        }
+    }
+
+    /// The look at vertex `k` of strand `s` before the root-to-tip change: its own there, else its strand's.
+    pub fn look_at(&self, s: usize, k: usize) -> crate::twin::color::Look {
+        let v = self.vertices as usize;
+        match self.vertex_look.get(s * v + k) {
+            Some(look) => *look,
+            None => self.look[s],
         }
     }
 
@@ -426,10 +439,51 @@ pub fn vertex_radius(guides: &GuideSet, g: usize, out: &mut [f32]) {
     }
 }
 
+/// Values at guide `g`'s control points (`values`, guide-major) at `out.len()` vertices' spline parameters, linear between
+/// them (as [`vertex_radius`] takes radii).
+fn along_guide<T: Copy>(values: &[T], c: usize, g: usize, v: usize, lerp: impl Fn(T, T, f32) -> T) -> Vec<T> {
+    let (values, span) = (&values[g * c..(g + 1) * c], (c - 1) as f32);
+    (0..v)
+        .map(|k| {
+            let sx = k as f32 / (v - 1) as f32 * span;
+            let seg = (sx.floor().max(0.0) as usize).min(c - 2);
+            lerp(values[seg], values[seg + 1], sx - seg as f32)
+        })
+        .collect()
+}
+
+/// Guide `g`'s look at each of `v` vertices of one strand of draws `d`: the colour and roughness per control point (each
+/// linear between the control points, like the radii), the guide's own colour or the groom's where the file has none.
+/// Mirror of write_looks in shaders/interpolate.wgsl.
+pub fn vertex_looks(
+    guides: &GuideSet,
+    g: usize,
+    v: usize,
+    look: &crate::twin::color::LookParams,
+    d: &crate::twin::color::LookDraws,
+) -> Vec<crate::twin::color::Look> {
+    let c = guides.control_points as usize;
+    let colors = (!guides.point_color.is_empty()).then(|| along_guide(&guides.point_color, c, g, v, Vec3::lerp));
+    let roughness = (!guides.point_roughness.is_empty())
+        .then(|| along_guide(&guides.point_roughness, c, g, v, |a, b, t| a + (b - a) * t));
+    (0..v)
+        .map(|k| {
+            crate::twin::color::vertex_look(
+                look,
+                d,
+                colors.as_ref().map(|c| c[k]),
+                guides.color.get(g).copied(),
+                roughness.as_ref().map_or(1.0, |r| r[k]),
+            )
+        })
+        .collect()
+}
+
 /// Interpolate every strand of every guide.
 pub fn interpolate(guides: &GuideSet, p: &InterpolateParams) -> Strands {
     let v = p.vertices as usize;
     let count = guides.count() * p.strands_per_guide as usize;
+    let per_vertex_look = !(guides.point_color.is_empty() && guides.point_roughness.is_empty());
     let mut out = Strands {
         vertices: p.vertices,
         positions: vec![Vec3::ZERO; count * v],
@@ -447,43 +501,35 @@ pub fn interpolate(guides: &GuideSet, p: &InterpolateParams) -> Strands {
             vec![0.0; count * v]
         },
         look: Vec::with_capacity(count),
+        vertex_look: Vec::with_capacity(if per_vertex_look { count * v } else { 0 }),
         root_uv: Vec::with_capacity(count),
     };
-    let guide_color = |g: usize| guides.color.get(g).copied();
     for g in 0..guides.count() {
         for j in 0..p.strands_per_guide {
             let s = g * p.strands_per_guide as usize + j as usize;
             let range = s * v..(s + 1) * v;
             let (positions, tangents) = (&mut out.positions[range.clone()], &mut out.tangents[range]);
-            let look = |variation, own| crate::twin::color::strand_look(&p.look, p.seed, g as u32, j, own, variation);
-            let (mut strand_look, own) = match (&guides.blend, p.mode) {
-                // A blended strand takes its nearest guide's colour and roughness.
-                (Some(blend), StrandMode::Blend) => {
-                    let near = blend.guides[s][0] as usize;
-                    let variation = blend_strand(guides, blend, s, p, positions, tangents);
-                    (look(variation, guide_color(near)), near)
-                }
-                _ => (
-                    look(
-                        interpolate_strand(guides, g as u32, j, p, positions, tangents),
-                        guide_color(g),
-                    ),
-                    g,
+            // A blended strand takes its nearest guide's colour, roughness and radii.
+            let (variation, own) = match (&guides.blend, p.mode) {
+                (Some(blend), StrandMode::Blend) => (
+                    blend_strand(guides, blend, s, p, positions, tangents),
+                    blend.guides[s][0] as usize,
                 ),
+                _ => (interpolate_strand(guides, g as u32, j, p, positions, tangents), g),
             };
+            let draws = crate::twin::color::look_draws(&p.look, p.seed, g as u32, j, variation);
+            let mut strand_look = crate::twin::color::drawn_look(&p.look, &draws, guides.color.get(own).copied());
             // The guide's own roughness multiplier (an imported file's groom_roughness), after the look's variation.
             strand_look.roughness *= guides.roughness_of(own);
             out.look.push(strand_look);
+            if per_vertex_look {
+                out.vertex_look.extend(vertex_looks(guides, own, v, &p.look, &draws));
+            }
             out.root_uv.push(match (&guides.blend, p.mode) {
                 (Some(blend), StrandMode::Blend) => blend.uvs[s],
                 _ => guides.uvs[g],
             });
             if !out.vertex_radius.is_empty() {
-                // A blended strand takes its nearest guide's radii.
-                let own = match (&guides.blend, p.mode) {
-                    (Some(blend), StrandMode::Blend) => blend.guides[s][0] as usize,
-                    _ => g,
-                };
                 vertex_radius(guides, own, &mut out.vertex_radius[s * v..(s + 1) * v]);
             }
         }

@@ -42,6 +42,7 @@ fn options() -> alembic::Options {
         object: None,
         scale: 1.0,
         strict: true,
+        time: None,
     }
 }
 
@@ -108,6 +109,89 @@ fn blender_alembic_export_reads_in_comb() {
     });
     let said = format!("{curves} curves, {points} points; {curves} guides");
     assert!(stderr(&o).contains(&said), "expected {said:?}: {}", stderr(&o));
+}
+
+#[test]
+fn blender_animated_alembic_reads_the_sample_nearest_guides_time() {
+    let Some(py) = blender() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("moving.abc");
+    // One hair object over frames 1-4: its points moved by a geometry nodes modifier, its location keyed.
+    let made = blender_json(&py, "animate", &file);
+    let fps = made["fps"].as_f64().unwrap();
+    let bytes = std::fs::read(&file).unwrap();
+    let frames = made["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 4);
+    let at = |time: Option<f64>| {
+        let r = alembic::read(&bytes, "moving.abc", &alembic::Options { time, ..options() }).unwrap();
+        assert_eq!(r.len(), 1, "one ICurves object");
+        r[0].points.clone()
+    };
+    let close = |got: &[Vec3], want: &[Vec3], what: &str| {
+        let tol = tolerance(want);
+        assert_eq!(got.len(), want.len(), "{what}: point count");
+        for (i, (a, b)) in got.iter().zip(want).enumerate() {
+            assert!((*a - *b).length() <= tol, "{what} point {i}: comb {a} Blender {b} (tolerance {tol})");
+        }
+    };
+    let mut previous: Option<Vec<Vec3>> = None;
+    for frame in frames {
+        let f = frame["frame"].as_f64().unwrap();
+        let want = points(&frame["objects"][0]["positions"]);
+        // Blender writes frame f at time f / fps (a uniform sampling: start 1 / fps, step 1 / fps); a time between two
+        // frames reads the nearer one.
+        for t in [f, f - 0.3, f + 0.3] {
+            close(&at(Some(t / fps)), &want, &format!("frame {f} at time {t} / fps"));
+        }
+        if let Some(p) = &previous {
+            assert!(p.iter().zip(&want).any(|(a, b)| a.distance(*b) > 0.01), "frame {f} moved");
+        }
+        previous = Some(want);
+    }
+    let first = points(&frames[0]["objects"][0]["positions"]);
+    let last = points(&frames[3]["objects"][0]["positions"]);
+    // Without a time the first sample; before the first sample the first, after the last the last.
+    close(&at(None), &first, "no time");
+    close(&at(Some(-100.0)), &first, "before the first sample");
+    close(&at(Some(100.0)), &last, "after the last sample");
+    // Through a groom: guides.time (seconds for Alembic) picks frame 3, the curves kept as they are.
+    let g = groom_reading(dir.path(), &file, "control_points: 6");
+    let time = format!("guides.time={}", 3.0 / fps);
+    let s = groom::open(Some(&g), &[time, "strands.per_guide=0".into()])
+        .and_then(groom::scene)
+        .unwrap();
+    close(&s.guides.points, &points(&frames[2]["objects"][0]["positions"]), "guides.time = 3 / fps");
+    // guides.time that is no number is a located error.
+    let o = comb(&["check", g.to_str().unwrap(), "--set", "guides.time=soon"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("guides.time"), "{}", stderr(&o));
+    // Hostile headers on Blender's own file: P's header (an array of float32 x 3 with a time sampling index, one-byte
+    // sizes: ... samples, time sampling, name length 1, "P") claiming samples its group does not store, or a time
+    // sampling the archive does not have: exit 2 naming the property, nothing written.
+    let at = bytes
+        .windows(4)
+        .position(|w| w == [4, 1, 1, b'P'])
+        .expect("P's header: 4 samples on time sampling 1");
+    for (offset, value, says) in [
+        (0, 9u8, ".geom/P sample 8: stored sample 8 is not in its group (4 stored)"),
+        (1, 7, "time sampling 7 is not one of the archive's 2"),
+    ] {
+        let mut bad = bytes.clone();
+        bad[at + offset] = value;
+        let file = write_bytes(dir.path(), "bad.abc", &bad);
+        let g = groom_reading(dir.path(), &file, "control_points: 6");
+        let out = dir.path().join("bad.guides");
+        let o = comb(&["bake", g.to_str().unwrap(), "--set", "guides.time=100", "-o", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{says}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "expected {says:?}: {}", stderr(&o));
+        assert!(!out.exists(), "nothing written");
+    }
+}
+
+fn write_bytes(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, bytes).unwrap();
+    p
 }
 
 #[test]

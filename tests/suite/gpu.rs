@@ -95,8 +95,23 @@ fn compare_scene_interpolation(s: &groom::Scene, overrides: &[&str], max_chunk: 
     r.max_chunk_strands = None;
     let prepared = prepared.unwrap();
     let (verts, attrs) = r.read_strands(&prepared).unwrap();
+    let looks = r.read_strand_looks(&prepared).unwrap();
     drop(r);
     let expect = cpu::interpolate(&s.guides, &InterpolateParams::from_groom(&s.loaded.groom));
+    // The look along the strands, where the guides carry one: every vertex's within float rounding (colour and absorption
+    // go through pow and log, as the per-strand look's); nothing written (one unused element) without.
+    assert_eq!(
+        looks.len(),
+        expect.vertex_look.len(),
+        "{overrides:?}: vertex looks written exactly when the guides carry a look along them"
+    );
+    let near = |gpu: [f32; 3], cpu: Vec3| (Vec3::from(gpu) - cpu).abs().max_element() <= 1e-5 * cpu.max_element().max(1.0);
+    for (i, (a, b)) in looks.iter().zip(&expect.vertex_look).enumerate() {
+        assert!(
+            near(a.color, b.color) && near(a.sigma_a, b.sigma_a) && (a.roughness - b.roughness).abs() <= 1e-6 * b.roughness.max(1.0),
+            "{overrides:?}: vertex {i} look {a:?} vs {b:?}"
+        );
+    }
     assert_eq!(verts.len(), expect.positions.len());
     let (lo, hi) = s.guides.bounds();
     let tolerance = 1e-4 * (hi - lo).length();
@@ -149,6 +164,12 @@ fn compare_scene_interpolation(s: &groom::Scene, overrides: &[&str], max_chunk: 
 /// A scene whose guides come from a USD file with widths along its curves (a trunk: wide at the root, a zero width
 /// mid-curve, narrowing to the tip), colours along them and a roughness per curve.
 pub fn per_vertex_look_scene(dir: &std::path::Path, strands: &str) -> groom::Scene {
+    per_vertex_look_scene_with(dir, strands, &[])
+}
+
+/// [`per_vertex_look_scene`] with `--set` overrides.
+pub fn per_vertex_look_scene_with(dir: &std::path::Path, strands: &str, sets: &[&str]) -> groom::Scene {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     let curves: Vec<Vec<Vec3>> = (0..12)
         .map(|i| {
             let a = i as f32 * 2.399_963;
@@ -179,7 +200,7 @@ pub fn per_vertex_look_scene(dir: &std::path::Path, strands: &str) -> groom::Sce
         super::repo().join("assets/sphere.glb").display()
     );
     std::fs::write(dir.join("trunks.ron"), groom).unwrap();
-    groom::open(Some(&dir.join("trunks.ron")), &[])
+    groom::open(Some(&dir.join("trunks.ron")), &sets)
         .and_then(groom::scene)
         .unwrap()
 }
@@ -194,6 +215,15 @@ fn per_vertex_widths_interpolate_on_the_gpu_as_the_cpu_twin() {
     // Blend mode takes the nearest guide's radii, on both sides.
     let s = per_vertex_look_scene(dir.path(), ", mode: blend");
     compare_scene_interpolation(&s, &["trunks, blend"], None);
+    // The look along the guides composes with every per-strand draw (melanin, grey strands, random roughness), chunked.
+    let sets = [
+        "strands.color_variation=1",
+        "variation.melanin=0.8",
+        "variation.roughness=0.6",
+        "variation.grey_fraction=0.2",
+    ];
+    let s = per_vertex_look_scene_with(dir.path(), "", &sets);
+    compare_scene_interpolation(&s, &["trunks, variation"], Some(7));
     // Without widths along the curves nothing is written per vertex and the taper is drawn.
     compare_interpolation(&["guides.count=20", "strands.per_guide=4"], None);
 }
@@ -570,81 +600,121 @@ fn vertex_shading_matches_the_cpu_twin() {
             &m,
             &ms,
         ]);
-        let name = format!("{name} ({ms}, {shadows})");
-        let g = &s.loaded.groom;
-        let r = renderer();
-        let (prepared, _) = r.prepare(&s).unwrap();
-        r.render(
-            g,
-            &prepared,
-            &Request {
-                width: 64,
-                height: 48,
-                layers: vec![Layer::Beauty],
-                floor: false,
-            },
-        )
-        .unwrap();
-        let colors = r.read_strand_colors(&prepared).unwrap();
-        let (verts, attrs) = r.read_strands(&prepared).unwrap();
-        let light_in = r.read_strand_transmittance(&prepared).unwrap();
-        let light = comb::render::shadow::light_setup(g, prepared.hair_bounds, prepared.scene_bounds);
-        drop(r);
-        // The camera's uniforms as the frame has them (the light's crossing opacity dual scattering counts with).
-        let u = comb::render::uniforms::camera_uniforms(
-            g,
-            &comb::render::camera::Camera::orbit(&g.camera, 64, 48),
-            &light,
-            (64, 48),
-        );
-        let per = g.strands.vertices as usize;
-        let step = comb::render::shadow::vertex_step(g);
-        let (mut worst, mut loose) = (0.0f32, 0usize);
-        let mut multiple = 0.0f32;
-        for (i, v) in verts.iter().enumerate() {
-            let at = if g.shadows.enabled {
-                let (lo, hi, t) = comb::twin::hair::transmittance_span((i % per) as u32, per as u32, step);
-                let base = i - i % per;
-                let (a, b) = (light_in[base + lo as usize], light_in[base + hi as usize]);
-                [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t]
-            } else {
-                [1.0, 0.0]
-            };
-            let (p, tn) = (Vec3::from(v.position), Vec3::from(v.tangent));
-            let look = comb::twin::hair::look_at(&u, &attrs[i / per], (i % per) as f32 / (per - 1) as f32);
-            multiple += comb::twin::hair::shade_multiple(&u, model, dual, p, tn, &look, at).x;
-            let cpu = comb::twin::hair::shade_vertex(&u, model, dual, p, tn, &look, at);
-            for c in 0..3 {
-                let rel = (colors[i][c] - cpu[c]).abs() / cpu[c].abs().max(1e-2);
-                worst = worst.max(rel);
-                loose += (rel > 1e-3) as usize;
-                // The physical model to 3e-2, as wgsl_shading_matches_the_cpu_twins says why (measured 2.4e-2).
-                let bound = if model == 2 { 3e-2 } else { 5e-3 };
-                assert!(
-                    colors[i][c].is_finite() && rel <= bound,
-                    "{name}: vertex {i} channel {c}: GPU {} vs CPU {}",
-                    colors[i][c],
-                    cpu[c]
-                );
-            }
-        }
-        eprintln!(
-            "{name}: worst relative difference {worst:e}, {loose} of {} values above 1e-3",
-            verts.len() * 3
-        );
-        assert_eq!(
-            multiple > 0.0,
-            dual,
-            "{name}: dual scattering adds light exactly when it is on"
-        );
-        // The physical model: 19 % of its values above 1e-3 measured once its ambient term was gone (see
-        // wgsl_shading_matches_the_cpu_twins); the others 1 %.
-        let share = if model == 2 { 25 } else { 1 };
-        assert!(
-            loose * 100 <= share * verts.len() * 3,
-            "{name}: {loose} values above 1e-3 relative"
-        );
+        check_vertex_shading(&s, model, dual, &format!("{name} ({ms}, {shadows})"));
     }
+    // Guides with a look along them (a file's colour per point and roughness per curve): every vertex shaded with its
+    // own look, the strands' draws and the tip's change composed with it.
+    let dir = tempfile::tempdir().unwrap();
+    for (model, name, dual) in [
+        (0u32, "kajiya_kay", false),
+        (1, "seed_marschner", false),
+        (2, "physical", true),
+    ] {
+        let m = format!("shading.model={name}");
+        let s = per_vertex_look_scene_with(
+            dir.path(),
+            "",
+            &[
+                "shading.rate=vertex",
+                "lod.mode=off",
+                "shadows.enabled=true",
+                "strands.color_variation=1",
+                "variation.melanin=0.8",
+                "variation.roughness=0.6",
+                "variation.grey_fraction=0.2",
+                "variation.tip_blend=0.7",
+                "variation.tip_start=0.3",
+                &m,
+                if dual { "shading.multiple_scattering=dual" } else { "shading.multiple_scattering=off" },
+            ],
+        );
+        assert!(!s.guides.point_color.is_empty() && !s.guides.point_roughness.is_empty());
+        check_vertex_shading(&s, model, dual, &format!("{name}, a look along the strands"));
+    }
+}
+
+/// The shade_strands stage of a rendered scene against the CPU twin (twin/hair.rs shade_vertex) at the GPU's own
+/// vertices, looks and transmittance: `model` 0 Kajiya-Kay, 1 seed Marschner, 2 physical; `dual` its dual scattering.
+fn check_vertex_shading(s: &groom::Scene, model: u32, dual: bool, name: &str) {
+    let g = &s.loaded.groom;
+    let r = renderer();
+    let (prepared, _) = r.prepare(s).unwrap();
+    r.render(
+        g,
+        &prepared,
+        &Request {
+            width: 64,
+            height: 48,
+            layers: vec![Layer::Beauty],
+            floor: false,
+        },
+    )
+    .unwrap();
+    let colors = r.read_strand_colors(&prepared).unwrap();
+    let (verts, attrs) = r.read_strands(&prepared).unwrap();
+    let looks = r.read_strand_looks(&prepared).unwrap();
+    let light_in = r.read_strand_transmittance(&prepared).unwrap();
+    let light = comb::render::shadow::light_setup(g, prepared.hair_bounds, prepared.scene_bounds);
+    drop(r);
+    // The camera's uniforms as the frame has them (the light's crossing opacity dual scattering counts with).
+    let u = comb::render::uniforms::camera_uniforms(
+        g,
+        &comb::render::camera::Camera::orbit(&g.camera, 64, 48),
+        &light,
+        (64, 48),
+    );
+    let per = g.strands.vertices as usize;
+    let step = comb::render::shadow::vertex_step(g);
+    let (mut worst, mut loose) = (0.0f32, 0usize);
+    let mut multiple = 0.0f32;
+    for (i, v) in verts.iter().enumerate() {
+        let at = if g.shadows.enabled {
+            let (lo, hi, t) = comb::twin::hair::transmittance_span((i % per) as u32, per as u32, step);
+            let base = i - i % per;
+            let (a, b) = (light_in[base + lo as usize], light_in[base + hi as usize]);
+            [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t]
+        } else {
+            [1.0, 0.0]
+        };
+        let (p, tn) = (Vec3::from(v.position), Vec3::from(v.tangent));
+        // The vertex's own look where the guides carry one along them, else its strand's.
+        let along = (i % per) as f32 / (per - 1) as f32;
+        let look = match looks.get(i) {
+            Some(own) => comb::twin::hair::vertex_look_at(&u, own, along),
+            None => comb::twin::hair::look_at(&u, &attrs[i / per], along),
+        };
+        multiple += comb::twin::hair::shade_multiple(&u, model, dual, p, tn, &look, at).x;
+        let cpu = comb::twin::hair::shade_vertex(&u, model, dual, p, tn, &look, at);
+        for c in 0..3 {
+            let rel = (colors[i][c] - cpu[c]).abs() / cpu[c].abs().max(1e-2);
+            worst = worst.max(rel);
+            loose += (rel > 1e-3) as usize;
+            // The physical model to 3e-2, as wgsl_shading_matches_the_cpu_twins says why (measured 2.4e-2).
+            let bound = if model == 2 { 3e-2 } else { 5e-3 };
+            assert!(
+                colors[i][c].is_finite() && rel <= bound,
+                "{name}: vertex {i} channel {c}: GPU {} vs CPU {}",
+                colors[i][c],
+                cpu[c]
+            );
+        }
+    }
+    eprintln!(
+        "{name}: worst relative difference {worst:e}, {loose} of {} values above 1e-3",
+        verts.len() * 3
+    );
+    assert_eq!(
+        multiple > 0.0,
+        dual,
+        "{name}: dual scattering adds light exactly when it is on"
+    );
+    // The physical model: 19 % of its values above 1e-3 measured once its ambient term was gone (see
+    // wgsl_shading_matches_the_cpu_twins); the others 1 %.
+    let share = if model == 2 { 25 } else { 1 };
+    assert!(
+        loose * 100 <= share * verts.len() * 3,
+        "{name}: {loose} values above 1e-3 relative"
+    );
 }
 
 /// Small, fast test scene.

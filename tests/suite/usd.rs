@@ -1023,6 +1023,7 @@ fn widths_and_colours_along_the_curves_survive_export_usd_and_export_abc() {
     let s = super::gpu::per_vertex_look_scene(dir.path(), "");
     let groom = dir.path().join("trunks.ron");
     assert!(!s.guides.point_radius.is_empty() && !s.guides.point_color.is_empty());
+    assert!(!s.guides.point_roughness.is_empty());
     for (cmd, name) in [("export-usd", "back.usda"), ("export-abc", "back.abc")] {
         let out = dir.path().join(name);
         let o = comb(&[cmd, groom.to_str().unwrap(), "-o", out.to_str().unwrap()]);
@@ -1039,6 +1040,11 @@ fn widths_and_colours_along_the_curves_survive_export_usd_and_export_abc() {
         }
         for (i, (a, b)) in s.guides.point_color.iter().zip(&back.guides.point_color).enumerate() {
             assert!(a.distance(*b) <= 1e-6, "{cmd}: colour {i}: {a} vs {b}");
+        }
+        // The roughness along the curves too (groom_roughness per vertex), within 1e-5.
+        assert_eq!(back.guides.point_roughness.len(), s.guides.point_roughness.len(), "{cmd}");
+        for (i, (a, b)) in s.guides.point_roughness.iter().zip(&back.guides.point_roughness).enumerate() {
+            assert!((a - b).abs() <= 1e-5, "{cmd}: roughness {i}: {a} vs {b}");
         }
     }
     // The strands export their radius at every vertex (the file's, not the taper).
@@ -1063,4 +1069,5 @@ fn widths_and_colours_along_the_curves_survive_export_usd_and_export_abc() {
         .zip(&strands.vertex_radius)
         .all(|(w, r)| *w == 2.0 * r));
     assert_eq!(curves.vertex_colors.len(), curves.points.len());
+    assert_eq!(curves.vertex_roughness.len(), curves.points.len());
 }

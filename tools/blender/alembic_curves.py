@@ -5,8 +5,12 @@ In:  `export OUT.abc [--export-hair 0|1] [--evaluation-mode RENDER|VIEWPORT]`: b
      'HairB' moved, rotated and uniformly scaled), each point with a 'radius', and writes
      them with bpy.ops.wm.alembic_export.
      `import IN.abc`: reads a file with bpy.ops.wm.alembic_import.
+     `animate OUT.abc`: one hair Curves object, 'HairA', moving over frames 1-4: a geometry
+     nodes modifier offsets every point by (0.05 x frame, 0, 0.02 x frame x its index along
+     the curve) and the object's location is keyed (z = 0.1 x frame); written over frames 1-4.
 Out: JSON on stdout: {"blender", "options", "objects": [...]}, one entry per 'CURVES' (or
-     legacy 'CURVE') object in name order, as curves_to_dict.py describes (positions in
+     legacy 'CURVE') object in name order (animate: "fps" and "frames", each {"frame",
+     "objects"} at that frame), as curves_to_dict.py describes (positions in
      WORLD space, Blender's Z-up turned to Y-up as (x, y, z) -> (x, z, -y); radii as stored,
      in object units; curve_type). For export, the objects are the ones written.
 Exits 1 when the export or import fails, or the import makes no curves object.
@@ -97,6 +101,61 @@ def export(args):
     return dump(options)
 
 
+def moving(obj):
+    """A geometry nodes modifier offsetting every point by (0.05 f, 0, 0.02 f x index along the curve) at frame f."""
+    ng = bpy.data.node_groups.new("Move", "GeometryNodeTree")
+    ng.interface.new_socket("Geometry", in_out="INPUT", socket_type="NodeSocketGeometry")
+    ng.interface.new_socket("Geometry", in_out="OUTPUT", socket_type="NodeSocketGeometry")
+    nodes, links = ng.nodes, ng.links
+    gin, gout = nodes.new("NodeGroupInput"), nodes.new("NodeGroupOutput")
+    setp = nodes.new("GeometryNodeSetPosition")
+    time = nodes.new("GeometryNodeInputSceneTime")
+    index = nodes.new("GeometryNodeInputIndex")
+    points = nodes.new("GeometryNodeCurveOfPoint")
+    fx, fz, fzi = (nodes.new("ShaderNodeMath") for _ in range(3))
+    for m in (fx, fz, fzi):
+        m.operation = "MULTIPLY"
+    fx.inputs[1].default_value = 0.05
+    fz.inputs[1].default_value = 0.02
+    xyz = nodes.new("ShaderNodeCombineXYZ")
+    links.new(time.outputs["Frame"], fx.inputs[0])
+    links.new(time.outputs["Frame"], fz.inputs[0])
+    links.new(index.outputs["Index"], points.inputs["Point Index"])
+    links.new(fz.outputs[0], fzi.inputs[0])
+    links.new(points.outputs["Index in Curve"], fzi.inputs[1])
+    links.new(fx.outputs[0], xyz.inputs["X"])
+    links.new(fzi.outputs[0], xyz.inputs["Z"])
+    links.new(xyz.outputs[0], setp.inputs["Offset"])
+    links.new(gin.outputs[0], setp.inputs["Geometry"])
+    links.new(setp.outputs[0], gout.inputs[0])
+    mod = obj.modifiers.new("Move", "NODES")
+    mod.node_group = ng
+
+
+def animate(args):
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    obj = hair_object("HairA", 12, 6, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 1.0)
+    moving(obj)
+    frames = [1, 2, 3, 4]
+    for f in frames:
+        obj.location = (0.0, 0.0, 0.1 * f)
+        obj.keyframe_insert("location", frame=f)
+    options = {"start": frames[0], "end": frames[-1]}
+    try:
+        result = bpy.ops.wm.alembic_export(filepath=os.path.abspath(args.file), **options)
+    except RuntimeError as e:
+        fail(f"Alembic export failed: {e}")
+    if "FINISHED" not in result or not os.path.isfile(args.file):
+        fail(f"Alembic export failed: {result}")
+    out = []
+    for f in frames:
+        scene.frame_set(f)
+        out.append({"frame": f, "objects": dump(options)["objects"]})
+    return {"blender": bpy.app.version_string, "options": options,
+            "fps": scene.render.fps / scene.render.fps_base, "frames": out}
+
+
 def import_(args):
     if not os.path.isfile(args.file):
         fail(f"no such file: {args.file}")
@@ -115,13 +174,13 @@ def import_(args):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("mode", choices=["export", "import"])
+    ap.add_argument("mode", choices=["export", "import", "animate"])
     ap.add_argument("file")
     ap.add_argument("--export-hair", type=int, default=1, choices=[0, 1])
     ap.add_argument("--evaluation-mode", default="RENDER", choices=["RENDER", "VIEWPORT"])
     args = ap.parse_args()
     with stdout_to_stderr():
-        doc = export(args) if args.mode == "export" else import_(args)
+        doc = {"export": export, "import": import_, "animate": animate}[args.mode](args)
     print(json.dumps(doc, separators=(",", ":")))
 
 

@@ -10,8 +10,8 @@ In:  cycles_ground_truth.py DIR
                      (x, y, z) -> (x, -z, y).
      DIR/points.f32  every strand vertex, xyz little-endian float32, strand after strand
      DIR/radii.f32   the radius at every vertex (float32)
-     DIR/sigma_a.f32 the absorption coefficient at every vertex, RGB float32 (comb's per-strand look)
-     DIR/roughness.f32 every strand's (roughness, radial roughness), float32
+     DIR/sigma_a.f32 the absorption coefficient at every vertex, RGB float32 (comb's look there)
+     DIR/roughness.f32 every vertex's (roughness, radial roughness), float32
      DIR/scalp.f32   scalp triangle corners, xyz float32, 3 per triangle (may be empty)
      DIR/scalp_surface.f32 per corner: normal xyz, uv, the material's linear colour factor RGBA (A 0: no
                      material, scene.json's scalp_color), textured (1: scalp_texture.png multiplies it)
@@ -72,7 +72,7 @@ def hair_material(shot):
     bsdf = tree.nodes.new("ShaderNodeBsdfHairPrincipled")
     bsdf.model = "CHIANG"
     bsdf.parametrization = "ABSORPTION"
-    # comb's per-strand look: the absorption per vertex and the roughness per strand, as curve attributes.
+    # comb's look: the absorption and the roughness per vertex, as curve point attributes.
     for name, socket, output in [
         ("comb_sigma_a", "Absorption Coefficient", "Vector"),
         ("comb_roughness", "Roughness", "Fac"),
@@ -86,7 +86,7 @@ def hair_material(shot):
     bsdf.inputs["IOR"].default_value = h["ior"]
     # Cycles tilts the light direction where pbrt tilts the outgoing one: offset = -alpha.
     bsdf.inputs["Offset"].default_value = math.radians(h["offset_degrees"])
-    # comb's roughness per strand already holds its random roughness (Random Color acts on melanin only).
+    # comb's roughness per vertex already holds its strand's random roughness (Random Color acts on melanin only).
     bsdf.inputs["Random Roughness"].default_value = 0.0
     transparent = tree.nodes.new("ShaderNodeBsdfTransparent")
     mix = node(tree, "ShaderNodeMixShader", Fac=h["opacity"])
@@ -156,12 +156,12 @@ def add_hair(scene, shot, points, radii, sigma_a, roughness):
     curves.position_data.foreach_set("vector", (points @ Y_UP_TO_Z_UP.T).astype(np.float32).ravel())
     radius = curves.attributes.get("radius") or curves.attributes.new("radius", "FLOAT", "POINT")
     radius.data.foreach_set("value", radii.astype(np.float32))
-    if len(sigma_a) != len(points) or len(roughness) != count:
-        fail(f"{len(sigma_a)} absorptions for {len(points)} points, {len(roughness)} roughnesses for {count} curves")
+    if len(sigma_a) != len(points) or len(roughness) != len(points):
+        fail(f"{len(sigma_a)} absorptions and {len(roughness)} roughnesses for {len(points)} points")
     absorb = curves.attributes.new("comb_sigma_a", "FLOAT_VECTOR", "POINT")
     absorb.data.foreach_set("vector", sigma_a.astype(np.float32).ravel())
     for k, name in enumerate(["comb_roughness", "comb_radial_roughness"]):
-        attr = curves.attributes.new(name, "FLOAT", "CURVE")
+        attr = curves.attributes.new(name, "FLOAT", "POINT")
         attr.data.foreach_set("value", roughness[:, k].astype(np.float32))
     curves.materials.append(hair_material(shot))
     obj = bpy.data.objects.new("comb_hair", curves)

@@ -1,4 +1,4 @@
-//! Alembic curves reader: a `.abc` (Ogawa) file's bytes in; one [`RawCurves`] per ICurves object out, the first sample, in the file's Y-up, its xform hierarchy applied.
+//! Alembic curves reader: a `.abc` (Ogawa) file's bytes in; one [`RawCurves`] per ICurves object out, the sample nearest `guides.time` (seconds; the first sample without it) of every property, in the file's Y-up, its xform hierarchy applied.
 //!
 //! What is read, per ICurves object (`schema=AbcGeom_Curve_v2`), from its `.geom` compound:
 //! `P` (float or double points), `nVertices`, `curveBasisAndType` (type, wrap, basis),
@@ -39,6 +39,10 @@ pub struct Options {
     pub scale: f32,
     /// Refuse a curve its basis cannot use instead of skipping it with a warning (`guides.strict`).
     pub strict: bool,
+    /// Read every property at its sample nearest this time, seconds (`guides.time`): the property's time sampling
+    /// gives sample i the time start + i x step (uniform; cyclic and acyclic samplings list their times). None: the
+    /// first sample.
+    pub time: Option<f64>,
 }
 
 const CURVES: &str = "AbcGeom_Curve_v2";
@@ -53,7 +57,8 @@ pub fn read(bytes: &[u8], name: &str, opts: &Options) -> Result<Vec<RawCurves>> 
     if !(opts.scale.is_finite() && opts.scale > 0.0) {
         return Err(err(format!("import scale {} must be a finite number > 0", opts.scale)));
     }
-    let archive = Archive::parse(bytes).map_err(err)?;
+    let mut archive = Archive::parse(bytes).map_err(err)?;
+    archive.time = opts.time;
     let mut found = Vec::new();
     let mut held = std::collections::BTreeMap::<String, usize>::new();
     walk(&archive, &archive.top, DMat4::IDENTITY, &mut found, &mut held, name)?;
@@ -129,7 +134,7 @@ fn xform(archive: &Archive, object: &Object) -> std::result::Result<(DMat4, bool
     let Some(x) = object.property(".xform") else {
         return Ok((DMat4::IDENTITY, true));
     };
-    let sample = |p: &Property, path: &str| archive.first_sample(p, path);
+    let sample = |p: &Property, path: &str| archive.sample(p, path);
     let inherits = match x.child(".inherits") {
         Some(p) => sample(p, ".xform/.inherits")?.is_none_or(|s| s.count == 0 || s.get(0, 0) != 0.0),
         None => true,
@@ -245,7 +250,7 @@ fn param<'a>(
         }
         Kind::Scalar => (p, None),
     };
-    let Some(values) = archive.first_sample(vals, &here)? else {
+    let Some(values) = archive.sample(vals, &here)? else {
         return Ok(None);
     };
     if matches!(values.pod, Pod::String | Pod::Wstring) {
@@ -258,7 +263,7 @@ fn param<'a>(
     let index = match indices {
         Some(ix) => Some(
             archive
-                .first_sample(ix, &format!("{here}/.indices"))?
+                .sample(ix, &format!("{here}/.indices"))?
                 .ok_or_else(|| format!("{here}/.indices: has no sample"))?,
         ),
         None => None,
@@ -347,7 +352,7 @@ fn read_curves(archive: &Archive, object: &Object, world: DMat4, label: &str, op
             return Err(err(format!(".geom/{name} is a compound, not values")));
         }
         archive
-            .first_sample(p, &format!(".geom/{name}"))
+            .sample(p, &format!(".geom/{name}"))
             .map_err(err)?
             .ok_or_else(|| err(format!(".geom/{name} has no sample")))
     };
@@ -418,7 +423,7 @@ fn read_curves(archive: &Archive, object: &Object, world: DMat4, label: &str, op
         ),
         2 => {
             let orders = match geom.child(".orders") {
-                Some(o) => archive.first_sample(o, ".geom/.orders").map_err(err)?,
+                Some(o) => archive.sample(o, ".geom/.orders").map_err(err)?,
                 None => None,
             };
             let orders: Vec<u8> = orders.map_or(vec![], |s| (0..s.count).map(|i| s.get(i, 0) as u8).collect());

@@ -115,6 +115,7 @@ pub fn read(path: &Path, name: &str, groom: &Groom) -> Result<Vec<RawCurves>> {
                 object: groom.guides.prim.clone(),
                 scale: groom.guides.scale,
                 strict: groom.guides.strict,
+                time: sample_time(groom, name)?,
             };
             alembic::read(&bytes, name, &opts)
         }

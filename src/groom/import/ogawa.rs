@@ -1,4 +1,4 @@
-//! Alembic's container (Ogawa, as AbcCoreOgawa lays it out): a `.abc` file's bytes in; its object tree, every property's header and the bytes of any property's first sample out, every offset and count checked against the file.
+//! Alembic's container (Ogawa, as AbcCoreOgawa lays it out): a `.abc` file's bytes (and a time) in; its object tree, every property's header and the bytes of any property's sample nearest that time (the first without one) out, every offset and count checked against the file.
 //!
 //! Ogawa is a tree of *groups* and *data*. The file opens with 16 bytes: `"Ogawa"`, a frozen
 //! byte (0xff once the writer finished), a 16-bit big-endian format version (1) and the
@@ -18,7 +18,15 @@
 //! metadata, sizes written in 1, 2 or 4 bytes as the size hint says. A scalar property's
 //! group holds one data per stored sample, an array property's two (the values, then their
 //! dimensions, empty for a flat array); every sample's data starts with a 16-byte digest of
-//! its values. Sample 0 is always the first stored one, which is all comb reads.
+//! its values. A property stores only the samples that change: its header holds its sample
+//! count, the first and last changed index (flag 0x200; flag 0x800: every sample is the same,
+//! one is stored; else 1 and count - 1) and its time sampling's index (flag 0x100; else 0).
+//! Sample i is stored sample 0 before the first changed index, i - first + 1 up to the last,
+//! and the last stored one after it. The archive's time samplings each hold a max sample
+//! count (u32), a time per cycle (f64), a count n (u32) and n times (f64): sample i's time is
+//! `times[0] + i x per_cycle` (uniform, n = 1: the start and the step), `times[i % n] + (i / n)
+//! x per_cycle` (cyclic), or `times[i]` (acyclic: per_cycle is f64::MAX / 32). comb reads the
+//! sample nearest the time asked for ([`TimeSampling::nearest`]), sample 0 without one.
 //!
 //! The reader treats the file as hostile: every offset, count and size is checked against
 //! the file before it is used, allocations are bounded by what the file holds, no group is
@@ -33,6 +41,58 @@ pub const MAX_DEPTH: usize = 128;
 const DATA: u64 = 1 << 63;
 /// Bytes of the digest before every sample's values.
 pub const KEY_BYTES: usize = 16;
+/// A time sampling's time per cycle when its times are acyclic (Alembic's AcyclicTimePerCycle, f64::MAX / 32).
+const ACYCLIC_TIME_PER_CYCLE: f64 = f64::MAX / 32.0;
+
+/// When a property's samples are (one of the archive's time samplings).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimeSampling {
+    /// Time per cycle, seconds ([`ACYCLIC_TIME_PER_CYCLE`]: acyclic).
+    pub per_cycle: f64,
+    /// The times of one cycle (uniform: one, the start), or every sample's (acyclic).
+    pub times: Vec<f64>,
+}
+
+impl TimeSampling {
+    /// The time of sample `i` (acyclic samples past the stored times hold the last time).
+    pub fn time_of(&self, i: u32) -> f64 {
+        let n = self.times.len().max(1) as u64;
+        if self.per_cycle >= ACYCLIC_TIME_PER_CYCLE || !self.per_cycle.is_finite() {
+            return self.times.get(i as usize).or(self.times.last()).copied().unwrap_or(0.0);
+        }
+        self.times[(i as u64 % n) as usize] + (i as u64 / n) as f64 * self.per_cycle
+    }
+
+    /// The sample of `samples` whose time is nearest `t` (the earlier of two as near): for uniform sampling
+    /// round((t - start) / step) clamped to the samples, else a search of the (sorted) times.
+    pub fn nearest(&self, t: f64, samples: u32) -> u32 {
+        if samples <= 1 {
+            return 0;
+        }
+        let last = samples - 1;
+        if self.times.len() == 1 && self.per_cycle > 0.0 && self.per_cycle < ACYCLIC_TIME_PER_CYCLE {
+            let x = ((t - self.times[0]) / self.per_cycle).clamp(0.0, last as f64);
+            // Round half down: the earlier of two samples as near.
+            let i = (x - 0.5).ceil().max(0.0) as u32;
+            return i.min(last);
+        }
+        // Cyclic or acyclic: times increase with the index; binary search for the first sample at or after t.
+        let (mut lo, mut hi) = (0u32, last);
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if self.time_of(mid) < t {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        if lo > 0 && (t - self.time_of(lo - 1)) <= (self.time_of(lo) - t) {
+            lo - 1
+        } else {
+            lo
+        }
+    }
+}
 
 /// Alembic's plain old data types, in their on-disk numbering.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -138,8 +198,26 @@ pub struct Property {
     pub extent: u8,
     /// Samples it has (scalar and array).
     pub samples: u32,
+    /// Its time sampling (an index into the archive's, checked).
+    pub time_sampling: u32,
+    /// The first and last sample that differ from the one before (0, 0: every sample is sample 0).
+    changed: (u32, u32),
     /// The references its group holds: one (scalar) or two (array) per stored sample.
     stored: Vec<u64>,
+}
+
+impl Property {
+    /// The stored sample that holds sample `i`.
+    fn stored_index(&self, i: u32) -> u32 {
+        let (first, last) = self.changed;
+        if (first == 0 && last == 0) || i < first {
+            0
+        } else if i >= last {
+            last.saturating_sub(first).saturating_add(1)
+        } else {
+            i - first + 1
+        }
+    }
 }
 
 /// One object: its path, metadata, properties and children.
@@ -194,9 +272,13 @@ pub struct Archive<'a> {
     pub meta: String,
     /// The top object (`/`).
     pub top: Object,
+    /// The time samplings properties refer to (index 0 first).
+    pub time_samplings: Vec<TimeSampling>,
+    /// Read every property at the sample nearest this time, seconds (None: sample 0).
+    pub time: Option<f64>,
 }
 
-/// The first sample of a property: its values' bytes (after the digest) and how many values they are.
+/// The sample of a property read: its values' bytes (after the digest) and how many values they are.
 #[derive(Clone, Copy, Debug)]
 pub struct Sample<'a> {
     /// The values, little-endian, `count * extent` PODs.
@@ -397,21 +479,54 @@ impl<'a> Archive<'a> {
             ));
         }
         let meta = String::from_utf8_lossy(o.data(root[3], "the archive metadata")?).into_owned();
-        check_time_samplings(o.data(root[4], "the time samplings")?)?;
+        let time_samplings = time_samplings(o.data(root[4], "the time samplings")?)?;
         let indexed = indexed_metadata(o.data(root[5], "the indexed metadata")?)?;
         let top = read_object(&mut o, root[2], "/".into(), String::new(), &indexed, 0)?;
-        Ok(Archive { bytes, meta, top })
+        check_samplings(&top, time_samplings.len())?;
+        Ok(Archive {
+            bytes,
+            meta,
+            top,
+            time_samplings,
+            time: None,
+        })
     }
 
-    /// The first sample of a scalar or array property; `path` names it in messages. None when it has no samples.
-    pub fn first_sample(&self, prop: &Property, path: &str) -> Result<Option<Sample<'a>>, String> {
+    /// The sample of a scalar or array property nearest the archive's time (sample 0 without one); `path` names it in
+    /// messages. None when it has no samples.
+    pub fn sample(&self, prop: &Property, path: &str) -> Result<Option<Sample<'a>>, String> {
+        let index = match (self.time, self.time_samplings.get(prop.time_sampling as usize)) {
+            (Some(t), Some(ts)) => ts.nearest(t, prop.samples),
+            _ => 0,
+        };
+        self.sample_at(prop, index, path)
+    }
+
+    /// Sample `index` of a scalar or array property; `path` names it in messages. None when it has no samples; an
+    /// index past its samples, or one its group does not store, is an error.
+    pub fn sample_at(&self, prop: &Property, index: u32, path: &str) -> Result<Option<Sample<'a>>, String> {
         let o = Ogawa {
             bytes: self.bytes,
             seen: HashSet::new(),
         };
-        let what = format!("{path} sample 0");
+        let what = format!("{path} sample {index}");
         if prop.samples == 0 || prop.stored.is_empty() {
             return Ok(None);
+        }
+        if index >= prop.samples {
+            return Err(format!(
+                "{what}: past its last sample ({} samples)",
+                prop.samples
+            ));
+        }
+        let per = if prop.kind == Kind::Array { 2 } else { 1 };
+        let at = prop.stored_index(index) as usize * per;
+        if at + per > prop.stored.len() {
+            return Err(format!(
+                "{what}: stored sample {} is not in its group ({} stored)",
+                prop.stored_index(index),
+                prop.stored.len() / per
+            ));
         }
         let size = prop.pod.bytes() * prop.extent as usize;
         if size == 0 {
@@ -421,7 +536,7 @@ impl<'a> Archive<'a> {
                 prop.extent
             ));
         }
-        let data = o.data(prop.stored[0], &what)?;
+        let data = o.data(prop.stored[at], &what)?;
         if data.is_empty() {
             return Ok(Some(Sample {
                 bytes: &[],
@@ -449,7 +564,7 @@ impl<'a> Archive<'a> {
         if prop.kind == Kind::Scalar && count != 1 {
             return Err(format!("{what}: a scalar property holds {count} values, not 1"));
         }
-        if let (Kind::Array, Some(&dims_ref)) = (&prop.kind, prop.stored.get(1)) {
+        if let (Kind::Array, Some(&dims_ref)) = (&prop.kind, prop.stored.get(at + 1)) {
             let dims = o.data(dims_ref, &format!("{what} dimensions"))?;
             if !dims.is_empty() {
                 let product = dims.chunks_exact(8).try_fold(1u64, |p, d| {
@@ -472,18 +587,57 @@ impl<'a> Archive<'a> {
     }
 }
 
-/// Validate the time samplings (comb reads sample 0 whatever the times are).
-fn check_time_samplings(buf: &[u8]) -> Result<(), String> {
+/// The archive's time samplings, each checked (times finite, a positive time per cycle).
+fn time_samplings(buf: &[u8]) -> Result<Vec<TimeSampling>, String> {
     let mut c = Cursor { buf, pos: 0 };
+    let mut out = Vec::new();
     while !c.done() {
-        c.take(4 + 8, "a time sampling")?; // max sample count, time per cycle
-        let n = c.uint(2, "a time sampling's sample count")?;
+        let what = format!("time sampling {}", out.len());
+        c.take(4, &what)?; // max sample count
+        let per_cycle = f64::from_le_bytes(c.take(8, &what)?.try_into().unwrap_or_default());
+        let n = c.uint(2, &format!("{what}'s sample count"))?;
         if n == 0 {
-            return Err("a time sampling stores no sample times".into());
+            return Err(format!("{what} stores no sample times"));
         }
-        c.take(8 * n as usize, "a time sampling's times")?;
+        let times: Vec<f64> = c
+            .take(8 * n as usize, &format!("{what}'s times"))?
+            .chunks_exact(8)
+            .map(|b| f64::from_le_bytes(b.try_into().unwrap_or_default()))
+            .collect();
+        if !(per_cycle > 0.0) || per_cycle.is_nan() || times.iter().any(|t| !t.is_finite()) {
+            return Err(format!(
+                "{what}: time per cycle {per_cycle} and times must be finite and the time per cycle > 0"
+            ));
+        }
+        out.push(TimeSampling { per_cycle, times });
     }
-    Ok(())
+    if out.is_empty() {
+        // AbcCoreOgawa always writes the identity sampling first; an archive without any reads as if it had it.
+        out.push(TimeSampling {
+            per_cycle: 1.0,
+            times: vec![0.0],
+        });
+    }
+    Ok(out)
+}
+
+/// Every property's time sampling index names one of the archive's `count`.
+fn check_samplings(object: &Object, count: usize) -> Result<(), String> {
+    fn props(list: &[Property], path: &str, count: usize) -> Result<(), String> {
+        for p in list {
+            if let Kind::Compound(children) = &p.kind {
+                props(children, &format!("{path}/{}", p.name), count)?;
+            } else if p.time_sampling as usize >= count {
+                return Err(format!(
+                    "{path}/{}: time sampling {} is not one of the archive's {count}",
+                    p.name, p.time_sampling
+                ));
+            }
+        }
+        Ok(())
+    }
+    props(&object.properties, &object.path, count)?;
+    object.children.iter().try_for_each(|c| check_samplings(c, count))
 }
 
 /// The indexed metadata: index 0 is the empty string, then each stored one.
@@ -610,17 +764,27 @@ fn read_compound(
         let hint = (info >> 2) & 3;
         let ptype = info & 3;
         let (mut pod, mut extent, mut samples) = (Pod::U8, 0u8, 0u32);
+        let (mut time_sampling, mut changed) = (0u32, (0u32, 0u32));
         if ptype != 0 {
             let code = (info >> 4) & 0xf;
             pod = Pod::from_code(code).ok_or_else(|| format!("{what}: POD type {code} is not one Alembic has"))?;
             extent = ((info >> 12) & 0xff) as u8;
             samples = c.uint(hint, &what)?;
-            if info & 0x200 != 0 {
-                c.uint(hint, &what)?; // first changed index
-                c.uint(hint, &what)?; // last changed index
+            changed = if info & 0x200 != 0 {
+                (c.uint(hint, &what)?, c.uint(hint, &what)?)
+            } else if info & 0x800 != 0 {
+                (0, 0)
+            } else {
+                (1, samples.saturating_sub(1))
+            };
+            if changed.0 > changed.1 && changed != (1, 0) {
+                return Err(format!(
+                    "{what}: first changed sample {} is after the last {}",
+                    changed.0, changed.1
+                ));
             }
             if info & 0x100 != 0 {
-                c.uint(hint, &what)?; // time sampling index
+                time_sampling = c.uint(hint, &what)?;
             }
         }
         let n = c.uint(hint, &what)?;
@@ -659,6 +823,8 @@ fn read_compound(
             pod,
             extent,
             samples,
+            time_sampling,
+            changed,
             stored,
         });
     }

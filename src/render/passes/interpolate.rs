@@ -4,7 +4,7 @@
 //! chunks only when one chunk's vertex buffer would exceed the adapter's storage
 //! binding limit (128 MiB on lavapipe). CPU twin: src/twin/interpolate.rs.
 
-use crate::gpu::types::{BlendStrand, Guide, InterpolateUniforms, StrandAttr, StrandVertex};
+use crate::gpu::types::{BlendStrand, Guide, InterpolateUniforms, StrandAttr, StrandVertex, VertexLook};
 use crate::groom::GuideSet;
 use crate::render::context::{Gpu, GpuError};
 use crate::render::pipeline::workgroup_grid;
@@ -22,11 +22,12 @@ pub struct Interpolate {
 impl Interpolate {
     /// Build the pipeline.
     pub fn new(gpu: &Gpu) -> Interpolate {
-        // Guides, control points, vertices (written), attributes (written), guide UVs, blend strands, the rank order.
+        // Guides, control points, vertices (written), attributes (written), guide UVs, blend strands, the rank order,
+        // the guides' look along them, every vertex's look (written).
         let (pipeline, layout) = crate::render::pipeline::compute_stage(
             &gpu.device,
             Stage::Interpolate,
-            &[true, true, false, false, true, true, true],
+            &[true, true, false, false, true, true, true, true, false],
         );
         Interpolate { pipeline, layout }
     }
@@ -55,6 +56,18 @@ impl Interpolate {
             .enumerate()
             .map(|(i, p)| [p.x, p.y, p.z, radius_at(i)])
             .collect();
+        // The look along the guides (interpolate.wgsl write_looks): the colour per control point (x = -1: none) and the
+        // roughness multiplier in w (1: none); nothing (one unused element) when the guides carry neither.
+        let point_looks: Vec<[f32; 4]> = if set.point_color.is_empty() && set.point_roughness.is_empty() {
+            vec![]
+        } else {
+            (0..set.points.len())
+                .map(|i| {
+                    let c = set.point_color.get(i).map_or([-1.0; 3], |c| c.max(glam::Vec3::ZERO).to_array());
+                    [c[0], c[1], c[2], set.point_roughness.get(i).copied().unwrap_or(1.0)]
+                })
+                .collect()
+        };
         let uvs: Vec<[f32; 2]> = set.uvs.iter().map(|uv| uv.to_array()).collect();
         let blend: Vec<BlendStrand> = set.blend.as_ref().map_or_else(Vec::new, |b| {
             (0..b.count())
@@ -87,6 +100,8 @@ impl Interpolate {
             points: make("comb.interpolate.points", bytemuck::cast_slice(&points)),
             uvs: make("comb.interpolate.uvs", bytemuck::cast_slice(&uvs)),
             blend: make("comb.interpolate.blend", bytemuck::cast_slice(&blend)),
+            vertex_look: !point_looks.is_empty(),
+            point_looks: make("comb.interpolate.point_looks", bytemuck::cast_slice(&point_looks)),
             blend_strands: blend.len() as u32,
             count: set.count() as u32,
             control_points: set.control_points,
@@ -172,6 +187,7 @@ impl Interpolate {
                 grey_sigma_a: p.look.grey_sigma_a.to_array(),
                 roughness_variation: p.look.roughness,
                 beta_n: p.look.beta_n,
+                vertex_look: u32::from(guides.vertex_look),
                 ..Default::default()
             };
             let uniform = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -189,6 +205,18 @@ impl Interpolate {
             let attrs = gpu.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("comb.interpolate.attrs"),
                 size: count as u64 * std::mem::size_of::<StrandAttr>() as u64,
+                usage,
+                mapped_at_creation: false,
+            });
+            // Every vertex's look when the guides carry one along them, else one unused element (ribbon_geometry.wgsl
+            // and shade_strands.wgsl read a longer buffer as "every vertex has its own look").
+            let looks = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("comb.interpolate.looks"),
+                size: if guides.vertex_look {
+                    count as u64 * p.vertices as u64 * std::mem::size_of::<VertexLook>() as u64
+                } else {
+                    std::mem::size_of::<VertexLook>() as u64
+                },
                 usage,
                 mapped_at_creation: false,
             });
@@ -228,6 +256,14 @@ impl Interpolate {
                         binding: 7,
                         resource: order.as_entire_binding(),
                     },
+                    wgpu::BindGroupEntry {
+                        binding: 8,
+                        resource: guides.point_looks.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 9,
+                        resource: looks.as_entire_binding(),
+                    },
                 ],
             });
             {
@@ -261,6 +297,7 @@ impl Interpolate {
                 count,
                 vertices,
                 attrs,
+                looks,
                 transmittance,
                 colors,
                 instance,
@@ -277,6 +314,21 @@ impl Interpolate {
             per_guide: p.strands_per_guide,
             guide_order,
         }
+    }
+
+    /// Read every strand vertex's look back (for tests), in the groom's strand order; empty when the guides carry no
+    /// look along them.
+    pub fn read_looks(gpu: &Gpu, strands: &StrandBuffers) -> Result<Vec<VertexLook>, GpuError> {
+        let mut looks = Vec::new();
+        for c in &strands.chunks {
+            if c.looks.size() <= std::mem::size_of::<VertexLook>() as u64 {
+                return Ok(vec![]);
+            }
+            looks.extend(bytemuck::pod_collect_to_vec::<u8, VertexLook>(
+                &gpu.read_buffer(&c.looks, c.looks.size())?,
+            ));
+        }
+        Ok(strands.in_groom_order(&looks, strands.vertices_per_strand as usize))
     }
 
     /// Read every strand back (for tests and exports): positions and tangents, strand-major, then attributes, both in

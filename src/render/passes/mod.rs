@@ -86,7 +86,7 @@ impl Pipelines {
             compiles.clone(),
             targets.clone(),
         );
-        use Buffer::{Attrs, Colors, Instance, Transmittance, Vertices};
+        use Buffer::{Attrs, Colors, Instance, Looks, Transmittance, Vertices};
         Pipelines {
             interpolate: interpolate::Interpolate::new(gpu),
             scalp: scalp::Scalp::new(gpu, &frame_layout, &shadow_layout),
@@ -102,7 +102,7 @@ impl Pipelines {
             strand_shade: VertexStage::new(
                 gpu,
                 Stage::ShadeStrands,
-                &[Vertices, Attrs, Transmittance, Instance, Colors],
+                &[Vertices, Attrs, Transmittance, Instance, Looks, Colors],
                 &frame_layout,
                 &shadow_layout,
                 compiles.clone(),
