@@ -131,7 +131,10 @@ fn blender_animated_alembic_reads_the_sample_nearest_guides_time() {
         let tol = tolerance(want);
         assert_eq!(got.len(), want.len(), "{what}: point count");
         for (i, (a, b)) in got.iter().zip(want).enumerate() {
-            assert!((*a - *b).length() <= tol, "{what} point {i}: comb {a} Blender {b} (tolerance {tol})");
+            assert!(
+                (*a - *b).length() <= tol,
+                "{what} point {i}: comb {a} Blender {b} (tolerance {tol})"
+            );
         }
     };
     let mut previous: Option<Vec<Vec3>> = None;
@@ -144,7 +147,10 @@ fn blender_animated_alembic_reads_the_sample_nearest_guides_time() {
             close(&at(Some(t / fps)), &want, &format!("frame {f} at time {t} / fps"));
         }
         if let Some(p) = &previous {
-            assert!(p.iter().zip(&want).any(|(a, b)| a.distance(*b) > 0.01), "frame {f} moved");
+            assert!(
+                p.iter().zip(&want).any(|(a, b)| a.distance(*b) > 0.01),
+                "frame {f} moved"
+            );
         }
         previous = Some(want);
     }
@@ -160,7 +166,11 @@ fn blender_animated_alembic_reads_the_sample_nearest_guides_time() {
     let s = groom::open(Some(&g), &[time, "strands.per_guide=0".into()])
         .and_then(groom::scene)
         .unwrap();
-    close(&s.guides.points, &points(&frames[2]["objects"][0]["positions"]), "guides.time = 3 / fps");
+    close(
+        &s.guides.points,
+        &points(&frames[2]["objects"][0]["positions"]),
+        "guides.time = 3 / fps",
+    );
     // guides.time that is no number is a located error.
     let o = comb(&["check", g.to_str().unwrap(), "--set", "guides.time=soon"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
@@ -173,7 +183,11 @@ fn blender_animated_alembic_reads_the_sample_nearest_guides_time() {
         .position(|w| w == [4, 1, 1, b'P'])
         .expect("P's header: 4 samples on time sampling 1");
     for (offset, value, says) in [
-        (0, 9u8, ".geom/P sample 8: stored sample 8 is not in its group (4 stored)"),
+        (
+            0,
+            9u8,
+            ".geom/P sample 8: stored sample 8 is not in its group (4 stored)",
+        ),
         (1, 7, "time sampling 7 is not one of the archive's 2"),
     ] {
         let mut bad = bytes.clone();
@@ -181,7 +195,14 @@ fn blender_animated_alembic_reads_the_sample_nearest_guides_time() {
         let file = write_bytes(dir.path(), "bad.abc", &bad);
         let g = groom_reading(dir.path(), &file, "control_points: 6");
         let out = dir.path().join("bad.guides");
-        let o = comb(&["bake", g.to_str().unwrap(), "--set", "guides.time=100", "-o", out.to_str().unwrap()]);
+        let o = comb(&[
+            "bake",
+            g.to_str().unwrap(),
+            "--set",
+            "guides.time=100",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
         assert_eq!(o.status.code(), Some(2), "{says}: {}", stderr(&o));
         assert!(stderr(&o).contains(says), "expected {says:?}: {}", stderr(&o));
         assert!(!out.exists(), "nothing written");

@@ -105,10 +105,13 @@ fn compare_scene_interpolation(s: &groom::Scene, overrides: &[&str], max_chunk: 
         expect.vertex_look.len(),
         "{overrides:?}: vertex looks written exactly when the guides carry a look along them"
     );
-    let near = |gpu: [f32; 3], cpu: Vec3| (Vec3::from(gpu) - cpu).abs().max_element() <= 1e-5 * cpu.max_element().max(1.0);
+    let near =
+        |gpu: [f32; 3], cpu: Vec3| (Vec3::from(gpu) - cpu).abs().max_element() <= 1e-5 * cpu.max_element().max(1.0);
     for (i, (a, b)) in looks.iter().zip(&expect.vertex_look).enumerate() {
         assert!(
-            near(a.color, b.color) && near(a.sigma_a, b.sigma_a) && (a.roughness - b.roughness).abs() <= 1e-6 * b.roughness.max(1.0),
+            near(a.color, b.color)
+                && near(a.sigma_a, b.sigma_a)
+                && (a.roughness - b.roughness).abs() <= 1e-6 * b.roughness.max(1.0),
             "{overrides:?}: vertex {i} look {a:?} vs {b:?}"
         );
     }
@@ -625,7 +628,11 @@ fn vertex_shading_matches_the_cpu_twin() {
                 "variation.tip_blend=0.7",
                 "variation.tip_start=0.3",
                 &m,
-                if dual { "shading.multiple_scattering=dual" } else { "shading.multiple_scattering=off" },
+                if dual {
+                    "shading.multiple_scattering=dual"
+                } else {
+                    "shading.multiple_scattering=off"
+                },
             ],
         );
         assert!(!s.guides.point_color.is_empty() && !s.guides.point_roughness.is_empty());

@@ -153,7 +153,10 @@ fn colour_and_roughness_along_a_usd_file_are_drawn_in_every_model_rate_and_metho
         let [a, root, tip, tip_smooth] = [0, 1, 2, 3].map(|i| beauty(&files[i], &sets));
         let (a_root, a_tip) = (pixels(&a, width, roots.clone()), pixels(&a, width, tips.clone()));
         let root_px = pixels(&root, width, roots.clone());
-        let (tip_px, smooth_px) = (pixels(&tip, width, tips.clone()), pixels(&tip_smooth, width, tips.clone()));
+        let (tip_px, smooth_px) = (
+            pixels(&tip, width, tips.clone()),
+            pixels(&tip_smooth, width, tips.clone()),
+        );
         // Near the roots the file's root look, near the tips its tip look: the same pixels as the curves drawn in that
         // look alone, to float rounding (1e-4 RMS of linear radiance).
         let (e_root, e_tip) = (rms(&a_root, &root_px), rms(&a_tip, &tip_px));
@@ -161,7 +164,10 @@ fn colour_and_roughness_along_a_usd_file_are_drawn_in_every_model_rate_and_metho
         let e_rough = rms(&smooth_px, &tip_px);
         eprintln!("{case:?}: root RMS {e_root:e}, tip RMS {e_tip:e}, roughness changes the tips by RMS {e_rough:e}");
         assert!(e_root <= 1e-4 && e_tip <= 1e-4, "{case:?}: root {e_root}, tip {e_tip}");
-        assert!(e_rough >= 20.0 * e_tip.max(1e-4), "{case:?}: roughness changes the tips by only {e_rough}");
+        assert!(
+            e_rough >= 20.0 * e_tip.max(1e-4),
+            "{case:?}: roughness changes the tips by only {e_rough}"
+        );
         // And the hue is the file's. Where hair is (the root and tip looks differ): near the roots the file's red shifts
         // the pixels toward red (more red or less blue, red gaining on blue) from what the tip's blue gives them, near
         // the tips toward blue, in every model
@@ -179,13 +185,19 @@ fn colour_and_roughness_along_a_usd_file_are_drawn_in_every_model_rate_and_metho
         };
         let (n_red, red, redder) = hair(&a_root, &pixels(&tip, width, roots.clone()));
         let (n_blue, blue, bluer) = hair(&a_tip, &pixels(&root, width, tips.clone()));
-        assert!(n_red >= 20 && n_blue >= 20, "{case:?}: {n_red} hair pixels near the roots, {n_blue} near the tips");
+        assert!(
+            n_red >= 20 && n_blue >= 20,
+            "{case:?}: {n_red} hair pixels near the roots, {n_blue} near the tips"
+        );
         assert!(
             redder.x > redder.z && bluer.z > bluer.x,
             "{case:?}: the roots' change {redder}, the tips' {bluer}"
         );
         if case[0] != "physical" {
-            assert!(red.x > 1.5 * red.z && blue.z > 1.5 * blue.x, "{case:?}: roots {red}, tips {blue}");
+            assert!(
+                red.x > 1.5 * red.z && blue.z > 1.5 * blue.x,
+                "{case:?}: roots {red}, tips {blue}"
+            );
         }
     }
 }
@@ -202,12 +214,26 @@ fn colour_and_roughness_along_a_usd_file_survive_export_and_reimport() {
         let text = std::fs::read_to_string(&ramp).unwrap().replace("ramp.usda", name);
         let again = super::write(dir.path(), &format!("{name}.ron"), &text);
         let back = groom::open(Some(&again), &[]).and_then(groom::scene).unwrap();
-        assert_eq!(back.guides.point_color.len(), s.guides.point_color.len(), "{cmd}: colours");
-        assert_eq!(back.guides.point_roughness.len(), s.guides.point_roughness.len(), "{cmd}: roughness");
+        assert_eq!(
+            back.guides.point_color.len(),
+            s.guides.point_color.len(),
+            "{cmd}: colours"
+        );
+        assert_eq!(
+            back.guides.point_roughness.len(),
+            s.guides.point_roughness.len(),
+            "{cmd}: roughness"
+        );
         for (i, (a, b)) in s.guides.point_color.iter().zip(&back.guides.point_color).enumerate() {
             assert!(a.distance(*b) <= 1e-5, "{cmd}: colour {i}: {a} vs {b}");
         }
-        for (i, (a, b)) in s.guides.point_roughness.iter().zip(&back.guides.point_roughness).enumerate() {
+        for (i, (a, b)) in s
+            .guides
+            .point_roughness
+            .iter()
+            .zip(&back.guides.point_roughness)
+            .enumerate()
+        {
             assert!((a - b).abs() <= 1e-5, "{cmd}: roughness {i}: {a} vs {b}");
         }
     }

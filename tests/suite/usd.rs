@@ -1042,8 +1042,18 @@ fn widths_and_colours_along_the_curves_survive_export_usd_and_export_abc() {
             assert!(a.distance(*b) <= 1e-6, "{cmd}: colour {i}: {a} vs {b}");
         }
         // The roughness along the curves too (groom_roughness per vertex), within 1e-5.
-        assert_eq!(back.guides.point_roughness.len(), s.guides.point_roughness.len(), "{cmd}");
-        for (i, (a, b)) in s.guides.point_roughness.iter().zip(&back.guides.point_roughness).enumerate() {
+        assert_eq!(
+            back.guides.point_roughness.len(),
+            s.guides.point_roughness.len(),
+            "{cmd}"
+        );
+        for (i, (a, b)) in s
+            .guides
+            .point_roughness
+            .iter()
+            .zip(&back.guides.point_roughness)
+            .enumerate()
+        {
             assert!((a - b).abs() <= 1e-5, "{cmd}: roughness {i}: {a} vs {b}");
         }
     }

@@ -514,10 +514,7 @@ impl<'a> Archive<'a> {
             return Ok(None);
         }
         if index >= prop.samples {
-            return Err(format!(
-                "{what}: past its last sample ({} samples)",
-                prop.samples
-            ));
+            return Err(format!("{what}: past its last sample ({} samples)", prop.samples));
         }
         let per = if prop.kind == Kind::Array { 2 } else { 1 };
         let at = prop.stored_index(index) as usize * per;

@@ -63,7 +63,10 @@ impl Interpolate {
         } else {
             (0..set.points.len())
                 .map(|i| {
-                    let c = set.point_color.get(i).map_or([-1.0; 3], |c| c.max(glam::Vec3::ZERO).to_array());
+                    let c = set
+                        .point_color
+                        .get(i)
+                        .map_or([-1.0; 3], |c| c.max(glam::Vec3::ZERO).to_array());
                     [c[0], c[1], c[2], set.point_roughness.get(i).copied().unwrap_or(1.0)]
                 })
                 .collect()
