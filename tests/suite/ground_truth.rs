@@ -335,3 +335,73 @@ fn without_blender_the_message_says_how_to_point_at_it_and_a_failed_run_says_how
     assert!(err.contains("COMB_BLENDER_PYTHON"), "{err}");
     assert!(!out.exists(), "nothing written");
 }
+
+#[test]
+fn cycles_draws_a_usd_files_colour_and_roughness_along_the_strands_as_comb_does() {
+    if skip() {
+        return;
+    }
+    // The curves of tests/suite/look.rs: red and smooth at the roots, blue and rough at the tips, per point.
+    let dir = tempfile::tempdir().unwrap();
+    let ramp = super::look::groom_of(dir.path(), "ramp");
+    let sets: Vec<String> = [
+        SHOT[0],
+        SHOT[1],
+        SHOT[6],
+        SHOT[7],
+        SHOT[9],
+        SHOT[10],
+        "shadows.enabled=false",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let s = groom::open(Some(&ramp), &sets).and_then(groom::scene).unwrap();
+    let (w, h) = (s.loaded.groom.outputs.width, s.loaded.groom.outputs.height);
+    let reference = cycles::render(
+        &s,
+        &cycles::Settings {
+            samples: 32,
+            level: cycles::Level::Direct,
+            bounces: 8,
+            width: w,
+            height: h,
+        },
+    )
+    .unwrap();
+    let (_, mine) = {
+        let r = renderer();
+        table::render(&r, &s, 0).unwrap()
+    };
+    let whole = score(&mine, &reference.rgba);
+    // Each end's mean colour (the root and tip thirds of the image's curves): Cycles reads the same absorption and
+    // roughness per vertex, so both renderers' ends have the same hue and brightness.
+    let mean = |img: &[f32], cols: std::ops::Range<usize>| {
+        let px: Vec<&[f32]> = img
+            .chunks_exact(4)
+            .enumerate()
+            .filter(|(i, _)| cols.contains(&(i % w as usize)))
+            .map(|(_, p)| p)
+            .collect();
+        let n = px.len().max(1) as f32;
+        [0, 1, 2].map(|c| px.iter().map(|p| p[c]).sum::<f32>() / n)
+    };
+    let roots = super::look::column(&ramp, -1.0)..super::look::column(&ramp, -1.0 / 3.0 - 0.15);
+    let tips = super::look::column(&ramp, 1.0 / 3.0 + 0.15)..super::look::column(&ramp, 1.0) + 1;
+    let ends = [("roots", roots), ("tips", tips)]
+        .map(|(name, cols)| (name, mean(&mine, cols.clone()), mean(&reference.rgba, cols)));
+    eprintln!(
+        "look along the strands: {whole:?}, noise floor {:.5}; ends (comb, Cycles): {ends:?}",
+        reference.noise_rmse
+    );
+    assert!((whole.luminance_ratio - 1.0).abs() < 0.1, "{whole:?}");
+    for (name, a, b) in ends {
+        let hue = |c: [f32; 3]| c[2] / c[0].max(1e-6);
+        assert!(
+            (hue(a) / hue(b) - 1.0).abs() < 0.1,
+            "{name}: comb {a:?} Cycles {b:?}: blue / red {} vs {}",
+            hue(a),
+            hue(b)
+        );
+    }
+}

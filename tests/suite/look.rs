@@ -49,7 +49,7 @@ fn python() -> PathBuf {
 
 /// The curves file of `look`, written by usd-core, and a groom that draws them as they are (one strand per curve,
 /// 19 vertices), seen straight on.
-fn groom_of(dir: &Path, look: &str) -> PathBuf {
+pub fn groom_of(dir: &Path, look: &str) -> PathBuf {
     let usda = dir.join(format!("{look}.usda"));
     let o = std::process::Command::new(python())
         .args(["-c", WRITE_CURVES])
@@ -88,7 +88,7 @@ fn beauty(groom: &Path, sets: &[&str]) -> Vec<f32> {
 }
 
 /// The image column of world x on the curves' plane.
-fn column(groom: &Path, x: f32) -> usize {
+pub fn column(groom: &Path, x: f32) -> usize {
     let g = groom::open(Some(groom), &[]).unwrap();
     let g = match &g {
         groom::Input::Groom(l) => &l.groom,

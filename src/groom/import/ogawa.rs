@@ -601,7 +601,7 @@ fn time_samplings(buf: &[u8]) -> Result<Vec<TimeSampling>, String> {
             .chunks_exact(8)
             .map(|b| f64::from_le_bytes(b.try_into().unwrap_or_default()))
             .collect();
-        if !(per_cycle > 0.0) || per_cycle.is_nan() || times.iter().any(|t| !t.is_finite()) {
+        if per_cycle.is_nan() || per_cycle <= 0.0 || times.iter().any(|t| !t.is_finite()) {
             return Err(format!(
                 "{what}: time per cycle {per_cycle} and times must be finite and the time per cycle > 0"
             ));
