@@ -394,9 +394,19 @@ fn cycles_draws_a_usd_files_colour_and_roughness_along_the_strands_as_comb_does(
         "look along the strands: {whole:?}, noise floor {:.5}; ends (comb, Cycles): {ends:?}",
         reference.noise_rmse
     );
+    // Measured: luminance ratio 1.08, RMSE 0.031 against a noise floor of 0.0006 (8 ribbons 3 px wide against Cycles'
+    // round curves: mostly their silhouettes); blue / red at the roots 0.87 (comb) and 0.83 (Cycles), at the tips 1.07
+    // and 1.08.
     assert!((whole.luminance_ratio - 1.0).abs() < 0.1, "{whole:?}");
+    let hue = |c: [f32; 3]| c[2] / c[0].max(1e-6);
+    // Cycles draws the change along the strands itself: its tips are bluer than its roots.
+    assert!(
+        hue(ends[1].2) > 1.15 * hue(ends[0].2),
+        "Cycles: roots {:?}, tips {:?}",
+        ends[0].2,
+        ends[1].2
+    );
     for (name, a, b) in ends {
-        let hue = |c: [f32; 3]| c[2] / c[0].max(1e-6);
         assert!(
             (hue(a) / hue(b) - 1.0).abs() < 0.1,
             "{name}: comb {a:?} Cycles {b:?}: blue / red {} vs {}",
