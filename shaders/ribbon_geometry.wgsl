@@ -9,6 +9,8 @@
 @group(1) @binding(3) var<storage, read> strand_colors: array<vec4<f32>>;
 // Where this chunk's strands stand (a crowd's placement; identity for a single groom) and their level of detail.
 @group(1) @binding(4) var<storage, read> strand_instance: StrandInstance;
+// One bit per strand: wholly behind the scalp (the occlusion pass's verdict; lod.wgsl strand_occluded).
+@group(1) @binding(5) var<storage, read> strand_hidden: array<u32>;
 
 struct RibbonOut {
     // Invariant: the peel depth pass and the shade-at-equal-depth pass must compute bit-identical depths.
@@ -33,11 +35,11 @@ fn ribbon_vertex(strand: u32, k: u32, side: f32) -> RibbonOut {
     let v = frame.vertices;
     let attr = strand_attrs[strand];
     var out: RibbonOut;
-    // A strand the level of detail drops, or whose bounds lie outside this view: every corner outside the clip volume
-    // (no triangle of it is rasterized; shaders/shared/lod.wgsl).
+    // A strand the level of detail drops, whose bounds lie outside this view, or that lies wholly behind the scalp: every
+    // corner outside the clip volume (no triangle of it is rasterized; shaders/shared/lod.wgsl).
     let inst = strand_instance;
     let e = strand_exponent(attr, inst);
-    if (e <= 0.0) {
+    if (e <= 0.0 || strand_occluded(strand_hidden[strand >> 5u], strand)) {
         out.clip = vec4<f32>(2.0, 2.0, 2.0, 1.0);
         out.strand = strand;
         return out;

@@ -9,7 +9,8 @@
 @group(1) @binding(1) var<storage, read> shade_attrs: array<StrandAttr>;
 @group(1) @binding(2) var<storage, read> shade_transmittance: array<vec2<f32>>;
 @group(1) @binding(3) var<storage, read> shade_instance: StrandInstance;
-@group(1) @binding(4) var<storage, read_write> shade_out: array<vec4<f32>>;
+@group(1) @binding(4) var<storage, read> shade_hidden: array<u32>;
+@group(1) @binding(5) var<storage, read_write> shade_out: array<vec4<f32>>;
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -18,9 +19,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     if (i >= arrayLength(&shade_out)) {
         return;
     }
-    // A strand the camera does not draw (thinned out, or outside its view) is not shaded.
+    // A strand the camera does not draw (thinned out, outside its view, or wholly behind the scalp) is not shaded.
     let inst = shade_instance;
-    if (strand_exponent(shade_attrs[i / frame.vertices], inst) <= 0.0) {
+    let strand = i / frame.vertices;
+    if (strand_exponent(shade_attrs[strand], inst) <= 0.0 || strand_occluded(shade_hidden[strand >> 5u], strand)) {
         return;
     }
     // Only the vertices the ribbons draw (every vertex_step-th and the tip) are shaded.

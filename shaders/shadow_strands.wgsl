@@ -5,7 +5,8 @@
 @group(1) @binding(0) var<storage, read> shadow_vertices: array<StrandVertex>;
 @group(1) @binding(1) var<storage, read> shadow_attrs: array<StrandAttr>;
 @group(1) @binding(2) var<storage, read> shadow_instance: StrandInstance;
-@group(1) @binding(3) var<storage, read_write> shadow_out: array<vec2<f32>>;
+@group(1) @binding(3) var<storage, read> shadow_hidden: array<u32>;
+@group(1) @binding(4) var<storage, read_write> shadow_out: array<vec2<f32>>;
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
@@ -20,8 +21,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     if (j / drawn >= arrayLength(&shadow_out) / v) {
         return;
     }
-    // A strand the camera does not draw (thinned out, or outside its view) is never looked up.
-    if (strand_exponent(shadow_attrs[j / drawn], shadow_instance) <= 0.0) {
+    // A strand the camera does not draw (thinned out, outside its view, or wholly behind the scalp) is never looked up.
+    let strand = j / drawn;
+    if (strand_exponent(shadow_attrs[strand], shadow_instance) <= 0.0 || strand_occluded(shadow_hidden[strand >> 5u], strand)) {
         return;
     }
     shadow_out[i] = shadow_lookup(instance_point(shadow_instance, shadow_vertices[i].position));

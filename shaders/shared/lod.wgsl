@@ -53,3 +53,9 @@ fn strand_exponent(attr: StrandAttr, inst: StrandInstance) -> f32 {
     }
     return e;
 }
+
+// Whether the occlusion pass (shaders/occlusion.wgsl) found strand `s` of its chunk wholly behind the scalp: bit s % 32
+// of `word`, the chunk's hidden word s / 32. Read only where frame.occlusion is set (the camera's passes after it).
+fn strand_occluded(word: u32, s: u32) -> bool {
+    return frame.occlusion != 0u && ((word >> (s & 31u)) & 1u) != 0u;
+}

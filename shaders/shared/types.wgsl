@@ -146,7 +146,8 @@ struct FrameUniforms {
     _pad_scalp: f32,
     tip_sigma_a: vec3<f32>,
     crossing_opacity: f32,
-    _pad_lod: vec3<f32>,
+    _pad_lod: vec2<f32>,
+    occlusion: u32,
     cull: u32,
     cull_planes: array<vec4<f32>, 6>,
     // Dual scattering's table (src/twin/shading/dual.rs): DUAL_BINS bins of DUAL_PER_BIN vec4s, then (mean a_f, 1).

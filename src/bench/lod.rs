@@ -1,4 +1,4 @@
-//! The `lod` suite: the bench's sizes, groom and overrides in; timed cases (the groom and grooms/suzanne_long.ron at 1x..16x their own camera distance with `lod.mode` auto and off, exact transparency at 8x, a view with half the hair outside the frame with culling on and off, the ancestor's own shot with 4096² and 1024² maps), what each frame drew (its plan's `lod`), and every auto frame against the off frame of the same view (mean luminance and alpha ratios, RMSE, PSNR) out.
+//! The `lod` suite: the bench's sizes, groom and overrides in; timed cases (the groom and grooms/suzanne_long.ron at 1x..16x their own camera distance with `lod.mode` auto and off, exact transparency at 8x, a view with half the hair outside the frame with culling on and off, the own view (and suzanne_long's front) with occlusion culling on and off, the ancestor's own shot with 4096² and 1024² maps), what each frame drew (its plan's `lod`), and every auto frame against the off frame of the same view (mean luminance and alpha ratios, RMSE, PSNR) out.
 //!
 //! Every case of the suite is timed in one round robin (`measure::run`), so the drift of a shared machine hits every
 //! row alike; the comparison frames are rendered after the timed ones, one pair at a time, and not timed.
@@ -66,6 +66,9 @@ pub enum Part {
     Cull,
     /// The ancestor's own shot.
     Ancestor,
+    /// The groom's own view (and suzanne_long's from the front, its hair combed back behind the head), lod off,
+    /// `lod.occlusion` on or off.
+    Occlusion,
 }
 
 /// One timed case and where it sits in the tables.
@@ -84,6 +87,10 @@ pub struct LodCase {
     pub cull: bool,
     /// Camera target shifted sideways so the hair's centre sits at the frame's left edge.
     pub half_outside: bool,
+    /// `lod.occlusion`.
+    pub occlusion: bool,
+    /// The camera faces the head's front (`camera.yaw=0`) instead of the groom's own yaw.
+    pub front: bool,
     /// `shadows.map_size`.
     pub map_size: u32,
     /// The case whose floor this row is divided by: the groom's x1 frame with every strand and vertex (lod off), the
@@ -158,8 +165,10 @@ impl LodSuite {
 
 /// How many frames the suite renders (for the progress bar): warm-ups, timed frames and comparison pairs.
 pub fn frame_count(sizes: &Sizes) -> usize {
-    let per_groom = DISTANCES.len() * 2 + 2 + 2;
-    let cases = 2 * per_groom + ANCESTOR_SHOTS.len();
+    // Distances (auto, off), exact (auto, off), half outside (cull on, off), own view (occlusion on, off); suzanne_long's
+    // front view (occlusion on, off).
+    let per_groom = DISTANCES.len() * 2 + 2 + 2 + 2;
+    let cases = 2 * per_groom + 2 + ANCESTOR_SHOTS.len();
     let pairs = 2 * (DISTANCES.len() + 1);
     cases * (1 + sizes.runs) + 2 * pairs
 }
@@ -245,6 +254,8 @@ struct Row {
     auto: bool,
     cull: bool,
     half_outside: bool,
+    occlusion: bool,
+    front: bool,
     map_size: u32,
     floor_of: usize,
 }
@@ -285,6 +296,8 @@ pub fn run(
                 auto: groom.lod.mode == LodMode::Auto,
                 cull: groom.lod.cull,
                 half_outside,
+                occlusion: groom.lod.occlusion,
+                front: part == Part::Occlusion && groom.camera.yaw != g.scene.loaded.groom.camera.yaw,
                 floor_of: x1_off,
             });
             cases.push(c);
@@ -320,6 +333,27 @@ pub fn run(
             let label = format!("{} x1, half outside the frame, lod off, cull {cull}", g.name);
             let c = g.case("lod", &label, o, size)?;
             add(&mut cases, c, Part::Cull, 1, true);
+        }
+        // Occlusion: the own view, and suzanne_long from the front (its hair combed back, behind the head).
+        let views: &[Option<f32>] = if g.name == "suzanne_long" {
+            &[None, Some(0.0)]
+        } else {
+            &[None]
+        };
+        for &yaw in views {
+            for occlusion in [true, false] {
+                let mut o = vec![Set::new("lod.mode", "off"), Set::new("lod.occlusion", occlusion)];
+                let view = match yaw {
+                    Some(y) => {
+                        o.push(Set::new("camera.yaw", y));
+                        "from the front"
+                    }
+                    None => "own view",
+                };
+                let label = format!("{} x1, {view}, lod off, occlusion {occlusion}", g.name);
+                let c = g.case("lod", &label, o, size)?;
+                add(&mut cases, c, Part::Occlusion, 1, false);
+            }
         }
     }
 
@@ -358,6 +392,8 @@ pub fn run(
                     auto: g.scene.loaded.groom.lod.mode == LodMode::Auto,
                     cull: g.scene.loaded.groom.lod.cull,
                     half_outside: false,
+                    occlusion: g.scene.loaded.groom.lod.occlusion,
+                    front: false,
                     map_size: map,
                     floor_of: cases.len(),
                 });
@@ -378,6 +414,8 @@ pub fn run(
             auto: w.auto,
             cull: w.cull,
             half_outside: w.half_outside,
+            occlusion: w.occlusion,
+            front: w.front,
             map_size: w.map_size,
             floor_of: w.floor_of,
             mean: None,
@@ -429,6 +467,6 @@ mod tests {
     #[test]
     fn the_frame_count_counts_every_case() {
         let sizes = Sizes::quick();
-        assert_eq!(frame_count(&sizes), (2 * 14 + 2) * (1 + sizes.runs) + 2 * 12);
+        assert_eq!(frame_count(&sizes), (2 * 16 + 2 + 2) * (1 + sizes.runs) + 2 * 12);
     }
 }

@@ -40,6 +40,8 @@ pub struct Case {
     pub layers: Vec<Layer>,
     /// The level of detail and culling the last frame drew with (its plan's `lod`).
     pub lod: Option<LodPlan>,
+    /// Strands the last frame's camera passes skipped as wholly behind the scalp (None: no occlusion pass).
+    pub occluded: Option<u64>,
 }
 
 impl Case {
@@ -73,6 +75,7 @@ impl Case {
             errors: vec![],
             layers: vec![Layer::Beauty],
             lod: None,
+            occluded: None,
         }
     }
 
@@ -121,6 +124,7 @@ impl Case {
         let frame = r.render(&self.scene.loaded.groom, &prepared, &req)?;
         self.peel_layers = frame.peel_layers;
         self.lod = frame.plan.as_ref().map(|p| p.lod.clone());
+        self.occluded = frame.occluded.as_ref().map(|v| v.iter().sum());
         if keep {
             let counted: Vec<_> = frame.passes.iter().filter(|p| p.id.counts_in_frame()).collect();
             self.frames.push(interpolate.ms + frame.counted_ms());

@@ -624,6 +624,57 @@ pub fn lod_section(r: &Report) -> String {
         }
     }
 
+    // Occlusion.
+    let occl: Vec<usize> = (0..l.cases.len())
+        .filter(|&i| l.cases[i].part == Part::Occlusion)
+        .collect();
+    if !occl.is_empty() {
+        let _ = writeln!(md, "\n### Occlusion\n\n`lod.occlusion` (with `lod.cull`): after the scalp pass, a farthest-depth pyramid of the scalp's depth (4x4-pixel tiles, then 2x2 up to one texel) and each drawn strand's bounding sphere tested against it over its screen rectangle; a strand wholly behind the scalp skips the camera's per-vertex stages and hair passes (the light's passes still draw it: hidden hair still shadows). Exact: tests/suite/occlusion.rs compares every layer against `lod.cull: false`. `lod.mode=off` and `lod.cull=true` in every row, so only occlusion changes what is drawn; the own view is the groom's own camera, suzanne_long's front view `camera.yaw=0` (its hair is combed back, behind the head). \"x bare strip (x1)\" divides by the groom's x1 bare strip pass, which draws every strand the frustum keeps, occluded or not.\n\n| groom | view | lod.occlusion | frame ms median (min..max) | x bare strip (x1) | strands drawn | hidden behind the scalp | occlusion pass ms | per-vertex stages ms | camera raster and resolve ms | on / off frame |\n|---|---|---|---|---|---|---|---|---|---|---|");
+        let pair = |i: usize| {
+            let c = &l.cases[i];
+            l.find(|o| {
+                o.part == Part::Occlusion && o.groom == c.groom && o.front == c.front && o.occlusion != c.occlusion
+            })
+        };
+        for &i in &occl {
+            let c = &l.cases[i];
+            let vertex = passes_ms(&c.case, "shadow.strands") + passes_ms(&c.case, "shade.strands");
+            let light = passes_ms(&c.case, "shadow.") - passes_ms(&c.case, "shadow.strands");
+            let all: f64 = c.case.pass_summaries().iter().map(|(_, s)| s.median).sum();
+            let occlusion = passes_ms(&c.case, "occlusion");
+            let raster = all - vertex - light - occlusion - passes_ms(&c.case, "interpolate");
+            let ratio = match (c.occlusion, pair(i)) {
+                (true, Some(off)) => x(c.case.frame().median, l.cases[off].case.frame().median),
+                _ => "-".into(),
+            };
+            let (drawn, strands, _, _) = l.drawn(i);
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} | {drawn} of {strands} | {} | {} | {} | {} | {ratio} |",
+                c.groom,
+                if c.front { "from the front" } else { "own view" },
+                c.occlusion,
+                span(&c.case),
+                x(c.case.frame().median, l.floor(i)),
+                c.case.occluded.map_or("-".into(), |n| n.to_string()),
+                if c.occlusion { ms(occlusion) } else { "-".into() },
+                ms(vertex),
+                ms(raster),
+            );
+        }
+        md += "\n";
+        for &i in occl.iter().filter(|&&i| l.cases[i].occlusion) {
+            let c = &l.cases[i];
+            let Some(off) = pair(i) else { continue };
+            let (on_ms, off_ms) = (c.case.frame().median, l.cases[off].case.frame().median);
+            let hidden = c.case.occluded.unwrap_or(0);
+            let drawn = l.drawn(i).0.max(1);
+            let _ = writeln!(md, "- **{}**, {}: {hidden} of {drawn} strands ({:.0} %) hidden behind the scalp; the frame with occlusion culling {}x the frame without ({} against {} ms; {}x and {}x the x1 bare strip pass), the pyramid and the test {} ms.",
+                c.groom, if c.front { "from the front" } else { "own view" }, 100.0 * hidden as f64 / drawn as f64,
+                x(on_ms, off_ms), ms(on_ms), ms(off_ms), x(on_ms, l.floor(i)), x(off_ms, l.floor(off)), ms(passes_ms(&c.case, "occlusion")));
+        }
+    }
+
     // The ancestor's own shot.
     let _ = writeln!(md, "\n### The ancestor's own shot\n");
     let ancestor: Vec<usize> = (0..l.cases.len())
@@ -701,7 +752,7 @@ pub fn with_lod_section(doc: &str, section: &str) -> String {
 
 /// lod.csv: one row per lod case, with its comparison against lod off on the auto rows.
 pub fn lod_csv(r: &Report) -> String {
-    let mut out = String::from("part,groom,configuration,width,height,camera_distance,multiple,lod_mode,cull,half_outside,map_size,frame_median_ms,frame_min_ms,frame_max_ms,x_bare_strip_x1,strands,strands_drawn,vertices,vertices_drawn,vertex_step,auto_over_off_frame,luminance_ratio,alpha_ratio,rmse,psnr_db,overrides\n");
+    let mut out = String::from("part,groom,configuration,width,height,camera_distance,multiple,lod_mode,cull,half_outside,occlusion,front,occluded,map_size,frame_median_ms,frame_min_ms,frame_max_ms,x_bare_strip_x1,strands,strands_drawn,vertices,vertices_drawn,vertex_step,auto_over_off_frame,luminance_ratio,alpha_ratio,rmse,psnr_db,overrides\n");
     let l = &r.lod;
     for (i, c) in l.cases.iter().enumerate() {
         let f = c.case.frame();
@@ -724,7 +775,7 @@ pub fn lod_csv(r: &Report) -> String {
         });
         let _ = writeln!(
             out,
-            "{part},{},\"{}\",{},{},{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{n},{d},{v},{vd},{step},{cmp},\"{}\"",
+            "{part},{},\"{}\",{},{},{},{},{},{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{n},{d},{v},{vd},{step},{cmp},\"{}\"",
             c.groom,
             c.case.label,
             c.case.width,
@@ -734,6 +785,9 @@ pub fn lod_csv(r: &Report) -> String {
             if c.auto { "auto" } else { "off" },
             c.cull,
             c.half_outside,
+            c.occlusion,
+            c.front,
+            c.case.occluded.map_or(String::new(), |n| n.to_string()),
             c.map_size,
             f.median,
             f.min,

@@ -308,7 +308,10 @@ pub struct FrameUniforms {
     /// it (`strand_depth` is its optical depth).
     pub crossing_opacity: f32,
     /// Padding.
-    pub _pad_lod: [f32; 3],
+    pub _pad_lod: [f32; 2],
+    /// 1: strands the occlusion pass found wholly behind the scalp (their bit in the chunk's hidden words) are not
+    /// drawn: the camera's passes after it (shaders/occlusion.wgsl); 0 for the light's passes and the raster floor.
+    pub occlusion: u32,
     /// 1: strands whose bounds lie outside this frame's view volume (the camera's, or the light's) are not drawn.
     pub cull: u32,
     /// The view volume's six planes (left, right, bottom, top, near, far), normalized, pointing in: culling tests them.
@@ -432,6 +435,13 @@ pub fn layouts() -> Vec<Layout> {
             depth_pitch,
             tile_origin
         }),
+        layout!(PyramidUniforms {
+            levels,
+            build,
+            image,
+            level
+        }),
+        layout!(OcclusionChunk { strands, counter, _pad }),
         layout!(WindowVertex {
             minus,
             plus,
@@ -491,6 +501,7 @@ pub fn layouts() -> Vec<Layout> {
             tip_sigma_a,
             crossing_opacity,
             _pad_lod,
+            occlusion,
             cull,
             cull_planes,
             dual
@@ -515,6 +526,36 @@ pub struct WindowVertex {
     pub coverage: f32,
     /// 1 when a corner is behind the eye.
     pub clipped: u32,
+    /// Padding.
+    pub _pad: [u32; 2],
+}
+
+/// Most levels of the occlusion pass's depth pyramid (a 16384-pixel side needs 13 above its 4-pixel tiles).
+pub const PYRAMID_LEVELS: usize = 16;
+
+/// The occlusion pass's farthest-depth pyramid (`PyramidUniforms` in shaders/occlusion.wgsl; CPU twin
+/// src/twin/occlusion.rs): its levels, the level a dispatch builds, the image, each level's place in the buffer.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct PyramidUniforms {
+    /// Levels in use.
+    pub levels: u32,
+    /// The level this dispatch builds (0: from the scalp's depth).
+    pub build: u32,
+    /// Image width and height, pixels.
+    pub image: [u32; 2],
+    /// Each level's width, height, first element in the pyramid buffer, and 0.
+    pub level: [[u32; 4]; PYRAMID_LEVELS],
+}
+
+/// One chunk of strands the occlusion pass tests (`OcclusionChunk` in shaders/occlusion.wgsl).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct OcclusionChunk {
+    /// The chunk's strands this placement draws.
+    pub strands: u32,
+    /// Its slot in the counts buffer (how many it hid).
+    pub counter: u32,
     /// Padding.
     pub _pad: [u32; 2],
 }

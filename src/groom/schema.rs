@@ -880,8 +880,10 @@ section! {
         segment_px: f32 = 4.0 => num(0.25, 64, "pixels");
         /// Largest distance a skipped vertex may lie from the drawn chord (curvature is kept).
         chord_px: f32 = 0.5 => num(0.01, 16, "pixels");
-        /// Skip strands whose bounds lie outside the view (the light's passes: outside the light's), and strands behind the opaque scalp. Exact: no visible pixel changes.
+        /// Skip strands whose bounds lie outside the view (the light's passes: outside the light's), and (with `occlusion`) strands wholly behind the opaque scalp. Exact: no visible pixel changes.
         cull: bool = true => other;
+        /// With `cull`: strands whose bounds lie wholly behind the scalp (tested against a depth pyramid of the scalp's depth, after the scalp pass) skip the camera's hair passes; the light's passes still draw them, so they still shadow. Exact: no visible pixel changes. Off: only the view's bounds cull (the bench measures the pyramid's cost and gain with it).
+        occlusion: bool = true => other;
     }
 }
 

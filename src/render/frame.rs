@@ -5,8 +5,8 @@
 
 use super::context::{Gpu, GpuError};
 use super::passes::{
-    self, deep, floor, fragment_lists, hair, interpolate::Interpolate, light_maps, peel, readback, scalp, shade,
-    shadow_lookup, shadow_view, weighted, FrameCtx, Pipelines,
+    self, deep, floor, fragment_lists, hair, interpolate::Interpolate, light_maps, occlusion, peel, readback, scalp,
+    shade, shadow_lookup, shadow_view, weighted, FrameCtx, Pipelines,
 };
 use super::plan::{Caps, FramePlan, HairPath, Rasterizer};
 use super::record::{Frame, Pass, PassId, Request};
@@ -155,6 +155,24 @@ impl Renderer {
         Interpolate::read_back(&self.gpu, &scene.strands)
     }
 
+    /// Run a frame's scalp and occlusion passes only and read back what the occlusion pass computed (the scalp's depth,
+    /// the pyramid, each chunk's hidden bits: tests compare them with the CPU twin, src/twin/occlusion.rs).
+    pub fn read_occlusion(
+        &self,
+        groom: &Groom,
+        scene: &SceneGpu,
+        req: &Request,
+    ) -> Result<occlusion::Readback, GpuError> {
+        self.gpu.scoped("occlusion", || {
+            let plan = self.plan(groom, scene, req);
+            let ctx = FrameCtx::begin(&self.gpu, &self.pipes, &self.timeline, groom, scene, &plan, req);
+            let scalp = scalp::run(&ctx, &self.pipes.no_shadows);
+            let read = occlusion::run(&ctx, &scalp).read_back(&ctx, &scalp);
+            ctx.finish()?;
+            read
+        })?
+    }
+
     /// Render one frame of a prepared scene.
     pub fn render(&self, groom: &Groom, scene: &SceneGpu, request: &Request) -> Result<Frame, GpuError> {
         self.gpu.scoped("frame", || self.frame(groom, scene, request))?
@@ -166,22 +184,24 @@ impl Renderer {
         let plan = self.plan(groom, scene, req);
         let ctx = FrameCtx::begin(&self.gpu, &self.pipes, &self.timeline, groom, scene, &plan, req);
 
-        // Light: the deep opacity maps, then what every hair pass reads per strand vertex.
+        // Light: the deep opacity maps (every strand drawn, hidden ones too: they still shadow).
         let maps = plan
             .light
             .as_ref()
             .map(|light| light_maps::run(&ctx, light))
             .transpose()?;
         let shadows = maps.as_ref().unwrap_or(&self.pipes.no_shadows);
+
+        // Camera: the scalp bounds every hair layer, and the strands wholly behind it skip every pass below.
+        let scalp = scalp::run(&ctx, shadows);
+        let occluded = plan.occlusion.then(|| occlusion::run(&ctx, &scalp));
+        // What every hair pass reads per strand vertex; then the hair by the planned transparency path.
         if plan.shadow_lookup {
             shadow_lookup::run(&ctx, shadows);
         }
         if plan.shade_vertices {
             shade::run(&ctx, shadows);
         }
-
-        // Camera: the scalp bounds every hair layer; the hair by the planned transparency path.
-        let scalp = scalp::run(&ctx, shadows);
         // The deep image's exact samples: read before a hair path draws into the scalp's colour.
         let deep_exact = if plan.deep_exact {
             Some(deep::exact(&ctx, &scalp)?)
@@ -243,7 +263,16 @@ impl Renderer {
                 peel_scalp,
             },
         )?;
+        let occluded = occluded.map(|o| o.read(&ctx)).transpose()?;
         let mut passes = ctx.finish()?;
+        if let (Some(hidden), Some(pass)) = (&occluded, passes.iter_mut().find(|p| p.id == PassId::Occlusion)) {
+            pass.why = format!(
+                "{} of {} drawn strands wholly behind the scalp, skipped by the camera's hair passes; {}",
+                hidden.iter().sum::<u64>(),
+                plan.lod.drawn(),
+                pass.why
+            );
+        }
         let (built, compiled_ms) = self.pipes.compiles.snapshot();
         if built > compiled_at_start.0 {
             let why = format!("{} pipeline variant(s) built on first use (once per renderer, for this frame's shading model and rate)", built - compiled_at_start.0);
@@ -260,6 +289,7 @@ impl Renderer {
             peel_layers: read.peel_layers,
             deep_exact,
             deep_peel: read.deep_peel,
+            occluded,
             plan: Some(plan),
         })
     }

@@ -324,6 +324,12 @@ pub fn pass_report(frame: &Frame, explain: bool) -> String {
             lod.strands as u64 * lod.instances.len() as u64,
             lod.instances.len()
         );
+        if let Some(hidden) = &frame.occluded {
+            out += &format!(
+                "occluded       {} of them wholly behind the scalp: the light's passes drew them, the camera's skipped them\n",
+                hidden.iter().sum::<u64>()
+            );
+        }
     }
     out
 }

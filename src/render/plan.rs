@@ -149,6 +149,9 @@ pub struct FramePlan {
     pub floor: bool,
     /// How many strands and vertices the frame draws, and what it culls.
     pub lod: LodPlan,
+    /// The occlusion pass after the scalp (lod.cull and a visible scalp): strands wholly behind the scalp skip every
+    /// camera hair pass after it (the vertex stages, the rasterizers, the lists); the light's passes still draw them.
+    pub occlusion: bool,
 }
 
 /// The frame's level of detail and culling, per placement of the groom (src/twin/lod.rs decides; every strand pass
@@ -163,6 +166,8 @@ pub struct LodPlan {
     pub vertices: u32,
     /// Strands outside the view volume (the camera's, or the light's for its passes) are skipped.
     pub cull: bool,
+    /// `lod.occlusion` (with `cull` and a visible scalp: the frame's `occlusion`).
+    pub occlusion: bool,
     /// Bounds of every placement's hair, world space (the light's maps are fitted to them).
     pub hair_bounds: (Vec3, Vec3),
     /// Bounds of every placement's hair and scalp.
@@ -358,6 +363,7 @@ pub fn lod_plan(groom: &Groom, req: &Request, shape: &SceneShape) -> LodPlan {
         strands: shape.strands,
         vertices: shape.vertices_per_strand,
         cull: l.cull,
+        occlusion: l.occlusion,
         hair_bounds,
         scene_bounds,
         why,
@@ -416,9 +422,20 @@ impl FramePlan {
             mattes: req.layers.iter().filter_map(|l| if let Layer::Matte(m) = l { Some(*m) } else { None }).collect(),
             floor: req.floor,
             lod: lod_plan(groom, req, shape),
+            occlusion: groom.lod.cull && groom.lod.occlusion && groom.scalp.visible,
             scalp: scalp_cull(groom, req, shape),
             light,
             hair,
+        }
+    }
+
+    /// Whether, and how, strands hidden behind the scalp are skipped, as `--explain` words it.
+    pub fn occlusion_why(&self) -> &'static str {
+        match (self.occlusion, self.lod.cull, self.lod.occlusion) {
+            (true, _, _) => "strands wholly behind the scalp skip the camera's hair passes: after the scalp, a farthest-depth pyramid of its depth, each drawn strand's bounding sphere tested against it (the light's passes still draw them)",
+            (false, false, _) => "off (lod.cull is false)",
+            (false, true, false) => "off (lod.occlusion is false)",
+            (false, true, true) => "off: the scalp is hidden (scalp.visible is false), nothing is behind it",
         }
     }
 
@@ -433,13 +450,16 @@ impl FramePlan {
             out.push(PassId::ShadowZ0);
             out.extend((0..light.opacity_passes()).map(PassId::ShadowOpacity));
         }
+        out.push(PassId::Scalp);
+        if self.occlusion {
+            out.push(PassId::Occlusion);
+        }
         if self.shadow_lookup {
             out.push(PassId::ShadowStrands);
         }
         if self.shade_vertices {
             out.push(PassId::ShadeStrands);
         }
-        out.push(PassId::Scalp);
         if self.deep_exact {
             out.extend([PassId::DeepLists, PassId::DeepGather]);
         }
@@ -532,6 +552,7 @@ impl FramePlan {
         }
         out += &format!("  scalp         {}\n", self.scalp.why);
         out += &format!("  lod           {}\n", self.lod.why);
+        out += &format!("  occlusion     {}\n", self.occlusion_why());
         out += &format!(
             "  shading       {}\n",
             if self.shade_vertices {

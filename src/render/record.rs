@@ -59,6 +59,15 @@ pub struct Frame {
     pub deep_exact: Option<crate::export::deep::DeepImage>,
     /// The deep image from the depth peel's layers (plan.deep_peel).
     pub deep_peel: Option<crate::export::deep::DeepImage>,
+    /// Strands each placement's camera passes skipped as wholly behind the scalp (plan.occlusion; None without it).
+    pub occluded: Option<Vec<u64>>,
+}
+
+impl Frame {
+    /// Strands the camera's passes skipped as wholly behind the scalp, over every placement (0 without occlusion).
+    pub fn occluded_strands(&self) -> u64 {
+        self.occluded.as_ref().map_or(0, |v| v.iter().sum())
+    }
 }
 
 impl Frame {

@@ -41,6 +41,8 @@ pub enum PassId {
     ShadeStrands,
     /// Lit scalp colour and depth (passes/scalp.rs).
     Scalp,
+    /// The scalp's depth pyramid and the strands wholly behind it (passes/occlusion.rs).
+    Occlusion,
     /// Opaque hair (passes/hair.rs).
     HairOpaque,
     /// Unsorted alpha-blended hair (passes/hair.rs).
@@ -91,6 +93,7 @@ impl PassId {
             PassId::ShadowStrands => "shadow.strands".into(),
             PassId::ShadeStrands => "shade.strands".into(),
             PassId::Scalp => "scalp".into(),
+            PassId::Occlusion => "occlusion".into(),
             PassId::HairOpaque => "hair.opaque".into(),
             PassId::HairBlend => "hair.blend".into(),
             PassId::HairWeighted => "hair.weighted".into(),

@@ -128,6 +128,11 @@ impl Ribbon {
                 storage_entry(2),
                 storage_entry(3),
                 storage_entry(4),
+                // The hidden bits: read where the corners are made (no fragment stage needs them).
+                wgpu::BindGroupLayoutEntry {
+                    visibility: wgpu::ShaderStages::VERTEX.union(wgpu::ShaderStages::COMPUTE),
+                    ..storage_entry(5)
+                },
             ],
         });
         let peel_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -420,6 +425,10 @@ impl Ribbon {
                         wgpu::BindGroupEntry {
                             binding: 4,
                             resource: c.instance.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 5,
+                            resource: c.hidden.as_entire_binding(),
                         },
                     ],
                 })

@@ -37,6 +37,9 @@ pub struct StrandChunk {
     /// Where the chunk's strands stand and their level of detail (`StrandInstance`; identity and every strand as
     /// interpolated, a frame's own for each placement).
     pub instance: wgpu::Buffer,
+    /// One bit per strand (word s / 32, bit s % 32): wholly behind the scalp, written by the occlusion pass and read by
+    /// the camera's strand passes after it (zero, and unread, in a frame without it).
+    pub hidden: wgpu::Buffer,
     /// Strand vertices between two drawn ribbon vertices (the instance's; the larger of it and the frame's is drawn).
     pub vertex_step: u32,
     /// A crowd placement's bounds on the camera's image, pixels (x0, y0, x1, y1): the compute peel's resolve visits
@@ -102,7 +105,8 @@ impl StrandBuffers {
             let buffer = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("comb.frame.instance"),
                 contents: bytemuck::bytes_of(instance),
-                usage: wgpu::BufferUsages::STORAGE,
+                // Read back by the occlusion pass's test readback (passes/occlusion.rs).
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             });
             let mut left = (*count).min(self.strands);
             for c in &self.chunks {
@@ -136,6 +140,7 @@ impl StrandBuffers {
                     transmittance,
                     colors,
                     instance: buffer.clone(),
+                    hidden: hidden_bits(gpu, c.count),
                     vertex_step: instance.vertex_step,
                     screen: *screen,
                 });
@@ -149,6 +154,16 @@ impl StrandBuffers {
             guide_order: Vec::new(),
         }
     }
+}
+
+/// A chunk's hidden bits: one u32 word per 32 of its `strands` (zeroed: every strand drawn).
+pub fn hidden_bits(gpu: &super::context::Gpu, strands: u32) -> wgpu::Buffer {
+    gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("comb.occlusion.hidden"),
+        size: (strands.div_ceil(32) as u64 * 4).max(16),
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    })
 }
 
 /// What the plan needs to know of the prepared scene.

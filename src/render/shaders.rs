@@ -43,6 +43,8 @@ pub const SHADING_HAIR: &str = include_str!("../../shaders/shading/hair.wgsl");
 pub const SIMULATE: &str = include_str!("../../shaders/simulate.wgsl");
 /// shaders/shade_strands.wgsl
 pub const SHADE_STRANDS: &str = include_str!("../../shaders/shade_strands.wgsl");
+/// shaders/occlusion.wgsl (the scalp's depth pyramid and the strands' occlusion test)
+pub const OCCLUSION: &str = include_str!("../../shaders/occlusion.wgsl");
 /// shaders/shading/eval.wgsl (compute shader evaluating the models on a grid, for the CPU-twin test)
 pub const SHADING_EVAL: &str = include_str!("../../shaders/shading/eval.wgsl");
 
@@ -72,11 +74,13 @@ pub enum Stage {
     ShadingEval,
     /// passes/simulate.rs: the guide dynamics
     Simulate,
+    /// passes/occlusion.rs: the depth pyramid and the strands' occlusion test
+    Occlusion,
 }
 
 impl Stage {
     /// Every stage.
-    pub const ALL: [Stage; 9] = [
+    pub const ALL: [Stage; 10] = [
         Stage::Interpolate,
         Stage::Ribbon,
         Stage::ComputeRaster,
@@ -86,6 +90,7 @@ impl Stage {
         Stage::ShadowStrands,
         Stage::ShadingEval,
         Stage::Simulate,
+        Stage::Occlusion,
     ];
 
     /// The stage's name (its last file's stem; the module's label).
@@ -100,6 +105,7 @@ impl Stage {
             Stage::ShadowStrands => "shadow_strands",
             Stage::ShadingEval => "shading_eval",
             Stage::Simulate => "simulate",
+            Stage::Occlusion => "occlusion",
         }
     }
 
@@ -137,6 +143,7 @@ impl Stage {
             Stage::ShadowStrands => [TYPES, SHADOW_LAYERS, SHADOW_LOOKUP, LOD, SHADOW_STRANDS].join("\n"),
             Stage::ShadingEval => [&shading_library(), SHADING_EVAL].join("\n"),
             Stage::Simulate => SIMULATE.to_string(),
+            Stage::Occlusion => [TYPES, LOD, OCCLUSION].join("\n"),
         }
     }
 }

@@ -24,6 +24,8 @@ pub enum Buffer {
     Colors,
     /// The chunk's placement and level of detail (read).
     Instance,
+    /// One bit per strand: wholly behind the scalp (read; the occlusion pass writes it).
+    Hidden,
 }
 
 impl Buffer {
@@ -34,6 +36,7 @@ impl Buffer {
             Buffer::Transmittance => &chunk.transmittance,
             Buffer::Colors => &chunk.colors,
             Buffer::Instance => &chunk.instance,
+            Buffer::Hidden => &chunk.hidden,
         }
     }
 }

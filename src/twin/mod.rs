@@ -4,5 +4,6 @@ pub mod color;
 pub mod hair;
 pub mod interpolate;
 pub mod lod;
+pub mod occlusion;
 pub mod shading;
 pub mod simulate;

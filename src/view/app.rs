@@ -330,7 +330,17 @@ impl App {
                         r.stats.lod = (
                             lod.drawn() as u64,
                             lod.strands as u64 * lod.instances.len() as u64,
-                            lod.instances.iter().map(|i| i.why.clone()).collect(),
+                            lod.instances
+                                .iter()
+                                .map(|i| i.why.clone())
+                                .chain([format!("occlusion: {}", plan.occlusion_why())])
+                                .chain(frame.occluded.as_ref().map(|hidden| {
+                                    format!(
+                                        "{} drawn strands wholly behind the scalp, skipped by the camera's hair passes",
+                                        hidden.iter().sum::<u64>()
+                                    )
+                                }))
+                                .collect(),
                         );
                     }
                     r.stats.quality = quality;

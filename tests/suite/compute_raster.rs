@@ -127,9 +127,10 @@ fn auto_takes_compute_only_where_it_applies() {
             "shadow.expand",
             "shadow.z0",
             "shadow.opacity.0",
+            "scalp",
+            "occlusion",
             "shadow.strands",
             "shade.strands",
-            "scalp",
             "peel.expand",
             "peel.select",
             "peel.resolve"

@@ -221,6 +221,11 @@ fn hostile_combinations_render_finite() {
         &["lod.mode=off", "lod.cull=false"],
         &["lod.mode=off", "camera.target=(1000,0,0)"],
         &["lod.cull=false", "camera.target=(0,1000,0)"],
+        // Occlusion off with the frustum culling on; on with the camera just outside the scalp (its near plane reaching
+        // every strand's sphere: none testable) and from behind (most of the hair hidden).
+        &["lod.occlusion=false", "camera.yaw=180"],
+        &["camera.distance=1.02", "camera.near=0.001"],
+        &["camera.yaw=180", "transparency.method=exact"],
         &[
             "lod.bias=-8",
             "lod.strands_per_pixel=0.5",

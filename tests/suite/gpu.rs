@@ -560,6 +560,8 @@ fn vertex_shading_matches_the_cpu_twin() {
             "shading.rate=vertex",
             // Every strand and vertex shaded (a small image thins them and skips vertices: only drawn ones are shaded).
             "lod.mode=off",
+            // ... and none culled (outside the view or behind the scalp: those are not shaded).
+            "lod.cull=false",
             "strands.color_variation=1",
             // Every part of the look's channel: per-strand melanin, roughness, grey strands, the tip's colour.
             "variation.melanin=0.8",

@@ -481,7 +481,8 @@ fn culling_changes_no_visible_pixel_camera_or_light() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     // The culled strands' per-vertex shading is skipped (shade_strands returns early for them): the cull is real.
-    let g = groom_of(&base, &["shading.rate=vertex", "lod.cull=true"]);
+    // The scalp hidden: no occlusion pass, so the bounds alone decide (occlusion.rs tests the strands behind it).
+    let g = groom_of(&base, &["shading.rate=vertex", "lod.cull=true", "scalp.visible=false"]);
     let (fresh, _) = r.prepare(&s).unwrap();
     render(&r, &g, &fresh, &[Layer::Beauty]);
     let colors = r.read_strand_colors(&fresh).unwrap();
@@ -572,7 +573,7 @@ fn a_slow_dolly_changes_luminance_smoothly() {
 }
 
 /// Test 5: The extremes suite reads its numeric fields from the schema table, so it covers every ranged `lod` field at
-/// both ends; the two that are not numbers (mode, cull) are in its hostile combinations. Here: the table has them all.
+/// both ends; the three that are not numbers (mode, cull, occlusion) are in its hostile combinations. Here: the table has them all.
 #[test]
 fn every_lod_field_is_in_the_table_the_extremes_suite_reads() {
     let ranged: Vec<&str> = schema::fields()
@@ -596,9 +597,9 @@ fn every_lod_field_is_in_the_table_the_extremes_suite_reads() {
         .filter(|f| f.path.starts_with("lod."))
         .map(|f| f.path)
         .collect();
-    assert_eq!(all.len(), 9, "{all:?}: a new lod field needs its extremes");
+    assert_eq!(all.len(), 10, "{all:?}: a new lod field needs its extremes");
     let extremes = std::fs::read_to_string(super::repo().join("tests/suite/extremes.rs")).unwrap();
-    for p in ["lod.mode=off", "lod.cull=false"] {
+    for p in ["lod.mode=off", "lod.cull=false", "lod.occlusion=false"] {
         assert!(extremes.contains(p), "extremes.rs has no case with {p}");
     }
 }

@@ -17,6 +17,7 @@ pub mod hostile;
 pub mod import;
 pub mod interpolate;
 pub mod lod;
+pub mod occlusion;
 pub mod placement;
 pub mod reload;
 pub mod schema;

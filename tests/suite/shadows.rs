@@ -131,7 +131,13 @@ fn a_coarser_light_polyline_costs_little_shadow_accuracy() {
 fn the_strand_shadow_stage_writes_only_the_vertices_the_light_drew() {
     // shadows.vertex_step = 3 with 20 vertices: vertices 0, 3, ..., 18 and the tip 19 get a lookup,
     // the others keep the buffer's initial 1 (the hair stages interpolate them, transmittance_span).
-    let s = scene(&["strands.vertices=20", "shadows.vertex_step=3", "guides.count=40"]);
+    // No culling: every strand is looked up (hidden ones are not; tests/suite/occlusion.rs).
+    let s = scene(&[
+        "strands.vertices=20",
+        "shadows.vertex_step=3",
+        "guides.count=40",
+        "lod.cull=false",
+    ]);
     let r = renderer();
     let (prepared, _) = r.prepare(&s).unwrap();
     let g = &s.loaded.groom;

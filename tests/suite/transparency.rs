@@ -193,13 +193,13 @@ fn the_frame_runs_only_the_passes_it_needs() {
         ],
         vec![Layer::Beauty],
     );
-    assert_eq!(names, ["scalp", "hair.opaque"]);
+    assert_eq!(names, ["scalp", "occlusion", "hair.opaque"]);
     // Vertex-rate shading (the default) adds its one stage; fragment rate (above) has none.
     let names = pass_names(
         &["shadows.enabled=false", "transparency.method=opaque"],
         vec![Layer::Beauty],
     );
-    assert_eq!(names, ["shade.strands", "scalp", "hair.opaque"]);
+    assert_eq!(names, ["scalp", "occlusion", "shade.strands", "hair.opaque"]);
     // Shadows off but a shadow layer asked for: the maps are made, shading still unshadowed.
     let names = pass_names(
         &[
@@ -215,8 +215,9 @@ fn the_frame_runs_only_the_passes_it_needs() {
             "shadow.scalp",
             "shadow.z0",
             "shadow.opacity.0",
-            "shade.strands",
             "scalp",
+            "occlusion",
+            "shade.strands",
             "hair.blend",
             "shadow.view"
         ]

@@ -11,6 +11,12 @@ pub fn run(ctx: &FrameCtx) -> f64 {
     let color = ctx.target("comb.floor.color", COLOR_FORMAT);
     let depth = ctx.target("comb.floor.depth", DEPTH_FORMAT);
     let gpu = ctx.gpu;
+    // The strands the level of detail and the frustum keep, occluded or not: the same floor with occlusion on or off.
+    let uniforms = crate::gpu::types::FrameUniforms {
+        occlusion: 0,
+        ..ctx.view_uniforms
+    };
+    let view = ctx.bind(&uniforms, ctx.view.shading);
     gpu.wait();
     let t = Instant::now();
     let compiled_before = ctx.pipes.compiles.snapshot().1;
@@ -27,7 +33,7 @@ pub fn run(ctx: &FrameCtx) -> f64 {
         );
         ctx.pipes
             .ribbon
-            .draw(&mut pass, RibbonKind::Flat, &ctx.view, &ctx.strands, &ctx.binds, &[]);
+            .draw(&mut pass, RibbonKind::Flat, &view, &ctx.strands, &ctx.binds, &[]);
     }
     gpu.queue.submit([enc.finish()]);
     gpu.wait();

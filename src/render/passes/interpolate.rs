@@ -264,6 +264,7 @@ impl Interpolate {
                 transmittance,
                 colors,
                 instance,
+                hidden: crate::render::scene::hidden_bits(gpu, count),
                 vertex_step: 1,
                 screen: None,
             });

@@ -10,6 +10,7 @@ pub mod hair;
 pub mod interpolate;
 pub mod light_maps;
 pub mod list_buffers;
+pub mod occlusion;
 pub mod peel;
 pub mod readback;
 pub mod scalp;
@@ -46,6 +47,7 @@ pub struct Pipelines {
     pub(crate) interpolate: interpolate::Interpolate,
     pub(crate) ribbon: Ribbon,
     pub(crate) scalp: scalp::Scalp,
+    pub(crate) occlusion: occlusion::Occlusion,
     pub(crate) shadow_layout: wgpu::BindGroupLayout,
     /// 1x1 maps bound where shading reads no shadows.
     pub(crate) no_shadows: ShadowMaps,
@@ -86,15 +88,16 @@ impl Pipelines {
             compiles.clone(),
             targets.clone(),
         );
-        use Buffer::{Attrs, Colors, Instance, Transmittance, Vertices};
+        use Buffer::{Attrs, Colors, Hidden, Instance, Transmittance, Vertices};
         Pipelines {
             interpolate: interpolate::Interpolate::new(gpu),
             scalp: scalp::Scalp::new(gpu, &frame_layout, &shadow_layout),
+            occlusion: occlusion::Occlusion::new(gpu, &frame_layout),
             no_shadows: shadow::allocate(gpu, &targets, &shadow_layout, 1, 1),
             strand_shadow: VertexStage::new(
                 gpu,
                 Stage::ShadowStrands,
-                &[Vertices, Attrs, Instance, Transmittance],
+                &[Vertices, Attrs, Instance, Hidden, Transmittance],
                 &frame_layout,
                 &shadow_layout,
                 compiles.clone(),
@@ -102,7 +105,7 @@ impl Pipelines {
             strand_shade: VertexStage::new(
                 gpu,
                 Stage::ShadeStrands,
-                &[Vertices, Attrs, Transmittance, Instance, Colors],
+                &[Vertices, Attrs, Transmittance, Instance, Hidden, Colors],
                 &frame_layout,
                 &shadow_layout,
                 compiles.clone(),
@@ -140,6 +143,8 @@ pub struct FrameCtx<'a> {
     pub light: LightSetup,
     /// The camera's uniforms (group 0 of every camera pass).
     pub view: FrameBind,
+    /// The values `view` holds.
+    pub view_uniforms: FrameUniforms,
     /// The strands every pass draws: each placement's level-of-detail prefix of the rank order (`plan.lod`).
     pub strands: crate::render::scene::StrandBuffers,
     /// One ribbon bind group (group 1) per chunk of `strands`.
@@ -170,6 +175,7 @@ impl<'a> FrameCtx<'a> {
             .begin_frame(gpu);
         let mut camera_uniforms = uniforms::camera_uniforms(groom, &camera, &light, size);
         uniforms::apply_lod(&mut camera_uniforms, plan.lod.cull);
+        camera_uniforms.occlusion = plan.occlusion as u32;
         let view = bind(gpu, pipes, &camera_uniforms, Shading::of(groom));
         let placements: Vec<_> = plan
             .lod
@@ -204,6 +210,7 @@ impl<'a> FrameCtx<'a> {
             camera,
             light,
             view,
+            view_uniforms: camera_uniforms,
             strands,
             binds,
             scalp_instances,
