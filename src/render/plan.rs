@@ -765,7 +765,29 @@ mod tests {
             &[Layer::Beauty],
             LAVAPIPE,
         );
-        assert_eq!(p.passes(), vec![PassId::Scalp, PassId::HairOpaque, PassId::Readback]);
+        assert_eq!(
+            p.passes(),
+            vec![PassId::Scalp, PassId::Occlusion, PassId::HairOpaque, PassId::Readback]
+        );
+        // Occlusion culling needs lod.cull, lod.occlusion and a scalp to hide hair.
+        for off in ["lod.cull=false", "lod.occlusion=false", "scalp.visible=false"] {
+            let p = plan(
+                &[
+                    "shadows.enabled=false",
+                    "shading.rate=fragment",
+                    "transparency.method=opaque",
+                    off,
+                ],
+                &[Layer::Beauty],
+                LAVAPIPE,
+            );
+            assert_eq!(
+                p.passes(),
+                vec![PassId::Scalp, PassId::HairOpaque, PassId::Readback],
+                "{off}"
+            );
+            assert!(p.explain().contains("occlusion     off"), "{off}: {}", p.explain());
+        }
         let p = plan(
             &["shadows.enabled=false", "transparency.method=weighted_blended"],
             &[Layer::Beauty, Layer::Depth, Layer::Shadow, Layer::Exact],
@@ -776,9 +798,11 @@ mod tests {
             "a shadow layer makes maps but shading does not look them up"
         );
         assert_eq!(
-            p.passes()[p.passes().len() - 8..],
+            p.passes()[p.passes().len() - 10..],
             [
                 PassId::Scalp,
+                PassId::Occlusion,
+                PassId::ShadeStrands,
                 PassId::HairWeighted,
                 PassId::HairDepth,
                 PassId::Scalp,
