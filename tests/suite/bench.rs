@@ -287,8 +287,9 @@ fn quick_lod_suite_writes_finite_rows_and_only_its_section() {
     let header = lines.next().unwrap();
     let rows: Vec<Vec<String>> = lines.map(fields).collect();
     let ancestor = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/ancestor/head.glb");
-    let per_groom = comb::bench::lod::DISTANCES.len() * 2 + 2 + 2;
-    let expected = 2 * per_groom + if ancestor.is_file() { 2 } else { 0 };
+    // Distances, exact, culling and occlusion rows per groom, and suzanne_long's front view with occlusion on and off.
+    let per_groom = comb::bench::lod::DISTANCES.len() * 2 + 2 + 2 + 2;
+    let expected = 2 * per_groom + 2 + if ancestor.is_file() { 2 } else { 0 };
     assert_eq!(rows.len(), expected, "{csv}");
     let numeric = [
         "camera_distance",
@@ -329,6 +330,16 @@ fn quick_lod_suite_writes_finite_rows_and_only_its_section() {
     }
     assert_eq!(comparisons, 2 * (comb::bench::lod::DISTANCES.len() + 1));
     assert_eq!(rows.iter().filter(|f| f[part] == "cull").count(), 4);
+    // Occlusion: own views (both grooms) and suzanne_long's front, on and off; the on rows count the hidden strands.
+    let occlusion: Vec<&Vec<String>> = rows.iter().filter(|f| f[part] == "occlusion").collect();
+    assert_eq!(occlusion.len(), 6);
+    for f in &occlusion {
+        let hidden = &f[column(header, "occluded")];
+        match f[column(header, "occlusion")].as_str() {
+            "true" => assert!(hidden.parse::<u64>().is_ok(), "{f:?}"),
+            _ => assert!(hidden.is_empty(), "{f:?}"),
+        }
+    }
 
     let timings = std::fs::read_to_string(out.join("timings.csv")).unwrap();
     let lod_frames = timings
