@@ -129,6 +129,11 @@ impl Ribbon {
                 storage_entry(3),
                 storage_entry(4),
                 storage_entry(5),
+                // The hidden bits: read where the corners are made (no fragment stage needs them).
+                wgpu::BindGroupLayoutEntry {
+                    visibility: wgpu::ShaderStages::VERTEX.union(wgpu::ShaderStages::COMPUTE),
+                    ..storage_entry(6)
+                },
             ],
         });
         let peel_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -425,6 +430,10 @@ impl Ribbon {
                         wgpu::BindGroupEntry {
                             binding: 5,
                             resource: c.looks.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 6,
+                            resource: c.hidden.as_entire_binding(),
                         },
                     ],
                 })

@@ -26,6 +26,8 @@ pub enum Buffer {
     Looks,
     /// The chunk's placement and level of detail (read).
     Instance,
+    /// One bit per strand: wholly behind the scalp (read; the occlusion pass writes it).
+    Hidden,
 }
 
 impl Buffer {
@@ -37,6 +39,7 @@ impl Buffer {
             Buffer::Colors => &chunk.colors,
             Buffer::Looks => &chunk.looks,
             Buffer::Instance => &chunk.instance,
+            Buffer::Hidden => &chunk.hidden,
         }
     }
 }

@@ -18,6 +18,7 @@ pub mod import;
 pub mod interpolate;
 pub mod lod;
 pub mod look;
+pub mod occlusion;
 pub mod placement;
 pub mod reload;
 pub mod schema;
