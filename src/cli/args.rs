@@ -46,7 +46,10 @@ pub enum Command {
     },
     /// Re-render a groom to an EXR (and PNG) every time it, its mesh or its hair map is saved; invalid saves are logged and the old files kept.
     Watch(WatchArgs),
-    /// Open the live viewer: the hair in a window with the seed's control panel; reloads the groom, its mesh and hair map on save; panel edits save back to the file.
+    /// Open the live viewer: the hair in a window with the seed's control panel; reloads the groom, its mesh and hair map on save; panel edits save back to the file; simulates the guides live with dynamics.enabled.
+    #[command(
+        after_help = "Controls: left-drag orbits the camera, the wheel zooms, right- or middle-drag pans, R resets the camera, Ctrl+S saves.\n\nWith dynamics.enabled the guides are simulated live, at the groom's fixed step (dynamics.substeps sub-steps of 1 / (dynamics.fps x substeps) a frame) in real time, starting paused at rest at animation.start_frame; the head follows the groom's animation (keyed scalp.translate / scalp.rotate, the scalp's glTF node animation) and the user's turn:\n  Space        play / pause\n  .            one frame (pauses)\n  Home         reset: the rest pose at the start frame, the head straight\n  arrow keys   turn the head 10 degrees (Left/Right: yaw, Up/Down: pitch)\n  Shift+drag   turn the head with the mouse (a plain drag orbits the camera)\n  0            the head straight again\nThe panel's Simulation section has the same buttons. A valid save restarts the simulation from rest; an invalid one keeps the last good groom and its simulation.\n\nCOMB_VIEW_TRACE=FILE appends one line per frame drawn with a simulation (frame, playing, head turn, camera yaw, a digest of the guides read back, their distance from the rest pose, a digest of the picture): the tests' hook."
+    )]
     View(ViewArgs),
     /// Compare two EXR files part by part: RMSE, PSNR (peak 1.0) and max absolute error per channel.
     Compare(CompareArgs),

@@ -16,13 +16,25 @@ pub fn run(groom: GroomArgs) -> anyhow::Result<()> {
     // What `render` would refuse, `check` refuses too; with the guides' own count once they are read.
     let name = loaded.origin.display_name();
     crate::render::output::preflight(&loaded.groom, input.guide_count(), scalp, &name, None)?;
-    groom::load_mesh(loaded)?;
+    let mesh = groom::load_mesh(loaded)?;
     // Imported guides are counted by reading (and binding) the file: a bad curves file fails `check` too.
     let guides = match &input {
         Input::Groom(g) if g.groom.guides.source.is_some() => bake_scene(Input::Groom(g.clone()))?.guides.count(),
         _ => input.guide_count(),
     };
     print!("{}", check_report(&input, guides, scalp));
+    if let Some(a) = &mesh.animation {
+        let fps = loaded.groom.dynamics.fps as f64;
+        println!(
+            "scalp animation: `{}` ({}), keys {:.3} - {:.3} s: frames {:.1} - {:.1} at dynamics.fps {fps}",
+            a.name,
+            a.index,
+            a.span_s.0,
+            a.span_s.1,
+            a.span_s.0 * fps,
+            a.span_s.1 * fps
+        );
+    }
     crate::render::output::preflight(&loaded.groom, guides, scalp, &name, None)?;
     if let Some(peak) = crate::render::output::peak_memory() {
         println!(

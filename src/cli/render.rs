@@ -61,9 +61,10 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     crate::render::output::preflight(&input.groom().groom, input.guide_count(), scalp, &name, None)?;
     let scene = bake_scene(input)?;
     // The head where scalp.translate / scalp.rotate put it, the styled guides riding on it.
-    let scene = match crate::sim::head(&scene.loaded.groom).is_identity() {
+    let head = crate::sim::head(&scene.loaded.groom);
+    let scene = match head.is_identity() {
         true => scene,
-        false => crate::sim::pose(&scene, &scene.loaded.groom, None),
+        false => crate::sim::pose(&scene, &scene.loaded.groom, &head, None),
     };
     let request = render_request(&scene.loaded.groom, timings)?;
     let gpu = crate::render::Gpu::new(adapter.as_deref())?;

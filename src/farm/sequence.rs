@@ -278,10 +278,11 @@ pub fn render_sequence(
                 if motion.is_none() {
                     motion = Some(crate::sim::Motion::new(unposed, Some(&renderer.gpu))?);
                 }
-                let moves = motion.as_ref().is_some_and(|m| m.moves(&g));
+                let head = crate::sim::head_at(&unposed.mesh, &g, f as f64);
+                let moves = motion.as_ref().is_some_and(|m| m.moves(&head));
                 let posed_scene = if moves {
                     let points = motion.as_mut().expect("made above").points(Some(&renderer.gpu), f)?;
-                    Some(crate::sim::pose(unposed, &g, points.as_deref()))
+                    Some(crate::sim::pose(unposed, &g, &head, points.as_deref()))
                 } else {
                     None
                 };

@@ -1,5 +1,6 @@
 //! Scalp meshes: glTF 2.0 (.gltf/.glb) bytes in, one world-space triangle mesh (positions, normals, UV0, indices, each
-//! vertex's material colour factor and the mesh's base-colour texture: material.rs) out.
+//! vertex's material colour factor and the mesh's base-colour texture: material.rs; the head's node animation, when the
+//! groom's `scalp.animation` picks one: node_animation.rs) out.
 
 use super::error::{GroomError, Result};
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
@@ -23,6 +24,8 @@ pub struct Mesh {
     pub textured: Vec<f32>,
     /// The mesh's base-colour texture (the first material's that has one).
     pub texture: Option<super::material::Texture>,
+    /// The head's glTF node animation (`scalp.animation`), played by frame on top of the mesh as loaded.
+    pub animation: Option<std::sync::Arc<super::node_animation::NodeAnimation>>,
 }
 
 impl Mesh {
@@ -63,6 +66,18 @@ pub fn load_gltf(bytes: &[u8], name: &str, base: Option<&Path>) -> Result<Mesh> 
 
 /// [`load_gltf`], reading the materials (baseColor factor and texture) only when `materials` is true.
 pub fn load_gltf_with(bytes: &[u8], name: &str, base: Option<&Path>, materials: bool) -> Result<Mesh> {
+    load_gltf_animated(bytes, name, base, materials, "first")
+}
+
+/// [`load_gltf_with`], with the node animation `animation` picks (`scalp.animation`: `first`, `none`, an index or a
+/// name; [`super::node_animation`]), every channel of it checked.
+pub fn load_gltf_animated(
+    bytes: &[u8],
+    name: &str,
+    base: Option<&Path>,
+    materials: bool,
+    animation: &str,
+) -> Result<Mesh> {
     let err = |message: String| GroomError::Mesh {
         path: name.to_string(),
         message,
@@ -70,6 +85,12 @@ pub fn load_gltf_with(bytes: &[u8], name: &str, base: Option<&Path>, materials: 
     let (gltf, buffers) = open_gltf(bytes, base, &err)?;
     let (instances, _) = survey(&gltf, &buffers, &err)?;
     let mut mesh = Mesh::default();
+    let nodes: Vec<usize> = instances.iter().map(|(n, _)| n.index()).collect();
+    mesh.animation = super::node_animation::read(&gltf.document, &buffers, &nodes, animation, &|a, what, allowed| {
+        check_accessor(a, &buffers, what, allowed)
+    })
+    .map_err(err)?
+    .map(std::sync::Arc::new);
     for (node, world) in instances {
         let Some(gmesh) = node.mesh() else { continue };
         for (pi, prim) in gmesh.primitives().enumerate() {

@@ -13,6 +13,7 @@ pub mod keys;
 pub mod load;
 pub mod material;
 pub mod mesh;
+pub mod node_animation;
 pub mod outputs;
 pub mod placement;
 pub mod read;
@@ -47,10 +48,19 @@ pub fn load_mesh(loaded: &LoadedGroom) -> Result<mesh::Mesh> {
     let scalp = &loaded.groom.scalp;
     if import::usd_mesh::is_usd(&scalp.mesh) {
         let (path, name) = usd_scalp(loaded)?;
+        if !matches!(scalp.animation.as_str(), "first" | "none") {
+            return Err(GroomError::Mesh {
+                path: name,
+                message: format!(
+                    "scalp.animation = \"{}\" picks a glTF node animation, but the scalp is a USD stage (only a glTF scalp's animation is played; use `first` or `none`)",
+                    scalp.animation
+                ),
+            });
+        }
         return import::usd_mesh::load(&path, &name, scalp.prim.as_deref(), scalp.use_material);
     }
     let (bytes, name, base) = scalp_file(loaded)?;
-    mesh::load_gltf_with(&bytes, &name, base.as_deref(), scalp.use_material)
+    mesh::load_gltf_animated(&bytes, &name, base.as_deref(), scalp.use_material, &scalp.animation)
 }
 
 /// The size the scalp mesh a groom names expands to, read and checked as [`load_mesh`] does but not copied: what the
@@ -222,6 +232,8 @@ pub fn same_guides(a: &Groom, b: &Groom) -> bool {
         && (&a.length, &a.comb, &a.gravity, &a.collision) == (&b.length, &b.comb, &b.gravity, &b.collision)
         && a.scalp.mesh == b.scalp.mesh
         && a.scalp.prim == b.scalp.prim
+        // The mesh is loaded with its animation.
+        && a.scalp.animation == b.scalp.animation
         && a.scalp.hair_map == b.scalp.hair_map
         && a.strands.max_length == b.strands.max_length
         // Blend mode places a root per strand at bake.

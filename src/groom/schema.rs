@@ -553,6 +553,8 @@ section! {
         translate: [f32; 3] = [0.0, 0.0, 0.0] => num(-1e4, 1e4, "scene units");
         /// The head's rigid rotation about its origin, Euler angles applied X, then Y, then Z (keyable).
         rotate: [f32; 3] = [0.0, 0.0, 0.0] => num(-3600, 3600, "degrees");
+        /// The glTF scalp's node animation to play by frame (translation and rotation channels on the mesh's node and its parents; STEP, LINEAR, CUBICSPLINE): `first` (the file's first, if it has any), `none` (off), an index (0, 1, ...) or an animation's name. Frame f plays at f / dynamics.fps seconds (as Blender exports frame f), composed under scalp.translate / scalp.rotate; a render without --frames shows the mesh as the file poses it.
+        animation: String = "first".to_string() => other;
     }
 }
 

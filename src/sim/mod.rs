@@ -1,6 +1,6 @@
 //! The moving head and the guide dynamics, above the renderer: a baked scene and a frame in; the scene posed at that
-//! frame (the scalp mesh and the styled guides carried by `scalp.translate` / `scalp.rotate`, or the simulated guides)
-//! out. `sdf` builds the scalp's signed distance field, `run` advances a simulation frame by frame (on the GPU through
+//! frame (the scalp mesh and the styled guides carried by the head: the glTF's node animation under `scalp.translate` /
+//! `scalp.rotate`, or the simulated guides) out. `sdf` builds the scalp's signed distance field, `run` advances a simulation frame by frame (on the GPU through
 //! render/passes/simulate.rs, or on the CPU twin, twin/simulate.rs), `cache` writes and reads a simulation cache (USDA,
 //! time-sampled BasisCurves).
 
@@ -15,9 +15,34 @@ use crate::twin::simulate::Rest;
 pub use crate::twin::simulate::Rigid;
 use glam::Vec3;
 
-/// The head's transform a groom (of one frame) states.
+/// The head's transform a groom (of one frame) states: `scalp.translate` / `scalp.rotate` alone (a render without
+/// `--frames`, which shows the mesh as its file poses it).
 pub fn head(groom: &Groom) -> Rigid {
     Rigid::from_euler_deg(groom.scalp.translate, groom.scalp.rotate)
+}
+
+/// The head's transform at frame `f` (which may fall between frames): the scalp's glTF node animation at
+/// `f / dynamics.fps` seconds (`scalp.animation`), then `frame_groom`'s `scalp.translate` / `scalp.rotate` on top
+/// (`p_world = G (A p)`, G the groom's transform, A the animation's).
+pub fn head_at(mesh: &Mesh, frame_groom: &Groom, f: f64) -> Rigid {
+    let groom = head(frame_groom);
+    let Some(anim) = mesh.animation.as_deref() else {
+        return groom;
+    };
+    let m = anim.motion_at(crate::groom::node_animation::seconds(f, frame_groom.dynamics.fps));
+    let a = Rigid {
+        rotation: m.rotation.as_quat(),
+        translation: m.translation.as_vec3(),
+    };
+    compose(&groom, &a)
+}
+
+/// `outer` after `inner`: `p -> outer(inner(p))`.
+pub fn compose(outer: &Rigid, inner: &Rigid) -> Rigid {
+    Rigid {
+        rotation: (outer.rotation * inner.rotation).normalize(),
+        translation: outer.rotation * inner.translation + outer.translation,
+    }
 }
 
 /// A mesh carried by `head` (positions and normals).
@@ -52,10 +77,10 @@ pub fn pose_guides(guides: &GuideSet, head: &Rigid, points: Option<&[Vec3]>) -> 
     g
 }
 
-/// The scene of a frame: the baked `scene` (head frame) with the groom `frame_groom`, posed by its head transform and,
-/// when given, the simulated points.
-pub fn pose(scene: &Scene, frame_groom: &Groom, points: Option<&[Vec3]>) -> Scene {
-    let h = head(frame_groom);
+/// The scene of a frame: the baked `scene` (head frame) with the groom `frame_groom`, posed by the head transform `h`
+/// ([`head_at`], or [`head`] for the groom as written) and, when given, the simulated points.
+pub fn pose(scene: &Scene, frame_groom: &Groom, h: &Rigid, points: Option<&[Vec3]>) -> Scene {
+    let h = *h;
     Scene {
         loaded: crate::groom::load::LoadedGroom {
             groom: frame_groom.clone(),
@@ -182,9 +207,9 @@ impl Motion {
         })
     }
 
-    /// True when frames must be posed (and prepared) one by one.
-    pub fn moves(&self, frame_groom: &Groom) -> bool {
-        !matches!(self, Motion::Styled) || !head(frame_groom).is_identity()
+    /// True when frames must be posed (and prepared) one by one: the guides move, or the frame's head `h` ([`head_at`]).
+    pub fn moves(&self, h: &Rigid) -> bool {
+        !matches!(self, Motion::Styled) || !h.is_identity()
     }
 }
 
@@ -222,7 +247,7 @@ pub fn simulate_to_cache(
         let points = match sim.as_mut() {
             Some(sim) => sim.advance_to(gpu, f)?,
             None => {
-                let h = head(&crate::groom::animation::at_frame(base, f));
+                let h = head_at(&scene.mesh, &crate::groom::animation::at_frame(base, f), f as f64);
                 scene.guides.points.iter().map(|&p| h.point(p)).collect()
             }
         };

@@ -5,7 +5,7 @@
 //! asked for it: a range that starts later simulates the frames before it without rendering them, and going back
 //! resets to the start. On the GPU (render/passes/simulate.rs) when a device is given, else on the CPU twin.
 
-use super::{head, rest_pose, sdf};
+use super::{head_at, rest_pose, sdf};
 use crate::groom::animation;
 use crate::groom::schema::Groom;
 use crate::groom::Scene;
@@ -26,6 +26,8 @@ pub struct Simulation {
     start_frame: u32,
     frame: u32,
     head: Rigid,
+    /// The scalp as baked (its node animation moves the head with the keys).
+    mesh: crate::groom::mesh::Mesh,
     gpu: Option<Simulate>,
 }
 
@@ -46,7 +48,7 @@ impl Simulation {
         let margin = base.dynamics.collision_margin;
         let rest = rest_pose(&scene.guides, &field, margin);
         let start_frame = base.animation.start_frame;
-        let h = head(&animation::at_frame(base, start_frame));
+        let h = head_at(&scene.mesh, &animation::at_frame(base, start_frame), start_frame as f64);
         let state = State::at_rest(&rest, &h);
         let gpu_sim = gpu.map(|g| Simulate::new(g, &rest, &state, &field)).transpose()?;
         Ok(Simulation {
@@ -57,8 +59,19 @@ impl Simulation {
             start_frame,
             frame: start_frame,
             head: h,
+            mesh: scene.mesh.clone(),
             gpu: gpu_sim,
         })
+    }
+
+    /// The head at frame `f` of the groom's animation (keys and the scalp's node animation).
+    pub fn head_of(&self, f: u32) -> Rigid {
+        head_at(&self.mesh, &animation::at_frame(&self.base, f), f as f64)
+    }
+
+    /// The head the state is at.
+    pub fn head(&self) -> Rigid {
+        self.head
     }
 
     /// The frame the state is at.
@@ -68,7 +81,7 @@ impl Simulation {
 
     /// Back to rest at the start frame.
     pub fn reset(&mut self, gpu: Option<&Gpu>) {
-        self.head = head(&animation::at_frame(&self.base, self.start_frame));
+        self.head = self.head_of(self.start_frame);
         self.state = State::at_rest(&self.rest, &self.head);
         self.frame = self.start_frame;
         if let (Some(sim), Some(gpu)) = (&self.gpu, gpu) {
@@ -106,7 +119,7 @@ impl Simulation {
     /// carried by that frame's head.
     pub fn advance_to(&mut self, gpu: Option<&Gpu>, f: u32) -> Result<Vec<Vec3>, GpuError> {
         if f <= self.start_frame {
-            let h = head(&animation::at_frame(&self.base, f));
+            let h = self.head_of(f);
             return Ok(State::at_rest(&self.rest, &h).positions);
         }
         if f < self.frame {
@@ -116,7 +129,7 @@ impl Simulation {
         while self.frame < f {
             let next = self.frame + 1;
             let g = animation::at_frame(&self.base, next);
-            self.step(gpu, head(&g), &SimParams::from_groom(&g))?;
+            self.step(gpu, head_at(&self.mesh, &g, next as f64), &SimParams::from_groom(&g))?;
             self.frame = next;
         }
         if let (true, Some(gpu)) = (stepped, gpu) {

@@ -1,6 +1,6 @@
-//! The window loop: winit events, file-change events from the watcher thread and the `Live` state in; each frame runs the pending stages, renders the hair, draws the panel with egui into the swapchain, and (with `--screenshot`) saves what the window shows.
+//! The window loop: winit events, file-change events from the watcher thread and the `Live` state in; each frame advances a live simulation, runs the pending stages, renders the hair, draws the panel with egui into the swapchain, and (with `--screenshot`) saves what the window shows.
 
-use super::live::{Live, Quality, Reloaded, Stage};
+use super::live::{Live, Quality, Reloaded, SimAction, Stage};
 use super::panel::{self, Action, Settings, Stats};
 use super::surface::{self, Surface};
 use super::{image, orbit, Options};
@@ -80,6 +80,27 @@ pub struct App {
     pub viewport: (u32, u32),
     /// The adapter.
     pub adapter: String,
+    /// `COMB_VIEW_TRACE`: a file that gets one line per hair frame drawn with a live simulation (the tests' hook).
+    trace: Option<PathBuf>,
+}
+
+/// The environment variable naming the simulation trace file ([`trace_line`]).
+pub const TRACE_ENV: &str = "COMB_VIEW_TRACE";
+
+/// One line of the simulation trace: the frame, playing or paused, the head's turn, the camera's yaw, the digest of the
+/// guides read back, how far they are from the rest pose carried by the head, and the digest of the picture uploaded
+/// to the viewport.
+pub fn trace_line(sim: &super::sim::LiveSim, camera_yaw: f32, rgba: &[u8]) -> String {
+    format!(
+        "frame={} playing={} turn_yaw={:.1} turn_pitch={:.1} camera_yaw={camera_yaw:.3} state={:016x} offset={:.6e} image={:016x}\n",
+        sim.frame,
+        u8::from(sim.playing),
+        sim.turn_deg[0],
+        sim.turn_deg[1],
+        sim.digest(),
+        sim.offset_from_rest(),
+        super::sim::fnv(rgba.iter().copied())
+    )
 }
 
 /// Watch `files` on a thread; every debounced change becomes a `FilesChanged` event. Send a new list to watch other files.
@@ -149,6 +170,7 @@ impl App {
             reload_ms: Vec::new(),
             viewport: (0, 0),
             adapter: String::new(),
+            trace: std::env::var_os(TRACE_ENV).map(PathBuf::from),
         }
     }
 
@@ -304,6 +326,11 @@ impl App {
         r.needs_redraw = false;
         let live = &mut self.live;
 
+        // 0. The live simulation (dynamics.enabled): started or restarted to match the groom, advanced with the clock.
+        if live.sync_sim(&r.renderer.gpu) | live.advance_sim(&r.renderer.gpu, Instant::now()) {
+            r.needs_frame = true;
+        }
+
         // 1. The hair: pending stages, then the frame, into the viewport texture. A change shows the preview first when the
         // groom's own frame is slow (progressive), and the groom's own frame once no further change is waiting.
         let changed = r.needs_frame || r.image.is_none();
@@ -323,6 +350,18 @@ impl App {
                     if let Some(beauty) = frame.layer(&crate::render::Layer::Beauty) {
                         let rgba = image::beauty_to_srgb8(beauty, image::BACKGROUND);
                         Self::upload(r, frame.width, frame.height, &rgba);
+                        if let (Some(path), Some(sim)) = (&self.trace, &live.sim) {
+                            use std::io::Write;
+                            let line = trace_line(sim, live.groom.camera.yaw, &rgba);
+                            let written = std::fs::OpenOptions::new()
+                                .create(true)
+                                .append(true)
+                                .open(path)
+                                .and_then(|mut f| f.write_all(line.as_bytes()));
+                            if let Err(e) = written {
+                                eprintln!("warning: cannot write {TRACE_ENV} {}: {e}", path.display());
+                            }
+                        }
                     }
                     r.stats.passes = frame.passes.iter().map(|p| (p.name(), p.ms)).collect();
                     if let Some(plan) = &frame.plan {
@@ -380,7 +419,14 @@ impl App {
                     let mut cam = live_ref.groom.camera.clone();
                     let before = cam.clone();
                     let delta = response.drag_delta();
-                    if response.dragged_by(egui::PointerButton::Primary) {
+                    // Shift+left-drag turns the simulated head; a plain left-drag orbits the camera.
+                    let shift = ui.input(|i| i.modifiers.shift);
+                    if response.dragged_by(egui::PointerButton::Primary) && shift && live_ref.sim.is_some() {
+                        if delta != egui::Vec2::ZERO {
+                            let k = super::sim::TURN_DEG_PER_POINT;
+                            actions.push(Action::Sim(SimAction::Turn(delta.x * k, delta.y * k)));
+                        }
+                    } else if response.dragged_by(egui::PointerButton::Primary) {
                         cam = orbit::orbit(&cam, delta.x, delta.y);
                     }
                     if response.dragged_by(egui::PointerButton::Secondary)
@@ -419,6 +465,23 @@ impl App {
                 if !typing && i.consume_key(egui::Modifiers::NONE, egui::Key::R) {
                     actions.push(Action::ResetCamera);
                 }
+                if !typing && live_ref.sim.is_some() {
+                    let k = super::sim::TURN_DEG_PER_KEY;
+                    for (key, action) in [
+                        (egui::Key::Space, SimAction::TogglePlay),
+                        (egui::Key::Period, SimAction::Step),
+                        (egui::Key::Home, SimAction::Reset),
+                        (egui::Key::Num0, SimAction::Straighten),
+                        (egui::Key::ArrowLeft, SimAction::Turn(-k, 0.0)),
+                        (egui::Key::ArrowRight, SimAction::Turn(k, 0.0)),
+                        (egui::Key::ArrowUp, SimAction::Turn(0.0, -k)),
+                        (egui::Key::ArrowDown, SimAction::Turn(0.0, k)),
+                    ] {
+                        while i.consume_key(egui::Modifiers::NONE, key) {
+                            actions.push(Action::Sim(action));
+                        }
+                    }
+                }
             });
         });
         r.egui_state.handle_platform_output(&r.window, output.platform_output);
@@ -451,6 +514,7 @@ impl App {
                     live.reset_camera();
                     true
                 }
+                Action::Sim(action) => live.sim_action(&r.renderer.gpu, action),
             };
             r.needs_frame |= changed;
         }
@@ -699,7 +763,13 @@ impl ApplicationHandler<UserEvent> for App {
 
     fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
         if let Some(r) = &self.running {
-            if r.settings.continuous || r.needs_frame || r.needs_redraw || r.groom_due || self.opts.frames.is_some() {
+            if r.settings.continuous
+                || r.needs_frame
+                || r.needs_redraw
+                || r.groom_due
+                || self.opts.frames.is_some()
+                || self.live.sim_playing()
+            {
                 r.window.request_redraw();
             }
         }

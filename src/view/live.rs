@@ -12,7 +12,11 @@
 //! shadow layer, 8 vertices; at half resolution), which the window shows first after a change when the groom's
 //! own frame is slow, and then replaces when idle. Each level keeps its prepared strands on
 //! the GPU; only a change that needs interpolation (or a bake) prepares them again.
+//!
+//! With `dynamics.enabled` the guides on screen are a live simulation's ([`super::sim`]): every simulated frame
+//! prepares the strands again from the posed scene; a bake, a valid reload or a new start frame restarts it from rest.
 
+use super::sim::LiveSim;
 use crate::groom::{self, load, schema, Groom, GroomError, LoadedGroom, Scene};
 use crate::reload::{Outcome, Reloader};
 use crate::render::{Frame, GpuError, Layer, Renderer, Request};
@@ -149,6 +153,26 @@ pub struct Live {
     /// The preview's strands (its own vertex count) and whether they need preparing again.
     preview: Option<SceneGpu>,
     preview_stale: bool,
+    /// The live simulation (with `dynamics.enabled`), and the scene version it was started on.
+    pub sim: Option<LiveSim>,
+    sim_scene: u64,
+    /// Bumped by every bake and valid reload: a simulation of an older scene restarts from rest.
+    scene_version: u64,
+}
+
+/// What the user asked of the live simulation (keys and panel buttons).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SimAction {
+    /// Play if paused, pause if playing (Space).
+    TogglePlay,
+    /// One frame, pausing first (`.`).
+    Step,
+    /// Back to rest at the start frame, the head straight (Home).
+    Reset,
+    /// Turn the head by (yaw, pitch) degrees (arrow keys, Shift+drag).
+    Turn(f32, f32),
+    /// The head's turn back to none (0).
+    Straighten,
 }
 
 fn static_path(path: &str) -> Option<&'static str> {
@@ -265,6 +289,9 @@ impl Live {
             prepared: None,
             preview: None,
             preview_stale: true,
+            sim: None,
+            sim_scene: 0,
+            scene_version: 0,
         };
         let mut edited = live.groom.clone();
         for arg in overrides {
@@ -369,6 +396,7 @@ impl Live {
         })
         .map_err(|e| e.to_string())?;
         self.bake_ms = Some(t.elapsed().as_secs_f64() * 1e3);
+        self.scene_version += 1;
         Ok(())
     }
 
@@ -481,6 +509,8 @@ impl Live {
         }
         self.saved_at = saved_at;
         self.need(stage);
+        // A valid save restarts the simulation from rest (on the new scene).
+        self.scene_version += 1;
         Reloaded::Swapped(stage)
     }
 
@@ -528,8 +558,11 @@ impl Live {
         if fresh {
             return Ok(None);
         }
-        self.scene.loaded.groom = at_quality(&self.groom, quality);
-        let result = renderer.prepare(&self.scene);
+        // With a simulation: the scene posed by its head, with its guides.
+        let mut posed = self.sim.as_ref().map(|s| s.posed(&self.scene, &self.groom));
+        let target = posed.as_mut().unwrap_or(&mut self.scene);
+        target.loaded.groom = at_quality(&self.groom, quality);
+        let result = renderer.prepare(target);
         self.scene.loaded.groom = self.groom.clone();
         match quality {
             Quality::Groom => self.pending = Stage::None,
@@ -587,6 +620,127 @@ impl Live {
             frame.passes.insert(0, pass);
         }
         Ok(frame)
+    }
+
+    /// Start, restart or stop the simulation to match the groom on screen: started at rest when `dynamics.enabled`
+    /// (again after a bake, a valid reload or a new `animation.start_frame`), dropped when off. True when the guides
+    /// on screen changed (the strands are then prepared again).
+    pub fn sync_sim(&mut self, gpu: &crate::render::Gpu) -> bool {
+        let want = self.groom.dynamics.enabled;
+        let current = self
+            .sim
+            .as_ref()
+            .is_some_and(|s| self.sim_scene == self.scene_version && s.start_frame == self.groom.animation.start_frame);
+        if want && current {
+            return false;
+        }
+        if !want {
+            return match self.sim.take() {
+                Some(_) => {
+                    eprintln!("sim: off (dynamics.enabled = false)");
+                    self.need(Stage::Prepare);
+                    true
+                }
+                None => false,
+            };
+        }
+        let was_playing = self.sim.as_ref().is_some_and(|s| s.playing);
+        match LiveSim::new(&self.scene, &self.groom, Some(gpu)) {
+            Ok(mut s) => {
+                s.set_playing(was_playing);
+                eprintln!(
+                    "sim: at rest at frame {} ({} guides, {} sub-steps of 1/{} s a frame)",
+                    s.frame,
+                    self.scene.guides.count(),
+                    self.groom.dynamics.substeps,
+                    self.groom.dynamics.fps * self.groom.dynamics.substeps as f32
+                );
+                self.sim = Some(s);
+            }
+            Err(e) => {
+                self.edit_error = Some(format!("the simulation cannot start: {e}"));
+                self.sim = None;
+            }
+        }
+        self.sim_scene = self.scene_version;
+        self.need(Stage::Prepare);
+        true
+    }
+
+    /// Advance a playing simulation with the wall clock; true when it moved (the strands are then prepared again).
+    pub fn advance_sim(&mut self, gpu: &crate::render::Gpu, now: Instant) -> bool {
+        let Some(sim) = self.sim.as_mut() else { return false };
+        match sim.tick(Some(gpu), &self.scene, &self.groom, now) {
+            Ok(0) => false,
+            Ok(_) => {
+                self.need(Stage::Prepare);
+                true
+            }
+            Err(e) => {
+                sim.set_playing(false);
+                self.edit_error = Some(format!("the simulation stopped: {e}"));
+                false
+            }
+        }
+    }
+
+    /// Whether a simulation is running with the wall clock.
+    pub fn sim_playing(&self) -> bool {
+        self.sim.as_ref().is_some_and(|s| s.playing)
+    }
+
+    /// Play, pause, step, reset or turn the head; true when the guides on screen changed.
+    pub fn sim_action(&mut self, gpu: &crate::render::Gpu, action: SimAction) -> bool {
+        let Some(sim) = self.sim.as_mut() else {
+            self.edit_error = Some("no simulation: set dynamics.enabled to simulate the guides".into());
+            return false;
+        };
+        let moved = match action {
+            SimAction::TogglePlay => {
+                let on = !sim.playing;
+                sim.set_playing(on);
+                match on {
+                    true => eprintln!("sim: playing from frame {}", sim.frame),
+                    false => eprintln!("sim: paused at frame {}", sim.frame),
+                }
+                false
+            }
+            SimAction::Step => {
+                sim.set_playing(false);
+                match sim.step(Some(gpu), &self.scene, &self.groom) {
+                    Ok(()) => {
+                        eprintln!("sim: stepped to frame {}", sim.frame);
+                        true
+                    }
+                    Err(e) => {
+                        self.edit_error = Some(format!("the simulation stopped: {e}"));
+                        false
+                    }
+                }
+            }
+            SimAction::Reset => {
+                sim.reset(Some(gpu));
+                eprintln!("sim: reset to rest at frame {}", sim.frame);
+                true
+            }
+            SimAction::Turn(yaw, pitch) => {
+                sim.turn(yaw, pitch);
+                eprintln!(
+                    "sim: head turn yaw {:.1} pitch {:.1} degrees",
+                    sim.turn_deg[0], sim.turn_deg[1]
+                );
+                false
+            }
+            SimAction::Straighten => {
+                sim.turn_deg = [0.0, 0.0];
+                eprintln!("sim: head turn yaw 0.0 pitch 0.0 degrees");
+                false
+            }
+        };
+        if moved {
+            self.need(Stage::Prepare);
+        }
+        moved
     }
 
     /// Guides, strands and vertices of the groom on screen.

@@ -4,13 +4,15 @@
 //! decides which stages rerun; `app::App` owns the window, the shared wgpu device
 //! (`surface`), the renderer and egui, and a thread running `reload::Watcher`;
 //! `panel` turns the schema table into widgets and returns edits; `orbit` maps the mouse
-//! to the camera section; `image` turns the beauty layer into the viewport texture.
+//! to the camera section; `image` turns the beauty layer into the viewport texture; `sim` runs the guide dynamics live
+//! (play, pause, step, reset, the head turned by keys or Shift+drag) when the groom has `dynamics.enabled`.
 
 pub mod app;
 pub mod image;
 pub mod live;
 pub mod orbit;
 pub mod panel;
+pub mod sim;
 pub mod surface;
 
 use std::path::PathBuf;

@@ -5,7 +5,7 @@
 //! they are called is presentation; their type, range, unit and description come from
 //! `schema::fields()` and nowhere else.
 
-use super::live::{choice_value, Edit, Live, Quality};
+use super::live::{choice_value, Edit, Live, Quality, SimAction};
 use crate::groom::schema::{self, FieldSpec, Groom};
 
 /// The settings section (thesis: show the scalp, zoom sensitivity).
@@ -149,6 +149,8 @@ pub enum Action {
     Revert,
     /// Camera back to the file's.
     ResetCamera,
+    /// Drive the live simulation.
+    Sim(SimAction),
 }
 
 fn is_colour(spec: &FieldSpec) -> bool {
@@ -302,6 +304,60 @@ pub fn other_fields() -> Vec<&'static FieldSpec> {
         .collect()
 }
 
+/// The live simulation's state and buttons (shown with `dynamics.enabled`).
+fn simulation(ui: &mut egui::Ui, live: &Live, actions: &mut Vec<Action>) {
+    let Some(sim) = &live.sim else {
+        ui.weak("starting...");
+        return;
+    };
+    ui.horizontal(|ui| {
+        let play = if sim.playing { "Pause (Space)" } else { "Play (Space)" };
+        if ui.button(play).clicked() {
+            actions.push(Action::Sim(SimAction::TogglePlay));
+        }
+        if ui.button("Step (.)").clicked() {
+            actions.push(Action::Sim(SimAction::Step));
+        }
+        if ui.button("Reset (Home)").clicked() {
+            actions.push(Action::Sim(SimAction::Reset));
+        }
+    });
+    let d = &live.groom.dynamics;
+    egui::Grid::new("comb.view.sim").num_columns(2).show(ui, |ui| {
+        let mut row = |k: &str, v: String| {
+            ui.label(k);
+            ui.monospace(v);
+            ui.end_row();
+        };
+        row(
+            "Frame",
+            format!("{} ({:.2} s)", sim.frame, (sim.frame - sim.start_frame) as f32 / d.fps),
+        );
+        row(
+            "Step",
+            format!("{} x 1/{} s a frame", d.substeps, d.fps * d.substeps as f32),
+        );
+        row(
+            "Speed",
+            if sim.playing {
+                format!("{:.2}x real time", sim.speed)
+            } else {
+                "paused".into()
+            },
+        );
+        row(
+            "Head turn",
+            format!("yaw {:.0}, pitch {:.0} deg", sim.turn_deg[0], sim.turn_deg[1]),
+        );
+    });
+    ui.horizontal(|ui| {
+        if ui.button("Head straight (0)").clicked() {
+            actions.push(Action::Sim(SimAction::Straighten));
+        }
+        ui.weak("turn: arrow keys, Shift+drag");
+    });
+}
+
 /// Draw the panel; returns what the user asked for this frame.
 pub fn show(ui: &mut egui::Ui, live: &Live, stats: &Stats, settings: &mut Settings) -> Vec<Action> {
     let mut actions = Vec::new();
@@ -383,6 +439,9 @@ pub fn show(ui: &mut egui::Ui, live: &Live, stats: &Stats, settings: &mut Settin
                 });
             });
         });
+        if live.groom.dynamics.enabled {
+            egui::CollapsingHeader::new("Simulation").default_open(true).show(ui, |ui| simulation(ui, live, &mut actions));
+        }
         egui::CollapsingHeader::new("Settings").default_open(true).show(ui, |ui| {
             section(ui, SETTINGS, live, &mut actions);
             ui.checkbox(&mut settings.continuous, "Render every frame").on_hover_text("off: render the hair only after a change (the panel stays responsive on slow adapters)");

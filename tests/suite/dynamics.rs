@@ -290,8 +290,8 @@ fn the_cache_reads_back_what_was_simulated() {
 #[test]
 fn the_head_pose_carries_mesh_and_guides() {
     let s = scene(&["guides.count=20", "scalp.translate=(1,2,3)", "scalp.rotate=(0,90,0)"]);
-    let posed = sim::pose(&s, &s.loaded.groom, None);
     let h = sim::head(&s.loaded.groom);
+    let posed = sim::pose(&s, &s.loaded.groom, &h, None);
     assert!((posed.mesh.positions[0] - h.point(s.mesh.positions[0])).length() < 1e-5);
     assert!((posed.guides.roots[3] - h.point(s.guides.roots[3])).length() < 1e-5);
     assert!((posed.guides.normals[3] - h.rotation * s.guides.normals[3]).length() < 1e-5);

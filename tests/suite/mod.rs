@@ -13,6 +13,7 @@ pub mod extremes;
 pub mod farm;
 pub mod gpu;
 pub mod ground_truth;
+pub mod head_animation;
 pub mod hostile;
 pub mod import;
 pub mod interpolate;

@@ -864,6 +864,7 @@ fn the_scene_export_writes_the_material_colour_and_reads_it_back() {
         base_color: vec![glam::Vec4::new(0.25, 0.5, 0.125, 1.0); 4],
         textured: vec![0.0; 4],
         texture: None,
+        animation: None,
     };
     let (camera, light) = (
         comb::groom::schema::Camera::default(),

@@ -947,3 +947,236 @@ fn every_styling_field_is_a_live_edit_that_reruns_the_right_stage() {
         assert_eq!(stage_for(&base, &g), want, "{path}");
     }
 }
+
+/// A small simulated groom in `dir`: 20 guides on the sphere whose head turns 90 degrees over frames 1-10 (keyed).
+fn sim_groom(dir: &Path, extra: &str) -> PathBuf {
+    let assets = super::repo().join("assets");
+    let path = dir.join("sim.ron");
+    std::fs::write(
+        &path,
+        format!(
+            "(version: 1, scalp: (mesh: \"{}\", hair_map: None), guides: (count: 20, control_points: 8), strands: (per_guide: 2{extra}), shadows: (map_size: 64), dynamics: (enabled: true, substeps: 4), animation: (keys: [(path: \"scalp.rotate\", frame: 1, value: (0, 0, 0)), (path: \"scalp.rotate\", frame: 10, value: (0, 90, 0))]))",
+            assets.join("sphere.glb").display()
+        ),
+    )
+    .unwrap();
+    path
+}
+
+#[test]
+fn the_live_simulation_steps_resets_and_restarts_on_a_valid_save() {
+    use comb::view::live::SimAction;
+    let dir = tempfile::tempdir().unwrap();
+    let path = sim_groom(dir.path(), "");
+    let mut live = Live::open(Some(&path), &[]).unwrap();
+    let r = super::gpu::renderer();
+    assert!(live.sync_sim(&r.gpu), "dynamics.enabled starts a simulation");
+    assert!(!live.sync_sim(&r.gpu), "once");
+    let rest = live.sim.as_ref().unwrap().digest();
+    assert_eq!(live.sim.as_ref().unwrap().offset_from_rest(), 0.0);
+    let still = live.render(&r, 48, 32, Quality::Groom).unwrap();
+    for _ in 0..6 {
+        assert!(live.sim_action(&r.gpu, SimAction::Step));
+    }
+    let sim = live.sim.as_ref().unwrap();
+    assert_eq!(sim.frame, 7);
+    assert!(
+        sim.offset_from_rest() > 1e-3,
+        "the turning head swings the hair: {}",
+        sim.offset_from_rest()
+    );
+    let swung = live.render(&r, 48, 32, Quality::Groom).unwrap();
+    assert_eq!(
+        swung.passes[0].name(),
+        "interpolate",
+        "a simulated frame re-interpolates"
+    );
+    assert_ne!(
+        swung.layer(&comb::render::Layer::Beauty),
+        still.layer(&comb::render::Layer::Beauty)
+    );
+    // Paused (never played): rendering again changes nothing.
+    let again = live.render(&r, 48, 32, Quality::Groom).unwrap();
+    assert_eq!(
+        again.layer(&comb::render::Layer::Beauty),
+        swung.layer(&comb::render::Layer::Beauty)
+    );
+    // A head turn acts as the simulation runs: the head is the keyed one turned by 30 degrees more.
+    live.sim_action(&r.gpu, SimAction::Turn(30.0, 0.0));
+    live.sim_action(&r.gpu, SimAction::Step);
+    let sim = live.sim.as_ref().unwrap();
+    let keyed = comb::sim::head_at(&live.scene.mesh, &comb::groom::animation::at_frame(&live.groom, 8), 8.0);
+    let angle = sim.head().rotation.angle_between(keyed.rotation).to_degrees();
+    assert!((angle - 30.0).abs() < 1e-2, "turned by {angle} degrees");
+    // Reset: the rest pose at the start frame, bit for bit.
+    live.sim_action(&r.gpu, SimAction::Reset);
+    let sim = live.sim.as_ref().unwrap();
+    assert_eq!((sim.frame, sim.digest(), sim.turn_deg), (1, rest, [0.0, 0.0]));
+    let reset = live.render(&r, 48, 32, Quality::Groom).unwrap();
+    assert_eq!(
+        reset.layer(&comb::render::Layer::Beauty),
+        still.layer(&comb::render::Layer::Beauty)
+    );
+    // An invalid save keeps the simulation where it is; a valid one restarts it from rest.
+    for _ in 0..3 {
+        live.sim_action(&r.gpu, SimAction::Step);
+    }
+    std::fs::write(&path, "(version: 1, strands: (").unwrap();
+    assert_eq!(live.reload(), Reloaded::Kept);
+    assert!(!live.sync_sim(&r.gpu));
+    assert_eq!(live.sim.as_ref().unwrap().frame, 4);
+    sim_groom(dir.path(), ", radius: 0.002");
+    assert!(matches!(live.reload(), Reloaded::Swapped(_)));
+    assert!(live.sync_sim(&r.gpu), "a valid save restarts the simulation");
+    let sim = live.sim.as_ref().unwrap();
+    assert_eq!((sim.frame, sim.offset_from_rest()), (1, 0.0));
+    // Dynamics off: no simulation.
+    live.apply(&Edit::Choice("dynamics.enabled", "false".into())).unwrap();
+    assert!(live.sync_sim(&r.gpu) && live.sim.is_none());
+}
+
+/// One line of the viewer's `COMB_VIEW_TRACE`.
+#[derive(Debug, Clone, PartialEq)]
+struct Traced {
+    frame: u32,
+    playing: bool,
+    turn_yaw: f32,
+    camera_yaw: f32,
+    state: String,
+    offset: f32,
+    image: String,
+}
+
+fn read_trace(path: &Path) -> Vec<Traced> {
+    std::fs::read_to_string(path)
+        .unwrap_or_default()
+        .lines()
+        .filter_map(|line| {
+            let field = |k: &str| {
+                line.split_whitespace()
+                    .find_map(|kv| kv.strip_prefix(&format!("{k}=")))
+                    .map(str::to_string)
+            };
+            Some(Traced {
+                frame: field("frame")?.parse().ok()?,
+                playing: field("playing")? == "1",
+                turn_yaw: field("turn_yaw")?.parse().ok()?,
+                camera_yaw: field("camera_yaw")?.parse().ok()?,
+                state: field("state")?,
+                offset: field("offset")?.parse().ok()?,
+                image: field("image")?,
+            })
+        })
+        .collect()
+}
+
+#[test]
+fn comb_view_plays_pauses_steps_resets_and_turns_the_head_under_xvfb() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = sim_groom(dir.path(), "");
+    let log = dir.path().join("log.txt");
+    let trace = dir.path().join("trace.txt");
+    assert!(
+        std::process::Command::new("sh")
+            .args(["-c", "command -v xvfb-run && command -v xdotool"])
+            .output()
+            .map(|o| o.status.success())
+            .unwrap_or(false),
+        "xvfb-run and xdotool are needed: run `bash tools/setup.sh` (apt xvfb xauth xdotool)"
+    );
+    // Space plays until frame 8 or later, Space pauses, Home resets, `.` steps, Shift+drag turns the head.
+    let script = format!(
+        r#"
+COMB_VIEW_TRACE="{trace}" "{bin}" view "{groom}" --width 96 --height 64 --continuous 2>"{log}" &
+P=$!
+for i in $(seq 600); do grep -q "sim: at rest" "{log}" && grep -q watching "{log}" && break; sleep 0.1; done
+sleep 1
+WID=$(xdotool search --name "comb view" | head -1)
+xdotool windowfocus --sync $WID; sleep 0.3
+xdotool key space
+for i in $(seq 600); do tail -1 "{trace}" | grep -Eq "frame=([89]|[1-9][0-9]+) " && break; sleep 0.05; done
+xdotool key space
+for i in $(seq 100); do grep -q "sim: paused" "{log}" && break; sleep 0.1; done
+sleep 1.5
+xdotool key Home
+for i in $(seq 100); do grep -q "sim: reset" "{log}" && break; sleep 0.1; done
+sleep 1
+xdotool key period
+for i in $(seq 100); do grep -q "sim: stepped" "{log}" && break; sleep 0.1; done
+sleep 0.5
+xdotool mousemove --window $WID 48 32 keydown shift mousedown 1
+for x in 58 68 78 88; do xdotool mousemove --window $WID $x 32; sleep 0.2; done
+xdotool mouseup 1 keyup shift
+sleep 0.5
+xdotool key period
+for i in $(seq 100); do [ $(grep -c "sim: stepped" "{log}") -ge 2 ] && break; sleep 0.1; done
+sleep 1
+kill -TERM $P; wait $P
+"#,
+        bin = env!("CARGO_BIN_EXE_comb"),
+        groom = path.display(),
+        log = log.display(),
+        trace = trace.display()
+    );
+    let o = std::process::Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1280x720x24", "bash", "-c", &script])
+        .output()
+        .expect("xvfb-run runs");
+    let text = std::fs::read_to_string(&log).unwrap_or_default();
+    let lines = read_trace(&trace);
+    let context = format!("{text}\n{}\ntrace:\n{lines:#?}", String::from_utf8_lossy(&o.stderr));
+    assert!(!text.contains("panicked"), "{context}");
+    for said in [
+        "sim: at rest at frame 1",
+        "sim: playing from frame 1",
+        "sim: paused at frame",
+        "sim: reset to rest at frame 1",
+        "sim: stepped to frame 2",
+        "sim: head turn yaw",
+    ] {
+        assert!(text.contains(said), "the log says `{said}`: {context}");
+    }
+    let rest = lines.first().expect("frames were traced").clone();
+    assert!(rest.frame == 1 && !rest.playing && rest.offset == 0.0, "{context}");
+    // Playing advances frames and the hair moves (the keyed head turns, the hair lags).
+    let played: Vec<&Traced> = lines.iter().filter(|l| l.playing).collect();
+    assert!(played.iter().any(|l| l.frame >= 8), "{context}");
+    assert!(
+        played.iter().any(|l| l.offset > 1e-3 && l.state != rest.state),
+        "the hair moved: {context}"
+    );
+    // Paused: every frame drawn while paused at that frame reads back the same state and the same picture.
+    let paused_at: u32 = text
+        .split("sim: paused at frame ")
+        .nth(1)
+        .and_then(|t| t.split_whitespace().next())
+        .and_then(|t| t.parse().ok())
+        .expect("the pause frame");
+    let held: Vec<&Traced> = lines.iter().filter(|l| !l.playing && l.frame == paused_at).collect();
+    assert!(held.len() >= 3, "frames kept drawing while paused: {context}");
+    assert!(
+        held.windows(2)
+            .all(|w| w[0].state == w[1].state && w[0].image == w[1].image),
+        "pause holds it still: {context}"
+    );
+    // Reset: the rest pose (the state and the picture of the first frame).
+    let after_pause = lines.iter().position(|l| l.frame == paused_at && !l.playing).unwrap();
+    let reset = lines[after_pause..]
+        .iter()
+        .find(|l| l.frame == 1)
+        .expect("a frame after the reset");
+    assert_eq!(
+        (reset.state.as_str(), reset.offset),
+        (rest.state.as_str(), 0.0),
+        "{context}"
+    );
+    assert_eq!(reset.image, rest.image, "the rest pose's picture: {context}");
+    // Step, then the Shift+drag turns the head (the camera stays), felt by the next step.
+    assert!(lines.iter().any(|l| l.frame == 2 && !l.playing), "{context}");
+    let last = lines.last().unwrap();
+    assert!(last.frame == 3 && last.turn_yaw > 5.0, "the head turned: {context}");
+    assert_eq!(
+        last.camera_yaw, rest.camera_yaw,
+        "Shift+drag does not orbit the camera: {context}"
+    );
+}
