@@ -265,7 +265,7 @@ fn load(bytes: &[u8], pick: &str) -> Result<mesh::Mesh, String> {
 }
 
 #[test]
-fn cubic_spline_channels_are_played_as_glTF_defines_them() {
+fn cubic_spline_channels_are_played_as_gltf_defines_them() {
     // Translation x from 0 to 2 over a second, zero tangents: the smoothstep; the second key's in-tangent bends it.
     let values = vec![
         0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -3.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0,
