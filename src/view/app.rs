@@ -418,20 +418,25 @@ impl App {
                     }
                     let mut cam = live_ref.groom.camera.clone();
                     let before = cam.clone();
-                    let delta = response.drag_delta();
+                    // The pointer's motion while dragging, the frame that releases the button included: on a slow
+                    // frame the last moves arrive with the release, and egui's drag_delta drops them.
+                    let by = |b: egui::PointerButton| response.dragged_by(b) || response.drag_stopped_by(b);
+                    let delta = if response.dragged() || response.drag_stopped() {
+                        ui.input(|i| i.pointer.delta())
+                    } else {
+                        egui::Vec2::ZERO
+                    };
                     // Shift+left-drag turns the simulated head; a plain left-drag orbits the camera.
                     let shift = ui.input(|i| i.modifiers.shift);
-                    if response.dragged_by(egui::PointerButton::Primary) && shift && live_ref.sim.is_some() {
+                    if by(egui::PointerButton::Primary) && shift && live_ref.sim.is_some() {
                         if delta != egui::Vec2::ZERO {
                             let k = super::sim::TURN_DEG_PER_POINT;
                             actions.push(Action::Sim(SimAction::Turn(delta.x * k, delta.y * k)));
                         }
-                    } else if response.dragged_by(egui::PointerButton::Primary) {
+                    } else if by(egui::PointerButton::Primary) {
                         cam = orbit::orbit(&cam, delta.x, delta.y);
                     }
-                    if response.dragged_by(egui::PointerButton::Secondary)
-                        || response.dragged_by(egui::PointerButton::Middle)
-                    {
+                    if by(egui::PointerButton::Secondary) || by(egui::PointerButton::Middle) {
                         cam = orbit::pan(&cam, delta.x, delta.y, rect.height());
                     }
                     if response.hovered() {

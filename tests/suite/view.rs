@@ -802,8 +802,13 @@ fn comb_view_reloads_a_saved_groom_in_the_window_and_keeps_the_picture_on_errors
     assert!(!text.contains("panicked"), "{text}");
 }
 
+/// The window tests that drive the mouse and keyboard with xdotool run one at a time (each finds its own window by
+/// its title, the groom's path; one at a time keeps a busy machine from starving a drag).
+static XDOTOOL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn comb_view_orbits_zooms_and_saves_from_mouse_and_keyboard_under_xvfb() {
+    let _one = XDOTOOL.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("g.ron");
     std::fs::write(&path, groom(dir.path(), "")).unwrap();
@@ -823,7 +828,7 @@ fn comb_view_orbits_zooms_and_saves_from_mouse_and_keyboard_under_xvfb() {
 P=$!
 for i in $(seq 600); do grep -q watching "{log}" && break; sleep 0.1; done
 sleep 2
-WID=$(xdotool search --name "comb view" | head -1)
+WID=$(xdotool search --name "comb view: {groom}" | head -1)
 xdotool mousemove --window $WID 160 120 mousedown 1
 for x in 170 180 190 200 220 240; do xdotool mousemove --window $WID $x 120; sleep 0.2; done
 xdotool mouseup 1; sleep 1
@@ -1072,6 +1077,7 @@ fn read_trace(path: &Path) -> Vec<Traced> {
 
 #[test]
 fn comb_view_plays_pauses_steps_resets_and_turns_the_head_under_xvfb() {
+    let _one = XDOTOOL.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
     let path = sim_groom(dir.path(), "");
     let log = dir.path().join("log.txt");
@@ -1091,7 +1097,7 @@ COMB_VIEW_TRACE="{trace}" "{bin}" view "{groom}" --width 96 --height 64 --contin
 P=$!
 for i in $(seq 600); do grep -q "sim: at rest" "{log}" && grep -q watching "{log}" && break; sleep 0.1; done
 sleep 1
-WID=$(xdotool search --name "comb view" | head -1)
+WID=$(xdotool search --name "comb view: {groom}" | head -1)
 xdotool windowfocus --sync $WID; sleep 0.3
 xdotool key space
 for i in $(seq 600); do tail -1 "{trace}" | grep -Eq "frame=([89]|[1-9][0-9]+) " && break; sleep 0.05; done
