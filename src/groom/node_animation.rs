@@ -286,6 +286,12 @@ fn node_name(node: &gltf::Node) -> String {
     }
 }
 
+/// An accessor's (component type, dimensions, normalized).
+pub type AccessorKind = (gltf::accessor::DataType, gltf::accessor::Dimensions, bool);
+
+/// The mesh loader's accessor check: the accessor, its role in messages, the kinds allowed.
+pub type CheckAccessor<'f> = dyn Fn(&gltf::Accessor, &str, &[AccessorKind]) -> Result<(), String> + 'f;
+
 /// Read the animation `pick` names, for the scalp whose mesh instances are the nodes `instances`. `Ok(None)`: nothing
 /// to play (`none`, no animation, or one that moves no node above the scalp). `check` is the mesh loader's accessor
 /// check (type and bounds) with the accessor's role in its messages.
@@ -294,11 +300,7 @@ pub fn read(
     buffers: &[Vec<u8>],
     instances: &[usize],
     pick: &str,
-    check: &dyn Fn(
-        &gltf::Accessor,
-        &str,
-        &[(gltf::accessor::DataType, gltf::accessor::Dimensions, bool)],
-    ) -> Result<(), String>,
+    check: &CheckAccessor,
 ) -> Result<Option<NodeAnimation>, String> {
     use gltf::accessor::{DataType, Dimensions};
     let names: Vec<Option<&str>> = doc.animations().map(|a| a.name()).collect();
@@ -314,7 +316,8 @@ pub fn read(
     let chains: Vec<Vec<usize>> = instances.iter().map(|&n| chain_to(n, &parent)).collect();
     let on_every = |node: usize| chains.iter().all(|c| c.contains(&node));
     let on_some = |node: usize| chains.iter().any(|c| c.contains(&node));
-    let mut kept: Vec<(usize, Path, Interpolation, Vec<f64>, Vec<[f64; 4]>)> = Vec::new();
+    // Each kept channel with its node's index (its place in the chain is set once the chain is known).
+    let mut kept: Vec<(usize, Channel)> = Vec::new();
     let mut seen_targets: Vec<(usize, gltf::animation::Property)> = Vec::new();
     for (ci, channel) in anim.channels().enumerate() {
         let node = channel.target().node();
@@ -365,7 +368,7 @@ pub fn read(
         )
         .map_err(&at)?;
         let output = sampler.output();
-        let out_types: &[(DataType, Dimensions, bool)] = match property {
+        let out_types: &[AccessorKind] = match property {
             gltf::animation::Property::Rotation => &[
                 (DataType::F32, Dimensions::Vec4, false),
                 (DataType::I8, Dimensions::Vec4, true),
@@ -468,7 +471,16 @@ pub fn read(
             gltf::animation::Property::Rotation => Path::Rotation,
             _ => Path::Translation,
         };
-        kept.push((node.index(), path, interpolation, times, values));
+        kept.push((
+            node.index(),
+            Channel {
+                link: 0,
+                path,
+                interpolation,
+                times,
+                values,
+            },
+        ));
     }
     if kept.is_empty() {
         return Ok(None);
@@ -477,7 +489,7 @@ pub fn read(
     let first = &chains[0];
     let depth = kept
         .iter()
-        .filter_map(|(n, ..)| first.iter().position(|c| c == n))
+        .filter_map(|(n, _)| first.iter().position(|c| c == n))
         .max()
         .expect("kept channels are on the chain");
     let nodes: Vec<gltf::Node> = first[..=depth]
@@ -517,12 +529,9 @@ pub fn read(
     }
     let channels: Vec<Channel> = kept
         .into_iter()
-        .map(|(n, path, interpolation, times, values)| Channel {
-            link: first.iter().position(|c| *c == n).expect("on the chain"),
-            path,
-            interpolation,
-            times,
-            values,
+        .map(|(n, c)| Channel {
+            link: first.iter().position(|x| *x == n).expect("on the chain"),
+            ..c
         })
         .collect();
     let span_s = channels.iter().fold((f64::MAX, f64::MIN), |(lo, hi), c| {

@@ -192,8 +192,11 @@ fn the_dynamics_feel_the_animated_head() {
     );
 }
 
-/// A one-triangle glTF whose node tree and animation `anim` (times and values appended to its buffer) describes.
-fn animated_gltf(nodes: Value, channels: &[(usize, &str, &str, Vec<f32>, Vec<f32>, usize, usize)]) -> Vec<u8> {
+/// One channel of a hand-made animation: (node, path, interpolation, times, values, time count, value count).
+type ChannelSpec<'a> = (usize, &'a str, &'a str, Vec<f32>, Vec<f32>, usize, usize);
+
+/// A one-triangle glTF whose node tree and animation `channels` (times and values appended to its buffer) describe.
+fn animated_gltf(nodes: Value, channels: &[ChannelSpec]) -> Vec<u8> {
     let mut bin: Vec<u8> = Vec::new();
     for v in [
         0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0,
