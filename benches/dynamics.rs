@@ -1,7 +1,7 @@
 //! Dynamics benchmark on the GPU: suzanne_long (1,500 guides x 16 points) and 10,000 guides x 16 in; the median of one
 //! simulation sub-step (a frame of `dynamics.substeps = 1`, dispatch + wait, no read-back) and of one default frame (8
 //! sub-steps) as multiples of the groom's bare strip pass (the raster floor, timed in the same run), and the median
-//! time to read one frame of a 10,000-guide cache, out.
+//! time to read one frame of a 10,000-guide cache, from USDA (the baseline) and from the crate file (`.usdc`), out.
 //!
 //! Run with `cargo bench --bench dynamics` (release). Targets: a sub-step at most 0.1x the strip pass at 1,500 guides,
 //! 0.5x at 10,000; one cache frame read in at most 20 ms.
@@ -59,20 +59,33 @@ fn main() {
         if guides == 10_000 {
             let dir = std::env::temp_dir().join(format!("comb-bench-dynamics-{}", std::process::id()));
             std::fs::create_dir_all(&dir).unwrap();
-            let file = dir.join("sim.usda");
             let mut sim_scene = scene.clone();
             sim_scene.loaded.groom.dynamics.substeps = 1;
-            comb::sim::simulate_to_cache(&sim_scene, 1, 24, Some(&r.gpu), &file).unwrap();
-            let c = cache::Cache::open(&file).unwrap();
-            let mut f = 0;
-            let (read, lo, hi) = common::time(15, || {
-                f = f % 24 + 1;
-                c.frame(f).unwrap()
-            });
+            // The same 24 frames in both formats, timed in turn: USDA (the baseline), then the crate file.
+            let mut reads = Vec::new();
+            for name in ["sim.usda", "sim.usdc"] {
+                let file = dir.join(name);
+                comb::sim::simulate_to_cache(&sim_scene, 1, 24, Some(&r.gpu), &file).unwrap();
+                reads.push((name, file.clone(), cache::Cache::open(&file).unwrap()));
+            }
+            assert_eq!(reads[0].2.frame(7).unwrap(), reads[1].2.frame(7).unwrap());
+            let mut medians = Vec::new();
+            for (name, file, c) in &reads {
+                let mut f = 0;
+                let (read, lo, hi) = common::time(15, || {
+                    f = f % 24 + 1;
+                    c.frame(f).unwrap()
+                });
+                println!(
+                    "reading one cache frame of {} guides x 16 from {name}: median {read:.2} ms (min {lo:.2}, max {hi:.2}); file {:.1} MiB for 24 frames",
+                    scene.guides.count(),
+                    std::fs::metadata(file).unwrap().len() as f64 / (1 << 20) as f64
+                );
+                medians.push(read);
+            }
             println!(
-                "reading one cache frame of {} guides x 16: median {read:.2} ms (min {lo:.2}, max {hi:.2}); file {} MiB for 24 frames",
-                scene.guides.count(),
-                std::fs::metadata(&file).unwrap().len() >> 20
+                "usdc / usda read time: {:.3} (target: usdc at most 20 ms)",
+                medians[1] / medians[0]
             );
             let _ = std::fs::remove_dir_all(&dir);
         }

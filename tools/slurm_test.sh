@@ -14,6 +14,12 @@
 #   7. `comb farm collect --movie` makes an H.264 mp4 of 8 frames and a contact sheet.
 # Exit 0: passed; 77: Slurm cannot start here (the reason printed); anything else: failed.
 #
+#   bash tools/slurm_test.sh PATH/TO/comb --cache
+# instead, on the same cluster: simulates a small turning groom with dynamics (`comb simulate -o sim.usdc`), submits
+# frame 12 alone as one array task of a groom whose dynamics.cache names that cache (relative to the groom), and checks
+# the task read its guides from the cache without simulating (its log's counters: simulated for 0 frames, read from
+# the cache for 1) and that its PNG is the same bytes as a local `comb render --frames 12` that simulates frames 2-12.
+#
 #   bash tools/slurm_test.sh PATH/TO/comb --bench [FRAMES]
 # instead measures, on the same cluster (2 task slots on a 2-CPU machine): a FRAMES-frame (default 120) turntable of
 # the default groom at 960x540 in one process (all CPUs, then one CPU: a slot's share), then as 2 array tasks of
@@ -160,6 +166,42 @@ print(f"one process: {n:.0f} frames in {one:.1f} s ({one / n * 1e3:.0f} ms per f
 print(f"slurm, 2 array tasks: {farm:.1f} s; one process / 2 slots = {one / 2:.1f} s; ratio {farm / (one / 2):.2f} (target <= 1.2)")
 print(f"longest task ran {longest:.1f} s; scheduling, baking and collecting overhead {farm - longest:.1f} s")
 PY
+    echo "PASS"
+    exit 0
+fi
+
+if [ "$MODE" = "--cache" ]; then
+    C="$T/cache"
+    mkdir -p "$C/cached"
+    groom() {
+        cat <<EOF
+(
+    version: 1,
+    scalp: (mesh: "$ROOT/assets/sphere.glb", hair_map: None),
+    guides: (count: 40, control_points: 12),
+    strands: (per_guide: 4, vertices: 12),
+    outputs: (width: 96, height: 64),
+    dynamics: (enabled: true, cache: $1),
+    animation: (keys: [
+        (path: "scalp.rotate", frame: 1, value: (0, 0, 0)),
+        (path: "scalp.rotate", frame: 8, value: (0, 90, 10), interp: smooth),
+    ]),
+)
+EOF
+    }
+    groom None >"$C/turn.ron"
+    groom 'Some("../sim.usdc")' >"$C/cached/turn.ron"
+    "$COMB" simulate "$C/turn.ron" --frames 1-12 -o "$C/sim.usdc" 2>"$C/simulate.log" || fail "comb simulate: $(cat "$C/simulate.log")"
+    "$COMB" farm slurm "$C/cached/turn.ron" --frames 12 --chunk 1 -o "$C/out/t.####.exr" --dir "$C/job" 2>"$C/submit.log" || fail "farm slurm: $(cat "$C/submit.log")"
+    st="$("$COMB" farm status "$C/job" --wait 120)"
+    echo "$st"
+    grep -qx 'finished 1: 12' <<<"$st" || fail "frame 12 did not finish: $st"
+    task="$C/job/logs/1-0.log"
+    grep -q 'guides simulated for 0 frames and read from the cache for 1,' "$task" || fail "the task simulated, or did not read the cache: $(cat "$task")"
+    "$COMB" render "$C/turn.ron" --frames 12 -o "$C/local/t.####.exr" --png "$C/local/t.####.png" 2>"$C/local.log" || fail "local render: $(cat "$C/local.log")"
+    grep -q 'guides simulated for 11 frames and read from the cache for 0,' "$C/local.log" || fail "the local render did not simulate frames 2-12: $(cat "$C/local.log")"
+    cmp "$C/job/preview/frame.0012.png" "$C/local/t.0012.png" || fail "frame 12 from the cache on the farm differs from the local simulated render"
+    log "frame 12 rendered by a farm task from the cache (no simulation) is the same PNG bytes as the local simulated render"
     echo "PASS"
     exit 0
 fi

@@ -82,8 +82,8 @@ pub struct SimulateArgs {
     /// The frames: A-B (every frame from A to B is written; a list or step writes its whole span).
     #[arg(long, value_name = "A-B", value_parser = parse_frames, allow_hyphen_values = true)]
     pub frames: Frames,
-    /// The cache to write (atomically): USDA text with timeSamples (.usda; .usdc is refused: `usdcat` converts).
-    #[arg(short, long, value_name = "OUT.usda")]
+    /// The cache to write (atomically), by its extension: USD's crate binary format (.usdc, a frame read by seeking to it) or USDA text with timeSamples (.usda).
+    #[arg(short, long, value_name = "OUT.usdc")]
     pub output: PathBuf,
     /// Simulate on the CPU twin instead of the GPU.
     #[arg(long)]

@@ -79,7 +79,7 @@ pub fn render_frames(
         v.get(v.len() / 2).copied().unwrap_or(0.0)
     };
     eprintln!(
-        "{} of {total} frames rendered, {} complete and skipped, in {:.1} s: baked {}x ({:.0} ms), interpolated {}x ({:.0} ms), median frame {:.0} ms render + {:.0} ms encode and write (overlapped)",
+        "{} of {total} frames rendered, {} complete and skipped, in {:.1} s: baked {}x ({:.0} ms), interpolated {}x ({:.0} ms), guides simulated for {} frames and read from the cache for {}, median frame {:.0} ms render + {:.0} ms encode and write (overlapped)",
         report.rendered.len(),
         report.skipped.len(),
         report.total_ms / 1e3,
@@ -87,6 +87,8 @@ pub fn render_frames(
         report.bake_ms,
         report.prepares,
         report.prepare_ms,
+        report.simulated_frames,
+        report.cache_reads,
         median(&report.render_ms),
         median(&report.write_ms)
     );
@@ -196,7 +198,13 @@ fn submit(mut args: SlurmArgs) -> anyhow::Result<()> {
     }
     let baked_path = dir.join(slurm::BAKED);
     check_outputs(&[Some(&baked_path)], &args.groom, input.groom())?;
-    let scene = bake_scene(input)?;
+    let mut scene = bake_scene(input)?;
+    // The tasks read the job's baked copy of the groom, not the groom's folder: a cache named relative to the groom
+    // travels as an absolute path, checked against the guides (bad input, exit 2) before anything is submitted.
+    if let Some(cache) = crate::sim::cache_path(&scene.loaded) {
+        crate::sim::open_cache(&scene)?;
+        scene.loaded.groom.dynamics.cache = Some(absolute(&cache)?.display().to_string());
+    }
     // A submission that fails leaves no job directory it made behind.
     let made_dir = !dir.exists();
     let result = write_job(&args, &dir, &baked_path, &scene, (exr_abs, png_abs), &limit);

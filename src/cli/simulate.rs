@@ -1,20 +1,21 @@
-//! `comb simulate`: a groom and a frame range in; a simulation cache (USDA, time-sampled BasisCurves) out.
+//! `comb simulate`: a groom and a frame range in; a simulation cache (time-sampled BasisCurves: USD's crate binary
+//! format for `.usdc`, USDA text for `.usda`) out.
 
 use super::{bake_scene, check_outputs, open, SimulateArgs};
 
 /// `comb simulate`: validate, bake, simulate frames A..=B (from animation.start_frame), write the cache.
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
-    let ext = args.output.extension().and_then(|e| e.to_str()).unwrap_or("");
-    if ext != "usda" {
+    let Some(format) = crate::sim::cache::Format::from_path(&args.output) else {
+        let ext = args.output.extension().and_then(|e| e.to_str()).unwrap_or("");
         return Err(crate::groom::GroomError::Invalid {
             file: args.output.display().to_string(),
             path: "-o".into(),
             message: format!(
-                "comb simulate writes USDA text (.usda), not .{ext}; `usdcat in.usda -o out.usdc` converts"
+                "comb simulate writes USD's crate binary format (.usdc) or USDA text (.usda), not `.{ext}`"
             ),
         }
         .into());
-    }
+    };
     let input = open(&args.groom)?;
     check_outputs(&[Some(&args.output)], &args.groom, input.groom())?;
     let (first, last) = match (args.frames.0.iter().min(), args.frames.0.iter().max()) {
@@ -22,7 +23,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         _ => anyhow::bail!("no frames"),
     };
     let points = input.guide_count() as u64 * input.groom().groom.guides.control_points as u64;
-    let bytes = (last - first + 1) as u64 * points * crate::sim::cache::BYTES_PER_POINT;
+    let bytes = (last - first + 1) as u64 * points * format.bytes_per_point();
     if bytes > crate::sim::cache::MAX_CACHE_BYTES {
         return Err(crate::groom::GroomError::Invalid {
             file: input.groom().origin.display_name(),

@@ -80,6 +80,10 @@ pub struct Report {
     pub write_ms: Vec<f64>,
     /// Wall time of the whole sequence, ms.
     pub total_ms: f64,
+    /// Frames the guide simulation stepped (those before the first rendered one included; 0 from a cache).
+    pub simulated_frames: u64,
+    /// Frames whose guides were read from `dynamics.cache`.
+    pub cache_reads: usize,
 }
 
 /// The marker of frame `f` rendered from the frame's groom `g`: `frame F groom HASH` (FNV-1a 64 of its RON).
@@ -280,7 +284,11 @@ pub fn render_sequence(
                 }
                 let moves = motion.as_ref().is_some_and(|m| m.moves(&g));
                 let posed_scene = if moves {
-                    let points = motion.as_mut().expect("made above").points(Some(&renderer.gpu), f)?;
+                    let m = motion.as_mut().expect("made above");
+                    let stepped = m.simulated_frames();
+                    let points = m.points(Some(&renderer.gpu), f)?;
+                    report.simulated_frames += m.simulated_frames() - stepped;
+                    report.cache_reads += usize::from(matches!(m, crate::sim::Motion::Cache(_)));
                     Some(crate::sim::pose(unposed, &g, points.as_deref()))
                 } else {
                     None

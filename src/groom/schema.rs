@@ -940,7 +940,7 @@ section! {
         collision_margin: f32 = 0.01 => num(0, 1, "scene units");
         /// Tangential velocity lost on contact with the scalp (0: slides freely, 1: sticks).
         friction: f32 = 0.3 => num(0, 1, "");
-        /// A simulation cache (`comb simulate -o FILE.usda`, relative to the groom file): frames take their guides from it instead of simulating. None simulates.
+        /// A simulation cache (`comb simulate -o FILE.usdc` or `FILE.usda`, relative to the groom file): frames take their guides from it instead of simulating. None simulates.
         cache: Option<String> = None => other;
     }
 }

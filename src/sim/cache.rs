@@ -1,10 +1,12 @@
-//! The simulation cache: simulated guide points per frame in; a USDA layer of one BasisCurves prim whose `points` are
+//! The simulation cache: simulated guide points per frame in; a USD layer of one BasisCurves prim whose `points` are
 //! time-sampled (one sample per frame, the frame number as the time code, `timeCodesPerSecond` = dynamics.fps) out,
 //! and one frame read back from it without reading the others.
 //!
-//! The file is plain USDA (usd-core opens it; `usdcat -o sim.usdc` converts it to crate files). Its second line is a
+//! Two formats, chosen by the extension written and by the file's first bytes when read. `.usdc`: USD's crate binary
+//! format (usdc.rs writes it, usdc_read.rs reads its structure and seeks to the one frame's uncompressed `point3f[]`
+//! sample; a `.usdc` that `usdcat` converted from a USDA cache reads too). `.usda`: plain text, whose second line is a
 //! comment comb writes and reads: `# comb.sim.index FIRST COUNT POINTS OFFSET...`, the byte offset of every frame's
-//! sample line in fixed-width digits, so reading frame f seeks to its line and parses only it. A file without the
+//! sample line in fixed-width digits, so reading frame f seeks to its line and parses only it. A USDA file without the
 //! index (edited or converted elsewhere) is refused with the reason.
 
 use glam::Vec3;
@@ -21,8 +23,39 @@ const DIGITS: usize = 20;
 /// Most bytes of text `comb simulate` writes (it holds the file in memory): 4 GiB.
 pub const MAX_CACHE_BYTES: u64 = 4 << 30;
 
-/// About the bytes one point takes in a cache: `(x, y, z), ` with shortest round-trip floats.
+/// About the bytes one point takes in a USDA cache: `(x, y, z), ` with shortest round-trip floats.
 pub const BYTES_PER_POINT: u64 = 40;
+
+/// The bytes one point takes in a crate (`.usdc`) cache: three little-endian floats.
+pub const USDC_BYTES_PER_POINT: u64 = 12;
+
+/// A cache's file format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// USDA text with comb's index line.
+    Usda,
+    /// USD's crate binary format.
+    Usdc,
+}
+
+impl Format {
+    /// The format an output path's extension names (`.usda`, `.usdc`), None for any other.
+    pub fn from_path(path: &Path) -> Option<Format> {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some("usda") => Some(Format::Usda),
+            Some("usdc") => Some(Format::Usdc),
+            _ => None,
+        }
+    }
+
+    /// About the bytes one point takes in one frame of this format.
+    pub fn bytes_per_point(self) -> u64 {
+        match self {
+            Format::Usda => BYTES_PER_POINT,
+            Format::Usdc => USDC_BYTES_PER_POINT,
+        }
+    }
+}
 
 /// Most bytes one frame's sample line may hold when read back (a frame of 4M points).
 pub const MAX_FRAME_BYTES: u64 = 1 << 30;
@@ -97,7 +130,7 @@ pub fn to_usda(first: u32, frames: &[Vec<Vec3>], shape: Shape, widths: &[f32], f
     text
 }
 
-/// Write a cache atomically (temp file + rename).
+/// Write a cache atomically (temp file + rename), in the format its extension names (USDA unless `.usdc`).
 pub fn write(
     path: &Path,
     first: u32,
@@ -106,22 +139,40 @@ pub fn write(
     widths: &[f32],
     fps: f32,
 ) -> std::io::Result<()> {
-    crate::export::atomic::write_atomic(path, to_usda(first, frames, shape, widths, fps).as_bytes())
+    let bytes = match Format::from_path(path) {
+        Some(Format::Usdc) => super::usdc::encode(first, frames, shape, widths, fps),
+        _ => to_usda(first, frames, shape, widths, fps).into_bytes(),
+    };
+    crate::export::atomic::write_atomic(path, &bytes)
 }
 
-/// An open cache: its index.
+/// An open cache: where its frames are.
 #[derive(Clone, Debug)]
 pub struct Cache {
     path: PathBuf,
     /// The first frame.
     pub first: u32,
-    offsets: Vec<u64>,
+    last: u32,
     /// Points per frame.
     pub points: usize,
+    /// Curves and points per curve, where the file states them (a crate file's `curveVertexCounts`, all equal).
+    pub shape: Option<Shape>,
+    /// The file's format.
+    pub format: Format,
+    frames: Frames,
+}
+
+/// Where each frame's sample lies.
+#[derive(Clone, Debug)]
+enum Frames {
+    /// USDA: the byte offset of frame `first + i`'s sample line.
+    Usda(Vec<u64>),
+    /// Crate: every frame's sample rep (by frame), and the file's structure.
+    Usdc(Vec<(u32, u64)>, Box<super::usdc_read::Samples>),
 }
 
 impl Cache {
-    /// Read a cache's index.
+    /// Read a cache's index (USDA) or structure (crate file), not its frames.
     pub fn open(path: &Path) -> Result<Cache, CacheError> {
         let io = |source| CacheError::Io {
             path: path.to_path_buf(),
@@ -132,8 +183,14 @@ impl Cache {
             message,
         };
         let file = std::fs::File::open(path).map_err(io)?;
-        if !file.metadata().map_err(io)?.is_file() {
+        let meta = file.metadata().map_err(io)?;
+        if !meta.is_file() {
             return Err(invalid("not a regular file".into()));
+        }
+        let mut magic = [0u8; 8];
+        let n = std::os::unix::fs::FileExt::read_at(&file, &mut magic, 0).map_err(io)?;
+        if n == 8 && &magic == super::usdc::MAGIC {
+            return Self::open_usdc(path, &file, meta.len()).map_err(invalid);
         }
         let mut reader = std::io::BufReader::new(file);
         let mut first_line = String::new();
@@ -163,14 +220,69 @@ impl Cache {
         Ok(Cache {
             path: path.to_path_buf(),
             first: first as u32,
-            offsets,
+            last: (first + count - 1) as u32,
             points: points as usize,
+            shape: None,
+            format: Format::Usda,
+            frames: Frames::Usda(offsets),
         })
     }
 
+    /// A crate file's structure: its curves' shape and every frame's sample.
+    fn open_usdc(path: &Path, file: &std::fs::File, len: u64) -> Result<Cache, String> {
+        let s = super::usdc_read::open(file, len)?;
+        let counts = &s.curve_vertex_counts;
+        let per = counts.first().copied().unwrap_or(0);
+        if per < 1 || counts.iter().any(|&c| c != per) {
+            return Err(format!(
+                "{}.curveVertexCounts: {} curves of {} points, not all curves of one point count as comb's guides are",
+                s.prim,
+                counts.len(),
+                match (counts.iter().min(), counts.iter().max()) {
+                    (Some(a), Some(b)) if a != b => format!("{a} to {b}"),
+                    (Some(a), _) => a.to_string(),
+                    _ => "no".into(),
+                }
+            ));
+        }
+        let mut frames: Vec<(u32, u64)> = Vec::with_capacity(s.samples.len());
+        for &(t, r) in &s.samples {
+            if t.fract() != 0.0 || !(0.0..=f64::from(u32::MAX)).contains(&t) {
+                return Err(format!("{}.points: a sample at time {t}, not a whole frame", s.prim));
+            }
+            if frames.last().is_some_and(|&(f, _)| f == t as u32) {
+                return Err(format!("{}.points: two samples at time {t}", s.prim));
+            }
+            frames.push((t as u32, r));
+        }
+        let (first, last) = match (frames.first(), frames.last()) {
+            (Some(a), Some(b)) => (a.0, b.0),
+            _ => return Err(format!("{}.points holds no samples", s.prim)),
+        };
+        let shape = Shape {
+            guides: counts.len(),
+            points_per_guide: per as usize,
+        };
+        Ok(Cache {
+            path: path.to_path_buf(),
+            first,
+            last,
+            points: shape.guides * shape.points_per_guide,
+            shape: Some(shape),
+            format: Format::Usdc,
+            frames: Frames::Usdc(frames, Box::new(s)),
+        })
+    }
+
+
     /// The last frame.
     pub fn last(&self) -> u32 {
-        self.first + self.offsets.len() as u32 - 1
+        self.last
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
     }
 
     /// The points of frame `f` (frames outside the cache hold its first or last frame).
@@ -185,7 +297,21 @@ impl Cache {
             source,
         };
         let mut file = std::fs::File::open(&self.path).map_err(io)?;
-        let offset = self.offsets[(f - self.first) as usize];
+        let offsets = match &self.frames {
+            Frames::Usda(offsets) => offsets,
+            Frames::Usdc(frames, structure) => {
+                let Ok(k) = frames.binary_search_by_key(&f, |s| s.0) else {
+                    return Err(invalid(format!(
+                        "frame {f}: no sample (the cache holds frames {}-{} with gaps)",
+                        self.first, self.last
+                    )));
+                };
+                return structure
+                    .points(&file, frames[k].1, self.points)
+                    .map_err(|m| invalid(format!("frame {f}: {m}")));
+            }
+        };
+        let offset = offsets[(f - self.first) as usize];
         file.seek(std::io::SeekFrom::Start(offset)).map_err(io)?;
         let mut line = Vec::with_capacity(self.points * 40);
         std::io::BufReader::with_capacity(1 << 20, file)

@@ -1,10 +1,12 @@
 //! The moving head and the guide dynamics, above the renderer: a baked scene and a frame in; the scene posed at that
 //! frame (the scalp mesh and the styled guides carried by `scalp.translate` / `scalp.rotate`, or the simulated guides)
 //! out. `sdf` builds the scalp's signed distance field, `run` advances a simulation frame by frame (on the GPU through
-//! render/passes/simulate.rs, or on the CPU twin, twin/simulate.rs), `cache` writes and reads a simulation cache (USDA,
-//! time-sampled BasisCurves).
+//! render/passes/simulate.rs, or on the CPU twin, twin/simulate.rs), `cache` writes and reads a simulation cache
+//! (time-sampled BasisCurves: USD's crate format through `usdc` and `usdc_read`, or USDA).
 
 pub mod cache;
+pub mod usdc;
+pub mod usdc_read;
 pub mod run;
 pub mod sdf;
 
@@ -140,27 +142,64 @@ pub fn cache_path(loaded: &crate::groom::load::LoadedGroom) -> Option<std::path:
     Some(loaded.origin.resolve(p).unwrap_or_else(|| std::path::PathBuf::from(p)))
 }
 
+/// The cache `dynamics.cache` names, opened and checked against the scene's guides (None without one): a missing,
+/// foreign or mismatched cache is bad input (exit 2), like a missing mesh. Checked: its curve and point counts, and
+/// its first frame's roots against the scene's guide roots carried by that frame's head (a cache of another groom with the
+/// same counts puts its roots elsewhere).
+pub fn open_cache(scene: &Scene) -> Result<Option<cache::Cache>, crate::groom::GroomError> {
+    let Some(path) = cache_path(&scene.loaded) else {
+        return Ok(None);
+    };
+    let bad = |message: String| crate::groom::GroomError::Invalid {
+        file: scene.loaded.origin.display_name(),
+        path: "dynamics.cache".into(),
+        message,
+    };
+    let c = cache::Cache::open(&path).map_err(|e| bad(e.to_string()))?;
+    let guides = &scene.guides;
+    let per = guides.control_points as usize;
+    if c.points != guides.points.len() || c.shape.is_some_and(|s| s.guides != guides.count() || s.points_per_guide != per) {
+        let held = match c.shape {
+            Some(s) => format!("{} curves of {} points", s.guides, s.points_per_guide),
+            None => format!("{} points per frame", c.points),
+        };
+        return Err(bad(format!(
+            "{}: {held}, the groom's guides are {} of {per} points (simulated from another groom?)",
+            path.display(),
+            guides.count(),
+        )));
+    }
+    let first = c.frame(c.first).map_err(|e| bad(e.to_string()))?;
+    let h = head(&crate::groom::animation::at_frame(&scene.loaded.groom, c.first));
+    let (lo, hi) = scene.mesh.bounds();
+    let tolerance = 1e-4 * (hi - lo).max_element().max(1e-3);
+    if per > 0 {
+        for g in 0..guides.count() {
+            let at = first[g * per];
+            let want = h.point(guides.points[g * per]);
+            if (at - want).length() > tolerance {
+                return Err(bad(format!(
+                    "{}: frame {}'s guide {g} is rooted at ({}, {}, {}), the groom's at ({}, {}, {}) (simulated from another groom, or the groom changed since?)",
+                    path.display(),
+                    c.first,
+                    at.x,
+                    at.y,
+                    at.z,
+                    want.x,
+                    want.y,
+                    want.z
+                )));
+            }
+        }
+    }
+    Ok(Some(c))
+}
+
 impl Motion {
     /// The motion of `scene` under its groom: the cache when `dynamics.cache` is set, a simulation when
     /// `dynamics.enabled`, else the styled pose.
     pub fn new(scene: &Scene, gpu: Option<&crate::render::Gpu>) -> anyhow::Result<Motion> {
-        if let Some(path) = cache_path(&scene.loaded) {
-            // A missing, foreign or mismatched cache is bad input (exit 2), like a missing mesh.
-            let bad = |message: String| crate::groom::GroomError::Invalid {
-                file: scene.loaded.origin.display_name(),
-                path: "dynamics.cache".into(),
-                message,
-            };
-            let c = cache::Cache::open(&path).map_err(|e| bad(e.to_string()))?;
-            if c.points != scene.guides.points.len() {
-                return Err(bad(format!(
-                    "{}: {} points per frame, the groom's guides have {} (simulated from another groom?)",
-                    path.display(),
-                    c.points,
-                    scene.guides.points.len()
-                ))
-                .into());
-            }
+        if let Some(c) = open_cache(scene)? {
             return Ok(Motion::Cache(c));
         }
         if scene.loaded.groom.dynamics.enabled {
@@ -180,6 +219,14 @@ impl Motion {
             Motion::Simulated(sim) => Some(sim.advance_to(gpu, f)?),
             Motion::Cache(c) => Some(c.frame(f)?),
         })
+    }
+
+    /// Frames the simulation has stepped so far (resets included; 0 for a cache or the styled pose).
+    pub fn simulated_frames(&self) -> u64 {
+        match self {
+            Motion::Simulated(sim) => sim.frames_stepped,
+            _ => 0,
+        }
     }
 
     /// True when frames must be posed (and prepared) one by one.

@@ -27,6 +27,8 @@ pub struct Simulation {
     frame: u32,
     head: Rigid,
     gpu: Option<Simulate>,
+    /// Frames stepped since this simulation was made (each frame `dynamics.substeps` sub-steps; resets do not undo it).
+    pub frames_stepped: u64,
 }
 
 impl Simulation {
@@ -58,6 +60,7 @@ impl Simulation {
             frame: start_frame,
             head: h,
             gpu: gpu_sim,
+            frames_stepped: 0,
         })
     }
 
@@ -118,6 +121,7 @@ impl Simulation {
             let g = animation::at_frame(&self.base, next);
             self.step(gpu, head(&g), &SimParams::from_groom(&g))?;
             self.frame = next;
+            self.frames_stepped += 1;
         }
         if let (true, Some(gpu)) = (stepped, gpu) {
             self.read_back(gpu)?;

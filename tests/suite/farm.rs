@@ -611,13 +611,23 @@ fn farm_slurm_dry_run_writes_a_job_array_and_status_reads_it() {
 /// cannot start here.
 #[test]
 fn slurm_cluster_renders_a_turntable_and_resubmits_missing_frames() {
+    slurm_test("slurm_cluster_renders_a_turntable_and_resubmits_missing_frames", &[]);
+}
+
+/// On the same kind of cluster (tools/slurm_test.sh --cache): a farm task renders frame 12 of a turning groom with
+/// dynamics from its `.usdc` cache (named relative to the groom) without simulating frames 1-11 (its log's counters
+/// say 0 frames simulated, 1 read from the cache), and its PNG is the same bytes as a local `comb render --frames 12`
+/// that simulates them.
+#[test]
+fn slurm_task_renders_a_late_frame_from_the_cache_without_simulating() {
+    slurm_test("slurm_task_renders_a_late_frame_from_the_cache_without_simulating", &["--cache"]);
+}
+
+/// Run tools/slurm_test.sh in `mode`; skipped (with the reason) only when Slurm cannot start here.
+fn slurm_test(name: &str, mode: &[&str]) {
     let o = std::process::Command::new("timeout")
-        .args([
-            "300",
-            "bash",
-            s(&repo().join("tools/slurm_test.sh")),
-            env!("CARGO_BIN_EXE_comb"),
-        ])
+        .args(["300", "bash", s(&repo().join("tools/slurm_test.sh")), env!("CARGO_BIN_EXE_comb")])
+        .args(mode)
         .output()
         .expect("bash runs");
     let out = format!(
@@ -627,14 +637,14 @@ fn slurm_cluster_renders_a_turntable_and_resubmits_missing_frames() {
     );
     if o.status.code() == Some(77) {
         eprintln!(
-            "SKIPPED slurm_cluster_renders_a_turntable_and_resubmits_missing_frames: {}",
+            "SKIPPED {name}: {}",
             out.lines().find(|l| l.starts_with("SKIP")).unwrap_or(&out)
         );
         return;
     }
     assert!(
         o.status.success() && out.contains("PASS"),
-        "tools/slurm_test.sh failed ({}):\n{out}",
+        "tools/slurm_test.sh {mode:?} failed ({}):\n{out}",
         o.status
     );
 }

@@ -5,6 +5,7 @@ pub mod architecture;
 pub mod baked;
 pub mod bench;
 pub mod blender;
+pub mod cache;
 pub mod cli;
 pub mod compute_raster;
 pub mod deep;
