@@ -81,17 +81,10 @@ pub enum CacheError {
     },
 }
 
-/// One guide set's shape in a cache.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Shape {
-    /// Guides.
-    pub guides: usize,
-    /// Points per guide.
-    pub points_per_guide: usize,
-}
+pub use super::usdc::Shape;
 
 /// The USDA text of frames `first..first + frames.len()`: `frames[i]` the `guides x points_per_guide` points of frame
-/// `first + i`; `widths` one per guide.
+/// `first + i`; `widths` one radius per guide (written as every point's diameter, `vertex` widths).
 pub fn to_usda(first: u32, frames: &[Vec<Vec3>], shape: Shape, widths: &[f32], fps: f32) -> String {
     let last = first + frames.len().saturating_sub(1) as u32;
     let index_len = INDEX_TAG.len() + (3 + frames.len()) * (DIGITS + 1) + 1;
@@ -101,9 +94,9 @@ pub fn to_usda(first: u32, frames: &[Vec<Vec3>], shape: Shape, widths: &[f32], f
     head.push('\n');
     let _ = write!(
         head,
-        "(\n    defaultPrim = \"Groom\"\n    metersPerUnit = 1\n    upAxis = \"Y\"\n    startTimeCode = {first}\n    endTimeCode = {last}\n    timeCodesPerSecond = {fps}\n    framesPerSecond = {fps}\n    doc = \"comb simulate: guides at every frame\"\n)\n\ndef Xform \"Groom\"\n{{\n    def BasisCurves \"Guides\"\n    {{\n        uniform token type = \"linear\"\n        uniform token wrap = \"nonperiodic\"\n        int[] curveVertexCounts = [{}]\n        float[] widths = [{}] (\n            interpolation = \"uniform\"\n        )\n        point3f[] points.timeSamples = {{\n",
+        "(\n    defaultPrim = \"Groom\"\n    metersPerUnit = 1\n    upAxis = \"Y\"\n    startTimeCode = {first}\n    endTimeCode = {last}\n    timeCodesPerSecond = {fps}\n    framesPerSecond = {fps}\n    doc = \"comb simulate: guides at every frame\"\n)\n\ndef Xform \"Groom\"\n{{\n    def BasisCurves \"Guides\"\n    {{\n        uniform token type = \"linear\"\n        uniform token wrap = \"nonperiodic\"\n        int[] curveVertexCounts = [{}]\n        float[] widths = [{}] (\n            interpolation = \"vertex\"\n        )\n        point3f[] points.timeSamples = {{\n",
         vec![shape.points_per_guide.to_string(); shape.guides].join(", "),
-        (0..shape.guides).map(|g| format!("{}", widths.get(g).copied().unwrap_or(0.001) * 2.0)).collect::<Vec<_>>().join(", ")
+        super::usdc::vertex_widths(shape, widths).map(|w| w.to_string()).collect::<Vec<_>>().join(", ")
     );
     let mut text = head;
     let mut offsets = Vec::with_capacity(frames.len());

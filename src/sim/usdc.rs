@@ -1,6 +1,6 @@
 //! The simulation cache as a USD crate file (`.usdc`, crate version 0.8.0): simulated guide points per frame, the
 //! curve shape, widths and frame rate in; the bytes of a layer Pixar's usd-core opens out (one Xform `/Groom` holding
-//! the BasisCurves `/Groom/Guides`: uniform `type` and `wrap`, `curveVertexCounts`, uniform `widths`, and `points`
+//! the BasisCurves `/Groom/Guides`: uniform `type` and `wrap`, `curveVertexCounts`, vertex `widths`, and `points`
 //! time-sampled, one sample per frame with the frame number as its time code). Beside the writer: the format's
 //! integer coding and LZ4 chunking, which the reader (usdc_read.rs) shares.
 //!
@@ -10,8 +10,16 @@
 //! structural sections (TOKENS, STRINGS, FIELDS, FIELDSETS, PATHS, SPECS; compressed as 0.4.0 and later compress them)
 //! and the table of contents.
 
-use super::cache::Shape;
 use glam::Vec3;
+
+/// One guide set's shape in a cache.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shape {
+    /// Guides.
+    pub guides: usize,
+    /// Points per guide.
+    pub points_per_guide: usize,
+}
 
 /// The crate file's magic.
 pub const MAGIC: &[u8; 8] = b"PXR-USDC";
@@ -274,6 +282,13 @@ impl Values {
     }
 }
 
+/// Every point's width (its guide's diameter): `vertex` widths, which Blender 5.0.1's importer reads right, where it
+/// reads `uniform` ones (one per curve) as one per point past the array's end (garbage radii, NaN at times).
+pub fn vertex_widths(shape: Shape, radii: &[f32]) -> impl Iterator<Item = f32> + '_ {
+    (0..shape.guides)
+        .flat_map(move |g| std::iter::repeat_n(radii.get(g).copied().unwrap_or(0.001) * 2.0, shape.points_per_guide))
+}
+
 /// The crate bytes of frames `first..first + frames.len()` (`frames[i]`: the `guides x points_per_guide` points of
 /// frame `first + i`), `widths` one radius per guide (written as diameters), `fps` the time codes per second.
 pub fn encode(first: u32, frames: &[Vec<Vec3>], shape: Shape, widths: &[f32], fps: f32) -> Vec<u8> {
@@ -302,8 +317,8 @@ pub fn encode(first: u32, frames: &[Vec<Vec3>], shape: Shape, widths: &[f32], fp
     );
     let widths = v.array(
         ty::FLOAT,
-        shape.guides,
-        (0..shape.guides).map(|g| (widths.get(g).copied().unwrap_or(0.001) * 2.0).to_le_bytes()),
+        shape.guides * shape.points_per_guide,
+        vertex_widths(shape, widths).map(f32::to_le_bytes),
     );
     let times_at = v.pos();
     v.u64(frames.len() as u64);
@@ -387,7 +402,7 @@ pub fn encode(first: u32, frames: &[Vec<Vec3>], shape: Shape, widths: &[f32], fp
             spec::ATTRIBUTE,
             vec![
                 ("typeName", token(&mut tokens, "float[]")),
-                ("interpolation", token(&mut tokens, "uniform")),
+                ("interpolation", token(&mut tokens, "vertex")),
                 ("default", widths),
             ],
         ),

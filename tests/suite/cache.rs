@@ -130,9 +130,11 @@ print(json.dumps(out))
     assert_eq!(v["type_uniform"], true);
     assert_eq!(v["counts"].as_array().unwrap().len(), 30);
     assert!(v["counts"].as_array().unwrap().iter().all(|n| n == 16));
-    assert_eq!(v["widths_interp"], "uniform");
+    // Vertex widths, every point its guide's diameter (Blender misreads uniform ones).
+    assert_eq!(v["widths_interp"], "vertex");
+    assert_eq!(v["widths"].as_array().unwrap().len(), 30 * 16);
     let r = s.guides.radius_of(0, s.loaded.groom.strands.radius);
-    assert!((v["widths"][0].as_f64().unwrap() as f32 - 2.0 * r).abs() < 1e-9);
+    assert!((v["widths"][15].as_f64().unwrap() as f32 - 2.0 * r).abs() < 1e-9);
     assert_eq!(v["times"], serde_json::json!([2.0, 3.0, 4.0, 5.0, 6.0]));
     assert_eq!((v["start"].as_f64(), v["end"].as_f64()), (Some(2.0), Some(6.0)));
     assert_eq!((v["tcps"].as_f64(), v["fps"].as_f64()), (Some(30.0), Some(30.0)));
@@ -274,7 +276,8 @@ fn comb_simulate_writes_usdc_and_render_frames_reads_it_to_the_same_pixels() {
 
 /// Blender 5's USD importer (.venv-blender) on a `.usdc` cache: one Curves object whose Mesh Sequence Cache modifier
 /// names the cache and the prim, the scene's range and fps set from the stage, and the samples played: at every frame
-/// asked, the evaluated curves hold the cache's points of that frame (Y-up world space, to 1e-5 of the scene).
+/// asked, the evaluated curves hold the cache's points of that frame (Y-up world space, to 1e-5 of the scene) and every
+/// point the guide's radius (from the vertex widths).
 #[test]
 fn blender_plays_the_usdc_cache_through_a_mesh_sequence_cache_modifier() {
     let Some(py) = super::blender::blender() else { return };
@@ -316,6 +319,12 @@ fn blender_plays_the_usdc_cache_through_a_mesh_sequence_cache_modifier() {
             .collect();
         let ours = c.frame(f).unwrap();
         assert_eq!(theirs.len(), ours.len(), "frame {f}: point count");
+        let radius = s.guides.radius_of(0, s.loaded.groom.strands.radius);
+        let radii = frame["radii"].as_array().expect("a radius attribute");
+        assert!(
+            radii.iter().all(|x| (x.as_f64().unwrap() as f32 - radius).abs() < 1e-7),
+            "frame {f}: every radius {radius}"
+        );
         let worst = theirs.iter().zip(&ours).map(|(a, b)| (*a - *b).length()).fold(0.0f32, f32::max);
         assert!(worst <= tol, "frame {f}: Blender's points differ from the cache's by {worst} (tolerance {tol})");
     }
