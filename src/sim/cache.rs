@@ -267,7 +267,6 @@ impl Cache {
         })
     }
 
-
     /// The last frame.
     pub fn last(&self) -> u32 {
         self.last

@@ -5,10 +5,10 @@
 //! (time-sampled BasisCurves: USD's crate format through `usdc` and `usdc_read`, or USDA).
 
 pub mod cache;
-pub mod usdc;
-pub mod usdc_read;
 pub mod run;
 pub mod sdf;
+pub mod usdc;
+pub mod usdc_read;
 
 use crate::groom::mesh::Mesh;
 use crate::groom::schema::Groom;
@@ -158,7 +158,10 @@ pub fn open_cache(scene: &Scene) -> Result<Option<cache::Cache>, crate::groom::G
     let c = cache::Cache::open(&path).map_err(|e| bad(e.to_string()))?;
     let guides = &scene.guides;
     let per = guides.control_points as usize;
-    if c.points != guides.points.len() || c.shape.is_some_and(|s| s.guides != guides.count() || s.points_per_guide != per) {
+    if c.points != guides.points.len()
+        || c.shape
+            .is_some_and(|s| s.guides != guides.count() || s.points_per_guide != per)
+    {
         let held = match c.shape {
             Some(s) => format!("{} curves of {} points", s.guides, s.points_per_guide),
             None => format!("{} points per frame", c.points),

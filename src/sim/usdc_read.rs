@@ -79,9 +79,15 @@ impl<'a> Cursor<'a> {
     /// A count of items the rest of the section must hold (compressed: at most LZ4's 255:1 of 2-bit codes).
     fn count(&mut self) -> Result<usize, String> {
         let n = self.u64()?;
-        let bound = (self.bytes.len() as u64).saturating_mul(1024).saturating_add(64).min(MAX_ITEMS);
+        let bound = (self.bytes.len() as u64)
+            .saturating_mul(1024)
+            .saturating_add(64)
+            .min(MAX_ITEMS);
         if n > bound {
-            return Err(format!("the {} section claims {n} items, more than its bytes hold", self.what));
+            return Err(format!(
+                "the {} section claims {n} items, more than its bytes hold",
+                self.what
+            ));
         }
         Ok(n as usize)
     }
@@ -187,7 +193,12 @@ pub fn open(file: &File, file_len: u64) -> Result<Samples, String> {
     let fields: Vec<(String, u64)> = names
         .iter()
         .zip(reps.chunks_exact(8))
-        .map(|(&t, r)| Ok((token(i64::from(t as u32))?.to_string(), u64::from_le_bytes(r.try_into().unwrap_or_default()))))
+        .map(|(&t, r)| {
+            Ok((
+                token(i64::from(t as u32))?.to_string(),
+                u64::from_le_bytes(r.try_into().unwrap_or_default()),
+            ))
+        })
         .collect::<Result<_, String>>()?;
 
     let bytes = section("FIELDSETS")?;
@@ -332,7 +343,9 @@ pub fn open(file: &File, file_len: u64) -> Result<Samples, String> {
     }
     let at = samples_rep & PAYLOAD_MASK;
     let jump = u64_at(file, file_len, at, "the time samples")? as i64;
-    let times_at = at.checked_add_signed(jump).ok_or("a time-sample jump before the file's start")?;
+    let times_at = at
+        .checked_add_signed(jump)
+        .ok_or("a time-sample jump before the file's start")?;
     let times_rep = u64_at(file, file_len, times_at, "the sample times' rep")?;
     let jump = u64_at(file, file_len, times_at + 8, "the time samples")? as i64;
     let values_at = (times_at + 8)
@@ -367,8 +380,8 @@ pub fn open(file: &File, file_len: u64) -> Result<Samples, String> {
     let counts = attribute("curveVertexCounts")?
         .field("default")
         .ok_or_else(|| format!("{prim}.curveVertexCounts has no value"))?;
-    let curve_vertex_counts = int_array(file, file_len, counts, wide_counts)
-        .map_err(|m| format!("{prim}.curveVertexCounts: {m}"))?;
+    let curve_vertex_counts =
+        int_array(file, file_len, counts, wide_counts).map_err(|m| format!("{prim}.curveVertexCounts: {m}"))?;
     Ok(Samples {
         samples,
         curve_vertex_counts,

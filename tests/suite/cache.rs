@@ -43,7 +43,8 @@ fn pxr(script: &str, args: &[&Path]) -> serde_json::Value {
         String::from_utf8_lossy(&o.stdout),
         super::stderr(&o)
     );
-    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("no JSON ({e}): {}", String::from_utf8_lossy(&o.stdout)))
+    serde_json::from_slice(&o.stdout)
+        .unwrap_or_else(|e| panic!("no JSON ({e}): {}", String::from_utf8_lossy(&o.stdout)))
 }
 
 #[test]
@@ -70,13 +71,24 @@ fn a_usdc_cache_reads_back_every_frame_exactly_and_only_that_frame() {
     for f in [9, 3, 5] {
         assert_eq!(c.frame(f).unwrap(), direct.advance_to(None, f).unwrap(), "frame {f}");
     }
-    assert_eq!(c.frame(100).unwrap(), c.frame(9).unwrap(), "past the end: the last frame");
-    assert_eq!(c.frame(0).unwrap(), c.frame(3).unwrap(), "before the start: the first frame");
+    assert_eq!(
+        c.frame(100).unwrap(),
+        c.frame(9).unwrap(),
+        "past the end: the last frame"
+    );
+    assert_eq!(
+        c.frame(0).unwrap(),
+        c.frame(3).unwrap(),
+        "before the start: the first frame"
+    );
     // One frame is one seek: the file is the frames' points (12 bytes each, each behind its 8-byte count) and a
     // structure that does not grow with them.
     let points = (7 * s.guides.points.len() * 12) as u64;
     let len = bytes.len() as u64;
-    assert!(len > points && len < points + 7 * 16 + 4096, "{len} bytes for {points} bytes of points");
+    assert!(
+        len > points && len < points + 7 * 16 + 4096,
+        "{len} bytes for {points} bytes of points"
+    );
     // The USDA cache of the same frames reads the same points.
     let text = dir.path().join("sim.usda");
     sim::simulate_to_cache(&s, 3, 9, None, &text).unwrap();
@@ -126,7 +138,10 @@ print(json.dumps(out))
     assert_eq!(v["format"], "usdc");
     assert_eq!(v["default_prim"], "/Groom");
     assert_eq!(v["xform"], "Xform");
-    assert_eq!((v["type"].as_str(), v["wrap"].as_str()), (Some("linear"), Some("nonperiodic")));
+    assert_eq!(
+        (v["type"].as_str(), v["wrap"].as_str()),
+        (Some("linear"), Some("nonperiodic"))
+    );
     assert_eq!(v["type_uniform"], true);
     assert_eq!(v["counts"].as_array().unwrap().len(), 30);
     assert!(v["counts"].as_array().unwrap().iter().all(|n| n == 16));
@@ -145,7 +160,13 @@ print(json.dumps(out))
             .as_array()
             .unwrap()
             .iter()
-            .map(|p| Vec3::new(p[0].as_f64().unwrap() as f32, p[1].as_f64().unwrap() as f32, p[2].as_f64().unwrap() as f32))
+            .map(|p| {
+                Vec3::new(
+                    p[0].as_f64().unwrap() as f32,
+                    p[1].as_f64().unwrap() as f32,
+                    p[2].as_f64().unwrap() as f32,
+                )
+            })
             .collect();
         assert_eq!(theirs, c.frame(f).unwrap(), "frame {f} as usd-core reads it");
     }
@@ -153,7 +174,11 @@ print(json.dumps(out))
     let p = cache::Cache::open(&pixar).unwrap();
     assert_eq!((p.first, p.last(), p.shape), (2, 6, c.shape));
     for f in 2..=6 {
-        assert_eq!(p.frame(f).unwrap(), c.frame(f).unwrap(), "frame {f} of Pixar's crate file");
+        assert_eq!(
+            p.frame(f).unwrap(),
+            c.frame(f).unwrap(),
+            "frame {f} of Pixar's crate file"
+        );
     }
 }
 
@@ -183,7 +208,10 @@ fn truncated_corrupt_and_foreign_usdc_caches_are_refused_with_the_reason() {
     let mut b = bytes.clone();
     b[16..24].copy_from_slice(&(1u64 << 40).to_le_bytes());
     let e = probe("toc.usdc", &b).unwrap();
-    assert!(e.contains("table of contents") && e.contains("past the file's end"), "{e}");
+    assert!(
+        e.contains("table of contents") && e.contains("past the file's end"),
+        "{e}"
+    );
     // Another crate version.
     let mut b = bytes.clone();
     b[9] = 99;
@@ -215,7 +243,10 @@ fn truncated_corrupt_and_foreign_usdc_caches_are_refused_with_the_reason() {
         let mut g = theirs.clone();
         g.loaded.groom.dynamics.cache = Some(path.display().to_string());
         let e = sim::open_cache(&g).unwrap_err().to_string();
-        assert!(e.contains("dynamics.cache") && e.contains("another groom"), "{what}: {e}");
+        assert!(
+            e.contains("dynamics.cache") && e.contains("another groom"),
+            "{what}: {e}"
+        );
     }
     let mut mine = s.clone();
     mine.loaded.groom.dynamics.cache = Some(path.display().to_string());
@@ -251,19 +282,62 @@ fn comb_simulate_writes_usdc_and_render_frames_reads_it_to_the_same_pixels() {
         assert!(o.status.success(), "{args:?}: {}", super::stderr(&o));
         super::stderr(&o)
     };
-    run(&["render", &s(&simulated), "--frames", "6", "-o", &s(&d.join("a.####.exr")), "--png", &s(&d.join("a.####.png"))]);
-    let said = run(&["simulate", &s(&simulated), "--frames", "1-6", "-o", &s(&d.join("sim.usdc"))]);
+    run(&[
+        "render",
+        &s(&simulated),
+        "--frames",
+        "6",
+        "-o",
+        &s(&d.join("a.####.exr")),
+        "--png",
+        &s(&d.join("a.####.png")),
+    ]);
+    let said = run(&[
+        "simulate",
+        &s(&simulated),
+        "--frames",
+        "1-6",
+        "-o",
+        &s(&d.join("sim.usdc")),
+    ]);
     assert!(said.contains("sim.usdc"), "{said}");
     std::fs::create_dir_all(d.join("cached")).unwrap();
     let cached = super::write(&d.join("cached"), "turn.ron", &groom("Some(\"../sim.usdc\")"));
-    let log = run(&["render", &s(&cached), "--frames", "6", "-o", &s(&d.join("c.####.exr")), "--png", &s(&d.join("c.####.png"))]);
-    assert!(log.contains("guides simulated for 0 frames and read from the cache for 1"), "{log}");
+    let log = run(&[
+        "render",
+        &s(&cached),
+        "--frames",
+        "6",
+        "-o",
+        &s(&d.join("c.####.exr")),
+        "--png",
+        &s(&d.join("c.####.png")),
+    ]);
+    assert!(
+        log.contains("guides simulated for 0 frames and read from the cache for 1"),
+        "{log}"
+    );
     let a = std::fs::read(d.join("a.0006.png")).unwrap();
-    assert_eq!(a, std::fs::read(d.join("c.0006.png")).unwrap(), "frame 6 from the usdc cache");
+    assert_eq!(
+        a,
+        std::fs::read(d.join("c.0006.png")).unwrap(),
+        "frame 6 from the usdc cache"
+    );
     // Another extension is refused before anything runs, naming both formats; nothing written.
-    let o = super::comb(&["simulate", &s(&simulated), "--frames", "1-2", "-o", &s(&d.join("sim.abc"))]);
+    let o = super::comb(&[
+        "simulate",
+        &s(&simulated),
+        "--frames",
+        "1-2",
+        "-o",
+        &s(&d.join("sim.abc")),
+    ]);
     assert_eq!(o.status.code(), Some(2), "{}", super::stderr(&o));
-    assert!(super::stderr(&o).contains(".usdc") && super::stderr(&o).contains(".usda"), "{}", super::stderr(&o));
+    assert!(
+        super::stderr(&o).contains(".usdc") && super::stderr(&o).contains(".usda"),
+        "{}",
+        super::stderr(&o)
+    );
     assert!(!d.join("sim.abc").exists());
     // A cache cut short: exit 2 naming dynamics.cache, no frame written.
     let bytes = std::fs::read(d.join("sim.usdc")).unwrap();
@@ -292,7 +366,12 @@ fn blender_plays_the_usdc_cache_through_a_mesh_sequence_cache_modifier() {
         .arg("1,6,12")
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}{}", String::from_utf8_lossy(&o.stdout), super::stderr(&o));
+    assert!(
+        o.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        super::stderr(&o)
+    );
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     eprintln!(
         "Blender {}: objects {}, cache files {}, scene frames {}, fps {}",
@@ -302,7 +381,9 @@ fn blender_plays_the_usdc_cache_through_a_mesh_sequence_cache_modifier() {
     assert_eq!(objects.len(), 1, "one curves object");
     let modifiers = objects[0]["modifiers"].as_array().unwrap();
     assert!(
-        modifiers.iter().any(|m| m["type"] == "MESH_SEQUENCE_CACHE" && m["object_path"] == "/Groom/Guides"),
+        modifiers
+            .iter()
+            .any(|m| m["type"] == "MESH_SEQUENCE_CACHE" && m["object_path"] == "/Groom/Guides"),
         "{modifiers:?}"
     );
     assert_eq!(v["scene_frames"], serde_json::json!([1, 12]));
@@ -315,7 +396,13 @@ fn blender_plays_the_usdc_cache_through_a_mesh_sequence_cache_modifier() {
             .as_array()
             .unwrap()
             .iter()
-            .map(|p| Vec3::new(p[0].as_f64().unwrap() as f32, p[1].as_f64().unwrap() as f32, p[2].as_f64().unwrap() as f32))
+            .map(|p| {
+                Vec3::new(
+                    p[0].as_f64().unwrap() as f32,
+                    p[1].as_f64().unwrap() as f32,
+                    p[2].as_f64().unwrap() as f32,
+                )
+            })
             .collect();
         let ours = c.frame(f).unwrap();
         assert_eq!(theirs.len(), ours.len(), "frame {f}: point count");
@@ -325,8 +412,15 @@ fn blender_plays_the_usdc_cache_through_a_mesh_sequence_cache_modifier() {
             radii.iter().all(|x| (x.as_f64().unwrap() as f32 - radius).abs() < 1e-7),
             "frame {f}: every radius {radius}"
         );
-        let worst = theirs.iter().zip(&ours).map(|(a, b)| (*a - *b).length()).fold(0.0f32, f32::max);
-        assert!(worst <= tol, "frame {f}: Blender's points differ from the cache's by {worst} (tolerance {tol})");
+        let worst = theirs
+            .iter()
+            .zip(&ours)
+            .map(|(a, b)| (*a - *b).length())
+            .fold(0.0f32, f32::max);
+        assert!(
+            worst <= tol,
+            "frame {f}: Blender's points differ from the cache's by {worst} (tolerance {tol})"
+        );
     }
     assert_ne!(c.frame(1).unwrap(), c.frame(12).unwrap(), "the guides moved");
 }

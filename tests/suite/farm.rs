@@ -620,13 +620,21 @@ fn slurm_cluster_renders_a_turntable_and_resubmits_missing_frames() {
 /// that simulates them.
 #[test]
 fn slurm_task_renders_a_late_frame_from_the_cache_without_simulating() {
-    slurm_test("slurm_task_renders_a_late_frame_from_the_cache_without_simulating", &["--cache"]);
+    slurm_test(
+        "slurm_task_renders_a_late_frame_from_the_cache_without_simulating",
+        &["--cache"],
+    );
 }
 
 /// Run tools/slurm_test.sh in `mode`; skipped (with the reason) only when Slurm cannot start here.
 fn slurm_test(name: &str, mode: &[&str]) {
     let o = std::process::Command::new("timeout")
-        .args(["300", "bash", s(&repo().join("tools/slurm_test.sh")), env!("CARGO_BIN_EXE_comb")])
+        .args([
+            "300",
+            "bash",
+            s(&repo().join("tools/slurm_test.sh")),
+            env!("CARGO_BIN_EXE_comb"),
+        ])
         .args(mode)
         .output()
         .expect("bash runs");
