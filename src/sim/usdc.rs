@@ -235,6 +235,9 @@ impl Tokens {
     }
 }
 
+/// A spec's fields: (name, value rep).
+type Fields<'a> = Vec<(&'a str, u64)>;
+
 /// The value bytes written so far (after the bootstrap) and the helpers that append them.
 struct Values {
     bytes: Vec<u8>,
@@ -358,7 +361,8 @@ pub fn encode(first: u32, frames: &[Vec<Vec3>], shape: Shape, widths: &[f32], fp
         ("upAxis", token(&mut tokens, "Y")),
         ("primChildren", root_children),
     ];
-    let specs_fields: Vec<(&str, u32, Vec<(&str, u64)>)> = vec![
+    // Each spec (path index = its place here; the paths are listed with PATHS below): its type and fields.
+    let specs_fields: Vec<(&str, u32, Fields)> = vec![
         ("/", spec::PSEUDO_ROOT, root_fields),
         (
             "/Groom",
