@@ -29,6 +29,8 @@ pub struct Simulation {
     /// The scalp as baked (its node animation moves the head with the keys).
     mesh: crate::groom::mesh::Mesh,
     gpu: Option<Simulate>,
+    /// Frames stepped since this simulation was made (each frame `dynamics.substeps` sub-steps; resets do not undo it).
+    pub frames_stepped: u64,
 }
 
 impl Simulation {
@@ -61,6 +63,7 @@ impl Simulation {
             head: h,
             mesh: scene.mesh.clone(),
             gpu: gpu_sim,
+            frames_stepped: 0,
         })
     }
 
@@ -131,6 +134,7 @@ impl Simulation {
             let g = animation::at_frame(&self.base, next);
             self.step(gpu, head_at(&self.mesh, &g, next as f64), &SimParams::from_groom(&g))?;
             self.frame = next;
+            self.frames_stepped += 1;
         }
         if let (true, Some(gpu)) = (stepped, gpu) {
             self.read_back(gpu)?;
