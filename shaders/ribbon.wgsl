@@ -73,13 +73,14 @@ struct OpacityOut {
     @location(1) layers_4567: vec4<f32>,
 }
 
-// This fragment's opacity added to layer `frame.shadow_layer_base + j` (0 past the last layer).
-fn opacity_add(rel: f32, alpha: f32, j: u32) -> f32 {
-    let k = frame.shadow_layer_base + j;
-    if (k >= frame.shadow_layers) {
-        return 0.0;
-    }
-    return select(0.0, alpha, rel < shadow_boundary(k) || k + 1u == frame.shadow_layers);
+// This fragment's opacity added to layers `frame.shadow_layer_base + j` .. + 3 (0 past the last layer): every layer
+// whose end lies behind it, and the last layer always.
+fn opacity_add4(rel: f32, alpha: f32, j: u32) -> vec4<f32> {
+    let base = frame.shadow_layer_base + j;
+    let k = vec4<u32>(base) + vec4<u32>(0u, 1u, 2u, 3u);
+    let layers = vec4<u32>(frame.shadow_layers);
+    let adds = (vec4<f32>(rel) < shadow_boundaries4(base)) | (k + 1u == layers);
+    return select(vec4<f32>(0.0), vec4<f32>(alpha), adds & (k < layers));
 }
 
 fn opacity_fragment(in: RibbonOut) -> vec2<f32> {
@@ -92,8 +93,8 @@ fn opacity_fragment(in: RibbonOut) -> vec2<f32> {
 fn fs_opacity(in: RibbonOut) -> OpacityOut {
     let f = opacity_fragment(in);
     var out: OpacityOut;
-    out.layers_0123 = vec4<f32>(opacity_add(f.x, f.y, 0u), opacity_add(f.x, f.y, 1u), opacity_add(f.x, f.y, 2u), opacity_add(f.x, f.y, 3u));
-    out.layers_4567 = vec4<f32>(opacity_add(f.x, f.y, 4u), opacity_add(f.x, f.y, 5u), opacity_add(f.x, f.y, 6u), opacity_add(f.x, f.y, 7u));
+    out.layers_0123 = opacity_add4(f.x, f.y, 0u);
+    out.layers_4567 = opacity_add4(f.x, f.y, 4u);
     return out;
 }
 
@@ -101,7 +102,7 @@ fn fs_opacity(in: RibbonOut) -> OpacityOut {
 @fragment
 fn fs_opacity4(in: RibbonOut) -> @location(0) vec4<f32> {
     let f = opacity_fragment(in);
-    return vec4<f32>(opacity_add(f.x, f.y, 0u), opacity_add(f.x, f.y, 1u), opacity_add(f.x, f.y, 2u), opacity_add(f.x, f.y, 3u));
+    return opacity_add4(f.x, f.y, 0u);
 }
 
 // The `shadow` layer: transmittance from the light at the nearest hair fragment.

@@ -9,6 +9,17 @@ fn shadow_boundary(k: u32) -> f32 {
     return frame.shadow_step * f32(k + 1u);
 }
 
+// The ends of layers base .. base + 3 beyond Z0 (shadow_boundary four at once, 2^(k+1) by a shift: the raster
+// opacity pass takes them per fragment, where four exp2 cost more than the rest of its shading).
+fn shadow_boundaries4(base: u32) -> vec4<f32> {
+    let k = vec4<u32>(base) + vec4<u32>(0u, 1u, 2u, 3u);
+    if (frame.shadow_spacing == 0u) {
+        let pow2 = vec4<f32>(vec4<u32>(1u) << min(k + 1u, vec4<u32>(31u)));
+        return frame.shadow_step * (pow2 - 1.0);
+    }
+    return frame.shadow_step * vec4<f32>(k + 1u);
+}
+
 // Light-space distance of a light depth-buffer value.
 fn light_linear_depth(d: f32) -> f32 {
     let n = frame.shadow_near;

@@ -1,4 +1,4 @@
-//! The `lod` suite: the bench's sizes, groom and overrides in; timed cases (the groom and grooms/suzanne_long.ron at 1x..16x their own camera distance with `lod.mode` auto and off, exact transparency at 8x, a view with half the hair outside the frame with culling on and off, the ancestor's own shot with 4096² and 1024² maps), what each frame drew (its plan's `lod`), and every auto frame against the off frame of the same view (mean luminance and alpha ratios, RMSE, PSNR) out.
+//! The `lod` suite: the bench's sizes, groom and overrides in; timed cases (the groom and grooms/suzanne_long.ron at 1x..16x their own camera distance with `lod.mode` auto and off, exact transparency at 8x, a view with half the hair outside the frame with culling on and off and the light's frustum fitted or the whole cone, the ancestor's own shot with 4096² and 1024² maps, fitted or not, and auto maps), what each frame drew (its plan's `lod`), and every auto frame against the off frame of the same view (mean luminance and alpha ratios, RMSE, PSNR) out.
 //!
 //! Every case of the suite is timed in one round robin (`measure::run`), so the drift of a shared machine hits every
 //! row alike; the comparison frames are rendered after the timed ones, one pair at a time, and not timed.
@@ -84,8 +84,11 @@ pub struct LodCase {
     pub cull: bool,
     /// Camera target shifted sideways so the hair's centre sits at the frame's left edge.
     pub half_outside: bool,
-    /// `shadows.map_size`.
+    /// `shadows.map_size` (0: auto; the size it chose is the case's `light`).
     pub map_size: u32,
+    /// `shadows.fit`: the light's frustum fitted to what the visible pixels read (false: the scene's whole cone, the
+    /// frustum before the fit).
+    pub fit: bool,
     /// The case whose floor this row is divided by: the groom's x1 frame with every strand and vertex (lod off), the
     /// case itself for the ancestor's rows.
     pub floor_of: usize,
@@ -158,8 +161,8 @@ impl LodSuite {
 
 /// How many frames the suite renders (for the progress bar): warm-ups, timed frames and comparison pairs.
 pub fn frame_count(sizes: &Sizes) -> usize {
-    let per_groom = DISTANCES.len() * 2 + 2 + 2;
-    let cases = 2 * per_groom + ANCESTOR_SHOTS.len();
+    let per_groom = DISTANCES.len() * 2 + 2 + 3;
+    let cases = 2 * per_groom + 2 * ANCESTOR_SHOTS.len() + 1;
     let pairs = 2 * (DISTANCES.len() + 1);
     cases * (1 + sizes.runs) + 2 * pairs
 }
@@ -181,7 +184,9 @@ impl Baked {
             args.push(Set::new("guides.count", (g.guides.count / sizes.guide_divisor).max(1)).to_string());
         }
         if sizes.map_divisor > 1 {
-            args.push(Set::new("shadows.map_size", sizes.map(g.shadows.map_size)).to_string());
+            if let Some(n) = g.shadows.map_size.fixed() {
+                args.push(Set::new("shadows.map_size", sizes.map(n)).to_string());
+            }
         }
         let scene = groom::scene(groom::open(input, &args)?)?;
         Ok(Baked {
@@ -246,6 +251,7 @@ struct Row {
     cull: bool,
     half_outside: bool,
     map_size: u32,
+    fit: bool,
     floor_of: usize,
 }
 
@@ -278,7 +284,8 @@ pub fn run(
         let mut add = |cases: &mut Vec<Case>, c: Case, part, multiple, half_outside| {
             let groom = &c.scene.loaded.groom;
             rows.push(Row {
-                map_size: groom.shadows.map_size,
+                map_size: groom.shadows.map_size.fixed().unwrap_or(0),
+                fit: groom.shadows.fit,
                 part,
                 groom: g.name.clone(),
                 multiple,
@@ -311,13 +318,19 @@ pub fn run(
             }
         }
         let [x, y, z] = half_outside_target(&g.scene, size);
-        for cull in [true, false] {
-            let o = vec![
+        // With culling and the light fitted (the default), without culling, and with culling but the light's frustum
+        // the scene's whole cone (the frame before the fit, measured in the same run).
+        for (cull, fit) in [(true, true), (false, true), (true, false)] {
+            let mut o = vec![
                 Set::new("lod.mode", "off"),
                 Set::new("lod.cull", cull),
                 Set::new("camera.target", format!("({x}, {y}, {z})")),
             ];
-            let label = format!("{} x1, half outside the frame, lod off, cull {cull}", g.name);
+            let mut label = format!("{} x1, half outside the frame, lod off, cull {cull}", g.name);
+            if !fit {
+                o.push(Set::new("shadows.fit", false));
+                label += ", the light's whole cone";
+            }
             let c = g.case("lod", &label, o, size)?;
             add(&mut cases, c, Part::Cull, 1, true);
         }
@@ -347,10 +360,27 @@ pub fn run(
                 }
             }
             let g = Baked::new("ancestor", Some(&ancestor), base, sizes)?;
-            for shot in ANCESTOR_SHOTS {
-                let map = sizes.map(shot.map_size);
-                let o = vec![Set::new("shadows.map_size", map)];
-                let c = g.case("lod", &format!("the ancestor's own shot, {map}² maps"), o, size)?;
+            // Each shot's map size with the light's frustum the scene's whole cone (before the fit) and fitted, then
+            // shadows.map_size = auto.
+            let shots = ANCESTOR_SHOTS
+                .iter()
+                .flat_map(|s| [(Some(s.map_size), false), (Some(s.map_size), true)])
+                .chain([(None, true)]);
+            for (shot, fit) in shots {
+                let map = shot.map(|m| sizes.map(m));
+                let mut o = vec![Set::new(
+                    "shadows.map_size",
+                    map.map_or("auto".to_string(), |m| m.to_string()),
+                )];
+                let mut label = match map {
+                    Some(m) => format!("the ancestor's own shot, {m}² maps"),
+                    None => "the ancestor's own shot, auto maps".into(),
+                };
+                if !fit {
+                    o.push(Set::new("shadows.fit", false));
+                    label += ", the light's whole cone";
+                }
+                let c = g.case("lod", &label, o, size)?;
                 rows.push(Row {
                     part: Part::Ancestor,
                     groom: g.name.clone(),
@@ -358,7 +388,8 @@ pub fn run(
                     auto: g.scene.loaded.groom.lod.mode == LodMode::Auto,
                     cull: g.scene.loaded.groom.lod.cull,
                     half_outside: false,
-                    map_size: map,
+                    map_size: map.unwrap_or(0),
+                    fit,
                     floor_of: cases.len(),
                 });
                 cases.push(c);
@@ -379,6 +410,7 @@ pub fn run(
             cull: w.cull,
             half_outside: w.half_outside,
             map_size: w.map_size,
+            fit: w.fit,
             floor_of: w.floor_of,
             mean: None,
         })
@@ -429,6 +461,6 @@ mod tests {
     #[test]
     fn the_frame_count_counts_every_case() {
         let sizes = Sizes::quick();
-        assert_eq!(frame_count(&sizes), (2 * 14 + 2) * (1 + sizes.runs) + 2 * 12);
+        assert_eq!(frame_count(&sizes), (2 * 15 + 5) * (1 + sizes.runs) + 2 * 12);
     }
 }

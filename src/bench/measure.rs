@@ -40,6 +40,8 @@ pub struct Case {
     pub layers: Vec<Layer>,
     /// The level of detail and culling the last frame drew with (its plan's `lod`).
     pub lod: Option<LodPlan>,
+    /// The light's map size and its window's width over the scene's cone, in the last frame (None: no maps).
+    pub light: Option<(u32, f32)>,
 }
 
 impl Case {
@@ -73,6 +75,7 @@ impl Case {
             errors: vec![],
             layers: vec![Layer::Beauty],
             lod: None,
+            light: None,
         }
     }
 
@@ -121,6 +124,10 @@ impl Case {
         let frame = r.render(&self.scene.loaded.groom, &prepared, &req)?;
         self.peel_layers = frame.peel_layers;
         self.lod = frame.plan.as_ref().map(|p| p.lod.clone());
+        self.light = frame
+            .plan
+            .as_ref()
+            .and_then(|p| p.light.as_ref().map(|l| (l.map_size, p.light_setup.cone_share)));
         if keep {
             let counted: Vec<_> = frame.passes.iter().filter(|p| p.id.counts_in_frame()).collect();
             self.frames.push(interpolate.ms + frame.counted_ms());

@@ -538,7 +538,7 @@ pub fn lod_section(r: &Report) -> String {
             if thinned.is_empty() { "no distance".to_string() } else { thinned.join(", ") },
             lum_lo, lum_hi, a_lo, a_hi);
     }
-    md += "\nThe frame does not fall with the pixels it covers as fast as the strands drawn fall: the light's maps (`shadow.*` passes) are drawn at `shadows.map_size` whatever the camera's distance, and the passes that run once per frame (interpolation of every strand, clears, resolves at the full image size) stay. Per pass medians of every row are in the run's timings.csv (suite `lod`), and under \"Every pass\" after a full run.\n";
+    md += "\nThe frame does not fall with the pixels it covers as fast as the strands drawn fall: the light's maps (`shadow.*` passes) are drawn at `shadows.map_size` whatever the camera's distance (unless it is `auto`), and the passes that run once per frame (interpolation of every strand, clears, resolves at the full image size) stay. Per pass medians of every row are in the run's timings.csv (suite `lod`), and under \"Every pass\" after a full run.\n";
 
     // Exact transparency at x8.
     let exact: Vec<usize> = (0..l.cases.len()).filter(|&i| l.cases[i].part == Part::Exact).collect();
@@ -570,7 +570,7 @@ pub fn lod_section(r: &Report) -> String {
     // Culling.
     let cull: Vec<usize> = (0..l.cases.len()).filter(|&i| l.cases[i].part == Part::Cull).collect();
     if !cull.is_empty() {
-        let _ = writeln!(md, "\n### Culling\n\n`camera.target` moved sideways (the camera with it, looking the same way) until the centre of the hair's bounds sits on the frame's left edge, so about half the hair is outside the frame; `lod.mode=off` in every row, so only culling changes what is drawn (`lod.cull`: strands whose bounds lie outside the view volume are skipped in every strand pass; the light's passes cull against the light's view, which still sees all of the hair). The centred row is the x1 off row above. Target: with culling, at most 0.6x the centred frame. Passes, medians: the per-vertex stages (`shadow.strands`, `shade.strands`), the camera's raster and resolve passes (every other pass but interpolation and the light's), the light's maps (the other `shadow.*` passes).\n\n| groom | view | lod.cull | frame ms median (min..max) | x centred | x bare strip (x1) | per-vertex stages ms | camera raster and resolve ms | light's maps ms |\n|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(md, "\n### Culling\n\n`camera.target` moved sideways (the camera with it, looking the same way) until the centre of the hair's bounds sits on the frame's left edge, so about half the hair is outside the frame; `lod.mode=off` in every row, so only culling changes what is drawn (`lod.cull`: strands whose bounds lie outside the view volume are skipped in every strand pass; the light's passes cull against the light's frustum, which `shadows.fit` (the default) fits to what the visible pixels read, so it leaves out the hair beyond; the whole-cone row is the frustum before the fit, around the scene's bounding sphere). The centred row is the x1 off row above. Target: with culling, at most 0.6x the centred frame. Passes, medians: the per-vertex stages (`shadow.strands`, `shade.strands`), the camera's raster and resolve passes (every other pass but interpolation and the light's), the light's maps (the other `shadow.*` passes).\n\n| groom | view | lod.cull | light's frustum | frame ms median (min..max) | x centred | x bare strip (x1) | per-vertex stages ms | camera raster and resolve ms | light's maps ms |\n|---|---|---|---|---|---|---|---|---|---|");
         // (per-vertex stages, camera raster and resolve, light's maps), ms.
         let split = |c: &Case| {
             let vertex = passes_ms(c, "shadow.strands") + passes_ms(c, "shade.strands");
@@ -588,8 +588,9 @@ pub fn lod_section(r: &Report) -> String {
                 let (vertex, raster, light) = split(&c.case);
                 let _ = writeln!(
                     md,
-                    "| {g} | {view} | {} | {} | {} | {} | {} | {} | {} |",
+                    "| {g} | {view} | {} | {} | {} | {} | {} | {} | {} | {} |",
                     c.cull,
+                    frustum(c),
                     span(&c.case),
                     x(c.case.frame().median, base),
                     x(c.case.frame().median, l.floor(i)),
@@ -605,22 +606,24 @@ pub fn lod_section(r: &Report) -> String {
         }
         md += "\n";
         for g in &grooms {
-            let (Some(centred), Some(on), Some(off)) = (
+            let (Some(centred), Some(on), Some(off), Some(cone)) = (
                 pick(Part::Distance, g, 1, false),
-                l.find(|c| c.part == Part::Cull && c.groom == *g && c.cull),
+                l.find(|c| c.part == Part::Cull && c.groom == *g && c.cull && c.fit),
                 l.find(|c| c.part == Part::Cull && c.groom == *g && !c.cull),
+                l.find(|c| c.part == Part::Cull && c.groom == *g && c.cull && !c.fit),
             ) else {
                 continue;
             };
-            let (b, a, n) = (median(Some(centred)), median(Some(on)), median(Some(off)));
-            let ((v_on, r_on, _), (v_off, r_off, _), (_, _, light)) = (
+            let (b, a, n, w) = (median(Some(centred)), median(Some(on)), median(Some(off)), median(Some(cone)));
+            let ((v_on, r_on, l_on), (v_off, r_off, _), (_, _, l_cone), (_, _, light)) = (
                 split(&l.cases[on].case),
                 split(&l.cases[off].case),
+                split(&l.cases[cone].case),
                 split(&l.cases[centred].case),
             );
             let met = stats::ratio(a, b) <= 0.6;
-            let _ = writeln!(md, "- **{g}**: half outside with culling {}x the centred frame, without {}x; culling alone takes the half-outside frame to {}x its unculled time: the 0.6x target is **{}**. Culling takes the per-vertex stages to {}x their unculled time, the camera's raster and resolve passes only to {}x (the rasterizer clips what lies outside the frame whether or not its strand is culled), and the light's maps ({} ms of the centred frame's {} ms) see all of the hair.",
-                x(a, b), x(n, b), x(a, n), if met { "met" } else { "not met" }, x(v_on, v_off), x(r_on, r_off), ms(light), ms(b));
+            let _ = writeln!(md, "- **{g}**: half outside with culling {}x the centred frame, without {}x; culling alone takes the half-outside frame to {}x its unculled time: the 0.6x target is **{}**. Culling takes the per-vertex stages to {}x their unculled time, the camera's raster and resolve passes only to {}x (the rasterizer clips what lies outside the frame whether or not its strand is culled). The light's maps took {} ms of the centred frame's {} ms; half outside, fitted to what the visible pixels read, {} ms, against {} ms over the scene's whole cone (that frame {}x the centred one).",
+                x(a, b), x(n, b), x(a, n), if met { "met" } else { "not met" }, x(v_on, v_off), x(r_on, r_off), ms(light), ms(b), ms(l_on), ms(l_cone), x(w, b));
         }
     }
 
@@ -635,22 +638,28 @@ pub fn lod_section(r: &Report) -> String {
                 lod::ANCESTOR_SHOTS.iter().map(|s| format!("{}: the ancestor {}, comb {}", s.shot, s.ancestor, s.comb)).collect::<Vec<_>>().join("; "));
         }
         None => {
-            let _ = writeln!(md, "docs/look/ancestor.ron: the ancestor's head and hair map (../shared/ancestor/), camera, light, guide and strand counts, vertices, max length, radius, opacity, 2 peel layers and shading, comb's defaults otherwise (`lod` included), at {}x{}; the only change between the rows is `shadows.map_size`. comb's row is this run; the ancestor's and the README's comb times are quoted from ../shared/ancestor/README.md, \"Measured side by side ({}, one run, 2 cores, llvmpipe / lavapipe)\": the ancestor is the median of its frames 2-4, the README's comb is the frame minus first-use compile over 3 processes. Milliseconds measured on different days and loads do not compare (this run: {load}); the multiples of each run's own bare strip pass do.\n", h.sizes.width, h.sizes.height, lod::ANCESTOR_DATE);
-            let _ = writeln!(md, "| shot | comb ms median (min..max), this run | x its bare strip pass | strands drawn | vertices per strand | the ancestor, README {} | comb, README {} |\n|---|---|---|---|---|---|---|", lod::ANCESTOR_DATE, lod::ANCESTOR_DATE);
+            let _ = writeln!(md, "docs/look/ancestor.ron: the ancestor's head and hair map (../shared/ancestor/), camera, light, guide and strand counts, vertices, max length, radius, opacity, 2 peel layers and shading, comb's defaults otherwise (`lod` included), at {}x{}; the only changes between the rows are `shadows.map_size` and `shadows.fit` (false: the light's frustum is the cone of the scene's bounding sphere, as before the fit; the fitted frustum of a fixed size larger than the image shows is widened until the hair takes at most 1.5 texels per pixel across it, so it is never denser than that). comb's row is this run; the ancestor's and the README's comb times are quoted from ../shared/ancestor/README.md, \"Measured side by side ({}, one run, 2 cores, llvmpipe / lavapipe)\": the ancestor is the median of its frames 2-4, the README's comb is the frame minus first-use compile over 3 processes. Milliseconds measured on different days and loads do not compare (this run: {load}); the multiples of each run's own bare strip pass do.\n", h.sizes.width, h.sizes.height, lod::ANCESTOR_DATE);
+            let _ = writeln!(md, "| shot | light's frustum | comb ms median (min..max), this run | x its bare strip pass | light's passes ms | strands drawn | vertices per strand | the ancestor, README {} | comb, README {} |\n|---|---|---|---|---|---|---|---|---|", lod::ANCESTOR_DATE, lod::ANCESTOR_DATE);
             for &i in &ancestor {
                 let c = &l.cases[i];
                 let (d, n, vd, v) = l.drawn(i);
                 let shot = lod::ANCESTOR_SHOTS
                     .iter()
                     .find(|s| h.sizes.map(s.map_size) == c.map_size);
+                let maps = match (c.map_size, c.case.light) {
+                    (0, Some((n, _))) => format!("auto: {n}²"),
+                    (0, None) => "auto".to_string(),
+                    (m, _) => format!("{m}²"),
+                };
                 let _ = writeln!(
                     md,
-                    "| {}² maps{} | {} | {} | {d} of {n} | {vd} of {v} | {} | {} |",
-                    c.map_size,
+                    "| {maps} maps{} | {} | {} | {} | {} | {d} of {n} | {vd} of {v} | {} | {} |",
                     shot.filter(|s| s.map_size != c.map_size)
                         .map_or(String::new(), |s| format!(" (the {} shot, quick size)", s.shot)),
+                    frustum(c),
                     span(&c.case),
                     x(c.case.frame().median, l.floor(i)),
+                    ms(passes_ms(&c.case, "shadow.")),
                     shot.map_or("-", |s| s.ancestor),
                     shot.map_or("-", |s| s.comb),
                 );
@@ -668,10 +677,23 @@ pub fn lod_section(r: &Report) -> String {
             for &i in &ancestor {
                 let c = &l.cases[i];
                 let light = passes_ms(&c.case, "shadow.");
+                let before = l.find(|o| o.part == Part::Ancestor && o.map_size == c.map_size && !o.fit);
+                let vs = match before.filter(|_| c.fit && c.map_size > 0) {
+                    Some(b) => format!(
+                        "; against the whole cone's frame of the same size, {}x",
+                        x(c.case.frame().median, l.cases[b].case.frame().median)
+                    ),
+                    None => String::new(),
+                };
                 let _ = writeln!(
                     md,
-                    "- {}² maps: the light's passes (`shadow.*`) are {} ms of comb's {} ms frame ({}).",
-                    c.map_size,
+                    "- {} maps, {}: {}x its bare strip pass (target 3.6x for 4096² maps); the light's passes (`shadow.*`) are {} ms of comb's {} ms frame ({}){vs}.",
+                    match (c.map_size, c.case.light) {
+                        (0, Some((n, _))) => format!("auto ({n}²)"),
+                        (m, _) => format!("{m}²"),
+                    },
+                    frustum(c),
+                    x(c.case.frame().median, l.floor(i)),
                     ms(light),
                     ms(c.case.frame().median),
                     x(light, c.case.frame().median)
@@ -681,6 +703,16 @@ pub fn lod_section(r: &Report) -> String {
     }
     let _ = writeln!(md, "\n<!-- {}:end -->\n", LOD_SECTION);
     md
+}
+
+/// The light's frustum of a lod case, as its tables word it: fitted (its window's width over the scene's cone) or the
+/// scene's whole cone (`shadows.fit = false`).
+fn frustum(c: &lod::LodCase) -> String {
+    match (c.fit, c.case.light) {
+        (false, _) => "whole cone".into(),
+        (true, Some((_, share))) => format!("fitted, {share:.2} of the cone"),
+        (true, None) => "fitted".into(),
+    }
 }
 
 /// `doc` with its level-of-detail section replaced by `section`, or inserted before "## Every pass" (else before the
@@ -734,7 +766,7 @@ pub fn lod_csv(r: &Report) -> String {
             if c.auto { "auto" } else { "off" },
             c.cull,
             c.half_outside,
-            c.map_size,
+            c.case.light.map_or(c.map_size, |(n, _)| n),
             f.median,
             f.min,
             f.max,

@@ -454,6 +454,10 @@ pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
             .unwrap_or_default();
         return Err(err(format!("unknown field `{path}`{hint} (see `comb schema`)")));
     };
+    // A number-or-auto field (shadows.map_size) reads the word itself.
+    if value == "auto" && spec.ty.ends_with("| auto") {
+        return set_json(groom, path, serde_json::Value::String(value.into()), arg);
+    }
     if let Some(set) = spec.set {
         let body = value.trim_start_matches('(').trim_end_matches(')');
         let parts: Vec<f64> = body

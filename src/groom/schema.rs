@@ -59,6 +59,111 @@ impl Numeric for [f32; 3] {
     }
 }
 
+/// `shadows.map_size`: the light maps' width and height in texels, or `auto`: chosen every frame from the hair's size
+/// on screen (render/shadow.rs `auto_map_size`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MapSize {
+    /// Chosen per frame: no more texels across the hair than `AUTO_TEXELS_PER_PIXEL` x the pixels across it on screen,
+    /// a power of two in `AUTO_MAP_SIZES`.
+    Auto,
+    /// This many texels each way.
+    Fixed(u32),
+}
+
+impl MapSize {
+    /// Smallest and largest size `auto` takes, texels.
+    pub const AUTO_MAP_SIZES: (u32, u32) = (128, 4096);
+    /// Texels across the hair in the maps, at most, per pixel across it on the image (`auto`).
+    pub const AUTO_TEXELS_PER_PIXEL: f32 = 1.5;
+
+    /// The fixed size, None for `auto`.
+    pub fn fixed(self) -> Option<u32> {
+        match self {
+            MapSize::Auto => None,
+            MapSize::Fixed(n) => Some(n),
+        }
+    }
+
+    /// The largest size this can take: the fixed size, or `auto`'s ceiling (memory estimates, device limits).
+    pub fn largest(self) -> u32 {
+        self.fixed().unwrap_or(Self::AUTO_MAP_SIZES.1)
+    }
+}
+
+impl std::fmt::Display for MapSize {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MapSize::Auto => f.write_str("auto"),
+            MapSize::Fixed(n) => write!(f, "{n}"),
+        }
+    }
+}
+
+/// A size is one component; `auto` has none, so range checks pass it by and sliders show none.
+impl Numeric for MapSize {
+    const TYPE: &'static str = "u32 | auto";
+    const LEN: usize = 1;
+    fn components(&self) -> Vec<f64> {
+        self.fixed().map(|n| vec![n as f64]).unwrap_or_default()
+    }
+    fn set_components(&mut self, c: &[f64]) {
+        let mut n = 0u32;
+        n.set_components(c);
+        *self = MapSize::Fixed(n);
+    }
+}
+
+impl Serialize for MapSize {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            MapSize::Auto => s.serialize_unit_variant("MapSize", 0, "auto"),
+            MapSize::Fixed(n) => s.serialize_u32(*n),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for MapSize {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+        struct SizeOrAuto;
+        impl<'de> serde::de::Visitor<'de> for SizeOrAuto {
+            type Value = MapSize;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a size in texels (a whole number) or auto")
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> std::result::Result<MapSize, E> {
+                u32::try_from(v)
+                    .map(MapSize::Fixed)
+                    .map_err(|_| E::invalid_value(serde::de::Unexpected::Unsigned(v), &self))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> std::result::Result<MapSize, E> {
+                u32::try_from(v)
+                    .map(MapSize::Fixed)
+                    .map_err(|_| E::invalid_value(serde::de::Unexpected::Signed(v), &self))
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> std::result::Result<MapSize, E> {
+                if v.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&v) {
+                    Ok(MapSize::Fixed(v as u32))
+                } else {
+                    Err(E::invalid_value(serde::de::Unexpected::Float(v), &self))
+                }
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<MapSize, E> {
+                if v == "auto" {
+                    Ok(MapSize::Auto)
+                } else {
+                    Err(E::invalid_value(serde::de::Unexpected::Str(v), &self))
+                }
+            }
+            fn visit_enum<A: serde::de::EnumAccess<'de>>(self, data: A) -> std::result::Result<MapSize, A::Error> {
+                let (VariantName(name), variant) = data.variant()?;
+                serde::de::VariantAccess::unit_variant(variant)?;
+                self.visit_str(&name)
+            }
+        }
+        deserializer.deserialize_any(SizeOrAuto)
+    }
+}
+
 /// One row of the field table.
 #[derive(Clone, Debug)]
 pub struct FieldSpec {
@@ -126,7 +231,7 @@ macro_rules! field_spec {
             renamed: &[],
             get: Some(|g: &Groom| Numeric::components(&g.$sec.$field)),
             set: Some(|g: &mut Groom, c: &[f64]| Numeric::set_components(&mut g.$sec.$field, c)),
-            integer: <$ty as Numeric>::TYPE == "u32",
+            integer: <$ty as Numeric>::TYPE.starts_with("u32"),
         }
     };
     ($sec:ident, $field:ident, $ty:ty, $default:expr, $doc:expr, other) => {
@@ -850,8 +955,10 @@ section! {
         layers: u32 = 4 => num(1, 8, "count");
         /// Depth of the first layer as a fraction of the hair's depth extent from the light; layer i ends at (2^(i+1) - 1) x this (the seed's {1, 3, 7} x 0.0005).
         layer_size: f32 = 0.02 => num(1e-5, 1, "fraction of depth extent");
-        /// Shadow map width and height.
-        map_size: u32 = 1024 => num(16, 8192, "pixels");
+        /// Light map width and height, texels, or auto: from the hair's size on screen every frame, at most 1.5 texels across the hair per pixel across it on the image (a power of two, 128 to 4096; --explain says what it chose and why). The light's frustum is fitted to what the frame's visible pixels read either way. Default 1024 (docs/TRADEOFFS.md).
+        map_size: MapSize = MapSize::Fixed(1024) => num(16, 8192, "pixels");
+        /// Fit the light's frustum to what the frame's visible pixels read (the drawn hair and the scalp inside the camera's view, off centre): every texel where one is read. false: the cone of the whole scene's bounding sphere, the same window whatever the camera (maps that do not move with the camera over a shot).
+        fit: bool = true => other;
         /// Percentage-closer filtering radius: (2r + 1)^2 texels are averaged.
         pcf_radius: u32 = 1 => num(0, 3, "texels");
         /// The light's passes (Z0, opacity) draw every n-th strand vertex (and always the tip), and hair looks up its transmittance at those vertices, interpolating between: 1/n of the light's triangles and lookups, a coarser polyline in maps that PCF blurs anyway. 1 is every vertex (the many_layers method always is); 2, the default, measured shadow RMSE 0.0179 against 0.0169 and beauty RMSE 7e-4 against 1, for 30 % less light-pass time and 40 % less lookup time (docs/TRADEOFFS.md).

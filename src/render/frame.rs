@@ -105,6 +105,7 @@ impl Renderer {
         let wave_turn = crate::twin::lod::wave_turn(curl.max(frizz), s.vertices);
         let max_guide = set.lengths.iter().copied().fold(0.0f32, f32::max);
         let wave_amplitude = g.curl.radius.max(0.0) + g.frizz.amplitude.max(0.0) * max_guide;
+        let strand_reach = 0.5 * max_guide + grow + wave_amplitude;
         Ok((
             SceneGpu {
                 guides,
@@ -116,6 +117,7 @@ impl Renderer {
                 turn,
                 wave_turn,
                 wave_amplitude,
+                strand_reach,
             },
             pass,
         ))

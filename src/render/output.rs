@@ -364,7 +364,7 @@ pub fn gpu_memory_estimate(
         }
         _ => 0,
     };
-    let map = (g.shadows.map_size as u64).pow(2);
+    let map = (g.shadows.map_size.largest() as u64).pow(2);
     let shadow = if g.shadows.enabled {
         map * (4
             + 4
@@ -488,7 +488,7 @@ pub fn preflight(
         for (path, size) in [
             ("outputs.width", g.outputs.width),
             ("outputs.height", g.outputs.height),
-            ("shadows.map_size", g.shadows.map_size),
+            ("shadows.map_size", g.shadows.map_size.largest()),
         ] {
             if size > max {
                 return Err(invalid(

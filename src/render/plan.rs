@@ -58,8 +58,10 @@ impl RasterChoice {
 pub struct LightPlan {
     /// Why the maps are made.
     pub why: &'static str,
-    /// Map width and height.
+    /// Map width and height (`shadows.map_size`, or what `auto` chose).
     pub map_size: u32,
+    /// How the size was chosen and what the frustum is fitted to, as `--explain` words it.
+    pub fit: String,
     /// Opacity layers.
     pub layers: u32,
     /// Who draws Z0 and opacity.
@@ -149,6 +151,9 @@ pub struct FramePlan {
     pub floor: bool,
     /// How many strands and vertices the frame draws, and what it culls.
     pub lod: LodPlan,
+    /// The light's camera and layers: its frustum fitted to what the frame's visible pixels read (computed whether or
+    /// not the maps are drawn: the camera's uniforms carry it).
+    pub light_setup: shadow::LightSetup,
 }
 
 /// The frame's level of detail and culling, per placement of the groom (src/twin/lod.rs decides; every strand pass
@@ -368,15 +373,26 @@ impl FramePlan {
     /// Plan a frame.
     pub fn new(groom: &Groom, req: &Request, shape: &SceneShape, caps: &Caps) -> FramePlan {
         let maps_asked = req.wants(|l| matches!(l, Layer::Shadow | Layer::Opacity(_)));
+        let lod = lod_plan(groom, req, shape);
+        let (fit, fit_why) = light_fit(groom, req, shape, &lod);
+        let light_setup = shadow::light_setup(groom, &fit);
         let light = (groom.shadows.enabled || maps_asked).then(|| LightPlan {
             why: if groom.shadows.enabled {
                 "shadows.enabled"
             } else {
                 "a shadow or opacity layer is requested"
             },
-            map_size: groom.shadows.map_size,
+            map_size: fit.map_size,
+            fit: if groom.shadows.fit {
+                format!(
+                    "{fit_why}; the frustum off centre over what the visible pixels read, {:.2} of the scene's cone across",
+                    light_setup.cone_share
+                )
+            } else {
+                format!("{fit_why}; the scene's whole cone (shadows.fit is false)")
+            },
             layers: shadow::layer_count(groom),
-            raster: light_raster(groom, shape, caps),
+            raster: light_raster(groom, shape, caps, fit.map_size),
             transmittance: match groom.shadows.transmittance {
                 ShadowTransmittance::Strands => "transmittance from strand opacity (optical depth)",
                 ShadowTransmittance::Intensity => "transmittance exp(-shadows.intensity x opacity)",
@@ -415,9 +431,10 @@ impl FramePlan {
             exact_from_deep: deep_exact && (matches!(hair, HairPath::FragmentLists) || req.layers.contains(&Layer::Exact)),
             mattes: req.layers.iter().filter_map(|l| if let Layer::Matte(m) = l { Some(*m) } else { None }).collect(),
             floor: req.floor,
-            lod: lod_plan(groom, req, shape),
+            lod,
             scalp: scalp_cull(groom, req, shape),
             light,
+            light_setup,
             hair,
         }
     }
@@ -520,12 +537,13 @@ impl FramePlan {
         match &self.light {
             Some(l) => {
                 out += &format!(
-                    "  shadows       {}: deep opacity maps {}², {} layers, {}, {}\n",
+                    "  shadows       {}: deep opacity maps {}², {} layers, {}, {}\n                {}\n",
                     l.why,
                     l.map_size,
                     l.layers,
                     raster(&l.raster),
-                    l.transmittance
+                    l.transmittance,
+                    l.fit
                 )
             }
             None => out += "  shadows       off: shadows.enabled is false and no shadow or opacity layer is asked\n",
@@ -580,10 +598,131 @@ impl FramePlan {
     }
 }
 
+/// What the light's maps are fitted to and their size, and why (`--explain`): the receivers are every placement's drawn
+/// hair inside the camera's view volume grown by twice a strand's reach (the culling keeps a strand whose sphere
+/// touches the volume, and every vertex of it is looked up) and two pixels, and its scalp inside the volume grown by two
+/// pixels; `shadows.map_size = auto` sizes the maps from the visible hair's size on the image
+/// (render/shadow.rs `auto_map_size`).
+fn light_fit(groom: &Groom, req: &Request, shape: &SceneShape, lod: &LodPlan) -> (shadow::LightFit, String) {
+    use crate::groom::schema::MapSize;
+    let camera = Camera::orbit(&groom.camera, req.width, req.height);
+    let view_proj = camera.proj * camera.view;
+    let planes = super::uniforms::view_planes(view_proj);
+    // Two pixels at the farthest corner of a box, scene units.
+    let pixels = |b: (Vec3, Vec3)| {
+        let far = shadow::corners(b)
+            .iter()
+            .map(|c| (*c - camera.eye).length())
+            .fold(0.0f32, f32::max);
+        2.0 * far / camera.focal_px.max(1e-30)
+    };
+    // The visible hair (its size on the image and in the light's window: auto's measure), the receivers (the hair grown
+    // by the reach of a strand partly in view, and the scalp).
+    let (mut hair, mut receivers) = (Vec::new(), Vec::new());
+    for i in &lod.instances {
+        let placed = placed_bounds(i.model, shape.hair_bounds);
+        if i.decision.drawn > 0 {
+            let grow = 2.0 * shape.strand_reach * i.scale + pixels(placed);
+            hair.extend(shadow::clip_box(placed, &planes, 0.0));
+            receivers.extend(shadow::clip_box(placed, &planes, grow));
+        }
+        if groom.scalp.visible {
+            let scalp = placed_bounds(i.model, shape.scalp_bounds);
+            receivers.extend(shadow::clip_box(scalp, &planes, pixels(scalp)));
+        }
+    }
+    if !groom.shadows.fit {
+        receivers.clear();
+    }
+    let cone = shadow::cone(groom, lod.scene_bounds);
+    let margin = shadow::window_margin(groom);
+    // The hair's size on the image: its bounding sphere's (the level of detail's screen size), or less where part of it
+    // lies outside the frame (the extent of its clipped box on the image).
+    let sphere_px = lod
+        .instances
+        .iter()
+        .filter(|i| i.in_view && i.decision.drawn > 0)
+        .map(|i| i.decision.screen_size * req.height as f32)
+        .fold(0.0f32, f32::max);
+    let px = if lod.instances.len() > 1 {
+        image_span(view_proj, camera.near, &hair, (req.width, req.height))
+    } else {
+        image_span(view_proj, camera.near, &hair, (req.width, req.height)).min(sphere_px)
+    };
+    let tight = shadow::window(&cone, &receivers, 1024, margin, 0.0);
+    let share = shadow::window_share(&cone, tight, &hair);
+    // The hair's extent in the light's view at unit depth, and the window side that puts n texels of it at most
+    // AUTO_TEXELS_PER_PIXEL per pixel across it on the image.
+    let hair_side = share * (tight[1] - tight[0]);
+    let per_pixel = MapSize::AUTO_TEXELS_PER_PIXEL;
+    let sparse_side = |n: u32| {
+        if hair.is_empty() || !(px >= 1.0) {
+            0.0
+        } else {
+            hair_side * n as f32 / (per_pixel * px)
+        }
+    };
+    let (map_size, min_side, why) = match groom.shadows.map_size {
+        MapSize::Fixed(n) => {
+            let min_side = sparse_side(n);
+            let why = if min_side > tight[1] - tight[0] {
+                format!(
+                    "{n}² (shadows.map_size), more than the image shows: the visible hair spans {px:.0} px of the image, and the window is widened until it takes at most {per_pixel} texels per pixel across it (tight, {:.1})",
+                    n as f32 * share / px.max(1.0)
+                )
+            } else {
+                format!("{n}² (shadows.map_size)")
+            };
+            (n, min_side, why)
+        }
+        MapSize::Auto => {
+            let n = shadow::auto_map_size(px, share);
+            let (lo, hi) = MapSize::AUTO_MAP_SIZES;
+            let why = if hair.is_empty() {
+                format!("{n}² (auto: no hair in view)")
+            } else {
+                format!(
+                    "{n}² (auto: the visible hair spans {px:.0} px of the image and {share:.2} of the light's window; at most {per_pixel} texels across it per pixel, a power of two in {lo}..{hi})"
+                )
+            };
+            (n, 0.0, why)
+        }
+    };
+    (
+        shadow::LightFit {
+            hair: lod.hair_bounds,
+            scene: lod.scene_bounds,
+            receivers,
+            map_size,
+            min_side,
+        },
+        why,
+    )
+}
+
+/// The larger extent, pixels, of points on a w x h image (clipped to it); the image's larger side when one lies behind
+/// the near plane.
+fn image_span(view_proj: glam::Mat4, near: f32, points: &[Vec3], (w, h): (u32, u32)) -> f32 {
+    let (mut a, mut b) = (glam::Vec2::MAX, glam::Vec2::MIN);
+    for p in points {
+        let clip = view_proj * p.extend(1.0);
+        if !(clip.w > 0.5 * near) {
+            return w.max(h) as f32;
+        }
+        let px = glam::Vec2::new((clip.x / clip.w + 1.0) * 0.5 * w as f32, (1.0 - clip.y / clip.w) * 0.5 * h as f32);
+        let px = px.clamp(glam::Vec2::ZERO, glam::Vec2::new(w as f32, h as f32));
+        (a, b) = (a.min(px), b.max(px));
+    }
+    if points.is_empty() {
+        return 0.0;
+    }
+    (b - a).max_element().max(0.0)
+}
+
 /// Whether the scalp's back faces can be culled: the mesh is closed and wound to face out (render/scene.rs
 /// `closed_winding`), and the eye lies outside it with the near plane clear of it (the camera's: its near rectangle
-/// lies closer than the scalp's bounds; the light's: it lies outside the scene's bounding sphere, which its frustum
-/// starts at, render/shadow.rs `light_setup`).
+/// lies closer than the scalp's bounds; the light's: it lies outside the scene's bounding sphere, which its near plane
+/// bounds, render/shadow.rs `light_setup`).
 fn scalp_cull(groom: &Groom, req: &Request, shape: &SceneShape) -> ScalpCull {
     if !groom.scalp.visible {
         return ScalpCull {
@@ -623,12 +762,12 @@ fn scalp_cull(groom: &Groom, req: &Request, shape: &SceneShape) -> ScalpCull {
 }
 
 /// Who draws the light's maps (`shadows.raster`), and why when it is not compute.
-fn light_raster(groom: &Groom, shape: &SceneShape, caps: &Caps) -> RasterChoice {
+fn light_raster(groom: &Groom, shape: &SceneShape, caps: &Caps, size: u32) -> RasterChoice {
     let hardware = |why| RasterChoice {
         raster: Rasterizer::Hardware,
         why,
     };
-    let (size, layers) = (groom.shadows.map_size, shadow::layer_count(groom));
+    let layers = shadow::layer_count(groom);
     if groom.shadows.raster == Raster::Hardware {
         return hardware("");
     }
@@ -710,6 +849,7 @@ mod tests {
             turn: 0.02,
             wave_turn: 0.0,
             wave_amplitude: 0.0,
+            strand_reach: 0.3,
         };
         FramePlan::new(
             &g,

@@ -177,6 +177,9 @@ pub struct SceneShape {
     pub wave_turn: f32,
     /// How far curl and frizz move a strand off its guide's path, scene units.
     pub wave_amplitude: f32,
+    /// The largest strand bounding sphere's radius, at most: half the longest guide plus how far a strand strays from
+    /// it (every vertex of a strand whose sphere touches a volume lies within twice this of it).
+    pub strand_reach: f32,
 }
 
 /// The scene on the GPU: guides, interpolated strands, the scalp mesh.
@@ -198,6 +201,8 @@ pub struct SceneGpu {
     pub wave_turn: f32,
     /// How far curl and frizz move a strand off its guide's path, scene units.
     pub wave_amplitude: f32,
+    /// The largest strand bounding sphere's radius, at most (SceneShape::strand_reach).
+    pub strand_reach: f32,
 }
 
 impl SceneGpu {
@@ -215,6 +220,7 @@ impl SceneGpu {
             turn: self.turn,
             wave_turn: self.wave_turn,
             wave_amplitude: self.wave_amplitude,
+            strand_reach: self.strand_reach,
         }
     }
 }

@@ -287,8 +287,10 @@ fn quick_lod_suite_writes_finite_rows_and_only_its_section() {
     let header = lines.next().unwrap();
     let rows: Vec<Vec<String>> = lines.map(fields).collect();
     let ancestor = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/ancestor/head.glb");
-    let per_groom = comb::bench::lod::DISTANCES.len() * 2 + 2 + 2;
-    let expected = 2 * per_groom + if ancestor.is_file() { 2 } else { 0 };
+    // Per groom: auto and off at each distance and exact at x8, and three half-outside views (culled, unculled, culled
+    // with the light's whole cone); the ancestor's two shots fitted or not, and auto maps.
+    let per_groom = comb::bench::lod::DISTANCES.len() * 2 + 2 + 3;
+    let expected = 2 * per_groom + if ancestor.is_file() { 5 } else { 0 };
     assert_eq!(rows.len(), expected, "{csv}");
     let numeric = [
         "camera_distance",

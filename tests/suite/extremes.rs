@@ -33,7 +33,9 @@ fn scene_finite(scene: &groom::Scene, with_reference: bool) -> Result<(), String
     // Sizes beyond the test's budget are clamped (their validation is what the range test checks).
     g.outputs.width = g.outputs.width.min(64);
     g.outputs.height = g.outputs.height.min(48);
-    g.shadows.map_size = g.shadows.map_size.min(64);
+    if let Some(n) = g.shadows.map_size.fixed() {
+        g.shadows.map_size = schema::MapSize::Fixed(n.min(64));
+    }
     let r = renderer();
     let (prepared, _) = r.prepare(scene).map_err(|e| e.to_string())?;
     let mut layers = vec![Layer::Beauty, Layer::Depth, Layer::Shadow, Layer::Opacity(0)];
@@ -143,6 +145,12 @@ fn hostile_combinations_render_finite() {
         &["strands.radius=0", "strands.opacity=1"],
         &["strands.noise_amplitude=1", "strands.max_length=2"],
         &["strands.vertices=2"],
+        // shadows.map_size is a number or auto: auto at both ends of the hair's size on screen, and with the light
+        // inside the scene (the window is then the whole cone).
+        &["shadows.map_size=auto"],
+        &["shadows.map_size=auto", "camera.distance=0.05", "camera.near=0.001"],
+        &["shadows.map_size=auto", "camera.distance=1000", "camera.far=2000"],
+        &["shadows.map_size=auto", "light.position=(0, 0, 0)"],
         &["strands.vertices=64"],
         &["strands.per_guide=0"],
         &["strands.per_guide=64"],

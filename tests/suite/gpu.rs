@@ -574,21 +574,22 @@ fn vertex_shading_matches_the_cpu_twin() {
         let g = &s.loaded.groom;
         let r = renderer();
         let (prepared, _) = r.prepare(&s).unwrap();
-        r.render(
-            g,
-            &prepared,
-            &Request {
-                width: 64,
-                height: 48,
-                layers: vec![Layer::Beauty],
-                floor: false,
-            },
-        )
-        .unwrap();
+        let frame = r
+            .render(
+                g,
+                &prepared,
+                &Request {
+                    width: 64,
+                    height: 48,
+                    layers: vec![Layer::Beauty],
+                    floor: false,
+                },
+            )
+            .unwrap();
         let colors = r.read_strand_colors(&prepared).unwrap();
         let (verts, attrs) = r.read_strands(&prepared).unwrap();
         let light_in = r.read_strand_transmittance(&prepared).unwrap();
-        let light = comb::render::shadow::light_setup(g, prepared.hair_bounds, prepared.scene_bounds);
+        let light = frame.plan.as_ref().unwrap().light_setup;
         drop(r);
         // The camera's uniforms as the frame has them (the light's crossing opacity dual scattering counts with).
         let u = comb::render::uniforms::camera_uniforms(

@@ -209,3 +209,86 @@ fn a_convex_scalp_never_shadows_its_own_lit_side() {
         );
     }
 }
+
+/// The `shadow` layer and the plan of the default hairball at w x h.
+fn shadow_frame(w: u32, h: u32, extra: &[&str]) -> (Vec<f32>, comb::render::plan::FramePlan) {
+    let o: Vec<String> = [
+        "guides.count=150",
+        "strands.per_guide=8",
+        "strands.radius=0.003",
+        "shadows.map_size=256",
+    ]
+    .iter()
+    .chain(extra)
+    .map(|s| s.to_string())
+    .collect();
+    let scene = groom::bake(load::load_default(&o).unwrap()).unwrap();
+    let r = renderer();
+    let (prepared, _) = r.prepare(&scene).unwrap();
+    let frame = r
+        .render(
+            &scene.loaded.groom,
+            &prepared,
+            &Request {
+                width: w,
+                height: h,
+                layers: vec![Layer::Shadow],
+                floor: false,
+            },
+        )
+        .unwrap();
+    let img = frame.layer(&Layer::Shadow).unwrap().to_vec();
+    (img, frame.plan.unwrap())
+}
+
+#[test]
+fn a_cropped_view_fits_the_light_to_what_it_shows() {
+    // The same camera at a narrower image shows the centre columns of the wider one, pixel for pixel (the vertical
+    // field of view is the same). Its light window holds only the hair and scalp those columns show, so it is
+    // narrower and denser; every visible pixel still reads its shadow: the crop's transmittance matches the wide
+    // frame's there, and no pixel the wide frame shadows comes out lit (a receiver left out of the window would).
+    let (h, wide_w, narrow_w) = (256, 512, 64);
+    let (wide, wide_plan) = shadow_frame(wide_w, h, &[]);
+    let (narrow, narrow_plan) = shadow_frame(narrow_w, h, &[]);
+    let (ws, ns) = (wide_plan.light_setup.cone_share, narrow_plan.light_setup.cone_share);
+    assert!(ns < 0.8 * ws, "the crop's window is not narrower: {ns} against {ws}");
+    let x0 = ((wide_w - narrow_w) / 2) as usize;
+    let (mut sum, mut n, mut lit) = (0.0f64, 0usize, 0usize);
+    for y in 0..h as usize {
+        for x in 0..narrow_w as usize {
+            // Transmittance at the nearest surface, 1 where nothing is (or nothing shadows it in both).
+            let (a, b) = (narrow[y * narrow_w as usize + x], wide[y * wide_w as usize + x0 + x]);
+            if a == 1.0 && b == 1.0 {
+                continue;
+            }
+            sum += (a - b).abs() as f64;
+            n += 1;
+            lit += (a > 0.999 && b < 0.5) as usize;
+        }
+    }
+    let mean = sum / n.max(1) as f64;
+    eprintln!("window {ns:.3} of the cone against {ws:.3}; {n} pixels, mean |difference| {mean:.4}, {lit} lit where the wide frame is shadowed");
+    assert!(n > 1000, "the crop shows too little: {n} pixels");
+    assert!(mean < 0.05, "the crop's shadows differ from the wide frame's: mean {mean}");
+    assert!(lit * 500 < n, "{lit} of {n} pixels lost their shadow");
+}
+
+#[test]
+fn auto_map_size_follows_the_hair_on_screen() {
+    // shadows.map_size = auto: no more texels across the hair than the stated factor times the pixels across it, a
+    // power of two in range, and smaller for a smaller image; --explain says what it chose and why.
+    use comb::groom::schema::MapSize;
+    let (lo, hi) = MapSize::AUTO_MAP_SIZES;
+    let mut sizes = Vec::new();
+    for h in [64, 512] {
+        let (img, plan) = shadow_frame(h * 16 / 9, h, &["shadows.map_size=auto"]);
+        assert!(img.iter().all(|t| t.is_finite()));
+        let light = plan.light.as_ref().unwrap();
+        let n = light.map_size;
+        assert!(n.is_power_of_two() && (lo..=hi).contains(&n), "{n}");
+        assert_eq!(plan.light_setup.map_size, n);
+        assert!(plan.explain().contains(&format!("{n}² (auto: the visible hair spans")), "{}", plan.explain());
+        sizes.push(n);
+    }
+    assert!(sizes[0] < sizes[1], "{sizes:?}");
+}

@@ -317,3 +317,42 @@ fn range_ends_written_as_decimals_are_inside_the_range() {
         .to_string();
     assert!(m.contains("strands.radius = 0.10001 is out of range"), "{m}");
 }
+
+#[test]
+fn shadows_map_size_is_a_number_or_auto() {
+    use comb::groom::schema::MapSize;
+    let size = |o: &[&str]| {
+        let o: Vec<String> = o.iter().map(|s| s.to_string()).collect();
+        load::load_default(&o).unwrap().groom.shadows.map_size
+    };
+    assert_eq!(size(&[]), MapSize::Fixed(1024), "the default");
+    assert_eq!(size(&["shadows.map_size=auto"]), MapSize::Auto);
+    assert_eq!(size(&["shadows.map_size=auto", "shadows.map_size=512"]), MapSize::Fixed(512));
+    // In a file, both spellings; written back, auto stays a bare word and reads back.
+    let dir = tempfile::tempdir().unwrap();
+    for (text, want) in [("auto", MapSize::Auto), ("2048", MapSize::Fixed(2048))] {
+        let path = write(
+            dir.path(),
+            "g.ron",
+            &groom_text(&format!("    shadows: (map_size: {text}),")),
+        );
+        let loaded = groom::open(Some(&path), &[]).unwrap();
+        let g = &loaded.groom().groom;
+        assert_eq!(g.shadows.map_size, want, "{text}");
+        let again = load::to_ron(g);
+        assert!(again.contains(&format!("map_size: {text}")), "{again}");
+    }
+    // Anything else is a located error naming the field and what it takes.
+    let m = message(&groom_text("    shadows: (map_size: big),"));
+    assert!(m.contains("g.ron:4:") && m.contains("auto"), "{m}");
+    let m = message(&groom_text("    shadows: (map_size: 9000),"));
+    assert!(m.contains("shadows.map_size = 9000") && m.contains("16 ..= 8192"), "{m}");
+    for (arg, expect) in [
+        ("shadows.map_size=big", "not a number"),
+        ("shadows.map_size=8", "out of range"),
+        ("shadows.map_size=100.5", "integer"),
+    ] {
+        let m = load::load_default(&[arg.to_string()]).unwrap_err().to_string();
+        assert!(m.contains(expect) && m.contains("--set"), "{arg}: {m}");
+    }
+}

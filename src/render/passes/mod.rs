@@ -163,7 +163,7 @@ impl<'a> FrameCtx<'a> {
     ) -> FrameCtx<'a> {
         let size = plan.size;
         let camera = Camera::orbit(&groom.camera, size.0, size.1);
-        let light = shadow::light_setup(groom, plan.lod.hair_bounds, plan.lod.scene_bounds);
+        let light = plan.light_setup;
         timeline
             .lock()
             .unwrap_or_else(|poisoned| poisoned.into_inner())
