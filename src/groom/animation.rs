@@ -56,7 +56,7 @@ pub fn validate_keys(groom: &Groom, where_is: &dyn Fn(usize, &str) -> String) ->
             message: format!("`{}`: {message}", key.path),
         })?;
         let values = key.value.components();
-        let want = spec.get.map_or(1, |get| get(groom).len());
+        let want = spec.get.map_or(1, |get| get(groom).len()).max(1);
         let value_path = format!("animation.keys[{i}].value ({})", spec.path);
         let shown = if values.len() == 1 {
             format!("{}", values[0])

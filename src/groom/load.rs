@@ -132,6 +132,7 @@ fn ron_options() -> ron::Options {
 /// strand fields, and `preset` presets to the fields, the text does not set itself. Does not validate ranges.
 pub fn parse(text: &str, file: &str) -> Result<Groom> {
     let mut groom: Groom = ron_options().from_str(text).map_err(|e| syntax_error(e, file))?;
+    check_words(text, file, &groom)?;
     if groom.hair_type.is_none() && groom.preset.is_none() {
         return Ok(groom);
     }
@@ -212,6 +213,39 @@ fn section_name(struct_name: &str) -> String {
     } else {
         format!("`{struct_name}`")
     }
+}
+
+/// A number-or-auto field (`shadows.map_size`) that RON read as a bare word must say `auto` in the text (RON hands any
+/// bare word over as a unit value, the word itself lost).
+fn check_words(text: &str, file: &str, groom: &Groom) -> Result<()> {
+    if groom.shadows.map_size != schema::MapSize::Auto {
+        return Ok(());
+    }
+    let Some((line, col)) = locate(text, "shadows.map_size") else {
+        return Ok(());
+    };
+    let start = text.split('\n').take(line - 1).map(|l| l.len() + 1).sum::<usize>() + col - 1;
+    let after = text[start..].split_once(':').map_or("", |(_, v)| v);
+    let lead = after.len() - after.trim_start().len();
+    let value = after.trim_start();
+    let word: String = value.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
+    if word == "auto" {
+        return Ok(());
+    }
+    let word = if word.is_empty() {
+        value.chars().take_while(|c| !matches!(c, ',' | '\n')).take(16).collect()
+    } else {
+        word
+    };
+    let at = start + (text[start..].len() - after.len()) + lead;
+    let line = text[..at].matches('\n').count() + 1;
+    let col = at - text[..at].rfind('\n').map(|i| i + 1).unwrap_or(0) + 1;
+    Err(GroomError::Syntax {
+        file: file.to_string(),
+        line,
+        col,
+        message: format!("shadows.map_size takes a size in texels (a whole number) or auto, got `{word}`"),
+    })
 }
 
 /// Find `section: ... field:` in the text, for locating semantic errors (best effort). A list entry's field
@@ -465,7 +499,8 @@ pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
             .map(|s| parse_number(s.trim()))
             .collect::<Option<Vec<_>>>()
             .ok_or_else(|| err(format!("`{value}` is not a number (type {})", spec.ty)))?;
-        let want = spec.get.map(|g| g(groom).len()).unwrap_or(1);
+        // A number-or-auto field set to auto has no components; it still takes one number.
+        let want = spec.get.map(|g| g(groom).len()).unwrap_or(1).max(1);
         if parts.len() != want {
             return Err(err(format!("{path} takes {want} number(s), got {}", parts.len())));
         }

@@ -122,6 +122,8 @@ impl Serialize for MapSize {
     }
 }
 
+/// Numbers are sizes; `auto` is the word (a string in JSON). RON hands a visitor a bare word as a unit value, the word
+/// itself lost, so a unit reads as `auto` here and load.rs `parse` checks the file's text says `auto` there.
 impl<'de> Deserialize<'de> for MapSize {
     fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
         struct SizeOrAuto;
@@ -140,19 +142,15 @@ impl<'de> Deserialize<'de> for MapSize {
                     .map(MapSize::Fixed)
                     .map_err(|_| E::invalid_value(serde::de::Unexpected::Signed(v), &self))
             }
-            fn visit_f64<E: serde::de::Error>(self, v: f64) -> std::result::Result<MapSize, E> {
-                if v.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&v) {
-                    Ok(MapSize::Fixed(v as u32))
-                } else {
-                    Err(E::invalid_value(serde::de::Unexpected::Float(v), &self))
-                }
-            }
             fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<MapSize, E> {
                 if v == "auto" {
                     Ok(MapSize::Auto)
                 } else {
                     Err(E::invalid_value(serde::de::Unexpected::Str(v), &self))
                 }
+            }
+            fn visit_unit<E: serde::de::Error>(self) -> std::result::Result<MapSize, E> {
+                Ok(MapSize::Auto)
             }
             fn visit_enum<A: serde::de::EnumAccess<'de>>(self, data: A) -> std::result::Result<MapSize, A::Error> {
                 let (VariantName(name), variant) = data.variant()?;

@@ -105,7 +105,9 @@ impl Renderer {
         let wave_turn = crate::twin::lod::wave_turn(curl.max(frizz), s.vertices);
         let max_guide = set.lengths.iter().copied().fold(0.0f32, f32::max);
         let wave_amplitude = g.curl.radius.max(0.0) + g.frizz.amplitude.max(0.0) * max_guide;
-        let strand_reach = 0.5 * max_guide + grow + wave_amplitude;
+        // A strand follows its guide within `grow` and the waves' amplitude: its path is at most the guide's plus twice
+        // that, over its segments, doubled for what noise and curl add between two vertices.
+        let segment_reach = 2.0 * (max_guide + 2.0 * (grow + wave_amplitude)) / s.vertices.saturating_sub(1).max(1) as f32;
         Ok((
             SceneGpu {
                 guides,
@@ -117,7 +119,7 @@ impl Renderer {
                 turn,
                 wave_turn,
                 wave_amplitude,
-                strand_reach,
+                segment_reach,
             },
             pass,
         ))

@@ -599,9 +599,9 @@ impl FramePlan {
 }
 
 /// What the light's maps are fitted to and their size, and why (`--explain`): the receivers are every placement's drawn
-/// hair inside the camera's view volume grown by twice a strand's reach (the culling keeps a strand whose sphere
-/// touches the volume, and every vertex of it is looked up) and two pixels, and its scalp inside the volume grown by two
-/// pixels; `shadows.map_size = auto` sizes the maps from the visible hair's size on the image
+/// hair inside the camera's view volume grown by the strand vertices a visible ribbon segment reads its transmittance
+/// from (the camera's vertex step plus the light's, in segments) and two pixels, and its scalp inside the volume grown
+/// by two pixels; `shadows.map_size = auto` sizes the maps from the visible hair's size on the image
 /// (render/shadow.rs `auto_map_size`).
 fn light_fit(groom: &Groom, req: &Request, shape: &SceneShape, lod: &LodPlan) -> (shadow::LightFit, String) {
     use crate::groom::schema::MapSize;
@@ -617,12 +617,13 @@ fn light_fit(groom: &Groom, req: &Request, shape: &SceneShape, lod: &LodPlan) ->
         2.0 * far / camera.focal_px.max(1e-30)
     };
     // The visible hair (its size on the image and in the light's window: auto's measure), the receivers (the hair grown
-    // by the reach of a strand partly in view, and the scalp).
+    // by the vertices a visible segment reads, and the scalp).
     let (mut hair, mut receivers) = (Vec::new(), Vec::new());
     for i in &lod.instances {
         let placed = placed_bounds(i.model, shape.hair_bounds);
         if i.decision.drawn > 0 {
-            let grow = 2.0 * shape.strand_reach * i.scale + pixels(placed);
+            let steps = (i.decision.vertex_step + shadow::vertex_step(groom)) as f32;
+            let grow = steps * shape.segment_reach * i.scale + pixels(placed);
             hair.extend(shadow::clip_box(placed, &planes, 0.0));
             receivers.extend(shadow::clip_box(placed, &planes, grow));
         }
@@ -849,7 +850,7 @@ mod tests {
             turn: 0.02,
             wave_turn: 0.0,
             wave_amplitude: 0.0,
-            strand_reach: 0.3,
+            segment_reach: 0.05,
         };
         FramePlan::new(
             &g,

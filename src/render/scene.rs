@@ -177,9 +177,10 @@ pub struct SceneShape {
     pub wave_turn: f32,
     /// How far curl and frizz move a strand off its guide's path, scene units.
     pub wave_amplitude: f32,
-    /// The largest strand bounding sphere's radius, at most: half the longest guide plus how far a strand strays from
-    /// it (every vertex of a strand whose sphere touches a volume lies within twice this of it).
-    pub strand_reach: f32,
+    /// The longest strand segment, at most (scene units, before a placement's scale): a ribbon segment that shows in a
+    /// view reads its transmittance from strand vertices within (the camera's vertex step + the light's) of these of
+    /// the view.
+    pub segment_reach: f32,
 }
 
 /// The scene on the GPU: guides, interpolated strands, the scalp mesh.
@@ -201,8 +202,8 @@ pub struct SceneGpu {
     pub wave_turn: f32,
     /// How far curl and frizz move a strand off its guide's path, scene units.
     pub wave_amplitude: f32,
-    /// The largest strand bounding sphere's radius, at most (SceneShape::strand_reach).
-    pub strand_reach: f32,
+    /// The longest strand segment, at most (SceneShape::segment_reach).
+    pub segment_reach: f32,
 }
 
 impl SceneGpu {
@@ -220,7 +221,7 @@ impl SceneGpu {
             turn: self.turn,
             wave_turn: self.wave_turn,
             wave_amplitude: self.wave_amplitude,
-            strand_reach: self.strand_reach,
+            segment_reach: self.segment_reach,
         }
     }
 }

@@ -87,8 +87,8 @@ pub struct LightFit {
     /// depth bias), the cone the window lies in.
     pub scene: (Vec3, Vec3),
     /// Points whose convex hull holds every point a visible pixel reads its shadow at: the drawn hair inside the
-    /// camera's view grown by a strand's reach (a strand partly in view is looked up at every vertex), and the scalp
-    /// inside it. Whatever shadows such a point, or is shadowed by the hair there, lies on its ray to the light, so
+    /// camera's view grown by the strand vertices a visible ribbon segment interpolates its transmittance from, and the
+    /// scalp inside it. Whatever shadows such a point, or is shadowed by the hair there, lies on its ray to the light, so
     /// inside the same window. Empty: the window is the scene's whole cone.
     pub receivers: Vec<Vec3>,
     /// Map width and height, texels.

@@ -243,21 +243,28 @@ fn shadow_frame(w: u32, h: u32, extra: &[&str]) -> (Vec<f32>, comb::render::plan
 
 #[test]
 fn a_cropped_view_fits_the_light_to_what_it_shows() {
-    // The same camera at a narrower image shows the centre columns of the wider one, pixel for pixel (the vertical
-    // field of view is the same). Its light window holds only the hair and scalp those columns show, so it is
-    // narrower and denser; every visible pixel still reads its shadow: the crop's transmittance matches the wide
-    // frame's there, and no pixel the wide frame shadows comes out lit (a receiver left out of the window would).
-    let (h, wide_w, narrow_w) = (256, 512, 64);
-    let (wide, wide_plan) = shadow_frame(wide_w, h, &[]);
-    let (narrow, narrow_plan) = shadow_frame(narrow_w, h, &[]);
+    // A camera with a quarter of the field of view at a quarter of the size shows the centre of the wider frame, pixel
+    // for pixel. Its light window holds only the hair and scalp that centre shows, so it is narrower and its texels
+    // denser; every visible pixel still reads its shadow: the crop's transmittance matches the wide frame's there, and
+    // no pixel the wide frame shadows comes out lit (a receiver left out of the window would).
+    let (wide_px, narrow_px) = (512u32, 128u32);
+    let fov = 40.0f64;
+    let narrow_fov = 2.0 * ((fov.to_radians() * 0.5).tan() / 4.0).atan().to_degrees();
+    // The light near the camera, so that a crop of the image is a crop of the light's view too (a light at right
+    // angles to the view sees the crop's whole depth, front to back, and its window narrows less).
+    let light = "light.position=(0.6, 0.8, 9)";
+    let (wide, wide_plan) = shadow_frame(wide_px, wide_px, &[light, &format!("camera.fov={fov}")]);
+    let (narrow, narrow_plan) = shadow_frame(narrow_px, narrow_px, &[light, &format!("camera.fov={narrow_fov}")]);
     let (ws, ns) = (wide_plan.light_setup.cone_share, narrow_plan.light_setup.cone_share);
+    // Not a quarter: the crop's view volume runs through the whole depth of the hair (its hidden back included), which
+    // the light sees from another place.
     assert!(ns < 0.8 * ws, "the crop's window is not narrower: {ns} against {ws}");
-    let x0 = ((wide_w - narrow_w) / 2) as usize;
+    let at = ((wide_px - narrow_px) / 2) as usize;
     let (mut sum, mut n, mut lit) = (0.0f64, 0usize, 0usize);
-    for y in 0..h as usize {
-        for x in 0..narrow_w as usize {
+    for y in 0..narrow_px as usize {
+        for x in 0..narrow_px as usize {
             // Transmittance at the nearest surface, 1 where nothing is (or nothing shadows it in both).
-            let (a, b) = (narrow[y * narrow_w as usize + x], wide[y * wide_w as usize + x0 + x]);
+            let (a, b) = (narrow[y * narrow_px as usize + x], wide[(y + at) * wide_px as usize + x + at]);
             if a == 1.0 && b == 1.0 {
                 continue;
             }
@@ -268,7 +275,7 @@ fn a_cropped_view_fits_the_light_to_what_it_shows() {
     }
     let mean = sum / n.max(1) as f64;
     eprintln!("window {ns:.3} of the cone against {ws:.3}; {n} pixels, mean |difference| {mean:.4}, {lit} lit where the wide frame is shadowed");
-    assert!(n > 1000, "the crop shows too little: {n} pixels");
+    assert!(n > 500, "the crop shows too little shadow: {n} pixels");
     assert!(mean < 0.05, "the crop's shadows differ from the wide frame's: mean {mean}");
     assert!(lit * 500 < n, "{lit} of {n} pixels lost their shadow");
 }
