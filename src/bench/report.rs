@@ -614,7 +614,12 @@ pub fn lod_section(r: &Report) -> String {
             ) else {
                 continue;
             };
-            let (b, a, n, w) = (median(Some(centred)), median(Some(on)), median(Some(off)), median(Some(cone)));
+            let (b, a, n, w) = (
+                median(Some(centred)),
+                median(Some(on)),
+                median(Some(off)),
+                median(Some(cone)),
+            );
             let ((v_on, r_on, l_on), (v_off, r_off, _), (_, _, l_cone), (_, _, light)) = (
                 split(&l.cases[on].case),
                 split(&l.cases[off].case),

@@ -475,7 +475,10 @@ pub fn ladder_cases(sizes: &Sizes, radius: f32) -> Vec<(String, String, Vec<Set>
         // groom the preset makes, not from its settings' text).
         if p.settings().iter().any(|(k, _)| *k == "shadows.map_size") {
             if let Ok(g) = crate::groom::load::load_default(&[format!("preset={}", p.name())]) {
-                o.push(Set::new("shadows.map_size", sizes.map(g.groom.shadows.map_size.largest())));
+                o.push(Set::new(
+                    "shadows.map_size",
+                    sizes.map(g.groom.shadows.map_size.largest()),
+                ));
             }
         }
         add("preset", format!("preset {}", p.name()), o);

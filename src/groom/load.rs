@@ -228,12 +228,19 @@ fn check_words(text: &str, file: &str, groom: &Groom) -> Result<()> {
     let after = text[start..].split_once(':').map_or("", |(_, v)| v);
     let lead = after.len() - after.trim_start().len();
     let value = after.trim_start();
-    let word: String = value.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
+    let word: String = value
+        .chars()
+        .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+        .collect();
     if word == "auto" {
         return Ok(());
     }
     let word = if word.is_empty() {
-        value.chars().take_while(|c| !matches!(c, ',' | '\n')).take(16).collect()
+        value
+            .chars()
+            .take_while(|c| !matches!(c, ',' | '\n'))
+            .take(16)
+            .collect()
     } else {
         word
     };

@@ -107,7 +107,8 @@ impl Renderer {
         let wave_amplitude = g.curl.radius.max(0.0) + g.frizz.amplitude.max(0.0) * max_guide;
         // A strand follows its guide within `grow` and the waves' amplitude: its path is at most the guide's plus twice
         // that, over its segments, doubled for what noise and curl add between two vertices.
-        let segment_reach = 2.0 * (max_guide + 2.0 * (grow + wave_amplitude)) / s.vertices.saturating_sub(1).max(1) as f32;
+        let segment_reach =
+            2.0 * (max_guide + 2.0 * (grow + wave_amplitude)) / s.vertices.saturating_sub(1).max(1) as f32;
         Ok((
             SceneGpu {
                 guides,

@@ -710,7 +710,10 @@ fn image_span(view_proj: glam::Mat4, near: f32, points: &[Vec3], (w, h): (u32, u
         if !(clip.w > 0.5 * near) {
             return w.max(h) as f32;
         }
-        let px = glam::Vec2::new((clip.x / clip.w + 1.0) * 0.5 * w as f32, (1.0 - clip.y / clip.w) * 0.5 * h as f32);
+        let px = glam::Vec2::new(
+            (clip.x / clip.w + 1.0) * 0.5 * w as f32,
+            (1.0 - clip.y / clip.w) * 0.5 * h as f32,
+        );
         let px = px.clamp(glam::Vec2::ZERO, glam::Vec2::new(w as f32, h as f32));
         (a, b) = (a.min(px), b.max(px));
     }

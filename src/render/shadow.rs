@@ -472,7 +472,11 @@ mod tests {
         let c = cone(&g, SCENE);
         let fov = 2.0 * c.tan_half.atan();
         let sphere = Mat4::perspective_rh(fov, 1.0, c.near, c.far);
-        assert!(l.camera.proj.abs_diff_eq(sphere, 1e-5), "{:?} against {sphere:?}", l.camera.proj);
+        assert!(
+            l.camera.proj.abs_diff_eq(sphere, 1e-5),
+            "{:?} against {sphere:?}",
+            l.camera.proj
+        );
         assert!((l.cone_share - 1.0).abs() < 1e-6);
         assert!((l.camera.focal_px - 1024.0 / (2.0 * c.tan_half)).abs() < 1e-3);
     }
@@ -493,11 +497,18 @@ mod tests {
             let clip = m * p.extend(1.0);
             let ndc = glam::Vec2::new(clip.x, clip.y) / clip.w;
             assert!(ndc.abs().max_element() <= 1.0 - margin + 1e-4, "{p} at {ndc}");
-            assert!((0.0..=1.0).contains(&(clip.z / clip.w)), "{p} depth {}", clip.z / clip.w);
+            assert!(
+                (0.0..=1.0).contains(&(clip.z / clip.w)),
+                "{p} depth {}",
+                clip.z / clip.w
+            );
         }
         // The depth layout is the sphere's: the same near, far and layers whatever the window.
         let whole = light_setup(&g, &LightFit::whole(SCENE, SCENE, 512));
-        assert_eq!((l.camera.near, l.camera.far, l.step), (whole.camera.near, whole.camera.far, whole.step));
+        assert_eq!(
+            (l.camera.near, l.camera.far, l.step),
+            (whole.camera.near, whole.camera.far, whole.step)
+        );
         assert!(l.camera.view.abs_diff_eq(whole.camera.view, 1e-6));
     }
 
@@ -540,7 +551,14 @@ mod tests {
     #[test]
     fn auto_puts_at_most_the_stated_texels_across_the_hair() {
         let (lo, hi) = MapSize::AUTO_MAP_SIZES;
-        for (px, share) in [(600.0, 0.8), (1080.0, 1.0), (60.0, 0.9), (300.0, 0.1), (1.0, 1.0), (5000.0, 0.5)] {
+        for (px, share) in [
+            (600.0, 0.8),
+            (1080.0, 1.0),
+            (60.0, 0.9),
+            (300.0, 0.1),
+            (1.0, 1.0),
+            (5000.0, 0.5),
+        ] {
             let n = auto_map_size(px, share);
             assert!(n.is_power_of_two() && (lo..=hi).contains(&n), "{px} px, {share}: {n}");
             let texels = n as f32 * share;
@@ -548,7 +566,10 @@ mod tests {
                 n == lo || texels <= MapSize::AUTO_TEXELS_PER_PIXEL * px,
                 "{px} px, {share}: {n}² puts {texels} texels across"
             );
-            assert!(n == hi || 2.0 * texels > MapSize::AUTO_TEXELS_PER_PIXEL * px, "{px} px: {n}² is not the largest");
+            assert!(
+                n == hi || 2.0 * texels > MapSize::AUTO_TEXELS_PER_PIXEL * px,
+                "{px} px: {n}² is not the largest"
+            );
         }
         assert_eq!(auto_map_size(0.0, 0.0), lo);
         assert_eq!(auto_map_size(f32::NAN, 1.0), lo);

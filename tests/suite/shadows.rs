@@ -264,7 +264,10 @@ fn a_cropped_view_fits_the_light_to_what_it_shows() {
     for y in 0..narrow_px as usize {
         for x in 0..narrow_px as usize {
             // Transmittance at the nearest surface, 1 where nothing is (or nothing shadows it in both).
-            let (a, b) = (narrow[y * narrow_px as usize + x], wide[(y + at) * wide_px as usize + x + at]);
+            let (a, b) = (
+                narrow[y * narrow_px as usize + x],
+                wide[(y + at) * wide_px as usize + x + at],
+            );
             if a == 1.0 && b == 1.0 {
                 continue;
             }
@@ -276,7 +279,10 @@ fn a_cropped_view_fits_the_light_to_what_it_shows() {
     let mean = sum / n.max(1) as f64;
     eprintln!("window {ns:.3} of the cone against {ws:.3}; {n} pixels, mean |difference| {mean:.4}, {lit} lit where the wide frame is shadowed");
     assert!(n > 500, "the crop shows too little shadow: {n} pixels");
-    assert!(mean < 0.05, "the crop's shadows differ from the wide frame's: mean {mean}");
+    assert!(
+        mean < 0.05,
+        "the crop's shadows differ from the wide frame's: mean {mean}"
+    );
     assert!(lit * 500 < n, "{lit} of {n} pixels lost their shadow");
 }
 
@@ -294,7 +300,11 @@ fn auto_map_size_follows_the_hair_on_screen() {
         let n = light.map_size;
         assert!(n.is_power_of_two() && (lo..=hi).contains(&n), "{n}");
         assert_eq!(plan.light_setup.map_size, n);
-        assert!(plan.explain().contains(&format!("{n}² (auto: the visible hair spans")), "{}", plan.explain());
+        assert!(
+            plan.explain().contains(&format!("{n}² (auto: the visible hair spans")),
+            "{}",
+            plan.explain()
+        );
         sizes.push(n);
     }
     assert!(sizes[0] < sizes[1], "{sizes:?}");

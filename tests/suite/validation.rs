@@ -327,7 +327,10 @@ fn shadows_map_size_is_a_number_or_auto() {
     };
     assert_eq!(size(&[]), MapSize::Fixed(1024), "the default");
     assert_eq!(size(&["shadows.map_size=auto"]), MapSize::Auto);
-    assert_eq!(size(&["shadows.map_size=auto", "shadows.map_size=512"]), MapSize::Fixed(512));
+    assert_eq!(
+        size(&["shadows.map_size=auto", "shadows.map_size=512"]),
+        MapSize::Fixed(512)
+    );
     // In a file, both spellings; written back, auto stays a bare word and reads back.
     let dir = tempfile::tempdir().unwrap();
     for (text, want) in [("auto", MapSize::Auto), ("2048", MapSize::Fixed(2048))] {
@@ -346,7 +349,10 @@ fn shadows_map_size_is_a_number_or_auto() {
     let m = message(&groom_text("    shadows: (map_size: big),"));
     assert!(m.contains("g.ron:4:") && m.contains("auto"), "{m}");
     let m = message(&groom_text("    shadows: (map_size: 9000),"));
-    assert!(m.contains("shadows.map_size = 9000") && m.contains("16 ..= 8192"), "{m}");
+    assert!(
+        m.contains("shadows.map_size = 9000") && m.contains("16 ..= 8192"),
+        "{m}"
+    );
     for (arg, expect) in [
         ("shadows.map_size=big", "not a number"),
         ("shadows.map_size=8", "out of range"),
