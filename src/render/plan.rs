@@ -657,7 +657,7 @@ fn light_fit(groom: &Groom, req: &Request, shape: &SceneShape, lod: &LodPlan) ->
     let hair_side = share * (tight[1] - tight[0]);
     let per_pixel = MapSize::AUTO_TEXELS_PER_PIXEL;
     let sparse_side = |n: u32| {
-        if hair.is_empty() || !(px >= 1.0) {
+        if hair.is_empty() || px.is_nan() || px < 1.0 {
             0.0
         } else {
             hair_side * n as f32 / (per_pixel * px)
@@ -707,7 +707,7 @@ fn image_span(view_proj: glam::Mat4, near: f32, points: &[Vec3], (w, h): (u32, u
     let (mut a, mut b) = (glam::Vec2::MAX, glam::Vec2::MIN);
     for p in points {
         let clip = view_proj * p.extend(1.0);
-        if !(clip.w > 0.5 * near) {
+        if clip.w.partial_cmp(&(0.5 * near)) != Some(std::cmp::Ordering::Greater) {
             return w.max(h) as f32;
         }
         let px = glam::Vec2::new(

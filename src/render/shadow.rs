@@ -174,7 +174,8 @@ pub fn window(cone: &Cone, points: &[Vec3], size: u32, margin: f32, min_side: f3
     for p in points {
         let v = cone.view.transform_point3(*p);
         let z = -v.z;
-        if !(z > 0.5 * cone.near) {
+        // Not beyond half the near plane, or not a number.
+        if z.partial_cmp(&(0.5 * cone.near)) != Some(std::cmp::Ordering::Greater) {
             return whole;
         }
         let q = glam::Vec2::new(v.x, v.y) / z;
@@ -190,7 +191,7 @@ pub fn window(cone: &Cone, points: &[Vec3], size: u32, margin: f32, min_side: f3
         return whole;
     }
     let side = side * size as f32 / texels;
-    if !(side < 2.0 * t) {
+    if side.partial_cmp(&(2.0 * t)) != Some(std::cmp::Ordering::Less) {
         return whole;
     }
     let h = 0.5 * side;
@@ -222,7 +223,7 @@ pub fn window_share(cone: &Cone, window: [f32; 4], points: &[Vec3]) -> f32 {
 pub fn auto_map_size(hair_px: f32, share: f32) -> u32 {
     let (lo, hi) = MapSize::AUTO_MAP_SIZES;
     let want = MapSize::AUTO_TEXELS_PER_PIXEL * hair_px / share.max(1e-6);
-    if !(want >= lo as f32) {
+    if want.is_nan() || want < lo as f32 {
         return lo;
     }
     let pow2 = 1u32 << (want.min(hi as f32).log2().floor() as u32);
