@@ -496,7 +496,7 @@ pub fn apply_override(groom: &mut Groom, arg: &str) -> Result<String> {
         return Err(err(format!("unknown field `{path}`{hint} (see `comb schema`)")));
     };
     // A number-or-auto field (shadows.map_size) reads the word itself.
-    if value == "auto" && spec.ty.ends_with("| auto") {
+    if value == "auto" && spec.ty.ends_with(" or auto") {
         return set_json(groom, path, serde_json::Value::String(value.into()), arg);
     }
     if let Some(set) = spec.set {

@@ -101,7 +101,7 @@ impl std::fmt::Display for MapSize {
 
 /// A size is one component; `auto` has none, so range checks pass it by and sliders show none.
 impl Numeric for MapSize {
-    const TYPE: &'static str = "u32 | auto";
+    const TYPE: &'static str = "u32 or auto";
     const LEN: usize = 1;
     fn components(&self) -> Vec<f64> {
         self.fixed().map(|n| vec![n as f64]).unwrap_or_default()
@@ -953,7 +953,7 @@ section! {
         layers: u32 = 4 => num(1, 8, "count");
         /// Depth of the first layer as a fraction of the hair's depth extent from the light; layer i ends at (2^(i+1) - 1) x this (the seed's {1, 3, 7} x 0.0005).
         layer_size: f32 = 0.02 => num(1e-5, 1, "fraction of depth extent");
-        /// Light map width and height, texels, or auto: from the hair's size on screen every frame, at most 1.5 texels across the hair per pixel across it on the image (a power of two, 128 to 4096; --explain says what it chose and why). The light's frustum is fitted to what the frame's visible pixels read either way. Default 1024 (docs/TRADEOFFS.md).
+        /// Light map width and height, texels, or auto: from the hair's size on screen every frame, at most 1.5 texels across the hair per pixel across it on the image (a power of two, 128 to 4096; --explain says what it chose and why). The light's frustum is fitted to what the frame's visible pixels read either way (a fixed size larger than the image shows is spread no denser than that). Default 1024, not auto: on the ancestor's shot auto chooses 1024 as well (comb render --explain), and auto's size steps by 2x as the hair's size on screen crosses a power of two, which doubles the PCF footprint in the scene, so a dolly's shadows would change softness in steps; a fixed size keeps them over a shot.
         map_size: MapSize = MapSize::Fixed(1024) => num(16, 8192, "pixels");
         /// Fit the light's frustum to what the frame's visible pixels read (the drawn hair and the scalp inside the camera's view, off centre): every texel where one is read. false: the cone of the whole scene's bounding sphere, the same window whatever the camera (maps that do not move with the camera over a shot).
         fit: bool = true => other;
