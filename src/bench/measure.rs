@@ -42,6 +42,8 @@ pub struct Case {
     pub lod: Option<LodPlan>,
     /// Strands the last frame's camera passes skipped as wholly behind the scalp (None: no occlusion pass).
     pub occluded: Option<u64>,
+    /// The light's map size and its window's width over the scene's cone, in the last frame (None: no maps).
+    pub light: Option<(u32, f32)>,
 }
 
 impl Case {
@@ -76,6 +78,7 @@ impl Case {
             layers: vec![Layer::Beauty],
             lod: None,
             occluded: None,
+            light: None,
         }
     }
 
@@ -125,6 +128,10 @@ impl Case {
         self.peel_layers = frame.peel_layers;
         self.lod = frame.plan.as_ref().map(|p| p.lod.clone());
         self.occluded = frame.occluded.as_ref().map(|v| v.iter().sum());
+        self.light = frame
+            .plan
+            .as_ref()
+            .and_then(|p| p.light.as_ref().map(|l| (l.map_size, p.light_setup.cone_share)));
         if keep {
             let counted: Vec<_> = frame.passes.iter().filter(|p| p.id.counts_in_frame()).collect();
             self.frames.push(interpolate.ms + frame.counted_ms());

@@ -287,9 +287,11 @@ fn quick_lod_suite_writes_finite_rows_and_only_its_section() {
     let header = lines.next().unwrap();
     let rows: Vec<Vec<String>> = lines.map(fields).collect();
     let ancestor = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/ancestor/head.glb");
-    // Distances, exact, culling and occlusion rows per groom, and suzanne_long's front view with occlusion on and off.
-    let per_groom = comb::bench::lod::DISTANCES.len() * 2 + 2 + 2 + 2;
-    let expected = 2 * per_groom + 2 + if ancestor.is_file() { 2 } else { 0 };
+    // Per groom: auto and off at each distance and exact at x8, three half-outside views (culled, unculled, culled with
+    // the light's whole cone) and the own view with occlusion on and off; suzanne_long's front view with occlusion on
+    // and off; the ancestor's two shots fitted or not, and auto maps.
+    let per_groom = comb::bench::lod::DISTANCES.len() * 2 + 2 + 3 + 2;
+    let expected = 2 * per_groom + 2 + if ancestor.is_file() { 5 } else { 0 };
     assert_eq!(rows.len(), expected, "{csv}");
     let numeric = [
         "camera_distance",
@@ -329,7 +331,7 @@ fn quick_lod_suite_writes_finite_rows_and_only_its_section() {
         }
     }
     assert_eq!(comparisons, 2 * (comb::bench::lod::DISTANCES.len() + 1));
-    assert_eq!(rows.iter().filter(|f| f[part] == "cull").count(), 4);
+    assert_eq!(rows.iter().filter(|f| f[part] == "cull").count(), 6);
     // Occlusion: own views (both grooms) and suzanne_long's front, on and off; the on rows count the hidden strands.
     let occlusion: Vec<&Vec<String>> = rows.iter().filter(|f| f[part] == "occlusion").collect();
     assert_eq!(occlusion.len(), 6);
