@@ -15,14 +15,18 @@ pub fn run(groom: GroomArgs) -> anyhow::Result<()> {
     }
     // What `render` would refuse, `check` refuses too; with the guides' own count once they are read.
     let name = loaded.origin.display_name();
-    crate::render::output::preflight(&loaded.groom, input.guide_count(), scalp, &name, None)?;
+    crate::render::output::preflight(&loaded.groom, input.guide_count(), false, scalp, &name, None)?;
     let mesh = groom::load_mesh(loaded)?;
     // Imported guides are counted by reading (and binding) the file: a bad curves file fails `check` too.
-    let guides = match &input {
-        Input::Groom(g) if g.groom.guides.source.is_some() => bake_scene(Input::Groom(g.clone()))?.guides.count(),
-        _ => input.guide_count(),
+    let (guides, looks_along) = match &input {
+        Input::Groom(g) if g.groom.guides.source.is_some() => {
+            let scene = bake_scene(Input::Groom(g.clone()))?;
+            (scene.guides.count(), scene.guides.looks_along())
+        }
+        Input::Baked(_, set) => (set.count(), set.looks_along()),
+        _ => (input.guide_count(), false),
     };
-    print!("{}", check_report(&input, guides, scalp));
+    print!("{}", check_report(&input, guides, looks_along, scalp));
     if let Some(a) = &mesh.animation {
         let fps = loaded.groom.dynamics.fps as f64;
         println!(
@@ -35,7 +39,7 @@ pub fn run(groom: GroomArgs) -> anyhow::Result<()> {
             a.span_s.1 * fps
         );
     }
-    crate::render::output::preflight(&loaded.groom, guides, scalp, &name, None)?;
+    crate::render::output::preflight(&loaded.groom, guides, looks_along, scalp, &name, None)?;
     if let Some(peak) = crate::render::output::peak_memory() {
         println!(
             "peak memory of this check (read, bake, bind): {:.1} MiB",
@@ -46,7 +50,7 @@ pub fn run(groom: GroomArgs) -> anyhow::Result<()> {
 }
 
 /// `comb check`: counts and estimated memory.
-pub fn check_report(input: &Input, guides: usize, scalp: crate::groom::mesh::MeshSize) -> String {
+pub fn check_report(input: &Input, guides: usize, looks_along: bool, scalp: crate::groom::mesh::MeshSize) -> String {
     let loaded = input.groom();
     let g = &loaded.groom;
     let kind = if matches!(input, Input::Baked(..)) {
@@ -63,7 +67,7 @@ pub fn check_report(input: &Input, guides: usize, scalp: crate::groom::mesh::Mes
         strands * g.strands.vertices as u64,
         g.strands.vertices
     );
-    let memory = gpu_memory_estimate(g, guides, scalp, None);
+    let memory = gpu_memory_estimate(g, guides, looks_along, scalp, None);
     let total: u64 = memory.iter().map(|(_, b)| b).sum();
     out += &format!("estimated GPU memory: {:.1} MiB", total as f64 / (1 << 20) as f64);
     if let Some(available) = crate::render::output::available_memory() {

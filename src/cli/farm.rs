@@ -50,9 +50,16 @@ pub fn render_frames(
         sequence::frame_groom(input.groom(), f)?;
     }
     let scalp = crate::groom::scalp_size(input.groom())?;
-    crate::render::output::preflight(&input.groom().groom, input.guide_count(), scalp, &name, None)?;
+    crate::render::output::preflight(&input.groom().groom, input.guide_count(), false, scalp, &name, None)?;
     let gpu = crate::render::Gpu::new(adapter)?;
-    crate::render::output::preflight(&input.groom().groom, input.guide_count(), scalp, &name, Some(&gpu))?;
+    crate::render::output::preflight(
+        &input.groom().groom,
+        input.guide_count(),
+        false,
+        scalp,
+        &name,
+        Some(&gpu),
+    )?;
     eprintln!("adapter: {}", gpu.describe());
     let renderer = crate::render::Renderer::new(gpu)?;
     let outputs = Outputs { exr, png };

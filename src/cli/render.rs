@@ -58,7 +58,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     )?;
     let name = input.groom().origin.display_name();
     let scalp = crate::groom::scalp_size(input.groom())?;
-    crate::render::output::preflight(&input.groom().groom, input.guide_count(), scalp, &name, None)?;
+    crate::render::output::preflight(&input.groom().groom, input.guide_count(), false, scalp, &name, None)?;
     let scene = bake_scene(input)?;
     // The head where scalp.translate / scalp.rotate put it, the styled guides riding on it.
     let head = crate::sim::head(&scene.loaded.groom);
@@ -68,7 +68,14 @@ pub fn run(args: RenderArgs) -> anyhow::Result<()> {
     };
     let request = render_request(&scene.loaded.groom, timings)?;
     let gpu = crate::render::Gpu::new(adapter.as_deref())?;
-    crate::render::output::preflight(&scene.loaded.groom, scene.guides.count(), scalp, &name, Some(&gpu))?;
+    crate::render::output::preflight(
+        &scene.loaded.groom,
+        scene.guides.count(),
+        scene.guides.looks_along(),
+        scalp,
+        &name,
+        Some(&gpu),
+    )?;
     eprintln!("adapter: {}", gpu.describe());
     let renderer = crate::render::Renderer::new(gpu)?;
     let frame = render_to_files(

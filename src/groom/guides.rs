@@ -42,6 +42,11 @@ pub struct GuideSet {
 }
 
 impl GuideSet {
+    /// Whether the guides carry a colour or roughness along them (every strand vertex then gets its own look).
+    pub fn looks_along(&self) -> bool {
+        !self.point_color.is_empty() || !self.point_roughness.is_empty()
+    }
+
     /// Number of guides.
     pub fn count(&self) -> usize {
         self.roots.len()

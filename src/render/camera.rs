@@ -1,4 +1,4 @@
-//! The orbit camera: groom camera section + image size in, view and projection matrices, eye position and focal length in pixels out.
+//! The orbit camera: groom camera section + image size in, view and projection matrices, eye position and focal length in pixels out; a projection x view's six planes (what culling tests against).
 
 use crate::groom::schema::Camera as CameraSettings;
 use glam::{Mat4, Vec3};
@@ -44,4 +44,26 @@ impl Camera {
         let (n, f) = (self.near as f64, self.far as f64);
         (n * f / (f - d.clamp(0.0, 1.0) as f64 * (f - n))) as f32
     }
+}
+
+/// The six planes of a projection x view's volume (wgpu's depth 0..1): left, right, bottom, top, near, far, each
+/// (n, d) with |n| = 1 and n . p + d >= 0 inside; a degenerate plane is (0, 0, 0, 1), which keeps everything.
+pub fn view_planes(m: Mat4) -> [[f32; 4]; 6] {
+    let row = |i: usize| m.row(i);
+    let planes = [
+        row(3) + row(0),
+        row(3) - row(0),
+        row(3) + row(1),
+        row(3) - row(1),
+        row(2),
+        row(3) - row(2),
+    ];
+    planes.map(|p| {
+        let len = p.truncate().length();
+        if len > 0.0 && (p / len).is_finite() {
+            (p / len).to_array()
+        } else {
+            [0.0, 0.0, 0.0, 1.0]
+        }
+    })
 }

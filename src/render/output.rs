@@ -346,6 +346,7 @@ pub fn pass_report(frame: &Frame, explain: bool) -> String {
 pub fn gpu_memory_estimate(
     g: &Groom,
     guides: usize,
+    looks_along: bool,
     scalp: MeshSize,
     max_binding: Option<u64>,
 ) -> Vec<(&'static str, u64)> {
@@ -388,6 +389,14 @@ pub fn gpu_memory_estimate(
         (
             "strand attributes (size, look)",
             strands * std::mem::size_of::<crate::gpu::types::StrandAttr>() as u64,
+        ),
+        (
+            "strand vertices' own look (guides with a colour or roughness along them)",
+            if looks_along {
+                vertices * std::mem::size_of::<crate::gpu::types::VertexLook>() as u64
+            } else {
+                0
+            },
         ),
         (
             "ribbon corners and working memory (compute raster)",
@@ -475,10 +484,12 @@ pub fn peak_memory() -> Option<u64> {
 
 /// Refuse, before anything is allocated, a groom whose render needs more memory than this machine has available or
 /// images larger than the device draws: exit 2 naming the field, the need and the limit. `guides` is the guide count
-/// (a baked file's own); with a `device`, its texture and binding limits are checked too.
+/// (a baked file's own), `looks_along` whether they carry a colour or roughness along them (once read; false before);
+/// with a `device`, its texture and binding limits are checked too.
 pub fn preflight(
     g: &Groom,
     guides: usize,
+    looks_along: bool,
     scalp: MeshSize,
     file: &str,
     device: Option<&crate::render::Gpu>,
@@ -504,7 +515,7 @@ pub fn preflight(
             }
         }
     }
-    let estimate = gpu_memory_estimate(g, guides, scalp, max_binding);
+    let estimate = gpu_memory_estimate(g, guides, looks_along, scalp, max_binding);
     let need: u64 = estimate.iter().map(|(_, b)| b).sum();
     if let Some(available) = available_memory() {
         if need > available {
@@ -564,4 +575,23 @@ pub fn write_files(files: &[(&Path, &[u8])]) -> anyhow::Result<()> {
         .collect::<Vec<_>>()
         .join(", ");
     atomic::write_all(files).with_context(|| format!("cannot write {names} (nothing was written)"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn guides_with_a_look_along_them_count_one_per_strand_vertex() {
+        let g = Groom::default();
+        let sum = |looks_along| -> u64 {
+            gpu_memory_estimate(&g, 100, looks_along, MeshSize::default(), None)
+                .iter()
+                .map(|(_, b)| b)
+                .sum()
+        };
+        let vertices = 100 * g.strands.drawn_per_guide() as u64 * g.strands.vertices as u64;
+        let look = std::mem::size_of::<crate::gpu::types::VertexLook>() as u64;
+        assert_eq!(sum(true) - sum(false), vertices * look);
+    }
 }

@@ -246,7 +246,7 @@ pub fn lod_plan(groom: &Groom, req: &Request, shape: &SceneShape) -> LodPlan {
     let l = &groom.lod;
     let camera = Camera::orbit(&groom.camera, req.width, req.height);
     let forward = (Vec3::from(groom.camera.target) - camera.eye).normalize_or(Vec3::NEG_Z);
-    let planes = super::uniforms::view_planes(camera.proj * camera.view);
+    let planes = super::camera::view_planes(camera.proj * camera.view);
     let opaque = groom.transparency.method == TransparencyMethod::Opaque;
     let settings = lod::Settings {
         auto: l.mode == LodMode::Auto,
@@ -628,7 +628,7 @@ fn light_fit(groom: &Groom, req: &Request, shape: &SceneShape, lod: &LodPlan) ->
     use crate::groom::schema::MapSize;
     let camera = Camera::orbit(&groom.camera, req.width, req.height);
     let view_proj = camera.proj * camera.view;
-    let planes = super::uniforms::view_planes(view_proj);
+    let planes = super::camera::view_planes(view_proj);
     // Two pixels at the farthest corner of a box, scene units.
     let pixels = |b: (Vec3, Vec3)| {
         let far = shadow::corners(b)

@@ -526,7 +526,7 @@ mod tests {
     #[test]
     fn a_box_clipped_by_a_view_volume_keeps_the_part_inside() {
         let camera = Camera::orbit(&groom(&[]).camera, 320, 180);
-        let planes = crate::render::uniforms::view_planes(camera.proj * camera.view);
+        let planes = crate::render::camera::view_planes(camera.proj * camera.view);
         let inside = (Vec3::splat(-0.1), Vec3::splat(0.1));
         let mut got = clip_box(inside, &planes, 0.0);
         got.sort_by(|a, b| a.to_array().partial_cmp(&b.to_array()).unwrap());

@@ -124,29 +124,7 @@ pub fn apply_shadow(u: &mut FrameUniforms, g: &Groom, light: &LightSetup, enable
 /// strand's too (a thinned crossing's opacity saturates near 1 and would count too few, letting too much light through).
 pub fn apply_lod(u: &mut FrameUniforms, cull: bool) {
     u.cull = cull as u32;
-    u.cull_planes = view_planes(glam::Mat4::from_cols_array_2d(&u.view_proj));
-}
-
-/// The six planes of a projection x view's volume (wgpu's depth 0..1): left, right, bottom, top, near, far, each
-/// (n, d) with |n| = 1 and n . p + d >= 0 inside; a degenerate plane is (0, 0, 0, 1), which keeps everything.
-pub fn view_planes(m: glam::Mat4) -> [[f32; 4]; 6] {
-    let row = |i: usize| m.row(i);
-    let planes = [
-        row(3) + row(0),
-        row(3) - row(0),
-        row(3) + row(1),
-        row(3) - row(1),
-        row(2),
-        row(3) - row(2),
-    ];
-    planes.map(|p| {
-        let len = p.truncate().length();
-        if len > 0.0 && (p / len).is_finite() {
-            (p / len).to_array()
-        } else {
-            [0.0, 0.0, 0.0, 1.0]
-        }
-    })
+    u.cull_planes = super::camera::view_planes(glam::Mat4::from_cols_array_2d(&u.view_proj));
 }
 
 /// The mean share of a light-map texel a strand covers along its length: root width 2r tapering to 0, at the hair's

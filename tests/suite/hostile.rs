@@ -703,7 +703,7 @@ fn peak_rss(args: &[&str]) -> u64 {
 fn the_memory_estimate_is_not_below_a_measured_peak() {
     let loaded = groom::open(None, &["guides.count=2000".into()]).unwrap();
     let scalp = groom::scalp_size(loaded.groom()).unwrap();
-    let estimate: u64 = comb::render::output::gpu_memory_estimate(&loaded.groom().groom, 2000, scalp, None)
+    let estimate: u64 = comb::render::output::gpu_memory_estimate(&loaded.groom().groom, 2000, false, scalp, None)
         .iter()
         .map(|(_, b)| b)
         .sum();
@@ -829,7 +829,7 @@ fn the_memory_estimate_counts_a_scalp_heavy_scene_and_its_closed_test_is_cheap()
     let loaded = groom::open(Some(&g), &[]).unwrap();
     let scalp = groom::scalp_size(loaded.groom()).unwrap();
     assert_eq!((scalp.triangles, scalp.vertices), (6_000_000, 18_000_000));
-    let parts = comb::render::output::gpu_memory_estimate(&loaded.groom().groom, 100, scalp, None);
+    let parts = comb::render::output::gpu_memory_estimate(&loaded.groom().groom, 100, false, scalp, None);
     let estimate: u64 = parts.iter().map(|(_, b)| b).sum();
     let (largest, _) = parts.iter().max_by_key(|(_, b)| *b).unwrap();
     assert!(largest.starts_with("scalp"), "the scalp dominates: {parts:?}");

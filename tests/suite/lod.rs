@@ -393,7 +393,7 @@ fn the_twin_keeps_expected_coverage_over_poisson_pixels() {
 /// Some(false) wholly outside, Some(true) inside by more than `slack` (a share of the scene's size), None between.
 fn in_view(g: &Groom, attrs: &[comb::gpu::types::StrandAttr], slack: f32) -> Vec<Option<bool>> {
     let cam = Camera::orbit(&g.camera, g.outputs.width, g.outputs.height);
-    let planes = comb::render::uniforms::view_planes(cam.proj * cam.view);
+    let planes = comb::render::camera::view_planes(cam.proj * cam.view);
     attrs
         .iter()
         .map(|at| {
