@@ -685,18 +685,33 @@ fn light_fit(groom: &Groom, req: &Request, shape: &SceneShape, lod: &LodPlan) ->
         }
     };
     let (map_size, min_side, why) = match groom.shadows.map_size {
-        MapSize::Fixed(n) => {
-            let min_side = sparse_side(n);
-            let why = if min_side > tight[1] - tight[0] {
+        MapSize::Fixed(n) if groom.shadows.fit && !receivers.is_empty() => {
+            // A fixed size is the density the user asked for over the scene's whole cone: the fitted window keeps that
+            // density (or a sparser one, at most AUTO_TEXELS_PER_PIXEL across the visible hair per image pixel) and the
+            // map drops the texels outside it, so fitting never costs more fill than the whole cone did.
+            let cone_side = 2.0 * cone.tan_half;
+            let tight_side = tight[1] - tight[0];
+            let sparse = sparse_side(1);
+            let per_texel = (cone_side / n as f32).max(sparse);
+            let m = ((tight_side / per_texel).ceil() as u32).clamp(16, n);
+            let side = m as f32 * per_texel;
+            let min_side = side * (m as f32 - 2.0 * margin).max(1.0) / m as f32;
+            let why = if m < n {
                 format!(
-                    "{n}² (shadows.map_size), more than the image shows: the visible hair spans {px:.0} px of the image, and the window is widened until it takes at most {per_pixel} texels per pixel across it (tight, {:.1})",
-                    n as f32 * share / px.max(1.0)
+                    "{m}² of {n}² (shadows.map_size): the fitted window ({:.2} of the scene's cone across) at the density {n}² gives the whole cone{}",
+                    tight_side / cone_side,
+                    if sparse > cone_side / n as f32 {
+                        format!(", or less: the visible hair spans {px:.0} px of the image, at most {per_pixel} texels per pixel across it")
+                    } else {
+                        String::new()
+                    }
                 )
             } else {
                 format!("{n}² (shadows.map_size)")
             };
-            (n, min_side, why)
+            (m, min_side, why)
         }
+        MapSize::Fixed(n) => (n, 0.0, format!("{n}² (shadows.map_size)")),
         MapSize::Auto => {
             let n = shadow::auto_map_size(px, share);
             let (lo, hi) = MapSize::AUTO_MAP_SIZES;
@@ -994,7 +1009,12 @@ mod tests {
             1,
             "a raster loop is planned as its first layer"
         );
-        let p = plan(&["shadows.map_size=4096"], &[Layer::Beauty], LAVAPIPE);
+        // A whole 4096² map (fitted, the map keeps only the texels of its window: fewer).
+        let p = plan(
+            &["shadows.map_size=4096", "shadows.fit=false"],
+            &[Layer::Beauty],
+            LAVAPIPE,
+        );
         let light = p.light.unwrap();
         assert_eq!((light.raster.raster, light.opacity_passes()), (Rasterizer::Hardware, 1));
         let p = plan(&["shadows.method=many_layers"], &[Layer::Beauty], LAVAPIPE);
