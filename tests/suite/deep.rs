@@ -6,7 +6,9 @@ use std::path::Path;
 
 /// A small exact frame: 192x108, 40 guides (no pixel holds more fragments than the GPU resolve sorts, so the
 /// reference beauty is the fragment lists' composite).
-const SMALL: [&str; 8] = [
+// The light's whole cone (shadows.fit=false): a fitted light follows the camera, its far plane included, and these
+// tests compare renders whose cameras differ.
+const SMALL: [&str; 10] = [
     "--width",
     "192",
     "--height",
@@ -15,6 +17,8 @@ const SMALL: [&str; 8] = [
     "guides.count=40",
     "--set",
     "transparency.method=exact",
+    "--set",
+    "shadows.fit=false",
 ];
 
 fn render(args: &[&str]) -> String {
@@ -491,6 +495,8 @@ fn an_exact_frame_with_a_deep_image_draws_its_lists_once_and_keeps_its_beauty() 
         "108",
         "--set",
         "guides.count=40",
+        "--set",
+        "shadows.fit=false",
         "--layers",
         "beauty,exact,crypto_guide",
         "-o",

@@ -835,6 +835,9 @@ fn exr_parts_read_back_through_openimageio() {
             "strands.per_guide=4",
             "--set",
             "shadows.map_size=128",
+            // The whole 128² map in the opacity layers (fitted, the map keeps only its window's texels).
+            "--set",
+            "shadows.fit=false",
             "--timings",
             "--explain",
         ])
