@@ -351,20 +351,7 @@ fn the_scalp_takes_its_gltf_material_and_cycles_the_same() {
         );
     }
     // Cycles gets the same material: its direct light on this diffuse scene within 5 % of comb's mean luminance.
-    let gt = dir.path().join("cycles.exr");
-    let o = comb(&[
-        "ground-truth",
-        "cycles",
-        groom.to_str().unwrap(),
-        "-o",
-        gt.to_str().unwrap(),
-        "--level",
-        "direct",
-        "--samples",
-        "16",
-        "--compare",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let o = cycles_direct(&groom, &dir.path().join("cycles.exr"), &["--compare"]);
     let text = String::from_utf8_lossy(&o.stdout).into_owned();
     let ratio: f64 = text
         .split("mean luminance ratio ")
@@ -377,6 +364,25 @@ fn the_scalp_takes_its_gltf_material_and_cycles_the_same() {
         (0.95..=1.05).contains(&ratio),
         "comb / Cycles mean luminance {ratio}:\n{text}"
     );
+}
+
+/// `comb ground-truth cycles GROOM -o OUT --level direct --samples 16` and `extra`, which must succeed.
+fn cycles_direct(groom: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "ground-truth",
+        "cycles",
+        groom.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--level",
+        "direct",
+        "--samples",
+        "16",
+    ];
+    args.extend_from_slice(extra);
+    let o = comb(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    o
 }
 
 /// Mean luminance of the lit pixels (luminance > 0.002) in each quadrant around the image's centre: upper left, upper
@@ -452,18 +458,7 @@ fn the_scalp_takes_its_normal_texture_and_cycles_the_same() {
     // equator), which is not what this test is about.
     let cycles = |g: &Path, out: &str| {
         let gt = dir.path().join(out);
-        let o = comb(&[
-            "ground-truth",
-            "cycles",
-            g.to_str().unwrap(),
-            "-o",
-            gt.to_str().unwrap(),
-            "--level",
-            "direct",
-            "--samples",
-            "16",
-        ]);
-        assert!(o.status.success(), "{}", stderr(&o));
+        cycles_direct(g, &gt, &[]);
         let (w, h, rgba) = beauty(&gt);
         quadrant_luminance(w, h, &rgba)
     };
