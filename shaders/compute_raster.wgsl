@@ -275,8 +275,9 @@ fn expand_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wor
     }
     let strand = i / drawn;
     let k = min((i % drawn) * max(max(frame.vertex_step, strand_instance.vertex_step), 1u), frame.vertices - 1u);
-    let m = ribbon_vertex(strand, k, -1.0);
-    let p = ribbon_vertex(strand, k, 1.0);
+    let centre = ribbon_centre(strand, k);
+    let m = ribbon_corner(centre, -1.0);
+    let p = ribbon_corner(centre, 1.0);
     let cm = window_corner(m.clip);
     let cp = window_corner(p.clip);
     var w: WindowVertex;
@@ -507,10 +508,12 @@ fn shade_kept(fragment: u32, p: vec2<i32>) -> vec4<f32> {
         let alpha = frame.opacity * mix(a.coverage, b.coverage, t);
         return vec4<f32>(color * alpha, alpha);
     }
-    let v0 = ribbon_vertex(s.strand, s.k0, -1.0);
-    let v1 = ribbon_vertex(s.strand, s.k0, 1.0);
-    let v2 = ribbon_vertex(s.strand, s.k1, -1.0);
-    let v3 = ribbon_vertex(s.strand, s.k1, 1.0);
+    let r0 = ribbon_centre(s.strand, s.k0);
+    let r1 = ribbon_centre(s.strand, s.k1);
+    let v0 = ribbon_corner(r0, -1.0);
+    let v1 = ribbon_corner(r0, 1.0);
+    let v2 = ribbon_corner(r1, -1.0);
+    let v3 = ribbon_corner(r1, 1.0);
     var f: RibbonOut;
     if (second) {
         f = interpolate3(v1, v2, v3, c1, c2, c3, l);

@@ -32,21 +32,29 @@ struct RibbonOut {
     @location(8) along: f32,
 }
 
-// Ribbon corner `side` (-1 or 1) at vertex k of a strand: the vertex stage of every ribbon pass,
-// and the corners the compute peel (compute_raster.wgsl) rasterizes itself.
-fn ribbon_vertex(strand: u32, k: u32, side: f32) -> RibbonOut {
+// What both ribbon corners at vertex k of a strand share: the attributes of RibbonOut but the corner's own (clip, world,
+// side, view depth), the vertex's position and the half width's offset across it. `drawn` is false for a strand the
+// level of detail drops, whose bounds lie outside this view, or that lies wholly behind the scalp.
+struct RibbonVertex {
+    out: RibbonOut,
+    position: vec3<f32>,
+    // Half the drawn width, as a world-space offset across the strand (facing the camera).
+    half_across: vec3<f32>,
+    drawn: bool,
+}
+
+fn ribbon_centre(strand: u32, k: u32) -> RibbonVertex {
     let v = frame.vertices;
     let attr = strand_attrs[strand];
-    var out: RibbonOut;
-    // A strand the level of detail drops, whose bounds lie outside this view, or that lies wholly behind the scalp: every
-    // corner outside the clip volume (no triangle of it is rasterized; shaders/shared/lod.wgsl).
+    var r: RibbonVertex;
+    r.out.strand = strand;
     let inst = strand_instance;
     let e = strand_exponent(attr, inst);
     if (e <= 0.0 || strand_occluded(strand_hidden[strand >> 5u], strand)) {
-        out.clip = vec4<f32>(2.0, 2.0, 2.0, 1.0);
-        out.strand = strand;
-        return out;
+        r.drawn = false;
+        return r;
     }
+    r.drawn = true;
     var sv = strand_vertices[strand * v + k];
     sv.position = instance_point(inst, sv.position);
     sv.tangent = instance_direction(inst, sv.tangent);
@@ -64,25 +72,43 @@ fn ribbon_vertex(strand: u32, k: u32, side: f32) -> RibbonOut {
     // wider than a pixel, it covers e times the pixels.
     let width_px = 2.0 * radius * frame.focal_px / depth * e;
     let drawn_px = max(width_px, frame.min_width_px);
-    let world = sv.position + across * (side * 0.5 * drawn_px * depth / frame.focal_px);
-    out.clip = frame.view_proj * vec4<f32>(world, 1.0);
-    out.world = world;
-    out.tangent = sv.tangent;
-    out.side = side;
-    out.coverage = clamp(width_px / max(drawn_px, 1e-30), 0.0, 1.0);
-    out.strand = strand;
-    out.view_depth = -(frame.view * vec4<f32>(world, 1.0)).z;
-    out.along = u;
+    r.position = sv.position;
+    r.half_across = across * (0.5 * drawn_px * depth / frame.focal_px);
+    r.out.tangent = sv.tangent;
+    r.out.coverage = clamp(width_px / max(drawn_px, 1e-30), 0.0, 1.0);
+    r.out.along = u;
     if (frame.shadow_enabled != 0u) {
         let span = transmittance_span(k, v);
-        out.transmittance = mix(strand_transmittance[strand * v + span.lo], strand_transmittance[strand * v + span.hi], span.t);
+        r.out.transmittance = mix(strand_transmittance[strand * v + span.lo], strand_transmittance[strand * v + span.hi], span.t);
     } else {
-        out.transmittance = vec2<f32>(1.0, 0.0);
+        r.out.transmittance = vec2<f32>(1.0, 0.0);
     }
     if (SHADING_RATE == 1u) {
-        out.color = strand_colors[strand * v + k].xyz;
+        r.out.color = strand_colors[strand * v + k].xyz;
     }
+    return r;
+}
+
+// Ribbon corner `side` (-1 or 1) of a centre: a strand that is not drawn puts every corner outside the clip volume (no
+// triangle of it is rasterized).
+fn ribbon_corner(r: RibbonVertex, side: f32) -> RibbonOut {
+    var out = r.out;
+    if (!r.drawn) {
+        out.clip = vec4<f32>(2.0, 2.0, 2.0, 1.0);
+        return out;
+    }
+    let world = r.position + r.half_across * side;
+    out.clip = frame.view_proj * vec4<f32>(world, 1.0);
+    out.world = world;
+    out.side = side;
+    out.view_depth = -(frame.view * vec4<f32>(world, 1.0)).z;
     return out;
+}
+
+// Ribbon corner `side` (-1 or 1) at vertex k of a strand: the vertex stage of every ribbon pass, and the corners the
+// compute peel (compute_raster.wgsl) rasterizes itself (which takes both corners of a centre at once).
+fn ribbon_vertex(strand: u32, k: u32, side: f32) -> RibbonOut {
+    return ribbon_corner(ribbon_centre(strand, k), side);
 }
 
 // Linear radiance of a hair fragment (before opacity): the vertex stage's colour, or the model evaluated here.

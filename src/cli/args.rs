@@ -316,7 +316,7 @@ pub struct BenchArgs {
 pub enum GroundTruthCommand {
     /// Render the groom's shot with Blender Cycles on the CPU (the same strands, camera, light and fibre model: Principled Hair BSDF, Chiang) to an EXR (`beauty`, linear premultiplied RGBA float), twice with two seeds: the mean is written, half their RMSE is printed as its noise floor; with --compare, comb's frame is scored against it.
     Cycles(CyclesArgs),
-    /// The ground-truth table: grooms (the hairball, a blonde, a dark and a styled head groom) x light transport levels, comb's presets and main knobs against Cycles: comb's time, Cycles' time, RMSE, PSNR, mean luminance ratio, noise floor. Written as Markdown, and into the ground-truth section of --tradeoffs.
+    /// The ground-truth table: grooms (the hairball, a blonde, a dark, and the two styled head grooms suzanne_long and suzanne_parting) x light transport levels, comb's presets and main knobs against Cycles: comb's time, Cycles' time, RMSE, PSNR, mean luminance ratio, noise floor. Written as Markdown, and into the ground-truth section of --tradeoffs.
     Table(TableArgs),
 }
 

@@ -498,7 +498,7 @@ choice! {
 choice! {
     /// Who rasterizes hair ribbons for depth peeling or the deep opacity maps (the same pixels either way: compute follows the raster rules).
     pub enum Raster {
-        /// `compute` where the device has 64-bit atomics and compute was measured faster (peeling: at most 8 layers; shadows: deep opacity maps of at most 1024²), else `hardware`.
+        /// `compute` where the device has 64-bit atomics and compute was measured faster (peeling: at most 8 layers; shadows: deep opacity maps of at most 2048², the fitted size), else `hardware`.
         Auto = "auto",
         /// The raster pipeline: one pass per peel layer (stopping at the first empty one); the light's Z0 and opacity passes.
         Hardware = "hardware",
@@ -963,7 +963,7 @@ section! {
         pcf_radius: u32 = 1 => num(0, 3, "texels");
         /// The light's passes (Z0, opacity) draw every n-th strand vertex (and always the tip), and hair looks up its transmittance at those vertices, interpolating between: 1/n of the light's triangles and lookups, a coarser polyline in maps that PCF blurs anyway. 1 is every vertex (the many_layers method always is); 2, the default, measured shadow RMSE 0.0179 against 0.0169 and beauty RMSE 7e-4 against 1, for 30 % less light-pass time and 40 % less lookup time (docs/TRADEOFFS.md).
         vertex_step: u32 = 2 => num(1, 8, "vertices");
-        /// Who rasterizes the light's Z0 and opacity maps: the hardware passes or compute passes (deep_opacity only; many_layers always takes the hardware passes). Auto: compute for maps up to 1024² where the device has 64-bit atomics; on lavapipe compute measured faster at 1024² and slower from 2048².
+        /// Who rasterizes the light's Z0 and opacity maps: the hardware passes or compute passes (deep_opacity only; many_layers always takes the hardware passes). Auto: compute for maps up to 2048² (the size after `shadows.fit`) where the device has 64-bit atomics; on lavapipe compute measured faster up to 2048², even at 2896² and 2x slower at 4096².
         raster: Raster = Raster::Auto => other;
     }
 }

@@ -30,9 +30,13 @@ pub const DEPTH_OUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 /// Most layers `auto` peels in compute: the slots take 8 bytes per layer and pixel (8 layers at 1920x1080: 133 MB).
 pub const AUTO_MAX_LAYERS: u32 = 8;
 
-/// Largest shadow map `auto` draws in compute. Measured on lavapipe, the ancestor's scene (25,600 strands): at 1024² compute
-/// takes 268 ms for the light's maps against 416 ms by hardware; at 2048², 717 against 584; at 4096², 2,530 against 1,120.
-pub const AUTO_MAX_LIGHT_MAP: u32 = 1024;
+/// Largest shadow map `auto` draws in compute: its passes clear, accumulate and copy every texel of every layer, so
+/// they lose to the hardware passes on big maps. Measured on lavapipe at 1920x1080 (2026-12-25, the light's passes,
+/// medians of 3, compute against hardware): the ancestor's shot over the whole cone at 1024² 214 against 590 ms, at
+/// 1448² 342 against 582, at 2048² 675 against 761, at 2896² about even (1,107-1,150 against 1,156-1,297), at 4096²
+/// 2,636-2,683 against 1,343-1,395; fitted (1069²) 304 against 672; the hairball at 2048² 449 against 691 (fitted,
+/// 1625², 383 against 724); suzanne_long at 2048² 815 against 1,317 (fitted at 1024, 980², 387 against 888).
+pub const AUTO_MAX_LIGHT_MAP: u32 = 2048;
 
 /// Most deep opacity layers the compute light pass draws (one pass; many_layers (64 layers) takes the raster passes).
 pub const MAX_LIGHT_LAYERS: u32 = 8;

@@ -39,16 +39,16 @@ pub struct RasterChoice {
     /// The rasterizer.
     pub raster: Rasterizer,
     /// Why, when it is not what the groom asked for or `auto` chose hardware.
-    pub why: &'static str,
+    pub why: String,
 }
 
 impl RasterChoice {
     /// Why the hardware passes run, as `--explain` words it (`hardware` when the groom asked for them).
-    pub fn reason(&self) -> &'static str {
+    pub fn reason(&self) -> &str {
         if self.why.is_empty() {
             "hardware"
         } else {
-            self.why
+            &self.why
         }
     }
 }
@@ -548,7 +548,7 @@ impl FramePlan {
 
     /// `--explain`'s header: each decision and why.
     pub fn explain(&self) -> String {
-        let raster = |r: &RasterChoice| match (r.raster, r.why) {
+        let raster = |r: &RasterChoice| match (r.raster, r.why.as_str()) {
             (Rasterizer::Compute, _) => "compute raster".to_string(),
             (Rasterizer::Hardware, "") => "hardware raster".to_string(),
             (Rasterizer::Hardware, why) => format!("hardware raster ({why})"),
@@ -803,37 +803,39 @@ fn scalp_cull(groom: &Groom, req: &Request, shape: &SceneShape) -> ScalpCull {
 
 /// Who draws the light's maps (`shadows.raster`), and why when it is not compute.
 fn light_raster(groom: &Groom, shape: &SceneShape, caps: &Caps, size: u32) -> RasterChoice {
-    let hardware = |why| RasterChoice {
+    let hardware = |why: String| RasterChoice {
         raster: Rasterizer::Hardware,
         why,
     };
     let layers = shadow::layer_count(groom);
     if groom.shadows.raster == Raster::Hardware {
-        return hardware("");
+        return hardware(String::new());
     }
     if groom.shadows.method == ShadowMethod::ManyLayers {
-        return hardware("many_layers (64 layers) takes hardware passes");
+        return hardware("many_layers (64 layers) takes hardware passes".into());
     }
     if groom.shadows.raster == Raster::Auto && size > AUTO_MAX_LIGHT_MAP {
-        return hardware("auto, and maps over 1024² take hardware passes (faster there: wide strands, big copies)");
+        return hardware(format!(
+            "auto, and maps over {AUTO_MAX_LIGHT_MAP}² take hardware passes (faster there: the compute passes clear, accumulate and copy every texel of every layer)"
+        ));
     }
     if !caps.int64_atomics {
-        return hardware("this device has no 64-bit atomics, so hardware passes");
+        return hardware("this device has no 64-bit atomics, so hardware passes".into());
     }
     if !ComputeRaster::light_fits(shape, caps.max_binding_bytes, shadow::vertex_step(groom), layers, size) {
-        return hardware("the maps exceed the device's buffer limit, so hardware passes");
+        return hardware("the maps exceed the device's buffer limit, so hardware passes".into());
     }
     RasterChoice {
         raster: Rasterizer::Compute,
-        why: "",
+        why: String::new(),
     }
 }
 
 /// Who draws the peel layers (`transparency.raster`), and why when it is not compute.
 fn peel_raster(groom: &Groom, req: &Request, shape: &SceneShape, caps: &Caps) -> RasterChoice {
-    let hardware = |why| RasterChoice {
+    let hardware = |why: &str| RasterChoice {
         raster: Rasterizer::Hardware,
-        why,
+        why: why.to_string(),
     };
     let k = groom.transparency.layers;
     // The compute rasterizer drops a segment with a corner behind the eye where the hardware clips it at the near plane:
@@ -864,7 +866,7 @@ fn peel_raster(groom: &Groom, req: &Request, shape: &SceneShape, caps: &Caps) ->
         }
         _ => RasterChoice {
             raster: Rasterizer::Compute,
-            why: "",
+            why: String::new(),
         },
     }
 }
@@ -1017,6 +1019,18 @@ mod tests {
         );
         let light = p.light.unwrap();
         assert_eq!((light.raster.raster, light.opacity_passes()), (Rasterizer::Hardware, 1));
+        assert!(light.raster.why.contains("over 2048²"), "{}", light.raster.why);
+        // A whole 2048² map, and a 4096² one fitted to a window of at most 2048² (the size auto weighs is the fitted one).
+        let p = plan(
+            &["shadows.map_size=2048", "shadows.fit=false"],
+            &[Layer::Beauty],
+            LAVAPIPE,
+        );
+        assert_eq!(p.light.unwrap().raster.raster, Rasterizer::Compute);
+        let p = plan(&["shadows.map_size=4096"], &[Layer::Beauty], LAVAPIPE);
+        let light = p.light.unwrap();
+        assert!(light.map_size <= 2048, "{}", light.map_size);
+        assert_eq!(light.raster.raster, Rasterizer::Compute);
         let p = plan(&["shadows.method=many_layers"], &[Layer::Beauty], LAVAPIPE);
         assert_eq!(p.light.unwrap().opacity_passes(), 8, "64 layers, 8 per raster pass");
         assert!(plan(
