@@ -39,6 +39,9 @@ struct PeelParams {
     // A chunk's own rectangle of tiles (its placement's bounds on screen): resolve's grid starts at this tile (x low
     // 16 bits, y high).
     tile_origin: u32,
+    // The tiles any hair can land in (x0, y0, x1, y1, the end exclusive): init_nearest sets the slots and tile_nearest
+    // visits only these (render/plan.rs hair_rect; the peel's CPU read-back takes every slot outside as empty).
+    hair_tiles: vec4<u32>,
 }
 
 @group(2) @binding(0) var scalp_depth: texture_depth_2d;
@@ -313,6 +316,13 @@ fn cross_row(e: RowEdge, y: i32, span: vec2<f32>) -> vec2<f32> {
     return select(span, vec2<f32>(min(span.x, x), max(span.y, x)), crosses);
 }
 
+// Whether pixel (x, y) lies in the hair's rectangle of tiles, the only slots init_nearest sets (and so the only ones
+// select may offer to and resolve may read).
+fn in_hair_tiles(p: vec2<u32>) -> bool {
+    let tile = p / TILE;
+    return all(tile >= peel.hair_tiles.xy) && all(tile < peel.hair_tiles.zw);
+}
+
 // Before select: every slot of a pixel set to its scalp sentinel (one depth fetch per pixel, not one per fragment).
 @compute @workgroup_size(TILE, TILE)
 fn init_nearest(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -324,6 +334,9 @@ fn init_nearest(@builtin(global_invocation_id) id: vec3<u32>) {
     let sentinel = ~(u64(bitcast<u32>(scalp)) << 32u);
     // The nearest depth where no hair is; resolve overwrites it where hair is.
     depth_out[id.y * peel.depth_pitch + id.x] = scalp;
+    if (!in_hair_tiles(id.xy)) {
+        return;
+    }
     let base = (id.y * size.x + id.x) * peel.layers;
     for (var i = 0u; i < peel.layers; i++) {
         atomicStore(&slots[base + i], sentinel);
@@ -349,7 +362,7 @@ fn insert(base: u32, key: u64) {
 
 // A covered pixel's fragment offered to its slots unless it is clipped (the slots' sentinel keeps out what the scalp hides).
 fn offer(x: i32, y: i32, z: f32, key_id: u64) {
-    if (z < 0.0 || z > 1.0) {
+    if (z < 0.0 || z > 1.0 || !in_hair_tiles(vec2<u32>(u32(x), u32(y)))) {
         return;
     }
     let pixel = u32(y) * u32(frame.viewport.x) + u32(x);
@@ -524,10 +537,13 @@ fn shade_kept(fragment: u32, p: vec2<i32>) -> vec4<f32> {
     return vec4<f32>(shade_hair(f) * alpha, alpha);
 }
 
-// After select, one workgroup per 8x8 tile: the tile listed for resolve when any of its pixels kept a fragment.
+// After select, one workgroup per 8x8 tile of the hair's rectangle (peel.hair_tiles): the tile listed for resolve when
+// any of its pixels kept a fragment.
 @compute @workgroup_size(TILE, TILE)
-fn tile_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) li: u32, @builtin(workgroup_id) wg: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+fn tile_nearest(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(local_invocation_index) li: u32, @builtin(workgroup_id) wg: vec3<u32>) {
     let size = vec2<u32>(frame.viewport);
+    let tile = wg.xy + peel.hair_tiles.xy;
+    let id = tile * TILE + lid.xy;
     var hair = false;
     if (id.x < size.x && id.y < size.y) {
         hair = !is_sentinel(~atomicLoad(&slots[(id.y * size.x + id.x) * peel.layers]));
@@ -537,7 +553,7 @@ fn tile_nearest(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_inv
     }
     workgroupBarrier();
     if (li == 0u && atomicLoad(&tile_has_hair) != 0u) {
-        tile_list[atomicAdd(&tile_count[0], 1u)] = wg.y * groups.x + wg.x;
+        tile_list[atomicAdd(&tile_count[0], 1u)] = tile.y * ((size.x + TILE - 1u) / TILE) + tile.x;
     }
 }
 
@@ -554,6 +570,9 @@ fn resolve_nearest(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgr
     let tile = select((origin.y + wg.y) * tiles_x + origin.x + wg.x, tile_list[wg.x], peel.tiles_listed != 0u);
     let id = vec2<u32>(tile % tiles_x, tile / tiles_x) * TILE + lid.xy;
     if (id.x >= size.x || id.y >= size.y) {
+        return;
+    }
+    if (!in_hair_tiles(id)) {
         return;
     }
     let pixel = id.y * size.x + id.x;

@@ -605,6 +605,9 @@ pub struct PeelParams {
     /// The first tile (x in the low 16 bits, y in the high) of resolve's grid when it runs over the chunk's own
     /// rectangle of tiles (a crowd's placement: tiles_listed is then 0).
     pub tile_origin: u32,
+    /// The tiles any hair can land in (x0, y0, x1, y1, the end exclusive; render/plan.rs `hair_rect`): init_nearest
+    /// sets the slots and tile_nearest visits only these.
+    pub hair_tiles: [u32; 4],
 }
 
 /// One shading evaluation for the WGSL-vs-CPU test. Keep in sync with `ShadingEvalInput` in shaders/shading/eval.wgsl.

@@ -109,6 +109,10 @@ pub struct NearestLayers {
     keys: Pooled,
     /// Pixels per layer.
     pixels: u64,
+    /// Pixels per row.
+    width: u32,
+    /// The pixels whose slots init_nearest set (x0, y0, x1, y1, the end exclusive): every other one kept nothing.
+    hair: [u32; 4],
     /// Per layer: nonzero when some pixel has a fragment there.
     occupied: wgpu::Buffer,
     /// Layers asked for.
@@ -137,11 +141,20 @@ impl NearestLayers {
     /// Every pixel's kept NDC depths, `layers` per pixel nearest first (None where the pixel kept fewer).
     pub fn read_depths(&self, gpu: &Gpu) -> Result<Vec<Option<f32>>, GpuError> {
         let bytes = gpu.read_buffer(&self.keys, 8 * self.pixels * self.layers as u64)?;
+        let k = self.layers.max(1) as usize;
+        let [x0, y0, x1, y1] = self.hair;
         Ok(bytemuck::pod_collect_to_vec::<u8, u64>(&bytes)
             .into_iter()
-            .map(|slot| {
+            .enumerate()
+            .map(|(i, slot)| {
+                let p = (i / k) as u64;
+                let (x, y) = (
+                    (p % self.width.max(1) as u64) as u32,
+                    (p / self.width.max(1) as u64) as u32,
+                );
                 let key = !slot;
-                (key & 0xFFFF_FFFF != 0).then(|| f32::from_bits((key >> 32) as u32))
+                let set = (x0..x1).contains(&x) && (y0..y1).contains(&y);
+                (set && key & 0xFFFF_FFFF != 0).then(|| f32::from_bits((key >> 32) as u32))
             })
             .collect())
     }
@@ -512,8 +525,18 @@ impl ComputeRaster {
         scalp_depth: &Target,
         layers: u32,
         (w, h): (u32, u32),
+        hair_rect: Option<[u32; 4]>,
     ) -> Prepared {
         let pixels = w as u64 * h as u64;
+        // The tiles any hair can land in (the whole image when the plan does not know).
+        let hair_tiles = match hair_rect {
+            Some([x0, y0, x1, y1]) => {
+                let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
+                let (a, b) = ((x0 / TILE).min(tx), (y0 / TILE).min(ty));
+                [a, b, x1.div_ceil(TILE).clamp(a, tx), y1.div_ceil(TILE).clamp(b, ty)]
+            }
+            None => [0, 0, w.div_ceil(TILE), h.div_ceil(TILE)],
+        };
         let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
         let buffer = |label, size| {
             gpu.device.create_buffer(&wgpu::BufferDescriptor {
@@ -636,6 +659,7 @@ impl ComputeRaster {
             layers_per_binding: 1,
             tiles_listed: listed as u32,
             depth_pitch,
+            hair_tiles,
             ..Default::default()
         };
         let (chunks, corners) = self.chunks(gpu, strands, frame.vertex_step, base, &shared, Some((w, h)));
@@ -647,12 +671,15 @@ impl ComputeRaster {
                 colors,
                 keys: slots,
                 pixels,
+                width: w,
+                hair: hair_tiles.map(|t| t * TILE),
                 occupied,
                 layers,
             },
             depth,
             depth_rows: (depth_rows, depth_pitch),
             size: (w, h),
+            hair_tiles,
         }
     }
 
@@ -715,13 +742,14 @@ impl ComputeRaster {
     ) {
         let (w, h) = p.size;
         let grid = (w.div_ceil(TILE), h.div_ceil(TILE));
+        let [x0, y0, x1, y1] = p.hair_tiles;
         self.dispatch(
             enc,
             (Kernel::PeelTiles, OPACITY_BINDINGS),
             frame,
             strand_binds,
             &p.chunks[..1],
-            |_| grid,
+            |_| (x1 - x0, y1 - y0),
         );
         match &p.tiles {
             None => self.dispatch(
@@ -1037,6 +1065,8 @@ pub struct Prepared {
     /// What init_nearest and resolve write `depth` into first, and its floats per row.
     depth_rows: (Pooled, u32),
     size: (u32, u32),
+    /// The tiles any hair can land in (PeelParams::hair_tiles): tile_nearest visits only these.
+    hair_tiles: [u32; 4],
 }
 
 /// One frame's light buffers and bind groups.

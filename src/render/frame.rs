@@ -80,7 +80,16 @@ impl Renderer {
         let pass = Pass::wall(PassId::Interpolate, why, t.elapsed().as_secs_f64() * 1e3);
         let scalp = ScalpMesh::upload(&self.gpu, &scene.mesh);
         let s = &scene.loaded.groom.strands;
-        let grow = s.spread + s.noise_amplitude * s.max_length * NOISE_REACH + s.radius;
+        let set = &scene.guides;
+        // The widest strand: the groom's radius, or an imported file's widths (per guide, per point).
+        let max_radius = set
+            .radius
+            .iter()
+            .chain(&set.point_radius)
+            .copied()
+            .filter(|r| r.is_finite())
+            .fold(s.radius, f32::max);
+        let grow = s.spread + s.noise_amplitude * s.max_length * NOISE_REACH + max_radius;
         let (lo, hi) = scene.guides.bounds();
         let hair_bounds = (lo - grow, hi + grow);
         let scene_bounds = shadow::bounds(
@@ -89,7 +98,6 @@ impl Renderer {
                 .chain(scene.mesh.positions.iter().copied()),
         );
         let g = &scene.loaded.groom;
-        let set = &scene.guides;
         let mean_length = if set.lengths.is_empty() {
             0.0
         } else {
@@ -120,6 +128,7 @@ impl Renderer {
                 turn,
                 wave_turn,
                 wave_amplitude,
+                max_radius,
                 segment_reach,
             },
             pass,

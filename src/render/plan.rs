@@ -175,6 +175,10 @@ pub struct LodPlan {
     pub occlusion: bool,
     /// Bounds of every placement's hair, world space (the light's maps are fitted to them).
     pub hair_bounds: (Vec3, Vec3),
+    /// Where on the image any drawn hair can land, pixels (x0, y0, x1, y1), every placement's drawn hair bounds
+    /// projected (grown by the level of detail's widening and two pixels): the compute peel clears its slots and lists
+    /// its tiles only there. None: anywhere (some bounds reach behind the camera).
+    pub hair_rect: Option<[u32; 4]>,
     /// Bounds of every placement's hair and scalp.
     pub scene_bounds: (Vec3, Vec3),
     /// Why, as `--explain` words it.
@@ -363,6 +367,7 @@ pub fn lod_plan(groom: &Groom, req: &Request, shape: &SceneShape) -> LodPlan {
     } else {
         format!("{mode}: {}; {cull}", instances[0].why)
     };
+    let hair_rect = hair_rect(&camera, shape, &instances, (req.width, req.height));
     LodPlan {
         instances,
         strands: shape.strands,
@@ -370,9 +375,31 @@ pub fn lod_plan(groom: &Groom, req: &Request, shape: &SceneShape) -> LodPlan {
         cull: l.cull,
         occlusion: l.occlusion,
         hair_bounds,
+        hair_rect,
         scene_bounds,
         why,
     }
+}
+
+/// Where on the image the placements' drawn hair can land ([`LodPlan::hair_rect`]): each one's hair bounds (the
+/// guides grown by spread, noise and radius) grown by curl's and frizz's reach and by its widest ribbon (the radius
+/// times the thinning's carried coverage), projected; empty ([0, 0, 0, 0]) when nothing is drawn in view.
+fn hair_rect(camera: &Camera, shape: &SceneShape, instances: &[InstanceLod], size: (u32, u32)) -> Option<[u32; 4]> {
+    let mut rect: Option<[u32; 4]> = None;
+    for i in instances.iter().filter(|i| i.in_view && i.decision.drawn > 0) {
+        let (lo, hi) = shape.hair_bounds;
+        let grow =
+            shape.wave_amplitude.max(0.0) + shape.max_radius.max(0.0) * (i.decision.thinning.scale.max(1.0) - 1.0);
+        if !grow.is_finite() {
+            return None;
+        }
+        let r = screen_rect(camera, placed_bounds(i.model, (lo - grow, hi + grow)), size)?;
+        rect = Some(match rect {
+            None => r,
+            Some(a) => [a[0].min(r[0]), a[1].min(r[1]), a[2].max(r[2]), a[3].max(r[3])],
+        });
+    }
+    Some(rect.unwrap_or([0; 4]))
 }
 
 impl FramePlan {
@@ -891,6 +918,7 @@ mod tests {
             turn: 0.02,
             wave_turn: 0.0,
             wave_amplitude: 0.0,
+            max_radius: 0.002,
             segment_reach: 0.05,
         };
         FramePlan::new(

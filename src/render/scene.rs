@@ -200,6 +200,8 @@ pub struct SceneShape {
     pub wave_turn: f32,
     /// How far curl and frizz move a strand off its guide's path, scene units.
     pub wave_amplitude: f32,
+    /// The largest strand radius (the groom's, or an imported file's widths / 2), scene units before a placement's scale.
+    pub max_radius: f32,
     /// The longest strand segment, at most (scene units, before a placement's scale): a ribbon segment that shows in a
     /// view reads its transmittance from strand vertices within (the camera's vertex step + the light's) of these of
     /// the view.
@@ -225,6 +227,8 @@ pub struct SceneGpu {
     pub wave_turn: f32,
     /// How far curl and frizz move a strand off its guide's path, scene units.
     pub wave_amplitude: f32,
+    /// The largest strand radius (SceneShape::max_radius).
+    pub max_radius: f32,
     /// The longest strand segment, at most (SceneShape::segment_reach).
     pub segment_reach: f32,
 }
@@ -244,6 +248,7 @@ impl SceneGpu {
             turn: self.turn,
             wave_turn: self.wave_turn,
             wave_amplitude: self.wave_amplitude,
+            max_radius: self.max_radius,
             segment_reach: self.segment_reach,
         }
     }

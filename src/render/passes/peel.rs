@@ -217,7 +217,15 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
 /// Compute peeling: k layers in three passes.
 pub fn compute(ctx: &FrameCtx, stage: &ComputeRaster, k: u32, scalp: ScalpLayers) -> HairLayers {
     let (view, binds) = (&ctx.view, &ctx.binds);
-    let prepared = stage.prepare(ctx.gpu, &ctx.strands, view, &scalp.depth, k, ctx.size);
+    let prepared = stage.prepare(
+        ctx.gpu,
+        &ctx.strands,
+        view,
+        &scalp.depth,
+        k,
+        ctx.size,
+        ctx.plan.lod.hair_rect,
+    );
     ctx.timed(
         PassId::PeelExpand,
         "depth_peel, compute raster: both ribbon corners of every strand vertex in window space, once",
