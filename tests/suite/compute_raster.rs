@@ -18,10 +18,10 @@ const SCENE: [&str; 9] = [
     "transparency.layers=3",
 ];
 
-fn frame(raster: &str, layers: Vec<Layer>) -> Frame {
+fn frame(raster: &str, layers: Vec<Layer>, extra: &[&str]) -> Frame {
     let t = format!("transparency.raster={raster}");
     let s = format!("shadows.raster={raster}");
-    render(&[&SCENE[..], &[t.as_str(), s.as_str()]].concat(), layers).0
+    render(&[&SCENE[..], &[t.as_str(), s.as_str()], extra].concat(), layers).0
 }
 
 fn names(f: &Frame) -> Vec<String> {
@@ -44,12 +44,8 @@ fn has_compute() -> bool {
     renderer().gpu.int64_atomics
 }
 
-#[test]
-fn compute_peeling_gives_the_hardware_layers() {
-    if !has_compute() {
-        eprintln!("skipped: this adapter has no 64-bit atomics, so only the hardware path exists");
-        return;
-    }
+/// Render the scene (with `extra` on top) by both rasterizers and check every layer agrees.
+fn compare_rasterizers(extra: &[&str]) {
     let layers = vec![
         Layer::Beauty,
         Layer::Peel(0),
@@ -60,8 +56,8 @@ fn compute_peeling_gives_the_hardware_layers() {
         Layer::Opacity(0),
         Layer::Opacity(3),
     ];
-    let hardware = frame("hardware", layers.clone());
-    let compute = frame("compute", layers.clone());
+    let hardware = frame("hardware", layers.clone(), extra);
+    let compute = frame("compute", layers.clone(), extra);
     assert!(
         names(&compute).iter().any(|n| *n == "peel.select"),
         "{:?}",
@@ -83,7 +79,7 @@ fn compute_peeling_gives_the_hardware_layers() {
         let tol = if *layer == Layer::Depth { 1e-3 } else { 2e-3 };
         let (rmse, off) = difference(a, b, tol);
         eprintln!(
-            "{}: RMSE {rmse:.2e}, {:.4}% of values differ by more than {tol}",
+            "{extra:?} {}: RMSE {rmse:.2e}, {:.4}% of values differ by more than {tol}",
             layer.name(),
             100.0 * off
         );
@@ -93,6 +89,57 @@ fn compute_peeling_gives_the_hardware_layers() {
         if *layer != Layer::Depth {
             assert!(rmse < 5e-3, "{}: RMSE {rmse}", layer.name());
         }
+    }
+}
+
+#[test]
+fn compute_peeling_gives_the_hardware_layers() {
+    if !has_compute() {
+        eprintln!("skipped: this adapter has no 64-bit atomics, so only the hardware path exists");
+        return;
+    }
+    compare_rasterizers(&[]);
+}
+
+/// The compute peel sets slots and lists tiles only inside the hair's rectangle on the image (render/plan.rs
+/// `hair_rect`): hair far away (a small rectangle) and hair half outside the frame (a rectangle on one side) give the
+/// hardware's layers all the same, and the plan's rectangle holds every pixel the hardware drew hair on.
+#[test]
+fn compute_peeling_of_hair_in_part_of_the_frame_gives_the_hardware_layers() {
+    if !has_compute() {
+        eprintln!("skipped: this adapter has no 64-bit atomics, so only the hardware path exists");
+        return;
+    }
+    for extra in [
+        &["camera.distance=16", "lod.mode=off"][..],
+        &["camera.target=(1.4,0.3,0)", "lod.mode=off"][..],
+        &["camera.distance=16", "camera.target=(1.5,0,0)"][..],
+    ] {
+        compare_rasterizers(extra);
+        let hardware = frame("hardware", vec![Layer::Alpha], extra);
+        let plan = hardware.plan.as_ref().expect("a rendered frame carries its plan");
+        let [x0, y0, x1, y1] = plan.lod.hair_rect.expect("the hair lies in front of the camera");
+        let alpha = hardware.layer(&Layer::Alpha).unwrap();
+        let (w, h) = (160usize, 96usize);
+        let mut inside = 0;
+        for y in 0..h {
+            for x in 0..w {
+                if alpha[y * w + x] > 0.0 {
+                    assert!(
+                        (x0 as usize..x1 as usize).contains(&x) && (y0 as usize..y1 as usize).contains(&y),
+                        "{extra:?}: hair at ({x}, {y}) outside the plan's rectangle {:?}",
+                        [x0, y0, x1, y1]
+                    );
+                    inside += 1;
+                }
+            }
+        }
+        assert!(inside > 0, "{extra:?}: no hair drawn");
+        assert!(
+            ((x1 - x0) * (y1 - y0)) < (w * h) as u32,
+            "{extra:?}: the rectangle {:?} is the whole image",
+            [x0, y0, x1, y1]
+        );
     }
 }
 
