@@ -4,12 +4,14 @@
 // Level 0 is the farthest depth of each PYRAMID_TILE x PYRAMID_TILE tile, every level above the farthest of 2 x 2 below.
 
 // Keep in sync with src/gpu/types.rs PyramidUniforms: the levels in use, the level this dispatch builds, the image,
-// and each level's (width, height, first element in the pyramid buffer, 0).
+// each level's (width, height, first element in the pyramid buffer, 0), and the pixels the base level reads (x0, y0,
+// x1, y1, the end exclusive: where the frame's hair can land; every other pixel counts as depth 0, the nearest).
 struct PyramidUniforms {
     levels: u32,
     build: u32,
     image: vec2<u32>,
     level: array<vec4<u32>, 16>,
+    rect: vec4<u32>,
 }
 
 // Keep in sync with src/gpu/types.rs OcclusionChunk: the strands of the chunk this placement draws, its counter.
@@ -38,7 +40,7 @@ const PYRAMID_MAX_TEXELS: u32 = 4u;
 @group(3) @binding(1) var<storage, read_write> occ_counts: array<atomic<u32>>;
 @group(3) @binding(2) var<uniform> levels: PyramidUniforms;
 
-// Level 0: the farthest scalp depth of each tile.
+// Level 0: the farthest scalp depth of each tile, over the pixels of build.rect.
 @compute @workgroup_size(8, 8)
 fn pyramid_base(@builtin(global_invocation_id) id: vec3<u32>) {
     let dst = build.level[0];
@@ -46,12 +48,11 @@ fn pyramid_base(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     var far = 0.0;
-    for (var dy = 0u; dy < PYRAMID_TILE; dy++) {
-        for (var dx = 0u; dx < PYRAMID_TILE; dx++) {
-            let p = id.xy * PYRAMID_TILE + vec2<u32>(dx, dy);
-            if (p.x < build.image.x && p.y < build.image.y) {
-                far = max(far, textureLoad(scalp_depth, vec2<i32>(p), 0));
-            }
+    let lo = max(id.xy * PYRAMID_TILE, build.rect.xy);
+    let hi = min(id.xy * PYRAMID_TILE + PYRAMID_TILE, min(build.rect.zw, build.image));
+    for (var y = lo.y; y < hi.y; y++) {
+        for (var x = lo.x; x < hi.x; x++) {
+            far = max(far, textureLoad(scalp_depth, vec2<i32>(vec2<u32>(x, y)), 0));
         }
     }
     pyramid_out[dst.z + id.y * dst.x + id.x] = far;

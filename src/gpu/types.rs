@@ -462,7 +462,8 @@ pub fn layouts() -> Vec<Layout> {
             levels,
             build,
             image,
-            level
+            level,
+            rect
         }),
         layout!(OcclusionChunk { strands, counter, _pad }),
         layout!(WindowVertex {
@@ -569,6 +570,8 @@ pub struct PyramidUniforms {
     pub image: [u32; 2],
     /// Each level's width, height, first element in the pyramid buffer, and 0.
     pub level: [[u32; 4]; PYRAMID_LEVELS],
+    /// The pixels the base level reads (x0, y0, x1, y1, the end exclusive; twin/occlusion.rs `Pyramid::rect`).
+    pub rect: [u32; 4],
 }
 
 /// One chunk of strands the occlusion pass tests (`OcclusionChunk` in shaders/occlusion.wgsl).

@@ -101,6 +101,18 @@ impl Drop for Pooled {
     }
 }
 
+/// What the compute peel keeps: its layers, the image's size and where on it the hair can land (render/plan.rs
+/// `hair_rect`; None: anywhere).
+#[derive(Clone, Copy, Debug)]
+pub struct PeelImage {
+    /// Layers kept per pixel.
+    pub layers: u32,
+    /// Width and height, pixels.
+    pub size: (u32, u32),
+    /// Pixels (x0, y0, x1, y1, the end exclusive).
+    pub hair_rect: Option<[u32; 4]>,
+}
+
 /// What the compute peel wrote.
 pub struct NearestLayers {
     /// k premultiplied RGBA16F layers, nearest first, one after the other (a buffer: on lavapipe storage-texture stores cost more than the shading).
@@ -523,9 +535,11 @@ impl ComputeRaster {
         strands: &StrandBuffers,
         frame: &FrameBind,
         scalp_depth: &Target,
-        layers: u32,
-        (w, h): (u32, u32),
-        hair_rect: Option<[u32; 4]>,
+        PeelImage {
+            layers,
+            size: (w, h),
+            hair_rect,
+        }: PeelImage,
     ) -> Prepared {
         let pixels = w as u64 * h as u64;
         // The tiles any hair can land in (the whole image when the plan does not know).

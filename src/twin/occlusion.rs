@@ -1,4 +1,4 @@
-//! Occlusion culling's CPU twin: the scalp's depth (and the camera's uniforms, a strand's placed bounding sphere) in, the farthest-depth pyramid and whether the strand lies wholly behind the scalp out. Mirror of shaders/occlusion.wgsl.
+//! Occlusion culling's CPU twin: the scalp's depth over the frame's hair rectangle (and the camera's uniforms, a strand's placed bounding sphere) in, the farthest-depth pyramid and whether the strand lies wholly behind the scalp out. Mirror of shaders/occlusion.wgsl.
 //!
 //! Level 0 holds the farthest depth of each `TILE_PX` x `TILE_PX` tile of the image, every level above the farthest
 //! of 2 x 2 below (a level's size is its lower level's halved, rounded up, down to 1 x 1). A strand's sphere is grown
@@ -35,6 +35,11 @@ pub fn level_sizes(w: u32, h: u32) -> Vec<(u32, u32)> {
 pub struct Pyramid {
     /// Image width and height, pixels.
     pub image: (u32, u32),
+    /// The pixels it reads (x0, y0, x1, y1, the end exclusive): where the frame's hair can land (render/plan.rs
+    /// `hair_rect`). Every other pixel counts as depth 0, the nearest: a strand can only be hidden by the scalp where it
+    /// can draw, so its test needs no farther depth elsewhere, and the pass reads no more of the scalp than the hair
+    /// covers.
+    pub rect: [u32; 4],
     /// Each level's width and height.
     pub sizes: Vec<(u32, u32)>,
     /// Each level's first element in `depth`.
@@ -44,8 +49,8 @@ pub struct Pyramid {
 }
 
 impl Pyramid {
-    /// An empty pyramid's layout for a `w` x `h` image (the GPU's buffer has the same).
-    pub fn layout(w: u32, h: u32) -> Pyramid {
+    /// An empty pyramid's layout for a `w` x `h` image reading `rect` of it (the GPU's buffer has the same).
+    pub fn layout(w: u32, h: u32, rect: [u32; 4]) -> Pyramid {
         let sizes = level_sizes(w, h);
         let mut offsets = Vec::with_capacity(sizes.len());
         let mut n = 0u32;
@@ -53,23 +58,26 @@ impl Pyramid {
             offsets.push(n);
             n += lw * lh;
         }
+        let [x0, y0, x1, y1] = rect;
         Pyramid {
             image: (w, h),
+            rect: [x0.min(w), y0.min(h), x1.min(w), y1.min(h)],
             sizes,
             offsets,
             depth: vec![0.0; n as usize],
         }
     }
 
-    /// Build the pyramid of a depth image (`w x h` values, rows from the top; 1 where nothing was drawn).
-    pub fn build(depth: &[f32], w: u32, h: u32) -> Pyramid {
-        let mut p = Pyramid::layout(w, h);
+    /// Build the pyramid of a depth image (`w x h` values, rows from the top; 1 where nothing was drawn) over `rect`.
+    pub fn build(depth: &[f32], w: u32, h: u32, rect: [u32; 4]) -> Pyramid {
+        let mut p = Pyramid::layout(w, h, rect);
+        let [x0, y0, x1, y1] = p.rect;
         let (lw, lh) = p.sizes[0];
         for ty in 0..lh {
             for tx in 0..lw {
                 let mut far = 0.0f32;
-                for y in ty * TILE_PX..((ty + 1) * TILE_PX).min(h) {
-                    for x in tx * TILE_PX..((tx + 1) * TILE_PX).min(w) {
+                for y in (ty * TILE_PX).max(y0)..((ty + 1) * TILE_PX).min(y1) {
+                    for x in (tx * TILE_PX).max(x0)..((tx + 1) * TILE_PX).min(x1) {
                         far = far.max(depth[(y * w + x) as usize]);
                     }
                 }
@@ -199,7 +207,7 @@ mod tests {
         assert_eq!(level_sizes(1, 1), vec![(1, 1)]);
         let (w, h) = (13, 7);
         let depth: Vec<f32> = (0..w * h).map(|i| ((i * 37) % 101) as f32 / 101.0).collect();
-        let p = Pyramid::build(&depth, w, h);
+        let p = Pyramid::build(&depth, w, h, [0, 0, w, h]);
         let top = *p.depth.last().unwrap();
         assert_eq!(
             top,
@@ -216,5 +224,28 @@ mod tests {
             }
             assert!(far <= top);
         }
+        // Over a part of the image: its own farthest inside, the nearest (0) wholly outside it.
+        let part = Pyramid::build(&depth, w, h, [4, 1, 10, 5]);
+        for [x0, y0, x1, y1] in [[4, 1, 9, 4], [5, 2, 7, 3], [0, 0, 12, 6]] {
+            let far = part.farthest([x0, y0, x1, y1]);
+            let mut inside = 0.0f32;
+            for y in y0.max(1)..=y1.min(4) {
+                for x in x0.max(4)..=x1.min(9) {
+                    inside = inside.max(depth[(y * w + x) as usize]);
+                }
+            }
+            assert!(far >= inside, "{far} < {inside}");
+            assert!(far <= p.farthest([x0, y0, x1, y1]));
+        }
+        assert_eq!(
+            part.farthest([0, 0, 3, 0]),
+            0.0,
+            "outside the rectangle: nothing to hide behind"
+        );
+        assert_eq!(
+            Pyramid::build(&depth, w, h, [0, 0, 99, 99]).rect,
+            [0, 0, w, h],
+            "clamped to the image"
+        );
     }
 }

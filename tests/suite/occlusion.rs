@@ -68,7 +68,7 @@ fn the_gpu_pyramid_and_verdicts_are_the_twins() {
         }
         let read = r.read_occlusion(&g, &prepared, &request(&g, &[Layer::Beauty])).unwrap();
         let (w, h) = (g.outputs.width, g.outputs.height);
-        let twin = Pyramid::build(&read.scalp_depth, w, h);
+        let twin = Pyramid::build(&read.scalp_depth, w, h, read.pyramid.rect);
         assert_eq!(read.pyramid, twin, "crowd {crowded}: the GPU's pyramid is the twin's");
         let u = &read.uniforms;
         let planes = u.cull_planes;

@@ -1,4 +1,4 @@
-//! `occlusion`: the scalp's depth (`ScalpLayers`), the camera's uniforms and the frame's strand chunks in, the farthest-depth pyramid and each chunk's hidden bits (the strands wholly behind the scalp, which every camera hair pass after it skips) out, with how many each placement hid; shaders/occlusion.wgsl.
+//! `occlusion`: the scalp's depth (`ScalpLayers`), the camera's uniforms and the frame's strand chunks in, the farthest-depth pyramid (of the scalp's depth over the hair's rectangle on the image) and each chunk's hidden bits (the strands wholly behind the scalp, which every camera hair pass after it skips) out, with how many each placement hid; shaders/occlusion.wgsl.
 //!
 //! One timed pass of compute dispatches: the pyramid's level 0 from the depth, each level above from the one below,
 //! then one test per strand of every chunk (its placed bounding sphere's nearest depth against the pyramid over its
@@ -134,6 +134,7 @@ fn uniforms(layout: &Pyramid, build: usize) -> PyramidUniforms {
         build: build as u32,
         image: [layout.image.0, layout.image.1],
         level,
+        rect: layout.rect,
     }
 }
 
@@ -141,7 +142,9 @@ fn uniforms(layout: &Pyramid, build: usize) -> PyramidUniforms {
 pub fn run(ctx: &FrameCtx, scalp: &ScalpLayers) -> Occluded {
     let (gpu, stage) = (ctx.gpu, &ctx.pipes.occlusion);
     let device = &gpu.device;
-    let layout = Pyramid::layout(ctx.size.0, ctx.size.1);
+    // Only where the hair can land (the plan's rectangle): farther pixels never hide a strand that draws.
+    let (w, h) = ctx.size;
+    let layout = Pyramid::layout(w, h, ctx.plan.lod.hair_rect.unwrap_or([0, 0, w, h]));
     let pyramid = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("comb.occlusion.pyramid"),
         size: (layout.depth.len() as u64 * 4).max(16),

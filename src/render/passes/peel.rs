@@ -9,7 +9,7 @@
 use super::composite::{over_base, under};
 use super::hair::copy_whole;
 use super::{FrameCtx, HairLayers, Over, ScalpLayers};
-use crate::render::compute_raster::ComputeRaster;
+use crate::render::compute_raster::{ComputeRaster, PeelImage};
 use crate::render::context::GpuError;
 use crate::render::pipeline;
 use crate::render::record::PassId;
@@ -217,15 +217,12 @@ pub fn raster(ctx: &FrameCtx, peel: Loop, scalp: ScalpLayers, maps: &ShadowMaps)
 /// Compute peeling: k layers in three passes.
 pub fn compute(ctx: &FrameCtx, stage: &ComputeRaster, k: u32, scalp: ScalpLayers) -> HairLayers {
     let (view, binds) = (&ctx.view, &ctx.binds);
-    let prepared = stage.prepare(
-        ctx.gpu,
-        &ctx.strands,
-        view,
-        &scalp.depth,
-        k,
-        ctx.size,
-        ctx.plan.lod.hair_rect,
-    );
+    let image = PeelImage {
+        layers: k,
+        size: ctx.size,
+        hair_rect: ctx.plan.lod.hair_rect,
+    };
+    let prepared = stage.prepare(ctx.gpu, &ctx.strands, view, &scalp.depth, image);
     ctx.timed(
         PassId::PeelExpand,
         "depth_peel, compute raster: both ribbon corners of every strand vertex in window space, once",
