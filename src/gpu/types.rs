@@ -456,7 +456,8 @@ pub fn layouts() -> Vec<Layout> {
             layers_per_binding,
             tiles_listed,
             depth_pitch,
-            tile_origin
+            tile_origin,
+            hair_tiles
         }),
         layout!(PyramidUniforms {
             levels,
