@@ -138,7 +138,9 @@ fn sphere_hidden(b: vec4<f32>, widening: f32) -> bool {
 }
 
 // One invocation per word of 32 strands: each strand the level of detail keeps and the frustum does not cull is
-// tested; the word of verdicts is written whole, and the hidden ones counted.
+// tested; the word of verdicts is written whole, and the hidden ones counted. A strand the camera does not draw at all
+// (thinned out or outside the view) gets its bit too, uncounted: the camera's passes after this one read the bit
+// instead of testing the strand's bounds at every vertex (lod.wgsl camera_exponent).
 @compute @workgroup_size(64)
 fn test_strands(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let w = id.x + id.y * groups.x * 64u;
@@ -147,6 +149,7 @@ fn test_strands(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workg
     }
     let inst = occ_instance;
     var bits = 0u;
+    var undrawn = 0u;
     for (var b = 0u; b < 32u; b++) {
         let s = w * 32u + b;
         if (s >= occ_chunk.strands) {
@@ -154,11 +157,13 @@ fn test_strands(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workg
         }
         let attr = occ_attrs[s];
         let e = strand_exponent(attr, inst);
-        if (e > 0.0 && sphere_hidden(instance_bounds(inst, attr.bounds), e)) {
+        if (e <= 0.0) {
+            undrawn |= 1u << b;
+        } else if (sphere_hidden(instance_bounds(inst, attr.bounds), e)) {
             bits |= 1u << b;
         }
     }
-    occ_hidden[w] = bits;
+    occ_hidden[w] = bits | undrawn;
     if (bits != 0u) {
         atomicAdd(&occ_counts[occ_chunk.counter], countOneBits(bits));
     }

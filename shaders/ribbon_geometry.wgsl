@@ -12,7 +12,8 @@
 // Every strand vertex's own look when the guides carry one along them (an imported file's colour or roughness per
 // point); one unused element otherwise (passes/interpolate.rs), which strand_look tells by the length.
 @group(1) @binding(5) var<storage, read> strand_looks: array<VertexLook>;
-// One bit per strand: wholly behind the scalp (the occlusion pass's verdict; lod.wgsl strand_occluded).
+// One bit per strand: not drawn by the camera (the occlusion pass's verdict: thinned out, outside the view or wholly
+// behind the scalp; lod.wgsl camera_exponent).
 @group(1) @binding(6) var<storage, read> strand_hidden: array<u32>;
 
 struct RibbonOut {
@@ -49,8 +50,8 @@ fn ribbon_centre(strand: u32, k: u32) -> RibbonVertex {
     var r: RibbonVertex;
     r.out.strand = strand;
     let inst = strand_instance;
-    let e = strand_exponent(attr, inst);
-    if (e <= 0.0 || strand_occluded(strand_hidden[strand >> 5u], strand)) {
+    let e = camera_exponent(attr, inst, strand_hidden[strand >> 5u], strand);
+    if (e <= 0.0) {
         r.drawn = false;
         return r;
     }

@@ -11,7 +11,7 @@
 @group(1) @binding(3) var<storage, read> shade_instance: StrandInstance;
 // Every vertex's own look when the guides carry one along them; one unused element otherwise (passes/interpolate.rs).
 @group(1) @binding(4) var<storage, read> shade_looks: array<VertexLook>;
-// One bit per strand: wholly behind the scalp (the occlusion pass's verdict; lod.wgsl strand_occluded).
+// One bit per strand: not drawn by the camera (the occlusion pass's verdict; lod.wgsl camera_exponent).
 @group(1) @binding(5) var<storage, read> shade_hidden: array<u32>;
 @group(1) @binding(6) var<storage, read_write> shade_out: array<vec4<f32>>;
 
@@ -25,7 +25,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     // A strand the camera does not draw (thinned out, outside its view, or wholly behind the scalp) is not shaded.
     let inst = shade_instance;
     let strand = i / frame.vertices;
-    if (strand_exponent(shade_attrs[strand], inst) <= 0.0 || strand_occluded(shade_hidden[strand >> 5u], strand)) {
+    if (camera_exponent(shade_attrs[strand], inst, shade_hidden[strand >> 5u], strand) <= 0.0) {
         return;
     }
     // Only the vertices the ribbons draw (every vertex_step-th and the tip) are shaded.

@@ -23,7 +23,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     }
     // A strand the camera does not draw (thinned out, outside its view, or wholly behind the scalp) is never looked up.
     let strand = j / drawn;
-    if (strand_exponent(shadow_attrs[strand], shadow_instance) <= 0.0 || strand_occluded(shadow_hidden[strand >> 5u], strand)) {
+    if (camera_exponent(shadow_attrs[strand], shadow_instance, shadow_hidden[strand >> 5u], strand) <= 0.0) {
         return;
     }
     shadow_out[i] = shadow_lookup(instance_point(shadow_instance, shadow_vertices[i].position));

@@ -54,8 +54,17 @@ fn strand_exponent(attr: StrandAttr, inst: StrandInstance) -> f32 {
     return e;
 }
 
-// Whether the occlusion pass (shaders/occlusion.wgsl) found strand `s` of its chunk wholly behind the scalp: bit s % 32
-// of `word`, the chunk's hidden word s / 32. Read only where frame.occlusion is set (the camera's passes after it).
-fn strand_occluded(word: u32, s: u32) -> bool {
-    return frame.occlusion != 0u && ((word >> (s & 31u)) & 1u) != 0u;
+// The factor of strand `s`'s width in a camera pass, 0 when the camera does not draw it. After the occlusion pass
+// (frame.occlusion set) its bit s % 32 of `word` (the chunk's hidden word s / 32) already says whether the strand is
+// drawn at all (thinned out, outside the view, or wholly behind the scalp: shaders/occlusion.wgsl), so only the fade
+// weight is left to compute, once per strand there instead of the bounds test per vertex here; before it (or without
+// it), strand_exponent.
+fn camera_exponent(attr: StrandAttr, inst: StrandInstance, word: u32, s: u32) -> f32 {
+    if (frame.occlusion != 0u) {
+        if (((word >> (s & 31u)) & 1u) != 0u) {
+            return 0.0;
+        }
+        return lod_weight(attr.lod_rank, inst) * inst.lod_scale;
+    }
+    return strand_exponent(attr, inst);
 }

@@ -44,8 +44,9 @@ pub struct StrandChunk {
     /// Where the chunk's strands stand and their level of detail (`StrandInstance`; identity and every strand as
     /// interpolated, a frame's own for each placement).
     pub instance: wgpu::Buffer,
-    /// One bit per strand (word s / 32, bit s % 32): wholly behind the scalp, written by the occlusion pass and read by
-    /// the camera's strand passes after it (zero, and unread, in a frame without it).
+    /// One bit per strand (word s / 32, bit s % 32): not drawn by the camera (wholly behind the scalp, thinned out or
+    /// outside the view), written by the occlusion pass and read by the camera's strand passes after it instead of
+    /// their own bounds test (zero, and unread, in a frame without it).
     pub hidden: wgpu::Buffer,
     /// Strand vertices between two drawn ribbon vertices (the instance's; the larger of it and the frame's is drawn).
     pub vertex_step: u32,

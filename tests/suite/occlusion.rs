@@ -53,7 +53,8 @@ fn crowd(g: &mut Groom) {
 
 /// Test 1: the GPU's pyramid is the twin's, built from the GPU's own scalp depth (exactly: a maximum has no rounding);
 /// each strand's verdict is the twin's, except within 1e-6 of the comparison (float noise between the two sides'
-/// projections); the pass's counts are its bits; some of the hair is hidden (measured: 116 of 1,600 strands, 232 at
+/// projections); the pass's counts are its bits of the strands in view (a strand the frustum culls has its bit too,
+/// uncounted: the camera's passes read the bit instead of its bounds); some of the hair is hidden (measured: 116 of 1,600 strands, 232 at
 /// 1920x1080; 528 and 997 of 3,200 in the crowd: the hairball's hair sticks out radially, so only strands near the
 /// back pole lie wholly inside the head's silhouette).
 #[test]
@@ -73,13 +74,13 @@ fn the_gpu_pyramid_and_verdicts_are_the_twins() {
         let u = &read.uniforms;
         let planes = u.cull_planes;
         let (mut hidden, mut noisy, mut wrong, mut total) = (0u64, 0usize, Vec::new(), 0usize);
+        let mut edge = 0u64;
         for (ci, c) in read.chunks.iter().enumerate() {
             let model = Mat4::from_cols_array_2d(&c.instance.model);
             let mut bits = 0u64;
             for (slot, a) in c.attrs.iter().take(c.count as usize).enumerate() {
                 total += 1;
                 let gpu = (c.hidden[slot / 32] >> (slot % 32)) & 1 != 0;
-                bits += gpu as u64;
                 let b = Vec4::from(a.bounds);
                 let centre = model.transform_point3(b.truncate());
                 let sphere = centre.extend(b.w * c.instance.scale);
@@ -92,10 +93,20 @@ fn the_gpu_pyramid_and_verdicts_are_the_twins() {
                     .fold(f32::MAX, f32::min);
                 if worst.abs() < 1e-4 {
                     noisy += 1;
+                    edge += 1;
                     continue;
                 }
+                // A strand the frustum culls has its bit too (the camera's passes read it instead of the bounds),
+                // uncounted.
+                if worst < 0.0 {
+                    if !gpu {
+                        wrong.push(format!("chunk {ci} slot {slot}: culled, but its bit is clear"));
+                    }
+                    continue;
+                }
+                bits += gpu as u64;
                 let twin_hidden = match occlusion::test_sphere(u, &twin, sphere, 1.0) {
-                    Some(v) if worst > 0.0 => {
+                    Some(v) => {
                         if (v.nearest - v.farthest).abs() < 1e-6 {
                             noisy += 1;
                             continue;
@@ -116,10 +127,12 @@ fn the_gpu_pyramid_and_verdicts_are_the_twins() {
             wrong.len(),
             wrong.join("\n")
         );
-        assert_eq!(
-            read.counts.iter().sum::<u64>(),
-            hidden,
-            "crowd {crowded}: the counts are the bits"
+        // The counts are the bits of the strands in view (those within float noise of the frustum's planes may be
+        // either).
+        let counted = read.counts.iter().sum::<u64>();
+        assert!(
+            (hidden..=hidden + edge).contains(&counted),
+            "crowd {crowded}: {counted} counted, {hidden} bits in view (+ {edge} at the frustum's edge)"
         );
         eprintln!("crowd {crowded}: {hidden} of {total} strands hidden, {noisy} within float noise of a test");
         assert!(

@@ -309,7 +309,8 @@ pub struct ChunkReadback {
     pub instance: crate::gpu::types::StrandInstance,
     /// Strands of it the placement draws.
     pub count: u32,
-    /// The hidden bits (strand s: word s / 32, bit s % 32).
+    /// The bits (strand s: word s / 32, bit s % 32): not drawn by the camera (wholly behind the scalp, thinned out or
+    /// outside the view).
     pub hidden: Vec<u32>,
 }
 
