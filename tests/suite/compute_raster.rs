@@ -32,6 +32,22 @@ fn names(f: &Frame) -> Vec<String> {
         .collect()
 }
 
+/// The peel layers, depth and the first and last opacity layers, with the shadow layer or without.
+fn peel_and_light_layers(shadow: bool) -> Vec<Layer> {
+    let mut layers = vec![
+        Layer::Beauty,
+        Layer::Peel(0),
+        Layer::Peel(1),
+        Layer::Peel(2),
+        Layer::Depth,
+    ];
+    if shadow {
+        layers.push(Layer::Shadow);
+    }
+    layers.extend([Layer::Opacity(0), Layer::Opacity(3)]);
+    layers
+}
+
 /// (RMSE, fraction of values differing by more than `tol`).
 fn difference(a: &[f32], b: &[f32], tol: f32) -> (f64, f64) {
     assert_eq!(a.len(), b.len());
@@ -89,17 +105,7 @@ fn compute_peeling_gives_the_hardware_layers() {
         eprintln!("skipped: this adapter has no 64-bit atomics, so only the hardware path exists");
         return;
     }
-    let layers = vec![
-        Layer::Beauty,
-        Layer::Peel(0),
-        Layer::Peel(1),
-        Layer::Peel(2),
-        Layer::Depth,
-        Layer::Shadow,
-        Layer::Opacity(0),
-        Layer::Opacity(3),
-    ];
-    compare_rasterizers(&[], layers, 1e-3);
+    compare_rasterizers(&[], peel_and_light_layers(true), 1e-3);
 }
 
 /// The compute peel sets slots and lists tiles only inside the hair's rectangle on the image (render/plan.rs
@@ -301,15 +307,7 @@ fn a_frame_on_buffers_another_scene_used_gives_the_same_layers() {
         eprintln!("skipped: this adapter has no 64-bit atomics, so only the hardware path exists");
         return;
     }
-    let layers = vec![
-        Layer::Beauty,
-        Layer::Peel(0),
-        Layer::Peel(1),
-        Layer::Peel(2),
-        Layer::Depth,
-        Layer::Opacity(0),
-        Layer::Opacity(3),
-    ];
+    let layers = peel_and_light_layers(false);
     let first = frame("compute", layers.clone(), &[]);
     // The same sizes (image, layers, strands, vertices, map), denser and more opaque hair elsewhere in the frame.
     let other = [
