@@ -317,7 +317,7 @@ fn cross_row(e: RowEdge, y: i32, span: vec2<f32>) -> vec2<f32> {
 }
 
 // Whether pixel (x, y) lies in the hair's rectangle of tiles, the only slots init_nearest sets (and so the only ones
-// select may offer to and resolve may read).
+// raster_segments offers to and resolve may read).
 fn in_hair_tiles(p: vec2<u32>) -> bool {
     let tile = p / TILE;
     return all(tile >= peel.hair_tiles.xy) && all(tile < peel.hair_tiles.zw);
@@ -362,7 +362,7 @@ fn insert(base: u32, key: u64) {
 
 // A covered pixel's fragment offered to its slots unless it is clipped (the slots' sentinel keeps out what the scalp hides).
 fn offer(x: i32, y: i32, z: f32, key_id: u64) {
-    if (z < 0.0 || z > 1.0 || !in_hair_tiles(vec2<u32>(u32(x), u32(y)))) {
+    if (z < 0.0 || z > 1.0) {
         return;
     }
     let pixel = u32(y) * u32(frame.viewport.x) + u32(x);
@@ -420,13 +420,21 @@ fn raster_segments(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wo
     let c2 = corner_minus(b);
     let c3 = corner_plus(b);
     let size = vec2<i32>(frame.viewport);
+    // The pixels a segment may offer to: the image, or for peeling the hair's rectangle (the only slots init_nearest
+    // sets; no hair fragment lies outside it).
+    var first_px = vec2<i32>(0);
+    var last_px = size - 1;
+    if (RASTER_TARGET == 0u) {
+        first_px = vec2<i32>(peel.hair_tiles.xy * TILE);
+        last_px = min(last_px, vec2<i32>(peel.hair_tiles.zw * TILE) - 1);
+    }
     let lo = min(min(c0.p, c1.p), min(c2.p, c3.p));
     let hi = max(max(c0.p, c1.p), max(c2.p, c3.p));
     let t0 = setup(c0.p, c1.p, c2.p, c0.z, c1.z, c2.z);
     let t1 = setup(c1.p, c2.p, c3.p, c1.z, c2.z, c3.z);
     // Rows whose centres (256 y + 128) lie in the quad's height.
-    let first_row = max((lo.y - 128 + 255) >> 8u, 0);
-    let last_row = min((hi.y - 128) >> 8u, size.y - 1);
+    let first_row = max((lo.y - 128 + 255) >> 8u, first_px.y);
+    let last_row = min((hi.y - 128) >> 8u, last_px.y);
     // Fragment ids: 1 + segment x 2 + which triangle of its quad (0 is the scalp sentinel).
     let key_id = (u64(peel.first_segment + local) << 1u) + 1lu;
     // The outline's edges and the shared diagonal, for each row's crossings.
@@ -448,8 +456,8 @@ fn raster_segments(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_wo
         if (span.x > span.y) {
             continue;
         }
-        let x0 = max(i32(ceil((span.x - 130.0) / 256.0)), 0);
-        let x1 = min(i32(floor((span.y - 126.0) / 256.0)), size.x - 1);
+        let x0 = max(i32(ceil((span.x - 130.0) / 256.0)), first_px.x);
+        let x1 = min(i32(floor((span.y - 126.0) / 256.0)), last_px.x);
         for (var x = x0; x <= x1; x++) {
             let p = pixel_centre(x, y);
             let q0 = tri_q(t0, p);
