@@ -101,6 +101,14 @@ impl Drop for Pooled {
     }
 }
 
+/// The tiles of a w x h image that a rectangle of its pixels (x0, y0, x1, y1, the end exclusive) touches: (x0, y0, x1,
+/// y1) in tiles, the end exclusive, inside the image and never inverted.
+fn tiles_over((w, h): (u32, u32), [x0, y0, x1, y1]: [u32; 4]) -> [u32; 4] {
+    let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
+    let (a, b) = ((x0 / TILE).min(tx), (y0 / TILE).min(ty));
+    [a, b, x1.div_ceil(TILE).clamp(a, tx), y1.div_ceil(TILE).clamp(b, ty)]
+}
+
 /// What the compute peel keeps: its layers, the image's size and where on it the hair can land (render/plan.rs
 /// `hair_rect`; None: anywhere).
 #[derive(Clone, Copy, Debug)]
@@ -479,11 +487,9 @@ impl ComputeRaster {
                 let segments =
                     drawn_vertices(strands.vertices_per_strand, vertex_step.max(chunk.vertex_step)).saturating_sub(1);
                 // A placement's own rectangle of the image's tiles (the camera's resolve only).
-                let tiles = image.zip(chunk.screen).map(|((w, h), [x0, y0, x1, y1])| {
-                    let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
-                    let (a, b) = ((x0 / TILE).min(tx), (y0 / TILE).min(ty));
-                    let (c, d) = (x1.div_ceil(TILE).min(tx), y1.div_ceil(TILE).min(ty));
-                    [a, b, c.saturating_sub(a), d.saturating_sub(b)]
+                let tiles = image.zip(chunk.screen).map(|(size, rect)| {
+                    let [a, b, c, d] = tiles_over(size, rect);
+                    [a, b, c - a, d - b]
                 });
                 let params = PeelParams {
                     first_segment,
@@ -543,14 +549,7 @@ impl ComputeRaster {
     ) -> Prepared {
         let pixels = w as u64 * h as u64;
         // The tiles any hair can land in (the whole image when the plan does not know).
-        let hair_tiles = match hair_rect {
-            Some([x0, y0, x1, y1]) => {
-                let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
-                let (a, b) = ((x0 / TILE).min(tx), (y0 / TILE).min(ty));
-                [a, b, x1.div_ceil(TILE).clamp(a, tx), y1.div_ceil(TILE).clamp(b, ty)]
-            }
-            None => [0, 0, w.div_ceil(TILE), h.div_ceil(TILE)],
-        };
+        let hair_tiles = tiles_over((w, h), hair_rect.unwrap_or([0, 0, w, h]));
         let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
         let buffer = |label, size| {
             gpu.device.create_buffer(&wgpu::BufferDescriptor {
