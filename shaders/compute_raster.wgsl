@@ -323,23 +323,23 @@ fn in_hair_tiles(p: vec2<u32>) -> bool {
     return all(tile >= peel.hair_tiles.xy) && all(tile < peel.hair_tiles.zw);
 }
 
-// Before select: every slot of a pixel set to its scalp sentinel (one depth fetch per pixel, not one per fragment).
+// Before select, over the tiles of peel.hair_tiles only (dispatched from its first): every slot of a pixel set to its
+// scalp sentinel (one depth fetch per pixel, not one per fragment) and its layers transparent. Every other pixel keeps
+// nothing (NearestLayers reads it so), and the nearest depth starts as the scalp's everywhere (copied before this).
 @compute @workgroup_size(TILE, TILE)
-fn init_nearest(@builtin(global_invocation_id) id: vec3<u32>) {
+fn init_nearest(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
     let size = vec2<u32>(frame.viewport);
-    if (id.x >= size.x || id.y >= size.y) {
+    let id = (wg.xy + peel.hair_tiles.xy) * TILE + lid.xy;
+    if (id.x >= size.x || id.y >= size.y || !in_hair_tiles(id.xy)) {
         return;
     }
     let scalp = textureLoad(scalp_depth, id.xy, 0);
     let sentinel = ~(u64(bitcast<u32>(scalp)) << 32u);
-    // The nearest depth where no hair is; resolve overwrites it where hair is.
-    depth_out[id.y * peel.depth_pitch + id.x] = scalp;
-    if (!in_hair_tiles(id.xy)) {
-        return;
-    }
-    let base = (id.y * size.x + id.x) * peel.layers;
+    let pixel = id.y * size.x + id.x;
+    let base = pixel * peel.layers;
     for (var i = 0u; i < peel.layers; i++) {
         atomicStore(&slots[base + i], sentinel);
+        layers_out[i * size.x * size.y + pixel] = vec2<u32>(0u);
     }
 }
 

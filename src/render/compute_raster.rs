@@ -149,12 +149,26 @@ impl NearestLayers {
             .count() as u32)
     }
 
-    /// Layer i's premultiplied RGBA, 4 x f32 per pixel, row-major from the top.
+    /// Layer i's premultiplied RGBA, 4 x f32 per pixel, row-major from the top (transparent outside the pixels whose
+    /// slots init_nearest set: the buffer is not cleared there).
     pub fn read(&self, gpu: &Gpu, i: u32) -> Result<Vec<f32>, GpuError> {
         let bytes = gpu.read_buffer_at(&self.colors, 8 * self.pixels * i as u64, 8 * self.pixels)?;
+        let [x0, y0, x1, y1] = self.hair;
+        let width = self.width.max(1) as usize;
         Ok(bytes
-            .chunks_exact(2)
-            .map(|b| half::f16::from_le_bytes([b[0], b[1]]).to_f32())
+            .chunks_exact(8)
+            .enumerate()
+            .flat_map(|(p, b)| {
+                let (x, y) = ((p % width) as u32, (p / width) as u32);
+                let set = (x0..x1).contains(&x) && (y0..y1).contains(&y);
+                (0..4).map(move |c| {
+                    if set {
+                        half::f16::from_le_bytes([b[2 * c], b[2 * c + 1]]).to_f32()
+                    } else {
+                        0.0
+                    }
+                })
+            })
             .collect())
     }
 
@@ -559,7 +573,7 @@ impl ComputeRaster {
                 mapped_at_creation: false,
             })
         };
-        // init_nearest writes every slot, select clears the layers.
+        // init_nearest sets the slots and layers of the hair's tiles; nothing else reads them.
         let slots = self.pool.take(
             &gpu.device,
             "comb.compute_raster.slots",
@@ -591,13 +605,13 @@ impl ComputeRaster {
                 view_formats: &[],
             },
         );
-        // init_nearest writes every pixel's scalp depth, resolve the hair's; copied into `depth` after resolve.
+        // select copies every pixel's scalp depth in, resolve writes the hair's; copied into `depth` after resolve.
         let depth_pitch = w.next_multiple_of(64);
         let depth_rows = self.pool.take(
             &gpu.device,
             "comb.compute_raster.depth",
             4 * depth_pitch as u64 * h as u64,
-            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
         );
         // Resolve runs only on the tiles that hold hair, by an indirect dispatch whose x is the tile count (at most 65,535).
         let tiles = (w.div_ceil(TILE), h.div_ceil(TILE));
@@ -691,6 +705,7 @@ impl ComputeRaster {
             },
             depth,
             depth_rows: (depth_rows, depth_pitch),
+            scalp_depth: scalp_depth.texture.clone(),
             size: (w, h),
             hair_tiles,
         }
@@ -722,17 +737,40 @@ impl ComputeRaster {
         strand_binds: &[wgpu::BindGroup],
         p: &Prepared,
     ) {
-        // Slots start as each pixel's scalp sentinel; layers start transparent.
+        // The nearest depth starts as the scalp's everywhere (resolve writes the hair's); inside the hair's tiles, slots
+        // start as each pixel's scalp sentinel and layers transparent (init_nearest); outside them nothing is read.
         enc.clear_buffer(&p.out.occupied, 0, None);
-        enc.clear_buffer(&p.out.colors, 0, None);
         let (w, h) = p.size;
+        let (rows, pitch) = &p.depth_rows;
+        enc.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &p.scalp_depth,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::DepthOnly,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: rows,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(4 * pitch),
+                    rows_per_image: Some(h),
+                },
+            },
+            wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+        );
+        let [x0, y0, x1, y1] = p.hair_tiles;
         self.dispatch(
             enc,
             (Kernel::PeelInit, OPACITY_BINDINGS),
             frame,
             strand_binds,
             &p.chunks[..1],
-            |_| (w.div_ceil(TILE), h.div_ceil(TILE)),
+            |_| (x1 - x0, y1 - y0),
         );
         self.dispatch(
             enc,
@@ -1075,8 +1113,10 @@ pub struct Prepared {
     pub out: NearestLayers,
     /// NDC depth of each pixel's nearest fragment (the scalp's where no hair is), R32Float.
     pub depth: Target,
-    /// What init_nearest and resolve write `depth` into first, and its floats per row.
+    /// What `depth` is written into first (the scalp's depth copied in, then resolve's hair), and its floats per row.
     depth_rows: (Pooled, u32),
+    /// The scalp's depth (Depth32Float), copied into `depth_rows` before select.
+    scalp_depth: wgpu::Texture,
     size: (u32, u32),
     /// The tiles any hair can land in (PeelParams::hair_tiles): tile_nearest visits only these.
     hair_tiles: [u32; 4],
