@@ -25,7 +25,12 @@ fn main() {
     let r = Renderer::new(comb::render::Gpu::new(None).unwrap()).unwrap();
     println!("comb crowd benchmark on {}", r.gpu.describe());
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let size = ["outputs.width=1920".to_string(), "outputs.height=1080".to_string()];
+    // COMB_BENCH_SET: extra `--set` overrides for both cases, space-separated (to measure a setting's trade).
+    let mut size = vec!["outputs.width=1920".to_string(), "outputs.height=1080".to_string()];
+    if let Ok(extra) = std::env::var("COMB_BENCH_SET") {
+        size.extend(extra.split_whitespace().map(str::to_string));
+        println!("overrides: {extra}");
+    }
     let mut rows = Vec::new();
     for (name, file) in [
         ("one close-up", "grooms/suzanne_long.ron"),

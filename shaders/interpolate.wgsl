@@ -163,8 +163,8 @@ fn tangent(d: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    // Strand of the chunk = x + y x row.
-    let local = id.x + id.y * groups.x * 64u;
+    // Strand of the chunk = first_local + x + y x row, up to strand_count (a frame fills the prefix it draws).
+    let local = params.first_local + id.x + id.y * groups.x * 64u;
     if (local >= params.strand_count) {
         return;
     }

@@ -32,7 +32,7 @@ struct InterpolateUniforms {
     beta_n: f32,
     // 1: every strand vertex gets its own VertexLook from the guides' point_looks; 0: the look is per strand only.
     vertex_look: u32,
-    _pad1: u32,
+    first_local: u32,
     _pad2: u32,
 }
 

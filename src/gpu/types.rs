@@ -67,8 +67,9 @@ pub struct InterpolateUniforms {
     /// 1: the guides carry a look along them (`point_looks`: colour and roughness per control point) and every strand
     /// vertex gets its own `VertexLook`; 0: the look is per strand only (nothing is written per vertex).
     pub vertex_look: u32,
-    /// Padding.
-    pub _pad1: u32,
+    /// The chunk's first strand this dispatch writes (a frame fills the prefix of the rank order it draws, continuing
+    /// where the last one stopped); `strand_count` is where it stops.
+    pub first_local: u32,
     /// Padding.
     pub _pad2: u32,
 }
@@ -394,7 +395,7 @@ pub fn layouts() -> Vec<Layout> {
             roughness_variation,
             beta_n,
             vertex_look,
-            _pad1,
+            first_local,
             _pad2
         }),
         layout!(BlendStrand {

@@ -5,8 +5,8 @@
 
 use super::context::{Gpu, GpuError};
 use super::passes::{
-    self, deep, floor, fragment_lists, hair, interpolate::Interpolate, light_maps, occlusion, peel, readback, scalp,
-    shade, shadow_lookup, shadow_view, weighted, FrameCtx, Pipelines,
+    self, deep, floor, fragment_lists, hair, interpolate, interpolate::Interpolate, light_maps, occlusion, peel,
+    readback, scalp, shade, shadow_lookup, shadow_view, weighted, FrameCtx, Pipelines,
 };
 use super::plan::{Caps, FramePlan, HairPath, Rasterizer};
 use super::record::{Frame, Pass, PassId, Request};
@@ -63,7 +63,7 @@ impl Renderer {
     pub fn prepare(&self, scene: &Scene) -> Result<(SceneGpu, Pass), GpuError> {
         let t = Instant::now();
         let guides = Interpolate::upload(&self.gpu, &scene.guides);
-        let strands = self.pipes.interpolate.run(
+        let (strands, interpolation) = self.pipes.interpolate.run(
             &self.gpu,
             &guides,
             &InterpolateParams::from_groom(&scene.loaded.groom),
@@ -71,10 +71,11 @@ impl Renderer {
         )?;
         self.gpu.wait();
         let why = format!(
-            "{} strands x {} vertices from {} guides, {} dispatch(es)",
+            "{} guides uploaded, {} strands x {} vertices allocated in {} chunk(s): each frame interpolates the prefix \
+             of the rank order it draws",
+            guides.count,
             strands.strands,
             strands.vertices_per_strand,
-            guides.count,
             strands.chunks.len()
         );
         let pass = Pass::wall(PassId::Interpolate, why, t.elapsed().as_secs_f64() * 1e3);
@@ -121,6 +122,7 @@ impl Renderer {
             SceneGpu {
                 guides,
                 strands,
+                interpolation,
                 scalp,
                 hair_bounds,
                 scene_bounds,
@@ -166,12 +168,18 @@ impl Renderer {
         &self,
         scene: &SceneGpu,
     ) -> Result<(Vec<crate::gpu::types::StrandVertex>, Vec<crate::gpu::types::StrandAttr>), GpuError> {
+        self.pipes
+            .interpolate
+            .fill_all(&self.gpu, &scene.guides, &scene.strands, &scene.interpolation);
         Interpolate::read_back(&self.gpu, &scene.strands)
     }
 
     /// Read back every strand vertex's look (empty when the guides carry none along them; tests compare it with the CPU
     /// twin).
     pub fn read_strand_looks(&self, scene: &SceneGpu) -> Result<Vec<crate::gpu::types::VertexLook>, GpuError> {
+        self.pipes
+            .interpolate
+            .fill_all(&self.gpu, &scene.guides, &scene.strands, &scene.interpolation);
         Interpolate::read_looks(&self.gpu, &scene.strands)
     }
 
@@ -186,6 +194,7 @@ impl Renderer {
         self.gpu.scoped("occlusion", || {
             let plan = self.plan(groom, scene, req);
             let ctx = FrameCtx::begin(&self.gpu, &self.pipes, &self.timeline, groom, scene, &plan, req);
+            interpolate::run(&ctx);
             let scalp = scalp::run(&ctx, &self.pipes.no_shadows);
             let read = occlusion::run(&ctx, &scalp).read_back(&ctx, &scalp);
             ctx.finish()?;
@@ -203,6 +212,9 @@ impl Renderer {
         let compiled_at_start = self.pipes.compiles.snapshot();
         let plan = self.plan(groom, scene, req);
         let ctx = FrameCtx::begin(&self.gpu, &self.pipes, &self.timeline, groom, scene, &plan, req);
+
+        // The strands this frame draws that no earlier frame interpolated.
+        interpolate::run(&ctx);
 
         // Light: the deep opacity maps (every strand drawn, hidden ones too: they still shadow).
         let maps = plan

@@ -37,8 +37,9 @@ pub fn render_to_files(
     deep: Option<&Path>,
 ) -> anyhow::Result<Frame> {
     let (prepared, interpolate_pass) = renderer.prepare(scene)?;
-    let mut frame = renderer.render(&scene.loaded.groom, &prepared, request)?;
-    frame.passes.insert(0, interpolate_pass);
+    let frame = renderer
+        .render(&scene.loaded.groom, &prepared, request)?
+        .with_prepare(interpolate_pass);
     let metadata = frame_metadata(&frame, scene, &renderer.gpu.info);
     let (parts, mut warnings) = frame_parts(&frame, scene);
     let (bytes, more) = exr::encode_with(&parts, &metadata, true)?;

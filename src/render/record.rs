@@ -98,6 +98,26 @@ impl Frame {
         self.deep_peel.as_ref().or(self.deep_exact.as_ref())
     }
 
+    /// The frame with `Renderer::prepare`'s pass first (the upload of the scene it rendered): one `interpolate` row,
+    /// the upload's time added to the frame's own interpolation where the frame filled strands.
+    pub fn with_prepare(mut self, prepare: Pass) -> Frame {
+        match self.passes.iter_mut().find(|p| p.id == PassId::Interpolate) {
+            Some(own) => {
+                own.ms += prepare.ms;
+                own.why = format!("{}; {}", prepare.why, own.why);
+                let own = self.passes.remove(
+                    self.passes
+                        .iter()
+                        .position(|p| p.id == PassId::Interpolate)
+                        .unwrap_or(0),
+                );
+                self.passes.insert(0, own);
+            }
+            None => self.passes.insert(0, prepare),
+        }
+        self
+    }
+
     /// The ids of the passes that ran, in order.
     pub fn pass_ids(&self) -> Vec<PassId> {
         self.passes.iter().map(|p| p.id).collect()

@@ -209,12 +209,29 @@ pub struct SceneShape {
     pub segment_reach: f32,
 }
 
+/// What a scene needs to interpolate more of its strands later (passes/interpolate.rs `fill`): the parameters, the rank
+/// order's buffer and how many slots (a prefix of the rank order) are interpolated so far.
+pub struct Interpolation {
+    pub(crate) params: crate::twin::interpolate::InterpolateParams,
+    pub(crate) order: wgpu::Buffer,
+    pub(crate) done: std::sync::Mutex<u32>,
+}
+
+impl Interpolation {
+    /// Slots interpolated so far.
+    pub fn done(&self) -> u32 {
+        *self.done.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+}
+
 /// The scene on the GPU: guides, interpolated strands, the scalp mesh.
 pub struct SceneGpu {
     /// Guides.
     pub guides: GuideBuffers,
-    /// Interpolated strands.
+    /// The strands' buffers, interpolated as far as `interpolation` says (frames fill the prefix they draw).
     pub strands: StrandBuffers,
+    /// What the frames need to interpolate more of `strands`.
+    pub(crate) interpolation: Interpolation,
     pub(crate) scalp: ScalpMesh,
     /// Bounds of every strand (guides grown by spread, noise and radius).
     pub hair_bounds: (glam::Vec3, glam::Vec3),
@@ -235,6 +252,11 @@ pub struct SceneGpu {
 }
 
 impl SceneGpu {
+    /// Strands interpolated so far: the prefix of the rank order the frames rendered from it drew.
+    pub fn interpolated(&self) -> u32 {
+        self.interpolation.done()
+    }
+
     /// What the frame plan needs to know of the scene.
     pub fn shape(&self) -> SceneShape {
         SceneShape {

@@ -615,11 +615,11 @@ impl Live {
             layers: vec![Layer::Beauty],
             floor: false,
         };
-        let mut frame = renderer.render(&at_quality(&self.groom, quality), prepared, &request)?;
-        if let Some(pass) = interpolate {
-            frame.passes.insert(0, pass);
-        }
-        Ok(frame)
+        let frame = renderer.render(&at_quality(&self.groom, quality), prepared, &request)?;
+        Ok(match interpolate {
+            Some(pass) => frame.with_prepare(pass),
+            None => frame,
+        })
     }
 
     /// Start, restart or stop the simulation to match the groom on screen: started at rest when `dynamics.enabled`

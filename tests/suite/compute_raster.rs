@@ -188,6 +188,7 @@ fn auto_takes_compute_only_where_it_applies() {
     assert_eq!(
         auto_names,
         [
+            "interpolate",
             "shadow.scalp",
             "shadow.expand",
             "shadow.z0",

@@ -508,6 +508,80 @@ fn culling_changes_no_visible_pixel_camera_or_light() {
 /// frame with every strand changes smoothly. Stated: no frame-to-frame step of ln(auto / off) larger than 3x the
 /// median of its four neighbouring steps plus 0.5 % (the floor for steps that are all noise), and every frame within
 /// 5 % of off.
+/// Interpolation fills only what a frame draws: prepare interpolates nothing, a far frame the prefix it keeps, a close-up
+/// after it the rest (and its interpolate pass says which), a frame that draws no more interpolates nothing; the
+/// close-up is the same picture as from a freshly prepared scene, and a read-back gets every strand, as the twin's.
+#[test]
+fn frames_interpolate_the_prefix_they_draw_and_a_closer_one_adds_the_rest() {
+    let s = scene(&[
+        "guides.count=200",
+        "strands.per_guide=8",
+        "strands.vertices=8",
+        "outputs.width=160",
+        "outputs.height=90",
+        "shadows.map_size=128",
+    ]);
+    let r = renderer();
+    let total = 200 * 8;
+    let near = s.loaded.groom.clone();
+    let mut far = near.clone();
+    far.camera.distance *= 8.0;
+    let (prepared, upload) = r.prepare(&s).unwrap();
+    assert_eq!(
+        prepared.interpolated(),
+        0,
+        "prepare interpolates nothing: {}",
+        upload.why
+    );
+    let interpolated = |f: &Frame| {
+        f.passes
+            .iter()
+            .find(|p| p.id == comb::render::PassId::Interpolate)
+            .map(|p| p.why.clone())
+    };
+    let f = render(&r, &far, &prepared, &[Layer::Beauty]);
+    let kept = f.plan.as_ref().unwrap().lod.instances[0].decision.drawn;
+    assert!(kept < total / 2, "the far frame keeps {kept} of {total}");
+    assert_eq!(prepared.interpolated(), kept);
+    let why = interpolated(&f).expect("the far frame interpolates");
+    assert!(why.contains(&format!("strands 0..{kept} of {total}")), "{why}");
+    let again = render(&r, &far, &prepared, &[Layer::Beauty]);
+    assert_eq!(interpolated(&again), None, "nothing more to interpolate");
+    assert_eq!(again.layer(&Layer::Beauty), f.layer(&Layer::Beauty));
+    let close = render(&r, &near, &prepared, &[Layer::Beauty, Layer::Alpha]);
+    let why = interpolated(&close).expect("the close-up interpolates the rest");
+    assert!(why.contains(&format!("strands {kept}..{total} of {total}")), "{why}");
+    assert_eq!(prepared.interpolated(), total);
+    let (fresh, _) = r.prepare(&s).unwrap();
+    let first = render(&r, &near, &fresh, &[Layer::Beauty, Layer::Alpha]);
+    for layer in [Layer::Beauty, Layer::Alpha] {
+        assert_eq!(
+            close.layer(&layer),
+            first.layer(&layer),
+            "{layer:?}: filled in two steps or one, the same"
+        );
+    }
+    let (far_only, _) = r.prepare(&s).unwrap();
+    render(&r, &far, &far_only, &[Layer::Beauty]);
+    let (vertices, attrs) = r.read_strands(&far_only).unwrap();
+    assert_eq!(
+        (far_only.interpolated(), attrs.len()),
+        (total, total as usize),
+        "a read-back fills every strand"
+    );
+    let twin = cpu::interpolate(&s.guides, &InterpolateParams::from_groom(&s.loaded.groom));
+    let worst = vertices
+        .iter()
+        .zip(&twin.positions)
+        .map(|(v, p)| (Vec3::from(v.position) - *p).length())
+        .fold(0.0f32, f32::max);
+    let (lo, hi) = s.guides.bounds();
+    assert!(
+        worst <= 1e-4 * (hi - lo).length(),
+        "read back against the twin: {worst}"
+    );
+}
+
 #[test]
 fn a_slow_dolly_changes_luminance_smoothly() {
     let s = scene(&[

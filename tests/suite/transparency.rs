@@ -174,7 +174,8 @@ fn pass_names(overrides: &[&str], layers: Vec<Layer>) -> Vec<String> {
     ];
     o.extend_from_slice(overrides);
     let (f, _) = render(&o, layers);
-    // `compile` (pipelines built on first use) depends on what the renderer drew before, not on the groom.
+    // `compile` (pipelines built on first use) depends on what the renderer drew before, not on the groom; a freshly
+    // prepared scene's first frame interpolates the strands it draws first.
     f.passes
         .iter()
         .map(|p| p.name())
@@ -193,13 +194,16 @@ fn the_frame_runs_only_the_passes_it_needs() {
         ],
         vec![Layer::Beauty],
     );
-    assert_eq!(names, ["scalp", "occlusion", "hair.opaque"]);
+    assert_eq!(names, ["interpolate", "scalp", "occlusion", "hair.opaque"]);
     // Vertex-rate shading (the default) adds its one stage; fragment rate (above) has none.
     let names = pass_names(
         &["shadows.enabled=false", "transparency.method=opaque"],
         vec![Layer::Beauty],
     );
-    assert_eq!(names, ["scalp", "occlusion", "shade.strands", "hair.opaque"]);
+    assert_eq!(
+        names,
+        ["interpolate", "scalp", "occlusion", "shade.strands", "hair.opaque"]
+    );
     // Shadows off but a shadow layer asked for: the maps are made, shading still unshadowed.
     let names = pass_names(
         &[
@@ -212,6 +216,7 @@ fn the_frame_runs_only_the_passes_it_needs() {
     assert_eq!(
         names,
         [
+            "interpolate",
             "shadow.scalp",
             "shadow.z0",
             "shadow.opacity.0",

@@ -1,16 +1,18 @@
-//! The interpolation pass: baked guides + strand parameters in, GPU buffers of every strand's vertices (position, tangent) and attributes out.
+//! The interpolation pass: baked guides + strand parameters in, GPU buffers of the strands' vertices (position, tangent) and attributes out, filled as far as a frame draws.
 //!
-//! One compute dispatch covers every strand of every guide; strands are split into
-//! chunks only when one chunk's vertex buffer would exceed the adapter's storage
-//! binding limit (128 MiB on lavapipe). CPU twin: src/twin/interpolate.rs.
+//! `Renderer::prepare` allocates every strand's buffers; each frame then interpolates the prefix of the rank order its
+//! level of detail draws that no earlier frame filled (`fill`: a far shot interpolates a few strands, a dolly in adds
+//! the rest), one compute dispatch per chunk it reaches; strands are split into chunks only when one chunk's vertex
+//! buffer would exceed the adapter's storage binding limit (128 MiB on lavapipe). CPU twin: src/twin/interpolate.rs.
 
 use crate::gpu::types::{BlendStrand, Guide, InterpolateUniforms, StrandAttr, StrandVertex, VertexLook};
 use crate::groom::GuideSet;
 use crate::render::context::{Gpu, GpuError};
 use crate::render::pipeline::workgroup_grid;
-use crate::render::scene::{GuideBuffers, StrandBuffers, StrandChunk};
+use crate::render::scene::{GuideBuffers, Interpolation, StrandBuffers, StrandChunk};
 use crate::render::shaders::Stage;
 use crate::twin::interpolate::InterpolateParams;
+use std::sync::Mutex;
 use wgpu::util::DeviceExt;
 
 /// The compute pipeline.
@@ -123,24 +125,24 @@ impl Interpolate {
             .max(1)
     }
 
-    /// Interpolate every strand: one dispatch per chunk, all in one submission.
+    /// Allocate every strand's buffers, in chunks (nothing is interpolated yet: [`Interpolate::fill`] interpolates the
+    /// prefix of the rank order a frame draws).
     pub fn run(
         &self,
         gpu: &Gpu,
         guides: &GuideBuffers,
         p: &InterpolateParams,
         max_chunk: Option<u32>,
-    ) -> Result<StrandBuffers, GpuError> {
-        gpu.scoped("interpolate", || self.encode_all(gpu, guides, p, max_chunk))
+    ) -> Result<(StrandBuffers, Interpolation), GpuError> {
+        gpu.scoped("interpolate", || Self::allocate(gpu, guides, p, max_chunk))
     }
 
-    fn encode_all(
-        &self,
+    fn allocate(
         gpu: &Gpu,
         guides: &GuideBuffers,
         p: &InterpolateParams,
         max_chunk: Option<u32>,
-    ) -> StrandBuffers {
+    ) -> (StrandBuffers, Interpolation) {
         let total = guides.count * p.strands_per_guide;
         let per_chunk = Self::chunk_strands(gpu, p.vertices, max_chunk);
         let guide_order = crate::twin::lod::guide_order(guides.count, p.seed);
@@ -153,51 +155,10 @@ impl Interpolate {
             },
             usage: wgpu::BufferUsages::STORAGE,
         });
-        let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("comb.interpolate"),
-        });
         let mut chunks = Vec::new();
         let mut first = 0u32;
         while first < total {
             let count = per_chunk.min(total - first);
-            let uniforms = InterpolateUniforms {
-                guide_count: guides.count,
-                strands_per_guide: p.strands_per_guide,
-                vertices: p.vertices,
-                control_points: guides.control_points,
-                seed: p.seed,
-                first_strand: first,
-                strand_count: count,
-                mode: u32::from(p.mode == crate::groom::schema::StrandMode::Blend && guides.blend_strands >= total),
-                spread: p.spread,
-                noise_amplitude: p.noise_amplitude,
-                noise_frequency: p.noise_frequency,
-                radius: p.radius,
-                clump_strength: p.style.clump_strength,
-                clump_shape: p.style.clump_shape,
-                curl_radius: p.style.curl_radius,
-                curl_frequency: p.style.curl_frequency,
-                curl_start: p.style.curl_start,
-                curl_phase_variation: p.style.curl_phase_variation,
-                frizz_amplitude: p.style.frizz_amplitude,
-                frizz_frequency: p.style.frizz_frequency,
-                base_color: p.look.base_color.to_array(),
-                color_variation: p.look.color_variation,
-                sigma_a: p.look.sigma_a.to_array(),
-                melanin_variation: p.look.melanin,
-                grey_color: p.look.grey_color.to_array(),
-                grey_fraction: p.look.grey_fraction,
-                grey_sigma_a: p.look.grey_sigma_a.to_array(),
-                roughness_variation: p.look.roughness,
-                beta_n: p.look.beta_n,
-                vertex_look: u32::from(guides.vertex_look),
-                ..Default::default()
-            };
-            let uniform = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("comb.interpolate.uniforms"),
-                contents: bytemuck::bytes_of(&uniforms),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
             let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC;
             let vertices = gpu.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("comb.interpolate.vertices"),
@@ -223,62 +184,6 @@ impl Interpolate {
                 usage,
                 mapped_at_creation: false,
             });
-            let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("comb.interpolate.bind"),
-                layout: &self.layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: uniform.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: guides.guides.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: guides.points.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: vertices.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 4,
-                        resource: attrs.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 5,
-                        resource: guides.uvs.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 6,
-                        resource: guides.blend.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 7,
-                        resource: order.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 8,
-                        resource: guides.point_looks.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 9,
-                        resource: looks.as_entire_binding(),
-                    },
-                ],
-            });
-            {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("comb.interpolate"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&self.pipeline);
-                pass.set_bind_group(0, &bind, &[]);
-                let (x, y) = workgroup_grid(count);
-                pass.dispatch_workgroups(x, y, 1);
-            }
             let transmittance = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("comb.shadow_strands.transmittance"),
                 contents: bytemuck::cast_slice(&vec![[1.0f32, 0.0]; (count * p.vertices) as usize]),
@@ -310,13 +215,141 @@ impl Interpolate {
             });
             first += count;
         }
-        gpu.queue.submit([encoder.finish()]);
-        StrandBuffers {
+        let strands = StrandBuffers {
             chunks,
             vertices_per_strand: p.vertices,
             strands: total,
             per_guide: p.strands_per_guide,
             guide_order,
+        };
+        (
+            strands,
+            Interpolation {
+                params: *p,
+                order,
+                done: Mutex::new(0),
+            },
+        )
+    }
+
+    /// Interpolate the strands of buffer slots `done..upto` (a prefix of the rank order grows: what an earlier frame
+    /// interpolated stays), one dispatch per chunk they reach, into `encoder`; the slots filled, or None when every slot
+    /// below `upto` already was.
+    pub fn fill(
+        &self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        guides: &GuideBuffers,
+        strands: &StrandBuffers,
+        interpolation: &Interpolation,
+        upto: u32,
+    ) -> Option<(u32, u32)> {
+        let mut done = interpolation
+            .done
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
+        let upto = upto.min(strands.strands);
+        if upto <= *done {
+            return None;
+        }
+        let from = *done;
+        let p = &interpolation.params;
+        for chunk in &strands.chunks {
+            let (lo, hi) = (chunk.first_strand, chunk.first_strand + chunk.count);
+            let (a, b) = (from.max(lo), upto.min(hi));
+            if a >= b {
+                continue;
+            }
+            let uniforms = InterpolateUniforms {
+                guide_count: guides.count,
+                strands_per_guide: p.strands_per_guide,
+                vertices: p.vertices,
+                control_points: guides.control_points,
+                seed: p.seed,
+                first_strand: lo,
+                first_local: a - lo,
+                strand_count: b - lo,
+                mode: u32::from(
+                    p.mode == crate::groom::schema::StrandMode::Blend && guides.blend_strands >= strands.strands,
+                ),
+                spread: p.spread,
+                noise_amplitude: p.noise_amplitude,
+                noise_frequency: p.noise_frequency,
+                radius: p.radius,
+                clump_strength: p.style.clump_strength,
+                clump_shape: p.style.clump_shape,
+                curl_radius: p.style.curl_radius,
+                curl_frequency: p.style.curl_frequency,
+                curl_start: p.style.curl_start,
+                curl_phase_variation: p.style.curl_phase_variation,
+                frizz_amplitude: p.style.frizz_amplitude,
+                frizz_frequency: p.style.frizz_frequency,
+                base_color: p.look.base_color.to_array(),
+                color_variation: p.look.color_variation,
+                sigma_a: p.look.sigma_a.to_array(),
+                melanin_variation: p.look.melanin,
+                grey_color: p.look.grey_color.to_array(),
+                grey_fraction: p.look.grey_fraction,
+                grey_sigma_a: p.look.grey_sigma_a.to_array(),
+                roughness_variation: p.look.roughness,
+                beta_n: p.look.beta_n,
+                vertex_look: u32::from(guides.vertex_look),
+                ..Default::default()
+            };
+            let uniform = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("comb.interpolate.uniforms"),
+                contents: bytemuck::bytes_of(&uniforms),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let buffers = [
+                &uniform,
+                &guides.guides,
+                &guides.points,
+                &chunk.vertices,
+                &chunk.attrs,
+                &guides.uvs,
+                &guides.blend,
+                &interpolation.order,
+                &guides.point_looks,
+                &chunk.looks,
+            ];
+            let entries: Vec<_> = buffers
+                .iter()
+                .enumerate()
+                .map(|(i, b)| wgpu::BindGroupEntry {
+                    binding: i as u32,
+                    resource: b.as_entire_binding(),
+                })
+                .collect();
+            let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("comb.interpolate.bind"),
+                layout: &self.layout,
+                entries: &entries,
+            });
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("comb.interpolate"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &bind, &[]);
+            let (x, y) = workgroup_grid(b - a);
+            pass.dispatch_workgroups(x, y, 1);
+        }
+        *done = upto;
+        Some((from, upto))
+    }
+
+    /// Interpolate every strand not yet interpolated, and wait for it (read-backs and exports need them all).
+    pub fn fill_all(&self, gpu: &Gpu, guides: &GuideBuffers, strands: &StrandBuffers, interpolation: &Interpolation) {
+        let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("comb.interpolate"),
+        });
+        if self
+            .fill(gpu, &mut encoder, guides, strands, interpolation, strands.strands)
+            .is_some()
+        {
+            gpu.queue.submit([encoder.finish()]);
+            gpu.wait();
         }
     }
 
@@ -350,4 +383,33 @@ impl Interpolate {
             strands.in_groom_order(&attrs, 1),
         ))
     }
+}
+
+/// The frame's interpolation: the prefix of the rank order its placements draw (the largest of them), where no earlier
+/// frame of the scene filled it; nothing when one did.
+pub fn run(ctx: &super::FrameCtx) {
+    let scene = ctx.scene;
+    let upto = ctx
+        .plan
+        .lod
+        .instances
+        .iter()
+        .map(|i| i.decision.drawn)
+        .max()
+        .unwrap_or(0)
+        .min(scene.strands.strands);
+    let done = scene.interpolation.done();
+    if upto <= done {
+        return;
+    }
+    let why = format!(
+        "strands {done}..{upto} of {} in rank order x {} vertices from {} guides (the prefix this frame draws; each \
+         frame of the scene adds what it draws beyond the last)",
+        scene.strands.strands, scene.strands.vertices_per_strand, scene.guides.count
+    );
+    ctx.timed(crate::render::record::PassId::Interpolate, why, |enc| {
+        ctx.pipes
+            .interpolate
+            .fill(ctx.gpu, enc, &scene.guides, &scene.strands, &scene.interpolation, upto);
+    });
 }
