@@ -17,21 +17,21 @@
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    // Dispatched as rows of at most 65,535 workgroups (the per-dimension limit): vertex i = x + y x row.
-    let i = id.x + id.y * groups.x * 64u;
-    if (i >= arrayLength(&shade_out)) {
-        return;
-    }
-    // A strand the camera does not draw (thinned out, outside its view, or wholly behind the scalp) is not shaded.
+    // Dispatched as rows of at most 65,535 workgroups (the per-dimension limit): invocation j = x + y x row, one per vertex
+    // the ribbons draw (every vertex_step-th of each strand and the tip, render/ribbon.rs drawn_vertices), so no
+    // invocation idles on a skipped vertex.
+    let j = id.x + id.y * groups.x * 64u;
     let inst = shade_instance;
-    let strand = i / frame.vertices;
-    if (camera_exponent(shade_attrs[strand], inst, shade_hidden[strand >> 5u], strand) <= 0.0) {
+    let v = frame.vertices;
+    let step = max(max(frame.vertex_step, inst.vertex_step), 1u);
+    let drawn = (v - 1u + step - 1u) / step + 1u;
+    let strand = j / drawn;
+    if (strand >= arrayLength(&shade_out) / v) {
         return;
     }
-    // Only the vertices the ribbons draw (every vertex_step-th and the tip) are shaded.
-    let step = max(max(frame.vertex_step, inst.vertex_step), 1u);
-    let k = i % frame.vertices;
-    if (k % step != 0u && k + 1u != frame.vertices) {
+    let i = strand * v + min((j % drawn) * step, v - 1u);
+    // A strand the camera does not draw (thinned out, outside its view, or wholly behind the scalp) is not shaded.
+    if (camera_exponent(shade_attrs[strand], inst, shade_hidden[strand >> 5u], strand) <= 0.0) {
         return;
     }
     var sv = shade_vertices[i];

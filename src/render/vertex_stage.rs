@@ -136,14 +136,15 @@ impl VertexStage {
             .clone()
     }
 
-    /// Encode one dispatch per strand chunk, `per_strand` invocations per strand (the strand's vertices, or the ones a stage visits).
+    /// Encode one dispatch per strand chunk, `per_strand(chunk)` invocations per strand (the vertices a stage visits:
+    /// those the light's passes or the chunk's placement draw, so no invocation idles on a skipped vertex).
     pub fn encode(
         &self,
         enc: &mut wgpu::CommandEncoder,
         frame: &FrameBind,
         shadow: &wgpu::BindGroup,
         strands: &StrandBuffers,
-        per_strand: u32,
+        per_strand: impl Fn(&StrandChunk) -> u32,
     ) {
         let pipeline = self.pipeline(frame.shading);
         for chunk in &strands.chunks {
@@ -169,7 +170,7 @@ impl VertexStage {
             pass.set_bind_group(0, &frame.bind, &[]);
             pass.set_bind_group(1, &bind, &[]);
             pass.set_bind_group(3, shadow, &[]);
-            let (x, y) = workgroup_grid(chunk.count * per_strand);
+            let (x, y) = workgroup_grid(chunk.count * per_strand(chunk));
             pass.dispatch_workgroups(x, y, 1);
         }
     }

@@ -17,7 +17,7 @@ pub fn run(ctx: &FrameCtx, maps: &ShadowMaps) {
         |enc| {
             ctx.pipes
                 .strand_shadow
-                .encode(enc, &ctx.view, &maps.bind, &ctx.strands, drawn);
+                .encode(enc, &ctx.view, &maps.bind, &ctx.strands, |_| drawn);
         },
     );
 }
