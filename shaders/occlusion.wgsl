@@ -137,34 +137,41 @@ fn sphere_hidden(b: vec4<f32>, widening: f32) -> bool {
     return nearest > pyramid_farthest(rect);
 }
 
-// One invocation per word of 32 strands: each strand the level of detail keeps and the frustum does not cull is
-// tested; the word of verdicts is written whole, and the hidden ones counted. A strand the camera does not draw at all
-// (thinned out or outside the view) gets its bit too, uncounted: the camera's passes after this one read the bit
-// instead of testing the strand's bounds at every vertex (lod.wgsl camera_exponent).
+// The verdicts of a workgroup's 64 strands, as two words of 32 bits (hidden, and not drawn at all).
+var<workgroup> occ_bits: array<atomic<u32>, 2>;
+var<workgroup> occ_undrawn: array<atomic<u32>, 2>;
+
+// One invocation per strand: each strand the level of detail keeps and the frustum does not cull is tested; a
+// workgroup gathers its 64 verdicts into two words, written whole, and counts the hidden ones. A strand the camera does
+// not draw at all (thinned out or outside the view) gets its bit too, uncounted: the camera's passes after this one
+// read the bit instead of testing the strand's bounds at every vertex (lod.wgsl camera_exponent).
 @compute @workgroup_size(64)
-fn test_strands(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let w = id.x + id.y * groups.x * 64u;
-    if (w >= (occ_chunk.strands + 31u) / 32u) {
-        return;
+fn test_strands(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) li: u32, @builtin(num_workgroups) groups: vec3<u32>) {
+    let s = id.x + id.y * groups.x * 64u;
+    let b = li & 31u;
+    let half = li >> 5u;
+    if (li < 2u) {
+        atomicStore(&occ_bits[li], 0u);
+        atomicStore(&occ_undrawn[li], 0u);
     }
-    let inst = occ_instance;
-    var bits = 0u;
-    var undrawn = 0u;
-    for (var b = 0u; b < 32u; b++) {
-        let s = w * 32u + b;
-        if (s >= occ_chunk.strands) {
-            break;
-        }
+    workgroupBarrier();
+    if (s < occ_chunk.strands) {
+        let inst = occ_instance;
         let attr = occ_attrs[s];
         let e = strand_exponent(attr, inst);
         if (e <= 0.0) {
-            undrawn |= 1u << b;
+            atomicOr(&occ_undrawn[half], 1u << b);
         } else if (sphere_hidden(instance_bounds(inst, attr.bounds), e)) {
-            bits |= 1u << b;
+            atomicOr(&occ_bits[half], 1u << b);
         }
     }
-    occ_hidden[w] = bits | undrawn;
-    if (bits != 0u) {
-        atomicAdd(&occ_counts[occ_chunk.counter], countOneBits(bits));
+    workgroupBarrier();
+    let w = s >> 5u;
+    if (b == 0u && w < (occ_chunk.strands + 31u) / 32u) {
+        let bits = atomicLoad(&occ_bits[half]);
+        occ_hidden[w] = bits | atomicLoad(&occ_undrawn[half]);
+        if (bits != 0u) {
+            atomicAdd(&occ_counts[occ_chunk.counter], countOneBits(bits));
+        }
     }
 }

@@ -239,7 +239,7 @@ pub fn run(ctx: &FrameCtx, scalp: &ScalpLayers) -> Occluded {
                     },
                 ],
             });
-            (bind, c.count.div_ceil(32))
+            (bind, c.count)
         })
         .collect();
     let why = format!(
@@ -262,9 +262,9 @@ pub fn run(ctx: &FrameCtx, scalp: &ScalpLayers) -> Occluded {
         }
         pass.set_pipeline(&stage.test);
         pass.set_bind_group(3, &pyramid_bind, &[]);
-        for (bind, words) in &strand_binds {
+        for (bind, strands) in &strand_binds {
             pass.set_bind_group(2, bind, &[]);
-            let (x, y) = workgroup_grid(*words);
+            let (x, y) = workgroup_grid(*strands);
             pass.dispatch_workgroups(x, y, 1);
         }
     });
