@@ -740,8 +740,7 @@ impl ComputeRaster {
         // The nearest depth starts as the scalp's everywhere (resolve writes the hair's); inside the hair's tiles, slots
         // start as each pixel's scalp sentinel and layers transparent (init_nearest); outside them nothing is read.
         enc.clear_buffer(&p.out.occupied, 0, None);
-        let (w, h) = p.size;
-        let (rows, pitch) = &p.depth_rows;
+        let (rows, extent) = p.depth_rows_copy();
         enc.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture: &p.scalp_depth,
@@ -749,19 +748,8 @@ impl ComputeRaster {
                 origin: wgpu::Origin3d::ZERO,
                 aspect: wgpu::TextureAspect::DepthOnly,
             },
-            wgpu::TexelCopyBufferInfo {
-                buffer: rows,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(4 * pitch),
-                    rows_per_image: Some(h),
-                },
-            },
-            wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
+            rows,
+            extent,
         );
         let [x0, y0, x1, y1] = p.hair_tiles;
         self.dispatch(
@@ -831,23 +819,8 @@ impl ComputeRaster {
                 }
             }
         }
-        let (rows, pitch) = &p.depth_rows;
-        enc.copy_buffer_to_texture(
-            wgpu::TexelCopyBufferInfo {
-                buffer: rows,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(4 * pitch),
-                    rows_per_image: Some(h),
-                },
-            },
-            p.depth.texture.as_image_copy(),
-            wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-        );
+        let (rows, extent) = p.depth_rows_copy();
+        enc.copy_buffer_to_texture(rows, p.depth.texture.as_image_copy(), extent);
     }
 
     /// Allocate the light's buffers (Z0 and `layers` opacity layers of size²) and bind groups for one frame.
@@ -1120,6 +1093,29 @@ pub struct Prepared {
     size: (u32, u32),
     /// The tiles any hair can land in (PeelParams::hair_tiles): tile_nearest visits only these.
     hair_tiles: [u32; 4],
+}
+
+impl Prepared {
+    /// The depth rows as one side of a copy with the image's depth (in: the scalp's, out: the frame's), and its extent.
+    fn depth_rows_copy(&self) -> (wgpu::TexelCopyBufferInfo<'_>, wgpu::Extent3d) {
+        let (rows, pitch) = &self.depth_rows;
+        let (width, height) = self.size;
+        (
+            wgpu::TexelCopyBufferInfo {
+                buffer: rows,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(4 * pitch),
+                    rows_per_image: Some(height),
+                },
+            },
+            wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+        )
+    }
 }
 
 /// One frame's light buffers and bind groups.
