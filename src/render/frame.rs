@@ -63,7 +63,7 @@ impl Renderer {
     pub fn prepare(&self, scene: &Scene) -> Result<(SceneGpu, Pass), GpuError> {
         let t = Instant::now();
         let guides = Interpolate::upload(&self.gpu, &scene.guides);
-        let (strands, interpolation) = self.pipes.interpolate.run(
+        let (strands, interpolation) = Interpolate::allocate(
             &self.gpu,
             &guides,
             &InterpolateParams::from_groom(&scene.loaded.groom),
@@ -168,18 +168,14 @@ impl Renderer {
         &self,
         scene: &SceneGpu,
     ) -> Result<(Vec<crate::gpu::types::StrandVertex>, Vec<crate::gpu::types::StrandAttr>), GpuError> {
-        self.pipes
-            .interpolate
-            .fill_all(&self.gpu, &scene.guides, &scene.strands, &scene.interpolation);
+        self.pipes.interpolate.fill_all(&self.gpu, scene);
         Interpolate::read_back(&self.gpu, &scene.strands)
     }
 
     /// Read back every strand vertex's look (empty when the guides carry none along them; tests compare it with the CPU
     /// twin).
     pub fn read_strand_looks(&self, scene: &SceneGpu) -> Result<Vec<crate::gpu::types::VertexLook>, GpuError> {
-        self.pipes
-            .interpolate
-            .fill_all(&self.gpu, &scene.guides, &scene.strands, &scene.interpolation);
+        self.pipes.interpolate.fill_all(&self.gpu, scene);
         Interpolate::read_looks(&self.gpu, &scene.strands)
     }
 

@@ -101,16 +101,11 @@ impl Frame {
     /// The frame with `Renderer::prepare`'s pass first (the upload of the scene it rendered): one `interpolate` row,
     /// the upload's time added to the frame's own interpolation where the frame filled strands.
     pub fn with_prepare(mut self, prepare: Pass) -> Frame {
-        match self.passes.iter_mut().find(|p| p.id == PassId::Interpolate) {
-            Some(own) => {
+        match self.passes.iter().position(|p| p.id == PassId::Interpolate) {
+            Some(i) => {
+                let mut own = self.passes.remove(i);
                 own.ms += prepare.ms;
                 own.why = format!("{}; {}", prepare.why, own.why);
-                let own = self.passes.remove(
-                    self.passes
-                        .iter()
-                        .position(|p| p.id == PassId::Interpolate)
-                        .unwrap_or(0),
-                );
                 self.passes.insert(0, own);
             }
             None => self.passes.insert(0, prepare),

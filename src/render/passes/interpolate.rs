@@ -9,7 +9,7 @@ use crate::gpu::types::{BlendStrand, Guide, InterpolateUniforms, StrandAttr, Str
 use crate::groom::GuideSet;
 use crate::render::context::{Gpu, GpuError};
 use crate::render::pipeline::workgroup_grid;
-use crate::render::scene::{GuideBuffers, Interpolation, StrandBuffers, StrandChunk};
+use crate::render::scene::{GuideBuffers, Interpolation, SceneGpu, StrandBuffers, StrandChunk};
 use crate::render::shaders::Stage;
 use crate::twin::interpolate::InterpolateParams;
 use std::sync::Mutex;
@@ -127,17 +127,16 @@ impl Interpolate {
 
     /// Allocate every strand's buffers, in chunks (nothing is interpolated yet: [`Interpolate::fill`] interpolates the
     /// prefix of the rank order a frame draws).
-    pub fn run(
-        &self,
+    pub fn allocate(
         gpu: &Gpu,
         guides: &GuideBuffers,
         p: &InterpolateParams,
         max_chunk: Option<u32>,
     ) -> Result<(StrandBuffers, Interpolation), GpuError> {
-        gpu.scoped("interpolate", || Self::allocate(gpu, guides, p, max_chunk))
+        gpu.scoped("interpolate", || Self::allocate_chunks(gpu, guides, p, max_chunk))
     }
 
-    fn allocate(
+    fn allocate_chunks(
         gpu: &Gpu,
         guides: &GuideBuffers,
         p: &InterpolateParams,
@@ -232,25 +231,18 @@ impl Interpolate {
         )
     }
 
-    /// Interpolate the strands of buffer slots `done..upto` (a prefix of the rank order grows: what an earlier frame
-    /// interpolated stays), one dispatch per chunk they reach, into `encoder`; the slots filled, or None when every slot
-    /// below `upto` already was.
-    pub fn fill(
-        &self,
-        gpu: &Gpu,
-        encoder: &mut wgpu::CommandEncoder,
-        guides: &GuideBuffers,
-        strands: &StrandBuffers,
-        interpolation: &Interpolation,
-        upto: u32,
-    ) -> Option<(u32, u32)> {
+    /// Interpolate the strands of the scene's buffer slots `done..upto` (a prefix of the rank order grows: what an
+    /// earlier frame interpolated stays), one dispatch per chunk they reach, into `encoder`; false when every slot below
+    /// `upto` already was.
+    pub fn fill(&self, gpu: &Gpu, encoder: &mut wgpu::CommandEncoder, scene: &SceneGpu, upto: u32) -> bool {
+        let (guides, strands, interpolation) = (&scene.guides, &scene.strands, &scene.interpolation);
         let mut done = interpolation
             .done
             .lock()
             .unwrap_or_else(|poisoned| poisoned.into_inner());
         let upto = upto.min(strands.strands);
         if upto <= *done {
-            return None;
+            return false;
         }
         let from = *done;
         let p = &interpolation.params;
@@ -336,18 +328,15 @@ impl Interpolate {
             pass.dispatch_workgroups(x, y, 1);
         }
         *done = upto;
-        Some((from, upto))
+        true
     }
 
-    /// Interpolate every strand not yet interpolated, and wait for it (read-backs and exports need them all).
-    pub fn fill_all(&self, gpu: &Gpu, guides: &GuideBuffers, strands: &StrandBuffers, interpolation: &Interpolation) {
+    /// Interpolate every strand of the scene not yet interpolated, and wait for it (read-backs and exports need them all).
+    pub fn fill_all(&self, gpu: &Gpu, scene: &SceneGpu) {
         let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("comb.interpolate"),
         });
-        if self
-            .fill(gpu, &mut encoder, guides, strands, interpolation, strands.strands)
-            .is_some()
-        {
+        if self.fill(gpu, &mut encoder, scene, scene.strands.strands) {
             gpu.queue.submit([encoder.finish()]);
             gpu.wait();
         }
@@ -408,8 +397,6 @@ pub fn run(ctx: &super::FrameCtx) {
         scene.strands.strands, scene.strands.vertices_per_strand, scene.guides.count
     );
     ctx.timed(crate::render::record::PassId::Interpolate, why, |enc| {
-        ctx.pipes
-            .interpolate
-            .fill(ctx.gpu, enc, &scene.guides, &scene.strands, &scene.interpolation, upto);
+        ctx.pipes.interpolate.fill(ctx.gpu, enc, scene, upto);
     });
 }
