@@ -1,4 +1,4 @@
-// Deep opacity map lookup: a world position + the light-space maps (hair Z0, scalp depth, cumulative layer opacity or optical depth) in, transmittance exp(-k x opacity) and the mean k x opacity (dual scattering's optical depth) out.
+// Deep opacity map lookup: a world position + the light-space maps (hair Z0, scalp depth, cumulative layer opacity or optical depth) in, transmittance exp(-k x opacity) and the mean k x opacity out (dual scattering counts its crossings from the transmittance: dual.wgsl `dual_crossings`).
 // Used by the ribbon and scalp stages; needs a `frame: FrameUniforms` global. Layer boundaries and light depths: shadow_layers.wgsl.
 
 @group(3) @binding(0) var shadow_z0: texture_depth_2d;

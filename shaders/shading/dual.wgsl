@@ -1,4 +1,4 @@
-// Dual scattering for the physical model (Zinke et al. 2008): hair-frame directions, the light's direct transmittance and the mean optical depth toward it in; the multiply scattered radiance per unit light (pbrt's f |cos theta_i|) out. Reads the per-fibre table `frame.dual`.
+// Dual scattering for the physical model (Zinke et al. 2008): hair-frame directions and the light's direct transmittance (which also counts the crossings in front) in; the multiply scattered radiance per unit light (pbrt's f |cos theta_i|) out. Reads the per-fibre table `frame.dual`.
 //
 // CPU twin: src/twin/shading/dual.rs (`dual_x` here is `dual::x` there; its module docs say what is Zinke's and what is comb's).
 // Needs common.wgsl, physical.wgsl and a `frame: FrameUniforms` global.
@@ -87,7 +87,17 @@ fn dual_strand_depth(opacity: f32) -> f32 {
     return -log(1.0 - clamp(opacity, 0.0, DUAL_MAX_OPACITY));
 }
 
-fn dual_shade(lobes: PhysicalLobes, alpha_deg: f32, opacity: f32, wo: vec3<f32>, wi: vec3<f32>, t_direct: f32, depth: f32) -> vec3<f32> {
+// The crossings in front of a point, counted from the light's direct transmittance: each passes 1 - opacity, so
+// n = ln T / ln(1 - opacity). Not the maps' mean optical depth: under the level of detail the light's maps hold fewer,
+// wider strands whose transmittance is every strand's (lod.rs carried_alpha) but whose optical depth is not (a kept
+// crossing saturates), and a texel's or a PCF footprint's mean depth overstates the count by Jensen's inequality.
+// No light at all (the scalp blocks it) is the cap, 1e4: none of it is forward-scattered either.
+fn dual_crossings(t_direct: f32, opacity: f32) -> f32 {
+    let n = min(-log(clamp(t_direct, 1e-30, 1.0)) / max(dual_strand_depth(opacity), 1e-6), 1e4);
+    return select(n, 1e4, !(t_direct > 0.0));
+}
+
+fn dual_shade(lobes: PhysicalLobes, alpha_deg: f32, opacity: f32, wo: vec3<f32>, wi: vec3<f32>, t_direct: f32) -> vec3<f32> {
     let sin_i = clamp(wi.x, -1.0, 1.0);
     let sin_o = clamp(wo.x, -1.0, 1.0);
     let cos_i = sqrt(max(1.0 - sin_i * sin_i, 0.0));
@@ -99,7 +109,7 @@ fn dual_shade(lobes: PhysicalLobes, alpha_deg: f32, opacity: f32, wo: vec3<f32>,
     let direct_back = back.a_b * (dual_m_shifted(cos_i, sin_i, sin_o, cos_o, back.delta, back.var_b) * (1.0 + cos(phi)) / SHADING_TWO_PI);
     var out = clamp(t_direct, 0.0, 1.0) * DUAL_D_B * direct_back;
     // Forward-scattered light: n crossings in front, each passing 1 - opacity (1 - a_f).
-    let n = min(max(depth, 0.0) / max(dual_strand_depth(opacity), 1e-6), 1e4);
+    let n = dual_crossings(t_direct, opacity);
     if (n > 0.0) {
         let c = max(vec3<f32>(1.0) - clamp(opacity, 0.0, DUAL_MAX_OPACITY) * (vec3<f32>(1.0) - clamp(f.a_f, vec3<f32>(0.0), vec3<f32>(1.0))), vec3<f32>(1e-6));
         let scattered = max(exp(log(c) * n) - vec3<f32>(t_direct), vec3<f32>(0.0));

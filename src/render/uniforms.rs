@@ -111,17 +111,19 @@ pub fn apply_shadow(u: &mut FrameUniforms, g: &Groom, light: &LightSetup, enable
     // own test adds 1.5 texels of that (shadow_lookup.wgsl `shadow_lookup_surface`), so it never shadows its lit side.
     u.scalp_slope_bias = 1.5 / light.camera.focal_px.max(1e-6);
     u.shadow_vertex_step = shadow::vertex_step(g);
-    // Dual scattering counts crossings in front of a point as its optical depth over one crossing's: a crossing as the
-    // maps hold it, the strand's opacity times its mean coverage of a texel, not a full-coverage one (which counted
-    // about a tenth of the crossings of thin opaque hair and let most of its light through as forward-scattered).
+    // Dual scattering counts the crossings in front of a point from its direct transmittance, ln T / ln(1 - o)
+    // (dual.wgsl `dual_crossings`), o one crossing as the maps hold it: the strand's opacity times its mean coverage of a
+    // texel, not a full-coverage one (which counted about a tenth of the crossings of thin opaque hair and let most of its
+    // light through as forward-scattered).
     u.crossing_opacity = g.strands.opacity * mean_texel_coverage(g.strands.radius, light);
     u.strand_depth = dual::strand_depth(u.crossing_opacity);
 }
 
 /// Fill the culling fields: whether strands outside this frame's view volume are skipped, and its planes (each
 /// placement's thinning is in its `StrandInstance`). Dual scattering keeps counting crossings with the unthinned
-/// crossing: the maps hold the carried optical depth, the same total as every strand's, so the count is every
-/// strand's too (a thinned crossing's opacity saturates near 1 and would count too few, letting too much light through).
+/// crossing: the thinned maps' transmittance is every strand's (src/twin/lod.rs `carried_alpha`), so the count from it
+/// is every strand's too (their optical depth is not: a kept crossing saturates near opacity 1, and counting from the
+/// maps' mean depth made suzanne_long at 8x its distance 8 % darker than with every strand).
 pub fn apply_lod(u: &mut FrameUniforms, cull: bool) {
     u.cull = cull as u32;
     u.cull_planes = super::camera::view_planes(glam::Mat4::from_cols_array_2d(&u.view_proj));

@@ -128,7 +128,8 @@ pub fn shade_point(
 }
 
 /// `shade_multiple`: the physical model's dual scattering at a point (0 for the other models or when `dual` is off),
-/// given the light's (direct transmittance, mean optical depth) `light_in`.
+/// given the light's (direct transmittance, mean optical depth) `light_in`: it reads the transmittance, which also
+/// counts the crossings in front (`dual::crossings`).
 pub fn shade_multiple(
     u: &FrameUniforms,
     model: u32,
@@ -158,7 +159,6 @@ pub fn shade_multiple(
             wo,
             wi,
             light_in[0],
-            light_in[1],
         )
 }
 

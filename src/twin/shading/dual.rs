@@ -1,4 +1,4 @@
-//! Dual scattering for the physical model (Zinke et al. 2008, "Dual Scattering Approximation for Fast Multiple Scattering in Hair"), CPU twin of `shaders/shading/dual.wgsl`: in, the fibre parameters (tabulated once per frame over the light's longitudinal angle), the directions in the hair frame, the light's direct transmittance and the mean optical depth in front of the point; out, the multiply scattered radiance per unit light (pbrt's convention: `f |cos theta_i|`, like `physical::eval_lobes`).
+//! Dual scattering for the physical model (Zinke et al. 2008, "Dual Scattering Approximation for Fast Multiple Scattering in Hair"), CPU twin of `shaders/shading/dual.wgsl`: in, the fibre parameters (tabulated once per frame over the light's longitudinal angle), the directions in the hair frame and the light's direct transmittance toward the point; out, the multiply scattered radiance per unit light (pbrt's convention: `f |cos theta_i|`, like `physical::eval_lobes`).
 //!
 //! What is Zinke's and what is comb's:
 //! - **Per-fibre averages** (Zinke's `a_f`, `a_b`, `alpha_f/b`, `beta_f/b`): the fraction of light a fibre
@@ -8,8 +8,13 @@
 //!   [`BINS`] values of `|sin theta|` and interpolated linearly. pbrt's variances `v_p` stand for
 //!   Zinke's `beta^2` and the cuticle tilts (`2 alpha`, `-alpha`, `-4 alpha`) for his shifts.
 //! - **Global forward scattering**: Zinke counts the strands between the point and the light with a
-//!   ray or a deep opacity map; comb's maps hold optical depth, so the count is `n = depth / tau_1`,
-//!   `tau_1 = -ln(1 - opacity)` the depth of one full crossing. A crossing passes `1 - opacity` of the
+//!   ray or a deep opacity map; comb counts them from the direct transmittance the maps give, each full
+//!   crossing passing `1 - opacity`: `n = ln T_direct / ln(1 - opacity)` ([`crossings`]). Not from the
+//!   maps' mean optical depth: a texel's or a PCF footprint's mean depth overstates the count (Jensen),
+//!   and under the level of detail the maps hold fewer, wider strands whose transmittance is every
+//!   strand's but whose optical depth is not (a kept crossing saturates near opacity 1; at 8x
+//!   suzanne_long's distance the depth's count made the frame 8 % darker than every strand's).
+//!   A crossing passes `1 - opacity` of the
 //!   light untouched and scatters `opacity x a_f` forward, so `T_f = (1 - opacity (1 - a_f))^n`
 //!   (Zinke's `d_f a_f^n` for opaque strands); what reaches the point scattered is `T_f - T_direct`,
 //!   spread longitudinally by `n beta_f^2` and, as in Zinke, over the azimuths of the forward half: comb
@@ -165,12 +170,12 @@ pub fn table(params: &PhysicalParams) -> [[f32; 4]; TABLE] {
 
 /// The scalp's light per unit light (WGSL: `scalp_transmittance` in scalp.wgsl): the direct transmittance, plus with
 /// dual scattering the light the hair in front scattered forward, `d_f ((1 - opacity (1 - mean a_f))^n - direct)`.
-pub fn scalp_light(table: &[[f32; 4]], opacity: f32, t_direct: f32, depth: f32) -> Vec3 {
+pub fn scalp_light(table: &[[f32; 4]], opacity: f32, t_direct: f32) -> Vec3 {
     let mean = table[TABLE - 1];
     if mean[3] == 0.0 {
         return Vec3::splat(t_direct);
     }
-    let n = (depth.max(0.0) / strand_depth(opacity).max(1e-6)).min(1e4);
+    let n = crossings(t_direct, opacity);
     let c = crossing(opacity, Vec3::new(mean[0], mean[1], mean[2])).max(Vec3::splat(1e-6));
     let total = Vec3::new(c.x.ln(), c.y.ln(), c.z.ln()) * n;
     Vec3::splat(t_direct)
@@ -234,9 +239,19 @@ pub fn strand_depth(opacity: f32) -> f32 {
     -(1.0 - opacity.clamp(0.0, MAX_OPACITY)).ln()
 }
 
+/// The crossings in front of a point from the light's direct transmittance `t_direct` (WGSL: `dual_crossings`):
+/// `ln T / ln(1 - opacity)`, capped at 1e4. No light at all (`t_direct` 0: the scalp blocks it) is the cap, so none of
+/// it is forward-scattered either.
+pub fn crossings(t_direct: f32, opacity: f32) -> f32 {
+    if t_direct.is_nan() || t_direct <= 0.0 {
+        return 1e4;
+    }
+    (-t_direct.clamp(1e-30, 1.0).ln() / strand_depth(opacity).max(1e-6)).min(1e4)
+}
+
 /// Multiply scattered radiance per unit light at hair-frame directions `wo`, `wi` (WGSL: `dual_shade`):
 /// the direct light's local back-scattering plus the forward-scattered light (and its back-scattering),
-/// given the direct transmittance `t_direct` and the mean optical depth `depth` toward the light.
+/// given the direct transmittance `t_direct` toward the light.
 #[allow(clippy::too_many_arguments)] // one argument per input of its WGSL twin `dual_shade`, and the table it reads
 pub fn shade(
     table: &[[f32; 4]],
@@ -246,7 +261,6 @@ pub fn shade(
     wo: Vec3,
     wi: Vec3,
     t_direct: f32,
-    depth: f32,
 ) -> Vec3 {
     let (sin_i, sin_o) = (wi.x.clamp(-1.0, 1.0), wo.x.clamp(-1.0, 1.0));
     let (cos_i, cos_o) = (
@@ -260,7 +274,7 @@ pub fn shade(
     let back = a_b * (m_shifted(cos_i, sin_i, sin_o, cos_o, delta_b, var_b) * (1.0 + phi.cos()) / TWO_PI);
     let mut out = t_direct.clamp(0.0, 1.0) * D_B * back;
     // Forward-scattered light: n crossings in front, each passing 1 - opacity (1 - a_f).
-    let n = (depth.max(0.0) / strand_depth(opacity).max(1e-6)).min(1e4);
+    let n = crossings(t_direct, opacity);
     if n > 0.0 {
         let c = crossing(opacity, f.a_f).max(Vec3::splat(1e-6));
         let t_f = Vec3::new(c.x.ln(), c.y.ln(), c.z.ln()) * n;
@@ -334,10 +348,10 @@ mod tests {
                 dir(3.0 * next() - 1.5, 6.3 * next()),
                 dir(3.0 * next() - 1.5, 6.3 * next()),
             );
-            for (td, depth) in [(1.0, 0.0), (0.3, 1.2), (0.0, 50.0), (1e-6, 1e4)] {
+            for td in [1.0, 0.3, 1e-3, 1e-6, 0.0] {
                 let o = next();
-                let c = shade(&t, &lobes, p.alpha_deg, o, wo, wi, td, depth);
-                assert!(c.is_finite() && c.min_element() >= 0.0, "{p:?} {o} {td} {depth}: {c}");
+                let c = shade(&t, &lobes, p.alpha_deg, o, wo, wi, td);
+                assert!(c.is_finite() && c.min_element() >= 0.0, "{p:?} {o} {td}: {c}");
             }
         }
         let (wo, wi) = (
@@ -346,7 +360,7 @@ mod tests {
         );
         let at = |sigma: f32| {
             let p = params(Vec3::splat(sigma));
-            shade(&table(&p), &physical::lobes(&p), 2.0, 0.7, wo, wi, 0.2, 3.0).x
+            shade(&table(&p), &physical::lobes(&p), 2.0, 0.7, wo, wi, 0.2).x
         };
         assert!(
             at(0.1) > at(1.0) && at(1.0) > at(5.0),
@@ -355,6 +369,43 @@ mod tests {
             at(1.0),
             at(5.0)
         );
+    }
+
+    #[test]
+    fn crossings_invert_the_transmittance_of_n_crossings_and_stay_finite() {
+        // n full crossings of opacity o pass (1 - o)^n: counting them from that transmittance gives n back.
+        for o in [0.01f32, 0.1, 0.5, 0.9, 0.9999] {
+            for n in [0.0f32, 0.5, 1.0, 3.0, 10.0] {
+                let t = (1.0 - o).powf(n);
+                if t < 1e-6 {
+                    continue;
+                }
+                let got = crossings(t, o);
+                assert!((got - n).abs() <= 1e-3 * n.max(1.0), "o {o} n {n}: {got}");
+            }
+        }
+        // The extremes: no light (the scalp blocks it) and no opacity stay finite, capped at 1e4 crossings.
+        for (t, o) in [
+            (0.0, 0.5),
+            (0.0, 0.0),
+            (1.0, 0.0),
+            (1e-30, 1e-30),
+            (f32::MIN_POSITIVE, 1.0),
+            (-1.0, 0.5),
+            (2.0, 0.5),
+        ] {
+            let n = crossings(t, o);
+            assert!(n.is_finite() && (0.0..=1e4).contains(&n), "t {t} o {o}: {n}");
+        }
+        // Where the scalp blocks the light nothing is forward-scattered onto it either.
+        let table = table(&params(Vec3::new(0.2, 0.4, 0.9)));
+        assert!(scalp_light(&table, 0.3, 0.0).max_element() < 1e-3);
+        // Fewer crossings in front (more direct light) never scatter less light forward onto the scalp.
+        let lit: Vec<f32> = [0.01, 0.1, 0.5, 1.0]
+            .iter()
+            .map(|&t| scalp_light(&table, 0.3, t).x)
+            .collect();
+        assert!(lit.windows(2).all(|w| w[0] <= w[1] + 1e-6), "{lit:?}");
     }
 
     #[test]
