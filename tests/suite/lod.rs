@@ -1,6 +1,7 @@
 //! Level of detail and culling (issue 29): the kept strands are a deterministic, nested prefix of a fixed rank order
 //! (CPU twin and the GPU's `lod_rank` and `bounds`); coverage and brightness stay where they were across fractions (the
-//! GPU's exact composite, and the CPU twin over Poisson pixels); culling changes no pixel (camera and light, the
+//! GPU's exact composite, and the CPU twin over Poisson pixels, light-map footprints included: dual scattering's
+//! forward light); culling changes no pixel (camera and light, the
 //! compute and the hardware rasterizers); a dolly's luminance changes smoothly; one strand per guide and imported
 //! curves thin too. Small images and few strands: lavapipe is slow.
 
@@ -386,6 +387,87 @@ fn the_twin_keeps_expected_coverage_over_poisson_pixels() {
         .filter(|e| e.3.abs() > 0.02)
         .map(|(n, depth, f, err)| format!("n {n} depth {depth} fraction {f}: coverage {:+.2} %", 100.0 * err))
         .collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The forward-scattered light dual scattering takes from a light map's PCF footprint (9 texels, each crossed by a
+/// Poisson number of strands, mean `n`, of alpha `a`): the crossings in front counted from the footprint's mean
+/// transmittance (`dual::crossings`, what comb does) and, for comparison, from its mean optical depth (what it did), each
+/// as the mean over footprints of `(1 - a (1 - a_f))^n - T`: (every strand, thinned by `t`) for both counts.
+fn forward_scattered(n: f64, a: f32, t: &Thinning, footprints: usize, rng: &mut Pcg32) -> [(f64, f64); 2] {
+    use comb::twin::shading::dual;
+    let a_f = 0.6f32;
+    let c = 1.0 - a as f64 * (1.0 - a_f as f64);
+    let taps = 9;
+    let mut sums = [(0.0f64, 0.0f64); 2];
+    for _ in 0..footprints {
+        // Per tap: (T all, T thinned, depth all, depth thinned).
+        let mut m = [0.0f64; 4];
+        for _ in 0..taps {
+            let (mut clock, mut tf, mut tt, mut df, mut dt) = (0.0f64, 1.0f64, 1.0f64, 0.0f64, 0.0f64);
+            loop {
+                clock -= (1.0 - rng.next_f64()).ln();
+                if clock > n {
+                    break;
+                }
+                let carried = lod::carried_alpha(a, t.exponent(rng.next_f32())) as f64;
+                tf *= 1.0 - a as f64;
+                tt *= 1.0 - carried;
+                df += dual::strand_depth(a) as f64;
+                dt += dual::strand_depth(carried as f32) as f64;
+            }
+            for (k, v) in [tf, tt, df, dt].into_iter().enumerate() {
+                m[k] += v / taps as f64;
+            }
+        }
+        let by_depth = |d: f64| (d / dual::strand_depth(a) as f64).min(1e4);
+        let counts = [
+            (
+                dual::crossings(m[0] as f32, a) as f64,
+                dual::crossings(m[1] as f32, a) as f64,
+            ),
+            (by_depth(m[2]), by_depth(m[3])),
+        ];
+        for (k, (nf, nt)) in counts.into_iter().enumerate() {
+            sums[k].0 += (c.powf(nf) - m[0]).max(0.0) / footprints as f64;
+            sums[k].1 += (c.powf(nt) - m[1]).max(0.0) / footprints as f64;
+        }
+    }
+    sums
+}
+
+/// Test 2c: CPU twin: a thinned light map's strands scatter the light forward (dual scattering) as every strand does,
+/// with the crossings counted from the transmittance the thinning keeps: within 2 % up to an optical depth of 1.5 per
+/// texel and 10 % at 3 (measured: -8 % there, from -ln of a footprint's mean transmittance, whose spread the thinning
+/// widens). Counted from the optical depth, which the thinning does not keep (a kept crossing's alpha saturates), they
+/// scattered 11-18 % less at depth 1.5 and up to 57 % less at 3 (printed).
+#[test]
+fn thinned_light_maps_scatter_forward_as_every_strand() {
+    let defaults = schema::Lod::default();
+    let mut rng = Pcg32::new(29, 11);
+    let mut failures = Vec::new();
+    for n in [12.0f64, 32.0, 96.0] {
+        for depth in [0.5f64, 1.5, 3.0] {
+            let a = 1.0 - (-depth / n).exp() as f32;
+            let t = Thinning::new((defaults.strands_per_pixel as f64 / n) as f32, defaults.fade);
+            let [by_t, by_depth] = forward_scattered(n, a, &t, 3000, &mut rng);
+            let err = by_t.1 / by_t.0 - 1.0;
+            eprintln!(
+                "n {n:>4} depth {depth:.1} fraction {:.3}: forward-scattered {:.4} all, {:.4} thinned ({:+.1} %); counted from the depth {:.4}, {:.4} ({:+.1} %)",
+                t.fraction,
+                by_t.0,
+                by_t.1,
+                100.0 * err,
+                by_depth.0,
+                by_depth.1,
+                100.0 * (by_depth.1 / by_depth.0 - 1.0)
+            );
+            let tolerance = if depth <= 1.5 { 0.02 } else { 0.10 };
+            if err.abs() > tolerance || !err.is_finite() {
+                failures.push(format!("n {n} depth {depth}: {:+.1} %", 100.0 * err));
+            }
+        }
+    }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
