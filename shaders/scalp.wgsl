@@ -58,9 +58,12 @@ fn scalp_transmittance(world: vec3<f32>, n_dot_l: f32) -> vec3<f32> {
     if (mean.w == 0.0) {
         return vec3<f32>(s.x);
     }
-    // The crossings in front, from the direct transmittance (dual.wgsl dual_crossings): light the scalp itself blocks
-    // (s.x = 0) is not forward-scattered either.
-    let n = select(min(-log(clamp(s.x, 1e-30, 1.0)) / max(frame.strand_depth, 1e-6), 1e4), 1e4, !(s.x > 0.0));
+    // The scalp blocks the light: nothing reaches it, scattered or not.
+    if (!(s.x > 0.0)) {
+        return vec3<f32>(0.0);
+    }
+    // The crossings in front, from the direct transmittance (dual.wgsl dual_crossings).
+    let n = min(-log(clamp(s.x, 1e-30, 1.0)) / max(frame.strand_depth, 1e-6), 1e4);
     let c = max(vec3<f32>(1.0) - clamp(frame.crossing_opacity, 0.0, 0.9999) * (vec3<f32>(1.0) - mean.xyz), vec3<f32>(1e-6));
     return vec3<f32>(s.x) + 0.7 * max(exp(log(c) * n) - vec3<f32>(s.x), vec3<f32>(0.0));
 }

@@ -35,8 +35,8 @@ fn shadow_opacity_at(texel: vec2<i32>, depth: f32) -> f32 {
 }
 
 // Transmittance from the light to `world` (x) and the mean optical depth k x opacity in front of it (y), PCF over
-// (2r + 1)^2 texels of the hair's maps; the scalp is an opaque occluder tested at the centre texel only (transmittance 0,
-// and no depth: no light scatters through it). Testing it per PCF tap shadowed hair near its roots wherever the scalp
+// (2r + 1)^2 texels of the hair's maps; the scalp is an opaque occluder tested at the centre texel only (transmittance 0:
+// dual scattering then scatters none of the light forward either, dual.wgsl `dual_shade`). Testing it per PCF tap shadowed hair near its roots wherever the scalp
 // slopes away from the light by more than the bias over one texel: on a small hairball that made comb's shadowed
 // direct light 9.5 % darker than Cycles' ray-traced shadows, 1 % with the centre test.
 fn shadow_lookup(world: vec3<f32>) -> vec2<f32> {

@@ -110,7 +110,9 @@ fn dual_shade(lobes: PhysicalLobes, alpha_deg: f32, opacity: f32, wo: vec3<f32>,
     var out = clamp(t_direct, 0.0, 1.0) * DUAL_D_B * direct_back;
     // Forward-scattered light: n crossings in front, each passing 1 - opacity (1 - a_f).
     let n = dual_crossings(t_direct, opacity);
-    if (n > 0.0) {
+    // No light at all (the scalp blocks it): none reaches the point scattered forward either (not left to the count's cap:
+    // faint crossings, opacity near 0, pass nearly all of it even over 1e4 of them).
+    if (n > 0.0 && t_direct > 0.0) {
         let c = max(vec3<f32>(1.0) - clamp(opacity, 0.0, DUAL_MAX_OPACITY) * (vec3<f32>(1.0) - clamp(f.a_f, vec3<f32>(0.0), vec3<f32>(1.0))), vec3<f32>(1e-6));
         let scattered = max(exp(log(c) * n) - vec3<f32>(t_direct), vec3<f32>(0.0));
         let spread = n * f.beta_f2;

@@ -393,18 +393,20 @@ fn the_twin_keeps_expected_coverage_over_poisson_pixels() {
 /// The forward-scattered light dual scattering takes from a light map's PCF footprint (9 texels, each crossed by a
 /// Poisson number of strands, mean `n`, of alpha `a`): the crossings in front counted from the footprint's mean
 /// transmittance (`dual::crossings`, what comb does) and, for comparison, from its mean optical depth (what it did), each
-/// as the mean over footprints of `(1 - a (1 - a_f))^n - T`: (every strand, thinned by `t`) for both counts.
-fn forward_scattered(n: f64, a: f32, t: &Thinning, footprints: usize, rng: &mut Pcg32) -> [(f64, f64); 2] {
+/// as the mean over footprints of `(1 - a (1 - a_f))^n - T`: (every strand, thinned by `t`) for both counts; and the
+/// same from every strand with each tap's own crossings counted, the exact value both counts approximate.
+fn forward_scattered(n: f64, a: f32, t: &Thinning, footprints: usize, rng: &mut Pcg32) -> ([(f64, f64); 2], f64) {
     use comb::twin::shading::dual;
     let a_f = 0.6f32;
     let c = 1.0 - a as f64 * (1.0 - a_f as f64);
     let taps = 9;
     let mut sums = [(0.0f64, 0.0f64); 2];
+    let mut exact = 0.0f64;
     for _ in 0..footprints {
         // Per tap: (T all, T thinned, depth all, depth thinned).
         let mut m = [0.0f64; 4];
         for _ in 0..taps {
-            let (mut clock, mut tf, mut tt, mut df, mut dt) = (0.0f64, 1.0f64, 1.0f64, 0.0f64, 0.0f64);
+            let (mut clock, mut tf, mut tt, mut df, mut dt, mut k) = (0.0f64, 1.0f64, 1.0f64, 0.0f64, 0.0f64, 0);
             loop {
                 clock -= (1.0 - rng.next_f64()).ln();
                 if clock > n {
@@ -413,12 +415,14 @@ fn forward_scattered(n: f64, a: f32, t: &Thinning, footprints: usize, rng: &mut 
                 let carried = lod::carried_alpha(a, t.exponent(rng.next_f32())) as f64;
                 tf *= 1.0 - a as f64;
                 tt *= 1.0 - carried;
+                k += 1;
                 df += dual::strand_depth(a) as f64;
                 dt += dual::strand_depth(carried as f32) as f64;
             }
-            for (k, v) in [tf, tt, df, dt].into_iter().enumerate() {
-                m[k] += v / taps as f64;
+            for (i, v) in [tf, tt, df, dt].into_iter().enumerate() {
+                m[i] += v / taps as f64;
             }
+            exact += (c.powi(k) - tf).max(0.0) / (taps * footprints) as f64;
         }
         let by_depth = |d: f64| (d / dual::strand_depth(a) as f64).min(1e4);
         let counts = [
@@ -433,14 +437,16 @@ fn forward_scattered(n: f64, a: f32, t: &Thinning, footprints: usize, rng: &mut 
             sums[k].1 += (c.powf(nt) - m[1]).max(0.0) / footprints as f64;
         }
     }
-    sums
+    (sums, exact)
 }
 
 /// Test 2c: CPU twin: a thinned light map's strands scatter the light forward (dual scattering) as every strand does,
 /// with the crossings counted from the transmittance the thinning keeps: within 2 % up to an optical depth of 1.5 per
 /// texel and 10 % at 3 (measured: -8 % there, from -ln of a footprint's mean transmittance, whose spread the thinning
-/// widens). Counted from the optical depth, which the thinning does not keep (a kept crossing's alpha saturates), they
-/// scattered 11-18 % less at depth 1.5 and up to 57 % less at 3 (printed).
+/// widens); and every strand's count from the footprint's transmittance gives what each tap's own count gives within
+/// 4 % up to depth 1.5, 10 % at 3 (measured +3.3 % and +8.8 % with 12 crossings a texel). Counted from the optical
+/// depth, which the thinning does not keep (a kept crossing's alpha saturates), they scattered 11-18 % less at depth 1.5
+/// and up to 57 % less at 3 (printed).
 #[test]
 fn thinned_light_maps_scatter_forward_as_every_strand() {
     let defaults = schema::Lod::default();
@@ -450,12 +456,15 @@ fn thinned_light_maps_scatter_forward_as_every_strand() {
         for depth in [0.5f64, 1.5, 3.0] {
             let a = 1.0 - (-depth / n).exp() as f32;
             let t = Thinning::new((defaults.strands_per_pixel as f64 / n) as f32, defaults.fade);
-            let [by_t, by_depth] = forward_scattered(n, a, &t, 3000, &mut rng);
+            let ([by_t, by_depth], exact) = forward_scattered(n, a, &t, 3000, &mut rng);
             let err = by_t.1 / by_t.0 - 1.0;
+            let err_exact = by_t.0 / exact - 1.0;
             eprintln!(
-                "n {n:>4} depth {depth:.1} fraction {:.3}: forward-scattered {:.4} all, {:.4} thinned ({:+.1} %); counted from the depth {:.4}, {:.4} ({:+.1} %)",
+                "n {n:>4} depth {depth:.1} fraction {:.3}: forward-scattered {:.4} exact, {:.4} all ({:+.1} %), {:.4} thinned ({:+.1} %); counted from the depth {:.4}, {:.4} ({:+.1} %)",
                 t.fraction,
+                exact,
                 by_t.0,
+                100.0 * err_exact,
                 by_t.1,
                 100.0 * err,
                 by_depth.0,
@@ -464,7 +473,12 @@ fn thinned_light_maps_scatter_forward_as_every_strand() {
             );
             let tolerance = if depth <= 1.5 { 0.02 } else { 0.10 };
             if err.abs() > tolerance || !err.is_finite() {
-                failures.push(format!("n {n} depth {depth}: {:+.1} %", 100.0 * err));
+                failures.push(format!("n {n} depth {depth}: thinned {:+.1} % of all", 100.0 * err));
+            }
+            // The count itself: every strand's, from the footprint's transmittance, near the taps' own counts'.
+            let tolerance = if depth <= 1.5 { 0.04 } else { 0.10 };
+            if err_exact.abs() > tolerance || !err_exact.is_finite() {
+                failures.push(format!("n {n} depth {depth}: all {:+.1} % of exact", 100.0 * err_exact));
             }
         }
     }

@@ -175,6 +175,10 @@ pub fn scalp_light(table: &[[f32; 4]], opacity: f32, t_direct: f32) -> Vec3 {
     if mean[3] == 0.0 {
         return Vec3::splat(t_direct);
     }
+    // The scalp blocks the light: nothing reaches it, scattered or not.
+    if t_direct.is_nan() || t_direct <= 0.0 {
+        return Vec3::ZERO;
+    }
     let n = crossings(t_direct, opacity);
     let c = crossing(opacity, Vec3::new(mean[0], mean[1], mean[2])).max(Vec3::splat(1e-6));
     let total = Vec3::new(c.x.ln(), c.y.ln(), c.z.ln()) * n;
@@ -275,7 +279,9 @@ pub fn shade(
     let mut out = t_direct.clamp(0.0, 1.0) * D_B * back;
     // Forward-scattered light: n crossings in front, each passing 1 - opacity (1 - a_f).
     let n = crossings(t_direct, opacity);
-    if n > 0.0 {
+    // No light at all (the scalp blocks it): none reaches the point scattered forward either (not left to the count's
+    // cap: faint crossings, opacity near 0, pass nearly all of it even over 1e4 of them).
+    if n > 0.0 && t_direct > 0.0 {
         let c = crossing(opacity, f.a_f).max(Vec3::splat(1e-6));
         let t_f = Vec3::new(c.x.ln(), c.y.ln(), c.z.ln()) * n;
         let scattered = (Vec3::new(t_f.x.exp(), t_f.y.exp(), t_f.z.exp()) - Vec3::splat(t_direct)).max(Vec3::ZERO);
@@ -393,13 +399,24 @@ mod tests {
             (f32::MIN_POSITIVE, 1.0),
             (-1.0, 0.5),
             (2.0, 0.5),
+            (f32::NAN, 0.5),
         ] {
             let n = crossings(t, o);
             assert!(n.is_finite() && (0.0..=1e4).contains(&n), "t {t} o {o}: {n}");
         }
-        // Where the scalp blocks the light nothing is forward-scattered onto it either.
-        let table = table(&params(Vec3::new(0.2, 0.4, 0.9)));
-        assert!(scalp_light(&table, 0.3, 0.0).max_element() < 1e-3);
+        // Where the scalp blocks the light nothing is forward-scattered, onto the scalp or the hair, whatever the
+        // crossings' opacity (faint ones would pass most of it even over the count's cap).
+        let p = params(Vec3::new(0.2, 0.4, 0.9));
+        let (table, lobes) = (table(&p), physical::lobes(&p));
+        let (wo, wi) = (
+            Vec3::new(0.1, 0.0, 1.0).normalize(),
+            Vec3::new(-0.2, 0.3, -0.9).normalize(),
+        );
+        for o in [0.0, 1e-5, 0.3, 1.0] {
+            assert_eq!(scalp_light(&table, o, 0.0), Vec3::ZERO, "opacity {o}");
+            assert_eq!(shade(&table, &lobes, 2.0, o, wo, wi, 0.0), Vec3::ZERO, "opacity {o}");
+            assert!(shade(&table, &lobes, 2.0, o, wo, wi, 1e-3).is_finite());
+        }
         // Fewer crossings in front (more direct light) never scatter less light forward onto the scalp.
         let lit: Vec<f32> = [0.01, 0.1, 0.5, 1.0]
             .iter()
