@@ -108,7 +108,7 @@ fn fs_opacity4(in: RibbonOut) -> @location(0) vec4<f32> {
 // The `shadow` layer: transmittance from the light at the nearest hair fragment.
 @fragment
 fn fs_shadow_out(in: RibbonOut) -> @location(0) vec4<f32> {
-    let t = shadow_lookup(in.world).x;
+    let t = shadow_lookup(in.world);
     return vec4<f32>(t, t, t, 1.0);
 }
 

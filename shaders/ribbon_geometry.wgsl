@@ -5,7 +5,7 @@
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
 @group(1) @binding(0) var<storage, read> strand_vertices: array<StrandVertex>;
 @group(1) @binding(1) var<storage, read> strand_attrs: array<StrandAttr>;
-@group(1) @binding(2) var<storage, read> strand_transmittance: array<vec2<f32>>;
+@group(1) @binding(2) var<storage, read> strand_transmittance: array<f32>;
 @group(1) @binding(3) var<storage, read> strand_colors: array<vec4<f32>>;
 // Where this chunk's strands stand (a crowd's placement; identity for a single groom) and their level of detail.
 @group(1) @binding(4) var<storage, read> strand_instance: StrandInstance;
@@ -25,8 +25,8 @@ struct RibbonOut {
     @location(3) coverage: f32,
     @location(4) @interpolate(flat) strand: u32,
     @location(5) view_depth: f32,
-    // The light's direct transmittance and mean optical depth (shadow_lookup.wgsl).
-    @location(6) transmittance: vec2<f32>,
+    // The light's direct transmittance (shadow_lookup.wgsl).
+    @location(6) transmittance: f32,
     // shading.rate = vertex: the shade_strands stage's radiance, interpolated along the strand.
     @location(7) color: vec3<f32>,
     // Where along the strand: 0 at the root, 1 at the tip (the look's root-to-tip change).
@@ -82,7 +82,7 @@ fn ribbon_centre(strand: u32, k: u32) -> RibbonVertex {
         let span = transmittance_span(k, v);
         r.out.transmittance = mix(strand_transmittance[strand * v + span.lo], strand_transmittance[strand * v + span.hi], span.t);
     } else {
-        r.out.transmittance = vec2<f32>(1.0, 0.0);
+        r.out.transmittance = 1.0;
     }
     if (SHADING_RATE == 1u) {
         r.out.color = strand_colors[strand * v + k].xyz;
@@ -118,7 +118,7 @@ fn shade_hair(in: RibbonOut) -> vec3<f32> {
         return in.color;
     }
     let look = strand_look(in.strand, in.along);
-    return shade_point(in.world, in.tangent, in.side, look, in.transmittance.x) + shade_multiple(in.world, in.tangent, look, in.transmittance);
+    return shade_point(in.world, in.tangent, in.side, look, in.transmittance) + shade_multiple(in.world, in.tangent, look, in.transmittance);
 }
 
 

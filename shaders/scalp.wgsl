@@ -56,16 +56,16 @@ fn scalp_transmittance(world: vec3<f32>, n_dot_l: f32) -> vec3<f32> {
     let s = shadow_lookup_surface(world, n_dot_l);
     let mean = frame.dual[96];
     if (mean.w == 0.0) {
-        return vec3<f32>(s.x);
+        return vec3<f32>(s);
     }
     // The scalp blocks the light: nothing reaches it, scattered or not.
-    if (!(s.x > 0.0)) {
+    if (!(s > 0.0)) {
         return vec3<f32>(0.0);
     }
     // The crossings in front, from the direct transmittance (dual.wgsl dual_crossings).
-    let n = min(-log(clamp(s.x, 1e-30, 1.0)) / max(frame.strand_depth, 1e-6), 1e4);
+    let n = min(-log(clamp(s, 1e-30, 1.0)) / max(frame.strand_depth, 1e-6), 1e4);
     let c = max(vec3<f32>(1.0) - clamp(frame.crossing_opacity, 0.0, 0.9999) * (vec3<f32>(1.0) - mean.xyz), vec3<f32>(1e-6));
-    return vec3<f32>(s.x) + 0.7 * max(exp(log(c) * n) - vec3<f32>(s.x), vec3<f32>(0.0));
+    return vec3<f32>(s) + 0.7 * max(exp(log(c) * n) - vec3<f32>(s), vec3<f32>(0.0));
 }
 
 // The interpolated unit normal (up for a zero normal).
@@ -116,6 +116,6 @@ fn fs_scalp(in: ScalpOut) -> @location(0) vec4<f32> {
 // The `shadow` layer on the scalp: transmittance of hair (and the scalp itself) from the light.
 @fragment
 fn fs_scalp_shadow(in: ScalpOut) -> @location(0) vec4<f32> {
-    let t = shadow_lookup_surface(in.world, scalp_n_dot_l(in, scalp_geometric_normal(in))).x;
+    let t = shadow_lookup_surface(in.world, scalp_n_dot_l(in, scalp_geometric_normal(in)));
     return vec4<f32>(t, t, t, 1.0);
 }

@@ -7,7 +7,7 @@
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
 @group(1) @binding(0) var<storage, read> shade_vertices: array<StrandVertex>;
 @group(1) @binding(1) var<storage, read> shade_attrs: array<StrandAttr>;
-@group(1) @binding(2) var<storage, read> shade_transmittance: array<vec2<f32>>;
+@group(1) @binding(2) var<storage, read> shade_transmittance: array<f32>;
 @group(1) @binding(3) var<storage, read> shade_instance: StrandInstance;
 // Every vertex's own look when the guides carry one along them; one unused element otherwise (passes/interpolate.rs).
 @group(1) @binding(4) var<storage, read> shade_looks: array<VertexLook>;
@@ -42,14 +42,13 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     if (arrayLength(&shade_looks) > 1u) {
         look = vertex_look_at(shade_looks[i], u);
     }
-    var light_in = vec2<f32>(1.0, 0.0);
+    var transmittance = 1.0;
     if (frame.shadow_enabled != 0u) {
         let v = frame.vertices;
         let span = transmittance_span(i % v, v);
         let base = i - i % v;
-        light_in = mix(shade_transmittance[base + span.lo], shade_transmittance[base + span.hi], span.t);
+        transmittance = mix(shade_transmittance[base + span.lo], shade_transmittance[base + span.hi], span.t);
     }
-    let transmittance = light_in.x;
     var c: vec3<f32>;
     if (SHADING_MODEL == 2u) {
         // Gauss-Legendre, 8 nodes in symmetric pairs (weights sum to 2; the mean over [-1, 1] halves the sum).
@@ -63,5 +62,5 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     } else {
         c = shade_point(sv.position, sv.tangent, 0.0, look, transmittance);
     }
-    shade_out[i] = vec4<f32>(c + shade_multiple(sv.position, sv.tangent, look, light_in), 1.0);
+    shade_out[i] = vec4<f32>(c + shade_multiple(sv.position, sv.tangent, look, transmittance), 1.0);
 }

@@ -1,4 +1,4 @@
-// Deep opacity map lookup: a world position + the light-space maps (hair Z0, scalp depth, cumulative layer opacity or optical depth) in, transmittance exp(-k x opacity) and the mean k x opacity out (dual scattering counts its crossings from the transmittance: dual.wgsl `dual_crossings`).
+// Deep opacity map lookup: a world position + the light-space maps (hair Z0, scalp depth, cumulative layer opacity or optical depth) in, transmittance exp(-k x opacity) out (which also counts dual scattering's crossings in front: dual.wgsl `dual_crossings`).
 // Used by the ribbon and scalp stages; needs a `frame: FrameUniforms` global. Layer boundaries and light depths: shadow_layers.wgsl.
 
 @group(3) @binding(0) var shadow_z0: texture_depth_2d;
@@ -34,12 +34,12 @@ fn shadow_opacity_at(texel: vec2<i32>, depth: f32) -> f32 {
     return sum;
 }
 
-// Transmittance from the light to `world` (x) and the mean optical depth k x opacity in front of it (y), PCF over
-// (2r + 1)^2 texels of the hair's maps; the scalp is an opaque occluder tested at the centre texel only (transmittance 0:
-// dual scattering then scatters none of the light forward either, dual.wgsl `dual_shade`). Testing it per PCF tap shadowed hair near its roots wherever the scalp
-// slopes away from the light by more than the bias over one texel: on a small hairball that made comb's shadowed
-// direct light 9.5 % darker than Cycles' ray-traced shadows, 1 % with the centre test.
-fn shadow_lookup(world: vec3<f32>) -> vec2<f32> {
+// Transmittance from the light to `world`, PCF over (2r + 1)^2 texels of the hair's maps; the scalp is an opaque
+// occluder tested at the centre texel only (transmittance 0: dual scattering then scatters none of the light forward
+// either, dual.wgsl `dual_shade`). Testing it per PCF tap shadowed hair near its roots wherever the scalp slopes away
+// from the light by more than the bias over one texel: on a small hairball that made comb's shadowed direct light 9.5 %
+// darker than Cycles' ray-traced shadows, 1 % with the centre test.
+fn shadow_lookup(world: vec3<f32>) -> f32 {
     return shadow_lookup_biased(world, 0.0, true);
 }
 
@@ -50,7 +50,7 @@ fn shadow_lookup(world: vec3<f32>) -> vec2<f32> {
 // which the shadow scales, is near zero there anyway). A surface turned away from the light (n_dot_l <= 0) takes no
 // direct light, so its own occlusion test is skipped: it would only take away the ambient term that shadows-off keeps
 // there (hair in front still dims it, as everywhere).
-fn shadow_lookup_surface(world: vec3<f32>, n_dot_l: f32) -> vec2<f32> {
+fn shadow_lookup_surface(world: vec3<f32>, n_dot_l: f32) -> f32 {
     let c = clamp(n_dot_l, 0.0, 1.0);
     let tan_theta = min(sqrt(max(1.0 - c * c, 0.0)) / max(c, 1e-6), 64.0);
     return shadow_lookup_biased(world, frame.scalp_slope_bias * tan_theta, n_dot_l > 0.0);
@@ -58,14 +58,14 @@ fn shadow_lookup_surface(world: vec3<f32>, n_dot_l: f32) -> vec2<f32> {
 
 // [`shadow_lookup`] with `slope_bias` x the light distance added to the scalp test's constant bias (a texel's
 // footprint grows with the distance from the light), and the scalp test only when `scalp_test`.
-fn shadow_lookup_biased(world: vec3<f32>, slope_bias: f32, scalp_test: bool) -> vec2<f32> {
+fn shadow_lookup_biased(world: vec3<f32>, slope_bias: f32, scalp_test: bool) -> f32 {
     let clip = frame.light_view_proj * vec4<f32>(world, 1.0);
     if (clip.w <= 0.0) {
-        return vec2<f32>(1.0, 0.0);
+        return 1.0;
     }
     let ndc = clip.xy / clip.w;
     if (abs(ndc.x) > 1.0 || abs(ndc.y) > 1.0) {
-        return vec2<f32>(1.0, 0.0);
+        return 1.0;
     }
     let size = i32(frame.shadow_map_size);
     let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
@@ -74,15 +74,14 @@ fn shadow_lookup_biased(world: vec3<f32>, slope_bias: f32, scalp_test: bool) -> 
     // The scalp test `depth > linear(scalp) + bias`, done on the raw depth-buffer value: one conversion per lookup, not per tap.
     let scalp_raw = light_buffer_depth(depth - frame.scalp_bias - slope_bias * depth);
     if (scalp_test && textureLoad(shadow_scalp, clamp(center, vec2<i32>(0), vec2<i32>(size - 1)), 0) < scalp_raw) {
-        return vec2<f32>(0.0);
+        return 0.0;
     }
     let r = i32(frame.pcf_radius);
-    var sum = vec2<f32>(0.0);
+    var sum = 0.0;
     for (var dy = -r; dy <= r; dy++) {
         for (var dx = -r; dx <= r; dx++) {
             let texel = clamp(center + vec2<i32>(dx, dy), vec2<i32>(0), vec2<i32>(size - 1));
-            let tau = frame.shadow_k * shadow_opacity_at(texel, depth);
-            sum += vec2<f32>(exp(-tau), tau);
+            sum += exp(-frame.shadow_k * shadow_opacity_at(texel, depth));
         }
     }
     let taps = f32(2 * r + 1);
@@ -94,5 +93,5 @@ fn shadow_transmittance(world: vec3<f32>) -> f32 {
     if (frame.shadow_enabled == 0u) {
         return 1.0;
     }
-    return shadow_lookup(world).x;
+    return shadow_lookup(world);
 }

@@ -1,4 +1,4 @@
-// Strand shadow stage: interpolated strand vertices + deep opacity maps in, one (transmittance, mean optical depth) per strand vertex the light drew (shadows.vertex_step) out.
+// Strand shadow stage: interpolated strand vertices + deep opacity maps in, one transmittance per strand vertex the light drew (shadows.vertex_step) out.
 // Runs once per frame after the maps, so every hair pass (each peel layer) reads a value instead of doing (2r + 1)^2 PCF lookups per fragment.
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
@@ -6,7 +6,7 @@
 @group(1) @binding(1) var<storage, read> shadow_attrs: array<StrandAttr>;
 @group(1) @binding(2) var<storage, read> shadow_instance: StrandInstance;
 @group(1) @binding(3) var<storage, read> shadow_hidden: array<u32>;
-@group(1) @binding(4) var<storage, read_write> shadow_out: array<vec2<f32>>;
+@group(1) @binding(4) var<storage, read_write> shadow_out: array<f32>;
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {

@@ -81,8 +81,8 @@ fn shade_point(position: vec3<f32>, tangent: vec3<f32>, h: f32, look: StrandLook
 }
 
 // The multiply scattered radiance at a point (0 unless the physical model has dual scattering on): the light's
-// direct transmittance (x of shadow_lookup's vec2; (1, 0) without shadows) in, which also counts the crossings in front.
-fn shade_multiple(position: vec3<f32>, tangent: vec3<f32>, look: StrandLook, light_in: vec2<f32>) -> vec3<f32> {
+// direct transmittance (shadow_lookup; 1 without shadows) in, which also counts the crossings in front.
+fn shade_multiple(position: vec3<f32>, tangent: vec3<f32>, look: StrandLook, transmittance: f32) -> vec3<f32> {
     if (SHADING_MODEL != 2u || MULTIPLE_SCATTERING == 0u) {
         return vec3<f32>(0.0);
     }
@@ -93,5 +93,5 @@ fn shade_multiple(position: vec3<f32>, tangent: vec3<f32>, look: StrandLook, lig
     let wo = vec3<f32>(dot(v, hf[0]), dot(v, hf[1]), dot(v, hf[2]));
     let wi = vec3<f32>(dot(l, hf[0]), dot(l, hf[1]), dot(l, hf[2]));
     let lobes = physical_lobes(physical_params_of(look));
-    return frame.light_color * frame.light_intensity * dual_shade(lobes, frame.alpha_deg, frame.crossing_opacity, wo, wi, light_in.x);
+    return frame.light_color * frame.light_intensity * dual_shade(lobes, frame.alpha_deg, frame.crossing_opacity, wo, wi, transmittance);
 }

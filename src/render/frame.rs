@@ -150,11 +150,11 @@ impl Renderer {
             .in_groom_order(&colors, scene.strands.vertices_per_strand as usize))
     }
 
-    /// Read back the shadow_strands stage's (transmittance, mean optical depth) per strand vertex (only the vertices the light drew are written; the rest keep their last value, (1, 0) at first).
-    pub fn read_strand_transmittance(&self, scene: &SceneGpu) -> Result<Vec<[f32; 2]>, GpuError> {
+    /// Read back the shadow_strands stage's transmittance per strand vertex (only the vertices the light drew are written; the rest keep their last value, 1 at first).
+    pub fn read_strand_transmittance(&self, scene: &SceneGpu) -> Result<Vec<f32>, GpuError> {
         let mut t = Vec::new();
         for c in &scene.strands.chunks {
-            t.extend(bytemuck::pod_collect_to_vec::<u8, [f32; 2]>(
+            t.extend(bytemuck::pod_collect_to_vec::<u8, f32>(
                 &self.gpu.read_buffer(&c.transmittance, c.transmittance.size())?,
             ));
         }

@@ -37,7 +37,7 @@ pub struct StrandChunk {
     /// `count x vertices` `VertexLook` values when the guides carry a look along them, else one unused element (the
     /// shaders tell the two apart by its length).
     pub looks: wgpu::Buffer,
-    /// `count x vertices` (light transmittance, mean optical depth) pairs ((1, 0) until the shadow_strands stage writes them).
+    /// `count x vertices` light transmittances (f32; 1 until the shadow_strands stage writes them).
     pub transmittance: wgpu::Buffer,
     /// `count x vertices` linear radiances (vec4; written by the shade_strands stage when shading.rate = vertex).
     pub colors: wgpu::Buffer,
@@ -129,7 +129,7 @@ impl StrandBuffers {
                 } else {
                     (
                         if own.0 {
-                            per_vertex("comb.frame.transmittance", n, 8)
+                            per_vertex("comb.frame.transmittance", n, 4)
                         } else {
                             c.transmittance.clone()
                         },

@@ -128,8 +128,7 @@ pub fn shade_point(
 }
 
 /// `shade_multiple`: the physical model's dual scattering at a point (0 for the other models or when `dual` is off),
-/// given the light's (direct transmittance, mean optical depth) `light_in`: it reads the transmittance, which also
-/// counts the crossings in front (`dual::crossings`).
+/// given the light's direct transmittance, which also counts the crossings in front (`dual::crossings`).
 pub fn shade_multiple(
     u: &FrameUniforms,
     model: u32,
@@ -137,7 +136,7 @@ pub fn shade_multiple(
     position: Vec3,
     tangent: Vec3,
     look: &Look,
-    light_in: [f32; 2],
+    transmittance: f32,
 ) -> Vec3 {
     if model != 2 || !dual_on {
         return Vec3::ZERO;
@@ -158,12 +157,12 @@ pub fn shade_multiple(
             u.crossing_opacity,
             wo,
             wi,
-            light_in[0],
+            transmittance,
         )
 }
 
 /// `shade_strands`: a strand vertex standing for the whole fibre width (the physical model averaged over h, plus its
-/// dual scattering once; the others do not depend on h). `light_in` is (direct transmittance, mean optical depth).
+/// dual scattering once; the others do not depend on h), given the light's direct transmittance there.
 pub fn shade_vertex(
     u: &FrameUniforms,
     model: u32,
@@ -171,10 +170,10 @@ pub fn shade_vertex(
     position: Vec3,
     tangent: Vec3,
     look: &Look,
-    light_in: [f32; 2],
+    transmittance: f32,
 ) -> Vec3 {
-    shade_vertex_single(u, model, position, tangent, look, light_in[0])
-        + shade_multiple(u, model, dual_on, position, tangent, look, light_in)
+    shade_vertex_single(u, model, position, tangent, look, transmittance)
+        + shade_multiple(u, model, dual_on, position, tangent, look, transmittance)
 }
 
 fn shade_vertex_single(

@@ -685,9 +685,9 @@ fn check_vertex_shading(s: &groom::Scene, model: u32, dual: bool, name: &str) {
             let (lo, hi, t) = comb::twin::hair::transmittance_span((i % per) as u32, per as u32, step);
             let base = i - i % per;
             let (a, b) = (light_in[base + lo as usize], light_in[base + hi as usize]);
-            [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t]
+            a + (b - a) * t
         } else {
-            [1.0, 0.0]
+            1.0
         };
         let (p, tn) = (Vec3::from(v.position), Vec3::from(v.tangent));
         // The vertex's own look where the guides carry one along them, else its strand's.

@@ -152,12 +152,7 @@ fn the_strand_shadow_stage_writes_only_the_vertices_the_light_drew() {
         },
     )
     .unwrap();
-    let t: Vec<f32> = r
-        .read_strand_transmittance(&prepared)
-        .unwrap()
-        .iter()
-        .map(|v| v[0])
-        .collect();
+    let t: Vec<f32> = r.read_strand_transmittance(&prepared).unwrap();
     drop(r);
     let drawn = |k: usize| k % 3 == 0 || k == 19;
     let shadowed_drawn = t

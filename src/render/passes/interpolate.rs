@@ -185,7 +185,7 @@ impl Interpolate {
             });
             let transmittance = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("comb.shadow_strands.transmittance"),
-                contents: bytemuck::cast_slice(&vec![[1.0f32, 0.0]; (count * p.vertices) as usize]),
+                contents: bytemuck::cast_slice(&vec![1.0f32; (count * p.vertices) as usize]),
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             });
             let colors = gpu.device.create_buffer(&wgpu::BufferDescriptor {
