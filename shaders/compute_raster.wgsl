@@ -34,7 +34,7 @@ struct PeelParams {
     layers_per_binding: u32,
     // 1: resolve runs only over the tiles tile_nearest listed (an indirect dispatch); 0: over every tile.
     tiles_listed: u32,
-    // Floats per row of depth_out (the width rounded up to 64, for the copy into the depth texture).
+    // Floats per row of depth_out (the width rounded up to 64).
     depth_pitch: u32,
     // A chunk's own rectangle of tiles (its placement's bounds on screen): resolve's grid starts at this tile (x low
     // 16 bits, y high).
@@ -335,6 +335,8 @@ fn init_nearest(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup
     }
     let scalp = textureLoad(scalp_depth, id.xy, 0);
     let sentinel = ~(u64(bitcast<u32>(scalp)) << 32u);
+    // The nearest depth starts as the scalp's; resolve_nearest writes the hair's where it kept some.
+    depth_out[id.y * peel.depth_pitch + id.x] = scalp;
     let pixel = id.y * size.x + id.x;
     let base = pixel * peel.layers;
     for (var i = 0u; i < peel.layers; i++) {

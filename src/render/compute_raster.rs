@@ -18,14 +18,11 @@ use super::pipeline::{self, workgroup_grid, CompileLog, FrameBind, Shading};
 use super::ribbon::drawn_vertices;
 use super::scene::{SceneShape, StrandBuffers};
 use super::shaders::{self, Stage};
-use super::targets::{Target, TexturePool, COLOR_FORMAT, DEPTH_FORMAT};
+use super::targets::{Target, COLOR_FORMAT, DEPTH_FORMAT};
 use crate::gpu::types::{PeelParams, WindowVertex};
 use std::collections::HashMap;
 use std::sync::Mutex;
 use wgpu::util::DeviceExt;
-
-/// The nearest depth (NDC z, like the raster passes' depth targets).
-pub const DEPTH_OUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 
 /// Most layers `auto` peels in compute: the slots take 8 bytes per layer and pixel (8 layers at 1920x1080: 133 MB).
 pub const AUTO_MAX_LAYERS: u32 = 8;
@@ -137,9 +134,36 @@ pub struct NearestLayers {
     occupied: wgpu::Buffer,
     /// Layers asked for.
     pub layers: u32,
+    /// Each pixel of the hair's tiles' nearest NDC depth, the hair's or else the scalp's, rows of `depth_pitch` floats
+    /// (init_nearest and resolve_nearest write them; no other pixel is written).
+    depth_rows: Pooled,
+    depth_pitch: u32,
 }
 
 impl NearestLayers {
+    /// Every pixel's nearest NDC depth, row-major from the top: the rows inside the pixels init_nearest set, `scalp` (the
+    /// scalp's depth, read back) elsewhere. No image-sized copy runs in the frame for it (the two took about 5 ms of
+    /// a 1920x1080 frame on lavapipe, most of a far shot's resolve).
+    pub fn read_depth(&self, gpu: &Gpu, scalp: &[f32]) -> Result<Vec<f32>, GpuError> {
+        let [x0, y0, x1, y1] = self.hair;
+        let width = self.width.max(1);
+        let rows_used = y1.min((self.pixels / width as u64) as u32);
+        let bytes = gpu.read_buffer(&self.depth_rows, 4 * self.depth_pitch as u64 * rows_used as u64)?;
+        let rows: Vec<f32> = bytemuck::pod_collect_to_vec(&bytes);
+        Ok(scalp
+            .iter()
+            .enumerate()
+            .map(|(p, &s)| {
+                let (x, y) = ((p as u32) % width, (p as u32) / width);
+                if (x0..x1).contains(&x) && (y0..y1).contains(&y) {
+                    rows.get((y * self.depth_pitch + x) as usize).copied().unwrap_or(s)
+                } else {
+                    s
+                }
+            })
+            .collect())
+    }
+
     /// Layers that hold at least one fragment (they come first: a pixel fills its slots in order).
     pub fn filled(&self, gpu: &Gpu) -> Result<u32, GpuError> {
         let bytes = gpu.read_buffer(&self.occupied, 4 * self.layers as u64)?;
@@ -267,7 +291,6 @@ pub struct ComputeRaster {
     copies: Mutex<HashMap<(MapCopy, u32), wgpu::RenderPipeline>>,
     compiles: CompileLog,
     pool: BufferPool,
-    textures: TexturePool,
 }
 
 impl ComputeRaster {
@@ -277,7 +300,6 @@ impl ComputeRaster {
         frame_layout: &wgpu::BindGroupLayout,
         strand_layout: &wgpu::BindGroupLayout,
         compiles: CompileLog,
-        textures: TexturePool,
     ) -> Option<ComputeRaster> {
         if !gpu.int64_atomics {
             return None;
@@ -351,7 +373,6 @@ impl ComputeRaster {
             copies: Mutex::new(HashMap::new()),
             compiles,
             pool: BufferPool::default(),
-            textures,
         })
     }
 
@@ -587,25 +608,8 @@ impl ComputeRaster {
             usage,
         );
         let occupied = buffer("comb.compute_raster.occupied", 4 * layers as u64);
-        // tile_nearest and resolve write every pixel.
-        let depth = self.textures.texture(
-            &gpu.device,
-            &wgpu::TextureDescriptor {
-                label: Some("comb.compute_raster.depth"),
-                size: wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: DEPTH_OUT_FORMAT,
-                usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            },
-        );
-        // select copies every pixel's scalp depth in, resolve writes the hair's; copied into `depth` after resolve.
+        // init_nearest writes the scalp's depth of every pixel of the hair's tiles, resolve the hair's where it has some;
+        // read back under the scalp's depth elsewhere (NearestLayers::read_depth).
         let depth_pitch = w.next_multiple_of(64);
         let depth_rows = self.pool.take(
             &gpu.device,
@@ -702,10 +706,9 @@ impl ComputeRaster {
                 hair: hair_tiles.map(|t| t * TILE),
                 occupied,
                 layers,
+                depth_rows,
+                depth_pitch,
             },
-            depth,
-            depth_rows: (depth_rows, depth_pitch),
-            scalp_depth: scalp_depth.texture.clone(),
             size: (w, h),
             hair_tiles,
         }
@@ -737,20 +740,9 @@ impl ComputeRaster {
         strand_binds: &[wgpu::BindGroup],
         p: &Prepared,
     ) {
-        // The nearest depth starts as the scalp's everywhere (resolve writes the hair's); inside the hair's tiles, slots
-        // start as each pixel's scalp sentinel and layers transparent (init_nearest); outside them nothing is read.
+        // Inside the hair's tiles, slots start as each pixel's scalp sentinel, layers transparent and the nearest depth
+        // the scalp's (init_nearest; resolve writes the hair's); outside them nothing is written or read in the frame.
         enc.clear_buffer(&p.out.occupied, 0, None);
-        let (rows, extent) = p.depth_rows_copy();
-        enc.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: &p.scalp_depth,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::DepthOnly,
-            },
-            rows,
-            extent,
-        );
         let [x0, y0, x1, y1] = p.hair_tiles;
         self.dispatch(
             enc,
@@ -771,7 +763,7 @@ impl ComputeRaster {
     }
 
     /// `peel.resolve`: the tiles that hold hair listed, then each of their
-    /// pixels' kept fragments shaded into their layers, chunk by chunk, and the nearest depth copied into its texture.
+    /// pixels' kept fragments shaded into their layers and the hair's nearest depth into the depth rows, chunk by chunk.
     pub fn encode_resolve(
         &self,
         enc: &mut wgpu::CommandEncoder,
@@ -819,8 +811,6 @@ impl ComputeRaster {
                 }
             }
         }
-        let (rows, extent) = p.depth_rows_copy();
-        enc.copy_buffer_to_texture(rows, p.depth.texture.as_image_copy(), extent);
     }
 
     /// Allocate the light's buffers (Z0 and `layers` opacity layers of size²) and bind groups for one frame.
@@ -1068,9 +1058,9 @@ impl Spares {
 }
 
 impl Prepared {
-    /// The layers and the nearest depth (the frame's passes that used the rest were submitted).
-    pub fn into_output(self) -> (NearestLayers, Target) {
-        (self.out, self.depth)
+    /// The layers, with the hair's nearest depth (the frame's passes that used the rest were submitted).
+    pub fn into_output(self) -> NearestLayers {
+        self.out
     }
 }
 
@@ -1084,38 +1074,9 @@ pub struct Prepared {
     _buffers: Vec<Pooled>,
     /// The layers.
     pub out: NearestLayers,
-    /// NDC depth of each pixel's nearest fragment (the scalp's where no hair is), R32Float.
-    pub depth: Target,
-    /// What `depth` is written into first (the scalp's depth copied in, then resolve's hair), and its floats per row.
-    depth_rows: (Pooled, u32),
-    /// The scalp's depth (Depth32Float), copied into `depth_rows` before select.
-    scalp_depth: wgpu::Texture,
     size: (u32, u32),
     /// The tiles any hair can land in (PeelParams::hair_tiles): tile_nearest visits only these.
     hair_tiles: [u32; 4],
-}
-
-impl Prepared {
-    /// The depth rows as one side of a copy with the image's depth (in: the scalp's, out: the frame's), and its extent.
-    fn depth_rows_copy(&self) -> (wgpu::TexelCopyBufferInfo<'_>, wgpu::Extent3d) {
-        let (rows, pitch) = &self.depth_rows;
-        let (width, height) = self.size;
-        (
-            wgpu::TexelCopyBufferInfo {
-                buffer: rows,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(4 * pitch),
-                    rows_per_image: Some(height),
-                },
-            },
-            wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-        )
-    }
 }
 
 /// One frame's light buffers and bind groups.

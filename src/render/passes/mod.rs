@@ -81,13 +81,7 @@ impl Pipelines {
         let shadow_layout = shadow::layout(gpu);
         let ribbon = Ribbon::new(gpu, &frame_layout, &shadow_layout, compiles.clone());
         let targets = TexturePool::default();
-        let compute_raster = ComputeRaster::new(
-            gpu,
-            &frame_layout,
-            &ribbon.strand_layout,
-            compiles.clone(),
-            targets.clone(),
-        );
+        let compute_raster = ComputeRaster::new(gpu, &frame_layout, &ribbon.strand_layout, compiles.clone());
         use Buffer::{Attrs, Colors, Hidden, Instance, Looks, Transmittance, Vertices};
         Pipelines {
             interpolate: interpolate::Interpolate::new(gpu),
@@ -349,6 +343,7 @@ pub struct HairLayers {
     pub over: Over,
     /// Depth of the nearest surface the path wrote: the hair's, or only the scalp's (see `depth_has_hair`).
     pub depth: Target,
-    /// Whether `depth` holds the hair (weighted blending and fragment lists write none).
+    /// Whether `depth` holds the hair (weighted blending and fragment lists write none; the compute peel keeps it in its
+    /// layers, `Over::Nearest`).
     pub depth_has_hair: bool,
 }

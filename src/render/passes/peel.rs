@@ -237,11 +237,11 @@ pub fn compute(ctx: &FrameCtx, stage: &ComputeRaster, k: u32, scalp: ScalpLayers
         format!("depth_peel, compute raster: the kept fragments shaded into {k} layers"),
         |enc| stage.encode_resolve(enc, view, binds, &prepared),
     );
-    let (out, depth) = prepared.into_output();
+    // The hair's nearest depth stays in the layers (read back under the scalp's: NearestLayers::read_depth).
     HairLayers {
         base: scalp.color,
-        over: Over::Nearest(Box::new(out)),
-        depth,
-        depth_has_hair: true,
+        over: Over::Nearest(Box::new(prepared.into_output())),
+        depth: scalp.depth,
+        depth_has_hair: false,
     }
 }

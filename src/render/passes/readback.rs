@@ -106,10 +106,16 @@ pub fn run(ctx: &FrameCtx, out: Outputs) -> Result<Read, GpuError> {
                 .as_ref()
                 .map(|b| b.chunks_exact(4).map(|p| p[3]).collect())
                 .unwrap_or_default(),
-            Layer::Depth => targets::read(gpu, &out.hair.depth)?
+            Layer::Depth => {
+                let depth = targets::read(gpu, &out.hair.depth)?;
+                match &out.hair.over {
+                    Over::Nearest(n) => n.read_depth(gpu, &depth)?,
+                    _ => depth,
+                }
                 .into_iter()
                 .map(|d| ctx.camera.linear_depth(d))
-                .collect(),
+                .collect()
+            }
             Layer::Peel(i) => match peels.get(*i as usize) {
                 Some(p) => p.clone(),
                 None => vec![0.0; (w * h * 4) as usize], // peeling stopped early: this layer is empty
