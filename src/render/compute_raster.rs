@@ -145,23 +145,26 @@ impl NearestLayers {
     /// scalp's depth, read back) elsewhere. No image-sized copy runs in the frame for it (the two took about 5 ms of
     /// a 1920x1080 frame on lavapipe, most of a far shot's resolve).
     pub fn read_depth(&self, gpu: &Gpu, scalp: &[f32]) -> Result<Vec<f32>, GpuError> {
-        let [x0, y0, x1, y1] = self.hair;
-        let width = self.width.max(1);
-        let rows_used = y1.min((self.pixels / width as u64) as u32);
-        let bytes = gpu.read_buffer(&self.depth_rows, 4 * self.depth_pitch as u64 * rows_used as u64)?;
+        let width = self.width.max(1) as u64;
+        let rows_used = (self.hair[3] as u64).min(self.pixels / width);
+        let bytes = gpu.read_buffer(&self.depth_rows, 4 * self.depth_pitch as u64 * rows_used)?;
         let rows: Vec<f32> = bytemuck::pod_collect_to_vec(&bytes);
         Ok(scalp
             .iter()
             .enumerate()
-            .map(|(p, &s)| {
-                let (x, y) = ((p as u32) % width, (p as u32) / width);
-                if (x0..x1).contains(&x) && (y0..y1).contains(&y) {
-                    rows.get((y * self.depth_pitch + x) as usize).copied().unwrap_or(s)
-                } else {
-                    s
-                }
+            .map(|(p, &s)| match self.set_at(p as u64) {
+                Some((x, y)) => rows.get((y * self.depth_pitch + x) as usize).copied().unwrap_or(s),
+                None => s,
             })
             .collect())
+    }
+
+    /// Pixel `p`'s (x, y) when init_nearest set it (inside `hair`), else None: what the frame wrote for it is valid.
+    fn set_at(&self, p: u64) -> Option<(u32, u32)> {
+        let width = self.width.max(1) as u64;
+        let (x, y) = ((p % width) as u32, (p / width) as u32);
+        let [x0, y0, x1, y1] = self.hair;
+        ((x0..x1).contains(&x) && (y0..y1).contains(&y)).then_some((x, y))
     }
 
     /// Layers that hold at least one fragment (they come first: a pixel fills its slots in order).
@@ -177,14 +180,11 @@ impl NearestLayers {
     /// slots init_nearest set: the buffer is not cleared there).
     pub fn read(&self, gpu: &Gpu, i: u32) -> Result<Vec<f32>, GpuError> {
         let bytes = gpu.read_buffer_at(&self.colors, 8 * self.pixels * i as u64, 8 * self.pixels)?;
-        let [x0, y0, x1, y1] = self.hair;
-        let width = self.width.max(1) as usize;
         Ok(bytes
             .chunks_exact(8)
             .enumerate()
             .flat_map(|(p, b)| {
-                let (x, y) = ((p % width) as u32, (p / width) as u32);
-                let set = (x0..x1).contains(&x) && (y0..y1).contains(&y);
+                let set = self.set_at(p as u64).is_some();
                 (0..4).map(move |c| {
                     if set {
                         half::f16::from_le_bytes([b[2 * c], b[2 * c + 1]]).to_f32()
@@ -200,18 +200,12 @@ impl NearestLayers {
     pub fn read_depths(&self, gpu: &Gpu) -> Result<Vec<Option<f32>>, GpuError> {
         let bytes = gpu.read_buffer(&self.keys, 8 * self.pixels * self.layers as u64)?;
         let k = self.layers.max(1) as usize;
-        let [x0, y0, x1, y1] = self.hair;
         Ok(bytemuck::pod_collect_to_vec::<u8, u64>(&bytes)
             .into_iter()
             .enumerate()
             .map(|(i, slot)| {
-                let p = (i / k) as u64;
-                let (x, y) = (
-                    (p % self.width.max(1) as u64) as u32,
-                    (p / self.width.max(1) as u64) as u32,
-                );
                 let key = !slot;
-                let set = (x0..x1).contains(&x) && (y0..y1).contains(&y);
+                let set = self.set_at((i / k) as u64).is_some();
                 (set && key & 0xFFFF_FFFF != 0).then(|| f32::from_bits((key >> 32) as u32))
             })
             .collect())
@@ -615,7 +609,7 @@ impl ComputeRaster {
             &gpu.device,
             "comb.compute_raster.depth",
             4 * depth_pitch as u64 * h as u64,
-            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
         );
         // Resolve runs only on the tiles that hold hair, by an indirect dispatch whose x is the tile count (at most 65,535).
         let tiles = (w.div_ceil(TILE), h.div_ceil(TILE));
