@@ -40,22 +40,26 @@ const PYRAMID_MAX_TEXELS: u32 = 4u;
 @group(3) @binding(1) var<storage, read_write> occ_counts: array<atomic<u32>>;
 @group(3) @binding(2) var<uniform> levels: PyramidUniforms;
 
+// Each level is dispatched over its texels over build.rect only, from the first of them (src/twin/occlusion.rs
+// Pyramid::texels): every other texel keeps the buffer's 0.
+
 // Level 0: the farthest scalp depth of each tile, over the pixels of build.rect.
 @compute @workgroup_size(8, 8)
 fn pyramid_base(@builtin(global_invocation_id) id: vec3<u32>) {
     let dst = build.level[0];
-    if (id.x >= dst.x || id.y >= dst.y) {
+    let t = id.xy + build.rect.xy / PYRAMID_TILE;
+    if (t.x >= dst.x || t.y >= dst.y) {
         return;
     }
     var far = 0.0;
-    let lo = max(id.xy * PYRAMID_TILE, build.rect.xy);
-    let hi = min(id.xy * PYRAMID_TILE + PYRAMID_TILE, min(build.rect.zw, build.image));
+    let lo = max(t * PYRAMID_TILE, build.rect.xy);
+    let hi = min(t * PYRAMID_TILE + PYRAMID_TILE, min(build.rect.zw, build.image));
     for (var y = lo.y; y < hi.y; y++) {
         for (var x = lo.x; x < hi.x; x++) {
             far = max(far, textureLoad(scalp_depth, vec2<i32>(vec2<u32>(x, y)), 0));
         }
     }
-    pyramid_out[dst.z + id.y * dst.x + id.x] = far;
+    pyramid_out[dst.z + t.y * dst.x + t.x] = far;
 }
 
 // Level build.build from the one below it: the farthest of 2 x 2.
@@ -63,17 +67,18 @@ fn pyramid_base(@builtin(global_invocation_id) id: vec3<u32>) {
 fn pyramid_reduce(@builtin(global_invocation_id) id: vec3<u32>) {
     let src = build.level[build.build - 1u];
     let dst = build.level[build.build];
-    if (id.x >= dst.x || id.y >= dst.y) {
+    let t = id.xy + build.rect.xy / (PYRAMID_TILE << build.build);
+    if (t.x >= dst.x || t.y >= dst.y) {
         return;
     }
     var far = 0.0;
     for (var k = 0u; k < 4u; k++) {
-        let s = id.xy * 2u + vec2<u32>(k & 1u, k >> 1u);
+        let s = t * 2u + vec2<u32>(k & 1u, k >> 1u);
         if (s.x < src.x && s.y < src.y) {
             far = max(far, pyramid_out[src.z + s.y * src.x + s.x]);
         }
     }
-    pyramid_out[dst.z + id.y * dst.x + id.x] = far;
+    pyramid_out[dst.z + t.y * dst.x + t.x] = far;
 }
 
 // The farthest scalp depth over a pixel rectangle (x0, y0, x1, y1 inclusive), from the lowest level whose texels over

@@ -11,11 +11,15 @@
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     // Dispatched as rows of at most 65,535 workgroups (the per-dimension limit): invocation j = x + y x row,
-    // one per vertex the light's passes drew: every shadows.vertex_step-th of each strand and the tip
-    // (render/ribbon.rs drawn_vertices); the hair stages interpolate between them (transmittance_span).
+    // one per grid vertex: every shadows.vertex_step-th of each strand and the tip (render/ribbon.rs drawn_vertices);
+    // the hair stages interpolate between them (transmittance_span). Where the camera draws every n-th vertex of its
+    // placement and n is a multiple of the light's step, each vertex it draws is a grid vertex and reads only its own
+    // value, so only those are looked up (passes/shadow_lookup.rs lookup_step).
     let j = id.x + id.y * groups.x * 64u;
     let v = frame.vertices;
-    let step = max(frame.shadow_vertex_step, 1u);
+    let light = max(frame.shadow_vertex_step, 1u);
+    let camera = max(max(frame.vertex_step, shadow_instance.vertex_step), 1u);
+    let step = select(light, camera, camera % light == 0u);
     let drawn = (v - 1u + step - 1u) / step + 1u;
     let i = (j / drawn) * v + min((j % drawn) * step, v - 1u);
     if (j / drawn >= arrayLength(&shadow_out) / v) {

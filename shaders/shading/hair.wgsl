@@ -22,6 +22,10 @@ struct TransmittanceSpan {
 
 fn transmittance_span(k: u32, v: u32) -> TransmittanceSpan {
     let step = max(frame.shadow_vertex_step, 1u);
+    // A grid vertex reads only its own value (the stage may look up no others: shadow_strands.wgsl).
+    if (k % step == 0u || k + 1u >= v) {
+        return TransmittanceSpan(k, k, 0.0);
+    }
     let lo = (k / step) * step;
     let hi = min(lo + step, v - 1u);
     return TransmittanceSpan(lo, hi, select(0.0, f32(k - lo) / f32(max(hi - lo, 1u)), hi > lo));

@@ -550,4 +550,33 @@ mod tests {
             }
         }
     }
+    #[test]
+    fn the_vertices_the_camera_draws_read_only_looked_up_ones() {
+        use crate::twin::hair::{lookup_step, transmittance_span};
+        let (mut skipped, mut total) = (0u32, 0u32);
+        for vertices in [2u32, 3, 8, 20, 24, 32] {
+            for light in 1..=6 {
+                for camera in 1..=8 {
+                    let step = lookup_step(light, camera);
+                    let looked_up: Vec<u32> = (0..drawn_vertices(vertices, step))
+                        .map(|i| (i * step).min(vertices - 1))
+                        .collect();
+                    for i in 0..drawn_vertices(vertices, camera) {
+                        let k = (i * camera).min(vertices - 1);
+                        let (lo, hi, t) = transmittance_span(k, vertices, light);
+                        // Each end it reads with a weight above 0 was looked up.
+                        assert!(
+                            (t >= 1.0 || looked_up.contains(&lo)) && (t <= 0.0 || looked_up.contains(&hi)),
+                            "{vertices} vertices, light step {light}, camera step {camera}: vertex {k} reads {lo}, {hi} (t {t}), \
+                             looked up {looked_up:?}"
+                        );
+                    }
+                    total += drawn_vertices(vertices, light);
+                    skipped += drawn_vertices(vertices, light) - looked_up.len() as u32;
+                }
+            }
+        }
+        // The camera's coarser steps do skip lookups.
+        assert!(skipped * 4 > total, "{skipped} of {total} skipped");
+    }
 }

@@ -195,10 +195,26 @@ fn shade_vertex_single(
     }
 }
 
+/// The step between the strand vertices the shadow_strands stage looks up (shaders/shadow_strands.wgsl), given the
+/// light's grid step (`shadows.vertex_step`) and the step the camera draws the placement at: the camera's own when each
+/// vertex it draws is a grid vertex (its step a multiple of the light's), so that no lookup goes unread, else the grid's.
+pub fn lookup_step(light: u32, camera: u32) -> u32 {
+    let (light, camera) = (light.max(1), camera.max(1));
+    if camera % light == 0 {
+        camera
+    } else {
+        light
+    }
+}
+
 /// `transmittance_span` (shaders/shading/hair.wgsl): strand vertex `k` of `v` takes the light's transmittance
 /// from the drawn vertices `lo` and `hi` (every `step`-th and the tip), weight `t` on `hi`.
 pub fn transmittance_span(k: u32, v: u32, step: u32) -> (u32, u32, f32) {
     let step = step.max(1);
+    // A grid vertex reads only its own value (the stage may look up no others: `lookup_step`).
+    if k % step == 0 || k + 1 >= v {
+        return (k, k, 0.0);
+    }
     let lo = (k / step) * step;
     let hi = (lo + step).min(v.saturating_sub(1));
     let t = if hi > lo {

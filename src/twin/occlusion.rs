@@ -68,13 +68,31 @@ impl Pyramid {
         }
     }
 
+    /// The texels of `level` that can hold a depth above 0 (x0, y0, x1, y1, the end exclusive): those over `rect`.
+    /// Every other one stays 0, so the GPU builds only these (its buffer starts at 0).
+    pub fn texels(&self, level: usize) -> [u32; 4] {
+        let [x0, y0, x1, y1] = self.rect;
+        let (lw, lh) = self.sizes[level];
+        if x1 <= x0 || y1 <= y0 {
+            return [0; 4];
+        }
+        let span = TILE_PX << level;
+        [
+            x0 / span,
+            y0 / span,
+            ((x1 - 1) / span + 1).min(lw),
+            ((y1 - 1) / span + 1).min(lh),
+        ]
+    }
+
     /// Build the pyramid of a depth image (`w x h` values, rows from the top; 1 where nothing was drawn) over `rect`.
     pub fn build(depth: &[f32], w: u32, h: u32, rect: [u32; 4]) -> Pyramid {
         let mut p = Pyramid::layout(w, h, rect);
         let [x0, y0, x1, y1] = p.rect;
-        let (lw, lh) = p.sizes[0];
-        for ty in 0..lh {
-            for tx in 0..lw {
+        let lw = p.sizes[0].0;
+        let [tx0, ty0, tx1, ty1] = p.texels(0);
+        for ty in ty0..ty1 {
+            for tx in tx0..tx1 {
                 let mut far = 0.0f32;
                 for y in (ty * TILE_PX).max(y0)..((ty + 1) * TILE_PX).min(y1) {
                     for x in (tx * TILE_PX).max(x0)..((tx + 1) * TILE_PX).min(x1) {
@@ -88,8 +106,9 @@ impl Pyramid {
             let (sw, sh) = p.sizes[level - 1];
             let (dw, dh) = p.sizes[level];
             let (so, d_o) = (p.offsets[level - 1], p.offsets[level]);
-            for y in 0..dh {
-                for x in 0..dw {
+            let [tx0, ty0, tx1, ty1] = p.texels(level);
+            for y in ty0..ty1.min(dh) {
+                for x in tx0..tx1.min(dw) {
                     let mut far = 0.0f32;
                     for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
                         let (sx, sy) = (2 * x + dx, 2 * y + dy);

@@ -1,7 +1,7 @@
 //! `occlusion`: the scalp's depth (`ScalpLayers`), the camera's uniforms and the frame's strand chunks in, the farthest-depth pyramid (of the scalp's depth over the hair's rectangle on the image) and each chunk's hidden bits (the strands wholly behind the scalp, which every camera hair pass after it skips) out, with how many each placement hid; shaders/occlusion.wgsl.
 //!
-//! One timed pass of compute dispatches: the pyramid's level 0 from the depth, each level above from the one below,
-//! then one test per strand of every chunk (its placed bounding sphere's nearest depth against the pyramid over its
+//! One timed pass of compute dispatches: the pyramid's level 0 from the depth, each level above from the one below
+//! (each over its texels over the hair's rectangle only: `Pyramid::texels`), then one test per strand of every chunk (its placed bounding sphere's nearest depth against the pyramid over its
 //! screen rectangle). The light's passes and the raster floor do not read the bits (their uniforms' `occlusion` is 0):
 //! hidden hair still shadows. CPU twin: src/twin/occlusion.rs.
 
@@ -257,8 +257,8 @@ pub fn run(ctx: &FrameCtx, scalp: &ScalpLayers) -> Occluded {
         for (level, bind) in builds.iter().enumerate() {
             pass.set_pipeline(if level == 0 { &stage.base } else { &stage.reduce });
             pass.set_bind_group(1, bind, &[]);
-            let (w, h) = layout.sizes[level];
-            pass.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);
+            let [x0, y0, x1, y1] = layout.texels(level);
+            pass.dispatch_workgroups((x1 - x0).div_ceil(8), (y1 - y0).div_ceil(8), 1);
         }
         pass.set_pipeline(&stage.test);
         pass.set_bind_group(3, &pyramid_bind, &[]);
