@@ -1,8 +1,9 @@
 // Vertex shading stage (shading.rate = vertex): interpolated strand vertices, attributes (the look, or each vertex's own) and the light's transmittance (at every shadows.vertex_step-th vertex, interpolated between) in, one linear radiance per strand vertex out.
 // Runs once per frame, so every hair pass (each peel layer) interpolates a colour instead of evaluating the model per fragment.
 // The physical model depends on the offset h across the fibre; a strand vertex stands for the whole width, so it averages h over [-1, 1]
-// with 8-point Gauss-Legendre: the lobes near the fibre's edges are far from polynomial, and 2 points (exact for cubics) came out 6.5 %
-// darker than a dense average over random directions, 8 points 0.3 % (src/twin/hair.rs). The other models do not depend on h.
+// with 8-point Gauss-Legendre (hair.wgsl shade_across): the lobes near the fibre's edges are far from polynomial, and 2 points (exact
+// for cubics) came out 6.5 % darker than a dense average over random directions, 8 points 0.3 % (src/twin/hair.rs). The other models
+// do not depend on h.
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
 @group(1) @binding(0) var<storage, read> shade_vertices: array<StrandVertex>;
@@ -49,18 +50,6 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
         let base = i - i % v;
         transmittance = mix(shade_transmittance[base + span.lo], shade_transmittance[base + span.hi], span.t);
     }
-    var c: vec3<f32>;
-    if (SHADING_MODEL == 2u) {
-        // Gauss-Legendre, 8 nodes in symmetric pairs (weights sum to 2; the mean over [-1, 1] halves the sum).
-        let x = array<f32, 4>(0.1834346425, 0.5255324099, 0.7966664774, 0.9602898565);
-        let w = array<f32, 4>(0.3626837834, 0.3137066459, 0.2223810345, 0.1012285363);
-        c = vec3<f32>(0.0);
-        for (var k = 0u; k < 4u; k++) {
-            c += w[k] * (shade_point(sv.position, sv.tangent, -x[k], look, transmittance) + shade_point(sv.position, sv.tangent, x[k], look, transmittance));
-        }
-        c *= 0.5;
-    } else {
-        c = shade_point(sv.position, sv.tangent, 0.0, look, transmittance);
-    }
+    let c = shade_across(sv.position, sv.tangent, look, transmittance);
     shade_out[i] = vec4<f32>(c + shade_multiple(sv.position, sv.tangent, look, transmittance), 1.0);
 }

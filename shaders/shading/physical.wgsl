@@ -240,10 +240,17 @@ fn physical_transmittance(sigma_a: vec3<f32>, sin_theta_o: f32, eta: f32, cos_ga
     return exp(x);
 }
 
-// f(wo, wi) |cos theta_i| (pbrt's fsum) in the hair frame, for precomputed lobes.
-fn physical_eval_lobes(lobes: PhysicalLobes, wo: vec3<f32>, wi: vec3<f32>, h_in: f32) -> vec3<f32> {
-    let h = clamp(h_in, -1.0, 1.0);
-    let gamma_o = shading_safe_asin(h);
+// The part of f(wo, wi) |cos theta_i| that does not depend on the offset h: the longitudinal terms M_p (p = 0..P_MAX,
+// the last untilted) and the angles of wo and wi. pbrt evaluates them per call; a strand vertex's average over h
+// (shade_strands.wgsl) evaluates them once.
+struct PhysicalAngles {
+    mp: vec4<f32>,
+    sin_theta_o: f32,
+    cos_theta_o: f32,
+    phi_rel: f32,
+}
+
+fn physical_angles(lobes: PhysicalLobes, wo: vec3<f32>, wi: vec3<f32>) -> PhysicalAngles {
     // Hair coordinate system terms of wo and wi.
     let sin_theta_o = wo.x;
     let cos_theta_o = shading_safe_sqrt(1.0 - sin_theta_o * sin_theta_o);
@@ -251,24 +258,39 @@ fn physical_eval_lobes(lobes: PhysicalLobes, wo: vec3<f32>, wi: vec3<f32>, h_in:
     let sin_theta_i = wi.x;
     let cos_theta_i = shading_safe_sqrt(1.0 - sin_theta_i * sin_theta_i);
     let phi_i = physical_azimuth(wi);
-    // Refracted ray and one pass of absorption.
-    let gt = physical_gamma_t(sin_theta_o, cos_theta_o, lobes.eta, h);
-    let cos_gamma_t = gt.y;
-    let gamma_t = gt.z;
-    let t = physical_transmittance(lobes.sigma_a, sin_theta_o, lobes.eta, cos_gamma_t);
-    // Sum the lobes.
-    let phi_rel = phi_i - phi_o;
-    var ap = physical_ap(cos_theta_o, lobes.eta, h, t);
-    var fsum = vec3<f32>(0.0);
+    var mp = vec4<f32>(0.0);
     for (var p = 0; p < PHYSICAL_P_MAX; p++) {
         let tilted = physical_tilt(p, sin_theta_o, cos_theta_o, lobes);
-        fsum += physical_mp(cos_theta_i, abs(tilted.y), sin_theta_i, tilted.x, lobes.v[p])
-            * ap[p]
-            * physical_np(phi_rel, p, lobes.s, gamma_o, gamma_t);
+        mp[p] = physical_mp(cos_theta_i, abs(tilted.y), sin_theta_i, tilted.x, lobes.v[p]);
     }
-    // Orders beyond P_MAX: untilted, azimuthally uniform.
-    fsum += physical_mp(cos_theta_i, cos_theta_o, sin_theta_i, sin_theta_o, lobes.v[PHYSICAL_P_MAX]) * ap[PHYSICAL_P_MAX] / SHADING_TWO_PI;
+    // Orders beyond P_MAX: untilted.
+    mp[PHYSICAL_P_MAX] = physical_mp(cos_theta_i, cos_theta_o, sin_theta_i, sin_theta_o, lobes.v[PHYSICAL_P_MAX]);
+    return PhysicalAngles(mp, sin_theta_o, cos_theta_o, phi_i - phi_o);
+}
+
+// f(wo, wi) |cos theta_i| (pbrt's fsum) in the hair frame at offset h, for precomputed lobes and angles.
+fn physical_eval_at(lobes: PhysicalLobes, a: PhysicalAngles, h_in: f32) -> vec3<f32> {
+    let h = clamp(h_in, -1.0, 1.0);
+    let gamma_o = shading_safe_asin(h);
+    // Refracted ray and one pass of absorption.
+    let gt = physical_gamma_t(a.sin_theta_o, a.cos_theta_o, lobes.eta, h);
+    let cos_gamma_t = gt.y;
+    let gamma_t = gt.z;
+    let t = physical_transmittance(lobes.sigma_a, a.sin_theta_o, lobes.eta, cos_gamma_t);
+    // Sum the lobes.
+    var ap = physical_ap(a.cos_theta_o, lobes.eta, h, t);
+    var fsum = vec3<f32>(0.0);
+    for (var p = 0; p < PHYSICAL_P_MAX; p++) {
+        fsum += a.mp[p] * ap[p] * physical_np(a.phi_rel, p, lobes.s, gamma_o, gamma_t);
+    }
+    // Orders beyond P_MAX: azimuthally uniform.
+    fsum += a.mp[PHYSICAL_P_MAX] * ap[PHYSICAL_P_MAX] / SHADING_TWO_PI;
     return fsum;
+}
+
+// f(wo, wi) |cos theta_i| (pbrt's fsum) in the hair frame, for precomputed lobes.
+fn physical_eval_lobes(lobes: PhysicalLobes, wo: vec3<f32>, wi: vec3<f32>, h: f32) -> vec3<f32> {
+    return physical_eval_at(lobes, physical_angles(lobes, wo, wi), h);
 }
 
 // f(wo, wi) |cos theta_i| in the hair frame.
