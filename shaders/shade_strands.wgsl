@@ -1,7 +1,7 @@
 // Vertex shading stage (shading.rate = vertex): interpolated strand vertices, attributes (the look, or each vertex's own) and the light's transmittance (at every shadows.vertex_step-th vertex, interpolated between) in, one linear radiance per strand vertex out.
 // Runs once per frame, so every hair pass (each peel layer) interpolates a colour instead of evaluating the model per fragment.
 // The physical model depends on the offset h across the fibre; a strand vertex stands for the whole width, so it averages h over [-1, 1]
-// with 8-point Gauss-Legendre (hair.wgsl shade_across): the lobes near the fibre's edges are far from polynomial, and 2 points (exact
+// with 8-point Gauss-Legendre (hair.wgsl shade_vertex): the lobes near the fibre's edges are far from polynomial, and 2 points (exact
 // for cubics) came out 6.5 % darker than a dense average over random directions, 8 points 0.3 % (src/twin/hair.rs). The other models
 // do not depend on h.
 
@@ -50,6 +50,5 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
         let base = i - i % v;
         transmittance = mix(shade_transmittance[base + span.lo], shade_transmittance[base + span.hi], span.t);
     }
-    let c = shade_across(sv.position, sv.tangent, look, transmittance);
-    shade_out[i] = vec4<f32>(c + shade_multiple(sv.position, sv.tangent, look, transmittance), 1.0);
+    shade_out[i] = vec4<f32>(shade_vertex(sv.position, sv.tangent, look, transmittance), 1.0);
 }

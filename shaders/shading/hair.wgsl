@@ -84,31 +84,28 @@ fn shade_point(position: vec3<f32>, tangent: vec3<f32>, h: f32, look: StrandLook
     return physical_shade(t, l, v, clamp(h, -1.0, 1.0), light, physical_params_of(look));
 }
 
-// The radiance of a strand point averaged across its width (a strand vertex stands for all of it, shade_strands.wgsl).
-// The physical model depends on the offset h across the fibre: its mean over [-1, 1] by 8-point Gauss-Legendre, in
-// symmetric pairs (weights sum to 2; the mean halves the sum), with the h-independent terms (the directions, the
-// lobes, M_p) evaluated once. The other models do not depend on h. CPU twin: src/twin/hair.rs shade_vertex_single
-// (which evaluates every node whole).
-fn shade_across(position: vec3<f32>, tangent: vec3<f32>, look: StrandLook, transmittance: f32) -> vec3<f32> {
-    if (SHADING_MODEL != 2u) {
-        return shade_point(position, tangent, 0.0, look, transmittance);
-    }
+// A strand point in the physical model's hair frame (wo towards the viewer, wi towards the light) with its look's
+// lobes: where the average across the width and dual scattering both start.
+struct PhysicalPoint {
+    lobes: PhysicalLobes,
+    wo: vec3<f32>,
+    wi: vec3<f32>,
+}
+
+fn physical_point(position: vec3<f32>, tangent: vec3<f32>, look: StrandLook) -> PhysicalPoint {
     let v = safe_normalize(frame.camera_position - position, vec3<f32>(0.0, 0.0, 1.0));
     let l = safe_normalize(frame.light_position - position, v);
     let t = safe_normalize(tangent, vec3<f32>(0.0, 1.0, 0.0));
-    let light = frame.light_color * frame.light_intensity * transmittance;
-    let lobes = physical_lobes(physical_params_of(look));
     let hf = physical_frame(t, v);
     let wo = vec3<f32>(dot(v, hf[0]), dot(v, hf[1]), dot(v, hf[2]));
     let wi = vec3<f32>(dot(l, hf[0]), dot(l, hf[1]), dot(l, hf[2]));
-    let angles = physical_angles(lobes, wo, wi);
-    let x = array<f32, 4>(0.1834346425, 0.5255324099, 0.7966664774, 0.9602898565);
-    let w = array<f32, 4>(0.3626837834, 0.3137066459, 0.2223810345, 0.1012285363);
-    var c = vec3<f32>(0.0);
-    for (var k = 0u; k < 4u; k++) {
-        c += w[k] * (physical_eval_at(lobes, angles, -x[k]) * light + physical_eval_at(lobes, angles, x[k]) * light);
-    }
-    return c * 0.5;
+    return PhysicalPoint(physical_lobes(physical_params_of(look)), wo, wi);
+}
+
+// Dual scattering at a physical point, given the light's direct transmittance there (which also counts the crossings
+// in front).
+fn dual_at(p: PhysicalPoint, transmittance: f32) -> vec3<f32> {
+    return frame.light_color * frame.light_intensity * dual_shade(p.lobes, frame.alpha_deg, frame.crossing_opacity, p.wo, p.wi, transmittance);
 }
 
 // The multiply scattered radiance at a point (0 unless the physical model has dual scattering on): the light's
@@ -117,12 +114,29 @@ fn shade_multiple(position: vec3<f32>, tangent: vec3<f32>, look: StrandLook, tra
     if (SHADING_MODEL != 2u || MULTIPLE_SCATTERING == 0u) {
         return vec3<f32>(0.0);
     }
-    let v = safe_normalize(frame.camera_position - position, vec3<f32>(0.0, 0.0, 1.0));
-    let l = safe_normalize(frame.light_position - position, v);
-    let t = safe_normalize(tangent, vec3<f32>(0.0, 1.0, 0.0));
-    let hf = physical_frame(t, v);
-    let wo = vec3<f32>(dot(v, hf[0]), dot(v, hf[1]), dot(v, hf[2]));
-    let wi = vec3<f32>(dot(l, hf[0]), dot(l, hf[1]), dot(l, hf[2]));
-    let lobes = physical_lobes(physical_params_of(look));
-    return frame.light_color * frame.light_intensity * dual_shade(lobes, frame.alpha_deg, frame.crossing_opacity, wo, wi, transmittance);
+    return dual_at(physical_point(position, tangent, look), transmittance);
+}
+
+// A strand vertex standing for its whole width (shade_strands.wgsl): the physical model's mean over the offset h in
+// [-1, 1] by 8-point Gauss-Legendre, in symmetric pairs (weights sum to 2; the mean halves the sum), its h-independent
+// terms (the point, the lobes, M_p) evaluated once, plus its dual scattering once; the other models do not depend on
+// h. CPU twin: src/twin/hair.rs shade_vertex (which evaluates every node whole).
+fn shade_vertex(position: vec3<f32>, tangent: vec3<f32>, look: StrandLook, transmittance: f32) -> vec3<f32> {
+    if (SHADING_MODEL != 2u) {
+        return shade_point(position, tangent, 0.0, look, transmittance);
+    }
+    let p = physical_point(position, tangent, look);
+    let light = frame.light_color * frame.light_intensity * transmittance;
+    let angles = physical_angles(p.lobes, p.wo, p.wi);
+    let x = array<f32, 4>(0.1834346425, 0.5255324099, 0.7966664774, 0.9602898565);
+    let w = array<f32, 4>(0.3626837834, 0.3137066459, 0.2223810345, 0.1012285363);
+    var c = vec3<f32>(0.0);
+    for (var k = 0u; k < 4u; k++) {
+        c += w[k] * (physical_eval_at(p.lobes, angles, -x[k]) * light + physical_eval_at(p.lobes, angles, x[k]) * light);
+    }
+    c = c * 0.5;
+    if (MULTIPLE_SCATTERING != 0u) {
+        c += dual_at(p, transmittance);
+    }
+    return c;
 }

@@ -242,7 +242,7 @@ fn physical_transmittance(sigma_a: vec3<f32>, sin_theta_o: f32, eta: f32, cos_ga
 
 // The part of f(wo, wi) |cos theta_i| that does not depend on the offset h: the longitudinal terms M_p (p = 0..P_MAX,
 // the last untilted) and the angles of wo and wi. pbrt evaluates them per call; a strand vertex's average over h
-// (shade_strands.wgsl) evaluates them once.
+// (hair.wgsl shade_vertex) evaluates them once.
 struct PhysicalAngles {
     mp: vec4<f32>,
     sin_theta_o: f32,
